@@ -1,0 +1,41 @@
+# One-line helpers so that every folder's CMakeLists.txt reads as a list of targets.
+#
+#   mocap_add_library(NAME SRCS a.cc b.cc DEPS other_lib Eigen3::Eigen)
+#     -> static library target mocap_<NAME>; includes are rooted at the repo ("sim/twin.h").
+#   mocap_add_test(NAME SRCS a_test.cc DEPS mocap_<lib> [LABELS e2e] [TIMEOUT s])
+#     -> gtest executable <NAME>, each TEST registered with ctest (label "unit" by default).
+
+set(MOCAP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers)
+
+function(mocap_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_compile_options(${target} PRIVATE ${MOCAP_WARNINGS})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+function(mocap_add_library name)
+  cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})
+  set(target mocap_${name})
+  add_library(${target} STATIC ${ARG_SRCS})
+  mocap_target_defaults(${target})
+  target_link_libraries(${target} PUBLIC ${ARG_DEPS})
+endfunction()
+
+function(mocap_add_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SRCS;DEPS;LABELS" ${ARGN})
+  set(target ${name})
+  add_executable(${target} ${ARG_SRCS})
+  mocap_target_defaults(${target})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  gtest_discover_tests(${target}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+               ENVIRONMENT "MOCAP_ROOT=${PROJECT_SOURCE_DIR};MOCAP_BIN=${PROJECT_BINARY_DIR}/bin"
+    DISCOVERY_TIMEOUT 60)
+endfunction()

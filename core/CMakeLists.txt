@@ -1,0 +1,2 @@
+mocap_add_library(core SRCS yaml_util.cc marker_set.cc DEPS Eigen3::Eigen yaml-cpp)
+mocap_add_test(yaml_util_test SRCS yaml_util_test.cc DEPS mocap_core)

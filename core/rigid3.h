@@ -1,0 +1,34 @@
+#pragma once
+// Rigid transforms named target_from_source (COLMAP's convention): a point p_in_source maps to
+// p_in_target = target_from_source * p_in_source.
+
+#include <Eigen/Geometry>
+
+namespace mocap {
+
+// A rotation and a translation: p_target = rotation * p_source + translation.
+struct Rigid3d {
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+
+  // Applies the transform to a point.
+  Eigen::Vector3d operator*(const Eigen::Vector3d& p) const { return rotation * p + translation; }
+  // Composes: (a_from_b * b_from_c) is a_from_c.
+  Rigid3d operator*(const Rigid3d& rhs) const {
+    return {rotation * rhs.rotation, rotation * rhs.translation + translation};
+  }
+  // source_from_target.
+  Rigid3d Inverse() const {
+    const Eigen::Quaterniond inv = rotation.conjugate();
+    return {inv, -(inv * translation)};
+  }
+  // The 3x4 matrix [R | t].
+  Eigen::Matrix<double, 3, 4> ToMatrix() const {
+    Eigen::Matrix<double, 3, 4> m;
+    m.leftCols<3>() = rotation.toRotationMatrix();
+    m.col(3) = translation;
+    return m;
+  }
+};
+
+}  // namespace mocap

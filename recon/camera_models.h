@@ -1,0 +1,140 @@
+#pragma once
+// Camera models, as a registry in the style of COLMAP's: each model is a small stateless struct
+// with templated projection (so Ceres can differentiate it), an id, a name and a parameter list.
+//
+// Conventions:
+//  - Camera frame is OpenCV's: x right, y down, z forward. Points with z <= 0 do not project.
+//  - Pixel (0, 0) is the CENTRE of the top-left pixel; the image spans [-0.5, W-0.5] in u.
+//  - ImgFromCam maps a point in the camera frame to a (distorted) pixel; CamFromImg maps a pixel
+//    to normalized image coordinates (x/z, y/z) of the ray, undoing distortion.
+//
+// Adding a model: (1) write its struct below, (2) add it to MOCAP_CAMERA_MODELS, (3) add a
+// round-trip case in camera_models_test.cc.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mocap::recon {
+
+// The paper's lens model: radial distortion about the principal point in PIXEL units,
+// x_undistorted = x_distorted * (1 + k1 |x_distorted|^2), x measured in pixels from (cx, cy).
+// (The paper fits k1 = 0.39e-7 px^-2.) Params: fx, fy, cx, cy, k1.
+struct PixelRadialModel {
+  static constexpr int kId = 0;
+  static constexpr const char* kName = "PIXEL_RADIAL";
+  static constexpr int kNumParams = 5;
+  static constexpr const char* kParamNames = "fx, fy, cx, cy, k1";
+
+  template <typename T>
+  static void ImgFromCam(const T* params, const T& x, const T& y, const T& z, T* u, T* v) {
+    const T ax = params[0] * x / z;
+    const T ay = params[1] * y / z;
+    // Solve s * (1 + k q s^2) = 1 for the shrink factor s of the ideal offset (q = |a|^2);
+    // Newton without a square root keeps the Jacobian defined at the centre.
+    const T kq = params[4] * (ax * ax + ay * ay);
+    T s(1.0);
+    for (int i = 0; i < 6; ++i) {
+      const T g = s + kq * s * s * s - T(1.0);
+      const T dg = T(1.0) + T(3.0) * kq * s * s;
+      s = s - g / dg;
+    }
+    *u = ax * s + params[2];
+    *v = ay * s + params[3];
+  }
+
+  template <typename T>
+  static void CamFromImg(const T* params, const T& u, const T& v, T* x, T* y) {
+    const T dx = u - params[2];
+    const T dy = v - params[3];
+    const T scale = T(1.0) + params[4] * (dx * dx + dy * dy);
+    *x = dx * scale / params[0];
+    *y = dy * scale / params[1];
+  }
+};
+
+// OpenCV's Brown-Conrady model on normalized coordinates. Params: fx, fy, cx, cy, k1, k2, p1, p2,
+// k3 (OpenCV's order).
+struct BrownConradyModel {
+  static constexpr int kId = 1;
+  static constexpr const char* kName = "BROWN_CONRADY";
+  static constexpr int kNumParams = 9;
+  static constexpr const char* kParamNames = "fx, fy, cx, cy, k1, k2, p1, p2, k3";
+
+  template <typename T>
+  static void Distort(const T* params, const T& xn, const T& yn, T* xd, T* yd) {
+    const T r2 = xn * xn + yn * yn;
+    const T radial = T(1.0) + r2 * (params[4] + r2 * (params[5] + r2 * params[8]));
+    const T p1 = params[6];
+    const T p2 = params[7];
+    *xd = xn * radial + T(2.0) * p1 * xn * yn + p2 * (r2 + T(2.0) * xn * xn);
+    *yd = yn * radial + p1 * (r2 + T(2.0) * yn * yn) + T(2.0) * p2 * xn * yn;
+  }
+
+  template <typename T>
+  static void ImgFromCam(const T* params, const T& x, const T& y, const T& z, T* u, T* v) {
+    T xd, yd;
+    Distort(params, x / z, y / z, &xd, &yd);
+    *u = params[0] * xd + params[2];
+    *v = params[1] * yd + params[3];
+  }
+
+  // Undistortion has no closed form: Newton's method on the 2x2 system, with a numeric Jacobian.
+  template <typename T>
+  static void CamFromImg(const T* params, const T& u, const T& v, T* x, T* y) {
+    const T xd = (u - params[2]) / params[0];
+    const T yd = (v - params[3]) / params[1];
+    T xn = xd, yn = yd;
+    const T h(1e-7);
+    for (int i = 0; i < 20; ++i) {
+      T fx, fy, fxa, fya, fxb, fyb;
+      Distort(params, xn, yn, &fx, &fy);
+      Distort(params, xn + h, yn, &fxa, &fya);
+      Distort(params, xn, yn + h, &fxb, &fyb);
+      const T j00 = (fxa - fx) / h, j10 = (fya - fy) / h;
+      const T j01 = (fxb - fx) / h, j11 = (fyb - fy) / h;
+      const T ex = fx - xd, ey = fy - yd;
+      const T det = j00 * j11 - j01 * j10;
+      xn = xn - (j11 * ex - j01 * ey) / det;
+      yn = yn - (-j10 * ex + j00 * ey) / det;
+    }
+    *x = xn;
+    *y = yn;
+  }
+};
+
+// The one list that drives every switch over models.
+#define MOCAP_CAMERA_MODELS \
+  MOCAP_CAMERA_MODEL_CASE(PixelRadialModel) MOCAP_CAMERA_MODEL_CASE(BrownConradyModel)
+
+// Intrinsics of one camera: model id, image size, parameter vector (model's order).
+struct Camera {
+  int model_id = PixelRadialModel::kId;
+  int width = 0;   // pixels
+  int height = 0;  // pixels
+  std::vector<double> params;
+
+  double fx() const { return params[0]; }
+  double fy() const { return params[1]; }
+  double cx() const { return params[2]; }
+  double cy() const { return params[3]; }
+};
+
+// Model id for a name ("PIXEL_RADIAL"), or nullopt when unknown.
+std::optional<int> CameraModelIdFromName(const std::string& name);
+// Name of a model id; "UNKNOWN" for a bad id.
+std::string CameraModelName(int model_id);
+// Number of parameters of a model; -1 for a bad id.
+int CameraModelNumParams(int model_id);
+// Comma-separated parameter names of a model.
+std::string CameraModelParamNames(int model_id);
+// All model names, for error messages.
+std::string CameraModelNames();
+
+// Pixel of a point in the camera frame (z must be > 0).
+Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p_in_cam);
+// Normalized ray (x/z, y/z) of a pixel, distortion removed.
+Eigen::Vector2d CamFromImg(const Camera& camera, const Eigen::Vector2d& pixel);
+
+}  // namespace mocap::recon

@@ -1,0 +1,174 @@
+#include "sim/humanoid_model.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "core/error.h"
+#include "sim/mujoco_util.h"
+
+namespace mocap::sim {
+namespace {
+
+std::string Fmt(double v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v;
+  return s.str();
+}
+
+// Multiplies every number of the length-carrying attributes (pos, fromto, size) by `s`: a
+// uniform scale of the figure keeps joint axes and ranges, and masses follow from density.
+std::string ScaleLengths(const std::string& xml, double s) {
+  if (s == 1.0) return xml;
+  static const std::regex attr(R"re(\b(pos|fromto|size)="([^"]*)")re");
+  std::string out;
+  auto it = std::sregex_iterator(xml.begin(), xml.end(), attr);
+  size_t last = 0;
+  for (; it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    out += xml.substr(last, m.position(0) - last);
+    std::istringstream in(m[2].str());
+    std::string scaled;
+    double v;
+    while (in >> v) scaled += (scaled.empty() ? "" : " ") + Fmt(v * s);
+    out += m[1].str() + "=\"" + scaled + "\"";
+    last = m.position(0) + m.length(0);
+  }
+  return out + xml.substr(last);
+}
+
+// Text between <tag ...> and </tag> (exclusive), or throws naming the file.
+std::string InnerOf(const std::string& xml, const std::string& tag, const std::string& file) {
+  const size_t open = xml.find("<" + tag);
+  const size_t open_end = open == std::string::npos ? open : xml.find('>', open);
+  const size_t close = xml.rfind("</" + tag + ">");
+  if (open == std::string::npos || open_end == std::string::npos || close == std::string::npos ||
+      close < open_end) {
+    throw InputError(file + ": expected a <" + tag + "> element");
+  }
+  return xml.substr(open_end + 1, close - open_end - 1);
+}
+
+void ReplaceOnce(std::string& text, const std::string& what, const std::string& with,
+                 const std::string& file) {
+  const size_t at = text.find(what);
+  if (at == std::string::npos) throw InputError(file + ": missing placeholder " + what);
+  text.replace(at, what.size(), with);
+}
+
+std::string PropXml(const Prop& p) {
+  if (p.shape != "cylinder" && p.shape != "box") {
+    throw InputError("prop '" + p.name + "': unknown shape '" + p.shape + "' (cylinder, box)");
+  }
+  std::ostringstream s;
+  s << "<geom name=\"prop_" << p.name << "\" type=\"" << p.shape << "\" pos=\"" << Fmt(p.position.x())
+    << " " << Fmt(p.position.y()) << " " << Fmt(p.position.z()) << "\" size=\"" << Fmt(p.size.x())
+    << " " << Fmt(p.size.y()) << " " << Fmt(p.size.z())
+    << "\" rgba=\"0.12 0.12 0.12 1\" contype=\"0\" conaffinity=\"0\" group=\"2\"/>\n";
+  return s.str();
+}
+
+}  // namespace
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options) {
+  InstallMujocoHandlers();
+  if (!(options.height_m >= 1.0 && options.height_m <= 2.5)) {
+    throw InputError("subject height " + Fmt(options.height_m) + " m is outside 1.0 .. 2.5 m");
+  }
+  const std::string studio_path = options.models_dir + "/studio.xml";
+  const std::string humanoid_path = options.models_dir + "/humanoid.xml";
+  std::string studio = ReadTextFile(studio_path);
+  std::string humanoid = ReadTextFile(humanoid_path);
+  const double scale = options.height_m / kReferenceHeightM;
+  humanoid = ScaleLengths(humanoid, scale);
+
+  // One sphere per marker, inserted right after its body's opening tag.
+  for (const MarkerSpec& m : options.markers.markers) {
+    const std::regex body_tag("<body\\s+name=\"" + m.body + "\"[^>]*>");
+    std::smatch match;
+    if (!std::regex_search(humanoid, match, body_tag)) {
+      throw InputError("marker " + m.name + ": body '" + m.body + "' does not exist in " +
+                       humanoid_path);
+    }
+    const Eigen::Vector3d p = m.offset * scale;
+    const std::string geom = "\n<geom name=\"marker_" + m.name + "\" type=\"sphere\" size=\"" +
+                             Fmt(options.markers.diameter_m / 2) + "\" pos=\"" + Fmt(p.x()) + " " +
+                             Fmt(p.y()) + " " + Fmt(p.z()) +
+                             "\" material=\"marker_ir\" contype=\"0\" conaffinity=\"0\" "
+                             "density=\"0\" group=\"" + std::to_string(kMarkerGeomGroup) + "\"/>";
+    humanoid.insert(match.position(0) + match.length(0), geom);
+  }
+
+  std::string props;
+  for (const Prop& p : options.props) props += PropXml(p);
+  const std::string defaults = "<default>" + InnerOf(humanoid, "default", humanoid_path) +
+                               "</default>\n";
+  const std::string bodies = InnerOf(humanoid, "worldbody", humanoid_path);
+  // The root follows a mocap body through a soft weld in physics mode (it keeps the figure up
+  // without scripting balance); in kinematic mode nothing is stepped and the weld is inert.
+  const std::string root_target =
+      "<body name=\"root_target\" mocap=\"true\" pos=\"0 0 " + Fmt(0.90 * scale) + "\"/>\n";
+  ReplaceOnce(studio, "<!--HUMANOID-->", bodies + root_target, studio_path);
+  ReplaceOnce(studio, "<!--PROPS-->", props, studio_path);
+  const size_t worldbody = studio.find("<worldbody>");
+  if (worldbody == std::string::npos) throw InputError(studio_path + ": no <worldbody>");
+  studio.insert(worldbody, defaults);
+  const size_t end = studio.rfind("</mujoco>");
+  if (end == std::string::npos) throw InputError(studio_path + ": no </mujoco>");
+  studio.insert(end,
+                "<equality><weld name=\"root_hold\" body1=\"pelvis\" body2=\"root_target\" "
+                "solref=\"0.004 1\"/></equality>\n");
+
+  // Compile from memory through MuJoCo's virtual file system.
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* kName = "mocap_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), kName, static_cast<int>(studio.size())) != 0) {
+    throw RuntimeFailure("MuJoCo VFS: cannot hold the composed model");
+  }
+  const int slot = mj_findFileVFS(vfs.get(), kName);
+  std::memcpy(vfs->filedata[slot], studio.data(), studio.size());
+  char error[1024] = "";
+  mjModel* m = mj_loadXML(kName, vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (m == nullptr) {
+    std::string one_line = error;
+    std::replace(one_line.begin(), one_line.end(), '\n', ' ');
+    throw InputError(humanoid_path + " (composed with " + studio_path + "): " + one_line);
+  }
+
+  auto out = std::unique_ptr<HumanoidModel>(new HumanoidModel());
+  out->model_ = m;
+  out->markers_ = options.markers;
+  out->scale_ = scale;
+  out->mjcf_ = studio;
+  for (const MarkerSpec& spec : options.markers.markers) {
+    out->marker_geoms_.push_back(mj_name2id(m, mjOBJ_GEOM, ("marker_" + spec.name).c_str()));
+  }
+  const int pelvis = mj_name2id(m, mjOBJ_BODY, "pelvis");
+  if (pelvis < 0) throw InputError(humanoid_path + ": no body named 'pelvis'");
+  for (int b = 1; b < m->nbody; ++b) {
+    int a = b;
+    while (a > 0 && a != pelvis) a = m->body_parentid[a];
+    if (a == pelvis) out->link_bodies_.push_back(b);
+  }
+  out->root_target_body_ = mj_name2id(m, mjOBJ_BODY, "root_target");
+  return out;
+}
+
+HumanoidModel::~HumanoidModel() {
+  if (model_ != nullptr) mj_deleteModel(model_);
+}
+
+}  // namespace mocap::sim

@@ -1,0 +1,68 @@
+#pragma once
+// Image formation after the GL pass: what the sensor records.
+//
+//  - Markers are integrated over each pixel's area: S x S sub-samples per pixel, each a ray
+//    through the (distorted) sensor position, undistorted by the camera model and intersected
+//    with the marker sphere; a sub-sample counts when the GL depth there does not hide it.
+//    Sampling only the pixels near each marker keeps this cheap.
+//  - Exposure blur: the sphere is swept from its exposure-start to its exposure-end position
+//    (T time samples, more for faster markers).
+//  - Lens point-spread function: a Gaussian on the marker light.
+//  - Body and studio: the GL shade, faint, resampled through the distortion.
+//  - Sensor: black level, read noise plus shot noise (variance proportional to signal), 8-bit
+//    quantization; noise from a counter-based generator seeded by (seed, frame, camera), so
+//    frames are byte-identical whatever the threading.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/image.h"
+#include "recon/rig.h"
+#include "sim/renderer.h"
+
+namespace mocap::sim {
+
+// Sensor and optics settings. Defaults are the "default noise" of the scenarios.
+struct ImageFormationOptions {
+  int supersampling = 6;          // sub-samples per pixel side for marker coverage (1 .. 16)
+  double psf_sigma_px = 0.6;      // lens PSF, Gaussian sigma in pixels (0: none)
+  double marker_level_dn = 220;   // DN of a pixel fully covered by a marker, before the PSF
+  double body_gain = 0.3;         // DN per GL shade level (skin and floor under the IR ring)
+  double black_level_dn = 6;      // sensor offset, keeps noise from clipping at 0
+  double read_noise_dn = 1.0;     // Gaussian read noise sigma
+  double shot_noise_dn2_per_dn = 0.02;  // shot-noise variance per DN of signal
+  bool noise = true;              // false: a noise-free, deterministic image
+
+  // Empty when valid, else a message naming the bad field.
+  std::string Validate() const;
+};
+
+// A marker during one exposure, in world coordinates.
+struct MarkerExposure {
+  Eigen::Vector3d start;  // centre when the shutter opens
+  Eigen::Vector3d end;    // centre when it closes
+  double radius_m = 0.0125;
+};
+
+// Forms images for one camera; holds its distortion resampling table.
+class ImageFormer {
+ public:
+  ImageFormer(const recon::RigCamera& camera, const ImageFormationOptions& options);
+  // Writes the Mono8 image of one exposure. `gl` is this camera's GL view at mid-exposure.
+  void Form(const GlView& gl, const std::vector<MarkerExposure>& markers, uint64_t noise_seed,
+            Image* out) const;
+
+ private:
+  void AddMarker(const GlView& gl, const MarkerExposure& m, std::vector<float>* signal) const;
+  recon::RigCamera camera_;
+  ImageFormationOptions options_;
+  GlView geometry_;
+  std::vector<int32_t> background_index_;  // (H x W) GL pixel behind each sensor pixel, -1 none
+  std::vector<float> psf_;                 // 1-D Gaussian taps, centred
+};
+
+// A 64-bit seed for one frame of one camera.
+uint64_t FrameNoiseSeed(uint64_t scenario_seed, int64_t frame_id, int camera_index);
+
+}  // namespace mocap::sim

@@ -1,0 +1,111 @@
+#include "sim/motion.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "core/error.h"
+#include "sim/test_support.h"
+#include "sim/twin.h"
+#include "sim/studio.h"
+
+namespace mocap::sim {
+namespace {
+
+class LibraryMotion : public ::testing::TestWithParam<std::string> {};
+
+// Every library motion, at two speeds and seeds, keeps every joint inside its range, starts in
+// the spread-arms pose, and keeps the feet on (not in) the floor and the body in the volume.
+TEST_P(LibraryMotion, StaysInsideJointLimitsAndTheVolume) {
+  const auto model = StandardModel();
+  const mjModel* m = model->model();
+  mjData* d = mj_makeData(m);
+  for (double speed : {0.7, 1.5}) {
+    for (uint64_t seed : {1u, 7u}) {
+      const auto motion = MakeMotionSequence(m, {{GetParam(), 6.0, speed, seed}}, {});
+      std::vector<double> q(m->nq);
+      for (double t = 0; t <= motion->duration_s(); t += 0.01) {
+        motion->Sample(t, q.data());
+        ASSERT_LE(JointLimitViolation(m, q.data()), 1e-9) << "t=" << t;
+        std::copy(q.begin(), q.end(), d->qpos);
+        mj_kinematics(m, d);
+        double lowest = 1e9;
+        for (int s = 0; s < m->nsite; ++s) lowest = std::min(lowest, d->site_xpos[3 * s + 2]);
+        ASSERT_GE(lowest, -1e-6) << "t=" << t;
+        ASSERT_LE(std::hypot(q[0], q[1]), kVolumeRadiusM) << "t=" << t;
+      }
+      motion->Sample(0.5, q.data());
+      for (int i = 7; i < m->nq; ++i) EXPECT_NEAR(q[i], m->qpos0[i], 1e-12);  // start pose
+    }
+  }
+  mj_deleteData(d);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, LibraryMotion, ::testing::ValuesIn(ProceduralClipTypes()));
+
+TEST(Motion, SameSeedSameMotionOtherSeedOtherMotion) {
+  const auto model = StandardModel();
+  const mjModel* m = model->model();
+  const auto a = MakeMotionSequence(m, {{"walk", 3.0, 1.0, 5}}, {});
+  const auto b = MakeMotionSequence(m, {{"walk", 3.0, 1.0, 5}}, {});
+  const auto c = MakeMotionSequence(m, {{"walk", 3.0, 1.0, 6}}, {});
+  std::vector<double> qa(m->nq), qb(m->nq), qc(m->nq);
+  a->Sample(2.5, qa.data());
+  b->Sample(2.5, qb.data());
+  c->Sample(2.5, qc.data());
+  EXPECT_EQ(qa, qb);
+  EXPECT_NE(qa, qc);
+}
+
+TEST(Motion, PhysicsFollowsTheMotionAndStaysInLimits) {
+  const auto model = StandardModel();
+  recon::Rig rig = MakeRingRig({});
+  auto motion = MakeMotionSequence(model->model(), {{"squat", 2.0, 1.0, 1}, {"walk", 2.0, 1.0, 1}}, {});
+  const Motion* target = motion.get();
+  Twin twin(*model, std::move(motion), rig, {SimMode::kPhysics, 262.0});
+  const mjModel* m = model->model();
+  std::vector<double> q(m->nq), diff(m->nv);
+  double worst = 0, worst_limit = 0;
+  while (twin.Advance()) {
+    target->Sample(twin.time_s(), q.data());
+    mj_differentiatePos(m, diff.data(), 1.0, q.data(), twin.data()->qpos);
+    for (int i = 6; i < m->nv; ++i) worst = std::max(worst, std::abs(diff[i]));
+    worst_limit = std::max(worst_limit, JointLimitViolation(m, twin.data()->qpos));
+  }
+  EXPECT_LT(worst * 180 / M_PI, 8.0);        // servo lag, degrees
+  EXPECT_LT(worst_limit * 180 / M_PI, 1.0);  // joint limits hold in physics too
+}
+
+TEST(Motion, UnknownTypeAndBadParametersAreInputErrors) {
+  const auto model = StandardModel();
+  EXPECT_THROW(MakeMotionSequence(model->model(), {{"moonwalk", 1.0}}, {}), InputError);
+  EXPECT_THROW(MakeMotionSequence(model->model(), {{"walk", -1.0}}, {}), InputError);
+  EXPECT_THROW(MakeMotionSequence(model->model(), {{"walk", 1.0, 0.0}}, {}), InputError);
+  ClipSpec bvh{"bvh", 0.0};
+  bvh.file = "/nonexistent/clip.bvh";
+  try {
+    MakeMotionSequence(model->model(), {bvh}, {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/clip.bvh"), std::string::npos);
+  }
+}
+
+TEST(Motion, PlaysABvhFile) {
+  const auto model = StandardModel();
+  const std::string path = RepoRoot() + "/models/motions/wave.bvh";
+  ClipSpec spec{"bvh", 0.0};
+  spec.file = path;
+  const auto motion = MakeMotionSequence(model->model(), {spec}, {});
+  EXPECT_GT(motion->duration_s(), kStartPoseHoldS + 1.0);
+  const mjModel* m = model->model();
+  std::vector<double> q(m->nq);
+  motion->Sample(motion->duration_s() - 0.1, q.data());
+  // The clip raises the left forearm: the elbow flexes.
+  const int elbow = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "elbow_l")];
+  EXPECT_GT(q[elbow], 0.3);
+  EXPECT_LE(JointLimitViolation(m, q.data()), 1e-9);
+}
+
+}  // namespace
+}  // namespace mocap::sim

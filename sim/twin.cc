@@ -1,0 +1,176 @@
+#include "sim/twin.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "sim/mujoco_util.h"
+
+namespace mocap::sim {
+
+std::optional<SimMode> SimModeFromName(const std::string& name) {
+  if (name == "physics") return SimMode::kPhysics;
+  if (name == "kinematic") return SimMode::kKinematic;
+  return std::nullopt;
+}
+
+std::string SimModeName(SimMode mode) { return mode == SimMode::kPhysics ? "physics" : "kinematic"; }
+
+Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const recon::Rig& rig,
+           const TwinOptions& options)
+    : model_(model), motion_(std::move(motion)), rig_(rig), options_(options) {
+  InstallMujocoHandlers();
+  if (!(options.fps > 0 && options.fps <= 10000)) throw InputError("twin: fps must be in (0, 10000]");
+  if (options.substeps < 1 || options.substeps > 100) throw InputError("twin: substeps must be 1 .. 100");
+  const mjModel* m = model_.model();
+  data_ = mj_makeData(m);
+  num_frames_ = static_cast<int64_t>(std::floor(motion_->duration_s() * options.fps + 1e-9)) + 1;
+  target_.resize(m->nq);
+  target_prev_.resize(m->nq);
+  target_next_.resize(m->nq);
+  scratch_.resize(m->nv);
+  // Both modes start exactly on the motion, at rest.
+  SetKinematic(0.0);
+  if (options_.mode == SimMode::kPhysics) {
+    mju_zero(data_->qvel, m->nv);
+    mj_forward(m, data_);
+  }
+}
+
+Twin::~Twin() { mj_deleteData(data_); }
+
+void Twin::SetKinematic(double t) {
+  const mjModel* m = model_.model();
+  const double h = 0.5 / options_.fps;
+  motion_->Sample(t, data_->qpos);
+  motion_->Sample(std::max(0.0, t - h), target_prev_.data());
+  motion_->Sample(t + h, target_next_.data());
+  mj_differentiatePos(m, data_->qvel, 2 * h, target_prev_.data(), target_next_.data());
+  mj_forward(m, data_);
+}
+
+void Twin::PhysicsStep(double t) {
+  const mjModel* m = model_.model();
+  const double dt = m->opt.timestep;
+  motion_->Sample(t, target_.data());
+  motion_->Sample(std::max(0.0, t - dt), target_prev_.data());
+  // The root follows its target through the weld.
+  const int mocap = m->body_mocapid[model_.root_target_body()];
+  for (int k = 0; k < 3; ++k) data_->mocap_pos[3 * mocap + k] = target_[k];
+  for (int k = 0; k < 4; ++k) data_->mocap_quat[4 * mocap + k] = target_[3 + k];
+
+  mj_step1(m, data_);
+  // Computed-torque PD on the joints: qacc* = kp e + kd (v* - v), tau = M qacc* + bias.
+  const double w = 2 * M_PI * options_.servo_hz;
+  const double kp = w * w, kd = 2 * w;
+  std::vector<double>& err = scratch_;
+  mj_differentiatePos(m, err.data(), 1.0, data_->qpos, target_.data());
+  std::vector<double> vel_target(m->nv), qacc(m->nv), tau(m->nv);
+  mj_differentiatePos(m, vel_target.data(), dt, target_prev_.data(), target_.data());
+  for (int i = 0; i < m->nv; ++i) qacc[i] = kp * err[i] + kd * (vel_target[i] - data_->qvel[i]);
+  for (int i = 0; i < 6; ++i) qacc[i] = 0;  // the free root is the weld's job
+  mj_mulM(m, data_, tau.data(), qacc.data());
+  for (int i = 0; i < m->nv; ++i) data_->qfrc_applied[i] = i < 6 ? 0.0 : tau[i] + data_->qfrc_bias[i];
+  mj_step2(m, data_);
+}
+
+bool Twin::Advance() {
+  if (frame_id_ + 1 >= num_frames_) return false;
+  ++frame_id_;
+  const double t = time_s();
+  if (options_.mode == SimMode::kKinematic) {
+    SetKinematic(t);
+  } else {
+    const double frame_dt = 1.0 / options_.fps;
+    for (int s = 0; s < options_.substeps; ++s) {
+      PhysicsStep(t - frame_dt + frame_dt * (s + 1) / options_.substeps);
+    }
+    // Position and velocity dependent quantities of the frame's final state.
+    mj_forward(model_.model(), data_);
+  }
+  return true;
+}
+
+GroundTruthFrame Twin::Truth(bool with_views) const {
+  const mjModel* m = model_.model();
+  GroundTruthFrame truth;
+  truth.frame_id = frame_id_;
+  truth.time_s = time_s();
+  truth.qpos.assign(data_->qpos, data_->qpos + m->nq);
+  for (int i = 0; i < model_.markers().size(); ++i) {
+    const int g = model_.marker_geom(i);
+    truth.marker_world.emplace_back(data_->geom_xpos[3 * g], data_->geom_xpos[3 * g + 1],
+                                    data_->geom_xpos[3 * g + 2]);
+    mjtNum vel[6];
+    mj_objectVelocity(m, data_, mjOBJ_GEOM, g, vel, 0);
+    truth.marker_velocity.emplace_back(vel[3], vel[4], vel[5]);
+  }
+  if (with_views) truth.views = ObserveMarkers(model_, data_, rig_, truth.marker_world);
+  return truth;
+}
+
+std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, const mjData* data,
+                                                    const recon::Rig& rig,
+                                                    const std::vector<Eigen::Vector3d>& markers) {
+  const mjModel* m = model.model();
+  const double r = model.marker_radius();
+  mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1};  // everything but marker spheres
+  static_assert(kMarkerGeomGroup == 3);
+  std::vector<std::vector<MarkerView>> out(rig.cameras.size());
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    const recon::RigCamera& cam = rig.cameras[c];
+    const Eigen::Vector3d eye = cam.CenterInWorld();
+    const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
+    out[c].resize(markers.size());
+    for (size_t k = 0; k < markers.size(); ++k) {
+      MarkerView& view = out[c][k];
+      const Eigen::Vector3d p = cam.cam_from_world * markers[k];
+      view.depth_m = p.z();
+      if (p.z() <= 0.05) continue;
+      view.pixel = recon::ImgFromCam(cam.intrinsics, p);
+      view.diameter_px = 2 * cam.intrinsics.fx() * r / p.z();
+      const int w = cam.intrinsics.width, h = cam.intrinsics.height;
+      view.in_view = view.pixel.x() >= 0 && view.pixel.y() >= 0 && view.pixel.x() <= w - 1 &&
+                     view.pixel.y() <= h - 1;
+      if (!view.in_view) continue;
+      // Sight lines to the centre and to 8 points on the rim the camera sees (0.9 r out,
+      // perpendicular to the line of sight); each is clear when nothing is hit before the sphere.
+      const Eigen::Vector3d axis = (markers[k] - eye).normalized();
+      const Eigen::Vector3d e1 = axis.cross(world_from_cam.col(1)).normalized();
+      const Eigen::Vector3d e2 = axis.cross(e1);
+      int clear = 0;
+      bool centre_clear = false;
+      for (int s = 0; s < 9; ++s) {
+        Eigen::Vector3d target = markers[k];
+        if (s > 0) {
+          const double a = (s - 1) * M_PI / 4;
+          target += 0.9 * r * (std::cos(a) * e1 + std::sin(a) * e2);
+        }
+        const Eigen::Vector3d dir = target - eye;
+        const double dist = dir.norm();
+        const Eigen::Vector3d unit = dir / dist;
+        int geom = -1;
+        const double hit = mj_ray(m, data, eye.data(), unit.data(), groups, 1, -1, &geom);
+        const bool ok = hit < 0 || hit > dist - r;
+        clear += ok ? 1 : 0;
+        if (s == 0) centre_clear = ok;
+      }
+      view.visible = centre_clear;
+      view.visible_fraction = static_cast<float>(clear) / 9.0f;
+    }
+    // Images of two visible markers that touch (within a pixel) are flagged merged.
+    for (size_t a = 0; a < markers.size(); ++a) {
+      for (size_t b = a + 1; b < markers.size(); ++b) {
+        MarkerView& va = out[c][a];
+        MarkerView& vb = out[c][b];
+        if (!va.visible || !vb.visible) continue;
+        if ((va.pixel - vb.pixel).norm() < 0.5 * (va.diameter_px + vb.diameter_px) + 3.0) {
+          va.merged = vb.merged = true;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace mocap::sim

@@ -1,0 +1,99 @@
+#pragma once
+// The digital twin: MuJoCo steps the humanoid through a motion, frame by frame at the rig's
+// rate, and records the ground truth of every frame.
+//
+// Physics mode: PD servos (computed-torque, on every joint, including the ball joints that
+// MuJoCo's <position> actuators cannot servo) follow the motion while a soft weld to a mocap
+// body holds the root; the truth is what the physics did. Kinematic mode: qpos is the motion.
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "recon/rig.h"
+#include "sim/humanoid_model.h"
+#include "sim/motion.h"
+
+namespace mocap::sim {
+
+enum class SimMode { kPhysics, kKinematic };
+// "physics" / "kinematic" <-> enum.
+std::optional<SimMode> SimModeFromName(const std::string& name);
+std::string SimModeName(SimMode mode);
+
+struct TwinOptions {
+  SimMode mode = SimMode::kPhysics;
+  double fps = 262.0;       // frames per second (the rig's)
+  int substeps = 4;         // physics steps per frame
+  double servo_hz = 20.0;   // PD servo bandwidth: stiffness (2 pi f)^2, critical damping
+};
+
+// What one camera sees of one marker, by geometry (not by image processing).
+struct MarkerView {
+  bool in_view = false;         // centre projects inside the image, in front of the camera
+  bool visible = false;         // in view and its centre's line of sight is clear
+  float visible_fraction = 0;   // share of 9 sight lines (centre + 8 on the rim) that are clear
+  bool merged = false;          // its image touches another visible marker's image
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // true (distorted) pixel of the centre
+  double depth_m = 0;           // along the optical axis
+  double diameter_px = 0;       // projected diameter
+};
+
+// The truth of one frame.
+struct GroundTruthFrame {
+  int64_t frame_id = 0;
+  double time_s = 0;                                // mid-exposure
+  std::vector<double> qpos;                         // (nq)
+  std::vector<Eigen::Vector3d> marker_world;        // (markers) centres, metres
+  std::vector<Eigen::Vector3d> marker_velocity;     // (markers) metres per second
+  std::vector<std::vector<MarkerView>> views;       // (cameras x markers)
+};
+
+class Twin {
+ public:
+  // The twin keeps references to `model` and `rig`; both must outlive it.
+  Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const recon::Rig& rig,
+       const TwinOptions& options);
+  ~Twin();
+  Twin(const Twin&) = delete;
+  Twin& operator=(const Twin&) = delete;
+
+  // Number of frames in the capture (the motion's duration at the rig's rate).
+  int64_t num_frames() const { return num_frames_; }
+  // The current frame (0 after construction).
+  int64_t frame_id() const { return frame_id_; }
+  // Steps to the next frame; false (and no change) past the last one.
+  bool Advance();
+  // Ground truth of the current frame; per-camera visibility (ray casting, the costly part)
+  // only when `with_views`.
+  GroundTruthFrame Truth(bool with_views = true) const;
+  // The state of the current frame (for rendering).
+  mjData* data() { return data_; }
+  const HumanoidModel& model() const { return model_; }
+  const Motion& motion() const { return *motion_; }
+  double time_s() const { return static_cast<double>(frame_id_) / options_.fps; }
+
+ private:
+  void SetKinematic(double t);
+  void PhysicsStep(double t);
+  const HumanoidModel& model_;
+  std::unique_ptr<Motion> motion_;
+  const recon::Rig& rig_;
+  TwinOptions options_;
+  mjData* data_ = nullptr;
+  int64_t num_frames_ = 0;
+  int64_t frame_id_ = 0;
+  std::vector<double> target_, target_prev_, target_next_, scratch_;
+};
+
+// Line-of-sight visibility of every marker from every camera (mj_ray against everything except
+// marker spheres). `data` must hold the kinematics of the frame.
+std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, const mjData* data,
+                                                    const recon::Rig& rig,
+                                                    const std::vector<Eigen::Vector3d>& markers);
+
+}  // namespace mocap::sim
