@@ -28,7 +28,7 @@ struct ImageFormationOptions {
   int supersampling = 6;          // sub-samples per pixel side for marker coverage (1 .. 16)
   double psf_sigma_px = 0.6;      // lens PSF, Gaussian sigma in pixels (0: none)
   double marker_level_dn = 220;   // DN of a pixel fully covered by a marker, before the PSF
-  double body_gain = 0.3;         // DN per GL shade level (skin and floor under the IR ring)
+  double body_gain = 0.06;        // DN per GL shade level (skin and floor faintly lit by the IR ring)
   double black_level_dn = 6;      // sensor offset, keeps noise from clipping at 0
   double read_noise_dn = 1.0;     // Gaussian read noise sigma
   double shot_noise_dn2_per_dn = 0.02;  // shot-noise variance per DN of signal

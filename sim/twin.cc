@@ -158,13 +158,14 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
       view.visible = centre_clear;
       view.visible_fraction = static_cast<float>(clear) / 9.0f;
     }
-    // Images of two visible markers that touch (within a pixel) are flagged merged.
+    // Two markers whose images come within 5 px, one of them at least partly visible, are
+    // both flagged merged: their blobs join through the PSF tails.
     for (size_t a = 0; a < markers.size(); ++a) {
       for (size_t b = a + 1; b < markers.size(); ++b) {
         MarkerView& va = out[c][a];
         MarkerView& vb = out[c][b];
-        if (!va.visible || !vb.visible) continue;
-        if ((va.pixel - vb.pixel).norm() < 0.5 * (va.diameter_px + vb.diameter_px) + 3.0) {
+        if (!va.in_view || !vb.in_view || (va.visible_fraction == 0 && vb.visible_fraction == 0)) continue;
+        if ((va.pixel - vb.pixel).norm() < 0.5 * (va.diameter_px + vb.diameter_px) + 5.0) {
           va.merged = vb.merged = true;
         }
       }

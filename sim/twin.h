@@ -37,7 +37,7 @@ struct MarkerView {
   bool in_view = false;         // centre projects inside the image, in front of the camera
   bool visible = false;         // in view and its centre's line of sight is clear
   float visible_fraction = 0;   // share of 9 sight lines (centre + 8 on the rim) that are clear
-  bool merged = false;          // its image touches another visible marker's image
+  bool merged = false;          // its image comes within 5 px of another (partly) visible one
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // true (distorted) pixel of the centre
   double depth_m = 0;           // along the optical axis
   double diameter_px = 0;       // projected diameter
