@@ -1,0 +1,3 @@
+add_executable(render_bench render_bench.cc)
+mocap_target_defaults(render_bench)
+target_link_libraries(render_bench PRIVATE mocap_capture benchmark::benchmark)

@@ -1,0 +1,119 @@
+#include "scenarios/scenario.h"
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/yaml_util.h"
+
+namespace mocap::scenarios {
+
+Scenario LoadScenario(const std::string& path) {
+  const YamlNode root = YamlNode::LoadFile(path);
+  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "sim", "render", "noise", "thresholds"});
+  Scenario s;
+  s.file = path;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  auto resolve = [&dir](const std::string& p) {
+    return std::filesystem::path(p).is_absolute() ? p : (dir / p).lexically_normal().string();
+  };
+  s.name = root["name"].AsString();
+  s.seed = static_cast<uint64_t>(root.Get("seed", int64_t{1}));
+
+  if (root.Has("rig")) {
+    const YamlNode r = root["rig"];
+    r.RequireKeys({"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim", "width", "height",
+                   "focal_px", "k1_per_px2", "fps"});
+    s.rig.cameras = r.Get("cameras", s.rig.cameras);
+    s.rig.radius_m = r.Get("radius_m", s.rig.radius_m);
+    s.rig.height_m = r.Get("height_m", s.rig.height_m);
+    s.rig.first_azimuth_deg = r.Get("first_azimuth_deg", s.rig.first_azimuth_deg);
+    if (r.Has("aim")) s.rig.aim = r["aim"].AsVector3();
+    s.rig.width = r.Get("width", s.rig.width);
+    s.rig.height = r.Get("height", s.rig.height);
+    s.rig.focal_px = r.Get("focal_px", s.rig.focal_px);
+    s.rig.k1_per_px2 = r.Get("k1_per_px2", s.rig.k1_per_px2);
+    s.rig.fps = r.Get("fps", s.rig.fps);
+    const std::string problem = s.rig.Validate();
+    if (!problem.empty()) r.Fail(problem);
+  }
+
+  const YamlNode subject = root["subject"];
+  subject.RequireKeys({"height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
+  s.subject_height_m = subject.Get("height_m", 1.70);
+  if (!(s.subject_height_m >= 1.0 && s.subject_height_m <= 2.5)) subject["height_m"].Fail("must be 1.0 .. 2.5 m");
+  s.models_dir = resolve(subject.Get("models_dir", "../models"));
+  s.marker_set = resolve(subject.Get("marker_set", "../models/markers.yaml"));
+  if (subject.Has("start_xy_m")) {
+    const std::vector<double> xy = subject["start_xy_m"].AsDoubles();
+    if (xy.size() != 2) subject["start_xy_m"].Fail("expected [x, y]");
+    s.start.position = {xy[0], xy[1]};
+    if (s.start.position.norm() > sim::kVolumeRadiusM) subject["start_xy_m"].Fail("outside the capture volume");
+  }
+  s.start.heading_rad = subject.Get("heading_deg", 0.0) * M_PI / 180;
+
+  for (const YamlNode& clip : root["motion"].Elements()) {
+    clip.RequireKeys({"type", "duration_s", "speed", "seed", "file", "bvh_scale"});
+    sim::ClipSpec c;
+    c.type = clip["type"].AsString();
+    c.duration_s = clip.Get("duration_s", c.type == "bvh" ? 0.0 : 2.0);
+    c.speed = clip.Get("speed", 1.0);
+    c.seed = static_cast<uint64_t>(clip.Get("seed", static_cast<int64_t>(s.seed)));
+    if (clip.Has("file")) c.file = resolve(clip["file"].AsString());
+    c.bvh_scale = clip.Get("bvh_scale", 0.0);
+    const auto types = sim::ProceduralClipTypes();
+    if (c.type != "bvh" && std::find(types.begin(), types.end(), c.type) == types.end()) {
+      std::string known;
+      for (const std::string& t : types) known += t + ", ";
+      clip["type"].Fail("unknown motion type '" + c.type + "' (known: " + known + "bvh)");
+    }
+    if (c.type != "bvh" && !(c.duration_s > 0 && c.duration_s <= 3600)) clip["duration_s"].Fail("must be in (0, 3600]");
+    if (!(c.speed > 0.05 && c.speed <= 5)) clip["speed"].Fail("must be in (0.05, 5]");
+    if (c.type == "bvh" && c.file.empty()) clip.Fail("a bvh clip needs 'file'");
+    s.motion.push_back(c);
+  }
+  if (s.motion.empty()) root["motion"].Fail("needs at least one clip");
+
+  capture::SimSourceOptions& o = s.source;
+  o.seed = s.seed;
+  o.twin.fps = s.rig.fps;
+  if (root.Has("sim")) {
+    const YamlNode sim = root["sim"];
+    sim.RequireKeys({"mode", "substeps"});
+    const std::string mode = sim.Get("mode", "physics");
+    const auto m = sim::SimModeFromName(mode);
+    if (!m) sim["mode"].Fail("expected physics or kinematic, got '" + mode + "'");
+    o.twin.mode = *m;
+    o.twin.substeps = sim.Get("substeps", o.twin.substeps);
+    if (o.twin.substeps < 1 || o.twin.substeps > 100) sim["substeps"].Fail("must be 1 .. 100");
+  }
+  if (root.Has("render")) {
+    const YamlNode r = root["render"];
+    r.RequireKeys({"backend", "supersampling", "psf_sigma_px", "exposure_s", "marker_level_dn", "body_gain"});
+    const std::string backend = r.Get("backend", "auto");
+    const auto b = sim::GlBackendFromName(backend);
+    if (!b) r["backend"].Fail("expected auto, egl or osmesa, got '" + backend + "'");
+    o.gl = *b;
+    o.image.supersampling = r.Get("supersampling", o.image.supersampling);
+    o.image.psf_sigma_px = r.Get("psf_sigma_px", o.image.psf_sigma_px);
+    o.image.marker_level_dn = r.Get("marker_level_dn", o.image.marker_level_dn);
+    o.image.body_gain = r.Get("body_gain", o.image.body_gain);
+    o.exposure_s = r.Get("exposure_s", o.exposure_s);
+    if (!(o.exposure_s >= 0 && o.exposure_s <= 1.0 / s.rig.fps)) r["exposure_s"].Fail("must be 0 .. one frame period");
+  }
+  if (root.Has("noise")) {
+    const YamlNode n = root["noise"];
+    n.RequireKeys({"enabled", "read_noise_dn", "shot_noise_dn2_per_dn", "black_level_dn"});
+    o.image.noise = n.Get("enabled", true);
+    o.image.read_noise_dn = n.Get("read_noise_dn", o.image.read_noise_dn);
+    o.image.shot_noise_dn2_per_dn = n.Get("shot_noise_dn2_per_dn", o.image.shot_noise_dn2_per_dn);
+    o.image.black_level_dn = n.Get("black_level_dn", o.image.black_level_dn);
+  }
+  const std::string problem = o.image.Validate();
+  if (!problem.empty()) root.Fail("render/noise: " + problem);
+  if (root.Has("thresholds")) {
+    for (const auto& [key, value] : root["thresholds"].Entries()) s.thresholds[key] = value.AsDouble();
+  }
+  return s;
+}
+
+}  // namespace mocap::scenarios

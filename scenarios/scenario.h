@@ -1,0 +1,33 @@
+#pragma once
+// Scenario files (YAML): the rig, the subject, the motion, the sensor, and the thresholds a
+// run must meet. Every key is documented in scenarios/README.md; unknown keys and bad values
+// are InputErrors naming file, line and key.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "capture/sim_source.h"
+#include "sim/motion.h"
+#include "sim/studio.h"
+
+namespace mocap::scenarios {
+
+struct Scenario {
+  std::string file;               // where it was read from
+  std::string name;
+  uint64_t seed = 1;
+  sim::RingRigOptions rig;
+  double subject_height_m = 1.70;
+  std::string models_dir;         // absolute or relative to the working directory
+  std::string marker_set;         // path of the marker-set file
+  sim::StartPlacement start;
+  std::vector<sim::ClipSpec> motion;
+  capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
+  std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
+};
+
+// Reads a scenario; paths inside it are relative to the scenario file's folder.
+Scenario LoadScenario(const std::string& path);
+
+}  // namespace mocap::scenarios

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The README's second command (and CI's): install what is missing, build, run every test:
+# the release build's whole suite, then the unit tests again under ASan + UBSan.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+jobs="$(nproc)"
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
+cmake --build build -j"$jobs"
+(cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
+# Sanitizers: unit tests only (the render tests run llvmpipe, which ASan slows tenfold).
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMOCAP_SANITIZE=ON -DMOCAP_BUILD_BENCH=OFF
+cmake --build build-asan -j"$jobs"
+(cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest -j"$jobs" -L unit --output-on-failure --timeout 900)
