@@ -68,6 +68,21 @@ class SimSource::Worker {
   std::thread thread_;
 };
 
+// Exact sight lines through the twin's state: everything but marker spheres.
+class SimSource::RayOracle : public sim::OcclusionOracle {
+ public:
+  RayOracle(const mjModel* m, const mjData* d) : m_(m), d_(d) {}
+  double FirstHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const override {
+    mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1};
+    int geom = -1;
+    return mj_ray(m_, d_, origin.data(), dir.data(), groups, 1, -1, &geom);
+  }
+
+ private:
+  const mjModel* m_;
+  const mjData* d_;
+};
+
 SimSource::SimSource(const sim::HumanoidModel& model, std::unique_ptr<sim::Motion> motion,
                      const recon::Rig& rig, const SimSourceOptions& options)
     : rig_(rig), options_(options), twin_(model, std::move(motion), rig, options.twin) {
@@ -80,6 +95,7 @@ SimSource::SimSource(const sim::HumanoidModel& model, std::unique_ptr<sim::Motio
   renderer_ = std::make_unique<sim::SceneRenderer>(model.model(), options.gl, max_w, max_h);
   views_.resize(rig.cameras.size());
   worker_ = std::make_unique<Worker>();
+  oracle_ = std::make_unique<RayOracle>(model.model(), twin_.data());
 }
 
 SimSource::~SimSource() {
@@ -122,7 +138,7 @@ std::optional<FrameSet> SimSource::Next() {
     worker_->Submit([this, c, &frame, &exposures] {
       formers_[c].Form(views_[c], exposures,
                        sim::FrameNoiseSeed(options_.seed, frame.frame_id, static_cast<int>(c)),
-                       &frame.image);
+                       &frame.image, oracle_.get());
     });
   }
   worker_->Wait();

@@ -41,6 +41,7 @@ class SimSource : public FrameSource {
 
  private:
   class Worker;
+  class RayOracle;
   const recon::Rig& rig_;
   SimSourceOptions options_;
   sim::Twin twin_;
@@ -48,6 +49,7 @@ class SimSource : public FrameSource {
   std::vector<sim::ImageFormer> formers_;
   std::vector<sim::GlView> views_;
   std::unique_ptr<Worker> worker_;
+  std::unique_ptr<RayOracle> oracle_;
   sim::GroundTruthFrame truth_;
   bool started_ = false;
 };

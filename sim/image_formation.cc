@@ -94,7 +94,8 @@ ImageFormer::ImageFormer(const recon::RigCamera& camera, const ImageFormationOpt
   }
 }
 
-void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, std::vector<float>* signal) const {
+void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, const OcclusionOracle* oracle,
+                            std::vector<float>* signal) const {
   const recon::Camera& cam = camera_.intrinsics;
   const int w = cam.width, h = cam.height;
   const Eigen::Vector3d c0 = camera_.cam_from_world * m.start;
@@ -127,22 +128,47 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, std::vect
   const double seg2 = std::max(seg.squaredNorm(), 1e-12);
   const double reach = radius_px + 0.75;  // a pixel further than this from the sweep is dark
 
+  auto gl_depth = [&gl](const Eigen::Vector2d& ray) {
+    int gi, gj;
+    return gl.PixelOf(ray.x(), ray.y(), &gi, &gj) ? gl.depth_m[static_cast<size_t>(gj) * gl.width + gi]
+                                                  : GlView::kFarM;
+  };
+  const Eigen::Matrix3d world_from_cam = camera_.cam_from_world.rotation.conjugate().toRotationMatrix();
+  const Eigen::Vector3d eye = camera_.CenterInWorld();
+  const double z_front = std::min(c0.z(), c1.z()) - r, z_back = std::max(c0.z(), c1.z()) + r;
   std::vector<float> cover(static_cast<size_t>(pw) * ph, 0.0f);
   for (int v = v_lo; v <= v_hi; ++v) {
     for (int u = u_lo; u <= u_hi; ++u) {
       const Eigen::Vector2d q(u, v);
       const double a = std::clamp((q - p0).dot(seg) / seg2, 0.0, 1.0);
       if ((q - (p0 + a * seg)).norm() > reach) continue;
+      // An occluding edge near this pixel (GL depth in front of the marker at some of its
+      // corners or neighbours, not at all): resolve it with exact rays.
+      bool exact = false;
+      if (oracle != nullptr) {
+        int in_front = 0, samples = 0;
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const float z = gl_depth(recon::CamFromImg(cam, Eigen::Vector2d(u + 0.75 * dx, v + 0.75 * dy)));
+            in_front += z < z_front ? 1 : 0;
+            ++samples;
+            if (z >= z_front && z <= z_back) exact = true;  // a surface at the marker's depth
+          }
+        }
+        exact = exact || (in_front > 0 && in_front < samples);
+      }
       float acc = 0;
       for (int sy = 0; sy < S; ++sy) {
         for (int sx = 0; sx < S; ++sx) {
           const Eigen::Vector2d sub(u + (sx + 0.5) / S - 0.5, v + (sy + 0.5) / S - 0.5);
           const Eigen::Vector2d ray = recon::CamFromImg(cam, sub);
           const Eigen::Vector3d d(ray.x(), ray.y(), 1.0);
-          int gi, gj;
-          const float occluder = gl.PixelOf(ray.x(), ray.y(), &gi, &gj)
-                                     ? gl.depth_m[static_cast<size_t>(gj) * gl.width + gi]
-                                     : GlView::kFarM;
+          double occluder = gl_depth(ray);
+          if (exact) {
+            const Eigen::Vector3d dir_world = (world_from_cam * d).normalized();
+            const double hit = oracle->FirstHit(eye, dir_world);
+            occluder = hit < 0 ? GlView::kFarM : hit / d.norm();  // as depth along the axis
+          }
           const double dd = d.squaredNorm();
           for (const Eigen::Vector3d& c : centres) {
             const double b = d.dot(c);
@@ -185,7 +211,7 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, std::vect
 }
 
 void ImageFormer::Form(const GlView& gl, const std::vector<MarkerExposure>& markers,
-                       uint64_t noise_seed, Image* out) const {
+                       uint64_t noise_seed, Image* out, const OcclusionOracle* oracle) const {
   MOCAP_CHECK(gl.width == geometry_.width && gl.height == geometry_.height);
   const int w = camera_.intrinsics.width, h = camera_.intrinsics.height;
   const size_t n = static_cast<size_t>(w) * h;
@@ -195,7 +221,7 @@ void ImageFormer::Form(const GlView& gl, const std::vector<MarkerExposure>& mark
     const int32_t g = background_index_[i];
     signal[i] = g >= 0 ? body_gain * gl.shade[g] : 0.0f;
   }
-  for (const MarkerExposure& m : markers) AddMarker(gl, m, &signal);
+  for (const MarkerExposure& m : markers) AddMarker(gl, m, oracle, &signal);
 
   out->width = w;
   out->height = h;

@@ -45,16 +45,28 @@ struct MarkerExposure {
   double radius_m = 0.0125;
 };
 
+// Exact line-of-sight queries against the scene (the twin answers them with mj_ray). Used where
+// the GL depth has an occluding edge inside a marker's footprint: pixel-resolution depth would
+// otherwise misplace that edge by up to half a pixel.
+class OcclusionOracle {
+ public:
+  virtual ~OcclusionOracle() = default;
+  // Distance to the first surface along the unit ray from `origin`, or a negative number.
+  virtual double FirstHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir) const = 0;
+};
+
 // Forms images for one camera; holds its distortion resampling table.
 class ImageFormer {
  public:
   ImageFormer(const recon::RigCamera& camera, const ImageFormationOptions& options);
   // Writes the Mono8 image of one exposure. `gl` is this camera's GL view at mid-exposure.
+  // `oracle` (optional) refines occluding edges inside markers with exact rays.
   void Form(const GlView& gl, const std::vector<MarkerExposure>& markers, uint64_t noise_seed,
-            Image* out) const;
+            Image* out, const OcclusionOracle* oracle = nullptr) const;
 
  private:
-  void AddMarker(const GlView& gl, const MarkerExposure& m, std::vector<float>* signal) const;
+  void AddMarker(const GlView& gl, const MarkerExposure& m, const OcclusionOracle* oracle,
+                 std::vector<float>* signal) const;
   recon::RigCamera camera_;
   ImageFormationOptions options_;
   GlView geometry_;
