@@ -9,24 +9,11 @@
 #include "capture/blob_detector.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
+#include "capture/sim_source_test_support.h"
 
 namespace mocap::capture {
 namespace {
 
-struct Fixture {
-  std::unique_ptr<sim::HumanoidModel> model = sim::StandardModel();
-  recon::Rig rig = sim::MakeRingRig({});
-  std::unique_ptr<SimSource> source;
-
-  Fixture(std::vector<sim::ClipSpec> clips, bool noise, double start_s, double body_gain = 0.06) {
-    SimSourceOptions o;
-    o.image.noise = noise;
-    o.image.body_gain = body_gain;
-    o.start_time_s = start_s;
-    source = std::make_unique<SimSource>(
-        *model, sim::MakeMotionSequence(model->model(), clips, {}), rig, o);
-  }
-};
 
 // Light of one marker: sum of (value - black) over a window round its true pixel, as a share of
 // what the whole sphere would give (level x projected disk area; the PSF keeps the total).
@@ -49,7 +36,7 @@ double LitShare(const Image& img, const sim::MarkerView& v, const sim::ImageForm
 // at least 99.9% of (frame, camera, marker) cases whose image does not touch another marker's.
 TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
   // The faint body is switched off so that a marker's light can be measured by summing a window.
-  Fixture f({{"walk", 1.0, 1.0, 3}, {"reach_across", 2.0, 1.2, 3}}, /*noise=*/false, 1.2, /*body_gain=*/0);
+  SimFixture f({{"walk", 1.0, 1.0, 3}, {"reach_across", 2.0, 1.2, 3}}, /*noise=*/false, 1.2, /*body_gain=*/0);
   const sim::ImageFormationOptions image_options;
   int frames = 0, accurate_cases = 0, hidden_cases = 0, agree = 0, cases = 0;
   double worst_error = 0, sum_sq = 0;

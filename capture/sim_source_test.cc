@@ -7,31 +7,18 @@
 #include "capture/blob_detector.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
+#include "capture/sim_source_test_support.h"
 
 namespace mocap::capture {
 namespace {
 
-struct Fixture {
-  std::unique_ptr<sim::HumanoidModel> model = sim::StandardModel();
-  recon::Rig rig = sim::MakeRingRig({});
-  std::unique_ptr<SimSource> source;
-
-  Fixture(std::vector<sim::ClipSpec> clips, bool noise, double start_s, double body_gain = 0.06) {
-    SimSourceOptions o;
-    o.image.noise = noise;
-    o.image.body_gain = body_gain;
-    o.start_time_s = start_s;
-    source = std::make_unique<SimSource>(
-        *model, sim::MakeMotionSequence(model->model(), clips, {}), rig, o);
-  }
-};
 
 // Same scenario and seed: byte-identical frames (threading does not leak into the images);
 // another seed: other noise.
 TEST(SimSource, SameSeedGivesByteIdenticalFrames) {
   std::vector<std::vector<Image>> runs;
   for (int run = 0; run < 2; ++run) {
-    Fixture f({{"jumping_jacks", 1.0, 1.0, 2}}, /*noise=*/true, 1.1);
+    SimFixture f({{"jumping_jacks", 1.0, 1.0, 2}}, /*noise=*/true, 1.1);
     runs.emplace_back();
     for (int i = 0; i < 12; ++i) {
       std::optional<FrameSet> set = f.source->Next();
