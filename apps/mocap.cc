@@ -80,9 +80,8 @@ int Info(const std::string& scenario_path) {
 }
 
 // Simulates and renders the scenario, writing frames and truth into `out`. Returns metrics.
-nlohmann::json Simulate(const std::string& scenario_path, const std::string& out, const std::string& gl,
+nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl,
                         int64_t max_frames, bool write_frames) {
-  Loaded l = Load(scenario_path);
   scenarios::Scenario& s = l.scenario;
   if (!gl.empty()) {
     const auto b = sim::GlBackendFromName(gl);
@@ -216,7 +215,8 @@ int main(int argc, char** argv) {
   try {
     if (info->parsed()) return Info(scenario);
     const bool is_run = run->parsed();
-    nlohmann::json metrics = Simulate(scenario, out, gl, max_frames, /*write_frames=*/!is_run);
+    Loaded loaded = Load(scenario);
+    nlohmann::json metrics = Simulate(loaded, out, gl, max_frames, /*write_frames=*/!is_run);
     WriteMetrics(metrics, out);
     std::printf("%-28s %s\n", "scenario", metrics["scenario"].get<std::string>().c_str());
     std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),
@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "mocap: interrupted; wrote what was done\n");
       return 1;
     }
-    if (is_run && CheckThresholds(scenarios::LoadScenario(scenario), metrics) > 0) return 3;
+    if (is_run && CheckThresholds(loaded.scenario, metrics) > 0) return 3;
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "mocap: %s\n", e.what());

@@ -20,6 +20,15 @@ Scene& GetScene() {
   return scene;
 }
 
+// A twin about a quarter of a second into walking (past the start pose).
+std::unique_ptr<sim::Twin> WalkingTwin(const Scene& s) {
+  auto twin = std::make_unique<sim::Twin>(
+      *s.model, sim::MakeMotionSequence(s.model->model(), {{"walk", 600.0, 1.0, 1}}, {}), s.rig,
+      sim::TwinOptions{});
+  for (int i = 0; i < 330; ++i) twin->Advance();
+  return twin;
+}
+
 void BM_SimSourceFrameSets(benchmark::State& state) {
   Scene& s = GetScene();
   capture::SimSourceOptions o;
@@ -35,8 +44,8 @@ BENCHMARK(BM_SimSourceFrameSets)->Arg(0)->Arg(1)->ArgName("truth_views")->Unit(b
 
 void BM_GlPassOnly(benchmark::State& state) {
   Scene& s = GetScene();
-  sim::Twin twin(*s.model, sim::MakeMotionSequence(s.model->model(), {{"walk", 600.0, 1.0, 1}}, {}), s.rig, {});
-  for (int i = 0; i < 330; ++i) twin.Advance();
+  const std::unique_ptr<sim::Twin> twin_ptr = WalkingTwin(s);
+  sim::Twin& twin = *twin_ptr;
   sim::SceneRenderer renderer(s.model->model(), sim::GlBackend::kAuto, 512, 512);
   sim::GlView view;
   size_t c = 0;
@@ -47,8 +56,8 @@ BENCHMARK(BM_GlPassOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ImageFormationOnly(benchmark::State& state) {
   Scene& s = GetScene();
-  sim::Twin twin(*s.model, sim::MakeMotionSequence(s.model->model(), {{"walk", 600.0, 1.0, 1}}, {}), s.rig, {});
-  for (int i = 0; i < 330; ++i) twin.Advance();
+  const std::unique_ptr<sim::Twin> twin_ptr = WalkingTwin(s);
+  sim::Twin& twin = *twin_ptr;
   sim::SceneRenderer renderer(s.model->model(), sim::GlBackend::kAuto, 512, 512);
   sim::GlView view;
   renderer.Render(twin.data(), s.rig.cameras[0], &view);
@@ -68,8 +77,8 @@ BENCHMARK(BM_ImageFormationOnly)->Arg(4)->Arg(6)->Arg(8)->ArgName("supersampling
 
 void BM_GroundTruthRays(benchmark::State& state) {
   Scene& s = GetScene();
-  sim::Twin twin(*s.model, sim::MakeMotionSequence(s.model->model(), {{"walk", 600.0, 1.0, 1}}, {}), s.rig, {});
-  for (int i = 0; i < 330; ++i) twin.Advance();
+  const std::unique_ptr<sim::Twin> twin_ptr = WalkingTwin(s);
+  sim::Twin& twin = *twin_ptr;
   const sim::GroundTruthFrame t = twin.Truth(false);
   for (auto _ : state) benchmark::DoNotOptimize(sim::ObserveMarkers(*s.model, twin.data(), s.rig, t.marker_world));
 }

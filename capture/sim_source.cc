@@ -73,9 +73,7 @@ class SimSource::RayOracle : public sim::OcclusionOracle {
  public:
   RayOracle(const mjModel* m, const mjData* d) : m_(m), d_(d) {}
   double FirstHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const override {
-    mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1};
-    int geom = -1;
-    return mj_ray(m_, d_, origin.data(), dir.data(), groups, 1, -1, &geom);
+    return sim::FirstSurfaceHit(m_, d_, origin, dir);
   }
 
  private:

@@ -29,6 +29,9 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
   target_prev_.resize(m->nq);
   target_next_.resize(m->nq);
   scratch_.resize(m->nv);
+  vel_target_.resize(m->nv);
+  qacc_.resize(m->nv);
+  tau_.resize(m->nv);
   // Both modes start exactly on the motion, at rest.
   SetKinematic(0.0);
   if (options_.mode == SimMode::kPhysics) {
@@ -64,8 +67,10 @@ void Twin::PhysicsStep(double t) {
   const double w = 2 * M_PI * options_.servo_hz;
   const double kp = w * w, kd = 2 * w;
   std::vector<double>& err = scratch_;
+  std::vector<double>& vel_target = vel_target_;
+  std::vector<double>& qacc = qacc_;
+  std::vector<double>& tau = tau_;
   mj_differentiatePos(m, err.data(), 1.0, data_->qpos, target_.data());
-  std::vector<double> vel_target(m->nv), qacc(m->nv), tau(m->nv);
   mj_differentiatePos(m, vel_target.data(), dt, target_prev_.data(), target_.data());
   for (int i = 0; i < m->nv; ++i) qacc[i] = kp * err[i] + kd * (vel_target[i] - data_->qvel[i]);
   for (int i = 0; i < 6; ++i) qacc[i] = 0;  // the free root is the weld's job
@@ -109,13 +114,19 @@ GroundTruthFrame Twin::Truth(bool with_views) const {
   return truth;
 }
 
+double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Vector3d& origin,
+                       const Eigen::Vector3d& unit_dir) {
+  static_assert(kMarkerGeomGroup == 3);
+  mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1};  // everything but marker spheres
+  int geom = -1;
+  return mj_ray(model, data, origin.data(), unit_dir.data(), groups, 1, -1, &geom);
+}
+
 std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, const mjData* data,
                                                     const recon::Rig& rig,
                                                     const std::vector<Eigen::Vector3d>& markers) {
   const mjModel* m = model.model();
   const double r = model.marker_radius();
-  mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1};  // everything but marker spheres
-  static_assert(kMarkerGeomGroup == 3);
   std::vector<std::vector<MarkerView>> out(rig.cameras.size());
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const recon::RigCamera& cam = rig.cameras[c];
@@ -149,8 +160,7 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
         const Eigen::Vector3d dir = target - eye;
         const double dist = dir.norm();
         const Eigen::Vector3d unit = dir / dist;
-        int geom = -1;
-        const double hit = mj_ray(m, data, eye.data(), unit.data(), groups, 1, -1, &geom);
+        const double hit = FirstSurfaceHit(m, data, eye, unit);
         const bool ok = hit < 0 || hit > dist - r;
         clear += ok ? 1 : 0;
         if (s == 0) centre_clear = ok;

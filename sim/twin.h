@@ -87,8 +87,14 @@ class Twin {
   mjData* data_ = nullptr;
   int64_t num_frames_ = 0;
   int64_t frame_id_ = 0;
-  std::vector<double> target_, target_prev_, target_next_, scratch_;
+  std::vector<double> target_, target_prev_, target_next_;
+  std::vector<double> scratch_, vel_target_, qacc_, tau_;  // (nv) servo work space
 };
+
+// Distance along the unit ray to the first surface a camera sees (everything but marker
+// spheres), or a negative number when nothing is hit. The one definition of "hidden".
+double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Vector3d& origin,
+                       const Eigen::Vector3d& unit_dir);
 
 // Line-of-sight visibility of every marker from every camera (mj_ray against everything except
 // marker spheres). `data` must hold the kinematics of the frame.
