@@ -1,7 +1,6 @@
 #include "capture/sim_source.h"
 
-// An open target of the foundation issue (labelled "target" in ctest, outside the CI run until it
-// holds): see the README's "Open targets".
+// The foundation issue's acceptance test of the render against the ground truth.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -15,9 +14,28 @@ namespace mocap::capture {
 namespace {
 
 
+// Image area in pixels of a whole sphere of radius r at `p_world`: its cone of half-angle
+// asin(r/D) meets the image plane in an ellipse of area pi (r/z)^2 / cos(theta) (normalized
+// units; theta off the optical axis), scaled by the lens mapping's Jacobian there.
+double SphereImageArea(const recon::RigCamera& cam, const Eigen::Vector3d& p_world, double r) {
+  const Eigen::Vector3d p = cam.cam_from_world * p_world;
+  const double cos_theta = p.z() / p.norm();
+  const double normalized_area = M_PI * (r / p.z()) * (r / p.z()) / cos_theta;
+  const double h = 1e-4;
+  const Eigen::Vector2d x(p.x() / p.z(), p.y() / p.z());
+  auto img = [&](double dx, double dy) {
+    return recon::ImgFromCam(cam.intrinsics, Eigen::Vector3d(x.x() + dx, x.y() + dy, 1.0));
+  };
+  Eigen::Matrix2d jac;
+  jac.col(0) = (img(h, 0) - img(-h, 0)) / (2 * h);
+  jac.col(1) = (img(0, h) - img(0, -h)) / (2 * h);
+  return normalized_area * std::abs(jac.determinant());
+}
+
 // Light of one marker: sum of (value - black) over a window round its true pixel, as a share of
-// what the whole sphere would give (level x projected disk area; the PSF keeps the total).
-double LitShare(const Image& img, const sim::MarkerView& v, const sim::ImageFormationOptions& o) {
+// what the whole sphere would give (level x its image area; the PSF keeps the total).
+double LitShare(const Image& img, const sim::MarkerView& v, const sim::ImageFormationOptions& o,
+                double full_area_px) {
   const int half = static_cast<int>(std::ceil(v.diameter_px / 2)) + 2;
   const int u0 = static_cast<int>(std::round(v.pixel.x())), v0 = static_cast<int>(std::round(v.pixel.y()));
   double flux = 0;
@@ -26,8 +44,7 @@ double LitShare(const Image& img, const sim::MarkerView& v, const sim::ImageForm
       flux += img.at(x, y) - o.black_level_dn;
     }
   }
-  const double full = o.marker_level_dn * M_PI * v.diameter_px * v.diameter_px / 4;
-  return flux / full;
+  return flux / (o.marker_level_dn * full_area_px);
 }
 
 // With noise off, over 300 frames of walking and reaching across (the body hides markers from
@@ -52,14 +69,17 @@ TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
       for (const sim::MarkerView& v : views) {
         if (!v.in_view || v.merged) continue;
         ++cases;
-        const bool lit = LitShare(frame.image, v, image_options) > 0.5;
+        const size_t k = static_cast<size_t>(&v - views.data());
+        const double area = SphereImageArea(f.rig.cameras[frame.camera], truth.marker_world[k],
+                                            f.model->marker_radius());
+        const bool lit = LitShare(frame.image, v, image_options, area) > 0.5;
         agree += lit == v.visible ? 1 : 0;
         if (lit != v.visible) ++disagree_by_fraction[static_cast<int>(std::round(v.visible_fraction * 9))];
-        if (lit != v.visible && v.visible_fraction == 0 && disagree_by_fraction[0] < 4) {
+        if (lit != v.visible && cases - agree < 25) {
           std::printf("disagree frame %lld cam %d marker %d: visible %d fraction %.2f lit %.2f\n",
                       static_cast<long long>(truth.frame_id), frame.camera,
                       static_cast<int>(&v - views.data()), v.visible, v.visible_fraction,
-                      LitShare(frame.image, v, image_options));
+                      LitShare(frame.image, v, image_options, area));
         }
         const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
         if (v.visible_fraction == 1.0f && !v.merged && inside) {
@@ -90,7 +110,13 @@ TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
           }
           if (other_near) continue;
           for (const Blob& b : blobs) {
-            if ((b.centroid - v.pixel).norm() < v.diameter_px / 2 + 1) ++hidden_with_light;
+            if ((b.centroid - v.pixel).norm() < v.diameter_px / 2 + 1) {
+              ++hidden_with_light;
+              std::printf("light at hidden marker: frame %lld cam %d marker %d truth %.2f %.2f blob %.2f %.2f area %d peak %d\n",
+                          static_cast<long long>(truth.frame_id), frame.camera,
+                          static_cast<int>(&v - views.data()), v.pixel.x(), v.pixel.y(), b.centroid.x(),
+                          b.centroid.y(), b.area_px, b.peak);
+            }
           }
         }
       }

@@ -124,8 +124,11 @@ std::optional<FrameSet> SimSource::Next() {
     exposures[k].end = truth_.marker_world[k] + truth_.marker_velocity[k] * half;
     exposures[k].radius_m = twin_.model().marker_radius();
   }
+  // The visibility truth (ray casting) overlaps the GL pass; both only read the state.
   if (options_.ground_truth_views) {
-    truth_.views = sim::ObserveMarkers(twin_.model(), twin_.data(), rig_, truth_.marker_world);
+    worker_->Submit([this] {
+      truth_.views = sim::ObserveMarkers(twin_.model(), twin_.data(), rig_, truth_.marker_world);
+    });
   }
   for (size_t c = 0; c < rig_.cameras.size(); ++c) {
     renderer_->Render(twin_.data(), rig_.cameras[c], &views_[c]);

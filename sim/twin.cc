@@ -7,6 +7,16 @@
 #include "sim/mujoco_util.h"
 
 namespace mocap::sim {
+namespace {
+
+// Sight lines per (camera, marker) for the visibility truth.
+constexpr int kSightLines = 37;
+// ... and for partly hidden markers, whose flag depends on the share being above one half.
+constexpr int kFineSightLines = 400;
+// Lines on the rim that check a marker the coarse lines call wholly visible or hidden.
+constexpr int kRimSightLines = 48;
+
+}  // namespace
 
 std::optional<SimMode> SimModeFromName(const std::string& name) {
   if (name == "physics") return SimMode::kPhysics;
@@ -115,11 +125,13 @@ GroundTruthFrame Twin::Truth(bool with_views) const {
 }
 
 double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Vector3d& origin,
-                       const Eigen::Vector3d& unit_dir) {
+                       const Eigen::Vector3d& unit_dir, int* geom) {
   static_assert(kMarkerGeomGroup == 3);
   mjtByte groups[mjNGROUP] = {1, 1, 1, 0, 1, 1};  // everything but marker spheres
-  int geom = -1;
-  return mj_ray(model, data, origin.data(), unit_dir.data(), groups, 1, -1, &geom);
+  int hit_geom = -1;
+  const double hit = mj_ray(model, data, origin.data(), unit_dir.data(), groups, 1, -1, &hit_geom);
+  if (geom != nullptr) *geom = hit_geom;
+  return hit;
 }
 
 std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, const mjData* data,
@@ -144,29 +156,56 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
       view.in_view = view.pixel.x() >= 0 && view.pixel.y() >= 0 && view.pixel.x() <= w - 1 &&
                      view.pixel.y() <= h - 1;
       if (!view.in_view) continue;
-      // Sight lines to the centre and to 8 points on the rim the camera sees (0.9 r out,
-      // perpendicular to the line of sight); each is clear when nothing is hit before the sphere.
-      const Eigen::Vector3d axis = (markers[k] - eye).normalized();
+      // Sight lines to kSightLines points spread evenly over the disk the camera sees (a
+      // sunflower pattern, equal area per line); a line is clear when nothing is hit before it
+      // enters the sphere (2 mm tolerance, as in image formation).
+      const Eigen::Vector3d to_centre = markers[k] - eye;
+      const Eigen::Vector3d axis = to_centre.normalized();
       const Eigen::Vector3d e1 = axis.cross(world_from_cam.col(1)).normalized();
       const Eigen::Vector3d e2 = axis.cross(e1);
-      int clear = 0;
-      bool centre_clear = false;
-      for (int s = 0; s < 9; ++s) {
-        Eigen::Vector3d target = markers[k];
-        if (s > 0) {
-          const double a = (s - 1) * M_PI / 4;
-          target += 0.9 * r * (std::cos(a) * e1 + std::sin(a) * e2);
+      // Occluders met by the coarse lines: two or more may leave a gap between them.
+      int first_occluder = -1;
+      bool several_occluders = false;
+      auto clear = [&](const Eigen::Vector3d& offset) {
+        const Eigen::Vector3d unit = (to_centre + offset).normalized();
+        const double b = unit.dot(to_centre);
+        const double entry = b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
+        int geom = -1;
+        const double hit = FirstSurfaceHit(m, data, eye, unit, &geom);
+        const bool is_clear = hit < 0 || hit > entry - 0.002;
+        if (!is_clear) {
+          if (first_occluder < 0) first_occluder = geom;
+          several_occluders = several_occluders || geom != first_occluder;
         }
-        const Eigen::Vector3d dir = target - eye;
-        const double dist = dir.norm();
-        const Eigen::Vector3d unit = dir / dist;
-        const double hit = FirstSurfaceHit(m, data, eye, unit);
-        const bool ok = hit < 0 || hit > dist - r;
-        clear += ok ? 1 : 0;
-        if (s == 0) centre_clear = ok;
+        return is_clear;
+      };
+      // Share of `lines` sight lines, evenly spread over the disk (sunflower pattern).
+      auto disk_share = [&](int lines) {
+        int n = 0;
+        for (int s = 0; s < lines; ++s) {
+          const double rho = r * std::sqrt((s + 0.5) / lines);
+          const double angle = s * 2.39996322972865332;  // the golden angle
+          n += clear(rho * (std::cos(angle) * e1 + std::sin(angle) * e2)) ? 1 : 0;
+        }
+        return static_cast<float>(n) / lines;
+      };
+      // Share of sight lines on a ring just inside the rim, where slivers show first.
+      auto rim_share = [&]() {
+        int n = 0;
+        for (int s = 0; s < kRimSightLines; ++s) {
+          const double angle = 2 * M_PI * s / kRimSightLines;
+          n += clear(0.97 * r * (std::cos(angle) * e1 + std::sin(angle) * e2)) ? 1 : 0;
+        }
+        return static_cast<float>(n) / kRimSightLines;
+      };
+      view.visible_fraction = disk_share(kSightLines);
+      // Partly hidden, a sliver at the rim, or hidden by several surfaces that may leave a gap
+      // between them narrower than the coarse lines' spacing: measure finer.
+      const bool whole = view.visible_fraction == 0.0f || view.visible_fraction == 1.0f;
+      if (!whole || several_occluders || rim_share() != view.visible_fraction) {
+        view.visible_fraction = disk_share(kFineSightLines);
       }
-      view.visible = centre_clear;
-      view.visible_fraction = static_cast<float>(clear) / 9.0f;
+      view.visible = view.visible_fraction >= 0.5f;
     }
     // Two markers whose images come within 5 px, one of them at least partly visible, are
     // both flagged merged: their blobs join through the PSF tails.

@@ -35,8 +35,9 @@ struct TwinOptions {
 // What one camera sees of one marker, by geometry (not by image processing).
 struct MarkerView {
   bool in_view = false;         // centre projects inside the image, in front of the camera
-  bool visible = false;         // in view and its centre's line of sight is clear
-  float visible_fraction = 0;   // share of 9 sight lines (centre + 8 on the rim) that are clear
+  bool visible = false;         // in view and at least half of its disk is in clear sight
+  float visible_fraction = 0;   // share of its disk in clear sight (37 equal-area sight lines,
+                                // 400 when partly hidden)
   bool merged = false;          // its image comes within 5 px of another (partly) visible one
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // true (distorted) pixel of the centre
   double depth_m = 0;           // along the optical axis
@@ -93,8 +94,9 @@ class Twin {
 
 // Distance along the unit ray to the first surface a camera sees (everything but marker
 // spheres), or a negative number when nothing is hit. The one definition of "hidden".
+// `geom` (optional) receives the id of the geom hit, -1 for none.
 double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Vector3d& origin,
-                       const Eigen::Vector3d& unit_dir);
+                       const Eigen::Vector3d& unit_dir, int* geom = nullptr);
 
 // Line-of-sight visibility of every marker from every camera (mj_ray against everything except
 // marker spheres). `data` must hold the kinematics of the frame.
