@@ -44,24 +44,25 @@ BENCHMARK(BM_SimSourceFrameSets)->Arg(0)->Arg(1)->ArgName("truth_views")->Unit(b
 
 void BM_GlPassOnly(benchmark::State& state) {
   Scene& s = GetScene();
-  const std::unique_ptr<sim::Twin> twin_ptr = WalkingTwin(s);
-  sim::Twin& twin = *twin_ptr;
-  sim::SceneRenderer renderer(s.model->model(), sim::GlBackend::kAuto, 512, 512);
-  sim::GlView view;
-  size_t c = 0;
-  for (auto _ : state) renderer.Render(twin.data(), s.rig.cameras[c++ % s.rig.cameras.size()], &view);
-  state.counters["camera_frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  const std::unique_ptr<sim::Twin> twin = WalkingTwin(s);
+  const double scale = static_cast<double>(state.range(0)) / 100;
+  sim::SceneRenderer renderer(s.model->model(), sim::GlBackend::kAuto, s.rig, scale);
+  std::vector<sim::GlView> views;
+  for (auto _ : state) renderer.RenderAll(twin->data(), &views);
+  state.counters["camera_frames_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * s.rig.cameras.size()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_GlPassOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GlPassOnly)->Arg(40)->Arg(100)->ArgName("gl_scale_pct")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ImageFormationOnly(benchmark::State& state) {
   Scene& s = GetScene();
   const std::unique_ptr<sim::Twin> twin_ptr = WalkingTwin(s);
   sim::Twin& twin = *twin_ptr;
-  sim::SceneRenderer renderer(s.model->model(), sim::GlBackend::kAuto, 512, 512);
-  sim::GlView view;
-  renderer.Render(twin.data(), s.rig.cameras[0], &view);
   sim::ImageFormationOptions io;
+  sim::SceneRenderer renderer(s.model->model(), sim::GlBackend::kAuto, s.rig, io.gl_scale);
+  std::vector<sim::GlView> views;
+  renderer.RenderAll(twin.data(), &views);
+  const sim::GlView& view = views[0];
   io.supersampling = static_cast<int>(state.range(0));
   sim::ImageFormer former(s.rig.cameras[0], io);
   const sim::GroundTruthFrame t = twin.Truth(false);

@@ -1,7 +1,8 @@
 #pragma once
 // SimSource: the twin as a camera backend. Steps the twin, renders every camera through the
 // headless GL pass, forms the sensor images, and keeps the ground truth of the last frame set.
-// Image formation for one camera runs on a worker thread while GL renders the next.
+// Pipelined: the GL pass of the next frame set (this thread) overlaps image formation and the
+// visibility truth of the current one (a worker thread).
 
 #include <memory>
 #include <thread>
@@ -36,22 +37,29 @@ class SimSource : public FrameSource {
   // Ground truth of the frame set last returned by Next().
   const sim::GroundTruthFrame& truth() const { return truth_; }
   int64_t num_frames() const { return twin_.num_frames(); }
+  // The twin; it runs one frame ahead of the last set returned (the pipeline).
   const sim::Twin& twin() const { return twin_; }
   std::string gl_description() const { return renderer_->description(); }
 
  private:
   class Worker;
   class RayOracle;
+  struct Slot;
+  // Steps the twin to the next frame and runs its GL pass into `slot`; false at the end.
+  bool Prepare(Slot* slot);
+  // Queues image formation and truth of `slot` on the worker.
+  void Launch(Slot* slot);
   const recon::Rig& rig_;
   SimSourceOptions options_;
   sim::Twin twin_;
   std::unique_ptr<sim::SceneRenderer> renderer_;
   std::vector<sim::ImageFormer> formers_;
-  std::vector<sim::GlView> views_;
+  std::unique_ptr<Slot> slots_[2];
+  Slot* in_flight_ = nullptr;  // the slot the worker is forming
   std::unique_ptr<Worker> worker_;
-  std::unique_ptr<RayOracle> oracle_;
   sim::GroundTruthFrame truth_;
   bool started_ = false;
+  bool finished_ = false;
 };
 
 }  // namespace mocap::capture

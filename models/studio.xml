@@ -13,7 +13,7 @@
   <option timestep="0.00095420" integrator="Euler" gravity="0 0 -9.81"/>
   <visual>
     <global offwidth="560" offheight="560"/>
-    <quality shadowsize="0" offsamples="0" numslices="32" numstacks="16" numquads="1"/>
+    <quality shadowsize="0" offsamples="0" numslices="16" numstacks="8" numquads="1"/>
     <headlight ambient="0 0 0" diffuse="0.35 0.35 0.35" specular="0 0 0" active="1"/>
     <map znear="0.01" zfar="60"/>
   </visual>

@@ -16,40 +16,51 @@ uint64_t SplitMix64(uint64_t* state) {
   return z ^ (z >> 31);
 }
 
-// xoshiro256+ : fast, and plenty for sensor noise.
-struct Xoshiro {
-  uint64_t s[4];
-  explicit Xoshiro(uint64_t seed) {
-    for (uint64_t& v : s) v = SplitMix64(&seed);
+// A 32-bit integer hash with good avalanche (Wellons' "lowbias32"). Noise is a pure function
+// of (frame seed, pixel index), so it vectorizes and needs no generator state.
+inline uint32_t Hash32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+
+// Adds sensor noise to `signal` and quantizes: value = black + s + sigma(s) * N(0, 1), where
+// sigma(s)^2 = read^2 + shot * s, and N(0, 1) is the Irwin-Hall sum of four 16-bit uniforms from
+// two hashes (exact mean and variance; tails cut at 3.46 sigma, beyond what matters for 8 bits).
+// Compiled for AVX2 too, chosen at run time: this loop touches every pixel of every frame.
+__attribute__((target_clones("avx2", "default"), optimize("O3"))) void NoiseAndQuantize(
+    const float* signal, uint8_t* out, size_t n, uint32_t seed, float black, float read2, float shot) {
+  constexpr float kScale = 1.7320508f / 65536.0f;  // sqrt(3) / 2^16
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t key = seed + 2u * static_cast<uint32_t>(i);
+    const uint32_t a = Hash32(key), b = Hash32(key + 1u);
+    const float sum = static_cast<float>(a & 0xFFFFu) + static_cast<float>(a >> 16) +
+                      static_cast<float>(b & 0xFFFFu) + static_cast<float>(b >> 16);
+    const float gaussian = (sum - 2.0f * 65535.0f) * kScale;
+    const float s = signal[i];
+    const float x = black + s + std::sqrt(read2 + shot * s) * gaussian + 0.5f;
+    out[i] = static_cast<uint8_t>(std::min(std::max(x, 0.0f), 255.0f));
   }
-  uint64_t Next() {
-    const uint64_t result = s[0] + s[3];
-    const uint64_t t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = (s[3] << 45) | (s[3] >> 19);
-    return result;
+}
+
+// The faint body and studio: each sensor pixel takes the GL shade behind it (index -1: none).
+__attribute__((target_clones("avx2", "default"), optimize("O3"))) void GatherBackground(
+    const int32_t* index, const uint8_t* shade, float gain, float* signal, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    const int32_t g = index[i];
+    signal[i] = g >= 0 ? gain * static_cast<float>(shade[g]) : 0.0f;
   }
-  // Standard normal approximated by the Irwin-Hall sum of four uniforms (one 64-bit draw):
-  // exact mean and variance, tails cut at 3.46 sigma, which a sensor's noise never reaches
-  // usefully anyway.
-  float Gaussian() {
-    const uint64_t r = Next();
-    const uint32_t sum = static_cast<uint32_t>(r & 0xFFFF) + static_cast<uint32_t>((r >> 16) & 0xFFFF) +
-                         static_cast<uint32_t>((r >> 32) & 0xFFFF) + static_cast<uint32_t>(r >> 48);
-    constexpr float kScale = 1.7320508f / 65536.0f;  // sqrt(3) / 2^16
-    return (static_cast<float>(sum) - 2.0f * 65535.0f) * kScale;
-  }
-};
+}
 
 }  // namespace
 
 std::string ImageFormationOptions::Validate() const {
   if (supersampling < 1 || supersampling > 16) return "supersampling must be 1 .. 16";
   if (!(psf_sigma_px >= 0 && psf_sigma_px <= 5)) return "psf_sigma_px must be 0 .. 5";
+  if (!(gl_scale >= 0.25 && gl_scale <= 1)) return "gl_scale must be 0.25 .. 1";
   if (!(marker_level_dn > 0 && marker_level_dn <= 1000)) return "marker_level_dn must be in (0, 1000]";
   if (!(body_gain >= 0 && body_gain <= 1)) return "body_gain must be 0 .. 1";
   if (!(black_level_dn >= 0 && black_level_dn < 128)) return "black_level_dn must be 0 .. 127";
@@ -67,7 +78,7 @@ uint64_t FrameNoiseSeed(uint64_t scenario_seed, int64_t frame_id, int camera_ind
 }
 
 ImageFormer::ImageFormer(const recon::RigCamera& camera, const ImageFormationOptions& options)
-    : camera_(camera), options_(options), geometry_(GlViewFor(camera)) {
+    : camera_(camera), options_(options), geometry_(GlViewFor(camera, options.gl_scale)) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("image formation: " + problem);
   const int w = camera.intrinsics.width, h = camera.intrinsics.height;
@@ -94,7 +105,7 @@ ImageFormer::ImageFormer(const recon::RigCamera& camera, const ImageFormationOpt
   }
 }
 
-void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, const OcclusionOracle* oracle,
+void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, OcclusionOracle* oracle,
                             std::vector<float>* signal) const {
   const recon::Camera& cam = camera_.intrinsics;
   const int w = cam.width, h = cam.height;
@@ -117,7 +128,8 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, const Occ
   // Time samples over the exposure: enough that the sweep is smooth at sub-pixel scale.
   const double sweep_px = (p1 - p0).norm();
   const int steps = std::clamp(static_cast<int>(std::ceil(sweep_px / 0.2)) + 1, 1, 24);
-  std::vector<Eigen::Vector3d> centres(steps);
+  std::vector<Eigen::Vector3d>& centres = scratch_centres_;
+  centres.resize(steps);
   for (int k = 0; k < steps; ++k) {
     const double a = steps == 1 ? 0.5 : static_cast<double>(k) / (steps - 1);
     centres[k] = c0 + (c1 - c0) * a;
@@ -128,57 +140,81 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, const Occ
   const double seg2 = std::max(seg.squaredNorm(), 1e-12);
   const double reach = radius_px + 0.75;  // a pixel further than this from the sweep is dark
 
-  auto gl_depth = [&gl](const Eigen::Vector2d& ray) {
-    int gi, gj;
-    return gl.PixelOf(ray.x(), ray.y(), &gi, &gj) ? gl.depth_m[static_cast<size_t>(gj) * gl.width + gi]
-                                                  : GlView::kFarM;
-  };
+  // How far round a pixel to look for an occluding edge: to the neighbouring GL pixels.
+  const double edge_reach = 0.75 / gl.scale;
   const Eigen::Matrix3d world_from_cam = camera_.cam_from_world.rotation.conjugate().toRotationMatrix();
   const Eigen::Vector3d eye = camera_.CenterInWorld();
-  const double z_front = std::min(c0.z(), c1.z()) - r, z_back = std::max(c0.z(), c1.z()) + r;
-  std::vector<float> cover(static_cast<size_t>(pw) * ph, 0.0f);
+  // A GL surface in front of the sphere, or cutting into its front half, may hide part of it.
+  const double z_front = std::min(c0.z(), c1.z()) - r, z_mid = std::max(c0.z(), c1.z());
+  bool focused = false;  // the oracle is told about this marker at its first exact ray
+  std::vector<float>& cover = scratch_cover_;
+  cover.assign(static_cast<size_t>(pw) * ph, 0.0f);
+  double z_hits[24];
+  float coverages[24];
+  double px_per_m[24];  // pixels per metre at each time sample's depth
+  for (int k = 0; k < steps; ++k) px_per_m[k] = std::max(cam.fx(), cam.fy()) / centres[k].z();
   for (int v = v_lo; v <= v_hi; ++v) {
     for (int u = u_lo; u <= u_hi; ++u) {
       const Eigen::Vector2d q(u, v);
       const double a = std::clamp((q - p0).dot(seg) / seg2, 0.0, 1.0);
       if ((q - (p0 + a * seg)).norm() > reach) continue;
+      // Undistortion is smooth: across one pixel it is affine to 1e-7 px, so sub-sample rays
+      // come from the pixel centre's ray and two differences.
+      const Eigen::Vector2d n0 = recon::CamFromImg(cam, q);
+      const Eigen::Vector2d du = (recon::CamFromImg(cam, q + Eigen::Vector2d(0.5, 0)) -
+                                  recon::CamFromImg(cam, q - Eigen::Vector2d(0.5, 0)));
+      const Eigen::Vector2d dv = (recon::CamFromImg(cam, q + Eigen::Vector2d(0, 0.5)) -
+                                  recon::CamFromImg(cam, q - Eigen::Vector2d(0, 0.5)));
       // An occluding edge near this pixel (GL depth in front of the marker at some of its
-      // corners or neighbours, not at all): resolve it with exact rays.
+      // neighbours, not at all, or a surface cutting into the sphere): use exact rays.
       bool exact = false;
       if (oracle != nullptr) {
-        int in_front = 0, samples = 0;
+        int in_front = 0;
         for (int dy = -1; dy <= 1; ++dy) {
           for (int dx = -1; dx <= 1; ++dx) {
-            const float z = gl_depth(recon::CamFromImg(cam, Eigen::Vector2d(u + 0.75 * dx, v + 0.75 * dy)));
+            const Eigen::Vector2d n = n0 + edge_reach * (dx * du + dy * dv);
+            const float z = gl.DepthAt(n.x(), n.y());
             in_front += z < z_front ? 1 : 0;
-            ++samples;
-            if (z >= z_front && z <= z_back) exact = true;  // a surface at the marker's depth
+            if (z >= z_front && z <= z_mid) exact = true;
           }
         }
-        exact = exact || (in_front > 0 && in_front < samples);
+        exact = exact || (in_front > 0 && in_front < 9);
       }
       float acc = 0;
       for (int sy = 0; sy < S; ++sy) {
         for (int sx = 0; sx < S; ++sx) {
-          const Eigen::Vector2d sub(u + (sx + 0.5) / S - 0.5, v + (sy + 0.5) / S - 0.5);
-          const Eigen::Vector2d ray = recon::CamFromImg(cam, sub);
+          const Eigen::Vector2d ray = n0 + ((sx + 0.5) / S - 0.5) * du + ((sy + 0.5) / S - 0.5) * dv;
           const Eigen::Vector3d d(ray.x(), ray.y(), 1.0);
-          double occluder = gl_depth(ray);
-          if (exact) {
-            const Eigen::Vector3d dir_world = (world_from_cam * d).normalized();
-            const double hit = oracle->FirstHit(eye, dir_world);
-            occluder = hit < 0 ? GlView::kFarM : hit / d.norm();  // as depth along the axis
-          }
           const double dd = d.squaredNorm();
-          for (const Eigen::Vector3d& c : centres) {
+          // How much of this sub-sample the sphere covers at each time sample: the signed
+          // distance of the ray from the sphere's silhouette, in pixels, ramped over one
+          // sub-sample (analytic anti-aliasing: few sub-samples give the exact area).
+          int n_hits = 0;
+          for (int k = 0; k < steps; ++k) {
+            const Eigen::Vector3d& c = centres[k];
             const double b = d.dot(c);
-            const double disc = b * b - dd * (c.squaredNorm() - r * r);
-            if (disc < 0) continue;
-            const double z_hit = (b - std::sqrt(disc)) / dd;  // d.z = 1: parameter is depth
-            // The body hides the marker where GL saw a surface in front of the sphere's hit.
-            if (occluder < z_hit - 0.002) continue;
-            acc += weight;
+            const double perp2 = std::max(0.0, c.squaredNorm() - b * b / dd);
+            const double inside_px = (r - std::sqrt(perp2)) * px_per_m[k];
+            const double coverage = std::clamp(0.5 + inside_px * S, 0.0, 1.0);
+            if (coverage <= 0) continue;
+            // Depth where the ray enters the sphere (or passes closest, on the ramp outside).
+            const double disc = std::max(0.0, b * b - dd * (c.squaredNorm() - r * r));
+            z_hits[n_hits] = (b - std::sqrt(disc)) / dd;  // d.z = 1: the parameter is depth
+            coverages[n_hits++] = static_cast<float>(coverage);
           }
+          if (n_hits == 0) continue;
+          // What hides it: the GL depth, or the exact first surface near an edge.
+          double occluder = gl.DepthAt(ray.x(), ray.y());
+          if (exact) {
+            if (!focused) {
+              // The sweep's bounding sphere: every exact ray of this marker ends inside it.
+              oracle->Focus(eye, 0.5 * (m.start + m.end), r + 0.5 * (m.end - m.start).norm());
+              focused = true;
+            }
+            const double hit = oracle->FirstHit(eye, (world_from_cam * d).normalized());
+            occluder = hit < 0 ? GlView::kFarM : hit / std::sqrt(dd);  // as depth along the axis
+          }
+          for (int i = 0; i < n_hits; ++i) acc += occluder < z_hits[i] - 0.002 ? 0.0f : weight * coverages[i];
         }
       }
       cover[static_cast<size_t>(v - v_lo) * pw + (u - u_lo)] = acc;
@@ -186,7 +222,8 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, const Occ
   }
 
   // Lens PSF (separable), then add the marker light to the signal.
-  std::vector<float> tmp(cover.size(), 0.0f);
+  std::vector<float>& tmp = scratch_tmp_;
+  tmp.assign(cover.size(), 0.0f);
   for (int y = 0; y < ph; ++y) {
     for (int x = 0; x < pw; ++x) {
       float s = 0;
@@ -211,16 +248,14 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, const Occ
 }
 
 void ImageFormer::Form(const GlView& gl, const std::vector<MarkerExposure>& markers,
-                       uint64_t noise_seed, Image* out, const OcclusionOracle* oracle) const {
+                       uint64_t noise_seed, Image* out, OcclusionOracle* oracle) const {
   MOCAP_CHECK(gl.width == geometry_.width && gl.height == geometry_.height);
   const int w = camera_.intrinsics.width, h = camera_.intrinsics.height;
   const size_t n = static_cast<size_t>(w) * h;
-  std::vector<float> signal(n);
-  const float body_gain = static_cast<float>(options_.body_gain);
-  for (size_t i = 0; i < n; ++i) {
-    const int32_t g = background_index_[i];
-    signal[i] = g >= 0 ? body_gain * gl.shade[g] : 0.0f;
-  }
+  std::vector<float>& signal = signal_;
+  signal.resize(n);
+  GatherBackground(background_index_.data(), gl.shade.data(), static_cast<float>(options_.body_gain),
+                   signal.data(), n);
   for (const MarkerExposure& m : markers) AddMarker(gl, m, oracle, &signal);
 
   out->width = w;
@@ -233,14 +268,10 @@ void ImageFormer::Form(const GlView& gl, const std::vector<MarkerExposure>& mark
     }
     return;
   }
-  Xoshiro rng(noise_seed);
-  const float read2 = static_cast<float>(options_.read_noise_dn * options_.read_noise_dn);
-  const float shot = static_cast<float>(options_.shot_noise_dn2_per_dn);
-  for (size_t i = 0; i < n; ++i) {
-    const float sigma = std::sqrt(read2 + shot * signal[i]);
-    const float x = black + signal[i] + sigma * rng.Gaussian() + 0.5f;
-    out->pixels[i] = static_cast<uint8_t>(std::clamp(x, 0.0f, 255.0f));
-  }
+  NoiseAndQuantize(signal.data(), out->pixels.data(), n,
+                   static_cast<uint32_t>(noise_seed ^ (noise_seed >> 32)), black,
+                   static_cast<float>(options_.read_noise_dn * options_.read_noise_dn),
+                   static_cast<float>(options_.shot_noise_dn2_per_dn));
 }
 
 }  // namespace mocap::sim

@@ -10,8 +10,8 @@
 //  - Lens point-spread function: a Gaussian on the marker light.
 //  - Body and studio: the GL shade, faint, resampled through the distortion.
 //  - Sensor: black level, read noise plus shot noise (variance proportional to signal), 8-bit
-//    quantization; noise from a counter-based generator seeded by (seed, frame, camera), so
-//    frames are byte-identical whatever the threading.
+//    quantization; noise is a hash of (frame seed, pixel), the frame seed one of (scenario
+//    seed, frame, camera), so frames are byte-identical whatever the threading.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -25,7 +25,9 @@ namespace mocap::sim {
 
 // Sensor and optics settings. Defaults are the "default noise" of the scenarios.
 struct ImageFormationOptions {
-  int supersampling = 6;          // sub-samples per pixel side for marker coverage (1 .. 16)
+  int supersampling = 4;          // sub-samples per pixel side for marker coverage (1 .. 16)
+  double gl_scale = 0.4;          // GL pass resolution per sensor pixel (0.25 .. 1); occluding
+                                  // edges inside markers are re-cast exactly at any scale
   double psf_sigma_px = 0.6;      // lens PSF, Gaussian sigma in pixels (0: none)
   double marker_level_dn = 220;   // DN of a pixel fully covered by a marker, before the PSF
   double body_gain = 0.06;        // DN per GL shade level (skin and floor faintly lit by the IR ring)
@@ -51,8 +53,10 @@ struct MarkerExposure {
 class OcclusionOracle {
  public:
   virtual ~OcclusionOracle() = default;
+  // The rays that follow end at this sphere (world; an oracle may cull its scene for them).
+  virtual void Focus(const Eigen::Vector3d& eye, const Eigen::Vector3d& centre, double radius) = 0;
   // Distance to the first surface along the unit ray from `origin`, or a negative number.
-  virtual double FirstHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir) const = 0;
+  virtual double FirstHit(const Eigen::Vector3d& origin, const Eigen::Vector3d& unit_dir) = 0;
 };
 
 // Forms images for one camera; holds its distortion resampling table.
@@ -62,16 +66,19 @@ class ImageFormer {
   // Writes the Mono8 image of one exposure. `gl` is this camera's GL view at mid-exposure.
   // `oracle` (optional) refines occluding edges inside markers with exact rays.
   void Form(const GlView& gl, const std::vector<MarkerExposure>& markers, uint64_t noise_seed,
-            Image* out, const OcclusionOracle* oracle = nullptr) const;
+            Image* out, OcclusionOracle* oracle = nullptr) const;
 
  private:
-  void AddMarker(const GlView& gl, const MarkerExposure& m, const OcclusionOracle* oracle,
+  void AddMarker(const GlView& gl, const MarkerExposure& m, OcclusionOracle* oracle,
                  std::vector<float>* signal) const;
   recon::RigCamera camera_;
   ImageFormationOptions options_;
   GlView geometry_;
   std::vector<int32_t> background_index_;  // (H x W) GL pixel behind each sensor pixel, -1 none
   std::vector<float> psf_;                 // 1-D Gaussian taps, centred
+  mutable std::vector<float> signal_;      // (H x W) work space: one former per thread
+  mutable std::vector<float> scratch_cover_, scratch_tmp_;    // one marker's patch
+  mutable std::vector<Eigen::Vector3d> scratch_centres_;       // its time samples
 };
 
 // A 64-bit seed for one frame of one camera.

@@ -1,8 +1,13 @@
 #pragma once
 // The GL pass of the twin's cameras: MuJoCo renders the studio and the body (markers hidden)
-// from a rig camera; we keep the linear depth, which hides markers behind the body or props,
-// and a dim shade, which is how skin and clothes look to an IR camera. The markers themselves
-// are drawn by image formation (sim/image_formation.h), which integrates them over pixel area.
+// from every rig camera; we keep the linear depth, which hides markers behind the body or
+// props, and a dim shade, which is how skin and clothes look to an IR camera. The markers
+// themselves are drawn by image formation (sim/image_formation.h), which integrates them over
+// pixel area and re-casts exact rays where an occluding edge crosses a marker, so the GL pass
+// may run below the sensor's resolution.
+//
+// All cameras of a frame set are rendered as tiles of one offscreen buffer: one scene update,
+// one draw per camera, one read back (on llvmpipe the read is where the work waits).
 
 #include <mujoco/mujoco.h>
 
@@ -23,11 +28,12 @@ struct GlView {
   int height = 0;         // pixels
   double focal = 0;       // pixels, same in x and y
   double cx = 0, cy = 0;  // principal point, pixels (pixel centres at integers)
+  double scale = 1;       // GL pixels per sensor pixel (vertically)
   std::vector<float> depth_m;   // (height x width) z along the optical axis; kFarM where empty
   std::vector<uint8_t> shade;   // (height x width) GL luminance, top row first
 
   static constexpr float kFarM = 60.0f;
-  static constexpr int kMarginPx = 8;
+  static constexpr int kMarginPx = 6;
   // GL pixel nearest to a normalized ray (x/z, y/z); false when outside the view.
   bool PixelOf(double xn, double yn, int* i, int* j) const {
     const double u = focal * xn + cx, v = focal * yn + cy;
@@ -35,31 +41,40 @@ struct GlView {
     *j = static_cast<int>(v + 0.5);
     return u > -0.5 && v > -0.5 && *i < width && *j < height;
   }
+  // Depth seen along a normalized ray; kFarM outside the view.
+  float DepthAt(double xn, double yn) const {
+    int i, j;
+    return PixelOf(xn, yn, &i, &j) ? depth_m[static_cast<size_t>(j) * width + i] : kFarM;
+  }
 };
 
-// The GL view geometry (size, focal, principal point) used for a camera; no pixels.
-GlView GlViewFor(const recon::RigCamera& camera);
+// The GL view geometry (size, focal, principal point) of a camera at `scale` GL pixels per
+// sensor pixel; no pixels.
+GlView GlViewFor(const recon::RigCamera& camera, double scale);
 
-// Renders rig cameras through MuJoCo's renderer on a headless GL context it owns. Not thread
-// safe: one renderer per thread, and (MuJoCo's limit) one GL backend per process.
+// Renders the cameras of a rig through MuJoCo's renderer on a headless GL context it owns.
+// Not thread safe: one renderer per thread, and (MuJoCo's limit) one GL backend per process.
 class SceneRenderer {
  public:
-  // `max_width`, `max_height`: largest camera image to be rendered. Throws RuntimeFailure when
-  // no GL context can be made.
-  SceneRenderer(const mjModel* model, GlBackend backend, int max_width, int max_height);
+  // Keeps a reference to `rig`. `scale`: GL resolution relative to the sensors (0.25 .. 1).
+  // Throws RuntimeFailure when no GL context can be made, InputError for a bad scale.
+  SceneRenderer(const mjModel* model, GlBackend backend, const recon::Rig& rig, double scale);
   ~SceneRenderer();
   SceneRenderer(const SceneRenderer&) = delete;
   SceneRenderer& operator=(const SceneRenderer&) = delete;
 
-  // Renders `camera`'s view of the state in `data` into `view`.
-  void Render(mjData* data, const recon::RigCamera& camera, GlView* view);
+  // Renders every camera's view of the state in `data`; views has one entry per camera.
+  void RenderAll(mjData* data, std::vector<GlView>* views);
   // The backend in use and its renderer string.
   std::string description() const { return gl_->description(); }
   GlBackend backend() const { return gl_->backend(); }
 
-  // GL margin around the camera image, pixels.
-
  private:
+  const recon::Rig& rig_;
+  double scale_;
+  std::vector<GlView> geometry_;   // per camera
+  std::vector<mjrRect> tiles_;     // per camera, in the offscreen buffer
+  int buffer_width_ = 0, buffer_height_ = 0;
   mjModel* model_;  // own copy: the offscreen size is set on it before the context is made
   std::unique_ptr<GlContext> gl_;
   mjvScene scene_;

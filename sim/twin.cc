@@ -134,6 +134,41 @@ double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Ve
   return hit;
 }
 
+SightCone::SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& eye,
+                     const Eigen::Vector3d& centre, double radius)
+    : m_(m), d_(d) {
+  const Eigen::Vector3d axis = centre - eye;
+  const double length2 = axis.squaredNorm();
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_group[g] == kMarkerGeomGroup || m->geom_rgba[4 * g + 3] == 0) continue;
+    const int type = m->geom_type[g];
+    if (type == mjGEOM_MESH || type == mjGEOM_HFIELD) fallback_ = true;
+    if (type == mjGEOM_PLANE) {
+      geoms_.push_back(g);
+      continue;
+    }
+    const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    const double t = std::clamp((p - eye).dot(axis) / length2, 0.0, 1.0);
+    if ((eye + t * axis - p).norm() <= m->geom_rbound[g] + radius) geoms_.push_back(g);
+  }
+}
+
+double SightCone::FirstHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& unit, int* geom) const {
+  if (fallback_) return FirstSurfaceHit(m_, d_, eye, unit, geom);
+  double best = -1;
+  int best_geom = -1;
+  for (int g : geoms_) {
+    const double t = mju_rayGeom(d_->geom_xpos + 3 * g, d_->geom_xmat + 9 * g, m_->geom_size + 3 * g,
+                                 eye.data(), unit.data(), m_->geom_type[g]);
+    if (t >= 0 && (best < 0 || t < best)) {
+      best = t;
+      best_geom = g;
+    }
+  }
+  if (geom != nullptr) *geom = best_geom;
+  return best;
+}
+
 std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, const mjData* data,
                                                     const recon::Rig& rig,
                                                     const std::vector<Eigen::Vector3d>& markers) {
@@ -163,6 +198,7 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
       const Eigen::Vector3d axis = to_centre.normalized();
       const Eigen::Vector3d e1 = axis.cross(world_from_cam.col(1)).normalized();
       const Eigen::Vector3d e2 = axis.cross(e1);
+      const SightCone candidates(m, data, eye, markers[k], r);
       // Occluders met by the coarse lines: two or more may leave a gap between them.
       int first_occluder = -1;
       bool several_occluders = false;
@@ -171,7 +207,7 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
         const double b = unit.dot(to_centre);
         const double entry = b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
         int geom = -1;
-        const double hit = FirstSurfaceHit(m, data, eye, unit, &geom);
+        const double hit = candidates.FirstHit(eye, unit, &geom);
         const bool is_clear = hit < 0 || hit > entry - 0.002;
         if (!is_clear) {
           if (first_occluder < 0) first_occluder = geom;

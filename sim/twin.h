@@ -98,6 +98,25 @@ class Twin {
 double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Vector3d& origin,
                        const Eigen::Vector3d& unit_dir, int* geom = nullptr);
 
+// The geoms that can block a sight line from `eye` to a sphere (centre, radius): those whose
+// bounding sphere comes within reach of the segment. Casting against these alone answers what
+// FirstSurfaceHit answers against all geoms, several times faster (it falls back to
+// FirstSurfaceHit for meshes and height fields, which mju_rayGeom does not handle). Valid for
+// rays that end at the sphere, for the state `d` held when it was made.
+class SightCone {
+ public:
+  SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& eye,
+            const Eigen::Vector3d& centre, double radius);
+  // Distance along the unit ray to the first surface, or -1; `geom` (optional) gets its id.
+  double FirstHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& unit, int* geom = nullptr) const;
+
+ private:
+  const mjModel* m_;
+  const mjData* d_;
+  std::vector<int> geoms_;
+  bool fallback_ = false;
+};
+
 // Line-of-sight visibility of every marker from every camera (mj_ray against everything except
 // marker spheres). `data` must hold the kinematics of the frame.
 std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, const mjData* data,
