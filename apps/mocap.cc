@@ -44,6 +44,7 @@ Loaded Load(const std::string& scenario_path) {
   mo.models_dir = l.scenario.models_dir;
   mo.height_m = l.scenario.subject_height_m;
   mo.markers = MarkerSet::Load(l.scenario.marker_set);
+  mo.props = l.scenario.props;
   l.model = sim::HumanoidModel::Build(mo);
   l.rig = sim::MakeRingRig(l.scenario.rig);
   return l;

@@ -10,6 +10,6 @@ subject: {height_m: 1.70, models_dir: ../models, marker_set: ../models/markers.y
 motion:
   - {type: walk, duration_s: 2.0, speed: 1.0}
 sim: {mode: physics, substeps: 4}
-render: {backend: auto, supersampling: 6, psf_sigma_px: 0.6, exposure_s: 0.001}
+render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: 0.001}
 noise: {enabled: true, read_noise_dn: 1.0, shot_noise_dn2_per_dn: 0.02, black_level_dn: 6}
 thresholds: {}

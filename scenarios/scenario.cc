@@ -9,7 +9,7 @@ namespace mocap::scenarios {
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "sim", "render", "noise", "thresholds"});
+  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "props", "sim", "render", "noise", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -73,6 +73,27 @@ Scenario LoadScenario(const std::string& path) {
   }
   if (s.motion.empty()) root["motion"].Fail("needs at least one clip");
 
+  if (root.Has("props")) {
+    for (const YamlNode& p : root["props"].Elements()) {
+      p.RequireKeys({"name", "shape", "position_m", "size_m"});
+      sim::Prop prop;
+      prop.name = p["name"].AsString();
+      prop.shape = p["shape"].AsString();
+      if (prop.shape != "cylinder" && prop.shape != "box") p["shape"].Fail("expected cylinder or box");
+      prop.position = p["position_m"].AsVector3();
+      const std::vector<double> size = p["size_m"].AsDoubles();
+      const size_t expected = prop.shape == "cylinder" ? 2 : 3;
+      if (size.size() != expected) {
+        p["size_m"].Fail(prop.shape == "cylinder" ? "expected [radius, half height]" : "expected [half x, half y, half z]");
+      }
+      for (double v : size) {
+        if (!(v > 0 && v < 20)) p["size_m"].Fail("sizes must be in (0, 20) m");
+      }
+      prop.size = Eigen::Vector3d(size[0], size[1], expected == 3 ? size[2] : 0.0);
+      s.props.push_back(prop);
+    }
+  }
+
   capture::SimSourceOptions& o = s.source;
   o.seed = s.seed;
   o.twin.fps = s.rig.fps;
@@ -88,13 +109,14 @@ Scenario LoadScenario(const std::string& path) {
   }
   if (root.Has("render")) {
     const YamlNode r = root["render"];
-    r.RequireKeys({"backend", "supersampling", "psf_sigma_px", "exposure_s", "marker_level_dn", "body_gain"});
+    r.RequireKeys({"backend", "supersampling", "gl_scale", "psf_sigma_px", "exposure_s", "marker_level_dn", "body_gain"});
     const std::string backend = r.Get("backend", "auto");
     const auto b = sim::GlBackendFromName(backend);
     if (!b) r["backend"].Fail("expected auto, egl or osmesa, got '" + backend + "'");
     o.gl = *b;
     o.image.supersampling = r.Get("supersampling", o.image.supersampling);
     o.image.psf_sigma_px = r.Get("psf_sigma_px", o.image.psf_sigma_px);
+    o.image.gl_scale = r.Get("gl_scale", o.image.gl_scale);
     o.image.marker_level_dn = r.Get("marker_level_dn", o.image.marker_level_dn);
     o.image.body_gain = r.Get("body_gain", o.image.body_gain);
     o.exposure_s = r.Get("exposure_s", o.exposure_s);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "capture/sim_source.h"
+#include "sim/humanoid_model.h"
 #include "sim/motion.h"
 #include "sim/studio.h"
 
@@ -22,6 +23,7 @@ struct Scenario {
   std::string models_dir;         // absolute or relative to the working directory
   std::string marker_set;         // path of the marker-set file
   sim::StartPlacement start;
+  std::vector<sim::Prop> props;   // occluders in the volume
   std::vector<sim::ClipSpec> motion;
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
   std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum

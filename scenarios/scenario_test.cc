@@ -43,6 +43,10 @@ TEST(Scenario, ErrorsNameFileLineAndKeyFast) {
   EXPECT_NE(msg.find(":2: rig: cameras must be"), std::string::npos) << msg;
   msg = ErrorOf("name: x\nsubject: {}\nmotion: [{type: walk}]\nrender: {backend: vulkan}\n");
   EXPECT_NE(msg.find("render.backend"), std::string::npos) << msg;
+  msg = ErrorOf("name: x\nsubject: {}\nmotion: [{type: walk}]\nprops:\n  - {name: p, shape: cone, position_m: [0, 0, 1], size_m: [1, 1]}\n");
+  EXPECT_NE(msg.find("bad_scenario.yaml:5: props[0].shape"), std::string::npos) << msg;
+  msg = ErrorOf("name: x\nsubject: {}\nmotion: [{type: walk}]\nprops:\n  - {name: p, shape: cylinder, position_m: [0, 0, 1], size_m: [1, 1, 1]}\n");
+  EXPECT_NE(msg.find("props[0].size_m: expected [radius, half height]"), std::string::npos) << msg;
   EXPECT_NE(ErrorOf("name: [x\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(ErrorOf("").find("empty document"), std::string::npos);
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));

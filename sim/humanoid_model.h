@@ -18,7 +18,8 @@ struct Prop {
   std::string name;
   std::string shape = "cylinder";  // "cylinder" (a pillar) or "box" (a table)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // centre, world, metres
-  Eigen::Vector3d size = Eigen::Vector3d(0.15, 0.15, 1.0);  // MuJoCo half-sizes
+  Eigen::Vector3d size = Eigen::Vector3d(0.15, 1.0, 0.0);  // cylinder: radius, half height;
+                                                           // box: half sizes
 };
 
 // What to build.
