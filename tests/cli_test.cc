@@ -123,3 +123,42 @@ TEST(Cli, BadInputIsOneLineAndNonZeroFast) {
 
 }  // namespace
 }  // namespace mocap
+
+namespace mocap {
+namespace {
+
+// Ctrl-C stops a run cleanly: a non-zero exit, and what it wrote is valid (metrics for the frames
+// done, CSVs with whole rows for exactly those frames).
+TEST(Cli, InterruptedRunKeepsValidOutput) {
+  const std::string dir = testing::TempDir() + "/interrupted";
+  std::filesystem::remove_all(dir);
+  const char* bin = std::getenv("MOCAP_BIN");
+  const std::string cmd = "timeout --preserve-status -s INT 3 " + std::string(bin ? bin : "build/bin") +
+                          "/mocap run " + sim::RepoRoot() + "/scenarios/default.yaml --out " + dir +
+                          " > /dev/null 2>&1 < /dev/null";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  std::ifstream f(dir + "/metrics.json");
+  const nlohmann::json m = nlohmann::json::parse(f);
+  EXPECT_TRUE(m["interrupted"].get<bool>());
+  const int64_t frames = m["frames"].get<int64_t>();
+  EXPECT_GT(frames, 0);
+  EXPECT_LT(frames, 787);
+  std::ifstream qpos(dir + "/truth_qpos.csv");
+  std::string line;
+  int64_t rows = -1;  // header
+  size_t columns = 0;
+  while (std::getline(qpos, line)) {
+    const size_t c = std::count(line.begin(), line.end(), ',');
+    if (rows >= 0) {
+      EXPECT_EQ(c, columns) << "a partial row";
+    }
+    columns = c;
+    ++rows;
+  }
+  EXPECT_EQ(rows, frames);
+}
+
+}  // namespace
+}  // namespace mocap
