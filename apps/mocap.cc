@@ -99,6 +99,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   if (write_frames) frames = std::make_unique<capture::FrameFileWriter>(out + "/frames.bin", sizes);
   std::ofstream qpos(out + "/truth_qpos.csv"), markers(out + "/truth_markers.csv"), views(out + "/truth_views.csv");
   const mjModel* m = l.model->model();
+  for (std::ofstream* f : {&qpos, &markers, &views}) f->precision(10);
   qpos << "frame,time_s";
   for (int i = 0; i < m->nq; ++i) qpos << ",q" << i;
   qpos << "\n";

@@ -75,7 +75,7 @@ TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
         const bool lit = LitShare(frame.image, v, image_options, area) > 0.5;
         agree += lit == v.visible ? 1 : 0;
         if (lit != v.visible) ++disagree_by_fraction[static_cast<int>(std::round(v.visible_fraction * 9))];
-        if (lit != v.visible && cases - agree < 25) {
+        if (lit != v.visible && cases - agree < 5) {
           std::printf("disagree frame %lld cam %d marker %d: visible %d fraction %.2f lit %.2f\n",
                       static_cast<long long>(truth.frame_id), frame.camera,
                       static_cast<int>(&v - views.data()), v.visible, v.visible_fraction,

@@ -7,10 +7,7 @@ scripts/install-deps.sh
 jobs="$(nproc)"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build -j"$jobs"
-(cd build && ctest -j"$jobs" -LE target --output-on-failure --timeout 900)
-# Open targets: acceptance tests whose (unchanged) thresholds do not hold yet. Run and shown,
-# not failing the suite; README "Open targets" says how far each is.
-(cd build && ctest -L target --output-on-failure --timeout 900) || echo "mocap: open targets not met yet (README, Open targets)"
+(cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
 
 # Sanitizers: unit tests only (the render tests run llvmpipe, which ASan slows tenfold).
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMOCAP_SANITIZE=ON -DMOCAP_BUILD_BENCH=OFF
