@@ -71,6 +71,20 @@ std::string PropXml(const Prop& p) {
   return s.str();
 }
 
+// The calibration tools: a bare wand (its rod is IR-dark and thinner than the markers; not
+// modelled) and an L-frame whose two dark arms lie on the floor under its markers. Both are
+// free bodies that the calibration motion places; markers are added to them like any other.
+std::string CalibrationToolsXml() {
+  return "<body name=\"wand\" pos=\"0 0 -2\"><freejoint name=\"wand_free\"/>"
+         "<geom type=\"sphere\" size=\"0.005\" mass=\"0.1\" contype=\"0\" conaffinity=\"0\" "
+         "group=\"3\"/></body>\n"
+         "<body name=\"lframe\"><freejoint name=\"lframe_free\"/>"
+         "<geom name=\"lframe_long_arm\" type=\"box\" pos=\"0.4 0 0.008\" size=\"0.43 0.015 0.008\" "
+         "rgba=\"0.12 0.12 0.12 1\" contype=\"0\" conaffinity=\"0\" group=\"2\"/>"
+         "<geom name=\"lframe_short_arm\" type=\"box\" pos=\"0 0.25 0.008\" size=\"0.015 0.265 0.008\" "
+         "rgba=\"0.12 0.12 0.12 1\" contype=\"0\" conaffinity=\"0\" group=\"2\"/></body>\n";
+}
+
 }  // namespace
 
 std::string ReadTextFile(const std::string& path) {
@@ -89,9 +103,17 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   const std::string studio_path = options.models_dir + "/studio.xml";
   const std::string humanoid_path = options.models_dir + "/humanoid.xml";
   std::string studio = ReadTextFile(studio_path);
+  const bool tools = options.subject == Subject::kCalibrationTools;
+  // The tools are not scaled with a subject; they keep the humanoid file's defaults only.
   std::string humanoid = ReadTextFile(humanoid_path);
-  const double scale = options.height_m / kReferenceHeightM;
+  const double scale = tools ? 1.0 : options.height_m / kReferenceHeightM;
   humanoid = ScaleLengths(humanoid, scale);
+  if (tools) {
+    const size_t wb = humanoid.find("<worldbody>");
+    const size_t we = humanoid.rfind("</worldbody>");
+    if (wb == std::string::npos || we == std::string::npos) throw InputError(humanoid_path + ": no <worldbody>");
+    humanoid = humanoid.substr(0, wb) + "<worldbody>\n" + CalibrationToolsXml() + humanoid.substr(we);
+  }
 
   // One sphere per marker, inserted right after its body's opening tag.
   for (const MarkerSpec& m : options.markers.markers) {
@@ -118,7 +140,7 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   // The root follows a mocap body through a soft weld in physics mode (it keeps the figure up
   // without scripting balance); in kinematic mode nothing is stepped and the weld is inert.
   const std::string root_target =
-      "<body name=\"root_target\" mocap=\"true\" pos=\"0 0 " + Fmt(0.90 * scale) + "\"/>\n";
+      tools ? "" : "<body name=\"root_target\" mocap=\"true\" pos=\"0 0 " + Fmt(0.90 * scale) + "\"/>\n";
   ReplaceOnce(studio, "<!--HUMANOID-->", bodies + root_target, studio_path);
   ReplaceOnce(studio, "<!--PROPS-->", props, studio_path);
   const size_t worldbody = studio.find("<worldbody>");
@@ -126,7 +148,7 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   studio.insert(worldbody, defaults);
   const size_t end = studio.rfind("</mujoco>");
   if (end == std::string::npos) throw InputError(studio_path + ": no </mujoco>");
-  studio.insert(end,
+  if (!tools) studio.insert(end,
                 "<equality><weld name=\"root_hold\" body1=\"pelvis\" body2=\"root_target\" "
                 "solref=\"0.004 1\"/></equality>\n");
 
@@ -156,6 +178,8 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   for (const MarkerSpec& spec : options.markers.markers) {
     out->marker_geoms_.push_back(mj_name2id(m, mjOBJ_GEOM, ("marker_" + spec.name).c_str()));
   }
+  out->subject_ = options.subject;
+  if (tools) return out;
   const int pelvis = mj_name2id(m, mjOBJ_BODY, "pelvis");
   if (pelvis < 0) throw InputError(humanoid_path + ": no body named 'pelvis'");
   for (int b = 1; b < m->nbody; ++b) {

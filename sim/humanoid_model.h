@@ -22,9 +22,14 @@ struct Prop {
                                                            // box: half sizes
 };
 
+// What stands in the studio: the figure, or the calibration tools (a wand and an L-frame, each
+// on a free joint, with the markers of models/calibration_tools.yaml).
+enum class Subject { kHumanoid, kCalibrationTools };
+
 // What to build.
 struct ModelOptions {
   std::string models_dir = "models";  // holds studio.xml and humanoid.xml
+  Subject subject = Subject::kHumanoid;
   double height_m = 1.70;             // subject height; the reference figure is 1.70 m
   MarkerSet markers;                  // usually MarkerSet::Load(models_dir + "/markers.yaml")
   std::vector<Prop> props;
@@ -56,8 +61,10 @@ class HumanoidModel {
   const std::string& mjcf() const { return mjcf_; }
   // Body ids of the 15 figure links (every body under and including the pelvis).
   const std::vector<int>& link_bodies() const { return link_bodies_; }
-  // Id of the mocap body the root is welded to in physics mode.
+  // Id of the mocap body the root is welded to in physics mode; -1 for the calibration tools
+  // (they are only played kinematically).
   int root_target_body() const { return root_target_body_; }
+  Subject subject() const { return subject_; }
 
  private:
   HumanoidModel() = default;
@@ -66,6 +73,7 @@ class HumanoidModel {
   std::vector<int> marker_geoms_;
   std::vector<int> link_bodies_;
   int root_target_body_ = -1;
+  Subject subject_ = Subject::kHumanoid;
   double scale_ = 1.0;
   std::string mjcf_;
 };

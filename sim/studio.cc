@@ -1,6 +1,7 @@
 #include "sim/studio.h"
 
 #include <cmath>
+#include <random>
 
 #include "core/error.h"
 
@@ -14,6 +15,10 @@ std::string RingRigOptions::Validate() const {
   if (!(focal_px > 10 && focal_px < 1e5)) return "focal_px must be in (10, 1e5)";
   if (!(std::abs(k1_per_px2) < 1e-5)) return "k1_per_px2 must be below 1e-5 in magnitude";
   if (!(fps > 0 && fps <= 10000)) return "fps must be in (0, 10000]";
+  if (!(focal_spread >= 0 && focal_spread <= 0.1)) return "focal_spread must be 0 .. 0.1";
+  if (!(principal_spread_px >= 0 && principal_spread_px <= 50)) return "principal_spread_px must be 0 .. 50";
+  if (!(k1_spread >= 0 && k1_spread <= 1)) return "k1_spread must be 0 .. 1";
+  if (!(aim_spread_m >= 0 && aim_spread_m <= 1)) return "aim_spread_m must be 0 .. 1";
   return "";
 }
 
@@ -38,14 +43,23 @@ recon::Rig MakeRingRig(const RingRigOptions& o) {
   if (!problem.empty()) throw InputError("rig: " + problem);
   recon::Rig rig;
   rig.fps = o.fps;
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> unit(0, 1);
   for (int i = 0; i < o.cameras; ++i) {
     const double az = (o.first_azimuth_deg + 360.0 * i / o.cameras) * M_PI / 180.0;
     const Eigen::Vector3d eye(o.radius_m * std::cos(az), o.radius_m * std::sin(az), o.height_m);
     recon::RigCamera cam;
     cam.name = "cam" + std::to_string(i);
+    // Drawn in a fixed order whether or not a spread is zero, so one camera's draw does not
+    // depend on another's settings.
+    double d[7];
+    for (double& v : d) v = unit(rng);
+    const double f = o.focal_px * (1 + o.focal_spread * d[0]);
     cam.intrinsics = {recon::PixelRadialModel::kId, o.width, o.height,
-                      {o.focal_px, o.focal_px, (o.width - 1) / 2.0, (o.height - 1) / 2.0, o.k1_per_px2}};
-    cam.cam_from_world = LookAt(eye, o.aim);
+                      {f * (1 + 0.1 * o.focal_spread * d[1]), f, (o.width - 1) / 2.0 + o.principal_spread_px * d[2],
+                       (o.height - 1) / 2.0 + o.principal_spread_px * d[3], o.k1_per_px2 * (1 + o.k1_spread * d[4])}};
+    const Eigen::Vector3d aim_offset = o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
+    cam.cam_from_world = LookAt(eye, o.aim + aim_offset);
     rig.cameras.push_back(cam);
   }
   return rig;

@@ -2,6 +2,7 @@
 // The studio's camera rig: cameras on a ring round the ceiling, aimed into the capture volume.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 
 #include "recon/rig.h"
@@ -23,11 +24,18 @@ struct RingRigOptions {
   double focal_px = 750;
   double k1_per_px2 = 0.39e-7;    // the paper's radial coefficient
   double fps = 262;
+  // Real cameras differ from their nominal lens and from where they were meant to point; these
+  // draw each camera's deviations (1 sigma, seeded), so that calibration has something to find.
+  double focal_spread = 0;         // relative, of the focal length (fx/fy differ by a tenth of it)
+  double principal_spread_px = 0;  // of cx and cy, each
+  double k1_spread = 0;            // relative
+  double aim_spread_m = 0;         // of the aim point, each axis
+  uint64_t seed = 1;
 
   std::string Validate() const;  // empty when valid
 };
 
-// Builds the rig (PIXEL_RADIAL cameras, principal point at the image centre).
+// Builds the rig (PIXEL_RADIAL cameras, principal point at the image centre, unless spread).
 recon::Rig MakeRingRig(const RingRigOptions& options);
 
 // cam_from_world of a camera at `eye` looking at `target`, image "up" towards +Z.

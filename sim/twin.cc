@@ -32,6 +32,9 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
   InstallMujocoHandlers();
   if (!(options.fps > 0 && options.fps <= 10000)) throw InputError("twin: fps must be in (0, 10000]");
   if (options.substeps < 1 || options.substeps > 100) throw InputError("twin: substeps must be 1 .. 100");
+  if (options.mode == SimMode::kPhysics && model_.root_target_body() < 0) {
+    throw InputError("twin: this model has no servoed figure; play it kinematically");
+  }
   const mjModel* m = model_.model();
   data_ = mj_makeData(m);
   num_frames_ = static_cast<int64_t>(std::floor(motion_->duration_s() * options.fps + 1e-9)) + 1;
