@@ -9,7 +9,8 @@ namespace mocap::scenarios {
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "props", "sim", "render", "noise", "thresholds"});
+  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
+                    "render", "noise", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -18,11 +19,13 @@ Scenario LoadScenario(const std::string& path) {
   };
   s.name = root["name"].AsString();
   s.seed = static_cast<uint64_t>(root.Get("seed", int64_t{1}));
+  s.rig.seed = s.seed;
 
   if (root.Has("rig")) {
     const YamlNode r = root["rig"];
     r.RequireKeys({"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim", "width", "height",
-                   "focal_px", "k1_per_px2", "fps"});
+                   "focal_px", "k1_per_px2", "fps", "focal_spread", "principal_spread_px", "k1_spread",
+                   "aim_spread_m"});
     s.rig.cameras = r.Get("cameras", s.rig.cameras);
     s.rig.radius_m = r.Get("radius_m", s.rig.radius_m);
     s.rig.height_m = r.Get("height_m", s.rig.height_m);
@@ -33,16 +36,27 @@ Scenario LoadScenario(const std::string& path) {
     s.rig.focal_px = r.Get("focal_px", s.rig.focal_px);
     s.rig.k1_per_px2 = r.Get("k1_per_px2", s.rig.k1_per_px2);
     s.rig.fps = r.Get("fps", s.rig.fps);
+    s.rig.focal_spread = r.Get("focal_spread", s.rig.focal_spread);
+    s.rig.principal_spread_px = r.Get("principal_spread_px", s.rig.principal_spread_px);
+    s.rig.k1_spread = r.Get("k1_spread", s.rig.k1_spread);
+    s.rig.aim_spread_m = r.Get("aim_spread_m", s.rig.aim_spread_m);
     const std::string problem = s.rig.Validate();
     if (!problem.empty()) r.Fail(problem);
   }
 
   const YamlNode subject = root["subject"];
-  subject.RequireKeys({"height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
+  subject.RequireKeys({"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
+  const std::string kind = subject.Get("kind", "humanoid");
+  if (kind == "calibration_tools") {
+    s.subject = sim::Subject::kCalibrationTools;
+  } else if (kind != "humanoid") {
+    subject["kind"].Fail("expected humanoid or calibration_tools, got '" + kind + "'");
+  }
+  const bool tools = s.subject == sim::Subject::kCalibrationTools;
   s.subject_height_m = subject.Get("height_m", 1.70);
   if (!(s.subject_height_m >= 1.0 && s.subject_height_m <= 2.5)) subject["height_m"].Fail("must be 1.0 .. 2.5 m");
   s.models_dir = resolve(subject.Get("models_dir", "../models"));
-  s.marker_set = resolve(subject.Get("marker_set", "../models/markers.yaml"));
+  s.marker_set = resolve(subject.Get("marker_set", tools ? "../models/calibration_tools.yaml" : "../models/markers.yaml"));
   if (subject.Has("start_xy_m")) {
     const std::vector<double> xy = subject["start_xy_m"].AsDoubles();
     if (xy.size() != 2) subject["start_xy_m"].Fail("expected [x, y]");
@@ -51,7 +65,25 @@ Scenario LoadScenario(const std::string& path) {
   }
   s.start.heading_rad = subject.Get("heading_deg", 0.0) * M_PI / 180;
 
-  for (const YamlNode& clip : root["motion"].Elements()) {
+  if (tools) {
+    if (root.Has("motion")) root["motion"].Fail("the calibration tools follow calibration_session, not motion clips");
+    if (root.Has("calibration_session")) {
+      const YamlNode c = root["calibration_session"];
+      c.RequireKeys({"lframe_s", "wand_s", "speed", "seed"});
+      sim::CalibrationMotionSpec& cs = s.calibration_session;
+      cs.lframe_s = c.Get("lframe_s", cs.lframe_s);
+      cs.wand_s = c.Get("wand_s", cs.wand_s);
+      cs.speed = c.Get("speed", cs.speed);
+      cs.seed = static_cast<uint64_t>(c.Get("seed", static_cast<int64_t>(s.seed)));
+      const std::string problem = cs.Validate();
+      if (!problem.empty()) c.Fail(problem);
+    } else {
+      s.calibration_session.seed = s.seed;
+    }
+  } else if (root.Has("calibration_session")) {
+    root["calibration_session"].Fail("only for subject.kind: calibration_tools");
+  }
+  for (const YamlNode& clip : tools ? std::vector<YamlNode>{} : root["motion"].Elements()) {
     clip.RequireKeys({"type", "duration_s", "speed", "seed", "file", "bvh_scale"});
     sim::ClipSpec c;
     c.type = clip["type"].AsString();
@@ -71,7 +103,7 @@ Scenario LoadScenario(const std::string& path) {
     if (c.type == "bvh" && c.file.empty()) clip.Fail("a bvh clip needs 'file'");
     s.motion.push_back(c);
   }
-  if (s.motion.empty()) root["motion"].Fail("needs at least one clip");
+  if (!tools && s.motion.empty()) root["motion"].Fail("needs at least one clip");
 
   if (root.Has("props")) {
     for (const YamlNode& p : root["props"].Elements()) {
@@ -97,6 +129,7 @@ Scenario LoadScenario(const std::string& path) {
   capture::SimSourceOptions& o = s.source;
   o.seed = s.seed;
   o.twin.fps = s.rig.fps;
+  if (tools) o.twin.mode = sim::SimMode::kKinematic;
   if (root.Has("sim")) {
     const YamlNode sim = root["sim"];
     sim.RequireKeys({"mode", "substeps"});
@@ -104,6 +137,9 @@ Scenario LoadScenario(const std::string& path) {
     const auto m = sim::SimModeFromName(mode);
     if (!m) sim["mode"].Fail("expected physics or kinematic, got '" + mode + "'");
     o.twin.mode = *m;
+    if (tools && sim.Has("mode") && *m != sim::SimMode::kKinematic) {
+      sim["mode"].Fail("the calibration tools are played kinematically (mode: kinematic)");
+    }
     o.twin.substeps = sim.Get("substeps", o.twin.substeps);
     if (o.twin.substeps < 1 || o.twin.substeps > 100) sim["substeps"].Fail("must be 1 .. 100");
   }
@@ -136,6 +172,31 @@ Scenario LoadScenario(const std::string& path) {
     for (const auto& [key, value] : root["thresholds"].Entries()) s.thresholds[key] = value.AsDouble();
   }
   return s;
+}
+
+std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario) {
+  sim::ModelOptions mo;
+  mo.models_dir = scenario.models_dir;
+  mo.subject = scenario.subject;
+  mo.height_m = scenario.subject_height_m;
+  mo.markers = MarkerSet::Load(scenario.marker_set);
+  mo.props = scenario.props;
+  return sim::HumanoidModel::Build(mo);
+}
+
+recon::Rig MakeTrueRig(const Scenario& scenario) { return sim::MakeRingRig(scenario.rig); }
+
+recon::Rig MakeNominalRig(const Scenario& scenario) {
+  sim::RingRigOptions o = scenario.rig;
+  o.focal_spread = o.principal_spread_px = o.k1_spread = o.aim_spread_m = 0;
+  return sim::MakeRingRig(o);
+}
+
+std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::HumanoidModel& model) {
+  if (scenario.subject == sim::Subject::kCalibrationTools) {
+    return sim::MakeCalibrationMotion(model.model(), scenario.calibration_session);
+  }
+  return sim::MakeMotionSequence(model.model(), scenario.motion, scenario.start);
 }
 
 }  // namespace mocap::scenarios

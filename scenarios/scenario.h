@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "capture/sim_source.h"
+#include "sim/calibration_motion.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
 #include "sim/studio.h"
@@ -19,17 +20,27 @@ struct Scenario {
   std::string name;
   uint64_t seed = 1;
   sim::RingRigOptions rig;
+  sim::Subject subject = sim::Subject::kHumanoid;  // subject.kind: humanoid | calibration_tools
   double subject_height_m = 1.70;
   std::string models_dir;         // absolute or relative to the working directory
   std::string marker_set;         // path of the marker-set file
   sim::StartPlacement start;
   std::vector<sim::Prop> props;   // occluders in the volume
-  std::vector<sim::ClipSpec> motion;
+  std::vector<sim::ClipSpec> motion;              // the humanoid's clips
+  sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
   std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
 };
 
 // Reads a scenario; paths inside it are relative to the scenario file's folder.
 Scenario LoadScenario(const std::string& path);
+
+// What a scenario films: its model (subject, marker set, props), its true rig, and its motion.
+std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario);
+recon::Rig MakeTrueRig(const Scenario& scenario);
+// The rig as designed: the nominal lens and aim, without the cameras' deviations (the first
+// guess a calibration starts from).
+recon::Rig MakeNominalRig(const Scenario& scenario);
+std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::HumanoidModel& model);
 
 }  // namespace mocap::scenarios

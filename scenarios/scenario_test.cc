@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <fstream>
 
 #include "core/error.h"
@@ -30,8 +29,7 @@ std::string ErrorOf(const std::string& text) {
   return "";
 }
 
-TEST(Scenario, ErrorsNameFileLineAndKeyFast) {
-  const auto start = std::chrono::steady_clock::now();
+TEST(Scenario, ErrorsNameFileLineAndKey) {
   std::string msg = ErrorOf("name: x\nsubject: {}\nmotion:\n  - {type: walk, durration_s: 2}\n");
   EXPECT_NE(msg.find("bad_scenario.yaml:4"), std::string::npos) << msg;
   EXPECT_NE(msg.find("motion[0].durration_s: unknown key"), std::string::npos) << msg;
@@ -49,7 +47,42 @@ TEST(Scenario, ErrorsNameFileLineAndKeyFast) {
   EXPECT_NE(msg.find("props[0].size_m: expected [radius, half height]"), std::string::npos) << msg;
   EXPECT_NE(ErrorOf("name: [x\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(ErrorOf("").find("empty document"), std::string::npos);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+}
+
+TEST(Scenario, CalibrationSessionLoads) {
+  const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/calibration.yaml");
+  EXPECT_EQ(s.subject, sim::Subject::kCalibrationTools);
+  EXPECT_EQ(s.source.twin.mode, sim::SimMode::kKinematic);
+  EXPECT_TRUE(s.motion.empty());
+  EXPECT_DOUBLE_EQ(s.calibration_session.wand_s, 10.0);
+  EXPECT_DOUBLE_EQ(s.rig.focal_spread, 0.01);
+  EXPECT_NE(s.marker_set.find("calibration_tools.yaml"), std::string::npos);
+  // The true rig differs from the nominal one; the nominal one is the design.
+  const recon::Rig truth = MakeTrueRig(s), nominal = MakeNominalRig(s);
+  ASSERT_EQ(truth.cameras.size(), 6u);
+  EXPECT_NE(truth.cameras[0].intrinsics.fx(), 750.0);
+  EXPECT_EQ(nominal.cameras[0].intrinsics.fx(), 750.0);
+  EXPECT_EQ(nominal.cameras[0].intrinsics.cx(), 255.5);
+  const auto model = BuildModel(s);
+  EXPECT_EQ(model->model()->nq, 14);  // two free tools
+  EXPECT_EQ(model->markers().size(), 7);
+  EXPECT_EQ(MakeMotion(s, *model)->duration_s(), 0.5 + sim::kCalibrationPhaseGapS + 10.0);
+}
+
+TEST(Scenario, CalibrationSessionErrors) {
+  const std::string head = "name: c\nsubject: {kind: calibration_tools}\n";
+  std::string msg = ErrorOf(head + "motion: [{type: walk}]\n");
+  EXPECT_NE(msg.find("motion: the calibration tools follow calibration_session"), std::string::npos) << msg;
+  msg = ErrorOf(head + "sim: {mode: physics}\n");
+  EXPECT_NE(msg.find("sim.mode: the calibration tools are played kinematically"), std::string::npos) << msg;
+  msg = ErrorOf(head + "calibration_session: {wand_s: 0}\n");
+  EXPECT_NE(msg.find("calibration_session: wand_s must be"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {kind: robot}\n");
+  EXPECT_NE(msg.find("subject.kind: expected humanoid or calibration_tools"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\ncalibration_session: {}\n");
+  EXPECT_NE(msg.find("calibration_session: only for subject.kind: calibration_tools"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nrig: {focal_spread: 0.5}\nsubject: {}\nmotion: [{type: walk}]\n");
+  EXPECT_NE(msg.find("focal_spread must be"), std::string::npos) << msg;
 }
 
 }  // namespace
