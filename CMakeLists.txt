@@ -35,6 +35,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(PNG REQUIRED)
+find_package(Ceres REQUIRED)
+# OpenCV: calib3d gives the calibration's first relative poses (essential matrix, RANSAC).
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
 add_subdirectory(core)
 add_subdirectory(recon)

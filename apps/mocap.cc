@@ -4,8 +4,12 @@
 //   mocap simulate SCENARIO --out DIR    frames (frames.bin) + ground truth + true calibration
 //   mocap run SCENARIO --out DIR         the main job (grows one stage per issue): for now
 //                                        simulate, render and score render speed
+//   mocap calibrate INPUT --out DIR      wand + L-frame calibration of a scenario (filmed by the
+//                                        twin), a frame recording or a detections CSV; writes
+//                                        calibration.yaml and calibration_report.json
 //
-// Exit status: 0 ok; 3 a scenario threshold failed; 2 bad input or usage; 1 runtime failure.
+// Exit status: 0 ok; 3 a scenario threshold failed, or (calibrate) a camera could not be
+// calibrated (the others are written); 2 bad input or usage; 1 runtime failure.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -19,10 +23,13 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "capture/blob_detector.h"
 #include "capture/frame_file.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "io/calibration_file.h"
+#include "io/detections_file.h"
+#include "recon/calibration.h"
 #include "scenarios/scenario.h"
 
 namespace mocap {
@@ -40,13 +47,8 @@ struct Loaded {
 Loaded Load(const std::string& scenario_path) {
   Loaded l;
   l.scenario = scenarios::LoadScenario(scenario_path);
-  sim::ModelOptions mo;
-  mo.models_dir = l.scenario.models_dir;
-  mo.height_m = l.scenario.subject_height_m;
-  mo.markers = MarkerSet::Load(l.scenario.marker_set);
-  mo.props = l.scenario.props;
-  l.model = sim::HumanoidModel::Build(mo);
-  l.rig = sim::MakeRingRig(l.scenario.rig);
+  l.model = scenarios::BuildModel(l.scenario);
+  l.rig = scenarios::MakeTrueRig(l.scenario);
   return l;
 }
 
@@ -91,8 +93,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   }
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  capture::SimSource source(*l.model, sim::MakeMotionSequence(l.model->model(), s.motion, s.start),
-                            l.rig, s.source);
+  capture::SimSource source(*l.model, scenarios::MakeMotion(s, *l.model), l.rig, s.source);
   std::vector<std::pair<int, int>> sizes;
   for (const auto& c : l.rig.cameras) sizes.emplace_back(c.intrinsics.width, c.intrinsics.height);
   std::unique_ptr<capture::FrameFileWriter> frames;
@@ -185,6 +186,194 @@ int CheckThresholds(const scenarios::Scenario& s, const nlohmann::json& metrics)
   return failed;
 }
 
+struct CalibrateArgs {
+  std::string input, out, initial, truth, tools = "models/calibration_tools.yaml", gl;
+  bool use_initial_poses = false;
+  int64_t max_frames = 0;
+  int min_wand_frames = recon::CalibrationOptions{}.min_wand_frames;
+};
+
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// Films a calibration scenario and detects every frame; also measures the detector's error
+// against the true pixels of the markers it found (wholly visible, unmerged, inside the frame).
+std::vector<recon::ObservationFrame> FilmAndDetect(Loaded& l, const CalibrateArgs& a, double* detector_rms_px) {
+  scenarios::Scenario& s = l.scenario;
+  if (!a.gl.empty()) {
+    const auto b = sim::GlBackendFromName(a.gl);
+    if (!b) throw InputError("--gl: expected auto, egl or osmesa, got '" + a.gl + "'");
+    s.source.gl = *b;
+  }
+  capture::SimSource source(*l.model, scenarios::MakeMotion(s, *l.model), l.rig, s.source);
+  std::vector<capture::BlobDetector> detectors;
+  std::vector<recon::ObservationFrame> frames;
+  const int n = static_cast<int>(l.rig.cameras.size());
+  const int64_t total = a.max_frames > 0 ? std::min(a.max_frames, source.num_frames()) : source.num_frames();
+  double sum = 0;
+  int64_t count = 0;
+  const bool tty = isatty(STDERR_FILENO);
+  while (static_cast<int64_t>(frames.size()) < total && !g_stop) {
+    std::optional<capture::FrameSet> set = source.Next();
+    if (!set) break;
+    frames.push_back(capture::DetectFrameSet(*set, n, &detectors));
+    const sim::GroundTruthFrame& t = source.truth();
+    for (int c = 0; c < n; ++c) {
+      for (const recon::ImagePoint& p : frames.back().cameras[c]) {
+        if (p.merged) continue;
+        for (const sim::MarkerView& v : t.views[c]) {
+          const recon::Camera& cam = l.rig.cameras[c].intrinsics;
+          const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < cam.width - 5 && v.pixel.y() < cam.height - 5;
+          if (v.visible_fraction >= 1.0f && !v.merged && inside && (v.pixel - p.pixel).norm() < 2.0) {
+            sum += (v.pixel - p.pixel).squaredNorm();
+            ++count;
+          }
+        }
+      }
+    }
+    if (tty && (frames.size() % 26 == 0)) {
+      std::fprintf(stderr, "\rfilming the calibration session: %zu/%lld frames ", frames.size(), static_cast<long long>(total));
+    }
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  *detector_rms_px = count > 0 ? std::sqrt(sum / count) : 0;
+  return frames;
+}
+
+int Calibrate(const CalibrateArgs& a) {
+  recon::CalibrationInput input;
+  std::optional<recon::Rig> truth;
+  std::vector<recon::ObservationFrame> frames;
+  double detector_rms_px = -1;
+  std::string tools_path = a.tools;
+  if (!a.initial.empty()) input.initial = io::ReadCalibration(a.initial);
+  if (!a.truth.empty()) truth = io::ReadCalibration(a.truth);
+  if (EndsWith(a.input, ".yaml") || EndsWith(a.input, ".yml")) {
+    Loaded l = Load(a.input);
+    if (l.scenario.subject != sim::Subject::kCalibrationTools) {
+      throw InputError(a.input + ": this scenario films the humanoid; calibration needs subject.kind: calibration_tools");
+    }
+    tools_path = l.scenario.marker_set;
+    if (a.initial.empty()) input.initial = scenarios::MakeNominalRig(l.scenario);
+    if (!truth) truth = l.rig;
+    std::filesystem::create_directories(a.out);
+    io::WriteCalibration(l.rig, a.out + "/calibration_true.yaml");
+    frames = FilmAndDetect(l, a, &detector_rms_px);
+  } else {
+    if (a.initial.empty()) {
+      throw InputError("--initial FILE is needed to calibrate a recording: a calibration file naming the cameras "
+                       "with their model, image size and nominal intrinsics");
+    }
+    if (EndsWith(a.input, ".csv")) {
+      frames = io::ReadDetections(a.input, input.initial);
+    } else {
+      capture::FileSource source(a.input);
+      if (source.num_cameras() != static_cast<int>(input.initial.cameras.size())) {
+        throw InputError(a.input + ": " + std::to_string(source.num_cameras()) + " cameras, but " + a.initial + " has " +
+                         std::to_string(input.initial.cameras.size()));
+      }
+      std::vector<capture::BlobDetector> detectors;
+      while (!g_stop) {
+        std::optional<capture::FrameSet> set = source.Next();
+        if (!set) break;
+        frames.push_back(capture::DetectFrameSet(*set, source.num_cameras(), &detectors));
+      }
+      if (!source.error().empty()) std::fprintf(stderr, "mocap: %s (calibrating from the frames before it)\n", source.error().c_str());
+    }
+    std::filesystem::create_directories(a.out);
+  }
+  if (g_stop) {
+    std::fprintf(stderr, "mocap: interrupted before calibration; nothing written\n");
+    return 1;
+  }
+  io::WriteDetections(frames, input.initial, a.out + "/detections.csv");
+  input.tools = recon::CalibrationTools::FromMarkerSet(MarkerSet::Load(tools_path), tools_path);
+  input.use_initial_poses = a.use_initial_poses;
+  input.frames = std::move(frames);
+  recon::CalibrationOptions options;
+  options.min_wand_frames = a.min_wand_frames;
+  const recon::CalibrationResult r = recon::CalibrateRig(input, options);
+  const std::vector<recon::CameraError> errors = truth ? recon::CompareWithTruth(r.rig, *truth) : std::vector<recon::CameraError>{};
+
+  nlohmann::json j;
+  j["input"] = a.input;
+  j["initialization"] = r.initialization;
+  j["frames"] = input.frames.size();
+  j["wand_frames_found"] = r.wand_frames_found;
+  j["wand_frames_used"] = r.wand_frames_used;
+  j["reprojection_rms_px"] = r.reprojection_rms_px;
+  if (detector_rms_px >= 0) j["detector_rms_px"] = detector_rms_px;
+  j["wand_length_mm"] = {{"nominal", 1000 * input.tools.wand_length_m()}, {"mean", r.wand_length_mean_mm},
+                         {"std", r.wand_length_std_mm}, {"frames", r.wand_length_frames}};
+  j["world_frame"] = r.world_frame;
+  j["lframe"] = {{"frames", r.lframe_frames}, {"residual_mm", r.lframe_residual_mm}};
+  j["solver"] = {{"iterations", r.iterations}, {"seconds", r.solve_s}};
+  nlohmann::json worst = {{"center_error_mm_max", 0.0}, {"rotation_error_deg_max", 0.0}, {"focal_error_pct_max", 0.0},
+                          {"distortion_error_pct_max", 0.0}};
+  int failed = 0;
+  for (const recon::CameraCalibrationReport& c : r.cameras) {
+    nlohmann::json cj = {{"name", c.name}, {"calibrated", c.calibrated}, {"wand_frames", c.wand_frames},
+                         {"observations_used", c.observations_used}, {"reprojection_rms_px", c.reprojection_rms_px},
+                         {"world_residual_mm", c.world_residual_mm}, {"saw_lframe", c.saw_lframe}};
+    if (!c.calibrated) {
+      cj["problem"] = c.problem;
+      ++failed;
+    }
+    for (const recon::CameraError& e : errors) {
+      if (e.name != c.name) continue;
+      cj["truth"] = {{"center_error_mm", e.center_error_mm}, {"rotation_error_deg", e.rotation_error_deg},
+                     {"focal_error_pct", e.focal_error_pct}, {"principal_error_px", e.principal_error_px},
+                     {"distortion_error_pct", e.distortion_error_pct}};
+      worst["center_error_mm_max"] = std::max(worst["center_error_mm_max"].get<double>(), e.center_error_mm);
+      worst["rotation_error_deg_max"] = std::max(worst["rotation_error_deg_max"].get<double>(), e.rotation_error_deg);
+      worst["focal_error_pct_max"] = std::max(worst["focal_error_pct_max"].get<double>(), e.focal_error_pct);
+      worst["distortion_error_pct_max"] = std::max(worst["distortion_error_pct_max"].get<double>(), e.distortion_error_pct);
+    }
+    j["cameras"].push_back(cj);
+  }
+  if (truth) j["truth"] = worst;
+  if (!r.rig.cameras.empty()) io::WriteCalibration(r.rig, a.out + "/calibration.yaml");
+  {
+    std::ofstream f(a.out + "/calibration_report.json");
+    f << j.dump(2) << "\n";
+    if (!f) throw RuntimeFailure(a.out + "/calibration_report.json: cannot write");
+  }
+
+  std::printf("calibration of %s (%s; world: %s)\n", a.input.c_str(), r.initialization.c_str(), r.world_frame.c_str());
+  std::printf("  wand frames %d found, %d used; reprojection RMS %.4f px", r.wand_frames_found, r.wand_frames_used,
+              r.reprojection_rms_px);
+  if (detector_rms_px >= 0) std::printf(" (detector alone %.4f px)", detector_rms_px);
+  std::printf("\n  wand length %.3f mm +- %.3f mm (nominal %.1f mm, %d frames); L-frame residual %.3f mm\n",
+              r.wand_length_mean_mm, r.wand_length_std_mm, 1000 * input.tools.wand_length_m(), r.wand_length_frames,
+              r.lframe_residual_mm);
+  std::printf("\n  %-6s %6s %9s %9s", "camera", "frames", "rms_px", "world_mm");
+  if (truth) std::printf(" %9s %9s %9s %9s", "centre_mm", "rot_deg", "focal_%", "k_%");
+  std::printf("\n");
+  for (const recon::CameraCalibrationReport& c : r.cameras) {
+    if (!c.calibrated) {
+      std::printf("  %-6s %6d  not calibrated: %s\n", c.name.c_str(), c.wand_frames, c.problem.c_str());
+      continue;
+    }
+    std::printf("  %-6s %6d %9.4f %9.4f", c.name.c_str(), c.wand_frames, c.reprojection_rms_px, c.world_residual_mm);
+    for (const recon::CameraError& e : errors) {
+      if (e.name == c.name) {
+        std::printf(" %9.3f %9.4f %9.4f %9.3f", e.center_error_mm, e.rotation_error_deg, e.focal_error_pct,
+                    e.distortion_error_pct);
+      }
+    }
+    std::printf("\n");
+  }
+  std::printf("\n  output %s\n", a.out.c_str());
+  std::fflush(stdout);  // the table before the verdict on stderr
+  if (failed > 0) {
+    std::fprintf(stderr, "mocap: %d camera(s) could not be calibrated (see above); calibration.yaml holds the other %zu\n",
+                 failed, r.rig.cameras.size());
+    return 3;
+  }
+  return 0;
+}
+
 }  // namespace
 }  // namespace mocap
 
@@ -206,6 +395,18 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output folder")->required();
   run->add_option("--gl", gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
   run->add_option("--frames", max_frames, "stop after this many frame sets");
+  CalibrateArgs cal;
+  auto* calibrate = app.add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
+  calibrate->add_option("input", cal.input, "a calibration scenario (.yaml), a frame recording, or detections (.csv)")->required();
+  calibrate->add_option("--out", cal.out, "output folder")->required();
+  calibrate->add_option("--initial", cal.initial, "calibration file with the cameras' models, sizes and first intrinsics "
+                                                  "(a scenario's nominal lens when omitted)");
+  calibrate->add_flag("--use-initial-poses", cal.use_initial_poses, "start from --initial's poses instead of the wand pairs");
+  calibrate->add_option("--truth", cal.truth, "true calibration to compare with (a scenario's own when omitted)");
+  calibrate->add_option("--tools", cal.tools, "calibration tools (marker set) of a recording")->capture_default_str();
+  calibrate->add_option("--gl", cal.gl, "GL backend for a scenario: auto, egl, osmesa");
+  calibrate->add_option("--frames", cal.max_frames, "film at most this many frame sets of a scenario");
+  calibrate->add_option("--min-wand-frames", cal.min_wand_frames, "wand frames needed to calibrate")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -216,6 +417,10 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, OnSignal);
   try {
     if (info->parsed()) return Info(scenario);
+    if (calibrate->parsed()) {
+      if (cal.use_initial_poses && cal.initial.empty()) throw InputError("--use-initial-poses needs --initial FILE");
+      return Calibrate(cal);
+    }
     const bool is_run = run->parsed();
     Loaded loaded = Load(scenario);
     nlohmann::json metrics = Simulate(loaded, out, gl, max_frames, /*write_frames=*/!is_run);

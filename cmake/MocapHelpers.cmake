@@ -21,8 +21,10 @@ function(mocap_add_library name)
   target_link_libraries(${target} PUBLIC ${ARG_DEPS})
 endfunction()
 
+# ONE_PROCESS: run the whole binary as one ctest test, for suites whose tests share an
+# expensive fixture (a filmed session) that one process makes once.
 function(mocap_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SRCS;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_PROCESS" "TIMEOUT" "SRCS;DEPS;LABELS" ${ARGN})
   set(target ${name})
   add_executable(${target} ${ARG_SRCS})
   mocap_target_defaults(${target})
@@ -32,6 +34,12 @@ function(mocap_add_test name)
   endif()
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
+  endif()
+  if(ARG_ONE_PROCESS)
+    add_test(NAME ${target} COMMAND ${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(${target} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+      ENVIRONMENT "MOCAP_ROOT=${PROJECT_SOURCE_DIR};MOCAP_BIN=${PROJECT_BINARY_DIR}/bin")
+    return()
   endif()
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

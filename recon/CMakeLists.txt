@@ -1,2 +1,10 @@
-mocap_add_library(camera SRCS camera_models.cc rig.cc DEPS mocap_core)
+mocap_add_library(camera SRCS camera_models.cc rig.cc triangulation.cc DEPS mocap_core)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
+
+mocap_add_library(calibration SRCS calibration_tools.cc calibration_residuals.cc calibration.cc
+                  DEPS mocap_camera Ceres::ceres opencv_core opencv_calib3d)
+target_include_directories(mocap_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+mocap_add_test(calibration_test SRCS calibration_test.cc DEPS mocap_calibration mocap_sim)
+# Acceptance: a wand session filmed by the twin, detected and calibrated.
+mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
+               DEPS mocap_calibration mocap_scenarios mocap_capture LABELS render TIMEOUT 1200 ONE_PROCESS)

@@ -4,7 +4,8 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config git
   libmujoco-dev libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev mesa-utils-bin
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libpng-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev)
+  libceres-dev libopencv-dev
+  libgtest-dev libgmock-dev libbenchmark-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

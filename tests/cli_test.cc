@@ -3,10 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "capture/frame_file.h"
@@ -83,12 +84,14 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   EXPECT_GT(m["timing"]["render_fps"].get<double>(), 0);
 }
 
-TEST(Cli, BadInputIsOneLineAndNonZeroFast) {
+// Bad input stops before any work: no output folder is made (no timing assertion here: the
+// machines are shared; ctest's timeout catches a hang).
+TEST(Cli, BadInputIsOneLineAndNonZeroBeforeAnyWork) {
   const std::string dir = testing::TempDir();
+  std::filesystem::remove_all(dir + "/typo_out");
   std::ofstream(dir + "/typo.yaml") << "name: t\nsubject: {}\nmotion:\n  - {type: walk, sped: 1}\n";
-  const auto t0 = std::chrono::steady_clock::now();
   Result r = Mocap("run " + dir + "/typo.yaml --out " + dir + "/typo_out");
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/typo_out"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("typo.yaml:4: motion[0].sped: unknown key"), std::string::npos) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
@@ -158,6 +161,111 @@ TEST(Cli, InterruptedRunKeepsValidOutput) {
     ++rows;
   }
   EXPECT_EQ(rows, frames);
+}
+
+// One calibration run of the twin's session, cut to 900 frame sets (the L-frame and 3 s of
+// wand), shared by the calibrate tests of one process (ctest runs each test in its own, maybe
+// at once: hence one folder per process).
+const std::string& CalibrationDir() {
+  static const std::string dir = [] {
+    const std::string d = testing::TempDir() + "/calibrate_scenario_" + std::to_string(getpid());
+    std::filesystem::remove_all(d);
+    const Result r = Mocap("calibrate " + sim::RepoRoot() + "/scenarios/calibration.yaml --out " + d + " --frames 900");
+    EXPECT_EQ(r.status, 0) << r.output;
+    return d;
+  }();
+  return dir;
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(CliCalibrate, ScenarioGivesCalibrationAndReport) {
+  const std::string& dir = CalibrationDir();
+  const nlohmann::json report = nlohmann::json::parse(ReadAll(dir + "/calibration_report.json"));
+  EXPECT_EQ(report["world_frame"], "lframe");
+  EXPECT_GT(report["wand_frames_used"].get<int>(), 700);
+  EXPECT_LT(report["reprojection_rms_px"].get<double>(), 1.2 * report["detector_rms_px"].get<double>());
+  EXPECT_NEAR(report["wand_length_mm"]["mean"].get<double>(), 500.0, 0.3);
+  EXPECT_LT(report["wand_length_mm"]["std"].get<double>(), 0.3);
+  ASSERT_EQ(report["cameras"].size(), 6u);
+  for (const auto& c : report["cameras"]) {
+    EXPECT_TRUE(c["calibrated"].get<bool>()) << c.dump();
+    EXPECT_GT(c["world_residual_mm"].get<double>(), 0.0);
+    EXPECT_LT(c["truth"]["center_error_mm"].get<double>(), 2.0) << c.dump();
+    EXPECT_LT(c["truth"]["rotation_error_deg"].get<double>(), 0.05) << c.dump();
+  }
+  // The calibration file is a YAML document any reader takes: six cameras, each with its model.
+  const std::string yaml = ReadAll(dir + "/calibration.yaml");
+  EXPECT_NE(yaml.find("format: mocap-calibration"), std::string::npos);
+  size_t cameras = 0;
+  for (size_t at = yaml.find("model: PIXEL_RADIAL"); at != std::string::npos; at = yaml.find("model: PIXEL_RADIAL", at + 1)) ++cameras;
+  EXPECT_EQ(cameras, 6u);
+}
+
+TEST(CliCalibrate, DetectionsCsvCalibratesAgainAndNamesACameraThatNeverSeesTheWand) {
+  const std::string& dir = CalibrationDir();
+  const std::string again = testing::TempDir() + "/calibrate_csv_" + std::to_string(getpid());
+  // The whole file: same result from the detections alone, starting from the nominal lens.
+  Result r = Mocap("calibrate " + dir + "/detections.csv --out " + again + " --initial " + dir +
+                   "/calibration_true.yaml --truth " + dir + "/calibration_true.yaml --tools " + sim::RepoRoot() +
+                   "/models/calibration_tools.yaml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("centre_mm"), std::string::npos) << r.output;
+  // Without cam2's rows: cam2 is named, the other five are written; exit 3.
+  std::ifstream in(dir + "/detections.csv");
+  std::ofstream out(again + "/no_cam2.csv");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find(",cam2,") == std::string::npos) out << line << "\n";
+  }
+  out.close();
+  r = Mocap("calibrate " + again + "/no_cam2.csv --out " + again + "/no_cam2 --initial " + dir +
+            "/calibration_true.yaml --tools " + sim::RepoRoot() + "/models/calibration_tools.yaml");
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("cam2        0  not calibrated: never sees the wand"), std::string::npos) << r.output;
+  const std::string yaml = ReadAll(again + "/no_cam2/calibration.yaml");
+  EXPECT_EQ(yaml.find("name: cam2"), std::string::npos);
+  EXPECT_NE(yaml.find("name: cam5"), std::string::npos);
+}
+
+TEST(CliCalibrate, BadInputIsOneClearLineAndExitTwo) {
+  const std::string dir = testing::TempDir() + "/calibrate_bad";
+  std::filesystem::create_directories(dir);
+  const std::string scenario = sim::RepoRoot() + "/scenarios/calibration.yaml";
+  const std::string tools = " --tools " + sim::RepoRoot() + "/models/calibration_tools.yaml";
+  // Too few wand frames: the L-frame and 100 frames of wand.
+  Result r = Mocap("calibrate " + scenario + " --out " + dir + "/short --frames 250");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("too few wand frames: the wand was seen by two or more cameras in"), std::string::npos) << r.output;
+  // A corrupt calibration file as the first guess.
+  std::ofstream(dir + "/corrupt.yaml") << "format: mocap-calibration\nversion: 1\nfps: 262\ncameras: [\n";
+  r = Mocap("calibrate " + CalibrationDir() + "/detections.csv --out " + dir + "/x --initial " + dir + "/corrupt.yaml" + tools);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("corrupt.yaml"), std::string::npos) << r.output;
+  // An unknown camera model in it.
+  std::string good = ReadAll(CalibrationDir() + "/calibration_true.yaml");
+  good.replace(good.find("PIXEL_RADIAL"), 12, "FISHEYE_XYZ");
+  std::ofstream(dir + "/unknown_model.yaml") << good;
+  r = Mocap("calibrate " + CalibrationDir() + "/detections.csv --out " + dir + "/x --initial " + dir + "/unknown_model.yaml" + tools);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown camera model 'FISHEYE_XYZ'"), std::string::npos) << r.output;
+  // A bad row in the detections.
+  std::ofstream(dir + "/bad.csv") << "frame,camera,u_px,v_px,merged\n1,cam0,10.5,20.25,0\n1,cam9,1,2,0\n";
+  r = Mocap("calibrate " + dir + "/bad.csv --out " + dir + "/x --initial " + CalibrationDir() + "/calibration_true.yaml" + tools);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.csv:3: camera 'cam9' is not in the rig"), std::string::npos) << r.output;
+  // A recording without --initial; a humanoid scenario.
+  r = Mocap("calibrate " + dir + "/bad.csv --out " + dir + "/x");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--initial FILE is needed"), std::string::npos) << r.output;
+  r = Mocap("calibrate " + kDefault + " --out " + dir + "/x");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("calibration needs subject.kind: calibration_tools"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -1,0 +1,23 @@
+#pragma once
+// What reconstruction and calibration consume from detection: per frame set, per camera, the
+// 2D marker points found in that camera's image (distorted pixels, unlabeled).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace mocap::recon {
+
+// One detected marker image.
+struct ImagePoint {
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // distorted, pixel (0, 0) = centre of top-left
+  bool merged = false;                              // likely two markers in one blob
+};
+
+// All cameras' points of one instant; `cameras[c]` is empty when camera c saw nothing.
+struct ObservationFrame {
+  int64_t frame_id = 0;
+  std::vector<std::vector<ImagePoint>> cameras;
+};
+
+}  // namespace mocap::recon
