@@ -3,7 +3,8 @@
 //   mocap info [--scenario S]            the model's links, DOF, markers and the rig's cameras
 //   mocap simulate SCENARIO --out DIR    frames (frames.bin) + ground truth + true calibration
 //   mocap run SCENARIO --out DIR         the main job (grows one stage per issue): for now
-//                                        simulate, render and score render speed
+//                                        film, detect, reconstruct, label and score (with
+//                                        the true calibration)
 //   mocap calibrate INPUT --out DIR      wand + L-frame calibration of a scenario (filmed by the
 //                                        twin), a frame recording or a detections CSV; writes
 //                                        calibration.yaml and calibration_report.json
@@ -21,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 #include "capture/blob_detector.h"
@@ -30,6 +32,7 @@
 #include "io/calibration_file.h"
 #include "io/detections_file.h"
 #include "recon/calibration.h"
+#include "scenarios/pipeline.h"
 #include "scenarios/scenario.h"
 
 namespace mocap {
@@ -82,15 +85,19 @@ int Info(const std::string& scenario_path) {
   return 0;
 }
 
+// --gl overrides the scenario's GL backend.
+void ApplyGlOption(const std::string& gl, scenarios::Scenario* s) {
+  if (gl.empty()) return;
+  const auto b = sim::GlBackendFromName(gl);
+  if (!b) throw InputError("--gl: expected auto, egl or osmesa, got '" + gl + "'");
+  s->source.gl = *b;
+}
+
 // Simulates and renders the scenario, writing frames and truth into `out`. Returns metrics.
 nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl,
                         int64_t max_frames, bool write_frames) {
   scenarios::Scenario& s = l.scenario;
-  if (!gl.empty()) {
-    const auto b = sim::GlBackendFromName(gl);
-    if (!b) throw InputError("--gl: expected auto, egl or osmesa, got '" + gl + "'");
-    s.source.gl = *b;
-  }
+  ApplyGlOption(gl, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
   capture::SimSource source(*l.model, scenarios::MakeMotion(s, *l.model), l.rig, s.source);
@@ -166,6 +173,76 @@ void WriteMetrics(const nlohmann::json& metrics, const std::string& out) {
   std::filesystem::rename(tmp, out + "/metrics.json");  // never a half-written metrics file
 }
 
+// The main job: film, detect, reconstruct, label, score; metrics.json per DESIGN.md, plus
+// markers.csv (the tracker's output) and truth_qpos.csv.
+nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames) {
+  scenarios::Scenario& s = l.scenario;
+  ApplyGlOption(gl, &s);
+  std::filesystem::create_directories(out);
+  io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
+  std::ofstream markers(out + "/markers.csv"), qpos(out + "/truth_qpos.csv");
+  markers.precision(10);
+  qpos.precision(10);
+  markers << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n";
+  qpos << "frame,time_s";
+  for (int i = 0; i < l.model->model()->nq; ++i) qpos << ",q" << i;
+  qpos << "\n";
+  const MarkerSet& set = l.model->markers();
+  scenarios::PipelineOptions po;
+  po.max_frames = max_frames;
+  po.stop = &g_stop;
+  const bool tty = isatty(STDERR_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  po.progress = [&](int64_t done, int64_t total) {
+    if (!tty || (done % 26 != 0 && done != total)) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "\r[%-30s] %lld/%lld frames, ETA %.0f s ", std::string(static_cast<size_t>(30.0 * done / total), '#').c_str(),
+                 static_cast<long long>(done), static_cast<long long>(total), el / done * (total - done));
+  };
+  po.on_frame = [&](const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
+    // Whole rows only, written together: an interrupted run leaves no partial line.
+    std::ostringstream m, q;
+    m.precision(10);
+    q.precision(10);
+    for (int k = 0; k < set.size(); ++k) {
+      const recon::TrackedMarker& tm = tracked.markers[k];
+      m << tracked.frame_id << "," << set.markers[k].name << ",";
+      if (tm.state == recon::MarkerState::kMissing) {
+        m << ",,,";
+      } else {
+        m << tm.position.x() << "," << tm.position.y() << "," << tm.position.z() << ",";
+      }
+      m << recon::MarkerStateName(tm.state) << "," << tm.residual_mm << "," << tm.cameras.size() << "\n";
+    }
+    q << t.frame_id << "," << t.time_s;
+    for (double v : t.qpos) q << "," << v;
+    q << "\n";
+    markers << m.str();
+    qpos << q.str();
+  };
+  const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
+  if (tty) std::fprintf(stderr, "\n");
+  const scenarios::ReconstructionMetrics& rm = r.recon;
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["frames"] = r.frames;
+  j["cameras"] = r.cameras;
+  j["markers"] = r.markers;
+  j["interrupted"] = r.interrupted;
+  j["calibration"] = {{"source", "truth"}};
+  j["marker3d"] = {{"rmse_mm", rm.rmse_mm}, {"p99_mm", rm.p99_mm}, {"recall", rm.recall},
+                   {"ghosts_per_frame", rm.ghosts_per_frame}, {"oracle_rmse_mm", rm.oracle_rmse_mm}};
+  j["labeling"] = {{"accuracy", rm.accuracy}, {"macro_f1", rm.macro_f1}, {"swaps", rm.swaps},
+                   {"first_labeled_frame", r.first_labeled_frame}};
+  j["gaps"] = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", rm.filled_rmse_mm},
+               {"filled_rmse_upto_50ms_mm", rm.filled_rmse_short_mm}, {"filled_rmse_upto_500ms_mm", rm.filled_rmse_medium_mm},
+               {"missing", rm.missing}};
+  j["timing"] = {{"detect_ms_median", r.detect_ms_median}, {"recon_ms_median", r.recon_ms_median},
+                 {"render_fps", r.render_fps}};
+  j["render"] = {{"gl", r.gl}, {"camera_frames", r.frames * r.cameras}};
+  return j;
+}
+
 // Threshold keys are "block.field_min" / "block.field_max" (e.g. "timing.render_fps_min").
 int CheckThresholds(const scenarios::Scenario& s, const nlohmann::json& metrics) {
   int failed = 0;
@@ -201,11 +278,7 @@ bool EndsWith(const std::string& s, const std::string& tail) {
 // against the true pixels of the markers it found (wholly visible, unmerged, inside the frame).
 std::vector<recon::ObservationFrame> FilmAndDetect(Loaded& l, const CalibrateArgs& a, double* detector_rms_px) {
   scenarios::Scenario& s = l.scenario;
-  if (!a.gl.empty()) {
-    const auto b = sim::GlBackendFromName(a.gl);
-    if (!b) throw InputError("--gl: expected auto, egl or osmesa, got '" + a.gl + "'");
-    s.source.gl = *b;
-  }
+  ApplyGlOption(a.gl, &s);
   capture::SimSource source(*l.model, scenarios::MakeMotion(s, *l.model), l.rig, s.source);
   std::vector<capture::BlobDetector> detectors;
   std::vector<recon::ObservationFrame> frames;
@@ -423,11 +496,20 @@ int main(int argc, char** argv) {
     }
     const bool is_run = run->parsed();
     Loaded loaded = Load(scenario);
-    nlohmann::json metrics = Simulate(loaded, out, gl, max_frames, /*write_frames=*/!is_run);
+    nlohmann::json metrics = is_run ? Run(loaded, out, gl, max_frames) : Simulate(loaded, out, gl, max_frames, true);
     WriteMetrics(metrics, out);
     std::printf("%-28s %s\n", "scenario", metrics["scenario"].get<std::string>().c_str());
     std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),
                 metrics["cameras"].get<size_t>());
+    if (is_run) {
+      for (const char* block : {"marker3d", "labeling", "gaps"}) {
+        for (const auto& [key, value] : metrics[block].items()) {
+          std::printf("%-28s %s\n", (std::string(block) + "." + key).c_str(), value.dump().c_str());
+        }
+      }
+      std::printf("%-28s %.3f ms per frame set\n", "timing.detect_ms_median", metrics["timing"]["detect_ms_median"].get<double>());
+      std::printf("%-28s %.3f ms per frame set\n", "timing.recon_ms_median", metrics["timing"]["recon_ms_median"].get<double>());
+    }
     std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps", metrics["timing"]["render_fps"].get<double>(),
                 metrics["render"]["gl"].get<std::string>().c_str());
     std::printf("%-28s %s\n", "output", out.c_str());

@@ -8,3 +8,7 @@ add_executable(detector_bench detector_bench.cc)
 mocap_target_defaults(detector_bench)
 target_link_libraries(detector_bench PRIVATE mocap_capture benchmark::benchmark opencv_core opencv_imgproc opencv_features2d)
 target_include_directories(detector_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+add_executable(reconstruction_bench reconstruction_bench.cc)
+mocap_target_defaults(reconstruction_bench)
+target_link_libraries(reconstruction_bench PRIVATE mocap_reconstruction mocap_sim benchmark::benchmark)

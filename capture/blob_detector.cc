@@ -160,7 +160,7 @@ recon::ObservationFrame DetectFrameSet(const FrameSet& set, int num_cameras, std
       throw InputError("frame set " + std::to_string(set.frame_id) + ": camera index " + std::to_string(f.camera) +
                        " is outside the rig's " + std::to_string(num_cameras) + " cameras");
     }
-    for (const Blob& b : (*detectors)[f.camera].Detect(f.image)) out.cameras[f.camera].push_back({b.centroid, b.merged});
+    for (const Blob& b : (*detectors)[f.camera].Detect(f.image)) out.cameras[f.camera].push_back({b.centroid, b.merged, static_cast<float>(b.roundness)});
   }
   return out;
 }

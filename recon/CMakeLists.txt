@@ -1,4 +1,6 @@
 mocap_add_library(camera SRCS camera_models.cc rig.cc triangulation.cc DEPS mocap_core)
+mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc
+                  DEPS mocap_camera)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
 
 mocap_add_library(calibration SRCS calibration_tools.cc calibration_residuals.cc calibration.cc
@@ -8,3 +10,4 @@ mocap_add_test(calibration_test SRCS calibration_test.cc DEPS mocap_calibration 
 # Acceptance: a wand session filmed by the twin, detected and calibrated.
 mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
                DEPS mocap_calibration mocap_scenarios mocap_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
+mocap_add_test(reconstruction_test SRCS reconstruction_test.cc DEPS mocap_reconstruction mocap_sim)

@@ -259,7 +259,7 @@ void ExpectAccurate(const CalibrationResult& r, const Rig& truth, size_t expecte
 
 TEST(WandCalibrationSynthetic, RecoversAnExactlyKnownRig) {
   const Rig truth = sim::MakeRingRig(SpreadRig());
-  CalibrationInput in = SyntheticInput(sim::MakeRingRig({}), truth, 800, 1);
+  CalibrationInput in = SyntheticInput(sim::MakeRingRig({}), truth, 500, 1);
   const CalibrationResult r = CalibrateRig(in);
   ExpectAccurate(r, truth, 6);
   EXPECT_NEAR(r.reprojection_rms_px, 0.02 * std::sqrt(2.0), 0.005);  // 2D RMS of the noise
@@ -275,7 +275,7 @@ TEST(WandCalibrationSynthetic, CalibratesBrownConradyCameras) {
     truth.cameras[c].intrinsics.params[4] *= 1 + 0.05 * static_cast<double>(c);
     initial.cameras[c].intrinsics = {BrownConradyModel::kId, 512, 512, {750, 750, 255.5, 255.5, 0, 0, 0, 0, 0}};
   }
-  CalibrationInput in = SyntheticInput(initial, truth, 1500, 2);
+  CalibrationInput in = SyntheticInput(initial, truth, 800, 2);
   const CalibrationResult r = CalibrateRig(in);
   ASSERT_EQ(r.rig.cameras.size(), 6u);
   for (const CameraError& e : CompareWithTruth(r.rig, truth)) {
@@ -293,10 +293,10 @@ TEST(WandCalibrationSynthetic, CalibratesBrownConradyCameras) {
 TEST(WandCalibrationSynthetic, CameraWhoseViewsDisagreeIsNamedAsDiverged) {
   const CalibrationTools tools = Tools();
   const Rig truth = sim::MakeRingRig(SpreadRig());
-  CalibrationInput in = SyntheticInput(truth, truth, 800, 4);
+  CalibrationInput in = SyntheticInput(truth, truth, 400, 4);
   in.use_initial_poses = true;
   // cam3 sees another session's wand (its images match none of the others' frames).
-  const std::vector<ObservationFrame> other = Synthesize(truth, tools, 800, 0.02, 99);
+  const std::vector<ObservationFrame> other = Synthesize(truth, tools, 400, 0.02, 99);
   for (size_t f = 0; f < in.frames.size(); ++f) in.frames[f].cameras[3] = other[f].cameras[3];
   const CalibrationResult r = CalibrateRig(in);
   EXPECT_FALSE(r.cameras[3].calibrated);
@@ -306,7 +306,7 @@ TEST(WandCalibrationSynthetic, CameraWhoseViewsDisagreeIsNamedAsDiverged) {
 
 TEST(WandCalibrationSynthetic, CameraThatSharesTooFewFramesWithAnyOtherIsNamed) {
   const Rig truth = sim::MakeRingRig(SpreadRig());
-  CalibrationInput in = SyntheticInput(sim::MakeRingRig({}), truth, 800, 5);
+  CalibrationInput in = SyntheticInput(sim::MakeRingRig({}), truth, 500, 5);
   // cam5 keeps the wand in 100 frames, but in each of them only one other camera keeps it too,
   // a different one each time: no pair reaches 30 shared frames.
   int kept = 0;

@@ -12,6 +12,8 @@ namespace mocap::recon {
 struct ImagePoint {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // distorted, pixel (0, 0) = centre of top-left
   bool merged = false;                              // likely two markers in one blob
+  float roundness = 1;   // sqrt(minor / major) of the blob's second moments: a marker partly
+                         // hidden or touching another is less round, and its centre is off
 };
 
 // All cameras' points of one instant; `cameras[c]` is empty when camera c saw nothing.

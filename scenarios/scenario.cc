@@ -10,7 +10,7 @@ namespace mocap::scenarios {
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
-                    "render", "noise", "thresholds"});
+                    "render", "noise", "stressors", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -168,6 +168,14 @@ Scenario LoadScenario(const std::string& path) {
   }
   const std::string problem = o.image.Validate();
   if (!problem.empty()) root.Fail("render/noise: " + problem);
+  if (root.Has("stressors")) {
+    const YamlNode st = root["stressors"];
+    st.RequireKeys({"blob_dropout", "ghost_blobs"});
+    s.stressors.blob_dropout = st.Get("blob_dropout", 0.0);
+    s.stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
+    if (!(s.stressors.blob_dropout >= 0 && s.stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
+    if (!(s.stressors.ghost_blobs >= 0 && s.stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
+  }
   if (root.Has("thresholds")) {
     for (const auto& [key, value] : root["thresholds"].Entries()) s.thresholds[key] = value.AsDouble();
   }

@@ -15,6 +15,12 @@
 
 namespace mocap::scenarios {
 
+// Stressors applied to the detections (the image stays clean; see scenarios/README.md).
+struct Stressors {
+  double blob_dropout = 0;  // share of detected blobs lost, at random, every camera
+  double ghost_blobs = 0;   // bright spots added per detected blob, at random places
+};
+
 struct Scenario {
   std::string file;               // where it was read from
   std::string name;
@@ -29,6 +35,7 @@ struct Scenario {
   std::vector<sim::ClipSpec> motion;              // the humanoid's clips
   sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
+  Stressors stressors;
   std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
 };
 

@@ -81,6 +81,10 @@ TEST(Scenario, CalibrationSessionErrors) {
   EXPECT_NE(msg.find("subject.kind: expected humanoid or calibration_tools"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\ncalibration_session: {}\n");
   EXPECT_NE(msg.find("calibration_session: only for subject.kind: calibration_tools"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {blob_dropout: 1.5}\n");
+  EXPECT_NE(msg.find("stressors.blob_dropout: must be in [0, 1)"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {ghosts: 0.1}\n");
+  EXPECT_NE(msg.find("stressors.ghosts: unknown key"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nrig: {focal_spread: 0.5}\nsubject: {}\nmotion: [{type: walk}]\n");
   EXPECT_NE(msg.find("focal_spread must be"), std::string::npos) << msg;
 }

@@ -10,7 +10,9 @@ cmake --build build -j"$jobs"
 (cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
 
 # Sanitizers: unit tests only (the render tests run llvmpipe, which ASan slows tenfold).
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMOCAP_SANITIZE=ON -DMOCAP_BUILD_BENCH=OFF
+# -O1: the usual for sanitized builds (asserts stay on); -O0 made the Ceres-based tests crawl.
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DMOCAP_SANITIZE=ON \
+  -DMOCAP_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest -j"$jobs" -L unit --output-on-failure --timeout 900)

@@ -191,6 +191,26 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   return out;
 }
 
+std::vector<Eigen::Vector3d> StartPoseMarkerTemplate(const std::string& models_dir, const MarkerSet& markers) {
+  ModelOptions o;
+  o.models_dir = models_dir;
+  o.height_m = kReferenceHeightM;
+  o.markers = markers;
+  const auto model = HumanoidModel::Build(o);
+  const mjModel* m = model->model();
+  mjData* d = mj_makeData(m);
+  mju_copy(d->qpos, m->qpos0, m->nq);
+  d->qpos[0] = d->qpos[1] = 0;  // the root over the origin
+  mj_kinematics(m, d);
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < markers.size(); ++i) {
+    const int g = model->marker_geom(i);
+    out.emplace_back(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+  }
+  mj_deleteData(d);
+  return out;
+}
+
 HumanoidModel::~HumanoidModel() {
   if (model_ != nullptr) mj_deleteModel(model_);
 }

@@ -78,6 +78,10 @@ class HumanoidModel {
   std::string mjcf_;
 };
 
+// The marker set's positions in the start pose (the zero pose) of the reference figure
+// (kReferenceHeightM), standing at the origin facing +X: the template labeling starts from.
+std::vector<Eigen::Vector3d> StartPoseMarkerTemplate(const std::string& models_dir, const MarkerSet& markers);
+
 // Reads a whole text file; InputError naming the path when it cannot.
 std::string ReadTextFile(const std::string& path);
 

@@ -82,6 +82,21 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   EXPECT_EQ(m["cameras"], 6);
   EXPECT_EQ(m["markers"], 27);
   EXPECT_GT(m["timing"]["render_fps"].get<double>(), 0);
+  // The contract's reconstruction blocks, scored: the start pose is labeled at once.
+  EXPECT_EQ(m["calibration"]["source"], "truth");
+  EXPECT_GE(m["marker3d"]["recall"].get<double>(), 0.99);
+  EXPECT_LT(m["marker3d"]["rmse_mm"].get<double>(), 1.0);
+  EXPECT_GE(m["labeling"]["accuracy"].get<double>(), 0.999);
+  EXPECT_EQ(m["labeling"]["swaps"], 0);
+  EXPECT_EQ(m["labeling"]["first_labeled_frame"], 0);
+  EXPECT_GT(m["timing"]["recon_ms_median"].get<double>(), 0);
+  EXPECT_NE(r.output.find("labeling.accuracy"), std::string::npos);
+  // markers.csv: a header and one row per frame and marker.
+  std::ifstream csv(dir + "/markers.csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 30 * 27);
 }
 
 // Bad input stops before any work: no output folder is made (no timing assertion here: the

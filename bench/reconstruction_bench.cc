@@ -1,0 +1,119 @@
+// Correspondence + triangulation + labeling per frame set (MarkerTracker::Track), one core.
+//
+// Synthetic frames, so that camera and marker counts can be scaled: K copies of the 27-marker
+// start pose side by side in the volume (K = 1, 3, 10: 27, 81, 270 markers), each swaying
+// periodically (the period keeps the loop seamless), seen by a ring of 6, 12 or 24 cameras,
+// projected with the PIXEL_RADIAL lens and 0.02 px of noise, every marker in every camera that
+// frames it. The tracker starts from the true labels and then runs steady-state tracking (the
+// live rig's case); BM_StartPoseLabeling times the one-off labeling from the start pose.
+// Rendered frames (occlusion, fills) are timed by `mocap run` (timing.recon_ms_median).
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "recon/marker_tracker.h"
+#include "sim/humanoid_model.h"
+#include "sim/studio.h"
+#include "sim/test_support.h"
+
+namespace mocap {
+namespace {
+
+constexpr int kPeriod = 262;  // frames
+
+struct Session {
+  recon::Rig rig;
+  MarkerSet set;
+  std::vector<Eigen::Vector3d> tmpl;            // the whole set's start pose
+  std::vector<std::vector<Eigen::Vector3d>> truth;  // per frame
+  std::vector<recon::ObservationFrame> frames;
+};
+
+Session Make(int cameras, int copies) {
+  Session s;
+  sim::RingRigOptions ro;
+  ro.cameras = cameras;
+  s.rig = sim::MakeRingRig(ro);
+  const MarkerSet one = MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml");
+  const std::vector<Eigen::Vector3d> base = sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", one);
+  s.set.name = one.name;
+  s.set.diameter_m = one.diameter_m;
+  for (int k = 0; k < copies; ++k) {
+    // Copies on a grid 0.6 m apart (arms of neighbours interleave in depth, not in place).
+    const Eigen::Vector3d offset(0.6 * (k % 4) - 0.9, 0.45 * (k / 4) - 0.45, 0);
+    for (int m = 0; m < one.size(); ++m) {
+      MarkerSpec spec = one.markers[m];
+      spec.name += "_" + std::to_string(k);
+      s.set.markers.push_back(spec);
+      s.tmpl.push_back(base[m] + offset);
+    }
+  }
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, 0.02);
+  std::uniform_real_distribution<double> phase(0, 2 * M_PI);
+  std::vector<double> ph(s.tmpl.size());
+  for (double& p : ph) p = phase(rng);
+  for (int f = 0; f < kPeriod; ++f) {
+    std::vector<Eigen::Vector3d> pos(s.tmpl.size());
+    recon::ObservationFrame frame;
+    frame.frame_id = f;
+    frame.cameras.resize(cameras);
+    for (size_t m = 0; m < pos.size(); ++m) {
+      const double a = 2 * M_PI * f / kPeriod;
+      // Frame 0 is the start pose itself (for the labeling benchmark).
+      pos[m] = s.tmpl[m] + std::sin(a) * Eigen::Vector3d(0.15, 0.05 * std::cos(ph[m]), 0.03 * std::sin(ph[m]));
+      for (int c = 0; c < cameras; ++c) {
+        const auto px = s.rig.cameras[c].Project(pos[m]);
+        if (!px || px->x() < 0 || px->y() < 0 || px->x() > 511 || px->y() > 511) continue;
+        frame.cameras[c].push_back({*px + Eigen::Vector2d(noise(rng), noise(rng)), false, 1.0f});
+      }
+    }
+    s.truth.push_back(pos);
+    s.frames.push_back(std::move(frame));
+  }
+  return s;
+}
+
+void BM_Track(benchmark::State& state) {
+  const Session s = Make(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  recon::TrackerOptions o;
+  recon::MarkerTracker tracker(s.rig, s.set, s.tmpl, o);
+  tracker.StartFrom(s.truth[0]);
+  int f = 1;
+  int64_t measured = 0, total = 0;
+  for (auto _ : state) {
+    const recon::TrackedFrame out = tracker.Track(s.frames[f]);
+    benchmark::DoNotOptimize(out.markers.data());
+    for (const auto& m : out.markers) measured += m.state == recon::MarkerState::kMeasured;
+    total += static_cast<int64_t>(out.markers.size());
+    f = (f + 1) % kPeriod;
+  }
+  state.counters["cameras"] = static_cast<double>(state.range(0));
+  state.counters["markers"] = static_cast<double>(s.set.size());
+  state.counters["measured"] = total > 0 ? static_cast<double>(measured) / total : 0;
+}
+BENCHMARK(BM_Track)
+    ->ArgsProduct({{6, 12, 24}, {1, 3, 10}})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime()
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
+
+void BM_StartPoseLabeling(benchmark::State& state) {
+  const Session s = Make(6, 1);
+  recon::TrackerOptions o;
+  int64_t labeled = 0, runs = 0;
+  for (auto _ : state) {
+    recon::MarkerTracker tracker(s.rig, s.set, s.tmpl, o);
+    labeled += tracker.Track(s.frames[0]).labeled;
+    ++runs;
+  }
+  state.counters["labeled"] = static_cast<double>(labeled) / runs;
+}
+BENCHMARK(BM_StartPoseLabeling)->Unit(benchmark::kMicrosecond)->Repetitions(3)->ReportAggregatesOnly(true);
+
+}  // namespace
+}  // namespace mocap
+
+BENCHMARK_MAIN();

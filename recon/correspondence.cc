@@ -1,0 +1,264 @@
+#include "recon/correspondence.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace mocap::recon {
+namespace {
+
+constexpr int kCell = 16;      // grid cell, ideal pixels
+constexpr int kMargin = 64;    // undistortion can move points outside the image
+
+Eigen::Vector2d IdealFromNormalized(const Camera& c, const Eigen::Vector2d& xn) {
+  return {c.fx() * xn.x() + c.cx(), c.fy() * xn.y() + c.cy()};
+}
+
+Eigen::Vector2d NormalizedFromIdeal(const Camera& c, const Eigen::Vector2d& p) {
+  return {(p.x() - c.cx()) / c.fx(), (p.y() - c.cy()) / c.fy()};
+}
+
+}  // namespace
+
+std::string CorrespondenceOptions::Validate() const {
+  if (!(epipolar_tolerance_px > 0 && epipolar_tolerance_px < 50)) return "epipolar_tolerance_px must be in (0, 50)";
+  if (!(reprojection_tolerance_px > 0 && reprojection_tolerance_px < 50)) return "reprojection_tolerance_px must be in (0, 50)";
+  if (min_cameras < 2) return "min_cameras must be at least 2";
+  return "";
+}
+
+PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : rig_(rig) {
+  const int n = static_cast<int>(rig.cameras.size());
+  cameras_.resize(n);
+  grid_w_.resize(n);
+  grid_h_.resize(n);
+  for (int c = 0; c < n; ++c) {
+    const Camera& cam = rig.cameras[c].intrinsics;
+    CameraPoints& cp = cameras_[c];
+    grid_w_[c] = (cam.width + 2 * kMargin) / kCell + 1;
+    grid_h_[c] = (cam.height + 2 * kMargin) / kCell + 1;
+    cp.head.assign(grid_w_[c] * grid_h_[c], -1);
+    if (c >= static_cast<int>(frame.cameras.size())) continue;
+    const std::vector<ImagePoint>& pts = frame.cameras[c];
+    cp.ideal.resize(pts.size());
+    cp.merged.resize(pts.size());
+    cp.roundness.resize(pts.size());
+    cp.used.assign(pts.size(), 0);
+    cp.next.assign(pts.size(), -1);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      cp.ideal[i] = IdealFromNormalized(cam, CamFromImg(cam, pts[i].pixel));
+      cp.merged[i] = pts[i].merged;
+      cp.roundness[i] = pts[i].roundness;
+      int gx, gy;
+      const int cell = CellOf(cp.ideal[i], c, &gx, &gy);
+      cp.next[i] = cp.head[cell];
+      cp.head[cell] = static_cast<int>(i);
+    }
+  }
+}
+
+int PreparedFrame::CellOf(const Eigen::Vector2d& p, int camera, int* cx, int* cy) const {
+  *cx = std::clamp(static_cast<int>(std::floor((p.x() + kMargin) / kCell)), 0, grid_w_[camera] - 1);
+  *cy = std::clamp(static_cast<int>(std::floor((p.y() + kMargin) / kCell)), 0, grid_h_[camera] - 1);
+  return *cy * grid_w_[camera] + *cx;
+}
+
+int PreparedFrame::Nearest(int camera, const Eigen::Vector2d& q, double radius_px, bool include_used) const {
+  const CameraPoints& cp = cameras_[camera];
+  if (cp.ideal.empty()) return -1;
+  int x0, y0, x1, y1;
+  CellOf(q - Eigen::Vector2d(radius_px, radius_px), camera, &x0, &y0);
+  CellOf(q + Eigen::Vector2d(radius_px, radius_px), camera, &x1, &y1);
+  int best = -1;
+  double best_d2 = radius_px * radius_px;
+  for (int gy = y0; gy <= y1; ++gy) {
+    for (int gx = x0; gx <= x1; ++gx) {
+      for (int i = cp.head[gy * grid_w_[camera] + gx]; i >= 0; i = cp.next[i]) {
+        if (cp.used[i] && !include_used) continue;
+        const double d2 = (cp.ideal[i] - q).squaredNorm();
+        if (d2 <= best_d2) {
+          best_d2 = d2;
+          best = i;
+        }
+      }
+    }
+  }
+  return best;
+}
+
+void PreparedFrame::Near(int camera, const Eigen::Vector2d& q, double radius_px, std::vector<int>* out) const {
+  const CameraPoints& cp = cameras_[camera];
+  if (cp.ideal.empty()) return;
+  int x0, y0, x1, y1;
+  CellOf(q - Eigen::Vector2d(radius_px, radius_px), camera, &x0, &y0);
+  CellOf(q + Eigen::Vector2d(radius_px, radius_px), camera, &x1, &y1);
+  const double r2 = radius_px * radius_px;
+  for (int gy = y0; gy <= y1; ++gy) {
+    for (int gx = x0; gx <= x1; ++gx) {
+      for (int i = cp.head[gy * grid_w_[camera] + gx]; i >= 0; i = cp.next[i]) {
+        if (!cp.used[i] && !cp.merged[i] && (cp.ideal[i] - q).squaredNorm() <= r2) out->push_back(i);
+      }
+    }
+  }
+}
+
+template <typename Fn>
+void PreparedFrame::ForNearLine(int camera, const Eigen::Vector3d& l, double tol, Fn fn) const {
+  const CameraPoints& cp = cameras_[camera];
+  if (cp.ideal.empty()) return;
+  const int w = grid_w_[camera], h = grid_h_[camera];
+  auto visit = [&](int gx, int gy) {
+    for (int i = cp.head[gy * w + gx]; i >= 0; i = cp.next[i]) {
+      if (cp.used[i]) continue;
+      if (std::abs(l.x() * cp.ideal[i].x() + l.y() * cp.ideal[i].y() + l.z()) <= tol) fn(i);
+    }
+  };
+  // Walk columns when the line is more horizontal, rows otherwise; in each, visit the cells
+  // the band of half-width `tol` around the line crosses.
+  const bool by_column = std::abs(l.y()) >= std::abs(l.x());
+  const int n_major = by_column ? w : h, n_minor = by_column ? h : w;
+  const double a = by_column ? l.x() : l.y(), b = by_column ? l.y() : l.x();
+  for (int i = 0; i < n_major; ++i) {
+    const double s0 = i * kCell - kMargin, s1 = s0 + kCell;
+    // minor = -(a s + c) / b at both ends of the cell span, widened by tol / |b|.
+    const double m0 = -(a * s0 + l.z()) / b, m1 = -(a * s1 + l.z()) / b;
+    const double pad = tol / std::abs(b);
+    const double lo = std::min(m0, m1) - pad, hi = std::max(m0, m1) + pad;
+    const int j0 = std::max(0, static_cast<int>(std::floor((lo + kMargin) / kCell)));
+    const int j1 = std::min(n_minor - 1, static_cast<int>(std::floor((hi + kMargin) / kCell)));
+    for (int j = j0; j <= j1; ++j) by_column ? visit(i, j) : visit(j, i);
+  }
+}
+
+std::optional<Eigen::Vector2d> PreparedFrame::ProjectIdeal(int camera, const Eigen::Vector3d& world) const {
+  const RigCamera& rc = rig_.cameras[camera];
+  const Eigen::Vector3d p = rc.cam_from_world * world;
+  if (p.z() <= 1e-6) return std::nullopt;
+  const Camera& c = rc.intrinsics;
+  return Eigen::Vector2d(c.fx() * p.x() / p.z() + c.cx(), c.fy() * p.y() / p.z() + c.cy());
+}
+
+Eigen::Vector3d EpipolarLine(const Rig& rig, int a, int b, const Eigen::Vector2d& p) {
+  const RigCamera& ca = rig.cameras[a];
+  const RigCamera& cb = rig.cameras[b];
+  const Rigid3d b_from_a = cb.cam_from_world * ca.cam_from_world.Inverse();
+  const Eigen::Vector2d xn = NormalizedFromIdeal(ca.intrinsics, p);
+  const Eigen::Vector3d ray = b_from_a.rotation * Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+  // Line through the epipole (image of a's centre) and the ray's vanishing point, in b's
+  // normalized coordinates: l = t x R x.
+  const Eigen::Vector3d ln = b_from_a.translation.cross(ray);
+  const Camera& k = cb.intrinsics;
+  // Into ideal pixels: x = (u - cx) / fx.
+  Eigen::Vector3d l(ln.x() / k.fx(), ln.y() / k.fy(), ln.z() - ln.x() * k.cx() / k.fx() - ln.y() * k.cy() / k.fy());
+  return l / l.head<2>().norm();
+}
+
+std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views) {
+  if (views.size() < 2) return std::nullopt;
+  const Rig& rig = frame.rig();
+  // DLT on normalized coordinates, rows weighted by the focal length (pixels).
+  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+  for (const RayView& v : views) {
+    const RigCamera& rc = rig.cameras[v.camera];
+    const Eigen::Vector2d xn = NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point));
+    const Eigen::Matrix<double, 3, 4> p = rc.cam_from_world.ToMatrix();
+    Eigen::Matrix<double, 2, 4> rows;
+    rows.row(0) = rc.intrinsics.fx() * (xn.x() * p.row(2) - p.row(0));
+    rows.row(1) = rc.intrinsics.fy() * (xn.y() * p.row(2) - p.row(1));
+    ata.noalias() += rows.transpose() * rows;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(ata);
+  const Eigen::Vector4d h = eig.eigenvectors().col(0);
+  if (std::abs(h.w()) < 1e-12 || eig.eigenvalues()(1) < 1e-10 * eig.eigenvalues()(3)) return std::nullopt;
+  Eigen::Vector3d x = h.head<3>() / h.w();
+  // Gauss-Newton on the ideal-pixel residuals.
+  for (int iter = 0; iter < 3; ++iter) {
+    Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
+    for (const RayView& v : views) {
+      const RigCamera& rc = rig.cameras[v.camera];
+      const Eigen::Matrix3d r = rc.cam_from_world.rotation.toRotationMatrix();
+      const Eigen::Vector3d p = r * x + rc.cam_from_world.translation;
+      if (p.z() <= 1e-6) return std::nullopt;
+      const double iz = 1.0 / p.z();
+      const Eigen::Vector2d& obs = frame.ideal(v.camera, v.point);
+      const double fx = rc.intrinsics.fx(), fy = rc.intrinsics.fy();
+      const Eigen::Vector2d res(fx * p.x() * iz + rc.intrinsics.cx() - obs.x(), fy * p.y() * iz + rc.intrinsics.cy() - obs.y());
+      Eigen::Matrix<double, 2, 3> dp;
+      dp << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
+      const Eigen::Matrix<double, 2, 3> j = dp * r;
+      jtj.noalias() += j.transpose() * j;
+      jtr.noalias() += j.transpose() * res;
+    }
+    const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
+    x += step;
+    if (step.squaredNorm() < 1e-16) break;
+  }
+  Point3D out;
+  out.position = x;
+  out.views = views;
+  double sum_px = 0, sum_mm = 0;
+  for (const RayView& v : views) {
+    const RigCamera& rc = rig.cameras[v.camera];
+    const Eigen::Vector3d p = rc.cam_from_world * x;
+    if (p.z() <= 1e-6) return std::nullopt;
+    const auto proj = frame.ProjectIdeal(v.camera, x);
+    sum_px += (*proj - frame.ideal(v.camera, v.point)).squaredNorm();
+    const Eigen::Vector2d xn = NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point));
+    const Eigen::Vector3d dir = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
+    sum_mm += (p - p.dot(dir) * dir).squaredNorm();
+  }
+  out.residual_px = std::sqrt(sum_px / views.size());
+  out.residual_mm = 1000 * std::sqrt(sum_mm / views.size());
+  return out;
+}
+
+std::vector<Point3D> FindPoints(PreparedFrame* frame, const CorrespondenceOptions& o) {
+  std::vector<Point3D> found;
+  const int n = frame->num_cameras();
+  const Rig& rig = frame->rig();
+  std::vector<RayView> views, best_views;
+  for (int a = 0; a < n; ++a) {
+    for (int i = 0; i < frame->num_points(a); ++i) {
+      if (frame->used(a, i) || frame->merged(a, i)) continue;
+      const Eigen::Vector2d& pa = frame->ideal(a, i);
+      best_views.clear();
+      double best_residual = 1e9;
+      for (int b = a + 1; b < n; ++b) {
+        const Eigen::Vector3d line = EpipolarLine(rig, a, b, pa);
+        frame->ForNearLine(b, line, o.epipolar_tolerance_px, [&](int j) {
+          if (frame->merged(b, j)) return;
+          const auto pair = TriangulateViews(*frame, {{a, i}, {b, j}});
+          if (!pair) return;
+          // Each camera's ray must reach the point in front of it, not too near.
+          for (int c : {a, b}) {
+            if ((rig.cameras[c].cam_from_world * pair->position).z() < o.min_depth_m) return;
+          }
+          views.assign({{a, i}, {b, j}});
+          for (int c = 0; c < n; ++c) {
+            if (c == a || c == b) continue;
+            const auto q = frame->ProjectIdeal(c, pair->position);
+            if (!q) continue;
+            const int k = frame->Nearest(c, *q, o.reprojection_tolerance_px);
+            if (k >= 0 && !frame->merged(c, k)) views.push_back({c, k});
+          }
+          if (static_cast<int>(views.size()) < o.min_cameras || views.size() < best_views.size()) return;
+          const auto p = TriangulateViews(*frame, views);
+          if (!p || p->residual_px > o.reprojection_tolerance_px) return;
+          if (views.size() > best_views.size() || p->residual_px < best_residual) {
+            best_views = views;
+            best_residual = p->residual_px;
+          }
+        });
+      }
+      if (best_views.empty()) continue;
+      const auto p = TriangulateViews(*frame, best_views);
+      if (!p) continue;
+      for (const RayView& v : p->views) frame->set_used(v.camera, v.point);
+      found.push_back(*p);
+    }
+  }
+  return found;
+}
+
+}  // namespace mocap::recon

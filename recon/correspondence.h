@@ -1,0 +1,97 @@
+#pragma once
+// From 2D points to 3D points: which image points of different cameras are the same marker.
+//
+// Every image point is undistorted once per frame into an "ideal pixel" (the pinhole pixel of
+// its ray) and bucketed in a per-camera grid, so that finding the points near a line or a
+// spot costs in proportion to what is there, not to all points of all cameras:
+//  - the epipolar search walks the grid cells along a point's epipolar line in another camera;
+//  - a candidate pair is triangulated and projected into the remaining cameras, where the grid
+//    answers which points lie within the tolerance;
+//  - a point is accepted where rays from `min_cameras` (3, the paper's rule) or more cameras
+//    meet; the tracker asks for two-camera points only where a tracked marker predicts them.
+// Triangulation: linear (DLT), then Gauss-Newton on the reprojection error in ideal pixels.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "recon/observations.h"
+#include "recon/rig.h"
+
+namespace mocap::recon {
+
+// One ray of a 3D point: camera index and point index within that camera's frame.
+struct RayView {
+  int camera = 0;
+  int point = 0;
+};
+
+struct Point3D {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::vector<RayView> views;
+  double residual_px = 0;  // RMS reprojection error over its views (ideal pixels)
+  double residual_mm = 0;  // RMS distance from its rays
+};
+
+struct CorrespondenceOptions {
+  double epipolar_tolerance_px = 2.0;     // a partner lies this close to the epipolar line
+  double reprojection_tolerance_px = 1.5; // a further view lies this close to the projection
+  int min_cameras = 3;                    // rays that must meet for a new point
+  double min_depth_m = 0.3;               // points nearer a camera than this are not markers
+  std::string Validate() const;           // empty when valid
+};
+
+// A frame's image points, undistorted and bucketed; tracks which are taken.
+class PreparedFrame {
+ public:
+  // Keeps a reference to `rig`, which must outlive it.
+  PreparedFrame(const Rig& rig, const ObservationFrame& frame);
+
+  int num_cameras() const { return static_cast<int>(cameras_.size()); }
+  int num_points(int camera) const { return static_cast<int>(cameras_[camera].ideal.size()); }
+  const Eigen::Vector2d& ideal(int camera, int point) const { return cameras_[camera].ideal[point]; }
+  bool merged(int camera, int point) const { return cameras_[camera].merged[point] != 0; }
+  float roundness(int camera, int point) const { return cameras_[camera].roundness[point]; }
+  bool used(int camera, int point) const { return cameras_[camera].used[point] != 0; }
+  void set_used(int camera, int point, bool used = true) { cameras_[camera].used[point] = used; }
+  const Rig& rig() const { return rig_; }
+
+  // Every unused, unmerged point of `camera` within `radius_px` of `ideal_px` (appended).
+  void Near(int camera, const Eigen::Vector2d& ideal_px, double radius_px, std::vector<int>* out) const;
+  // The unused point of `camera` nearest `ideal_px` within `radius_px`, or -1.
+  int Nearest(int camera, const Eigen::Vector2d& ideal_px, double radius_px, bool include_used = false) const;
+  // Calls fn(point) for every unused point of `camera` within `tolerance_px` of the line
+  // a u + b v + c = 0 (ideal pixels, a^2 + b^2 = 1). Defined in correspondence.cc.
+  template <typename Fn>
+  void ForNearLine(int camera, const Eigen::Vector3d& line, double tolerance_px, Fn fn) const;
+
+  // Ideal pixel of a world point in a camera; nullopt behind it.
+  std::optional<Eigen::Vector2d> ProjectIdeal(int camera, const Eigen::Vector3d& world) const;
+
+ private:
+  struct CameraPoints {
+    std::vector<Eigen::Vector2d> ideal;
+    std::vector<uint8_t> merged, used;
+    std::vector<float> roundness;
+    // Grid of kCell px cells over the image and a margin; cell -> first point, point -> next.
+    std::vector<int> head, next;
+  };
+  int CellOf(const Eigen::Vector2d& p, int camera, int* cx, int* cy) const;
+  const Rig& rig_;
+  std::vector<CameraPoints> cameras_;
+  std::vector<int> grid_w_, grid_h_;
+};
+
+// Triangulates a point from its views (2 or more): DLT, then Gauss-Newton on the ideal-pixel
+// reprojection error. nullopt when the rays do not pin it down or it lands behind a camera.
+std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views);
+
+// New points from the frame's unused image points: each needs rays from `min_cameras` cameras
+// meeting within the tolerances. Their image points are marked used.
+std::vector<Point3D> FindPoints(PreparedFrame* frame, const CorrespondenceOptions& options);
+
+// The epipolar line in camera b (ideal pixels, normalized) of ideal pixel `p` of camera a.
+Eigen::Vector3d EpipolarLine(const Rig& rig, int a, int b, const Eigen::Vector2d& p);
+
+}  // namespace mocap::recon

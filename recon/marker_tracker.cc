@@ -1,0 +1,591 @@
+#include "recon/marker_tracker.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "core/error.h"
+#include "recon/assignment.h"
+
+namespace mocap::recon {
+namespace {
+
+constexpr double kForbidden = 1e30;
+// A lost marker's re-acquisition gate grows this fast with the gap, up to the maximum.
+constexpr double kReacquireGrowthMps = 0.5;
+constexpr double kReacquireGateMaxM = 0.15;
+// The fill's relative velocity: measured over this many frames before a gap, followed this long.
+constexpr int kRelativeVelocityFrames = 4;
+constexpr double kRelativeMotionHorizonS = 0.1;
+// A gap's reference is the last measurement from whole images if it is this recent.
+constexpr int64_t kMaxGoodLagFrames = 4;
+// A donor whose distance to the hidden marker varied less than this (1 sigma) moves with it
+// (carries it rigidly); up to kLooseSpreadM it still says, by its weight, how far away it is.
+constexpr double kSteadySpreadM = 0.0015;
+constexpr double kLooseSpreadM = 0.010;
+// Ranking donors: a metre of distance counts as this much spread.
+constexpr double kNearnessPerM = 0.005;
+// Loose donors join a fill once its gap is kLooseStartS old, fully kLooseRampS later.
+constexpr double kLooseStartS = 0.0;
+constexpr double kLooseRampS = 0.2;
+// A camera's ray joins a fill only when it passes this near what the donors say.
+constexpr double kRayGateM = 0.015;
+
+// Rigid transform (no scale) taking `from` onto `to`, both 3 x n.
+Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
+  return Eigen::umeyama(from, to, /*with_scaling=*/false);
+}
+
+}  // namespace
+
+const char* MarkerStateName(MarkerState state) {
+  switch (state) {
+    case MarkerState::kMeasured: return "measured";
+    case MarkerState::kFilled: return "filled";
+    default: return "missing";
+  }
+}
+
+std::string TrackerOptions::Validate() const {
+  const std::string c = correspondence.Validate();
+  if (!c.empty()) return c;
+  if (!(fps > 0)) return "fps must be positive";
+  if (!(gate_px > 0 && gate_px < 100)) return "gate_px must be in (0, 100)";
+  if (!(max_residual_px > 0)) return "max_residual_px must be positive";
+  if (!(view_outlier_px > 0)) return "view_outlier_px must be positive";
+  if (fill_donors < 1) return "fill_donors must be at least 1";
+  if (!(max_acceleration > 0)) return "max_acceleration must be positive";
+  return "";
+}
+
+MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
+                             const TrackerOptions& options)
+    : rig_(rig), markers_(markers), template_(std::move(tpose_template)), options_(options) {
+  const std::string problem = options.Validate();
+  if (!problem.empty()) throw InputError("tracker: " + problem);
+  if (static_cast<int>(template_.size()) != markers_.size()) {
+    throw InputError("tracker: the start-pose template has " + std::to_string(template_.size()) +
+                     " markers, the marker set " + std::to_string(markers_.size()));
+  }
+  last_.resize(template_.size());
+  velocity_.assign(template_.size(), Eigen::Vector3d::Zero());
+  last_measured_.assign(template_.size(), -1);
+  last_good_.assign(template_.size(), -1);
+  good_now_.assign(template_.size(), 0);
+  gaps_.resize(template_.size());
+}
+
+TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
+  PreparedFrame prepared(rig_, frame);
+  TrackedFrame out;
+  out.frame_id = frame.frame_id;
+  out.markers.resize(template_.size());
+  if (!labeled_) {
+    Label(&prepared, &out);
+  } else {
+    Follow(&prepared, &out);
+  }
+  out.labeled = labeled_;
+  Remember(out);
+  return out;
+}
+
+void MarkerTracker::StartFrom(const std::vector<Eigen::Vector3d>& positions) {
+  if (static_cast<int>(positions.size()) != num_markers()) {
+    throw InputError("tracker: " + std::to_string(positions.size()) + " start positions for " +
+                     std::to_string(num_markers()) + " markers");
+  }
+  TrackedFrame start;
+  start.labeled = true;
+  start.markers.resize(positions.size());
+  for (size_t m = 0; m < positions.size(); ++m) {
+    start.markers[m].position = positions[m];
+    start.markers[m].state = MarkerState::kMeasured;
+    good_now_[m] = 1;
+  }
+  labeled_ = true;
+  blackout_frames_ = 0;
+  Remember(start);
+}
+
+void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
+  std::vector<Point3D> points = FindPoints(frame, options_.correspondence);
+  std::vector<Eigen::Vector3d> xyz;
+  for (const Point3D& p : points) xyz.push_back(p.position);
+  const auto match = LabelFromTPose(xyz, template_, options_.tpose);
+  if (!match) {
+    out->unlabeled = std::move(points);
+    return;
+  }
+  labeled_ = true;
+  blackout_frames_ = 0;
+  // Where the unmatched markers should be: the fitted template, for re-acquisition.
+  Eigen::Matrix3Xd src(3, match->matched), dst(3, match->matched);
+  int k = 0;
+  std::vector<bool> taken(points.size(), false);
+  for (int m = 0; m < num_markers(); ++m) {
+    const int p = match->point_of_marker[m];
+    if (p < 0) continue;
+    src.col(k) = template_[m];
+    dst.col(k) = points[p].position;
+    ++k;
+    taken[p] = true;
+  }
+  const Eigen::Matrix4d sim = Eigen::umeyama(src, dst, true);
+  for (int m = 0; m < num_markers(); ++m) {
+    TrackedMarker& tm = out->markers[m];
+    const int p = match->point_of_marker[m];
+    if (p >= 0) {
+      tm.position = points[p].position;
+      tm.state = MarkerState::kMeasured;
+      tm.residual_mm = points[p].residual_mm;
+      tm.residual_px = points[p].residual_px;
+      for (const RayView& v : points[p].views) tm.cameras.push_back(v.camera);
+      good_now_[m] = 1;
+    } else {
+      tm.position = sim.topLeftCorner<3, 3>() * template_[m] + sim.topRightCorner<3, 1>();
+    }
+    velocity_[m].setZero();
+  }
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!taken[i]) out->unlabeled.push_back(points[i]);
+  }
+}
+
+void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
+  const int n = num_markers();
+  const int cams = frame->num_cameras();
+  const double dt = 1.0 / options_.fps;
+  std::vector<Eigen::Vector3d> predicted(n);
+  std::vector<bool> predictable(n);
+  for (int m = 0; m < n; ++m) {
+    predicted[m] = last_[m].position + velocity_[m] * dt;
+    // A missing marker still has a last place (or, never seen, where the start-pose fit put
+    // it): look for it there, as for a filled one.
+    predictable[m] = true;
+  }
+  // Per camera: the points within the gate of each marker's predicted image, assigned.
+  std::vector<std::vector<RayView>> views(n);
+  std::vector<std::vector<int>> candidates(n);
+  std::vector<int> claims;
+  for (int c = 0; c < cams; ++c) {
+    claims.assign(frame->num_points(c), 0);
+    for (int m = 0; m < n; ++m) {
+      candidates[m].clear();
+      if (!predictable[m]) continue;
+      const auto q = frame->ProjectIdeal(c, predicted[m]);
+      if (!q) continue;
+      frame->Near(c, *q, last_[m].state != MarkerState::kMeasured ? options_.filled_gate_px : options_.gate_px,
+                  &candidates[m]);
+      for (int i : candidates[m]) ++claims[i];
+    }
+    std::vector<int> conflicted;
+    for (int m = 0; m < n; ++m) {
+      if (candidates[m].empty()) continue;
+      if (candidates[m].size() == 1 && claims[candidates[m][0]] == 1) {
+        views[m].push_back({c, candidates[m][0]});
+      } else {
+        conflicted.push_back(m);
+      }
+    }
+    if (conflicted.empty()) continue;
+    // Conflicts fall apart into small groups (markers sharing candidate points, transitively):
+    // one assignment per group keeps the cost near linear in the markers.
+    std::vector<int> owner(frame->num_points(c), -1);  // point -> group root (a marker)
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto root = [&](int x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (int m : conflicted) {
+      for (int i : candidates[m]) {
+        if (owner[i] < 0) {
+          owner[i] = m;
+        } else {
+          parent[root(m)] = root(owner[i]);
+        }
+      }
+    }
+    std::map<int, std::vector<int>> groups;
+    for (int m : conflicted) groups[root(m)].push_back(m);
+    for (const auto& [key, group] : groups) {
+      std::vector<int> pts;
+      for (int m : group) pts.insert(pts.end(), candidates[m].begin(), candidates[m].end());
+      std::sort(pts.begin(), pts.end());
+      pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(group.size(), pts.size(), kForbidden);
+      for (size_t r = 0; r < group.size(); ++r) {
+        const int m = group[r];
+        const Eigen::Vector2d q = *frame->ProjectIdeal(c, predicted[m]);
+        for (int i : candidates[m]) {
+          const size_t col = std::lower_bound(pts.begin(), pts.end(), i) - pts.begin();
+          cost(r, col) = (frame->ideal(c, i) - q).squaredNorm();
+        }
+      }
+      if (group.size() <= pts.size()) {
+        const std::vector<int> assigned = SolveAssignment(cost, kForbidden);
+        for (size_t r = 0; r < group.size(); ++r) {
+          if (assigned[r] >= 0) views[group[r]].push_back({c, pts[assigned[r]]});
+        }
+      } else {
+        const std::vector<int> by_point = SolveAssignment(cost.transpose(), kForbidden);
+        for (size_t col = 0; col < pts.size(); ++col) {
+          if (by_point[col] >= 0) views[group[by_point[col]]].push_back({c, pts[col]});
+        }
+      }
+    }
+  }
+  // Triangulate each marker's views; drop the worst while they disagree.
+  std::vector<bool> measured(n, false);
+  for (int m = 0; m < n; ++m) {
+    std::vector<RayView> v;
+    for (const RayView& rv : views[m]) {
+      if (frame->roundness(rv.camera, rv.point) >= options_.min_roundness) v.push_back(rv);
+    }
+    // Fewer than two whole images: the partial ones are all there is, each off by up to a
+    // pixel, so they are held to the looser tolerance.
+    const bool partial = v.size() < 2;
+    if (partial) v = views[m];
+    while (v.size() >= 2) {
+      const auto p = TriangulateViews(*frame, v);
+      if (!p) break;
+      // Each view's own error.
+      int worst = -1;
+      double worst_err = 0;
+      for (size_t k = 0; k < v.size(); ++k) {
+        const double e = (*frame->ProjectIdeal(v[k].camera, p->position) - frame->ideal(v[k].camera, v[k].point)).norm();
+        if (e > worst_err) {
+          worst_err = e;
+          worst = static_cast<int>(k);
+        }
+      }
+      const bool drop = worst_err > (v.size() > 2 && !partial ? options_.view_outlier_px : options_.max_residual_px);
+      if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, predicted[m],
+                                                                     last_[m].state != MarkerState::kMeasured)) {
+        for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
+        break;
+      }
+      if (!drop) {
+        TrackedMarker& tm = out->markers[m];
+        tm.position = p->position;
+        tm.state = MarkerState::kMeasured;
+        tm.residual_mm = p->residual_mm;
+        tm.residual_px = p->residual_px;
+        for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
+        good_now_[m] = std::all_of(v.begin(), v.end(), [&](const RayView& rv) {
+          return frame->roundness(rv.camera, rv.point) >= options_.min_roundness;
+        });
+        // The views dropped are this marker's images too (partly hidden, or touching another
+        // marker's): nothing else should be built from them.
+        for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
+        measured[m] = true;
+        break;
+      }
+      v.erase(v.begin() + worst);
+    }
+  }
+  // Points from what is left; lost markers take the nearest within a gate of their guess.
+  std::vector<Point3D> points = FindPoints(frame, options_.correspondence);
+  std::vector<int> lost;
+  std::vector<Eigen::Vector3d> guess;
+  for (int m = 0; m < n; ++m) {
+    if (measured[m]) continue;
+    PrepareGap(m);
+    lost.push_back(m);
+    TrackedFrame probe;
+    probe.markers = out->markers;
+    guess.push_back(Fill(m, *frame, views[m], &probe) ? probe.markers[m].position : last_[m].position);
+  }
+  std::vector<bool> taken(points.size(), false);
+  if (!lost.empty() && !points.empty()) {
+    Eigen::MatrixXd cost(lost.size(), points.size());
+    for (size_t r = 0; r < lost.size(); ++r) {
+      // The longer a marker has been out of sight, the less sure its fill: the gate widens.
+      const double age_s = last_measured_[lost[r]] < 0 ? 0 : (frames_ - last_measured_[lost[r]]) / options_.fps;
+      const double gate = std::min(options_.reacquire_gate_m + kReacquireGrowthMps * age_s, kReacquireGateMaxM);
+      for (size_t i = 0; i < points.size(); ++i) {
+        const double d2 = (points[i].position - guess[r]).squaredNorm();
+        cost(r, i) = d2 <= gate * gate ? d2 : kForbidden;
+      }
+    }
+    std::vector<int> assigned(lost.size(), -1);
+    if (lost.size() <= points.size()) {
+      assigned = SolveAssignment(cost, kForbidden);
+    } else {
+      const std::vector<int> by_point = SolveAssignment(cost.transpose(), kForbidden);
+      for (size_t i = 0; i < points.size(); ++i) {
+        if (by_point[i] >= 0) assigned[by_point[i]] = static_cast<int>(i);
+      }
+    }
+    for (size_t r = 0; r < lost.size(); ++r) {
+      if (assigned[r] < 0) continue;
+      const Point3D& p = points[assigned[r]];
+      TrackedMarker& tm = out->markers[lost[r]];
+      tm.position = p.position;
+      tm.state = MarkerState::kMeasured;
+      tm.residual_mm = p.residual_mm;
+      tm.residual_px = p.residual_px;
+      for (const RayView& v : p.views) tm.cameras.push_back(v.camera);
+      measured[lost[r]] = true;
+      taken[assigned[r]] = true;
+    }
+  }
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!taken[i]) out->unlabeled.push_back(points[i]);
+  }
+  // Fill what is still lost.
+  bool any = false;
+  for (int m = 0; m < n; ++m) {
+    any = any || measured[m];
+    if (measured[m]) continue;
+    // Its images in cameras seeing it alone (one view, or views that did not agree).
+    std::vector<RayView> rays;
+    if (views[m].size() == 1) rays = views[m];
+    if (!Fill(m, *frame, rays, out)) {
+      out->markers[m].state = MarkerState::kMissing;
+      out->markers[m].position = last_[m].position;
+    }
+  }
+  blackout_frames_ = any ? 0 : blackout_frames_ + 1;
+  if (blackout_frames_ * dt >= options_.relabel_after_s) labeled_ = false;
+}
+
+bool MarkerTracker::TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& v,
+                                                const Eigen::Vector3d& point, const Eigen::Vector3d& predicted,
+                                                bool filled) const {
+  bool weak = false;
+  Eigen::Vector3d ray[2];
+  for (int k = 0; k < 2; ++k) {
+    weak = weak || frame.roundness(v[k].camera, v[k].point) < options_.min_roundness;
+    ray[k] = (point - rig_.cameras[v[k].camera].CenterInWorld()).normalized();
+  }
+  const double angle = std::acos(std::clamp(ray[0].dot(ray[1]), -1.0, 1.0)) * 180 / M_PI;
+  if (angle < options_.two_view_min_angle_deg) return false;
+  // A partly hidden image is off by up to a pixel: only near where the marker should be is it
+  // trusted, whether that was measured or filled.
+  if (weak) return (point - predicted).norm() <= options_.two_view_weak_gate_m;
+  return (point - predicted).norm() <= (filled ? options_.filled_two_view_gate_m : options_.two_view_gate_m);
+}
+
+void MarkerTracker::PrepareGap(int m) {
+  Gap& g = gaps_[m];
+  if (g.key == last_measured_[m]) return;
+  g = Gap();
+  g.key = last_measured_[m];
+  const int64_t first = frames_ - static_cast<int64_t>(history_.size());
+  // The last measurement from whole images, unless it is much older than the last one.
+  const int64_t t0 = last_good_[m] >= std::max(first, last_measured_[m] - kMaxGoodLagFrames) ? last_good_[m]
+                                                                                               : last_measured_[m];
+  g.t0 = t0;
+  if (t0 < 0 || t0 < first) return;
+  const History& ref = history_[t0 - first];
+  g.at_t0 = ref.position[m];
+  struct Candidate {
+    int marker;
+    double mean, spread;
+  };
+  std::vector<Candidate> c;
+  const int64_t window_start = std::max(first, t0 - static_cast<int64_t>(options_.fill_window_s * options_.fps));
+  for (int d = 0; d < num_markers(); ++d) {
+    if (d == m || !ref.measured[d]) continue;
+    double sum = 0, sum2 = 0;
+    int count = 0;
+    for (int64_t k = window_start; k <= t0; ++k) {
+      const History& h = history_[k - first];
+      if (!h.measured[m] || !h.measured[d]) continue;
+      const double dist = (h.position[m] - h.position[d]).norm();
+      sum += dist;
+      sum2 += dist * dist;
+      ++count;
+    }
+    if (count < 3) continue;
+    const double mean = sum / count;
+    c.push_back({d, mean, std::sqrt(std::max(0.0, sum2 / count - mean * mean))});
+  }
+  // Steadiest first, nearer ones preferred: when the body has barely moved (the start pose),
+  // every marker looks steady, and only the near ones (its own limb) stay so when it moves.
+  auto rank = [](const Candidate& k) { return k.spread + kNearnessPerM * k.mean; };
+  std::sort(c.begin(), c.end(), [&](const Candidate& a, const Candidate& b) { return rank(a) < rank(b); });
+  // The steady ones (its segment's, and those across a joint it sits on), up to five; a donor
+  // whose distance wandered (another limb) would drag it along. With none, the steadiest.
+  const double floor = 0.0005;
+  for (const Candidate& k : c) {
+    if (static_cast<int>(g.donors.size()) >= options_.fill_donors) break;
+    if (!g.donors.empty() && k.spread > kLooseSpreadM) continue;
+    g.steady.push_back(k.spread <= kSteadySpreadM || g.donors.empty());
+    g.donors.push_back(k.marker);
+    g.distance.push_back(k.mean);
+    g.weight.push_back(1.0 / (k.spread * k.spread + floor * floor));
+    g.donor_at_t0.push_back(ref.position[k.marker]);
+  }
+  // How the marker was moving against its donors just before the gap (a joint turning): the
+  // rigid motion of the donors from a few frames earlier, and what it leaves unexplained.
+  const int64_t back = t0 - kRelativeVelocityFrames;
+  if (back >= first && !g.donors.empty() && g.donors.size() < 3) {
+    const History& earlier = history_[back - first];
+    if (earlier.measured[m] && earlier.measured[g.donors[0]]) {
+      const Eigen::Vector3d own = g.at_t0 - earlier.position[m];
+      const Eigen::Vector3d donor = g.donor_at_t0[0] - earlier.position[g.donors[0]];
+      g.relative_velocity = (own - donor) * options_.fps / kRelativeVelocityFrames;
+    }
+  }
+  if (back >= first && g.donors.size() >= 3) {
+    const History& earlier = history_[back - first];
+    bool all = earlier.measured[m];
+    for (int k = 0; k < 3; ++k) all = all && earlier.measured[g.donors[k]];
+    if (all) {
+      Eigen::Matrix3Xd from(3, 3), to(3, 3);
+      for (int k = 0; k < 3; ++k) {
+        from.col(k) = earlier.position[g.donors[k]];
+        to.col(k) = g.donor_at_t0[k];
+      }
+      const Eigen::Matrix4d t = RigidFit(from, to);
+      const Eigen::Vector3d carried = t.topLeftCorner<3, 3>() * earlier.position[m] + t.topRightCorner<3, 1>();
+      g.relative_velocity = (g.at_t0 - carried) * options_.fps / kRelativeVelocityFrames;
+    }
+  }
+}
+
+bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<RayView>& rays, TrackedFrame* out) const {
+  const Gap& g = gaps_[m];
+  if (g.t0 < 0 || g.key != last_measured_[m] || g.donors.empty()) return false;
+  if ((frames_ - g.t0) / options_.fps > options_.max_fill_s) return false;
+  // The donors seen now, best first.
+  std::vector<int> seen;
+  for (size_t k = 0; k < g.donors.size(); ++k) {
+    if (out->markers[g.donors[k]].state == MarkerState::kMeasured) seen.push_back(static_cast<int>(k));
+  }
+  if (seen.empty()) return false;
+  std::vector<int> carriers;  // steady donors seen now, best first
+  for (int k : seen) {
+    if (g.steady[k]) carriers.push_back(k);
+  }
+  // Only the steady ones pin it by distance: a loose donor's mean distance is off by its spread.
+  const std::vector<int> steady_seen = carriers;
+  if (carriers.empty()) carriers.push_back(seen.front());
+  Eigen::Vector3d x;
+  const int rigid = std::min<int>(3, static_cast<int>(carriers.size()));
+  if (rigid == 3) {
+    Eigen::Matrix3Xd from(3, 3), to(3, 3);
+    for (int i = 0; i < 3; ++i) {
+      from.col(i) = g.donor_at_t0[carriers[i]];
+      to.col(i) = out->markers[g.donors[carriers[i]]].position;
+    }
+    const Eigen::Matrix4d t = RigidFit(from, to);
+    // Carried rigidly, plus the motion against the donors it had, for a while (joints turn
+    // back; a tenth of a second of it at most).
+    const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
+    x = t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
+  } else {
+    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+    for (int i = 0; i < rigid; ++i) shift += out->markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
+    const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
+    x = g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
+  }
+  // The distances, as they held, pin it down; Gauss-Newton from the rigid guess keeps it on the
+  // right side of the donors' plane.
+  // With two donors the distances leave a circle: a weak pull towards the first guess picks
+  // the point on it. A camera that still sees the marker puts it on that camera's ray.
+  struct Ray {
+    Eigen::Vector3d origin, dir;
+  };
+  std::vector<Ray> lines;
+  for (const RayView& rv : rays) {
+    const RigCamera& rc = rig_.cameras[rv.camera];
+    const Camera& k = rc.intrinsics;
+    const Eigen::Vector2d& q = frame.ideal(rv.camera, rv.point);
+    const Eigen::Vector3d d_cam((q.x() - k.cx()) / k.fx(), (q.y() - k.cy()) / k.fy(), 1.0);
+    lines.push_back({rc.CenterInWorld(), (rc.cam_from_world.rotation.conjugate() * d_cam).normalized()});
+  }
+  // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
+  // from it is another marker's image or a ghost, and following it would run away).
+  const double pull = 1e3;  // beside weights of about 1 / (1 mm)^2
+  const double loose_share = std::clamp(((frames_ - g.t0) / options_.fps - kLooseStartS) / kLooseRampS, 0.0, 1.0);
+  const double ray_weight = 1.0 / (0.0005 * 0.0005);
+  auto solve = [&](const Eigen::Vector3d& start, const std::vector<Ray>& use) {
+    Eigen::Vector3d y = start;
+    if (steady_seen.size() < 2 && loose_share <= 0 && use.empty()) return y;
+    for (int iter = 0; iter < 5; ++iter) {
+      Eigen::Matrix3d jtj = Eigen::Matrix3d::Identity() * pull;
+      Eigen::Vector3d jtr = pull * (y - start);
+      for (const Ray& l : use) {
+        // Distance to the line: (I - d d^T)(y - o); its Jacobian is the projector itself.
+        const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose();
+        jtj += ray_weight * proj;
+        jtr += ray_weight * proj * (y - l.origin);
+      }
+      for (int k : seen) {
+        // Steady donors pin it by distance (two or more of them); loose ones (a mean distance
+        // off by their spread) only rein in the drift of a longer gap, more as it grows.
+        const bool steady = g.steady[k] && steady_seen.size() >= 2;
+        const double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
+        if (w <= 0) continue;
+        const Eigen::Vector3d d = y - out->markers[g.donors[k]].position;
+        const double len = d.norm();
+        if (len < 1e-9) continue;
+        const Eigen::Vector3d j = d / len;
+        jtj += w * j * j.transpose();
+        jtr += w * j * (len - g.distance[k]);
+      }
+      const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
+      y += step;
+      if (step.norm() < 1e-7) break;
+    }
+    return y;
+  };
+  x = solve(x, {});
+  std::vector<Ray> near;
+  for (const Ray& l : lines) {
+    if (((Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose()) * (x - l.origin)).norm() < kRayGateM) near.push_back(l);
+  }
+  if (!near.empty()) x = solve(x, near);
+  // A fill on top of another marker's measured point has followed the wrong donors.
+  for (int d = 0; d < num_markers(); ++d) {
+    if (d != m && out->markers[d].state == MarkerState::kMeasured &&
+        (out->markers[d].position - x).norm() < options_.min_separation_m) {
+      return false;
+    }
+  }
+  TrackedMarker& tm = out->markers[m];
+  tm.position = x;
+  tm.state = MarkerState::kFilled;
+  tm.cameras.clear();
+  return true;
+}
+
+void MarkerTracker::Remember(const TrackedFrame& out) {
+  const double dt = 1.0 / options_.fps;
+  History h;
+  h.position.resize(num_markers());
+  h.measured.resize(num_markers());
+  for (int m = 0; m < num_markers(); ++m) {
+    const TrackedMarker& now = out.markers[m];
+    const TrackedMarker& before = last_[m];
+    if (now.state != MarkerState::kMissing && before.state != MarkerState::kMissing && frames_ > 0) {
+      // One bad measurement must not throw the next prediction off: the change of velocity is
+      // limited to what a body can do in a frame.
+      const Eigen::Vector3d v = (now.position - before.position) / dt;
+      Eigen::Vector3d change = v - velocity_[m];
+      const double limit = options_.max_acceleration * dt;
+      if (change.norm() > limit) change *= limit / change.norm();
+      velocity_[m] += change;
+    } else {
+      velocity_[m].setZero();
+    }
+    h.position[m] = now.position;
+    h.measured[m] = now.state == MarkerState::kMeasured;
+    if (h.measured[m]) last_measured_[m] = frames_;
+    if (h.measured[m] && good_now_[m]) last_good_[m] = frames_;
+    good_now_[m] = 0;
+  }
+  last_ = out.markers;
+  history_.push_back(std::move(h));
+  const size_t keep = static_cast<size_t>((options_.fill_window_s + options_.max_fill_s) * options_.fps) + 2;
+  while (history_.size() > keep) history_.pop_front();
+  ++frames_;
+}
+
+}  // namespace mocap::recon

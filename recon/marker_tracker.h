@@ -1,0 +1,133 @@
+#pragma once
+// Labeled markers frame after frame: the paper's section 5 and what it left for later.
+//
+//  1. Until labeled: new 3D points (3+ cameras) are matched to the start-pose template.
+//  2. Then, each frame: every marker is predicted (constant velocity) and projected into every
+//     camera; each camera's points are assigned to the predictions within a gate (minimum cost,
+//     conflicts solved by the Hungarian method), so a marker keeps its label while two or more
+//     cameras see it. Its views are triangulated, the worst dropped while they disagree.
+//  3. The image points left over make new points (3+ cameras); a lost marker takes the nearest
+//     within a gate of where it is thought to be. The rest are reported unlabeled.
+//  4. A marker no camera pair sees is filled, flagged filled, not measured. The markers whose
+//     distance to it held steadiest over the last second (its segment's, and those across a
+//     joint it sits on: the marker set puts markers on joint axes) carry it: a rigid fit of the
+//     three steadiest from where they were when it was last seen gives a first place, then the
+//     distances to all of them, as they were, pin it (least squares). With no such markers it
+//     is missing.
+//  5. A blackout of every marker for `relabel_after_s` drops the labels; they are taken again
+//     from the start pose.
+
+#include <Eigen/Core>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "core/marker_set.h"
+#include "recon/correspondence.h"
+#include "recon/tpose_labeler.h"
+
+namespace mocap::recon {
+
+enum class MarkerState : uint8_t { kMissing = 0, kMeasured = 1, kFilled = 2 };
+const char* MarkerStateName(MarkerState state);
+
+struct TrackedMarker {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // meaningless when missing
+  MarkerState state = MarkerState::kMissing;
+  double residual_mm = 0;   // measured only
+  double residual_px = 0;
+  std::vector<int> cameras; // that saw it (measured only)
+};
+
+struct TrackedFrame {
+  int64_t frame_id = 0;
+  bool labeled = false;                 // the tracker holds labels
+  std::vector<TrackedMarker> markers;   // in marker-set order
+  std::vector<Point3D> unlabeled;       // points no label took (ghosts, strangers)
+};
+
+struct TrackerOptions {
+  CorrespondenceOptions correspondence;
+  TPoseOptions tpose;
+  double fps = 262;
+  double gate_px = 4.0;          // a camera's point within this of a marker's predicted image
+  double filled_gate_px = 10.0;  // ... of a filled marker's (less sure where it is)
+  double filled_two_view_gate_m = 0.03;  // a filled marker seen again by two cameras
+  double max_residual_px = 1.5;  // a measured marker's views agree this well
+  double view_outlier_px = 0.3;  // with 3+ views, the worst is dropped while it is off by more
+                                 // (a marker partly hidden in one camera: about 10x the
+                                 // detector's noise at the default noise)
+  double min_roundness = 0.9;    // rounder images are whole; less round ones (partly hidden,
+                                 // touching another marker) are off by 0.2-1 px and used only
+                                 // when fewer than two whole ones are left
+  double two_view_gate_m = 0.015;  // a marker seen by two cameras only lands this near its
+                                   // prediction (two rays always nearly meet; three check),
+  double two_view_weak_gate_m = 0.005;  // ... this near when one image is not whole
+  double two_view_min_angle_deg = 15;   // ... and its two rays cross at least this steeply
+  double reacquire_gate_m = 0.04;  // a new point near a lost marker's fill takes its label
+  double fill_window_s = 1.0;    // history that picks the markers carrying a hidden one
+  int fill_donors = 8;            // at most this many markers carry a hidden one
+  double max_fill_s = 2.0;       // longer gaps are missing, not filled
+  double relabel_after_s = 1.0;  // every marker lost this long: labels dropped
+  double max_acceleration = 100; // m/s^2: a velocity change beyond is a bad measurement's
+  double min_separation_m = 0.03;  // a fill this near another marker's point is not trusted
+  std::string Validate() const;
+};
+
+class MarkerTracker {
+ public:
+  // Keeps a reference to `rig`. `tpose_template`: the marker set's positions in the start pose
+  // of the reference figure, at the origin facing +X (one per marker, same order).
+  MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
+                const TrackerOptions& options);
+  TrackedFrame Track(const ObservationFrame& frame);
+  // Starts tracking from known labeled positions (a previous session's last frame, or a test's
+  // truth) instead of the start pose; `positions` in marker-set order.
+  void StartFrom(const std::vector<Eigen::Vector3d>& positions);
+  int num_markers() const { return static_cast<int>(template_.size()); }
+
+ private:
+  struct History {  // one frame of every marker, for the fill
+    std::vector<Eigen::Vector3d> position;
+    std::vector<uint8_t> measured;
+  };
+  void Label(PreparedFrame* frame, TrackedFrame* out);
+  void Follow(PreparedFrame* frame, TrackedFrame* out);
+  // Picks the markers that carry a hidden one, when its gap begins.
+  void PrepareGap(int marker);
+  // `rays`: the marker's images in cameras that see it alone (each a line it lies on).
+  bool Fill(int marker, const PreparedFrame& frame, const std::vector<RayView>& rays, TrackedFrame* out) const;
+  bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                   const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
+  void Remember(const TrackedFrame& out);
+
+  const Rig& rig_;
+  MarkerSet markers_;
+  std::vector<Eigen::Vector3d> template_;
+  TrackerOptions options_;
+  bool labeled_ = false;
+  std::vector<TrackedMarker> last_;
+  std::vector<Eigen::Vector3d> velocity_;
+  std::vector<int64_t> last_measured_;  // history index of each marker's last measurement
+  std::vector<int64_t> last_good_;      // ... and of its last one from whole (round) images only
+  std::vector<uint8_t> good_now_;       // this frame's measurement is from whole images
+  std::deque<History> history_;
+  struct Gap {
+    int64_t key = -1;                    // the gap's start: last_measured_ when it began
+    int64_t t0 = -1;                     // history index of the reference: the last measurement
+                                         // from whole images (a marker going out of sight is
+                                         // partly hidden first, and its centre off)
+    std::vector<int> donors;             // best first
+    std::vector<double> distance;        // mean distance to each over the window, m
+    std::vector<double> weight;          // 1 / (its spread^2 + floor^2)
+    std::vector<uint8_t> steady;         // moves rigidly with it (carries it)
+    std::vector<Eigen::Vector3d> donor_at_t0;
+    Eigen::Vector3d at_t0 = Eigen::Vector3d::Zero();
+    Eigen::Vector3d relative_velocity = Eigen::Vector3d::Zero();  // against the donors, at t0
+  };
+  std::vector<Gap> gaps_;
+  int64_t frames_ = 0;                  // frames tracked (index of the next)
+  int64_t blackout_frames_ = 0;
+};
+
+}  // namespace mocap::recon

@@ -1,0 +1,212 @@
+// Reconstruction pieces on synthetic data: the assignment, correspondence (with ghosts),
+// labeling from the start pose at any place, heading and height, and tracking.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+#include "recon/assignment.h"
+#include "recon/correspondence.h"
+#include "recon/marker_tracker.h"
+#include "recon/tpose_labeler.h"
+#include "sim/humanoid_model.h"
+#include "sim/studio.h"
+#include "sim/test_support.h"
+
+namespace mocap::recon {
+namespace {
+
+TEST(Assignment, MatchesBruteForceAndHonoursForbiddenEntries) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 10);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int rows = 1 + trial % 5, cols = rows + trial % 3;
+    Eigen::MatrixXd cost(rows, cols);
+    for (int i = 0; i < rows; ++i) {
+      for (int j = 0; j < cols; ++j) cost(i, j) = u(rng) < 1.5 ? 1e30 : u(rng);
+    }
+    const std::vector<int> got = SolveAssignment(cost, 1e30);
+    // Brute force over column permutations: most rows assigned, then least cost.
+    std::vector<int> cols_perm(cols);
+    std::iota(cols_perm.begin(), cols_perm.end(), 0);
+    int best_n = -1;
+    double best_cost = 1e300;
+    do {
+      int n = 0;
+      double c = 0;
+      for (int i = 0; i < rows; ++i) {
+        if (cost(i, cols_perm[i]) < 1e30) {
+          ++n;
+          c += cost(i, cols_perm[i]);
+        }
+      }
+      if (n > best_n || (n == best_n && c < best_cost - 1e-12)) {
+        best_n = n;
+        best_cost = c;
+      }
+    } while (std::next_permutation(cols_perm.begin(), cols_perm.end()));
+    int n = 0;
+    double c = 0;
+    std::vector<bool> used(cols, false);
+    for (int i = 0; i < rows; ++i) {
+      if (got[i] < 0) continue;
+      EXPECT_LT(cost(i, got[i]), 1e30);
+      EXPECT_FALSE(used[got[i]]);
+      used[got[i]] = true;
+      ++n;
+      c += cost(i, got[i]);
+    }
+    EXPECT_EQ(n, best_n) << "trial " << trial;
+    EXPECT_NEAR(c, best_cost, 1e-9) << "trial " << trial;
+  }
+}
+
+struct Scene {
+  Rig rig = sim::MakeRingRig({});
+  MarkerSet set = MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml");
+  std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", set);
+};
+
+const Scene& TheScene() {
+  static const Scene scene;
+  return scene;
+}
+
+// Every point projected into every camera that frames it, with noise; `ghosts` random spots
+// per camera.
+ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& points, int ghosts, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0, 0.02);
+  std::uniform_real_distribution<double> u(0, 511);
+  ObservationFrame f;
+  f.cameras.resize(rig.cameras.size());
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    for (const Eigen::Vector3d& p : points) {
+      const auto px = rig.cameras[c].Project(p);
+      if (px && px->x() >= 0 && px->y() >= 0 && px->x() < 511 && px->y() < 511) {
+        f.cameras[c].push_back({*px + Eigen::Vector2d(noise(rng), noise(rng)), false, 1.0f});
+      }
+    }
+    for (int k = 0; k < ghosts; ++k) f.cameras[c].push_back({Eigen::Vector2d(u(rng), u(rng)), false, 1.0f});
+  }
+  return f;
+}
+
+TEST(Correspondence, FindsEveryMarkerAndNoGhostFromRandomSpots) {
+  const Scene& s = TheScene();
+  const ObservationFrame f = Observe(s.rig, s.tmpl, /*ghosts=*/3, 1);
+  PreparedFrame prepared(s.rig, f);
+  const std::vector<Point3D> points = FindPoints(&prepared, {});
+  int matched = 0, ghosts = 0;
+  for (const Point3D& p : points) {
+    double best = 1e9;
+    for (const Eigen::Vector3d& t : s.tmpl) best = std::min(best, (p.position - t).norm());
+    if (best < 0.002) {
+      ++matched;
+      EXPECT_GE(p.views.size(), 3u);
+      EXPECT_LT(p.residual_px, 0.1);
+    } else {
+      ++ghosts;
+    }
+  }
+  EXPECT_EQ(matched, 27);
+  EXPECT_EQ(ghosts, 0);
+}
+
+TEST(Correspondence, TriangulationIsExactWithoutNoise) {
+  const Scene& s = TheScene();
+  ObservationFrame f;
+  f.cameras.resize(s.rig.cameras.size());
+  const Eigen::Vector3d x(0.2, -0.3, 1.1);
+  std::vector<RayView> views;
+  for (size_t c = 0; c < s.rig.cameras.size(); ++c) {
+    f.cameras[c].push_back({*s.rig.cameras[c].Project(x), false, 1.0f});
+    views.push_back({static_cast<int>(c), 0});
+  }
+  PreparedFrame prepared(s.rig, f);
+  const auto p = TriangulateViews(prepared, views);
+  ASSERT_TRUE(p);
+  EXPECT_LT((p->position - x).norm(), 1e-9);
+  EXPECT_LT(p->residual_px, 1e-6);
+  // The epipolar line of camera 0's image passes through camera 1's.
+  const Eigen::Vector3d l = EpipolarLine(s.rig, 0, 1, prepared.ideal(0, 0));
+  EXPECT_LT(std::abs(l.dot(prepared.ideal(1, 0).homogeneous())), 1e-6);
+}
+
+// The start pose anywhere in the volume, facing any way, 1.5 to 2.0 m tall.
+TEST(TPoseLabeler, LabelsAtAnyPlaceHeadingAndHeight) {
+  const Scene& s = TheScene();
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 12; ++trial) {
+    const double scale = (1.5 + 0.5 * u(rng)) / 1.70;
+    const double heading = 2 * M_PI * u(rng);
+    const Eigen::Vector3d at(1.2 * u(rng) - 0.6, 1.2 * u(rng) - 0.6, 0);
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    std::vector<Eigen::Vector3d> points;
+    for (const auto& t : s.tmpl) points.push_back(scale * (r * t) + at);
+    // Shuffled, two markers missing, one stray point.
+    std::vector<int> order(points.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    std::vector<Eigen::Vector3d> seen;
+    for (size_t k = 2; k < order.size(); ++k) seen.push_back(points[order[k]]);
+    seen.push_back(at + Eigen::Vector3d(0.9, 0.9, 1.0));
+    const auto match = LabelFromTPose(seen, s.tmpl);
+    ASSERT_TRUE(match) << "trial " << trial;
+    EXPECT_NEAR(match->scale, scale, 0.01);
+    for (size_t k = 2; k < order.size(); ++k) {
+      EXPECT_EQ(match->point_of_marker[order[k]], static_cast<int>(k - 2)) << "trial " << trial << " marker " << order[k];
+    }
+    EXPECT_EQ(match->point_of_marker[order[0]], -1);
+  }
+  // Not the start pose: arms down is no match.
+  std::vector<Eigen::Vector3d> random;
+  for (int k = 0; k < 27; ++k) random.push_back(Eigen::Vector3d(u(rng), u(rng), 2 * u(rng)));
+  EXPECT_FALSE(LabelFromTPose(random, s.tmpl));
+}
+
+TEST(MarkerTracker, LabelsFromTheStartPoseThenFollowsAndFillsAHiddenMarker) {
+  const Scene& s = TheScene();
+  TrackerOptions o;
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, o);
+  const int hidden = s.set.Find("LFHD");
+  for (int f = 0; f < 300; ++f) {
+    // The figure glides along +X; from frame 200 one head marker is hidden from every camera.
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.002 * f, 0, 0));
+    std::vector<Eigen::Vector3d> shown = pos;
+    if (f >= 200) shown.erase(shown.begin() + hidden);
+    ObservationFrame obs = Observe(s.rig, shown, 0, 100 + f);
+    obs.frame_id = f;
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled) << f;
+    for (int m = 0; m < s.set.size(); ++m) {
+      const TrackedMarker& tm = out.markers[m];
+      if (m == hidden && f >= 200) {
+        EXPECT_EQ(tm.state, MarkerState::kFilled) << f;
+        EXPECT_LT((tm.position - pos[m]).norm(), 0.001) << f;
+      } else {
+        EXPECT_EQ(tm.state, MarkerState::kMeasured) << f << " " << m;
+        EXPECT_LT((tm.position - pos[m]).norm(), 0.001) << f << " " << m;
+      }
+    }
+    EXPECT_TRUE(out.unlabeled.empty());
+  }
+}
+
+TEST(MarkerTracker, BadInputIsAnInputError) {
+  const Scene& s = TheScene();
+  EXPECT_THROW(MarkerTracker(s.rig, s.set, {Eigen::Vector3d::Zero()}, {}), InputError);
+  TrackerOptions bad;
+  bad.gate_px = 0;
+  EXPECT_THROW(MarkerTracker(s.rig, s.set, s.tmpl, bad), InputError);
+  MarkerTracker t(s.rig, s.set, s.tmpl, {});
+  EXPECT_THROW(t.StartFrom({Eigen::Vector3d::Zero()}), InputError);
+}
+
+}  // namespace
+}  // namespace mocap::recon

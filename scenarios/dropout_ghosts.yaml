@@ -1,0 +1,15 @@
+# Detection stress: in every camera, 5% of the detected blobs are lost and 5% more are bright
+# spots that are no marker, at random. Keys: scenarios/README.md.
+name: dropout_ghosts
+seed: 5
+rig: {cameras: 6, radius_m: 4.0, height_m: 3.0, focal_px: 750, width: 512, height: 512, fps: 262,
+      k1_per_px2: 3.9e-8}
+subject: {height_m: 1.70, models_dir: ../models, marker_set: ../models/markers.yaml,
+          start_xy_m: [0, 0], heading_deg: 0}
+motion:
+  - {type: walk, duration_s: 2.0, speed: 1.0}
+sim: {mode: physics, substeps: 4}
+render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: 0.001}
+noise: {enabled: true, read_noise_dn: 1.0, shot_noise_dn2_per_dn: 0.02, black_level_dn: 6}
+stressors: {blob_dropout: 0.05, ghost_blobs: 0.05}
+thresholds: {labeling.accuracy_min: 0.999}

@@ -1,0 +1,101 @@
+#include "scenarios/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+
+#include "capture/blob_detector.h"
+#include "capture/sim_source.h"
+#include "core/error.h"
+#include "recon/marker_tracker.h"
+
+namespace mocap::scenarios {
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The scenario's detection stressors: blobs lost at random, bright spots added at random.
+void Stress(const Stressors& s, const recon::Rig& rig, std::mt19937_64* rng, recon::ObservationFrame* frame) {
+  if (s.blob_dropout <= 0 && s.ghost_blobs <= 0) return;
+  std::uniform_real_distribution<double> u(0, 1);
+  for (size_t c = 0; c < frame->cameras.size(); ++c) {
+    std::vector<recon::ImagePoint>& pts = frame->cameras[c];
+    const size_t original = pts.size();
+    if (s.blob_dropout > 0) {
+      pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const recon::ImagePoint&) { return u(*rng) < s.blob_dropout; }),
+                pts.end());
+    }
+    // Ghosts: on average ghost_blobs per real blob, anywhere in the image.
+    const double expected = s.ghost_blobs * static_cast<double>(original);
+    int count = static_cast<int>(expected);
+    if (u(*rng) < expected - count) ++count;
+    const recon::Camera& cam = rig.cameras[c].intrinsics;
+    for (int k = 0; k < count; ++k) {
+      pts.push_back({Eigen::Vector2d(u(*rng) * (cam.width - 1), u(*rng) * (cam.height - 1)), false});
+    }
+  }
+}
+
+}  // namespace
+
+PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
+  if (s.subject != sim::Subject::kHumanoid) {
+    throw InputError(s.file + ": the pipeline films a humanoid; this scenario has the calibration tools "
+                     "(use mocap calibrate)");
+  }
+  const auto model = BuildModel(s);
+  const recon::Rig rig = MakeTrueRig(s);
+  capture::SimSource source(*model, MakeMotion(s, *model), rig, s.source);
+  const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
+  recon::TrackerOptions to;
+  to.fps = rig.fps;
+  recon::MarkerTracker tracker(rig, model->markers(), tmpl, to);
+  ReconstructionScorer scorer(rig, model->markers().size(), rig.fps);
+  std::vector<capture::BlobDetector> detectors;
+  std::mt19937_64 rng(s.seed * 7919 + 17);
+
+  PipelineResult r;
+  r.cameras = static_cast<int>(rig.cameras.size());
+  r.markers = model->markers().size();
+  r.gl = source.gl_description();
+  const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, source.num_frames()) : source.num_frames();
+  std::vector<double> detect_ms, recon_ms;
+  double render_s = 0;
+  while (r.frames < total) {
+    if (options.stop && options.stop->load()) {
+      r.interrupted = true;
+      break;
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    std::optional<capture::FrameSet> set = source.Next();
+    render_s += MsSince(t0) / 1000;
+    if (!set) break;
+    t0 = std::chrono::steady_clock::now();
+    recon::ObservationFrame obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
+    detect_ms.push_back(MsSince(t0));
+    Stress(s.stressors, rig, &rng, &obs);
+    t0 = std::chrono::steady_clock::now();
+    const recon::TrackedFrame tracked = tracker.Track(obs);
+    recon_ms.push_back(MsSince(t0));
+    scorer.Add(source.truth(), obs, tracked);
+    if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
+    if (options.on_frame) options.on_frame(source.truth(), tracked);
+    ++r.frames;
+    if (options.progress) options.progress(r.frames, total);
+  }
+  r.render_fps = render_s > 0 ? r.frames * r.cameras / render_s : 0;
+  r.detect_ms_median = Median(detect_ms);
+  r.recon_ms_median = Median(recon_ms);
+  r.recon = scorer.Metrics();
+  return r;
+}
+
+}  // namespace mocap::scenarios

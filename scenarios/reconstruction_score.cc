@@ -1,0 +1,155 @@
+#include "scenarios/reconstruction_score.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "recon/correspondence.h"
+
+namespace mocap::scenarios {
+namespace {
+
+constexpr double kMatchM = 0.010;
+
+double Rms(const std::vector<double>& v) {
+  if (v.empty()) return 0;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / v.size());
+}
+
+}  // namespace
+
+ReconstructionScorer::ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps)
+    : rig_(true_rig), n_(num_markers), fps_(fps), tp_(num_markers + 1), fp_(num_markers + 1), fn_(num_markers + 1),
+      last_identity_(num_markers, -1), gap_errors_(num_markers) {}
+
+void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
+                               const recon::TrackedFrame& tracked) {
+  ++m_.frames;
+  const int ghost = n_;
+  const int cams = static_cast<int>(rig_.cameras.size());
+  auto true_class = [&](const Eigen::Vector3d& p) {
+    int best = ghost;
+    double best_d = kMatchM;
+    for (int i = 0; i < n_; ++i) {
+      const double d = (truth.marker_world[i] - p).norm();
+      if (d <= best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    return best;
+  };
+  auto classify = [&](int predicted, int actual) {
+    ++m_.points;
+    if (actual == ghost) ++m_.ghosts;
+    if (predicted == actual) {
+      ++correct_;
+      ++tp_[actual];
+    } else {
+      ++fp_[predicted];
+      ++fn_[actual];
+    }
+  };
+  // The oracle's views of every marker: the detection nearest its true image in each camera.
+  recon::PreparedFrame prepared(rig_, detections);
+  for (int i = 0; i < n_; ++i) {
+    int seen_by = 0;
+    for (int c = 0; c < cams; ++c) seen_by += truth.views[c][i].visible;
+    const recon::TrackedMarker& tm = tracked.markers[i];
+    const bool measured = tm.state == recon::MarkerState::kMeasured;
+    const int identity = measured ? true_class(tm.position) : -1;
+    if (measured) {
+      classify(i, identity);
+      if (identity != i && identity != ghost && identity != last_identity_[i]) ++m_.swaps;
+      last_identity_[i] = identity;
+    } else {
+      last_identity_[i] = -1;
+    }
+    if (seen_by >= 2) {
+      ++m_.eligible;
+      if (measured && identity == i) ++m_.recalled;
+      if (tm.state == recon::MarkerState::kMissing) ++m_.missing;
+    }
+    if (measured && identity == i) {
+      // Oracle: true correspondences, true calibration.
+      std::vector<recon::RayView> views;
+      for (int c = 0; c < cams; ++c) {
+        const sim::MarkerView& v = truth.views[c][i];
+        if (!v.visible || v.merged || c >= static_cast<int>(detections.cameras.size())) continue;
+        int best = -1;
+        double best_d = 2.0;
+        for (size_t k = 0; k < detections.cameras[c].size(); ++k) {
+          const double d = (detections.cameras[c][k].pixel - v.pixel).norm();
+          if (d < best_d && !detections.cameras[c][k].merged) {
+            best_d = d;
+            best = static_cast<int>(k);
+          }
+        }
+        if (best >= 0) views.push_back({c, best});
+      }
+      const auto oracle = recon::TriangulateViews(prepared, views);
+      if (oracle) {
+        errors_.push_back(1000 * (tm.position - truth.marker_world[i]).norm());
+        oracle_errors_.push_back(1000 * (oracle->position - truth.marker_world[i]).norm());
+      }
+    }
+    if (tm.state == recon::MarkerState::kFilled) {
+      gap_errors_[i].push_back(1000 * (tm.position - truth.marker_world[i]).norm());
+    } else {
+      CloseGap(i);
+    }
+  }
+  for (const recon::Point3D& p : tracked.unlabeled) classify(ghost, true_class(p.position));
+}
+
+void ReconstructionScorer::CloseGap(int i) {
+  std::vector<double>& g = gap_errors_[i];
+  if (g.empty()) return;
+  const double length_s = g.size() / fps_;
+  for (double e : g) {
+    filled_errors_.push_back(e);
+    if (length_s <= 0.05 + 1e-9) {
+      short_sum_ += e * e;
+      ++m_.filled_short;
+    }
+    if (length_s <= 0.5 + 1e-9) {
+      medium_sum_ += e * e;
+      ++m_.filled_medium;
+    }
+  }
+  g.clear();
+}
+
+ReconstructionMetrics ReconstructionScorer::Metrics() const {
+  ReconstructionScorer copy = *this;  // close the gaps still open without changing this
+  for (int i = 0; i < n_; ++i) copy.CloseGap(i);
+  ReconstructionMetrics m = copy.m_;
+  m.rmse_mm = Rms(copy.errors_);
+  m.oracle_rmse_mm = Rms(copy.oracle_errors_);
+  if (!copy.errors_.empty()) {
+    std::vector<double> e = copy.errors_;
+    const size_t k = std::min(e.size() - 1, static_cast<size_t>(0.99 * e.size()));
+    std::nth_element(e.begin(), e.begin() + k, e.end());
+    m.p99_mm = e[k];
+  }
+  m.recall = m.eligible > 0 ? static_cast<double>(m.recalled) / m.eligible : 1.0;
+  m.ghosts_per_frame = m.frames > 0 ? static_cast<double>(m.ghosts) / m.frames : 0;
+  m.accuracy = m.points > 0 ? static_cast<double>(copy.correct_) / m.points : 1.0;
+  double f1_sum = 0;
+  int classes = 0;
+  for (int c = 0; c <= n_; ++c) {
+    const int64_t tp = copy.tp_[c], fp = copy.fp_[c], fn = copy.fn_[c];
+    if (tp + fp + fn == 0) continue;
+    f1_sum += 2.0 * tp / (2.0 * tp + fp + fn);
+    ++classes;
+  }
+  m.macro_f1 = classes > 0 ? f1_sum / classes : 1.0;
+  m.frames_filled = static_cast<int64_t>(copy.filled_errors_.size());
+  m.filled_rmse_mm = Rms(copy.filled_errors_);
+  m.filled_rmse_short_mm = m.filled_short > 0 ? std::sqrt(copy.short_sum_ / m.filled_short) : 0;
+  m.filled_rmse_medium_mm = m.filled_medium > 0 ? std::sqrt(copy.medium_sum_ / m.filled_medium) : 0;
+  return m;
+}
+
+}  // namespace mocap::scenarios

@@ -1,0 +1,62 @@
+#pragma once
+// Scores reconstruction and labeling against the twin's truth (DESIGN.md's metrics contract):
+//
+//  - A reconstructed point (a measured labeled marker, or an unlabeled point) is the true
+//    marker nearest it within 10 mm, or a ghost when there is none.
+//  - marker3d.recall: share of (frame, marker) pairs seen by 2+ cameras (visible: half its
+//    disk or more) for which the marker's label holds a measured point within 10 mm of it.
+//  - marker3d.rmse_mm / p99_mm: error of those correctly labeled points; oracle_rmse_mm: what
+//    least-squares triangulation with the true calibration and the true correspondences (each
+//    camera's detection nearest the marker's true image, within 2 px, unmerged) gives on the
+//    same detections, over the same (frame, marker) pairs.
+//  - ghosts_per_frame: points that are no true marker, per frame.
+//  - labeling.accuracy and macro_f1 (SOMA): every point classified as its label (ghost when
+//    unlabeled) against its true class (the markers, plus ghost).
+//  - labeling.swaps: times a label's measured point becomes another true marker.
+//  - gaps: filled (frame, marker) pairs, their RMSE, and RMSE by the length of the gap they
+//    belong to (up to 50 ms, up to 0.5 s).
+
+#include <vector>
+
+#include "recon/marker_tracker.h"
+#include "recon/observations.h"
+#include "recon/rig.h"
+#include "sim/twin.h"
+
+namespace mocap::scenarios {
+
+struct ReconstructionMetrics {
+  int64_t frames = 0;
+  double rmse_mm = 0, p99_mm = 0, oracle_rmse_mm = 0, recall = 0, ghosts_per_frame = 0;
+  int64_t eligible = 0, recalled = 0, points = 0, ghosts = 0;
+  double accuracy = 0, macro_f1 = 0;
+  int swaps = 0;
+  int64_t frames_filled = 0;
+  double filled_rmse_mm = 0, filled_rmse_short_mm = 0, filled_rmse_medium_mm = 0;
+  int64_t filled_short = 0, filled_medium = 0;  // filled pairs in gaps up to 50 ms / 0.5 s
+  int64_t missing = 0;                          // (frame, marker) pairs seen by 2+ cameras left missing
+};
+
+class ReconstructionScorer {
+ public:
+  // Keeps a reference to `true_rig`.
+  ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps);
+  void Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
+           const recon::TrackedFrame& tracked);
+  ReconstructionMetrics Metrics() const;
+
+ private:
+  void CloseGap(int marker);
+  const recon::Rig& rig_;
+  int n_;
+  double fps_;
+  ReconstructionMetrics m_;
+  std::vector<double> errors_, oracle_errors_, filled_errors_;
+  std::vector<int64_t> tp_, fp_, fn_;  // per class (markers, then ghost)
+  int64_t correct_ = 0;
+  std::vector<int> last_identity_;     // per label: the true marker its point was last frame
+  std::vector<std::vector<double>> gap_errors_;  // per marker: errors of the open gap
+  double short_sum_ = 0, medium_sum_ = 0;
+};
+
+}  // namespace mocap::scenarios
