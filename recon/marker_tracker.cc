@@ -32,6 +32,9 @@ constexpr double kLooseStartS = 0.0;
 constexpr double kLooseRampS = 0.2;
 // A camera's ray joins a fill only when it passes this near what the donors say.
 constexpr double kRayGateM = 0.015;
+// Pivot fits: every this many frames of the window; ridge pull towards the cluster, per frame.
+constexpr int kPivotStride = 3;
+constexpr double kPivotRidge = 1e-4;
 
 // Rigid transform (no scale) taking `from` onto `to`, both 3 x n.
 Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
@@ -71,6 +74,11 @@ MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vect
   }
   last_.resize(template_.size());
   velocity_.assign(template_.size(), Eigen::Vector3d::Zero());
+  std::map<std::string, std::vector<int>> by_body;
+  for (int m = 0; m < markers_.size(); ++m) by_body[markers_.markers[m].body].push_back(m);
+  for (const auto& [body, members] : by_body) {
+    if (members.size() >= 3) clusters_.push_back(members);
+  }
   last_measured_.assign(template_.size(), -1);
   last_good_.assign(template_.size(), -1);
   good_now_.assign(template_.size(), 0);
@@ -421,6 +429,51 @@ void MarkerTracker::PrepareGap(int m) {
     g.weight.push_back(1.0 / (k.spread * k.spread + floor * floor));
     g.donor_at_t0.push_back(ref.position[k.marker]);
   }
+  // Pivots: the marker's path in each rigid cluster's frame (every kPivotStride-th frame of
+  // the window), fitted by a sphere: |p - c|^2 = r^2 is linear in (c, r^2 - |c|^2); a weak
+  // pull of c towards the cluster keeps an arc (a hinge-like swing) from leaving c free.
+  for (size_t ci = 0; ci < clusters_.size(); ++ci) {
+    const std::vector<int>& cl = clusters_[ci];
+    if (std::find(cl.begin(), cl.end(), m) != cl.end()) continue;
+    bool at_ref = true;
+    for (int k : cl) at_ref = at_ref && ref.measured[k];
+    if (!at_ref) continue;
+    Eigen::Matrix3Xd ref_cluster(3, cl.size());
+    for (size_t k = 0; k < cl.size(); ++k) ref_cluster.col(k) = ref.position[cl[k]];
+    std::vector<Eigen::Vector3d> path;
+    for (int64_t f = window_start; f <= t0; f += kPivotStride) {
+      const History& h = history_[f - first];
+      bool all = h.measured[m];
+      for (int k : cl) all = all && h.measured[k];
+      if (!all) continue;
+      Eigen::Matrix3Xd now(3, cl.size());
+      for (size_t k = 0; k < cl.size(); ++k) now.col(k) = h.position[cl[k]];
+      const Eigen::Matrix4d t = RigidFit(now, ref_cluster);
+      path.push_back(t.topLeftCorner<3, 3>() * h.position[m] + t.topRightCorner<3, 1>());
+    }
+    if (path.size() < 20) continue;
+    const Eigen::Vector3d prior = ref_cluster.rowwise().mean();
+    Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+    for (const Eigen::Vector3d& p : path) {
+      const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+      ata += row * row.transpose();
+      atb += row * p.squaredNorm();
+    }
+    const double ridge = kPivotRidge * static_cast<double>(path.size());
+    ata.topLeftCorner<3, 3>() += ridge * Eigen::Matrix3d::Identity();
+    atb.head<3>() += ridge * prior;
+    const Eigen::Vector4d sol = ata.ldlt().solve(atb);
+    const Eigen::Vector3d centre = sol.head<3>();
+    const double r2 = sol.w() + centre.squaredNorm();
+    if (!(r2 > 0)) continue;
+    const double r = std::sqrt(r2);
+    double sum = 0;
+    for (const Eigen::Vector3d& p : path) sum += std::pow((p - centre).norm() - r, 2);
+    const double rms = std::sqrt(sum / path.size());
+    if (rms > kSteadySpreadM || r > 1.0) continue;
+    g.pivots.push_back({static_cast<int>(ci), centre, r, 1.0 / (rms * rms + floor * floor)});
+  }
   // How the marker was moving against its donors just before the gap (a joint turning): the
   // rigid motion of the donors from a few frames earlier, and what it leaves unexplained.
   const int64_t back = t0 - kRelativeVelocityFrames;
@@ -502,12 +555,33 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
   }
   // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
   // from it is another marker's image or a ghost, and following it would run away).
+  // The pivots whose clusters are all seen now, carried to where the clusters are.
+  std::vector<Eigen::Vector4d> pivots_now;  // centre, radius
+  std::vector<double> pivot_weight;
+  for (const Gap::Pivot& pv : g.pivots) {
+    const std::vector<int>& cl = clusters_[pv.cluster];
+    bool all = true;
+    for (int k : cl) all = all && out->markers[k].state == MarkerState::kMeasured;
+    if (!all) continue;
+    const int64_t first = frames_ - static_cast<int64_t>(history_.size());
+    if (g.t0 < first) continue;
+    const History& ref = history_[g.t0 - first];
+    Eigen::Matrix3Xd from(3, cl.size()), to(3, cl.size());
+    for (size_t k = 0; k < cl.size(); ++k) {
+      from.col(k) = ref.position[cl[k]];
+      to.col(k) = out->markers[cl[k]].position;
+    }
+    const Eigen::Matrix4d t = RigidFit(from, to);
+    const Eigen::Vector3d c = t.topLeftCorner<3, 3>() * pv.centre_at_t0 + t.topRightCorner<3, 1>();
+    pivots_now.emplace_back(c.x(), c.y(), c.z(), pv.radius);
+    pivot_weight.push_back(pv.weight);
+  }
   const double pull = 1e3;  // beside weights of about 1 / (1 mm)^2
   const double loose_share = std::clamp(((frames_ - g.t0) / options_.fps - kLooseStartS) / kLooseRampS, 0.0, 1.0);
   const double ray_weight = 1.0 / (0.0005 * 0.0005);
   auto solve = [&](const Eigen::Vector3d& start, const std::vector<Ray>& use) {
     Eigen::Vector3d y = start;
-    if (steady_seen.size() < 2 && loose_share <= 0 && use.empty()) return y;
+    if (steady_seen.size() < 2 && loose_share <= 0 && use.empty() && pivots_now.empty()) return y;
     for (int iter = 0; iter < 5; ++iter) {
       Eigen::Matrix3d jtj = Eigen::Matrix3d::Identity() * pull;
       Eigen::Vector3d jtr = pull * (y - start);
@@ -517,10 +591,19 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
         jtj += ray_weight * proj;
         jtr += ray_weight * proj * (y - l.origin);
       }
+      for (const Eigen::Vector4d& pv : pivots_now) {
+        const Eigen::Vector3d d = y - pv.head<3>();
+        const double len = d.norm();
+        if (len < 1e-9) continue;
+        const Eigen::Vector3d j = d / len;
+        const double w = pivot_weight[&pv - pivots_now.data()];
+        jtj += w * j * j.transpose();
+        jtr += w * j * (len - pv.w());
+      }
       for (int k : seen) {
-        // Steady donors pin it by distance (two or more of them); loose ones (a mean distance
+        // Steady donors pin it by distance (two or more of them, pivots counted); loose ones (a mean distance
         // off by their spread) only rein in the drift of a longer gap, more as it grows.
-        const bool steady = g.steady[k] && steady_seen.size() >= 2;
+        const bool steady = g.steady[k] && steady_seen.size() + pivots_now.size() >= 2;
         const double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
         if (w <= 0) continue;
         const Eigen::Vector3d d = y - out->markers[g.donors[k]].position;

@@ -124,7 +124,17 @@ class MarkerTracker {
     std::vector<Eigen::Vector3d> donor_at_t0;
     Eigen::Vector3d at_t0 = Eigen::Vector3d::Zero();
     Eigen::Vector3d relative_velocity = Eigen::Vector3d::Zero();  // against the donors, at t0
+    // Pivots: points fixed to a rigid cluster of markers (a segment with 3+) that the marker
+    // kept a constant distance from (a joint centre: the knee's from the hip, through the
+    // pelvis), found by a sphere fit of its path in the cluster's frame.
+    struct Pivot {
+      int cluster = 0;
+      Eigen::Vector3d centre_at_t0 = Eigen::Vector3d::Zero();
+      double radius = 0, weight = 0;
+    };
+    std::vector<Pivot> pivots;
   };
+  std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
   std::vector<Gap> gaps_;
   int64_t frames_ = 0;                  // frames tracked (index of the next)
   int64_t blackout_frames_ = 0;
