@@ -54,7 +54,7 @@ TEST(Reconstruction, FilledGapsUpTo50msWithin1mm) {
 }
 
 // Target not met yet (see the reconstruction issue's note): a marker alone on its segment (the
-// knee's, on the thigh) has one steady neighbour, and its fill drifts to 15-40 mm over 0.2 s.
+// knee's, on the thigh) has one steady neighbour, and its fills come to 12.7 mm RMSE.
 TEST(Reconstruction, DISABLED_FilledGapsUpToHalfASecondWithin5mm) {
   const ReconstructionMetrics m = RunScenario("default.yaml").recon;
   EXPECT_GT(m.filled_medium, 50);
