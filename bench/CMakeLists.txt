@@ -11,4 +11,4 @@ target_include_directories(detector_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(reconstruction_bench reconstruction_bench.cc)
 mocap_target_defaults(reconstruction_bench)
-target_link_libraries(reconstruction_bench PRIVATE mocap_reconstruction mocap_sim benchmark::benchmark)
+target_link_libraries(reconstruction_bench PRIVATE mocap_scenarios benchmark::benchmark)

@@ -6,13 +6,16 @@
 // projected with the PIXEL_RADIAL lens and 0.02 px of noise, every marker in every camera that
 // frames it. The tracker starts from the true labels and then runs steady-state tracking (the
 // live rig's case); BM_StartPoseLabeling times the one-off labeling from the start pose.
-// Rendered frames (occlusion, fills) are timed by `mocap run` (timing.recon_ms_median).
+// BM_TrackRendered times the same on the default scenario's rendered, detected frames.
 
 #include <benchmark/benchmark.h>
 
 #include <random>
 
+#include "capture/blob_detector.h"
+#include "capture/sim_source.h"
 #include "recon/marker_tracker.h"
+#include "scenarios/scenario.h"
 #include "sim/humanoid_model.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
@@ -99,6 +102,39 @@ BENCHMARK(BM_Track)
     ->UseRealTime()
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
+
+// The same on rendered frames of the main job's scenario (walking at the default noise, with
+// its partial views, self-occlusion and fills), detected beforehand so only tracking is timed.
+// Each pass replays the frames from the start pose; the labeling frame is not timed.
+void BM_TrackRendered(benchmark::State& state) {
+  static const auto* frames = [] {
+    auto* f = new std::vector<recon::ObservationFrame>;
+    const scenarios::Scenario sc = scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml");
+    const auto model = scenarios::BuildModel(sc);
+    const recon::Rig rig = scenarios::MakeTrueRig(sc);
+    capture::SimSource source(*model, scenarios::MakeMotion(sc, *model), rig, sc.source);
+    std::vector<capture::BlobDetector> detectors;
+    while (auto set = source.Next()) f->push_back(capture::DetectFrameSet(*set, 6, &detectors));
+    return f;
+  }();
+  static const recon::Rig rig = scenarios::MakeTrueRig(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml"));
+  const MarkerSet set = MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml");
+  const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", set);
+  std::unique_ptr<recon::MarkerTracker> tracker;
+  size_t f = frames->size();
+  for (auto _ : state) {
+    if (f == frames->size()) {
+      state.PauseTiming();
+      tracker = std::make_unique<recon::MarkerTracker>(rig, set, tmpl, recon::TrackerOptions{});
+      tracker->Track((*frames)[0]);
+      f = 1;
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(tracker->Track((*frames)[f++]).markers.data());
+  }
+  state.counters["frames"] = static_cast<double>(frames->size());
+}
+BENCHMARK(BM_TrackRendered)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 void BM_StartPoseLabeling(benchmark::State& state) {
   const Session s = Make(6, 1);
