@@ -13,6 +13,8 @@ namespace mocap::recon {
 namespace {
 
 constexpr double kForbidden = 1e30;
+// Two cluster labels are exchanged back when their distances misfit by more than this (RSS).
+constexpr double kSwapMisfitM = 0.01;
 // A lost marker's re-acquisition gate grows this fast with the gap, up to the maximum.
 constexpr double kReacquireGrowthMps = 0.5;
 constexpr double kReacquireGateMaxM = 0.15;
@@ -42,6 +44,36 @@ Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& t
 }
 
 }  // namespace
+
+int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
+                     std::vector<TrackedMarker>* markers) {
+  std::vector<TrackedMarker>& mk = *markers;
+  // Squared misfit of marker i's distances (placed at x) to the other measured cluster members.
+  auto misfit = [&](const std::vector<int>& cl, int i, const Eigen::Vector3d& x, int skip) {
+    double e = 0;
+    for (int k : cl) {
+      if (k == i || k == skip || mk[k].state != MarkerState::kMeasured || reference(i, k) < 0) continue;
+      e += std::pow((x - mk[k].position).norm() - reference(i, k), 2);
+    }
+    return e;
+  };
+  int swaps = 0;
+  for (const std::vector<int>& cl : clusters) {
+    for (size_t a = 0; a < cl.size(); ++a) {
+      for (size_t b = a + 1; b < cl.size(); ++b) {
+        const int i = cl[a], j = cl[b];
+        if (mk[i].state != MarkerState::kMeasured || mk[j].state != MarkerState::kMeasured) continue;
+        const double now = misfit(cl, i, mk[i].position, j) + misfit(cl, j, mk[j].position, i);
+        const double exchanged = misfit(cl, i, mk[j].position, j) + misfit(cl, j, mk[i].position, i);
+        if (now > kSwapMisfitM * kSwapMisfitM && exchanged < 0.25 * now) {
+          std::swap(mk[i], mk[j]);
+          ++swaps;
+        }
+      }
+    }
+  }
+  return swaps;
+}
 
 const char* MarkerStateName(MarkerState state) {
   switch (state) {
@@ -92,8 +124,10 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
   out.markers.resize(template_.size());
   if (!labeled_) {
     Label(&prepared, &out);
+    if (labeled_) LearnClusterDistances(out.markers);
   } else {
     Follow(&prepared, &out);
+    UndoClusterSwaps(clusters_, cluster_distance_, &out.markers);
   }
   out.labeled = labeled_;
   Remember(out);
@@ -115,7 +149,21 @@ void MarkerTracker::StartFrom(const std::vector<Eigen::Vector3d>& positions) {
   }
   labeled_ = true;
   blackout_frames_ = 0;
+  LearnClusterDistances(start.markers);
   Remember(start);
+}
+
+void MarkerTracker::LearnClusterDistances(const std::vector<TrackedMarker>& markers) {
+  cluster_distance_ = Eigen::MatrixXd::Constant(num_markers(), num_markers(), -1.0);
+  for (const std::vector<int>& cl : clusters_) {
+    for (int i : cl) {
+      for (int k : cl) {
+        if (i != k && markers[i].state == MarkerState::kMeasured && markers[k].state == MarkerState::kMeasured) {
+          cluster_distance_(i, k) = (markers[i].position - markers[k].position).norm();
+        }
+      }
+    }
+  }
 }
 
 void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {

@@ -14,7 +14,9 @@
 //     three steadiest from where they were when it was last seen gives a first place, then the
 //     distances to all of them, as they were, pin it (least squares). With no such markers it
 //     is missing.
-//  5. A blackout of every marker for `relabel_after_s` drops the labels; they are taken again
+//  5. Inside each rigid cluster (a segment's three or more markers) two labels that fit the
+//     cluster's distances clearly better exchanged are exchanged back (UndoClusterSwaps).
+//  6. A blackout of every marker for `relabel_after_s` drops the labels; they are taken again
 //     from the start pose.
 
 #include <Eigen/Core>
@@ -74,6 +76,13 @@ struct TrackerOptions {
   std::string Validate() const;
 };
 
+// Label swaps inside rigid clusters (the markers of one segment, three or more): where two
+// measured markers of a cluster fit the cluster's distances (`reference`, n x n, learned when
+// labeled; negative where unknown) clearly better exchanged, their labels are exchanged back.
+// Returns how many pairs were swapped back.
+int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
+                     std::vector<TrackedMarker>* markers);
+
 class MarkerTracker {
  public:
   // Keeps a reference to `rig`. `tpose_template`: the marker set's positions in the start pose
@@ -93,6 +102,7 @@ class MarkerTracker {
   };
   void Label(PreparedFrame* frame, TrackedFrame* out);
   void Follow(PreparedFrame* frame, TrackedFrame* out);
+  void LearnClusterDistances(const std::vector<TrackedMarker>& markers);
   // Picks the markers that carry a hidden one, when its gap begins.
   void PrepareGap(int marker);
   // `rays`: the marker's images in cameras that see it alone (each a line it lies on).
@@ -135,6 +145,7 @@ class MarkerTracker {
     std::vector<Pivot> pivots;
   };
   std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
+  Eigen::MatrixXd cluster_distance_;        // (markers x markers) within clusters, when labeled
   std::vector<Gap> gaps_;
   int64_t frames_ = 0;                  // frames tracked (index of the next)
   int64_t blackout_frames_ = 0;

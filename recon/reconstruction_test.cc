@@ -198,6 +198,37 @@ TEST(MarkerTracker, LabelsFromTheStartPoseThenFollowsAndFillsAHiddenMarker) {
   }
 }
 
+TEST(MarkerTracker, SwapsInsideARigidClusterAreUndone) {
+  const Scene& s = TheScene();
+  // The pelvis cluster (LASI, RASI, LPSI, RPSI) and the head (LFHD, RFHD, BHD), as labeled.
+  const std::vector<std::vector<int>> clusters = {{0, 1, 2, 3}, {8, 9, 10}};
+  Eigen::MatrixXd reference = Eigen::MatrixXd::Constant(27, 27, -1.0);
+  for (const auto& cl : clusters) {
+    for (int i : cl) {
+      for (int k : cl) {
+        if (i != k) reference(i, k) = (s.tmpl[i] - s.tmpl[k]).norm();
+      }
+    }
+  }
+  std::vector<TrackedMarker> markers(27);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int m = 0; m < 27; ++m) {
+    markers[m].position = turn * s.tmpl[m] + Eigen::Vector3d(0.3, -0.2, 0.1);
+    markers[m].state = MarkerState::kMeasured;
+  }
+  const std::vector<TrackedMarker> right = markers;
+  EXPECT_EQ(UndoClusterSwaps(clusters, reference, &markers), 0);
+  std::swap(markers[1], markers[2]);   // RASI <-> LPSI
+  std::swap(markers[8], markers[10]);  // LFHD <-> BHD
+  EXPECT_EQ(UndoClusterSwaps(clusters, reference, &markers), 2);
+  for (int m = 0; m < 27; ++m) EXPECT_EQ(markers[m].position, right[m].position) << m;
+  // With a member hidden the rest still decide; a filled marker is never exchanged.
+  std::swap(markers[1], markers[2]);
+  markers[0].state = MarkerState::kFilled;
+  EXPECT_EQ(UndoClusterSwaps(clusters, reference, &markers), 1);
+  EXPECT_EQ(markers[1].position, right[1].position);
+}
+
 TEST(MarkerTracker, BadInputIsAnInputError) {
   const Scene& s = TheScene();
   EXPECT_THROW(MarkerTracker(s.rig, s.set, {Eigen::Vector3d::Zero()}, {}), InputError);
