@@ -85,6 +85,18 @@ int Info(const std::string& scenario_path) {
   return 0;
 }
 
+// truth_qpos.csv: frame, time and every qpos entry of the twin.
+void WriteQposHeader(int nq, std::ostream* out) {
+  *out << "frame,time_s";
+  for (int i = 0; i < nq; ++i) *out << ",q" << i;
+  *out << "\n";
+}
+void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
+  *out << t.frame_id << "," << t.time_s;
+  for (double q : t.qpos) *out << "," << q;
+  *out << "\n";
+}
+
 // --gl overrides the scenario's GL backend.
 void ApplyGlOption(const std::string& gl, scenarios::Scenario* s) {
   if (gl.empty()) return;
@@ -108,9 +120,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   std::ofstream qpos(out + "/truth_qpos.csv"), markers(out + "/truth_markers.csv"), views(out + "/truth_views.csv");
   const mjModel* m = l.model->model();
   for (std::ofstream* f : {&qpos, &markers, &views}) f->precision(10);
-  qpos << "frame,time_s";
-  for (int i = 0; i < m->nq; ++i) qpos << ",q" << i;
-  qpos << "\n";
+  WriteQposHeader(m->nq, &qpos);
   markers << "frame,marker,x_m,y_m,z_m\n";
   views << "frame,camera,marker,in_view,visible,visible_fraction,merged,u_px,v_px\n";
 
@@ -126,9 +136,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
     if (!set) break;
     const sim::GroundTruthFrame& t = source.truth();
     if (frames) frames->Write(*set);
-    qpos << t.frame_id << "," << t.time_s;
-    for (double q : t.qpos) qpos << "," << q;
-    qpos << "\n";
+    WriteQposRow(t, &qpos);
     for (int k = 0; k < l.model->markers().size(); ++k) {
       markers << t.frame_id << "," << l.model->markers().markers[k].name << "," << t.marker_world[k].x()
               << "," << t.marker_world[k].y() << "," << t.marker_world[k].z() << "\n";
@@ -184,9 +192,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   markers.precision(10);
   qpos.precision(10);
   markers << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n";
-  qpos << "frame,time_s";
-  for (int i = 0; i < l.model->model()->nq; ++i) qpos << ",q" << i;
-  qpos << "\n";
+  WriteQposHeader(l.model->model()->nq, &qpos);
   const MarkerSet& set = l.model->markers();
   scenarios::PipelineOptions po;
   po.max_frames = max_frames;
@@ -214,9 +220,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
       }
       m << recon::MarkerStateName(tm.state) << "," << tm.residual_mm << "," << tm.cameras.size() << "\n";
     }
-    q << t.frame_id << "," << t.time_s;
-    for (double v : t.qpos) q << "," << v;
-    q << "\n";
+    WriteQposRow(t, &q);
     markers << m.str();
     qpos << q.str();
   };

@@ -101,7 +101,6 @@ class Calibrator {
   // camera in a frame that has a wand pose.
   template <typename Fn>
   void ForEachWandImage(Fn fn) const;
-  void RejectOutliers(double threshold_px);
   // Drops what the solution cannot explain and solves again with the loss scaled to the noise
   // found (a robust sigma from the median residual), twice.
   void RefineRounds();
@@ -367,14 +366,18 @@ void Calibrator::Adjust(double huber_px) {
 }
 
 // Residual norm of one observation under the current state; negative when it cannot project.
+// Marker `offset` metres along a wand pose (W0, direction).
+Eigen::Vector3d WandMarker(const std::array<double, 6>& w, double offset) {
+  return Eigen::Vector3d(w[0], w[1], w[2]) + offset * Eigen::Vector3d(w[3], w[4], w[5]);
+}
+
 double ObservationError(const CameraState& cam, int model_id, const std::array<double, 6>& wand, double offset,
                         const Eigen::Vector2d& pixel) {
-  ceres::CostFunction* cost = MakeWandReprojectionCost(model_id, pixel, offset);
-  const double* params[4] = {cam.intrinsics.data(), cam.rotation, cam.translation, wand.data()};
-  double r[2];
-  const bool ok = cost->Evaluate(params, r, nullptr);
-  delete cost;
-  return ok ? std::hypot(r[0], r[1]) : -1;
+  // The residual's own projection (camera_models.h), evaluated directly: no cost function to
+  // build per call on the adjustment's hot loops.
+  const Eigen::Vector3d p = cam.Pose() * WandMarker(wand, offset);
+  if (p.z() < 1e-6) return -1;
+  return (ImgFromCam(Camera{model_id, 0, 0, cam.intrinsics}, p) - pixel).norm();
 }
 
 template <typename Fn>
@@ -391,52 +394,54 @@ void Calibrator::ForEachWandImage(Fn fn) const {
   }
 }
 
-void Calibrator::RejectOutliers(double threshold_px) {
-  ForEachWandImage([&](size_t f, int c, int k, double e) { rejected_[f][c][k] = e < 0 || e > threshold_px; });
-}
-
 void Calibrator::RefineRounds() {
+  struct Image {
+    size_t frame;
+    int camera, marker;
+    double error;
+  };
+  std::vector<Image> images;
+  std::vector<double> errors;
   for (int round = 0; round < 2; ++round) {
-    std::vector<double> errors;
-    ForEachWandImage([&](size_t, int, int, double e) {
+    // One evaluation per image serves both the noise estimate and the rejection.
+    images.clear();
+    errors.clear();
+    ForEachWandImage([&](size_t f, int c, int k, double e) {
+      images.push_back({f, c, k, e});
       if (e >= 0) errors.push_back(e);
     });
     // The median length of a 2D Gaussian error is 1.177 sigma.
     const double sigma = std::max(Median(errors) / 1.177, 1e-3);
-    RejectOutliers(std::max(6 * sigma, 0.05));
+    const double threshold = std::max(6 * sigma, 0.05);
+    for (const Image& im : images) rejected_[im.frame][im.camera][im.marker] = im.error < 0 || im.error > threshold;
     Adjust(/*huber_px=*/3 * sigma);
   }
 }
 
 void Calibrator::ScoreCameras() {
+  std::vector<RigCamera> cams(n_);
+  for (int c = 0; c < n_; ++c) cams[c] = AsRigCamera(c);
+  std::vector<double> sum(n_, 0), sum_world(n_, 0);
+  std::vector<int> count(n_, 0);
+  std::vector<bool> frame_used(wand_frames_.size(), false);
+  ForEachWandImage([&](size_t f, int c, int k, double e) {
+    if (rejected_[f][c][k]) return;
+    const Eigen::Vector2d& px = (*wand_frames_[f].cameras[c])[k];
+    sum[c] += e * e;
+    sum_world[c] += std::pow(RayDistance(cams[c], px, WandMarker(wand_pose_[f], in_.tools.wand_offsets_m[k])), 2);
+    ++count[c];
+    frame_used[f] = true;
+  });
   double sum_all = 0;
   int n_all = 0;
-  std::vector<bool> frame_used(wand_frames_.size(), false);
   for (int c = 0; c < n_; ++c) {
     if (!state_[c].active) continue;
-    const RigCamera cam = AsRigCamera(c);
-    double sum = 0, sum_world = 0;
-    int count = 0;
-    for (size_t f = 0; f < wand_frames_.size(); ++f) {
-      if (!wand_ok_[f] || !wand_frames_[f].cameras[c]) continue;
-      for (int k = 0; k < 3; ++k) {
-        if (rejected_[f][c][k]) continue;
-        const Eigen::Vector2d px = (*wand_frames_[f].cameras[c])[k];
-        const double e = ObservationError(state_[c], cam.intrinsics.model_id, wand_pose_[f], in_.tools.wand_offsets_m[k], px);
-        const auto& w = wand_pose_[f];
-        const Eigen::Vector3d marker = Eigen::Vector3d(w[0], w[1], w[2]) + in_.tools.wand_offsets_m[k] * Eigen::Vector3d(w[3], w[4], w[5]);
-        sum += e * e;
-        sum_world += std::pow(RayDistance(cam, px, marker), 2);
-        ++count;
-        frame_used[f] = true;
-      }
-    }
     CameraCalibrationReport& r = report_.cameras[c];
-    r.observations_used = count;
-    r.reprojection_rms_px = count > 0 ? std::sqrt(sum / count) : 0;
-    r.world_residual_mm = count > 0 ? 1000 * std::sqrt(sum_world / count) : 0;
-    sum_all += sum;
-    n_all += count;
+    r.observations_used = count[c];
+    r.reprojection_rms_px = count[c] > 0 ? std::sqrt(sum[c] / count[c]) : 0;
+    r.world_residual_mm = count[c] > 0 ? 1000 * std::sqrt(sum_world[c] / count[c]) : 0;
+    sum_all += sum[c];
+    n_all += count[c];
   }
   report_.reprojection_rms_px = n_all > 0 ? std::sqrt(sum_all / n_all) : 0;
   report_.wand_frames_used = static_cast<int>(std::count(frame_used.begin(), frame_used.end(), true));

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "recon/triangulation.h"
+
 namespace mocap::recon {
 namespace {
 
@@ -63,30 +65,9 @@ int PreparedFrame::CellOf(const Eigen::Vector2d& p, int camera, int* cx, int* cy
   return *cy * grid_w_[camera] + *cx;
 }
 
-int PreparedFrame::Nearest(int camera, const Eigen::Vector2d& q, double radius_px, bool include_used) const {
-  const CameraPoints& cp = cameras_[camera];
-  if (cp.ideal.empty()) return -1;
-  int x0, y0, x1, y1;
-  CellOf(q - Eigen::Vector2d(radius_px, radius_px), camera, &x0, &y0);
-  CellOf(q + Eigen::Vector2d(radius_px, radius_px), camera, &x1, &y1);
-  int best = -1;
-  double best_d2 = radius_px * radius_px;
-  for (int gy = y0; gy <= y1; ++gy) {
-    for (int gx = x0; gx <= x1; ++gx) {
-      for (int i = cp.head[gy * grid_w_[camera] + gx]; i >= 0; i = cp.next[i]) {
-        if (cp.used[i] && !include_used) continue;
-        const double d2 = (cp.ideal[i] - q).squaredNorm();
-        if (d2 <= best_d2) {
-          best_d2 = d2;
-          best = i;
-        }
-      }
-    }
-  }
-  return best;
-}
 
-void PreparedFrame::Near(int camera, const Eigen::Vector2d& q, double radius_px, std::vector<int>* out) const {
+template <typename Fn>
+void PreparedFrame::ForWithin(int camera, const Eigen::Vector2d& q, double radius_px, Fn fn) const {
   const CameraPoints& cp = cameras_[camera];
   if (cp.ideal.empty()) return;
   int x0, y0, x1, y1;
@@ -96,10 +77,30 @@ void PreparedFrame::Near(int camera, const Eigen::Vector2d& q, double radius_px,
   for (int gy = y0; gy <= y1; ++gy) {
     for (int gx = x0; gx <= x1; ++gx) {
       for (int i = cp.head[gy * grid_w_[camera] + gx]; i >= 0; i = cp.next[i]) {
-        if (!cp.used[i] && !cp.merged[i] && (cp.ideal[i] - q).squaredNorm() <= r2) out->push_back(i);
+        const double d2 = (cp.ideal[i] - q).squaredNorm();
+        if (d2 <= r2) fn(i, d2);
       }
     }
   }
+}
+
+void PreparedFrame::Near(int camera, const Eigen::Vector2d& q, double radius_px, std::vector<int>* out) const {
+  const CameraPoints& cp = cameras_[camera];
+  ForWithin(camera, q, radius_px, [&](int i, double) {
+    if (!cp.used[i] && !cp.merged[i]) out->push_back(i);
+  });
+}
+
+int PreparedFrame::Nearest(int camera, const Eigen::Vector2d& q, double radius_px, bool include_used) const {
+  const CameraPoints& cp = cameras_[camera];
+  int best = -1;
+  double best_d2 = radius_px * radius_px;
+  ForWithin(camera, q, radius_px, [&](int i, double d2) {
+    if ((cp.used[i] && !include_used) || d2 > best_d2) return;
+    best_d2 = d2;
+    best = i;
+  });
+  return best;
 }
 
 template <typename Fn>
@@ -156,21 +157,14 @@ Eigen::Vector3d EpipolarLine(const Rig& rig, int a, int b, const Eigen::Vector2d
 std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views) {
   if (views.size() < 2) return std::nullopt;
   const Rig& rig = frame.rig();
-  // DLT on normalized coordinates, rows weighted by the focal length (pixels).
-  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+  DltAccumulator dlt;
   for (const RayView& v : views) {
     const RigCamera& rc = rig.cameras[v.camera];
-    const Eigen::Vector2d xn = NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point));
-    const Eigen::Matrix<double, 3, 4> p = rc.cam_from_world.ToMatrix();
-    Eigen::Matrix<double, 2, 4> rows;
-    rows.row(0) = rc.intrinsics.fx() * (xn.x() * p.row(2) - p.row(0));
-    rows.row(1) = rc.intrinsics.fy() * (xn.y() * p.row(2) - p.row(1));
-    ata.noalias() += rows.transpose() * rows;
+    dlt.Add(rc, NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point)));
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(ata);
-  const Eigen::Vector4d h = eig.eigenvectors().col(0);
-  if (std::abs(h.w()) < 1e-12 || eig.eigenvalues()(1) < 1e-10 * eig.eigenvalues()(3)) return std::nullopt;
-  Eigen::Vector3d x = h.head<3>() / h.w();
+  const auto linear = dlt.Solve();
+  if (!linear) return std::nullopt;
+  Eigen::Vector3d x = *linear;
   // Gauss-Newton on the ideal-pixel residuals.
   for (int iter = 0; iter < 3; ++iter) {
     Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
@@ -204,9 +198,7 @@ std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::v
     if (p.z() <= 1e-6) return std::nullopt;
     const auto proj = frame.ProjectIdeal(v.camera, x);
     sum_px += (*proj - frame.ideal(v.camera, v.point)).squaredNorm();
-    const Eigen::Vector2d xn = NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point));
-    const Eigen::Vector3d dir = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
-    sum_mm += (p - p.dot(dir) * dir).squaredNorm();
+    sum_mm += std::pow(RayDistanceNormalized(rc, NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point)), x), 2);
   }
   out.residual_px = std::sqrt(sum_px / views.size());
   out.residual_mm = 1000 * std::sqrt(sum_mm / views.size());

@@ -78,6 +78,9 @@ class PreparedFrame {
     std::vector<int> head, next;
   };
   int CellOf(const Eigen::Vector2d& p, int camera, int* cx, int* cy) const;
+  // Calls fn(point, squared distance) for every point of `camera` within `radius_px` of `q`.
+  template <typename Fn>
+  void ForWithin(int camera, const Eigen::Vector2d& q, double radius_px, Fn fn) const;
   const Rig& rig_;
   std::vector<CameraPoints> cameras_;
   std::vector<int> grid_w_, grid_h_;

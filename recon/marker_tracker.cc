@@ -351,9 +351,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
     if (measured[m]) continue;
     PrepareGap(m);
     lost.push_back(m);
-    TrackedFrame probe;
-    probe.markers = out->markers;
-    guess.push_back(Fill(m, *frame, views[m], &probe) ? probe.markers[m].position : last_[m].position);
+    guess.push_back(Fill(m, *frame, views[m], out->markers).value_or(last_[m].position));
   }
   std::vector<bool> taken(points.size(), false);
   if (!lost.empty() && !points.empty()) {
@@ -400,10 +398,11 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
     // Its images in cameras seeing it alone (one view, or views that did not agree).
     std::vector<RayView> rays;
     if (views[m].size() == 1) rays = views[m];
-    if (!Fill(m, *frame, rays, out)) {
-      out->markers[m].state = MarkerState::kMissing;
-      out->markers[m].position = last_[m].position;
-    }
+    TrackedMarker& tm = out->markers[m];
+    const auto filled = Fill(m, *frame, rays, out->markers);
+    tm.state = filled ? MarkerState::kFilled : MarkerState::kMissing;
+    tm.position = filled.value_or(last_[m].position);
+    tm.cameras.clear();
   }
   blackout_frames_ = any ? 0 : blackout_frames_ + 1;
   if (blackout_frames_ * dt >= options_.relabel_after_s) labeled_ = false;
@@ -550,16 +549,17 @@ void MarkerTracker::PrepareGap(int m) {
   }
 }
 
-bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<RayView>& rays, TrackedFrame* out) const {
+std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<RayView>& rays,
+                                                   const std::vector<TrackedMarker>& markers) const {
   const Gap& g = gaps_[m];
-  if (g.t0 < 0 || g.key != last_measured_[m] || g.donors.empty()) return false;
-  if ((frames_ - g.t0) / options_.fps > options_.max_fill_s) return false;
+  if (g.t0 < 0 || g.key != last_measured_[m] || g.donors.empty()) return std::nullopt;
+  if ((frames_ - g.t0) / options_.fps > options_.max_fill_s) return std::nullopt;
   // The donors seen now, best first.
   std::vector<int> seen;
   for (size_t k = 0; k < g.donors.size(); ++k) {
-    if (out->markers[g.donors[k]].state == MarkerState::kMeasured) seen.push_back(static_cast<int>(k));
+    if (markers[g.donors[k]].state == MarkerState::kMeasured) seen.push_back(static_cast<int>(k));
   }
-  if (seen.empty()) return false;
+  if (seen.empty()) return std::nullopt;
   std::vector<int> carriers;  // steady donors seen now, best first
   for (int k : seen) {
     if (g.steady[k]) carriers.push_back(k);
@@ -573,7 +573,7 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
     Eigen::Matrix3Xd from(3, 3), to(3, 3);
     for (int i = 0; i < 3; ++i) {
       from.col(i) = g.donor_at_t0[carriers[i]];
-      to.col(i) = out->markers[g.donors[carriers[i]]].position;
+      to.col(i) = markers[g.donors[carriers[i]]].position;
     }
     const Eigen::Matrix4d t = RigidFit(from, to);
     // Carried rigidly, plus the motion against the donors it had, for a while (joints turn
@@ -582,7 +582,7 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
     x = t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
   } else {
     Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-    for (int i = 0; i < rigid; ++i) shift += out->markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
+    for (int i = 0; i < rigid; ++i) shift += markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
     const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
     x = g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
   }
@@ -609,7 +609,7 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
   for (const Gap::Pivot& pv : g.pivots) {
     const std::vector<int>& cl = clusters_[pv.cluster];
     bool all = true;
-    for (int k : cl) all = all && out->markers[k].state == MarkerState::kMeasured;
+    for (int k : cl) all = all && markers[k].state == MarkerState::kMeasured;
     if (!all) continue;
     const int64_t first = frames_ - static_cast<int64_t>(history_.size());
     if (g.t0 < first) continue;
@@ -617,7 +617,7 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
     Eigen::Matrix3Xd from(3, cl.size()), to(3, cl.size());
     for (size_t k = 0; k < cl.size(); ++k) {
       from.col(k) = ref.position[cl[k]];
-      to.col(k) = out->markers[cl[k]].position;
+      to.col(k) = markers[cl[k]].position;
     }
     const Eigen::Matrix4d t = RigidFit(from, to);
     const Eigen::Vector3d c = t.topLeftCorner<3, 3>() * pv.centre_at_t0 + t.topRightCorner<3, 1>();
@@ -654,7 +654,7 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
         const bool steady = g.steady[k] && steady_seen.size() + pivots_now.size() >= 2;
         const double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
         if (w <= 0) continue;
-        const Eigen::Vector3d d = y - out->markers[g.donors[k]].position;
+        const Eigen::Vector3d d = y - markers[g.donors[k]].position;
         const double len = d.norm();
         if (len < 1e-9) continue;
         const Eigen::Vector3d j = d / len;
@@ -675,16 +675,12 @@ bool MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<Ra
   if (!near.empty()) x = solve(x, near);
   // A fill on top of another marker's measured point has followed the wrong donors.
   for (int d = 0; d < num_markers(); ++d) {
-    if (d != m && out->markers[d].state == MarkerState::kMeasured &&
-        (out->markers[d].position - x).norm() < options_.min_separation_m) {
-      return false;
+    if (d != m && markers[d].state == MarkerState::kMeasured &&
+        (markers[d].position - x).norm() < options_.min_separation_m) {
+      return std::nullopt;
     }
   }
-  TrackedMarker& tm = out->markers[m];
-  tm.position = x;
-  tm.state = MarkerState::kFilled;
-  tm.cameras.clear();
-  return true;
+  return x;
 }
 
 void MarkerTracker::Remember(const TrackedFrame& out) {

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -105,8 +106,10 @@ class MarkerTracker {
   void LearnClusterDistances(const std::vector<TrackedMarker>& markers);
   // Picks the markers that carry a hidden one, when its gap begins.
   void PrepareGap(int marker);
+  // Where a hidden marker is, from `markers` (this frame's, as far as known), or nullopt.
   // `rays`: the marker's images in cameras that see it alone (each a line it lies on).
-  bool Fill(int marker, const PreparedFrame& frame, const std::vector<RayView>& rays, TrackedFrame* out) const;
+  std::optional<Eigen::Vector3d> Fill(int marker, const PreparedFrame& frame, const std::vector<RayView>& rays,
+                                      const std::vector<TrackedMarker>& markers) const;
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
                                    const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
   void Remember(const TrackedFrame& out);

@@ -15,6 +15,21 @@ struct PointView {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
 };
 
+// The linear (DLT) least squares, one ray at a time and without allocation: the normal
+// equations of x (P3 X) - P1 X = 0 and y (P3 X) - P2 X = 0 per ray, rows weighted by the
+// focal length so that residuals are in pixels to first order. Every triangulation shares it.
+class DltAccumulator {
+ public:
+  // A ray of `camera` through normalized image coordinates (x/z, y/z), distortion removed.
+  void Add(const RigCamera& camera, const Eigen::Vector2d& normalized);
+  // nullopt with fewer than two rays, or when they are (nearly) parallel.
+  std::optional<Eigen::Vector3d> Solve() const;
+
+ private:
+  Eigen::Matrix4d ata_ = Eigen::Matrix4d::Zero();
+  int rays_ = 0;
+};
+
 // Linear (DLT) least squares on undistorted normalized coordinates, each view weighted by its
 // focal length so that residuals are in pixels to first order. nullopt with fewer than two
 // views, or when the rays are (nearly) parallel, or the point lands behind a camera.
@@ -22,5 +37,7 @@ std::optional<Eigen::Vector3d> TriangulateDlt(const std::vector<PointView>& view
 
 // Distance (metres) from a world point to the ray a camera casts through a pixel.
 double RayDistance(const RigCamera& camera, const Eigen::Vector2d& pixel, const Eigen::Vector3d& point);
+// ... through normalized image coordinates (distortion already removed).
+double RayDistanceNormalized(const RigCamera& camera, const Eigen::Vector2d& normalized, const Eigen::Vector3d& point);
 
 }  // namespace mocap::recon
