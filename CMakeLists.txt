@@ -41,6 +41,7 @@ find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 
 add_subdirectory(core)
 add_subdirectory(recon)
+add_subdirectory(ik)
 add_subdirectory(sim)
 add_subdirectory(capture)
 add_subdirectory(io)

@@ -188,9 +188,10 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   ApplyGlOption(gl, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  std::ofstream markers(out + "/markers.csv"), qpos(out + "/truth_qpos.csv");
+  std::ofstream markers(out + "/markers.csv"), qpos(out + "/truth_qpos.csv"), joints(out + "/joints.csv");
   markers.precision(10);
   qpos.precision(10);
+  joints.precision(10);
   markers << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n";
   WriteQposHeader(l.model->model()->nq, &qpos);
   const MarkerSet& set = l.model->markers();
@@ -224,8 +225,29 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
     markers << m.str();
     qpos << q.str();
   };
+  bool joints_header = false;
+  // The DOF layout is the figure's tree, the same for every subject.
+  const ik::Figure figure = ik::Figure::Reference(set);
+  po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
+    if (!joints_header) {
+      // The 34 DOF (ik/figure.h: metres, radians; balls as intrinsic X-Y-Z angles), the IK's
+      // marker residual.
+      joints << "frame";
+      for (const std::string& name : figure.DofNames()) joints << "," << name;
+      joints << ",residual_rms_mm\n";
+      joints_header = true;
+    }
+    std::ostringstream row;
+    row.precision(10);
+    row << frame_id;
+    for (const double v : result.pose.Dofs(figure)) row << "," << v;
+    row << "," << result.marker_rms_m * 1000 << "\n";
+    joints << row.str();
+  };
   const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
   if (tty) std::fprintf(stderr, "\n");
+  if (r.subject) ik::SaveSubject(*r.subject, out + "/subject.yaml");
+  if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
   const scenarios::ReconstructionMetrics& rm = r.recon;
   nlohmann::json j;
   j["scenario"] = s.name;
@@ -241,8 +263,20 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   j["gaps"] = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", rm.filled_rmse_mm},
                {"filled_rmse_upto_50ms_mm", rm.filled_rmse_short_mm}, {"filled_rmse_upto_500ms_mm", rm.filled_rmse_medium_mm},
                {"missing", rm.missing}};
+  const scenarios::JointMetrics& jm = r.joints;
+  j["joints"] = {{"rmse_deg_mean", jm.rmse_deg_mean}, {"rmse_deg_max", jm.rmse_deg_max},
+                 {"root_position_rmse_mm", jm.root_position_rmse_mm}, {"worst_joint", jm.worst_joint},
+                 {"frames", jm.frames}, {"marker_residual_rms_mm", jm.marker_rms_mm},
+                 {"marker_residual_max_mm", jm.marker_max_mm}, {"held_joint_frames", jm.held_joints},
+                 {"solver", s.ik.options.refine ? "closed_form+refinement" : "closed_form"}};
+  for (const auto& [name, deg] : jm.per_joint_deg) j["joints"]["per_joint_deg"][name] = deg;
+  for (const auto& [name, v] : jm.per_dof) j["joints"]["per_dof"][name] = v;
+  if (r.subject) {
+    j["subject"] = {{"scale", r.subject->scale}, {"tpose_frames", r.subject->tpose_frames},
+                    {"tpose_fit_rms_mm", r.subject->tpose_fit_rms_m * 1000}};
+  }
   j["timing"] = {{"detect_ms_median", r.detect_ms_median}, {"recon_ms_median", r.recon_ms_median},
-                 {"render_fps", r.render_fps}};
+                 {"ik_ms_median", r.ik_ms_median}, {"render_fps", r.render_fps}};
   j["render"] = {{"gl", r.gl}, {"camera_frames", r.frames * r.cameras}};
   return j;
 }
@@ -506,13 +540,15 @@ int main(int argc, char** argv) {
     std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),
                 metrics["cameras"].get<size_t>());
     if (is_run) {
-      for (const char* block : {"marker3d", "labeling", "gaps"}) {
+      for (const char* block : {"marker3d", "labeling", "gaps", "joints"}) {
         for (const auto& [key, value] : metrics[block].items()) {
+          if (value.is_object()) continue;  // per-joint tables: in metrics.json
           std::printf("%-28s %s\n", (std::string(block) + "." + key).c_str(), value.dump().c_str());
         }
       }
       std::printf("%-28s %.3f ms per frame set\n", "timing.detect_ms_median", metrics["timing"]["detect_ms_median"].get<double>());
       std::printf("%-28s %.3f ms per frame set\n", "timing.recon_ms_median", metrics["timing"]["recon_ms_median"].get<double>());
+      std::printf("%-28s %.4f ms per frame\n", "timing.ik_ms_median", metrics["timing"]["ik_ms_median"].get<double>());
     }
     std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps", metrics["timing"]["render_fps"].get<double>(),
                 metrics["render"]["gl"].get<std::string>().c_str());

@@ -12,3 +12,7 @@ target_include_directories(detector_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_executable(reconstruction_bench reconstruction_bench.cc)
 mocap_target_defaults(reconstruction_bench)
 target_link_libraries(reconstruction_bench PRIVATE mocap_scenarios benchmark::benchmark)
+
+add_executable(ik_bench ik_bench.cc)
+mocap_target_defaults(ik_bench)
+target_link_libraries(ik_bench PRIVATE mocap_ik mocap_sim benchmark::benchmark)

@@ -1,4 +1,4 @@
-mocap_add_library(scenarios SRCS scenario.cc reconstruction_score.cc pipeline.cc DEPS mocap_capture mocap_reconstruction mocap_core)
+mocap_add_library(scenarios SRCS scenario.cc reconstruction_score.cc joint_score.cc pipeline.cc DEPS mocap_capture mocap_reconstruction mocap_ik mocap_core)
 mocap_add_test(scenario_test SRCS scenario_test.cc DEPS mocap_scenarios)
 # Acceptance: reconstruction and labeling on the twin's scenarios, scored against the truth.
 mocap_add_test(reconstruction_accuracy_test SRCS reconstruction_accuracy_test.cc DEPS mocap_scenarios

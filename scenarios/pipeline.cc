@@ -44,6 +44,82 @@ void Stress(const Stressors& s, const recon::Rig& rig, std::mt19937_64* rng, rec
   }
 }
 
+ik::MarkerFrame ToMarkerFrame(const recon::TrackedFrame& tracked, const ik::IkOptions& options) {
+  ik::MarkerFrame f;
+  for (const recon::TrackedMarker& m : tracked.markers) {
+    f.position.push_back(m.position);
+    f.weight.push_back(ik::MarkerWeight(m.state == recon::MarkerState::kMeasured, m.state == recon::MarkerState::kFilled, options));
+  }
+  return f;
+}
+
+// The figure's side of the pipeline: waits for the start pose, measures the subject, then
+// solves and scores every labeled frame.
+class FigureStage {
+ public:
+  FigureStage(const Scenario& s, const sim::HumanoidModel& model, double fps, const PipelineOptions& options, PipelineResult* r)
+      : s_(s), model_(model), fps_(fps), options_(options), r_(r), reference_(ik::Figure::Reference(model.markers())) {
+    if (!s.ik.subject_file.empty()) Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
+  }
+
+  void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
+    if (!tracked.labeled || !r_->subject_error.empty()) return;
+    Waiting w{truth.frame_id, truth.qpos, ToMarkerFrame(tracked, s_.ik.options)};
+    if (solver_) {
+      Solve(w);
+      return;
+    }
+    waiting_.push_back(std::move(w));
+    if (static_cast<double>(waiting_.size()) < s_.ik.tpose_s * fps_) return;
+    std::vector<ik::MarkerFrame> tpose;
+    for (const Waiting& f : waiting_) tpose.push_back(f.frame);
+    try {
+      Start(ik::CalibrateSubject(reference_, tpose, {}));
+    } catch (const InputError& e) {
+      r_->subject_error = e.what();
+      waiting_.clear();
+      return;
+    }
+    for (const Waiting& f : waiting_) Solve(f);
+    waiting_.clear();
+  }
+
+  void Finish() {
+    if (scorer_) r_->joints = scorer_->Metrics();
+    r_->ik_ms_median = Median(ik_ms_);
+  }
+
+ private:
+  struct Waiting {
+    int64_t frame_id;
+    std::vector<double> qpos;
+    ik::MarkerFrame frame;
+  };
+  void Start(ik::SubjectCalibration subject) {
+    solver_.emplace(subject.figure, s_.ik.options);
+    scorer_.emplace(model_.model(), subject.figure);
+    r_->subject = std::move(subject);
+  }
+  void Solve(const Waiting& w) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ik::IkResult result = solver_->Solve(w.frame);
+    ik_ms_.push_back(MsSince(t0));
+    scorer_->Add(w.qpos.data(), result, w.frame);
+    if (options_.on_pose) options_.on_pose(w.frame_id, result);
+  }
+
+  const Scenario& s_;
+  const sim::HumanoidModel& model_;
+  double fps_;
+  const PipelineOptions& options_;
+  PipelineResult* r_;
+  ik::Figure reference_;
+  std::optional<ik::FigureSolver> solver_;
+  std::optional<JointScorer> scorer_;
+  std::vector<Waiting> waiting_;
+  std::vector<double> ik_ms_;
+};
+
 }  // namespace
 
 PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
@@ -63,6 +139,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
   PipelineResult r;
+  FigureStage figure(s, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = model->markers().size();
   r.gl = source.gl_description();
@@ -88,6 +165,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     scorer.Add(source.truth(), obs, tracked);
     if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
     if (options.on_frame) options.on_frame(source.truth(), tracked);
+    figure.Add(source.truth(), tracked);
     ++r.frames;
     if (options.progress) options.progress(r.frames, total);
   }
@@ -95,6 +173,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.detect_ms_median = Median(detect_ms);
   r.recon_ms_median = Median(recon_ms);
   r.recon = scorer.Metrics();
+  figure.Finish();
   return r;
 }
 

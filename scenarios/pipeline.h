@@ -1,12 +1,20 @@
 #pragma once
 // The main job on the twin, stage by stage: film (SimSource), detect (BlobDetector), apply the
-// scenario's detection stressors, reconstruct and label (MarkerTracker), and score every frame
-// against the truth. The command line and the acceptance tests both run it.
+// scenario's detection stressors, reconstruct and label (MarkerTracker), measure the subject
+// from the start pose (or read a subject file), solve the figure's joints (FigureSolver), and
+// score every frame against the truth. The command line and the acceptance tests both run it.
+//
+// The subject is measured once the start pose has been followed for `ik.tpose_s`; the frames
+// until then wait, and are solved then (the figure's joints lag the markers by that much once,
+// at the start).
 
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 
+#include "ik/subject.h"
+#include "scenarios/joint_score.h"
 #include "scenarios/reconstruction_score.h"
 #include "scenarios/scenario.h"
 
@@ -18,6 +26,8 @@ struct PipelineOptions {
   std::function<void(int64_t done, int64_t total)> progress;  // called after each frame
   // Called after each frame with its truth and the tracker's output (writers of per-frame files).
   std::function<void(const sim::GroundTruthFrame&, const recon::TrackedFrame&)> on_frame;
+  // Called with each frame's solved figure (frame id, result), in frame order.
+  std::function<void(int64_t, const ik::IkResult&)> on_pose;
 };
 
 struct PipelineResult {
@@ -29,7 +39,11 @@ struct PipelineResult {
   double detect_ms_median = 0; // all cameras of a frame set
   double recon_ms_median = 0;  // correspondence + triangulation + labeling of a frame set
   int64_t first_labeled_frame = -1;  // index of the first frame the tracker held labels
+  double ik_ms_median = 0;     // the figure's joints for one frame
   ReconstructionMetrics recon;
+  JointMetrics joints;         // frames the figure was solved for
+  std::optional<ik::SubjectCalibration> subject;  // measured (or read) subject
+  std::string subject_error;   // why the subject could not be measured (no joints then)
 };
 
 // InputError for a scenario the pipeline cannot run (e.g. the calibration tools).

@@ -1,8 +1,10 @@
-// Reconstruction and labeling acceptance tests on the twin's scenarios (the reconstruction
-// issue's "Must show"), scored against the truth.
+// Acceptance tests on the twin's scenarios, scored against the truth: reconstruction and
+// labeling (the reconstruction issue's "Must show"), and joint angles (the IK issue's).
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "scenarios/pipeline.h"
@@ -27,7 +29,43 @@ PipelineResult RunScenario(const std::string& name) {
               m.filled_rmse_mm, m.filled_rmse_short_mm, static_cast<long long>(m.filled_short), m.filled_rmse_medium_mm,
               static_cast<long long>(m.filled_medium), static_cast<long long>(m.missing), r.detect_ms_median,
               r.recon_ms_median);
+  const JointMetrics& j = r.joints;
+  std::printf("%s: joints over %lld frames: rmse mean %.3f deg, max %.3f (%s), root %.3f mm, IK residual rms %.3f mm, "
+              "max %.3f mm, held %lld; ik %.4f ms\n",
+              name.c_str(), static_cast<long long>(j.frames), j.rmse_deg_mean, j.rmse_deg_max, j.worst_joint.c_str(),
+              j.root_position_rmse_mm, j.marker_rms_mm, j.marker_max_mm, static_cast<long long>(j.held_joints), r.ik_ms_median);
+  for (const auto& [joint, deg] : j.per_joint_deg) std::printf("  %s %.3f deg\n", joint.c_str(), deg);
   return r;
+}
+
+// Worst difference between the subject's measured segment lengths and the twin's.
+double WorstSegmentLengthError(const std::string& name, const PipelineResult& r) {
+  const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
+  const auto model = BuildModel(s);
+  const ik::Figure& figure = r.subject->figure;
+  double worst = 0;
+  for (size_t i = 1; i < figure.segments.size(); ++i) {
+    const int body = mj_name2id(model->model(), mjOBJ_BODY, figure.segments[i].name.c_str());
+    const mjtNum* p = model->model()->body_pos + 3 * body;
+    worst = std::max(worst, std::abs(figure.Length(static_cast<int>(i)) - Eigen::Vector3d(p[0], p[1], p[2]).norm()));
+  }
+  return worst;
+}
+
+// The joint-angle targets of the nominal scenario (also those of every subject size).
+void ExpectNominalJoints(const std::string& name) {
+  const PipelineResult r = RunScenario(name);
+  ASSERT_TRUE(r.subject.has_value()) << r.subject_error;
+  const JointMetrics& j = r.joints;
+  EXPECT_GT(j.frames, r.frames * 9 / 10);
+  EXPECT_LE(j.rmse_deg_mean, 1.0);
+  EXPECT_LE(j.rmse_deg_max, 3.0) << j.worst_joint;
+  EXPECT_LE(j.root_position_rmse_mm, 5.0);
+  EXPECT_LE(j.marker_rms_mm, 2.0);
+  EXPECT_LE(j.marker_max_mm, 10.0);
+  const double worst = WorstSegmentLengthError(name, r);
+  std::printf("%s: segment lengths within %.3f mm of the twin's\n", name.c_str(), worst * 1000);
+  EXPECT_LE(worst, 0.005);
 }
 
 TEST(Reconstruction, NominalMotionAtDefaultNoise) {
@@ -66,6 +104,14 @@ TEST(Reconstruction, BlobDropoutAndGhostBlobs) {
   EXPECT_GE(m.accuracy, 0.999);
 }
 
+TEST(Joints, NominalScenarioClosedForm) { ExpectNominalJoints("default.yaml"); }
+
+TEST(Joints, SelfOcclusion) {
+  const PipelineResult r = RunScenario("occlusion.yaml");
+  ASSERT_TRUE(r.subject.has_value()) << r.subject_error;
+  EXPECT_LE(r.joints.rmse_deg_mean, 2.0);
+}
+
 // Labels right from the first second: taken within the start pose's hold, and none wrong after.
 class SubjectsAnywhere : public ::testing::TestWithParam<std::string> {};
 TEST_P(SubjectsAnywhere, LabeledFromTheFirstSecond) {
@@ -76,6 +122,7 @@ TEST_P(SubjectsAnywhere, LabeledFromTheFirstSecond) {
   EXPECT_GE(r.recon.recall, 0.995);
   EXPECT_EQ(r.recon.swaps, 0);
 }
+TEST_P(SubjectsAnywhere, JointsAsNominal) { ExpectNominalJoints(GetParam()); }
 INSTANTIATE_TEST_SUITE_P(Heights, SubjectsAnywhere, ::testing::Values("subject_150.yaml", "subject_200.yaml"));
 
 }  // namespace

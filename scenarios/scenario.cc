@@ -10,7 +10,7 @@ namespace mocap::scenarios {
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
-                    "render", "noise", "stressors", "thresholds"});
+                    "render", "noise", "stressors", "ik", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -175,6 +175,16 @@ Scenario LoadScenario(const std::string& path) {
     s.stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
     if (!(s.stressors.blob_dropout >= 0 && s.stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
     if (!(s.stressors.ghost_blobs >= 0 && s.stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
+  }
+  if (root.Has("ik")) {
+    const YamlNode k = root["ik"];
+    k.RequireKeys({"refine", "filled_weight", "tpose_s", "subject_file"});
+    s.ik.options.refine = k.Get("refine", false);
+    s.ik.options.filled_weight = k.Get("filled_weight", s.ik.options.filled_weight);
+    s.ik.tpose_s = k.Get("tpose_s", s.ik.tpose_s);
+    if (k.Has("subject_file")) s.ik.subject_file = resolve(k["subject_file"].AsString());
+    if (!(s.ik.options.filled_weight >= 0 && s.ik.options.filled_weight <= 1)) k["filled_weight"].Fail("must be in [0, 1]");
+    if (!(s.ik.tpose_s > 0 && s.ik.tpose_s <= 5)) k["tpose_s"].Fail("must be in (0, 5] seconds");
   }
   if (root.Has("thresholds")) {
     for (const auto& [key, value] : root["thresholds"].Entries()) s.thresholds[key] = value.AsDouble();

@@ -8,12 +8,22 @@
 #include <vector>
 
 #include "capture/sim_source.h"
+#include "ik/figure_solver.h"
 #include "sim/calibration_motion.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
 #include "sim/studio.h"
 
 namespace mocap::scenarios {
+
+// Joint angles: how the subject is measured and the figure solved.
+struct IkSettings {
+  ik::IkOptions options;      // refine: the least-squares refinement after the closed form
+  double tpose_s = 0.75;      // start-pose time (from the first labeled frame) measured for the
+                              // subject's figure
+  std::string subject_file;   // a subject file to use instead (absolute, or relative to the
+                              // scenario's folder); empty: measure from the start pose
+};
 
 // Stressors applied to the detections (the image stays clean; see scenarios/README.md).
 struct Stressors {
@@ -36,6 +46,7 @@ struct Scenario {
   sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
   Stressors stressors;
+  IkSettings ik;
   std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
 };
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "core/error.h"
@@ -87,6 +88,23 @@ TEST(Scenario, CalibrationSessionErrors) {
   EXPECT_NE(msg.find("stressors.ghosts: unknown key"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nrig: {focal_spread: 0.5}\nsubject: {}\nmotion: [{type: walk}]\n");
   EXPECT_NE(msg.find("focal_spread must be"), std::string::npos) << msg;
+}
+
+TEST(Scenario, IkSettings) {
+  const std::string head = "name: c\nsubject: {}\nmotion: [{type: walk}]\n";
+  const std::string path = testing::TempDir() + "/ik_scenario.yaml";
+  std::ofstream(path) << head << "ik: {refine: true, filled_weight: 0.5, tpose_s: 0.5, subject_file: me.yaml}\n";
+  const Scenario s = LoadScenario(path);
+  EXPECT_TRUE(s.ik.options.refine);
+  EXPECT_EQ(s.ik.options.filled_weight, 0.5);
+  EXPECT_EQ(s.ik.tpose_s, 0.5);
+  EXPECT_EQ(std::filesystem::path(s.ik.subject_file), std::filesystem::path(testing::TempDir()) / "me.yaml");
+  std::string msg = ErrorOf(head + "ik: {solver: ceres}\n");
+  EXPECT_NE(msg.find("bad_scenario.yaml:4: ik.solver: unknown key"), std::string::npos) << msg;
+  msg = ErrorOf(head + "ik: {tpose_s: 0}\n");
+  EXPECT_NE(msg.find("ik.tpose_s: must be in (0, 5] seconds"), std::string::npos) << msg;
+  msg = ErrorOf(head + "ik: {filled_weight: 2}\n");
+  EXPECT_NE(msg.find("ik.filled_weight: must be in [0, 1]"), std::string::npos) << msg;
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -97,6 +98,69 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   int rows = -1;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 30 * 27);
+}
+
+// The figure: measured from the start pose, solved every frame, written; the subject file
+// reused by a later run, and refused when it is another marker set's.
+TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
+  const std::string dir = testing::TempDir() + "/run_joints";
+  Result r = Mocap("run " + kDefault + " --out " + dir + " --frames 240");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("joints.rmse_deg_mean"), std::string::npos) << r.output;
+  nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/metrics.json"));
+  EXPECT_EQ(m["joints"]["frames"], 240);
+  EXPECT_LT(m["joints"]["rmse_deg_mean"].get<double>(), 1.0);
+  EXPECT_LT(m["joints"]["root_position_rmse_mm"].get<double>(), 5.0);
+  EXPECT_EQ(m["joints"]["per_dof"].size(), 34u);
+  EXPECT_EQ(m["joints"]["per_joint_deg"].size(), 15u);
+  EXPECT_GT(m["timing"]["ik_ms_median"].get<double>(), 0);
+  std::ifstream csv(dir + "/joints.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(std::count(line.begin(), line.end(), ','), 35) << line;  // frame, 34 DOF, residual
+  EXPECT_EQ(line.rfind("frame,root_x,root_y,root_z,root_rx,", 0), 0u) << line;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 240);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/subject.yaml"));
+
+  // A scenario that names the subject file: joints from the first frame.
+  std::string text;
+  {
+    std::ifstream in(kDefault);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const std::string root = sim::RepoRoot();
+  auto write = [&](const std::string& path, const std::string& subject_file) {
+    std::string t = text;
+    t.replace(t.find("../models,"), 10, root + "/models,");
+    t.replace(t.find("../models/markers.yaml"), 22, root + "/models/markers.yaml");
+    std::ofstream(path) << t << "ik: {subject_file: " << subject_file << "}\n";
+  };
+  write(dir + "/reuse.yaml", dir + "/subject.yaml");
+  r = Mocap("run " + dir + "/reuse.yaml --out " + dir + "/reuse --frames 20");
+  ASSERT_EQ(r.status, 0) << r.output;
+  m = nlohmann::json::parse(std::ifstream(dir + "/reuse/metrics.json"));
+  EXPECT_EQ(m["joints"]["frames"], 20);
+
+  // Another marker set's subject: a clear error naming the file and what differs.
+  std::string subject;
+  {
+    std::ifstream in(dir + "/subject.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    subject = ss.str();
+  }
+  subject.replace(subject.find("marker_set: mocap27"), 19, "marker_set: plugin_gait");
+  std::ofstream(dir + "/other_subject.yaml") << subject;
+  write(dir + "/other.yaml", dir + "/other_subject.yaml");
+  r = Mocap("run " + dir + "/other.yaml --out " + dir + "/other --frames 5");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("other_subject.yaml:3: marker_set: the subject was measured with marker set 'plugin_gait', not 'mocap27'"),
+            std::string::npos)
+      << r.output;
 }
 
 // Bad input stops before any work: no output folder is made (no timing assertion here: the

@@ -1,0 +1,275 @@
+#include "ik/subject.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/yaml_util.h"
+
+namespace mocap::ik {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+constexpr int kSubjectFileVersion = 1;
+
+// Rigid fit (no scale) of `from` onto `to` over the points with weight, world_from_local.
+std::optional<std::pair<Matrix3d, Vector3d>> RigidFit(const std::vector<Vector3d>& from, const MarkerFrame& frame,
+                                                      const std::vector<int>& markers) {
+  Eigen::Matrix3Xd a(3, markers.size()), b(3, markers.size());
+  int n = 0;
+  for (int m : markers) {
+    if (frame.weight[m] < 1) continue;
+    a.col(n) = from[m];
+    b.col(n) = frame.position[m];
+    ++n;
+  }
+  if (n < 3) return std::nullopt;
+  const Eigen::Matrix4d t = Eigen::umeyama(a.leftCols(n), b.leftCols(n), false);
+  return std::make_pair(Matrix3d(t.topLeftCorner<3, 3>()), Vector3d(t.topRightCorner<3, 1>()));
+}
+
+struct Sphere {
+  Vector3d centre;
+  double rms = 0;
+  double centre_sigma = 0;  // standard error of the centre, m (its worst direction)
+};
+
+// Linear least-squares sphere: |p|^2 = 2 c.p + (r^2 - |c|^2).
+std::optional<Sphere> FitSphere(const std::vector<Vector3d>& points) {
+  if (points.size() < 10) return std::nullopt;
+  Eigen::MatrixXd a(points.size(), 4);
+  Eigen::VectorXd b(points.size());
+  Vector3d mean = Vector3d::Zero();
+  for (const Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Vector3d p = points[i] - mean;  // centred for conditioning
+    a.row(i) << 2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0;
+    b[i] = p.squaredNorm();
+  }
+  const Eigen::Vector4d x = a.colPivHouseholderQr().solve(b);
+  Sphere s;
+  s.centre = mean + x.head<3>();
+  const double r = std::sqrt(std::max(0.0, x[3] + x.head<3>().squaredNorm()));
+  double sum = 0;
+  for (const Vector3d& p : points) sum += std::pow((p - s.centre).norm() - r, 2);
+  s.rms = std::sqrt(sum / static_cast<double>(points.size()));
+  // The centre's covariance from the linear system's own residuals: an arc in one plane leaves
+  // the centre free along the plane's normal, and this says so.
+  const double dof = static_cast<double>(points.size()) - 4;
+  const double variance = (a * x - b).squaredNorm() / dof;
+  const Eigen::Matrix4d covariance = variance * (a.transpose() * a).inverse();
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(covariance.topLeftCorner<3, 3>());
+  s.centre_sigma = std::sqrt(std::max(0.0, eig.eigenvalues()[2]));
+  return s;
+}
+
+std::string Fmt(const Vector3d& v) {
+  std::ostringstream out;
+  out << std::setprecision(9) << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return out.str();
+}
+
+}  // namespace
+
+std::string SubjectOptions::Validate() const {
+  if (min_tpose_frames < 1) return "min_tpose_frames must be at least 1";
+  if (!(max_tpose_fit_rms_m > 0)) return "max_tpose_fit_rms_m must be positive";
+  if (!(anchor_radius_m > 0)) return "anchor_radius_m must be positive";
+  if (!(max_sphere_rms_m > 0) || !(max_centre_sigma_m > 0)) return "sphere limits must be positive";
+  return "";
+}
+
+SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<MarkerFrame>& tpose,
+                                    const std::vector<MarkerFrame>& range_of_motion, const SubjectOptions& options) {
+  if (const std::string why = options.Validate(); !why.empty()) throw InputError("subject options: " + why);
+  const int nm = static_cast<int>(reference.markers.size());
+  const int ns = static_cast<int>(reference.segments.size());
+  if (static_cast<int>(tpose.size()) < options.min_tpose_frames) {
+    throw InputError("subject calibration: " + std::to_string(tpose.size()) + " start-pose frames, needs " +
+                     std::to_string(options.min_tpose_frames));
+  }
+  // 1. The start pose, averaged over the frames each marker was measured in.
+  std::vector<Vector3d> mean(nm, Vector3d::Zero());
+  std::vector<int> seen(nm, 0);
+  for (const MarkerFrame& f : tpose) {
+    MOCAP_CHECK(static_cast<int>(f.position.size()) == nm);
+    for (int m = 0; m < nm; ++m) {
+      if (f.weight[m] >= 1) {
+        mean[m] += f.position[m];
+        ++seen[m];
+      }
+    }
+  }
+  for (int m = 0; m < nm; ++m) {
+    if (seen[m] * 2 < static_cast<int>(tpose.size())) {
+      throw InputError("subject calibration: marker " + reference.markers[m].name + " measured in only " +
+                       std::to_string(seen[m]) + " of " + std::to_string(tpose.size()) + " start-pose frames");
+    }
+    mean[m] /= seen[m];
+  }
+  // 2. The reference figure in its start pose, fitted by a similarity.
+  const PoseInWorld ref = reference.Place(reference.ZeroPose(reference.segments[0].offset));
+  Eigen::Matrix3Xd a(3, nm), b(3, nm);
+  for (int m = 0; m < nm; ++m) {
+    a.col(m) = ref.marker[m];
+    b.col(m) = mean[m];
+  }
+  const Eigen::Matrix4d sim = Eigen::umeyama(a, b, true);
+  const Matrix3d sr = sim.topLeftCorner<3, 3>();
+  const double scale = std::cbrt(sr.determinant());
+  const Matrix3d attitude = sr / scale;  // world_from_figure in the start pose
+  double sum = 0;
+  for (int m = 0; m < nm; ++m) sum += (sr * ref.marker[m] + sim.topRightCorner<3, 1>() - mean[m]).squaredNorm();
+  const double fit_rms = std::sqrt(sum / nm);
+  if (fit_rms > options.max_tpose_fit_rms_m) {
+    std::ostringstream msg;
+    msg << "subject calibration: the markers do not stand in the start pose (the reference figure fits them within "
+        << fit_rms * 1000 << " mm RMS, limit " << options.max_tpose_fit_rms_m * 1000 << " mm)";
+    throw InputError(msg.str());
+  }
+  // 3. Joint centres from the markers around each.
+  std::vector<Vector3d> centre(ns);
+  for (int s = 0; s < ns; ++s) {
+    std::vector<int> anchors;
+    for (int m = 0; m < nm; ++m) {
+      if ((ref.marker[m] - ref.joint_centre[s]).norm() <= options.anchor_radius_m) anchors.push_back(m);
+    }
+    if (anchors.empty()) {
+      for (int m = 0; m < nm; ++m) {
+        if (reference.markers[m].segment == s) anchors.push_back(m);
+      }
+    }
+    MOCAP_CHECK(!anchors.empty());  // FigureSolver's checks guarantee markers on every segment
+    Vector3d ref_mean = Vector3d::Zero(), mean_here = Vector3d::Zero();
+    for (int m : anchors) {
+      ref_mean += ref.marker[m];
+      mean_here += mean[m];
+    }
+    ref_mean /= static_cast<double>(anchors.size());
+    mean_here /= static_cast<double>(anchors.size());
+    centre[s] = mean_here + sr * (ref.joint_centre[s] - ref_mean);
+  }
+  // 4. Functional hip and shoulder centres from the range of motion: the marker on the limb's
+  // upper segment, followed in its parent's frame (as the start pose saw it), stays on a sphere.
+  SubjectCalibration out;
+  if (!range_of_motion.empty()) {
+    for (int s = 0; s < ns; ++s) {
+      const Segment& seg = reference.segments[s];
+      if (seg.kind != JointKind::kBall || seg.parent < 0) continue;
+      std::vector<int> own, parent_markers;
+      for (int m = 0; m < nm; ++m) {
+        if (reference.markers[m].segment == s) own.push_back(m);
+        if (reference.markers[m].segment == seg.parent) parent_markers.push_back(m);
+      }
+      if (own.size() != 1 || parent_markers.size() < 3) continue;  // trunk joints: not a limb's
+      std::vector<Vector3d> path;
+      for (const MarkerFrame& f : range_of_motion) {
+        if (f.weight[own[0]] < 1) continue;
+        const auto fit = RigidFit(mean, f, parent_markers);
+        if (!fit) continue;
+        path.push_back(fit->first.transpose() * (f.position[own[0]] - fit->second));
+      }
+      const auto sphere = FitSphere(path);
+      if (sphere && sphere->rms <= options.max_sphere_rms_m && sphere->centre_sigma <= options.max_centre_sigma_m) {
+        centre[s] = sphere->centre;
+        out.functional.push_back(seg.joint);
+      }
+    }
+    // The pelvis origin is midway between the hips.
+    int hips[2] = {reference.Find("thigh_l"), reference.Find("thigh_r")};
+    if (hips[0] >= 0 && hips[1] >= 0) centre[0] = 0.5 * (centre[hips[0]] + centre[hips[1]]);
+  }
+  // 5. The subject's figure: offsets in the (start-pose) segment frames.
+  out.figure = reference;
+  out.scale = scale;
+  out.tpose_frames = static_cast<int>(tpose.size());
+  out.tpose_fit_rms_m = fit_rms;
+  for (int s = 0; s < ns; ++s) {
+    Segment& seg = out.figure.segments[s];
+    seg.offset = seg.parent < 0 ? Vector3d(0, 0, scale * reference.segments[s].offset.z())
+                                : Vector3d(attitude.transpose() * (centre[s] - centre[seg.parent]));
+  }
+  for (int m = 0; m < nm; ++m) {
+    FigureMarker& fm = out.figure.markers[m];
+    fm.offset = attitude.transpose() * (mean[m] - centre[fm.segment]);
+  }
+  return out;
+}
+
+void SaveSubject(const SubjectCalibration& subject, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw RuntimeFailure("cannot write subject file " + path);
+  out << "# mocap subject file: the figure's dimensions for one person (see ik/subject.h)\n";
+  out << "version: " << kSubjectFileVersion << "\n";
+  out << "marker_set: " << subject.figure.marker_set << "\n";
+  out << std::setprecision(9) << "scale: " << subject.scale << "\n";
+  out << "tpose_frames: " << subject.tpose_frames << "\n";
+  out << "tpose_fit_rms_m: " << subject.tpose_fit_rms_m << "\n";
+  out << "functional: [";
+  for (size_t i = 0; i < subject.functional.size(); ++i) out << (i ? ", " : "") << subject.functional[i];
+  out << "]\n";
+  out << "# offset: the segment's joint centre in its parent's frame, metres (the root's: its height)\n";
+  out << "segments:\n";
+  for (const Segment& s : subject.figure.segments) out << "  - {name: " << s.name << ", offset: " << Fmt(s.offset) << "}\n";
+  out << "# offset: the marker's centre in its segment's frame, metres\n";
+  out << "markers:\n";
+  for (const FigureMarker& m : subject.figure.markers) {
+    out << "  - {name: " << m.name << ", segment: " << subject.figure.segments[m.segment].name << ", offset: " << Fmt(m.offset)
+        << "}\n";
+  }
+  if (!out) throw RuntimeFailure("cannot write subject file " + path);
+}
+
+SubjectCalibration LoadSubject(const std::string& path, const MarkerSet& markers) {
+  const YamlNode root = YamlNode::LoadFile(path);
+  root.RequireKeys({"version", "marker_set", "scale", "tpose_frames", "tpose_fit_rms_m", "functional", "segments", "markers"});
+  if (root["version"].AsInt() != kSubjectFileVersion) root["version"].Fail("unsupported version (this build reads 1)");
+  const std::string set = root["marker_set"].AsString();
+  if (set != markers.name) root["marker_set"].Fail("the subject was measured with marker set '" + set + "', not '" + markers.name + "'");
+  SubjectCalibration out;
+  out.figure = Figure::Reference(markers);
+  out.scale = root["scale"].AsDouble();
+  out.tpose_frames = static_cast<int>(root["tpose_frames"].AsInt());
+  out.tpose_fit_rms_m = root["tpose_fit_rms_m"].AsDouble();
+  for (const YamlNode& j : root["functional"].Elements()) out.functional.push_back(j.AsString());
+  const std::vector<YamlNode> segments = root["segments"].Elements();
+  if (segments.size() != out.figure.segments.size()) {
+    root["segments"].Fail(std::to_string(segments.size()) + " segments; the figure has " + std::to_string(out.figure.segments.size()));
+  }
+  for (size_t i = 0; i < segments.size(); ++i) {
+    segments[i].RequireKeys({"name", "offset"});
+    const std::string name = segments[i]["name"].AsString();
+    if (name != out.figure.segments[i].name) {
+      segments[i]["name"].Fail("segment '" + name + "' where the figure has '" + out.figure.segments[i].name + "'");
+    }
+    out.figure.segments[i].offset = segments[i]["offset"].AsVector3();
+  }
+  std::vector<int> given(markers.size(), 0);
+  for (const YamlNode& m : root["markers"].Elements()) {
+    m.RequireKeys({"name", "segment", "offset"});
+    const std::string name = m["name"].AsString();
+    const int index = markers.Find(name);
+    if (index < 0) m["name"].Fail("marker '" + name + "' is not in marker set '" + markers.name + "'");
+    const std::string segment = m["segment"].AsString();
+    if (segment != markers.markers[index].body) {
+      m["segment"].Fail("marker '" + name + "' is on '" + segment + "' here but on '" + markers.markers[index].body + "' in the marker set");
+    }
+    out.figure.markers[index].offset = m["offset"].AsVector3();
+    given[index] = 1;
+  }
+  for (int i = 0; i < markers.size(); ++i) {
+    if (!given[i]) root["markers"].Fail("no offset for marker '" + markers.markers[i].name + "' of marker set '" + markers.name + "'");
+  }
+  return out;
+}
+
+}  // namespace mocap::ik

@@ -1,0 +1,51 @@
+#pragma once
+// Scores the figure's pose against the twin's joints (DESIGN.md's metrics contract): for each
+// of the 14 joints and the root's orientation, the RMSE over frames of the angle of
+// R_true^T R_estimated (a hinge's: the angle difference); rmse_deg_mean is the mean of those
+// 15 figures and rmse_deg_max the worst. The root position's RMSE is in mm; per DOF (Pose::Dofs
+// order and convention) the RMSE of each angle, for people to read.
+
+#include <mujoco/mujoco.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ik/figure.h"
+#include "ik/figure_solver.h"
+
+namespace mocap::scenarios {
+
+// The twin's configuration `qpos` (MuJoCo's layout) as a pose of `figure` (whose segments are
+// the model's bodies, whose joints its joints). InputError naming a body or joint the model
+// lacks.
+ik::Pose TruePose(const mjModel* model, const ik::Figure& figure, const double* qpos);
+
+struct JointMetrics {
+  int64_t frames = 0;
+  double rmse_deg_mean = 0, rmse_deg_max = 0, root_position_rmse_mm = 0;
+  std::string worst_joint;
+  std::vector<std::pair<std::string, double>> per_joint_deg;  // root orientation, then joints
+  std::vector<std::pair<std::string, double>> per_dof;        // deg (root position: mm)
+  double marker_rms_mm = 0, marker_max_mm = 0;  // IK residual over frames (measured markers)
+  int64_t held_joints = 0;                      // joint-frames held at the previous angle
+};
+
+class JointScorer {
+ public:
+  // Keeps a pointer to `model`.
+  JointScorer(const mjModel* model, const ik::Figure& figure);
+  void Add(const double* true_qpos, const ik::IkResult& result, const ik::MarkerFrame& frame);
+  JointMetrics Metrics() const;
+
+ private:
+  const mjModel* model_;
+  ik::Figure figure_;
+  int64_t frames_ = 0;
+  std::vector<double> joint_sq_;   // (segments) squared angle errors summed
+  std::vector<double> dof_sq_;     // (34)
+  double root_sq_ = 0, marker_sq_ = 0, marker_max_ = 0;
+  int64_t marker_count_ = 0, held_ = 0;
+};
+
+}  // namespace mocap::scenarios
