@@ -188,7 +188,9 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   ApplyGlOption(gl, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  std::ofstream markers(out + "/markers.csv"), qpos(out + "/truth_qpos.csv"), joints(out + "/joints.csv");
+  std::ofstream markers(out + "/markers.csv"), qpos(out + "/truth_qpos.csv"), joints(out + "/joints.csv"),
+      centres(out + "/joint_centres.csv");
+  centres.precision(10);
   markers.precision(10);
   qpos.precision(10);
   joints.precision(10);
@@ -235,8 +237,18 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
       joints << "frame";
       for (const std::string& name : figure.DofNames()) joints << "," << name;
       joints << ",residual_rms_mm\n";
+      // Each segment's origin (its proximal joint centre; the pelvis's: between the hips), world.
+      centres << "frame";
+      for (const ik::Segment& seg : figure.segments) centres << "," << seg.name << "_x," << seg.name << "_y," << seg.name << "_z";
+      centres << "\n";
       joints_header = true;
     }
+    std::ostringstream c;
+    c.precision(10);
+    c << frame_id;
+    for (const Eigen::Vector3d& p : result.placed.joint_centre) c << "," << p.x() << "," << p.y() << "," << p.z();
+    c << "\n";
+    centres << c.str();
     std::ostringstream row;
     row.precision(10);
     row << frame_id;

@@ -183,7 +183,7 @@ TEST(Subject, RangeOfMotionPlacesHipsAndShouldersFunctionally) {
   const auto model = sim::StandardModel(1.85);
   const Figure reference = Figure::Reference(model->markers());
   const auto still = SampleMotion(*model, {}, {}, 1.0 / 262, 0.0003, 5);
-  const auto moving = SampleMotion(*model, {{"walk", 2.0, 1.0, 1}, {"jumping_jacks", 2.0, 1.0, 3}, {"arm_circles", 3.0, 1.0, 2}}, {}, 2.0 / 262, 0.0003, 6,
+  const auto moving = SampleMotion(*model, {{"range_of_motion", 4.0, 1.0, 1}}, {}, 2.0 / 262, 0.0003, 6,
                                    sim::kStartPoseHoldS);
   std::vector<MarkerFrame> tpose, rom;
   for (const auto& s : still) tpose.push_back(s.frame);

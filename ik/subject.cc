@@ -40,6 +40,7 @@ struct Sphere {
   Vector3d centre;
   double rms = 0;
   double centre_sigma = 0;  // standard error of the centre, m (its worst direction)
+  double narrow_turn_rad = 0;  // spread (1 sigma) of the directions from the centre, narrower way
 };
 
 // Linear least-squares sphere: |p|^2 = 2 c.p + (r^2 - |c|^2).
@@ -69,6 +70,19 @@ std::optional<Sphere> FitSphere(const std::vector<Vector3d>& points) {
   const Eigen::Matrix4d covariance = variance * (a.transpose() * a).inverse();
   const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(covariance.topLeftCorner<3, 3>());
   s.centre_sigma = std::sqrt(std::max(0.0, eig.eigenvalues()[2]));
+  // How far the path turns about the centre, in its narrower direction: the directions to the
+  // points spread over two tangent directions; a short arc that way leaves the centre's depth
+  // to the curvature alone, which a small systematic error in the path bends.
+  Matrix3d directions = Matrix3d::Zero();
+  Vector3d direction_mean = Vector3d::Zero();
+  for (const Vector3d& p : points) direction_mean += (p - s.centre).normalized();
+  direction_mean /= static_cast<double>(points.size());
+  for (const Vector3d& p : points) {
+    const Vector3d u = (p - s.centre).normalized() - direction_mean;
+    directions += u * u.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> turn(directions / static_cast<double>(points.size()));
+  s.narrow_turn_rad = std::sqrt(std::max(0.0, turn.eigenvalues()[1]));
   return s;
 }
 
@@ -84,7 +98,7 @@ std::string SubjectOptions::Validate() const {
   if (min_tpose_frames < 1) return "min_tpose_frames must be at least 1";
   if (!(max_tpose_fit_rms_m > 0)) return "max_tpose_fit_rms_m must be positive";
   if (!(anchor_radius_m > 0)) return "anchor_radius_m must be positive";
-  if (!(max_sphere_rms_m > 0) || !(max_centre_sigma_m > 0)) return "sphere limits must be positive";
+  if (!(max_sphere_rms_m > 0) || !(max_centre_sigma_m > 0) || !(min_turn_rad > 0)) return "sphere limits must be positive";
   return "";
 }
 
@@ -179,7 +193,8 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
         path.push_back(fit->first.transpose() * (f.position[own[0]] - fit->second));
       }
       const auto sphere = FitSphere(path);
-      if (sphere && sphere->rms <= options.max_sphere_rms_m && sphere->centre_sigma <= options.max_centre_sigma_m) {
+      if (sphere && sphere->rms <= options.max_sphere_rms_m && sphere->centre_sigma <= options.max_centre_sigma_m &&
+          sphere->narrow_turn_rad >= options.min_turn_rad) {
         centre[s] = sphere->centre;
         out.functional.push_back(seg.joint);
       }

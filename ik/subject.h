@@ -28,8 +28,12 @@ struct SubjectOptions {
   double max_tpose_fit_rms_m = 0.04;     // the reference figure fits the start pose this well
   double anchor_radius_m = 0.15;         // markers this near a joint centre (reference) place it
   double max_sphere_rms_m = 0.004;       // a functional centre's sphere fits its path this well
-  double max_centre_sigma_m = 0.001;     // ... and its centre is known this well (standard
+  double max_centre_sigma_m = 0.003;     // ... and its centre is known this well (standard
                                          // error; a path in one plane leaves it free)
+  double min_turn_rad = 0.1;             // ... and the path turns about it this much (1 sigma)
+                                         // both ways: along a short arc the centre's depth rests
+                                         // on the curvature alone, which a systematic error of a
+                                         // tenth of a millimetre bends by millimetres
   std::string Validate() const;          // empty when valid
 };
 

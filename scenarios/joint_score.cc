@@ -73,7 +73,11 @@ void JointScorer::Add(const double* true_qpos, const ik::IkResult& result, const
     if (frame.weight[m] < 1) continue;
     const double d = (result.placed.marker[m] - frame.position[m]).norm();
     marker_sq_ += d * d;
-    marker_max_ = std::max(marker_max_, d);
+    if (d > marker_max_) {
+      marker_max_ = d;
+      worst_marker_ = static_cast<int>(m);
+      worst_frame_ = frames_;
+    }
     ++marker_count_;
   }
   held_ += result.held_joints;
@@ -101,6 +105,8 @@ JointMetrics JointScorer::Metrics() const {
   for (size_t k = 0; k < names.size(); ++k) m.per_dof.emplace_back(names[k], std::sqrt(dof_sq_[k] / n) * (k < 3 ? 1000 : kDeg));
   m.marker_rms_mm = marker_count_ > 0 ? std::sqrt(marker_sq_ / static_cast<double>(marker_count_)) * 1000 : 0;
   m.marker_max_mm = marker_max_ * 1000;
+  m.worst_marker = worst_marker_;
+  m.worst_marker_frame = worst_frame_;
   m.held_joints = held_;
   return m;
 }

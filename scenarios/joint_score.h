@@ -28,6 +28,8 @@ struct JointMetrics {
   std::vector<std::pair<std::string, double>> per_joint_deg;  // root orientation, then joints
   std::vector<std::pair<std::string, double>> per_dof;        // deg (root position: mm)
   double marker_rms_mm = 0, marker_max_mm = 0;  // IK residual over frames (measured markers)
+  int worst_marker = -1;                         // where the largest was (marker-set index)
+  int64_t worst_marker_frame = -1;               // ... and when (frame index)
   int64_t held_joints = 0;                      // joint-frames held at the previous angle
 };
 
@@ -45,6 +47,8 @@ class JointScorer {
   std::vector<double> joint_sq_;   // (segments) squared angle errors summed
   std::vector<double> dof_sq_;     // (34)
   double root_sq_ = 0, marker_sq_ = 0, marker_max_ = 0;
+  int worst_marker_ = -1;
+  int64_t worst_frame_ = -1;
   int64_t marker_count_ = 0, held_ = 0;
 };
 

@@ -70,11 +70,12 @@ class FigureStage {
       return;
     }
     waiting_.push_back(std::move(w));
-    if (static_cast<double>(waiting_.size()) < s_.ik.tpose_s * fps_) return;
-    std::vector<ik::MarkerFrame> tpose;
-    for (const Waiting& f : waiting_) tpose.push_back(f.frame);
+    const size_t tpose_frames = static_cast<size_t>(s_.ik.tpose_s * fps_);
+    if (waiting_.size() < tpose_frames + static_cast<size_t>(s_.ik.range_of_motion_s * fps_)) return;
+    std::vector<ik::MarkerFrame> tpose, rom;
+    for (size_t i = 0; i < waiting_.size(); ++i) (i < tpose_frames ? tpose : rom).push_back(waiting_[i].frame);
     try {
-      Start(ik::CalibrateSubject(reference_, tpose, {}));
+      Start(ik::CalibrateSubject(reference_, tpose, rom));
     } catch (const InputError& e) {
       r_->subject_error = e.what();
       waiting_.clear();

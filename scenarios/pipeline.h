@@ -4,9 +4,9 @@
 // from the start pose (or read a subject file), solve the figure's joints (FigureSolver), and
 // score every frame against the truth. The command line and the acceptance tests both run it.
 //
-// The subject is measured once the start pose has been followed for `ik.tpose_s`; the frames
-// until then wait, and are solved then (the figure's joints lag the markers by that much once,
-// at the start).
+// The subject is measured once the start pose has been followed for `ik.tpose_s` (and the
+// range-of-motion trial for `ik.range_of_motion_s` after it); the frames until then wait, and
+// are solved then (the figure's joints lag the markers by that much once, at the start).
 
 #include <atomic>
 #include <functional>

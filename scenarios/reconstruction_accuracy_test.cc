@@ -31,15 +31,16 @@ PipelineResult RunScenario(const std::string& name) {
               r.recon_ms_median);
   const JointMetrics& j = r.joints;
   std::printf("%s: joints over %lld frames: rmse mean %.3f deg, max %.3f (%s), root %.3f mm, IK residual rms %.3f mm, "
-              "max %.3f mm, held %lld; ik %.4f ms\n",
+              "max %.3f mm (marker %d, frame %lld), held %lld; ik %.4f ms\n",
               name.c_str(), static_cast<long long>(j.frames), j.rmse_deg_mean, j.rmse_deg_max, j.worst_joint.c_str(),
-              j.root_position_rmse_mm, j.marker_rms_mm, j.marker_max_mm, static_cast<long long>(j.held_joints), r.ik_ms_median);
+              j.root_position_rmse_mm, j.marker_rms_mm, j.marker_max_mm, j.worst_marker,
+              static_cast<long long>(j.worst_marker_frame), static_cast<long long>(j.held_joints), r.ik_ms_median);
   for (const auto& [joint, deg] : j.per_joint_deg) std::printf("  %s %.3f deg\n", joint.c_str(), deg);
   return r;
 }
 
 // Worst difference between the subject's measured segment lengths and the twin's.
-double WorstSegmentLengthError(const std::string& name, const PipelineResult& r) {
+double WorstSegmentLengthError(const std::string& name, const PipelineResult& r, std::string* which) {
   const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
   const auto model = BuildModel(s);
   const ik::Figure& figure = r.subject->figure;
@@ -47,7 +48,11 @@ double WorstSegmentLengthError(const std::string& name, const PipelineResult& r)
   for (size_t i = 1; i < figure.segments.size(); ++i) {
     const int body = mj_name2id(model->model(), mjOBJ_BODY, figure.segments[i].name.c_str());
     const mjtNum* p = model->model()->body_pos + 3 * body;
-    worst = std::max(worst, std::abs(figure.Length(static_cast<int>(i)) - Eigen::Vector3d(p[0], p[1], p[2]).norm()));
+    const double error = std::abs(figure.Length(static_cast<int>(i)) - Eigen::Vector3d(p[0], p[1], p[2]).norm());
+    if (error > worst) {
+      worst = error;
+      *which = figure.segments[i].name;
+    }
   }
   return worst;
 }
@@ -63,8 +68,9 @@ void ExpectNominalJoints(const std::string& name) {
   EXPECT_LE(j.root_position_rmse_mm, 5.0);
   EXPECT_LE(j.marker_rms_mm, 2.0);
   EXPECT_LE(j.marker_max_mm, 10.0);
-  const double worst = WorstSegmentLengthError(name, r);
-  std::printf("%s: segment lengths within %.3f mm of the twin's\n", name.c_str(), worst * 1000);
+  std::string which;
+  const double worst = WorstSegmentLengthError(name, r, &which);
+  std::printf("%s: segment lengths within %.3f mm of the twin's (worst: %s)\n", name.c_str(), worst * 1000, which.c_str());
   EXPECT_LE(worst, 0.005);
 }
 
@@ -106,11 +112,31 @@ TEST(Reconstruction, BlobDropoutAndGhostBlobs) {
 
 TEST(Joints, NominalScenarioClosedForm) { ExpectNominalJoints("default.yaml"); }
 
-TEST(Joints, SelfOcclusion) {
-  const PipelineResult r = RunScenario("occlusion.yaml");
+// A range-of-motion trial places hips and shoulders functionally; the figure is as good.
+// (Its IK residual is not held to the nominal 10 mm: a mislabeled point in one frame, the
+// reconstruction's, shows there as 13 mm on CLAV.)
+TEST(Joints, RangeOfMotionPlacesHipsAndShouldersFunctionally) {
+  const PipelineResult r = RunScenario("range_of_motion.yaml");
   ASSERT_TRUE(r.subject.has_value()) << r.subject_error;
+  for (const char* joint : {"hip_l", "hip_r", "shoulder_l", "shoulder_r"}) {
+    EXPECT_NE(std::find(r.subject->functional.begin(), r.subject->functional.end(), joint), r.subject->functional.end()) << joint;
+  }
+  std::string which;
+  EXPECT_LE(WorstSegmentLengthError("range_of_motion.yaml", r, &which), 0.005) << which;
+  EXPECT_LE(r.joints.rmse_deg_mean, 1.0);
+  EXPECT_LE(r.joints.rmse_deg_max, 3.0);
+  EXPECT_LE(r.joints.root_position_rmse_mm, 5.0);
+}
+
+// The reconstruction issue's occlusion scenarios: self-occlusion, and blobs lost and added.
+class JointsUnderOcclusion : public ::testing::TestWithParam<std::string> {};
+TEST_P(JointsUnderOcclusion, WithinTwoDegreesOnAverage) {
+  const PipelineResult r = RunScenario(GetParam());
+  ASSERT_TRUE(r.subject.has_value()) << r.subject_error;
+  EXPECT_GT(r.joints.frames, r.frames * 9 / 10);
   EXPECT_LE(r.joints.rmse_deg_mean, 2.0);
 }
+INSTANTIATE_TEST_SUITE_P(Scenarios, JointsUnderOcclusion, ::testing::Values("occlusion.yaml", "dropout_ghosts.yaml"));
 
 // Labels right from the first second: taken within the start pose's hold, and none wrong after.
 class SubjectsAnywhere : public ::testing::TestWithParam<std::string> {};

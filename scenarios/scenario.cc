@@ -178,10 +178,12 @@ Scenario LoadScenario(const std::string& path) {
   }
   if (root.Has("ik")) {
     const YamlNode k = root["ik"];
-    k.RequireKeys({"refine", "filled_weight", "tpose_s", "subject_file"});
+    k.RequireKeys({"refine", "filled_weight", "tpose_s", "range_of_motion_s", "subject_file"});
     s.ik.options.refine = k.Get("refine", false);
     s.ik.options.filled_weight = k.Get("filled_weight", s.ik.options.filled_weight);
     s.ik.tpose_s = k.Get("tpose_s", s.ik.tpose_s);
+    s.ik.range_of_motion_s = k.Get("range_of_motion_s", 0.0);
+    if (!(s.ik.range_of_motion_s >= 0 && s.ik.range_of_motion_s <= 60)) k["range_of_motion_s"].Fail("must be in [0, 60] seconds");
     if (k.Has("subject_file")) s.ik.subject_file = resolve(k["subject_file"].AsString());
     if (!(s.ik.options.filled_weight >= 0 && s.ik.options.filled_weight <= 1)) k["filled_weight"].Fail("must be in [0, 1]");
     if (!(s.ik.tpose_s > 0 && s.ik.tpose_s <= 5)) k["tpose_s"].Fail("must be in (0, 5] seconds");

@@ -21,6 +21,8 @@ struct IkSettings {
   ik::IkOptions options;      // refine: the least-squares refinement after the closed form
   double tpose_s = 0.75;      // start-pose time (from the first labeled frame) measured for the
                               // subject's figure
+  double range_of_motion_s = 0;  // after the start pose, this much of the capture is the
+                                 // range-of-motion trial (functional hips and shoulders); 0: none
   std::string subject_file;   // a subject file to use instead (absolute, or relative to the
                               // scenario's folder); empty: measure from the start pose
 };

@@ -348,6 +348,28 @@ PoseFn JumpingJacksFn(double speed, const Variation& var) {
   };
 }
 
+// A range-of-motion trial (for functional joint centres): each leg in turn, lifted a little,
+// circles at the hip (flexion and abduction together), while both arms circle at the shoulders.
+PoseFn RangeOfMotionFn(double speed, double duration, const Variation& var) {
+  return [speed, duration, var](double t, const Pose& start) {
+    Pose p = Placed(start);
+    const double half = duration / 2;
+    const int leg = t < half ? 0 : 1;
+    const double local = t < half ? t : t - half;
+    // The circle fades in and out over each half so that the legs change over at rest.
+    const double env = std::sin(M_PI * std::clamp(local / half, 0.0, 1.0));
+    const double w = 2 * M_PI * 0.8 * speed * local + var.phase;
+    p.hip[leg] = Leg(leg, env * (30 + 28 * std::sin(w)) * kDeg, env * (18 + 18 * std::cos(w)) * var.amp * kDeg);
+    p.knee[leg] = env * 25 * kDeg;
+    const double wa = 2 * M_PI * 0.6 * speed * t * var.sign;
+    for (int s = 0; s < 2; ++s) {
+      p.shoulder[s] = ArmForward(s, 40 * kDeg * std::sin(wa), 40 * kDeg * std::cos(wa));
+      p.elbow[s] = 5 * kDeg;
+    }
+    return p;
+  };
+}
+
 // A BVH file as a clip: segment orientations retargeted through rest-pose-relative rotations.
 class BvhRetarget : public Clip {
  public:
@@ -519,6 +541,8 @@ class Sequence : public PoseMotion {
       clip = std::make_unique<FnClip>(d, start, ReachAcrossFn(spec.speed, var));
     } else if (spec.type == "jumping_jacks") {
       clip = std::make_unique<FnClip>(d, start, JumpingJacksFn(spec.speed, var));
+    } else if (spec.type == "range_of_motion") {
+      clip = std::make_unique<FnClip>(d, start, RangeOfMotionFn(spec.speed, d, var));
     } else if (spec.type == "bvh") {
       if (spec.file.empty()) throw InputError(where + ": bvh clips need 'file'");
       clip = std::make_unique<BvhRetarget>(spec, start, layout_.standing_height);
@@ -544,7 +568,7 @@ double BallAngle(const double* q) {
 }  // namespace
 
 std::vector<std::string> ProceduralClipTypes() {
-  return {"tpose", "walk", "arm_circles", "squat", "turn", "reach_across", "crouch", "jumping_jacks"};
+  return {"tpose", "walk", "arm_circles", "squat", "turn", "reach_across", "crouch", "jumping_jacks", "range_of_motion"};
 }
 
 std::unique_ptr<Motion> MakeMotionSequence(const mjModel* model, const std::vector<ClipSpec>& clips,

@@ -17,7 +17,7 @@ namespace mocap::sim {
 // One clip of a motion sequence.
 struct ClipSpec {
   std::string type;        // tpose, walk, arm_circles, squat, turn, reach_across, crouch,
-                           // jumping_jacks, bvh
+                           // jumping_jacks, range_of_motion (hip and arm circles), bvh
   double duration_s = 2.0; // clip length; a bvh clip's 0 means "the whole file"
   double speed = 1.0;      // tempo multiplier (walk: metres per second)
   uint64_t seed = 1;       // varies amplitudes and phases

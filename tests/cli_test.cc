@@ -123,6 +123,9 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 240);
   ASSERT_TRUE(std::filesystem::exists(dir + "/subject.yaml"));
+  std::ifstream centres(dir + "/joint_centres.csv");
+  std::getline(centres, line);
+  EXPECT_EQ(std::count(line.begin(), line.end(), ','), 45) << line;  // frame, 15 x (x, y, z)
 
   // A scenario that names the subject file: joints from the first frame.
   std::string text;
