@@ -34,6 +34,8 @@ constexpr double kLooseStartS = 0.0;
 constexpr double kLooseRampS = 0.2;
 // A camera's ray joins a fill only when it passes this near what the donors say.
 constexpr double kRayGateM = 0.015;
+// How far off a partly hidden image's ray may pass (its centre off by up to a pixel).
+constexpr double kPartialRaySigmaM = 0.005;
 // Pivot fits: every this many frames of the window; ridge pull towards the cluster, per frame.
 constexpr int kPivotStride = 3;
 constexpr double kPivotRidge = 1e-4;
@@ -395,11 +397,10 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   for (int m = 0; m < n; ++m) {
     any = any || measured[m];
     if (measured[m]) continue;
-    // Its images in cameras seeing it alone (one view, or views that did not agree).
-    std::vector<RayView> rays;
-    if (views[m].size() == 1) rays = views[m];
+    // Its images in cameras seeing it alone (one view, or views that did not agree: Fill keeps
+    // only the rays that pass near where the other markers put it).
     TrackedMarker& tm = out->markers[m];
-    const auto filled = Fill(m, *frame, rays, out->markers);
+    const auto filled = Fill(m, *frame, views[m], out->markers);
     tm.state = filled ? MarkerState::kFilled : MarkerState::kMissing;
     tm.position = filled.value_or(last_[m].position);
     tm.cameras.clear();
@@ -567,24 +568,32 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   // Only the steady ones pin it by distance: a loose donor's mean distance is off by its spread.
   const std::vector<int> steady_seen = carriers;
   if (carriers.empty()) carriers.push_back(seen.front());
-  Eigen::Vector3d x;
   const int rigid = std::min<int>(3, static_cast<int>(carriers.size()));
-  if (rigid == 3) {
-    Eigen::Matrix3Xd from(3, 3), to(3, 3);
-    for (int i = 0; i < 3; ++i) {
-      from.col(i) = g.donor_at_t0[carriers[i]];
-      to.col(i) = markers[g.donors[carriers[i]]].position;
-    }
-    const Eigen::Matrix4d t = RigidFit(from, to);
+  // Where the carriers put it, given where they are (`position_of` a donor) `frames` after t0.
+  auto carry = [&](auto position_of, int64_t frames) -> Eigen::Vector3d {
     // Carried rigidly, plus the motion against the donors it had, for a while (joints turn
     // back; a tenth of a second of it at most).
-    const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
-    x = t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
-  } else {
+    const double elapsed = std::min(frames / options_.fps, kRelativeMotionHorizonS);
+    if (rigid == 3) {
+      Eigen::Matrix3Xd from(3, 3), to(3, 3);
+      for (int i = 0; i < 3; ++i) {
+        from.col(i) = g.donor_at_t0[carriers[i]];
+        to.col(i) = position_of(g.donors[carriers[i]]);
+      }
+      const Eigen::Matrix4d t = RigidFit(from, to);
+      return t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
+    }
     Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-    for (int i = 0; i < rigid; ++i) shift += markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
-    const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
-    x = g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
+    for (int i = 0; i < rigid; ++i) shift += position_of(g.donors[carriers[i]]) - g.donor_at_t0[carriers[i]];
+    return g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
+  };
+  Eigen::Vector3d x = carry([&](int d) { return markers[d].position; }, frames_ - g.t0);
+  // Inside a gap, the last frame's fill carried on at its velocity: the distances below can
+  // leave two places close together, or a whole arc (a circle about a pivot that a sphere
+  // about a donor barely cuts, when the knee is straight), and where the marker was going
+  // tells them apart.
+  if (last_[m].state == MarkerState::kFilled && frames_ - 1 > g.t0) {
+    x = last_[m].position + velocity_[m] / options_.fps;
   }
   // The distances, as they held, pin it down; Gauss-Newton from the rigid guess keeps it on the
   // right side of the donors' plane.
@@ -592,6 +601,7 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   // the point on it. A camera that still sees the marker puts it on that camera's ray.
   struct Ray {
     Eigen::Vector3d origin, dir;
+    double weight;
   };
   std::vector<Ray> lines;
   for (const RayView& rv : rays) {
@@ -599,7 +609,10 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
     const Camera& k = rc.intrinsics;
     const Eigen::Vector2d& q = frame.ideal(rv.camera, rv.point);
     const Eigen::Vector3d d_cam((q.x() - k.cx()) / k.fx(), (q.y() - k.cy()) / k.fy(), 1.0);
-    lines.push_back({rc.CenterInWorld(), (rc.cam_from_world.rotation.conjugate() * d_cam).normalized()});
+    // A whole image's ray is good to half a millimetre at the volume's far side; a partly
+    // hidden one's centre is off by up to a pixel (5 mm there), and pulls that much less.
+    const double sigma = frame.roundness(rv.camera, rv.point) >= options_.min_roundness ? 0.0005 : kPartialRaySigmaM;
+    lines.push_back({rc.CenterInWorld(), (rc.cam_from_world.rotation.conjugate() * d_cam).normalized(), 1.0 / (sigma * sigma)});
   }
   // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
   // from it is another marker's image or a ghost, and following it would run away).
@@ -625,8 +638,11 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
     pivot_weight.push_back(pv.weight);
   }
   const double pull = 1e3;  // beside weights of about 1 / (1 mm)^2
-  const double loose_share = std::clamp(((frames_ - g.t0) / options_.fps - kLooseStartS) / kLooseRampS, 0.0, 1.0);
-  const double ray_weight = 1.0 / (0.0005 * 0.0005);
+  // Loose donors (other limbs, a mean distance off by its spread) only rein in the drift of a
+  // fill with nothing better: a pivot and a steady donor pin it far more truly.
+  const bool pinned = !pivots_now.empty() && !steady_seen.empty();
+  const double loose_share =
+      pinned ? 0.0 : std::clamp(((frames_ - g.t0) / options_.fps - kLooseStartS) / kLooseRampS, 0.0, 1.0);
   auto solve = [&](const Eigen::Vector3d& start, const std::vector<Ray>& use) {
     Eigen::Vector3d y = start;
     if (steady_seen.size() < 2 && loose_share <= 0 && use.empty() && pivots_now.empty()) return y;
@@ -636,8 +652,8 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
       for (const Ray& l : use) {
         // Distance to the line: (I - d d^T)(y - o); its Jacobian is the projector itself.
         const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose();
-        jtj += ray_weight * proj;
-        jtr += ray_weight * proj * (y - l.origin);
+        jtj += l.weight * proj;
+        jtr += l.weight * proj * (y - l.origin);
       }
       for (const Eigen::Vector4d& pv : pivots_now) {
         const Eigen::Vector3d d = y - pv.head<3>();

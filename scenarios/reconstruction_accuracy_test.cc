@@ -89,6 +89,21 @@ TEST(Reconstruction, SelfOcclusionKeepsLabels) {
   EXPECT_EQ(m.swaps, 0);
 }
 
+// Its walk hides ankles, knees, wrists and hands from every camera.
+TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) {
+  const ReconstructionMetrics m = RunScenario("occlusion.yaml").recon;
+  EXPECT_GT(m.filled_medium, 100);
+  EXPECT_LE(m.filled_rmse_medium_mm, 5.0);
+}
+
+// Target not met yet (see the reconstruction issue's note): 1.03 mm, the hand and wrist
+// markers of the forearm (two steady neighbours leave a circle) off by 1-2.5 mm.
+TEST(Reconstruction, DISABLED_SelfOcclusionFillsUpTo50msWithin1mm) {
+  const ReconstructionMetrics m = RunScenario("occlusion.yaml").recon;
+  EXPECT_GT(m.filled_short, 50);
+  EXPECT_LE(m.filled_rmse_short_mm, 1.0);
+}
+
 // Walking hides markers from every camera (an ankle behind the other leg, a wrist behind the
 // body): those gaps are filled.
 TEST(Reconstruction, FilledGapsUpTo50msWithin1mm) {
@@ -97,9 +112,9 @@ TEST(Reconstruction, FilledGapsUpTo50msWithin1mm) {
   EXPECT_LE(m.filled_rmse_short_mm, 1.0);
 }
 
-// Target not met yet (see the reconstruction issue's note): a marker alone on its segment (the
-// knee's, on the thigh) has one steady neighbour, and its fills come to 12.7 mm RMSE.
-TEST(Reconstruction, DISABLED_FilledGapsUpToHalfASecondWithin5mm) {
+// Gaps up to half a second: the knee marker, alone on the thigh, hidden for 16 frames in the
+// walk, is the hard case (one steady neighbour, the ankle's, and the hip centre as a pivot).
+TEST(Reconstruction, FilledGapsUpToHalfASecondWithin5mm) {
   const ReconstructionMetrics m = RunScenario("default.yaml").recon;
   EXPECT_GT(m.filled_medium, 50);
   EXPECT_LE(m.filled_rmse_medium_mm, 5.0);
