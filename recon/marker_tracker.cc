@@ -94,6 +94,14 @@ std::string TrackerOptions::Validate() const {
   if (!(view_outlier_px > 0)) return "view_outlier_px must be positive";
   if (fill_donors < 1) return "fill_donors must be at least 1";
   if (!(max_acceleration > 0)) return "max_acceleration must be positive";
+  if (!(filled_gate_px > 0 && filled_gate_px < 100)) return "filled_gate_px must be in (0, 100)";
+  if (!(min_roundness >= 0 && min_roundness <= 1)) return "min_roundness must be in [0, 1]";
+  if (!(two_view_gate_m > 0) || !(two_view_weak_gate_m > 0)) return "two_view_gate_m must be positive";
+  if (!(two_view_min_angle_deg >= 0 && two_view_min_angle_deg < 90)) return "two_view_min_angle_deg must be in [0, 90)";
+  if (!(reacquire_gate_m > 0)) return "reacquire_gate_m must be positive";
+  if (!(fill_window_s > 0 && fill_window_s <= 10)) return "fill_window_s must be in (0, 10]";
+  if (!(max_fill_s >= 0 && max_fill_s <= 10)) return "max_fill_s must be in [0, 10]";
+  if (!(relabel_after_s > 0)) return "relabel_after_s must be positive";
   return "";
 }
 

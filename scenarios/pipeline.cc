@@ -132,7 +132,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   const recon::Rig rig = MakeTrueRig(s);
   capture::SimSource source(*model, MakeMotion(s, *model), rig, s.source);
   const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
-  recon::TrackerOptions to;
+  recon::TrackerOptions to = s.tracker;
   to.fps = rig.fps;
   recon::MarkerTracker tracker(rig, model->markers(), tmpl, to);
   ReconstructionScorer scorer(rig, model->markers().size(), rig.fps);

@@ -10,7 +10,7 @@ namespace mocap::scenarios {
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
-                    "render", "noise", "stressors", "ik", "thresholds"});
+                    "render", "noise", "stressors", "tracker", "ik", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -175,6 +175,24 @@ Scenario LoadScenario(const std::string& path) {
     s.stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
     if (!(s.stressors.blob_dropout >= 0 && s.stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
     if (!(s.stressors.ghost_blobs >= 0 && s.stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
+  }
+  if (root.Has("tracker")) {
+    const YamlNode t = root["tracker"];
+    t.RequireKeys({"gate_px", "filled_gate_px", "max_residual_px", "view_outlier_px", "min_roundness", "two_view_gate_m",
+                   "two_view_min_angle_deg", "reacquire_gate_m", "fill_window_s", "max_fill_s", "relabel_after_s"});
+    recon::TrackerOptions& to = s.tracker;
+    to.gate_px = t.Get("gate_px", to.gate_px);
+    to.filled_gate_px = t.Get("filled_gate_px", to.filled_gate_px);
+    to.max_residual_px = t.Get("max_residual_px", to.max_residual_px);
+    to.view_outlier_px = t.Get("view_outlier_px", to.view_outlier_px);
+    to.min_roundness = t.Get("min_roundness", to.min_roundness);
+    to.two_view_gate_m = t.Get("two_view_gate_m", to.two_view_gate_m);
+    to.two_view_min_angle_deg = t.Get("two_view_min_angle_deg", to.two_view_min_angle_deg);
+    to.reacquire_gate_m = t.Get("reacquire_gate_m", to.reacquire_gate_m);
+    to.fill_window_s = t.Get("fill_window_s", to.fill_window_s);
+    to.max_fill_s = t.Get("max_fill_s", to.max_fill_s);
+    to.relabel_after_s = t.Get("relabel_after_s", to.relabel_after_s);
+    if (const std::string why = to.Validate(); !why.empty()) t.Fail(why);
   }
   if (root.Has("ik")) {
     const YamlNode k = root["ik"];

@@ -9,6 +9,7 @@
 
 #include "capture/sim_source.h"
 #include "ik/figure_solver.h"
+#include "recon/marker_tracker.h"
 #include "sim/calibration_motion.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
@@ -49,6 +50,7 @@ struct Scenario {
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
   Stressors stressors;
   IkSettings ik;
+  recon::TrackerOptions tracker;  // fps is the rig's
   std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
 };
 

@@ -90,6 +90,21 @@ TEST(Scenario, CalibrationSessionErrors) {
   EXPECT_NE(msg.find("focal_spread must be"), std::string::npos) << msg;
 }
 
+TEST(Scenario, TrackerOptions) {
+  const std::string head = "name: c\nsubject: {}\nmotion: [{type: walk}]\n";
+  const std::string path = testing::TempDir() + "/tracker_scenario.yaml";
+  std::ofstream(path) << head << "tracker: {gate_px: 3, max_fill_s: 0.5, relabel_after_s: 2}\n";
+  const Scenario s = LoadScenario(path);
+  EXPECT_EQ(s.tracker.gate_px, 3);
+  EXPECT_EQ(s.tracker.max_fill_s, 0.5);
+  EXPECT_EQ(s.tracker.relabel_after_s, 2);
+  EXPECT_EQ(s.tracker.fill_window_s, recon::TrackerOptions{}.fill_window_s);
+  std::string msg = ErrorOf(head + "tracker: {gate: 3}\n");
+  EXPECT_NE(msg.find("bad_scenario.yaml:4: tracker.gate: unknown key"), std::string::npos) << msg;
+  msg = ErrorOf(head + "tracker: {min_roundness: 1.5}\n");
+  EXPECT_NE(msg.find("bad_scenario.yaml:4: tracker: min_roundness must be in [0, 1]"), std::string::npos) << msg;
+}
+
 TEST(Scenario, IkSettings) {
   const std::string head = "name: c\nsubject: {}\nmotion: [{type: walk}]\n";
   const std::string path = testing::TempDir() + "/ik_scenario.yaml";
