@@ -280,7 +280,9 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
                  {"root_position_rmse_mm", jm.root_position_rmse_mm}, {"worst_joint", jm.worst_joint},
                  {"frames", jm.frames}, {"marker_residual_rms_mm", jm.marker_rms_mm},
                  {"marker_residual_max_mm", jm.marker_max_mm}, {"held_joint_frames", jm.held_joints},
-                 {"solver", s.ik.options.refine ? "closed_form+refinement" : "closed_form"}};
+                 {"solver", !s.ik.options.refine                  ? "closed_form"
+                            : s.ik.options.refine_only_when_needed ? "closed_form+refinement_when_needed"
+                                                                    : "closed_form+refinement"}};
   for (const auto& [name, deg] : jm.per_joint_deg) j["joints"]["per_joint_deg"][name] = deg;
   for (const auto& [name, v] : jm.per_dof) j["joints"]["per_dof"][name] = v;
   if (r.subject) {

@@ -75,6 +75,7 @@ std::string IkOptions::Validate() const {
   if (!(prior_weight > 0 && prior_weight <= 1)) return "prior_weight must be in (0, 1]";
   if (max_iterations < 1 || max_iterations > 100) return "max_iterations must be 1 to 100";
   if (!(step_tolerance > 0)) return "step_tolerance must be positive";
+  if (!(refine_residual_m > 0)) return "refine_residual_m must be positive";
   return "";
 }
 
@@ -397,8 +398,19 @@ Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iter
 IkResult FigureSolver::Solve(const MarkerFrame& frame) {
   IkResult result;
   result.pose = SolveClosedForm(frame, &result.held_joints);
-  if (options_.refine) result.pose = Refine(result.pose, frame, &result.iterations);
   result.placed = figure_.Place(result.pose);
+  bool refine = options_.refine;
+  if (refine && options_.refine_only_when_needed) {
+    // Every marker measured and every one where the figure puts it: nothing to refine.
+    refine = false;
+    for (size_t m = 0; m < figure_.markers.size() && !refine; ++m) {
+      refine = frame.weight[m] < 1 || (result.placed.marker[m] - frame.position[m]).norm() > options_.refine_residual_m;
+    }
+  }
+  if (refine) {
+    result.pose = Refine(result.pose, frame, &result.iterations);
+    result.placed = figure_.Place(result.pose);
+  }
   double sum = 0;
   int count = 0;
   for (size_t m = 0; m < figure_.markers.size(); ++m) {

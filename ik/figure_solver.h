@@ -36,6 +36,9 @@ struct IkOptions {
   double filled_weight = 0.3;   // what callers give a filled marker (see MarkerWeight)
   double prior_weight = 0.2;    // of points placed with the previous frame's angles
   bool refine = false;          // run the least-squares refinement after the closed form
+  bool refine_only_when_needed = false;  // ... only on frames with a marker missing or filled,
+                                         // or where the closed form misses a marker by more
+  double refine_residual_m = 0.005;      // ... than this
   int max_iterations = 6;       // of the refinement
   double step_tolerance = 1e-7; // refinement stops when the largest step is smaller (rad or m)
   std::string Validate() const; // empty when valid, else what is wrong

@@ -149,6 +149,37 @@ TEST(FigureSolver, NoisyAndMissingMarkers) {
   EXPECT_EQ(held, 60);
 }
 
+TEST(FigureSolver, RefinesOnlyFramesThatNeedIt) {
+  const auto model = sim::StandardModel();
+  const Figure figure = Figure::Reference(model->markers());
+  auto samples = SampleMotion(*model, Library(), {}, 1.0 / 262, 0.0, 3);
+  samples.resize(400);
+  const int toe = model->markers().Find("RTOE");
+  for (size_t i = 200; i < 260; ++i) samples[i].frame.weight[toe] = 0;
+  IkOptions options;
+  options.refine = true;
+  options.refine_only_when_needed = true;
+  FigureSolver solver(figure, options);
+  int refined_full = 0, refined_gap = 0;
+  double worst_gap_deg = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const IkResult r = solver.Solve(samples[i].frame);
+    const bool gap = i >= 200 && i < 260;
+    (gap ? refined_gap : refined_full) += r.iterations > 0;
+    if (gap) {
+      const Pose truth = scenarios::TruePose(model->model(), figure, samples[i].qpos.data());
+      const int foot = figure.Find("foot_r");
+      worst_gap_deg = std::max(worst_gap_deg, Eigen::AngleAxisd(truth.rotation[foot].conjugate() * r.pose.rotation[foot]).angle() / kRad);
+    }
+  }
+  EXPECT_EQ(refined_gap, 60);
+  EXPECT_LT(refined_full, 40);  // exact markers: the closed form is within 5 mm almost always
+  // With the toe hidden, heel and ankle (and the knee's axis) still give the foot.
+  EXPECT_LT(worst_gap_deg, 5.0);
+  std::cout << "refined " << refined_full << " of 340 full frames, " << refined_gap << " of 60 with the toe hidden; foot within "
+            << worst_gap_deg << " deg\n";
+}
+
 TEST(Subject, StartPoseGivesSegmentLengthsOfEverySize) {
   for (const double height : {1.5, 1.7, 2.0}) {
     const auto model = sim::StandardModel(height);

@@ -196,8 +196,9 @@ Scenario LoadScenario(const std::string& path) {
   }
   if (root.Has("ik")) {
     const YamlNode k = root["ik"];
-    k.RequireKeys({"refine", "filled_weight", "tpose_s", "range_of_motion_s", "subject_file"});
+    k.RequireKeys({"refine", "refine_only_when_needed", "filled_weight", "tpose_s", "range_of_motion_s", "subject_file"});
     s.ik.options.refine = k.Get("refine", false);
+    s.ik.options.refine_only_when_needed = k.Get("refine_only_when_needed", false);
     s.ik.options.filled_weight = k.Get("filled_weight", s.ik.options.filled_weight);
     s.ik.tpose_s = k.Get("tpose_s", s.ik.tpose_s);
     s.ik.range_of_motion_s = k.Get("range_of_motion_s", 0.0);
