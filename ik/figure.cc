@@ -10,7 +10,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-Segment Make(const char* name, const char* joint, int parent, JointKind kind, Eigen::Vector3d offset,
+Segment Make(const std::string& name, const std::string& joint, int parent, JointKind kind, Eigen::Vector3d offset,
              Eigen::Vector3d axis = Eigen::Vector3d::UnitY(), double lower_deg = 0, double upper_deg = 0) {
   Segment s;
   s.name = name;
@@ -48,23 +48,19 @@ Figure Figure::Reference(const MarkerSet& markers) {
   s.push_back(Make("chest", "lumbar", 0, K::kBall, V(0, 0, 0.12), V::UnitY(), 0, 60));
   s.push_back(Make("head", "neck", 1, K::kBall, V(0, 0, 0.40), V::UnitY(), 0, 70));
   for (const double side : {1.0, -1.0}) {
-    const char* l = side > 0 ? "_l" : "_r";
+    const std::string l = side > 0 ? "_l" : "_r";
     const int chest = 1;
     const int upper = static_cast<int>(s.size());
-    s.push_back(Make(("upperarm" + std::string(l)).c_str(), ("shoulder" + std::string(l)).c_str(), chest, K::kBall,
-                     V(0, 0.19 * side, 0.36), V::UnitY(), 0, 170));
-    s.push_back(Make(("forearm" + std::string(l)).c_str(), ("elbow" + std::string(l)).c_str(), upper, K::kHinge,
-                     V(0, 0.29 * side, 0), V(0, 0, -side), 0, 150));
-    s.push_back(Make(("hand" + std::string(l)).c_str(), ("wrist" + std::string(l)).c_str(), upper + 1, K::kHinge,
-                     V(0, 0.25 * side, 0), V(-side, 0, 0), -70, 80));
+    s.push_back(Make("upperarm" + l, "shoulder" + l, chest, K::kBall, V(0, 0.19 * side, 0.36), V::UnitY(), 0, 170));
+    s.push_back(Make("forearm" + l, "elbow" + l, upper, K::kHinge, V(0, 0.29 * side, 0), V(0, 0, -side), 0, 150));
+    s.push_back(Make("hand" + l, "wrist" + l, upper + 1, K::kHinge, V(0, 0.25 * side, 0), V(-side, 0, 0), -70, 80));
   }
   for (const double side : {1.0, -1.0}) {
     const std::string l = side > 0 ? "_l" : "_r";
     const int thigh = static_cast<int>(s.size());
-    s.push_back(Make(("thigh" + l).c_str(), ("hip" + l).c_str(), 0, K::kBall, V(0, 0.085 * side, 0), V::UnitY(), 0, 125));
-    s.push_back(Make(("shank" + l).c_str(), ("knee" + l).c_str(), thigh, K::kHinge, V(0, 0, -0.42), V::UnitY(), 0, 150));
-    Segment foot = Make(("foot" + l).c_str(), ("ankle_flex" + l).c_str(), thigh + 1, K::kTwoHinges, V(0, 0, -0.40),
-                        V::UnitY(), -30, 50);
+    s.push_back(Make("thigh" + l, "hip" + l, 0, K::kBall, V(0, 0.085 * side, 0), V::UnitY(), 0, 125));
+    s.push_back(Make("shank" + l, "knee" + l, thigh, K::kHinge, V(0, 0, -0.42), V::UnitY(), 0, 150));
+    Segment foot = Make("foot" + l, "ankle_flex" + l, thigh + 1, K::kTwoHinges, V(0, 0, -0.40), V::UnitY(), -30, 50);
     foot.joint2 = "ankle_inv" + l;
     foot.axis2 = V(-side, 0, 0);
     foot.lower2 = -25 * kDeg;

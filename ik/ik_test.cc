@@ -136,7 +136,7 @@ TEST(FigureSolver, NoisyAndMissingMarkers) {
   auto samples = SampleMotion(*model, Library(), {}, 1.0 / 262, 0.0003, 2);
   const scenarios::JointMetrics noisy = Score(*model, figure, samples, {});
   // Each limb loses its end's markers for a while: the joint holds, the figure stays whole.
-  const int fin = figure.markers.size() > 0 ? model->markers().Find("LFIN") : -1;
+  const int fin = model->markers().Find("LFIN");
   ASSERT_GE(fin, 0);
   for (size_t i = 100; i < 160; ++i) samples[i].frame.weight[fin] = 0;
   FigureSolver solver(figure, {});

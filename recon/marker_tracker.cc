@@ -577,25 +577,23 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   const std::vector<int> steady_seen = carriers;
   if (carriers.empty()) carriers.push_back(seen.front());
   const int rigid = std::min<int>(3, static_cast<int>(carriers.size()));
-  // Where the carriers put it, given where they are (`position_of` a donor) `frames` after t0.
-  auto carry = [&](auto position_of, int64_t frames) -> Eigen::Vector3d {
-    // Carried rigidly, plus the motion against the donors it had, for a while (joints turn
-    // back; a tenth of a second of it at most).
-    const double elapsed = std::min(frames / options_.fps, kRelativeMotionHorizonS);
-    if (rigid == 3) {
-      Eigen::Matrix3Xd from(3, 3), to(3, 3);
-      for (int i = 0; i < 3; ++i) {
-        from.col(i) = g.donor_at_t0[carriers[i]];
-        to.col(i) = position_of(g.donors[carriers[i]]);
-      }
-      const Eigen::Matrix4d t = RigidFit(from, to);
-      return t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
+  // Carried rigidly, plus the motion against the donors it had, for a while (joints turn back;
+  // a tenth of a second of it at most).
+  const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
+  Eigen::Vector3d x;
+  if (rigid == 3) {
+    Eigen::Matrix3Xd from(3, 3), to(3, 3);
+    for (int i = 0; i < 3; ++i) {
+      from.col(i) = g.donor_at_t0[carriers[i]];
+      to.col(i) = markers[g.donors[carriers[i]]].position;
     }
+    const Eigen::Matrix4d t = RigidFit(from, to);
+    x = t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
+  } else {
     Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-    for (int i = 0; i < rigid; ++i) shift += position_of(g.donors[carriers[i]]) - g.donor_at_t0[carriers[i]];
-    return g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
-  };
-  Eigen::Vector3d x = carry([&](int d) { return markers[d].position; }, frames_ - g.t0);
+    for (int i = 0; i < rigid; ++i) shift += markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
+    x = g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
+  }
   // Inside a gap, the last frame's fill carried on at its velocity: the distances below can
   // leave two places close together, or a whole arc (a circle about a pivot that a sphere
   // about a donor barely cuts, when the knee is straight), and where the marker was going

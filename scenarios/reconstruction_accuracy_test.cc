@@ -89,36 +89,33 @@ TEST(Reconstruction, SelfOcclusionKeepsLabels) {
   EXPECT_EQ(m.swaps, 0);
 }
 
-// Its walk hides ankles, knees, wrists and hands from every camera.
-TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) {
-  const ReconstructionMetrics m = RunScenario("occlusion.yaml").recon;
-  EXPECT_GT(m.filled_medium, 100);
+// Fills within 1 mm RMSE in gaps up to 50 ms, or within 5 mm up to 0.5 s, over at least
+// `at_least` filled frames of that length.
+void ExpectShortFills(const std::string& name, int64_t at_least) {
+  const ReconstructionMetrics m = RunScenario(name).recon;
+  EXPECT_GT(m.filled_short, at_least);
+  EXPECT_LE(m.filled_rmse_short_mm, 1.0);
+}
+void ExpectMediumFills(const std::string& name, int64_t at_least) {
+  const ReconstructionMetrics m = RunScenario(name).recon;
+  EXPECT_GT(m.filled_medium, at_least);
   EXPECT_LE(m.filled_rmse_medium_mm, 5.0);
 }
 
-// Target not met yet (see the reconstruction issue's note): 1.03 mm, the hand and wrist
-// markers of the forearm (two steady neighbours leave a circle) off by 1-2.5 mm.
-TEST(Reconstruction, DISABLED_SelfOcclusionFillsUpTo50msWithin1mm) {
-  const ReconstructionMetrics m = RunScenario("occlusion.yaml").recon;
-  EXPECT_GT(m.filled_short, 50);
-  EXPECT_LE(m.filled_rmse_short_mm, 1.0);
-}
+// Its walk hides ankles, knees, wrists and hands from every camera.
+TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) { ExpectMediumFills("occlusion.yaml", 100); }
+
+// Target not met yet (see the reconstruction issue's note): 1.03 mm, the knee and a forearm
+// marker (one or two steady neighbours leave a circle) off by 1-3 mm.
+TEST(Reconstruction, DISABLED_SelfOcclusionFillsUpTo50msWithin1mm) { ExpectShortFills("occlusion.yaml", 50); }
 
 // Walking hides markers from every camera (an ankle behind the other leg, a wrist behind the
 // body): those gaps are filled.
-TEST(Reconstruction, FilledGapsUpTo50msWithin1mm) {
-  const ReconstructionMetrics m = RunScenario("default.yaml").recon;
-  EXPECT_GT(m.filled_short, 20);
-  EXPECT_LE(m.filled_rmse_short_mm, 1.0);
-}
+TEST(Reconstruction, FilledGapsUpTo50msWithin1mm) { ExpectShortFills("default.yaml", 20); }
 
 // Gaps up to half a second: the knee marker, alone on the thigh, hidden for 16 frames in the
 // walk, is the hard case (one steady neighbour, the ankle's, and the hip centre as a pivot).
-TEST(Reconstruction, FilledGapsUpToHalfASecondWithin5mm) {
-  const ReconstructionMetrics m = RunScenario("default.yaml").recon;
-  EXPECT_GT(m.filled_medium, 50);
-  EXPECT_LE(m.filled_rmse_medium_mm, 5.0);
-}
+TEST(Reconstruction, FilledGapsUpToHalfASecondWithin5mm) { ExpectMediumFills("default.yaml", 50); }
 
 TEST(Reconstruction, BlobDropoutAndGhostBlobs) {
   const ReconstructionMetrics m = RunScenario("dropout_ghosts.yaml").recon;
