@@ -18,6 +18,8 @@ constexpr double kSwapMisfitM = 0.01;
 // A lost marker's re-acquisition gate grows this fast with the gap, up to the maximum.
 constexpr double kReacquireGrowthMps = 0.5;
 constexpr double kReacquireGateMaxM = 0.15;
+// Missing markers are sought among the unlabeled points in any pose this often.
+constexpr double kCompletionIntervalS = 0.02;
 // The fill's relative velocity: measured over this many frames before a gap, followed this long.
 constexpr int kRelativeVelocityFrames = 4;
 constexpr double kRelativeMotionHorizonS = 0.1;
@@ -102,12 +104,15 @@ std::string TrackerOptions::Validate() const {
   if (!(fill_window_s > 0 && fill_window_s <= 10)) return "fill_window_s must be in (0, 10]";
   if (!(max_fill_s >= 0 && max_fill_s <= 10)) return "max_fill_s must be in [0, 10]";
   if (!(relabel_after_s > 0)) return "relabel_after_s must be positive";
+  if (!(learn_every_s > 0)) return "learn_every_s must be positive";
+  if (min_learned_frames < 10) return "min_learned_frames must be at least 10";
+  if (const std::string p = any_pose.Validate(); !p.empty()) return "any_pose: " + p;
   return "";
 }
 
 MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
                              const TrackerOptions& options)
-    : rig_(rig), markers_(markers), template_(std::move(tpose_template)), options_(options) {
+    : rig_(rig), markers_(markers), template_(std::move(tpose_template)), options_(options), learner_(markers) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("tracker: " + problem);
   if (static_cast<int>(template_.size()) != markers_.size()) {
@@ -139,6 +144,7 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
     Follow(&prepared, &out);
     UndoClusterSwaps(clusters_, cluster_distance_, &out.markers);
   }
+  if (labeled_) Complete(&out);
   out.labeled = labeled_;
   Remember(out);
   return out;
@@ -180,6 +186,36 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
   std::vector<Point3D> points = FindPoints(frame, options_.correspondence);
   std::vector<Eigen::Vector3d> xyz;
   for (const Point3D& p : points) xyz.push_back(p.position);
+  // A subject tracked before (labels dropped after a blackout) is labeled in any pose from
+  // what was learned of it; otherwise it must stand in the start pose.
+  if (const SubjectShape* shape = Shape()) {
+    const auto any = LabelAnyPose(xyz, *shape, options_.any_pose);
+    if (any) {
+      labeled_ = true;
+      blackout_frames_ = 0;
+      std::vector<bool> taken(points.size(), false);
+      for (int m = 0; m < num_markers(); ++m) {
+        TrackedMarker& tm = out->markers[m];
+        const int p = any->point_of_marker[m];
+        velocity_[m].setZero();
+        if (p < 0) {
+          tm.position = last_[m].position;  // missing: Complete labels it when it is found
+          continue;
+        }
+        tm.position = points[p].position;
+        tm.state = MarkerState::kMeasured;
+        tm.residual_mm = points[p].residual_mm;
+        tm.residual_px = points[p].residual_px;
+        for (const RayView& v : points[p].views) tm.cameras.push_back(v.camera);
+        good_now_[m] = 1;
+        taken[p] = true;
+      }
+      for (size_t i = 0; i < points.size(); ++i) {
+        if (!taken[i]) out->unlabeled.push_back(points[i]);
+      }
+      return;
+    }
+  }
   const auto match = LabelFromTPose(xyz, template_, options_.tpose);
   if (!match) {
     out->unlabeled = std::move(points);
@@ -730,11 +766,113 @@ void MarkerTracker::Remember(const TrackedFrame& out) {
     if (h.measured[m] && good_now_[m]) last_good_[m] = frames_;
     good_now_[m] = 0;
   }
+  // Learn the subject's geometry from well-measured frames (for re-acquisition in any pose).
+  if (out.labeled && (frames_ - last_learned_) * dt >= options_.learn_every_s) {
+    const int measured = static_cast<int>(std::count(h.measured.begin(), h.measured.end(), 1));
+    if (measured * 5 >= num_markers() * 4) {
+      learner_.Add(h.position, h.measured);
+      last_learned_ = frames_;
+    }
+  }
   last_ = out.markers;
   history_.push_back(std::move(h));
   const size_t keep = static_cast<size_t>((options_.fill_window_s + options_.max_fill_s) * options_.fps) + 2;
   while (history_.size() > keep) history_.pop_front();
   ++frames_;
+}
+
+const SubjectShape* MarkerTracker::Shape() {
+  const int frames = learner_.frames();
+  if (frames < options_.min_learned_frames) return nullptr;
+  if (!shape_ || frames * 4 >= shape_frames_ * 5) {
+    shape_ = learner_.Result();
+    shape_frames_ = frames;
+  }
+  return &*shape_;
+}
+
+void MarkerTracker::Complete(TrackedFrame* out) {
+  // Only where a marker is not measured and points went unlabeled; a few times a second is
+  // enough (labeling costs about 0.3 ms). A filled marker counts: after re-acquisition its fill
+  // comes from before the blackout.
+  const double dt = 1.0 / options_.fps;
+  if (out->unlabeled.empty() || (frames_ - last_completion_) * dt < kCompletionIntervalS) return;
+  const int n = num_markers();
+  bool any_lost = false;
+  for (const TrackedMarker& tm : out->markers) any_lost = any_lost || tm.state != MarkerState::kMeasured;
+  if (!any_lost) return;
+  const SubjectShape* shape = Shape();
+  if (!shape) return;
+  last_completion_ = frames_;
+  // The measured markers first (point k is marker own[k]), then the unlabeled points.
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<int> own;
+  for (int m = 0; m < n; ++m) {
+    if (out->markers[m].state != MarkerState::kMeasured) continue;
+    xyz.push_back(out->markers[m].position);
+    own.push_back(m);
+  }
+  const int labeled_points = static_cast<int>(xyz.size());
+  for (const Point3D& p : out->unlabeled) xyz.push_back(p.position);
+  const auto match = LabelAnyPose(xyz, *shape, options_.any_pose);
+  // A labeling in any pose counts only where every measured marker it names is named as the
+  // tracker has it.
+  std::vector<int> point_of_marker(n, -1);  // into out->unlabeled
+  bool agrees = match.has_value();
+  for (int m = 0; m < n && agrees; ++m) {
+    const int p = match->point_of_marker[m];
+    if (p < 0) continue;
+    const bool tracked = out->markers[m].state == MarkerState::kMeasured;
+    agrees = tracked == (p < labeled_points) && (!tracked || own[p] == m);
+  }
+  std::vector<bool> taken(out->unlabeled.size(), false);
+  if (agrees) {
+    for (int m = 0; m < n; ++m) {
+      const int p = match->point_of_marker[m];
+      if (p < labeled_points) continue;
+      point_of_marker[m] = p - labeled_points;
+      taken[p - labeled_points] = true;
+    }
+  }
+  // What is left (a limb whose pivoted marker is hidden, ...), by elimination.
+  std::vector<std::optional<Eigen::Vector3d>> known(n);
+  for (int m = 0; m < n; ++m) {
+    if (out->markers[m].state == MarkerState::kMeasured) known[m] = out->markers[m].position;
+    if (point_of_marker[m] >= 0) known[m] = out->unlabeled[point_of_marker[m]].position;
+  }
+  std::vector<Eigen::Vector3d> free_points;
+  std::vector<int> free_index;
+  for (size_t i = 0; i < out->unlabeled.size(); ++i) {
+    if (taken[i]) continue;
+    free_points.push_back(out->unlabeled[i].position);
+    free_index.push_back(static_cast<int>(i));
+  }
+  if (!free_points.empty()) {
+    const std::vector<int> steady = LabelBySteadyDistances(known, free_points, *shape, options_.any_pose);
+    for (int m = 0; m < n; ++m) {
+      if (steady[m] < 0) continue;
+      point_of_marker[m] = free_index[steady[m]];
+      taken[point_of_marker[m]] = true;
+    }
+  }
+  for (int m = 0; m < n; ++m) {
+    if (point_of_marker[m] < 0) continue;
+    const Point3D& point = out->unlabeled[point_of_marker[m]];
+    TrackedMarker& tm = out->markers[m];
+    tm.position = point.position;
+    tm.state = MarkerState::kMeasured;
+    tm.residual_mm = point.residual_mm;
+    tm.residual_px = point.residual_px;
+    tm.cameras.clear();
+    for (const RayView& v : point.views) tm.cameras.push_back(v.camera);
+    velocity_[m].setZero();
+    good_now_[m] = 1;
+  }
+  std::vector<Point3D> left;
+  for (size_t i = 0; i < out->unlabeled.size(); ++i) {
+    if (!taken[i]) left.push_back(std::move(out->unlabeled[i]));
+  }
+  out->unlabeled = std::move(left);
 }
 
 }  // namespace mocap::recon

@@ -16,8 +16,12 @@
 //     is missing.
 //  5. Inside each rigid cluster (a segment's three or more markers) two labels that fit the
 //     cluster's distances clearly better exchanged are exchanged back (UndoClusterSwaps).
-//  6. A blackout of every marker for `relabel_after_s` drops the labels; they are taken again
-//     from the start pose.
+//  6. A blackout of every marker for `relabel_after_s` drops the labels. They are taken again
+//     in any pose from the subject's geometry learned while it was tracked (recon/
+//     any_pose_labeler.h), or, before enough was learned, from the start pose. Markers that
+//     labeling leaves out, and any marker missing (not filled) while points go unlabeled, are
+//     completed the same way: a labeling of the measured markers and the unlabeled points that
+//     agrees with every measured label gives the missing ones theirs.
 
 #include <Eigen/Core>
 #include <deque>
@@ -26,6 +30,7 @@
 #include <vector>
 
 #include "core/marker_set.h"
+#include "recon/any_pose_labeler.h"
 #include "recon/correspondence.h"
 #include "recon/tpose_labeler.h"
 
@@ -74,6 +79,10 @@ struct TrackerOptions {
   double relabel_after_s = 1.0;  // every marker lost this long: labels dropped
   double max_acceleration = 100; // m/s^2: a velocity change beyond is a bad measurement's
   double min_separation_m = 0.03;  // a fill this near another marker's point is not trusted
+  AnyPoseOptions any_pose;         // re-acquisition in any pose
+  double learn_every_s = 0.015;    // a tracked frame is learned from this often (the subject's
+                                   // geometry, for re-acquisition)
+  int min_learned_frames = 60;     // frames learned before re-acquisition in any pose is tried
   std::string Validate() const;
 };
 
@@ -113,6 +122,11 @@ class MarkerTracker {
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
                                    const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
   void Remember(const TrackedFrame& out);
+  // Labels missing markers among the unlabeled points where a labeling in any pose agrees with
+  // every measured label (after re-acquisition, or a marker lost too long to be filled).
+  void Complete(TrackedFrame* out);
+  // The learned geometry, brought up to date when it has learned a quarter more since.
+  const SubjectShape* Shape();
 
   const Rig& rig_;
   MarkerSet markers_;
@@ -152,6 +166,11 @@ class MarkerTracker {
   std::vector<Gap> gaps_;
   int64_t frames_ = 0;                  // frames tracked (index of the next)
   int64_t blackout_frames_ = 0;
+  SubjectShapeLearner learner_;
+  std::optional<SubjectShape> shape_;   // learned from learner_ when it had shape_frames_
+  int shape_frames_ = 0;
+  int64_t last_learned_ = -1000000;     // frame index learned from last
+  int64_t last_completion_ = -1000000;  // frame index Complete last ran
 };
 
 }  // namespace mocap::recon

@@ -22,8 +22,15 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The scenario's detection stressors: blobs lost at random, bright spots added at random.
-void Stress(const Stressors& s, const recon::Rig& rig, std::mt19937_64* rng, recon::ObservationFrame* frame) {
+// The scenario's detection stressors: blackouts, blobs lost at random, bright spots added at
+// random.
+void Stress(const Stressors& s, const recon::Rig& rig, double time_s, std::mt19937_64* rng,
+            recon::ObservationFrame* frame) {
+  for (const TimeSpan& b : s.blackouts) {
+    if (!b.Contains(time_s)) continue;
+    for (auto& points : frame->cameras) points.clear();
+    return;
+  }
   if (s.blob_dropout <= 0 && s.ghost_blobs <= 0) return;
   std::uniform_real_distribution<double> u(0, 1);
   for (size_t c = 0; c < frame->cameras.size(); ++c) {
@@ -159,7 +166,8 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     t0 = std::chrono::steady_clock::now();
     recon::ObservationFrame obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
     detect_ms.push_back(MsSince(t0));
-    Stress(s.stressors, rig, &rng, &obs);
+    Stress(s.stressors, rig, source.truth().time_s, &rng, &obs);
+    if (options.on_images) options.on_images(*set, obs);
     t0 = std::chrono::steady_clock::now();
     const recon::TrackedFrame tracked = tracker.Track(obs);
     recon_ms.push_back(MsSince(t0));

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "capture/frame_set.h"
 #include "ik/subject.h"
 #include "scenarios/joint_score.h"
 #include "scenarios/reconstruction_score.h"
@@ -26,6 +27,8 @@ struct PipelineOptions {
   std::function<void(int64_t done, int64_t total)> progress;  // called after each frame
   // Called after each frame with its truth and the tracker's output (writers of per-frame files).
   std::function<void(const sim::GroundTruthFrame&, const recon::TrackedFrame&)> on_frame;
+  // Called after detection with each frame set's images and their detections (pictures).
+  std::function<void(const capture::FrameSet&, const recon::ObservationFrame&)> on_images;
   // Called with each frame's solved figure (frame id, result), in frame order.
   std::function<void(int64_t, const ik::IkResult&)> on_pose;
 };

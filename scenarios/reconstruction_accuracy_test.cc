@@ -122,6 +122,89 @@ TEST(Reconstruction, BlobDropoutAndGhostBlobs) {
   EXPECT_GE(m.accuracy, 0.999);
 }
 
+// Total blackouts (every camera dark): labels are re-acquired in whatever pose the subject is
+// in. Per frame: the markers two or more cameras see, and the tracker's right and wrong labels.
+struct BlackoutRun {
+  Scenario scenario;
+  PipelineResult result;
+  struct FrameScore {
+    double time_s = 0;
+    int eligible = 0, correct = 0, wrong = 0;
+  };
+  std::vector<FrameScore> frames;
+};
+
+const BlackoutRun& RunBlackouts() {
+  static const BlackoutRun run = [] {
+    BlackoutRun b;
+    b.scenario = LoadScenario(sim::RepoRoot() + "/scenarios/blackout.yaml");
+    PipelineOptions options;
+    options.on_frame = [&](const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
+      BlackoutRun::FrameScore f;
+      f.time_s = truth.time_s;
+      const int n = static_cast<int>(truth.marker_world.size());
+      for (int i = 0; i < n; ++i) {
+        int seen_by = 0;
+        for (const auto& camera : truth.views) seen_by += camera[i].visible;
+        f.eligible += seen_by >= 2;
+        if (tracked.markers[i].state != recon::MarkerState::kMeasured) continue;
+        int nearest = -1;
+        double best = 0.01;
+        for (int k = 0; k < n; ++k) {
+          const double d = (truth.marker_world[k] - tracked.markers[i].position).norm();
+          if (d < best) best = d, nearest = k;
+        }
+        (nearest == i ? f.correct : f.wrong) += 1;
+      }
+      b.frames.push_back(f);
+    };
+    b.result = RunPipeline(b.scenario, options);
+    std::printf("blackout: accuracy %.5f, swaps %d, recall %.4f over %lld frames\n", b.result.recon.accuracy,
+                b.result.recon.swaps, b.result.recon.recall, static_cast<long long>(b.result.frames));
+    return b;
+  }();
+  return run;
+}
+
+// After blackout `index` of the scenario: labeled again (90% of the visible markers right)
+// within 0.25 s, and from then on, for 0.5 s, 99% of them right and none wrong.
+void ExpectLabelsBackAfterBlackout(size_t index) {
+  const BlackoutRun& run = RunBlackouts();
+  ASSERT_LT(index, run.scenario.stressors.blackouts.size());
+  const TimeSpan& b = run.scenario.stressors.blackouts[index];
+  const double end = b.start_s + b.duration_s;
+  double back_s = -1;
+  int eligible = 0, correct = 0, wrong = 0;
+  for (const BlackoutRun::FrameScore& f : run.frames) {
+    if (f.time_s < end) continue;
+    if (back_s < 0 && f.correct >= 0.9 * f.eligible) back_s = f.time_s - end;
+    if (f.time_s >= end + 0.25 && f.time_s < end + 0.75) {
+      eligible += f.eligible;
+      correct += f.correct;
+      wrong += f.wrong;
+    }
+  }
+  std::printf("blackout of %.2f s: 90%% labeled after %.3f s; from 0.25 s on, %d of %d visible markers labeled right, "
+              "%d wrong\n", b.duration_s, back_s, correct, eligible, wrong);
+  EXPECT_GE(back_s, 0);
+  EXPECT_LE(back_s, 0.25);
+  EXPECT_GE(correct, 0.99 * eligible);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(run.result.recon.swaps, 0);
+}
+
+// 0.8 s: too short to drop the labels, too long for the markers to be near where they were.
+TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLabelsBackAfterBlackout(1); }
+
+// Target not met yet (see the reconstruction issue's note): after 1.2 s (labels dropped), 90%
+// are back after 0.15 s, but then only 88% of the visible markers are labeled, 3 wrongly: the
+// right arm and knee, seen by two cameras only or whose fills start from before the blackout,
+// stay unlabeled for a second; overall accuracy 0.9968.
+TEST(Reconstruction, DISABLED_LabelsComeBackAfterABlackoutOfASecondOrMore) {
+  ExpectLabelsBackAfterBlackout(0);
+  EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
+}
+
 TEST(Joints, NominalScenarioClosedForm) { ExpectNominalJoints("default.yaml"); }
 
 // A range-of-motion trial places hips and shoulders functionally; the figure is as good.

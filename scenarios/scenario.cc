@@ -170,11 +170,21 @@ Scenario LoadScenario(const std::string& path) {
   if (!problem.empty()) root.Fail("render/noise: " + problem);
   if (root.Has("stressors")) {
     const YamlNode st = root["stressors"];
-    st.RequireKeys({"blob_dropout", "ghost_blobs"});
+    st.RequireKeys({"blob_dropout", "ghost_blobs", "blackouts"});
     s.stressors.blob_dropout = st.Get("blob_dropout", 0.0);
     s.stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
     if (!(s.stressors.blob_dropout >= 0 && s.stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
     if (!(s.stressors.ghost_blobs >= 0 && s.stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
+    if (st.Has("blackouts")) {
+      for (const YamlNode& b : st["blackouts"].Elements()) {
+        b.RequireKeys({"start_s", "duration_s"});
+        if (!b.Has("start_s") || !b.Has("duration_s")) b.Fail("a blackout needs start_s and duration_s");
+        const TimeSpan span{b["start_s"].AsDouble(), b["duration_s"].AsDouble()};
+        if (!(span.start_s >= 0)) b["start_s"].Fail("must be 0 or more");
+        if (!(span.duration_s > 0)) b["duration_s"].Fail("must be positive");
+        s.stressors.blackouts.push_back(span);
+      }
+    }
   }
   if (root.Has("tracker")) {
     const YamlNode t = root["tracker"];

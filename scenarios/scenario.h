@@ -28,10 +28,17 @@ struct IkSettings {
                               // scenario's folder); empty: measure from the start pose
 };
 
+// A span of capture time, seconds from the start.
+struct TimeSpan {
+  double start_s = 0, duration_s = 0;
+  bool Contains(double t) const { return t >= start_s && t < start_s + duration_s; }
+};
+
 // Stressors applied to the detections (the image stays clean; see scenarios/README.md).
 struct Stressors {
   double blob_dropout = 0;  // share of detected blobs lost, at random, every camera
   double ghost_blobs = 0;   // bright spots added per detected blob, at random places
+  std::vector<TimeSpan> blackouts;  // every camera sees nothing (lights out, the subject away)
 };
 
 struct Scenario {

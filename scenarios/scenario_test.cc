@@ -84,6 +84,11 @@ TEST(Scenario, CalibrationSessionErrors) {
   EXPECT_NE(msg.find("calibration_session: only for subject.kind: calibration_tools"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {blob_dropout: 1.5}\n");
   EXPECT_NE(msg.find("stressors.blob_dropout: must be in [0, 1)"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {blackouts: [{start_s: 1}]}\n");
+  EXPECT_NE(msg.find("a blackout needs start_s and duration_s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(":4:"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {blackouts: [{start_s: 1, duration_s: -2}]}\n");
+  EXPECT_NE(msg.find("duration_s: must be positive"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {ghosts: 0.1}\n");
   EXPECT_NE(msg.find("stressors.ghosts: unknown key"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nrig: {focal_spread: 0.5}\nsubject: {}\nmotion: [{type: walk}]\n");

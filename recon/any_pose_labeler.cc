@@ -1,0 +1,1023 @@
+#include "recon/any_pose_labeler.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+
+#include "core/error.h"
+
+namespace mocap::recon {
+namespace {
+
+// Learning: a pivot needs this many frames, its path's sphere fit this residual and its centre
+// this certainty (an arc, a hinge-like swing, leaves the centre free along the axis).
+constexpr int kMinPivotFrames = 30;
+constexpr double kMaxPivotRmsM = 0.004;
+constexpr double kMaxPivotCentreStdM = 0.008;
+constexpr double kMaxPivotRadiusM = 1.2;
+constexpr double kPivotNoiseM = 0.0003;  // least residual assumed on the path (twin data is exact)
+// Two markers are confusable from a third when they are this similarly far from it and both
+// steady to it (the learner's notion of steady; the labeler's option defaults to the same).
+constexpr double kTwinDistanceM = 0.02;
+constexpr double kSameRadiusM = 0.002;  // pivots this close in radius are the same joint
+constexpr double kSteadySpreadM = 0.003;
+// Each labeled marker outside a fitted cluster needs this many distances that hold (one
+// distance is a shell that a ghost falls into too easily).
+constexpr int kMinSupport = 2;
+constexpr double kMaxLeafDistanceM = 0.2;
+// Work caps: nodes of one chain's search, labelings kept per chain.
+constexpr int kMaxSearchNodes = 20000;
+constexpr int kLeavesPerChain = 6;
+
+// Rigid transform (rotation, translation) taking `from` onto `to` (columns paired).
+Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
+  return Eigen::umeyama(from, to, /*with_scaling=*/false);
+}
+
+double RotationAngle(const Eigen::Matrix3d& r) {
+  return std::acos(std::clamp((r.trace() - 1) / 2, -1.0, 1.0));
+}
+
+Eigen::Matrix3d ProjectToRotation(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+// A cluster's pose (world_from_cluster) in a frame, when every member is measured.
+struct Pose {
+  bool valid = false;
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+};
+
+}  // namespace
+
+SubjectShapeLearner::SubjectShapeLearner(const MarkerSet& markers, int max_frames)
+    : num_markers_(markers.size()), max_frames_(std::max(max_frames, 2)) {
+  std::map<std::string, std::vector<int>> by_body;
+  for (int m = 0; m < markers.size(); ++m) by_body[markers.markers[m].body].push_back(m);
+  for (const auto& [body, members] : by_body) {
+    if (members.size() >= 3) clusters_.push_back(members);
+  }
+}
+
+void SubjectShapeLearner::Add(const std::vector<Eigen::Vector3d>& positions, const std::vector<uint8_t>& measured) {
+  MOCAP_CHECK(static_cast<int>(positions.size()) == num_markers_ && measured.size() == positions.size());
+  if (added_++ % stride_ != 0) return;
+  frames_.push_back({positions, measured});
+  if (static_cast<int>(frames_.size()) >= max_frames_) {
+    // Keep every other frame: the stored frames still span the whole time learned from.
+    std::vector<Frame> kept;
+    for (size_t i = 0; i < frames_.size(); i += 2) kept.push_back(std::move(frames_[i]));
+    frames_ = std::move(kept);
+    stride_ *= 2;
+  }
+}
+
+SubjectShape SubjectShapeLearner::Result() const {
+  SubjectShape s;
+  const int n = num_markers_, nf = static_cast<int>(frames_.size());
+  s.num_markers = n;
+  s.frames = nf;
+  // Pair distances.
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n), sum2 = sum, count = sum;
+  for (const Frame& f : frames_) {
+    for (int i = 0; i < n; ++i) {
+      if (!f.measured[i]) continue;
+      for (int j = i + 1; j < n; ++j) {
+        if (!f.measured[j]) continue;
+        const double d = (f.position[i] - f.position[j]).norm();
+        sum(i, j) += d;
+        sum2(i, j) += d * d;
+        count(i, j) += 1;
+      }
+    }
+  }
+  s.distance_mean = Eigen::MatrixXd::Constant(n, n, -1);
+  s.distance_spread = Eigen::MatrixXd::Constant(n, n, -1);
+  for (int i = 0; i < n; ++i) {
+    s.distance_mean(i, i) = s.distance_spread(i, i) = 0;
+    for (int j = i + 1; j < n; ++j) {
+      if (count(i, j) < 2) continue;
+      const double mean = sum(i, j) / count(i, j);
+      const double spread = std::sqrt(std::max(0.0, sum2(i, j) / count(i, j) - mean * mean));
+      s.distance_mean(i, j) = s.distance_mean(j, i) = mean;
+      s.distance_spread(i, j) = s.distance_spread(j, i) = spread;
+    }
+  }
+  // Cluster shapes: every complete frame aligned onto the first, averaged, centred.
+  auto complete = [](const Frame& f, const std::vector<int>& cl) {
+    for (int k : cl) {
+      if (!f.measured[k]) return false;
+    }
+    return true;
+  };
+  auto gather = [](const Frame& f, const std::vector<int>& cl) {
+    Eigen::Matrix3Xd x(3, cl.size());
+    for (size_t k = 0; k < cl.size(); ++k) x.col(k) = f.position[cl[k]];
+    return x;
+  };
+  for (const std::vector<int>& cl : clusters_) {
+    Eigen::Matrix3Xd ref, acc;
+    int used = 0;
+    for (const Frame& f : frames_) {
+      if (!complete(f, cl)) continue;
+      const Eigen::Matrix3Xd x = gather(f, cl);
+      if (used == 0) {
+        ref = x;
+        acc = Eigen::Matrix3Xd::Zero(3, cl.size());
+      }
+      const Eigen::Matrix4d t = RigidFit(x, ref);
+      acc += (t.topLeftCorner<3, 3>() * x).colwise() + t.topRightCorner<3, 1>();
+      ++used;
+    }
+    if (used < 3) continue;
+    acc /= used;
+    const Eigen::Vector3d centroid = acc.rowwise().mean();
+    SubjectShape::Cluster c;
+    c.markers = cl;
+    for (size_t k = 0; k < cl.size(); ++k) c.shape.push_back(acc.col(k) - centroid);
+    s.clusters.push_back(std::move(c));
+  }
+  const int nc = static_cast<int>(s.clusters.size());
+  // Each cluster's pose in each frame.
+  std::vector<std::vector<Pose>> pose(nc, std::vector<Pose>(nf));
+  for (int c = 0; c < nc; ++c) {
+    const SubjectShape::Cluster& cl = s.clusters[c];
+    Eigen::Matrix3Xd shape(3, cl.shape.size());
+    for (size_t k = 0; k < cl.shape.size(); ++k) shape.col(k) = cl.shape[k];
+    for (int f = 0; f < nf; ++f) {
+      if (!complete(frames_[f], cl.markers)) continue;
+      const Eigen::Matrix4d t = RigidFit(shape, gather(frames_[f], cl.markers));
+      pose[c][f] = {true, t.topLeftCorner<3, 3>(), t.topRightCorner<3, 1>()};
+    }
+  }
+  // Relative rotations: the chordal mean, and the RMS angle about it.
+  s.relative_rotation.assign(nc * nc, Eigen::Matrix3d::Identity());
+  s.relative_rotation_rms = Eigen::MatrixXd::Constant(nc, nc, -1);
+  s.centroid_distance = Eigen::MatrixXd::Constant(nc, nc, -1);
+  for (int a = 0; a < nc; ++a) {
+    for (int b = 0; b < nc; ++b) {
+      if (a == b) continue;
+      Eigen::Matrix3d acc = Eigen::Matrix3d::Zero();
+      int k = 0;
+      for (int f = 0; f < nf; ++f) {
+        if (!pose[a][f].valid || !pose[b][f].valid) continue;
+        acc += pose[a][f].r.transpose() * pose[b][f].r;
+        ++k;
+      }
+      if (k < 3) continue;
+      const Eigen::Matrix3d mean = ProjectToRotation(acc);
+      double e = 0;
+      for (int f = 0; f < nf; ++f) {
+        if (!pose[a][f].valid || !pose[b][f].valid) continue;
+        e += std::pow(RotationAngle(mean.transpose() * pose[a][f].r.transpose() * pose[b][f].r), 2);
+      }
+      s.relative_rotation[a * nc + b] = mean;
+      s.relative_rotation_rms(a, b) = std::sqrt(e / k);
+      double d = 0;
+      for (int f = 0; f < nf; ++f) {
+        if (pose[a][f].valid && pose[b][f].valid) d += (pose[a][f].t - pose[b][f].t).norm();
+      }
+      s.centroid_distance(a, b) = d / k;
+    }
+  }
+  // Pivots: the marker's path in the cluster's frame fitted by a sphere; |p - c|^2 = r^2 is
+  // linear in (c, r^2 - |c|^2).
+  for (int c = 0; c < nc; ++c) {
+    const std::vector<int>& members = s.clusters[c].markers;
+    for (int m = 0; m < n; ++m) {
+      if (std::find(members.begin(), members.end(), m) != members.end()) continue;
+      std::vector<Eigen::Vector3d> path;
+      for (int f = 0; f < nf; ++f) {
+        if (pose[c][f].valid && frames_[f].measured[m]) {
+          path.push_back(pose[c][f].r.transpose() * (frames_[f].position[m] - pose[c][f].t));
+        }
+      }
+      if (static_cast<int>(path.size()) < kMinPivotFrames) continue;
+      Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+      for (const Eigen::Vector3d& p : path) {
+        const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+        ata += row * row.transpose();
+        atb += row * p.squaredNorm();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(ata);
+      if (!(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(3))) continue;
+      const Eigen::Vector4d sol = eig.eigenvectors() * (eig.eigenvalues().cwiseInverse().asDiagonal() *
+                                                        (eig.eigenvectors().transpose() * atb));
+      const Eigen::Vector3d centre = sol.head<3>();
+      const double r2 = sol.w() + centre.squaredNorm();
+      if (!(r2 > 0)) continue;
+      const double r = std::sqrt(r2);
+      double geo = 0, alg = 0;
+      for (const Eigen::Vector3d& p : path) {
+        geo += std::pow((p - centre).norm() - r, 2);
+        alg += std::pow(p.squaredNorm() - Eigen::Vector4d(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0).dot(sol), 2);
+      }
+      const double rms = std::sqrt(geo / path.size());
+      // Least squares covariance of the centre: sigma^2 (A^T A)^-1. Successive frames are not
+      // independent, so the frames are counted as if only every tenth were.
+      const double floor_alg = 2 * r * kPivotNoiseM;
+      const double sigma2 = std::max(alg / std::max<double>(1, path.size() - 4), floor_alg * floor_alg) * 10;
+      const Eigen::Matrix4d cov = sigma2 * ata.inverse();
+      const double centre_std = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                              cov.topLeftCorner<3, 3>()).eigenvalues().maxCoeff());
+      if (rms > kMaxPivotRmsM || centre_std > kMaxPivotCentreStdM || r > kMaxPivotRadiusM) continue;
+      s.pivots.push_back({m, c, centre, r, rms});
+    }
+  }
+  // One pivot per marker, the nearest: a segment that did not turn against another while
+  // learning (the chest on the pelvis) makes every pivot in one also hold in the other, and only
+  // the nearest joint is the one the marker hangs from. And none for a marker hanging through a
+  // steady partner with a nearer pivot: a joint that did not bend while learning (a straight
+  // elbow) makes the markers beyond it look pivoted too.
+  {
+    auto steady = [&](int a, int b) {
+      return a != b && s.distance_mean(a, b) > 0 && s.distance_spread(a, b) <= kSteadySpreadM;
+    };
+    std::vector<double> nearest(n, 1e9);
+    for (const SubjectShape::Pivot& p : s.pivots) nearest[p.marker] = std::min(nearest[p.marker], p.radius);
+    // Pivots as near as the nearest (clusters that moved as one): the one whose centre is
+    // nearest its cluster, where a joint centre lies.
+    std::vector<double> closest(n, 1e9);
+    for (const SubjectShape::Pivot& p : s.pivots) {
+      if (p.radius <= nearest[p.marker] + kSameRadiusM) closest[p.marker] = std::min(closest[p.marker], p.centre.norm());
+    }
+    std::vector<SubjectShape::Pivot> kept;
+    std::vector<uint8_t> has(n, 0);
+    for (const SubjectShape::Pivot& p : s.pivots) {
+      if (p.radius > nearest[p.marker] + kSameRadiusM || p.centre.norm() > closest[p.marker] || has[p.marker]) continue;
+      bool through = false;
+      for (int b = 0; b < n; ++b) through = through || (steady(p.marker, b) && nearest[b] < p.radius);
+      if (through) continue;
+      has[p.marker] = 1;
+      kept.push_back(p);
+    }
+    s.pivots = std::move(kept);
+  }
+  // Handedness of confusable pairs seen from a pivoted marker.
+  for (int pi = 0; pi < static_cast<int>(s.pivots.size()); ++pi) {
+    const SubjectShape::Pivot& pv = s.pivots[pi];
+    const int p = pv.marker;
+    auto steady_to_p = [&](int x) {
+      return x != p && s.distance_mean(p, x) > 0 && s.distance_spread(p, x) <= kSteadySpreadM;
+    };
+    // A marker with a twin (as far from p) is told from it by the volume it spans with any other
+    // marker steady to p, so that one of the two suffices (the other may be missing).
+    std::vector<uint8_t> has_twin(n, 0);
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) {
+        if (a != b && steady_to_p(a) && steady_to_p(b) &&
+            std::abs(s.distance_mean(p, a) - s.distance_mean(p, b)) <= kTwinDistanceM) {
+          has_twin[a] = 1;
+        }
+      }
+    }
+    for (int a = 0; a < n; ++a) {
+      if (!steady_to_p(a)) continue;
+      for (int b = a + 1; b < n; ++b) {
+        if (!steady_to_p(b) || !(has_twin[a] || has_twin[b])) continue;
+        int pos = 0, neg = 0;
+        double total = 0, least = 1e9;
+        for (int f = 0; f < nf; ++f) {
+          const Frame& fr = frames_[f];
+          if (!pose[pv.cluster][f].valid || !fr.measured[p] || !fr.measured[a] || !fr.measured[b]) continue;
+          const Eigen::Vector3d centre = pose[pv.cluster][f].r * pv.centre + pose[pv.cluster][f].t;
+          Eigen::Matrix3d m3;
+          m3 << fr.position[a] - fr.position[p], fr.position[b] - fr.position[p], centre - fr.position[p];
+          const double det = m3.determinant();
+          (det > 0 ? pos : neg) += 1;
+          total += std::abs(det);
+          least = std::min(least, std::abs(det));
+        }
+        const int k = pos + neg;
+        // Only a sign that held in every frame, never near zero, tells the two apart.
+        if (k < kMinPivotFrames || (pos > 0 && neg > 0) || least < 0.3 * total / k) continue;
+        s.handedness.push_back({pi, a, b, pos > 0 ? 1.0 : -1.0, total / k});
+      }
+    }
+  }
+  return s;
+}
+
+std::string AnyPoseOptions::Validate() const {
+  if (!(noise_floor_m > 0 && noise_floor_m < 0.05)) return "noise_floor_m must be in (0, 0.05)";
+  if (!(gate_sigmas > 0)) return "gate_sigmas must be positive";
+  if (!(max_steady_spread_m > 0)) return "max_steady_spread_m must be positive";
+  if (!(cluster_gate_m > 0)) return "cluster_gate_m must be positive";
+  if (!(max_cluster_rms_m > 0)) return "max_cluster_rms_m must be positive";
+  if (!(rotation_floor_rad > 0)) return "rotation_floor_rad must be positive";
+  if (!(max_cluster_distance_change_m > 0)) return "max_cluster_distance_change_m must be positive";
+  if (!(max_relative_rotation_rad > 0 && max_relative_rotation_rad <= M_PI)) {
+    return "max_relative_rotation_rad must be in (0, pi]";
+  }
+  if (cluster_candidates < 1) return "cluster_candidates must be at least 1";
+  if (combinations < 1) return "combinations must be at least 1";
+  if (!(ambiguity_margin >= 0)) return "ambiguity_margin must not be negative";
+  if (!(handedness_share >= 0 && handedness_share < 1)) return "handedness_share must be in [0, 1)";
+  if (min_matched < 3) return "min_matched must be at least 3";
+  return "";
+}
+
+namespace {
+
+// A cluster's fit to some of the points.
+struct ClusterFit {
+  int cluster = -1;
+  std::vector<int> point;  // (cluster markers) point index or -1
+  int count = 0;
+  double chi2 = 0;         // squared residuals over the noise floor squared
+  double sq_sum = 0;       // squared residuals, m^2
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+};
+
+// A labeling of the markers outside the fitted clusters, or of all.
+struct Labeling {
+  std::vector<int> point_of_marker;
+  int count = 0;
+  double cost = 0;    // squared residuals over their spreads squared, plus the clusters'
+  double sq_sum = 0;  // squared residuals, m^2
+  int terms = 0;      // residuals in sq_sum
+};
+
+class Labeler {
+ public:
+  Labeler(const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape, const AnyPoseOptions& o)
+      : pts_(points), s_(shape), o_(o), np_(static_cast<int>(points.size())), nm_(shape.num_markers) {
+    dist_ = Eigen::MatrixXd::Zero(np_, np_);
+    nb_.resize(np_);
+    for (int i = 0; i < np_; ++i) {
+      for (int j = 0; j < np_; ++j) {
+        if (i == j) continue;
+        dist_(i, j) = (pts_[i] - pts_[j]).norm();
+        nb_[i].push_back({dist_(i, j), j});
+      }
+      std::sort(nb_[i].begin(), nb_[i].end());
+    }
+    cluster_of_.assign(nm_, -1);
+    for (int c = 0; c < static_cast<int>(s_.clusters.size()); ++c) {
+      for (int m : s_.clusters[c].markers) cluster_of_[m] = c;
+    }
+    steady_.resize(nm_);
+    for (int a = 0; a < nm_; ++a) {
+      for (int b = 0; b < nm_; ++b) {
+        // Two clusters' markers are tied by their relative rotation, not by their distances: the
+        // trunk barely bends while learning, so those distances look steady but are not.
+        if (a != b && s_.distance_mean(a, b) > 0 && s_.distance_spread(a, b) <= o_.max_steady_spread_m &&
+            !(cluster_of_[a] >= 0 && cluster_of_[b] >= 0 && cluster_of_[a] != cluster_of_[b])) {
+          steady_[a].push_back(b);
+        }
+      }
+    }
+    pivots_of_.resize(nm_);
+    for (int k = 0; k < static_cast<int>(s_.pivots.size()); ++k) pivots_of_[s_.pivots[k].marker].push_back(k);
+  }
+
+  std::optional<AnyPoseMatch> Run() {
+    const int nc = static_cast<int>(s_.clusters.size());
+    std::vector<std::vector<ClusterFit>> fits(nc);
+    for (int c = 0; c < nc; ++c) fits[c] = FitCluster(c);
+    std::vector<Combination> combos;
+    std::vector<const ClusterFit*> chosen(nc, nullptr);
+    Combine(fits, 0, &chosen, &combos);
+    std::sort(combos.begin(), combos.end(), [](const Combination& a, const Combination& b) {
+      return a.count != b.count ? a.count > b.count : a.penalty < b.penalty;
+    });
+    if (static_cast<int>(combos.size()) > o_.combinations) combos.resize(o_.combinations);
+    std::vector<Labeling> results;
+    for (const Combination& combo : combos) {
+      if (combo.count == 0) continue;
+      results.push_back(LabelRest(combo));
+    }
+    const std::optional<Labeling> best = Resolve(results);
+    if (!best || best->count < o_.min_matched) return std::nullopt;
+    AnyPoseMatch match;
+    match.point_of_marker = best->point_of_marker;
+    match.matched = best->count;
+    match.rms_m = best->terms > 0 ? std::sqrt(best->sq_sum / best->terms) : 0;
+    return match;
+  }
+
+ private:
+  struct Combination {
+    std::vector<const ClusterFit*> fits;  // (clusters) nullptr where not fitted
+    int count = 0;
+    double penalty = 0;
+  };
+  // A distance a marker must have from a known point.
+  struct Constraint {
+    Eigen::Vector3d from;
+    double distance = 0, sigma = 0;
+  };
+
+  double Sigma(int a, int b) const { return std::max(s_.distance_spread(a, b), o_.noise_floor_m); }
+  double Gate(int a, int b) const { return o_.gate_sigmas * Sigma(a, b); }
+
+  // Points j with |dist(i, j) - d| <= gate, from the sorted table.
+  template <typename F>
+  void ForNeighbours(int i, double d, double gate, F&& f) const {
+    auto it = std::lower_bound(nb_[i].begin(), nb_[i].end(), std::make_pair(d - gate, -1));
+    for (; it != nb_[i].end() && it->first <= d + gate; ++it) f(it->second);
+  }
+
+  // Every fit of cluster c: a triangle of its markers matched by side lengths, fitted, then
+  // completed with the points nearest its other markers; best first.
+  std::vector<ClusterFit> FitCluster(int c) const {
+    const SubjectShape::Cluster& cl = s_.clusters[c];
+    const int k = static_cast<int>(cl.markers.size());
+    std::vector<ClusterFit> out;
+    std::vector<std::vector<int>> seen;
+    for (int u = 0; u < k; ++u) {
+      for (int v = u + 1; v < k; ++v) {
+        for (int w = v + 1; w < k; ++w) {
+          const int mu = cl.markers[u], mv = cl.markers[v], mw = cl.markers[w];
+          const double duv = (cl.shape[u] - cl.shape[v]).norm(), duw = (cl.shape[u] - cl.shape[w]).norm();
+          const double dvw = (cl.shape[v] - cl.shape[w]).norm();
+          for (int i = 0; i < np_; ++i) {
+            ForNeighbours(i, duv, Gate(mu, mv), [&](int j) {
+              ForNeighbours(i, duw, Gate(mu, mw), [&](int l) {
+                if (l == j || std::abs(dist_(j, l) - dvw) > Gate(mv, mw)) return;
+                std::vector<int> point(k, -1);
+                point[u] = i;
+                point[v] = j;
+                point[w] = l;
+                std::optional<ClusterFit> fit = Complete(c, point);
+                if (!fit || std::find(seen.begin(), seen.end(), fit->point) != seen.end()) return;
+                seen.push_back(fit->point);
+                out.push_back(std::move(*fit));
+              });
+            });
+          }
+        }
+      }
+    }
+    std::sort(out.begin(), out.end(), [](const ClusterFit& a, const ClusterFit& b) {
+      return a.count != b.count ? a.count > b.count : a.chi2 < b.chi2;
+    });
+    if (static_cast<int>(out.size()) > o_.cluster_candidates) out.resize(o_.cluster_candidates);
+    return out;
+  }
+
+  std::optional<ClusterFit> Complete(int c, std::vector<int> point) const {
+    const SubjectShape::Cluster& cl = s_.clusters[c];
+    const int k = static_cast<int>(cl.markers.size());
+    ClusterFit fit;
+    fit.cluster = c;
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<int> idx;
+      for (int q = 0; q < k; ++q) {
+        if (point[q] >= 0) idx.push_back(q);
+      }
+      Eigen::Matrix3Xd from(3, idx.size()), to(3, idx.size());
+      for (size_t q = 0; q < idx.size(); ++q) {
+        from.col(q) = cl.shape[idx[q]];
+        to.col(q) = pts_[point[idx[q]]];
+      }
+      const Eigen::Matrix4d t = RigidFit(from, to);
+      fit.r = t.topLeftCorner<3, 3>();
+      fit.t = t.topRightCorner<3, 1>();
+      if (pass == 1 || static_cast<int>(idx.size()) == k) break;
+      bool added = false;
+      for (int q = 0; q < k; ++q) {
+        if (point[q] >= 0) continue;
+        const Eigen::Vector3d predicted = fit.r * cl.shape[q] + fit.t;
+        int best = -1;
+        double best_d = o_.cluster_gate_m;
+        for (int i = 0; i < np_; ++i) {
+          const double d = (pts_[i] - predicted).norm();
+          if (d < best_d && std::find(point.begin(), point.end(), i) == point.end()) {
+            best = i;
+            best_d = d;
+          }
+        }
+        if (best >= 0) {
+          point[q] = best;
+          added = true;
+        }
+      }
+      if (!added) break;
+    }
+    for (int q = 0; q < k; ++q) {
+      if (point[q] < 0) continue;
+      const double e = (pts_[point[q]] - (fit.r * cl.shape[q] + fit.t)).norm();
+      if (e > o_.cluster_gate_m) return std::nullopt;
+      fit.sq_sum += e * e;
+      ++fit.count;
+    }
+    if (std::sqrt(fit.sq_sum / fit.count) > o_.max_cluster_rms_m) return std::nullopt;
+    fit.chi2 = fit.sq_sum / (o_.noise_floor_m * o_.noise_floor_m);
+    fit.point = std::move(point);
+    return fit;
+  }
+
+  // Every combination of one fit (or none) per cluster with no point used twice, each fitted
+  // cluster agreeing in rotation with at least one other.
+  void Combine(const std::vector<std::vector<ClusterFit>>& fits, int c, std::vector<const ClusterFit*>* chosen,
+               std::vector<Combination>* out) const {
+    const int nc = static_cast<int>(fits.size());
+    if (c == nc) {
+      Combination combo;
+      combo.fits = *chosen;
+      for (const ClusterFit* f : *chosen) {
+        if (f == nullptr) continue;
+        combo.count += f->count;
+        combo.penalty += f->chi2;
+      }
+      // Every two fitted clusters must agree with what was learned: a left/right-swapped twin
+      // (the coplanar pelvis fits upside down) is turned ~180 deg against the others, and a
+      // chance triangle (the head's three markers) lies far from where the head was.
+      for (int a = 0; a < nc; ++a) {
+        if ((*chosen)[a] == nullptr) continue;
+        for (int b = a + 1; b < nc; ++b) {
+          if ((*chosen)[b] == nullptr || s_.relative_rotation_rms(a, b) < 0) continue;
+          const Eigen::Matrix3d rel = (*chosen)[a]->r.transpose() * (*chosen)[b]->r;
+          const double dev = RotationAngle(s_.relative_rotation[a * nc + b].transpose() * rel);
+          if (dev > o_.max_relative_rotation_rad) return;
+          const double apart = ((*chosen)[a]->t - (*chosen)[b]->t).norm();
+          if (std::abs(apart - s_.centroid_distance(a, b)) > o_.max_cluster_distance_change_m) return;
+          combo.penalty += std::pow(dev / (s_.relative_rotation_rms(a, b) + o_.rotation_floor_rad), 2);
+        }
+      }
+      out->push_back(std::move(combo));
+      return;
+    }
+    (*chosen)[c] = nullptr;
+    Combine(fits, c + 1, chosen, out);
+    for (const ClusterFit& f : fits[c]) {
+      bool clash = false;
+      for (int a = 0; a < c && !clash; ++a) {
+        if ((*chosen)[a] == nullptr) continue;
+        for (int p : f.point) {
+          if (p >= 0 && std::find((*chosen)[a]->point.begin(), (*chosen)[a]->point.end(), p) !=
+                            (*chosen)[a]->point.end()) {
+            clash = true;
+          }
+        }
+      }
+      if (clash) continue;
+      (*chosen)[c] = &f;
+      Combine(fits, c + 1, chosen, out);
+    }
+    (*chosen)[c] = nullptr;
+  }
+
+  // The markers outside the combination's clusters, chain by chain.
+  Labeling LabelRest(const Combination& combo) {
+    const int nc = static_cast<int>(s_.clusters.size());
+    Labeling base;
+    base.point_of_marker.assign(nm_, -1);
+    for (int c = 0; c < nc; ++c) {
+      const ClusterFit* f = combo.fits[c];
+      if (f == nullptr) continue;
+      for (size_t q = 0; q < f->point.size(); ++q) {
+        if (f->point[q] >= 0) base.point_of_marker[s_.clusters[c].markers[q]] = f->point[q];
+      }
+      base.sq_sum += f->sq_sum;
+      base.terms += f->count;
+    }
+    base.count = combo.count;
+    base.cost = combo.penalty;
+    fits_ = combo.fits;
+    fixed_ = base.point_of_marker;
+    // Chains: the unlabeled markers joined by steady pairs.
+    std::vector<int> chain_of(nm_, -1);
+    std::vector<std::vector<int>> chains;
+    for (int m = 0; m < nm_; ++m) {
+      if (fixed_[m] >= 0 || chain_of[m] >= 0) continue;
+      std::vector<int> members{m};
+      chain_of[m] = static_cast<int>(chains.size());
+      for (size_t q = 0; q < members.size(); ++q) {
+        for (int b : steady_[members[q]]) {
+          if (fixed_[b] < 0 && chain_of[b] < 0) {
+            chain_of[b] = chain_of[m];
+            members.push_back(b);
+          }
+        }
+      }
+      // Search order: the markers held by what is labeled first, then along the chain.
+      std::stable_sort(members.begin(), members.end(),
+                       [&](int a, int b) { return AnchorCount(a) > AnchorCount(b); });
+      chains.push_back(OrderAlongChain(members));
+    }
+    // Each chain searched on its own with every point free; then one labeling per chain with
+    // no point used twice (so that a chain cannot take another's points unnoticed).
+    std::vector<std::vector<Labeling>> leaves;
+    for (const std::vector<int>& chain : chains) {
+      if (std::none_of(chain.begin(), chain.end(), [&](int m) { return AnchorCount(m) > 0; })) continue;
+      leaves.push_back(SearchChain(chain));
+
+    }
+    std::vector<Labeling> joint;
+    JoinChains(leaves, 0, base, &joint);
+    std::optional<Labeling> best = Resolve(joint);
+    return best ? *best : base;
+  }
+
+  int AnchorCount(int m) const {
+    int k = 0;
+    for (int pv : pivots_of_[m]) k += fits_[s_.pivots[pv].cluster] != nullptr;
+    for (int b : steady_[m]) k += fixed_[b] >= 0;
+    return k;
+  }
+
+  std::vector<int> OrderAlongChain(const std::vector<int>& members) const {
+    std::vector<int> order;
+    std::vector<uint8_t> done(nm_, 0);
+    for (int start : members) {
+      if (done[start]) continue;
+      std::vector<int> queue{start};
+      done[start] = 1;
+      for (size_t q = 0; q < queue.size(); ++q) {
+        order.push_back(queue[q]);
+        for (int b : steady_[queue[q]]) {
+          if (!done[b] && std::find(members.begin(), members.end(), b) != members.end()) {
+            done[b] = 1;
+            queue.push_back(b);
+          }
+        }
+      }
+    }
+    return order;
+  }
+
+  Eigen::Vector3d PivotCentre(int pv) const {
+    const SubjectShape::Pivot& p = s_.pivots[pv];
+    const ClusterFit* f = fits_[p.cluster];
+    return f->r * p.centre + f->t;
+  }
+
+  double PivotSigma(int pv) const { return std::max(s_.pivots[pv].rms, o_.noise_floor_m); }
+
+  // The distances marker m must keep, given `assigned` (marker -> point).
+  std::vector<Constraint> ConstraintsOf(int m, const std::vector<int>& assigned) const {
+    std::vector<Constraint> out;
+    for (int pv : pivots_of_[m]) {
+      if (fits_[s_.pivots[pv].cluster] != nullptr) out.push_back({PivotCentre(pv), s_.pivots[pv].radius, PivotSigma(pv)});
+    }
+    for (int b : steady_[m]) {
+      if (assigned[b] >= 0) out.push_back({pts_[assigned[b]], s_.distance_mean(m, b), Sigma(m, b)});
+    }
+    return out;
+  }
+
+  // False where a handedness learned for m's pair says the assignment is mirrored.
+  bool HandednessHolds(int m, const std::vector<int>& assigned) const {
+    for (const SubjectShape::Handedness& h : s_.handedness) {
+      if (h.a != m && h.b != m) continue;
+      const SubjectShape::Pivot& pv = s_.pivots[h.pivot];
+      if (fits_[pv.cluster] == nullptr || assigned[h.a] < 0 || assigned[h.b] < 0 || assigned[pv.marker] < 0) continue;
+      const Eigen::Vector3d p = pts_[assigned[pv.marker]];
+      Eigen::Matrix3d m3;
+      m3 << pts_[assigned[h.a]] - p, pts_[assigned[h.b]] - p, PivotCentre(h.pivot) - p;
+      const double det = m3.determinant();
+      if (std::abs(det) >= o_.handedness_share * h.typical && det * h.sign < 0) return false;
+    }
+    return true;
+  }
+
+
+
+  // Depth-first over the chain's markers (each: a point that keeps every distance, or none);
+  // the best few labelings after dropping weakly held markers.
+  std::vector<Labeling> SearchChain(const std::vector<int>& chain) {
+    std::vector<int> assigned = fixed_;
+    std::vector<uint8_t> used(np_, 0);
+    for (int p : fixed_) {
+      if (p >= 0) used[p] = 1;
+    }
+    std::vector<Labeling> leaves;
+    int nodes = 0;
+    std::function<void(size_t)> dfs = [&](size_t q) {
+      if (++nodes > kMaxSearchNodes) return;
+      if (q == chain.size()) {
+        leaves.push_back(Evaluate(chain, assigned));
+        return;
+      }
+      const int m = chain[q];
+      const std::vector<Constraint> cons = ConstraintsOf(m, assigned);
+      if (!cons.empty()) {
+        std::vector<std::pair<double, int>> cands;
+        // Candidates from the first distance's shell in the sorted table when it is a point's.
+        for (int i = 0; i < np_; ++i) {
+          if (used[i]) continue;
+          double cost = 0;
+          bool ok = true;
+          for (const Constraint& c : cons) {
+            const double e = ((pts_[i] - c.from).norm() - c.distance) / c.sigma;
+            if (std::abs(e) > o_.gate_sigmas) {
+              ok = false;
+              break;
+            }
+            cost += e * e;
+          }
+          if (ok) cands.push_back({cost, i});
+        }
+        std::sort(cands.begin(), cands.end());
+        for (const auto& [cost, i] : cands) {
+          assigned[m] = i;
+          if (HandednessHolds(m, assigned)) {
+            used[i] = 1;
+            dfs(q + 1);
+            used[i] = 0;
+          }
+          assigned[m] = -1;
+        }
+      }
+      dfs(q + 1);
+    };
+    dfs(0);
+    std::sort(leaves.begin(), leaves.end(), [](const Labeling& a, const Labeling& b) {
+      return a.count != b.count ? a.count > b.count : a.cost < b.cost;
+    });
+    std::vector<Labeling> kept;
+    for (Labeling& l : leaves) {
+      if (static_cast<int>(kept.size()) >= kLeavesPerChain) break;
+      if (std::none_of(kept.begin(), kept.end(),
+                       [&](const Labeling& k) { return k.point_of_marker == l.point_of_marker; })) {
+        kept.push_back(std::move(l));
+      }
+    }
+    Labeling none;
+    none.point_of_marker.assign(nm_, -1);
+    kept.push_back(none);
+    return kept;
+  }
+
+  // The chain's labeling with markers held by fewer than kMinSupport distances dropped (in
+  // turn, as dropping one weakens others); cost and residuals of what is left.
+  Labeling Evaluate(const std::vector<int>& chain, std::vector<int> assigned) const {
+    auto support = [&](int m) {
+      int k = 0;
+      for (int pv : pivots_of_[m]) k += fits_[s_.pivots[pv].cluster] != nullptr;
+      for (int b : steady_[m]) k += assigned[b] >= 0;
+      return k;
+    };
+    // A marker held by one distance is a point on a shell, which a ghost (or another marker,
+    // when the right one is missing) falls into too easily; it keeps its point only as a short
+    // leaf (the toe on the ankle: a small shell) on a marker held by two or more. Dropped in
+    // turn, as dropping one weakens others.
+    auto held = [&](int m) {
+      const int k = support(m);
+      if (k >= kMinSupport) return true;
+      if (k != 1) return false;
+      for (int b : steady_[m]) {
+        if (assigned[b] >= 0 && s_.distance_mean(m, b) <= kMaxLeafDistanceM &&
+            (fixed_[b] >= 0 || support(b) >= kMinSupport)) {
+          return true;
+        }
+      }
+      return false;
+    };
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int m : chain) {
+        if (assigned[m] >= 0 && !held(m)) {
+          assigned[m] = -1;
+          changed = true;
+        }
+      }
+    }
+    Labeling l;
+    l.point_of_marker.assign(nm_, -1);
+    for (int m : chain) {
+      if (assigned[m] < 0) continue;
+      l.point_of_marker[m] = assigned[m];
+      ++l.count;
+      for (int pv : pivots_of_[m]) {
+        if (fits_[s_.pivots[pv].cluster] == nullptr) continue;
+        const double e = (pts_[assigned[m]] - PivotCentre(pv)).norm() - s_.pivots[pv].radius;
+        l.cost += std::pow(e / PivotSigma(pv), 2);
+        l.sq_sum += e * e;
+        ++l.terms;
+      }
+      for (int b : steady_[m]) {
+        // Pairs inside the chain counted once; pairs to the clusters' markers every time.
+        if (assigned[b] < 0 || (fixed_[b] < 0 && b < m)) continue;
+        const double e = (pts_[assigned[m]] - pts_[assigned[b]]).norm() - s_.distance_mean(m, b);
+        l.cost += std::pow(e / Sigma(m, b), 2);
+        l.sq_sum += e * e;
+        ++l.terms;
+      }
+    }
+    return l;
+  }
+
+  // One labeling per chain, no point used twice.
+  void JoinChains(const std::vector<std::vector<Labeling>>& leaves, size_t c, const Labeling& acc,
+                  std::vector<Labeling>* out) const {
+    if (out->size() > 4096) return;
+    if (c == leaves.size()) {
+      out->push_back(acc);
+      return;
+    }
+    for (const Labeling& l : leaves[c]) {
+      bool clash = false;
+      for (int m = 0; m < nm_ && !clash; ++m) {
+        if (l.point_of_marker[m] < 0) continue;
+        clash = std::find(acc.point_of_marker.begin(), acc.point_of_marker.end(), l.point_of_marker[m]) !=
+                acc.point_of_marker.end();
+      }
+      if (clash) continue;
+      Labeling next = acc;
+      for (int m = 0; m < nm_; ++m) {
+        if (l.point_of_marker[m] >= 0) next.point_of_marker[m] = l.point_of_marker[m];
+      }
+      next.count += l.count;
+      next.cost += l.cost;
+      next.sq_sum += l.sq_sum;
+      next.terms += l.terms;
+      JoinChains(leaves, c + 1, next, out);
+    }
+  }
+
+  // The labeling with the most markers (then the least cost), less the markers that another
+  // as full and nearly as good gives other points.
+  std::optional<Labeling> Resolve(const std::vector<Labeling>& all) const {
+    if (all.empty()) return std::nullopt;
+    const Labeling* best = &all[0];
+    for (const Labeling& l : all) {
+      if (l.count > best->count || (l.count == best->count && l.cost < best->cost)) best = &l;
+    }
+    Labeling out = *best;
+    for (const Labeling& l : all) {
+      if (&l == best || l.count < best->count || l.cost > best->cost + o_.ambiguity_margin) continue;
+      for (int m = 0; m < nm_; ++m) {
+        if (out.point_of_marker[m] >= 0 && l.point_of_marker[m] != out.point_of_marker[m]) {
+          out.point_of_marker[m] = -1;
+          --out.count;
+        }
+      }
+    }
+    return out;
+  }
+
+  const std::vector<Eigen::Vector3d>& pts_;
+  const SubjectShape& s_;
+  const AnyPoseOptions& o_;
+  const int np_, nm_;
+  Eigen::MatrixXd dist_;                                 // (points x points)
+  std::vector<std::vector<std::pair<double, int>>> nb_;  // per point: (distance, point), sorted
+  std::vector<int> cluster_of_;                          // per marker: its cluster or -1
+  std::vector<std::vector<int>> steady_;                 // per marker: its steady partners
+  std::vector<std::vector<int>> pivots_of_;              // per marker: its pivots
+  // The combination being labeled.
+  std::vector<const ClusterFit*> fits_;
+  std::vector<int> fixed_;  // marker -> point from the clusters
+};
+
+}  // namespace
+
+std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
+                                         const AnyPoseOptions& options) {
+  const std::string problem = options.Validate();
+  if (!problem.empty()) throw InputError("any-pose labeler: " + problem);
+  if (shape.num_markers == 0 || static_cast<int>(points.size()) < options.min_matched) return std::nullopt;
+  return Labeler(points, shape, options).Run();
+}
+
+namespace {
+
+// Depth-first search of LabelBySteadyDistances: marker by marker, unlabeled or given a point
+// every steady distance to what is labeled so far allows.
+class SteadySearch {
+ public:
+  SteadySearch(const std::vector<std::optional<Eigen::Vector3d>>& known, const std::vector<Eigen::Vector3d>& points,
+               const SubjectShape& shape, const AnyPoseOptions& options)
+      : known_(known), points_(points), shape_(shape), options_(options) {
+    const int n = static_cast<int>(known.size());
+    for (int m = 0; m < n; ++m) {
+      if (known[m]) continue;
+      // Candidates: points every steady distance to a labeled marker allows.
+      std::vector<int> candidates;
+      bool has_steady = false;
+      for (int k = 0; k < n; ++k) has_steady = has_steady || (k != m && Steady(m, k));
+      if (!has_steady) continue;
+      for (int p = 0; p < static_cast<int>(points.size()); ++p) {
+        bool ok = true;
+        for (int k = 0; k < n && ok; ++k) {
+          if (k != m && known[k] && Steady(m, k)) ok = Holds(m, k, (points[p] - *known[k]).norm());
+        }
+        if (ok) candidates.push_back(p);
+      }
+      if (candidates.empty()) continue;
+      lost_.push_back(m);
+      candidates_.push_back(std::move(candidates));
+    }
+    choice_.assign(lost_.size(), -1);
+    point_taken_.assign(points.size(), false);
+    best_.assign(n, -1);
+    ambiguous_.assign(n, false);
+  }
+
+  std::vector<int> Run() {
+    if (!lost_.empty()) Search(0, 0);
+    if (aborted_) return std::vector<int>(known_.size(), -1);
+    std::vector<int> out = best_;
+    for (size_t m = 0; m < out.size(); ++m) {
+      if (ambiguous_[m]) out[m] = -1;
+    }
+    return out;
+  }
+
+ private:
+  static constexpr int kMaxNodes = 20000;  // a search this large is a crowd of ghosts: give up (~5 ms)
+
+  bool Steady(int a, int b) const {
+    return shape_.distance_mean(a, b) >= 0 && shape_.distance_spread(a, b) <= options_.max_steady_spread_m;
+  }
+  bool Holds(int a, int b, double d) const {
+    const double spread = std::hypot(shape_.distance_spread(a, b), options_.noise_floor_m);
+    return std::abs(d - shape_.distance_mean(a, b)) <= options_.gate_sigmas * spread;
+  }
+
+  // The labeling so far, of the markers given a point that a steady distance holds (to a
+  // labeled marker or to one given a point here); `count` gets how many.
+  std::vector<int> Supported(int* count) const {
+    std::vector<int> labels(known_.size(), -1);
+    *count = 0;
+    for (size_t i = 0; i < lost_.size(); ++i) {
+      if (choice_[i] < 0) continue;
+      bool held = false;
+      for (size_t k = 0; k < known_.size() && !held; ++k) held = known_[k] && Steady(lost_[i], static_cast<int>(k));
+      for (size_t j = 0; j < lost_.size() && !held; ++j) held = j != i && choice_[j] >= 0 && Steady(lost_[i], lost_[j]);
+      if (!held) continue;
+      labels[lost_[i]] = choice_[i];
+      ++*count;
+    }
+    return labels;
+  }
+
+  void Search(size_t i, int assigned) {
+    if (aborted_ || ++nodes_ > kMaxNodes) {
+      aborted_ = true;
+      return;
+    }
+    if (assigned + static_cast<int>(lost_.size() - i) < best_count_) return;
+    if (i == lost_.size()) {
+      int count = 0;
+      const std::vector<int> labels = Supported(&count);
+      if (count == 0 || count < best_count_) return;
+      if (count > best_count_) {
+        best_count_ = count;
+        best_ = labels;
+        std::fill(ambiguous_.begin(), ambiguous_.end(), false);
+        return;
+      }
+      for (size_t m = 0; m < labels.size(); ++m) ambiguous_[m] = ambiguous_[m] || labels[m] != best_[m];
+      return;
+    }
+    const int m = lost_[i];
+    for (int p : candidates_[i]) {
+      if (point_taken_[p]) continue;
+      bool ok = true;
+      for (size_t j = 0; j < i && ok; ++j) {
+        if (choice_[j] >= 0 && Steady(m, lost_[j])) ok = Holds(m, lost_[j], (points_[p] - points_[choice_[j]]).norm());
+      }
+      if (!ok) continue;
+      choice_[i] = p;
+      point_taken_[p] = true;
+      Search(i + 1, assigned + 1);
+      point_taken_[p] = false;
+      choice_[i] = -1;
+    }
+    Search(i + 1, assigned);
+  }
+
+  const std::vector<std::optional<Eigen::Vector3d>>& known_;
+  const std::vector<Eigen::Vector3d>& points_;
+  const SubjectShape& shape_;
+  const AnyPoseOptions& options_;
+  std::vector<int> lost_;                      // markers sought
+  std::vector<std::vector<int>> candidates_;   // (lost_) points each may take
+  std::vector<int> choice_;                    // (lost_) point or -1
+  std::vector<bool> point_taken_;
+  std::vector<int> best_;                      // (markers) best labeling found
+  std::vector<bool> ambiguous_;                // (markers) another as large labeling differs
+  int best_count_ = 0;
+  int nodes_ = 0;
+  bool aborted_ = false;
+};
+
+}  // namespace
+
+std::vector<int> LabelBySteadyDistances(const std::vector<std::optional<Eigen::Vector3d>>& known,
+                                        const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
+                                        const AnyPoseOptions& options) {
+  if (static_cast<int>(known.size()) != shape.num_markers) {
+    throw InputError("LabelBySteadyDistances: " + std::to_string(known.size()) + " markers for a shape of " +
+                     std::to_string(shape.num_markers));
+  }
+  const std::string problem = options.Validate();
+  if (!problem.empty()) throw InputError("any-pose labeling: " + problem);
+  return SteadySearch(known, points, shape, options).Run();
+}
+
+}  // namespace mocap::recon
