@@ -5,7 +5,8 @@ packages=(build-essential cmake ninja-build pkg-config git
   libmujoco-dev libegl-dev libegl-mesa0 libgl-dev libosmesa6-dev mesa-utils-bin
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libpng-dev
   libceres-dev libopencv-dev
-  libgtest-dev libgmock-dev libbenchmark-dev)
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libtinygltf-dev python3 clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -15,4 +16,17 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# Node.js and npm run the Khronos glTF validator (tools/gltf-validator); a machine that already
+# has them (another distribution of Node.js) keeps its own.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "mocap: installing nodejs npm"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+root="$(cd "$(dirname "$0")/.." && pwd)"
+if [[ ! -d "$root/tools/gltf-validator/node_modules/gltf-validator" ]]; then
+  echo "mocap: installing the glTF validator (npm)"
+  npm ci --prefix "$root/tools/gltf-validator" --no-audit --no-fund
 fi

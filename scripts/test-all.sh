@@ -16,3 +16,6 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEB
 cmake --build build-asan -j"$jobs"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest -j"$jobs" -L unit --output-on-failure --timeout 900)
+
+# libFuzzer on the marker file readers (clang, ASan + UBSan), each from its checked-in corpus.
+scripts/fuzz-readers.sh 15

@@ -1,0 +1,71 @@
+#pragma once
+// C3D marker files, after the C3D File Format User Guide (c3d.org): the biomechanics
+// community's binary exchange format, read by Vicon Nexus, Visual3D, OpenSim, ezc3d, BTK...
+//
+// What the writer makes (Intel byte order by default, processor type 84):
+//   block 1      header: parameter block 2, 0x50; point count; no analog; first and last frame;
+//                max interpolation gap 0; SCALE negative (float storage); data start block;
+//                frame rate; 0x3039 in word 150 (four-character event labels), no events, no
+//                label/range section (word 148 is 0).
+//   blocks 2..   parameters: POINT (USED, SCALE, RATE, DATA_START, FRAMES, LABELS[2,3...],
+//                DESCRIPTIONS[2,3...], UNITS "mm"), ANALOG (USED 0, RATE 0), TRIAL
+//                (ACTUAL_START_FIELD, ACTUAL_END_FIELD: 32-bit frame numbers as two words),
+//                MANUFACTURER (COMPANY "mocap", SOFTWARE).
+//   then         per frame, per marker, X Y Z in mm (world frame, Z up) and the fourth word.
+//
+// Frame numbers: C3D counts frames from 1, the rig's frame ids from 0, so C3D frame number =
+// frame id + 1 (a recording with first_frame 0 is C3D frames 1..n). More than 65535 frames: the
+// header's 16-bit range says 1..65535 and POINT:FRAMES is a float (the guide's advice), the
+// TRIAL fields hold the true range.
+//
+// The fourth word of a point (a float holding a 16-bit integer): negative (-1) is a missing
+// marker (gap); otherwise the high byte is the mask of the cameras that saw it (bit c =
+// camera c, cameras 0..6 only: bit 7 would make the word negative) and the low byte its residual
+// in steps of |POINT:SCALE| mm. A filled marker is 0: residual 0 and no cameras, as Vicon marks
+// an interpolated point; a measured one has a residual of at least one step (a zero byte would
+// mean "not measured").
+//
+// The residual step: the guide asks |POINT:SCALE| = largest |coordinate| / 32000 (so that the
+// file can be converted to integer storage), which for a studio a few metres across is
+// 0.03-0.1 mm. The writer takes that, kept within [0.01, 0.1] mm: a sub-millimetre residual
+// (the tracker's are 0.1-1 mm) keeps two significant digits and residuals up to 2.5-25 mm fit
+// the byte (larger ones are stored as 255 steps). Camera indices above 6 are not stored.
+//
+// The reader takes any C3D with 3D points: Intel, DEC or MIPS byte order, float or 16-bit
+// integer storage, analog samples (skipped), units mm, cm or m, the parameter section walked by
+// its own record pointers, frame counts from POINT:FRAMES, POINT:LONG_FRAMES or the TRIAL
+// fields. Anything truncated or inconsistent is an InputError naming the file and the byte
+// offset; it never reads outside the file and sizes nothing from a count the file's length
+// does not back.
+
+#include <string>
+#include <string_view>
+
+#include "io/marker_recording.h"
+
+namespace mocap::io {
+
+// Byte order and float format of a C3D file (parameter header byte 4 = 83 + this).
+enum class C3dProcessor : int { kIntel = 1, kDec = 2, kMips = 3 };
+
+struct C3dWriteOptions {
+  // |POINT:SCALE| in mm: the residual step (and the integer storage's unit). 0: chosen from the
+  // data as above.
+  double scale_mm = 0;
+  bool integer_storage = false;  // 16-bit integers (X Y Z in scale steps) instead of floats
+  C3dProcessor processor = C3dProcessor::kIntel;  // the others for old tools (and tests)
+};
+
+// The file's bytes. InputError when the recording cannot be stored (inconsistent, a label that
+// is not printable ASCII or longer than 127 characters, more than 65535 markers, coordinates
+// beyond the integer range...).
+std::string EncodeC3d(const MarkerRecording& recording, const C3dWriteOptions& options = {});
+// Writes them to path (RuntimeFailure naming the path if it cannot).
+void WriteC3d(const MarkerRecording& recording, const std::string& path, const C3dWriteOptions& options = {});
+
+// Reads a C3D file's 3D points (labels trimmed of padding, positions in metres).
+MarkerRecording ReadC3d(const std::string& path);
+// The same from the file's bytes; `name` stands for the file in messages.
+MarkerRecording ParseC3d(std::string_view bytes, const std::string& name);
+
+}  // namespace mocap::io

@@ -1,0 +1,223 @@
+#include "io/trc.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <unordered_set>
+
+#include "core/error.h"
+#include "io/marker_recording_text.h"
+
+namespace mocap::io {
+namespace {
+
+using internal::ParseDouble;
+using internal::ParseInt64;
+using internal::Quote;
+using internal::Trim;
+using internal::Where;
+
+constexpr const char* kHeaderNames[] = {"DataRate", "CameraRate", "NumFrames", "NumMarkers",
+                                        "Units", "OrigDataRate", "OrigDataStartFrame", "OrigNumFrames"};
+
+// World (Z up) to the file's axes and back.
+Eigen::Vector3d ToFile(const Eigen::Vector3d& p, TrcAxes axes) {
+  return axes == TrcAxes::kYUp ? Eigen::Vector3d(p.x(), p.z(), -p.y()) : p;
+}
+Eigen::Vector3d FromFile(const Eigen::Vector3d& p, TrcAxes axes) {
+  return axes == TrcAxes::kYUp ? Eigen::Vector3d(p.x(), -p.z(), p.y()) : p;
+}
+
+std::string Number(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+std::string Fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+bool IsNan(std::string_view field) { return field == "NaN" || field == "nan" || field == "NAN" || field == "-nan"; }
+
+// The header's values by name (line 2 names, line 3 values).
+std::map<std::string, std::string> HeaderValues(std::string_view names_line, std::string_view values_line) {
+  const std::vector<std::string_view> names = internal::Split(names_line, '\t'), values = internal::Split(values_line, '\t');
+  std::map<std::string, std::string> out;
+  for (size_t k = 0; k < names.size() && k < values.size(); ++k) {
+    if (!Trim(names[k]).empty()) out[std::string(Trim(names[k]))] = std::string(Trim(values[k]));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string FormatTrc(const MarkerRecording& rec, const std::string& file_name, const TrcOptions& options) {
+  if (const std::string problem = rec.Validate(); !problem.empty()) {
+    throw InputError("TRC: cannot write an inconsistent recording: " + problem);
+  }
+  for (const std::string& label : rec.labels) {
+    if (label.find_first_of("\t\r\n") != std::string::npos || Trim(label) != label) {
+      throw InputError("TRC: marker label " + Quote(label) + " cannot be a TRC field (tab, newline, or edge spaces)");
+    }
+  }
+  if (options.decimals < 0 || options.decimals > 12) throw InputError("TRC: decimals must be 0..12");
+  const std::string rate = Number("%.10g", rec.rate_hz), frames = std::to_string(rec.frames.size());
+  std::string out = "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
+  for (size_t k = 0; k < std::size(kHeaderNames); ++k) out += std::string(k ? "\t" : "") + kHeaderNames[k];
+  out += "\n" + rate + "\t" + rate + "\t" + frames + "\t" + std::to_string(rec.labels.size()) + "\tmm\t" + rate + "\t" +
+         std::to_string(rec.first_frame + 1) + "\t" + frames + "\n";
+  out += "Frame#\tTime";
+  for (const std::string& label : rec.labels) out += "\t" + label + "\t\t";
+  out += "\n\t";
+  for (size_t m = 1; m <= rec.labels.size(); ++m) {
+    const std::string k = std::to_string(m);
+    out += "\tX" + k + "\tY" + k + "\tZ" + k;
+  }
+  out += "\n\n";
+  for (size_t f = 0; f < rec.frames.size(); ++f) {
+    const int64_t id = rec.FrameId(f);
+    out += std::to_string(id + 1) + "\t" + Number("%.6f", static_cast<double>(id) / rec.rate_hz);
+    for (const MarkerSample& s : rec.frames[f].markers) {
+      if (s.state == MarkerSampleState::kMissing) {
+        out += "\t\t\t";
+        continue;
+      }
+      const Eigen::Vector3d p = ToFile(s.position_m, options.axes);
+      for (int a = 0; a < 3; ++a) out += "\t" + Fixed(1000 * p[a], options.decimals);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+void WriteTrc(const MarkerRecording& recording, const std::string& path, const TrcOptions& options) {
+  std::string text;
+  try {
+    text = FormatTrc(recording, std::filesystem::path(path).filename().string(), options);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+  internal::WriteWholeFile(path, text);
+}
+
+MarkerRecording ReadTrc(const std::string& path, const TrcOptions& options) {
+  return ParseTrc(internal::ReadWholeFile(path), path, options);
+}
+
+MarkerRecording ParseTrc(std::string_view text, const std::string& name, const TrcOptions& options) {
+  internal::LineReader lines(text);
+  std::string_view line;
+  auto next = [&](const char* what) {
+    if (!lines.Next(&line)) throw InputError(Where(name, lines.line_number() + 1) + "the file ends before " + what);
+  };
+  next("the PathFileType line");
+  if (Trim(internal::Split(line, '\t')[0]) != "PathFileType") {
+    throw InputError(Where(name, 1) + "not a TRC file (expected 'PathFileType' first)");
+  }
+  next("the header names");
+  const std::string_view names_line = line;
+  next("the header values");
+  const int values_line = lines.line_number();
+  const std::map<std::string, std::string> header = HeaderValues(names_line, line);
+  auto value = [&](const char* key) -> const std::string& {
+    const auto it = header.find(key);
+    if (it == header.end() || it->second.empty()) throw InputError(Where(name, values_line) + "no " + key + " in the header");
+    return it->second;
+  };
+  MarkerRecording rec;
+  if (!ParseDouble(value("DataRate"), &rec.rate_hz) || rec.rate_hz <= 0) {
+    throw InputError(Where(name, values_line) + "DataRate: expected a positive number, got " + Quote(value("DataRate")));
+  }
+  int64_t num_frames = 0, num_markers = 0;
+  if (!ParseInt64(value("NumFrames"), &num_frames) || num_frames < 0) {
+    throw InputError(Where(name, values_line) + "NumFrames: expected a count, got " + Quote(value("NumFrames")));
+  }
+  if (!ParseInt64(value("NumMarkers"), &num_markers) || num_markers < 0) {
+    throw InputError(Where(name, values_line) + "NumMarkers: expected a count, got " + Quote(value("NumMarkers")));
+  }
+  const std::string& units = value("Units");
+  double unit_m = 0.001;
+  if (units == "m") {
+    unit_m = 1;
+  } else if (units == "cm") {
+    unit_m = 0.01;
+  } else if (units != "mm") {
+    throw InputError(Where(name, values_line) + "Units: expected mm, cm or m, got " + Quote(units));
+  }
+
+  next("the marker labels");
+  const int labels_line = lines.line_number();
+  const std::vector<std::string_view> label_fields = internal::Split(line, '\t');
+  if (Trim(label_fields[0]) != "Frame#") throw InputError(Where(name, labels_line) + "expected 'Frame#' first");
+  std::unordered_set<std::string> seen;
+  for (size_t k = 2; k < label_fields.size(); ++k) {
+    const std::string label(Trim(label_fields[k]));
+    if (label.empty()) continue;
+    if (!seen.insert(label).second) throw InputError(Where(name, labels_line) + "marker '" + label + "' appears twice");
+    rec.labels.push_back(label);
+  }
+  if (static_cast<int64_t>(rec.labels.size()) != num_markers) {
+    throw InputError(Where(name, labels_line) + std::to_string(rec.labels.size()) + " marker labels, NumMarkers says " +
+                     std::to_string(num_markers));
+  }
+  next("the X1 Y1 Z1 line");
+
+  const size_t columns = 2 + 3 * rec.labels.size();
+  while (lines.Next(&line)) {
+    if (Trim(line).empty()) continue;
+    const std::string where = Where(name, lines.line_number());
+    if (static_cast<int64_t>(rec.frames.size()) == num_frames) {
+      throw InputError(where + "more rows than NumFrames (" + std::to_string(num_frames) + ")");
+    }
+    const std::vector<std::string_view> f = internal::Split(line, '\t');
+    if (f.size() < columns) {
+      throw InputError(where + "expected " + std::to_string(columns) + " columns (Frame#, Time, X Y Z per marker), got " +
+                       std::to_string(f.size()));
+    }
+    for (size_t k = columns; k < f.size(); ++k) {
+      if (!Trim(f[k]).empty()) throw InputError(where + "more than " + std::to_string(columns) + " columns");
+    }
+    int64_t frame_number = 0;
+    if (!ParseInt64(Trim(f[0]), &frame_number) || frame_number <= INT64_MIN + 1 || frame_number == INT64_MAX) {
+      throw InputError(where + "Frame#: not an integer: " + Quote(f[0]));
+    }
+    if (rec.frames.empty()) {
+      rec.first_frame = frame_number - 1;
+    } else if (frame_number - 1 != rec.FrameId(rec.frames.size())) {
+      throw InputError(where + "Frame# " + std::to_string(frame_number) + " follows " +
+                       std::to_string(rec.FrameId(rec.frames.size() - 1) + 1) + " (frames are consecutive)");
+    }
+    double time = 0;
+    if (!ParseDouble(Trim(f[1]), &time)) throw InputError(where + "Time: not a number: " + Quote(f[1]));
+    MarkerRecordingFrame frame;
+    frame.markers.resize(rec.labels.size());
+    for (size_t m = 0; m < rec.labels.size(); ++m) {
+      Eigen::Vector3d p;
+      int gaps = 0;
+      for (int a = 0; a < 3; ++a) {
+        const std::string_view cell = Trim(f[2 + 3 * m + a]);
+        if (cell.empty() || IsNan(cell)) {
+          ++gaps;
+        } else if (!ParseDouble(cell, &p[a])) {
+          throw InputError(where + "marker '" + rec.labels[m] + "': not a number: " + Quote(cell));
+        }
+      }
+      if (gaps == 3) continue;  // missing
+      if (gaps > 0) throw InputError(where + "marker '" + rec.labels[m] + "': some coordinates empty, others not");
+      MarkerSample& s = frame.markers[m];
+      s.state = MarkerSampleState::kMeasured;
+      s.position_m = FromFile(p * unit_m, options.axes);
+    }
+    rec.frames.push_back(std::move(frame));
+  }
+  if (static_cast<int64_t>(rec.frames.size()) != num_frames) {
+    throw InputError(Where(name, lines.line_number()) + "the file ends after " + std::to_string(rec.frames.size()) +
+                     " rows, NumFrames says " + std::to_string(num_frames) + ": truncated?");
+  }
+  return rec;
+}
+
+}  // namespace mocap::io
