@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -29,8 +30,15 @@
 #include "capture/frame_file.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
+#include "apps/export_command.h"
+#include "apps/run_pictures.h"
+#include "figure_io/bvh_writer.h"
+#include "figure_io/gltf_writer.h"
+#include "io/c3d.h"
 #include "io/calibration_file.h"
 #include "io/detections_file.h"
+#include "io/markers_csv.h"
+#include "io/trc.h"
 #include "recon/calibration.h"
 #include "scenarios/pipeline.h"
 #include "scenarios/scenario.h"
@@ -181,22 +189,48 @@ void WriteMetrics(const nlohmann::json& metrics, const std::string& out) {
   std::filesystem::rename(tmp, out + "/metrics.json");  // never a half-written metrics file
 }
 
+// The tracker's frame as a recording's (the files' value type).
+io::MarkerRecordingFrame ToRecordingFrame(const recon::TrackedFrame& tracked) {
+  io::MarkerRecordingFrame frame;
+  for (const recon::TrackedMarker& tm : tracked.markers) {
+    io::MarkerSample s;
+    s.state = tm.state == recon::MarkerState::kMeasured ? io::MarkerSampleState::kMeasured
+              : tm.state == recon::MarkerState::kFilled ? io::MarkerSampleState::kFilled
+                                                        : io::MarkerSampleState::kMissing;
+    s.position_m = tm.position;
+    s.residual_mm = tm.residual_mm;
+    s.cameras = tm.cameras;
+    std::sort(s.cameras.begin(), s.cameras.end());
+    s.cameras.erase(std::unique(s.cameras.begin(), s.cameras.end()), s.cameras.end());
+    s.camera_count = static_cast<int>(s.cameras.size());
+    frame.markers.push_back(std::move(s));
+  }
+  return frame;
+}
+
 // The main job: film, detect, reconstruct, label, score; metrics.json per DESIGN.md, plus
-// markers.csv (the tracker's output) and truth_qpos.csv.
+// the tracker's markers (markers.csv, markers.c3d, markers.trc) and truth_qpos.csv.
 nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames) {
   scenarios::Scenario& s = l.scenario;
   ApplyGlOption(gl, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  std::ofstream markers(out + "/markers.csv"), qpos(out + "/truth_qpos.csv"), joints(out + "/joints.csv"),
-      centres(out + "/joint_centres.csv");
+  std::ofstream qpos(out + "/truth_qpos.csv"), joints(out + "/joints.csv"), centres(out + "/joint_centres.csv");
   centres.precision(10);
-  markers.precision(10);
   qpos.precision(10);
   joints.precision(10);
-  markers << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n";
   WriteQposHeader(l.model->model()->nq, &qpos);
   const MarkerSet& set = l.model->markers();
+  std::vector<std::string> labels;
+  for (const auto& m : set.markers) labels.push_back(m.name);
+  io::MarkersCsvWriter markers_csv(out + "/markers.csv", labels);
+  io::MarkerRecording recording{l.rig.fps, 0, labels, {}};
+  // The camera frame drawn: the middle of the capture (or of the frames asked for).
+  const int64_t whole = static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());
+  const int64_t planned = max_frames > 0 ? std::min(max_frames, whole) : whole;
+  apps::RunPictures pictures(*l.model, l.rig, l.rig.fps, planned / 2);
+  std::vector<ik::Pose> poses;  // by frame from the first tracked one; empty: not solved (the
+                                // figure files hold the previous pose there)
   scenarios::PipelineOptions po;
   po.max_frames = max_frames;
   po.stop = &g_stop;
@@ -210,27 +244,25 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   };
   po.on_frame = [&](const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
     // Whole rows only, written together: an interrupted run leaves no partial line.
-    std::ostringstream m, q;
-    m.precision(10);
+    pictures.AddFrame(t, tracked);
+    io::MarkerRecordingFrame frame = ToRecordingFrame(tracked);
+    markers_csv.Append(tracked.frame_id, frame);
+    if (recording.frames.empty()) recording.first_frame = tracked.frame_id;
+    recording.frames.push_back(std::move(frame));
+    std::ostringstream q;
     q.precision(10);
-    for (int k = 0; k < set.size(); ++k) {
-      const recon::TrackedMarker& tm = tracked.markers[k];
-      m << tracked.frame_id << "," << set.markers[k].name << ",";
-      if (tm.state == recon::MarkerState::kMissing) {
-        m << ",,,";
-      } else {
-        m << tm.position.x() << "," << tm.position.y() << "," << tm.position.z() << ",";
-      }
-      m << recon::MarkerStateName(tm.state) << "," << tm.residual_mm << "," << tm.cameras.size() << "\n";
-    }
     WriteQposRow(t, &q);
-    markers << m.str();
     qpos << q.str();
   };
   bool joints_header = false;
   // The DOF layout is the figure's tree, the same for every subject.
   const ik::Figure figure = ik::Figure::Reference(set);
+  po.on_images = [&](const capture::FrameSet& set, const recon::ObservationFrame& obs) { pictures.AddImages(set, obs); };
   po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
+    pictures.AddPose(frame_id, result, figure);
+    const size_t index = static_cast<size_t>(frame_id - recording.first_frame);
+    if (poses.size() <= index) poses.resize(index + 1);
+    poses[index] = result.pose;
     if (!joints_header) {
       // The 34 DOF (ik/figure.h: metres, radians; balls as intrinsic X-Y-Z angles), the IK's
       // marker residual.
@@ -258,11 +290,21 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   };
   const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
   if (tty) std::fprintf(stderr, "\n");
+  markers_csv.Close();
+  io::WriteC3d(recording, out + "/markers.c3d");
+  io::WriteTrc(recording, out + "/markers.trc");
+  if (r.subject && !poses.empty()) {
+    poses.resize(recording.frames.size());
+    figure_io::WriteBvh(out + "/figure.bvh", r.subject->figure, poses, l.rig.fps);
+    figure_io::WriteGlb(out + "/figure.glb", r.subject->figure, poses, l.rig.fps, apps::MarkerTracksOf(recording));
+  }
+  pictures.Write(out);
   if (r.subject) ik::SaveSubject(*r.subject, out + "/subject.yaml");
   if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
   const scenarios::ReconstructionMetrics& rm = r.recon;
   nlohmann::json j;
   j["scenario"] = s.name;
+  j["fps"] = l.rig.fps;
   j["frames"] = r.frames;
   j["cameras"] = r.cameras;
   j["markers"] = r.markers;
@@ -520,6 +562,14 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output folder")->required();
   run->add_option("--gl", gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
   run->add_option("--frames", max_frames, "stop after this many frame sets");
+  apps::ExportArgs exp;
+  auto* export_cmd = app.add_subcommand("export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
+  export_cmd->add_option("input", exp.input, "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")->required();
+  export_cmd->add_option("--format", exp.format, "c3d, trc, csv (markers); bvh, glb (the figure)")->required();
+  export_cmd->add_option("--out", exp.out, "output file")->required();
+  export_cmd->add_option("--rate", exp.rate_hz, "frame rate of a bare markers.csv (Hz)");
+  export_cmd->add_option("--marker-set", exp.marker_set, "the marker set of the run's subject file")
+      ->default_val("models/markers.yaml");
   CalibrateArgs cal;
   auto* calibrate = app.add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
   calibrate->add_option("input", cal.input, "a calibration scenario (.yaml), a frame recording, or detections (.csv)")->required();
@@ -542,6 +592,7 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, OnSignal);
   try {
     if (info->parsed()) return Info(scenario);
+    if (export_cmd->parsed()) return apps::Export(exp);
     if (calibrate->parsed()) {
       if (cal.use_initial_poses && cal.initial.empty()) throw InputError("--use-initial-poses needs --initial FILE");
       return Calibrate(cal);

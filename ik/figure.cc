@@ -169,6 +169,38 @@ std::vector<double> Pose::Dofs(const Figure& figure) const {
   return dofs;
 }
 
+Pose Pose::FromDofs(const Figure& figure, const std::vector<double>& dofs) {
+  if (static_cast<int>(dofs.size()) != figure.num_dofs()) {
+    throw InputError("a pose of figure '" + figure.marker_set + "' needs " + std::to_string(figure.num_dofs()) +
+                     " DOF, got " + std::to_string(dofs.size()));
+  }
+  Pose pose;
+  size_t k = 0;
+  auto angles = [&] {
+    const Eigen::Vector3d a(dofs[k], dofs[k + 1], dofs[k + 2]);
+    k += 3;
+    return Eigen::Quaterniond(FromXyzAngles(a));
+  };
+  for (const Segment& s : figure.segments) {
+    switch (s.kind) {
+      case JointKind::kFree:
+        pose.root_position = Eigen::Vector3d(dofs[0], dofs[1], dofs[2]);
+        k = 3;
+        pose.rotation.push_back(angles());
+        break;
+      case JointKind::kBall: pose.rotation.push_back(angles()); break;
+      case JointKind::kHinge: pose.rotation.emplace_back(Eigen::AngleAxisd(dofs[k++], s.axis)); break;
+      case JointKind::kTwoHinges: {
+        const Eigen::AngleAxisd first(dofs[k], s.axis), second(dofs[k + 1], s.axis2);
+        k += 2;
+        pose.rotation.push_back(Eigen::Quaterniond(first * second));
+        break;
+      }
+    }
+  }
+  return pose;
+}
+
 Eigen::Vector3d XyzAngles(const Eigen::Matrix3d& r) {
   // R = Rx(a) Ry(b) Rz(c): r(0,2) = sin b, r(1,2) = -sin a cos b, r(2,2) = cos a cos b,
   // r(0,1) = -cos b sin c, r(0,0) = cos b cos c.

@@ -58,6 +58,8 @@ struct Pose {
   std::vector<Eigen::Quaterniond> rotation;                    // (segments) parent_from_segment
   // The 34 DOF in the documented order (see the header comment).
   std::vector<double> Dofs(const struct Figure& figure) const;
+  // The inverse: a pose from its DOF. InputError when there are not figure.num_dofs() of them.
+  static Pose FromDofs(const struct Figure& figure, const std::vector<double>& dofs);
 };
 
 // Where everything is in the world for a pose.

@@ -106,6 +106,23 @@ TEST(Figure, DofsUseIntrinsicXyzAnglesAndHingeTwists) {
               1e-12);
 }
 
+// joints.csv holds Dofs; exporters turn them back into poses.
+TEST(Figure, PoseFromDofsInvertsDofs) {
+  const auto model = sim::StandardModel();
+  const Figure figure = Figure::Reference(model->markers());
+  const auto samples = SampleMotion(*model, Library(), {}, 0.2, 0.0, 1);
+  ASSERT_GT(samples.size(), 20u);
+  double worst = 0;
+  for (const Sample& s : samples) {
+    const Pose truth = scenarios::TruePose(model->model(), figure, s.qpos.data());
+    const Pose back = Pose::FromDofs(figure, truth.Dofs(figure));
+    const PoseInWorld a = figure.Place(truth), b = figure.Place(back);
+    for (size_t i = 0; i < a.marker.size(); ++i) worst = std::max(worst, (a.marker[i] - b.marker[i]).norm());
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_THROW(Pose::FromDofs(figure, std::vector<double>(33, 0.0)), InputError);
+}
+
 TEST(FigureSolver, ClosedFormFollowsTheTwinsJointsFromExactMarkers) {
   const auto model = sim::StandardModel();
   const Figure figure = Figure::Reference(model->markers());

@@ -12,6 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/frame_file.h"
+#include "io/c3d.h"
+#include "io/markers_csv.h"
+#include "io/trc.h"
 #include "sim/test_support.h"
 
 namespace mocap {
@@ -126,6 +129,50 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   std::ifstream centres(dir + "/joint_centres.csv");
   std::getline(centres, line);
   EXPECT_EQ(std::count(line.begin(), line.end(), ','), 45) << line;  // frame, 15 x (x, y, z)
+
+  // The same markers in C3D and TRC; the figure as BVH and glTF binary (the Khronos validator
+  // finds no error); the pictures.
+  const io::MarkerRecording csv_markers = io::ReadMarkersCsv(dir + "/markers.csv", 262);
+  const io::MarkerRecording c3d = io::ReadC3d(dir + "/markers.c3d");
+  const io::MarkerRecording trc = io::ReadTrc(dir + "/markers.trc");
+  ASSERT_EQ(csv_markers.frames.size(), 240u);
+  ASSERT_EQ(c3d.frames.size(), 240u);
+  ASSERT_EQ(trc.frames.size(), 240u);
+  EXPECT_EQ(c3d.labels, csv_markers.labels);
+  EXPECT_DOUBLE_EQ(c3d.rate_hz, 262);
+  double worst = 0;
+  for (size_t f = 0; f < 240; ++f) {
+    for (size_t k = 0; k < csv_markers.labels.size(); ++k) {
+      const io::MarkerSample& a = csv_markers.frames[f].markers[k];
+      EXPECT_EQ(a.state == io::MarkerSampleState::kMissing, c3d.frames[f].markers[k].state == io::MarkerSampleState::kMissing);
+      if (a.state == io::MarkerSampleState::kMissing) continue;
+      worst = std::max(worst, (a.position_m - c3d.frames[f].markers[k].position_m).norm());
+      worst = std::max(worst, (a.position_m - trc.frames[f].markers[k].position_m).norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-5);  // float mm in C3D, printed mm in TRC
+  for (const char* file : {"figure.bvh", "figure.glb", "marker_error.png", "joint_error.png", "visibility.png",
+                           "camera_frame.png"}) {
+    EXPECT_GT(std::filesystem::file_size(dir + "/" + file), 1000u) << file;
+  }
+  const std::string validate = "node " + sim::RepoRoot() + "/tools/gltf-validator/validate.mjs " + dir + "/figure.glb";
+  EXPECT_EQ(std::system(validate.c_str()), 0) << validate;
+
+  // `mocap export`: the figure and the markers again, from the run's files.
+  r = Mocap("export " + dir + " --format glb --out " + dir + "/exported.glb --marker-set " + sim::RepoRoot() +
+            "/models/markers.yaml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(std::system(("node " + sim::RepoRoot() + "/tools/gltf-validator/validate.mjs " + dir + "/exported.glb").c_str()),
+            0);
+  r = Mocap("export " + dir + "/markers.c3d --format trc --out " + dir + "/exported.trc");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(io::ReadTrc(dir + "/exported.trc").frames.size(), 240u);
+  r = Mocap("export " + dir + " --format fbx --out " + dir + "/x.fbx");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--format: expected c3d, trc, csv, bvh or glb, got 'fbx'"), std::string::npos) << r.output;
+  r = Mocap("export " + dir + "/joints.csv --format bvh --out " + dir + "/x.bvh");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("needs a run folder"), std::string::npos) << r.output;
 
   // A scenario that names the subject file: joints from the first frame.
   std::string text;
@@ -243,6 +290,9 @@ TEST(Cli, InterruptedRunKeepsValidOutput) {
     ++rows;
   }
   EXPECT_EQ(rows, frames);
+  // The markers, read back by their readers: every frame done, in the CSV and the C3D.
+  EXPECT_EQ(static_cast<int64_t>(io::ReadMarkersCsv(dir + "/markers.csv", 262).frames.size()), frames);
+  EXPECT_EQ(static_cast<int64_t>(io::ReadC3d(dir + "/markers.c3d").frames.size()), frames);
 }
 
 // One calibration run of the twin's session, cut to 900 frame sets (the L-frame and 3 s of

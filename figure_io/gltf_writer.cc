@@ -1,0 +1,399 @@
+#include "figure_io/gltf_writer.h"
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "core/error.h"
+#include "figure_io/figure_frames.h"
+
+namespace mocap::figure_io {
+namespace {
+
+using Vec3f = Eigen::Vector3f;
+
+// Triangles of one mesh before they go into the shared vertex and index blocks.
+struct Shape {
+  std::vector<Vec3f> vertices;
+  std::vector<uint16_t> indices;  // into `vertices`
+
+  void Triangle(size_t a, size_t b, size_t c) {
+    for (const size_t i : {a, b, c}) indices.push_back(static_cast<uint16_t>(i));
+  }
+};
+
+// An octahedral bone (Blender's look) from the origin to `tip`: a square ring a fifth of the
+// way along, wound outward.
+void AddBone(Shape& shape, const Eigen::Vector3d& tip) {
+  const double length = tip.norm();
+  if (length < 1e-6) return;  // a zero-length bone would be degenerate triangles
+  const Eigen::Vector3d d = tip / length;
+  Eigen::Index least;
+  d.cwiseAbs().minCoeff(&least);
+  const Eigen::Vector3d u = d.cross(Eigen::Vector3d::Unit(least)).normalized();
+  const Eigen::Vector3d v = d.cross(u);
+  const double width = std::clamp(0.1 * length, 0.005, 0.03);
+  const size_t base = shape.vertices.size();
+  shape.vertices.push_back(Vec3f::Zero());
+  const Eigen::Vector3d ring[4] = {u, v, -u, -v};
+  for (const Eigen::Vector3d& e : ring)
+    shape.vertices.push_back((0.2 * tip + width * e).cast<float>());
+  shape.vertices.push_back(tip.cast<float>());
+  for (size_t i = 0; i < 4; ++i) {
+    const size_t r0 = base + 1 + i, r1 = base + 1 + (i + 1) % 4;
+    shape.Triangle(base, r1, r0);
+    shape.Triangle(base + 5, r0, r1);
+  }
+}
+
+Shape Octahedron(double radius) {
+  Shape shape;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double sign : {1.0, -1.0})
+      shape.vertices.push_back((sign * radius * Eigen::Vector3d::Unit(axis)).cast<float>());
+  }
+  // Vertex 2 * axis + (negative ? 1 : 0); a face per octant, wound outward: mirroring an odd
+  // number of axes reverses the winding.
+  for (int sx = 0; sx < 2; ++sx) {
+    for (int sy = 0; sy < 2; ++sy) {
+      for (int sz = 0; sz < 2; ++sz) {
+        const size_t x = sx, y = 2 + sy, z = 4 + sz;
+        if ((sx + sy + sz) % 2 == 0) {
+          shape.Triangle(x, y, z);
+        } else {
+          shape.Triangle(x, z, y);
+        }
+      }
+    }
+  }
+  return shape;
+}
+
+// Builds the model's one buffer, its views and accessors.
+class BufferBuilder {
+ public:
+  explicit BufferBuilder(tinygltf::Model& model) : model_(model) { model_.buffers.emplace_back(); }
+
+  // A view over `bytes` bytes appended at a 4-byte boundary.
+  int View(const void* data, size_t bytes, int target = 0, int stride = 0) {
+    std::vector<unsigned char>& bin = model_.buffers[0].data;
+    bin.resize((bin.size() + 3) / 4 * 4, 0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = bin.size();
+    view.byteLength = bytes;
+    view.byteStride = static_cast<size_t>(stride);
+    view.target = target;
+    const auto* p = static_cast<const unsigned char*>(data);
+    bin.insert(bin.end(), p, p + bytes);
+    model_.bufferViews.push_back(view);
+    return static_cast<int>(model_.bufferViews.size()) - 1;
+  }
+
+  int Accessor(int view, size_t byte_offset, int component_type, size_t count, int type,
+               std::vector<double> min = {}, std::vector<double> max = {}) {
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.byteOffset = byte_offset;
+    a.componentType = component_type;
+    a.count = count;
+    a.type = type;
+    a.minValues = std::move(min);
+    a.maxValues = std::move(max);
+    model_.accessors.push_back(std::move(a));
+    return static_cast<int>(model_.accessors.size()) - 1;
+  }
+
+  // The binary chunk is padded to 4 bytes; so is the buffer, so that byteLength says it.
+  void Finish() {
+    std::vector<unsigned char>& bin = model_.buffers[0].data;
+    bin.resize((bin.size() + 3) / 4 * 4, 0);
+  }
+
+ private:
+  tinygltf::Model& model_;
+};
+
+// Per-axis bounds of float vectors, as the validator compares them: the stored floats.
+void Bounds(const Vec3f* v, size_t n, std::vector<double>& min, std::vector<double>& max) {
+  min.assign(3, INFINITY);
+  max.assign(3, -INFINITY);
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      min[k] = std::min(min[k], static_cast<double>(v[i][k]));
+      max[k] = std::max(max[k], static_cast<double>(v[i][k]));
+    }
+  }
+}
+
+// The meshes: one per segment (its bones) and one octahedron shared by the markers. Returns
+// the mesh index of each shape.
+std::vector<int> AddMeshes(tinygltf::Model& model, BufferBuilder& buffer,
+                           const std::vector<Shape>& shapes, const std::vector<std::string>& names,
+                           const std::vector<int>& materials) {
+  std::vector<Vec3f> vertices;
+  std::vector<uint16_t> indices;
+  for (const Shape& s : shapes) {
+    vertices.insert(vertices.end(), s.vertices.begin(), s.vertices.end());
+    indices.insert(indices.end(), s.indices.begin(), s.indices.end());
+  }
+  // One view per kind; several POSITION accessors share theirs, so it states its stride.
+  const int vertex_view = buffer.View(vertices.data(), vertices.size() * sizeof(Vec3f),
+                                      TINYGLTF_TARGET_ARRAY_BUFFER, sizeof(Vec3f));
+  const int index_view = buffer.View(indices.data(), indices.size() * sizeof(uint16_t),
+                                     TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  std::vector<int> mesh_of(shapes.size(), -1);
+  size_t v0 = 0, i0 = 0;
+  for (size_t k = 0; k < shapes.size(); ++k) {
+    const Shape& s = shapes[k];
+    if (!s.indices.empty()) {
+      std::vector<double> min, max;
+      Bounds(s.vertices.data(), s.vertices.size(), min, max);
+      tinygltf::Primitive p;
+      p.attributes["POSITION"] =
+          buffer.Accessor(vertex_view, v0 * sizeof(Vec3f), TINYGLTF_COMPONENT_TYPE_FLOAT,
+                          s.vertices.size(), TINYGLTF_TYPE_VEC3, min, max);
+      p.indices =
+          buffer.Accessor(index_view, i0 * sizeof(uint16_t), TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                          s.indices.size(), TINYGLTF_TYPE_SCALAR);
+      p.material = materials[k];
+      p.mode = TINYGLTF_MODE_TRIANGLES;
+      tinygltf::Mesh mesh;
+      mesh.name = names[k];
+      mesh.primitives.push_back(std::move(p));
+      model.meshes.push_back(std::move(mesh));
+      mesh_of[k] = static_cast<int>(model.meshes.size()) - 1;
+    }
+    v0 += s.vertices.size();
+    i0 += s.indices.size();
+  }
+  return mesh_of;
+}
+
+int AddMaterial(tinygltf::Model& model, const std::string& name, std::vector<double> colour) {
+  tinygltf::Material m;
+  m.name = name;
+  m.pbrMetallicRoughness.baseColorFactor = std::move(colour);
+  m.pbrMetallicRoughness.metallicFactor = 0.0;
+  m.pbrMetallicRoughness.roughnessFactor = 0.7;
+  m.doubleSided = true;
+  model.materials.push_back(std::move(m));
+  return static_cast<int>(model.materials.size()) - 1;
+}
+
+std::vector<double> Values(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+std::vector<double> Values(const Eigen::Quaterniond& q) { return {q.x(), q.y(), q.z(), q.w()}; }
+
+void CheckMarkers(const MarkerTracks& markers, size_t frames, const std::string& path) {
+  if (markers.names.empty()) return;
+  if (markers.frames.size() != frames) {
+    throw InputError(path + ": markers have " + std::to_string(markers.frames.size()) +
+                     " frames, the poses " + std::to_string(frames));
+  }
+  for (size_t f = 0; f < frames; ++f) {
+    const auto& frame = markers.frames[f];
+    if (frame.size() != markers.names.size()) {
+      throw InputError(path + ": frame " + std::to_string(f) + ": " + std::to_string(frame.size()) +
+                       " marker positions for " + std::to_string(markers.names.size()) + " names");
+    }
+    for (size_t m = 0; m < frame.size(); ++m) {
+      if (frame[m].present && !frame[m].position.allFinite()) {
+        throw InputError(path + ": frame " + std::to_string(f) + ": marker " + markers.names[m] +
+                         ": position is not finite");
+      }
+    }
+  }
+}
+
+// Every frame's position of marker m in the file's axes, and whether it is ever hidden:
+// hidden frames hold the last seen position (before the first: the first seen one).
+std::vector<Vec3f> MarkerPath(const MarkerTracks& markers, size_t m, bool* ever_hidden) {
+  const size_t n = markers.frames.size();
+  std::vector<Vec3f> path(n, Vec3f::Zero());
+  *ever_hidden = false;
+  int first = -1;
+  for (size_t f = 0; f < n; ++f) {
+    const MarkerSample& s = markers.frames[f][m];
+    if (!s.present) *ever_hidden = true;
+    if (s.present) {
+      path[f] = ToFile(s.position).cast<float>();
+      if (first < 0) first = static_cast<int>(f);
+    } else if (f > 0) {
+      path[f] = path[f - 1];
+    }
+  }
+  for (int f = 0; f < first; ++f) path[f] = path[first];
+  return path;
+}
+
+}  // namespace
+
+std::string GlbOptions::Validate() const {
+  if (!(marker_radius_m > 0) || !std::isfinite(marker_radius_m)) {
+    return "marker_radius_m must be positive, got " + std::to_string(marker_radius_m);
+  }
+  return "";
+}
+
+void WriteGlb(const std::string& path, const ik::Figure& figure, const std::vector<ik::Pose>& poses,
+              double rate_hz, const MarkerTracks& markers, const GlbOptions& options) {
+  if (const std::string e = options.Validate(); !e.empty()) throw InputError(path + ": " + e);
+  const std::vector<const ik::Pose*> shown = FramePoses(figure, poses, rate_hz, path);
+  CheckMarkers(markers, shown.size(), path);
+  const size_t frames = shown.size();
+  const size_t segments = figure.segments.size();
+  const size_t num_markers = markers.names.size();
+  const auto children = Children(figure);
+
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "mocap figure_io";
+  BufferBuilder buffer(model);
+
+  // Meshes: segment k's bones in its own frame (file axes), then the marker octahedron.
+  const int figure_material = AddMaterial(model, "figure", {0.75, 0.75, 0.78, 1.0});
+  const int marker_material =
+      num_markers > 0 ? AddMaterial(model, "marker", {1.0, 0.55, 0.1, 1.0}) : -1;
+  std::vector<Shape> shapes(segments);
+  std::vector<std::string> shape_names;
+  std::vector<int> shape_materials(segments, figure_material);
+  for (size_t s = 0; s < segments; ++s) {
+    shape_names.push_back(figure.segments[s].name);
+    if (children[s].empty()) {
+      AddBone(shapes[s], ToFile(EndPoint(figure, static_cast<int>(s))));
+    } else {
+      for (const int c : children[s]) AddBone(shapes[s], ToFile(figure.segments[c].offset));
+    }
+  }
+  if (num_markers > 0) {
+    shapes.push_back(Octahedron(options.marker_radius_m));
+    shape_names.push_back("marker");
+    shape_materials.push_back(marker_material);
+  }
+  const std::vector<int> mesh_of = AddMeshes(model, buffer, shapes, shape_names, shape_materials);
+
+  // Animation data, each kind in one view: times; rotations (segment after segment);
+  // translations (the root's, then each marker's); scales (markers ever hidden).
+  std::vector<float> times(frames);
+  for (size_t f = 0; f < frames; ++f)
+    times[f] = static_cast<float>(static_cast<double>(f) / rate_hz);
+  const int time_view = buffer.View(times.data(), times.size() * sizeof(float));
+  const int time_accessor = buffer.Accessor(time_view, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, frames,
+                                            TINYGLTF_TYPE_SCALAR, {times.front()}, {times.back()});
+
+  std::vector<Eigen::Quaterniond> first_rotation(segments);
+  std::vector<float> rotations(segments * frames * 4);
+  for (size_t s = 0; s < segments; ++s) {
+    Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
+    for (size_t f = 0; f < frames; ++f) {
+      Eigen::Quaterniond q = ToFile(shown[f]->rotation[s]);
+      // q and -q are one rotation; keep neighbours in one hemisphere so interpolation between
+      // them takes the short way in every reader.
+      if (q.dot(previous) < 0) q.coeffs() = -q.coeffs();
+      previous = q;
+      if (f == 0) first_rotation[s] = q;
+      const Eigen::Vector4f c = q.coeffs().cast<float>().normalized();  // x y z w, glTF's order
+      std::memcpy(&rotations[(s * frames + f) * 4], c.data(), sizeof(float) * 4);
+    }
+  }
+  const int rotation_view = buffer.View(rotations.data(), rotations.size() * sizeof(float));
+
+  std::vector<Vec3f> translations;
+  translations.reserve((1 + num_markers) * frames);
+  for (size_t f = 0; f < frames; ++f)
+    translations.push_back(ToFile(shown[f]->root_position).cast<float>());
+  std::vector<bool> ever_hidden(num_markers, false);
+  std::vector<Vec3f> scales;
+  for (size_t m = 0; m < num_markers; ++m) {
+    bool hidden = false;
+    const std::vector<Vec3f> marker_path = MarkerPath(markers, m, &hidden);
+    translations.insert(translations.end(), marker_path.begin(), marker_path.end());
+    ever_hidden[m] = hidden;
+    if (!hidden) continue;
+    for (size_t f = 0; f < frames; ++f)
+      scales.push_back(Vec3f::Constant(markers.frames[f][m].present ? 1.0f : 0.0f));
+  }
+  const int translation_view =
+      buffer.View(translations.data(), translations.size() * sizeof(Vec3f));
+  const int scale_view =
+      scales.empty() ? -1 : buffer.View(scales.data(), scales.size() * sizeof(Vec3f));
+  buffer.Finish();
+
+  tinygltf::Animation animation;
+  animation.name = "motion";
+  auto channel = [&](int node, const std::string& target, int view, size_t byte_offset, int type) {
+    tinygltf::AnimationSampler sampler;
+    sampler.input = time_accessor;
+    sampler.output =
+        buffer.Accessor(view, byte_offset, TINYGLTF_COMPONENT_TYPE_FLOAT, frames, type);
+    sampler.interpolation = "LINEAR";
+    animation.samplers.push_back(sampler);
+    tinygltf::AnimationChannel c;
+    c.sampler = static_cast<int>(animation.samplers.size()) - 1;
+    c.target_node = node;
+    c.target_path = target;
+    animation.channels.push_back(c);
+  };
+
+  // Nodes: segment s is node s; then "markers" and its children.
+  for (size_t s = 0; s < segments; ++s) {
+    const ik::Segment& seg = figure.segments[s];
+    tinygltf::Node node;
+    node.name = seg.name;
+    node.children = children[s];
+    node.mesh = mesh_of[s];
+    node.rotation = Values(first_rotation[s]);
+    const Eigen::Vector3d t = seg.parent < 0 ? ToFile(shown[0]->root_position) : ToFile(seg.offset);
+    if (t.norm() > 0) node.translation = Values(t);
+    model.nodes.push_back(std::move(node));
+    const int n = static_cast<int>(s);
+    channel(n, "rotation", rotation_view, s * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
+    if (seg.parent < 0) channel(n, "translation", translation_view, 0, TINYGLTF_TYPE_VEC3);
+  }
+  tinygltf::Scene scene;
+  scene.name = "figure";
+  for (size_t s = 0; s < segments; ++s) {
+    if (figure.segments[s].parent < 0) scene.nodes.push_back(static_cast<int>(s));
+  }
+  if (num_markers > 0) {
+    const int group = static_cast<int>(model.nodes.size());
+    model.nodes.emplace_back();
+    model.nodes[group].name = "markers";
+    scene.nodes.push_back(group);
+    size_t hidden_index = 0;
+    for (size_t m = 0; m < num_markers; ++m) {
+      const int n = static_cast<int>(model.nodes.size());
+      model.nodes[group].children.push_back(n);
+      tinygltf::Node node;
+      node.name = markers.names[m];
+      node.mesh = mesh_of.back();
+      const Vec3f& t0 = translations[(1 + m) * frames];
+      node.translation = {t0[0], t0[1], t0[2]};
+      if (ever_hidden[m]) {
+        const float s0 = scales[hidden_index * frames][0];
+        node.scale = {s0, s0, s0};
+      }
+      model.nodes.push_back(std::move(node));
+      channel(n, "translation", translation_view, (1 + m) * frames * sizeof(Vec3f),
+              TINYGLTF_TYPE_VEC3);
+      if (ever_hidden[m])
+        channel(n, "scale", scale_view, hidden_index++ * frames * sizeof(Vec3f),
+                TINYGLTF_TYPE_VEC3);
+    }
+  }
+  model.scenes.push_back(std::move(scene));
+  model.defaultScene = 0;
+  model.animations.push_back(std::move(animation));
+
+  std::ofstream file(path, std::ios::binary);
+  if (!file) throw RuntimeFailure(path + ": cannot write glTF file");
+  tinygltf::TinyGLTF writer;
+  const bool ok = writer.WriteGltfSceneToStream(&model, file, false, true);
+  file.flush();
+  if (!ok || !file) throw RuntimeFailure(path + ": write failed");
+}
+
+}  // namespace mocap::figure_io
