@@ -41,6 +41,7 @@
 #include "io/trc.h"
 #include "recon/calibration.h"
 #include "scenarios/pipeline.h"
+#include "scenarios/run_metrics.h"
 #include "scenarios/scenario.h"
 
 namespace mocap {
@@ -301,60 +302,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   pictures.Write(out);
   if (r.subject) ik::SaveSubject(*r.subject, out + "/subject.yaml");
   if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
-  const scenarios::ReconstructionMetrics& rm = r.recon;
-  nlohmann::json j;
-  j["scenario"] = s.name;
-  j["fps"] = l.rig.fps;
-  j["frames"] = r.frames;
-  j["cameras"] = r.cameras;
-  j["markers"] = r.markers;
-  j["interrupted"] = r.interrupted;
-  j["calibration"] = {{"source", "truth"}};
-  j["marker3d"] = {{"rmse_mm", rm.rmse_mm}, {"p99_mm", rm.p99_mm}, {"recall", rm.recall},
-                   {"ghosts_per_frame", rm.ghosts_per_frame}, {"oracle_rmse_mm", rm.oracle_rmse_mm}};
-  j["labeling"] = {{"accuracy", rm.accuracy}, {"macro_f1", rm.macro_f1}, {"swaps", rm.swaps},
-                   {"first_labeled_frame", r.first_labeled_frame}};
-  j["gaps"] = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", rm.filled_rmse_mm},
-               {"filled_rmse_upto_50ms_mm", rm.filled_rmse_short_mm}, {"filled_rmse_upto_500ms_mm", rm.filled_rmse_medium_mm},
-               {"missing", rm.missing}};
-  const scenarios::JointMetrics& jm = r.joints;
-  j["joints"] = {{"rmse_deg_mean", jm.rmse_deg_mean}, {"rmse_deg_max", jm.rmse_deg_max},
-                 {"root_position_rmse_mm", jm.root_position_rmse_mm}, {"worst_joint", jm.worst_joint},
-                 {"frames", jm.frames}, {"marker_residual_rms_mm", jm.marker_rms_mm},
-                 {"marker_residual_max_mm", jm.marker_max_mm}, {"held_joint_frames", jm.held_joints},
-                 {"solver", !s.ik.options.refine                  ? "closed_form"
-                            : s.ik.options.refine_only_when_needed ? "closed_form+refinement_when_needed"
-                                                                    : "closed_form+refinement"}};
-  for (const auto& [name, deg] : jm.per_joint_deg) j["joints"]["per_joint_deg"][name] = deg;
-  for (const auto& [name, v] : jm.per_dof) j["joints"]["per_dof"][name] = v;
-  if (r.subject) {
-    j["subject"] = {{"scale", r.subject->scale}, {"tpose_frames", r.subject->tpose_frames},
-                    {"tpose_fit_rms_mm", r.subject->tpose_fit_rms_m * 1000}};
-  }
-  j["timing"] = {{"detect_ms_median", r.detect_ms_median}, {"recon_ms_median", r.recon_ms_median},
-                 {"ik_ms_median", r.ik_ms_median}, {"render_fps", r.render_fps}};
-  j["render"] = {{"gl", r.gl}, {"camera_frames", r.frames * r.cameras}};
-  return j;
-}
-
-// Threshold keys are "block.field_min" / "block.field_max" (e.g. "timing.render_fps_min").
-int CheckThresholds(const scenarios::Scenario& s, const nlohmann::json& metrics) {
-  int failed = 0;
-  for (const auto& [key, limit] : s.thresholds) {
-    const bool is_min = key.size() > 4 && key.substr(key.size() - 4) == "_min";
-    const bool is_max = key.size() > 4 && key.substr(key.size() - 4) == "_max";
-    const std::string path = "/" + key.substr(0, key.size() - (is_min || is_max ? 4 : 0));
-    nlohmann::json::json_pointer ptr(std::string(path).replace(path.find('.'), 1, "/"));
-    if (!(is_min || is_max) || !metrics.contains(ptr)) {
-      throw InputError(s.file + ": thresholds." + key + ": no such metric (use block.field_min or _max)");
-    }
-    const double v = metrics[ptr].get<double>();
-    if ((is_min && v < limit) || (is_max && v > limit)) {
-      std::fprintf(stderr, "mocap: threshold failed: %s = %g, limit %g\n", key.c_str(), v, limit);
-      ++failed;
-    }
-  }
-  return failed;
+  return scenarios::RunMetrics(s, r);
 }
 
 struct CalibrateArgs {
@@ -622,7 +570,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "mocap: interrupted; wrote what was done\n");
       return 1;
     }
-    if (is_run && CheckThresholds(loaded.scenario, metrics) > 0) return 3;
+    if (is_run) {
+      const std::vector<std::string> failed = scenarios::FailedThresholds(loaded.scenario, metrics);
+      for (const std::string& f : failed) std::fprintf(stderr, "mocap: threshold failed: %s\n", f.c_str());
+      if (!failed.empty()) return 3;
+    }
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "mocap: %s\n", e.what());

@@ -1,4 +1,4 @@
-mocap_add_library(capture SRCS blob_detector.cc frame_file.cc sim_source.cc DEPS mocap_sim)
+mocap_add_library(capture SRCS analytic_observer.cc blob_detector.cc frame_file.cc sim_source.cc DEPS mocap_sim)
 mocap_add_test(blob_detector_test SRCS blob_detector_test.cc DEPS mocap_capture)
 mocap_add_test(capture_test SRCS frame_file_test.cc sim_source_test.cc DEPS mocap_capture
                LABELS render TIMEOUT 900)
@@ -8,3 +8,7 @@ mocap_add_test(render_truth_test SRCS render_truth_test.cc DEPS mocap_capture
                LABELS render TIMEOUT 900)
 mocap_add_test(detection_accuracy_test SRCS detection_accuracy_test.cc DEPS mocap_capture
                LABELS render TIMEOUT 900)
+# The analytic observation path against the rendered one on the same frames of a scenario (one
+# filmed session shared by its tests; mocap_scenarios only loads the scenario).
+mocap_add_test(analytic_observer_test SRCS analytic_observer_test.cc DEPS mocap_capture mocap_scenarios
+               LABELS render TIMEOUT 900 ONE_PROCESS)

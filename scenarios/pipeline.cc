@@ -4,6 +4,7 @@
 #include <chrono>
 #include <random>
 
+#include "capture/analytic_observer.h"
 #include "capture/blob_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
@@ -22,8 +23,8 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The scenario's detection stressors: blackouts, blobs lost at random, bright spots added at
-// random.
+// The scenario's detection stressors: blackouts, failed and bumped cameras, reflections, blobs
+// lost at random, bright spots added at random, centroid noise.
 void Stress(const Stressors& s, const recon::Rig& rig, double time_s, std::mt19937_64* rng,
             recon::ObservationFrame* frame) {
   for (const TimeSpan& b : s.blackouts) {
@@ -31,8 +32,38 @@ void Stress(const Stressors& s, const recon::Rig& rig, double time_s, std::mt199
     for (auto& points : frame->cameras) points.clear();
     return;
   }
-  if (s.blob_dropout <= 0 && s.ghost_blobs <= 0) return;
+  const int cams = static_cast<int>(std::min(frame->cameras.size(), rig.cameras.size()));
+  for (const CameraFailure& f : s.camera_failures) {
+    if (f.camera < cams && f.span.Contains(time_s)) frame->cameras[f.camera].clear();
+  }
+  for (const CameraBump& b : s.camera_bumps) {
+    if (b.camera >= cams || time_s < b.start_s) continue;
+    // The camera turned, its calibration not: every point moves as the turned camera sees it.
+    const recon::Camera& cam = rig.cameras[b.camera].intrinsics;
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(b.angle_deg * M_PI / 180, b.axis).toRotationMatrix().transpose();
+    std::vector<recon::ImagePoint> moved;
+    for (recon::ImagePoint p : frame->cameras[b.camera]) {
+      const Eigen::Vector2d xy = recon::CamFromImg(cam, p.pixel);
+      const Eigen::Vector3d ray = turn * Eigen::Vector3d(xy.x(), xy.y(), 1);
+      if (ray.z() <= 0) continue;
+      p.pixel = recon::ImgFromCam(cam, ray);
+      if (p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > cam.width - 1 || p.pixel.y() > cam.height - 1) continue;
+      moved.push_back(p);
+    }
+    frame->cameras[b.camera] = std::move(moved);
+  }
+  for (const Eigen::Vector3d& spot : s.reflections) {
+    for (int c = 0; c < cams; ++c) {
+      const auto pixel = rig.cameras[c].Project(spot);
+      const recon::Camera& cam = rig.cameras[c].intrinsics;
+      if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > cam.width - 1 || pixel->y() > cam.height - 1) continue;
+      bool failed = false;
+      for (const CameraFailure& f : s.camera_failures) failed = failed || (f.camera == c && f.span.Contains(time_s));
+      if (!failed) frame->cameras[c].push_back({*pixel, false});
+    }
+  }
   std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> noise(0, 1);
   for (size_t c = 0; c < frame->cameras.size(); ++c) {
     std::vector<recon::ImagePoint>& pts = frame->cameras[c];
     const size_t original = pts.size();
@@ -40,7 +71,11 @@ void Stress(const Stressors& s, const recon::Rig& rig, double time_s, std::mt199
       pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const recon::ImagePoint&) { return u(*rng) < s.blob_dropout; }),
                 pts.end());
     }
+    if (s.centroid_noise_px > 0) {
+      for (recon::ImagePoint& p : pts) p.pixel += s.centroid_noise_px * Eigen::Vector2d(noise(*rng), noise(*rng));
+    }
     // Ghosts: on average ghost_blobs per real blob, anywhere in the image.
+    if (s.ghost_blobs <= 0 || c >= rig.cameras.size()) continue;
     const double expected = s.ghost_blobs * static_cast<double>(original);
     int count = static_cast<int>(expected);
     if (u(*rng) < expected - count) ++count;
@@ -49,6 +84,14 @@ void Stress(const Stressors& s, const recon::Rig& rig, double time_s, std::mt199
       pts.push_back({Eigen::Vector2d(u(*rng) * (cam.width - 1), u(*rng) * (cam.height - 1)), false});
     }
   }
+}
+
+// Steps the twin to its first frame at or after start_s, as SimSource starts; false past the end.
+bool SkipTo(sim::Twin* twin, double start_s) {
+  while (twin->time_s() + 1e-9 < start_s) {
+    if (!twin->Advance()) return false;
+  }
+  return true;
 }
 
 ik::MarkerFrame ToMarkerFrame(const recon::TrackedFrame& tracked, const ik::IkOptions& options) {
@@ -137,7 +180,17 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   }
   const auto model = BuildModel(s);
   const recon::Rig rig = MakeTrueRig(s);
-  capture::SimSource source(*model, MakeMotion(s, *model), rig, s.source);
+  const bool analytic = s.observation.path == ObservationPath::kAnalytic;
+  std::optional<capture::SimSource> source;
+  std::optional<sim::Twin> twin;  // the twin SimSource would step: the truth is the same
+  std::optional<capture::AnalyticObserver> observer;
+  if (analytic) {
+    twin.emplace(*model, MakeMotion(s, *model), rig, s.source.twin);
+    observer.emplace(*model, rig, s.observation.analytic);
+  } else {
+    source.emplace(*model, MakeMotion(s, *model), rig, s.source);
+  }
+  sim::GroundTruthFrame analytic_truth;
   const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
   recon::TrackerOptions to = s.tracker;
   to.fps = rig.fps;
@@ -150,8 +203,9 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   FigureStage figure(s, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = model->markers().size();
-  r.gl = source.gl_description();
-  const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, source.num_frames()) : source.num_frames();
+  r.gl = analytic ? "none (analytic observation)" : source->gl_description();
+  const int64_t frames = analytic ? twin->num_frames() : source->num_frames();
+  const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, frames) : frames;
   std::vector<double> detect_ms, recon_ms;
   double render_s = 0;
   while (r.frames < total) {
@@ -159,22 +213,32 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       r.interrupted = true;
       break;
     }
+    recon::ObservationFrame obs;
+    std::optional<capture::FrameSet> set;
     auto t0 = std::chrono::steady_clock::now();
-    std::optional<capture::FrameSet> set = source.Next();
-    render_s += MsSince(t0) / 1000;
-    if (!set) break;
-    t0 = std::chrono::steady_clock::now();
-    recon::ObservationFrame obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
-    detect_ms.push_back(MsSince(t0));
-    Stress(s.stressors, rig, source.truth().time_s, &rng, &obs);
-    if (options.on_images) options.on_images(*set, obs);
+    if (analytic) {
+      if (r.frames == 0 ? !SkipTo(&*twin, s.source.start_time_s) : !twin->Advance()) break;
+      analytic_truth = twin->Truth(s.source.ground_truth_views);
+      obs = observer->Observe(twin->data(), analytic_truth);
+      detect_ms.push_back(MsSince(t0));  // the analytic observation stands for detection
+    } else {
+      set = source->Next();
+      render_s += MsSince(t0) / 1000;
+      if (!set) break;
+      t0 = std::chrono::steady_clock::now();
+      obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
+      detect_ms.push_back(MsSince(t0));
+    }
+    const sim::GroundTruthFrame& truth = analytic ? analytic_truth : source->truth();
+    Stress(s.stressors, rig, truth.time_s, &rng, &obs);
+    if (options.on_images && set) options.on_images(*set, obs);
     t0 = std::chrono::steady_clock::now();
     const recon::TrackedFrame tracked = tracker.Track(obs);
     recon_ms.push_back(MsSince(t0));
-    scorer.Add(source.truth(), obs, tracked);
+    scorer.Add(truth, obs, tracked);
     if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
-    if (options.on_frame) options.on_frame(source.truth(), tracked);
-    figure.Add(source.truth(), tracked);
+    if (options.on_frame) options.on_frame(truth, tracked);
+    figure.Add(truth, tracked);
     ++r.frames;
     if (options.progress) options.progress(r.frames, total);
   }

@@ -1,5 +1,8 @@
 #include "scenarios/scenario.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <filesystem>
 
 #include "core/error.h"
@@ -10,7 +13,7 @@ namespace mocap::scenarios {
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
-                    "render", "noise", "stressors", "tracker", "ik", "thresholds"});
+                    "render", "noise", "observation", "stressors", "tracker", "ik", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -168,9 +171,70 @@ Scenario LoadScenario(const std::string& path) {
   }
   const std::string problem = o.image.Validate();
   if (!problem.empty()) root.Fail("render/noise: " + problem);
+  capture::AnalyticObserverOptions& ao = s.observation.analytic;
+  ao.seed = s.seed;
+  ao.exposure_s = o.exposure_s;
+  ao.psf_sigma_px = o.image.psf_sigma_px;
+  ao.marker_level_dn = o.image.marker_level_dn;
+  ao.black_level_dn = o.image.black_level_dn;
+  if (!o.image.noise) ao.centroid_noise_px = 0;
+  if (root.Has("observation")) {
+    const YamlNode ob = root["observation"];
+    ob.RequireKeys({"path", "centroid_noise_px", "min_visible_share"});
+    const std::string path = ob.Get("path", "rendered");
+    if (path == "analytic") {
+      s.observation.path = ObservationPath::kAnalytic;
+    } else if (path != "rendered") {
+      ob["path"].Fail("expected rendered or analytic, got '" + path + "'");
+    }
+    ao.centroid_noise_px = ob.Get("centroid_noise_px", ao.centroid_noise_px);
+    ao.min_visible_share = ob.Get("min_visible_share", ao.min_visible_share);
+    if (const std::string why = ao.Validate(); !why.empty()) ob.Fail(why);
+  }
   if (root.Has("stressors")) {
     const YamlNode st = root["stressors"];
-    st.RequireKeys({"blob_dropout", "ghost_blobs", "blackouts"});
+    st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts", "camera_failures", "camera_bumps",
+                    "reflections"});
+    s.stressors.centroid_noise_px = st.Get("centroid_noise_px", 0.0);
+    if (!(s.stressors.centroid_noise_px >= 0 && s.stressors.centroid_noise_px <= 5)) {
+      st["centroid_noise_px"].Fail("must be in [0, 5] px");
+    }
+    auto camera_index = [&](const YamlNode& node) {
+      if (!node.Has("camera")) node.Fail("needs camera (an index into the rig)");
+      const int64_t c = node["camera"].AsInt();
+      if (c < 0 || c >= s.rig.cameras) {
+        node["camera"].Fail("camera " + std::to_string(c) + " is not in the rig (0 .. " + std::to_string(s.rig.cameras - 1) + ")");
+      }
+      return static_cast<int>(c);
+    };
+    if (st.Has("camera_failures")) {
+      for (const YamlNode& f : st["camera_failures"].Elements()) {
+        f.RequireKeys({"camera", "start_s", "duration_s"});
+        CameraFailure cf{camera_index(f), {f.Get("start_s", 0.0), f.Get("duration_s", 0.0)}};
+        if (!(cf.span.start_s >= 0)) f["start_s"].Fail("must be 0 or more");
+        if (!(cf.span.duration_s >= 0)) f["duration_s"].Fail("must be 0 (to the end) or more");
+        if (cf.span.duration_s == 0) cf.span.duration_s = 1e9;
+        s.stressors.camera_failures.push_back(cf);
+      }
+    }
+    if (st.Has("camera_bumps")) {
+      for (const YamlNode& b : st["camera_bumps"].Elements()) {
+        b.RequireKeys({"camera", "start_s", "angle_deg", "axis"});
+        CameraBump bump;
+        bump.camera = camera_index(b);
+        bump.start_s = b.Get("start_s", 0.0);
+        bump.angle_deg = b.Get("angle_deg", bump.angle_deg);
+        if (b.Has("axis")) bump.axis = b["axis"].AsVector3();
+        if (!(bump.start_s >= 0)) b["start_s"].Fail("must be 0 or more");
+        if (!(std::abs(bump.angle_deg) <= 45)) b["angle_deg"].Fail("must be within +-45 deg");
+        if (!(bump.axis.norm() > 0)) b["axis"].Fail("must not be zero");
+        bump.axis.normalize();
+        s.stressors.camera_bumps.push_back(bump);
+      }
+    }
+    if (st.Has("reflections")) {
+      for (const YamlNode& r : st["reflections"].Elements()) s.stressors.reflections.push_back(r.AsVector3());
+    }
     s.stressors.blob_dropout = st.Get("blob_dropout", 0.0);
     s.stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
     if (!(s.stressors.blob_dropout >= 0 && s.stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
@@ -218,7 +282,19 @@ Scenario LoadScenario(const std::string& path) {
     if (!(s.ik.tpose_s > 0 && s.ik.tpose_s <= 5)) k["tpose_s"].Fail("must be in (0, 5] seconds");
   }
   if (root.Has("thresholds")) {
-    for (const auto& [key, value] : root["thresholds"].Entries()) s.thresholds[key] = value.AsDouble();
+    // block.field_min / block.field_max of metrics.json; the block is checked here so that a
+    // typo fails before the run, the field when the metrics exist.
+    static const std::vector<std::string> kBlocks = {"marker3d", "labeling", "gaps", "joints", "subject", "timing"};
+    for (const auto& [key, value] : root["thresholds"].Entries()) {
+      const bool bound = key.size() > 4 && (key.ends_with("_min") || key.ends_with("_max"));
+      const std::string block = key.substr(0, key.find('.'));
+      if (!bound || key.find('.') == std::string::npos ||
+          std::find(kBlocks.begin(), kBlocks.end(), block) == kBlocks.end()) {
+        root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of marker3d, labeling, gaps, "
+                                     "joints, subject, timing");
+      }
+      s.thresholds[key] = value.AsDouble();
+    }
   }
   return s;
 }

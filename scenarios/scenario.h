@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "capture/analytic_observer.h"
 #include "capture/sim_source.h"
 #include "ik/figure_solver.h"
 #include "recon/marker_tracker.h"
@@ -34,11 +35,40 @@ struct TimeSpan {
   bool Contains(double t) const { return t >= start_s && t < start_s + duration_s; }
 };
 
+// A camera that stops delivering: from start_s for duration_s (0: to the end).
+struct CameraFailure {
+  int camera = 0;
+  TimeSpan span;
+};
+
+// A camera knocked out of its calibrated aim at start_s: turned by angle_deg about `axis`
+// (its own frame: x right, y down, z forward), the calibration left as it was.
+struct CameraBump {
+  int camera = 0;
+  double start_s = 0;
+  double angle_deg = 1;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();
+};
+
 // Stressors applied to the detections (the image stays clean; see scenarios/README.md).
 struct Stressors {
   double blob_dropout = 0;  // share of detected blobs lost, at random, every camera
   double ghost_blobs = 0;   // bright spots added per detected blob, at random places
+  double centroid_noise_px = 0;  // Gaussian noise added to every blob's centre, px per axis
   std::vector<TimeSpan> blackouts;  // every camera sees nothing (lights out, the subject away)
+  std::vector<CameraFailure> camera_failures;
+  std::vector<CameraBump> camera_bumps;
+  // Reflections: fixed bright spots in the world (on props) that every camera sees as blobs
+  // where they project (not occluded: a shiny spot is bright from everywhere).
+  std::vector<Eigen::Vector3d> reflections;
+};
+
+// How frames become image points: rendered and detected, or computed from the twin's state
+// (capture/analytic_observer.h: no rendering, for long or many-camera scenarios).
+enum class ObservationPath { kRendered, kAnalytic };
+struct ObservationSettings {
+  ObservationPath path = ObservationPath::kRendered;
+  capture::AnalyticObserverOptions analytic;  // exposure, PSF, levels and seed follow render/noise/seed
 };
 
 struct Scenario {
@@ -55,6 +85,7 @@ struct Scenario {
   std::vector<sim::ClipSpec> motion;              // the humanoid's clips
   sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
+  ObservationSettings observation;
   Stressors stressors;
   IkSettings ik;
   recon::TrackerOptions tracker;  // fps is the rig's

@@ -89,6 +89,14 @@ TEST(Scenario, CalibrationSessionErrors) {
   EXPECT_NE(msg.find(":4:"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {blackouts: [{start_s: 1, duration_s: -2}]}\n");
   EXPECT_NE(msg.find("duration_s: must be positive"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nthresholds: {labelling.accuracy_min: 0.9}\n");
+  EXPECT_NE(msg.find(":4:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("thresholds.labelling.accuracy_min: expected <block>.<field>_min"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nrig: {cameras: 6}\nsubject: {}\nmotion: [{type: walk}]\n"
+                "stressors: {camera_failures: [{camera: 6, start_s: 1}]}\n");
+  EXPECT_NE(msg.find("camera 6 is not in the rig (0 .. 5)"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nobservation: {path: painted}\n");
+  EXPECT_NE(msg.find("observation.path: expected rendered or analytic, got 'painted'"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {ghosts: 0.1}\n");
   EXPECT_NE(msg.find("stressors.ghosts: unknown key"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nrig: {focal_spread: 0.5}\nsubject: {}\nmotion: [{type: walk}]\n");

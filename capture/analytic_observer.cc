@@ -1,0 +1,422 @@
+#include "capture/analytic_observer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+#include "sim/image_formation.h"
+
+namespace mocap::capture {
+namespace {
+
+// A ring just inside the rim and a few lines over the disk decide whether a marker is whole,
+// hidden, or needs the fine lines (the twin's truth uses 48 and 37: the ring's gaps hide at most
+// a 0.1 mm sagitta, far inside the unsampled 3% band at the rim).
+constexpr int kCoarseSightLines = 7;
+constexpr int kRimSightLines = 24;
+constexpr double kRimRadius = 0.97;
+// A sight line is clear unless something is hit this far before it enters the sphere (as in the
+// twin's truth and in image formation).
+constexpr double kHitToleranceM = 0.002;
+// Time samples are spread one per this much of the image's sweep.
+constexpr double kTimeStepPx = 0.5;
+// Sweeps longer than this are checked for occluding edges at their ends too.
+constexpr double kLongSweepPx = 1.0;
+
+// `n` points spread evenly over the unit disk, equal area each (sunflower pattern).
+std::vector<Eigen::Vector2d> Sunflower(int n) {
+  std::vector<Eigen::Vector2d> out(n);
+  for (int s = 0; s < n; ++s) {
+    const double rho = std::sqrt((s + 0.5) / n);
+    const double angle = s * 2.39996322972865332;  // the golden angle
+    out[s] = rho * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  }
+  return out;
+}
+
+// Area-weighted moments of an image region: weight (px^2), mean (px), covariance (px^2).
+struct Moments {
+  double weight = 0;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+};
+
+Moments Combine(const std::vector<const Moments*>& parts) {
+  Moments out;
+  for (const Moments* p : parts) {
+    out.weight += p->weight;
+    out.mean += p->weight * p->mean;
+  }
+  if (out.weight <= 0) return out;
+  out.mean /= out.weight;
+  for (const Moments* p : parts) {
+    const Eigen::Vector2d d = p->mean - out.mean;
+    out.cov += p->weight * (p->cov + d * d.transpose());
+  }
+  out.cov /= out.weight;
+  return out;
+}
+
+// sqrt(minor / major) of a covariance widened by `extra` on both axes (the detector's roundness).
+double Roundness(const Eigen::Matrix2d& cov, double extra) {
+  const double mean = 0.5 * (cov(0, 0) + cov(1, 1)) + extra;
+  const double diff = std::sqrt(std::max(0.0, 0.25 * (cov(0, 0) - cov(1, 1)) * (cov(0, 0) - cov(1, 1)) +
+                                                  cov(0, 1) * cov(0, 1)));
+  const double major = mean + diff, minor = std::max(0.0, mean - diff);
+  return major > 0 ? std::sqrt(minor / major) : 1.0;
+}
+
+// Light points standing for an image in the join test: (pixel, area in px^2).
+struct Splat {
+  Eigen::Vector2d pixel;
+  double area;
+};
+
+}  // namespace
+
+// One marker's image in one camera, before merging.
+struct AnalyticObserver::Image {
+  int marker = -1;
+  double radius_px = 0;            // projected radius
+  double share = 0;                // visible share of the disk
+  Moments moments;                 // of the visible part
+  Eigen::Vector2d sweep = Eigen::Vector2d::Zero();  // of its centre over the exposure, px
+  Eigen::Matrix2d jac = Eigen::Matrix2d::Identity();  // disk coordinates (radii) to pixels
+  bool whole = false;              // the whole disk, on the sensor: `points` is empty
+  std::vector<Eigen::Vector2d> points;  // image points of the clear sight lines (partial only)
+};
+
+// Whether the detector's blob of `a` would take in `b`: the two images' light, spread by the PSF
+// and the pixels, on the pixel grid round them, and an 8-connected path of pixels over the grow
+// threshold from one centroid's pixel to the other's. (A gap between disks alone does not
+// decide it: whether the tails meet over the threshold depends on where the pixels fall, and
+// the rendered frames join pairs 3.0-3.5 px apart about half the time.)
+bool AnalyticObserver::Joined(const Image& a, const Image& b) const {
+  constexpr int kSplatPoints = 64;
+  std::vector<Splat> splats;
+  auto add = [&](const Image& im) {
+    const double area = im.moments.weight;
+    if (im.whole) {
+      // The disk swept over the exposure: each point at its own time.
+      for (int s = 0; s < kSplatPoints; ++s) {
+        const double t = std::fmod(s * 0.6180339887, 1.0) - 0.5;
+        splats.push_back({im.moments.mean + im.jac * splat_[s] + t * im.sweep, area / kSplatPoints});
+      }
+    } else {
+      const size_t stride = std::max<size_t>(1, im.points.size() / kSplatPoints);
+      const size_t used = (im.points.size() + stride - 1) / stride;
+      for (size_t s = 0; s < im.points.size(); s += stride) splats.push_back({im.points[s], area / used});
+    }
+  };
+  add(a);
+  add(b);
+  Eigen::Vector2d lo = splats.front().pixel, hi = lo;
+  for (const Splat& s : splats) {
+    lo = lo.cwiseMin(s.pixel);
+    hi = hi.cwiseMax(s.pixel);
+  }
+  const double sigma2 = options_.psf_sigma_px * options_.psf_sigma_px + 1.0 / 12.0;
+  const double reach = 3 * std::sqrt(sigma2) + 1;
+  const int u0 = static_cast<int>(std::floor(lo.x() - reach)), v0 = static_cast<int>(std::floor(lo.y() - reach));
+  const int w = static_cast<int>(std::ceil(hi.x() + reach)) - u0 + 1, h = static_cast<int>(std::ceil(hi.y() + reach)) - v0 + 1;
+  if (w * h > 4096) return false;  // images this far apart do not join
+  // Separable Gaussian per point: signal(u, v) = level sum_s area_s gx_s(u) gy_s(v).
+  std::vector<double> gx(splats.size() * w), gy(splats.size() * h), signal(static_cast<size_t>(w) * h, 0.0);
+  const double norm = options_.marker_level_dn / (2 * M_PI * sigma2);
+  for (size_t s = 0; s < splats.size(); ++s) {
+    for (int i = 0; i < w; ++i) {
+      const double d = u0 + i - splats[s].pixel.x();
+      gx[s * w + i] = std::exp(-0.5 * d * d / sigma2);
+    }
+    for (int j = 0; j < h; ++j) {
+      const double d = v0 + j - splats[s].pixel.y();
+      gy[s * h + j] = norm * splats[s].area * std::exp(-0.5 * d * d / sigma2);
+    }
+  }
+  for (size_t s = 0; s < splats.size(); ++s) {
+    for (int j = 0; j < h; ++j) {
+      const double y = gy[s * h + j];
+      if (y < 1e-3) continue;
+      for (int i = 0; i < w; ++i) signal[static_cast<size_t>(j) * w + i] += y * gx[s * w + i];
+    }
+  }
+  // The sensor rounds black + signal + noise to DN: a pixel reaches the grow threshold from half
+  // a DN below it, and the noise lets a path through a little lower still.
+  const double threshold = options_.detector.grow_threshold - options_.black_level_dn - 0.5 - options_.join_noise_dn;
+  auto index = [&](const Eigen::Vector2d& p) {
+    const int i = std::clamp(static_cast<int>(std::lround(p.x())) - u0, 0, w - 1);
+    const int j = std::clamp(static_cast<int>(std::lround(p.y())) - v0, 0, h - 1);
+    return j * w + i;
+  };
+  const int from = index(a.moments.mean), to = index(b.moments.mean);
+  if (signal[from] < threshold || signal[to] < threshold) return false;
+  std::vector<char> seen(signal.size(), 0);
+  std::vector<int> stack = {from};
+  seen[from] = 1;
+  while (!stack.empty()) {
+    const int at = stack.back();
+    stack.pop_back();
+    if (at == to) return true;
+    const int i = at % w, j = at / w;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        const int ni = i + di, nj = j + dj;
+        if (ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
+        const int n = nj * w + ni;
+        if (seen[n] || signal[n] < threshold) continue;
+        seen[n] = 1;
+        stack.push_back(n);
+      }
+    }
+  }
+  return false;
+}
+
+std::string AnalyticObserverOptions::Validate() const {
+  if (!(exposure_s >= 0 && exposure_s <= 0.1)) return "exposure_s must be 0 .. 0.1";
+  if (!(centroid_noise_px >= 0 && centroid_noise_px <= 5)) return "centroid_noise_px must be 0 .. 5";
+  if (!(min_visible_share >= 0 && min_visible_share <= 1)) return "min_visible_share must be 0 .. 1";
+  if (!(merge_gap_px >= 0 && merge_gap_px <= 20)) return "merge_gap_px must be 0 .. 20";
+  if (!(join_noise_dn >= 0 && join_noise_dn <= 10)) return "join_noise_dn must be 0 .. 10";
+  if (!(marker_level_dn > 0 && marker_level_dn <= 1000)) return "marker_level_dn must be in (0, 1000]";
+  if (!(black_level_dn >= 0 && black_level_dn < detector.grow_threshold)) {
+    return "black_level_dn must be 0 .. below the detector's grow_threshold";
+  }
+  if (!(psf_sigma_px >= 0 && psf_sigma_px <= 5)) return "psf_sigma_px must be 0 .. 5";
+  if (!(grow_px >= 0 && grow_px <= 10)) return "grow_px must be 0 .. 10";
+  if (sight_lines < 16 || sight_lines > 10000) return "sight_lines must be 16 .. 10000";
+  if (max_time_samples < 1 || max_time_samples > 64) return "max_time_samples must be 1 .. 64";
+  const std::string detector_problem = detector.Validate();
+  if (!detector_problem.empty()) return "detector: " + detector_problem;
+  return "";
+}
+
+AnalyticObserver::AnalyticObserver(const sim::HumanoidModel& model, const recon::Rig& rig,
+                                   const AnalyticObserverOptions& options)
+    : model_(model), rig_(rig), options_(options) {
+  const std::string problem = options.Validate();
+  if (!problem.empty()) throw InputError("analytic observer: " + problem);
+  coarse_ = Sunflower(kCoarseSightLines);
+  splat_ = Sunflower(64);
+  for (int steps = 1; steps <= options.max_time_samples; ++steps) {
+    fine_.push_back(Sunflower((options.sight_lines + steps - 1) / steps));
+  }
+  for (int s = 0; s < kRimSightLines; ++s) {
+    const double angle = 2 * M_PI * s / kRimSightLines;
+    rim_.push_back(kRimRadius * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
+  }
+}
+
+void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::vector<Eigen::Vector3d>& markers,
+                                     const std::vector<Eigen::Vector3d>& velocities,
+                                     std::vector<Image>* images) const {
+  const mjModel* m = model_.model();
+  const recon::RigCamera& cam = rig_.cameras[camera];
+  const recon::Camera& intr = cam.intrinsics;
+  const double r = model_.marker_radius();
+  const Eigen::Vector3d eye = cam.CenterInWorld();
+  const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
+  const double u_max = intr.width - 0.5, v_max = intr.height - 0.5;
+  auto on_sensor = [&](const Eigen::Vector2d& p) {
+    return p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= u_max && p.y() <= v_max;
+  };
+
+  for (size_t k = 0; k < markers.size(); ++k) {
+    const Eigen::Vector3d half_sweep =
+        velocities.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(velocities[k] * (0.5 * options_.exposure_s));
+    const Eigen::Vector3d start = markers[k] - half_sweep, end = markers[k] + half_sweep;
+    const Eigen::Vector3d p_mid = cam.cam_from_world * markers[k];
+    const Eigen::Vector3d p_start = cam.cam_from_world * start, p_end = cam.cam_from_world * end;
+    if (std::min(p_start.z(), p_end.z()) < r + 0.05) continue;  // at or behind the lens
+    const Eigen::Vector2d c_mid = recon::ImgFromCam(intr, p_mid);
+    const Eigen::Vector2d c_start = recon::ImgFromCam(intr, p_start), c_end = recon::ImgFromCam(intr, p_end);
+    const double radius_px = intr.fx() * r / p_mid.z();
+    const Eigen::Vector2d sweep = c_end - c_start;
+    const double reach = radius_px + 0.5 * sweep.norm();
+    if (c_mid.x() < -0.5 - reach || c_mid.y() < -0.5 - reach || c_mid.x() > u_max + reach ||
+        c_mid.y() > v_max + reach) {
+      continue;  // wholly off the sensor
+    }
+    const bool inside = c_mid.x() - reach >= -0.5 && c_mid.y() - reach >= -0.5 && c_mid.x() + reach <= u_max &&
+                        c_mid.y() + reach <= v_max;
+    const int steps = std::clamp(static_cast<int>(std::lround(sweep.norm() / kTimeStepPx)) + 1, 1,
+                                 options_.max_time_samples);
+    auto centre_at = [&](int t) {
+      return steps == 1 ? markers[k] : Eigen::Vector3d(start + (end - start) * (static_cast<double>(t) / (steps - 1)));
+    };
+    auto pixel_at = [&](int t) {
+      return steps == 1 ? c_mid : Eigen::Vector2d(c_start + sweep * (static_cast<double>(t) / (steps - 1)));
+    };
+
+    // Sight lines from the eye through points of the disk facing it (perpendicular to the line
+    // of sight, basis as in the twin's truth); every ray of this marker ends inside the sweep's
+    // bounding sphere.
+    const Eigen::Vector3d axis = (markers[k] - eye).normalized();
+    const Eigen::Vector3d e1 = axis.cross(world_from_cam.col(1)).normalized();
+    const Eigen::Vector3d e2 = axis.cross(e1);
+    // The lens maps the disk's (e1, e2) coordinates (in marker radii) to pixels affinely: across
+    // a marker's few pixels the distortion's curvature moves a point by under 1e-3 px.
+    Eigen::Matrix2d jac;
+    jac.col(0) = (recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] + r * e1)) -
+                  recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] - r * e1))) / 2;
+    jac.col(1) = (recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] + r * e2)) -
+                  recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] - r * e2))) / 2;
+    const sim::SightCone cone(m, data, eye, markers[k], r + half_sweep.norm());
+    auto clear = [&](const Eigen::Vector3d& centre, const Eigen::Vector2d& q) {
+      const Eigen::Vector3d to_centre = centre - eye;
+      const Eigen::Vector3d unit = (to_centre + r * (q.x() * e1 + q.y() * e2)).normalized();
+      const double b = unit.dot(to_centre);
+      const double entry = b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
+      const double hit = cone.FirstHit(eye, unit);
+      return hit < 0 || hit > entry - kHitToleranceM;
+    };
+    // Whole or hidden: the rim ring and a few inner lines at the middle of the sweep (and at its
+    // ends when it is longer than a pixel: an edge that reaches into the disk only at the ends of
+    // a shorter one hides under 0.5 px of it for part of the exposure). Occluders are convex and
+    // larger than a marker's disk, so one that enters the disk crosses the ring.
+    int clear_lines = 0, lines = 0;
+    std::vector<int> checked = {steps / 2};
+    if (sweep.norm() > kLongSweepPx) checked = {0, steps / 2, steps - 1};
+    for (int t : checked) {
+      for (const std::vector<Eigen::Vector2d>* pattern : {&coarse_, &rim_}) {
+        for (const Eigen::Vector2d& q : *pattern) {
+          clear_lines += clear(centre_at(t), q) ? 1 : 0;
+          ++lines;
+        }
+      }
+    }
+    if (clear_lines == 0) continue;  // hidden
+    Image image;
+    image.marker = static_cast<int>(k);
+    image.radius_px = radius_px;
+    image.sweep = sweep;
+    image.jac = jac;
+    if (clear_lines == lines && inside) {
+      // Whole: the disk's moments through the lens's local linear map, plus the sweep's.
+      image.whole = true;
+      image.share = 1;
+      image.moments.weight = M_PI * radius_px * radius_px;
+      image.moments.mean = c_mid;
+      image.moments.cov = 0.25 * jac * jac.transpose() + sweep * sweep.transpose() / 12.0;
+      images->push_back(std::move(image));
+      continue;
+    }
+    // Partly hidden, or cut by the sensor's edge: the fine lines, shared out over the time
+    // samples, the pattern turned from one sample to the next so that their edges do not line up.
+    const bool rays_needed = clear_lines != lines;
+    const std::vector<Eigen::Vector2d>& fine = fine_[steps - 1];
+    int total = 0;
+    for (int t = 0; t < steps; ++t) {
+      const Eigen::Vector3d centre = centre_at(t);
+      const Eigen::Vector2d pixel_centre = pixel_at(t);
+      const double angle = M_PI * t / steps;
+      const double ca = std::cos(angle), sa = std::sin(angle);
+      for (const Eigen::Vector2d& f : fine) {
+        ++total;
+        const Eigen::Vector2d q(ca * f.x() - sa * f.y(), sa * f.x() + ca * f.y());
+        const Eigen::Vector2d pixel = pixel_centre + jac * q;
+        if (!on_sensor(pixel)) continue;
+        if (rays_needed && !clear(centre, q)) continue;
+        image.points.push_back(pixel);
+      }
+    }
+    if (image.points.empty()) continue;
+    image.share = static_cast<double>(image.points.size()) / total;
+    Moments& mo = image.moments;
+    mo.weight = image.share * M_PI * radius_px * radius_px;
+    for (const Eigen::Vector2d& p : image.points) mo.mean += p;
+    mo.mean /= static_cast<double>(image.points.size());
+    for (const Eigen::Vector2d& p : image.points) mo.cov += (p - mo.mean) * (p - mo.mean).transpose();
+    mo.cov /= static_cast<double>(image.points.size());
+    images->push_back(std::move(image));
+  }
+}
+
+recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t frame_id,
+                                                  const std::vector<Eigen::Vector3d>& markers,
+                                                  const std::vector<Eigen::Vector3d>& velocities,
+                                                  std::vector<std::vector<AnalyticView>>* views) const {
+  MOCAP_CHECK(static_cast<int>(markers.size()) == model_.markers().size());
+  MOCAP_CHECK(velocities.empty() || velocities.size() == markers.size());
+  const int num_cameras = static_cast<int>(rig_.cameras.size());
+  recon::ObservationFrame out;
+  out.frame_id = frame_id;
+  out.cameras.resize(num_cameras);
+  if (views != nullptr) views->assign(num_cameras, std::vector<AnalyticView>(markers.size()));
+  const double extra_var = options_.psf_sigma_px * options_.psf_sigma_px + 1.0 / 12.0;
+  const DetectorOptions& gates = options_.detector;
+  std::vector<Image> images;
+  for (int c = 0; c < num_cameras; ++c) {
+    images.clear();
+    ObserveCamera(data, c, markers, velocities, &images);
+    if (views != nullptr) {
+      for (const Image& im : images) {
+        AnalyticView& v = (*views)[c][im.marker];
+        v.visible_share = static_cast<float>(im.share);
+        v.centroid = im.moments.mean;
+        v.roundness = Roundness(im.moments.cov, extra_var);
+      }
+    }
+    const int n = static_cast<int>(images.size());
+    // Images whose visible parts come within the merge gap join (union-find over pairs).
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto root = [&](int i) {
+      while (parent[i] != i) i = parent[i] = parent[parent[i]];
+      return i;
+    };
+    // Pairs whose disks come within the reach of the PSF's tails are tested on the pixel grid.
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) {
+        const Image &ia = images[a], &ib = images[b];
+        const double gap = (ia.moments.mean - ib.moments.mean).norm() - ia.radius_px - ib.radius_px -
+                           0.5 * (ia.sweep.norm() + ib.sweep.norm());
+        if (gap < options_.merge_gap_px && root(a) != root(b) && Joined(ia, ib)) parent[root(a)] = root(b);
+      }
+    }
+    std::mt19937_64 rng(sim::FrameNoiseSeed(options_.seed, frame_id, c));
+    std::normal_distribution<double> noise(0.0, options_.centroid_noise_px);
+    for (int i = 0; i < n; ++i) {
+      if (root(i) != i) continue;
+      std::vector<const Moments*> parts;
+      std::vector<int> members;
+      double area_px = 0;
+      bool seen = false;
+      for (int j = 0; j < n; ++j) {
+        if (root(j) != i) continue;
+        // Too little of a disk in sight gives no blob of its own, but its light joins a blob it
+        // touches.
+        seen = seen || images[j].share >= options_.min_visible_share;
+        parts.push_back(&images[j].moments);
+        members.push_back(images[j].marker);
+        // The blob's pixels: the visible part's equivalent disk grown by the PSF's reach.
+        const double equivalent_radius = std::sqrt(images[j].moments.weight / M_PI);
+        area_px += M_PI * (equivalent_radius + options_.grow_px) * (equivalent_radius + options_.grow_px);
+      }
+      if (!seen) continue;
+      const Moments blob = Combine(parts);
+      const double roundness = Roundness(blob.cov, extra_var);
+      // The detector's gates (capture/blob_detector.h).
+      if (area_px < gates.min_area_px || area_px > gates.max_area_px) continue;
+      bool merged = false;
+      if (roundness < gates.min_roundness) {
+        if (area_px < gates.merged_min_area_px || roundness < gates.streak_roundness) continue;
+        merged = true;
+      }
+      recon::ImagePoint point;
+      point.pixel = blob.mean;
+      if (options_.centroid_noise_px > 0) point.pixel += Eigen::Vector2d(noise(rng), noise(rng));
+      point.merged = merged;
+      point.roundness = static_cast<float>(roundness);
+      if (views != nullptr) {
+        for (int marker : members) (*views)[c][marker].point = static_cast<int>(out.cameras[c].size());
+      }
+      out.cameras[c].push_back(point);
+    }
+  }
+  return out;
+}
+
+}  // namespace mocap::capture

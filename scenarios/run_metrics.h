@@ -1,0 +1,22 @@
+#pragma once
+// metrics.json (the DESIGN.md contract) from a pipeline run, and the scenario's thresholds
+// checked against it: what `mocap run` writes and exits 3 on, and what the scenario library's
+// regression test asserts.
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "scenarios/pipeline.h"
+#include "scenarios/scenario.h"
+
+namespace mocap::scenarios {
+
+nlohmann::json RunMetrics(const Scenario& scenario, const PipelineResult& result);
+
+// The thresholds the metrics miss, one line each ("labeling.accuracy_min: 0.9981 < 0.999").
+// InputError naming the scenario file for a threshold whose metric does not exist.
+std::vector<std::string> FailedThresholds(const Scenario& scenario, const nlohmann::json& metrics);
+
+}  // namespace mocap::scenarios
