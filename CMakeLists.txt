@@ -54,3 +54,8 @@ if(MOCAP_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Every unit-labelled test binary: the sanitizer build compiles only these (scripts/test-all.sh).
+get_property(unit_tests GLOBAL PROPERTY MOCAP_UNIT_TESTS)
+add_custom_target(unit_tests)
+add_dependencies(unit_tests ${unit_tests})

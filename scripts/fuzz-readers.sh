@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzzes the marker file readers (C3D, TRC, markers.csv) with libFuzzer: builds io/fuzz/ with
+# Fuzzes the file readers (C3D, TRC, markers.csv, BVH) with libFuzzer: builds io/fuzz/ with
 # clang (-fsanitize=fuzzer,address,undefined) in build-fuzz, runs each reader for SECONDS
 # (default 20) over its seed corpus (io/fuzz/corpus/<reader>, read only; new inputs go to
 # build-fuzz/corpus/<reader>), and exits non-zero if any reader crashed, leaked, hung or
@@ -19,7 +19,7 @@ cmake -S io/fuzz -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUIL
 cmake --build build-fuzz -j"$(nproc)"
 mkdir -p build-fuzz/crash
 failed=()
-for reader in c3d trc markers_csv; do
+for reader in c3d trc markers_csv bvh; do
   mkdir -p "build-fuzz/corpus/$reader"
   echo "fuzz-readers: $reader for ${seconds} s"
   # -timeout: one input taking 10 s is a hang; -rss_limit_mb: a reader that sizes memory from a
@@ -38,7 +38,7 @@ for reader in c3d trc markers_csv; do
     # Inputs that add coverage, cut to a small size so that the checked-in corpus stays small
     # (a C3D file of a few frames is 1.5-2 KB).
     max_len=300
-    [[ "$reader" == c3d ]] && max_len=1536
+    [[ "$reader" == c3d || "$reader" == bvh ]] && max_len=1536
     "build-fuzz/${reader}_reader_fuzz" -merge=1 -max_len="$max_len" "io/fuzz/corpus/$reader" "build-fuzz/corpus/$reader" \
       >>"build-fuzz/$reader.log" 2>&1
   fi

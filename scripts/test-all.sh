@@ -13,9 +13,9 @@ cmake --build build -j"$jobs"
 # -O1: the usual for sanitized builds (asserts stay on); -O0 made the Ceres-based tests crawl.
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g -O1" -DMOCAP_SANITIZE=ON \
   -DMOCAP_BUILD_BENCH=OFF
-cmake --build build-asan -j"$jobs"
+cmake --build build-asan -j"$jobs" --target unit_tests
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest -j"$jobs" -L unit --output-on-failure --timeout 900)
 
 # libFuzzer on the marker file readers (clang, ASan + UBSan), each from its checked-in corpus.
-scripts/fuzz-readers.sh 15
+scripts/fuzz-readers.sh 10

@@ -24,9 +24,16 @@ target_link_libraries(marker_io PUBLIC Eigen3::Eigen)
 target_compile_options(marker_io PUBLIC ${SANITIZERS} -fsanitize=fuzzer-no-link -Wall -Wextra)
 target_link_options(marker_io PUBLIC ${SANITIZERS})
 
-foreach(reader c3d trc markers_csv)
+# The BVH reader (motions in, and our figure.bvh read back) needs only core.
+add_library(bvh_io STATIC ${MOCAP_ROOT}/sim/bvh.cc)
+target_include_directories(bvh_io PUBLIC ${MOCAP_ROOT})
+target_link_libraries(bvh_io PUBLIC Eigen3::Eigen)
+target_compile_options(bvh_io PUBLIC ${SANITIZERS} -fsanitize=fuzzer-no-link -Wall -Wextra)
+target_link_options(bvh_io PUBLIC ${SANITIZERS})
+
+foreach(reader c3d trc markers_csv bvh)
   add_executable(${reader}_reader_fuzz ${reader}_reader_fuzz.cc)
-  target_link_libraries(${reader}_reader_fuzz PRIVATE marker_io)
+  target_link_libraries(${reader}_reader_fuzz PRIVATE marker_io bvh_io)
   target_link_options(${reader}_reader_fuzz PRIVATE -fsanitize=fuzzer)
 endforeach()
 
