@@ -40,6 +40,7 @@
 #include "io/markers_csv.h"
 #include "io/trc.h"
 #include "recon/calibration.h"
+#include "scenarios/calibration_session.h"
 #include "scenarios/pipeline.h"
 #include "scenarios/run_metrics.h"
 #include "scenarios/scenario.h"
@@ -211,9 +212,28 @@ io::MarkerRecordingFrame ToRecordingFrame(const recon::TrackedFrame& tracked) {
 
 // The main job: film, detect, reconstruct, label, score; metrics.json per DESIGN.md, plus
 // the tracker's markers (markers.csv, markers.c3d, markers.trc) and truth_qpos.csv.
-nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames) {
+// --calibration: wand, truth or a calibration file, over the scenario's own choice.
+void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario* s) {
+  using Source = scenarios::CalibrationSettings::Source;
+  if (calibration.empty()) return;
+  if (calibration == "wand") {
+    s->calibration.source = Source::kWand;
+  } else if (calibration == "truth") {
+    s->calibration.source = Source::kTruth;
+  } else {
+    if (!std::filesystem::exists(calibration)) {
+      throw InputError("--calibration: expected wand, truth or a calibration file, got '" + calibration + "' (no such file)");
+    }
+    s->calibration.source = Source::kFile;
+    s->calibration.file = calibration;
+  }
+}
+
+nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames,
+                   const std::string& calibration) {
   scenarios::Scenario& s = l.scenario;
   ApplyGlOption(gl, &s);
+  ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
   std::ofstream qpos(out + "/truth_qpos.csv"), joints(out + "/joints.csv"), centres(out + "/joint_centres.csv");
@@ -237,6 +257,12 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   po.stop = &g_stop;
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
+  po.calibration_progress = [&](int64_t done, int64_t total) {
+    if (tty && (done % 26 == 0 || done == total)) {
+      std::fprintf(stderr, "\rcalibrating from the wand session: %lld/%lld frames%s", static_cast<long long>(done),
+                   static_cast<long long>(total), done == total ? "\n" : " ");
+    }
+  };
   po.progress = [&](int64_t done, int64_t total) {
     if (!tty || (done % 26 != 0 && done != total)) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -292,14 +318,17 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
   if (tty) std::fprintf(stderr, "\n");
   markers_csv.Close();
-  io::WriteC3d(recording, out + "/markers.c3d");
-  io::WriteTrc(recording, out + "/markers.trc");
+  if (!recording.frames.empty()) {
+    io::WriteC3d(recording, out + "/markers.c3d");
+    io::WriteTrc(recording, out + "/markers.trc");
+  }
   if (r.subject && !poses.empty()) {
     poses.resize(recording.frames.size());
     figure_io::WriteBvh(out + "/figure.bvh", r.subject->figure, poses, l.rig.fps);
     figure_io::WriteGlb(out + "/figure.glb", r.subject->figure, poses, l.rig.fps, apps::MarkerTracksOf(recording));
   }
   pictures.Write(out);
+  if (r.calibration) io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");
   if (r.subject) ik::SaveSubject(*r.subject, out + "/subject.yaml");
   if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
   return scenarios::RunMetrics(s, r);
@@ -316,45 +345,6 @@ bool EndsWith(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-// Films a calibration scenario and detects every frame; also measures the detector's error
-// against the true pixels of the markers it found (wholly visible, unmerged, inside the frame).
-std::vector<recon::ObservationFrame> FilmAndDetect(Loaded& l, const CalibrateArgs& a, double* detector_rms_px) {
-  scenarios::Scenario& s = l.scenario;
-  ApplyGlOption(a.gl, &s);
-  capture::SimSource source(*l.model, scenarios::MakeMotion(s, *l.model), l.rig, s.source);
-  std::vector<capture::BlobDetector> detectors;
-  std::vector<recon::ObservationFrame> frames;
-  const int n = static_cast<int>(l.rig.cameras.size());
-  const int64_t total = a.max_frames > 0 ? std::min(a.max_frames, source.num_frames()) : source.num_frames();
-  double sum = 0;
-  int64_t count = 0;
-  const bool tty = isatty(STDERR_FILENO);
-  while (static_cast<int64_t>(frames.size()) < total && !g_stop) {
-    std::optional<capture::FrameSet> set = source.Next();
-    if (!set) break;
-    frames.push_back(capture::DetectFrameSet(*set, n, &detectors));
-    const sim::GroundTruthFrame& t = source.truth();
-    for (int c = 0; c < n; ++c) {
-      for (const recon::ImagePoint& p : frames.back().cameras[c]) {
-        if (p.merged) continue;
-        for (const sim::MarkerView& v : t.views[c]) {
-          const recon::Camera& cam = l.rig.cameras[c].intrinsics;
-          const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < cam.width - 5 && v.pixel.y() < cam.height - 5;
-          if (v.visible_fraction >= 1.0f && !v.merged && inside && (v.pixel - p.pixel).norm() < 2.0) {
-            sum += (v.pixel - p.pixel).squaredNorm();
-            ++count;
-          }
-        }
-      }
-    }
-    if (tty && (frames.size() % 26 == 0)) {
-      std::fprintf(stderr, "\rfilming the calibration session: %zu/%lld frames ", frames.size(), static_cast<long long>(total));
-    }
-  }
-  if (tty) std::fprintf(stderr, "\n");
-  *detector_rms_px = count > 0 ? std::sqrt(sum / count) : 0;
-  return frames;
-}
 
 int Calibrate(const CalibrateArgs& a) {
   recon::CalibrationInput input;
@@ -374,7 +364,18 @@ int Calibrate(const CalibrateArgs& a) {
     if (!truth) truth = l.rig;
     std::filesystem::create_directories(a.out);
     io::WriteCalibration(l.rig, a.out + "/calibration_true.yaml");
-    frames = FilmAndDetect(l, a, &detector_rms_px);
+    ApplyGlOption(a.gl, &l.scenario);
+    const bool tty = isatty(STDERR_FILENO);
+    scenarios::FilmedSession filmed =
+        scenarios::FilmAndDetect(l.scenario, *l.model, l.rig, a.max_frames, &g_stop, [&](int64_t done, int64_t total) {
+          if (tty && (done % 26 == 0 || done == total)) {
+            std::fprintf(stderr, "\rfilming the calibration session: %lld/%lld frames ", static_cast<long long>(done),
+                         static_cast<long long>(total));
+          }
+        });
+    if (tty) std::fprintf(stderr, "\n");
+    frames = std::move(filmed.frames);
+    detector_rms_px = filmed.detector_rms_px;
   } else {
     if (a.initial.empty()) {
       throw InputError("--initial FILE is needed to calibrate a recording: a calibration file naming the cameras "
@@ -510,6 +511,10 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output folder")->required();
   run->add_option("--gl", gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
   run->add_option("--frames", max_frames, "stop after this many frame sets");
+  std::string calibration;
+  run->add_option("--calibration", calibration,
+                  "the tracker's calibration: wand (the scenario's own wand session, the default), truth, or a "
+                  "calibration file (overrides the scenario's calibration.source)");
   apps::ExportArgs exp;
   auto* export_cmd = app.add_subcommand("export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
   export_cmd->add_option("input", exp.input, "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")->required();
@@ -547,7 +552,8 @@ int main(int argc, char** argv) {
     }
     const bool is_run = run->parsed();
     Loaded loaded = Load(scenario);
-    nlohmann::json metrics = is_run ? Run(loaded, out, gl, max_frames) : Simulate(loaded, out, gl, max_frames, true);
+    nlohmann::json metrics =
+        is_run ? Run(loaded, out, gl, max_frames, calibration) : Simulate(loaded, out, gl, max_frames, true);
     WriteMetrics(metrics, out);
     std::printf("%-28s %s\n", "scenario", metrics["scenario"].get<std::string>().c_str());
     std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),

@@ -8,6 +8,7 @@
 #include "capture/blob_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
+#include "io/calibration_file.h"
 #include "recon/marker_tracker.h"
 
 namespace mocap::scenarios {
@@ -178,8 +179,42 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     throw InputError(s.file + ": the pipeline films a humanoid; this scenario has the calibration tools "
                      "(use mocap calibrate)");
   }
+  PipelineResult r;
   const auto model = BuildModel(s);
   const recon::Rig rig = MakeTrueRig(s);
+  switch (s.calibration.source) {
+    case CalibrationSettings::Source::kTruth:
+      r.calibration_source = "truth";
+      r.tracker_rig = rig;
+      break;
+    case CalibrationSettings::Source::kFile: {
+      r.calibration_source = "file";
+      r.tracker_rig = io::ReadCalibration(s.calibration.file);
+      if (r.tracker_rig.cameras.size() != rig.cameras.size()) {
+        throw InputError(s.calibration.file + ": " + std::to_string(r.tracker_rig.cameras.size()) + " cameras, the rig has " +
+                         std::to_string(rig.cameras.size()));
+      }
+      for (size_t c = 0; c < rig.cameras.size(); ++c) {
+        if (r.tracker_rig.cameras[c].name != rig.cameras[c].name) {
+          throw InputError(s.calibration.file + ": camera " + std::to_string(c) + " is '" + r.tracker_rig.cameras[c].name +
+                           "', the rig's is '" + rig.cameras[c].name + "'");
+        }
+      }
+      r.tracker_rig.fps = rig.fps;
+      break;
+    }
+    case CalibrationSettings::Source::kWand:
+      r.calibration_source = "wand";
+      r.calibration = CalibrateFromWandSession(s, options.stop, options.calibration_progress);
+      if (r.calibration->interrupted) {
+        r.interrupted = true;
+        r.calibration.reset();
+        return r;
+      }
+      r.tracker_rig = r.calibration->rig;
+      r.tracker_rig.fps = rig.fps;
+      break;
+  }
   const bool analytic = s.observation.path == ObservationPath::kAnalytic;
   std::optional<capture::SimSource> source;
   std::optional<sim::Twin> twin;  // the twin SimSource would step: the truth is the same
@@ -194,12 +229,11 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
   recon::TrackerOptions to = s.tracker;
   to.fps = rig.fps;
-  recon::MarkerTracker tracker(rig, model->markers(), tmpl, to);
+  recon::MarkerTracker tracker(r.tracker_rig, model->markers(), tmpl, to);
   ReconstructionScorer scorer(rig, model->markers().size(), rig.fps);
   std::vector<capture::BlobDetector> detectors;
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
-  PipelineResult r;
   FigureStage figure(s, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = model->markers().size();

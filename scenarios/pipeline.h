@@ -15,6 +15,7 @@
 
 #include "capture/frame_set.h"
 #include "ik/subject.h"
+#include "scenarios/calibration_session.h"
 #include "scenarios/joint_score.h"
 #include "scenarios/reconstruction_score.h"
 #include "scenarios/scenario.h"
@@ -25,6 +26,7 @@ struct PipelineOptions {
   int64_t max_frames = 0;                  // 0: the whole scenario
   const std::atomic<bool>* stop = nullptr; // set from outside (Ctrl-C): stop after this frame
   std::function<void(int64_t done, int64_t total)> progress;  // called after each frame
+  std::function<void(int64_t done, int64_t total)> calibration_progress;  // each wand session frame
   // Called after each frame with its truth and the tracker's output (writers of per-frame files).
   std::function<void(const sim::GroundTruthFrame&, const recon::TrackedFrame&)> on_frame;
   // Called after detection with each frame set's images and their detections (pictures).
@@ -34,6 +36,9 @@ struct PipelineOptions {
 };
 
 struct PipelineResult {
+  std::string calibration_source;            // "wand" (its own wand session), "file" or "truth"
+  std::optional<RigCalibration> calibration; // the wand session's, when calibrated so
+  recon::Rig tracker_rig;                    // the calibration the tracker used
   int64_t frames = 0;
   int cameras = 0, markers = 0;
   bool interrupted = false;
@@ -49,6 +54,8 @@ struct PipelineResult {
   std::string subject_error;   // why the subject could not be measured (no joints then)
 };
 
+// The tracker's calibration is the scenario's `calibration`: by default its own wand session,
+// filmed and calibrated first (RigCalibration in the result); the scorer uses the truth.
 // InputError for a scenario the pipeline cannot run (e.g. the calibration tools).
 PipelineResult RunPipeline(const Scenario& scenario, const PipelineOptions& options = {});
 

@@ -17,7 +17,10 @@ namespace {
 PipelineResult RunScenario(const std::string& name) {
   static std::map<std::string, PipelineResult> cache;
   if (const auto it = cache.find(name); it != cache.end()) return it->second;
-  const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
+  Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
+  // Reconstruction and labeling are judged at the true calibration (the oracle's); the wand
+  // calibration is tested on its own (WandCalibratedRunMatchesTheTruthCalibratedOne).
+  s.calibration.source = CalibrationSettings::Source::kTruth;
   const PipelineResult r = RunPipeline(s);
   cache[name] = r;
   const ReconstructionMetrics& m = r.recon;
@@ -138,6 +141,7 @@ const BlackoutRun& RunBlackouts() {
   static const BlackoutRun run = [] {
     BlackoutRun b;
     b.scenario = LoadScenario(sim::RepoRoot() + "/scenarios/blackout.yaml");
+    b.scenario.calibration.source = CalibrationSettings::Source::kTruth;
     PipelineOptions options;
     options.on_frame = [&](const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
       BlackoutRun::FrameScore f;
@@ -203,6 +207,36 @@ TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLab
 TEST(Reconstruction, DISABLED_LabelsComeBackAfterABlackoutOfASecondOrMore) {
   ExpectLabelsBackAfterBlackout(0);
   EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
+}
+
+// The default run calibrates the rig from its own wand session first: here observed
+// analytically with 4 s of wand, against the same walk at the true calibration.
+TEST(Reconstruction, WandCalibratedRunMatchesTheTruthCalibratedOne) {
+  Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml");
+  ASSERT_EQ(s.calibration.source, CalibrationSettings::Source::kWand);  // the default
+  s.observation.path = ObservationPath::kAnalytic;
+  s.calibration.wand_s = 4;
+  const PipelineResult wand = RunPipeline(s);
+  s.calibration.source = CalibrationSettings::Source::kTruth;
+  const PipelineResult truth = RunPipeline(s);
+  ASSERT_TRUE(wand.calibration.has_value());
+  EXPECT_EQ(wand.calibration_source, "wand");
+  double centre = 0, rotation = 0;
+  for (const recon::CameraError& e : wand.calibration->errors) {
+    centre = std::max(centre, e.center_error_mm);
+    rotation = std::max(rotation, e.rotation_error_deg);
+  }
+  std::printf("wand calibration: %lld frames, reprojection %.4f px, centres within %.3f mm, rotations %.4f deg; "
+              "rmse %.3f mm (truth-calibrated %.3f), accuracy %.5f (%.5f), joints %.3f deg (%.3f)\n",
+              static_cast<long long>(wand.calibration->frames), wand.calibration->result.reprojection_rms_px, centre,
+              rotation, wand.recon.rmse_mm, truth.recon.rmse_mm, wand.recon.accuracy, truth.recon.accuracy,
+              wand.joints.rmse_deg_mean, truth.joints.rmse_deg_mean);
+  EXPECT_LT(centre, 2.0);
+  EXPECT_LT(rotation, 0.05);
+  EXPECT_LE(wand.recon.rmse_mm, truth.recon.rmse_mm + 0.1);
+  EXPECT_GE(wand.recon.accuracy, 0.9995);
+  EXPECT_EQ(wand.recon.swaps, 0);
+  EXPECT_LE(wand.joints.rmse_deg_mean, truth.joints.rmse_deg_mean + 0.2);
 }
 
 TEST(Joints, NominalScenarioClosedForm) { ExpectNominalJoints("default.yaml"); }

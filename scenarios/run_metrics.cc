@@ -1,5 +1,7 @@
 #include "scenarios/run_metrics.h"
 
+#include <algorithm>
+
 #include "core/error.h"
 
 namespace mocap::scenarios {
@@ -13,7 +15,25 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   j["cameras"] = r.cameras;
   j["markers"] = r.markers;
   j["interrupted"] = r.interrupted;
-  j["calibration"] = {{"source", "truth"}};
+  j["calibration"] = {{"source", r.calibration_source}};
+  if (r.calibration_source == "file") j["calibration"]["file"] = s.calibration.file;
+  if (r.calibration) {
+    const RigCalibration& c = *r.calibration;
+    double centre = 0, rotation = 0, focal = 0;
+    for (const recon::CameraError& e : c.errors) {
+      centre = std::max(centre, e.center_error_mm);
+      rotation = std::max(rotation, e.rotation_error_deg);
+      focal = std::max(focal, e.focal_error_pct);
+    }
+    j["calibration"]["frames"] = c.frames;
+    j["calibration"]["wand_frames_used"] = c.result.wand_frames_used;
+    j["calibration"]["reproj_rms_px"] = c.result.reprojection_rms_px;
+    j["calibration"]["wand_length_mm"] = c.result.wand_length_mean_mm;
+    j["calibration"]["wand_length_std_mm"] = c.result.wand_length_std_mm;
+    j["calibration"]["center_error_mm_max"] = centre;
+    j["calibration"]["rotation_error_deg_max"] = rotation;
+    j["calibration"]["focal_error_pct_max"] = focal;
+  }
   j["marker3d"] = {{"rmse_mm", rm.rmse_mm}, {"p99_mm", rm.p99_mm}, {"recall", rm.recall},
                    {"ghosts_per_frame", rm.ghosts_per_frame}, {"oracle_rmse_mm", rm.oracle_rmse_mm}};
   j["labeling"] = {{"accuracy", rm.accuracy}, {"macro_f1", rm.macro_f1}, {"swaps", rm.swaps},

@@ -13,7 +13,7 @@ namespace mocap::scenarios {
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
-                    "render", "noise", "observation", "stressors", "tracker", "ik", "thresholds"});
+                    "render", "noise", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -191,6 +191,29 @@ Scenario LoadScenario(const std::string& path) {
     ao.min_visible_share = ob.Get("min_visible_share", ao.min_visible_share);
     if (const std::string why = ao.Validate(); !why.empty()) ob.Fail(why);
   }
+  if (root.Has("calibration")) {
+    const YamlNode c = root["calibration"];
+    if (tools) c.Fail("only for a humanoid scenario (a calibration scenario is the session itself)");
+    c.RequireKeys({"source", "file", "lframe_s", "wand_s"});
+    CalibrationSettings& cs = s.calibration;
+    const std::string source = c.Get("source", c.Has("file") ? "file" : "wand");
+    if (source == "wand") {
+      cs.source = CalibrationSettings::Source::kWand;
+    } else if (source == "truth") {
+      cs.source = CalibrationSettings::Source::kTruth;
+    } else if (source == "file") {
+      cs.source = CalibrationSettings::Source::kFile;
+      if (!c.Has("file")) c.Fail("source file needs file: PATH");
+      cs.file = resolve(c["file"].AsString());
+      if (!std::filesystem::exists(cs.file)) c["file"].Fail("no such file: " + cs.file);
+    } else {
+      c["source"].Fail("expected wand, truth or file, got '" + source + "'");
+    }
+    cs.lframe_s = c.Get("lframe_s", cs.lframe_s);
+    cs.wand_s = c.Get("wand_s", cs.wand_s);
+    if (!(cs.lframe_s > 0 && cs.lframe_s <= 10)) c["lframe_s"].Fail("must be in (0, 10] s");
+    if (!(cs.wand_s >= 1 && cs.wand_s <= 120)) c["wand_s"].Fail("must be in [1, 120] s");
+  }
   if (root.Has("stressors")) {
     const YamlNode st = root["stressors"];
     st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts", "camera_failures", "camera_bumps",
@@ -284,14 +307,15 @@ Scenario LoadScenario(const std::string& path) {
   if (root.Has("thresholds")) {
     // block.field_min / block.field_max of metrics.json; the block is checked here so that a
     // typo fails before the run, the field when the metrics exist.
-    static const std::vector<std::string> kBlocks = {"marker3d", "labeling", "gaps", "joints", "subject", "timing"};
+    static const std::vector<std::string> kBlocks = {"marker3d", "labeling", "gaps", "joints", "subject", "timing",
+                                                     "calibration"};
     for (const auto& [key, value] : root["thresholds"].Entries()) {
       const bool bound = key.size() > 4 && (key.ends_with("_min") || key.ends_with("_max"));
       const std::string block = key.substr(0, key.find('.'));
       if (!bound || key.find('.') == std::string::npos ||
           std::find(kBlocks.begin(), kBlocks.end(), block) == kBlocks.end()) {
         root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of marker3d, labeling, gaps, "
-                                     "joints, subject, timing");
+                                     "joints, subject, timing, calibration");
       }
       s.thresholds[key] = value.AsDouble();
     }

@@ -71,6 +71,16 @@ struct ObservationSettings {
   capture::AnalyticObserverOptions analytic;  // exposure, PSF, levels and seed follow render/noise/seed
 };
 
+// Which calibration the tracker uses (the scorer always uses the truth).
+struct CalibrationSettings {
+  enum class Source { kWand, kTruth, kFile };
+  Source source = Source::kWand;  // wand: the scenario's own wand session, calibrated first
+  std::string file;               // source file: a calibration file (absolute or relative to
+                                  // the scenario's folder)
+  double lframe_s = 0.5;          // the wand session: L-frame, then the wand
+  double wand_s = 10.0;
+};
+
 struct Scenario {
   std::string file;               // where it was read from
   std::string name;
@@ -86,6 +96,7 @@ struct Scenario {
   sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
   ObservationSettings observation;
+  CalibrationSettings calibration;  // humanoid scenarios: the tracker's calibration
   Stressors stressors;
   IkSettings ik;
   recon::TrackerOptions tracker;  // fps is the rig's

@@ -95,6 +95,12 @@ TEST(Scenario, CalibrationSessionErrors) {
   msg = ErrorOf("name: c\nrig: {cameras: 6}\nsubject: {}\nmotion: [{type: walk}]\n"
                 "stressors: {camera_failures: [{camera: 6, start_s: 1}]}\n");
   EXPECT_NE(msg.find("camera 6 is not in the rig (0 .. 5)"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\ncalibration: {source: guess}\n");
+  EXPECT_NE(msg.find("calibration.source: expected wand, truth or file, got 'guess'"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\ncalibration: {file: nowhere.yaml}\n");
+  EXPECT_NE(msg.find("calibration.file: no such file"), std::string::npos) << msg;
+  msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\ncalibration: {wand_s: 0.2}\n");
+  EXPECT_NE(msg.find("calibration.wand_s: must be in [1, 120] s"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nobservation: {path: painted}\n");
   EXPECT_NE(msg.find("observation.path: expected rendered or analytic, got 'painted'"), std::string::npos) << msg;
   msg = ErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {ghosts: 0.1}\n");

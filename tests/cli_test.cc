@@ -40,6 +40,13 @@ Result Mocap(const std::string& args) {
 
 const std::string kDefault = sim::RepoRoot() + "/scenarios/default.yaml";
 
+std::string ReadAll(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
 TEST(Cli, InfoPrintsTheModel) {
   const Result r = Mocap("info --scenario " + kDefault);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -77,7 +84,15 @@ TEST(Cli, EglAndOsmesaFramesAgree) {
 
 TEST(Cli, RunWritesMetricsAndSummary) {
   const std::string dir = testing::TempDir() + "/run_default";
-  const Result r = Mocap("run " + kDefault + " --out " + dir + " --frames 30");
+  // By default the rig is calibrated first from the scenario's own wand session (2 s of wand
+  // here, to keep the test short).
+  const std::string root = sim::RepoRoot();
+  std::string text = ReadAll(kDefault);
+  text.replace(text.find("../models,"), 10, root + "/models,");
+  text.replace(text.find("../models/markers.yaml"), 22, root + "/models/markers.yaml");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/short_wand.yaml") << text << "calibration: {wand_s: 2}\n";
+  const Result r = Mocap("run " + dir + "/short_wand.yaml --out " + dir + " --frames 30");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("timing.render_fps"), std::string::npos);
   std::ifstream f(dir + "/metrics.json");
@@ -87,7 +102,11 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   EXPECT_EQ(m["markers"], 27);
   EXPECT_GT(m["timing"]["render_fps"].get<double>(), 0);
   // The contract's reconstruction blocks, scored: the start pose is labeled at once.
-  EXPECT_EQ(m["calibration"]["source"], "truth");
+  EXPECT_EQ(m["calibration"]["source"], "wand");
+  EXPECT_LT(m["calibration"]["center_error_mm_max"].get<double>(), 2.0);
+  EXPECT_LT(m["calibration"]["rotation_error_deg_max"].get<double>(), 0.05);
+  EXPECT_LT(m["calibration"]["reproj_rms_px"].get<double>(), 0.05);
+  EXPECT_GT(std::filesystem::file_size(dir + "/calibration.yaml"), 100u);
   EXPECT_GE(m["marker3d"]["recall"].get<double>(), 0.99);
   EXPECT_LT(m["marker3d"]["rmse_mm"].get<double>(), 1.0);
   EXPECT_GE(m["labeling"]["accuracy"].get<double>(), 0.999);
@@ -107,7 +126,7 @@ TEST(Cli, RunWritesMetricsAndSummary) {
 // reused by a later run, and refused when it is another marker set's.
 TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   const std::string dir = testing::TempDir() + "/run_joints";
-  Result r = Mocap("run " + kDefault + " --out " + dir + " --frames 240");
+  Result r = Mocap("run " + kDefault + " --out " + dir + " --frames 240 --calibration truth");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("joints.rmse_deg_mean"), std::string::npos) << r.output;
   nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/metrics.json"));
@@ -175,13 +194,7 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   EXPECT_NE(r.output.find("needs a run folder"), std::string::npos) << r.output;
 
   // A scenario that names the subject file: joints from the first frame.
-  std::string text;
-  {
-    std::ifstream in(kDefault);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
+  const std::string text = ReadAll(kDefault);
   const std::string root = sim::RepoRoot();
   auto write = [&](const std::string& path, const std::string& subject_file) {
     std::string t = text;
@@ -190,7 +203,7 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
     std::ofstream(path) << t << "ik: {subject_file: " << subject_file << "}\n";
   };
   write(dir + "/reuse.yaml", dir + "/subject.yaml");
-  r = Mocap("run " + dir + "/reuse.yaml --out " + dir + "/reuse --frames 20");
+  r = Mocap("run " + dir + "/reuse.yaml --out " + dir + "/reuse --frames 20 --calibration truth");
   ASSERT_EQ(r.status, 0) << r.output;
   m = nlohmann::json::parse(std::ifstream(dir + "/reuse/metrics.json"));
   EXPECT_EQ(m["joints"]["frames"], 20);
@@ -206,7 +219,7 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   subject.replace(subject.find("marker_set: mocap27"), 19, "marker_set: plugin_gait");
   std::ofstream(dir + "/other_subject.yaml") << subject;
   write(dir + "/other.yaml", dir + "/other_subject.yaml");
-  r = Mocap("run " + dir + "/other.yaml --out " + dir + "/other --frames 5");
+  r = Mocap("run " + dir + "/other.yaml --out " + dir + "/other --frames 5 --calibration truth");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("other_subject.yaml:3: marker_set: the subject was measured with marker set 'plugin_gait', not 'mocap27'"),
             std::string::npos)
@@ -266,7 +279,7 @@ TEST(Cli, InterruptedRunKeepsValidOutput) {
   std::filesystem::remove_all(dir);
   const char* bin = std::getenv("MOCAP_BIN");
   const std::string cmd = "timeout --preserve-status -s INT 3 " + std::string(bin ? bin : "build/bin") +
-                          "/mocap run " + sim::RepoRoot() + "/scenarios/default.yaml --out " + dir +
+                          "/mocap run " + sim::RepoRoot() + "/scenarios/default.yaml --calibration truth --out " + dir +
                           " > /dev/null 2>&1 < /dev/null";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
@@ -293,6 +306,17 @@ TEST(Cli, InterruptedRunKeepsValidOutput) {
   // The markers, read back by their readers: every frame done, in the CSV and the C3D.
   EXPECT_EQ(static_cast<int64_t>(io::ReadMarkersCsv(dir + "/markers.csv", 262).frames.size()), frames);
   EXPECT_EQ(static_cast<int64_t>(io::ReadC3d(dir + "/markers.c3d").frames.size()), frames);
+
+  // Interrupted while calibrating from the wand session (the default): metrics for no frames.
+  const std::string early = dir + "_calibrating";
+  const std::string cmd2 = "timeout --preserve-status -s INT 2 " + std::string(bin ? bin : "build/bin") + "/mocap run " +
+                           sim::RepoRoot() + "/scenarios/default.yaml --out " + early + " > /dev/null 2>&1 < /dev/null";
+  const int status2 = std::system(cmd2.c_str());
+  ASSERT_TRUE(WIFEXITED(status2));
+  EXPECT_EQ(WEXITSTATUS(status2), 1);
+  const nlohmann::json m2 = nlohmann::json::parse(std::ifstream(early + "/metrics.json"));
+  EXPECT_TRUE(m2["interrupted"].get<bool>());
+  EXPECT_EQ(m2["frames"], 0);
 }
 
 // One calibration run of the twin's session, cut to 900 frame sets (the L-frame and 3 s of
@@ -307,13 +331,6 @@ const std::string& CalibrationDir() {
     return d;
   }();
   return dir;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
 }
 
 TEST(CliCalibrate, ScenarioGivesCalibrationAndReport) {
