@@ -40,7 +40,9 @@ function(mocap_add_test name)
   endif()
   if(ARG_ONE_PROCESS)
     add_test(NAME ${target} COMMAND ${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(${target} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    # COST: these are the long ones; ctest starts them first so that the short ones fill in
+    # around them (a fresh clone has no timing history to order by).
+    set_tests_properties(${target} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} COST 1000
       ENVIRONMENT "MOCAP_ROOT=${PROJECT_SOURCE_DIR};MOCAP_BIN=${PROJECT_BINARY_DIR}/bin")
     return()
   endif()

@@ -20,6 +20,16 @@ constexpr double kReacquireGrowthMps = 0.5;
 constexpr double kReacquireGateMaxM = 0.15;
 // Missing markers are sought among the unlabeled points in any pose this often.
 constexpr double kCompletionIntervalS = 0.02;
+
+// The marker is measured as `point`: its place, residuals and the cameras of its views.
+void MeasureAs(const Point3D& point, TrackedMarker* tm) {
+  tm->position = point.position;
+  tm->state = MarkerState::kMeasured;
+  tm->residual_mm = point.residual_mm;
+  tm->residual_px = point.residual_px;
+  tm->cameras.clear();
+  for (const RayView& v : point.views) tm->cameras.push_back(v.camera);
+}
 // The fill's relative velocity: measured over this many frames before a gap, followed this long.
 constexpr int kRelativeVelocityFrames = 4;
 constexpr double kRelativeMotionHorizonS = 0.1;
@@ -202,11 +212,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
           tm.position = last_[m].position;  // missing: Complete labels it when it is found
           continue;
         }
-        tm.position = points[p].position;
-        tm.state = MarkerState::kMeasured;
-        tm.residual_mm = points[p].residual_mm;
-        tm.residual_px = points[p].residual_px;
-        for (const RayView& v : points[p].views) tm.cameras.push_back(v.camera);
+        MeasureAs(points[p], &tm);
         good_now_[m] = 1;
         taken[p] = true;
       }
@@ -240,11 +246,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
     TrackedMarker& tm = out->markers[m];
     const int p = match->point_of_marker[m];
     if (p >= 0) {
-      tm.position = points[p].position;
-      tm.state = MarkerState::kMeasured;
-      tm.residual_mm = points[p].residual_mm;
-      tm.residual_px = points[p].residual_px;
-      for (const RayView& v : points[p].views) tm.cameras.push_back(v.camera);
+      MeasureAs(points[p], &tm);
       good_now_[m] = 1;
     } else {
       tm.position = sim.topLeftCorner<3, 3>() * template_[m] + sim.topRightCorner<3, 1>();
@@ -423,12 +425,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
     for (size_t r = 0; r < lost.size(); ++r) {
       if (assigned[r] < 0) continue;
       const Point3D& p = points[assigned[r]];
-      TrackedMarker& tm = out->markers[lost[r]];
-      tm.position = p.position;
-      tm.state = MarkerState::kMeasured;
-      tm.residual_mm = p.residual_mm;
-      tm.residual_px = p.residual_px;
-      for (const RayView& v : p.views) tm.cameras.push_back(v.camera);
+      MeasureAs(p, &out->markers[lost[r]]);
       measured[lost[r]] = true;
       taken[assigned[r]] = true;
     }
@@ -857,14 +854,7 @@ void MarkerTracker::Complete(TrackedFrame* out) {
   }
   for (int m = 0; m < n; ++m) {
     if (point_of_marker[m] < 0) continue;
-    const Point3D& point = out->unlabeled[point_of_marker[m]];
-    TrackedMarker& tm = out->markers[m];
-    tm.position = point.position;
-    tm.state = MarkerState::kMeasured;
-    tm.residual_mm = point.residual_mm;
-    tm.residual_px = point.residual_px;
-    tm.cameras.clear();
-    for (const RayView& v : point.views) tm.cameras.push_back(v.camera);
+    MeasureAs(out->unlabeled[point_of_marker[m]], &out->markers[m]);
     velocity_[m].setZero();
     good_now_[m] = 1;
   }
