@@ -23,10 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool EndsWith(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 // The frame rate of a run folder (metrics.json's fps).
 double RunRate(const std::string& folder) {
   const std::string path = folder + "/metrics.json";
@@ -48,9 +44,9 @@ io::MarkerRecording ReadMarkers(const ExportArgs& a) {
   if (fs::is_directory(a.input)) {
     return io::ReadMarkersCsv(a.input + "/markers.csv", a.rate_hz > 0 ? a.rate_hz : RunRate(a.input));
   }
-  if (EndsWith(a.input, ".c3d")) return io::ReadC3d(a.input);
-  if (EndsWith(a.input, ".trc")) return io::ReadTrc(a.input);
-  if (EndsWith(a.input, ".csv")) {
+  if (a.input.ends_with(".c3d")) return io::ReadC3d(a.input);
+  if (a.input.ends_with(".trc")) return io::ReadTrc(a.input);
+  if (a.input.ends_with(".csv")) {
     if (!(a.rate_hz > 0)) throw InputError(a.input + ": a markers.csv holds no frame rate: give --rate HZ");
     return io::ReadMarkersCsv(a.input, a.rate_hz);
   }

@@ -284,7 +284,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   bool joints_header = false;
   // The DOF layout is the figure's tree, the same for every subject.
   const ik::Figure figure = ik::Figure::Reference(set);
-  po.on_images = [&](const capture::FrameSet& set, const recon::ObservationFrame& obs) { pictures.AddImages(set, obs); };
+  po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
   po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
     pictures.AddPose(frame_id, result, figure);
     const size_t index = static_cast<size_t>(frame_id - recording.first_frame);
@@ -341,10 +341,6 @@ struct CalibrateArgs {
   int min_wand_frames = recon::CalibrationOptions{}.min_wand_frames;
 };
 
-bool EndsWith(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 
 int Calibrate(const CalibrateArgs& a) {
   recon::CalibrationInput input;
@@ -354,7 +350,7 @@ int Calibrate(const CalibrateArgs& a) {
   std::string tools_path = a.tools;
   if (!a.initial.empty()) input.initial = io::ReadCalibration(a.initial);
   if (!a.truth.empty()) truth = io::ReadCalibration(a.truth);
-  if (EndsWith(a.input, ".yaml") || EndsWith(a.input, ".yml")) {
+  if (a.input.ends_with(".yaml") || a.input.ends_with(".yml")) {
     Loaded l = Load(a.input);
     if (l.scenario.subject != sim::Subject::kCalibrationTools) {
       throw InputError(a.input + ": this scenario films the humanoid; calibration needs subject.kind: calibration_tools");
@@ -381,7 +377,7 @@ int Calibrate(const CalibrateArgs& a) {
       throw InputError("--initial FILE is needed to calibrate a recording: a calibration file naming the cameras "
                        "with their model, image size and nominal intrinsics");
     }
-    if (EndsWith(a.input, ".csv")) {
+    if (a.input.ends_with(".csv")) {
       frames = io::ReadDetections(a.input, input.initial);
     } else {
       capture::FileSource source(a.input);
