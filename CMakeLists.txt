@@ -38,6 +38,9 @@ find_package(PNG REQUIRED)
 find_package(Ceres REQUIRED)
 # OpenCV: calib3d gives the calibration's first relative poses (essential matrix, RANSAC).
 find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
+# Aravis (GenICam cameras, and its fake GigE Vision camera); its .pc needs libusb-1.0-0-dev.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 
 add_subdirectory(core)
 add_subdirectory(recon)

@@ -31,6 +31,7 @@
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "apps/export_command.h"
+#include "apps/live_commands.h"
 #include "apps/run_pictures.h"
 #include "figure_io/bvh_writer.h"
 #include "figure_io/gltf_writer.h"
@@ -230,7 +231,7 @@ void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario*
 }
 
 nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames,
-                   const std::string& calibration) {
+                   const std::string& calibration, const std::string& cameras) {
   scenarios::Scenario& s = l.scenario;
   ApplyGlOption(gl, &s);
   ApplyCalibrationOption(calibration, &s);
@@ -255,6 +256,12 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   scenarios::PipelineOptions po;
   po.max_frames = max_frames;
   po.stop = &g_stop;
+  // Real cameras filming the scenario (the twin's fake cameras): images from them, truth from the twin.
+  std::unique_ptr<capture::AravisSource> live;
+  if (!cameras.empty()) {
+    live = apps::OpenCameras(cameras, l.rig, max_frames, &g_stop);
+    po.frames = live.get();
+  }
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
   po.calibration_progress = [&](int64_t done, int64_t total) {
@@ -275,6 +282,12 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
     io::MarkerRecordingFrame frame = ToRecordingFrame(tracked);
     markers_csv.Append(tracked.frame_id, frame);
     if (recording.frames.empty()) recording.first_frame = tracked.frame_id;
+    // Frame ids the cameras skipped (external cameras) stay in the recording as gaps.
+    while (recording.first_frame + static_cast<int64_t>(recording.frames.size()) < tracked.frame_id) {
+      io::MarkerRecordingFrame gap;
+      gap.markers.resize(labels.size());
+      recording.frames.push_back(std::move(gap));
+    }
     recording.frames.push_back(std::move(frame));
     std::ostringstream q;
     q.precision(10);
@@ -317,6 +330,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   };
   const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
   if (tty) std::fprintf(stderr, "\n");
+  if (live) live->Stop();
   markers_csv.Close();
   if (!recording.frames.empty()) {
     io::WriteC3d(recording, out + "/markers.c3d");
@@ -331,7 +345,12 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   if (r.calibration) io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");
   if (r.subject) ik::SaveSubject(*r.subject, out + "/subject.yaml");
   if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
-  return scenarios::RunMetrics(s, r);
+  nlohmann::json metrics = scenarios::RunMetrics(s, r);
+  if (live) {
+    metrics["capture"] = apps::CaptureMetrics(live->stats());
+    metrics["capture"]["skipped_frames"] = r.skipped_frames;
+  }
+  return metrics;
 }
 
 struct CalibrateArgs {
@@ -511,6 +530,21 @@ int main(int argc, char** argv) {
   run->add_option("--calibration", calibration,
                   "the tracker's calibration: wand (the scenario's own wand session, the default), truth, or a "
                   "calibration file (overrides the scenario's calibration.source)");
+  std::string cameras;
+  run->add_option("--cameras", cameras,
+                  "film with the cameras of this rig file (e.g. the twin's fake cameras, `mocap fake-cameras`) "
+                  "instead of rendering; the twin gives the truth");
+  apps::FakeCamerasArgs fake;
+  auto* fake_cmd = app.add_subcommand("fake-cameras", "serve a scenario's frames through fake GigE Vision cameras");
+  fake_cmd->add_option("scenario", fake.scenario, "scenario file")->required();
+  fake_cmd->add_option("--rig-out", fake.rig_out, "write the rig file of the fake cameras here")->required();
+  fake_cmd->add_option("--first-address", fake.first_address, "camera k listens at this IPv4 address + k")->capture_default_str();
+  fake_cmd->add_option("--serve-fps", fake.serve_fps, "frames per second each camera streams (the rig file's acquisition_fps)")
+      ->capture_default_str();
+  fake_cmd->add_option("--frames", fake.max_frames, "serve this many frame sets, then stop");
+  fake_cmd->add_option("--recording", fake.recording, "serve a frame recording (mocap simulate's frames.bin) instead of rendering");
+  fake_cmd->add_option("--outage", fake.outages, "CAMERA:START_S:DURATION_S: camera vanishes from the network (capture time)");
+  fake_cmd->add_option("--gl", fake.gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
   apps::ExportArgs exp;
   auto* export_cmd = app.add_subcommand("export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
   export_cmd->add_option("input", exp.input, "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")->required();
@@ -542,6 +576,7 @@ int main(int argc, char** argv) {
   try {
     if (info->parsed()) return Info(scenario);
     if (export_cmd->parsed()) return apps::Export(exp);
+    if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);
     if (calibrate->parsed()) {
       if (cal.use_initial_poses && cal.initial.empty()) throw InputError("--use-initial-poses needs --initial FILE");
       return Calibrate(cal);
@@ -549,7 +584,7 @@ int main(int argc, char** argv) {
     const bool is_run = run->parsed();
     Loaded loaded = Load(scenario);
     nlohmann::json metrics =
-        is_run ? Run(loaded, out, gl, max_frames, calibration) : Simulate(loaded, out, gl, max_frames, true);
+        is_run ? Run(loaded, out, gl, max_frames, calibration, cameras) : Simulate(loaded, out, gl, max_frames, true);
     WriteMetrics(metrics, out);
     std::printf("%-28s %s\n", "scenario", metrics["scenario"].get<std::string>().c_str());
     std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),

@@ -12,3 +12,7 @@ mocap_add_test(detection_accuracy_test SRCS detection_accuracy_test.cc DEPS moca
 # filmed session shared by its tests; mocap_scenarios only loads the scenario).
 mocap_add_test(analytic_observer_test SRCS analytic_observer_test.cc DEPS mocap_capture mocap_scenarios
                LABELS render TIMEOUT 900 ONE_PROCESS)
+
+# Real GenICam cameras (Aravis) and Aravis's fake GigE Vision cameras serving the twin's frames.
+mocap_add_library(aravis SRCS aravis_source.cc fake_gv_cameras.cc live_rig.cc DEPS mocap_capture PkgConfig::ARAVIS)
+mocap_add_test(live_rig_test SRCS live_rig_test.cc DEPS mocap_aravis)

@@ -215,17 +215,23 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       r.tracker_rig.fps = rig.fps;
       break;
   }
-  const bool analytic = s.observation.path == ObservationPath::kAnalytic;
+  const bool external = options.frames != nullptr;
+  const bool analytic = !external && s.observation.path == ObservationPath::kAnalytic;
   std::optional<capture::SimSource> source;
   std::optional<sim::Twin> twin;  // the twin SimSource would step: the truth is the same
   std::optional<capture::AnalyticObserver> observer;
-  if (analytic) {
+  if (analytic || external) {
     twin.emplace(*model, MakeMotion(s, *model), rig, s.source.twin);
-    observer.emplace(*model, rig, s.observation.analytic);
+    if (analytic) observer.emplace(*model, rig, s.observation.analytic);
+    if (external && options.frames->num_cameras() != static_cast<int>(rig.cameras.size())) {
+      throw InputError(s.file + ": the cameras film with " + std::to_string(options.frames->num_cameras()) +
+                       " cameras, the scenario's rig has " + std::to_string(rig.cameras.size()));
+    }
   } else {
     source.emplace(*model, MakeMotion(s, *model), rig, s.source);
   }
   sim::GroundTruthFrame analytic_truth;
+  bool twin_at_first = false;  // external cameras: the twin has been stepped to the start
   const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
   recon::TrackerOptions to = s.tracker;
   to.fps = rig.fps;
@@ -237,8 +243,8 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   FigureStage figure(s, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = model->markers().size();
-  r.gl = analytic ? "none (analytic observation)" : source->gl_description();
-  const int64_t frames = analytic ? twin->num_frames() : source->num_frames();
+  r.gl = external ? "none (external cameras)" : analytic ? "none (analytic observation)" : source->gl_description();
+  const int64_t frames = source ? source->num_frames() : twin->num_frames();
   const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, frames) : frames;
   std::vector<double> detect_ms, recon_ms;
   double render_s = 0;
@@ -250,7 +256,27 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     recon::ObservationFrame obs;
     std::optional<capture::FrameSet> set;
     auto t0 = std::chrono::steady_clock::now();
-    if (analytic) {
+    if (external) {
+      set = options.frames->Next();
+      render_s += MsSince(t0) / 1000;
+      if (!set) break;
+      // The twin steps to the set's frame: the truth of what the cameras filmed.
+      const bool first = !twin_at_first;
+      if (first) {
+        if (!SkipTo(&*twin, s.source.start_time_s)) break;
+        twin_at_first = true;
+      }
+      const int64_t ahead = set->frame_id - twin->frame_id();
+      if (ahead < 0 || (ahead == 0 && !first)) continue;  // a frame already scored
+      r.skipped_frames += first ? ahead : ahead - 1;
+      bool past_end = false;
+      for (int64_t i = 0; i < ahead && !past_end; ++i) past_end = !twin->Advance();
+      if (past_end) break;
+      analytic_truth = twin->Truth(s.source.ground_truth_views);
+      t0 = std::chrono::steady_clock::now();
+      obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
+      detect_ms.push_back(MsSince(t0));
+    } else if (analytic) {
       if (r.frames == 0 ? !SkipTo(&*twin, s.source.start_time_s) : !twin->Advance()) break;
       analytic_truth = twin->Truth(s.source.ground_truth_views);
       obs = observer->Observe(twin->data(), analytic_truth);
@@ -263,7 +289,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
       detect_ms.push_back(MsSince(t0));
     }
-    const sim::GroundTruthFrame& truth = analytic ? analytic_truth : source->truth();
+    const sim::GroundTruthFrame& truth = source ? source->truth() : analytic_truth;
     Stress(s.stressors, rig, truth.time_s, &rng, &obs);
     if (options.on_images && set) options.on_images(*set, obs);
     t0 = std::chrono::steady_clock::now();

@@ -33,6 +33,10 @@ struct PipelineOptions {
   std::function<void(const capture::FrameSet&, const recon::ObservationFrame&)> on_images;
   // Called with each frame's solved figure (frame id, result), in frame order.
   std::function<void(int64_t, const ik::IkResult&)> on_pose;
+  // Where the images come from instead of the twin's own SimSource: cameras that film this
+  // scenario (AravisSource on the twin's fake cameras). The twin is then stepped for the truth
+  // only, to each set's frame id; frame ids the source skipped are stepped over, unscored.
+  capture::FrameSource* frames = nullptr;
 };
 
 struct PipelineResult {
@@ -47,6 +51,7 @@ struct PipelineResult {
   double detect_ms_median = 0; // all cameras of a frame set
   double recon_ms_median = 0;  // correspondence + triangulation + labeling of a frame set
   int64_t first_labeled_frame = -1;  // index of the first frame the tracker held labels
+  int64_t skipped_frames = 0;  // frame ids an external source (PipelineOptions::frames) skipped
   double ik_ms_median = 0;     // the figure's joints for one frame
   ReconstructionMetrics recon;
   JointMetrics joints;         // frames the figure was solved for

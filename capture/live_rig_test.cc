@@ -1,0 +1,198 @@
+// The rig file, and AravisSource against Aravis's own fake GigE Vision cameras over the real
+// protocol (FakeGvCameras), each test inside a network namespace of its own so that the extra
+// loopback addresses (one per camera) neither need nor touch the machine's network.
+
+#include "capture/live_rig.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "capture/aravis_source.h"
+#include "capture/fake_gv_cameras.h"
+#include "capture/private_network_test_support.h"
+#include "core/error.h"
+
+namespace mocap::capture {
+namespace {
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("live_rig_test_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string LoadError(const std::string& text) {
+  try {
+    LoadLiveRig(WriteTemp("bad.yaml", text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(LiveRig, RoundTrips) {
+  LiveRig rig;
+  rig.fps = 262;
+  rig.acquisition_fps = 30;
+  rig.trigger = TriggerMode::kSoftware;
+  rig.exposure_us = 800;
+  rig.cameras = {{"cam0", "127.0.0.2", "", 512, 512}, {"cam1", "", "GV0123", 640, 480}};
+  const std::string path = WriteTemp("rig.yaml", "");
+  SaveLiveRig(rig, path);
+  const LiveRig back = LoadLiveRig(path);
+  EXPECT_EQ(back.fps, 262);
+  EXPECT_EQ(back.AcquisitionFps(), 30);
+  EXPECT_EQ(back.trigger, TriggerMode::kSoftware);
+  EXPECT_EQ(back.exposure_us, 800);
+  EXPECT_LT(back.gain_db, 0);
+  ASSERT_EQ(back.cameras.size(), 2u);
+  EXPECT_EQ(back.cameras[0].address, "127.0.0.2");
+  EXPECT_EQ(back.cameras[1].serial, "GV0123");
+  EXPECT_EQ(back.cameras[1].width, 640);
+}
+
+TEST(LiveRig, BadFilesNameLineAndKey) {
+
+  EXPECT_NE(LoadError("live_rig: {fps: 262, shutter: 3}\ncameras: [{name: a, address: 127.0.0.2}]\n").find("shutter"), std::string::npos);
+  EXPECT_NE(LoadError("live_rig: {trigger: sometimes}\ncameras: [{name: a, address: 127.0.0.2}]\n").find("sometimes"), std::string::npos);
+  EXPECT_NE(LoadError("cameras: [{name: a, address: 127.0.0.2}, {name: a, address: 127.0.0.3}]\n").find("listed twice"), std::string::npos);
+  EXPECT_NE(LoadError("cameras: [{name: a}]\n").find("exactly one of address and serial"), std::string::npos);
+  EXPECT_NE(LoadError("cameras: []\n").find("no cameras"), std::string::npos);
+  const std::string e = LoadError("live_rig:\n  fps: -3\ncameras: [{name: a, address: 127.0.0.2}]\n");
+  EXPECT_NE(e.find(":2"), std::string::npos) << e;
+  EXPECT_NE(e.find("fps"), std::string::npos) << e;
+}
+
+// A source of synthetic frames: every camera's image carries its camera and frame id in its
+// pixels, so any mix-up on the way shows.
+class PatternSource : public FrameSource {
+ public:
+  PatternSource(int cameras, int sets) : cameras_(cameras), sets_(sets) {}
+  std::optional<FrameSet> Next() override {
+    if (next_ >= sets_) return std::nullopt;
+    FrameSet set;
+    set.frame_id = next_;
+    set.timestamp_s = next_ / 262.0;
+    for (int c = 0; c < cameras_; ++c) set.frames.push_back(Make(c, next_));
+    ++next_;
+    return set;
+  }
+  int num_cameras() const override { return cameras_; }
+  static Frame Make(int camera, int64_t id) {
+    Frame f;
+    f.camera = camera;
+    f.frame_id = id;
+    f.timestamp_s = id / 262.0;
+    f.image = Image(64, 48);
+    for (size_t i = 0; i < f.image.pixels.size(); ++i) f.image.pixels[i] = static_cast<uint8_t>(i * 7 + camera * 31 + id * 3);
+    return f;
+  }
+
+ private:
+  int cameras_, sets_;
+  int64_t next_ = 0;
+};
+
+// Each test process gets its own network namespace with lo up and 127.0.0.2.. on it.
+class FakeCameraNetwork : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string why;
+    if (!EnterPrivateNetwork(7, &why)) GTEST_SKIP() << why;
+  }
+  static LiveRig Rig(int cameras) {
+    LiveRig rig;
+    rig.fps = 262;
+    rig.acquisition_fps = 100;
+    rig.lost_after_s = 1.0;
+    rig.reconnect_every_s = 0.2;
+    for (int k = 0; k < cameras; ++k) rig.cameras.push_back({"cam" + std::to_string(k), "127.0.0." + std::to_string(k + 2), "", 64, 48});
+    return rig;
+  }
+  static FakeGvCamerasOptions Serving(int cameras) {
+    FakeGvCamerasOptions o;
+    for (int k = 0; k < cameras; ++k) o.addresses.push_back("127.0.0." + std::to_string(k + 2));
+    o.fps = 262;
+    return o;
+  }
+};
+
+TEST_F(FakeCameraNetwork, EveryFrameSetArrivesWholeAndInOrder) {
+  const int kCameras = 3, kSets = 60;
+  PatternSource pattern(kCameras, kSets);
+  FakeGvCameras server(&pattern, Serving(kCameras));
+  std::thread serving([&] { server.Serve(nullptr); });
+  AravisSource source(Rig(kCameras), kSets);
+  int64_t expected = 0;
+  while (std::optional<FrameSet> set = source.Next()) {
+    EXPECT_EQ(set->frame_id, expected);
+    EXPECT_NEAR(set->timestamp_s, expected / 262.0, 1e-12);
+    ASSERT_EQ(set->frames.size(), static_cast<size_t>(kCameras)) << "set " << set->frame_id;
+    for (const Frame& f : set->frames) EXPECT_TRUE(f.image == PatternSource::Make(f.camera, expected).image) << "camera " << f.camera << " set " << expected;
+    ++expected;
+  }
+  serving.join();
+  EXPECT_EQ(expected, kSets);
+  const AravisStats stats = source.stats();
+  EXPECT_EQ(stats.incomplete_sets, 0);
+  for (const CameraLinkStats& c : stats.cameras) {
+    EXPECT_EQ(c.losses, 0) << c.name << ": " << c.last_problem;
+    EXPECT_EQ(c.bad_buffers, 0) << c.name << ": " << c.last_problem;
+  }
+}
+
+TEST_F(FakeCameraNetwork, ACameraThatVanishesIsFlaggedAndTakenBackWithoutLosingTheOthersSets) {
+  const int kCameras = 3, kSets = 400;
+  PatternSource pattern(kCameras, kSets);
+  FakeGvCamerasOptions serving_options = Serving(kCameras);
+  // Camera 1 vanishes from frame 100 for 150 frames (1.5 s at the 100 fps it is served at).
+  serving_options.outages.push_back({1, 100 / 262.0, 150 / 262.0});
+  FakeGvCameras server(&pattern, serving_options);
+  std::thread serving([&] { server.Serve(nullptr); });
+  AravisSource source(Rig(kCameras), kSets);
+  int64_t expected = 0, without_camera1 = 0, first_back = -1;
+  while (std::optional<FrameSet> set = source.Next()) {
+    EXPECT_EQ(set->frame_id, expected) << "a frame set was lost";
+    bool has1 = false;
+    for (const Frame& f : set->frames) {
+      EXPECT_TRUE(f.image == PatternSource::Make(f.camera, set->frame_id).image);
+      has1 |= f.camera == 1;
+    }
+    EXPECT_GE(set->frames.size(), static_cast<size_t>(kCameras - 1)) << "set " << set->frame_id;
+    if (!has1) {
+      ++without_camera1;
+      EXPECT_GE(set->frame_id, 100);
+    } else if (set->frame_id >= 250 && first_back < 0) {
+      first_back = set->frame_id;
+    }
+    expected = set->frame_id + 1;
+  }
+  serving.join();
+  EXPECT_EQ(expected, kSets);
+  const AravisStats stats = source.stats();
+  EXPECT_EQ(stats.sets, kSets);
+  EXPECT_GE(without_camera1, 150);
+  EXPECT_GE(first_back, 250) << "camera 1 never came back";
+  EXPECT_EQ(stats.cameras[1].losses, 1) << stats.cameras[1].last_problem;
+  EXPECT_EQ(stats.cameras[1].reconnects, 1);
+  EXPECT_EQ(stats.cameras[0].losses + stats.cameras[2].losses, 0);
+}
+
+TEST_F(FakeCameraNetwork, ACameraThatIsNotThereIsReportedByItsAddress) {
+  LiveRig rig = Rig(1);
+  rig.cameras[0].address = "127.0.0.9";  // nothing serves there
+  rig.end_after_s = 0.5;
+  AravisSource source(rig);
+  std::string missing;
+  EXPECT_FALSE(source.WaitForCameras(1.0, &missing));
+  EXPECT_NE(missing.find("127.0.0.9"), std::string::npos) << missing;
+  EXPECT_FALSE(source.Next().has_value());
+}
+
+}  // namespace
+}  // namespace mocap::capture
