@@ -1,6 +1,6 @@
 mocap_add_library(io SRCS calibration_file.cc detections_file.cc
-  marker_recording.cc marker_recording_text.cc markers_csv.cc c3d.cc trc.cc
+  marker_recording.cc marker_recording_text.cc markers_csv.cc c3d.cc trc.cc blob_file.cc
   DEPS mocap_camera mocap_core)
-mocap_add_test(io_test SRCS calibration_file_test.cc detections_file_test.cc DEPS mocap_io)
+mocap_add_test(io_test SRCS blob_file_test.cc calibration_file_test.cc detections_file_test.cc DEPS mocap_io)
 # Marker files (markers.csv, C3D, TRC); runs io/c3d_spec_check.py (python3) on a written C3D.
 mocap_add_test(io_marker_files_test SRCS marker_files_test.cc DEPS mocap_io)

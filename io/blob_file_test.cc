@@ -1,0 +1,118 @@
+#include "io/blob_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "core/error.h"
+
+namespace mocap::io {
+namespace {
+
+recon::ObservationFrame RandomFrame(int64_t id, int cameras, std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> px(0, 512);
+  recon::ObservationFrame f;
+  f.frame_id = id;
+  f.cameras.resize(cameras);
+  for (int c = 0; c < cameras; ++c) {
+    for (int k = 0; k < static_cast<int>((*rng)() % 30); ++k) {
+      recon::ImagePoint p;
+      p.pixel = {px(*rng), px(*rng)};
+      p.merged = (*rng)() % 7 == 0;
+      p.roundness = static_cast<float>(px(*rng) / 512);
+      f.cameras[c].push_back(p);
+    }
+  }
+  return f;
+}
+
+void ExpectSame(const recon::ObservationFrame& a, const recon::ObservationFrame& b) {
+  ASSERT_EQ(a.frame_id, b.frame_id);
+  ASSERT_EQ(a.cameras.size(), b.cameras.size());
+  for (size_t c = 0; c < a.cameras.size(); ++c) {
+    ASSERT_EQ(a.cameras[c].size(), b.cameras[c].size());
+    for (size_t k = 0; k < a.cameras[c].size(); ++k) {
+      EXPECT_EQ(a.cameras[c][k].pixel, b.cameras[c][k].pixel);  // bit for bit
+      EXPECT_EQ(a.cameras[c][k].roundness, b.cameras[c][k].roundness);
+      EXPECT_EQ(a.cameras[c][k].merged, b.cameras[c][k].merged);
+    }
+  }
+}
+
+TEST(BlobFile, WriteThenReadGivesBackEveryBit) {
+  std::mt19937_64 rng(3);
+  const std::string path = testing::TempDir() + "/blobs.bin";
+  std::vector<recon::ObservationFrame> frames;
+  {
+    BlobFileWriter w(path, 6);
+    for (int i = 0; i < 200; ++i) {
+      frames.push_back(RandomFrame(1000 + i, 6, &rng));
+      w.Write(frames.back(), (1000 + i) / 262.0);
+    }
+    w.Close();
+  }
+  BlobFileReader r(path);
+  EXPECT_EQ(r.num_cameras(), 6);
+  for (const recon::ObservationFrame& f : frames) {
+    double t = 0;
+    const auto back = r.Next(&t);
+    ASSERT_TRUE(back.has_value()) << r.error();
+    ExpectSame(f, *back);
+    EXPECT_EQ(t, f.frame_id / 262.0);
+  }
+  EXPECT_FALSE(r.Next().has_value());
+  EXPECT_TRUE(r.error().empty()) << r.error();
+}
+
+TEST(BlobFile, ATruncatedFileKeepsItsWholeSetsAndSaysWhere) {
+  std::mt19937_64 rng(4);
+  const std::string path = testing::TempDir() + "/blobs_cut.bin";
+  {
+    BlobFileWriter w(path, 3);
+    for (int i = 0; i < 10; ++i) w.Write(RandomFrame(i, 3, &rng), i / 262.0);
+  }
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 5);
+  BlobFileReader r(path);
+  int sets = 0;
+  while (r.Next()) ++sets;
+  EXPECT_EQ(sets, 9);
+  EXPECT_NE(r.error().find("set 9"), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find("truncated"), std::string::npos) << r.error();
+}
+
+TEST(BlobPacket, HostileBytesAreRefusedWithAReasonNeverReadPastTheEnd) {
+  std::mt19937_64 rng(5);
+  BlobPacket p;
+  p.camera = 2;
+  p.frame_id = 77;
+  p.timestamp_s = 0.25;
+  p.points = RandomFrame(0, 1, &rng).cameras[0];
+  const std::vector<uint8_t> good = EncodeBlobPacket(p);
+  const BlobPacket back = DecodeBlobPacket(good.data(), good.size(), "test");
+  EXPECT_EQ(back.camera, 2);
+  EXPECT_EQ(back.frame_id, 77);
+  EXPECT_EQ(back.points.size(), p.points.size());
+  // Every truncation, and random bytes flipped: an InputError or a packet, never a crash.
+  for (size_t n = 0; n < good.size(); ++n) {
+    std::vector<uint8_t> cut(good.begin(), good.begin() + n);  // its own buffer: ASan sees overreads
+    EXPECT_THROW(DecodeBlobPacket(cut.data(), cut.size(), "cut"), InputError) << n;
+  }
+  int refused = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<uint8_t> bad = good;
+    for (int k = 0; k < 3; ++k) bad[rng() % bad.size()] = static_cast<uint8_t>(rng());
+    try {
+      DecodeBlobPacket(bad.data(), bad.size(), "corrupt");
+    } catch (const InputError& e) {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos);
+    }
+  }
+  EXPECT_GT(refused, 0);
+  const uint8_t huge[] = {'M', 'B', 'L', 'B', 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xff, 0xff, 0xff, 0x7f};
+  EXPECT_THROW(DecodeBlobPacket(huge, sizeof huge, "huge"), InputError);
+}
+
+}  // namespace
+}  // namespace mocap::io
