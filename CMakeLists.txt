@@ -41,6 +41,9 @@ find_package(OpenCV REQUIRED COMPONENTS core calib3d imgproc imgcodecs)
 # Aravis (GenICam cameras, and its fake GigE Vision camera); its .pc needs libusb-1.0-0-dev.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+# OpenMPI: `mocap live --mpi`, the paper's camera nodes and server as ranks.
+enable_language(C)  # FindMPI looks for the C bindings with the C compiler
+find_package(MPI REQUIRED COMPONENTS C)
 
 add_subdirectory(core)
 add_subdirectory(recon)
@@ -51,6 +54,7 @@ add_subdirectory(io)
 add_subdirectory(figure_io)
 add_subdirectory(stream)
 add_subdirectory(report)
+add_subdirectory(live)
 add_subdirectory(scenarios)
 add_subdirectory(apps)
 add_subdirectory(tests)

@@ -31,15 +31,18 @@
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "apps/export_command.h"
+#include "apps/live_command.h"
 #include "apps/live_commands.h"
 #include "apps/run_pictures.h"
 #include "figure_io/bvh_writer.h"
 #include "figure_io/gltf_writer.h"
+#include "figure_io/joints_csv.h"
 #include "io/c3d.h"
 #include "io/calibration_file.h"
 #include "io/detections_file.h"
 #include "io/markers_csv.h"
 #include "io/trc.h"
+#include "live/live_pipeline.h"
 #include "recon/calibration.h"
 #include "scenarios/calibration_session.h"
 #include "scenarios/pipeline.h"
@@ -193,23 +196,6 @@ void WriteMetrics(const nlohmann::json& metrics, const std::string& out) {
 }
 
 // The tracker's frame as a recording's (the files' value type).
-io::MarkerRecordingFrame ToRecordingFrame(const recon::TrackedFrame& tracked) {
-  io::MarkerRecordingFrame frame;
-  for (const recon::TrackedMarker& tm : tracked.markers) {
-    io::MarkerSample s;
-    s.state = tm.state == recon::MarkerState::kMeasured ? io::MarkerSampleState::kMeasured
-              : tm.state == recon::MarkerState::kFilled ? io::MarkerSampleState::kFilled
-                                                        : io::MarkerSampleState::kMissing;
-    s.position_m = tm.position;
-    s.residual_mm = tm.residual_mm;
-    s.cameras = tm.cameras;
-    std::sort(s.cameras.begin(), s.cameras.end());
-    s.cameras.erase(std::unique(s.cameras.begin(), s.cameras.end()), s.cameras.end());
-    s.camera_count = static_cast<int>(s.cameras.size());
-    frame.markers.push_back(std::move(s));
-  }
-  return frame;
-}
 
 // The main job: film, detect, reconstruct, label, score; metrics.json per DESIGN.md, plus
 // the tracker's markers (markers.csv, markers.c3d, markers.trc) and truth_qpos.csv.
@@ -237,10 +223,8 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  std::ofstream qpos(out + "/truth_qpos.csv"), joints(out + "/joints.csv"), centres(out + "/joint_centres.csv");
-  centres.precision(10);
+  std::ofstream qpos(out + "/truth_qpos.csv");
   qpos.precision(10);
-  joints.precision(10);
   WriteQposHeader(l.model->model()->nq, &qpos);
   const MarkerSet& set = l.model->markers();
   std::vector<std::string> labels;
@@ -279,7 +263,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   po.on_frame = [&](const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
     // Whole rows only, written together: an interrupted run leaves no partial line.
     pictures.AddFrame(t, tracked);
-    io::MarkerRecordingFrame frame = ToRecordingFrame(tracked);
+    io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
     markers_csv.Append(tracked.frame_id, frame);
     if (recording.frames.empty()) recording.first_frame = tracked.frame_id;
     // Frame ids the cameras skipped (external cameras) stay in the recording as gaps.
@@ -294,39 +278,16 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
     WriteQposRow(t, &q);
     qpos << q.str();
   };
-  bool joints_header = false;
   // The DOF layout is the figure's tree, the same for every subject.
   const ik::Figure figure = ik::Figure::Reference(set);
+  figure_io::JointsCsvWriter joints(out + "/joints.csv", out + "/joint_centres.csv", figure);
   po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
   po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
     pictures.AddPose(frame_id, result, figure);
     const size_t index = static_cast<size_t>(frame_id - recording.first_frame);
     if (poses.size() <= index) poses.resize(index + 1);
     poses[index] = result.pose;
-    if (!joints_header) {
-      // The 34 DOF (ik/figure.h: metres, radians; balls as intrinsic X-Y-Z angles), the IK's
-      // marker residual.
-      joints << "frame";
-      for (const std::string& name : figure.DofNames()) joints << "," << name;
-      joints << ",residual_rms_mm\n";
-      // Each segment's origin (its proximal joint centre; the pelvis's: between the hips), world.
-      centres << "frame";
-      for (const ik::Segment& seg : figure.segments) centres << "," << seg.name << "_x," << seg.name << "_y," << seg.name << "_z";
-      centres << "\n";
-      joints_header = true;
-    }
-    std::ostringstream c;
-    c.precision(10);
-    c << frame_id;
-    for (const Eigen::Vector3d& p : result.placed.joint_centre) c << "," << p.x() << "," << p.y() << "," << p.z();
-    c << "\n";
-    centres << c.str();
-    std::ostringstream row;
-    row.precision(10);
-    row << frame_id;
-    for (const double v : result.pose.Dofs(figure)) row << "," << v;
-    row << "," << result.marker_rms_m * 1000 << "\n";
-    joints << row.str();
+    joints.Append(frame_id, result);
   };
   const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
   if (tty) std::fprintf(stderr, "\n");
@@ -545,6 +506,21 @@ int main(int argc, char** argv) {
   fake_cmd->add_option("--recording", fake.recording, "serve a frame recording (mocap simulate's frames.bin) instead of rendering");
   fake_cmd->add_option("--outage", fake.outages, "CAMERA:START_S:DURATION_S: camera vanishes from the network (capture time)");
   fake_cmd->add_option("--gl", fake.gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
+  apps::LiveArgs live_args;
+  auto* live_cmd = app.add_subcommand("live", "the real-time pipeline: cameras (or a replay) to the OSC stream");
+  live_cmd->add_option("--rig", live_args.rig, "rig file of the cameras (capture/live_rig.h)");
+  live_cmd->add_option("--replay", live_args.replay, "a recording instead: frames.bin (images) or a blob file (--record-blobs)");
+  live_cmd->add_option("--calib", live_args.calib, "the rig's calibration file")->required();
+  live_cmd->add_option("--out", live_args.out, "folder for markers.csv, joints.csv, markers.c3d, blobs.bin, live_metrics.json")->required();
+  live_cmd->add_option("--subject", live_args.subject, "subject file (skip measuring the start pose)");
+  live_cmd->add_option("--osc", live_args.osc, "stream destination HOST:PORT, or off")->capture_default_str();
+  live_cmd->add_option("--control-port", live_args.control_port, "OSC command port on 127.0.0.1 (0: none)")->capture_default_str();
+  live_cmd->add_option("--marker-set", live_args.marker_set, "marker set")->capture_default_str();
+  live_cmd->add_option("--models", live_args.models_dir, "models folder (the start pose)")->capture_default_str();
+  live_cmd->add_option("--frames", live_args.max_frames, "stop after this many frame sets");
+  live_cmd->add_flag("--record-blobs", live_args.record_blobs, "record the raw blobs (blobs.bin) for a later --replay");
+  live_cmd->add_flag("--realtime", live_args.realtime, "replay at the recording's own frame rate");
+  live_cmd->add_flag("--mpi", live_args.mpi, "distributed: mpirun -np 7 (a server, a rank per camera; -np 8 adds a controller)");
   apps::ExportArgs exp;
   auto* export_cmd = app.add_subcommand("export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
   export_cmd->add_option("input", exp.input, "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")->required();
@@ -577,6 +553,7 @@ int main(int argc, char** argv) {
     if (info->parsed()) return Info(scenario);
     if (export_cmd->parsed()) return apps::Export(exp);
     if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);
+    if (live_cmd->parsed()) return apps::Live(live_args, &g_stop);
     if (calibrate->parsed()) {
       if (cal.use_initial_poses && cal.initial.empty()) throw InputError("--use-initial-poses needs --initial FILE");
       return Calibrate(cal);

@@ -373,6 +373,7 @@ class AravisSource::Impl {
         frame.camera = link->index;
         frame.frame_id = std::llround(arv_buffer_get_timestamp(buffer) * 1e-9 * rig_.fps);
         frame.timestamp_s = frame.frame_id / rig_.fps;
+        frame.arrival_s = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
         frame.image = Image(width, height);
         std::memcpy(frame.image.pixels.data(), data, frame.image.pixels.size());
         link->last_frame = Clock::now();

@@ -11,6 +11,20 @@
 
 namespace mocap::capture {
 
+// 127.0.0.2 .. 127.0.0.(1 + n) on loopback. OpenMPI finds no network for its out-of-band
+// channel once loopback has a second address (unless told --mca oob_tcp_if_include lo): add
+// them only where fake cameras need them.
+inline bool AddLoopbackAddresses(int addresses, std::string* why) {
+  for (int k = 2; k < 2 + addresses; ++k) {
+    const std::string cmd = "ip addr add 127.0.0." + std::to_string(k) + "/8 dev lo";
+    if (std::system(cmd.c_str()) != 0) {
+      *why = cmd + " failed";
+      return false;
+    }
+  }
+  return true;
+}
+
 // Moves this process (and the children it starts from now on) into a new network namespace
 // with `addresses` extra loopback addresses; false with the reason in `why` when it cannot.
 inline bool EnterPrivateNetwork(int addresses, std::string* why) {
@@ -22,14 +36,7 @@ inline bool EnterPrivateNetwork(int addresses, std::string* why) {
     *why = "ip link set lo up failed (is iproute2 installed?)";
     return false;
   }
-  for (int k = 2; k < 2 + addresses; ++k) {
-    const std::string cmd = "ip addr add 127.0.0." + std::to_string(k) + "/8 dev lo";
-    if (std::system(cmd.c_str()) != 0) {
-      *why = cmd + " failed";
-      return false;
-    }
-  }
-  return true;
+  return AddLoopbackAddresses(addresses, why);
 }
 
 }  // namespace mocap::capture

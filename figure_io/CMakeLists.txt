@@ -2,7 +2,7 @@
 # tinygltf: Debian builds it as a shared library (libtinygltf-dev), with its image and JSON
 # dependencies inside; GLOBAL so that targets linking mocap_figure_io elsewhere resolve it.
 find_package(TinyGLTF REQUIRED GLOBAL)
-mocap_add_library(figure_io SRCS figure_frames.cc bvh_writer.cc gltf_writer.cc DEPS mocap_ik)
+mocap_add_library(figure_io SRCS figure_frames.cc bvh_writer.cc gltf_writer.cc joints_csv.cc DEPS mocap_ik)
 target_link_libraries(mocap_figure_io PRIVATE TinyGLTF::TinyGLTF)
 
 # Reads the files back (own BVH parser, sim's reader, tinygltf) and runs the Khronos validator

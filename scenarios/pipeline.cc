@@ -9,6 +9,7 @@
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "io/calibration_file.h"
+#include "live/live_pipeline.h"
 #include "recon/marker_tracker.h"
 
 namespace mocap::scenarios {
@@ -95,15 +96,6 @@ bool SkipTo(sim::Twin* twin, double start_s) {
   return true;
 }
 
-ik::MarkerFrame ToMarkerFrame(const recon::TrackedFrame& tracked, const ik::IkOptions& options) {
-  ik::MarkerFrame f;
-  for (const recon::TrackedMarker& m : tracked.markers) {
-    f.position.push_back(m.position);
-    f.weight.push_back(ik::MarkerWeight(m.state == recon::MarkerState::kMeasured, m.state == recon::MarkerState::kFilled, options));
-  }
-  return f;
-}
-
 // The figure's side of the pipeline: waits for the start pose, measures the subject, then
 // solves and scores every labeled frame.
 class FigureStage {
@@ -115,7 +107,7 @@ class FigureStage {
 
   void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
     if (!tracked.labeled || !r_->subject_error.empty()) return;
-    Waiting w{truth.frame_id, truth.qpos, ToMarkerFrame(tracked, s_.ik.options)};
+    Waiting w{truth.frame_id, truth.qpos, live::ToMarkerFrame(tracked, s_.ik.options)};
     if (solver_) {
       Solve(w);
       return;

@@ -3,10 +3,16 @@
 // network namespace this test makes), and `mocap run --cameras` films them with AravisSource
 // over the real protocol, then is compared with the in-process SimSource run.
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <nlohmann/json.hpp>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cmath>
+#include <random>
 
 #include <array>
 #include <chrono>
@@ -53,25 +59,27 @@ std::string ReadAll(const std::string& path) {
 
 nlohmann::json ReadJson(const std::string& path) { return nlohmann::json::parse(ReadAll(path)); }
 
-// `mocap fake-cameras` in the background, its output in `log`.
-class FakeCameras {
+// A command in the background (`mocap fake-cameras`, oscdump), its output in `log`.
+class Background {
  public:
-  FakeCameras(const std::string& args, const std::string& log) {
+  Background(const Background&) = delete;
+  Background& operator=(const Background&) = delete;
+  Background(const std::string& command, const std::string& log) {
     pid_ = fork();
     if (pid_ == 0) {
-      const std::string cmd = "exec " + Bin() + " fake-cameras " + args + " > " + log + " 2>&1 < /dev/null";
+      const std::string cmd = "exec " + command + " > " + log + " 2>&1 < /dev/null";
       execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
   }
-  ~FakeCameras() {
+  ~Background() {
     if (pid_ > 0) {
       kill(pid_, SIGTERM);
       Wait();
     }
   }
-  // Waits for the rig file it writes once its cameras listen; false when it exits first.
-  bool WaitForRigFile(const std::string& path, double timeout_s) {
+    // Waits for a file it writes (the rig file, once the cameras listen); false when it exits first.
+  bool WaitForFile(const std::string& path, double timeout_s) {
     const auto t0 = std::chrono::steady_clock::now();
     while (!std::filesystem::exists(path)) {
       int status;
@@ -94,6 +102,8 @@ class FakeCameras {
  private:
   pid_t pid_ = -1;
 };
+
+Background FakeCameras(const std::string& args, const std::string& log) { return Background(Bin() + " fake-cameras " + args, log); }
 
 const std::string kDefault = sim::RepoRoot() + "/scenarios/default.yaml";
 constexpr int kFrames = 300;  // the start pose and the first steps: the subject is measured
@@ -132,8 +142,8 @@ std::map<int64_t, std::string> RowsByFrame(const std::string& path) {
 
 TEST_F(LiveRigCli, FakeCamerasThroughAravisGiveTheSameResultsAsTheTwinInProcess) {
   const std::string rig = dir_ + "/rig.yaml";
-  FakeCameras fake(kDefault + " --rig-out " + rig + " --frames " + std::to_string(kFrames), dir_ + "/fake.log");
-  ASSERT_TRUE(fake.WaitForRigFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
+  Background fake = FakeCameras(kDefault + " --rig-out " + rig + " --frames " + std::to_string(kFrames), dir_ + "/fake.log");
+  ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
   const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " + std::to_string(kFrames) +
                          " --calibration truth --out " + dir_ + "/live");
   ASSERT_EQ(r.status, 0) << r.output;
@@ -166,9 +176,9 @@ TEST_F(LiveRigCli, FakeCamerasThroughAravisGiveTheSameResultsAsTheTwinInProcess)
 TEST_F(LiveRigCli, ACameraPulledMidRunIsFlaggedTheOthersGoOnAndItIsTakenBack) {
   const std::string rig = dir_ + "/rig.yaml";
   // cam2 vanishes from the network 0.4 s into the capture for 0.4 s (105 frames: 3.5 s at 30 fps).
-  FakeCameras fake(kDefault + " --rig-out " + rig + " --frames " + std::to_string(kFrames) + " --outage 2:0.4:0.4",
+  Background fake = FakeCameras(kDefault + " --rig-out " + rig + " --frames " + std::to_string(kFrames) + " --outage 2:0.4:0.4",
                    dir_ + "/fake.log");
-  ASSERT_TRUE(fake.WaitForRigFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
+  ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
   const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " + std::to_string(kFrames) +
                          " --calibration truth --out " + dir_ + "/live");
   ASSERT_EQ(r.status, 0) << r.output;
@@ -203,6 +213,185 @@ TEST_F(LiveRigCli, ARigFileNamingACameraThatIsNotThereFailsNamingIt) {
   EXPECT_NE(r.output.find(rig), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("cam3 at 127.0.0.99"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("internal check"), std::string::npos) << r.output;
+}
+
+
+// `mocap live` on a recording of the default scenario: the start pose and the first steps,
+// rendered once (frames.bin and the true calibration, as `mocap simulate` writes them).
+class LiveCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string why;
+    if (!capture::EnterPrivateNetwork(0, &why)) GTEST_SKIP() << why;
+    dir_ = testing::TempDir() + "/live_" + testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  static const std::string& Recording() {
+    static const std::string dir = [] {
+      const std::string d = testing::TempDir() + "/live_recording";
+      const Result r = Mocap("simulate " + kDefault + " --frames " + std::to_string(kFrames) + " --out " + d);
+      EXPECT_EQ(r.status, 0) << r.output;
+      return d;
+    }();
+    return dir;
+  }
+  static std::string Calib() { return Recording() + "/calibration_true.yaml"; }
+  static std::string Frames() { return Recording() + "/frames.bin"; }
+  std::string dir_;
+};
+
+// Rows of a CSV without its header.
+std::string Body(const std::string& path) {
+  const std::string all = ReadAll(path);
+  return all.substr(std::min(all.size(), all.find('\n') + 1));
+}
+
+Result MpiRun(int ranks, const std::string& args) {
+  // As root, OpenMPI wants to be told; as anyone else these are ignored.
+  const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np " + std::to_string(ranks) +
+                          " " + Bin() + " " + args + " 2>&1 < /dev/null";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST_F(LiveCli, MpiRanksAsThePapersSevenComputersMatchTheSingleProcessExactly) {
+  const std::string common = " --replay " + Frames() + " --calib " + Calib() + " --osc off --control-port 0";
+  const Result single = Mocap("live" + common + " --record-blobs --out " + dir_ + "/single");
+  ASSERT_EQ(single.status, 0) << single.output;
+  const std::string joints = Body(dir_ + "/single/joints.csv");
+  ASSERT_GT(std::count(joints.begin(), joints.end(), '\n'), 50) << "the subject was not measured: no joints";
+  // Seven ranks: the server and one per camera (detection on the camera ranks).
+  const Result mpi = MpiRun(7, "live --mpi" + common + " --out " + dir_ + "/mpi");
+  ASSERT_EQ(mpi.status, 0) << mpi.output;
+  EXPECT_EQ(ReadAll(dir_ + "/mpi/markers.csv"), ReadAll(dir_ + "/single/markers.csv"));
+  EXPECT_EQ(ReadAll(dir_ + "/mpi/joints.csv"), ReadAll(dir_ + "/single/joints.csv"));
+  // Eight: a figure controller joins and receives every frame's joint angles.
+  const Result controlled = MpiRun(8, "live --mpi" + common + " --out " + dir_ + "/controlled");
+  ASSERT_EQ(controlled.status, 0) << controlled.output;
+  EXPECT_EQ(Body(dir_ + "/controlled/controller_joints.csv"), joints);
+  // The recorded blobs replay to the same result (in one process and over MPI).
+  const std::string blobs = " --replay " + dir_ + "/single/blobs.bin --calib " + Calib() + " --osc off --control-port 0";
+  const Result replay = Mocap("live" + blobs + " --out " + dir_ + "/replay");
+  ASSERT_EQ(replay.status, 0) << replay.output;
+  EXPECT_EQ(Body(dir_ + "/replay/joints.csv"), joints);
+  const Result mpi_replay = MpiRun(7, "live --mpi" + blobs + " --out " + dir_ + "/mpi_replay");
+  ASSERT_EQ(mpi_replay.status, 0) << mpi_replay.output;
+  EXPECT_EQ(Body(dir_ + "/mpi_replay/joints.csv"), joints);
+  // The wrong number of ranks: one clear message, exit 2.
+  const Result wrong = MpiRun(5, "live --mpi" + common + " --out " + dir_ + "/wrong");
+  EXPECT_EQ(wrong.status, 2) << wrong.output;
+  EXPECT_NE(wrong.output.find("5 ranks; the rig's 6 cameras need 7"), std::string::npos) << wrong.output;
+}
+
+// oscdump (liblo-tools), an independent OSC decoder, receives the stream; the angles it
+// decodes are the pipeline's (joints.csv), to float32 and its six printed decimals.
+TEST_F(LiveCli, OscdumpDecodesTheJointAnglesThePipelineComputed) {
+  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  const std::string dump = dir_ + "/oscdump.txt";
+  Background oscdump("oscdump -L 39539", dump);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
+  const Result r = Mocap("live --replay " + Frames() + " --calib " + Calib() + " --realtime --osc 127.0.0.1:39539 --out " + dir_ + "/live");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  std::map<int64_t, std::vector<double>> sent;
+  {
+    std::istringstream in(Body(dir_ + "/live/joints.csv"));
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream row(line);
+      std::string cell;
+      std::getline(row, cell, ',');
+      const int64_t frame = std::stoll(cell);
+      while (std::getline(row, cell, ',')) sent[frame].push_back(std::stod(cell));
+      sent[frame].pop_back();  // the residual is not streamed
+    }
+  }
+  ASSERT_GT(sent.size(), 50u);
+  std::map<int64_t, std::vector<double>> received;
+  std::istringstream in(ReadAll(dump));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string timetag, address, types;
+    words >> timetag >> address >> types;
+    if (address != "/mocap/v1/joints") continue;
+    int64_t frame;
+    words >> frame;
+    double v;
+    while (words >> v) received[frame].push_back(v);
+  }
+  ASSERT_EQ(received.size(), sent.size()) << "bundles lost on loopback, or not decoded";
+  for (const auto& [frame, dofs] : sent) {
+    ASSERT_TRUE(received.count(frame)) << "frame " << frame;
+    ASSERT_EQ(received[frame].size(), dofs.size());
+    for (size_t k = 0; k < dofs.size(); ++k) {
+      // float32 (6e-8 relative) then six decimals (5e-7 absolute).
+      EXPECT_NEAR(received[frame][k], dofs[k], 5e-7 + 1e-7 * std::abs(dofs[k])) << "frame " << frame << " dof " << k;
+    }
+  }
+}
+
+// A live session on the fake cameras, its command port under garbage: every hostile packet is
+// refused and counted, a ping is still answered, and the session records every frame set.
+TEST_F(LiveCli, HostilePacketsOnTheCommandPortAreRefusedWhileTheRigRuns) {
+  std::string why;
+  ASSERT_TRUE(capture::AddLoopbackAddresses(6, &why)) << why;
+  const std::string rig = dir_ + "/rig.yaml";
+  const int frames = 150;
+  Background fake = FakeCameras(kDefault + " --rig-out " + rig + " --frames " + std::to_string(frames), dir_ + "/fake.log");
+  ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
+  Background live(Bin() + " live --rig " + rig + " --calib " + Calib() + " --frames " + std::to_string(frames) +
+                      " --control-port 39570 --osc off --out " + dir_ + "/live",
+                  dir_ + "/live.log");
+  ASSERT_TRUE(live.WaitForFile(dir_ + "/live/markers.csv", 60)) << ReadAll(dir_ + "/live.log");
+  const int sock = socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(sock, 0);
+  timeval timeout{2, 0};
+  setsockopt(sock, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(39570);
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  auto send = [&](const std::string& bytes) {
+    sendto(sock, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  };
+  std::mt19937 rng(7);
+  int hostile = 0;
+  // In bursts the server's socket holds between two polls (one a frame), so that none is
+  // dropped by the kernel before the server sees it.
+  for (int k = 0; k < 200; ++k, ++hostile) {
+    std::string junk(1 + rng() % 2000, '\0');
+    for (char& c : junk) c = static_cast<char>(rng());
+    send(junk);
+    if (k % 10 == 9) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  send(std::string("/mocap/v1/ping\0\0", 16) + std::string(",i\0\0", 4));  // wrong: no argument for i
+  ++hostile;
+  send(std::string("/mocap/v1/record\0\0\0\0", 20) + std::string(",s\0\0", 4) + std::string("on\0\0", 4));  // wrong type
+  ++hostile;
+  send(std::string(65000, '/'));
+  ++hostile;
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // A good ping: "/mocap/v1/ping" with no arguments; the pong comes back to this socket.
+  send(std::string("/mocap/v1/ping\0\0", 16) + std::string(",\0\0\0", 4));
+  char reply[512];
+  const ssize_t got = recv(sock, reply, sizeof reply, 0);
+  close(sock);
+  ASSERT_GT(got, 0) << "no pong";
+  EXPECT_EQ(std::string(reply, std::min<ssize_t>(got, 14)), "/mocap/v1/pong");
+  EXPECT_EQ(live.Wait(), 0) << ReadAll(dir_ + "/live.log");
+  const nlohmann::json m = ReadJson(dir_ + "/live/live_metrics.json");
+  EXPECT_GE(m["control"]["rejected"].get<int64_t>(), hostile) << m.dump(2);
+  EXPECT_EQ(m["control"]["accepted"].get<int64_t>(), 1) << "only the good ping: " << m.dump(2);
+  EXPECT_EQ(m["frames"], frames);
+  EXPECT_EQ(m["source"]["incomplete_sets"], 0) << m.dump(2);
 }
 
 }  // namespace

@@ -1,0 +1,534 @@
+#include "apps/live_command.h"
+
+// The C API only: OpenMPI's deprecated C++ bindings would need their own library.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "apps/live_commands.h"
+#include "capture/aravis_source.h"
+#include "capture/blob_detector.h"
+#include "capture/frame_file.h"
+#include "capture/live_rig.h"
+#include "core/error.h"
+#include "figure_io/joints_csv.h"
+#include "io/blob_file.h"
+#include "io/c3d.h"
+#include "io/calibration_file.h"
+#include "io/markers_csv.h"
+#include "live/live_pipeline.h"
+#include "sim/humanoid_model.h"
+#include "stream/osc_control.h"
+#include "stream/osc_stream.h"
+
+namespace mocap::apps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// MPI message tags between the ranks.
+constexpr int kTagBlobs = 1;   // camera rank -> 0: one camera's blob packet of a frame
+constexpr int kTagEnd = 2;     // no more messages from this rank
+constexpr int kTagJoints = 3;  // 0 -> controller: frame id, the 34 DOF, the IK residual (doubles)
+
+// One frame set's blobs and when they came.
+struct BlobSet {
+  recon::ObservationFrame blobs;
+  double timestamp_s = 0;
+  double first_arrival_s = 0;  // the first of its frames reached this machine (steady clock)
+  double complete_s = 0;       // the set was whole (or given up on)
+  double detect_ms = 0;        // detection of every camera (0 when detected elsewhere)
+};
+
+class BlobSetSource {
+ public:
+  virtual ~BlobSetSource() = default;
+  virtual std::optional<BlobSet> Next() = 0;
+  // The cameras' state for the live display ("6/6 cameras, 0 sets lost").
+  virtual std::string Health() const { return ""; }
+  virtual nlohmann::json Metrics() const { return nlohmann::json::object(); }
+};
+
+// Images (cameras or a frame recording), detected here.
+class DetectingSource : public BlobSetSource {
+ public:
+  DetectingSource(capture::FrameSource* frames, capture::AravisSource* cameras, int num_cameras)
+      : frames_(frames), cameras_(cameras), num_cameras_(num_cameras) {}
+  std::optional<BlobSet> Next() override {
+    std::optional<capture::FrameSet> set = frames_->Next();
+    if (!set) return std::nullopt;
+    BlobSet b;
+    b.complete_s = Now();
+    b.first_arrival_s = b.complete_s;
+    for (const capture::Frame& f : set->frames) {
+      if (f.arrival_s > 0) b.first_arrival_s = std::min(b.first_arrival_s, f.arrival_s);
+    }
+    b.timestamp_s = set->timestamp_s;
+    const auto t0 = Clock::now();
+    b.blobs = capture::DetectFrameSet(*set, num_cameras_, &detectors_);
+    b.detect_ms = MsSince(t0);
+    return b;
+  }
+  std::string Health() const override {
+    if (!cameras_) return "";
+    const capture::AravisStats s = cameras_->stats();
+    int connected = 0;
+    for (const auto& c : s.cameras) connected += c.connected;
+    char text[96];
+    std::snprintf(text, sizeof text, "cameras %d/%zu, sets lost %lld", connected, s.cameras.size(), static_cast<long long>(s.incomplete_sets));
+    return text;
+  }
+  nlohmann::json Metrics() const override { return cameras_ ? CaptureMetrics(cameras_->stats()) : nlohmann::json::object(); }
+
+ private:
+  capture::FrameSource* frames_;
+  capture::AravisSource* cameras_;
+  int num_cameras_;
+  std::vector<capture::BlobDetector> detectors_;
+};
+
+// A blob recording, replayed.
+class BlobReplaySource : public BlobSetSource {
+ public:
+  explicit BlobReplaySource(const std::string& path) : reader_(path) {}
+  int num_cameras() const { return reader_.num_cameras(); }
+  std::optional<BlobSet> Next() override {
+    BlobSet b;
+    std::optional<recon::ObservationFrame> f = reader_.Next(&b.timestamp_s);
+    if (!f) {
+      if (!reader_.error().empty()) std::fprintf(stderr, "mocap live: %s\n", reader_.error().c_str());
+      return std::nullopt;
+    }
+    b.blobs = std::move(*f);
+    b.first_arrival_s = b.complete_s = Now();
+    return b;
+  }
+
+ private:
+  io::BlobFileReader reader_;
+};
+
+// Rank 0 of an MPI session: the camera ranks' packets, grouped into frame sets by frame id. A
+// set is handed on once every camera rank has sent it or gone past it (a rank whose camera lost
+// that frame); with live cameras, also once `give_up_s` has passed since its first packet (a
+// rank whose camera is gone). Replays never give up: every rank sends every frame.
+class MpiBlobSource : public BlobSetSource {
+ public:
+  MpiBlobSource(int num_cameras, double give_up_s, const std::atomic<bool>* stop)
+      : num_cameras_(num_cameras), give_up_s_(give_up_s), stop_(stop), last_id_(num_cameras + 1, INT64_MIN),
+        ended_(num_cameras + 1, false) {}
+
+  std::optional<BlobSet> Next() override {
+    std::vector<uint8_t> buffer;
+    while (!(stop_ && stop_->load())) {
+      if (!pending_.empty()) {
+        auto it = pending_.begin();
+        bool whole = true;
+        for (int r = 1; r <= num_cameras_; ++r) whole &= ended_[r] || last_id_[r] >= it->first;
+        if (whole || (give_up_s_ > 0 && Now() - it->second.first_arrival_s > give_up_s_)) {
+          if (!whole) ++given_up_;
+          BlobSet b = std::move(it->second);
+          b.complete_s = Now();
+          pending_.erase(it);
+          next_ = b.blobs.frame_id + 1;
+          return b;
+        }
+      } else if (std::all_of(ended_.begin() + 1, ended_.end(), [](bool e) { return e; })) {
+        return std::nullopt;
+      }
+      int flag = 0;
+      MPI_Status status;
+      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+      if (!flag) {
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+        continue;
+      }
+      int size = 0;
+      MPI_Get_count(&status, MPI_BYTE, &size);
+      buffer.resize(static_cast<size_t>(std::max(size, 1)));
+      MPI_Recv(buffer.data(), size, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      const int rank = status.MPI_SOURCE;
+      const std::string where = "rank " + std::to_string(rank);
+      if (rank < 1 || rank > num_cameras_) throw InputError(where + ": sent blobs but owns no camera");
+      if (status.MPI_TAG == kTagEnd) {
+        ended_[rank] = true;
+        continue;
+      }
+      if (status.MPI_TAG != kTagBlobs) throw InputError(where + ": unknown message tag " + std::to_string(status.MPI_TAG));
+      io::BlobPacket p = io::DecodeBlobPacket(buffer.data(), static_cast<size_t>(size), where);
+      if (p.camera != rank - 1) {
+        throw InputError(where + ": sent camera " + std::to_string(p.camera) + "'s blobs; it owns camera " + std::to_string(rank - 1));
+      }
+      last_id_[rank] = std::max(last_id_[rank], p.frame_id);
+      if (p.frame_id < next_) {
+        ++late_;
+        continue;
+      }
+      BlobSet& b = pending_[p.frame_id];
+      if (b.blobs.cameras.empty()) {
+        b.blobs.frame_id = p.frame_id;
+        b.blobs.cameras.resize(num_cameras_);
+        b.timestamp_s = p.timestamp_s;
+        b.first_arrival_s = Now();
+      }
+      b.blobs.cameras[p.camera] = std::move(p.points);
+    }
+    return std::nullopt;
+  }
+  std::string Health() const override {
+    char text[64];
+    std::snprintf(text, sizeof text, "sets given up on %lld", static_cast<long long>(given_up_));
+    return text;
+  }
+  nlohmann::json Metrics() const override { return {{"mpi_camera_ranks", num_cameras_}, {"sets_given_up", given_up_}, {"late_packets", late_}}; }
+
+ private:
+  int num_cameras_;
+  double give_up_s_;
+  const std::atomic<bool>* stop_;
+  std::vector<int64_t> last_id_;
+  std::vector<bool> ended_;
+  std::map<int64_t, BlobSet> pending_;
+  int64_t next_ = INT64_MIN;
+  int64_t given_up_ = 0, late_ = 0;
+};
+
+bool IsFrameRecording(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  return std::memcmp(magic, "MOCAPFRM", 8) == 0;
+}
+
+stream::OscStreamOptions ParseOsc(const std::string& text) {
+  stream::OscStreamOptions o;
+  const size_t colon = text.rfind(':');
+  if (colon == std::string::npos) throw InputError("--osc: '" + text + "' is not HOST:PORT (or off)");
+  o.host = text.substr(0, colon);
+  try {
+    size_t used = 0;
+    o.port = std::stoi(text.substr(colon + 1), &used);
+    if (used != text.size() - colon - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw InputError("--osc: '" + text.substr(colon + 1) + "' is not a port number");
+  }
+  const std::string problem = o.Validate();
+  if (!problem.empty()) throw InputError("--osc: " + problem);
+  return o;
+}
+
+// Median and 99th percentile of a stage's per-frame times.
+nlohmann::json Spread(std::vector<double> v) {
+  if (v.empty()) return {{"median_ms", nullptr}, {"p99_ms", nullptr}};
+  std::sort(v.begin(), v.end());
+  const auto at = [&v](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))]; };
+  return {{"median_ms", at(0.5)}, {"p99_ms", at(0.99)}};
+}
+
+struct Setup {
+  recon::Rig calibration;
+  MarkerSet markers;
+  std::vector<Eigen::Vector3d> start_pose;
+  live::LivePipelineOptions options;
+};
+
+Setup Prepare(const LiveArgs& a) {
+  if (a.calib.empty()) throw InputError("--calib: the rig's calibration file is needed");
+  Setup s;
+  s.calibration = io::ReadCalibration(a.calib);
+  s.markers = MarkerSet::Load(a.marker_set);
+  s.start_pose = sim::StartPoseMarkerTemplate(a.models_dir, s.markers);
+  if (!a.subject.empty()) s.options.subject = ik::LoadSubject(a.subject, s.markers);
+  return s;
+}
+
+// Rank 0 or the single process: reconstruct, solve, stream, record, show.
+int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop, int controller_rank) {
+  live::LivePipeline pipeline(setup.calibration, setup.markers, setup.start_pose, setup.options);
+  std::optional<stream::OscStream> osc;
+  if (a.osc != "off") osc.emplace(pipeline.reference(), ParseOsc(a.osc));
+  std::optional<stream::OscControl> control;
+  if (a.control_port > 0) {
+    stream::OscControlOptions co;
+    co.port = a.control_port;
+    control.emplace(co);
+  }
+  std::filesystem::create_directories(a.out);
+  std::vector<std::string> labels;
+  for (const auto& m : setup.markers.markers) labels.push_back(m.name);
+  io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
+  io::MarkerRecording recording{setup.calibration.fps, 0, labels, {}};
+  figure_io::JointsCsvWriter joints(a.out + "/joints.csv", "", pipeline.reference());
+  std::unique_ptr<io::BlobFileWriter> blobs;
+  bool recording_blobs = a.record_blobs;
+  const int cameras = static_cast<int>(setup.calibration.cameras.size());
+
+  std::vector<double> detect_ms, recon_ms, ik_ms, stream_ms, latency_ms, pipeline_ms;
+  const bool tty = isatty(STDERR_FILENO);
+  const auto t0 = Clock::now();
+  double last_shown = 0;
+  int64_t frames = 0;
+  Clock::time_point replay_zero;
+  while (!(stop && stop->load()) && (a.max_frames <= 0 || frames < a.max_frames)) {
+    std::optional<BlobSet> set = source->Next();
+    if (!set) break;
+    if (a.realtime && !a.replay.empty()) {
+      // Paced by the recording's clock, as the cameras gave it.
+      if (frames == 0) replay_zero = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s));
+      std::this_thread::sleep_until(replay_zero + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s)));
+      set->first_arrival_s = set->complete_s = Now();
+    }
+    if (static_cast<int>(set->blobs.cameras.size()) != cameras) set->blobs.cameras.resize(cameras);
+    if (recording_blobs) {
+      if (!blobs) blobs = std::make_unique<io::BlobFileWriter>(a.out + "/blobs.bin", cameras);
+      blobs->Write(set->blobs, set->timestamp_s);
+    }
+    const live::LiveResult r = pipeline.Process(set->blobs);
+    const auto s0 = Clock::now();
+    if (osc) {
+      stream::StreamFrame sf;
+      sf.frame_id = set->blobs.frame_id;
+      sf.timestamp_s = set->timestamp_s;
+      if (r.figure) sf.pose = r.figure->pose;
+      for (size_t k = 0; k < r.tracked.markers.size(); ++k) {
+        const recon::TrackedMarker& m = r.tracked.markers[k];
+        stream::StreamMarker sm;
+        sm.name = labels[k];
+        sm.position = m.position;
+        sm.state = m.state == recon::MarkerState::kMeasured ? stream::StreamMarkerState::kMeasured
+                   : m.state == recon::MarkerState::kFilled ? stream::StreamMarkerState::kFilled
+                                                             : stream::StreamMarkerState::kMissing;
+        sf.markers.push_back(sm);
+      }
+      osc->Send(sf);
+    }
+    const double sent = Now();
+    stream_ms.push_back(MsSince(s0));
+    detect_ms.push_back(set->detect_ms);
+    recon_ms.push_back(r.recon_ms);
+    if (r.figure) ik_ms.push_back(r.ik_ms);
+    latency_ms.push_back((sent - set->first_arrival_s) * 1000);
+    pipeline_ms.push_back((sent - set->complete_s) * 1000);
+    // Recordings after the stream: they are not on the latency path.
+    io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
+    markers_csv.Append(set->blobs.frame_id, rec);
+    if (recording.frames.empty()) recording.first_frame = set->blobs.frame_id;
+    while (recording.first_frame + static_cast<int64_t>(recording.frames.size()) < set->blobs.frame_id) {
+      io::MarkerRecordingFrame gap;
+      gap.markers.resize(labels.size());
+      recording.frames.push_back(std::move(gap));
+    }
+    recording.frames.push_back(std::move(rec));
+    if (r.figure) {
+      joints.Append(set->blobs.frame_id, *r.figure);
+      if (controller_rank > 0) {
+        std::vector<double> msg{static_cast<double>(set->blobs.frame_id)};
+        for (double v : r.figure->pose.Dofs(pipeline.reference())) msg.push_back(v);
+        msg.push_back(r.figure->marker_rms_m * 1000);
+        MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, controller_rank, kTagJoints, MPI_COMM_WORLD);
+      }
+    }
+    if (control) {
+      for (const stream::ControlCommand& c : control->Poll(0)) {
+        if (c.kind == stream::ControlCommand::Kind::kRecord) recording_blobs = c.record;
+        if (osc && c.kind == stream::ControlCommand::Kind::kSubscribe) osc->AddDestination(c.host, c.port);
+        if (osc && c.kind == stream::ControlCommand::Kind::kUnsubscribe) osc->RemoveDestination(c.host, c.port);
+      }
+    }
+    ++frames;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (tty && elapsed - last_shown > 0.5) {
+      last_shown = elapsed;
+      std::fprintf(stderr, "\rframe %lld  %.1f fps  detect %.2f  recon %.2f  ik %.3f  stream %.3f  latency %.2f ms  %s   ",
+                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, detect_ms.back(), recon_ms.back(),
+                   ik_ms.empty() ? 0.0 : ik_ms.back(), stream_ms.back(), latency_ms.back(), source->Health().c_str());
+    }
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  if (controller_rank > 0) MPI_Send(nullptr, 0, MPI_DOUBLE, controller_rank, kTagEnd, MPI_COMM_WORLD);
+  markers_csv.Close();
+  if (blobs) blobs->Close();
+  if (!recording.frames.empty()) io::WriteC3d(recording, a.out + "/markers.c3d");
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  nlohmann::json m;
+  m["frames"] = frames;
+  m["fps"] = elapsed > 0 ? frames / elapsed : 0;
+  m["stages"] = {{"detect", Spread(detect_ms)},     {"recon", Spread(recon_ms)},  {"ik", Spread(ik_ms)},
+                 {"stream", Spread(stream_ms)},     {"latency", Spread(latency_ms)}, {"pipeline", Spread(pipeline_ms)}};
+  m["source"] = source->Metrics();
+  m["subject_measured"] = pipeline.subject().has_value();
+  if (!pipeline.subject_error().empty()) m["subject_error"] = pipeline.subject_error();
+  if (osc) m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
+  if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
+  std::ofstream(a.out + "/live_metrics.json") << m.dump(2) << "\n";
+  std::printf("%-22s %lld (%.1f per second)\n", "frames", static_cast<long long>(frames), m["fps"].get<double>());
+  std::printf("%-22s %10s %10s\n", "stage (ms)", "median", "p99");
+  for (const char* stage : {"detect", "recon", "ik", "stream", "pipeline", "latency"}) {
+    const nlohmann::json& st = m["stages"][stage];
+    if (st["median_ms"].is_null()) continue;
+    std::printf("%-22s %10.3f %10.3f\n", stage, st["median_ms"].get<double>(), st["p99_ms"].get<double>());
+  }
+  if (!source->Health().empty()) std::printf("%-22s %s\n", "cameras", source->Health().c_str());
+  std::printf("%-22s %s\n", "output", a.out.c_str());
+  return 0;
+}
+
+// A camera rank: its camera's frames (or a recording's), detected here, sent to rank 0.
+void CameraNode(int camera, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop) {
+  const int cameras = static_cast<int>(setup.calibration.cameras.size());
+  auto send = [camera](const io::BlobPacket& p) {
+    const std::vector<uint8_t> bytes = io::EncodeBlobPacket(p);
+    MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, 0, kTagBlobs, MPI_COMM_WORLD);
+    (void)camera;
+  };
+  int64_t sent = 0;
+  auto more = [&] { return !(stop && stop->load()) && (a.max_frames <= 0 || sent < a.max_frames); };
+  if (!a.replay.empty() && !IsFrameRecording(a.replay)) {
+    io::BlobFileReader reader(a.replay);
+    double t = 0;
+    while (more()) {
+      std::optional<recon::ObservationFrame> f = reader.Next(&t);
+      if (!f) break;
+      send({camera, f->frame_id, t, camera < static_cast<int>(f->cameras.size()) ? f->cameras[camera] : std::vector<recon::ImagePoint>{}});
+      ++sent;
+    }
+  } else {
+    std::unique_ptr<capture::FrameSource> frames;
+    if (!a.replay.empty()) {
+      frames = std::make_unique<capture::FileSource>(a.replay);
+    } else {
+      capture::LiveRig rig = capture::LoadLiveRig(a.rig);
+      rig.cameras = {rig.cameras.at(camera)};  // this node owns one camera
+      frames = std::make_unique<capture::AravisSource>(rig, a.max_frames, stop);
+    }
+    std::vector<capture::BlobDetector> detectors;
+    while (more()) {
+      std::optional<capture::FrameSet> set = frames->Next();
+      if (!set) break;
+      capture::FrameSet mine;
+      mine.frame_id = set->frame_id;
+      mine.timestamp_s = set->timestamp_s;
+      for (capture::Frame& f : set->frames) {
+        if (a.replay.empty()) f.camera = camera;  // a one-camera rig's camera 0
+        if (f.camera == camera) mine.frames.push_back(std::move(f));
+      }
+      const recon::ObservationFrame obs = capture::DetectFrameSet(mine, cameras, &detectors);
+      send({camera, set->frame_id, set->timestamp_s, obs.cameras[camera]});
+      ++sent;
+    }
+  }
+  MPI_Send(nullptr, 0, MPI_BYTE, 0, kTagEnd, MPI_COMM_WORLD);
+}
+
+// The figure controller rank: receives every frame's joints (a robot or CG figure would be
+// driven from here) and writes them as joints.csv is written.
+void ControllerNode(const Setup& setup, const LiveArgs& a) {
+  const ik::Figure figure = ik::Figure::Reference(setup.markers);
+  std::filesystem::create_directories(a.out);
+  std::ofstream out(a.out + "/controller_joints.csv");
+  out << "frame";
+  for (const std::string& name : figure.DofNames()) out << "," << name;
+  out << ",residual_rms_mm\n";
+  std::vector<double> msg(static_cast<size_t>(figure.num_dofs()) + 2);
+  while (true) {
+    MPI_Status status;
+    MPI_Recv(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+    if (status.MPI_TAG == kTagEnd) break;
+    std::ostringstream row;
+    row.precision(10);
+    row << static_cast<int64_t>(msg[0]);
+    for (size_t k = 1; k < msg.size(); ++k) row << "," << msg[k];
+    out << row.str() << "\n" << std::flush;
+  }
+}
+
+int LiveMpi(const LiveArgs& a, const std::atomic<bool>* stop) {
+  MPI_Init(nullptr, nullptr);
+  int rank = 0, size = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  int status = 0;
+  // Every rank reads the same inputs: a problem with them is told once, by rank 0.
+  std::optional<Setup> setup;
+  int cameras = 0, controller = -1;
+  try {
+    setup = Prepare(a);
+    cameras = static_cast<int>(setup->calibration.cameras.size());
+    if (size != cameras + 1 && size != cameras + 2) {
+      throw InputError("--mpi: " + std::to_string(size) + " ranks; the rig's " + std::to_string(cameras) + " cameras need " +
+                       std::to_string(cameras + 1) + " (a server and a rank per camera), or " + std::to_string(cameras + 2) +
+                       " with a figure controller");
+    }
+    if (a.rig.empty() == a.replay.empty()) throw InputError("give one of --rig and --replay");
+    if (size == cameras + 2) controller = cameras + 1;
+  } catch (const std::exception& e) {
+    if (rank == 0) std::fprintf(stderr, "mocap live: %s\n", e.what());
+    MPI_Abort(MPI_COMM_WORLD, dynamic_cast<const InputError*>(&e) ? 2 : 1);
+  }
+  // A rank's own problem (its camera, a packet it got) is told by that rank.
+  try {
+    if (rank == 0) {
+      const double give_up_s = a.rig.empty() ? 0 : capture::LoadLiveRig(a.rig).lost_after_s;
+      MpiBlobSource source(cameras, give_up_s, stop);
+      status = Serve(&source, *setup, a, stop, controller);
+    } else if (rank <= cameras) {
+      CameraNode(rank - 1, *setup, a, stop);
+    } else {
+      ControllerNode(*setup, a);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mocap live: rank %d: %s\n", rank, e.what());
+    MPI_Abort(MPI_COMM_WORLD, dynamic_cast<const InputError*>(&e) ? 2 : 1);
+  }
+  MPI_Finalize();
+  return status;
+}
+
+}  // namespace
+
+int Live(const LiveArgs& a, const std::atomic<bool>* stop) {
+  if (a.out.empty()) throw InputError("--out: a folder for the recordings is needed");
+  if (a.mpi) return LiveMpi(a, stop);
+  if (a.rig.empty() == a.replay.empty()) throw InputError("give one of --rig (cameras) and --replay (a recording)");
+  const Setup setup = Prepare(a);
+  const int cameras = static_cast<int>(setup.calibration.cameras.size());
+  if (!a.replay.empty() && !IsFrameRecording(a.replay)) {
+    BlobReplaySource source(a.replay);
+    if (source.num_cameras() != cameras) {
+      throw InputError(a.replay + ": " + std::to_string(source.num_cameras()) + " cameras, " + a.calib + " has " + std::to_string(cameras));
+    }
+    return Serve(&source, setup, a, stop, -1);
+  }
+  std::unique_ptr<capture::FrameSource> frames;
+  capture::AravisSource* aravis = nullptr;
+  if (!a.replay.empty()) {
+    frames = std::make_unique<capture::FileSource>(a.replay);
+    if (frames->num_cameras() != cameras) {
+      throw InputError(a.replay + ": " + std::to_string(frames->num_cameras()) + " cameras, " + a.calib + " has " + std::to_string(cameras));
+    }
+  } else {
+    auto cams = OpenCameras(a.rig, setup.calibration, a.max_frames, stop);
+    aravis = cams.get();
+    frames = std::move(cams);
+  }
+  DetectingSource source(frames.get(), aravis, cameras);
+  return Serve(&source, setup, a, stop, -1);
+}
+
+}  // namespace mocap::apps
