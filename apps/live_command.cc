@@ -283,7 +283,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = Clock::now();
   double last_shown = 0;
-  int64_t frames = 0;
+  int64_t frames = 0, last_id = 0, ids_skipped = 0;
   Clock::time_point replay_zero;
   while (!(stop && stop->load()) && (a.max_frames <= 0 || frames < a.max_frames)) {
     std::optional<BlobSet> set = source->Next();
@@ -295,6 +295,9 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
       set->first_arrival_s = set->complete_s = Now();
     }
     if (static_cast<int>(set->blobs.cameras.size()) != cameras) set->blobs.cameras.resize(cameras);
+    // Frame ids never handed on (sets dropped as incomplete, or lost whole on the way).
+    if (frames > 0 && set->blobs.frame_id > last_id + 1) ids_skipped += set->blobs.frame_id - last_id - 1;
+    last_id = set->blobs.frame_id;
     if (recording_blobs) {
       if (!blobs) blobs = std::make_unique<io::BlobFileWriter>(a.out + "/blobs.bin", cameras);
       blobs->Write(set->blobs, set->timestamp_s);
@@ -368,6 +371,8 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   nlohmann::json m;
   m["frames"] = frames;
+  m["frame_ids_skipped"] = ids_skipped;
+  m["seconds"] = elapsed;
   m["fps"] = elapsed > 0 ? frames / elapsed : 0;
   m["stages"] = {{"detect", Spread(detect_ms)},     {"recon", Spread(recon_ms)},  {"ik", Spread(ik_ms)},
                  {"stream", Spread(stream_ms)},     {"latency", Spread(latency_ms)}, {"pipeline", Spread(pipeline_ms)}};
@@ -377,7 +382,8 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   if (osc) m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
   if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
   std::ofstream(a.out + "/live_metrics.json") << m.dump(2) << "\n";
-  std::printf("%-22s %lld (%.1f per second)\n", "frames", static_cast<long long>(frames), m["fps"].get<double>());
+  std::printf("%-22s %lld (%.1f per second), %lld frame ids skipped\n", "frames", static_cast<long long>(frames),
+              m["fps"].get<double>(), static_cast<long long>(ids_skipped));
   std::printf("%-22s %10s %10s\n", "stage (ms)", "median", "p99");
   for (const char* stage : {"detect", "recon", "ik", "stream", "pipeline", "latency"}) {
     const nlohmann::json& st = m["stages"][stage];

@@ -39,6 +39,41 @@ capture::FakeCameraOutage ParseOutage(const std::string& text, int cameras) {
   return o;
 }
 
+// A frame recording played again and again, each pass's frame ids and times following the
+// last's: long sessions (the live latency benchmark) from a short recording.
+class LoopingFileSource : public capture::FrameSource {
+ public:
+  LoopingFileSource(const std::string& path, double fps) : path_(path), fps_(fps), file_(std::make_unique<capture::FileSource>(path)) {}
+  std::optional<capture::FrameSet> Next() override {
+    std::optional<capture::FrameSet> set = file_->Next();
+    if (!set) {
+      if (pass_frames_ == 0) return std::nullopt;
+      offset_ += pass_frames_;
+      file_ = std::make_unique<capture::FileSource>(path_);
+      set = file_->Next();
+      if (!set) return std::nullopt;
+    }
+    if (offset_ == 0) {
+      if (first_ < 0) first_ = set->frame_id;
+      pass_frames_ = set->frame_id - first_ + 1;
+    }
+    set->frame_id += offset_;
+    set->timestamp_s += offset_ / fps_;
+    for (capture::Frame& f : set->frames) {
+      f.frame_id += offset_;
+      f.timestamp_s += offset_ / fps_;
+    }
+    return set;
+  }
+  int num_cameras() const override { return file_->num_cameras(); }
+
+ private:
+  std::string path_;
+  double fps_;
+  std::unique_ptr<capture::FileSource> file_;
+  int64_t first_ = -1, pass_frames_ = 0, offset_ = 0;
+};
+
 }  // namespace
 
 int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
@@ -56,6 +91,8 @@ int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
   capture::FakeGvCamerasOptions options;
   options.fps = rig.fps;
   options.max_sets = a.max_frames;
+  if (a.queue_frames < 1) throw InputError("--queue-frames: at least 1");
+  options.queue_frames = a.queue_frames;
   for (int k = 0; k < n; ++k) {
     options.addresses.push_back(AddressPlus(a.first_address, k));
     options.serials.push_back(rig.cameras[k].name);
@@ -63,17 +100,22 @@ int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
   for (const std::string& o : a.outages) options.outages.push_back(ParseOutage(o, n));
 
   std::optional<capture::SimSource> sim;
-  std::optional<capture::FileSource> file;
+  std::unique_ptr<capture::FrameSource> file;
   capture::FrameSource* source;
   if (a.recording.empty()) {
+    if (a.loop) throw InputError("--loop: plays a --recording again and again");
     sim.emplace(*model, scenarios::MakeMotion(s, *model), rig, s.source);
     source = &*sim;
   } else {
-    file.emplace(a.recording);
+    if (a.loop) {
+      file = std::make_unique<LoopingFileSource>(a.recording, rig.fps);
+    } else {
+      file = std::make_unique<capture::FileSource>(a.recording);
+    }
     if (file->num_cameras() != n) {
       throw InputError(a.recording + ": " + std::to_string(file->num_cameras()) + " cameras, the scenario's rig has " + std::to_string(n));
     }
-    source = &*file;
+    source = file.get();
   }
   capture::FakeGvCameras server(source, options);
 
@@ -99,7 +141,6 @@ int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
     std::fprintf(stderr, "  %-8s %lld frames, %lld repeated, %lld dropped in outages\n", rig.cameras[k].name.c_str(),
                  static_cast<long long>(st.served[k]), static_cast<long long>(st.repeats[k]), static_cast<long long>(st.skipped[k]));
   }
-  if (file && !file->error().empty()) std::fprintf(stderr, "mocap fake-cameras: %s\n", file->error().c_str());
   return 0;
 }
 
@@ -134,6 +175,7 @@ nlohmann::json CaptureMetrics(const capture::AravisStats& stats) {
     j["cameras"].push_back({{"name", c.name},
                             {"frames", c.frames},
                             {"bad_buffers", c.bad_buffers},
+                            {"bad_buffers_at_start", c.bad_buffers_at_start},
                             {"losses", c.losses},
                             {"reconnects", c.reconnects},
                             {"last_problem", c.last_problem}});

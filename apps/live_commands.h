@@ -19,6 +19,8 @@ struct FakeCamerasArgs {
   std::string first_address = "127.0.0.2";
   double serve_fps = 30;
   int64_t max_frames = 0;
+  bool loop = false;                 // play the recording again and again
+  int queue_frames = 2;              // frames a camera may run ahead of the slowest (their skew)
   std::vector<std::string> outages;  // "camera:start_s:duration_s"
 };
 

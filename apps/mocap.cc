@@ -504,6 +504,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   fake_cmd->add_option("--frames", fake.max_frames, "serve this many frame sets, then stop");
   fake_cmd->add_option("--recording", fake.recording, "serve a frame recording (mocap simulate's frames.bin) instead of rendering");
+  fake_cmd->add_option("--queue-frames", fake.queue_frames, "frames each camera holds ready: how far ahead of the slowest it may run")
+      ->capture_default_str();
+  fake_cmd->add_flag("--loop", fake.loop, "play the recording again and again (frame ids go on)");
   fake_cmd->add_option("--outage", fake.outages, "CAMERA:START_S:DURATION_S: camera vanishes from the network (capture time)");
   fake_cmd->add_option("--gl", fake.gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
   apps::LiveArgs live_args;

@@ -1,6 +1,11 @@
 #include "capture/aravis_source.h"
 
+#include <arpa/inet.h>
 #include <arv.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -32,6 +37,42 @@ const char* StatusName(ArvBufferStatus s) {
     case ARV_BUFFER_STATUS_ABORTED: return "aborted";
     default: return "unknown status";
   }
+}
+
+// Which device answers a GVCP discovery command unicast to `address`'s control port within
+// `timeout_ms`: its current IP address, or empty when none answers. Asked before connecting:
+// connecting (arv_camera_new) where nothing answers blocks for Aravis's GVCP retries (seconds),
+// which would keep a camera that comes back waiting; and a device that answers for an address
+// it does not hold is not the camera the rig names.
+std::string WhoAnswersGvcp(const std::string& address, int timeout_ms) {
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return address;  // cannot tell: let Aravis try
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(3956);
+  if (inet_pton(AF_INET, address.c_str(), &to.sin_addr) != 1) {
+    close(fd);
+    return address;
+  }
+  // GVCP header: key 0x42, flags (ack wanted, broadcast ack allowed), DISCOVERY_CMD, length 0, id.
+  const uint8_t discovery[8] = {0x42, 0x11, 0x00, 0x02, 0x00, 0x00, 0x00, 0x01};
+  std::string who;
+  if (sendto(fd, discovery, sizeof discovery, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) == sizeof discovery) {
+    pollfd p{fd, POLLIN, 0};
+    uint8_t reply[1024];
+    // The ack: 8 header bytes (status, DISCOVERY_ACK 0x0003, length, id), then the device's
+    // bootstrap registers 0x0000-0x00f7, whose 0x0024 is its current IPv4 address.
+    if (poll(&p, 1, timeout_ms) == 1) {
+      const ssize_t n = recv(fd, reply, sizeof reply, 0);
+      if (n >= 8 + 0x28 && reply[2] == 0x00 && reply[3] == 0x03) {
+        char text[INET_ADDRSTRLEN];
+        inet_ntop(AF_INET, reply + 8 + 0x24, text, sizeof text);
+        who = text;
+      }
+    }
+  }
+  close(fd);
+  return who;
 }
 
 // Takes a GError's message and frees it; empty when there was none.
@@ -203,8 +244,9 @@ class AravisSource::Impl {
       {
         std::lock_guard l(link->mutex);
         ++link->stats.frames;
-        // A late frame (a repeat) says nothing of which sets this camera will deliver.
-        if (!late) link->first_id = std::min(link->first_id, frame.frame_id);
+        // A camera delivers in order: from its first frame on (late or not: one that came back
+        // behind the others) every set is to wait for it.
+        link->first_id = std::min(link->first_id, frame.frame_id);
         link->last_id = std::max(link->last_id, frame.frame_id);
       }
       if (late) {
@@ -226,6 +268,14 @@ class AravisSource::Impl {
   bool Connect(CameraLink* link) {
     GError* error = nullptr;
     const std::string id = link->config.address.empty() ? link->config.serial : link->config.address;
+    if (!link->config.address.empty()) {
+      const std::string who = WhoAnswersGvcp(link->config.address, 200);
+      if (who != link->config.address) {
+        std::lock_guard l(link->mutex);
+        link->stats.last_problem = who.empty() ? "no answer at " + id : id + " is answered by the device at " + who;
+        return false;
+      }
+    }
     ArvCamera* camera = arv_camera_new(id.c_str(), &error);
     std::string problem = Take(&error);
     if (camera == nullptr) {
@@ -248,6 +298,11 @@ class AravisSource::Impl {
     if (arv_camera_is_gv_device(camera)) {
       arv_camera_gv_set_packet_size(camera, rig_.packet_size, &error);
       check("GevSCPSPacketSize");
+      // A plain UDP socket per stream. With privileges Aravis would read the stream through a
+      // packet socket that sees every packet on the interface until its port filter is in
+      // place: streams starting at the same time on one host then took in each other's first
+      // frames (seen with the fake cameras on loopback).
+      arv_camera_gv_set_stream_options(camera, ARV_GV_STREAM_OPTION_PACKET_SOCKET_DISABLED);
     }
     if (rig_.exposure_us >= 0) {
       arv_camera_set_exposure_time(camera, rig_.exposure_us, &error);
@@ -283,7 +338,11 @@ class AravisSource::Impl {
     if (stream != nullptr) {
       const guint payload = arv_camera_get_payload(camera, &error);
       check("PayloadSize");
-      for (int i = 0; i < 16; ++i) arv_stream_push_buffer(stream, arv_buffer_new(payload, nullptr));
+      for (int i = 0; i < 16; ++i) {
+        ArvBuffer* b = arv_buffer_new(payload, nullptr);
+        std::memset(const_cast<void*>(arv_buffer_get_data(b, nullptr)), 0xEE, payload);
+        arv_stream_push_buffer(stream, b);
+      }
       arv_camera_start_acquisition(camera, &error);
       check("AcquisitionStart");
     }
@@ -382,7 +441,8 @@ class AravisSource::Impl {
       } else {
         {
           std::lock_guard l(link->mutex);
-          ++link->stats.bad_buffers;
+          // Aravis hands back a few unfilled buffers as a stream starts: counted apart.
+          ++(link->first_id == std::numeric_limits<int64_t>::max() ? link->stats.bad_buffers_at_start : link->stats.bad_buffers);
           link->stats.last_problem = std::string("buffer ") + StatusName(status);
         }
         arv_stream_push_buffer(link->stream, buffer);

@@ -28,6 +28,8 @@ struct CameraLinkStats {
   bool connected = false;
   int64_t frames = 0;          // good buffers received
   int64_t bad_buffers = 0;     // buffers with any status but success (incomplete, timeout, ...)
+  int64_t bad_buffers_at_start = 0;  // ... before a connection's first good one (Aravis gives
+                                     // back a few unfilled buffers as a stream starts)
   int64_t losses = 0;          // times it was flagged lost
   int64_t reconnects = 0;      // times it was taken back
   std::string last_problem;    // the last status or error seen, for the operator

@@ -15,7 +15,9 @@
 namespace mocap::capture {
 namespace {
 using Clock = std::chrono::steady_clock;
-}
+constexpr double kTriggerPollHz = 2000;
+constexpr int kWarmupCopies = 8;
+}  // namespace
 
 // One fake camera: its queue of frames to serve, filled by Serve() and emptied by Aravis's
 // camera thread through the fill callback.
@@ -31,6 +33,8 @@ struct FakeSlot {
   Frame last;  // served again when the next one is late
   bool has_last = false;
   int64_t served = 0, repeats = 0, skipped = 0;
+  Clock::time_point last_fill{};  // the camera thread's last fill: a long gap, a new stream
+  int warmup_left = 0;
 };
 
 namespace {
@@ -40,9 +44,19 @@ namespace {
 void Fill(ArvBuffer* buffer, void* data, guint32, guint32, ArvPixelFormat) {
   auto* slot = static_cast<FakeSlot*>(data);
   std::unique_lock lock(slot->mutex);
+  // A stream (re)starts: Aravis receivers give back their first few buffers unfilled, so the
+  // first frame is served several times before it counts as served (a receiver keeps the
+  // first good copy).
+  const auto now = Clock::now();
+  if (now - slot->last_fill > std::chrono::milliseconds(300)) slot->warmup_left = kWarmupCopies;
+  slot->last_fill = now;
   const auto wait = std::chrono::duration<double>(std::min(0.05, 2.0 / slot->fps));
   if (slot->queue.empty()) slot->changed.wait_for(lock, wait, [slot] { return !slot->queue.empty(); });
-  if (!slot->queue.empty()) {
+  if (slot->warmup_left > 0 && !slot->queue.empty()) {
+    --slot->warmup_left;
+    slot->last = slot->queue.front();
+    slot->has_last = true;
+  } else if (!slot->queue.empty()) {
     slot->last = std::move(slot->queue.front());
     slot->queue.pop_front();
     slot->has_last = true;
@@ -72,10 +86,11 @@ void Fill(ArvBuffer* buffer, void* data, guint32, guint32, ArvPixelFormat) {
   } else {
     std::memset(pixels, 0, size);
   }
+  // The frame's identity travels in its timestamp. The GVSP block id stays the fake camera's
+  // own counter: it is 16 bits, 0 is invalid, and a frame served again needs a new one.
   const int64_t ns = std::llround(static_cast<double>(slot->last.frame_id) * 1e9 / slot->fps);
   arv_buffer_set_timestamp(buffer, static_cast<guint64>(ns));
   arv_buffer_set_system_timestamp(buffer, static_cast<guint64>(ns));
-  arv_buffer_set_frame_id(buffer, static_cast<guint64>(slot->last.frame_id));
 }
 
 }  // namespace
@@ -99,6 +114,13 @@ class FakeGvCameras::Impl {
     // a frame of the source to serve (its own timestamps would not be on the rig's clock).
     // Opening first also checks every address before the source is run.
     first_ = source_->Next();
+    if (first_) {
+      for (Frame& f : first_->frames) {
+        if (f.camera < 0 || f.camera >= static_cast<int>(slots_.size()) || InOutage(f.camera, f.timestamp_s)) continue;
+        slots_[f.camera]->queue.push_back(std::move(f));
+      }
+      sets_ = 1;
+    }
     for (auto& slot : slots_) Open(slot.get());
   }
 
@@ -108,15 +130,15 @@ class FakeGvCameras::Impl {
 
   void Serve(const std::atomic<bool>* stop) {
     auto stopping = [stop] { return stop != nullptr && stop->load(); };
-    while (!stopping() && (options_.max_sets <= 0 || sets_ < options_.max_sets)) {
-      std::optional<FrameSet> set = first_ ? std::move(first_) : source_->Next();
-      first_.reset();
+    while (first_ && !stopping() && (options_.max_sets <= 0 || sets_ < options_.max_sets)) {
+      std::optional<FrameSet> set = source_->Next();
       if (!set) break;
       ++sets_;
       for (Frame& frame : set->frames) {
         if (frame.camera < 0 || frame.camera >= static_cast<int>(slots_.size())) continue;
         FakeSlot* slot = slots_[frame.camera].get();
         if (InOutage(frame.camera, frame.timestamp_s)) {
+          if (slot->camera != nullptr) Drain(slot, stopping);  // what it was given before, it sends
           Close(slot);
           ++slot->skipped;
           continue;
@@ -134,12 +156,7 @@ class FakeGvCameras::Impl {
       }
     }
     // Let every camera serve what it holds, then keep answering for a while.
-    for (auto& slot : slots_) {
-      std::unique_lock lock(slot->mutex);
-      while (slot->camera != nullptr && !slot->queue.empty() && !stopping()) {
-        slot->changed.wait_for(lock, std::chrono::milliseconds(20));
-      }
-    }
+    for (auto& slot : slots_) Drain(slot.get(), stopping);
     const auto t0 = Clock::now();
     while (!stopping() && std::chrono::duration<double>(Clock::now() - t0).count() < options_.linger_s) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -159,6 +176,15 @@ class FakeGvCameras::Impl {
   }
 
  private:
+  // Waits until the camera has served its queue (a receiver must be taking its frames).
+  template <typename Stopping>
+  void Drain(FakeSlot* slot, Stopping stopping) {
+    std::unique_lock lock(slot->mutex);
+    while (slot->camera != nullptr && !slot->queue.empty() && !stopping()) {
+      slot->changed.wait_for(lock, std::chrono::milliseconds(20));
+    }
+  }
+
   bool InOutage(int camera, double t) const {
     for (const FakeCameraOutage& o : options_.outages) {
       if (o.camera == camera && t >= o.start_s && t < o.start_s + o.duration_s) return true;
@@ -179,6 +205,9 @@ class FakeGvCameras::Impl {
       slot->fake = arv_gv_fake_camera_get_fake_camera(camera);
     }
     arv_fake_camera_set_fill_pattern(slot->fake, Fill, slot);
+    // In trigger mode the fake camera looks for a trigger this often (25 Hz by default): as
+    // often as a receiver could ask, so that software triggers are served at once.
+    arv_fake_camera_set_trigger_frequency(slot->fake, kTriggerPollHz);
   }
 
   // Closes the camera's sockets (it vanishes from the network); frames it held are dropped.

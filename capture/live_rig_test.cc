@@ -90,6 +90,10 @@ class PatternSource : public FrameSource {
     f.timestamp_s = id / 262.0;
     f.image = Image(64, 48);
     for (size_t i = 0; i < f.image.pixels.size(); ++i) f.image.pixels[i] = static_cast<uint8_t>(i * 7 + camera * 31 + id * 3);
+    // Which camera and frame an image is, readable from any copy of it.
+    f.image.pixels[0] = static_cast<uint8_t>(camera);
+    f.image.pixels[1] = static_cast<uint8_t>(id & 0xff);
+    f.image.pixels[2] = static_cast<uint8_t>(id >> 8);
     return f;
   }
 
@@ -133,7 +137,10 @@ TEST_F(FakeCameraNetwork, EveryFrameSetArrivesWholeAndInOrder) {
     EXPECT_EQ(set->frame_id, expected);
     EXPECT_NEAR(set->timestamp_s, expected / 262.0, 1e-12);
     ASSERT_EQ(set->frames.size(), static_cast<size_t>(kCameras)) << "set " << set->frame_id;
-    for (const Frame& f : set->frames) EXPECT_TRUE(f.image == PatternSource::Make(f.camera, expected).image) << "camera " << f.camera << " set " << expected;
+    for (const Frame& f : set->frames) {
+      EXPECT_TRUE(f.image == PatternSource::Make(f.camera, expected).image) << "camera " << f.camera << " set " << expected
+          << " holds camera " << int(f.image.pixels[0]) << "'s frame " << (f.image.pixels[1] | f.image.pixels[2] << 8);
+    }
     ++expected;
   }
   serving.join();
@@ -144,6 +151,24 @@ TEST_F(FakeCameraNetwork, EveryFrameSetArrivesWholeAndInOrder) {
     EXPECT_EQ(c.losses, 0) << c.name << ": " << c.last_problem;
     EXPECT_EQ(c.bad_buffers, 0) << c.name << ": " << c.last_problem;
   }
+}
+
+TEST_F(FakeCameraNetwork, SoftwareTriggeredCamerasDeliverEverySet) {
+  const int kCameras = 2, kSets = 40;
+  PatternSource pattern(kCameras, kSets);
+  FakeGvCameras server(&pattern, Serving(kCameras));
+  std::thread serving([&] { server.Serve(nullptr); });
+  LiveRig rig = Rig(kCameras);
+  rig.trigger = TriggerMode::kSoftware;
+  AravisSource source(rig, kSets);
+  int64_t expected = 0;
+  while (std::optional<FrameSet> set = source.Next()) {
+    EXPECT_EQ(set->frame_id, expected);
+    EXPECT_EQ(set->frames.size(), static_cast<size_t>(kCameras));
+    ++expected;
+  }
+  serving.join();
+  EXPECT_EQ(expected, kSets);
 }
 
 TEST_F(FakeCameraNetwork, ACameraThatVanishesIsFlaggedAndTakenBackWithoutLosingTheOthersSets) {
@@ -160,7 +185,10 @@ TEST_F(FakeCameraNetwork, ACameraThatVanishesIsFlaggedAndTakenBackWithoutLosingT
     EXPECT_EQ(set->frame_id, expected) << "a frame set was lost";
     bool has1 = false;
     for (const Frame& f : set->frames) {
-      EXPECT_TRUE(f.image == PatternSource::Make(f.camera, set->frame_id).image);
+      // The pattern's first pixel tells which frame it is: (camera * 31 + id * 3) mod 256.
+      EXPECT_TRUE(f.image == PatternSource::Make(f.camera, set->frame_id).image)
+          << "camera " << f.camera << " set " << set->frame_id << " holds camera " << int(f.image.pixels[0]) << "'s frame "
+          << (f.image.pixels[1] | f.image.pixels[2] << 8) << ", pixel 3 " << int(f.image.pixels[3]) << " expected " << int(PatternSource::Make(f.camera, set->frame_id).image.pixels[3]);
       has1 |= f.camera == 1;
     }
     EXPECT_GE(set->frames.size(), static_cast<size_t>(kCameras - 1)) << "set " << set->frame_id;
@@ -177,7 +205,7 @@ TEST_F(FakeCameraNetwork, ACameraThatVanishesIsFlaggedAndTakenBackWithoutLosingT
   const AravisStats stats = source.stats();
   EXPECT_EQ(stats.sets, kSets);
   EXPECT_GE(without_camera1, 150);
-  EXPECT_GE(first_back, 250) << "camera 1 never came back";
+  EXPECT_GE(first_back, 250) << "camera 1 never came back: " << stats.cameras[1].last_problem;
   EXPECT_EQ(stats.cameras[1].losses, 1) << stats.cameras[1].last_problem;
   EXPECT_EQ(stats.cameras[1].reconnects, 1);
   EXPECT_EQ(stats.cameras[0].losses + stats.cameras[2].losses, 0);

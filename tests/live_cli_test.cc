@@ -108,6 +108,25 @@ Background FakeCameras(const std::string& args, const std::string& log) { return
 const std::string kDefault = sim::RepoRoot() + "/scenarios/default.yaml";
 constexpr int kFrames = 300;  // the start pose and the first steps: the subject is measured
 
+// The default scenario's first frames, rendered once for every test of this process (the
+// binary runs as one ctest test): frames.bin and the true calibration, as `mocap simulate`
+// writes them. The fake cameras serve it, and SimSource in `mocap run` renders the same frames.
+const std::string& Recording() {
+  static const std::string dir = [] {
+    const std::string d = testing::TempDir() + "/live_recording";
+    const Result r = Mocap("simulate " + kDefault + " --frames " + std::to_string(kFrames) + " --out " + d);
+    EXPECT_EQ(r.status, 0) << r.output;
+    return d;
+  }();
+  return dir;
+}
+std::string Calib() { return Recording() + "/calibration_true.yaml"; }
+std::string Frames() { return Recording() + "/frames.bin"; }
+// The fake cameras serving the recording at 60 fps each.
+std::string Serving(const std::string& rig) {
+  return kDefault + " --recording " + Frames() + " --serve-fps 60 --rig-out " + rig + " --frames " + std::to_string(kFrames);
+}
+
 class LiveRigCli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -142,7 +161,7 @@ std::map<int64_t, std::string> RowsByFrame(const std::string& path) {
 
 TEST_F(LiveRigCli, FakeCamerasThroughAravisGiveTheSameResultsAsTheTwinInProcess) {
   const std::string rig = dir_ + "/rig.yaml";
-  Background fake = FakeCameras(kDefault + " --rig-out " + rig + " --frames " + std::to_string(kFrames), dir_ + "/fake.log");
+  Background fake = FakeCameras(Serving(rig), dir_ + "/fake.log");
   ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
   const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " + std::to_string(kFrames) +
                          " --calibration truth --out " + dir_ + "/live");
@@ -175,9 +194,8 @@ TEST_F(LiveRigCli, FakeCamerasThroughAravisGiveTheSameResultsAsTheTwinInProcess)
 
 TEST_F(LiveRigCli, ACameraPulledMidRunIsFlaggedTheOthersGoOnAndItIsTakenBack) {
   const std::string rig = dir_ + "/rig.yaml";
-  // cam2 vanishes from the network 0.4 s into the capture for 0.4 s (105 frames: 3.5 s at 30 fps).
-  Background fake = FakeCameras(kDefault + " --rig-out " + rig + " --frames " + std::to_string(kFrames) + " --outage 2:0.4:0.4",
-                   dir_ + "/fake.log");
+  // cam2 vanishes from the network 0.3 s into the capture for 0.6 s (157 frames: 2.6 s at 60 fps).
+  Background fake = FakeCameras(Serving(rig) + " --outage 2:0.3:0.6", dir_ + "/fake.log");
   ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
   const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " + std::to_string(kFrames) +
                          " --calibration truth --out " + dir_ + "/live");
@@ -227,17 +245,6 @@ class LiveCli : public ::testing::Test {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
-  static const std::string& Recording() {
-    static const std::string dir = [] {
-      const std::string d = testing::TempDir() + "/live_recording";
-      const Result r = Mocap("simulate " + kDefault + " --frames " + std::to_string(kFrames) + " --out " + d);
-      EXPECT_EQ(r.status, 0) << r.output;
-      return d;
-    }();
-    return dir;
-  }
-  static std::string Calib() { return Recording() + "/calibration_true.yaml"; }
-  static std::string Frames() { return Recording() + "/frames.bin"; }
   std::string dir_;
 };
 
@@ -345,7 +352,8 @@ TEST_F(LiveCli, HostilePacketsOnTheCommandPortAreRefusedWhileTheRigRuns) {
   ASSERT_TRUE(capture::AddLoopbackAddresses(6, &why)) << why;
   const std::string rig = dir_ + "/rig.yaml";
   const int frames = 150;
-  Background fake = FakeCameras(kDefault + " --rig-out " + rig + " --frames " + std::to_string(frames), dir_ + "/fake.log");
+  Background fake = FakeCameras(kDefault + " --recording " + Frames() + " --serve-fps 30 --rig-out " + rig + " --frames " +
+                                    std::to_string(frames), dir_ + "/fake.log");
   ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
   Background live(Bin() + " live --rig " + rig + " --calib " + Calib() + " --frames " + std::to_string(frames) +
                       " --control-port 39570 --osc off --out " + dir_ + "/live",
