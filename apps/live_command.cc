@@ -331,13 +331,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     // Recordings after the stream: they are not on the latency path.
     io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
     markers_csv.Append(set->blobs.frame_id, rec);
-    if (recording.frames.empty()) recording.first_frame = set->blobs.frame_id;
-    while (recording.first_frame + static_cast<int64_t>(recording.frames.size()) < set->blobs.frame_id) {
-      io::MarkerRecordingFrame gap;
-      gap.markers.resize(labels.size());
-      recording.frames.push_back(std::move(gap));
-    }
-    recording.frames.push_back(std::move(rec));
+    recording.Append(set->blobs.frame_id, std::move(rec));
     if (r.figure) {
       joints.Append(set->blobs.frame_id, *r.figure);
       if (controller_rank > 0) {

@@ -265,14 +265,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
     pictures.AddFrame(t, tracked);
     io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
     markers_csv.Append(tracked.frame_id, frame);
-    if (recording.frames.empty()) recording.first_frame = tracked.frame_id;
-    // Frame ids the cameras skipped (external cameras) stay in the recording as gaps.
-    while (recording.first_frame + static_cast<int64_t>(recording.frames.size()) < tracked.frame_id) {
-      io::MarkerRecordingFrame gap;
-      gap.markers.resize(labels.size());
-      recording.frames.push_back(std::move(gap));
-    }
-    recording.frames.push_back(std::move(frame));
+    recording.Append(tracked.frame_id, std::move(frame));
     std::ostringstream q;
     q.precision(10);
     WriteQposRow(t, &q);

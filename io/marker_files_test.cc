@@ -556,3 +556,26 @@ TEST(MarkerRecording, ValidateNamesWhatIsWrong) {
 
 }  // namespace
 }  // namespace mocap::io
+
+namespace mocap::io {
+namespace {
+
+TEST(MarkerRecording, AppendKeepsSkippedFrameIdsAsMissingFrames) {
+  MarkerRecording rec{262, 0, {"A", "B"}, {}};
+  MarkerRecordingFrame f;
+  f.markers.resize(2);
+  f.markers[0].state = MarkerSampleState::kMeasured;
+  rec.Append(100, f);
+  rec.Append(103, f);
+  ASSERT_EQ(rec.frames.size(), 4u);
+  EXPECT_EQ(rec.first_frame, 100);
+  EXPECT_EQ(rec.frames[3], f);
+  for (int k : {1, 2}) {
+    ASSERT_EQ(rec.frames[k].markers.size(), 2u);
+    EXPECT_EQ(rec.frames[k].markers[0].state, MarkerSampleState::kMissing);
+  }
+  EXPECT_TRUE(rec.Validate().empty()) << rec.Validate();
+}
+
+}  // namespace
+}  // namespace mocap::io

@@ -56,4 +56,14 @@ std::string MarkerRecording::Validate() const {
   return "";
 }
 
+void MarkerRecording::Append(int64_t frame_id, MarkerRecordingFrame frame) {
+  if (frames.empty()) first_frame = frame_id;
+  while (FrameId(frames.size()) < frame_id) {
+    MarkerRecordingFrame gap;
+    gap.markers.resize(labels.size());
+    frames.push_back(std::move(gap));
+  }
+  frames.push_back(std::move(frame));
+}
+
 }  // namespace mocap::io

@@ -55,6 +55,9 @@ struct MarkerRecording {
 
   // Frame id of frames[k].
   int64_t FrameId(size_t k) const { return first_frame + static_cast<int64_t>(k); }
+  // Appends frame `frame_id` (the first one sets first_frame); ids skipped since the last one
+  // (sets the cameras lost) stay in the recording as frames of missing samples.
+  void Append(int64_t frame_id, MarkerRecordingFrame frame);
   // Empty when consistent, else what is wrong (names the frame and label): rate positive and
   // finite, labels unique and non-empty, every frame a sample per label, finite positions,
   // residuals >= 0, camera indices ascending, non-negative and as many as camera_count.

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/frame_file.h"
+#include "tests/command.h"
 #include "io/c3d.h"
 #include "io/markers_csv.h"
 #include "io/trc.h"
@@ -20,23 +21,8 @@
 namespace mocap {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout + stderr
-};
-
-Result Mocap(const std::string& args) {
-  const char* bin = std::getenv("MOCAP_BIN");
-  const std::string cmd = std::string(bin ? bin : "build/bin") + "/mocap " + args + " 2>&1 < /dev/null";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = test::CommandResult;
+using test::Mocap;
 
 const std::string kDefault = sim::RepoRoot() + "/scenarios/default.yaml";
 

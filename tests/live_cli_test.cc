@@ -23,32 +23,15 @@
 #include <thread>
 
 #include "capture/private_network_test_support.h"
+#include "tests/command.h"
 #include "sim/test_support.h"
 
 namespace mocap {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout + stderr
-};
-
-std::string Bin() {
-  const char* bin = std::getenv("MOCAP_BIN");
-  return std::string(bin ? bin : "build/bin") + "/mocap";
-}
-
-Result Mocap(const std::string& args) {
-  const std::string cmd = Bin() + " " + args + " 2>&1 < /dev/null";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using Result = test::CommandResult;
+using test::Mocap;
+std::string Bin() { return test::MocapBinary(); }
 
 std::string ReadAll(const std::string& path) {
   std::ifstream f(path);
@@ -256,16 +239,8 @@ std::string Body(const std::string& path) {
 
 Result MpiRun(int ranks, const std::string& args) {
   // As root, OpenMPI wants to be told; as anyone else these are ignored.
-  const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np " + std::to_string(ranks) +
-                          " " + Bin() + " " + args + " 2>&1 < /dev/null";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return test::RunCommand("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np " +
+                          std::to_string(ranks) + " " + Bin() + " " + args);
 }
 
 TEST_F(LiveCli, MpiRanksAsThePapersSevenComputersMatchTheSingleProcessExactly) {
