@@ -11,6 +11,7 @@
 #include "io/calibration_file.h"
 #include "live/live_pipeline.h"
 #include "recon/marker_tracker.h"
+#include "scenarios/stressors.h"
 
 namespace mocap::scenarios {
 namespace {
@@ -23,69 +24,6 @@ double Median(std::vector<double> v) {
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// The scenario's detection stressors: blackouts, failed and bumped cameras, reflections, blobs
-// lost at random, bright spots added at random, centroid noise.
-void Stress(const Stressors& s, const recon::Rig& rig, double time_s, std::mt19937_64* rng,
-            recon::ObservationFrame* frame) {
-  for (const TimeSpan& b : s.blackouts) {
-    if (!b.Contains(time_s)) continue;
-    for (auto& points : frame->cameras) points.clear();
-    return;
-  }
-  const int cams = static_cast<int>(std::min(frame->cameras.size(), rig.cameras.size()));
-  for (const CameraFailure& f : s.camera_failures) {
-    if (f.camera < cams && f.span.Contains(time_s)) frame->cameras[f.camera].clear();
-  }
-  for (const CameraBump& b : s.camera_bumps) {
-    if (b.camera >= cams || time_s < b.start_s) continue;
-    // The camera turned, its calibration not: every point moves as the turned camera sees it.
-    const recon::Camera& cam = rig.cameras[b.camera].intrinsics;
-    const Eigen::Matrix3d turn = Eigen::AngleAxisd(b.angle_deg * M_PI / 180, b.axis).toRotationMatrix().transpose();
-    std::vector<recon::ImagePoint> moved;
-    for (recon::ImagePoint p : frame->cameras[b.camera]) {
-      const Eigen::Vector2d xy = recon::CamFromImg(cam, p.pixel);
-      const Eigen::Vector3d ray = turn * Eigen::Vector3d(xy.x(), xy.y(), 1);
-      if (ray.z() <= 0) continue;
-      p.pixel = recon::ImgFromCam(cam, ray);
-      if (p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > cam.width - 1 || p.pixel.y() > cam.height - 1) continue;
-      moved.push_back(p);
-    }
-    frame->cameras[b.camera] = std::move(moved);
-  }
-  for (const Eigen::Vector3d& spot : s.reflections) {
-    for (int c = 0; c < cams; ++c) {
-      const auto pixel = rig.cameras[c].Project(spot);
-      const recon::Camera& cam = rig.cameras[c].intrinsics;
-      if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > cam.width - 1 || pixel->y() > cam.height - 1) continue;
-      bool failed = false;
-      for (const CameraFailure& f : s.camera_failures) failed = failed || (f.camera == c && f.span.Contains(time_s));
-      if (!failed) frame->cameras[c].push_back({*pixel, false});
-    }
-  }
-  std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<double> noise(0, 1);
-  for (size_t c = 0; c < frame->cameras.size(); ++c) {
-    std::vector<recon::ImagePoint>& pts = frame->cameras[c];
-    const size_t original = pts.size();
-    if (s.blob_dropout > 0) {
-      pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const recon::ImagePoint&) { return u(*rng) < s.blob_dropout; }),
-                pts.end());
-    }
-    if (s.centroid_noise_px > 0) {
-      for (recon::ImagePoint& p : pts) p.pixel += s.centroid_noise_px * Eigen::Vector2d(noise(*rng), noise(*rng));
-    }
-    // Ghosts: on average ghost_blobs per real blob, anywhere in the image.
-    if (s.ghost_blobs <= 0 || c >= rig.cameras.size()) continue;
-    const double expected = s.ghost_blobs * static_cast<double>(original);
-    int count = static_cast<int>(expected);
-    if (u(*rng) < expected - count) ++count;
-    const recon::Camera& cam = rig.cameras[c].intrinsics;
-    for (int k = 0; k < count; ++k) {
-      pts.push_back({Eigen::Vector2d(u(*rng) * (cam.width - 1), u(*rng) * (cam.height - 1)), false});
-    }
-  }
 }
 
 // Steps the twin to its first frame at or after start_s, as SimSource starts; false past the end.
@@ -207,6 +145,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       r.tracker_rig.fps = rig.fps;
       break;
   }
+  r.tracker_rig = WithCalibrationError(r.tracker_rig, s.stressors.calibration_error, s.seed);
   const bool external = options.frames != nullptr;
   const bool analytic = !external && s.observation.path == ObservationPath::kAnalytic;
   std::optional<capture::SimSource> source;
@@ -240,7 +179,9 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, frames) : frames;
   std::vector<double> detect_ms, recon_ms;
   double render_s = 0;
-  while (r.frames < total) {
+  FrameDropper dropper(s.stressors, s.seed);
+  int64_t filmed = 0;
+  while (filmed < total) {
     if (options.stop && options.stop->load()) {
       r.interrupted = true;
       break;
@@ -282,7 +223,14 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       detect_ms.push_back(MsSince(t0));
     }
     const sim::GroundTruthFrame& truth = source ? source->truth() : analytic_truth;
-    Stress(s.stressors, rig, truth.time_s, &rng, &obs);
+    ++filmed;
+    if (dropper.Drop()) {  // lost on the way: never tracked, not scored
+      ++r.dropped_frames;
+      detect_ms.pop_back();
+      if (options.progress) options.progress(filmed, total);
+      continue;
+    }
+    ApplyDetectionStressors(s.stressors, rig, truth, &rng, &obs);
     if (options.on_images && set) options.on_images(*set, obs);
     t0 = std::chrono::steady_clock::now();
     const recon::TrackedFrame tracked = tracker.Track(obs);
@@ -292,9 +240,9 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     if (options.on_frame) options.on_frame(truth, tracked);
     figure.Add(truth, tracked);
     ++r.frames;
-    if (options.progress) options.progress(r.frames, total);
+    if (options.progress) options.progress(filmed, total);
   }
-  r.render_fps = render_s > 0 ? r.frames * r.cameras / render_s : 0;
+  r.render_fps = render_s > 0 ? filmed * r.cameras / render_s : 0;
   r.detect_ms_median = Median(detect_ms);
   r.recon_ms_median = Median(recon_ms);
   r.recon = scorer.Metrics();

@@ -43,7 +43,7 @@ struct PipelineResult {
   std::string calibration_source;            // "wand" (its own wand session), "file" or "truth"
   std::optional<RigCalibration> calibration; // the wand session's, when calibrated so
   recon::Rig tracker_rig;                    // the calibration the tracker used
-  int64_t frames = 0;
+  int64_t frames = 0;          // frame sets tracked and scored
   int cameras = 0, markers = 0;
   bool interrupted = false;
   std::string gl;
@@ -52,6 +52,7 @@ struct PipelineResult {
   double recon_ms_median = 0;  // correspondence + triangulation + labeling of a frame set
   int64_t first_labeled_frame = -1;  // index of the first frame the tracker held labels
   int64_t skipped_frames = 0;  // frame ids an external source (PipelineOptions::frames) skipped
+  int64_t dropped_frames = 0;  // frame sets the dropped_frames stressor lost (not tracked, not scored)
   double ik_ms_median = 0;     // the figure's joints for one frame
   ReconstructionMetrics recon;
   JointMetrics joints;         // frames the figure was solved for

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "recon/calibration.h"
 
 namespace mocap::scenarios {
 
@@ -34,6 +35,20 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["calibration"]["rotation_error_deg_max"] = rotation;
     j["calibration"]["focal_error_pct_max"] = focal;
   }
+  if (s.stressors.calibration_error.any()) {
+    // The error fields describe the calibration the tracker used: the stressed one.
+    double centre = 0, rotation = 0, focal = 0;
+    for (const recon::CameraError& e : recon::CompareWithTruth(r.tracker_rig, MakeTrueRig(s))) {
+      centre = std::max(centre, e.center_error_mm);
+      rotation = std::max(rotation, e.rotation_error_deg);
+      focal = std::max(focal, e.focal_error_pct);
+    }
+    j["calibration"]["stressed"] = true;
+    j["calibration"]["center_error_mm_max"] = centre;
+    j["calibration"]["rotation_error_deg_max"] = rotation;
+    j["calibration"]["focal_error_pct_max"] = focal;
+  }
+  if (s.stressors.dropped_frames > 0) j["capture"]["dropped_frames"] = r.dropped_frames;
   j["marker3d"] = {{"rmse_mm", rm.rmse_mm}, {"p99_mm", rm.p99_mm}, {"recall", rm.recall},
                    {"ghosts_per_frame", rm.ghosts_per_frame}, {"oracle_rmse_mm", rm.oracle_rmse_mm}};
   j["labeling"] = {{"accuracy", rm.accuracy}, {"macro_f1", rm.macro_f1}, {"swaps", rm.swaps},

@@ -181,11 +181,11 @@ Scenario LoadScenario(const std::string& path) {
   if (root.Has("observation")) {
     const YamlNode ob = root["observation"];
     ob.RequireKeys({"path", "centroid_noise_px", "min_visible_share"});
-    const std::string path = ob.Get("path", "rendered");
-    if (path == "analytic") {
+    const std::string path_name = ob.Get("path", "rendered");
+    if (path_name == "analytic") {
       s.observation.path = ObservationPath::kAnalytic;
-    } else if (path != "rendered") {
-      ob["path"].Fail("expected rendered or analytic, got '" + path + "'");
+    } else if (path_name != "rendered") {
+      ob["path"].Fail("expected rendered or analytic, got '" + path_name + "'");
     }
     ao.centroid_noise_px = ob.Get("centroid_noise_px", ao.centroid_noise_px);
     ao.min_visible_share = ob.Get("min_visible_share", ao.min_visible_share);
@@ -217,7 +217,8 @@ Scenario LoadScenario(const std::string& path) {
   if (root.Has("stressors")) {
     const YamlNode st = root["stressors"];
     st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts", "camera_failures", "camera_bumps",
-                    "reflections"});
+                    "reflections", "dropped_frames", "dropped_frame_burst", "timing_jitter_us", "camera_time_offsets_us",
+                    "calibration_error", "soft_tissue"});
     s.stressors.centroid_noise_px = st.Get("centroid_noise_px", 0.0);
     if (!(s.stressors.centroid_noise_px >= 0 && s.stressors.centroid_noise_px <= 5)) {
       st["centroid_noise_px"].Fail("must be in [0, 5] px");
@@ -262,6 +263,51 @@ Scenario LoadScenario(const std::string& path) {
     s.stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
     if (!(s.stressors.blob_dropout >= 0 && s.stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
     if (!(s.stressors.ghost_blobs >= 0 && s.stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
+    s.stressors.dropped_frames = st.Get("dropped_frames", 0.0);
+    if (!(s.stressors.dropped_frames >= 0 && s.stressors.dropped_frames < 0.5)) {
+      st["dropped_frames"].Fail("must be in [0, 0.5)");
+    }
+    const int64_t burst = st.Has("dropped_frame_burst") ? st["dropped_frame_burst"].AsInt() : 1;
+    if (burst < 1 || burst > 1000) st["dropped_frame_burst"].Fail("must be 1 .. 1000 frame sets");
+    s.stressors.dropped_frame_burst = static_cast<int>(burst);
+    s.stressors.timing_jitter_us = st.Get("timing_jitter_us", 0.0);
+    const double period_us = 1e6 / s.rig.fps;
+    if (!(s.stressors.timing_jitter_us >= 0 && s.stressors.timing_jitter_us <= period_us)) {
+      st["timing_jitter_us"].Fail("must be 0 .. one frame period (" + std::to_string(period_us) + " us)");
+    }
+    if (st.Has("camera_time_offsets_us")) {
+      const YamlNode offsets = st["camera_time_offsets_us"];
+      for (const YamlNode& offset : offsets.Elements()) {
+        const double us = offset.AsDouble();
+        if (!(std::abs(us) <= period_us)) offset.Fail("must be within one frame period (" + std::to_string(period_us) + " us)");
+        s.stressors.camera_time_offsets_us.push_back(us);
+      }
+      if (static_cast<int>(s.stressors.camera_time_offsets_us.size()) != s.rig.cameras) {
+        offsets.Fail("needs one offset per camera (" + std::to_string(s.rig.cameras) + "), got " +
+                     std::to_string(s.stressors.camera_time_offsets_us.size()));
+      }
+    }
+    if (st.Has("calibration_error")) {
+      const YamlNode c = st["calibration_error"];
+      c.RequireKeys({"position_mm", "rotation_deg", "focal_percent"});
+      Stressors::CalibrationError& e = s.stressors.calibration_error;
+      e.position_mm = c.Get("position_mm", 0.0);
+      e.rotation_deg = c.Get("rotation_deg", 0.0);
+      e.focal_percent = c.Get("focal_percent", 0.0);
+      if (!(e.position_mm >= 0 && e.position_mm <= 100)) c["position_mm"].Fail("must be 0 .. 100 mm");
+      if (!(e.rotation_deg >= 0 && e.rotation_deg <= 5)) c["rotation_deg"].Fail("must be 0 .. 5 deg");
+      if (!(e.focal_percent >= 0 && e.focal_percent <= 10)) c["focal_percent"].Fail("must be 0 .. 10 %");
+    }
+    if (st.Has("soft_tissue")) {
+      const YamlNode t = st["soft_tissue"];
+      t.RequireKeys({"mm_per_rad", "max_mm"});
+      sim::SoftTissueOptions& skin = o.twin.soft_tissue;
+      skin.seed = s.seed;
+      skin.mm_per_rad = t.Get("mm_per_rad", 0.0);
+      skin.max_mm = t.Get("max_mm", skin.max_mm);
+      if (!(skin.mm_per_rad >= 0 && skin.mm_per_rad <= 100)) t["mm_per_rad"].Fail("must be 0 .. 100 mm per radian");
+      if (!(skin.max_mm > 0 && skin.max_mm <= 100)) t["max_mm"].Fail("must be in (0, 100] mm");
+    }
     if (st.Has("blackouts")) {
       for (const YamlNode& b : st["blackouts"].Elements()) {
         b.RequireKeys({"start_s", "duration_s"});
@@ -347,5 +393,6 @@ std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::Hum
   }
   return sim::MakeMotionSequence(model.model(), scenario.motion, scenario.start);
 }
+
 
 }  // namespace mocap::scenarios

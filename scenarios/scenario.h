@@ -61,7 +61,26 @@ struct Stressors {
   // Reflections: fixed bright spots in the world (on props) that every camera sees as blobs
   // where they project (not occluded: a shiny spot is bright from everywhere).
   std::vector<Eigen::Vector3d> reflections;
+  // Frame sets lost on the way to the server (a network or a camera computer too busy): each
+  // set starts a run of `dropped_frame_burst` lost sets with probability `dropped_frames`.
+  // The tracker never sees them; they are not scored and are counted in metrics.json.
+  double dropped_frames = 0;
+  int dropped_frame_burst = 1;
+  // Cameras that do not expose at the same instant: camera c's exposure is centred at
+  // t + camera_time_offsets_us[c] + N(0, timing_jitter_us), in microseconds, while the frame
+  // keeps the rig's time t. Each image point of a marker moves where the marker was then (the
+  // marker's true velocity times the offset, projected; exact to its acceleration's term).
+  double timing_jitter_us = 0;
+  std::vector<double> camera_time_offsets_us;  // one per camera, or empty
+  // The tracker's calibration off the truth, whatever its source: every camera's centre moved
+  // (sigma per axis), turned (sigma per axis) and its focal length scaled (sigma); seeded.
+  struct CalibrationError {
+    double position_mm = 0, rotation_deg = 0, focal_percent = 0;
+    bool any() const { return position_mm > 0 || rotation_deg > 0 || focal_percent > 0; }
+  } calibration_error;
+  // Soft tissue (the markers slide on the skin) is the twin's: source.twin.soft_tissue.
 };
+
 
 // How frames become image points: rendered and detected, or computed from the twin's state
 // (capture/analytic_observer.h: no rendering, for long or many-camera scenarios).

@@ -4,6 +4,7 @@ mocap_add_library(sim
   DEPS mocap_core mocap_camera mocap_mujoco Threads::Threads ${CMAKE_DL_LIBS})
 mocap_add_test(bvh_test SRCS bvh_test.cc DEPS mocap_sim)
 mocap_add_test(sim_test SRCS humanoid_model_test.cc motion_test.cc studio_test.cc calibration_motion_test.cc
+                        soft_tissue_test.cc
                DEPS mocap_sim)
 # Lets the per-pixel loops of image formation vectorize (sqrt need not set errno).
 set_source_files_properties(image_formation.cc PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -1,7 +1,9 @@
 #include "sim/twin.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "core/error.h"
 #include "sim/mujoco_util.h"
@@ -51,6 +53,47 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
     mju_zero(data_->qvel, m->nv);
     mj_forward(m, data_);
   }
+  if (options_.soft_tissue.mm_per_rad > 0) {
+    std::mt19937_64 rng(options_.soft_tissue.seed * 1000003 + 11);
+    std::normal_distribution<double> normal(0, 1);
+    const double per_rad_m = options_.soft_tissue.mm_per_rad / 1000 / std::sqrt(3.0);
+    for (int i = 0; i < model_.markers().size(); ++i) {
+      SkinMarker sm;
+      sm.geom = model_.marker_geom(i);
+      sm.body = m->geom_bodyid[sm.geom];
+      const int parent = m->body_parentid[sm.body];
+      if (parent > 0 && m->body_jntnum[sm.body] > 0) {  // a segment turning on a joint against another
+        sm.parent = parent;
+        sm.start_relative = BodyRotation(parent).transpose() * BodyRotation(sm.body);
+      }
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) sm.coupling(r, c) = per_rad_m * normal(rng);
+      }
+      skin_.push_back(sm);
+    }
+    SlideMarkersOnSkin();
+    for (SkinMarker& sm : skin_) sm.slide_before = sm.slide;
+  }
+}
+
+Eigen::Matrix3d Twin::BodyRotation(int body) const {
+  // xmat is row-major.
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->xmat + 9 * body);
+}
+
+void Twin::SlideMarkersOnSkin() {
+  const double max_m = options_.soft_tissue.max_mm / 1000;
+  for (SkinMarker& sm : skin_) {
+    sm.slide_before = sm.slide;
+    if (sm.parent < 0) continue;
+    const Eigen::Matrix3d body = BodyRotation(sm.body);
+    // The joint's turn since the start pose, in the segment's frame.
+    const Eigen::AngleAxisd turn(sm.start_relative.transpose() * BodyRotation(sm.parent).transpose() * body);
+    Eigen::Vector3d local = sm.coupling * (turn.angle() * turn.axis());
+    if (local.norm() > max_m) local *= max_m / local.norm();
+    sm.slide = body * local;
+    for (int k = 0; k < 3; ++k) data_->geom_xpos[3 * sm.geom + k] += sm.slide[k];
+  }
 }
 
 Twin::~Twin() { mj_deleteData(data_); }
@@ -63,6 +106,7 @@ void Twin::SetKinematic(double t) {
   motion_->Sample(t + h, target_next_.data());
   mj_differentiatePos(m, data_->qvel, 2 * h, target_prev_.data(), target_next_.data());
   mj_forward(m, data_);
+  if (!skin_.empty()) SlideMarkersOnSkin();
 }
 
 void Twin::PhysicsStep(double t) {
@@ -105,6 +149,7 @@ bool Twin::Advance() {
     }
     // Position and velocity dependent quantities of the frame's final state.
     mj_forward(model_.model(), data_);
+    if (!skin_.empty()) SlideMarkersOnSkin();
   }
   return true;
 }
@@ -122,6 +167,13 @@ GroundTruthFrame Twin::Truth(bool with_views) const {
     mjtNum vel[6];
     mj_objectVelocity(m, data_, mjOBJ_GEOM, g, vel, 0);
     truth.marker_velocity.emplace_back(vel[3], vel[4], vel[5]);
+    if (!skin_.empty()) {
+      // vel is the segment's velocity at the slid place: the slide's own velocity (over the last
+      // frame, in the world) already holds the turn's part (omega x slide).
+      const Eigen::Vector3d omega(vel[0], vel[1], vel[2]);
+      truth.marker_velocity.back() +=
+          (skin_[i].slide - skin_[i].slide_before) * options_.fps - omega.cross(skin_[i].slide);
+    }
   }
   if (with_views) truth.views = ObserveMarkers(model_, data_, rig_, truth.marker_world);
   return truth;

@@ -25,11 +25,23 @@ enum class SimMode { kPhysics, kKinematic };
 std::optional<SimMode> SimModeFromName(const std::string& name);
 std::string SimModeName(SimMode mode);
 
+// Skin that slides over the bone (soft-tissue artefact): each marker moves against its segment
+// by `mm_per_rad` for every radian its segment has turned against its parent since the start
+// pose, along a fixed random direction per marker and per axis of that turn, at most `max_mm`.
+// Markers on the root segment (the pelvis's bony landmarks) stay. The truth's marker positions
+// are where the markers are; qpos stays the bones'.
+struct SoftTissueOptions {
+  double mm_per_rad = 0;  // 0: markers fixed to their segments
+  double max_mm = 20;
+  uint64_t seed = 1;
+};
+
 struct TwinOptions {
   SimMode mode = SimMode::kPhysics;
   double fps = 262.0;       // frames per second (the rig's)
   int substeps = 4;         // physics steps per frame
   double servo_hz = 20.0;   // PD servo bandwidth: stiffness (2 pi f)^2, critical damping
+  SoftTissueOptions soft_tissue;
 };
 
 // What one camera sees of one marker, by geometry (not by image processing).
@@ -81,6 +93,9 @@ class Twin {
  private:
   void SetKinematic(double t);
   void PhysicsStep(double t);
+  // Moves the marker spheres (geom_xpos) by the soft-tissue model, after each forward pass.
+  void SlideMarkersOnSkin();
+  Eigen::Matrix3d BodyRotation(int body) const;  // world_from_body of the current state
   const HumanoidModel& model_;
   std::unique_ptr<Motion> motion_;
   const recon::Rig& rig_;
@@ -90,6 +105,13 @@ class Twin {
   int64_t frame_id_ = 0;
   std::vector<double> target_, target_prev_, target_next_;
   std::vector<double> scratch_, vel_target_, qacc_, tau_;  // (nv) servo work space
+  struct SkinMarker {                       // soft tissue, per marker
+    int geom = -1, body = -1, parent = -1;  // parent -1: the marker stays
+    Eigen::Matrix3d start_relative;         // parent_from_body at the start pose
+    Eigen::Matrix3d coupling;               // body-frame slide (m) per body-frame turn (rad)
+    Eigen::Vector3d slide = Eigen::Vector3d::Zero(), slide_before = Eigen::Vector3d::Zero();  // world, m
+  };
+  std::vector<SkinMarker> skin_;
 };
 
 // Distance along the unit ray to the first surface a camera sees (everything but marker

@@ -1,0 +1,20 @@
+# Library: markers on skin that slides over the bone: each moves 10 mm per radian its segment
+# turns against its parent, at most 20 mm (thigh and shank markers move 5-15 mm in gait
+# studies). The rigid clusters are no longer rigid; the joints are scored against the bones.
+# Observed analytically. Keys: scenarios/README.md.
+name: soft_tissue
+seed: 24
+rig: {cameras: 6, radius_m: 4.0, height_m: 3.0, focal_px: 750, width: 512, height: 512, fps: 262,
+      k1_per_px2: 3.9e-8}
+subject: {height_m: 1.70, models_dir: ../models, marker_set: ../models/markers.yaml,
+          start_xy_m: [0, 0], heading_deg: 0}
+motion:
+  - {type: walk, duration_s: 2.0, speed: 1.0}
+sim: {mode: physics, substeps: 4}
+render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: 0.001}
+noise: {enabled: true, read_noise_dn: 1.0, shot_noise_dn2_per_dn: 0.02, black_level_dn: 6}
+observation: {path: analytic}
+stressors:
+  soft_tissue: {mm_per_rad: 10, max_mm: 20}
+thresholds: {labeling.accuracy_min: 0.999, labeling.swaps_max: 0, marker3d.rmse_mm_max: 1.0,
+             marker3d.recall_min: 0.995, joints.rmse_deg_mean_max: 3.0}
