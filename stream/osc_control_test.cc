@@ -19,51 +19,13 @@
 #include "core/error.h"
 #include "ik/figure.h"
 #include "stream/osc_stream.h"
+#include "stream/udp_test_support.h"
 
 namespace mocap::stream {
 namespace {
 
 using Bytes = std::vector<unsigned char>;
 using Clock = std::chrono::steady_clock;
-
-// A client on its own loopback port: sends raw datagrams, reads what comes back.
-class UdpClient {
- public:
-  UdpClient() {
-    fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    socklen_t n = sizeof a;
-    getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &n);
-    port_ = ntohs(a.sin_port);
-  }
-  ~UdpClient() { close(fd_); }
-  int port() const { return port_; }
-  void Send(int port, const Bytes& data) const {
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ASSERT_EQ(sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<sockaddr*>(&a), sizeof a),
-              static_cast<ssize_t>(data.size()))
-        << std::strerror(errno);
-  }
-  std::optional<Bytes> Receive(int timeout_ms) const {
-    pollfd p{fd_, POLLIN, 0};
-    if (poll(&p, 1, timeout_ms) <= 0) return std::nullopt;
-    Bytes data(65536);
-    const ssize_t n = recv(fd_, data.data(), data.size(), 0);
-    if (n < 0) return std::nullopt;
-    data.resize(n);
-    return data;
-  }
-
- private:
-  int fd_ = -1;
-  int port_ = 0;
-};
 
 // An OSC message's bytes, built and serialised by liblo: `types` says which of the values to use.
 Bytes Osc(const char* address, const std::string& types,
@@ -107,7 +69,7 @@ OscControlOptions AnyPort() {
 
 // Sends `data` and polls until the server has counted `n` more rejections (at most 2 s).
 // Returns what they were counted as, by reason.
-std::map<std::string, int64_t> ExpectRejected(OscControl* control, const UdpClient& client,
+std::map<std::string, int64_t> ExpectRejected(OscControl* control, const LoopbackUdp& client,
                                               const Bytes& data, int n = 1) {
   const ControlStats before = control->stats();
   client.Send(control->port(), data);
@@ -130,7 +92,7 @@ std::map<std::string, int64_t> ExpectRejected(OscControl* control, const UdpClie
 }
 
 // Sends `data` and polls until the server has accepted one more message (at most 2 s).
-std::vector<ControlCommand> ExpectAccepted(OscControl* control, const UdpClient& client,
+std::vector<ControlCommand> ExpectAccepted(OscControl* control, const LoopbackUdp& client,
                                            const Bytes& data, int n = 1) {
   const ControlStats before = control->stats();
   client.Send(control->port(), data);
@@ -146,7 +108,7 @@ std::vector<ControlCommand> ExpectAccepted(OscControl* control, const UdpClient&
 
 TEST(OscControl, SurvivesHostilePacketsAndStillAnswersPing) {
   OscControl control(AnyPort());
-  UdpClient client;
+  LoopbackUdp client;
   int64_t hostile = 0;
   const auto expect_reason = [&](const Bytes& data, const std::string& reason) {
     const auto grew = ExpectRejected(&control, client, data);
@@ -236,7 +198,7 @@ TEST(OscControl, SurvivesHostilePacketsAndStillAnswersPing) {
 // (accepted or rejected) and the server goes on answering.
 TEST(OscControl, SurvivesMutatedCommands) {
   OscControl control(AnyPort());
-  UdpClient client;
+  LoopbackUdp client;
   const std::vector<Bytes> valid = {
       Osc("/mocap/v1/subscribe", "si", {"127.0.0.1"}, {9000}),
       Osc("/mocap/v1/record", "i", {}, {1}), Osc("/mocap/v1/ping", "i", {}, {5}),
@@ -273,7 +235,7 @@ TEST(OscControl, CommandsComeBackAsValues) {
   OscControlOptions options = AnyPort();
   options.max_subscribers = 2;
   OscControl control(options);
-  UdpClient client;
+  LoopbackUdp client;
 
   auto c = ExpectAccepted(&control, client, Osc("/mocap/v1/record", "i", {}, {1}));
   ASSERT_EQ(c.size(), 1u);
@@ -320,7 +282,7 @@ TEST(OscControl, ForeignSubscribeOnlyWhenAllowed) {
   OscControlOptions options = AnyPort();
   options.allow_foreign_subscribe = true;
   OscControl control(options);
-  UdpClient client;
+  LoopbackUdp client;
   const auto c =
       ExpectAccepted(&control, client, Osc("/mocap/v1/subscribe", "si", {"10.1.2.3"}, {9000}));
   ASSERT_EQ(c.size(), 1u);
@@ -329,7 +291,7 @@ TEST(OscControl, ForeignSubscribeOnlyWhenAllowed) {
 
 TEST(OscControl, SubscribeThenTheStreamReachesTheSubscriber) {
   OscControl control(AnyPort());
-  UdpClient subscriber;
+  LoopbackUdp subscriber;
   MarkerSet none;
   none.name = "test";
   const ik::Figure figure = ik::Figure::Reference(none);

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "stream/udp_test_support.h"
 
 extern char** environ;
 
@@ -39,50 +40,6 @@ ik::Figure TestFigure() {
   none.name = "test";
   return ik::Figure::Reference(none);
 }
-
-// A UDP port nobody on loopback holds now: the kernel's pick for a socket bound to port 0.
-int FreeUdpPort() {
-  const int s = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  EXPECT_EQ(bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  socklen_t n = sizeof a;
-  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
-  close(s);
-  return ntohs(a.sin_port);
-}
-
-// A listener on a loopback port of its own: what a receiving tool is.
-class UdpListener {
- public:
-  UdpListener() {
-    fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-    socklen_t n = sizeof a;
-    getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &n);
-    port_ = ntohs(a.sin_port);
-  }
-  ~UdpListener() { close(fd_); }
-  int port() const { return port_; }
-  // The next datagram within timeout_ms.
-  std::optional<std::vector<unsigned char>> Receive(int timeout_ms = 2000) {
-    pollfd p{fd_, POLLIN, 0};
-    if (poll(&p, 1, timeout_ms) <= 0) return std::nullopt;
-    std::vector<unsigned char> data(65536);
-    const ssize_t n = recv(fd_, data.data(), data.size(), 0);
-    if (n < 0) return std::nullopt;
-    data.resize(n);
-    return data;
-  }
-
- private:
-  int fd_ = -1;
-  int port_ = 0;
-};
 
 // One argument as decoded: numbers as double, strings as text.
 struct Arg {
@@ -173,7 +130,7 @@ DecodedBundle Decode(std::vector<unsigned char> d) {
   return b;
 }
 
-DecodedBundle ReceiveBundle(UdpListener* listener) {
+DecodedBundle ReceiveBundle(LoopbackUdp* listener) {
   auto d = listener->Receive();
   EXPECT_TRUE(d.has_value()) << "no datagram within 2 s";
   return d ? Decode(*d) : DecodedBundle();
@@ -498,7 +455,7 @@ TEST(OscStream, VmcConversionIsOurRotationInUnitysAxes) {
 
 TEST(OscStream, VmcBonesOfAKnownPoseDecodeBackToOurRotations) {
   const ik::Figure figure = TestFigure();
-  UdpListener listener;
+  LoopbackUdp listener;
   OscStreamOptions options;
   options.port = listener.port();
   OscStream stream(figure, options);
@@ -530,7 +487,7 @@ TEST(OscStream, VmcBonesOfAKnownPoseDecodeBackToOurRotations) {
 
 TEST(OscStream, OneBundlePerFrameTimetaggedWithTheCaptureTime) {
   const ik::Figure figure = TestFigure();
-  UdpListener listener;
+  LoopbackUdp listener;
   OscStreamOptions options;
   options.port = listener.port();
   OscStream stream(figure, options);
@@ -564,7 +521,7 @@ TEST(OscStream, OneBundlePerFrameTimetaggedWithTheCaptureTime) {
 
 TEST(OscStream, DofNamesOnConnectThenEverySecond) {
   const ik::Figure figure = TestFigure();
-  UdpListener first, late;
+  LoopbackUdp first, late;
   OscStreamOptions options;
   options.port = first.port();
   OscStream stream(figure, options);
@@ -601,7 +558,7 @@ TEST(OscStream, DofNamesOnConnectThenEverySecond) {
 TEST(OscStream, VmcAndMocapAreSwitchable) {
   const ik::Figure figure = TestFigure();
   for (const bool vmc : {false, true}) {
-    UdpListener listener;
+    LoopbackUdp listener;
     OscStreamOptions options;
     options.port = listener.port();
     options.vmc = vmc;
