@@ -500,6 +500,13 @@ class Sequence : public PoseMotion {
       next_start.root = Rz(Yaw(end.root));
       Add(specs[i], next_start);
     }
+    // Each clip places the body its own way (a walk by its root, a planted clip by the middle
+    // of its feet): a clip's root is offset so that it starts where the last one ended.
+    offset_.assign(clips_.size(), Eigen::Vector2d::Zero());
+    for (size_t k = 1; k < clips_.size(); ++k) {
+      const Clip& prev = *clips_[k - 1];
+      offset_[k] = offset_[k - 1] + RootXy(prev.At(prev.duration())) - RootXy(clips_[k]->At(0.0));
+    }
   }
   double duration_s() const override { return starts_.back() + clips_.back()->duration(); }
   void Sample(double t, double* qpos) const override {
@@ -507,12 +514,23 @@ class Sequence : public PoseMotion {
     size_t k = clips_.size() - 1;
     while (k > 0 && t < starts_[k]) --k;
     const double local = t - starts_[k];
-    Pose p = clips_[k]->At(local);
+    const Pose p = clips_[k]->At(local);
+    const int root = layout_.root;
     if (k > 0 && local < kBlendS) {
+      // The joints blend as poses; the root's place blends between where each clip puts it
+      // (a blend of the poses alone would jump when the two place the body differently).
       const Clip& prev = *clips_[k - 1];
-      p = Blend(prev.At(prev.duration()), p, Smooth(local / kBlendS));
+      const Pose from = prev.At(prev.duration());
+      const double w = Smooth(local / kBlendS);
+      const Eigen::Vector2d xy = (RootXy(from) + offset_[k - 1]) * (1 - w) + (RootXy(p) + offset_[k]) * w;
+      ToQpos(Blend(from, p, w), qpos);
+      qpos[root] = xy.x();
+      qpos[root + 1] = xy.y();
+      return;
     }
     ToQpos(p, qpos);
+    qpos[root] += offset_[k].x();
+    qpos[root + 1] += offset_[k].y();
   }
 
  private:
@@ -555,8 +573,16 @@ class Sequence : public PoseMotion {
     clips_.push_back(std::move(clip));
   }
 
+  // Where a pose puts the root (before the clip's offset).
+  Eigen::Vector2d RootXy(const Pose& p) const {
+    ToQpos(p, root_scratch_.data());
+    return {root_scratch_[layout_.root], root_scratch_[layout_.root + 1]};
+  }
+
   std::vector<std::unique_ptr<Clip>> clips_;
   std::vector<double> starts_;
+  std::vector<Eigen::Vector2d> offset_;  // (clips) added to each clip's root xy
+  mutable std::vector<double> root_scratch_ = std::vector<double>(model_->nq);
 };
 
 // Rotation angle of a unit quaternion stored w, x, y, z.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "core/error.h"
@@ -74,6 +75,31 @@ TEST(Motion, PhysicsFollowsTheMotionAndStaysInLimits) {
   }
   EXPECT_LT(worst * 180 / M_PI, 8.0);        // servo lag, degrees
   EXPECT_LT(worst_limit * 180 / M_PI, 1.0);  // joint limits hold in physics too
+}
+
+// Clips join smoothly: each places the body its own way (a walk by its root, a planted clip by
+// the middle of its feet), and the seam must not make the root jump (it jumped up to 13 cm in a
+// frame between a turn and a walk).
+TEST(Motion, TheRootDoesNotJumpWhereClipsJoin) {
+  const auto model = StandardModel();
+  const mjModel* m = model->model();
+  const auto motion = MakeMotionSequence(m,
+                                         {{"walk", 1.5, 1.0, 100}, {"turn", 2.0, 1.0, 200}, {"walk", 1.5, 1.0, 101},
+                                          {"reach_across", 2.0, 1.0, 1}, {"crouch", 3.0, 1.0, 2}, {"walk", 1.0, 1.0, 3},
+                                          {"jumping_jacks", 2.0, 1.0, 4}, {"turn", 1.0, 1.0, 5}},
+                                         {});
+  std::vector<double> q(m->nq), before(m->nq);
+  const double dt = 1.0 / 262;
+  motion->Sample(0, before.data());
+  double worst = 0, worst_t = 0;
+  for (double t = dt; t <= motion->duration_s(); t += dt) {
+    motion->Sample(t, q.data());
+    const double step = std::hypot(q[0] - before[0], q[1] - before[1]);
+    if (step > worst) worst = step, worst_t = t;
+    before = q;
+  }
+  // A brisk walk moves the root 5 mm a frame at 262 fps.
+  EXPECT_LT(worst, 0.008) << "at t = " << worst_t << " s";
 }
 
 TEST(Motion, UnknownTypeAndBadParametersAreInputErrors) {
