@@ -25,6 +25,7 @@
 #include "capture/frame_file.h"
 #include "capture/live_rig.h"
 #include "core/error.h"
+#include "core/quantile_sketch.h"
 #include "figure_io/joints_csv.h"
 #include "io/blob_file.h"
 #include "io/c3d.h"
@@ -233,11 +234,14 @@ stream::OscStreamOptions ParseOsc(const std::string& text) {
   return o;
 }
 
-// Median and 99th percentile of a stage's per-frame times.
-nlohmann::json Spread(std::vector<double> v) {
-  if (v.empty()) return {{"median_ms", nullptr}, {"p99_ms", nullptr}};
-  std::sort(v.begin(), v.end());
-  const auto at = [&v](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))]; };
+// Median and 99th percentile of a stage's per-frame times (ranks rounded from q (n - 1); the
+// sketch's values are within its relative accuracy of the exact ones, in memory that does not
+// grow with the session).
+nlohmann::json Spread(const QuantileSketch& times) {
+  if (times.count() == 0) return {{"median_ms", nullptr}, {"p99_ms", nullptr}};
+  const auto at = [&times](double q) {
+    return times.ValueAtRank(static_cast<int64_t>(q * static_cast<double>(times.count() - 1) + 0.5));
+  };
   return {{"median_ms", at(0.5)}, {"p99_ms", at(0.99)}};
 }
 
@@ -273,13 +277,14 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   std::vector<std::string> labels;
   for (const auto& m : setup.markers.markers) labels.push_back(m.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
-  io::MarkerRecording recording{setup.calibration.fps, 0, labels, {}};
+  io::C3dWriter markers_c3d(a.out + "/markers.c3d", setup.calibration.fps, labels);
   figure_io::JointsCsvWriter joints(a.out + "/joints.csv", "", pipeline.reference());
   std::unique_ptr<io::BlobFileWriter> blobs;
   bool recording_blobs = a.record_blobs;
   const int cameras = static_cast<int>(setup.calibration.cameras.size());
 
-  std::vector<double> detect_ms, recon_ms, ik_ms, stream_ms, latency_ms, pipeline_ms;
+  QuantileSketch detect_ms, recon_ms, ik_ms, stream_ms, latency_ms, pipeline_ms;
+  double last_stream_ms = 0, last_latency_ms = 0;  // the latest frame's, for the status line
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = Clock::now();
   double last_shown = 0;
@@ -322,16 +327,18 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
       osc->Send(sf);
     }
     const double sent = Now();
-    stream_ms.push_back(MsSince(s0));
-    detect_ms.push_back(set->detect_ms);
-    recon_ms.push_back(r.recon_ms);
-    if (r.figure) ik_ms.push_back(r.ik_ms);
-    latency_ms.push_back((sent - set->first_arrival_s) * 1000);
-    pipeline_ms.push_back((sent - set->complete_s) * 1000);
+    last_stream_ms = MsSince(s0);
+    last_latency_ms = (sent - set->first_arrival_s) * 1000;
+    stream_ms.Add(last_stream_ms);
+    detect_ms.Add(set->detect_ms);
+    recon_ms.Add(r.recon_ms);
+    if (r.figure) ik_ms.Add(r.ik_ms);
+    latency_ms.Add(last_latency_ms);
+    pipeline_ms.Add((sent - set->complete_s) * 1000);
     // Recordings after the stream: they are not on the latency path.
     io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
     markers_csv.Append(set->blobs.frame_id, rec);
-    recording.Append(set->blobs.frame_id, std::move(rec));
+    markers_c3d.Append(set->blobs.frame_id, rec);
     if (r.figure) {
       joints.Append(set->blobs.frame_id, *r.figure);
       if (controller_rank > 0) {
@@ -353,15 +360,15 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     if (tty && elapsed - last_shown > 0.5) {
       last_shown = elapsed;
       std::fprintf(stderr, "\rframe %lld  %.1f fps  detect %.2f  recon %.2f  ik %.3f  stream %.3f  latency %.2f ms  %s   ",
-                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, detect_ms.back(), recon_ms.back(),
-                   ik_ms.empty() ? 0.0 : ik_ms.back(), stream_ms.back(), latency_ms.back(), source->Health().c_str());
+                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, set->detect_ms, r.recon_ms,
+                   r.figure ? r.ik_ms : 0.0, last_stream_ms, last_latency_ms, source->Health().c_str());
     }
   }
   if (tty) std::fprintf(stderr, "\n");
   if (controller_rank > 0) MPI_Send(nullptr, 0, MPI_DOUBLE, controller_rank, kTagEnd, MPI_COMM_WORLD);
   markers_csv.Close();
   if (blobs) blobs->Close();
-  if (!recording.frames.empty()) io::WriteC3d(recording, a.out + "/markers.c3d");
+  markers_c3d.Close();
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   nlohmann::json m;
   m["frames"] = frames;

@@ -229,8 +229,13 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   const MarkerSet& set = l.model->markers();
   std::vector<std::string> labels;
   for (const auto& m : set.markers) labels.push_back(m.name);
+  // The marker files are written frame by frame (an interrupted run closes them with the
+  // frames done); only what the figure file shows beside it is kept: positions per frame.
   io::MarkersCsvWriter markers_csv(out + "/markers.csv", labels);
-  io::MarkerRecording recording{l.rig.fps, 0, labels, {}};
+  io::C3dWriter markers_c3d(out + "/markers.c3d", l.rig.fps, labels);
+  io::TrcWriter markers_trc(out + "/markers.trc", l.rig.fps, labels);
+  figure_io::MarkerTracks marker_tracks{labels, {}};
+  int64_t first_frame_id = -1;  // of the marker files
   // The camera frame drawn: the middle of the capture (or of the frames asked for).
   const int64_t whole = static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());
   const int64_t planned = max_frames > 0 ? std::min(max_frames, whole) : whole;
@@ -263,9 +268,18 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   po.on_frame = [&](const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
     // Whole rows only, written together: an interrupted run leaves no partial line.
     pictures.AddFrame(t, tracked);
-    io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
+    const io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
     markers_csv.Append(tracked.frame_id, frame);
-    recording.Append(tracked.frame_id, std::move(frame));
+    markers_c3d.Append(tracked.frame_id, frame);
+    markers_trc.Append(tracked.frame_id, frame);
+    if (first_frame_id < 0) first_frame_id = tracked.frame_id;
+    // Ids skipped (external cameras) are frames of missing markers, as in the marker files.
+    marker_tracks.frames.resize(static_cast<size_t>(tracked.frame_id - first_frame_id),
+                                std::vector<figure_io::MarkerSample>(labels.size()));
+    std::vector<figure_io::MarkerSample>& row = marker_tracks.frames.emplace_back();
+    for (const io::MarkerSample& m : frame.markers) {
+      row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
+    }
     std::ostringstream q;
     q.precision(10);
     WriteQposRow(t, &q);
@@ -277,7 +291,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
   po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
     pictures.AddPose(frame_id, result, figure);
-    const size_t index = static_cast<size_t>(frame_id - recording.first_frame);
+    const size_t index = static_cast<size_t>(frame_id - first_frame_id);
     if (poses.size() <= index) poses.resize(index + 1);
     poses[index] = result.pose;
     joints.Append(frame_id, result);
@@ -286,14 +300,12 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   if (tty) std::fprintf(stderr, "\n");
   if (live) live->Stop();
   markers_csv.Close();
-  if (!recording.frames.empty()) {
-    io::WriteC3d(recording, out + "/markers.c3d");
-    io::WriteTrc(recording, out + "/markers.trc");
-  }
+  markers_c3d.Close();
+  markers_trc.Close();
   if (r.subject && !poses.empty()) {
-    poses.resize(recording.frames.size());
+    poses.resize(marker_tracks.frames.size());
     figure_io::WriteBvh(out + "/figure.bvh", r.subject->figure, poses, l.rig.fps);
-    figure_io::WriteGlb(out + "/figure.glb", r.subject->figure, poses, l.rig.fps, apps::MarkerTracksOf(recording));
+    figure_io::WriteGlb(out + "/figure.glb", r.subject->figure, poses, l.rig.fps, marker_tracks);
   }
   pictures.Write(out);
   if (r.calibration) io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");

@@ -38,8 +38,11 @@
 // offset; it never reads outside the file and sizes nothing from a count the file's length
 // does not back.
 
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "io/marker_recording.h"
 
@@ -62,6 +65,36 @@ struct C3dWriteOptions {
 std::string EncodeC3d(const MarkerRecording& recording, const C3dWriteOptions& options = {});
 // Writes them to path (RuntimeFailure naming the path if it cannot).
 void WriteC3d(const MarkerRecording& recording, const std::string& path, const C3dWriteOptions& options = {});
+
+// Writes a C3D file frame by frame, holding no frames in memory: the same bytes WriteC3d gives
+// for the recording of the frames appended. The header and parameters are written at the first
+// frame and again by Close() with the frame range; with the scale chosen from the data
+// (scale_mm 0) the residual steps wait for it too (kept in a temporary file, a few bytes a
+// point), and Close() writes the file again beside it and renames it over. No frame appended:
+// no file. Integer storage needs an explicit scale_mm (its coordinates are in scale steps).
+class C3dWriter {
+ public:
+  // InputError (naming path) for what the format cannot store (see EncodeC3d).
+  C3dWriter(const std::string& path, double rate_hz, std::vector<std::string> labels, const C3dWriteOptions& options = {});
+  // Closes if Close() was not called (an error message on stderr if that fails), so that a
+  // session cut short by an error still leaves a whole file of its frames.
+  ~C3dWriter();
+  C3dWriter(const C3dWriter&) = delete;
+  C3dWriter& operator=(const C3dWriter&) = delete;
+
+  // Frame `frame_id` (a sample per label): the first sets the first frame; ids skipped since the
+  // last are written as frames of missing markers (as MarkerRecording::Append keeps them).
+  // InputError naming path for a frame that cannot be stored or an id not after the last;
+  // RuntimeFailure naming it when the file cannot be written.
+  void Append(int64_t frame_id, const MarkerRecordingFrame& frame);
+  // Completes the file (RuntimeFailure naming path if it cannot); later calls do nothing.
+  void Close();
+  int64_t frames() const;  // written so far, skipped ids included
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // Reads a C3D file's 3D points (labels trimmed of padding, positions in metres).
 MarkerRecording ReadC3d(const std::string& path);

@@ -343,6 +343,154 @@ TEST(C3dSpecCheck, AnIndependentReaderAgreesAndCatchesBrokenFiles) {
   EXPECT_NE(RunSpecCheck(Temp("positive.c3d"), json), 0);
 }
 
+// --- C3D frame by frame ------------------------------------------------------------------------
+
+// The scale a file holds (header word 7, Intel), and the one the writer chooses from the data.
+double StoredScaleMm(const std::string& bytes) {
+  float f;
+  std::memcpy(&f, bytes.data() + 12, 4);
+  return std::abs(f);
+}
+double ScaleFromTheData(const MarkerRecording& rec) {
+  double max_mm = 0;
+  for (const MarkerRecordingFrame& f : rec.frames) {
+    for (const MarkerSample& s : f.markers) {
+      if (s.state != MarkerSampleState::kMissing) max_mm = std::max(max_mm, 1000 * s.position_m.cwiseAbs().maxCoeff());
+    }
+  }
+  return static_cast<float>(std::clamp(max_mm / 32000, 0.01, 0.1));
+}
+
+// `rec` through a C3dWriter, its frames appended one at a time (frames_to_write of them; -1: all).
+void Stream(const MarkerRecording& rec, const std::string& path, const C3dWriteOptions& options = {},
+            int64_t frames_to_write = -1) {
+  C3dWriter writer(path, rec.rate_hz, rec.labels, options);
+  const size_t n = frames_to_write < 0 ? rec.frames.size() : static_cast<size_t>(frames_to_write);
+  for (size_t k = 0; k < n; ++k) writer.Append(rec.FrameId(k), rec.frames[k]);
+  EXPECT_EQ(writer.frames(), static_cast<int64_t>(n));
+  writer.Close();
+}
+
+TEST(C3dWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
+  const MarkerRecording rec = MakeRecording(700, 27, 20, /*max_camera=*/8);
+  C3dWriteOptions integer;
+  integer.integer_storage = true;
+  integer.scale_mm = 0.08;
+  C3dWriteOptions explicit_scale, dec, mips;
+  explicit_scale.scale_mm = 0.02;
+  dec.processor = C3dProcessor::kDec;
+  mips.processor = C3dProcessor::kMips;
+  mips.scale_mm = 0.05;
+  int k = 0;
+  for (const C3dWriteOptions& options : {C3dWriteOptions{}, explicit_scale, integer, dec, mips}) {
+    SCOPED_TRACE("options " + std::to_string(k));
+    const std::string path = Temp("stream" + std::to_string(k++) + ".c3d");
+    Stream(rec, path, options);
+    const std::string bytes = ReadBytes(path);
+    EXPECT_EQ(bytes.size(), EncodeC3d(rec, options).size());
+    EXPECT_TRUE(bytes == EncodeC3d(rec, options));
+    EXPECT_FALSE(std::ifstream(path + ".part").good());  // the rewrite's file renamed over it
+  }
+  // The default scale is the data's (the residual steps written at Close), not a provisional one.
+  const std::string streamed = ReadBytes(Temp("stream0.c3d"));
+  EXPECT_EQ(StoredScaleMm(streamed), ScaleFromTheData(rec));
+  EXPECT_LT(StoredScaleMm(streamed), 0.09);
+  ExpectC3dRoundTrip(rec, ReadC3d(Temp("stream0.c3d")), ScaleFromTheData(rec));
+}
+
+TEST(C3dWriter, SkippedFrameIdsAreMissingFramesAsInTheRecording) {
+  const MarkerRecording source = MakeRecording(50, 5, 21);
+  MarkerRecording rec{source.rate_hz, 0, source.labels, {}};
+  const std::string path = Temp("skipped.c3d");
+  {
+    C3dWriter writer(path, source.rate_hz, source.labels);
+    for (size_t k = 0; k < source.frames.size(); ++k) {
+      const int64_t id = 40 + 3 * static_cast<int64_t>(k);  // two ids skipped between frames
+      writer.Append(id, source.frames[k]);
+      rec.Append(id, source.frames[k]);
+    }
+    EXPECT_EQ(writer.frames(), 148);
+    EXPECT_THROW(writer.Append(100, source.frames[0]), InputError);  // not after the last
+  }
+  EXPECT_TRUE(ReadBytes(path) == EncodeC3d(rec));
+}
+
+// Past 65535 frames the parameters grow (FRAMES a float, LONG_FRAMES beside it); with labels that
+// leave the parameter section just short of a block's end, they take one more and the data moves.
+TEST(C3dWriter, MoreThan65535FramesAlsoWhenTheParametersGrowABlock) {
+  auto data_start = [](const MarkerRecording& r) { return static_cast<uint8_t>(EncodeC3d(r).substr(0, 512)[16]); };
+  MarkerRecording rec{500, 1000, {}, {}};
+  MarkerRecording long_rec;
+  bool grows = false;
+  for (size_t width = 2; width <= 127 && !grows; ++width) {  // four labels of `width` characters
+    rec.labels.clear();
+    for (char c : {'P', 'Q', 'R', 'S'}) rec.labels.push_back(c + std::string(width - 1, 'a'));
+    rec.frames.assign(1, MarkerRecordingFrame{std::vector<MarkerSample>(4)});
+    long_rec = rec;
+    long_rec.first_frame = 70000;  // frame numbers past 65535 make the long layout too
+    grows = data_start(long_rec) > data_start(rec);
+  }
+  ASSERT_TRUE(grows);
+  rec.frames.clear();
+  for (int f = 0; f < 66000; ++f) {
+    MarkerRecordingFrame frame{std::vector<MarkerSample>(rec.labels.size())};
+    MarkerSample& s = frame.markers[f % rec.labels.size()];
+    s.state = MarkerSampleState::kMeasured;
+    s.position_m = Eigen::Vector3d(f * 1e-5, 0.5, 1);
+    s.residual_mm = 0.3;
+    s.cameras = {0, 2};
+    s.camera_count = 2;
+    rec.frames.push_back(std::move(frame));
+  }
+  const std::string path = Temp("long_stream.c3d");
+  Stream(rec, path);
+  const std::string bytes = ReadBytes(path);
+  EXPECT_GT(static_cast<uint8_t>(bytes[16]), static_cast<uint8_t>(EncodeC3d(MarkerRecording{500, 1000, rec.labels, {}}).substr(0, 512)[16]));
+  EXPECT_TRUE(bytes == EncodeC3d(rec));
+  const MarkerRecording out = ReadC3d(path);
+  ASSERT_EQ(out.frames.size(), 66000u);
+  EXPECT_EQ(out.first_frame, 1000);
+}
+
+TEST(C3dWriter, ASessionCutShortLeavesAWholeFileOfItsFrames) {
+  const MarkerRecording rec = MakeRecording(400, 27, 22);
+  const std::string path = Temp("interrupted.c3d");
+  try {
+    C3dWriter writer(path, rec.rate_hz, rec.labels);
+    for (size_t k = 0; k < 250; ++k) writer.Append(rec.FrameId(k), rec.frames[k]);
+    throw std::runtime_error("stopped");  // as an error unwinds mocap run: no Close()
+  } catch (const std::runtime_error&) {
+  }
+  MarkerRecording done = rec;
+  done.frames.resize(250);
+  EXPECT_TRUE(ReadBytes(path) == EncodeC3d(done));
+  ExpectC3dRoundTrip(done, ReadC3d(path), ScaleFromTheData(done));
+}
+
+TEST(C3dWriter, NoFramesNoFileAndWhatItCannotStoreIsAnInputError) {
+  const std::string path = Temp("never.c3d");
+  std::remove(path.c_str());
+  { C3dWriter writer(path, 262, {"A", "B"}); }
+  EXPECT_FALSE(std::ifstream(path).good());
+  EXPECT_THROW(C3dWriter(path, 262, {"A", "A"}), InputError);
+  EXPECT_THROW(C3dWriter(path, 0, {"A"}), InputError);
+  C3dWriteOptions integer;
+  integer.integer_storage = true;  // no scale: its coordinates would need the data first
+  EXPECT_THROW(C3dWriter(path, 262, {"A"}, integer), InputError);
+  C3dWriter writer(path, 262, {"A"});
+  EXPECT_THROW(writer.Append(0, MarkerRecordingFrame{std::vector<MarkerSample>(2)}), InputError);  // two samples
+}
+
+TEST(C3dSpecCheck, TheIndependentReaderReadsAStreamedFile) {
+  const MarkerRecording rec = MakeRecording(300, 27, 23);
+  C3dWriteOptions options;
+  options.scale_mm = 0.05;
+  const std::string c3d = Temp("spec_stream.c3d"), json = Temp("spec_stream.json");
+  Stream(rec, c3d, options);
+  WriteBytes(json, ExpectedJson(rec, static_cast<float>(0.05)));
+  EXPECT_EQ(RunSpecCheck(c3d, json), 0) << ReadBytes(c3d + ".log");
+}
+
 // --- TRC -------------------------------------------------------------------------------------
 
 double Printed(double mm, int decimals) {
@@ -384,6 +532,37 @@ TEST(Trc, RoundTripKeepsThePrintedDigitsInBothAxisConventions) {
       }
     }
   }
+}
+
+TEST(TrcWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
+  const MarkerRecording source = MakeRecording(300, 27, 24);
+  MarkerRecording rec{source.rate_hz, 0, source.labels, {}};
+  TrcOptions z_up;
+  z_up.axes = TrcAxes::kZUp;
+  z_up.decimals = 3;
+  int k = 0;
+  for (const TrcOptions& options : {TrcOptions{}, z_up}) {
+    const std::string streamed = Temp("stream" + std::to_string(k) + ".trc"), whole = Temp("whole" + std::to_string(k++) + ".trc");
+    rec.frames.clear();
+    {
+      TrcWriter writer(streamed, source.rate_hz, source.labels, options);
+      for (size_t f = 0; f < source.frames.size(); ++f) {
+        const int64_t id = 5 + static_cast<int64_t>(f) + (f >= 100 ? 4 : 0);  // four ids skipped at frame 100
+        writer.Append(id, source.frames[f]);
+        rec.Append(id, source.frames[f]);
+        if (f == 150) break;  // cut short: the destructor writes the file of the frames so far
+      }
+      EXPECT_EQ(writer.frames(), 155);
+    }
+    WriteTrc(rec, whole, options);
+    const auto after_first_line = [](const std::string& text) { return text.substr(text.find('\n')); };  // it names the file
+    EXPECT_EQ(after_first_line(ReadBytes(streamed)), after_first_line(ReadBytes(whole)));
+    EXPECT_EQ(ReadTrc(streamed, options).frames.size(), 155u);
+  }
+  std::remove(Temp("never.trc").c_str());
+  { TrcWriter writer(Temp("never.trc"), 262, {"A"}); }
+  EXPECT_FALSE(std::ifstream(Temp("never.trc")).good());
+  EXPECT_THROW(TrcWriter(Temp("bad.trc"), 262, {"A\tB"}), InputError);
 }
 
 TEST(Trc, YUpPutsTheWorldsZOnTheFilesY) {

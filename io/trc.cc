@@ -1,9 +1,13 @@
 #include "io/trc.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <unordered_set>
+#include <utility>
 
 #include "core/error.h"
 #include "io/marker_recording_text.h"
@@ -54,7 +58,9 @@ std::map<std::string, std::string> HeaderValues(std::string_view names_line, std
 
 }  // namespace
 
-std::string FormatTrc(const MarkerRecording& rec, const std::string& file_name, const TrcOptions& options) {
+namespace {
+
+void CheckWritable(const MarkerRecording& rec, const TrcOptions& options) {
   if (const std::string problem = rec.Validate(); !problem.empty()) {
     throw InputError("TRC: cannot write an inconsistent recording: " + problem);
   }
@@ -64,32 +70,46 @@ std::string FormatTrc(const MarkerRecording& rec, const std::string& file_name, 
     }
   }
   if (options.decimals < 0 || options.decimals > 12) throw InputError("TRC: decimals must be 0..12");
-  const std::string rate = Number("%.10g", rec.rate_hz), frames = std::to_string(rec.frames.size());
+}
+
+// The lines before the rows: they name the frame count.
+std::string FormatHead(const std::vector<std::string>& labels, double rate_hz, int64_t first_frame, size_t frame_count,
+                       const std::string& file_name) {
+  const std::string rate = Number("%.10g", rate_hz), frames = std::to_string(frame_count);
   std::string out = "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
   for (size_t k = 0; k < std::size(kHeaderNames); ++k) out += std::string(k ? "\t" : "") + kHeaderNames[k];
-  out += "\n" + rate + "\t" + rate + "\t" + frames + "\t" + std::to_string(rec.labels.size()) + "\tmm\t" + rate + "\t" +
-         std::to_string(rec.first_frame + 1) + "\t" + frames + "\n";
+  out += "\n" + rate + "\t" + rate + "\t" + frames + "\t" + std::to_string(labels.size()) + "\tmm\t" + rate + "\t" +
+         std::to_string(first_frame + 1) + "\t" + frames + "\n";
   out += "Frame#\tTime";
-  for (const std::string& label : rec.labels) out += "\t" + label + "\t\t";
+  for (const std::string& label : labels) out += "\t" + label + "\t\t";
   out += "\n\t";
-  for (size_t m = 1; m <= rec.labels.size(); ++m) {
+  for (size_t m = 1; m <= labels.size(); ++m) {
     const std::string k = std::to_string(m);
     out += "\tX" + k + "\tY" + k + "\tZ" + k;
   }
   out += "\n\n";
-  for (size_t f = 0; f < rec.frames.size(); ++f) {
-    const int64_t id = rec.FrameId(f);
-    out += std::to_string(id + 1) + "\t" + Number("%.6f", static_cast<double>(id) / rec.rate_hz);
-    for (const MarkerSample& s : rec.frames[f].markers) {
-      if (s.state == MarkerSampleState::kMissing) {
-        out += "\t\t\t";
-        continue;
-      }
-      const Eigen::Vector3d p = ToFile(s.position_m, options.axes);
-      for (int a = 0; a < 3; ++a) out += "\t" + Fixed(1000 * p[a], options.decimals);
+  return out;
+}
+
+void AppendRow(int64_t id, const MarkerRecordingFrame& frame, double rate_hz, const TrcOptions& options, std::string* out) {
+  *out += std::to_string(id + 1) + "\t" + Number("%.6f", static_cast<double>(id) / rate_hz);
+  for (const MarkerSample& s : frame.markers) {
+    if (s.state == MarkerSampleState::kMissing) {
+      *out += "\t\t\t";
+      continue;
     }
-    out += "\n";
+    const Eigen::Vector3d p = ToFile(s.position_m, options.axes);
+    for (int a = 0; a < 3; ++a) *out += "\t" + Fixed(1000 * p[a], options.decimals);
   }
+  *out += "\n";
+}
+
+}  // namespace
+
+std::string FormatTrc(const MarkerRecording& rec, const std::string& file_name, const TrcOptions& options) {
+  CheckWritable(rec, options);
+  std::string out = FormatHead(rec.labels, rec.rate_hz, rec.first_frame, rec.frames.size(), file_name);
+  for (size_t f = 0; f < rec.frames.size(); ++f) AppendRow(rec.FrameId(f), rec.frames[f], rec.rate_hz, options, &out);
   return out;
 }
 
@@ -101,6 +121,94 @@ void WriteTrc(const MarkerRecording& recording, const std::string& path, const T
     throw InputError(path + ": " + e.what());
   }
   internal::WriteWholeFile(path, text);
+}
+
+// --- Streaming ------------------------------------------------------------------------------
+
+struct TrcWriter::State {
+  std::string path;
+  TrcOptions options;
+  MarkerRecording check;   // rate and labels; frames: the one being appended
+  std::FILE* rows = nullptr;  // an unnamed temporary: the header needs the count first
+  int64_t first_frame = 0, frames = 0;
+  bool closed = false;
+
+  ~State() {
+    if (rows) std::fclose(rows);
+  }
+  [[noreturn]] void Fail(const std::string& what) const { throw RuntimeFailure(path + ": " + what); }
+  void Finish();
+};
+
+TrcWriter::TrcWriter(const std::string& path, double rate_hz, std::vector<std::string> labels, const TrcOptions& options)
+    : state_(std::make_unique<State>()) {
+  state_->path = path;
+  state_->options = options;
+  state_->check = MarkerRecording{rate_hz, 0, std::move(labels), {}};
+  try {
+    CheckWritable(state_->check, options);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+TrcWriter::~TrcWriter() {
+  try {
+    Close();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mocap: %s\n", e.what());
+  }
+}
+
+void TrcWriter::Append(int64_t frame_id, const MarkerRecordingFrame& frame) {
+  State& st = *state_;
+  MOCAP_CHECK(!st.closed);
+  try {
+    if (st.rows && frame_id < st.first_frame + st.frames) {
+      throw InputError("TRC: frame " + std::to_string(frame_id) + " after frame " +
+                       std::to_string(st.first_frame + st.frames - 1) + " (frames are consecutive)");
+    }
+    st.check.first_frame = frame_id;
+    st.check.frames.assign(1, frame);
+    CheckWritable(st.check, st.options);
+  } catch (const InputError& e) {
+    throw InputError(st.path + ": " + e.what());
+  }
+  if (!st.rows) {
+    st.rows = std::tmpfile();
+    if (!st.rows) st.Fail(std::string("cannot make a temporary file for the rows: ") + std::strerror(errno));
+    st.first_frame = frame_id;
+  }
+  // Ids skipped (sets the cameras lost) are rows of missing markers, as MarkerRecording keeps them.
+  std::string text;
+  const MarkerRecordingFrame gap{std::vector<MarkerSample>(st.check.labels.size())};
+  for (int64_t id = st.first_frame + st.frames; id <= frame_id; ++id) {
+    AppendRow(id, id == frame_id ? frame : gap, st.check.rate_hz, st.options, &text);
+  }
+  if (std::fwrite(text.data(), 1, text.size(), st.rows) != text.size()) st.Fail("cannot write the rows (disk full?)");
+  st.frames = frame_id + 1 - st.first_frame;
+}
+
+int64_t TrcWriter::frames() const { return state_->frames; }
+
+void TrcWriter::Close() {
+  State& st = *state_;
+  if (st.closed) return;
+  st.closed = true;
+  if (st.rows) st.Finish();
+}
+
+void TrcWriter::State::Finish() {
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  if (!out) Fail(std::string("cannot open for writing: ") + std::strerror(errno));
+  const std::string head = FormatHead(check.labels, check.rate_hz, first_frame, static_cast<size_t>(frames),
+                                      std::filesystem::path(path).filename().string());
+  bool ok = std::fwrite(head.data(), 1, head.size(), out) == head.size() && std::fseek(rows, 0, SEEK_SET) == 0;
+  char buffer[1 << 16];
+  for (size_t got; ok && (got = std::fread(buffer, 1, sizeof buffer, rows)) > 0;) ok = std::fwrite(buffer, 1, got, out) == got;
+  ok = !std::ferror(rows) && std::fclose(out) == 0 && ok;
+  std::fclose(std::exchange(rows, nullptr));
+  if (!ok) Fail("cannot write (disk full?)");
 }
 
 MarkerRecording ReadTrc(const std::string& path, const TrcOptions& options) {

@@ -19,8 +19,11 @@
 // facing +X stands upright in OpenSim: (X, Y, Z)_trc = (x, z, -y)_world; the reader with the same
 // option rotates back. kZUp writes world coordinates unchanged.
 
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "io/marker_recording.h"
 
@@ -41,6 +44,30 @@ struct TrcOptions {
 void WriteTrc(const MarkerRecording& recording, const std::string& path, const TrcOptions& options = {});
 // The file's text; `file_name` goes on the first line.
 std::string FormatTrc(const MarkerRecording& recording, const std::string& file_name, const TrcOptions& options = {});
+
+// Writes a TRC file frame by frame, holding no frames in memory: the same bytes WriteTrc gives
+// for the recording of the frames appended. The rows wait in a temporary file until Close()
+// (the header names the frame count). No frame appended: no file.
+class TrcWriter {
+ public:
+  // InputError (naming path) for labels or options WriteTrc refuses.
+  TrcWriter(const std::string& path, double rate_hz, std::vector<std::string> labels, const TrcOptions& options = {});
+  // Closes if Close() was not called (an error message on stderr if that fails).
+  ~TrcWriter();
+  TrcWriter(const TrcWriter&) = delete;
+  TrcWriter& operator=(const TrcWriter&) = delete;
+
+  // As C3dWriter::Append: skipped ids are rows of missing markers; InputError naming path for a
+  // frame that cannot be written or an id not after the last.
+  void Append(int64_t frame_id, const MarkerRecordingFrame& frame);
+  // Writes the file (RuntimeFailure naming path if it cannot); later calls do nothing.
+  void Close();
+  int64_t frames() const;  // appended so far, skipped ids included
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // InputError naming the file and line on bad input (header values, labels, a row's column count
 // or number, frame numbers not consecutive, fewer or more rows than NumFrames).

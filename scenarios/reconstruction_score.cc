@@ -1,6 +1,5 @@
 #include "scenarios/reconstruction_score.h"
 
-#include <algorithm>
 #include <cmath>
 
 #include "recon/correspondence.h"
@@ -9,13 +8,6 @@ namespace mocap::scenarios {
 namespace {
 
 constexpr double kMatchM = 0.010;
-
-double Rms(const std::vector<double>& v) {
-  if (v.empty()) return 0;
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / v.size());
-}
 
 }  // namespace
 
@@ -90,8 +82,8 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
       }
       const auto oracle = recon::TriangulateViews(prepared, views);
       if (oracle) {
-        errors_.push_back(1000 * (tm.position - truth.marker_world[i]).norm());
-        oracle_errors_.push_back(1000 * (oracle->position - truth.marker_world[i]).norm());
+        errors_.Add(1000 * (tm.position - truth.marker_world[i]).norm());
+        oracle_errors_.Add(1000 * (oracle->position - truth.marker_world[i]).norm());
       }
     }
     if (tm.state == recon::MarkerState::kFilled) {
@@ -108,7 +100,7 @@ void ReconstructionScorer::CloseGap(int i) {
   if (g.empty()) return;
   const double length_s = g.size() / fps_;
   for (double e : g) {
-    filled_errors_.push_back(e);
+    filled_errors_.Add(e);
     if (length_s <= 0.05 + 1e-9) {
       short_sum_ += e * e;
       ++m_.filled_short;
@@ -125,14 +117,9 @@ ReconstructionMetrics ReconstructionScorer::Metrics() const {
   ReconstructionScorer copy = *this;  // close the gaps still open without changing this
   for (int i = 0; i < n_; ++i) copy.CloseGap(i);
   ReconstructionMetrics m = copy.m_;
-  m.rmse_mm = Rms(copy.errors_);
-  m.oracle_rmse_mm = Rms(copy.oracle_errors_);
-  if (!copy.errors_.empty()) {
-    std::vector<double> e = copy.errors_;
-    const size_t k = std::min(e.size() - 1, static_cast<size_t>(0.99 * e.size()));
-    std::nth_element(e.begin(), e.begin() + k, e.end());
-    m.p99_mm = e[k];
-  }
+  m.rmse_mm = copy.errors_.Rms();
+  m.oracle_rmse_mm = copy.oracle_errors_.Rms();
+  if (copy.errors_.count() > 0) m.p99_mm = copy.errors_.Quantile(0.99);
   m.recall = m.eligible > 0 ? static_cast<double>(m.recalled) / m.eligible : 1.0;
   m.ghosts_per_frame = m.frames > 0 ? static_cast<double>(m.ghosts) / m.frames : 0;
   m.accuracy = m.points > 0 ? static_cast<double>(copy.correct_) / m.points : 1.0;
@@ -145,8 +132,8 @@ ReconstructionMetrics ReconstructionScorer::Metrics() const {
     ++classes;
   }
   m.macro_f1 = classes > 0 ? f1_sum / classes : 1.0;
-  m.frames_filled = static_cast<int64_t>(copy.filled_errors_.size());
-  m.filled_rmse_mm = Rms(copy.filled_errors_);
+  m.frames_filled = copy.filled_errors_.count();
+  m.filled_rmse_mm = copy.filled_errors_.Rms();
   m.filled_rmse_short_mm = m.filled_short > 0 ? std::sqrt(copy.short_sum_ / m.filled_short) : 0;
   m.filled_rmse_medium_mm = m.filled_medium > 0 ? std::sqrt(copy.medium_sum_ / m.filled_medium) : 0;
   return m;

@@ -5,7 +5,9 @@
 //    marker nearest it within 10 mm, or a ghost when there is none.
 //  - marker3d.recall: share of (frame, marker) pairs seen by 2+ cameras (visible: half its
 //    disk or more) for which the marker's label holds a measured point within 10 mm of it.
-//  - marker3d.rmse_mm / p99_mm: error of those correctly labeled points; oracle_rmse_mm: what
+//  - marker3d.rmse_mm / p99_mm: error of those correctly labeled points (the p99 from a
+//    QuantileSketch: within its 0.2% of the exact order statistic, so that a session of any
+//    length is scored in bounded memory; the RMSEs are exact); oracle_rmse_mm: what
 //    least-squares triangulation with the true calibration and the true correspondences (each
 //    camera's detection nearest the marker's true image, within 2 px, unmerged) gives on the
 //    same detections, over the same (frame, marker) pairs.
@@ -18,6 +20,7 @@
 
 #include <vector>
 
+#include "core/quantile_sketch.h"
 #include "recon/marker_tracker.h"
 #include "recon/observations.h"
 #include "recon/rig.h"
@@ -51,11 +54,13 @@ class ReconstructionScorer {
   int n_;
   double fps_;
   ReconstructionMetrics m_;
-  std::vector<double> errors_, oracle_errors_, filled_errors_;
+  QuantileSketch errors_, oracle_errors_, filled_errors_;  // mm
   std::vector<int64_t> tp_, fp_, fn_;  // per class (markers, then ghost)
   int64_t correct_ = 0;
   std::vector<int> last_identity_;     // per label: the true marker its point was last frame
-  std::vector<std::vector<double>> gap_errors_;  // per marker: errors of the open gap
+  // Per marker: errors of the open gap, kept until its length (which decides where they count)
+  // is known: as long as the longest gap (only a marker filled for good grows with the session).
+  std::vector<std::vector<double>> gap_errors_;
   double short_sum_ = 0, medium_sum_ = 0;
 };
 
