@@ -117,6 +117,7 @@ std::string TrackerOptions::Validate() const {
   if (!(learn_every_s > 0)) return "learn_every_s must be positive";
   if (min_learned_frames < 10) return "min_learned_frames must be at least 10";
   if (const std::string p = any_pose.Validate(); !p.empty()) return "any_pose: " + p;
+  if (const std::string w = camera_watch.Validate(); !w.empty()) return "camera_watch: " + w;
   return "";
 }
 
@@ -140,10 +141,39 @@ MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vect
   last_good_.assign(template_.size(), -1);
   good_now_.assign(template_.size(), 0);
   gaps_.resize(template_.size());
+  if (options_.watch_cameras) watch_.emplace(rig_, options_.camera_watch);
+}
+
+const std::vector<CameraWatchState>& MarkerTracker::camera_states() const {
+  static const std::vector<CameraWatchState> kNone;
+  return watch_ ? watch_->states() : kNone;
+}
+
+void MarkerTracker::WatchCameras(const ObservationFrame& frame, const TrackedFrame& out) {
+  std::vector<WatchedMarker> well;
+  for (const TrackedMarker& tm : out.markers) {
+    if (tm.state == MarkerState::kMeasured) well.push_back({tm.position, tm.cameras, tm.residual_px});
+  }
+  if (watch_->Observe(frame, well)) rig_ = watch_->rig();
 }
 
 TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
-  PreparedFrame prepared(rig_, frame);
+  // Frame ids the source skipped (sets lost on the way) pass as time, so that predictions,
+  // velocities and gaps keep the rig's clock; a pause longer than a blackout drops the labels.
+  if (last_frame_id_ >= 0 && frame.frame_id > last_frame_id_ + 1 && labeled_) {
+    const int64_t skipped = frame.frame_id - last_frame_id_ - 1;
+    if (skipped / options_.fps >= options_.relabel_after_s) {
+      labeled_ = false;
+    } else {
+      PassSkippedFrames(skipped);
+    }
+  }
+  last_frame_id_ = frame.frame_id;
+  // A camera out of calibration would put its points where no marker is: none of them is used.
+  const bool drop = watch_ && !watch_->all_trusted();
+  ObservationFrame trusted;
+  if (drop) trusted = watch_->TrustedPoints(frame);
+  PreparedFrame prepared(rig_, drop ? trusted : frame);
   TrackedFrame out;
   out.frame_id = frame.frame_id;
   out.markers.resize(template_.size());
@@ -157,7 +187,27 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
   if (labeled_) Complete(&out);
   out.labeled = labeled_;
   Remember(out);
+  if (watch_) WatchCameras(frame, out);
   return out;
+}
+
+void MarkerTracker::PassSkippedFrames(int64_t count) {
+  const double dt = 1.0 / options_.fps;
+  for (int64_t k = 0; k < count; ++k) {
+    History h;
+    h.measured.assign(num_markers(), 0);  // nothing was seen: the fills' statistics skip it
+    for (int m = 0; m < num_markers(); ++m) {
+      last_[m].position += velocity_[m] * dt;
+      h.position.push_back(last_[m].position);
+    }
+    history_.push_back(std::move(h));
+    ++frames_;
+  }
+  while (history_.size() > HistoryFrames()) history_.pop_front();
+}
+
+size_t MarkerTracker::HistoryFrames() const {
+  return static_cast<size_t>((options_.fill_window_s + options_.max_fill_s) * options_.fps) + 2;
 }
 
 void MarkerTracker::StartFrom(const std::vector<Eigen::Vector3d>& positions) {
@@ -773,8 +823,7 @@ void MarkerTracker::Remember(const TrackedFrame& out) {
   }
   last_ = out.markers;
   history_.push_back(std::move(h));
-  const size_t keep = static_cast<size_t>((options_.fill_window_s + options_.max_fill_s) * options_.fps) + 2;
-  while (history_.size() > keep) history_.pop_front();
+  while (history_.size() > HistoryFrames()) history_.pop_front();
   ++frames_;
 }
 

@@ -22,6 +22,11 @@
 //     labeling leaves out, and any marker missing (not filled) while points go unlabeled, are
 //     completed the same way: a labeling of the measured markers and the unlabeled points that
 //     agrees with every measured label gives the missing ones theirs.
+//  7. Each frame's well-measured markers and every camera's points go to a CameraWatch
+//     (recon/camera_watch.h): a camera found out of calibration (bumped) has its points
+//     dropped before step 2 until it is re-aimed; then the tracker uses its new pose.
+//  8. Frame ids skipped between two frames (sets lost on the way) pass as time: every marker is
+//     carried on at its velocity through them; a pause of `relabel_after_s` drops the labels.
 
 #include <Eigen/Core>
 #include <deque>
@@ -31,6 +36,7 @@
 
 #include "core/marker_set.h"
 #include "recon/any_pose_labeler.h"
+#include "recon/camera_watch.h"
 #include "recon/correspondence.h"
 #include "recon/tpose_labeler.h"
 
@@ -83,6 +89,8 @@ struct TrackerOptions {
   double learn_every_s = 0.015;    // a tracked frame is learned from this often (the subject's
                                    // geometry, for re-acquisition)
   int min_learned_frames = 60;     // frames learned before re-acquisition in any pose is tried
+  bool watch_cameras = true;       // flag bumped cameras, drop their points, re-aim them
+  CameraWatchOptions camera_watch;
   std::string Validate() const;
 };
 
@@ -95,8 +103,9 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen:
 
 class MarkerTracker {
  public:
-  // Keeps a reference to `rig`. `tpose_template`: the marker set's positions in the start pose
-  // of the reference figure, at the origin facing +X (one per marker, same order).
+  // Copies `rig` (a re-aimed camera's new pose replaces its own). `tpose_template`: the marker
+  // set's positions in the start pose of the reference figure, at the origin facing +X (one per
+  // marker, same order).
   MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
                 const TrackerOptions& options);
   TrackedFrame Track(const ObservationFrame& frame);
@@ -104,6 +113,10 @@ class MarkerTracker {
   // truth) instead of the start pose; `positions` in marker-set order.
   void StartFrom(const std::vector<Eigen::Vector3d>& positions);
   int num_markers() const { return static_cast<int>(template_.size()); }
+  // The calibration in use: the one given, with the poses of re-aimed cameras.
+  const Rig& rig() const { return rig_; }
+  // Each camera's standing (in calibration, out of it, re-aimed); empty with the watch off.
+  const std::vector<CameraWatchState>& camera_states() const;
 
  private:
   struct History {  // one frame of every marker, for the fill
@@ -122,13 +135,19 @@ class MarkerTracker {
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
                                    const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
   void Remember(const TrackedFrame& out);
+  // Frames the source skipped: every marker carried on at its velocity, nothing measured.
+  void PassSkippedFrames(int64_t count);
+  size_t HistoryFrames() const;  // frames of history kept
+  // Hands the frame's well-measured markers and all its points to the watch.
+  void WatchCameras(const ObservationFrame& frame, const TrackedFrame& out);
   // Labels missing markers among the unlabeled points where a labeling in any pose agrees with
   // every measured label (after re-acquisition, or a marker lost too long to be filled).
   void Complete(TrackedFrame* out);
   // The learned geometry, brought up to date when it has learned a quarter more since.
   const SubjectShape* Shape();
 
-  const Rig& rig_;
+  Rig rig_;
+  std::optional<CameraWatch> watch_;
   MarkerSet markers_;
   std::vector<Eigen::Vector3d> template_;
   TrackerOptions options_;
@@ -164,7 +183,8 @@ class MarkerTracker {
   std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
   Eigen::MatrixXd cluster_distance_;        // (markers x markers) within clusters, when labeled
   std::vector<Gap> gaps_;
-  int64_t frames_ = 0;                  // frames tracked (index of the next)
+  int64_t frames_ = 0;                  // frames tracked, skipped ones included (index of the next)
+  int64_t last_frame_id_ = -1;          // the last frame's id (-1: none yet)
   int64_t blackout_frames_ = 0;
   SubjectShapeLearner learner_;
   std::optional<SubjectShape> shape_;   // learned from learner_ when it had shape_frames_

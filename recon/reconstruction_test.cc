@@ -198,6 +198,37 @@ TEST(MarkerTracker, LabelsFromTheStartPoseThenFollowsAndFillsAHiddenMarker) {
   }
 }
 
+// Frame sets lost on the way (frame ids skipped) pass as time: a fast figure is followed across
+// them, and a hidden marker's fill keeps up.
+TEST(MarkerTracker, FollowsAcrossSkippedFrameIds) {
+  const Scene& s = TheScene();
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+  const int hidden = s.set.Find("LFHD");
+  int delivered = 0;
+  for (int f = 0; f < 400; ++f) {
+    // 2.6 m/s along +X after a second at rest; from frame 300 on, every 20th frame starts three
+    // lost ones (10 mm a frame: 40 mm between two delivered frames).
+    if (f >= 300 && f % 20 < 3) continue;
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.01 * std::max(0, f - 262), 0, 0));
+    std::vector<Eigen::Vector3d> shown = pos;
+    if (f >= 330) shown.erase(shown.begin() + hidden);
+    ObservationFrame obs = Observe(s.rig, shown, 0, 500 + f);
+    obs.frame_id = f;
+    const TrackedFrame out = tracker.Track(obs);
+    ++delivered;
+    ASSERT_TRUE(out.labeled) << f;
+    for (int m = 0; m < s.set.size(); ++m) {
+      const TrackedMarker& tm = out.markers[m];
+      const bool filled = m == hidden && f >= 330;
+      EXPECT_EQ(tm.state, filled ? MarkerState::kFilled : MarkerState::kMeasured) << f << " " << m;
+      EXPECT_LT((tm.position - pos[m]).norm(), filled ? 0.002 : 0.001) << f << " " << m;
+    }
+    EXPECT_TRUE(out.unlabeled.empty()) << f;
+  }
+  EXPECT_EQ(delivered, 400 - 5 * 3);
+}
+
 TEST(MarkerTracker, SwapsInsideARigidClusterAreUndone) {
   const Scene& s = TheScene();
   // The pelvis cluster (LASI, RASI, LPSI, RPSI) and the head (LFHD, RFHD, BHD), as labeled.

@@ -8,6 +8,7 @@
 #include "capture/blob_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
+#include "core/quantile_sketch.h"
 #include "io/calibration_file.h"
 #include "live/live_pipeline.h"
 #include "recon/marker_tracker.h"
@@ -16,11 +17,8 @@
 namespace mocap::scenarios {
 namespace {
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+// The median of a stage's per-frame times (0 when none).
+double Median(const QuantileSketch& times) { return times.count() > 0 ? times.Quantile(0.5) : 0.0; }
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -85,7 +83,7 @@ class FigureStage {
   void Solve(const Waiting& w) {
     const auto t0 = std::chrono::steady_clock::now();
     const ik::IkResult result = solver_->Solve(w.frame);
-    ik_ms_.push_back(MsSince(t0));
+    ik_ms_.Add(MsSince(t0));
     scorer_->Add(w.qpos.data(), result, w.frame);
     if (options_.on_pose) options_.on_pose(w.frame_id, result);
   }
@@ -99,7 +97,7 @@ class FigureStage {
   std::optional<ik::FigureSolver> solver_;
   std::optional<JointScorer> scorer_;
   std::vector<Waiting> waiting_;
-  std::vector<double> ik_ms_;
+  QuantileSketch ik_ms_;
 };
 
 }  // namespace
@@ -177,7 +175,8 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.gl = external ? "none (external cameras)" : analytic ? "none (analytic observation)" : source->gl_description();
   const int64_t frames = source ? source->num_frames() : twin->num_frames();
   const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, frames) : frames;
-  std::vector<double> detect_ms, recon_ms;
+  QuantileSketch detect_ms, recon_ms;  // bounded memory, however long the session
+  double detect_time_ms = 0;
   double render_s = 0;
   FrameDropper dropper(s.stressors, s.seed);
   int64_t filmed = 0;
@@ -208,33 +207,33 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       analytic_truth = twin->Truth(s.source.ground_truth_views);
       t0 = std::chrono::steady_clock::now();
       obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
-      detect_ms.push_back(MsSince(t0));
+      detect_time_ms = MsSince(t0);
     } else if (analytic) {
-      if (r.frames == 0 ? !SkipTo(&*twin, s.source.start_time_s) : !twin->Advance()) break;
+      if (filmed == 0 ? !SkipTo(&*twin, s.source.start_time_s) : !twin->Advance()) break;
       analytic_truth = twin->Truth(s.source.ground_truth_views);
       obs = observer->Observe(twin->data(), analytic_truth);
-      detect_ms.push_back(MsSince(t0));  // the analytic observation stands for detection
+      detect_time_ms = MsSince(t0);  // the analytic observation stands for detection
     } else {
       set = source->Next();
       render_s += MsSince(t0) / 1000;
       if (!set) break;
       t0 = std::chrono::steady_clock::now();
       obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
-      detect_ms.push_back(MsSince(t0));
+      detect_time_ms = MsSince(t0);
     }
     const sim::GroundTruthFrame& truth = source ? source->truth() : analytic_truth;
     ++filmed;
     if (dropper.Drop()) {  // lost on the way: never tracked, not scored
       ++r.dropped_frames;
-      detect_ms.pop_back();
       if (options.progress) options.progress(filmed, total);
       continue;
     }
+    detect_ms.Add(detect_time_ms);
     ApplyDetectionStressors(s.stressors, rig, truth, &rng, &obs);
     if (options.on_images && set) options.on_images(*set, obs);
     t0 = std::chrono::steady_clock::now();
     const recon::TrackedFrame tracked = tracker.Track(obs);
-    recon_ms.push_back(MsSince(t0));
+    recon_ms.Add(MsSince(t0));
     scorer.Add(truth, obs, tracked);
     if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
     if (options.on_frame) options.on_frame(truth, tracked);
@@ -245,6 +244,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.render_fps = render_s > 0 ? filmed * r.cameras / render_s : 0;
   r.detect_ms_median = Median(detect_ms);
   r.recon_ms_median = Median(recon_ms);
+  r.camera_states = tracker.camera_states();
   r.recon = scorer.Metrics();
   figure.Finish();
   return r;

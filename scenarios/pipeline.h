@@ -54,6 +54,7 @@ struct PipelineResult {
   int64_t skipped_frames = 0;  // frame ids an external source (PipelineOptions::frames) skipped
   int64_t dropped_frames = 0;  // frame sets the dropped_frames stressor lost (not tracked, not scored)
   double ik_ms_median = 0;     // the figure's joints for one frame
+  std::vector<recon::CameraWatchState> camera_states;  // the tracker's watch, at the end
   ReconstructionMetrics recon;
   JointMetrics joints;         // frames the figure was solved for
   std::optional<ik::SubjectCalibration> subject;  // measured (or read) subject

@@ -49,6 +49,22 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["calibration"]["focal_error_pct_max"] = focal;
   }
   if (s.stressors.dropped_frames > 0) j["capture"]["dropped_frames"] = r.dropped_frames;
+  // Cameras the tracker found out of calibration (bumped) and re-aimed from the others.
+  int flagged = 0, reaimed = 0;
+  for (size_t c = 0; c < r.camera_states.size(); ++c) {
+    const recon::CameraWatchState& w = r.camera_states[c];
+    flagged += w.times_flagged > 0;
+    reaimed += w.times_reaimed > 0;
+    if (w.times_flagged == 0) continue;
+    j["camera_watch"]["cameras"].push_back(
+        {{"camera", r.tracker_rig.cameras[c].name}, {"state", recon::CameraCalibrationName(w.state)},
+         {"flagged_frame", w.flagged_frame}, {"reaimed_frame", w.reaimed_frame}, {"times_flagged", w.times_flagged},
+         {"reaim_rms_px", w.reaim_rms_px}, {"reaim_pairs", w.reaim_pairs}});
+  }
+  if (!r.camera_states.empty()) {
+    j["camera_watch"]["flagged"] = flagged;
+    j["camera_watch"]["reaimed"] = reaimed;
+  }
   j["marker3d"] = {{"rmse_mm", rm.rmse_mm}, {"p99_mm", rm.p99_mm}, {"recall", rm.recall},
                    {"ghosts_per_frame", rm.ghosts_per_frame}, {"oracle_rmse_mm", rm.oracle_rmse_mm}};
   j["labeling"] = {{"accuracy", rm.accuracy}, {"macro_f1", rm.macro_f1}, {"swaps", rm.swaps},
