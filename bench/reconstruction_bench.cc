@@ -81,6 +81,7 @@ Session Make(int cameras, int copies) {
 void BM_Track(benchmark::State& state) {
   const Session s = Make(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   recon::TrackerOptions o;
+  o.watch_cameras = state.range(2) != 0;  // the camera watch's own cost: on against off
   recon::MarkerTracker tracker(s.rig, s.set, s.tmpl, o);
   tracker.StartFrom(s.truth[0]);
   int f = 1;
@@ -94,10 +95,13 @@ void BM_Track(benchmark::State& state) {
   }
   state.counters["cameras"] = static_cast<double>(state.range(0));
   state.counters["markers"] = static_cast<double>(s.set.size());
+  state.counters["watch"] = static_cast<double>(state.range(2));
   state.counters["measured"] = total > 0 ? static_cast<double>(measured) / total : 0;
 }
 BENCHMARK(BM_Track)
-    ->ArgsProduct({{6, 12, 24}, {1, 3, 10}})
+    ->ArgsProduct({{6, 12, 24}, {1, 3, 10}, {1}})
+    ->Args({6, 1, 0})
+    ->Args({24, 10, 0})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime()
     ->Repetitions(5)

@@ -256,7 +256,10 @@ CameraWatch::Sample CameraWatch::MakeSample(int c, int64_t frame_id,
     const Eigen::Vector2d q = IdealPixel(k, p);
     if (!InsideImage(k, q)) continue;
     ++s.expected;
-    if (NearestWithin(s.points, q, options_.match_px) >= 0) ++s.matched;
+    // A view in this camera that the tracker used for the marker is its image (the marker's
+    // residual is within max_residual_px, far inside match_px): found without a search.
+    const bool seen_here = std::find(m.cameras.begin(), m.cameras.end(), c) != m.cameras.end();
+    if (seen_here || NearestWithin(s.points, q, options_.match_px) >= 0) ++s.matched;
   }
   return s;
 }

@@ -87,9 +87,10 @@ ObservationFrame Observe(const Rig& truth, const std::vector<Eigen::Vector3d>& m
   return f;
 }
 
-// What the tracker would hand the watch: the markers (to a tenth of a millimetre) and every
-// camera that sees them.
-std::vector<WatchedMarker> WellMeasured(const Rig& truth,
+// What the tracker would hand the watch: the markers (to a tenth of a millimetre), each with
+// the cameras whose views it used: those with an image where the calibration in use (`believed`)
+// puts the marker (a bumped camera's are off, and a camera that sees nothing has none).
+std::vector<WatchedMarker> WellMeasured(const ObservationFrame& obs, const Rig& believed,
                                         const std::vector<Eigen::Vector3d>& markers,
                                         std::mt19937_64* rng) {
   std::normal_distribution<double> noise(0, 0.0001);
@@ -98,8 +99,15 @@ std::vector<WatchedMarker> WellMeasured(const Rig& truth,
     WatchedMarker m;
     m.position = x + Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng));
     m.residual_px = 0.05;
-    for (int c = 0; c < static_cast<int>(truth.cameras.size()); ++c) {
-      if (truth.cameras[c].Project(x)) m.cameras.push_back(c);
+    for (int c = 0; c < static_cast<int>(believed.cameras.size()); ++c) {
+      const auto px = believed.cameras[c].Project(x);
+      if (!px) continue;
+      for (const ImagePoint& p : obs.cameras[c]) {
+        if ((p.pixel - *px).norm() < 0.5) {
+          m.cameras.push_back(c);
+          break;
+        }
+      }
     }
     out.push_back(std::move(m));
   }
@@ -119,8 +127,8 @@ CameraWatch RunWatch(const Scene& s, const Rig& truth, int from, int frames, con
   for (int f = 0; f < frames; ++f) {
     const Rig& filming = f >= from ? truth : s.rig;
     const std::vector<Eigen::Vector3d> x = MarkersAt(s, f);
-    watch.Observe(Observe(filming, x, f >= from ? how : Sighting{}, &rng, f),
-                  WellMeasured(filming, x, &rng));
+    const ObservationFrame obs = Observe(filming, x, f >= from ? how : Sighting{}, &rng, f);
+    watch.Observe(obs, WellMeasured(obs, watch.rig(), x, &rng));
   }
   return watch;
 }
@@ -228,7 +236,7 @@ TEST(CameraWatch, FlaggedPointsAreDroppedAndBadOptionsRefused) {
   bool seen_flagged = false;
   for (int f = 0; f < 20 && !seen_flagged; ++f) {
     const ObservationFrame obs = Observe(truth, MarkersAt(s, f), {}, &rng, f);
-    watch.Observe(obs, WellMeasured(truth, MarkersAt(s, f), &rng));
+    watch.Observe(obs, WellMeasured(obs, watch.rig(), MarkersAt(s, f), &rng));
     if (watch.trusted(1)) continue;
     seen_flagged = true;
     EXPECT_FALSE(watch.all_trusted());
