@@ -208,24 +208,26 @@ TEST(CameraWatch, ATiltIsFoundAsWell) {
       0.02);
 }
 
-TEST(CameraWatch, AFailedCameraIsNotOutOfCalibration) {
+// A camera whose points are gone or are all ghosts gives no evidence against its calibration:
+// nothing is flagged.
+void ExpectNoFlag(const Sighting& how, int camera, uint64_t seed) {
   const Scene& s = TheScene();
-  Sighting how;
-  how.dropped_camera = 2;
-  const CameraWatch watch = RunWatch(s, s.rig, 100, 400, how, 14);
+  const CameraWatch watch = RunWatch(s, s.rig, 100, 400, how, seed);
   for (size_t c = 0; c < s.rig.cameras.size(); ++c)
     EXPECT_EQ(watch.states()[c].times_flagged, 0) << c;
-  EXPECT_TRUE(watch.trusted(2));
+  EXPECT_TRUE(watch.trusted(camera));
+}
+
+TEST(CameraWatch, AFailedCameraIsNotOutOfCalibration) {
+  Sighting how;
+  how.dropped_camera = 2;
+  ExpectNoFlag(how, 2, 14);
 }
 
 TEST(CameraWatch, ACameraSeeingOnlyGhostsIsNotOutOfCalibration) {
-  const Scene& s = TheScene();
   Sighting how;
   how.ghost_camera = 3;
-  const CameraWatch watch = RunWatch(s, s.rig, 100, 400, how, 15);
-  for (size_t c = 0; c < s.rig.cameras.size(); ++c)
-    EXPECT_EQ(watch.states()[c].times_flagged, 0) << c;
-  EXPECT_TRUE(watch.trusted(3));
+  ExpectNoFlag(how, 3, 15);
 }
 
 TEST(CameraWatch, FlaggedPointsAreDroppedAndBadOptionsRefused) {

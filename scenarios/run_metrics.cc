@@ -7,6 +7,23 @@
 
 namespace mocap::scenarios {
 
+namespace {
+
+// The calibration block's error fields: the worst camera's, each figure on its own.
+void PutWorstErrors(const std::vector<recon::CameraError>& errors, nlohmann::json* block) {
+  double centre = 0, rotation = 0, focal = 0;
+  for (const recon::CameraError& e : errors) {
+    centre = std::max(centre, e.center_error_mm);
+    rotation = std::max(rotation, e.rotation_error_deg);
+    focal = std::max(focal, e.focal_error_pct);
+  }
+  (*block)["center_error_mm_max"] = centre;
+  (*block)["rotation_error_deg_max"] = rotation;
+  (*block)["focal_error_pct_max"] = focal;
+}
+
+}  // namespace
+
 nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   const scenarios::ReconstructionMetrics& rm = r.recon;
   nlohmann::json j;
@@ -20,33 +37,17 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   if (r.calibration_source == "file") j["calibration"]["file"] = s.calibration.file;
   if (r.calibration) {
     const RigCalibration& c = *r.calibration;
-    double centre = 0, rotation = 0, focal = 0;
-    for (const recon::CameraError& e : c.errors) {
-      centre = std::max(centre, e.center_error_mm);
-      rotation = std::max(rotation, e.rotation_error_deg);
-      focal = std::max(focal, e.focal_error_pct);
-    }
     j["calibration"]["frames"] = c.frames;
     j["calibration"]["wand_frames_used"] = c.result.wand_frames_used;
     j["calibration"]["reproj_rms_px"] = c.result.reprojection_rms_px;
     j["calibration"]["wand_length_mm"] = c.result.wand_length_mean_mm;
     j["calibration"]["wand_length_std_mm"] = c.result.wand_length_std_mm;
-    j["calibration"]["center_error_mm_max"] = centre;
-    j["calibration"]["rotation_error_deg_max"] = rotation;
-    j["calibration"]["focal_error_pct_max"] = focal;
+    PutWorstErrors(c.errors, &j["calibration"]);
   }
   if (s.stressors.calibration_error.any()) {
     // The error fields describe the calibration the tracker used: the stressed one.
-    double centre = 0, rotation = 0, focal = 0;
-    for (const recon::CameraError& e : recon::CompareWithTruth(r.tracker_rig, MakeTrueRig(s))) {
-      centre = std::max(centre, e.center_error_mm);
-      rotation = std::max(rotation, e.rotation_error_deg);
-      focal = std::max(focal, e.focal_error_pct);
-    }
     j["calibration"]["stressed"] = true;
-    j["calibration"]["center_error_mm_max"] = centre;
-    j["calibration"]["rotation_error_deg_max"] = rotation;
-    j["calibration"]["focal_error_pct_max"] = focal;
+    PutWorstErrors(recon::CompareWithTruth(r.tracker_rig, MakeTrueRig(s)), &j["calibration"]);
   }
   if (s.stressors.dropped_frames > 0) j["capture"]["dropped_frames"] = r.dropped_frames;
   // Cameras the tracker found out of calibration (bumped) and re-aimed from the others.
