@@ -44,6 +44,7 @@ pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 # OpenMPI: `mocap live --mpi`, the paper's camera nodes and server as ranks.
 enable_language(C)  # FindMPI looks for the C bindings with the C compiler
 find_package(MPI REQUIRED COMPONENTS C)
+mocap_add_precompiled_headers()
 
 add_subdirectory(core)
 add_subdirectory(recon)

@@ -7,10 +7,49 @@
 
 set(MOCAP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers)
 
+# Precompiled headers: every translation unit parsed Eigen and the standard library again (and
+# every test GoogleTest), about 3.5 s (5 s) of each one's compile time on these machines. One
+# precompiled header for the libraries and programs, one for the tests, each built once and
+# reused by every target (the targets' flags are the same); a TU gets them whether or not it
+# includes them, so a missing include shows only with -DMOCAP_PCH=OFF.
+option(MOCAP_PCH "Precompile Eigen, the standard library and GoogleTest once for all targets" ON)
+set(MOCAP_PCH_HEADERS <algorithm> <chrono> <cmath> <cstdint> <cstdio> <cstring> <filesystem> <fstream>
+    <map> <memory> <optional> <random> <sstream> <string> <vector> <Eigen/Core> <Eigen/Geometry>)
+
+# Makes the two precompiled-header targets (after Eigen and GoogleTest are found).
+function(mocap_add_precompiled_headers)
+  if(NOT MOCAP_PCH)
+    return()
+  endif()
+  set(empty ${PROJECT_BINARY_DIR}/mocap_pch_empty.cc)
+  if(NOT EXISTS ${empty})
+    file(WRITE ${empty} "// The precompiled headers' own translation unit.\n")
+  endif()
+  add_library(mocap_pch_lib OBJECT ${empty})
+  add_library(mocap_pch_test OBJECT ${empty})
+  foreach(pch mocap_pch_lib mocap_pch_test)
+    target_compile_features(${pch} PUBLIC cxx_std_20)
+    target_compile_options(${pch} PRIVATE ${MOCAP_WARNINGS})
+    target_link_libraries(${pch} PRIVATE Eigen3::Eigen)
+  endforeach()
+  target_link_libraries(mocap_pch_test PRIVATE GTest::gtest)
+  target_precompile_headers(mocap_pch_lib PRIVATE ${MOCAP_PCH_HEADERS})
+  target_precompile_headers(mocap_pch_test PRIVATE ${MOCAP_PCH_HEADERS} <gtest/gtest.h>)
+endfunction()
+
+# KIND: lib (default) or test: which precompiled header the target reuses.
 function(mocap_target_defaults target)
+  cmake_parse_arguments(ARG "" "KIND" "" ${ARGN})
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_compile_options(${target} PRIVATE ${MOCAP_WARNINGS})
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+  if(MOCAP_PCH)
+    if(ARG_KIND STREQUAL "test")
+      target_precompile_headers(${target} REUSE_FROM mocap_pch_test)
+    else()
+      target_precompile_headers(${target} REUSE_FROM mocap_pch_lib)
+    endif()
+  endif()
 endfunction()
 
 function(mocap_add_library name)
@@ -27,7 +66,7 @@ function(mocap_add_test name)
   cmake_parse_arguments(ARG "ONE_PROCESS" "TIMEOUT" "SRCS;DEPS;LABELS" ${ARGN})
   set(target ${name})
   add_executable(${target} ${ARG_SRCS})
-  mocap_target_defaults(${target})
+  mocap_target_defaults(${target} KIND test)
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)

@@ -5,19 +5,26 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 jobs="$(nproc)"
+# Each stage's wall time, for the suite's 20-minute budget on 2 cores.
+stage() { echo "mocap: $1 done at ${SECONDS} s"; }
 # -g1: line tables only (backtraces keep file and line); full -g made every object 8x larger and
 # cost a third more compile time (measured on ik/subject.cc and recon/any_pose_labeler.cc).
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 cmake --build build -j"$jobs"
+stage "release build"
 (cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
+stage "release tests"
 
 # Sanitizers: unit tests only (the render tests run llvmpipe, which ASan slows tenfold).
 # -O1: the usual for sanitized builds (asserts stay on); -O0 made the Ceres-based tests crawl.
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1" -DMOCAP_SANITIZE=ON \
   -DMOCAP_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs" --target unit_tests
+stage "sanitizer build"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest -j"$jobs" -L unit --output-on-failure --timeout 900)
+stage "sanitizer tests"
 
 # libFuzzer on the marker file readers (clang, ASan + UBSan), each from its checked-in corpus.
 scripts/fuzz-readers.sh 10
+stage "fuzzers"
