@@ -25,6 +25,11 @@ constexpr double kPivotNoiseM = 0.0003;  // least residual assumed on the path (
 constexpr double kTwinDistanceM = 0.02;
 constexpr double kSameRadiusM = 0.002;  // pivots this close in radius are the same joint
 constexpr double kSteadySpreadM = 0.003;
+// A twin pair's direction in a cluster's frame is learned where it kept within acos of this of
+// its mean in every frame (45 degrees); a labeling turns it against that where it leaves the
+// cone it kept to by more than the slack (in cosine: about 20 degrees more at the cone's edge).
+constexpr double kPairDirectionLeastCos = 0.7;
+constexpr double kPairDirectionSlackCos = 0.25;
 // Each labeled marker outside a fitted cluster needs this many distances that hold (one
 // distance is a shell that a ghost falls into too easily).
 constexpr int kMinSupport = 2;
@@ -301,6 +306,38 @@ SubjectShape SubjectShapeLearner::Result() const {
         // Only a sign that held in every frame, never near zero, tells the two apart.
         if (k < kMinPivotFrames || (pos > 0 && neg > 0) || least < 0.3 * total / k) continue;
         s.handedness.push_back({pi, a, b, pos > 0 ? 1.0 : -1.0, total / k});
+      }
+    }
+  }
+  // Twin pairs' directions in each cluster's frame (neither marker in the cluster).
+  auto steady_pair = [&](int x, int y) { return s.distance_mean(x, y) > 0 && s.distance_spread(x, y) <= kSteadySpreadM; };
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (!steady_pair(a, b)) continue;
+      bool twins = false;
+      for (int c = 0; c < n && !twins; ++c) {
+        twins = c != a && c != b && steady_pair(a, c) && steady_pair(b, c) &&
+                std::abs(s.distance_mean(a, c) - s.distance_mean(b, c)) <= kTwinDistanceM;
+      }
+      if (!twins) continue;
+      for (int c = 0; c < nc; ++c) {
+        const std::vector<int>& members = s.clusters[c].markers;
+        if (std::find(members.begin(), members.end(), a) != members.end() ||
+            std::find(members.begin(), members.end(), b) != members.end()) {
+          continue;
+        }
+        std::vector<Eigen::Vector3d> seen;
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int f = 0; f < nf; ++f) {
+          if (!pose[c][f].valid || !frames_[f].measured[a] || !frames_[f].measured[b]) continue;
+          seen.push_back((pose[c][f].r.transpose() * (frames_[f].position[a] - frames_[f].position[b])).normalized());
+          sum += seen.back();
+        }
+        if (static_cast<int>(seen.size()) < kMinPivotFrames || sum.norm() < 1e-9) continue;
+        const Eigen::Vector3d mean = sum.normalized();
+        double least = 1;
+        for (const Eigen::Vector3d& d : seen) least = std::min(least, d.dot(mean));
+        if (least >= kPairDirectionLeastCos) s.pair_directions.push_back({a, b, c, mean, least});
       }
     }
   }
@@ -913,16 +950,40 @@ class SteadySearch {
     }
     choice_.assign(lost_.size(), -1);
     point_taken_.assign(points.size(), false);
-    best_.assign(n, -1);
-    ambiguous_.assign(n, false);
+    // The clusters' rotations, from their labeled markers (three or more).
+    rotation_.resize(shape.clusters.size());
+    for (size_t c = 0; c < shape.clusters.size(); ++c) {
+      const SubjectShape::Cluster& cl = shape.clusters[c];
+      std::vector<int> have;
+      for (size_t k = 0; k < cl.markers.size(); ++k) {
+        if (known[cl.markers[k]]) have.push_back(static_cast<int>(k));
+      }
+      if (have.size() < 3) continue;
+      Eigen::Matrix3Xd from(3, have.size()), to(3, have.size());
+      for (size_t k = 0; k < have.size(); ++k) {
+        from.col(k) = cl.shape[have[k]];
+        to.col(k) = *known[cl.markers[have[k]]];
+      }
+      rotation_[c] = RigidFit(from, to).topLeftCorner<3, 3>();
+    }
   }
 
   std::vector<int> Run() {
     if (!lost_.empty()) Search(0, 0);
-    if (aborted_) return std::vector<int>(known_.size(), -1);
-    std::vector<int> out = best_;
-    for (size_t m = 0; m < out.size(); ++m) {
-      if (ambiguous_[m]) out[m] = -1;
+    std::vector<int> out(known_.size(), -1);
+    if (aborted_ || leaves_.empty()) return out;
+    // The loosest fit decides last: of the labelings as large and as well turned, the one whose
+    // other learned distances (across joints) fit best by a margin.
+    const Leaf* best = &leaves_[0];
+    for (const Leaf& l : leaves_) {
+      if (l.loose_cost < best->loose_cost) best = &l;
+    }
+    out = best->labels;
+    for (const Leaf& l : leaves_) {
+      if (l.loose_cost > best->loose_cost + options_.ambiguity_margin) continue;
+      for (size_t m = 0; m < out.size(); ++m) {
+        if (l.labels[m] != best->labels[m]) out[m] = -1;
+      }
     }
     return out;
   }
@@ -955,6 +1016,37 @@ class SteadySearch {
     return labels;
   }
 
+  // How many learned twin-pair directions `labels` (with the labeled markers) turns clearly
+  // against, counting only pairs it labels at least one of.
+  int TurnedAgainst(const std::vector<int>& labels) const {
+    int against = 0;
+    for (const SubjectShape::PairDirection& pd : shape_.pair_directions) {
+      if (!rotation_[pd.cluster] || (labels[pd.a] < 0 && labels[pd.b] < 0)) continue;
+      const std::optional<Eigen::Vector3d> a = labels[pd.a] >= 0 ? points_[labels[pd.a]] : known_[pd.a];
+      const std::optional<Eigen::Vector3d> b = labels[pd.b] >= 0 ? points_[labels[pd.b]] : known_[pd.b];
+      if (!a || !b || (*a - *b).norm() < 1e-9) continue;
+      const double cosine = (rotation_[pd.cluster]->transpose() * (*a - *b)).normalized().dot(pd.direction);
+      if (cosine < pd.least - kPairDirectionSlackCos) ++against;
+    }
+    return against;
+  }
+
+  // Squared spreads by which the labeled points miss the learned distances to the labeled
+  // markers that are not steady (across joints: wide, but a wrist is nearer the shoulder than
+  // the fingers are).
+  double LooseCost(const std::vector<int>& labels) const {
+    double cost = 0;
+    for (size_t m = 0; m < labels.size(); ++m) {
+      if (labels[m] < 0) continue;
+      for (size_t k = 0; k < known_.size(); ++k) {
+        if (!known_[k] || shape_.distance_mean(m, k) < 0 || Steady(static_cast<int>(m), static_cast<int>(k))) continue;
+        const double spread = std::hypot(shape_.distance_spread(m, k), options_.noise_floor_m);
+        cost += std::pow(((points_[labels[m]] - *known_[k]).norm() - shape_.distance_mean(m, k)) / spread, 2);
+      }
+    }
+    return cost;
+  }
+
   void Search(size_t i, int assigned) {
     if (aborted_ || ++nodes_ > kMaxNodes) {
       aborted_ = true;
@@ -965,13 +1057,17 @@ class SteadySearch {
       int count = 0;
       const std::vector<int> labels = Supported(&count);
       if (count == 0 || count < best_count_) return;
-      if (count > best_count_) {
+      const int against = TurnedAgainst(labels);
+      if (count > best_count_ || against < best_against_) {
         best_count_ = count;
-        best_ = labels;
-        std::fill(ambiguous_.begin(), ambiguous_.end(), false);
+        best_against_ = against;
+        leaves_.clear();
+      } else if (against > best_against_) {
         return;
       }
-      for (size_t m = 0; m < labels.size(); ++m) ambiguous_[m] = ambiguous_[m] || labels[m] != best_[m];
+      // Too many as good: a crowd of ghosts; nothing is labeled.
+      if (leaves_.size() >= kMaxLeaves) aborted_ = true;
+      leaves_.push_back({labels, LooseCost(labels)});
       return;
     }
     const int m = lost_[i];
@@ -999,9 +1095,15 @@ class SteadySearch {
   std::vector<std::vector<int>> candidates_;   // (lost_) points each may take
   std::vector<int> choice_;                    // (lost_) point or -1
   std::vector<bool> point_taken_;
-  std::vector<int> best_;                      // (markers) best labeling found
-  std::vector<bool> ambiguous_;                // (markers) another as large labeling differs
+  struct Leaf {
+    std::vector<int> labels;  // (markers) point or -1
+    double loose_cost = 0;
+  };
+  static constexpr size_t kMaxLeaves = 256;
+  std::vector<Leaf> leaves_;                   // the largest, best turned labelings found
+  std::vector<std::optional<Eigen::Matrix3d>> rotation_;  // (clusters) world_from_cluster, where fitted
   int best_count_ = 0;
+  int best_against_ = 0;                       // twin pairs they turn against their direction
   int nodes_ = 0;
   bool aborted_ = false;
 };

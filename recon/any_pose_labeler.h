@@ -17,7 +17,10 @@
 //  - handedness: where two markers are at the same distance from a pivoted marker (the two
 //    wrist markers from the elbow's), the sign of the volume that either spans with another
 //    marker steady to it and its pivot, kept where it held in every frame learned from;
-//  - the distance between every two clusters' centroids.
+//  - the distance between every two clusters' centroids;
+//  - twin pairs' directions: where two steady markers are twins seen from a third (as far from
+//    it), the direction from one to the other in a cluster's frame, kept where it stayed within
+//    about 45 degrees of its mean in every frame learned from.
 //
 // How a frame is labeled (LabelAnyPose): the clusters are found as point triples with their
 // side lengths (a sorted distance table per point), fitted by a proper rotation (Kabsch) and
@@ -63,6 +66,15 @@ struct SubjectShape {
     double sign = 1;
     double typical = 0;  // mean |det| over the frames learned from, m^3
   };
+  // A twin pair's direction (from b to a) in a cluster's frame, where it held in every frame
+  // learned from: a forearm's two wrist markers, front to back, seen from the chest while
+  // walking. It tells the twins apart where no pivoted marker is seen (the elbow hidden too).
+  struct PairDirection {
+    int a = 0, b = 0;
+    int cluster = 0;
+    Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // unit, in the cluster's frame
+    double least = 1;  // least cosine to it over the frames learned from
+  };
   int num_markers = 0;
   int frames = 0;                           // frames learned from
   std::vector<Cluster> clusters;
@@ -73,6 +85,7 @@ struct SubjectShape {
   std::vector<Eigen::Matrix3d> relative_rotation;  // (clusters x clusters), row major:
                                                    // mean rotation a_from_b at [a * n + b]
   std::vector<Handedness> handedness;
+  std::vector<PairDirection> pair_directions;
   Eigen::MatrixXd centroid_distance;        // (clusters x clusters) mean metres; < 0 unknown
 };
 
@@ -146,7 +159,9 @@ std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& poi
 // this finds what is left by elimination once the rest is labeled: a foot whose knee marker is
 // hidden, the other side's wrist. A marker is labeled only where a steady distance holds it,
 // every steady distance it has to what is labeled holds, and every labeling that labels as many
-// markers gives it the same point. Returns (markers) an index into `points`, or -1.
+// markers gives it the same point; of labelings that label as many, those that turn fewer twin
+// pairs against their learned direction (`SubjectShape::pair_directions`, in clusters fitted to
+// the labeled markers) go first. Returns (markers) an index into `points`, or -1.
 std::vector<int> LabelBySteadyDistances(const std::vector<std::optional<Eigen::Vector3d>>& known,
                                         const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
                                         const AnyPoseOptions& options = {});

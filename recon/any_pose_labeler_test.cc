@@ -293,6 +293,45 @@ TEST(LabelAnyPose, MirroredSubjectIsLabeledAsItsMirrorTwinOrNotAtAll) {
   for (int m = 0; m < set.size(); ++m) EXPECT_EQ(plain->point_of_marker[m], m);
 }
 
+// A hand coming out from behind a prop with its elbow still hidden (the pillar scenario): the
+// rest of the body is labeled, the hand's points are not. A wrist marker and the finger marker,
+// or the two wrist markers: each twin is told apart only by the learned directions and by the
+// distances across joints, and must be labeled as itself, never as its twin.
+TEST(LabelBySteadyDistances, AHandWhoseElbowIsHiddenIsLabeledAsItself) {
+  const auto model = sim::StandardModel();
+  const MarkerSet& set = model->markers();
+  // Learned from a walk alone, as the tracker would have before the hand went out of sight.
+  const auto motion = sim::MakeMotionSequence(model->model(), {{"walk", 3.0, 1.0, 5}}, {});
+  Kinematics fk(*model);
+  SubjectShapeLearner learner(set);
+  const std::vector<uint8_t> all(set.size(), 1);
+  for (double t = sim::kStartPoseHoldS; t <= 2.0; t += 4 / kFps) learner.Add(fk.Markers(*motion, t), all);
+  const SubjectShape shape = learner.Result();
+  const std::vector<std::vector<std::string>> seen_sets = {{"LWRA", "LFIN"}, {"LWRB", "LFIN"}, {"LWRA", "LWRB"},
+                                                           {"LWRA", "LWRB", "LFIN"}};
+  int labeled = 0, tried = 0;
+  for (double t = 2.05; t <= motion->duration_s(); t += 0.1) {
+    const std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, t);
+    for (const std::vector<std::string>& seen : seen_sets) {
+      std::vector<std::optional<Eigen::Vector3d>> known(pose.begin(), pose.end());
+      for (const char* hidden : {"LELB", "LWRA", "LWRB", "LFIN"}) known[set.Find(hidden)].reset();
+      std::vector<Eigen::Vector3d> points;
+      for (auto it = seen.rbegin(); it != seen.rend(); ++it) points.push_back(pose[set.Find(*it)]);
+      const std::vector<int> labels = LabelBySteadyDistances(known, points, shape);
+      for (size_t k = 0; k < seen.size(); ++k) {
+        const int m = set.Find(seen[seen.size() - 1 - k]);
+        ++tried;
+        if (labels[m] < 0) continue;
+        EXPECT_EQ(labels[m], static_cast<int>(k)) << set.markers[m].name << " at " << t << " s";
+        ++labeled;
+      }
+      EXPECT_LT(labels[set.Find("LELB")], 0) << "the hidden elbow at " << t << " s";
+    }
+  }
+  std::printf("%d of %d hand points labeled\n", labeled, tried);
+  EXPECT_GE(labeled * 10, tried * 9);
+}
+
 TEST(AnyPoseOptions, ValidateNamesTheBadValue) {
   EXPECT_EQ(AnyPoseOptions{}.Validate(), "");
   AnyPoseOptions o;
