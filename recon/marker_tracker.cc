@@ -20,6 +20,10 @@ constexpr double kReacquireGrowthMps = 0.5;
 constexpr double kReacquireGateMaxM = 0.15;
 // Missing markers are sought among the unlabeled points in any pose this often.
 constexpr double kCompletionIntervalS = 0.02;
+// Measurements are weighed against the prediction once the noise has been learned from this
+// many 3+-view measurements (each learned with weight kNoiseLearnRate, an exponential average).
+constexpr int kMinNoiseSamples = 200;
+constexpr double kNoiseLearnRate = 0.01;
 
 // The marker is measured as `point`: its place, residuals and the cameras of its views.
 void MeasureAs(const Point3D& point, TrackedMarker* tm) {
@@ -425,6 +429,12 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
       if (!drop) {
         TrackedMarker& tm = out->markers[m];
         tm.position = p->position;
+        if (v.size() >= 3 && !partial && last_[m].state == MarkerState::kMeasured) {
+          LearnNoise(p->position - predicted[m], *p);
+        }
+        if (last_[m].state == MarkerState::kMeasured) {
+          tm.position = WeighViewsAgainstPrediction(*frame, v, p->position, predicted[m]);
+        }
         tm.state = MarkerState::kMeasured;
         tm.residual_mm = p->residual_mm;
         tm.residual_px = p->residual_px;
@@ -515,6 +525,48 @@ bool MarkerTracker::TwoViewsAgreeWithPrediction(const PreparedFrame& frame, cons
   // trusted, whether that was measured or filled.
   if (weak) return (point - predicted).norm() <= options_.two_view_weak_gate_m;
   return (point - predicted).norm() <= (filled ? options_.filled_two_view_gate_m : options_.two_view_gate_m);
+}
+
+void MarkerTracker::LearnNoise(const Eigen::Vector3d& innovation, const Point3D& point) {
+  const double n = static_cast<double>(point.views.size());
+  // RMS reprojection error of n views: sigma^2 (2n - 3) / n for a noise of sigma per axis.
+  const double pixel_var = point.residual_px * point.residual_px * n / (2 * n - 3);
+  const double prediction_var = innovation.squaredNorm() / 3;
+  const double rate = noise_samples_ < kMinNoiseSamples ? 1.0 / (noise_samples_ + 1) : kNoiseLearnRate;
+  pixel_var_ += rate * (pixel_var - pixel_var_);
+  prediction_var_ += rate * (prediction_var - prediction_var_);
+  ++noise_samples_;
+}
+
+Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const PreparedFrame& frame, const std::vector<RayView>& v,
+                                                           const Eigen::Vector3d& point,
+                                                           const Eigen::Vector3d& predicted) const {
+  if (noise_samples_ < kMinNoiseSamples || !(pixel_var_ > 0) || !(prediction_var_ > 0)) return point;
+  // The learned prediction error is the innovation's: the measurement's own noise is in it, so
+  // the prediction is never trusted beyond what the measurements bear out.
+  const double prior = 1 / prediction_var_, pixel = 1 / pixel_var_;
+  // Gauss-Newton from the triangulated point (the views' own optimum): the cost is nearly
+  // quadratic over the few millimetres it moves, so two steps suffice.
+  Eigen::Vector3d x = point;
+  for (int iteration = 0; iteration < 2; ++iteration) {
+    Eigen::Matrix3d a = prior * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d g = prior * (x - predicted);
+    for (const RayView& rv : v) {
+      const RigCamera& rc = frame.rig().cameras[rv.camera];
+      const Eigen::Vector3d c = rc.cam_from_world * x;
+      if (c.z() <= 1e-6) return point;
+      const double fx = rc.intrinsics.fx(), fy = rc.intrinsics.fy(), iz = 1 / c.z();
+      const Eigen::Vector2d e(fx * c.x() * iz + rc.intrinsics.cx() - frame.ideal(rv.camera, rv.point).x(),
+                              fy * c.y() * iz + rc.intrinsics.cy() - frame.ideal(rv.camera, rv.point).y());
+      Eigen::Matrix<double, 2, 3> d_cam;  // ideal pixel by camera coordinates (pinhole)
+      d_cam << fx * iz, 0, -fx * c.x() * iz * iz, 0, fy * iz, -fy * c.y() * iz * iz;
+      const Eigen::Matrix<double, 2, 3> j = d_cam * rc.cam_from_world.rotation.toRotationMatrix();
+      a += pixel * j.transpose() * j;
+      g += pixel * j.transpose() * e;
+    }
+    x -= a.ldlt().solve(g);
+  }
+  return x;
 }
 
 void MarkerTracker::PrepareGap(int m) {

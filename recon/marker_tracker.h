@@ -5,7 +5,9 @@
 //  2. Then, each frame: every marker is predicted (constant velocity) and projected into every
 //     camera; each camera's points are assigned to the predictions within a gate (minimum cost,
 //     conflicts solved by the Hungarian method), so a marker keeps its label while two or more
-//     cameras see it. Its views are triangulated, the worst dropped while they disagree.
+//     cameras see it. Its views are triangulated, the worst dropped while they disagree, and
+//     the point weighed against the prediction by the noise learned (image noise and the
+//     prediction's error, from markers three or more cameras measured).
 //  3. The image points left over make new points (3+ cameras); a lost marker takes the nearest
 //     within a gate of where it is thought to be. The rest are reported unlabeled.
 //  4. A marker no camera pair sees is filled, flagged filled, not measured. The markers whose
@@ -134,6 +136,15 @@ class MarkerTracker {
                                       const std::vector<TrackedMarker>& markers) const;
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
                                    const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
+  // A measured marker's place: its views (reprojection error, by the image noise learned) and
+  // its prediction (by the prediction error learned) weighed together, a MAP estimate. Two rays
+  // leave a point loose along their bisector (10-30 mm at 0.5 px); the prediction pins it
+  // there. The triangulated point itself until enough has been learned (LearnNoise).
+  Eigen::Vector3d WeighViewsAgainstPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                              const Eigen::Vector3d& point, const Eigen::Vector3d& predicted) const;
+  // The image noise and the prediction's error, from a marker measured by three or more whole
+  // views after a measured frame (`innovation`: measured minus predicted).
+  void LearnNoise(const Eigen::Vector3d& innovation, const Point3D& point);
   void Remember(const TrackedFrame& out);
   // Frames the source skipped: every marker carried on at its velocity, nothing measured.
   void PassSkippedFrames(int64_t count);
@@ -157,6 +168,9 @@ class MarkerTracker {
   std::vector<int64_t> last_measured_;  // history index of each marker's last measurement
   std::vector<int64_t> last_good_;      // ... and of its last one from whole (round) images only
   std::vector<uint8_t> good_now_;       // this frame's measurement is from whole images
+  double pixel_var_ = 0;                // image noise, ideal px^2 per axis (learned)
+  double prediction_var_ = 0;           // prediction error, m^2 per axis (learned)
+  int64_t noise_samples_ = 0;
   std::deque<History> history_;
   struct Gap {
     int64_t key = -1;                    // the gap's start: last_measured_ when it began

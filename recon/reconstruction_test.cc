@@ -77,9 +77,10 @@ const Scene& TheScene() {
 
 // Every point projected into every camera that frames it, with noise; `ghosts` random spots
 // per camera.
-ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& points, int ghosts, uint64_t seed) {
+ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& points, int ghosts, uint64_t seed,
+                         double noise_px = 0.02) {
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> noise(0, 0.02);
+  std::normal_distribution<double> noise(0, noise_px);
   std::uniform_real_distribution<double> u(0, 511);
   ObservationFrame f;
   f.cameras.resize(rig.cameras.size());
@@ -227,6 +228,65 @@ TEST(MarkerTracker, FollowsAcrossSkippedFrameIds) {
     EXPECT_TRUE(out.unlabeled.empty()) << f;
   }
   EXPECT_EQ(delivered, 400 - 5 * 3);
+}
+
+// A marker only two cameras see is loose along their rays' bisector: at 0.5 px noise its
+// triangulation is off by millimetres there. Weighed against its prediction (by the noise the
+// tracker learned from the markers more cameras see) it holds to its path.
+TEST(MarkerTracker, TwoViewPointsAreHeldToTheirPrediction) {
+  const Scene& s = TheScene();
+  TrackerOptions o;  // the gates of the 0.5 px scenario (scenarios/noise_05px.yaml)
+  o.view_outlier_px = 1.5;
+  o.max_residual_px = 3.0;
+  o.gate_px = 6;
+  o.two_view_gate_m = 0.02;
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, o);
+  const int lone = s.set.Find("LFHD");
+  constexpr double kNoisePx = 0.5;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, kNoisePx);
+  double tracked_sq = 0, triangulated_sq = 0;  // along the bisector
+  int measured = 0, frames = 0;
+  for (int f = 0; f < 600; ++f) {
+    // 1 m/s along +X after the start pose; from frame 300 the head marker is seen by cameras
+    // 0 and 1 alone.
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.0038 * std::max(0, f - 100), 0, 0));
+    std::vector<Eigen::Vector3d> shown = pos;
+    if (f >= 300) shown.erase(shown.begin() + lone);
+    ObservationFrame obs = Observe(s.rig, shown, 0, 900 + f, kNoisePx);
+    obs.frame_id = f;
+    std::vector<RayView> views;
+    if (f >= 300) {
+      for (int c : {0, 1}) {
+        const auto px = s.rig.cameras[c].Project(pos[lone]);
+        ASSERT_TRUE(px.has_value());
+        views.push_back({c, static_cast<int>(obs.cameras[c].size())});
+        obs.cameras[c].push_back({*px + Eigen::Vector2d(noise(rng), noise(rng)), false, 1.0f});
+      }
+    }
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled) << f;
+    if (f < 300) continue;
+    ++frames;
+    const auto plain = TriangulateViews(PreparedFrame(s.rig, obs), views);
+    ASSERT_TRUE(plain.has_value());
+    const TrackedMarker& tm = out.markers[lone];
+    if (tm.state != MarkerState::kMeasured) continue;
+    ++measured;
+    EXPECT_EQ(tm.cameras.size(), 2u);
+    const Eigen::Vector3d bisector = ((pos[lone] - s.rig.cameras[0].CenterInWorld()).normalized() +
+                                      (pos[lone] - s.rig.cameras[1].CenterInWorld()).normalized())
+                                         .normalized();
+    tracked_sq += std::pow((tm.position - pos[lone]).dot(bisector), 2);
+    triangulated_sq += std::pow((plain->position - pos[lone]).dot(bisector), 2);
+  }
+  const double tracked = 1000 * std::sqrt(tracked_sq / measured), triangulated = 1000 * std::sqrt(triangulated_sq / measured);
+  std::printf("two views: measured %d of %d frames; RMS error along the bisector %.2f mm (triangulated alone %.2f mm)\n",
+              measured, frames, tracked, triangulated);
+  EXPECT_GE(measured * 100, frames * 95);
+  // Measured: 2.27 mm against 3.43 (the marker's velocity comes from its own loose points).
+  EXPECT_LT(tracked, 0.75 * triangulated);
 }
 
 TEST(MarkerTracker, SwapsInsideARigidClusterAreUndone) {

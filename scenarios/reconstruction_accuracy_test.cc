@@ -96,12 +96,12 @@ TEST(Reconstruction, SelfOcclusionKeepsLabels) {
 // `at_least` filled frames of that length.
 void ExpectShortFills(const std::string& name, int64_t at_least) {
   const ReconstructionMetrics m = RunScenario(name).recon;
-  EXPECT_GT(m.filled_short, at_least);
+  EXPECT_GE(m.filled_short, at_least);
   EXPECT_LE(m.filled_rmse_short_mm, 1.0);
 }
 void ExpectMediumFills(const std::string& name, int64_t at_least) {
   const ReconstructionMetrics m = RunScenario(name).recon;
-  EXPECT_GT(m.filled_medium, at_least);
+  EXPECT_GE(m.filled_medium, at_least);
   EXPECT_LE(m.filled_rmse_medium_mm, 5.0);
 }
 
