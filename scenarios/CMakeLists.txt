@@ -7,3 +7,5 @@ mocap_add_test(reconstruction_accuracy_test SRCS reconstruction_accuracy_test.cc
                LABELS render TIMEOUT 1500 ONE_PROCESS)
 # The scenario library against the thresholds each file states.
 mocap_add_test(library_test SRCS library_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1500)
+# The long session (20000+ frames, flat memory): one process, started first.
+mocap_add_test(long_session_test SRCS long_session_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1500 ONE_PROCESS)

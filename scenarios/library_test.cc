@@ -1,12 +1,9 @@
 // The scenario library: every stress scenario checked in meets the thresholds its file states
 // (the same check `mocap run` exits 3 on). Most are observed analytically (no rendering) to
-// keep the suite short; fast_blur is rendered, because its blur is in the images.
+// keep the suite short; fast_blur is rendered, because its blur is in the images. The long
+// session has its own binary (long_session_test.cc).
 
 #include <gtest/gtest.h>
-#include <unistd.h>
-
-#include <fstream>
-
 #include "scenarios/pipeline.h"
 #include "scenarios/run_metrics.h"
 #include "sim/test_support.h"
@@ -49,77 +46,18 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, Library,
 // after the bump and re-aims it 40 frames later (it was accuracy 0.9984, recall 0.976 without).
 TEST(Library, CameraBump) { ExpectThresholdsMet("camera_bump.yaml", 1); }
 
-// Targets not met yet (see the main-job issue's note):
-// - the pillar: accuracy 0.99688. The left hand comes out from behind it as three points that
-//   stay unlabeled for about 25 frames (56 of the 65 wrong points; its markers were missing,
-//   their fills 200-400 mm off, and its two wrist markers are twins no distance tells apart).
-// - 0.5 px centroid noise: accuracy 0.99174, recall 0.986, joints 2.08 deg (gates widened in
-//   the file). No point is given another marker's label: all 174 wrong points are the marker's
-//   own, measured 10-30 mm off (156 of them from two views), beyond the scorer's 10 mm.
-TEST(Library, DISABLED_Pillar) { ExpectThresholdsMet("pillar.yaml"); }
-TEST(Library, DISABLED_HalfPixelNoise) { ExpectThresholdsMet("noise_05px.yaml"); }
+// The pillar: the left hand comes out from behind it with its elbow still hidden, as a wrist
+// marker and the finger marker, then all three of its markers. Labeled by elimination
+// (recon::LabelBySteadyDistances): the wrist's twin is told apart by the pair's learned
+// direction in the chest's frame, the wrist from the finger by their distances to the trunk
+// (accuracy 0.99918; it was 0.99688 with the hand unlabeled for about 25 frames).
+TEST(Library, Pillar) { ExpectThresholdsMet("pillar.yaml"); }
 
-// Resident memory of this process, bytes (/proc/self/statm).
-double ResidentBytes() {
-  std::ifstream statm("/proc/self/statm");
-  double size = 0, resident = 0;
-  statm >> size >> resident;
-  return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
-}
-
-// The long session, run once per process: 20000+ frames, resident memory after 2000 and 11000
-// frames and at the end.
-struct LongRun {
-  nlohmann::json metrics;
-  Scenario scenario;
-  int64_t frames = 0;
-  double at_2000 = 0, at_11000 = 0, at_end = 0;
-};
-
-const LongRun& RunLongSession() {
-  static const LongRun run = [] {
-    LongRun r;
-    r.scenario = LoadScenario(sim::RepoRoot() + "/scenarios/long_session.yaml");
-    PipelineOptions options;
-    options.on_frame = [&](const sim::GroundTruthFrame&, const recon::TrackedFrame&) {
-      if (++r.frames == 2000) r.at_2000 = ResidentBytes();
-      if (r.frames == 11000) r.at_11000 = ResidentBytes();
-      r.at_end = ResidentBytes();
-    };
-    r.metrics = RunMetrics(r.scenario, RunPipeline(r.scenario, options));
-    std::printf("long_session: %lld frames, accuracy %.5f, recall %.4f, swaps %d, joints mean %.3f deg; resident "
-                "%.1f MB at frame 2000, %.1f MB at 11000, %.1f MB at the end (+%.2f MB, +%.2f MB in the second half)\n",
-                static_cast<long long>(r.frames), r.metrics["labeling"]["accuracy"].get<double>(),
-                r.metrics["marker3d"]["recall"].get<double>(), r.metrics["labeling"]["swaps"].get<int>(),
-                r.metrics["joints"]["rmse_deg_mean"].get<double>(), r.at_2000 / 1e6, r.at_11000 / 1e6, r.at_end / 1e6,
-                (r.at_end - r.at_2000) / 1e6, (r.at_end - r.at_11000) / 1e6);
-    return r;
-  }();
-  return run;
-}
-
-// After the first 2000 frames (the tracker's history and the figure's start-pose frames filled,
-// the subject measured) resident memory stays flat: the scorers keep quantile sketches, not
-// every frame's errors, and the tracker, the figure and the observer are bounded. Measured: +0.0
-// MB over the 18437 frames that follow (it was +12 MB, 0.65 KB a frame, while the scorers kept
-// every error). "Flat" is then within 1 MB in all (glibc's heap rounding and the like), i.e.
-// under 55 bytes a frame: anything that kept a double per marker per frame (4 MB here) fails.
-// What it cannot see: a few bytes a frame, served from heap pages glibc already holds (the
-// stage timings' medians are sketches too, so nothing known grows).
-TEST(Library, LongSessionResidentMemoryGrowsUnder1MbAfterFrame2000) {
-  const LongRun& r = RunLongSession();
-  EXPECT_EQ(r.scenario.calibration.source, CalibrationSettings::Source::kTruth);
-  EXPECT_GE(r.frames, 20000);
-  EXPECT_LT(r.at_end - r.at_2000, 1e6);  // bytes
-}
-
-// The long session against its own thresholds: 20437 frames of walks and turns (it was accuracy
-// 0.955 with 25 wrist-marker swaps while the motion made the root jump up to 13 cm in a frame
-// at each clip's seam; measured since: accuracy 0.99997, no swaps, joints 0.488 deg).
-TEST(Library, LongSessionMeetsItsThresholds) {
-  const LongRun& r = RunLongSession();
-  for (const std::string& failed : FailedThresholds(r.scenario, r.metrics)) ADD_FAILURE() << "long_session.yaml: " << failed;
-}
+// 0.5 px centroid noise (gates widened in the file): accuracy 0.99924, recall 0.9951, joints
+// 1.72 deg, since every measured marker is weighed against its prediction by the noise the
+// tracker learns (recon::MarkerTracker). It was 0.99174, 0.986, 2.08 deg: two-view points
+// measured 10-30 mm off along their rays' bisector, beyond the scorer's 10 mm.
+TEST(Library, HalfPixelNoise) { ExpectThresholdsMet("noise_05px.yaml"); }
 
 // Every checked-in scenario loads (a typo in one fails here, not in a run).
 TEST(Library, EveryScenarioFileLoads) {
