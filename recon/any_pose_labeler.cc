@@ -973,14 +973,17 @@ class SteadySearch {
     std::vector<int> out(known_.size(), -1);
     if (aborted_ || leaves_.empty()) return out;
     // The loosest fit decides last: of the labelings as large and as well turned, the one whose
-    // other learned distances (across joints) fit best by a margin.
+    // other learned distances (across joints) fit best, by a margin per distance.
     const Leaf* best = &leaves_[0];
     for (const Leaf& l : leaves_) {
       if (l.loose_cost < best->loose_cost) best = &l;
     }
     out = best->labels;
+    // Only a pose like those learned says anything by them: where even the best fits worse
+    // (a crouch learned from a walk), every labeling as large counts alike.
+    const bool loose_fits = best->loose_cost <= kMaxLooseFit;
     for (const Leaf& l : leaves_) {
-      if (l.loose_cost > best->loose_cost + options_.ambiguity_margin) continue;
+      if (loose_fits && l.loose_cost > best->loose_cost + kLooseMargin) continue;
       for (size_t m = 0; m < out.size(); ++m) {
         if (l.labels[m] != best->labels[m]) out[m] = -1;
       }
@@ -1031,20 +1034,23 @@ class SteadySearch {
     return against;
   }
 
-  // Squared spreads by which the labeled points miss the learned distances to the labeled
+  // Mean squared spreads by which the labeled points miss the learned distances to the labeled
   // markers that are not steady (across joints: wide, but a wrist is nearer the shoulder than
-  // the fingers are).
+  // the fingers are). A mean, not a sum: twins (mirror images) miss them nearly alike, and a
+  // sum over a score of distances would tell them apart by its noise.
   double LooseCost(const std::vector<int>& labels) const {
     double cost = 0;
+    int count = 0;
     for (size_t m = 0; m < labels.size(); ++m) {
       if (labels[m] < 0) continue;
       for (size_t k = 0; k < known_.size(); ++k) {
         if (!known_[k] || shape_.distance_mean(m, k) < 0 || Steady(static_cast<int>(m), static_cast<int>(k))) continue;
         const double spread = std::hypot(shape_.distance_spread(m, k), options_.noise_floor_m);
         cost += std::pow(((points_[labels[m]] - *known_[k]).norm() - shape_.distance_mean(m, k)) / spread, 2);
+        ++count;
       }
     }
-    return cost;
+    return count > 0 ? cost / count : 0;
   }
 
   void Search(size_t i, int assigned) {
@@ -1100,6 +1106,12 @@ class SteadySearch {
     double loose_cost = 0;
   };
   static constexpr size_t kMaxLeaves = 256;
+  // Mean squared spreads per distance: the best fits within 2 spreads on average, and better
+  // than the rest by 2 (twins differ by a few hundredths, a wrist and the finger marker by 3 or
+  // more). Margin 1 let a heel take the toe's point in jumping jacks learned from a walk; the
+  // sum, not the mean, mislabeled 68 of 9637 in other motions (the any-pose tests).
+  static constexpr double kMaxLooseFit = 4.0;
+  static constexpr double kLooseMargin = 2.0;
   std::vector<Leaf> leaves_;                   // the largest, best turned labelings found
   std::vector<std::optional<Eigen::Matrix3d>> rotation_;  // (clusters) world_from_cluster, where fitted
   int best_count_ = 0;

@@ -161,7 +161,9 @@ std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& poi
 // every steady distance it has to what is labeled holds, and every labeling that labels as many
 // markers gives it the same point; of labelings that label as many, those that turn fewer twin
 // pairs against their learned direction (`SubjectShape::pair_directions`, in clusters fitted to
-// the labeled markers) go first. Returns (markers) an index into `points`, or -1.
+// the labeled markers) go first, and then, in a pose like those learned (the learned distances
+// across joints fit within 2 spreads on average), the one that fits them clearly best.
+// Returns (markers) an index into `points`, or -1.
 std::vector<int> LabelBySteadyDistances(const std::vector<std::optional<Eigen::Vector3d>>& known,
                                         const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
                                         const AnyPoseOptions& options = {});
