@@ -267,22 +267,22 @@ SubjectShape SubjectShapeLearner::Result() const {
     }
     s.pivots = std::move(kept);
   }
+  // Steady pairs, and twins seen from a third marker (both steady to it, as far from it).
+  auto steady_pair = [&](int x, int y) { return s.distance_mean(x, y) > 0 && s.distance_spread(x, y) <= kSteadySpreadM; };
+  auto twins_from = [&](int c, int a, int b) {
+    return steady_pair(c, a) && steady_pair(c, b) && std::abs(s.distance_mean(c, a) - s.distance_mean(c, b)) <= kTwinDistanceM;
+  };
   // Handedness of confusable pairs seen from a pivoted marker.
   for (int pi = 0; pi < static_cast<int>(s.pivots.size()); ++pi) {
     const SubjectShape::Pivot& pv = s.pivots[pi];
     const int p = pv.marker;
-    auto steady_to_p = [&](int x) {
-      return x != p && s.distance_mean(p, x) > 0 && s.distance_spread(p, x) <= kSteadySpreadM;
-    };
+    auto steady_to_p = [&](int x) { return x != p && steady_pair(p, x); };
     // A marker with a twin (as far from p) is told from it by the volume it spans with any other
     // marker steady to p, so that one of the two suffices (the other may be missing).
     std::vector<uint8_t> has_twin(n, 0);
     for (int a = 0; a < n; ++a) {
       for (int b = 0; b < n; ++b) {
-        if (a != b && steady_to_p(a) && steady_to_p(b) &&
-            std::abs(s.distance_mean(p, a) - s.distance_mean(p, b)) <= kTwinDistanceM) {
-          has_twin[a] = 1;
-        }
+        if (a != b && a != p && b != p && twins_from(p, a, b)) has_twin[a] = 1;
       }
     }
     for (int a = 0; a < n; ++a) {
@@ -310,15 +310,11 @@ SubjectShape SubjectShapeLearner::Result() const {
     }
   }
   // Twin pairs' directions in each cluster's frame (neither marker in the cluster).
-  auto steady_pair = [&](int x, int y) { return s.distance_mean(x, y) > 0 && s.distance_spread(x, y) <= kSteadySpreadM; };
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
       if (!steady_pair(a, b)) continue;
       bool twins = false;
-      for (int c = 0; c < n && !twins; ++c) {
-        twins = c != a && c != b && steady_pair(a, c) && steady_pair(b, c) &&
-                std::abs(s.distance_mean(a, c) - s.distance_mean(b, c)) <= kTwinDistanceM;
-      }
+      for (int c = 0; c < n && !twins; ++c) twins = c != a && c != b && twins_from(c, a, b);
       if (!twins) continue;
       for (int c = 0; c < nc; ++c) {
         const std::vector<int>& members = s.clusters[c].markers;

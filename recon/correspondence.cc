@@ -154,6 +154,26 @@ Eigen::Vector3d EpipolarLine(const Rig& rig, int a, int b, const Eigen::Vector2d
   return l / l.head<2>().norm();
 }
 
+bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                    const Eigen::Vector3d& x, double weight, Eigen::Matrix3d* jtj, Eigen::Vector3d* jtr) {
+  for (const RayView& v : views) {
+    const RigCamera& rc = frame.rig().cameras[v.camera];
+    const Eigen::Matrix3d r = rc.cam_from_world.rotation.toRotationMatrix();
+    const Eigen::Vector3d p = r * x + rc.cam_from_world.translation;
+    if (p.z() <= 1e-6) return false;
+    const double iz = 1.0 / p.z();
+    const Eigen::Vector2d& obs = frame.ideal(v.camera, v.point);
+    const double fx = rc.intrinsics.fx(), fy = rc.intrinsics.fy();
+    const Eigen::Vector2d res(fx * p.x() * iz + rc.intrinsics.cx() - obs.x(), fy * p.y() * iz + rc.intrinsics.cy() - obs.y());
+    Eigen::Matrix<double, 2, 3> dp;
+    dp << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
+    const Eigen::Matrix<double, 2, 3> j = dp * r;
+    jtj->noalias() += weight * (j.transpose() * j);
+    jtr->noalias() += weight * (j.transpose() * res);
+  }
+  return true;
+}
+
 std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views) {
   if (views.size() < 2) return std::nullopt;
   const Rig& rig = frame.rig();
@@ -169,21 +189,7 @@ std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::v
   for (int iter = 0; iter < 3; ++iter) {
     Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
     Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
-    for (const RayView& v : views) {
-      const RigCamera& rc = rig.cameras[v.camera];
-      const Eigen::Matrix3d r = rc.cam_from_world.rotation.toRotationMatrix();
-      const Eigen::Vector3d p = r * x + rc.cam_from_world.translation;
-      if (p.z() <= 1e-6) return std::nullopt;
-      const double iz = 1.0 / p.z();
-      const Eigen::Vector2d& obs = frame.ideal(v.camera, v.point);
-      const double fx = rc.intrinsics.fx(), fy = rc.intrinsics.fy();
-      const Eigen::Vector2d res(fx * p.x() * iz + rc.intrinsics.cx() - obs.x(), fy * p.y() * iz + rc.intrinsics.cy() - obs.y());
-      Eigen::Matrix<double, 2, 3> dp;
-      dp << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
-      const Eigen::Matrix<double, 2, 3> j = dp * r;
-      jtj.noalias() += j.transpose() * j;
-      jtr.noalias() += j.transpose() * res;
-    }
+    if (!AddReprojectionNormalEquations(frame, views, x, 1.0, &jtj, &jtr)) return std::nullopt;
     const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
     x += step;
     if (step.squaredNorm() < 1e-16) break;

@@ -86,6 +86,12 @@ class PreparedFrame {
   std::vector<int> grid_w_, grid_h_;
 };
 
+// Adds `weight` times the Gauss-Newton normal equations of the views' ideal-pixel reprojection
+// error at `x` (J^T J to `jtj`, J^T r to `jtr`; pinhole, as ideal pixels are undistorted).
+// False, adding nothing more, where `x` is behind a view's camera.
+bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                    const Eigen::Vector3d& x, double weight, Eigen::Matrix3d* jtj, Eigen::Vector3d* jtr);
+
 // Triangulates a point from its views (2 or more): DLT, then Gauss-Newton on the ideal-pixel
 // reprojection error. nullopt when the rays do not pin it down or it lands behind a camera.
 std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views);

@@ -545,25 +545,14 @@ Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const PreparedFrame& 
   // The learned prediction error is the innovation's: the measurement's own noise is in it, so
   // the prediction is never trusted beyond what the measurements bear out.
   const double prior = 1 / prediction_var_, pixel = 1 / pixel_var_;
-  // Gauss-Newton from the triangulated point (the views' own optimum): the cost is nearly
-  // quadratic over the few millimetres it moves, so two steps suffice.
+  // Gauss-Newton from the triangulated point (the views' own optimum), on the same normal
+  // equations as TriangulateViews plus the prior: the cost is nearly quadratic over the few
+  // millimetres it moves, so two steps suffice.
   Eigen::Vector3d x = point;
   for (int iteration = 0; iteration < 2; ++iteration) {
     Eigen::Matrix3d a = prior * Eigen::Matrix3d::Identity();
     Eigen::Vector3d g = prior * (x - predicted);
-    for (const RayView& rv : v) {
-      const RigCamera& rc = frame.rig().cameras[rv.camera];
-      const Eigen::Vector3d c = rc.cam_from_world * x;
-      if (c.z() <= 1e-6) return point;
-      const double fx = rc.intrinsics.fx(), fy = rc.intrinsics.fy(), iz = 1 / c.z();
-      const Eigen::Vector2d e(fx * c.x() * iz + rc.intrinsics.cx() - frame.ideal(rv.camera, rv.point).x(),
-                              fy * c.y() * iz + rc.intrinsics.cy() - frame.ideal(rv.camera, rv.point).y());
-      Eigen::Matrix<double, 2, 3> d_cam;  // ideal pixel by camera coordinates (pinhole)
-      d_cam << fx * iz, 0, -fx * c.x() * iz * iz, 0, fy * iz, -fy * c.y() * iz * iz;
-      const Eigen::Matrix<double, 2, 3> j = d_cam * rc.cam_from_world.rotation.toRotationMatrix();
-      a += pixel * j.transpose() * j;
-      g += pixel * j.transpose() * e;
-    }
+    if (!AddReprojectionNormalEquations(frame, v, x, pixel, &a, &g)) return point;
     x -= a.ldlt().solve(g);
   }
   return x;
