@@ -176,7 +176,7 @@ TEST(CalibrationTools, LabelsTheLFrame) {
   EXPECT_FALSE(LabelLFrame(Points({px[0], px[1], px[2], px[1] + Eigen::Vector2d(1, 1)}), tools));
 }
 
-TEST(Triangulation, ExactForNoiselessViewsAndRefusesOneView) {
+TEST(Triangulation, ExactForNoiselessViewsAndRefusesOneViewOrOneLine) {
   const recon::Rig rig = sim::MakeRingRig({});
   const Eigen::Vector3d x(0.3, -0.4, 1.2);
   std::vector<PointView> views;
@@ -185,6 +185,8 @@ TEST(Triangulation, ExactForNoiselessViewsAndRefusesOneView) {
   ASSERT_TRUE(p);
   EXPECT_LT((*p - x).norm(), 1e-9);
   EXPECT_FALSE(TriangulateDlt({views[0]}));
+  // Two rays along one line (the same camera twice) leave the point anywhere on it.
+  EXPECT_FALSE(TriangulateDlt({views[0], views[0]}));
   EXPECT_NEAR(RayDistance(rig.cameras[0], views[0].pixel, x), 0, 1e-9);
   EXPECT_NEAR(RayDistance(rig.cameras[0], views[0].pixel, x + Eigen::Vector3d(0, 0, 0.01)), 0.01, 0.003);
 }

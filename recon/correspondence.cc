@@ -32,11 +32,13 @@ std::string CorrespondenceOptions::Validate() const {
 PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : rig_(rig) {
   const int n = static_cast<int>(rig.cameras.size());
   cameras_.resize(n);
+  cam_from_world_.resize(n);
   grid_w_.resize(n);
   grid_h_.resize(n);
   for (int c = 0; c < n; ++c) {
     const Camera& cam = rig.cameras[c].intrinsics;
     CameraPoints& cp = cameras_[c];
+    cam_from_world_[c] = rig.cameras[c].cam_from_world.ToMatrix();
     grid_w_[c] = (cam.width + 2 * kMargin) / kCell + 1;
     grid_h_[c] = (cam.height + 2 * kMargin) / kCell + 1;
     cp.head.assign(grid_w_[c] * grid_h_[c], -1);
@@ -132,10 +134,10 @@ void PreparedFrame::ForNearLine(int camera, const Eigen::Vector3d& l, double tol
 }
 
 std::optional<Eigen::Vector2d> PreparedFrame::ProjectIdeal(int camera, const Eigen::Vector3d& world) const {
-  const RigCamera& rc = rig_.cameras[camera];
-  const Eigen::Vector3d p = rc.cam_from_world * world;
+  const Eigen::Matrix<double, 3, 4>& rt = cam_from_world_[camera];
+  const Eigen::Vector3d p = rt.leftCols<3>() * world + rt.col(3);
   if (p.z() <= 1e-6) return std::nullopt;
-  const Camera& c = rc.intrinsics;
+  const Camera& c = rig_.cameras[camera].intrinsics;
   return Eigen::Vector2d(c.fx() * p.x() / p.z() + c.cx(), c.fy() * p.y() / p.z() + c.cy());
 }
 
@@ -154,12 +156,18 @@ Eigen::Vector3d EpipolarLine(const Rig& rig, int a, int b, const Eigen::Vector2d
   return l / l.head<2>().norm();
 }
 
+namespace {
+
+// Adds the Gauss-Newton normal equations of the views' ideal-pixel reprojection error at `x`
+// (J^T J to `jtj`, J^T r to `jtr`; pinhole, as ideal pixels are undistorted). False, adding
+// nothing more, where `x` is behind a view's camera.
 bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vector<RayView>& views,
-                                    const Eigen::Vector3d& x, double weight, Eigen::Matrix3d* jtj, Eigen::Vector3d* jtr) {
+                                    const Eigen::Vector3d& x, Eigen::Matrix3d* jtj, Eigen::Vector3d* jtr) {
   for (const RayView& v : views) {
     const RigCamera& rc = frame.rig().cameras[v.camera];
-    const Eigen::Matrix3d r = rc.cam_from_world.rotation.toRotationMatrix();
-    const Eigen::Vector3d p = r * x + rc.cam_from_world.translation;
+    const Eigen::Matrix<double, 3, 4>& rt = frame.cam_from_world(v.camera);
+    const auto r = rt.leftCols<3>();
+    const Eigen::Vector3d p = r * x + rt.col(3);
     if (p.z() <= 1e-6) return false;
     const double iz = 1.0 / p.z();
     const Eigen::Vector2d& obs = frame.ideal(v.camera, v.point);
@@ -168,43 +176,50 @@ bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vecto
     Eigen::Matrix<double, 2, 3> dp;
     dp << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
     const Eigen::Matrix<double, 2, 3> j = dp * r;
-    jtj->noalias() += weight * (j.transpose() * j);
-    jtr->noalias() += weight * (j.transpose() * res);
+    jtj->noalias() += j.transpose() * j;
+    jtr->noalias() += j.transpose() * res;
   }
   return true;
 }
+
+}  // namespace
 
 std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views) {
   if (views.size() < 2) return std::nullopt;
   const Rig& rig = frame.rig();
   DltAccumulator dlt;
   for (const RayView& v : views) {
-    const RigCamera& rc = rig.cameras[v.camera];
-    dlt.Add(rc, NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point)));
+    const Camera& k = rig.cameras[v.camera].intrinsics;
+    dlt.Add(frame.cam_from_world(v.camera), k, NormalizedFromIdeal(k, frame.ideal(v.camera, v.point)));
   }
   const auto linear = dlt.Solve();
   if (!linear) return std::nullopt;
   Eigen::Vector3d x = *linear;
+  Point3D out;
   // Gauss-Newton on the ideal-pixel residuals.
   for (int iter = 0; iter < 3; ++iter) {
     Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
     Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
-    if (!AddReprojectionNormalEquations(frame, views, x, 1.0, &jtj, &jtr)) return std::nullopt;
+    if (!AddReprojectionNormalEquations(frame, views, x, &jtj, &jtr)) return std::nullopt;
     const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
     x += step;
+    out.normal = jtj;
     if (step.squaredNorm() < 1e-16) break;
   }
-  Point3D out;
   out.position = x;
   out.views = views;
   double sum_px = 0, sum_mm = 0;
   for (const RayView& v : views) {
-    const RigCamera& rc = rig.cameras[v.camera];
-    const Eigen::Vector3d p = rc.cam_from_world * x;
+    const Eigen::Matrix<double, 3, 4>& rt = frame.cam_from_world(v.camera);
+    const Eigen::Vector3d p = rt.leftCols<3>() * x + rt.col(3);
     if (p.z() <= 1e-6) return std::nullopt;
-    const auto proj = frame.ProjectIdeal(v.camera, x);
-    sum_px += (*proj - frame.ideal(v.camera, v.point)).squaredNorm();
-    sum_mm += std::pow(RayDistanceNormalized(rc, NormalizedFromIdeal(rc.intrinsics, frame.ideal(v.camera, v.point)), x), 2);
+    const Camera& k = rig.cameras[v.camera].intrinsics;
+    const Eigen::Vector2d& seen = frame.ideal(v.camera, v.point);
+    sum_px += (Eigen::Vector2d(k.fx() * p.x() / p.z() + k.cx(), k.fy() * p.y() / p.z() + k.cy()) - seen).squaredNorm();
+    // Distance from the ray through the seen pixel, in the camera's frame.
+    const Eigen::Vector2d xn = NormalizedFromIdeal(k, seen);
+    const Eigen::Vector3d dir = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
+    sum_mm += (p - p.dot(dir) * dir).squaredNorm();
   }
   out.residual_px = std::sqrt(sum_px / views.size());
   out.residual_mm = 1000 * std::sqrt(sum_mm / views.size());

@@ -32,6 +32,10 @@ struct Point3D {
   std::vector<RayView> views;
   double residual_px = 0;  // RMS reprojection error over its views (ideal pixels)
   double residual_mm = 0;  // RMS distance from its rays
+  // J^T J of its ideal-pixel reprojection error (at the last Gauss-Newton step): how well its
+  // views pin it down in each direction, per pixel^-2 of image noise. Two views leave it small
+  // along their bisector.
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
 };
 
 struct CorrespondenceOptions {
@@ -56,6 +60,9 @@ class PreparedFrame {
   bool used(int camera, int point) const { return cameras_[camera].used[point] != 0; }
   void set_used(int camera, int point, bool used = true) { cameras_[camera].used[point] = used; }
   const Rig& rig() const { return rig_; }
+  // Camera `camera`'s [R | t] (camera from world), converted from its quaternion once per frame:
+  // every projection and Jacobian of the frame uses it.
+  const Eigen::Matrix<double, 3, 4>& cam_from_world(int camera) const { return cam_from_world_[camera]; }
 
   // Every unused, unmerged point of `camera` within `radius_px` of `ideal_px` (appended).
   void Near(int camera, const Eigen::Vector2d& ideal_px, double radius_px, std::vector<int>* out) const;
@@ -82,15 +89,10 @@ class PreparedFrame {
   template <typename Fn>
   void ForWithin(int camera, const Eigen::Vector2d& q, double radius_px, Fn fn) const;
   const Rig& rig_;
+  std::vector<Eigen::Matrix<double, 3, 4>> cam_from_world_;
   std::vector<CameraPoints> cameras_;
   std::vector<int> grid_w_, grid_h_;
 };
-
-// Adds `weight` times the Gauss-Newton normal equations of the views' ideal-pixel reprojection
-// error at `x` (J^T J to `jtj`, J^T r to `jtr`; pinhole, as ideal pixels are undistorted).
-// False, adding nothing more, where `x` is behind a view's camera.
-bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vector<RayView>& views,
-                                    const Eigen::Vector3d& x, double weight, Eigen::Matrix3d* jtj, Eigen::Vector3d* jtr);
 
 // Triangulates a point from its views (2 or more): DLT, then Gauss-Newton on the ideal-pixel
 // reprojection error. nullopt when the rays do not pin it down or it lands behind a camera.

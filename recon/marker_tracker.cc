@@ -433,7 +433,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
           LearnNoise(p->position - predicted[m], *p);
         }
         if (last_[m].state == MarkerState::kMeasured) {
-          tm.position = WeighViewsAgainstPrediction(*frame, v, p->position, predicted[m]);
+          tm.position = WeighViewsAgainstPrediction(*p, predicted[m]);
         }
         tm.state = MarkerState::kMeasured;
         tm.residual_mm = p->residual_mm;
@@ -538,24 +538,19 @@ void MarkerTracker::LearnNoise(const Eigen::Vector3d& innovation, const Point3D&
   ++noise_samples_;
 }
 
-Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const PreparedFrame& frame, const std::vector<RayView>& v,
-                                                           const Eigen::Vector3d& point,
+Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const Point3D& triangulated,
                                                            const Eigen::Vector3d& predicted) const {
+  const Eigen::Vector3d& point = triangulated.position;
   if (noise_samples_ < kMinNoiseSamples || !(pixel_var_ > 0) || !(prediction_var_ > 0)) return point;
   // The learned prediction error is the innovation's: the measurement's own noise is in it, so
   // the prediction is never trusted beyond what the measurements bear out.
   const double prior = 1 / prediction_var_, pixel = 1 / pixel_var_;
-  // Gauss-Newton from the triangulated point (the views' own optimum), on the same normal
-  // equations as TriangulateViews plus the prior: the cost is nearly quadratic over the few
-  // millimetres it moves, so two steps suffice.
-  Eigen::Vector3d x = point;
-  for (int iteration = 0; iteration < 2; ++iteration) {
-    Eigen::Matrix3d a = prior * Eigen::Matrix3d::Identity();
-    Eigen::Vector3d g = prior * (x - predicted);
-    if (!AddReprojectionNormalEquations(frame, v, x, pixel, &a, &g)) return point;
-    x -= a.ldlt().solve(g);
-  }
-  return x;
+  // The triangulated point is the views' own optimum, and their reprojection cost is nearly
+  // quadratic over the few millimetres the prior moves it: pixel (x - point)^T N (x - point)
+  // with N its J^T J. One solve gives the minimum with the prior added (a Gauss-Newton step
+  // from there moved it by micrometres).
+  const Eigen::Matrix3d a = pixel * triangulated.normal + prior * Eigen::Matrix3d::Identity();
+  return point - a.ldlt().solve(prior * (point - predicted));
 }
 
 void MarkerTracker::PrepareGap(int m) {

@@ -140,8 +140,7 @@ class MarkerTracker {
   // its prediction (by the prediction error learned) weighed together, a MAP estimate. Two rays
   // leave a point loose along their bisector (10-30 mm at 0.5 px); the prediction pins it
   // there. The triangulated point itself until enough has been learned (LearnNoise).
-  Eigen::Vector3d WeighViewsAgainstPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
-                                              const Eigen::Vector3d& point, const Eigen::Vector3d& predicted) const;
+  Eigen::Vector3d WeighViewsAgainstPrediction(const Point3D& triangulated, const Eigen::Vector3d& predicted) const;
   // The image noise and the prediction's error, from a marker measured by three or more whole
   // views after a measured frame (`innovation`: measured minus predicted).
   void LearnNoise(const Eigen::Vector3d& innovation, const Point3D& point);

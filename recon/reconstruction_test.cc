@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <numeric>
 #include <random>
@@ -135,6 +137,32 @@ TEST(Correspondence, TriangulationIsExactWithoutNoise) {
   // The epipolar line of camera 0's image passes through camera 1's.
   const Eigen::Vector3d l = EpipolarLine(s.rig, 0, 1, prepared.ideal(0, 0));
   EXPECT_LT(std::abs(l.dot(prepared.ideal(1, 0).homogeneous())), 1e-6);
+}
+
+// The tracker weighs a point against its prediction through `normal` (J^T J): it must be the
+// reprojection cost's curvature, weakest along two rays' bisector.
+TEST(Correspondence, TriangulationNormalIsTheReprojectionCostsCurvature) {
+  const Scene& s = TheScene();
+  ObservationFrame f;
+  f.cameras.resize(s.rig.cameras.size());
+  const Eigen::Vector3d x(0.2, -0.3, 1.1);
+  for (int c : {0, 1}) f.cameras[c].push_back({*s.rig.cameras[c].Project(x), false, 1.0f});
+  PreparedFrame prepared(s.rig, f);
+  const std::vector<RayView> views = {{0, 0}, {1, 0}};
+  const auto p = TriangulateViews(prepared, views);
+  ASSERT_TRUE(p);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d d = 0.001 * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    double cost = 0;
+    for (const RayView& v : views) cost += (*prepared.ProjectIdeal(v.camera, x + d) - prepared.ideal(v.camera, v.point)).squaredNorm();
+    EXPECT_NEAR(cost, d.dot(p->normal * d), 0.02 * cost) << trial;
+  }
+  const Eigen::Vector3d bisector = ((x - s.rig.cameras[0].CenterInWorld()).normalized() +
+                                    (x - s.rig.cameras[1].CenterInWorld()).normalized()).normalized();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(p->normal);
+  EXPECT_GT(std::abs(eig.eigenvectors().col(0).dot(bisector)), 0.95);
 }
 
 // The start pose anywhere in the volume, facing any way, 1.5 to 2.0 m tall.

@@ -5,21 +5,30 @@
 namespace mocap::recon {
 
 void DltAccumulator::Add(const RigCamera& camera, const Eigen::Vector2d& xn) {
-  const Eigen::Matrix<double, 3, 4> p = camera.cam_from_world.ToMatrix();
+  Add(camera.cam_from_world.ToMatrix(), camera.intrinsics, xn);
+}
+
+void DltAccumulator::Add(const Eigen::Matrix<double, 3, 4>& p, const Camera& intrinsics, const Eigen::Vector2d& xn) {
   Eigen::Matrix<double, 2, 4> rows;
-  rows.row(0) = camera.intrinsics.fx() * (xn.x() * p.row(2) - p.row(0));
-  rows.row(1) = camera.intrinsics.fy() * (xn.y() * p.row(2) - p.row(1));
+  rows.row(0) = intrinsics.fx() * (xn.x() * p.row(2) - p.row(0));
+  rows.row(1) = intrinsics.fy() * (xn.y() * p.row(2) - p.row(1));
   ata_.noalias() += rows.transpose() * rows;
   ++rays_;
 }
 
 std::optional<Eigen::Vector3d> DltAccumulator::Solve() const {
   if (rays_ < 2) return std::nullopt;
-  // The smallest eigenvector; a second tiny eigenvalue means the rays do not pin the point down.
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(ata_);
-  const Eigen::Vector4d x = eig.eigenvectors().col(0);
-  if (std::abs(x.w()) < 1e-12 || eig.eigenvalues()(1) < 1e-10 * eig.eigenvalues()(3)) return std::nullopt;
-  return Eigen::Vector3d(x.head<3>() / x.w());
+  // The rows' X = (x, 1) is inhomogeneous least squares: A x = -b, from the 3x3 block of the
+  // normal equations and its last column. (The homogeneous DLT's smallest eigenvector of the
+  // 4x4 matrix cost a seventh of tracking, and Gauss-Newton refines either to the same point.)
+  const Eigen::Matrix3d a = ata_.topLeftCorner<3, 3>();
+  // Rays that do not pin the point down leave `a` nearly singular along their direction.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(a, Eigen::EigenvaluesOnly);
+  if (!(eig.eigenvalues()(0) > 1e-10 * eig.eigenvalues()(2))) return std::nullopt;
+  const Eigen::Vector3d x = a.ldlt().solve(-ata_.topRightCorner<3, 1>());
+  if (!x.allFinite()) return std::nullopt;
+  return x;
 }
 
 std::optional<Eigen::Vector3d> TriangulateDlt(const std::vector<PointView>& views) {
