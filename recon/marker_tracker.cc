@@ -15,6 +15,9 @@ namespace {
 constexpr double kForbidden = 1e30;
 // Two cluster labels are exchanged back when their distances misfit by more than this (RSS).
 constexpr double kSwapMisfitM = 0.01;
+// A marker whose steady distances misfit by this many spreads (root of the summed squares) may
+// have swapped labels with another across segments.
+constexpr double kSwapSigmas = 6.0;
 // A lost marker's re-acquisition gate grows this fast with the gap, up to the maximum.
 constexpr double kReacquireGrowthMps = 0.5;
 constexpr double kReacquireGateMaxM = 0.15;
@@ -87,6 +90,67 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen:
           std::swap(mk[i], mk[j]);
           ++swaps;
         }
+      }
+    }
+  }
+  return swaps;
+}
+
+int UndoSteadySwaps(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
+                    double max_steady_spread_m, double noise_floor_m, std::vector<TrackedMarker>* markers) {
+  std::vector<TrackedMarker>& mk = *markers;
+  const int n = static_cast<int>(mk.size());
+  if (distance_mean.rows() != n || distance_spread.rows() != n) return 0;
+  // Each marker's steady partners measured now: marker a's are steady[first[a] .. first[a + 1]).
+  std::vector<int> steady, first(n + 1, 0);
+  steady.reserve(4 * n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      if (a != b && mk[b].state == MarkerState::kMeasured && distance_mean(a, b) >= 0 &&
+          distance_spread(a, b) <= max_steady_spread_m) {
+        steady.push_back(b);
+      }
+    }
+    first[a + 1] = static_cast<int>(steady.size());
+  }
+  // Marker i placed at x: its squared misfit, in spreads, to its steady partners (not `skip`),
+  // how many there are, and how many misfit by kSwapSigmas or more. Each partner's term is
+  // capped there, so that a partner that is itself swapped (or badly measured) counts once.
+  const double cap = kSwapSigmas * kSwapSigmas;
+  auto misfit = [&](int i, const Eigen::Vector3d& x, int skip, int* partners, int* far) {
+    double e = 0;
+    *partners = *far = 0;
+    for (int p = first[i]; p < first[i + 1]; ++p) {
+      const int k = steady[p];
+      if (k == skip) continue;
+      const double sigma = std::max(distance_spread(i, k), noise_floor_m);
+      const double z2 = std::pow(((x - mk[k].position).norm() - distance_mean(i, k)) / sigma, 2);
+      e += std::min(z2, cap);
+      ++*partners;
+      *far += z2 >= cap;
+    }
+    return e;
+  };
+  // A swapped marker is far from its partners' distances where it is: only those are paired
+  // (with the markers whose partner it is).
+  std::vector<int> suspects;
+  for (int i = 0; i < n; ++i) {
+    int partners = 0, far = 0;
+    if (mk[i].state != MarkerState::kMeasured) continue;
+    misfit(i, mk[i].position, -1, &partners, &far);
+    if (far > 0) suspects.push_back(i);
+  }
+  int swaps = 0;
+  for (size_t a = 0; a < suspects.size(); ++a) {
+    for (size_t b = a + 1; b < suspects.size(); ++b) {
+      const int i = suspects[a], j = suspects[b];
+      if (mk[i].state != MarkerState::kMeasured || mk[j].state != MarkerState::kMeasured) continue;
+      int pi = 0, pj = 0, unused = 0;
+      const double now = misfit(i, mk[i].position, j, &pi, &unused) + misfit(j, mk[j].position, i, &pj, &unused);
+      const double exchanged = misfit(i, mk[j].position, j, &unused, &unused) + misfit(j, mk[i].position, i, &unused, &unused);
+      if (pi > 0 && pj > 0 && now >= cap && exchanged < 0.25 * now) {
+        std::swap(mk[i], mk[j]);
+        ++swaps;
       }
     }
   }
@@ -187,6 +251,10 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
   } else {
     Follow(&prepared, &out);
     UndoClusterSwaps(clusters_, cluster_distance_, &out.markers);
+    if (pair_mean_.size() > 0) {
+      steady_swaps_ += UndoSteadySwaps(pair_mean_, pair_spread_, options_.any_pose.max_steady_spread_m,
+                                       options_.any_pose.noise_floor_m, &out.markers);
+    }
   }
   if (labeled_) Complete(&out);
   out.labeled = labeled_;
@@ -855,12 +923,42 @@ void MarkerTracker::Remember(const TrackedFrame& out) {
     if (measured * 5 >= num_markers() * 4) {
       learner_.Add(h.position, h.measured);
       last_learned_ = frames_;
+      LearnPairDistances(h);
     }
   }
   last_ = out.markers;
   history_.push_back(std::move(h));
   while (history_.size() > HistoryFrames()) history_.pop_front();
   ++frames_;
+}
+
+void MarkerTracker::LearnPairDistances(const History& h) {
+  const int n = num_markers();
+  if (pair_count_.rows() != n) {
+    pair_sum_ = pair_sum2_ = pair_count_ = Eigen::MatrixXd::Zero(n, n);
+  }
+  for (int a = 0; a < n; ++a) {
+    if (!h.measured[a]) continue;
+    for (int b = a + 1; b < n; ++b) {
+      if (!h.measured[b]) continue;
+      const double d = (h.position[a] - h.position[b]).norm();
+      pair_sum_(a, b) += d;
+      pair_sum2_(a, b) += d * d;
+      pair_count_(a, b) += 1;
+    }
+  }
+  if (learner_.frames() < options_.min_learned_frames) return;
+  pair_mean_ = Eigen::MatrixXd::Constant(n, n, -1.0);
+  pair_spread_ = Eigen::MatrixXd::Zero(n, n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const double c = pair_count_(a, b);
+      if (c * 2 < learner_.frames()) continue;  // seen together too rarely to tell
+      const double mean = pair_sum_(a, b) / c;
+      pair_mean_(a, b) = pair_mean_(b, a) = mean;
+      pair_spread_(a, b) = pair_spread_(b, a) = std::sqrt(std::max(0.0, pair_sum2_(a, b) / c - mean * mean));
+    }
+  }
 }
 
 const SubjectShape* MarkerTracker::Shape() {

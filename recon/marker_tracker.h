@@ -17,7 +17,9 @@
 //     distances to all of them, as they were, pin it (least squares). With no such markers it
 //     is missing.
 //  5. Inside each rigid cluster (a segment's three or more markers) two labels that fit the
-//     cluster's distances clearly better exchanged are exchanged back (UndoClusterSwaps).
+//     cluster's distances clearly better exchanged are exchanged back (UndoClusterSwaps); across
+//     segments, once the subject's geometry is learned, two that fit their steady distances
+//     clearly better exchanged (UndoSteadySwaps).
 //  6. A blackout of every marker for `relabel_after_s` drops the labels. They are taken again
 //     in any pose from the subject's geometry learned while it was tracked (recon/
 //     any_pose_labeler.h), or, before enough was learned, from the start pose. Markers that
@@ -103,6 +105,15 @@ struct TrackerOptions {
 int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
                      std::vector<TrackedMarker>* markers);
 
+// Label swaps across segments (a wrist marker taking the finger's point as the hand turns, a
+// wrist and a hip marker as the arm swings by), which no cluster sees: where two measured
+// markers fit their learned steady distances (`distance_mean`, n x n, negative where unknown,
+// with `distance_spread` at most `max_steady_spread_m`,
+// misfits in spreads of at least `noise_floor_m`, each partner's capped at 6) clearly better
+// exchanged, they are exchanged back. Returns how many pairs.
+int UndoSteadySwaps(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
+                    double max_steady_spread_m, double noise_floor_m, std::vector<TrackedMarker>* markers);
+
 class MarkerTracker {
  public:
   // Copies `rig` (a re-aimed camera's new pose replaces its own). `tpose_template`: the marker
@@ -119,6 +130,8 @@ class MarkerTracker {
   const Rig& rig() const { return rig_; }
   // Each camera's standing (in calibration, out of it, re-aimed); empty with the watch off.
   const std::vector<CameraWatchState>& camera_states() const;
+  // Label swaps across segments undone so far (UndoSteadySwaps).
+  int64_t steady_swaps_undone() const { return steady_swaps_; }
 
  private:
   struct History {  // one frame of every marker, for the fill
@@ -128,6 +141,7 @@ class MarkerTracker {
   void Label(PreparedFrame* frame, TrackedFrame* out);
   void Follow(PreparedFrame* frame, TrackedFrame* out);
   void LearnClusterDistances(const std::vector<TrackedMarker>& markers);
+  void LearnPairDistances(const History& frame);
   // Picks the markers that carry a hidden one, when its gap begins.
   void PrepareGap(int marker);
   // Where a hidden marker is, from `markers` (this frame's, as far as known), or nullopt.
@@ -204,6 +218,11 @@ class MarkerTracker {
   int shape_frames_ = 0;
   int64_t last_learned_ = -1000000;     // frame index learned from last
   int64_t last_completion_ = -1000000;  // frame index Complete last ran
+  int64_t steady_swaps_ = 0;            // swaps across segments undone
+  // Every marker pair's distance over the frames learned from (sums for mean and spread), for
+  // UndoSteadySwaps: kept as they come, as the learner's shape costs milliseconds to compute.
+  Eigen::MatrixXd pair_sum_, pair_sum2_, pair_count_;
+  Eigen::MatrixXd pair_mean_, pair_spread_;  // from them, refreshed as frames are learned
 };
 
 }  // namespace mocap::recon

@@ -348,6 +348,35 @@ TEST(MarkerTracker, SwapsInsideARigidClusterAreUndone) {
   EXPECT_EQ(markers[1].position, right[1].position);
 }
 
+// Swaps across segments (no cluster holds both) are undone by the learned steady distances.
+TEST(MarkerTracker, SwapsAcrossSegmentsAreUndone) {
+  const Scene& s = TheScene();
+  // The subject's distances as learned from the start pose, steady to 0.3 mm; the hand's to
+  // the rest of the arm vary by 2 cm (the wrist turns), and say nothing.
+  Eigen::MatrixXd mean(27, 27), spread = Eigen::MatrixXd::Constant(27, 27, 0.0003);
+  for (int a = 0; a < 27; ++a) {
+    for (int b = 0; b < 27; ++b) mean(a, b) = (s.tmpl[a] - s.tmpl[b]).norm();
+  }
+  for (int k : {11, 12, 13}) spread(14, k) = spread(k, 14) = 0.02;
+  const AnyPoseOptions o;
+  std::vector<TrackedMarker> markers(27);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int m = 0; m < 27; ++m) {
+    markers[m].position = turn * s.tmpl[m] + Eigen::Vector3d(0.5, 0.2, 0);
+    markers[m].state = MarkerState::kMeasured;
+  }
+  const std::vector<TrackedMarker> right = markers;
+  EXPECT_EQ(UndoSteadySwaps(mean, spread, o.max_steady_spread_m, o.noise_floor_m, &markers), 0);
+  std::swap(markers[12], markers[14]);  // LWRA <-> LFIN: forearm and hand
+  std::swap(markers[19], markers[20]);  // LKNE <-> LANK: thigh and shank
+  EXPECT_EQ(UndoSteadySwaps(mean, spread, o.max_steady_spread_m, o.noise_floor_m, &markers), 2);
+  for (int m = 0; m < 27; ++m) EXPECT_EQ(markers[m].position, right[m].position) << m;
+  // A filled marker is never exchanged.
+  std::swap(markers[12], markers[14]);
+  markers[14].state = MarkerState::kFilled;
+  EXPECT_EQ(UndoSteadySwaps(mean, spread, o.max_steady_spread_m, o.noise_floor_m, &markers), 0);
+}
+
 TEST(MarkerTracker, BadInputIsAnInputError) {
   const Scene& s = TheScene();
   EXPECT_THROW(MarkerTracker(s.rig, s.set, {Eigen::Vector3d::Zero()}, {}), InputError);
