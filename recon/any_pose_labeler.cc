@@ -85,37 +85,48 @@ void SubjectShapeLearner::Add(const std::vector<Eigen::Vector3d>& positions, con
   }
 }
 
+PairDistances::PairDistances(int markers)
+    : sum_(Eigen::MatrixXd::Zero(markers, markers)), sum2_(sum_), count_(sum_) {}
+
+void PairDistances::Add(const std::vector<Eigen::Vector3d>& positions, const std::vector<uint8_t>& measured) {
+  const int n = static_cast<int>(sum_.rows());
+  for (int i = 0; i < n; ++i) {
+    if (!measured[i]) continue;
+    for (int j = i + 1; j < n; ++j) {
+      if (!measured[j]) continue;
+      const double d = (positions[i] - positions[j]).norm();
+      sum_(i, j) += d;
+      sum2_(i, j) += d * d;
+      count_(i, j) += 1;
+    }
+  }
+}
+
+void PairDistances::MeanAndSpread(double min_count, Eigen::MatrixXd* mean, Eigen::MatrixXd* spread) const {
+  const int n = static_cast<int>(sum_.rows());
+  *mean = Eigen::MatrixXd::Constant(n, n, -1);
+  *spread = Eigen::MatrixXd::Constant(n, n, -1);
+  for (int i = 0; i < n; ++i) {
+    (*mean)(i, i) = (*spread)(i, i) = 0;
+    for (int j = i + 1; j < n; ++j) {
+      const double c = count_(i, j);
+      if (c < min_count || c <= 0) continue;
+      const double m = sum_(i, j) / c;
+      (*mean)(i, j) = (*mean)(j, i) = m;
+      (*spread)(i, j) = (*spread)(j, i) = std::sqrt(std::max(0.0, sum2_(i, j) / c - m * m));
+    }
+  }
+}
+
 SubjectShape SubjectShapeLearner::Result() const {
   SubjectShape s;
   const int n = num_markers_, nf = static_cast<int>(frames_.size());
   s.num_markers = n;
   s.frames = nf;
   // Pair distances.
-  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n), sum2 = sum, count = sum;
-  for (const Frame& f : frames_) {
-    for (int i = 0; i < n; ++i) {
-      if (!f.measured[i]) continue;
-      for (int j = i + 1; j < n; ++j) {
-        if (!f.measured[j]) continue;
-        const double d = (f.position[i] - f.position[j]).norm();
-        sum(i, j) += d;
-        sum2(i, j) += d * d;
-        count(i, j) += 1;
-      }
-    }
-  }
-  s.distance_mean = Eigen::MatrixXd::Constant(n, n, -1);
-  s.distance_spread = Eigen::MatrixXd::Constant(n, n, -1);
-  for (int i = 0; i < n; ++i) {
-    s.distance_mean(i, i) = s.distance_spread(i, i) = 0;
-    for (int j = i + 1; j < n; ++j) {
-      if (count(i, j) < 2) continue;
-      const double mean = sum(i, j) / count(i, j);
-      const double spread = std::sqrt(std::max(0.0, sum2(i, j) / count(i, j) - mean * mean));
-      s.distance_mean(i, j) = s.distance_mean(j, i) = mean;
-      s.distance_spread(i, j) = s.distance_spread(j, i) = spread;
-    }
-  }
+  PairDistances pairs(n);
+  for (const Frame& f : frames_) pairs.Add(f.position, f.measured);
+  pairs.MeanAndSpread(2, &s.distance_mean, &s.distance_spread);
   // Cluster shapes: every complete frame aligned onto the first, averaged, centred.
   auto complete = [](const Frame& f, const std::vector<int>& cl) {
     for (int k : cl) {

@@ -89,6 +89,20 @@ struct SubjectShape {
   Eigen::MatrixXd centroid_distance;        // (clusters x clusters) mean metres; < 0 unknown
 };
 
+// Every marker pair's distance over frames, kept as sums; their mean and spread on demand.
+class PairDistances {
+ public:
+  explicit PairDistances(int markers = 0);
+  // One frame: `positions` in marker-set order, `measured` (same size) 0 where not measured.
+  void Add(const std::vector<Eigen::Vector3d>& positions, const std::vector<uint8_t>& measured);
+  // Mean and spread (standard deviation), metres, (markers x markers), symmetric: 0 on the
+  // diagonal, -1 for pairs seen together fewer than `min_count` times.
+  void MeanAndSpread(double min_count, Eigen::MatrixXd* mean, Eigen::MatrixXd* spread) const;
+
+ private:
+  Eigen::MatrixXd sum_, sum2_, count_;  // upper triangle
+};
+
 // Collects labeled frames and learns the subject's geometry from them. Memory is bounded:
 // beyond `max_frames` every other stored frame is dropped and only every second one kept.
 class SubjectShapeLearner {

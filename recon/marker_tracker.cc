@@ -191,7 +191,8 @@ std::string TrackerOptions::Validate() const {
 
 MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
                              const TrackerOptions& options)
-    : rig_(rig), markers_(markers), template_(std::move(tpose_template)), options_(options), learner_(markers) {
+    : rig_(rig), markers_(markers), template_(std::move(tpose_template)), options_(options), learner_(markers),
+      pair_distances_(markers.size()) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("tracker: " + problem);
   if (static_cast<int>(template_.size()) != markers_.size()) {
@@ -933,32 +934,10 @@ void MarkerTracker::Remember(const TrackedFrame& out) {
 }
 
 void MarkerTracker::LearnPairDistances(const History& h) {
-  const int n = num_markers();
-  if (pair_count_.rows() != n) {
-    pair_sum_ = pair_sum2_ = pair_count_ = Eigen::MatrixXd::Zero(n, n);
-  }
-  for (int a = 0; a < n; ++a) {
-    if (!h.measured[a]) continue;
-    for (int b = a + 1; b < n; ++b) {
-      if (!h.measured[b]) continue;
-      const double d = (h.position[a] - h.position[b]).norm();
-      pair_sum_(a, b) += d;
-      pair_sum2_(a, b) += d * d;
-      pair_count_(a, b) += 1;
-    }
-  }
+  pair_distances_.Add(h.position, h.measured);
   if (learner_.frames() < options_.min_learned_frames) return;
-  pair_mean_ = Eigen::MatrixXd::Constant(n, n, -1.0);
-  pair_spread_ = Eigen::MatrixXd::Zero(n, n);
-  for (int a = 0; a < n; ++a) {
-    for (int b = a + 1; b < n; ++b) {
-      const double c = pair_count_(a, b);
-      if (c * 2 < learner_.frames()) continue;  // seen together too rarely to tell
-      const double mean = pair_sum_(a, b) / c;
-      pair_mean_(a, b) = pair_mean_(b, a) = mean;
-      pair_spread_(a, b) = pair_spread_(b, a) = std::sqrt(std::max(0.0, pair_sum2_(a, b) / c - mean * mean));
-    }
-  }
+  // Pairs seen together in fewer than half the frames learned say too little.
+  pair_distances_.MeanAndSpread(0.5 * learner_.frames(), &pair_mean_, &pair_spread_);
 }
 
 const SubjectShape* MarkerTracker::Shape() {

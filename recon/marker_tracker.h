@@ -219,9 +219,9 @@ class MarkerTracker {
   int64_t last_learned_ = -1000000;     // frame index learned from last
   int64_t last_completion_ = -1000000;  // frame index Complete last ran
   int64_t steady_swaps_ = 0;            // swaps across segments undone
-  // Every marker pair's distance over the frames learned from (sums for mean and spread), for
-  // UndoSteadySwaps: kept as they come, as the learner's shape costs milliseconds to compute.
-  Eigen::MatrixXd pair_sum_, pair_sum2_, pair_count_;
+  // Every marker pair's distance over the frames learned from, for UndoSteadySwaps: kept as
+  // they come, as the learner's shape costs milliseconds to compute.
+  PairDistances pair_distances_;
   Eigen::MatrixXd pair_mean_, pair_spread_;  // from them, refreshed as frames are learned
 };
 
