@@ -135,16 +135,16 @@ int UndoSteadySwaps(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd&
   // (with the markers whose partner it is).
   std::vector<int> suspects;
   for (int i = 0; i < n; ++i) {
-    int partners = 0, far = 0;
     if (mk[i].state != MarkerState::kMeasured) continue;
+    int partners = 0, far = 0;
     misfit(i, mk[i].position, -1, &partners, &far);
     if (far > 0) suspects.push_back(i);
   }
   int swaps = 0;
   for (size_t a = 0; a < suspects.size(); ++a) {
     for (size_t b = a + 1; b < suspects.size(); ++b) {
+      // (Suspects are measured, and an exchange keeps both so.)
       const int i = suspects[a], j = suspects[b];
-      if (mk[i].state != MarkerState::kMeasured || mk[j].state != MarkerState::kMeasured) continue;
       int pi = 0, pj = 0, unused = 0;
       const double now = misfit(i, mk[i].position, j, &pi, &unused) + misfit(j, mk[j].position, i, &pj, &unused);
       const double exchanged = misfit(i, mk[j].position, j, &unused, &unused) + misfit(j, mk[i].position, i, &unused, &unused);
