@@ -93,7 +93,9 @@ TEST(Stressors, ACameraOffTheRigsInstantSeesTheMarkersThen) {
     EXPECT_LT((shifted.cameras[c][0].pixel - moving).norm(), 1e-9) << c;
     EXPECT_EQ(shifted.cameras[c][1].pixel, frame.cameras[c][1].pixel) << c;  // not moving
     EXPECT_EQ(shifted.cameras[c][2].pixel, frame.cameras[c][2].pixel) << c;  // the ghost
-    if (dt != 0) EXPECT_GT((shifted.cameras[c][0].pixel - frame.cameras[c][0].pixel).norm(), 0.01) << c;
+    if (dt != 0) {
+      EXPECT_GT((shifted.cameras[c][0].pixel - frame.cameras[c][0].pixel).norm(), 0.01) << c;
+    }
   }
   // Jitter: each camera its own draw, about the given sigma.
   s.camera_time_offsets_us.clear();
