@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <utility>
 
 #include "core/error.h"
 #include "recon/assignment.h"
@@ -96,23 +97,33 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen:
   return swaps;
 }
 
-int UndoSteadySwaps(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
-                    double max_steady_spread_m, double noise_floor_m, std::vector<TrackedMarker>* markers) {
-  std::vector<TrackedMarker>& mk = *markers;
-  const int n = static_cast<int>(mk.size());
-  if (distance_mean.rows() != n || distance_spread.rows() != n) return 0;
-  // Each marker's steady partners measured now: marker a's are steady[first[a] .. first[a + 1]).
-  std::vector<int> steady, first(n + 1, 0);
-  steady.reserve(4 * n);
+SteadyPartners FindSteadyPartners(Eigen::MatrixXd distance_mean, Eigen::MatrixXd distance_spread,
+                                  double max_steady_spread_m) {
+  SteadyPartners s;
+  const int n = static_cast<int>(distance_mean.rows());
+  if (distance_spread.rows() != n || distance_mean.cols() != n || distance_spread.cols() != n) {
+    throw InputError("FindSteadyPartners: distance means " + std::to_string(n) + " x " +
+                     std::to_string(distance_mean.cols()) + ", spreads " + std::to_string(distance_spread.rows()) +
+                     " x " + std::to_string(distance_spread.cols()));
+  }
+  s.first.assign(n + 1, 0);
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) {
-      if (a != b && mk[b].state == MarkerState::kMeasured && distance_mean(a, b) >= 0 &&
-          distance_spread(a, b) <= max_steady_spread_m) {
-        steady.push_back(b);
-      }
+      if (a != b && distance_mean(a, b) >= 0 && distance_spread(a, b) <= max_steady_spread_m) s.partner.push_back(b);
     }
-    first[a + 1] = static_cast<int>(steady.size());
+    s.first[a + 1] = static_cast<int>(s.partner.size());
   }
+  s.mean = std::move(distance_mean);
+  s.spread = std::move(distance_spread);
+  return s;
+}
+
+int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vector<TrackedMarker>* markers) {
+  std::vector<TrackedMarker>& mk = *markers;
+  const int n = static_cast<int>(mk.size());
+  if (steady.num_markers() != n) return 0;
+  const Eigen::MatrixXd& distance_mean = steady.mean;
+  const Eigen::MatrixXd& distance_spread = steady.spread;
   // Marker i placed at x: its squared misfit, in spreads, to its steady partners (not `skip`),
   // how many there are, and how many misfit by kSwapSigmas or more. Each partner's term is
   // capped there, so that a partner that is itself swapped (or badly measured) counts once.
@@ -120,9 +131,9 @@ int UndoSteadySwaps(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd&
   auto misfit = [&](int i, const Eigen::Vector3d& x, int skip, int* partners, int* far) {
     double e = 0;
     *partners = *far = 0;
-    for (int p = first[i]; p < first[i + 1]; ++p) {
-      const int k = steady[p];
-      if (k == skip) continue;
+    for (int p = steady.first[i]; p < steady.first[i + 1]; ++p) {
+      const int k = steady.partner[p];
+      if (k == skip || mk[k].state != MarkerState::kMeasured) continue;
       const double sigma = std::max(distance_spread(i, k), noise_floor_m);
       const double z2 = std::pow(((x - mk[k].position).norm() - distance_mean(i, k)) / sigma, 2);
       e += std::min(z2, cap);
@@ -252,10 +263,7 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
   } else {
     Follow(&prepared, &out);
     UndoClusterSwaps(clusters_, cluster_distance_, &out.markers);
-    if (pair_mean_.size() > 0) {
-      steady_swaps_ += UndoSteadySwaps(pair_mean_, pair_spread_, options_.any_pose.max_steady_spread_m,
-                                       options_.any_pose.noise_floor_m, &out.markers);
-    }
+    steady_swaps_ += UndoSteadySwaps(steady_partners_, options_.any_pose.noise_floor_m, &out.markers);
   }
   if (labeled_) Complete(&out);
   out.labeled = labeled_;
@@ -937,7 +945,9 @@ void MarkerTracker::LearnPairDistances(const History& h) {
   pair_distances_.Add(h.position, h.measured);
   if (learner_.frames() < options_.min_learned_frames) return;
   // Pairs seen together in fewer than half the frames learned say too little.
-  pair_distances_.MeanAndSpread(0.5 * learner_.frames(), &pair_mean_, &pair_spread_);
+  Eigen::MatrixXd mean, spread;
+  pair_distances_.MeanAndSpread(0.5 * learner_.frames(), &mean, &spread);
+  steady_partners_ = FindSteadyPartners(std::move(mean), std::move(spread), options_.any_pose.max_steady_spread_m);
 }
 
 const SubjectShape* MarkerTracker::Shape() {

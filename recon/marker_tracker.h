@@ -105,14 +105,23 @@ struct TrackerOptions {
 int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
                      std::vector<TrackedMarker>* markers);
 
+// Every marker's steady partners: the pairs whose learned distance (`distance_mean`, n x n,
+// negative where unknown) varied by at most `max_steady_spread_m` (`distance_spread`). Built
+// when the distances are learned anew, not every frame (n^2 pairs: 73k for 270 markers).
+struct SteadyPartners {
+  Eigen::MatrixXd mean, spread;
+  std::vector<int> partner, first;  // marker a's partners: partner[first[a] .. first[a + 1])
+  int num_markers() const { return first.empty() ? 0 : static_cast<int>(first.size()) - 1; }
+};
+SteadyPartners FindSteadyPartners(Eigen::MatrixXd distance_mean, Eigen::MatrixXd distance_spread,
+                                  double max_steady_spread_m);
+
 // Label swaps across segments (a wrist marker taking the finger's point as the hand turns, a
 // wrist and a hip marker as the arm swings by), which no cluster sees: where two measured
-// markers fit their learned steady distances (`distance_mean`, n x n, negative where unknown,
-// with `distance_spread` at most `max_steady_spread_m`,
-// misfits in spreads of at least `noise_floor_m`, each partner's capped at 6) clearly better
-// exchanged, they are exchanged back. Returns how many pairs.
-int UndoSteadySwaps(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
-                    double max_steady_spread_m, double noise_floor_m, std::vector<TrackedMarker>* markers);
+// markers fit their distances to their measured steady partners (misfits in spreads of at least
+// `noise_floor_m`, each partner's capped at 6) clearly better exchanged, they are exchanged
+// back. Returns how many pairs.
+int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vector<TrackedMarker>* markers);
 
 class MarkerTracker {
  public:
@@ -222,7 +231,7 @@ class MarkerTracker {
   // Every marker pair's distance over the frames learned from, for UndoSteadySwaps: kept as
   // they come, as the learner's shape costs milliseconds to compute.
   PairDistances pair_distances_;
-  Eigen::MatrixXd pair_mean_, pair_spread_;  // from them, refreshed as frames are learned
+  SteadyPartners steady_partners_;  // from them, refreshed as frames are learned
 };
 
 }  // namespace mocap::recon

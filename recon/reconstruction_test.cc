@@ -366,15 +366,16 @@ TEST(MarkerTracker, SwapsAcrossSegmentsAreUndone) {
     markers[m].state = MarkerState::kMeasured;
   }
   const std::vector<TrackedMarker> right = markers;
-  EXPECT_EQ(UndoSteadySwaps(mean, spread, o.max_steady_spread_m, o.noise_floor_m, &markers), 0);
+  const SteadyPartners steady = FindSteadyPartners(mean, spread, o.max_steady_spread_m);
+  EXPECT_EQ(UndoSteadySwaps(steady, o.noise_floor_m, &markers), 0);
   std::swap(markers[12], markers[14]);  // LWRA <-> LFIN: forearm and hand
   std::swap(markers[19], markers[20]);  // LKNE <-> LANK: thigh and shank
-  EXPECT_EQ(UndoSteadySwaps(mean, spread, o.max_steady_spread_m, o.noise_floor_m, &markers), 2);
+  EXPECT_EQ(UndoSteadySwaps(steady, o.noise_floor_m, &markers), 2);
   for (int m = 0; m < 27; ++m) EXPECT_EQ(markers[m].position, right[m].position) << m;
   // A filled marker is never exchanged.
   std::swap(markers[12], markers[14]);
   markers[14].state = MarkerState::kFilled;
-  EXPECT_EQ(UndoSteadySwaps(mean, spread, o.max_steady_spread_m, o.noise_floor_m, &markers), 0);
+  EXPECT_EQ(UndoSteadySwaps(steady, o.noise_floor_m, &markers), 0);
 }
 
 TEST(MarkerTracker, BadInputIsAnInputError) {
