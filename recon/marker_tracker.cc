@@ -814,7 +814,8 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
     // A whole image's ray is good to half a millimetre at the volume's far side; a partly
     // hidden one's centre is off by up to a pixel (5 mm there), and pulls that much less.
     const double sigma = frame.roundness(rv.camera, rv.point) >= options_.min_roundness ? 0.0005 : kPartialRaySigmaM;
-    lines.push_back({rc.CenterInWorld(), (rc.cam_from_world.rotation.conjugate() * d_cam).normalized(), 1.0 / (sigma * sigma)});
+    const Eigen::Matrix3d world_from_cam = frame.cam_from_world(rv.camera).leftCols<3>().transpose();
+    lines.push_back({rc.CenterInWorld(), (world_from_cam * d_cam).normalized(), 1.0 / (sigma * sigma)});
   }
   // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
   // from it is another marker's image or a ghost, and following it would run away).
