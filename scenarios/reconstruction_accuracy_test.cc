@@ -108,8 +108,9 @@ void ExpectMediumFills(const std::string& name, int64_t at_least) {
 // Its walk hides ankles, knees, wrists and hands from every camera.
 TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) { ExpectMediumFills("occlusion.yaml", 100); }
 
-// Target not met yet (see the reconstruction issue's note): 1.03 mm, the knee and a forearm
-// marker (one or two steady neighbours leave a circle) off by 1-3 mm.
+// Target not met yet (see the reconstruction issue's note): 1.20 mm over 34 frames, most of it
+// one 13-frame gap of a wrist marker (1.2-2.0 mm), held to its one whole ray but pinned along
+// it by the elbow marker, itself measured 2-3 mm off from two views, one partly hidden.
 TEST(Reconstruction, DISABLED_SelfOcclusionFillsUpTo50msWithin1mm) { ExpectShortFills("occlusion.yaml", 50); }
 
 // Walking hides markers from every camera (an ankle behind the other leg, a wrist behind the
@@ -201,9 +202,9 @@ void ExpectLabelsBackAfterBlackout(size_t index) {
 TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLabelsBackAfterBlackout(1); }
 
 // Target not met yet (see the reconstruction issue's note): after 1.2 s (labels dropped), 90%
-// are back after 0.15 s, but then only 88% of the visible markers are labeled, 3 wrongly: the
-// right arm and knee, seen by two cameras only or whose fills start from before the blackout,
-// stay unlabeled for a second; overall accuracy 0.9968.
+// are back after 0.05 s, but then only 88% of the visible markers are labeled, 3 wrongly: the
+// right knee, wrist and finger markers, seen by two cameras only, wait for a fill near enough
+// (the knee's is from before the blackout, 116 mm off); overall accuracy 0.99906.
 TEST(Reconstruction, DISABLED_LabelsComeBackAfterABlackoutOfASecondOrMore) {
   ExpectLabelsBackAfterBlackout(0);
   EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
