@@ -5,7 +5,6 @@
 #include <cmath>
 #include <map>
 #include <numeric>
-#include <utility>
 
 #include "core/error.h"
 #include "recon/assignment.h"
@@ -97,7 +96,7 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen:
   return swaps;
 }
 
-SteadyPartners FindSteadyPartners(Eigen::MatrixXd distance_mean, Eigen::MatrixXd distance_spread,
+SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
                                   double max_steady_spread_m) {
   SteadyPartners s;
   const int n = static_cast<int>(distance_mean.rows());
@@ -109,12 +108,12 @@ SteadyPartners FindSteadyPartners(Eigen::MatrixXd distance_mean, Eigen::MatrixXd
   s.first.assign(n + 1, 0);
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) {
-      if (a != b && distance_mean(a, b) >= 0 && distance_spread(a, b) <= max_steady_spread_m) s.partner.push_back(b);
+      if (a != b && distance_mean(a, b) >= 0 && distance_spread(a, b) <= max_steady_spread_m) {
+        s.partner.push_back({b, distance_mean(a, b), distance_spread(a, b)});
+      }
     }
     s.first[a + 1] = static_cast<int>(s.partner.size());
   }
-  s.mean = std::move(distance_mean);
-  s.spread = std::move(distance_spread);
   return s;
 }
 
@@ -122,8 +121,6 @@ int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vec
   std::vector<TrackedMarker>& mk = *markers;
   const int n = static_cast<int>(mk.size());
   if (steady.num_markers() != n) return 0;
-  const Eigen::MatrixXd& distance_mean = steady.mean;
-  const Eigen::MatrixXd& distance_spread = steady.spread;
   // Marker i placed at x: its squared misfit, in spreads, to its steady partners (not `skip`),
   // how many there are, and how many misfit by kSwapSigmas or more. Each partner's term is
   // capped there, so that a partner that is itself swapped (or badly measured) counts once.
@@ -132,10 +129,11 @@ int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vec
     double e = 0;
     *partners = *far = 0;
     for (int p = steady.first[i]; p < steady.first[i + 1]; ++p) {
-      const int k = steady.partner[p];
+      const SteadyPartners::Partner& partner = steady.partner[p];
+      const int k = partner.marker;
       if (k == skip || mk[k].state != MarkerState::kMeasured) continue;
-      const double sigma = std::max(distance_spread(i, k), noise_floor_m);
-      const double z2 = std::pow(((x - mk[k].position).norm() - distance_mean(i, k)) / sigma, 2);
+      const double sigma = std::max(partner.spread, noise_floor_m);
+      const double z2 = std::pow(((x - mk[k].position).norm() - partner.mean) / sigma, 2);
       e += std::min(z2, cap);
       ++*partners;
       *far += z2 >= cap;
@@ -948,7 +946,7 @@ void MarkerTracker::LearnPairDistances(const History& h) {
   // Pairs seen together in fewer than half the frames learned say too little.
   Eigen::MatrixXd mean, spread;
   pair_distances_.MeanAndSpread(0.5 * learner_.frames(), &mean, &spread);
-  steady_partners_ = FindSteadyPartners(std::move(mean), std::move(spread), options_.any_pose.max_steady_spread_m);
+  steady_partners_ = FindSteadyPartners(mean, spread, options_.any_pose.max_steady_spread_m);
 }
 
 const SubjectShape* MarkerTracker::Shape() {

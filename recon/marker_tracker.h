@@ -109,11 +109,15 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen:
 // negative where unknown) varied by at most `max_steady_spread_m` (`distance_spread`). Built
 // when the distances are learned anew, not every frame (n^2 pairs: 73k for 270 markers).
 struct SteadyPartners {
-  Eigen::MatrixXd mean, spread;
-  std::vector<int> partner, first;  // marker a's partners: partner[first[a] .. first[a + 1])
+  struct Partner {
+    int marker = 0;
+    double mean = 0, spread = 0;  // their distance, m
+  };
+  std::vector<Partner> partner;  // marker a's: partner[first[a] .. first[a + 1])
+  std::vector<int> first;
   int num_markers() const { return first.empty() ? 0 : static_cast<int>(first.size()) - 1; }
 };
-SteadyPartners FindSteadyPartners(Eigen::MatrixXd distance_mean, Eigen::MatrixXd distance_spread,
+SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
                                   double max_steady_spread_m);
 
 // Label swaps across segments (a wrist marker taking the finger's point as the hand turns, a
