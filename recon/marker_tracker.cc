@@ -55,6 +55,8 @@ constexpr double kLooseRampS = 0.2;
 constexpr double kRayGateM = 0.015;
 // How far off a partly hidden image's ray may pass (its centre off by up to a pixel).
 constexpr double kPartialRaySigmaM = 0.005;
+// How far off a marker measured from a partly hidden image is taken to be, as a fill's donor.
+constexpr double kPartialDonorSigmaM = 0.001;
 // Pivot fits: every this many frames of the window; ridge pull towards the cluster, per frame.
 constexpr int kPivotStride = 3;
 constexpr double kPivotRidge = 1e-4;
@@ -869,8 +871,12 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
         // Steady donors pin it by distance (two or more of them, pivots counted); loose ones (a mean distance
         // off by their spread) only rein in the drift of a longer gap, more as it grows.
         const bool steady = g.steady[k] && steady_seen.size() + pivots_now.size() >= 2;
-        const double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
+        double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
         if (w <= 0) continue;
+        // A donor measured from a partly hidden image is off by about a millimetre itself: its
+        // distance pins the fill that much less (an elbow marker measured so dragged a wrist
+        // marker's fill 1-2 mm along its one ray).
+        if (!good_now_[g.donors[k]]) w = 1 / (1 / w + kPartialDonorSigmaM * kPartialDonorSigmaM);
         const Eigen::Vector3d d = y - markers[g.donors[k]].position;
         const double len = d.norm();
         if (len < 1e-9) continue;

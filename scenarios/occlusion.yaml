@@ -12,7 +12,7 @@ motion:
   - {type: reach_across, duration_s: 1.2, speed: 1.0}
   - {type: crouch, duration_s: 1.2, speed: 1.0}
   - {type: turn, duration_s: 1.2, speed: 1.0}
-  - {type: walk, duration_s: 2.0, speed: 1.2, seed: 5}
+  - {type: walk, duration_s: 6.0, speed: 1.2, seed: 5}
 sim: {mode: physics, substeps: 4}
 render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: 0.001}
 noise: {enabled: true, read_noise_dn: 1.0, shot_noise_dn2_per_dn: 0.02, black_level_dn: 6}

@@ -108,10 +108,9 @@ void ExpectMediumFills(const std::string& name, int64_t at_least) {
 // Its walk hides ankles, knees, wrists and hands from every camera.
 TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) { ExpectMediumFills("occlusion.yaml", 100); }
 
-// Target not met yet (see the reconstruction issue's note): 1.20 mm over 34 frames, most of it
-// one 13-frame gap of a wrist marker (1.2-2.0 mm), held to its one whole ray but pinned along
-// it by the elbow marker, itself measured 2-3 mm off from two views, one partly hidden.
-TEST(Reconstruction, DISABLED_SelfOcclusionFillsUpTo50msWithin1mm) { ExpectShortFills("occlusion.yaml", 50); }
+// The hard case: a wrist marker held to its one whole ray and pinned along it by the elbow
+// marker, itself measured from a partly hidden image (Fill takes such donors as 1 mm off).
+TEST(Reconstruction, SelfOcclusionFillsUpTo50msWithin1mm) { ExpectShortFills("occlusion.yaml", 50); }
 
 // Walking hides markers from every camera (an ankle behind the other leg, a wrist behind the
 // body): those gaps are filled.
