@@ -333,6 +333,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
     const auto any = LabelAnyPose(xyz, *shape, options_.any_pose);
     if (any) {
       labeled_ = true;
+      relabeled_at_ = frames_;
       blackout_frames_ = 0;
       std::vector<bool> taken(points.size(), false);
       for (int m = 0; m < num_markers(); ++m) {
@@ -570,6 +571,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   for (size_t i = 0; i < points.size(); ++i) {
     if (!taken[i]) out->unlabeled.push_back(points[i]);
   }
+  ReacquireFromTwoViews(frame, &measured, out);
   // Fill what is still lost.
   bool any = false;
   for (int m = 0; m < n; ++m) {
@@ -585,6 +587,82 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   }
   blackout_frames_ = any ? 0 : blackout_frames_ + 1;
   if (blackout_frames_ * dt >= options_.relabel_after_s) labeled_ = false;
+}
+
+void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out) {
+  const int n = num_markers();
+  if (!shape_ || steady_partners_.num_markers() != n) return;
+  std::vector<int> sought;
+  for (int m = 0; m < n; ++m) {
+    if (!(*measured)[m] && last_measured_[m] < relabeled_at_) sought.push_back(m);
+  }
+  if (sought.empty()) return;
+  CorrespondenceOptions pair_options = options_.correspondence;
+  pair_options.min_cameras = 2;
+  const std::vector<Point3D> points = FindPoints(frame, pair_options);
+  if (points.empty()) return;
+  // The clusters measured whole now, fitted: their pivots' centres.
+  const SubjectShape& shape = *shape_;
+  std::vector<std::optional<Eigen::Matrix4d>> cluster_pose(shape.clusters.size());
+  for (size_t c = 0; c < shape.clusters.size(); ++c) {
+    const SubjectShape::Cluster& cl = shape.clusters[c];
+    bool all = true;
+    for (int k : cl.markers) all = all && (*measured)[k];
+    if (!all) continue;
+    Eigen::Matrix3Xd from(3, cl.markers.size()), to(3, cl.markers.size());
+    for (size_t k = 0; k < cl.markers.size(); ++k) {
+      from.col(k) = cl.shape[k];
+      to.col(k) = out->markers[cl.markers[k]].position;
+    }
+    cluster_pose[c] = RigidFit(from, to);
+  }
+  auto pivot_centre = [&](const SubjectShape::Pivot& pv) -> std::optional<Eigen::Vector3d> {
+    if (!cluster_pose[pv.cluster]) return std::nullopt;
+    const Eigen::Matrix4d& t = *cluster_pose[pv.cluster];
+    return Eigen::Vector3d(t.topLeftCorner<3, 3>() * pv.centre + t.topRightCorner<3, 1>());
+  };
+  const double floor = options_.any_pose.noise_floor_m, sigmas = options_.any_pose.gate_sigmas;
+  auto holds = [&](double distance, double mean, double spread) {
+    return std::abs(distance - mean) <= sigmas * std::max(spread, floor);
+  };
+  // How many learned distances point x keeps as marker m (steady partners measured now, pivots
+  // of clusters measured whole); -1 where one is broken or x sits on a measured marker.
+  auto held = [&](int m, const Eigen::Vector3d& x) {
+    for (int k = 0; k < n; ++k) {
+      if ((*measured)[k] && (out->markers[k].position - x).norm() < options_.min_separation_m) return -1;
+    }
+    int count = 0;
+    for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
+      const SteadyPartners::Partner& pa = steady_partners_.partner[q];
+      if (!(*measured)[pa.marker]) continue;
+      if (!holds((out->markers[pa.marker].position - x).norm(), pa.mean, pa.spread)) return -1;
+      ++count;
+    }
+    for (const SubjectShape::Pivot& pv : shape.pivots) {
+      if (pv.marker != m) continue;
+      const std::optional<Eigen::Vector3d> centre = pivot_centre(pv);
+      if (!centre) continue;
+      if (!holds((*centre - x).norm(), pv.radius, pv.rms)) return -1;
+      ++count;
+    }
+    return count;
+  };
+  // A marker held by two distances or more at exactly one point, which no other marker takes.
+  std::vector<int> only(sought.size(), -1), fits(sought.size(), 0), takers(points.size(), 0);
+  for (size_t s = 0; s < sought.size(); ++s) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (held(sought[s], points[i].position) < 2) continue;
+      only[s] = static_cast<int>(i);
+      ++fits[s];
+      ++takers[i];
+    }
+  }
+  for (size_t s = 0; s < sought.size(); ++s) {
+    if (fits[s] != 1 || takers[only[s]] != 1) continue;
+    MeasureAs(points[only[s]], &out->markers[sought[s]]);
+    (*measured)[sought[s]] = true;
+    velocity_[sought[s]].setZero();
+  }
 }
 
 bool MarkerTracker::TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& v,

@@ -25,7 +25,9 @@
 //     any_pose_labeler.h), or, before enough was learned, from the start pose. Markers that
 //     labeling leaves out, and any marker missing (not filled) while points go unlabeled, are
 //     completed the same way: a labeling of the measured markers and the unlabeled points that
-//     agrees with every measured label gives the missing ones theirs.
+//     agrees with every measured label gives the missing ones theirs. A marker not seen since
+//     and seen now by two cameras only (no new point, no fill to be found near) takes a point
+//     of its two images that keeps its learned steady distances and pivots (two or more).
 //  7. Each frame's well-measured markers and every camera's points go to a CameraWatch
 //     (recon/camera_watch.h): a camera found out of calibration (bumped) has its points
 //     dropped before step 2 until it is re-aimed; then the tracker uses its new pose.
@@ -161,6 +163,10 @@ class MarkerTracker {
   // `rays`: the marker's images in cameras that see it alone (each a line it lies on).
   std::optional<Eigen::Vector3d> Fill(int marker, const PreparedFrame& frame, const std::vector<RayView>& rays,
                                       const std::vector<TrackedMarker>& markers) const;
+  // Markers not seen since the labels were taken again in any pose, seen now by two cameras
+  // only: a point of two unused images that keeps every learned steady distance to the measured
+  // markers and the pivots (two or more), and no other's, takes the label.
+  void ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out);
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
                                    const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
   // A measured marker's place: its views (reprojection error, by the image noise learned) and
@@ -231,6 +237,7 @@ class MarkerTracker {
   int shape_frames_ = 0;
   int64_t last_learned_ = -1000000;     // frame index learned from last
   int64_t last_completion_ = -1000000;  // frame index Complete last ran
+  int64_t relabeled_at_ = -1000000;     // frame index the labels were last taken in any pose
   int64_t steady_swaps_ = 0;            // swaps across segments undone
   // Every marker pair's distance over the frames learned from, for UndoSteadySwaps: kept as
   // they come, as the learner's shape costs milliseconds to compute.

@@ -317,6 +317,64 @@ TEST(MarkerTracker, TwoViewPointsAreHeldToTheirPrediction) {
   EXPECT_LT(tracked, 0.75 * triangulated);
 }
 
+// After a blackout long enough to drop the labels (and longer than any fill lasts), the labels
+// are taken again in any pose; a marker that two cameras see now, and no more, makes no new
+// point (three are needed) and has no fill to be found near. It is taken from a point of its two
+// images that keeps its learned distances to the measured markers.
+TEST(MarkerTracker, AMarkerTwoCamerasSeeIsTakenBackAfterABlackout) {
+  const Scene& s = TheScene();
+  // The figure with its arms lowered 80 degrees about the shoulder markers (not the start pose,
+  // which would be labeled from the template, the hidden marker's place with it).
+  std::vector<Eigen::Vector3d> figure = s.tmpl;
+  for (int m = 0; m < s.set.size(); ++m) {
+    const std::string& body = s.set.markers[m].body;
+    if (body.find("arm") == std::string::npos && body.find("hand") == std::string::npos) continue;
+    const bool left = body.back() == 'l';
+    const Eigen::Vector3d shoulder = s.tmpl[s.set.Find(left ? "LSHO" : "RSHO")];
+    const Eigen::Matrix3d down = Eigen::AngleAxisd(left ? -1.4 : 1.4, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    figure[m] = shoulder + down * (s.tmpl[m] - shoulder);
+  }
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+  tracker.StartFrom(figure);
+  const int lone = s.set.Find("LFHD");
+  constexpr int kDarkFrom = 300, kDarkTo = 300 + 655, kEnd = kDarkTo + 100;  // 2.5 s dark
+  int lone_measured = 0;
+  for (int f = 1; f < kEnd; ++f) {
+    // The figure glides along +X (and on, 0.5 m further, while dark); after the blackout the
+    // head marker is seen by cameras 0 and 1 alone.
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : figure) pos.push_back(t + Eigen::Vector3d(0.002 * std::min(f, kDarkFrom) + (f >= kDarkTo ? 0.5 : 0), 0, 0));
+    std::vector<Eigen::Vector3d> shown = pos;
+    if (f >= kDarkTo) shown.erase(shown.begin() + lone);
+    if (f >= kDarkFrom && f < kDarkTo) shown.clear();
+    ObservationFrame obs = Observe(s.rig, shown, 0, 3000 + f);
+    obs.frame_id = f;
+    if (f >= kDarkTo) {
+      for (int c : {0, 1}) {
+        const auto px = s.rig.cameras[c].Project(pos[lone]);
+        ASSERT_TRUE(px.has_value());
+        obs.cameras[c].push_back({*px, false, 1.0f});
+      }
+    }
+    const TrackedFrame out = tracker.Track(obs);
+    if (f < kDarkTo) continue;
+    ASSERT_TRUE(out.labeled) << f;
+    for (int m = 0; m < s.set.size(); ++m) {
+      const TrackedMarker& tm = out.markers[m];
+      if (tm.state == MarkerState::kMeasured) {
+        EXPECT_LT((tm.position - pos[m]).norm(), 0.001) << f << " " << m;
+      }
+    }
+    if (out.markers[lone].state == MarkerState::kMeasured) {
+      ++lone_measured;
+      EXPECT_EQ(out.markers[lone].cameras.size(), 2u) << f;
+    }
+  }
+  // Back within the first frames after the labels (measured 99 of 100).
+  std::printf("the two-camera marker measured in %d of %d frames after the blackout\n", lone_measured, kEnd - kDarkTo);
+  EXPECT_GE(lone_measured, 90);
+}
+
 TEST(MarkerTracker, SwapsInsideARigidClusterAreUndone) {
   const Scene& s = TheScene();
   // The pelvis cluster (LASI, RASI, LPSI, RPSI) and the head (LFHD, RFHD, BHD), as labeled.

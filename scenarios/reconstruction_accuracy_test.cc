@@ -201,9 +201,12 @@ void ExpectLabelsBackAfterBlackout(size_t index) {
 TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLabelsBackAfterBlackout(1); }
 
 // Target not met yet (see the reconstruction issue's note): after 1.2 s (labels dropped), 90%
-// are back after 0.05 s, but then only 88% of the visible markers are labeled, 3 wrongly: the
-// right knee, wrist and finger markers, seen by two cameras only, wait for a fill near enough
-// (the knee's is from before the blackout, 116 mm off); overall accuracy 0.99906.
+// are back after 0.03 s, but then only 93% of the visible markers are labeled, 3 wrongly
+// (overall accuracy 0.99913). Markers seen by two cameras only and not since the labels came
+// back are taken from their two images (the right knee at once); left out are the right finger
+// marker (no steady partner to hold it), the right wrist markers (lost again soon after, their
+// fills drift and their two views are refused) and the right front head marker (its second
+// image partly hidden, 8 mm off).
 TEST(Reconstruction, DISABLED_LabelsComeBackAfterABlackoutOfASecondOrMore) {
   ExpectLabelsBackAfterBlackout(0);
   EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
