@@ -320,13 +320,17 @@ SubjectShape SubjectShapeLearner::Result() const {
       }
     }
   }
-  // Twin pairs' directions in each cluster's frame (neither marker in the cluster).
+  // Steady pairs' directions in each cluster's frame (neither marker in the cluster): a pair
+  // turned end for end keeps its distance, not its direction (the two wrist markers, the
+  // heel and the toe). Not between two clusters' markers: the trunk barely bends while
+  // learning, so those look steady but are not.
+  std::vector<int> cluster_of(n, -1);
+  for (int c = 0; c < nc; ++c) {
+    for (int m : s.clusters[c].markers) cluster_of[m] = c;
+  }
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
-      if (!steady_pair(a, b)) continue;
-      bool twins = false;
-      for (int c = 0; c < n && !twins; ++c) twins = c != a && c != b && twins_from(c, a, b);
-      if (!twins) continue;
+      if (!steady_pair(a, b) || (cluster_of[a] >= 0 && cluster_of[b] >= 0 && cluster_of[a] != cluster_of[b])) continue;
       for (int c = 0; c < nc; ++c) {
         const std::vector<int>& members = s.clusters[c].markers;
         if (std::find(members.begin(), members.end(), a) != members.end() ||

@@ -18,9 +18,9 @@
 //    wrist markers from the elbow's), the sign of the volume that either spans with another
 //    marker steady to it and its pivot, kept where it held in every frame learned from;
 //  - the distance between every two clusters' centroids;
-//  - twin pairs' directions: where two steady markers are twins seen from a third (as far from
-//    it), the direction from one to the other in a cluster's frame, kept where it stayed within
-//    about 45 degrees of its mean in every frame learned from.
+//  - steady pairs' directions: the direction from one marker of a steady pair to the other in
+//    a cluster's frame, kept where it stayed within about 45 degrees of its mean in every frame
+//    learned from (a pair turned end for end keeps its distance, not its direction).
 //
 // How a frame is labeled (LabelAnyPose): the clusters are found as point triples with their
 // side lengths (a sorted distance table per point), fitted by a proper rotation (Kabsch) and
@@ -66,9 +66,10 @@ struct SubjectShape {
     double sign = 1;
     double typical = 0;  // mean |det| over the frames learned from, m^3
   };
-  // A twin pair's direction (from b to a) in a cluster's frame, where it held in every frame
+  // A steady pair's direction (from b to a) in a cluster's frame, where it held in every frame
   // learned from: a forearm's two wrist markers, front to back, seen from the chest while
-  // walking. It tells the twins apart where no pivoted marker is seen (the elbow hidden too).
+  // walking; the heel to the toe, seen from the pelvis. It tells twins apart where no pivoted
+  // marker is seen (the elbow hidden too), and a pair from itself turned end for end.
   struct PairDirection {
     int a = 0, b = 0;
     int cluster = 0;
@@ -173,7 +174,7 @@ std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& poi
 // this finds what is left by elimination once the rest is labeled: a foot whose knee marker is
 // hidden, the other side's wrist. A marker is labeled only where a steady distance holds it,
 // every steady distance it has to what is labeled holds, and every labeling that labels as many
-// markers gives it the same point; of labelings that label as many, those that turn fewer twin
+// markers gives it the same point; of labelings that label as many, those that turn fewer steady
 // pairs against their learned direction (`SubjectShape::pair_directions`, in clusters fitted to
 // the labeled markers) go first, and then, in a pose like those learned (the learned distances
 // across joints fit within 2 spreads on average), the one that fits them clearly best.

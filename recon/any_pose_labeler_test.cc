@@ -212,10 +212,11 @@ TEST(SubjectShapeLearner, FindsClustersPivotsAndSteadyPairs) {
   EXPECT_GT(shape.distance_spread(set.Find("LWRA"), set.Find("RWRA")), 0.05);
 }
 
-// Target not met yet (see the reconstruction issue's note): 0 wrong labels, but 94.0% of the
-// present markers labeled (92.3% for the short and tall subjects) against 95%: a limb whose
-// pivoted marker is missing and a twin-marker pair (two wrist markers) with nothing to tell
-// them apart stay unlabeled. The tracker labels them later, as they come into sight.
+// Target not met yet (see the reconstruction issue's note): 0 wrong labels, but 94.3% of the
+// present markers labeled (92.7% for the short and tall subjects) against 95%: a limb whose
+// pivoted marker is missing (a knee, heel and toe with the ankle missing) and a lone wrist
+// marker whose twin is missing, with nothing to tell them apart, stay unlabeled. The tracker
+// labels them later, as they come into sight.
 TEST(LabelAnyPose, DISABLED_OtherMotionsAnywhereWithGapsGhostsAndNoise) {
   Score score;
   LabelMotions(1.70, {"reach_across", "crouch", "turn", "squat", "jumping_jacks"}, 80, 3, &score);
@@ -343,6 +344,40 @@ TEST(LabelBySteadyDistances, AHandWhoseElbowIsHiddenIsLabeledAsItself) {
   // joints; the rest are wrist twins that no learned direction tells apart).
   std::printf("%d of %d hand points labeled\n", labeled, tried);
   EXPECT_GE(labeled * 4, tried * 3);
+}
+
+// A foot whose ankle marker is hidden: the heel and the toe keep only their distance to each
+// other, the same either way round; the direction from one to the other, learned in the
+// pelvis's frame, tells them apart, in poses not learned from (a crouch, a squat). (The right
+// foot: the left one's heel-to-toe direction wandered more than 45 degrees in this walk, and
+// is not learned.)
+TEST(LabelBySteadyDistances, HeelAndToeAreNotTakenEndForEnd) {
+  const auto model = sim::StandardModel();
+  const MarkerSet& set = model->markers();
+  const SubjectShape shape = Learn(*model, 1);
+  const int heel = set.Find("RHEE"), toe = set.Find("RTOE");
+  bool learned = false;
+  for (const SubjectShape::PairDirection& pd : shape.pair_directions) {
+    learned = learned || (std::min(pd.a, pd.b) == std::min(heel, toe) && std::max(pd.a, pd.b) == std::max(heel, toe));
+  }
+  EXPECT_TRUE(learned);
+  Kinematics fk(*model);
+  int labeled = 0, tried = 0;
+  for (const char* clip : {"crouch", "squat"}) {
+    const auto motion = sim::MakeMotionSequence(model->model(), {{clip, 3.0, 1.0, 2}}, {});
+    for (double t = sim::kStartPoseHoldS + 0.05; t <= motion->duration_s(); t += 0.1) {
+      const std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, t);
+      std::vector<std::optional<Eigen::Vector3d>> known(pose.begin(), pose.end());
+      for (const char* hidden : {"RKNE", "RANK", "RHEE", "RTOE"}) known[set.Find(hidden)].reset();
+      const std::vector<int> labels = LabelBySteadyDistances(known, {pose[toe], pose[heel]}, shape);
+      ++tried;
+      EXPECT_NE(labels[heel], 0) << "the heel took the toe at " << clip << " " << t << " s";
+      EXPECT_NE(labels[toe], 1) << "the toe took the heel at " << clip << " " << t << " s";
+      labeled += labels[heel] == 1 && labels[toe] == 0;
+    }
+  }
+  std::printf("heel and toe labeled in %d of %d poses\n", labeled, tried);
+  EXPECT_GE(labeled * 10, tried * 9);
 }
 
 TEST(AnyPoseOptions, ValidateNamesTheBadValue) {
