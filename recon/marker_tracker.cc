@@ -566,6 +566,9 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
       MeasureAs(p, &out->markers[lost[r]]);
       measured[lost[r]] = true;
       taken[assigned[r]] = true;
+      good_now_[lost[r]] = std::all_of(p.views.begin(), p.views.end(), [&](const RayView& rv) {
+        return frame->roundness(rv.camera, rv.point) >= options_.min_roundness;
+      });
     }
   }
   for (size_t i = 0; i < points.size(); ++i) {
