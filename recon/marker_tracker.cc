@@ -652,23 +652,21 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   };
   // A marker held by two distances or more at exactly one point, which no other marker not
   // measured would take (twins: the two wrist markers are as far from the elbow's).
-  std::vector<int> only(sought.size(), -1), fits(sought.size(), 0), takers(points.size(), 0);
-  for (size_t s = 0; s < sought.size(); ++s) {
-    for (size_t i = 0; i < points.size(); ++i) {
-      if (held(sought[s], points[i].position) < 2) continue;
-      only[s] = static_cast<int>(i);
-      ++fits[s];
-    }
-  }
+  std::vector<int> only(n, -1), fits(n, 0), takers(points.size(), 0);
   for (int m = 0; m < n; ++m) {
     if ((*measured)[m]) continue;
-    for (size_t i = 0; i < points.size(); ++i) takers[i] += held(m, points[i].position) >= 2;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (held(m, points[i].position) < 2) continue;
+      only[m] = static_cast<int>(i);
+      ++fits[m];
+      ++takers[i];
+    }
   }
-  for (size_t s = 0; s < sought.size(); ++s) {
-    if (fits[s] != 1 || takers[only[s]] != 1) continue;
-    MeasureAs(points[only[s]], &out->markers[sought[s]]);
-    (*measured)[sought[s]] = true;
-    velocity_[sought[s]].setZero();
+  for (int m : sought) {
+    if (fits[m] != 1 || takers[only[m]] != 1) continue;
+    MeasureAs(points[only[m]], &out->markers[m]);
+    (*measured)[m] = true;
+    velocity_[m].setZero();
   }
 }
 
