@@ -78,11 +78,7 @@ class LoopingFileSource : public capture::FrameSource {
 
 int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
   scenarios::Scenario s = scenarios::LoadScenario(a.scenario);
-  if (!a.gl.empty()) {
-    const auto b = sim::GlBackendFromName(a.gl);
-    if (!b) throw InputError("--gl: expected auto, egl or osmesa, got '" + a.gl + "'");
-    s.source.gl = *b;
-  }
+  scenarios::OverrideGlBackend(a.gl, &s);
   if (!(a.serve_fps > 0 && a.serve_fps <= 10000)) throw InputError("--serve-fps: must be in (0, 10000]");
   const auto model = scenarios::BuildModel(s);
   const recon::Rig rig = scenarios::MakeTrueRig(s);

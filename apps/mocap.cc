@@ -111,19 +111,11 @@ void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
   *out << "\n";
 }
 
-// --gl overrides the scenario's GL backend.
-void ApplyGlOption(const std::string& gl, scenarios::Scenario* s) {
-  if (gl.empty()) return;
-  const auto b = sim::GlBackendFromName(gl);
-  if (!b) throw InputError("--gl: expected auto, egl or osmesa, got '" + gl + "'");
-  s->source.gl = *b;
-}
-
 // Simulates and renders the scenario, writing frames and truth into `out`. Returns metrics.
 nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl,
                         int64_t max_frames, bool write_frames) {
   scenarios::Scenario& s = l.scenario;
-  ApplyGlOption(gl, &s);
+  scenarios::OverrideGlBackend(gl, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
   capture::SimSource source(*l.model, scenarios::MakeMotion(s, *l.model), l.rig, s.source);
@@ -219,7 +211,7 @@ void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario*
 nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames,
                    const std::string& calibration, const std::string& cameras) {
   scenarios::Scenario& s = l.scenario;
-  ApplyGlOption(gl, &s);
+  scenarios::OverrideGlBackend(gl, &s);
   ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
@@ -345,7 +337,7 @@ int Calibrate(const CalibrateArgs& a) {
     if (!truth) truth = l.rig;
     std::filesystem::create_directories(a.out);
     io::WriteCalibration(l.rig, a.out + "/calibration_true.yaml");
-    ApplyGlOption(a.gl, &l.scenario);
+    scenarios::OverrideGlBackend(a.gl, &l.scenario);
     const bool tty = isatty(STDERR_FILENO);
     scenarios::FilmedSession filmed =
         scenarios::FilmAndDetect(l.scenario, *l.model, l.rig, a.max_frames, &g_stop, [&](int64_t done, int64_t total) {

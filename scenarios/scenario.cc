@@ -394,5 +394,11 @@ std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::Hum
   return sim::MakeMotionSequence(model.model(), scenario.motion, scenario.start);
 }
 
+void OverrideGlBackend(const std::string& name, Scenario* scenario) {
+  if (name.empty()) return;
+  const auto b = sim::GlBackendFromName(name);
+  if (!b) throw InputError("--gl: expected auto, egl or osmesa, got '" + name + "'");
+  scenario->source.gl = *b;
+}
 
 }  // namespace mocap::scenarios

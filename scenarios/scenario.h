@@ -125,6 +125,10 @@ struct Scenario {
 // Reads a scenario; paths inside it are relative to the scenario file's folder.
 Scenario LoadScenario(const std::string& path);
 
+// A command line's `--gl NAME` (auto, egl, osmesa) over the scenario's GL backend; an empty name
+// keeps it. Throws InputError naming the flag and the value.
+void OverrideGlBackend(const std::string& name, Scenario* scenario);
+
 // What a scenario films: its model (subject, marker set, props), its true rig, and its motion.
 std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario);
 recon::Rig MakeTrueRig(const Scenario& scenario);

@@ -19,6 +19,25 @@ TEST(Scenario, DefaultLoads) {
   EXPECT_EQ(s.motion[0].type, "walk");
 }
 
+// `--gl` on the command line: a backend's name replaces the scenario's, an empty one keeps it,
+// anything else is refused naming the flag and the value.
+TEST(Scenario, GlBackendOverride) {
+  Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml");
+  s.source.gl = sim::GlBackend::kAuto;
+  OverrideGlBackend("", &s);
+  EXPECT_EQ(s.source.gl, sim::GlBackend::kAuto);
+  OverrideGlBackend("osmesa", &s);
+  EXPECT_EQ(s.source.gl, sim::GlBackend::kOsmesa);
+  try {
+    OverrideGlBackend("vulkan", &s);
+    ADD_FAILURE() << "an unknown backend was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--gl"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("vulkan"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.source.gl, sim::GlBackend::kOsmesa);
+}
+
 std::string ErrorOf(const std::string& text) {
   const std::string path = testing::TempDir() + "/bad_scenario.yaml";
   std::ofstream(path) << text;
