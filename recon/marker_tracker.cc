@@ -37,6 +37,13 @@ void MeasureAs(const Point3D& point, TrackedMarker* tm) {
   tm->cameras.clear();
   for (const RayView& v : point.views) tm->cameras.push_back(v.camera);
 }
+// An image is whole (not partly hidden, not touching another marker's) when it is this round.
+bool IsWhole(const PreparedFrame& frame, const RayView& view, double min_roundness) {
+  return frame.roundness(view.camera, view.point) >= min_roundness;
+}
+bool AllWhole(const PreparedFrame& frame, const std::vector<RayView>& views, double min_roundness) {
+  return std::all_of(views.begin(), views.end(), [&](const RayView& v) { return IsWhole(frame, v, min_roundness); });
+}
 // The fill's relative velocity: measured over this many frames before a gap, followed this long.
 constexpr int kRelativeVelocityFrames = 4;
 constexpr double kRelativeMotionHorizonS = 0.1;
@@ -479,7 +486,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   for (int m = 0; m < n; ++m) {
     std::vector<RayView> v;
     for (const RayView& rv : views[m]) {
-      if (frame->roundness(rv.camera, rv.point) >= options_.min_roundness) v.push_back(rv);
+      if (IsWhole(*frame, rv, options_.min_roundness)) v.push_back(rv);
     }
     // Fewer than two whole images: the partial ones are all there is, each off by up to a
     // pixel, so they are held to the looser tolerance.
@@ -517,9 +524,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
         tm.residual_mm = p->residual_mm;
         tm.residual_px = p->residual_px;
         for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
-        good_now_[m] = std::all_of(v.begin(), v.end(), [&](const RayView& rv) {
-          return frame->roundness(rv.camera, rv.point) >= options_.min_roundness;
-        });
+        good_now_[m] = AllWhole(*frame, v, options_.min_roundness);
         // The views dropped are this marker's images too (partly hidden, or touching another
         // marker's): nothing else should be built from them.
         for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
@@ -566,9 +571,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
       MeasureAs(p, &out->markers[lost[r]]);
       measured[lost[r]] = true;
       taken[assigned[r]] = true;
-      good_now_[lost[r]] = std::all_of(p.views.begin(), p.views.end(), [&](const RayView& rv) {
-        return frame->roundness(rv.camera, rv.point) >= options_.min_roundness;
-      });
+      good_now_[lost[r]] = AllWhole(*frame, p.views, options_.min_roundness);
     }
   }
   for (size_t i = 0; i < points.size(); ++i) {
@@ -629,11 +632,8 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
     return std::abs(distance - mean) <= sigmas * std::max(spread, floor);
   };
   // How many learned distances point x keeps as marker m (steady partners measured now, pivots
-  // of clusters measured whole); -1 where one is broken or x sits on a measured marker.
+  // of clusters measured whole); -1 where one is broken.
   auto held = [&](int m, const Eigen::Vector3d& x) {
-    for (int k = 0; k < n; ++k) {
-      if ((*measured)[k] && (out->markers[k].position - x).norm() < options_.min_separation_m) return -1;
-    }
     int count = 0;
     for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
       const SteadyPartners::Partner& pa = steady_partners_.partner[q];
@@ -652,11 +652,18 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   };
   // A marker held by two distances or more at exactly one point, which no other marker not
   // measured would take (twins: the two wrist markers are as far from the elbow's).
+  // Points on a measured marker are its images met by chance.
+  std::vector<bool> free(points.size(), true);
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (int k = 0; k < n && free[i]; ++k) {
+      free[i] = !(*measured)[k] || (out->markers[k].position - points[i].position).norm() >= options_.min_separation_m;
+    }
+  }
   std::vector<int> only(n, -1), fits(n, 0), takers(points.size(), 0);
   for (int m = 0; m < n; ++m) {
     if ((*measured)[m]) continue;
     for (size_t i = 0; i < points.size(); ++i) {
-      if (held(m, points[i].position) < 2) continue;
+      if (!free[i] || held(m, points[i].position) < 2) continue;
       only[m] = static_cast<int>(i);
       ++fits[m];
       ++takers[i];
@@ -676,7 +683,7 @@ bool MarkerTracker::TwoViewsAgreeWithPrediction(const PreparedFrame& frame, cons
   bool weak = false;
   Eigen::Vector3d ray[2];
   for (int k = 0; k < 2; ++k) {
-    weak = weak || frame.roundness(v[k].camera, v[k].point) < options_.min_roundness;
+    weak = weak || !IsWhole(frame, v[k], options_.min_roundness);
     ray[k] = (point - rig_.cameras[v[k].camera].CenterInWorld()).normalized();
   }
   const double angle = std::acos(std::clamp(ray[0].dot(ray[1]), -1.0, 1.0)) * 180 / M_PI;
@@ -896,7 +903,7 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
     const Eigen::Vector3d d_cam((q.x() - k.cx()) / k.fx(), (q.y() - k.cy()) / k.fy(), 1.0);
     // A whole image's ray is good to half a millimetre at the volume's far side; a partly
     // hidden one's centre is off by up to a pixel (5 mm there), and pulls that much less.
-    const double sigma = frame.roundness(rv.camera, rv.point) >= options_.min_roundness ? 0.0005 : kPartialRaySigmaM;
+    const double sigma = IsWhole(frame, rv, options_.min_roundness) ? 0.0005 : kPartialRaySigmaM;
     const Eigen::Matrix3d world_from_cam = frame.cam_from_world(rv.camera).leftCols<3>().transpose();
     lines.push_back({rc.CenterInWorld(), (world_from_cam * d_cam).normalized(), 1.0 / (sigma * sigma)});
   }
