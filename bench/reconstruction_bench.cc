@@ -7,6 +7,9 @@
 // frames it. The tracker starts from the true labels and then runs steady-state tracking (the
 // live rig's case); BM_StartPoseLabeling times the one-off labeling from the start pose.
 // BM_TrackRendered times the same on the default scenario's rendered, detected frames.
+// BM_AnyPoseLabeling times the re-acquisition in any pose (recon/any_pose_labeler.h), per frame,
+// of a subject learned from its twin's walk: other motions' frames, turned and moved, with
+// markers hidden and ghosts added.
 
 #include <benchmark/benchmark.h>
 
@@ -14,9 +17,11 @@
 
 #include "capture/blob_detector.h"
 #include "capture/sim_source.h"
+#include "recon/any_pose_labeler.h"
 #include "recon/marker_tracker.h"
 #include "scenarios/scenario.h"
 #include "sim/humanoid_model.h"
+#include "sim/motion.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
 
@@ -152,6 +157,51 @@ void BM_StartPoseLabeling(benchmark::State& state) {
   state.counters["labeled"] = static_cast<double>(labeled) / runs;
 }
 BENCHMARK(BM_StartPoseLabeling)->Unit(benchmark::kMicrosecond)->Repetitions(3)->ReportAggregatesOnly(true);
+
+// Args: markers hidden per frame (at random), ghosts added (within 0.3 m of the body).
+void BM_AnyPoseLabeling(benchmark::State& state) {
+  const int hidden = static_cast<int>(state.range(0)), ghosts = static_cast<int>(state.range(1));
+  const auto model = sim::StandardModel();
+  sim::MarkerKinematics fk(*model);
+  const auto learned = sim::MakeMotionSequence(model->model(), {{"walk", 1.5, 1.0, 3}, {"arm_circles", 1.5, 1.0, 3}}, {});
+  recon::SubjectShapeLearner learner(model->markers());
+  const std::vector<uint8_t> all(model->markers().size(), 1);
+  for (double t = sim::kStartPoseHoldS; t <= learned->duration_s(); t += 4.0 / 262) {
+    learner.Add(fk.Markers(*learned, t), all);
+  }
+  const recon::SubjectShape shape = learner.Result();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<std::vector<Eigen::Vector3d>> frames;
+  for (const char* clip : {"crouch", "turn", "reach_across", "jumping_jacks"}) {
+    const auto motion = sim::MakeMotionSequence(model->model(), {{clip, 3.0, 1.0, 3}}, {});
+    for (int k = 0; k < 25; ++k) {
+      std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, sim::kStartPoseHoldS + 3.0 * u(rng));
+      const Eigen::Matrix3d turn = Eigen::AngleAxisd(2 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Eigen::Vector3d place(u(rng) - 0.5, u(rng) - 0.5, 0);
+      for (Eigen::Vector3d& p : pose) p = turn * p + place;
+      std::shuffle(pose.begin(), pose.end(), rng);
+      pose.resize(pose.size() - hidden);
+      for (int g = 0; g < ghosts; ++g) pose.push_back(pose[g] + Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.3);
+      frames.push_back(std::move(pose));
+    }
+  }
+  int64_t labeled = 0, calls = 0;
+  for (auto _ : state) {
+    const auto match = recon::LabelAnyPose(frames[calls % frames.size()], shape);
+    labeled += match ? match->matched : 0;
+    ++calls;
+  }
+  state.counters["labeled"] = static_cast<double>(labeled) / calls;
+}
+BENCHMARK(BM_AnyPoseLabeling)
+    ->Args({0, 0})
+    ->Args({3, 4})
+    ->ArgNames({"hidden", "ghosts"})
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(400)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace mocap

@@ -22,27 +22,7 @@ namespace {
 
 constexpr double kFps = 262;
 
-// Marker positions (marker-set order) of `motion` at time t, by forward kinematics.
-class Kinematics {
- public:
-  explicit Kinematics(const sim::HumanoidModel& model) : model_(model), data_(mj_makeData(model.model())) {}
-  ~Kinematics() { mj_deleteData(data_); }
-  Kinematics(const Kinematics&) = delete;
-  Kinematics& operator=(const Kinematics&) = delete;
-  std::vector<Eigen::Vector3d> Markers(const sim::Motion& motion, double t) {
-    motion.Sample(t, data_->qpos);
-    mj_kinematics(model_.model(), data_);
-    std::vector<Eigen::Vector3d> out;
-    for (int i = 0; i < model_.markers().size(); ++i) {
-      out.push_back(Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * model_.marker_geom(i)));
-    }
-    return out;
-  }
-
- private:
-  const sim::HumanoidModel& model_;
-  mjData* data_;
-};
+using Kinematics = sim::MarkerKinematics;
 
 // The subject learned from ~3 s of walking and arm circles, every 4th frame.
 SubjectShape Learn(const sim::HumanoidModel& model, uint64_t seed) {
