@@ -14,10 +14,13 @@ namespace mocap::recon {
 namespace {
 
 // Learning: a pivot needs this many frames, its path's sphere fit this residual and its centre
-// this certainty (an arc, a hinge-like swing, leaves the centre free along the axis).
+// this certainty (an arc, a hinge-like swing, leaves the centre free along the axis). The hip
+// centres of a 1.5 m subject's walk come out at 8.0 mm: shorter legs swing shorter arcs.
 constexpr int kMinPivotFrames = 30;
 constexpr double kMaxPivotRmsM = 0.004;
-constexpr double kMaxPivotCentreStdM = 0.008;
+constexpr double kMaxPivotCentreStdM = 0.010;
+constexpr double kMaxPivotReach = 1.5;  // a pivot's centre within this many cluster radii of it
+constexpr double kMaxStillPivotRadiusM = 0.01;  // or its radius this small (a marker kept still)
 constexpr double kMaxPivotRadiusM = 1.2;
 constexpr double kPivotNoiseM = 0.0003;  // least residual assumed on the path (twin data is exact)
 // Two markers are confusable from a third when they are this similarly far from it and both
@@ -206,6 +209,10 @@ SubjectShape SubjectShapeLearner::Result() const {
   }
   // Pivots: the marker's path in the cluster's frame fitted by a sphere; |p - c|^2 = r^2 is
   // linear in (c, r^2 - |c|^2).
+  std::vector<double> cluster_radius(nc, 0);
+  for (int c = 0; c < nc; ++c) {
+    for (const Eigen::Vector3d& p : s.clusters[c].shape) cluster_radius[c] = std::max(cluster_radius[c], p.norm());
+  }
   for (int c = 0; c < nc; ++c) {
     const std::vector<int>& members = s.clusters[c].markers;
     for (int m = 0; m < n; ++m) {
@@ -246,6 +253,14 @@ SubjectShape SubjectShapeLearner::Result() const {
       const double centre_std = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
                                               cov.topLeftCorner<3, 3>()).eigenvalues().maxCoeff());
       if (rms > kMaxPivotRmsM || centre_std > kMaxPivotCentreStdM || r > kMaxPivotRadiusM) continue;
+      // A joint that a marker hangs from lies on the segment it hangs from, near that segment's
+      // markers (the hip within the pelvis's, the shoulder at the chest's edge). A centre far
+      // outside the cluster is a sphere through a nearly flat path seen from a segment that
+      // moved a little against the right one: the knee's arc from the chest, bending a few
+      // degrees on the pelvis while walking, fits a sphere 0.5 m from the chest, 3 cm wider.
+      // (A marker that kept still against the cluster has a pivot of no radius, its own place,
+      // wherever that is.)
+      if (r > kMaxStillPivotRadiusM && centre.norm() > kMaxPivotReach * cluster_radius[c]) continue;
       s.pivots.push_back({m, c, centre, r, rms});
     }
   }
@@ -464,6 +479,7 @@ class Labeler {
   struct Constraint {
     Eigen::Vector3d from;
     double distance = 0, sigma = 0;
+    double reach = 0;  // for a hidden partner's constraint: the distance to that partner
   };
 
   double Sigma(int a, int b) const { return std::max(s_.distance_spread(a, b), o_.noise_floor_m); }
@@ -635,6 +651,8 @@ class Labeler {
     base.cost = combo.penalty;
     fits_ = combo.fits;
     fixed_ = base.point_of_marker;
+    can_bridge_.assign(nm_, 0);
+    for (int m = 0; m < nm_; ++m) can_bridge_[m] = fixed_[m] < 0 && CanBridge(m);
     // Chains: the unlabeled markers joined by steady pairs.
     std::vector<int> chain_of(nm_, -1);
     std::vector<std::vector<int>> chains;
@@ -731,7 +749,73 @@ class Labeler {
     return true;
   }
 
+  // Whether marker m, hidden, could be placed by three or more distances (its pivots in fitted
+  // clusters and its steady partners), none of them twins: two partners as far from it (the
+  // elbow's two wrist markers) place it in two mirror images, one for each way round, and
+  // what else it would hold (the finger marker) keeps only one distance that says anything.
+  bool CanBridge(int m) const {
+    int k = static_cast<int>(steady_[m].size());
+    for (int pv : pivots_of_[m]) k += fits_[s_.pivots[pv].cluster] != nullptr;
+    for (int a : steady_[m]) {
+      for (int b : steady_[m]) {
+        if (a < b && std::abs(s_.distance_mean(m, a) - s_.distance_mean(m, b)) <= kTwinDistanceM) return false;
+      }
+    }
+    return k >= 3;
+  }
 
+  bool IsSteady(int a, int b) const { return std::find(steady_[a].begin(), steady_[a].end(), b) != steady_[a].end(); }
+
+  // Where marker m has no point (hidden), whether three or more of its distances (to its
+  // partners' points and pivots) can all hold at one place: the squared spreads by which the
+  // best place misses them, or -1 where fewer than three place it or none keeps every gate.
+  // Three spheres meet in two points or none; the best place is refined from both.
+  double Bridge(int m, const std::vector<int>& assigned) const {
+    if (assigned[m] >= 0) return -1;
+    const std::vector<Constraint> cons = ConstraintsOf(m, assigned);
+    if (cons.size() < 3) return -1;
+    // Trilateration on the first three spheres.
+    const Eigen::Vector3d c0 = cons[0].from, c1 = cons[1].from, c2 = cons[2].from;
+    const double d = (c1 - c0).norm();
+    if (d < 1e-6) return -1;
+    const Eigen::Vector3d ex = (c1 - c0) / d;
+    const double i = ex.dot(c2 - c0);
+    const Eigen::Vector3d off = c2 - c0 - i * ex;
+    const double j = off.norm();
+    if (j < 1e-3) return -1;  // the centres in a line: the place is a circle
+    const Eigen::Vector3d ey = off / j, ez = ex.cross(ey);
+    const double r0 = cons[0].distance, r1 = cons[1].distance, r2 = cons[2].distance;
+    const double x = (r0 * r0 - r1 * r1 + d * d) / (2 * d);
+    const double y = (r0 * r0 - r2 * r2 + i * i + j * j) / (2 * j) - i * x / j;
+    const double z = std::sqrt(std::max(0.0, r0 * r0 - x * x - y * y));
+    double best = -1;
+    for (const double side : {1.0, -1.0}) {
+      Eigen::Vector3d a = c0 + x * ex + y * ey + side * z * ez;
+      // Gauss-Newton, damped (the two places merge where the spheres barely meet).
+      for (int it = 0; it < 8; ++it) {
+        Eigen::Matrix3d jtj = Eigen::Matrix3d::Identity() * 1e-9;
+        Eigen::Vector3d jte = Eigen::Vector3d::Zero();
+        for (const Constraint& c : cons) {
+          const Eigen::Vector3d v = a - c.from;
+          const double n = std::max(v.norm(), 1e-9);
+          const Eigen::Vector3d g = v / (n * c.sigma);
+          const double e = (n - c.distance) / c.sigma;
+          jtj += g * g.transpose();
+          jte += g * e;
+        }
+        a -= jtj.ldlt().solve(jte);
+      }
+      double chi2 = 0;
+      bool ok = true;
+      for (const Constraint& c : cons) {
+        const double e = ((a - c.from).norm() - c.distance) / c.sigma;
+        ok = ok && std::abs(e) <= o_.gate_sigmas;
+        chi2 += e * e;
+      }
+      if (ok && (best < 0 || chi2 < best)) best = chi2;
+    }
+    return best;
+  }
 
   // Depth-first over the chain's markers (each: a point that keeps every distance, or none);
   // the best few labelings after dropping weakly held markers.
@@ -743,6 +827,7 @@ class Labeler {
     }
     std::vector<Labeling> leaves;
     int nodes = 0;
+    std::vector<uint8_t> had_candidates(chain.size(), 0);  // on the path searched
     std::function<void(size_t)> dfs = [&](size_t q) {
       if (++nodes > kMaxSearchNodes) return;
       if (q == chain.size()) {
@@ -750,8 +835,25 @@ class Labeler {
         return;
       }
       const int m = chain[q];
-      const std::vector<Constraint> cons = ConstraintsOf(m, assigned);
-      if (!cons.empty()) {
+      std::vector<Constraint> cons = ConstraintsOf(m, assigned);
+      // A marker none of whose partners has a point yet may hang from one left without a point
+      // that is itself held: the heel through the hidden ankle marker, from the knee. Its
+      // candidates lie within reach of what holds the hidden partner; Evaluate keeps them only
+      // where the hidden marker can be placed (Bridge). Only a partner that had no candidate
+      // counts as hidden (else every partner left out would double the search).
+      std::vector<Constraint> reach;
+      had_candidates[q] = 0;
+      if (cons.empty()) {
+        for (size_t r = 0; r < q; ++r) {
+          const int x = chain[r];
+          if (assigned[x] >= 0 || had_candidates[r] || !IsSteady(m, x) || !can_bridge_[x]) continue;
+          for (const Constraint& c : ConstraintsOf(x, assigned)) {
+            reach.push_back({c.from, c.distance, c.sigma + Sigma(m, x)});
+            reach.back().reach = s_.distance_mean(m, x);
+          }
+        }
+      }
+      if (!cons.empty() || !reach.empty()) {
         std::vector<std::pair<double, int>> cands;
         // Candidates from the first distance's shell in the sorted table when it is a point's.
         for (int i = 0; i < np_; ++i) {
@@ -766,9 +868,14 @@ class Labeler {
             }
             cost += e * e;
           }
+          for (const Constraint& c : reach) {
+            const double d = (pts_[i] - c.from).norm(), g = o_.gate_sigmas * c.sigma;
+            ok = ok && d <= c.distance + c.reach + g && d >= std::abs(c.distance - c.reach) - g;
+          }
           if (ok) cands.push_back({cost, i});
         }
         std::sort(cands.begin(), cands.end());
+        had_candidates[q] = !cands.empty();
         for (const auto& [cost, i] : cands) {
           assigned[m] = i;
           if (HandednessHolds(m, assigned)) {
@@ -782,9 +889,7 @@ class Labeler {
       dfs(q + 1);
     };
     dfs(0);
-    std::sort(leaves.begin(), leaves.end(), [](const Labeling& a, const Labeling& b) {
-      return a.count != b.count ? a.count > b.count : a.cost < b.cost;
-    });
+    std::sort(leaves.begin(), leaves.end(), [](const Labeling& a, const Labeling& b) { return Better(a, b); });
     std::vector<Labeling> kept;
     for (Labeling& l : leaves) {
       if (static_cast<int>(kept.size()) >= kLeavesPerChain) break;
@@ -802,10 +907,17 @@ class Labeler {
   // The chain's labeling with markers held by fewer than kMinSupport distances dropped (in
   // turn, as dropping one weakens others); cost and residuals of what is left.
   Labeling Evaluate(const std::vector<int>& chain, std::vector<int> assigned) const {
+    // A hidden chain marker that three or more distances place (Bridge) holds each partner it
+    // has a distance to, as a seen one would.
+    std::vector<double> bridge(nm_, -1);
+    auto place_hidden = [&] {
+      for (int m : chain) bridge[m] = assigned[m] < 0 && can_bridge_[m] ? Bridge(m, assigned) : -1;
+    };
+    place_hidden();
     auto support = [&](int m) {
       int k = 0;
       for (int pv : pivots_of_[m]) k += fits_[s_.pivots[pv].cluster] != nullptr;
-      for (int b : steady_[m]) k += assigned[b] >= 0;
+      for (int b : steady_[m]) k += assigned[b] >= 0 || bridge[b] >= 0;
       return k;
     };
     // A marker held by one distance is a point on a shell, which a ghost (or another marker,
@@ -832,11 +944,15 @@ class Labeler {
           changed = true;
         }
       }
+      if (changed) place_hidden();
     }
     Labeling l;
     l.point_of_marker.assign(nm_, -1);
     for (int m : chain) {
-      if (assigned[m] < 0) continue;
+      if (assigned[m] < 0) {
+        if (bridge[m] > 0) l.cost += bridge[m];
+        continue;
+      }
       l.point_of_marker[m] = assigned[m];
       ++l.count;
       for (int pv : pivots_of_[m]) {
@@ -886,13 +1002,18 @@ class Labeler {
     }
   }
 
-  // The labeling with the most markers (then the least cost), less the markers that another
-  // as full and nearly as good gives other points.
+  // More markers first, then the least cost.
+  static bool Better(const Labeling& a, const Labeling& b) {
+    return a.count != b.count ? a.count > b.count : a.cost < b.cost;
+  }
+
+  // The best labeling (Better), less the markers that another as full and nearly as good gives
+  // other points.
   std::optional<Labeling> Resolve(const std::vector<Labeling>& all) const {
     if (all.empty()) return std::nullopt;
     const Labeling* best = &all[0];
     for (const Labeling& l : all) {
-      if (l.count > best->count || (l.count == best->count && l.cost < best->cost)) best = &l;
+      if (Better(l, *best)) best = &l;
     }
     Labeling out = *best;
     for (const Labeling& l : all) {
@@ -919,6 +1040,7 @@ class Labeler {
   // The combination being labeled.
   std::vector<const ClusterFit*> fits_;
   std::vector<int> fixed_;  // marker -> point from the clusters
+  std::vector<uint8_t> can_bridge_;  // per marker: CanBridge, for these fits
 };
 
 }  // namespace
@@ -1030,17 +1152,27 @@ class SteadySearch {
     return labels;
   }
 
-  // How many learned twin-pair directions `labels` (with the labeled markers) turns clearly
-  // against, counting only pairs it labels at least one of.
+  // How many steady pairs `labels` (with the labeled markers) turns clearly against their
+  // learned direction in some fitted cluster's frame, counting only pairs it labels at least one
+  // of. A pair counts once however many clusters see it turned: a pose unlike those learned
+  // (the forearm turned across the body) turns a labeling and its mirror twin against different
+  // clusters, and neither then goes first. (Counted per cluster, the wrist markers of a 1.5 m
+  // subject reaching across were taken for each other: the right labeling was turned against
+  // all three clusters, its twin against two.)
   int TurnedAgainst(const std::vector<int>& labels) const {
     int against = 0;
+    std::pair<int, int> counted(-1, -1);  // a pair's directions are listed together
     for (const SubjectShape::PairDirection& pd : shape_.pair_directions) {
       if (!rotation_[pd.cluster] || (labels[pd.a] < 0 && labels[pd.b] < 0)) continue;
+      if (counted == std::make_pair(pd.a, pd.b)) continue;
       const std::optional<Eigen::Vector3d> a = labels[pd.a] >= 0 ? points_[labels[pd.a]] : known_[pd.a];
       const std::optional<Eigen::Vector3d> b = labels[pd.b] >= 0 ? points_[labels[pd.b]] : known_[pd.b];
       if (!a || !b || (*a - *b).norm() < 1e-9) continue;
       const double cosine = (rotation_[pd.cluster]->transpose() * (*a - *b)).normalized().dot(pd.direction);
-      if (cosine < pd.least - kPairDirectionSlackCos) ++against;
+      if (cosine < pd.least - kPairDirectionSlackCos) {
+        ++against;
+        counted = {pd.a, pd.b};
+      }
     }
     return against;
   }

@@ -11,7 +11,8 @@
 //  - pivots: a point fixed in a cluster's frame that a marker keeps a constant distance from
 //    (a joint centre: the hip's for the knee marker, the shoulder's for the elbow marker),
 //    from a linear sphere fit of the marker's path in the cluster's frame; kept only where the
-//    fit is well conditioned (the path spans a cap, not an arc) and its residual is small;
+//    fit is well conditioned (the path spans a cap, not an arc), its residual is small and its
+//    centre lies near the cluster (a joint of the segment the marker hangs from);
 //  - the rotation between every two clusters (mean and spread), which tells a symmetric
 //    cluster (the coplanar pelvis, the head's triangle) from its left/right-swapped twin;
 //  - handedness: where two markers are at the same distance from a pivoted marker (the two
@@ -28,7 +29,9 @@
 // agree with the learned ones; for the best few, the other markers are found limb by limb (a
 // small depth-first search over each chain of steady pairs, starting from the markers with a
 // pivot): a marker takes a point only where every learned distance to what is labeled holds,
-// and keeps it only where two distances hold it, or one short one to a marker held so. Two
+// and keeps it only where two distances hold it, or one short one to a marker held so; a
+// hidden marker that three or more distances place at one spot (none of them twins) holds its
+// partners as a seen one would (the knee, the heel and the toe through the hidden ankle). Two
 // clusters' markers are tied only by the clusters' relative rotation and centroid distance
 // (hard limits), never by their distances, which the trunk's joints change.
 // The labeling that labels the most markers wins; markers that a nearly as good labeling gives
@@ -86,7 +89,7 @@ struct SubjectShape {
   std::vector<Eigen::Matrix3d> relative_rotation;  // (clusters x clusters), row major:
                                                    // mean rotation a_from_b at [a * n + b]
   std::vector<Handedness> handedness;
-  std::vector<PairDirection> pair_directions;
+  std::vector<PairDirection> pair_directions;  // a pair's (one per cluster) side by side
   Eigen::MatrixXd centroid_distance;        // (clusters x clusters) mean metres; < 0 unknown
 };
 

@@ -192,11 +192,11 @@ TEST(SubjectShapeLearner, FindsClustersPivotsAndSteadyPairs) {
   EXPECT_GT(shape.distance_spread(set.Find("LWRA"), set.Find("RWRA")), 0.05);
 }
 
-// Target not met yet (see the reconstruction issue's note): 0 wrong labels, but 94.3% of the
-// present markers labeled (92.7% for the short and tall subjects) against 95%: a limb whose
-// pivoted marker is missing (a knee, heel and toe with the ankle missing) and a lone wrist
-// marker whose twin is missing, with nothing to tell them apart, stay unlabeled. The tracker
-// labels them later, as they come into sight.
+// Target not met yet (see the reconstruction issue's note): 0 wrong labels, but 94.8% of the
+// present markers labeled (9466 of 9982) against 95%. Left unlabeled: a heel and a toe whose
+// ankle marker is hidden (the same either way round where their direction is not learned), a
+// lone wrist marker whose twin is missing, a head or a pelvis with two markers, the arms of a
+// chest with two. The tracker labels them later, as they come into sight.
 TEST(LabelAnyPose, DISABLED_OtherMotionsAnywhereWithGapsGhostsAndNoise) {
   Score score;
   LabelMotions(1.70, {"reach_across", "crouch", "turn", "squat", "jumping_jacks"}, 80, 3, &score);
@@ -214,7 +214,9 @@ TEST(LabelAnyPose, OtherMotionsAndSubjectsAreNeverMislabeled) {
   EXPECT_GT(score.labeled, 0);
 }
 
-TEST(LabelAnyPose, DISABLED_ShortAndTallSubjects) {
+// Measured: 95.2% for both (2839 of 2982), none wrong (92.7% before the knees' pivots were held
+// to the pelvis and a hidden ankle marker tied its leg).
+TEST(LabelAnyPose, ShortAndTallSubjects) {
   for (double height : {1.5, 2.0}) {
     Score score;
     LabelMotions(height, {"squat", "reach_across", "jumping_jacks"}, 40, 11, &score);
@@ -358,6 +360,80 @@ TEST(LabelBySteadyDistances, HeelAndToeAreNotTakenEndForEnd) {
   }
   std::printf("heel and toe labeled in %d of %d poses\n", labeled, tried);
   EXPECT_GE(labeled * 10, tried * 9);
+}
+
+// The knee marker hangs from the hip centre, fixed in the pelvis's frame, for every subject
+// height, and is learned there, not from another cluster: the knee's nearly flat arcs while
+// walking also fit a sphere seen from the chest, 0.4-0.6 m from it and 3 cm too wide, which
+// held the 1.5 and 2.0 m subjects' left knee (seed 11) to the wrong radius.
+TEST(SubjectShapeLearner, KneesHangFromTheHipsForEverySubject) {
+  for (const auto& [height, seed] : std::vector<std::pair<double, uint64_t>>{{1.5, 11}, {1.7, 1}, {1.7, 3}, {2.0, 11}}) {
+    const auto model = sim::StandardModel(height);
+    const MarkerSet& set = model->markers();
+    const SubjectShape shape = Learn(*model, seed);
+    int pelvis = -1;
+    for (size_t c = 0; c < shape.clusters.size(); ++c) {
+      if (std::count(shape.clusters[c].markers.begin(), shape.clusters[c].markers.end(), set.Find("LASI"))) {
+        pelvis = static_cast<int>(c);
+      }
+    }
+    ASSERT_GE(pelvis, 0);
+    // The knee marker's distance from the hip centre: the thigh's offset, scaled with height.
+    const double thigh = 0.427 * height / 1.70;
+    for (const char* knee : {"LKNE", "RKNE"}) {
+      int found = 0;
+      for (const SubjectShape::Pivot& p : shape.pivots) {
+        if (p.marker != set.Find(knee)) continue;
+        ++found;
+        EXPECT_EQ(p.cluster, pelvis) << knee << " at " << height << " m, seed " << seed;
+        EXPECT_NEAR(p.radius, thigh, 0.003) << knee << " at " << height << " m, seed " << seed;
+      }
+      EXPECT_EQ(found, 1) << knee << " at " << height << " m, seed " << seed;
+    }
+  }
+}
+
+// A leg whose ankle marker is hidden: the knee keeps its distance from the hip centre, and
+// the heel and the toe theirs to each other; the hidden ankle marker ties them, where one
+// place keeps its distances to all three. The knee is labeled (the heel and the toe, the same
+// either way round without their learned direction, may stay unlabeled), never wrongly.
+TEST(LabelAnyPose, ALegWhoseAnkleMarkerIsHiddenKeepsItsKnee) {
+  const Fixture& f = TheFixture();
+  const MarkerSet& set = f.model->markers();
+  Kinematics fk(*f.model);
+  int knees = 0, tried = 0;
+  for (const char* clip : {"turn", "crouch", "reach_across"}) {
+    const auto motion = sim::MakeMotionSequence(f.model->model(), {{clip, 3.0, 1.0, 4}}, {});
+    for (double t = sim::kStartPoseHoldS + 0.05; t <= motion->duration_s(); t += 0.15) {
+      const std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, t);
+      for (const char* side : {"L", "R"}) {
+        const int ankle = set.Find(std::string(side) + "ANK"), knee = set.Find(std::string(side) + "KNE");
+        std::vector<Eigen::Vector3d> points;
+        std::vector<int> marker_of_point;
+        for (int m = 0; m < set.size(); ++m) {
+          if (m == ankle) continue;
+          points.push_back(pose[m]);
+          marker_of_point.push_back(m);
+        }
+        const std::optional<AnyPoseMatch> match = LabelAnyPose(points, f.shape);
+        ++tried;
+        if (!match) continue;
+        for (int m = 0; m < set.size(); ++m) {
+          const int p = match->point_of_marker[m];
+          if (p >= 0) {
+            EXPECT_EQ(marker_of_point[p], m) << set.markers[m].name << " in " << clip << " at " << t << " s";
+          }
+        }
+        const int p = match->point_of_marker[knee];
+        knees += p >= 0 && marker_of_point[p] == knee;
+      }
+    }
+  }
+  // Measured: 116 of 120, 0 before the hidden marker tied the leg (the knee alone on its sphere
+  // is a shell that a ghost falls into too easily). Left out: 4 where another point lies
+  // where the ankle marker could be, so that it does not count as hidden.
+  std::printf("knee labeled with its ankle marker hidden in %d of %d\n", knees, tried);
+  EXPECT_GE(knees * 10, tried * 9);
 }
 
 TEST(AnyPoseOptions, ValidateNamesTheBadValue) {

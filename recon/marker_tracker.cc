@@ -1057,7 +1057,7 @@ const SubjectShape* MarkerTracker::Shape() {
 
 void MarkerTracker::Complete(TrackedFrame* out) {
   // Only where a marker is not measured and points went unlabeled; a few times a second is
-  // enough (labeling costs about 0.3 ms). A filled marker counts: after re-acquisition its fill
+  // enough (labeling costs about 0.4 ms). A filled marker counts: after re-acquisition its fill
   // comes from before the blackout.
   const double dt = 1.0 / options_.fps;
   if (out->unlabeled.empty() || (frames_ - last_completion_) * dt < kCompletionIntervalS) return;
