@@ -650,6 +650,7 @@ class Labeler {
     base.count = combo.count;
     base.cost = combo.penalty;
     fits_ = combo.fits;
+    PlacePairs(&base);
     fixed_ = base.point_of_marker;
     can_bridge_.assign(nm_, 0);
     for (int m = 0; m < nm_; ++m) can_bridge_[m] = fixed_[m] < 0 && CanBridge(m);
@@ -685,6 +686,83 @@ class Labeler {
     JoinChains(leaves, 0, base, &joint);
     std::optional<Labeling> best = Resolve(joint);
     return best ? *best : base;
+  }
+
+  // A cluster with two of its markers left (no triangle to fit) is labeled from them where
+  // exactly one way of taking two points for them turns the cluster (about the line through
+  // them, as near the learned relative rotations as it goes) no further against every fitted
+  // cluster than a combination of fits may, with its centroid as far from theirs: the two front
+  // head markers, whose exchange turns the head half round. Two markers that only a few tens
+  // of degrees tell apart (a front head marker and the back one's) stay unlabeled.
+  void PlacePairs(Labeling* base) const {
+    const int nc = static_cast<int>(s_.clusters.size());
+    std::vector<uint8_t> used(np_, 0);
+    for (int p : base->point_of_marker) {
+      if (p >= 0) used[p] = 1;
+    }
+    for (int c = 0; c < nc; ++c) {
+      if (fits_[c] != nullptr) continue;
+      const SubjectShape::Cluster& cl = s_.clusters[c];
+      // The orientations the fitted clusters predict for this one (world_from_cluster).
+      std::vector<int> refs;
+      Eigen::Matrix3d predicted_sum = Eigen::Matrix3d::Zero();
+      for (int a = 0; a < nc; ++a) {
+        if (fits_[a] == nullptr || s_.relative_rotation_rms(a, c) < 0) continue;
+        refs.push_back(a);
+        predicted_sum += fits_[a]->r * s_.relative_rotation[a * nc + c];
+      }
+      if (refs.empty()) continue;
+      struct Hypothesis {
+        int mu, mv, pu, pv;
+        double penalty;
+      };
+      std::vector<Hypothesis> found;
+      const int k = static_cast<int>(cl.markers.size());
+      for (int u = 0; u < k; ++u) {
+        for (int v = u + 1; v < k; ++v) {
+          const int mu = cl.markers[u], mv = cl.markers[v];
+          const Eigen::Vector3d model = cl.shape[v] - cl.shape[u];
+          for (int i = 0; i < np_; ++i) {
+            if (used[i]) continue;
+            ForNeighbours(i, model.norm(), Gate(mu, mv), [&](int j) {
+              if (used[j] || found.size() > 8) return;
+              const Eigen::Vector3d seen = (pts_[j] - pts_[i]).normalized();
+              const Eigen::Matrix3d r0 =
+                  Eigen::Quaterniond::FromTwoVectors(model.normalized(), seen).toRotationMatrix();
+              // The turn about `seen` that brings r0 nearest the predicted orientations.
+              const Eigen::Matrix3d m = r0 * predicted_sum.transpose();
+              Eigen::Matrix3d cross;
+              cross << 0, -seen.z(), seen.y(), seen.z(), 0, -seen.x(), -seen.y(), seen.x(), 0;
+              const double theta = std::atan2((cross * m).trace(), m.trace() - seen.dot(m * seen));
+              const Eigen::Matrix3d r = Eigen::AngleAxisd(theta, seen).toRotationMatrix() * r0;
+              const Eigen::Vector3d centroid = pts_[i] - r * cl.shape[u];
+              double penalty = 0;
+              for (int a : refs) {
+                const double dev = RotationAngle((fits_[a]->r * s_.relative_rotation[a * nc + c]).transpose() * r);
+                const double apart = (centroid - fits_[a]->t).norm();
+                if (dev > o_.max_relative_rotation_rad ||
+                    std::abs(apart - s_.centroid_distance(a, c)) > o_.max_cluster_distance_change_m) {
+                  return;
+                }
+                penalty += std::pow(dev / (s_.relative_rotation_rms(a, c) + o_.rotation_floor_rad), 2);
+              }
+              found.push_back({mu, mv, i, j, penalty});
+            });
+          }
+        }
+      }
+      if (found.empty() || found.size() > 8) continue;
+      bool agree = true;
+      for (const Hypothesis& h : found) {
+        agree = agree && h.mu == found[0].mu && h.mv == found[0].mv && h.pu == found[0].pu && h.pv == found[0].pv;
+      }
+      if (!agree) continue;
+      base->point_of_marker[found[0].mu] = found[0].pu;
+      base->point_of_marker[found[0].mv] = found[0].pv;
+      used[found[0].pu] = used[found[0].pv] = 1;
+      base->count += 2;
+      base->cost += found[0].penalty;
+    }
   }
 
   int AnchorCount(int m) const {

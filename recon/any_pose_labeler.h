@@ -26,14 +26,16 @@
 // How a frame is labeled (LabelAnyPose): the clusters are found as point triples with their
 // side lengths (a sorted distance table per point), fitted by a proper rotation (Kabsch) and
 // completed; combinations of cluster fits are ranked by how well their relative rotations
-// agree with the learned ones; for the best few, the other markers are found limb by limb (a
-// small depth-first search over each chain of steady pairs, starting from the markers with a
-// pivot): a marker takes a point only where every learned distance to what is labeled holds,
-// and keeps it only where two distances hold it, or one short one to a marker held so; a
-// hidden marker that three or more distances place at one spot (none of them twins) holds its
-// partners as a seen one would (the knee, the heel and the toe through the hidden ankle). Two
-// clusters' markers are tied only by the clusters' relative rotation and centroid distance
-// (hard limits), never by their distances, which the trunk's joints change.
+// agree with the learned ones; a cluster with two markers left is labeled from them where only
+// one way of taking two points turns it within those limits (the two front head markers:
+// exchanged, the head would face backwards); for the best few, the other markers are found
+// limb by limb (a small depth-first search over each chain of steady pairs, starting from the
+// markers with a pivot): a marker takes a point only where every learned distance to what is
+// labeled holds, and keeps it only where two distances hold it, or one short one to a marker
+// held so; a hidden marker that three or more distances place at one spot (none of them twins)
+// holds its partners as a seen one would (the knee, the heel and the toe through the hidden
+// ankle). Two clusters' markers are tied only by the clusters' relative rotation and centroid
+// distance (hard limits), never by their distances, which the trunk's joints change.
 // The labeling that labels the most markers wins; markers that a nearly as good labeling gives
 // other points are left out, and nullopt is returned when too little is left.
 

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -192,12 +193,13 @@ TEST(SubjectShapeLearner, FindsClustersPivotsAndSteadyPairs) {
   EXPECT_GT(shape.distance_spread(set.Find("LWRA"), set.Find("RWRA")), 0.05);
 }
 
-// Target not met yet (see the reconstruction issue's note): 0 wrong labels, but 94.8% of the
-// present markers labeled (9466 of 9982) against 95%. Left unlabeled: a heel and a toe whose
-// ankle marker is hidden (the same either way round where their direction is not learned), a
-// lone wrist marker whose twin is missing, a head or a pelvis with two markers, the arms of a
-// chest with two. The tracker labels them later, as they come into sight.
-TEST(LabelAnyPose, DISABLED_OtherMotionsAnywhereWithGapsGhostsAndNoise) {
+// Measured: 95.3% (9513 of 9982), none wrong (94.3% before a hidden ankle marker tied its leg
+// and two markers left of a cluster were labeled where only one way round fits). Left
+// unlabeled: a heel and a toe whose ankle marker is hidden (the same either way round where
+// their direction is not learned), a lone wrist marker whose twin is missing, a front head
+// marker with the back one, the arms of a chest with two markers. The tracker labels them
+// later, as they come into sight.
+TEST(LabelAnyPose, OtherMotionsAnywhereWithGapsGhostsAndNoise) {
   Score score;
   LabelMotions(1.70, {"reach_across", "crouch", "turn", "squat", "jumping_jacks"}, 80, 3, &score);
   ExpectGood(score, "1.70 m");
@@ -214,8 +216,9 @@ TEST(LabelAnyPose, OtherMotionsAndSubjectsAreNeverMislabeled) {
   EXPECT_GT(score.labeled, 0);
 }
 
-// Measured: 95.2% for both (2839 of 2982), none wrong (92.7% before the knees' pivots were held
-// to the pelvis and a hidden ankle marker tied its leg).
+// Measured: 95.5% for both (2848 of 2982), none wrong (92.7% before the knees' pivots were held
+// to the pelvis, a hidden ankle marker tied its leg and two markers left of a cluster were
+// labeled).
 TEST(LabelAnyPose, ShortAndTallSubjects) {
   for (double height : {1.5, 2.0}) {
     Score score;
@@ -434,6 +437,58 @@ TEST(LabelAnyPose, ALegWhoseAnkleMarkerIsHiddenKeepsItsKnee) {
   // where the ankle marker could be, so that it does not count as hidden.
   std::printf("knee labeled with its ankle marker hidden in %d of %d\n", knees, tried);
   EXPECT_GE(knees * 10, tried * 9);
+}
+
+// A cluster with two markers left, no triangle to fit: the two front head markers are labeled
+// (exchanged, the head would have turned half round against the chest); a front head marker
+// and the back one, which a turn of the head by a few tens of degrees exchanges, are labeled as
+// themselves or not at all; so are two pelvis markers, among the legs' points that nothing
+// anchors without the pelvis.
+TEST(LabelAnyPose, AClusterWithTwoMarkersLeftIsLabeledWhereOnlyOneWayRoundFits) {
+  const Fixture& f = TheFixture();
+  const MarkerSet& set = f.model->markers();
+  Kinematics fk(*f.model);
+  const std::vector<std::vector<std::string>> hidden_sets = {{"BHD"}, {"RFHD"}, {"LASI", "RASI"}, {"LPSI", "RPSI"}};
+  std::vector<int> pair_labeled(hidden_sets.size(), 0);
+  int tried = 0;
+  for (const char* clip : {"turn", "crouch", "reach_across"}) {
+    const auto motion = sim::MakeMotionSequence(f.model->model(), {{clip, 3.0, 1.0, 6}}, {});
+    for (double t = sim::kStartPoseHoldS + 0.05; t <= motion->duration_s(); t += 0.15) {
+      const std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, t);
+      ++tried;
+      for (size_t h = 0; h < hidden_sets.size(); ++h) {
+        const std::vector<std::string>& hidden = hidden_sets[h];
+        auto is_hidden = [&](int m) {
+          return std::find(hidden.begin(), hidden.end(), set.markers[m].name) != hidden.end();
+        };
+        std::vector<Eigen::Vector3d> points;
+        std::vector<int> marker_of_point;
+        for (int m = 0; m < set.size(); ++m) {
+          if (is_hidden(m)) continue;
+          points.push_back(pose[m]);
+          marker_of_point.push_back(m);
+        }
+        const std::optional<AnyPoseMatch> match = LabelAnyPose(points, f.shape);
+        if (!match) continue;
+        bool both = true;  // the two markers left of the cluster
+        for (int m = 0; m < set.size(); ++m) {
+          const int p = match->point_of_marker[m];
+          if (p >= 0) {
+            EXPECT_EQ(marker_of_point[p], m) << set.markers[m].name << " in " << clip << " at " << t << " s";
+          }
+          if (set.markers[m].body == set.markers[set.Find(hidden[0])].body && !is_hidden(m)) both = both && p >= 0;
+        }
+        pair_labeled[h] += both;
+      }
+    }
+  }
+  for (size_t h = 0; h < hidden_sets.size(); ++h) {
+    std::printf("with %s hidden: the two left labeled in %d of %d poses\n", hidden_sets[h][0].c_str(),
+                pair_labeled[h], tried);
+  }
+  // Measured: 57 of 60 (0 before); the back head marker and a front one 0, the pelvis's back
+  // pair 47 and its front pair 0 (the legs' points give other pairs as far apart).
+  EXPECT_GE(pair_labeled[0] * 10, tried * 9);
 }
 
 TEST(AnyPoseOptions, ValidateNamesTheBadValue) {
