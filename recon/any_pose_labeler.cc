@@ -693,7 +693,7 @@ class Labeler {
   // them, as near the learned relative rotations as it goes) no further against every fitted
   // cluster than a combination of fits may, with its centroid as far from theirs: the two front
   // head markers, whose exchange turns the head half round. Two markers that only a few tens
-  // of degrees tell apart (a front head marker and the back one's) stay unlabeled.
+  // of degrees tell apart (a front head marker and the back one) stay unlabeled.
   void PlacePairs(Labeling* base) const {
     const int nc = static_cast<int>(s_.clusters.size());
     std::vector<uint8_t> used(np_, 0);
@@ -725,7 +725,7 @@ class Labeler {
           for (int i = 0; i < np_; ++i) {
             if (used[i]) continue;
             ForNeighbours(i, model.norm(), Gate(mu, mv), [&](int j) {
-              if (used[j] || found.size() > 8) return;
+              if (used[j] || found.size() > 1) return;  // two ways: ambiguous
               const Eigen::Vector3d seen = (pts_[j] - pts_[i]).normalized();
               const Eigen::Matrix3d r0 =
                   Eigen::Quaterniond::FromTwoVectors(model.normalized(), seen).toRotationMatrix();
@@ -751,12 +751,7 @@ class Labeler {
           }
         }
       }
-      if (found.empty() || found.size() > 8) continue;
-      bool agree = true;
-      for (const Hypothesis& h : found) {
-        agree = agree && h.mu == found[0].mu && h.mv == found[0].mv && h.pu == found[0].pu && h.pv == found[0].pv;
-      }
-      if (!agree) continue;
+      if (found.size() != 1) continue;
       base->point_of_marker[found[0].mu] = found[0].pu;
       base->point_of_marker[found[0].mv] = found[0].pv;
       used[found[0].pu] = used[found[0].pv] = 1;
