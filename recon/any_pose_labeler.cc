@@ -705,11 +705,13 @@ class Labeler {
       const SubjectShape::Cluster& cl = s_.clusters[c];
       // The orientations the fitted clusters predict for this one (world_from_cluster).
       std::vector<int> refs;
+      std::vector<Eigen::Matrix3d> predicted;  // (refs)
       Eigen::Matrix3d predicted_sum = Eigen::Matrix3d::Zero();
       for (int a = 0; a < nc; ++a) {
         if (fits_[a] == nullptr || s_.relative_rotation_rms(a, c) < 0) continue;
         refs.push_back(a);
-        predicted_sum += fits_[a]->r * s_.relative_rotation[a * nc + c];
+        predicted.push_back(fits_[a]->r * s_.relative_rotation[a * nc + c]);
+        predicted_sum += predicted.back();
       }
       if (refs.empty()) continue;
       struct Hypothesis {
@@ -737,8 +739,9 @@ class Labeler {
               const Eigen::Matrix3d r = Eigen::AngleAxisd(theta, seen).toRotationMatrix() * r0;
               const Eigen::Vector3d centroid = pts_[i] - r * cl.shape[u];
               double penalty = 0;
-              for (int a : refs) {
-                const double dev = RotationAngle((fits_[a]->r * s_.relative_rotation[a * nc + c]).transpose() * r);
+              for (size_t q = 0; q < refs.size(); ++q) {
+                const int a = refs[q];
+                const double dev = RotationAngle(predicted[q].transpose() * r);
                 const double apart = (centroid - fits_[a]->t).norm();
                 if (dev > o_.max_relative_rotation_rad ||
                     std::abs(apart - s_.centroid_distance(a, c)) > o_.max_cluster_distance_change_m) {
@@ -844,7 +847,6 @@ class Labeler {
   // best place misses them, or -1 where fewer than three place it or none keeps every gate.
   // Three spheres meet in two points or none; the best place is refined from both.
   double Bridge(int m, const std::vector<int>& assigned) const {
-    if (assigned[m] >= 0) return -1;
     const std::vector<Constraint> cons = ConstraintsOf(m, assigned);
     if (cons.size() < 3) return -1;
     // Trilateration on the first three spheres.

@@ -23,13 +23,12 @@ namespace {
 
 constexpr double kFps = 262;
 
-using Kinematics = sim::MarkerKinematics;
 
 // The subject learned from ~3 s of walking and arm circles, every 4th frame.
 SubjectShape Learn(const sim::HumanoidModel& model, uint64_t seed) {
   const auto motion = sim::MakeMotionSequence(model.model(), {{"walk", 1.5, 1.0, seed}, {"arm_circles", 1.5, 1.0, seed}},
                                               {});
-  Kinematics fk(model);
+  sim::MarkerKinematics fk(model);
   SubjectShapeLearner learner(model.markers());
   const std::vector<uint8_t> all(model.markers().size(), 1);
   for (double t = sim::kStartPoseHoldS; t <= motion->duration_s(); t += 4 / kFps) learner.Add(fk.Markers(*motion, t), all);
@@ -99,7 +98,7 @@ void LabelMotions(double height_m, const std::vector<std::string>& clips, int fr
                   Score* score) {
   const auto model = sim::StandardModel(height_m);
   const SubjectShape shape = Learn(*model, seed);
-  Kinematics fk(*model);
+  sim::MarkerKinematics fk(*model);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   for (const std::string& clip : clips) {
@@ -234,7 +233,7 @@ struct Fixture {
   std::vector<Eigen::Vector3d> pose;
   Fixture() {
     const auto motion = sim::MakeMotionSequence(model->model(), {{"reach_across", 2.0, 1.0, 2}}, {});
-    pose = Kinematics(*model).Markers(*motion, sim::kStartPoseHoldS + 1.3);
+    pose = sim::MarkerKinematics(*model).Markers(*motion, sim::kStartPoseHoldS + 1.3);
   }
 };
 
@@ -299,7 +298,7 @@ TEST(LabelBySteadyDistances, AHandWhoseElbowIsHiddenIsLabeledAsItself) {
   const MarkerSet& set = model->markers();
   // Learned from a walk alone, as the tracker would have before the hand went out of sight.
   const auto motion = sim::MakeMotionSequence(model->model(), {{"walk", 3.0, 1.0, 5}}, {});
-  Kinematics fk(*model);
+  sim::MarkerKinematics fk(*model);
   SubjectShapeLearner learner(set);
   const std::vector<uint8_t> all(set.size(), 1);
   for (double t = sim::kStartPoseHoldS; t <= 2.0; t += 4 / kFps) learner.Add(fk.Markers(*motion, t), all);
@@ -346,7 +345,7 @@ TEST(LabelBySteadyDistances, HeelAndToeAreNotTakenEndForEnd) {
     learned = learned || (std::min(pd.a, pd.b) == std::min(heel, toe) && std::max(pd.a, pd.b) == std::max(heel, toe));
   }
   EXPECT_TRUE(learned);
-  Kinematics fk(*model);
+  sim::MarkerKinematics fk(*model);
   int labeled = 0, tried = 0;
   for (const char* clip : {"crouch", "squat"}) {
     const auto motion = sim::MakeMotionSequence(model->model(), {{clip, 3.0, 1.0, 2}}, {});
@@ -403,7 +402,7 @@ TEST(SubjectShapeLearner, KneesHangFromTheHipsForEverySubject) {
 TEST(LabelAnyPose, ALegWhoseAnkleMarkerIsHiddenKeepsItsKnee) {
   const Fixture& f = TheFixture();
   const MarkerSet& set = f.model->markers();
-  Kinematics fk(*f.model);
+  sim::MarkerKinematics fk(*f.model);
   int knees = 0, tried = 0;
   for (const char* clip : {"turn", "crouch", "reach_across"}) {
     const auto motion = sim::MakeMotionSequence(f.model->model(), {{clip, 3.0, 1.0, 4}}, {});
@@ -447,7 +446,7 @@ TEST(LabelAnyPose, ALegWhoseAnkleMarkerIsHiddenKeepsItsKnee) {
 TEST(LabelAnyPose, AClusterWithTwoMarkersLeftIsLabeledWhereOnlyOneWayRoundFits) {
   const Fixture& f = TheFixture();
   const MarkerSet& set = f.model->markers();
-  Kinematics fk(*f.model);
+  sim::MarkerKinematics fk(*f.model);
   const std::vector<std::vector<std::string>> hidden_sets = {{"BHD"}, {"RFHD"}, {"LASI", "RASI"}, {"LPSI", "RPSI"}};
   std::vector<int> pair_labeled(hidden_sets.size(), 0);
   int tried = 0;
