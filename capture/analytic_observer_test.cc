@@ -182,6 +182,9 @@ struct CrossCheck {
   std::vector<double> whole_roundness, partial_roundness;  // analytic - rendered roundness
   int round_class_agree = 0, round_class_cases = 0;  // same side of the tracker's 0.9
   int merged_rendered = 0, merged_analytic = 0, merged_both = 0, multi_marker_points = 0;
+  // Merged points of two whole images: the worse of the two halves (pixel +- split) against
+  // the images' true centres, px, the halves paired with the images the nearer way.
+  std::vector<double> split_analytic, split_rendered;
   double detector_noise = 0, analytic_noise = 0;  // 2D RMS
 };
 
@@ -205,9 +208,19 @@ const CrossCheck& Check() {
         // (a) the same markers found: unmatched points on either side.
         const auto pairs = Match(analytic, rendered);
         std::vector<bool> a_used(analytic.size()), r_used(rendered.size());
+        auto split_error = [&](const ImagePoint& p, const std::vector<int>& pair) {
+          const Eigen::Vector2d a = r.views[c][pair[0]].centroid, b = r.views[c][pair[1]].centroid;
+          const Eigen::Vector2d plus = p.pixel + p.split_px.cast<double>(), minus = p.pixel - p.split_px.cast<double>();
+          return std::min(std::max((plus - a).norm(), (minus - b).norm()), std::max((plus - b).norm(), (minus - a).norm()));
+        };
         for (const auto& [i, j] : pairs) {
           a_used[i] = r_used[j] = true;
           out->merged_both += analytic[i].merged && rendered[j].merged ? 1 : 0;
+          const std::vector<int>& pair = members[i];
+          if (pair.size() != 2 || !analytic[i].merged || !rendered[j].merged) continue;
+          if (r.views[c][pair[0]].visible_share < 1 || r.views[c][pair[1]].visible_share < 1) continue;
+          out->split_analytic.push_back(split_error(analytic[i], pair));
+          out->split_rendered.push_back(split_error(rendered[j], pair));
         }
         // Why a point has no partner: a marker near it barely in sight (the detector's threshold),
         // two or more images near it (whether their blobs join), or neither.
@@ -412,6 +425,23 @@ TEST(AnalyticObserver, MergedBlobsAgree) {
               x.merged_rendered, x.merged_analytic, x.merged_both, x.multi_marker_points);
   EXPECT_GT(x.merged_rendered, 20);
   EXPECT_LE(std::abs(x.merged_rendered - x.merged_analytic), 3 + 0.1 * x.merged_rendered);
+}
+
+// A merged blob of two whole images splits into their two centres (pixel +- split), in the
+// rendered images as in the analytic ones: each half lands on its marker's image.
+TEST(AnalyticObserver, MergedBlobsSplitIntoTheirTwoImages) {
+  const CrossCheck& x = Check();
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  ASSERT_GE(x.split_rendered.size(), 10u);
+  std::printf("merged points of two whole images: %zu; worse half off its image: rendered median %.3f px, "
+              "RMS %.3f; analytic median %.3f px, RMS %.3f\n",
+              x.split_rendered.size(), median(x.split_rendered), Rms(x.split_rendered), median(x.split_analytic),
+              Rms(x.split_analytic));
+  EXPECT_LE(median(x.split_rendered), 0.3);
+  EXPECT_LE(median(x.split_analytic), 0.3);
 }
 
 // Without the filmed session: bad options are named; the noise is seeded; a still, unhidden

@@ -22,6 +22,17 @@ std::string DetectorOptions::Validate() const {
   return "";
 }
 
+BlobShape ShapeFromMoments(double cxx, double cxy, double cyy) {
+  const double mean = 0.5 * (cxx + cyy);
+  const double diff = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+  const double major = mean + diff, minor = std::max(0.0, mean - diff);
+  BlobShape shape;
+  shape.roundness = major > 0 ? std::sqrt(minor / major) : 1.0;
+  const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);  // of the major axis
+  shape.split = std::sqrt(major - minor) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  return shape;
+}
+
 BlobDetector::BlobDetector(const DetectorOptions& options) : options_(options) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("detector: " + problem);
@@ -77,13 +88,12 @@ void BlobDetector::Grow(const Image& image, int seed) {
   const double cxx = sxx / sw - b.centroid.x() * b.centroid.x();
   const double cyy = syy / sw - b.centroid.y() * b.centroid.y();
   const double cxy = sxy / sw - b.centroid.x() * b.centroid.y();
-  const double mean = 0.5 * (cxx + cyy);
-  const double diff = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
-  const double major = mean + diff, minor = std::max(0.0, mean - diff);
-  b.roundness = major > 0 ? std::sqrt(minor / major) : 1.0;
+  const BlobShape shape = ShapeFromMoments(cxx, cxy, cyy);
+  b.roundness = shape.roundness;
   if (b.roundness < options_.min_roundness) {
     if (area < options_.merged_min_area_px || b.roundness < options_.streak_roundness) return;
     b.merged = true;
+    b.split = shape.split;
   }
   blobs_.push_back(b);
 }
@@ -160,7 +170,7 @@ recon::ObservationFrame DetectFrameSet(const FrameSet& set, int num_cameras, std
       throw InputError("frame set " + std::to_string(set.frame_id) + ": camera index " + std::to_string(f.camera) +
                        " is outside the rig's " + std::to_string(num_cameras) + " cameras");
     }
-    for (const Blob& b : (*detectors)[f.camera].Detect(f.image)) out.cameras[f.camera].push_back({b.centroid, b.merged, static_cast<float>(b.roundness)});
+    for (const Blob& b : (*detectors)[f.camera].Detect(f.image)) out.cameras[f.camera].push_back({b.centroid, b.merged, static_cast<float>(b.roundness), b.split.cast<float>()});
   }
   return out;
 }

@@ -34,6 +34,7 @@ struct Blob {
   int peak = 0;              // brightest value
   double roundness = 1;      // sqrt(minor / major) of the weighted second moments, 0 .. 1
   bool merged = false;       // likely two or more markers
+  Eigen::Vector2d split = Eigen::Vector2d::Zero();  // merged: the two markers at centroid +- split
   bool saturated = false;    // some pixel at 255: the centroid is less reliable
 };
 
@@ -56,6 +57,17 @@ struct RegionOfInterest {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double radius_px = 10;
 };
+
+// The shape of a blob from its (weighted, central) second moments, px^2: its roundness,
+// sqrt(minor / major), and the half-separation of two equal disks that would give them,
+// sqrt(major - minor) along the major axis (each disk's spread is the minor one; the pair adds
+// (d / 2)^2 along the line through their centres). Shared by the detector and the analytic
+// observer, so that both describe a blob alike.
+struct BlobShape {
+  double roundness = 1;
+  Eigen::Vector2d split = Eigen::Vector2d::Zero();
+};
+BlobShape ShapeFromMoments(double cxx, double cxy, double cyy);
 
 // Reusable detector: keeps its work buffers between frames of one size.
 class BlobDetector {

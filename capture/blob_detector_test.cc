@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "core/error.h"
@@ -62,8 +64,37 @@ TEST(BlobDetector, FlagsMergedAndRejectsGlintsAndStreaks) {
   ASSERT_EQ(blobs.size(), 2u);
   EXPECT_TRUE(blobs[0].merged);
   EXPECT_NEAR(blobs[0].centroid.x(), 32.45, 0.1);
+  EXPECT_GT(blobs[0].split.norm(), 1.5);  // half of 4.3 px, less the pixels' own spread
   EXPECT_FALSE(blobs[1].merged);
   EXPECT_NEAR(blobs[1].centroid.x(), 100.5, 0.05);
+}
+
+// Two equal discs touching, at any angle: the merged blob's halves (centroid +- split) are
+// their centres.
+TEST(BlobDetector, AMergedBlobSplitsIntoItsTwoDiscs) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> frac(0, 1);
+  double worst = 0;
+  int merged = 0;
+  for (int i = 0; i < 200; ++i) {
+    Image img = Blank();
+    const double radius = 2.2 + 0.4 * frac(rng), angle = 2 * M_PI * frac(rng);
+    const double apart = 2 * radius + 0.3 + 0.7 * frac(rng);  // touching, not overlapping
+    const Eigen::Vector2d a(50 + 10 * frac(rng), 40 + 10 * frac(rng));
+    const Eigen::Vector2d b = a + apart * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    DrawDisc(&img, a.x(), a.y(), radius, 200);
+    DrawDisc(&img, b.x(), b.y(), radius, 200);
+    const std::vector<Blob> blobs = DetectBlobs(img);
+    ASSERT_EQ(blobs.size(), 1u);
+    if (!blobs[0].merged) continue;
+    ++merged;
+    const Eigen::Vector2d plus = blobs[0].centroid + blobs[0].split, minus = blobs[0].centroid - blobs[0].split;
+    worst = std::max(worst, std::min(std::max((plus - a).norm(), (minus - b).norm()),
+                                     std::max((plus - b).norm(), (minus - a).norm())));
+  }
+  std::printf("merged %d of 200; worst half off its disc's centre %.3f px\n", merged, worst);
+  EXPECT_GE(merged, 190);
+  EXPECT_LT(worst, 0.1);
 }
 
 TEST(BlobDetector, RegionsOfInterestLimitTheSearch) {

@@ -12,9 +12,13 @@ namespace {
 
 constexpr char kPacketMagic[4] = {'M', 'B', 'L', 'B'};
 constexpr char kFileMagic[8] = {'M', 'O', 'C', 'A', 'P', 'B', 'L', 'B'};
-constexpr uint16_t kVersion = 1;
+constexpr uint32_t kFileVersion = 1;
+// Packet version 2 adds each point's split (two float32); version 1 packets (recordings made
+// before) are still read, their splits zero.
+constexpr uint16_t kPacketVersion = 2;
 constexpr size_t kHeaderSize = 4 + 2 + 2 + 8 + 8 + 4;
-constexpr size_t kPointSize = 8 + 8 + 4 + 1;
+constexpr size_t kPointSizeV1 = 8 + 8 + 4 + 1;
+constexpr size_t kPointSize = kPointSizeV1 + 4 + 4;
 constexpr uint32_t kMaxPoints = 1 << 20;  // far beyond any camera's blobs: a bound for bad input
 constexpr uint32_t kMaxPacketBytes = kHeaderSize + kMaxPoints * kPointSize;
 
@@ -43,7 +47,7 @@ std::vector<uint8_t> EncodeBlobPacket(const BlobPacket& packet) {
   std::vector<uint8_t> out;
   out.reserve(kHeaderSize + packet.points.size() * kPointSize);
   out.insert(out.end(), kPacketMagic, kPacketMagic + 4);
-  Put<uint16_t>(&out, kVersion);
+  Put<uint16_t>(&out, kPacketVersion);
   Put<uint16_t>(&out, static_cast<uint16_t>(packet.camera));
   Put<int64_t>(&out, packet.frame_id);
   Put<double>(&out, packet.timestamp_s);
@@ -53,6 +57,8 @@ std::vector<uint8_t> EncodeBlobPacket(const BlobPacket& packet) {
     Put<double>(&out, p.pixel.y());
     Put<float>(&out, p.roundness);
     out.push_back(p.merged ? 1 : 0);
+    Put<float>(&out, p.split_px.x());
+    Put<float>(&out, p.split_px.y());
   }
   return out;
 }
@@ -61,25 +67,31 @@ BlobPacket DecodeBlobPacket(const uint8_t* data, size_t size, const std::string&
   if (size < kHeaderSize) throw InputError(where + ": blob packet of " + std::to_string(size) + " bytes, shorter than its header");
   if (std::memcmp(data, kPacketMagic, 4) != 0) throw InputError(where + ": not a blob packet (no MBLB)");
   const uint16_t version = Get<uint16_t>(data + 4);
-  if (version != kVersion) throw InputError(where + ": blob packet version " + std::to_string(version) + ", this reads 1");
+  if (version != 1 && version != kPacketVersion) {
+    throw InputError(where + ": blob packet version " + std::to_string(version) + ", this reads 1 and 2");
+  }
+  const size_t point_size = version == 1 ? kPointSizeV1 : kPointSize;
   BlobPacket p;
   p.camera = Get<uint16_t>(data + 6);
   p.frame_id = Get<int64_t>(data + 8);
   p.timestamp_s = Get<double>(data + 16);
   const uint32_t n = Get<uint32_t>(data + 24);
   if (!std::isfinite(p.timestamp_s)) throw InputError(where + ": blob packet timestamp is not finite");
-  if (n > kMaxPoints || size != kHeaderSize + static_cast<size_t>(n) * kPointSize) {
+  if (n > kMaxPoints || size != kHeaderSize + static_cast<size_t>(n) * point_size) {
     throw InputError(where + ": blob packet says " + std::to_string(n) + " points but holds " + std::to_string(size) + " bytes");
   }
   p.points.resize(n);
   const uint8_t* q = data + kHeaderSize;
-  for (uint32_t i = 0; i < n; ++i, q += kPointSize) {
+  for (uint32_t i = 0; i < n; ++i, q += point_size) {
     recon::ImagePoint& pt = p.points[i];
     pt.pixel = {Get<double>(q), Get<double>(q + 8)};
     pt.roundness = Get<float>(q + 16);
     if (q[20] > 1) throw InputError(where + ": blob " + std::to_string(i) + ": merged flag " + std::to_string(q[20]) + " is not 0 or 1");
     pt.merged = q[20] == 1;
-    if (!pt.pixel.allFinite() || !std::isfinite(pt.roundness)) throw InputError(where + ": blob " + std::to_string(i) + " is not finite");
+    if (version >= 2) pt.split_px = {Get<float>(q + 21), Get<float>(q + 25)};
+    if (!pt.pixel.allFinite() || !std::isfinite(pt.roundness) || !pt.split_px.allFinite()) {
+      throw InputError(where + ": blob " + std::to_string(i) + " is not finite");
+    }
   }
   return p;
 }
@@ -88,7 +100,7 @@ BlobFileWriter::BlobFileWriter(const std::string& path, int num_cameras) : path_
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw RuntimeFailure(path + ": cannot write the blob file");
   std::vector<uint8_t> header(kFileMagic, kFileMagic + 8);
-  Put<uint32_t>(&header, kVersion);
+  Put<uint32_t>(&header, kFileVersion);
   Put<uint32_t>(&header, static_cast<uint32_t>(num_cameras));
   if (std::fwrite(header.data(), 1, header.size(), file_) != header.size()) throw RuntimeFailure(path + ": write failed");
 }
@@ -133,7 +145,7 @@ BlobFileReader::BlobFileReader(const std::string& path) : path_(path) {
     throw InputError(path + ": not a blob file (no MOCAPBLB header)");
   }
   const uint32_t version = Get<uint32_t>(header + 8);
-  if (version != kVersion) throw InputError(path + ": blob file version " + std::to_string(version) + ", this reads 1");
+  if (version != kFileVersion) throw InputError(path + ": blob file version " + std::to_string(version) + ", this reads 1");
   const uint32_t cameras = Get<uint32_t>(header + 12);
   if (cameras == 0 || cameras > 4096) throw InputError(path + ": blob file says " + std::to_string(cameras) + " cameras");
   num_cameras_ = static_cast<int>(cameras);

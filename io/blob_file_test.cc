@@ -21,6 +21,7 @@ recon::ObservationFrame RandomFrame(int64_t id, int cameras, std::mt19937_64* rn
       p.pixel = {px(*rng), px(*rng)};
       p.merged = (*rng)() % 7 == 0;
       p.roundness = static_cast<float>(px(*rng) / 512);
+      if (p.merged) p.split_px = {static_cast<float>(px(*rng) / 100 - 2.5), static_cast<float>(px(*rng) / 100 - 2.5)};
       f.cameras[c].push_back(p);
     }
   }
@@ -36,6 +37,7 @@ void ExpectSame(const recon::ObservationFrame& a, const recon::ObservationFrame&
       EXPECT_EQ(a.cameras[c][k].pixel, b.cameras[c][k].pixel);  // bit for bit
       EXPECT_EQ(a.cameras[c][k].roundness, b.cameras[c][k].roundness);
       EXPECT_EQ(a.cameras[c][k].merged, b.cameras[c][k].merged);
+      EXPECT_EQ(a.cameras[c][k].split_px, b.cameras[c][k].split_px);
     }
   }
 }
@@ -79,6 +81,38 @@ TEST(BlobFile, ATruncatedFileKeepsItsWholeSetsAndSaysWhere) {
   EXPECT_EQ(sets, 9);
   EXPECT_NE(r.error().find("set 9"), std::string::npos) << r.error();
   EXPECT_NE(r.error().find("truncated"), std::string::npos) << r.error();
+}
+
+// Recordings made before merged blobs carried their split (packet version 1) still replay.
+TEST(BlobPacket, AVersionOnePacketIsReadWithItsSplitsZero) {
+  std::vector<uint8_t> v1 = {'M', 'B', 'L', 'B', 1, 0, 3, 0};          // version 1, camera 3
+  for (int k = 0; k < 8; ++k) v1.push_back(k == 0 ? 9 : 0);             // frame 9
+  for (int k = 0; k < 8; ++k) v1.push_back(0);                          // timestamp 0
+  v1.insert(v1.end(), {1, 0, 0, 0});                                    // one point
+  auto put = [&](const void* bytes, size_t n) {  // the test runs on little-endian hosts
+    v1.insert(v1.end(), static_cast<const uint8_t*>(bytes), static_cast<const uint8_t*>(bytes) + n);
+  };
+  const double u = 100.25, v = 7.5;
+  const float roundness = 0.4f;
+  put(&u, 8);
+  put(&v, 8);
+  put(&roundness, 4);
+  v1.push_back(1);  // merged
+  const BlobPacket p = DecodeBlobPacket(v1.data(), v1.size(), "v1");
+  EXPECT_EQ(p.camera, 3);
+  EXPECT_EQ(p.frame_id, 9);
+  ASSERT_EQ(p.points.size(), 1u);
+  EXPECT_EQ(p.points[0].pixel, Eigen::Vector2d(100.25, 7.5));
+  EXPECT_EQ(p.points[0].roundness, 0.4f);
+  EXPECT_TRUE(p.points[0].merged);
+  EXPECT_TRUE(p.points[0].split_px.isZero());
+  v1[4] = 3;  // a version this build does not know
+  try {
+    DecodeBlobPacket(v1.data(), v1.size(), "v3");
+    ADD_FAILURE() << "version 3 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 3"), std::string::npos) << e.what();
+  }
 }
 
 TEST(BlobPacket, HostileBytesAreRefusedWithAReasonNeverReadPastTheEnd) {

@@ -14,6 +14,10 @@ struct ImagePoint {
   bool merged = false;                              // likely two markers in one blob
   float roundness = 1;   // sqrt(minor / major) of the blob's second moments: a marker partly
                          // hidden or touching another is less round, and its centre is off
+  // A merged blob's two markers, taken as two equal disks side by side, are centred at
+  // pixel +- split_px (along the moments' major axis, sqrt(major - minor) long: each disk's
+  // own spread is the minor one). Zero where not merged, or not known (an older recording).
+  Eigen::Vector2f split_px = Eigen::Vector2f::Zero();
 };
 
 // All cameras' points of one instant; `cameras[c]` is empty when camera c saw nothing.
