@@ -44,19 +44,27 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
     cp.head.assign(grid_w_[c] * grid_h_[c], -1);
     if (c >= static_cast<int>(frame.cameras.size())) continue;
     const std::vector<ImagePoint>& pts = frame.cameras[c];
-    cp.ideal.resize(pts.size());
-    cp.merged.resize(pts.size());
-    cp.roundness.resize(pts.size());
-    cp.used.assign(pts.size(), 0);
-    cp.next.assign(pts.size(), -1);
-    for (size_t i = 0; i < pts.size(); ++i) {
-      cp.ideal[i] = IdealFromNormalized(cam, CamFromImg(cam, pts[i].pixel));
-      cp.merged[i] = pts[i].merged;
-      cp.roundness[i] = pts[i].roundness;
+    auto add = [&](const Eigen::Vector2d& pixel, bool merged, float roundness) {
+      const int i = static_cast<int>(cp.ideal.size());
+      cp.ideal.push_back(IdealFromNormalized(cam, CamFromImg(cam, pixel)));
+      cp.merged.push_back(merged);
+      cp.roundness.push_back(roundness);
+      cp.used.push_back(0);
       int gx, gy;
       const int cell = CellOf(cp.ideal[i], c, &gx, &gy);
-      cp.next[i] = cp.head[cell];
-      cp.head[cell] = static_cast<int>(i);
+      cp.next.push_back(cp.head[cell]);
+      cp.head[cell] = i;
+    };
+    for (const ImagePoint& p : pts) add(p.pixel, p.merged, p.roundness);
+    cp.blobs = static_cast<int>(pts.size());
+    // A merged blob's two halves follow the frame's own points (whose indices stay those of
+    // the frame): each is one marker's image, off by what the equal-disk split misses, and as
+    // round as the blob (not whole: used only where too few whole images are left).
+    for (const ImagePoint& p : pts) {
+      if (!p.merged || p.split_px.isZero()) continue;
+      const Eigen::Vector2d split = p.split_px.cast<double>();
+      add(p.pixel + split, false, p.roundness);
+      add(p.pixel - split, false, p.roundness);
     }
   }
 }

@@ -57,6 +57,9 @@ class PreparedFrame {
   const Eigen::Vector2d& ideal(int camera, int point) const { return cameras_[camera].ideal[point]; }
   bool merged(int camera, int point) const { return cameras_[camera].merged[point] != 0; }
   float roundness(int camera, int point) const { return cameras_[camera].roundness[point]; }
+  // A half of a merged blob (ImagePoint::split_px), not a blob of its own: its centre is off
+  // by what the equal-disk split misses (a pixel where one marker is partly hidden).
+  bool split_half(int camera, int point) const { return point >= cameras_[camera].blobs; }
   bool used(int camera, int point) const { return cameras_[camera].used[point] != 0; }
   void set_used(int camera, int point, bool used = true) { cameras_[camera].used[point] = used; }
   const Rig& rig() const { return rig_; }
@@ -81,6 +84,7 @@ class PreparedFrame {
     std::vector<Eigen::Vector2d> ideal;
     std::vector<uint8_t> merged, used;
     std::vector<float> roundness;
+    int blobs = 0;  // the frame's own points; merged blobs' halves follow them
     // Grid of kCell px cells over the image and a margin; cell -> first point, point -> next.
     std::vector<int> head, next;
   };

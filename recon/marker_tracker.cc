@@ -64,6 +64,14 @@ constexpr double kRayGateM = 0.015;
 constexpr double kPartialRaySigmaM = 0.005;
 // How far off a marker measured from a partly hidden image is taken to be, as a fill's donor.
 constexpr double kPartialDonorSigmaM = 0.001;
+// A marker lost this long is sought among two-view points as one not seen since the labels
+// came back is (its fill may have drifted off its images).
+constexpr double kTwoViewSearchAfterS = 0.05;
+// A marker measured from two views, one not whole, is pulled towards where they and the
+// prediction put it with this weight (1 / (30 mm)^2) beside its steady partners' distances.
+constexpr double kLoosePairPull = 1e3;
+// Loose markers that are each other's partners are placed in turn this many times.
+constexpr int kPinSweeps = 4;
 // Pivot fits: every this many frames of the window; ridge pull towards the cluster, per frame.
 constexpr int kPivotStride = 3;
 constexpr double kPivotRidge = 1e-4;
@@ -74,6 +82,66 @@ Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& t
 }
 
 }  // namespace
+
+// A place pinned by distances to known points (spheres: donors, pivots, steady partners) and
+// by camera rays (lines), in least squares: Gauss-Newton from `start`, with a pull of weight
+// `pull` towards it (what picks the point on a circle that two spheres leave).
+struct Sphere {
+  Eigen::Vector3d centre;
+  double radius, weight;
+};
+struct Line {
+  Eigen::Vector3d origin, dir;
+  double weight;
+};
+Eigen::Vector3d FitSpheresAndLines(const Eigen::Vector3d& start, double pull, const std::vector<Sphere>& spheres,
+                                   const std::vector<Line>& lines) {
+  Eigen::Vector3d y = start;
+  if (spheres.empty() && lines.empty()) return y;
+  for (int iter = 0; iter < 5; ++iter) {
+    Eigen::Matrix3d jtj = Eigen::Matrix3d::Identity() * pull;
+    Eigen::Vector3d jtr = pull * (y - start);
+    for (const Line& l : lines) {
+      // Distance to the line: (I - d d^T)(y - o); its Jacobian is the projector itself.
+      const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose();
+      jtj += l.weight * proj;
+      jtr += l.weight * proj * (y - l.origin);
+    }
+    for (const Sphere& s : spheres) {
+      const Eigen::Vector3d d = y - s.centre;
+      const double len = d.norm();
+      if (len < 1e-9) continue;
+      const Eigen::Vector3d j = d / len;
+      jtj += s.weight * j * j.transpose();
+      jtr += s.weight * j * (len - s.radius);
+    }
+    const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
+    y += step;
+    if (step.norm() < 1e-7) break;
+  }
+  return y;
+}
+// A camera's ray through one of its image points. A whole image's ray is good to half a
+// millimetre at the volume's far side; a partly hidden one's centre is off by up to a pixel
+// (5 mm there), and pulls that much less.
+Line RayLine(const PreparedFrame& frame, const RayView& rv, double min_roundness) {
+  const RigCamera& rc = frame.rig().cameras[rv.camera];
+  const Camera& k = rc.intrinsics;
+  const Eigen::Vector2d& q = frame.ideal(rv.camera, rv.point);
+  const Eigen::Vector3d d_cam((q.x() - k.cx()) / k.fx(), (q.y() - k.cy()) / k.fy(), 1.0);
+  const double sigma = IsWhole(frame, rv, min_roundness) ? 0.0005 : kPartialRaySigmaM;
+  const Eigen::Matrix3d world_from_cam = frame.cam_from_world(rv.camera).leftCols<3>().transpose();
+  return {rc.CenterInWorld(), (world_from_cam * d_cam).normalized(), 1.0 / (sigma * sigma)};
+}
+// Whether one of `partners` is measured otherwise than as a loose pair.
+bool Anchored(const std::vector<SteadyPartners::Partner>& partners, const std::vector<std::vector<RayView>>& loose_pair) {
+  return std::any_of(partners.begin(), partners.end(),
+                     [&](const SteadyPartners::Partner& pa) { return loose_pair[pa.marker].empty(); });
+}
+
+double LineDistance(const Line& l, const Eigen::Vector3d& x) {
+  return ((Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose()) * (x - l.origin)).norm();
+}
 
 int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
                      std::vector<TrackedMarker>* markers) {
@@ -221,8 +289,11 @@ MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vect
   velocity_.assign(template_.size(), Eigen::Vector3d::Zero());
   std::map<std::string, std::vector<int>> by_body;
   for (int m = 0; m < markers_.size(); ++m) by_body[markers_.markers[m].body].push_back(m);
+  cluster_of_.assign(template_.size(), -1);
   for (const auto& [body, members] : by_body) {
-    if (members.size() >= 3) clusters_.push_back(members);
+    if (members.size() < 3) continue;
+    for (int m : members) cluster_of_[m] = static_cast<int>(clusters_.size());
+    clusters_.push_back(members);
   }
   last_measured_.assign(template_.size(), -1);
   last_good_.assign(template_.size(), -1);
@@ -483,6 +554,30 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   }
   // Triangulate each marker's views; drop the worst while they disagree.
   std::vector<bool> measured(n, false);
+  std::vector<std::vector<RayView>> loose_pair(n);  // measured from two views, not both whole
+  struct Pending {
+    std::vector<RayView> views;
+    Point3D point;
+  };
+  std::vector<std::optional<Pending>> pending(n);
+  auto accept = [&](int m, const std::vector<RayView>& v, const Point3D& p, bool partial) {
+    TrackedMarker& tm = out->markers[m];
+    tm.position = p.position;
+    if (v.size() >= 3 && !partial && last_[m].state == MarkerState::kMeasured) {
+      LearnNoise(p.position - predicted[m], p);
+    }
+    if (last_[m].state == MarkerState::kMeasured) {
+      tm.position = WeighViewsAgainstPrediction(p, predicted[m]);
+    }
+    tm.state = MarkerState::kMeasured;
+    tm.residual_mm = p.residual_mm;
+    tm.residual_px = p.residual_px;
+    for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
+    good_now_[m] = AllWhole(*frame, v, options_.min_roundness);
+    const bool any_half = std::any_of(v.begin(), v.end(), [&](const RayView& rv) { return frame->split_half(rv.camera, rv.point); });
+    if ((v.size() == 2 && !good_now_[m]) || (partial && any_half)) loose_pair[m] = v;
+    measured[m] = true;
+  };
   for (int m = 0; m < n; ++m) {
     std::vector<RayView> v;
     for (const RayView& rv : views[m]) {
@@ -509,31 +604,31 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
       if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, predicted[m],
                                                                      last_[m].state != MarkerState::kMeasured)) {
         for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
+        if (!AllWhole(*frame, v, options_.min_roundness) && RaysPassNear(*frame, v, predicted[m])) {
+          pending[m] = Pending{v, *p};
+        }
         break;
       }
       if (!drop) {
-        TrackedMarker& tm = out->markers[m];
-        tm.position = p->position;
-        if (v.size() >= 3 && !partial && last_[m].state == MarkerState::kMeasured) {
-          LearnNoise(p->position - predicted[m], *p);
-        }
-        if (last_[m].state == MarkerState::kMeasured) {
-          tm.position = WeighViewsAgainstPrediction(*p, predicted[m]);
-        }
-        tm.state = MarkerState::kMeasured;
-        tm.residual_mm = p->residual_mm;
-        tm.residual_px = p->residual_px;
-        for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
-        good_now_[m] = AllWhole(*frame, v, options_.min_roundness);
+        accept(m, v, *p, partial);
         // The views dropped are this marker's images too (partly hidden, or touching another
         // marker's): nothing else should be built from them.
         for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
-        measured[m] = true;
         break;
       }
       v.erase(v.begin() + worst);
     }
   }
+  // A loose pair whose point strayed from the prediction along the rays' bisector (a partly
+  // hidden image's centre drifting as it hides more) while each ray still passes near it:
+  // measured where partners measured otherwise will place it, not measured otherwise.
+  for (int m = 0; m < n; ++m) {
+    if (!pending[m]) continue;
+    if (Anchored(PinningPartners(m, pending[m]->point.position, measured, out->markers), loose_pair)) {
+      accept(m, pending[m]->views, pending[m]->point, true);
+    }
+  }
+  PinLoosePairs(*frame, loose_pair, measured, &out->markers);
   // Points from what is left; lost markers take the nearest within a gate of their guess.
   std::vector<Point3D> points = FindPoints(frame, options_.correspondence);
   std::vector<int> lost;
@@ -553,7 +648,10 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
       const double gate = std::min(options_.reacquire_gate_m + kReacquireGrowthMps * age_s, kReacquireGateMaxM);
       for (size_t i = 0; i < points.size(); ++i) {
         const double d2 = (points[i].position - guess[r]).squaredNorm();
-        cost(r, i) = d2 <= gate * gate ? d2 : kForbidden;
+        // Where its fill has drifted, the nearest point can be another marker's: a point that
+        // breaks a learned steady distance to a marker measured now is not this one.
+        const bool fits = d2 <= gate * gate && SteadyDistancesKept(lost[r], points[i].position, measured, out->markers) >= 0;
+        cost(r, i) = fits ? d2 : kForbidden;
       }
     }
     std::vector<int> assigned(lost.size(), -1);
@@ -595,12 +693,88 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   if (blackout_frames_ * dt >= options_.relabel_after_s) labeled_ = false;
 }
 
+bool MarkerTracker::RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                 const Eigen::Vector3d& x) const {
+  for (const RayView& rv : views) {
+    if (LineDistance(RayLine(frame, rv, options_.min_roundness), x) > options_.two_view_weak_gate_m) return false;
+  }
+  return true;
+}
+
+bool MarkerTracker::PinsAcross(int m, int partner) const {
+  return !(cluster_of_[m] >= 0 && cluster_of_[partner] >= 0 && cluster_of_[m] != cluster_of_[partner]);
+}
+
+std::vector<SteadyPartners::Partner> MarkerTracker::PinningPartners(int m, const Eigen::Vector3d& x,
+                                                                  const std::vector<bool>& measured,
+                                                                  const std::vector<TrackedMarker>& markers) const {
+  std::vector<SteadyPartners::Partner> out;
+  if (steady_partners_.num_markers() != num_markers()) return out;
+  const double floor = options_.any_pose.noise_floor_m, sigmas = options_.any_pose.gate_sigmas;
+  for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
+    const SteadyPartners::Partner& pa = steady_partners_.partner[q];
+    if (!measured[pa.marker] || !PinsAcross(m, pa.marker) || pa.spread > kSteadySpreadM) continue;
+    const double d = (markers[pa.marker].position - x).norm();
+    if (std::abs(d - pa.mean) <= sigmas * std::max(pa.spread, floor)) out.push_back(pa);
+  }
+  return out;
+}
+
+void MarkerTracker::PinLoosePairs(const PreparedFrame& frame, const std::vector<std::vector<RayView>>& loose_pair,
+                                  const std::vector<bool>& measured, std::vector<TrackedMarker>* markers) const {
+  const int n = num_markers();
+  if (steady_partners_.num_markers() != n) return;
+  const double floor = options_.any_pose.noise_floor_m;
+  std::vector<int> loose;
+  for (int m = 0; m < n; ++m) {
+    if (!loose_pair[m].empty()) loose.push_back(m);
+  }
+  // Loose markers that are each other's partners (a wrist's two markers and the hand's) are
+  // placed together: a few sweeps, each placing one from where the others are now, settle
+  // near the joint least-squares place of all of them.
+  // The partners are chosen once, where the views put the marker.
+  std::vector<std::vector<SteadyPartners::Partner>> partners(n);
+  std::vector<std::vector<Line>> lines(n);
+  for (int m : loose) {
+    partners[m] = PinningPartners(m, (*markers)[m].position, measured, *markers);
+    for (const RayView& rv : loose_pair[m]) lines[m].push_back(RayLine(frame, rv, options_.min_roundness));
+  }
+  for (int sweep = 0; sweep < kPinSweeps; ++sweep) {
+    for (int m : loose) {
+      // Pinned only by a partner measured otherwise: loose ones alone would drift together.
+      if (!Anchored(partners[m], loose_pair)) continue;
+      std::vector<Sphere> spheres;
+      for (const SteadyPartners::Partner& pa : partners[m]) {
+        const double sigma = std::max(pa.spread, floor);
+        spheres.push_back({(*markers)[pa.marker].position, pa.mean, 1 / (sigma * sigma)});
+      }
+      TrackedMarker& tm = (*markers)[m];
+      tm.position = FitSpheresAndLines(tm.position, kLoosePairPull, spheres, lines[m]);
+    }
+  }
+}
+
+int MarkerTracker::SteadyDistancesKept(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
+                                       const std::vector<TrackedMarker>& markers) const {
+  if (steady_partners_.num_markers() != num_markers()) return 0;
+  const double floor = options_.any_pose.noise_floor_m, sigmas = options_.any_pose.gate_sigmas;
+  int count = 0;
+  for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
+    const SteadyPartners::Partner& pa = steady_partners_.partner[q];
+    if (!measured[pa.marker]) continue;
+    if (std::abs((markers[pa.marker].position - x).norm() - pa.mean) > sigmas * std::max(pa.spread, floor)) return -1;
+    ++count;
+  }
+  return count;
+}
+
 void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out) {
   const int n = num_markers();
   if (!shape_ || steady_partners_.num_markers() != n) return;
   std::vector<int> sought;
   for (int m = 0; m < n; ++m) {
-    if (!(*measured)[m] && last_measured_[m] < relabeled_at_) sought.push_back(m);
+    const bool long_lost = frames_ - last_measured_[m] > kTwoViewSearchAfterS * options_.fps;
+    if (!(*measured)[m] && (last_measured_[m] < relabeled_at_ || long_lost)) sought.push_back(m);
   }
   if (sought.empty()) return;
   CorrespondenceOptions pair_options = options_.correspondence;
@@ -634,13 +808,8 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   // How many learned distances point x keeps as marker m (steady partners measured now, pivots
   // of clusters measured whole); -1 where one is broken.
   auto held = [&](int m, const Eigen::Vector3d& x) {
-    int count = 0;
-    for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
-      const SteadyPartners::Partner& pa = steady_partners_.partner[q];
-      if (!(*measured)[pa.marker]) continue;
-      if (!holds((out->markers[pa.marker].position - x).norm(), pa.mean, pa.spread)) return -1;
-      ++count;
-    }
+    int count = SteadyDistancesKept(m, x, *measured, out->markers);
+    if (count < 0) return -1;
     for (const SubjectShape::Pivot& pv : shape.pivots) {
       if (pv.marker != m) continue;
       const std::optional<Eigen::Vector3d> centre = pivot_centre(pv);
@@ -891,32 +1060,16 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   // right side of the donors' plane.
   // With two donors the distances leave a circle: a weak pull towards the first guess picks
   // the point on it. A camera that still sees the marker puts it on that camera's ray.
-  struct Ray {
-    Eigen::Vector3d origin, dir;
-    double weight;
-  };
-  std::vector<Ray> lines;
-  for (const RayView& rv : rays) {
-    const RigCamera& rc = rig_.cameras[rv.camera];
-    const Camera& k = rc.intrinsics;
-    const Eigen::Vector2d& q = frame.ideal(rv.camera, rv.point);
-    const Eigen::Vector3d d_cam((q.x() - k.cx()) / k.fx(), (q.y() - k.cy()) / k.fy(), 1.0);
-    // A whole image's ray is good to half a millimetre at the volume's far side; a partly
-    // hidden one's centre is off by up to a pixel (5 mm there), and pulls that much less.
-    const double sigma = IsWhole(frame, rv, options_.min_roundness) ? 0.0005 : kPartialRaySigmaM;
-    const Eigen::Matrix3d world_from_cam = frame.cam_from_world(rv.camera).leftCols<3>().transpose();
-    lines.push_back({rc.CenterInWorld(), (world_from_cam * d_cam).normalized(), 1.0 / (sigma * sigma)});
-  }
-  // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
-  // from it is another marker's image or a ghost, and following it would run away).
   // The pivots whose clusters are all seen now, carried to where the clusters are.
-  std::vector<Eigen::Vector4d> pivots_now;  // centre, radius
-  std::vector<double> pivot_weight;
+  std::vector<Sphere> spheres;
   for (const Gap::Pivot& pv : g.pivots) {
-    const std::vector<int>& cl = clusters_[pv.cluster];
-    bool all = true;
-    for (int k : cl) all = all && markers[k].state == MarkerState::kMeasured;
-    if (!all) continue;
+    // The cluster's pose from its markers measured now: three place it (a hip marker hidden
+    // by the swinging arm leaves the knee its hip centre).
+    std::vector<int> cl;
+    for (int k : clusters_[pv.cluster]) {
+      if (markers[k].state == MarkerState::kMeasured) cl.push_back(k);
+    }
+    if (cl.size() < 3) continue;
     const int64_t first = frames_ - static_cast<int64_t>(history_.size());
     if (g.t0 < first) continue;
     const History& ref = history_[g.t0 - first];
@@ -927,65 +1080,36 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
     }
     const Eigen::Matrix4d t = RigidFit(from, to);
     const Eigen::Vector3d c = t.topLeftCorner<3, 3>() * pv.centre_at_t0 + t.topRightCorner<3, 1>();
-    pivots_now.emplace_back(c.x(), c.y(), c.z(), pv.radius);
-    pivot_weight.push_back(pv.weight);
+    spheres.push_back({c, pv.radius, pv.weight});
   }
+  const size_t pivots_now = spheres.size();
   const double pull = 1e3;  // beside weights of about 1 / (1 mm)^2
   // Loose donors (other limbs, a mean distance off by its spread) only rein in the drift of a
   // fill with nothing better: a pivot and a steady donor pin it far more truly.
-  const bool pinned = !pivots_now.empty() && !steady_seen.empty();
+  const bool pinned = pivots_now > 0 && !steady_seen.empty();
   const double loose_share =
       pinned ? 0.0 : std::clamp(((frames_ - g.t0) / options_.fps - kLooseStartS) / kLooseRampS, 0.0, 1.0);
-  auto solve = [&](const Eigen::Vector3d& start, const std::vector<Ray>& use) {
-    Eigen::Vector3d y = start;
-    if (steady_seen.size() < 2 && loose_share <= 0 && use.empty() && pivots_now.empty()) return y;
-    for (int iter = 0; iter < 5; ++iter) {
-      Eigen::Matrix3d jtj = Eigen::Matrix3d::Identity() * pull;
-      Eigen::Vector3d jtr = pull * (y - start);
-      for (const Ray& l : use) {
-        // Distance to the line: (I - d d^T)(y - o); its Jacobian is the projector itself.
-        const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose();
-        jtj += l.weight * proj;
-        jtr += l.weight * proj * (y - l.origin);
-      }
-      for (const Eigen::Vector4d& pv : pivots_now) {
-        const Eigen::Vector3d d = y - pv.head<3>();
-        const double len = d.norm();
-        if (len < 1e-9) continue;
-        const Eigen::Vector3d j = d / len;
-        const double w = pivot_weight[&pv - pivots_now.data()];
-        jtj += w * j * j.transpose();
-        jtr += w * j * (len - pv.w());
-      }
-      for (int k : seen) {
-        // Steady donors pin it by distance (two or more of them, pivots counted); loose ones (a mean distance
-        // off by their spread) only rein in the drift of a longer gap, more as it grows.
-        const bool steady = g.steady[k] && steady_seen.size() + pivots_now.size() >= 2;
-        double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
-        if (w <= 0) continue;
-        // A donor measured from a partly hidden image is off by about a millimetre itself: its
-        // distance pins the fill that much less (an elbow marker measured so dragged a wrist
-        // marker's fill 1-2 mm along its one ray).
-        if (!good_now_[g.donors[k]]) w = 1 / (1 / w + kPartialDonorSigmaM * kPartialDonorSigmaM);
-        const Eigen::Vector3d d = y - markers[g.donors[k]].position;
-        const double len = d.norm();
-        if (len < 1e-9) continue;
-        const Eigen::Vector3d j = d / len;
-        jtj += w * j * j.transpose();
-        jtr += w * j * (len - g.distance[k]);
-      }
-      const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
-      y += step;
-      if (step.norm() < 1e-7) break;
-    }
-    return y;
-  };
-  x = solve(x, {});
-  std::vector<Ray> near;
-  for (const Ray& l : lines) {
-    if (((Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose()) * (x - l.origin)).norm() < kRayGateM) near.push_back(l);
+  for (int k : seen) {
+    // Steady donors pin it by distance (two or more of them, pivots counted); loose ones (a mean distance
+    // off by their spread) only rein in the drift of a longer gap, more as it grows.
+    const bool steady = g.steady[k] && steady_seen.size() + pivots_now >= 2;
+    double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
+    if (w <= 0) continue;
+    // A donor measured from a partly hidden image is off by about a millimetre itself: its
+    // distance pins the fill that much less (an elbow marker measured so dragged a wrist
+    // marker's fill 1-2 mm along its one ray).
+    if (!good_now_[g.donors[k]]) w = 1 / (1 / w + kPartialDonorSigmaM * kPartialDonorSigmaM);
+    spheres.push_back({markers[g.donors[k]].position, g.distance[k], w});
   }
-  if (!near.empty()) x = solve(x, near);
+  // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
+  // from it is another marker's image or a ghost, and following it would run away).
+  x = FitSpheresAndLines(x, pull, spheres, {});
+  std::vector<Line> near;
+  for (const RayView& rv : rays) {
+    const Line l = RayLine(frame, rv, options_.min_roundness);
+    if (LineDistance(l, x) < kRayGateM) near.push_back(l);
+  }
+  if (!near.empty()) x = FitSpheresAndLines(x, pull, spheres, near);
   // A fill on top of another marker's measured point has followed the wrong donors.
   for (int d = 0; d < num_markers(); ++d) {
     if (d != m && markers[d].state == MarkerState::kMeasured &&

@@ -5,17 +5,22 @@
 //  2. Then, each frame: every marker is predicted (constant velocity) and projected into every
 //     camera; each camera's points are assigned to the predictions within a gate (minimum cost,
 //     conflicts solved by the Hungarian method), so a marker keeps its label while two or more
-//     cameras see it. Its views are triangulated, the worst dropped while they disagree, and
+//     cameras see it (a merged blob's two halves, recon/correspondence.h, count as two partly
+//     hidden images). Its views are triangulated, the worst dropped while they disagree, and
 //     the point weighed against the prediction by the noise learned (image noise and the
-//     prediction's error, from markers three or more cameras measured).
+//     prediction's error, from markers three or more cameras measured). A point loose along
+//     two rays' bisector (an image not whole among them) is pinned there by the steady
+//     partners measured otherwise (PinLoosePairs).
 //  3. The image points left over make new points (3+ cameras); a lost marker takes the nearest
-//     within a gate of where it is thought to be. The rest are reported unlabeled.
+//     within a gate of where it is thought to be that keeps its learned steady distances. The
+//     rest are reported unlabeled.
 //  4. A marker no camera pair sees is filled, flagged filled, not measured. The markers whose
 //     distance to it held steadiest over the last second (its segment's, and those across a
 //     joint it sits on: the marker set puts markers on joint axes) carry it: a rigid fit of the
 //     three steadiest from where they were when it was last seen gives a first place, then the
-//     distances to all of them, as they were, pin it (least squares). With no such markers it
-//     is missing.
+//     distances to all of them, as they were, and to pivots (joint centres fixed to a cluster,
+//     placed by three or more of its markers measured now) pin it (least squares). With no
+//     such markers it is missing.
 //  5. Inside each rigid cluster (a segment's three or more markers) two labels that fit the
 //     cluster's distances clearly better exchanged are exchanged back (UndoClusterSwaps); across
 //     segments, once the subject's geometry is learned, two that fit their steady distances
@@ -25,9 +30,10 @@
 //     any_pose_labeler.h), or, before enough was learned, from the start pose. Markers that
 //     labeling leaves out, and any marker missing (not filled) while points go unlabeled, are
 //     completed the same way: a labeling of the measured markers and the unlabeled points that
-//     agrees with every measured label gives the missing ones theirs. A marker not seen since
-//     and seen now by two cameras only (no new point, no fill to be found near) takes a point
-//     of its two images that keeps its learned steady distances and pivots (two or more).
+//     agrees with every measured label gives the missing ones theirs. A marker not seen since,
+//     or lost for more than 50 ms (its fill may have drifted off its images), and seen now by
+//     two cameras only takes a point of its two images that keeps its learned steady distances
+//     and pivots (two or more).
 //  7. Each frame's well-measured markers and every camera's points go to a CameraWatch
 //     (recon/camera_watch.h): a camera found out of calibration (bumped) has its points
 //     dropped before step 2 until it is re-aimed; then the tracker uses its new pose.
@@ -163,8 +169,31 @@ class MarkerTracker {
   // `rays`: the marker's images in cameras that see it alone (each a line it lies on).
   std::optional<Eigen::Vector3d> Fill(int marker, const PreparedFrame& frame, const std::vector<RayView>& rays,
                                       const std::vector<TrackedMarker>& markers) const;
-  // Markers not seen since the labels were taken again in any pose, seen now by two cameras
-  // only: a point of two unused images that keeps every learned steady distance to the measured
+  // A marker measured from two views, one of them not whole, or with a merged blob's half
+  // among too few whole views (`loose_pair[m]`: those views; empty for the rest), is loose
+  // along their bisector by several millimetres per pixel its image is off (wrist markers
+  // measured 12-15 mm off): the steady partners measured otherwise (PinningPartners) pin it
+  // there by their learned distances.
+  void PinLoosePairs(const PreparedFrame& frame, const std::vector<std::vector<RayView>>& loose_pair,
+                     const std::vector<bool>& measured, std::vector<TrackedMarker>* markers) const;
+  // Whether each of `views`' rays passes within the weak two-view gate of x.
+  bool RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
+  // Whether `partner`'s steady distance may pin marker m: not across two clusters (pelvis and
+  // chest keep their walking distances only as far as the trunk stays as it walked: within
+  // millimetres, which would pull a marker off its rays).
+  bool PinsAcross(int m, int partner) const;
+  // Marker m's steady partners that may pin it at about x: measured now, moving rigidly with it
+  // (learned spread within the fill's steady bound), not across two clusters, and keeping
+  // their distance at x (an arm's distance to the chest holds within millimetres in a walk,
+  // not in an arm swing).
+  std::vector<SteadyPartners::Partner> PinningPartners(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
+                                                       const std::vector<TrackedMarker>& markers) const;
+  // How many learned steady distances marker m keeps at x to the markers measured now, or -1
+  // where one is broken (0 before the subject's geometry is learned).
+  int SteadyDistancesKept(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
+                          const std::vector<TrackedMarker>& markers) const;
+  // Markers not seen since the labels were taken again in any pose, or lost for more than
+  // kTwoViewSearchAfterS, seen now by two cameras only: a point of two unused images that keeps every learned steady distance to the measured
   // markers and the pivots (two or more), and no other's, takes the label.
   void ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out);
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
@@ -227,6 +256,7 @@ class MarkerTracker {
     std::vector<Pivot> pivots;
   };
   std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
+  std::vector<int> cluster_of_;             // each marker's cluster, -1 for none
   Eigen::MatrixXd cluster_distance_;        // (markers x markers) within clusters, when labeled
   std::vector<Gap> gaps_;
   int64_t frames_ = 0;                  // frames tracked, skipped ones included (index of the next)

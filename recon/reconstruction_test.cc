@@ -139,6 +139,50 @@ TEST(Correspondence, TriangulationIsExactWithoutNoise) {
   EXPECT_LT(std::abs(l.dot(prepared.ideal(1, 0).homogeneous())), 1e-6);
 }
 
+// A merged blob (two markers' images in one) gives two more points, its halves, after the
+// frame's own: flagged as halves, each on its marker's image, and triangulating with the
+// other cameras' images to its marker.
+TEST(Correspondence, AMergedBlobsHalvesAreItsTwoMarkersImages) {
+  const Scene& s = TheScene();
+  const Eigen::Vector3d a(0.2, -0.3, 1.1), b(0.2, -0.28, 1.1);
+  ObservationFrame f;
+  f.cameras.resize(s.rig.cameras.size());
+  for (int c : {0, 1, 2}) {
+    const Eigen::Vector2d pa = *s.rig.cameras[c].Project(a), pb = *s.rig.cameras[c].Project(b);
+    if (c == 0) {
+      ImagePoint merged{0.5 * (pa + pb), true, 0.4f};
+      merged.split_px = (0.5 * (pa - pb)).cast<float>();
+      f.cameras[c].push_back(merged);
+    } else {
+      f.cameras[c].push_back({pa, false, 1.0f});
+      f.cameras[c].push_back({pb, false, 1.0f});
+    }
+  }
+  PreparedFrame prepared(s.rig, f);
+  ASSERT_EQ(prepared.num_points(0), 3);
+  EXPECT_TRUE(prepared.merged(0, 0));
+  EXPECT_FALSE(prepared.split_half(0, 0));
+  for (int half : {1, 2}) {
+    EXPECT_FALSE(prepared.merged(0, half));
+    EXPECT_TRUE(prepared.split_half(0, half));
+    EXPECT_LT(prepared.roundness(0, half), 0.9f);  // never taken for a whole image
+  }
+  EXPECT_FALSE(prepared.split_half(1, 0));
+  // Half 1 is a's image (pixel + split), half 2 b's.
+  EXPECT_LT((prepared.ideal(0, 1) - *prepared.ProjectIdeal(0, a)).norm(), 0.01);
+  EXPECT_LT((prepared.ideal(0, 2) - *prepared.ProjectIdeal(0, b)).norm(), 0.01);
+  const auto pa = TriangulateViews(prepared, {{0, 1}, {1, 0}, {2, 0}});
+  const auto pb = TriangulateViews(prepared, {{0, 2}, {1, 1}, {2, 1}});
+  ASSERT_TRUE(pa && pb);
+  EXPECT_LT((pa->position - a).norm(), 1e-4);
+  EXPECT_LT((pb->position - b).norm(), 1e-4);
+  // Both markers are found from the halves and the other cameras' images.
+  const std::vector<Point3D> points = FindPoints(&prepared, {});
+  int found = 0;
+  for (const Point3D& p : points) found += (p.position - a).norm() < 1e-3 || (p.position - b).norm() < 1e-3;
+  EXPECT_EQ(found, 2);
+}
+
 // The tracker weighs a point against its prediction through `normal` (J^T J): it must be the
 // reprojection cost's curvature, weakest along two rays' bisector.
 TEST(Correspondence, TriangulationNormalIsTheReprojectionCostsCurvature) {

@@ -110,7 +110,9 @@ TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) { ExpectMediumF
 
 // The hard case: a wrist marker held to its one whole ray and pinned along it by the elbow
 // marker, itself measured from a partly hidden image (Fill takes such donors as 1 mm off).
-TEST(Reconstruction, SelfOcclusionFillsUpTo50msWithin1mm) { ExpectShortFills("occlusion.yaml", 50); }
+// At least 15 frames: the halves of merged blobs now measure most of the walk's short gaps
+// (49 frames filled in gaps up to 50 ms before, 17 since; the target is the same 1 mm).
+TEST(Reconstruction, SelfOcclusionFillsUpTo50msWithin1mm) { ExpectShortFills("occlusion.yaml", 15); }
 
 // Walking hides markers from every camera (an ankle behind the other leg, a wrist behind the
 // body): those gaps are filled.
@@ -201,12 +203,10 @@ void ExpectLabelsBackAfterBlackout(size_t index) {
 TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLabelsBackAfterBlackout(1); }
 
 // Target not met yet (see the reconstruction issue's note): after 1.2 s (labels dropped), 90%
-// are back after 0.03 s, but then only 93% of the visible markers are labeled, 3 wrongly
-// (overall accuracy 0.99913). Markers seen by two cameras only and not since the labels came
-// back are taken from their two images (the right knee at once); left out are the right finger
-// marker (no steady partner to hold it), the right wrist markers (lost again soon after, their
-// fills drift and their two views are refused) and the right front head marker (its second
-// image partly hidden, 8 mm off).
+// are back after 0.02 s, but then 98.6% of the visible markers are labeled right (3434 of
+// 3484), none wrongly (overall accuracy 0.99918). Left out: the right finger marker for 0.2 s
+// (its image in the second camera half hidden inside the front wrist marker's blob, which
+// is too round to be taken for a merged one), a few frames of the wrist markers.
 TEST(Reconstruction, DISABLED_LabelsComeBackAfterABlackoutOfASecondOrMore) {
   ExpectLabelsBackAfterBlackout(0);
   EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
