@@ -60,8 +60,8 @@ Moments Combine(const std::vector<const Moments*>& parts) {
 }
 
 // The detector's view of a covariance widened by `extra` on both axes (the PSF, the pixels).
-BlobShape Shape(const Eigen::Matrix2d& cov, double extra) {
-  return ShapeFromMoments(cov(0, 0) + extra, cov(0, 1), cov(1, 1) + extra);
+BlobMoments AsDetected(const Eigen::Matrix2d& cov, double extra) {
+  return {cov(0, 0) + extra, cov(0, 1), cov(1, 1) + extra};
 }
 
 // Light points standing for an image in the join test: (pixel, area in px^2).
@@ -352,7 +352,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
         AnalyticView& v = (*views)[c][im.marker];
         v.visible_share = static_cast<float>(im.share);
         v.centroid = im.moments.mean;
-        v.roundness = Shape(im.moments.cov, extra_var).roundness;
+        v.roundness = AsDetected(im.moments.cov, extra_var).Roundness();
       }
     }
     const int n = static_cast<int>(images.size());
@@ -393,8 +393,8 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
       }
       if (!seen) continue;
       const Moments blob = Combine(parts);
-      const BlobShape shape = Shape(blob.cov, extra_var);
-      const double roundness = shape.roundness;
+      const BlobMoments shape = AsDetected(blob.cov, extra_var);
+      const double roundness = shape.Roundness();
       // The detector's gates (capture/blob_detector.h).
       if (area_px < gates.min_area_px || area_px > gates.max_area_px) continue;
       bool merged = false;
@@ -406,7 +406,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
       point.pixel = blob.mean;
       if (options_.centroid_noise_px > 0) point.pixel += Eigen::Vector2d(noise(rng), noise(rng));
       point.merged = merged;
-      if (merged) point.split_px = shape.split.cast<float>();
+      if (merged) point.split_px = shape.Split().cast<float>();
       point.roundness = static_cast<float>(roundness);
       if (views != nullptr) {
         for (int marker : members) (*views)[c][marker].point = static_cast<int>(out.cameras[c].size());

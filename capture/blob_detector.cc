@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/error.h"
 
@@ -22,15 +23,24 @@ std::string DetectorOptions::Validate() const {
   return "";
 }
 
-BlobShape ShapeFromMoments(double cxx, double cxy, double cyy) {
-  const double mean = 0.5 * (cxx + cyy);
-  const double diff = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
-  const double major = mean + diff, minor = std::max(0.0, mean - diff);
-  BlobShape shape;
-  shape.roundness = major > 0 ? std::sqrt(minor / major) : 1.0;
+namespace {
+// The moments' eigenvalues, major first.
+std::pair<double, double> Eigenvalues(const BlobMoments& m) {
+  const double mean = 0.5 * (m.cxx + m.cyy);
+  const double diff = std::sqrt(std::max(0.0, 0.25 * (m.cxx - m.cyy) * (m.cxx - m.cyy) + m.cxy * m.cxy));
+  return {mean + diff, std::max(0.0, mean - diff)};
+}
+}  // namespace
+
+double BlobMoments::Roundness() const {
+  const auto [major, minor] = Eigenvalues(*this);
+  return major > 0 ? std::sqrt(minor / major) : 1.0;
+}
+
+Eigen::Vector2d BlobMoments::Split() const {
+  const auto [major, minor] = Eigenvalues(*this);
   const double angle = 0.5 * std::atan2(2 * cxy, cxx - cyy);  // of the major axis
-  shape.split = std::sqrt(major - minor) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
-  return shape;
+  return std::sqrt(major - minor) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
 }
 
 BlobDetector::BlobDetector(const DetectorOptions& options) : options_(options) {
@@ -88,12 +98,12 @@ void BlobDetector::Grow(const Image& image, int seed) {
   const double cxx = sxx / sw - b.centroid.x() * b.centroid.x();
   const double cyy = syy / sw - b.centroid.y() * b.centroid.y();
   const double cxy = sxy / sw - b.centroid.x() * b.centroid.y();
-  const BlobShape shape = ShapeFromMoments(cxx, cxy, cyy);
-  b.roundness = shape.roundness;
+  const BlobMoments moments{cxx, cxy, cyy};
+  b.roundness = moments.Roundness();
   if (b.roundness < options_.min_roundness) {
     if (area < options_.merged_min_area_px || b.roundness < options_.streak_roundness) return;
     b.merged = true;
-    b.split = shape.split;
+    b.split = moments.Split();
   }
   blobs_.push_back(b);
 }

@@ -58,16 +58,17 @@ struct RegionOfInterest {
   double radius_px = 10;
 };
 
-// The shape of a blob from its (weighted, central) second moments, px^2: its roundness,
-// sqrt(minor / major), and the half-separation of two equal disks that would give them,
-// sqrt(major - minor) along the major axis (each disk's spread is the minor one; the pair adds
-// (d / 2)^2 along the line through their centres). Shared by the detector and the analytic
-// observer, so that both describe a blob alike.
-struct BlobShape {
-  double roundness = 1;
-  Eigen::Vector2d split = Eigen::Vector2d::Zero();
+// The shape of a blob from its (weighted, central) second moments, px^2, with their
+// eigenvalues major >= minor: its roundness, sqrt(minor / major), and, for a merged blob, the
+// half-separation of two equal disks that would give them, sqrt(major - minor) along the major
+// axis (each disk's spread is the minor one; the pair adds (d / 2)^2 along the line through
+// their centres). Shared by the detector and the analytic observer, so that both describe a
+// blob alike.
+struct BlobMoments {
+  double cxx = 0, cxy = 0, cyy = 0;
+  double Roundness() const;
+  Eigen::Vector2d Split() const;
 };
-BlobShape ShapeFromMoments(double cxx, double cxy, double cyy);
 
 // Reusable detector: keeps its work buffers between frames of one size.
 class BlobDetector {
