@@ -9,6 +9,9 @@
 //    answers which points lie within the tolerance;
 //  - a point is accepted where rays from `min_cameras` (3, the paper's rule) or more cameras
 //    meet; the tracker asks for two-camera points only where a tracked marker predicts them.
+// A merged blob (two markers' images in one) is never used itself; its two halves
+// (ImagePoint::split_px) follow the frame's own points as points of their own, as round as
+// the blob.
 // Triangulation: linear (DLT), then Gauss-Newton on the reprojection error in ideal pixels.
 
 #include <Eigen/Core>
