@@ -81,8 +81,6 @@ Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& t
   return Eigen::umeyama(from, to, /*with_scaling=*/false);
 }
 
-}  // namespace
-
 // A place pinned by distances to known points (spheres: donors, pivots, steady partners) and
 // by camera rays (lines), in least squares: Gauss-Newton from `start`, with a pull of weight
 // `pull` towards it (what picks the point on a circle that two spheres leave).
@@ -142,6 +140,8 @@ bool Anchored(const std::vector<SteadyPartners::Partner>& partners, const std::v
 double LineDistance(const Line& l, const Eigen::Vector3d& x) {
   return ((Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose()) * (x - l.origin)).norm();
 }
+
+}  // namespace
 
 int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
                      std::vector<TrackedMarker>* markers) {
@@ -705,17 +705,19 @@ bool MarkerTracker::PinsAcross(int m, int partner) const {
   return !(cluster_of_[m] >= 0 && cluster_of_[partner] >= 0 && cluster_of_[m] != cluster_of_[partner]);
 }
 
+bool MarkerTracker::DistanceHolds(double distance, double mean, double spread) const {
+  return std::abs(distance - mean) <= options_.any_pose.gate_sigmas * std::max(spread, options_.any_pose.noise_floor_m);
+}
+
 std::vector<SteadyPartners::Partner> MarkerTracker::PinningPartners(int m, const Eigen::Vector3d& x,
                                                                   const std::vector<bool>& measured,
                                                                   const std::vector<TrackedMarker>& markers) const {
   std::vector<SteadyPartners::Partner> out;
   if (steady_partners_.num_markers() != num_markers()) return out;
-  const double floor = options_.any_pose.noise_floor_m, sigmas = options_.any_pose.gate_sigmas;
   for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
     const SteadyPartners::Partner& pa = steady_partners_.partner[q];
     if (!measured[pa.marker] || !PinsAcross(m, pa.marker) || pa.spread > kSteadySpreadM) continue;
-    const double d = (markers[pa.marker].position - x).norm();
-    if (std::abs(d - pa.mean) <= sigmas * std::max(pa.spread, floor)) out.push_back(pa);
+    if (DistanceHolds((markers[pa.marker].position - x).norm(), pa.mean, pa.spread)) out.push_back(pa);
   }
   return out;
 }
@@ -757,12 +759,11 @@ void MarkerTracker::PinLoosePairs(const PreparedFrame& frame, const std::vector<
 int MarkerTracker::SteadyDistancesKept(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
                                        const std::vector<TrackedMarker>& markers) const {
   if (steady_partners_.num_markers() != num_markers()) return 0;
-  const double floor = options_.any_pose.noise_floor_m, sigmas = options_.any_pose.gate_sigmas;
   int count = 0;
   for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
     const SteadyPartners::Partner& pa = steady_partners_.partner[q];
     if (!measured[pa.marker]) continue;
-    if (std::abs((markers[pa.marker].position - x).norm() - pa.mean) > sigmas * std::max(pa.spread, floor)) return -1;
+    if (!DistanceHolds((markers[pa.marker].position - x).norm(), pa.mean, pa.spread)) return -1;
     ++count;
   }
   return count;
@@ -801,10 +802,6 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
     const Eigen::Matrix4d& t = *cluster_pose[pv.cluster];
     return Eigen::Vector3d(t.topLeftCorner<3, 3>() * pv.centre + t.topRightCorner<3, 1>());
   };
-  const double floor = options_.any_pose.noise_floor_m, sigmas = options_.any_pose.gate_sigmas;
-  auto holds = [&](double distance, double mean, double spread) {
-    return std::abs(distance - mean) <= sigmas * std::max(spread, floor);
-  };
   // How many learned distances point x keeps as marker m (steady partners measured now, pivots
   // of clusters measured whole); -1 where one is broken.
   auto held = [&](int m, const Eigen::Vector3d& x) {
@@ -814,7 +811,7 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
       if (pv.marker != m) continue;
       const std::optional<Eigen::Vector3d> centre = pivot_centre(pv);
       if (!centre) continue;
-      if (!holds((*centre - x).norm(), pv.radius, pv.rms)) return -1;
+      if (!DistanceHolds((*centre - x).norm(), pv.radius, pv.rms)) return -1;
       ++count;
     }
     return count;
