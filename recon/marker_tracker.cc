@@ -64,8 +64,9 @@ constexpr double kRayGateM = 0.015;
 constexpr double kPartialRaySigmaM = 0.005;
 // How far off a marker measured from a partly hidden image is taken to be, as a fill's donor.
 constexpr double kPartialDonorSigmaM = 0.001;
-// A marker lost this long is sought among two-view points as one not seen since the labels
-// came back is (its fill may have drifted off its images).
+// A marker lost this long may have a fill drifted off its images: it is sought among
+// two-view points as one not seen since the labels came back is, and a loose pair away from
+// its prediction is judged by its partners alone.
 constexpr double kTwoViewSearchAfterS = 0.05;
 // A marker measured from two views, one not whole, is pulled towards where they and the
 // prediction put it with this weight (1 / (30 mm)^2) beside its steady partners' distances.
@@ -131,10 +132,10 @@ Line RayLine(const PreparedFrame& frame, const RayView& rv, double min_roundness
   const Eigen::Matrix3d world_from_cam = frame.cam_from_world(rv.camera).leftCols<3>().transpose();
   return {rc.CenterInWorld(), (world_from_cam * d_cam).normalized(), 1.0 / (sigma * sigma)};
 }
-// Whether one of `partners` is measured otherwise than as a loose pair.
-bool Anchored(const std::vector<SteadyPartners::Partner>& partners, const std::vector<std::vector<RayView>>& loose_pair) {
-  return std::any_of(partners.begin(), partners.end(),
-                     [&](const SteadyPartners::Partner& pa) { return loose_pair[pa.marker].empty(); });
+// How many of `partners` are measured otherwise than as a loose pair.
+int Anchors(const std::vector<SteadyPartners::Partner>& partners, const std::vector<std::vector<RayView>>& loose_pair) {
+  return static_cast<int>(std::count_if(partners.begin(), partners.end(),
+                                        [&](const SteadyPartners::Partner& pa) { return loose_pair[pa.marker].empty(); }));
 }
 
 double LineDistance(const Line& l, const Eigen::Vector3d& x) {
@@ -558,6 +559,7 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   struct Pending {
     std::vector<RayView> views;
     Point3D point;
+    int anchors_needed = 1;
   };
   std::vector<std::optional<Pending>> pending(n);
   auto accept = [&](int m, const std::vector<RayView>& v, const Point3D& p, bool partial) {
@@ -604,8 +606,15 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
       if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, predicted[m],
                                                                      last_[m].state != MarkerState::kMeasured)) {
         for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
-        if (!AllWhole(*frame, v, options_.min_roundness) && RaysPassNear(*frame, v, predicted[m])) {
-          pending[m] = Pending{v, *p};
+        // A fill this old may have drifted off the marker's images (FillMayHaveDrifted): then
+        // the pair is judged by its partners alone, and two of them must place it, since one
+        // distance leaves it anywhere on a sphere.
+        if (!AllWhole(*frame, v, options_.min_roundness)) {
+          if (RaysPassNear(*frame, v, predicted[m])) {
+            pending[m] = Pending{v, *p, 1};
+          } else if (FillMayHaveDrifted(m)) {
+            pending[m] = Pending{v, *p, 2};
+          }
         }
         break;
       }
@@ -620,11 +629,13 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
     }
   }
   // A loose pair whose point strayed from the prediction along the rays' bisector (a partly
-  // hidden image's centre drifting as it hides more) while each ray still passes near it:
-  // measured where partners measured otherwise will place it, not measured otherwise.
+  // hidden image's centre drifting as it hides more) while each ray still passes near it, or
+  // whose marker's fill may have drifted: measured where partners measured otherwise will
+  // place it, not measured otherwise.
   for (int m = 0; m < n; ++m) {
     if (!pending[m]) continue;
-    if (Anchored(PinningPartners(m, pending[m]->point.position, measured, out->markers), loose_pair)) {
+    if (Anchors(PinningPartners(m, pending[m]->point.position, measured, out->markers), loose_pair) >=
+        pending[m]->anchors_needed) {
       accept(m, pending[m]->views, pending[m]->point, true);
     }
   }
@@ -693,6 +704,10 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   if (blackout_frames_ * dt >= options_.relabel_after_s) labeled_ = false;
 }
 
+bool MarkerTracker::FillMayHaveDrifted(int m) const {
+  return frames_ - last_measured_[m] > kTwoViewSearchAfterS * options_.fps;
+}
+
 bool MarkerTracker::RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views,
                                  const Eigen::Vector3d& x) const {
   for (const RayView& rv : views) {
@@ -744,7 +759,7 @@ void MarkerTracker::PinLoosePairs(const PreparedFrame& frame, const std::vector<
   for (int sweep = 0; sweep < kPinSweeps; ++sweep) {
     for (int m : loose) {
       // Pinned only by a partner measured otherwise: loose ones alone would drift together.
-      if (!Anchored(partners[m], loose_pair)) continue;
+      if (Anchors(partners[m], loose_pair) == 0) continue;
       std::vector<Sphere> spheres;
       for (const SteadyPartners::Partner& pa : partners[m]) {
         const double sigma = std::max(pa.spread, floor);
@@ -774,8 +789,7 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   if (!shape_ || steady_partners_.num_markers() != n) return;
   std::vector<int> sought;
   for (int m = 0; m < n; ++m) {
-    const bool long_lost = frames_ - last_measured_[m] > kTwoViewSearchAfterS * options_.fps;
-    if (!(*measured)[m] && (last_measured_[m] < relabeled_at_ || long_lost)) sought.push_back(m);
+    if (!(*measured)[m] && (last_measured_[m] < relabeled_at_ || FillMayHaveDrifted(m))) sought.push_back(m);
   }
   if (sought.empty()) return;
   CorrespondenceOptions pair_options = options_.correspondence;

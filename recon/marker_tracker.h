@@ -179,6 +179,9 @@ class MarkerTracker {
   // Whether a learned distance (mean, spread) holds at `distance`: within gate_sigmas spreads,
   // the spread at least the noise floor (any_pose options).
   bool DistanceHolds(double distance, double mean, double spread) const;
+  // Whether marker m has been out of sight long enough (kTwoViewSearchAfterS) for its fill to
+  // have drifted off its images.
+  bool FillMayHaveDrifted(int m) const;
   // Whether each of `views`' rays passes within the weak two-view gate of x.
   bool RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
   // Whether `partner`'s steady distance may pin marker m: not across two clusters (pelvis and

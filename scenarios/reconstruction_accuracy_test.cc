@@ -202,12 +202,11 @@ void ExpectLabelsBackAfterBlackout(size_t index) {
 // 0.8 s: too short to drop the labels, too long for the markers to be near where they were.
 TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLabelsBackAfterBlackout(1); }
 
-// Target not met yet (see the reconstruction issue's note): after 1.2 s (labels dropped), 90%
-// are back after 0.02 s, but then 98.6% of the visible markers are labeled right (3434 of
-// 3484), none wrongly (overall accuracy 0.99918). Left out: the right finger marker for 0.2 s
-// (its image in the second camera half hidden inside the front wrist marker's blob, which
-// is too round to be taken for a merged one), a few frames of the wrist markers.
-TEST(Reconstruction, DISABLED_LabelsComeBackAfterABlackoutOfASecondOrMore) {
+// After 1.2 s (labels dropped): 90% are back after 0.02 s, then 99.4% of the visible markers
+// are labeled right (3462 of 3484), none wrongly. The hand's three markers are the hard part:
+// they touch in two of their three cameras, so they are measured from merged blobs' halves
+// and partly hidden images, pinned by their steady partners.
+TEST(Reconstruction, LabelsComeBackAfterABlackoutOfASecondOrMore) {
   ExpectLabelsBackAfterBlackout(0);
   EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
 }
