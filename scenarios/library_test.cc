@@ -64,7 +64,7 @@ TEST(Library, EveryScenarioFileLoads) {
   for (const char* file : {"default", "calibration", "occlusion", "dropout_ghosts", "subject_150", "subject_200",
                            "range_of_motion", "blackout", "arms_crossing", "crouch_turn", "pillar", "camera_failure",
                            "camera_bump", "reflections", "noise_05px", "fast_blur", "long_session", "dropped_frames",
-                           "timing_jitter", "calibration_error", "soft_tissue"}) {
+                           "timing_jitter", "calibration_error", "soft_tissue", "leave_and_return"}) {
     EXPECT_NO_THROW(LoadScenario(sim::RepoRoot() + "/scenarios/" + file + ".yaml")) << file;
   }
 }

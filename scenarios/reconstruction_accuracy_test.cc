@@ -8,6 +8,7 @@
 #include <map>
 
 #include "scenarios/pipeline.h"
+#include "sim/studio.h"
 #include "sim/test_support.h"
 
 namespace mocap::scenarios {
@@ -127,75 +128,93 @@ TEST(Reconstruction, BlobDropoutAndGhostBlobs) {
   EXPECT_GE(m.accuracy, 0.999);
 }
 
-// Total blackouts (every camera dark): labels are re-acquired in whatever pose the subject is
-// in. Per frame: the markers two or more cameras see, and the tracker's right and wrong labels.
-struct BlackoutRun {
+// Re-acquisition: after total blackouts (every camera dark), and after the subject left the
+// volume and came back, labels are taken again in whatever pose the subject is in. Per frame:
+// the markers two or more cameras see, the tracker's right and wrong labels, and where the
+// subject is.
+struct ScoredRun {
   Scenario scenario;
   PipelineResult result;
   struct FrameScore {
     double time_s = 0;
     int eligible = 0, correct = 0, wrong = 0;
+    int swapped = 0;        // of the wrong: on another marker (the rest are 10 mm or more off)
+    int seen = 0;           // markers any camera sees
+    bool labeled = false;   // the tracker holds labels
+    bool in_volume = false; // the subject's root is inside the capture volume's cylinder
   };
   std::vector<FrameScore> frames;
 };
 
-const BlackoutRun& RunBlackouts() {
-  static const BlackoutRun run = [] {
-    BlackoutRun b;
-    b.scenario = LoadScenario(sim::RepoRoot() + "/scenarios/blackout.yaml");
-    b.scenario.calibration.source = CalibrationSettings::Source::kTruth;
-    PipelineOptions options;
-    options.on_frame = [&](const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
-      BlackoutRun::FrameScore f;
-      f.time_s = truth.time_s;
-      const int n = static_cast<int>(truth.marker_world.size());
-      for (int i = 0; i < n; ++i) {
-        int seen_by = 0;
-        for (const auto& camera : truth.views) seen_by += camera[i].visible;
-        f.eligible += seen_by >= 2;
-        if (tracked.markers[i].state != recon::MarkerState::kMeasured) continue;
-        int nearest = -1;
-        double best = 0.01;
-        for (int k = 0; k < n; ++k) {
-          const double d = (truth.marker_world[k] - tracked.markers[i].position).norm();
-          if (d < best) best = d, nearest = k;
-        }
-        (nearest == i ? f.correct : f.wrong) += 1;
+ScoredRun RunScored(const std::string& name) {
+  ScoredRun b;
+  b.scenario = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
+  b.scenario.calibration.source = CalibrationSettings::Source::kTruth;
+  PipelineOptions options;
+  options.on_frame = [&](const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
+    ScoredRun::FrameScore f;
+    f.time_s = truth.time_s;
+    f.labeled = tracked.labeled;
+    // The free root joint's position comes first in qpos.
+    f.in_volume = std::hypot(truth.qpos[0], truth.qpos[1]) <= sim::kVolumeRadiusM;
+    const int n = static_cast<int>(truth.marker_world.size());
+    for (int i = 0; i < n; ++i) {
+      int seen_by = 0;
+      for (const auto& camera : truth.views) seen_by += camera[i].visible;
+      f.eligible += seen_by >= 2;
+      f.seen += seen_by >= 1;
+      if (tracked.markers[i].state != recon::MarkerState::kMeasured) continue;
+      int nearest = -1;
+      double best = 0.01;
+      for (int k = 0; k < n; ++k) {
+        const double d = (truth.marker_world[k] - tracked.markers[i].position).norm();
+        if (d < best) best = d, nearest = k;
       }
-      b.frames.push_back(f);
-    };
-    b.result = RunPipeline(b.scenario, options);
-    std::printf("blackout: accuracy %.5f, swaps %d, recall %.4f over %lld frames\n", b.result.recon.accuracy,
-                b.result.recon.swaps, b.result.recon.recall, static_cast<long long>(b.result.frames));
-    return b;
-  }();
+      (nearest == i ? f.correct : f.wrong) += 1;
+      f.swapped += nearest >= 0 && nearest != i;
+    }
+    b.frames.push_back(f);
+  };
+  b.result = RunPipeline(b.scenario, options);
+  std::printf("%s: accuracy %.5f, swaps %d, recall %.4f over %lld frames\n", name.c_str(), b.result.recon.accuracy,
+              b.result.recon.swaps, b.result.recon.recall, static_cast<long long>(b.result.frames));
+  return b;
+}
+
+const ScoredRun& RunBlackouts() {
+  static const ScoredRun run = RunScored("blackout.yaml");
   return run;
 }
 
-// After blackout `index` of the scenario: labeled again (90% of the visible markers right)
-// within 0.25 s, and from then on, for 0.5 s, 99% of them right and none wrong.
-void ExpectLabelsBackAfterBlackout(size_t index) {
-  const BlackoutRun& run = RunBlackouts();
-  ASSERT_LT(index, run.scenario.stressors.blackouts.size());
-  const TimeSpan& b = run.scenario.stressors.blackouts[index];
-  const double end = b.start_s + b.duration_s;
+// From `start_s` on: labeled again (90% of the visible markers right) within 0.25 s, and from
+// then on, for 0.5 s, 99% of them right and none wrong.
+void ExpectLabelsBackAfter(const ScoredRun& run, double start_s, const char* what) {
   double back_s = -1;
   int eligible = 0, correct = 0, wrong = 0;
-  for (const BlackoutRun::FrameScore& f : run.frames) {
-    if (f.time_s < end) continue;
-    if (back_s < 0 && f.correct >= 0.9 * f.eligible) back_s = f.time_s - end;
-    if (f.time_s >= end + 0.25 && f.time_s < end + 0.75) {
+  for (const ScoredRun::FrameScore& f : run.frames) {
+    if (f.time_s < start_s) continue;
+    if (back_s < 0 && f.correct >= 0.9 * f.eligible) back_s = f.time_s - start_s;
+    if (f.time_s >= start_s + 0.25 && f.time_s < start_s + 0.75) {
       eligible += f.eligible;
       correct += f.correct;
       wrong += f.wrong;
     }
   }
-  std::printf("blackout of %.2f s: 90%% labeled after %.3f s; from 0.25 s on, %d of %d visible markers labeled right, "
-              "%d wrong\n", b.duration_s, back_s, correct, eligible, wrong);
+  std::printf("%s: 90%% labeled after %.3f s; from 0.25 s on, %d of %d visible markers labeled right, %d wrong\n",
+              what, back_s, correct, eligible, wrong);
   EXPECT_GE(back_s, 0);
   EXPECT_LE(back_s, 0.25);
   EXPECT_GE(correct, 0.99 * eligible);
   EXPECT_EQ(wrong, 0);
+}
+
+void ExpectLabelsBackAfterBlackout(size_t index) {
+  const ScoredRun& run = RunBlackouts();
+  ASSERT_LT(index, run.scenario.stressors.blackouts.size());
+  const TimeSpan& b = run.scenario.stressors.blackouts[index];
+  char what[64];
+  std::snprintf(what, sizeof what, "blackout of %.2f s", b.duration_s);
+  ExpectLabelsBackAfter(run, b.start_s + b.duration_s, what);
   EXPECT_EQ(run.result.recon.swaps, 0);
 }
 
@@ -209,6 +228,44 @@ TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLab
 TEST(Reconstruction, LabelsComeBackAfterABlackoutOfASecondOrMore) {
   ExpectLabelsBackAfterBlackout(0);
   EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
+}
+
+// The subject walks out of the volume and out of sight (behind a wall) for 4.8 s, then back:
+// the labels, dropped while no camera saw it, are taken again as it comes back, a part at a
+// time. Once it is back inside the volume, labels are right as after a blackout; inside the
+// volume, over the whole scenario, labels are as right as the nominal walk's (99.95%) and none
+// is another marker's. (Outside the volume, 1.5-4.6 m from its centre, the far cameras see the
+// feet too small and too few for that: that part is not scored here.)
+TEST(Reconstruction, LabelsComeBackAfterTheSubjectLeavesAndReturns) {
+  static const ScoredRun run = RunScored("leave_and_return.yaml");
+  // Where it was out of every camera's sight long enough for the labels to go, and where it
+  // was back inside the volume after that.
+  double hidden_s = 0, longest_hidden_s = 0, back_in_s = -1;
+  bool dropped = false;
+  for (const ScoredRun::FrameScore& f : run.frames) {
+    hidden_s = f.seen == 0 ? hidden_s + 1.0 / run.scenario.rig.fps : 0;
+    longest_hidden_s = std::max(longest_hidden_s, hidden_s);
+    dropped = dropped || (longest_hidden_s > 0 && !f.labeled);
+    if (dropped && f.in_volume) {
+      back_in_s = f.time_s;
+      break;
+    }
+  }
+  ASSERT_TRUE(dropped);
+  ASSERT_GE(longest_hidden_s, 1.0);
+  ASSERT_GT(back_in_s, 0);
+  ExpectLabelsBackAfter(run, back_in_s, "back in the volume");
+  int inside = 0, wrong_inside = 0, swapped_inside = 0, outside = 0, wrong_outside = 0, swapped_outside = 0;
+  for (const ScoredRun::FrameScore& f : run.frames) {
+    (f.in_volume ? inside : outside) += f.correct + f.wrong;
+    (f.in_volume ? wrong_inside : wrong_outside) += f.wrong;
+    (f.in_volume ? swapped_inside : swapped_outside) += f.swapped;
+  }
+  std::printf("inside the volume: %d labels, %d wrong (%d on another marker); outside: %d labels, %d wrong (%d)\n",
+              inside, wrong_inside, swapped_inside, outside, wrong_outside, swapped_outside);
+  ASSERT_GT(inside, 0);
+  EXPECT_GE(1.0 - static_cast<double>(wrong_inside) / inside, 0.9995);
+  EXPECT_EQ(swapped_inside, 0);
 }
 
 // The default run calibrates the rig from its own wand session first: here observed

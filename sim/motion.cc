@@ -219,6 +219,21 @@ Pose Placed(const Pose& start) {
   return p;
 }
 
+// The legs, arms and trunk of a walk at `speed` (m/s), `t` s into it; the root is the caller's.
+void Gait(double t, double speed, const Variation& var, Pose* p) {
+  const double cadence = 0.9 * std::sqrt(std::max(speed, 0.2));  // gait cycles per second
+  const double a = var.amp;
+  for (int s = 0; s < 2; ++s) {
+    const double phi = 2 * M_PI * cadence * t + (s == 0 ? 0.0 : M_PI) + var.phase;
+    p->hip[s] = Leg(s, a * (5 + 22 * std::sin(phi)) * kDeg, 2 * kDeg);
+    p->knee[s] = a * (6 + 55 * std::pow(std::max(0.0, std::cos(phi + 0.3)), 1.5)) * kDeg;
+    p->ankle_flex[s] = 8 * std::sin(phi - 0.5) * kDeg;
+    p->shoulder[s] = ArmDown(s, 78 * kDeg, -a * 16 * std::sin(phi) * kDeg);
+    p->elbow[s] = (18 + 8 * std::sin(phi)) * kDeg;
+  }
+  p->lumbar = Rz(4 * std::sin(2 * M_PI * cadence * t + var.phase) * kDeg);
+}
+
 PoseFn WalkFn(double speed, const Variation& var) {
   return [speed, var](double t, const Pose& start) {
     // Walk on a circle (it keeps the subject in the volume), turning towards the volume centre.
@@ -234,17 +249,20 @@ PoseFn WalkFn(double speed, const Variation& var) {
     p.plant_feet = false;
     p.xy = centre + radius * Eigen::Vector2d(std::cos(alpha), std::sin(alpha));
     p.root = Rz(alpha + turn * M_PI / 2);
-    const double cadence = 0.9 * std::sqrt(std::max(speed, 0.2));  // gait cycles per second
-    const double a = var.amp;
-    for (int s = 0; s < 2; ++s) {
-      const double phi = 2 * M_PI * cadence * t + (s == 0 ? 0.0 : M_PI) + var.phase;
-      p.hip[s] = Leg(s, a * (5 + 22 * std::sin(phi)) * kDeg, 2 * kDeg);
-      p.knee[s] = a * (6 + 55 * std::pow(std::max(0.0, std::cos(phi + 0.3)), 1.5)) * kDeg;
-      p.ankle_flex[s] = 8 * std::sin(phi - 0.5) * kDeg;
-      p.shoulder[s] = ArmDown(s, 78 * kDeg, -a * 16 * std::sin(phi) * kDeg);
-      p.elbow[s] = (18 + 8 * std::sin(phi)) * kDeg;
-    }
-    p.lumbar = Rz(4 * std::sin(2 * M_PI * cadence * t + var.phase) * kDeg);
+    Gait(t, speed, var, &p);
+    return p;
+  };
+}
+
+// Straight ahead along the start heading: far enough, out of the volume and of every camera.
+PoseFn WalkLineFn(double speed, const Variation& var) {
+  return [speed, var](double t, const Pose& start) {
+    const double heading = Yaw(start.root);
+    Pose p;
+    p.plant_feet = false;
+    p.xy = start.xy + speed * t * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    p.root = Rz(heading);
+    Gait(t, speed, var, &p);
     return p;
   };
 }
@@ -547,6 +565,8 @@ class Sequence : public PoseMotion {
       clip = std::make_unique<FnClip>(d, start, [](double, const Pose& s) { return Placed(s); });
     } else if (spec.type == "walk") {
       clip = std::make_unique<FnClip>(d, start, WalkFn(spec.speed, var));
+    } else if (spec.type == "walk_line") {
+      clip = std::make_unique<FnClip>(d, start, WalkLineFn(spec.speed, var));
     } else if (spec.type == "arm_circles") {
       clip = std::make_unique<FnClip>(d, start, ArmCirclesFn(spec.speed, var));
     } else if (spec.type == "squat") {
@@ -594,7 +614,7 @@ double BallAngle(const double* q) {
 }  // namespace
 
 std::vector<std::string> ProceduralClipTypes() {
-  return {"tpose", "walk", "arm_circles", "squat", "turn", "reach_across", "crouch", "jumping_jacks", "range_of_motion"};
+  return {"tpose", "walk", "walk_line", "arm_circles", "squat", "turn", "reach_across", "crouch", "jumping_jacks", "range_of_motion"};
 }
 
 std::unique_ptr<Motion> MakeMotionSequence(const mjModel* model, const std::vector<ClipSpec>& clips,

@@ -16,8 +16,10 @@ namespace {
 class LibraryMotion : public ::testing::TestWithParam<std::string> {};
 
 // Every library motion, at two speeds and seeds, keeps every joint inside its range, starts in
-// the spread-arms pose, and keeps the feet on (not in) the floor and the body in the volume.
+// the spread-arms pose, and keeps the feet on (not in) the floor and the body in the volume
+// (but the straight walk, which is there to leave it).
 TEST_P(LibraryMotion, StaysInsideJointLimitsAndTheVolume) {
+  const bool leaves_the_volume = GetParam() == "walk_line";
   const auto model = StandardModel();
   const mjModel* m = model->model();
   mjData* d = mj_makeData(m);
@@ -33,7 +35,7 @@ TEST_P(LibraryMotion, StaysInsideJointLimitsAndTheVolume) {
         double lowest = 1e9;
         for (int s = 0; s < m->nsite; ++s) lowest = std::min(lowest, d->site_xpos[3 * s + 2]);
         ASSERT_GE(lowest, -1e-6) << "t=" << t;
-        ASSERT_LE(std::hypot(q[0], q[1]), kVolumeRadiusM) << "t=" << t;
+        if (!leaves_the_volume) ASSERT_LE(std::hypot(q[0], q[1]), kVolumeRadiusM) << "t=" << t;
       }
       motion->Sample(0.5, q.data());
       for (int i = 7; i < m->nq; ++i) EXPECT_NEAR(q[i], m->qpos0[i], 1e-12);  // start pose
@@ -100,6 +102,24 @@ TEST(Motion, TheRootDoesNotJumpWhereClipsJoin) {
   }
   // A brisk walk moves the root 5 mm a frame at 262 fps.
   EXPECT_LT(worst, 0.008) << "at t = " << worst_t << " s";
+}
+
+// A straight walk goes along the start heading at its speed, facing where it goes: far enough,
+// it leaves the volume (the leave-and-return scenario).
+TEST(Motion, AStraightWalkGoesAlongItsHeadingAtItsSpeed) {
+  const auto model = StandardModel();
+  const mjModel* m = model->model();
+  const double heading = 60 * M_PI / 180;
+  const auto motion = MakeMotionSequence(m, {{"walk_line", 4.0, 1.5, 7}}, {{0.5, -0.5}, heading});
+  std::vector<double> a(m->nq), b(m->nq);
+  motion->Sample(1.0, a.data());
+  motion->Sample(3.0, b.data());
+  const Eigen::Vector2d moved(b[0] - a[0], b[1] - a[1]);
+  EXPECT_NEAR(moved.norm(), 3.0, 0.05);
+  EXPECT_NEAR(std::atan2(moved.y(), moved.x()), heading, 0.02);
+  // The root's yaw (qpos[3..6]: w, x, y, z) faces the same way.
+  const double yaw = 2 * std::atan2(b[6], b[3]);
+  EXPECT_NEAR(std::remainder(yaw - heading, 2 * M_PI), 0.0, 0.1);
 }
 
 TEST(Motion, UnknownTypeAndBadParametersAreInputErrors) {
