@@ -1,5 +1,5 @@
 # The subject walks straight out of the volume, past the camera ring and through a wall (as
-# through a door: props occlude but do not collide), where no camera sees it for 4.8 s (the
+# through a door: props occlude but do not collide), where no camera sees it for 4.4 s (the
 # labels are dropped), turns about and walks back in: it is labeled again as it comes back
 # into view, a part at a time, in whatever pose it is in. Observed analytically.
 # Keys: scenarios/README.md.

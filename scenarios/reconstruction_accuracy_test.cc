@@ -147,9 +147,9 @@ struct ScoredRun {
 };
 
 ScoredRun RunScored(const std::string& name) {
-  ScoredRun b;
-  b.scenario = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
-  b.scenario.calibration.source = CalibrationSettings::Source::kTruth;
+  ScoredRun run;
+  run.scenario = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
+  run.scenario.calibration.source = CalibrationSettings::Source::kTruth;
   PipelineOptions options;
   options.on_frame = [&](const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
     ScoredRun::FrameScore f;
@@ -173,12 +173,12 @@ ScoredRun RunScored(const std::string& name) {
       (nearest == i ? f.correct : f.wrong) += 1;
       f.swapped += nearest >= 0 && nearest != i;
     }
-    b.frames.push_back(f);
+    run.frames.push_back(f);
   };
-  b.result = RunPipeline(b.scenario, options);
-  std::printf("%s: accuracy %.5f, swaps %d, recall %.4f over %lld frames\n", name.c_str(), b.result.recon.accuracy,
-              b.result.recon.swaps, b.result.recon.recall, static_cast<long long>(b.result.frames));
-  return b;
+  run.result = RunPipeline(run.scenario, options);
+  std::printf("%s: accuracy %.5f, swaps %d, recall %.4f over %lld frames\n", name.c_str(), run.result.recon.accuracy,
+              run.result.recon.swaps, run.result.recon.recall, static_cast<long long>(run.result.frames));
+  return run;
 }
 
 const ScoredRun& RunBlackouts() {
@@ -230,7 +230,7 @@ TEST(Reconstruction, LabelsComeBackAfterABlackoutOfASecondOrMore) {
   EXPECT_GE(RunBlackouts().result.recon.accuracy, 0.999);
 }
 
-// The subject walks out of the volume and out of sight (behind a wall) for 4.8 s, then back:
+// The subject walks out of the volume and out of sight (behind a wall) for 4.4 s, then back:
 // the labels, dropped while no camera saw it, are taken again as it comes back, a part at a
 // time. Once it is back inside the volume, labels are right as after a blackout; inside the
 // volume, over the whole scenario, labels are as right as the nominal walk's (99.95%) and none
@@ -251,6 +251,7 @@ TEST(Reconstruction, LabelsComeBackAfterTheSubjectLeavesAndReturns) {
       break;
     }
   }
+  std::printf("out of sight for %.2f s at most; back in the volume at %.3f s\n", longest_hidden_s, back_in_s);
   ASSERT_TRUE(dropped);
   ASSERT_GE(longest_hidden_s, 1.0);
   ASSERT_GT(back_in_s, 0);
