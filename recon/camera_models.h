@@ -132,6 +132,15 @@ std::string CameraModelParamNames(int model_id);
 // All model names, for error messages.
 std::string CameraModelNames();
 
+// An ideal pixel is where the pinhole alone (no distortion) puts a ray: from and to its
+// normalized ray (x/z, y/z).
+inline Eigen::Vector2d IdealFromNormalized(const Camera& c, const Eigen::Vector2d& xn) {
+  return {c.fx() * xn.x() + c.cx(), c.fy() * xn.y() + c.cy()};
+}
+inline Eigen::Vector2d NormalizedFromIdeal(const Camera& c, const Eigen::Vector2d& ideal) {
+  return {(ideal.x() - c.cx()) / c.fx(), (ideal.y() - c.cy()) / c.fy()};
+}
+
 // Pixel of a point in the camera frame (z must be > 0).
 Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p_in_cam);
 // Normalized ray (x/z, y/z) of a pixel, distortion removed.

@@ -36,8 +36,7 @@ Eigen::Vector2d IdealPixel(const Camera& k, const Eigen::Vector3d& p_in_cam) {
 
 // The unit ray of an ideal pixel, in the camera frame.
 Eigen::Vector3d RayOf(const Camera& k, const Eigen::Vector2d& ideal) {
-  return Eigen::Vector3d((ideal.x() - k.cx()) / k.fx(), (ideal.y() - k.cy()) / k.fy(), 1.0)
-      .normalized();
+  return NormalizedFromIdeal(k, ideal).homogeneous().normalized();
 }
 
 bool InsideImage(const Camera& k, const Eigen::Vector2d& px) {

@@ -12,14 +12,6 @@ namespace {
 constexpr int kCell = 16;      // grid cell, ideal pixels
 constexpr int kMargin = 64;    // undistortion can move points outside the image
 
-Eigen::Vector2d IdealFromNormalized(const Camera& c, const Eigen::Vector2d& xn) {
-  return {c.fx() * xn.x() + c.cx(), c.fy() * xn.y() + c.cy()};
-}
-
-Eigen::Vector2d NormalizedFromIdeal(const Camera& c, const Eigen::Vector2d& p) {
-  return {(p.x() - c.cx()) / c.fx(), (p.y() - c.cy()) / c.fy()};
-}
-
 }  // namespace
 
 std::string CorrespondenceOptions::Validate() const {

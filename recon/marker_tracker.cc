@@ -127,7 +127,7 @@ Line RayLine(const PreparedFrame& frame, const RayView& rv, double min_roundness
   const RigCamera& rc = frame.rig().cameras[rv.camera];
   const Camera& k = rc.intrinsics;
   const Eigen::Vector2d& q = frame.ideal(rv.camera, rv.point);
-  const Eigen::Vector3d d_cam((q.x() - k.cx()) / k.fx(), (q.y() - k.cy()) / k.fy(), 1.0);
+  const Eigen::Vector3d d_cam = NormalizedFromIdeal(k, q).homogeneous();
   const double sigma = IsWhole(frame, rv, min_roundness) ? 0.0005 : kPartialRaySigmaM;
   const Eigen::Matrix3d world_from_cam = frame.cam_from_world(rv.camera).leftCols<3>().transpose();
   return {rc.CenterInWorld(), (world_from_cam * d_cam).normalized(), 1.0 / (sigma * sigma)};
