@@ -1101,10 +1101,12 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   const double loose_share =
       pinned ? 0.0 : std::clamp(((frames_ - g.t0) / options_.fps - kLooseStartS) / kLooseRampS, 0.0, 1.0);
   for (int k : seen) {
-    // Steady donors pin it by distance (two or more of them, pivots counted); loose ones (a mean distance
-    // off by their spread) only rein in the drift of a longer gap, more as it grows.
-    const bool steady = g.steady[k] && steady_seen.size() + pivots_now >= 2;
-    double w = steady ? g.weight[k] : (g.steady[k] ? 0.0 : g.weight[k] * loose_share);
+    // Steady donors pin it by distance, even one alone: it then keeps the fill on a sphere
+    // about the donor where the carried guess falls, instead of letting it run on at the
+    // velocity it had (a heel's fill, with only the ankle marker seen, ran 0.5 m onto the other
+    // foot's images). Loose ones (a mean distance off by their spread) only rein in the drift
+    // of a longer gap, more as it grows.
+    double w = g.steady[k] ? g.weight[k] : g.weight[k] * loose_share;
     if (w <= 0) continue;
     // A donor measured from a partly hidden image is off by about a millimetre itself: its
     // distance pins the fill that much less (an elbow marker measured so dragged a wrist

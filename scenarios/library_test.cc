@@ -50,11 +50,11 @@ TEST(Library, CameraBump) { ExpectThresholdsMet("camera_bump.yaml", 1); }
 // marker and the finger marker, then all three of its markers. Labeled by elimination
 // (recon::LabelBySteadyDistances): the wrist's twin is told apart by the pair's learned
 // direction in the chest's frame, the wrist from the finger by their distances to the trunk
-// (accuracy 0.99918; it was 0.99688 with the hand unlabeled for about 25 frames).
+// (accuracy 0.99938; it was 0.99688 with the hand unlabeled for about 25 frames).
 TEST(Library, Pillar) { ExpectThresholdsMet("pillar.yaml"); }
 
-// 0.5 px centroid noise (gates widened in the file): accuracy 0.99924, recall 0.9951, joints
-// 1.72 deg, since every measured marker is weighed against its prediction by the noise the
+// 0.5 px centroid noise (gates widened in the file): accuracy 0.99938, recall 0.9968, joints
+// 1.73 deg, since every measured marker is weighed against its prediction by the noise the
 // tracker learns (recon::MarkerTracker). It was 0.99174, 0.986, 2.08 deg: two-view points
 // measured 10-30 mm off along their rays' bisector, beyond the scorer's 10 mm.
 TEST(Library, HalfPixelNoise) { ExpectThresholdsMet("noise_05px.yaml"); }
