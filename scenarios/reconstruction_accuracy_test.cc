@@ -237,7 +237,7 @@ TEST(Reconstruction, LabelsComeBackAfterABlackoutOfASecondOrMore) {
 // is another marker's. (Outside the volume, 1.5-4.6 m from its centre, the far cameras see the
 // feet too small and too few for that: that part is not scored here.)
 TEST(Reconstruction, LabelsComeBackAfterTheSubjectLeavesAndReturns) {
-  static const ScoredRun run = RunScored("leave_and_return.yaml");
+  const ScoredRun run = RunScored("leave_and_return.yaml");
   // Where it was out of every camera's sight long enough for the labels to go, and where it
   // was back inside the volume after that.
   double hidden_s = 0, longest_hidden_s = 0, back_in_s = -1;
