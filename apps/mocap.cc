@@ -9,8 +9,9 @@
 //                                        twin), a frame recording or a detections CSV; writes
 //                                        calibration.yaml and calibration_report.json
 //
-// Exit status: 0 ok; 3 a scenario threshold failed, or (calibrate) a camera could not be
-// calibrated (the others are written); 2 bad input or usage; 1 runtime failure.
+// Exit status: 0 ok; 3 a scenario threshold failed or (run) a metrics block could not be
+// computed (its figures null, with the reason), or (calibrate) a camera could not be calibrated
+// (the others are written); 2 bad input or usage; 1 runtime failure.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -567,7 +568,7 @@ int main(int argc, char** argv) {
     std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),
                 metrics["cameras"].get<size_t>());
     if (is_run) {
-      for (const char* block : {"marker3d", "labeling", "gaps", "joints"}) {
+      for (const char* block : {"centroid", "marker3d", "labeling", "gaps", "joints"}) {
         for (const auto& [key, value] : metrics[block].items()) {
           if (value.is_object()) continue;  // per-joint tables: in metrics.json
           std::printf("%-28s %s\n", (std::string(block) + "." + key).c_str(), value.dump().c_str());
@@ -576,6 +577,8 @@ int main(int argc, char** argv) {
       std::printf("%-28s %.3f ms per frame set\n", "timing.detect_ms_median", metrics["timing"]["detect_ms_median"].get<double>());
       std::printf("%-28s %.3f ms per frame set\n", "timing.recon_ms_median", metrics["timing"]["recon_ms_median"].get<double>());
       std::printf("%-28s %.4f ms per frame\n", "timing.ik_ms_median", metrics["timing"]["ik_ms_median"].get<double>());
+      std::printf("%-28s %.3f ms per frame set (p99 %.3f ms)\n", "timing.pipeline_ms_median",
+                  metrics["timing"]["pipeline_ms_median"].get<double>(), metrics["timing"]["pipeline_ms_p99"].get<double>());
     }
     std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps", metrics["timing"]["render_fps"].get<double>(),
                 metrics["render"]["gl"].get<std::string>().c_str());
@@ -585,9 +588,11 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (is_run) {
+      const std::vector<std::string> uncomputed = scenarios::UncomputedBlocks(metrics);
+      for (const std::string& u : uncomputed) std::fprintf(stderr, "mocap: not computed: %s\n", u.c_str());
       const std::vector<std::string> failed = scenarios::FailedThresholds(loaded.scenario, metrics);
       for (const std::string& f : failed) std::fprintf(stderr, "mocap: threshold failed: %s\n", f.c_str());
-      if (!failed.empty()) return 3;
+      if (!failed.empty() || !uncomputed.empty()) return 3;
     }
     return 0;
   } catch (const InputError& e) {

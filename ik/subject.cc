@@ -97,6 +97,7 @@ std::string Fmt(const Vector3d& v) {
 std::string SubjectOptions::Validate() const {
   if (min_tpose_frames < 1) return "min_tpose_frames must be at least 1";
   if (!(max_tpose_fit_rms_m > 0)) return "max_tpose_fit_rms_m must be positive";
+  if (!(max_tpose_motion_rms_m > 0)) return "max_tpose_motion_rms_m must be positive";
   if (!(anchor_radius_m > 0)) return "anchor_radius_m must be positive";
   if (!(max_sphere_rms_m > 0) || !(max_centre_sigma_m > 0) || !(min_turn_rad > 0)) return "sphere limits must be positive";
   return "";
@@ -129,6 +130,24 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
                        std::to_string(seen[m]) + " of " + std::to_string(tpose.size()) + " start-pose frames");
     }
     mean[m] /= seen[m];
+  }
+  // The start pose is held still: a window that the subject moved through is not a start pose,
+  // however well its average resembles one.
+  double motion_sq = 0;
+  int motion_samples = 0;
+  for (const MarkerFrame& f : tpose) {
+    for (int m = 0; m < nm; ++m) {
+      if (f.weight[m] < 1) continue;
+      motion_sq += (f.position[m] - mean[m]).squaredNorm();
+      ++motion_samples;
+    }
+  }
+  const double motion_rms = std::sqrt(motion_sq / std::max(1, motion_samples));
+  if (motion_rms > options.max_tpose_motion_rms_m) {
+    std::ostringstream msg;
+    msg << "subject calibration: the subject does not hold the start pose still (the markers move "
+        << motion_rms * 1000 << " mm RMS about their mean, limit " << options.max_tpose_motion_rms_m * 1000 << " mm)";
+    throw InputError(msg.str());
   }
   // 2. The reference figure in its start pose, fitted by a similarity.
   const PoseInWorld ref = reference.Place(reference.ZeroPose(reference.segments[0].offset));

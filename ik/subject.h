@@ -26,6 +26,9 @@ namespace mocap::ik {
 struct SubjectOptions {
   int min_tpose_frames = 20;             // frames of the start pose to average
   double max_tpose_fit_rms_m = 0.04;     // the reference figure fits the start pose this well
+  double max_tpose_motion_rms_m = 0.02;  // ... held still: the markers' RMS distance from their
+                                         // mean over the start-pose frames (a person standing
+                                         // sways by millimetres; a walk moves them by decimetres)
   double anchor_radius_m = 0.15;         // markers this near a joint centre (reference) place it
   double max_sphere_rms_m = 0.004;       // a functional centre's sphere fits its path this well
   double max_centre_sigma_m = 0.003;     // ... and its centre is known this well (standard

@@ -52,4 +52,29 @@ double RayDistanceNormalized(const RigCamera& camera, const Eigen::Vector2d& xn,
   return (p - p.dot(dir) * dir).norm();
 }
 
+std::optional<double> TriangulationCrlbTrace(const std::vector<const RigCamera*>& cameras, const Eigen::Vector3d& p) {
+  // Central differences of the full camera model (distortion included): 0.1 mm moves a pixel
+  // by well under one, where the model is linear to many digits.
+  constexpr double kStepM = 1e-4;
+  Eigen::Matrix3d fisher = Eigen::Matrix3d::Zero();
+  int views = 0;
+  for (const RigCamera* camera : cameras) {
+    Eigen::Matrix<double, 2, 3> jacobian;
+    bool ok = true;
+    for (int axis = 0; axis < 3 && ok; ++axis) {
+      const Eigen::Vector3d step = kStepM * Eigen::Vector3d::Unit(axis);
+      const auto plus = camera->Project(p + step), minus = camera->Project(p - step);
+      ok = plus && minus;
+      if (ok) jacobian.col(axis) = (*plus - *minus) / (2 * kStepM);
+    }
+    if (!ok) continue;
+    fisher.noalias() += jacobian.transpose() * jacobian;
+    ++views;
+  }
+  if (views < 2) return std::nullopt;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(fisher);
+  if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(2))) return std::nullopt;
+  return (1.0 / eig.eigenvalues().array()).sum();
+}
+
 }  // namespace mocap::recon

@@ -37,6 +37,14 @@ class DltAccumulator {
 // views, or when the rays are (nearly) parallel, or the point lands behind a camera.
 std::optional<Eigen::Vector3d> TriangulateDlt(const std::vector<PointView>& views);
 
+// The Cramer-Rao bound of one triangulation: the expected squared error (m^2) of any unbiased
+// estimate of a point at `p_in_world` seen by `cameras`, each pixel carrying independent
+// Gaussian noise of 1 px per axis (multiply by sigma^2 for another noise): the trace of the
+// inverse Fisher information sum_c J_c^T J_c, J_c the 2x3 Jacobian of camera c's distorted
+// projection there. nullopt with fewer than two cameras in front of the point, or when their
+// rays do not pin it down.
+std::optional<double> TriangulationCrlbTrace(const std::vector<const RigCamera*>& cameras, const Eigen::Vector3d& p_in_world);
+
 // Distance (metres) from a world point to the ray a camera casts through a pixel.
 double RayDistance(const RigCamera& camera, const Eigen::Vector2d& pixel, const Eigen::Vector3d& point);
 // ... through normalized image coordinates (distortion already removed).

@@ -90,6 +90,7 @@ JointMetrics JointScorer::Metrics() const {
   if (frames_ == 0) return m;
   const double n = static_cast<double>(frames_);
   double sum = 0;
+  m.rmse_deg_max = 0;
   for (size_t s = 0; s < figure_.segments.size(); ++s) {
     const double rmse = std::sqrt(joint_sq_[s] / n) * kDeg;
     m.per_joint_deg.emplace_back(s == 0 ? "root_orientation" : JointName(figure_.segments[s]), rmse);
@@ -103,8 +104,10 @@ JointMetrics JointScorer::Metrics() const {
   m.root_position_rmse_mm = std::sqrt(root_sq_ / n) * 1000;
   const std::vector<std::string> names = figure_.DofNames();
   for (size_t k = 0; k < names.size(); ++k) m.per_dof.emplace_back(names[k], std::sqrt(dof_sq_[k] / n) * (k < 3 ? 1000 : kDeg));
-  m.marker_rms_mm = marker_count_ > 0 ? std::sqrt(marker_sq_ / static_cast<double>(marker_count_)) * 1000 : 0;
-  m.marker_max_mm = marker_max_ * 1000;
+  if (marker_count_ > 0) {
+    m.marker_rms_mm = std::sqrt(marker_sq_ / static_cast<double>(marker_count_)) * 1000;
+    m.marker_max_mm = marker_max_ * 1000;
+  }
   m.worst_marker = worst_marker_;
   m.worst_marker_frame = worst_frame_;
   m.held_joints = held_;

@@ -7,6 +7,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,13 +22,15 @@ namespace mocap::scenarios {
 // lacks.
 ik::Pose TruePose(const mjModel* model, const ik::Figure& figure, const double* qpos);
 
+// With no frame solved the figures are NaN (nothing was measured), never 0.
 struct JointMetrics {
+  static constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   int64_t frames = 0;
-  double rmse_deg_mean = 0, rmse_deg_max = 0, root_position_rmse_mm = 0;
+  double rmse_deg_mean = kNone, rmse_deg_max = kNone, root_position_rmse_mm = kNone;
   std::string worst_joint;
   std::vector<std::pair<std::string, double>> per_joint_deg;  // root orientation, then joints
   std::vector<std::pair<std::string, double>> per_dof;        // deg (root position: mm)
-  double marker_rms_mm = 0, marker_max_mm = 0;  // IK residual over frames (measured markers)
+  double marker_rms_mm = kNone, marker_max_mm = kNone;  // IK residual over frames (measured markers)
   int worst_marker = -1;                         // where the largest was (marker-set index)
   int64_t worst_marker_frame = -1;               // ... and when (frame index)
   int64_t held_joints = 0;                      // joint-frames held at the previous angle

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <deque>
 #include <random>
 
 #include "capture/analytic_observer.h"
@@ -32,8 +34,10 @@ bool SkipTo(sim::Twin* twin, double start_s) {
   return true;
 }
 
-// The figure's side of the pipeline: waits for the start pose, measures the subject, then
-// solves and scores every labeled frame.
+// The figure's side of the pipeline: waits for the start pose, measures the subject (again a
+// quarter window later while it cannot be), then solves and scores every labeled frame. Every
+// frame set's time from detection to joints goes into `pipeline_ms` once: when it is solved, or
+// when it is known that it will not be.
 class FigureStage {
  public:
   FigureStage(const Scenario& s, const sim::HumanoidModel& model, double fps, const PipelineOptions& options, PipelineResult* r)
@@ -41,9 +45,13 @@ class FigureStage {
     if (!s.ik.subject_file.empty()) Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
   }
 
-  void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
-    if (!tracked.labeled || !r_->subject_error.empty()) return;
-    Waiting w{truth.frame_id, truth.qpos, live::ToMarkerFrame(tracked, s_.ik.options)};
+  // `front_ms`: the frame set's detection and tracking time.
+  void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked, double front_ms) {
+    if (!tracked.labeled) {
+      pipeline_ms_.Add(front_ms);
+      return;
+    }
+    Waiting w{truth.frame_id, truth.qpos, live::ToMarkerFrame(tracked, s_.ik.options), front_ms};
     if (solver_) {
       Solve(w);
       return;
@@ -53,20 +61,39 @@ class FigureStage {
     if (waiting_.size() < tpose_frames + static_cast<size_t>(s_.ik.range_of_motion_s * fps_)) return;
     std::vector<ik::MarkerFrame> tpose, rom;
     for (size_t i = 0; i < waiting_.size(); ++i) (i < tpose_frames ? tpose : rom).push_back(waiting_[i].frame);
+    ++r_->subject_attempts;
     try {
       Start(ik::CalibrateSubject(reference_, tpose, rom));
     } catch (const InputError& e) {
-      r_->subject_error = e.what();
-      waiting_.clear();
+      if (r_->subject_first_failure.empty()) r_->subject_first_failure = e.what();
+      Forget(std::max<size_t>(1, tpose_frames / 4));
       return;
     }
+    r_->subject_measured_frame = r_->frames;
     for (const Waiting& f : waiting_) Solve(f);
     waiting_.clear();
   }
 
   void Finish() {
+    Forget(waiting_.size());
     if (scorer_) r_->joints = scorer_->Metrics();
+    if (!r_->subject) {
+      char window[96];
+      std::snprintf(window, sizeof window, "%.2f s", s_.ik.tpose_s + s_.ik.range_of_motion_s);
+      if (r_->subject_first_failure.empty()) {
+        r_->subject_error = std::string("the subject was never followed for the ") + window +
+                            " the measurement takes (too few labeled frames)";
+      } else {
+        r_->subject_error = r_->subject_first_failure;
+        if (r_->subject_attempts > 1) {
+          r_->subject_error += " (and in the " + std::to_string(r_->subject_attempts - 1) + " later " + window +
+                               " windows tried)";
+        }
+      }
+    }
     r_->ik_ms_median = Median(ik_ms_);
+    r_->pipeline_ms_median = Median(pipeline_ms_);
+    r_->pipeline_ms_p99 = pipeline_ms_.count() > 0 ? pipeline_ms_.Quantile(0.99) : 0.0;
   }
 
  private:
@@ -74,6 +101,7 @@ class FigureStage {
     int64_t frame_id;
     std::vector<double> qpos;
     ik::MarkerFrame frame;
+    double front_ms;
   };
   void Start(ik::SubjectCalibration subject) {
     solver_.emplace(subject.figure, s_.ik.options);
@@ -83,9 +111,17 @@ class FigureStage {
   void Solve(const Waiting& w) {
     const auto t0 = std::chrono::steady_clock::now();
     const ik::IkResult result = solver_->Solve(w.frame);
-    ik_ms_.Add(MsSince(t0));
+    const double ms = MsSince(t0);
+    ik_ms_.Add(ms);
+    pipeline_ms_.Add(w.front_ms + ms);
     scorer_->Add(w.qpos.data(), result, w.frame);
     if (options_.on_pose) options_.on_pose(w.frame_id, result);
+  }
+  // The oldest `n` waiting frames will not be solved.
+  void Forget(size_t n) {
+    n = std::min(n, waiting_.size());
+    for (size_t i = 0; i < n; ++i) pipeline_ms_.Add(waiting_[i].front_ms);
+    waiting_.erase(waiting_.begin(), waiting_.begin() + static_cast<std::ptrdiff_t>(n));
   }
 
   const Scenario& s_;
@@ -96,8 +132,8 @@ class FigureStage {
   ik::Figure reference_;
   std::optional<ik::FigureSolver> solver_;
   std::optional<JointScorer> scorer_;
-  std::vector<Waiting> waiting_;
-  QuantileSketch ik_ms_;
+  std::deque<Waiting> waiting_;
+  QuantileSketch ik_ms_, pipeline_ms_;
 };
 
 }  // namespace
@@ -166,6 +202,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   to.fps = rig.fps;
   recon::MarkerTracker tracker(r.tracker_rig, model->markers(), tmpl, to);
   ReconstructionScorer scorer(rig, model->markers().size(), rig.fps);
+  CentroidScorer centroids;
   std::vector<capture::BlobDetector> detectors;
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
@@ -233,11 +270,13 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     if (options.on_images && set) options.on_images(*set, obs);
     t0 = std::chrono::steady_clock::now();
     const recon::TrackedFrame tracked = tracker.Track(obs);
-    recon_ms.Add(MsSince(t0));
+    const double track_ms = MsSince(t0);
+    recon_ms.Add(track_ms);
+    centroids.Add(truth, obs);
     scorer.Add(truth, obs, tracked);
     if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
     if (options.on_frame) options.on_frame(truth, tracked);
-    figure.Add(truth, tracked);
+    figure.Add(truth, tracked, detect_time_ms + track_ms);
     ++r.frames;
     if (options.progress) options.progress(filmed, total);
   }
@@ -245,6 +284,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.detect_ms_median = Median(detect_ms);
   r.recon_ms_median = Median(recon_ms);
   r.camera_states = tracker.camera_states();
+  r.centroid = centroids.Metrics();
   r.recon = scorer.Metrics();
   figure.Finish();
   return r;

@@ -6,7 +6,10 @@
 //
 // The subject is measured once the start pose has been followed for `ik.tpose_s` (and the
 // range-of-motion trial for `ik.range_of_motion_s` after it); the frames until then wait, and
-// are solved then (the figure's joints lag the markers by that much once, at the start).
+// are solved then (the figure's joints lag the markers by that much once, at the start). When
+// the subject cannot be measured there (not in the start pose, markers missing), it is tried
+// again a quarter of that window later, and so on through the capture: the frames before the
+// window that measures it have no joints.
 
 #include <atomic>
 #include <functional>
@@ -16,6 +19,7 @@
 #include "capture/frame_set.h"
 #include "ik/subject.h"
 #include "scenarios/calibration_session.h"
+#include "scenarios/centroid_score.h"
 #include "scenarios/joint_score.h"
 #include "scenarios/reconstruction_score.h"
 #include "scenarios/scenario.h"
@@ -54,11 +58,18 @@ struct PipelineResult {
   int64_t skipped_frames = 0;  // frame ids an external source (PipelineOptions::frames) skipped
   int64_t dropped_frames = 0;  // frame sets the dropped_frames stressor lost (not tracked, not scored)
   double ik_ms_median = 0;     // the figure's joints for one frame
+  // Detection to joints (detection, reconstruction and labeling, the figure), per frame set.
+  double pipeline_ms_median = 0, pipeline_ms_p99 = 0;
   std::vector<recon::CameraWatchState> camera_states;  // the tracker's watch, at the end
+  CentroidMetrics centroid;    // the image points the tracker got, against the true projections
   ReconstructionMetrics recon;
   JointMetrics joints;         // frames the figure was solved for
   std::optional<ik::SubjectCalibration> subject;  // measured (or read) subject
-  std::string subject_error;   // why the subject could not be measured (no joints then)
+  std::string subject_error;   // why the subject could not be measured, when it never was (no
+                               // joints then)
+  int subject_attempts = 0;    // measurements tried (the last one succeeded when `subject`)
+  std::string subject_first_failure;  // why the first attempt failed, when one did
+  int64_t subject_measured_frame = -1;  // frame index of the window's end that measured it
 };
 
 // The tracker's calibration is the scenario's `calibration`: by default its own wand session,

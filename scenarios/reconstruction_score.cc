@@ -1,13 +1,18 @@
 #include "scenarios/reconstruction_score.h"
 
 #include <cmath>
+#include <limits>
 
 #include "recon/correspondence.h"
+#include "recon/triangulation.h"
 
 namespace mocap::scenarios {
 namespace {
 
 constexpr double kMatchM = 0.010;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double Share(int64_t part, int64_t whole) { return whole > 0 ? static_cast<double>(part) / whole : kNaN; }
 
 }  // namespace
 
@@ -66,8 +71,10 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
     if (measured && identity == i) {
       // Oracle: true correspondences, true calibration.
       std::vector<recon::RayView> views;
+      std::vector<const recon::RigCamera*> seeing;  // the bound's cameras: every one that sees it
       for (int c = 0; c < cams; ++c) {
         const sim::MarkerView& v = truth.views[c][i];
+        if (v.visible && !v.merged) seeing.push_back(&rig_.cameras[c]);
         if (!v.visible || v.merged || c >= static_cast<int>(detections.cameras.size())) continue;
         int best = -1;
         double best_d = 2.0;
@@ -79,6 +86,10 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
           }
         }
         if (best >= 0) views.push_back({c, best});
+      }
+      if (const auto bound = recon::TriangulationCrlbTrace(seeing, truth.marker_world[i])) {
+        crlb_sum_ += *bound;
+        ++crlb_count_;
       }
       const auto oracle = recon::TriangulateViews(prepared, views);
       if (oracle) {
@@ -117,12 +128,14 @@ ReconstructionMetrics ReconstructionScorer::Metrics() const {
   ReconstructionScorer copy = *this;  // close the gaps still open without changing this
   for (int i = 0; i < n_; ++i) copy.CloseGap(i);
   ReconstructionMetrics m = copy.m_;
-  m.rmse_mm = copy.errors_.Rms();
-  m.oracle_rmse_mm = copy.oracle_errors_.Rms();
-  if (copy.errors_.count() > 0) m.p99_mm = copy.errors_.Quantile(0.99);
-  m.recall = m.eligible > 0 ? static_cast<double>(m.recalled) / m.eligible : 1.0;
-  m.ghosts_per_frame = m.frames > 0 ? static_cast<double>(m.ghosts) / m.frames : 0;
-  m.accuracy = m.points > 0 ? static_cast<double>(copy.correct_) / m.points : 1.0;
+  m.scored = copy.errors_.count();
+  m.rmse_mm = m.scored > 0 ? copy.errors_.Rms() : kNaN;
+  m.oracle_rmse_mm = copy.oracle_errors_.count() > 0 ? copy.oracle_errors_.Rms() : kNaN;
+  m.p99_mm = m.scored > 0 ? copy.errors_.Quantile(0.99) : kNaN;
+  m.crlb_trace_m2_per_px2 = crlb_count_ > 0 ? crlb_sum_ / crlb_count_ : kNaN;
+  m.recall = Share(m.recalled, m.eligible);
+  m.ghosts_per_frame = Share(m.ghosts, m.frames);
+  m.accuracy = Share(copy.correct_, m.points);
   double f1_sum = 0;
   int classes = 0;
   for (int c = 0; c <= n_; ++c) {
@@ -131,11 +144,11 @@ ReconstructionMetrics ReconstructionScorer::Metrics() const {
     f1_sum += 2.0 * tp / (2.0 * tp + fp + fn);
     ++classes;
   }
-  m.macro_f1 = classes > 0 ? f1_sum / classes : 1.0;
+  m.macro_f1 = m.points > 0 && classes > 0 ? f1_sum / classes : kNaN;
   m.frames_filled = copy.filled_errors_.count();
-  m.filled_rmse_mm = copy.filled_errors_.Rms();
-  m.filled_rmse_short_mm = m.filled_short > 0 ? std::sqrt(copy.short_sum_ / m.filled_short) : 0;
-  m.filled_rmse_medium_mm = m.filled_medium > 0 ? std::sqrt(copy.medium_sum_ / m.filled_medium) : 0;
+  m.filled_rmse_mm = m.frames_filled > 0 ? copy.filled_errors_.Rms() : kNaN;
+  m.filled_rmse_short_mm = m.filled_short > 0 ? std::sqrt(copy.short_sum_ / m.filled_short) : kNaN;
+  m.filled_rmse_medium_mm = m.filled_medium > 0 ? std::sqrt(copy.medium_sum_ / m.filled_medium) : kNaN;
   return m;
 }
 

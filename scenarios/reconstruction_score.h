@@ -10,13 +10,17 @@
 //    length is scored in bounded memory; the RMSEs are exact); oracle_rmse_mm: what
 //    least-squares triangulation with the true calibration and the true correspondences (each
 //    camera's detection nearest the marker's true image, within 2 px, unmerged) gives on the
-//    same detections, over the same (frame, marker) pairs.
+//    same detections, over the same (frame, marker) pairs; crlb_trace_px2: the mean, over those
+//    pairs, of the Cramer-Rao bound of triangulating the marker from the cameras that see it
+//    (recon::TriangulationCrlbTrace, m^2 per px^2 of centroid noise: times the measured
+//    centroid noise squared, it is the physical limit of one frame's triangulation).
 //  - ghosts_per_frame: points that are no true marker, per frame.
 //  - labeling.accuracy and macro_f1 (SOMA): every point classified as its label (ghost when
 //    unlabeled) against its true class (the markers, plus ghost).
 //  - labeling.swaps: times a label's measured point becomes another true marker.
 //  - gaps: filled (frame, marker) pairs, their RMSE, and RMSE by the length of the gap they
 //    belong to (up to 50 ms, up to 0.5 s).
+// A figure over nothing (an RMSE of no point, a share of no pair) is NaN, never 0 or 1.
 
 #include <vector>
 
@@ -31,6 +35,8 @@ namespace mocap::scenarios {
 struct ReconstructionMetrics {
   int64_t frames = 0;
   double rmse_mm = 0, p99_mm = 0, oracle_rmse_mm = 0, recall = 0, ghosts_per_frame = 0;
+  double crlb_trace_m2_per_px2 = 0;  // mean bound of the scored pairs (see above)
+  int64_t scored = 0;                // correctly labeled measured pairs (rmse_mm's)
   int64_t eligible = 0, recalled = 0, points = 0, ghosts = 0;
   double accuracy = 0, macro_f1 = 0;
   int swaps = 0;
@@ -55,6 +61,8 @@ class ReconstructionScorer {
   double fps_;
   ReconstructionMetrics m_;
   QuantileSketch errors_, oracle_errors_, filled_errors_;  // mm
+  double crlb_sum_ = 0;
+  int64_t crlb_count_ = 0;
   std::vector<int64_t> tp_, fp_, fn_;  // per class (markers, then ghost)
   int64_t correct_ = 0;
   std::vector<int> last_identity_;     // per label: the true marker its point was last frame

@@ -1,6 +1,7 @@
 #include "scenarios/run_metrics.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/error.h"
 #include "recon/calibration.h"
@@ -22,7 +23,61 @@ void PutWorstErrors(const std::vector<recon::CameraError>& errors, nlohmann::jso
   (*block)["focal_error_pct_max"] = focal;
 }
 
+// A figure, or null where it is over nothing (NaN).
+nlohmann::json Figure(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+
+// Why nothing was reconstructed, when the images gave nothing to reconstruct.
+std::string NothingFoundCause(const Scenario& s, const PipelineResult& r) {
+  if (r.frames == 0) return ": no frame set was tracked";
+  if (r.centroid.points > 0) return "";
+  return ": the detector found no blob in " + std::to_string(r.frames) + " frame sets of " + std::to_string(r.cameras) +
+         " cameras" +
+         (s.stressors.blackouts.empty() ? " (markers too dim for its thresholds, or none in view)"
+                                        : " (the scenario's blackouts)");
+}
+
+void PutCentroid(const Scenario& s, const PipelineResult& r, nlohmann::json* block) {
+  const CentroidMetrics& c = r.centroid;
+  *block = {{"rmse_px", Figure(c.rmse_px)}, {"bias_px", Figure(c.bias_px)}, {"sigma_px", Figure(c.sigma_px)},
+            {"recall", Figure(c.recall)}, {"rmse_px_partly_hidden", Figure(c.rmse_px_partly_hidden)},
+            {"views", c.views}, {"matched", c.matched}, {"whole", c.whole}, {"points", c.points},
+            {"path", s.observation.path == ObservationPath::kAnalytic ? "analytic" : "rendered"}};
+  if (c.views == 0) {
+    (*block)["reason"] = "no marker was in sight of any camera";
+  } else if (c.matched == 0) {
+    (*block)["reason"] = "no image point within 2 px of a marker's true image in " + std::to_string(c.views) +
+                         " views in sight" + NothingFoundCause(s, r);
+  } else if (c.whole == 0) {
+    (*block)["reason"] = "no marker was wholly in sight of a camera and found";
+  }
+}
+
+void PutMarker3d(const Scenario& s, const PipelineResult& r, nlohmann::json* block) {
+  const ReconstructionMetrics& rm = r.recon;
+  // The bound's noise: what the centroids were measured to carry, per axis.
+  const double crlb_mm = 1000 * std::sqrt(rm.crlb_trace_m2_per_px2) * r.centroid.sigma_px;
+  *block = {{"rmse_mm", Figure(rm.rmse_mm)}, {"p99_mm", Figure(rm.p99_mm)}, {"recall", Figure(rm.recall)},
+            {"ghosts_per_frame", Figure(rm.ghosts_per_frame)}, {"oracle_rmse_mm", Figure(rm.oracle_rmse_mm)},
+            {"crlb_rmse_mm", Figure(crlb_mm)}, {"scored", rm.scored}, {"eligible", rm.eligible}};
+  if (rm.eligible == 0) {
+    (*block)["reason"] = "no marker was seen by 2 or more cameras";
+  } else if (rm.scored == 0) {
+    (*block)["reason"] = "no marker was reconstructed and labeled right in " + std::to_string(rm.eligible) +
+                         " (frame, marker) pairs seen by 2 or more cameras" + NothingFoundCause(s, r);
+  }
+}
+
 }  // namespace
+
+std::vector<std::string> UncomputedBlocks(const nlohmann::json& metrics) {
+  std::vector<std::string> out;
+  for (const char* block : {"calibration", "centroid", "marker3d", "labeling", "joints"}) {
+    if (metrics.contains(block) && metrics[block].contains("reason")) {
+      out.push_back(std::string(block) + ": " + metrics[block]["reason"].get<std::string>());
+    }
+  }
+  return out;
+}
 
 nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   const scenarios::ReconstructionMetrics& rm = r.recon;
@@ -66,29 +121,40 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["camera_watch"]["flagged"] = flagged;
     j["camera_watch"]["reaimed"] = reaimed;
   }
-  j["marker3d"] = {{"rmse_mm", rm.rmse_mm}, {"p99_mm", rm.p99_mm}, {"recall", rm.recall},
-                   {"ghosts_per_frame", rm.ghosts_per_frame}, {"oracle_rmse_mm", rm.oracle_rmse_mm}};
-  j["labeling"] = {{"accuracy", rm.accuracy}, {"macro_f1", rm.macro_f1}, {"swaps", rm.swaps},
-                   {"first_labeled_frame", r.first_labeled_frame}};
-  j["gaps"] = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", rm.filled_rmse_mm},
-               {"filled_rmse_upto_50ms_mm", rm.filled_rmse_short_mm}, {"filled_rmse_upto_500ms_mm", rm.filled_rmse_medium_mm},
-               {"missing", rm.missing}};
+  PutCentroid(s, r, &j["centroid"]);
+  PutMarker3d(s, r, &j["marker3d"]);
+  j["labeling"] = {{"accuracy", Figure(rm.accuracy)}, {"macro_f1", Figure(rm.macro_f1)}, {"swaps", rm.swaps},
+                   {"first_labeled_frame", r.first_labeled_frame}, {"points", rm.points}};
+  if (rm.points == 0) j["labeling"]["reason"] = "no reconstructed point to label" + NothingFoundCause(s, r);
+  j["gaps"] = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", Figure(rm.filled_rmse_mm)},
+               {"filled_rmse_upto_50ms_mm", Figure(rm.filled_rmse_short_mm)},
+               {"filled_rmse_upto_500ms_mm", Figure(rm.filled_rmse_medium_mm)}, {"missing", rm.missing}};
+  if (rm.frames_filled == 0) j["gaps"]["note"] = "no frame was filled: the fill errors are over nothing";
   const scenarios::JointMetrics& jm = r.joints;
-  j["joints"] = {{"rmse_deg_mean", jm.rmse_deg_mean}, {"rmse_deg_max", jm.rmse_deg_max},
-                 {"root_position_rmse_mm", jm.root_position_rmse_mm}, {"worst_joint", jm.worst_joint},
-                 {"frames", jm.frames}, {"marker_residual_rms_mm", jm.marker_rms_mm},
-                 {"marker_residual_max_mm", jm.marker_max_mm}, {"held_joint_frames", jm.held_joints},
+  j["joints"] = {{"rmse_deg_mean", Figure(jm.rmse_deg_mean)}, {"rmse_deg_max", Figure(jm.rmse_deg_max)},
+                 {"root_position_rmse_mm", Figure(jm.root_position_rmse_mm)}, {"worst_joint", jm.worst_joint},
+                 {"frames", jm.frames}, {"marker_residual_rms_mm", Figure(jm.marker_rms_mm)},
+                 {"marker_residual_max_mm", Figure(jm.marker_max_mm)}, {"held_joint_frames", jm.held_joints},
                  {"solver", !s.ik.options.refine                  ? "closed_form"
                             : s.ik.options.refine_only_when_needed ? "closed_form+refinement_when_needed"
                                                                     : "closed_form+refinement"}};
   for (const auto& [name, deg] : jm.per_joint_deg) j["joints"]["per_joint_deg"][name] = deg;
   for (const auto& [name, v] : jm.per_dof) j["joints"]["per_dof"][name] = v;
-  if (r.subject) {
-    j["subject"] = {{"scale", r.subject->scale}, {"tpose_frames", r.subject->tpose_frames},
-                    {"tpose_fit_rms_mm", r.subject->tpose_fit_rms_m * 1000}};
+  if (!r.subject) {
+    j["joints"]["reason"] = "the subject could not be measured: " + r.subject_error;
+  } else if (jm.frames == 0) {
+    j["joints"]["reason"] = "no frame was solved after the subject was measured";
   }
+  j["subject"] = {{"measured", r.subject.has_value()}, {"attempts", r.subject_attempts}};
+  if (r.subject) {
+    j["subject"].update({{"scale", r.subject->scale}, {"tpose_frames", r.subject->tpose_frames},
+                         {"tpose_fit_rms_mm", r.subject->tpose_fit_rms_m * 1000},
+                         {"measured_at_frame", r.subject_measured_frame}});
+  }
+  if (!r.subject_first_failure.empty()) j["subject"]["first_failure"] = r.subject_first_failure;
   j["timing"] = {{"detect_ms_median", r.detect_ms_median}, {"recon_ms_median", r.recon_ms_median},
-                 {"ik_ms_median", r.ik_ms_median}, {"render_fps", r.render_fps}};
+                 {"ik_ms_median", r.ik_ms_median}, {"pipeline_ms_median", r.pipeline_ms_median},
+                 {"pipeline_ms_p99", r.pipeline_ms_p99}, {"render_fps", r.render_fps}};
   j["render"] = {{"gl", r.gl}, {"camera_frames", r.frames * r.cameras}};
   return j;
 }
@@ -105,8 +171,13 @@ std::vector<std::string> FailedThresholds(const Scenario& s, const nlohmann::jso
       throw InputError(s.file + ": thresholds." + key + ": expected block.field_min or block.field_max");
     }
     const nlohmann::json::json_pointer ptr(std::string(path).replace(dot, 1, "/"));
-    if (!metrics.contains(ptr) || !metrics[ptr].is_number()) {
+    if (!metrics.contains(ptr) || !(metrics[ptr].is_number() || metrics[ptr].is_null())) {
       throw InputError(s.file + ": thresholds." + key + ": no such metric in metrics.json");
+    }
+    if (metrics[ptr].is_null()) {
+      const nlohmann::json& block = metrics[path.substr(1, dot - 1)];
+      failed.push_back(key + ": null (" + block.value("reason", block.value("note", std::string("not computed"))) + ")");
+      continue;
     }
     const double v = metrics[ptr].get<double>();
     if ((is_min && v < limit) || (is_max && v > limit)) {

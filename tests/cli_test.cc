@@ -79,7 +79,10 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/short_wand.yaml") << text << "calibration: {wand_s: 2}\n";
   const Result r = Mocap("run " + dir + "/short_wand.yaml --out " + dir + " --frames 30");
-  ASSERT_EQ(r.status, 0) << r.output;
+  // 30 frames are too few to measure the subject (its start pose is taken over 0.75 s): the
+  // joints are named as not computed and the run exits 3, every other figure written.
+  ASSERT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("mocap: not computed: joints: the subject could not be measured"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("timing.render_fps"), std::string::npos);
   std::ifstream f(dir + "/metrics.json");
   const nlohmann::json m = nlohmann::json::parse(f);
@@ -100,6 +103,17 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   EXPECT_EQ(m["labeling"]["first_labeled_frame"], 0);
   EXPECT_GT(m["timing"]["recon_ms_median"].get<double>(), 0);
   EXPECT_NE(r.output.find("labeling.accuracy"), std::string::npos);
+  // The rest of the contract: the centroids against the true images, detection-to-joints time,
+  // and the bound that the 3-D error is read against.
+  EXPECT_EQ(m["centroid"]["path"], "rendered");
+  EXPECT_LT(m["centroid"]["rmse_px"].get<double>(), 0.1);
+  EXPECT_LT(m["centroid"]["bias_px"].get<double>(), 0.02);
+  EXPECT_GT(m["centroid"]["recall"].get<double>(), 0.99);
+  EXPECT_GT(m["timing"]["pipeline_ms_median"].get<double>(), 0);
+  EXPECT_GE(m["timing"]["pipeline_ms_p99"].get<double>(), m["timing"]["pipeline_ms_median"].get<double>());
+  EXPECT_GT(m["marker3d"]["crlb_rmse_mm"].get<double>(), 0);
+  EXPECT_TRUE(m["joints"]["rmse_deg_mean"].is_null());
+  EXPECT_FALSE(m["subject"]["measured"].get<bool>());
   // markers.csv: a header and one row per frame and marker.
   std::ifstream csv(dir + "/markers.csv");
   std::string line;
@@ -210,6 +224,91 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   EXPECT_NE(r.output.find("other_subject.yaml:3: marker_set: the subject was measured with marker set 'plugin_gait', not 'mocap27'"),
             std::string::npos)
       << r.output;
+}
+
+// A copy of the default scenario with absolute model paths and `extra` keys after it.
+std::string DefaultWith(const std::string& dir, const std::string& name, const std::string& extra,
+                        const std::string& motion = "") {
+  const std::string root = sim::RepoRoot();
+  std::string text = ReadAll(kDefault);
+  text.replace(text.find("../models,"), 10, root + "/models,");
+  text.replace(text.find("../models/markers.yaml"), 22, root + "/models/markers.yaml");
+  if (!motion.empty()) {
+    const std::string walk = "  - {type: walk, duration_s: 2.0, speed: 1.0}\n";
+    text.replace(text.find(walk), walk.size(), motion);
+  }
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name + ".yaml";
+  std::ofstream(path) << text << extra;
+  return path;
+}
+
+// Every camera dark all capture: nothing to score is named block by block (null figures, each
+// with its cause), the run exits 3, and the marker files are still written (every marker missing).
+TEST(Cli, NothingFoundIsNamedNotScoredPerfect) {
+  const std::string dir = testing::TempDir() + "/run_dark";
+  const std::string scenario =
+      DefaultWith(dir, "dark", "stressors: {blackouts: [{start_s: 0, duration_s: 10}]}\nobservation: {path: analytic}\n");
+  const Result r = Mocap("run " + scenario + " --out " + dir + "/out --frames 60 --calibration truth");
+  ASSERT_EQ(r.status, 3) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/out/metrics.json"));
+  for (const char* block : {"centroid", "marker3d", "labeling", "joints"}) {
+    EXPECT_TRUE(m[block].contains("reason")) << block << ": " << m[block].dump();
+    EXPECT_NE(r.output.find(std::string("mocap: not computed: ") + block + ": "), std::string::npos) << block << r.output;
+  }
+  EXPECT_NE(m["labeling"]["reason"].get<std::string>().find("the detector found no blob in 60 frame sets"), std::string::npos)
+      << m["labeling"].dump();
+  for (const char* figure : {"/centroid/rmse_px", "/marker3d/rmse_mm", "/labeling/accuracy", "/labeling/macro_f1",
+                             "/joints/rmse_deg_mean", "/joints/rmse_deg_max"}) {
+    EXPECT_TRUE(m[nlohmann::json::json_pointer(figure)].is_null()) << figure << " = " << m[nlohmann::json::json_pointer(figure)];
+  }
+  // The markers were in sight and none was found: the recalls are measured, and nothing.
+  EXPECT_EQ(m["centroid"]["recall"].get<double>(), 0.0);
+  EXPECT_EQ(m["marker3d"]["recall"].get<double>(), 0.0);
+  std::ifstream csv(dir + "/out/markers.csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 60 * 27);
+}
+
+// A subject that never holds the start pose still (its measurement would take 2 s of a walk):
+// every window of the capture is tried, the joints are null with the first window's reason, the
+// run exits 3, and the markers are kept.
+TEST(Cli, SubjectThatCannotBeMeasuredIsNamed) {
+  const std::string dir = testing::TempDir() + "/run_no_subject";
+  const std::string scenario = DefaultWith(dir, "walk", "ik: {tpose_s: 2.0}\nobservation: {path: analytic}\n");
+  const Result r = Mocap("run " + scenario + " --out " + dir + "/out --calibration truth");
+  ASSERT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("mocap: not computed: joints: the subject could not be measured: subject calibration: the subject "
+                          "does not hold the start pose still"),
+            std::string::npos)
+      << r.output;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/out/metrics.json"));
+  EXPECT_TRUE(m["joints"]["rmse_deg_mean"].is_null());
+  EXPECT_FALSE(m["subject"]["measured"].get<bool>());
+  EXPECT_GE(m["subject"]["attempts"].get<int>(), 2);
+  EXPECT_GE(m["labeling"]["accuracy"].get<double>(), 0.999);  // the markers were fine
+  EXPECT_EQ(io::ReadC3d(dir + "/out/markers.c3d").frames.size(), m["frames"].get<size_t>());
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out/subject.yaml"));
+}
+
+// A subject that squats from the start and holds the start pose only later: measured from the
+// first still window (not from the squat), and the figure solved from there.
+TEST(Cli, SubjectIsMeasuredLaterWhenTheStartIsNotStill) {
+  const std::string dir = testing::TempDir() + "/run_late_subject";
+  const std::string scenario =
+      DefaultWith(dir, "late", "ik: {tpose_s: 2.0}\nobservation: {path: analytic}\n",
+                  "  - {type: squat, duration_s: 1.5}\n  - {type: tpose, duration_s: 3.0}\n");
+  const Result r = Mocap("run " + scenario + " --out " + dir + "/out --calibration truth");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/out/metrics.json"));
+  EXPECT_TRUE(m["subject"]["measured"].get<bool>());
+  EXPECT_GE(m["subject"]["attempts"].get<int>(), 2);
+  EXPECT_NE(m["subject"]["first_failure"].get<std::string>().find("does not hold the start pose still"), std::string::npos);
+  // The still stretch starts after the 1 s hold and the 1.5 s squat; its 2 s end no earlier.
+  EXPECT_GE(m["subject"]["measured_at_frame"].get<int>(), static_cast<int>(4.5 * 262) - 1);
+  EXPECT_LT(m["joints"]["rmse_deg_mean"].get<double>(), 1.0);
 }
 
 // Bad input stops before any work: no output folder is made (no timing assertion here: the
