@@ -21,7 +21,7 @@
 
 #include "apps/live_commands.h"
 #include "capture/aravis_source.h"
-#include "capture/blob_detector.h"
+#include "capture/frame_set_detector.h"
 #include "capture/frame_file.h"
 #include "capture/live_rig.h"
 #include "core/error.h"
@@ -70,7 +70,7 @@ class BlobSetSource {
 class DetectingSource : public BlobSetSource {
  public:
   DetectingSource(capture::FrameSource* frames, capture::AravisSource* cameras, int num_cameras)
-      : frames_(frames), cameras_(cameras), num_cameras_(num_cameras) {}
+      : frames_(frames), cameras_(cameras), detector_(num_cameras) {}
   std::optional<BlobSet> Next() override {
     std::optional<capture::FrameSet> set = frames_->Next();
     if (!set) return std::nullopt;
@@ -82,7 +82,7 @@ class DetectingSource : public BlobSetSource {
     }
     b.timestamp_s = set->timestamp_s;
     const auto t0 = Clock::now();
-    b.blobs = capture::DetectFrameSet(*set, num_cameras_, &detectors_);
+    b.blobs = detector_.Detect(*set);
     b.detect_ms = MsSince(t0);
     return b;
   }
@@ -100,8 +100,7 @@ class DetectingSource : public BlobSetSource {
  private:
   capture::FrameSource* frames_;
   capture::AravisSource* cameras_;
-  int num_cameras_;
-  std::vector<capture::BlobDetector> detectors_;
+  capture::FrameSetDetector detector_;
 };
 
 // A blob recording, replayed.
@@ -424,7 +423,7 @@ void CameraNode(int camera, const Setup& setup, const LiveArgs& a, const std::at
       rig.cameras = {rig.cameras.at(camera)};  // this node owns one camera
       frames = std::make_unique<capture::AravisSource>(rig, a.max_frames, stop);
     }
-    std::vector<capture::BlobDetector> detectors;
+    capture::FrameSetDetector detector(cameras);
     while (more()) {
       std::optional<capture::FrameSet> set = frames->Next();
       if (!set) break;
@@ -435,7 +434,7 @@ void CameraNode(int camera, const Setup& setup, const LiveArgs& a, const std::at
         if (a.replay.empty()) f.camera = camera;  // a one-camera rig's camera 0
         if (f.camera == camera) mine.frames.push_back(std::move(f));
       }
-      const recon::ObservationFrame obs = capture::DetectFrameSet(mine, cameras, &detectors);
+      const recon::ObservationFrame obs = detector.Detect(mine);
       send({camera, set->frame_id, set->timestamp_s, obs.cameras[camera]});
       ++sent;
     }

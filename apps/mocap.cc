@@ -27,7 +27,7 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "capture/blob_detector.h"
+#include "capture/frame_set_detector.h"
 #include "capture/frame_file.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
@@ -325,6 +325,7 @@ int Calibrate(const CalibrateArgs& a) {
   std::optional<recon::Rig> truth;
   std::vector<recon::ObservationFrame> frames;
   double detector_rms_px = -1;
+  nlohmann::json detection;  // each camera's chosen thresholds
   std::string tools_path = a.tools;
   if (!a.initial.empty()) input.initial = io::ReadCalibration(a.initial);
   if (!a.truth.empty()) truth = io::ReadCalibration(a.truth);
@@ -350,6 +351,7 @@ int Calibrate(const CalibrateArgs& a) {
     if (tty) std::fprintf(stderr, "\n");
     frames = std::move(filmed.frames);
     detector_rms_px = filmed.detector_rms_px;
+    detection = scenarios::DetectionJson(filmed.detection, l.rig);
   } else {
     if (a.initial.empty()) {
       throw InputError("--initial FILE is needed to calibrate a recording: a calibration file naming the cameras "
@@ -363,12 +365,13 @@ int Calibrate(const CalibrateArgs& a) {
         throw InputError(a.input + ": " + std::to_string(source.num_cameras()) + " cameras, but " + a.initial + " has " +
                          std::to_string(input.initial.cameras.size()));
       }
-      std::vector<capture::BlobDetector> detectors;
+      capture::FrameSetDetector detector(source.num_cameras());
       while (!g_stop) {
         std::optional<capture::FrameSet> set = source.Next();
         if (!set) break;
-        frames.push_back(capture::DetectFrameSet(*set, source.num_cameras(), &detectors));
+        frames.push_back(detector.Detect(*set));
       }
+      detection = scenarios::DetectionJson(detector.cameras(), input.initial);
       if (!source.error().empty()) std::fprintf(stderr, "mocap: %s (calibrating from the frames before it)\n", source.error().c_str());
     }
     std::filesystem::create_directories(a.out);
@@ -397,7 +400,11 @@ int Calibrate(const CalibrateArgs& a) {
   j["wand_length_mm"] = {{"nominal", 1000 * input.tools.wand_length_m()}, {"mean", r.wand_length_mean_mm},
                          {"std", r.wand_length_std_mm}, {"frames", r.wand_length_frames}};
   j["world_frame"] = r.world_frame;
-  j["lframe"] = {{"frames", r.lframe_frames}, {"residual_mm", r.lframe_residual_mm}};
+  j["lframe"] = {{"frames", r.lframe_frames}, {"residual_mm", r.lframe_residual_mm},
+                 {"angle_error_deg", r.lframe_angle_error_deg}, {"relabeled", r.lframe_relabeled},
+                 {"left_out", r.lframe_left_out}};
+  if (!r.world_problem.empty()) j["lframe"]["problem"] = r.world_problem;
+  if (!detection.empty()) j["detection"] = detection;
   j["solver"] = {{"iterations", r.iterations}, {"seconds", r.solve_s}};
   nlohmann::json worst = {{"center_error_mm_max", 0.0}, {"rotation_error_deg_max", 0.0}, {"focal_error_pct_max", 0.0},
                           {"distortion_error_pct_max", 0.0}};
@@ -406,6 +413,7 @@ int Calibrate(const CalibrateArgs& a) {
     nlohmann::json cj = {{"name", c.name}, {"calibrated", c.calibrated}, {"wand_frames", c.wand_frames},
                          {"observations_used", c.observations_used}, {"reprojection_rms_px", c.reprojection_rms_px},
                          {"world_residual_mm", c.world_residual_mm}, {"saw_lframe", c.saw_lframe}};
+    if (c.lframe_reprojection_px >= 0) cj["lframe_reprojection_px"] = c.lframe_reprojection_px;
     if (!c.calibrated) {
       cj["problem"] = c.problem;
       ++failed;
@@ -454,8 +462,23 @@ int Calibrate(const CalibrateArgs& a) {
     }
     std::printf("\n");
   }
+  if (!r.lframe_relabeled.empty()) {
+    std::printf("\n  L-frame seen with its long arm's ends the other way round (mended) by:");
+    for (const std::string& name : r.lframe_relabeled) std::printf(" %s", name.c_str());
+    std::printf("\n");
+  }
+  if (!r.lframe_left_out.empty()) {
+    std::printf("\n  L-frame fit without (they disagree with it):");
+    for (const std::string& name : r.lframe_left_out) std::printf(" %s", name.c_str());
+    std::printf("\n");
+  }
   std::printf("\n  output %s\n", a.out.c_str());
   std::fflush(stdout);  // the table before the verdict on stderr
+  if (!r.world_problem.empty()) {
+    std::fprintf(stderr, "mocap: the calibration's world cannot be trusted: %s (calibration.yaml is written in it)\n",
+                 r.world_problem.c_str());
+    return 3;
+  }
   if (failed > 0) {
     std::fprintf(stderr, "mocap: %d camera(s) could not be calibrated (see above); calibration.yaml holds the other %zu\n",
                  failed, r.rig.cameras.size());

@@ -15,7 +15,7 @@
 
 #include <random>
 
-#include "capture/blob_detector.h"
+#include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "recon/any_pose_labeler.h"
 #include "recon/marker_tracker.h"
@@ -122,8 +122,8 @@ void BM_TrackRendered(benchmark::State& state) {
     const auto model = scenarios::BuildModel(sc);
     const recon::Rig rig = scenarios::MakeTrueRig(sc);
     capture::SimSource source(*model, scenarios::MakeMotion(sc, *model), rig, sc.source);
-    std::vector<capture::BlobDetector> detectors;
-    while (auto set = source.Next()) f->push_back(capture::DetectFrameSet(*set, 6, &detectors));
+    capture::FrameSetDetector detector(6);
+    while (auto set = source.Next()) f->push_back(detector.Detect(*set));
     return f;
   }();
   static const recon::Rig rig = scenarios::MakeTrueRig(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml"));

@@ -1,4 +1,4 @@
-mocap_add_library(capture SRCS analytic_observer.cc blob_detector.cc frame_file.cc sim_source.cc DEPS mocap_sim)
+mocap_add_library(capture SRCS analytic_observer.cc background.cc blob_detector.cc frame_set_detector.cc frame_file.cc sim_source.cc DEPS mocap_sim)
 mocap_add_test(blob_detector_test SRCS blob_detector_test.cc DEPS mocap_capture)
 mocap_add_test(capture_test SRCS frame_file_test.cc sim_source_test.cc DEPS mocap_capture
                LABELS render TIMEOUT 900)

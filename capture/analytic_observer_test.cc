@@ -12,7 +12,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "capture/blob_detector.h"
+#include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "scenarios/scenario.h"
@@ -78,7 +78,7 @@ const Session& Filmed() {
       clean_options.ground_truth_views = false;
       SimSource noisy(*s->model, scenarios::MakeMotion(s->scenario, *s->model), s->rig, noisy_options);
       SimSource noise_free(*s->model, scenarios::MakeMotion(s->scenario, *s->model), s->rig, clean_options);
-      std::vector<BlobDetector> detectors, clean_detectors;
+      FrameSetDetector detector(static_cast<int>(s->rig.cameras.size())), clean_detector(static_cast<int>(s->rig.cameras.size()));
       for (int i = 0; i < 100; ++i) {
         std::optional<FrameSet> set = noisy.Next();
         std::optional<FrameSet> clean_set = noise_free.Next();
@@ -86,8 +86,8 @@ const Session& Filmed() {
         FrameRecord r;
         r.frame_id = set->frame_id;
         r.truth = noisy.truth();
-        r.rendered = DetectFrameSet(*set, static_cast<int>(s->rig.cameras.size()), &detectors);
-        r.rendered_clean = DetectFrameSet(*clean_set, static_cast<int>(s->rig.cameras.size()), &clean_detectors);
+        r.rendered = detector.Detect(*set);
+        r.rendered_clean = clean_detector.Detect(*clean_set);
         SetState(m, d, r.truth);
         for (int k = 0; k < s->model->markers().size(); ++k) {
           const int g = s->model->marker_geom(k);
@@ -113,14 +113,14 @@ const Session& Filmed() {
     timing_options.start_time_s = 1.4;
     timing_options.ground_truth_views = false;
     SimSource source(*s->model, scenarios::MakeMotion(s->scenario, *s->model), s->rig, timing_options);
-    std::vector<BlobDetector> detectors;
+    FrameSetDetector detector(static_cast<int>(s->rig.cameras.size()));
     source.Next();  // the pipeline's first fill
     t0 = std::chrono::steady_clock::now();
     const int timed = 60;
     for (int i = 0; i < timed; ++i) {
       const std::optional<FrameSet> set = source.Next();
       MOCAP_CHECK(set.has_value());
-      DetectFrameSet(*set, static_cast<int>(s->rig.cameras.size()), &detectors);
+      detector.Detect(*set);
     }
     s->rendered_ms_per_set =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / timed;

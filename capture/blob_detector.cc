@@ -167,22 +167,4 @@ std::vector<Blob> DetectBlobs(const Image& image, const DetectorOptions& options
   return detector.Detect(image);
 }
 
-recon::ObservationFrame DetectFrameSet(const FrameSet& set, int num_cameras, std::vector<BlobDetector>* detectors) {
-  if (static_cast<int>(detectors->size()) < num_cameras) {
-    const DetectorOptions options = detectors->empty() ? DetectorOptions{} : detectors->front().options();
-    while (static_cast<int>(detectors->size()) < num_cameras) detectors->emplace_back(options);
-  }
-  recon::ObservationFrame out;
-  out.frame_id = set.frame_id;
-  out.cameras.resize(num_cameras);
-  for (const Frame& f : set.frames) {
-    if (f.camera < 0 || f.camera >= num_cameras) {
-      throw InputError("frame set " + std::to_string(set.frame_id) + ": camera index " + std::to_string(f.camera) +
-                       " is outside the rig's " + std::to_string(num_cameras) + " cameras");
-    }
-    for (const Blob& b : (*detectors)[f.camera].Detect(f.image)) out.cameras[f.camera].push_back({b.centroid, b.merged, static_cast<float>(b.roundness), b.split.cast<float>()});
-  }
-  return out;
-}
-
 }  // namespace mocap::capture

@@ -92,9 +92,4 @@ class BlobDetector {
 // One-shot convenience.
 std::vector<Blob> DetectBlobs(const Image& image, const DetectorOptions& options = {});
 
-// The points of every camera's frame in a set, as reconstruction and calibration take them
-// (points of camera c at index c; `detectors` holds one detector per camera and grows to
-// `num_cameras`). InputError naming the camera when a frame's camera index is out of range.
-recon::ObservationFrame DetectFrameSet(const FrameSet& set, int num_cameras, std::vector<BlobDetector>* detectors);
-
 }  // namespace mocap::capture

@@ -4,10 +4,10 @@ mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labe
                   DEPS mocap_camera)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
 
-mocap_add_library(calibration SRCS calibration_tools.cc calibration_residuals.cc calibration.cc
+mocap_add_library(calibration SRCS calibration_tools.cc calibration_residuals.cc lframe_fit.cc calibration.cc
                   DEPS mocap_camera Ceres::ceres opencv_core opencv_calib3d)
 target_include_directories(mocap_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-mocap_add_test(calibration_test SRCS calibration_test.cc DEPS mocap_calibration mocap_sim)
+mocap_add_test(calibration_test SRCS calibration_test.cc lframe_fit_test.cc DEPS mocap_calibration mocap_sim)
 # Acceptance: a wand session filmed by the twin, detected and calibrated.
 mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
                DEPS mocap_calibration mocap_scenarios mocap_capture LABELS render TIMEOUT 1200 ONE_PROCESS)

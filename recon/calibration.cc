@@ -17,6 +17,7 @@
 
 #include "core/error.h"
 #include "recon/calibration_residuals.h"
+#include "recon/lframe_fit.h"
 #include "recon/triangulation.h"
 
 namespace mocap::recon {
@@ -451,11 +452,11 @@ void Calibrator::AlignToLFrame() {
   // Each camera's L-frame image: the median over the static frames (robust to a frame caught
   // while the frame was being laid down or lifted).
   std::vector<RigCamera> cams(n_);
-  std::vector<std::optional<LFramePixels>> median(n_);
+  std::vector<std::optional<LFrameImage>> median(n_);
   for (int c = 0; c < n_; ++c) {
     cams[c] = AsRigCamera(c);
     if (!state_[c].active || lframe_views_[c].empty()) continue;
-    LFramePixels m;
+    LFrameImage m;
     for (int k = 0; k < 4; ++k) {
       std::vector<double> u, v;
       for (const LFramePixels& p : lframe_views_[c]) {
@@ -466,45 +467,24 @@ void Calibrator::AlignToLFrame() {
     }
     median[c] = m;
   }
-  Eigen::Matrix<double, 3, Eigen::Dynamic> measured(3, 4), known(3, 4);
-  int found = 0;
-  for (int k = 0; k < 4; ++k) {
-    std::vector<PointView> views;
-    for (int c = 0; c < n_; ++c) {
-      if (median[c]) views.push_back({&cams[c], (*median[c])[k]});
-    }
-    const auto p = TriangulateDlt(views);
-    if (!p) continue;
-    measured.col(found) = *p;
-    known.col(found) = in_.tools.lframe_m[k];
-    ++found;
-  }
-  if (found < 3) {
+  const LFrameFit fit = FitLFrame(cams, median, in_.tools.lframe_m);
+  if (!fit.fitted) {
     report_.world_frame = "camera " + in_.initial.cameras[reference_].name;
     return;
   }
-  measured.conservativeResize(3, found);
-  known.conservativeResize(3, found);
-  const Eigen::Matrix4d world_from_solve = Eigen::umeyama(measured, known, /*with_scaling=*/false);
-  Rigid3d solve_from_world;
-  {
-    Rigid3d w;
-    w.rotation = Eigen::Quaterniond(Eigen::Matrix3d(world_from_solve.topLeftCorner<3, 3>()));
-    w.translation = world_from_solve.topRightCorner<3, 1>();
-    solve_from_world = w.Inverse();
-  }
-  double sum = 0;
-  for (int k = 0; k < found; ++k) {
-    const Eigen::Vector3d p = world_from_solve.topLeftCorner<3, 3>() * measured.col(k) + world_from_solve.topRightCorner<3, 1>();
-    sum += (p - known.col(k)).squaredNorm();
-  }
-  report_.lframe_residual_mm = 1000 * std::sqrt(sum / found);
+  for (int c = 0; c < n_; ++c) report_.cameras[c].lframe_reprojection_px = fit.reprojection_px[c];
+  for (int c : fit.relabeled) report_.lframe_relabeled.push_back(in_.initial.cameras[c].name);
+  for (int c : fit.left_out) report_.lframe_left_out.push_back(in_.initial.cameras[c].name);
+  report_.lframe_residual_mm = fit.residual_mm;
+  report_.lframe_angle_error_deg = fit.angle_error_deg;
+  report_.world_problem = fit.problem;
   report_.world_frame = "lframe";
+  const Rigid3d solve_from_world = fit.world_from_solve.Inverse();
   for (int c = 0; c < n_; ++c) {
     if (state_[c].active) state_[c].SetPose(state_[c].Pose() * solve_from_world);
   }
-  const Eigen::Matrix3d r = world_from_solve.topLeftCorner<3, 3>();
-  const Eigen::Vector3d t = world_from_solve.topRightCorner<3, 1>();
+  const Eigen::Matrix3d r = fit.world_from_solve.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = fit.world_from_solve.translation;
   for (auto& w : wand_pose_) {
     const Eigen::Vector3d p = r * Eigen::Vector3d(w[0], w[1], w[2]) + t;
     const Eigen::Vector3d d = r * Eigen::Vector3d(w[3], w[4], w[5]);

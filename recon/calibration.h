@@ -11,7 +11,9 @@
 //     every wand pose, the wand's length built into its parametrization; then the outliers are
 //     dropped and it is solved again with the loss scaled to the noise it found.
 //  4. The L-frame's markers, triangulated by the calibrated cameras, are fitted to their known
-//     positions (rotation + translation) and the rig is moved into that world.
+//     positions (rotation + translation) and the rig is moved into that world; the fit is
+//     checked and a camera that sees the frame's ends the other way round mended
+//     (recon/lframe_fit.h).
 // A camera that sees the wand too rarely, shares too few frames with the others, or does not
 // converge is left out and named with the reason; the others are calibrated.
 
@@ -54,6 +56,7 @@ struct CameraCalibrationReport {
   double reprojection_rms_px = 0;  // of those
   double world_residual_mm = 0;    // RMS distance of the adjusted wand markers from its rays
   bool saw_lframe = false;
+  double lframe_reprojection_px = -1;  // worst L-frame marker against the fitted frame (-1: unseen)
 };
 
 struct CalibrationResult {
@@ -69,6 +72,14 @@ struct CalibrationResult {
   std::string world_frame;         // "lframe", or "camera NAME" when no L-frame was seen
   int lframe_frames = 0;           // frames in which the L-frame was seen by 2+ cameras
   double lframe_residual_mm = 0;   // RMS of the L-frame markers from their known positions
+  double lframe_angle_error_deg = 0;  // the corner's measured angle against the known one
+  std::vector<std::string> lframe_relabeled;  // cameras whose L-frame image had its arm's ends
+                                              // the wrong way round (mended: recon/lframe_fit.h)
+  std::vector<std::string> lframe_left_out;   // cameras that disagree with the fit, not in it
+  // Why the world cannot be trusted (the L-frame fit failed its checks); empty when it holds.
+  // The rig is still moved into the fitted frame, and its cameras are consistent among
+  // themselves; only their place in the world is in doubt.
+  std::string world_problem;
   int iterations = 0;              // bundle adjustment iterations, all rounds
   double solve_s = 0;              // bundle adjustment wall time
 };

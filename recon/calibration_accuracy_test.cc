@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "capture/blob_detector.h"
+#include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "recon/calibration.h"
@@ -38,12 +38,12 @@ const Session& Filmed() {
     s->nominal = scenarios::MakeNominalRig(sc);
     s->tools = CalibrationTools::FromMarkerSet(model->markers(), sc.marker_set);
     capture::SimSource source(*model, scenarios::MakeMotion(sc, *model), s->truth, sc.source);
-    std::vector<capture::BlobDetector> detectors;
+    const int n = static_cast<int>(s->truth.cameras.size());
+    capture::FrameSetDetector detector(n, sc.detection);
     double sum = 0, sum_all = 0;
     int all = 0;
-    const int n = static_cast<int>(s->truth.cameras.size());
     while (auto set = source.Next()) {
-      s->frames.push_back(capture::DetectFrameSet(*set, n, &detectors));
+      s->frames.push_back(detector.Detect(*set));
       const sim::GroundTruthFrame& t = source.truth();
       for (int c = 0; c < n; ++c) {
         const auto w = LabelWand(s->frames.back().cameras[c], s->tools);

@@ -9,3 +9,7 @@ mocap_add_test(reconstruction_accuracy_test SRCS reconstruction_accuracy_test.cc
 mocap_add_test(library_test SRCS library_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1500)
 # The long session (20000+ frames, flat memory): one process, started first.
 mocap_add_test(long_session_test SRCS long_session_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1500 ONE_PROCESS)
+# Centroids and ghosts across sensors (read noise and black level), rendered.
+mocap_add_test(sensor_noise_test SRCS sensor_noise_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 900)
+# Studios other than the paper's ring: calibrated and tracked.
+mocap_add_test(studio_test SRCS studio_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1200)

@@ -4,7 +4,7 @@
 #include <optional>
 
 #include "capture/analytic_observer.h"
-#include "capture/blob_detector.h"
+#include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "core/marker_set.h"
@@ -49,7 +49,7 @@ FilmedSession FilmAndDetect(const Scenario& s, const sim::HumanoidModel& model, 
   }
   const int64_t frames = analytic ? twin->num_frames() : source->num_frames();
   const int64_t total = max_frames > 0 ? std::min(max_frames, frames) : frames;
-  std::vector<capture::BlobDetector> detectors;
+  capture::FrameSetDetector detector(static_cast<int>(rig.cameras.size()), s.detection);
   double sum = 0;
   int64_t count = 0;
   while (static_cast<int64_t>(out.frames.size()) < total && !(stop && stop->load())) {
@@ -61,13 +61,14 @@ FilmedSession FilmAndDetect(const Scenario& s, const sim::HumanoidModel& model, 
     } else {
       std::optional<capture::FrameSet> set = source->Next();
       if (!set) break;
-      out.frames.push_back(capture::DetectFrameSet(*set, static_cast<int>(rig.cameras.size()), &detectors));
+      out.frames.push_back(detector.Detect(*set));
       truth = source->truth();
     }
     AddDetectorError(rig, truth, out.frames.back(), &sum, &count);
     if (progress) progress(static_cast<int64_t>(out.frames.size()), total);
   }
   out.detector_rms_px = count > 0 ? std::sqrt(sum / count) : 0;
+  out.detection = detector.cameras();
   return out;
 }
 
@@ -104,6 +105,7 @@ RigCalibration CalibrateFromWandSession(const Scenario& s, const std::atomic<boo
   input.tools = recon::CalibrationTools::FromMarkerSet(MarkerSet::Load(w.marker_set), w.marker_set);
   input.frames = std::move(filmed.frames);
   r.result = recon::CalibrateRig(input);
+  r.detection = filmed.detection;
   for (const recon::CameraCalibrationReport& c : r.result.cameras) {
     if (!c.calibrated) {
       throw RuntimeFailure(s.file + ": the wand session could not calibrate " + c.name + ": " + c.problem +

@@ -8,6 +8,7 @@
 #include <functional>
 #include <vector>
 
+#include "capture/frame_set_detector.h"
 #include "recon/calibration.h"
 #include "scenarios/scenario.h"
 
@@ -17,6 +18,7 @@ struct FilmedSession {
   std::vector<recon::ObservationFrame> frames;
   double detector_rms_px = 0;  // the blobs' error against the true pixels of whole, unmerged
                                // marker images well inside the frame
+  std::vector<std::optional<capture::CameraThresholds>> detection;  // each camera's (rendered)
 };
 
 // Films `scenario` (its model and true rig) and detects every frame, up to max_frames (0: all),
@@ -36,12 +38,14 @@ struct RigCalibration {
   std::vector<recon::CameraError> errors;  // against the true rig
   int64_t frames = 0;
   double detector_rms_px = 0;
+  std::vector<std::optional<capture::CameraThresholds>> detection;
   bool interrupted = false;  // *stop was set while filming: nothing calibrated
 };
 
 // Films the wand session and calibrates the rig from it, starting from the nominal lens. A
 // camera that cannot be calibrated is a RuntimeFailure naming it and why (the run needs every
-// camera: a scenario can give `calibration: {source: truth}` or a file instead). When *stop is
+// camera: a scenario can give `calibration: {source: truth}` or a file instead). A world that
+// fails its check (result.world_problem) is returned as it is: the run goes on and says so. When *stop is
 // set while filming, returns at once with `interrupted`.
 RigCalibration CalibrateFromWandSession(const Scenario& scenario, const std::atomic<bool>* stop = nullptr,
                                         const std::function<void(int64_t, int64_t)>& progress = {});

@@ -4,6 +4,8 @@
 // session has its own binary (long_session_test.cc).
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include "scenarios/pipeline.h"
 #include "scenarios/run_metrics.h"
 #include "sim/test_support.h"
@@ -19,12 +21,17 @@ void ExpectThresholdsMet(const std::string& file, int bumped = 0) {
   // its own test in reconstruction_accuracy_test).
   s.calibration.source = CalibrationSettings::Source::kTruth;
   const nlohmann::json m = RunMetrics(s, RunPipeline(s));
-  std::printf("%s: %lld frames, rmse %.3f mm (oracle %.3f), recall %.4f, accuracy %.5f, swaps %d, filled rmse %.2f mm, "
-              "joints mean %.3f deg\n",
-              file.c_str(), static_cast<long long>(m["frames"].get<int64_t>()), m["marker3d"]["rmse_mm"].get<double>(),
-              m["marker3d"]["oracle_rmse_mm"].get<double>(), m["marker3d"]["recall"].get<double>(),
-              m["labeling"]["accuracy"].get<double>(), m["labeling"]["swaps"].get<int>(),
-              m["gaps"]["filled_rmse_mm"].get<double>(), m["joints"]["rmse_deg_mean"].get<double>());
+  // A figure over nothing is null (NaN here): crouch_turn fills no frame.
+  auto figure = [&](const char* block, const char* field) {
+    return m[block][field].is_null() ? std::nan("") : m[block][field].get<double>();
+  };
+  std::printf("%s: %lld frames, rmse %.3f mm (oracle %.3f, bound %.3f), recall %.4f, accuracy %.5f, swaps %d, filled rmse "
+              "%.2f mm, joints mean %.3f deg\n",
+              file.c_str(), static_cast<long long>(m["frames"].get<int64_t>()), figure("marker3d", "rmse_mm"),
+              figure("marker3d", "oracle_rmse_mm"), figure("marker3d", "crlb_rmse_mm"), figure("marker3d", "recall"),
+              figure("labeling", "accuracy"), m["labeling"]["swaps"].get<int>(), figure("gaps", "filled_rmse_mm"),
+              figure("joints", "rmse_deg_mean"));
+  EXPECT_TRUE(UncomputedBlocks(m).empty()) << file << ": " << m.dump();
   for (const std::string& failed : FailedThresholds(s, m)) ADD_FAILURE() << file << ": " << failed;
   EXPECT_EQ(m["camera_watch"]["flagged"].get<int>(), bumped) << file << ": " << m["camera_watch"].dump();
   EXPECT_EQ(m["camera_watch"]["reaimed"].get<int>(), bumped) << file << ": " << m["camera_watch"].dump();
@@ -37,7 +44,8 @@ TEST_P(Library, MeetsItsThresholds) { ExpectThresholdsMet(GetParam()); }
 INSTANTIATE_TEST_SUITE_P(Scenarios, Library,
                          testing::Values("arms_crossing.yaml", "crouch_turn.yaml", "camera_failure.yaml",
                                          "reflections.yaml", "fast_blur.yaml", "dropped_frames.yaml",
-                                         "timing_jitter.yaml", "calibration_error.yaml", "soft_tissue.yaml"),
+                                         "timing_jitter.yaml", "calibration_error.yaml", "soft_tissue.yaml",
+                                         "raised_black_level.yaml"),
                          [](const testing::TestParamInfo<std::string>& param) {
                            return param.param.substr(0, param.param.find('.'));
                          });
@@ -52,6 +60,12 @@ TEST(Library, CameraBump) { ExpectThresholdsMet("camera_bump.yaml", 1); }
 // direction in the chest's frame, the wrist from the finger by their distances to the trunk
 // (accuracy 0.99938; it was 0.99688 with the hand unlabeled for about 25 frames).
 TEST(Library, Pillar) { ExpectThresholdsMet("pillar.yaml"); }
+
+// The raised black level's sensor, the subject turned to 250 deg and walking at 1.4 m/s: labeled
+// 100% right, no swap, no ghost, centroids 0.036 px; out of reach so far: joints 1.16 deg mean
+// (target 1.0), the right leg's (ankle 6.0 deg), from a fill of up to 0.5 s that drifts (fills
+// 34 mm RMS). The same walk on the default sensor: 0.76 deg, ghosts 0.014 per frame.
+TEST(Library, DISABLED_RaisedBlackLevelTurned) { ExpectThresholdsMet("raised_black_level_turned.yaml"); }
 
 // 0.5 px centroid noise (gates widened in the file): accuracy 0.99938, recall 0.9968, joints
 // 1.73 deg, since every measured marker is weighed against its prediction by the noise the

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "capture/analytic_observer.h"
-#include "capture/blob_detector.h"
+#include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "core/quantile_sketch.h"
@@ -203,7 +203,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   recon::MarkerTracker tracker(r.tracker_rig, model->markers(), tmpl, to);
   ReconstructionScorer scorer(rig, model->markers().size(), rig.fps);
   CentroidScorer centroids;
-  std::vector<capture::BlobDetector> detectors;
+  capture::FrameSetDetector detector(static_cast<int>(rig.cameras.size()), s.detection);
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
   FigureStage figure(s, *model, rig.fps, options, &r);
@@ -243,7 +243,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       if (past_end) break;
       analytic_truth = twin->Truth(s.source.ground_truth_views);
       t0 = std::chrono::steady_clock::now();
-      obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
+      obs = detector.Detect(*set);
       detect_time_ms = MsSince(t0);
     } else if (analytic) {
       if (filmed == 0 ? !SkipTo(&*twin, s.source.start_time_s) : !twin->Advance()) break;
@@ -255,7 +255,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       render_s += MsSince(t0) / 1000;
       if (!set) break;
       t0 = std::chrono::steady_clock::now();
-      obs = capture::DetectFrameSet(*set, r.cameras, &detectors);
+      obs = detector.Detect(*set);
       detect_time_ms = MsSince(t0);
     }
     const sim::GroundTruthFrame& truth = source ? source->truth() : analytic_truth;
@@ -284,6 +284,8 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.detect_ms_median = Median(detect_ms);
   r.recon_ms_median = Median(recon_ms);
   r.camera_states = tracker.camera_states();
+  r.detection = detector.cameras();
+  if (analytic) r.detection.assign(r.cameras, capture::CameraThresholds{false, {}, s.observation.analytic.detector});
   r.centroid = centroids.Metrics();
   r.recon = scorer.Metrics();
   figure.Finish();

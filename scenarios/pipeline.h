@@ -17,6 +17,7 @@
 #include <string>
 
 #include "capture/frame_set.h"
+#include "capture/frame_set_detector.h"
 #include "ik/subject.h"
 #include "scenarios/calibration_session.h"
 #include "scenarios/centroid_score.h"
@@ -61,6 +62,9 @@ struct PipelineResult {
   // Detection to joints (detection, reconstruction and labeling, the figure), per frame set.
   double pipeline_ms_median = 0, pipeline_ms_p99 = 0;
   std::vector<recon::CameraWatchState> camera_states;  // the tracker's watch, at the end
+  // Each camera's detection thresholds at the end, and the background they were set from
+  // (computed detections: the sensor model's; a camera that delivered nothing: none).
+  std::vector<std::optional<capture::CameraThresholds>> detection;
   CentroidMetrics centroid;    // the image points the tracker got, against the true projections
   ReconstructionMetrics recon;
   JointMetrics joints;         // frames the figure was solved for

@@ -69,6 +69,26 @@ void PutMarker3d(const Scenario& s, const PipelineResult& r, nlohmann::json* blo
 
 }  // namespace
 
+nlohmann::json DetectionJson(const std::vector<std::optional<capture::CameraThresholds>>& cameras, const recon::Rig& rig) {
+  nlohmann::json block;
+  block["cameras"] = nlohmann::json::array();
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    nlohmann::json cj = {{"camera", c < rig.cameras.size() ? rig.cameras[c].name : std::to_string(c)}};
+    if (const auto& t = cameras[c]) {
+      cj.update({{"seed_threshold", t->options.seed_threshold}, {"grow_threshold", t->options.grow_threshold},
+                 {"black_level", t->options.black_level}, {"estimated", t->estimated}});
+      if (t->estimated) {
+        cj["background"] = {{"black_dn", t->background.black_dn}, {"noise_dn", t->background.noise_dn},
+                            {"background_dn", t->background.background_dn}, {"marker_peak_dn", t->background.marker_peak_dn}};
+      }
+    } else {
+      cj["reason"] = "the camera delivered no frame";
+    }
+    block["cameras"].push_back(cj);
+  }
+  return block;
+}
+
 std::vector<std::string> UncomputedBlocks(const nlohmann::json& metrics) {
   std::vector<std::string> out;
   for (const char* block : {"calibration", "centroid", "marker3d", "labeling", "joints"}) {
@@ -98,6 +118,12 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["calibration"]["wand_length_mm"] = c.result.wand_length_mean_mm;
     j["calibration"]["wand_length_std_mm"] = c.result.wand_length_std_mm;
     PutWorstErrors(c.errors, &j["calibration"]);
+    j["calibration"]["lframe_residual_mm"] = c.result.lframe_residual_mm;
+    if (!c.result.lframe_relabeled.empty()) j["calibration"]["lframe_relabeled"] = c.result.lframe_relabeled;
+    if (!c.result.lframe_left_out.empty()) j["calibration"]["lframe_left_out"] = c.result.lframe_left_out;
+    if (!c.result.world_problem.empty()) {
+      j["calibration"]["reason"] = "the wand session's world cannot be trusted: " + c.result.world_problem;
+    }
   }
   if (s.stressors.calibration_error.any()) {
     // The error fields describe the calibration the tracker used: the stressed one.
@@ -121,6 +147,10 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["camera_watch"]["flagged"] = flagged;
     j["camera_watch"]["reaimed"] = reaimed;
   }
+  j["detection"] = DetectionJson(r.detection, r.tracker_rig);
+  j["detection"]["thresholds"] = s.observation.path == ObservationPath::kAnalytic ? "sensor model"
+                                 : s.detection.adaptive                          ? "estimated per camera"
+                                                                                 : "fixed";
   PutCentroid(s, r, &j["centroid"]);
   PutMarker3d(s, r, &j["marker3d"]);
   j["labeling"] = {{"accuracy", Figure(rm.accuracy)}, {"macro_f1", Figure(rm.macro_f1)}, {"swaps", rm.swaps},

@@ -13,7 +13,7 @@ namespace mocap::scenarios {
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
-                    "render", "noise", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
+                    "render", "noise", "detection", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -171,12 +171,28 @@ Scenario LoadScenario(const std::string& path) {
   }
   const std::string problem = o.image.Validate();
   if (!problem.empty()) root.Fail("render/noise: " + problem);
+  // Detection: thresholds from each camera's background, unless the file fixes them.
+  if (root.Has("detection")) {
+    const YamlNode d = root["detection"];
+    d.RequireKeys({"seed_threshold", "grow_threshold", "black_level"});
+    capture::DetectorOptions& fixed = s.detection.options;
+    s.detection.adaptive = !(d.Has("seed_threshold") || d.Has("grow_threshold") || d.Has("black_level"));
+    fixed.seed_threshold = d.Get("seed_threshold", fixed.seed_threshold);
+    fixed.grow_threshold = d.Get("grow_threshold", fixed.grow_threshold);
+    fixed.min_peak = fixed.seed_threshold;
+    fixed.black_level = d.Get("black_level", fixed.black_level);
+    if (const std::string why = fixed.Validate(); !why.empty()) d.Fail(why);
+  }
   capture::AnalyticObserverOptions& ao = s.observation.analytic;
   ao.seed = s.seed;
   ao.exposure_s = o.exposure_s;
   ao.psf_sigma_px = o.image.psf_sigma_px;
   ao.marker_level_dn = o.image.marker_level_dn;
   ao.black_level_dn = o.image.black_level_dn;
+  // Computed detections follow the thresholds the images would have been given.
+  ao.detector = s.detection.adaptive ? capture::ThresholdsFor(capture::SensorBackground(
+                                           o.image.black_level_dn, o.image.read_noise_dn, o.image.marker_level_dn))
+                                     : s.detection.options;
   if (!o.image.noise) ao.centroid_noise_px = 0;
   if (root.Has("observation")) {
     const YamlNode ob = root["observation"];
@@ -353,15 +369,15 @@ Scenario LoadScenario(const std::string& path) {
   if (root.Has("thresholds")) {
     // block.field_min / block.field_max of metrics.json; the block is checked here so that a
     // typo fails before the run, the field when the metrics exist.
-    static const std::vector<std::string> kBlocks = {"marker3d", "labeling", "gaps", "joints", "subject", "timing",
-                                                     "calibration"};
+    static const std::vector<std::string> kBlocks = {"centroid", "marker3d", "labeling", "gaps", "joints", "subject",
+                                                     "timing", "calibration"};
     for (const auto& [key, value] : root["thresholds"].Entries()) {
       const bool bound = key.size() > 4 && (key.ends_with("_min") || key.ends_with("_max"));
       const std::string block = key.substr(0, key.find('.'));
       if (!bound || key.find('.') == std::string::npos ||
           std::find(kBlocks.begin(), kBlocks.end(), block) == kBlocks.end()) {
-        root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of marker3d, labeling, gaps, "
-                                     "joints, subject, timing, calibration");
+        root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of centroid, marker3d, labeling, "
+                                     "gaps, joints, subject, timing, calibration");
       }
       s.thresholds[key] = value.AsDouble();
     }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "capture/analytic_observer.h"
+#include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "ik/figure_solver.h"
 #include "recon/marker_tracker.h"
@@ -114,6 +115,7 @@ struct Scenario {
   std::vector<sim::ClipSpec> motion;              // the humanoid's clips
   sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
+  capture::DetectionSettings detection;  // thresholds per camera from its background, or fixed
   ObservationSettings observation;
   CalibrationSettings calibration;  // humanoid scenarios: the tracker's calibration
   Stressors stressors;

@@ -426,6 +426,17 @@ TEST(CliCalibrate, ScenarioGivesCalibrationAndReport) {
   EXPECT_LT(report["reprojection_rms_px"].get<double>(), 1.2 * report["detector_rms_px"].get<double>());
   EXPECT_NEAR(report["wand_length_mm"]["mean"].get<double>(), 500.0, 0.3);
   EXPECT_LT(report["wand_length_mm"]["std"].get<double>(), 0.3);
+  // What each camera's detector chose: the default sensor's thresholds, from its background.
+  ASSERT_EQ(report["detection"]["cameras"].size(), 6u);
+  for (const auto& c : report["detection"]["cameras"]) {
+    EXPECT_TRUE(c["estimated"].get<bool>());
+    EXPECT_EQ(c["seed_threshold"], 40);
+    EXPECT_EQ(c["grow_threshold"], 14);
+    EXPECT_NEAR(c["background"]["black_dn"].get<double>(), 6, 0.5);
+    EXPECT_NEAR(c["background"]["noise_dn"].get<double>(), 1.04, 0.1);
+  }
+  EXPECT_LT(report["lframe"]["residual_mm"].get<double>(), 1.0);
+  EXPECT_FALSE(report["lframe"].contains("problem"));
   ASSERT_EQ(report["cameras"].size(), 6u);
   for (const auto& c : report["cameras"]) {
     EXPECT_TRUE(c["calibrated"].get<bool>()) << c.dump();
@@ -465,6 +476,28 @@ TEST(CliCalibrate, DetectionsCsvCalibratesAgainAndNamesACameraThatNeverSeesTheWa
   const std::string yaml = ReadAll(again + "/no_cam2/calibration.yaml");
   EXPECT_EQ(yaml.find("name: cam2"), std::string::npos);
   EXPECT_NE(yaml.find("name: cam5"), std::string::npos);
+}
+
+// An L-frame that is not the one the tools file describes (its long arm 5 cm longer in the file):
+// the fit is refused by name, exit 3, and the calibration and its report are still written.
+TEST(CliCalibrate, LFrameThatCannotBeFittedIsNamedAndExitsThree) {
+  const std::string& dir = CalibrationDir();
+  const std::string out = testing::TempDir() + "/calibrate_bad_lframe_" + std::to_string(getpid());
+  std::filesystem::create_directories(out);
+  std::string tools = ReadAll(sim::RepoRoot() + "/models/calibration_tools.yaml");
+  const std::string l2 = "{name: L2, body: lframe, offset: [0.800,";
+  ASSERT_NE(tools.find(l2), std::string::npos);
+  tools.replace(tools.find(l2), l2.size(), "{name: L2, body: lframe, offset: [0.850,");
+  std::ofstream(out + "/tools.yaml") << tools;
+  const Result r = Mocap("calibrate " + dir + "/detections.csv --out " + out + " --initial " + dir +
+                         "/calibration_true.yaml --tools " + out + "/tools.yaml");
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("mocap: the calibration's world cannot be trusted: L-frame residual"), std::string::npos) << r.output;
+  const nlohmann::json report = nlohmann::json::parse(std::ifstream(out + "/calibration_report.json"));
+  EXPECT_GT(report["lframe"]["residual_mm"].get<double>(), 2.0);
+  EXPECT_NE(report["lframe"]["problem"].get<std::string>().find("L-frame residual"), std::string::npos);
+  EXPECT_TRUE(report["lframe"]["left_out"].empty());  // no set of cameras fits it: none is blamed
+  EXPECT_GT(std::filesystem::file_size(out + "/calibration.yaml"), 100u);
 }
 
 TEST(CliCalibrate, BadInputIsOneClearLineAndExitTwo) {
