@@ -5,6 +5,7 @@
 //   mocap run SCENARIO --out DIR         the main job (grows one stage per issue): for now
 //                                        film, detect, reconstruct, label and score (with
 //                                        the true calibration)
+//   mocap sweep --cases N --out DIR      random studios, sensors and subjects, each run end to end
 //   mocap calibrate INPUT --out DIR      wand + L-frame calibration of a scenario (filmed by the
 //                                        twin), a frame recording or a detections CSV; writes
 //                                        calibration.yaml and calibration_report.json
@@ -32,6 +33,7 @@
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "apps/export_command.h"
+#include "apps/sweep_command.h"
 #include "apps/live_command.h"
 #include "apps/live_commands.h"
 #include "apps/run_pictures.h"
@@ -516,6 +518,17 @@ int main(int argc, char** argv) {
   run->add_option("--cameras", cameras,
                   "film with the cameras of this rig file (e.g. the twin's fake cameras, `mocap fake-cameras`) "
                   "instead of rendering; the twin gives the truth");
+  apps::SweepArgs sweep;
+  auto* sweep_cmd = app.add_subcommand("sweep", "random studios, sensors and subjects, each run end to end; writes sweep.json");
+  sweep_cmd->add_option("--cases", sweep.cases, "cases to draw")->capture_default_str();
+  sweep_cmd->add_option("--seed", sweep.seed, "seed of the draws")->capture_default_str();
+  sweep_cmd->add_option("--rendered", sweep.rendered, "render (and detect) the first K cases; the rest are observed analytically")
+      ->capture_default_str();
+  sweep_cmd->add_option("--threads", sweep.threads, "analytic cases run side by side")->capture_default_str();
+  sweep_cmd->add_option("--base", sweep.base, "scenario whose models, marker set and defaults every case takes")
+      ->capture_default_str();
+  sweep_cmd->add_option("--case", sweep.only, "run only this case (as drawn in the sweep) and write its metrics.json");
+  sweep_cmd->add_option("--out", sweep.out, "output folder")->required();
   apps::FakeCamerasArgs fake;
   auto* fake_cmd = app.add_subcommand("fake-cameras", "serve a scenario's frames through fake GigE Vision cameras");
   fake_cmd->add_option("scenario", fake.scenario, "scenario file")->required();
@@ -576,6 +589,7 @@ int main(int argc, char** argv) {
   try {
     if (info->parsed()) return Info(scenario);
     if (export_cmd->parsed()) return apps::Export(exp);
+    if (sweep_cmd->parsed()) return apps::Sweep(sweep);
     if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);
     if (live_cmd->parsed()) return apps::Live(live_args, &g_stop);
     if (calibrate->parsed()) {

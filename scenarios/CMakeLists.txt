@@ -1,4 +1,4 @@
-mocap_add_library(scenarios SRCS scenario.cc stressors.cc reconstruction_score.cc centroid_score.cc joint_score.cc pipeline.cc run_metrics.cc calibration_session.cc
+mocap_add_library(scenarios SRCS scenario.cc stressors.cc reconstruction_score.cc centroid_score.cc joint_score.cc pipeline.cc run_metrics.cc calibration_session.cc sweep.cc
                   DEPS mocap_capture mocap_reconstruction mocap_calibration mocap_io mocap_ik mocap_live mocap_core
                        nlohmann_json::nlohmann_json)
 mocap_add_test(scenario_test SRCS scenario_test.cc stressors_test.cc DEPS mocap_scenarios)
@@ -13,3 +13,5 @@ mocap_add_test(long_session_test SRCS long_session_test.cc DEPS mocap_scenarios 
 mocap_add_test(sensor_noise_test SRCS sensor_noise_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 900)
 # Studios other than the paper's ring: calibrated and tracked.
 mocap_add_test(studio_test SRCS studio_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1200)
+# The robustness sweep: draws, and a small sweep end to end.
+mocap_add_test(sweep_test SRCS sweep_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 900)

@@ -7,8 +7,75 @@
 
 #include "core/error.h"
 #include "core/yaml_util.h"
+#include "io/calibration_file.h"
 
 namespace mocap::scenarios {
+
+namespace {
+
+// The keys of the ring shorthand: a studio given camera by camera has none of them.
+constexpr std::string_view kRingKeys[] = {"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim",
+                                          "width",   "height",   "focal_px", "k1_per_px2"};
+
+sim::PlacedCamera LoadPlacedCamera(const YamlNode& c, int index) {
+  c.RequireKeys({"name", "position_m", "look_at_m", "up", "width", "height", "focal_px", "principal_px", "model",
+                 "distortion"});
+  sim::PlacedCamera p;
+  p.name = c.Get("name", ("cam" + std::to_string(index)).c_str());
+  if (!c.Has("position_m") || !c.Has("look_at_m")) c.Fail("a camera needs position_m and look_at_m");
+  p.position_m = c["position_m"].AsVector3();
+  p.look_at_m = c["look_at_m"].AsVector3();
+  if (c.Has("up")) p.up = c["up"].AsVector3();
+  p.width = c.Get("width", p.width);
+  p.height = c.Get("height", p.height);
+  p.focal_px = c.Get("focal_px", p.focal_px);
+  if (c.Has("principal_px")) {
+    const std::vector<double> pp = c["principal_px"].AsDoubles();
+    if (pp.size() != 2) c["principal_px"].Fail("expected [cx, cy]");
+    p.principal_px = Eigen::Vector2d(pp[0], pp[1]);
+  }
+  p.model = c.Get("model", p.model.c_str());
+  if (c.Has("distortion")) p.distortion = c["distortion"].AsDoubles();
+  if (const std::string why = p.Validate(); !why.empty()) c.Fail(why);
+  return p;
+}
+
+// rig.camera_list (cameras placed one by one) or rig.calibration_file (a real rig's calibrated
+// cameras): either replaces the ring.
+template <typename Resolve>
+void LoadListedCameras(const YamlNode& r, const Resolve& resolve, Scenario* s) {
+  const bool listed = r.Has("camera_list"), from_file = r.Has("calibration_file");
+  if (!listed && !from_file) return;
+  if (listed && from_file) r.Fail("give camera_list or calibration_file, not both");
+  for (std::string_view key : kRingKeys) {
+    if (r.Has(key)) r[key].Fail("a ring key: not with " + std::string(listed ? "camera_list" : "calibration_file"));
+  }
+  if (listed) {
+    const std::vector<YamlNode> cameras = r["camera_list"].Elements();
+    if (cameras.empty()) r["camera_list"].Fail("needs at least one camera");
+    for (size_t i = 0; i < cameras.size(); ++i) s->camera_list.push_back(LoadPlacedCamera(cameras[i], static_cast<int>(i)));
+    for (size_t a = 0; a < s->camera_list.size(); ++a) {
+      for (size_t b = a + 1; b < s->camera_list.size(); ++b) {
+        if (s->camera_list[a].name == s->camera_list[b].name) {
+          cameras[b].Fail("a second camera named " + s->camera_list[b].name);
+        }
+      }
+    }
+    s->rig.cameras = static_cast<int>(s->camera_list.size());
+  } else {
+    s->calibration_file_rig = resolve(r["calibration_file"].AsString());
+    try {
+      s->rig_from_file = io::ReadCalibration(s->calibration_file_rig);
+    } catch (const InputError& e) {
+      r["calibration_file"].Fail(e.what());
+    }
+    if (s->rig_from_file->cameras.empty()) r["calibration_file"].Fail("the calibration file has no camera");
+    s->rig.cameras = static_cast<int>(s->rig_from_file->cameras.size());
+    if (!r.Has("fps")) s->rig.fps = s->rig_from_file->fps;
+  }
+}
+
+}  // namespace
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
@@ -28,7 +95,8 @@ Scenario LoadScenario(const std::string& path) {
     const YamlNode r = root["rig"];
     r.RequireKeys({"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim", "width", "height",
                    "focal_px", "k1_per_px2", "fps", "focal_spread", "principal_spread_px", "k1_spread",
-                   "aim_spread_m"});
+                   "aim_spread_m", "camera_list", "calibration_file"});
+    LoadListedCameras(r, resolve, &s);
     s.rig.cameras = r.Get("cameras", s.rig.cameras);
     s.rig.radius_m = r.Get("radius_m", s.rig.radius_m);
     s.rig.height_m = r.Get("height_m", s.rig.height_m);
@@ -395,12 +463,22 @@ std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario) {
   return sim::HumanoidModel::Build(mo);
 }
 
-recon::Rig MakeTrueRig(const Scenario& scenario) { return sim::MakeRingRig(scenario.rig); }
+recon::Rig MakeTrueRig(const Scenario& scenario) {
+  if (scenario.rig_from_file) {
+    recon::Rig rig = *scenario.rig_from_file;
+    rig.fps = scenario.rig.fps;
+    return rig;
+  }
+  if (!scenario.camera_list.empty()) return sim::MakePlacedRig(scenario.camera_list, scenario.rig);
+  return sim::MakeRingRig(scenario.rig);
+}
 
 recon::Rig MakeNominalRig(const Scenario& scenario) {
+  // A real rig's calibration is its own best first guess.
+  if (scenario.rig_from_file) return MakeTrueRig(scenario);
   sim::RingRigOptions o = scenario.rig;
   o.focal_spread = o.principal_spread_px = o.k1_spread = o.aim_spread_m = 0;
-  return sim::MakeRingRig(o);
+  return scenario.camera_list.empty() ? sim::MakeRingRig(o) : sim::MakePlacedRig(scenario.camera_list, o);
 }
 
 std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::HumanoidModel& model) {

@@ -4,6 +4,7 @@
 // are InputErrors naming file, line and key.
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -105,7 +106,11 @@ struct Scenario {
   std::string file;               // where it was read from
   std::string name;
   uint64_t seed = 1;
-  sim::RingRigOptions rig;
+  sim::RingRigOptions rig;        // the ring, or (camera_list, rig_from_file) its fps, spreads and
+                                  // camera count
+  std::vector<sim::PlacedCamera> camera_list;   // rig.camera_list: cameras placed one by one
+  std::optional<recon::Rig> rig_from_file;      // rig.calibration_file: a real rig's cameras
+  std::string calibration_file_rig;             // ... that file
   sim::Subject subject = sim::Subject::kHumanoid;  // subject.kind: humanoid | calibration_tools
   double subject_height_m = 1.70;
   std::string models_dir;         // absolute or relative to the working directory

@@ -44,19 +44,29 @@ TEST(Studio, SixCamerasOnAFiveMetreRingCalibrate) { ExpectCalibrated("calibratio
 
 TEST(Studio, EightCamerasOnAFiveMetreRingCalibrate) { ExpectCalibrated("calibration_ring5_8.yaml"); }
 
-// The run calibrates from its own wand session, then tracks (it was recall 3.6%, 26 ghosts per
-// frame and exit 0 before the L-frame fit was checked and mended).
-TEST(Studio, EightCamerasOnAFiveMetreRingTrackFromTheirOwnWandSession) {
-  const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/studio_ring5_8.yaml");
+// A studio run from its own wand session to its file's thresholds (calibration and tracking).
+void ExpectRunMeetsItsThresholds(const std::string& file) {
+  const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/" + file);
   ASSERT_EQ(s.calibration.source, CalibrationSettings::Source::kWand);
   const nlohmann::json m = RunMetrics(s, RunPipeline(s));
-  std::printf("studio_ring5_8: centres %.3f mm, rotation %.4f deg, recall %.4f, accuracy %.5f, swaps %d, joints %.3f deg\n",
+  std::printf("%s: centres %.3f mm, rotation %.4f deg, recall %.4f, accuracy %.5f, swaps %d, joints %.3f deg\n", file.c_str(),
               m["calibration"]["center_error_mm_max"].get<double>(), m["calibration"]["rotation_error_deg_max"].get<double>(),
               m["marker3d"]["recall"].get<double>(), m["labeling"]["accuracy"].get<double>(), m["labeling"]["swaps"].get<int>(),
               m["joints"]["rmse_deg_mean"].get<double>());
   EXPECT_TRUE(UncomputedBlocks(m).empty());
-  for (const std::string& failed : FailedThresholds(s, m)) ADD_FAILURE() << failed;
+  ASSERT_FALSE(s.thresholds.empty());
+  for (const std::string& failed : FailedThresholds(s, m)) ADD_FAILURE() << file << ": " << failed;
 }
+
+// The run calibrates from its own wand session, then tracks (it was recall 3.6%, 26 ghosts per
+// frame and exit 0 before the L-frame fit was checked and mended).
+TEST(Studio, EightCamerasOnAFiveMetreRingTrackFromTheirOwnWandSession) { ExpectRunMeetsItsThresholds("studio_ring5_8.yaml"); }
+
+// Cameras placed one by one: corners and two walls, three heights, three lenses (two models).
+TEST(Studio, CamerasInCornersAndOnWallsTrack) { ExpectRunMeetsItsThresholds("studio_walls.yaml"); }
+
+// The twin films through a calibration file's cameras.
+TEST(Studio, ARigFromItsCalibrationFileTracks) { ExpectRunMeetsItsThresholds("studio_from_calibration.yaml"); }
 
 }  // namespace
 }  // namespace mocap::scenarios

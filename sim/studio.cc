@@ -22,10 +22,10 @@ std::string RingRigOptions::Validate() const {
   return "";
 }
 
-Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
   const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();  // looking straight down
+  Eigen::Vector3d x = z.cross(up);
+  if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();  // looking along `up` (straight down)
   x.normalize();
   const Eigen::Vector3d y = z.cross(x);
   Eigen::Matrix3d cam_from_world_rot;
@@ -61,6 +61,69 @@ recon::Rig MakeRingRig(const RingRigOptions& o) {
     const Eigen::Vector3d aim_offset = o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
     cam.cam_from_world = LookAt(eye, o.aim + aim_offset);
     rig.cameras.push_back(cam);
+  }
+  return rig;
+}
+
+std::string PlacedCamera::Validate() const {
+  if (name.empty()) return "needs a name";
+  if (width < 16 || height < 16 || width > 8192 || height > 8192) return "width/height must be 16 .. 8192";
+  if (!(focal_px > 10 && focal_px < 1e5)) return "focal_px must be in (10, 1e5)";
+  if (!((look_at_m - position_m).norm() > 0.1)) return "look_at_m must be at least 0.1 m from position_m";
+  if (!(up.norm() > 0)) return "up must not be zero";
+  if ((look_at_m - position_m).normalized().cross(up.normalized()).norm() < 1e-3) {
+    return "up must not lie along the optical axis";
+  }
+  if (model == "pixel_radial") {
+    if (distortion.size() > 1) return "pixel_radial takes distortion [k1] (per px^2)";
+    if (!distortion.empty() && !(std::abs(distortion[0]) < 1e-5)) return "pixel_radial k1 must be below 1e-5 per px^2";
+  } else if (model == "brown_conrady") {
+    if (distortion.size() != 0 && distortion.size() != 1 && distortion.size() != 5) {
+      return "brown_conrady takes distortion [k1] or [k1, k2, p1, p2, k3]";
+    }
+    for (double k : distortion) {
+      if (!(std::abs(k) < 10)) return "brown_conrady coefficients must be below 10 in magnitude";
+    }
+  } else {
+    return "model must be pixel_radial or brown_conrady, not '" + model + "'";
+  }
+  return "";
+}
+
+recon::Rig MakePlacedRig(const std::vector<PlacedCamera>& cameras, const RingRigOptions& o) {
+  recon::Rig rig;
+  rig.fps = o.fps;
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> unit(0, 1);
+  for (const PlacedCamera& p : cameras) {
+    if (const std::string problem = p.Validate(); !problem.empty()) throw InputError("rig: camera " + p.name + ": " + problem);
+    double d[7];  // drawn whatever the spreads, as the ring draws them
+    for (double& v : d) v = unit(rng);
+    const double f = p.focal_px * (1 + o.focal_spread * d[0]);
+    const Eigen::Vector2d centre = p.principal_px.value_or(Eigen::Vector2d((p.width - 1) / 2.0, (p.height - 1) / 2.0)) +
+                                   o.principal_spread_px * Eigen::Vector2d(d[2], d[3]);
+    const double radial_scale = 1 + o.k1_spread * d[4];
+    std::vector<double> params = {f * (1 + 0.1 * o.focal_spread * d[1]), f, centre.x(), centre.y()};
+    recon::RigCamera cam;
+    cam.name = p.name;
+    if (p.model == "pixel_radial") {
+      params.push_back((p.distortion.empty() ? 0.0 : p.distortion[0]) * radial_scale);
+      cam.intrinsics = {recon::PixelRadialModel::kId, p.width, p.height, params};
+    } else {
+      std::vector<double> k = p.distortion;
+      k.resize(5, 0.0);
+      for (int i : {0, 1, 4}) k[i] *= radial_scale;
+      params.insert(params.end(), k.begin(), k.end());
+      cam.intrinsics = {recon::BrownConradyModel::kId, p.width, p.height, params};
+    }
+    const Eigen::Vector3d aim_offset = o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
+    cam.cam_from_world = LookAt(p.position_m, p.look_at_m + aim_offset, p.up);
+    rig.cameras.push_back(cam);
+  }
+  for (size_t a = 0; a < rig.cameras.size(); ++a) {
+    for (size_t b = a + 1; b < rig.cameras.size(); ++b) {
+      if (rig.cameras[a].name == rig.cameras[b].name) throw InputError("rig: two cameras are named " + rig.cameras[a].name);
+    }
   }
   return rig;
 }

@@ -1,9 +1,12 @@
 #pragma once
-// The studio's camera rig: cameras on a ring round the ceiling, aimed into the capture volume.
+// The studio's camera rig: cameras on a ring round the ceiling, aimed into the capture volume,
+// or cameras placed one by one (on walls, trusses and in corners, each with its own lens).
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "recon/rig.h"
 
@@ -38,8 +41,31 @@ struct RingRigOptions {
 // Builds the rig (PIXEL_RADIAL cameras, principal point at the image centre, unless spread).
 recon::Rig MakeRingRig(const RingRigOptions& options);
 
-// cam_from_world of a camera at `eye` looking at `target`, image "up" towards +Z.
-Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
+// A camera placed by hand, with its own lens.
+struct PlacedCamera {
+  std::string name;                                      // unique in the rig
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // its centre, world
+  Eigen::Vector3d look_at_m = Eigen::Vector3d(0, 0, 1);  // the point its optical axis meets
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();         // the image's up is towards this
+  int width = 512, height = 512;
+  double focal_px = 750;
+  std::optional<Eigen::Vector2d> principal_px;           // default: the image centre
+  std::string model = "pixel_radial";                    // pixel_radial or brown_conrady
+  // pixel_radial: [k1 per px^2] (default 0); brown_conrady: [k1, k2, p1, p2, k3] or [k1]
+  // (default zeros; OpenCV's coefficients on normalized coordinates).
+  std::vector<double> distortion;
+
+  std::string Validate() const;  // empty when valid
+};
+
+// Builds the placed cameras, each deviating from its nominal lens and aim by `spread`'s
+// focal_spread, principal_spread_px, k1_spread (every radial coefficient) and aim_spread_m,
+// drawn from spread.seed; the rig's rate is spread.fps (the ring's own keys are not used).
+recon::Rig MakePlacedRig(const std::vector<PlacedCamera>& cameras, const RingRigOptions& spread);
+
+// cam_from_world of a camera at `eye` looking at `target`, image "up" towards `up`.
+Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+               const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
 // Capture volume (for coverage checks and scenario placement).
 inline constexpr double kVolumeRadiusM = 1.5;
