@@ -589,7 +589,7 @@ int main(int argc, char** argv) {
   try {
     if (info->parsed()) return Info(scenario);
     if (export_cmd->parsed()) return apps::Export(exp);
-    if (sweep_cmd->parsed()) return apps::Sweep(sweep);
+    if (sweep_cmd->parsed()) return apps::Sweep(sweep, &g_stop);
     if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);
     if (live_cmd->parsed()) return apps::Live(live_args, &g_stop);
     if (calibrate->parsed()) {

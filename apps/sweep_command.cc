@@ -28,13 +28,16 @@ int RunOne(const scenarios::Scenario& base, const SweepArgs& a) {
 
 }  // namespace
 
-int Sweep(const SweepArgs& a) {
+int Sweep(const SweepArgs& a, const std::atomic<bool>* stop) {
   const scenarios::Scenario base = scenarios::LoadScenario(a.base);
   scenarios::SweepOptions o;
   o.cases = a.cases;
   o.seed = a.seed;
   o.rendered = a.rendered;
   o.threads = a.threads;
+  o.stop = stop;
+  if (const std::string problem = o.Validate(); !problem.empty()) throw InputError(problem);
+  if (a.only >= a.cases) throw InputError("--case: must be below --cases (" + std::to_string(a.cases) + ")");
   std::filesystem::create_directories(a.out);
   if (a.only >= 0) return RunOne(base, a);
   std::printf("sweep: %d cases (%d rendered), seed %llu\n", o.cases, o.rendered, static_cast<unsigned long long>(o.seed));
@@ -55,10 +58,16 @@ int Sweep(const SweepArgs& a) {
     if (!f) throw RuntimeFailure(path + ": cannot write");
   }
   const nlohmann::json& s = sweep["summary"];
-  std::printf("\n%-10s %d\n%-10s %d (%.1f%%)\n%-10s %d\n%-10s %.1f s per case (median)\n%-10s %s\n", "cases",
-              s["cases"].get<int>(), "passed", s["passed"].get<int>(), 100.0 * s["passed"].get<int>() / s["cases"].get<int>(),
-              "redrawn", s["redrawn"].get<int>(), "wall", s["wall_s_median"].get<double>(), "output", path.c_str());
-  return s["passed"].get<int>() == s["cases"].get<int>() ? 0 : 3;
+  const int cases = s["cases"].get<int>(), passed = s["passed"].get<int>();
+  std::printf("\n%-10s %d\n%-10s %d (%.1f%%)\n%-10s %d\n", "cases", cases, "passed", passed,
+              cases > 0 ? 100.0 * passed / cases : 0.0, "redrawn", s["redrawn"].get<int>());
+  if (s.contains("wall_s_median")) std::printf("%-10s %.1f s per case (median)\n", "wall", s["wall_s_median"].get<double>());
+  std::printf("%-10s %s\n", "output", path.c_str());
+  if (s["interrupted"].get<bool>()) {
+    std::fprintf(stderr, "mocap: interrupted after %d of %d cases; sweep.json holds them\n", cases, a.cases);
+    return 1;
+  }
+  return passed == cases ? 0 : 3;
 }
 
 }  // namespace mocap::apps

@@ -21,6 +21,7 @@ struct SweepArgs {
   std::string base = "scenarios/default.yaml";  // models, marker set and defaults of every case
 };
 
-int Sweep(const SweepArgs& args);
+// `stop` (Ctrl-C) ends the sweep after the cases finished: sweep.json holds them, exit 1.
+int Sweep(const SweepArgs& args, const std::atomic<bool>* stop);
 
 }  // namespace mocap::apps

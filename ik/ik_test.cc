@@ -227,6 +227,43 @@ TEST(Subject, StartPoseGivesSegmentLengthsOfEverySize) {
   }
 }
 
+// Markers the start pose did not see (a studio where one camera alone sees them): up to two,
+// on different segments, are placed where the fitted reference has them; the figure still
+// solves a motion it has not seen within the targets. A third is refused by name. (The twin's
+// markers sit where the scaled reference puts them, so this shows the mechanism, not how far a
+// real subject's marker placement strays from the reference's.)
+TEST(Subject, StartPoseMissingAMarkerOrTwoIsStillMeasured) {
+  const auto model = sim::StandardModel(1.8);
+  const Figure reference = Figure::Reference(model->markers());
+  std::vector<MarkerFrame> tpose;
+  for (const auto& s : SampleMotion(*model, {}, {}, 1.0 / 262, 0.0003, 9)) tpose.push_back(s.frame);
+  std::mt19937_64 rng(2);
+  for (int trial = 0; trial < 5; ++trial) {
+    // Two markers of different segments, drawn at random.
+    std::uniform_int_distribution<int> pick(0, static_cast<int>(reference.markers.size()) - 1);
+    int a = pick(rng), b = pick(rng);
+    while (reference.markers[b].segment == reference.markers[a].segment) b = pick(rng);
+    std::vector<MarkerFrame> hidden = tpose;
+    for (MarkerFrame& f : hidden) f.weight[a] = f.weight[b] = 0;
+    const SubjectCalibration subject = CalibrateSubject(reference, hidden, {});
+    EXPECT_EQ(subject.placed_from_reference.size(), 2u);
+    const auto test = SampleMotion(*model, {{"reach_across", 2.0, 1.0, 4}, {"walk", 2.0, 1.0, 5}}, {{0.2, 0.1}, -1.0}, 1.0 / 262,
+                                   0.0003, 4);
+    const scenarios::JointMetrics j = Score(*model, subject.figure, test, {});
+    std::cout << reference.markers[a].name << " and " << reference.markers[b].name << " hidden: mean " << j.rmse_deg_mean
+              << " deg, max " << j.rmse_deg_max << " (" << j.worst_joint << ")\n";
+    EXPECT_LT(j.rmse_deg_mean, 1.5);
+  }
+  std::vector<MarkerFrame> three = tpose;
+  for (MarkerFrame& f : three) f.weight[0] = f.weight[10] = f.weight[20] = 0;
+  try {
+    CalibrateSubject(reference, three, {});
+    FAIL() << "measured a start pose missing three markers";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("measured in only 0 of"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Subject, RangeOfMotionPlacesHipsAndShouldersFunctionally) {
   const auto model = sim::StandardModel(1.85);
   const Figure reference = Figure::Reference(model->markers());

@@ -124,10 +124,20 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
       }
     }
   }
+  // A marker the start pose hardly saw is placed from the fitted reference below: a few may be,
+  // one per segment (its other markers still place the segment), or the measurement fails.
+  std::vector<bool> unseen(nm, false);
+  std::vector<int> unseen_on_segment(reference.segments.size(), 0);
+  int unseen_count = 0;
   for (int m = 0; m < nm; ++m) {
     if (seen[m] * 2 < static_cast<int>(tpose.size())) {
-      throw InputError("subject calibration: marker " + reference.markers[m].name + " measured in only " +
-                       std::to_string(seen[m]) + " of " + std::to_string(tpose.size()) + " start-pose frames");
+      unseen[m] = true;
+      ++unseen_count;
+      if (unseen_count > options.max_unseen_markers || ++unseen_on_segment[reference.markers[m].segment] > 1) {
+        throw InputError("subject calibration: marker " + reference.markers[m].name + " measured in only " +
+                         std::to_string(seen[m]) + " of " + std::to_string(tpose.size()) + " start-pose frames");
+      }
+      continue;
     }
     mean[m] /= seen[m];
   }
@@ -137,7 +147,7 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
   int motion_samples = 0;
   for (const MarkerFrame& f : tpose) {
     for (int m = 0; m < nm; ++m) {
-      if (f.weight[m] < 1) continue;
+      if (f.weight[m] < 1 || unseen[m]) continue;
       motion_sq += (f.position[m] - mean[m]).squaredNorm();
       ++motion_samples;
     }
@@ -151,18 +161,25 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
   }
   // 2. The reference figure in its start pose, fitted by a similarity.
   const PoseInWorld ref = reference.Place(reference.ZeroPose(reference.segments[0].offset));
-  Eigen::Matrix3Xd a(3, nm), b(3, nm);
-  for (int m = 0; m < nm; ++m) {
-    a.col(m) = ref.marker[m];
-    b.col(m) = mean[m];
+  const int measured = nm - unseen_count;
+  Eigen::Matrix3Xd a(3, measured), b(3, measured);
+  for (int m = 0, k = 0; m < nm; ++m) {
+    if (unseen[m]) continue;
+    a.col(k) = ref.marker[m];
+    b.col(k++) = mean[m];
   }
   const Eigen::Matrix4d sim = Eigen::umeyama(a, b, true);
   const Matrix3d sr = sim.topLeftCorner<3, 3>();
   const double scale = std::cbrt(sr.determinant());
   const Matrix3d attitude = sr / scale;  // world_from_figure in the start pose
   double sum = 0;
-  for (int m = 0; m < nm; ++m) sum += (sr * ref.marker[m] + sim.topRightCorner<3, 1>() - mean[m]).squaredNorm();
-  const double fit_rms = std::sqrt(sum / nm);
+  for (int m = 0; m < nm; ++m) {
+    if (!unseen[m]) sum += (sr * ref.marker[m] + sim.topRightCorner<3, 1>() - mean[m]).squaredNorm();
+  }
+  const double fit_rms = std::sqrt(sum / measured);
+  for (int m = 0; m < nm; ++m) {
+    if (unseen[m]) mean[m] = sr * ref.marker[m] + sim.topRightCorner<3, 1>();
+  }
   if (fit_rms > options.max_tpose_fit_rms_m) {
     std::ostringstream msg;
     msg << "subject calibration: the markers do not stand in the start pose (the reference figure fits them within "
@@ -194,6 +211,9 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
   // 4. Functional hip and shoulder centres from the range of motion: the marker on the limb's
   // upper segment, followed in its parent's frame (as the start pose saw it), stays on a sphere.
   SubjectCalibration out;
+  for (int m = 0; m < nm; ++m) {
+    if (unseen[m]) out.placed_from_reference.push_back(reference.markers[m].name);
+  }
   if (!range_of_motion.empty()) {
     for (int s = 0; s < ns; ++s) {
       const Segment& seg = reference.segments[s];

@@ -26,6 +26,10 @@ namespace mocap::ik {
 struct SubjectOptions {
   int min_tpose_frames = 20;             // frames of the start pose to average
   double max_tpose_fit_rms_m = 0.04;     // the reference figure fits the start pose this well
+  int max_unseen_markers = 2;            // markers measured in under half the start-pose frames
+                                         // (hidden from all but one camera, say) that are placed
+                                         // where the fitted reference figure has them instead,
+                                         // one per segment at most; more: no measurement
   double max_tpose_motion_rms_m = 0.02;  // ... held still: the markers' RMS distance from their
                                          // mean over the start-pose frames (a person standing
                                          // sways by millimetres; a walk moves them by decimetres)
@@ -46,6 +50,7 @@ struct SubjectCalibration {
   int tpose_frames = 0;
   double tpose_fit_rms_m = 0;
   std::vector<std::string> functional;   // joints placed from the range of motion
+  std::vector<std::string> placed_from_reference;  // markers the start pose did not measure
 };
 
 // InputError when the start pose is not there (too few frames, a marker never seen, a poor

@@ -179,7 +179,8 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   if (r.subject) {
     j["subject"].update({{"scale", r.subject->scale}, {"tpose_frames", r.subject->tpose_frames},
                          {"tpose_fit_rms_mm", r.subject->tpose_fit_rms_m * 1000},
-                         {"measured_at_frame", r.subject_measured_frame}});
+                         {"measured_at_frame", r.subject_measured_frame},
+                         {"placed_from_reference", r.subject->placed_from_reference}});
   }
   if (!r.subject_first_failure.empty()) j["subject"]["first_failure"] = r.subject_first_failure;
   j["timing"] = {{"detect_ms_median", r.detect_ms_median}, {"recon_ms_median", r.recon_ms_median},

@@ -234,6 +234,13 @@ nlohmann::json CaseJson(const SweepCase& c) {
 
 }  // namespace
 
+std::string SweepOptions::Validate() const {
+  if (cases < 1) return "--cases: must be at least 1";
+  if (rendered < 0 || rendered > cases) return "--rendered: must be 0 .. --cases";
+  if (threads < 1) return "--threads: must be at least 1";
+  return "";
+}
+
 SweepCase JudgeCase(const nlohmann::json& metrics) {
   SweepCase c;
   Judge(metrics, &c);
@@ -280,7 +287,8 @@ Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered,
   return s;
 }
 
-SweepCase RunCase(const Scenario& s, int index, uint64_t seed, bool rendered, int redrawn, const nlohmann::json& drawn) {
+SweepCase RunCase(const Scenario& s, int index, uint64_t seed, bool rendered, int redrawn, const nlohmann::json& drawn,
+                  const std::atomic<bool>* stop) {
   SweepCase c;
   c.index = index;
   c.seed = seed;
@@ -289,7 +297,15 @@ SweepCase RunCase(const Scenario& s, int index, uint64_t seed, bool rendered, in
   c.drawn = drawn;
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    Judge(RunMetrics(s, RunPipeline(s)), &c);
+    PipelineOptions po;
+    po.stop = stop;
+    const PipelineResult r = RunPipeline(s, po);
+    if (r.interrupted) {
+      c.stage = "interrupted";
+      c.reason = "stopped before the case finished";
+    } else {
+      Judge(RunMetrics(s, r), &c);
+    }
   } catch (const std::exception& e) {
     c.pass = false;
     const std::string what = e.what();
@@ -301,27 +317,30 @@ SweepCase RunCase(const Scenario& s, int index, uint64_t seed, bool rendered, in
 }
 
 nlohmann::json RunSweep(const Scenario& base, const SweepOptions& o, const std::function<void(const SweepCase&, int)>& on_case) {
-  if (o.cases < 1) throw InputError("--cases: must be at least 1");
-  if (o.rendered < 0 || o.rendered > o.cases) throw InputError("--rendered: must be 0 .. --cases");
-  if (o.threads < 1) throw InputError("--threads: must be at least 1");
+  if (const std::string problem = o.Validate(); !problem.empty()) throw InputError(problem);
   std::vector<SweepCase> done(o.cases);
+  std::vector<bool> ran(o.cases, false);
   std::mutex lock;
   int finished = 0;
+  auto stopped = [&] { return o.stop != nullptr && o.stop->load(); };
   auto run = [&](int i) {
+    if (stopped()) return;
     int redrawn = 0;
     nlohmann::json drawn;
     const bool rendered = i < o.rendered;
     SweepCase c;
     try {
       const Scenario s = DrawCase(base, o.seed, i, rendered, &redrawn, &drawn);
-      c = RunCase(s, i, o.seed, rendered, redrawn, drawn);
+      c = RunCase(s, i, o.seed, rendered, redrawn, drawn, o.stop);
     } catch (const std::exception& e) {
       c.index = i;
       c.stage = "error";
       c.reason = e.what();
     }
+    if (c.stage == "interrupted") return;
     const std::lock_guard<std::mutex> guard(lock);
     done[i] = c;
+    ran[i] = true;
     ++finished;
     if (on_case) on_case(c, finished);
   };
@@ -336,17 +355,23 @@ nlohmann::json RunSweep(const Scenario& base, const SweepOptions& o, const std::
   }
   for (std::thread& w : workers) w.join();
   nlohmann::json out = {{"seed", o.seed}, {"cases", nlohmann::json::array()}};
-  int passed = 0, redrawn = 0;
+  int passed = 0, redrawn = 0, cases = 0;
   std::vector<double> wall;
-  for (const SweepCase& c : done) {
+  for (int i = 0; i < o.cases; ++i) {
+    if (!ran[i]) continue;
+    const SweepCase& c = done[i];
+    ++cases;
     out["cases"].push_back(CaseJson(c));
     passed += c.pass;
     redrawn += c.redrawn;
     wall.push_back(c.wall_s);
   }
-  std::nth_element(wall.begin(), wall.begin() + wall.size() / 2, wall.end());
-  out["summary"] = {{"cases", o.cases}, {"passed", passed}, {"redrawn", redrawn}, {"rendered", o.rendered},
-                    {"wall_s_median", wall[wall.size() / 2]}};
+  out["summary"] = {{"cases", cases}, {"passed", passed}, {"redrawn", redrawn},
+                    {"rendered", std::min(o.rendered, cases)}, {"interrupted", cases < o.cases}};
+  if (!wall.empty()) {
+    std::nth_element(wall.begin(), wall.begin() + wall.size() / 2, wall.end());
+    out["summary"]["wall_s_median"] = wall[wall.size() / 2];
+  }
   return out;
 }
 

@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -31,6 +32,9 @@ struct SweepOptions {
   uint64_t seed = 1;
   int rendered = 0;   // the first `rendered` cases are rendered and detected; the rest analytic
   int threads = 1;    // analytic cases run side by side
+  const std::atomic<bool>* stop = nullptr;  // set from outside (Ctrl-C): no case starts after it,
+                                            // a case running stops; the rest are not run
+  std::string Validate() const;  // empty when valid, else the flag and what is wrong
 };
 
 struct SweepCase {
@@ -57,10 +61,12 @@ Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered,
 // Judges a run's metrics.json against the targets (pass, or the stage and reason).
 SweepCase JudgeCase(const nlohmann::json& metrics);
 
-// Runs one drawn case end to end and judges it.
-SweepCase RunCase(const Scenario& scenario, int index, uint64_t seed, bool rendered, int redrawn, const nlohmann::json& drawn);
+// Runs one drawn case end to end and judges it (`stop`: see SweepOptions).
+SweepCase RunCase(const Scenario& scenario, int index, uint64_t seed, bool rendered, int redrawn, const nlohmann::json& drawn,
+                  const std::atomic<bool>* stop = nullptr);
 
-// The whole sweep; `on_case` after each case (in the order they finish).
+// The whole sweep; `on_case` after each case (in the order they finish). Stopped, it holds the
+// cases finished (summary.interrupted true, summary.cases the cases run).
 nlohmann::json RunSweep(const Scenario& base, const SweepOptions& options,
                         const std::function<void(const SweepCase&, int done)>& on_case = {});
 

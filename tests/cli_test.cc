@@ -311,6 +311,22 @@ TEST(Cli, SubjectIsMeasuredLaterWhenTheStartIsNotStill) {
   EXPECT_LT(m["joints"]["rmse_deg_mean"].get<double>(), 1.0);
 }
 
+// The sweep's bad input is one line and exit 2, before any case runs.
+TEST(CliSweep, BadInputIsOneLineAndExitTwo) {
+  const std::string out = testing::TempDir() + "/sweep_bad";
+  std::filesystem::remove_all(out);
+  Result r = Mocap("sweep --cases 2 --rendered 3 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--rendered: must be 0 .. --cases"), std::string::npos) << r.output;
+  r = Mocap("sweep --cases 0 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--cases: must be at least 1"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  r = Mocap("sweep --cases 1 --base " + out + "/nowhere.yaml --out " + out);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("nowhere.yaml"), std::string::npos) << r.output;
+}
+
 // Bad input stops before any work: no output folder is made (no timing assertion here: the
 // machines are shared; ctest's timeout catches a hang).
 TEST(Cli, BadInputIsOneLineAndNonZeroBeforeAnyWork) {
