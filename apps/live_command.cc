@@ -21,8 +21,8 @@
 
 #include "apps/live_commands.h"
 #include "capture/aravis_source.h"
-#include "capture/frame_set_detector.h"
 #include "capture/frame_file.h"
+#include "capture/frame_set_detector.h"
 #include "capture/live_rig.h"
 #include "core/error.h"
 #include "core/quantile_sketch.h"
@@ -32,6 +32,7 @@
 #include "io/calibration_file.h"
 #include "io/markers_csv.h"
 #include "live/live_pipeline.h"
+#include "scenarios/run_metrics.h"
 #include "sim/humanoid_model.h"
 #include "stream/osc_control.h"
 #include "stream/osc_stream.h"
@@ -95,7 +96,13 @@ class DetectingSource : public BlobSetSource {
     std::snprintf(text, sizeof text, "cameras %d/%zu, sets lost %lld", connected, s.cameras.size(), static_cast<long long>(s.incomplete_sets));
     return text;
   }
-  nlohmann::json Metrics() const override { return cameras_ ? CaptureMetrics(cameras_->stats()) : nlohmann::json::object(); }
+  // The capture's figures, and each camera's detection thresholds and the background they were
+  // set from.
+  nlohmann::json Metrics() const override {
+    nlohmann::json m = cameras_ ? CaptureMetrics(cameras_->stats()) : nlohmann::json::object();
+    m["detection"] = scenarios::DetectionJson(detector_.cameras(), {});
+    return m;
+  }
 
  private:
   capture::FrameSource* frames_;

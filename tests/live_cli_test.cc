@@ -375,6 +375,12 @@ TEST_F(LiveCli, HostilePacketsOnTheCommandPortAreRefusedWhileTheRigRuns) {
   EXPECT_EQ(m["control"]["accepted"].get<int64_t>(), 1) << "only the good ping: " << m.dump(2);
   EXPECT_EQ(m["frames"], frames);
   EXPECT_EQ(m["source"]["incomplete_sets"], 0) << m.dump(2);
+  // Each camera's detection thresholds, set from its own frames (the default sensor's).
+  ASSERT_FALSE(m["source"]["detection"]["cameras"].empty()) << m.dump(2);
+  for (const auto& c : m["source"]["detection"]["cameras"]) {
+    EXPECT_TRUE(c["estimated"].get<bool>()) << c.dump();
+    EXPECT_EQ(c["seed_threshold"], 40) << c.dump();
+  }
 }
 
 }  // namespace
