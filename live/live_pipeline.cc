@@ -63,19 +63,22 @@ LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
   auto t0 = std::chrono::steady_clock::now();
   r.tracked = tracker_.Track(blobs);
   r.recon_ms = MsSince(t0);
-  if (!r.tracked.labeled || !subject_error_.empty()) return r;
+  if (!r.tracked.labeled) return r;
   t0 = std::chrono::steady_clock::now();
   const ik::MarkerFrame frame = ToMarkerFrame(r.tracked, options_.ik);
   if (!solver_) {
     tpose_.push_back(frame);
     if (static_cast<double>(tpose_.size()) < options_.tpose_s * fps_) return r;
     try {
-      subject_ = ik::CalibrateSubject(reference_, tpose_, {});
+      subject_ = ik::CalibrateSubject(reference_, {tpose_.begin(), tpose_.end()}, {});
       solver_.emplace(subject_->figure, options_.ik);
     } catch (const InputError& e) {
+      // Tried again a quarter of the window later, as the twin's pipeline does.
       subject_error_ = e.what();
+      tpose_.erase(tpose_.begin(), tpose_.begin() + static_cast<std::ptrdiff_t>(std::max<size_t>(1, tpose_.size() / 4)));
       return r;
     }
+    subject_error_.clear();
     tpose_.clear();
   }
   r.figure = solver_->Solve(frame);

@@ -6,6 +6,7 @@
 // The subject is measured from the start pose: the first `tpose_s` of labeled frames (unless a
 // subject file is given); until then frames carry markers but no figure.
 
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,7 +42,8 @@ class LivePipeline {
                const LivePipelineOptions& options);
   LiveResult Process(const recon::ObservationFrame& blobs);
   const std::optional<ik::SubjectCalibration>& subject() const { return subject_; }
-  // Why the subject could not be measured (then no figure is solved); empty otherwise.
+  // Why the subject could not be measured so far (no figure is solved until it is: it is tried
+  // again a quarter of the start-pose window later); empty once measured.
   const std::string& subject_error() const { return subject_error_; }
   // The figure's DOF layout (the same tree for every subject).
   const ik::Figure& reference() const { return reference_; }
@@ -51,7 +53,7 @@ class LivePipeline {
   double fps_;
   ik::Figure reference_;
   recon::MarkerTracker tracker_;
-  std::vector<ik::MarkerFrame> tpose_;
+  std::deque<ik::MarkerFrame> tpose_;
   std::optional<ik::SubjectCalibration> subject_;
   std::optional<ik::FigureSolver> solver_;
   std::string subject_error_;

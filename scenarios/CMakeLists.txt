@@ -15,3 +15,5 @@ mocap_add_test(sensor_noise_test SRCS sensor_noise_test.cc DEPS mocap_scenarios 
 mocap_add_test(studio_test SRCS studio_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1200)
 # The robustness sweep: draws, and a small sweep end to end.
 mocap_add_test(sweep_test SRCS sweep_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 900)
+# The live rig's subject measurement (retried through the capture), on computed detections.
+mocap_add_test(live_subject_test SRCS live_subject_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 600)
