@@ -398,6 +398,17 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     std::printf("%-22s %10.3f %10.3f\n", stage, st["median_ms"].get<double>(), st["p99_ms"].get<double>());
   }
   if (!source->Health().empty()) std::printf("%-22s %s\n", "cameras", source->Health().c_str());
+  // What each camera's detector chose (the thresholds follow its background).
+  if (const nlohmann::json sm = source->Metrics(); sm.contains("detection")) {
+    std::string chosen;
+    for (const nlohmann::json& c : sm["detection"]["cameras"]) {
+      if (c.contains("seed_threshold")) {
+        chosen += (chosen.empty() ? "" : ", ") + std::to_string(c["seed_threshold"].get<int>()) + "/" +
+                  std::to_string(c["grow_threshold"].get<int>());
+      }
+    }
+    if (!chosen.empty()) std::printf("%-22s %s\n", "seed/grow per camera", chosen.c_str());
+  }
   std::printf("%-22s %s\n", "output", a.out.c_str());
   return 0;
 }
