@@ -1,6 +1,7 @@
 #include "scenarios/scenario.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -39,7 +40,10 @@ TEST(Scenario, GlBackendOverride) {
 }
 
 std::string ErrorOf(const std::string& text) {
-  const std::string path = testing::TempDir() + "/bad_scenario.yaml";
+  // A folder of this process's own: ctest runs these tests side by side, each in a process.
+  const std::string dir = testing::TempDir() + "/scenario_test_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/bad_scenario.yaml";
   std::ofstream(path) << text;
   try {
     LoadScenario(path);
