@@ -402,7 +402,9 @@ int Calibrate(const CalibrateArgs& a) {
   j["wand_length_mm"] = {{"nominal", 1000 * input.tools.wand_length_m()}, {"mean", r.wand_length_mean_mm},
                          {"std", r.wand_length_std_mm}, {"frames", r.wand_length_frames}};
   j["world_frame"] = r.world_frame;
-  j["lframe"] = {{"frames", r.lframe_frames}, {"residual_mm", r.lframe_residual_mm},
+  // No L-frame fitted (the world is a camera's frame): no residual, not a zero one.
+  const bool fitted = r.world_frame == "lframe";
+  j["lframe"] = {{"frames", r.lframe_frames}, {"residual_mm", fitted ? nlohmann::json(r.lframe_residual_mm) : nlohmann::json()},
                  {"angle_error_deg", r.lframe_angle_error_deg}, {"relabeled", r.lframe_relabeled},
                  {"left_out", r.lframe_left_out}};
   if (!r.world_problem.empty()) j["lframe"]["problem"] = r.world_problem;
@@ -444,9 +446,13 @@ int Calibrate(const CalibrateArgs& a) {
   std::printf("  wand frames %d found, %d used; reprojection RMS %.4f px", r.wand_frames_found, r.wand_frames_used,
               r.reprojection_rms_px);
   if (detector_rms_px >= 0) std::printf(" (detector alone %.4f px)", detector_rms_px);
-  std::printf("\n  wand length %.3f mm +- %.3f mm (nominal %.1f mm, %d frames); L-frame residual %.3f mm\n",
-              r.wand_length_mean_mm, r.wand_length_std_mm, 1000 * input.tools.wand_length_m(), r.wand_length_frames,
-              r.lframe_residual_mm);
+  std::printf("\n  wand length %.3f mm +- %.3f mm (nominal %.1f mm, %d frames); ", r.wand_length_mean_mm, r.wand_length_std_mm,
+              1000 * input.tools.wand_length_m(), r.wand_length_frames);
+  if (fitted) {
+    std::printf("L-frame residual %.3f mm\n", r.lframe_residual_mm);
+  } else {
+    std::printf("no L-frame fitted (seen by fewer than two cameras)\n");
+  }
   std::printf("\n  %-6s %6s %9s %9s", "camera", "frames", "rms_px", "world_mm");
   if (truth) std::printf(" %9s %9s %9s %9s", "centre_mm", "rot_deg", "focal_%", "k_%");
   std::printf("\n");
@@ -611,11 +617,13 @@ int main(int argc, char** argv) {
           std::printf("%-28s %s\n", (std::string(block) + "." + key).c_str(), value.dump().c_str());
         }
       }
-      std::printf("%-28s %.3f ms per frame set\n", "timing.detect_ms_median", metrics["timing"]["detect_ms_median"].get<double>());
-      std::printf("%-28s %.3f ms per frame set\n", "timing.recon_ms_median", metrics["timing"]["recon_ms_median"].get<double>());
-      std::printf("%-28s %.4f ms per frame\n", "timing.ik_ms_median", metrics["timing"]["ik_ms_median"].get<double>());
-      std::printf("%-28s %.3f ms per frame set (p99 %.3f ms)\n", "timing.pipeline_ms_median",
-                  metrics["timing"]["pipeline_ms_median"].get<double>(), metrics["timing"]["pipeline_ms_p99"].get<double>());
+      const nlohmann::json& t = metrics["timing"];
+      auto ms = [](const nlohmann::json& v) { return v.is_null() ? std::string("null") : std::to_string(v.get<double>()) + " ms"; };
+      std::printf("%-28s %s per frame set\n", "timing.detect_ms_median", ms(t["detect_ms_median"]).c_str());
+      std::printf("%-28s %s per frame set\n", "timing.recon_ms_median", ms(t["recon_ms_median"]).c_str());
+      std::printf("%-28s %s per frame (the figure)\n", "timing.ik_ms_median", ms(t["ik_ms_median"]).c_str());
+      std::printf("%-28s %s per frame set (p99 %s)\n", "timing.pipeline_ms_median", ms(t["pipeline_ms_median"]).c_str(),
+                  ms(t["pipeline_ms_p99"]).c_str());
     }
     std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps", metrics["timing"]["render_fps"].get<double>(),
                 metrics["render"]["gl"].get<std::string>().c_str());

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <deque>
+#include <limits>
 #include <random>
 
 #include "capture/analytic_observer.h"
@@ -19,8 +20,10 @@
 namespace mocap::scenarios {
 namespace {
 
-// The median of a stage's per-frame times (0 when none).
-double Median(const QuantileSketch& times) { return times.count() > 0 ? times.Quantile(0.5) : 0.0; }
+// The median of a stage's per-frame times (NaN when it never ran: metrics.json's null).
+double Median(const QuantileSketch& times) {
+  return times.count() > 0 ? times.Quantile(0.5) : std::numeric_limits<double>::quiet_NaN();
+}
 
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -93,7 +96,7 @@ class FigureStage {
     }
     r_->ik_ms_median = Median(ik_ms_);
     r_->pipeline_ms_median = Median(pipeline_ms_);
-    r_->pipeline_ms_p99 = pipeline_ms_.count() > 0 ? pipeline_ms_.Quantile(0.99) : 0.0;
+    r_->pipeline_ms_p99 = pipeline_ms_.count() > 0 ? pipeline_ms_.Quantile(0.99) : std::numeric_limits<double>::quiet_NaN();
   }
 
  private:

@@ -53,6 +53,7 @@ struct PipelineResult {
   bool interrupted = false;
   std::string gl;
   double render_fps = 0;       // camera frames per second of filming
+  // Stage times: NaN where a stage never ran.
   double detect_ms_median = 0; // all cameras of a frame set
   double recon_ms_median = 0;  // correspondence + triangulation + labeling of a frame set
   int64_t first_labeled_frame = -1;  // index of the first frame the tracker held labels

@@ -118,7 +118,8 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["calibration"]["wand_length_mm"] = c.result.wand_length_mean_mm;
     j["calibration"]["wand_length_std_mm"] = c.result.wand_length_std_mm;
     PutWorstErrors(c.errors, &j["calibration"]);
-    j["calibration"]["lframe_residual_mm"] = c.result.lframe_residual_mm;
+    j["calibration"]["lframe_residual_mm"] =
+        c.result.world_frame == "lframe" ? nlohmann::json(c.result.lframe_residual_mm) : nlohmann::json();
     if (!c.result.lframe_relabeled.empty()) j["calibration"]["lframe_relabeled"] = c.result.lframe_relabeled;
     if (!c.result.lframe_left_out.empty()) j["calibration"]["lframe_left_out"] = c.result.lframe_left_out;
     if (!c.result.world_problem.empty()) {
@@ -183,9 +184,10 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
                          {"placed_from_reference", r.subject->placed_from_reference}});
   }
   if (!r.subject_first_failure.empty()) j["subject"]["first_failure"] = r.subject_first_failure;
-  j["timing"] = {{"detect_ms_median", r.detect_ms_median}, {"recon_ms_median", r.recon_ms_median},
-                 {"ik_ms_median", r.ik_ms_median}, {"pipeline_ms_median", r.pipeline_ms_median},
-                 {"pipeline_ms_p99", r.pipeline_ms_p99}, {"render_fps", r.render_fps}};
+  // A stage that never ran (no frame solved, say) has no time: null.
+  j["timing"] = {{"detect_ms_median", Figure(r.detect_ms_median)}, {"recon_ms_median", Figure(r.recon_ms_median)},
+                 {"ik_ms_median", Figure(r.ik_ms_median)}, {"pipeline_ms_median", Figure(r.pipeline_ms_median)},
+                 {"pipeline_ms_p99", Figure(r.pipeline_ms_p99)}, {"render_fps", r.render_fps}};
   j["render"] = {{"gl", r.gl}, {"camera_frames", r.frames * r.cameras}};
   return j;
 }

@@ -251,16 +251,8 @@ Scenario LoadScenario(const std::string& path) {
     fixed.black_level = d.Get("black_level", fixed.black_level);
     if (const std::string why = fixed.Validate(); !why.empty()) d.Fail(why);
   }
+  DeriveAnalyticObservation(&s);
   capture::AnalyticObserverOptions& ao = s.observation.analytic;
-  ao.seed = s.seed;
-  ao.exposure_s = o.exposure_s;
-  ao.psf_sigma_px = o.image.psf_sigma_px;
-  ao.marker_level_dn = o.image.marker_level_dn;
-  ao.black_level_dn = o.image.black_level_dn;
-  // Computed detections follow the thresholds the images would have been given.
-  ao.detector = s.detection.adaptive ? capture::ThresholdsFor(capture::SensorBackground(
-                                           o.image.black_level_dn, o.image.read_noise_dn, o.image.marker_level_dn))
-                                     : s.detection.options;
   if (!o.image.noise) ao.centroid_noise_px = 0;
   if (root.Has("observation")) {
     const YamlNode ob = root["observation"];
@@ -486,6 +478,20 @@ std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::Hum
     return sim::MakeCalibrationMotion(model.model(), scenario.calibration_session);
   }
   return sim::MakeMotionSequence(model.model(), scenario.motion, scenario.start);
+}
+
+void DeriveAnalyticObservation(Scenario* s) {
+  const capture::SimSourceOptions& o = s->source;
+  capture::AnalyticObserverOptions& ao = s->observation.analytic;
+  ao.seed = s->seed;
+  ao.exposure_s = o.exposure_s;
+  ao.psf_sigma_px = o.image.psf_sigma_px;
+  ao.marker_level_dn = o.image.marker_level_dn;
+  ao.black_level_dn = o.image.black_level_dn;
+  // Computed detections follow the thresholds the images would have been given.
+  ao.detector = s->detection.adaptive ? capture::ThresholdsFor(capture::SensorBackground(
+                                            o.image.black_level_dn, o.image.read_noise_dn, o.image.marker_level_dn))
+                                      : s->detection.options;
 }
 
 void OverrideGlBackend(const std::string& name, Scenario* scenario) {

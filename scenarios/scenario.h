@@ -132,6 +132,11 @@ struct Scenario {
 // Reads a scenario; paths inside it are relative to the scenario file's folder.
 Scenario LoadScenario(const std::string& path);
 
+// The analytic observation's seed, exposure, PSF, sensor levels and detection thresholds from
+// the scenario's own (what the rendered path would film and detect with). LoadScenario calls it;
+// call it again after changing those.
+void DeriveAnalyticObservation(Scenario* scenario);
+
 // A command line's `--gl NAME` (auto, egl, osmesa) over the scenario's GL backend; an empty name
 // keeps it. Throws InputError naming the flag and the value.
 void OverrideGlBackend(const std::string& name, Scenario* scenario);

@@ -172,10 +172,6 @@ void DrawSensor(Rng* rng, Scenario* s, nlohmann::json* drawn) {
   im.read_noise_dn = Uniform(rng, 0.5, 4.0);
   im.black_level_dn = std::round(Uniform(rng, 0, 16));
   im.marker_level_dn = Uniform(rng, 80, 250);
-  capture::AnalyticObserverOptions& ao = s->observation.analytic;
-  ao.black_level_dn = im.black_level_dn;
-  ao.marker_level_dn = im.marker_level_dn;
-  ao.detector = capture::ThresholdsFor(capture::SensorBackground(im.black_level_dn, im.read_noise_dn, im.marker_level_dn));
   (*drawn)["sensor"] = {{"read_noise_dn", im.read_noise_dn}, {"black_level_dn", im.black_level_dn},
                         {"marker_level_dn", im.marker_level_dn}};
 }
@@ -259,7 +255,6 @@ Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered,
   s.calibration = {};
   s.rig_from_file.reset();
   s.observation.path = rendered ? ObservationPath::kRendered : ObservationPath::kAnalytic;
-  s.observation.analytic.seed = s.seed;
   *redrawn = 0;
   for (;; ++*redrawn) {
     if (*redrawn > kMaxRedraws) throw RuntimeFailure("sweep: no capturable studio in " + std::to_string(kMaxRedraws) + " draws");
@@ -280,10 +275,9 @@ Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered,
   }
   s.source.twin.fps = s.rig.fps;
   s.source.exposure_s = std::min(s.source.exposure_s, 0.5 / s.rig.fps);
-  s.observation.analytic.exposure_s = s.source.exposure_s;
   DrawSensor(&rng, &s, drawn);
   DrawSubject(&rng, &s, drawn);
-  s.tracker.fps = s.rig.fps;
+  DeriveAnalyticObservation(&s);
   return s;
 }
 

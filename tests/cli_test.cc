@@ -33,6 +33,23 @@ std::string ReadAll(const std::string& path) {
   return ss.str();
 }
 
+// A copy of the default scenario with absolute model paths and `extra` keys after it.
+std::string DefaultWith(const std::string& dir, const std::string& name, const std::string& extra,
+                        const std::string& motion = "") {
+  const std::string root = sim::RepoRoot();
+  std::string text = ReadAll(kDefault);
+  text.replace(text.find("../models,"), 10, root + "/models,");
+  text.replace(text.find("../models/markers.yaml"), 22, root + "/models/markers.yaml");
+  if (!motion.empty()) {
+    const std::string walk = "  - {type: walk, duration_s: 2.0, speed: 1.0}\n";
+    text.replace(text.find(walk), walk.size(), motion);
+  }
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name + ".yaml";
+  std::ofstream(path) << text << extra;
+  return path;
+}
+
 TEST(Cli, InfoPrintsTheModel) {
   const Result r = Mocap("info --scenario " + kDefault);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -72,13 +89,8 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   const std::string dir = testing::TempDir() + "/run_default";
   // By default the rig is calibrated first from the scenario's own wand session (2 s of wand
   // here, to keep the test short).
-  const std::string root = sim::RepoRoot();
-  std::string text = ReadAll(kDefault);
-  text.replace(text.find("../models,"), 10, root + "/models,");
-  text.replace(text.find("../models/markers.yaml"), 22, root + "/models/markers.yaml");
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/short_wand.yaml") << text << "calibration: {wand_s: 2}\n";
-  const Result r = Mocap("run " + dir + "/short_wand.yaml --out " + dir + " --frames 30");
+  const std::string scenario = DefaultWith(dir, "short_wand", "calibration: {wand_s: 2}\n");
+  const Result r = Mocap("run " + scenario + " --out " + dir + " --frames 30");
   // 30 frames are too few to measure the subject (its start pose is taken over 0.75 s): the
   // joints are named as not computed and the run exits 3, every other figure written.
   ASSERT_EQ(r.status, 3) << r.output;
@@ -194,15 +206,7 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   EXPECT_NE(r.output.find("needs a run folder"), std::string::npos) << r.output;
 
   // A scenario that names the subject file: joints from the first frame.
-  const std::string text = ReadAll(kDefault);
-  const std::string root = sim::RepoRoot();
-  auto write = [&](const std::string& path, const std::string& subject_file) {
-    std::string t = text;
-    t.replace(t.find("../models,"), 10, root + "/models,");
-    t.replace(t.find("../models/markers.yaml"), 22, root + "/models/markers.yaml");
-    std::ofstream(path) << t << "ik: {subject_file: " << subject_file << "}\n";
-  };
-  write(dir + "/reuse.yaml", dir + "/subject.yaml");
+  DefaultWith(dir, "reuse", "ik: {subject_file: " + dir + "/subject.yaml}\n");
   r = Mocap("run " + dir + "/reuse.yaml --out " + dir + "/reuse --frames 20 --calibration truth");
   ASSERT_EQ(r.status, 0) << r.output;
   m = nlohmann::json::parse(std::ifstream(dir + "/reuse/metrics.json"));
@@ -218,29 +222,12 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   }
   subject.replace(subject.find("marker_set: mocap27"), 19, "marker_set: plugin_gait");
   std::ofstream(dir + "/other_subject.yaml") << subject;
-  write(dir + "/other.yaml", dir + "/other_subject.yaml");
+  DefaultWith(dir, "other", "ik: {subject_file: " + dir + "/other_subject.yaml}\n");
   r = Mocap("run " + dir + "/other.yaml --out " + dir + "/other --frames 5 --calibration truth");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("other_subject.yaml:3: marker_set: the subject was measured with marker set 'plugin_gait', not 'mocap27'"),
             std::string::npos)
       << r.output;
-}
-
-// A copy of the default scenario with absolute model paths and `extra` keys after it.
-std::string DefaultWith(const std::string& dir, const std::string& name, const std::string& extra,
-                        const std::string& motion = "") {
-  const std::string root = sim::RepoRoot();
-  std::string text = ReadAll(kDefault);
-  text.replace(text.find("../models,"), 10, root + "/models,");
-  text.replace(text.find("../models/markers.yaml"), 22, root + "/models/markers.yaml");
-  if (!motion.empty()) {
-    const std::string walk = "  - {type: walk, duration_s: 2.0, speed: 1.0}\n";
-    text.replace(text.find(walk), walk.size(), motion);
-  }
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/" + name + ".yaml";
-  std::ofstream(path) << text << extra;
-  return path;
 }
 
 // Every camera dark all capture: nothing to score is named block by block (null figures, each
