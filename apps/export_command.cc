@@ -15,6 +15,7 @@
 #include "figure_io/gltf_writer.h"
 #include "ik/subject.h"
 #include "io/c3d.h"
+#include "io/marker_file.h"
 #include "io/markers_csv.h"
 #include "io/trc.h"
 
@@ -44,13 +45,13 @@ io::MarkerRecording ReadMarkers(const ExportArgs& a) {
   if (fs::is_directory(a.input)) {
     return io::ReadMarkersCsv(a.input + "/markers.csv", a.rate_hz > 0 ? a.rate_hz : RunRate(a.input));
   }
-  if (a.input.ends_with(".c3d")) return io::ReadC3d(a.input);
-  if (a.input.ends_with(".trc")) return io::ReadTrc(a.input);
-  if (a.input.ends_with(".csv")) {
-    if (!(a.rate_hz > 0)) throw InputError(a.input + ": a markers.csv holds no frame rate: give --rate HZ");
-    return io::ReadMarkersCsv(a.input, a.rate_hz);
+  if (!io::IsMarkerFile(a.input)) {
+    throw InputError(a.input + ": expected a run folder, a .c3d, a .trc or a markers .csv (extensions in any case)");
   }
-  throw InputError(a.input + ": expected a run folder, a .c3d, a .trc or a markers .csv");
+  std::vector<std::string> warnings;
+  io::MarkerRecording recording = io::ReadMarkerFile(a.input, {a.rate_hz, a.strict}, &warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "mocap: warning: %s\n", w.c_str());
+  return recording;
 }
 
 // joints.csv: frame, the figure's DOF in Figure::DofNames order, residual_rms_mm.

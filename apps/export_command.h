@@ -23,6 +23,7 @@ struct ExportArgs {
   std::string out;
   double rate_hz = 0;      // a bare markers.csv's frame rate (the file does not hold it)
   std::string marker_set;  // the marker set the subject file is for
+  bool strict = false;     // refuse a C3D's bends of the guide instead of reading them
 };
 
 // Returns the exit status; InputError on bad input (naming the file and what is wrong).

@@ -572,6 +572,7 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--rate", exp.rate_hz, "frame rate of a bare markers.csv (Hz)");
   export_cmd->add_option("--marker-set", exp.marker_set, "the marker set of the run's subject file")
       ->default_val("models/markers.yaml");
+  export_cmd->add_flag("--strict", exp.strict, "refuse a C3D that bends the format's guide instead of reading it with warnings");
   CalibrateArgs cal;
   auto* calibrate = app.add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
   calibrate->add_option("input", cal.input, "a calibration scenario (.yaml), a frame recording, or detections (.csv)")->required();

@@ -31,12 +31,24 @@
 // (the tracker's are 0.1-1 mm) keeps two significant digits and residuals up to 2.5-25 mm fit
 // the byte (larger ones are stored as 255 steps). Camera indices above 6 are not stored.
 //
-// The reader takes any C3D with 3D points: Intel, DEC or MIPS byte order, float or 16-bit
-// integer storage, analog samples (skipped), units mm, cm or m, the parameter section walked by
-// its own record pointers, frame counts from POINT:FRAMES, POINT:LONG_FRAMES or the TRIAL
-// fields. Anything truncated or inconsistent is an InputError naming the file and the byte
-// offset; it never reads outside the file and sizes nothing from a count the file's length
-// does not back.
+// The reader takes the C3D files other systems write, bends of the guide included: Intel, DEC
+// or MIPS byte order (a processor byte none of those: the order the header's numbers make sense
+// in), float or 16-bit integer storage, analog samples (skipped), units mm, cm or m, frame
+// counts from POINT:FRAMES, POINT:LONG_FRAMES or the TRIAL fields, labels beyond 255 points in
+// LABELS2, LABELS3... Where a file bends the guide it reads what the file means and says so: a
+// warning naming the byte and what it assumed (C3dReadOptions::strict refuses it instead):
+//  - a float fourth word that is not a 16-bit word (65535, a residual in mm...): negative is a
+//    gap, as the guide says; a whole number up to 65535 is decoded (cameras in the high byte,
+//    residual steps in the low byte); anything else is the point's residual, in steps;
+//  - the same label on two points: the second is LABEL_2 (then _3...);
+//  - parameter records pointing past the section's block count, or a section of 0 blocks: the
+//    records are walked on, up to the data; a description running into the next record is cut
+//    there (descriptions are not used);
+//  - units other than mm, cm or m (or in capitals): mm assumed unless it is m or cm in any case;
+//  - data shorter than the header says: read up to the last whole frame.
+// What cannot be read (no header, a parameter section cut off, a record that cannot be walked,
+// no frame rate) is an InputError naming the file and the byte offset. It never reads outside
+// the file and sizes nothing from a count the file's length does not back.
 
 #include <cstdint>
 #include <memory>
@@ -96,9 +108,17 @@ class C3dWriter {
   std::unique_ptr<State> state_;
 };
 
-// Reads a C3D file's 3D points (labels trimmed of padding, positions in metres).
-MarkerRecording ReadC3d(const std::string& path);
+struct C3dReadOptions {
+  bool strict = false;  // refuse every bend of the guide (an InputError) instead of reading it
+};
+
+// A C3D file's 3D points (labels trimmed of padding, positions in metres). `warnings` (may be
+// null) gets one line per kind of bend read past, naming the file, the byte and what was
+// assumed, with how many more places bent the same way.
+MarkerRecording ReadC3d(const std::string& path, const C3dReadOptions& options = {},
+                        std::vector<std::string>* warnings = nullptr);
 // The same from the file's bytes; `name` stands for the file in messages.
-MarkerRecording ParseC3d(std::string_view bytes, const std::string& name);
+MarkerRecording ParseC3d(std::string_view bytes, const std::string& name, const C3dReadOptions& options = {},
+                         std::vector<std::string>* warnings = nullptr);
 
 }  // namespace mocap::io
