@@ -33,6 +33,7 @@
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "apps/export_command.h"
+#include "apps/solve_command.h"
 #include "apps/sweep_command.h"
 #include "apps/live_command.h"
 #include "apps/live_commands.h"
@@ -573,6 +574,18 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--marker-set", exp.marker_set, "the marker set of the run's subject file")
       ->default_val("models/markers.yaml");
   export_cmd->add_flag("--strict", exp.strict, "refuse a C3D that bends the format's guide instead of reading it with warnings");
+  apps::SolveArgs solve_args;
+  auto* solve_cmd = app.add_subcommand("solve", "another system's labeled markers through gap filling, the subject and the figure");
+  solve_cmd->add_option("input", solve_args.input, "a .c3d, .trc or markers .csv of labeled markers")->required();
+  solve_cmd->add_option("--out", solve_args.out, "output folder")->required();
+  solve_cmd->add_option("--marker-set", solve_args.marker_set, "the marker set: the file's labels on the figure's segments")
+      ->capture_default_str();
+  solve_cmd->add_option("--static", solve_args.static_file, "a static trial to measure the subject from (else the input's "
+                                                             "first still stretch)");
+  solve_cmd->add_option("--rate", solve_args.rate_hz, "frame rate of a markers .csv (Hz)");
+  solve_cmd->add_option("--still", solve_args.still_s, "length of the still stretch measured (s)")->capture_default_str();
+  solve_cmd->add_flag("--refine", solve_args.refine, "refine the closed-form figure by least squares");
+  solve_cmd->add_flag("--strict", solve_args.strict, "refuse a C3D that bends the format's guide instead of reading it");
   CalibrateArgs cal;
   auto* calibrate = app.add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
   calibrate->add_option("input", cal.input, "a calibration scenario (.yaml), a frame recording, or detections (.csv)")->required();
@@ -596,6 +609,7 @@ int main(int argc, char** argv) {
   try {
     if (info->parsed()) return Info(scenario);
     if (export_cmd->parsed()) return apps::Export(exp);
+    if (solve_cmd->parsed()) return apps::Solve(solve_args);
     if (sweep_cmd->parsed()) return apps::Sweep(sweep, &g_stop);
     if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);
     if (live_cmd->parsed()) return apps::Live(live_args, &g_stop);

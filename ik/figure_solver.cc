@@ -92,8 +92,16 @@ FigureSolver::FigureSolver(Figure figure, const IkOptions& options) : figure_(st
   for (const Segment& s : figure_.segments) {
     if (s.parent >= 0) ++children_count[s.parent];
   }
+  // A branch with no marker anywhere on it is not worn (a lower-body marker set leaves the
+  // chest, head and arms): it is not solved and holds the zero pose. Parents come first, so
+  // walking back up marks every segment a marker's segment hangs from.
+  worn_.assign(n, 0);
+  for (const FigureMarker& m : figure_.markers) {
+    for (int s = m.segment; s >= 0 && !worn_[s]; s = figure_.segments[s].parent) worn_[s] = 1;
+  }
   for (int i = 0; i < n; ++i) {
     const Segment& s = figure_.segments[i];
+    if (!worn_[i] && s.kind != JointKind::kFree) continue;
     if (s.kind == JointKind::kFree) {
       if (markers_on_[i].size() < 3) cannot(i, "'" + s.name + "' has " + std::to_string(markers_on_[i].size()) + " markers, needs 3");
       trunk_.push_back(i);
@@ -136,12 +144,20 @@ FigureSolver::FigureSolver(Figure figure, const IkOptions& options) : figure_(st
   for (int t : trunk_) covered[t] = 1;
   for (const Limb& l : limbs_) covered[l.upper] = covered[l.middle] = covered[l.end] = 1;
   for (int i = 0; i < n; ++i) {
-    if (!covered[i]) cannot(i, "'" + figure_.segments[i].name + "' is neither a trunk segment nor part of a limb");
+    if (!covered[i] && worn_[i]) cannot(i, "'" + figure_.segments[i].name + "' is neither a trunk segment nor part of a limb");
   }
   Reset();
 }
 
 void FigureSolver::Reset() { prior_ = figure_.ZeroPose(); }
+
+std::vector<std::string> FigureSolver::UnwornSegments() const {
+  std::vector<std::string> out;
+  for (size_t i = 0; i < worn_.size(); ++i) {
+    if (!worn_[i]) out.push_back(figure_.segments[i].name);
+  }
+  return out;
+}
 
 
 void FigureSolver::ClampToLimits(int segment, Quaterniond* rotation) const {

@@ -19,6 +19,7 @@
 // Gauss-Newton started from the closed form.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -56,7 +57,9 @@ struct IkResult {
 class FigureSolver {
  public:
   // Throws InputError naming the joint and the segment when the figure's markers cannot
-  // determine a joint (e.g. no marker on a hand: the wrist).
+  // determine a joint (e.g. no marker on a hand: the wrist). A branch of the figure with no
+  // marker anywhere on it (the arms, chest and head of a lower-body marker set) is not worn:
+  // it is not solved and holds the zero pose.
   FigureSolver(Figure figure, const IkOptions& options);
   // Solves one frame; the previous solution is the prior of the next (call Reset between
   // unrelated frames).
@@ -67,6 +70,8 @@ class FigureSolver {
   Pose Refine(const Pose& start, const MarkerFrame& frame, int* iterations = nullptr) const;
   void Reset();
   const Figure& figure() const { return figure_; }
+  // The segments no marker is on, nor on any segment below them (empty for a whole set).
+  std::vector<std::string> UnwornSegments() const;
 
  private:
   struct Limb {  // upper (ball) -> middle (hinge) -> end (hinge or two hinges)
@@ -79,6 +84,7 @@ class FigureSolver {
   Figure figure_;
   IkOptions options_;
   std::vector<std::vector<int>> markers_on_;  // per segment
+  std::vector<uint8_t> worn_;                 // per segment: a marker on it or below it
   std::vector<int> trunk_;                    // pelvis, chest, head (segments solved by Kabsch)
   std::vector<Limb> limbs_;
   Pose prior_;

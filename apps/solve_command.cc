@@ -1,0 +1,236 @@
+#include "apps/solve_command.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+
+#include "apps/export_command.h"
+#include "core/error.h"
+#include "core/marker_set.h"
+#include "figure_io/bvh_writer.h"
+#include "figure_io/gltf_writer.h"
+#include "figure_io/joints_csv.h"
+#include "ik/figure_solver.h"
+#include "ik/subject.h"
+#include "io/c3d.h"
+#include "io/marker_file.h"
+#include "solve/gap_fill.h"
+#include "solve/take.h"
+
+namespace mocap::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Input {
+  io::MarkerRecording recording;
+  std::vector<int> mapping;  // the set's markers in the recording
+  std::vector<std::string> warnings;
+  solve::GapFillReport fill;
+};
+
+// The recording's indices of the markers of each segment with three or more: rigid clusters.
+std::vector<std::vector<int>> Clusters(const MarkerSet& set, const std::vector<int>& mapping) {
+  std::map<std::string, std::vector<int>> by_body;
+  for (size_t m = 0; m < set.markers.size(); ++m) by_body[set.markers[m].body].push_back(mapping[m]);
+  std::vector<std::vector<int>> out;
+  for (auto& [body, markers] : by_body) {
+    if (markers.size() >= 3) out.push_back(std::move(markers));
+  }
+  return out;
+}
+
+// Reads a marker file, maps the marker set onto it and fills the set's gaps.
+Input ReadInput(const std::string& path, const SolveArgs& a, const MarkerSet& set) {
+  Input in;
+  in.recording = io::ReadMarkerFile(path, {a.rate_hz, a.strict}, &in.warnings);
+  if (a.rate_hz > 0 && !path.ends_with(".csv") && a.rate_hz != in.recording.rate_hz) {
+    in.warnings.push_back(path + ": --rate " + std::to_string(a.rate_hz) + " Hz used instead of the file's " +
+                          std::to_string(in.recording.rate_hz) + " Hz");
+    in.recording.rate_hz = a.rate_hz;
+  }
+  if (in.recording.frames.empty()) throw InputError(path + ": holds no frames of markers");
+  in.mapping = solve::MapMarkerSet(set, in.recording, path);
+  in.fill = solve::FillGaps(in.mapping, Clusters(set, in.mapping), {}, &in.recording);
+  return in;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+nlohmann::json OrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// Whether the frame places the figure's root: three markers of its segment seen.
+bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame) {
+  int seen = 0;
+  for (size_t m = 0; m < figure.markers.size(); ++m) seen += figure.markers[m].segment == 0 && frame.weight[m] > 0;
+  return seen >= 3;
+}
+
+struct Solved {
+  std::vector<std::optional<ik::IkResult>> results;  // per frame
+  std::vector<double> residual_mm;                   // per solved frame: RMS over its markers
+  std::vector<double> marker_sum2;                   // per set marker: squared misses, and
+  std::vector<int> marker_count;                     // ... how many
+  double ms_per_frame = 0;
+};
+
+Solved SolveFrames(const Input& in, const ik::Figure& figure, const ik::IkOptions& options) {
+  Solved s;
+  ik::FigureSolver solver(figure, options);
+  s.results.resize(in.recording.frames.size());
+  s.marker_sum2.assign(figure.markers.size(), 0);
+  s.marker_count.assign(figure.markers.size(), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (size_t k = 0; k < in.recording.frames.size(); ++k) {
+    const ik::MarkerFrame frame = solve::MarkerFrameAt(in.recording, in.mapping, k, options);
+    if (!RootPlaced(figure, frame)) continue;
+    const ik::IkResult r = solver.Solve(frame);
+    s.residual_mm.push_back(1000 * r.marker_rms_m);
+    for (size_t m = 0; m < figure.markers.size(); ++m) {
+      if (frame.weight[m] <= 0) continue;
+      s.marker_sum2[m] += (r.placed.marker[m] - frame.position[m]).squaredNorm();
+      ++s.marker_count[m];
+    }
+    s.results[k] = r;
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  s.ms_per_frame = in.recording.frames.empty() ? 0 : ms / static_cast<double>(in.recording.frames.size());
+  return s;
+}
+
+nlohmann::json SubjectJson(const solve::SubjectMeasurement& m, const std::string& source, const ik::FigureSolver& solver) {
+  nlohmann::json j;
+  j["measured"] = m.measured;
+  j["source"] = source;
+  j["attempts"] = m.attempts;
+  j["scale"] = m.subject.scale;
+  if (m.measured) {
+    j["method"] = "still stretch";
+    j["first_frame"] = m.first_frame;
+    j["frames"] = m.frames;
+    j["tpose_fit_rms_mm"] = 1000 * m.subject.tpose_fit_rms_m;
+    j["placed_from_reference"] = m.subject.placed_from_reference;
+  } else {
+    j["method"] = "reference figure scaled to the markers' distances";
+    j["reason"] = "no still stretch: " + m.first_failure;
+  }
+  j["unworn_segments"] = solver.UnwornSegments();
+  return j;
+}
+
+}  // namespace
+
+int Solve(const SolveArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const MarkerSet set = MarkerSet::Load(a.marker_set);
+  const ik::Figure reference = ik::Figure::Reference(set);
+  ik::IkOptions ik_options;
+  ik_options.refine = a.refine;
+  const ik::FigureSolver check(reference, ik_options);  // a set that cannot determine a joint: refused now
+  Input in = ReadInput(a.input, a, set);
+  const auto filled_at = std::chrono::steady_clock::now();
+  std::optional<Input> still;
+  if (!a.static_file.empty()) still = ReadInput(a.static_file, a, set);
+  const Input& subject_from = still ? *still : in;
+  const solve::SubjectMeasurement subject =
+      solve::MeasureSubject(reference, subject_from.recording, subject_from.mapping, a.still_s, ik_options);
+  const Solved solved = SolveFrames(in, subject.subject.figure, ik_options);
+  if (solved.residual_mm.empty()) {
+    throw InputError(a.input + ": no frame places the figure's root (three markers of '" + reference.segments[0].name +
+                     "' seen together)");
+  }
+  const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  // Everything is known: the outputs.
+  fs::create_directories(a.out);
+  {
+    figure_io::JointsCsvWriter joints(a.out + "/joints.csv", a.out + "/joint_centres.csv", subject.subject.figure);
+    for (size_t k = 0; k < solved.results.size(); ++k) {
+      if (solved.results[k]) joints.Append(in.recording.FrameId(k), *solved.results[k]);
+    }
+  }
+  std::vector<ik::Pose> poses(solved.results.size());
+  for (size_t k = 0; k < poses.size(); ++k) {
+    if (solved.results[k]) poses[k] = solved.results[k]->pose;
+  }
+  figure_io::WriteBvh(a.out + "/figure.bvh", subject.subject.figure, poses, in.recording.rate_hz);
+  figure_io::WriteGlb(a.out + "/figure.glb", subject.subject.figure, poses, in.recording.rate_hz, MarkerTracksOf(in.recording));
+  io::WriteC3d(in.recording, a.out + "/markers.c3d");
+  ik::SaveSubject(subject.subject, a.out + "/subject.yaml");
+
+  nlohmann::json j;
+  j["input"] = a.input;
+  j["frames"] = in.recording.frames.size();
+  j["fps"] = in.recording.rate_hz;
+  j["marker_set"] = set.name;
+  j["markers"] = {{"in_file", in.recording.labels.size()}, {"in_set", set.markers.size()},
+                  {"carried_through", in.recording.labels.size() - set.markers.size()}};
+  j["fill"] = {{"gaps", in.fill.gaps},
+               {"filled_gaps", in.fill.filled_gaps},
+               {"filled_samples", in.fill.filled_samples},
+               {"left_samples", in.fill.left_samples},
+               {"never_seen", in.fill.never_seen}};
+  const ik::FigureSolver solver(subject.subject.figure, ik_options);
+  j["subject"] = SubjectJson(subject, still ? a.static_file : a.input, solver);
+  nlohmann::json per_marker = nlohmann::json::object();
+  for (size_t m = 0; m < set.markers.size(); ++m) {
+    per_marker[set.markers[m].name] =
+        OrNull(solved.marker_count[m] > 0 ? 1000 * std::sqrt(solved.marker_sum2[m] / solved.marker_count[m]) : std::nan(""));
+  }
+  j["ik"] = {{"frames_solved", solved.residual_mm.size()},
+             {"refined", a.refine},
+             {"residual_mm_median", OrNull(Quantile(solved.residual_mm, 0.5))},
+             {"residual_mm_p95", OrNull(Quantile(solved.residual_mm, 0.95))},
+             {"residual_mm_max", OrNull(*std::max_element(solved.residual_mm.begin(), solved.residual_mm.end()))},
+             {"per_marker_rms_mm", per_marker}};
+  j["timing"] = {{"fill_ms", std::chrono::duration<double, std::milli>(filled_at - t0).count()},
+                 {"ik_ms_per_frame", solved.ms_per_frame},
+                 {"total_ms_per_frame", total_ms / static_cast<double>(in.recording.frames.size())}};
+  std::vector<std::string> warnings = in.warnings;
+  if (still) warnings.insert(warnings.end(), still->warnings.begin(), still->warnings.end());
+  j["warnings"] = warnings;
+  std::ofstream(a.out + "/solve.json") << j.dump(2) << "\n";
+
+  for (const std::string& w : warnings) std::fprintf(stderr, "mocap: warning: %s\n", w.c_str());
+  if (!subject.measured) {
+    std::fprintf(stderr, "mocap: warning: the subject is not measured (%s): the reference figure scaled by %.3f\n",
+                 subject.first_failure.c_str(), subject.subject.scale);
+  }
+  if (!in.fill.never_seen.empty()) {
+    std::string names;
+    for (const std::string& n : in.fill.never_seen) names += (names.empty() ? "" : ", ") + n;
+    std::fprintf(stderr, "mocap: warning: never seen in the take: %s\n", names.c_str());
+  }
+  std::printf("%-28s %zu frames of %zu markers (%zu in the set) at %.6g Hz\n", "input", in.recording.frames.size(),
+              in.recording.labels.size(), set.markers.size(), in.recording.rate_hz);
+  std::printf("%-28s %lld of %lld gaps whole, %lld samples filled, %lld left missing\n", "fill",
+              static_cast<long long>(in.fill.filled_gaps), static_cast<long long>(in.fill.gaps),
+              static_cast<long long>(in.fill.filled_samples), static_cast<long long>(in.fill.left_samples));
+  if (subject.measured) {
+    std::printf("%-28s from frames %lld-%lld (scale %.3f, start-pose fit %.1f mm)\n", "subject",
+                static_cast<long long>(subject.first_frame), static_cast<long long>(subject.first_frame + subject.frames - 1),
+                subject.subject.scale, 1000 * subject.subject.tpose_fit_rms_m);
+  } else {
+    std::printf("%-28s not measured: the reference scaled by %.3f\n", "subject", subject.subject.scale);
+  }
+  std::printf("%-28s %zu frames, residual median %.2f mm, p95 %.2f mm\n", "ik", solved.residual_mm.size(),
+              Quantile(solved.residual_mm, 0.5), Quantile(solved.residual_mm, 0.95));
+  std::printf("%-28s %.3f ms per frame (%.3f ms the figure)\n", "timing", total_ms / in.recording.frames.size(),
+              solved.ms_per_frame);
+  std::printf("%-28s %s\n", "output", a.out.c_str());
+  return 0;
+}
+
+}  // namespace mocap::apps

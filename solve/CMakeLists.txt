@@ -1,0 +1,3 @@
+# Another system's labeled markers through our back end: gap filling over the whole take, the
+# subject, the figure (`mocap solve`).
+mocap_add_library(solve SRCS gap_fill.cc take.cc DEPS mocap_io mocap_ik mocap_core)

@@ -1,0 +1,463 @@
+#include "solve/gap_fill.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+namespace mocap::solve {
+namespace {
+
+using Eigen::Vector3d;
+using io::MarkerRecording;
+using io::MarkerSampleState;
+
+constexpr double kNearnessPerM = 0.005;  // ranks donors: 5 mm of spread per metre of distance
+constexpr double kMinSpanM = 0.02;       // three donors spanning less than this across: a line
+constexpr double kFloorM = 0.001;        // a donor's spread counts at least this (noise)
+constexpr double kMaxPivotRadiusM = 1.0; // a pivot farther than this from the marker: none
+constexpr double kMinAccelerationSigmaM = 1e-5;  // per frame^2 (a marker standing still)
+constexpr int kGapIterations = 10;
+constexpr double kCauchySigmas = 3;      // a distance this many spreads off starts losing its pull
+
+bool Seen(const MarkerRecording& rec, size_t f, int m) {
+  return rec.frames[f].markers[m].state != MarkerSampleState::kMissing;
+}
+const Vector3d& At(const MarkerRecording& rec, size_t f, int m) { return rec.frames[f].markers[m].position_m; }
+
+struct Donor {
+  int marker = 0;
+  double spread = 0, mean = 0;
+};
+
+// The candidates' distance to m over the frames of `window` where both are seen, steadiest
+// (then nearest) first; those seen in fewer than five frames left out.
+std::vector<Donor> RankDonors(const MarkerRecording& rec, int m, const std::vector<int>& candidates,
+                              const std::vector<size_t>& window) {
+  std::vector<Donor> out;
+  for (int d : candidates) {
+    if (d == m) continue;
+    double sum = 0, sum2 = 0;
+    int count = 0;
+    for (size_t f : window) {
+      if (!Seen(rec, f, m) || !Seen(rec, f, d)) continue;
+      const double dist = (At(rec, f, m) - At(rec, f, d)).norm();
+      sum += dist;
+      sum2 += dist * dist;
+      ++count;
+    }
+    if (count < 5) continue;
+    const double mean = sum / count;
+    out.push_back({d, std::sqrt(std::max(0.0, sum2 / count - mean * mean)), mean});
+  }
+  auto rank = [](const Donor& k) { return k.spread + kNearnessPerM * k.mean; };
+  std::sort(out.begin(), out.end(), [&](const Donor& a, const Donor& b) { return rank(a) < rank(b); });
+  return out;
+}
+
+double DonorWeight(const Donor& d) { return 1.0 / (d.spread * d.spread + kFloorM * kFloorM); }
+
+// The rigid motion that best takes `from` to `to` (columns), each pair weighed by `w` (Kabsch);
+// false when the points are too near a line to fix a rotation.
+bool WeightedRigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to, const Eigen::VectorXd& w,
+                      Eigen::Matrix3d* rotation, Vector3d* translation) {
+  const double total = w.sum();
+  const Vector3d cf = from * w / total, ct = to * w / total;
+  const Eigen::Matrix3Xd pf = from.colwise() - cf, pt = to.colwise() - ct;
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> span(pf);
+  if (span.singularValues()(1) / std::sqrt(static_cast<double>(from.cols())) < kMinSpanM / 2) return false;
+  const Eigen::Matrix3d cov = pt * w.asDiagonal() * pf.transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  *rotation = svd.matrixU() * d * svd.matrixV().transpose();
+  *translation = ct - *rotation * cf;
+  return true;
+}
+
+// Marker m at frame f carried from the anchor frame (where it was seen) by the best-ranked
+// donors seen at both (at most max_donors): rigidly, each weighed by its steadiness, so that a
+// looser third donor only turns the two steady ones' axis. One or two donors, or donors in a
+// line: their weighed mean shift. The first guess of the gap's solve.
+std::optional<Vector3d> Carry(const MarkerRecording& rec, int m, size_t anchor, size_t f, const std::vector<Donor>& donors,
+                              const GapFillOptions& options) {
+  std::vector<const Donor*> use;
+  for (const Donor& d : donors) {
+    if (static_cast<int>(use.size()) >= options.max_donors) break;
+    if (Seen(rec, anchor, d.marker) && Seen(rec, f, d.marker)) use.push_back(&d);
+  }
+  if (use.empty()) return std::nullopt;
+  const Vector3d from_m = At(rec, anchor, m);
+  Eigen::Matrix3Xd from(3, use.size()), to(3, use.size());
+  Eigen::VectorXd w(use.size());
+  for (size_t k = 0; k < use.size(); ++k) {
+    from.col(k) = At(rec, anchor, use[k]->marker);
+    to.col(k) = At(rec, f, use[k]->marker);
+    w(k) = DonorWeight(*use[k]);
+  }
+  Eigen::Matrix3d rotation;
+  Vector3d translation;
+  Vector3d guess;
+  if (use.size() >= 3 && WeightedRigidFit(from, to, w, &rotation, &translation)) {
+    guess = rotation * from_m + translation;
+  } else {
+    guess = from_m + (to - from) * w / w.sum();
+  }
+  return guess;
+}
+
+// A distance the filled marker keeps in one frame of the gap: to a steady donor seen then, or
+// to a pivot carried by its cluster.
+struct DistanceTerm {
+  size_t k = 0;  // frame within the gap
+  Vector3d centre = Vector3d::Zero();
+  double distance = 0, weight = 0;
+};
+
+// A point fixed to a rigid cluster (a segment's three or more markers) that the marker keeps a
+// constant distance from: a joint centre (the knee marker's hip centre, on the pelvis).
+struct Pivot {
+  const std::vector<int>* cluster = nullptr;
+  size_t reference = 0;                // the frame the centre is given in the cluster's pose of
+  Vector3d centre = Vector3d::Zero();  // world, at that frame
+  double radius = 0, weight = 0;
+};
+
+// The rigid motion of `cluster` from frame `from` to frame `to`, by its markers seen in both;
+// false with fewer than three.
+bool ClusterMotion(const MarkerRecording& rec, const std::vector<int>& cluster, size_t from, size_t to,
+                   Eigen::Matrix4d* motion) {
+  std::vector<int> seen;
+  for (int c : cluster) {
+    if (Seen(rec, from, c) && Seen(rec, to, c)) seen.push_back(c);
+  }
+  if (seen.size() < 3) return false;
+  Eigen::Matrix3Xd a(3, seen.size()), b(3, seen.size());
+  for (size_t k = 0; k < seen.size(); ++k) {
+    a.col(k) = At(rec, from, seen[k]);
+    b.col(k) = At(rec, to, seen[k]);
+  }
+  *motion = Eigen::umeyama(a, b, /*with_scaling=*/false);
+  return true;
+}
+
+// Marker m's pivots: for each cluster without m, its path in the cluster's frame over `window`
+// fitted by a sphere (|p - c|^2 = r^2 is linear in c and r^2 - |c|^2), kept when it fits within
+// the steady spread.
+std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m, const std::vector<std::vector<int>>& clusters,
+                              const std::vector<size_t>& window, const GapFillOptions& options) {
+  std::vector<Pivot> out;
+  for (const std::vector<int>& cl : clusters) {
+    if (std::find(cl.begin(), cl.end(), m) != cl.end()) continue;
+    std::optional<size_t> reference;
+    std::vector<Vector3d> path;
+    for (size_t f : window) {
+      if (!Seen(rec, f, m)) continue;
+      if (!reference) {
+        bool all = true;
+        for (int c : cl) all = all && Seen(rec, f, c);
+        if (!all) continue;
+        reference = f;
+      }
+      Eigen::Matrix4d t;
+      if (!ClusterMotion(rec, cl, f, *reference, &t)) continue;
+      path.push_back(t.topLeftCorner<3, 3>() * At(rec, f, m) + t.topRightCorner<3, 1>());
+    }
+    if (path.size() < 20) continue;
+    Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+    for (const Vector3d& p : path) {
+      const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+      ata += row * row.transpose();
+      atb += row * p.squaredNorm();
+    }
+    const Eigen::Vector4d sol = ata.ldlt().solve(atb);
+    const Vector3d centre = sol.head<3>();
+    const double r2 = sol.w() + centre.squaredNorm();
+    if (!(r2 > 0) || !centre.allFinite()) continue;
+    const double r = std::sqrt(r2);
+    double sum = 0;
+    for (const Vector3d& p : path) sum += std::pow((p - centre).norm() - r, 2);
+    const double rms = std::sqrt(sum / static_cast<double>(path.size()));
+    if (rms > options.steady_spread_m || r > kMaxPivotRadiusM) continue;
+    out.push_back({&cl, *reference, centre, r, 1.0 / (rms * rms + kFloorM * kFloorM)});
+  }
+  return out;
+}
+
+// The marker's own frame-to-frame acceleration over `window` (RMS of the second difference, m
+// per frame^2), against marker `reference` (-1: in the room): how much its path may bend.
+double AccelerationSigma(const MarkerRecording& rec, int m, int reference, const std::vector<size_t>& window) {
+  auto relative = [&](size_t f) { return Vector3d(At(rec, f, m) - (reference >= 0 ? At(rec, f, reference) : Vector3d::Zero())); };
+  auto seen = [&](size_t f) { return Seen(rec, f, m) && (reference < 0 || Seen(rec, f, reference)); };
+  double sum = 0;
+  int count = 0;
+  for (size_t f : window) {
+    if (f == 0 || f + 1 >= rec.frames.size() || !seen(f - 1) || !seen(f) || !seen(f + 1)) continue;
+    sum += (relative(f - 1) - 2 * relative(f) + relative(f + 1)).squaredNorm();
+    ++count;
+  }
+  return std::max(kMinAccelerationSigmaM, count > 0 ? std::sqrt(sum / count) : 0.0);
+}
+
+// The best-ranked steady donor seen in every frame from `first` to `last`, or -1.
+int ReferenceDonor(const MarkerRecording& rec, const std::vector<Donor>& donors, int64_t first, int64_t last,
+                   const GapFillOptions& options) {
+  for (const Donor& d : donors) {
+    if (d.spread > options.steady_spread_m) break;
+    bool all = true;
+    for (int64_t f = first; f <= last && all; ++f) all = Seen(rec, static_cast<size_t>(f), d.marker);
+    if (all) return d.marker;
+  }
+  return -1;
+}
+
+// The gap's path x_0..x_{L-1} that bends least (second differences weighed by the marker's own
+// acceleration) between the fixed frames around it and keeps the distances, by Gauss-Newton
+// from `guess`. Distances are weighed robustly (Cauchy: a donor or pivot that does not hold in
+// some frames, several spreads off, loses its pull there instead of dragging the path), and a
+// step that does not lower the cost is halved. `before`/`after`: up to two fixed positions
+// each side, in time order.
+class GapPath {
+ public:
+  // `frame_of_reference`: per position of the whole run (fixed frames included), the point the
+  // path's bending is measured against (a donor seen throughout: the toe bends little against
+  // the ankle, a lot in the room); zeros for none.
+  GapPath(std::vector<Vector3d> before, std::vector<Vector3d> after, const std::vector<DistanceTerm>& terms,
+          std::vector<Vector3d> frame_of_reference, double acceleration_sigma)
+      : before_(std::move(before)), after_(std::move(after)), terms_(terms), reference_(std::move(frame_of_reference)),
+        ws_(1.0 / (acceleration_sigma * acceleration_sigma)) {}
+
+  std::vector<Vector3d> Solve(std::vector<Vector3d> x) const {
+    double cost = Cost(x);
+    for (int it = 0; it < kGapIterations; ++it) {
+      const std::optional<Eigen::VectorXd> step = Step(x);
+      if (!step) break;
+      double scale = 1;
+      std::vector<Vector3d> next;
+      double next_cost = cost;
+      for (int halvings = 0; halvings < 12; ++halvings, scale /= 2) {
+        next = x;
+        for (size_t k = 0; k < x.size(); ++k) next[k] += scale * step->segment<3>(3 * k);
+        next_cost = Cost(next);
+        if (next_cost <= cost) break;
+      }
+      if (!(next_cost <= cost)) break;
+      const double moved = scale * step->cwiseAbs().maxCoeff();
+      x = std::move(next);
+      cost = next_cost;
+      if (moved < 1e-7) break;
+    }
+    return x;
+  }
+
+ private:
+  int Lead() const { return static_cast<int>(before_.size()); }
+  // Position i of the whole run (fixed frames included), and the unknown's index or -1.
+  Vector3d At(const std::vector<Vector3d>& x, int i) const {
+    const int n = static_cast<int>(x.size());
+    const Vector3d& p = i < Lead() ? before_[i] : i < Lead() + n ? x[i - Lead()] : after_[i - Lead() - n];
+    return p - reference_[i];
+  }
+  int Unknown(int i, int n) const { return i >= Lead() && i < Lead() + n ? i - Lead() : -1; }
+  int Total(int n) const { return Lead() + n + static_cast<int>(after_.size()); }
+
+  // A distance term's robust weight at squared misfit r2 (m^2).
+  static double Robust(double weight, double r2) { return weight / (1 + weight * r2 / (kCauchySigmas * kCauchySigmas)); }
+
+  double Cost(const std::vector<Vector3d>& x) const {
+    const int n = static_cast<int>(x.size());
+    double c = 0;
+    for (int i = 1; i + 1 < Total(n); ++i) {
+      if (Unknown(i - 1, n) < 0 && Unknown(i, n) < 0 && Unknown(i + 1, n) < 0) continue;
+      c += ws_ * (At(x, i - 1) - 2 * At(x, i) + At(x, i + 1)).squaredNorm();
+    }
+    for (const DistanceTerm& t : terms_) {
+      const double r = (x[t.k] - t.centre).norm() - t.distance;  // NOLINT: absolute positions
+      c += kCauchySigmas * kCauchySigmas * std::log1p(t.weight * r * r / (kCauchySigmas * kCauchySigmas));
+    }
+    return c;
+  }
+
+  // The Gauss-Newton step (robust weights at x); nullopt when the system cannot be solved.
+  std::optional<Eigen::VectorXd> Step(const std::vector<Vector3d>& x) const {
+    const int n = static_cast<int>(x.size());
+    std::vector<Eigen::Triplet<double>> h;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * n);
+    auto add_block = [&](int r, int c, const Eigen::Matrix3d& b) {
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          if (b(i, j) != 0) h.emplace_back(3 * r + i, 3 * c + j, b(i, j));
+        }
+      }
+    };
+    const double coef[3] = {1, -2, 1};
+    for (int i = 1; i + 1 < Total(n); ++i) {
+      const int idx[3] = {Unknown(i - 1, n), Unknown(i, n), Unknown(i + 1, n)};
+      if (idx[0] < 0 && idx[1] < 0 && idx[2] < 0) continue;
+      const Vector3d r = At(x, i - 1) - 2 * At(x, i) + At(x, i + 1);
+      for (int a = 0; a < 3; ++a) {
+        if (idx[a] < 0) continue;
+        g.segment<3>(3 * idx[a]) += ws_ * coef[a] * r;
+        for (int b = 0; b < 3; ++b) {
+          if (idx[b] >= 0) add_block(idx[a], idx[b], ws_ * coef[a] * coef[b] * Eigen::Matrix3d::Identity());
+        }
+      }
+    }
+    for (const DistanceTerm& t : terms_) {
+      const Vector3d d = x[t.k] - t.centre;
+      const double len = d.norm();
+      if (len < 1e-9) continue;
+      const Vector3d j = d / len;
+      const double r = len - t.distance;
+      const double w = Robust(t.weight, r * r);
+      g.segment<3>(3 * t.k) += w * r * j;
+      add_block(static_cast<int>(t.k), static_cast<int>(t.k), w * j * j.transpose());
+    }
+    for (int k = 0; k < 3 * n; ++k) h.emplace_back(k, k, 1e-9);
+    Eigen::SparseMatrix<double> hm(3 * n, 3 * n);
+    hm.setFromTriplets(h.begin(), h.end());
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(hm);
+    if (ldlt.info() != Eigen::Success) return std::nullopt;
+    Eigen::VectorXd step = ldlt.solve(-g);
+    if (!step.allFinite()) return std::nullopt;
+    return step;
+  }
+
+  std::vector<Vector3d> before_, after_;
+  const std::vector<DistanceTerm>& terms_;
+  std::vector<Vector3d> reference_;
+  double ws_;
+};
+
+// Frames [first, last] of the take, clamped.
+void AddRange(int64_t first, int64_t last, size_t frames, std::vector<size_t>* out) {
+  for (int64_t f = std::max<int64_t>(0, first); f <= last && f < static_cast<int64_t>(frames); ++f) {
+    out->push_back(static_cast<size_t>(f));
+  }
+}
+
+}  // namespace
+
+std::string GapFillOptions::Validate() const {
+  if (!(max_gap_s > 0)) return "max_gap_s must be positive";
+  if (!(window_s > 0)) return "window_s must be positive";
+  if (!(steady_spread_m > 0)) return "steady_spread_m must be positive";
+  if (max_donors < 1) return "max_donors must be at least 1";
+  return "";
+}
+
+namespace {
+
+// Frame g's first guess: the rigid carries from both anchors blended linearly in time (one
+// where the other is not), else the straight line between the anchors (or the one anchor).
+Vector3d FirstGuess(const MarkerRecording& rec, int m, size_t a, size_t b, size_t g, bool has_a, bool has_b,
+                    const std::vector<Donor>& donors, const GapFillOptions& options) {
+  const std::optional<Vector3d> forward = has_a ? Carry(rec, m, a - 1, g, donors, options) : std::nullopt;
+  const std::optional<Vector3d> backward = has_b ? Carry(rec, m, b + 1, g, donors, options) : std::nullopt;
+  const double w = has_a && has_b ? static_cast<double>(g - (a - 1)) / static_cast<double>(b + 2 - a) : has_b;
+  const Vector3d line = has_a && has_b ? (1 - w) * At(rec, a - 1, m) + w * At(rec, b + 1, m)
+                                       : At(rec, has_a ? a - 1 : b + 1, m);
+  const Vector3d f = forward.value_or(backward.value_or(line)), bw = backward.value_or(f);
+  return (1 - w) * f + w * bw;
+}
+
+// Up to two frames where m is seen, just before (`step` -1) or after (+1) the gap, in time order.
+std::vector<Vector3d> FixedFrames(const MarkerRecording& rec, int m, int64_t first, int step) {
+  std::vector<Vector3d> out;
+  for (int64_t f = first; out.size() < 2 && f >= 0 && f < static_cast<int64_t>(rec.frames.size()); f += step) {
+    if (!Seen(rec, static_cast<size_t>(f), m)) break;
+    out.push_back(At(rec, static_cast<size_t>(f), m));
+  }
+  if (step < 0) std::reverse(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::vector<int>>& clusters,
+                       const GapFillOptions& options, MarkerRecording* rec) {
+  GapFillReport report;
+  const size_t n = rec->frames.size();
+  const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * rec->rate_hz));
+  const int64_t max_gap = static_cast<int64_t>(std::floor(options.max_gap_s * rec->rate_hz));
+  // Fills are computed from the take as given, then written: a fill never carries another.
+  struct Fill {
+    size_t frame;
+    int marker;
+    Vector3d position;
+  };
+  std::vector<Fill> fills;
+  for (int m : markers) {
+    bool ever = false;
+    for (size_t k = 0; k < n && !ever; ++k) ever = Seen(*rec, k, m);
+    if (!ever) {
+      report.never_seen.push_back(rec->labels[m]);
+      report.left_samples += static_cast<int64_t>(n);
+      continue;
+    }
+    for (size_t f = 0; f < n;) {
+      if (Seen(*rec, f, m)) {
+        ++f;
+        continue;
+      }
+      const size_t a = f;
+      while (f < n && !Seen(*rec, f, m)) ++f;
+      const size_t b = f - 1;  // the gap: a..b
+      ++report.gaps;
+      const bool has_a = a > 0, has_b = f < n;
+      const int64_t length = static_cast<int64_t>(b - a + 1);
+      if (length > max_gap) {
+        report.left_samples += length;
+        continue;
+      }
+      std::vector<size_t> around;
+      if (has_a) AddRange(static_cast<int64_t>(a) - 1 - window, static_cast<int64_t>(a) - 1, n, &around);
+      if (has_b) AddRange(static_cast<int64_t>(f), static_cast<int64_t>(f) + window, n, &around);
+      const std::vector<Donor> donors = RankDonors(*rec, m, markers, around);
+      const std::vector<Pivot> pivots = FindPivots(*rec, m, clusters, around, options);
+      std::vector<Vector3d> guess;
+      std::vector<DistanceTerm> terms;
+      for (size_t g = a; g <= b; ++g) {
+        guess.push_back(FirstGuess(*rec, m, a, b, g, has_a, has_b, donors, options));
+        for (const Donor& d : donors) {
+          if (d.spread <= options.steady_spread_m && Seen(*rec, g, d.marker)) {
+            terms.push_back({g - a, At(*rec, g, d.marker), d.mean, DonorWeight(d)});
+          }
+        }
+        for (const Pivot& p : pivots) {
+          Eigen::Matrix4d t;
+          if (!ClusterMotion(*rec, *p.cluster, p.reference, g, &t)) continue;
+          terms.push_back({g - a, t.topLeftCorner<3, 3>() * p.centre + t.topRightCorner<3, 1>(), p.radius, p.weight});
+        }
+      }
+      std::vector<Vector3d> before = FixedFrames(*rec, m, static_cast<int64_t>(a) - 1, -1);
+      std::vector<Vector3d> after = FixedFrames(*rec, m, static_cast<int64_t>(f), +1);
+      const int64_t run_first = static_cast<int64_t>(a) - static_cast<int64_t>(before.size());
+      const int64_t run_last = static_cast<int64_t>(b) + static_cast<int64_t>(after.size());
+      const int reference = ReferenceDonor(*rec, donors, run_first, run_last, options);
+      std::vector<Vector3d> frame_of_reference;
+      for (int64_t k = run_first; k <= run_last; ++k) {
+        frame_of_reference.push_back(reference >= 0 ? At(*rec, static_cast<size_t>(k), reference) : Vector3d::Zero());
+      }
+      const GapPath solver(std::move(before), std::move(after), terms, std::move(frame_of_reference),
+                           AccelerationSigma(*rec, m, reference, around));
+      const std::vector<Vector3d> path = solver.Solve(std::move(guess));
+      for (size_t k = 0; k < path.size(); ++k) {
+        if (path[k].allFinite()) fills.push_back({a + k, m, path[k]});
+      }
+      report.filled_samples += static_cast<int64_t>(path.size());
+      report.filled_gaps += 1;
+    }
+  }
+  for (const Fill& fill : fills) {
+    io::MarkerSample& s = rec->frames[fill.frame].markers[fill.marker];
+    s = io::MarkerSample{};
+    s.position_m = fill.position;
+    s.state = MarkerSampleState::kFilled;
+  }
+  return report;
+}
+
+}  // namespace mocap::solve

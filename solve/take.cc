@@ -1,0 +1,112 @@
+#include "solve/take.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace mocap::solve {
+
+std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& recording, const std::string& source) {
+  std::vector<int> mapping;
+  std::vector<std::string> lacking;
+  for (const MarkerSpec& spec : set.markers) {
+    const auto it = std::find(recording.labels.begin(), recording.labels.end(), spec.name);
+    if (it == recording.labels.end()) lacking.push_back(spec.name);
+    mapping.push_back(static_cast<int>(it - recording.labels.begin()));
+  }
+  if (!lacking.empty()) {
+    std::string names;
+    for (const std::string& l : lacking) names += (names.empty() ? "" : ", ") + l;
+    throw InputError(source + ": marker set '" + set.name + "' names " + std::to_string(lacking.size()) +
+                     " label(s) the file does not have: " + names);
+  }
+  return mapping;
+}
+
+ik::MarkerFrame MarkerFrameAt(const io::MarkerRecording& recording, const std::vector<int>& mapping, size_t k,
+                              const ik::IkOptions& options) {
+  ik::MarkerFrame frame;
+  for (int index : mapping) {
+    const io::MarkerSample& s = recording.frames[k].markers[index];
+    frame.position.push_back(s.position_m);
+    frame.weight.push_back(ik::MarkerWeight(s.state == io::MarkerSampleState::kMeasured,
+                                            s.state == io::MarkerSampleState::kFilled, options));
+  }
+  return frame;
+}
+
+ik::Figure ScaledFigure(const ik::Figure& reference, double scale) {
+  ik::Figure f = reference;
+  for (ik::Segment& s : f.segments) s.offset *= scale;
+  for (ik::FigureMarker& m : f.markers) m.offset *= scale;
+  return f;
+}
+
+namespace {
+
+// The median over marker pairs of one segment, seen together, of their mean distance over the
+// take against the reference's; 0 when there is no such pair.
+double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording& recording, const std::vector<int>& mapping) {
+  std::vector<double> ratios;
+  const size_t n = reference.markers.size();
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = i + 1; j < n; ++j) {
+      if (reference.markers[i].segment != reference.markers[j].segment) continue;
+      const double ref = (reference.markers[i].offset - reference.markers[j].offset).norm();
+      if (ref < 0.02) continue;
+      double sum = 0;
+      int count = 0;
+      for (const io::MarkerRecordingFrame& f : recording.frames) {
+        const io::MarkerSample &a = f.markers[mapping[i]], &b = f.markers[mapping[j]];
+        if (a.state == io::MarkerSampleState::kMissing || b.state == io::MarkerSampleState::kMissing) continue;
+        sum += (a.position_m - b.position_m).norm();
+        ++count;
+      }
+      if (count > 0) ratios.push_back(sum / count / ref);
+    }
+  }
+  if (ratios.empty()) return 0;
+  std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
+  return ratios[ratios.size() / 2];
+}
+
+}  // namespace
+
+SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerRecording& recording,
+                                  const std::vector<int>& mapping, double still_s, const ik::IkOptions& ik_options,
+                                  const ik::SubjectOptions& options) {
+  SubjectMeasurement out;
+  const size_t window = std::max<size_t>(static_cast<size_t>(options.min_tpose_frames),
+                                         static_cast<size_t>(std::llround(still_s * recording.rate_hz)));
+  const size_t step = std::max<size_t>(1, window / 4);
+  for (size_t start = 0; start + window <= recording.frames.size(); start += step) {
+    std::vector<ik::MarkerFrame> frames;
+    for (size_t k = start; k < start + window; ++k) frames.push_back(MarkerFrameAt(recording, mapping, k, ik_options));
+    ++out.attempts;
+    try {
+      out.subject = ik::CalibrateSubject(reference, frames, {}, options);
+    } catch (const InputError& e) {
+      if (out.first_failure.empty()) out.first_failure = e.what();
+      continue;
+    }
+    out.measured = true;
+    out.first_frame = recording.FrameId(start);
+    out.frames = static_cast<int64_t>(window);
+    return out;
+  }
+  if (out.first_failure.empty()) {
+    out.first_failure = "the take (" + std::to_string(recording.frames.size()) + " frames) is shorter than the " +
+                        std::to_string(window) + " frames a still stretch takes";
+  }
+  const double scale = ScaleFromSegments(reference, recording, mapping);
+  if (!(scale > 0)) {
+    throw InputError("the subject cannot be measured: no still stretch (" + out.first_failure +
+                     "), and no two markers of one segment are seen together to scale the reference figure by");
+  }
+  out.subject.figure = ScaledFigure(reference, scale);
+  out.subject.scale = scale;
+  return out;
+}
+
+}  // namespace mocap::solve
