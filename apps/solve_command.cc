@@ -21,6 +21,7 @@
 #include "ik/subject.h"
 #include "io/c3d.h"
 #include "io/marker_file.h"
+#include "report/charts.h"
 #include "solve/gap_fill.h"
 #include "solve/take.h"
 
@@ -31,6 +32,7 @@ namespace fs = std::filesystem;
 
 struct Input {
   io::MarkerRecording recording;
+  std::vector<std::vector<io::MarkerSampleState>> states_read;  // per frame, per set marker: before the fill
   std::vector<int> mapping;  // the set's markers in the recording
   std::vector<std::string> warnings;
   solve::GapFillReport fill;
@@ -58,6 +60,10 @@ Input ReadInput(const std::string& path, const SolveArgs& a, const MarkerSet& se
   }
   if (in.recording.frames.empty()) throw InputError(path + ": holds no frames of markers");
   in.mapping = solve::MapMarkerSet(set, in.recording, path);
+  for (const io::MarkerRecordingFrame& f : in.recording.frames) {
+    std::vector<io::MarkerSampleState>& row = in.states_read.emplace_back();
+    for (int index : in.mapping) row.push_back(f.markers[index].state);
+  }
   in.fill = solve::FillGaps(in.mapping, Clusters(set, in.mapping), {}, &in.recording);
   return in;
 }
@@ -110,6 +116,62 @@ Solved SolveFrames(const Input& in, const ik::Figure& figure, const ik::IkOption
   return s;
 }
 
+// ik_residual.png (each frame's RMS, and each marker's miss over time) and marker_states.png
+// (each marker of the set: measured, filled in the file, filled here, missing).
+void WritePictures(const std::string& dir, const Input& in, const Solved& solved, const ik::Figure& figure,
+                   const MarkerSet& set, const ik::IkOptions& options) {
+  const size_t frames = in.recording.frames.size();
+  const double step = 1 / in.recording.rate_hz;
+  const double start = static_cast<double>(in.recording.first_frame) * step;
+  std::vector<std::string> names;
+  for (const MarkerSpec& m : set.markers) names.push_back(m.name);
+  report::LineChart rms;
+  rms.title = "The figure's miss of the markers (RMS over each frame's markers)";
+  rms.y_label = "residual (mm)";
+  report::Series series{"RMS", {}, std::nullopt};
+  report::Heatmap per_marker;
+  per_marker.title = "Each marker's miss (grey: not solved or not seen)";
+  per_marker.row_labels = names;
+  per_marker.values.assign(names.size(), std::vector<double>(frames, report::kNaN));
+  per_marker.column_start = start;
+  per_marker.column_step = step;
+  per_marker.unit = "miss (mm)";
+  per_marker.clip_percentile = 99.5;
+  for (size_t k = 0; k < frames; ++k) {
+    rms.x.push_back(start + static_cast<double>(k) * step);
+    if (!solved.results[k]) {
+      series.y.push_back(report::kNaN);
+      continue;
+    }
+    series.y.push_back(1000 * solved.results[k]->marker_rms_m);
+    const ik::MarkerFrame frame = solve::MarkerFrameAt(in.recording, in.mapping, k, options);
+    for (size_t m = 0; m < figure.markers.size(); ++m) {
+      if (frame.weight[m] > 0) per_marker.values[m][k] = 1000 * (solved.results[k]->placed.marker[m] - frame.position[m]).norm();
+    }
+  }
+  rms.series = {series};
+  report::WritePanels(dir + "/ik_residual.png", {"The figure against the markers", {rms, per_marker}, 1400});
+  report::Heatmap states;
+  states.title = "Each marker of the set";
+  states.row_labels = names;
+  states.column_start = start;
+  states.column_step = step;
+  states.categories = {{"measured", report::Rgb{44, 160, 44}}, {"filled in the file", report::Rgb{31, 119, 180}},
+                       {"filled here", report::Rgb{255, 127, 14}}, {"missing", report::Rgb{214, 39, 40}}};
+  states.values.assign(names.size(), std::vector<double>(frames, 3));
+  for (size_t k = 0; k < frames; ++k) {
+    for (size_t m = 0; m < names.size(); ++m) {
+      const io::MarkerSampleState read = in.states_read[k][m];
+      const io::MarkerSampleState now = in.recording.frames[k].markers[in.mapping[m]].state;
+      states.values[m][k] = read == io::MarkerSampleState::kMeasured ? 0
+                            : read == io::MarkerSampleState::kFilled ? 1
+                            : now == io::MarkerSampleState::kFilled  ? 2
+                                                                      : 3;
+    }
+  }
+  report::WritePanels(dir + "/marker_states.png", {"Markers read and filled", {states}, 1400});
+}
+
 nlohmann::json SubjectJson(const solve::SubjectMeasurement& m, const std::string& source, const ik::FigureSolver& solver) {
   nlohmann::json j;
   j["measured"] = m.measured;
@@ -123,7 +185,7 @@ nlohmann::json SubjectJson(const solve::SubjectMeasurement& m, const std::string
     j["tpose_fit_rms_mm"] = 1000 * m.subject.tpose_fit_rms_m;
     j["placed_from_reference"] = m.subject.placed_from_reference;
   } else {
-    j["method"] = "reference figure scaled to the markers' distances";
+    j["method"] = "reference figure scaled to the markers' distances, marker offsets fitted to the take's motion";
     j["reason"] = "no still stretch: " + m.first_failure;
   }
   j["unworn_segments"] = solver.UnwornSegments();
@@ -168,6 +230,7 @@ int Solve(const SolveArgs& a) {
   figure_io::WriteBvh(a.out + "/figure.bvh", subject.subject.figure, poses, in.recording.rate_hz);
   figure_io::WriteGlb(a.out + "/figure.glb", subject.subject.figure, poses, in.recording.rate_hz, MarkerTracksOf(in.recording));
   io::WriteC3d(in.recording, a.out + "/markers.c3d");
+  WritePictures(a.out, in, solved, subject.subject.figure, set, ik_options);
   ik::SaveSubject(subject.subject, a.out + "/subject.yaml");
 
   nlohmann::json j;
@@ -205,7 +268,8 @@ int Solve(const SolveArgs& a) {
 
   for (const std::string& w : warnings) std::fprintf(stderr, "mocap: warning: %s\n", w.c_str());
   if (!subject.measured) {
-    std::fprintf(stderr, "mocap: warning: the subject is not measured (%s): the reference figure scaled by %.3f\n",
+    std::fprintf(stderr, "mocap: warning: the subject is not measured (%s): the reference figure scaled by %.3f, "
+                         "its marker offsets fitted to the take\n",
                  subject.first_failure.c_str(), subject.subject.scale);
   }
   if (!in.fill.never_seen.empty()) {

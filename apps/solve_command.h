@@ -5,7 +5,9 @@
 // the static trial or of the take itself (solve/take.h), the closed-form figure (optionally
 // refined), and the usual outputs: joints.csv, joint_centres.csv, figure.bvh, figure.glb, a
 // filled markers.c3d (every label of the file; those the marker set does not name carried
-// through untouched), subject.yaml and solve.json.
+// through untouched), subject.yaml, solve.json, and the pictures ik_residual.png (the figure's
+// miss of each marker over time) and marker_states.png (each marker measured, filled in the
+// file, filled here, or missing).
 //
 // Everything is read, checked and solved before DIR is touched: bad input (a file cut short, a
 // file with no points, a marker set naming labels the file lacks or one that cannot determine a

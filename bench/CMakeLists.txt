@@ -16,3 +16,8 @@ target_link_libraries(reconstruction_bench PRIVATE mocap_scenarios benchmark::be
 add_executable(ik_bench ik_bench.cc)
 mocap_target_defaults(ik_bench)
 target_link_libraries(ik_bench PRIVATE mocap_ik mocap_sim benchmark::benchmark)
+
+# Marker files (C3D read and write) and `mocap solve`'s work per frame.
+add_executable(marker_files_bench marker_files_bench.cc)
+mocap_target_defaults(marker_files_bench)
+target_link_libraries(marker_files_bench PRIVATE mocap_solve mocap_io benchmark::benchmark)

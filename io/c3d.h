@@ -37,9 +37,10 @@
 // counts from POINT:FRAMES, POINT:LONG_FRAMES or the TRIAL fields, labels beyond 255 points in
 // LABELS2, LABELS3... Where a file bends the guide it reads what the file means and says so: a
 // warning naming the byte and what it assumed (C3dReadOptions::strict refuses it instead):
-//  - a float fourth word that is not a 16-bit word (65535, a residual in mm...): negative is a
-//    gap, as the guide says; a whole number up to 65535 is decoded (cameras in the high byte,
-//    residual steps in the low byte); anything else is the point's residual, in steps;
+//  - a float fourth word that is not a small whole number: negative is a gap, as the guide
+//    says, and so is 32768-65535 (the signed 16-bit word stored unsigned: 65535 for -1); other
+//    bits (two 16-bit words copied into the float's bytes) are read as the word in their first
+//    half;
 //  - the same label on two points: the second is LABEL_2 (then _3...);
 //  - parameter records pointing past the section's block count, or a section of 0 blocks: the
 //    records are walked on, up to the data; a description running into the next record is cut

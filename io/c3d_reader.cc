@@ -519,6 +519,14 @@ class PointDecoder {
                                std::to_string(word) + " is not a 16-bit word as a float: its first two bytes read as the word (" +
                                std::to_string(word16) + ")");
     }
+    // The word is a signed 16-bit value: one stored unsigned (65535 for -1) is negative, a gap.
+    if (word16 > 32767) {
+      if (l_.floats && word16 == static_cast<int>(word)) {
+        bends_->Note("unsigned", b_.At(at + 12) + "frame " + std::to_string(frame) + ", marker '" + label + "': fourth word " +
+                                     std::to_string(word16) + " is a negative 16-bit word stored unsigned: a gap");
+      }
+      return MarkerSample{};
+    }
     const int steps = word16 & 0xff, mask = word16 >> 8;
     // Residual 0 with no cameras is a filled point (Vicon's interpolation); with cameras, a
     // measured one whose residual was not stored.

@@ -343,8 +343,8 @@ TEST(C3d, AnyFloatFourthWordIsRead) {
   auto set_word = [&](int m, uint32_t bits) {
     for (int k = 0; k < 4; ++k) bytes[data + 16 * m + 12 + k] = static_cast<char>(bits >> (8 * k));
   };
-  set_word(0, std::bit_cast<uint32_t>(65535.0f));   // every camera bit and 255 steps
-  set_word(1, std::bit_cast<uint32_t>(-65535.0f));  // negative: a gap
+  set_word(0, std::bit_cast<uint32_t>(32767.0f));   // cameras 0-6 and 255 steps
+  set_word(1, std::bit_cast<uint32_t>(65535.0f));   // the 16-bit -1 stored unsigned: a gap
   set_word(2, 0x7f007f00u);                         // two 16-bit words 0x7f00: cameras 0-6
   set_word(3, std::bit_cast<uint32_t>(0.25f));      // a fraction: its first half is 0
   std::vector<std::string> warnings;
@@ -352,15 +352,16 @@ TEST(C3d, AnyFloatFourthWordIsRead) {
   const std::vector<MarkerSample>& s = out.frames[0].markers;
   EXPECT_EQ(s[0].state, MarkerSampleState::kMeasured);
   EXPECT_NEAR(s[0].residual_mm, 25.5, 1e-6);
-  EXPECT_EQ(s[0].cameras, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(s[0].cameras, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
   EXPECT_EQ(s[1].state, MarkerSampleState::kMissing);
   EXPECT_EQ(s[2].state, MarkerSampleState::kMeasured);  // cameras, residual not stored
   EXPECT_EQ(s[2].cameras, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
   EXPECT_EQ(s[3].state, MarkerSampleState::kFilled);
   for (int m : {0, 2, 3}) EXPECT_LT((s[m].position_m - in.frames[0].markers[m].position_m).norm(), 1e-6);
-  ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_NE(warnings[0].find("is not a 16-bit word as a float"), std::string::npos) << warnings[0];
-  EXPECT_NE(warnings[0].find("(and 1 more like it)"), std::string::npos) << warnings[0];
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_NE(warnings[0].find("65535 is a negative 16-bit word stored unsigned: a gap"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[1].find("is not a 16-bit word as a float"), std::string::npos) << warnings[1];
+  EXPECT_NE(warnings[1].find("(and 1 more like it)"), std::string::npos) << warnings[1];
   EXPECT_THROW(ParseC3d(bytes, "w.c3d", {.strict = true}), InputError);
 }
 

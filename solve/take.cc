@@ -45,6 +45,9 @@ ik::Figure ScaledFigure(const ik::Figure& reference, double scale) {
 
 namespace {
 
+constexpr int kOffsetRounds = 8;
+constexpr size_t kOffsetFrames = 400;  // frames of the take solved per round, at most
+
 // The median over marker pairs of one segment, seen together, of their mean distance over the
 // take against the reference's; 0 when there is no such pair.
 double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording& recording, const std::vector<int>& mapping) {
@@ -69,6 +72,36 @@ double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording&
   if (ratios.empty()) return 0;
   std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
   return ratios[ratios.size() / 2];
+}
+
+// Each marker's place on its segment, fitted to the take: the figure solved over the take
+// (refined), each marker's mean place in its segment's frame taken as its offset, and again
+// (kOffsetRounds times). Without a still stretch the reference's offsets are only where a
+// marker set's author guessed the markers would sit; the motion shows where they do.
+ik::Figure FitMarkerOffsets(ik::Figure figure, const io::MarkerRecording& recording, const std::vector<int>& mapping,
+                            const ik::IkOptions& ik_options) {
+  ik::IkOptions options = ik_options;
+  options.refine = true;
+  const size_t stride = std::max<size_t>(1, recording.frames.size() / kOffsetFrames);
+  for (int round = 0; round < kOffsetRounds; ++round) {
+    ik::FigureSolver solver(figure, options);
+    std::vector<Eigen::Vector3d> sum(figure.markers.size(), Eigen::Vector3d::Zero());
+    std::vector<int> count(figure.markers.size(), 0);
+    for (size_t k = 0; k < recording.frames.size(); k += stride) {
+      const ik::MarkerFrame frame = MarkerFrameAt(recording, mapping, k, options);
+      const ik::IkResult r = solver.Solve(frame);
+      for (size_t m = 0; m < figure.markers.size(); ++m) {
+        if (frame.weight[m] < 1) continue;  // measured only
+        const int s = figure.markers[m].segment;
+        sum[m] += r.placed.rotation[s].conjugate() * (frame.position[m] - r.placed.joint_centre[s]);
+        ++count[m];
+      }
+    }
+    for (size_t m = 0; m < figure.markers.size(); ++m) {
+      if (count[m] > 0) figure.markers[m].offset = sum[m] / count[m];
+    }
+  }
+  return figure;
 }
 
 }  // namespace
@@ -104,7 +137,7 @@ SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerR
     throw InputError("the subject cannot be measured: no still stretch (" + out.first_failure +
                      "), and no two markers of one segment are seen together to scale the reference figure by");
   }
-  out.subject.figure = ScaledFigure(reference, scale);
+  out.subject.figure = FitMarkerOffsets(ScaledFigure(reference, scale), recording, mapping, ik_options);
   out.subject.scale = scale;
   return out;
 }

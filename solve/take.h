@@ -35,9 +35,11 @@ struct SubjectMeasurement {
 
 // The subject from the first still stretch of `still_s` (tried every quarter of it from the
 // start, as the twin's pipeline retries the start pose). With none, the reference figure
-// scaled by the median ratio of the markers' distances on each segment to the reference's
-// (measured false; first_failure says why no stretch served). InputError when not even that can
-// be done (no two markers of one segment seen together).
+// scaled by the median ratio of the markers' distances on each segment to the reference's, and
+// each marker's offset on its segment fitted to the take's motion (the figure solved, each
+// marker's mean place in its segment's frame taken, and again): measured false, first_failure
+// says why no stretch served. InputError when not even that can be done (no two markers of one
+// segment seen together).
 SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerRecording& recording,
                                   const std::vector<int>& mapping, double still_s, const ik::IkOptions& ik_options,
                                   const ik::SubjectOptions& options = {});

@@ -195,7 +195,8 @@ void ExpectCutTakeSolvesAsTheRunDid(int stretches, uint32_t seed) {
     EXPECT_LT(e.rmse_upto_50ms_mm, 1.0);
     EXPECT_LT(e.rmse_upto_500ms_mm, 5.0);
     EXPECT_EQ(e.unfilled, 0u);
-    for (const char* file : {"joints.csv", "joint_centres.csv", "figure.bvh", "figure.glb", "subject.yaml"}) {
+    for (const char* file : {"joints.csv", "joint_centres.csv", "figure.bvh", "figure.glb", "subject.yaml", "ik_residual.png",
+                             "marker_states.png"}) {
       EXPECT_GT(fs::file_size(out + "/" + file), 1000u) << file;
     }
   }
@@ -264,7 +265,13 @@ TEST(CliSolve, RealGaitFileOfAnotherSystemRunsEndToEnd) {
   std::printf("subject: %s\n", j["subject"].dump().c_str());
   EXPECT_EQ(j["frames"].get<int>(), 301);
   EXPECT_EQ(j["ik"]["frames_solved"].get<int>(), 301);
-  EXPECT_TRUE(j["ik"]["residual_mm_median"].is_number());
+  ASSERT_TRUE(j["ik"]["residual_mm_median"].is_number());
+  // Without a static trial the subject is the reference scaled, its offsets fitted to the motion
+  // (16.7 mm; 91.9 mm with the marker set's guessed offsets): named, not passed off as measured.
+  EXPECT_LT(j["ik"]["residual_mm_median"].get<double>(), 25.0);
+  EXPECT_FALSE(j["subject"]["measured"].get<bool>());
+  EXPECT_NE(j["subject"]["reason"].get<std::string>().find("no still stretch"), std::string::npos);
+  EXPECT_NE(r.output.find("the subject is not measured"), std::string::npos) << r.output;
   EXPECT_EQ(j["subject"]["unworn_segments"].size(), 8u);  // chest, head and both arms' three segments
   EXPECT_EQ(ReadJoints(dir + "/joints.csv").size(), 301u);
 }

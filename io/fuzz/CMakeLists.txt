@@ -18,7 +18,7 @@ get_filename_component(MOCAP_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 set(SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 add_library(marker_io STATIC
   ${MOCAP_ROOT}/io/marker_recording.cc ${MOCAP_ROOT}/io/marker_recording_text.cc
-  ${MOCAP_ROOT}/io/markers_csv.cc ${MOCAP_ROOT}/io/c3d.cc ${MOCAP_ROOT}/io/trc.cc)
+  ${MOCAP_ROOT}/io/markers_csv.cc ${MOCAP_ROOT}/io/c3d.cc ${MOCAP_ROOT}/io/c3d_reader.cc ${MOCAP_ROOT}/io/trc.cc)
 target_include_directories(marker_io PUBLIC ${MOCAP_ROOT})
 target_link_libraries(marker_io PUBLIC Eigen3::Eigen)
 target_compile_options(marker_io PUBLIC ${SANITIZERS} -fsanitize=fuzzer-no-link -Wall -Wextra)
