@@ -31,11 +31,13 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Input {
-  io::MarkerRecording recording;
-  std::vector<std::vector<io::MarkerSampleState>> states_read;  // per frame, per set marker: before the fill
-  std::vector<int> mapping;  // the set's markers in the recording
+  io::MarkerRecording read;       // as the file holds it
+  io::MarkerRecording recording;  // with the set's gaps filled
+  std::vector<int> mapping;       // the set's markers in the recording
+  std::vector<std::vector<int>> clusters;
   std::vector<std::string> warnings;
   solve::GapFillReport fill;
+  double fill_ms = 0;  // both passes
 };
 
 // The recording's indices of the markers of each segment with three or more: rigid clusters.
@@ -49,22 +51,27 @@ std::vector<std::vector<int>> Clusters(const MarkerSet& set, const std::vector<i
   return out;
 }
 
+// The set's gaps filled from the file's markers (and, with a guide, the figure's places).
+void Fill(Input* in, const solve::FillGuide* guide) {
+  const auto t0 = std::chrono::steady_clock::now();
+  in->recording = in->read;
+  in->fill = solve::FillGaps(in->mapping, in->clusters, {}, &in->recording, guide);
+  in->fill_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // Reads a marker file, maps the marker set onto it and fills the set's gaps.
 Input ReadInput(const std::string& path, const SolveArgs& a, const MarkerSet& set) {
   Input in;
-  in.recording = io::ReadMarkerFile(path, {a.rate_hz, a.strict}, &in.warnings);
-  if (a.rate_hz > 0 && !path.ends_with(".csv") && a.rate_hz != in.recording.rate_hz) {
+  in.read = io::ReadMarkerFile(path, {a.rate_hz, a.strict}, &in.warnings);
+  if (a.rate_hz > 0 && !path.ends_with(".csv") && a.rate_hz != in.read.rate_hz) {
     in.warnings.push_back(path + ": --rate " + std::to_string(a.rate_hz) + " Hz used instead of the file's " +
-                          std::to_string(in.recording.rate_hz) + " Hz");
-    in.recording.rate_hz = a.rate_hz;
+                          std::to_string(in.read.rate_hz) + " Hz");
+    in.read.rate_hz = a.rate_hz;
   }
-  if (in.recording.frames.empty()) throw InputError(path + ": holds no frames of markers");
-  in.mapping = solve::MapMarkerSet(set, in.recording, path);
-  for (const io::MarkerRecordingFrame& f : in.recording.frames) {
-    std::vector<io::MarkerSampleState>& row = in.states_read.emplace_back();
-    for (int index : in.mapping) row.push_back(f.markers[index].state);
-  }
-  in.fill = solve::FillGaps(in.mapping, Clusters(set, in.mapping), {}, &in.recording);
+  if (in.read.frames.empty()) throw InputError(path + ": holds no frames of markers");
+  in.mapping = solve::MapMarkerSet(set, in.read, path);
+  in.clusters = Clusters(set, in.mapping);
+  Fill(&in, nullptr);
   return in;
 }
 
@@ -76,13 +83,6 @@ double Quantile(std::vector<double> v, double q) {
 }
 
 nlohmann::json OrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
-// Whether the frame places the figure's root: three markers of its segment seen.
-bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame) {
-  int seen = 0;
-  for (size_t m = 0; m < figure.markers.size(); ++m) seen += figure.markers[m].segment == 0 && frame.weight[m] > 0;
-  return seen >= 3;
-}
 
 struct Solved {
   std::vector<std::optional<ik::IkResult>> results;  // per frame
@@ -101,7 +101,7 @@ Solved SolveFrames(const Input& in, const ik::Figure& figure, const ik::IkOption
   const auto t0 = std::chrono::steady_clock::now();
   for (size_t k = 0; k < in.recording.frames.size(); ++k) {
     const ik::MarkerFrame frame = solve::MarkerFrameAt(in.recording, in.mapping, k, options);
-    if (!RootPlaced(figure, frame)) continue;
+    if (!solve::RootPlaced(figure, frame)) continue;
     const ik::IkResult r = solver.Solve(frame);
     s.residual_mm.push_back(1000 * r.marker_rms_m);
     for (size_t m = 0; m < figure.markers.size(); ++m) {
@@ -161,7 +161,7 @@ void WritePictures(const std::string& dir, const Input& in, const Solved& solved
   states.values.assign(names.size(), std::vector<double>(frames, 3));
   for (size_t k = 0; k < frames; ++k) {
     for (size_t m = 0; m < names.size(); ++m) {
-      const io::MarkerSampleState read = in.states_read[k][m];
+      const io::MarkerSampleState read = in.read.frames[k].markers[in.mapping[m]].state;
       const io::MarkerSampleState now = in.recording.frames[k].markers[in.mapping[m]].state;
       states.values[m][k] = read == io::MarkerSampleState::kMeasured ? 0
                             : read == io::MarkerSampleState::kFilled ? 1
@@ -202,12 +202,15 @@ int Solve(const SolveArgs& a) {
   ik_options.refine = a.refine;
   const ik::FigureSolver check(reference, ik_options);  // a set that cannot determine a joint: refused now
   Input in = ReadInput(a.input, a, set);
-  const auto filled_at = std::chrono::steady_clock::now();
   std::optional<Input> still;
   if (!a.static_file.empty()) still = ReadInput(a.static_file, a, set);
   const Input& subject_from = still ? *still : in;
   const solve::SubjectMeasurement subject =
       solve::MeasureSubject(reference, subject_from.recording, subject_from.mapping, a.still_s, ik_options);
+  // The gaps again, each frame also pulled to where the subject's figure, solved on the markers
+  // the file holds, puts the marker.
+  const solve::FillGuide guide = solve::GuideFromFigure(subject.subject.figure, in.read, in.mapping, ik_options);
+  Fill(&in, &guide);
   const Solved solved = SolveFrames(in, subject.subject.figure, ik_options);
   if (solved.residual_mm.empty()) {
     throw InputError(a.input + ": no frame places the figure's root (three markers of '" + reference.segments[0].name +
@@ -258,7 +261,7 @@ int Solve(const SolveArgs& a) {
              {"residual_mm_p95", OrNull(Quantile(solved.residual_mm, 0.95))},
              {"residual_mm_max", OrNull(*std::max_element(solved.residual_mm.begin(), solved.residual_mm.end()))},
              {"per_marker_rms_mm", per_marker}};
-  j["timing"] = {{"fill_ms", std::chrono::duration<double, std::milli>(filled_at - t0).count()},
+  j["timing"] = {{"fill_ms", in.fill_ms},
                  {"ik_ms_per_frame", solved.ms_per_frame},
                  {"total_ms_per_frame", total_ms / static_cast<double>(in.recording.frames.size())}};
   std::vector<std::string> warnings = in.warnings;

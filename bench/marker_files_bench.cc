@@ -3,7 +3,8 @@
 //    a file of our own at the twin's size (27 markers, 20,000 frames: 76 s at 262 Hz), MB/s;
 //  - writing it (what `mocap export --format c3d` does), MB/s;
 //  - `mocap solve`'s work per frame on the gait sample (Vicon Plug-in-Gait, 120 Hz): gap fill,
-//    the subject (no still stretch: the reference scaled and its offsets fitted) and the figure;
+//    the subject (no still stretch: the reference scaled and its offsets fitted), the figure's
+//    guide, the fill again and the figure;
 //    and the gap fill alone on a twin-sized take with every fifth marker sample cut out in runs.
 // Run: build/bin/marker_files_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 
@@ -95,6 +96,9 @@ void BM_SolveGaitFilePerFrame(benchmark::State& state) {
     io::MarkerRecording rec = in;
     benchmark::DoNotOptimize(solve::FillGaps(mapping, {}, {}, &rec));
     const solve::SubjectMeasurement subject = solve::MeasureSubject(reference, rec, mapping, 0.75, {});
+    const solve::FillGuide guide = solve::GuideFromFigure(subject.subject.figure, in, mapping, {});
+    rec = in;
+    benchmark::DoNotOptimize(solve::FillGaps(mapping, {}, {}, &rec, &guide));
     ik::FigureSolver solver(subject.subject.figure, {});
     for (size_t k = 0; k < rec.frames.size(); ++k) benchmark::DoNotOptimize(solver.Solve(solve::MarkerFrameAt(rec, mapping, k, {})));
   }

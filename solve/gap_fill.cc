@@ -113,6 +113,7 @@ struct DistanceTerm {
   size_t k = 0;  // frame within the gap
   Vector3d centre = Vector3d::Zero();
   double distance = 0, weight = 0;
+  bool pull = false;  // a pull to `centre` itself (the guide's place), not a distance from it
 };
 
 // A point fixed to a rigid cluster (a segment's three or more markers) that the marker keeps a
@@ -229,10 +230,15 @@ class GapPath {
       : before_(std::move(before)), after_(std::move(after)), terms_(terms), reference_(std::move(frame_of_reference)),
         ws_(1.0 / (acceleration_sigma * acceleration_sigma)) {}
 
-  std::vector<Vector3d> Solve(std::vector<Vector3d> x) const {
-    double cost = Cost(x);
+  // Plain least squares first (from a rough guess every distance is off by centimetres, and
+  // robust weights would let the spline win), then robust from there.
+  std::vector<Vector3d> Solve(std::vector<Vector3d> x) const { return Minimize(Minimize(std::move(x), false), true); }
+
+ private:
+  std::vector<Vector3d> Minimize(std::vector<Vector3d> x, bool robust) const {
+    double cost = Cost(x, robust);
     for (int it = 0; it < kGapIterations; ++it) {
-      const std::optional<Eigen::VectorXd> step = Step(x);
+      const std::optional<Eigen::VectorXd> step = Step(x, robust);
       if (!step) break;
       double scale = 1;
       std::vector<Vector3d> next;
@@ -240,7 +246,7 @@ class GapPath {
       for (int halvings = 0; halvings < 12; ++halvings, scale /= 2) {
         next = x;
         for (size_t k = 0; k < x.size(); ++k) next[k] += scale * step->segment<3>(3 * k);
-        next_cost = Cost(next);
+        next_cost = Cost(next, robust);
         if (next_cost <= cost) break;
       }
       if (!(next_cost <= cost)) break;
@@ -252,7 +258,6 @@ class GapPath {
     return x;
   }
 
- private:
   int Lead() const { return static_cast<int>(before_.size()); }
   // Position i of the whole run (fixed frames included), and the unknown's index or -1.
   Vector3d At(const std::vector<Vector3d>& x, int i) const {
@@ -266,7 +271,7 @@ class GapPath {
   // A distance term's robust weight at squared misfit r2 (m^2).
   static double Robust(double weight, double r2) { return weight / (1 + weight * r2 / (kCauchySigmas * kCauchySigmas)); }
 
-  double Cost(const std::vector<Vector3d>& x) const {
+  double Cost(const std::vector<Vector3d>& x, bool robust) const {
     const int n = static_cast<int>(x.size());
     double c = 0;
     for (int i = 1; i + 1 < Total(n); ++i) {
@@ -274,14 +279,15 @@ class GapPath {
       c += ws_ * (At(x, i - 1) - 2 * At(x, i) + At(x, i + 1)).squaredNorm();
     }
     for (const DistanceTerm& t : terms_) {
-      const double r = (x[t.k] - t.centre).norm() - t.distance;  // NOLINT: absolute positions
-      c += kCauchySigmas * kCauchySigmas * std::log1p(t.weight * r * r / (kCauchySigmas * kCauchySigmas));
+      const double r = t.pull ? (x[t.k] - t.centre).norm() : (x[t.k] - t.centre).norm() - t.distance;
+      c += robust ? kCauchySigmas * kCauchySigmas * std::log1p(t.weight * r * r / (kCauchySigmas * kCauchySigmas))
+                  : t.weight * r * r;
     }
     return c;
   }
 
   // The Gauss-Newton step (robust weights at x); nullopt when the system cannot be solved.
-  std::optional<Eigen::VectorXd> Step(const std::vector<Vector3d>& x) const {
+  std::optional<Eigen::VectorXd> Step(const std::vector<Vector3d>& x, bool robust) const {
     const int n = static_cast<int>(x.size());
     std::vector<Eigen::Triplet<double>> h;
     Eigen::VectorXd g = Eigen::VectorXd::Zero(3 * n);
@@ -307,11 +313,17 @@ class GapPath {
     }
     for (const DistanceTerm& t : terms_) {
       const Vector3d d = x[t.k] - t.centre;
+      if (t.pull) {
+        const double w = robust ? Robust(t.weight, d.squaredNorm()) : t.weight;
+        g.segment<3>(3 * t.k) += w * d;
+        add_block(static_cast<int>(t.k), static_cast<int>(t.k), w * Eigen::Matrix3d::Identity());
+        continue;
+      }
       const double len = d.norm();
       if (len < 1e-9) continue;
       const Vector3d j = d / len;
       const double r = len - t.distance;
-      const double w = Robust(t.weight, r * r);
+      const double w = robust ? Robust(t.weight, r * r) : t.weight;
       g.segment<3>(3 * t.k) += w * r * j;
       add_block(static_cast<int>(t.k), static_cast<int>(t.k), w * j * j.transpose());
     }
@@ -377,7 +389,7 @@ std::vector<Vector3d> FixedFrames(const MarkerRecording& rec, int m, int64_t fir
 }  // namespace
 
 GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::vector<int>>& clusters,
-                       const GapFillOptions& options, MarkerRecording* rec) {
+                       const GapFillOptions& options, MarkerRecording* rec, const FillGuide* guide) {
   GapFillReport report;
   const size_t n = rec->frames.size();
   const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * rec->rate_hz));
@@ -425,6 +437,10 @@ GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::v
           if (d.spread <= options.steady_spread_m && Seen(*rec, g, d.marker)) {
             terms.push_back({g - a, At(*rec, g, d.marker), d.mean, DonorWeight(d)});
           }
+        }
+        if (guide && std::isfinite(guide->sigma_m[m]) && guide->position[g][m].allFinite()) {
+          const double sigma = guide->sigma_m[m];
+          terms.push_back({g - a, guide->position[g][m], 0, 1 / (sigma * sigma), true});
         }
         for (const Pivot& p : pivots) {
           Eigen::Matrix4d t;

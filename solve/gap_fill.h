@@ -17,10 +17,12 @@
 //     spline's prior) while keeping its distances to the steady donors and the pivots seen in
 //     each frame (weighed by their spreads), by Gauss-Newton on the whole gap at once: the
 //     whole take is known, so both sides of the gap pin it, and where no donor is seen the
-//     path is the spline. A gap at either end of the take has one side.
+//     path is the spline. A gap at either end of the take has one side. With a guide (the figure
+//     solved on the markers seen), each frame is also pulled to where it puts the marker.
 // Gaps longer than max_gap_s stay missing. Filled samples are flagged filled (no residual, no
 // cameras), as the tracker flags its own.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -45,10 +47,20 @@ struct GapFillReport {
   std::vector<std::string> never_seen;  // markers missing in every frame
 };
 
+// Where a model puts every marker in every frame (the figure solved on the markers seen: it
+// knows that the toe turns with the heel about the ankle's hinges, which two distances cannot
+// say), and how far from the markers it puts them where they are seen: a pull on each filled
+// frame, weighed by that.
+struct FillGuide {
+  std::vector<std::vector<Eigen::Vector3d>> position;  // [frame][label]; NaN where it has none
+  std::vector<double> sigma_m;                         // [label]; NaN where it has none
+};
+
 // Fills the gaps of `markers` (indices into rec->labels) in place; any marker of the list may
 // carry another. `clusters`: the markers of each rigid segment with three or more (their
-// pivots pin the others). Samples already there are not changed.
+// pivots pin the others). `guide` (may be null) pulls each filled frame to where a model puts
+// it. Samples already there are not changed.
 GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::vector<int>>& clusters,
-                       const GapFillOptions& options, io::MarkerRecording* rec);
+                       const GapFillOptions& options, io::MarkerRecording* rec, const FillGuide* guide = nullptr);
 
 }  // namespace mocap::solve

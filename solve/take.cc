@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
 namespace mocap::solve {
+namespace {
+constexpr double kMinGuideSigmaM = 0.0005;  // the figure puts a marker no nearer than this
+}  // namespace
 
 std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& recording, const std::string& source) {
   std::vector<int> mapping;
@@ -34,6 +38,40 @@ ik::MarkerFrame MarkerFrameAt(const io::MarkerRecording& recording, const std::v
                                             s.state == io::MarkerSampleState::kFilled, options));
   }
   return frame;
+}
+
+bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame) {
+  int seen = 0;
+  for (size_t m = 0; m < figure.markers.size(); ++m) seen += figure.markers[m].segment == 0 && frame.weight[m] > 0;
+  return seen >= 3;
+}
+
+FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording, const std::vector<int>& mapping,
+                          const ik::IkOptions& ik_options) {
+  ik::IkOptions options = ik_options;
+  options.refine = true;
+  ik::FigureSolver solver(figure, options);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  FillGuide guide;
+  guide.position.assign(recording.frames.size(), std::vector<Eigen::Vector3d>(recording.labels.size(), Eigen::Vector3d::Constant(nan)));
+  guide.sigma_m.assign(recording.labels.size(), nan);
+  std::vector<double> sum2(mapping.size(), 0);
+  std::vector<int> count(mapping.size(), 0);
+  for (size_t k = 0; k < recording.frames.size(); ++k) {
+    const ik::MarkerFrame frame = MarkerFrameAt(recording, mapping, k, options);
+    if (!RootPlaced(figure, frame)) continue;
+    const ik::IkResult r = solver.Solve(frame);
+    for (size_t m = 0; m < mapping.size(); ++m) {
+      guide.position[k][mapping[m]] = r.placed.marker[m];
+      if (frame.weight[m] < 1) continue;
+      sum2[m] += (r.placed.marker[m] - frame.position[m]).squaredNorm();
+      ++count[m];
+    }
+  }
+  for (size_t m = 0; m < mapping.size(); ++m) {
+    if (count[m] > 0) guide.sigma_m[mapping[m]] = std::max(kMinGuideSigmaM, std::sqrt(sum2[m] / count[m]));
+  }
+  return guide;
 }
 
 ik::Figure ScaledFigure(const ik::Figure& reference, double scale) {

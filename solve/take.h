@@ -12,6 +12,7 @@
 #include "ik/figure_solver.h"
 #include "ik/subject.h"
 #include "io/marker_recording.h"
+#include "solve/gap_fill.h"
 
 namespace mocap::solve {
 
@@ -43,6 +44,15 @@ struct SubjectMeasurement {
 SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerRecording& recording,
                                   const std::vector<int>& mapping, double still_s, const ik::IkOptions& ik_options,
                                   const ik::SubjectOptions& options = {});
+
+// Whether the frame places the figure's root: three markers of its segment seen.
+bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame);
+
+// Where `figure`, solved (refined) on the markers seen in each frame of `recording`, puts every
+// marker of the set, and how far (RMS) from each marker where it is measured (at least half a
+// millimetre): the gap fill's guide (solve/gap_fill.h).
+FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording, const std::vector<int>& mapping,
+                          const ik::IkOptions& ik_options);
 
 // The reference figure with every length (segment offsets, marker offsets) times `scale`.
 ik::Figure ScaledFigure(const ik::Figure& reference, double scale);
