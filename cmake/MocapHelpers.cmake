@@ -6,6 +6,10 @@
 #     -> gtest executable <NAME>, each TEST registered with ctest (label "unit" by default).
 
 set(MOCAP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers)
+# -pthread on every target and on the precompiled headers: some dependencies' flags (Aravis's
+# glib, MPI) add it, it defines _REENTRANT, and a header precompiled without it is skipped, with
+# a warning, by every target built with it.
+set(MOCAP_COMMON_FLAGS ${MOCAP_WARNINGS} -pthread)
 
 # Precompiled headers: every translation unit parsed Eigen and the standard library again (and
 # every test GoogleTest), about 3.5 s (5 s) of each one's compile time on these machines. One
@@ -29,7 +33,7 @@ function(mocap_add_precompiled_headers)
   add_library(mocap_pch_test OBJECT ${empty})
   foreach(pch mocap_pch_lib mocap_pch_test)
     target_compile_features(${pch} PUBLIC cxx_std_20)
-    target_compile_options(${pch} PRIVATE ${MOCAP_WARNINGS})
+    target_compile_options(${pch} PRIVATE ${MOCAP_COMMON_FLAGS})
     target_link_libraries(${pch} PRIVATE Eigen3::Eigen)
   endforeach()
   target_link_libraries(mocap_pch_test PRIVATE GTest::gtest)
@@ -41,7 +45,7 @@ endfunction()
 function(mocap_target_defaults target)
   cmake_parse_arguments(ARG "" "KIND" "" ${ARGN})
   target_compile_features(${target} PUBLIC cxx_std_20)
-  target_compile_options(${target} PRIVATE ${MOCAP_WARNINGS})
+  target_compile_options(${target} PRIVATE ${MOCAP_COMMON_FLAGS})
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
   if(MOCAP_PCH)
     if(ARG_KIND STREQUAL "test")

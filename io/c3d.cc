@@ -388,7 +388,7 @@ struct C3dWriter::State {
     if (bytes > 0 && std::fwrite(data, 1, bytes, f) != bytes) Fail(std::string("cannot write ") + what + " (disk full?)");
   }
   void Read(std::FILE* f, void* data, size_t bytes, const char* what) const {
-    if (bytes > 0 && std::fread(data, 1, bytes, f) != bytes) Fail(std::string("cannot read back ") + what);
+    if (bytes > 0 && std::fread(data, 1, bytes, f) != bytes) Fail("cannot read back " + std::string(what));
   }
   void Seek(std::FILE* f, long offset) const {
     if (std::fseek(f, offset, SEEK_SET) != 0) Fail("cannot seek");

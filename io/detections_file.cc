@@ -38,7 +38,8 @@ std::vector<recon::ObservationFrame> ReadDetections(const std::string& path, con
   std::map<std::string, int> index;
   for (size_t c = 0; c < rig.cameras.size(); ++c) index[rig.cameras[c].name] = static_cast<int>(c);
   std::string line;
-  if (!std::getline(in, line) || (line != kHeader && line != std::string(kHeader) + "\r")) {
+  const std::string header = kHeader;
+  if (!std::getline(in, line) || (line != header && !(line.size() == header.size() + 1 && line.starts_with(header) && line.back() == '\r'))) {
     throw InputError(path + ":1: not a detections file (expected the header '" + kHeader + "')");
   }
   std::vector<recon::ObservationFrame> frames;

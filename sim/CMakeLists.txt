@@ -6,5 +6,7 @@ mocap_add_test(bvh_test SRCS bvh_test.cc DEPS mocap_sim)
 mocap_add_test(sim_test SRCS humanoid_model_test.cc motion_test.cc studio_test.cc calibration_motion_test.cc
                         soft_tissue_test.cc
                DEPS mocap_sim)
-# Lets the per-pixel loops of image formation vectorize (sqrt need not set errno).
-set_source_files_properties(image_formation.cc PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# Lets the per-pixel loops of image formation vectorize (sqrt need not set errno). The flag
+# defines __NO_MATH_ERRNO__, which the shared precompiled header was built without: the file
+# skips it (instead of a warning that it cannot use it).
+set_source_files_properties(image_formation.cc PROPERTIES COMPILE_OPTIONS "-fno-math-errno" SKIP_PRECOMPILE_HEADERS ON)

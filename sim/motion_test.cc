@@ -35,7 +35,9 @@ TEST_P(LibraryMotion, StaysInsideJointLimitsAndTheVolume) {
         double lowest = 1e9;
         for (int s = 0; s < m->nsite; ++s) lowest = std::min(lowest, d->site_xpos[3 * s + 2]);
         ASSERT_GE(lowest, -1e-6) << "t=" << t;
-        if (!leaves_the_volume) ASSERT_LE(std::hypot(q[0], q[1]), kVolumeRadiusM) << "t=" << t;
+        if (!leaves_the_volume) {
+          ASSERT_LE(std::hypot(q[0], q[1]), kVolumeRadiusM) << "t=" << t;
+        }
       }
       motion->Sample(0.5, q.data());
       for (int i = 7; i < m->nq; ++i) EXPECT_NEAR(q[i], m->qpos0[i], 1e-12);  // start pose

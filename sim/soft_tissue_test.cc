@@ -15,10 +15,10 @@ TEST(SoftTissue, MarkersSlideAsTheirSegmentsTurnWhileTheBonesStay) {
   const mjModel* m = model->model();
   const recon::Rig rig = MakeRingRig({});
   TwinOptions rigid{SimMode::kKinematic, 262.0};
-  TwinOptions skin = rigid;
-  skin.soft_tissue = {10.0, 20.0, 3};
+  TwinOptions soft = rigid;
+  soft.soft_tissue = {10.0, 20.0, 3};
   Twin bone_twin(*model, MakeMotionSequence(m, {{"walk", 1.5, 1.0, 1}}, {}), rig, rigid);
-  Twin skin_twin(*model, MakeMotionSequence(m, {{"walk", 1.5, 1.0, 1}}, {}), rig, skin);
+  Twin skin_twin(*model, MakeMotionSequence(m, {{"walk", 1.5, 1.0, 1}}, {}), rig, soft);
   const int markers = model->markers().size();
   std::vector<double> largest(markers, 0.0);
   GroundTruthFrame skin_before = skin_twin.Truth(false), bone_before = bone_twin.Truth(false);

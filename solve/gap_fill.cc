@@ -17,6 +17,7 @@ constexpr double kNearnessPerM = 0.005;  // ranks donors: 5 mm of spread per met
 constexpr double kMinSpanM = 0.02;       // three donors spanning less than this across: a line
 constexpr double kFloorM = 0.001;        // a donor's spread counts at least this (noise)
 constexpr double kMaxPivotRadiusM = 1.0; // a pivot farther than this from the marker: none
+constexpr double kPivotRidge = 1e-4;     // the pull of a pivot's centre towards its cluster
 constexpr double kMinAccelerationSigmaM = 1e-5;  // per frame^2 (a marker standing still)
 constexpr int kGapIterations = 10;
 constexpr double kCauchySigmas = 3;      // a distance this many spreads off starts losing its pull
@@ -166,6 +167,12 @@ std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m, const std::vect
       path.push_back(t.topLeftCorner<3, 3>() * At(rec, f, m) + t.topRightCorner<3, 1>());
     }
     if (path.size() < 20) continue;
+    // A swing in one plane (a hip's in a walk) leaves the centre free along the plane's normal
+    // (every such sphere cuts the plane in the same circle): a weak pull towards the cluster
+    // picks one, as the tracker's pivots do.
+    Vector3d prior = Vector3d::Zero();
+    for (int c : cl) prior += At(rec, *reference, c);
+    prior /= static_cast<double>(cl.size());
     Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
     Eigen::Vector4d atb = Eigen::Vector4d::Zero();
     for (const Vector3d& p : path) {
@@ -173,6 +180,9 @@ std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m, const std::vect
       ata += row * row.transpose();
       atb += row * p.squaredNorm();
     }
+    const double ridge = kPivotRidge * static_cast<double>(path.size());
+    ata.topLeftCorner<3, 3>() += ridge * Eigen::Matrix3d::Identity();
+    atb.head<3>() += ridge * prior;
     const Eigen::Vector4d sol = ata.ldlt().solve(atb);
     const Vector3d centre = sol.head<3>();
     const double r2 = sol.w() + centre.squaredNorm();

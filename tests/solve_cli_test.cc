@@ -205,8 +205,8 @@ void ExpectCutTakeSolvesAsTheRunDid(int stretches, uint32_t seed) {
 TEST(CliSolve, TwinTakeWithFiveGapsAMarkerSolvesAsTheRunDidInC3dAndTrc) { ExpectCutTakeSolvesAsTheRunDid(5, 7); }
 
 // The draw: twenty stretches a marker (a quarter of every marker's frames gone, often
-// the markers that would carry it with it). Out of reach so far: 5.68 mm up to 0.5 s from C3D
-// (TRC 4.68 mm) and joints 0.54 deg from the run's, the ankles' inversion most (docs/marker_files.md).
+// the markers that would carry it with it). Out of reach so far: 5.75 mm up to 0.5 s from C3D
+// (TRC 4.71 mm) and joints 0.56 deg from the run's, the ankles' inversion most (docs/marker_files.md).
 TEST(CliSolve, DISABLED_TwinTakeWithTwentyGapsAMarkerSolvesAsTheRunDid) { ExpectCutTakeSolvesAsTheRunDid(20, 7); }
 
 // Another marker set: every label renamed, three more markers in the file than the set names
