@@ -51,7 +51,9 @@ LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& marker
     : options_(options),
       fps_(calibrated.fps),
       reference_(ik::Figure::Reference(markers)),
-      tracker_(calibrated, markers, std::move(start_pose), WithFps(options.tracker, calibrated.fps)) {
+      tracker_(calibrated, markers, std::move(start_pose), WithFps(options.tracker, calibrated.fps)),
+      measurer_(reference_, static_cast<size_t>(options.tpose_s * calibrated.fps),
+                static_cast<size_t>(options.range_of_motion_s * calibrated.fps)) {
   if (options.subject) {
     subject_ = options.subject;
     solver_.emplace(subject_->figure, options.ik);
@@ -67,19 +69,11 @@ LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
   t0 = std::chrono::steady_clock::now();
   const ik::MarkerFrame frame = ToMarkerFrame(r.tracked, options_.ik);
   if (!solver_) {
-    tpose_.push_back(frame);
-    if (static_cast<double>(tpose_.size()) < options_.tpose_s * fps_) return r;
-    try {
-      subject_ = ik::CalibrateSubject(reference_, {tpose_.begin(), tpose_.end()}, {});
-      solver_.emplace(subject_->figure, options_.ik);
-    } catch (const InputError& e) {
-      // Tried again a quarter of the window later, as the twin's pipeline does.
-      subject_error_ = e.what();
-      tpose_.erase(tpose_.begin(), tpose_.begin() + static_cast<std::ptrdiff_t>(std::max<size_t>(1, tpose_.size() / 4)));
-      return r;
-    }
-    subject_error_.clear();
-    tpose_.clear();
+    const ik::SubjectMeasurer::Outcome outcome = measurer_.Add(frame);
+    subject_error_ = measurer_.last_failure();
+    if (outcome != ik::SubjectMeasurer::Outcome::kMeasured) return r;
+    subject_ = measurer_.subject();
+    solver_.emplace(subject_->figure, options_.ik);
   }
   r.figure = solver_->Solve(frame);
   r.ik_ms = MsSince(t0);

@@ -3,8 +3,9 @@
 // figure's joints out, at once (nothing waits for later frames). The live rig, its MPI server
 // rank and replays of recordings all run this; the twin's RunPipeline shares its pieces.
 //
-// The subject is measured from the start pose: the first `tpose_s` of labeled frames (unless a
-// subject file is given); until then frames carry markers but no figure.
+// The subject is measured from the start pose (and a range-of-motion trial, when asked) by
+// ik::SubjectMeasurer, as the twin's pipeline measures it: the first `tpose_s` of labeled frames
+// (unless a subject file is given); until then frames carry markers but no figure.
 
 #include <deque>
 #include <optional>
@@ -15,6 +16,7 @@
 #include "io/marker_recording.h"
 #include "ik/figure_solver.h"
 #include "ik/subject.h"
+#include "ik/subject_measurer.h"
 #include "recon/marker_tracker.h"
 #include "recon/rig.h"
 
@@ -24,6 +26,7 @@ struct LivePipelineOptions {
   recon::TrackerOptions tracker;
   ik::IkOptions ik;
   double tpose_s = 0.75;                        // start pose measured over this much
+  double range_of_motion_s = 0;                 // ... then a range-of-motion trial this long
   std::optional<ik::SubjectCalibration> subject;  // known subject: solved from the first frame
 };
 
@@ -53,7 +56,7 @@ class LivePipeline {
   double fps_;
   ik::Figure reference_;
   recon::MarkerTracker tracker_;
-  std::deque<ik::MarkerFrame> tpose_;
+  ik::SubjectMeasurer measurer_;  // as the twin's pipeline measures the subject
   std::optional<ik::SubjectCalibration> subject_;
   std::optional<ik::FigureSolver> solver_;
   std::string subject_error_;

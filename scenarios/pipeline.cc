@@ -12,6 +12,7 @@
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "core/quantile_sketch.h"
+#include "ik/subject_measurer.h"
 #include "io/calibration_file.h"
 #include "live/live_pipeline.h"
 #include "recon/marker_tracker.h"
@@ -38,13 +39,15 @@ bool SkipTo(sim::Twin* twin, double start_s) {
 }
 
 // The figure's side of the pipeline: waits for the start pose, measures the subject (again a
-// quarter window later while it cannot be), then solves and scores every labeled frame. Every
+// quarter window later while it cannot be: ik::SubjectMeasurer, as the live rig's), then solves
+// and scores every labeled frame. Every
 // frame set's time from detection to joints goes into `pipeline_ms` once: when it is solved, or
 // when it is known that it will not be.
 class FigureStage {
  public:
   FigureStage(const Scenario& s, const sim::HumanoidModel& model, double fps, const PipelineOptions& options, PipelineResult* r)
-      : s_(s), model_(model), fps_(fps), options_(options), r_(r), reference_(ik::Figure::Reference(model.markers())) {
+      : s_(s), model_(model), fps_(fps), options_(options), r_(r), reference_(ik::Figure::Reference(model.markers())),
+        measurer_(reference_, static_cast<size_t>(s.ik.tpose_s * fps), static_cast<size_t>(s.ik.range_of_motion_s * fps)) {
     if (!s.ik.subject_file.empty()) Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
   }
 
@@ -59,19 +62,16 @@ class FigureStage {
       Solve(w);
       return;
     }
+    const ik::SubjectMeasurer::Outcome outcome = measurer_.Add(w.frame);
     waiting_.push_back(std::move(w));
-    const size_t tpose_frames = static_cast<size_t>(s_.ik.tpose_s * fps_);
-    if (waiting_.size() < tpose_frames + static_cast<size_t>(s_.ik.range_of_motion_s * fps_)) return;
-    std::vector<ik::MarkerFrame> tpose, rom;
-    for (size_t i = 0; i < waiting_.size(); ++i) (i < tpose_frames ? tpose : rom).push_back(waiting_[i].frame);
-    ++r_->subject_attempts;
-    try {
-      Start(ik::CalibrateSubject(reference_, tpose, rom));
-    } catch (const InputError& e) {
-      if (r_->subject_first_failure.empty()) r_->subject_first_failure = e.what();
-      Forget(std::max<size_t>(1, tpose_frames / 4));
+    r_->subject_attempts = measurer_.attempts();
+    r_->subject_first_failure = measurer_.first_failure();
+    if (outcome == ik::SubjectMeasurer::Outcome::kWaiting) return;
+    if (outcome == ik::SubjectMeasurer::Outcome::kFailed) {
+      Forget(measurer_.forgotten());
       return;
     }
+    Start(*measurer_.subject());
     r_->subject_measured_frame = r_->frames;
     for (const Waiting& f : waiting_) Solve(f);
     waiting_.clear();
@@ -133,9 +133,10 @@ class FigureStage {
   const PipelineOptions& options_;
   PipelineResult* r_;
   ik::Figure reference_;
+  ik::SubjectMeasurer measurer_;
   std::optional<ik::FigureSolver> solver_;
   std::optional<JointScorer> scorer_;
-  std::deque<Waiting> waiting_;
+  std::deque<Waiting> waiting_;  // beside the measurer's frames: their truth and times
   QuantileSketch ik_ms_, pipeline_ms_;
 };
 
