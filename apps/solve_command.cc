@@ -192,6 +192,113 @@ nlohmann::json SubjectJson(const solve::SubjectMeasurement& m, const std::string
   return j;
 }
 
+// What was solved and how (solve.json): the input, the fill, the subject, the IK residual,
+// timing and warnings.
+struct Outcome {
+  const Input& in;
+  const std::optional<Input>& still;
+  const MarkerSet& set;
+  const solve::SubjectMeasurement& subject;
+  const Solved& solved;
+  double total_ms = 0;
+  std::vector<std::string> Warnings() const {
+    std::vector<std::string> w = in.warnings;
+    if (still) w.insert(w.end(), still->warnings.begin(), still->warnings.end());
+    return w;
+  }
+};
+
+nlohmann::json SolveJson(const SolveArgs& a, const Outcome& o, const ik::IkOptions& ik_options) {
+  const Input& in = o.in;
+  nlohmann::json j;
+  j["input"] = a.input;
+  j["frames"] = in.recording.frames.size();
+  j["fps"] = in.recording.rate_hz;
+  j["marker_set"] = o.set.name;
+  j["markers"] = {{"in_file", in.recording.labels.size()}, {"in_set", o.set.markers.size()},
+                  {"carried_through", in.recording.labels.size() - o.set.markers.size()}};
+  j["fill"] = {{"gaps", in.fill.gaps},
+               {"filled_gaps", in.fill.filled_gaps},
+               {"filled_samples", in.fill.filled_samples},
+               {"left_samples", in.fill.left_samples},
+               {"never_seen", in.fill.never_seen}};
+  const ik::FigureSolver solver(o.subject.subject.figure, ik_options);
+  j["subject"] = SubjectJson(o.subject, o.still ? a.static_file : a.input, solver);
+  nlohmann::json per_marker = nlohmann::json::object();
+  for (size_t m = 0; m < o.set.markers.size(); ++m) {
+    per_marker[o.set.markers[m].name] = OrNull(
+        o.solved.marker_count[m] > 0 ? 1000 * std::sqrt(o.solved.marker_sum2[m] / o.solved.marker_count[m]) : std::nan(""));
+  }
+  const std::vector<double>& r = o.solved.residual_mm;
+  j["ik"] = {{"frames_solved", r.size()},
+             {"refined", a.refine},
+             {"residual_mm_median", OrNull(Quantile(r, 0.5))},
+             {"residual_mm_p95", OrNull(Quantile(r, 0.95))},
+             {"residual_mm_max", OrNull(*std::max_element(r.begin(), r.end()))},
+             {"per_marker_rms_mm", per_marker}};
+  j["timing"] = {{"fill_ms", in.fill_ms},
+                 {"ik_ms_per_frame", o.solved.ms_per_frame},
+                 {"total_ms_per_frame", o.total_ms / static_cast<double>(in.recording.frames.size())}};
+  j["warnings"] = o.Warnings();
+  return j;
+}
+
+// The figure's files, the filled markers, the subject and the pictures.
+void WriteOutputs(const std::string& dir, const Outcome& o, const ik::IkOptions& ik_options) {
+  const ik::Figure& figure = o.subject.subject.figure;
+  const io::MarkerRecording& rec = o.in.recording;
+  {
+    figure_io::JointsCsvWriter joints(dir + "/joints.csv", dir + "/joint_centres.csv", figure);
+    for (size_t k = 0; k < o.solved.results.size(); ++k) {
+      if (o.solved.results[k]) joints.Append(rec.FrameId(k), *o.solved.results[k]);
+    }
+  }
+  std::vector<ik::Pose> poses(o.solved.results.size());
+  for (size_t k = 0; k < poses.size(); ++k) {
+    if (o.solved.results[k]) poses[k] = o.solved.results[k]->pose;
+  }
+  figure_io::WriteBvh(dir + "/figure.bvh", figure, poses, rec.rate_hz);
+  figure_io::WriteGlb(dir + "/figure.glb", figure, poses, rec.rate_hz, MarkerTracksOf(rec));
+  io::WriteC3d(rec, dir + "/markers.c3d");
+  WritePictures(dir, o.in, o.solved, figure, o.set, ik_options);
+  ik::SaveSubject(o.subject.subject, dir + "/subject.yaml");
+}
+
+// The warnings on stderr, the summary table on stdout.
+void PrintSummary(const SolveArgs& a, const Outcome& o) {
+  const Input& in = o.in;
+  const solve::SubjectMeasurement& subject = o.subject;
+  for (const std::string& w : o.Warnings()) std::fprintf(stderr, "mocap: warning: %s\n", w.c_str());
+  if (!subject.measured) {
+    std::fprintf(stderr, "mocap: warning: the subject is not measured (%s): the reference figure scaled by %.3f, "
+                         "its marker offsets fitted to the take\n",
+                 subject.first_failure.c_str(), subject.subject.scale);
+  }
+  if (!in.fill.never_seen.empty()) {
+    std::string names;
+    for (const std::string& n : in.fill.never_seen) names += (names.empty() ? "" : ", ") + n;
+    std::fprintf(stderr, "mocap: warning: never seen in the take: %s\n", names.c_str());
+  }
+  std::printf("%-28s %zu frames of %zu markers (%zu in the set) at %.6g Hz\n", "input", in.recording.frames.size(),
+              in.recording.labels.size(), o.set.markers.size(), in.recording.rate_hz);
+  std::printf("%-28s %lld of %lld gaps whole, %lld samples filled, %lld left missing\n", "fill",
+              static_cast<long long>(in.fill.filled_gaps), static_cast<long long>(in.fill.gaps),
+              static_cast<long long>(in.fill.filled_samples), static_cast<long long>(in.fill.left_samples));
+  if (subject.measured) {
+    std::printf("%-28s from frames %lld-%lld (scale %.3f, start-pose fit %.1f mm)\n", "subject",
+                static_cast<long long>(subject.first_frame), static_cast<long long>(subject.first_frame + subject.frames - 1),
+                subject.subject.scale, 1000 * subject.subject.tpose_fit_rms_m);
+  } else {
+    std::printf("%-28s not measured: the reference scaled by %.3f\n", "subject", subject.subject.scale);
+  }
+  const std::vector<double>& r = o.solved.residual_mm;
+  std::printf("%-28s %zu frames, residual median %.2f mm, p95 %.2f mm\n", "ik", r.size(), Quantile(r, 0.5),
+              Quantile(r, 0.95));
+  std::printf("%-28s %.3f ms per frame (%.3f ms the figure)\n", "timing",
+              o.total_ms / static_cast<double>(in.recording.frames.size()), o.solved.ms_per_frame);
+  std::printf("%-28s %s\n", "output", a.out.c_str());
+}
+
 }  // namespace
 
 int Solve(const SolveArgs& a) {
@@ -216,87 +323,13 @@ int Solve(const SolveArgs& a) {
     throw InputError(a.input + ": no frame places the figure's root (three markers of '" + reference.segments[0].name +
                      "' seen together)");
   }
-  const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-
+  const Outcome outcome{in, still, set, subject, solved,
+                        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()};
   // Everything is known: the outputs.
   fs::create_directories(a.out);
-  {
-    figure_io::JointsCsvWriter joints(a.out + "/joints.csv", a.out + "/joint_centres.csv", subject.subject.figure);
-    for (size_t k = 0; k < solved.results.size(); ++k) {
-      if (solved.results[k]) joints.Append(in.recording.FrameId(k), *solved.results[k]);
-    }
-  }
-  std::vector<ik::Pose> poses(solved.results.size());
-  for (size_t k = 0; k < poses.size(); ++k) {
-    if (solved.results[k]) poses[k] = solved.results[k]->pose;
-  }
-  figure_io::WriteBvh(a.out + "/figure.bvh", subject.subject.figure, poses, in.recording.rate_hz);
-  figure_io::WriteGlb(a.out + "/figure.glb", subject.subject.figure, poses, in.recording.rate_hz, MarkerTracksOf(in.recording));
-  io::WriteC3d(in.recording, a.out + "/markers.c3d");
-  WritePictures(a.out, in, solved, subject.subject.figure, set, ik_options);
-  ik::SaveSubject(subject.subject, a.out + "/subject.yaml");
-
-  nlohmann::json j;
-  j["input"] = a.input;
-  j["frames"] = in.recording.frames.size();
-  j["fps"] = in.recording.rate_hz;
-  j["marker_set"] = set.name;
-  j["markers"] = {{"in_file", in.recording.labels.size()}, {"in_set", set.markers.size()},
-                  {"carried_through", in.recording.labels.size() - set.markers.size()}};
-  j["fill"] = {{"gaps", in.fill.gaps},
-               {"filled_gaps", in.fill.filled_gaps},
-               {"filled_samples", in.fill.filled_samples},
-               {"left_samples", in.fill.left_samples},
-               {"never_seen", in.fill.never_seen}};
-  const ik::FigureSolver solver(subject.subject.figure, ik_options);
-  j["subject"] = SubjectJson(subject, still ? a.static_file : a.input, solver);
-  nlohmann::json per_marker = nlohmann::json::object();
-  for (size_t m = 0; m < set.markers.size(); ++m) {
-    per_marker[set.markers[m].name] =
-        OrNull(solved.marker_count[m] > 0 ? 1000 * std::sqrt(solved.marker_sum2[m] / solved.marker_count[m]) : std::nan(""));
-  }
-  j["ik"] = {{"frames_solved", solved.residual_mm.size()},
-             {"refined", a.refine},
-             {"residual_mm_median", OrNull(Quantile(solved.residual_mm, 0.5))},
-             {"residual_mm_p95", OrNull(Quantile(solved.residual_mm, 0.95))},
-             {"residual_mm_max", OrNull(*std::max_element(solved.residual_mm.begin(), solved.residual_mm.end()))},
-             {"per_marker_rms_mm", per_marker}};
-  j["timing"] = {{"fill_ms", in.fill_ms},
-                 {"ik_ms_per_frame", solved.ms_per_frame},
-                 {"total_ms_per_frame", total_ms / static_cast<double>(in.recording.frames.size())}};
-  std::vector<std::string> warnings = in.warnings;
-  if (still) warnings.insert(warnings.end(), still->warnings.begin(), still->warnings.end());
-  j["warnings"] = warnings;
-  std::ofstream(a.out + "/solve.json") << j.dump(2) << "\n";
-
-  for (const std::string& w : warnings) std::fprintf(stderr, "mocap: warning: %s\n", w.c_str());
-  if (!subject.measured) {
-    std::fprintf(stderr, "mocap: warning: the subject is not measured (%s): the reference figure scaled by %.3f, "
-                         "its marker offsets fitted to the take\n",
-                 subject.first_failure.c_str(), subject.subject.scale);
-  }
-  if (!in.fill.never_seen.empty()) {
-    std::string names;
-    for (const std::string& n : in.fill.never_seen) names += (names.empty() ? "" : ", ") + n;
-    std::fprintf(stderr, "mocap: warning: never seen in the take: %s\n", names.c_str());
-  }
-  std::printf("%-28s %zu frames of %zu markers (%zu in the set) at %.6g Hz\n", "input", in.recording.frames.size(),
-              in.recording.labels.size(), set.markers.size(), in.recording.rate_hz);
-  std::printf("%-28s %lld of %lld gaps whole, %lld samples filled, %lld left missing\n", "fill",
-              static_cast<long long>(in.fill.filled_gaps), static_cast<long long>(in.fill.gaps),
-              static_cast<long long>(in.fill.filled_samples), static_cast<long long>(in.fill.left_samples));
-  if (subject.measured) {
-    std::printf("%-28s from frames %lld-%lld (scale %.3f, start-pose fit %.1f mm)\n", "subject",
-                static_cast<long long>(subject.first_frame), static_cast<long long>(subject.first_frame + subject.frames - 1),
-                subject.subject.scale, 1000 * subject.subject.tpose_fit_rms_m);
-  } else {
-    std::printf("%-28s not measured: the reference scaled by %.3f\n", "subject", subject.subject.scale);
-  }
-  std::printf("%-28s %zu frames, residual median %.2f mm, p95 %.2f mm\n", "ik", solved.residual_mm.size(),
-              Quantile(solved.residual_mm, 0.5), Quantile(solved.residual_mm, 0.95));
-  std::printf("%-28s %.3f ms per frame (%.3f ms the figure)\n", "timing", total_ms / in.recording.frames.size(),
-              solved.ms_per_frame);
-  std::printf("%-28s %s\n", "output", a.out.c_str());
+  WriteOutputs(a.out, outcome, ik_options);
+  std::ofstream(a.out + "/solve.json") << SolveJson(a, outcome, ik_options).dump(2) << "\n";
+  PrintSummary(a, outcome);
   return 0;
 }
 

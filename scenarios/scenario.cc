@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <filesystem>
+#include <functional>
 
 #include "core/error.h"
 #include "core/yaml_util.h"
@@ -77,79 +78,81 @@ void LoadListedCameras(const YamlNode& r, const Resolve& resolve, Scenario* s) {
 
 }  // namespace
 
-Scenario LoadScenario(const std::string& path) {
-  const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
-                    "render", "noise", "detection", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
-  Scenario s;
-  s.file = path;
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  auto resolve = [&dir](const std::string& p) {
-    return std::filesystem::path(p).is_absolute() ? p : (dir / p).lexically_normal().string();
-  };
-  s.name = root["name"].AsString();
-  s.seed = static_cast<uint64_t>(root.Get("seed", int64_t{1}));
-  s.rig.seed = s.seed;
+namespace {
 
+// Paths in a scenario file are relative to the file's folder.
+using Resolver = std::function<std::string(const std::string&)>;
+
+// rig: the ring (or the cameras listed, or a calibration file's).
+void ParseRig(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (root.Has("rig")) {
     const YamlNode r = root["rig"];
     r.RequireKeys({"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim", "width", "height",
                    "focal_px", "k1_per_px2", "fps", "focal_spread", "principal_spread_px", "k1_spread",
                    "aim_spread_m", "camera_list", "calibration_file"});
-    LoadListedCameras(r, resolve, &s);
-    s.rig.cameras = r.Get("cameras", s.rig.cameras);
-    s.rig.radius_m = r.Get("radius_m", s.rig.radius_m);
-    s.rig.height_m = r.Get("height_m", s.rig.height_m);
-    s.rig.first_azimuth_deg = r.Get("first_azimuth_deg", s.rig.first_azimuth_deg);
-    if (r.Has("aim")) s.rig.aim = r["aim"].AsVector3();
-    s.rig.width = r.Get("width", s.rig.width);
-    s.rig.height = r.Get("height", s.rig.height);
-    s.rig.focal_px = r.Get("focal_px", s.rig.focal_px);
-    s.rig.k1_per_px2 = r.Get("k1_per_px2", s.rig.k1_per_px2);
-    s.rig.fps = r.Get("fps", s.rig.fps);
-    s.rig.focal_spread = r.Get("focal_spread", s.rig.focal_spread);
-    s.rig.principal_spread_px = r.Get("principal_spread_px", s.rig.principal_spread_px);
-    s.rig.k1_spread = r.Get("k1_spread", s.rig.k1_spread);
-    s.rig.aim_spread_m = r.Get("aim_spread_m", s.rig.aim_spread_m);
-    const std::string problem = s.rig.Validate();
+    LoadListedCameras(r, resolve, s);
+    s->rig.cameras = r.Get("cameras", s->rig.cameras);
+    s->rig.radius_m = r.Get("radius_m", s->rig.radius_m);
+    s->rig.height_m = r.Get("height_m", s->rig.height_m);
+    s->rig.first_azimuth_deg = r.Get("first_azimuth_deg", s->rig.first_azimuth_deg);
+    if (r.Has("aim")) s->rig.aim = r["aim"].AsVector3();
+    s->rig.width = r.Get("width", s->rig.width);
+    s->rig.height = r.Get("height", s->rig.height);
+    s->rig.focal_px = r.Get("focal_px", s->rig.focal_px);
+    s->rig.k1_per_px2 = r.Get("k1_per_px2", s->rig.k1_per_px2);
+    s->rig.fps = r.Get("fps", s->rig.fps);
+    s->rig.focal_spread = r.Get("focal_spread", s->rig.focal_spread);
+    s->rig.principal_spread_px = r.Get("principal_spread_px", s->rig.principal_spread_px);
+    s->rig.k1_spread = r.Get("k1_spread", s->rig.k1_spread);
+    s->rig.aim_spread_m = r.Get("aim_spread_m", s->rig.aim_spread_m);
+    const std::string problem = s->rig.Validate();
     if (!problem.empty()) r.Fail(problem);
   }
 
+}
+
+// subject: the humanoid (its height, marker set, start) or the calibration tools.
+void ParseSubject(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   const YamlNode subject = root["subject"];
   subject.RequireKeys({"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
   const std::string kind = subject.Get("kind", "humanoid");
   if (kind == "calibration_tools") {
-    s.subject = sim::Subject::kCalibrationTools;
+    s->subject = sim::Subject::kCalibrationTools;
   } else if (kind != "humanoid") {
     subject["kind"].Fail("expected humanoid or calibration_tools, got '" + kind + "'");
   }
-  const bool tools = s.subject == sim::Subject::kCalibrationTools;
-  s.subject_height_m = subject.Get("height_m", 1.70);
-  if (!(s.subject_height_m >= 1.0 && s.subject_height_m <= 2.5)) subject["height_m"].Fail("must be 1.0 .. 2.5 m");
-  s.models_dir = resolve(subject.Get("models_dir", "../models"));
-  s.marker_set = resolve(subject.Get("marker_set", tools ? "../models/calibration_tools.yaml" : "../models/markers.yaml"));
+  s->subject_height_m = subject.Get("height_m", 1.70);
+  if (!(s->subject_height_m >= 1.0 && s->subject_height_m <= 2.5)) subject["height_m"].Fail("must be 1.0 .. 2.5 m");
+  s->models_dir = resolve(subject.Get("models_dir", "../models"));
+  const bool tools = s->subject == sim::Subject::kCalibrationTools;
+  s->marker_set = resolve(subject.Get("marker_set", tools ? "../models/calibration_tools.yaml" : "../models/markers.yaml"));
   if (subject.Has("start_xy_m")) {
     const std::vector<double> xy = subject["start_xy_m"].AsDoubles();
     if (xy.size() != 2) subject["start_xy_m"].Fail("expected [x, y]");
-    s.start.position = {xy[0], xy[1]};
-    if (s.start.position.norm() > sim::kVolumeRadiusM) subject["start_xy_m"].Fail("outside the capture volume");
+    s->start.position = {xy[0], xy[1]};
+    if (s->start.position.norm() > sim::kVolumeRadiusM) subject["start_xy_m"].Fail("outside the capture volume");
   }
-  s.start.heading_rad = subject.Get("heading_deg", 0.0) * M_PI / 180;
+  s->start.heading_rad = subject.Get("heading_deg", 0.0) * M_PI / 180;
 
+}
+
+// motion (the humanoid's clips) or calibration_session (the tools').
+void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
+  const bool tools = s->subject == sim::Subject::kCalibrationTools;
   if (tools) {
     if (root.Has("motion")) root["motion"].Fail("the calibration tools follow calibration_session, not motion clips");
     if (root.Has("calibration_session")) {
       const YamlNode c = root["calibration_session"];
       c.RequireKeys({"lframe_s", "wand_s", "speed", "seed"});
-      sim::CalibrationMotionSpec& cs = s.calibration_session;
+      sim::CalibrationMotionSpec& cs = s->calibration_session;
       cs.lframe_s = c.Get("lframe_s", cs.lframe_s);
       cs.wand_s = c.Get("wand_s", cs.wand_s);
       cs.speed = c.Get("speed", cs.speed);
-      cs.seed = static_cast<uint64_t>(c.Get("seed", static_cast<int64_t>(s.seed)));
+      cs.seed = static_cast<uint64_t>(c.Get("seed", static_cast<int64_t>(s->seed)));
       const std::string problem = cs.Validate();
       if (!problem.empty()) c.Fail(problem);
     } else {
-      s.calibration_session.seed = s.seed;
+      s->calibration_session.seed = s->seed;
     }
   } else if (root.Has("calibration_session")) {
     root["calibration_session"].Fail("only for subject.kind: calibration_tools");
@@ -160,7 +163,7 @@ Scenario LoadScenario(const std::string& path) {
     c.type = clip["type"].AsString();
     c.duration_s = clip.Get("duration_s", c.type == "bvh" ? 0.0 : 2.0);
     c.speed = clip.Get("speed", 1.0);
-    c.seed = static_cast<uint64_t>(clip.Get("seed", static_cast<int64_t>(s.seed)));
+    c.seed = static_cast<uint64_t>(clip.Get("seed", static_cast<int64_t>(s->seed)));
     if (clip.Has("file")) c.file = resolve(clip["file"].AsString());
     c.bvh_scale = clip.Get("bvh_scale", 0.0);
     const auto types = sim::ProceduralClipTypes();
@@ -172,10 +175,14 @@ Scenario LoadScenario(const std::string& path) {
     if (c.type != "bvh" && !(c.duration_s > 0 && c.duration_s <= 3600)) clip["duration_s"].Fail("must be in (0, 3600]");
     if (!(c.speed > 0.05 && c.speed <= 5)) clip["speed"].Fail("must be in (0.05, 5]");
     if (c.type == "bvh" && c.file.empty()) clip.Fail("a bvh clip needs 'file'");
-    s.motion.push_back(c);
+    s->motion.push_back(c);
   }
-  if (!tools && s.motion.empty()) root["motion"].Fail("needs at least one clip");
+  if (!tools && s->motion.empty()) root["motion"].Fail("needs at least one clip");
 
+}
+
+// props: pillars and boxes in the volume.
+void ParseProps(const YamlNode& root, Scenario* s) {
   if (root.Has("props")) {
     for (const YamlNode& p : root["props"].Elements()) {
       p.RequireKeys({"name", "shape", "position_m", "size_m"});
@@ -193,13 +200,18 @@ Scenario LoadScenario(const std::string& path) {
         if (!(v > 0 && v < 20)) p["size_m"].Fail("sizes must be in (0, 20) m");
       }
       prop.size = Eigen::Vector3d(size[0], size[1], expected == 3 ? size[2] : 0.0);
-      s.props.push_back(prop);
+      s->props.push_back(prop);
     }
   }
 
-  capture::SimSourceOptions& o = s.source;
-  o.seed = s.seed;
-  o.twin.fps = s.rig.fps;
+}
+
+// sim, render, noise: the twin's stepping and image formation.
+void ParseImaging(const YamlNode& root, Scenario* s) {
+  const bool tools = s->subject == sim::Subject::kCalibrationTools;
+  capture::SimSourceOptions& o = s->source;
+  o.seed = s->seed;
+  o.twin.fps = s->rig.fps;
   if (tools) o.twin.mode = sim::SimMode::kKinematic;
   if (root.Has("sim")) {
     const YamlNode sim = root["sim"];
@@ -227,7 +239,7 @@ Scenario LoadScenario(const std::string& path) {
     o.image.marker_level_dn = r.Get("marker_level_dn", o.image.marker_level_dn);
     o.image.body_gain = r.Get("body_gain", o.image.body_gain);
     o.exposure_s = r.Get("exposure_s", o.exposure_s);
-    if (!(o.exposure_s >= 0 && o.exposure_s <= 1.0 / s.rig.fps)) r["exposure_s"].Fail("must be 0 .. one frame period");
+    if (!(o.exposure_s >= 0 && o.exposure_s <= 1.0 / s->rig.fps)) r["exposure_s"].Fail("must be 0 .. one frame period");
   }
   if (root.Has("noise")) {
     const YamlNode n = root["noise"];
@@ -239,27 +251,31 @@ Scenario LoadScenario(const std::string& path) {
   }
   const std::string problem = o.image.Validate();
   if (!problem.empty()) root.Fail("render/noise: " + problem);
+}
+
+// detection (fixed thresholds) and observation (rendered or analytic).
+void ParseDetection(const YamlNode& root, Scenario* s) {
   // Detection: thresholds from each camera's background, unless the file fixes them.
   if (root.Has("detection")) {
     const YamlNode d = root["detection"];
     d.RequireKeys({"seed_threshold", "grow_threshold", "black_level"});
-    capture::DetectorOptions& fixed = s.detection.options;
-    s.detection.adaptive = !(d.Has("seed_threshold") || d.Has("grow_threshold") || d.Has("black_level"));
+    capture::DetectorOptions& fixed = s->detection.options;
+    s->detection.adaptive = !(d.Has("seed_threshold") || d.Has("grow_threshold") || d.Has("black_level"));
     fixed.seed_threshold = d.Get("seed_threshold", fixed.seed_threshold);
     fixed.grow_threshold = d.Get("grow_threshold", fixed.grow_threshold);
     fixed.min_peak = fixed.seed_threshold;
     fixed.black_level = d.Get("black_level", fixed.black_level);
     if (const std::string why = fixed.Validate(); !why.empty()) d.Fail(why);
   }
-  DeriveAnalyticObservation(&s);
-  capture::AnalyticObserverOptions& ao = s.observation.analytic;
-  if (!o.image.noise) ao.centroid_noise_px = 0;
+  DeriveAnalyticObservation(s);
+  capture::AnalyticObserverOptions& ao = s->observation.analytic;
+  if (!s->source.image.noise) ao.centroid_noise_px = 0;
   if (root.Has("observation")) {
     const YamlNode ob = root["observation"];
     ob.RequireKeys({"path", "centroid_noise_px", "min_visible_share"});
     const std::string path_name = ob.Get("path", "rendered");
     if (path_name == "analytic") {
-      s.observation.path = ObservationPath::kAnalytic;
+      s->observation.path = ObservationPath::kAnalytic;
     } else if (path_name != "rendered") {
       ob["path"].Fail("expected rendered or analytic, got '" + path_name + "'");
     }
@@ -267,11 +283,16 @@ Scenario LoadScenario(const std::string& path) {
     ao.min_visible_share = ob.Get("min_visible_share", ao.min_visible_share);
     if (const std::string why = ao.Validate(); !why.empty()) ob.Fail(why);
   }
+}
+
+// calibration: where the tracker's calibration comes from.
+void ParseCalibration(const YamlNode& root, const Resolver& resolve, Scenario* s) {
+  const bool tools = s->subject == sim::Subject::kCalibrationTools;
   if (root.Has("calibration")) {
     const YamlNode c = root["calibration"];
     if (tools) c.Fail("only for a humanoid scenario (a calibration scenario is the session itself)");
     c.RequireKeys({"source", "file", "lframe_s", "wand_s"});
-    CalibrationSettings& cs = s.calibration;
+    CalibrationSettings& cs = s->calibration;
     const std::string source = c.Get("source", c.Has("file") ? "file" : "wand");
     if (source == "wand") {
       cs.source = CalibrationSettings::Source::kWand;
@@ -290,116 +311,143 @@ Scenario LoadScenario(const std::string& path) {
     if (!(cs.lframe_s > 0 && cs.lframe_s <= 10)) c["lframe_s"].Fail("must be in (0, 10] s");
     if (!(cs.wand_s >= 1 && cs.wand_s <= 120)) c["wand_s"].Fail("must be in [1, 120] s");
   }
-  if (root.Has("stressors")) {
-    const YamlNode st = root["stressors"];
-    st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts", "camera_failures", "camera_bumps",
-                    "reflections", "dropped_frames", "dropped_frame_burst", "timing_jitter_us", "camera_time_offsets_us",
-                    "calibration_error", "soft_tissue"});
-    s.stressors.centroid_noise_px = st.Get("centroid_noise_px", 0.0);
-    if (!(s.stressors.centroid_noise_px >= 0 && s.stressors.centroid_noise_px <= 5)) {
-      st["centroid_noise_px"].Fail("must be in [0, 5] px");
+}
+
+// stressors on cameras: failures and bumps.
+void ParseCameraStressors(const YamlNode& st, Scenario* s) {
+  auto camera_index = [&](const YamlNode& node) {
+    if (!node.Has("camera")) node.Fail("needs camera (an index into the rig)");
+    const int64_t c = node["camera"].AsInt();
+    if (c < 0 || c >= s->rig.cameras) {
+      node["camera"].Fail("camera " + std::to_string(c) + " is not in the rig (0 .. " + std::to_string(s->rig.cameras - 1) + ")");
     }
-    auto camera_index = [&](const YamlNode& node) {
-      if (!node.Has("camera")) node.Fail("needs camera (an index into the rig)");
-      const int64_t c = node["camera"].AsInt();
-      if (c < 0 || c >= s.rig.cameras) {
-        node["camera"].Fail("camera " + std::to_string(c) + " is not in the rig (0 .. " + std::to_string(s.rig.cameras - 1) + ")");
-      }
-      return static_cast<int>(c);
-    };
-    if (st.Has("camera_failures")) {
-      for (const YamlNode& f : st["camera_failures"].Elements()) {
-        f.RequireKeys({"camera", "start_s", "duration_s"});
-        CameraFailure cf{camera_index(f), {f.Get("start_s", 0.0), f.Get("duration_s", 0.0)}};
-        if (!(cf.span.start_s >= 0)) f["start_s"].Fail("must be 0 or more");
-        if (!(cf.span.duration_s >= 0)) f["duration_s"].Fail("must be 0 (to the end) or more");
-        if (cf.span.duration_s == 0) cf.span.duration_s = 1e9;
-        s.stressors.camera_failures.push_back(cf);
-      }
-    }
-    if (st.Has("camera_bumps")) {
-      for (const YamlNode& b : st["camera_bumps"].Elements()) {
-        b.RequireKeys({"camera", "start_s", "angle_deg", "axis"});
-        CameraBump bump;
-        bump.camera = camera_index(b);
-        bump.start_s = b.Get("start_s", 0.0);
-        bump.angle_deg = b.Get("angle_deg", bump.angle_deg);
-        if (b.Has("axis")) bump.axis = b["axis"].AsVector3();
-        if (!(bump.start_s >= 0)) b["start_s"].Fail("must be 0 or more");
-        if (!(std::abs(bump.angle_deg) <= 45)) b["angle_deg"].Fail("must be within +-45 deg");
-        if (!(bump.axis.norm() > 0)) b["axis"].Fail("must not be zero");
-        bump.axis.normalize();
-        s.stressors.camera_bumps.push_back(bump);
-      }
-    }
-    if (st.Has("reflections")) {
-      for (const YamlNode& r : st["reflections"].Elements()) s.stressors.reflections.push_back(r.AsVector3());
-    }
-    s.stressors.blob_dropout = st.Get("blob_dropout", 0.0);
-    s.stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
-    if (!(s.stressors.blob_dropout >= 0 && s.stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
-    if (!(s.stressors.ghost_blobs >= 0 && s.stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
-    s.stressors.dropped_frames = st.Get("dropped_frames", 0.0);
-    if (!(s.stressors.dropped_frames >= 0 && s.stressors.dropped_frames < 0.5)) {
-      st["dropped_frames"].Fail("must be in [0, 0.5)");
-    }
-    const int64_t burst = st.Has("dropped_frame_burst") ? st["dropped_frame_burst"].AsInt() : 1;
-    if (burst < 1 || burst > 1000) st["dropped_frame_burst"].Fail("must be 1 .. 1000 frame sets");
-    s.stressors.dropped_frame_burst = static_cast<int>(burst);
-    s.stressors.timing_jitter_us = st.Get("timing_jitter_us", 0.0);
-    const double period_us = 1e6 / s.rig.fps;
-    if (!(s.stressors.timing_jitter_us >= 0 && s.stressors.timing_jitter_us <= period_us)) {
-      st["timing_jitter_us"].Fail("must be 0 .. one frame period (" + std::to_string(period_us) + " us)");
-    }
-    if (st.Has("camera_time_offsets_us")) {
-      const YamlNode offsets = st["camera_time_offsets_us"];
-      for (const YamlNode& offset : offsets.Elements()) {
-        const double us = offset.AsDouble();
-        if (!(std::abs(us) <= period_us)) offset.Fail("must be within one frame period (" + std::to_string(period_us) + " us)");
-        s.stressors.camera_time_offsets_us.push_back(us);
-      }
-      if (static_cast<int>(s.stressors.camera_time_offsets_us.size()) != s.rig.cameras) {
-        offsets.Fail("needs one offset per camera (" + std::to_string(s.rig.cameras) + "), got " +
-                     std::to_string(s.stressors.camera_time_offsets_us.size()));
-      }
-    }
-    if (st.Has("calibration_error")) {
-      const YamlNode c = st["calibration_error"];
-      c.RequireKeys({"position_mm", "rotation_deg", "focal_percent"});
-      Stressors::CalibrationError& e = s.stressors.calibration_error;
-      e.position_mm = c.Get("position_mm", 0.0);
-      e.rotation_deg = c.Get("rotation_deg", 0.0);
-      e.focal_percent = c.Get("focal_percent", 0.0);
-      if (!(e.position_mm >= 0 && e.position_mm <= 100)) c["position_mm"].Fail("must be 0 .. 100 mm");
-      if (!(e.rotation_deg >= 0 && e.rotation_deg <= 5)) c["rotation_deg"].Fail("must be 0 .. 5 deg");
-      if (!(e.focal_percent >= 0 && e.focal_percent <= 10)) c["focal_percent"].Fail("must be 0 .. 10 %");
-    }
-    if (st.Has("soft_tissue")) {
-      const YamlNode t = st["soft_tissue"];
-      t.RequireKeys({"mm_per_rad", "max_mm"});
-      sim::SoftTissueOptions& skin = o.twin.soft_tissue;
-      skin.seed = s.seed;
-      skin.mm_per_rad = t.Get("mm_per_rad", 0.0);
-      skin.max_mm = t.Get("max_mm", skin.max_mm);
-      if (!(skin.mm_per_rad >= 0 && skin.mm_per_rad <= 100)) t["mm_per_rad"].Fail("must be 0 .. 100 mm per radian");
-      if (!(skin.max_mm > 0 && skin.max_mm <= 100)) t["max_mm"].Fail("must be in (0, 100] mm");
-    }
-    if (st.Has("blackouts")) {
-      for (const YamlNode& b : st["blackouts"].Elements()) {
-        b.RequireKeys({"start_s", "duration_s"});
-        if (!b.Has("start_s") || !b.Has("duration_s")) b.Fail("a blackout needs start_s and duration_s");
-        const TimeSpan span{b["start_s"].AsDouble(), b["duration_s"].AsDouble()};
-        if (!(span.start_s >= 0)) b["start_s"].Fail("must be 0 or more");
-        if (!(span.duration_s > 0)) b["duration_s"].Fail("must be positive");
-        s.stressors.blackouts.push_back(span);
-      }
+    return static_cast<int>(c);
+  };
+  if (st.Has("camera_failures")) {
+    for (const YamlNode& f : st["camera_failures"].Elements()) {
+      f.RequireKeys({"camera", "start_s", "duration_s"});
+      CameraFailure cf{camera_index(f), {f.Get("start_s", 0.0), f.Get("duration_s", 0.0)}};
+      if (!(cf.span.start_s >= 0)) f["start_s"].Fail("must be 0 or more");
+      if (!(cf.span.duration_s >= 0)) f["duration_s"].Fail("must be 0 (to the end) or more");
+      if (cf.span.duration_s == 0) cf.span.duration_s = 1e9;
+      s->stressors.camera_failures.push_back(cf);
     }
   }
+  if (st.Has("camera_bumps")) {
+    for (const YamlNode& b : st["camera_bumps"].Elements()) {
+      b.RequireKeys({"camera", "start_s", "angle_deg", "axis"});
+      CameraBump bump;
+      bump.camera = camera_index(b);
+      bump.start_s = b.Get("start_s", 0.0);
+      bump.angle_deg = b.Get("angle_deg", bump.angle_deg);
+      if (b.Has("axis")) bump.axis = b["axis"].AsVector3();
+      if (!(bump.start_s >= 0)) b["start_s"].Fail("must be 0 or more");
+      if (!(std::abs(bump.angle_deg) <= 45)) b["angle_deg"].Fail("must be within +-45 deg");
+      if (!(bump.axis.norm() > 0)) b["axis"].Fail("must not be zero");
+      bump.axis.normalize();
+      s->stressors.camera_bumps.push_back(bump);
+    }
+  }
+}
+
+// stressors on frame sets: lost sets, timing jitter, cameras off the rig's instant.
+void ParseFrameStressors(const YamlNode& st, Scenario* s) {
+  s->stressors.dropped_frames = st.Get("dropped_frames", 0.0);
+  if (!(s->stressors.dropped_frames >= 0 && s->stressors.dropped_frames < 0.5)) {
+    st["dropped_frames"].Fail("must be in [0, 0.5)");
+  }
+  const int64_t burst = st.Has("dropped_frame_burst") ? st["dropped_frame_burst"].AsInt() : 1;
+  if (burst < 1 || burst > 1000) st["dropped_frame_burst"].Fail("must be 1 .. 1000 frame sets");
+  s->stressors.dropped_frame_burst = static_cast<int>(burst);
+  s->stressors.timing_jitter_us = st.Get("timing_jitter_us", 0.0);
+  const double period_us = 1e6 / s->rig.fps;
+  if (!(s->stressors.timing_jitter_us >= 0 && s->stressors.timing_jitter_us <= period_us)) {
+    st["timing_jitter_us"].Fail("must be 0 .. one frame period (" + std::to_string(period_us) + " us)");
+  }
+  if (st.Has("camera_time_offsets_us")) {
+    const YamlNode offsets = st["camera_time_offsets_us"];
+    for (const YamlNode& offset : offsets.Elements()) {
+      const double us = offset.AsDouble();
+      if (!(std::abs(us) <= period_us)) offset.Fail("must be within one frame period (" + std::to_string(period_us) + " us)");
+      s->stressors.camera_time_offsets_us.push_back(us);
+    }
+    if (static_cast<int>(s->stressors.camera_time_offsets_us.size()) != s->rig.cameras) {
+      offsets.Fail("needs one offset per camera (" + std::to_string(s->rig.cameras) + "), got " +
+                   std::to_string(s->stressors.camera_time_offsets_us.size()));
+    }
+  }
+}
+
+// stressors on the rig and the body: a calibration off the truth, skin that slides.
+void ParseBodyAndRigStressors(const YamlNode& st, Scenario* s) {
+  if (st.Has("calibration_error")) {
+    const YamlNode c = st["calibration_error"];
+    c.RequireKeys({"position_mm", "rotation_deg", "focal_percent"});
+    Stressors::CalibrationError& e = s->stressors.calibration_error;
+    e.position_mm = c.Get("position_mm", 0.0);
+    e.rotation_deg = c.Get("rotation_deg", 0.0);
+    e.focal_percent = c.Get("focal_percent", 0.0);
+    if (!(e.position_mm >= 0 && e.position_mm <= 100)) c["position_mm"].Fail("must be 0 .. 100 mm");
+    if (!(e.rotation_deg >= 0 && e.rotation_deg <= 5)) c["rotation_deg"].Fail("must be 0 .. 5 deg");
+    if (!(e.focal_percent >= 0 && e.focal_percent <= 10)) c["focal_percent"].Fail("must be 0 .. 10 %");
+  }
+  if (st.Has("soft_tissue")) {
+    const YamlNode t = st["soft_tissue"];
+    t.RequireKeys({"mm_per_rad", "max_mm"});
+    sim::SoftTissueOptions& skin = s->source.twin.soft_tissue;
+    skin.seed = s->seed;
+    skin.mm_per_rad = t.Get("mm_per_rad", 0.0);
+    skin.max_mm = t.Get("max_mm", skin.max_mm);
+    if (!(skin.mm_per_rad >= 0 && skin.mm_per_rad <= 100)) t["mm_per_rad"].Fail("must be 0 .. 100 mm per radian");
+    if (!(skin.max_mm > 0 && skin.max_mm <= 100)) t["max_mm"].Fail("must be in (0, 100] mm");
+  }
+}
+
+// stressors: every camera dark for a while.
+void ParseBlackouts(const YamlNode& st, Scenario* s) {
+  if (st.Has("blackouts")) {
+    for (const YamlNode& b : st["blackouts"].Elements()) {
+      b.RequireKeys({"start_s", "duration_s"});
+      if (!b.Has("start_s") || !b.Has("duration_s")) b.Fail("a blackout needs start_s and duration_s");
+      const TimeSpan span{b["start_s"].AsDouble(), b["duration_s"].AsDouble()};
+      if (!(span.start_s >= 0)) b["start_s"].Fail("must be 0 or more");
+      if (!(span.duration_s > 0)) b["duration_s"].Fail("must be positive");
+      s->stressors.blackouts.push_back(span);
+    }
+  }
+}
+
+// stressors: what the twin does to the capture.
+void ParseStressors(const YamlNode& root, Scenario* s) {
+  if (!root.Has("stressors")) return;
+  const YamlNode st = root["stressors"];
+  st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts", "camera_failures", "camera_bumps",
+                  "reflections", "dropped_frames", "dropped_frame_burst", "timing_jitter_us", "camera_time_offsets_us",
+                  "calibration_error", "soft_tissue"});
+  s->stressors.centroid_noise_px = st.Get("centroid_noise_px", 0.0);
+  if (!(s->stressors.centroid_noise_px >= 0 && s->stressors.centroid_noise_px <= 5)) {
+    st["centroid_noise_px"].Fail("must be in [0, 5] px");
+  }
+  ParseCameraStressors(st, s);
+  if (st.Has("reflections")) {
+    for (const YamlNode& r : st["reflections"].Elements()) s->stressors.reflections.push_back(r.AsVector3());
+  }
+  s->stressors.blob_dropout = st.Get("blob_dropout", 0.0);
+  s->stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
+  if (!(s->stressors.blob_dropout >= 0 && s->stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
+  if (!(s->stressors.ghost_blobs >= 0 && s->stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
+  ParseFrameStressors(st, s);
+  ParseBodyAndRigStressors(st, s);
+  ParseBlackouts(st, s);
+}
+
+// tracker: the tracker's options.
+void ParseTracker(const YamlNode& root, Scenario* s) {
   if (root.Has("tracker")) {
     const YamlNode t = root["tracker"];
     t.RequireKeys({"gate_px", "filled_gate_px", "max_residual_px", "view_outlier_px", "min_roundness", "two_view_gate_m",
                    "two_view_min_angle_deg", "reacquire_gate_m", "fill_window_s", "max_fill_s", "relabel_after_s"});
-    recon::TrackerOptions& to = s.tracker;
+    recon::TrackerOptions& to = s->tracker;
     to.gate_px = t.Get("gate_px", to.gate_px);
     to.filled_gate_px = t.Get("filled_gate_px", to.filled_gate_px);
     to.max_residual_px = t.Get("max_residual_px", to.max_residual_px);
@@ -413,19 +461,27 @@ Scenario LoadScenario(const std::string& path) {
     to.relabel_after_s = t.Get("relabel_after_s", to.relabel_after_s);
     if (const std::string why = to.Validate(); !why.empty()) t.Fail(why);
   }
+}
+
+// ik: the figure's solve and the subject's measurement.
+void ParseIk(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (root.Has("ik")) {
     const YamlNode k = root["ik"];
     k.RequireKeys({"refine", "refine_only_when_needed", "filled_weight", "tpose_s", "range_of_motion_s", "subject_file"});
-    s.ik.options.refine = k.Get("refine", false);
-    s.ik.options.refine_only_when_needed = k.Get("refine_only_when_needed", false);
-    s.ik.options.filled_weight = k.Get("filled_weight", s.ik.options.filled_weight);
-    s.ik.tpose_s = k.Get("tpose_s", s.ik.tpose_s);
-    s.ik.range_of_motion_s = k.Get("range_of_motion_s", 0.0);
-    if (!(s.ik.range_of_motion_s >= 0 && s.ik.range_of_motion_s <= 60)) k["range_of_motion_s"].Fail("must be in [0, 60] seconds");
-    if (k.Has("subject_file")) s.ik.subject_file = resolve(k["subject_file"].AsString());
-    if (!(s.ik.options.filled_weight >= 0 && s.ik.options.filled_weight <= 1)) k["filled_weight"].Fail("must be in [0, 1]");
-    if (!(s.ik.tpose_s > 0 && s.ik.tpose_s <= 5)) k["tpose_s"].Fail("must be in (0, 5] seconds");
+    s->ik.options.refine = k.Get("refine", false);
+    s->ik.options.refine_only_when_needed = k.Get("refine_only_when_needed", false);
+    s->ik.options.filled_weight = k.Get("filled_weight", s->ik.options.filled_weight);
+    s->ik.tpose_s = k.Get("tpose_s", s->ik.tpose_s);
+    s->ik.range_of_motion_s = k.Get("range_of_motion_s", 0.0);
+    if (!(s->ik.range_of_motion_s >= 0 && s->ik.range_of_motion_s <= 60)) k["range_of_motion_s"].Fail("must be in [0, 60] seconds");
+    if (k.Has("subject_file")) s->ik.subject_file = resolve(k["subject_file"].AsString());
+    if (!(s->ik.options.filled_weight >= 0 && s->ik.options.filled_weight <= 1)) k["filled_weight"].Fail("must be in [0, 1]");
+    if (!(s->ik.tpose_s > 0 && s->ik.tpose_s <= 5)) k["tpose_s"].Fail("must be in (0, 5] seconds");
   }
+}
+
+// thresholds: block.field_min / _max of metrics.json.
+void ParseThresholds(const YamlNode& root, Scenario* s) {
   if (root.Has("thresholds")) {
     // block.field_min / block.field_max of metrics.json; the block is checked here so that a
     // typo fails before the run, the field when the metrics exist.
@@ -439,9 +495,38 @@ Scenario LoadScenario(const std::string& path) {
         root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of centroid, marker3d, labeling, "
                                      "gaps, joints, subject, timing, calibration");
       }
-      s.thresholds[key] = value.AsDouble();
+      s->thresholds[key] = value.AsDouble();
     }
   }
+}
+
+}  // namespace
+
+Scenario LoadScenario(const std::string& path) {
+  const YamlNode root = YamlNode::LoadFile(path);
+  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
+                    "render", "noise", "detection", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
+  Scenario s;
+  s.file = path;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const Resolver resolve = [&dir](const std::string& p) {
+    return std::filesystem::path(p).is_absolute() ? p : (dir / p).lexically_normal().string();
+  };
+  s.name = root["name"].AsString();
+  s.seed = static_cast<uint64_t>(root.Get("seed", int64_t{1}));
+  s.rig.seed = s.seed;
+  // In this order: later blocks read earlier ones (the rig's cameras and rate, the subject's kind).
+  ParseRig(root, resolve, &s);
+  ParseSubject(root, resolve, &s);
+  ParseMotion(root, resolve, &s);
+  ParseProps(root, &s);
+  ParseImaging(root, &s);
+  ParseDetection(root, &s);
+  ParseCalibration(root, resolve, &s);
+  ParseStressors(root, &s);
+  ParseTracker(root, &s);
+  ParseIk(root, resolve, &s);
+  ParseThresholds(root, &s);
   return s;
 }
 
