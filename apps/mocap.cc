@@ -323,15 +323,28 @@ struct CalibrateArgs {
 };
 
 
-int Calibrate(const CalibrateArgs& a) {
-  recon::CalibrationInput input;
-  std::optional<recon::Rig> truth;
+// What a calibration is made from: a calibration scenario filmed and detected, a frame
+// recording detected, or a detections CSV; the nominal rig (`input->initial`), the truth when
+// known, each camera's detection thresholds.
+struct CalibrationSource {
   std::vector<recon::ObservationFrame> frames;
-  double detector_rms_px = -1;
-  nlohmann::json detection;  // each camera's chosen thresholds
-  std::string tools_path = a.tools;
+  std::optional<recon::Rig> truth;
+  double detector_rms_px = -1;  // the scenario's detector against its truth (-1: unknown)
+  nlohmann::json detection;     // each camera's chosen thresholds
+  std::string tools_path;
+};
+
+CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a, recon::CalibrationInput* input_out) {
+  recon::CalibrationInput& input = *input_out;
+  CalibrationSource src;
+  std::vector<recon::ObservationFrame>& frames = src.frames;
+  std::optional<recon::Rig>& truth = src.truth;
+  double& detector_rms_px = src.detector_rms_px;
+  nlohmann::json& detection = src.detection;
   if (!a.initial.empty()) input.initial = io::ReadCalibration(a.initial);
   if (!a.truth.empty()) truth = io::ReadCalibration(a.truth);
+  std::string& tools_path = src.tools_path;
+  tools_path = a.tools;
   if (a.input.ends_with(".yaml") || a.input.ends_with(".yml")) {
     Loaded l = Load(a.input);
     if (l.scenario.subject != sim::Subject::kCalibrationTools) {
@@ -379,19 +392,17 @@ int Calibrate(const CalibrateArgs& a) {
     }
     std::filesystem::create_directories(a.out);
   }
-  if (g_stop) {
-    std::fprintf(stderr, "mocap: interrupted before calibration; nothing written\n");
-    return 1;
-  }
-  io::WriteDetections(frames, input.initial, a.out + "/detections.csv");
-  input.tools = recon::CalibrationTools::FromMarkerSet(MarkerSet::Load(tools_path), tools_path);
-  input.use_initial_poses = a.use_initial_poses;
-  input.frames = std::move(frames);
-  recon::CalibrationOptions options;
-  options.min_wand_frames = a.min_wand_frames;
-  const recon::CalibrationResult r = recon::CalibrateRig(input, options);
-  const std::vector<recon::CameraError> errors = truth ? recon::CompareWithTruth(r.rig, *truth) : std::vector<recon::CameraError>{};
+  return src;
+}
 
+// calibration_report.json: the wand, the L-frame, the solver, each camera (and against the
+// truth when known).
+nlohmann::json CalibrationReportJson(const CalibrateArgs& a, const recon::CalibrationInput& input,
+                                     const CalibrationSource& src, const recon::CalibrationResult& r,
+                                     const std::vector<recon::CameraError>& errors) {
+  const double detector_rms_px = src.detector_rms_px;
+  const nlohmann::json& detection = src.detection;
+  const std::optional<recon::Rig>& truth = src.truth;
   nlohmann::json j;
   j["input"] = a.input;
   j["initialization"] = r.initialization;
@@ -413,16 +424,12 @@ int Calibrate(const CalibrateArgs& a) {
   j["solver"] = {{"iterations", r.iterations}, {"seconds", r.solve_s}};
   nlohmann::json worst = {{"center_error_mm_max", 0.0}, {"rotation_error_deg_max", 0.0}, {"focal_error_pct_max", 0.0},
                           {"distortion_error_pct_max", 0.0}};
-  int failed = 0;
   for (const recon::CameraCalibrationReport& c : r.cameras) {
     nlohmann::json cj = {{"name", c.name}, {"calibrated", c.calibrated}, {"wand_frames", c.wand_frames},
                          {"observations_used", c.observations_used}, {"reprojection_rms_px", c.reprojection_rms_px},
                          {"world_residual_mm", c.world_residual_mm}, {"saw_lframe", c.saw_lframe}};
     if (c.lframe_reprojection_px >= 0) cj["lframe_reprojection_px"] = c.lframe_reprojection_px;
-    if (!c.calibrated) {
-      cj["problem"] = c.problem;
-      ++failed;
-    }
+    if (!c.calibrated) cj["problem"] = c.problem;
     for (const recon::CameraError& e : errors) {
       if (e.name != c.name) continue;
       cj["truth"] = {{"center_error_mm", e.center_error_mm}, {"rotation_error_deg", e.rotation_error_deg},
@@ -436,13 +443,15 @@ int Calibrate(const CalibrateArgs& a) {
     j["cameras"].push_back(cj);
   }
   if (truth) j["truth"] = worst;
-  if (!r.rig.cameras.empty()) io::WriteCalibration(r.rig, a.out + "/calibration.yaml");
-  {
-    std::ofstream f(a.out + "/calibration_report.json");
-    f << j.dump(2) << "\n";
-    if (!f) throw RuntimeFailure(a.out + "/calibration_report.json: cannot write");
-  }
+  return j;
+}
 
+// The terminal table: the wand, the L-frame, a row per camera.
+void PrintCalibrationTable(const CalibrateArgs& a, const recon::CalibrationInput& input, const CalibrationSource& src,
+                           const recon::CalibrationResult& r, const std::vector<recon::CameraError>& errors) {
+  const double detector_rms_px = src.detector_rms_px;
+  const bool fitted = r.world_frame == "lframe";
+  const std::optional<recon::Rig>& truth = src.truth;
   std::printf("calibration of %s (%s; world: %s)\n", a.input.c_str(), r.initialization.c_str(), r.world_frame.c_str());
   std::printf("  wand frames %d found, %d used; reprojection RMS %.4f px", r.wand_frames_found, r.wand_frames_used,
               r.reprojection_rms_px);
@@ -483,11 +492,39 @@ int Calibrate(const CalibrateArgs& a) {
   }
   std::printf("\n  output %s\n", a.out.c_str());
   std::fflush(stdout);  // the table before the verdict on stderr
+}
+
+int Calibrate(const CalibrateArgs& a) {
+  recon::CalibrationInput input;
+  CalibrationSource src = GatherCalibrationFrames(a, &input);
+  if (g_stop) {
+    std::fprintf(stderr, "mocap: interrupted before calibration; nothing written\n");
+    return 1;
+  }
+  io::WriteDetections(src.frames, input.initial, a.out + "/detections.csv");
+  input.tools = recon::CalibrationTools::FromMarkerSet(MarkerSet::Load(src.tools_path), src.tools_path);
+  input.use_initial_poses = a.use_initial_poses;
+  input.frames = std::move(src.frames);
+  recon::CalibrationOptions options;
+  options.min_wand_frames = a.min_wand_frames;
+  const recon::CalibrationResult r = recon::CalibrateRig(input, options);
+  const std::vector<recon::CameraError> errors =
+      src.truth ? recon::CompareWithTruth(r.rig, *src.truth) : std::vector<recon::CameraError>{};
+  const nlohmann::json j = CalibrationReportJson(a, input, src, r, errors);
+  if (!r.rig.cameras.empty()) io::WriteCalibration(r.rig, a.out + "/calibration.yaml");
+  {
+    std::ofstream f(a.out + "/calibration_report.json");
+    f << j.dump(2) << "\n";
+    if (!f) throw RuntimeFailure(a.out + "/calibration_report.json: cannot write");
+  }
+  PrintCalibrationTable(a, input, src, r, errors);
   if (!r.world_problem.empty()) {
     std::fprintf(stderr, "mocap: the calibration's world cannot be trusted: %s (calibration.yaml is written in it)\n",
                  r.world_problem.c_str());
     return 3;
   }
+  const int failed = static_cast<int>(std::count_if(r.cameras.begin(), r.cameras.end(),
+                                                    [](const recon::CameraCalibrationReport& c) { return !c.calibrated; }));
   if (failed > 0) {
     std::fprintf(stderr, "mocap: %d camera(s) could not be calibrated (see above); calibration.yaml holds the other %zu\n",
                  failed, r.rig.cameras.size());

@@ -4,6 +4,9 @@
 # a change that must not change results (a refactoring): build before and after, then
 #   scripts/check-same-outputs.sh BEFORE/bin/mocap AFTER/bin/mocap [scenarios/x.yaml ...]
 # (default: every library scenario observed analytically, the others are rendered and slow).
+# At the true calibration: the wand calibration's bundle adjustment runs on several threads and
+# differs in the last bits from run to run (the same build's outputs differ), the tracking
+# and the figure after it do not.
 # Prints one line per scenario and exits 1 when any output differs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,15 +24,15 @@ for s in "${scenarios[@]}"; do
   name="$(basename "$s" .yaml)"
   for side in before after; do
     bin="$before"; [[ "$side" == after ]] && bin="$after"
-    "$bin" run "$s" --out "$work/$side/$name" > "$work/$side-$name.log" 2>&1 || true
+    "$bin" run "$s" --out "$work/$side/$name" --calibration truth > "$work/$side-$name.log" 2>&1 || true
   done
   differing=()
   for f in markers.csv joints.csv joint_centres.csv subject.yaml; do
     a="$work/before/$name/$f" b="$work/after/$name/$f"
     if [[ -e "$a" || -e "$b" ]] && ! cmp -s "$a" "$b"; then differing+=("$f"); fi
   done
-  if ! cmp -s <(python3 -c "$strip_timing" "$work/before/$name/metrics.json") \
-              <(python3 -c "$strip_timing" "$work/after/$name/metrics.json"); then
+  if [[ "$(python3 -c "$strip_timing" "$work/before/$name/metrics.json")" != \
+        "$(python3 -c "$strip_timing" "$work/after/$name/metrics.json")" ]]; then
     differing+=("metrics.json")
   fi
   if [[ ${#differing[@]} -eq 0 ]]; then
