@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/sphere_fit.h"
 #include "recon/assignment.h"
 
 namespace mocap::recon {
@@ -974,27 +975,10 @@ void MarkerTracker::PrepareGap(int m) {
       path.push_back(t.topLeftCorner<3, 3>() * h.position[m] + t.topRightCorner<3, 1>());
     }
     if (path.size() < 20) continue;
-    const Eigen::Vector3d prior = ref_cluster.rowwise().mean();
-    Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d atb = Eigen::Vector4d::Zero();
-    for (const Eigen::Vector3d& p : path) {
-      const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
-      ata += row * row.transpose();
-      atb += row * p.squaredNorm();
-    }
-    const double ridge = kPivotRidge * static_cast<double>(path.size());
-    ata.topLeftCorner<3, 3>() += ridge * Eigen::Matrix3d::Identity();
-    atb.head<3>() += ridge * prior;
-    const Eigen::Vector4d sol = ata.ldlt().solve(atb);
-    const Eigen::Vector3d centre = sol.head<3>();
-    const double r2 = sol.w() + centre.squaredNorm();
-    if (!(r2 > 0)) continue;
-    const double r = std::sqrt(r2);
-    double sum = 0;
-    for (const Eigen::Vector3d& p : path) sum += std::pow((p - centre).norm() - r, 2);
-    const double rms = std::sqrt(sum / path.size());
-    if (rms > kSteadySpreadM || r > 1.0) continue;
-    g.pivots.push_back({static_cast<int>(ci), centre, r, 1.0 / (rms * rms + floor * floor)});
+    const std::optional<FittedSphere> sphere = FitSphere(path, ref_cluster.rowwise().mean(), kPivotRidge);
+    if (!sphere || sphere->rms > kSteadySpreadM || sphere->radius > 1.0) continue;
+    g.pivots.push_back({static_cast<int>(ci), sphere->centre, sphere->radius,
+                        1.0 / (sphere->rms * sphere->rms + floor * floor)});
   }
   // How the marker was moving against its donors just before the gap (a joint turning): the
   // rigid motion of the donors from a few frames earlier, and what it leaves unexplained.

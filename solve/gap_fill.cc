@@ -6,6 +6,8 @@
 #include <cmath>
 #include <optional>
 
+#include "core/sphere_fit.h"
+
 namespace mocap::solve {
 namespace {
 
@@ -167,32 +169,13 @@ std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m, const std::vect
       path.push_back(t.topLeftCorner<3, 3>() * At(rec, f, m) + t.topRightCorner<3, 1>());
     }
     if (path.size() < 20) continue;
-    // A swing in one plane (a hip's in a walk) leaves the centre free along the plane's normal
-    // (every such sphere cuts the plane in the same circle): a weak pull towards the cluster
-    // picks one, as the tracker's pivots do.
+    // A swing in one plane (a hip's in a walk) leaves the centre free: pulled towards the cluster.
     Vector3d prior = Vector3d::Zero();
     for (int c : cl) prior += At(rec, *reference, c);
     prior /= static_cast<double>(cl.size());
-    Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d atb = Eigen::Vector4d::Zero();
-    for (const Vector3d& p : path) {
-      const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
-      ata += row * row.transpose();
-      atb += row * p.squaredNorm();
-    }
-    const double ridge = kPivotRidge * static_cast<double>(path.size());
-    ata.topLeftCorner<3, 3>() += ridge * Eigen::Matrix3d::Identity();
-    atb.head<3>() += ridge * prior;
-    const Eigen::Vector4d sol = ata.ldlt().solve(atb);
-    const Vector3d centre = sol.head<3>();
-    const double r2 = sol.w() + centre.squaredNorm();
-    if (!(r2 > 0) || !centre.allFinite()) continue;
-    const double r = std::sqrt(r2);
-    double sum = 0;
-    for (const Vector3d& p : path) sum += std::pow((p - centre).norm() - r, 2);
-    const double rms = std::sqrt(sum / static_cast<double>(path.size()));
-    if (rms > options.steady_spread_m || r > kMaxPivotRadiusM) continue;
-    out.push_back({&cl, *reference, centre, r, 1.0 / (rms * rms + kFloorM * kFloorM)});
+    const std::optional<FittedSphere> sphere = FitSphere(path, prior, kPivotRidge);
+    if (!sphere || sphere->rms > options.steady_spread_m || sphere->radius > kMaxPivotRadiusM) continue;
+    out.push_back({&cl, *reference, sphere->centre, sphere->radius, 1.0 / (sphere->rms * sphere->rms + kFloorM * kFloorM)});
   }
   return out;
 }
