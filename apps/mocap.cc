@@ -619,6 +619,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   solve_cmd->add_option("--static", solve_args.static_file, "a static trial to measure the subject from (else the input's "
                                                              "first still stretch)");
+  solve_cmd->add_option("--subject", solve_args.subject_file, "a subject measured before (subject.yaml): no measurement")
+      ->excludes(solve_cmd->get_option("--static"));
   solve_cmd->add_option("--rate", solve_args.rate_hz, "frame rate of a markers .csv (Hz)");
   solve_cmd->add_option("--still", solve_args.still_s, "length of the still stretch measured (s)")->capture_default_str();
   solve_cmd->add_flag("--refine", solve_args.refine, "refine the closed-form figure by least squares");

@@ -178,7 +178,9 @@ nlohmann::json SubjectJson(const solve::SubjectMeasurement& m, const std::string
   j["source"] = source;
   j["attempts"] = m.attempts;
   j["scale"] = m.subject.scale;
-  if (m.measured) {
+  if (m.measured && m.attempts == 0) {
+    j["method"] = "subject file";
+  } else if (m.measured) {
     j["method"] = "still stretch";
     j["first_frame"] = m.first_frame;
     j["frames"] = m.frames;
@@ -223,7 +225,7 @@ nlohmann::json SolveJson(const SolveArgs& a, const Outcome& o, const ik::IkOptio
                {"left_samples", in.fill.left_samples},
                {"never_seen", in.fill.never_seen}};
   const ik::FigureSolver solver(o.subject.subject.figure, ik_options);
-  j["subject"] = SubjectJson(o.subject, o.still ? a.static_file : a.input, solver);
+  j["subject"] = SubjectJson(o.subject, !a.subject_file.empty() ? a.subject_file : o.still ? a.static_file : a.input, solver);
   nlohmann::json per_marker = nlohmann::json::object();
   for (size_t m = 0; m < o.set.markers.size(); ++m) {
     per_marker[o.set.markers[m].name] = OrNull(
@@ -284,7 +286,9 @@ void PrintSummary(const SolveArgs& a, const Outcome& o) {
   std::printf("%-28s %lld of %lld gaps whole, %lld samples filled, %lld left missing\n", "fill",
               static_cast<long long>(in.fill.filled_gaps), static_cast<long long>(in.fill.gaps),
               static_cast<long long>(in.fill.filled_samples), static_cast<long long>(in.fill.left_samples));
-  if (subject.measured) {
+  if (subject.measured && subject.attempts == 0) {
+    std::printf("%-28s from %s\n", "subject", a.subject_file.c_str());
+  } else if (subject.measured) {
     std::printf("%-28s from frames %lld-%lld (scale %.3f, start-pose fit %.1f mm)\n", "subject",
                 static_cast<long long>(subject.first_frame), static_cast<long long>(subject.first_frame + subject.frames - 1),
                 subject.subject.scale, 1000 * subject.subject.tpose_fit_rms_m);
@@ -312,8 +316,13 @@ int Solve(const SolveArgs& a) {
   std::optional<Input> still;
   if (!a.static_file.empty()) still = ReadInput(a.static_file, a, set);
   const Input& subject_from = still ? *still : in;
-  const solve::SubjectMeasurement subject =
-      solve::MeasureSubject(reference, subject_from.recording, subject_from.mapping, a.still_s, ik_options);
+  solve::SubjectMeasurement subject;
+  if (!a.subject_file.empty()) {
+    subject.subject = ik::LoadSubject(a.subject_file, set);
+    subject.measured = true;
+  } else {
+    subject = solve::MeasureSubject(reference, subject_from.recording, subject_from.mapping, a.still_s, ik_options);
+  }
   // The gaps again, each frame also pulled to where the subject's figure, solved on the markers
   // the file holds, puts the marker.
   const solve::FillGuide guide = solve::GuideFromFigure(subject.subject.figure, in.read, in.mapping, ik_options);

@@ -1,5 +1,6 @@
 #pragma once
-// `mocap solve INPUT --out DIR [--marker-set SET.yaml] [--static FILE] [--rate HZ] [--refine]`:
+// `mocap solve INPUT --out DIR [--marker-set SET.yaml] [--static FILE | --subject S.yaml]
+// [--rate HZ] [--refine]`:
 // another system's labeled markers (a C3D, a TRC or a markers.csv) through our back end: gaps
 // filled over the whole take (solve/gap_fill.h), the subject measured from a still stretch of
 // the static trial or of the take itself (solve/take.h), the closed-form figure (optionally
@@ -22,6 +23,7 @@ struct SolveArgs {
   std::string out;
   std::string marker_set = "models/markers.yaml";
   std::string static_file;  // the static trial; empty: the first still stretch of the input
+  std::string subject_file; // a subject measured before (subject.yaml): no measurement
   double rate_hz = 0;       // a markers.csv's frame rate (the others hold theirs)
   double still_s = 0.75;    // the still stretch the subject is measured from (as the twin's)
   bool refine = false;      // the least-squares refinement after the closed form

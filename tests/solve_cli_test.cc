@@ -249,6 +249,14 @@ TEST(CliSolve, AnotherMarkerSetWithOtherNamesAndMoreMarkersSolves) {
   EXPECT_LT(MeanJointDifferenceDeg(figure, ReadJoints(dir + "/renamed/joints.csv"), ReadJoints(dir + "/run/joints.csv"), &frames),
             0.01);
   EXPECT_GT(frames, 4000u);
+  // The subject it measured, given back: the same joints, no measurement.
+  const CommandResult again = Mocap("solve " + dir + "/renamed.c3d --out " + dir + "/renamed_again --marker-set " + dir +
+                                    "/renamed.yaml --subject " + dir + "/renamed/subject.yaml");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir + "/renamed_again/solve.json"))["subject"]["method"], "subject file");
+  EXPECT_LT(MeanJointDifferenceDeg(figure, ReadJoints(dir + "/renamed_again/joints.csv"), ReadJoints(dir + "/renamed/joints.csv"),
+                                   &frames),
+            1e-6);
 }
 
 // A real gait file of another system (Vicon Plug-in-Gait, lower body, 120 Hz, no static
