@@ -509,7 +509,8 @@ class PointDecoder {
     if (!(word >= 0) || !std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) return s;
     s.position_m = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     int word16 = 0;
-    if (word == std::floor(word) && word <= 65535) {
+    const bool whole_word = word == std::floor(word) && word <= 65535;
+    if (whole_word) {
       word16 = static_cast<int>(word);
     } else {
       // Some writers copy an integer file's 16-bit word (and a copy, or padding) into the
@@ -521,7 +522,7 @@ class PointDecoder {
     }
     // The word is a signed 16-bit value: one stored unsigned (65535 for -1) is negative, a gap.
     if (word16 > 32767) {
-      if (l_.floats && word16 == static_cast<int>(word)) {
+      if (l_.floats && whole_word) {
         bends_->Note("unsigned", b_.At(at + 12) + "frame " + std::to_string(frame) + ", marker '" + label + "': fourth word " +
                                      std::to_string(word16) + " is a negative 16-bit word stored unsigned: a gap");
       }
