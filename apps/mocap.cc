@@ -536,6 +536,149 @@ int Calibrate(const CalibrateArgs& a) {
 }  // namespace
 }  // namespace mocap
 
+namespace mocap {
+namespace {
+
+// The summary table of `mocap run` (or `simulate`) and its exit status: 1 interrupted, 3 a
+// threshold failed or a block could not be computed.
+int PrintTwinJob(const nlohmann::json& metrics, const std::string& out, bool is_run, const Loaded& loaded) {
+  std::printf("%-28s %s\n", "scenario", metrics["scenario"].get<std::string>().c_str());
+  std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),
+              metrics["cameras"].get<size_t>());
+  if (is_run) {
+    for (const char* block : {"centroid", "marker3d", "labeling", "gaps", "joints"}) {
+      for (const auto& [key, value] : metrics[block].items()) {
+        if (value.is_object()) continue;  // per-joint tables: in metrics.json
+        std::printf("%-28s %s\n", (std::string(block) + "." + key).c_str(), value.dump().c_str());
+      }
+    }
+    const nlohmann::json& t = metrics["timing"];
+    auto ms = [](const nlohmann::json& v) { return v.is_null() ? std::string("null") : std::to_string(v.get<double>()) + " ms"; };
+    std::printf("%-28s %s per frame set\n", "timing.detect_ms_median", ms(t["detect_ms_median"]).c_str());
+    std::printf("%-28s %s per frame set\n", "timing.recon_ms_median", ms(t["recon_ms_median"]).c_str());
+    std::printf("%-28s %s per frame (the figure)\n", "timing.ik_ms_median", ms(t["ik_ms_median"]).c_str());
+    std::printf("%-28s %s per frame set (p99 %s)\n", "timing.pipeline_ms_median", ms(t["pipeline_ms_median"]).c_str(),
+                ms(t["pipeline_ms_p99"]).c_str());
+  }
+  std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps", metrics["timing"]["render_fps"].get<double>(),
+              metrics["render"]["gl"].get<std::string>().c_str());
+  std::printf("%-28s %s\n", "output", out.c_str());
+  if (g_stop) {
+    std::fprintf(stderr, "mocap: interrupted; wrote what was done\n");
+    return 1;
+  }
+  if (is_run) {
+    const std::vector<std::string> uncomputed = scenarios::UncomputedBlocks(metrics);
+    for (const std::string& u : uncomputed) std::fprintf(stderr, "mocap: not computed: %s\n", u.c_str());
+    const std::vector<std::string> failed = scenarios::FailedThresholds(loaded.scenario, metrics);
+    for (const std::string& f : failed) std::fprintf(stderr, "mocap: threshold failed: %s\n", f.c_str());
+    if (!failed.empty() || !uncomputed.empty()) return 3;
+  }
+  return 0;
+}
+
+// `mocap sweep`: random studios, sensors and subjects.
+CLI::App* AddSweepCommand(CLI::App* app, apps::SweepArgs* args) {
+  CLI::App* sweep_cmd = app->add_subcommand("sweep", "random studios, sensors and subjects, each run end to end; writes args->json");
+  sweep_cmd->add_option("--cases", args->cases, "cases to draw")->capture_default_str();
+  sweep_cmd->add_option("--seed", args->seed, "seed of the draws")->capture_default_str();
+  sweep_cmd->add_option("--rendered", args->rendered, "render (and detect) the first K cases; the rest are observed analytically")
+      ->capture_default_str();
+  sweep_cmd->add_option("--threads", args->threads, "analytic cases run side by side")->capture_default_str();
+  sweep_cmd->add_option("--base", args->base, "scenario whose models, marker set and defaults every case takes")
+      ->capture_default_str();
+  sweep_cmd->add_option("--case", args->only, "run only this case (as drawn in the sweep) and write its metrics.json");
+  sweep_cmd->add_option("--out", args->out, "output folder")->required();
+  return sweep_cmd;
+}
+
+// `mocap fake-cameras`: the twin as GigE Vision cameras.
+CLI::App* AddFakeCamerasCommand(CLI::App* app, apps::FakeCamerasArgs* args) {
+  CLI::App* fake_cmd = app->add_subcommand("fake-cameras", "serve a scenario's frames through fake GigE Vision cameras");
+  fake_cmd->add_option("scenario", args->scenario, "scenario file")->required();
+  fake_cmd->add_option("--rig-out", args->rig_out, "write the rig file of the fake cameras here")->required();
+  fake_cmd->add_option("--first-address", args->first_address, "camera k listens at this IPv4 address + k")->capture_default_str();
+  fake_cmd->add_option("--serve-fps", args->serve_fps, "frames per second each camera streams (the rig file's acquisition_fps)")
+      ->capture_default_str();
+  fake_cmd->add_option("--frames", args->max_frames, "serve this many frame sets, then stop");
+  fake_cmd->add_option("--recording", args->recording, "serve a frame recording (mocap simulate's frames.bin) instead of rendering");
+  fake_cmd->add_option("--queue-frames", args->queue_frames, "frames each camera holds ready: how far ahead of the slowest it may run")
+      ->capture_default_str();
+  fake_cmd->add_flag("--loop", args->loop, "play the recording again and again (frame ids go on)");
+  fake_cmd->add_option("--outage", args->outages, "CAMERA:START_S:DURATION_S: camera vanishes from the network (capture time)");
+  fake_cmd->add_option("--gl", args->gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
+  return fake_cmd;
+}
+
+// `mocap live`: the real-time pipeline.
+CLI::App* AddLiveCommand(CLI::App* app, apps::LiveArgs* args) {
+  CLI::App* live_cmd = app->add_subcommand("live", "the real-time pipeline: cameras (or a replay) to the OSC stream");
+  live_cmd->add_option("--rig", args->rig, "rig file of the cameras (capture/live_rig.h)");
+  live_cmd->add_option("--replay", args->replay, "a recording instead: frames.bin (images) or a blob file (--record-blobs)");
+  live_cmd->add_option("--calib", args->calib, "the rig's calibration file")->required();
+  live_cmd->add_option("--out", args->out, "folder for markers.csv, joints.csv, markers.c3d, blobs.bin, live_metrics.json")->required();
+  live_cmd->add_option("--subject", args->subject, "subject file (skip measuring the start pose)");
+  live_cmd->add_option("--osc", args->osc, "stream destination HOST:PORT, or off")->capture_default_str();
+  live_cmd->add_option("--control-port", args->control_port, "OSC command port on 127.0.0.1 (0: none)")->capture_default_str();
+  live_cmd->add_option("--marker-set", args->marker_set, "marker set")->capture_default_str();
+  live_cmd->add_option("--models", args->models_dir, "models folder (the start pose)")->capture_default_str();
+  live_cmd->add_option("--frames", args->max_frames, "stop after this many frame sets");
+  live_cmd->add_flag("--record-blobs", args->record_blobs, "record the raw blobs (blobs.bin) for a later --replay");
+  live_cmd->add_flag("--realtime", args->realtime, "replay at the recording's own frame rate");
+  live_cmd->add_flag("--mpi", args->mpi, "distributed: mpirun -np 7 (a server, a rank per camera; -np 8 adds a controller)");
+  return live_cmd;
+}
+
+// `mocap export`: markers or the figure in other formats.
+CLI::App* AddExportCommand(CLI::App* app, apps::ExportArgs* args) {
+  CLI::App* export_cmd = app->add_subcommand("export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
+  export_cmd->add_option("input", args->input, "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")->required();
+  export_cmd->add_option("--format", args->format, "c3d, trc, csv (markers); bvh, glb (the figure)")->required();
+  export_cmd->add_option("--out", args->out, "output file")->required();
+  export_cmd->add_option("--rate", args->rate_hz, "frame rate of a bare markers.csv (Hz)");
+  export_cmd->add_option("--marker-set", args->marker_set, "the marker set of the run's subject file")
+      ->default_val("models/markers.yaml");
+  export_cmd->add_flag("--strict", args->strict, "refuse a C3D that bends the format's guide instead of reading it with warnings");
+  return export_cmd;
+}
+
+// `mocap solve`: another system's markers through our back end.
+CLI::App* AddSolveCommand(CLI::App* app, apps::SolveArgs* args) {
+  CLI::App* solve_cmd = app->add_subcommand("solve", "another system's labeled markers through gap filling, the subject and the figure");
+  solve_cmd->add_option("input", args->input, "a .c3d, .trc or markers .csv of labeled markers")->required();
+  solve_cmd->add_option("--out", args->out, "output folder")->required();
+  solve_cmd->add_option("--marker-set", args->marker_set, "the marker set: the file's labels on the figure's segments")
+      ->capture_default_str();
+  solve_cmd->add_option("--static", args->static_file, "a static trial to measure the subject from (else the input's "
+                                                             "first still stretch)");
+  solve_cmd->add_option("--subject", args->subject_file, "a subject measured before (subject.yaml): no measurement")
+      ->excludes(solve_cmd->get_option("--static"));
+  solve_cmd->add_option("--rate", args->rate_hz, "frame rate of a markers .csv (Hz)");
+  solve_cmd->add_option("--still", args->still_s, "length of the still stretch measured (s)")->capture_default_str();
+  solve_cmd->add_flag("--refine", args->refine, "refine the closed-form figure by least squares");
+  solve_cmd->add_flag("--strict", args->strict, "refuse a C3D that bends the format's guide instead of reading it");
+  return solve_cmd;
+}
+
+// `mocap calibrate`: the rig from a wand wave and an L-frame.
+CLI::App* AddCalibrateCommand(CLI::App* app, CalibrateArgs* args) {
+  CLI::App* calibrate = app->add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
+  calibrate->add_option("input", args->input, "a calibration scenario (.yaml), a frame recording, or detections (.csv)")->required();
+  calibrate->add_option("--out", args->out, "output folder")->required();
+  calibrate->add_option("--initial", args->initial, "calibration file with the cameras' models, sizes and first intrinsics "
+                                                  "(a scenario's nominal lens when omitted)");
+  calibrate->add_flag("--use-initial-poses", args->use_initial_poses, "start from --initial's poses instead of the wand pairs");
+  calibrate->add_option("--truth", args->truth, "true calibration to compare with (a scenario's own when omitted)");
+  calibrate->add_option("--tools", args->tools, "calibration tools (marker set) of a recording")->capture_default_str();
+  calibrate->add_option("--gl", args->gl, "GL backend for a scenario: auto, egl, osmesa");
+  calibrate->add_option("--frames", args->max_frames, "film at most this many frame sets of a scenario");
+  calibrate->add_option("--min-wand-frames", args->min_wand_frames, "wand frames needed to calibrate")->capture_default_str();
+  return calibrate;
+}
+
+}  // namespace
+}  // namespace mocap
+
 int main(int argc, char** argv) {
   using namespace mocap;
   CLI::App app{"mocap: real-time optical motion capture and its digital twin"};
@@ -563,80 +706,17 @@ int main(int argc, char** argv) {
                   "film with the cameras of this rig file (e.g. the twin's fake cameras, `mocap fake-cameras`) "
                   "instead of rendering; the twin gives the truth");
   apps::SweepArgs sweep;
-  auto* sweep_cmd = app.add_subcommand("sweep", "random studios, sensors and subjects, each run end to end; writes sweep.json");
-  sweep_cmd->add_option("--cases", sweep.cases, "cases to draw")->capture_default_str();
-  sweep_cmd->add_option("--seed", sweep.seed, "seed of the draws")->capture_default_str();
-  sweep_cmd->add_option("--rendered", sweep.rendered, "render (and detect) the first K cases; the rest are observed analytically")
-      ->capture_default_str();
-  sweep_cmd->add_option("--threads", sweep.threads, "analytic cases run side by side")->capture_default_str();
-  sweep_cmd->add_option("--base", sweep.base, "scenario whose models, marker set and defaults every case takes")
-      ->capture_default_str();
-  sweep_cmd->add_option("--case", sweep.only, "run only this case (as drawn in the sweep) and write its metrics.json");
-  sweep_cmd->add_option("--out", sweep.out, "output folder")->required();
+  CLI::App* sweep_cmd = AddSweepCommand(&app, &sweep);
   apps::FakeCamerasArgs fake;
-  auto* fake_cmd = app.add_subcommand("fake-cameras", "serve a scenario's frames through fake GigE Vision cameras");
-  fake_cmd->add_option("scenario", fake.scenario, "scenario file")->required();
-  fake_cmd->add_option("--rig-out", fake.rig_out, "write the rig file of the fake cameras here")->required();
-  fake_cmd->add_option("--first-address", fake.first_address, "camera k listens at this IPv4 address + k")->capture_default_str();
-  fake_cmd->add_option("--serve-fps", fake.serve_fps, "frames per second each camera streams (the rig file's acquisition_fps)")
-      ->capture_default_str();
-  fake_cmd->add_option("--frames", fake.max_frames, "serve this many frame sets, then stop");
-  fake_cmd->add_option("--recording", fake.recording, "serve a frame recording (mocap simulate's frames.bin) instead of rendering");
-  fake_cmd->add_option("--queue-frames", fake.queue_frames, "frames each camera holds ready: how far ahead of the slowest it may run")
-      ->capture_default_str();
-  fake_cmd->add_flag("--loop", fake.loop, "play the recording again and again (frame ids go on)");
-  fake_cmd->add_option("--outage", fake.outages, "CAMERA:START_S:DURATION_S: camera vanishes from the network (capture time)");
-  fake_cmd->add_option("--gl", fake.gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
+  CLI::App* fake_cmd = AddFakeCamerasCommand(&app, &fake);
   apps::LiveArgs live_args;
-  auto* live_cmd = app.add_subcommand("live", "the real-time pipeline: cameras (or a replay) to the OSC stream");
-  live_cmd->add_option("--rig", live_args.rig, "rig file of the cameras (capture/live_rig.h)");
-  live_cmd->add_option("--replay", live_args.replay, "a recording instead: frames.bin (images) or a blob file (--record-blobs)");
-  live_cmd->add_option("--calib", live_args.calib, "the rig's calibration file")->required();
-  live_cmd->add_option("--out", live_args.out, "folder for markers.csv, joints.csv, markers.c3d, blobs.bin, live_metrics.json")->required();
-  live_cmd->add_option("--subject", live_args.subject, "subject file (skip measuring the start pose)");
-  live_cmd->add_option("--osc", live_args.osc, "stream destination HOST:PORT, or off")->capture_default_str();
-  live_cmd->add_option("--control-port", live_args.control_port, "OSC command port on 127.0.0.1 (0: none)")->capture_default_str();
-  live_cmd->add_option("--marker-set", live_args.marker_set, "marker set")->capture_default_str();
-  live_cmd->add_option("--models", live_args.models_dir, "models folder (the start pose)")->capture_default_str();
-  live_cmd->add_option("--frames", live_args.max_frames, "stop after this many frame sets");
-  live_cmd->add_flag("--record-blobs", live_args.record_blobs, "record the raw blobs (blobs.bin) for a later --replay");
-  live_cmd->add_flag("--realtime", live_args.realtime, "replay at the recording's own frame rate");
-  live_cmd->add_flag("--mpi", live_args.mpi, "distributed: mpirun -np 7 (a server, a rank per camera; -np 8 adds a controller)");
+  CLI::App* live_cmd = AddLiveCommand(&app, &live_args);
   apps::ExportArgs exp;
-  auto* export_cmd = app.add_subcommand("export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
-  export_cmd->add_option("input", exp.input, "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")->required();
-  export_cmd->add_option("--format", exp.format, "c3d, trc, csv (markers); bvh, glb (the figure)")->required();
-  export_cmd->add_option("--out", exp.out, "output file")->required();
-  export_cmd->add_option("--rate", exp.rate_hz, "frame rate of a bare markers.csv (Hz)");
-  export_cmd->add_option("--marker-set", exp.marker_set, "the marker set of the run's subject file")
-      ->default_val("models/markers.yaml");
-  export_cmd->add_flag("--strict", exp.strict, "refuse a C3D that bends the format's guide instead of reading it with warnings");
+  CLI::App* export_cmd = AddExportCommand(&app, &exp);
   apps::SolveArgs solve_args;
-  auto* solve_cmd = app.add_subcommand("solve", "another system's labeled markers through gap filling, the subject and the figure");
-  solve_cmd->add_option("input", solve_args.input, "a .c3d, .trc or markers .csv of labeled markers")->required();
-  solve_cmd->add_option("--out", solve_args.out, "output folder")->required();
-  solve_cmd->add_option("--marker-set", solve_args.marker_set, "the marker set: the file's labels on the figure's segments")
-      ->capture_default_str();
-  solve_cmd->add_option("--static", solve_args.static_file, "a static trial to measure the subject from (else the input's "
-                                                             "first still stretch)");
-  solve_cmd->add_option("--subject", solve_args.subject_file, "a subject measured before (subject.yaml): no measurement")
-      ->excludes(solve_cmd->get_option("--static"));
-  solve_cmd->add_option("--rate", solve_args.rate_hz, "frame rate of a markers .csv (Hz)");
-  solve_cmd->add_option("--still", solve_args.still_s, "length of the still stretch measured (s)")->capture_default_str();
-  solve_cmd->add_flag("--refine", solve_args.refine, "refine the closed-form figure by least squares");
-  solve_cmd->add_flag("--strict", solve_args.strict, "refuse a C3D that bends the format's guide instead of reading it");
+  CLI::App* solve_cmd = AddSolveCommand(&app, &solve_args);
   CalibrateArgs cal;
-  auto* calibrate = app.add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
-  calibrate->add_option("input", cal.input, "a calibration scenario (.yaml), a frame recording, or detections (.csv)")->required();
-  calibrate->add_option("--out", cal.out, "output folder")->required();
-  calibrate->add_option("--initial", cal.initial, "calibration file with the cameras' models, sizes and first intrinsics "
-                                                  "(a scenario's nominal lens when omitted)");
-  calibrate->add_flag("--use-initial-poses", cal.use_initial_poses, "start from --initial's poses instead of the wand pairs");
-  calibrate->add_option("--truth", cal.truth, "true calibration to compare with (a scenario's own when omitted)");
-  calibrate->add_option("--tools", cal.tools, "calibration tools (marker set) of a recording")->capture_default_str();
-  calibrate->add_option("--gl", cal.gl, "GL backend for a scenario: auto, egl, osmesa");
-  calibrate->add_option("--frames", cal.max_frames, "film at most this many frame sets of a scenario");
-  calibrate->add_option("--min-wand-frames", cal.min_wand_frames, "wand frames needed to calibrate")->capture_default_str();
+  CLI::App* calibrate = AddCalibrateCommand(&app, &cal);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -661,39 +741,7 @@ int main(int argc, char** argv) {
     nlohmann::json metrics =
         is_run ? Run(loaded, out, gl, max_frames, calibration, cameras) : Simulate(loaded, out, gl, max_frames, true);
     WriteMetrics(metrics, out);
-    std::printf("%-28s %s\n", "scenario", metrics["scenario"].get<std::string>().c_str());
-    std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),
-                metrics["cameras"].get<size_t>());
-    if (is_run) {
-      for (const char* block : {"centroid", "marker3d", "labeling", "gaps", "joints"}) {
-        for (const auto& [key, value] : metrics[block].items()) {
-          if (value.is_object()) continue;  // per-joint tables: in metrics.json
-          std::printf("%-28s %s\n", (std::string(block) + "." + key).c_str(), value.dump().c_str());
-        }
-      }
-      const nlohmann::json& t = metrics["timing"];
-      auto ms = [](const nlohmann::json& v) { return v.is_null() ? std::string("null") : std::to_string(v.get<double>()) + " ms"; };
-      std::printf("%-28s %s per frame set\n", "timing.detect_ms_median", ms(t["detect_ms_median"]).c_str());
-      std::printf("%-28s %s per frame set\n", "timing.recon_ms_median", ms(t["recon_ms_median"]).c_str());
-      std::printf("%-28s %s per frame (the figure)\n", "timing.ik_ms_median", ms(t["ik_ms_median"]).c_str());
-      std::printf("%-28s %s per frame set (p99 %s)\n", "timing.pipeline_ms_median", ms(t["pipeline_ms_median"]).c_str(),
-                  ms(t["pipeline_ms_p99"]).c_str());
-    }
-    std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps", metrics["timing"]["render_fps"].get<double>(),
-                metrics["render"]["gl"].get<std::string>().c_str());
-    std::printf("%-28s %s\n", "output", out.c_str());
-    if (g_stop) {
-      std::fprintf(stderr, "mocap: interrupted; wrote what was done\n");
-      return 1;
-    }
-    if (is_run) {
-      const std::vector<std::string> uncomputed = scenarios::UncomputedBlocks(metrics);
-      for (const std::string& u : uncomputed) std::fprintf(stderr, "mocap: not computed: %s\n", u.c_str());
-      const std::vector<std::string> failed = scenarios::FailedThresholds(loaded.scenario, metrics);
-      for (const std::string& f : failed) std::fprintf(stderr, "mocap: threshold failed: %s\n", f.c_str());
-      if (!failed.empty() || !uncomputed.empty()) return 3;
-    }
-    return 0;
+    return PrintTwinJob(metrics, out, is_run, loaded);
   } catch (const InputError& e) {
     std::fprintf(stderr, "mocap: %s\n", e.what());
     return 2;
