@@ -5,5 +5,6 @@ add_dependencies(cli_test mocap)
 mocap_add_test(live_cli_test SRCS live_cli_test.cc DEPS mocap_capture LABELS e2e TIMEOUT 900 ONE_PROCESS)
 add_dependencies(live_cli_test mocap)
 # `mocap solve`: the twin's take with gaps cut in, another marker set, a real gait file, bad input.
-mocap_add_test(solve_cli_test SRCS solve_cli_test.cc DEPS mocap_io mocap_ik mocap_sim LABELS e2e TIMEOUT 600)
+# One process: its tests share one run of the twin's 16 s walk (18 s to make).
+mocap_add_test(solve_cli_test SRCS solve_cli_test.cc DEPS mocap_io mocap_ik mocap_sim LABELS e2e TIMEOUT 600 ONE_PROCESS)
 add_dependencies(solve_cli_test mocap)
