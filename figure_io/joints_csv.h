@@ -7,8 +7,10 @@
 //   joint_centres.csv:  frame,<segment>_x,<segment>_y,<segment>_z,...  (each segment's origin,
 //                       its proximal joint centre, world metres)
 
+#include <cstdint>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "ik/figure_solver.h"
 
@@ -25,5 +27,17 @@ class JointsCsvWriter {
   const ik::Figure& figure_;
   std::ofstream joints_, centres_;
 };
+
+// joint_centres.csv read back (the viewer draws the figure from it): the segments its header
+// names, and each row's frame id and centres.
+struct JointCentresTrack {
+  std::vector<std::string> segments;
+  std::vector<int64_t> frames;                         // ascending
+  std::vector<std::vector<Eigen::Vector3d>> centres;  // (frames) x (segments), world metres
+};
+// InputError naming the file and line: a header that is not frame,<s>_x,<s>_y,<s>_z...; a row
+// with another column count, a field that is not a finite number, frames not ascending. A last
+// row cut short (a session interrupted while writing it) is dropped.
+JointCentresTrack ReadJointCentresCsv(const std::string& path);
 
 }  // namespace mocap::figure_io
