@@ -36,6 +36,8 @@
 #include "sim/humanoid_model.h"
 #include "stream/osc_control.h"
 #include "stream/osc_stream.h"
+#include "apps/view_command.h"
+#include "view/live_feed.h"
 
 namespace mocap::apps {
 namespace {
@@ -64,6 +66,8 @@ class BlobSetSource {
   virtual std::optional<BlobSet> Next() = 0;
   // The cameras' state for the live display ("6/6 cameras, 0 sets lost").
   virtual std::string Health() const { return ""; }
+  // Which cameras are connected now (empty: the source cannot lose one, a replay).
+  virtual std::vector<bool> Connected() const { return {}; }
   virtual nlohmann::json Metrics() const { return nlohmann::json::object(); }
 };
 
@@ -95,6 +99,13 @@ class DetectingSource : public BlobSetSource {
     char text[96];
     std::snprintf(text, sizeof text, "cameras %d/%zu, sets lost %lld", connected, s.cameras.size(), static_cast<long long>(s.incomplete_sets));
     return text;
+  }
+  std::vector<bool> Connected() const override {
+    std::vector<bool> connected;
+    if (cameras_) {
+      for (const auto& c : cameras_->stats().cameras) connected.push_back(c.connected);
+    }
+    return connected;
   }
   // The capture's figures, and each camera's detection thresholds and the background they were
   // set from.
@@ -268,6 +279,60 @@ Setup Prepare(const LiveArgs& a) {
   return s;
 }
 
+view::LiveFeedOptions WebFeedOptions(const LiveArgs& a) {
+  view::LiveFeedOptions o;
+  o.server.host = a.web_host;
+  o.server.port = a.web_port;
+  o.server.page_dir = view::InstalledPageDir();
+  if (const std::string w = NonLoopbackWarning(a.web_host); !w.empty()) std::fprintf(stderr, "mocap live: warning: %s\n", w.c_str());
+  return o;
+}
+
+// A replay shown from its first frame: it starts once a page is connected (or the wait is over).
+void WaitForViewer(const view::LiveFeed& web, const LiveArgs& a, const std::atomic<bool>* stop) {
+  if (a.replay.empty() || a.web_wait_s <= 0) return;
+  std::fprintf(stderr, "mocap live: waiting up to %.0f s for the viewer to connect\n", a.web_wait_s);
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.web_wait_s));
+  while (web.clients() == 0 && Clock::now() < until && !(stop && stop->load())) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (web.clients() == 0) std::fprintf(stderr, "mocap live: no viewer connected; replaying anyway\n");
+}
+
+// The latest frame's stage times (ms), as the status line shows them.
+struct LatestTimes {
+  double detect, recon, ik, stream, latency;
+};
+
+// A frame for the viewer's page: the markers as recorded, the figure's joint centres, each
+// camera's blobs, and the rig's standing.
+view::LiveUpdate WebUpdate(const BlobSet& set, const io::MarkerRecordingFrame& markers, const live::LiveResult& r,
+                           const live::LivePipeline& pipeline, const BlobSetSource& source, const LatestTimes& t,
+                           int64_t frames, int64_t ids_skipped, bool recording) {
+  view::LiveUpdate u;
+  u.frame_id = set.blobs.frame_id;
+  u.timestamp_s = set.timestamp_s;
+  u.markers = markers;
+  if (r.figure) u.joint_centres = r.figure->placed.joint_centre;
+  for (const auto& camera : set.blobs.cameras) {
+    std::vector<Eigen::Vector2d>& points = u.blobs.emplace_back();
+    for (const recon::ImagePoint& p : camera) points.push_back(p.pixel);
+  }
+  const std::vector<bool> connected = source.Connected();
+  const auto& states = pipeline.camera_states();
+  nlohmann::json cameras = nlohmann::json::array();
+  for (size_t c = 0; c < set.blobs.cameras.size(); ++c) {
+    cameras.push_back({{"lost", c < connected.size() && !connected[c]},
+                       {"calibration", c < states.size() ? recon::CameraCalibrationName(states[c].state) : "in_calibration"}});
+  }
+  u.status = {{"frames", frames},
+              {"framesLost", ids_skipped},
+              {"recording", recording},
+              {"subjectMeasured", pipeline.subject().has_value()},
+              {"health", source.Health()},
+              {"cameras", cameras},
+              {"stagesMs", {{"detect", t.detect}, {"recon", t.recon}, {"ik", t.ik}, {"stream", t.stream}, {"latency", t.latency}}}};
+  return u;
+}
+
 // Rank 0 or the single process: reconstruct, solve, stream, record, show.
 int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop, int controller_rank) {
   live::LivePipeline pipeline(setup.calibration, setup.markers, setup.start_pose, setup.options);
@@ -284,9 +349,18 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   for (const auto& m : setup.markers.markers) labels.push_back(m.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
   io::C3dWriter markers_c3d(a.out + "/markers.c3d", setup.calibration.fps, labels);
-  figure_io::JointsCsvWriter joints(a.out + "/joints.csv", "", pipeline.reference());
+  figure_io::JointsCsvWriter joints(a.out + "/joints.csv", a.out + "/joint_centres.csv", pipeline.reference());
+  // The calibration beside the recordings: `mocap view` draws the cameras from it.
+  io::WriteCalibration(setup.calibration, a.out + "/calibration.yaml");
   std::unique_ptr<io::BlobFileWriter> blobs;
   bool recording_blobs = a.record_blobs;
+  std::optional<view::LiveFeed> web;
+  if (a.web_port >= 0) {
+    web.emplace(WebFeedOptions(a), setup.calibration, labels);
+    std::printf("mocap live: the viewer at %s\n", web->url().c_str());
+    std::fflush(stdout);
+    WaitForViewer(*web, a, stop);
+  }
   const int cameras = static_cast<int>(setup.calibration.cameras.size());
 
   QuantileSketch detect_ms, recon_ms, ik_ms, stream_ms, latency_ms, pipeline_ms;
@@ -354,6 +428,13 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
         MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, controller_rank, kTagJoints, MPI_COMM_WORLD);
       }
     }
+    if (web) {
+      if (web->Due()) {
+        const LatestTimes latest{set->detect_ms, r.recon_ms, r.figure ? r.ik_ms : 0.0, last_stream_ms, last_latency_ms};
+        web->Publish(WebUpdate(*set, rec, r, pipeline, *source, latest, frames, ids_skipped, recording_blobs));
+      }
+      if (const std::optional<bool> record = web->TakeRecordRequest()) recording_blobs = *record;
+    }
     if (control) {
       for (const stream::ControlCommand& c : control->Poll(0)) {
         if (c.kind == stream::ControlCommand::Kind::kRecord) recording_blobs = c.record;
@@ -388,6 +469,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   if (!pipeline.subject_error().empty()) m["subject_error"] = pipeline.subject_error();
   if (osc) m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
   if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
+  if (web) m["web"] = {{"updates_sent", web->updates_sent()}, {"messages_refused", web->messages_refused()}};
   std::ofstream(a.out + "/live_metrics.json") << m.dump(2) << "\n";
   std::printf("%-22s %lld (%.1f per second), %lld frame ids skipped\n", "frames", static_cast<long long>(frames),
               m["fps"].get<double>(), static_cast<long long>(ids_skipped));

@@ -28,6 +28,9 @@ struct LiveArgs {
   bool record_blobs = false;
   bool realtime = false;  // a replay at its own frame rate (else as fast as it goes)
   bool mpi = false;
+  int web_port = -1;                    // the viewer's page over a WebSocket (view/live_feed.h); -1 off
+  std::string web_host = "127.0.0.1";   // ... on loopback unless asked
+  double web_wait_s = 0;                // a replay waits up to this long for a page to connect
 };
 
 // Exit status as the rest of the command line: 0 ok, 2 bad input, 1 runtime failure.

@@ -34,6 +34,7 @@
 #include "core/error.h"
 #include "apps/export_command.h"
 #include "apps/solve_command.h"
+#include "apps/view_command.h"
 #include "apps/sweep_command.h"
 #include "apps/live_command.h"
 #include "apps/live_commands.h"
@@ -115,6 +116,20 @@ void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
   *out << "\n";
 }
 
+std::vector<std::string> MarkerLabels(const MarkerSet& set) {
+  std::vector<std::string> labels;
+  for (const auto& m : set.markers) labels.push_back(m.name);
+  return labels;
+}
+
+// The twin's markers in a frame as a recording's (truth_markers.csv: markers.csv's format,
+// every marker measured by no camera).
+io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
+  io::MarkerRecordingFrame frame;
+  for (const Eigen::Vector3d& p : t.marker_world) frame.markers.push_back({p, io::MarkerSampleState::kMeasured, 0, {}, 0});
+  return frame;
+}
+
 // Simulates and renders the scenario, writing frames and truth into `out`. Returns metrics.
 nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl,
                         int64_t max_frames, bool write_frames) {
@@ -127,11 +142,11 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   for (const auto& c : l.rig.cameras) sizes.emplace_back(c.intrinsics.width, c.intrinsics.height);
   std::unique_ptr<capture::FrameFileWriter> frames;
   if (write_frames) frames = std::make_unique<capture::FrameFileWriter>(out + "/frames.bin", sizes);
-  std::ofstream qpos(out + "/truth_qpos.csv"), markers(out + "/truth_markers.csv"), views(out + "/truth_views.csv");
+  std::ofstream qpos(out + "/truth_qpos.csv"), views(out + "/truth_views.csv");
+  io::MarkersCsvWriter markers(out + "/truth_markers.csv", MarkerLabels(l.model->markers()), false);
   const mjModel* m = l.model->model();
-  for (std::ofstream* f : {&qpos, &markers, &views}) f->precision(10);
+  for (std::ofstream* f : {&qpos, &views}) f->precision(10);
   WriteQposHeader(m->nq, &qpos);
-  markers << "frame,marker,x_m,y_m,z_m\n";
   views << "frame,camera,marker,in_view,visible,visible_fraction,merged,u_px,v_px\n";
 
   const int64_t total = max_frames > 0 ? std::min(max_frames, source.num_frames()) : source.num_frames();
@@ -147,10 +162,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
     const sim::GroundTruthFrame& t = source.truth();
     if (frames) frames->Write(*set);
     WriteQposRow(t, &qpos);
-    for (int k = 0; k < l.model->markers().size(); ++k) {
-      markers << t.frame_id << "," << l.model->markers().markers[k].name << "," << t.marker_world[k].x()
-              << "," << t.marker_world[k].y() << "," << t.marker_world[k].z() << "\n";
-    }
+    markers.Append(t.frame_id, TruthFrame(t));
     for (size_t c = 0; c < t.views.size(); ++c) {
       for (int k = 0; k < l.model->markers().size(); ++k) {
         const sim::MarkerView& v = t.views[c][k];
@@ -169,6 +181,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
     }
   }
   if (tty) std::fprintf(stderr, "\n");
+  markers.Close();
   nlohmann::json metrics;
   metrics["scenario"] = s.name;
   metrics["frames"] = done;
@@ -223,8 +236,8 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   qpos.precision(10);
   WriteQposHeader(l.model->model()->nq, &qpos);
   const MarkerSet& set = l.model->markers();
-  std::vector<std::string> labels;
-  for (const auto& m : set.markers) labels.push_back(m.name);
+  const std::vector<std::string> labels = MarkerLabels(set);
+  io::MarkersCsvWriter truth_markers(out + "/truth_markers.csv", labels, false);
   // The marker files are written frame by frame (an interrupted run closes them with the
   // frames done); only what the figure file shows beside it is kept: positions per frame.
   io::MarkersCsvWriter markers_csv(out + "/markers.csv", labels);
@@ -268,6 +281,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
     markers_csv.Append(tracked.frame_id, frame);
     markers_c3d.Append(tracked.frame_id, frame);
     markers_trc.Append(tracked.frame_id, frame);
+    truth_markers.Append(tracked.frame_id, TruthFrame(t));
     if (first_frame_id < 0) first_frame_id = tracked.frame_id;
     // Ids skipped (external cameras) are frames of missing markers, as in the marker files.
     marker_tracks.frames.resize(static_cast<size_t>(tracked.frame_id - first_frame_id),
@@ -298,13 +312,16 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   markers_csv.Close();
   markers_c3d.Close();
   markers_trc.Close();
+  truth_markers.Close();
   if (r.subject && !poses.empty()) {
     poses.resize(marker_tracks.frames.size());
     figure_io::WriteBvh(out + "/figure.bvh", r.subject->figure, poses, l.rig.fps);
     figure_io::WriteGlb(out + "/figure.glb", r.subject->figure, poses, l.rig.fps, marker_tracks);
   }
   pictures.Write(out);
-  if (r.calibration) io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");
+  // The calibration the tracker used, whatever its source (wand, truth or a file): what the
+  // markers were reconstructed with, and what `mocap view` draws the cameras from.
+  if (!r.tracker_rig.cameras.empty()) io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");
   if (r.subject) ik::SaveSubject(*r.subject, out + "/subject.yaml");
   if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
   nlohmann::json metrics = scenarios::RunMetrics(s, r);
@@ -626,7 +643,36 @@ CLI::App* AddLiveCommand(CLI::App* app, apps::LiveArgs* args) {
   live_cmd->add_flag("--record-blobs", args->record_blobs, "record the raw blobs (blobs.bin) for a later --replay");
   live_cmd->add_flag("--realtime", args->realtime, "replay at the recording's own frame rate");
   live_cmd->add_flag("--mpi", args->mpi, "distributed: mpirun -np 7 (a server, a rank per camera; -np 8 adds a controller)");
+  // --web alone: port 8080; --web PORT: that one (0: any free one, printed).
+  live_cmd->add_option_function<std::string>(
+              "--web",
+              [args](const std::string& port) {
+                try {
+                  size_t used = 0;
+                  args->web_port = port.empty() ? 8080 : std::stoi(port, &used);
+                  if (!port.empty() && used != port.size()) throw std::invalid_argument(port);
+                } catch (const std::exception&) {
+                  throw CLI::ValidationError("--web", "'" + port + "' is not a port number");
+                }
+              },
+              "serve the viewer's page, fed live over a WebSocket, on this port [8080]")
+      ->expected(0, 1);
+  live_cmd->add_option("--web-wait", args->web_wait_s, "a replay waits up to this many seconds for the viewer's page")
+      ->check(CLI::NonNegativeNumber);
+  live_cmd->add_option("--web-host", args->web_host, "address the viewer listens on (another than loopback: a warning)")
+      ->capture_default_str();
   return live_cmd;
+}
+
+// `mocap view`: the browser viewer of a folder.
+CLI::App* AddViewCommand(CLI::App* app, apps::ViewArgs* args) {
+  CLI::App* view_cmd = app->add_subcommand("view", "a 3D viewer in the browser for a run's output, a live recording or a solve");
+  view_cmd->add_option("dir", args->dir, "the folder `mocap run`, `mocap live` or `mocap solve` wrote")->required();
+  view_cmd->add_option("--port", args->port, "HTTP port (0: any free one, printed)")->capture_default_str();
+  view_cmd->add_option("--host", args->host, "address to listen on (another than loopback only when asked: a warning)")
+      ->capture_default_str();
+  view_cmd->add_option("--seconds", args->seconds, "stop after this many seconds (0: until interrupted)");
+  return view_cmd;
 }
 
 // `mocap export`: markers or the figure in other formats.
@@ -711,6 +757,8 @@ int main(int argc, char** argv) {
   CLI::App* fake_cmd = AddFakeCamerasCommand(&app, &fake);
   apps::LiveArgs live_args;
   CLI::App* live_cmd = AddLiveCommand(&app, &live_args);
+  apps::ViewArgs view_args;
+  CLI::App* view_cmd = AddViewCommand(&app, &view_args);
   apps::ExportArgs exp;
   CLI::App* export_cmd = AddExportCommand(&app, &exp);
   apps::SolveArgs solve_args;
@@ -732,6 +780,7 @@ int main(int argc, char** argv) {
     if (sweep_cmd->parsed()) return apps::Sweep(sweep, &g_stop);
     if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);
     if (live_cmd->parsed()) return apps::Live(live_args, &g_stop);
+    if (view_cmd->parsed()) return apps::View(view_args, &g_stop);
     if (calibrate->parsed()) {
       if (cal.use_initial_poses && cal.initial.empty()) throw InputError("--use-initial-poses needs --initial FILE");
       return Calibrate(cal);

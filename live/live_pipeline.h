@@ -50,6 +50,8 @@ class LivePipeline {
   const std::string& subject_error() const { return subject_error_; }
   // The figure's DOF layout (the same tree for every subject).
   const ik::Figure& reference() const { return reference_; }
+  // Each camera's standing with the tracker's camera watch (in calibration, out, re-aimed).
+  const std::vector<recon::CameraWatchState>& camera_states() const { return tracker_.camera_states(); }
 
  private:
   LivePipelineOptions options_;

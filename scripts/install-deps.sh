@@ -8,7 +8,8 @@ packages=(build-essential cmake ninja-build pkg-config git
   libgtest-dev libgmock-dev libbenchmark-dev
   libtinygltf-dev python3 clang-14 libclang-rt-14-dev
   libaravis-dev aravis-tools libusb-1.0-0-dev iproute2 util-linux
-  liblo-dev liblo-tools libopenmpi-dev openmpi-bin)
+  liblo-dev liblo-tools libopenmpi-dev openmpi-bin
+  libcivetweb-dev chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -31,4 +32,10 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 if [[ ! -d "$root/tools/gltf-validator/node_modules/gltf-validator" ]]; then
   echo "mocap: installing the glTF validator (npm)"
   npm ci --prefix "$root/tools/gltf-validator" --no-audit --no-fund
+fi
+# three.js for the viewer's page (copied beside the programs by the build) and playwright-core,
+# which drives Debian's chromium in the viewer's browser tests.
+if [[ ! -f "$root/tools/web/node_modules/three/build/three.module.js" || ! -d "$root/tools/web/node_modules/playwright-core" ]]; then
+  echo "mocap: installing three.js and playwright-core (npm)"
+  npm ci --prefix "$root/tools/web" --no-audit --no-fund
 fi
