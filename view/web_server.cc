@@ -188,8 +188,10 @@ WebServer::WebServer(const WebServerOptions& options, ApiHandler api, MessageHan
   const std::string host = options.host.find(':') != std::string::npos ? "[" + options.host + "]" : options.host;
   const std::string listen = host + ":" + std::to_string(options.port);
   // Each WebSocket client holds a worker thread while it is connected; a few more serve files.
+  // Clients are pinged every 30 s and dropped when they do not answer (a page answers by
+  // itself, however idle); a longer timeout (an hour) made mg_stop take 2 s.
   const char* config[] = {"listening_ports", listen.c_str(), "num_threads", "16", "enable_websocket_ping_pong", "yes",
-                          "websocket_timeout_ms", "3600000", nullptr};
+                          "websocket_timeout_ms", "30000", nullptr};
   mg_callbacks callbacks{};
   callbacks.log_message = [](const mg_connection*, const char*) { return 1; };  // errors come back below
   mg_init_data init{&callbacks, impl_.get(), config};
