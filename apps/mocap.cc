@@ -45,6 +45,7 @@
 #include "io/c3d.h"
 #include "io/calibration_file.h"
 #include "io/detections_file.h"
+#include "io/blob_file.h"
 #include "io/markers_csv.h"
 #include "io/trc.h"
 #include "live/live_pipeline.h"
@@ -238,6 +239,8 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   const MarkerSet& set = l.model->markers();
   const std::vector<std::string> labels = MarkerLabels(set);
   io::MarkersCsvWriter truth_markers(out + "/truth_markers.csv", labels, false);
+  // Every frame set's detections: `mocap view` draws them, `mocap live --replay` replays them.
+  io::BlobFileWriter blob_file(out + "/blobs.bin", static_cast<int>(l.rig.cameras.size()));
   // The marker files are written frame by frame (an interrupted run closes them with the
   // frames done); only what the figure file shows beside it is kept: positions per frame.
   io::MarkersCsvWriter markers_csv(out + "/markers.csv", labels);
@@ -298,6 +301,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   // The DOF layout is the figure's tree, the same for every subject.
   const ik::Figure figure = ik::Figure::Reference(set);
   figure_io::JointsCsvWriter joints(out + "/joints.csv", out + "/joint_centres.csv", figure);
+  po.on_blobs = [&](const recon::ObservationFrame& obs, double timestamp_s) { blob_file.Write(obs, timestamp_s); };
   po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
   po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
     pictures.AddPose(frame_id, result, figure);
@@ -313,6 +317,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   markers_c3d.Close();
   markers_trc.Close();
   truth_markers.Close();
+  blob_file.Close();
   if (r.subject && !poses.empty()) {
     poses.resize(marker_tracks.frames.size());
     figure_io::WriteBvh(out + "/figure.bvh", r.subject->figure, poses, l.rig.fps);

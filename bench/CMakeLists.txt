@@ -21,3 +21,8 @@ target_link_libraries(ik_bench PRIVATE mocap_ik mocap_sim benchmark::benchmark)
 add_executable(marker_files_bench marker_files_bench.cc)
 mocap_target_defaults(marker_files_bench)
 target_link_libraries(marker_files_bench PRIVATE mocap_solve mocap_io benchmark::benchmark)
+
+# The viewer's live feed: a frame's message, and civetweb pushing it to a WebSocket client.
+add_executable(view_bench view_bench.cc)
+mocap_target_defaults(view_bench)
+target_link_libraries(view_bench PRIVATE mocap_view mocap_sim mocap_civetweb benchmark::benchmark)

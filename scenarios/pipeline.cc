@@ -272,6 +272,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     detect_ms.Add(detect_time_ms);
     ApplyDetectionStressors(s.stressors, rig, truth, &rng, &obs);
     if (options.on_images && set) options.on_images(*set, obs);
+    if (options.on_blobs) options.on_blobs(obs, truth.time_s);
     t0 = std::chrono::steady_clock::now();
     const recon::TrackedFrame tracked = tracker.Track(obs);
     const double track_ms = MsSince(t0);

@@ -36,6 +36,9 @@ struct PipelineOptions {
   std::function<void(const sim::GroundTruthFrame&, const recon::TrackedFrame&)> on_frame;
   // Called after detection with each frame set's images and their detections (pictures).
   std::function<void(const capture::FrameSet&, const recon::ObservationFrame&)> on_images;
+  // Called with each tracked frame set's detections (rendered or analytic, after the stressors)
+  // and its time (the blob recording).
+  std::function<void(const recon::ObservationFrame&, double timestamp_s)> on_blobs;
   // Called with each frame's solved figure (frame id, result), in frame order.
   std::function<void(int64_t, const ik::IkResult&)> on_pose;
   // Where the images come from instead of the twin's own SimSource: cameras that film this

@@ -42,10 +42,9 @@ add_custom_target(viewer_page ALL DEPENDS ${page_outputs})
 
 mocap_add_test(view_test SRCS capture_folder_test.cc web_server_test.cc DEPS mocap_view mocap_sim mocap_civetweb TIMEOUT 120)
 
-# The page in a real browser (Debian's chromium, driven by playwright-core from tools/web).
-foreach(t run_page live_page)
-  add_test(NAME view_browser_${t} COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/browser_tests/${t}_test.mjs
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(view_browser_${t} PROPERTIES LABELS e2e TIMEOUT 300
-    ENVIRONMENT "MOCAP_ROOT=${PROJECT_SOURCE_DIR};MOCAP_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-endforeach()
+# The page in a real browser (Debian's chromium, driven by playwright-core from tools/web), on one run
+# of the default scenario and a live replay of its blobs.
+add_test(NAME view_browser COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/browser_tests/viewer_test.mjs
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(view_browser PROPERTIES LABELS e2e TIMEOUT 300
+  ENVIRONMENT "MOCAP_ROOT=${PROJECT_SOURCE_DIR};MOCAP_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

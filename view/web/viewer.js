@@ -86,6 +86,8 @@ const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x14161a);
 const view = new THREE.PerspectiveCamera(45, 1, 0.01, 200);
 const controls = new OrbitControls(view, renderer.domElement);
+let sceneDirty = true;
+controls.addEventListener('change', () => { sceneDirty = true; });
 scene.add(new THREE.AmbientLight(0xffffff, 1.4));
 const sun = new THREE.DirectionalLight(0xffffff, 1.6);
 sun.position.set(3, -4, 6);
@@ -122,10 +124,11 @@ const markerMeshes = labels.map((label, k) => {
   scene.add(m);
   return m;
 });
-const ghostMaterial = new THREE.MeshBasicMaterial({ color: 0xc9a7ff, wireframe: true, transparent: true, opacity: 0.5 });
+// Translucent and inside the marker's own size: hidden by the marker where the two agree, seen beside it where not.
+const ghostMaterial = new THREE.MeshBasicMaterial({ color: 0xc9a7ff, transparent: true, opacity: 0.45, depthWrite: false });
 const ghostMeshes = labels.map(() => {
   const m = new THREE.Mesh(sphere, ghostMaterial);
-  m.scale.setScalar(1.4);
+  m.scale.setScalar(0.9);
   m.visible = false;
   scene.add(m);
   return m;
@@ -147,11 +150,24 @@ scene.add(joints);
 
 // Look at the capture: the volume the cameras surround, from outside it.
 {
-  const box = new THREE.Box3(new THREE.Vector3(-1, -1, 0), new THREE.Vector3(1, 1, 2));
-  for (const c of cameraObjects) box.expandByPoint(c.centre);
+  // The subject's middle (the first frame with markers; another system's files need not be
+  // centred on the origin), else the volume's.
   const centre = new THREE.Vector3(0, 0, 1);
+  if (track) {
+    const n = labels.length, p = track.positions;
+    for (let f = 0, seen = 0; f < doc.frameCount && !seen; ++f) {
+      const sum = new THREE.Vector3();
+      for (let k = 0; k < n; ++k) {
+        const i = 3 * (f * n + k);
+        if (p[i] !== null) { sum.add(new THREE.Vector3(p[i], p[i + 1], p[i + 2])); ++seen; }
+      }
+      if (seen) centre.copy(sum.divideScalar(seen));
+    }
+  }
+  const box = new THREE.Box3(centre.clone().subScalar(1), centre.clone().addScalar(1));
+  for (const c of cameraObjects) box.expandByPoint(c.centre);
   const size = box.getSize(new THREE.Vector3()).length();
-  view.position.set(centre.x + 0.4 * size, centre.y - 0.55 * size, centre.z + 0.3 * size);
+  view.position.set(centre.x + 0.28 * size, centre.y - 0.4 * size, centre.z + 0.16 * size);
   controls.target.copy(centre);
   controls.update();
 }
@@ -194,9 +210,11 @@ function drawFrame() {
   }
   updateClock();
   cameraPanelDirty = true;
+  sceneDirty = true;
 }
 
 function resize() {
+  sceneDirty = true;
   const w = sceneBox.clientWidth, h = sceneBox.clientHeight;
   renderer.setSize(w, h, false);
   view.aspect = w / Math.max(1, h);
@@ -268,12 +286,12 @@ function updateClock() {
   if (live) {
     const id = liveFrame ? liveFrame.frame : 0;
     clock.textContent = `live · frame ${id} · ${(liveFrame ? liveFrame.time : 0).toFixed(3)} s · captured at ${rate} fps, ` +
-                        `${liveRate.toFixed(0)} updates/s, shown at ${displayFps.toFixed(0)} fps`;
+                        `${liveRate.toFixed(0)} updates/s, drawn at ${displayFps.toFixed(0)} fps`;
     return;
   }
   const id = doc.firstFrame + shown;
-  clock.textContent = `frame ${id} (${shown + 1}/${doc.frameCount}) · ${(id / rate).toFixed(3)} s · captured at ${rate} fps, ` +
-                      `shown at ${displayFps.toFixed(0)} fps x${speedSelect.value}`;
+  clock.textContent = `frame ${id} (${shown + 1}/${doc.frameCount}) · ${(id / rate).toFixed(3)} s · captured at ${rate} fps` +
+                      (playing ? `, played x${speedSelect.value}, drawn at ${displayFps.toFixed(0)} fps` : '');
 }
 scrub.max = Math.max(0, doc.frameCount - 1);
 scrub.addEventListener('input', () => { setPlaying(false); seek(Number(scrub.value)); });
@@ -459,11 +477,11 @@ let liveStatus = null;
 // ---- The loop: advance the playhead at the capture's rate, draw at the display's. ----
 
 let lastTime = performance.now();
+let renders = 0;
 const frameTimes = [];
 function tick(now) {
   const dt = (now - lastTime) / 1000;
   lastTime = now;
-  frameTimes.push(now);
   while (frameTimes.length && now - frameTimes[0] > 1000) frameTimes.shift();
   displayFps = frameTimes.length;
   if (live) {
@@ -481,8 +499,14 @@ function tick(now) {
   updateClock();
   refreshCameraPanel(now);
   controls.update();
-  renderer.render(scene, view);
-  placeCameraLabels();
+  // Drawn only when something changed (a frame, the view, the window): an idle page costs nothing.
+  if (sceneDirty) {
+    renderer.render(scene, view);
+    placeCameraLabels();
+    sceneDirty = false;
+    ++renders;
+    frameTimes.push(now);
+  }
   requestAnimationFrame(tick);
 }
 drawFrame();
@@ -496,6 +520,7 @@ window.mocap = {
   get frameId() { return live ? (liveFrame ? liveFrame.frame : null) : doc.firstFrame + shown; },
   get playing() { return playing; },
   get displayFps() { return displayFps; },
+  get renders() { return renders; },         // times the 3D view was drawn
   get updates() { return liveUpdates; },     // live messages received
   get live() { return live; },
   seek(k) { seek(k); return shown; },

@@ -1,30 +1,18 @@
-// `mocap view` on the default scenario's run, in headless chromium: the page loads with no
-// console error; it holds the run's frames; after seek(k) for random k it shows markers.csv's
-// frame k (labels, states, positions to 0.1 mm); its cameras are calibration.yaml's; the 3D view
-// is drawn; play advances the timeline. Then bad input: a folder that is not a run, a port in use.
-import { mkdtempSync, mkdirSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { bin, calibrationCentres, check, compareMarkers, draws, finish, launchBrowser, mocap, openPage,
-  readMarkersCsv, root, screenshotContent } from './browser.mjs';
+// `mocap view` on a run (the default scenario's): the page loads with no console error; it
+// holds the run's frames; after seek(k) for random k it shows markers.csv's frame k (labels,
+// states, positions to 0.1 mm); its cameras are calibration.yaml's; the 3D view is drawn; play
+// advances the timeline; the camera panel draws the frame's detections. Then bad input: a
+// folder that is not a run, a port in use.
 import { execFileSync } from 'node:child_process';
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { calibrationCentres, check, compareMarkers, draws, mocap, openPage, readMarkersCsv,
+  screenshotContent } from './browser.mjs';
 
-const work = mkdtempSync(`${tmpdir()}/view_run_`);
-const run = `${work}/default`;
-// The default scenario, whole; the tracker on the true calibration (the wand session would add
-// 20 s and change nothing the page shows).
-try {
-  execFileSync(`${bin}/mocap`, ['run', `${root}/scenarios/default.yaml`, '--out', run, '--calibration', 'truth'],
-    { stdio: ['ignore', 'ignore', 'inherit'] });
-} catch (e) {
-  check(e.status === 0 || e.status === 3, `mocap run wrote the run (exit ${e.status})`);
-}
-const csv = readMarkersCsv(`${run}/markers.csv`);
-const ids = [...csv.keys()];
-
-const server = mocap(['view', run, '--port', '0']);
-const url = await server.url;
-const browser = await launchBrowser();
-try {
+export async function checkRunPage(browser, run, work) {
+  const csv = readMarkersCsv(`${run}/markers.csv`);
+  const ids = [...csv.keys()];
+  const server = mocap(['view', run, '--port', '0']);
+  const url = await server.url;
   const { page, errors } = await openPage(browser, url);
   const frameCount = await page.evaluate(() => window.mocap.frameCount);
   check(frameCount === ids.length, `frameCount ${frameCount} = markers.csv's ${ids.length} frames`);
@@ -64,32 +52,36 @@ try {
   const state = await page.evaluate(() => ({ frame: window.mocap.frame, scrub: Number(document.getElementById('scrub').value) }));
   check(state.frame > 0 && state.scrub === state.frame, `play advanced the timeline to frame ${state.frame} (scrub at ${state.scrub})`);
   check(!before.equals(after), 'the timeline\'s screenshot after play differs from the one before');
-  // The panel's pictures and camera view load too.
+  // The panel's pictures, and the camera view of the frame shown: its detections (the run's
+  // blobs.bin) and the markers reprojected.
   await page.click('button[data-tab=pictures]');
-  await page.click('button[data-tab=camera]');
   await page.evaluate(() => window.mocap.pause());
-  await page.waitForTimeout(500);
+  await page.click('button[data-tab=camera]');
+  await page.waitForFunction(() => /reprojected/.test(document.getElementById('camera-note').textContent), null, { timeout: 10000 });
   const note = await page.textContent('#camera-note');
-  check(/markers reprojected/.test(note), `the camera panel drew frame ${state.frame}: "${note}"`);
+  const detections = Number((note.match(/(\d+) detections/) || [0, 0])[1]);
+  check(detections > 0 && /\d+ markers reprojected/.test(note), `the camera panel drew the frame shown: "${note}"`);
+  if (process.env.MOCAP_VIEWER_PICTURE) {
+    await page.evaluate(() => window.mocap.seek(Math.floor(window.mocap.frameCount / 2)));
+    await page.waitForTimeout(500);
+    await page.screenshot({ path: process.env.MOCAP_VIEWER_PICTURE });
+  }
   check(errors.length === 0, `no console error (${errors.length}: ${errors.slice(0, 3).join(' | ')})`);
-  if (process.env.MOCAP_VIEWER_PICTURE) execFileSync('cp', [`${work}/viewer.png`, process.env.MOCAP_VIEWER_PICTURE]);
-} finally {
-  await browser.close();
-}
+  await page.close();
 
-// Bad input: a folder that is not a run; the port the viewer above holds.
-const empty = `${work}/not_a_run`;
-mkdirSync(empty);
-writeFileSync(`${empty}/notes.txt`, 'hello');
-const refused = mocap(['view', empty, '--port', '0']);
-const code = await refused.exited;
-check(code === 2 && /not a run, a live recording or a solve folder/.test(refused.output()),
-  `a folder that is not a run: exit ${code}, "${refused.output().trim()}"`);
-const port = new URL(url).port;
-const second = mocap(['view', run, '--port', port]);
-const code2 = await second.exited;
-check(code2 === 2 && new RegExp(`--port ${port}: cannot listen`).test(second.output()),
-  `a port in use: exit ${code2}, "${second.output().trim()}"`);
-server.proc.kill('SIGINT');
-check((await server.exited) === 0, 'the viewer stops on Ctrl-C with exit 0');
-finish();
+  // Bad input: a folder that is not a run; the port the viewer above holds.
+  const empty = `${work}/not_a_run`;
+  mkdirSync(empty);
+  writeFileSync(`${empty}/notes.txt`, 'hello');
+  const refused = mocap(['view', empty, '--port', '0']);
+  const code = await refused.exited;
+  check(code === 2 && /not a run, a live recording or a solve folder/.test(refused.output()),
+    `a folder that is not a run: exit ${code}, "${refused.output().trim()}"`);
+  const port = new URL(url).port;
+  const second = mocap(['view', run, '--port', port]);
+  const code2 = await second.exited;
+  check(code2 === 2 && new RegExp(`--port ${port}: cannot listen`).test(second.output()),
+    `a port in use: exit ${code2}, "${second.output().trim()}"`);
+  server.proc.kill('SIGINT');
+  check((await server.exited) === 0, 'the viewer stops on Ctrl-C with exit 0');
+}
