@@ -79,7 +79,16 @@ function centresAt(frame) {
 
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
 const sceneBox = document.getElementById('scene');
-const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+// Multisampling only on a GPU: on a software rasterizer (SwiftShader, llvmpipe) it halved the
+// page's frame rate (bench/viewer_bench.mjs: 30 against 60 fps at 1280 x 720).
+function softwareGl() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  const info = gl && gl.getExtension('WEBGL_debug_renderer_info');
+  const name = info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : '';
+  gl?.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+}
+const renderer = new THREE.WebGLRenderer({ antialias: !softwareGl() });
 renderer.setPixelRatio(window.devicePixelRatio);
 sceneBox.prepend(renderer.domElement);
 const scene = new THREE.Scene();
