@@ -146,28 +146,28 @@ TEST(CaptureFolder, ARunFolderReadsAsThePageWillShowIt) {
   EXPECT_THROW(CameraView(f, 0, rec.first_frame - 1), InputError);
 }
 
+// The message a folder is refused with; empty when it was read.
+std::string Refusal(const std::string& dir) {
+  try {
+    LoadCaptureFolder(dir);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(CaptureFolder, AFolderThatIsNoCaptureIsRefusedByName) {
   const std::string dir = FreshDir("empty");
   std::ofstream(dir + "/notes.txt") << "hello";
-  try {
-    LoadCaptureFolder(dir);
-    FAIL() << "an empty folder was read";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("not a run, a live recording or a solve folder"), std::string::npos) << e.what();
-  }
-  EXPECT_THROW(LoadCaptureFolder(dir + "/nowhere"), InputError);
+  EXPECT_NE(Refusal(dir).find("not a run, a live recording or a solve folder"), std::string::npos) << Refusal(dir);
+  EXPECT_NE(Refusal(dir + "/nowhere").find("not a folder"), std::string::npos);
   // A markers.csv with nothing that gives its rate; then one that is not a markers.csv.
   std::ofstream(dir + "/markers.csv") << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n";
-  EXPECT_THROW(LoadCaptureFolder(dir), InputError);
+  EXPECT_NE(Refusal(dir).find("no frame rate"), std::string::npos) << Refusal(dir);
   recon::Rig rig = sim::MakeRingRig({});
   io::WriteCalibration(rig, dir + "/calibration.yaml");
   std::ofstream(dir + "/markers.csv") << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n0,A,1,2,x,measured,0,2\n";
-  try {
-    LoadCaptureFolder(dir);
-    FAIL() << "a bad markers.csv was read";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("markers.csv:2"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(Refusal(dir).find("markers.csv:2"), std::string::npos) << Refusal(dir);
 }
 
 }  // namespace

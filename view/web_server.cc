@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <thread>
@@ -214,8 +215,33 @@ WebServer::WebServer(const WebServerOptions& options, ApiHandler api, MessageHan
                            impl_.get());
 }
 
+namespace {
+
+// civetweb's listening thread polls with a 2 s timeout and looks at its stop flag in between:
+// a connection made just after mg_stop has set the flag wakes it (a Ctrl-C then stops the
+// viewer at once, not 2 s later).
+void WakeListener(const std::string& host, int port) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  addrinfo hints{}, *found = nullptr;
+  hints.ai_socktype = SOCK_STREAM;
+  const std::string to = host == "0.0.0.0" ? "127.0.0.1" : host == "::" ? "::1" : host;
+  if (getaddrinfo(to.c_str(), std::to_string(port).c_str(), &hints, &found) != 0) return;
+  const int fd = socket(found->ai_family, found->ai_socktype, found->ai_protocol);
+  if (fd >= 0) {
+    (void)connect(fd, found->ai_addr, found->ai_addrlen);
+    close(fd);
+  }
+  freeaddrinfo(found);
+}
+
+}  // namespace
+
 WebServer::~WebServer() {
-  if (impl_->context) mg_stop(impl_->context);  // no client left, no message coming
+  if (impl_->context) {
+    std::thread waker(WakeListener, impl_->options.host, impl_->port);
+    mg_stop(impl_->context);  // no client left, no message coming
+    waker.join();
+  }
   {
     std::lock_guard<std::mutex> lock(impl_->inbox_mutex);
     impl_->stopping = true;
