@@ -333,6 +333,102 @@ view::LiveUpdate WebUpdate(const BlobSet& set, const io::MarkerRecordingFrame& m
   return u;
 }
 
+// The viewer's feed, its address printed (a replay then waits for a page, when asked).
+void OpenWebFeed(const LiveArgs& a, const recon::Rig& calibration, const std::vector<std::string>& labels,
+                 const std::atomic<bool>* stop, std::optional<view::LiveFeed>* web) {
+  web->emplace(WebFeedOptions(a), calibration, labels);
+  std::printf("mocap live: the viewer at %s\n", (*web)->url().c_str());
+  std::fflush(stdout);
+  WaitForViewer(**web, a, stop);
+}
+
+// A replay paced by the recording's clock, as the cameras gave it: the set waits for its time
+// after the first set's (which sets `zero`).
+void PaceReplay(bool first, Clock::time_point* zero, BlobSet* set) {
+  const auto at = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s));
+  if (first) *zero = Clock::now() - at;
+  std::this_thread::sleep_until(*zero + at);
+  set->first_arrival_s = set->complete_s = Now();
+}
+
+// Every frame's stage times (ms), for live_metrics.json.
+struct StageTimes {
+  QuantileSketch detect, recon, ik, stream, latency, pipeline;
+  void Add(const LatestTimes& t, bool solved, double pipeline_ms) {
+    detect.Add(t.detect);
+    recon.Add(t.recon);
+    if (solved) ik.Add(t.ik);
+    stream.Add(t.stream);
+    latency.Add(t.latency);
+    pipeline.Add(pipeline_ms);
+  }
+  nlohmann::json Json() const {
+    return {{"detect", Spread(detect)}, {"recon", Spread(recon)},     {"ik", Spread(ik)},
+            {"stream", Spread(stream)}, {"latency", Spread(latency)}, {"pipeline", Spread(pipeline)}};
+  }
+};
+
+// The frame as the OSC stream sends it.
+stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r, const std::vector<std::string>& labels) {
+  stream::StreamFrame sf;
+  sf.frame_id = set.blobs.frame_id;
+  sf.timestamp_s = set.timestamp_s;
+  if (r.figure) sf.pose = r.figure->pose;
+  for (size_t k = 0; k < r.tracked.markers.size(); ++k) {
+    const recon::TrackedMarker& m = r.tracked.markers[k];
+    stream::StreamMarker sm;
+    sm.name = labels[k];
+    sm.position = m.position;
+    sm.state = m.state == recon::MarkerState::kMeasured ? stream::StreamMarkerState::kMeasured
+               : m.state == recon::MarkerState::kFilled ? stream::StreamMarkerState::kFilled
+                                                         : stream::StreamMarkerState::kMissing;
+    sf.markers.push_back(sm);
+  }
+  return sf;
+}
+
+// The controller rank's message: frame id, the 34 DOF, the IK residual (mm).
+void SendToController(int64_t frame_id, const ik::IkResult& figure, const ik::Figure& reference, int controller_rank) {
+  std::vector<double> msg{static_cast<double>(frame_id)};
+  for (double v : figure.pose.Dofs(reference)) msg.push_back(v);
+  msg.push_back(figure.marker_rms_m * 1000);
+  MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, controller_rank, kTagJoints, MPI_COMM_WORLD);
+}
+
+// The command port's commands: record on or off, stream destinations added or removed.
+void ApplyCommands(const std::vector<stream::ControlCommand>& commands, stream::OscStream* osc, bool* recording_blobs) {
+  for (const stream::ControlCommand& c : commands) {
+    if (c.kind == stream::ControlCommand::Kind::kRecord) *recording_blobs = c.record;
+    if (osc && c.kind == stream::ControlCommand::Kind::kSubscribe) osc->AddDestination(c.host, c.port);
+    if (osc && c.kind == stream::ControlCommand::Kind::kUnsubscribe) osc->RemoveDestination(c.host, c.port);
+  }
+}
+
+// The session's summary on stdout: frames, each stage's median and p99, the cameras, the
+// thresholds each camera's detector chose (they follow its background).
+void PrintSummary(const nlohmann::json& m, const BlobSetSource& source, const std::string& out) {
+  std::printf("%-22s %lld (%.1f per second), %lld frame ids skipped\n", "frames", static_cast<long long>(m["frames"].get<int64_t>()),
+              m["fps"].get<double>(), static_cast<long long>(m["frame_ids_skipped"].get<int64_t>()));
+  std::printf("%-22s %10s %10s\n", "stage (ms)", "median", "p99");
+  for (const char* stage : {"detect", "recon", "ik", "stream", "pipeline", "latency"}) {
+    const nlohmann::json& st = m["stages"][stage];
+    if (st["median_ms"].is_null()) continue;
+    std::printf("%-22s %10.3f %10.3f\n", stage, st["median_ms"].get<double>(), st["p99_ms"].get<double>());
+  }
+  if (!source.Health().empty()) std::printf("%-22s %s\n", "cameras", source.Health().c_str());
+  if (const nlohmann::json sm = source.Metrics(); sm.contains("detection")) {
+    std::string chosen;
+    for (const nlohmann::json& c : sm["detection"]["cameras"]) {
+      if (c.contains("seed_threshold")) {
+        chosen += (chosen.empty() ? "" : ", ") + std::to_string(c["seed_threshold"].get<int>()) + "/" +
+                  std::to_string(c["grow_threshold"].get<int>());
+      }
+    }
+    if (!chosen.empty()) std::printf("%-22s %s\n", "seed/grow per camera", chosen.c_str());
+  }
+  std::printf("%-22s %s\n", "output", out.c_str());
+}
+
 // Rank 0 or the single process: reconstruct, solve, stream, record, show.
 int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop, int controller_rank) {
   live::LivePipeline pipeline(setup.calibration, setup.markers, setup.start_pose, setup.options);
@@ -355,16 +451,10 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   std::unique_ptr<io::BlobFileWriter> blobs;
   bool recording_blobs = a.record_blobs;
   std::optional<view::LiveFeed> web;
-  if (a.web_port >= 0) {
-    web.emplace(WebFeedOptions(a), setup.calibration, labels);
-    std::printf("mocap live: the viewer at %s\n", web->url().c_str());
-    std::fflush(stdout);
-    WaitForViewer(*web, a, stop);
-  }
+  if (a.web_port >= 0) OpenWebFeed(a, setup.calibration, labels, stop, &web);
   const int cameras = static_cast<int>(setup.calibration.cameras.size());
 
-  QuantileSketch detect_ms, recon_ms, ik_ms, stream_ms, latency_ms, pipeline_ms;
-  double last_stream_ms = 0, last_latency_ms = 0;  // the latest frame's, for the status line
+  StageTimes times;
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = Clock::now();
   double last_shown = 0;
@@ -373,12 +463,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   while (!(stop && stop->load()) && (a.max_frames <= 0 || frames < a.max_frames)) {
     std::optional<BlobSet> set = source->Next();
     if (!set) break;
-    if (a.realtime && !a.replay.empty()) {
-      // Paced by the recording's clock, as the cameras gave it.
-      if (frames == 0) replay_zero = Clock::now() - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s));
-      std::this_thread::sleep_until(replay_zero + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s)));
-      set->first_arrival_s = set->complete_s = Now();
-    }
+    if (a.realtime && !a.replay.empty()) PaceReplay(frames == 0, &replay_zero, &*set);
     if (static_cast<int>(set->blobs.cameras.size()) != cameras) set->blobs.cameras.resize(cameras);
     // Frame ids never handed on (sets dropped as incomplete, or lost whole on the way).
     if (frames > 0 && set->blobs.frame_id > last_id + 1) ids_skipped += set->blobs.frame_id - last_id - 1;
@@ -389,66 +474,32 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     }
     const live::LiveResult r = pipeline.Process(set->blobs);
     const auto s0 = Clock::now();
-    if (osc) {
-      stream::StreamFrame sf;
-      sf.frame_id = set->blobs.frame_id;
-      sf.timestamp_s = set->timestamp_s;
-      if (r.figure) sf.pose = r.figure->pose;
-      for (size_t k = 0; k < r.tracked.markers.size(); ++k) {
-        const recon::TrackedMarker& m = r.tracked.markers[k];
-        stream::StreamMarker sm;
-        sm.name = labels[k];
-        sm.position = m.position;
-        sm.state = m.state == recon::MarkerState::kMeasured ? stream::StreamMarkerState::kMeasured
-                   : m.state == recon::MarkerState::kFilled ? stream::StreamMarkerState::kFilled
-                                                             : stream::StreamMarkerState::kMissing;
-        sf.markers.push_back(sm);
-      }
-      osc->Send(sf);
-    }
+    if (osc) osc->Send(ToStreamFrame(*set, r, labels));
     const double sent = Now();
-    last_stream_ms = MsSince(s0);
-    last_latency_ms = (sent - set->first_arrival_s) * 1000;
-    stream_ms.Add(last_stream_ms);
-    detect_ms.Add(set->detect_ms);
-    recon_ms.Add(r.recon_ms);
-    if (r.figure) ik_ms.Add(r.ik_ms);
-    latency_ms.Add(last_latency_ms);
-    pipeline_ms.Add((sent - set->complete_s) * 1000);
+    const LatestTimes latest{set->detect_ms, r.recon_ms, r.figure ? r.ik_ms : 0.0, MsSince(s0), (sent - set->first_arrival_s) * 1000};
+    times.Add(latest, r.figure.has_value(), (sent - set->complete_s) * 1000);
     // Recordings after the stream: they are not on the latency path.
     io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
     markers_csv.Append(set->blobs.frame_id, rec);
     markers_c3d.Append(set->blobs.frame_id, rec);
     if (r.figure) {
       joints.Append(set->blobs.frame_id, *r.figure);
-      if (controller_rank > 0) {
-        std::vector<double> msg{static_cast<double>(set->blobs.frame_id)};
-        for (double v : r.figure->pose.Dofs(pipeline.reference())) msg.push_back(v);
-        msg.push_back(r.figure->marker_rms_m * 1000);
-        MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, controller_rank, kTagJoints, MPI_COMM_WORLD);
-      }
+      if (controller_rank > 0) SendToController(set->blobs.frame_id, *r.figure, pipeline.reference(), controller_rank);
     }
     if (web) {
       if (web->Due()) {
-        const LatestTimes latest{set->detect_ms, r.recon_ms, r.figure ? r.ik_ms : 0.0, last_stream_ms, last_latency_ms};
         web->Publish(WebUpdate(*set, rec, r, pipeline, *source, latest, frames, ids_skipped, recording_blobs));
       }
       if (const std::optional<bool> record = web->TakeRecordRequest()) recording_blobs = *record;
     }
-    if (control) {
-      for (const stream::ControlCommand& c : control->Poll(0)) {
-        if (c.kind == stream::ControlCommand::Kind::kRecord) recording_blobs = c.record;
-        if (osc && c.kind == stream::ControlCommand::Kind::kSubscribe) osc->AddDestination(c.host, c.port);
-        if (osc && c.kind == stream::ControlCommand::Kind::kUnsubscribe) osc->RemoveDestination(c.host, c.port);
-      }
-    }
+    if (control) ApplyCommands(control->Poll(0), osc ? &*osc : nullptr, &recording_blobs);
     ++frames;
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     if (tty && elapsed - last_shown > 0.5) {
       last_shown = elapsed;
       std::fprintf(stderr, "\rframe %lld  %.1f fps  detect %.2f  recon %.2f  ik %.3f  stream %.3f  latency %.2f ms  %s   ",
-                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, set->detect_ms, r.recon_ms,
-                   r.figure ? r.ik_ms : 0.0, last_stream_ms, last_latency_ms, source->Health().c_str());
+                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, latest.detect, latest.recon, latest.ik,
+                   latest.stream, latest.latency, source->Health().c_str());
     }
   }
   if (tty) std::fprintf(stderr, "\n");
@@ -462,8 +513,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   m["frame_ids_skipped"] = ids_skipped;
   m["seconds"] = elapsed;
   m["fps"] = elapsed > 0 ? frames / elapsed : 0;
-  m["stages"] = {{"detect", Spread(detect_ms)},     {"recon", Spread(recon_ms)},  {"ik", Spread(ik_ms)},
-                 {"stream", Spread(stream_ms)},     {"latency", Spread(latency_ms)}, {"pipeline", Spread(pipeline_ms)}};
+  m["stages"] = times.Json();
   m["source"] = source->Metrics();
   m["subject_measured"] = pipeline.subject().has_value();
   if (!pipeline.subject_error().empty()) m["subject_error"] = pipeline.subject_error();
@@ -471,27 +521,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
   if (web) m["web"] = {{"updates_sent", web->updates_sent()}, {"messages_refused", web->messages_refused()}};
   std::ofstream(a.out + "/live_metrics.json") << m.dump(2) << "\n";
-  std::printf("%-22s %lld (%.1f per second), %lld frame ids skipped\n", "frames", static_cast<long long>(frames),
-              m["fps"].get<double>(), static_cast<long long>(ids_skipped));
-  std::printf("%-22s %10s %10s\n", "stage (ms)", "median", "p99");
-  for (const char* stage : {"detect", "recon", "ik", "stream", "pipeline", "latency"}) {
-    const nlohmann::json& st = m["stages"][stage];
-    if (st["median_ms"].is_null()) continue;
-    std::printf("%-22s %10.3f %10.3f\n", stage, st["median_ms"].get<double>(), st["p99_ms"].get<double>());
-  }
-  if (!source->Health().empty()) std::printf("%-22s %s\n", "cameras", source->Health().c_str());
-  // What each camera's detector chose (the thresholds follow its background).
-  if (const nlohmann::json sm = source->Metrics(); sm.contains("detection")) {
-    std::string chosen;
-    for (const nlohmann::json& c : sm["detection"]["cameras"]) {
-      if (c.contains("seed_threshold")) {
-        chosen += (chosen.empty() ? "" : ", ") + std::to_string(c["seed_threshold"].get<int>()) + "/" +
-                  std::to_string(c["grow_threshold"].get<int>());
-      }
-    }
-    if (!chosen.empty()) std::printf("%-22s %s\n", "seed/grow per camera", chosen.c_str());
-  }
-  std::printf("%-22s %s\n", "output", a.out.c_str());
+  PrintSummary(m, *source, a.out);
   return 0;
 }
 
