@@ -63,7 +63,7 @@ void Fill(Input* in, const solve::FillGuide* guide) {
 Input ReadInput(const std::string& path, const SolveArgs& a, const MarkerSet& set) {
   Input in;
   in.read = io::ReadMarkerFile(path, {a.rate_hz, a.strict}, &in.warnings);
-  if (a.rate_hz > 0 && !path.ends_with(".csv") && a.rate_hz != in.read.rate_hz) {
+  if (a.rate_hz > 0 && a.rate_hz != in.read.rate_hz) {  // a markers.csv took --rate as its own
     in.warnings.push_back(path + ": --rate " + std::to_string(a.rate_hz) + " Hz used instead of the file's " +
                           std::to_string(in.read.rate_hz) + " Hz");
     in.read.rate_hz = a.rate_hz;
