@@ -545,6 +545,12 @@ int Calibrate(const CalibrateArgs& a) {
                  r.world_problem.c_str());
     return 3;
   }
+  // Without the L-frame (and without the initial poses' world) the world is a camera's frame.
+  if (r.world_frame != "lframe" && !a.use_initial_poses) {
+    std::fprintf(stderr, "mocap: no L-frame was fitted (seen by fewer than two cameras): calibration.yaml is in %s's frame, "
+                 "not the floor's\n", r.world_frame.c_str());
+    return 3;
+  }
   const int failed = static_cast<int>(std::count_if(r.cameras.begin(), r.cameras.end(),
                                                     [](const recon::CameraCalibrationReport& c) { return !c.calibrated; }));
   if (failed > 0) {

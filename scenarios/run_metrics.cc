@@ -124,6 +124,10 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     if (!c.result.lframe_left_out.empty()) j["calibration"]["lframe_left_out"] = c.result.lframe_left_out;
     if (!c.result.world_problem.empty()) {
       j["calibration"]["reason"] = "the wand session's world cannot be trusted: " + c.result.world_problem;
+    } else if (c.result.world_frame != "lframe") {
+      // Without the L-frame the world is a camera's frame: nothing says where the floor is.
+      j["calibration"]["reason"] = "no L-frame was fitted in the wand session (seen by fewer than two cameras): the world is " +
+                                   c.result.world_frame + "'s frame, not the floor's";
     }
   }
   if (s.stressors.calibration_error.any()) {
