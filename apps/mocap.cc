@@ -38,6 +38,7 @@
 #include "apps/sweep_command.h"
 #include "apps/live_command.h"
 #include "apps/live_commands.h"
+#include "apps/run_files.h"
 #include "apps/run_pictures.h"
 #include "figure_io/bvh_writer.h"
 #include "figure_io/gltf_writer.h"
@@ -105,32 +106,6 @@ int Info(const std::string& scenario_path) {
   return 0;
 }
 
-// truth_qpos.csv: frame, time and every qpos entry of the twin.
-void WriteQposHeader(int nq, std::ostream* out) {
-  *out << "frame,time_s";
-  for (int i = 0; i < nq; ++i) *out << ",q" << i;
-  *out << "\n";
-}
-void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
-  *out << t.frame_id << "," << t.time_s;
-  for (double q : t.qpos) *out << "," << q;
-  *out << "\n";
-}
-
-std::vector<std::string> MarkerLabels(const MarkerSet& set) {
-  std::vector<std::string> labels;
-  for (const auto& m : set.markers) labels.push_back(m.name);
-  return labels;
-}
-
-// The twin's markers in a frame as a recording's (truth_markers.csv: markers.csv's format,
-// every marker measured by no camera).
-io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
-  io::MarkerRecordingFrame frame;
-  for (const Eigen::Vector3d& p : t.marker_world) frame.markers.push_back({p, io::MarkerSampleState::kMeasured, 0, {}, 0});
-  return frame;
-}
-
 // Simulates and renders the scenario, writing frames and truth into `out`. Returns metrics.
 nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl,
                         int64_t max_frames, bool write_frames) {
@@ -144,10 +119,10 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   std::unique_ptr<capture::FrameFileWriter> frames;
   if (write_frames) frames = std::make_unique<capture::FrameFileWriter>(out + "/frames.bin", sizes);
   std::ofstream qpos(out + "/truth_qpos.csv"), views(out + "/truth_views.csv");
-  io::MarkersCsvWriter markers(out + "/truth_markers.csv", MarkerLabels(l.model->markers()), false);
+  io::MarkersCsvWriter markers(out + "/truth_markers.csv", apps::MarkerLabels(l.model->markers()), false);
   const mjModel* m = l.model->model();
   for (std::ofstream* f : {&qpos, &views}) f->precision(10);
-  WriteQposHeader(m->nq, &qpos);
+  apps::WriteQposHeader(m->nq, &qpos);
   views << "frame,camera,marker,in_view,visible,visible_fraction,merged,u_px,v_px\n";
 
   const int64_t total = max_frames > 0 ? std::min(max_frames, source.num_frames()) : source.num_frames();
@@ -162,8 +137,8 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
     if (!set) break;
     const sim::GroundTruthFrame& t = source.truth();
     if (frames) frames->Write(*set);
-    WriteQposRow(t, &qpos);
-    markers.Append(t.frame_id, TruthFrame(t));
+    apps::WriteQposRow(t, &qpos);
+    markers.Append(t.frame_id, apps::TruthFrame(t));
     for (size_t c = 0; c < t.views.size(); ++c) {
       for (int k = 0; k < l.model->markers().size(); ++k) {
         const sim::MarkerView& v = t.views[c][k];
@@ -233,27 +208,11 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  std::ofstream qpos(out + "/truth_qpos.csv");
-  qpos.precision(10);
-  WriteQposHeader(l.model->model()->nq, &qpos);
-  const MarkerSet& set = l.model->markers();
-  const std::vector<std::string> labels = MarkerLabels(set);
-  io::MarkersCsvWriter truth_markers(out + "/truth_markers.csv", labels, false);
-  // Every frame set's detections: `mocap view` draws them, `mocap live --replay` replays them.
-  io::BlobFileWriter blob_file(out + "/blobs.bin", static_cast<int>(l.rig.cameras.size()));
-  // The marker files are written frame by frame (an interrupted run closes them with the
-  // frames done); only what the figure file shows beside it is kept: positions per frame.
-  io::MarkersCsvWriter markers_csv(out + "/markers.csv", labels);
-  io::C3dWriter markers_c3d(out + "/markers.c3d", l.rig.fps, labels);
-  io::TrcWriter markers_trc(out + "/markers.trc", l.rig.fps, labels);
-  figure_io::MarkerTracks marker_tracks{labels, {}};
-  int64_t first_frame_id = -1;  // of the marker files
+  apps::RunFiles files(out, *l.model, l.rig);
   // The camera frame drawn: the middle of the capture (or of the frames asked for).
   const int64_t whole = static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());
   const int64_t planned = max_frames > 0 ? std::min(max_frames, whole) : whole;
   apps::RunPictures pictures(*l.model, l.rig, l.rig.fps, planned / 2);
-  std::vector<ik::Pose> poses;  // by frame from the first tracked one; empty: not solved (the
-                                // figure files hold the previous pose there)
   scenarios::PipelineOptions po;
   po.max_frames = max_frames;
   po.stop = &g_stop;
@@ -278,51 +237,19 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
                  static_cast<long long>(done), static_cast<long long>(total), el / done * (total - done));
   };
   po.on_frame = [&](const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
-    // Whole rows only, written together: an interrupted run leaves no partial line.
     pictures.AddFrame(t, tracked);
-    const io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
-    markers_csv.Append(tracked.frame_id, frame);
-    markers_c3d.Append(tracked.frame_id, frame);
-    markers_trc.Append(tracked.frame_id, frame);
-    truth_markers.Append(tracked.frame_id, TruthFrame(t));
-    if (first_frame_id < 0) first_frame_id = tracked.frame_id;
-    // Ids skipped (external cameras) are frames of missing markers, as in the marker files.
-    marker_tracks.frames.resize(static_cast<size_t>(tracked.frame_id - first_frame_id),
-                                std::vector<figure_io::MarkerSample>(labels.size()));
-    std::vector<figure_io::MarkerSample>& row = marker_tracks.frames.emplace_back();
-    for (const io::MarkerSample& m : frame.markers) {
-      row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
-    }
-    std::ostringstream q;
-    q.precision(10);
-    WriteQposRow(t, &q);
-    qpos << q.str();
+    files.AddFrame(t, tracked);
   };
-  // The DOF layout is the figure's tree, the same for every subject.
-  const ik::Figure figure = ik::Figure::Reference(set);
-  figure_io::JointsCsvWriter joints(out + "/joints.csv", out + "/joint_centres.csv", figure);
-  po.on_blobs = [&](const recon::ObservationFrame& obs, double timestamp_s) { blob_file.Write(obs, timestamp_s); };
+  po.on_blobs = [&](const recon::ObservationFrame& obs, double timestamp_s) { files.AddBlobs(obs, timestamp_s); };
   po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
   po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
-    pictures.AddPose(frame_id, result, figure);
-    const size_t index = static_cast<size_t>(frame_id - first_frame_id);
-    if (poses.size() <= index) poses.resize(index + 1);
-    poses[index] = result.pose;
-    joints.Append(frame_id, result);
+    pictures.AddPose(frame_id, result, files.figure());
+    files.AddPose(frame_id, result);
   };
   const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
   if (tty) std::fprintf(stderr, "\n");
   if (live) live->Stop();
-  markers_csv.Close();
-  markers_c3d.Close();
-  markers_trc.Close();
-  truth_markers.Close();
-  blob_file.Close();
-  if (r.subject && !poses.empty()) {
-    poses.resize(marker_tracks.frames.size());
-    figure_io::WriteBvh(out + "/figure.bvh", r.subject->figure, poses, l.rig.fps);
-    figure_io::WriteGlb(out + "/figure.glb", r.subject->figure, poses, l.rig.fps, marker_tracks);
-  }
+  files.Finish(r.subject);
   pictures.Write(out);
   // The calibration the tracker used, whatever its source (wand, truth or a file): what the
   // markers were reconstructed with, and what `mocap view` draws the cameras from.

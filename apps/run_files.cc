@@ -1,0 +1,94 @@
+#include "apps/run_files.h"
+
+#include <sstream>
+
+#include "core/error.h"
+#include "figure_io/bvh_writer.h"
+#include "io/calibration_file.h"
+#include "live/live_pipeline.h"
+
+namespace mocap::apps {
+
+std::vector<std::string> MarkerLabels(const MarkerSet& set) {
+  std::vector<std::string> labels;
+  for (const auto& m : set.markers) labels.push_back(m.name);
+  return labels;
+}
+
+void WriteQposHeader(int nq, std::ostream* out) {
+  *out << "frame,time_s";
+  for (int i = 0; i < nq; ++i) *out << ",q" << i;
+  *out << "\n";
+}
+
+void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
+  *out << t.frame_id << "," << t.time_s;
+  for (double q : t.qpos) *out << "," << q;
+  *out << "\n";
+}
+
+io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
+  io::MarkerRecordingFrame frame;
+  for (const Eigen::Vector3d& p : t.marker_world) frame.markers.push_back({p, io::MarkerSampleState::kMeasured, 0, {}, 0});
+  return frame;
+}
+
+RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, const recon::Rig& rig)
+    : out_(out),
+      fps_(rig.fps),
+      figure_(ik::Figure::Reference(model.markers())),
+      qpos_(out + "/truth_qpos.csv"),
+      truth_markers_(out + "/truth_markers.csv", MarkerLabels(model.markers()), false),
+      blobs_(out + "/blobs.bin", static_cast<int>(rig.cameras.size())),
+      markers_csv_(out + "/markers.csv", MarkerLabels(model.markers())),
+      markers_c3d_(out + "/markers.c3d", rig.fps, MarkerLabels(model.markers())),
+      markers_trc_(out + "/markers.trc", rig.fps, MarkerLabels(model.markers())),
+      joints_(out + "/joints.csv", out + "/joint_centres.csv", figure_),
+      marker_tracks_{MarkerLabels(model.markers()), {}} {
+  if (!qpos_) throw RuntimeFailure(out + "/truth_qpos.csv: cannot write");
+  qpos_.precision(10);
+  WriteQposHeader(model.model()->nq, &qpos_);
+}
+
+void RunFiles::AddFrame(const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
+  // Whole rows only, written together: an interrupted run leaves no partial line.
+  const io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
+  markers_csv_.Append(tracked.frame_id, frame);
+  markers_c3d_.Append(tracked.frame_id, frame);
+  markers_trc_.Append(tracked.frame_id, frame);
+  truth_markers_.Append(tracked.frame_id, TruthFrame(t));
+  if (first_frame_id_ < 0) first_frame_id_ = tracked.frame_id;
+  // Ids skipped (external cameras) are frames of missing markers, as in the marker files.
+  marker_tracks_.frames.resize(static_cast<size_t>(tracked.frame_id - first_frame_id_),
+                               std::vector<figure_io::MarkerSample>(marker_tracks_.names.size()));
+  std::vector<figure_io::MarkerSample>& row = marker_tracks_.frames.emplace_back();
+  for (const io::MarkerSample& m : frame.markers) row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
+  std::ostringstream q;
+  q.precision(10);
+  WriteQposRow(t, &q);
+  qpos_ << q.str();
+}
+
+void RunFiles::AddBlobs(const recon::ObservationFrame& detections, double timestamp_s) { blobs_.Write(detections, timestamp_s); }
+
+void RunFiles::AddPose(int64_t frame_id, const ik::IkResult& result) {
+  const size_t index = static_cast<size_t>(frame_id - first_frame_id_);
+  if (poses_.size() <= index) poses_.resize(index + 1);
+  poses_[index] = result.pose;
+  joints_.Append(frame_id, result);
+}
+
+void RunFiles::Finish(const std::optional<ik::SubjectCalibration>& subject) {
+  markers_csv_.Close();
+  markers_c3d_.Close();
+  markers_trc_.Close();
+  truth_markers_.Close();
+  blobs_.Close();
+  if (subject && !poses_.empty()) {
+    poses_.resize(marker_tracks_.frames.size());
+    figure_io::WriteBvh(out_ + "/figure.bvh", subject->figure, poses_, fps_);
+    figure_io::WriteGlb(out_ + "/figure.glb", subject->figure, poses_, fps_, marker_tracks_);
+  }
+}
+
+}  // namespace mocap::apps
