@@ -56,8 +56,7 @@ constexpr double kSteadySpreadM = 0.0015;
 constexpr double kLooseSpreadM = 0.010;
 // Ranking donors: a metre of distance counts as this much spread.
 constexpr double kNearnessPerM = 0.005;
-// Loose donors join a fill once its gap is kLooseStartS old, fully kLooseRampS later.
-constexpr double kLooseStartS = 0.0;
+// Loose donors join a fill as its gap begins, fully kLooseRampS later.
 constexpr double kLooseRampS = 0.2;
 // A camera's ray joins a fill only when it passes this near what the donors say.
 constexpr double kRayGateM = 0.015;
@@ -243,14 +242,6 @@ int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vec
     }
   }
   return swaps;
-}
-
-const char* MarkerStateName(MarkerState state) {
-  switch (state) {
-    case MarkerState::kMeasured: return "measured";
-    case MarkerState::kFilled: return "filled";
-    default: return "missing";
-  }
 }
 
 std::string TrackerOptions::Validate() const {
@@ -470,186 +461,203 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
   }
 }
 
+namespace {
+
+// Assigns `pts` (sorted) to `group` by `cost` (group x pts): each marker at most one point,
+// each point at most one marker, whichever side is smaller decides. -1: none.
+std::vector<int> AssignGroup(const Eigen::MatrixXd& cost) {
+  if (cost.rows() <= cost.cols()) return SolveAssignment(cost, kForbidden);
+  std::vector<int> assigned(cost.rows(), -1);
+  const std::vector<int> by_point = SolveAssignment(cost.transpose(), kForbidden);
+  for (size_t col = 0; col < by_point.size(); ++col) {
+    if (by_point[col] >= 0) assigned[by_point[col]] = static_cast<int>(col);
+  }
+  return assigned;
+}
+
+// Markers whose candidate points overlap (transitively), grouped: one assignment per group
+// keeps the cost near linear in the markers. Keyed by the group's root marker, in order.
+std::map<int, std::vector<int>> ConflictGroups(const std::vector<int>& conflicted,
+                                               const std::vector<std::vector<int>>& candidates, int num_points) {
+  std::vector<int> owner(num_points, -1);  // point -> a marker claiming it
+  std::vector<int> parent(candidates.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (int m : conflicted) {
+    for (int i : candidates[m]) {
+      if (owner[i] < 0) {
+        owner[i] = m;
+      } else {
+        parent[root(m)] = root(owner[i]);
+      }
+    }
+  }
+  std::map<int, std::vector<int>> groups;
+  for (int m : conflicted) groups[root(m)].push_back(m);
+  return groups;
+}
+
+}  // namespace
+
 void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   const int n = num_markers();
-  const int cams = frame->num_cameras();
+  FollowState s;
+  s.predicted.resize(n);
+  // A missing marker still has a last place (or, never seen, where the start-pose fit put it):
+  // it is looked for there, as a filled one is.
   const double dt = 1.0 / options_.fps;
-  std::vector<Eigen::Vector3d> predicted(n);
-  std::vector<bool> predictable(n);
-  for (int m = 0; m < n; ++m) {
-    predicted[m] = last_[m].position + velocity_[m] * dt;
-    // A missing marker still has a last place (or, never seen, where the start-pose fit put
-    // it): look for it there, as for a filled one.
-    predictable[m] = true;
-  }
-  // Per camera: the points within the gate of each marker's predicted image, assigned.
-  std::vector<std::vector<RayView>> views(n);
+  for (int m = 0; m < n; ++m) s.predicted[m] = last_[m].position + velocity_[m] * dt;
+  s.views.resize(n);
+  for (int c = 0; c < frame->num_cameras(); ++c) AssociateViews(*frame, c, &s);
+  s.measured.assign(n, false);
+  s.loose_pair.resize(n);
+  MeasureFromViews(frame, &s, out);
+  PinLoosePairs(*frame, s.loose_pair, s.measured, &out->markers);
+  ReacquireFromPoints(frame, &s, out);
+  ReacquireFromTwoViews(frame, &s.measured, out);
+  FillLost(*frame, s, out);
+}
+
+void MarkerTracker::AssociateViews(const PreparedFrame& frame, int c, FollowState* s) const {
+  const int n = num_markers();
+  // The points within the gate of each marker's predicted image, and how many markers claim each.
   std::vector<std::vector<int>> candidates(n);
-  std::vector<int> claims;
-  for (int c = 0; c < cams; ++c) {
-    claims.assign(frame->num_points(c), 0);
-    for (int m = 0; m < n; ++m) {
-      candidates[m].clear();
-      if (!predictable[m]) continue;
-      const auto q = frame->ProjectIdeal(c, predicted[m]);
-      if (!q) continue;
-      frame->Near(c, *q, last_[m].state != MarkerState::kMeasured ? options_.filled_gate_px : options_.gate_px,
-                  &candidates[m]);
-      for (int i : candidates[m]) ++claims[i];
-    }
-    std::vector<int> conflicted;
-    for (int m = 0; m < n; ++m) {
-      if (candidates[m].empty()) continue;
-      if (candidates[m].size() == 1 && claims[candidates[m][0]] == 1) {
-        views[m].push_back({c, candidates[m][0]});
-      } else {
-        conflicted.push_back(m);
-      }
-    }
-    if (conflicted.empty()) continue;
-    // Conflicts fall apart into small groups (markers sharing candidate points, transitively):
-    // one assignment per group keeps the cost near linear in the markers.
-    std::vector<int> owner(frame->num_points(c), -1);  // point -> group root (a marker)
-    std::vector<int> parent(n);
-    std::iota(parent.begin(), parent.end(), 0);
-    auto root = [&](int x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    for (int m : conflicted) {
-      for (int i : candidates[m]) {
-        if (owner[i] < 0) {
-          owner[i] = m;
-        } else {
-          parent[root(m)] = root(owner[i]);
-        }
-      }
-    }
-    std::map<int, std::vector<int>> groups;
-    for (int m : conflicted) groups[root(m)].push_back(m);
-    for (const auto& [key, group] : groups) {
-      std::vector<int> pts;
-      for (int m : group) pts.insert(pts.end(), candidates[m].begin(), candidates[m].end());
-      std::sort(pts.begin(), pts.end());
-      pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(group.size(), pts.size(), kForbidden);
-      for (size_t r = 0; r < group.size(); ++r) {
-        const int m = group[r];
-        const Eigen::Vector2d q = *frame->ProjectIdeal(c, predicted[m]);
-        for (int i : candidates[m]) {
-          const size_t col = std::lower_bound(pts.begin(), pts.end(), i) - pts.begin();
-          cost(r, col) = (frame->ideal(c, i) - q).squaredNorm();
-        }
-      }
-      if (group.size() <= pts.size()) {
-        const std::vector<int> assigned = SolveAssignment(cost, kForbidden);
-        for (size_t r = 0; r < group.size(); ++r) {
-          if (assigned[r] >= 0) views[group[r]].push_back({c, pts[assigned[r]]});
-        }
-      } else {
-        const std::vector<int> by_point = SolveAssignment(cost.transpose(), kForbidden);
-        for (size_t col = 0; col < pts.size(); ++col) {
-          if (by_point[col] >= 0) views[group[by_point[col]]].push_back({c, pts[col]});
-        }
-      }
-    }
-  }
-  // Triangulate each marker's views; drop the worst while they disagree.
-  std::vector<bool> measured(n, false);
-  std::vector<std::vector<RayView>> loose_pair(n);  // measured from two views, not both whole
-  struct Pending {
-    std::vector<RayView> views;
-    Point3D point;
-    int anchors_needed = 1;
-  };
-  std::vector<std::optional<Pending>> pending(n);
-  auto accept = [&](int m, const std::vector<RayView>& v, const Point3D& p, bool partial) {
-    TrackedMarker& tm = out->markers[m];
-    tm.position = p.position;
-    if (v.size() >= 3 && !partial && last_[m].state == MarkerState::kMeasured) {
-      LearnNoise(p.position - predicted[m], p);
-    }
-    if (last_[m].state == MarkerState::kMeasured) {
-      tm.position = WeighViewsAgainstPrediction(p, predicted[m]);
-    }
-    tm.state = MarkerState::kMeasured;
-    tm.residual_mm = p.residual_mm;
-    tm.residual_px = p.residual_px;
-    for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
-    good_now_[m] = AllWhole(*frame, v, options_.min_roundness);
-    const bool any_half = std::any_of(v.begin(), v.end(), [&](const RayView& rv) { return frame->split_half(rv.camera, rv.point); });
-    if ((v.size() == 2 && !good_now_[m]) || (partial && any_half)) loose_pair[m] = v;
-    measured[m] = true;
-  };
+  std::vector<int> claims(frame.num_points(c), 0);
   for (int m = 0; m < n; ++m) {
-    std::vector<RayView> v;
-    for (const RayView& rv : views[m]) {
-      if (IsWhole(*frame, rv, options_.min_roundness)) v.push_back(rv);
-    }
-    // Fewer than two whole images: the partial ones are all there is, each off by up to a
-    // pixel, so they are held to the looser tolerance.
-    const bool partial = v.size() < 2;
-    if (partial) v = views[m];
-    while (v.size() >= 2) {
-      const auto p = TriangulateViews(*frame, v);
-      if (!p) break;
-      // Each view's own error.
-      int worst = -1;
-      double worst_err = 0;
-      for (size_t k = 0; k < v.size(); ++k) {
-        const double e = (*frame->ProjectIdeal(v[k].camera, p->position) - frame->ideal(v[k].camera, v[k].point)).norm();
-        if (e > worst_err) {
-          worst_err = e;
-          worst = static_cast<int>(k);
-        }
-      }
-      const bool drop = worst_err > (v.size() > 2 && !partial ? options_.view_outlier_px : options_.max_residual_px);
-      if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, predicted[m],
-                                                                     last_[m].state != MarkerState::kMeasured)) {
-        for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
-        // A fill this old may have drifted off the marker's images (FillMayHaveDrifted): then
-        // the pair is judged by its partners alone, and two of them must place it, since one
-        // distance leaves it anywhere on a sphere.
-        if (!AllWhole(*frame, v, options_.min_roundness)) {
-          if (RaysPassNear(*frame, v, predicted[m])) {
-            pending[m] = Pending{v, *p, 1};
-          } else if (FillMayHaveDrifted(m)) {
-            pending[m] = Pending{v, *p, 2};
-          }
-        }
-        break;
-      }
-      if (!drop) {
-        accept(m, v, *p, partial);
-        // The views dropped are this marker's images too (partly hidden, or touching another
-        // marker's): nothing else should be built from them.
-        for (const RayView& rv : views[m]) frame->set_used(rv.camera, rv.point);
-        break;
-      }
-      v.erase(v.begin() + worst);
+    const auto q = frame.ProjectIdeal(c, s->predicted[m]);
+    if (!q) continue;
+    frame.Near(c, *q, last_[m].state != MarkerState::kMeasured ? options_.filled_gate_px : options_.gate_px,
+               &candidates[m]);
+    for (int i : candidates[m]) ++claims[i];
+  }
+  std::vector<int> conflicted;
+  for (int m = 0; m < n; ++m) {
+    if (candidates[m].empty()) continue;
+    if (candidates[m].size() == 1 && claims[candidates[m][0]] == 1) {
+      s->views[m].push_back({c, candidates[m][0]});
+    } else {
+      conflicted.push_back(m);
     }
   }
+  if (conflicted.empty()) return;
+  for (const auto& [key, group] : ConflictGroups(conflicted, candidates, frame.num_points(c))) {
+    std::vector<int> pts;
+    for (int m : group) pts.insert(pts.end(), candidates[m].begin(), candidates[m].end());
+    std::sort(pts.begin(), pts.end());
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(group.size(), pts.size(), kForbidden);
+    for (size_t r = 0; r < group.size(); ++r) {
+      const int m = group[r];
+      const Eigen::Vector2d q = *frame.ProjectIdeal(c, s->predicted[m]);
+      for (int i : candidates[m]) {
+        const size_t col = std::lower_bound(pts.begin(), pts.end(), i) - pts.begin();
+        cost(r, col) = (frame.ideal(c, i) - q).squaredNorm();
+      }
+    }
+    const std::vector<int> assigned = AssignGroup(cost);
+    for (size_t r = 0; r < group.size(); ++r) {
+      if (assigned[r] >= 0) s->views[group[r]].push_back({c, pts[assigned[r]]});
+    }
+  }
+}
+
+void MarkerTracker::AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& v,
+                                      const Point3D& p, bool partial, FollowState* s, TrackedFrame* out) {
+  TrackedMarker& tm = out->markers[m];
+  tm.position = p.position;
+  if (v.size() >= 3 && !partial && last_[m].state == MarkerState::kMeasured) {
+    LearnNoise(p.position - s->predicted[m], p);
+  }
+  if (last_[m].state == MarkerState::kMeasured) tm.position = WeighViewsAgainstPrediction(p, s->predicted[m]);
+  tm.state = MarkerState::kMeasured;
+  tm.residual_mm = p.residual_mm;
+  tm.residual_px = p.residual_px;
+  for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
+  good_now_[m] = AllWhole(frame, v, options_.min_roundness);
+  const bool any_half = std::any_of(v.begin(), v.end(), [&](const RayView& rv) { return frame.split_half(rv.camera, rv.point); });
+  if ((v.size() == 2 && !good_now_[m]) || (partial && any_half)) s->loose_pair[m] = v;
+  s->measured[m] = true;
+}
+
+void MarkerTracker::MeasureFromViews(PreparedFrame* frame, FollowState* s, TrackedFrame* out) {
+  const int n = num_markers();
+  // A loose pair whose point strayed from the prediction (PendingPair) waits for its partners.
+  std::vector<std::optional<PendingPair>> pending(n);
+  for (int m = 0; m < n; ++m) pending[m] = MeasureMarker(frame, m, s, out);
   // A loose pair whose point strayed from the prediction along the rays' bisector (a partly
   // hidden image's centre drifting as it hides more) while each ray still passes near it, or
   // whose marker's fill may have drifted: measured where partners measured otherwise will
   // place it, not measured otherwise.
   for (int m = 0; m < n; ++m) {
     if (!pending[m]) continue;
-    if (Anchors(PinningPartners(m, pending[m]->point.position, measured, out->markers), loose_pair) >=
+    if (Anchors(PinningPartners(m, pending[m]->point.position, s->measured, out->markers), s->loose_pair) >=
         pending[m]->anchors_needed) {
-      accept(m, pending[m]->views, pending[m]->point, true);
+      AcceptMeasurement(*frame, m, pending[m]->views, pending[m]->point, true, s, out);
     }
   }
-  PinLoosePairs(*frame, loose_pair, measured, &out->markers);
+}
+
+std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedFrame* frame, int m, FollowState* s,
+                                                                       TrackedFrame* out) {
+  const std::vector<RayView>& views = s->views[m];
+  std::vector<RayView> v;
+  for (const RayView& rv : views) {
+    if (IsWhole(*frame, rv, options_.min_roundness)) v.push_back(rv);
+  }
+  // Fewer than two whole images: the partial ones are all there is, each off by up to a pixel,
+  // so they are held to the looser tolerance.
+  const bool partial = v.size() < 2;
+  if (partial) v = views;
+  // Triangulated; the worst view dropped while they disagree.
+  while (v.size() >= 2) {
+    const auto p = TriangulateViews(*frame, v);
+    if (!p) return std::nullopt;
+    int worst = -1;
+    double worst_err = 0;
+    for (size_t k = 0; k < v.size(); ++k) {
+      const double e = (*frame->ProjectIdeal(v[k].camera, p->position) - frame->ideal(v[k].camera, v[k].point)).norm();
+      if (e > worst_err) {
+        worst_err = e;
+        worst = static_cast<int>(k);
+      }
+    }
+    const bool drop = worst_err > (v.size() > 2 && !partial ? options_.view_outlier_px : options_.max_residual_px);
+    if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, s->predicted[m],
+                                                                   last_[m].state != MarkerState::kMeasured)) {
+      for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
+      // A fill this old may have drifted off the marker's images (FillMayHaveDrifted): then the
+      // pair is judged by its partners alone, and two of them must place it, since one distance
+      // leaves it anywhere on a sphere.
+      if (AllWhole(*frame, v, options_.min_roundness)) return std::nullopt;
+      if (RaysPassNear(*frame, v, s->predicted[m])) return PendingPair{v, *p, 1};
+      if (FillMayHaveDrifted(m)) return PendingPair{v, *p, 2};
+      return std::nullopt;
+    }
+    if (!drop) {
+      AcceptMeasurement(*frame, m, v, *p, partial, s, out);
+      // The views dropped are this marker's images too (partly hidden, or touching another
+      // marker's): nothing else should be built from them.
+      for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
+      return std::nullopt;
+    }
+    v.erase(v.begin() + worst);
+  }
+  return std::nullopt;
+}
+
+void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out) {
   // Points from what is left; lost markers take the nearest within a gate of their guess.
-  std::vector<Point3D> points = FindPoints(frame, options_.correspondence);
+  const std::vector<Point3D> points = FindPoints(frame, options_.correspondence);
   std::vector<int> lost;
   std::vector<Eigen::Vector3d> guess;
-  for (int m = 0; m < n; ++m) {
-    if (measured[m]) continue;
+  for (int m = 0; m < num_markers(); ++m) {
+    if (s->measured[m]) continue;
     PrepareGap(m);
     lost.push_back(m);
-    guess.push_back(Fill(m, *frame, views[m], out->markers).value_or(last_[m].position));
+    guess.push_back(Fill(m, *frame, s->views[m], out->markers).value_or(last_[m].position));
   }
   std::vector<bool> taken(points.size(), false);
   if (!lost.empty() && !points.empty()) {
@@ -662,24 +670,16 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
         const double d2 = (points[i].position - guess[r]).squaredNorm();
         // Where its fill has drifted, the nearest point can be another marker's: a point that
         // breaks a learned steady distance to a marker measured now is not this one.
-        const bool fits = d2 <= gate * gate && SteadyDistancesKept(lost[r], points[i].position, measured, out->markers) >= 0;
+        const bool fits = d2 <= gate * gate && SteadyDistancesKept(lost[r], points[i].position, s->measured, out->markers) >= 0;
         cost(r, i) = fits ? d2 : kForbidden;
       }
     }
-    std::vector<int> assigned(lost.size(), -1);
-    if (lost.size() <= points.size()) {
-      assigned = SolveAssignment(cost, kForbidden);
-    } else {
-      const std::vector<int> by_point = SolveAssignment(cost.transpose(), kForbidden);
-      for (size_t i = 0; i < points.size(); ++i) {
-        if (by_point[i] >= 0) assigned[by_point[i]] = static_cast<int>(i);
-      }
-    }
+    const std::vector<int> assigned = AssignGroup(cost);
     for (size_t r = 0; r < lost.size(); ++r) {
       if (assigned[r] < 0) continue;
       const Point3D& p = points[assigned[r]];
       MeasureAs(p, &out->markers[lost[r]]);
-      measured[lost[r]] = true;
+      s->measured[lost[r]] = true;
       taken[assigned[r]] = true;
       good_now_[lost[r]] = AllWhole(*frame, p.views, options_.min_roundness);
     }
@@ -687,22 +687,23 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   for (size_t i = 0; i < points.size(); ++i) {
     if (!taken[i]) out->unlabeled.push_back(points[i]);
   }
-  ReacquireFromTwoViews(frame, &measured, out);
-  // Fill what is still lost.
+}
+
+void MarkerTracker::FillLost(const PreparedFrame& frame, const FollowState& s, TrackedFrame* out) {
   bool any = false;
-  for (int m = 0; m < n; ++m) {
-    any = any || measured[m];
-    if (measured[m]) continue;
+  for (int m = 0; m < num_markers(); ++m) {
+    any = any || s.measured[m];
+    if (s.measured[m]) continue;
     // Its images in cameras seeing it alone (one view, or views that did not agree: Fill keeps
     // only the rays that pass near where the other markers put it).
     TrackedMarker& tm = out->markers[m];
-    const auto filled = Fill(m, *frame, views[m], out->markers);
+    const auto filled = Fill(m, frame, s.views[m], out->markers);
     tm.state = filled ? MarkerState::kFilled : MarkerState::kMissing;
     tm.position = filled.value_or(last_[m].position);
     tm.cameras.clear();
   }
   blackout_frames_ = any ? 0 : blackout_frames_ + 1;
-  if (blackout_frames_ * dt >= options_.relabel_after_s) labeled_ = false;
+  if (blackout_frames_ * (1.0 / options_.fps) >= options_.relabel_after_s) labeled_ = false;
 }
 
 bool MarkerTracker::FillMayHaveDrifted(int m) const {
@@ -1083,7 +1084,7 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   // fill with nothing better: a pivot and a steady donor pin it far more truly.
   const bool pinned = pivots_now > 0 && !steady_seen.empty();
   const double loose_share =
-      pinned ? 0.0 : std::clamp(((frames_ - g.t0) / options_.fps - kLooseStartS) / kLooseRampS, 0.0, 1.0);
+      pinned ? 0.0 : std::clamp((frames_ - g.t0) / options_.fps / kLooseRampS, 0.0, 1.0);
   for (int k : seen) {
     // Steady donors pin it by distance, even one alone: it then keeps the fill on a sphere
     // about the donor where the carried guess falls, instead of letting it run on at the

@@ -55,7 +55,6 @@
 namespace mocap::recon {
 
 enum class MarkerState : uint8_t { kMissing = 0, kMeasured = 1, kFilled = 2 };
-const char* MarkerStateName(MarkerState state);
 
 struct TrackedMarker {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // meaningless when missing
@@ -160,7 +159,38 @@ class MarkerTracker {
     std::vector<uint8_t> measured;
   };
   void Label(PreparedFrame* frame, TrackedFrame* out);
+  // One frame of following labeled markers, in stages: each marker's images found near its
+  // prediction (AssociateViews), triangulated (MeasureFromViews), loose pairs pinned
+  // (PinLoosePairs), lost markers re-acquired among the points left (ReacquireFromPoints,
+  // ReacquireFromTwoViews), the rest filled (FillLost).
   void Follow(PreparedFrame* frame, TrackedFrame* out);
+  // What Follow's stages hand on, per marker.
+  struct FollowState {
+    std::vector<Eigen::Vector3d> predicted;    // its place now, from its velocity
+    std::vector<std::vector<RayView>> views;   // its images, at most one per camera
+    std::vector<bool> measured;                // measured this frame
+    std::vector<std::vector<RayView>> loose_pair;  // measured from two views, not both whole
+  };
+  // A two-view point away from the prediction, measured only if `anchors_needed` partners
+  // measured otherwise place it there.
+  struct PendingPair {
+    std::vector<RayView> views;
+    Point3D point;
+    int anchors_needed = 1;
+  };
+  // In camera c: each marker's image, the point within the gate of its predicted image (points
+  // several markers claim assigned by least squared distance).
+  void AssociateViews(const PreparedFrame& frame, int c, FollowState* s) const;
+  void MeasureFromViews(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
+  // Marker m from its views, or a pending pair to be judged once the others are measured.
+  std::optional<PendingPair> MeasureMarker(PreparedFrame* frame, int m, FollowState* s, TrackedFrame* out);
+  void AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& views, const Point3D& p,
+                         bool partial, FollowState* s, TrackedFrame* out);
+  // Points built from the images left; each lost marker takes the nearest within a gate of its
+  // fill that keeps its steady distances.
+  void ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
+  // Markers still not measured: filled, or missing at their last place.
+  void FillLost(const PreparedFrame& frame, const FollowState& s, TrackedFrame* out);
   void LearnClusterDistances(const std::vector<TrackedMarker>& markers);
   void LearnPairDistances(const History& frame);
   // Picks the markers that carry a hidden one, when its gap begins.
