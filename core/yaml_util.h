@@ -24,7 +24,6 @@ class YamlNode {
   static YamlNode LoadString(const std::string& text, const std::string& file);
 
   bool IsMap() const { return node_.IsMap(); }
-  bool IsSequence() const { return node_.IsSequence(); }
   bool Has(std::string_view key) const;
   // Throws unless this is a map whose keys are all in `allowed`.
   void RequireKeys(std::initializer_list<std::string_view> allowed) const;

@@ -450,11 +450,11 @@ TEST(BvhErrorTest, ControlCharactersInSourceNameAreEscaped) {
 }
 
 // Parses `text` and insists the only outcomes are success or InputError;
-// on success the clip must also be usable and re-writable.
-void ParseSafely(const std::string& text, int* accepted) {
+// on success the clip must also be usable and re-writable. Counts the successes in `accepted`.
+void ParseSafely(const std::string& text, int* accepted = nullptr) {
   try {
     const BvhClip clip = ParseBvh(text, "fuzz.bvh");
-    ++*accepted;
+    if (accepted) ++*accepted;
     for (int f = 0; f < static_cast<int>(clip.frames.size()); ++f) {
       ASSERT_EQ(clip.JointPositions(f).size(), clip.joints.size());
     }
@@ -497,8 +497,9 @@ TEST(BvhFuzzTest, RandomTokenSoupOnlyThrowsInputError) {
       "CHANNELS",  "0",         "3",         "6",         "7",      "-1",        "1.5",   "nan",
       "1e999",     "Xrotation", "Yposition", "Zrotation", "MOTION", "Frames:",   "Frame", "Time:",
       "0.1",       "A",         "B",         "\n",        "\r",     "2147483648"};
+  // Every outcome is checked by ParseSafely; a soup is seldom a valid file, so the successes
+  // are not counted.
   std::mt19937 rng(12345);
-  int accepted = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     // Starting from a valid prefix gets the soup past the first keywords.
     std::string text = trial % 2 == 0 ? "HIERARCHY\nROOT R\n{\n" : "";
@@ -507,7 +508,7 @@ TEST(BvhFuzzTest, RandomTokenSoupOnlyThrowsInputError) {
       text += kWords[rng() % kWords.size()];
       text += ' ';
     }
-    ParseSafely(text, &accepted);
+    ParseSafely(text);
     if (testing::Test::HasFatalFailure()) return;
   }
 }

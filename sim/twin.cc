@@ -26,8 +26,6 @@ std::optional<SimMode> SimModeFromName(const std::string& name) {
   return std::nullopt;
 }
 
-std::string SimModeName(SimMode mode) { return mode == SimMode::kPhysics ? "physics" : "kinematic"; }
-
 Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const recon::Rig& rig,
            const TwinOptions& options)
     : model_(model), motion_(std::move(motion)), rig_(rig), options_(options) {

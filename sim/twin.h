@@ -21,9 +21,8 @@
 namespace mocap::sim {
 
 enum class SimMode { kPhysics, kKinematic };
-// "physics" / "kinematic" <-> enum.
+// "physics" / "kinematic" as the enum (nullopt for anything else).
 std::optional<SimMode> SimModeFromName(const std::string& name);
-std::string SimModeName(SimMode mode);
 
 // Skin that slides over the bone (soft-tissue artefact): each marker moves against its segment
 // by `mm_per_rad` for every radian its segment has turned against its parent since the start
