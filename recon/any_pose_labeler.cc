@@ -121,33 +121,34 @@ void PairDistances::MeanAndSpread(double min_count, Eigen::MatrixXd* mean, Eigen
   }
 }
 
-SubjectShape SubjectShapeLearner::Result() const {
-  SubjectShape s;
-  const int n = num_markers_, nf = static_cast<int>(frames_.size());
-  s.num_markers = n;
-  s.frames = nf;
-  // Pair distances.
-  PairDistances pairs(n);
-  for (const Frame& f : frames_) pairs.Add(f.position, f.measured);
-  pairs.MeanAndSpread(2, &s.distance_mean, &s.distance_spread);
-  // Cluster shapes: every complete frame aligned onto the first, averaged, centred.
-  auto complete = [](const Frame& f, const std::vector<int>& cl) {
-    for (int k : cl) {
-      if (!f.measured[k]) return false;
-    }
-    return true;
-  };
-  auto gather = [](const Frame& f, const std::vector<int>& cl) {
-    Eigen::Matrix3Xd x(3, cl.size());
-    for (size_t k = 0; k < cl.size(); ++k) x.col(k) = f.position[cl[k]];
-    return x;
-  };
-  for (const std::vector<int>& cl : clusters_) {
+namespace {
+
+using LearnedFrame = SubjectShapeLearner::Frame;
+
+bool Complete(const LearnedFrame& f, const std::vector<int>& cluster) {
+  for (int k : cluster) {
+    if (!f.measured[k]) return false;
+  }
+  return true;
+}
+
+Eigen::Matrix3Xd Gather(const LearnedFrame& f, const std::vector<int>& cluster) {
+  Eigen::Matrix3Xd x(3, cluster.size());
+  for (size_t k = 0; k < cluster.size(); ++k) x.col(k) = f.position[cluster[k]];
+  return x;
+}
+
+// Cluster shapes: every complete frame aligned onto the first, averaged, centred (clusters
+// complete in fewer than three frames are left out).
+std::vector<SubjectShape::Cluster> LearnClusterShapes(const std::vector<LearnedFrame>& frames,
+                                                      const std::vector<std::vector<int>>& clusters) {
+  std::vector<SubjectShape::Cluster> shapes;
+  for (const std::vector<int>& cl : clusters) {
     Eigen::Matrix3Xd ref, acc;
     int used = 0;
-    for (const Frame& f : frames_) {
-      if (!complete(f, cl)) continue;
-      const Eigen::Matrix3Xd x = gather(f, cl);
+    for (const LearnedFrame& f : frames) {
+      if (!Complete(f, cl)) continue;
+      const Eigen::Matrix3Xd x = Gather(f, cl);
       if (used == 0) {
         ref = x;
         acc = Eigen::Matrix3Xd::Zero(3, cl.size());
@@ -162,25 +163,36 @@ SubjectShape SubjectShapeLearner::Result() const {
     SubjectShape::Cluster c;
     c.markers = cl;
     for (size_t k = 0; k < cl.size(); ++k) c.shape.push_back(acc.col(k) - centroid);
-    s.clusters.push_back(std::move(c));
+    shapes.push_back(std::move(c));
   }
-  const int nc = static_cast<int>(s.clusters.size());
-  // Each cluster's pose in each frame.
-  std::vector<std::vector<Pose>> pose(nc, std::vector<Pose>(nf));
-  for (int c = 0; c < nc; ++c) {
-    const SubjectShape::Cluster& cl = s.clusters[c];
+  return shapes;
+}
+
+// Each cluster's pose in each frame: [cluster][frame].
+std::vector<std::vector<Pose>> ClusterPoses(const std::vector<LearnedFrame>& frames,
+                                            const std::vector<SubjectShape::Cluster>& clusters) {
+  std::vector<std::vector<Pose>> pose(clusters.size(), std::vector<Pose>(frames.size()));
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    const SubjectShape::Cluster& cl = clusters[c];
     Eigen::Matrix3Xd shape(3, cl.shape.size());
     for (size_t k = 0; k < cl.shape.size(); ++k) shape.col(k) = cl.shape[k];
-    for (int f = 0; f < nf; ++f) {
-      if (!complete(frames_[f], cl.markers)) continue;
-      const Eigen::Matrix4d t = RigidFit(shape, gather(frames_[f], cl.markers));
+    for (size_t f = 0; f < frames.size(); ++f) {
+      if (!Complete(frames[f], cl.markers)) continue;
+      const Eigen::Matrix4d t = RigidFit(shape, Gather(frames[f], cl.markers));
       pose[c][f] = {true, t.topLeftCorner<3, 3>(), t.topRightCorner<3, 1>()};
     }
   }
-  // Relative rotations: the chordal mean, and the RMS angle about it.
-  s.relative_rotation.assign(nc * nc, Eigen::Matrix3d::Identity());
-  s.relative_rotation_rms = Eigen::MatrixXd::Constant(nc, nc, -1);
-  s.centroid_distance = Eigen::MatrixXd::Constant(nc, nc, -1);
+  return pose;
+}
+
+// Relative rotations between clusters: the chordal mean, the RMS angle about it, and the mean
+// distance of their centroids.
+void LearnRelativeRotations(const std::vector<std::vector<Pose>>& pose, SubjectShape* s) {
+  const int nc = static_cast<int>(pose.size());
+  const int nf = nc == 0 ? 0 : static_cast<int>(pose[0].size());
+  s->relative_rotation.assign(nc * nc, Eigen::Matrix3d::Identity());
+  s->relative_rotation_rms = Eigen::MatrixXd::Constant(nc, nc, -1);
+  s->centroid_distance = Eigen::MatrixXd::Constant(nc, nc, -1);
   for (int a = 0; a < nc; ++a) {
     for (int b = 0; b < nc; ++b) {
       if (a == b) continue;
@@ -198,111 +210,136 @@ SubjectShape SubjectShapeLearner::Result() const {
         if (!pose[a][f].valid || !pose[b][f].valid) continue;
         e += std::pow(RotationAngle(mean.transpose() * pose[a][f].r.transpose() * pose[b][f].r), 2);
       }
-      s.relative_rotation[a * nc + b] = mean;
-      s.relative_rotation_rms(a, b) = std::sqrt(e / k);
+      s->relative_rotation[a * nc + b] = mean;
+      s->relative_rotation_rms(a, b) = std::sqrt(e / k);
       double d = 0;
       for (int f = 0; f < nf; ++f) {
         if (pose[a][f].valid && pose[b][f].valid) d += (pose[a][f].t - pose[b][f].t).norm();
       }
-      s.centroid_distance(a, b) = d / k;
+      s->centroid_distance(a, b) = d / k;
     }
   }
-  // Pivots: the marker's path in the cluster's frame fitted by a sphere; |p - c|^2 = r^2 is
-  // linear in (c, r^2 - |c|^2).
-  std::vector<double> cluster_radius(nc, 0);
-  for (int c = 0; c < nc; ++c) {
-    for (const Eigen::Vector3d& p : s.clusters[c].shape) cluster_radius[c] = std::max(cluster_radius[c], p.norm());
+}
+
+// A path (a marker's places in a cluster's frame) fitted by a sphere, if the fit is sure and
+// its centre lies where a joint could: |p - c|^2 = r^2 is linear in (c, r^2 - |c|^2).
+std::optional<SubjectShape::Pivot> FitPivot(const std::vector<Eigen::Vector3d>& path, double cluster_radius) {
+  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+  for (const Eigen::Vector3d& p : path) {
+    const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+    ata += row * row.transpose();
+    atb += row * p.squaredNorm();
   }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(ata);
+  if (!(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(3))) return std::nullopt;
+  const Eigen::Vector4d sol = eig.eigenvectors() * (eig.eigenvalues().cwiseInverse().asDiagonal() *
+                                                    (eig.eigenvectors().transpose() * atb));
+  const Eigen::Vector3d centre = sol.head<3>();
+  const double r2 = sol.w() + centre.squaredNorm();
+  if (!(r2 > 0)) return std::nullopt;
+  const double r = std::sqrt(r2);
+  double geo = 0, alg = 0;
+  for (const Eigen::Vector3d& p : path) {
+    geo += std::pow((p - centre).norm() - r, 2);
+    alg += std::pow(p.squaredNorm() - Eigen::Vector4d(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0).dot(sol), 2);
+  }
+  const double rms = std::sqrt(geo / path.size());
+  // Least squares covariance of the centre: sigma^2 (A^T A)^-1. Successive frames are not
+  // independent, so the frames are counted as if only every tenth were.
+  const double floor_alg = 2 * r * kPivotNoiseM;
+  const double sigma2 = std::max(alg / std::max<double>(1, path.size() - 4), floor_alg * floor_alg) * 10;
+  const Eigen::Matrix4d cov = sigma2 * ata.inverse();
+  const double centre_std = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                          cov.topLeftCorner<3, 3>()).eigenvalues().maxCoeff());
+  if (rms > kMaxPivotRmsM || centre_std > kMaxPivotCentreStdM || r > kMaxPivotRadiusM) return std::nullopt;
+  // A joint that a marker hangs from lies on the segment it hangs from, near that segment's
+  // markers (the hip within the pelvis's, the shoulder at the chest's edge). A centre far
+  // outside the cluster is a sphere through a nearly flat path seen from a segment that moved a
+  // little against the right one: the knee's arc from the chest, bending a few degrees on the
+  // pelvis while walking, fits a sphere 0.5 m from the chest, 3 cm wider. (A marker that kept
+  // still against the cluster has a pivot of no radius, its own place, wherever that is.)
+  if (r > kMaxStillPivotRadiusM && centre.norm() > kMaxPivotReach * cluster_radius) return std::nullopt;
+  SubjectShape::Pivot pivot;
+  pivot.centre = centre;
+  pivot.radius = r;
+  pivot.rms = rms;
+  return pivot;
+}
+
+// Pivots: each marker outside a cluster whose path in the cluster's frame fits a sphere.
+void LearnPivots(const std::vector<LearnedFrame>& frames, const std::vector<std::vector<Pose>>& pose, SubjectShape* s) {
+  const int nc = static_cast<int>(s->clusters.size());
   for (int c = 0; c < nc; ++c) {
-    const std::vector<int>& members = s.clusters[c].markers;
-    for (int m = 0; m < n; ++m) {
+    double cluster_radius = 0;
+    for (const Eigen::Vector3d& p : s->clusters[c].shape) cluster_radius = std::max(cluster_radius, p.norm());
+    const std::vector<int>& members = s->clusters[c].markers;
+    for (int m = 0; m < s->num_markers; ++m) {
       if (std::find(members.begin(), members.end(), m) != members.end()) continue;
       std::vector<Eigen::Vector3d> path;
-      for (int f = 0; f < nf; ++f) {
-        if (pose[c][f].valid && frames_[f].measured[m]) {
-          path.push_back(pose[c][f].r.transpose() * (frames_[f].position[m] - pose[c][f].t));
+      for (size_t f = 0; f < frames.size(); ++f) {
+        if (pose[c][f].valid && frames[f].measured[m]) {
+          path.push_back(pose[c][f].r.transpose() * (frames[f].position[m] - pose[c][f].t));
         }
       }
       if (static_cast<int>(path.size()) < kMinPivotFrames) continue;
-      Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
-      Eigen::Vector4d atb = Eigen::Vector4d::Zero();
-      for (const Eigen::Vector3d& p : path) {
-        const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
-        ata += row * row.transpose();
-        atb += row * p.squaredNorm();
-      }
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(ata);
-      if (!(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(3))) continue;
-      const Eigen::Vector4d sol = eig.eigenvectors() * (eig.eigenvalues().cwiseInverse().asDiagonal() *
-                                                        (eig.eigenvectors().transpose() * atb));
-      const Eigen::Vector3d centre = sol.head<3>();
-      const double r2 = sol.w() + centre.squaredNorm();
-      if (!(r2 > 0)) continue;
-      const double r = std::sqrt(r2);
-      double geo = 0, alg = 0;
-      for (const Eigen::Vector3d& p : path) {
-        geo += std::pow((p - centre).norm() - r, 2);
-        alg += std::pow(p.squaredNorm() - Eigen::Vector4d(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0).dot(sol), 2);
-      }
-      const double rms = std::sqrt(geo / path.size());
-      // Least squares covariance of the centre: sigma^2 (A^T A)^-1. Successive frames are not
-      // independent, so the frames are counted as if only every tenth were.
-      const double floor_alg = 2 * r * kPivotNoiseM;
-      const double sigma2 = std::max(alg / std::max<double>(1, path.size() - 4), floor_alg * floor_alg) * 10;
-      const Eigen::Matrix4d cov = sigma2 * ata.inverse();
-      const double centre_std = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
-                                              cov.topLeftCorner<3, 3>()).eigenvalues().maxCoeff());
-      if (rms > kMaxPivotRmsM || centre_std > kMaxPivotCentreStdM || r > kMaxPivotRadiusM) continue;
-      // A joint that a marker hangs from lies on the segment it hangs from, near that segment's
-      // markers (the hip within the pelvis's, the shoulder at the chest's edge). A centre far
-      // outside the cluster is a sphere through a nearly flat path seen from a segment that
-      // moved a little against the right one: the knee's arc from the chest, bending a few
-      // degrees on the pelvis while walking, fits a sphere 0.5 m from the chest, 3 cm wider.
-      // (A marker that kept still against the cluster has a pivot of no radius, its own place,
-      // wherever that is.)
-      if (r > kMaxStillPivotRadiusM && centre.norm() > kMaxPivotReach * cluster_radius[c]) continue;
-      s.pivots.push_back({m, c, centre, r, rms});
+      std::optional<SubjectShape::Pivot> pivot = FitPivot(path, cluster_radius);
+      if (!pivot) continue;
+      pivot->marker = m;
+      pivot->cluster = c;
+      s->pivots.push_back(*pivot);
     }
   }
-  // One pivot per marker, the nearest: a segment that did not turn against another while
-  // learning (the chest on the pelvis) makes every pivot in one also hold in the other, and only
-  // the nearest joint is the one the marker hangs from. And none for a marker hanging through a
-  // steady partner with a nearer pivot: a joint that did not bend while learning (a straight
-  // elbow) makes the markers beyond it look pivoted too.
-  {
-    auto steady = [&](int a, int b) {
-      return a != b && s.distance_mean(a, b) > 0 && s.distance_spread(a, b) <= kSteadySpreadM;
-    };
-    std::vector<double> nearest(n, 1e9);
-    for (const SubjectShape::Pivot& p : s.pivots) nearest[p.marker] = std::min(nearest[p.marker], p.radius);
-    // Pivots as near as the nearest (clusters that moved as one): the one whose centre is
-    // nearest its cluster, where a joint centre lies.
-    std::vector<double> closest(n, 1e9);
-    for (const SubjectShape::Pivot& p : s.pivots) {
-      if (p.radius <= nearest[p.marker] + kSameRadiusM) closest[p.marker] = std::min(closest[p.marker], p.centre.norm());
-    }
-    std::vector<SubjectShape::Pivot> kept;
-    std::vector<uint8_t> has(n, 0);
-    for (const SubjectShape::Pivot& p : s.pivots) {
-      if (p.radius > nearest[p.marker] + kSameRadiusM || p.centre.norm() > closest[p.marker] || has[p.marker]) continue;
-      bool through = false;
-      for (int b = 0; b < n; ++b) through = through || (steady(p.marker, b) && nearest[b] < p.radius);
-      if (through) continue;
-      has[p.marker] = 1;
-      kept.push_back(p);
-    }
-    s.pivots = std::move(kept);
-  }
-  // Steady pairs, and twins seen from a third marker (both steady to it, as far from it).
-  auto steady_pair = [&](int x, int y) { return s.distance_mean(x, y) > 0 && s.distance_spread(x, y) <= kSteadySpreadM; };
-  auto twins_from = [&](int c, int a, int b) {
-    return steady_pair(c, a) && steady_pair(c, b) && std::abs(s.distance_mean(c, a) - s.distance_mean(c, b)) <= kTwinDistanceM;
+}
+
+// One pivot per marker, the nearest: a segment that did not turn against another while
+// learning (the chest on the pelvis) makes every pivot in one also hold in the other, and only
+// the nearest joint is the one the marker hangs from. And none for a marker hanging through a
+// steady partner with a nearer pivot: a joint that did not bend while learning (a straight
+// elbow) makes the markers beyond it look pivoted too.
+void KeepNearestPivots(SubjectShape* s) {
+  const int n = s->num_markers;
+  auto steady = [&](int a, int b) {
+    return a != b && s->distance_mean(a, b) > 0 && s->distance_spread(a, b) <= kSteadySpreadM;
   };
-  // Handedness of confusable pairs seen from a pivoted marker.
-  for (int pi = 0; pi < static_cast<int>(s.pivots.size()); ++pi) {
-    const SubjectShape::Pivot& pv = s.pivots[pi];
+  std::vector<double> nearest(n, 1e9);
+  for (const SubjectShape::Pivot& p : s->pivots) nearest[p.marker] = std::min(nearest[p.marker], p.radius);
+  // Pivots as near as the nearest (clusters that moved as one): the one whose centre is nearest
+  // its cluster, where a joint centre lies.
+  std::vector<double> closest(n, 1e9);
+  for (const SubjectShape::Pivot& p : s->pivots) {
+    if (p.radius <= nearest[p.marker] + kSameRadiusM) closest[p.marker] = std::min(closest[p.marker], p.centre.norm());
+  }
+  std::vector<SubjectShape::Pivot> kept;
+  std::vector<uint8_t> has(n, 0);
+  for (const SubjectShape::Pivot& p : s->pivots) {
+    if (p.radius > nearest[p.marker] + kSameRadiusM || p.centre.norm() > closest[p.marker] || has[p.marker]) continue;
+    bool through = false;
+    for (int b = 0; b < n; ++b) through = through || (steady(p.marker, b) && nearest[b] < p.radius);
+    if (through) continue;
+    has[p.marker] = 1;
+    kept.push_back(p);
+  }
+  s->pivots = std::move(kept);
+}
+
+bool SteadyPair(const SubjectShape& s, int x, int y) {
+  return s.distance_mean(x, y) > 0 && s.distance_spread(x, y) <= kSteadySpreadM;
+}
+
+// Handedness of confusable pairs seen from a pivoted marker p: of two markers steady to p, one
+// with a twin (as far from p), the sign of the volume they span with p and its pivot, where it
+// held in every frame.
+void LearnHandedness(const std::vector<LearnedFrame>& frames, const std::vector<std::vector<Pose>>& pose,
+                     SubjectShape* s) {
+  const int n = s->num_markers;
+  auto twins_from = [&](int c, int a, int b) {
+    return SteadyPair(*s, c, a) && SteadyPair(*s, c, b) && std::abs(s->distance_mean(c, a) - s->distance_mean(c, b)) <= kTwinDistanceM;
+  };
+  for (int pi = 0; pi < static_cast<int>(s->pivots.size()); ++pi) {
+    const SubjectShape::Pivot& pv = s->pivots[pi];
     const int p = pv.marker;
-    auto steady_to_p = [&](int x) { return x != p && steady_pair(p, x); };
+    auto steady_to_p = [&](int x) { return x != p && SteadyPair(*s, p, x); };
     // A marker with a twin (as far from p) is told from it by the volume it spans with any other
     // marker steady to p, so that one of the two suffices (the other may be missing).
     std::vector<uint8_t> has_twin(n, 0);
@@ -317,8 +354,8 @@ SubjectShape SubjectShapeLearner::Result() const {
         if (!steady_to_p(b) || !(has_twin[a] || has_twin[b])) continue;
         int pos = 0, neg = 0;
         double total = 0, least = 1e9;
-        for (int f = 0; f < nf; ++f) {
-          const Frame& fr = frames_[f];
+        for (size_t f = 0; f < frames.size(); ++f) {
+          const LearnedFrame& fr = frames[f];
           if (!pose[pv.cluster][f].valid || !fr.measured[p] || !fr.measured[a] || !fr.measured[b]) continue;
           const Eigen::Vector3d centre = pose[pv.cluster][f].r * pv.centre + pose[pv.cluster][f].t;
           Eigen::Matrix3d m3;
@@ -331,42 +368,65 @@ SubjectShape SubjectShapeLearner::Result() const {
         const int k = pos + neg;
         // Only a sign that held in every frame, never near zero, tells the two apart.
         if (k < kMinPivotFrames || (pos > 0 && neg > 0) || least < 0.3 * total / k) continue;
-        s.handedness.push_back({pi, a, b, pos > 0 ? 1.0 : -1.0, total / k});
+        s->handedness.push_back({pi, a, b, pos > 0 ? 1.0 : -1.0, total / k});
       }
     }
   }
-  // Steady pairs' directions in each cluster's frame (neither marker in the cluster): a pair
-  // turned end for end keeps its distance, not its direction (the two wrist markers, the
-  // heel and the toe). Not between two clusters' markers: the trunk barely bends while
-  // learning, so those look steady but are not.
+}
+
+// Steady pairs' directions in each cluster's frame (neither marker in the cluster): a pair
+// turned end for end keeps its distance, not its direction (the two wrist markers, the heel
+// and the toe). Not between two clusters' markers: the trunk barely bends while learning, so
+// those look steady but are not.
+void LearnPairDirections(const std::vector<LearnedFrame>& frames, const std::vector<std::vector<Pose>>& pose,
+                         SubjectShape* s) {
+  const int n = s->num_markers, nc = static_cast<int>(s->clusters.size());
   std::vector<int> cluster_of(n, -1);
   for (int c = 0; c < nc; ++c) {
-    for (int m : s.clusters[c].markers) cluster_of[m] = c;
+    for (int m : s->clusters[c].markers) cluster_of[m] = c;
   }
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
-      if (!steady_pair(a, b) || (cluster_of[a] >= 0 && cluster_of[b] >= 0 && cluster_of[a] != cluster_of[b])) continue;
+      if (!SteadyPair(*s, a, b) || (cluster_of[a] >= 0 && cluster_of[b] >= 0 && cluster_of[a] != cluster_of[b])) continue;
       for (int c = 0; c < nc; ++c) {
-        const std::vector<int>& members = s.clusters[c].markers;
+        const std::vector<int>& members = s->clusters[c].markers;
         if (std::find(members.begin(), members.end(), a) != members.end() ||
             std::find(members.begin(), members.end(), b) != members.end()) {
           continue;
         }
         std::vector<Eigen::Vector3d> seen;
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        for (int f = 0; f < nf; ++f) {
-          if (!pose[c][f].valid || !frames_[f].measured[a] || !frames_[f].measured[b]) continue;
-          seen.push_back((pose[c][f].r.transpose() * (frames_[f].position[a] - frames_[f].position[b])).normalized());
+        for (size_t f = 0; f < frames.size(); ++f) {
+          if (!pose[c][f].valid || !frames[f].measured[a] || !frames[f].measured[b]) continue;
+          seen.push_back((pose[c][f].r.transpose() * (frames[f].position[a] - frames[f].position[b])).normalized());
           sum += seen.back();
         }
         if (static_cast<int>(seen.size()) < kMinPivotFrames || sum.norm() < 1e-9) continue;
         const Eigen::Vector3d mean = sum.normalized();
         double least = 1;
         for (const Eigen::Vector3d& d : seen) least = std::min(least, d.dot(mean));
-        if (least >= kPairDirectionLeastCos) s.pair_directions.push_back({a, b, c, mean, least});
+        if (least >= kPairDirectionLeastCos) s->pair_directions.push_back({a, b, c, mean, least});
       }
     }
   }
+}
+
+}  // namespace
+
+SubjectShape SubjectShapeLearner::Result() const {
+  SubjectShape s;
+  s.num_markers = num_markers_;
+  s.frames = static_cast<int>(frames_.size());
+  PairDistances pairs(num_markers_);
+  for (const Frame& f : frames_) pairs.Add(f.position, f.measured);
+  pairs.MeanAndSpread(2, &s.distance_mean, &s.distance_spread);
+  s.clusters = LearnClusterShapes(frames_, clusters_);
+  const std::vector<std::vector<Pose>> pose = ClusterPoses(frames_, s.clusters);
+  LearnRelativeRotations(pose, &s);
+  LearnPivots(frames_, pose, &s);
+  KeepNearestPivots(&s);
+  LearnHandedness(frames_, pose, &s);
+  LearnPairDirections(frames_, pose, &s);
   return s;
 }
 

@@ -122,11 +122,12 @@ class SubjectShapeLearner {
   // The geometry learned from the stored frames (a few ms for a few hundred frames).
   SubjectShape Result() const;
 
- private:
-  struct Frame {
+  struct Frame {  // one stored frame
     std::vector<Eigen::Vector3d> position;
     std::vector<uint8_t> measured;
   };
+
+ private:
   std::vector<std::vector<int>> clusters_;
   int num_markers_ = 0;
   int max_frames_ = 0;
