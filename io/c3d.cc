@@ -384,11 +384,16 @@ struct C3dWriter::State {
     if (words) std::fclose(words);
   }
   [[noreturn]] void Fail(const std::string& what) const { throw RuntimeFailure(path + ": " + what); }
+  // Not inlined: GCC 12, inlining the message's concatenation into every caller, warns of a
+  // string bound it misreads (-Warray-bounds).
+  [[noreturn, gnu::noinline]] void FailIo(const char* doing, const char* what, const char* hint) const {
+    Fail(std::string(doing) + " " + what + hint);
+  }
   void Write(std::FILE* f, const void* data, size_t bytes, const char* what) const {
-    if (bytes > 0 && std::fwrite(data, 1, bytes, f) != bytes) Fail(std::string("cannot write ") + what + " (disk full?)");
+    if (bytes > 0 && std::fwrite(data, 1, bytes, f) != bytes) FailIo("cannot write", what, " (disk full?)");
   }
   void Read(std::FILE* f, void* data, size_t bytes, const char* what) const {
-    if (bytes > 0 && std::fread(data, 1, bytes, f) != bytes) Fail("cannot read back " + std::string(what));
+    if (bytes > 0 && std::fread(data, 1, bytes, f) != bytes) FailIo("cannot read back", what, "");
   }
   void Seek(std::FILE* f, long offset) const {
     if (std::fseek(f, offset, SEEK_SET) != 0) Fail("cannot seek");
