@@ -22,10 +22,20 @@ strip_timing='import json, sys; m = json.load(open(sys.argv[1])); m.pop("timing"
 status=0
 for s in "${scenarios[@]}"; do
   name="$(basename "$s" .yaml)"
+  declare -A code
   for side in before after; do
     bin="$before"; [[ "$side" == after ]] && bin="$after"
-    "$bin" run "$s" --out "$work/$side/$name" --calibration truth > "$work/$side-$name.log" 2>&1 || true
+    code[$side]=0
+    "$bin" run "$s" --out "$work/$side/$name" --calibration truth > "$work/$side-$name.log" 2>&1 || code[$side]=$?
   done
+  # A scenario that is not a capture (a calibration session's) is refused by both: the same
+  # exit status and the same last message is the same outcome.
+  if [[ ${code[before]} -ne 0 && ${code[after]} -ne 0 ]] &&
+     [[ ${code[before]} -eq ${code[after]} ]] &&
+     [[ "$(tail -1 "$work/before-$name.log")" == "$(tail -1 "$work/after-$name.log")" ]]; then
+    echo "same      $name (both refuse it, exit ${code[before]})"
+    continue
+  fi
   differing=()
   for f in markers.csv joints.csv joint_centres.csv subject.yaml; do
     a="$work/before/$name/$f" b="$work/after/$name/$f"
