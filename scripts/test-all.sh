@@ -12,14 +12,25 @@ stage() { echo "mocap: $1 done at ${SECONDS} s"; }
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 cmake --build build -j"$jobs"
 stage "release build"
-(cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
-stage "release tests"
-
 # Sanitizers: unit tests only (the render tests run llvmpipe, which ASan slows tenfold).
 # -O1: the usual for sanitized builds (asserts stay on); -O0 made the Ceres-based tests crawl.
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1" -DMOCAP_SANITIZE=ON \
-  -DMOCAP_BUILD_BENCH=OFF
-cmake --build build-asan -j"$jobs" --target unit_tests
+# The sanitized build runs beside the release tests at the lowest priority: it takes the CPU
+# time they leave idle (replays paced in real time, cameras timing out, a browser waiting on a
+# page) and yields the rest to them. Its own session, so that a failing test stops it too.
+setsid nice -n 19 bash -c '
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1" \
+    -DMOCAP_SANITIZE=ON -DMOCAP_BUILD_BENCH=OFF &&
+  cmake --build build-asan -j"$1" --target unit_tests' _ "$jobs" > build/sanitizer-build.log 2>&1 &
+asan_build=$!
+trap 'kill -- -"$asan_build" 2> /dev/null || true' EXIT
+(cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
+stage "release tests"
+if ! wait "$asan_build"; then
+  cat build/sanitizer-build.log
+  echo "mocap: the sanitizer build failed (its log above)"
+  exit 1
+fi
+tail -n 1 build/sanitizer-build.log
 stage "sanitizer build"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest -j"$jobs" -L unit --output-on-failure --timeout 900)
