@@ -1,5 +1,5 @@
 mocap_add_library(camera SRCS camera_models.cc rig.cc triangulation.cc DEPS mocap_core)
-mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc any_pose_labeler.cc
+mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc any_pose_labeler.cc place_fit.cc
                   camera_watch.cc
                   DEPS mocap_camera)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
@@ -13,4 +13,5 @@ mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
                DEPS mocap_calibration mocap_scenarios mocap_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
 mocap_add_test(reconstruction_test SRCS reconstruction_test.cc DEPS mocap_reconstruction mocap_sim)
 mocap_add_test(any_pose_labeler_test SRCS any_pose_labeler_test.cc DEPS mocap_reconstruction mocap_sim)
+mocap_add_test(place_fit_test SRCS place_fit_test.cc DEPS mocap_reconstruction)
 mocap_add_test(camera_watch_test SRCS camera_watch_test.cc DEPS mocap_reconstruction mocap_sim)

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/sphere_fit.h"
 #include "recon/assignment.h"
+#include "recon/place_fit.h"
 
 namespace mocap::recon {
 namespace {
@@ -82,44 +83,6 @@ Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& t
   return Eigen::umeyama(from, to, /*with_scaling=*/false);
 }
 
-// A place pinned by distances to known points (spheres: donors, pivots, steady partners) and
-// by camera rays (lines), in least squares: Gauss-Newton from `start`, with a pull of weight
-// `pull` towards it (what picks the point on a circle that two spheres leave).
-struct Sphere {
-  Eigen::Vector3d centre;
-  double radius, weight;
-};
-struct Line {
-  Eigen::Vector3d origin, dir;
-  double weight;
-};
-Eigen::Vector3d FitSpheresAndLines(const Eigen::Vector3d& start, double pull, const std::vector<Sphere>& spheres,
-                                   const std::vector<Line>& lines) {
-  Eigen::Vector3d y = start;
-  if (spheres.empty() && lines.empty()) return y;
-  for (int iter = 0; iter < 5; ++iter) {
-    Eigen::Matrix3d jtj = Eigen::Matrix3d::Identity() * pull;
-    Eigen::Vector3d jtr = pull * (y - start);
-    for (const Line& l : lines) {
-      // Distance to the line: (I - d d^T)(y - o); its Jacobian is the projector itself.
-      const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose();
-      jtj += l.weight * proj;
-      jtr += l.weight * proj * (y - l.origin);
-    }
-    for (const Sphere& s : spheres) {
-      const Eigen::Vector3d d = y - s.centre;
-      const double len = d.norm();
-      if (len < 1e-9) continue;
-      const Eigen::Vector3d j = d / len;
-      jtj += s.weight * j * j.transpose();
-      jtr += s.weight * j * (len - s.radius);
-    }
-    const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
-    y += step;
-    if (step.norm() < 1e-7) break;
-  }
-  return y;
-}
 // A camera's ray through one of its image points. A whole image's ray is good to half a
 // millimetre at the volume's far side; a partly hidden one's centre is off by up to a pixel
 // (5 mm there), and pulls that much less.
@@ -136,10 +99,6 @@ Line RayLine(const PreparedFrame& frame, const RayView& rv, double min_roundness
 int Anchors(const std::vector<SteadyPartners::Partner>& partners, const std::vector<std::vector<RayView>>& loose_pair) {
   return static_cast<int>(std::count_if(partners.begin(), partners.end(),
                                         [&](const SteadyPartners::Partner& pa) { return loose_pair[pa.marker].empty(); }));
-}
-
-double LineDistance(const Line& l, const Eigen::Vector3d& x) {
-  return ((Eigen::Matrix3d::Identity() - l.dir * l.dir.transpose()) * (x - l.origin)).norm();
 }
 
 }  // namespace
@@ -913,19 +872,31 @@ void MarkerTracker::PrepareGap(int m) {
                                                                                                : last_measured_[m];
   g.t0 = t0;
   if (t0 < 0 || t0 < first) return;
-  const History& ref = history_[t0 - first];
-  g.at_t0 = ref.position[m];
+  g.at_t0 = history_[t0 - first].position[m];
+  const int64_t window_start = std::max(first, t0 - static_cast<int64_t>(options_.fill_window_s * options_.fps));
+  ChooseDonors(m, window_start, &g);
+  FindPivots(m, window_start, &g);
+  LearnRelativeVelocity(m, &g);
+}
+
+namespace {
+// A donor's weight floor: its distance is never taken as surer than half a millimetre.
+constexpr double kDonorFloorM = 0.0005;
+}  // namespace
+
+void MarkerTracker::ChooseDonors(int m, int64_t window_start, Gap* g) const {
+  const int64_t first = frames_ - static_cast<int64_t>(history_.size());
+  const History& ref = history_[g->t0 - first];
   struct Candidate {
     int marker;
     double mean, spread;
   };
   std::vector<Candidate> c;
-  const int64_t window_start = std::max(first, t0 - static_cast<int64_t>(options_.fill_window_s * options_.fps));
   for (int d = 0; d < num_markers(); ++d) {
     if (d == m || !ref.measured[d]) continue;
     double sum = 0, sum2 = 0;
     int count = 0;
-    for (int64_t k = window_start; k <= t0; ++k) {
+    for (int64_t k = window_start; k <= g->t0; ++k) {
       const History& h = history_[k - first];
       if (!h.measured[m] || !h.measured[d]) continue;
       const double dist = (h.position[m] - h.position[d]).norm();
@@ -943,19 +914,20 @@ void MarkerTracker::PrepareGap(int m) {
   std::sort(c.begin(), c.end(), [&](const Candidate& a, const Candidate& b) { return rank(a) < rank(b); });
   // The steady ones (its segment's, and those across a joint it sits on), up to five; a donor
   // whose distance wandered (another limb) would drag it along. With none, the steadiest.
-  const double floor = 0.0005;
   for (const Candidate& k : c) {
-    if (static_cast<int>(g.donors.size()) >= options_.fill_donors) break;
-    if (!g.donors.empty() && k.spread > kLooseSpreadM) continue;
-    g.steady.push_back(k.spread <= kSteadySpreadM || g.donors.empty());
-    g.donors.push_back(k.marker);
-    g.distance.push_back(k.mean);
-    g.weight.push_back(1.0 / (k.spread * k.spread + floor * floor));
-    g.donor_at_t0.push_back(ref.position[k.marker]);
+    if (static_cast<int>(g->donors.size()) >= options_.fill_donors) break;
+    if (!g->donors.empty() && k.spread > kLooseSpreadM) continue;
+    g->steady.push_back(k.spread <= kSteadySpreadM || g->donors.empty());
+    g->donors.push_back(k.marker);
+    g->distance.push_back(k.mean);
+    g->weight.push_back(1.0 / (k.spread * k.spread + kDonorFloorM * kDonorFloorM));
+    g->donor_at_t0.push_back(ref.position[k.marker]);
   }
-  // Pivots: the marker's path in each rigid cluster's frame (every kPivotStride-th frame of
-  // the window), fitted by a sphere: |p - c|^2 = r^2 is linear in (c, r^2 - |c|^2); a weak
-  // pull of c towards the cluster keeps an arc (a hinge-like swing) from leaving c free.
+}
+
+void MarkerTracker::FindPivots(int m, int64_t window_start, Gap* g) const {
+  const int64_t first = frames_ - static_cast<int64_t>(history_.size());
+  const History& ref = history_[g->t0 - first];
   for (size_t ci = 0; ci < clusters_.size(); ++ci) {
     const std::vector<int>& cl = clusters_[ci];
     if (std::find(cl.begin(), cl.end(), m) != cl.end()) continue;
@@ -965,7 +937,7 @@ void MarkerTracker::PrepareGap(int m) {
     Eigen::Matrix3Xd ref_cluster(3, cl.size());
     for (size_t k = 0; k < cl.size(); ++k) ref_cluster.col(k) = ref.position[cl[k]];
     std::vector<Eigen::Vector3d> path;
-    for (int64_t f = window_start; f <= t0; f += kPivotStride) {
+    for (int64_t f = window_start; f <= g->t0; f += kPivotStride) {
       const History& h = history_[f - first];
       bool all = h.measured[m];
       for (int k : cl) all = all && h.measured[k];
@@ -978,35 +950,35 @@ void MarkerTracker::PrepareGap(int m) {
     if (path.size() < 20) continue;
     const std::optional<FittedSphere> sphere = FitSphere(path, ref_cluster.rowwise().mean(), kPivotRidge);
     if (!sphere || sphere->rms > kSteadySpreadM || sphere->radius > 1.0) continue;
-    g.pivots.push_back({static_cast<int>(ci), sphere->centre, sphere->radius,
-                        1.0 / (sphere->rms * sphere->rms + floor * floor)});
+    g->pivots.push_back({static_cast<int>(ci), sphere->centre, sphere->radius,
+                         1.0 / (sphere->rms * sphere->rms + kDonorFloorM * kDonorFloorM)});
   }
-  // How the marker was moving against its donors just before the gap (a joint turning): the
-  // rigid motion of the donors from a few frames earlier, and what it leaves unexplained.
-  const int64_t back = t0 - kRelativeVelocityFrames;
-  if (back >= first && !g.donors.empty() && g.donors.size() < 3) {
-    const History& earlier = history_[back - first];
-    if (earlier.measured[m] && earlier.measured[g.donors[0]]) {
-      const Eigen::Vector3d own = g.at_t0 - earlier.position[m];
-      const Eigen::Vector3d donor = g.donor_at_t0[0] - earlier.position[g.donors[0]];
-      g.relative_velocity = (own - donor) * options_.fps / kRelativeVelocityFrames;
+}
+
+void MarkerTracker::LearnRelativeVelocity(int m, Gap* g) const {
+  const int64_t first = frames_ - static_cast<int64_t>(history_.size());
+  const int64_t back = g->t0 - kRelativeVelocityFrames;
+  if (back < first || g->donors.empty()) return;
+  const History& earlier = history_[back - first];
+  if (g->donors.size() < 3) {
+    if (earlier.measured[m] && earlier.measured[g->donors[0]]) {
+      const Eigen::Vector3d own = g->at_t0 - earlier.position[m];
+      const Eigen::Vector3d donor = g->donor_at_t0[0] - earlier.position[g->donors[0]];
+      g->relative_velocity = (own - donor) * options_.fps / kRelativeVelocityFrames;
     }
+    return;
   }
-  if (back >= first && g.donors.size() >= 3) {
-    const History& earlier = history_[back - first];
-    bool all = earlier.measured[m];
-    for (int k = 0; k < 3; ++k) all = all && earlier.measured[g.donors[k]];
-    if (all) {
-      Eigen::Matrix3Xd from(3, 3), to(3, 3);
-      for (int k = 0; k < 3; ++k) {
-        from.col(k) = earlier.position[g.donors[k]];
-        to.col(k) = g.donor_at_t0[k];
-      }
-      const Eigen::Matrix4d t = RigidFit(from, to);
-      const Eigen::Vector3d carried = t.topLeftCorner<3, 3>() * earlier.position[m] + t.topRightCorner<3, 1>();
-      g.relative_velocity = (g.at_t0 - carried) * options_.fps / kRelativeVelocityFrames;
-    }
+  bool all = earlier.measured[m];
+  for (int k = 0; k < 3; ++k) all = all && earlier.measured[g->donors[k]];
+  if (!all) return;
+  Eigen::Matrix3Xd from(3, 3), to(3, 3);
+  for (int k = 0; k < 3; ++k) {
+    from.col(k) = earlier.position[g->donors[k]];
+    to.col(k) = g->donor_at_t0[k];
   }
+  const Eigen::Matrix4d t = RigidFit(from, to);
+  const Eigen::Vector3d carried = t.topLeftCorner<3, 3>() * earlier.position[m] + t.topRightCorner<3, 1>();
+  g->relative_velocity = (g->at_t0 - carried) * options_.fps / kRelativeVelocityFrames;
 }
 
 std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<RayView>& rays,
@@ -1020,87 +992,25 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
     if (markers[g.donors[k]].state == MarkerState::kMeasured) seen.push_back(static_cast<int>(k));
   }
   if (seen.empty()) return std::nullopt;
-  std::vector<int> carriers;  // steady donors seen now, best first
+  std::vector<int> steady_seen;  // only the steady ones pin it by distance: a loose donor's
+                                 // mean distance is off by its spread
   for (int k : seen) {
-    if (g.steady[k]) carriers.push_back(k);
+    if (g.steady[k]) steady_seen.push_back(k);
   }
-  // Only the steady ones pin it by distance: a loose donor's mean distance is off by its spread.
-  const std::vector<int> steady_seen = carriers;
-  if (carriers.empty()) carriers.push_back(seen.front());
-  const int rigid = std::min<int>(3, static_cast<int>(carriers.size()));
-  // Carried rigidly, plus the motion against the donors it had, for a while (joints turn back;
-  // a tenth of a second of it at most).
-  const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
-  Eigen::Vector3d x;
-  if (rigid == 3) {
-    Eigen::Matrix3Xd from(3, 3), to(3, 3);
-    for (int i = 0; i < 3; ++i) {
-      from.col(i) = g.donor_at_t0[carriers[i]];
-      to.col(i) = markers[g.donors[carriers[i]]].position;
-    }
-    const Eigen::Matrix4d t = RigidFit(from, to);
-    x = t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
-  } else {
-    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-    for (int i = 0; i < rigid; ++i) shift += markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
-    x = g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
-  }
-  // Inside a gap, the last frame's fill carried on at its velocity: the distances below can
-  // leave two places close together, or a whole arc (a circle about a pivot that a sphere
-  // about a donor barely cuts, when the knee is straight), and where the marker was going
-  // tells them apart.
-  if (last_[m].state == MarkerState::kFilled && frames_ - 1 > g.t0) {
-    x = last_[m].position + velocity_[m] / options_.fps;
-  }
+  Eigen::Vector3d x = CarriedGuess(m, steady_seen.empty() ? std::vector<int>{seen.front()} : steady_seen, markers);
   // The distances, as they held, pin it down; Gauss-Newton from the rigid guess keeps it on the
-  // right side of the donors' plane.
-  // With two donors the distances leave a circle: a weak pull towards the first guess picks
-  // the point on it. A camera that still sees the marker puts it on that camera's ray.
-  // The pivots whose clusters are all seen now, carried to where the clusters are.
-  std::vector<Sphere> spheres;
-  for (const Gap::Pivot& pv : g.pivots) {
-    // The cluster's pose from its markers measured now: three place it (a hip marker hidden
-    // by the swinging arm leaves the knee its hip centre).
-    std::vector<int> cl;
-    for (int k : clusters_[pv.cluster]) {
-      if (markers[k].state == MarkerState::kMeasured) cl.push_back(k);
-    }
-    if (cl.size() < 3) continue;
-    const int64_t first = frames_ - static_cast<int64_t>(history_.size());
-    if (g.t0 < first) continue;
-    const History& ref = history_[g.t0 - first];
-    Eigen::Matrix3Xd from(3, cl.size()), to(3, cl.size());
-    for (size_t k = 0; k < cl.size(); ++k) {
-      from.col(k) = ref.position[cl[k]];
-      to.col(k) = markers[cl[k]].position;
-    }
-    const Eigen::Matrix4d t = RigidFit(from, to);
-    const Eigen::Vector3d c = t.topLeftCorner<3, 3>() * pv.centre_at_t0 + t.topRightCorner<3, 1>();
-    spheres.push_back({c, pv.radius, pv.weight});
-  }
-  const size_t pivots_now = spheres.size();
-  const double pull = 1e3;  // beside weights of about 1 / (1 mm)^2
+  // right side of the donors' plane. With two donors the distances leave a circle: a weak pull
+  // towards the first guess picks the point on it. A camera that still sees the marker puts it
+  // on that camera's ray.
+  std::vector<Sphere> spheres = PivotSpheres(g, markers);
   // Loose donors (other limbs, a mean distance off by its spread) only rein in the drift of a
   // fill with nothing better: a pivot and a steady donor pin it far more truly.
-  const bool pinned = pivots_now > 0 && !steady_seen.empty();
-  const double loose_share =
-      pinned ? 0.0 : std::clamp((frames_ - g.t0) / options_.fps / kLooseRampS, 0.0, 1.0);
-  for (int k : seen) {
-    // Steady donors pin it by distance, even one alone: it then keeps the fill on a sphere
-    // about the donor where the carried guess falls, instead of letting it run on at the
-    // velocity it had (a heel's fill, with only the ankle marker seen, ran 0.5 m onto the other
-    // foot's images). Loose ones (a mean distance off by their spread) only rein in the drift
-    // of a longer gap, more as it grows.
-    double w = g.steady[k] ? g.weight[k] : g.weight[k] * loose_share;
-    if (w <= 0) continue;
-    // A donor measured from a partly hidden image is off by about a millimetre itself: its
-    // distance pins the fill that much less (an elbow marker measured so dragged a wrist
-    // marker's fill 1-2 mm along its one ray).
-    if (!good_now_[g.donors[k]]) w = 1 / (1 / w + kPartialDonorSigmaM * kPartialDonorSigmaM);
-    spheres.push_back({markers[g.donors[k]].position, g.distance[k], w});
-  }
+  const bool pinned = !spheres.empty() && !steady_seen.empty();
+  const double loose_share = pinned ? 0.0 : std::clamp((frames_ - g.t0) / options_.fps / kLooseRampS, 0.0, 1.0);
+  AddDonorSpheres(g, seen, loose_share, markers, &spheres);
   // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
   // from it is another marker's image or a ghost, and following it would run away).
+  const double pull = 1e3;  // beside weights of about 1 / (1 mm)^2
   x = FitSpheresAndLines(x, pull, spheres, {});
   std::vector<Line> near;
   for (const RayView& rv : rays) {
@@ -1116,6 +1026,74 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
     }
   }
   return x;
+}
+
+Eigen::Vector3d MarkerTracker::CarriedGuess(int m, const std::vector<int>& carriers,
+                                            const std::vector<TrackedMarker>& markers) const {
+  const Gap& g = gaps_[m];
+  // Inside a gap, the last frame's fill carried on at its velocity: the distances can leave two
+  // places close together, or a whole arc (a circle about a pivot that a sphere about a donor
+  // barely cuts, when the knee is straight), and where the marker was going tells them apart.
+  if (last_[m].state == MarkerState::kFilled && frames_ - 1 > g.t0) return last_[m].position + velocity_[m] / options_.fps;
+  // Carried rigidly, plus the motion against the donors it had, for a while (joints turn back;
+  // a tenth of a second of it at most).
+  const int rigid = std::min<int>(3, static_cast<int>(carriers.size()));
+  const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
+  if (rigid == 3) {
+    Eigen::Matrix3Xd from(3, 3), to(3, 3);
+    for (int i = 0; i < 3; ++i) {
+      from.col(i) = g.donor_at_t0[carriers[i]];
+      to.col(i) = markers[g.donors[carriers[i]]].position;
+    }
+    const Eigen::Matrix4d t = RigidFit(from, to);
+    return t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
+  }
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  for (int i = 0; i < rigid; ++i) shift += markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
+  return g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
+}
+
+std::vector<Sphere> MarkerTracker::PivotSpheres(const Gap& g, const std::vector<TrackedMarker>& markers) const {
+  std::vector<Sphere> spheres;
+  const int64_t first = frames_ - static_cast<int64_t>(history_.size());
+  if (g.t0 < first) return spheres;
+  const History& ref = history_[g.t0 - first];
+  for (const Gap::Pivot& pv : g.pivots) {
+    // The cluster's pose from its markers measured now: three place it (a hip marker hidden by
+    // the swinging arm leaves the knee its hip centre).
+    std::vector<int> cl;
+    for (int k : clusters_[pv.cluster]) {
+      if (markers[k].state == MarkerState::kMeasured) cl.push_back(k);
+    }
+    if (cl.size() < 3) continue;
+    Eigen::Matrix3Xd from(3, cl.size()), to(3, cl.size());
+    for (size_t k = 0; k < cl.size(); ++k) {
+      from.col(k) = ref.position[cl[k]];
+      to.col(k) = markers[cl[k]].position;
+    }
+    const Eigen::Matrix4d t = RigidFit(from, to);
+    const Eigen::Vector3d c = t.topLeftCorner<3, 3>() * pv.centre_at_t0 + t.topRightCorner<3, 1>();
+    spheres.push_back({c, pv.radius, pv.weight});
+  }
+  return spheres;
+}
+
+void MarkerTracker::AddDonorSpheres(const Gap& g, const std::vector<int>& seen, double loose_share,
+                                    const std::vector<TrackedMarker>& markers, std::vector<Sphere>* spheres) const {
+  for (int k : seen) {
+    // Steady donors pin it by distance, even one alone: it then keeps the fill on a sphere
+    // about the donor where the carried guess falls, instead of letting it run on at the
+    // velocity it had (a heel's fill, with only the ankle marker seen, ran 0.5 m onto the other
+    // foot's images). Loose ones (a mean distance off by their spread) only rein in the drift
+    // of a longer gap, more as it grows.
+    double w = g.steady[k] ? g.weight[k] : g.weight[k] * loose_share;
+    if (w <= 0) continue;
+    // A donor measured from a partly hidden image is off by about a millimetre itself: its
+    // distance pins the fill that much less (an elbow marker measured so dragged a wrist
+    // marker's fill 1-2 mm along its one ray).
+    if (!good_now_[g.donors[k]]) w = 1 / (1 / w + kPartialDonorSigmaM * kPartialDonorSigmaM);
+    spheres->push_back({markers[g.donors[k]].position, g.distance[k], w});
+  }
 }
 
 void MarkerTracker::Remember(const TrackedFrame& out) {

@@ -50,6 +50,7 @@
 #include "recon/any_pose_labeler.h"
 #include "recon/camera_watch.h"
 #include "recon/correspondence.h"
+#include "recon/place_fit.h"
 #include "recon/tpose_labeler.h"
 
 namespace mocap::recon {
@@ -291,6 +292,26 @@ class MarkerTracker {
     };
     std::vector<Pivot> pivots;
   };
+  // A gap's parts, from the history before t0 (the window from `window_start`): the donors, the
+  // markers whose distance to it held steadiest, nearer ones preferred;
+  void ChooseDonors(int m, int64_t window_start, Gap* g) const;
+  // the pivots: its path in each rigid cluster's frame (every kPivotStride-th frame of the
+  // window) fitted by a sphere, |p - c|^2 = r^2 linear in (c, r^2 - |c|^2), a weak pull of c
+  // towards the cluster keeping an arc (a hinge-like swing) from leaving c free;
+  void FindPivots(int m, int64_t window_start, Gap* g) const;
+  // how it was moving against its donors just before the gap (a joint turning): the rigid
+  // motion of the donors from a few frames earlier, and what that leaves unexplained.
+  void LearnRelativeVelocity(int m, Gap* g) const;
+  // A fill's parts: where the carriers (donors seen now, best first) carry marker m rigidly,
+  // or its last fill at its velocity;
+  Eigen::Vector3d CarriedGuess(int m, const std::vector<int>& carriers, const std::vector<TrackedMarker>& markers) const;
+  // its pivots whose clusters are seen now (three of their markers), carried to where the
+  // clusters are;
+  std::vector<Sphere> PivotSpheres(const Gap& g, const std::vector<TrackedMarker>& markers) const;
+  // and its donors seen now (`seen`: indices into the gap's donors), the loose ones weighed by
+  // `loose_share`.
+  void AddDonorSpheres(const Gap& g, const std::vector<int>& seen, double loose_share,
+                       const std::vector<TrackedMarker>& markers, std::vector<Sphere>* spheres) const;
   std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
   std::vector<int> cluster_of_;             // each marker's cluster, -1 for none
   Eigen::MatrixXd cluster_distance_;        // (markers x markers) within clusters, when labeled
