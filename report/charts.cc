@@ -326,85 +326,75 @@ Margins MarginsOf(const PixelRect& plot, int width) {
   return {plot.x, width - plot.x - plot.width};
 }
 
-std::pair<cv::Mat, LineChartLayout> RenderLineChart(const LineChart& c, int width,
-                                                    const Margins& at_least = {}) {
-  CheckLineChart(c, width);
-  LineChartLayout layout;
-  layout.width = width;
-  layout.height = c.height;
-  layout.log_y = c.log_y;
-  for (size_t s = 0; s < c.series.size(); ++s) {
-    layout.series_colours.push_back(
-        c.series[s].colour.value_or(PaletteColour(static_cast<int>(s))));
-  }
+// What a line chart is drawn from beside its layout: its y axis and the texts measured while
+// laying it out.
+struct LineChartParts {
+  YAxis y_axis;
+  std::vector<std::string> tick_labels;  // one per y tick
+  std::vector<std::string> names;        // the legend's, one per series
+};
 
-  // Vertical layout first (the y ticks depend on the plot's height), then the margins.
-  std::vector<std::string> notes;
+// Vertical layout first (the y ticks depend on the plot's height), then the margins.
+LineChartParts LayOutLineChart(const LineChart& c, int width, const Margins& at_least, LineChartLayout* layout) {
+  layout->width = width;
+  layout->height = c.height;
+  layout->log_y = c.log_y;
+  for (size_t s = 0; s < c.series.size(); ++s) {
+    layout->series_colours.push_back(c.series[s].colour.value_or(PaletteColour(static_cast<int>(s))));
+  }
   const bool clipping = !std::isnan(c.clip_percentile) || !std::isnan(c.y_max);
   const int band = TitleBandHeight(c.title, clipping ? 1 : 0);
-  layout.plot.y = band + 8;
-  layout.plot.height = c.height - layout.plot.y - kXAxisBand;
-  const YAxis y_axis = ChooseYAxis(c, layout.plot.height);
-  layout.y_min = y_axis.lo;
-  layout.y_max = y_axis.hi;
+  layout->plot.y = band + 8;
+  layout->plot.height = c.height - layout->plot.y - kXAxisBand;
+  LineChartParts parts;
+  parts.y_axis = ChooseYAxis(c, layout->plot.height);
+  layout->y_min = parts.y_axis.lo;
+  layout->y_max = parts.y_axis.hi;
 
-  std::vector<std::string> tick_labels;
-  for (double v : y_axis.ticks) tick_labels.push_back(YTickLabel(y_axis, v, c.log_y));
+  for (double v : parts.y_axis.ticks) parts.tick_labels.push_back(YTickLabel(parts.y_axis, v, c.log_y));
   const int y_label_band = c.y_label.empty() ? 12 : 40;
-  layout.plot.x = std::max(
-      at_least.left, y_label_band + internal::MaxTextWidth(tick_labels, internal::kTickFont) + 8 +
-                         kTickLength + 2);
-
-  std::vector<std::string> names;
-  for (const auto& s : c.series) names.push_back(Shortened(s.name));
-  const bool legend = !names.empty();
+  layout->plot.x = std::max(at_least.left, y_label_band + internal::MaxTextWidth(parts.tick_labels, internal::kTickFont) +
+                                               8 + kTickLength + 2);
+  for (const auto& s : c.series) parts.names.push_back(Shortened(s.name));
   const int right = std::max(
       at_least.right,
-      legend ? 24 + 30 + 8 + internal::MaxTextWidth(names, internal::kLabelFont) + 16 : 24);
-  layout.plot.width = width - layout.plot.x - right;
-  if (layout.plot.width < 150) {
+      !parts.names.empty() ? 24 + 30 + 8 + internal::MaxTextWidth(parts.names, internal::kLabelFont) + 16 : 24);
+  layout->plot.width = width - layout->plot.x - right;
+  if (layout->plot.width < 150) {
     throw InputError(Named("line chart", c.title) + ": width " + std::to_string(width) +
                      " leaves no room for the plot beside the legend");
   }
-
   if (!c.x.empty()) {
-    layout.x_min = c.x.front();
-    layout.x_max = c.x.back();
+    layout->x_min = c.x.front();
+    layout->x_max = c.x.back();
   }
-  if (!(layout.x_max > layout.x_min)) {
-    layout.x_min -= 0.5;
-    layout.x_max += 0.5;
+  if (!(layout->x_max > layout->x_min)) {
+    layout->x_min -= 0.5;
+    layout->x_max += 0.5;
   }
+  return parts;
+}
 
-  cv::Mat image(c.height, width, CV_8UC3, Bgr(kWhite));
-  const PixelRect& plot = layout.plot;
-
-  // Grid, then reference lines, then the data over them.
-  for (double v : y_axis.minor) {
-    const int py = cvRound(layout.PixelY(v));
-    cv::line(image, {plot.x, py}, {plot.x + plot.width - 1, py}, internal::kMinorGrid, 1);
-  }
-  for (double v : y_axis.ticks) {
-    const int py = cvRound(layout.PixelY(v));
-    cv::line(image, {plot.x, py}, {plot.x + plot.width - 1, py}, internal::kGrid, 1);
-  }
-  DrawXAxis(image, plot, layout.x_min, layout.x_max, c.x_label, /*grid=*/true);
-
-  cv::Mat inside = image(cv::Rect(plot.x, plot.y, plot.width, plot.height));
+// The series over the plot: lines between neighbouring values, a dot for a lone one, a
+// triangle at the top edge for values above the axis (counted in the layout). Returns whether
+// anything was drawn.
+bool DrawSeries(const LineChart& c, LineChartLayout* layout, cv::Mat* image) {
+  const PixelRect& plot = layout->plot;
+  cv::Mat inside = (*image)(cv::Rect(plot.x, plot.y, plot.width, plot.height));
   const double pad = 4;  // segments are clipped a little outside so thick ends look whole
   bool any_drawn = false;
   // Dense series (more points than pixels across) read better in thin lines.
   const int thickness = c.x.size() > static_cast<size_t>(plot.width) / 2 ? 1 : 2;
   for (size_t s = 0; s < c.series.size(); ++s) {
-    const cv::Scalar colour = Bgr(layout.series_colours[s]);
+    const cv::Scalar colour = Bgr(layout->series_colours[s]);
     const auto& y = c.series[s].y;
     double last_mark = -1e9;
     for (size_t i = 0; i < y.size(); ++i) {
       if (!Drawable(y[i], c.log_y)) continue;
       any_drawn = true;
-      const cv::Point2d p(layout.PixelX(c.x[i]) - plot.x, layout.PixelY(y[i]) - plot.y);
-      if (y[i] > layout.y_max) {
-        ++layout.clipped_points;
+      const cv::Point2d p(layout->PixelX(c.x[i]) - plot.x, layout->PixelY(y[i]) - plot.y);
+      if (y[i] > layout->y_max) {
+        ++layout->clipped_points;
         if (p.x - last_mark >= 5) {  // one mark per few pixels, not thousands on top of each other
           const cv::Point tri[3] = {Fixed(p.x, 0), Fixed(p.x - 5, 9), Fixed(p.x + 5, 9)};
           cv::fillConvexPoly(inside, tri, 3, colour, cv::LINE_AA, kShift);
@@ -421,63 +411,84 @@ std::pair<cv::Mat, LineChartLayout> RenderLineChart(const LineChart& c, int widt
       }
       if (right_gap) continue;
       cv::Point2d a = p;
-      cv::Point2d b(layout.PixelX(c.x[i + 1]) - plot.x, layout.PixelY(y[i + 1]) - plot.y);
+      cv::Point2d b(layout->PixelX(c.x[i + 1]) - plot.x, layout->PixelY(y[i + 1]) - plot.y);
       if (ClipSegment(a, b, -pad, -pad, plot.width - 1 + pad, plot.height - 1 + pad)) {
         cv::line(inside, Fixed(a.x, a.y), Fixed(b.x, b.y), colour, thickness, cv::LINE_AA, kShift);
       }
     }
   }
+  return any_drawn;
+}
 
+// Reference lines across the plot, dashed, each with its label on a white patch at the right.
+void DrawThresholds(const LineChart& c, const LineChartLayout& layout, cv::Mat* image) {
+  const PixelRect& plot = layout.plot;
   for (const auto& t : c.thresholds) {
     if (!Drawable(t.y, c.log_y) || t.y < layout.y_min || t.y > layout.y_max) continue;
     const double py = layout.PixelY(t.y);
-    internal::DashedLine(image, {double(plot.x), py}, {double(plot.x + plot.width - 1), py},
-                         internal::kInk, 9, 5, 1);
+    internal::DashedLine(*image, {double(plot.x), py}, {double(plot.x + plot.width - 1), py}, internal::kInk, 9, 5, 1);
     if (t.label.empty()) continue;
     const cv::Size size = internal::TextSize(t.label, internal::kTickFont);
     const int right_x = plot.x + plot.width - 8;
-    const int baseline =
-        py - 8 - size.height < plot.y ? cvRound(py) + 8 + size.height : cvRound(py) - 7;
-    cv::rectangle(image, cv::Point(right_x - size.width - 4, baseline - size.height - 4),
+    const int baseline = py - 8 - size.height < plot.y ? cvRound(py) + 8 + size.height : cvRound(py) - 7;
+    cv::rectangle(*image, cv::Point(right_x - size.width - 4, baseline - size.height - 4),
                   cv::Point(right_x + 3, baseline + 4), Bgr(kWhite), cv::FILLED);
-    internal::PutText(image, t.label, right_x, baseline, internal::kTickFont, internal::kInk,
-                      Align::kRight);
+    internal::PutText(*image, t.label, right_x, baseline, internal::kTickFont, internal::kInk, Align::kRight);
   }
+}
 
+void DrawSeriesLegend(const LineChartParts& parts, const LineChartLayout& layout, cv::Mat* image) {
+  const PixelRect& plot = layout.plot;
+  const int x0 = plot.x + plot.width + 24;
+  const int step = std::clamp(plot.height / std::max<int>(1, parts.names.size()), 14, 24);
+  for (size_t s = 0; s < parts.names.size(); ++s) {
+    const int y = plot.y + 8 + static_cast<int>(s) * step;
+    cv::line(*image, Fixed(x0, y), Fixed(x0 + 30, y), Bgr(layout.series_colours[s]), 2, cv::LINE_AA, kShift);
+    internal::PutText(*image, parts.names[s], x0 + 38, y + 6, internal::kLabelFont, internal::kInk);
+  }
+}
+
+// Under the title of a chart whose y axis is cut: where, why, and how many points lie above.
+std::string ClippingNote(const LineChart& c, const LineChartLayout& layout) {
+  if (layout.clipped_points == 0) {
+    return "no points above the y axis' top (" + internal::FormatValue(layout.y_max) + ")";
+  }
+  const std::string why = !std::isnan(c.y_max)
+                              ? "fixed"
+                              : "the " + internal::FormatValue(c.clip_percentile) + "th percentile, rounded up to a tick";
+  return "y axis cut at " + internal::FormatValue(layout.y_max) + " (" + why +
+         "): " + std::to_string(layout.clipped_points) + " points above it, marked by triangles at the top edge";
+}
+
+std::pair<cv::Mat, LineChartLayout> RenderLineChart(const LineChart& c, int width, const Margins& at_least = {}) {
+  CheckLineChart(c, width);
+  LineChartLayout layout;
+  const LineChartParts parts = LayOutLineChart(c, width, at_least, &layout);
+  cv::Mat image(c.height, width, CV_8UC3, Bgr(kWhite));
+  const PixelRect& plot = layout.plot;
+  // Grid, then reference lines, then the data over them.
+  for (double v : parts.y_axis.minor) {
+    const int py = cvRound(layout.PixelY(v));
+    cv::line(image, {plot.x, py}, {plot.x + plot.width - 1, py}, internal::kMinorGrid, 1);
+  }
+  for (double v : parts.y_axis.ticks) {
+    const int py = cvRound(layout.PixelY(v));
+    cv::line(image, {plot.x, py}, {plot.x + plot.width - 1, py}, internal::kGrid, 1);
+  }
+  DrawXAxis(image, plot, layout.x_min, layout.x_max, c.x_label, /*grid=*/true);
+  const bool any_drawn = DrawSeries(c, &layout, &image);
+  DrawThresholds(c, layout, &image);
   DrawBox(image, plot);
-  for (size_t k = 0; k < y_axis.ticks.size(); ++k) {
-    const int py = cvRound(layout.PixelY(y_axis.ticks[k]));
+  for (size_t k = 0; k < parts.y_axis.ticks.size(); ++k) {
+    const int py = cvRound(layout.PixelY(parts.y_axis.ticks[k]));
     cv::line(image, {plot.x - 1 - kTickLength, py}, {plot.x - 1, py}, internal::kFrame, 1);
-    internal::PutText(image, tick_labels[k], plot.x - kTickLength - 6, py + 5, internal::kTickFont,
+    internal::PutText(image, parts.tick_labels[k], plot.x - kTickLength - 6, py + 5, internal::kTickFont,
                       internal::kInk, Align::kRight);
   }
-  internal::PutVerticalText(image, c.y_label, 22, plot.y + plot.height / 2, internal::kLabelFont,
-                            internal::kInk);
-
-  if (legend) {
-    const int x0 = plot.x + plot.width + 24;
-    const int step = std::clamp(plot.height / std::max<int>(1, names.size()), 14, 24);
-    for (size_t s = 0; s < names.size(); ++s) {
-      const int y = plot.y + 8 + static_cast<int>(s) * step;
-      cv::line(image, Fixed(x0, y), Fixed(x0 + 30, y), Bgr(layout.series_colours[s]), 2,
-               cv::LINE_AA, kShift);
-      internal::PutText(image, names[s], x0 + 38, y + 6, internal::kLabelFont, internal::kInk);
-    }
-  }
-
-  if (clipping) {
-    if (layout.clipped_points > 0) {
-      std::string why = !std::isnan(c.y_max) ? "fixed"
-                                             : "the " + internal::FormatValue(c.clip_percentile) +
-                                                   "th percentile, rounded up to a tick";
-      notes.push_back("y axis cut at " + internal::FormatValue(layout.y_max) + " (" + why +
-                      "): " + std::to_string(layout.clipped_points) +
-                      " points above it, marked by triangles at the top edge");
-    } else {
-      notes.push_back("no points above the y axis' top (" + internal::FormatValue(layout.y_max) +
-                      ")");
-    }
-  }
+  internal::PutVerticalText(image, c.y_label, 22, plot.y + plot.height / 2, internal::kLabelFont, internal::kInk);
+  DrawSeriesLegend(parts, layout, &image);
+  std::vector<std::string> notes;
+  if (!std::isnan(c.clip_percentile) || !std::isnan(c.y_max)) notes.push_back(ClippingNote(c, layout));
   DrawTitleBand(image, plot.x, c.title, notes);
   if (!any_drawn) DrawNoData(image, plot);
   return {image, layout};
@@ -552,227 +563,239 @@ const std::vector<cv::Vec3b>& Viridis() {
 
 cv::Vec3b ToVec(Rgb c) { return cv::Vec3b(c.b, c.g, c.r); }
 
-std::pair<cv::Mat, HeatmapLayout> RenderHeatmap(const Heatmap& h, int width,
-                                                const Margins& at_least = {}) {
-  CheckHeatmap(h, width);
-  const bool categorical = Categorical(h);
-  HeatmapLayout layout;
-  layout.width = width;
-  layout.rows = static_cast<int>(h.values.size());
-  layout.columns = layout.rows > 0 ? static_cast<int>(h.values[0].size()) : 0;
-  for (size_t k = 0; k < h.categories.size(); ++k) {
-    layout.category_colours.push_back(
-        h.categories[k].colour.value_or(PaletteColour(static_cast<int>(k))));
-  }
+// What a heatmap is drawn from beside its layout: the values' kinds and the texts, measured
+// while laying it out.
+struct HeatmapParts {
+  bool categorical = false;
+  bool any_missing = false;
+  std::vector<double> finite;  // every finite value (+-inf: beyond the range, end colours)
+  int row_height = 0;
+  int bar_height = 0;
+  std::vector<std::string> row_labels;
+  std::vector<std::string> legend_names;  // categorical: one per category, and "no data"
+  std::vector<double> bar_ticks;          // continuous: the colour bar's ticks
+  std::vector<std::string> bar_labels;
+  std::vector<std::string> notes;         // under the title
+};
 
-  bool any_missing = false, any_finite = false;
-  std::vector<double> finite;
+// The value range of a continuous map: from zero (or below) to the largest value, or the
+// percentile asked for; the file's own bounds win.
+void SetValueRange(const Heatmap& h, const std::vector<double>& finite, HeatmapLayout* layout) {
+  const bool any_finite = !finite.empty();
+  double lo = any_finite ? *std::min_element(finite.begin(), finite.end()) : 0;
+  double hi = any_finite ? *std::max_element(finite.begin(), finite.end()) : 1;
+  if (any_finite && !std::isnan(h.clip_percentile))
+    hi = internal::Percentile(finite, h.clip_percentile);
+  if (lo >= 0) lo = 0;  // errors: the colour of a perfect value is the bar's bottom
+  if (!std::isnan(h.value_min)) lo = h.value_min;
+  if (!std::isnan(h.value_max)) hi = h.value_max;
+  if (!(hi > lo)) {
+    if (std::isnan(h.value_max))
+      hi = lo + std::max(std::abs(lo) * 0.1, 1.0);
+    else
+      lo = hi - std::max(std::abs(hi) * 0.1, 1.0);
+  }
+  layout->value_min = lo;
+  layout->value_max = hi;
+}
+
+// Automatic rows: 16 px (room for a label), taller when there are few so the colour bar or
+// legend beside them fits, thinner when there are many.
+int RowHeight(const Heatmap& h, const HeatmapParts& parts, int rows_given) {
+  const int legend_entries =
+      static_cast<int>(h.categories.size()) + (parts.categorical && parts.any_missing ? 1 : 0);
+  const int min_plot_height = std::max(parts.categorical ? legend_entries * 22 : 0, 120);
+  const int rows = std::max(rows_given, 1);
+  return h.row_height > 0 ? h.row_height
+         : rows_given <= 40 ? std::clamp((min_plot_height + rows - 1) / rows, 16, 60)
+                            : std::max(2, 640 / rows);
+}
+
+// The margin right of the cells: the legend's, or the colour bar's with its ticks and unit.
+int RightMargin(const Heatmap& h, const HeatmapLayout& layout, HeatmapParts* parts) {
+  if (parts->categorical) {
+    for (const auto& cat : h.categories) parts->legend_names.push_back(Shortened(cat.name, 30));
+    if (parts->any_missing) parts->legend_names.push_back(kNoDataLabel);
+    return 28 + 16 + 8 + internal::MaxTextWidth(parts->legend_names, internal::kLabelFont) + 16;
+  }
+  const double bar_step = internal::NiceStep(layout.value_max - layout.value_min,
+                                             std::max(2.0, parts->bar_height / 40.0));
+  parts->bar_ticks = internal::TicksWithin(layout.value_min, layout.value_max, bar_step);
+  for (double v : parts->bar_ticks) parts->bar_labels.push_back(internal::FormatTick(v, bar_step));
+  const int missing_width =
+      parts->any_missing ? 22 + internal::TextSize(kNoDataLabel, internal::kTickFont).width : 0;
+  return 28 +
+         std::max(20 + 6 + kTickLength + internal::MaxTextWidth(parts->bar_labels, internal::kTickFont) +
+                      (h.unit.empty() ? 0 : 34),
+                  missing_width) +
+         16;
+}
+
+// Rows, then margins: row labels on the left, the colour bar or legend on the right, the title
+// band above (with a note where pixel columns show bins of data columns).
+HeatmapParts LayOutHeatmap(const Heatmap& h, int width, const Margins& at_least, HeatmapLayout* layout) {
+  HeatmapParts parts;
+  parts.categorical = Categorical(h);
+  layout->width = width;
+  layout->rows = static_cast<int>(h.values.size());
+  layout->columns = layout->rows > 0 ? static_cast<int>(h.values[0].size()) : 0;
+  for (size_t k = 0; k < h.categories.size(); ++k) {
+    layout->category_colours.push_back(h.categories[k].colour.value_or(PaletteColour(static_cast<int>(k))));
+  }
   for (const auto& row : h.values) {
     for (double v : row) {
-      if (std::isnan(v)) any_missing = true;
-      if (std::isfinite(v)) finite.push_back(v);  // +-inf: beyond the range, end colours
+      if (std::isnan(v)) parts.any_missing = true;
+      if (std::isfinite(v)) parts.finite.push_back(v);
     }
   }
-  any_finite = !finite.empty();
+  if (!parts.categorical) SetValueRange(h, parts.finite, layout);
 
-  // The value range of a continuous map.
-  if (!categorical) {
-    double lo = any_finite ? *std::min_element(finite.begin(), finite.end()) : 0;
-    double hi = any_finite ? *std::max_element(finite.begin(), finite.end()) : 1;
-    if (any_finite && !std::isnan(h.clip_percentile))
-      hi = internal::Percentile(finite, h.clip_percentile);
-    if (lo >= 0) lo = 0;  // errors: the colour of a perfect value is the bar's bottom
-    if (!std::isnan(h.value_min)) lo = h.value_min;
-    if (!std::isnan(h.value_max)) hi = h.value_max;
-    if (!(hi > lo)) {
-      if (std::isnan(h.value_max))
-        hi = lo + std::max(std::abs(lo) * 0.1, 1.0);
-      else
-        lo = hi - std::max(std::abs(hi) * 0.1, 1.0);
-    }
-    layout.value_min = lo;
-    layout.value_max = hi;
-  }
-
-  // Rows, then margins: row labels on the left, the colour bar or legend on the right.
-  // Automatic rows: 16 px (room for a label), taller when there are few so the colour bar or
-  // legend beside them fits, thinner when there are many.
-  const int legend_entries =
-      static_cast<int>(h.categories.size()) + (categorical && any_missing ? 1 : 0);
-  const int min_plot_height = std::max(categorical ? legend_entries * 22 : 0, 120);
-  const int rows = std::max(layout.rows, 1);
-  const int row_height = h.row_height > 0 ? h.row_height
-                         : layout.rows <= 40
-                             ? std::clamp((min_plot_height + rows - 1) / rows, 16, 60)
-                             : std::max(2, 640 / rows);
-  std::vector<std::string> labels;
-  for (const auto& l : h.row_labels) labels.push_back(Shortened(l, 24));
-  layout.plot.x =
-      std::max({40, at_least.left, internal::MaxTextWidth(labels, internal::kTickFont) + 20});
-
-  std::vector<std::string> bar_labels;
-  double bar_step = 1;
-  std::vector<double> bar_ticks;
-  std::vector<std::string> legend_names;
-  int right = 0;
-  if (categorical) {
-    for (const auto& cat : h.categories) legend_names.push_back(Shortened(cat.name, 30));
-    if (any_missing) legend_names.push_back(kNoDataLabel);
-    right = 28 + 16 + 8 + internal::MaxTextWidth(legend_names, internal::kLabelFont) + 16;
-  }
-  const int plot_height = layout.rows > 0 ? layout.rows * row_height : 48;
-  const int bar_height = std::max(plot_height, 120);
-  if (!categorical) {
-    bar_step =
-        internal::NiceStep(layout.value_max - layout.value_min, std::max(2.0, bar_height / 40.0));
-    bar_ticks = internal::TicksWithin(layout.value_min, layout.value_max, bar_step);
-    for (double v : bar_ticks) bar_labels.push_back(internal::FormatTick(v, bar_step));
-    const int missing_width =
-        any_missing ? 22 + internal::TextSize(kNoDataLabel, internal::kTickFont).width : 0;
-    right =
-        28 +
-        std::max(20 + 6 + kTickLength + internal::MaxTextWidth(bar_labels, internal::kTickFont) +
-                     (h.unit.empty() ? 0 : 34),
-                 missing_width) +
-        16;
-  }
-  right = std::max(right, at_least.right);
-  layout.plot.width = width - layout.plot.x - right;
-  if (layout.plot.width < 150) {
+  parts.row_height = RowHeight(h, parts, layout->rows);
+  for (const auto& l : h.row_labels) parts.row_labels.push_back(Shortened(l, 24));
+  layout->plot.x = std::max({40, at_least.left, internal::MaxTextWidth(parts.row_labels, internal::kTickFont) + 20});
+  const int plot_height = layout->rows > 0 ? layout->rows * parts.row_height : 48;
+  parts.bar_height = std::max(plot_height, 120);
+  const int right = std::max(RightMargin(h, *layout, &parts), at_least.right);
+  layout->plot.width = width - layout->plot.x - right;
+  if (layout->plot.width < 150) {
     throw InputError(Named("heatmap", h.title) + ": width " + std::to_string(width) +
                      " leaves no room for the cells beside the labels");
   }
 
-  std::vector<std::string> notes;
-  const bool binned = layout.columns > layout.plot.width;
-  if (binned) {
+  if (layout->columns > layout->plot.width) {
     char text[160];
     std::snprintf(text, sizeof text, "%d columns in %d px: each pixel shows the %s of %.1f columns",
-                  layout.columns, layout.plot.width,
-                  categorical                  ? "worst state"
+                  layout->columns, layout->plot.width,
+                  parts.categorical            ? "worst state"
                   : h.binning == Binning::kMax ? "maximum"
                                                : "mean",
-                  static_cast<double>(layout.columns) / layout.plot.width);
-    notes.push_back(text);
+                  static_cast<double>(layout->columns) / layout->plot.width);
+    parts.notes.push_back(text);
   }
-  const int band = TitleBandHeight(h.title, notes.size());
-  layout.plot.y = band + 6;
-  layout.plot.height = plot_height;
-  const int legend_height = categorical ? static_cast<int>(legend_names.size()) * 22
-                                        : bar_height + (any_missing ? 34 : 0) + 12;
-  layout.height =
-      std::max(layout.plot.y + plot_height + kXAxisBand, layout.plot.y + legend_height + 12);
+  const int band = TitleBandHeight(h.title, parts.notes.size());
+  layout->plot.y = band + 6;
+  layout->plot.height = plot_height;
+  const int legend_height = parts.categorical ? static_cast<int>(parts.legend_names.size()) * 22
+                                              : parts.bar_height + (parts.any_missing ? 34 : 0) + 12;
+  layout->height = std::max(layout->plot.y + plot_height + kXAxisBand, layout->plot.y + legend_height + 12);
+  return parts;
+}
+
+// Cells: each pixel column reduces its bin of data columns (one column when not binned).
+void DrawHeatmapCells(const Heatmap& h, const HeatmapParts& parts, const HeatmapLayout& layout, cv::Mat* image) {
+  if (layout.rows == 0 || layout.columns == 0) return;
   const PixelRect& plot = layout.plot;
-
-  cv::Mat image(layout.height, width, CV_8UC3, Bgr(kWhite));
-
-  // Cells: each pixel column reduces its bin of data columns (one column when not binned).
-  if (layout.rows > 0 && layout.columns > 0) {
-    const auto& lut = Viridis();
-    const cv::Vec3b missing = ToVec(kMissingColour);
-    const int64_t n = layout.columns, w = plot.width;
-    for (int r = 0; r < layout.rows; ++r) {
-      const auto& row = h.values[r];
-      for (int px = 0; px < plot.width; ++px) {
-        const int64_t c0 = px * n / w;
-        const int64_t c1 = std::max(c0 + 1, (px + 1) * n / w);
-        double reduced = std::nan("");
-        double sum = 0;
-        int count = 0;
-        for (int64_t col = c0; col < c1; ++col) {
-          const double v = row[col];
-          if (std::isnan(v)) continue;
-          sum += v;
-          ++count;
-          if (std::isnan(reduced) || v > reduced) reduced = v;
+  const auto& lut = Viridis();
+  const cv::Vec3b missing = ToVec(kMissingColour);
+  const int64_t n = layout.columns, w = plot.width;
+  for (int r = 0; r < layout.rows; ++r) {
+    const auto& row = h.values[r];
+    for (int px = 0; px < plot.width; ++px) {
+      const int64_t c0 = px * n / w;
+      const int64_t c1 = std::max(c0 + 1, (px + 1) * n / w);
+      double reduced = std::nan("");
+      double sum = 0;
+      int count = 0;
+      for (int64_t col = c0; col < c1; ++col) {
+        const double v = row[col];
+        if (std::isnan(v)) continue;
+        sum += v;
+        ++count;
+        if (std::isnan(reduced) || v > reduced) reduced = v;
+      }
+      if (!parts.categorical && h.binning == Binning::kMean && count > 0) reduced = sum / count;
+      cv::Vec3b colour = missing;
+      if (!std::isnan(reduced)) {
+        if (parts.categorical) {
+          colour = ToVec(layout.category_colours[static_cast<size_t>(reduced)]);
+        } else {
+          const double t = std::clamp((reduced - layout.value_min) / (layout.value_max - layout.value_min), 0.0, 1.0);
+          colour = lut[static_cast<size_t>(std::lround(t * 255))];
         }
-        if (!categorical && h.binning == Binning::kMean && count > 0) reduced = sum / count;
-        cv::Vec3b colour = missing;
-        if (!std::isnan(reduced)) {
-          if (categorical) {
-            colour = ToVec(layout.category_colours[static_cast<size_t>(reduced)]);
-          } else {
-            const double t = std::clamp(
-                (reduced - layout.value_min) / (layout.value_max - layout.value_min), 0.0, 1.0);
-            colour = lut[static_cast<size_t>(std::lround(t * 255))];
-          }
-        }
-        for (int y = 0; y < row_height; ++y) {
-          image.at<cv::Vec3b>(plot.y + r * row_height + y, plot.x + px) = colour;
-        }
+      }
+      for (int y = 0; y < parts.row_height; ++y) {
+        image->at<cv::Vec3b>(plot.y + r * parts.row_height + y, plot.x + px) = colour;
       }
     }
   }
+}
+
+void DrawCategoryLegend(const HeatmapParts& parts, const HeatmapLayout& layout, int legend_x, cv::Mat* image) {
+  for (size_t k = 0; k < parts.legend_names.size(); ++k) {
+    const int y = layout.plot.y + static_cast<int>(k) * 22;
+    const Rgb colour = k < layout.category_colours.size() ? layout.category_colours[k] : kMissingColour;
+    cv::rectangle(*image, cv::Rect(legend_x, y, 16, 16), Bgr(colour), cv::FILLED);
+    cv::rectangle(*image, cv::Rect(legend_x, y, 16, 16), internal::kFrame, 1);
+    internal::PutText(*image, parts.legend_names[k], legend_x + 24, y + 13, internal::kLabelFont, internal::kInk);
+  }
+}
+
+// The colour bar with its ticks and unit; arrow heads where values lie beyond its range, and
+// the "no data" swatch.
+void DrawColourBar(const Heatmap& h, const HeatmapParts& parts, int legend_x, HeatmapLayout* layout, cv::Mat* image) {
+  const PixelRect& plot = layout->plot;
+  const int bar_height = parts.bar_height;
+  layout->colour_bar = {legend_x, plot.y, 20, bar_height};
+  const auto& lut = Viridis();
+  for (int y = 0; y < bar_height; ++y) {
+    const double t = 1 - static_cast<double>(y) / (bar_height - 1);
+    const cv::Vec3b& c = lut[static_cast<size_t>(std::lround(t * 255))];
+    cv::line(*image, {legend_x, plot.y + y}, {legend_x + 19, plot.y + y}, cv::Scalar(c[0], c[1], c[2]), 1);
+  }
+  cv::rectangle(*image, cv::Rect(legend_x - 1, plot.y - 1, 22, bar_height + 2), internal::kFrame, 1);
+  const std::vector<double>& finite = parts.finite;
+  const bool above = !finite.empty() && *std::max_element(finite.begin(), finite.end()) > layout->value_max;
+  const bool below = !finite.empty() && *std::min_element(finite.begin(), finite.end()) < layout->value_min;
+  const int label_x = legend_x + 20 + kTickLength + 5;
+  for (size_t k = 0; k < parts.bar_ticks.size(); ++k) {
+    const int py = cvRound(layout->ColourBarY(parts.bar_ticks[k]));
+    cv::line(*image, {legend_x + 20, py}, {legend_x + 20 + kTickLength, py}, internal::kFrame, 1);
+    internal::PutText(*image, parts.bar_labels[k], label_x, py + 5, internal::kTickFont, internal::kInk);
+  }
+  const int bar_labels_width = internal::MaxTextWidth(parts.bar_labels, internal::kTickFont);
+  internal::PutVerticalText(*image, h.unit, label_x + bar_labels_width + 18, plot.y + bar_height / 2,
+                            internal::kLabelFont, internal::kInk);
+  int note_y = plot.y + bar_height + 8;
+  if (above) {
+    const cv::Point tri[3] = {{legend_x + 10, plot.y - 9}, {legend_x + 2, plot.y - 2}, {legend_x + 18, plot.y - 2}};
+    cv::fillConvexPoly(*image, tri, 3, cv::Scalar(lut[255][0], lut[255][1], lut[255][2]), cv::LINE_AA);
+  }
+  if (below) {
+    const int b = plot.y + bar_height;
+    const cv::Point tri[3] = {{legend_x + 10, b + 8}, {legend_x + 2, b + 1}, {legend_x + 18, b + 1}};
+    cv::fillConvexPoly(*image, tri, 3, cv::Scalar(lut[0][0], lut[0][1], lut[0][2]), cv::LINE_AA);
+    note_y += 8;
+  }
+  if (parts.any_missing) {
+    cv::rectangle(*image, cv::Rect(legend_x, note_y + 4, 16, 16), Bgr(kMissingColour), cv::FILLED);
+    cv::rectangle(*image, cv::Rect(legend_x, note_y + 4, 16, 16), internal::kFrame, 1);
+    internal::PutText(*image, kNoDataLabel, legend_x + 22, note_y + 17, internal::kTickFont, internal::kInk);
+  }
+}
+
+std::pair<cv::Mat, HeatmapLayout> RenderHeatmap(const Heatmap& h, int width, const Margins& at_least = {}) {
+  CheckHeatmap(h, width);
+  HeatmapLayout layout;
+  const HeatmapParts parts = LayOutHeatmap(h, width, at_least, &layout);
+  const PixelRect& plot = layout.plot;
+  cv::Mat image(layout.height, width, CV_8UC3, Bgr(kWhite));
+  DrawHeatmapCells(h, parts, layout, &image);
   DrawBox(image, plot);
-
   // Row labels, thinned out when rows are too close for text.
-  const int label_every = std::max(1, (13 + row_height - 1) / row_height);
+  const int label_every = std::max(1, (13 + parts.row_height - 1) / parts.row_height);
   for (int r = 0; r < layout.rows; r += label_every) {
-    internal::PutText(image, labels[r], plot.x - 8, cvRound(layout.CellY(r)) + 5,
-                      internal::kTickFont, internal::kInk, Align::kRight);
+    internal::PutText(image, parts.row_labels[r], plot.x - 8, cvRound(layout.CellY(r)) + 5, internal::kTickFont,
+                      internal::kInk, Align::kRight);
   }
-  const double x0 = h.column_start,
-               x1 = h.column_start + std::max(layout.columns, 1) * h.column_step;
+  const double x0 = h.column_start, x1 = h.column_start + std::max(layout.columns, 1) * h.column_step;
   DrawXAxis(image, plot, x0, x1, h.x_label, /*grid=*/false);
-
   const int legend_x = plot.x + plot.width + 28;
-  if (categorical) {
-    for (size_t k = 0; k < legend_names.size(); ++k) {
-      const int y = plot.y + static_cast<int>(k) * 22;
-      const Rgb colour =
-          k < layout.category_colours.size() ? layout.category_colours[k] : kMissingColour;
-      cv::rectangle(image, cv::Rect(legend_x, y, 16, 16), Bgr(colour), cv::FILLED);
-      cv::rectangle(image, cv::Rect(legend_x, y, 16, 16), internal::kFrame, 1);
-      internal::PutText(image, legend_names[k], legend_x + 24, y + 13, internal::kLabelFont,
-                        internal::kInk);
-    }
+  if (parts.categorical) {
+    DrawCategoryLegend(parts, layout, legend_x, &image);
   } else {
-    layout.colour_bar = {legend_x, plot.y, 20, bar_height};
-    const auto& lut = Viridis();
-    for (int y = 0; y < bar_height; ++y) {
-      const double t = 1 - static_cast<double>(y) / (bar_height - 1);
-      const cv::Vec3b& c = lut[static_cast<size_t>(std::lround(t * 255))];
-      cv::line(image, {legend_x, plot.y + y}, {legend_x + 19, plot.y + y},
-               cv::Scalar(c[0], c[1], c[2]), 1);
-    }
-    cv::rectangle(image, cv::Rect(legend_x - 1, plot.y - 1, 22, bar_height + 2), internal::kFrame,
-                  1);
-    // Values beyond the range are drawn in the end colours: say so with a small arrow head.
-    const bool above =
-        any_finite && *std::max_element(finite.begin(), finite.end()) > layout.value_max;
-    const bool below =
-        any_finite && *std::min_element(finite.begin(), finite.end()) < layout.value_min;
-    const int label_x = legend_x + 20 + kTickLength + 5;
-    for (size_t k = 0; k < bar_ticks.size(); ++k) {
-      const int py = cvRound(layout.ColourBarY(bar_ticks[k]));
-      cv::line(image, {legend_x + 20, py}, {legend_x + 20 + kTickLength, py}, internal::kFrame, 1);
-      internal::PutText(image, bar_labels[k], label_x, py + 5, internal::kTickFont, internal::kInk);
-    }
-    const int bar_labels_width = internal::MaxTextWidth(bar_labels, internal::kTickFont);
-    internal::PutVerticalText(image, h.unit, label_x + bar_labels_width + 18,
-                              plot.y + bar_height / 2, internal::kLabelFont, internal::kInk);
-    int note_y = plot.y + bar_height + 8;
-    if (above) {
-      const cv::Point tri[3] = {
-          {legend_x + 10, plot.y - 9}, {legend_x + 2, plot.y - 2}, {legend_x + 18, plot.y - 2}};
-      cv::fillConvexPoly(image, tri, 3, cv::Scalar(lut[255][0], lut[255][1], lut[255][2]),
-                         cv::LINE_AA);
-    }
-    if (below) {
-      const int b = plot.y + bar_height;
-      const cv::Point tri[3] = {
-          {legend_x + 10, b + 8}, {legend_x + 2, b + 1}, {legend_x + 18, b + 1}};
-      cv::fillConvexPoly(image, tri, 3, cv::Scalar(lut[0][0], lut[0][1], lut[0][2]), cv::LINE_AA);
-      note_y += 8;
-    }
-    if (any_missing) {
-      cv::rectangle(image, cv::Rect(legend_x, note_y + 4, 16, 16), Bgr(kMissingColour), cv::FILLED);
-      cv::rectangle(image, cv::Rect(legend_x, note_y + 4, 16, 16), internal::kFrame, 1);
-      internal::PutText(image, kNoDataLabel, legend_x + 22, note_y + 17, internal::kTickFont,
-                        internal::kInk);
-    }
+    DrawColourBar(h, parts, legend_x, &layout, &image);
   }
-  DrawTitleBand(image, plot.x, h.title, notes);
+  DrawTitleBand(image, plot.x, h.title, parts.notes);
   if (layout.rows == 0 || layout.columns == 0) DrawNoData(image, plot);
   return {image, layout};
 }
