@@ -229,6 +229,174 @@ std::vector<Vec3f> MarkerPath(const MarkerTracks& markers, size_t m, bool* ever_
   return path;
 }
 
+// Meshes: segment k's bones in its own frame (file axes), then the marker octahedron (with
+// markers). Returns each one's mesh index.
+std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, const ik::Figure& figure,
+                                 const std::vector<std::vector<int>>& children, bool with_markers,
+                                 double marker_radius_m) {
+  const size_t segments = figure.segments.size();
+  const int figure_material = AddMaterial(model, "figure", {0.75, 0.75, 0.78, 1.0});
+  const int marker_material = with_markers ? AddMaterial(model, "marker", {1.0, 0.55, 0.1, 1.0}) : -1;
+  std::vector<Shape> shapes(segments);
+  std::vector<std::string> shape_names;
+  std::vector<int> shape_materials(segments, figure_material);
+  for (size_t s = 0; s < segments; ++s) {
+    shape_names.push_back(figure.segments[s].name);
+    if (children[s].empty()) {
+      AddBone(shapes[s], ToFile(EndPoint(figure, static_cast<int>(s))));
+    } else {
+      for (const int c : children[s]) AddBone(shapes[s], ToFile(figure.segments[c].offset));
+    }
+  }
+  if (with_markers) {
+    shapes.push_back(Octahedron(marker_radius_m));
+    shape_names.push_back("marker");
+    shape_materials.push_back(marker_material);
+  }
+  return AddMeshes(model, buffer, shapes, shape_names, shape_materials);
+}
+
+// The animation's samples, each kind to go in one buffer view.
+struct AnimationSamples {
+  std::vector<float> times;
+  std::vector<Eigen::Quaterniond> first_rotation;  // each segment's, as written
+  std::vector<float> rotations;                    // segment after segment, x y z w
+  std::vector<Vec3f> translations;                 // the root's, then each marker's
+  std::vector<Vec3f> scales;                       // markers ever hidden: 1 shown, 0 hidden
+  std::vector<bool> ever_hidden;                   // per marker
+};
+
+AnimationSamples SampleAnimation(const ik::Figure& figure, const std::vector<const ik::Pose*>& shown, double rate_hz,
+                                 const MarkerTracks& markers) {
+  const size_t frames = shown.size(), segments = figure.segments.size(), num_markers = markers.names.size();
+  AnimationSamples a;
+  a.times.resize(frames);
+  for (size_t f = 0; f < frames; ++f) a.times[f] = static_cast<float>(static_cast<double>(f) / rate_hz);
+  a.first_rotation.resize(segments);
+  a.rotations.resize(segments * frames * 4);
+  for (size_t s = 0; s < segments; ++s) {
+    Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
+    for (size_t f = 0; f < frames; ++f) {
+      Eigen::Quaterniond q = ToFile(shown[f]->rotation[s]);
+      // q and -q are one rotation; keep neighbours in one hemisphere so interpolation between
+      // them takes the short way in every reader.
+      if (q.dot(previous) < 0) q.coeffs() = -q.coeffs();
+      previous = q;
+      if (f == 0) a.first_rotation[s] = q;
+      const Eigen::Vector4f c = q.coeffs().cast<float>().normalized();  // x y z w, glTF's order
+      std::memcpy(&a.rotations[(s * frames + f) * 4], c.data(), sizeof(float) * 4);
+    }
+  }
+  a.translations.reserve((1 + num_markers) * frames);
+  for (size_t f = 0; f < frames; ++f) a.translations.push_back(ToFile(shown[f]->root_position).cast<float>());
+  a.ever_hidden.assign(num_markers, false);
+  for (size_t m = 0; m < num_markers; ++m) {
+    bool hidden = false;
+    const std::vector<Vec3f> marker_path = MarkerPath(markers, m, &hidden);
+    a.translations.insert(a.translations.end(), marker_path.begin(), marker_path.end());
+    a.ever_hidden[m] = hidden;
+    if (!hidden) continue;
+    for (size_t f = 0; f < frames; ++f) a.scales.push_back(Vec3f::Constant(markers.frames[f][m].present ? 1.0f : 0.0f));
+  }
+  return a;
+}
+
+// The animation's channels, each sampled at the shared times from a view of the buffer.
+class ChannelBuilder {
+ public:
+  ChannelBuilder(BufferBuilder& buffer, int time_accessor, size_t frames)
+      : buffer_(buffer), time_accessor_(time_accessor), frames_(frames) {
+    animation_.name = "motion";
+  }
+  void Add(int node, const std::string& target, int view, size_t byte_offset, int type) {
+    tinygltf::AnimationSampler sampler;
+    sampler.input = time_accessor_;
+    sampler.output = buffer_.Accessor(view, byte_offset, TINYGLTF_COMPONENT_TYPE_FLOAT, frames_, type);
+    sampler.interpolation = "LINEAR";
+    animation_.samplers.push_back(sampler);
+    tinygltf::AnimationChannel c;
+    c.sampler = static_cast<int>(animation_.samplers.size()) - 1;
+    c.target_node = node;
+    c.target_path = target;
+    animation_.channels.push_back(c);
+  }
+  tinygltf::Animation Take() { return std::move(animation_); }
+
+ private:
+  BufferBuilder& buffer_;
+  int time_accessor_;
+  size_t frames_;
+  tinygltf::Animation animation_;
+};
+
+// The buffer views of the samples.
+struct SampleViews {
+  int rotation = -1, translation = -1, scale = -1;
+};
+
+// Nodes: segment s is node s, rotating (the root also moving); the roots in the scene.
+void AddSegmentNodes(const ik::Figure& figure, const std::vector<std::vector<int>>& children,
+                     const std::vector<int>& mesh_of, const AnimationSamples& a, const Eigen::Vector3d& root_at_0,
+                     const SampleViews& views, tinygltf::Model* model, ChannelBuilder* channels,
+                     tinygltf::Scene* scene) {
+  const size_t segments = figure.segments.size(), frames = a.times.size();
+  for (size_t s = 0; s < segments; ++s) {
+    const ik::Segment& seg = figure.segments[s];
+    tinygltf::Node node;
+    node.name = seg.name;
+    node.children = children[s];
+    node.mesh = mesh_of[s];
+    node.rotation = Values(a.first_rotation[s]);
+    const Eigen::Vector3d t = seg.parent < 0 ? ToFile(root_at_0) : ToFile(seg.offset);
+    if (t.norm() > 0) node.translation = Values(t);
+    model->nodes.push_back(std::move(node));
+    const int n = static_cast<int>(s);
+    channels->Add(n, "rotation", views.rotation, s * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
+    if (seg.parent < 0) channels->Add(n, "translation", views.translation, 0, TINYGLTF_TYPE_VEC3);
+  }
+  for (size_t s = 0; s < segments; ++s) {
+    if (figure.segments[s].parent < 0) scene->nodes.push_back(static_cast<int>(s));
+  }
+}
+
+// A "markers" node in the scene, with a moving child per marker (scaled to nothing while hidden).
+void AddMarkerNodes(const MarkerTracks& markers, int mesh, const AnimationSamples& a, const SampleViews& views,
+                    tinygltf::Model* model, ChannelBuilder* channels, tinygltf::Scene* scene) {
+  const size_t frames = a.times.size();
+  const int group = static_cast<int>(model->nodes.size());
+  model->nodes.emplace_back();
+  model->nodes[group].name = "markers";
+  scene->nodes.push_back(group);
+  size_t hidden_index = 0;
+  for (size_t m = 0; m < markers.names.size(); ++m) {
+    const int n = static_cast<int>(model->nodes.size());
+    model->nodes[group].children.push_back(n);
+    tinygltf::Node node;
+    node.name = markers.names[m];
+    node.mesh = mesh;
+    const Vec3f& t0 = a.translations[(1 + m) * frames];
+    node.translation = {t0[0], t0[1], t0[2]};
+    if (a.ever_hidden[m]) {
+      const float s0 = a.scales[hidden_index * frames][0];
+      node.scale = {s0, s0, s0};
+    }
+    model->nodes.push_back(std::move(node));
+    channels->Add(n, "translation", views.translation, (1 + m) * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    if (a.ever_hidden[m]) {
+      channels->Add(n, "scale", views.scale, hidden_index++ * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    }
+  }
+}
+
+void WriteModel(const std::string& path, tinygltf::Model& model) {
+  std::ofstream file(path, std::ios::binary);
+  if (!file) throw RuntimeFailure(path + ": cannot write glTF file");
+  tinygltf::TinyGLTF writer;
+  const bool ok = writer.WriteGltfSceneToStream(&model, file, false, true);
+  file.flush();
+  if (!ok || !file) throw RuntimeFailure(path + ": write failed");
+}
+
 }  // namespace
 
 std::string GlbOptions::Validate() const {
@@ -244,156 +412,33 @@ void WriteGlb(const std::string& path, const ik::Figure& figure, const std::vect
   const std::vector<const ik::Pose*> shown = FramePoses(figure, poses, rate_hz, path);
   CheckMarkers(markers, shown.size(), path);
   const size_t frames = shown.size();
-  const size_t segments = figure.segments.size();
-  const size_t num_markers = markers.names.size();
+  const bool with_markers = !markers.names.empty();
   const auto children = Children(figure);
 
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "mocap figure_io";
   BufferBuilder buffer(model);
-
-  // Meshes: segment k's bones in its own frame (file axes), then the marker octahedron.
-  const int figure_material = AddMaterial(model, "figure", {0.75, 0.75, 0.78, 1.0});
-  const int marker_material =
-      num_markers > 0 ? AddMaterial(model, "marker", {1.0, 0.55, 0.1, 1.0}) : -1;
-  std::vector<Shape> shapes(segments);
-  std::vector<std::string> shape_names;
-  std::vector<int> shape_materials(segments, figure_material);
-  for (size_t s = 0; s < segments; ++s) {
-    shape_names.push_back(figure.segments[s].name);
-    if (children[s].empty()) {
-      AddBone(shapes[s], ToFile(EndPoint(figure, static_cast<int>(s))));
-    } else {
-      for (const int c : children[s]) AddBone(shapes[s], ToFile(figure.segments[c].offset));
-    }
-  }
-  if (num_markers > 0) {
-    shapes.push_back(Octahedron(options.marker_radius_m));
-    shape_names.push_back("marker");
-    shape_materials.push_back(marker_material);
-  }
-  const std::vector<int> mesh_of = AddMeshes(model, buffer, shapes, shape_names, shape_materials);
-
-  // Animation data, each kind in one view: times; rotations (segment after segment);
-  // translations (the root's, then each marker's); scales (markers ever hidden).
-  std::vector<float> times(frames);
-  for (size_t f = 0; f < frames; ++f)
-    times[f] = static_cast<float>(static_cast<double>(f) / rate_hz);
-  const int time_view = buffer.View(times.data(), times.size() * sizeof(float));
-  const int time_accessor = buffer.Accessor(time_view, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, frames,
-                                            TINYGLTF_TYPE_SCALAR, {times.front()}, {times.back()});
-
-  std::vector<Eigen::Quaterniond> first_rotation(segments);
-  std::vector<float> rotations(segments * frames * 4);
-  for (size_t s = 0; s < segments; ++s) {
-    Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
-    for (size_t f = 0; f < frames; ++f) {
-      Eigen::Quaterniond q = ToFile(shown[f]->rotation[s]);
-      // q and -q are one rotation; keep neighbours in one hemisphere so interpolation between
-      // them takes the short way in every reader.
-      if (q.dot(previous) < 0) q.coeffs() = -q.coeffs();
-      previous = q;
-      if (f == 0) first_rotation[s] = q;
-      const Eigen::Vector4f c = q.coeffs().cast<float>().normalized();  // x y z w, glTF's order
-      std::memcpy(&rotations[(s * frames + f) * 4], c.data(), sizeof(float) * 4);
-    }
-  }
-  const int rotation_view = buffer.View(rotations.data(), rotations.size() * sizeof(float));
-
-  std::vector<Vec3f> translations;
-  translations.reserve((1 + num_markers) * frames);
-  for (size_t f = 0; f < frames; ++f)
-    translations.push_back(ToFile(shown[f]->root_position).cast<float>());
-  std::vector<bool> ever_hidden(num_markers, false);
-  std::vector<Vec3f> scales;
-  for (size_t m = 0; m < num_markers; ++m) {
-    bool hidden = false;
-    const std::vector<Vec3f> marker_path = MarkerPath(markers, m, &hidden);
-    translations.insert(translations.end(), marker_path.begin(), marker_path.end());
-    ever_hidden[m] = hidden;
-    if (!hidden) continue;
-    for (size_t f = 0; f < frames; ++f)
-      scales.push_back(Vec3f::Constant(markers.frames[f][m].present ? 1.0f : 0.0f));
-  }
-  const int translation_view =
-      buffer.View(translations.data(), translations.size() * sizeof(Vec3f));
-  const int scale_view =
-      scales.empty() ? -1 : buffer.View(scales.data(), scales.size() * sizeof(Vec3f));
+  const std::vector<int> mesh_of = AddFigureMeshes(model, buffer, figure, children, with_markers, options.marker_radius_m);
+  const AnimationSamples a = SampleAnimation(figure, shown, rate_hz, markers);
+  const int time_view = buffer.View(a.times.data(), a.times.size() * sizeof(float));
+  const int time_accessor = buffer.Accessor(time_view, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, frames, TINYGLTF_TYPE_SCALAR,
+                                            {a.times.front()}, {a.times.back()});
+  SampleViews views;
+  views.rotation = buffer.View(a.rotations.data(), a.rotations.size() * sizeof(float));
+  views.translation = buffer.View(a.translations.data(), a.translations.size() * sizeof(Vec3f));
+  views.scale = a.scales.empty() ? -1 : buffer.View(a.scales.data(), a.scales.size() * sizeof(Vec3f));
   buffer.Finish();
 
-  tinygltf::Animation animation;
-  animation.name = "motion";
-  auto channel = [&](int node, const std::string& target, int view, size_t byte_offset, int type) {
-    tinygltf::AnimationSampler sampler;
-    sampler.input = time_accessor;
-    sampler.output =
-        buffer.Accessor(view, byte_offset, TINYGLTF_COMPONENT_TYPE_FLOAT, frames, type);
-    sampler.interpolation = "LINEAR";
-    animation.samplers.push_back(sampler);
-    tinygltf::AnimationChannel c;
-    c.sampler = static_cast<int>(animation.samplers.size()) - 1;
-    c.target_node = node;
-    c.target_path = target;
-    animation.channels.push_back(c);
-  };
-
-  // Nodes: segment s is node s; then "markers" and its children.
-  for (size_t s = 0; s < segments; ++s) {
-    const ik::Segment& seg = figure.segments[s];
-    tinygltf::Node node;
-    node.name = seg.name;
-    node.children = children[s];
-    node.mesh = mesh_of[s];
-    node.rotation = Values(first_rotation[s]);
-    const Eigen::Vector3d t = seg.parent < 0 ? ToFile(shown[0]->root_position) : ToFile(seg.offset);
-    if (t.norm() > 0) node.translation = Values(t);
-    model.nodes.push_back(std::move(node));
-    const int n = static_cast<int>(s);
-    channel(n, "rotation", rotation_view, s * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
-    if (seg.parent < 0) channel(n, "translation", translation_view, 0, TINYGLTF_TYPE_VEC3);
-  }
+  ChannelBuilder channels(buffer, time_accessor, frames);
   tinygltf::Scene scene;
   scene.name = "figure";
-  for (size_t s = 0; s < segments; ++s) {
-    if (figure.segments[s].parent < 0) scene.nodes.push_back(static_cast<int>(s));
-  }
-  if (num_markers > 0) {
-    const int group = static_cast<int>(model.nodes.size());
-    model.nodes.emplace_back();
-    model.nodes[group].name = "markers";
-    scene.nodes.push_back(group);
-    size_t hidden_index = 0;
-    for (size_t m = 0; m < num_markers; ++m) {
-      const int n = static_cast<int>(model.nodes.size());
-      model.nodes[group].children.push_back(n);
-      tinygltf::Node node;
-      node.name = markers.names[m];
-      node.mesh = mesh_of.back();
-      const Vec3f& t0 = translations[(1 + m) * frames];
-      node.translation = {t0[0], t0[1], t0[2]};
-      if (ever_hidden[m]) {
-        const float s0 = scales[hidden_index * frames][0];
-        node.scale = {s0, s0, s0};
-      }
-      model.nodes.push_back(std::move(node));
-      channel(n, "translation", translation_view, (1 + m) * frames * sizeof(Vec3f),
-              TINYGLTF_TYPE_VEC3);
-      if (ever_hidden[m])
-        channel(n, "scale", scale_view, hidden_index++ * frames * sizeof(Vec3f),
-                TINYGLTF_TYPE_VEC3);
-    }
-  }
+  AddSegmentNodes(figure, children, mesh_of, a, shown[0]->root_position, views, &model, &channels, &scene);
+  if (with_markers) AddMarkerNodes(markers, mesh_of.back(), a, views, &model, &channels, &scene);
   model.scenes.push_back(std::move(scene));
   model.defaultScene = 0;
-  model.animations.push_back(std::move(animation));
-
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw RuntimeFailure(path + ": cannot write glTF file");
-  tinygltf::TinyGLTF writer;
-  const bool ok = writer.WriteGltfSceneToStream(&model, file, false, true);
-  file.flush();
-  if (!ok || !file) throw RuntimeFailure(path + ": write failed");
+  model.animations.push_back(channels.Take());
+  WriteModel(path, model);
 }
 
 }  // namespace mocap::figure_io
