@@ -103,52 +103,58 @@ std::string SubjectOptions::Validate() const {
   return "";
 }
 
-SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<MarkerFrame>& tpose,
-                                    const std::vector<MarkerFrame>& range_of_motion, const SubjectOptions& options) {
-  if (const std::string why = options.Validate(); !why.empty()) throw InputError("subject options: " + why);
+namespace {
+
+// The start pose, averaged over the frames each marker was measured in.
+struct StartPose {
+  std::vector<Vector3d> mean;  // per marker; for an unseen one, placed from the fit later
+  std::vector<bool> unseen;    // measured in fewer than half the frames
+  int unseen_count = 0;
+};
+
+StartPose AverageStartPose(const Figure& reference, const std::vector<MarkerFrame>& tpose,
+                           const SubjectOptions& options) {
   const int nm = static_cast<int>(reference.markers.size());
-  const int ns = static_cast<int>(reference.segments.size());
-  if (static_cast<int>(tpose.size()) < options.min_tpose_frames) {
-    throw InputError("subject calibration: " + std::to_string(tpose.size()) + " start-pose frames, needs " +
-                     std::to_string(options.min_tpose_frames));
-  }
-  // 1. The start pose, averaged over the frames each marker was measured in.
-  std::vector<Vector3d> mean(nm, Vector3d::Zero());
+  StartPose p;
+  p.mean.assign(nm, Vector3d::Zero());
   std::vector<int> seen(nm, 0);
   for (const MarkerFrame& f : tpose) {
     MOCAP_CHECK(static_cast<int>(f.position.size()) == nm);
     for (int m = 0; m < nm; ++m) {
       if (f.weight[m] >= 1) {
-        mean[m] += f.position[m];
+        p.mean[m] += f.position[m];
         ++seen[m];
       }
     }
   }
-  // A marker the start pose hardly saw is placed from the fitted reference below: a few may be,
-  // one per segment (its other markers still place the segment), or the measurement fails.
-  std::vector<bool> unseen(nm, false);
+  // A marker the start pose hardly saw is placed from the fitted reference: a few may be, one
+  // per segment (its other markers still place the segment), or the measurement fails.
+  p.unseen.assign(nm, false);
   std::vector<int> unseen_on_segment(reference.segments.size(), 0);
-  int unseen_count = 0;
   for (int m = 0; m < nm; ++m) {
     if (seen[m] * 2 < static_cast<int>(tpose.size())) {
-      unseen[m] = true;
-      ++unseen_count;
-      if (unseen_count > options.max_unseen_markers || ++unseen_on_segment[reference.markers[m].segment] > 1) {
+      p.unseen[m] = true;
+      ++p.unseen_count;
+      if (p.unseen_count > options.max_unseen_markers || ++unseen_on_segment[reference.markers[m].segment] > 1) {
         throw InputError("subject calibration: marker " + reference.markers[m].name + " measured in only " +
                          std::to_string(seen[m]) + " of " + std::to_string(tpose.size()) + " start-pose frames");
       }
       continue;
     }
-    mean[m] /= seen[m];
+    p.mean[m] /= seen[m];
   }
-  // The start pose is held still: a window that the subject moved through is not a start pose,
-  // however well its average resembles one.
+  return p;
+}
+
+// The start pose is held still: a window that the subject moved through is not a start pose,
+// however well its average resembles one.
+void CheckHeldStill(const std::vector<MarkerFrame>& tpose, const StartPose& p, const SubjectOptions& options) {
   double motion_sq = 0;
   int motion_samples = 0;
   for (const MarkerFrame& f : tpose) {
-    for (int m = 0; m < nm; ++m) {
-      if (f.weight[m] < 1 || unseen[m]) continue;
-      motion_sq += (f.position[m] - mean[m]).squaredNorm();
+    for (size_t m = 0; m < p.mean.size(); ++m) {
+      if (f.weight[m] < 1 || p.unseen[m]) continue;
+      motion_sq += (f.position[m] - p.mean[m]).squaredNorm();
       ++motion_samples;
     }
   }
@@ -159,34 +165,57 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
         << motion_rms * 1000 << " mm RMS about their mean, limit " << options.max_tpose_motion_rms_m * 1000 << " mm)";
     throw InputError(msg.str());
   }
-  // 2. The reference figure in its start pose, fitted by a similarity.
-  const PoseInWorld ref = reference.Place(reference.ZeroPose(reference.segments[0].offset));
-  const int measured = nm - unseen_count;
+}
+
+// The reference figure in its start pose fitted to the measured one by a similarity.
+struct ReferenceFit {
+  Matrix3d scaled_rotation;   // world_from_figure times the scale
+  Vector3d translation;
+  double scale = 1;
+  Matrix3d attitude;          // world_from_figure in the start pose
+  double rms_m = 0;
+};
+
+// Fits the reference's markers (`ref`) to the start pose's and places the unseen markers from
+// the fit; an InputError when the markers do not stand in the start pose.
+ReferenceFit FitReference(const PoseInWorld& ref, const SubjectOptions& options, StartPose* p) {
+  const int nm = static_cast<int>(p->mean.size());
+  const int measured = nm - p->unseen_count;
   Eigen::Matrix3Xd a(3, measured), b(3, measured);
   for (int m = 0, k = 0; m < nm; ++m) {
-    if (unseen[m]) continue;
+    if (p->unseen[m]) continue;
     a.col(k) = ref.marker[m];
-    b.col(k++) = mean[m];
+    b.col(k++) = p->mean[m];
   }
   const Eigen::Matrix4d sim = Eigen::umeyama(a, b, true);
-  const Matrix3d sr = sim.topLeftCorner<3, 3>();
-  const double scale = std::cbrt(sr.determinant());
-  const Matrix3d attitude = sr / scale;  // world_from_figure in the start pose
+  ReferenceFit fit;
+  fit.scaled_rotation = sim.topLeftCorner<3, 3>();
+  fit.translation = sim.topRightCorner<3, 1>();
+  fit.scale = std::cbrt(fit.scaled_rotation.determinant());
+  fit.attitude = fit.scaled_rotation / fit.scale;
   double sum = 0;
   for (int m = 0; m < nm; ++m) {
-    if (!unseen[m]) sum += (sr * ref.marker[m] + sim.topRightCorner<3, 1>() - mean[m]).squaredNorm();
+    if (!p->unseen[m]) sum += (fit.scaled_rotation * ref.marker[m] + fit.translation - p->mean[m]).squaredNorm();
   }
-  const double fit_rms = std::sqrt(sum / measured);
+  fit.rms_m = std::sqrt(sum / measured);
   for (int m = 0; m < nm; ++m) {
-    if (unseen[m]) mean[m] = sr * ref.marker[m] + sim.topRightCorner<3, 1>();
+    if (p->unseen[m]) p->mean[m] = fit.scaled_rotation * ref.marker[m] + fit.translation;
   }
-  if (fit_rms > options.max_tpose_fit_rms_m) {
+  if (fit.rms_m > options.max_tpose_fit_rms_m) {
     std::ostringstream msg;
     msg << "subject calibration: the markers do not stand in the start pose (the reference figure fits them within "
-        << fit_rms * 1000 << " mm RMS, limit " << options.max_tpose_fit_rms_m * 1000 << " mm)";
+        << fit.rms_m * 1000 << " mm RMS, limit " << options.max_tpose_fit_rms_m * 1000 << " mm)";
     throw InputError(msg.str());
   }
-  // 3. Joint centres from the markers around each.
+  return fit;
+}
+
+// Joint centres from the markers around each (within the anchor radius in the reference, or
+// else the segment's own), carried over from the reference by the fit.
+std::vector<Vector3d> JointCentresFromMarkers(const Figure& reference, const PoseInWorld& ref,
+                                              const std::vector<Vector3d>& mean, const Matrix3d& scaled_rotation,
+                                              const SubjectOptions& options) {
+  const int nm = static_cast<int>(reference.markers.size()), ns = static_cast<int>(reference.segments.size());
   std::vector<Vector3d> centre(ns);
   for (int s = 0; s < ns; ++s) {
     std::vector<int> anchors;
@@ -206,55 +235,82 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
     }
     ref_mean /= static_cast<double>(anchors.size());
     mean_here /= static_cast<double>(anchors.size());
-    centre[s] = mean_here + sr * (ref.joint_centre[s] - ref_mean);
+    centre[s] = mean_here + scaled_rotation * (ref.joint_centre[s] - ref_mean);
   }
-  // 4. Functional hip and shoulder centres from the range of motion: the marker on the limb's
-  // upper segment, followed in its parent's frame (as the start pose saw it), stays on a sphere.
+  return centre;
+}
+
+// Functional hip and shoulder centres from the range of motion: the marker on the limb's upper
+// segment, followed in its parent's frame (as the start pose saw it), stays on a sphere. Sure
+// fits replace `centre`'s; returns the joints they were found for.
+std::vector<std::string> FunctionalCentres(const Figure& reference, const std::vector<Vector3d>& mean,
+                                           const std::vector<MarkerFrame>& range_of_motion,
+                                           const SubjectOptions& options, std::vector<Vector3d>* centre) {
+  const int nm = static_cast<int>(reference.markers.size()), ns = static_cast<int>(reference.segments.size());
+  std::vector<std::string> functional;
+  for (int s = 0; s < ns; ++s) {
+    const Segment& seg = reference.segments[s];
+    if (seg.kind != JointKind::kBall || seg.parent < 0) continue;
+    std::vector<int> own, parent_markers;
+    for (int m = 0; m < nm; ++m) {
+      if (reference.markers[m].segment == s) own.push_back(m);
+      if (reference.markers[m].segment == seg.parent) parent_markers.push_back(m);
+    }
+    if (own.size() != 1 || parent_markers.size() < 3) continue;  // trunk joints: not a limb's
+    std::vector<Vector3d> path;
+    for (const MarkerFrame& f : range_of_motion) {
+      if (f.weight[own[0]] < 1) continue;
+      const auto fit = RigidFit(mean, f, parent_markers);
+      if (!fit) continue;
+      path.push_back(fit->first.transpose() * (f.position[own[0]] - fit->second));
+    }
+    const auto sphere = FitSphere(path);
+    if (sphere && sphere->rms <= options.max_sphere_rms_m && sphere->centre_sigma <= options.max_centre_sigma_m &&
+        sphere->narrow_turn_rad >= options.min_turn_rad) {
+      (*centre)[s] = sphere->centre;
+      functional.push_back(seg.joint);
+    }
+  }
+  // The pelvis origin is midway between the hips.
+  const int hips[2] = {reference.Find("thigh_l"), reference.Find("thigh_r")};
+  if (hips[0] >= 0 && hips[1] >= 0) (*centre)[0] = 0.5 * ((*centre)[hips[0]] + (*centre)[hips[1]]);
+  return functional;
+}
+
+}  // namespace
+
+SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<MarkerFrame>& tpose,
+                                    const std::vector<MarkerFrame>& range_of_motion, const SubjectOptions& options) {
+  if (const std::string why = options.Validate(); !why.empty()) throw InputError("subject options: " + why);
+  const int nm = static_cast<int>(reference.markers.size());
+  const int ns = static_cast<int>(reference.segments.size());
+  if (static_cast<int>(tpose.size()) < options.min_tpose_frames) {
+    throw InputError("subject calibration: " + std::to_string(tpose.size()) + " start-pose frames, needs " +
+                     std::to_string(options.min_tpose_frames));
+  }
+  StartPose start = AverageStartPose(reference, tpose, options);
+  CheckHeldStill(tpose, start, options);
+  const PoseInWorld ref = reference.Place(reference.ZeroPose(reference.segments[0].offset));
+  const ReferenceFit fit = FitReference(ref, options, &start);
+  std::vector<Vector3d> centre = JointCentresFromMarkers(reference, ref, start.mean, fit.scaled_rotation, options);
   SubjectCalibration out;
   for (int m = 0; m < nm; ++m) {
-    if (unseen[m]) out.placed_from_reference.push_back(reference.markers[m].name);
+    if (start.unseen[m]) out.placed_from_reference.push_back(reference.markers[m].name);
   }
-  if (!range_of_motion.empty()) {
-    for (int s = 0; s < ns; ++s) {
-      const Segment& seg = reference.segments[s];
-      if (seg.kind != JointKind::kBall || seg.parent < 0) continue;
-      std::vector<int> own, parent_markers;
-      for (int m = 0; m < nm; ++m) {
-        if (reference.markers[m].segment == s) own.push_back(m);
-        if (reference.markers[m].segment == seg.parent) parent_markers.push_back(m);
-      }
-      if (own.size() != 1 || parent_markers.size() < 3) continue;  // trunk joints: not a limb's
-      std::vector<Vector3d> path;
-      for (const MarkerFrame& f : range_of_motion) {
-        if (f.weight[own[0]] < 1) continue;
-        const auto fit = RigidFit(mean, f, parent_markers);
-        if (!fit) continue;
-        path.push_back(fit->first.transpose() * (f.position[own[0]] - fit->second));
-      }
-      const auto sphere = FitSphere(path);
-      if (sphere && sphere->rms <= options.max_sphere_rms_m && sphere->centre_sigma <= options.max_centre_sigma_m &&
-          sphere->narrow_turn_rad >= options.min_turn_rad) {
-        centre[s] = sphere->centre;
-        out.functional.push_back(seg.joint);
-      }
-    }
-    // The pelvis origin is midway between the hips.
-    int hips[2] = {reference.Find("thigh_l"), reference.Find("thigh_r")};
-    if (hips[0] >= 0 && hips[1] >= 0) centre[0] = 0.5 * (centre[hips[0]] + centre[hips[1]]);
-  }
-  // 5. The subject's figure: offsets in the (start-pose) segment frames.
+  if (!range_of_motion.empty()) out.functional = FunctionalCentres(reference, start.mean, range_of_motion, options, &centre);
+  // The subject's figure: offsets in the (start-pose) segment frames.
   out.figure = reference;
-  out.scale = scale;
+  out.scale = fit.scale;
   out.tpose_frames = static_cast<int>(tpose.size());
-  out.tpose_fit_rms_m = fit_rms;
+  out.tpose_fit_rms_m = fit.rms_m;
   for (int s = 0; s < ns; ++s) {
     Segment& seg = out.figure.segments[s];
-    seg.offset = seg.parent < 0 ? Vector3d(0, 0, scale * reference.segments[s].offset.z())
-                                : Vector3d(attitude.transpose() * (centre[s] - centre[seg.parent]));
+    seg.offset = seg.parent < 0 ? Vector3d(0, 0, fit.scale * reference.segments[s].offset.z())
+                                : Vector3d(fit.attitude.transpose() * (centre[s] - centre[seg.parent]));
   }
   for (int m = 0; m < nm; ++m) {
     FigureMarker& fm = out.figure.markers[m];
-    fm.offset = attitude.transpose() * (mean[m] - centre[fm.segment]);
+    fm.offset = fit.attitude.transpose() * (start.mean[m] - centre[fm.segment]);
   }
   return out;
 }
