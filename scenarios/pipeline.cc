@@ -140,6 +140,156 @@ class FigureStage {
   QuantileSketch ik_ms_, pipeline_ms_;
 };
 
+// The rig the tracker is given: the truth, a calibration file (checked against the rig's
+// cameras) or the scenario's own wand session; then the calibration_error stressor. False when
+// the wand session was interrupted.
+bool ChooseTrackerRig(const Scenario& s, const recon::Rig& rig, const PipelineOptions& options, PipelineResult* r) {
+  switch (s.calibration.source) {
+    case CalibrationSettings::Source::kTruth:
+      r->calibration_source = "truth";
+      r->tracker_rig = rig;
+      break;
+    case CalibrationSettings::Source::kFile: {
+      r->calibration_source = "file";
+      r->tracker_rig = io::ReadCalibration(s.calibration.file);
+      if (r->tracker_rig.cameras.size() != rig.cameras.size()) {
+        throw InputError(s.calibration.file + ": " + std::to_string(r->tracker_rig.cameras.size()) +
+                         " cameras, the rig has " + std::to_string(rig.cameras.size()));
+      }
+      for (size_t c = 0; c < rig.cameras.size(); ++c) {
+        if (r->tracker_rig.cameras[c].name != rig.cameras[c].name) {
+          throw InputError(s.calibration.file + ": camera " + std::to_string(c) + " is '" +
+                           r->tracker_rig.cameras[c].name + "', the rig's is '" + rig.cameras[c].name + "'");
+        }
+      }
+      r->tracker_rig.fps = rig.fps;
+      break;
+    }
+    case CalibrationSettings::Source::kWand:
+      r->calibration_source = "wand";
+      r->calibration = CalibrateFromWandSession(s, options.stop, options.calibration_progress);
+      if (r->calibration->interrupted) {
+        r->interrupted = true;
+        r->calibration.reset();
+        return false;
+      }
+      r->tracker_rig = r->calibration->rig;
+      r->tracker_rig.fps = rig.fps;
+      break;
+  }
+  r->tracker_rig = WithCalibrationError(r->tracker_rig, s.stressors.calibration_error, s.seed);
+  return true;
+}
+
+// One frame set of the scenario's source with the twin's truth of it.
+struct FilmedFrame {
+  recon::ObservationFrame detections;
+  std::optional<capture::FrameSet> images;  // none where observed analytically
+  const sim::GroundTruthFrame* truth = nullptr;
+  double detect_ms = 0;  // detecting the blobs (or observing them analytically)
+};
+
+// The scenario's frame sets, from one of three sources: rendered by the twin and detected,
+// observed analytically from the twin, or filmed by external cameras (PipelineOptions::frames)
+// and detected, the twin stepped beside them to the frame each set names.
+class ScenarioFrames {
+ public:
+  ScenarioFrames(const Scenario& s, const sim::HumanoidModel& model, const recon::Rig& rig, const PipelineOptions& options)
+      : s_(s), external_(options.frames), analytic_(!external_ && s.observation.path == ObservationPath::kAnalytic),
+        detector_(static_cast<int>(rig.cameras.size()), s.detection) {
+    if (analytic_ || external_) {
+      twin_.emplace(model, MakeMotion(s, model), rig, s.source.twin);
+      if (analytic_) observer_.emplace(model, rig, s.observation.analytic);
+      if (external_ && external_->num_cameras() != static_cast<int>(rig.cameras.size())) {
+        throw InputError(s.file + ": the cameras film with " + std::to_string(external_->num_cameras()) +
+                         " cameras, the scenario's rig has " + std::to_string(rig.cameras.size()));
+      }
+    } else {
+      source_.emplace(model, MakeMotion(s, model), rig, s.source);
+    }
+  }
+
+  int64_t num_frames() const { return source_ ? source_->num_frames() : twin_->num_frames(); }
+  // The next frame set; false at the end of the motion or of the cameras' frames.
+  bool Next(FilmedFrame* out) {
+    const bool ok = external_ ? NextExternal(out) : analytic_ ? NextAnalytic(out) : NextRendered(out);
+    out->truth = source_ ? &source_->truth() : &analytic_truth_;
+    return ok;
+  }
+  std::string gl() const {
+    return external_ ? "none (external cameras)" : analytic_ ? "none (analytic observation)" : source_->gl_description();
+  }
+  double render_s() const { return render_s_; }        // filming (rendering or waiting on cameras)
+  int64_t skipped_frames() const { return skipped_; }  // frame ids the external cameras skipped
+  // Each camera's detection thresholds (the analytic observer's detector for every camera).
+  std::vector<std::optional<capture::CameraThresholds>> detection(int cameras) const {
+    if (analytic_) {
+      return std::vector<std::optional<capture::CameraThresholds>>(
+          cameras, capture::CameraThresholds{false, {}, s_.observation.analytic.detector});
+    }
+    return detector_.cameras();
+  }
+
+ private:
+  bool NextExternal(FilmedFrame* out) {
+    for (;;) {
+      auto t0 = std::chrono::steady_clock::now();
+      out->images = external_->Next();
+      render_s_ += MsSince(t0) / 1000;
+      if (!out->images) return false;
+      // The twin steps to the set's frame: the truth of what the cameras filmed.
+      const bool first = !twin_at_first_;
+      if (first) {
+        if (!SkipTo(&*twin_, s_.source.start_time_s)) return false;
+        twin_at_first_ = true;
+      }
+      const int64_t ahead = out->images->frame_id - twin_->frame_id();
+      if (ahead < 0 || (ahead == 0 && !first)) continue;  // a frame already scored
+      skipped_ += first ? ahead : ahead - 1;
+      for (int64_t i = 0; i < ahead; ++i) {
+        if (!twin_->Advance()) return false;
+      }
+      analytic_truth_ = twin_->Truth(s_.source.ground_truth_views);
+      t0 = std::chrono::steady_clock::now();
+      out->detections = detector_.Detect(*out->images);
+      out->detect_ms = MsSince(t0);
+      return true;
+    }
+  }
+  bool NextAnalytic(FilmedFrame* out) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!started_ ? !SkipTo(&*twin_, s_.source.start_time_s) : !twin_->Advance()) return false;
+    started_ = true;
+    analytic_truth_ = twin_->Truth(s_.source.ground_truth_views);
+    out->detections = observer_->Observe(twin_->data(), analytic_truth_);
+    out->detect_ms = MsSince(t0);  // the analytic observation stands for detection
+    return true;
+  }
+  bool NextRendered(FilmedFrame* out) {
+    auto t0 = std::chrono::steady_clock::now();
+    out->images = source_->Next();
+    render_s_ += MsSince(t0) / 1000;
+    if (!out->images) return false;
+    t0 = std::chrono::steady_clock::now();
+    out->detections = detector_.Detect(*out->images);
+    out->detect_ms = MsSince(t0);
+    return true;
+  }
+
+  const Scenario& s_;
+  capture::FrameSource* external_;
+  bool analytic_;
+  std::optional<capture::SimSource> source_;
+  std::optional<sim::Twin> twin_;  // the twin SimSource would step: the truth is the same
+  std::optional<capture::AnalyticObserver> observer_;
+  capture::FrameSetDetector detector_;
+  sim::GroundTruthFrame analytic_truth_;
+  bool twin_at_first_ = false;  // external cameras: the twin has been stepped to the start
+  bool started_ = false;        // analytic: the twin has been stepped to the start
+  double render_s_ = 0;
+  int64_t skipped_ = 0;
+};
+
 }  // namespace
 
 PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
@@ -150,147 +300,60 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   PipelineResult r;
   const auto model = BuildModel(s);
   const recon::Rig rig = MakeTrueRig(s);
-  switch (s.calibration.source) {
-    case CalibrationSettings::Source::kTruth:
-      r.calibration_source = "truth";
-      r.tracker_rig = rig;
-      break;
-    case CalibrationSettings::Source::kFile: {
-      r.calibration_source = "file";
-      r.tracker_rig = io::ReadCalibration(s.calibration.file);
-      if (r.tracker_rig.cameras.size() != rig.cameras.size()) {
-        throw InputError(s.calibration.file + ": " + std::to_string(r.tracker_rig.cameras.size()) + " cameras, the rig has " +
-                         std::to_string(rig.cameras.size()));
-      }
-      for (size_t c = 0; c < rig.cameras.size(); ++c) {
-        if (r.tracker_rig.cameras[c].name != rig.cameras[c].name) {
-          throw InputError(s.calibration.file + ": camera " + std::to_string(c) + " is '" + r.tracker_rig.cameras[c].name +
-                           "', the rig's is '" + rig.cameras[c].name + "'");
-        }
-      }
-      r.tracker_rig.fps = rig.fps;
-      break;
-    }
-    case CalibrationSettings::Source::kWand:
-      r.calibration_source = "wand";
-      r.calibration = CalibrateFromWandSession(s, options.stop, options.calibration_progress);
-      if (r.calibration->interrupted) {
-        r.interrupted = true;
-        r.calibration.reset();
-        return r;
-      }
-      r.tracker_rig = r.calibration->rig;
-      r.tracker_rig.fps = rig.fps;
-      break;
-  }
-  r.tracker_rig = WithCalibrationError(r.tracker_rig, s.stressors.calibration_error, s.seed);
-  const bool external = options.frames != nullptr;
-  const bool analytic = !external && s.observation.path == ObservationPath::kAnalytic;
-  std::optional<capture::SimSource> source;
-  std::optional<sim::Twin> twin;  // the twin SimSource would step: the truth is the same
-  std::optional<capture::AnalyticObserver> observer;
-  if (analytic || external) {
-    twin.emplace(*model, MakeMotion(s, *model), rig, s.source.twin);
-    if (analytic) observer.emplace(*model, rig, s.observation.analytic);
-    if (external && options.frames->num_cameras() != static_cast<int>(rig.cameras.size())) {
-      throw InputError(s.file + ": the cameras film with " + std::to_string(options.frames->num_cameras()) +
-                       " cameras, the scenario's rig has " + std::to_string(rig.cameras.size()));
-    }
-  } else {
-    source.emplace(*model, MakeMotion(s, *model), rig, s.source);
-  }
-  sim::GroundTruthFrame analytic_truth;
-  bool twin_at_first = false;  // external cameras: the twin has been stepped to the start
+  if (!ChooseTrackerRig(s, rig, options, &r)) return r;
+  ScenarioFrames source(s, *model, rig, options);
   const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
   recon::TrackerOptions to = s.tracker;
   to.fps = rig.fps;
   recon::MarkerTracker tracker(r.tracker_rig, model->markers(), tmpl, to);
   ReconstructionScorer scorer(rig, model->markers().size(), rig.fps);
   CentroidScorer centroids;
-  capture::FrameSetDetector detector(static_cast<int>(rig.cameras.size()), s.detection);
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
   FigureStage figure(s, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = model->markers().size();
-  r.gl = external ? "none (external cameras)" : analytic ? "none (analytic observation)" : source->gl_description();
-  const int64_t frames = source ? source->num_frames() : twin->num_frames();
-  const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, frames) : frames;
+  r.gl = source.gl();
+  const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, source.num_frames()) : source.num_frames();
   QuantileSketch detect_ms, recon_ms;  // bounded memory, however long the session
-  double detect_time_ms = 0;
-  double render_s = 0;
   FrameDropper dropper(s.stressors, s.seed);
   int64_t filmed = 0;
+  FilmedFrame f;
   while (filmed < total) {
     if (options.stop && options.stop->load()) {
       r.interrupted = true;
       break;
     }
-    recon::ObservationFrame obs;
-    std::optional<capture::FrameSet> set;
-    auto t0 = std::chrono::steady_clock::now();
-    if (external) {
-      set = options.frames->Next();
-      render_s += MsSince(t0) / 1000;
-      if (!set) break;
-      // The twin steps to the set's frame: the truth of what the cameras filmed.
-      const bool first = !twin_at_first;
-      if (first) {
-        if (!SkipTo(&*twin, s.source.start_time_s)) break;
-        twin_at_first = true;
-      }
-      const int64_t ahead = set->frame_id - twin->frame_id();
-      if (ahead < 0 || (ahead == 0 && !first)) continue;  // a frame already scored
-      r.skipped_frames += first ? ahead : ahead - 1;
-      bool past_end = false;
-      for (int64_t i = 0; i < ahead && !past_end; ++i) past_end = !twin->Advance();
-      if (past_end) break;
-      analytic_truth = twin->Truth(s.source.ground_truth_views);
-      t0 = std::chrono::steady_clock::now();
-      obs = detector.Detect(*set);
-      detect_time_ms = MsSince(t0);
-    } else if (analytic) {
-      if (filmed == 0 ? !SkipTo(&*twin, s.source.start_time_s) : !twin->Advance()) break;
-      analytic_truth = twin->Truth(s.source.ground_truth_views);
-      obs = observer->Observe(twin->data(), analytic_truth);
-      detect_time_ms = MsSince(t0);  // the analytic observation stands for detection
-    } else {
-      set = source->Next();
-      render_s += MsSince(t0) / 1000;
-      if (!set) break;
-      t0 = std::chrono::steady_clock::now();
-      obs = detector.Detect(*set);
-      detect_time_ms = MsSince(t0);
-    }
-    const sim::GroundTruthFrame& truth = source ? source->truth() : analytic_truth;
+    if (!source.Next(&f)) break;
+    const sim::GroundTruthFrame& truth = *f.truth;
     ++filmed;
     if (dropper.Drop()) {  // lost on the way: never tracked, not scored
       ++r.dropped_frames;
       if (options.progress) options.progress(filmed, total);
       continue;
     }
-    detect_ms.Add(detect_time_ms);
-    ApplyDetectionStressors(s.stressors, rig, truth, &rng, &obs);
-    if (options.on_images && set) options.on_images(*set, obs);
-    if (options.on_blobs) options.on_blobs(obs, truth.time_s);
-    t0 = std::chrono::steady_clock::now();
-    const recon::TrackedFrame tracked = tracker.Track(obs);
+    detect_ms.Add(f.detect_ms);
+    ApplyDetectionStressors(s.stressors, rig, truth, &rng, &f.detections);
+    if (options.on_images && f.images) options.on_images(*f.images, f.detections);
+    if (options.on_blobs) options.on_blobs(f.detections, truth.time_s);
+    const auto t0 = std::chrono::steady_clock::now();
+    const recon::TrackedFrame tracked = tracker.Track(f.detections);
     const double track_ms = MsSince(t0);
     recon_ms.Add(track_ms);
-    centroids.Add(truth, obs);
-    scorer.Add(truth, obs, tracked);
+    centroids.Add(truth, f.detections);
+    scorer.Add(truth, f.detections, tracked);
     if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
     if (options.on_frame) options.on_frame(truth, tracked);
-    figure.Add(truth, tracked, detect_time_ms + track_ms);
+    figure.Add(truth, tracked, f.detect_ms + track_ms);
     ++r.frames;
     if (options.progress) options.progress(filmed, total);
   }
-  r.render_fps = render_s > 0 ? filmed * r.cameras / render_s : 0;
+  r.skipped_frames = source.skipped_frames();
+  r.render_fps = source.render_s() > 0 ? filmed * r.cameras / source.render_s() : 0;
   r.detect_ms_median = Median(detect_ms);
   r.recon_ms_median = Median(recon_ms);
   r.camera_states = tracker.camera_states();
-  r.detection = detector.cameras();
-  if (analytic) r.detection.assign(r.cameras, capture::CameraThresholds{false, {}, s.observation.analytic.detector});
+  r.detection = source.detection(r.cameras);
   r.centroid = centroids.Metrics();
   r.recon = scorer.Metrics();
   figure.Finish();
