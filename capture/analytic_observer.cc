@@ -205,129 +205,171 @@ AnalyticObserver::AnalyticObserver(const sim::HumanoidModel& model, const recon:
   }
 }
 
+// One marker's sweep over the exposure as one camera sees it.
+struct AnalyticObserver::Sweep {
+  Eigen::Vector3d centre, start, end;  // world: mid-exposure, and the sweep's ends
+  double half_sweep_m = 0;
+  Eigen::Vector2d c_mid, c_start;      // pixels: the centre's image at mid-exposure and start
+  Eigen::Vector2d sweep;               // of the centre's image over the exposure, px
+  double radius_px = 0;
+  bool inside = false;                 // the swept disk lies wholly on the sensor
+  int steps = 1;                       // time samples
+  Eigen::Vector3d e1, e2;              // the disk facing the eye: its axes (world)
+  Eigen::Matrix2d jac;                 // disk coordinates (radii) to pixels
+  Eigen::Vector3d CentreAt(int t) const {
+    return steps == 1 ? centre : Eigen::Vector3d(start + (end - start) * (static_cast<double>(t) / (steps - 1)));
+  }
+  Eigen::Vector2d PixelAt(int t) const {
+    return steps == 1 ? c_mid : Eigen::Vector2d(c_start + sweep * (static_cast<double>(t) / (steps - 1)));
+  }
+};
+
+std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& marker,
+                                                                const Eigen::Vector3d& half_sweep) const {
+  const recon::Camera& intr = cam.intrinsics;
+  const double r = model_.marker_radius();
+  Sweep v;
+  v.centre = marker;
+  v.start = marker - half_sweep;
+  v.end = marker + half_sweep;
+  v.half_sweep_m = half_sweep.norm();
+  const Eigen::Vector3d p_mid = cam.cam_from_world * marker;
+  const Eigen::Vector3d p_start = cam.cam_from_world * v.start, p_end = cam.cam_from_world * v.end;
+  if (std::min(p_start.z(), p_end.z()) < r + 0.05) return std::nullopt;  // at or behind the lens
+  v.c_mid = recon::ImgFromCam(intr, p_mid);
+  v.c_start = recon::ImgFromCam(intr, p_start);
+  v.sweep = recon::ImgFromCam(intr, p_end) - v.c_start;
+  v.radius_px = intr.fx() * r / p_mid.z();
+  const double reach = v.radius_px + 0.5 * v.sweep.norm();
+  const double u_max = intr.width - 0.5, v_max = intr.height - 0.5;
+  if (v.c_mid.x() < -0.5 - reach || v.c_mid.y() < -0.5 - reach || v.c_mid.x() > u_max + reach ||
+      v.c_mid.y() > v_max + reach) {
+    return std::nullopt;  // wholly off the sensor
+  }
+  v.inside = v.c_mid.x() - reach >= -0.5 && v.c_mid.y() - reach >= -0.5 && v.c_mid.x() + reach <= u_max &&
+             v.c_mid.y() + reach <= v_max;
+  v.steps = std::clamp(static_cast<int>(std::lround(v.sweep.norm() / kTimeStepPx)) + 1, 1, options_.max_time_samples);
+  // The disk facing the eye (perpendicular to the line of sight, basis as in the twin's truth).
+  const Eigen::Vector3d eye = cam.CenterInWorld();
+  const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
+  const Eigen::Vector3d axis = (marker - eye).normalized();
+  v.e1 = axis.cross(world_from_cam.col(1)).normalized();
+  v.e2 = axis.cross(v.e1);
+  // The lens maps the disk's (e1, e2) coordinates (in marker radii) to pixels affinely: across a
+  // marker's few pixels the distortion's curvature moves a point by under 1e-3 px.
+  v.jac.col(0) = (recon::ImgFromCam(intr, cam.cam_from_world * (marker + r * v.e1)) -
+                  recon::ImgFromCam(intr, cam.cam_from_world * (marker - r * v.e1))) / 2;
+  v.jac.col(1) = (recon::ImgFromCam(intr, cam.cam_from_world * (marker + r * v.e2)) -
+                  recon::ImgFromCam(intr, cam.cam_from_world * (marker - r * v.e2))) / 2;
+  return v;
+}
+
+namespace {
+
+// Sight lines from the eye through points of a marker's disk (q: disk coordinates, radii):
+// whether one reaches the sphere before anything of the body.
+class SightLines {
+ public:
+  SightLines(const mjModel* m, const mjData* data, const Eigen::Vector3d& eye, const Eigen::Vector3d& centre,
+             double radius_m, double half_sweep_m, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2)
+      // Every ray of this marker ends inside the sweep's bounding sphere.
+      : cone_(m, data, eye, centre, radius_m + half_sweep_m), eye_(eye), r_(radius_m), e1_(e1), e2_(e2) {}
+  bool Clear(const Eigen::Vector3d& centre, const Eigen::Vector2d& q) const {
+    const Eigen::Vector3d to_centre = centre - eye_;
+    const Eigen::Vector3d unit = (to_centre + r_ * (q.x() * e1_ + q.y() * e2_)).normalized();
+    const double b = unit.dot(to_centre);
+    const double entry = b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r_ * r_)));
+    const double hit = cone_.FirstHit(eye_, unit);
+    return hit < 0 || hit > entry - kHitToleranceM;
+  }
+
+ private:
+  sim::SightCone cone_;
+  Eigen::Vector3d eye_;
+  double r_;
+  Eigen::Vector3d e1_, e2_;
+};
+
+}  // namespace
+
 void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::vector<Eigen::Vector3d>& markers,
                                      const std::vector<Eigen::Vector3d>& velocities,
                                      std::vector<Image>* images) const {
-  const mjModel* m = model_.model();
   const recon::RigCamera& cam = rig_.cameras[camera];
-  const recon::Camera& intr = cam.intrinsics;
-  const double r = model_.marker_radius();
-  const Eigen::Vector3d eye = cam.CenterInWorld();
-  const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
-  const double u_max = intr.width - 0.5, v_max = intr.height - 0.5;
-  auto on_sensor = [&](const Eigen::Vector2d& p) {
-    return p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= u_max && p.y() <= v_max;
-  };
-
   for (size_t k = 0; k < markers.size(); ++k) {
     const Eigen::Vector3d half_sweep =
         velocities.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(velocities[k] * (0.5 * options_.exposure_s));
-    const Eigen::Vector3d start = markers[k] - half_sweep, end = markers[k] + half_sweep;
-    const Eigen::Vector3d p_mid = cam.cam_from_world * markers[k];
-    const Eigen::Vector3d p_start = cam.cam_from_world * start, p_end = cam.cam_from_world * end;
-    if (std::min(p_start.z(), p_end.z()) < r + 0.05) continue;  // at or behind the lens
-    const Eigen::Vector2d c_mid = recon::ImgFromCam(intr, p_mid);
-    const Eigen::Vector2d c_start = recon::ImgFromCam(intr, p_start), c_end = recon::ImgFromCam(intr, p_end);
-    const double radius_px = intr.fx() * r / p_mid.z();
-    const Eigen::Vector2d sweep = c_end - c_start;
-    const double reach = radius_px + 0.5 * sweep.norm();
-    if (c_mid.x() < -0.5 - reach || c_mid.y() < -0.5 - reach || c_mid.x() > u_max + reach ||
-        c_mid.y() > v_max + reach) {
-      continue;  // wholly off the sensor
-    }
-    const bool inside = c_mid.x() - reach >= -0.5 && c_mid.y() - reach >= -0.5 && c_mid.x() + reach <= u_max &&
-                        c_mid.y() + reach <= v_max;
-    const int steps = std::clamp(static_cast<int>(std::lround(sweep.norm() / kTimeStepPx)) + 1, 1,
-                                 options_.max_time_samples);
-    auto centre_at = [&](int t) {
-      return steps == 1 ? markers[k] : Eigen::Vector3d(start + (end - start) * (static_cast<double>(t) / (steps - 1)));
-    };
-    auto pixel_at = [&](int t) {
-      return steps == 1 ? c_mid : Eigen::Vector2d(c_start + sweep * (static_cast<double>(t) / (steps - 1)));
-    };
-
-    // Sight lines from the eye through points of the disk facing it (perpendicular to the line
-    // of sight, basis as in the twin's truth); every ray of this marker ends inside the sweep's
-    // bounding sphere.
-    const Eigen::Vector3d axis = (markers[k] - eye).normalized();
-    const Eigen::Vector3d e1 = axis.cross(world_from_cam.col(1)).normalized();
-    const Eigen::Vector3d e2 = axis.cross(e1);
-    // The lens maps the disk's (e1, e2) coordinates (in marker radii) to pixels affinely: across
-    // a marker's few pixels the distortion's curvature moves a point by under 1e-3 px.
-    Eigen::Matrix2d jac;
-    jac.col(0) = (recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] + r * e1)) -
-                  recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] - r * e1))) / 2;
-    jac.col(1) = (recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] + r * e2)) -
-                  recon::ImgFromCam(intr, cam.cam_from_world * (markers[k] - r * e2))) / 2;
-    const sim::SightCone cone(m, data, eye, markers[k], r + half_sweep.norm());
-    auto clear = [&](const Eigen::Vector3d& centre, const Eigen::Vector2d& q) {
-      const Eigen::Vector3d to_centre = centre - eye;
-      const Eigen::Vector3d unit = (to_centre + r * (q.x() * e1 + q.y() * e2)).normalized();
-      const double b = unit.dot(to_centre);
-      const double entry = b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
-      const double hit = cone.FirstHit(eye, unit);
-      return hit < 0 || hit > entry - kHitToleranceM;
-    };
-    // Whole or hidden: the rim ring and a few inner lines at the middle of the sweep (and at its
-    // ends when it is longer than a pixel: an edge that reaches into the disk only at the ends of
-    // a shorter one hides under 0.5 px of it for part of the exposure). Occluders are convex and
-    // larger than a marker's disk, so one that enters the disk crosses the ring.
-    int clear_lines = 0, lines = 0;
-    std::vector<int> checked = {steps / 2};
-    if (sweep.norm() > kLongSweepPx) checked = {0, steps / 2, steps - 1};
-    for (int t : checked) {
-      for (const std::vector<Eigen::Vector2d>* pattern : {&coarse_, &rim_}) {
-        for (const Eigen::Vector2d& q : *pattern) {
-          clear_lines += clear(centre_at(t), q) ? 1 : 0;
-          ++lines;
-        }
-      }
-    }
-    if (clear_lines == 0) continue;  // hidden
-    Image image;
-    image.marker = static_cast<int>(k);
-    image.radius_px = radius_px;
-    image.sweep = sweep;
-    image.jac = jac;
-    if (clear_lines == lines && inside) {
-      // Whole: the disk's moments through the lens's local linear map, plus the sweep's.
-      image.whole = true;
-      image.share = 1;
-      image.moments.weight = M_PI * radius_px * radius_px;
-      image.moments.mean = c_mid;
-      image.moments.cov = 0.25 * jac * jac.transpose() + sweep * sweep.transpose() / 12.0;
-      images->push_back(std::move(image));
-      continue;
-    }
-    // Partly hidden, or cut by the sensor's edge: the fine lines, shared out over the time
-    // samples, the pattern turned from one sample to the next so that their edges do not line up.
-    const bool rays_needed = clear_lines != lines;
-    const std::vector<Eigen::Vector2d>& fine = fine_[steps - 1];
-    int total = 0;
-    for (int t = 0; t < steps; ++t) {
-      const Eigen::Vector3d centre = centre_at(t);
-      const Eigen::Vector2d pixel_centre = pixel_at(t);
-      const double angle = M_PI * t / steps;
-      const double ca = std::cos(angle), sa = std::sin(angle);
-      for (const Eigen::Vector2d& f : fine) {
-        ++total;
-        const Eigen::Vector2d q(ca * f.x() - sa * f.y(), sa * f.x() + ca * f.y());
-        const Eigen::Vector2d pixel = pixel_centre + jac * q;
-        if (!on_sensor(pixel)) continue;
-        if (rays_needed && !clear(centre, q)) continue;
-        image.points.push_back(pixel);
-      }
-    }
-    if (image.points.empty()) continue;
-    image.share = static_cast<double>(image.points.size()) / total;
-    Moments& mo = image.moments;
-    mo.weight = image.share * M_PI * radius_px * radius_px;
-    for (const Eigen::Vector2d& p : image.points) mo.mean += p;
-    mo.mean /= static_cast<double>(image.points.size());
-    for (const Eigen::Vector2d& p : image.points) mo.cov += (p - mo.mean) * (p - mo.mean).transpose();
-    mo.cov /= static_cast<double>(image.points.size());
-    images->push_back(std::move(image));
+    const std::optional<Sweep> v = SweepIn(cam, markers[k], half_sweep);
+    if (!v) continue;
+    std::optional<Image> image = ImageOf(data, cam, *v);
+    if (!image) continue;
+    image->marker = static_cast<int>(k);
+    images->push_back(std::move(*image));
   }
+}
+
+std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* data, const recon::RigCamera& cam,
+                                                                const Sweep& v) const {
+  const double r = model_.marker_radius();
+  const SightLines sight(model_.model(), data, cam.CenterInWorld(), v.centre, r, v.half_sweep_m, v.e1, v.e2);
+  // Whole or hidden: the rim ring and a few inner lines at the middle of the sweep (and at its
+  // ends when it is longer than a pixel: an edge that reaches into the disk only at the ends of
+  // a shorter one hides under 0.5 px of it for part of the exposure). Occluders are convex and
+  // larger than a marker's disk, so one that enters the disk crosses the ring.
+  int clear_lines = 0, lines = 0;
+  std::vector<int> checked = {v.steps / 2};
+  if (v.sweep.norm() > kLongSweepPx) checked = {0, v.steps / 2, v.steps - 1};
+  for (int t : checked) {
+    for (const std::vector<Eigen::Vector2d>* pattern : {&coarse_, &rim_}) {
+      for (const Eigen::Vector2d& q : *pattern) {
+        clear_lines += sight.Clear(v.CentreAt(t), q) ? 1 : 0;
+        ++lines;
+      }
+    }
+  }
+  if (clear_lines == 0) return std::nullopt;  // hidden
+  Image image;
+  image.radius_px = v.radius_px;
+  image.sweep = v.sweep;
+  image.jac = v.jac;
+  if (clear_lines == lines && v.inside) {
+    // Whole: the disk's moments through the lens's local linear map, plus the sweep's.
+    image.whole = true;
+    image.share = 1;
+    image.moments.weight = M_PI * v.radius_px * v.radius_px;
+    image.moments.mean = v.c_mid;
+    image.moments.cov = 0.25 * v.jac * v.jac.transpose() + v.sweep * v.sweep.transpose() / 12.0;
+    return image;
+  }
+  // Partly hidden, or cut by the sensor's edge: the fine lines, shared out over the time
+  // samples, the pattern turned from one sample to the next so that their edges do not line up.
+  const bool rays_needed = clear_lines != lines;
+  const std::vector<Eigen::Vector2d>& fine = fine_[v.steps - 1];
+  const double u_max = cam.intrinsics.width - 0.5, v_max = cam.intrinsics.height - 0.5;
+  int total = 0;
+  for (int t = 0; t < v.steps; ++t) {
+    const Eigen::Vector3d centre = v.CentreAt(t);
+    const Eigen::Vector2d pixel_centre = v.PixelAt(t);
+    const double angle = M_PI * t / v.steps;
+    const double ca = std::cos(angle), sa = std::sin(angle);
+    for (const Eigen::Vector2d& f : fine) {
+      ++total;
+      const Eigen::Vector2d q(ca * f.x() - sa * f.y(), sa * f.x() + ca * f.y());
+      const Eigen::Vector2d pixel = pixel_centre + v.jac * q;
+      if (!(pixel.x() >= -0.5 && pixel.y() >= -0.5 && pixel.x() <= u_max && pixel.y() <= v_max)) continue;
+      if (rays_needed && !sight.Clear(centre, q)) continue;
+      image.points.push_back(pixel);
+    }
+  }
+  if (image.points.empty()) return std::nullopt;
+  image.share = static_cast<double>(image.points.size()) / total;
+  Moments& mo = image.moments;
+  mo.weight = image.share * M_PI * v.radius_px * v.radius_px;
+  for (const Eigen::Vector2d& p : image.points) mo.mean += p;
+  mo.mean /= static_cast<double>(image.points.size());
+  for (const Eigen::Vector2d& p : image.points) mo.cov += (p - mo.mean) * (p - mo.mean).transpose();
+  mo.cov /= static_cast<double>(image.points.size());
+  return image;
 }
 
 recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t frame_id,

@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -96,8 +97,15 @@ class AnalyticObserver {
  private:
   struct Image;
   bool Joined(const Image& a, const Image& b) const;
+  struct Sweep;
   void ObserveCamera(const mjData* data, int camera, const std::vector<Eigen::Vector3d>& markers,
                      const std::vector<Eigen::Vector3d>& velocities, std::vector<Image>* images) const;
+  // A marker's sweep over the exposure in camera `cam` (half_sweep: half its travel, world), or
+  // nullopt where it is behind the lens or wholly off the sensor.
+  std::optional<Sweep> SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& marker,
+                               const Eigen::Vector3d& half_sweep) const;
+  // Its image: whole, partly hidden (the points of its clear sight lines), or nullopt: hidden.
+  std::optional<Image> ImageOf(const mjData* data, const recon::RigCamera& cam, const Sweep& sweep) const;
   const sim::HumanoidModel& model_;
   const recon::Rig& rig_;
   AnalyticObserverOptions options_;

@@ -105,6 +105,137 @@ ImageFormer::ImageFormer(const recon::RigCamera& camera, const ImageFormationOpt
   }
 }
 
+namespace {
+
+constexpr int kMaxTimeSamples = 24;
+
+// One marker's sweep over the exposure, in the camera's frame, as a pixel's coverage needs it.
+struct Sweep {
+  const std::vector<Eigen::Vector3d>* centres = nullptr;  // the time samples
+  int steps = 0;
+  double px_per_m[kMaxTimeSamples];  // pixels per metre at each time sample's depth
+  double radius_m = 0;
+  int supersampling = 1;
+  float weight = 0;             // of one sub-sample at one time sample
+  double z_front = 0, z_mid = 0;  // a GL surface in front of the sphere, or cutting into its
+                                  // front half, may hide part of it
+  double edge_reach = 0;        // how far round a pixel to look for an occluding edge
+};
+
+// Exact rays for the pixels near an occluding edge: the oracle, told about the marker at its
+// first ray.
+struct ExactRays {
+  OcclusionOracle* oracle = nullptr;
+  Eigen::Vector3d eye;
+  Eigen::Matrix3d world_from_cam;
+  Eigen::Vector3d sweep_centre;  // the sweep's bounding sphere: every exact ray ends inside it
+  double sweep_radius = 0;
+  bool focused = false;
+  // The first surface's depth along the camera's axis on ray d (camera frame, d.z = 1).
+  double Depth(const Eigen::Vector3d& d) {
+    if (!focused) {
+      oracle->Focus(eye, sweep_centre, sweep_radius);
+      focused = true;
+    }
+    const double hit = oracle->FirstHit(eye, (world_from_cam * d).normalized());
+    return hit < 0 ? GlView::kFarM : hit / std::sqrt(d.squaredNorm());
+  }
+};
+
+// An occluding edge near the pixel whose centre's ray is n0 (du, dv: its axes): GL depth in
+// front of the marker at some of its neighbours, not at all, or a surface cutting into it.
+bool NearOccludingEdge(const GlView& gl, const Sweep& sweep, const Eigen::Vector2d& n0, const Eigen::Vector2d& du,
+                       const Eigen::Vector2d& dv) {
+  int in_front = 0;
+  bool cutting = false;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const Eigen::Vector2d n = n0 + sweep.edge_reach * (dx * du + dy * dv);
+      const float z = gl.DepthAt(n.x(), n.y());
+      in_front += z < sweep.z_front ? 1 : 0;
+      if (z >= sweep.z_front && z <= sweep.z_mid) cutting = true;
+    }
+  }
+  return cutting || (in_front > 0 && in_front < 9);
+}
+
+// The share of pixel q that the marker's sweep lights: over its sub-samples and the time
+// samples, what the sphere covers and nothing hides. `exact`: null without an oracle.
+float CoverPixel(const recon::Camera& cam, const GlView& gl, const Sweep& sweep, const Eigen::Vector2d& q,
+                 ExactRays* exact) {
+  // Undistortion is smooth: across one pixel it is affine to 1e-7 px, so sub-sample rays come
+  // from the pixel centre's ray and two differences.
+  const Eigen::Vector2d n0 = recon::CamFromImg(cam, q);
+  const Eigen::Vector2d du = (recon::CamFromImg(cam, q + Eigen::Vector2d(0.5, 0)) -
+                              recon::CamFromImg(cam, q - Eigen::Vector2d(0.5, 0)));
+  const Eigen::Vector2d dv = (recon::CamFromImg(cam, q + Eigen::Vector2d(0, 0.5)) -
+                              recon::CamFromImg(cam, q - Eigen::Vector2d(0, 0.5)));
+  const bool use_exact = exact != nullptr && NearOccludingEdge(gl, sweep, n0, du, dv);
+  const int S = sweep.supersampling;
+  const double r = sweep.radius_m;
+  double z_hits[kMaxTimeSamples];
+  float coverages[kMaxTimeSamples];
+  float acc = 0;
+  for (int sy = 0; sy < S; ++sy) {
+    for (int sx = 0; sx < S; ++sx) {
+      const Eigen::Vector2d ray = n0 + ((sx + 0.5) / S - 0.5) * du + ((sy + 0.5) / S - 0.5) * dv;
+      const Eigen::Vector3d d(ray.x(), ray.y(), 1.0);
+      const double dd = d.squaredNorm();
+      // How much of this sub-sample the sphere covers at each time sample: the signed distance
+      // of the ray from the sphere's silhouette, in pixels, ramped over one sub-sample
+      // (analytic anti-aliasing: few sub-samples give the exact area).
+      int n_hits = 0;
+      for (int k = 0; k < sweep.steps; ++k) {
+        const Eigen::Vector3d& c = (*sweep.centres)[k];
+        const double b = d.dot(c);
+        const double perp2 = std::max(0.0, c.squaredNorm() - b * b / dd);
+        const double inside_px = (r - std::sqrt(perp2)) * sweep.px_per_m[k];
+        const double coverage = std::clamp(0.5 + inside_px * S, 0.0, 1.0);
+        if (coverage <= 0) continue;
+        // Depth where the ray enters the sphere (or passes closest, on the ramp outside).
+        const double disc = std::max(0.0, b * b - dd * (c.squaredNorm() - r * r));
+        z_hits[n_hits] = (b - std::sqrt(disc)) / dd;  // d.z = 1: the parameter is depth
+        coverages[n_hits++] = static_cast<float>(coverage);
+      }
+      if (n_hits == 0) continue;
+      // What hides it: the GL depth, or the exact first surface near an edge.
+      const double occluder = use_exact ? exact->Depth(d) : gl.DepthAt(ray.x(), ray.y());
+      for (int i = 0; i < n_hits; ++i) acc += occluder < z_hits[i] - 0.002 ? 0.0f : sweep.weight * coverages[i];
+    }
+  }
+  return acc;
+}
+
+// The lens PSF (separable, `psf` centred) over a patch of coverage (pw x ph), its light added
+// to the signal (w wide) at (u_lo, v_lo).
+void AddBlurred(const std::vector<float>& psf, const std::vector<float>& cover, int pw, int ph, float level, int u_lo,
+                int v_lo, int w, std::vector<float>* tmp, std::vector<float>* signal) {
+  const int psf_r = static_cast<int>(psf.size() / 2);
+  tmp->assign(cover.size(), 0.0f);
+  for (int y = 0; y < ph; ++y) {
+    for (int x = 0; x < pw; ++x) {
+      float s = 0;
+      for (int k = -psf_r; k <= psf_r; ++k) {
+        const int xx = x + k;
+        if (xx >= 0 && xx < pw) s += psf[k + psf_r] * cover[static_cast<size_t>(y) * pw + xx];
+      }
+      (*tmp)[static_cast<size_t>(y) * pw + x] = s;
+    }
+  }
+  for (int y = 0; y < ph; ++y) {
+    for (int x = 0; x < pw; ++x) {
+      float s = 0;
+      for (int k = -psf_r; k <= psf_r; ++k) {
+        const int yy = y + k;
+        if (yy >= 0 && yy < ph) s += psf[k + psf_r] * (*tmp)[static_cast<size_t>(yy) * pw + x];
+      }
+      (*signal)[static_cast<size_t>(v_lo + y) * w + (u_lo + x)] += level * s;
+    }
+  }
+}
+
+}  // namespace
+
 void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, OcclusionOracle* oracle,
                             std::vector<float>* signal) const {
   const recon::Camera& cam = camera_.intrinsics;
@@ -127,124 +258,46 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, Occlusion
 
   // Time samples over the exposure: enough that the sweep is smooth at sub-pixel scale.
   const double sweep_px = (p1 - p0).norm();
-  const int steps = std::clamp(static_cast<int>(std::ceil(sweep_px / 0.2)) + 1, 1, 24);
+  Sweep sweep;
+  sweep.steps = std::clamp(static_cast<int>(std::ceil(sweep_px / 0.2)) + 1, 1, kMaxTimeSamples);
   std::vector<Eigen::Vector3d>& centres = scratch_centres_;
-  centres.resize(steps);
-  for (int k = 0; k < steps; ++k) {
-    const double a = steps == 1 ? 0.5 : static_cast<double>(k) / (steps - 1);
+  centres.resize(sweep.steps);
+  for (int k = 0; k < sweep.steps; ++k) {
+    const double a = sweep.steps == 1 ? 0.5 : static_cast<double>(k) / (sweep.steps - 1);
     centres[k] = c0 + (c1 - c0) * a;
+    sweep.px_per_m[k] = std::max(cam.fx(), cam.fy()) / centres[k].z();
   }
-  const int S = options_.supersampling;
-  const float weight = 1.0f / static_cast<float>(S * S * steps);
+  sweep.centres = &centres;
+  sweep.radius_m = r;
+  sweep.supersampling = options_.supersampling;
+  sweep.weight = 1.0f / static_cast<float>(sweep.supersampling * sweep.supersampling * sweep.steps);
+  sweep.z_front = std::min(c0.z(), c1.z()) - r;
+  sweep.z_mid = std::max(c0.z(), c1.z());
+  sweep.edge_reach = 0.75 / gl.scale;  // to the neighbouring GL pixels
+  ExactRays exact;
+  if (oracle != nullptr) {
+    exact.oracle = oracle;
+    exact.eye = camera_.CenterInWorld();
+    exact.world_from_cam = camera_.cam_from_world.rotation.conjugate().toRotationMatrix();
+    exact.sweep_centre = 0.5 * (m.start + m.end);
+    exact.sweep_radius = r + 0.5 * (m.end - m.start).norm();
+  }
+
   const Eigen::Vector2d seg = p1 - p0;
   const double seg2 = std::max(seg.squaredNorm(), 1e-12);
   const double reach = radius_px + 0.75;  // a pixel further than this from the sweep is dark
-
-  // How far round a pixel to look for an occluding edge: to the neighbouring GL pixels.
-  const double edge_reach = 0.75 / gl.scale;
-  const Eigen::Matrix3d world_from_cam = camera_.cam_from_world.rotation.conjugate().toRotationMatrix();
-  const Eigen::Vector3d eye = camera_.CenterInWorld();
-  // A GL surface in front of the sphere, or cutting into its front half, may hide part of it.
-  const double z_front = std::min(c0.z(), c1.z()) - r, z_mid = std::max(c0.z(), c1.z());
-  bool focused = false;  // the oracle is told about this marker at its first exact ray
   std::vector<float>& cover = scratch_cover_;
   cover.assign(static_cast<size_t>(pw) * ph, 0.0f);
-  double z_hits[24];
-  float coverages[24];
-  double px_per_m[24];  // pixels per metre at each time sample's depth
-  for (int k = 0; k < steps; ++k) px_per_m[k] = std::max(cam.fx(), cam.fy()) / centres[k].z();
   for (int v = v_lo; v <= v_hi; ++v) {
     for (int u = u_lo; u <= u_hi; ++u) {
       const Eigen::Vector2d q(u, v);
       const double a = std::clamp((q - p0).dot(seg) / seg2, 0.0, 1.0);
       if ((q - (p0 + a * seg)).norm() > reach) continue;
-      // Undistortion is smooth: across one pixel it is affine to 1e-7 px, so sub-sample rays
-      // come from the pixel centre's ray and two differences.
-      const Eigen::Vector2d n0 = recon::CamFromImg(cam, q);
-      const Eigen::Vector2d du = (recon::CamFromImg(cam, q + Eigen::Vector2d(0.5, 0)) -
-                                  recon::CamFromImg(cam, q - Eigen::Vector2d(0.5, 0)));
-      const Eigen::Vector2d dv = (recon::CamFromImg(cam, q + Eigen::Vector2d(0, 0.5)) -
-                                  recon::CamFromImg(cam, q - Eigen::Vector2d(0, 0.5)));
-      // An occluding edge near this pixel (GL depth in front of the marker at some of its
-      // neighbours, not at all, or a surface cutting into the sphere): use exact rays.
-      bool exact = false;
-      if (oracle != nullptr) {
-        int in_front = 0;
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const Eigen::Vector2d n = n0 + edge_reach * (dx * du + dy * dv);
-            const float z = gl.DepthAt(n.x(), n.y());
-            in_front += z < z_front ? 1 : 0;
-            if (z >= z_front && z <= z_mid) exact = true;
-          }
-        }
-        exact = exact || (in_front > 0 && in_front < 9);
-      }
-      float acc = 0;
-      for (int sy = 0; sy < S; ++sy) {
-        for (int sx = 0; sx < S; ++sx) {
-          const Eigen::Vector2d ray = n0 + ((sx + 0.5) / S - 0.5) * du + ((sy + 0.5) / S - 0.5) * dv;
-          const Eigen::Vector3d d(ray.x(), ray.y(), 1.0);
-          const double dd = d.squaredNorm();
-          // How much of this sub-sample the sphere covers at each time sample: the signed
-          // distance of the ray from the sphere's silhouette, in pixels, ramped over one
-          // sub-sample (analytic anti-aliasing: few sub-samples give the exact area).
-          int n_hits = 0;
-          for (int k = 0; k < steps; ++k) {
-            const Eigen::Vector3d& c = centres[k];
-            const double b = d.dot(c);
-            const double perp2 = std::max(0.0, c.squaredNorm() - b * b / dd);
-            const double inside_px = (r - std::sqrt(perp2)) * px_per_m[k];
-            const double coverage = std::clamp(0.5 + inside_px * S, 0.0, 1.0);
-            if (coverage <= 0) continue;
-            // Depth where the ray enters the sphere (or passes closest, on the ramp outside).
-            const double disc = std::max(0.0, b * b - dd * (c.squaredNorm() - r * r));
-            z_hits[n_hits] = (b - std::sqrt(disc)) / dd;  // d.z = 1: the parameter is depth
-            coverages[n_hits++] = static_cast<float>(coverage);
-          }
-          if (n_hits == 0) continue;
-          // What hides it: the GL depth, or the exact first surface near an edge.
-          double occluder = gl.DepthAt(ray.x(), ray.y());
-          if (exact) {
-            if (!focused) {
-              // The sweep's bounding sphere: every exact ray of this marker ends inside it.
-              oracle->Focus(eye, 0.5 * (m.start + m.end), r + 0.5 * (m.end - m.start).norm());
-              focused = true;
-            }
-            const double hit = oracle->FirstHit(eye, (world_from_cam * d).normalized());
-            occluder = hit < 0 ? GlView::kFarM : hit / std::sqrt(dd);  // as depth along the axis
-          }
-          for (int i = 0; i < n_hits; ++i) acc += occluder < z_hits[i] - 0.002 ? 0.0f : weight * coverages[i];
-        }
-      }
-      cover[static_cast<size_t>(v - v_lo) * pw + (u - u_lo)] = acc;
+      cover[static_cast<size_t>(v - v_lo) * pw + (u - u_lo)] =
+          CoverPixel(cam, gl, sweep, q, oracle != nullptr ? &exact : nullptr);
     }
   }
-
-  // Lens PSF (separable), then add the marker light to the signal.
-  std::vector<float>& tmp = scratch_tmp_;
-  tmp.assign(cover.size(), 0.0f);
-  for (int y = 0; y < ph; ++y) {
-    for (int x = 0; x < pw; ++x) {
-      float s = 0;
-      for (int k = -psf_r; k <= psf_r; ++k) {
-        const int xx = x + k;
-        if (xx >= 0 && xx < pw) s += psf_[k + psf_r] * cover[static_cast<size_t>(y) * pw + xx];
-      }
-      tmp[static_cast<size_t>(y) * pw + x] = s;
-    }
-  }
-  const float level = static_cast<float>(options_.marker_level_dn);
-  for (int y = 0; y < ph; ++y) {
-    for (int x = 0; x < pw; ++x) {
-      float s = 0;
-      for (int k = -psf_r; k <= psf_r; ++k) {
-        const int yy = y + k;
-        if (yy >= 0 && yy < ph) s += psf_[k + psf_r] * tmp[static_cast<size_t>(yy) * pw + x];
-      }
-      (*signal)[static_cast<size_t>(v_lo + y) * w + (u_lo + x)] += level * s;
-    }
-  }
+  AddBlurred(psf_, cover, pw, ph, static_cast<float>(options_.marker_level_dn), u_lo, v_lo, w, &scratch_tmp_, signal);
 }
 
 void ImageFormer::Form(const GlView& gl, const std::vector<MarkerExposure>& markers,
