@@ -215,115 +215,159 @@ MarkerRecording ReadTrc(const std::string& path, const TrcOptions& options) {
   return ParseTrc(internal::ReadWholeFile(path), path, options);
 }
 
-MarkerRecording ParseTrc(std::string_view text, const std::string& name, const TrcOptions& options) {
-  internal::LineReader lines(text);
-  std::string_view line;
-  auto next = [&](const char* what) {
-    if (!lines.Next(&line)) throw InputError(Where(name, lines.line_number() + 1) + "the file ends before " + what);
-  };
-  next("the PathFileType line");
-  if (Trim(internal::Split(line, '\t')[0]) != "PathFileType") {
+namespace {
+
+// A TRC file's lines, each needed one named in the message when the file ends before it.
+class TrcLines {
+ public:
+  TrcLines(std::string_view text, const std::string& name) : lines_(text), name_(name) {}
+  std::string_view Next(const char* what) {
+    if (!lines_.Next(&line_)) throw InputError(Where(name_, lines_.line_number() + 1) + "the file ends before " + what);
+    return line_;
+  }
+  bool NextRow(std::string_view* line) { return lines_.Next(line); }
+  int line_number() const { return lines_.line_number(); }
+
+ private:
+  internal::LineReader lines_;
+  std::string_view line_;
+  const std::string& name_;
+};
+
+// The header's values: rate, counts and units (metres per file unit).
+struct TrcHeader {
+  double rate_hz = 0;
+  int64_t num_frames = 0, num_markers = 0;
+  double unit_m = 0.001;
+};
+
+TrcHeader ReadTrcHeader(TrcLines* lines, const std::string& name) {
+  if (Trim(internal::Split(lines->Next("the PathFileType line"), '\t')[0]) != "PathFileType") {
     throw InputError(Where(name, 1) + "not a TRC file (expected 'PathFileType' first)");
   }
-  next("the header names");
-  const std::string_view names_line = line;
-  next("the header values");
-  const int values_line = lines.line_number();
-  const std::map<std::string, std::string> header = HeaderValues(names_line, line);
+  const std::string_view names_line = lines->Next("the header names");
+  const std::string_view values = lines->Next("the header values");
+  const int values_line = lines->line_number();
+  const std::map<std::string, std::string> header = HeaderValues(names_line, values);
   auto value = [&](const char* key) -> const std::string& {
     const auto it = header.find(key);
     if (it == header.end() || it->second.empty()) throw InputError(Where(name, values_line) + "no " + key + " in the header");
     return it->second;
   };
-  MarkerRecording rec;
-  if (!ParseDouble(value("DataRate"), &rec.rate_hz) || rec.rate_hz <= 0) {
+  TrcHeader h;
+  if (!ParseDouble(value("DataRate"), &h.rate_hz) || h.rate_hz <= 0) {
     throw InputError(Where(name, values_line) + "DataRate: expected a positive number, got " + Quote(value("DataRate")));
   }
-  int64_t num_frames = 0, num_markers = 0;
-  if (!ParseInt64(value("NumFrames"), &num_frames) || num_frames < 0) {
+  if (!ParseInt64(value("NumFrames"), &h.num_frames) || h.num_frames < 0) {
     throw InputError(Where(name, values_line) + "NumFrames: expected a count, got " + Quote(value("NumFrames")));
   }
-  if (!ParseInt64(value("NumMarkers"), &num_markers) || num_markers < 0) {
+  if (!ParseInt64(value("NumMarkers"), &h.num_markers) || h.num_markers < 0) {
     throw InputError(Where(name, values_line) + "NumMarkers: expected a count, got " + Quote(value("NumMarkers")));
   }
   const std::string& units = value("Units");
-  double unit_m = 0.001;
   if (units == "m") {
-    unit_m = 1;
+    h.unit_m = 1;
   } else if (units == "cm") {
-    unit_m = 0.01;
+    h.unit_m = 0.01;
   } else if (units != "mm") {
     throw InputError(Where(name, values_line) + "Units: expected mm, cm or m, got " + Quote(units));
   }
+  return h;
+}
 
-  next("the marker labels");
-  const int labels_line = lines.line_number();
-  const std::vector<std::string_view> label_fields = internal::Split(line, '\t');
+// The marker labels' line (each label once, as many as NumMarkers says) and the X1 Y1 Z1 line.
+std::vector<std::string> ReadTrcLabels(TrcLines* lines, const std::string& name, int64_t num_markers) {
+  const std::vector<std::string_view> label_fields = internal::Split(lines->Next("the marker labels"), '\t');
+  const int labels_line = lines->line_number();
   if (Trim(label_fields[0]) != "Frame#") throw InputError(Where(name, labels_line) + "expected 'Frame#' first");
+  std::vector<std::string> labels;
   std::unordered_set<std::string> seen;
   for (size_t k = 2; k < label_fields.size(); ++k) {
     const std::string label(Trim(label_fields[k]));
     if (label.empty()) continue;
     if (!seen.insert(label).second) throw InputError(Where(name, labels_line) + "marker '" + label + "' appears twice");
-    rec.labels.push_back(label);
+    labels.push_back(label);
   }
-  if (static_cast<int64_t>(rec.labels.size()) != num_markers) {
-    throw InputError(Where(name, labels_line) + std::to_string(rec.labels.size()) + " marker labels, NumMarkers says " +
+  if (static_cast<int64_t>(labels.size()) != num_markers) {
+    throw InputError(Where(name, labels_line) + std::to_string(labels.size()) + " marker labels, NumMarkers says " +
                      std::to_string(num_markers));
   }
-  next("the X1 Y1 Z1 line");
+  lines->Next("the X1 Y1 Z1 line");
+  return labels;
+}
 
-  const size_t columns = 2 + 3 * rec.labels.size();
-  while (lines.Next(&line)) {
-    if (Trim(line).empty()) continue;
-    const std::string where = Where(name, lines.line_number());
-    if (static_cast<int64_t>(rec.frames.size()) == num_frames) {
-      throw InputError(where + "more rows than NumFrames (" + std::to_string(num_frames) + ")");
-    }
-    const std::vector<std::string_view> f = internal::Split(line, '\t');
-    if (f.size() < columns) {
-      throw InputError(where + "expected " + std::to_string(columns) + " columns (Frame#, Time, X Y Z per marker), got " +
-                       std::to_string(f.size()));
-    }
-    for (size_t k = columns; k < f.size(); ++k) {
-      if (!Trim(f[k]).empty()) throw InputError(where + "more than " + std::to_string(columns) + " columns");
-    }
-    int64_t frame_number = 0;
-    if (!ParseInt64(Trim(f[0]), &frame_number) || frame_number <= INT64_MIN + 1 || frame_number == INT64_MAX) {
-      throw InputError(where + "Frame#: not an integer: " + Quote(f[0]));
-    }
-    if (rec.frames.empty()) {
-      rec.first_frame = frame_number - 1;
-    } else if (frame_number - 1 != rec.FrameId(rec.frames.size())) {
-      throw InputError(where + "Frame# " + std::to_string(frame_number) + " follows " +
-                       std::to_string(rec.FrameId(rec.frames.size() - 1) + 1) + " (frames are consecutive)");
-    }
-    double time = 0;
-    if (!ParseDouble(Trim(f[1]), &time)) throw InputError(where + "Time: not a number: " + Quote(f[1]));
-    MarkerRecordingFrame frame;
-    frame.markers.resize(rec.labels.size());
-    for (size_t m = 0; m < rec.labels.size(); ++m) {
-      Eigen::Vector3d p;
-      int gaps = 0;
-      for (int a = 0; a < 3; ++a) {
-        const std::string_view cell = Trim(f[2 + 3 * m + a]);
-        if (cell.empty() || IsNan(cell)) {
-          ++gaps;
-        } else if (!ParseDouble(cell, &p[a])) {
-          throw InputError(where + "marker '" + rec.labels[m] + "': not a number: " + Quote(cell));
-        }
+// One row's markers (fields f: Frame#, Time, X Y Z per marker); `where` names the row.
+MarkerRecordingFrame ParseTrcMarkers(const std::vector<std::string_view>& f, const std::vector<std::string>& labels,
+                                     double unit_m, const TrcOptions& options, const std::string& where) {
+  MarkerRecordingFrame frame;
+  frame.markers.resize(labels.size());
+  for (size_t m = 0; m < labels.size(); ++m) {
+    Eigen::Vector3d p;
+    int gaps = 0;
+    for (int a = 0; a < 3; ++a) {
+      const std::string_view cell = Trim(f[2 + 3 * m + a]);
+      if (cell.empty() || IsNan(cell)) {
+        ++gaps;
+      } else if (!ParseDouble(cell, &p[a])) {
+        throw InputError(where + "marker '" + labels[m] + "': not a number: " + Quote(cell));
       }
-      if (gaps == 3) continue;  // missing
-      if (gaps > 0) throw InputError(where + "marker '" + rec.labels[m] + "': some coordinates empty, others not");
-      MarkerSample& s = frame.markers[m];
-      s.state = MarkerSampleState::kMeasured;
-      s.position_m = FromFile(p * unit_m, options.axes);
     }
-    rec.frames.push_back(std::move(frame));
+    if (gaps == 3) continue;  // missing
+    if (gaps > 0) throw InputError(where + "marker '" + labels[m] + "': some coordinates empty, others not");
+    MarkerSample& s = frame.markers[m];
+    s.state = MarkerSampleState::kMeasured;
+    s.position_m = FromFile(p * unit_m, options.axes);
   }
-  if (static_cast<int64_t>(rec.frames.size()) != num_frames) {
+  return frame;
+}
+
+// A data row: as many columns as the labels need (more only if empty), consecutive frame
+// numbers, a time; appended to `rec`.
+void ReadTrcRow(std::string_view line, const std::string& where, int64_t num_frames, double unit_m,
+                const TrcOptions& options, MarkerRecording* rec) {
+  if (static_cast<int64_t>(rec->frames.size()) == num_frames) {
+    throw InputError(where + "more rows than NumFrames (" + std::to_string(num_frames) + ")");
+  }
+  const size_t columns = 2 + 3 * rec->labels.size();
+  const std::vector<std::string_view> f = internal::Split(line, '\t');
+  if (f.size() < columns) {
+    throw InputError(where + "expected " + std::to_string(columns) + " columns (Frame#, Time, X Y Z per marker), got " +
+                     std::to_string(f.size()));
+  }
+  for (size_t k = columns; k < f.size(); ++k) {
+    if (!Trim(f[k]).empty()) throw InputError(where + "more than " + std::to_string(columns) + " columns");
+  }
+  int64_t frame_number = 0;
+  if (!ParseInt64(Trim(f[0]), &frame_number) || frame_number <= INT64_MIN + 1 || frame_number == INT64_MAX) {
+    throw InputError(where + "Frame#: not an integer: " + Quote(f[0]));
+  }
+  if (rec->frames.empty()) {
+    rec->first_frame = frame_number - 1;
+  } else if (frame_number - 1 != rec->FrameId(rec->frames.size())) {
+    throw InputError(where + "Frame# " + std::to_string(frame_number) + " follows " +
+                     std::to_string(rec->FrameId(rec->frames.size() - 1) + 1) + " (frames are consecutive)");
+  }
+  double time = 0;
+  if (!ParseDouble(Trim(f[1]), &time)) throw InputError(where + "Time: not a number: " + Quote(f[1]));
+  rec->frames.push_back(ParseTrcMarkers(f, rec->labels, unit_m, options, where));
+}
+
+}  // namespace
+
+MarkerRecording ParseTrc(std::string_view text, const std::string& name, const TrcOptions& options) {
+  TrcLines lines(text, name);
+  const TrcHeader header = ReadTrcHeader(&lines, name);
+  MarkerRecording rec;
+  rec.rate_hz = header.rate_hz;
+  rec.labels = ReadTrcLabels(&lines, name, header.num_markers);
+  std::string_view line;
+  while (lines.NextRow(&line)) {
+    if (Trim(line).empty()) continue;
+    ReadTrcRow(line, Where(name, lines.line_number()), header.num_frames, header.unit_m, options, &rec);
+  }
+  if (static_cast<int64_t>(rec.frames.size()) != header.num_frames) {
     throw InputError(Where(name, lines.line_number()) + "the file ends after " + std::to_string(rec.frames.size()) +
-                     " rows, NumFrames says " + std::to_string(num_frames) + ": truncated?");
+                     " rows, NumFrames says " + std::to_string(header.num_frames) + ": truncated?");
   }
   return rec;
 }
