@@ -76,12 +76,20 @@ void RunPictures::AddPose(int64_t frame_id, const ik::IkResult& result, const ik
 }
 
 std::vector<std::string> RunPictures::Write(const std::string& dir) const {
-  std::vector<std::string> written;
-  const double step = 1.0 / fps_;
-  const double start = first_frame_ < 0 ? 0 : first_frame_ * step;
-  const size_t frames = marker_error_mm_.empty() ? 0 : marker_error_mm_.front().size();
+  std::vector<std::string> written = {WriteMarkerError(dir)};
+  if (!joint_names_.empty()) written.push_back(WriteJointError(dir));
+  written.push_back(WriteVisibility(dir));
+  if (overlay_image_ && overlay_tracked_) written.push_back(WriteCameraFrame(dir));
+  return written;
+}
 
-  // Markers: the error of each over time, and the mean of those reconstructed.
+double RunPictures::StartS() const { return first_frame_ < 0 ? 0 : first_frame_ * (1.0 / fps_); }
+
+// Markers: the error of each over time, and the mean of those reconstructed.
+std::string RunPictures::WriteMarkerError(const std::string& dir) const {
+  const double step = 1.0 / fps_;
+  const double start = StartS();
+  const size_t frames = marker_error_mm_.empty() ? 0 : marker_error_mm_.front().size();
   report::Heatmap markers;
   markers.title = "Marker error against the truth (measured and filled markers; grey: missing)";
   markers.row_labels = marker_names_;
@@ -110,28 +118,31 @@ std::vector<std::string> RunPictures::Write(const std::string& dir) const {
   }
   mean_error.series = {mean, worst};
   report::WritePanels(dir + "/marker_error.png", {"Markers", {mean_error, markers}, 1400});
-  written.push_back(dir + "/marker_error.png");
+  return dir + "/marker_error.png";
+}
 
-  // Joints: each joint's rotation error (angle between the solved and the true rotation of the
-  // segment against its parent).
-  if (!joint_names_.empty()) {
-    report::Heatmap joints;
-    joints.title = "Joint rotation error against the truth (grey: not solved)";
-    joints.row_labels = joint_names_;
-    for (const auto& row : joint_error_deg_) {
-      std::vector<double> v = ToDoubles(row);
-      v.resize(frames, report::kNaN);
-      joints.values.push_back(std::move(v));
-    }
-    joints.column_start = start;
-    joints.column_step = step;
-    joints.unit = "error (deg)";
-    joints.clip_percentile = 99.5;
-    report::WritePanels(dir + "/joint_error.png", {"Joints", {joints}, 1400});
-    written.push_back(dir + "/joint_error.png");
+// Joints: each joint's rotation error (angle between the solved and the true rotation of the
+// segment against its parent).
+std::string RunPictures::WriteJointError(const std::string& dir) const {
+  const size_t frames = marker_error_mm_.empty() ? 0 : marker_error_mm_.front().size();
+  report::Heatmap joints;
+  joints.title = "Joint rotation error against the truth (grey: not solved)";
+  joints.row_labels = joint_names_;
+  for (const auto& row : joint_error_deg_) {
+    std::vector<double> v = ToDoubles(row);
+    v.resize(frames, report::kNaN);
+    joints.values.push_back(std::move(v));
   }
+  joints.column_start = StartS();
+  joints.column_step = 1.0 / fps_;
+  joints.unit = "error (deg)";
+  joints.clip_percentile = 99.5;
+  report::WritePanels(dir + "/joint_error.png", {"Joints", {joints}, 1400});
+  return dir + "/joint_error.png";
+}
 
-  // Visibility: one panel per camera.
+// Visibility: one panel per camera.
+std::string RunPictures::WriteVisibility(const std::string& dir) const {
   report::Panels visibility{"Each camera's view of every marker", {}, 1400};
   for (size_t c = 0; c < rig_.cameras.size(); ++c) {
     report::Heatmap h;
@@ -141,8 +152,8 @@ std::vector<std::string> RunPictures::Write(const std::string& dir) const {
       const auto& row = view_[c * marker_names_.size() + m];
       h.values.emplace_back(row.begin(), row.end());
     }
-    h.column_start = start;
-    h.column_step = step;
+    h.column_start = StartS();
+    h.column_step = 1.0 / fps_;
     h.categories = {{"whole", report::Rgb{60, 170, 90}},
                     {"partly hidden", report::Rgb{240, 200, 60}},
                     {"hidden", report::Rgb{220, 70, 60}},
@@ -151,33 +162,32 @@ std::vector<std::string> RunPictures::Write(const std::string& dir) const {
     visibility.panels.push_back(std::move(h));
   }
   report::WritePanels(dir + "/visibility.png", visibility);
-  written.push_back(dir + "/visibility.png");
+  return dir + "/visibility.png";
+}
 
-  // One camera frame: its blobs, and the markers reconstructed then, reprojected.
-  if (overlay_image_ && overlay_tracked_) {
-    const int c = overlay_image_->camera;
-    report::FrameOverlay o;
-    o.title = rig_.cameras[c].name + ", frame " + std::to_string(overlay_frame_) + " (" +
-              std::to_string(overlay_frame_ * step).substr(0, 5) + " s)";
-    o.gain = 1.5;
-    if (c < static_cast<int>(overlay_detections_.cameras.size())) {
-      for (const recon::ImagePoint& p : overlay_detections_.cameras[c]) o.detections.push_back({p.pixel.x(), p.pixel.y()});
-    }
-    for (size_t m = 0; m < marker_names_.size(); ++m) {
-      const recon::TrackedMarker& tm = overlay_tracked_->markers[m];
-      if (tm.state == recon::MarkerState::kMissing) continue;
-      const auto pixel = rig_.cameras[c].Project(tm.position);
-      if (!pixel) continue;
-      report::ProjectedMarker pm;
-      pm.label = marker_names_[m];
-      pm.pixel = {pixel->x(), pixel->y()};
-      pm.state = tm.state == recon::MarkerState::kFilled ? report::MarkerState::kFilled : report::MarkerState::kMeasured;
-      o.markers.push_back(pm);
-    }
-    report::WriteFrameOverlay(dir + "/camera_frame.png", overlay_image_->image, o);
-    written.push_back(dir + "/camera_frame.png");
+// One camera frame: its blobs, and the markers reconstructed then, reprojected.
+std::string RunPictures::WriteCameraFrame(const std::string& dir) const {
+  const int c = overlay_image_->camera;
+  report::FrameOverlay o;
+  o.title = rig_.cameras[c].name + ", frame " + std::to_string(overlay_frame_) + " (" +
+            std::to_string(overlay_frame_ * (1.0 / fps_)).substr(0, 5) + " s)";
+  o.gain = 1.5;
+  if (c < static_cast<int>(overlay_detections_.cameras.size())) {
+    for (const recon::ImagePoint& p : overlay_detections_.cameras[c]) o.detections.push_back({p.pixel.x(), p.pixel.y()});
   }
-  return written;
+  for (size_t m = 0; m < marker_names_.size(); ++m) {
+    const recon::TrackedMarker& tm = overlay_tracked_->markers[m];
+    if (tm.state == recon::MarkerState::kMissing) continue;
+    const auto pixel = rig_.cameras[c].Project(tm.position);
+    if (!pixel) continue;
+    report::ProjectedMarker pm;
+    pm.label = marker_names_[m];
+    pm.pixel = {pixel->x(), pixel->y()};
+    pm.state = tm.state == recon::MarkerState::kFilled ? report::MarkerState::kFilled : report::MarkerState::kMeasured;
+    o.markers.push_back(pm);
+  }
+  report::WriteFrameOverlay(dir + "/camera_frame.png", overlay_image_->image, o);
+  return dir + "/camera_frame.png";
 }
 
 }  // namespace mocap::apps

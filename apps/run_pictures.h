@@ -37,6 +37,11 @@ class RunPictures {
   std::vector<std::string> Write(const std::string& dir) const;
 
  private:
+  double StartS() const;  // the first frame's time
+  std::string WriteMarkerError(const std::string& dir) const;
+  std::string WriteJointError(const std::string& dir) const;
+  std::string WriteVisibility(const std::string& dir) const;
+  std::string WriteCameraFrame(const std::string& dir) const;
   const sim::HumanoidModel& model_;
   const recon::Rig& rig_;
   double fps_;
