@@ -16,12 +16,16 @@ stage "release build"
 # -O1: the usual for sanitized builds (asserts stay on); -O0 made the Ceres-based tests crawl.
 # The sanitized build runs beside the release tests at the lowest priority: it takes the CPU
 # time they leave idle (replays paced in real time, cameras timing out, a browser waiting on a
-# page) and yields the rest to them. Its own session, so that a failing test stops it too.
-setsid nice -n 19 bash -c '
+# page) and yields the rest to them. Not in a session of its own: Linux's autogroups share the
+# CPU between sessions equally, whatever their nice (a setsid build slowed the tests twofold).
+# Job control gives it a process group, so that a failing test stops it too.
+set -m
+nice -n 19 bash -c '
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1" \
     -DMOCAP_SANITIZE=ON -DMOCAP_BUILD_BENCH=OFF &&
   cmake --build build-asan -j"$1" --target unit_tests' _ "$jobs" > build/sanitizer-build.log 2>&1 &
 asan_build=$!
+set +m
 trap 'kill -- -"$asan_build" 2> /dev/null || true' EXIT
 (cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
 stage "release tests"
