@@ -10,8 +10,10 @@ target_include_directories(mocap_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIR
 mocap_add_test(calibration_test SRCS calibration_test.cc lframe_fit_test.cc DEPS mocap_calibration mocap_sim)
 # Acceptance: a wand session filmed by the twin, detected and calibrated.
 mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
-               DEPS mocap_calibration mocap_scenarios mocap_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
-mocap_add_test(reconstruction_test SRCS reconstruction_test.cc DEPS mocap_reconstruction mocap_sim)
+               DEPS mocap_calibration mocap_scenarios mocap_sim_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
+# The reconstruction units on synthetic frames of the ring rig (test_scene: their shared scene).
+mocap_add_test(reconstruction_test SRCS assignment_test.cc correspondence_test.cc tpose_labeler_test.cc
+               marker_tracker_test.cc triangulation_test.cc test_scene.cc DEPS mocap_reconstruction mocap_sim)
 mocap_add_test(any_pose_labeler_test SRCS any_pose_labeler_test.cc DEPS mocap_reconstruction mocap_sim)
 mocap_add_test(place_fit_test SRCS place_fit_test.cc DEPS mocap_reconstruction)
 mocap_add_test(camera_watch_test SRCS camera_watch_test.cc DEPS mocap_reconstruction mocap_sim)

@@ -10,59 +10,10 @@
 
 #include "core/error.h"
 #include "report/frame_overlay.h"
+#include "report/test_pictures.h"
 
 namespace mocap::report {
 namespace {
-
-// Charts go to the test's temp folder, or where MOCAP_REPORT_EXAMPLES points (to look at them).
-std::string OutPath(const std::string& name) {
-  const char* dir = std::getenv("MOCAP_REPORT_EXAMPLES");
-  std::string folder = dir != nullptr && *dir != '\0' ? dir : testing::TempDir();
-  std::filesystem::create_directories(folder);
-  return folder + "/" + name;
-}
-
-// Reads a chart back with OpenCV's PNG decoder (not the code that drew it).
-cv::Mat ReadBack(const std::string& path) {
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-  EXPECT_FALSE(image.empty()) << path;
-  return image;
-}
-
-Rgb At(const cv::Mat& image, double x, double y) {
-  const cv::Vec3b p = image.at<cv::Vec3b>(cvRound(y), cvRound(x));
-  return {p[2], p[1], p[0]};
-}
-
-int Distance(Rgb a, Rgb b) {
-  return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b);
-}
-
-// Whether a pixel within `radius` of (x, y) has the colour (to within antialiasing).
-bool ColourNear(const cv::Mat& image, double x, double y, Rgb colour, int radius = 1,
-                int tolerance = 40) {
-  for (int dy = -radius; dy <= radius; ++dy) {
-    for (int dx = -radius; dx <= radius; ++dx) {
-      const int px = cvRound(x) + dx, py = cvRound(y) + dy;
-      if (px < 0 || py < 0 || px >= image.cols || py >= image.rows) continue;
-      if (Distance(At(image, px, py), colour) <= tolerance) return true;
-    }
-  }
-  return false;
-}
-
-void ExpectWhiteMargins(const cv::Mat& image) {
-  EXPECT_EQ(At(image, 0, 0), kWhite);
-  EXPECT_EQ(At(image, image.cols - 1, 0), kWhite);
-  EXPECT_EQ(At(image, 0, image.rows - 1), kWhite);
-  EXPECT_EQ(At(image, image.cols - 1, image.rows - 1), kWhite);
-}
-
-std::vector<double> Times(int n, double dt) {
-  std::vector<double> t(n);
-  for (int i = 0; i < n; ++i) t[i] = i * dt;
-  return t;
-}
 
 // ---- Line charts. ----
 
@@ -395,77 +346,6 @@ TEST(Panels, StackChartsAndReportEachPanelsLayout) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("panel 3"), std::string::npos) << e.what();
   }
-}
-
-// ---- Frame overlays. ----
-
-// A dark frame with bright round blobs (2 sigma^2 = spread px^2) and, optionally, a faint body.
-Image Blobs(int w, int h, const std::vector<ImagePoint2>& centres, double spread = 3.0,
-            bool body = false) {
-  Image image(w, h);
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      double value = 12;
-      if (body) {
-        const double du = (u - w / 2.0) / 70, dv = (v - h / 2.0) / 190;
-        if (du * du + dv * dv < 1) value += 18;
-      }
-      for (const auto& c : centres) {
-        value += 230 * std::exp(-((u - c.u) * (u - c.u) + (v - c.v) * (v - c.v)) / spread);
-      }
-      image.at(u, v) = static_cast<uint8_t>(std::min(255.0, value));
-    }
-  }
-  return image;
-}
-
-TEST(FrameOverlay, DrawsDetectionsAndMarkersWhereTheyAre) {
-  const std::vector<ImagePoint2> blobs = {{20.3, 10.7}, {50, 30}};
-  const Image frame = Blobs(64, 48, blobs);
-  FrameOverlay overlay;
-  overlay.title = "camera 0";
-  overlay.scale = 4;
-  overlay.detections = {blobs[0], blobs[1], {80, 10}};  // the last is outside the frame
-  overlay.markers = {{"LASI", {20.8, 10.2}, MarkerState::kMeasured, blobs[0]},
-                     {"RASI", {50, 30}, MarkerState::kFilled, std::nullopt},
-                     {"GONE", {-3, 4}, MarkerState::kFilled, std::nullopt}};
-  const std::string path = OutPath("overlay_basic.png");
-  const FrameOverlayLayout layout = WriteFrameOverlay(path, frame, overlay);
-  const cv::Mat image = ReadBack(path);
-  EXPECT_EQ(image.cols, layout.width);
-  EXPECT_EQ(image.rows, layout.height);
-  EXPECT_EQ(layout.frame.width, 64 * 4);
-  EXPECT_EQ(layout.skipped_points, 2);
-  ExpectWhiteMargins(image);
-  for (const auto& d : blobs) {
-    EXPECT_EQ(At(image, layout.PixelX(d.u), layout.PixelY(d.v)), kDetectionColour);
-  }
-  // Each marker's circle passes through the points at its radius (3 + 2.5 x scale).
-  const double r = 3 + 2.5 * 4;
-  EXPECT_TRUE(ColourNear(image, layout.PixelX(20.8), layout.PixelY(10.2) + r, kMeasuredColour));
-  EXPECT_TRUE(ColourNear(image, layout.PixelX(50) - r, layout.PixelY(30), kFilledColour));
-  // The frame itself: a dark pixel stays dark grey, a blob's centre bright.
-  const Rgb background = At(image, layout.PixelX(2), layout.PixelY(45));
-  EXPECT_EQ(background.r, background.g);
-  EXPECT_LT(background.r, 40);
-}
-
-TEST(FrameOverlay, BadInputNamesWhatIsWrong) {
-  Image broken(10, 10);
-  broken.pixels.resize(50);
-  try {
-    WriteFrameOverlay(OutPath("bad.png"), broken, {});
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("10 x 10 but holds 50 pixels"), std::string::npos)
-        << e.what();
-  }
-  FrameOverlay overlay;
-  overlay.scale = 0;
-  EXPECT_THROW(WriteFrameOverlay(OutPath("bad.png"), Image(4, 4), overlay), InputError);
-  EXPECT_NO_THROW(WriteFrameOverlay(OutPath("overlay_empty.png"), Image(), {}));
-  EXPECT_THROW(WriteFrameOverlay(testing::TempDir() + "/no/such/dir/x.png", Image(4, 4), {}),
-               RuntimeFailure);
 }
 
 // ---- Examples shaped like a run's data (set MOCAP_REPORT_EXAMPLES=DIR to keep them). ----

@@ -1,0 +1,122 @@
+// The closed-form IK and its refinement against the twin's own kinematics of library motions;
+// marker sets it cannot solve.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "core/error.h"
+#include "ik/figure.h"
+#include "ik/figure_solver.h"
+#include "ik/subject.h"
+#include "ik/test_motion_samples.h"
+#include "sim/test_support.h"
+
+namespace mocap::ik {
+namespace {
+
+TEST(FigureSolver, ClosedFormFollowsTheTwinsJointsFromExactMarkers) {
+  const auto model = sim::StandardModel();
+  const Figure figure = Figure::Reference(model->markers());
+  const auto samples = SampleMotion(*model, Library(), {{0.3, -0.2}, 0.7}, 1.0 / 262, 0.0, 1);
+  const scenarios::JointMetrics closed = Score(*model, figure, samples, {});
+  IkOptions refine;
+  refine.refine = true;
+  const scenarios::JointMetrics refined = Score(*model, figure, samples, refine);
+  std::cout << "exact markers, " << samples.size() << " frames: closed form mean " << closed.rmse_deg_mean << " deg, max "
+            << closed.rmse_deg_max << " (" << closed.worst_joint << "), root " << closed.root_position_rmse_mm
+            << " mm, residual rms " << closed.marker_rms_mm << " max " << closed.marker_max_mm << " mm; refined mean "
+            << refined.rmse_deg_mean << " max " << refined.rmse_deg_max << " (" << refined.worst_joint << "), residual rms "
+            << refined.marker_rms_mm << " max " << refined.marker_max_mm << " mm\n";
+  for (const auto& [name, deg] : closed.per_joint_deg) std::cout << "  " << name << " " << deg << "\n";
+  EXPECT_LT(closed.rmse_deg_mean, 1.0);
+  EXPECT_LT(closed.rmse_deg_max, 3.0);
+  EXPECT_LT(closed.root_position_rmse_mm, 5.0);
+  EXPECT_LT(closed.marker_rms_mm, 2.0);
+  EXPECT_LT(closed.marker_max_mm, 10.0);
+  EXPECT_LT(refined.rmse_deg_mean, 0.05);
+  EXPECT_LT(refined.marker_rms_mm, 0.01);
+  EXPECT_EQ(closed.held_joints, 0);
+}
+
+TEST(FigureSolver, NoisyAndMissingMarkers) {
+  const auto model = sim::StandardModel();
+  const Figure figure = Figure::Reference(model->markers());
+  auto samples = SampleMotion(*model, Library(), {}, 1.0 / 262, 0.0003, 2);
+  const scenarios::JointMetrics noisy = Score(*model, figure, samples, {});
+  // Each limb loses its end's markers for a while: the joint holds, the figure stays whole.
+  const int fin = model->markers().Find("LFIN");
+  ASSERT_GE(fin, 0);
+  for (size_t i = 100; i < 160; ++i) samples[i].frame.weight[fin] = 0;
+  FigureSolver solver(figure, {});
+  int held = 0;
+  for (size_t i = 0; i < 200; ++i) held += solver.Solve(samples[i].frame).held_joints;
+  std::cout << "0.3 mm noise: mean " << noisy.rmse_deg_mean << " deg, max " << noisy.rmse_deg_max << " (" << noisy.worst_joint
+            << "), residual rms " << noisy.marker_rms_mm << " mm\n";
+  EXPECT_LT(noisy.rmse_deg_mean, 1.0);
+  EXPECT_LT(noisy.rmse_deg_max, 3.0);
+  EXPECT_EQ(held, 60);
+}
+
+TEST(FigureSolver, RefinesOnlyFramesThatNeedIt) {
+  const auto model = sim::StandardModel();
+  const Figure figure = Figure::Reference(model->markers());
+  auto samples = SampleMotion(*model, Library(), {}, 1.0 / 262, 0.0, 3);
+  samples.resize(400);
+  const int toe = model->markers().Find("RTOE");
+  for (size_t i = 200; i < 260; ++i) samples[i].frame.weight[toe] = 0;
+  IkOptions options;
+  options.refine = true;
+  options.refine_only_when_needed = true;
+  FigureSolver solver(figure, options);
+  int refined_full = 0, refined_gap = 0;
+  double worst_gap_deg = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const IkResult r = solver.Solve(samples[i].frame);
+    const bool gap = i >= 200 && i < 260;
+    (gap ? refined_gap : refined_full) += r.iterations > 0;
+    if (gap) {
+      const Pose truth = scenarios::TruePose(model->model(), figure, samples[i].qpos.data());
+      const int foot = figure.Find("foot_r");
+      worst_gap_deg = std::max(worst_gap_deg, Eigen::AngleAxisd(truth.rotation[foot].conjugate() * r.pose.rotation[foot]).angle() / kRad);
+    }
+  }
+  EXPECT_EQ(refined_gap, 60);
+  EXPECT_LT(refined_full, 40);  // exact markers: the closed form is within 5 mm almost always
+  // With the toe hidden, heel and ankle (and the knee's axis) still give the foot.
+  EXPECT_LT(worst_gap_deg, 5.0);
+  std::cout << "refined " << refined_full << " of 340 full frames, " << refined_gap << " of 60 with the toe hidden; foot within "
+            << worst_gap_deg << " deg\n";
+}
+
+TEST(FigureSolver, NamesTheJointAMarkerSetCannotDetermine) {
+  MarkerSet markers = StandardMarkers();
+  std::erase_if(markers.markers, [](const MarkerSpec& m) { return m.name == "LFIN"; });
+  try {
+    FigureSolver solver(Figure::Reference(markers), {});
+    FAIL() << "accepted a hand without markers";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint wrist_l"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'hand_l' has 0 markers"), std::string::npos) << e.what();
+  }
+  markers = StandardMarkers();
+  std::erase_if(markers.markers, [](const MarkerSpec& m) { return m.body == "pelvis" && m.name != "LASI"; });
+  EXPECT_THROW(FigureSolver(Figure::Reference(markers), {}), InputError);
+  markers = StandardMarkers();
+  markers.markers[0].body = "tail";
+  try {
+    Figure::Reference(markers);
+    FAIL() << "accepted a marker on a body the figure lacks";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("LASI sits on 'tail'"), std::string::npos) << e.what();
+  }
+  IkOptions bad;
+  bad.filled_weight = 2;
+  EXPECT_NE(bad.Validate(), "");
+}
+
+}  // namespace
+}  // namespace mocap::ik
