@@ -31,6 +31,7 @@
 #include "io/c3d.h"
 #include "io/calibration_file.h"
 #include "io/markers_csv.h"
+#include "live/camera_node.h"
 #include "live/live_pipeline.h"
 #include "scenarios/run_metrics.h"
 #include "sim/humanoid_model.h"
@@ -46,10 +47,10 @@ using Clock = std::chrono::steady_clock;
 double Now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// MPI message tags between the ranks.
-constexpr int kTagBlobs = 1;   // camera rank -> 0: one camera's blob packet of a frame
-constexpr int kTagEnd = 2;     // no more messages from this rank
-constexpr int kTagJoints = 3;  // 0 -> controller: frame id, the 34 DOF, the IK residual (doubles)
+using live::IsFrameRecording;
+using live::kTagBlobs;
+using live::kTagEnd;
+using live::kTagJoints;
 
 // One frame set's blobs and when they came.
 struct BlobSet {
@@ -226,13 +227,6 @@ class MpiBlobSource : public BlobSetSource {
   int64_t next_ = INT64_MIN;
   int64_t given_up_ = 0, late_ = 0;
 };
-
-bool IsFrameRecording(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  char magic[8] = {};
-  f.read(magic, 8);
-  return std::memcmp(magic, "MOCAPFRM", 8) == 0;
-}
 
 stream::OscStreamOptions ParseOsc(const std::string& text) {
   stream::OscStreamOptions o;
@@ -525,53 +519,6 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   return 0;
 }
 
-// A camera rank: its camera's frames (or a recording's), detected here, sent to rank 0.
-void CameraNode(int camera, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop) {
-  const int cameras = static_cast<int>(setup.calibration.cameras.size());
-  auto send = [camera](const io::BlobPacket& p) {
-    const std::vector<uint8_t> bytes = io::EncodeBlobPacket(p);
-    MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, 0, kTagBlobs, MPI_COMM_WORLD);
-    (void)camera;
-  };
-  int64_t sent = 0;
-  auto more = [&] { return !(stop && stop->load()) && (a.max_frames <= 0 || sent < a.max_frames); };
-  if (!a.replay.empty() && !IsFrameRecording(a.replay)) {
-    io::BlobFileReader reader(a.replay);
-    double t = 0;
-    while (more()) {
-      std::optional<recon::ObservationFrame> f = reader.Next(&t);
-      if (!f) break;
-      send({camera, f->frame_id, t, camera < static_cast<int>(f->cameras.size()) ? f->cameras[camera] : std::vector<recon::ImagePoint>{}});
-      ++sent;
-    }
-  } else {
-    std::unique_ptr<capture::FrameSource> frames;
-    if (!a.replay.empty()) {
-      frames = std::make_unique<capture::FileSource>(a.replay);
-    } else {
-      capture::LiveRig rig = capture::LoadLiveRig(a.rig);
-      rig.cameras = {rig.cameras.at(camera)};  // this node owns one camera
-      frames = std::make_unique<capture::AravisSource>(rig, a.max_frames, stop);
-    }
-    capture::FrameSetDetector detector(cameras);
-    while (more()) {
-      std::optional<capture::FrameSet> set = frames->Next();
-      if (!set) break;
-      capture::FrameSet mine;
-      mine.frame_id = set->frame_id;
-      mine.timestamp_s = set->timestamp_s;
-      for (capture::Frame& f : set->frames) {
-        if (a.replay.empty()) f.camera = camera;  // a one-camera rig's camera 0
-        if (f.camera == camera) mine.frames.push_back(std::move(f));
-      }
-      const recon::ObservationFrame obs = detector.Detect(mine);
-      send({camera, set->frame_id, set->timestamp_s, obs.cameras[camera]});
-      ++sent;
-    }
-  }
-  MPI_Send(nullptr, 0, MPI_BYTE, 0, kTagEnd, MPI_COMM_WORLD);
-}
-
 // The figure controller rank: receives every frame's joints (a robot or CG figure would be
 // driven from here) and writes them as joints.csv is written.
 void ControllerNode(const Setup& setup, const LiveArgs& a) {
@@ -624,7 +571,7 @@ int LiveMpi(const LiveArgs& a, const std::atomic<bool>* stop) {
       MpiBlobSource source(cameras, give_up_s, stop);
       status = Serve(&source, *setup, a, stop, controller);
     } else if (rank <= cameras) {
-      CameraNode(rank - 1, *setup, a, stop);
+      live::RunCameraNode({rank - 1, cameras, a.rig, a.replay, a.max_frames}, stop);
     } else {
       ControllerNode(*setup, a);
     }

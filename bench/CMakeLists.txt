@@ -1,12 +1,12 @@
 add_executable(render_bench render_bench.cc)
 mocap_target_defaults(render_bench)
-target_link_libraries(render_bench PRIVATE mocap_capture benchmark::benchmark)
+target_link_libraries(render_bench PRIVATE mocap_sim_capture benchmark::benchmark)
 
 # Detection beside OpenCV's ready-made options (OpenCV is only a comparison here).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d)
 add_executable(detector_bench detector_bench.cc)
 mocap_target_defaults(detector_bench)
-target_link_libraries(detector_bench PRIVATE mocap_capture benchmark::benchmark opencv_core opencv_imgproc opencv_features2d)
+target_link_libraries(detector_bench PRIVATE mocap_sim_capture benchmark::benchmark opencv_core opencv_imgproc opencv_features2d)
 target_include_directories(detector_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(reconstruction_bench reconstruction_bench.cc)

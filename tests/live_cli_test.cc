@@ -266,6 +266,14 @@ TEST_F(LiveCli, MpiRanksAsThePapersSevenComputersMatchTheSingleProcessExactly) {
   const Result mpi_replay = MpiRun(7, "live --mpi" + blobs + " --out " + dir_ + "/mpi_replay");
   ASSERT_EQ(mpi_replay.status, 0) << mpi_replay.output;
   EXPECT_EQ(Body(dir_ + "/mpi_replay/joints.csv"), joints);
+  // The camera ranks as mocap-camera (what a camera computer runs: no twin, no tracker) beside
+  // the server: the same markers.
+  const std::string camera_bin = Bin().substr(0, Bin().rfind('/') + 1) + "mocap-camera";
+  const Result mpmd = test::RunCommand("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 1 " +
+                                       Bin() + " live --mpi" + common + " --out " + dir_ + "/mpmd : -np 6 " + camera_bin +
+                                       " --replay " + Frames());
+  ASSERT_EQ(mpmd.status, 0) << mpmd.output;
+  EXPECT_EQ(ReadAll(dir_ + "/mpmd/markers.csv"), ReadAll(dir_ + "/single/markers.csv"));
   // The wrong number of ranks: one clear message, exit 2.
   const Result wrong = MpiRun(5, "live --mpi" + common + " --out " + dir_ + "/wrong");
   EXPECT_EQ(wrong.status, 2) << wrong.output;
