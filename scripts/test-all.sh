@@ -16,7 +16,8 @@ stage "release build"
 # -O1: the usual for sanitized builds (asserts stay on); -O0 made the Ceres-based tests crawl.
 # The sanitized build runs beside the release tests at the lowest priority: it takes the CPU
 # time they leave idle (replays paced in real time, cameras timing out, a browser waiting on a
-# page) and yields the rest to them. Not in a session of its own: Linux's autogroups share the
+# page) and yields the rest to them (measured on 2 cores: the tests 422 s instead of 378 s, the
+# sanitizer build done 332 s after them instead of 406 s). Not in a session of its own: Linux's autogroups share the
 # CPU between sessions equally, whatever their nice (a setsid build slowed the tests twofold).
 # Job control gives it a process group, so that a failing test stops it too.
 set -m
