@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "sim/image_formation.h"
 
 namespace mocap::capture {
@@ -446,7 +447,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
       }
       recon::ImagePoint point;
       point.pixel = blob.mean;
-      if (options_.centroid_noise_px > 0) point.pixel += Eigen::Vector2d(noise(rng), noise(rng));
+      if (options_.centroid_noise_px > 0) point.pixel += Draw2(noise, rng);
       point.merged = merged;
       if (merged) point.split_px = shape.Split().cast<float>();
       point.roundness = static_cast<float>(roundness);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <optional>
 
+#include "core/random_draws.h"
+
 namespace mocap::scenarios {
 namespace {
 
@@ -88,7 +90,7 @@ void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig, const si
                 pts.end());
     }
     if (s.centroid_noise_px > 0) {
-      for (recon::ImagePoint& p : pts) p.pixel += s.centroid_noise_px * Eigen::Vector2d(noise(*rng), noise(*rng));
+      for (recon::ImagePoint& p : pts) p.pixel += s.centroid_noise_px * Draw2(noise, *rng);
     }
     // Ghosts: on average ghost_blobs per real blob, anywhere in the image.
     if (s.ghost_blobs <= 0 || c >= rig.cameras.size()) continue;
@@ -97,7 +99,8 @@ void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig, const si
     if (u(*rng) < expected - count) ++count;
     const recon::Camera& cam = rig.cameras[c].intrinsics;
     for (int k = 0; k < count; ++k) {
-      pts.push_back({Eigen::Vector2d(u(*rng) * (cam.width - 1), u(*rng) * (cam.height - 1)), false});
+      const Eigen::Vector2d at = Draw2(u, *rng);
+      pts.push_back({Eigen::Vector2d(at.x() * (cam.width - 1), at.y() * (cam.height - 1)), false});
     }
   }
 }

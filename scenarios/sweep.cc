@@ -88,7 +88,10 @@ void DrawLens(Rng* rng, sim::PlacedCamera* cam) {
 sim::PlacedCamera Camera(Rng* rng, const Eigen::Vector3d& position) {
   sim::PlacedCamera c;
   c.position_m = position;
-  c.look_at_m = Eigen::Vector3d(Uniform(rng, -0.3, 0.3), Uniform(rng, -0.3, 0.3), Uniform(rng, 0.6, 1.2));
+  // Drawn z first, then y and x, in statements of their own: the arguments of one call are
+  // evaluated in an order the compiler picks (core/random_draws.h).
+  const double aim_z = Uniform(rng, 0.6, 1.2), aim_y = Uniform(rng, -0.3, 0.3), aim_x = Uniform(rng, -0.3, 0.3);
+  c.look_at_m = Eigen::Vector3d(aim_x, aim_y, aim_z);
   DrawLens(rng, &c);
   return c;
 }
