@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "core/random_draws.h"
 #include "ik/figure_solver.h"
 #include "sim/motion.h"
 #include "sim/test_support.h"
@@ -31,7 +32,7 @@ std::vector<ik::MarkerFrame> Frames(bool gaps) {
     ik::MarkerFrame f;
     for (int i = 0; i < model->markers().size(); ++i) {
       const mjtNum* p = d->geom_xpos + 3 * model->marker_geom(i);
-      f.position.emplace_back(p[0] + noise(rng), p[1] + noise(rng), p[2] + noise(rng));
+      f.position.push_back(Eigen::Vector3d(p[0], p[1], p[2]) + Draw3(noise, rng));
       f.weight.push_back(1.0);
     }
     if (gaps) {

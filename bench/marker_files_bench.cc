@@ -14,6 +14,7 @@
 #include <random>
 
 #include "core/marker_set.h"
+#include "core/random_draws.h"
 #include "ik/figure.h"
 #include "io/c3d.h"
 #include "io/marker_recording_text.h"
@@ -42,7 +43,7 @@ io::MarkerRecording TwinSized(int frames, int markers) {
   rec.rate_hz = 262;
   for (int m = 0; m < markers; ++m) rec.labels.push_back("M" + std::to_string(m));
   std::vector<Eigen::Vector3d> phase(markers);
-  for (auto& p : phase) p = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 3;
+  for (auto& p : phase) p = Draw3(u, rng) * 3;
   for (int f = 0; f < frames; ++f) {
     io::MarkerRecordingFrame frame;
     for (int m = 0; m < markers; ++m) {

@@ -17,6 +17,7 @@
 
 #include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
+#include "core/random_draws.h"
 #include "recon/any_pose_labeler.h"
 #include "recon/marker_tracker.h"
 #include "scenarios/scenario.h"
@@ -74,7 +75,7 @@ Session Make(int cameras, int copies) {
       for (int c = 0; c < cameras; ++c) {
         const auto px = s.rig.cameras[c].Project(pos[m]);
         if (!px || px->x() < 0 || px->y() < 0 || px->x() > 511 || px->y() > 511) continue;
-        frame.cameras[c].push_back({*px + Eigen::Vector2d(noise(rng), noise(rng)), false, 1.0f});
+        frame.cameras[c].push_back({*px + Draw2(noise, rng), false, 1.0f});
       }
     }
     s.truth.push_back(pos);
@@ -178,11 +179,12 @@ void BM_AnyPoseLabeling(benchmark::State& state) {
     for (int k = 0; k < 25; ++k) {
       std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, sim::kStartPoseHoldS + 3.0 * u(rng));
       const Eigen::Matrix3d turn = Eigen::AngleAxisd(2 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      const Eigen::Vector3d place(u(rng) - 0.5, u(rng) - 0.5, 0);
+      const Eigen::Vector2d draw = Draw2(u, rng);
+      const Eigen::Vector3d place(draw.x() - 0.5, draw.y() - 0.5, 0);
       for (Eigen::Vector3d& p : pose) p = turn * p + place;
       std::shuffle(pose.begin(), pose.end(), rng);
       pose.resize(pose.size() - hidden);
-      for (int g = 0; g < ghosts; ++g) pose.push_back(pose[g] + Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.3);
+      for (int g = 0; g < ghosts; ++g) pose.push_back(pose[g] + Draw3(u, rng) * 0.3);
       frames.push_back(std::move(pose));
     }
   }

@@ -15,6 +15,7 @@
 #include <random>
 #include <thread>
 
+#include "core/random_draws.h"
 #include "sim/studio.h"
 #include "view/live_feed.h"
 #include "view/web_server.h"
@@ -36,10 +37,10 @@ LiveUpdate TwinSizedUpdate() {
   for (int k = 0; k < 27; ++k) {
     io::MarkerSample s;
     s.state = k % 9 == 0 ? io::MarkerSampleState::kFilled : io::MarkerSampleState::kMeasured;
-    s.position_m = Eigen::Vector3d(u(rng), u(rng), 1 + 2 * u(rng));
+    s.position_m = Draw3(u, rng).cwiseProduct(Eigen::Vector3d(1, 1, 2)) + Eigen::Vector3d(0, 0, 1);
     up.markers.markers.push_back(s);
   }
-  for (int s = 0; s < 15; ++s) up.joint_centres.emplace_back(u(rng), u(rng), 1 + u(rng));
+  for (int s = 0; s < 15; ++s) up.joint_centres.push_back(Draw3(u, rng) + Eigen::Vector3d(0, 0, 1));
   for (size_t c = 0; c < Rig().cameras.size(); ++c) {
     std::vector<Eigen::Vector2d>& blobs = up.blobs.emplace_back();
     for (int k = 0; k < 25; ++k) blobs.emplace_back(256 + 400 * u(rng), 256 + 400 * u(rng));

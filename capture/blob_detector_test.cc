@@ -7,6 +7,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 
 namespace mocap::capture {
 namespace {
@@ -80,7 +81,7 @@ TEST(BlobDetector, AMergedBlobSplitsIntoItsTwoDiscs) {
     Image img = Blank();
     const double radius = 2.2 + 0.4 * frac(rng), angle = 2 * M_PI * frac(rng);
     const double apart = 2 * radius + 0.3 + 0.7 * frac(rng);  // touching, not overlapping
-    const Eigen::Vector2d a(50 + 10 * frac(rng), 40 + 10 * frac(rng));
+    const Eigen::Vector2d a = Eigen::Vector2d(50, 40) + 10 * Draw2(frac, rng);
     const Eigen::Vector2d b = a + apart * Eigen::Vector2d(std::cos(angle), std::sin(angle));
     DrawDisc(&img, a.x(), a.y(), radius, 200);
     DrawDisc(&img, b.x(), b.y(), radius, 200);

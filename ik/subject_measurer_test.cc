@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/marker_set.h"
+#include "core/random_draws.h"
 
 namespace mocap::ik {
 namespace {
@@ -24,7 +25,7 @@ MarkerFrame StartPose(const Figure& figure, const Eigen::Vector3d& at, std::mt19
   const PoseInWorld placed = figure.Place(figure.ZeroPose(at));
   MarkerFrame f;
   for (const Eigen::Vector3d& p : placed.marker) {
-    f.position.push_back(p + Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng)));
+    f.position.push_back(p + Draw3(noise, *rng));
     f.weight.push_back(1);
   }
   return f;

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "core/random_draws.h"
 #include "sim/test_support.h"
 
 namespace mocap::ik {
@@ -22,7 +23,7 @@ std::vector<Sample> SampleMotion(const sim::HumanoidModel& model, const std::vec
     s.qpos.assign(d->qpos, d->qpos + m->nq);
     for (int i = 0; i < model.markers().size(); ++i) {
       const mjtNum* p = d->geom_xpos + 3 * model.marker_geom(i);
-      s.frame.position.emplace_back(p[0] + noise(rng), p[1] + noise(rng), p[2] + noise(rng));
+      s.frame.position.push_back(Eigen::Vector3d(p[0], p[1], p[2]) + Draw3(noise, rng));
       s.frame.weight.push_back(1.0);
     }
     out.push_back(std::move(s));

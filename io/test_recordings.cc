@@ -6,6 +6,8 @@
 #include <random>
 #include <sstream>
 
+#include "core/random_draws.h"
+
 namespace mocap::io {
 
 std::string TestPath(const std::string& prefix, const std::string& name) { return testing::TempDir() + "/" + prefix + name; }
@@ -45,7 +47,7 @@ MarkerRecording MakeRecording(int frames, int markers, uint32_t seed, int max_ca
       } else {
         s.state = MarkerSampleState::kMeasured;
       }
-      if (s.state != MarkerSampleState::kMissing) s.position_m = Eigen::Vector3d(xy(rng), xy(rng), z(rng));
+      if (s.state != MarkerSampleState::kMissing) s.position_m = Draw3(xy, xy, z, rng);
       if (s.state == MarkerSampleState::kMeasured) {
         s.residual_mm = residual(rng);
         for (int c = 0; c <= max_camera; ++c) {

@@ -14,6 +14,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
 #include "sim/test_support.h"
@@ -64,7 +65,7 @@ Trial Disturb(const std::vector<Eigen::Vector3d>& markers, int missing, int ghos
     const Eigen::Vector3d p = turn * (markers[m] - centre) + place;
     box.extend(p);
     if (gone[m]) continue;
-    trial.points.push_back(p + Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng)));
+    trial.points.push_back(p + Draw3(noise, *rng));
     trial.marker_of_point.push_back(static_cast<int>(m));
     ++trial.present;
   }
@@ -105,7 +106,9 @@ void LabelMotions(double height_m, const std::vector<std::string>& clips, int fr
     const auto motion = sim::MakeMotionSequence(model->model(), {{clip, 3.0, 1.0, seed}}, {});
     for (int f = 0; f < frames_per_clip; ++f) {
       const double t = sim::kStartPoseHoldS + 3.0 * u(rng);
-      const Trial trial = Disturb(fk.Markers(*motion, t), static_cast<int>(rng() % 5), static_cast<int>(rng() % 7), &rng);
+      // The ghosts' count drawn first (core/random_draws.h: one call's arguments have no order).
+      const int ghosts = static_cast<int>(rng() % 7), missing = static_cast<int>(rng() % 5);
+      const Trial trial = Disturb(fk.Markers(*motion, t), missing, ghosts, &rng);
       const auto start = std::chrono::steady_clock::now();
       std::optional<AnyPoseMatch> match = LabelAnyPose(trial.points, shape);
       // Then what is left by elimination, as the tracker completes it.

@@ -10,6 +10,7 @@
 #include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "recon/calibration.h"
 #include "scenarios/scenario.h"
 #include "sim/test_support.h"
@@ -119,8 +120,8 @@ TEST(WandCalibration, ConvergesFromAPoorFirstGuess) {
   in.use_initial_poses = true;
   for (size_t c = 0; c < in.initial.cameras.size(); ++c) {
     const Rigid3d& t = s.truth.cameras[c].cam_from_world;
-    const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-    const Eigen::Vector3d shift = 0.5 * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3d axis = Draw3(g, rng).normalized();
+    const Eigen::Vector3d shift = 0.5 * Draw3(g, rng).normalized();
     Rigid3d guess;
     guess.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(10 * M_PI / 180, axis)) * t.rotation;
     guess.translation = -(guess.rotation * (s.truth.cameras[c].CenterInWorld() + shift));

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "recon/calibration.h"
 #include "recon/calibration_residuals.h"
 #include "recon/triangulation.h"
@@ -209,7 +210,7 @@ std::vector<ObservationFrame> Synthesize(const Rig& truth, const CalibrationTool
       for (const Eigen::Vector3d& p : points) {
         const auto px = truth.cameras[c].Project(p);
         if (!px || px->x() < 2 || px->y() < 2 || px->x() > cam.width - 3 || px->y() > cam.height - 3) continue;
-        seen.push_back({*px + noise_px * Eigen::Vector2d(g(rng), g(rng)), false});
+        seen.push_back({*px + noise_px * Draw2(g, rng), false});
       }
       if (seen.size() == points.size()) f.cameras[c] = seen;
     }

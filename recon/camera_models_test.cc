@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "core/random_draws.h"
+
 namespace mocap::recon {
 namespace {
 
@@ -21,7 +23,8 @@ TEST_P(RoundTrip, ProjectThenUnproject) {
   std::uniform_real_distribution<double> xy(-0.35, 0.35), z(0.5, 8.0);
   for (int i = 0; i < 2000; ++i) {
     const double depth = z(rng);
-    const Eigen::Vector3d p(xy(rng) * depth, xy(rng) * depth, depth);
+    const Eigen::Vector2d draw = Draw2(xy, rng);
+    const Eigen::Vector3d p(draw.x() * depth, draw.y() * depth, depth);
     const Eigen::Vector2d uv = ImgFromCam(cam, p);
     const Eigen::Vector2d ray = CamFromImg(cam, uv);
     EXPECT_NEAR(ray.x(), p.x() / p.z(), 1e-9);

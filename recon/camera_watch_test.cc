@@ -10,6 +10,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "recon/marker_tracker.h"
 #include "sim/humanoid_model.h"
 #include "sim/studio.h"
@@ -74,14 +75,14 @@ ObservationFrame Observe(const Rig& truth, const std::vector<Eigen::Vector3d>& m
     if (c == how.dropped_camera) continue;
     const int ghosts = c == how.ghost_camera ? 25 : how.ghosts;
     for (int g = 0; g < ghosts; ++g)
-      f.cameras[c].push_back({Eigen::Vector2d(u(*rng) * (k.width - 1), u(*rng) * (k.height - 1))});
+      f.cameras[c].push_back({Draw2(u, *rng).cwiseProduct(Eigen::Vector2d(k.width - 1, k.height - 1))});
     if (c == how.ghost_camera) continue;
     for (const Eigen::Vector3d& x : markers) {
       const auto px = truth.cameras[c].Project(x);
       if (!px || px->x() < 0 || px->y() < 0 || px->x() > k.width - 1 || px->y() > k.height - 1)
         continue;
       if (u(*rng) < how.hide_share) continue;
-      f.cameras[c].push_back({*px + Eigen::Vector2d(noise(*rng), noise(*rng))});
+      f.cameras[c].push_back({*px + Draw2(noise, *rng)});
     }
   }
   return f;
@@ -97,7 +98,7 @@ std::vector<WatchedMarker> WellMeasured(const ObservationFrame& obs, const Rig& 
   std::vector<WatchedMarker> out;
   for (const Eigen::Vector3d& x : markers) {
     WatchedMarker m;
-    m.position = x + Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng));
+    m.position = x + Draw3(noise, *rng);
     m.residual_px = 0.05;
     for (int c = 0; c < static_cast<int>(believed.cameras.size()); ++c) {
       const auto px = believed.cameras[c].Project(x);
@@ -140,7 +141,7 @@ TEST(AlignDirections, RecoversARotationFromNoiselessDirections) {
       Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
   std::vector<Eigen::Vector3d> from, to;
   for (int i = 0; i < 20; ++i) {
-    from.push_back(Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized());
+    from.push_back(Draw3(n, rng).normalized());
     to.push_back(truth * from.back());
   }
   EXPECT_LT((AlignDirections(from, to) - truth).norm(), 1e-12);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <random>
 
+#include "core/random_draws.h"
 #include "recon/correspondence.h"
 #include "recon/test_scene.h"
 #include "recon/triangulation.h"
@@ -114,7 +115,7 @@ TEST(Correspondence, TriangulationNormalIsTheReprojectionCostsCurvature) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n(0, 1);
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Vector3d d = 0.001 * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const Eigen::Vector3d d = 0.001 * Draw3(n, rng).normalized();
     double cost = 0;
     for (const RayView& v : views) cost += (*prepared.ProjectIdeal(v.camera, x + d) - prepared.ideal(v.camera, v.point)).squaredNorm();
     EXPECT_NEAR(cost, d.dot(p->normal * d), 0.02 * cost) << trial;

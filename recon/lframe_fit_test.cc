@@ -8,6 +8,7 @@
 
 #include <random>
 
+#include "core/random_draws.h"
 #include "sim/studio.h"
 
 namespace mocap::recon {
@@ -42,9 +43,12 @@ Draw RandomDraw(std::mt19937_64* rng) {
   const double heading = 2 * M_PI * u(*rng);
   Rigid3d world_from_frame;
   world_from_frame.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
-  world_from_frame.translation = Eigen::Vector3d(u(*rng) - 0.5, u(*rng) - 0.5, 0);
-  d.world_from_rig.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(u(*rng) * M_PI, Eigen::Vector3d(u(*rng), u(*rng), 1).normalized()));
-  d.world_from_rig.translation = Eigen::Vector3d(u(*rng), u(*rng), u(*rng));
+  const Eigen::Vector2d at = Draw2(u, *rng);
+  world_from_frame.translation = Eigen::Vector3d(at.x() - 0.5, at.y() - 0.5, 0);
+  const Eigen::Vector2d axis = Draw2(u, *rng);
+  const double angle = u(*rng) * M_PI;
+  d.world_from_rig.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d(axis.x(), axis.y(), 1).normalized()));
+  d.world_from_rig.translation = Draw3(u, *rng);
   const Rigid3d rig_from_world = d.world_from_rig.Inverse();
   for (RigCamera& c : d.rig.cameras) c.cam_from_world = c.cam_from_world * d.world_from_rig;
   for (int k = 0; k < 4; ++k) d.in_rig[k] = rig_from_world * (world_from_frame * kKnown[k]);
@@ -62,7 +66,7 @@ std::vector<std::optional<LFrameImage>> Images(const Draw& d, double noise_px, s
     for (int k = 0; k < 4 && seen; ++k) {
       const auto p = d.rig.cameras[c].Project(d.in_rig[k]);
       seen = p.has_value();
-      if (seen) im[k] = *p + Eigen::Vector2d(g(*rng), g(*rng));
+      if (seen) im[k] = *p + Draw2(g, *rng);
     }
     if (seen) images[c] = im;
   }

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "recon/marker_tracker.h"
 #include "recon/test_scene.h"
 
@@ -107,7 +108,7 @@ TEST(MarkerTracker, TwoViewPointsAreHeldToTheirPrediction) {
         const auto px = s.rig.cameras[c].Project(pos[lone]);
         ASSERT_TRUE(px.has_value());
         views.push_back({c, static_cast<int>(obs.cameras[c].size())});
-        obs.cameras[c].push_back({*px + Eigen::Vector2d(noise(rng), noise(rng)), false, 1.0f});
+        obs.cameras[c].push_back({*px + Draw2(noise, rng), false, 1.0f});
       }
     }
     const TrackedFrame out = tracker.Track(obs);

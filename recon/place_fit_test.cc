@@ -9,6 +9,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/random_draws.h"
+
 namespace mocap::recon {
 namespace {
 
@@ -19,7 +21,7 @@ Eigen::Vector3d RandomPoint(std::mt19937* rng, double half_size) {
 
 Eigen::Vector3d RandomDirection(std::mt19937* rng) {
   std::normal_distribution<double> n(0, 1);
-  return Eigen::Vector3d(n(*rng), n(*rng), n(*rng)).normalized();
+  return Draw3(n, *rng).normalized();
 }
 
 constexpr double kWeight = 1e6;  // 1 / (1 mm)^2, as the tracker's donors
@@ -34,7 +36,8 @@ TEST(FitSpheresAndLines, ThreeOrMoreDistancesPlaceThePoint) {
     std::vector<Sphere> spheres;
     const int n = 3 + static_cast<int>(rng() % 4);
     for (int k = 0; k < n; ++k) {
-      const Eigen::Vector3d c = truth + RandomDirection(&rng) * std::uniform_real_distribution<double>(0.1, 0.5)(rng);
+      const double distance = std::uniform_real_distribution<double>(0.1, 0.5)(rng);
+      const Eigen::Vector3d c = truth + RandomDirection(&rng) * distance;
       spheres.push_back({c, (truth - c).norm(), kWeight});
     }
     const Eigen::Vector3d start = truth + RandomDirection(&rng) * 0.02;
@@ -69,7 +72,9 @@ TEST(FitSpheresAndLines, TwoRaysMeetAtThePoint) {
     const double bound = kPull / (kPull + w * (1 - cos)) * (start - truth).norm();
     EXPECT_LE((x - truth).norm(), bound * 1.000001 + 1e-12) << "trial " << trial << ", cos " << cos;
     // Rays 30 degrees apart or more: within 0.1 mm of the point.
-    if (cos < std::cos(M_PI / 6)) EXPECT_LT((x - truth).norm(), 1e-4) << "trial " << trial;
+    if (cos < std::cos(M_PI / 6)) {
+      EXPECT_LT((x - truth).norm(), 1e-4) << "trial " << trial;
+    }
   }
 }
 

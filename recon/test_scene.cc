@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "core/random_draws.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
 
@@ -29,10 +30,10 @@ ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& poi
     for (const Eigen::Vector3d& p : points) {
       const auto px = rig.cameras[c].Project(p);
       if (px && px->x() >= 0 && px->y() >= 0 && px->x() < 511 && px->y() < 511) {
-        f.cameras[c].push_back({*px + Eigen::Vector2d(noise(rng), noise(rng)), false, 1.0f});
+        f.cameras[c].push_back({*px + Draw2(noise, rng), false, 1.0f});
       }
     }
-    for (int k = 0; k < ghosts; ++k) f.cameras[c].push_back({Eigen::Vector2d(u(rng), u(rng)), false, 1.0f});
+    for (int k = 0; k < ghosts; ++k) f.cameras[c].push_back({Draw2(u, rng), false, 1.0f});
   }
   return f;
 }

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <random>
 
+#include "core/random_draws.h"
 #include "recon/test_scene.h"
 #include "recon/tpose_labeler.h"
 
@@ -21,7 +22,8 @@ TEST(TPoseLabeler, LabelsAtAnyPlaceHeadingAndHeight) {
   for (int trial = 0; trial < 12; ++trial) {
     const double scale = (1.5 + 0.5 * u(rng)) / 1.70;
     const double heading = 2 * M_PI * u(rng);
-    const Eigen::Vector3d at(1.2 * u(rng) - 0.6, 1.2 * u(rng) - 0.6, 0);
+    const Eigen::Vector2d draw = Draw2(u, rng);
+    const Eigen::Vector3d at(1.2 * draw.x() - 0.6, 1.2 * draw.y() - 0.6, 0);
     const Eigen::Matrix3d r = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     std::vector<Eigen::Vector3d> points;
     for (const auto& t : s.tmpl) points.push_back(scale * (r * t) + at);
@@ -42,7 +44,7 @@ TEST(TPoseLabeler, LabelsAtAnyPlaceHeadingAndHeight) {
   }
   // Not the start pose: arms down is no match.
   std::vector<Eigen::Vector3d> random;
-  for (int k = 0; k < 27; ++k) random.push_back(Eigen::Vector3d(u(rng), u(rng), 2 * u(rng)));
+  for (int k = 0; k < 27; ++k) random.push_back(Draw3(u, rng).cwiseProduct(Eigen::Vector3d(1, 1, 2)));
   EXPECT_FALSE(LabelFromTPose(random, s.tmpl));
 }
 

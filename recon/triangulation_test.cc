@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <random>
 
+#include "core/random_draws.h"
 #include "recon/correspondence.h"
 #include "recon/triangulation.h"
 #include "sim/studio.h"
@@ -31,7 +32,8 @@ TEST(TriangulationCrlb, IsWhatTheTriangulationReaches) {
     o.aim_spread_m = 0.3;
     o.seed = rig_draw + 1;
     const Rig rig = sim::MakeRingRig(o);
-    const Eigen::Vector3d p(unit(rng) - 0.5, unit(rng) - 0.5, 0.2 + 1.6 * unit(rng));
+    const Eigen::Vector3d draw = Draw3(unit, rng);
+    const Eigen::Vector3d p(draw.x() - 0.5, draw.y() - 0.5, 0.2 + 1.6 * draw.z());
     std::vector<const RigCamera*> cameras;
     for (const RigCamera& c : rig.cameras) cameras.push_back(&c);
     const std::optional<double> bound = TriangulationCrlbTrace(cameras, p);
@@ -42,7 +44,7 @@ TEST(TriangulationCrlb, IsWhatTheTriangulationReaches) {
       ObservationFrame frame;
       std::vector<RayView> views;
       for (size_t c = 0; c < rig.cameras.size(); ++c) {
-        const Eigen::Vector2d pixel = *rig.cameras[c].Project(p) + kSigmaPx * Eigen::Vector2d(gauss(rng), gauss(rng));
+        const Eigen::Vector2d pixel = *rig.cameras[c].Project(p) + kSigmaPx * Draw2(gauss, rng);
         frame.cameras.push_back({ImagePoint{pixel}});
         views.push_back({static_cast<int>(c), 0});
       }

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "io/calibration_file.h"
 #include "io/markers_csv.h"
 #include "sim/studio.h"
@@ -40,7 +41,7 @@ io::MarkerRecording RandomRecording(std::mt19937* rng, int frames, int labels) {
       io::MarkerSample s;
       const int draw = state(*rng);
       s.state = draw == 0 ? io::MarkerSampleState::kMissing : draw == 1 ? io::MarkerSampleState::kFilled : io::MarkerSampleState::kMeasured;
-      if (s.state != io::MarkerSampleState::kMissing) s.position_m = Eigen::Vector3d(pos(*rng), pos(*rng), 1 + 0.8 * pos(*rng));
+      if (s.state != io::MarkerSampleState::kMissing) s.position_m = Draw3(pos, *rng).cwiseProduct(Eigen::Vector3d(1, 1, 0.8)) + Eigen::Vector3d(0, 0, 1);
       if (s.state == io::MarkerSampleState::kMeasured) {
         s.cameras = {0, 2, 3};
         s.camera_count = 3;
