@@ -49,7 +49,6 @@ io::MarkerRecordingFrame ToRecordingFrame(const recon::TrackedFrame& tracked) {
 LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& markers, std::vector<Eigen::Vector3d> start_pose,
                            const LivePipelineOptions& options)
     : options_(options),
-      fps_(calibrated.fps),
       reference_(ik::Figure::Reference(markers)),
       tracker_(calibrated, markers, std::move(start_pose), WithFps(options.tracker, calibrated.fps)),
       measurer_(reference_, static_cast<size_t>(options.tpose_s * calibrated.fps),

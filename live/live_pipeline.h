@@ -55,7 +55,6 @@ class LivePipeline {
 
  private:
   LivePipelineOptions options_;
-  double fps_;
   ik::Figure reference_;
   recon::MarkerTracker tracker_;
   ik::SubjectMeasurer measurer_;  // as the twin's pipeline measures the subject

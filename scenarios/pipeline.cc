@@ -46,7 +46,7 @@ bool SkipTo(sim::Twin* twin, double start_s) {
 class FigureStage {
  public:
   FigureStage(const Scenario& s, const sim::HumanoidModel& model, double fps, const PipelineOptions& options, PipelineResult* r)
-      : s_(s), model_(model), fps_(fps), options_(options), r_(r), reference_(ik::Figure::Reference(model.markers())),
+      : s_(s), model_(model), options_(options), r_(r), reference_(ik::Figure::Reference(model.markers())),
         measurer_(reference_, static_cast<size_t>(s.ik.tpose_s * fps), static_cast<size_t>(s.ik.range_of_motion_s * fps)) {
     if (!s.ik.subject_file.empty()) Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
   }
@@ -129,7 +129,6 @@ class FigureStage {
 
   const Scenario& s_;
   const sim::HumanoidModel& model_;
-  double fps_;
   const PipelineOptions& options_;
   PipelineResult* r_;
   ik::Figure reference_;

@@ -27,11 +27,19 @@ inline uint32_t Hash32(uint32_t x) {
   return x;
 }
 
+// The per-pixel loops, compiled for AVX2 too (chosen at run time) and, with GCC, at -O3 whatever
+// the build's level (Clang has no per-function optimize attribute).
+#if defined(__clang__)
+#define MOCAP_HOT_LOOP __attribute__((target_clones("avx2", "default")))
+#else
+#define MOCAP_HOT_LOOP __attribute__((target_clones("avx2", "default"), optimize("O3")))
+#endif
+
 // Adds sensor noise to `signal` and quantizes: value = black + s + sigma(s) * N(0, 1), where
 // sigma(s)^2 = read^2 + shot * s, and N(0, 1) is the Irwin-Hall sum of four 16-bit uniforms from
 // two hashes (exact mean and variance; tails cut at 3.46 sigma, beyond what matters for 8 bits).
 // Compiled for AVX2 too, chosen at run time: this loop touches every pixel of every frame.
-__attribute__((target_clones("avx2", "default"), optimize("O3"))) void NoiseAndQuantize(
+MOCAP_HOT_LOOP void NoiseAndQuantize(
     const float* signal, uint8_t* out, size_t n, uint32_t seed, float black, float read2, float shot) {
   constexpr float kScale = 1.7320508f / 65536.0f;  // sqrt(3) / 2^16
   for (size_t i = 0; i < n; ++i) {
@@ -47,7 +55,7 @@ __attribute__((target_clones("avx2", "default"), optimize("O3"))) void NoiseAndQ
 }
 
 // The faint body and studio: each sensor pixel takes the GL shade behind it (index -1: none).
-__attribute__((target_clones("avx2", "default"), optimize("O3"))) void GatherBackground(
+MOCAP_HOT_LOOP void GatherBackground(
     const int32_t* index, const uint8_t* shade, float gain, float* signal, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     const int32_t g = index[i];

@@ -13,7 +13,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kBlendS = 0.6;      // seam between clips
-constexpr double kVolumeRadiusM = 1.5;
 
 Eigen::Quaterniond Rx(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX())); }
 Eigen::Quaterniond Ry(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY())); }

@@ -29,7 +29,7 @@ GlView GlViewFor(const recon::RigCamera& camera, double scale) {
 
 SceneRenderer::SceneRenderer(const mjModel* model, GlBackend backend, const recon::Rig& rig,
                              double scale)
-    : rig_(rig), scale_(scale) {
+    : rig_(rig) {
   InstallMujocoHandlers();
   if (!(scale >= 0.25 && scale <= 1.0)) throw InputError("render: gl_scale must be 0.25 .. 1");
   // Tiles in a near-square grid, one per camera.

@@ -71,7 +71,6 @@ class SceneRenderer {
 
  private:
   const recon::Rig& rig_;
-  double scale_;
   std::vector<GlView> geometry_;   // per camera
   std::vector<mjrRect> tiles_;     // per camera, in the offscreen buffer
   int buffer_width_ = 0, buffer_height_ = 0;
