@@ -14,6 +14,8 @@ cmake --build build -j"$jobs"
 stage "release build"
 # Sanitizers: unit tests only (the render tests run llvmpipe, which ASan slows tenfold).
 # -O1: the usual for sanitized builds (asserts stay on); -O0 made the Ceres-based tests crawl.
+# Clang (installed for the fuzzers): it built the sanitized tests in 266 s (172 steps) where GCC took 406 s (149)
+# on 2 cores, and a second compiler checks the code (its warnings found four unused fields).
 # The sanitized build runs beside the release tests at the lowest priority: it takes the CPU
 # time they leave idle (replays paced in real time, cameras timing out, a browser waiting on a
 # page) and yields the rest to them (measured on 2 cores: the tests 422 s instead of 378 s, the
@@ -22,7 +24,7 @@ stage "release build"
 # Job control gives it a process group, so that a failing test stops it too.
 set -m
 nice -n 19 bash -c '
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1" \
+  CC=clang-14 CXX=clang++-14 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1" \
     -DMOCAP_SANITIZE=ON -DMOCAP_BUILD_BENCH=OFF &&
   cmake --build build-asan -j"$1" --target unit_tests' _ "$jobs" > build/sanitizer-build.log 2>&1 &
 asan_build=$!
