@@ -483,9 +483,12 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
 void MarkerTracker::AssociateViews(const PreparedFrame& frame, int c, FollowState* s) const {
   const int n = num_markers();
   // The points within the gate of each marker's predicted image, and how many markers claim each.
-  std::vector<std::vector<int>> candidates(n);
-  std::vector<int> claims(frame.num_points(c), 0);
+  std::vector<std::vector<int>>& candidates = s->candidates;
+  std::vector<int>& claims = s->claims;
+  candidates.resize(n);
+  claims.assign(frame.num_points(c), 0);
   for (int m = 0; m < n; ++m) {
+    candidates[m].clear();
     const auto q = frame.ProjectIdeal(c, s->predicted[m]);
     if (!q) continue;
     frame.Near(c, *q, last_[m].state != MarkerState::kMeasured ? options_.filled_gate_px : options_.gate_px,

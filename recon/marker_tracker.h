@@ -171,6 +171,10 @@ class MarkerTracker {
     std::vector<std::vector<RayView>> views;   // its images, at most one per camera
     std::vector<bool> measured;                // measured this frame
     std::vector<std::vector<RayView>> loose_pair;  // measured from two views, not both whole
+    // AssociateViews' work space, kept from camera to camera (allocating it per camera cost 5 %
+    // of a frame's tracking at 24 cameras and 270 markers).
+    std::vector<std::vector<int>> candidates;  // per marker: points within its gate
+    std::vector<int> claims;                   // per point: markers whose gate holds it
   };
   // A two-view point away from the prediction, measured only if `anchors_needed` partners
   // measured otherwise place it there.
