@@ -208,6 +208,7 @@ AnalyticObserver::AnalyticObserver(const sim::HumanoidModel& model, const recon:
 
 // One marker's sweep over the exposure as one camera sees it.
 struct AnalyticObserver::Sweep {
+  Eigen::Vector3d eye;                 // the camera's centre (world)
   Eigen::Vector3d centre, start, end;  // world: mid-exposure, and the sweep's ends
   double half_sweep_m = 0;
   Eigen::Vector2d c_mid, c_start;      // pixels: the centre's image at mid-exposure and start
@@ -225,11 +226,14 @@ struct AnalyticObserver::Sweep {
   }
 };
 
-std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& marker,
+std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& eye,
+                                                                const Eigen::Matrix3d& world_from_cam,
+                                                                const Eigen::Vector3d& marker,
                                                                 const Eigen::Vector3d& half_sweep) const {
   const recon::Camera& intr = cam.intrinsics;
   const double r = model_.marker_radius();
   Sweep v;
+  v.eye = eye;
   v.centre = marker;
   v.start = marker - half_sweep;
   v.end = marker + half_sweep;
@@ -251,8 +255,6 @@ std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::Ri
              v.c_mid.y() + reach <= v_max;
   v.steps = std::clamp(static_cast<int>(std::lround(v.sweep.norm() / kTimeStepPx)) + 1, 1, options_.max_time_samples);
   // The disk facing the eye (perpendicular to the line of sight, basis as in the twin's truth).
-  const Eigen::Vector3d eye = cam.CenterInWorld();
-  const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
   const Eigen::Vector3d axis = (marker - eye).normalized();
   v.e1 = axis.cross(world_from_cam.col(1)).normalized();
   v.e2 = axis.cross(v.e1);
@@ -297,10 +299,12 @@ void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::
                                      const std::vector<Eigen::Vector3d>& velocities,
                                      std::vector<Image>* images) const {
   const recon::RigCamera& cam = rig_.cameras[camera];
+  const Eigen::Vector3d eye = cam.CenterInWorld();
+  const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
   for (size_t k = 0; k < markers.size(); ++k) {
     const Eigen::Vector3d half_sweep =
         velocities.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(velocities[k] * (0.5 * options_.exposure_s));
-    const std::optional<Sweep> v = SweepIn(cam, markers[k], half_sweep);
+    const std::optional<Sweep> v = SweepIn(cam, eye, world_from_cam, markers[k], half_sweep);
     if (!v) continue;
     std::optional<Image> image = ImageOf(data, cam, *v);
     if (!image) continue;
@@ -312,7 +316,7 @@ void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::
 std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* data, const recon::RigCamera& cam,
                                                                 const Sweep& v) const {
   const double r = model_.marker_radius();
-  const SightLines sight(model_.model(), data, cam.CenterInWorld(), v.centre, r, v.half_sweep_m, v.e1, v.e2);
+  const SightLines sight(model_.model(), data, v.eye, v.centre, r, v.half_sweep_m, v.e1, v.e2);
   // Whole or hidden: the rim ring and a few inner lines at the middle of the sweep (and at its
   // ends when it is longer than a pixel: an edge that reaches into the disk only at the ends of
   // a shorter one hides under 0.5 px of it for part of the exposure). Occluders are convex and
