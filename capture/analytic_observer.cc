@@ -425,7 +425,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
       if (root(i) != i) continue;
       std::vector<const Moments*> parts;
       std::vector<int> members;
-      double area_px = 0;
+      double area_px = 0, visible_px = 0;
       bool seen = false;
       for (int j = 0; j < n; ++j) {
         if (root(j) != i) continue;
@@ -434,6 +434,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
         seen = seen || images[j].share >= options_.min_visible_share;
         parts.push_back(&images[j].moments);
         members.push_back(images[j].marker);
+        visible_px += images[j].moments.weight;
         // The blob's pixels: the visible part's equivalent disk grown by the PSF's reach.
         const double equivalent_radius = std::sqrt(images[j].moments.weight / M_PI);
         area_px += M_PI * (equivalent_radius + options_.grow_px) * (equivalent_radius + options_.grow_px);
@@ -455,6 +456,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
       point.merged = merged;
       if (merged) point.split_px = shape.Split().cast<float>();
       point.roundness = static_cast<float>(roundness);
+      point.intensity = static_cast<float>(visible_px * (options_.marker_level_dn - options_.black_level_dn));
       if (views != nullptr) {
         for (int marker : members) (*views)[c][marker].point = static_cast<int>(out.cameras[c].size());
       }

@@ -180,6 +180,8 @@ struct CrossCheck {
                                                        // 5 px: |analytic - rendered| px
   std::vector<double> partial_vs_clean, partial_shift;  // partly hidden: |analytic - rendered|, |rendered - centre|
   std::vector<double> whole_roundness, partial_roundness;  // analytic - rendered roundness
+  // Light, analytic / noisy rendered, of whole images and of partly hidden ones (by visible share).
+  std::vector<double> whole_light, partial_light, partial_share;
   int round_class_agree = 0, round_class_cases = 0;  // same side of the tracker's 0.9
   int merged_rendered = 0, merged_analytic = 0, merged_both = 0, multi_marker_points = 0;
   // Merged points of two whole images: the worse of the two halves (pixel +- split) against
@@ -270,6 +272,7 @@ const CrossCheck& Check() {
             out->whole_vs_clean.push_back((analytic[i].pixel - clean[j].pixel).norm());
             out->whole_roundness.push_back(roundness_diff);
             for (const auto& [p, q] : Match({clean[j]}, rendered, 0.5)) {
+              out->whole_light.push_back(analytic[i].intensity / rendered[q].intensity);
               noise_d.push_back((clean[j].pixel - rendered[q].pixel).norm());
               out->whole_vs_noisy.push_back((analytic[i].pixel - rendered[q].pixel).norm());
             }
@@ -280,6 +283,10 @@ const CrossCheck& Check() {
             out->partial_vs_clean.push_back((analytic[i].pixel - clean[j].pixel).norm());
             out->partial_shift.push_back((clean[j].pixel - r.truth.views[c][k].pixel).norm());
             out->partial_roundness.push_back(roundness_diff);
+            for (const auto& [p, q] : Match({clean[j]}, rendered, 0.5)) {
+              out->partial_light.push_back(analytic[i].intensity / rendered[q].intensity);
+              out->partial_share.push_back(v.visible_share);
+            }
           }
         }
       }
@@ -417,6 +424,34 @@ TEST(AnalyticObserver, PartlyHiddenImagesShiftAlike) {
   EXPECT_GT(x.partial_vs_clean.size(), 1000u);
   EXPECT_GE(Rms(x.partial_shift), 0.3);  // the shift is there to be matched
   EXPECT_LE(Rms(x.partial_vs_clean), 0.1);
+}
+
+// The tracker tells partly hidden images by their light (recon/image_light.h): the analytic
+// image's light must fall with the share in sight as the rendered blob's does. Each side's light
+// is in its own units (the analytic one has no PSF tails cut by the grow threshold), so their
+// ratio is compared with itself: partly hidden against whole.
+TEST(AnalyticObserver, PartlyHiddenImagesGiveLessLightAlike) {
+  const CrossCheck& x = Check();
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  ASSERT_GT(x.whole_light.size(), 20000u);
+  const double whole = median(x.whole_light);
+  std::vector<double> whole_dev, half, most;  // |ratio / whole - 1|: whole, share 0.5-0.9, share < 0.5
+  for (double r : x.whole_light) whole_dev.push_back(std::abs(r / whole - 1));
+  for (size_t k = 0; k < x.partial_light.size(); ++k) {
+    (x.partial_share[k] >= 0.5 ? half : most).push_back(std::abs(x.partial_light[k] / whole - 1));
+  }
+  std::printf("light analytic / rendered: whole images %zu, median %.3f, |off| median %.3f; partly hidden, share "
+              "0.5-1: %zu, |off| median %.3f; share < 0.5: %zu, |off| median %.3f\n",
+              x.whole_light.size(), whole, median(whole_dev), half.size(), half.empty() ? NAN : median(half), most.size(),
+              most.empty() ? NAN : median(most));
+  EXPECT_LE(median(whole_dev), 0.05);
+  ASSERT_GT(half.size(), 200u);
+  EXPECT_LE(median(half), 0.1);
+  ASSERT_GT(most.size(), 100u);
+  EXPECT_LE(median(most), 0.2);
 }
 
 TEST(AnalyticObserver, MergedBlobsAgree) {

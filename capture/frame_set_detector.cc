@@ -34,7 +34,8 @@ recon::ObservationFrame FrameSetDetector::Detect(const FrameSet& set) {
       frames_since_estimate_[c] = 0;
     }
     for (const Blob& b : detectors_[c]->Detect(f.image)) {
-      out.cameras[c].push_back({b.centroid, b.merged, static_cast<float>(b.roundness), b.split.cast<float>()});
+      out.cameras[c].push_back(
+          {b.centroid, b.merged, static_cast<float>(b.roundness), b.split.cast<float>(), static_cast<float>(b.intensity)});
     }
   }
   return out;

@@ -13,12 +13,13 @@ namespace {
 constexpr char kPacketMagic[4] = {'M', 'B', 'L', 'B'};
 constexpr char kFileMagic[8] = {'M', 'O', 'C', 'A', 'P', 'B', 'L', 'B'};
 constexpr uint32_t kFileVersion = 1;
-// Packet version 2 adds each point's split (two float32); version 1 packets (recordings made
-// before) are still read, their splits zero.
-constexpr uint16_t kPacketVersion = 2;
+// Packet version 2 adds each point's split (two float32), version 3 its intensity (float32);
+// older packets (recordings made before) are still read, what they lack zero.
+constexpr uint16_t kPacketVersion = 3;
 constexpr size_t kHeaderSize = 4 + 2 + 2 + 8 + 8 + 4;
 constexpr size_t kPointSizeV1 = 8 + 8 + 4 + 1;
-constexpr size_t kPointSize = kPointSizeV1 + 4 + 4;
+constexpr size_t kPointSizeV2 = kPointSizeV1 + 4 + 4;
+constexpr size_t kPointSize = kPointSizeV2 + 4;
 constexpr uint32_t kMaxPoints = 1 << 20;  // far beyond any camera's blobs: a bound for bad input
 constexpr uint32_t kMaxPacketBytes = kHeaderSize + kMaxPoints * kPointSize;
 
@@ -59,6 +60,7 @@ std::vector<uint8_t> EncodeBlobPacket(const BlobPacket& packet) {
     out.push_back(p.merged ? 1 : 0);
     Put<float>(&out, p.split_px.x());
     Put<float>(&out, p.split_px.y());
+    Put<float>(&out, p.intensity);
   }
   return out;
 }
@@ -67,10 +69,10 @@ BlobPacket DecodeBlobPacket(const uint8_t* data, size_t size, const std::string&
   if (size < kHeaderSize) throw InputError(where + ": blob packet of " + std::to_string(size) + " bytes, shorter than its header");
   if (std::memcmp(data, kPacketMagic, 4) != 0) throw InputError(where + ": not a blob packet (no MBLB)");
   const uint16_t version = Get<uint16_t>(data + 4);
-  if (version != 1 && version != kPacketVersion) {
-    throw InputError(where + ": blob packet version " + std::to_string(version) + ", this reads 1 and 2");
+  if (version < 1 || version > kPacketVersion) {
+    throw InputError(where + ": blob packet version " + std::to_string(version) + ", this reads 1 to 3");
   }
-  const size_t point_size = version == 1 ? kPointSizeV1 : kPointSize;
+  const size_t point_size = version == 1 ? kPointSizeV1 : version == 2 ? kPointSizeV2 : kPointSize;
   BlobPacket p;
   p.camera = Get<uint16_t>(data + 6);
   p.frame_id = Get<int64_t>(data + 8);
@@ -89,7 +91,8 @@ BlobPacket DecodeBlobPacket(const uint8_t* data, size_t size, const std::string&
     if (q[20] > 1) throw InputError(where + ": blob " + std::to_string(i) + ": merged flag " + std::to_string(q[20]) + " is not 0 or 1");
     pt.merged = q[20] == 1;
     if (version >= 2) pt.split_px = {Get<float>(q + 21), Get<float>(q + 25)};
-    if (!pt.pixel.allFinite() || !std::isfinite(pt.roundness) || !pt.split_px.allFinite()) {
+    if (version >= 3) pt.intensity = Get<float>(q + 29);
+    if (!pt.pixel.allFinite() || !std::isfinite(pt.roundness) || !pt.split_px.allFinite() || !std::isfinite(pt.intensity)) {
       throw InputError(where + ": blob " + std::to_string(i) + " is not finite");
     }
   }

@@ -2,13 +2,14 @@
 // Blobs (detected marker points) in a compact binary form: one camera's points of one frame as
 // a packet (what a camera node sends the server over MPI, as in the paper), and a session's
 // packets as a file (`mocap live --record`), which replays through the pipeline exactly: every
-// field the tracker reads (pixel, merged, roundness, split) is kept bit for bit.
+// field the tracker reads (pixel, merged, roundness, split, intensity) is kept bit for bit.
 //
-//   packet (little-endian): "MBLB" (4 bytes), uint16 version = 2, uint16 camera,
+//   packet (little-endian): "MBLB" (4 bytes), uint16 version = 3, uint16 camera,
 //            int64 frame_id, float64 timestamp_s, uint32 count N,
 //            N x (float64 u_px, float64 v_px, float32 roundness, uint8 merged,
-//                 float32 split_u_px, float32 split_v_px)
-//            (version 1, still read: points without the split, which is then zero)
+//                 float32 split_u_px, float32 split_v_px, float32 intensity)
+//            (versions 1 and 2, still read: points without the split and the intensity, or
+//            without the intensity, which are then zero)
 //   file:    "MOCAPBLB" (8 bytes), uint32 version = 1, uint32 camera count,
 //            then per frame set: uint32 packet count P, P x (uint32 size, packet)
 //

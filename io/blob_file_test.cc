@@ -22,6 +22,7 @@ recon::ObservationFrame RandomFrame(int64_t id, int cameras, std::mt19937_64* rn
       p.merged = (*rng)() % 7 == 0;
       p.roundness = static_cast<float>(px(*rng) / 512);
       if (p.merged) p.split_px = {static_cast<float>(px(*rng) / 100 - 2.5), static_cast<float>(px(*rng) / 100 - 2.5)};
+      p.intensity = static_cast<float>(px(*rng) * 10);
       f.cameras[c].push_back(p);
     }
   }
@@ -38,6 +39,7 @@ void ExpectSame(const recon::ObservationFrame& a, const recon::ObservationFrame&
       EXPECT_EQ(a.cameras[c][k].roundness, b.cameras[c][k].roundness);
       EXPECT_EQ(a.cameras[c][k].merged, b.cameras[c][k].merged);
       EXPECT_EQ(a.cameras[c][k].split_px, b.cameras[c][k].split_px);
+      EXPECT_EQ(a.cameras[c][k].intensity, b.cameras[c][k].intensity);
     }
   }
 }
@@ -106,12 +108,35 @@ TEST(BlobPacket, AVersionOnePacketIsReadWithItsSplitsZero) {
   EXPECT_EQ(p.points[0].roundness, 0.4f);
   EXPECT_TRUE(p.points[0].merged);
   EXPECT_TRUE(p.points[0].split_px.isZero());
-  v1[4] = 3;  // a version this build does not know
+  v1[4] = 4;  // a version this build does not know
   try {
-    DecodeBlobPacket(v1.data(), v1.size(), "v3");
-    ADD_FAILURE() << "version 3 accepted";
+    DecodeBlobPacket(v1.data(), v1.size(), "v4");
+    ADD_FAILURE() << "version 4 accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version 4"), std::string::npos) << e.what();
+  }
+}
+
+// Recordings made before points carried their intensity (packet version 2) still replay.
+TEST(BlobPacket, AVersionTwoPacketIsReadWithItsIntensitiesZero) {
+  std::mt19937_64 rng(11);
+  BlobPacket p{2, 17, 0.5, RandomFrame(17, 1, &rng).cameras[0]};
+  p.points.resize(std::max<size_t>(p.points.size(), 1));
+  const std::vector<uint8_t> v3 = EncodeBlobPacket(p);
+  // Version 2: the same bytes without each point's last four (its intensity).
+  constexpr size_t kHeader = 28, kPointV3 = 33;
+  std::vector<uint8_t> v2(v3.begin(), v3.begin() + kHeader);
+  v2[4] = 2;
+  for (size_t k = 0; k < p.points.size(); ++k) {
+    const auto point = v3.begin() + kHeader + k * kPointV3;
+    v2.insert(v2.end(), point, point + kPointV3 - 4);
+  }
+  const BlobPacket back = DecodeBlobPacket(v2.data(), v2.size(), "v2");
+  ASSERT_EQ(back.points.size(), p.points.size());
+  for (size_t k = 0; k < p.points.size(); ++k) {
+    EXPECT_EQ(back.points[k].pixel, p.points[k].pixel);
+    EXPECT_EQ(back.points[k].split_px, p.points[k].split_px);
+    EXPECT_EQ(back.points[k].intensity, 0.0f);
   }
 }
 

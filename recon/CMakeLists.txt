@@ -1,6 +1,6 @@
 mocap_add_library(camera SRCS camera_models.cc rig.cc triangulation.cc DEPS mocap_core)
 mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc any_pose_labeler.cc place_fit.cc
-                  camera_watch.cc
+                  camera_watch.cc image_light.cc
                   DEPS mocap_camera)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
 
@@ -16,4 +16,5 @@ mocap_add_test(reconstruction_test SRCS assignment_test.cc correspondence_test.c
                marker_tracker_test.cc triangulation_test.cc test_scene.cc DEPS mocap_reconstruction mocap_sim)
 mocap_add_test(any_pose_labeler_test SRCS any_pose_labeler_test.cc DEPS mocap_reconstruction mocap_sim)
 mocap_add_test(place_fit_test SRCS place_fit_test.cc DEPS mocap_reconstruction)
+mocap_add_test(image_light_test SRCS image_light_test.cc DEPS mocap_reconstruction)
 mocap_add_test(camera_watch_test SRCS camera_watch_test.cc DEPS mocap_reconstruction mocap_sim)

@@ -36,18 +36,20 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
     cp.head.assign(grid_w_[c] * grid_h_[c], -1);
     if (c >= static_cast<int>(frame.cameras.size())) continue;
     const std::vector<ImagePoint>& pts = frame.cameras[c];
-    auto add = [&](const Eigen::Vector2d& pixel, bool merged, float roundness) {
+    auto add = [&](const Eigen::Vector2d& pixel, bool merged, float roundness, float intensity) {
       const int i = static_cast<int>(cp.ideal.size());
       cp.ideal.push_back(IdealFromNormalized(cam, CamFromImg(cam, pixel)));
       cp.merged.push_back(merged);
       cp.roundness.push_back(roundness);
+      cp.intensity.push_back(intensity);
       cp.used.push_back(0);
+      cp.partly_hidden.push_back(0);
       int gx, gy;
       const int cell = CellOf(cp.ideal[i], c, &gx, &gy);
       cp.next.push_back(cp.head[cell]);
       cp.head[cell] = i;
     };
-    for (const ImagePoint& p : pts) add(p.pixel, p.merged, p.roundness);
+    for (const ImagePoint& p : pts) add(p.pixel, p.merged, p.roundness, p.intensity);
     cp.blobs = static_cast<int>(pts.size());
     // A merged blob's two halves follow the frame's own points (whose indices stay those of
     // the frame): each is one marker's image, off by what the equal-disk split misses, and as
@@ -55,8 +57,8 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
     for (const ImagePoint& p : pts) {
       if (!p.merged || p.split_px.isZero()) continue;
       const Eigen::Vector2d split = p.split_px.cast<double>();
-      add(p.pixel + split, false, p.roundness);
-      add(p.pixel - split, false, p.roundness);
+      add(p.pixel + split, false, p.roundness, 0);
+      add(p.pixel - split, false, p.roundness, 0);
     }
   }
 }

@@ -60,6 +60,12 @@ class PreparedFrame {
   const Eigen::Vector2d& ideal(int camera, int point) const { return cameras_[camera].ideal[point]; }
   bool merged(int camera, int point) const { return cameras_[camera].merged[point] != 0; }
   float roundness(int camera, int point) const { return cameras_[camera].roundness[point]; }
+  // The blob's light (ImagePoint::intensity; 0 unknown, and for a merged blob's halves).
+  float intensity(int camera, int point) const { return cameras_[camera].intensity[point]; }
+  // Set by whoever knows whose image it is (the tracker, from its light): too dim for a whole
+  // marker's, its centre off towards the part in sight however round it looks.
+  bool partly_hidden(int camera, int point) const { return cameras_[camera].partly_hidden[point] != 0; }
+  void set_partly_hidden(int camera, int point) { cameras_[camera].partly_hidden[point] = 1; }
   // A half of a merged blob (ImagePoint::split_px), not a blob of its own: its centre is off
   // by what the equal-disk split misses (a pixel where one marker is partly hidden).
   bool split_half(int camera, int point) const { return point >= cameras_[camera].blobs; }
@@ -85,8 +91,8 @@ class PreparedFrame {
  private:
   struct CameraPoints {
     std::vector<Eigen::Vector2d> ideal;
-    std::vector<uint8_t> merged, used;
-    std::vector<float> roundness;
+    std::vector<uint8_t> merged, used, partly_hidden;
+    std::vector<float> roundness, intensity;
     int blobs = 0;  // the frame's own points; merged blobs' halves follow them
     // Grid of kCell px cells over the image and a margin; cell -> first point, point -> next.
     std::vector<int> head, next;

@@ -39,9 +39,10 @@ void MeasureAs(const Point3D& point, TrackedMarker* tm) {
   tm->cameras.clear();
   for (const RayView& v : point.views) tm->cameras.push_back(v.camera);
 }
-// An image is whole (not partly hidden, not touching another marker's) when it is this round.
+// An image is whole (not partly hidden, not touching another marker's) when it is this round
+// and not known too dim for a whole marker's (MarkerTracker::JudgeLight).
 bool IsWhole(const PreparedFrame& frame, const RayView& view, double min_roundness) {
-  return frame.roundness(view.camera, view.point) >= min_roundness;
+  return frame.roundness(view.camera, view.point) >= min_roundness && !frame.partly_hidden(view.camera, view.point);
 }
 bool AllWhole(const PreparedFrame& frame, const std::vector<RayView>& views, double min_roundness) {
   return std::all_of(views.begin(), views.end(), [&](const RayView& v) { return IsWhole(frame, v, min_roundness); });
@@ -214,6 +215,8 @@ std::string TrackerOptions::Validate() const {
   if (!(max_acceleration > 0)) return "max_acceleration must be positive";
   if (!(filled_gate_px > 0 && filled_gate_px < 100)) return "filled_gate_px must be in (0, 100)";
   if (!(min_roundness >= 0 && min_roundness <= 1)) return "min_roundness must be in [0, 1]";
+  if (!(min_light_share >= 0 && min_light_share <= whole_light_share)) return "min_light_share must be in [0, whole_light_share]";
+  if (!(whole_light_share >= 0 && whole_light_share <= 1)) return "whole_light_share must be in [0, 1]";
   if (!(two_view_gate_m > 0) || !(two_view_weak_gate_m > 0)) return "two_view_gate_m must be positive";
   if (!(two_view_min_angle_deg >= 0 && two_view_min_angle_deg < 90)) return "two_view_min_angle_deg must be in [0, 90)";
   if (!(reacquire_gate_m > 0)) return "reacquire_gate_m must be positive";
@@ -229,8 +232,8 @@ std::string TrackerOptions::Validate() const {
 
 MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
                              const TrackerOptions& options)
-    : rig_(rig), markers_(markers), template_(std::move(tpose_template)), options_(options), learner_(markers),
-      pair_distances_(markers.size()) {
+    : rig_(rig), light_(static_cast<int>(rig.cameras.size())), markers_(markers), template_(std::move(tpose_template)),
+      options_(options), learner_(markers), pair_distances_(markers.size()) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("tracker: " + problem);
   if (static_cast<int>(template_.size()) != markers_.size()) {
@@ -526,10 +529,29 @@ void MarkerTracker::AssociateViews(const PreparedFrame& frame, int c, FollowStat
   }
 }
 
+int MarkerTracker::JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) {
+  int in_sight = 0;
+  for (const RayView& rv : views) {
+    const double share = light_.Share(rig_.cameras[rv.camera], rv.camera, x, frame->intensity(rv.camera, rv.point));
+    if (share < options_.whole_light_share) frame->set_partly_hidden(rv.camera, rv.point);
+    if (!(share < options_.min_light_share)) ++in_sight;
+  }
+  return in_sight;
+}
+
+void MarkerTracker::LearnLight(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) {
+  for (const RayView& rv : views) {
+    const int c = rv.camera, p = rv.point;
+    if (frame.merged(c, p) || frame.split_half(c, p) || frame.roundness(c, p) < options_.min_roundness) continue;
+    light_.Learn(rig_.cameras[c], c, x, frame.intensity(c, p));
+  }
+}
+
 void MarkerTracker::AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& v,
                                       const Point3D& p, bool partial, FollowState* s, TrackedFrame* out) {
   TrackedMarker& tm = out->markers[m];
   tm.position = p.position;
+  if (v.size() >= 3 && !partial) LearnLight(frame, s->views[m], p.position);
   if (v.size() >= 3 && !partial && last_[m].state == MarkerState::kMeasured) {
     LearnNoise(p.position - s->predicted[m], p);
   }
@@ -565,6 +587,14 @@ void MarkerTracker::MeasureFromViews(PreparedFrame* frame, FollowState* s, Track
 std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedFrame* frame, int m, FollowState* s,
                                                                        TrackedFrame* out) {
   const std::vector<RayView>& views = s->views[m];
+  // Fewer than two images with half a marker's light or more: no camera sees most of it, and
+  // the centres of the parts in sight agree on a place beside it (10-19 mm off, at residuals of
+  // hundredths of a pixel). It is filled, its images taken by no other point.
+  const int in_sight = JudgeLight(frame, views, s->predicted[m]);
+  if (views.size() >= 2 && in_sight < 2) {
+    for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
+    return std::nullopt;
+  }
   std::vector<RayView> v;
   for (const RayView& rv : views) {
     if (IsWhole(*frame, rv, options_.min_roundness)) v.push_back(rv);

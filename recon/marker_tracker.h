@@ -50,6 +50,7 @@
 #include "recon/any_pose_labeler.h"
 #include "recon/camera_watch.h"
 #include "recon/correspondence.h"
+#include "recon/image_light.h"
 #include "recon/place_fit.h"
 #include "recon/tpose_labeler.h"
 
@@ -86,6 +87,10 @@ struct TrackerOptions {
   double min_roundness = 0.9;    // rounder images are whole; less round ones (partly hidden,
                                  // touching another marker) are off by 0.2-1 px and used only
                                  // when fewer than two whole ones are left
+  double whole_light_share = 0.8;  // an image with less of a whole marker's light (its camera's,
+                                   // at its distance: ImageLight) is not whole however round
+  double min_light_share = 0.5;    // ... with less than this, most of it is hidden and its
+                                   // centre off by up to the image's radius: not measured from
   double two_view_gate_m = 0.015;  // a marker seen by two cameras only lands this near its
                                    // prediction (two rays always nearly meet; three check),
   double two_view_weak_gate_m = 0.005;  // ... this near when one image is not whole
@@ -191,6 +196,13 @@ class MarkerTracker {
   std::optional<PendingPair> MeasureMarker(PreparedFrame* frame, int m, FollowState* s, TrackedFrame* out);
   void AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& views, const Point3D& p,
                          bool partial, FollowState* s, TrackedFrame* out);
+  // Each of a marker's images (at about x) against a whole marker's light in its camera: those
+  // with less than `whole_light_share` are flagged partly hidden in `frame`. Returns how many
+  // are in sight: `min_light_share` or more, or their light not known.
+  int JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views, const Eigen::Vector3d& x);
+  // Each camera's light of a whole image, from a marker at x measured by three or more whole
+  // images: its round, unmerged images among `views`.
+  void LearnLight(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x);
   // Points built from the images left; each lost marker takes the nearest within a gate of its
   // fill that keeps its steady distances.
   void ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
@@ -260,6 +272,7 @@ class MarkerTracker {
   const SubjectShape* Shape();
 
   Rig rig_;
+  ImageLight light_;                    // each camera's light of a whole marker image
   std::optional<CameraWatch> watch_;
   MarkerSet markers_;
   std::vector<Eigen::Vector3d> template_;

@@ -45,6 +45,72 @@ TEST(MarkerTracker, LabelsFromTheStartPoseThenFollowsAndFillsAHiddenMarker) {
   }
 }
 
+// Each image point's light: a whole marker's at its distance (ImageMagnification), times `share`
+// for the images of `dim` (set where a marker's images are dimmer: partly hidden).
+void GiveLight(const Rig& rig, const std::vector<Eigen::Vector3d>& markers, ObservationFrame* obs,
+               const std::vector<std::pair<int, int>>& dim = {}, double share = 1) {
+  for (size_t c = 0; c < obs->cameras.size(); ++c) {
+    for (ImagePoint& p : obs->cameras[c]) {
+      int nearest = -1;
+      double best = 1e9;
+      for (size_t m = 0; m < markers.size(); ++m) {
+        const auto px = rig.cameras[c].Project(markers[m]);
+        if (px && (*px - p.pixel).norm() < best) {
+          best = (*px - p.pixel).norm();
+          nearest = static_cast<int>(m);
+        }
+      }
+      const bool is_dim = std::count(dim.begin(), dim.end(), std::make_pair(static_cast<int>(c), nearest)) > 0;
+      p.intensity = static_cast<float>(1e-3 * ImageMagnification(rig.cameras[c], markers[nearest]) * (is_dim ? share : 1));
+    }
+  }
+}
+
+// A marker going behind the body from every camera at once: each camera sees a sliver, dim and
+// off towards its visible side, consistently, so that its images agree on a place 8 mm off. Its
+// light tells: it is filled from its partners, not measured off. Dim in one camera only, it is
+// measured from the others.
+TEST(MarkerTracker, AMarkerMostlyHiddenFromEveryCameraIsFilledNotMeasuredOff) {
+  const Scene& s = TheScene();
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+  const int hidden = s.set.Find("LFHD"), one_dim = s.set.Find("RFHD");
+  const int cams = static_cast<int>(s.rig.cameras.size());
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Eigen::Vector3d off = 0.008 * Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+  for (int f = 0; f < 300; ++f) {
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.002 * f, 0, 0));
+    const bool dark = f >= 200;
+    std::vector<Eigen::Vector3d> shown = pos;
+    if (dark) shown[hidden] += off;  // the visible slivers' centres agree on a place off it
+    ObservationFrame obs = Observe(s.rig, shown, 0, 500 + f);
+    obs.frame_id = f;
+    std::vector<std::pair<int, int>> dim;
+    if (dark) {
+      for (int c = 0; c < cams; ++c) dim.push_back({c, hidden});
+      dim.push_back({f % cams, one_dim});
+    }
+    GiveLight(s.rig, shown, &obs, dim, 0.3);
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled) << f;
+    for (int m = 0; m < s.set.size(); ++m) {
+      const TrackedMarker& tm = out.markers[m];
+      if (m == hidden && dark) {
+        EXPECT_EQ(tm.state, MarkerState::kFilled) << f;
+        EXPECT_LT((tm.position - pos[m]).norm(), 0.004) << f;
+      } else {
+        EXPECT_EQ(tm.state, MarkerState::kMeasured) << f << " " << m;
+        EXPECT_LT((tm.position - pos[m]).norm(), 0.001) << f << " " << m;
+      }
+    }
+    if (dark) {
+      const auto& seen = out.markers[one_dim].cameras;
+      EXPECT_EQ(std::count(seen.begin(), seen.end(), f % cams), 0) << f << ": the dim image was used";
+    }
+  }
+}
+
 // Frame sets lost on the way (frame ids skipped) pass as time: a fast figure is followed across
 // them, and a hidden marker's fill keeps up.
 TEST(MarkerTracker, FollowsAcrossSkippedFrameIds) {

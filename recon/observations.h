@@ -18,6 +18,10 @@ struct ImagePoint {
   // pixel +- split_px (along the moments' major axis, sqrt(major - minor) long: each disk's
   // own spread is the minor one). Zero where not merged, or not known (an older recording).
   Eigen::Vector2f split_px = Eigen::Vector2f::Zero();
+  // The blob's light: its pixels' values above the black level, summed (DN). A marker partly
+  // hidden gives less light than a whole one at its distance; on images of a few pixels that is
+  // the one sign of it (their shape stays round). 0: not known (an older recording).
+  float intensity = 0;
 };
 
 // All cameras' points of one instant; `cameras[c]` is empty when camera c saw nothing.

@@ -445,14 +445,16 @@ void ParseStressors(const YamlNode& root, Scenario* s) {
 void ParseTracker(const YamlNode& root, Scenario* s) {
   if (root.Has("tracker")) {
     const YamlNode t = root["tracker"];
-    t.RequireKeys({"gate_px", "filled_gate_px", "max_residual_px", "view_outlier_px", "min_roundness", "two_view_gate_m",
-                   "two_view_min_angle_deg", "reacquire_gate_m", "fill_window_s", "max_fill_s", "relabel_after_s"});
+    t.RequireKeys({"gate_px", "filled_gate_px", "max_residual_px", "view_outlier_px", "min_roundness", "whole_light_share",
+                   "min_light_share", "two_view_gate_m", "two_view_min_angle_deg", "reacquire_gate_m", "fill_window_s", "max_fill_s", "relabel_after_s"});
     recon::TrackerOptions& to = s->tracker;
     to.gate_px = t.Get("gate_px", to.gate_px);
     to.filled_gate_px = t.Get("filled_gate_px", to.filled_gate_px);
     to.max_residual_px = t.Get("max_residual_px", to.max_residual_px);
     to.view_outlier_px = t.Get("view_outlier_px", to.view_outlier_px);
     to.min_roundness = t.Get("min_roundness", to.min_roundness);
+    to.whole_light_share = t.Get("whole_light_share", to.whole_light_share);
+    to.min_light_share = t.Get("min_light_share", to.min_light_share);
     to.two_view_gate_m = t.Get("two_view_gate_m", to.two_view_gate_m);
     to.two_view_min_angle_deg = t.Get("two_view_min_angle_deg", to.two_view_min_angle_deg);
     to.reacquire_gate_m = t.Get("reacquire_gate_m", to.reacquire_gate_m);
