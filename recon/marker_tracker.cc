@@ -387,7 +387,21 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
       return;
     }
   }
-  const auto match = LabelFromTPose(xyz, template_, options_.tpose);
+  auto match = LabelFromTPose(xyz, template_, options_.tpose);
+  const size_t seen_by_three = points.size();
+  if (!match && options_.correspondence.min_cameras > 2) {
+    // Too few markers in sight of three cameras (four or five cameras: the body hides many from
+    // the third): the points two cameras see are added, the template's fit to take them or not.
+    // Unlabeled, two-camera points are not reported: most are where two rays merely cross.
+    CorrespondenceOptions pairs = options_.correspondence;
+    pairs.min_cameras = 2;
+    for (Point3D& p : FindPoints(frame, pairs)) {
+      xyz.push_back(p.position);
+      points.push_back(std::move(p));
+    }
+    match = LabelFromTPose(xyz, template_, options_.tpose);
+    if (!match) points.resize(seen_by_three);
+  }
   if (!match) {
     out->unlabeled = std::move(points);
     return;
@@ -418,7 +432,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
     }
     velocity_[m].setZero();
   }
-  for (size_t i = 0; i < points.size(); ++i) {
+  for (size_t i = 0; i < seen_by_three; ++i) {
     if (!taken[i]) out->unlabeled.push_back(points[i]);
   }
 }
