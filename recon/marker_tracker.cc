@@ -613,9 +613,10 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
   for (const RayView& rv : views) {
     if (IsWhole(*frame, rv, options_.min_roundness)) v.push_back(rv);
   }
-  // Fewer than two whole images: the partial ones are all there is, each off by up to a pixel,
-  // so they are held to the looser tolerance.
-  const bool partial = v.size() < 2;
+  // Fewer than two whole images, or two that hardly cross (two cameras side by side, the others'
+  // images merged or partly hidden): the partial ones are needed, each off by up to a pixel, so
+  // they are held to the looser tolerance.
+  const bool partial = v.size() < 2 || (v.size() == 2 && views.size() > 2 && !CrossSteeply(v, s->predicted[m]));
   if (partial) v = views;
   // Triangulated; the worst view dropped while they disagree.
   while (v.size() >= 2) {
@@ -865,17 +866,17 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   }
 }
 
+bool MarkerTracker::CrossSteeply(const std::vector<RayView>& v, const Eigen::Vector3d& x) const {
+  const Eigen::Vector3d a = (x - rig_.cameras[v[0].camera].CenterInWorld()).normalized();
+  const Eigen::Vector3d b = (x - rig_.cameras[v[1].camera].CenterInWorld()).normalized();
+  return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI >= options_.two_view_min_angle_deg;
+}
+
 bool MarkerTracker::TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& v,
                                                 const Eigen::Vector3d& point, const Eigen::Vector3d& predicted,
                                                 bool filled) const {
-  bool weak = false;
-  Eigen::Vector3d ray[2];
-  for (int k = 0; k < 2; ++k) {
-    weak = weak || !IsWhole(frame, v[k], options_.min_roundness);
-    ray[k] = (point - rig_.cameras[v[k].camera].CenterInWorld()).normalized();
-  }
-  const double angle = std::acos(std::clamp(ray[0].dot(ray[1]), -1.0, 1.0)) * 180 / M_PI;
-  if (angle < options_.two_view_min_angle_deg) return false;
+  if (!CrossSteeply(v, point)) return false;
+  const bool weak = !AllWhole(frame, v, options_.min_roundness);
   // A partly hidden image is off by up to a pixel: only near where the marker should be is it
   // trusted, whether that was measured or filled.
   if (weak) return (point - predicted).norm() <= options_.two_view_weak_gate_m;

@@ -249,6 +249,8 @@ class MarkerTracker {
   // kTwoViewSearchAfterS, seen now by two cameras only: a point of two unused images that keeps every learned steady distance to the measured
   // markers and the pivots (two or more), and no other's, takes the label.
   void ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out);
+  // Whether two views' rays cross at x at least two_view_min_angle_deg steeply.
+  bool CrossSteeply(const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
                                    const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
   // A measured marker's place: its views (reprojection error, by the image noise learned) and
