@@ -23,6 +23,11 @@ constexpr double kSwapSigmas = 6.0;
 // A lost marker's re-acquisition gate grows this fast with the gap, up to the maximum.
 constexpr double kReacquireGrowthMps = 0.5;
 constexpr double kReacquireGateMaxM = 0.15;
+// A marker with no fill (lost before anything was learned of it) is looked for where the three
+// markers measured now that stood nearest it in the start pose, within this, carry its place
+// then; not where those three stood nearly in a line (twice their triangle's area below this).
+constexpr double kStartCarryReachM = 0.35;
+constexpr double kStartCarryMinArea2M2 = 0.002;
 // Missing markers are sought among the unlabeled points in any pose this often.
 constexpr double kCompletionIntervalS = 0.02;
 // Measurements are weighed against the prediction once the noise has been learned from this
@@ -421,6 +426,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
     taken[p] = true;
   }
   const Eigen::Matrix4d sim = Eigen::umeyama(src, dst, true);
+  start_place_.assign(num_markers(), Eigen::Vector3d::Zero());
   for (int m = 0; m < num_markers(); ++m) {
     TrackedMarker& tm = out->markers[m];
     const int p = match->point_of_marker[m];
@@ -431,6 +437,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
       tm.position = sim.topLeftCorner<3, 3>() * template_[m] + sim.topRightCorner<3, 1>();
     }
     velocity_[m].setZero();
+    start_place_[m] = tm.position;
   }
   for (size_t i = 0; i < seen_by_three; ++i) {
     if (!taken[i]) out->unlabeled.push_back(points[i]);
@@ -664,7 +671,9 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
     if (s->measured[m]) continue;
     PrepareGap(m);
     lost.push_back(m);
-    guess.push_back(Fill(m, *frame, s->views[m], out->markers).value_or(last_[m].position));
+    auto filled = Fill(m, *frame, s->views[m], out->markers);
+    if (!filled) filled = CarriedFromStartPose(m, s->measured, out->markers);
+    guess.push_back(filled.value_or(last_[m].position));
   }
   std::vector<bool> taken(points.size(), false);
   if (!lost.empty() && !points.empty()) {
@@ -711,6 +720,29 @@ void MarkerTracker::FillLost(const PreparedFrame& frame, const FollowState& s, T
   }
   blackout_frames_ = any ? 0 : blackout_frames_ + 1;
   if (blackout_frames_ * (1.0 / options_.fps) >= options_.relabel_after_s) labeled_ = false;
+}
+
+std::optional<Eigen::Vector3d> MarkerTracker::CarriedFromStartPose(int m, const std::vector<bool>& measured,
+                                                                   const std::vector<TrackedMarker>& markers) const {
+  if (start_place_.empty()) return std::nullopt;
+  // The markers measured now that stood nearest it then, within a segment's reach.
+  std::vector<std::pair<double, int>> near;
+  for (int q = 0; q < num_markers(); ++q) {
+    const double d = (start_place_[q] - start_place_[m]).norm();
+    if (q != m && measured[q] && d <= kStartCarryReachM) near.push_back({d, q});
+  }
+  if (near.size() < 3) return std::nullopt;
+  std::partial_sort(near.begin(), near.begin() + 3, near.end());
+  Eigen::Matrix3Xd then(3, 3), now(3, 3);
+  for (int k = 0; k < 3; ++k) {
+    then.col(k) = start_place_[near[k].second];
+    now.col(k) = markers[near[k].second].position;
+  }
+  // Three in a line leave it free to turn about them.
+  const Eigen::Vector3d a = then.col(1) - then.col(0), b = then.col(2) - then.col(0);
+  if (a.cross(b).norm() < kStartCarryMinArea2M2) return std::nullopt;
+  const Eigen::Matrix4d moved = RigidFit(then, now);
+  return moved.topLeftCorner<3, 3>() * start_place_[m] + moved.topRightCorner<3, 1>();
 }
 
 bool MarkerTracker::FillMayHaveDrifted(int m) const {

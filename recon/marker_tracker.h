@@ -229,6 +229,11 @@ class MarkerTracker {
   // Whether marker m has been out of sight long enough (kTwoViewSearchAfterS) for its fill to
   // have drifted off its images.
   bool FillMayHaveDrifted(int m) const;
+  // Where marker m is by the start pose: its place when labeled there, carried rigidly by the
+  // three markers measured now that stood nearest it (a rough guess, for re-acquisition only);
+  // nullopt before a start-pose labeling or without three such.
+  std::optional<Eigen::Vector3d> CarriedFromStartPose(int m, const std::vector<bool>& measured,
+                                                      const std::vector<TrackedMarker>& markers) const;
   // Whether each of `views`' rays passes within the weak two-view gate of x.
   bool RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
   // Whether `partner`'s steady distance may pin marker m: not across two clusters (pelvis and
@@ -343,6 +348,7 @@ class MarkerTracker {
   int shape_frames_ = 0;
   int64_t last_learned_ = -1000000;     // frame index learned from last
   int64_t last_completion_ = -1000000;  // frame index Complete last ran
+  std::vector<Eigen::Vector3d> start_place_;  // every marker's place at the start-pose labeling
   int64_t relabeled_at_ = -1000000;     // frame index the labels were last taken in any pose
   int64_t steady_swaps_ = 0;            // swaps across segments undone
   // Every marker pair's distance over the frames learned from, for UndoSteadySwaps: kept as

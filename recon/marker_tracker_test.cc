@@ -111,6 +111,42 @@ TEST(MarkerTracker, AMarkerMostlyHiddenFromEveryCameraIsFilledNotMeasuredOff) {
   }
 }
 
+// A marker hidden from the start (never measured, so nothing learned to fill it by) is looked
+// for where the markers that stood nearest it in the start pose carry it: after the figure has
+// turned a quarter turn and moved on, it is taken back within a few frames of coming into sight.
+TEST(MarkerTracker, AMarkerHiddenFromTheStartIsTakenBackWhereItsStartPoseNeighboursCarryIt) {
+  const Scene& s = TheScene();
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+  const int hidden = s.set.Find("LPSI");
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& t : s.tmpl) centre += t / s.tmpl.size();
+  constexpr int kTurnFrames = 200, kEnd = 260;
+  int first_measured = -1;
+  for (int f = 0; f < kEnd; ++f) {
+    const double turn = M_PI / 2 * std::min(f, kTurnFrames) / kTurnFrames;
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(centre + r * (t - centre) + Eigen::Vector3d(0.001 * f, 0, 0));
+    std::vector<Eigen::Vector3d> shown = pos;
+    if (f < kTurnFrames) shown.erase(shown.begin() + hidden);
+    ObservationFrame obs = Observe(s.rig, shown, 0, 900 + f);
+    obs.frame_id = f;
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled) << f;
+    const TrackedMarker& tm = out.markers[hidden];
+    if (f < kTurnFrames) {
+      EXPECT_NE(tm.state, MarkerState::kMeasured) << f;
+      continue;
+    }
+    if (tm.state == MarkerState::kMeasured) {
+      if (first_measured < 0) first_measured = f;
+      EXPECT_LT((tm.position - pos[hidden]).norm(), 0.001) << f;
+    }
+  }
+  ASSERT_GE(first_measured, 0) << "never taken back";
+  EXPECT_LE(first_measured - kTurnFrames, 5);
+}
+
 // Frame sets lost on the way (frame ids skipped) pass as time: a fast figure is followed across
 // them, and a hidden marker's fill keeps up.
 TEST(MarkerTracker, FollowsAcrossSkippedFrameIds) {
