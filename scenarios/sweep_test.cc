@@ -76,8 +76,9 @@ TEST(Sweep, SmallSweepJudgesEveryCase) {
 }
 
 // The target on a small fixed sweep: 98% of the cases calibrate and track. Out of reach
-// so far: 1 of 4 (seed 1) before the start-pose labeler took 1.4 m subjects; studios of five
-// cameras lose markers of the start pose to the body (fewer than three views).
+// so far: of these 8 (seed 1), case 0 (five cameras in the corners, a squat: a wrist marker merged
+// in three cameras, 93.8% labeling) and case 2 (five cameras: a wrist marker never measured in
+// the start pose, so the subject never is) fail; docs/studios_and_sensors.md has the 200-case sweep.
 TEST(Sweep, DISABLED_SmallSweepMeetsTheTargets) {
   SweepOptions o;
   o.cases = 8;
