@@ -168,6 +168,12 @@ double Rms(const std::vector<double>& v) {
   return v.empty() ? 0 : std::sqrt(s / v.size());
 }
 
+double Median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 // The cross-check's numbers over the session (computed once).
 struct CrossCheck {
   int64_t views_found = 0;          // marker views behind the analytic points
@@ -432,12 +438,8 @@ TEST(AnalyticObserver, PartlyHiddenImagesShiftAlike) {
 // ratio is compared with itself: partly hidden against whole.
 TEST(AnalyticObserver, PartlyHiddenImagesGiveLessLightAlike) {
   const CrossCheck& x = Check();
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   ASSERT_GT(x.whole_light.size(), 20000u);
-  const double whole = median(x.whole_light);
+  const double whole = Median(x.whole_light);
   std::vector<double> whole_dev, half, most;  // |ratio / whole - 1|: whole, share 0.5-0.9, share < 0.5
   for (double r : x.whole_light) whole_dev.push_back(std::abs(r / whole - 1));
   for (size_t k = 0; k < x.partial_light.size(); ++k) {
@@ -445,13 +447,12 @@ TEST(AnalyticObserver, PartlyHiddenImagesGiveLessLightAlike) {
   }
   std::printf("light analytic / rendered: whole images %zu, median %.3f, |off| median %.3f; partly hidden, share "
               "0.5-1: %zu, |off| median %.3f; share < 0.5: %zu, |off| median %.3f\n",
-              x.whole_light.size(), whole, median(whole_dev), half.size(), half.empty() ? NAN : median(half), most.size(),
-              most.empty() ? NAN : median(most));
-  EXPECT_LE(median(whole_dev), 0.05);
+              x.whole_light.size(), whole, Median(whole_dev), half.size(), Median(half), most.size(), Median(most));
+  EXPECT_LE(Median(whole_dev), 0.05);
   ASSERT_GT(half.size(), 200u);
-  EXPECT_LE(median(half), 0.1);
+  EXPECT_LE(Median(half), 0.1);
   ASSERT_GT(most.size(), 100u);
-  EXPECT_LE(median(most), 0.2);
+  EXPECT_LE(Median(most), 0.2);
 }
 
 TEST(AnalyticObserver, MergedBlobsAgree) {
@@ -466,17 +467,13 @@ TEST(AnalyticObserver, MergedBlobsAgree) {
 // rendered images as in the analytic ones: each half lands on its marker's image.
 TEST(AnalyticObserver, MergedBlobsSplitIntoTheirTwoImages) {
   const CrossCheck& x = Check();
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   ASSERT_GE(x.split_rendered.size(), 10u);
   std::printf("merged points of two whole images: %zu; worse half off its image: rendered median %.3f px, "
               "RMS %.3f; analytic median %.3f px, RMS %.3f\n",
-              x.split_rendered.size(), median(x.split_rendered), Rms(x.split_rendered), median(x.split_analytic),
+              x.split_rendered.size(), Median(x.split_rendered), Rms(x.split_rendered), Median(x.split_analytic),
               Rms(x.split_analytic));
-  EXPECT_LE(median(x.split_rendered), 0.3);
-  EXPECT_LE(median(x.split_analytic), 0.3);
+  EXPECT_LE(Median(x.split_rendered), 0.3);
+  EXPECT_LE(Median(x.split_analytic), 0.3);
 }
 
 // Without the filmed session: bad options are named; the noise is seeded; a still, unhidden

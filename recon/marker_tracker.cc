@@ -427,6 +427,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
   }
   const Eigen::Matrix4d sim = Eigen::umeyama(src, dst, true);
   start_place_.assign(num_markers(), Eigen::Vector3d::Zero());
+  start_labeled_at_ = frames_;
   for (int m = 0; m < num_markers(); ++m) {
     TrackedMarker& tm = out->markers[m];
     const int p = match->point_of_marker[m];
@@ -497,7 +498,9 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   for (int c = 0; c < frame->num_cameras(); ++c) AssociateViews(*frame, c, &s);
   s.measured.assign(n, false);
   s.loose_pair.resize(n);
+  s.slivers.assign(n, std::nullopt);
   MeasureFromViews(frame, &s, out);
+  WeighSliversAgainstFills(*frame, &s, out);
   PinLoosePairs(*frame, s.loose_pair, s.measured, &out->markers);
   ReacquireFromPoints(frame, &s, out);
   ReacquireFromTwoViews(frame, &s.measured, out);
@@ -550,12 +553,13 @@ void MarkerTracker::AssociateViews(const PreparedFrame& frame, int c, FollowStat
   }
 }
 
-int MarkerTracker::JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) {
-  int in_sight = 0;
+std::vector<RayView> MarkerTracker::JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views,
+                                               const Eigen::Vector3d& x) {
+  std::vector<RayView> in_sight;
   for (const RayView& rv : views) {
     const double share = light_.Share(rig_.cameras[rv.camera], rv.camera, x, frame->intensity(rv.camera, rv.point));
     if (share < options_.whole_light_share) frame->set_partly_hidden(rv.camera, rv.point);
-    if (!(share < options_.min_light_share)) ++in_sight;
+    if (!(share < options_.min_light_share)) in_sight.push_back(rv);
   }
   return in_sight;
 }
@@ -608,14 +612,8 @@ void MarkerTracker::MeasureFromViews(PreparedFrame* frame, FollowState* s, Track
 std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedFrame* frame, int m, FollowState* s,
                                                                        TrackedFrame* out) {
   const std::vector<RayView>& views = s->views[m];
-  // Fewer than two images with half a marker's light or more: no camera sees most of it, and
-  // the centres of the parts in sight agree on a place beside it (10-19 mm off, at residuals of
-  // hundredths of a pixel). It is filled, its images taken by no other point.
-  const int in_sight = JudgeLight(frame, views, s->predicted[m]);
-  if (views.size() >= 2 && in_sight < 2) {
-    for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
-    return std::nullopt;
-  }
+  std::vector<RayView> in_sight = JudgeLight(frame, views, s->predicted[m]);
+  if (views.size() >= 2 && in_sight.size() < 2) s->slivers[m] = std::move(in_sight);
   std::vector<RayView> v;
   for (const RayView& rv : views) {
     if (IsWhole(*frame, rv, options_.min_roundness)) v.push_back(rv);
@@ -660,6 +658,23 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
     v.erase(v.begin() + worst);
   }
   return std::nullopt;
+}
+
+void MarkerTracker::WeighSliversAgainstFills(const PreparedFrame& frame, FollowState* s, TrackedFrame* out) {
+  for (int m = 0; m < num_markers(); ++m) {
+    if (!s->slivers[m]) continue;
+    // The fill's rays: the images in sight, not the slivers (off by up to their radius).
+    s->views[m] = std::move(*s->slivers[m]);
+    if (!s->measured[m]) continue;
+    PrepareGap(m);
+    const auto filled = Fill(m, frame, s->views[m], out->markers);
+    // A sliver's centre lies within the marker's radius of the marker's: a right fill is within
+    // its diameter of the measurement, and then the better place; one further off is the wrong one.
+    if (!filled || (*filled - out->markers[m].position).norm() > markers_.diameter_m) continue;
+    s->measured[m] = false;  // filled with the others (FillLost)
+    s->loose_pair[m].clear();
+    good_now_[m] = 0;
+  }
 }
 
 void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out) {
@@ -724,7 +739,12 @@ void MarkerTracker::FillLost(const PreparedFrame& frame, const FollowState& s, T
 
 std::optional<Eigen::Vector3d> MarkerTracker::CarriedFromStartPose(int m, const std::vector<bool>& measured,
                                                                    const std::vector<TrackedMarker>& markers) const {
-  if (start_place_.empty()) return std::nullopt;
+  // Only for a marker lost before the fill could learn what carries it: soon after the start
+  // pose, the labels not taken again since (the start pose's places are stale by then).
+  if (start_place_.empty() || relabeled_at_ > start_labeled_at_ ||
+      last_measured_[m] > start_labeled_at_ + options_.fill_window_s * options_.fps) {
+    return std::nullopt;
+  }
   // The markers measured now that stood nearest it then, within a segment's reach.
   std::vector<std::pair<double, int>> near;
   for (int q = 0; q < num_markers(); ++q) {

@@ -176,6 +176,10 @@ class MarkerTracker {
     std::vector<std::vector<RayView>> views;   // its images, at most one per camera
     std::vector<bool> measured;                // measured this frame
     std::vector<std::vector<RayView>> loose_pair;  // measured from two views, not both whole
+    // Seen mostly hidden: fewer than two of its images hold half a marker's light (those that do,
+    // or whose light is not known, held here); the centres of the slivers in sight agree on a
+    // place beside it (10-19 mm off, at residuals of hundredths of a pixel).
+    std::vector<std::optional<std::vector<RayView>>> slivers;
     // AssociateViews' work space, kept from camera to camera (allocating it per camera cost 5 %
     // of a frame's tracking at 24 cameras and 270 markers).
     std::vector<std::vector<int>> candidates;  // per marker: points within its gate
@@ -197,12 +201,15 @@ class MarkerTracker {
   void AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& views, const Point3D& p,
                          bool partial, FollowState* s, TrackedFrame* out);
   // Each of a marker's images (at about x) against a whole marker's light in its camera: those
-  // with less than `whole_light_share` are flagged partly hidden in `frame`. Returns how many
-  // are in sight: `min_light_share` or more, or their light not known.
-  int JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views, const Eigen::Vector3d& x);
+  // with less than `whole_light_share` are flagged partly hidden in `frame`. Returns those in
+  // sight: `min_light_share` or more, or their light not known.
+  std::vector<RayView> JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views, const Eigen::Vector3d& x);
   // Each camera's light of a whole image, from a marker at x measured by three or more whole
   // images: its round, unmerged images among `views`.
   void LearnLight(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x);
+  // A marker measured from slivers (FollowState::slivers) is filled instead where its fill
+  // agrees with the measurement within a marker's diameter.
+  void WeighSliversAgainstFills(const PreparedFrame& frame, FollowState* s, TrackedFrame* out);
   // Points built from the images left; each lost marker takes the nearest within a gate of its
   // fill that keeps its steady distances.
   void ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
@@ -231,7 +238,8 @@ class MarkerTracker {
   bool FillMayHaveDrifted(int m) const;
   // Where marker m is by the start pose: its place when labeled there, carried rigidly by the
   // three markers measured now that stood nearest it (a rough guess, for re-acquisition only);
-  // nullopt before a start-pose labeling or without three such.
+  // nullopt before a start-pose labeling, without three such, for a marker measured later than
+  // a fill window after it, or once the labels were taken again in any pose.
   std::optional<Eigen::Vector3d> CarriedFromStartPose(int m, const std::vector<bool>& measured,
                                                       const std::vector<TrackedMarker>& markers) const;
   // Whether each of `views`' rays passes within the weak two-view gate of x.
@@ -349,6 +357,7 @@ class MarkerTracker {
   int64_t last_learned_ = -1000000;     // frame index learned from last
   int64_t last_completion_ = -1000000;  // frame index Complete last ran
   std::vector<Eigen::Vector3d> start_place_;  // every marker's place at the start-pose labeling
+  int64_t start_labeled_at_ = 0;              // frame index of that labeling
   int64_t relabeled_at_ = -1000000;     // frame index the labels were last taken in any pose
   int64_t steady_swaps_ = 0;            // swaps across segments undone
   // Every marker pair's distance over the frames learned from, for UndoSteadySwaps: kept as
