@@ -33,8 +33,6 @@ class ImageLight {
   double Share(const RigCamera& camera, int index, const Eigen::Vector3d& world, float intensity) const;
   // Learns from the image of a marker measured well (whole as far as its shape tells).
   void Learn(const RigCamera& camera, int index, const Eigen::Vector3d& world, float intensity);
-  // The learned light per unit magnification of camera `index`, NaN while not known.
-  double light(int index) const { return cameras_[index].median; }
 
  private:
   struct CameraLight {
