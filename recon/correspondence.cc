@@ -164,8 +164,11 @@ namespace {
 // (J^T J to `jtj`, J^T r to `jtr`; pinhole, as ideal pixels are undistorted). False, adding
 // nothing more, where `x` is behind a view's camera.
 bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vector<RayView>& views,
-                                    const Eigen::Vector3d& x, Eigen::Matrix3d* jtj, Eigen::Vector3d* jtr) {
-  for (const RayView& v : views) {
+                                    const std::vector<double>* weights, const Eigen::Vector3d& x, Eigen::Matrix3d* jtj,
+                                    Eigen::Vector3d* jtr) {
+  for (size_t i = 0; i < views.size(); ++i) {
+    const RayView& v = views[i];
+    const double w = weights ? (*weights)[i] : 1.0;
     const RigCamera& rc = frame.rig().cameras[v.camera];
     const Eigen::Matrix<double, 3, 4>& rt = frame.cam_from_world(v.camera);
     const auto r = rt.leftCols<3>();
@@ -178,21 +181,24 @@ bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vecto
     Eigen::Matrix<double, 2, 3> dp;
     dp << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
     const Eigen::Matrix<double, 2, 3> j = dp * r;
-    jtj->noalias() += j.transpose() * j;
-    jtr->noalias() += j.transpose() * res;
+    jtj->noalias() += w * j.transpose() * j;
+    jtr->noalias() += w * j.transpose() * res;
   }
   return true;
 }
 
 }  // namespace
 
-std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views) {
-  if (views.size() < 2) return std::nullopt;
+std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                        const std::vector<double>* weights) {
+  if (views.size() < 2 || (weights && weights->size() != views.size())) return std::nullopt;
   const Rig& rig = frame.rig();
   DltAccumulator dlt;
-  for (const RayView& v : views) {
+  for (size_t i = 0; i < views.size(); ++i) {
+    const RayView& v = views[i];
     const Camera& k = rig.cameras[v.camera].intrinsics;
-    dlt.Add(frame.cam_from_world(v.camera), k, NormalizedFromIdeal(k, frame.ideal(v.camera, v.point)));
+    dlt.Add(frame.cam_from_world(v.camera), k, NormalizedFromIdeal(k, frame.ideal(v.camera, v.point)),
+            weights ? (*weights)[i] : 1.0);
   }
   const auto linear = dlt.Solve();
   if (!linear) return std::nullopt;
@@ -202,7 +208,7 @@ std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::v
   for (int iter = 0; iter < 3; ++iter) {
     Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
     Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
-    if (!AddReprojectionNormalEquations(frame, views, x, &jtj, &jtr)) return std::nullopt;
+    if (!AddReprojectionNormalEquations(frame, views, weights, x, &jtj, &jtr)) return std::nullopt;
     const Eigen::Vector3d step = jtj.ldlt().solve(-jtr);
     x += step;
     out.normal = jtj;

@@ -109,7 +109,10 @@ class PreparedFrame {
 
 // Triangulates a point from its views (2 or more): DLT, then Gauss-Newton on the ideal-pixel
 // reprojection error. nullopt when the rays do not pin it down or it lands behind a camera.
-std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views);
+// `weights` (one per view, or null: all 1) scale each view's squared residual: a view known to
+// be off (a partly hidden image) pulls less. residual_px stays the views' plain RMS.
+std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                        const std::vector<double>* weights = nullptr);
 
 // New points from the frame's unused image points: each needs rays from `min_cameras` cameras
 // meeting within the tolerances. Their image points are marked used.

@@ -56,6 +56,39 @@ TEST(Correspondence, TriangulationIsExactWithoutNoise) {
   EXPECT_LT(std::abs(l.dot(prepared.ideal(1, 0).homogeneous())), 1e-6);
 }
 
+// A view weighed less pulls the point less: camera 0's image 1 px off moves the plain
+// triangulation, and a hundredth of the weight moves it a good deal less; the residual stays the
+// views' plain RMS.
+TEST(Correspondence, AViewWeighedLessPullsThePointLess) {
+  const Scene& s = TheScene();
+  ObservationFrame f;
+  f.cameras.resize(s.rig.cameras.size());
+  const Eigen::Vector3d x(-0.1, 0.25, 0.9);
+  std::vector<RayView> views;
+  for (size_t c = 0; c < s.rig.cameras.size(); ++c) {
+    const auto px = s.rig.cameras[c].Project(x);
+    ASSERT_TRUE(px);
+    f.cameras[c].push_back({*px + (c == 0 ? Eigen::Vector2d(1.0, 0) : Eigen::Vector2d::Zero()), false, 1.0f});
+    views.push_back({static_cast<int>(c), 0});
+  }
+  PreparedFrame prepared(s.rig, f);
+  std::vector<double> weights(views.size(), 1.0);
+  const auto plain = TriangulateViews(prepared, views, &weights);
+  const auto unweighted = TriangulateViews(prepared, views);
+  ASSERT_TRUE(plain && unweighted);
+  EXPECT_LT((plain->position - unweighted->position).norm(), 1e-12);
+  weights[0] = 0.01;
+  const auto weighted = TriangulateViews(prepared, views, &weights);
+  ASSERT_TRUE(weighted);
+  const double off_plain = (plain->position - x).norm(), off_weighted = (weighted->position - x).norm();
+  EXPECT_GT(off_plain, 1e-4);
+  EXPECT_LT(off_weighted, off_plain / 20);
+  // The residual is the plain RMS of the reprojection errors there: camera 0's near its 1 px.
+  EXPECT_NEAR(weighted->residual_px, 1.0 / std::sqrt(static_cast<double>(views.size())), 0.05);
+  weights.pop_back();
+  EXPECT_FALSE(TriangulateViews(prepared, views, &weights)) << "weights must match the views";
+}
+
 // A merged blob (two markers' images in one) gives two more points, its halves, after the
 // frame's own: flagged as halves, each on its marker's image, and triangulating with the
 // other cameras' images to its marker.

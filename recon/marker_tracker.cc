@@ -34,6 +34,10 @@ constexpr double kCompletionIntervalS = 0.02;
 // many 3+-view measurements (each learned with weight kNoiseLearnRate, an exponential average).
 constexpr int kMinNoiseSamples = 200;
 constexpr double kNoiseLearnRate = 0.01;
+// Once the image noise is learned, a marker's worst whole view among 3+ is dropped while it is
+// off by more than this many sigmas of it (a disk 5-20 % hidden keeps its roundness and most of
+// its light, yet its centre is off by 0.05-0.3 px: 10-40 sigma of the twin's detector).
+constexpr double kViewOutlierSigmas = 5.0;
 
 // The marker is measured as `point`: its place, residuals and the cameras of its views.
 void MeasureAs(const Point3D& point, TrackedMarker* tm) {
@@ -67,8 +71,12 @@ constexpr double kNearnessPerM = 0.005;
 constexpr double kLooseRampS = 0.2;
 // A camera's ray joins a fill only when it passes this near what the donors say.
 constexpr double kRayGateM = 0.015;
-// How far off a partly hidden image's ray may pass (its centre off by up to a pixel).
+// How far off a whole image's ray may pass, and a partly hidden one's (its centre off by up to
+// a pixel): at the volume's far side.
+constexpr double kWholeRaySigmaM = 0.0005;
 constexpr double kPartialRaySigmaM = 0.005;
+// So a partly hidden view weighs this much beside a whole one where both place a marker.
+constexpr double kPartialViewWeight = (kWholeRaySigmaM / kPartialRaySigmaM) * (kWholeRaySigmaM / kPartialRaySigmaM);
 // How far off a marker measured from a partly hidden image is taken to be, as a fill's donor.
 constexpr double kPartialDonorSigmaM = 0.001;
 // A marker lost this long may have a fill drifted off its images: it is sought among
@@ -97,7 +105,7 @@ Line RayLine(const PreparedFrame& frame, const RayView& rv, double min_roundness
   const Camera& k = rc.intrinsics;
   const Eigen::Vector2d& q = frame.ideal(rv.camera, rv.point);
   const Eigen::Vector3d d_cam = NormalizedFromIdeal(k, q).homogeneous();
-  const double sigma = IsWhole(frame, rv, min_roundness) ? 0.0005 : kPartialRaySigmaM;
+  const double sigma = IsWhole(frame, rv, min_roundness) ? kWholeRaySigmaM : kPartialRaySigmaM;
   const Eigen::Matrix3d world_from_cam = frame.cam_from_world(rv.camera).leftCols<3>().transpose();
   return {rc.CenterInWorld(), (world_from_cam * d_cam).normalized(), 1.0 / (sigma * sigma)};
 }
@@ -623,9 +631,20 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
   // they are held to the looser tolerance.
   const bool partial = v.size() < 2 || (v.size() == 2 && views.size() > 2 && !CrossSteeply(v, s->predicted[m]));
   if (partial) v = views;
-  // Triangulated; the worst view dropped while they disagree.
+  // Triangulated (partly hidden views pulling less than whole ones); the worst view dropped
+  // while they disagree.
+  std::vector<double> weights;
   while (v.size() >= 2) {
-    const auto p = TriangulateViews(*frame, v);
+    weights.clear();
+    int whole = 0;
+    for (const RayView& rv : v) {
+      const bool w = IsWhole(*frame, rv, options_.min_roundness);
+      whole += w;
+      weights.push_back(w ? 1.0 : kPartialViewWeight);
+    }
+    // Two whole views that hardly cross still place the marker but for its depth along them:
+    // the partly hidden views give that, and nothing more.
+    const auto p = TriangulateViews(*frame, v, partial && whole >= 2 ? &weights : nullptr);
     if (!p) return std::nullopt;
     int worst = -1;
     double worst_err = 0;
@@ -636,7 +655,10 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
         worst = static_cast<int>(k);
       }
     }
-    const bool drop = worst_err > (v.size() > 2 && !partial ? options_.view_outlier_px : options_.max_residual_px);
+    // Down to three whole views by the noise learned: two could not tell which is off.
+    const double gate = partial ? options_.max_residual_px
+                                : v.size() > 3 ? WholeViewGatePx() : v.size() > 2 ? options_.view_outlier_px : options_.max_residual_px;
+    const bool drop = worst_err > gate;
     if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, s->predicted[m],
                                                                    last_[m].state != MarkerState::kMeasured)) {
       for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
@@ -944,6 +966,11 @@ void MarkerTracker::LearnNoise(const Eigen::Vector3d& innovation, const Point3D&
   pixel_var_ += rate * (pixel_var - pixel_var_);
   prediction_var_ += rate * (prediction_var - prediction_var_);
   ++noise_samples_;
+}
+
+double MarkerTracker::WholeViewGatePx() const {
+  if (noise_samples_ < kMinNoiseSamples || !(pixel_var_ > 0)) return options_.view_outlier_px;
+  return std::min(options_.view_outlier_px, kViewOutlierSigmas * std::sqrt(pixel_var_));
 }
 
 Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const Point3D& triangulated,

@@ -83,7 +83,9 @@ struct TrackerOptions {
   double max_residual_px = 1.5;  // a measured marker's views agree this well
   double view_outlier_px = 0.3;  // with 3+ views, the worst is dropped while it is off by more
                                  // (a marker partly hidden in one camera: about 10x the
-                                 // detector's noise at the default noise)
+                                 // detector's noise at the default noise); with 4+ views,
+                                 // once the image noise is learned, by more than 5 sigma of
+                                 // it where that is less
   double min_roundness = 0.9;    // rounder images are whole; less round ones (partly hidden,
                                  // touching another marker) are off by 0.2-1 px and used only
                                  // when fewer than two whole ones are left
@@ -271,6 +273,8 @@ class MarkerTracker {
   // leave a point loose along their bisector (10-30 mm at 0.5 px); the prediction pins it
   // there. The triangulated point itself until enough has been learned (LearnNoise).
   Eigen::Vector3d WeighViewsAgainstPrediction(const Point3D& triangulated, const Eigen::Vector3d& predicted) const;
+  // How far off (ideal px) the worst of 3+ whole views may be before it is dropped.
+  double WholeViewGatePx() const;
   // The image noise and the prediction's error, from a marker measured by three or more whole
   // views after a measured frame (`innovation`: measured minus predicted).
   void LearnNoise(const Eigen::Vector3d& innovation, const Point3D& point);

@@ -111,6 +111,47 @@ TEST(MarkerTracker, AMarkerMostlyHiddenFromEveryCameraIsFilledNotMeasuredOff) {
   }
 }
 
+// A disk a little hidden stays round and bright, yet its centre is off by a tenth of a pixel or
+// more. Once the tracker has learned the images' noise (0.02 px here), such a view among four
+// or more is dropped, though it is within the fixed 0.3 px outlier gate.
+TEST(MarkerTracker, AViewOffByManyTimesTheLearnedNoiseIsDroppedAmongFour) {
+  const Scene& s = TheScene();
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+  std::mt19937_64 rng(17);
+  const int marker = static_cast<int>(rng() % s.set.size());
+  for (int f = 0; f < 260; ++f) {
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.002 * f, 0.001 * f, 0));
+    ObservationFrame obs = Observe(s.rig, pos, 0, 900 + f);
+    obs.frame_id = f;
+    GiveLight(s.rig, pos, &obs);
+    // From frame 200 on, the marker's image in the first camera seeing it is 0.25 px off.
+    int shifted = -1;
+    if (f >= 200) {
+      for (size_t c = 0; c < obs.cameras.size() && shifted < 0; ++c) {
+        const auto px = s.rig.cameras[c].Project(pos[marker]);
+        for (ImagePoint& p : obs.cameras[c]) {
+          if (px && (p.pixel - *px).norm() < 0.1) {
+            p.pixel += Eigen::Vector2d(0.25, 0);
+            shifted = static_cast<int>(c);
+            break;
+          }
+        }
+      }
+      ASSERT_GE(shifted, 0);
+    }
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled) << f;
+    const TrackedMarker& tm = out.markers[marker];
+    ASSERT_EQ(tm.state, MarkerState::kMeasured) << f;
+    if (shifted < 0) continue;
+    ASSERT_GE(tm.cameras.size(), 3u) << f;
+    if (tm.cameras.size() + 1 < 4) continue;  // seen by three: two could not tell which is off
+    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), shifted), 0) << f << ": the off view was used (" << tm.cameras.size() << " views, residual " << tm.residual_px << " px)";
+    EXPECT_LT((tm.position - pos[marker]).norm(), 0.0005) << f;
+  }
+}
+
 // A marker hidden from the start (never measured, so nothing learned to fill it by) is looked
 // for where the markers that stood nearest it in the start pose carry it: after the figure has
 // turned a quarter turn and moved on, it is taken back within a few frames of coming into sight.

@@ -8,11 +8,12 @@ void DltAccumulator::Add(const RigCamera& camera, const Eigen::Vector2d& xn) {
   Add(camera.cam_from_world.ToMatrix(), camera.intrinsics, xn);
 }
 
-void DltAccumulator::Add(const Eigen::Matrix<double, 3, 4>& p, const Camera& intrinsics, const Eigen::Vector2d& xn) {
+void DltAccumulator::Add(const Eigen::Matrix<double, 3, 4>& p, const Camera& intrinsics, const Eigen::Vector2d& xn,
+                         double weight) {
   Eigen::Matrix<double, 2, 4> rows;
   rows.row(0) = intrinsics.fx() * (xn.x() * p.row(2) - p.row(0));
   rows.row(1) = intrinsics.fy() * (xn.y() * p.row(2) - p.row(1));
-  ata_.noalias() += rows.transpose() * rows;
+  ata_.noalias() += weight * rows.transpose() * rows;
   ++rays_;
 }
 

@@ -22,8 +22,10 @@ class DltAccumulator {
  public:
   // A ray of `camera` through normalized image coordinates (x/z, y/z), distortion removed.
   void Add(const RigCamera& camera, const Eigen::Vector2d& normalized);
-  // ... with the camera's [R | t] already a matrix.
-  void Add(const Eigen::Matrix<double, 3, 4>& cam_from_world, const Camera& intrinsics, const Eigen::Vector2d& normalized);
+  // ... with the camera's [R | t] already a matrix; `weight` scales the ray's squared rows (a
+  // view trusted less pulls less).
+  void Add(const Eigen::Matrix<double, 3, 4>& cam_from_world, const Camera& intrinsics, const Eigen::Vector2d& normalized,
+           double weight = 1.0);
   // nullopt with fewer than two rays, or when they are (nearly) parallel.
   std::optional<Eigen::Vector3d> Solve() const;
 
