@@ -19,6 +19,7 @@ using internal::Align;
 using internal::Bgr;
 using internal::Fixed;
 using internal::kShift;
+using internal::Viridis;
 
 Rgb PaletteColour(int index) {
   // Tableau 10, then five darker companions that stay apart from them and from each other.
@@ -545,20 +546,6 @@ void CheckHeatmap(const Heatmap& h, int width) {
       }
     }
   }
-}
-
-// The colour map's 256 entries (viridis: perceptually even, readable in grey, colour-blind safe).
-const std::vector<cv::Vec3b>& Viridis() {
-  static const std::vector<cv::Vec3b> lut = [] {
-    cv::Mat ramp(1, 256, CV_8UC1);
-    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
-    cv::Mat colours;
-    cv::applyColorMap(ramp, colours, cv::COLORMAP_VIRIDIS);
-    std::vector<cv::Vec3b> out(256);
-    for (int i = 0; i < 256; ++i) out[i] = colours.at<cv::Vec3b>(0, i);
-    return out;
-  }();
-  return lut;
 }
 
 cv::Vec3b ToVec(Rgb c) { return cv::Vec3b(c.b, c.g, c.r); }

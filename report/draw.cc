@@ -133,4 +133,18 @@ void WritePng(const std::string& path, const cv::Mat& bgr) {
   if (!out) throw RuntimeFailure("cannot write chart " + path + ": write failed");
 }
 
+// The colour map's 256 entries (viridis: perceptually even, readable in grey, colour-blind safe).
+const std::vector<cv::Vec3b>& Viridis() {
+  static const std::vector<cv::Vec3b> lut = [] {
+    cv::Mat ramp(1, 256, CV_8UC1);
+    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
+    cv::Mat colours;
+    cv::applyColorMap(ramp, colours, cv::COLORMAP_VIRIDIS);
+    std::vector<cv::Vec3b> out(256);
+    for (int i = 0; i < 256; ++i) out[i] = colours.at<cv::Vec3b>(0, i);
+    return out;
+  }();
+  return lut;
+}
+
 }  // namespace mocap::report::internal

@@ -58,6 +58,10 @@ inline cv::Point Fixed(double x, double y) {
   return cv::Point(cvRound(x * (1 << kShift)), cvRound(y * (1 << kShift)));
 }
 
+// The colour map's 256 entries (viridis: perceptually even, readable in grey, colour-blind safe),
+// BGR.
+const std::vector<cv::Vec3b>& Viridis();
+
 // Encodes the image as PNG and writes it; RuntimeFailure naming the path if that fails.
 void WritePng(const std::string& path, const cv::Mat& bgr);
 

@@ -184,26 +184,8 @@ void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
 // props: pillars and boxes in the volume.
 void ParseProps(const YamlNode& root, Scenario* s) {
   if (root.Has("props")) {
-    for (const YamlNode& p : root["props"].Elements()) {
-      p.RequireKeys({"name", "shape", "position_m", "size_m"});
-      sim::Prop prop;
-      prop.name = p["name"].AsString();
-      prop.shape = p["shape"].AsString();
-      if (prop.shape != "cylinder" && prop.shape != "box") p["shape"].Fail("expected cylinder or box");
-      prop.position = p["position_m"].AsVector3();
-      const std::vector<double> size = p["size_m"].AsDoubles();
-      const size_t expected = prop.shape == "cylinder" ? 2 : 3;
-      if (size.size() != expected) {
-        p["size_m"].Fail(prop.shape == "cylinder" ? "expected [radius, half height]" : "expected [half x, half y, half z]");
-      }
-      for (double v : size) {
-        if (!(v > 0 && v < 20)) p["size_m"].Fail("sizes must be in (0, 20) m");
-      }
-      prop.size = Eigen::Vector3d(size[0], size[1], expected == 3 ? size[2] : 0.0);
-      s->props.push_back(prop);
-    }
+    for (const YamlNode& p : root["props"].Elements()) s->props.push_back(LoadProp(p));
   }
-
 }
 
 // sim, render, noise: the twin's stepping and image formation.
@@ -503,6 +485,25 @@ void ParseThresholds(const YamlNode& root, Scenario* s) {
 }
 
 }  // namespace
+
+sim::Prop LoadProp(const YamlNode& p) {
+  p.RequireKeys({"name", "shape", "position_m", "size_m"});
+  sim::Prop prop;
+  prop.name = p["name"].AsString();
+  prop.shape = p["shape"].AsString();
+  if (prop.shape != "cylinder" && prop.shape != "box") p["shape"].Fail("expected cylinder or box");
+  prop.position = p["position_m"].AsVector3();
+  const std::vector<double> size = p["size_m"].AsDoubles();
+  const size_t expected = prop.shape == "cylinder" ? 2 : 3;
+  if (size.size() != expected) {
+    p["size_m"].Fail(prop.shape == "cylinder" ? "expected [radius, half height]" : "expected [half x, half y, half z]");
+  }
+  for (double v : size) {
+    if (!(v > 0 && v < 20)) p["size_m"].Fail("sizes must be in (0, 20) m");
+  }
+  prop.size = Eigen::Vector3d(size[0], size[1], expected == 3 ? size[2] : 0.0);
+  return prop;
+}
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);

@@ -11,6 +11,7 @@
 #include "capture/analytic_observer.h"
 #include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
+#include "core/yaml_util.h"
 #include "ik/figure_solver.h"
 #include "recon/marker_tracker.h"
 #include "sim/calibration_motion.h"
@@ -128,6 +129,10 @@ struct Scenario {
   recon::TrackerOptions tracker;  // fps is the rig's
   std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
 };
+
+// A prop (`{name, shape: cylinder | box, position_m, size_m}`, scenarios/README.md's `props`):
+// InputError naming the key when it is not one.
+sim::Prop LoadProp(const YamlNode& node);
 
 // Reads a scenario; paths inside it are relative to the scenario file's folder.
 Scenario LoadScenario(const std::string& path);
