@@ -6,6 +6,7 @@
 //                                        film, detect, reconstruct, label and score (with
 //                                        the true calibration)
 //   mocap sweep --cases N --out DIR      random studios, sensors and subjects, each run end to end
+//   mocap plan ROOM --cameras N --out DIR  where to put a studio's cameras, beside the ring
 //   mocap calibrate INPUT --out DIR      wand + L-frame calibration of a scenario (filmed by the
 //                                        twin), a frame recording or a detections CSV; writes
 //                                        calibration.yaml and calibration_report.json
@@ -36,6 +37,7 @@
 #include "apps/solve_command.h"
 #include "apps/view_command.h"
 #include "apps/sweep_command.h"
+#include "apps/plan_command.h"
 #include "apps/live_command.h"
 #include "apps/live_commands.h"
 #include "apps/run_files.h"
@@ -534,7 +536,7 @@ int PrintTwinJob(const nlohmann::json& metrics, const std::string& out, bool is_
 
 // `mocap sweep`: random studios, sensors and subjects.
 CLI::App* AddSweepCommand(CLI::App* app, apps::SweepArgs* args) {
-  CLI::App* sweep_cmd = app->add_subcommand("sweep", "random studios, sensors and subjects, each run end to end; writes args->json");
+  CLI::App* sweep_cmd = app->add_subcommand("sweep", "random studios, sensors and subjects, each run end to end; writes sweep.json");
   sweep_cmd->add_option("--cases", args->cases, "cases to draw")->capture_default_str();
   sweep_cmd->add_option("--seed", args->seed, "seed of the draws")->capture_default_str();
   sweep_cmd->add_option("--rendered", args->rendered, "render (and detect) the first K cases; the rest are observed analytically")
@@ -545,6 +547,20 @@ CLI::App* AddSweepCommand(CLI::App* app, apps::SweepArgs* args) {
   sweep_cmd->add_option("--case", args->only, "run only this case (as drawn in the sweep) and write its metrics.json");
   sweep_cmd->add_option("--out", args->out, "output folder")->required();
   return sweep_cmd;
+}
+
+// `mocap plan`: where to put a studio's cameras.
+CLI::App* AddPlanCommand(CLI::App* app, apps::PlanArgs* args) {
+  CLI::App* plan = app->add_subcommand("plan", "place N cameras in a room for coverage and predicted 3D accuracy, beside "
+                                               "the ring; writes rig.yaml, plan.json, scenarios and maps");
+  plan->add_option("room", args->room, "room file (plan/README.md)")->required();
+  plan->add_option("--cameras", args->cameras, "cameras to place")->capture_default_str();
+  plan->add_option("--out", args->out, "output folder")->required();
+  plan->add_option("--lenses", args->lenses, "lens file: the camera bodies and lenses on offer (else the room's)");
+  plan->add_option("--seed", args->seed, "seed of the search")->capture_default_str();
+  plan->add_option("--starts", args->starts, "starts of the search")->capture_default_str();
+  plan->add_option("--models", args->models, "models folder the written scenarios film with")->capture_default_str();
+  return plan;
 }
 
 // `mocap fake-cameras`: the twin as GigE Vision cameras.
@@ -691,6 +707,8 @@ int main(int argc, char** argv) {
                   "instead of rendering; the twin gives the truth");
   apps::SweepArgs sweep;
   CLI::App* sweep_cmd = AddSweepCommand(&app, &sweep);
+  apps::PlanArgs plan_args;
+  CLI::App* plan_cmd = AddPlanCommand(&app, &plan_args);
   apps::FakeCamerasArgs fake;
   CLI::App* fake_cmd = AddFakeCamerasCommand(&app, &fake);
   apps::LiveArgs live_args;
@@ -716,6 +734,7 @@ int main(int argc, char** argv) {
     if (export_cmd->parsed()) return apps::Export(exp);
     if (solve_cmd->parsed()) return apps::Solve(solve_args);
     if (sweep_cmd->parsed()) return apps::Sweep(sweep, &g_stop);
+    if (plan_cmd->parsed()) return apps::Plan(plan_args);
     if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);
     if (live_cmd->parsed()) return apps::Live(live_args, &g_stop);
     if (view_cmd->parsed()) return apps::View(view_args, &g_stop);

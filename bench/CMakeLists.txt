@@ -26,3 +26,8 @@ target_link_libraries(marker_files_bench PRIVATE mocap_solve mocap_io benchmark:
 add_executable(view_bench view_bench.cc)
 mocap_target_defaults(view_bench)
 target_link_libraries(view_bench PRIVATE mocap_view mocap_sim mocap_civetweb benchmark::benchmark)
+
+# `mocap plan`: planning time for 8 and 16 cameras, one move of the search.
+add_executable(plan_bench plan_bench.cc)
+mocap_target_defaults(plan_bench)
+target_link_libraries(plan_bench PRIVATE mocap_plan benchmark::benchmark)

@@ -14,3 +14,6 @@ add_dependencies(solve_cli_test mocap)
 # The camera computer's binary: what it links.
 mocap_add_test(camera_node_test SRCS camera_node_test.cc LABELS e2e TIMEOUT 120)
 add_dependencies(camera_node_test mocap mocap-camera)
+# `mocap plan`: a room planned and its files read back, bad rooms and lenses.
+mocap_add_test(plan_cli_test SRCS plan_cli_test.cc DEPS mocap_scenarios LABELS e2e TIMEOUT 300)
+add_dependencies(plan_cli_test mocap)
