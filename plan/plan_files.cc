@@ -84,6 +84,7 @@ std::string Percent(double share) {
 }
 
 std::string Mm(double v) {
+  if (std::isinf(v)) return "none (over 1 % of the markers unseen)";
   if (!std::isfinite(v)) return "none";
   std::ostringstream s;
   s.precision(3);

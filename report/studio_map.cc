@@ -73,8 +73,13 @@ void DrawPanel(cv::Mat& img, const StudioMap& m, const Frame& f, bool plan_view,
   }
   cv::fillPoly(img, std::vector<std::vector<cv::Point>>{outline}, Bgr({250, 250, 250}), cv::LINE_AA, kShift);
   for (const auto& [key, value] : Cells(m, a, b)) {
+    // Each cell centred on its samples, cut at the volume's box (its edge samples' cells would
+    // reach half a cell past it).
     const double u = key.first * m.cell_m, v = key.second * m.cell_m, h = m.cell_m / 2;
-    const cv::Point2d p0 = f.Px(u - h, v + h), p1 = f.Px(u + h, v - h);
+    const double u0 = std::max(u - h, m.volume_min[a]), u1 = std::min(u + h, m.volume_max[a]);
+    const double v0 = std::max(v - h, m.volume_min[b]), v1 = std::min(v + h, m.volume_max[b]);
+    if (!(u0 < u1 && v0 < v1)) continue;
+    const cv::Point2d p0 = f.Px(u0, v1), p1 = f.Px(u1, v0);
     cv::rectangle(img, Fixed(p0.x, p0.y), Fixed(p1.x, p1.y), ColourOf(m, value), cv::FILLED, cv::LINE_8, kShift);
   }
   // The volume's bounding box.

@@ -1,0 +1,78 @@
+// Issue 28's acceptance on the library rooms (a few seconds each; ctest label plan, not run
+// under the sanitizers, whose build makes each search a minute long): the studio's 8 wall
+// cameras cover its volume from 3, and past a pillar the plan keeps 3 views where the ring
+// cannot.
+
+#include "plan/planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace mocap::plan {
+namespace {
+
+Room LibraryRoom(const std::string& name) {
+  const char* root = std::getenv("MOCAP_ROOT");
+  return LoadRoom(std::string(root ? root : ".") + "/scenarios/rooms/" + name);
+}
+
+// Every planned camera hangs where the room's mounts allow.
+void ExpectOnMounts(const Room& room, const std::vector<PlannedCamera>& cameras) {
+  for (const PlannedCamera& c : cameras) {
+    EXPECT_TRUE(CameraPlaceAllowed(room, c.position)) << c.name << " at " << c.position.transpose();
+    EXPECT_GE(c.position.z(), 1.0 - 1e-9) << c.name;
+    EXPECT_LE(c.position.z(), 2.9 + 1e-9) << c.name;
+    // On a wall: 5 cm in from it (a little less from the next one, near a corner).
+    const double to_wall = std::min(3 - std::abs(c.position.x()), 2.5 - std::abs(c.position.y()));
+    EXPECT_LE(to_wall, 0.05 + 1e-6) << c.name;
+    EXPECT_GE(to_wall, 0.025 - 1e-6) << c.name;
+    EXPECT_TRUE(room.volume.Contains(c.look_at, 1e-6)) << c.name << " aims outside the volume";
+  }
+}
+
+// Issue 28's studio: 8 wall cameras see every volume point from 3 or more.
+TEST(Planner, EightWallCamerasSeeEveryPointOfTheStudiosVolumeFromThree) {
+  const Room room = LibraryRoom("studio_6x5.yaml");
+  PlanOptions o;
+  o.cameras = 8;
+  o.seed = 1;
+  const StudioPlan plan = PlanStudio(room, o);
+  ASSERT_EQ(plan.cameras.size(), 8u);
+  ExpectOnMounts(room, plan.cameras);
+  EXPECT_EQ(plan.predicted.uncovered, 0);
+  EXPECT_DOUBLE_EQ(plan.predicted.coverage_share, 1.0);
+  EXPECT_TRUE(std::isfinite(plan.predicted.worst_rmse_mm));
+  // The plan ranks at least as well as the ring in the same room: it could have been the ring.
+  EXPECT_FALSE(plan.ring_predicted.Better(plan.predicted));
+  ASSERT_EQ(plan.ring.size(), 8u);
+}
+
+// A pillar on the volume's edge: the plan keeps 3 views in its shadow; the ring cannot.
+TEST(Planner, ThePlanSeesPastAPillarWhereTheRingDoesNot) {
+  const Room room = LibraryRoom("pillar_6x5.yaml");
+  PlanOptions o;
+  o.cameras = 6;
+  const StudioPlan plan = PlanStudio(room, o);
+  EXPECT_EQ(plan.predicted.uncovered, 0);
+  EXPECT_GT(plan.ring_predicted.uncovered, 0);
+  // The ring's shortfall is the pillar's doing: without it, those points have their 3 views.
+  Room open = room;
+  open.obstacles.clear();
+  const Samples samples = SampleRoom(room);
+  const Prediction ring_open = Predict(open, samples, plan.ring, true);
+  int shadowed = 0;
+  for (size_t i = 0; i < samples.volume.size(); ++i) {
+    if (plan.ring_predicted.volume_views[i] < room.min_views && ring_open.volume_views[i] >= room.min_views) ++shadowed;
+  }
+  EXPECT_GT(shadowed, 0);
+  EXPECT_EQ(ring_open.uncovered, 0) << "the ring falls short only in the pillar's shadow";
+  EXPECT_EQ(shadowed, plan.ring_predicted.uncovered);
+  std::printf("ring: %d of %d volume points under %d views, all in the pillar's shadow\n", shadowed,
+              plan.ring_predicted.volume_points, room.min_views);
+}
+
+}  // namespace
+}  // namespace mocap::plan
