@@ -40,6 +40,16 @@ int Plan(const PlanArgs& a) {
   PrintRow("ring", result.ring_predicted);
   std::printf("\n%d cameras, %lld layouts tried in %.1f s\noutput %s\n", a.cameras,
               static_cast<long long>(result.layouts_tried), result.wall_s, a.out.c_str());
+  if (std::isnan(result.predicted.mean_rmse_mm)) {
+    std::fprintf(stderr, "mocap: the plan sees no marker on the subjects whole from two cameras: no 3D error can be "
+                         "predicted (plan.json's figures are null)\n");
+    return 3;
+  }
+  if (std::isinf(result.predicted.worst_rmse_mm)) {
+    std::fprintf(stderr, "mocap: warning: %d of %d markers on the subjects are seen whole by fewer than two cameras "
+                         "(over 1 %%): the worst error is not predicted (accuracy.png shows where)\n",
+                 result.predicted.unseen_markers, result.predicted.markers);
+  }
   if (result.predicted.uncovered > 0) {
     std::fprintf(stderr,
                  "mocap: the plan leaves %d of %d volume points seen by fewer than %d cameras (coverage.png shows "

@@ -2,8 +2,9 @@
 // `mocap plan ROOM.yaml --cameras N --out DIR [--lenses LENSES.yaml] [--seed S] [--starts K]
 // [--models DIR]`: where to put N cameras in a room (plan/planner.h), beside the ring the paper
 // would use there. Prints progress per start and a summary; writes plan/plan_files.h's files.
-// Exit 0 when the plan sees every volume point from the views needed; 3 when it cannot (the
-// files are written, the shortfall named); 2 bad input.
+// Exit 0 when the plan sees every volume point from the views needed; 3 when it cannot, or
+// sees no marker on the subjects from two cameras (the files are written, the shortfall
+// named); 2 bad input.
 
 #include <cstdint>
 #include <string>

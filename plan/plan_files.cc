@@ -93,7 +93,7 @@ std::string Mm(double v) {
 }
 
 void WriteMaps(const Room& room, const StudioPlan& plan, const std::string& dir) {
-  const Samples samples = SampleRoom(room);
+  const Samples& samples = plan.samples;
   report::StudioMap coverage = BaseMap(room, plan.cameras);
   coverage.title = "Coverage: cameras seeing each point of the volume (" + room.name + ", " +
                    std::to_string(plan.cameras.size()) + " cameras)";

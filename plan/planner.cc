@@ -134,17 +134,6 @@ class Search {
   int64_t tried_ = 0;
 };
 
-double DistanceToWalls(const Room& room, const Eigen::Vector2d& p) {
-  double d = 1e9;
-  const size_t n = room.floor.size();
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d a = room.floor[i], ab = room.floor[(i + 1) % n] - a;
-    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    d = std::min(d, (a + t * ab - p).norm());
-  }
-  return d;
-}
-
 }  // namespace
 
 std::vector<PlannedCamera> RingBaseline(const Room& room, const Samples& samples, int cameras, RingLayout* layout) {
@@ -190,7 +179,9 @@ StudioPlan PlanStudio(const Room& room, const PlanOptions& options) {
   if (options.cameras < 2 || options.cameras > 64) throw InputError("--cameras: expected 2 to 64 cameras");
   if (options.starts < 1 || options.starts > 100) throw InputError("starts: expected 1 to 100");
   const auto t0 = std::chrono::steady_clock::now();
-  const Samples samples = SampleRoom(room);
+  StudioPlan plan;
+  plan.samples = SampleRoom(room);
+  const Samples& samples = plan.samples;
   if (samples.volume.empty()) throw InputError(room.file + ": volume: no grid point of it lies clear of the obstacles");
   auto say = [&](const std::string& line) {
     if (options.progress) options.progress(line);
@@ -198,7 +189,6 @@ StudioPlan PlanStudio(const Room& room, const PlanOptions& options) {
   say("sampled " + std::to_string(samples.volume.size()) + " volume points and " + std::to_string(samples.markers.size()) +
       " markers on subjects; " + std::to_string(options.starts) + " starts of " + std::to_string(options.cameras) +
       " cameras");
-  StudioPlan plan;
   Search search(room, samples, options.cameras, options.seed);
   std::vector<PlannedCamera> best;
   Prediction best_p;

@@ -32,6 +32,7 @@ struct RingLayout {
 };
 
 struct StudioPlan {
+  Samples samples;  // where both layouts were judged
   std::vector<PlannedCamera> cameras;
   Prediction predicted;  // with detail
   std::vector<PlannedCamera> ring;

@@ -81,7 +81,7 @@ Samples SampleRoom(const Room& room) {
     for (double y : Axis(v.centre.y(), v.half_size.y(), step)) {
       for (double z : Axis(v.centre.z(), v.half_size.z(), step)) {
         const Eigen::Vector3d p(x, y, z);
-        if (v.Contains(p, 1e-6) && !Blocked(room.obstacles, p, p)) s.volume.push_back(p);
+        if (v.Contains(p, 1e-6) && !InsideObstacle(room.obstacles, p)) s.volume.push_back(p);
       }
     }
   }
@@ -186,8 +186,8 @@ Prediction LayoutEvaluator::Evaluate(bool detail) const {
   p.markers = static_cast<int>(samples_.markers.size());
   double largest = 0, sum = 0;
   int seen = 0;
-  std::vector<double>& traces = scratch_;
-  traces.clear();
+  std::vector<double> traces;
+  traces.reserve(samples_.markers.size());
   if (detail) p.marker_rmse_mm.assign(samples_.markers.size(), kNaN);
   for (size_t i = 0; i < samples_.markers.size(); ++i) {
     const double trace = marker_views_[i] >= 2 ? TraceOfInverse(fisher_[i]) : kNaN;

@@ -90,7 +90,6 @@ class LayoutEvaluator {
   std::vector<Sight> sights_;
   std::vector<int> volume_views_, marker_views_;
   std::vector<std::array<double, 6>> fisher_;  // per marker: the sum over cameras
-  mutable std::vector<double> scratch_;        // Evaluate's bounds, kept to spare allocations
   int last_index_ = -1;                        // Undo's camera and sight
   Sight last_sight_;
 };

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "core/error.h"
@@ -294,11 +295,26 @@ bool InsideFloor(const Room& room, const Eigen::Vector2d& p, double margin_m) {
       inside = !inside;
     }
   }
-  if (!inside || margin_m <= 0) return inside;
-  for (size_t i = 0; i < f.size(); ++i) {
-    if (SegmentDistance(p, f[i], f[(i + 1) % f.size()]) < margin_m) return false;
+  return inside && (margin_m <= 0 || DistanceToWalls(room, p) >= margin_m);
+}
+
+double DistanceToWalls(const Room& room, const Eigen::Vector2d& p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < room.floor.size(); ++i) {
+    d = std::min(d, SegmentDistance(p, room.floor[i], room.floor[(i + 1) % room.floor.size()]));
   }
-  return true;
+  return d;
+}
+
+bool InsideObstacle(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& p, double margin_m) {
+  for (const sim::Prop& o : obstacles) {
+    const Eigen::Vector3d d = (p - o.position).cwiseAbs();
+    const bool inside = o.shape == "cylinder"
+                            ? d.head<2>().norm() <= o.size.x() + margin_m && d.z() <= o.size.y() + margin_m
+                            : (d.array() <= o.size.array() + margin_m).all();
+    if (inside) return true;
+  }
+  return false;
 }
 
 Eigen::Vector3d MountPoint(const Room& room, const Mount& mount, const Eigen::Vector3d& uvw) {
@@ -362,14 +378,7 @@ Eigen::Vector3d MountPoint(const Room& room, const Mount& mount, const Eigen::Ve
 bool CameraPlaceAllowed(const Room& room, const Eigen::Vector3d& p) {
   if (!InsideFloor(room, p.head<2>(), kWallInsetM / 2) || p.z() <= 0 || p.z() >= room.height_m) return false;
   // Out of the volume, with room for a subject's arm.
-  if (room.volume.Contains(p, 0.3)) return false;
-  for (const sim::Prop& o : room.obstacles) {
-    const Eigen::Vector3d d = (p - o.position).cwiseAbs();
-    const bool inside = o.shape == "cylinder" ? d.head<2>().norm() < o.size.x() + 0.05 && d.z() < o.size.y() + 0.05
-                                              : (d.array() < o.size.array() + 0.05).all();
-    if (inside) return false;
-  }
-  return true;
+  return !room.volume.Contains(p, 0.3) && !InsideObstacle(room.obstacles, p, 0.05);
 }
 
 bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

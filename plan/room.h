@@ -75,6 +75,10 @@ bool InsideFloor(const Room& room, const Eigen::Vector2d& p, double margin_m = 0
 Eigen::Vector3d MountPoint(const Room& room, const Mount& mount, const Eigen::Vector3d& uvw);
 // Whether a camera may stand there: in the room, out of the volume and out of every obstacle.
 bool CameraPlaceAllowed(const Room& room, const Eigen::Vector3d& p);
+// Distance (m) from a floor point to the nearest wall.
+double DistanceToWalls(const Room& room, const Eigen::Vector2d& p);
+// Whether a point lies in an obstacle grown by `margin_m`.
+bool InsideObstacle(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& p, double margin_m = 0);
 // Whether the straight segment from a to b passes through an obstacle.
 bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 // "walls", "ceiling", "truss" or "tripods".

@@ -635,16 +635,7 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
   // while they disagree.
   std::vector<double> weights;
   while (v.size() >= 2) {
-    weights.clear();
-    int whole = 0;
-    for (const RayView& rv : v) {
-      const bool w = IsWhole(*frame, rv, options_.min_roundness);
-      whole += w;
-      weights.push_back(w ? 1.0 : kPartialViewWeight);
-    }
-    // Two whole views that hardly cross still place the marker but for its depth along them:
-    // the partly hidden views give that, and nothing more.
-    const auto p = TriangulateViews(*frame, v, partial && whole >= 2 ? &weights : nullptr);
+    const auto p = TriangulateViews(*frame, v, partial ? PartialViewWeights(*frame, v, &weights) : nullptr);
     if (!p) return std::nullopt;
     int worst = -1;
     double worst_err = 0;
@@ -655,10 +646,7 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
         worst = static_cast<int>(k);
       }
     }
-    // Down to three whole views by the noise learned: two could not tell which is off.
-    const double gate = partial ? options_.max_residual_px
-                                : v.size() > 3 ? WholeViewGatePx() : v.size() > 2 ? options_.view_outlier_px : options_.max_residual_px;
-    const bool drop = worst_err > gate;
+    const bool drop = worst_err > DropGatePx(v.size(), partial);
     if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, s->predicted[m],
                                                                    last_[m].state != MarkerState::kMeasured)) {
       for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
@@ -966,6 +954,24 @@ void MarkerTracker::LearnNoise(const Eigen::Vector3d& innovation, const Point3D&
   pixel_var_ += rate * (pixel_var - pixel_var_);
   prediction_var_ += rate * (prediction_var - prediction_var_);
   ++noise_samples_;
+}
+
+const std::vector<double>* MarkerTracker::PartialViewWeights(const PreparedFrame& frame, const std::vector<RayView>& v,
+                                                             std::vector<double>* weights) const {
+  weights->clear();
+  int whole = 0;
+  for (const RayView& rv : v) {
+    const bool w = IsWhole(frame, rv, options_.min_roundness);
+    whole += w;
+    weights->push_back(w ? 1.0 : kPartialViewWeight);
+  }
+  return whole >= 2 ? weights : nullptr;
+}
+
+double MarkerTracker::DropGatePx(size_t views, bool partial) const {
+  if (partial || views <= 2) return options_.max_residual_px;
+  // Down to three whole views by the noise learned: two could not tell which is off.
+  return views > 3 ? WholeViewGatePx() : options_.view_outlier_px;
 }
 
 double MarkerTracker::WholeViewGatePx() const {

@@ -275,6 +275,13 @@ class MarkerTracker {
   Eigen::Vector3d WeighViewsAgainstPrediction(const Point3D& triangulated, const Eigen::Vector3d& predicted) const;
   // How far off (ideal px) the worst of 3+ whole views may be before it is dropped.
   double WholeViewGatePx() const;
+  // How far off (ideal px) a marker's worst view may be before it is dropped, with `views` left
+  // (whole ones, or with partly hidden ones among them when `partial`).
+  double DropGatePx(size_t views, bool partial) const;
+  // Partly hidden views' weights beside whole ones (into `weights`), where two or more whole
+  // views place the marker and the others only its depth along them; else null (all alike).
+  const std::vector<double>* PartialViewWeights(const PreparedFrame& frame, const std::vector<RayView>& views,
+                                                std::vector<double>* weights) const;
   // The image noise and the prediction's error, from a marker measured by three or more whole
   // views after a measured frame (`innovation`: measured minus predicted).
   void LearnNoise(const Eigen::Vector3d& innovation, const Point3D& point);
