@@ -141,6 +141,16 @@ inline Eigen::Vector2d NormalizedFromIdeal(const Camera& c, const Eigen::Vector2
   return {(ideal.x() - c.cx()) / c.fx(), (ideal.y() - c.cy()) / c.fy()};
 }
 
+// The roundness (sqrt(minor / major) of the second moments) of a whole marker's image whose
+// centre's normalized ray is `xn`: a sphere off the optical axis by theta projects through a
+// pinhole to an ellipse stretched radially by 1 / cos(theta) (0.77 round at 40 deg), which the
+// lens's distortion then squeezes or stretches further (barrel distortion rounds it again). For
+// a small image: the pinhole ellipse carried into pixels by the model's Jacobian at xn.
+float WholeMarkerRoundness(const Camera& camera, const Eigen::Vector2d& xn);
+// A blob's roundness against a whole marker's image where it lies (at most 1): a whole marker
+// reads about 1 anywhere in the image of any lens, a partly hidden one less.
+float RoundnessAgainstWhole(const Camera& camera, float roundness, const Eigen::Vector2d& xn);
+
 // Pixel of a point in the camera frame (z must be > 0).
 Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p_in_cam);
 // Normalized ray (x/z, y/z) of a pixel, distortion removed.

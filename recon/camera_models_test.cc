@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "core/random_draws.h"
@@ -57,6 +60,63 @@ TEST(PixelRadial, MatchesThePapersFormula) {
   EXPECT_NEAR(uv.x(), 255.5 + 200.0, 1e-9);
   EXPECT_NEAR(uv.y(), 255.5 - 150.0, 1e-9);
 }
+
+// A wide lens without distortion (53 deg off the axis in the corners).
+Camera WidePinholeCamera() { return {PixelRadialModel::kId, 640, 480, {300, 300, 320, 240, 0}}; }
+// A wide lens with strong barrel distortion (a 608 x 342 sensor at 432 px).
+Camera WideBarrelCamera() {
+  return {BrownConradyModel::kId, 608, 342, {432, 432, 304, 171, -0.23, 0.043, -0.001, 0.0007, -0.006}};
+}
+
+// The image of a whole sphere (the pixels whose rays lie within its angular radius of its
+// centre's direction, on a fine grid of sub-pixels): its second moments' roundness.
+float SphereImageRoundness(const Camera& cam, const Eigen::Vector3d& centre, double alpha, Eigen::Vector2d* xn) {
+  const Eigen::Vector2d c = ImgFromCam(cam, centre);
+  // Up to 2.8 times longer than near the axis in the corners of the widest lens.
+  const double across_px = 2 * alpha * cam.fx(), half = 1.6 * across_px, step = across_px / 60;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
+  double n = 0;
+  for (double u = -half; u <= half; u += step) {
+    for (double v = -half; v <= half; v += step) {
+      const Eigen::Vector2d px = c + Eigen::Vector2d(u, v);
+      if (CamFromImg(cam, px).homogeneous().normalized().dot(centre) < std::cos(alpha)) continue;
+      sum += px;
+      outer += px * px.transpose();
+      n += 1;
+    }
+  }
+  const Eigen::Vector2d mean = sum / n;
+  *xn = CamFromImg(cam, mean);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(outer / n - mean * mean.transpose());
+  return static_cast<float>(std::sqrt(eig.eigenvalues()(0) / eig.eigenvalues()(1)));
+}
+
+// A whole sphere anywhere in the image of each lens reads round against a whole marker's image
+// there, though off the axis of a wide pinhole lens it reads down to 0.6; a disk cut by a third
+// does not.
+class WholeRoundness : public ::testing::TestWithParam<Camera> {};
+
+TEST_P(WholeRoundness, AWholeSphereReadsRoundAnywhereInTheImage) {
+  const Camera cam = GetParam();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(20, cam.width - 20.0), v(20, cam.height - 20.0), size_px(3, 8);
+  float least_raw = 1;
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d centre = CamFromImg(cam, Eigen::Vector2d(u(rng), v(rng))).homogeneous().normalized();
+    const double alpha = 0.5 * size_px(rng) / cam.fx();  // the image 3-8 px across near the axis
+    Eigen::Vector2d xn;
+    const float raw = SphereImageRoundness(cam, centre, alpha, &xn);
+    least_raw = std::min(least_raw, raw);
+    EXPECT_NEAR(WholeMarkerRoundness(cam, xn), raw, 0.01) << xn.transpose();
+    EXPECT_GT(RoundnessAgainstWhole(cam, raw, xn), 0.99f) << xn.transpose();
+    EXPECT_LT(RoundnessAgainstWhole(cam, 0.6f * raw, xn), 0.9f) << xn.transpose();
+  }
+  std::printf("least roundness of a whole sphere's image: %.3f\n", least_raw);
+}
+
+INSTANTIATE_TEST_SUITE_P(Lenses, WholeRoundness,
+                         ::testing::Values(PaperCamera(), OpenCvCamera(), WidePinholeCamera(), WideBarrelCamera()));
 
 TEST(Registry, NamesRoundTrip) {
   EXPECT_EQ(CameraModelIdFromName("PIXEL_RADIAL"), PixelRadialModel::kId);

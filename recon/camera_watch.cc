@@ -241,8 +241,9 @@ CameraWatch::Sample CameraWatch::MakeSample(int c, int64_t frame_id,
   for (const ImagePoint& p : points) {
     // A merged blob's centre lies between two markers: it is neither one's image.
     if (p.merged) continue;
-    s.points.push_back(IdealPixel(k, CamFromImg(k, p.pixel).homogeneous()));
-    s.whole.push_back(p.roundness >= options_.min_roundness);
+    const Eigen::Vector2d xn = CamFromImg(k, p.pixel);
+    s.points.push_back(IdealPixel(k, xn.homogeneous()));
+    s.whole.push_back(RoundnessAgainstWhole(k, p.roundness, xn) >= options_.min_roundness);
   }
   for (const WatchedMarker& m : markers) {
     if (m.residual_px > options_.max_residual_px) continue;

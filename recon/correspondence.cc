@@ -38,9 +38,10 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
     const std::vector<ImagePoint>& pts = frame.cameras[c];
     auto add = [&](const Eigen::Vector2d& pixel, bool merged, float roundness, float intensity) {
       const int i = static_cast<int>(cp.ideal.size());
-      cp.ideal.push_back(IdealFromNormalized(cam, CamFromImg(cam, pixel)));
+      const Eigen::Vector2d xn = CamFromImg(cam, pixel);
+      cp.ideal.push_back(IdealFromNormalized(cam, xn));
       cp.merged.push_back(merged);
-      cp.roundness.push_back(roundness);
+      cp.roundness.push_back(RoundnessAgainstWhole(cam, roundness, xn));
       cp.intensity.push_back(intensity);
       cp.used.push_back(0);
       cp.partly_hidden.push_back(0);

@@ -59,6 +59,8 @@ class PreparedFrame {
   int num_points(int camera) const { return static_cast<int>(cameras_[camera].ideal.size()); }
   const Eigen::Vector2d& ideal(int camera, int point) const { return cameras_[camera].ideal[point]; }
   bool merged(int camera, int point) const { return cameras_[camera].merged[point] != 0; }
+  // The blob's roundness against a whole marker's image there (RoundnessAgainstWhole): 1 for
+  // a whole marker anywhere in the image, less for one partly hidden or touching another.
   float roundness(int camera, int point) const { return cameras_[camera].roundness[point]; }
   // The blob's light (ImagePoint::intensity; 0 unknown, and for a merged blob's halves).
   float intensity(int camera, int point) const { return cameras_[camera].intensity[point]; }

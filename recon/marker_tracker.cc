@@ -390,7 +390,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
           tm.position = last_[m].position;  // missing: Complete labels it when it is found
           continue;
         }
-        MeasureAs(points[p], &tm);
+        MeasureAs(ByWholeViews(*frame, points[p]), &tm);
         good_now_[m] = 1;
         taken[p] = true;
       }
@@ -440,7 +440,7 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
     TrackedMarker& tm = out->markers[m];
     const int p = match->point_of_marker[m];
     if (p >= 0) {
-      MeasureAs(points[p], &tm);
+      MeasureAs(ByWholeViews(*frame, points[p]), &tm);
       good_now_[m] = 1;
     } else {
       tm.position = sim.topLeftCorner<3, 3>() * template_[m] + sim.topRightCorner<3, 1>();
@@ -718,7 +718,7 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
     const std::vector<int> assigned = AssignGroup(cost);
     for (size_t r = 0; r < lost.size(); ++r) {
       if (assigned[r] < 0) continue;
-      const Point3D& p = points[assigned[r]];
+      const Point3D p = ByWholeViews(*frame, points[assigned[r]]);
       MeasureAs(p, &out->markers[lost[r]]);
       s->measured[lost[r]] = true;
       taken[assigned[r]] = true;
@@ -966,6 +966,40 @@ const std::vector<double>* MarkerTracker::PartialViewWeights(const PreparedFrame
     weights->push_back(w ? 1.0 : kPartialViewWeight);
   }
   return whole >= 2 ? weights : nullptr;
+}
+
+Point3D MarkerTracker::ByWholeViews(const PreparedFrame& frame, const Point3D& point) const {
+  std::vector<RayView> v;
+  for (const RayView& rv : point.views) {
+    if (IsWhole(frame, rv, options_.min_roundness)) v.push_back(rv);
+  }
+  if (v.size() < 2 || (v.size() == 2 && point.views.size() > 2 && !CrossSteeply(v, point.position))) return point;
+  while (v.size() >= 2) {
+    const std::optional<Point3D> p = TriangulateViews(frame, v, nullptr);
+    if (!p) return point;
+    size_t worst = 0;
+    double worst_err = 0;
+    for (size_t k = 0; k < v.size(); ++k) {
+      const double e = (*frame.ProjectIdeal(v[k].camera, p->position) - frame.ideal(v[k].camera, v[k].point)).norm();
+      if (e > worst_err) {
+        worst_err = e;
+        worst = k;
+      }
+    }
+    if (worst_err <= DropGatePx(v.size(), false)) {
+      // The views left out must still agree with it as a measured marker's views do
+      // (max_residual_px): a point whose views disagree more may be a crossing of other
+      // markers' rays (images of 2-3 px in a crowd), which its whole views alone would make
+      // look sound.
+      for (const RayView& rv : point.views) {
+        const double e = (*frame.ProjectIdeal(rv.camera, p->position) - frame.ideal(rv.camera, rv.point)).norm();
+        if (e > options_.max_residual_px) return point;
+      }
+      return *p;
+    }
+    v.erase(v.begin() + static_cast<std::ptrdiff_t>(worst));
+  }
+  return point;
 }
 
 double MarkerTracker::DropGatePx(size_t views, bool partial) const {

@@ -86,11 +86,16 @@ struct TrackerOptions {
                                  // detector's noise at the default noise); with 4+ views,
                                  // once the image noise is learned, by more than 5 sigma of
                                  // it where that is less
-  double min_roundness = 0.9;    // rounder images are whole; less round ones (partly hidden,
-                                 // touching another marker) are off by 0.2-1 px and used only
-                                 // when fewer than two whole ones are left
-  double whole_light_share = 0.8;  // an image with less of a whole marker's light (its camera's,
-                                   // at its distance: ImageLight) is not whole however round
+  double min_roundness = 0.95;   // images this round against a whole marker's there
+                                 // (PreparedFrame::roundness: a whole one reads about 1 anywhere
+                                 // in any lens, to the pixels' and the noise's grain) are whole;
+                                 // less round ones (partly hidden, touching another marker)
+                                 // are off by 0.05-1 px and used only when fewer than two
+                                 // whole ones are left
+  double whole_light_share = 0.9;  // an image with less of a whole marker's light (its camera's,
+                                   // at its distance: ImageLight) is not whole however round (a
+                                   // disk 7 % hidden still reads 0.96 round, its centre 0.2 px
+                                   // off; the light learned is good to a few per cent)
   double min_light_share = 0.5;    // ... with less than this, most of it is hidden and its
                                    // centre off by up to the image's radius: not measured from
   double two_view_gate_m = 0.015;  // a marker seen by two cameras only lands this near its
@@ -273,6 +278,10 @@ class MarkerTracker {
   // leave a point loose along their bisector (10-30 mm at 0.5 px); the prediction pins it
   // there. The triangulated point itself until enough has been learned (LearnNoise).
   Eigen::Vector3d WeighViewsAgainstPrediction(const Point3D& triangulated, const Eigen::Vector3d& predicted) const;
+  // A point found among the images (FindPoints, from all its views) as a marker is measured:
+  // by its whole views where two or more cross steeply, the worst of 3+ dropped past the gate,
+  // as MeasureMarker measures a followed marker; the point itself otherwise.
+  Point3D ByWholeViews(const PreparedFrame& frame, const Point3D& point) const;
   // How far off (ideal px) the worst of 3+ whole views may be before it is dropped.
   double WholeViewGatePx() const;
   // How far off (ideal px) a marker's worst view may be before it is dropped, with `views` left

@@ -152,6 +152,40 @@ TEST(MarkerTracker, AViewOffByManyTimesTheLearnedNoiseIsDroppedAmongFour) {
   }
 }
 
+// A marker partly hidden in one camera when the labels are taken (its image there less round,
+// its centre 0.6 px off) is measured from its whole views from the first frame, as it is when
+// followed, not from every view that found its point.
+TEST(MarkerTracker, AMarkerPartlyHiddenInOneCameraAtTheStartIsMeasuredFromItsWholeViews) {
+  const Scene& s = TheScene();
+  std::mt19937_64 rng(23);
+  for (int draw = 0; draw < 6; ++draw) {
+    MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+    const int marker = static_cast<int>(rng() % s.set.size());
+    ObservationFrame obs = Observe(s.rig, s.tmpl, 0, 300 + draw);
+    int hidden_in = -1, views = 0;
+    for (size_t c = 0; c < obs.cameras.size(); ++c) {
+      const auto px = s.rig.cameras[c].Project(s.tmpl[marker]);
+      for (ImagePoint& p : obs.cameras[c]) {
+        if (!px || (p.pixel - *px).norm() > 0.2) continue;
+        ++views;
+        if (hidden_in >= 0) break;
+        p.pixel += Eigen::Vector2d(0.6, 0);
+        p.roundness = 0.6f;
+        hidden_in = static_cast<int>(c);
+        break;
+      }
+    }
+    ASSERT_GE(views, 3) << s.set.markers[marker].name;
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled);
+    const TrackedMarker& tm = out.markers[marker];
+    ASSERT_EQ(tm.state, MarkerState::kMeasured);
+    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), hidden_in), 0) << s.set.markers[marker].name;
+    // The image noise alone leaves it 0.1-0.2 mm off here; the off view among all six 0.8-1.2 mm.
+    EXPECT_LT((tm.position - s.tmpl[marker]).norm(), 0.0004) << s.set.markers[marker].name;
+  }
+}
+
 // A marker hidden from the start (never measured, so nothing learned to fill it by) is looked
 // for where the markers that stood nearest it in the start pose carry it: after the figure has
 // turned a quarter turn and moved on, it is taken back within a few frames of coming into sight.
