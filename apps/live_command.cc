@@ -562,6 +562,10 @@ int LiveMpi(const LiveArgs& a, const std::atomic<bool>* stop) {
     if (size == cameras + 2) controller = cameras + 1;
   } catch (const std::exception& e) {
     if (rank == 0) std::fprintf(stderr, "mocap live: %s\n", e.what());
+    // An abort kills every rank at once: the others give rank 0 the time to tell the problem
+    // first (a camera rank quicker to abort lost the message). Camera ranks started as
+    // mocap-camera take part in no collective here, so none could order them.
+    if (rank != 0) std::this_thread::sleep_for(std::chrono::seconds(2));
     MPI_Abort(MPI_COMM_WORLD, dynamic_cast<const InputError*>(&e) ? 2 : 1);
   }
   // A rank's own problem (its camera, a packet it got) is told by that rank.
