@@ -53,6 +53,23 @@ void MeasureAs(const Point3D& point, TrackedMarker* tm) {
 bool IsWhole(const PreparedFrame& frame, const RayView& view, double min_roundness) {
   return frame.roundness(view.camera, view.point) >= min_roundness && !frame.partly_hidden(view.camera, view.point);
 }
+// How far (ideal px) a view's image lies from x's projection.
+double ViewErrorPx(const PreparedFrame& frame, const RayView& view, const Eigen::Vector3d& x) {
+  return (*frame.ProjectIdeal(view.camera, x) - frame.ideal(view.camera, view.point)).norm();
+}
+// The view farthest from x's projections (its error in `error_px`); -1 when every one is on it.
+int WorstView(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x, double* error_px) {
+  int worst = -1;
+  *error_px = 0;
+  for (size_t k = 0; k < views.size(); ++k) {
+    const double e = ViewErrorPx(frame, views[k], x);
+    if (e > *error_px) {
+      *error_px = e;
+      worst = static_cast<int>(k);
+    }
+  }
+  return worst;
+}
 bool AllWhole(const PreparedFrame& frame, const std::vector<RayView>& views, double min_roundness) {
   return std::all_of(views.begin(), views.end(), [&](const RayView& v) { return IsWhole(frame, v, min_roundness); });
 }
@@ -637,15 +654,8 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
   while (v.size() >= 2) {
     const auto p = TriangulateViews(*frame, v, partial ? PartialViewWeights(*frame, v, &weights) : nullptr);
     if (!p) return std::nullopt;
-    int worst = -1;
     double worst_err = 0;
-    for (size_t k = 0; k < v.size(); ++k) {
-      const double e = (*frame->ProjectIdeal(v[k].camera, p->position) - frame->ideal(v[k].camera, v[k].point)).norm();
-      if (e > worst_err) {
-        worst_err = e;
-        worst = static_cast<int>(k);
-      }
-    }
+    const int worst = WorstView(*frame, v, p->position, &worst_err);
     const bool drop = worst_err > DropGatePx(v.size(), partial);
     if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, s->predicted[m],
                                                                    last_[m].state != MarkerState::kMeasured)) {
@@ -977,27 +987,19 @@ Point3D MarkerTracker::ByWholeViews(const PreparedFrame& frame, const Point3D& p
   while (v.size() >= 2) {
     const std::optional<Point3D> p = TriangulateViews(frame, v, nullptr);
     if (!p) return point;
-    size_t worst = 0;
     double worst_err = 0;
-    for (size_t k = 0; k < v.size(); ++k) {
-      const double e = (*frame.ProjectIdeal(v[k].camera, p->position) - frame.ideal(v[k].camera, v[k].point)).norm();
-      if (e > worst_err) {
-        worst_err = e;
-        worst = k;
-      }
-    }
+    const int worst = WorstView(frame, v, p->position, &worst_err);
     if (worst_err <= DropGatePx(v.size(), false)) {
       // The views left out must still agree with it as a measured marker's views do
       // (max_residual_px): a point whose views disagree more may be a crossing of other
       // markers' rays (images of 2-3 px in a crowd), which its whole views alone would make
       // look sound.
       for (const RayView& rv : point.views) {
-        const double e = (*frame.ProjectIdeal(rv.camera, p->position) - frame.ideal(rv.camera, rv.point)).norm();
-        if (e > options_.max_residual_px) return point;
+        if (ViewErrorPx(frame, rv, p->position) > options_.max_residual_px) return point;
       }
       return *p;
     }
-    v.erase(v.begin() + static_cast<std::ptrdiff_t>(worst));
+    v.erase(v.begin() + worst);
   }
   return point;
 }
