@@ -33,6 +33,7 @@
 #include "capture/frame_file.h"
 #include "capture/sim_source.h"
 #include "core/error.h"
+#include "apps/body_command.h"
 #include "apps/export_command.h"
 #include "apps/solve_command.h"
 #include "apps/view_command.h"
@@ -660,6 +661,26 @@ CLI::App* AddSolveCommand(CLI::App* app, apps::SolveArgs* args) {
   return solve_cmd;
 }
 
+// `mocap body define`: a rigid body's definition from a capture of it.
+CLI::App* AddBodyCommand(CLI::App* app, apps::BodyArgs* args) {
+  CLI::App* body = app->add_subcommand("body", "rigid bodies: define one from a capture of it");
+  body->require_subcommand(1);
+  CLI::App* define = body->add_subcommand("define", "a rigid body's marker layout from a capture of the object");
+  define->add_option("input", args->input, "a .c3d, .trc or markers .csv with the body's markers labeled")->required();
+  define->add_option("--name", args->name, "the body's name")->required();
+  define->add_option("--out", args->out, "the rigid body file to write")->required();
+  define->add_option("--markers", args->markers, "the body's markers in the file, in order (M1, M2, ...); all by default")
+      ->delimiter(',');
+  define->add_option("--pivot-m", args->pivot_m, "where the pivot was in the first frame showing every marker "
+                                                  "(X,Y,Z, m); the markers' centroid by default")
+      ->delimiter(',');
+  define->add_option("--diameter-mm", args->diameter_mm, "the markers' diameter")->capture_default_str()->check(CLI::PositiveNumber);
+  define->add_option("--max-spread-mm", args->max_spread_mm, "refuse markers that move more than this (RMS) about their layout")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  define->add_option("--rate", args->rate_hz, "frame rate of a markers .csv (Hz)");
+  return body;
+}
+
 // `mocap calibrate`: the rig from a wand wave and an L-frame.
 CLI::App* AddCalibrateCommand(CLI::App* app, CalibrateArgs* args) {
   CLI::App* calibrate = app->add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
@@ -719,6 +740,8 @@ int main(int argc, char** argv) {
   CLI::App* export_cmd = AddExportCommand(&app, &exp);
   apps::SolveArgs solve_args;
   CLI::App* solve_cmd = AddSolveCommand(&app, &solve_args);
+  apps::BodyArgs body_args;
+  CLI::App* body_cmd = AddBodyCommand(&app, &body_args);
   CalibrateArgs cal;
   CLI::App* calibrate = AddCalibrateCommand(&app, &cal);
   try {
@@ -733,6 +756,7 @@ int main(int argc, char** argv) {
     if (info->parsed()) return Info(scenario);
     if (export_cmd->parsed()) return apps::Export(exp);
     if (solve_cmd->parsed()) return apps::Solve(solve_args);
+    if (body_cmd->parsed()) return apps::DefineBody(body_args);
     if (sweep_cmd->parsed()) return apps::Sweep(sweep, &g_stop);
     if (plan_cmd->parsed()) return apps::Plan(plan_args);
     if (fake_cmd->parsed()) return apps::FakeCameras(fake, &g_stop);

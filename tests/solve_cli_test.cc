@@ -16,6 +16,7 @@
 #include "core/marker_set.h"
 #include "ik/figure.h"
 #include "io/c3d.h"
+#include "io/rigid_body_file.h"
 #include "io/trc.h"
 #include "sim/test_support.h"
 #include "tests/command.h"
@@ -311,6 +312,69 @@ TEST(CliSolve, BadInputIsOneLineExitTwoAndNothingWritten) {
     EXPECT_NE(r.output.find(words), std::string::npos) << args << "\n" << r.output;
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
     EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
+// A take of a rigid body (four markers, turning and moving) labeled B1..B4 beside a subject's
+// marker, as another system's C3D.
+io::MarkerRecording BodyTake(const std::vector<Eigen::Vector3d>& layout, std::mt19937& rng) {
+  std::normal_distribution<double> noise(0, 0.0002);
+  io::MarkerRecording take;
+  take.rate_hz = 120;
+  take.labels = {"B1", "B2", "B3", "B4", "LASI"};
+  for (int f = 0; f < 240; ++f) {
+    const double t = f / take.rate_hz;
+    const Eigen::Quaterniond turn(Eigen::AngleAxisd(2.0 * t, Eigen::Vector3d(0.3, std::cos(t), 1).normalized()));
+    io::MarkerRecordingFrame frame;
+    for (size_t m = 0; m < take.labels.size(); ++m) {
+      io::MarkerSample s;
+      s.state = io::MarkerSampleState::kMeasured;
+      s.position_m = m < layout.size() ? Eigen::Vector3d(0.5 * t, 0, 1) + turn * layout[m] +
+                                             Eigen::Vector3d(noise(rng), noise(rng), noise(rng))
+                                       : Eigen::Vector3d(0, 0.4, 0.9);
+      frame.markers.push_back(s);
+    }
+    take.Append(f, frame);
+  }
+  return take;
+}
+
+TEST(CliBody, DefinesARandomBodyFromACaptureAndRefusesOneThatCannotBeTold) {
+  const std::string dir = testing::TempDir() + "/body_define";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> coordinate(-0.1, 0.1);
+  std::vector<Eigen::Vector3d> layout;
+  while (layout.size() < 4) {  // markers 5 cm or more apart
+    const Eigen::Vector3d p(coordinate(rng), coordinate(rng), coordinate(rng));
+    if (std::all_of(layout.begin(), layout.end(), [&](const Eigen::Vector3d& q) { return (p - q).norm() > 0.05; }))
+      layout.push_back(p);
+  }
+  io::WriteC3d(BodyTake(layout, rng), dir + "/take.c3d");
+  const CommandResult r =
+      Mocap("body define " + dir + "/take.c3d --name wand --markers B1,B2,B3,B4 --out " + dir + "/wand.yaml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("body 'wand': 4 markers from 240 frames"), std::string::npos) << r.output;
+  const std::vector<recon::RigidBodyDefinition> read = io::ReadRigidBodies(dir + "/wand.yaml");
+  ASSERT_EQ(read.size(), 1u);
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j)
+      EXPECT_NEAR((read[0].markers[i] - read[0].markers[j]).norm(), (layout[i] - layout[j]).norm(), 0.0002);
+  // A kite (a mirror image of itself), the subject's marker taken in, a label the file lacks.
+  const std::vector<Eigen::Vector3d> kite = {{-0.05, 0, 0}, {0.05, 0, 0}, {0, 0.12, 0}, {0, -0.04, 0}};
+  io::WriteC3d(BodyTake(kite, rng), dir + "/kite.c3d");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {dir + "/kite.c3d --markers B1,B2,B3,B4", "its layout fits itself with M1 on M2, M2 on M1"},
+      {dir + "/take.c3d", "its markers did not hold rigid"},
+      {dir + "/take.c3d --markers B1,B2,B9", "no marker 'B9'"},
+  };
+  for (const auto& [args, words] : cases) {
+    const CommandResult bad = Mocap("body define " + args + " --name prop --out " + dir + "/prop.yaml");
+    EXPECT_EQ(bad.status, 2) << args << "\n" << bad.output;
+    EXPECT_NE(bad.output.find(words), std::string::npos) << args << "\n" << bad.output;
+    EXPECT_NE(bad.output.find("prop"), std::string::npos) << bad.output;
+    EXPECT_FALSE(fs::exists(dir + "/prop.yaml")) << args;
   }
 }
 
