@@ -122,7 +122,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   std::unique_ptr<capture::FrameFileWriter> frames;
   if (write_frames) frames = std::make_unique<capture::FrameFileWriter>(out + "/frames.bin", sizes);
   std::ofstream qpos(out + "/truth_qpos.csv"), views(out + "/truth_views.csv");
-  io::MarkersCsvWriter markers(out + "/truth_markers.csv", apps::MarkerLabels(l.model->markers()), false);
+  io::MarkersCsvWriter markers(out + "/truth_markers.csv", apps::TwinMarkerLabels(*l.model), false);
   const mjModel* m = l.model->model();
   for (std::ofstream* f : {&qpos, &views}) f->precision(10);
   apps::WriteQposHeader(m->nq, &qpos);
@@ -244,6 +244,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
     files.AddFrame(t, tracked);
   };
   po.on_blobs = [&](const recon::ObservationFrame& obs, double timestamp_s) { files.AddBlobs(obs, timestamp_s); };
+  po.on_bodies = [&](const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) { files.AddBodies(t, poses); };
   po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
   po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
     pictures.AddPose(frame_id, result, files.figure());

@@ -27,6 +27,13 @@ void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
   *out << "\n";
 }
 
+std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model) {
+  std::vector<std::string> labels = MarkerLabels(model.markers());
+  for (const sim::RigidBodyModel& b : model.rigid_bodies())
+    for (size_t m = 0; m < b.markers.size(); ++m) labels.push_back(b.name + ":M" + std::to_string(m + 1));
+  return labels;
+}
+
 io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
   io::MarkerRecordingFrame frame;
   for (const Eigen::Vector3d& p : t.marker_world) frame.markers.push_back({p, io::MarkerSampleState::kMeasured, 0, {}, 0});
@@ -38,7 +45,7 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
       fps_(rig.fps),
       figure_(ik::Figure::Reference(model.markers())),
       qpos_(out + "/truth_qpos.csv"),
-      truth_markers_(out + "/truth_markers.csv", MarkerLabels(model.markers()), false),
+      truth_markers_(out + "/truth_markers.csv", TwinMarkerLabels(model), false),
       blobs_(out + "/blobs.bin", static_cast<int>(rig.cameras.size())),
       markers_csv_(out + "/markers.csv", MarkerLabels(model.markers())),
       markers_c3d_(out + "/markers.c3d", rig.fps, MarkerLabels(model.markers())),
@@ -48,6 +55,29 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
   if (!qpos_) throw RuntimeFailure(out + "/truth_qpos.csv: cannot write");
   qpos_.precision(10);
   WriteQposHeader(model.model()->nq, &qpos_);
+  for (const sim::RigidBodyModel& b : model.rigid_bodies()) body_names_.push_back(b.name);
+  if (body_names_.empty()) return;
+  bodies_.open(out + "/rigid_bodies.csv");
+  if (!bodies_) throw RuntimeFailure(out + "/rigid_bodies.csv: cannot write");
+  bodies_ << "frame,time_s,body,state,x_m,y_m,z_m,qw,qx,qy,qz,residual_mm,markers_seen\n";
+}
+
+void RunFiles::AddBodies(const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) {
+  std::ostringstream rows;
+  rows.precision(9);
+  for (size_t b = 0; b < poses.size(); ++b) {
+    const recon::BodyPose& p = poses[b];
+    rows << t.frame_id << "," << t.time_s << "," << body_names_[b] << "," << recon::BodyStateName(p.state);
+    if (p.state == recon::BodyState::kTracked || p.state == recon::BodyState::kPredicted) {
+      const Eigen::Quaterniond& q = p.world_from_body.rotation;
+      rows << "," << p.pivot.x() << "," << p.pivot.y() << "," << p.pivot.z() << "," << q.w() << "," << q.x() << ","
+           << q.y() << "," << q.z() << "," << p.residual_mm;
+    } else {
+      rows << ",,,,,,,,";
+    }
+    rows << "," << p.markers_seen << "\n";
+  }
+  bodies_ << rows.str();
 }
 
 void RunFiles::AddFrame(const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
@@ -84,6 +114,7 @@ void RunFiles::Finish(const std::optional<ik::SubjectCalibration>& subject) {
   markers_trc_.Close();
   truth_markers_.Close();
   blobs_.Close();
+  if (bodies_.is_open()) bodies_.close();
   if (subject && !poses_.empty()) {
     poses_.resize(marker_tracks_.frames.size());
     figure_io::WriteBvh(out_ + "/figure.bvh", subject->figure, poses_, fps_);

@@ -2,7 +2,7 @@
 // The files `mocap run` writes frame by frame, so that an interrupted run closes them with the
 // frames done: the tracker's markers (markers.csv, markers.c3d, markers.trc), the twin's
 // (truth_markers.csv, truth_qpos.csv), every frame set's detections (blobs.bin), the figure's
-// joints (joints.csv, joint_centres.csv); and at the end the figure files (figure.bvh,
+// joints (joints.csv, joint_centres.csv), the rigid bodies' poses (rigid_bodies.csv); and at the end the figure files (figure.bvh,
 // figure.glb), from the poses and marker positions kept meanwhile (a few hundred bytes a frame).
 
 #include <cstdint>
@@ -22,6 +22,7 @@
 #include "io/trc.h"
 #include "recon/marker_tracker.h"
 #include "recon/observations.h"
+#include "recon/rigid_body_tracker.h"
 #include "recon/rig.h"
 #include "sim/humanoid_model.h"
 #include "sim/twin.h"
@@ -36,6 +37,9 @@ class RunFiles {
   void AddFrame(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked);
   void AddBlobs(const recon::ObservationFrame& detections, double timestamp_s);
   void AddPose(int64_t frame_id, const ik::IkResult& result);
+  // rigid_bodies.csv (scenarios with rigid bodies): per frame and body its state, the pivot's
+  // place, the orientation, the fit's residual and the markers it was placed from.
+  void AddBodies(const sim::GroundTruthFrame& truth, const std::vector<recon::BodyPose>& poses);
   // Closes the per-frame files; with a measured subject, writes figure.bvh and figure.glb.
   void Finish(const std::optional<ik::SubjectCalibration>& subject);
 
@@ -47,6 +51,8 @@ class RunFiles {
   double fps_;
   ik::Figure figure_;
   std::ofstream qpos_;
+  std::vector<std::string> body_names_;
+  std::ofstream bodies_;  // rigid_bodies.csv, open when there are bodies
   io::MarkersCsvWriter truth_markers_;
   io::BlobFileWriter blobs_;
   io::MarkersCsvWriter markers_csv_;
@@ -61,6 +67,8 @@ class RunFiles {
 
 // The marker set's labels, in order.
 std::vector<std::string> MarkerLabels(const MarkerSet& set);
+// Every marker of the twin's model: the marker set's labels, then each rigid body's BODY:M1...
+std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model);
 // truth_qpos.csv: frame, time and every qpos entry of the twin.
 void WriteQposHeader(int nq, std::ostream* out);
 void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out);

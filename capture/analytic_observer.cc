@@ -213,7 +213,7 @@ struct AnalyticObserver::Sweep {
   double half_sweep_m = 0;
   Eigen::Vector2d c_mid, c_start;      // pixels: the centre's image at mid-exposure and start
   Eigen::Vector2d sweep;               // of the centre's image over the exposure, px
-  double radius_px = 0;
+  double radius_m = 0, radius_px = 0;
   bool inside = false;                 // the swept disk lies wholly on the sensor
   int steps = 1;                       // time samples
   Eigen::Vector3d e1, e2;              // the disk facing the eye: its axes (world)
@@ -228,11 +228,11 @@ struct AnalyticObserver::Sweep {
 
 std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& eye,
                                                                 const Eigen::Matrix3d& world_from_cam,
-                                                                const Eigen::Vector3d& marker,
+                                                                const Eigen::Vector3d& marker, double r,
                                                                 const Eigen::Vector3d& half_sweep) const {
   const recon::Camera& intr = cam.intrinsics;
-  const double r = model_.marker_radius();
   Sweep v;
+  v.radius_m = r;
   v.eye = eye;
   v.centre = marker;
   v.start = marker - half_sweep;
@@ -304,7 +304,8 @@ void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::
   for (size_t k = 0; k < markers.size(); ++k) {
     const Eigen::Vector3d half_sweep =
         velocities.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(velocities[k] * (0.5 * options_.exposure_s));
-    const std::optional<Sweep> v = SweepIn(cam, eye, world_from_cam, markers[k], half_sweep);
+    const std::optional<Sweep> v =
+        SweepIn(cam, eye, world_from_cam, markers[k], model_.marker_radius(static_cast<int>(k)), half_sweep);
     if (!v) continue;
     std::optional<Image> image = ImageOf(data, cam, *v);
     if (!image) continue;
@@ -315,7 +316,7 @@ void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::
 
 std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* data, const recon::RigCamera& cam,
                                                                 const Sweep& v) const {
-  const double r = model_.marker_radius();
+  const double r = v.radius_m;
   const SightLines sight(model_.model(), data, v.eye, v.centre, r, v.half_sweep_m, v.e1, v.e2);
   // Whole or hidden: the rim ring and a few inner lines at the middle of the sweep (and at its
   // ends when it is longer than a pixel: an edge that reaches into the disk only at the ends of
@@ -381,7 +382,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
                                                   const std::vector<Eigen::Vector3d>& markers,
                                                   const std::vector<Eigen::Vector3d>& velocities,
                                                   std::vector<std::vector<AnalyticView>>* views) const {
-  MOCAP_CHECK(static_cast<int>(markers.size()) == model_.markers().size());
+  MOCAP_CHECK(static_cast<int>(markers.size()) == model_.num_markers());
   MOCAP_CHECK(velocities.empty() || velocities.size() == markers.size());
   const int num_cameras = static_cast<int>(rig_.cameras.size());
   recon::ObservationFrame out;

@@ -101,11 +101,11 @@ class AnalyticObserver {
   void ObserveCamera(const mjData* data, int camera, const std::vector<Eigen::Vector3d>& markers,
                      const std::vector<Eigen::Vector3d>& velocities, std::vector<Image>* images) const;
   // A marker's sweep over the exposure in camera `cam` (its centre `eye` and rotation, computed
-  // once per camera; half_sweep: half the marker's travel, world), or nullopt where it is behind
+  // once per camera; radius_m: the marker's; half_sweep: half the marker's travel, world), or nullopt where it is behind
   // the lens or wholly off the sensor.
   std::optional<Sweep> SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& eye,
                                const Eigen::Matrix3d& world_from_cam, const Eigen::Vector3d& marker,
-                               const Eigen::Vector3d& half_sweep) const;
+                               double radius_m, const Eigen::Vector3d& half_sweep) const;
   // Its image: whole, partly hidden (the points of its clear sight lines), or nullopt: hidden.
   std::optional<Image> ImageOf(const mjData* data, const recon::RigCamera& cam, const Sweep& sweep) const;
   const sim::HumanoidModel& model_;

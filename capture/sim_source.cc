@@ -135,7 +135,7 @@ bool SimSource::Prepare(Slot* slot) {
   for (size_t k = 0; k < slot->exposures.size(); ++k) {
     slot->exposures[k].start = slot->truth.marker_world[k] - slot->truth.marker_velocity[k] * half;
     slot->exposures[k].end = slot->truth.marker_world[k] + slot->truth.marker_velocity[k] * half;
-    slot->exposures[k].radius_m = twin_.model().marker_radius();
+    slot->exposures[k].radius_m = twin_.model().marker_radius(static_cast<int>(k));
   }
   renderer_->RenderAll(twin_.data(), &slot->views);
   mj_copyData(slot->data, slot->model, twin_.data());

@@ -25,7 +25,7 @@ void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies, con
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << body.name;
     out << YAML::Key << "diameter_m" << YAML::Value << body.diameter_m;
     out << YAML::Key << "pivot_m" << YAML::Value << YAML::Flow << Numbers(body.pivot);
-    out << YAML::Key << "markers_m" << YAML::Value << YAML::BeginSeq;
+    out << YAML::Key << "markers" << YAML::Value << YAML::BeginSeq;
     for (const Eigen::Vector3d& m : body.markers) out << YAML::Flow << Numbers(m);
     out << YAML::EndSeq;
     if (body.start_position)
@@ -39,17 +39,17 @@ void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies, con
 }
 
 recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry, const std::vector<std::string>& more_keys) {
-  if (!entry.IsMap()) entry.Fail("expected a body: {name, markers_m, ...}");
+  if (!entry.IsMap()) entry.Fail("expected a body: {name, markers, ...}");
   for (const auto& [key, value] : entry.Entries()) {
-    static const std::set<std::string> kKeys = {"name", "diameter_m", "pivot_m", "markers_m", "start_position_m"};
+    static const std::set<std::string> kKeys = {"name", "diameter_m", "pivot_m", "markers", "start_position_m"};
     if (!kKeys.count(key) && std::find(more_keys.begin(), more_keys.end(), key) == more_keys.end())
-      value.Fail("unknown key '" + key + "' of a rigid body (name, diameter_m, pivot_m, markers_m, start_position_m)");
+      value.Fail("unknown key '" + key + "' of a rigid body (name, diameter_m, pivot_m, markers, start_position_m)");
   }
   recon::RigidBodyDefinition body;
   body.name = entry["name"].AsString();
   body.diameter_m = entry.Get("diameter_m", body.diameter_m);
   if (entry.Has("pivot_m")) body.pivot = entry["pivot_m"].AsVector3();
-  for (const YamlNode& m : entry["markers_m"].Elements()) body.markers.push_back(m.AsVector3());
+  for (const YamlNode& m : entry["markers"].Elements()) body.markers.push_back(m.AsVector3());
   if (entry.Has("start_position_m")) body.start_position = entry["start_position_m"].AsVector3();
   try {
     recon::ValidateRigidBody(body, {});

@@ -8,7 +8,7 @@
 //     - name: drone
 //       diameter_m: 0.014              # the markers' diameter
 //       pivot_m: [0, 0, 0]             # the point whose pose is reported, in the body's frame
-//       markers_m: [[0.06, 0.01, 0], [-0.05, 0.07, 0.01], ...]   # M1, M2, ... in the body's frame
+//       markers: [[0.06, 0.01, 0], [-0.05, 0.07, 0.01], ...]   # M1, M2, ... in the body's frame
 //       start_position_m: [1, 0, 1]    # optional: where it is when a take starts (tells bodies
 //                                      # of one layout apart)
 

@@ -66,17 +66,17 @@ TEST(RigidBodyFile, RandomBodiesReadBackAsWritten) {
 
 TEST(RigidBodyFile, BadBodiesAreNamedWithTheFileAndLine) {
   const std::string head = "format: mocap-rigid-bodies\nversion: 1\nbodies:\n";
-  const std::string two = Write("two.yaml", head + "  - name: wand\n    markers_m: [[0, 0, 0], [0.1, 0, 0]]\n");
+  const std::string two = Write("two.yaml", head + "  - name: wand\n    markers: [[0, 0, 0], [0.1, 0, 0]]\n");
   EXPECT_NE(ErrorOf(two).find(two + ":4"), std::string::npos) << ErrorOf(two);
   EXPECT_NE(ErrorOf(two).find("rigid body 'wand': 2 marker(s); a body needs three or more"), std::string::npos);
   const std::string mirror =
-      Write("mirror.yaml", head + "  - name: kite\n    markers_m: [[-0.05, 0, 0], [0.05, 0, 0], [0, 0.12, 0], [0, -0.04, 0]]\n");
+      Write("mirror.yaml", head + "  - name: kite\n    markers: [[-0.05, 0, 0], [0.05, 0, 0], [0, 0.12, 0], [0, -0.04, 0]]\n");
   EXPECT_NE(ErrorOf(mirror).find("rigid body 'kite': its layout fits itself with M1 on M2, M2 on M1"), std::string::npos)
       << ErrorOf(mirror);
   const std::string typo =
       Write("typo.yaml", head + "  - name: box\n    marker_m: [[0, 0, 0], [0.1, 0, 0], [0, 0.13, 0.02]]\n");
   EXPECT_NE(ErrorOf(typo).find("unknown key 'marker_m'"), std::string::npos) << ErrorOf(typo);
-  const std::string body = "    markers_m: [[0, 0, 0], [0.1, 0, 0], [0.03, 0.13, 0.02]]\n";
+  const std::string body = "    markers: [[0, 0, 0], [0.1, 0, 0], [0.03, 0.13, 0.02]]\n";
   const std::string twice = Write("twice.yaml", head + "  - name: box\n" + body + "  - name: box\n" + body);
   EXPECT_NE(ErrorOf(twice).find("a second body named 'box'"), std::string::npos) << ErrorOf(twice);
   EXPECT_NE(ErrorOf(TempPath("absent.yaml")).find("absent.yaml"), std::string::npos);

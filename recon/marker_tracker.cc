@@ -47,6 +47,7 @@ void MeasureAs(const Point3D& point, TrackedMarker* tm) {
   tm->residual_px = point.residual_px;
   tm->cameras.clear();
   for (const RayView& v : point.views) tm->cameras.push_back(v.camera);
+  tm->views = point.views;
 }
 // An image is whole (not partly hidden, not touching another marker's) when it is this round
 // and not known too dim for a whole marker's (MarkerTracker::JudgeLight).
@@ -610,6 +611,7 @@ void MarkerTracker::AcceptMeasurement(const PreparedFrame& frame, int m, const s
   tm.residual_mm = p.residual_mm;
   tm.residual_px = p.residual_px;
   for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
+  tm.views = v;
   good_now_[m] = AllWhole(frame, v, options_.min_roundness);
   const bool any_half = std::any_of(v.begin(), v.end(), [&](const RayView& rv) { return frame.split_half(rv.camera, rv.point); });
   if ((v.size() == 2 && !good_now_[m]) || (partial && any_half)) s->loose_pair[m] = v;
@@ -752,6 +754,7 @@ void MarkerTracker::FillLost(const PreparedFrame& frame, const FollowState& s, T
     tm.state = filled ? MarkerState::kFilled : MarkerState::kMissing;
     tm.position = filled.value_or(last_[m].position);
     tm.cameras.clear();
+    tm.views.clear();
   }
   blackout_frames_ = any ? 0 : blackout_frames_ + 1;
   if (blackout_frames_ * (1.0 / options_.fps) >= options_.relabel_after_s) labeled_ = false;

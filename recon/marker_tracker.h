@@ -64,6 +64,7 @@ struct TrackedMarker {
   double residual_mm = 0;   // measured only
   double residual_px = 0;
   std::vector<int> cameras; // that saw it (measured only)
+  std::vector<RayView> views;  // the images it was measured from (measured only)
 };
 
 struct TrackedFrame {

@@ -33,14 +33,22 @@ struct RigidBodyOptions {
   double min_distinct_m = 0.004;
   // A tracked body's marker takes a point within this of its predicted place.
   double gate_m = 0.008;
+  // ... or, measured from the images, an image within this of its predicted image (ideal px),
+  // whole at this roundness (recon::RoundnessAgainstWhole), the worst of three or more views
+  // dropped while off by more than view_outlier_px, and its views agreeing this well.
+  double gate_px = 4.0;
+  double min_roundness = 0.95;
+  double view_outlier_px = 0.3;
+  double max_residual_px = 1.5;
   // A body lost for longer than this is no longer told from an identical one by where it was.
   double remember_s = 1.0;
   // Two identical bodies found again are told apart by where each was last when the nearer
   // pairing beats the other by this much (summed over the bodies).
   double continuity_margin_m = 0.05;
-  // A lost body is found again from this many of its markers (capped at its marker count): a
-  // triangle of three is often matched by chance among a subject's markers.
-  int markers_to_acquire = 4;
+  // A lost body is found again from this many of its markers. A triangle can be matched by
+  // chance among other points: a second reading anywhere among them makes the body wait for
+  // continuity (RigidBodyTracker) rather than take either.
+  int markers_to_acquire = 3;
   double fps = 262;
 };
 

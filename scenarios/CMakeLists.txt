@@ -1,4 +1,4 @@
-mocap_add_library(scenarios SRCS scenario.cc stressors.cc reconstruction_score.cc centroid_score.cc joint_score.cc pipeline.cc run_metrics.cc calibration_session.cc sweep.cc
+mocap_add_library(scenarios SRCS scenario.cc stressors.cc reconstruction_score.cc centroid_score.cc joint_score.cc pipeline.cc run_metrics.cc calibration_session.cc sweep.cc rigid_body_score.cc
                   DEPS mocap_sim_capture mocap_reconstruction mocap_calibration mocap_io mocap_ik mocap_live mocap_core
                        nlohmann_json::nlohmann_json)
 mocap_add_test(scenario_test SRCS scenario_test.cc stressors_test.cc run_metrics_test.cc DEPS mocap_scenarios)

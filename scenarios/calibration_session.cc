@@ -82,6 +82,8 @@ Scenario WandSession(const Scenario& s) {
   w.calibration_session.wand_s = s.calibration.wand_s;
   w.calibration_session.seed = s.seed;
   w.stressors = {};
+  w.rigid_bodies.clear();  // the wand session films the tools alone
+  w.source.twin.rigid_body_paths.clear();
   w.source.twin.mode = sim::SimMode::kKinematic;  // the tools are played, not servoed
   w.source.ground_truth_views = true;
   return w;

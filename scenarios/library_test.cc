@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cmath>
 #include "scenarios/pipeline.h"
 #include "scenarios/run_metrics.h"
@@ -75,12 +77,13 @@ TEST(Library, HalfPixelNoise) { ExpectThresholdsMet("noise_05px.yaml"); }
 
 // Every checked-in scenario loads (a typo in one fails here, not in a run).
 TEST(Library, EveryScenarioFileLoads) {
-  for (const char* file : {"default", "calibration", "occlusion", "dropout_ghosts", "subject_150", "subject_200",
-                           "range_of_motion", "blackout", "arms_crossing", "crouch_turn", "pillar", "camera_failure",
-                           "camera_bump", "reflections", "noise_05px", "fast_blur", "long_session", "dropped_frames",
-                           "timing_jitter", "calibration_error", "soft_tissue", "leave_and_return"}) {
-    EXPECT_NO_THROW(LoadScenario(sim::RepoRoot() + "/scenarios/" + file + ".yaml")) << file;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(sim::RepoRoot() + "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    EXPECT_NO_THROW(LoadScenario(entry.path().string())) << entry.path();
   }
+  EXPECT_GE(files, 30);
 }
 
 }  // namespace

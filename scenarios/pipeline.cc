@@ -16,6 +16,7 @@
 #include "io/calibration_file.h"
 #include "live/live_pipeline.h"
 #include "recon/marker_tracker.h"
+#include "recon/rigid_body_tracker.h"
 #include "scenarios/stressors.h"
 
 namespace mocap::scenarios {
@@ -309,6 +310,14 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   CentroidScorer centroids;
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
+  std::vector<recon::RigidBodyDefinition> body_definitions;
+  for (const ScenarioRigidBody& b : s.rigid_bodies) body_definitions.push_back(b.definition);
+  recon::RigidBodyOptions body_options;
+  body_options.fps = rig.fps;
+  recon::RigidBodyTracker bodies(body_definitions, body_options);
+  RigidBodyScorer body_scorer(*model, body_definitions);
+  QuantileSketch bodies_ms;
+
   FigureStage figure(s, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = model->markers().size();
@@ -343,6 +352,19 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     scorer.Add(truth, f.detections, tracked);
     if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
     if (options.on_frame) options.on_frame(truth, tracked);
+    if (!body_definitions.empty()) {
+      const auto b0 = std::chrono::steady_clock::now();
+      std::vector<Eigen::Vector3d> points;
+      for (const recon::Point3D& p : tracked.unlabeled) points.push_back(p.position);
+      // The images the subject's markers were measured from are theirs.
+      recon::PreparedFrame images(tracker.rig(), f.detections);
+      for (const recon::TrackedMarker& m : tracked.markers)
+        for (const recon::RayView& v : m.views) images.set_used(v.camera, v.point);
+      const std::vector<recon::BodyPose> poses = bodies.Track(tracked.frame_id, points, &images);
+      bodies_ms.Add(MsSince(b0));
+      body_scorer.Add(truth, poses);
+      if (options.on_bodies) options.on_bodies(truth, poses);
+    }
     figure.Add(truth, tracked, f.detect_ms + track_ms);
     ++r.frames;
     if (options.progress) options.progress(filmed, total);
@@ -351,6 +373,8 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.render_fps = source.render_s() > 0 ? filmed * r.cameras / source.render_s() : 0;
   r.detect_ms_median = Median(detect_ms);
   r.recon_ms_median = Median(recon_ms);
+  r.rigid_bodies_ms_median = Median(bodies_ms);
+  r.rigid_bodies = body_scorer.Metrics();
   r.camera_states = tracker.camera_states();
   r.detection = source.detection(r.cameras);
   r.centroid = centroids.Metrics();

@@ -1,6 +1,7 @@
 #pragma once
 // The main job on the twin, stage by stage: film (SimSource), detect (BlobDetector), apply the
-// scenario's detection stressors, reconstruct and label (MarkerTracker), measure the subject
+// scenario's detection stressors, reconstruct and label (MarkerTracker), find and follow the
+// rigid bodies among the points no label took (RigidBodyTracker), measure the subject
 // from the start pose (or read a subject file), solve the figure's joints (FigureSolver), and
 // score every frame against the truth. The command line and the acceptance tests both run it.
 //
@@ -23,6 +24,7 @@
 #include "scenarios/centroid_score.h"
 #include "scenarios/joint_score.h"
 #include "scenarios/reconstruction_score.h"
+#include "scenarios/rigid_body_score.h"
 #include "scenarios/scenario.h"
 
 namespace mocap::scenarios {
@@ -39,6 +41,8 @@ struct PipelineOptions {
   // Called with each tracked frame set's detections (rendered or analytic, after the stressors)
   // and its time (the blob recording).
   std::function<void(const recon::ObservationFrame&, double timestamp_s)> on_blobs;
+  // Called after each frame with its truth and the rigid bodies' poses (scenarios with bodies).
+  std::function<void(const sim::GroundTruthFrame&, const std::vector<recon::BodyPose>&)> on_bodies;
   // Called with each frame's solved figure (frame id, result), in frame order.
   std::function<void(int64_t, const ik::IkResult&)> on_pose;
   // Where the images come from instead of the twin's own SimSource: cameras that film this
@@ -59,6 +63,8 @@ struct PipelineResult {
   // Stage times: NaN where a stage never ran.
   double detect_ms_median = 0; // all cameras of a frame set
   double recon_ms_median = 0;  // correspondence + triangulation + labeling of a frame set
+  double rigid_bodies_ms_median = 0;  // the rigid bodies among its unlabeled points (NaN: none)
+  std::vector<RigidBodyMetrics> rigid_bodies;
   int64_t first_labeled_frame = -1;  // index of the first frame the tracker held labels
   int64_t skipped_frames = 0;  // frame ids an external source (PipelineOptions::frames) skipped
   int64_t dropped_frames = 0;  // frame sets the dropped_frames stressor lost (not tracked, not scored)

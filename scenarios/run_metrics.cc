@@ -96,7 +96,30 @@ std::vector<std::string> UncomputedBlocks(const nlohmann::json& metrics) {
       out.push_back(std::string(block) + ": " + metrics[block]["reason"].get<std::string>());
     }
   }
+  if (metrics.contains("rigid_bodies")) {
+    for (const auto& [name, body] : metrics["rigid_bodies"].items())
+      if (body.contains("reason")) out.push_back("rigid_bodies." + name + ": " + body["reason"].get<std::string>());
+  }
   return out;
+}
+
+// rigid_bodies: per body its pose errors, tracked share and swaps; a body never placed, or
+// never in sight, names why.
+void PutRigidBodies(const PipelineResult& r, nlohmann::json* j) {
+  for (const RigidBodyMetrics& m : r.rigid_bodies) {
+    nlohmann::json b = {{"position_rmse_mm", Figure(m.position_rmse_mm)}, {"position_max_mm", Figure(m.position_max_mm)},
+                        {"rotation_rmse_deg", Figure(m.rotation_rmse_deg)}, {"tracked_share", Figure(m.tracked_share)},
+                        {"swaps", m.swaps}, {"wrong_frames", m.wrong_frames}, {"frames_in_sight", m.frames_in_sight},
+                        {"frames_placed", m.frames_placed}, {"frames_predicted", m.frames_predicted},
+                        {"frames_ambiguous", m.frames_ambiguous}, {"residual_rms_mm", Figure(m.residual_rms_mm)}};
+    if (!m.first_refusal.empty()) b["first_refusal"] = m.first_refusal;
+    if (m.frames_placed == 0) {
+      b["reason"] = "never placed" + (m.first_refusal.empty() ? std::string() : ": " + m.first_refusal);
+    } else if (m.frames_in_sight == 0) {
+      b["reason"] = "never in sight: no frame showed three of its markers to two cameras";
+    }
+    (*j)["rigid_bodies"][m.name] = b;
+  }
 }
 
 nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
@@ -180,6 +203,7 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   } else if (jm.frames == 0) {
     j["joints"]["reason"] = "no frame was solved after the subject was measured";
   }
+  PutRigidBodies(r, &j);
   j["subject"] = {{"measured", r.subject.has_value()}, {"attempts", r.subject_attempts}};
   if (r.subject) {
     j["subject"].update({{"scale", r.subject->scale}, {"tpose_frames", r.subject->tpose_frames},
@@ -192,6 +216,7 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   j["timing"] = {{"detect_ms_median", Figure(r.detect_ms_median)}, {"recon_ms_median", Figure(r.recon_ms_median)},
                  {"ik_ms_median", Figure(r.ik_ms_median)}, {"pipeline_ms_median", Figure(r.pipeline_ms_median)},
                  {"pipeline_ms_p99", Figure(r.pipeline_ms_p99)}, {"render_fps", r.render_fps}};
+  if (!r.rigid_bodies.empty()) j["timing"]["rigid_bodies_ms_median"] = Figure(r.rigid_bodies_ms_median);
   j["render"] = {{"gl", r.gl}, {"camera_frames", r.frames * r.cameras}};
   return j;
 }
@@ -207,12 +232,14 @@ std::vector<std::string> FailedThresholds(const Scenario& s, const nlohmann::jso
     if (!(is_min || is_max) || dot == std::string::npos) {
       throw InputError(s.file + ": thresholds." + key + ": expected block.field_min or block.field_max");
     }
-    const nlohmann::json::json_pointer ptr(std::string(path).replace(dot, 1, "/"));
+    std::string pointer = path;  // block.field, or block.name.field (rigid_bodies.drone.swaps)
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    const nlohmann::json::json_pointer ptr(pointer);
     if (!metrics.contains(ptr) || !(metrics[ptr].is_number() || metrics[ptr].is_null())) {
       throw InputError(s.file + ": thresholds." + key + ": no such metric in metrics.json");
     }
     if (metrics[ptr].is_null()) {
-      const nlohmann::json& block = metrics[path.substr(1, dot - 1)];
+      const nlohmann::json& block = metrics[ptr.parent_pointer()];
       failed.push_back(key + ": null (" + block.value("reason", block.value("note", std::string("not computed"))) + ")");
       continue;
     }

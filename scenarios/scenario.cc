@@ -5,10 +5,12 @@
 
 #include <filesystem>
 #include <functional>
+#include <set>
 
 #include "core/error.h"
 #include "core/yaml_util.h"
 #include "io/calibration_file.h"
+#include "io/rigid_body_file.h"
 
 namespace mocap::scenarios {
 
@@ -185,6 +187,67 @@ void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
 void ParseProps(const YamlNode& root, Scenario* s) {
   if (root.Has("props")) {
     for (const YamlNode& p : root["props"].Elements()) s->props.push_back(LoadProp(p));
+  }
+}
+
+// A rigid body's path in the twin: still, a figure eight (a drone), or carried by the subject.
+sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node) {
+  sim::RigidBodyPath path;
+  const std::string type = node["type"].AsString();
+  if (type == "still") {
+    node.RequireKeys({"type", "position_m", "rotation_deg"});
+    path.position_m = node["position_m"].AsVector3();
+    if (node.Has("rotation_deg")) path.rotation_deg = node["rotation_deg"].AsVector3();
+  } else if (type == "figure_eight") {
+    node.RequireKeys({"type", "centre_m", "size_m", "height_m", "speed_mps"});
+    path.type = sim::RigidBodyPathType::kFigureEight;
+    const std::vector<double> centre = node["centre_m"].AsDoubles();
+    if (centre.size() != 2) node["centre_m"].Fail("expected [x, y] (the flight height is height_m)");
+    path.position_m = Eigen::Vector3d(centre[0], centre[1], node["height_m"].AsDouble());
+    const std::vector<double> size = node["size_m"].AsDoubles();
+    if (size.size() != 2 || !(size[0] > 0 && size[1] > 0)) node["size_m"].Fail("expected [length along x, width along y] above 0");
+    path.size_m = Eigen::Vector2d(size[0], size[1]);
+    path.speed_mps = node["speed_mps"].AsDouble();
+    if (!(path.speed_mps > 0 && path.speed_mps < 30)) node["speed_mps"].Fail("expected a speed in (0, 30) m/s");
+  } else if (type == "carried") {
+    node.RequireKeys({"type", "subject", "segment", "offset_m", "rotation_deg"});
+    path.type = sim::RigidBodyPathType::kCarried;
+    if (node.Has("subject") && node["subject"].AsString() != "S1")
+      node["subject"].Fail("a scenario has one subject, S1");
+    path.segment = node["segment"].AsString();
+    if (node.Has("offset_m")) path.offset_m = node["offset_m"].AsVector3();
+    if (node.Has("rotation_deg")) path.rotation_deg = node["rotation_deg"].AsVector3();
+  } else {
+    node["type"].Fail("expected still, figure_eight or carried");
+  }
+  return path;
+}
+
+// rigid_bodies: each a body (as in a rigid body file, or `file:` naming one and `name:` the
+// body in it) and its `path:`.
+void ParseRigidBodies(const YamlNode& root, const Resolver& resolve, Scenario* s) {
+  if (!root.Has("rigid_bodies")) return;
+  std::set<std::string> names;
+  for (const YamlNode& entry : root["rigid_bodies"].Elements()) {
+    ScenarioRigidBody body;
+    if (entry.Has("file")) {
+      entry.RequireKeys({"file", "name", "path"});
+      const std::string name = entry["name"].AsString();
+      const std::vector<recon::RigidBodyDefinition> in_file = io::ReadRigidBodies(resolve(entry["file"].AsString()));
+      const auto it = std::find_if(in_file.begin(), in_file.end(), [&](const auto& b) { return b.name == name; });
+      if (it == in_file.end()) entry["name"].Fail("no body '" + name + "' in " + entry["file"].AsString());
+      body.definition = *it;
+    } else {
+      body.definition = io::ParseRigidBody(entry, {"path"});
+    }
+    const std::string& name = body.definition.name;
+    if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                            std::string::npos)
+      entry["name"].Fail("a body's name is letters, digits, '_' and '-'");
+    if (!names.insert(name).second) entry["name"].Fail("a second body named '" + name + "'");
+    body.path = ParseRigidBodyPath(entry["path"]);
+    s->source.twin.rigid_body_paths.push_back(body.path);
+    s->rigid_bodies.push_back(std::move(body));
   }
 }
 
@@ -470,14 +533,14 @@ void ParseThresholds(const YamlNode& root, Scenario* s) {
     // block.field_min / block.field_max of metrics.json; the block is checked here so that a
     // typo fails before the run, the field when the metrics exist.
     static const std::vector<std::string> kBlocks = {"centroid", "marker3d", "labeling", "gaps", "joints", "subject",
-                                                     "timing", "calibration"};
+                                                     "timing", "calibration", "rigid_bodies"};
     for (const auto& [key, value] : root["thresholds"].Entries()) {
       const bool bound = key.size() > 4 && (key.ends_with("_min") || key.ends_with("_max"));
       const std::string block = key.substr(0, key.find('.'));
       if (!bound || key.find('.') == std::string::npos ||
           std::find(kBlocks.begin(), kBlocks.end(), block) == kBlocks.end()) {
         root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of centroid, marker3d, labeling, "
-                                     "gaps, joints, subject, timing, calibration");
+                                     "gaps, joints, subject, timing, calibration, rigid_bodies (rigid_bodies.NAME.field)");
       }
       s->thresholds[key] = value.AsDouble();
     }
@@ -507,7 +570,7 @@ sim::Prop LoadProp(const YamlNode& p) {
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "sim",
+  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "rigid_bodies", "sim",
                     "render", "noise", "detection", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
   Scenario s;
   s.file = path;
@@ -524,6 +587,7 @@ Scenario LoadScenario(const std::string& path) {
   ParseMotion(root, resolve, &s);
   ParseProps(root, &s);
   ParseImaging(root, &s);
+  ParseRigidBodies(root, resolve, &s);
   ParseDetection(root, &s);
   ParseCalibration(root, resolve, &s);
   ParseStressors(root, &s);
@@ -540,6 +604,8 @@ std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario) {
   mo.height_m = scenario.subject_height_m;
   mo.markers = MarkerSet::Load(scenario.marker_set);
   mo.props = scenario.props;
+  for (const ScenarioRigidBody& b : scenario.rigid_bodies)
+    mo.rigid_bodies.push_back({b.definition.name, b.definition.markers, b.definition.diameter_m});
   return sim::HumanoidModel::Build(mo);
 }
 

@@ -14,6 +14,7 @@
 #include "core/yaml_util.h"
 #include "ik/figure_solver.h"
 #include "recon/marker_tracker.h"
+#include "recon/rigid_body.h"
 #include "sim/calibration_motion.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
@@ -103,6 +104,13 @@ struct CalibrationSettings {
   double wand_s = 10.0;
 };
 
+// A rigid body the twin films and the tracker follows: its definition (what the tracker is
+// given: the layout, never where it goes) and its path in the twin.
+struct ScenarioRigidBody {
+  recon::RigidBodyDefinition definition;
+  sim::RigidBodyPath path;
+};
+
 struct Scenario {
   std::string file;               // where it was read from
   std::string name;
@@ -118,6 +126,7 @@ struct Scenario {
   std::string marker_set;         // path of the marker-set file
   sim::StartPlacement start;
   std::vector<sim::Prop> props;   // occluders in the volume
+  std::vector<ScenarioRigidBody> rigid_bodies;  // also in source.twin.rigid_body_paths
   std::vector<sim::ClipSpec> motion;              // the humanoid's clips
   sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed

@@ -73,6 +73,36 @@ TEST(Scenario, ErrorsNameFileLineAndKey) {
   EXPECT_NE(ErrorOf("").find("empty document"), std::string::npos);
 }
 
+TEST(Scenario, RigidBodiesLoadWithTheirPathsAndBadOnesAreNamed) {
+  const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/prop_and_drone.yaml");
+  ASSERT_EQ(s.rigid_bodies.size(), 2u);
+  EXPECT_EQ(s.rigid_bodies[0].definition.name, "box");
+  EXPECT_EQ(s.rigid_bodies[0].path.type, sim::RigidBodyPathType::kCarried);
+  EXPECT_EQ(s.rigid_bodies[0].path.segment, "hand_r");
+  EXPECT_EQ(s.rigid_bodies[1].path.type, sim::RigidBodyPathType::kFigureEight);
+  EXPECT_EQ(s.source.twin.rigid_body_paths.size(), 2u);
+  const auto model = BuildModel(s);
+  EXPECT_EQ(model->num_markers(), 27 + 5 + 4);
+  const std::string head = "name: x\nsubject: {}\nmotion: [{type: walk}]\nrigid_bodies:\n";
+  const std::string layout = "markers: [[0.07, 0.05, 0.06], [-0.08, 0.06, 0.04], [0.06, -0.07, 0.07]]";
+  std::string msg = ErrorOf(head + "  - {name: b, " + layout + ", path: {type: orbit}}\n");
+  EXPECT_NE(msg.find("rigid_bodies[0].path.type: expected still, figure_eight or carried"), std::string::npos) << msg;
+  msg = ErrorOf(head + "  - {name: b, markers: [[0, 0, 0], [0.1, 0, 0]], path: {type: still, position_m: [0, 0, 1]}}\n");
+  EXPECT_NE(msg.find("bad_scenario.yaml:5"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rigid body 'b': 2 marker(s)"), std::string::npos) << msg;
+  msg = ErrorOf(head + "  - {name: \"a b\", " + layout + ", path: {type: still, position_m: [0, 0, 1]}}\n");
+  EXPECT_NE(msg.find("a body's name is letters, digits"), std::string::npos) << msg;
+  msg = ErrorOf(head + "  - {name: b, " + layout + ", path: {type: figure_eight, centre_m: [0, 0, 2], size_m: [2, 1], height_m: 2, speed_mps: 1}}\n");
+  EXPECT_NE(msg.find("path.centre_m: expected [x, y]"), std::string::npos) << msg;
+  msg = ErrorOf(head + "  - {name: b, " + layout + ", path: {type: carried, subject: S2, segment: hand_r}}\n");
+  EXPECT_NE(msg.find("path.subject: a scenario has one subject, S1"), std::string::npos) << msg;
+  msg = ErrorOf(head + "  - {name: b, " + layout + ", path: {type: still, position_m: [0, 0, 1]}}\n  - {name: b, " + layout +
+                ", path: {type: still, position_m: [1, 0, 1]}}\n");
+  EXPECT_NE(msg.find("a second body named 'b'"), std::string::npos) << msg;
+  // A body's threshold names its block (its field is checked against the run's metrics).
+  EXPECT_EQ(ErrorOf("name: x\nsubject: {}\nmotion: [{type: walk}]\nthresholds: {rigid_bodies.b.swaps_max: 0}\n"), "");
+}
+
 TEST(Scenario, CalibrationSessionLoads) {
   const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/calibration.yaml");
   EXPECT_EQ(s.subject, sim::Subject::kCalibrationTools);

@@ -71,6 +71,21 @@ std::string PropXml(const Prop& p) {
   return s.str();
 }
 
+// A rigid body: a mocap body, placed by the twin each frame (below the floor until then),
+// carrying its marker spheres; its frame (the bar between them) is not modelled.
+std::string RigidBodyXml(const RigidBodyModel& body) {
+  std::ostringstream s;
+  s << "<body name=\"rigid_" << body.name << "\" mocap=\"true\" pos=\"0 0 -5\">";
+  for (size_t m = 0; m < body.markers.size(); ++m) {
+    const Eigen::Vector3d& p = body.markers[m];
+    s << "<geom name=\"marker_rigid_" << body.name << "_M" << m + 1 << "\" type=\"sphere\" size=\""
+      << Fmt(body.diameter_m / 2) << "\" pos=\"" << Fmt(p.x()) << " " << Fmt(p.y()) << " " << Fmt(p.z())
+      << "\" material=\"marker_ir\" contype=\"0\" conaffinity=\"0\" group=\"" << kMarkerGeomGroup << "\"/>";
+  }
+  s << "</body>\n";
+  return s.str();
+}
+
 // The calibration tools: a bare wand (its rod is IR-dark and thinner than the markers; not
 // modelled) and an L-frame whose two dark arms lie on the floor under its markers. Both are
 // free bodies that the calibration motion places; markers are added to them like any other.
@@ -134,6 +149,7 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
 
   std::string props;
   for (const Prop& p : options.props) props += PropXml(p);
+  for (const RigidBodyModel& b : options.rigid_bodies) props += RigidBodyXml(b);
   const std::string defaults = "<default>" + InnerOf(humanoid, "default", humanoid_path) +
                                "</default>\n";
   const std::string bodies = InnerOf(humanoid, "worldbody", humanoid_path);
@@ -178,6 +194,7 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   for (const MarkerSpec& spec : options.markers.markers) {
     out->marker_geoms_.push_back(mj_name2id(m, mjOBJ_GEOM, ("marker_" + spec.name).c_str()));
   }
+  out->AddRigidBodies(options.rigid_bodies);
   out->subject_ = options.subject;
   if (tools) return out;
   const int pelvis = mj_name2id(m, mjOBJ_BODY, "pelvis");
@@ -189,6 +206,18 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   }
   out->root_target_body_ = mj_name2id(m, mjOBJ_BODY, "root_target");
   return out;
+}
+
+void HumanoidModel::AddRigidBodies(const std::vector<RigidBodyModel>& bodies) {
+  rigid_bodies_ = bodies;
+  for (const RigidBodyModel& b : bodies) {
+    const int body = mj_name2id(model_, mjOBJ_BODY, ("rigid_" + b.name).c_str());
+    MOCAP_CHECK(body >= 0 && model_->body_mocapid[body] >= 0);
+    rigid_body_mocaps_.push_back(model_->body_mocapid[body]);
+    rigid_body_first_markers_.push_back(static_cast<int>(marker_geoms_.size()));
+    for (size_t k = 0; k < b.markers.size(); ++k)
+      marker_geoms_.push_back(mj_name2id(model_, mjOBJ_GEOM, ("marker_rigid_" + b.name + "_M" + std::to_string(k + 1)).c_str()));
+  }
 }
 
 std::vector<Eigen::Vector3d> StartPoseMarkerTemplate(const std::string& models_dir, const MarkerSet& markers) {

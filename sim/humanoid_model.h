@@ -22,6 +22,14 @@ struct Prop {
                                                            // box: half sizes
 };
 
+// A rigid body the twin films: its markers (spheres, in its own frame) on a mocap body that the
+// twin places each frame. Its markers follow the marker set's in the model's marker list.
+struct RigidBodyModel {
+  std::string name;
+  std::vector<Eigen::Vector3d> markers;  // in the body's frame (m)
+  double diameter_m = 0.014;
+};
+
 // What stands in the studio: the figure, or the calibration tools (a wand and an L-frame, each
 // on a free joint, with the markers of models/calibration_tools.yaml).
 enum class Subject { kHumanoid, kCalibrationTools };
@@ -33,6 +41,7 @@ struct ModelOptions {
   double height_m = 1.70;             // subject height; the reference figure is 1.70 m
   MarkerSet markers;                  // usually MarkerSet::Load(models_dir + "/markers.yaml")
   std::vector<Prop> props;
+  std::vector<RigidBodyModel> rigid_bodies;
 };
 
 // Geom group of marker spheres: hidden from the GL pass and from occlusion rays.
@@ -51,10 +60,18 @@ class HumanoidModel {
 
   const mjModel* model() const { return model_; }
   const MarkerSet& markers() const { return markers_; }
-  // Geom id of marker i.
+  // Every marker sphere: the marker set's, then each rigid body's in order.
+  int num_markers() const { return static_cast<int>(marker_geoms_.size()); }
+  // Geom id of marker i (of all).
   int marker_geom(int i) const { return marker_geoms_[i]; }
-  // Marker sphere radius in metres (not scaled with the subject).
+  // The marker set's sphere radius in metres (not scaled with the subject).
   double marker_radius() const { return markers_.diameter_m / 2; }
+  // The radius of marker i (of all).
+  double marker_radius(int i) const { return model_->geom_size[3 * marker_geoms_[i]]; }
+  const std::vector<RigidBodyModel>& rigid_bodies() const { return rigid_bodies_; }
+  // Rigid body b's mocap index (into mjData::mocap_pos) and its first marker (of all).
+  int rigid_body_mocap(int b) const { return rigid_body_mocaps_[b]; }
+  int rigid_body_first_marker(int b) const { return rigid_body_first_markers_[b]; }
   // Subject height / reference height.
   double scale() const { return scale_; }
   // The composed MJCF text that was compiled.
@@ -68,9 +85,13 @@ class HumanoidModel {
 
  private:
   HumanoidModel() = default;
+  // The rigid bodies' mocap bodies and marker geoms in the compiled model, after the marker set's.
+  void AddRigidBodies(const std::vector<RigidBodyModel>& bodies);
   mjModel* model_ = nullptr;
   MarkerSet markers_;
   std::vector<int> marker_geoms_;
+  std::vector<RigidBodyModel> rigid_bodies_;
+  std::vector<int> rigid_body_mocaps_, rigid_body_first_markers_;
   std::vector<int> link_bodies_;
   int root_target_body_ = -1;
   Subject subject_ = Subject::kHumanoid;

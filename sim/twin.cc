@@ -45,6 +45,16 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
   vel_target_.resize(m->nv);
   qacc_.resize(m->nv);
   tau_.resize(m->nv);
+  MOCAP_CHECK(options_.rigid_body_paths.size() == model_.rigid_bodies().size());
+  for (size_t b = 0; b < model_.rigid_bodies().size(); ++b) {
+    const RigidBodyPath& path = options_.rigid_body_paths[b];
+    carrier_bodies_.push_back(-1);
+    if (path.type != RigidBodyPathType::kCarried) continue;
+    carrier_bodies_.back() = mj_name2id(m, mjOBJ_BODY, path.segment.c_str());
+    if (carrier_bodies_.back() < 0 || model_.root_target_body() < 0)
+      throw InputError("rigid body '" + model_.rigid_bodies()[b].name + "': carried by segment '" + path.segment +
+                       "', which the figure has not (hand_r, hand_l, torso, head, ...: models/humanoid.xml)");
+  }
   // Both modes start exactly on the motion, at rest.
   SetKinematic(0.0);
   if (options_.mode == SimMode::kPhysics) {
@@ -104,7 +114,45 @@ void Twin::SetKinematic(double t) {
   motion_->Sample(t + h, target_next_.data());
   mj_differentiatePos(m, data_->qvel, 2 * h, target_prev_.data(), target_next_.data());
   mj_forward(m, data_);
+  PlaceRigidBodies(t);
   if (!skin_.empty()) SlideMarkersOnSkin();
+}
+
+void Twin::PlaceRigidBodies(double t) {
+  const int n = static_cast<int>(model_.rigid_bodies().size());
+  if (n == 0) return;
+  const mjModel* m = model_.model();
+  const int first = model_.rigid_body_first_marker(0);
+  std::vector<Eigen::Vector3d> before;
+  for (int i = first; i < model_.num_markers(); ++i)
+    before.emplace_back(Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * model_.marker_geom(i)));
+  const bool placed_before = !rigid_poses_.empty();
+  rigid_poses_.resize(n);
+  for (int b = 0; b < n; ++b) {
+    const RigidBodyPath& path = options_.rigid_body_paths[b];
+    if (carrier_bodies_[b] >= 0) {
+      const int segment = carrier_bodies_[b];
+      Rigid3d world_from_segment;
+      world_from_segment.translation = Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * segment);
+      world_from_segment.rotation = Eigen::Quaterniond(data_->xquat[4 * segment], data_->xquat[4 * segment + 1],
+                                                       data_->xquat[4 * segment + 2], data_->xquat[4 * segment + 3]);
+      rigid_poses_[b] = CarriedPose(path, world_from_segment);
+    } else {
+      rigid_poses_[b] = PathPose(path, t);
+    }
+    const int mocap = model_.rigid_body_mocap(b);
+    const Eigen::Quaterniond& q = rigid_poses_[b].rotation;
+    for (int k = 0; k < 3; ++k) data_->mocap_pos[3 * mocap + k] = rigid_poses_[b].translation[k];
+    const double wxyz[4] = {q.w(), q.x(), q.y(), q.z()};
+    for (int k = 0; k < 4; ++k) data_->mocap_quat[4 * mocap + k] = wxyz[k];
+  }
+  mj_kinematics(m, data_);
+  rigid_marker_velocity_.assign(before.size(), Eigen::Vector3d::Zero());
+  if (!placed_before) return;  // at rest at the start, as the figure
+  for (size_t i = 0; i < before.size(); ++i) {
+    const Eigen::Map<const Eigen::Vector3d> now(data_->geom_xpos + 3 * model_.marker_geom(first + static_cast<int>(i)));
+    rigid_marker_velocity_[i] = (now - before[i]) * options_.fps;
+  }
 }
 
 void Twin::PhysicsStep(double t) {
@@ -147,6 +195,7 @@ bool Twin::Advance() {
     }
     // Position and velocity dependent quantities of the frame's final state.
     mj_forward(model_.model(), data_);
+    PlaceRigidBodies(t);
     if (!skin_.empty()) SlideMarkersOnSkin();
   }
   return true;
@@ -158,10 +207,15 @@ GroundTruthFrame Twin::Truth(bool with_views) const {
   truth.frame_id = frame_id_;
   truth.time_s = time_s();
   truth.qpos.assign(data_->qpos, data_->qpos + m->nq);
-  for (int i = 0; i < model_.markers().size(); ++i) {
+  const int subject_markers = model_.markers().size();
+  for (int i = 0; i < model_.num_markers(); ++i) {
     const int g = model_.marker_geom(i);
     truth.marker_world.emplace_back(data_->geom_xpos[3 * g], data_->geom_xpos[3 * g + 1],
                                     data_->geom_xpos[3 * g + 2]);
+    if (i >= subject_markers) {  // a mocap body's: no velocity of its own in MuJoCo
+      truth.marker_velocity.push_back(rigid_marker_velocity_[i - subject_markers]);
+      continue;
+    }
     mjtNum vel[6];
     mj_objectVelocity(m, data_, mjOBJ_GEOM, g, vel, 0);
     truth.marker_velocity.emplace_back(vel[3], vel[4], vel[5]);
@@ -173,6 +227,7 @@ GroundTruthFrame Twin::Truth(bool with_views) const {
           (skin_[i].slide - skin_[i].slide_before) * options_.fps - omega.cross(skin_[i].slide);
     }
   }
+  truth.rigid_bodies = rigid_poses_;
   if (with_views) truth.views = ObserveMarkers(model_, data_, rig_, truth.marker_world);
   return truth;
 }
@@ -226,7 +281,6 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
                                                     const recon::Rig& rig,
                                                     const std::vector<Eigen::Vector3d>& markers) {
   const mjModel* m = model.model();
-  const double r = model.marker_radius();
   std::vector<std::vector<MarkerView>> out(rig.cameras.size());
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const recon::RigCamera& cam = rig.cameras[c];
@@ -235,6 +289,7 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
     out[c].resize(markers.size());
     for (size_t k = 0; k < markers.size(); ++k) {
       MarkerView& view = out[c][k];
+      const double r = model.marker_radius(static_cast<int>(k));
       const Eigen::Vector3d p = cam.cam_from_world * markers[k];
       view.depth_m = p.z();
       if (p.z() <= 0.05) continue;

@@ -14,9 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "core/rigid3.h"
 #include "recon/rig.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
+#include "sim/rigid_body_path.h"
 
 namespace mocap::sim {
 
@@ -41,6 +43,8 @@ struct TwinOptions {
   int substeps = 4;         // physics steps per frame
   double servo_hz = 20.0;   // PD servo bandwidth: stiffness (2 pi f)^2, critical damping
   SoftTissueOptions soft_tissue;
+  // Where each of the model's rigid bodies goes, in the model's order.
+  std::vector<RigidBodyPath> rigid_body_paths;
 };
 
 // What one camera sees of one marker, by geometry (not by image processing).
@@ -60,8 +64,10 @@ struct GroundTruthFrame {
   int64_t frame_id = 0;
   double time_s = 0;                                // mid-exposure
   std::vector<double> qpos;                         // (nq)
+  // Every marker sphere (HumanoidModel::num_markers: the marker set's, then the rigid bodies').
   std::vector<Eigen::Vector3d> marker_world;        // (markers) centres, metres
   std::vector<Eigen::Vector3d> marker_velocity;     // (markers) metres per second
+  std::vector<Rigid3d> rigid_bodies;                // (rigid bodies) world_from_body
   std::vector<std::vector<MarkerView>> views;       // (cameras x markers)
 };
 
@@ -94,6 +100,9 @@ class Twin {
   void PhysicsStep(double t);
   // Moves the marker spheres (geom_xpos) by the soft-tissue model, after each forward pass.
   void SlideMarkersOnSkin();
+  // Places the rigid bodies at time t (a carried one on its segment as the state has it) and
+  // brings the geoms' places up to date; their markers' velocity over the last frame.
+  void PlaceRigidBodies(double t);
   Eigen::Matrix3d BodyRotation(int body) const;  // world_from_body of the current state
   const HumanoidModel& model_;
   std::unique_ptr<Motion> motion_;
@@ -111,6 +120,9 @@ class Twin {
     Eigen::Vector3d slide = Eigen::Vector3d::Zero(), slide_before = Eigen::Vector3d::Zero();  // world, m
   };
   std::vector<SkinMarker> skin_;
+  std::vector<int> carrier_bodies_;                 // per rigid body: its segment, -1 none
+  std::vector<Rigid3d> rigid_poses_;                // per rigid body, now
+  std::vector<Eigen::Vector3d> rigid_marker_velocity_;  // the rigid bodies' markers
 };
 
 // Distance along the unit ray to the first surface a camera sees (everything but marker

@@ -1,0 +1,137 @@
+// `mocap run` on the prop-and-drone scenario end to end: a box carried in the right hand and a
+// drone flying a figure eight, tracked among the subject's markers, scored against the twin.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include "io/markers_csv.h"
+#include "sim/test_support.h"
+#include "tests/command.h"
+
+namespace mocap {
+namespace {
+
+struct ScenarioRun {
+  int status = -1;
+  std::string output;
+  nlohmann::json metrics;
+  std::string dir;
+};
+
+// `mocap run SCENARIO --calibration truth` into a folder of this process's own.
+ScenarioRun RunScenario(const std::string& scenario, const std::string& name) {
+  ScenarioRun r;
+  r.dir = testing::TempDir() + "/rigid_bodies_" + name + "_" + std::to_string(getpid());
+  std::filesystem::remove_all(r.dir);
+  const test::CommandResult c = test::Mocap("run " + scenario + " --calibration truth --out " + r.dir);
+  r.status = c.status;
+  r.output = c.output;
+  std::ifstream f(r.dir + "/metrics.json");
+  if (f) r.metrics = nlohmann::json::parse(f);
+  return r;
+}
+
+void ExpectBodyMeetsTargets(const nlohmann::json& body) {
+  ASSERT_TRUE(body.is_object());
+  EXPECT_LE(body["position_rmse_mm"].get<double>(), 0.5) << body.dump(1);
+  EXPECT_LE(body["rotation_rmse_deg"].get<double>(), 0.2) << body.dump(1);
+  EXPECT_GE(body["tracked_share"].get<double>(), 0.995) << body.dump(1);
+  EXPECT_EQ(body["swaps"].get<int>(), 0);
+  EXPECT_EQ(body["wrong_frames"].get<int>(), 0);
+}
+
+// One test for both bodies: the run takes 8 s.
+TEST(CliRigidBodies, TheCarriedBoxAndTheDroneAreTrackedAndTheBoxNeverTakenForTheHandsMarkers) {
+  const ScenarioRun run = RunScenario(sim::RepoRoot() + "/scenarios/prop_and_drone.yaml", "prop_and_drone");
+  EXPECT_EQ(run.status, 0) << run.output;
+  ExpectBodyMeetsTargets(run.metrics["rigid_bodies"]["box"]);
+  ExpectBodyMeetsTargets(run.metrics["rigid_bodies"]["drone"]);
+  // No marker of the subject measured where a box marker is, in any frame.
+  const io::MarkerRecording tracked = io::ReadMarkersCsv(run.dir + "/markers.csv", 262);
+  const io::MarkerRecording truth = io::ReadMarkersCsv(run.dir + "/truth_markers.csv", 262);
+  std::vector<int> box;
+  for (size_t l = 0; l < truth.labels.size(); ++l)
+    if (truth.labels[l].rfind("box:M", 0) == 0) box.push_back(static_cast<int>(l));
+  ASSERT_EQ(box.size(), 5u);
+  ASSERT_EQ(tracked.frames.size(), truth.frames.size());
+  int taken = 0;
+  for (size_t f = 0; f < tracked.frames.size(); ++f)
+    for (const io::MarkerSample& m : tracked.frames[f].markers) {
+      if (m.state != io::MarkerSampleState::kMeasured) continue;
+      for (int b : box) taken += (m.position_m - truth.frames[f].markers[b].position_m).norm() < 0.0125;
+    }
+  EXPECT_EQ(taken, 0);
+  // rigid_bodies.csv: a row per frame and body.
+  std::ifstream csv(run.dir + "/rigid_bodies.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "frame,time_s,body,state,x_m,y_m,z_m,qw,qx,qy,qz,residual_mm,markers_seen");
+  std::map<std::string, int> rows;
+  while (std::getline(csv, line)) {
+    std::stringstream cells(line);
+    std::string frame, time, body;
+    std::getline(cells, frame, ',');
+    std::getline(cells, time, ',');
+    std::getline(cells, body, ',');
+    ++rows[body];
+  }
+  EXPECT_EQ(rows["box"], run.metrics["frames"].get<int>());
+  EXPECT_EQ(rows["drone"], run.metrics["frames"].get<int>());
+}
+
+// Out of reach so far: flown at the top of the cameras' views, the drone is seen by two cameras
+// for stretches; rotation RMSE 0.32 deg, tracked share 94.9 % (docs/rigid_bodies.md).
+TEST(CliRigidBodies, DISABLED_TheDroneAtTheTopOfTheViewsIsTracked) {
+  const ScenarioRun run = RunScenario(sim::RepoRoot() + "/scenarios/drone_high.yaml", "drone_high");
+  ExpectBodyMeetsTargets(run.metrics["rigid_bodies"]["drone"]);
+}
+
+// Two bodies of one layout standing side by side, 40 cm apart.
+std::string TwinBodiesScenario(const std::string& name, bool start_positions) {
+  const std::string dir = testing::TempDir() + "/rigid_bodies_scenarios_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string models = std::filesystem::absolute(sim::RepoRoot() + "/models").lexically_normal().string();
+  const std::string layout = "markers: [[0.07, 0.05, 0.06], [-0.08, 0.06, 0.04], [0.06, -0.07, 0.07], [-0.05, -0.06, -0.07]]";
+  std::ofstream f(dir + "/" + name + ".yaml");
+  f << "name: " << name << "\nrig: {cameras: 8}\n"
+    << "subject: {models_dir: " << models << ", marker_set: " << models << "/markers.yaml}\n"
+    << "motion: [{type: walk, duration_s: 0.5}]\nobservation: {path: analytic}\nrigid_bodies:\n";
+  for (const char* side : {"left", "right"}) {
+    const double y = std::string(side) == "left" ? 1.2 : -1.2;
+    f << "  - {name: " << side << ", diameter_m: 0.025, " << layout << ", path: {type: still, position_m: [1.2, " << y
+      << ", 0.8], rotation_deg: [0, 0, 30]}";
+    if (start_positions) f << ", start_position_m: [1.15, " << y + 0.05 << ", 0.8]";
+    f << "}\n";
+  }
+  return dir + "/" + name + ".yaml";
+}
+
+TEST(CliRigidBodies, IdenticalBodiesAreToldApartByWhereTheyStartOrRefusedWithTheCause) {
+  const ScenarioRun told = RunScenario(TwinBodiesScenario("told_apart", true), "told_apart");
+  EXPECT_EQ(told.status, 0) << told.output;
+  for (const char* side : {"left", "right"}) {
+    const nlohmann::json& b = told.metrics["rigid_bodies"][side];
+    EXPECT_GE(b["tracked_share"].get<double>(), 0.995) << b.dump(1);
+    EXPECT_EQ(b["swaps"].get<int>(), 0);
+    EXPECT_EQ(b["wrong_frames"].get<int>(), 0);
+  }
+  const ScenarioRun refused = RunScenario(TwinBodiesScenario("not_told_apart", false), "not_told_apart");
+  EXPECT_EQ(refused.status, 3) << refused.output;  // a block not computed: loud
+  EXPECT_NE(refused.output.find("share one layout"), std::string::npos) << refused.output;
+  for (const char* side : {"left", "right"}) {
+    const nlohmann::json& b = refused.metrics["rigid_bodies"][side];
+    EXPECT_TRUE(b["position_rmse_mm"].is_null()) << b.dump(1);
+    EXPECT_EQ(b["frames_placed"].get<int>(), 0);
+    EXPECT_NE(b["reason"].get<std::string>().find("bodies 'left', 'right' share one layout"), std::string::npos)
+        << b.dump(1);
+  }
+}
+
+}  // namespace
+}  // namespace mocap
