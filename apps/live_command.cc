@@ -30,6 +30,7 @@
 #include "io/blob_file.h"
 #include "io/c3d.h"
 #include "io/calibration_file.h"
+#include "io/rigid_body_file.h"
 #include "io/markers_csv.h"
 #include "live/camera_node.h"
 #include "live/live_pipeline.h"
@@ -270,6 +271,7 @@ Setup Prepare(const LiveArgs& a) {
   s.markers = MarkerSet::Load(a.marker_set);
   s.start_pose = sim::StartPoseMarkerTemplate(a.models_dir, s.markers);
   if (!a.subject.empty()) s.options.subject = ik::LoadSubject(a.subject, s.markers);
+  if (!a.bodies.empty()) s.options.rigid_bodies = io::ReadRigidBodies(a.bodies);
   return s;
 }
 
@@ -363,7 +365,8 @@ struct StageTimes {
 };
 
 // The frame as the OSC stream sends it.
-stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r, const std::vector<std::string>& labels) {
+stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r, const std::vector<std::string>& labels,
+                                  const std::vector<std::string>& body_names) {
   stream::StreamFrame sf;
   sf.frame_id = set.blobs.frame_id;
   sf.timestamp_s = set.timestamp_s;
@@ -377,6 +380,19 @@ stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r,
                : m.state == recon::MarkerState::kFilled ? stream::StreamMarkerState::kFilled
                                                          : stream::StreamMarkerState::kMissing;
     sf.markers.push_back(sm);
+  }
+  for (size_t b = 0; b < r.bodies.size(); ++b) {
+    const recon::BodyPose& p = r.bodies[b];
+    stream::StreamBody body;
+    body.name = body_names[b];
+    body.position = p.pivot;
+    body.rotation = p.world_from_body.rotation;
+    body.residual_mm = p.residual_mm;
+    body.state = p.state == recon::BodyState::kTracked     ? stream::StreamBodyState::kTracked
+                 : p.state == recon::BodyState::kPredicted ? stream::StreamBodyState::kPredicted
+                 : p.state == recon::BodyState::kLost      ? stream::StreamBodyState::kLost
+                                                           : stream::StreamBodyState::kAmbiguous;
+    sf.bodies.push_back(body);
   }
   return sf;
 }
@@ -435,8 +451,9 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     control.emplace(co);
   }
   std::filesystem::create_directories(a.out);
-  std::vector<std::string> labels;
+  std::vector<std::string> labels, body_names;
   for (const auto& m : setup.markers.markers) labels.push_back(m.name);
+  for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies) body_names.push_back(b.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
   io::C3dWriter markers_c3d(a.out + "/markers.c3d", setup.calibration.fps, labels);
   figure_io::JointsCsvWriter joints(a.out + "/joints.csv", a.out + "/joint_centres.csv", pipeline.reference());
@@ -468,9 +485,10 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     }
     const live::LiveResult r = pipeline.Process(set->blobs);
     const auto s0 = Clock::now();
-    if (osc) osc->Send(ToStreamFrame(*set, r, labels));
+    if (osc) osc->Send(ToStreamFrame(*set, r, labels, body_names));
     const double sent = Now();
-    const LatestTimes latest{set->detect_ms, r.recon_ms, r.figure ? r.ik_ms : 0.0, MsSince(s0), (sent - set->first_arrival_s) * 1000};
+    const LatestTimes latest{set->detect_ms, r.recon_ms + r.bodies_ms, r.figure ? r.ik_ms : 0.0, MsSince(s0),
+                             (sent - set->first_arrival_s) * 1000};
     times.Add(latest, r.figure.has_value(), (sent - set->complete_s) * 1000);
     // Recordings after the stream: they are not on the latency path.
     io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);

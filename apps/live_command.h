@@ -1,7 +1,7 @@
 #pragma once
 // `mocap live`: the real-time pipeline. Capture (the rig's cameras through Aravis, or a replay
-// of a frame or blob recording), detect, reconstruct, label, solve the figure, stream (OSC:
-// /mocap/v1 and VMC), with each stage's latency shown live; records markers.csv, joints.csv,
+// of a frame or blob recording), detect, reconstruct, label, follow the rigid bodies of
+// --bodies, solve the figure, stream (OSC: /mocap/v1 and VMC), with each stage's latency shown live; records markers.csv, joints.csv,
 // markers.c3d and (asked for, or by /mocap/v1/record) the raw blobs for a later replay.
 //
 // With --mpi (`mpirun -np 7 mocap live --mpi ...`), as the paper's seven computers: ranks 1..6
@@ -20,6 +20,7 @@ struct LiveArgs {
   std::string calib;    // calibration file of the rig's cameras (its fps is the frame rate)
   std::string out;      // folder for the recordings and live_metrics.json
   std::string subject;  // subject file: skip the start-pose measurement
+  std::string bodies;   // rigid body file: the bodies tracked beside the subject and streamed
   std::string osc = "127.0.0.1:39539";  // first stream destination; "off": none
   int control_port = 39570;             // OSC command input on 127.0.0.1; 0: off
   std::string marker_set = "models/markers.yaml";

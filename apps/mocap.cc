@@ -591,6 +591,7 @@ CLI::App* AddLiveCommand(CLI::App* app, apps::LiveArgs* args) {
   live_cmd->add_option("--calib", args->calib, "the rig's calibration file")->required();
   live_cmd->add_option("--out", args->out, "folder for markers.csv, joints.csv, markers.c3d, blobs.bin, live_metrics.json")->required();
   live_cmd->add_option("--subject", args->subject, "subject file (skip measuring the start pose)");
+  live_cmd->add_option("--bodies", args->bodies, "rigid body file (`mocap body define`): bodies tracked and streamed");
   live_cmd->add_option("--osc", args->osc, "stream destination HOST:PORT, or off")->capture_default_str();
   live_cmd->add_option("--control-port", args->control_port, "OSC command port on 127.0.0.1 (0: none)")->capture_default_str();
   live_cmd->add_option("--marker-set", args->marker_set, "marker set")->capture_default_str();

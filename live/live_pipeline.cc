@@ -57,6 +57,11 @@ LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& marker
     subject_ = options.subject;
     solver_.emplace(subject_->figure, options.ik);
   }
+  if (!options.rigid_bodies.empty()) {
+    recon::RigidBodyOptions o = options.rigid_body;
+    o.fps = calibrated.fps;
+    bodies_.emplace(options.rigid_bodies, o);
+  }
 }
 
 LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
@@ -64,6 +69,11 @@ LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
   auto t0 = std::chrono::steady_clock::now();
   r.tracked = tracker_.Track(blobs);
   r.recon_ms = MsSince(t0);
+  if (bodies_) {
+    t0 = std::chrono::steady_clock::now();
+    r.bodies = recon::TrackBesideSubject(&*bodies_, tracker_.rig(), blobs, r.tracked);
+    r.bodies_ms = MsSince(t0);
+  }
   if (!r.tracked.labeled) return r;
   t0 = std::chrono::steady_clock::now();
   const ik::MarkerFrame frame = ToMarkerFrame(r.tracked, options_.ik);

@@ -1,6 +1,6 @@
 #pragma once
-// The real-time pipeline after capture: one frame set's blobs in, the labeled markers and the
-// figure's joints out, at once (nothing waits for later frames). The live rig, its MPI server
+// The real-time pipeline after capture: one frame set's blobs in, the labeled markers, the
+// rigid bodies' poses (recon::TrackBesideSubject, as the twin's) and the figure's joints out, at once (nothing waits for later frames). The live rig, its MPI server
 // rank and replays of recordings all run this; the twin's RunPipeline shares its pieces.
 //
 // The subject is measured from the start pose (and a range-of-motion trial, when asked) by
@@ -18,6 +18,7 @@
 #include "ik/subject.h"
 #include "ik/subject_measurer.h"
 #include "recon/marker_tracker.h"
+#include "recon/rigid_body_tracker.h"
 #include "recon/rig.h"
 
 namespace mocap::live {
@@ -28,6 +29,8 @@ struct LivePipelineOptions {
   double tpose_s = 0.75;                        // start pose measured over this much
   double range_of_motion_s = 0;                 // ... then a range-of-motion trial this long
   std::optional<ik::SubjectCalibration> subject;  // known subject: solved from the first frame
+  std::vector<recon::RigidBodyDefinition> rigid_bodies;  // tracked beside the subject (none)
+  recon::RigidBodyOptions rigid_body;                 // their tracking (fps: the rig's)
 };
 
 struct LiveResult {
@@ -35,6 +38,8 @@ struct LiveResult {
   std::optional<ik::IkResult> figure;  // once the subject is measured, on labeled frames
   double recon_ms = 0;                 // correspondence, triangulation, labeling
   double ik_ms = 0;                    // subject measurement (once) and the joints
+  std::vector<recon::BodyPose> bodies; // one per rigid body, in the options' order
+  double bodies_ms = 0;                // the rigid bodies
 };
 
 class LivePipeline {
@@ -57,6 +62,7 @@ class LivePipeline {
   LivePipelineOptions options_;
   ik::Figure reference_;
   recon::MarkerTracker tracker_;
+  std::optional<recon::RigidBodyTracker> bodies_;
   ik::SubjectMeasurer measurer_;  // as the twin's pipeline measures the subject
   std::optional<ik::SubjectCalibration> subject_;
   std::optional<ik::FigureSolver> solver_;

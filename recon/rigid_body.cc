@@ -136,13 +136,16 @@ void CheckNotOnALine(const RigidBodyDefinition& body, const RigidBodyOptions& op
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& m : body.markers) centre += m;
   centre /= body.markers.size();
-  Eigen::MatrixXd centred(3, body.markers.size());
-  for (size_t i = 0; i < body.markers.size(); ++i) centred.col(i) = body.markers[i] - centre;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinU);
+  // The line that fits them best: along the scatter's first principal axis.
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& m : body.markers) scatter += (m - centre) * (m - centre).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(scatter, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d axis = svd.matrixU().col(0);
   double off_line = 0;
-  for (size_t i = 0; i < body.markers.size(); ++i)
-    off_line = std::max(off_line, (centred.col(i) - axis.dot(centred.col(i)) * axis).norm());
+  for (const Eigen::Vector3d& m : body.markers) {
+    const Eigen::Vector3d c = m - centre;
+    off_line = std::max(off_line, (c - axis.dot(c) * axis).norm());
+  }
   if (off_line < options.min_distinct_m)
     Refuse(body, "its markers lie on one line (none " + Mm(off_line) +
                      " or more off it): its turn about the line cannot be seen");

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
+#include "recon/test_rigid_bodies.h"
 
 namespace mocap::recon {
 namespace {
@@ -22,31 +23,6 @@ Rigid3d RandomPose(std::mt19937& rng) {
   pose.rotation = Eigen::Quaterniond(w, x, y, z).normalized();
   pose.translation = Draw3(place, rng);
   return pose;
-}
-
-// A layout of `n` markers in a 20 cm box, 4 cm or more apart as a designed body's are, that the
-// validation takes.
-bool Spread(const RigidBodyDefinition& body) {
-  for (size_t i = 0; i < body.markers.size(); ++i)
-    for (size_t j = i + 1; j < body.markers.size(); ++j)
-      if ((body.markers[i] - body.markers[j]).norm() < 0.04) return false;
-  return true;
-}
-
-RigidBodyDefinition RandomBody(std::mt19937& rng, int n, const std::string& name) {
-  std::uniform_real_distribution<double> coordinate(-0.1, 0.1);
-  RigidBodyDefinition body;
-  body.name = name;
-  while (true) {
-    body.markers.clear();
-    for (int i = 0; i < n; ++i) body.markers.push_back(Draw3(coordinate, rng));
-    if (!Spread(body)) continue;
-    try {
-      ValidateRigidBody(body, {});
-      return body;
-    } catch (const InputError&) {
-    }
-  }
 }
 
 double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
@@ -154,7 +130,7 @@ TEST(FindBody, FindsARandomBodyAmongAnotherSubjectsMarkersWithAMarkerHidden) {
   std::uniform_real_distribution<double> cloud(-0.8, 0.8);
   std::normal_distribution<double> noise(0, 0.0002);
   for (int trial = 0; trial < 20; ++trial) {
-    const RigidBodyDefinition body = RandomBody(rng, 5, "b");
+    const RigidBodyDefinition body = RandomRigidBody(rng, 5, "b");
     const Rigid3d truth = RandomPose(rng);
     std::vector<Eigen::Vector3d> points;
     for (int i = 0; i < 27; ++i) points.push_back(truth.translation + Draw3(cloud, rng));
@@ -184,7 +160,7 @@ TEST(FindBody, ABodyIsNotFoundInItsMirrorImage) {
   // The mirror keeps every distance: only the proper fit tells it.
   std::mt19937 rng(8);
   for (int trial = 0; trial < 10; ++trial) {
-    RigidBodyDefinition body = RandomBody(rng, 4, "b");
+    RigidBodyDefinition body = RandomRigidBody(rng, 4, "b");
     if (OffItsPlane(body) < 0.01) continue;  // a flat layout's mirror is a half turn of it
     std::vector<Eigen::Vector3d> mirrored;
     for (const Eigen::Vector3d& m : body.markers) mirrored.emplace_back(-m.x(), m.y(), m.z());
@@ -201,7 +177,7 @@ TEST(MeasureRigidBody, RecoversARandomLayoutFromANoisyMovingCapture) {
   std::normal_distribution<double> noise(0, 0.0002);
   std::uniform_real_distribution<double> u(0, 1);
   for (int trial = 0; trial < 5; ++trial) {
-    const RigidBodyDefinition truth = RandomBody(rng, 5, "tool");
+    const RigidBodyDefinition truth = RandomRigidBody(rng, 5, "tool");
     const Eigen::Vector3d pivot_in_body(0.02, -0.01, 0.15);  // a tool's tip, off its markers
     std::vector<std::vector<std::optional<Eigen::Vector3d>>> frames;
     std::vector<Rigid3d> poses;

@@ -285,16 +285,22 @@ void RigidBodyTracker::RefineOnImages(int body, const std::vector<std::vector<Ra
   if (!residuals(x, &r)) return;
   const double start_cost = r.squaredNorm();
   double cost = start_cost;
-  Eigen::MatrixXd jacobian(r.size(), 6);
+  std::vector<Eigen::VectorXd> columns(6);  // the Jacobian's, by forward differences
   for (int iteration = 0; iteration < 5; ++iteration) {
     constexpr double kStep = 1e-7;  // rad and m: well inside the pose's precision
     for (int k = 0; k < 6; ++k) {
       Eigen::Matrix<double, 6, 1> probe = x;
       probe[k] += kStep;
       if (!residuals(probe, &r_step)) return;
-      jacobian.col(k) = (r_step - r) / kStep;
+      columns[k] = (r_step - r) / kStep;
     }
-    const Eigen::Matrix<double, 6, 1> step = (jacobian.transpose() * jacobian).ldlt().solve(-jacobian.transpose() * r);
+    Eigen::Matrix<double, 6, 6> normal;
+    Eigen::Matrix<double, 6, 1> gradient;
+    for (int a = 0; a < 6; ++a) {
+      gradient[a] = columns[a].dot(r);
+      for (int b = 0; b < 6; ++b) normal(a, b) = columns[a].dot(columns[b]);
+    }
+    const Eigen::Matrix<double, 6, 1> step = normal.ldlt().solve(-gradient);
     if (!step.allFinite() || !residuals(x + step, &r_step) || r_step.squaredNorm() >= cost) break;
     x += step;
     r = r_step;
@@ -514,6 +520,16 @@ std::vector<BodyPose> RigidBodyTracker::Track(int64_t frame_id, const std::vecto
   }
   for (size_t b = 0; b < bodies_.size(); ++b) Remember(static_cast<int>(b), frame_id, poses[b]);
   return poses;
+}
+
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig, const ObservationFrame& blobs,
+                                         const TrackedFrame& subject) {
+  std::vector<Eigen::Vector3d> points;
+  for (const Point3D& p : subject.unlabeled) points.push_back(p.position);
+  PreparedFrame images(rig, blobs);
+  for (const TrackedMarker& m : subject.markers)
+    for (const RayView& v : m.views) images.set_used(v.camera, v.point);
+  return bodies->Track(subject.frame_id, points, &images);
 }
 
 }  // namespace mocap::recon

@@ -30,6 +30,7 @@
 
 #include "core/rigid3.h"
 #include "recon/correspondence.h"
+#include "recon/marker_tracker.h"
 #include "recon/rigid_body.h"
 
 namespace mocap::recon {
@@ -67,8 +68,6 @@ class RigidBodyTracker {
                               PreparedFrame* images = nullptr);
 
   const std::vector<RigidBodyDefinition>& bodies() const { return bodies_; }
-  // The points the last frame's bodies took, per point.
-  const std::vector<bool>& taken() const { return taken_; }
 
  private:
   // The last poses placed from three or more markers, newest last: their velocity carries the
@@ -116,7 +115,13 @@ class RigidBodyTracker {
   RigidBodyOptions options_;
   std::vector<std::vector<int>> layout_groups_;  // bodies of one layout
   std::vector<History> history_;
-  std::vector<bool> taken_;
+  std::vector<bool> taken_;  // this frame's points (or lost bodies' candidates) a body took
 };
+
+// The bodies among what a subject's tracker left of a frame: its images less those its
+// measured markers took, and its unlabeled points. The twin's pipeline and the live rig's both
+// run this after the subject's tracker, with its rig (re-aimed cameras included).
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig, const ObservationFrame& blobs,
+                                         const TrackedFrame& subject);
 
 }  // namespace mocap::recon

@@ -8,34 +8,12 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
+#include "recon/test_rigid_bodies.h"
 
 namespace mocap::recon {
 namespace {
 
 constexpr double kFps = 262;
-
-bool Spread(const RigidBodyDefinition& body) {
-  for (size_t i = 0; i < body.markers.size(); ++i)
-    for (size_t j = i + 1; j < body.markers.size(); ++j)
-      if ((body.markers[i] - body.markers[j]).norm() < 0.04) return false;
-  return true;
-}
-
-RigidBodyDefinition RandomBody(std::mt19937& rng, int n, const std::string& name) {
-  std::uniform_real_distribution<double> coordinate(-0.1, 0.1);
-  RigidBodyDefinition body;
-  body.name = name;
-  while (true) {
-    body.markers.clear();
-    for (int i = 0; i < n; ++i) body.markers.push_back(Draw3(coordinate, rng));
-    if (!Spread(body)) continue;
-    try {
-      ValidateRigidBody(body, {});
-      return body;
-    } catch (const InputError&) {
-    }
-  }
-}
 
 // A body's path: each axis a sine of random phase, turning about a wandering axis (a prop swung
 // by hand: about 1.5 m/s and 3 rad/s).
@@ -80,7 +58,7 @@ TEST(RigidBodyTracker, FollowsARandomBodyThroughPartialAndFullOcclusion) {
   std::normal_distribution<double> noise(0, 0.0001);
   std::uniform_real_distribution<double> u(0, 1);
   for (int trial = 0; trial < 3; ++trial) {
-    const RigidBodyDefinition body = RandomBody(rng, 5, "prop");
+    const RigidBodyDefinition body = RandomRigidBody(rng, 5, "prop");
     const RandomPath path(rng, {0, 0, 1.2});
     RigidBodyOptions options;
     options.fps = kFps;
@@ -134,7 +112,7 @@ TEST(RigidBodyTracker, FollowsARandomBodyThroughPartialAndFullOcclusion) {
 TEST(RigidBodyTracker, TellsTwoIdenticalBodiesApartByWhereTheyStartedAndWereLastSeen) {
   std::mt19937 rng(4);
   std::normal_distribution<double> noise(0, 0.0002);
-  const RigidBodyDefinition layout = RandomBody(rng, 4, "layout");
+  const RigidBodyDefinition layout = RandomRigidBody(rng, 4, "layout");
   const RandomPath path_a(rng, {-0.5, 0, 1.0}), path_b(rng, {0.5, 0, 1.0});
   RigidBodyDefinition a = layout, b = layout;
   a.name = "left";
@@ -167,7 +145,7 @@ TEST(RigidBodyTracker, TellsTwoIdenticalBodiesApartByWhereTheyStartedAndWereLast
 
 TEST(RigidBodyTracker, RefusesIdenticalBodiesNoStartTellsApartAndSaysWhy) {
   std::mt19937 rng(6);
-  const RigidBodyDefinition layout = RandomBody(rng, 4, "layout");
+  const RigidBodyDefinition layout = RandomRigidBody(rng, 4, "layout");
   RigidBodyDefinition a = layout, b = layout;
   a.name = "left";
   b.name = "right";
@@ -184,7 +162,7 @@ TEST(RigidBodyTracker, RefusesIdenticalBodiesNoStartTellsApartAndSaysWhy) {
 
 TEST(RigidBodyTracker, RefusesTwoBodiesOfOneName) {
   std::mt19937 rng(2);
-  const RigidBodyDefinition a = RandomBody(rng, 4, "drone"), b = RandomBody(rng, 4, "drone");
+  const RigidBodyDefinition a = RandomRigidBody(rng, 4, "drone"), b = RandomRigidBody(rng, 4, "drone");
   EXPECT_THROW(RigidBodyTracker({a, b}, {}), InputError);
 }
 

@@ -354,13 +354,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     if (options.on_frame) options.on_frame(truth, tracked);
     if (!body_definitions.empty()) {
       const auto b0 = std::chrono::steady_clock::now();
-      std::vector<Eigen::Vector3d> points;
-      for (const recon::Point3D& p : tracked.unlabeled) points.push_back(p.position);
-      // The images the subject's markers were measured from are theirs.
-      recon::PreparedFrame images(tracker.rig(), f.detections);
-      for (const recon::TrackedMarker& m : tracked.markers)
-        for (const recon::RayView& v : m.views) images.set_used(v.camera, v.point);
-      const std::vector<recon::BodyPose> poses = bodies.Track(tracked.frame_id, points, &images);
+      const std::vector<recon::BodyPose> poses = recon::TrackBesideSubject(&bodies, tracker.rig(), f.detections, tracked);
       bodies_ms.Add(MsSince(b0));
       body_scorer.Add(truth, poses);
       if (options.on_bodies) options.on_bodies(truth, poses);

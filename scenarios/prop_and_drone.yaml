@@ -13,13 +13,11 @@ motion:
   - {type: walk, duration_s: 2.0, speed: 1.0}
   - {type: turn, duration_s: 1.5}
 rigid_bodies:
-  - name: box
-    diameter_m: 0.025
-    markers: [[0.07, 0.05, 0.06], [-0.08, 0.06, 0.04], [0.06, -0.07, 0.07], [-0.05, -0.06, -0.07], [0.09, 0.01, -0.05]]
+  - file: bodies/prop_and_drone.yaml
+    name: box
     path: {type: carried, segment: hand_r, offset_m: [0, -0.11, -0.14], rotation_deg: [0, 0, 20]}
-  - name: drone
-    diameter_m: 0.025
-    markers: [[0.14, 0.02, 0.01], [-0.10, 0.12, 0.0], [-0.08, -0.13, 0.03], [0.03, 0.0, 0.08]]
+  - file: bodies/prop_and_drone.yaml
+    name: drone
     path: {type: figure_eight, centre_m: [0.5, 0], size_m: [2.4, 1.2], height_m: 1.9, speed_mps: 2.0}
 sim: {mode: physics, substeps: 4}
 render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: 0.001}

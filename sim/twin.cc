@@ -36,15 +36,6 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
     throw InputError("twin: this model has no servoed figure; play it kinematically");
   }
   const mjModel* m = model_.model();
-  data_ = mj_makeData(m);
-  num_frames_ = static_cast<int64_t>(std::floor(motion_->duration_s() * options.fps + 1e-9)) + 1;
-  target_.resize(m->nq);
-  target_prev_.resize(m->nq);
-  target_next_.resize(m->nq);
-  scratch_.resize(m->nv);
-  vel_target_.resize(m->nv);
-  qacc_.resize(m->nv);
-  tau_.resize(m->nv);
   MOCAP_CHECK(options_.rigid_body_paths.size() == model_.rigid_bodies().size());
   for (size_t b = 0; b < model_.rigid_bodies().size(); ++b) {
     const RigidBodyPath& path = options_.rigid_body_paths[b];
@@ -55,6 +46,15 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
       throw InputError("rigid body '" + model_.rigid_bodies()[b].name + "': carried by segment '" + path.segment +
                        "', which the figure has not (hand_r, hand_l, torso, head, ...: models/humanoid.xml)");
   }
+  data_ = mj_makeData(m);
+  num_frames_ = static_cast<int64_t>(std::floor(motion_->duration_s() * options.fps + 1e-9)) + 1;
+  target_.resize(m->nq);
+  target_prev_.resize(m->nq);
+  target_next_.resize(m->nq);
+  scratch_.resize(m->nv);
+  vel_target_.resize(m->nv);
+  qacc_.resize(m->nv);
+  tau_.resize(m->nv);
   // Both modes start exactly on the motion, at rest.
   SetKinematic(0.0);
   if (options_.mode == SimMode::kPhysics) {

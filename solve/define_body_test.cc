@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
+#include "recon/test_rigid_bodies.h"
 
 namespace mocap::solve {
 namespace {
@@ -19,19 +20,10 @@ struct Take {
 };
 
 Take RandomTake(std::mt19937& rng, double slip_m_per_s = 0) {
-  std::uniform_real_distribution<double> coordinate(-0.1, 0.1), u(0, 1);
+  std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> noise(0, 0.0002);
   Take take;
-  take.body.name = "prop";
-  while (true) {
-    take.body.markers.clear();
-    for (int i = 0; i < 4; ++i) take.body.markers.push_back(Draw3(coordinate, rng));
-    try {
-      recon::ValidateRigidBody(take.body, {});
-      break;
-    } catch (const InputError&) {
-    }
-  }
+  take.body = recon::RandomRigidBody(rng, 4, "prop", 0.0);
   take.recording.rate_hz = 100;
   take.recording.labels = {"B1", "B2", "LASI", "B3", "B4"};
   for (int f = 0; f < 300; ++f) {

@@ -252,6 +252,20 @@ struct OscStream::Impl {
       }
       lo_message_add_int32(m, static_cast<int32_t>(marker.state));
     }
+    for (const StreamBody& body : frame.bodies) {
+      lo_message m = bundle->Add("/mocap/v1/body");
+      lo_message_add_string(m, body.name.c_str());
+      const bool placed = body.state == StreamBodyState::kTracked || body.state == StreamBodyState::kPredicted;
+      if (placed) {
+        AddFloats(m, body.position);
+        const Eigen::Quaterniond& q = body.rotation;
+        for (const double v : {q.w(), q.x(), q.y(), q.z()}) lo_message_add_float(m, static_cast<float>(v));
+      } else {
+        for (int k = 0; k < 7; ++k) lo_message_add_float(m, kNoPosition);  // never a body at the origin
+      }
+      lo_message_add_int32(m, static_cast<int32_t>(body.state));
+      lo_message_add_float(m, placed ? static_cast<float>(body.residual_mm) : kNoPosition);
+    }
   }
 
   void AddVmc(const StreamFrame& frame, Bundle* bundle) const {

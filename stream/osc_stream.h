@@ -43,12 +43,25 @@ struct StreamMarker {
   StreamMarkerState state = StreamMarkerState::kMissing;
 };
 
+// A rigid body's state as /mocap/v1/body carries it (the protocol's values, stream/README.md).
+enum class StreamBodyState : int32_t { kTracked = 0, kPredicted = 1, kLost = 2, kAmbiguous = 3 };
+
+// One rigid body in a frame: its pivot and orientation (world_from_body), when placed.
+struct StreamBody {
+  std::string name;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world, Z up, m; not when lost or ambiguous
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  StreamBodyState state = StreamBodyState::kLost;
+  double residual_mm = 0;
+};
+
 // What one frame streams.
 struct StreamFrame {
   int64_t frame_id = 0;
   double timestamp_s = 0;             // capture time on the session's clock, s
   std::optional<ik::Pose> pose;       // the figure; none when it was not solved this frame
   std::vector<StreamMarker> markers;  // labeled markers, one /mocap/v1/marker message each
+  std::vector<StreamBody> bodies;     // rigid bodies, one /mocap/v1/body message each
 };
 
 struct OscStreamOptions {

@@ -3,6 +3,8 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+
+#include <random>
 #include <lo/lo.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -517,6 +519,48 @@ TEST(OscStream, OneBundlePerFrameTimetaggedWithTheCaptureTime) {
       5.0);
   for (int f = 1; f < 3; ++f)
     EXPECT_NEAR(static_cast<double>(timetags[f] - timetags[f - 1]) / 4294967296.0, 0.25, 1e-9);
+}
+
+TEST(OscStream, RigidBodiesGoOutWithTheirPoseStateAndResidual) {
+  const ik::Figure figure = TestFigure();
+  LoopbackUdp listener;
+  OscStreamOptions options;
+  options.port = listener.port();
+  options.vmc = false;
+  OscStream stream(figure, options);
+  std::mt19937 rng(12);
+  std::normal_distribution<double> normal(0, 1);
+  for (int f = 0; f < 5; ++f) {
+    StreamFrame frame = FrameWith(f, 0.01 * f, PoseOf(figure, DyadicDofs(f)));
+    StreamBody drone;
+    drone.name = "drone";
+    drone.position = Eigen::Vector3d(normal(rng), normal(rng), 1 + normal(rng));
+    const double w = normal(rng), x = normal(rng), y = normal(rng), z = normal(rng);
+    drone.rotation = Eigen::Quaterniond(w, x, y, z).normalized();
+    drone.state = f % 2 == 0 ? StreamBodyState::kTracked : StreamBodyState::kPredicted;
+    drone.residual_mm = 0.25 * f;
+    StreamBody box;
+    box.name = "box";
+    box.state = f == 3 ? StreamBodyState::kAmbiguous : StreamBodyState::kLost;
+    frame.bodies = {drone, box};
+    stream.Send(frame);
+    const DecodedBundle b = ReceiveBundle(&listener);
+    const auto bodies = b.At("/mocap/v1/body");
+    ASSERT_EQ(bodies.size(), 2u);
+    const auto& d = bodies[0]->args;
+    ASSERT_EQ(d.size(), 10u);
+    EXPECT_EQ(d[0].text, "drone");
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(d[1 + k].number, drone.position[k], 1e-6);
+    const Eigen::Quaterniond got(d[4].number, d[5].number, d[6].number, d[7].number);
+    EXPECT_LT(AngleBetween(got, drone.rotation), 1e-5);
+    EXPECT_EQ(d[8].number, static_cast<int>(drone.state));
+    EXPECT_NEAR(d[9].number, drone.residual_mm, 1e-6);
+    const auto& l = bodies[1]->args;
+    EXPECT_EQ(l[0].text, "box");
+    for (int k = 1; k <= 7; ++k) EXPECT_TRUE(std::isnan(l[k].number));  // never a body at the origin
+    EXPECT_EQ(l[8].number, f == 3 ? 3 : 2);
+    EXPECT_TRUE(std::isnan(l[9].number));
+  }
 }
 
 TEST(OscStream, DofNamesOnConnectThenEverySecond) {

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -326,6 +327,67 @@ TEST_F(LiveCli, OscdumpDecodesTheJointAnglesThePipelineComputed) {
       EXPECT_NEAR(received[frame][k], dofs[k], 5e-7 + 1e-7 * std::abs(dofs[k])) << "frame " << frame << " dof " << k;
     }
   }
+}
+
+// The twin's pipeline and the live rig track rigid bodies with the same stage
+// (recon::TrackBesideSubject): prop_and_drone's blobs replayed through `mocap live --bodies`
+// stream the poses the run wrote to rigid_bodies.csv, as oscdump decodes them.
+TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
+  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  const std::string scenarios = sim::RepoRoot() + "/scenarios";
+  // The first 400 frame sets: the start pose, the first steps, the drone's first turn.
+  const Result run = Mocap("run " + scenarios + "/prop_and_drone.yaml --calibration truth --frames 400 --out " + dir_ + "/run");
+  ASSERT_EQ(run.status, 0) << run.output;
+  const std::string dump = dir_ + "/oscdump.txt";
+  Background oscdump("oscdump -L 39539", dump);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
+  const Result live = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml --bodies " +
+                            scenarios + "/bodies/prop_and_drone.yaml --realtime --osc 127.0.0.1:39539 --control-port 0 --out " +
+                            dir_ + "/live");
+  ASSERT_EQ(live.status, 0) << live.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  // The run's poses: (frame, body) -> state, x, y, z, qw, qx, qy, qz.
+  std::map<std::pair<int64_t, std::string>, std::vector<std::string>> ran;
+  {
+    std::istringstream in(Body(dir_ + "/run/rigid_bodies.csv"));
+    std::string line;
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      std::istringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+      ran[{std::stoll(cells[0]), cells[2]}] = std::vector<std::string>(cells.begin() + 3, cells.begin() + 11);
+    }
+  }
+  ASSERT_EQ(ran.size(), 800u);
+  static const std::map<std::string, std::string> kStates = {{"tracked", "0"}, {"predicted", "1"}, {"lost", "2"}, {"ambiguous", "3"}};
+  std::istringstream in(ReadAll(dump));
+  std::string line;
+  int64_t frame = -1;
+  size_t compared = 0, placed = 0;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string timetag, address, types;
+    words >> timetag >> address >> types;
+    if (address == "/mocap/v1/frame") words >> frame;
+    if (address != "/mocap/v1/body") continue;
+    std::string name, state;
+    std::vector<double> v(7);
+    words >> name;
+    if (name.size() >= 2 && name.front() == '"') name = name.substr(1, name.size() - 2);  // oscdump quotes strings
+    for (double& x : v) words >> x;
+    words >> state;
+    const auto it = ran.find({frame, name});
+    ASSERT_NE(it, ran.end()) << "frame " << frame << " " << name;
+    const std::vector<std::string>& row = it->second;
+    EXPECT_EQ(state, kStates.at(row[0])) << "frame " << frame << " " << name;
+    ++compared;
+    if (row[1].empty()) continue;
+    ++placed;
+    // float32 (6e-8 relative) then six decimals (5e-7 absolute).
+    for (int k = 0; k < 7; ++k) EXPECT_NEAR(v[k], std::stod(row[1 + k]), 5e-7 + 1e-7 * std::abs(v[k])) << "frame " << frame;
+  }
+  EXPECT_EQ(compared, ran.size()) << "bundles lost on loopback, or not decoded";
+  EXPECT_GT(placed, 790u);
 }
 
 // A live session on the fake cameras, its command port under garbage: every hostile packet is
