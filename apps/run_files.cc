@@ -47,16 +47,16 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
       qpos_(out + "/truth_qpos.csv"),
       truth_markers_(out + "/truth_markers.csv", TwinMarkerLabels(model), false),
       blobs_(out + "/blobs.bin", static_cast<int>(rig.cameras.size())),
-      markers_csv_(out + "/markers.csv", MarkerLabels(model.markers())),
-      markers_c3d_(out + "/markers.c3d", rig.fps, MarkerLabels(model.markers())),
-      markers_trc_(out + "/markers.trc", rig.fps, MarkerLabels(model.markers())),
+      markers_csv_(out + "/markers.csv", TwinMarkerLabels(model)),
+      markers_c3d_(out + "/markers.c3d", rig.fps, TwinMarkerLabels(model)),
+      markers_trc_(out + "/markers.trc", rig.fps, TwinMarkerLabels(model)),
       joints_(out + "/joints.csv", out + "/joint_centres.csv", figure_),
-      marker_tracks_{MarkerLabels(model.markers()), {}} {
+      marker_tracks_{TwinMarkerLabels(model), {}},
+      bodies_model_(model.rigid_bodies()) {
   if (!qpos_) throw RuntimeFailure(out + "/truth_qpos.csv: cannot write");
   qpos_.precision(10);
   WriteQposHeader(model.model()->nq, &qpos_);
-  for (const sim::RigidBodyModel& b : model.rigid_bodies()) body_names_.push_back(b.name);
-  if (body_names_.empty()) return;
+  if (bodies_model_.empty()) return;
   bodies_.open(out + "/rigid_bodies.csv");
   if (!bodies_) throw RuntimeFailure(out + "/rigid_bodies.csv: cannot write");
   bodies_ << "frame,time_s,body,state,x_m,y_m,z_m,qw,qx,qy,qz,residual_mm,markers_seen\n";
@@ -67,7 +67,7 @@ void RunFiles::AddBodies(const sim::GroundTruthFrame& t, const std::vector<recon
   rows.precision(9);
   for (size_t b = 0; b < poses.size(); ++b) {
     const recon::BodyPose& p = poses[b];
-    rows << t.frame_id << "," << t.time_s << "," << body_names_[b] << "," << recon::BodyStateName(p.state);
+    rows << t.frame_id << "," << t.time_s << "," << bodies_model_[b].name << "," << recon::BodyStateName(p.state);
     if (p.state == recon::BodyState::kTracked || p.state == recon::BodyState::kPredicted) {
       const Eigen::Quaterniond& q = p.world_from_body.rotation;
       rows << "," << p.pivot.x() << "," << p.pivot.y() << "," << p.pivot.z() << "," << q.w() << "," << q.x() << ","
@@ -78,25 +78,54 @@ void RunFiles::AddBodies(const sim::GroundTruthFrame& t, const std::vector<recon
     rows << "," << p.markers_seen << "\n";
   }
   bodies_ << rows.str();
+  if (!pending_ || pending_->first != t.frame_id) return;
+  // Each body's markers as the subject's are recorded: measured where seen, filled where the
+  // body was placed without them, missing where it was not placed.
+  io::MarkerRecordingFrame& frame = pending_->second;
+  for (size_t b = 0; b < poses.size(); ++b) {
+    const recon::BodyPose& p = poses[b];
+    const bool placed = p.state == recon::BodyState::kTracked || p.state == recon::BodyState::kPredicted;
+    for (size_t m = 0; m < bodies_model_[b].markers.size(); ++m) {
+      io::MarkerSample s;
+      if (placed && m < p.marker_points.size() && p.marker_points[m]) {
+        s.state = io::MarkerSampleState::kMeasured;
+        s.position_m = *p.marker_points[m];
+      } else if (placed) {
+        s.state = io::MarkerSampleState::kFilled;
+        s.position_m = p.world_from_body * bodies_model_[b].markers[m];
+      }
+      frame.markers.push_back(s);
+    }
+  }
+  AppendMarkers(pending_->first, frame);
+  pending_.reset();
 }
 
 void RunFiles::AddFrame(const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
   // Whole rows only, written together: an interrupted run leaves no partial line.
-  const io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
-  markers_csv_.Append(tracked.frame_id, frame);
-  markers_c3d_.Append(tracked.frame_id, frame);
-  markers_trc_.Append(tracked.frame_id, frame);
+  io::MarkerRecordingFrame frame = live::ToRecordingFrame(tracked);
   truth_markers_.Append(tracked.frame_id, TruthFrame(t));
   if (first_frame_id_ < 0) first_frame_id_ = tracked.frame_id;
-  // Ids skipped (external cameras) are frames of missing markers, as in the marker files.
-  marker_tracks_.frames.resize(static_cast<size_t>(tracked.frame_id - first_frame_id_),
-                               std::vector<figure_io::MarkerSample>(marker_tracks_.names.size()));
-  std::vector<figure_io::MarkerSample>& row = marker_tracks_.frames.emplace_back();
-  for (const io::MarkerSample& m : frame.markers) row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
+  if (bodies_model_.empty()) {
+    AppendMarkers(tracked.frame_id, frame);
+  } else {
+    pending_.emplace(tracked.frame_id, std::move(frame));  // the bodies' markers follow (AddBodies)
+  }
   std::ostringstream q;
   q.precision(10);
   WriteQposRow(t, &q);
   qpos_ << q.str();
+}
+
+void RunFiles::AppendMarkers(int64_t frame_id, const io::MarkerRecordingFrame& frame) {
+  markers_csv_.Append(frame_id, frame);
+  markers_c3d_.Append(frame_id, frame);
+  markers_trc_.Append(frame_id, frame);
+  // Ids skipped (external cameras) are frames of missing markers, as in the marker files.
+  marker_tracks_.frames.resize(static_cast<size_t>(frame_id - first_frame_id_),
+                               std::vector<figure_io::MarkerSample>(marker_tracks_.names.size()));
+  std::vector<figure_io::MarkerSample>& row = marker_tracks_.frames.emplace_back();
+  for (const io::MarkerSample& m : frame.markers) row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
 }
 
 void RunFiles::AddBlobs(const recon::ObservationFrame& detections, double timestamp_s) { blobs_.Write(detections, timestamp_s); }

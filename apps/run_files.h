@@ -38,7 +38,8 @@ class RunFiles {
   void AddBlobs(const recon::ObservationFrame& detections, double timestamp_s);
   void AddPose(int64_t frame_id, const ik::IkResult& result);
   // rigid_bodies.csv (scenarios with rigid bodies): per frame and body its state, the pivot's
-  // place, the orientation, the fit's residual and the markers it was placed from.
+  // place, the orientation, the fit's residual and the markers it was placed from; the bodies'
+  // markers join the frame's in the marker files (as BODY:M1...), after the subject's.
   void AddBodies(const sim::GroundTruthFrame& truth, const std::vector<recon::BodyPose>& poses);
   // Closes the per-frame files; with a measured subject, writes figure.bvh and figure.glb.
   void Finish(const std::optional<ik::SubjectCalibration>& subject);
@@ -47,12 +48,13 @@ class RunFiles {
   const ik::Figure& figure() const { return figure_; }
 
  private:
+  // A frame's markers into the marker files and figure.glb's tracks.
+  void AppendMarkers(int64_t frame_id, const io::MarkerRecordingFrame& frame);
+
   std::string out_;
   double fps_;
   ik::Figure figure_;
   std::ofstream qpos_;
-  std::vector<std::string> body_names_;
-  std::ofstream bodies_;  // rigid_bodies.csv, open when there are bodies
   io::MarkersCsvWriter truth_markers_;
   io::BlobFileWriter blobs_;
   io::MarkersCsvWriter markers_csv_;
@@ -63,6 +65,10 @@ class RunFiles {
   std::vector<ik::Pose> poses_;  // by frame from the first tracked one; empty: not solved (the
                                  // figure files hold the previous pose there)
   int64_t first_frame_id_ = -1;  // of the marker files
+  std::vector<sim::RigidBodyModel> bodies_model_;
+  std::ofstream bodies_;  // rigid_bodies.csv, open when there are bodies
+  // With rigid bodies: the frame's subject markers, waiting for the bodies' (AddBodies).
+  std::optional<std::pair<int64_t, io::MarkerRecordingFrame>> pending_;
 };
 
 // The marker set's labels, in order.

@@ -1,7 +1,7 @@
 # prop_and_drone with the drone flying at 2.3 m: at the top of the ring's views (they reach 2.45 m
 # over the centre), where for stretches only two cameras see three of its markers and none sees
 # all four. tests/rigid_bodies_cli_test.cc keeps the prop targets for it (disabled: 94.9 %
-# tracked, rotation 0.32 deg).
+# tracked, rotation 0.31 deg).
 # Keys: scenarios/README.md (rigid_bodies).
 name: drone_high
 seed: 1

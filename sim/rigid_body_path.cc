@@ -15,9 +15,10 @@ Eigen::Vector2d Lemniscate(const Eigen::Vector2d& size, double s) {
   return {0.5 * size.x() * std::sin(s), 0.5 * size.y() * std::sin(s) * std::cos(s)};
 }
 
-// One loop's length, summed over fine steps.
+// One loop's length, summed over chords: 256 of them miss it by 3e-5 (the error falls with the
+// square of their number).
 double LoopLength(const Eigen::Vector2d& size) {
-  constexpr int kSteps = 2000;
+  constexpr int kSteps = 256;
   double length = 0;
   for (int i = 0; i < kSteps; ++i)
     length += (Lemniscate(size, 2 * M_PI * (i + 1) / kSteps) - Lemniscate(size, 2 * M_PI * i / kSteps)).norm();

@@ -23,15 +23,16 @@ TEST(RigidBodyPath, AFigureEightIsFlownAtItsSpeedTiltedIntoItsAcceleration) {
     path.position_m = Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, 1.5 + u(rng));
     path.size_m = Eigen::Vector2d(1.0 + 2 * u(rng), 0.5 + u(rng));
     path.speed_mps = 0.5 + 2.5 * u(rng);
-    // The mean speed over a long stretch, and the height kept.
-    constexpr double kDt = 1e-3;
+    // The mean speed over a long stretch (20 s, in chords of 5 ms), and the height kept.
+    constexpr double kDt = 5e-3;
+    constexpr int kSteps = 4000;
     double travelled = 0;
-    for (int i = 0; i < 20000; ++i) {
+    for (int i = 0; i < kSteps; ++i) {
       const Rigid3d a = PathPose(path, i * kDt), b = PathPose(path, (i + 1) * kDt);
       travelled += (b.translation - a.translation).norm();
       ASSERT_NEAR(a.translation.z(), path.position_m.z(), 1e-12);
     }
-    EXPECT_NEAR(travelled / (20000 * kDt), path.speed_mps, 0.02 * path.speed_mps);
+    EXPECT_NEAR(travelled / (kSteps * kDt), path.speed_mps, 0.02 * path.speed_mps);
     // Its z axis along the thrust: the acceleration against gravity.
     const double t = 3 * u(rng), h = 1e-3;
     const Eigen::Vector3d acceleration =

@@ -10,6 +10,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include "io/c3d.h"
 #include "io/markers_csv.h"
 #include "sim/test_support.h"
 #include "tests/command.h"
@@ -60,13 +61,29 @@ TEST(CliRigidBodies, TheCarriedBoxAndTheDroneAreTrackedAndTheBoxNeverTakenForThe
     if (truth.labels[l].rfind("box:M", 0) == 0) box.push_back(static_cast<int>(l));
   ASSERT_EQ(box.size(), 5u);
   ASSERT_EQ(tracked.frames.size(), truth.frames.size());
-  int taken = 0;
-  for (size_t f = 0; f < tracked.frames.size(); ++f)
-    for (const io::MarkerSample& m : tracked.frames[f].markers) {
+  ASSERT_EQ(tracked.labels, truth.labels);  // the subject's, then box:M1.., drone:M1..
+  int taken = 0, box_measured = 0;
+  double box_sse = 0;
+  for (size_t f = 0; f < tracked.frames.size(); ++f) {
+    for (size_t l = 0; l < tracked.labels.size(); ++l) {
+      const io::MarkerSample& m = tracked.frames[f].markers[l];
       if (m.state != io::MarkerSampleState::kMeasured) continue;
+      if (tracked.labels[l].find(':') != std::string::npos) continue;  // a body's own
       for (int b : box) taken += (m.position_m - truth.frames[f].markers[b].position_m).norm() < 0.0125;
     }
+    // The box's markers in the marker files, measured where seen.
+    for (int b : box) {
+      const io::MarkerSample& m = tracked.frames[f].markers[b];
+      if (m.state != io::MarkerSampleState::kMeasured) continue;
+      ++box_measured;
+      box_sse += (m.position_m - truth.frames[f].markers[b].position_m).squaredNorm();
+    }
+  }
   EXPECT_EQ(taken, 0);
+  EXPECT_GT(box_measured, 5 * static_cast<int>(tracked.frames.size()) * 9 / 10);
+  EXPECT_LT(1000 * std::sqrt(box_sse / std::max(1, box_measured)), 0.5);
+  const io::MarkerRecording c3d = io::ReadC3d(run.dir + "/markers.c3d");
+  EXPECT_EQ(c3d.labels, truth.labels);
   // rigid_bodies.csv: a row per frame and body.
   std::ifstream csv(run.dir + "/rigid_bodies.csv");
   std::string line;
@@ -86,7 +103,7 @@ TEST(CliRigidBodies, TheCarriedBoxAndTheDroneAreTrackedAndTheBoxNeverTakenForThe
 }
 
 // Out of reach so far: flown at the top of the cameras' views, the drone is seen by two cameras
-// for stretches; rotation RMSE 0.32 deg, tracked share 94.9 % (docs/rigid_bodies.md).
+// for stretches; rotation RMSE 0.31 deg, tracked share 94.9 % (docs/rigid_bodies.md).
 TEST(CliRigidBodies, DISABLED_TheDroneAtTheTopOfTheViewsIsTracked) {
   const ScenarioRun run = RunScenario(sim::RepoRoot() + "/scenarios/drone_high.yaml", "drone_high");
   ExpectBodyMeetsTargets(run.metrics["rigid_bodies"]["drone"]);
