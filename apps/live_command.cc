@@ -30,6 +30,7 @@
 #include "io/blob_file.h"
 #include "io/c3d.h"
 #include "io/calibration_file.h"
+#include "io/rigid_bodies_csv.h"
 #include "io/rigid_body_file.h"
 #include "io/markers_csv.h"
 #include "live/camera_node.h"
@@ -455,6 +456,8 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   for (const auto& m : setup.markers.markers) labels.push_back(m.name);
   for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies) body_names.push_back(b.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
+  std::optional<io::RigidBodiesCsvWriter> bodies_csv;
+  if (!body_names.empty()) bodies_csv.emplace(a.out + "/rigid_bodies.csv", body_names);
   io::C3dWriter markers_c3d(a.out + "/markers.c3d", setup.calibration.fps, labels);
   figure_io::JointsCsvWriter joints(a.out + "/joints.csv", a.out + "/joint_centres.csv", pipeline.reference());
   // The calibration beside the recordings: `mocap view` draws the cameras from it.
@@ -494,6 +497,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
     markers_csv.Append(set->blobs.frame_id, rec);
     markers_c3d.Append(set->blobs.frame_id, rec);
+    if (bodies_csv) bodies_csv->Append(set->blobs.frame_id, set->timestamp_s, r.bodies);
     if (r.figure) {
       joints.Append(set->blobs.frame_id, *r.figure);
       if (controller_rank > 0) SendToController(set->blobs.frame_id, *r.figure, pipeline.reference(), controller_rank);
@@ -519,6 +523,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   markers_csv.Close();
   if (blobs) blobs->Close();
   markers_c3d.Close();
+  if (bodies_csv) bodies_csv->Close();
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   nlohmann::json m;
   m["frames"] = frames;

@@ -57,27 +57,13 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
   qpos_.precision(10);
   WriteQposHeader(model.model()->nq, &qpos_);
   if (bodies_model_.empty()) return;
-  bodies_.open(out + "/rigid_bodies.csv");
-  if (!bodies_) throw RuntimeFailure(out + "/rigid_bodies.csv: cannot write");
-  bodies_ << "frame,time_s,body,state,x_m,y_m,z_m,qw,qx,qy,qz,residual_mm,markers_seen\n";
+  std::vector<std::string> names;
+  for (const sim::RigidBodyModel& b : bodies_model_) names.push_back(b.name);
+  bodies_.emplace(out + "/rigid_bodies.csv", names);
 }
 
 void RunFiles::AddBodies(const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) {
-  std::ostringstream rows;
-  rows.precision(9);
-  for (size_t b = 0; b < poses.size(); ++b) {
-    const recon::BodyPose& p = poses[b];
-    rows << t.frame_id << "," << t.time_s << "," << bodies_model_[b].name << "," << recon::BodyStateName(p.state);
-    if (p.state == recon::BodyState::kTracked || p.state == recon::BodyState::kPredicted) {
-      const Eigen::Quaterniond& q = p.world_from_body.rotation;
-      rows << "," << p.pivot.x() << "," << p.pivot.y() << "," << p.pivot.z() << "," << q.w() << "," << q.x() << ","
-           << q.y() << "," << q.z() << "," << p.residual_mm;
-    } else {
-      rows << ",,,,,,,,";
-    }
-    rows << "," << p.markers_seen << "\n";
-  }
-  bodies_ << rows.str();
+  bodies_->Append(t.frame_id, t.time_s, poses);
   if (!pending_ || pending_->first != t.frame_id) return;
   // Each body's markers as the subject's are recorded: measured where seen, filled where the
   // body was placed without them, missing where it was not placed.
@@ -143,7 +129,7 @@ void RunFiles::Finish(const std::optional<ik::SubjectCalibration>& subject) {
   markers_trc_.Close();
   truth_markers_.Close();
   blobs_.Close();
-  if (bodies_.is_open()) bodies_.close();
+  if (bodies_) bodies_->Close();
   if (subject && !poses_.empty()) {
     poses_.resize(marker_tracks_.frames.size());
     figure_io::WriteBvh(out_ + "/figure.bvh", subject->figure, poses_, fps_);

@@ -19,6 +19,7 @@
 #include "io/blob_file.h"
 #include "io/c3d.h"
 #include "io/markers_csv.h"
+#include "io/rigid_bodies_csv.h"
 #include "io/trc.h"
 #include "recon/marker_tracker.h"
 #include "recon/observations.h"
@@ -66,7 +67,7 @@ class RunFiles {
                                  // figure files hold the previous pose there)
   int64_t first_frame_id_ = -1;  // of the marker files
   std::vector<sim::RigidBodyModel> bodies_model_;
-  std::ofstream bodies_;  // rigid_bodies.csv, open when there are bodies
+  std::optional<io::RigidBodiesCsvWriter> bodies_;  // rigid_bodies.csv, with bodies
   // With rigid bodies: the frame's subject markers, waiting for the bodies' (AddBodies).
   std::optional<std::pair<int64_t, io::MarkerRecordingFrame>> pending_;
 };

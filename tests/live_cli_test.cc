@@ -388,6 +388,8 @@ TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
   }
   EXPECT_EQ(compared, ran.size()) << "bundles lost on loopback, or not decoded";
   EXPECT_GT(placed, 790u);
+  // And the live rig's own rigid_bodies.csv is the run's, byte for byte.
+  EXPECT_EQ(ReadAll(dir_ + "/live/rigid_bodies.csv"), ReadAll(dir_ + "/run/rigid_bodies.csv"));
 }
 
 // A live session on the fake cameras, its command port under garbage: every hostile packet is
