@@ -122,7 +122,7 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   std::unique_ptr<capture::FrameFileWriter> frames;
   if (write_frames) frames = std::make_unique<capture::FrameFileWriter>(out + "/frames.bin", sizes);
   std::ofstream qpos(out + "/truth_qpos.csv"), views(out + "/truth_views.csv");
-  io::MarkersCsvWriter markers(out + "/truth_markers.csv", apps::TwinMarkerLabels(*l.model), false);
+  io::MarkersCsvWriter markers(out + "/truth_markers.csv", apps::TwinMarkerLabels(*l.model, scenarios::SubjectNames(l.scenario)), false);
   const mjModel* m = l.model->model();
   for (std::ofstream* f : {&qpos, &views}) f->precision(10);
   apps::WriteQposHeader(m->nq, &qpos);
@@ -211,7 +211,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  apps::RunFiles files(out, *l.model, l.rig);
+  apps::RunFiles files(out, *l.model, scenarios::SubjectNames(s), l.rig);
   // The camera frame drawn: the middle of the capture (or of the frames asked for).
   const int64_t whole = static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());
   const int64_t planned = max_frames > 0 ? std::min(max_frames, whole) : whole;

@@ -27,8 +27,12 @@ void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
   *out << "\n";
 }
 
-std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model) {
-  std::vector<std::string> labels = MarkerLabels(model.markers());
+std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model, const std::vector<std::string>& subjects) {
+  std::vector<std::string> labels;
+  for (int k = 0; k < model.num_subjects(); ++k) {
+    for (const std::string& label : MarkerLabels(model.markers()))
+      labels.push_back(model.num_subjects() > 1 ? subjects.at(k) + ":" + label : label);
+  }
   for (const sim::RigidBodyModel& b : model.rigid_bodies())
     for (size_t m = 0; m < b.markers.size(); ++m) labels.push_back(b.name + ":M" + std::to_string(m + 1));
   return labels;
@@ -40,18 +44,19 @@ io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
   return frame;
 }
 
-RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, const recon::Rig& rig)
+RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
+                   const recon::Rig& rig)
     : out_(out),
       fps_(rig.fps),
       figure_(ik::Figure::Reference(model.markers())),
       qpos_(out + "/truth_qpos.csv"),
-      truth_markers_(out + "/truth_markers.csv", TwinMarkerLabels(model), false),
+      truth_markers_(out + "/truth_markers.csv", TwinMarkerLabels(model, subjects), false),
       blobs_(out + "/blobs.bin", static_cast<int>(rig.cameras.size())),
-      markers_csv_(out + "/markers.csv", TwinMarkerLabels(model)),
-      markers_c3d_(out + "/markers.c3d", rig.fps, TwinMarkerLabels(model)),
-      markers_trc_(out + "/markers.trc", rig.fps, TwinMarkerLabels(model)),
+      markers_csv_(out + "/markers.csv", TwinMarkerLabels(model, subjects)),
+      markers_c3d_(out + "/markers.c3d", rig.fps, TwinMarkerLabels(model, subjects)),
+      markers_trc_(out + "/markers.trc", rig.fps, TwinMarkerLabels(model, subjects)),
       joints_(out + "/joints.csv", out + "/joint_centres.csv", figure_),
-      marker_tracks_{TwinMarkerLabels(model), {}},
+      marker_tracks_{TwinMarkerLabels(model, subjects), {}},
       bodies_model_(model.rigid_bodies()) {
   if (!qpos_) throw RuntimeFailure(out + "/truth_qpos.csv: cannot write");
   qpos_.precision(10);

@@ -32,8 +32,10 @@ namespace mocap::apps {
 
 class RunFiles {
  public:
-  // Opens every file in `out` (RuntimeFailure naming one that cannot be made).
-  RunFiles(const std::string& out, const sim::HumanoidModel& model, const recon::Rig& rig);
+  // Opens every file in `out` (RuntimeFailure naming one that cannot be made). `subjects`: their
+  // names (the marker files' labels are NAME:MARKER where there are several).
+  RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
+           const recon::Rig& rig);
 
   void AddFrame(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked);
   void AddBlobs(const recon::ObservationFrame& detections, double timestamp_s);
@@ -74,8 +76,9 @@ class RunFiles {
 
 // The marker set's labels, in order.
 std::vector<std::string> MarkerLabels(const MarkerSet& set);
-// Every marker of the twin's model: the marker set's labels, then each rigid body's BODY:M1...
-std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model);
+// Every marker of the twin's model: the marker set's labels (each subject's in turn, as
+// NAME:MARKER where there are several), then each rigid body's BODY:M1...
+std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model, const std::vector<std::string>& subjects);
 // truth_qpos.csv: frame, time and every qpos entry of the twin.
 void WriteQposHeader(int nq, std::ostream* out);
 void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out);

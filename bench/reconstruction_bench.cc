@@ -19,12 +19,17 @@
 #include "capture/sim_source.h"
 #include "core/random_draws.h"
 #include "recon/any_pose_labeler.h"
+#include "capture/analytic_observer.h"
+#include "io/rigid_body_file.h"
 #include "recon/marker_tracker.h"
+#include "recon/rigid_body_tracker.h"
+#include "recon/subjects_tracker.h"
 #include "scenarios/scenario.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
+#include "sim/twin.h"
 
 namespace mocap {
 namespace {
@@ -145,6 +150,98 @@ void BM_TrackRendered(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(frames->size());
 }
 BENCHMARK(BM_TrackRendered)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// Several subjects (recon/subjects_tracker.h): the synthetic copies as that many subjects, one
+// tracker each, started from the true labels.
+void BM_TrackSubjects(benchmark::State& state) {
+  const int copies = static_cast<int>(state.range(1));
+  const Session s = Make(static_cast<int>(state.range(0)), copies);
+  const int n = s.set.size() / copies;
+  MarkerSet one = s.set;
+  one.markers.resize(static_cast<size_t>(n));
+  const std::vector<Eigen::Vector3d> tmpl(s.tmpl.begin(), s.tmpl.begin() + n);
+  std::vector<recon::TrackerOptions> options(static_cast<size_t>(copies));
+  recon::SubjectsTracker tracker(s.rig, one, tmpl, options);
+  for (int k = 0; k < copies; ++k)
+    tracker.StartFrom(k, std::vector<Eigen::Vector3d>(s.truth[0].begin() + k * n, s.truth[0].begin() + (k + 1) * n));
+  int f = 1;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tracker.Track(s.frames[f]).all.markers.data());
+    f = (f + 1) % kPeriod;
+  }
+  state.counters["cameras"] = static_cast<double>(state.range(0));
+  state.counters["subjects"] = copies;
+}
+BENCHMARK(BM_TrackSubjects)->Args({24, 10})->Unit(benchmark::kMicrosecond)->UseRealTime()->Repetitions(5)->ReportAggregatesOnly(true);
+
+// Four subjects and two rigid bodies against twelve cameras: scenarios/four_subjects.yaml (four
+// people walking round a square) with the box of scenarios/bodies/prop_and_drone.yaml carried in
+// S1's right hand and its drone flying a figure eight over them at 1.9 m, observed analytically
+// beforehand; each pass replays the whole capture from the start pose, subjects then bodies
+// (the pipeline's tracking stages, recon::SubjectsTracker and recon::TrackBesideSubject).
+void BM_TrackFourSubjectsAndTwoBodies(benchmark::State& state) {
+  static const auto* scene = [] {
+    auto* sc = new scenarios::Scenario(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/four_subjects.yaml"));
+    const auto bodies = io::ReadRigidBodies(sim::RepoRoot() + "/scenarios/bodies/prop_and_drone.yaml");
+    sim::RigidBodyPath carried, flown;
+    carried.type = sim::RigidBodyPathType::kCarried;
+    carried.segment = "hand_r";
+    carried.offset_m = Eigen::Vector3d(0, -0.11, -0.14);
+    flown.type = sim::RigidBodyPathType::kFigureEight;
+    flown.position_m = Eigen::Vector3d(0, 0, 1.9);
+    flown.size_m = Eigen::Vector2d(2.4, 1.2);
+    flown.speed_mps = 2.0;
+    sc->rigid_bodies = {{bodies[0], carried}, {bodies[1], flown}};
+    sc->source.twin.rigid_body_paths = {carried, flown};
+    return sc;
+  }();
+  static const auto* frames = [] {
+    auto* f = new std::vector<recon::ObservationFrame>;
+    const auto model = scenarios::BuildModel(*scene);
+    const recon::Rig rig = scenarios::MakeTrueRig(*scene);
+    sim::Twin twin(*model, scenarios::MakeMotion(*scene, *model), rig, scene->source.twin);
+    const capture::AnalyticObserver observer(*model, rig, scene->observation.analytic);
+    do {
+      f->push_back(observer.Observe(twin.data(), twin.Truth(true)));
+    } while (twin.Advance());
+    return f;
+  }();
+  static const recon::Rig rig = scenarios::MakeTrueRig(*scene);
+  const MarkerSet set = MarkerSet::Load(scene->marker_set);
+  const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(scene->models_dir, set);
+  std::vector<recon::TrackerOptions> options;
+  for (const scenarios::ScenarioSubject& subject : scene->subjects) {
+    recon::TrackerOptions o;
+    o.fps = rig.fps;
+    o.start_mark_m = subject.start.position;
+    options.push_back(o);
+  }
+  std::vector<recon::RigidBodyDefinition> definitions;
+  for (const scenarios::ScenarioRigidBody& b : scene->rigid_bodies) definitions.push_back(b.definition);
+  recon::RigidBodyOptions body_options;
+  body_options.fps = rig.fps;
+  std::unique_ptr<recon::SubjectsTracker> tracker;
+  std::unique_ptr<recon::RigidBodyTracker> bodies;
+  size_t f = frames->size();
+  int64_t placed = 0, body_frames = 0;
+  for (auto _ : state) {
+    if (f == frames->size()) {
+      state.PauseTiming();
+      tracker = std::make_unique<recon::SubjectsTracker>(rig, set, tmpl, options);
+      bodies = std::make_unique<recon::RigidBodyTracker>(definitions, body_options);
+      f = 0;
+      state.ResumeTiming();
+    }
+    const recon::ObservationFrame& frame = (*frames)[f++];
+    const recon::SubjectsFrame tracked = tracker->Track(frame);
+    const std::vector<recon::BodyPose> poses = recon::TrackBesideSubject(bodies.get(), tracker->rig(), frame, tracked.all);
+    for (const recon::BodyPose& p : poses) placed += p.state == recon::BodyState::kTracked;
+    body_frames += static_cast<int64_t>(poses.size());
+  }
+  state.counters["frames"] = static_cast<double>(frames->size());
+  state.counters["bodies_tracked"] = body_frames > 0 ? static_cast<double>(placed) / body_frames : 0;
+}
+BENCHMARK(BM_TrackFourSubjectsAndTwoBodies)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 void BM_StartPoseLabeling(benchmark::State& state) {
   const Session s = Make(6, 1);

@@ -278,6 +278,7 @@ class SightLines {
       // Every ray of this marker ends inside the sweep's bounding sphere.
       : cone_(m, data, eye, centre, radius_m + half_sweep_m), eye_(eye), r_(radius_m), e1_(e1), e2_(e2) {}
   bool Clear(const Eigen::Vector3d& centre, const Eigen::Vector2d& q) const {
+    if (cone_.clear()) return true;  // nothing near any of them
     const Eigen::Vector3d to_centre = centre - eye_;
     const Eigen::Vector3d unit = (to_centre + r_ * (q.x() * e1_ + q.y() * e2_)).normalized();
     const double b = unit.dot(to_centre);

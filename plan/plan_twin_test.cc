@@ -34,7 +34,7 @@ Measured Film(const Room& room, const std::vector<PlannedCamera>& cameras, const
   const std::string path = (std::filesystem::temp_directory_path() / ("plan_twin_" + name + ".yaml")).string();
   std::ofstream(path) << ScenarioYaml(room, cameras, name, Root() + "/models");
   scenarios::Scenario s = scenarios::LoadScenario(path);
-  s.motion = motion;
+  s.subjects[0].motion = motion;
   const nlohmann::json m = scenarios::RunMetrics(s, scenarios::RunPipeline(s));
   Measured out;
   out.rmse_mm = m["marker3d"]["rmse_mm"].get<double>();
@@ -60,7 +60,7 @@ class PlanOnTheTwin : public ::testing::Test {
     delete room_;
   }
   static std::vector<sim::ClipSpec> MotionOf(const std::string& scenario) {
-    return scenarios::LoadScenario(Root() + "/scenarios/" + scenario).motion;
+    return scenarios::LoadScenario(Root() + "/scenarios/" + scenario).subjects[0].motion;
   }
   static Room* room_;
   static StudioPlan* plan_;

@@ -1,6 +1,6 @@
 mocap_add_library(camera SRCS camera_models.cc rig.cc triangulation.cc DEPS mocap_core)
 mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc any_pose_labeler.cc place_fit.cc
-                  camera_watch.cc image_light.cc rigid_body.cc rigid_body_tracker.cc
+                  camera_watch.cc image_light.cc rigid_body.cc rigid_body_tracker.cc subjects_tracker.cc
                   DEPS mocap_camera)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
 

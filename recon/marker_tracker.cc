@@ -39,6 +39,39 @@ constexpr double kNoiseLearnRate = 0.01;
 // its light, yet its centre is off by 0.05-0.3 px: 10-40 sigma of the twin's detector).
 constexpr double kViewOutlierSigmas = 5.0;
 
+// Whether two calibrations place every camera alike (a re-aimed camera's differs).
+bool SamePoses(const Rig& a, const Rig& b) {
+  if (a.cameras.size() != b.cameras.size()) return false;
+  for (size_t c = 0; c < a.cameras.size(); ++c) {
+    const Rigid3d& pa = a.cameras[c].cam_from_world;
+    const Rigid3d& pb = b.cameras[c].cam_from_world;
+    if (pa.translation != pb.translation || pa.rotation.coeffs() != pb.rotation.coeffs()) return false;
+  }
+  return true;
+}
+
+// Every unused image of `frame` whose ray passes further than `radius` from `centre` (or
+// points away from it), marked used and returned.
+std::vector<RayView> HideImagesAwayFrom(PreparedFrame* frame, const Eigen::Vector3d& centre, double radius) {
+  std::vector<RayView> hidden;
+  for (int c = 0; c < frame->num_cameras(); ++c) {
+    const Eigen::Matrix<double, 3, 4>& rt = frame->cam_from_world(c);
+    const Eigen::Vector3d p = rt.leftCols<3>() * centre + rt.col(3);  // in the camera's frame
+    if (p.norm() <= radius) continue;  // the camera is inside the region: every ray may reach it
+    const Camera& k = frame->rig().cameras[c].intrinsics;
+    for (int i = 0; i < frame->num_points(c); ++i) {
+      if (frame->used(c, i)) continue;
+      const Eigen::Vector2d& u = frame->ideal(c, i);
+      const Eigen::Vector3d d = Eigen::Vector3d((u.x() - k.cx()) / k.fx(), (u.y() - k.cy()) / k.fy(), 1).normalized();
+      const double along = p.dot(d);
+      if (along > 0 && (p - along * d).norm() <= radius) continue;
+      frame->set_used(c, i);
+      hidden.push_back({c, i});
+    }
+  }
+  return hidden;
+}
+
 // The marker is measured as `point`: its place, residuals and the cameras of its views.
 void MeasureAs(const Point3D& point, TrackedMarker* tm) {
   tm->position = point.position;
@@ -301,7 +334,8 @@ void MarkerTracker::WatchCameras(const ObservationFrame& frame, const TrackedFra
   if (watch_->Observe(frame, well)) rig_ = watch_->rig();
 }
 
-TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
+TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vector<RayView>& taken,
+                                  const PreparedFrame* shared) {
   // Frame ids the source skipped (sets lost on the way) pass as time, so that predictions,
   // velocities and gaps keep the rig's clock; a pause longer than a blackout drops the labels.
   if (last_frame_id_ >= 0 && frame.frame_id > last_frame_id_ + 1 && labeled_) {
@@ -317,7 +351,11 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame) {
   const bool drop = watch_ && !watch_->all_trusted();
   ObservationFrame trusted;
   if (drop) trusted = watch_->TrustedPoints(frame);
-  PreparedFrame prepared(rig_, drop ? trusted : frame);
+  PreparedFrame prepared = shared && !drop && SamePoses(shared->rig(), rig_) ? *shared
+                                                                            : PreparedFrame(rig_, drop ? trusted : frame);
+  for (const RayView& v : taken) {
+    if (v.camera < prepared.num_cameras() && v.point < prepared.num_points(v.camera)) prepared.set_used(v.camera, v.point);
+  }
   TrackedFrame out;
   out.frame_id = frame.frame_id;
   out.markers.resize(template_.size());
@@ -418,6 +456,20 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
       return;
     }
   }
+  // The start pose is looked for at the subject's mark where it has one (several subjects in
+  // the volume), else among all points: `candidate[i]` is the point the labeler's i-th is.
+  std::vector<int> candidate;
+  xyz.clear();
+  auto consider = [&](size_t first) {
+    for (size_t i = first; i < points.size(); ++i) {
+      if (options_.start_mark_m &&
+          (points[i].position.head<2>() - *options_.start_mark_m).norm() > options_.start_mark_radius_m)
+        continue;
+      candidate.push_back(static_cast<int>(i));
+      xyz.push_back(points[i].position);
+    }
+  };
+  consider(0);
   auto match = LabelFromTPose(xyz, template_, options_.tpose);
   const size_t seen_by_three = points.size();
   if (!match && options_.correspondence.min_cameras > 2) {
@@ -426,12 +478,13 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
     // Unlabeled, two-camera points are not reported: most are where two rays merely cross.
     CorrespondenceOptions pairs = options_.correspondence;
     pairs.min_cameras = 2;
-    for (Point3D& p : FindPoints(frame, pairs)) {
-      xyz.push_back(p.position);
-      points.push_back(std::move(p));
-    }
+    for (Point3D& p : FindPoints(frame, pairs)) points.push_back(std::move(p));
+    consider(seen_by_three);
     match = LabelFromTPose(xyz, template_, options_.tpose);
     if (!match) points.resize(seen_by_three);
+  }
+  if (match) {
+    for (int& p : match->point_of_marker) p = p < 0 ? -1 : candidate[p];
   }
   if (!match) {
     out->unlabeled = std::move(points);
@@ -701,7 +754,21 @@ void MarkerTracker::WeighSliversAgainstFills(const PreparedFrame& frame, FollowS
 
 void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out) {
   // Points from what is left; lost markers take the nearest within a gate of their guess.
+  // Beside other subjects, only near this one: their images are theirs to use, and matching
+  // them all costs each subject the whole volume's correspondence search.
+  std::vector<RayView> hidden;
+  if (options_.new_points_within_m > 0) {
+    // Beside others the points no one takes are found once, from what all left: with none of
+    // its markers lost, there is nothing to look for here.
+    if (std::all_of(s->measured.begin(), s->measured.end(), [](bool m) { return m; })) return;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : s->predicted) centre += p / static_cast<double>(s->predicted.size());
+    double radius = 0;
+    for (const Eigen::Vector3d& p : s->predicted) radius = std::max(radius, (p - centre).norm());
+    hidden = HideImagesAwayFrom(frame, centre, radius + options_.new_points_within_m);
+  }
   const std::vector<Point3D> points = FindPoints(frame, options_.correspondence);
+  for (const RayView& v : hidden) frame->set_used(v.camera, v.point, false);
   std::vector<int> lost;
   std::vector<Eigen::Vector3d> guess;
   for (int m = 0; m < num_markers(); ++m) {

@@ -114,6 +114,16 @@ struct TrackerOptions {
   double learn_every_s = 0.015;    // a tracked frame is learned from this often (the subject's
                                    // geometry, for re-acquisition)
   int min_learned_frames = 60;     // frames learned before re-acquisition in any pose is tried
+  // Where the subject stands to be labeled from the start pose, when several share the volume
+  // (an operator's mark on the floor, x y): only points within start_mark_radius_m of it
+  // (horizontally) are fitted; none: anywhere.
+  std::optional<Eigen::Vector2d> start_mark_m;
+  double start_mark_radius_m = 1.2;  // a 2.1 m subject's hands reach 1.07 m from its centre
+  // New points (step 3) only from images whose rays pass within this of the subject (its
+  // predicted markers' bounding sphere), and only while a marker is lost (the points left
+  // unlabeled are not reported); 0: from every image, always. Beside other subjects
+  // (recon/subjects_tracker.h), their images are theirs to take.
+  double new_points_within_m = 0;
   bool watch_cameras = true;       // flag bumped cameras, drop their points, re-aim them
   CameraWatchOptions camera_watch;
   std::string Validate() const;
@@ -155,7 +165,11 @@ class MarkerTracker {
   // marker, same order).
   MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
                 const TrackerOptions& options);
-  TrackedFrame Track(const ObservationFrame& frame);
+  // `taken`: images other subjects' markers took (recon/subjects_tracker.h): not this one's.
+  // `shared`: `frame` already prepared (for several subjects' trackers), used where it was
+  // prepared with the cameras where this tracker has them and none is dropped.
+  TrackedFrame Track(const ObservationFrame& frame, const std::vector<RayView>& taken = {},
+                     const PreparedFrame* shared = nullptr);
   // Starts tracking from known labeled positions (a previous session's last frame, or a test's
   // truth) instead of the start pose; `positions` in marker-set order.
   void StartFrom(const std::vector<Eigen::Vector3d>& positions);

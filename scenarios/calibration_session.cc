@@ -77,7 +77,7 @@ Scenario WandSession(const Scenario& s) {
   w.name = s.name + "_wand";
   w.subject = sim::Subject::kCalibrationTools;
   w.marker_set = s.models_dir + "/calibration_tools.yaml";
-  w.motion.clear();
+  w.subjects = {ScenarioSubject{}};  // the tools alone: no one in the volume
   w.calibration_session.lframe_s = s.calibration.lframe_s;
   w.calibration_session.wand_s = s.calibration.wand_s;
   w.calibration_session.seed = s.seed;

@@ -26,18 +26,18 @@ std::string JointName(const ik::Segment& s) {
 
 }  // namespace
 
-ik::Pose TruePose(const mjModel* model, const ik::Figure& figure, const double* qpos) {
+ik::Pose TruePose(const mjModel* model, const ik::Figure& figure, const double* qpos, const std::string& prefix) {
   ik::Pose pose = figure.ZeroPose();
   for (size_t s = 0; s < figure.segments.size(); ++s) {
     const ik::Segment& seg = figure.segments[s];
-    const int body = mj_name2id(model, mjOBJ_BODY, seg.name.c_str());
-    if (body < 0) throw InputError("twin model has no body '" + seg.name + "' of the figure");
+    const int body = mj_name2id(model, mjOBJ_BODY, (prefix + seg.name).c_str());
+    if (body < 0) throw InputError("twin model has no body '" + prefix + seg.name + "' of the figure");
     const mjtNum* bq = model->body_quat + 4 * body;
     Eigen::Quaterniond rotation(bq[0], bq[1], bq[2], bq[3]);
     for (const std::string& name : {seg.joint, seg.joint2}) {
       if (name.empty()) continue;
-      const int joint = mj_name2id(model, mjOBJ_JOINT, name.c_str());
-      if (joint < 0) throw InputError("twin model has no joint '" + name + "' of the figure");
+      const int joint = mj_name2id(model, mjOBJ_JOINT, (prefix + name).c_str());
+      if (joint < 0) throw InputError("twin model has no joint '" + prefix + name + "' of the figure");
       const double* q = qpos + model->jnt_qposadr[joint];
       switch (model->jnt_type[joint]) {
         case mjJNT_FREE:
@@ -54,11 +54,11 @@ ik::Pose TruePose(const mjModel* model, const ik::Figure& figure, const double* 
   return pose;
 }
 
-JointScorer::JointScorer(const mjModel* model, const ik::Figure& figure)
-    : model_(model), figure_(figure), joint_sq_(figure.segments.size(), 0.0), dof_sq_(figure.num_dofs(), 0.0) {}
+JointScorer::JointScorer(const mjModel* model, const ik::Figure& figure, std::string prefix)
+    : model_(model), figure_(figure), prefix_(std::move(prefix)), joint_sq_(figure.segments.size(), 0.0), dof_sq_(figure.num_dofs(), 0.0) {}
 
 void JointScorer::Add(const double* true_qpos, const ik::IkResult& result, const ik::MarkerFrame& frame) {
-  const ik::Pose truth = TruePose(model_, figure_, true_qpos);
+  const ik::Pose truth = TruePose(model_, figure_, true_qpos, prefix_);
   for (size_t s = 0; s < figure_.segments.size(); ++s) {
     const double angle = Eigen::AngleAxisd(truth.rotation[s].conjugate() * result.pose.rotation[s]).angle();
     joint_sq_[s] += angle * angle;
@@ -108,9 +108,60 @@ JointMetrics JointScorer::Metrics() const {
     m.marker_rms_mm = std::sqrt(marker_sq_ / static_cast<double>(marker_count_)) * 1000;
     m.marker_max_mm = marker_max_ * 1000;
   }
+  m.marker_samples = marker_count_;
   m.worst_marker = worst_marker_;
   m.worst_marker_frame = worst_frame_;
   m.held_joints = held_;
+  return m;
+}
+
+JointMetrics JointScorer::Combine(const std::vector<JointMetrics>& subjects) {
+  JointMetrics m;
+  const JointMetrics* first = nullptr;
+  double marker_sq = 0;
+  for (const JointMetrics& s : subjects) {
+    if (s.frames == 0) continue;
+    if (!first) first = &s;
+    m.frames += s.frames;
+    m.held_joints += s.held_joints;
+    if (s.marker_samples > 0) {
+      marker_sq += s.marker_rms_mm * s.marker_rms_mm * static_cast<double>(s.marker_samples);
+      m.marker_samples += s.marker_samples;
+      if (!(s.marker_max_mm <= m.marker_max_mm)) {
+        m.marker_max_mm = s.marker_max_mm;
+        m.worst_marker = s.worst_marker;
+        m.worst_marker_frame = s.worst_marker_frame;
+      }
+    }
+  }
+  if (!first) return m;
+  // Squared RMSEs pooled by frames: each subject's sum of squares over its frames.
+  auto pooled = [&](auto field, size_t i) {
+    double sq = 0;
+    for (const JointMetrics& s : subjects) {
+      if (s.frames > 0) sq += (s.*field)[i].second * (s.*field)[i].second * static_cast<double>(s.frames);
+    }
+    return std::sqrt(sq / static_cast<double>(m.frames));
+  };
+  double sum = 0;
+  m.rmse_deg_max = 0;
+  for (size_t i = 0; i < first->per_joint_deg.size(); ++i) {
+    m.per_joint_deg.emplace_back(first->per_joint_deg[i].first, pooled(&JointMetrics::per_joint_deg, i));
+    sum += m.per_joint_deg.back().second;
+    if (m.per_joint_deg.back().second > m.rmse_deg_max) {
+      m.rmse_deg_max = m.per_joint_deg.back().second;
+      m.worst_joint = m.per_joint_deg.back().first;
+    }
+  }
+  m.rmse_deg_mean = sum / static_cast<double>(first->per_joint_deg.size());
+  for (size_t i = 0; i < first->per_dof.size(); ++i)
+    m.per_dof.emplace_back(first->per_dof[i].first, pooled(&JointMetrics::per_dof, i));
+  double root_sq = 0;
+  for (const JointMetrics& s : subjects) {
+    if (s.frames > 0) root_sq += s.root_position_rmse_mm * s.root_position_rmse_mm * static_cast<double>(s.frames);
+  }
+  m.root_position_rmse_mm = std::sqrt(root_sq / static_cast<double>(m.frames));
+  if (m.marker_samples > 0) m.marker_rms_mm = std::sqrt(marker_sq / static_cast<double>(m.marker_samples));
   return m;
 }
 

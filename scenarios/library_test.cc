@@ -75,6 +75,14 @@ TEST(Library, DISABLED_RaisedBlackLevelTurned) { ExpectThresholdsMet("raised_bla
 // measured 10-30 mm off along their rays' bisector, beyond the scorer's 10 mm.
 TEST(Library, HalfPixelNoise) { ExpectThresholdsMet("noise_05px.yaml"); }
 
+// Several subjects (docs/several_subjects.md): each labeled from its start pose at its own mark,
+// every subject's labeling at least 99.9 % right, no swap within or across subjects, joints
+// within 1 deg mean each. Two dancers walking past each other, turning and reaching across
+// (1.0 / 0.99986, 0.29 deg each); four people walking round a square in a room of twelve
+// cameras (1.0 each, 0.37-0.38 deg).
+TEST(Library, TwoSubjects) { ExpectThresholdsMet("two_subjects.yaml"); }
+TEST(Library, FourSubjects) { ExpectThresholdsMet("four_subjects.yaml"); }
+
 // Every checked-in scenario loads (a typo in one fails here, not in a run).
 TEST(Library, EveryScenarioFileLoads) {
   int files = 0;

@@ -15,7 +15,7 @@ namespace {
 
 TEST(LiveSubject, MeasuredLaterWhenTheStartIsNotStill) {
   Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml");
-  s.motion = {{"squat", 1.5, 1.0, 1}, {"tpose", 3.0, 1.0, 1}};
+  s.subjects[0].motion = {{"squat", 1.5, 1.0, 1}, {"tpose", 3.0, 1.0, 1}};
   const auto model = BuildModel(s);
   const recon::Rig rig = MakeTrueRig(s);
   sim::Twin twin(*model, MakeMotion(s, *model), rig, s.source.twin);

@@ -17,6 +17,7 @@
 #include "live/live_pipeline.h"
 #include "recon/marker_tracker.h"
 #include "recon/rigid_body_tracker.h"
+#include "recon/subjects_tracker.h"
 #include "scenarios/stressors.h"
 
 namespace mocap::scenarios {
@@ -46,14 +47,20 @@ bool SkipTo(sim::Twin* twin, double start_s) {
 // when it is known that it will not be.
 class FigureStage {
  public:
-  FigureStage(const Scenario& s, const sim::HumanoidModel& model, double fps, const PipelineOptions& options, PipelineResult* r)
-      : s_(s), model_(model), options_(options), r_(r), reference_(ik::Figure::Reference(model.markers())),
+  // Subject k's (`on_pose`: called with its solved frames; may be empty).
+  FigureStage(const Scenario& s, int k, const sim::HumanoidModel& model, double fps,
+              std::function<void(int64_t, const ik::IkResult&)> on_pose, SubjectOutcome* r)
+      : s_(s), model_(model), prefix_(model.subject_parts(k).prefix), on_pose_(std::move(on_pose)), r_(r),
+        reference_(ik::Figure::Reference(model.markers())),
         measurer_(reference_, static_cast<size_t>(s.ik.tpose_s * fps), static_cast<size_t>(s.ik.range_of_motion_s * fps)) {
-    if (!s.ik.subject_file.empty()) Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
+    // A subject file is the first subject's.
+    if (!s.ik.subject_file.empty() && k == 0) Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
   }
 
   // `front_ms`: the frame set's detection and tracking time.
   void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked, double front_ms) {
+    ++frames_;
+    if (tracked.labeled && r_->first_labeled_frame < 0) r_->first_labeled_frame = frames_ - 1;
     if (!tracked.labeled) {
       pipeline_ms_.Add(front_ms);
       return;
@@ -73,9 +80,16 @@ class FigureStage {
       return;
     }
     Start(*measurer_.subject());
-    r_->subject_measured_frame = r_->frames;
+    r_->subject_measured_frame = frames_ - 1;
     for (const Waiting& f : waiting_) Solve(f);
     waiting_.clear();
+  }
+
+  // Times of the frames it solved, and of detection to joints.
+  double ik_ms_median() const { return Median(ik_ms_); }
+  double pipeline_ms_median() const { return Median(pipeline_ms_); }
+  double pipeline_ms_p99() const {
+    return pipeline_ms_.count() > 0 ? pipeline_ms_.Quantile(0.99) : std::numeric_limits<double>::quiet_NaN();
   }
 
   void Finish() {
@@ -95,9 +109,6 @@ class FigureStage {
         }
       }
     }
-    r_->ik_ms_median = Median(ik_ms_);
-    r_->pipeline_ms_median = Median(pipeline_ms_);
-    r_->pipeline_ms_p99 = pipeline_ms_.count() > 0 ? pipeline_ms_.Quantile(0.99) : std::numeric_limits<double>::quiet_NaN();
   }
 
  private:
@@ -109,7 +120,7 @@ class FigureStage {
   };
   void Start(ik::SubjectCalibration subject) {
     solver_.emplace(subject.figure, s_.ik.options);
-    scorer_.emplace(model_.model(), subject.figure);
+    scorer_.emplace(model_.model(), subject.figure, prefix_);
     r_->subject = std::move(subject);
   }
   void Solve(const Waiting& w) {
@@ -119,7 +130,7 @@ class FigureStage {
     ik_ms_.Add(ms);
     pipeline_ms_.Add(w.front_ms + ms);
     scorer_->Add(w.qpos.data(), result, w.frame);
-    if (options_.on_pose) options_.on_pose(w.frame_id, result);
+    if (on_pose_) on_pose_(w.frame_id, result);
   }
   // The oldest `n` waiting frames will not be solved.
   void Forget(size_t n) {
@@ -130,8 +141,10 @@ class FigureStage {
 
   const Scenario& s_;
   const sim::HumanoidModel& model_;
-  const PipelineOptions& options_;
-  PipelineResult* r_;
+  std::string prefix_;  // the subject's in the model's names
+  std::function<void(int64_t, const ik::IkResult&)> on_pose_;
+  SubjectOutcome* r_;
+  int64_t frames_ = 0;  // frames added
   ik::Figure reference_;
   ik::SubjectMeasurer measurer_;
   std::optional<ik::FigureSolver> solver_;
@@ -290,6 +303,41 @@ class ScenarioFrames {
   int64_t skipped_ = 0;
 };
 
+// Each subject's tracker options: the scenario's; where several share the volume, each is
+// looked for at its start mark.
+std::vector<recon::TrackerOptions> SubjectTrackerOptions(const Scenario& s, double fps) {
+  std::vector<recon::TrackerOptions> out;
+  for (const ScenarioSubject& subject : s.subjects) {
+    recon::TrackerOptions o = s.tracker;
+    o.fps = fps;
+    if (s.subjects.size() > 1) o.start_mark_m = subject.start.position;
+    out.push_back(o);
+  }
+  return out;
+}
+
+// The result's first-subject fields: the one subject's; with several, the joints over all of
+// them, and every subject that could not be measured named.
+void SummarizeSubjects(PipelineResult* r) {
+  const SubjectOutcome& first = r->subjects[0];
+  r->subject = first.subject;
+  r->subject_attempts = first.subject_attempts;
+  r->subject_first_failure = first.subject_first_failure;
+  r->subject_measured_frame = first.subject_measured_frame;
+  if (r->subjects.size() == 1) {
+    r->joints = first.joints;
+    r->subject_error = first.subject_error;
+    return;
+  }
+  std::vector<JointMetrics> joints;
+  r->subject_error.clear();
+  for (const SubjectOutcome& o : r->subjects) {
+    joints.push_back(o.joints);
+    if (!o.subject) r->subject_error += (r->subject_error.empty() ? "" : "; ") + o.name + ": " + o.subject_error;
+  }
+  r->joints = JointScorer::Combine(joints);
+}
+
 }  // namespace
 
 PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
@@ -303,10 +351,12 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   if (!ChooseTrackerRig(s, rig, options, &r)) return r;
   ScenarioFrames source(s, *model, rig, options);
   const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
-  recon::TrackerOptions to = s.tracker;
-  to.fps = rig.fps;
-  recon::MarkerTracker tracker(r.tracker_rig, model->markers(), tmpl, to);
-  ReconstructionScorer scorer(rig, model->markers().size(), rig.fps);
+  const int subjects = model->num_subjects();
+  const int per_subject = model->markers().size();
+  recon::SubjectsTracker tracker(r.tracker_rig, model->markers(), tmpl, SubjectTrackerOptions(s, rig.fps));
+  ReconstructionScorer scorer(rig, subjects * per_subject, rig.fps, 0, per_subject);
+  std::vector<ReconstructionScorer> subject_scorers;  // several subjects: each one's markers
+  for (int k = 0; subjects > 1 && k < subjects; ++k) subject_scorers.emplace_back(rig, per_subject, rig.fps, k * per_subject);
   CentroidScorer centroids;
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
@@ -318,9 +368,14 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   RigidBodyScorer body_scorer(*model, body_definitions);
   QuantileSketch bodies_ms;
 
-  FigureStage figure(s, *model, rig.fps, options, &r);
+  r.subjects.resize(subjects);
+  std::vector<std::unique_ptr<FigureStage>> figures;
+  for (int k = 0; k < subjects; ++k) {
+    r.subjects[k].name = s.subjects.at(k).name;
+    figures.push_back(std::make_unique<FigureStage>(s, k, *model, rig.fps, k == 0 ? options.on_pose : nullptr, &r.subjects[k]));
+  }
   r.cameras = static_cast<int>(rig.cameras.size());
-  r.markers = model->markers().size();
+  r.markers = subjects * per_subject;
   r.gl = source.gl();
   const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, source.num_frames()) : source.num_frames();
   QuantileSketch detect_ms, recon_ms;  // bounded memory, however long the session
@@ -345,21 +400,26 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     if (options.on_images && f.images) options.on_images(*f.images, f.detections);
     if (options.on_blobs) options.on_blobs(f.detections, truth.time_s);
     const auto t0 = std::chrono::steady_clock::now();
-    const recon::TrackedFrame tracked = tracker.Track(f.detections);
+    const recon::SubjectsFrame tracked = tracker.Track(f.detections);
     const double track_ms = MsSince(t0);
     recon_ms.Add(track_ms);
     centroids.Add(truth, f.detections);
-    scorer.Add(truth, f.detections, tracked);
-    if (tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
-    if (options.on_frame) options.on_frame(truth, tracked);
+    scorer.Add(truth, f.detections, tracked.all);
+    for (size_t k = 0; k < subject_scorers.size(); ++k) {
+      recon::TrackedFrame own = tracked.subjects[k];
+      own.unlabeled = tracked.all.unlabeled;
+      subject_scorers[k].Add(truth, f.detections, own);
+    }
+    if (tracked.all.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
+    if (options.on_frame) options.on_frame(truth, tracked.all);
     if (!body_definitions.empty()) {
       const auto b0 = std::chrono::steady_clock::now();
-      const std::vector<recon::BodyPose> poses = recon::TrackBesideSubject(&bodies, tracker.rig(), f.detections, tracked);
+      const std::vector<recon::BodyPose> poses = recon::TrackBesideSubject(&bodies, tracker.rig(), f.detections, tracked.all);
       bodies_ms.Add(MsSince(b0));
       body_scorer.Add(truth, poses);
       if (options.on_bodies) options.on_bodies(truth, poses);
     }
-    figure.Add(truth, tracked, f.detect_ms + track_ms);
+    for (int k = 0; k < subjects; ++k) figures[k]->Add(truth, tracked.subjects[k], f.detect_ms + track_ms);
     ++r.frames;
     if (options.progress) options.progress(filmed, total);
   }
@@ -369,11 +429,20 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.recon_ms_median = Median(recon_ms);
   r.rigid_bodies_ms_median = Median(bodies_ms);
   r.rigid_bodies = body_scorer.Metrics();
-  r.camera_states = tracker.camera_states();
+  r.camera_states = tracker.subject(0).camera_states();
   r.detection = source.detection(r.cameras);
   r.centroid = centroids.Metrics();
   r.recon = scorer.Metrics();
-  figure.Finish();
+  r.cross_subject_swaps = r.recon.cross_subject_swaps;
+  for (int k = 0; k < subjects; ++k) {
+    figures[k]->Finish();
+    if (!subject_scorers.empty()) r.subjects[k].recon = subject_scorers[k].Metrics();
+  }
+  if (subjects == 1) r.subjects[0].recon = r.recon;
+  r.ik_ms_median = figures[0]->ik_ms_median();
+  r.pipeline_ms_median = figures[0]->pipeline_ms_median();
+  r.pipeline_ms_p99 = figures[0]->pipeline_ms_p99();
+  SummarizeSubjects(&r);
   return r;
 }
 

@@ -43,12 +43,26 @@ struct PipelineOptions {
   std::function<void(const recon::ObservationFrame&, double timestamp_s)> on_blobs;
   // Called after each frame with its truth and the rigid bodies' poses (scenarios with bodies).
   std::function<void(const sim::GroundTruthFrame&, const std::vector<recon::BodyPose>&)> on_bodies;
-  // Called with each frame's solved figure (frame id, result), in frame order.
+  // Called with each frame's solved figure (frame id, result), in frame order: the first
+  // subject's.
   std::function<void(int64_t, const ik::IkResult&)> on_pose;
   // Where the images come from instead of the twin's own SimSource: cameras that film this
   // scenario (AravisSource on the twin's fake cameras). The twin is then stepped for the truth
   // only, to each set's frame id; frame ids the source skipped are stepped over, unscored.
   capture::FrameSource* frames = nullptr;
+};
+
+// One subject's side of a run (every subject's, in the scenario's order).
+struct SubjectOutcome {
+  std::string name;
+  ReconstructionMetrics recon;   // its markers; the ghosts: points no subject took
+  JointMetrics joints;           // frames its figure was solved for
+  std::optional<ik::SubjectCalibration> subject;  // measured (or read)
+  std::string subject_error;     // why it could not be measured, when it never was (no joints)
+  int subject_attempts = 0;      // measurements tried (the last one succeeded when `subject`)
+  std::string subject_first_failure;  // why the first attempt failed, when one did
+  int64_t subject_measured_frame = -1;  // frame index of the window's end that measured it
+  int64_t first_labeled_frame = -1;     // index of the first frame its tracker held labels
 };
 
 struct PipelineResult {
@@ -76,14 +90,19 @@ struct PipelineResult {
   // (computed detections: the sensor model's; a camera that delivered nothing: none).
   std::vector<std::optional<capture::CameraThresholds>> detection;
   CentroidMetrics centroid;    // the image points the tracker got, against the true projections
-  ReconstructionMetrics recon;
-  JointMetrics joints;         // frames the figure was solved for
-  std::optional<ik::SubjectCalibration> subject;  // measured (or read) subject
-  std::string subject_error;   // why the subject could not be measured, when it never was (no
-                               // joints then)
-  int subject_attempts = 0;    // measurements tried (the last one succeeded when `subject`)
-  std::string subject_first_failure;  // why the first attempt failed, when one did
-  int64_t subject_measured_frame = -1;  // frame index of the window's end that measured it
+  ReconstructionMetrics recon; // every subject's markers
+  // Swaps between subjects: a label's measured point becoming another subject's marker.
+  int cross_subject_swaps = 0;
+  // The first subject's joints and measurement (several subjects: the joints over all of them,
+  // JointScorer::Combine; each subject's in `subjects`).
+  JointMetrics joints;
+  std::optional<ik::SubjectCalibration> subject;
+  std::string subject_error;   // why the first subject could not be measured (no joints then);
+                               // several: which ones could not, and why
+  int subject_attempts = 0;
+  std::string subject_first_failure;
+  int64_t subject_measured_frame = -1;
+  std::vector<SubjectOutcome> subjects;
 };
 
 // The tracker's calibration is the scenario's `calibration`: by default its own wand session,

@@ -16,8 +16,10 @@ double Share(int64_t part, int64_t whole) { return whole > 0 ? static_cast<doubl
 
 }  // namespace
 
-ReconstructionScorer::ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps)
-    : rig_(true_rig), n_(num_markers), fps_(fps), tp_(num_markers + 1), fp_(num_markers + 1), fn_(num_markers + 1),
+ReconstructionScorer::ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps, int first_marker,
+                                           int subject_markers)
+    : rig_(true_rig), n_(num_markers), first_(first_marker), subject_markers_(subject_markers > 0 ? subject_markers : num_markers),
+      fps_(fps), tp_(num_markers + 1), fp_(num_markers + 1), fn_(num_markers + 1),
       last_identity_(num_markers, -1), gap_errors_(num_markers) {}
 
 void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
@@ -29,7 +31,7 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
     int best = ghost;
     double best_d = kMatchM;
     for (int i = 0; i < n_; ++i) {
-      const double d = (truth.marker_world[i] - p).norm();
+      const double d = (truth.marker_world[first_ + i] - p).norm();
       if (d <= best_d) {
         best_d = d;
         best = i;
@@ -52,13 +54,16 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
   recon::PreparedFrame prepared(rig_, detections);
   for (int i = 0; i < n_; ++i) {
     int seen_by = 0;
-    for (int c = 0; c < cams; ++c) seen_by += truth.views[c][i].visible;
+    for (int c = 0; c < cams; ++c) seen_by += truth.views[c][first_ + i].visible;
     const recon::TrackedMarker& tm = tracked.markers[i];
     const bool measured = tm.state == recon::MarkerState::kMeasured;
     const int identity = measured ? true_class(tm.position) : -1;
     if (measured) {
       classify(i, identity);
-      if (identity != i && identity != ghost && identity != last_identity_[i]) ++m_.swaps;
+      if (identity != i && identity != ghost && identity != last_identity_[i]) {
+        ++m_.swaps;
+        if (identity / subject_markers_ != i / subject_markers_) ++m_.cross_subject_swaps;
+      }
       last_identity_[i] = identity;
     } else {
       last_identity_[i] = -1;
@@ -73,7 +78,7 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
       std::vector<recon::RayView> views;
       std::vector<const recon::RigCamera*> seeing;  // the bound's cameras: every one that sees it
       for (int c = 0; c < cams; ++c) {
-        const sim::MarkerView& v = truth.views[c][i];
+        const sim::MarkerView& v = truth.views[c][first_ + i];
         if (v.visible && !v.merged) seeing.push_back(&rig_.cameras[c]);
         if (!v.visible || v.merged || c >= static_cast<int>(detections.cameras.size())) continue;
         int best = -1;
@@ -87,18 +92,19 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
         }
         if (best >= 0) views.push_back({c, best});
       }
-      if (const auto bound = recon::TriangulationCrlbTrace(seeing, truth.marker_world[i])) {
+      const Eigen::Vector3d& true_place = truth.marker_world[first_ + i];
+      if (const auto bound = recon::TriangulationCrlbTrace(seeing, true_place)) {
         crlb_sum_ += *bound;
         ++crlb_count_;
       }
       const auto oracle = recon::TriangulateViews(prepared, views);
       if (oracle) {
-        errors_.Add(1000 * (tm.position - truth.marker_world[i]).norm());
-        oracle_errors_.Add(1000 * (oracle->position - truth.marker_world[i]).norm());
+        errors_.Add(1000 * (tm.position - true_place).norm());
+        oracle_errors_.Add(1000 * (oracle->position - true_place).norm());
       }
     }
     if (tm.state == recon::MarkerState::kFilled) {
-      gap_errors_[i].push_back(1000 * (tm.position - truth.marker_world[i]).norm());
+      gap_errors_[i].push_back(1000 * (tm.position - truth.marker_world[first_ + i]).norm());
     } else {
       CloseGap(i);
     }

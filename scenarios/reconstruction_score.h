@@ -17,7 +17,8 @@
 //  - ghosts_per_frame: points that are no true marker, per frame.
 //  - labeling.accuracy and macro_f1 (SOMA): every point classified as its label (ghost when
 //    unlabeled) against its true class (the markers, plus ghost).
-//  - labeling.swaps: times a label's measured point becomes another true marker.
+//  - labeling.swaps: times a label's measured point becomes another true marker;
+//    cross_subject_swaps: those that become another subject's.
 //  - gaps: filled (frame, marker) pairs, their RMSE, and RMSE by the length of the gap they
 //    belong to (up to 50 ms, up to 0.5 s).
 // A figure over nothing (an RMSE of no point, a share of no pair) is NaN, never 0 or 1.
@@ -40,6 +41,7 @@ struct ReconstructionMetrics {
   int64_t eligible = 0, recalled = 0, points = 0, ghosts = 0;
   double accuracy = 0, macro_f1 = 0;
   int swaps = 0;
+  int cross_subject_swaps = 0;  // ... another subject's marker (several subjects)
   int64_t frames_filled = 0;
   double filled_rmse_mm = 0, filled_rmse_short_mm = 0, filled_rmse_medium_mm = 0;
   int64_t filled_short = 0, filled_medium = 0;  // filled pairs in gaps up to 50 ms / 0.5 s
@@ -48,8 +50,11 @@ struct ReconstructionMetrics {
 
 class ReconstructionScorer {
  public:
-  // Keeps a reference to `true_rig`.
-  ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps);
+  // Keeps a reference to `true_rig`. Scores the truth's markers [first_marker, first_marker +
+  // num_markers) against the tracked frame's; `subject_markers`: markers per subject among them
+  // (several subjects, for cross_subject_swaps; 0: one subject).
+  ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps, int first_marker = 0,
+                       int subject_markers = 0);
   void Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
            const recon::TrackedFrame& tracked);
   ReconstructionMetrics Metrics() const;
@@ -57,7 +62,7 @@ class ReconstructionScorer {
  private:
   void CloseGap(int marker);
   const recon::Rig& rig_;
-  int n_;
+  int n_, first_, subject_markers_;
   double fps_;
   ReconstructionMetrics m_;
   QuantileSketch errors_, oracle_errors_, filled_errors_;  // mm

@@ -96,6 +96,12 @@ std::vector<std::string> UncomputedBlocks(const nlohmann::json& metrics) {
       out.push_back(std::string(block) + ": " + metrics[block]["reason"].get<std::string>());
     }
   }
+  if (metrics.contains("subjects")) {
+    for (const auto& [name, subject] : metrics["subjects"].items())
+      for (const char* block : {"labeling", "joints"})
+        if (subject[block].contains("reason"))
+          out.push_back("subjects." + name + "." + block + ": " + subject[block]["reason"].get<std::string>());
+  }
   if (metrics.contains("rigid_bodies")) {
     for (const auto& [name, body] : metrics["rigid_bodies"].items())
       if (body.contains("reason")) out.push_back("rigid_bodies." + name + ": " + body["reason"].get<std::string>());
@@ -120,6 +126,54 @@ void PutRigidBodies(const PipelineResult& r, nlohmann::json* j) {
     }
     (*j)["rigid_bodies"][m.name] = b;
   }
+}
+
+// labeling: accuracy, F1 and swaps of one subject's markers or all of them.
+nlohmann::json LabelingJson(const Scenario& s, const PipelineResult& r, const ReconstructionMetrics& rm,
+                            int64_t first_labeled_frame) {
+  nlohmann::json j = {{"accuracy", Figure(rm.accuracy)}, {"macro_f1", Figure(rm.macro_f1)}, {"swaps", rm.swaps},
+                      {"first_labeled_frame", first_labeled_frame}, {"points", rm.points}};
+  if (rm.points == 0) j["reason"] = "no reconstructed point to label" + NothingFoundCause(s, r);
+  return j;
+}
+
+nlohmann::json GapsJson(const ReconstructionMetrics& rm) {
+  nlohmann::json j = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", Figure(rm.filled_rmse_mm)},
+                      {"filled_rmse_upto_50ms_mm", Figure(rm.filled_rmse_short_mm)},
+                      {"filled_rmse_upto_500ms_mm", Figure(rm.filled_rmse_medium_mm)}, {"missing", rm.missing}};
+  if (rm.frames_filled == 0) j["note"] = "no frame was filled: the fill errors are over nothing";
+  return j;
+}
+
+// joints: the figure's errors, null with the cause where the subject was never measured.
+nlohmann::json JointsJson(const Scenario& s, const JointMetrics& jm, bool measured, const std::string& subject_error) {
+  nlohmann::json j = {{"rmse_deg_mean", Figure(jm.rmse_deg_mean)}, {"rmse_deg_max", Figure(jm.rmse_deg_max)},
+                      {"root_position_rmse_mm", Figure(jm.root_position_rmse_mm)}, {"worst_joint", jm.worst_joint},
+                      {"frames", jm.frames}, {"marker_residual_rms_mm", Figure(jm.marker_rms_mm)},
+                      {"marker_residual_max_mm", Figure(jm.marker_max_mm)}, {"held_joint_frames", jm.held_joints},
+                      {"solver", !s.ik.options.refine                  ? "closed_form"
+                                 : s.ik.options.refine_only_when_needed ? "closed_form+refinement_when_needed"
+                                                                         : "closed_form+refinement"}};
+  for (const auto& [name, deg] : jm.per_joint_deg) j["per_joint_deg"][name] = deg;
+  for (const auto& [name, v] : jm.per_dof) j["per_dof"][name] = v;
+  if (!measured) {
+    j["reason"] = "the subject could not be measured: " + subject_error;
+  } else if (jm.frames == 0) {
+    j["reason"] = "no frame was solved after the subject was measured";
+  }
+  return j;
+}
+
+nlohmann::json SubjectJson(const std::optional<ik::SubjectCalibration>& subject, int attempts, int64_t measured_at,
+                           const std::string& first_failure) {
+  nlohmann::json j = {{"measured", subject.has_value()}, {"attempts", attempts}};
+  if (subject) {
+    j.update({{"scale", subject->scale}, {"tpose_frames", subject->tpose_frames},
+              {"tpose_fit_rms_mm", subject->tpose_fit_rms_m * 1000}, {"measured_at_frame", measured_at},
+              {"placed_from_reference", subject->placed_from_reference}});
+  }
+  if (!first_failure.empty()) j["first_failure"] = first_failure;
+  return j;
 }
 
 nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
@@ -181,37 +235,25 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
                                                                                  : "fixed";
   PutCentroid(s, r, &j["centroid"]);
   PutMarker3d(s, r, &j["marker3d"]);
-  j["labeling"] = {{"accuracy", Figure(rm.accuracy)}, {"macro_f1", Figure(rm.macro_f1)}, {"swaps", rm.swaps},
-                   {"first_labeled_frame", r.first_labeled_frame}, {"points", rm.points}};
-  if (rm.points == 0) j["labeling"]["reason"] = "no reconstructed point to label" + NothingFoundCause(s, r);
-  j["gaps"] = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", Figure(rm.filled_rmse_mm)},
-               {"filled_rmse_upto_50ms_mm", Figure(rm.filled_rmse_short_mm)},
-               {"filled_rmse_upto_500ms_mm", Figure(rm.filled_rmse_medium_mm)}, {"missing", rm.missing}};
-  if (rm.frames_filled == 0) j["gaps"]["note"] = "no frame was filled: the fill errors are over nothing";
-  const scenarios::JointMetrics& jm = r.joints;
-  j["joints"] = {{"rmse_deg_mean", Figure(jm.rmse_deg_mean)}, {"rmse_deg_max", Figure(jm.rmse_deg_max)},
-                 {"root_position_rmse_mm", Figure(jm.root_position_rmse_mm)}, {"worst_joint", jm.worst_joint},
-                 {"frames", jm.frames}, {"marker_residual_rms_mm", Figure(jm.marker_rms_mm)},
-                 {"marker_residual_max_mm", Figure(jm.marker_max_mm)}, {"held_joint_frames", jm.held_joints},
-                 {"solver", !s.ik.options.refine                  ? "closed_form"
-                            : s.ik.options.refine_only_when_needed ? "closed_form+refinement_when_needed"
-                                                                    : "closed_form+refinement"}};
-  for (const auto& [name, deg] : jm.per_joint_deg) j["joints"]["per_joint_deg"][name] = deg;
-  for (const auto& [name, v] : jm.per_dof) j["joints"]["per_dof"][name] = v;
-  if (!r.subject) {
-    j["joints"]["reason"] = "the subject could not be measured: " + r.subject_error;
-  } else if (jm.frames == 0) {
-    j["joints"]["reason"] = "no frame was solved after the subject was measured";
+  j["labeling"] = LabelingJson(s, r, rm, r.first_labeled_frame);
+  if (r.subjects.size() > 1) j["labeling"]["cross_subject_swaps"] = r.cross_subject_swaps;
+  j["gaps"] = GapsJson(rm);
+  j["joints"] = JointsJson(s, r.joints, r.subject.has_value(), r.subject_error);
+  if (r.subjects.size() > 1 && !r.subject_error.empty()) {
+    j["joints"]["reason"] = "not every subject could be measured: " + r.subject_error;
   }
   PutRigidBodies(r, &j);
-  j["subject"] = {{"measured", r.subject.has_value()}, {"attempts", r.subject_attempts}};
-  if (r.subject) {
-    j["subject"].update({{"scale", r.subject->scale}, {"tpose_frames", r.subject->tpose_frames},
-                         {"tpose_fit_rms_mm", r.subject->tpose_fit_rms_m * 1000},
-                         {"measured_at_frame", r.subject_measured_frame},
-                         {"placed_from_reference", r.subject->placed_from_reference}});
+  j["subject"] = SubjectJson(r.subject, r.subject_attempts, r.subject_measured_frame, r.subject_first_failure);
+  if (r.subjects.size() > 1) {
+    for (const SubjectOutcome& o : r.subjects) {
+      nlohmann::json& b = j["subjects"][o.name];
+      b["labeling"] = LabelingJson(s, r, o.recon, o.first_labeled_frame);
+      b["labeling"]["recall"] = Figure(o.recon.recall);
+      b["gaps"] = GapsJson(o.recon);
+      b["joints"] = JointsJson(s, o.joints, o.subject.has_value(), o.subject_error);
+      b["subject"] = SubjectJson(o.subject, o.subject_attempts, o.subject_measured_frame, o.subject_first_failure);
+    }
   }
-  if (!r.subject_first_failure.empty()) j["subject"]["first_failure"] = r.subject_first_failure;
   // A stage that never ran (no frame solved, say) has no time: null.
   j["timing"] = {{"detect_ms_median", Figure(r.detect_ms_median)}, {"recon_ms_median", Figure(r.recon_ms_median)},
                  {"ik_ms_median", Figure(r.ik_ms_median)}, {"pipeline_ms_median", Figure(r.pipeline_ms_median)},

@@ -113,32 +113,97 @@ void ParseRig(const YamlNode& root, const Resolver& resolve, Scenario* s) {
 
 }
 
-// subject: the humanoid (its height, marker set, start) or the calibration tools.
+// A subject's height and start placement (`subject`'s, or an entry of `subjects`).
+void ParsePlacement(const YamlNode& node, bool ring, ScenarioSubject* subject) {
+  subject->height_m = node.Get("height_m", 1.70);
+  if (!(subject->height_m >= 1.0 && subject->height_m <= 2.5)) node["height_m"].Fail("must be 1.0 .. 2.5 m");
+  if (node.Has("start_xy_m")) {
+    const std::vector<double> xy = node["start_xy_m"].AsDoubles();
+    if (xy.size() != 2) node["start_xy_m"].Fail("expected [x, y]");
+    subject->start.position = {xy[0], xy[1]};
+    // A ring's volume is its own; a studio of placed cameras sees what its cameras see.
+    if (ring && subject->start.position.norm() > sim::kVolumeRadiusM) node["start_xy_m"].Fail("outside the capture volume");
+  }
+  subject->start.heading_rad = node.Get("heading_deg", 0.0) * M_PI / 180;
+}
+
+// A motion list: the humanoid's clips.
+std::vector<sim::ClipSpec> ParseClips(const YamlNode& motion, const Resolver& resolve, uint64_t seed) {
+  std::vector<sim::ClipSpec> clips;
+  for (const YamlNode& clip : motion.Elements()) {
+    clip.RequireKeys({"type", "duration_s", "speed", "seed", "file", "bvh_scale"});
+    sim::ClipSpec c;
+    c.type = clip["type"].AsString();
+    c.duration_s = clip.Get("duration_s", c.type == "bvh" ? 0.0 : 2.0);
+    c.speed = clip.Get("speed", 1.0);
+    c.seed = static_cast<uint64_t>(clip.Get("seed", static_cast<int64_t>(seed)));
+    if (clip.Has("file")) c.file = resolve(clip["file"].AsString());
+    c.bvh_scale = clip.Get("bvh_scale", 0.0);
+    const auto types = sim::ProceduralClipTypes();
+    if (c.type != "bvh" && std::find(types.begin(), types.end(), c.type) == types.end()) {
+      std::string known;
+      for (const std::string& t : types) known += t + ", ";
+      clip["type"].Fail("unknown motion type '" + c.type + "' (known: " + known + "bvh)");
+    }
+    if (c.type != "bvh" && !(c.duration_s > 0 && c.duration_s <= 3600)) clip["duration_s"].Fail("must be in (0, 3600]");
+    if (!(c.speed > 0.05 && c.speed <= 5)) clip["speed"].Fail("must be in (0.05, 5]");
+    if (c.type == "bvh" && c.file.empty()) clip.Fail("a bvh clip needs 'file'");
+    clips.push_back(c);
+  }
+  if (clips.empty()) motion.Fail("needs at least one clip");
+  return clips;
+}
+
+// A name in labels and paths: letters, digits, '_' and '-'.
+bool IsPlainName(const std::string& name) {
+  return !name.empty() &&
+         name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") == std::string::npos;
+}
+
+// subjects: the people in the volume, each with its own placement and motion.
+void ParseSubjectList(const YamlNode& root, const Resolver& resolve, Scenario* s) {
+  const bool ring = s->camera_list.empty() && !s->rig_from_file;
+  s->subjects.clear();
+  std::set<std::string> names;
+  for (const YamlNode& entry : root["subjects"].Elements()) {
+    entry.RequireKeys({"name", "height_m", "start_xy_m", "heading_deg", "motion"});
+    ScenarioSubject subject;
+    subject.name = entry.Has("name") ? entry["name"].AsString() : "S" + std::to_string(s->subjects.size() + 1);
+    if (!IsPlainName(subject.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
+    if (!names.insert(subject.name).second) entry["name"].Fail("a second subject named '" + subject.name + "'");
+    ParsePlacement(entry, ring, &subject);
+    subject.motion = ParseClips(entry["motion"], resolve, s->seed + s->subjects.size());
+    s->subjects.push_back(std::move(subject));
+  }
+  if (s->subjects.empty()) root["subjects"].Fail("needs at least one subject");
+  if (s->subjects.size() > 16) root["subjects"].Fail("at most 16 subjects");
+}
+
+// subject: what stands in the studio (the humanoid, or the calibration tools), its models and
+// marker set; with no `subjects` list, also the one subject's height and start.
 void ParseSubject(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   const YamlNode subject = root["subject"];
-  subject.RequireKeys({"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
+  const bool listed = root.Has("subjects");
+  if (listed) {
+    subject.RequireKeys({"kind", "models_dir", "marker_set"});
+  } else {
+    subject.RequireKeys({"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
+  }
   const std::string kind = subject.Get("kind", "humanoid");
   if (kind == "calibration_tools") {
     s->subject = sim::Subject::kCalibrationTools;
   } else if (kind != "humanoid") {
     subject["kind"].Fail("expected humanoid or calibration_tools, got '" + kind + "'");
   }
-  s->subject_height_m = subject.Get("height_m", 1.70);
-  if (!(s->subject_height_m >= 1.0 && s->subject_height_m <= 2.5)) subject["height_m"].Fail("must be 1.0 .. 2.5 m");
   s->models_dir = resolve(subject.Get("models_dir", "../models"));
   const bool tools = s->subject == sim::Subject::kCalibrationTools;
   s->marker_set = resolve(subject.Get("marker_set", tools ? "../models/calibration_tools.yaml" : "../models/markers.yaml"));
-  if (subject.Has("start_xy_m")) {
-    const std::vector<double> xy = subject["start_xy_m"].AsDoubles();
-    if (xy.size() != 2) subject["start_xy_m"].Fail("expected [x, y]");
-    s->start.position = {xy[0], xy[1]};
-    if (s->start.position.norm() > sim::kVolumeRadiusM) subject["start_xy_m"].Fail("outside the capture volume");
-  }
-  s->start.heading_rad = subject.Get("heading_deg", 0.0) * M_PI / 180;
-
+  if (listed && tools) root["subjects"].Fail("the calibration tools are filmed without subjects");
+  if (!listed) ParsePlacement(subject, s->camera_list.empty() && !s->rig_from_file, &s->subjects[0]);
 }
 
-// motion (the humanoid's clips) or calibration_session (the tools').
+// motion (the humanoid's clips: one subject's, when the scenario has no `subjects` list) or
+// calibration_session (the tools').
 void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   const bool tools = s->subject == sim::Subject::kCalibrationTools;
   if (tools) {
@@ -156,31 +221,15 @@ void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
     } else {
       s->calibration_session.seed = s->seed;
     }
-  } else if (root.Has("calibration_session")) {
-    root["calibration_session"].Fail("only for subject.kind: calibration_tools");
+    return;
   }
-  for (const YamlNode& clip : tools ? std::vector<YamlNode>{} : root["motion"].Elements()) {
-    clip.RequireKeys({"type", "duration_s", "speed", "seed", "file", "bvh_scale"});
-    sim::ClipSpec c;
-    c.type = clip["type"].AsString();
-    c.duration_s = clip.Get("duration_s", c.type == "bvh" ? 0.0 : 2.0);
-    c.speed = clip.Get("speed", 1.0);
-    c.seed = static_cast<uint64_t>(clip.Get("seed", static_cast<int64_t>(s->seed)));
-    if (clip.Has("file")) c.file = resolve(clip["file"].AsString());
-    c.bvh_scale = clip.Get("bvh_scale", 0.0);
-    const auto types = sim::ProceduralClipTypes();
-    if (c.type != "bvh" && std::find(types.begin(), types.end(), c.type) == types.end()) {
-      std::string known;
-      for (const std::string& t : types) known += t + ", ";
-      clip["type"].Fail("unknown motion type '" + c.type + "' (known: " + known + "bvh)");
-    }
-    if (c.type != "bvh" && !(c.duration_s > 0 && c.duration_s <= 3600)) clip["duration_s"].Fail("must be in (0, 3600]");
-    if (!(c.speed > 0.05 && c.speed <= 5)) clip["speed"].Fail("must be in (0.05, 5]");
-    if (c.type == "bvh" && c.file.empty()) clip.Fail("a bvh clip needs 'file'");
-    s->motion.push_back(c);
+  if (root.Has("calibration_session")) root["calibration_session"].Fail("only for subject.kind: calibration_tools");
+  if (root.Has("subjects")) {
+    if (root.Has("motion")) root["motion"].Fail("with a subjects list, each subject has its own motion");
+    ParseSubjectList(root, resolve, s);
+    return;
   }
-  if (!tools && s->motion.empty()) root["motion"].Fail("needs at least one clip");
-
+  s->subjects[0].motion = ParseClips(root["motion"], resolve, s->seed);
 }
 
 // props: pillars and boxes in the volume.
@@ -191,7 +240,7 @@ void ParseProps(const YamlNode& root, Scenario* s) {
 }
 
 // A rigid body's path in the twin: still, a figure eight (a drone), or carried by the subject.
-sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node) {
+sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node, const std::vector<ScenarioSubject>& subjects) {
   sim::RigidBodyPath path;
   const std::string type = node["type"].AsString();
   if (type == "still") {
@@ -212,9 +261,18 @@ sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node) {
   } else if (type == "carried") {
     node.RequireKeys({"type", "subject", "segment", "offset_m", "rotation_deg"});
     path.type = sim::RigidBodyPathType::kCarried;
-    if (node.Has("subject") && node["subject"].AsString() != "S1")
-      node["subject"].Fail("a scenario has one subject, S1");
-    path.segment = node["segment"].AsString();
+    size_t carrier = 0;  // the first subject unless named
+    if (node.Has("subject")) {
+      const std::string name = node["subject"].AsString();
+      while (carrier < subjects.size() && subjects[carrier].name != name) ++carrier;
+      if (carrier == subjects.size()) {
+        std::string known;
+        for (const ScenarioSubject& subject : subjects) known += (known.empty() ? "" : ", ") + subject.name;
+        node["subject"].Fail("no subject '" + name + "' (the scenario's: " + known + ")");
+      }
+    }
+    // The segment's name in the model (sim::SubjectParts' prefix).
+    path.segment = (carrier == 0 ? "" : "S" + std::to_string(carrier + 1) + "_") + node["segment"].AsString();
     if (node.Has("offset_m")) path.offset_m = node["offset_m"].AsVector3();
     if (node.Has("rotation_deg")) path.rotation_deg = node["rotation_deg"].AsVector3();
   } else {
@@ -241,11 +299,10 @@ void ParseRigidBodies(const YamlNode& root, const Resolver& resolve, Scenario* s
       body.definition = io::ParseRigidBody(entry, {"path"});
     }
     const std::string& name = body.definition.name;
-    if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
-                            std::string::npos)
+    if (!IsPlainName(name))
       entry["name"].Fail("a body's name is letters, digits, '_' and '-'");
     if (!names.insert(name).second) entry["name"].Fail("a second body named '" + name + "'");
-    body.path = ParseRigidBodyPath(entry["path"]);
+    body.path = ParseRigidBodyPath(entry["path"], s->subjects);
     s->source.twin.rigid_body_paths.push_back(body.path);
     s->rigid_bodies.push_back(std::move(body));
   }
@@ -533,14 +590,15 @@ void ParseThresholds(const YamlNode& root, Scenario* s) {
     // block.field_min / block.field_max of metrics.json; the block is checked here so that a
     // typo fails before the run, the field when the metrics exist.
     static const std::vector<std::string> kBlocks = {"centroid", "marker3d", "labeling", "gaps", "joints", "subject",
-                                                     "timing", "calibration", "rigid_bodies"};
+                                                     "timing", "calibration", "rigid_bodies", "subjects"};
     for (const auto& [key, value] : root["thresholds"].Entries()) {
       const bool bound = key.size() > 4 && (key.ends_with("_min") || key.ends_with("_max"));
       const std::string block = key.substr(0, key.find('.'));
       if (!bound || key.find('.') == std::string::npos ||
           std::find(kBlocks.begin(), kBlocks.end(), block) == kBlocks.end()) {
         root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of centroid, marker3d, labeling, "
-                                     "gaps, joints, subject, timing, calibration, rigid_bodies (rigid_bodies.NAME.field)");
+                                     "gaps, joints, subject, timing, calibration, rigid_bodies (rigid_bodies.NAME.field), subjects "
+                                     "(subjects.NAME.block.field)");
       }
       s->thresholds[key] = value.AsDouble();
     }
@@ -570,7 +628,7 @@ sim::Prop LoadProp(const YamlNode& p) {
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "seed", "rig", "subject", "motion", "calibration_session", "props", "rigid_bodies", "sim",
+  root.RequireKeys({"name", "seed", "rig", "subject", "subjects", "motion", "calibration_session", "props", "rigid_bodies", "sim",
                     "render", "noise", "detection", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
   Scenario s;
   s.file = path;
@@ -597,11 +655,20 @@ Scenario LoadScenario(const std::string& path) {
   return s;
 }
 
+std::vector<std::string> SubjectNames(const Scenario& scenario) {
+  std::vector<std::string> names;
+  for (const ScenarioSubject& subject : scenario.subjects) names.push_back(subject.name);
+  return names;
+}
+
 std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario) {
   sim::ModelOptions mo;
   mo.models_dir = scenario.models_dir;
   mo.subject = scenario.subject;
-  mo.height_m = scenario.subject_height_m;
+  if (scenario.subject == sim::Subject::kHumanoid) {
+    mo.height_m = scenario.subjects[0].height_m;
+    for (size_t k = 1; k < scenario.subjects.size(); ++k) mo.more_subjects_height_m.push_back(scenario.subjects[k].height_m);
+  }
   mo.markers = MarkerSet::Load(scenario.marker_set);
   mo.props = scenario.props;
   for (const ScenarioRigidBody& b : scenario.rigid_bodies)
@@ -631,7 +698,15 @@ std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::Hum
   if (scenario.subject == sim::Subject::kCalibrationTools) {
     return sim::MakeCalibrationMotion(model.model(), scenario.calibration_session);
   }
-  return sim::MakeMotionSequence(model.model(), scenario.motion, scenario.start);
+  std::vector<std::unique_ptr<sim::Motion>> motions;
+  std::vector<sim::QposSpan> spans;
+  for (int k = 0; k < model.num_subjects(); ++k) {
+    const sim::SubjectParts& part = model.subject_parts(k);
+    const ScenarioSubject& subject = scenario.subjects.at(k);
+    motions.push_back(sim::MakeMotionSequence(model.model(), subject.motion, subject.start, part.prefix));
+    spans.push_back({part.qpos_adr, part.nq});
+  }
+  return sim::PlayTogether(model.model()->nq, std::move(motions), std::move(spans));
 }
 
 void DeriveAnalyticObservation(Scenario* s) {

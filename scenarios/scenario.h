@@ -111,6 +111,15 @@ struct ScenarioRigidBody {
   sim::RigidBodyPath path;
 };
 
+// One person in the volume, wearing the marker set and following its own motion: the scenario's
+// `subject` and `motion`, or an entry of `subjects`.
+struct ScenarioSubject {
+  std::string name = "S1";         // in labels (S1:LKNE where several share the volume) and metrics
+  double height_m = 1.70;
+  sim::StartPlacement start;       // where it stands in the start pose, facing which way
+  std::vector<sim::ClipSpec> motion;
+};
+
 struct Scenario {
   std::string file;               // where it was read from
   std::string name;
@@ -121,13 +130,13 @@ struct Scenario {
   std::optional<recon::Rig> rig_from_file;      // rig.calibration_file: a real rig's cameras
   std::string calibration_file_rig;             // ... that file
   sim::Subject subject = sim::Subject::kHumanoid;  // subject.kind: humanoid | calibration_tools
-  double subject_height_m = 1.70;
   std::string models_dir;         // absolute or relative to the working directory
   std::string marker_set;         // path of the marker-set file
-  sim::StartPlacement start;
+  // The people in the volume (humanoid scenarios: one or more; the first is `subject`'s when the
+  // scenario has no `subjects` list). Their humanoids follow one another in the model.
+  std::vector<ScenarioSubject> subjects = {ScenarioSubject{}};
   std::vector<sim::Prop> props;   // occluders in the volume
   std::vector<ScenarioRigidBody> rigid_bodies;  // also in source.twin.rigid_body_paths
-  std::vector<sim::ClipSpec> motion;              // the humanoid's clips
   sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
   capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
   capture::DetectionSettings detection;  // thresholds per camera from its background, or fixed
@@ -138,6 +147,9 @@ struct Scenario {
   recon::TrackerOptions tracker;  // fps is the rig's
   std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
 };
+
+// The subjects' names, in order.
+std::vector<std::string> SubjectNames(const Scenario& scenario);
 
 // A prop (`{name, shape: cylinder | box, position_m, size_m}`, scenarios/README.md's `props`):
 // InputError naming the key when it is not one.

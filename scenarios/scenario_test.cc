@@ -16,8 +16,8 @@ TEST(Scenario, DefaultLoads) {
   const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml");
   EXPECT_EQ(s.name, "default");
   EXPECT_EQ(s.rig.cameras, 6);
-  EXPECT_EQ(s.motion.size(), 1u);
-  EXPECT_EQ(s.motion[0].type, "walk");
+  EXPECT_EQ(s.subjects[0].motion.size(), 1u);
+  EXPECT_EQ(s.subjects[0].motion[0].type, "walk");
 }
 
 // `--gl` on the command line: a backend's name replaces the scenario's, an empty one keeps it,
@@ -95,7 +95,7 @@ TEST(Scenario, RigidBodiesLoadWithTheirPathsAndBadOnesAreNamed) {
   msg = ErrorOf(head + "  - {name: b, " + layout + ", path: {type: figure_eight, centre_m: [0, 0, 2], size_m: [2, 1], height_m: 2, speed_mps: 1}}\n");
   EXPECT_NE(msg.find("path.centre_m: expected [x, y]"), std::string::npos) << msg;
   msg = ErrorOf(head + "  - {name: b, " + layout + ", path: {type: carried, subject: S2, segment: hand_r}}\n");
-  EXPECT_NE(msg.find("path.subject: a scenario has one subject, S1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("path.subject: no subject 'S2' (the scenario's: S1)"), std::string::npos) << msg;
   msg = ErrorOf(head + "  - {name: b, " + layout + ", path: {type: still, position_m: [0, 0, 1]}}\n  - {name: b, " + layout +
                 ", path: {type: still, position_m: [1, 0, 1]}}\n");
   EXPECT_NE(msg.find("a second body named 'b'"), std::string::npos) << msg;
@@ -103,11 +103,49 @@ TEST(Scenario, RigidBodiesLoadWithTheirPathsAndBadOnesAreNamed) {
   EXPECT_EQ(ErrorOf("name: x\nsubject: {}\nmotion: [{type: walk}]\nthresholds: {rigid_bodies.b.swaps_max: 0}\n"), "");
 }
 
+// subjects: a list, each with its name (S1, S2, ... by default), height, start and motion; the
+// model holds one humanoid per subject and a carried body names the subject that carries it.
+TEST(Scenario, SeveralSubjectsLoadAndBadOnesAreNamed) {
+  const Scenario two = LoadScenario(sim::RepoRoot() + "/scenarios/two_subjects.yaml");
+  ASSERT_EQ(two.subjects.size(), 2u);
+  EXPECT_EQ(SubjectNames(two), (std::vector<std::string>{"S1", "S2"}));
+  EXPECT_DOUBLE_EQ(two.subjects[1].height_m, 1.90);
+  EXPECT_NEAR(two.subjects[1].start.heading_rad, M_PI, 1e-12);
+  EXPECT_EQ(two.subjects[1].motion.size(), 3u);
+  EXPECT_EQ(BuildModel(two)->num_subjects(), 2);
+
+  const std::string walk = "motion: [{type: walk}]";
+  const std::string layout = "markers: [[0.07, 0.05, 0.06], [-0.08, 0.06, 0.04], [0.06, -0.07, 0.07]]";
+  const std::string head = "name: x\nsubject: {}\nsubjects:\n  - {start_xy_m: [-1, 0], " + walk + "}\n" +
+                           "  - {name: dancer, start_xy_m: [1, 0], " + walk + "}\n";
+  const std::string path = ErrorOf(head + "rigid_bodies:\n  - {name: b, " + layout +
+                                   ", path: {type: carried, subject: dancer, segment: hand_r}}\n");
+  EXPECT_EQ(path, "");
+  {
+    std::string msg = ErrorOf(head + "motion: [{type: walk}]\n");
+    EXPECT_NE(msg.find("motion: with a subjects list, each subject has its own motion"), std::string::npos) << msg;
+    msg = ErrorOf("name: x\nsubject: {height_m: 1.8}\nsubjects:\n  - {" + walk + "}\n");
+    EXPECT_NE(msg.find("subject.height_m: unknown key"), std::string::npos) << msg;
+    msg = ErrorOf("name: x\nsubject: {}\nsubjects:\n  - {name: a, " + walk + "}\n  - {name: a, " + walk + "}\n");
+    EXPECT_NE(msg.find("subjects[1].name: a second subject named 'a'"), std::string::npos) << msg;
+    msg = ErrorOf("name: x\nsubject: {}\nsubjects:\n  - {name: \"S 1\", " + walk + "}\n");
+    EXPECT_NE(msg.find("a subject's name is letters, digits"), std::string::npos) << msg;
+    msg = ErrorOf("name: x\nsubject: {}\nsubjects:\n  - {height_m: 1.7}\n");
+    EXPECT_NE(msg.find("subjects[0]: missing required key 'motion'"), std::string::npos) << msg;
+    msg = ErrorOf("name: x\nsubject: {}\nsubjects: []\n");
+    EXPECT_NE(msg.find("subjects: needs at least one subject"), std::string::npos) << msg;
+    msg = ErrorOf(head + "rigid_bodies:\n  - {name: b, " + layout + ", path: {type: carried, subject: S3, segment: hand_r}}\n");
+    EXPECT_NE(msg.find("no subject 'S3' (the scenario's: S1, dancer)"), std::string::npos) << msg;
+  }
+  // A threshold per subject names its block.
+  EXPECT_EQ(ErrorOf(head + "thresholds: {subjects.S1.labeling.accuracy_min: 0.999}\n"), "");
+}
+
 TEST(Scenario, CalibrationSessionLoads) {
   const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/calibration.yaml");
   EXPECT_EQ(s.subject, sim::Subject::kCalibrationTools);
   EXPECT_EQ(s.source.twin.mode, sim::SimMode::kKinematic);
-  EXPECT_TRUE(s.motion.empty());
+  EXPECT_TRUE(s.subjects[0].motion.empty());
   EXPECT_DOUBLE_EQ(s.calibration_session.wand_s, 10.0);
   EXPECT_DOUBLE_EQ(s.rig.focal_spread, 0.01);
   EXPECT_NE(s.marker_set.find("calibration_tools.yaml"), std::string::npos);

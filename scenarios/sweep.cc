@@ -154,18 +154,18 @@ void DrawSubject(Rng* rng, Scenario* s, nlohmann::json* drawn) {
   clip.duration_s = 1.5;
   clip.speed = clip.type == "walk" ? Uniform(rng, 0.6, 1.2) : Uniform(rng, 0.8, 1.2);
   clip.seed = (*rng)();
-  s->subject_height_m = Uniform(rng, 1.4, 2.1);
-  s->start.heading_rad = Uniform(rng, -M_PI, M_PI);
+  s->subjects[0].height_m = Uniform(rng, 1.4, 2.1);
+  s->subjects[0].start.heading_rad = Uniform(rng, -M_PI, M_PI);
   const double travel = clip.type == "walk" ? clip.speed * clip.duration_s : 0.0;
-  const Eigen::Vector2d heading(std::cos(s->start.heading_rad), std::sin(s->start.heading_rad));
+  const Eigen::Vector2d heading(std::cos(s->subjects[0].start.heading_rad), std::sin(s->subjects[0].start.heading_rad));
   do {
     const double r = 1.0 * std::sqrt(Uniform(rng, 0, 1)), a = Uniform(rng, -M_PI, M_PI);
-    s->start.position = Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
-  } while ((s->start.position + travel * heading).norm() > 1.2);
-  s->motion = {clip};
-  (*drawn)["subject"] = {{"height_m", s->subject_height_m},
-                         {"start_xy_m", {s->start.position.x(), s->start.position.y()}},
-                         {"heading_deg", s->start.heading_rad * 180 / M_PI},
+    s->subjects[0].start.position = Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+  } while ((s->subjects[0].start.position + travel * heading).norm() > 1.2);
+  s->subjects[0].motion = {clip};
+  (*drawn)["subject"] = {{"height_m", s->subjects[0].height_m},
+                         {"start_xy_m", {s->subjects[0].start.position.x(), s->subjects[0].start.position.y()}},
+                         {"heading_deg", s->subjects[0].start.heading_rad * 180 / M_PI},
                          {"motion", clip.type},
                          {"speed", clip.speed}};
 }

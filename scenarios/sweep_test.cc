@@ -37,9 +37,9 @@ TEST(Sweep, DrawsAreInRangeCapturableAndRepeatable) {
       EXPECT_LE(c["position_m"][2].get<double>(), 4.1);
       models.insert(c["model"].get<std::string>());
     }
-    EXPECT_GE(s.subject_height_m, 1.4);
-    EXPECT_LE(s.subject_height_m, 2.1);
-    EXPECT_LE(s.start.position.norm(), 1.2);
+    EXPECT_GE(s.subjects[0].height_m, 1.4);
+    EXPECT_LE(s.subjects[0].height_m, 2.1);
+    EXPECT_LE(s.subjects[0].start.position.norm(), 1.2);
     EXPECT_GE(s.source.image.read_noise_dn, 0.5);
     EXPECT_LE(s.source.image.read_noise_dn, 4.0);
     EXPECT_LE(s.source.image.black_level_dn, 16);

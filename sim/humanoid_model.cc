@@ -100,6 +100,58 @@ std::string CalibrationToolsXml() {
          "rgba=\"0.12 0.12 0.12 1\" contype=\"0\" conaffinity=\"0\" group=\"2\"/></body>\n";
 }
 
+// Every name="..." of an MJCF fragment prefixed (a further subject's humanoid: its bodies,
+// joints, geoms and sites; humanoid.xml refers to nothing by name, classes aside).
+std::string PrefixNames(const std::string& xml, const std::string& prefix) {
+  if (prefix.empty()) return xml;
+  static const std::regex name_attr(R"re(\bname=")re");
+  return std::regex_replace(xml, name_attr, "name=\"" + prefix);
+}
+
+// One subject's humanoid: humanoid.xml scaled to its height, one sphere per marker inserted
+// right after its body's opening tag.
+std::string SubjectHumanoidXml(std::string humanoid, double scale, const MarkerSet& markers,
+                               const std::string& humanoid_path) {
+  humanoid = ScaleLengths(humanoid, scale);
+  for (const MarkerSpec& m : markers.markers) {
+    const std::regex body_tag("<body\\s+name=\"" + m.body + "\"[^>]*>");
+    std::smatch match;
+    if (!std::regex_search(humanoid, match, body_tag)) {
+      throw InputError("marker " + m.name + ": body '" + m.body + "' does not exist in " +
+                       humanoid_path);
+    }
+    const Eigen::Vector3d p = m.offset * scale;
+    const std::string geom = "\n<geom name=\"marker_" + m.name + "\" type=\"sphere\" size=\"" +
+                             Fmt(markers.diameter_m / 2) + "\" pos=\"" + Fmt(p.x()) + " " +
+                             Fmt(p.y()) + " " + Fmt(p.z()) +
+                             "\" material=\"marker_ir\" contype=\"0\" conaffinity=\"0\" "
+                             "density=\"0\" group=\"" + std::to_string(kMarkerGeomGroup) + "\"/>";
+    humanoid.insert(match.position(0) + match.length(0), geom);
+  }
+  return humanoid;
+}
+
+// MuJoCo's model compiled from MJCF text in memory (its virtual file system).
+mjModel* CompileFromMemory(const std::string& mjcf, const std::string& what) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* kName = "mocap_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), kName, static_cast<int>(mjcf.size())) != 0) {
+    throw RuntimeFailure("MuJoCo VFS: cannot hold the composed model");
+  }
+  const int slot = mj_findFileVFS(vfs.get(), kName);
+  std::memcpy(vfs->filedata[slot], mjcf.data(), mjcf.size());
+  char error[1024] = "";
+  mjModel* m = mj_loadXML(kName, vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (m == nullptr) {
+    std::string one_line = error;
+    std::replace(one_line.begin(), one_line.end(), '\n', ' ');
+    throw InputError(what + ": " + one_line);
+  }
+  return m;
+}
+
 }  // namespace
 
 std::string ReadTextFile(const std::string& path) {
@@ -112,100 +164,102 @@ std::string ReadTextFile(const std::string& path) {
 
 std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options) {
   InstallMujocoHandlers();
-  if (!(options.height_m >= 1.0 && options.height_m <= 2.5)) {
-    throw InputError("subject height " + Fmt(options.height_m) + " m is outside 1.0 .. 2.5 m");
+  std::vector<double> heights = {options.height_m};
+  heights.insert(heights.end(), options.more_subjects_height_m.begin(), options.more_subjects_height_m.end());
+  for (size_t k = 0; k < heights.size(); ++k) {
+    if (!(heights[k] >= 1.0 && heights[k] <= 2.5)) {
+      throw InputError((k == 0 ? std::string("subject") : "subject S" + std::to_string(k + 1)) + " height " +
+                       Fmt(heights[k]) + " m is outside 1.0 .. 2.5 m");
+    }
   }
   const std::string studio_path = options.models_dir + "/studio.xml";
   const std::string humanoid_path = options.models_dir + "/humanoid.xml";
   std::string studio = ReadTextFile(studio_path);
   const bool tools = options.subject == Subject::kCalibrationTools;
+  if (tools && heights.size() > 1) throw InputError("the calibration tools are filmed without subjects");
   // The tools are not scaled with a subject; they keep the humanoid file's defaults only.
-  std::string humanoid = ReadTextFile(humanoid_path);
-  const double scale = tools ? 1.0 : options.height_m / kReferenceHeightM;
-  humanoid = ScaleLengths(humanoid, scale);
-  if (tools) {
-    const size_t wb = humanoid.find("<worldbody>");
-    const size_t we = humanoid.rfind("</worldbody>");
-    if (wb == std::string::npos || we == std::string::npos) throw InputError(humanoid_path + ": no <worldbody>");
-    humanoid = humanoid.substr(0, wb) + "<worldbody>\n" + CalibrationToolsXml() + humanoid.substr(we);
-  }
-
-  // One sphere per marker, inserted right after its body's opening tag.
-  for (const MarkerSpec& m : options.markers.markers) {
-    const std::regex body_tag("<body\\s+name=\"" + m.body + "\"[^>]*>");
-    std::smatch match;
-    if (!std::regex_search(humanoid, match, body_tag)) {
-      throw InputError("marker " + m.name + ": body '" + m.body + "' does not exist in " +
-                       humanoid_path);
+  const std::string humanoid_file = ReadTextFile(humanoid_path);
+  const size_t worldbody = studio.find("<worldbody>");
+  if (worldbody == std::string::npos) throw InputError(studio_path + ": no <worldbody>");
+  std::vector<SubjectParts> subjects(heights.size());
+  std::string figures, welds;
+  for (size_t k = 0; k < heights.size(); ++k) {
+    SubjectParts& part = subjects[k];
+    part.prefix = k == 0 ? "" : "S" + std::to_string(k + 1) + "_";
+    part.scale = tools ? 1.0 : heights[k] / kReferenceHeightM;
+    std::string humanoid = humanoid_file;
+    if (tools) {
+      const size_t wb = humanoid.find("<worldbody>");
+      const size_t we = humanoid.rfind("</worldbody>");
+      if (wb == std::string::npos || we == std::string::npos) throw InputError(humanoid_path + ": no <worldbody>");
+      humanoid = humanoid.substr(0, wb) + "<worldbody>\n" + CalibrationToolsXml() + humanoid.substr(we);
     }
-    const Eigen::Vector3d p = m.offset * scale;
-    const std::string geom = "\n<geom name=\"marker_" + m.name + "\" type=\"sphere\" size=\"" +
-                             Fmt(options.markers.diameter_m / 2) + "\" pos=\"" + Fmt(p.x()) + " " +
-                             Fmt(p.y()) + " " + Fmt(p.z()) +
-                             "\" material=\"marker_ir\" contype=\"0\" conaffinity=\"0\" "
-                             "density=\"0\" group=\"" + std::to_string(kMarkerGeomGroup) + "\"/>";
-    humanoid.insert(match.position(0) + match.length(0), geom);
+    humanoid = SubjectHumanoidXml(humanoid, part.scale, options.markers, humanoid_path);
+    if (k == 0) studio.insert(worldbody, "<default>" + InnerOf(humanoid, "default", humanoid_path) + "</default>\n");
+    figures += PrefixNames(InnerOf(humanoid, "worldbody", humanoid_path), part.prefix);
+    if (tools) continue;
+    // The root follows a mocap body through a soft weld in physics mode (it keeps the figure up
+    // without scripting balance); in kinematic mode nothing is stepped and the weld is inert.
+    figures += "<body name=\"" + part.prefix + "root_target\" mocap=\"true\" pos=\"0 0 " + Fmt(0.90 * part.scale) +
+               "\"/>\n";
+    welds += "<weld name=\"" + part.prefix + "root_hold\" body1=\"" + part.prefix + "pelvis\" body2=\"" +
+             part.prefix + "root_target\" solref=\"0.004 1\"/>";
   }
 
   std::string props;
   for (const Prop& p : options.props) props += PropXml(p);
   for (const RigidBodyModel& b : options.rigid_bodies) props += RigidBodyXml(b);
-  const std::string defaults = "<default>" + InnerOf(humanoid, "default", humanoid_path) +
-                               "</default>\n";
-  const std::string bodies = InnerOf(humanoid, "worldbody", humanoid_path);
-  // The root follows a mocap body through a soft weld in physics mode (it keeps the figure up
-  // without scripting balance); in kinematic mode nothing is stepped and the weld is inert.
-  const std::string root_target =
-      tools ? "" : "<body name=\"root_target\" mocap=\"true\" pos=\"0 0 " + Fmt(0.90 * scale) + "\"/>\n";
-  ReplaceOnce(studio, "<!--HUMANOID-->", bodies + root_target, studio_path);
+  ReplaceOnce(studio, "<!--HUMANOID-->", figures, studio_path);
   ReplaceOnce(studio, "<!--PROPS-->", props, studio_path);
-  const size_t worldbody = studio.find("<worldbody>");
-  if (worldbody == std::string::npos) throw InputError(studio_path + ": no <worldbody>");
-  studio.insert(worldbody, defaults);
   const size_t end = studio.rfind("</mujoco>");
   if (end == std::string::npos) throw InputError(studio_path + ": no </mujoco>");
-  if (!tools) studio.insert(end,
-                "<equality><weld name=\"root_hold\" body1=\"pelvis\" body2=\"root_target\" "
-                "solref=\"0.004 1\"/></equality>\n");
+  if (!tools) studio.insert(end, "<equality>" + welds + "</equality>\n");
 
-  // Compile from memory through MuJoCo's virtual file system.
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  const char* kName = "mocap_scene.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), kName, static_cast<int>(studio.size())) != 0) {
-    throw RuntimeFailure("MuJoCo VFS: cannot hold the composed model");
-  }
-  const int slot = mj_findFileVFS(vfs.get(), kName);
-  std::memcpy(vfs->filedata[slot], studio.data(), studio.size());
-  char error[1024] = "";
-  mjModel* m = mj_loadXML(kName, vfs.get(), error, sizeof(error));
-  mj_deleteVFS(vfs.get());
-  if (m == nullptr) {
-    std::string one_line = error;
-    std::replace(one_line.begin(), one_line.end(), '\n', ' ');
-    throw InputError(humanoid_path + " (composed with " + studio_path + "): " + one_line);
-  }
-
+  mjModel* m = CompileFromMemory(studio, humanoid_path + " (composed with " + studio_path + ")");
   auto out = std::unique_ptr<HumanoidModel>(new HumanoidModel());
   out->model_ = m;
   out->markers_ = options.markers;
-  out->scale_ = scale;
   out->mjcf_ = studio;
-  for (const MarkerSpec& spec : options.markers.markers) {
-    out->marker_geoms_.push_back(mj_name2id(m, mjOBJ_GEOM, ("marker_" + spec.name).c_str()));
+  out->subject_ = options.subject;
+  for (SubjectParts& part : subjects) {
+    part.first_marker = static_cast<int>(out->marker_geoms_.size());
+    for (const MarkerSpec& spec : options.markers.markers) {
+      out->marker_geoms_.push_back(mj_name2id(m, mjOBJ_GEOM, (part.prefix + "marker_" + spec.name).c_str()));
+    }
   }
   out->AddRigidBodies(options.rigid_bodies);
-  out->subject_ = options.subject;
+  if (!tools) out->FindSubjects(&subjects, humanoid_path);
+  out->subjects_ = std::move(subjects);
   if (tools) return out;
   const int pelvis = mj_name2id(m, mjOBJ_BODY, "pelvis");
-  if (pelvis < 0) throw InputError(humanoid_path + ": no body named 'pelvis'");
   for (int b = 1; b < m->nbody; ++b) {
     int a = b;
     while (a > 0 && a != pelvis) a = m->body_parentid[a];
     if (a == pelvis) out->link_bodies_.push_back(b);
   }
-  out->root_target_body_ = mj_name2id(m, mjOBJ_BODY, "root_target");
   return out;
+}
+
+void HumanoidModel::FindSubjects(std::vector<SubjectParts>* subjects, const std::string& humanoid_path) const {
+  const mjModel* m = model_;
+  for (SubjectParts& part : *subjects) {
+    const int pelvis = mj_name2id(m, mjOBJ_BODY, (part.prefix + "pelvis").c_str());
+    if (pelvis < 0) throw InputError(humanoid_path + ": no body named 'pelvis'");
+    const int root = m->body_jntadr[pelvis];
+    if (m->body_jntnum[pelvis] != 1 || m->jnt_type[root] != mjJNT_FREE) {
+      throw InputError(humanoid_path + ": the pelvis must hang on one free joint (the root)");
+    }
+    part.qpos_adr = m->jnt_qposadr[root];
+    part.dof_adr = m->jnt_dofadr[root];
+    part.root_target_body = mj_name2id(m, mjOBJ_BODY, (part.prefix + "root_target").c_str());
+  }
+  // Each subject's joints run from its root to the next subject's (nothing else has joints).
+  for (size_t k = 0; k < subjects->size(); ++k) {
+    SubjectParts& part = (*subjects)[k];
+    const bool last = k + 1 == subjects->size();
+    part.nq = (last ? m->nq : (*subjects)[k + 1].qpos_adr) - part.qpos_adr;
+    part.nv = (last ? m->nv : (*subjects)[k + 1].dof_adr) - part.dof_adr;
+  }
 }
 
 void HumanoidModel::AddRigidBodies(const std::vector<RigidBodyModel>& bodies) {

@@ -39,6 +39,9 @@ struct ModelOptions {
   std::string models_dir = "models";  // holds studio.xml and humanoid.xml
   Subject subject = Subject::kHumanoid;
   double height_m = 1.70;             // subject height; the reference figure is 1.70 m
+  // Further subjects in the same volume (S2, S3, ...): one humanoid each, of these heights,
+  // wearing the same marker set; every MJCF name of subject k (k >= 2) is prefixed "Sk_".
+  std::vector<double> more_subjects_height_m;
   MarkerSet markers;                  // usually MarkerSet::Load(models_dir + "/markers.yaml")
   std::vector<Prop> props;
   std::vector<RigidBodyModel> rigid_bodies;
@@ -48,6 +51,17 @@ struct ModelOptions {
 inline constexpr int kMarkerGeomGroup = 3;
 // Reference height of models/humanoid.xml.
 inline constexpr double kReferenceHeightM = 1.70;
+
+// Where one subject's humanoid sits in the compiled model. Every subject has humanoid.xml's
+// bodies and joints in its order: its qpos and qvel entries are one contiguous span each.
+struct SubjectParts {
+  std::string prefix;          // "" for the first subject, "S2_", "S3_", ... for the others
+  double scale = 1.0;          // its height / the reference height
+  int first_marker = 0;        // its marker set's first marker (of all)
+  int qpos_adr = 0, nq = 0;    // its span of qpos (the root's free joint first)
+  int dof_adr = 0, nv = 0;     // ... and of qvel
+  int root_target_body = -1;   // the mocap body its root is welded to (physics mode)
+};
 
 // The compiled model and where the markers are in it. Immutable after Build.
 class HumanoidModel {
@@ -60,7 +74,12 @@ class HumanoidModel {
 
   const mjModel* model() const { return model_; }
   const MarkerSet& markers() const { return markers_; }
-  // Every marker sphere: the marker set's, then each rigid body's in order.
+  // The subjects (one for the calibration tools: their spans are empty).
+  int num_subjects() const { return static_cast<int>(subjects_.size()); }
+  const SubjectParts& subject_parts(int k) const { return subjects_[k]; }
+  // The subjects' markers: the marker set's, once per subject (rigid bodies' markers follow).
+  int num_subject_markers() const { return num_subjects() * markers_.size(); }
+  // Every marker sphere: each subject's marker set in turn, then each rigid body's in order.
   int num_markers() const { return static_cast<int>(marker_geoms_.size()); }
   // Geom id of marker i (of all).
   int marker_geom(int i) const { return marker_geoms_[i]; }
@@ -72,30 +91,31 @@ class HumanoidModel {
   // Rigid body b's mocap index (into mjData::mocap_pos) and its first marker (of all).
   int rigid_body_mocap(int b) const { return rigid_body_mocaps_[b]; }
   int rigid_body_first_marker(int b) const { return rigid_body_first_markers_[b]; }
-  // Subject height / reference height.
-  double scale() const { return scale_; }
+  // The first subject's height / reference height.
+  double scale() const { return subjects_[0].scale; }
   // The composed MJCF text that was compiled.
   const std::string& mjcf() const { return mjcf_; }
-  // Body ids of the 15 figure links (every body under and including the pelvis).
+  // Body ids of the first subject's 15 figure links (every body under and including the pelvis).
   const std::vector<int>& link_bodies() const { return link_bodies_; }
-  // Id of the mocap body the root is welded to in physics mode; -1 for the calibration tools
-  // (they are only played kinematically).
-  int root_target_body() const { return root_target_body_; }
+  // Id of the mocap body the first subject's root is welded to in physics mode; -1 for the
+  // calibration tools (they are only played kinematically).
+  int root_target_body() const { return subjects_[0].root_target_body; }
   Subject subject() const { return subject_; }
 
  private:
   HumanoidModel() = default;
   // The rigid bodies' mocap bodies and marker geoms in the compiled model, after the marker set's.
   void AddRigidBodies(const std::vector<RigidBodyModel>& bodies);
+  // Each subject's root, spans and root target in the compiled model.
+  void FindSubjects(std::vector<SubjectParts>* subjects, const std::string& humanoid_path) const;
   mjModel* model_ = nullptr;
   MarkerSet markers_;
   std::vector<int> marker_geoms_;
   std::vector<RigidBodyModel> rigid_bodies_;
   std::vector<int> rigid_body_mocaps_, rigid_body_first_markers_;
   std::vector<int> link_bodies_;
-  int root_target_body_ = -1;
+  std::vector<SubjectParts> subjects_;
   Subject subject_ = Subject::kHumanoid;
-  double scale_ = 1.0;
   std::string mjcf_;
 };
 

@@ -88,9 +88,10 @@ struct JointLayout {
   int foot_bodies[2] = {};
   double standing_height = 0.9;
 
-  explicit JointLayout(const mjModel* m) {
-    auto joint = [m](const std::string& name, int type) {
-      const int id = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+  // `prefix`: the subject's in the model's names (sim/humanoid_model.h's SubjectParts).
+  JointLayout(const mjModel* m, const std::string& prefix) {
+    auto joint = [m, &prefix](const std::string& name, int type) {
+      const int id = mj_name2id(m, mjOBJ_JOINT, (prefix + name).c_str());
       if (id < 0) throw InputError("humanoid model: missing joint '" + name + "'");
       if (m->jnt_type[id] != type) throw InputError("humanoid model: joint '" + name + "' has the wrong type");
       return m->jnt_qposadr[id];
@@ -108,11 +109,11 @@ struct JointLayout {
       ankle_flex[s] = joint(std::string("ankle_flex") + side[s], mjJNT_HINGE);
       ankle_inv[s] = joint(std::string("ankle_inv") + side[s], mjJNT_HINGE);
       const std::string foot = std::string("foot") + side[s];
-      foot_bodies[s] = mj_name2id(m, mjOBJ_BODY, foot.c_str());
+      foot_bodies[s] = mj_name2id(m, mjOBJ_BODY, (prefix + foot).c_str());
       if (foot_bodies[s] < 0) throw InputError("humanoid model: missing body '" + foot + "'");
       for (int k = 0; k < 2; ++k) {
         const std::string site = std::string(k == 0 ? "heel" : "toe") + side[s] + "_sole";
-        sole_sites[2 * s + k] = mj_name2id(m, mjOBJ_SITE, site.c_str());
+        sole_sites[2 * s + k] = mj_name2id(m, mjOBJ_SITE, (prefix + site).c_str());
         if (sole_sites[2 * s + k] < 0) throw InputError("humanoid model: missing site '" + site + "'");
       }
     }
@@ -131,7 +132,7 @@ void PutQuat(double* qpos, int adr, const Eigen::Quaterniond& q) {
 // Base class of every clip: turns a Pose into qpos with the feet on the floor.
 class PoseMotion : public Motion {
  public:
-  explicit PoseMotion(const mjModel* m) : model_(m), layout_(m), scratch_(mj_makeData(m)) {}
+  PoseMotion(const mjModel* m, const std::string& prefix) : model_(m), layout_(m, prefix), scratch_(mj_makeData(m)) {}
   ~PoseMotion() override { mj_deleteData(scratch_); }
 
  protected:
@@ -503,8 +504,8 @@ Pose BvhRetarget::At(double t) const {
 // The whole capture: clips laid end to end, each starting where the last one ended.
 class Sequence : public PoseMotion {
  public:
-  Sequence(const mjModel* m, const std::vector<ClipSpec>& specs, const StartPlacement& start)
-      : PoseMotion(m) {
+  Sequence(const mjModel* m, const std::vector<ClipSpec>& specs, const StartPlacement& start, const std::string& prefix)
+      : PoseMotion(m, prefix) {
     Pose placement;
     placement.xy = start.position;
     placement.root = Rz(start.heading_rad);
@@ -617,8 +618,41 @@ std::vector<std::string> ProceduralClipTypes() {
 }
 
 std::unique_ptr<Motion> MakeMotionSequence(const mjModel* model, const std::vector<ClipSpec>& clips,
-                                           const StartPlacement& start) {
-  return std::make_unique<Sequence>(model, clips, start);
+                                           const StartPlacement& start, const std::string& name_prefix) {
+  return std::make_unique<Sequence>(model, clips, start, name_prefix);
+}
+
+namespace {
+
+// Several subjects' motions at once: each samples the whole configuration, of which its
+// subject's span is kept.
+class Together : public Motion {
+ public:
+  Together(int nq, std::vector<std::unique_ptr<Motion>> motions, std::vector<QposSpan> spans)
+      : motions_(std::move(motions)), spans_(std::move(spans)), scratch_(nq) {
+    MOCAP_CHECK(!motions_.empty() && motions_.size() == spans_.size());
+    for (const auto& m : motions_) duration_ = std::max(duration_, m->duration_s());
+  }
+  double duration_s() const override { return duration_; }
+  void Sample(double t, double* qpos) const override {
+    for (size_t k = 0; k < motions_.size(); ++k) {
+      motions_[k]->Sample(t, k == 0 ? qpos : scratch_.data());
+      if (k > 0) std::copy_n(scratch_.begin() + spans_[k].first, spans_[k].count, qpos + spans_[k].first);
+    }
+  }
+
+ private:
+  std::vector<std::unique_ptr<Motion>> motions_;
+  std::vector<QposSpan> spans_;
+  double duration_ = 0;
+  mutable std::vector<double> scratch_;
+};
+
+}  // namespace
+
+std::unique_ptr<Motion> PlayTogether(int nq, std::vector<std::unique_ptr<Motion>> motions, std::vector<QposSpan> spans) {
+  if (motions.size() == 1) return std::move(motions[0]);
+  return std::make_unique<Together>(nq, std::move(motions), std::move(spans));
 }
 
 double JointLimitViolation(const mjModel* m, const double* qpos) {

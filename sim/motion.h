@@ -50,8 +50,19 @@ inline constexpr double kStartPoseHoldS = 1.0;
 // Builds the sequence: the start pose held kStartPoseHoldS, then each clip in order. The model
 // must have the joints of models/humanoid.xml (InputError naming the missing joint otherwise);
 // bad clip parameters are InputErrors naming the clip.
+// `name_prefix`: the subject's, in a model of several (sim/humanoid_model.h's SubjectParts);
+// the rest of qpos is the model's qpos0.
 std::unique_ptr<Motion> MakeMotionSequence(const mjModel* model, const std::vector<ClipSpec>& clips,
-                                           const StartPlacement& start);
+                                           const StartPlacement& start, const std::string& name_prefix = "");
+
+// A span of qpos: one subject's configuration.
+struct QposSpan {
+  int first = 0, count = 0;
+};
+// Several subjects' motions played together (on one model of `nq` entries): subject k's span
+// of qpos from motions[k], the rest from the first. The capture lasts as long as the longest;
+// a subject whose motion has ended holds its last pose.
+std::unique_ptr<Motion> PlayTogether(int nq, std::vector<std::unique_ptr<Motion>> motions, std::vector<QposSpan> spans);
 
 // Clamps every joint of qpos into its range (ball joints: their cone); returns the largest
 // violation found in radians before clamping.

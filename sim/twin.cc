@@ -18,6 +18,27 @@ constexpr int kFineSightLines = 400;
 // Lines on the rim that check a marker the coarse lines call wholly visible or hidden.
 constexpr int kRimSightLines = 48;
 
+// Sight lines spread evenly over a unit disk (a sunflower pattern, equal area per line): each
+// (cos, sin, radius) of its point.
+std::vector<Eigen::Vector3d> SunflowerPattern(int lines) {
+  std::vector<Eigen::Vector3d> out;
+  for (int s = 0; s < lines; ++s) {
+    const double angle = s * 2.39996322972865332;  // the golden angle
+    out.emplace_back(std::cos(angle), std::sin(angle), std::sqrt((s + 0.5) / lines));
+  }
+  return out;
+}
+
+// ... on a ring just inside the rim.
+std::vector<Eigen::Vector3d> RimPattern(int lines) {
+  std::vector<Eigen::Vector3d> out;
+  for (int s = 0; s < lines; ++s) {
+    const double angle = 2 * M_PI * s / lines;
+    out.emplace_back(std::cos(angle), std::sin(angle), 0.97);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::optional<SimMode> SimModeFromName(const std::string& name) {
@@ -55,6 +76,11 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
   vel_target_.resize(m->nv);
   qacc_.resize(m->nv);
   tau_.resize(m->nv);
+  root_dof_.assign(m->nv, 0);
+  for (int s = 0; s < model_.num_subjects(); ++s) {
+    const SubjectParts& part = model_.subject_parts(s);
+    for (int i = 0; i < std::min(6, part.nv); ++i) root_dof_[part.dof_adr + i] = 1;
+  }
   // Both modes start exactly on the motion, at rest.
   SetKinematic(0.0);
   if (options_.mode == SimMode::kPhysics) {
@@ -65,7 +91,7 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
     std::mt19937_64 rng(options_.soft_tissue.seed * 1000003 + 11);
     std::normal_distribution<double> normal(0, 1);
     const double per_rad_m = options_.soft_tissue.mm_per_rad / 1000 / std::sqrt(3.0);
-    for (int i = 0; i < model_.markers().size(); ++i) {
+    for (int i = 0; i < model_.num_subject_markers(); ++i) {
       SkinMarker sm;
       sm.geom = model_.marker_geom(i);
       sm.body = m->geom_bodyid[sm.geom];
@@ -160,10 +186,13 @@ void Twin::PhysicsStep(double t) {
   const double dt = m->opt.timestep;
   motion_->Sample(t, target_.data());
   motion_->Sample(std::max(0.0, t - dt), target_prev_.data());
-  // The root follows its target through the weld.
-  const int mocap = m->body_mocapid[model_.root_target_body()];
-  for (int k = 0; k < 3; ++k) data_->mocap_pos[3 * mocap + k] = target_[k];
-  for (int k = 0; k < 4; ++k) data_->mocap_quat[4 * mocap + k] = target_[3 + k];
+  // Each subject's root follows its target through the weld.
+  for (int s = 0; s < model_.num_subjects(); ++s) {
+    const SubjectParts& part = model_.subject_parts(s);
+    const int mocap = m->body_mocapid[part.root_target_body];
+    for (int k = 0; k < 3; ++k) data_->mocap_pos[3 * mocap + k] = target_[part.qpos_adr + k];
+    for (int k = 0; k < 4; ++k) data_->mocap_quat[4 * mocap + k] = target_[part.qpos_adr + 3 + k];
+  }
 
   mj_step1(m, data_);
   // Computed-torque PD on the joints: qacc* = kp e + kd (v* - v), tau = M qacc* + bias.
@@ -176,9 +205,11 @@ void Twin::PhysicsStep(double t) {
   mj_differentiatePos(m, err.data(), 1.0, data_->qpos, target_.data());
   mj_differentiatePos(m, vel_target.data(), dt, target_prev_.data(), target_.data());
   for (int i = 0; i < m->nv; ++i) qacc[i] = kp * err[i] + kd * (vel_target[i] - data_->qvel[i]);
-  for (int i = 0; i < 6; ++i) qacc[i] = 0;  // the free root is the weld's job
+  for (int i = 0; i < m->nv; ++i) {
+    if (root_dof_[i]) qacc[i] = 0;  // the free roots are the welds' job
+  }
   mj_mulM(m, data_, tau.data(), qacc.data());
-  for (int i = 0; i < m->nv; ++i) data_->qfrc_applied[i] = i < 6 ? 0.0 : tau[i] + data_->qfrc_bias[i];
+  for (int i = 0; i < m->nv; ++i) data_->qfrc_applied[i] = root_dof_[i] ? 0.0 : tau[i] + data_->qfrc_bias[i];
   mj_step2(m, data_);
 }
 
@@ -207,7 +238,7 @@ GroundTruthFrame Twin::Truth(bool with_views) const {
   truth.frame_id = frame_id_;
   truth.time_s = time_s();
   truth.qpos.assign(data_->qpos, data_->qpos + m->nq);
-  const int subject_markers = model_.markers().size();
+  const int subject_markers = model_.num_subject_markers();
   for (int i = 0; i < model_.num_markers(); ++i) {
     const int g = model_.marker_geom(i);
     truth.marker_world.emplace_back(data_->geom_xpos[3 * g], data_->geom_xpos[3 * g + 1],
@@ -252,7 +283,12 @@ SightCone::SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& e
     const int type = m->geom_type[g];
     if (type == mjGEOM_MESH || type == mjGEOM_HFIELD) fallback_ = true;
     if (type == mjGEOM_PLANE) {
-      geoms_.push_back(g);
+      // A plane the sight line cannot cross (the eye and the whole sphere on one side of it)
+      // is hit, if at all, beyond the marker.
+      const Eigen::Vector3d at(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+      const Eigen::Vector3d normal(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5], d->geom_xmat[9 * g + 8]);
+      const double eye_side = normal.dot(eye - at), centre_side = normal.dot(centre - at);
+      if (!(eye_side * centre_side > 0 && std::abs(centre_side) > radius)) geoms_.push_back(g);
       continue;
     }
     const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
@@ -281,6 +317,8 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
                                                     const recon::Rig& rig,
                                                     const std::vector<Eigen::Vector3d>& markers) {
   const mjModel* m = model.model();
+  static const std::vector<Eigen::Vector3d> coarse = SunflowerPattern(kSightLines), fine = SunflowerPattern(kFineSightLines),
+                                            rim = RimPattern(kRimSightLines);
   std::vector<std::vector<MarkerView>> out(rig.cameras.size());
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const recon::RigCamera& cam = rig.cameras[c];
@@ -307,6 +345,11 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
       const Eigen::Vector3d e1 = axis.cross(world_from_cam.col(1)).normalized();
       const Eigen::Vector3d e2 = axis.cross(e1);
       const SightCone candidates(m, data, eye, markers[k], r);
+      if (candidates.clear()) {  // nothing near the sight lines: every one is clear
+        view.visible_fraction = 1;
+        view.visible = true;
+        continue;
+      }
       // Occluders met by the coarse lines: two or more may leave a gap between them.
       int first_occluder = -1;
       bool several_occluders = false;
@@ -324,30 +367,19 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
         return is_clear;
       };
       // Share of `lines` sight lines, evenly spread over the disk (sunflower pattern).
-      auto disk_share = [&](int lines) {
+      auto disk_share = [&](const std::vector<Eigen::Vector3d>& pattern) {
         int n = 0;
-        for (int s = 0; s < lines; ++s) {
-          const double rho = r * std::sqrt((s + 0.5) / lines);
-          const double angle = s * 2.39996322972865332;  // the golden angle
-          n += clear(rho * (std::cos(angle) * e1 + std::sin(angle) * e2)) ? 1 : 0;
-        }
-        return static_cast<float>(n) / lines;
+        for (const Eigen::Vector3d& q : pattern) n += clear(r * q.z() * (q.x() * e1 + q.y() * e2)) ? 1 : 0;
+        return static_cast<float>(n) / static_cast<float>(pattern.size());
       };
       // Share of sight lines on a ring just inside the rim, where slivers show first.
-      auto rim_share = [&]() {
-        int n = 0;
-        for (int s = 0; s < kRimSightLines; ++s) {
-          const double angle = 2 * M_PI * s / kRimSightLines;
-          n += clear(0.97 * r * (std::cos(angle) * e1 + std::sin(angle) * e2)) ? 1 : 0;
-        }
-        return static_cast<float>(n) / kRimSightLines;
-      };
-      view.visible_fraction = disk_share(kSightLines);
+      auto rim_share = [&]() { return disk_share(rim); };
+      view.visible_fraction = disk_share(coarse);
       // Partly hidden, a sliver at the rim, or hidden by several surfaces that may leave a gap
       // between them narrower than the coarse lines' spacing: measure finer.
       const bool whole = view.visible_fraction == 0.0f || view.visible_fraction == 1.0f;
       if (!whole || several_occluders || rim_share() != view.visible_fraction) {
-        view.visible_fraction = disk_share(kFineSightLines);
+        view.visible_fraction = disk_share(fine);
       }
       view.visible = view.visible_fraction >= 0.5f;
     }

@@ -1,5 +1,5 @@
 #pragma once
-// The digital twin: MuJoCo steps the humanoid through a motion, frame by frame at the rig's
+// The digital twin: MuJoCo steps the humanoids (one per subject) through a motion, frame by frame at the rig's
 // rate, and records the ground truth of every frame.
 //
 // Physics mode: PD servos (computed-torque, on every joint, including the ball joints that
@@ -113,6 +113,7 @@ class Twin {
   int64_t frame_id_ = 0;
   std::vector<double> target_, target_prev_, target_next_;
   std::vector<double> scratch_, vel_target_, qacc_, tau_;  // (nv) servo work space
+  std::vector<uint8_t> root_dof_;  // (nv) a subject's free root (held by its weld, not servoed)
   struct SkinMarker {                       // soft tissue, per marker
     int geom = -1, body = -1, parent = -1;  // parent -1: the marker stays
     Eigen::Matrix3d start_relative;         // parent_from_body at the start pose
@@ -142,6 +143,8 @@ class SightCone {
             const Eigen::Vector3d& centre, double radius);
   // Distance along the unit ray to the first surface, or -1; `geom` (optional) gets its id.
   double FirstHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& unit, int* geom = nullptr) const;
+  // Nothing can block the sight lines: every FirstHit is -1 (or beyond the sphere).
+  bool clear() const { return geoms_.empty() && !fallback_; }
 
  private:
   const mjModel* m_;
