@@ -246,19 +246,20 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   po.on_blobs = [&](const recon::ObservationFrame& obs, double timestamp_s) { files.AddBlobs(obs, timestamp_s); };
   po.on_bodies = [&](const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) { files.AddBodies(t, poses); };
   po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
-  po.on_pose = [&](int64_t frame_id, const ik::IkResult& result) {
-    pictures.AddPose(frame_id, result, files.figure());
-    files.AddPose(frame_id, result);
+  po.on_pose = [&](int subject, int64_t frame_id, const ik::IkResult& result) {
+    if (subject == 0) pictures.AddPose(frame_id, result, files.figure());
+    files.AddPose(subject, frame_id, result);
   };
   const scenarios::PipelineResult r = scenarios::RunPipeline(s, po);
   if (tty) std::fprintf(stderr, "\n");
   if (live) live->Stop();
-  files.Finish(r.subject);
+  std::vector<std::optional<ik::SubjectCalibration>> measured;
+  for (const scenarios::SubjectOutcome& o : r.subjects) measured.push_back(o.subject);
+  files.Finish(measured);
   pictures.Write(out);
   // The calibration the tracker used, whatever its source (wand, truth or a file): what the
   // markers were reconstructed with, and what `mocap view` draws the cameras from.
   if (!r.tracker_rig.cameras.empty()) io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");
-  if (r.subject) ik::SaveSubject(*r.subject, out + "/subject.yaml");
   if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
   nlohmann::json metrics = scenarios::RunMetrics(s, r);
   if (live) {

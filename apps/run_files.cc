@@ -1,5 +1,6 @@
 #include "apps/run_files.h"
 
+#include <filesystem>
 #include <sstream>
 
 #include "core/error.h"
@@ -55,10 +56,16 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
       markers_csv_(out + "/markers.csv", TwinMarkerLabels(model, subjects)),
       markers_c3d_(out + "/markers.c3d", rig.fps, TwinMarkerLabels(model, subjects)),
       markers_trc_(out + "/markers.trc", rig.fps, TwinMarkerLabels(model, subjects)),
-      joints_(out + "/joints.csv", out + "/joint_centres.csv", figure_),
       marker_tracks_{TwinMarkerLabels(model, subjects), {}},
       bodies_model_(model.rigid_bodies()) {
   if (!qpos_) throw RuntimeFailure(out + "/truth_qpos.csv: cannot write");
+  subjects_.reserve(static_cast<size_t>(model.num_subjects()));
+  for (int k = 0; k < model.num_subjects(); ++k) {
+    const std::string name = model.num_subjects() > 1 ? subjects.at(k) : "";
+    const std::string dir = name.empty() ? out : out + "/subjects/" + name;
+    std::filesystem::create_directories(dir);
+    subjects_.push_back({name, dir, figure_io::JointsCsvWriter(dir + "/joints.csv", dir + "/joint_centres.csv", figure_), {}});
+  }
   qpos_.precision(10);
   WriteQposHeader(model.model()->nq, &qpos_);
   if (bodies_model_.empty()) return;
@@ -121,25 +128,32 @@ void RunFiles::AppendMarkers(int64_t frame_id, const io::MarkerRecordingFrame& f
 
 void RunFiles::AddBlobs(const recon::ObservationFrame& detections, double timestamp_s) { blobs_.Write(detections, timestamp_s); }
 
-void RunFiles::AddPose(int64_t frame_id, const ik::IkResult& result) {
+void RunFiles::AddPose(int subject, int64_t frame_id, const ik::IkResult& result) {
+  SubjectFiles& files = subjects_.at(static_cast<size_t>(subject));
   const size_t index = static_cast<size_t>(frame_id - first_frame_id_);
-  if (poses_.size() <= index) poses_.resize(index + 1);
-  poses_[index] = result.pose;
-  joints_.Append(frame_id, result);
+  if (files.poses.size() <= index) files.poses.resize(index + 1);
+  files.poses[index] = result.pose;
+  files.joints.Append(frame_id, result);
 }
 
-void RunFiles::Finish(const std::optional<ik::SubjectCalibration>& subject) {
+void RunFiles::Finish(const std::vector<std::optional<ik::SubjectCalibration>>& subjects) {
   markers_csv_.Close();
   markers_c3d_.Close();
   markers_trc_.Close();
   truth_markers_.Close();
   blobs_.Close();
   if (bodies_) bodies_->Close();
-  if (subject && !poses_.empty()) {
-    poses_.resize(marker_tracks_.frames.size());
-    figure_io::WriteBvh(out_ + "/figure.bvh", subject->figure, poses_, fps_);
-    figure_io::WriteGlb(out_ + "/figure.glb", subject->figure, poses_, fps_, marker_tracks_);
+  std::vector<figure_io::FigureMotion> figures;
+  for (size_t k = 0; k < subjects_.size() && k < subjects.size(); ++k) {
+    SubjectFiles& files = subjects_[k];
+    if (!subjects[k]) continue;
+    ik::SaveSubject(*subjects[k], files.dir + "/subject.yaml");
+    if (files.poses.empty()) continue;
+    files.poses.resize(marker_tracks_.frames.size());
+    figure_io::WriteBvh(files.dir + "/figure.bvh", subjects[k]->figure, files.poses, fps_);
+    figures.push_back({files.name, subjects[k]->figure, std::move(files.poses)});
   }
+  if (!figures.empty()) figure_io::WriteGlb(out_ + "/figure.glb", figures, fps_, marker_tracks_);
 }
 
 }  // namespace mocap::apps

@@ -1,9 +1,11 @@
 #pragma once
 // The files `mocap run` writes frame by frame, so that an interrupted run closes them with the
-// frames done: the tracker's markers (markers.csv, markers.c3d, markers.trc), the twin's
-// (truth_markers.csv, truth_qpos.csv), every frame set's detections (blobs.bin), the figure's
-// joints (joints.csv, joint_centres.csv), the rigid bodies' poses (rigid_bodies.csv); and at the end the figure files (figure.bvh,
-// figure.glb), from the poses and marker positions kept meanwhile (a few hundred bytes a frame).
+// frames done: the tracker's markers (markers.csv, markers.c3d, markers.trc: every subject's
+// and body's), the twin's (truth_markers.csv, truth_qpos.csv), every frame set's detections
+// (blobs.bin), each figure's joints (joints.csv, joint_centres.csv; several subjects: in
+// subjects/NAME/), the rigid bodies' poses (rigid_bodies.csv); and at the end the figure files
+// (each subject's figure.bvh, one figure.glb with every figure), from the poses and marker
+// positions kept meanwhile (a few hundred bytes a frame).
 
 #include <cstdint>
 #include <fstream>
@@ -39,13 +41,17 @@ class RunFiles {
 
   void AddFrame(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked);
   void AddBlobs(const recon::ObservationFrame& detections, double timestamp_s);
-  void AddPose(int64_t frame_id, const ik::IkResult& result);
+  // Subject k's solved frame.
+  void AddPose(int subject, int64_t frame_id, const ik::IkResult& result);
   // rigid_bodies.csv (scenarios with rigid bodies): per frame and body its state, the pivot's
   // place, the orientation, the fit's residual and the markers it was placed from; the bodies'
   // markers join the frame's in the marker files (as BODY:M1...), after the subject's.
   void AddBodies(const sim::GroundTruthFrame& truth, const std::vector<recon::BodyPose>& poses);
-  // Closes the per-frame files; with a measured subject, writes figure.bvh and figure.glb.
-  void Finish(const std::optional<ik::SubjectCalibration>& subject);
+  // Closes the per-frame files; writes each measured subject's figure.bvh and subject.yaml (in
+  // its folder) and figure.glb with every measured figure.
+  void Finish(const std::vector<std::optional<ik::SubjectCalibration>>& subjects);
+  // Where subject k's files go: the output folder for one subject, subjects/NAME/ of it for several.
+  const std::string& subject_dir(int k) const { return subjects_[k].dir; }
 
   // The figure's DOF layout (the same tree for every subject).
   const ik::Figure& figure() const { return figure_; }
@@ -63,10 +69,14 @@ class RunFiles {
   io::MarkersCsvWriter markers_csv_;
   io::C3dWriter markers_c3d_;
   io::TrcWriter markers_trc_;
-  figure_io::JointsCsvWriter joints_;
+  struct SubjectFiles {
+    std::string name, dir;
+    figure_io::JointsCsvWriter joints;  // joints.csv, joint_centres.csv
+    std::vector<ik::Pose> poses;  // by frame from the first tracked one; empty: not solved (the
+                                  // figure files hold the previous pose there)
+  };
+  std::vector<SubjectFiles> subjects_;
   figure_io::MarkerTracks marker_tracks_;  // positions per frame, for figure.glb
-  std::vector<ik::Pose> poses_;  // by frame from the first tracked one; empty: not solved (the
-                                 // figure files hold the previous pose there)
   int64_t first_frame_id_ = -1;  // of the marker files
   std::vector<sim::RigidBodyModel> bodies_model_;
   std::optional<io::RigidBodiesCsvWriter> bodies_;  // rigid_bodies.csv, with bodies

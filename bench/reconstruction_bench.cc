@@ -178,7 +178,7 @@ BENCHMARK(BM_TrackSubjects)->Args({24, 10})->Unit(benchmark::kMicrosecond)->UseR
 // people walking round a square) with the box of scenarios/bodies/prop_and_drone.yaml carried in
 // S1's right hand and its drone flying a figure eight over them at 1.9 m, observed analytically
 // beforehand; each pass replays the whole capture from the start pose, subjects then bodies
-// (the pipeline's tracking stages, recon::SubjectsTracker and recon::TrackBesideSubject).
+// (the pipeline's tracking stages, recon::SubjectsTracker and recon::TrackBodiesBeside).
 void BM_TrackFourSubjectsAndTwoBodies(benchmark::State& state) {
   static const auto* scene = [] {
     auto* sc = new scenarios::Scenario(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/four_subjects.yaml"));
@@ -234,7 +234,7 @@ void BM_TrackFourSubjectsAndTwoBodies(benchmark::State& state) {
     }
     const recon::ObservationFrame& frame = (*frames)[f++];
     const recon::SubjectsFrame tracked = tracker->Track(frame);
-    const std::vector<recon::BodyPose> poses = recon::TrackBesideSubject(bodies.get(), tracker->rig(), frame, tracked.all);
+    const std::vector<recon::BodyPose> poses = recon::TrackBodiesBeside(bodies.get(), *tracker, frame, tracked);
     for (const recon::BodyPose& p : poses) placed += p.state == recon::BodyState::kTracked;
     body_frames += static_cast<int64_t>(poses.size());
   }

@@ -229,23 +229,27 @@ std::vector<Vec3f> MarkerPath(const MarkerTracks& markers, size_t m, bool* ever_
   return path;
 }
 
-// Meshes: segment k's bones in its own frame (file axes), then the marker octahedron (with
-// markers). Returns each one's mesh index.
-std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, const ik::Figure& figure,
-                                 const std::vector<std::vector<int>>& children, bool with_markers,
-                                 double marker_radius_m) {
-  const size_t segments = figure.segments.size();
+// Meshes: each figure's segments' bones in their own frames (file axes), figure after figure,
+// then the marker octahedron (with markers). Returns each one's mesh index.
+std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, const std::vector<const ik::Figure*>& figures,
+                                 const std::vector<std::string>& prefixes, bool with_markers, double marker_radius_m) {
   const int figure_material = AddMaterial(model, "figure", {0.75, 0.75, 0.78, 1.0});
   const int marker_material = with_markers ? AddMaterial(model, "marker", {1.0, 0.55, 0.1, 1.0}) : -1;
-  std::vector<Shape> shapes(segments);
+  std::vector<Shape> shapes;
   std::vector<std::string> shape_names;
-  std::vector<int> shape_materials(segments, figure_material);
-  for (size_t s = 0; s < segments; ++s) {
-    shape_names.push_back(figure.segments[s].name);
-    if (children[s].empty()) {
-      AddBone(shapes[s], ToFile(EndPoint(figure, static_cast<int>(s))));
-    } else {
-      for (const int c : children[s]) AddBone(shapes[s], ToFile(figure.segments[c].offset));
+  std::vector<int> shape_materials;
+  for (size_t k = 0; k < figures.size(); ++k) {
+    const ik::Figure& figure = *figures[k];
+    const auto children = Children(figure);
+    for (size_t s = 0; s < figure.segments.size(); ++s) {
+      Shape& shape = shapes.emplace_back();
+      shape_names.push_back(prefixes[k] + figure.segments[s].name);
+      shape_materials.push_back(figure_material);
+      if (children[s].empty()) {
+        AddBone(shape, ToFile(EndPoint(figure, static_cast<int>(s))));
+      } else {
+        for (const int c : children[s]) AddBone(shape, ToFile(figure.segments[c].offset));
+      }
     }
   }
   if (with_markers) {
@@ -266,29 +270,33 @@ struct AnimationSamples {
   std::vector<bool> ever_hidden;                   // per marker
 };
 
-AnimationSamples SampleAnimation(const ik::Figure& figure, const std::vector<const ik::Pose*>& shown, double rate_hz,
+// Each figure's rotations (segment after segment, figure after figure) and roots' translations
+// (figure after figure), then each marker's path.
+AnimationSamples SampleAnimation(const std::vector<const ik::Figure*>& figures,
+                                 const std::vector<std::vector<const ik::Pose*>>& shown, double rate_hz,
                                  const MarkerTracks& markers) {
-  const size_t frames = shown.size(), segments = figure.segments.size(), num_markers = markers.names.size();
+  const size_t frames = shown[0].size(), num_markers = markers.names.size();
   AnimationSamples a;
   a.times.resize(frames);
   for (size_t f = 0; f < frames; ++f) a.times[f] = static_cast<float>(static_cast<double>(f) / rate_hz);
-  a.first_rotation.resize(segments);
-  a.rotations.resize(segments * frames * 4);
-  for (size_t s = 0; s < segments; ++s) {
-    Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
-    for (size_t f = 0; f < frames; ++f) {
-      Eigen::Quaterniond q = ToFile(shown[f]->rotation[s]);
-      // q and -q are one rotation; keep neighbours in one hemisphere so interpolation between
-      // them takes the short way in every reader.
-      if (q.dot(previous) < 0) q.coeffs() = -q.coeffs();
-      previous = q;
-      if (f == 0) a.first_rotation[s] = q;
-      const Eigen::Vector4f c = q.coeffs().cast<float>().normalized();  // x y z w, glTF's order
-      std::memcpy(&a.rotations[(s * frames + f) * 4], c.data(), sizeof(float) * 4);
+  for (size_t k = 0; k < figures.size(); ++k) {
+    for (size_t s = 0; s < figures[k]->segments.size(); ++s) {
+      Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
+      for (size_t f = 0; f < frames; ++f) {
+        Eigen::Quaterniond q = ToFile(shown[k][f]->rotation[s]);
+        // q and -q are one rotation; keep neighbours in one hemisphere so interpolation between
+        // them takes the short way in every reader.
+        if (q.dot(previous) < 0) q.coeffs() = -q.coeffs();
+        previous = q;
+        if (f == 0) a.first_rotation.push_back(q);
+        const Eigen::Vector4f c = q.coeffs().cast<float>().normalized();  // x y z w, glTF's order
+        a.rotations.insert(a.rotations.end(), c.data(), c.data() + 4);
+      }
     }
   }
-  a.translations.reserve((1 + num_markers) * frames);
-  for (size_t f = 0; f < frames; ++f) a.translations.push_back(ToFile(shown[f]->root_position).cast<float>());
+  a.translations.reserve((figures.size() + num_markers) * frames);
+  for (size_t k = 0; k < figures.size(); ++k)
+    for (size_t f = 0; f < frames; ++f) a.translations.push_back(ToFile(shown[k][f]->root_position).cast<float>());
   a.ever_hidden.assign(num_markers, false);
   for (size_t m = 0; m < num_markers; ++m) {
     bool hidden = false;
@@ -334,34 +342,46 @@ struct SampleViews {
   int rotation = -1, translation = -1, scale = -1;
 };
 
-// Nodes: segment s is node s, rotating (the root also moving); the roots in the scene.
-void AddSegmentNodes(const ik::Figure& figure, const std::vector<std::vector<int>>& children,
-                     const std::vector<int>& mesh_of, const AnimationSamples& a, const Eigen::Vector3d& root_at_0,
-                     const SampleViews& views, tinygltf::Model* model, ChannelBuilder* channels,
-                     tinygltf::Scene* scene) {
+// Where a figure's nodes and samples start: its first node, segment (of all figures' segments,
+// in the rotation samples) and root translation block.
+struct FigureSlot {
+  int first_node = 0;
+  size_t first_segment = 0;
+  size_t root_block = 0;
+  std::string prefix;  // of its nodes' names
+};
+
+// Nodes: the figure's segment s is node first_node + s, rotating (the root also moving); the
+// roots in the scene.
+void AddSegmentNodes(const ik::Figure& figure, const FigureSlot& slot, const std::vector<int>& mesh_of,
+                     const AnimationSamples& a, const Eigen::Vector3d& root_at_0, const SampleViews& views,
+                     tinygltf::Model* model, ChannelBuilder* channels, tinygltf::Scene* scene) {
   const size_t segments = figure.segments.size(), frames = a.times.size();
+  const auto children = Children(figure);
   for (size_t s = 0; s < segments; ++s) {
     const ik::Segment& seg = figure.segments[s];
     tinygltf::Node node;
-    node.name = seg.name;
-    node.children = children[s];
-    node.mesh = mesh_of[s];
-    node.rotation = Values(a.first_rotation[s]);
+    node.name = slot.prefix + seg.name;
+    for (const int c : children[s]) node.children.push_back(slot.first_node + c);
+    node.mesh = mesh_of[slot.first_segment + s];
+    node.rotation = Values(a.first_rotation[slot.first_segment + s]);
     const Eigen::Vector3d t = seg.parent < 0 ? ToFile(root_at_0) : ToFile(seg.offset);
     if (t.norm() > 0) node.translation = Values(t);
     model->nodes.push_back(std::move(node));
-    const int n = static_cast<int>(s);
-    channels->Add(n, "rotation", views.rotation, s * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
-    if (seg.parent < 0) channels->Add(n, "translation", views.translation, 0, TINYGLTF_TYPE_VEC3);
+    const int n = slot.first_node + static_cast<int>(s);
+    channels->Add(n, "rotation", views.rotation, (slot.first_segment + s) * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
+    if (seg.parent < 0) {
+      channels->Add(n, "translation", views.translation, slot.root_block * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    }
   }
   for (size_t s = 0; s < segments; ++s) {
-    if (figure.segments[s].parent < 0) scene->nodes.push_back(static_cast<int>(s));
+    if (figure.segments[s].parent < 0) scene->nodes.push_back(slot.first_node + static_cast<int>(s));
   }
 }
 
 // A "markers" node in the scene, with a moving child per marker (scaled to nothing while hidden).
-void AddMarkerNodes(const MarkerTracks& markers, int mesh, const AnimationSamples& a, const SampleViews& views,
-                    tinygltf::Model* model, ChannelBuilder* channels, tinygltf::Scene* scene) {
+void AddMarkerNodes(const MarkerTracks& markers, int mesh, size_t figures, const AnimationSamples& a,
+                    const SampleViews& views, tinygltf::Model* model, ChannelBuilder* channels, tinygltf::Scene* scene) {
   const size_t frames = a.times.size();
   const int group = static_cast<int>(model->nodes.size());
   model->nodes.emplace_back();
@@ -374,14 +394,14 @@ void AddMarkerNodes(const MarkerTracks& markers, int mesh, const AnimationSample
     tinygltf::Node node;
     node.name = markers.names[m];
     node.mesh = mesh;
-    const Vec3f& t0 = a.translations[(1 + m) * frames];
+    const Vec3f& t0 = a.translations[(figures + m) * frames];
     node.translation = {t0[0], t0[1], t0[2]};
     if (a.ever_hidden[m]) {
       const float s0 = a.scales[hidden_index * frames][0];
       node.scale = {s0, s0, s0};
     }
     model->nodes.push_back(std::move(node));
-    channels->Add(n, "translation", views.translation, (1 + m) * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    channels->Add(n, "translation", views.translation, (figures + m) * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
     if (a.ever_hidden[m]) {
       channels->Add(n, "scale", views.scale, hidden_index++ * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
     }
@@ -408,19 +428,35 @@ std::string GlbOptions::Validate() const {
 
 void WriteGlb(const std::string& path, const ik::Figure& figure, const std::vector<ik::Pose>& poses,
               double rate_hz, const MarkerTracks& markers, const GlbOptions& options) {
+  WriteGlb(path, {FigureMotion{"", figure, poses}}, rate_hz, markers, options);
+}
+
+void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions, double rate_hz,
+              const MarkerTracks& markers, const GlbOptions& options) {
   if (const std::string e = options.Validate(); !e.empty()) throw InputError(path + ": " + e);
-  const std::vector<const ik::Pose*> shown = FramePoses(figure, poses, rate_hz, path);
-  CheckMarkers(markers, shown.size(), path);
-  const size_t frames = shown.size();
+  if (motions.empty()) throw InputError(path + ": no figure to write");
+  std::vector<const ik::Figure*> figures;
+  std::vector<std::vector<const ik::Pose*>> shown;
+  std::vector<std::string> prefixes;
+  for (const FigureMotion& m : motions) {
+    figures.push_back(&m.figure);
+    shown.push_back(FramePoses(m.figure, m.poses, rate_hz, path));
+    prefixes.push_back(motions.size() > 1 ? m.name + ":" : "");
+    if (shown.back().size() != shown[0].size()) {
+      throw InputError(path + ": figure '" + m.name + "' has " + std::to_string(shown.back().size()) + " frames, '" +
+                       motions[0].name + "' " + std::to_string(shown[0].size()));
+    }
+  }
+  CheckMarkers(markers, shown[0].size(), path);
+  const size_t frames = shown[0].size();
   const bool with_markers = !markers.names.empty();
-  const auto children = Children(figure);
 
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "mocap figure_io";
   BufferBuilder buffer(model);
-  const std::vector<int> mesh_of = AddFigureMeshes(model, buffer, figure, children, with_markers, options.marker_radius_m);
-  const AnimationSamples a = SampleAnimation(figure, shown, rate_hz, markers);
+  const std::vector<int> mesh_of = AddFigureMeshes(model, buffer, figures, prefixes, with_markers, options.marker_radius_m);
+  const AnimationSamples a = SampleAnimation(figures, shown, rate_hz, markers);
   const int time_view = buffer.View(a.times.data(), a.times.size() * sizeof(float));
   const int time_accessor = buffer.Accessor(time_view, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, frames, TINYGLTF_TYPE_SCALAR,
                                             {a.times.front()}, {a.times.back()});
@@ -433,8 +469,15 @@ void WriteGlb(const std::string& path, const ik::Figure& figure, const std::vect
   ChannelBuilder channels(buffer, time_accessor, frames);
   tinygltf::Scene scene;
   scene.name = "figure";
-  AddSegmentNodes(figure, children, mesh_of, a, shown[0]->root_position, views, &model, &channels, &scene);
-  if (with_markers) AddMarkerNodes(markers, mesh_of.back(), a, views, &model, &channels, &scene);
+  FigureSlot slot;
+  for (size_t k = 0; k < figures.size(); ++k) {
+    slot.prefix = prefixes[k];
+    slot.root_block = k;
+    AddSegmentNodes(*figures[k], slot, mesh_of, a, shown[k][0]->root_position, views, &model, &channels, &scene);
+    slot.first_node += static_cast<int>(figures[k]->segments.size());
+    slot.first_segment += figures[k]->segments.size();
+  }
+  if (with_markers) AddMarkerNodes(markers, mesh_of.back(), figures.size(), a, views, &model, &channels, &scene);
   model.scenes.push_back(std::move(scene));
   model.defaultScene = 0;
   model.animations.push_back(channels.Take());

@@ -5,7 +5,7 @@
 //  - Axes and units: glTF's, Y up, metres. The data are converted, no extra root node: file
 //    (x, y, z) = our world's (y, z, x) (X left, Y up, Z forward; the figure faces +Z as glTF
 //    assets do), rotations conjugated alike, the same conversion as the BVH files.
-//  - Nodes: one per segment, named by it, children as in the figure; translation = the
+//  - Nodes: one per segment, named by it (several figures: NAME:segment), children as in the figure; translation = the
 //    segment's offset (the root's: the pelvis origin, animated), rotation = parent_from_segment
 //    (animated). The nodes' static values are frame 0's. Each segment's mesh is an octahedral
 //    "bone" from its joint centre to each child's (a leaf's: to its farthest markers), so a
@@ -50,5 +50,16 @@ struct GlbOptions {
 // the file cannot be written.
 void WriteGlb(const std::string& path, const ik::Figure& figure, const std::vector<ik::Pose>& poses,
               double rate_hz, const MarkerTracks& markers = {}, const GlbOptions& options = {});
+
+// One subject's figure and motion, for a file of several.
+struct FigureMotion {
+  std::string name;  // the subject's: its nodes are NAME:segment
+  ik::Figure figure;
+  std::vector<ik::Pose> poses;  // one per frame, as WriteGlb's
+};
+// Several subjects' figures in one file (every one as many frames), each figure's nodes named
+// NAME:segment, its roots in the scene; one figure is WriteGlb's file.
+void WriteGlb(const std::string& path, const std::vector<FigureMotion>& figures, double rate_hz,
+              const MarkerTracks& markers = {}, const GlbOptions& options = {});
 
 }  // namespace mocap::figure_io

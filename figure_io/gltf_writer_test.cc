@@ -182,5 +182,45 @@ TEST_F(FigureFiles, GlbReadsBackThroughTinygltf) {
             1e-5);
 }
 
+// Two subjects in one file: each figure's nodes named NAME:segment and placed as its own poses
+// place it; the Khronos validator passes it.
+TEST_F(FigureFiles, GlbHoldsSeveralFigures) {
+  std::vector<ik::Pose> beside = poses_;
+  for (ik::Pose& p : beside) p.root_position += Eigen::Vector3d(1.2, -0.4, 0);
+  const std::string path = File("figures.glb");
+  WriteGlb(path, {{"A", figure_, poses_}, {"B", figure_, beside}}, kRate);
+  std::string output;
+  ASSERT_EQ(RunCommand("node " + Root() + "/tools/gltf-validator/validate.mjs " + path, &output), 0) << output;
+  EXPECT_NE(output.find(": 0 errors, 0 warnings"), std::string::npos) << output;
+
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
+  ASSERT_EQ(model.nodes.size(), 2 * figure_.segments.size());
+  std::map<std::string, int> node_of;
+  for (size_t i = 0; i < model.nodes.size(); ++i) node_of[model.nodes[i].name] = static_cast<int>(i);
+  for (const int f : kChecked) {
+    const std::vector<Eigen::Affine3d> world = NodesAt(model, f);
+    const std::vector<ik::Pose>& shifted = beside;
+    for (const auto& [name, poses] : {std::pair{"A", &poses_}, std::pair{"B", &shifted}}) {
+      const ik::PoseInWorld placed = figure_.Place(Shown(*poses, f));
+      for (size_t s = 0; s < figure_.segments.size(); ++s) {
+        const std::string node = std::string(name) + ":" + figure_.segments[s].name;
+        ASSERT_TRUE(node_of.count(node)) << node;
+        EXPECT_LT((world[node_of[node]].translation() - YUp(placed.joint_centre[s])).norm(), 1e-5) << "frame " << f << " " << node;
+      }
+    }
+  }
+  // Figures of other lengths are refused, naming both.
+  beside.pop_back();
+  try {
+    WriteGlb(path, {{"A", figure_, poses_}, {"B", figure_, beside}}, kRate);
+    ADD_FAILURE() << "figures of other lengths were written";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("figure 'B' has"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace mocap::figure_io

@@ -326,6 +326,11 @@ const std::vector<CameraWatchState>& MarkerTracker::camera_states() const {
   return watch_ ? watch_->states() : kNone;
 }
 
+void MarkerTracker::UseCalibration(const Rig& rig) {
+  MOCAP_CHECK(rig.cameras.size() == rig_.cameras.size());
+  rig_ = rig;
+}
+
 void MarkerTracker::WatchCameras(const ObservationFrame& frame, const TrackedFrame& out) {
   std::vector<WatchedMarker> well;
   for (const TrackedMarker& tm : out.markers) {

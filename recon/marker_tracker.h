@@ -176,6 +176,9 @@ class MarkerTracker {
   int num_markers() const { return static_cast<int>(template_.size()); }
   // The calibration in use: the one given, with the poses of re-aimed cameras.
   const Rig& rig() const { return rig_; }
+  // A calibration in use from now on (a watch outside the tracker re-aimed a camera:
+  // recon/subjects_tracker.h); the cameras must be the same.
+  void UseCalibration(const Rig& rig);
   // Each camera's standing (in calibration, out of it, re-aimed); empty with the watch off.
   const std::vector<CameraWatchState>& camera_states() const;
   // Label swaps across segments undone so far (UndoSteadySwaps).

@@ -19,10 +19,15 @@ SubjectsTracker::SubjectsTracker(const Rig& rig, const MarkerSet& markers,
   gate_px_ = subjects[0].gate_px;
   trackers_.reserve(subjects.size());
   correspondence_ = subjects[0].correspondence;
+  const bool several = subjects.size() > 1;
+  if (several && subjects[0].watch_cameras) watch_.emplace(rig, subjects[0].camera_watch);
   for (TrackerOptions o : subjects) {
-    // Beside others, a subject builds new points from the images about itself only; the points
-    // no subject took are found once, from what all left.
-    if (subjects.size() > 1 && o.new_points_within_m <= 0) o.new_points_within_m = kNewPointsWithinM;
+    if (several) {
+      // Beside others, a subject builds new points from the images about itself only; the
+      // points no subject took are found once, from what all left.
+      if (o.new_points_within_m <= 0) o.new_points_within_m = kNewPointsWithinM;
+      o.watch_cameras = false;  // the one watch is the rig's
+    }
     trackers_.emplace_back(rig, markers, tpose_template, o);
   }
 }
@@ -46,12 +51,16 @@ SubjectsFrame SubjectsTracker::Track(const ObservationFrame& frame) {
   // A subject's images: those it measured its markers from, and every other image within the
   // gate of where a measured marker projects (a view it dropped as partly hidden or off is
   // still its marker's image, not a point for the next subject to triangulate).
-  const PreparedFrame prepared(trackers_[0].rig(), frame);  // undistorted once for every subject
+  // A camera out of calibration would put its points where no marker is: none is used.
+  const bool drop = watch_ && !watch_->all_trusted();
+  const ObservationFrame trusted = drop ? watch_->TrustedPoints(frame) : ObservationFrame{};
+  const ObservationFrame& used = drop ? trusted : frame;
+  const PreparedFrame prepared(trackers_[0].rig(), used);  // undistorted once for every subject
   PreparedFrame images = prepared;
   std::vector<RayView> taken;
   std::vector<int> near;
   for (int k : order) {
-    out.subjects[k] = trackers_[k].Track(frame, taken, &prepared);
+    out.subjects[k] = trackers_[k].Track(used, taken, &prepared);
     labeled_[k] = out.subjects[k].labeled;
     for (const TrackedMarker& m : out.subjects[k].markers) {
       if (m.state != MarkerState::kMeasured) continue;
@@ -71,8 +80,33 @@ SubjectsFrame SubjectsTracker::Track(const ObservationFrame& frame) {
       }
     }
   }
+  left_.emplace(images);  // before the points are found: the bodies are measured from their images
   out.all = AllSubjects(out.subjects, FindPoints(&images, correspondence_));
+  if (watch_) WatchCameras(frame, out);
   return out;
+}
+
+void SubjectsTracker::WatchCameras(const ObservationFrame& frame, const SubjectsFrame& tracked) {
+  std::vector<WatchedMarker> well;
+  for (const TrackedMarker& tm : tracked.all.markers) {
+    if (tm.state == MarkerState::kMeasured) well.push_back({tm.position, tm.cameras, tm.residual_px});
+  }
+  if (!watch_->Observe(frame, well)) return;
+  for (MarkerTracker& t : trackers_) t.UseCalibration(watch_->rig());
+}
+
+std::vector<BodyPose> TrackBodiesBeside(RigidBodyTracker* bodies, const SubjectsTracker& subjects,
+                                        const ObservationFrame& frame, const SubjectsFrame& tracked) {
+  const PreparedFrame* left = subjects.left_images();
+  if (!left) return TrackBesideSubject(bodies, subjects.rig(), frame, tracked.all);
+  std::vector<Eigen::Vector3d> points;
+  for (const Point3D& p : tracked.all.unlabeled) points.push_back(p.position);
+  PreparedFrame images = *left;
+  return bodies->Track(tracked.all.frame_id, points, &images);
+}
+
+const std::vector<CameraWatchState>& SubjectsTracker::camera_states() const {
+  return watch_ ? watch_->states() : trackers_[0].camera_states();
 }
 
 TrackedFrame AllSubjects(const std::vector<TrackedFrame>& subjects, const std::vector<Point3D>& unlabeled) {

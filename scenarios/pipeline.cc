@@ -372,7 +372,9 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   std::vector<std::unique_ptr<FigureStage>> figures;
   for (int k = 0; k < subjects; ++k) {
     r.subjects[k].name = s.subjects.at(k).name;
-    figures.push_back(std::make_unique<FigureStage>(s, k, *model, rig.fps, k == 0 ? options.on_pose : nullptr, &r.subjects[k]));
+    std::function<void(int64_t, const ik::IkResult&)> on_pose;
+    if (options.on_pose) on_pose = [&options, k](int64_t frame, const ik::IkResult& result) { options.on_pose(k, frame, result); };
+    figures.push_back(std::make_unique<FigureStage>(s, k, *model, rig.fps, on_pose, &r.subjects[k]));
   }
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = subjects * per_subject;
@@ -414,7 +416,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     if (options.on_frame) options.on_frame(truth, tracked.all);
     if (!body_definitions.empty()) {
       const auto b0 = std::chrono::steady_clock::now();
-      const std::vector<recon::BodyPose> poses = recon::TrackBesideSubject(&bodies, tracker.rig(), f.detections, tracked.all);
+      const std::vector<recon::BodyPose> poses = recon::TrackBodiesBeside(&bodies, tracker, f.detections, tracked);
       bodies_ms.Add(MsSince(b0));
       body_scorer.Add(truth, poses);
       if (options.on_bodies) options.on_bodies(truth, poses);
@@ -429,7 +431,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.recon_ms_median = Median(recon_ms);
   r.rigid_bodies_ms_median = Median(bodies_ms);
   r.rigid_bodies = body_scorer.Metrics();
-  r.camera_states = tracker.subject(0).camera_states();
+  r.camera_states = tracker.camera_states();
   r.detection = source.detection(r.cameras);
   r.centroid = centroids.Metrics();
   r.recon = scorer.Metrics();

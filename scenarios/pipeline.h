@@ -43,9 +43,9 @@ struct PipelineOptions {
   std::function<void(const recon::ObservationFrame&, double timestamp_s)> on_blobs;
   // Called after each frame with its truth and the rigid bodies' poses (scenarios with bodies).
   std::function<void(const sim::GroundTruthFrame&, const std::vector<recon::BodyPose>&)> on_bodies;
-  // Called with each frame's solved figure (frame id, result), in frame order: the first
-  // subject's.
-  std::function<void(int64_t, const ik::IkResult&)> on_pose;
+  // Called with each frame's solved figure (subject index, frame id, result), in frame order
+  // for each subject.
+  std::function<void(int, int64_t, const ik::IkResult&)> on_pose;
   // Where the images come from instead of the twin's own SimSource: cameras that film this
   // scenario (AravisSource on the twin's fake cameras). The twin is then stepped for the truth
   // only, to each set's frame id; frame ids the source skipped are stepped over, unscored.
