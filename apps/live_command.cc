@@ -38,6 +38,7 @@
 #include "scenarios/run_metrics.h"
 #include "sim/humanoid_model.h"
 #include "stream/osc_control.h"
+#include "io/subjects_file.h"
 #include "stream/osc_stream.h"
 #include "apps/view_command.h"
 #include "view/live_feed.h"
@@ -263,6 +264,7 @@ struct Setup {
   MarkerSet markers;
   std::vector<Eigen::Vector3d> start_pose;
   live::LivePipelineOptions options;
+  int vmc_subject = 0;  // the subject VMC and /mocap/v1/joints carry
 };
 
 Setup Prepare(const LiveArgs& a) {
@@ -273,6 +275,21 @@ Setup Prepare(const LiveArgs& a) {
   s.start_pose = sim::StartPoseMarkerTemplate(a.models_dir, s.markers);
   if (!a.subject.empty()) s.options.subject = ik::LoadSubject(a.subject, s.markers);
   if (!a.bodies.empty()) s.options.rigid_bodies = io::ReadRigidBodies(a.bodies);
+  if (!a.subjects.empty()) {
+    s.options.subjects = io::ReadSubjects(a.subjects);
+    if (s.options.subjects.size() == 1) throw InputError(a.subjects + ": one subject needs no subjects file");
+  }
+  if (!a.vmc_subject.empty()) {
+    const auto& subjects = s.options.subjects;
+    const auto it = std::find_if(subjects.begin(), subjects.end(), [&](const io::SubjectMark& m) { return m.name == a.vmc_subject; });
+    if (it == subjects.end()) {
+      std::string known;
+      for (const io::SubjectMark& m : subjects) known += (known.empty() ? "" : ", ") + m.name;
+      throw InputError("--vmc-subject: no subject '" + a.vmc_subject + "'" +
+                       (subjects.empty() ? std::string(" (give the subjects with --subjects)") : " (the subjects: " + known + ")"));
+    }
+    s.vmc_subject = static_cast<int>(it - subjects.begin());
+  }
   return s;
 }
 
@@ -366,12 +383,17 @@ struct StageTimes {
 };
 
 // The frame as the OSC stream sends it.
+// `vmc_subject`: the subject whose figure VMC and /mocap/v1/joints carry.
 stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r, const std::vector<std::string>& labels,
-                                  const std::vector<std::string>& body_names) {
+                                  const std::vector<std::string>& body_names, const std::vector<io::SubjectMark>& subjects,
+                                  int vmc_subject) {
   stream::StreamFrame sf;
   sf.frame_id = set.blobs.frame_id;
   sf.timestamp_s = set.timestamp_s;
-  if (r.figure) sf.pose = r.figure->pose;
+  if (const auto& figure = r.figures.at(static_cast<size_t>(vmc_subject))) sf.pose = figure->pose;
+  for (size_t k = 0; k < subjects.size() && k < r.figures.size(); ++k) {
+    sf.subjects.push_back({subjects[k].name, r.figures[k] ? std::optional<ik::Pose>(r.figures[k]->pose) : std::nullopt});
+  }
   for (size_t k = 0; k < r.tracked.markers.size(); ++k) {
     const recon::TrackedMarker& m = r.tracked.markers[k];
     stream::StreamMarker sm;
@@ -440,6 +462,38 @@ void PrintSummary(const nlohmann::json& m, const BlobSetSource& source, const st
   std::printf("%-22s %s\n", "output", out.c_str());
 }
 
+// Whether each subject was measured, and why not (live_metrics.json).
+void PutSubjects(const live::LivePipeline& pipeline, const std::vector<io::SubjectMark>& subjects, nlohmann::json* m) {
+  (*m)["subject_measured"] = pipeline.subject().has_value();
+  if (!pipeline.subject_error().empty()) (*m)["subject_error"] = pipeline.subject_error();
+  for (size_t k = 0; k < subjects.size(); ++k) {
+    nlohmann::json& sj = (*m)["subjects"][subjects[k].name];
+    sj["measured"] = pipeline.subject(static_cast<int>(k)).has_value();
+    if (!pipeline.subject_error(static_cast<int>(k)).empty()) sj["error"] = pipeline.subject_error(static_cast<int>(k));
+  }
+}
+
+// Every subject's markers' labels in turn: the marker set's, NAME:MARKER with several subjects.
+std::vector<std::string> MarkerLabels(const MarkerSet& markers, const std::vector<io::SubjectMark>& subjects) {
+  std::vector<std::string> labels;
+  for (size_t k = 0; k < std::max<size_t>(1, subjects.size()); ++k)
+    for (const auto& m : markers.markers) labels.push_back(subjects.empty() ? m.name : subjects[k].name + ":" + m.name);
+  return labels;
+}
+
+// Each subject's joints: joints.csv in `out`, or subjects/NAME/joints.csv for several.
+std::vector<figure_io::JointsCsvWriter> JointsWriters(const std::string& out, const std::vector<io::SubjectMark>& subjects,
+                                                      const live::LivePipeline& pipeline) {
+  std::vector<figure_io::JointsCsvWriter> joints;
+  joints.reserve(static_cast<size_t>(pipeline.num_subjects()));
+  for (int k = 0; k < pipeline.num_subjects(); ++k) {
+    const std::string dir = subjects.empty() ? out : out + "/subjects/" + subjects[k].name;
+    std::filesystem::create_directories(dir);
+    joints.emplace_back(dir + "/joints.csv", dir + "/joint_centres.csv", pipeline.reference());
+  }
+  return joints;
+}
+
 // Rank 0 or the single process: reconstruct, solve, stream, record, show.
 int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop, int controller_rank) {
   live::LivePipeline pipeline(setup.calibration, setup.markers, setup.start_pose, setup.options);
@@ -452,14 +506,15 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     control.emplace(co);
   }
   std::filesystem::create_directories(a.out);
-  std::vector<std::string> labels, body_names;
-  for (const auto& m : setup.markers.markers) labels.push_back(m.name);
+  std::vector<std::string> body_names;
+  const std::vector<io::SubjectMark>& subjects = setup.options.subjects;
+  const std::vector<std::string> labels = MarkerLabels(setup.markers, subjects);
   for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies) body_names.push_back(b.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
   std::optional<io::RigidBodiesCsvWriter> bodies_csv;
   if (!body_names.empty()) bodies_csv.emplace(a.out + "/rigid_bodies.csv", body_names);
   io::C3dWriter markers_c3d(a.out + "/markers.c3d", setup.calibration.fps, labels);
-  figure_io::JointsCsvWriter joints(a.out + "/joints.csv", a.out + "/joint_centres.csv", pipeline.reference());
+  std::vector<figure_io::JointsCsvWriter> joints = JointsWriters(a.out, subjects, pipeline);
   // The calibration beside the recordings: `mocap view` draws the cameras from it.
   io::WriteCalibration(setup.calibration, a.out + "/calibration.yaml");
   std::unique_ptr<io::BlobFileWriter> blobs;
@@ -488,7 +543,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     }
     const live::LiveResult r = pipeline.Process(set->blobs);
     const auto s0 = Clock::now();
-    if (osc) osc->Send(ToStreamFrame(*set, r, labels, body_names));
+    if (osc) osc->Send(ToStreamFrame(*set, r, labels, body_names, subjects, setup.vmc_subject));
     const double sent = Now();
     const LatestTimes latest{set->detect_ms, r.recon_ms + r.bodies_ms, r.figure ? r.ik_ms : 0.0, MsSince(s0),
                              (sent - set->first_arrival_s) * 1000};
@@ -498,10 +553,10 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     markers_csv.Append(set->blobs.frame_id, rec);
     markers_c3d.Append(set->blobs.frame_id, rec);
     if (bodies_csv) bodies_csv->Append(set->blobs.frame_id, set->timestamp_s, r.bodies);
-    if (r.figure) {
-      joints.Append(set->blobs.frame_id, *r.figure);
-      if (controller_rank > 0) SendToController(set->blobs.frame_id, *r.figure, pipeline.reference(), controller_rank);
+    for (size_t k = 0; k < r.figures.size(); ++k) {
+      if (r.figures[k]) joints[k].Append(set->blobs.frame_id, *r.figures[k]);
     }
+    if (r.figure && controller_rank > 0) SendToController(set->blobs.frame_id, *r.figure, pipeline.reference(), controller_rank);
     if (web) {
       if (web->Due()) {
         web->Publish(WebUpdate(*set, rec, r, pipeline, *source, latest, frames, ids_skipped, recording_blobs));
@@ -532,8 +587,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   m["fps"] = elapsed > 0 ? frames / elapsed : 0;
   m["stages"] = times.Json();
   m["source"] = source->Metrics();
-  m["subject_measured"] = pipeline.subject().has_value();
-  if (!pipeline.subject_error().empty()) m["subject_error"] = pipeline.subject_error();
+  PutSubjects(pipeline, subjects, &m);
   if (osc) m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
   if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
   if (web) m["web"] = {{"updates_sent", web->updates_sent()}, {"messages_refused", web->messages_refused()}};

@@ -21,6 +21,9 @@ struct LiveArgs {
   std::string out;      // folder for the recordings and live_metrics.json
   std::string subject;  // subject file: skip the start-pose measurement
   std::string bodies;   // rigid body file: the bodies tracked beside the subject and streamed
+  std::string subjects; // subjects file (io/subjects_file.h): several subjects, each labeled at
+                        // its start mark, its markers NAME:MARKER, its joints in subjects/NAME/
+  std::string vmc_subject;  // the subject VMC and /mocap/v1/joints carry (several: the first's)
   std::string osc = "127.0.0.1:39539";  // first stream destination; "off": none
   int control_port = 39570;             // OSC command input on 127.0.0.1; 0: off
   std::string marker_set = "models/markers.yaml";

@@ -211,7 +211,9 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  apps::RunFiles files(out, *l.model, scenarios::SubjectNames(s), l.rig);
+  std::vector<Eigen::Vector2d> marks;
+  for (const scenarios::ScenarioSubject& subject : s.subjects) marks.push_back(subject.start.position);
+  apps::RunFiles files(out, *l.model, scenarios::SubjectNames(s), marks, l.rig);
   // The camera frame drawn: the middle of the capture (or of the frames asked for).
   const int64_t whole = static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());
   const int64_t planned = max_frames > 0 ? std::min(max_frames, whole) : whole;
@@ -593,6 +595,10 @@ CLI::App* AddLiveCommand(CLI::App* app, apps::LiveArgs* args) {
   live_cmd->add_option("--out", args->out, "folder for markers.csv, joints.csv, markers.c3d, blobs.bin, live_metrics.json")->required();
   live_cmd->add_option("--subject", args->subject, "subject file (skip measuring the start pose)");
   live_cmd->add_option("--bodies", args->bodies, "rigid body file (`mocap body define`): bodies tracked and streamed");
+  live_cmd->add_option("--subjects", args->subjects,
+                       "subjects file: several subjects, each labeled at its start mark (`mocap run` writes one)");
+  live_cmd->add_option("--vmc-subject", args->vmc_subject,
+                       "with --subjects: the subject VMC and /mocap/v1/joints carry (default: the first)");
   live_cmd->add_option("--osc", args->osc, "stream destination HOST:PORT, or off")->capture_default_str();
   live_cmd->add_option("--control-port", args->control_port, "OSC command port on 127.0.0.1 (0: none)")->capture_default_str();
   live_cmd->add_option("--marker-set", args->marker_set, "marker set")->capture_default_str();

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "figure_io/bvh_writer.h"
 #include "io/calibration_file.h"
+#include "io/subjects_file.h"
 #include "live/live_pipeline.h"
 
 namespace mocap::apps {
@@ -46,7 +47,7 @@ io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
 }
 
 RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
-                   const recon::Rig& rig)
+                   const std::vector<Eigen::Vector2d>& start_marks, const recon::Rig& rig)
     : out_(out),
       fps_(rig.fps),
       figure_(ik::Figure::Reference(model.markers())),
@@ -59,6 +60,12 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
       marker_tracks_{TwinMarkerLabels(model, subjects), {}},
       bodies_model_(model.rigid_bodies()) {
   if (!qpos_) throw RuntimeFailure(out + "/truth_qpos.csv: cannot write");
+  if (model.num_subjects() > 1) {
+    // Who stood where: what a replay of the blobs (`mocap live --subjects`) labels them by.
+    std::vector<io::SubjectMark> marks;
+    for (int k = 0; k < model.num_subjects(); ++k) marks.push_back({subjects.at(k), start_marks.at(k)});
+    io::WriteSubjects(marks, out + "/subjects.yaml");
+  }
   subjects_.reserve(static_cast<size_t>(model.num_subjects()));
   for (int k = 0; k < model.num_subjects(); ++k) {
     const std::string name = model.num_subjects() > 1 ? subjects.at(k) : "";

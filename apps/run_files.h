@@ -35,9 +35,10 @@ namespace mocap::apps {
 class RunFiles {
  public:
   // Opens every file in `out` (RuntimeFailure naming one that cannot be made). `subjects`: their
-  // names (the marker files' labels are NAME:MARKER where there are several).
+  // names (the marker files' labels are NAME:MARKER where there are several) and start marks
+  // (several: subjects.yaml, io/subjects_file.h).
   RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
-           const recon::Rig& rig);
+           const std::vector<Eigen::Vector2d>& start_marks, const recon::Rig& rig);
 
   void AddFrame(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked);
   void AddBlobs(const recon::ObservationFrame& detections, double timestamp_s);

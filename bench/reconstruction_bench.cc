@@ -20,7 +20,6 @@
 #include "core/random_draws.h"
 #include "recon/any_pose_labeler.h"
 #include "capture/analytic_observer.h"
-#include "io/rigid_body_file.h"
 #include "recon/marker_tracker.h"
 #include "recon/rigid_body_tracker.h"
 #include "recon/subjects_tracker.h"
@@ -175,26 +174,12 @@ void BM_TrackSubjects(benchmark::State& state) {
 BENCHMARK(BM_TrackSubjects)->Args({24, 10})->Unit(benchmark::kMicrosecond)->UseRealTime()->Repetitions(5)->ReportAggregatesOnly(true);
 
 // Four subjects and two rigid bodies against twelve cameras: scenarios/four_subjects.yaml (four
-// people walking round a square) with the box of scenarios/bodies/prop_and_drone.yaml carried in
-// S1's right hand and its drone flying a figure eight over them at 1.9 m, observed analytically
-// beforehand; each pass replays the whole capture from the start pose, subjects then bodies
-// (the pipeline's tracking stages, recon::SubjectsTracker and recon::TrackBodiesBeside).
+// people walking round a square, S2 carrying a box, a drone flying a figure eight over them),
+// observed analytically beforehand; each pass replays the whole capture from the start pose,
+// subjects then bodies (the pipeline's tracking stages, recon::SubjectsTracker and
+// recon::TrackBodiesBeside).
 void BM_TrackFourSubjectsAndTwoBodies(benchmark::State& state) {
-  static const auto* scene = [] {
-    auto* sc = new scenarios::Scenario(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/four_subjects.yaml"));
-    const auto bodies = io::ReadRigidBodies(sim::RepoRoot() + "/scenarios/bodies/prop_and_drone.yaml");
-    sim::RigidBodyPath carried, flown;
-    carried.type = sim::RigidBodyPathType::kCarried;
-    carried.segment = "hand_r";
-    carried.offset_m = Eigen::Vector3d(0, -0.11, -0.14);
-    flown.type = sim::RigidBodyPathType::kFigureEight;
-    flown.position_m = Eigen::Vector3d(0, 0, 1.9);
-    flown.size_m = Eigen::Vector2d(2.4, 1.2);
-    flown.speed_mps = 2.0;
-    sc->rigid_bodies = {{bodies[0], carried}, {bodies[1], flown}};
-    sc->source.twin.rigid_body_paths = {carried, flown};
-    return sc;
-  }();
+  static const auto* scene = new scenarios::Scenario(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/four_subjects.yaml"));
   static const auto* frames = [] {
     auto* f = new std::vector<recon::ObservationFrame>;
     const auto model = scenarios::BuildModel(*scene);

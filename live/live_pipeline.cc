@@ -12,9 +12,17 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-recon::TrackerOptions WithFps(recon::TrackerOptions o, double fps) {
+// Each subject's tracker options: the live rig's, at its rate; several subjects each at its mark.
+std::vector<recon::TrackerOptions> SubjectTrackers(const LivePipelineOptions& options, double fps) {
+  recon::TrackerOptions o = options.tracker;
   o.fps = fps;
-  return o;
+  if (options.subjects.empty()) return {o};
+  std::vector<recon::TrackerOptions> out;
+  for (const io::SubjectMark& subject : options.subjects) {
+    o.start_mark_m = subject.start_xy_m;
+    out.push_back(o);
+  }
+  return out;
 }
 
 }  // namespace
@@ -50,12 +58,15 @@ LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& marker
                            const LivePipelineOptions& options)
     : options_(options),
       reference_(ik::Figure::Reference(markers)),
-      tracker_(calibrated, markers, std::move(start_pose), WithFps(options.tracker, calibrated.fps)),
-      measurer_(reference_, static_cast<size_t>(options.tpose_s * calibrated.fps),
-                static_cast<size_t>(options.range_of_motion_s * calibrated.fps)) {
+      tracker_(calibrated, markers, start_pose, SubjectTrackers(options, calibrated.fps)) {
+  for (int k = 0; k < tracker_.num_subjects(); ++k) {
+    figures_.push_back({ik::SubjectMeasurer(reference_, static_cast<size_t>(options.tpose_s * calibrated.fps),
+                                            static_cast<size_t>(options.range_of_motion_s * calibrated.fps)),
+                        std::nullopt, std::nullopt, ""});
+  }
   if (options.subject) {
-    subject_ = options.subject;
-    solver_.emplace(subject_->figure, options.ik);
+    figures_[0].subject = options.subject;
+    figures_[0].solver.emplace(options.subject->figure, options.ik);
   }
   if (!options.rigid_bodies.empty()) {
     recon::RigidBodyOptions o = options.rigid_body;
@@ -64,28 +75,35 @@ LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& marker
   }
 }
 
+std::optional<ik::IkResult> LivePipeline::Solve(int k, const recon::TrackedFrame& tracked) {
+  if (!tracked.labeled) return std::nullopt;
+  SubjectFigure& s = figures_[k];
+  const ik::MarkerFrame frame = ToMarkerFrame(tracked, options_.ik);
+  if (!s.solver) {
+    const ik::SubjectMeasurer::Outcome outcome = s.measurer.Add(frame);
+    s.error = s.measurer.last_failure();
+    if (outcome != ik::SubjectMeasurer::Outcome::kMeasured) return std::nullopt;
+    s.subject = s.measurer.subject();
+    s.solver.emplace(s.subject->figure, options_.ik);
+  }
+  return s.solver->Solve(frame);
+}
+
 LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
   LiveResult r;
   auto t0 = std::chrono::steady_clock::now();
-  r.tracked = tracker_.Track(blobs);
+  const recon::SubjectsFrame tracked = tracker_.Track(blobs);
+  r.tracked = tracked.all;
   r.recon_ms = MsSince(t0);
   if (bodies_) {
     t0 = std::chrono::steady_clock::now();
-    r.bodies = recon::TrackBesideSubject(&*bodies_, tracker_.rig(), blobs, r.tracked);
+    r.bodies = recon::TrackBodiesBeside(&*bodies_, tracker_, blobs, tracked);
     r.bodies_ms = MsSince(t0);
   }
-  if (!r.tracked.labeled) return r;
   t0 = std::chrono::steady_clock::now();
-  const ik::MarkerFrame frame = ToMarkerFrame(r.tracked, options_.ik);
-  if (!solver_) {
-    const ik::SubjectMeasurer::Outcome outcome = measurer_.Add(frame);
-    subject_error_ = measurer_.last_failure();
-    if (outcome != ik::SubjectMeasurer::Outcome::kMeasured) return r;
-    subject_ = measurer_.subject();
-    solver_.emplace(subject_->figure, options_.ik);
-  }
-  r.figure = solver_->Solve(frame);
-  r.ik_ms = MsSince(t0);
+  for (int k = 0; k < num_subjects(); ++k) r.figures.push_back(Solve(k, tracked.subjects[k]));
+  r.figure = r.figures[0];
+  if (std::any_of(r.figures.begin(), r.figures.end(), [](const auto& f) { return f.has_value(); })) r.ik_ms = MsSince(t0);
   return r;
 }
 

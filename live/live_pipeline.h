@@ -1,7 +1,9 @@
 #pragma once
-// The real-time pipeline after capture: one frame set's blobs in, the labeled markers, the
-// rigid bodies' poses (recon::TrackBesideSubject, as the twin's) and the figure's joints out, at once (nothing waits for later frames). The live rig, its MPI server
-// rank and replays of recordings all run this; the twin's RunPipeline shares its pieces.
+// The real-time pipeline after capture: one frame set's blobs in, the labeled markers (of one
+// subject or several: recon::SubjectsTracker), the rigid bodies' poses (recon::TrackBodiesBeside,
+// as the twin's) and each figure's joints out, at once (nothing waits for later frames). The
+// live rig, its MPI server rank and replays of recordings all run this; the twin's
+// RunPipeline shares its pieces.
 //
 // The subject is measured from the start pose (and a range-of-motion trial, when asked) by
 // ik::SubjectMeasurer, as the twin's pipeline measures it: the first `tpose_s` of labeled frames
@@ -14,11 +16,13 @@
 
 #include "core/marker_set.h"
 #include "io/marker_recording.h"
+#include "io/subjects_file.h"
 #include "ik/figure_solver.h"
 #include "ik/subject.h"
 #include "ik/subject_measurer.h"
 #include "recon/marker_tracker.h"
 #include "recon/rigid_body_tracker.h"
+#include "recon/subjects_tracker.h"
 #include "recon/rig.h"
 
 namespace mocap::live {
@@ -28,14 +32,18 @@ struct LivePipelineOptions {
   ik::IkOptions ik;
   double tpose_s = 0.75;                        // start pose measured over this much
   double range_of_motion_s = 0;                 // ... then a range-of-motion trial this long
-  std::optional<ik::SubjectCalibration> subject;  // known subject: solved from the first frame
+  std::optional<ik::SubjectCalibration> subject;  // known (first) subject: solved from the first frame
+  // Several subjects: each one's name and start mark (io/subjects_file.h; labeled from the start
+  // pose there, TrackerOptions::start_mark_m); empty: one subject, anywhere.
+  std::vector<io::SubjectMark> subjects;
   std::vector<recon::RigidBodyDefinition> rigid_bodies;  // tracked beside the subject (none)
   recon::RigidBodyOptions rigid_body;                 // their tracking (fps: the rig's)
 };
 
 struct LiveResult {
-  recon::TrackedFrame tracked;
-  std::optional<ik::IkResult> figure;  // once the subject is measured, on labeled frames
+  recon::TrackedFrame tracked;         // every subject's markers in turn (SubjectsFrame::all)
+  std::optional<ik::IkResult> figure;  // the first subject's, once measured, on labeled frames
+  std::vector<std::optional<ik::IkResult>> figures;  // each subject's (the first's is `figure`)
   double recon_ms = 0;                 // correspondence, triangulation, labeling
   double ik_ms = 0;                    // subject measurement (once) and the joints
   std::vector<recon::BodyPose> bodies; // one per rigid body, in the options' order
@@ -49,24 +57,31 @@ class LivePipeline {
   LivePipeline(const recon::Rig& calibrated, const MarkerSet& markers, std::vector<Eigen::Vector3d> start_pose,
                const LivePipelineOptions& options);
   LiveResult Process(const recon::ObservationFrame& blobs);
-  const std::optional<ik::SubjectCalibration>& subject() const { return subject_; }
-  // Why the subject could not be measured so far (no figure is solved until it is: it is tried
+  int num_subjects() const { return static_cast<int>(figures_.size()); }
+  const std::optional<ik::SubjectCalibration>& subject(int k = 0) const { return figures_[k].subject; }
+  // Why subject k could not be measured so far (no figure is solved until it is: it is tried
   // again a quarter of the start-pose window later); empty once measured.
-  const std::string& subject_error() const { return subject_error_; }
+  const std::string& subject_error(int k = 0) const { return figures_[k].error; }
   // The figure's DOF layout (the same tree for every subject).
   const ik::Figure& reference() const { return reference_; }
   // Each camera's standing with the tracker's camera watch (in calibration, out, re-aimed).
   const std::vector<recon::CameraWatchState>& camera_states() const { return tracker_.camera_states(); }
 
  private:
+  // One subject's figure: measured as the twin's pipeline measures it, then solved.
+  struct SubjectFigure {
+    ik::SubjectMeasurer measurer;
+    std::optional<ik::SubjectCalibration> subject;
+    std::optional<ik::FigureSolver> solver;
+    std::string error;
+  };
+  // Subject k's joints for its labeled frame, once it is measured.
+  std::optional<ik::IkResult> Solve(int k, const recon::TrackedFrame& tracked);
   LivePipelineOptions options_;
   ik::Figure reference_;
-  recon::MarkerTracker tracker_;
+  recon::SubjectsTracker tracker_;
   std::optional<recon::RigidBodyTracker> bodies_;
-  ik::SubjectMeasurer measurer_;  // as the twin's pipeline measures the subject
-  std::optional<ik::SubjectCalibration> subject_;
-  std::optional<ik::FigureSolver> solver_;
-  std::string subject_error_;
+  std::vector<SubjectFigure> figures_;
 };
 
 // The figure's input from the tracker's output: measured markers weigh 1, filled ones

@@ -1,6 +1,7 @@
 # Four people in a room-sized volume (4 m x 4 m of floor): each labeled from the start pose at
 # its own mark in a corner of the floor, they walk round the square one behind the other, 2.8 m
-# apart, then turn where they stand. Twelve cameras on the walls of an 8 m x 8 m room at two
+# apart, then turn where they stand; S2 carries a box in its right hand, and a drone flies a
+# figure eight over the middle at 1.9 m. Twelve cameras on the walls of an 8 m x 8 m room at two
 # heights. Labels S1:MARKER .. S4:MARKER in every output, metrics per subject under `subjects`.
 # Keys: scenarios/README.md (subjects).
 name: four_subjects
@@ -30,11 +31,26 @@ subjects:
      motion: [{type: walk_line, duration_s: 2.5, speed: 1.0}, {type: turn, duration_s: 1.5}]}
   - {name: S4, height_m: 1.95, start_xy_m: [-1.4, 1.4], heading_deg: 270,
      motion: [{type: walk_line, duration_s: 2.5, speed: 1.0}, {type: turn, duration_s: 1.5}]}
+rigid_bodies:
+  - file: bodies/prop_and_drone.yaml
+    name: box
+    path: {type: carried, subject: S2, segment: hand_r, offset_m: [0, -0.11, -0.14], rotation_deg: [0, 0, 20]}
+  - file: bodies/prop_and_drone.yaml
+    name: drone
+    path: {type: figure_eight, centre_m: [0, 0], size_m: [2.4, 1.2], height_m: 1.9, speed_mps: 2.0}
 sim: {mode: physics, substeps: 4}
 render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: 0.001}
 noise: {enabled: true, read_noise_dn: 1.0, shot_noise_dn2_per_dn: 0.02, black_level_dn: 6}
 observation: {path: analytic}
 thresholds:
+  rigid_bodies.box.position_rmse_mm_max: 0.5
+  rigid_bodies.box.rotation_rmse_deg_max: 0.2
+  rigid_bodies.box.tracked_share_min: 0.995
+  rigid_bodies.box.swaps_max: 0
+  rigid_bodies.drone.position_rmse_mm_max: 0.5
+  rigid_bodies.drone.rotation_rmse_deg_max: 0.2
+  rigid_bodies.drone.tracked_share_min: 0.995
+  rigid_bodies.drone.swaps_max: 0
   labeling.cross_subject_swaps_max: 0
   labeling.swaps_max: 0
   marker3d.recall_min: 0.999

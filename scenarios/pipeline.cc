@@ -303,6 +303,25 @@ class ScenarioFrames {
   int64_t skipped_ = 0;
 };
 
+// Reconstruction and labeling scored over every subject's markers, and (several subjects) over
+// each one's: its markers, and the points no subject took.
+struct SubjectsScorer {
+  SubjectsScorer(const recon::Rig& rig, int subjects, int per_subject)
+      : all(rig, subjects * per_subject, rig.fps, 0, per_subject) {
+    for (int k = 0; subjects > 1 && k < subjects; ++k) each.emplace_back(rig, per_subject, rig.fps, k * per_subject);
+  }
+  void Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections, const recon::SubjectsFrame& tracked) {
+    all.Add(truth, detections, tracked.all);
+    for (size_t k = 0; k < each.size(); ++k) {
+      recon::TrackedFrame own = tracked.subjects[k];
+      own.unlabeled = tracked.all.unlabeled;
+      each[k].Add(truth, detections, own);
+    }
+  }
+  ReconstructionScorer all;
+  std::vector<ReconstructionScorer> each;
+};
+
 // Each subject's tracker options: the scenario's; where several share the volume, each is
 // looked for at its start mark.
 std::vector<recon::TrackerOptions> SubjectTrackerOptions(const Scenario& s, double fps) {
@@ -354,9 +373,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   const int subjects = model->num_subjects();
   const int per_subject = model->markers().size();
   recon::SubjectsTracker tracker(r.tracker_rig, model->markers(), tmpl, SubjectTrackerOptions(s, rig.fps));
-  ReconstructionScorer scorer(rig, subjects * per_subject, rig.fps, 0, per_subject);
-  std::vector<ReconstructionScorer> subject_scorers;  // several subjects: each one's markers
-  for (int k = 0; subjects > 1 && k < subjects; ++k) subject_scorers.emplace_back(rig, per_subject, rig.fps, k * per_subject);
+  SubjectsScorer scorer(rig, subjects, per_subject);
   CentroidScorer centroids;
   std::mt19937_64 rng(s.seed * 7919 + 17);
 
@@ -406,12 +423,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     const double track_ms = MsSince(t0);
     recon_ms.Add(track_ms);
     centroids.Add(truth, f.detections);
-    scorer.Add(truth, f.detections, tracked.all);
-    for (size_t k = 0; k < subject_scorers.size(); ++k) {
-      recon::TrackedFrame own = tracked.subjects[k];
-      own.unlabeled = tracked.all.unlabeled;
-      subject_scorers[k].Add(truth, f.detections, own);
-    }
+    scorer.Add(truth, f.detections, tracked);
     if (tracked.all.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
     if (options.on_frame) options.on_frame(truth, tracked.all);
     if (!body_definitions.empty()) {
@@ -434,13 +446,12 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.camera_states = tracker.camera_states();
   r.detection = source.detection(r.cameras);
   r.centroid = centroids.Metrics();
-  r.recon = scorer.Metrics();
+  r.recon = scorer.all.Metrics();
   r.cross_subject_swaps = r.recon.cross_subject_swaps;
   for (int k = 0; k < subjects; ++k) {
     figures[k]->Finish();
-    if (!subject_scorers.empty()) r.subjects[k].recon = subject_scorers[k].Metrics();
+    r.subjects[k].recon = subjects == 1 ? r.recon : scorer.each[k].Metrics();
   }
-  if (subjects == 1) r.subjects[0].recon = r.recon;
   r.ik_ms_median = figures[0]->ik_ms_median();
   r.pipeline_ms_median = figures[0]->pipeline_ms_median();
   r.pipeline_ms_p99 = figures[0]->pipeline_ms_p99();

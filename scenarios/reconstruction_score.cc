@@ -109,7 +109,19 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
       CloseGap(i);
     }
   }
-  for (const recon::Point3D& p : tracked.unlabeled) classify(ghost, true_class(p.position));
+  for (const recon::Point3D& p : tracked.unlabeled) {
+    const int actual = true_class(p.position);
+    if (actual == ghost && OnMarkerNotScored(truth, p.position)) continue;
+    classify(ghost, actual);
+  }
+}
+
+bool ReconstructionScorer::OnMarkerNotScored(const sim::GroundTruthFrame& truth, const Eigen::Vector3d& p) const {
+  for (size_t i = 0; i < truth.marker_world.size(); ++i) {
+    const bool scored = static_cast<int>(i) >= first_ && static_cast<int>(i) < first_ + n_;
+    if (!scored && (truth.marker_world[i] - p).norm() <= kMatchM) return true;
+  }
+  return false;
 }
 
 void ReconstructionScorer::CloseGap(int i) {

@@ -14,7 +14,8 @@
 //    pairs, of the Cramer-Rao bound of triangulating the marker from the cameras that see it
 //    (recon::TriangulationCrlbTrace, m^2 per px^2 of centroid noise: times the measured
 //    centroid noise squared, it is the physical limit of one frame's triangulation).
-//  - ghosts_per_frame: points that are no true marker, per frame.
+//  - ghosts_per_frame: points that are no true marker, per frame (a point on a marker of the
+//    truth that is not scored, another subject's or a rigid body's, is not one).
 //  - labeling.accuracy and macro_f1 (SOMA): every point classified as its label (ghost when
 //    unlabeled) against its true class (the markers, plus ghost).
 //  - labeling.swaps: times a label's measured point becomes another true marker;
@@ -61,6 +62,9 @@ class ReconstructionScorer {
 
  private:
   void CloseGap(int marker);
+  // Whether p lies on a marker of the truth this scorer does not score (another subject's, a
+  // rigid body's): an unlabeled point there is neither a ghost nor a label's, and not counted.
+  bool OnMarkerNotScored(const sim::GroundTruthFrame& truth, const Eigen::Vector3d& p) const;
   const recon::Rig& rig_;
   int n_, first_, subject_markers_;
   double fps_;

@@ -239,6 +239,13 @@ struct OscStream::Impl {
       for (const double dof : frame.pose->Dofs(figure))
         lo_message_add_float(joints, static_cast<float>(dof));
     }
+    for (const StreamSubject& subject : frame.subjects) {
+      if (!subject.pose) continue;
+      lo_message joints = bundle->Add("/mocap/v1/subject");
+      lo_message_add_string(joints, subject.name.c_str());
+      lo_message_add_int32(joints, WireFrameId(frame.frame_id));
+      for (const double dof : subject.pose->Dofs(figure)) lo_message_add_float(joints, static_cast<float>(dof));
+    }
     constexpr float kNoPosition = std::numeric_limits<float>::quiet_NaN();
     for (const StreamMarker& marker : frame.markers) {
       lo_message m = bundle->Add("/mocap/v1/marker");
@@ -344,6 +351,13 @@ void OscStream::Send(const StreamFrame& frame) {
     throw InputError("StreamFrame.pose: " + std::to_string(frame.pose->rotation.size()) +
                      " rotations in frame " + std::to_string(frame.frame_id) + ", the figure has " +
                      std::to_string(m.figure.segments.size()) + " segments");
+  }
+  for (const StreamSubject& subject : frame.subjects) {
+    if (subject.pose && subject.pose->rotation.size() != m.figure.segments.size()) {
+      throw InputError("StreamFrame.subjects: '" + subject.name + "' has " + std::to_string(subject.pose->rotation.size()) +
+                       " rotations in frame " + std::to_string(frame.frame_id) + ", the figure " +
+                       std::to_string(m.figure.segments.size()) + " segments");
+    }
   }
   Bundle bundle(m.Timetag(frame.timestamp_s));
   // Late listeners learn the DOF order within a second; a new destination at once.

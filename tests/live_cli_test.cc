@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -390,6 +391,100 @@ TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
   EXPECT_GT(placed, 790u);
   // And the live rig's own rigid_bodies.csv is the run's, byte for byte.
   EXPECT_EQ(ReadAll(dir_ + "/live/rigid_bodies.csv"), ReadAll(dir_ + "/run/rigid_bodies.csv"));
+}
+
+// Several subjects and rigid bodies live (issue 26): four_subjects' blobs (four people, a carried
+// box, a drone) replayed through `mocap live --subjects --bodies` stream every subject's joints
+// (/mocap/v1/subject, as its joints.csv has them) and every body's pose as the twin's pipeline
+// tracked it. The live joints agree with the run's within 1e-4 rad after each subject's first
+// solved frame (the run solves the frames it waited on once a subject is measured and carries
+// on from them; live starts at the measurement, its first frame with no previous pose to hold a
+// joint the start pose leaves undetermined at: 4e-4 rad off there).
+TEST_F(LiveCli, SeveralSubjectsAndBodiesAreStreamedAsTheTwinsPipelineSolvedThem) {
+  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  const std::string scenarios = sim::RepoRoot() + "/scenarios";
+  // The start pose (each subject measured after 0.75 s of it) and the first steps.
+  const Result run = Mocap("run " + scenarios + "/four_subjects.yaml --calibration truth --frames 450 --out " + dir_ + "/run");
+  ASSERT_EQ(run.status, 0) << run.output;
+  const std::string dump = dir_ + "/oscdump.txt";
+  Background oscdump("oscdump -L 39539", dump);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
+  const Result live = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml --subjects " +
+                            dir_ + "/run/subjects.yaml --bodies " + scenarios + "/bodies/prop_and_drone.yaml --vmc-subject S3" +
+                            " --realtime --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
+  ASSERT_EQ(live.status, 0) << live.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  const std::vector<std::string> names = {"S1", "S2", "S3", "S4"};
+  // Each subject's joints: (subject, frame) -> the 34 DOF as written.
+  auto read_joints = [&](const std::string& side) {
+    std::map<std::pair<std::string, int64_t>, std::vector<double>> out;
+    for (const std::string& name : names) {
+      std::istringstream in(Body(dir_ + "/" + side + "/subjects/" + name + "/joints.csv"));
+      for (std::string line; std::getline(in, line);) {
+        std::vector<double> cells;
+        std::istringstream row(line);
+        for (std::string cell; std::getline(row, cell, ',');) cells.push_back(std::stod(cell));
+        out[{name, static_cast<int64_t>(cells[0])}] = std::vector<double>(cells.begin() + 1, cells.begin() + 35);
+      }
+    }
+    return out;
+  };
+  const auto ran = read_joints("run"), solved = read_joints("live");
+  std::map<std::string, int> solved_frames;
+  for (const auto& [key, dofs] : solved) {
+    if (solved_frames[key.first]++ == 0) continue;  // its first
+    const auto it = ran.find(key);
+    ASSERT_NE(it, ran.end()) << key.first << " frame " << key.second << " solved live, not by the run";
+    for (size_t k = 0; k < dofs.size(); ++k) EXPECT_NEAR(dofs[k], it->second[k], 1e-4) << key.first << " " << key.second;
+  }
+  for (const std::string& name : names) EXPECT_GT(solved_frames[name], 200) << name;
+  std::istringstream in(ReadAll(dump));
+  std::map<std::string, int> streamed, bodies;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::string timetag, address, types, name;
+    words >> timetag >> address >> types;
+    if (address == "/mocap/v1/joints") {  // the subject VMC carries: --vmc-subject S3
+      int64_t frame = -1;
+      words >> frame;
+      const auto it = solved.find({"S3", frame});
+      ASSERT_NE(it, solved.end()) << "/mocap/v1/joints of frame " << frame << ", where S3 was not solved";
+      double root_x = 0;
+      words >> root_x;
+      EXPECT_NEAR(root_x, it->second[0], 5e-7 + 1e-7 * std::abs(root_x)) << frame;
+      ++streamed["joints"];
+      continue;
+    }
+    if (address != "/mocap/v1/subject" && address != "/mocap/v1/body") continue;
+    words >> name;
+    if (name.size() >= 2 && name.front() == '"') name = name.substr(1, name.size() - 2);  // oscdump quotes strings
+    if (address == "/mocap/v1/body") {
+      ++bodies[name];
+      continue;
+    }
+    int64_t frame = -1;
+    words >> frame;
+    const auto it = solved.find({name, frame});
+    ASSERT_NE(it, solved.end()) << name << " frame " << frame << " streamed, never solved";
+    std::vector<double> dofs(34);
+    for (double& v : dofs) words >> v;
+    // float32 (6e-8 relative) then oscdump's six decimals (5e-7 absolute).
+    for (size_t k = 0; k < dofs.size(); ++k) EXPECT_NEAR(dofs[k], it->second[k], 5e-7 + 1e-7 * std::abs(dofs[k])) << name << " " << frame;
+    ++streamed[name];
+  }
+  for (const std::string& name : names) EXPECT_EQ(streamed[name], solved_frames[name]) << name << ": bundles lost, or not decoded";
+  EXPECT_EQ(streamed["joints"], solved_frames["S3"]);
+  // A subject that is not in the file is named.
+  const Result unknown = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml --subjects " +
+                               dir_ + "/run/subjects.yaml --vmc-subject S9 --osc off --control-port 0 --out " + dir_ + "/bad");
+  EXPECT_EQ(unknown.status, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("--vmc-subject: no subject 'S9' (the subjects: S1, S2, S3, S4)"), std::string::npos) << unknown.output;
+  EXPECT_EQ(bodies["box"], 450);
+  EXPECT_EQ(bodies["drone"], 450);
+  // The bodies' poses: the live rig's rigid_bodies.csv is the run's.
+  EXPECT_EQ(ReadAll(dir_ + "/live/rigid_bodies.csv"), ReadAll(dir_ + "/run/rigid_bodies.csv"));
+  const nlohmann::json m = ReadJson(dir_ + "/live/live_metrics.json");
+  for (const std::string& name : names) EXPECT_TRUE(m["subjects"][name]["measured"].get<bool>()) << m.dump();
 }
 
 // A live session on the fake cameras, its command port under garbage: every hostile packet is

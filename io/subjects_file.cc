@@ -1,0 +1,47 @@
+#include "io/subjects_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include "core/error.h"
+#include "core/yaml_util.h"
+
+namespace mocap::io {
+
+void WriteSubjects(const std::vector<SubjectMark>& subjects, const std::string& path) {
+  std::ofstream out(path);
+  out.precision(10);
+  out << "format: mocap-subjects\nversion: 1\nsubjects:\n";
+  for (const SubjectMark& s : subjects) {
+    out << "  - {name: " << s.name << ", start_xy_m: [" << s.start_xy_m.x() << ", " << s.start_xy_m.y() << "]}\n";
+  }
+  out.flush();
+  if (!out) throw RuntimeFailure(path + ": cannot write the subjects file");
+}
+
+std::vector<SubjectMark> ReadSubjects(const std::string& path) {
+  const YamlNode root = YamlNode::LoadFile(path);
+  root.RequireKeys({"format", "version", "subjects"});
+  if (root["format"].AsString() != "mocap-subjects") root["format"].Fail("expected 'mocap-subjects'");
+  if (root["version"].AsInt() != 1) root["version"].Fail("unsupported version (this build reads 1)");
+  std::vector<SubjectMark> subjects;
+  std::set<std::string> names;
+  for (const YamlNode& entry : root["subjects"].Elements()) {
+    entry.RequireKeys({"name", "start_xy_m"});
+    SubjectMark s;
+    s.name = entry["name"].AsString();
+    if (s.name.empty() ||
+        s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
+      entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
+    if (!names.insert(s.name).second) entry["name"].Fail("a second subject named '" + s.name + "'");
+    const std::vector<double> xy = entry["start_xy_m"].AsDoubles();
+    if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) entry["start_xy_m"].Fail("expected [x, y] in metres");
+    s.start_xy_m = {xy[0], xy[1]};
+    subjects.push_back(s);
+  }
+  if (subjects.empty()) root["subjects"].Fail("no subjects");
+  return subjects;
+}
+
+}  // namespace mocap::io

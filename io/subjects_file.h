@@ -1,0 +1,29 @@
+#pragma once
+// Subjects files (YAML): who shares the volume and where each stands to be labeled from the
+// start pose, for the live rig (`mocap live --subjects`). `mocap run` writes one for a scenario
+// of several subjects, so that a replay of its blobs labels them as the run did.
+//
+//   format: mocap-subjects
+//   version: 1
+//   subjects:
+//     - {name: S1, start_xy_m: [-1.4, -1.4]}   # labels S1:MARKER; its start mark on the floor
+//     - {name: S2, start_xy_m: [1.4, -1.4]}
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace mocap::io {
+
+struct SubjectMark {
+  std::string name;                                      // letters, digits, '_', '-'
+  Eigen::Vector2d start_xy_m = Eigen::Vector2d::Zero();  // world x, y (m)
+};
+
+// RuntimeFailure naming the path when it cannot be written.
+void WriteSubjects(const std::vector<SubjectMark>& subjects, const std::string& path);
+// InputError naming the file, line and key: an unknown key, a name twice or not plain, a mark
+// that is not [x, y] of finite numbers, no subject.
+std::vector<SubjectMark> ReadSubjects(const std::string& path);
+
+}  // namespace mocap::io
