@@ -230,6 +230,23 @@ class LiveCli : public ::testing::Test {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
+  // Runs a scenario's first `frames` frame sets (dir_/run), then replays its blobs through
+  // `mocap live LIVE_ARGS` at its own rate streaming to oscdump (dir_/live); returns what oscdump
+  // printed, or "" after a failure (recorded).
+  std::string RunThenReplay(const std::string& scenario, int frames, const std::string& live_args) {
+    const Result run = Mocap("run " + sim::RepoRoot() + "/scenarios/" + scenario + " --calibration truth --frames " +
+                             std::to_string(frames) + " --out " + dir_ + "/run");
+    EXPECT_EQ(run.status, 0) << run.output;
+    if (run.status != 0) return "";
+    const std::string dump = dir_ + "/oscdump.txt";
+    Background oscdump("oscdump -L 39539", dump);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
+    const Result live = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml " + live_args +
+                              " --realtime --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
+    EXPECT_EQ(live.status, 0) << live.output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+    return live.status == 0 ? dump : "";
+  }
   std::string dir_;
 };
 
@@ -337,16 +354,8 @@ TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
   if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
   const std::string scenarios = sim::RepoRoot() + "/scenarios";
   // The first 400 frame sets: the start pose, the first steps, the drone's first turn.
-  const Result run = Mocap("run " + scenarios + "/prop_and_drone.yaml --calibration truth --frames 400 --out " + dir_ + "/run");
-  ASSERT_EQ(run.status, 0) << run.output;
-  const std::string dump = dir_ + "/oscdump.txt";
-  Background oscdump("oscdump -L 39539", dump);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
-  const Result live = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml --bodies " +
-                            scenarios + "/bodies/prop_and_drone.yaml --realtime --osc 127.0.0.1:39539 --control-port 0 --out " +
-                            dir_ + "/live");
-  ASSERT_EQ(live.status, 0) << live.output;
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  const std::string dump = RunThenReplay("prop_and_drone.yaml", 400, "--bodies " + scenarios + "/bodies/prop_and_drone.yaml");
+  if (dump.empty()) return;
   // The run's poses: (frame, body) -> state, x, y, z, qw, qx, qy, qz.
   std::map<std::pair<int64_t, std::string>, std::vector<std::string>> ran;
   {
@@ -404,16 +413,9 @@ TEST_F(LiveCli, SeveralSubjectsAndBodiesAreStreamedAsTheTwinsPipelineSolvedThem)
   if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
   const std::string scenarios = sim::RepoRoot() + "/scenarios";
   // The start pose (each subject measured after 0.75 s of it) and the first steps.
-  const Result run = Mocap("run " + scenarios + "/four_subjects.yaml --calibration truth --frames 450 --out " + dir_ + "/run");
-  ASSERT_EQ(run.status, 0) << run.output;
-  const std::string dump = dir_ + "/oscdump.txt";
-  Background oscdump("oscdump -L 39539", dump);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
-  const Result live = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml --subjects " +
-                            dir_ + "/run/subjects.yaml --bodies " + scenarios + "/bodies/prop_and_drone.yaml --vmc-subject S3" +
-                            " --realtime --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
-  ASSERT_EQ(live.status, 0) << live.output;
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  const std::string dump = RunThenReplay("four_subjects.yaml", 450, "--subjects " + dir_ + "/run/subjects.yaml --bodies " +
+                                                                         scenarios + "/bodies/prop_and_drone.yaml --vmc-subject S3");
+  if (dump.empty()) return;
   const std::vector<std::string> names = {"S1", "S2", "S3", "S4"};
   // Each subject's joints: (subject, frame) -> the 34 DOF as written.
   auto read_joints = [&](const std::string& side) {
