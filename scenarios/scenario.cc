@@ -1,6 +1,7 @@
 #include "scenarios/scenario.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 
 #include <filesystem>
@@ -694,6 +695,31 @@ recon::Rig MakeNominalRig(const Scenario& scenario) {
   return scenario.camera_list.empty() ? sim::MakeRingRig(o) : sim::MakePlacedRig(scenario.camera_list, o);
 }
 
+// The twin's figures do not collide: subjects whose motions bring their pelvises closer than
+// their trunks allow would pass through each other. InputError naming them and when.
+void CheckSubjectsKeepApart(const Scenario& scenario, const sim::HumanoidModel& model, const sim::Motion& motion) {
+  constexpr double kTrunkRadiusM = 0.25;  // the reference figure's, arms aside, at 1.70 m
+  constexpr double kStepS = 1.0 / 30;
+  std::vector<double> qpos(static_cast<size_t>(model.model()->nq));
+  for (double t = 0; t <= motion.duration_s() + 1e-9; t += kStepS) {
+    motion.Sample(t, qpos.data());
+    for (int a = 0; a < model.num_subjects(); ++a) {
+      for (int b = a + 1; b < model.num_subjects(); ++b) {
+        const sim::SubjectParts& pa = model.subject_parts(a);
+        const sim::SubjectParts& pb = model.subject_parts(b);
+        const Eigen::Vector2d da(qpos[pa.qpos_adr], qpos[pa.qpos_adr + 1]), db(qpos[pb.qpos_adr], qpos[pb.qpos_adr + 1]);
+        const double apart = (da - db).norm(), needed = kTrunkRadiusM * (pa.scale + pb.scale);
+        if (apart >= needed) continue;
+        char when[160];
+        std::snprintf(when, sizeof when, " come within %.2f m of each other at %.2f s (their trunks need %.2f m)", apart, t,
+                      needed);
+        throw InputError(scenario.file + ": subjects " + scenario.subjects[a].name + " and " + scenario.subjects[b].name + when +
+                         ": the twin's figures do not collide, they would pass through each other; keep their motions apart");
+      }
+    }
+  }
+}
+
 std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::HumanoidModel& model) {
   if (scenario.subject == sim::Subject::kCalibrationTools) {
     return sim::MakeCalibrationMotion(model.model(), scenario.calibration_session);
@@ -706,7 +732,9 @@ std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::Hum
     motions.push_back(sim::MakeMotionSequence(model.model(), subject.motion, subject.start, part.prefix));
     spans.push_back({part.qpos_adr, part.nq});
   }
-  return sim::PlayTogether(model.model()->nq, std::move(motions), std::move(spans));
+  auto together = sim::PlayTogether(model.model()->nq, std::move(motions), std::move(spans));
+  CheckSubjectsKeepApart(scenario, model, *together);
+  return together;
 }
 
 void DeriveAnalyticObservation(Scenario* s) {

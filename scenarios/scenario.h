@@ -173,6 +173,9 @@ recon::Rig MakeTrueRig(const Scenario& scenario);
 // The rig as designed: the nominal lens and aim, without the cameras' deviations (the first
 // guess a calibration starts from).
 recon::Rig MakeNominalRig(const Scenario& scenario);
+// Several subjects: InputError (naming them and when) where their motions bring them closer
+// than their trunks allow (CheckSubjectsKeepApart).
 std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::HumanoidModel& model);
+void CheckSubjectsKeepApart(const Scenario& scenario, const sim::HumanoidModel& model, const sim::Motion& motion);
 
 }  // namespace mocap::scenarios

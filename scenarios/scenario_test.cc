@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "core/error.h"
 #include "sim/test_support.h"
@@ -139,6 +140,37 @@ TEST(Scenario, SeveralSubjectsLoadAndBadOnesAreNamed) {
   }
   // A threshold per subject names its block.
   EXPECT_EQ(ErrorOf(head + "thresholds: {subjects.S1.labeling.accuracy_min: 0.999}\n"), "");
+}
+
+// The twin's figures do not collide: two subjects walking into each other are refused, naming
+// them and when; the same walks side by side are not.
+TEST(Scenario, SubjectsWhoseMotionsMeetAreRefused) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> y(-0.8, 0.8);
+  const std::string dir = testing::TempDir() + "/scenario_test_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  for (int draw = 0; draw < 3; ++draw) {
+    const double y0 = y(rng);
+    auto text = [&](double y1) {
+      const std::string models = sim::RepoRoot() + "/models";
+      return "name: x\nsubject: {models_dir: " + models + ", marker_set: " + models +
+             "/markers.yaml}\nsubjects:\n  - {name: a, start_xy_m: [-1.2, " + std::to_string(y0) +
+             "], heading_deg: 0, motion: [{type: walk_line, duration_s: 2, speed: 0.9}]}\n  - {name: b, start_xy_m: [1.2, " +
+             std::to_string(y1) + "], heading_deg: 180, motion: [{type: walk_line, duration_s: 2, speed: 0.9}]}\n";
+    };
+    const std::string path = dir + "/meeting.yaml";
+    std::ofstream(path) << text(y0);
+    const Scenario meeting = LoadScenario(path);
+    try {
+      MakeMotion(meeting, *BuildModel(meeting));
+      ADD_FAILURE() << "subjects walking into each other were filmed";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("subjects a and b come within"), std::string::npos) << e.what();
+    }
+    std::ofstream(path) << text(y0 > 0 ? y0 - 1.2 : y0 + 1.2);
+    const Scenario apart = LoadScenario(path);
+    EXPECT_NO_THROW(MakeMotion(apart, *BuildModel(apart)));
+  }
 }
 
 TEST(Scenario, CalibrationSessionLoads) {
