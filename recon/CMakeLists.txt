@@ -13,7 +13,8 @@ mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
                DEPS mocap_calibration mocap_scenarios mocap_sim_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
 # The reconstruction units on synthetic frames of the ring rig (test_scene: their shared scene).
 mocap_add_test(reconstruction_test SRCS assignment_test.cc correspondence_test.cc tpose_labeler_test.cc
-               marker_tracker_test.cc triangulation_test.cc test_scene.cc DEPS mocap_reconstruction mocap_sim)
+               marker_tracker_test.cc subjects_tracker_test.cc triangulation_test.cc test_scene.cc
+               DEPS mocap_reconstruction mocap_sim)
 mocap_add_test(any_pose_labeler_test SRCS any_pose_labeler_test.cc DEPS mocap_reconstruction mocap_sim)
 # The geometry the tracker places markers and bodies with, on random draws.
 mocap_add_test(reconstruction_geometry_test SRCS place_fit_test.cc rigid_body_test.cc rigid_body_tracker_test.cc
