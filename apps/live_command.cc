@@ -473,21 +473,13 @@ void PutSubjects(const live::LivePipeline& pipeline, const std::vector<io::Subje
   }
 }
 
-// Every subject's markers' labels in turn: the marker set's, NAME:MARKER with several subjects.
-std::vector<std::string> MarkerLabels(const MarkerSet& markers, const std::vector<io::SubjectMark>& subjects) {
-  std::vector<std::string> labels;
-  for (size_t k = 0; k < std::max<size_t>(1, subjects.size()); ++k)
-    for (const auto& m : markers.markers) labels.push_back(subjects.empty() ? m.name : subjects[k].name + ":" + m.name);
-  return labels;
-}
-
 // Each subject's joints: joints.csv in `out`, or subjects/NAME/joints.csv for several.
 std::vector<figure_io::JointsCsvWriter> JointsWriters(const std::string& out, const std::vector<io::SubjectMark>& subjects,
                                                       const live::LivePipeline& pipeline) {
   std::vector<figure_io::JointsCsvWriter> joints;
   joints.reserve(static_cast<size_t>(pipeline.num_subjects()));
   for (int k = 0; k < pipeline.num_subjects(); ++k) {
-    const std::string dir = subjects.empty() ? out : out + "/subjects/" + subjects[k].name;
+    const std::string dir = io::SubjectDir(out, subjects.empty() ? "" : subjects[k].name);
     std::filesystem::create_directories(dir);
     joints.emplace_back(dir + "/joints.csv", dir + "/joint_centres.csv", pipeline.reference());
   }
@@ -508,7 +500,9 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   std::filesystem::create_directories(a.out);
   std::vector<std::string> body_names;
   const std::vector<io::SubjectMark>& subjects = setup.options.subjects;
-  const std::vector<std::string> labels = MarkerLabels(setup.markers, subjects);
+  std::vector<std::string> names;
+  for (const io::SubjectMark& m : subjects) names.push_back(m.name);
+  const std::vector<std::string> labels = io::SubjectMarkerLabels(setup.markers, names);
   for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies) body_names.push_back(b.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
   std::optional<io::RigidBodiesCsvWriter> bodies_csv;

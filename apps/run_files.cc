@@ -30,11 +30,9 @@ void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
 }
 
 std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model, const std::vector<std::string>& subjects) {
-  std::vector<std::string> labels;
-  for (int k = 0; k < model.num_subjects(); ++k) {
-    for (const std::string& label : MarkerLabels(model.markers()))
-      labels.push_back(model.num_subjects() > 1 ? subjects.at(k) + ":" + label : label);
-  }
+  MOCAP_CHECK(static_cast<int>(subjects.size()) >= model.num_subjects());
+  std::vector<std::string> labels =
+      io::SubjectMarkerLabels(model.markers(), std::vector<std::string>(subjects.begin(), subjects.begin() + model.num_subjects()));
   for (const sim::RigidBodyModel& b : model.rigid_bodies())
     for (size_t m = 0; m < b.markers.size(); ++m) labels.push_back(b.name + ":M" + std::to_string(m + 1));
   return labels;
@@ -69,7 +67,7 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
   subjects_.reserve(static_cast<size_t>(model.num_subjects()));
   for (int k = 0; k < model.num_subjects(); ++k) {
     const std::string name = model.num_subjects() > 1 ? subjects.at(k) : "";
-    const std::string dir = name.empty() ? out : out + "/subjects/" + name;
+    const std::string dir = io::SubjectDir(out, name);
     std::filesystem::create_directories(dir);
     subjects_.push_back({name, dir, figure_io::JointsCsvWriter(dir + "/joints.csv", dir + "/joint_centres.csv", figure_), {}});
   }

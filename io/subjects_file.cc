@@ -1,5 +1,6 @@
 #include "io/subjects_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -8,6 +9,22 @@
 #include "core/yaml_util.h"
 
 namespace mocap::io {
+
+bool IsPlainName(const std::string& name) {
+  return !name.empty() &&
+         name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") == std::string::npos;
+}
+
+std::vector<std::string> SubjectMarkerLabels(const MarkerSet& markers, const std::vector<std::string>& subjects) {
+  std::vector<std::string> labels;
+  for (size_t k = 0; k < std::max<size_t>(1, subjects.size()); ++k)
+    for (const MarkerSpec& m : markers.markers) labels.push_back(subjects.size() > 1 ? subjects[k] + ":" + m.name : m.name);
+  return labels;
+}
+
+std::string SubjectDir(const std::string& out, const std::string& name) {
+  return name.empty() ? out : out + "/subjects/" + name;
+}
 
 void WriteSubjects(const std::vector<SubjectMark>& subjects, const std::string& path) {
   std::ofstream out(path);
@@ -31,9 +48,7 @@ std::vector<SubjectMark> ReadSubjects(const std::string& path) {
     entry.RequireKeys({"name", "start_xy_m"});
     SubjectMark s;
     s.name = entry["name"].AsString();
-    if (s.name.empty() ||
-        s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
-      entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
+    if (!IsPlainName(s.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
     if (!names.insert(s.name).second) entry["name"].Fail("a second subject named '" + s.name + "'");
     const std::vector<double> xy = entry["start_xy_m"].AsDoubles();
     if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) entry["start_xy_m"].Fail("expected [x, y] in metres");

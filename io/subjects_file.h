@@ -13,12 +13,23 @@
 #include <string>
 #include <vector>
 
+#include "core/marker_set.h"
+
 namespace mocap::io {
 
 struct SubjectMark {
   std::string name;                                      // letters, digits, '_', '-'
   Eigen::Vector2d start_xy_m = Eigen::Vector2d::Zero();  // world x, y (m)
 };
+
+// A name fit for labels and folders (a subject's, a rigid body's): letters, digits, '_', '-'.
+bool IsPlainName(const std::string& name);
+// Every subject's labels in turn: the marker set's for one subject (`subjects` of one, or
+// none), NAME:MARKER for several.
+std::vector<std::string> SubjectMarkerLabels(const MarkerSet& markers, const std::vector<std::string>& subjects);
+// Where a subject's figure files go in an output folder: the folder itself for one subject
+// (an empty name), subjects/NAME/ of it for several.
+std::string SubjectDir(const std::string& out, const std::string& name);
 
 // RuntimeFailure naming the path when it cannot be written.
 void WriteSubjects(const std::vector<SubjectMark>& subjects, const std::string& path);

@@ -44,6 +44,22 @@ TEST(SubjectsFile, RandomMarksReadBackAsWritten) {
   }
 }
 
+// One subject keeps the marker set's labels and the output folder; several are NAME:MARKER
+// and subjects/NAME/.
+TEST(SubjectsFile, NamesOfOneSubjectAndOfSeveral) {
+  MarkerSet set;
+  set.markers = {MarkerSpec{}, MarkerSpec{}};
+  set.markers[0].name = "LASI";
+  set.markers[1].name = "RASI";
+  EXPECT_EQ(SubjectMarkerLabels(set, {}), (std::vector<std::string>{"LASI", "RASI"}));
+  EXPECT_EQ(SubjectMarkerLabels(set, {"S1"}), (std::vector<std::string>{"LASI", "RASI"}));
+  EXPECT_EQ(SubjectMarkerLabels(set, {"a", "b"}), (std::vector<std::string>{"a:LASI", "a:RASI", "b:LASI", "b:RASI"}));
+  EXPECT_EQ(SubjectDir("out", ""), "out");
+  EXPECT_EQ(SubjectDir("out", "S2"), "out/subjects/S2");
+  EXPECT_TRUE(IsPlainName("dancer_2-b"));
+  for (const char* bad : {"", "a b", "S1:x", "../up", "é"}) EXPECT_FALSE(IsPlainName(bad)) << bad;
+}
+
 TEST(SubjectsFile, BadFilesAreNamed) {
   const std::string head = "format: mocap-subjects\nversion: 1\n";
   EXPECT_NE(ErrorOf(head + "subjects: []\n").find("subjects: no subjects"), std::string::npos);

@@ -1,5 +1,7 @@
 #include "recon/rigid_body_tracker.h"
 
+#include <utility>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -524,11 +526,15 @@ std::vector<BodyPose> RigidBodyTracker::Track(int64_t frame_id, const std::vecto
 
 std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig, const ObservationFrame& blobs,
                                          const TrackedFrame& subject) {
-  std::vector<Eigen::Vector3d> points;
-  for (const Point3D& p : subject.unlabeled) points.push_back(p.position);
   PreparedFrame images(rig, blobs);
   for (const TrackedMarker& m : subject.markers)
     for (const RayView& v : m.views) images.set_used(v.camera, v.point);
+  return TrackBesideSubject(bodies, std::move(images), subject);
+}
+
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, PreparedFrame images, const TrackedFrame& subject) {
+  std::vector<Eigen::Vector3d> points;
+  for (const Point3D& p : subject.unlabeled) points.push_back(p.position);
   return bodies->Track(subject.frame_id, points, &images);
 }
 

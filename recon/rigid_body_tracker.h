@@ -123,5 +123,7 @@ class RigidBodyTracker {
 // run this after the subject's tracker, with its rig (re-aimed cameras included).
 std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig, const ObservationFrame& blobs,
                                          const TrackedFrame& subject);
+// The same among `images`: the frame already prepared, the subjects' images marked used.
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, PreparedFrame images, const TrackedFrame& subject);
 
 }  // namespace mocap::recon

@@ -99,10 +99,7 @@ std::vector<BodyPose> TrackBodiesBeside(RigidBodyTracker* bodies, const Subjects
                                         const ObservationFrame& frame, const SubjectsFrame& tracked) {
   const PreparedFrame* left = subjects.left_images();
   if (!left) return TrackBesideSubject(bodies, subjects.rig(), frame, tracked.all);
-  std::vector<Eigen::Vector3d> points;
-  for (const Point3D& p : tracked.all.unlabeled) points.push_back(p.position);
-  PreparedFrame images = *left;
-  return bodies->Track(tracked.all.frame_id, points, &images);
+  return TrackBesideSubject(bodies, *left, tracked.all);
 }
 
 const std::vector<CameraWatchState>& SubjectsTracker::camera_states() const {

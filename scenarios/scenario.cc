@@ -12,6 +12,7 @@
 #include "core/yaml_util.h"
 #include "io/calibration_file.h"
 #include "io/rigid_body_file.h"
+#include "io/subjects_file.h"
 
 namespace mocap::scenarios {
 
@@ -155,12 +156,6 @@ std::vector<sim::ClipSpec> ParseClips(const YamlNode& motion, const Resolver& re
   return clips;
 }
 
-// A name in labels and paths: letters, digits, '_' and '-'.
-bool IsPlainName(const std::string& name) {
-  return !name.empty() &&
-         name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") == std::string::npos;
-}
-
 // subjects: the people in the volume, each with its own placement and motion.
 void ParseSubjectList(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   const bool ring = s->camera_list.empty() && !s->rig_from_file;
@@ -170,7 +165,7 @@ void ParseSubjectList(const YamlNode& root, const Resolver& resolve, Scenario* s
     entry.RequireKeys({"name", "height_m", "start_xy_m", "heading_deg", "motion"});
     ScenarioSubject subject;
     subject.name = entry.Has("name") ? entry["name"].AsString() : "S" + std::to_string(s->subjects.size() + 1);
-    if (!IsPlainName(subject.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
+    if (!io::IsPlainName(subject.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
     if (!names.insert(subject.name).second) entry["name"].Fail("a second subject named '" + subject.name + "'");
     ParsePlacement(entry, ring, &subject);
     subject.motion = ParseClips(entry["motion"], resolve, s->seed + s->subjects.size());
@@ -300,7 +295,7 @@ void ParseRigidBodies(const YamlNode& root, const Resolver& resolve, Scenario* s
       body.definition = io::ParseRigidBody(entry, {"path"});
     }
     const std::string& name = body.definition.name;
-    if (!IsPlainName(name))
+    if (!io::IsPlainName(name))
       entry["name"].Fail("a body's name is letters, digits, '_' and '-'");
     if (!names.insert(name).second) entry["name"].Fail("a second body named '" + name + "'");
     body.path = ParseRigidBodyPath(entry["path"], s->subjects);
