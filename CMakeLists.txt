@@ -12,6 +12,15 @@ endif()
 
 option(MOCAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MOCAP_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# Unity builds: a target's sources compiled up to eight to a translation unit, so that the
+# Eigen, Ceres and GoogleTest templates they share are instantiated once per batch rather than
+# once per file (docs/build.md has the measurement). OFF shows a file that does not compile on
+# its own (a missing include, a helper that another file of the batch defined).
+option(MOCAP_UNITY "Compile each target's sources in batches (a unity build)" ON)
+if(MOCAP_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 if(MOCAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -3,6 +3,7 @@
 // p_in_target = target_from_source * p_in_source.
 
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace mocap {
 
@@ -30,5 +31,16 @@ struct Rigid3d {
     return m;
   }
 };
+
+// The rotation and translation (no scaling) that best move the points `from` onto `to`, least
+// squares, as a 4x4 homogeneous matrix.
+inline Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
+  return Eigen::umeyama(from, to, /*with_scaling=*/false);
+}
+
+// The angle of the rotation between two orientations, degrees (0 .. 180).
+inline double AngleBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return a.angularDistance(b) * 180 / M_PI;
+}
 
 }  // namespace mocap

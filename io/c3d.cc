@@ -14,13 +14,14 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/c3d_layout.h"
 #include "io/marker_recording_text.h"
 
 namespace mocap::io {
 namespace {
 
-constexpr size_t kBlock = 512;
-constexpr uint8_t kPointFormat = 0x50;  // 'P': frames of 3D points (and analog samples)
+using c3d_layout::kBlock;
+using c3d_layout::kPointFormat;
 constexpr int kEventLabelKey = 0x3039;  // header word 150: four-character event labels
 constexpr int kMaxLabelChars = 127;     // keeps 255 labels within one record's 16-bit offset
 constexpr size_t kLabelsPerParameter = 255;  // a dimension is one byte: LABELS2, LABELS3... beyond

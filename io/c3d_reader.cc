@@ -13,13 +13,14 @@
 
 #include "core/error.h"
 #include "io/c3d.h"
+#include "io/c3d_layout.h"
 #include "io/marker_recording_text.h"
 
 namespace mocap::io {
 namespace {
 
-constexpr size_t kBlock = 512;
-constexpr uint8_t kPointFormat = 0x50;  // 'P': frames of 3D points (and analog samples)
+using c3d_layout::kBlock;
+using c3d_layout::kPointFormat;
 
 // Bounds-checked numbers at byte offsets, in the file's byte order.
 class Bytes {

@@ -21,7 +21,7 @@
 namespace mocap::io {
 namespace {
 
-std::string Temp(const std::string& name) { return TestPath("c3d_", name); }
+std::string C3dTemp(const std::string& name) { return TestPath("c3d_", name); }
 
 float StoredMm(double m) { return static_cast<float>(1000 * m); }
 
@@ -62,7 +62,7 @@ void ExpectC3dRoundTrip(const MarkerRecording& in, const MarkerRecording& out, d
 TEST(C3d, RoundTripKeepsTheFloatsGapsFillsResidualsAndCameras) {
   const MarkerRecording in = MakeRecording(1200, 27, 1, /*max_camera=*/8);
   ASSERT_EQ(in.Validate(), "");
-  const std::string path = Temp("round.c3d");
+  const std::string path = C3dTemp("round.c3d");
   C3dWriteOptions options;
   options.scale_mm = 0.02;
   WriteC3d(in, path, options);
@@ -384,7 +384,7 @@ TEST(C3dSpecCheck, AnIndependentReaderAgreesAndCatchesBrokenFiles) {
   const double scale = static_cast<float>(0.05);
   C3dWriteOptions options;
   options.scale_mm = 0.05;
-  const std::string c3d = Temp("spec.c3d"), json = Temp("spec.json");
+  const std::string c3d = C3dTemp("spec.c3d"), json = C3dTemp("spec.json");
   WriteC3d(rec, c3d, options);
   WriteBytes(json, ExpectedJson(rec, scale));
   EXPECT_EQ(RunSpecCheck(c3d, json), 0) << ReadBytes(c3d + ".log");
@@ -396,14 +396,14 @@ TEST(C3dSpecCheck, AnIndependentReaderAgreesAndCatchesBrokenFiles) {
   while (rec.frames[0].markers[point].state == MarkerSampleState::kMissing) ++point;
   std::string changed = bytes;
   changed[data + 16 * point + 1] ^= 0x40;
-  WriteBytes(Temp("changed.c3d"), changed);
-  EXPECT_NE(RunSpecCheck(Temp("changed.c3d"), json), 0);
-  WriteBytes(Temp("cut.c3d"), bytes.substr(0, data + 1000));
-  EXPECT_NE(RunSpecCheck(Temp("cut.c3d"), json), 0);
+  WriteBytes(C3dTemp("changed.c3d"), changed);
+  EXPECT_NE(RunSpecCheck(C3dTemp("changed.c3d"), json), 0);
+  WriteBytes(C3dTemp("cut.c3d"), bytes.substr(0, data + 1000));
+  EXPECT_NE(RunSpecCheck(C3dTemp("cut.c3d"), json), 0);
   std::string positive = bytes;
   positive[15] &= 0x7f;  // header SCALE's sign bit
-  WriteBytes(Temp("positive.c3d"), positive);
-  EXPECT_NE(RunSpecCheck(Temp("positive.c3d"), json), 0);
+  WriteBytes(C3dTemp("positive.c3d"), positive);
+  EXPECT_NE(RunSpecCheck(C3dTemp("positive.c3d"), json), 0);
 }
 
 // --- C3D frame by frame ------------------------------------------------------------------------
@@ -447,7 +447,7 @@ TEST(C3dWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
   int k = 0;
   for (const C3dWriteOptions& options : {C3dWriteOptions{}, explicit_scale, integer, dec, mips}) {
     SCOPED_TRACE("options " + std::to_string(k));
-    const std::string path = Temp("stream" + std::to_string(k++) + ".c3d");
+    const std::string path = C3dTemp("stream" + std::to_string(k++) + ".c3d");
     Stream(rec, path, options);
     const std::string bytes = ReadBytes(path);
     EXPECT_EQ(bytes.size(), EncodeC3d(rec, options).size());
@@ -455,16 +455,16 @@ TEST(C3dWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
     EXPECT_FALSE(std::ifstream(path + ".part").good());  // the rewrite's file renamed over it
   }
   // The default scale is the data's (the residual steps written at Close), not a provisional one.
-  const std::string streamed = ReadBytes(Temp("stream0.c3d"));
+  const std::string streamed = ReadBytes(C3dTemp("stream0.c3d"));
   EXPECT_EQ(StoredScaleMm(streamed), ScaleFromTheData(rec));
   EXPECT_LT(StoredScaleMm(streamed), 0.09);
-  ExpectC3dRoundTrip(rec, ReadC3d(Temp("stream0.c3d")), ScaleFromTheData(rec));
+  ExpectC3dRoundTrip(rec, ReadC3d(C3dTemp("stream0.c3d")), ScaleFromTheData(rec));
 }
 
 TEST(C3dWriter, SkippedFrameIdsAreMissingFramesAsInTheRecording) {
   const MarkerRecording source = MakeRecording(50, 5, 21);
   MarkerRecording rec{source.rate_hz, 0, source.labels, {}};
-  const std::string path = Temp("skipped.c3d");
+  const std::string path = C3dTemp("skipped.c3d");
   {
     C3dWriter writer(path, source.rate_hz, source.labels);
     for (size_t k = 0; k < source.frames.size(); ++k) {
@@ -505,7 +505,7 @@ TEST(C3dWriter, MoreThan65535FramesAlsoWhenTheParametersGrowABlock) {
     s.camera_count = 2;
     rec.frames.push_back(std::move(frame));
   }
-  const std::string path = Temp("long_stream.c3d");
+  const std::string path = C3dTemp("long_stream.c3d");
   Stream(rec, path);
   const std::string bytes = ReadBytes(path);
   EXPECT_GT(static_cast<uint8_t>(bytes[16]), static_cast<uint8_t>(EncodeC3d(MarkerRecording{500, 1000, rec.labels, {}}).substr(0, 512)[16]));
@@ -517,7 +517,7 @@ TEST(C3dWriter, MoreThan65535FramesAlsoWhenTheParametersGrowABlock) {
 
 TEST(C3dWriter, ASessionCutShortLeavesAWholeFileOfItsFrames) {
   const MarkerRecording rec = MakeRecording(400, 27, 22);
-  const std::string path = Temp("interrupted.c3d");
+  const std::string path = C3dTemp("interrupted.c3d");
   try {
     C3dWriter writer(path, rec.rate_hz, rec.labels);
     for (size_t k = 0; k < 250; ++k) writer.Append(rec.FrameId(k), rec.frames[k]);
@@ -531,7 +531,7 @@ TEST(C3dWriter, ASessionCutShortLeavesAWholeFileOfItsFrames) {
 }
 
 TEST(C3dWriter, NoFramesNoFileAndWhatItCannotStoreIsAnInputError) {
-  const std::string path = Temp("never.c3d");
+  const std::string path = C3dTemp("never.c3d");
   std::remove(path.c_str());
   { C3dWriter writer(path, 262, {"A", "B"}); }
   EXPECT_FALSE(std::ifstream(path).good());
@@ -548,7 +548,7 @@ TEST(C3dSpecCheck, TheIndependentReaderReadsAStreamedFile) {
   const MarkerRecording rec = MakeRecording(300, 27, 23);
   C3dWriteOptions options;
   options.scale_mm = 0.05;
-  const std::string c3d = Temp("spec_stream.c3d"), json = Temp("spec_stream.json");
+  const std::string c3d = C3dTemp("spec_stream.c3d"), json = C3dTemp("spec_stream.json");
   Stream(rec, c3d, options);
   WriteBytes(json, ExpectedJson(rec, static_cast<float>(0.05)));
   EXPECT_EQ(RunSpecCheck(c3d, json), 0) << ReadBytes(c3d + ".log");

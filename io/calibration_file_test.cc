@@ -9,7 +9,7 @@
 namespace mocap::io {
 namespace {
 
-recon::Rig TwoCameras() {
+recon::Rig TwoCalibratedCameras() {
   recon::Rig rig;
   rig.fps = 262;
   recon::RigCamera a{"cam0", {recon::PixelRadialModel::kId, 512, 512, {750, 751, 255.5, 255.25, 3.9e-8}}, {}};
@@ -22,7 +22,7 @@ recon::Rig TwoCameras() {
 
 TEST(CalibrationFile, RoundTripIsExact) {
   const std::string path = testing::TempDir() + "/calib.yaml";
-  const recon::Rig rig = TwoCameras();
+  const recon::Rig rig = TwoCalibratedCameras();
   WriteCalibration(rig, path);
   const recon::Rig back = ReadCalibration(path);
   ASSERT_EQ(back.cameras.size(), 2u);
@@ -35,7 +35,7 @@ TEST(CalibrationFile, RoundTripIsExact) {
   }
 }
 
-std::string ErrorOf(const std::string& text) {
+std::string CalibrationErrorOf(const std::string& text) {
   const std::string path = testing::TempDir() + "/bad_calib.yaml";
   std::ofstream(path) << text;
   try {
@@ -49,14 +49,14 @@ std::string ErrorOf(const std::string& text) {
 TEST(CalibrationFile, BadFilesNameLineAndKey) {
   const std::string head = "format: mocap-calibration\nversion: 1\nfps: 262\ncameras:\n";
   const std::string pose = "    cam_from_world: {rotation_wxyz: [1, 0, 0, 0], translation_m: [0, 0, 0]}\n";
-  std::string msg = ErrorOf(head + "  - name: c\n    model: FISHEYE\n    width: 2\n    height: 2\n    params: [1]\n" + pose);
+  std::string msg = CalibrationErrorOf(head + "  - name: c\n    model: FISHEYE\n    width: 2\n    height: 2\n    params: [1]\n" + pose);
   EXPECT_NE(msg.find("bad_calib.yaml:6"), std::string::npos) << msg;
   EXPECT_NE(msg.find("unknown camera model 'FISHEYE'"), std::string::npos) << msg;
-  msg = ErrorOf(head + "  - name: c\n    model: PIXEL_RADIAL\n    width: 2\n    height: 2\n    params: [1, 2]\n" + pose);
+  msg = CalibrationErrorOf(head + "  - name: c\n    model: PIXEL_RADIAL\n    width: 2\n    height: 2\n    params: [1, 2]\n" + pose);
   EXPECT_NE(msg.find("takes 5 parameters"), std::string::npos) << msg;
-  msg = ErrorOf("format: mocap-calibration\nversion: [\n");
+  msg = CalibrationErrorOf("format: mocap-calibration\nversion: [\n");
   EXPECT_NE(msg.find("YAML syntax error"), std::string::npos) << msg;
-  msg = ErrorOf(head + "  - name: c\n    modle: PIXEL_RADIAL\n");
+  msg = CalibrationErrorOf(head + "  - name: c\n    modle: PIXEL_RADIAL\n");
   EXPECT_NE(msg.find("cameras[0].modle: unknown key"), std::string::npos) << msg;
 }
 

@@ -11,7 +11,7 @@
 namespace mocap::io {
 namespace {
 
-constexpr const char* kHeader = "frame,camera,u_px,v_px,merged";
+constexpr const char* kDetectionsHeader = "frame,camera,u_px,v_px,merged";
 
 }  // namespace
 
@@ -20,7 +20,7 @@ void WriteDetections(const std::vector<recon::ObservationFrame>& frames, const r
   std::ofstream out(path);
   if (!out) throw RuntimeFailure(path + ": cannot write detections");
   out.precision(10);
-  out << kHeader << "\n";
+  out << kDetectionsHeader << "\n";
   for (const recon::ObservationFrame& f : frames) {
     for (size_t c = 0; c < f.cameras.size() && c < rig.cameras.size(); ++c) {
       for (const recon::ImagePoint& p : f.cameras[c]) {
@@ -38,9 +38,9 @@ std::vector<recon::ObservationFrame> ReadDetections(const std::string& path, con
   std::map<std::string, int> index;
   for (size_t c = 0; c < rig.cameras.size(); ++c) index[rig.cameras[c].name] = static_cast<int>(c);
   std::string line;
-  const std::string header = kHeader;
+  const std::string header = kDetectionsHeader;
   if (!std::getline(in, line) || (line != header && !(line.size() == header.size() + 1 && line.starts_with(header) && line.back() == '\r'))) {
-    throw InputError(path + ":1: not a detections file (expected the header '" + kHeader + "')");
+    throw InputError(path + ":1: not a detections file (expected the header '" + kDetectionsHeader + "')");
   }
   std::vector<recon::ObservationFrame> frames;
   int line_no = 1;
@@ -53,7 +53,7 @@ std::vector<recon::ObservationFrame> ReadDetections(const std::string& path, con
     std::stringstream ss(line);
     std::string cell;
     while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (cells.size() != 5) throw InputError(where + "expected 5 columns (" + kHeader + "), got " + std::to_string(cells.size()));
+    if (cells.size() != 5) throw InputError(where + "expected 5 columns (" + kDetectionsHeader + "), got " + std::to_string(cells.size()));
     int64_t frame = 0;
     const auto fr = std::from_chars(cells[0].data(), cells[0].data() + cells[0].size(), frame);
     if (fr.ec != std::errc() || fr.ptr != cells[0].data() + cells[0].size()) throw InputError(where + "frame: not an integer: '" + cells[0] + "'");

@@ -16,7 +16,7 @@ using internal::ParseInt64;
 using internal::Quote;
 using internal::Where;
 
-constexpr std::string_view kHeader = "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras";
+constexpr std::string_view kMarkersHeader = "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras";
 constexpr std::string_view kIdsColumn = ",camera_ids";
 
 // The tracker's precision (mocap run printed 10 significant digits): 0.1 um at a metre.
@@ -108,7 +108,7 @@ MarkersCsvWriter::MarkersCsvWriter(const std::string& path, std::vector<std::str
   for (const std::string& label : labels_) CheckLabel(path_, label);
   out_.open(path_, std::ios::binary);
   if (!out_) throw RuntimeFailure(path_ + ": cannot write markers");
-  out_ << kHeader << (camera_ids_ ? kIdsColumn : "") << "\n";
+  out_ << kMarkersHeader << (camera_ids_ ? kIdsColumn : "") << "\n";
   out_.flush();
   if (!out_) throw RuntimeFailure(path_ + ": write failed");
 }
@@ -144,7 +144,7 @@ MarkerRecording ParseMarkersCsv(std::string_view text, const std::string& name, 
   if (!(rate_hz > 0) || rate_hz > 1e9) throw InputError(name + ": the frame rate must be positive, not " + std::to_string(rate_hz));
   internal::LineReader lines(text);
   std::string_view line;
-  const std::string header(kHeader), header_ids = std::string(kHeader) + std::string(kIdsColumn);
+  const std::string header(kMarkersHeader), header_ids = std::string(kMarkersHeader) + std::string(kIdsColumn);
   if (!lines.Next(&line) || (line != header && line != header_ids)) {
     throw InputError(Where(name, 1) + "not a markers.csv file (expected the header '" + header + "', optionally with '" +
                      std::string(kIdsColumn) + "')");

@@ -12,7 +12,7 @@
 namespace mocap::io {
 namespace {
 
-std::string Temp(const std::string& name) { return TestPath("markers_csv_", name); }
+std::string CsvTemp(const std::string& name) { return TestPath("markers_csv_", name); }
 
 // --- markers.csv -------------------------------------------------------------------------------
 
@@ -44,7 +44,7 @@ void ExpectCsvRoundTrip(const MarkerRecording& in, const MarkerRecording& out, b
 TEST(MarkersCsv, RoundTripWithAndWithoutCameraIds) {
   const MarkerRecording in = MakeRecording(1000, 27, 14, /*max_camera=*/11);
   for (bool ids : {true, false}) {
-    const std::string path = Temp("markers.csv");
+    const std::string path = CsvTemp("markers.csv");
     WriteMarkersCsv(in, path, ids);
     ExpectCsvRoundTrip(in, ReadMarkersCsv(path, 262), ids);
   }
@@ -99,7 +99,7 @@ TEST(MarkersCsv, BadRowsNameFileAndLine) {
 // Cut anywhere: an InputError, or the frames before the cut, the last one possibly short.
 TEST(MarkersCsv, TruncatedIsAnErrorOrAPrefix) {
   const MarkerRecording in = MakeRecording(6, 4, 15);
-  const std::string path = Temp("cut.csv");
+  const std::string path = CsvTemp("cut.csv");
   WriteMarkersCsv(in, path);
   const std::string text = ReadBytes(path);
   for (size_t n = 0; n < text.size(); ++n) {

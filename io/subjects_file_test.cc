@@ -12,14 +12,14 @@
 namespace mocap::io {
 namespace {
 
-std::string Temp(const std::string& name) {
+std::string SubjectsTemp(const std::string& name) {
   const std::string dir = testing::TempDir() + "/subjects_file_" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
   return dir + "/" + name;
 }
 
-std::string ErrorOf(const std::string& text) {
-  const std::string path = Temp("bad.yaml");
+std::string SubjectsFileErrorOf(const std::string& text) {
+  const std::string path = SubjectsTemp("bad.yaml");
   std::ofstream(path) << text;
   try {
     ReadSubjects(path);
@@ -34,7 +34,7 @@ TEST(SubjectsFile, RandomMarksReadBackAsWritten) {
   std::uniform_real_distribution<double> at(-3, 3);
   std::vector<SubjectMark> written;
   for (int k = 0; k < 5; ++k) written.push_back({"S" + std::to_string(k + 1), {at(rng), at(rng)}});
-  const std::string path = Temp("subjects.yaml");
+  const std::string path = SubjectsTemp("subjects.yaml");
   WriteSubjects(written, path);
   const std::vector<SubjectMark> read = ReadSubjects(path);
   ASSERT_EQ(read.size(), written.size());
@@ -62,17 +62,17 @@ TEST(SubjectsFile, NamesOfOneSubjectAndOfSeveral) {
 
 TEST(SubjectsFile, BadFilesAreNamed) {
   const std::string head = "format: mocap-subjects\nversion: 1\n";
-  EXPECT_NE(ErrorOf(head + "subjects: []\n").find("subjects: no subjects"), std::string::npos);
-  std::string msg = ErrorOf(head + "subjects:\n  - {name: a, start_xy_m: [0, 0]}\n  - {name: a, start_xy_m: [1, 0]}\n");
+  EXPECT_NE(SubjectsFileErrorOf(head + "subjects: []\n").find("subjects: no subjects"), std::string::npos);
+  std::string msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start_xy_m: [0, 0]}\n  - {name: a, start_xy_m: [1, 0]}\n");
   EXPECT_NE(msg.find("bad.yaml:5"), std::string::npos) << msg;
   EXPECT_NE(msg.find("a second subject named 'a'"), std::string::npos) << msg;
-  msg = ErrorOf(head + "subjects:\n  - {name: a, start_xy_m: [0, 0, 1]}\n");
+  msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start_xy_m: [0, 0, 1]}\n");
   EXPECT_NE(msg.find("start_xy_m: expected [x, y]"), std::string::npos) << msg;
-  msg = ErrorOf(head + "subjects:\n  - {name: \"a b\", start_xy_m: [0, 0]}\n");
+  msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: \"a b\", start_xy_m: [0, 0]}\n");
   EXPECT_NE(msg.find("a subject's name is letters"), std::string::npos) << msg;
-  msg = ErrorOf(head + "subjects:\n  - {name: a, start: [0, 0]}\n");
+  msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start: [0, 0]}\n");
   EXPECT_NE(msg.find("start"), std::string::npos) << msg;
-  msg = ErrorOf("format: mocap-rigid-bodies\nversion: 1\nsubjects: []\n");
+  msg = SubjectsFileErrorOf("format: mocap-rigid-bodies\nversion: 1\nsubjects: []\n");
   EXPECT_NE(msg.find("expected 'mocap-subjects'"), std::string::npos) << msg;
 }
 

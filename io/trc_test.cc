@@ -13,7 +13,7 @@
 namespace mocap::io {
 namespace {
 
-std::string Temp(const std::string& name) { return TestPath("trc_", name); }
+std::string TrcTemp(const std::string& name) { return TestPath("trc_", name); }
 
 // --- TRC -------------------------------------------------------------------------------------
 
@@ -28,7 +28,7 @@ TEST(Trc, RoundTripKeepsThePrintedDigitsInBothAxisConventions) {
   for (TrcAxes axes : {TrcAxes::kYUp, TrcAxes::kZUp}) {
     TrcOptions options;
     options.axes = axes;
-    const std::string path = Temp("round.trc");
+    const std::string path = TrcTemp("round.trc");
     WriteTrc(in, path, options);
     const MarkerRecording out = ReadTrc(path, options);
     ASSERT_EQ(out.labels, in.labels);
@@ -66,7 +66,7 @@ TEST(TrcWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
   z_up.decimals = 3;
   int k = 0;
   for (const TrcOptions& options : {TrcOptions{}, z_up}) {
-    const std::string streamed = Temp("stream" + std::to_string(k) + ".trc"), whole = Temp("whole" + std::to_string(k++) + ".trc");
+    const std::string streamed = TrcTemp("stream" + std::to_string(k) + ".trc"), whole = TrcTemp("whole" + std::to_string(k++) + ".trc");
     rec.frames.clear();
     {
       TrcWriter writer(streamed, source.rate_hz, source.labels, options);
@@ -83,10 +83,10 @@ TEST(TrcWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
     EXPECT_EQ(after_first_line(ReadBytes(streamed)), after_first_line(ReadBytes(whole)));
     EXPECT_EQ(ReadTrc(streamed, options).frames.size(), 155u);
   }
-  std::remove(Temp("never.trc").c_str());
-  { TrcWriter writer(Temp("never.trc"), 262, {"A"}); }
-  EXPECT_FALSE(std::ifstream(Temp("never.trc")).good());
-  EXPECT_THROW(TrcWriter(Temp("bad.trc"), 262, {"A\tB"}), InputError);
+  std::remove(TrcTemp("never.trc").c_str());
+  { TrcWriter writer(TrcTemp("never.trc"), 262, {"A"}); }
+  EXPECT_FALSE(std::ifstream(TrcTemp("never.trc")).good());
+  EXPECT_THROW(TrcWriter(TrcTemp("bad.trc"), 262, {"A\tB"}), InputError);
 }
 
 TEST(Trc, YUpPutsTheWorldsZOnTheFilesY) {

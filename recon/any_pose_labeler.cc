@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/rigid3.h"
 
 namespace mocap::recon {
 namespace {
@@ -27,7 +28,7 @@ constexpr double kPivotNoiseM = 0.0003;  // least residual assumed on the path (
 // steady to it (the learner's notion of steady; the labeler's option defaults to the same).
 constexpr double kTwinDistanceM = 0.02;
 constexpr double kSameRadiusM = 0.002;  // pivots this close in radius are the same joint
-constexpr double kSteadySpreadM = 0.003;
+constexpr double kLearnerSteadySpreadM = 0.003;
 // A twin pair's direction in a cluster's frame is learned where it kept within acos of this of
 // its mean in every frame (45 degrees); a labeling turns it against that where it leaves the
 // cone it kept to by more than the slack (in cosine: about 20 degrees more at the cone's edge).
@@ -42,10 +43,6 @@ constexpr int kMaxSearchNodes = 20000;
 constexpr int kLeavesPerChain = 6;
 
 // Rigid transform (rotation, translation) taking `from` onto `to` (columns paired).
-Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
-  return Eigen::umeyama(from, to, /*with_scaling=*/false);
-}
-
 double RotationAngle(const Eigen::Matrix3d& r) {
   return std::acos(std::clamp((r.trace() - 1) / 2, -1.0, 1.0));
 }
@@ -300,7 +297,7 @@ void LearnPivots(const std::vector<LearnedFrame>& frames, const std::vector<std:
 void KeepNearestPivots(SubjectShape* s) {
   const int n = s->num_markers;
   auto steady = [&](int a, int b) {
-    return a != b && s->distance_mean(a, b) > 0 && s->distance_spread(a, b) <= kSteadySpreadM;
+    return a != b && s->distance_mean(a, b) > 0 && s->distance_spread(a, b) <= kLearnerSteadySpreadM;
   };
   std::vector<double> nearest(n, 1e9);
   for (const SubjectShape::Pivot& p : s->pivots) nearest[p.marker] = std::min(nearest[p.marker], p.radius);
@@ -324,7 +321,7 @@ void KeepNearestPivots(SubjectShape* s) {
 }
 
 bool SteadyPair(const SubjectShape& s, int x, int y) {
-  return s.distance_mean(x, y) > 0 && s.distance_spread(x, y) <= kSteadySpreadM;
+  return s.distance_mean(x, y) > 0 && s.distance_spread(x, y) <= kLearnerSteadySpreadM;
 }
 
 // Handedness of confusable pairs seen from a pivoted marker p: of two markers steady to p, one

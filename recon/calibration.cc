@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/number_text.h"
 #include "recon/calibration_residuals.h"
 #include "recon/lframe_fit.h"
 #include "recon/triangulation.h"
@@ -25,13 +26,6 @@ namespace {
 
 using WandPixels = std::array<Eigen::Vector2d, 3>;
 using LFramePixels = std::array<Eigen::Vector2d, 4>;
-
-std::string Fmt(double v, int precision = 3) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -558,8 +552,8 @@ CalibrationResult Calibrator::Run() {
     const CameraCalibrationReport& r = report_.cameras[c];
     const int images = 3 * r.wand_frames;
     if (r.reprojection_rms_px > opt_.max_reprojection_rms_px) {
-      Fail(c, "diverged: reprojection RMS " + Fmt(r.reprojection_rms_px) + " px after adjustment (limit " +
-                  Fmt(opt_.max_reprojection_rms_px) + ")");
+      Fail(c, "diverged: reprojection RMS " + Significant(r.reprojection_rms_px) + " px after adjustment (limit " +
+                  Significant(opt_.max_reprojection_rms_px) + ")");
       dropped = true;
     } else if (r.observations_used < images / 2) {
       Fail(c, "diverged: only " + std::to_string(r.observations_used) + " of its " + std::to_string(images) +

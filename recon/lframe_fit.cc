@@ -6,6 +6,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "core/number_text.h"
 #include "recon/triangulation.h"
 
 namespace mocap::recon {
@@ -122,13 +123,6 @@ LFrameFit FitWith(const std::vector<RigCamera>& cameras, const std::vector<std::
   return fit;
 }
 
-std::string Fmt(double v) {
-  std::ostringstream s;
-  s.precision(3);
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 LFrameFit FitLFrame(const std::vector<RigCamera>& cameras, const std::vector<std::optional<LFrameImage>>& given,
@@ -176,10 +170,10 @@ LFrameFit FitLFrame(const std::vector<RigCamera>& cameras, const std::vector<std
   auto shape_problem = [&](const LFrameFit& f) {
     std::ostringstream p;
     if (f.residual_mm > limits.max_residual_mm) {
-      p << "L-frame residual " << Fmt(f.residual_mm) << " mm (limit " << Fmt(limits.max_residual_mm) << " mm)";
+      p << "L-frame residual " << Significant(f.residual_mm) << " mm (limit " << Significant(limits.max_residual_mm) << " mm)";
     } else if (f.angle_error_deg > limits.max_angle_error_deg) {
-      p << "the L-frame's corner measures " << Fmt(f.angle_error_deg) << " deg off its known angle (limit "
-        << Fmt(limits.max_angle_error_deg) << " deg)";
+      p << "the L-frame's corner measures " << Significant(f.angle_error_deg) << " deg off its known angle (limit "
+        << Significant(limits.max_angle_error_deg) << " deg)";
     }
     return p.str();
   };
@@ -199,7 +193,7 @@ LFrameFit FitLFrame(const std::vector<RigCamera>& cameras, const std::vector<std
   for (int c : using_cameras) {
     if (fit.reprojection_px[c] > limits.max_reprojection_px) {
       problem << (problem.tellp() > 0 ? "; " : "") << cameras[c].name << " sees the fitted L-frame "
-              << Fmt(fit.reprojection_px[c]) << " px off its image";
+              << Significant(fit.reprojection_px[c]) << " px off its image";
     }
   }
   fit.problem = problem.str();

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/rigid3.h"
 #include "core/sphere_fit.h"
 #include "recon/assignment.h"
 #include "recon/place_fit.h"
@@ -144,10 +145,6 @@ constexpr int kPivotStride = 3;
 constexpr double kPivotRidge = 1e-4;
 
 // Rigid transform (no scale) taking `from` onto `to`, both 3 x n.
-Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
-  return Eigen::umeyama(from, to, /*with_scaling=*/false);
-}
-
 // A camera's ray through one of its image points. A whole image's ray is good to half a
 // millimetre at the volume's far side; a partly hidden one's centre is off by up to a pixel
 // (5 mm there), and pulls that much less.

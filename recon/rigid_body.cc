@@ -6,17 +6,12 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/number_text.h"
 
 namespace mocap::recon {
 namespace {
 
 std::string MarkerName(int i) { return "M" + std::to_string(i + 1); }
-
-std::string Mm(double m) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f mm", m * 1000);
-  return text;
-}
 
 [[noreturn]] void Refuse(const RigidBodyDefinition& body, const std::string& why) {
   throw InputError("rigid body '" + body.name + "': " + why);
@@ -127,8 +122,8 @@ void CheckMarkersApart(const RigidBodyDefinition& body) {
     for (size_t j = i + 1; j < body.markers.size(); ++j) {
       const double d = (body.markers[i] - body.markers[j]).norm();
       if (d < body.diameter_m)
-        Refuse(body, MarkerName(i) + " and " + MarkerName(j) + " lie " + Mm(d) + " apart, closer than their " +
-                         Mm(body.diameter_m) + " diameter: their images merge");
+        Refuse(body, MarkerName(i) + " and " + MarkerName(j) + " lie " + MillimetresText(d) + " apart, closer than their " +
+                         MillimetresText(body.diameter_m) + " diameter: their images merge");
     }
 }
 
@@ -147,7 +142,7 @@ void CheckNotOnALine(const RigidBodyDefinition& body, const RigidBodyOptions& op
     off_line = std::max(off_line, (c - axis.dot(c) * axis).norm());
   }
   if (off_line < options.min_distinct_m)
-    Refuse(body, "its markers lie on one line (none " + Mm(off_line) +
+    Refuse(body, "its markers lie on one line (none " + MillimetresText(off_line) +
                      " or more off it): its turn about the line cannot be seen");
 }
 
@@ -160,8 +155,8 @@ void CheckNotSymmetric(const RigidBodyDefinition& body, const RigidBodyOptions& 
       if (r.point_of_marker[m] != m)
         exchanged += (exchanged.empty() ? "" : ", ") + MarkerName(m) + " on " + MarkerName(r.point_of_marker[m]);
     if (exchanged.empty()) continue;
-    Refuse(body, "its layout fits itself with " + exchanged + " (every marker within " + Mm(r.max_m) +
-                     " of the other's place; " + Mm(options.min_distinct_m) +
+    Refuse(body, "its layout fits itself with " + exchanged + " (every marker within " + MillimetresText(r.max_m) +
+                     " of the other's place; " + MillimetresText(options.min_distinct_m) +
                      " needed): its mirror or a turn of it reads the same, so its markers and orientation "
                      "cannot be told; move a marker");
   }

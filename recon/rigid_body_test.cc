@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
+#include "core/rigid3.h"
 #include "recon/test_rigid_bodies.h"
 
 namespace mocap::recon {
@@ -23,10 +24,6 @@ Rigid3d RandomPose(std::mt19937& rng) {
   pose.rotation = Eigen::Quaterniond(w, x, y, z).normalized();
   pose.translation = Draw3(place, rng);
   return pose;
-}
-
-double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return Eigen::AngleAxisd(a * b.conjugate()).angle() * 180 / M_PI;
 }
 
 // How far the layout's markers reach out of the plane that fits them best.
@@ -64,7 +61,7 @@ TEST(FitRigid, RecoversARandomPoseAndIgnoresAPointOfNoWeight) {
     to.back() += Eigen::Vector3d(0.3, -0.2, 0.1);  // a wrong point, weighed 0
     const Rigid3d fit = FitRigid(from, to, {1, 1, 1, 1, 0});
     EXPECT_LT((fit.translation - truth.translation).norm(), 1e-9);
-    EXPECT_LT(AngleDeg(fit.rotation, truth.rotation), 1e-7);
+    EXPECT_LT(AngleBetweenDeg(fit.rotation, truth.rotation), 1e-7);
   }
 }
 
@@ -146,7 +143,7 @@ TEST(FindBody, FindsARandomBodyAmongAnotherSubjectsMarkersWithAMarkerHidden) {
     EXPECT_EQ(found[0].point_of_marker, where);
     EXPECT_EQ(found[0].seen, 4);
     EXPECT_LT((found[0].world_from_body.translation - truth.translation).norm(), 0.001);
-    EXPECT_LT(AngleDeg(found[0].world_from_body.rotation, truth.rotation), 0.5);
+    EXPECT_LT(AngleBetweenDeg(found[0].world_from_body.rotation, truth.rotation), 0.5);
     // Taken points are not looked at.
     std::vector<bool> taken(points.size(), false);
     for (int p : where)

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/number_text.h"
 #include "recon/assignment.h"
 
 namespace mocap::recon {
@@ -28,12 +29,6 @@ constexpr double kCoastS = 0.05;
 // The span of frames a body's velocity is measured over: four frames at 262 fps average the
 // poses' noise fourfold and lag a 10 m/s^2 swing by 0.3 mm.
 constexpr int64_t kVelocityFrames = 4;
-
-std::string Mm(double m) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f mm", m * 1000);
-  return text;
-}
 
 std::string Seconds(double s) {
   char text[32];
@@ -201,7 +196,7 @@ BodyPose RigidBodyTracker::Fit(int body, const Rigid3d& predicted, std::vector<s
         point_of_marker[worst] = -1;
         continue;
       }
-      pose.reason = "its " + std::to_string(seen) + " points do not fit its layout (one " + Mm(worst_error) + " off)";
+      pose.reason = "its " + std::to_string(seen) + " points do not fit its layout (one " + MillimetresText(worst_error) + " off)";
       return pose;
     }
     pose.state = seen >= 3 ? BodyState::kTracked : BodyState::kPredicted;
@@ -385,9 +380,9 @@ std::string RigidBodyTracker::PairByContinuity(const std::vector<int>& group, co
   });
   if (second - best >= options_.continuity_margin_m) return "";
   pairing->assign(lost.size(), -1);
-  return "not told apart by where they were: the nearest pairing (" + Mm(best) +
-         " from their last places) beats the next by " + Mm(second - best) + ", " +
-         Mm(options_.continuity_margin_m) + " needed";
+  return "not told apart by where they were: the nearest pairing (" + MillimetresText(best) +
+         " from their last places) beats the next by " + MillimetresText(second - best) + ", " +
+         MillimetresText(options_.continuity_margin_m) + " needed";
 }
 
 void RigidBodyTracker::Acquire(const std::vector<int>& group, int64_t frame_id,

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
+#include "core/rigid3.h"
 #include "recon/test_rigid_bodies.h"
 
 namespace mocap::recon {
@@ -40,10 +41,6 @@ class RandomPath {
   Eigen::Vector3d centre_;
   double amplitude_[3], rate_[3], phase_[3], spin_[3];
 };
-
-double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return Eigen::AngleAxisd(a * b.conjugate()).angle() * 180 / M_PI;
-}
 
 // A subject's 27 markers about a walking centre: the points the bodies are found among.
 void AddClutter(std::mt19937& rng, double t, std::vector<Eigen::Vector3d>* points) {
@@ -89,7 +86,7 @@ TEST(RigidBodyTracker, FollowsARandomBodyThroughPartialAndFullOcclusion) {
         continue;
       }
       const double position_error = (pose.world_from_body.translation - truth.translation).norm();
-      const double rotation_error = AngleDeg(pose.world_from_body.rotation, truth.rotation);
+      const double rotation_error = AngleBetweenDeg(pose.world_from_body.rotation, truth.rotation);
       // Never a wrong reading: a placed pose lies near the truth (two markers leave the turn
       // about their line to the prediction: 0.2 mm median, 1.3 mm p99 here).
       const double limit = pose.state == BodyState::kTracked ? 0.002 : 0.005;

@@ -8,7 +8,7 @@ namespace mocap::scenarios {
 namespace {
 
 constexpr double kMatchPx = 2.0;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoScore = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
@@ -50,11 +50,11 @@ CentroidMetrics CentroidScorer::Metrics() const {
   m.matched = matched_;
   m.points = points_;
   m.whole = whole_;
-  m.recall = views_ > 0 ? static_cast<double>(matched_) / views_ : kNaN;
+  m.recall = views_ > 0 ? static_cast<double>(matched_) / views_ : kNoScore;
   const int64_t partial = matched_ - whole_;
-  m.rmse_px_partly_hidden = partial > 0 ? std::sqrt(partial_sum_sq_ / partial) : kNaN;
+  m.rmse_px_partly_hidden = partial > 0 ? std::sqrt(partial_sum_sq_ / partial) : kNoScore;
   if (whole_ == 0) {
-    m.rmse_px = m.bias_px = m.sigma_px = kNaN;
+    m.rmse_px = m.bias_px = m.sigma_px = kNoScore;
     return m;
   }
   const Eigen::Vector2d mean(sum_x_ / whole_, sum_y_ / whole_);

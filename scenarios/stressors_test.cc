@@ -23,7 +23,7 @@ Scenario Load(const std::string& stressors) {
   return LoadScenario(path);
 }
 
-std::string ErrorOf(const std::string& stressors) {
+std::string StressorsErrorOf(const std::string& stressors) {
   try {
     Load(stressors);
   } catch (const InputError& e) {
@@ -51,21 +51,21 @@ TEST(Stressors, AreReadWithTheirDefaults) {
 }
 
 TEST(Stressors, BadValuesNameFileLineAndKey) {
-  std::string msg = ErrorOf("  dropped_frames: 0.7\n");
+  std::string msg = StressorsErrorOf("  dropped_frames: 0.7\n");
   EXPECT_NE(msg.find("stressors_scenario.yaml:5: stressors.dropped_frames: must be in [0, 0.5)"), std::string::npos) << msg;
-  msg = ErrorOf("  dropped_frame_burst: 0\n");
+  msg = StressorsErrorOf("  dropped_frame_burst: 0\n");
   EXPECT_NE(msg.find(":5: stressors.dropped_frame_burst"), std::string::npos) << msg;
-  msg = ErrorOf("  timing_jitter_us: 5000\n");
+  msg = StressorsErrorOf("  timing_jitter_us: 5000\n");
   EXPECT_NE(msg.find("stressors.timing_jitter_us: must be 0 .. one frame period"), std::string::npos) << msg;
-  msg = ErrorOf("  camera_time_offsets_us: [0, 10]\n");
+  msg = StressorsErrorOf("  camera_time_offsets_us: [0, 10]\n");
   EXPECT_NE(msg.find("stressors.camera_time_offsets_us: needs one offset per camera (6), got 2"), std::string::npos) << msg;
-  msg = ErrorOf("  calibration_error: {rotation_deg: 9}\n");
+  msg = StressorsErrorOf("  calibration_error: {rotation_deg: 9}\n");
   EXPECT_NE(msg.find("stressors.calibration_error.rotation_deg: must be 0 .. 5 deg"), std::string::npos) << msg;
-  msg = ErrorOf("  calibration_error: {position: 1}\n");
+  msg = StressorsErrorOf("  calibration_error: {position: 1}\n");
   EXPECT_NE(msg.find("stressors.calibration_error.position: unknown key"), std::string::npos) << msg;
-  msg = ErrorOf("  soft_tissue: {mm_per_rad: -1}\n");
+  msg = StressorsErrorOf("  soft_tissue: {mm_per_rad: -1}\n");
   EXPECT_NE(msg.find("stressors.soft_tissue.mm_per_rad"), std::string::npos) << msg;
-  msg = ErrorOf("  soft_tissue: {amplitude_mm: 5}\n");
+  msg = StressorsErrorOf("  soft_tissue: {amplitude_mm: 5}\n");
   EXPECT_NE(msg.find("stressors.soft_tissue.amplitude_mm: unknown key"), std::string::npos) << msg;
 }
 

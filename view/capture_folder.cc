@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/marker_set.h"
+#include "core/number_text.h"
 #include "figure_io/joints_csv.h"
 #include "ik/figure.h"
 #include "io/blob_file.h"
@@ -21,8 +22,6 @@ namespace fs = std::filesystem;
 
 // Micrometres: the page's positions to far better than the 0.1 mm a test holds them to, in
 // about half the text of full precision.
-double Rounded(double metres) { return std::round(metres * 1e6) / 1e6; }
-
 nlohmann::json ReadJsonIfThere(const std::string& path) {
   if (!fs::exists(path)) return nullptr;
   std::ifstream in(path);
@@ -89,7 +88,7 @@ void AddTrack(const io::MarkerRecording& rec, const io::MarkerRecording& layout,
     for (size_t k = 0; k < layout.labels.size(); ++k) {
       const io::MarkerSample* s = have && column[k] >= 0 ? &rec.frames[static_cast<size_t>(index)].markers[static_cast<size_t>(column[k])] : nullptr;
       const bool missing = !s || s->state == io::MarkerSampleState::kMissing;
-      for (int axis = 0; axis < 3; ++axis) positions->push_back(missing ? nlohmann::json(nullptr) : nlohmann::json(Rounded(s->position_m[axis])));
+      for (int axis = 0; axis < 3; ++axis) positions->push_back(missing ? nlohmann::json(nullptr) : nlohmann::json(RoundedToMicrometre(s->position_m[axis])));
       if (states) states->push_back(s ? static_cast<int>(s->state) : 0);
     }
   }
@@ -124,7 +123,7 @@ nlohmann::json FigureJson(const CaptureFolder& f) {
     const bool posed = row < track.frames.size() && track.frames[row] == id;
     for (size_t s = 0; s < track.segments.size(); ++s) {
       for (int axis = 0; axis < 3; ++axis) {
-        centres.push_back(posed ? nlohmann::json(Rounded(track.centres[row][s][axis])) : nlohmann::json(nullptr));
+        centres.push_back(posed ? nlohmann::json(RoundedToMicrometre(track.centres[row][s][axis])) : nlohmann::json(nullptr));
       }
     }
   }

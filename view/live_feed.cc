@@ -5,14 +5,13 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/number_text.h"
 #include "view/capture_folder.h"
 
 namespace mocap::view {
 namespace {
 
 double NowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-double Rounded(double metres) { return std::round(metres * 1e6) / 1e6; }
-
 nlohmann::json Refusal(const std::string& why) { return {{"type", "error"}, {"message", why}}; }
 
 }  // namespace
@@ -21,12 +20,12 @@ std::string LiveUpdateJson(const LiveUpdate& u, const recon::Rig& rig) {
   nlohmann::json positions = nlohmann::json::array(), states = nlohmann::json::array();
   for (const io::MarkerSample& m : u.markers.markers) {
     const bool missing = m.state == io::MarkerSampleState::kMissing;
-    for (int axis = 0; axis < 3; ++axis) positions.push_back(missing ? nlohmann::json(nullptr) : nlohmann::json(Rounded(m.position_m[axis])));
+    for (int axis = 0; axis < 3; ++axis) positions.push_back(missing ? nlohmann::json(nullptr) : nlohmann::json(RoundedToMicrometre(m.position_m[axis])));
     states.push_back(static_cast<int>(m.state));
   }
   nlohmann::json centres = nlohmann::json::array();
   for (const Eigen::Vector3d& c : u.joint_centres) {
-    for (int axis = 0; axis < 3; ++axis) centres.push_back(Rounded(c[axis]));
+    for (int axis = 0; axis < 3; ++axis) centres.push_back(RoundedToMicrometre(c[axis]));
   }
   nlohmann::json blobs = nlohmann::json::array();
   for (const auto& camera : u.blobs) {
