@@ -205,9 +205,10 @@ void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario*
 }
 
 nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames,
-                   const std::string& calibration, const std::string& cameras) {
+                   const std::string& calibration, const std::string& cameras, const std::string& observation) {
   scenarios::Scenario& s = l.scenario;
   scenarios::OverrideGlBackend(gl, &s);
+  scenarios::OverrideObservationPath(observation, &s);
   ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
@@ -731,6 +732,10 @@ int main(int argc, char** argv) {
   run->add_option("--calibration", calibration,
                   "the tracker's calibration: wand (the scenario's own wand session, the default), truth, or a "
                   "calibration file (overrides the scenario's calibration.source)");
+  std::string observation;
+  run->add_option("--observation", observation,
+                  "rendered (film every camera, detect the blobs) or analytic (compute the blobs); overrides the "
+                  "scenario's observation.path");
   std::string cameras;
   run->add_option("--cameras", cameras,
                   "film with the cameras of this rig file (e.g. the twin's fake cameras, `mocap fake-cameras`) "
@@ -778,7 +783,7 @@ int main(int argc, char** argv) {
     const bool is_run = run->parsed();
     Loaded loaded = Load(scenario);
     nlohmann::json metrics =
-        is_run ? Run(loaded, out, gl, max_frames, calibration, cameras) : Simulate(loaded, out, gl, max_frames, true);
+        is_run ? Run(loaded, out, gl, max_frames, calibration, cameras, observation) : Simulate(loaded, out, gl, max_frames, true);
     WriteMetrics(metrics, out);
     return PrintTwinJob(metrics, out, is_run, loaded);
   } catch (const InputError& e) {

@@ -753,4 +753,15 @@ void OverrideGlBackend(const std::string& name, Scenario* scenario) {
   scenario->source.gl = *b;
 }
 
+void OverrideObservationPath(const std::string& name, Scenario* scenario) {
+  if (name.empty()) return;
+  if (name == "rendered") {
+    scenario->observation.path = ObservationPath::kRendered;
+  } else if (name == "analytic") {
+    scenario->observation.path = ObservationPath::kAnalytic;
+  } else {
+    throw InputError("--observation: expected rendered or analytic, got '" + name + "'");
+  }
+}
+
 }  // namespace mocap::scenarios

@@ -166,6 +166,8 @@ void DeriveAnalyticObservation(Scenario* scenario);
 // A command line's `--gl NAME` (auto, egl, osmesa) over the scenario's GL backend; an empty name
 // keeps it. Throws InputError naming the flag and the value.
 void OverrideGlBackend(const std::string& name, Scenario* scenario);
+// `--observation NAME` (rendered, analytic; empty: the scenario's); InputError otherwise.
+void OverrideObservationPath(const std::string& name, Scenario* scenario);
 
 // What a scenario films: its model (subject, marker set, props), its true rig, and its motion.
 std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario);

@@ -352,6 +352,12 @@ TEST(Cli, BadInputIsOneLineAndNonZeroBeforeAnyWork) {
 
   r = Mocap("simulate");
   EXPECT_EQ(r.status, 2);
+
+  std::filesystem::remove_all(dir + "/observation_out");
+  r = Mocap("run " + sim::RepoRoot() + "/scenarios/default.yaml --observation drawn --out " + dir + "/observation_out");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--observation: expected rendered or analytic, got 'drawn'"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/observation_out"));
 }
 
 }  // namespace

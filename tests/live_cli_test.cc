@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <algorithm>
 #include <map>
 #include <sstream>
@@ -409,6 +410,90 @@ TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
 // solved frame (the run solves the frames it waited on once a subject is measured and carries
 // on from them; live starts at the measurement, its first frame with no previous pose to hold a
 // joint the start pose leaves undetermined at: 4e-4 rad off there).
+// Each subject's joints in a run's or a live session's folder: (subject, frame) -> the 34 DOF.
+using SubjectJoints = std::map<std::pair<std::string, int64_t>, std::vector<double>>;
+SubjectJoints ReadSubjectJoints(const std::string& folder, const std::vector<std::string>& names) {
+  SubjectJoints out;
+  for (const std::string& name : names) {
+    std::istringstream in(Body(folder + "/subjects/" + name + "/joints.csv"));
+    for (std::string line; std::getline(in, line);) {
+      std::vector<double> cells;
+      std::istringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(std::stod(cell));
+      out[{name, static_cast<int64_t>(cells[0])}] = std::vector<double>(cells.begin() + 1, cells.begin() + 35);
+    }
+  }
+  return out;
+}
+
+// What oscdump printed of a stream of several subjects and bodies.
+struct SeveralStreamed {
+  SubjectJoints subjects;                // /mocap/v1/subject: (name, frame) -> the 34 DOF
+  std::map<std::string, int> bodies;     // /mocap/v1/body messages, per body
+  std::map<int64_t, double> vmc_root_x;  // /mocap/v1/joints (the VMC subject's): frame -> root x
+};
+SeveralStreamed ReadSeveralStreamed(const std::string& dump) {
+  SeveralStreamed out;
+  std::istringstream in(ReadAll(dump));
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::string timetag, address, types, name;
+    words >> timetag >> address >> types;
+    if (address == "/mocap/v1/joints") {
+      int64_t frame = -1;
+      double root_x = 0;
+      words >> frame >> root_x;
+      out.vmc_root_x[frame] = root_x;
+      continue;
+    }
+    if (address != "/mocap/v1/subject" && address != "/mocap/v1/body") continue;
+    words >> name;
+    if (name.size() >= 2 && name.front() == '"') name = name.substr(1, name.size() - 2);  // oscdump quotes strings
+    if (address == "/mocap/v1/body") {
+      ++out.bodies[name];
+      continue;
+    }
+    int64_t frame = -1;
+    words >> frame;
+    std::vector<double> dofs(34);
+    for (double& v : dofs) words >> v;
+    out.subjects[{name, frame}] = dofs;
+  }
+  return out;
+}
+
+// Every subject's joints streamed are those solved (float32, then oscdump's six decimals: 5e-7
+// absolute), and every frame solved was streamed.
+void ExpectStreamedAsSolved(const SubjectJoints& streamed, const SubjectJoints& solved) {
+  for (const auto& [key, dofs] : streamed) {
+    const auto it = solved.find(key);
+    ASSERT_NE(it, solved.end()) << key.first << " frame " << key.second << " streamed, never solved";
+    for (size_t k = 0; k < dofs.size(); ++k) {
+      EXPECT_NEAR(dofs[k], it->second[k], 5e-7 + 1e-7 * std::abs(dofs[k])) << key.first << " " << key.second;
+    }
+  }
+  EXPECT_EQ(streamed.size(), solved.size()) << "bundles lost, or not decoded";
+}
+
+// The live session's joints are the run's, frame for frame, up to `last_frame`, but for each
+// subject's first five: the live figure starts where the subject is measured, with no frame
+// before it (the run solves from the first frame), and each frame's solution weighs the previous
+// one's angles in (ik::IkOptions::prior_weight), so the start's difference decays over a few
+// frames (below 1e-4 after three to four, measured on rendered frames). Returns the frames solved
+// per subject.
+std::map<std::string, int> ExpectSolvedAsRan(const SubjectJoints& solved, const SubjectJoints& ran, int64_t last_frame) {
+  constexpr int kSettlingFrames = 5;
+  std::map<std::string, int> solved_frames;
+  for (const auto& [key, dofs] : solved) {
+    if (solved_frames[key.first]++ < kSettlingFrames || key.second > last_frame) continue;
+    const auto it = ran.find(key);
+    EXPECT_NE(it, ran.end()) << key.first << " frame " << key.second << " solved live, not by the run";
+    if (it == ran.end()) continue;
+    for (size_t k = 0; k < dofs.size(); ++k) EXPECT_NEAR(dofs[k], it->second[k], 1e-4) << key.first << " " << key.second;
+  }
+  return solved_frames;
+}
+
 TEST_F(LiveCli, SeveralSubjectsAndBodiesAreStreamedAsTheTwinsPipelineSolvedThem) {
   if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
   const std::string scenarios = sim::RepoRoot() + "/scenarios";
@@ -417,76 +502,91 @@ TEST_F(LiveCli, SeveralSubjectsAndBodiesAreStreamedAsTheTwinsPipelineSolvedThem)
                                                                          scenarios + "/bodies/prop_and_drone.yaml --vmc-subject S3");
   if (dump.empty()) return;
   const std::vector<std::string> names = {"S1", "S2", "S3", "S4"};
-  // Each subject's joints: (subject, frame) -> the 34 DOF as written.
-  auto read_joints = [&](const std::string& side) {
-    std::map<std::pair<std::string, int64_t>, std::vector<double>> out;
-    for (const std::string& name : names) {
-      std::istringstream in(Body(dir_ + "/" + side + "/subjects/" + name + "/joints.csv"));
-      for (std::string line; std::getline(in, line);) {
-        std::vector<double> cells;
-        std::istringstream row(line);
-        for (std::string cell; std::getline(row, cell, ',');) cells.push_back(std::stod(cell));
-        out[{name, static_cast<int64_t>(cells[0])}] = std::vector<double>(cells.begin() + 1, cells.begin() + 35);
-      }
-    }
-    return out;
-  };
-  const auto ran = read_joints("run"), solved = read_joints("live");
-  std::map<std::string, int> solved_frames;
-  for (const auto& [key, dofs] : solved) {
-    if (solved_frames[key.first]++ == 0) continue;  // its first
-    const auto it = ran.find(key);
-    ASSERT_NE(it, ran.end()) << key.first << " frame " << key.second << " solved live, not by the run";
-    for (size_t k = 0; k < dofs.size(); ++k) EXPECT_NEAR(dofs[k], it->second[k], 1e-4) << key.first << " " << key.second;
-  }
+  const SubjectJoints ran = ReadSubjectJoints(dir_ + "/run", names), solved = ReadSubjectJoints(dir_ + "/live", names);
+  std::map<std::string, int> solved_frames = ExpectSolvedAsRan(solved, ran, std::numeric_limits<int64_t>::max());
   for (const std::string& name : names) EXPECT_GT(solved_frames[name], 200) << name;
-  std::istringstream in(ReadAll(dump));
-  std::map<std::string, int> streamed, bodies;
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream words(line);
-    std::string timetag, address, types, name;
-    words >> timetag >> address >> types;
-    if (address == "/mocap/v1/joints") {  // the subject VMC carries: --vmc-subject S3
-      int64_t frame = -1;
-      words >> frame;
-      const auto it = solved.find({"S3", frame});
-      ASSERT_NE(it, solved.end()) << "/mocap/v1/joints of frame " << frame << ", where S3 was not solved";
-      double root_x = 0;
-      words >> root_x;
-      EXPECT_NEAR(root_x, it->second[0], 5e-7 + 1e-7 * std::abs(root_x)) << frame;
-      ++streamed["joints"];
-      continue;
-    }
-    if (address != "/mocap/v1/subject" && address != "/mocap/v1/body") continue;
-    words >> name;
-    if (name.size() >= 2 && name.front() == '"') name = name.substr(1, name.size() - 2);  // oscdump quotes strings
-    if (address == "/mocap/v1/body") {
-      ++bodies[name];
-      continue;
-    }
-    int64_t frame = -1;
-    words >> frame;
-    const auto it = solved.find({name, frame});
-    ASSERT_NE(it, solved.end()) << name << " frame " << frame << " streamed, never solved";
-    std::vector<double> dofs(34);
-    for (double& v : dofs) words >> v;
-    // float32 (6e-8 relative) then oscdump's six decimals (5e-7 absolute).
-    for (size_t k = 0; k < dofs.size(); ++k) EXPECT_NEAR(dofs[k], it->second[k], 5e-7 + 1e-7 * std::abs(dofs[k])) << name << " " << frame;
-    ++streamed[name];
+  const SeveralStreamed streamed = ReadSeveralStreamed(dump);
+  ExpectStreamedAsSolved(streamed.subjects, solved);
+  // /mocap/v1/joints carries the subject VMC carries: --vmc-subject S3.
+  for (const auto& [frame, root_x] : streamed.vmc_root_x) {
+    const auto it = solved.find({"S3", frame});
+    ASSERT_NE(it, solved.end()) << "/mocap/v1/joints of frame " << frame << ", where S3 was not solved";
+    EXPECT_NEAR(root_x, it->second[0], 5e-7 + 1e-7 * std::abs(root_x)) << frame;
   }
-  for (const std::string& name : names) EXPECT_EQ(streamed[name], solved_frames[name]) << name << ": bundles lost, or not decoded";
-  EXPECT_EQ(streamed["joints"], solved_frames["S3"]);
+  EXPECT_EQ(static_cast<int>(streamed.vmc_root_x.size()), solved_frames["S3"]);
   // A subject that is not in the file is named.
   const Result unknown = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml --subjects " +
                                dir_ + "/run/subjects.yaml --vmc-subject S9 --osc off --control-port 0 --out " + dir_ + "/bad");
   EXPECT_EQ(unknown.status, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("--vmc-subject: no subject 'S9' (the subjects: S1, S2, S3, S4)"), std::string::npos) << unknown.output;
-  EXPECT_EQ(bodies["box"], 450);
-  EXPECT_EQ(bodies["drone"], 450);
+  EXPECT_EQ(streamed.bodies.at("box"), 450);
+  EXPECT_EQ(streamed.bodies.at("drone"), 450);
   // The bodies' poses: the live rig's rigid_bodies.csv is the run's.
   EXPECT_EQ(ReadAll(dir_ + "/live/rigid_bodies.csv"), ReadAll(dir_ + "/run/rigid_bodies.csv"));
   const nlohmann::json m = ReadJson(dir_ + "/live/live_metrics.json");
   for (const std::string& name : names) EXPECT_TRUE(m["subjects"][name]["measured"].get<bool>()) << m.dump();
+}
+
+// Four subjects and two bodies filmed by the twin's twelve cameras, served through Aravis's fake
+// GigE Vision cameras (which render the frames as they serve them) over the real protocol:
+// `mocap live` labels and solves every subject, tracks both bodies and streams them all, and
+// oscdump reads back what it solved. The run on the same rendered frames, in process, is the
+// reference: the same joints up to the first frame set lost on loopback (mostly none).
+TEST_F(LiveCli, FourSubjectsAndTwoBodiesThroughTwelveFakeCamerasAreSolvedAndStreamed) {
+  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  std::string why;
+  ASSERT_TRUE(capture::AddLoopbackAddresses(12, &why)) << why;
+  const std::string scenario = sim::RepoRoot() + "/scenarios/four_subjects.yaml";
+  const std::string frames = "330";  // each subject measured after 0.75 s of the start pose, then the first steps
+  const Result run = Mocap("run " + scenario + " --observation rendered --calibration truth --frames " + frames + " --out " +
+                           dir_ + "/run");
+  // Exit 3: a threshold of the whole capture missed over this part of it (the files are written).
+  ASSERT_TRUE(run.status == 0 || run.status == 3) << run.output;
+  // On rendered frames the run meets the issue's targets: every subject labeled, no swap.
+  const nlohmann::json ran_metrics = ReadJson(dir_ + "/run/metrics.json");
+  for (const auto& [name, subject] : ran_metrics["subjects"].items()) {
+    EXPECT_GE(subject["labeling"]["accuracy"].get<double>(), 0.999) << name;
+    EXPECT_EQ(subject["labeling"]["swaps"], 0) << name;
+  }
+  EXPECT_EQ(ran_metrics["labeling"]["cross_subject_swaps"], 0);
+  for (const auto& [name, body] : ran_metrics["rigid_bodies"].items()) EXPECT_GE(body["tracked_share"].get<double>(), 0.995) << name;
+  const std::string rig = dir_ + "/rig.yaml";
+  Background fake = FakeCameras(scenario + " --serve-fps 30 --rig-out " + rig + " --frames " + frames, dir_ + "/fake.log");
+  ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
+  const std::string dump = dir_ + "/oscdump.txt";
+  Background oscdump("oscdump -L 39539", dump);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
+  const Result live = Mocap("live --rig " + rig + " --calib " + dir_ + "/run/calibration.yaml --subjects " + dir_ +
+                            "/run/subjects.yaml --bodies " + sim::RepoRoot() + "/scenarios/bodies/prop_and_drone.yaml --frames " +
+                            frames + " --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
+  ASSERT_EQ(live.status, 0) << live.output;
+  EXPECT_EQ(fake.Wait(), 0) << ReadAll(dir_ + "/fake.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  const nlohmann::json m = ReadJson(dir_ + "/live/live_metrics.json");
+  const std::vector<std::string> names = {"S1", "S2", "S3", "S4"};
+  for (const std::string& name : names) EXPECT_TRUE(m["subjects"][name]["measured"].get<bool>()) << m.dump();
+  // The frame sets that came whole; the first one lost ends the frame-for-frame comparison.
+  const std::map<int64_t, std::string> sets = RowsByFrame(dir_ + "/live/markers.csv");
+  int64_t last_whole = -1;
+  while (sets.count(last_whole + 1)) ++last_whole;
+  if (m["source"]["incomplete_sets"].get<int64_t>() > 0) {
+    std::printf("note: %lld frame sets lost on loopback; compared up to frame %lld\n",
+                static_cast<long long>(m["source"]["incomplete_sets"].get<int64_t>()), static_cast<long long>(last_whole));
+  }
+  const SubjectJoints ran = ReadSubjectJoints(dir_ + "/run", names), solved = ReadSubjectJoints(dir_ + "/live", names);
+  const std::map<std::string, int> solved_frames = ExpectSolvedAsRan(solved, ran, last_whole);
+  for (const std::string& name : names) EXPECT_GT(solved_frames.count(name) ? solved_frames.at(name) : 0, 100) << name;
+  const SeveralStreamed streamed = ReadSeveralStreamed(dump);
+  ExpectStreamedAsSolved(streamed.subjects, solved);
+  // Every frame set brings a pose of each body (tracked, predicted or lost: the state says which).
+  const int64_t sets_solved = m["frames"].get<int64_t>();
+  for (const char* body : {"box", "drone"}) {
+    EXPECT_EQ(streamed.bodies.count(body) ? streamed.bodies.at(body) : 0, sets_solved) << body;
+  }
+  // With every set whole, both bodies are tracked as the run tracked them.
+  if (last_whole + 1 == std::stoll(frames)) {
+    EXPECT_EQ(ReadAll(dir_ + "/live/rigid_bodies.csv"), ReadAll(dir_ + "/run/rigid_bodies.csv"));
+  }
 }
 
 // A live session on the fake cameras, its command port under garbage: every hostile packet is
