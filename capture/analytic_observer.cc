@@ -37,22 +37,27 @@ std::vector<Eigen::Vector2d> Sunflower(int n) {
   return out;
 }
 
-// Area-weighted moments of an image region: weight (px^2), mean (px), covariance (px^2).
-struct Moments {
+}  // namespace
+
+// Area-weighted moments of an image region: weight (px^2), mean (px), covariance (px^2). Not in
+// the anonymous namespace: AnalyticObserver::Image, of external linkage, holds one.
+struct ImageMoments {
   double weight = 0;
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
 };
 
-Moments Combine(const std::vector<const Moments*>& parts) {
-  Moments out;
-  for (const Moments* p : parts) {
+namespace {
+
+ImageMoments Combine(const std::vector<const ImageMoments*>& parts) {
+  ImageMoments out;
+  for (const ImageMoments* p : parts) {
     out.weight += p->weight;
     out.mean += p->weight * p->mean;
   }
   if (out.weight <= 0) return out;
   out.mean /= out.weight;
-  for (const Moments* p : parts) {
+  for (const ImageMoments* p : parts) {
     const Eigen::Vector2d d = p->mean - out.mean;
     out.cov += p->weight * (p->cov + d * d.transpose());
   }
@@ -78,7 +83,7 @@ struct AnalyticObserver::Image {
   int marker = -1;
   double radius_px = 0;            // projected radius
   double share = 0;                // visible share of the disk
-  Moments moments;                 // of the visible part
+  ImageMoments moments;            // of the visible part
   Eigen::Vector2d sweep = Eigen::Vector2d::Zero();  // of its centre over the exposure, px
   Eigen::Matrix2d jac = Eigen::Matrix2d::Identity();  // disk coordinates (radii) to pixels
   bool whole = false;              // the whole disk, on the sensor: `points` is empty
@@ -370,7 +375,7 @@ std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* d
   }
   if (image.points.empty()) return std::nullopt;
   image.share = static_cast<double>(image.points.size()) / total;
-  Moments& mo = image.moments;
+  ImageMoments& mo = image.moments;
   mo.weight = image.share * M_PI * v.radius_px * v.radius_px;
   for (const Eigen::Vector2d& p : image.points) mo.mean += p;
   mo.mean /= static_cast<double>(image.points.size());
@@ -425,7 +430,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
     std::normal_distribution<double> noise(0.0, options_.centroid_noise_px);
     for (int i = 0; i < n; ++i) {
       if (root(i) != i) continue;
-      std::vector<const Moments*> parts;
+      std::vector<const ImageMoments*> parts;
       std::vector<int> members;
       double area_px = 0, visible_px = 0;
       bool seen = false;
@@ -442,7 +447,7 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
         area_px += M_PI * (equivalent_radius + options_.grow_px) * (equivalent_radius + options_.grow_px);
       }
       if (!seen) continue;
-      const Moments blob = Combine(parts);
+      const ImageMoments blob = Combine(parts);
       const BlobMoments shape = AsDetected(blob.cov, extra_var);
       const double roundness = shape.Roundness();
       // The detector's gates (capture/blob_detector.h).
