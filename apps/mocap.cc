@@ -212,8 +212,8 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   ApplyCalibrationOption(calibration, &s);
   std::filesystem::create_directories(out);
   io::WriteCalibration(l.rig, out + "/calibration_true.yaml");
-  std::vector<Eigen::Vector2d> marks;
-  for (const scenarios::ScenarioSubject& subject : s.subjects) marks.push_back(subject.start.position);
+  std::vector<std::optional<Eigen::Vector2d>> marks;
+  for (const scenarios::ScenarioSubject& subject : s.subjects) marks.push_back(subject.mark);
   apps::RunFiles files(out, *l.model, scenarios::SubjectNames(s), marks, l.rig);
   // The camera frame drawn: the middle of the capture (or of the frames asked for).
   const int64_t whole = static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());

@@ -45,7 +45,7 @@ io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
 }
 
 RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
-                   const std::vector<Eigen::Vector2d>& start_marks, const recon::Rig& rig)
+                   const std::vector<std::optional<Eigen::Vector2d>>& start_marks, const recon::Rig& rig)
     : out_(out),
       fps_(rig.fps),
       figure_(ik::Figure::Reference(model.markers())),

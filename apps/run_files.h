@@ -38,7 +38,7 @@ class RunFiles {
   // names (the marker files' labels are NAME:MARKER where there are several) and start marks
   // (several: subjects.yaml, io/subjects_file.h).
   RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
-           const std::vector<Eigen::Vector2d>& start_marks, const recon::Rig& rig);
+           const std::vector<std::optional<Eigen::Vector2d>>& start_marks, const recon::Rig& rig);
 
   void AddFrame(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked);
   void AddBlobs(const recon::ObservationFrame& detections, double timestamp_s);

@@ -148,4 +148,11 @@ std::string YamlNode::Get(std::string_view key, const char* fallback) const {
   return Has(key) ? (*this)[key].AsString() : std::string(fallback);
 }
 
+std::optional<Eigen::Vector2d> FloorPointOrNone(const YamlNode& node) {
+  if (node.IsScalar() && node.AsString() == "none") return std::nullopt;
+  const std::vector<double> xy = node.AsDoubles();
+  if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) node.Fail("expected [x, y] in metres, or none");
+  return Eigen::Vector2d(xy[0], xy[1]);
+}
+
 }  // namespace mocap

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,7 @@ class YamlNode {
   static YamlNode LoadString(const std::string& text, const std::string& file);
 
   bool IsMap() const { return node_.IsMap(); }
+  bool IsScalar() const { return node_.IsScalar(); }
   bool Has(std::string_view key) const;
   // Throws unless this is a map whose keys are all in `allowed`.
   void RequireKeys(std::initializer_list<std::string_view> allowed) const;
@@ -60,5 +62,9 @@ class YamlNode {
   std::string file_;
   std::string path_;
 };
+
+// A point on the floor, `[x, y]` of finite numbers (m), or the word `none` (nullopt); an
+// InputError naming the node otherwise.
+std::optional<Eigen::Vector2d> FloorPointOrNone(const YamlNode& node);
 
 }  // namespace mocap

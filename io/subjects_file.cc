@@ -31,7 +31,12 @@ void WriteSubjects(const std::vector<SubjectMark>& subjects, const std::string& 
   out.precision(10);
   out << "format: mocap-subjects\nversion: 1\nsubjects:\n";
   for (const SubjectMark& s : subjects) {
-    out << "  - {name: " << s.name << ", start_xy_m: [" << s.start_xy_m.x() << ", " << s.start_xy_m.y() << "]}\n";
+    out << "  - {name: " << s.name << ", start_xy_m: ";
+    if (s.start_xy_m) {
+      out << "[" << s.start_xy_m->x() << ", " << s.start_xy_m->y() << "]}\n";
+    } else {
+      out << "none}\n";
+    }
   }
   out.flush();
   if (!out) throw RuntimeFailure(path + ": cannot write the subjects file");
@@ -50,9 +55,7 @@ std::vector<SubjectMark> ReadSubjects(const std::string& path) {
     s.name = entry["name"].AsString();
     if (!IsPlainName(s.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
     if (!names.insert(s.name).second) entry["name"].Fail("a second subject named '" + s.name + "'");
-    const std::vector<double> xy = entry["start_xy_m"].AsDoubles();
-    if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) entry["start_xy_m"].Fail("expected [x, y] in metres");
-    s.start_xy_m = {xy[0], xy[1]};
+    s.start_xy_m = FloorPointOrNone(entry["start_xy_m"]);
     subjects.push_back(s);
   }
   if (subjects.empty()) root["subjects"].Fail("no subjects");

@@ -8,8 +8,11 @@
 //   subjects:
 //     - {name: S1, start_xy_m: [-1.4, -1.4]}   # labels S1:MARKER; its start mark on the floor
 //     - {name: S2, start_xy_m: [1.4, -1.4]}
+//     - {name: S3, start_xy_m: none}           # no mark: labeled wherever it stands in the start
+//                                              # pose, among the markers no other subject holds
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,7 +22,7 @@ namespace mocap::io {
 
 struct SubjectMark {
   std::string name;                                      // letters, digits, '_', '-'
-  Eigen::Vector2d start_xy_m = Eigen::Vector2d::Zero();  // world x, y (m)
+  std::optional<Eigen::Vector2d> start_xy_m;  // world x, y (m); none: wherever it stands
 };
 
 // A name fit for labels and folders (a subject's, a rigid body's): letters, digits, '_', '-'.
@@ -34,7 +37,7 @@ std::string SubjectDir(const std::string& out, const std::string& name);
 // RuntimeFailure naming the path when it cannot be written.
 void WriteSubjects(const std::vector<SubjectMark>& subjects, const std::string& path);
 // InputError naming the file, line and key: an unknown key, a name twice or not plain, a mark
-// that is not [x, y] of finite numbers, no subject.
+// that is not [x, y] of finite numbers or none, no subject.
 std::vector<SubjectMark> ReadSubjects(const std::string& path);
 
 }  // namespace mocap::io

@@ -29,18 +29,26 @@ std::string SubjectsFileErrorOf(const std::string& text) {
   return "";
 }
 
+// Marks drawn at random, one in three none (a subject labeled wherever it stands).
 TEST(SubjectsFile, RandomMarksReadBackAsWritten) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> at(-3, 3);
   std::vector<SubjectMark> written;
-  for (int k = 0; k < 5; ++k) written.push_back({"S" + std::to_string(k + 1), {at(rng), at(rng)}});
+  for (int k = 0; k < 9; ++k) {
+    SubjectMark m{"S" + std::to_string(k + 1), std::nullopt};
+    if (rng() % 3 != 0) m.start_xy_m = Eigen::Vector2d(at(rng), at(rng));
+    written.push_back(m);
+  }
   const std::string path = SubjectsTemp("subjects.yaml");
   WriteSubjects(written, path);
   const std::vector<SubjectMark> read = ReadSubjects(path);
   ASSERT_EQ(read.size(), written.size());
   for (size_t k = 0; k < read.size(); ++k) {
     EXPECT_EQ(read[k].name, written[k].name);
-    EXPECT_LT((read[k].start_xy_m - written[k].start_xy_m).norm(), 1e-9);
+    ASSERT_EQ(read[k].start_xy_m.has_value(), written[k].start_xy_m.has_value()) << written[k].name;
+    if (read[k].start_xy_m) {
+      EXPECT_LT((*read[k].start_xy_m - *written[k].start_xy_m).norm(), 1e-9);
+    }
   }
 }
 
@@ -67,7 +75,9 @@ TEST(SubjectsFile, BadFilesAreNamed) {
   EXPECT_NE(msg.find("bad.yaml:5"), std::string::npos) << msg;
   EXPECT_NE(msg.find("a second subject named 'a'"), std::string::npos) << msg;
   msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start_xy_m: [0, 0, 1]}\n");
-  EXPECT_NE(msg.find("start_xy_m: expected [x, y]"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("start_xy_m: expected [x, y] in metres, or none"), std::string::npos) << msg;
+  msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start_xy_m: nowhere}\n");
+  EXPECT_NE(msg.find("start_xy_m:"), std::string::npos) << msg;
   msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: \"a b\", start_xy_m: [0, 0]}\n");
   EXPECT_NE(msg.find("a subject's name is letters"), std::string::npos) << msg;
   msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start: [0, 0]}\n");

@@ -10,6 +10,7 @@
 #include <cmath>
 #include "scenarios/pipeline.h"
 #include "scenarios/run_metrics.h"
+#include "sim/motion.h"
 #include "sim/test_support.h"
 
 namespace mocap::scenarios {
@@ -82,6 +83,57 @@ TEST(Library, HalfPixelNoise) { ExpectThresholdsMet("noise_05px.yaml"); }
 // cameras (1.0 each, 0.37-0.38 deg).
 TEST(Library, TwoSubjects) { ExpectThresholdsMet("two_subjects.yaml"); }
 TEST(Library, FourSubjects) { ExpectThresholdsMet("four_subjects.yaml"); }
+
+// A subject who walks in later (late_entry.yaml): S2, not marked, walks out from behind a wall
+// while S1 is tracked, stops and comes into the start pose (the clip's blend from the walk). It is
+// labeled as it comes into it (measured: 0.48 s after it stops, 0.6 s of blend), never while
+// walking in; no label of either subject is ever on a point more than 10 mm from its own marker;
+// once S2 is labeled, 99.9 % of each subject's markers that two cameras see are measured where
+// they are; both figures are measured and solved within 1 deg mean.
+TEST(Library, ASubjectWhoWalksInLaterIsLabeledWhereItStandsInTheStartPose) {
+  Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/late_entry.yaml");
+  s.calibration.source = CalibrationSettings::Source::kTruth;
+  ASSERT_EQ(s.subjects.size(), 2u);
+  ASSERT_FALSE(s.subjects[1].mark.has_value());
+  const double stops_s = sim::kStartPoseHoldS + s.subjects[1].motion[0].duration_s;
+  const int64_t stops = std::llround(stops_s * s.rig.fps), posed = std::llround((stops_s + sim::kClipBlendS) * s.rig.fps);
+  const int n = BuildModel(s)->num_subject_markers() / 2;
+  int64_t frame = -1, s2_first_labeled = -1;
+  int64_t wrong[2] = {0, 0}, seen_after[2] = {0, 0}, placed_after[2] = {0, 0};
+  PipelineOptions options;
+  options.on_frame = [&](const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked) {
+    ++frame;
+    for (int k = 0; k < 2 * n; ++k) {
+      const int subject = k / n;
+      const recon::TrackedMarker& m = tracked.markers[k];
+      const bool placed = m.state == recon::MarkerState::kMeasured;
+      if (placed && subject == 1 && s2_first_labeled < 0) s2_first_labeled = frame;
+      if (placed && (m.position - truth.marker_world[k]).norm() > 0.010) ++wrong[subject];
+      if (s2_first_labeled < 0) continue;
+      int cameras = 0;
+      for (const auto& camera : truth.views) cameras += camera[k].visible;
+      if (cameras < 2) continue;
+      ++seen_after[subject];
+      placed_after[subject] += placed && (m.position - truth.marker_world[k]).norm() <= 0.010;
+    }
+  };
+  const PipelineResult r = RunPipeline(s, options);
+  std::printf("late_entry: S2 stops at frame %lld, first labeled at %lld; wrong %lld / %lld; after: %.5f / %.5f\n",
+              static_cast<long long>(stops), static_cast<long long>(s2_first_labeled), static_cast<long long>(wrong[0]),
+              static_cast<long long>(wrong[1]), static_cast<double>(placed_after[0]) / seen_after[0],
+              static_cast<double>(placed_after[1]) / seen_after[1]);
+  EXPECT_GE(s2_first_labeled, stops);
+  EXPECT_LE(s2_first_labeled, posed + std::llround(0.25 * s.rig.fps));
+  EXPECT_EQ(wrong[0], 0);
+  EXPECT_EQ(wrong[1], 0);
+  for (int subject = 0; subject < 2; ++subject) {
+    ASSERT_GT(seen_after[subject], 0);
+    EXPECT_GE(static_cast<double>(placed_after[subject]) / seen_after[subject], 0.999) << subject;
+  }
+  const nlohmann::json m = RunMetrics(s, r);
+  for (const std::string& failed : FailedThresholds(s, m)) ADD_FAILURE() << "late_entry.yaml: " << failed;
+  EXPECT_TRUE(m["subjects"]["S2"]["subject"]["measured"].get<bool>()) << m["subjects"]["S2"].dump();
+}
 
 // Every checked-in scenario loads (a typo in one fails here, not in a run).
 TEST(Library, EveryScenarioFileLoads) {

@@ -329,14 +329,16 @@ std::vector<recon::TrackerOptions> SubjectTrackerOptions(const Scenario& s, doub
   for (const ScenarioSubject& subject : s.subjects) {
     recon::TrackerOptions o = s.tracker;
     o.fps = fps;
-    if (s.subjects.size() > 1) o.start_mark_m = subject.start.position;
+    if (s.subjects.size() > 1) o.start_mark_m = subject.mark;
     out.push_back(o);
   }
   return out;
 }
 
 // The result's first-subject fields: the one subject's; with several, the joints over all of
-// them, and every subject that could not be measured named.
+// them, and every subject that could not be measured named. Joints "over all" of subjects of
+// whom one has none are not computed (NaN, metrics.json's null with the reason): the others'
+// alone would read as everyone's.
 void SummarizeSubjects(PipelineResult* r) {
   const SubjectOutcome& first = r->subjects[0];
   r->subject = first.subject;
@@ -354,7 +356,7 @@ void SummarizeSubjects(PipelineResult* r) {
     joints.push_back(o.joints);
     if (!o.subject) r->subject_error += (r->subject_error.empty() ? "" : "; ") + o.name + ": " + o.subject_error;
   }
-  r->joints = JointScorer::Combine(joints);
+  r->joints = r->subject_error.empty() ? JointScorer::Combine(joints) : JointMetrics{};
 }
 
 }  // namespace

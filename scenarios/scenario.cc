@@ -162,12 +162,13 @@ void ParseSubjectList(const YamlNode& root, const Resolver& resolve, Scenario* s
   s->subjects.clear();
   std::set<std::string> names;
   for (const YamlNode& entry : root["subjects"].Elements()) {
-    entry.RequireKeys({"name", "height_m", "start_xy_m", "heading_deg", "motion"});
+    entry.RequireKeys({"name", "height_m", "start_xy_m", "heading_deg", "mark_xy_m", "motion"});
     ScenarioSubject subject;
     subject.name = entry.Has("name") ? entry["name"].AsString() : "S" + std::to_string(s->subjects.size() + 1);
     if (!io::IsPlainName(subject.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
     if (!names.insert(subject.name).second) entry["name"].Fail("a second subject named '" + subject.name + "'");
     ParsePlacement(entry, ring, &subject);
+    subject.mark = entry.Has("mark_xy_m") ? FloorPointOrNone(entry["mark_xy_m"]) : subject.start.position;
     subject.motion = ParseClips(entry["motion"], resolve, s->seed + s->subjects.size());
     s->subjects.push_back(std::move(subject));
   }

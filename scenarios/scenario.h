@@ -117,6 +117,10 @@ struct ScenarioSubject {
   std::string name = "S1";         // in labels (S1:LKNE where several share the volume) and metrics
   double height_m = 1.70;
   sim::StartPlacement start;       // where it stands in the start pose, facing which way
+  // Where the operator tells the tracker it will stand in the start pose (with several subjects):
+  // its start by default; none: wherever it does, among the markers no other subject holds (a
+  // subject that walks in later).
+  std::optional<Eigen::Vector2d> mark;
   std::vector<sim::ClipSpec> motion;
 };
 

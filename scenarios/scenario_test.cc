@@ -114,6 +114,9 @@ TEST(Scenario, SeveralSubjectsLoadAndBadOnesAreNamed) {
   EXPECT_NEAR(two.subjects[1].start.heading_rad, M_PI, 1e-12);
   EXPECT_EQ(two.subjects[1].motion.size(), 3u);
   EXPECT_EQ(BuildModel(two)->num_subjects(), 2);
+  // Each is marked where it starts unless told otherwise.
+  ASSERT_TRUE(two.subjects[1].mark.has_value());
+  EXPECT_EQ(*two.subjects[1].mark, two.subjects[1].start.position);
 
   const std::string walk = "motion: [{type: walk}]";
   const std::string layout = "markers: [[0.07, 0.05, 0.06], [-0.08, 0.06, 0.04], [0.06, -0.07, 0.07]]";
@@ -137,6 +140,8 @@ TEST(Scenario, SeveralSubjectsLoadAndBadOnesAreNamed) {
     EXPECT_NE(msg.find("subjects: needs at least one subject"), std::string::npos) << msg;
     msg = ScenarioErrorOf(head + "rigid_bodies:\n  - {name: b, " + layout + ", path: {type: carried, subject: S3, segment: hand_r}}\n");
     EXPECT_NE(msg.find("no subject 'S3' (the scenario's: S1, dancer)"), std::string::npos) << msg;
+    msg = ScenarioErrorOf("name: x\nsubject: {}\nsubjects:\n  - {mark_xy_m: [1, 2, 3], " + walk + "}\n");
+    EXPECT_NE(msg.find("subjects[0].mark_xy_m: expected [x, y] in metres, or none"), std::string::npos) << msg;
   }
   // A threshold per subject names its block.
   EXPECT_EQ(ScenarioErrorOf(head + "thresholds: {subjects.S1.labeling.accuracy_min: 0.999}\n"), "");

@@ -12,7 +12,6 @@ namespace mocap::sim {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr double kBlendS = 0.6;      // seam between clips
 
 Eigen::Quaterniond Rx(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX())); }
 Eigen::Quaterniond Ry(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY())); }
@@ -534,12 +533,12 @@ class Sequence : public PoseMotion {
     const double local = t - starts_[k];
     const Pose p = clips_[k]->At(local);
     const int root = layout_.root;
-    if (k > 0 && local < kBlendS) {
+    if (k > 0 && local < kClipBlendS) {
       // The joints blend as poses; the root's place blends between where each clip puts it
       // (a blend of the poses alone would jump when the two place the body differently).
       const Clip& prev = *clips_[k - 1];
       const Pose from = prev.At(prev.duration());
-      const double w = Smooth(local / kBlendS);
+      const double w = Smooth(local / kClipBlendS);
       const Eigen::Vector2d xy = (RootXy(from) + offset_[k - 1]) * (1 - w) + (RootXy(p) + offset_[k]) * w;
       ToQpos(Blend(from, p, w), qpos);
       qpos[root] = xy.x();

@@ -46,6 +46,8 @@ class Motion {
 
 // How long every sequence holds the start pose before its first clip.
 inline constexpr double kStartPoseHoldS = 1.0;
+// How long a clip takes to blend in from the pose the last one ended in.
+inline constexpr double kClipBlendS = 0.6;
 
 // Builds the sequence: the start pose held kStartPoseHoldS, then each clip in order. The model
 // must have the joints of models/humanoid.xml (InputError naming the missing joint otherwise);

@@ -280,6 +280,46 @@ TEST(Cli, SubjectThatCannotBeMeasuredIsNamed) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/out/subject.yaml"));
 }
 
+// Two subjects, S2 behind a wall no camera sees past the whole capture (late_entry.yaml's room,
+// S2 walking away): S1 is labeled, measured and solved; S2 is named as never followed, nothing of
+// it is scored as right (its labeling and joints are null), the pooled joints are null, and the
+// run exits 3 with S1's files written.
+TEST(Cli, ASubjectNoCameraSeesIsNamedAndNothingOfItIsScored) {
+  const std::string dir = testing::TempDir() + "/run_unseen_subject";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::string text = ReadAll(sim::RepoRoot() + "/scenarios/late_entry.yaml");
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("models_dir: ../models, marker_set: ../models/markers.yaml",
+          "models_dir: " + sim::RepoRoot() + "/models, marker_set: " + sim::RepoRoot() + "/models/markers.yaml");
+  replace("{type: walk, duration_s: 5.0, speed: 0.8}", "{type: walk, duration_s: 1.0, speed: 0.8}");
+  replace("heading_deg: 270, mark_xy_m: none", "heading_deg: 90");
+  replace("motion: [{type: walk_line, duration_s: 2.5, speed: 1.5}, {type: tpose, duration_s: 1.5},\n"
+          "              {type: turn, duration_s: 1.0}]}",
+          "motion: [{type: walk_line, duration_s: 1.0, speed: 1.0}]}");
+  std::ofstream(dir + "/unseen.yaml") << text;
+  const Result r = Mocap("run " + dir + "/unseen.yaml --calibration truth --out " + dir + "/out");
+  ASSERT_EQ(r.status, 3) << r.output;
+  EXPECT_NE(r.output.find("S2: the subject was never followed"), std::string::npos) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/out/metrics.json"));
+  const nlohmann::json& s1 = m["subjects"]["S1"];
+  const nlohmann::json& s2 = m["subjects"]["S2"];
+  EXPECT_TRUE(s1["subject"]["measured"].get<bool>()) << s1.dump();
+  EXPECT_GE(s1["labeling"]["accuracy"].get<double>(), 0.999) << s1.dump();
+  EXPECT_LE(s1["joints"]["rmse_deg_mean"].get<double>(), 1.0) << s1.dump();
+  EXPECT_FALSE(s2["subject"]["measured"].get<bool>()) << s2.dump();
+  EXPECT_TRUE(s2["joints"]["rmse_deg_mean"].is_null()) << s2.dump();
+  EXPECT_TRUE(s2["labeling"]["accuracy"].is_null()) << s2.dump();
+  EXPECT_TRUE(s2["labeling"]["macro_f1"].is_null()) << s2.dump();
+  EXPECT_TRUE(m["joints"]["rmse_deg_mean"].is_null()) << m["joints"].dump();
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/subjects/S1/joints.csv"));
+  EXPECT_EQ(io::ReadC3d(dir + "/out/markers.c3d").frames.size(), m["frames"].get<size_t>());
+}
+
 // A subject that squats from the start and holds the start pose only later: measured from the
 // first still window (not from the squat), and the figure solved from there.
 TEST(Cli, SubjectIsMeasuredLaterWhenTheStartIsNotStill) {
