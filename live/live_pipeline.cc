@@ -18,9 +18,10 @@ std::vector<recon::TrackerOptions> SubjectTrackers(const LivePipelineOptions& op
   o.fps = fps;
   if (options.subjects.empty()) return {o};
   std::vector<recon::TrackerOptions> out;
+  o.start_mark_m.reset();  // each subject's own mark, or none
   for (const io::SubjectMark& subject : options.subjects) {
-    o.start_mark_m = subject.start_xy_m;
     out.push_back(o);
+    if (subject.start_xy_m) out.back().start_mark_m = *subject.start_xy_m;
   }
   return out;
 }

@@ -323,6 +323,10 @@ const std::vector<CameraWatchState>& MarkerTracker::camera_states() const {
   return watch_ ? watch_->states() : kNone;
 }
 
+ObservationFrame MarkerTracker::TrustedPoints(const ObservationFrame& frame) const {
+  return watch_ && !watch_->all_trusted() ? watch_->TrustedPoints(frame) : frame;
+}
+
 void MarkerTracker::UseCalibration(const Rig& rig) {
   MOCAP_CHECK(rig.cameras.size() == rig_.cameras.size());
   rig_ = rig;

@@ -181,6 +181,9 @@ class MarkerTracker {
   void UseCalibration(const Rig& rig);
   // Each camera's standing (in calibration, out of it, re-aimed); empty with the watch off.
   const std::vector<CameraWatchState>& camera_states() const;
+  // `frame` without the points of the cameras the watch holds out of calibration (what the
+  // tracker itself uses); `frame` as it is with the watch off.
+  ObservationFrame TrustedPoints(const ObservationFrame& frame) const;
   // Label swaps across segments undone so far (UndoSteadySwaps).
   int64_t steady_swaps_undone() const { return steady_swaps_; }
 

@@ -98,7 +98,8 @@ void SubjectsTracker::WatchCameras(const ObservationFrame& frame, const Subjects
 std::vector<BodyPose> TrackBodiesBeside(RigidBodyTracker* bodies, const SubjectsTracker& subjects,
                                         const ObservationFrame& frame, const SubjectsFrame& tracked) {
   const PreparedFrame* left = subjects.left_images();
-  if (!left) return TrackBesideSubject(bodies, subjects.rig(), frame, tracked.all);
+  // One subject: its tracker's own images, without those of a camera out of calibration.
+  if (!left) return TrackBesideSubject(bodies, subjects.rig(), subjects.subject(0).TrustedPoints(frame), tracked.all);
   return TrackBesideSubject(bodies, *left, tracked.all);
 }
 
