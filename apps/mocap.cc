@@ -183,10 +183,6 @@ void WriteMetrics(const nlohmann::json& metrics, const std::string& out) {
   std::filesystem::rename(tmp, out + "/metrics.json");  // never a half-written metrics file
 }
 
-// The tracker's frame as a recording's (the files' value type).
-
-// The main job: film, detect, reconstruct, label, score; metrics.json per DESIGN.md, plus
-// the tracker's markers (markers.csv, markers.c3d, markers.trc) and truth_qpos.csv.
 // --calibration: wand, truth or a calibration file, over the scenario's own choice.
 void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario* s) {
   using Source = scenarios::CalibrationSettings::Source;
@@ -204,6 +200,8 @@ void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario*
   }
 }
 
+// The main job: film, detect, reconstruct, label, score; metrics.json per DESIGN.md, plus
+// the tracker's markers (markers.csv, markers.c3d, markers.trc) and truth_qpos.csv.
 nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames,
                    const std::string& calibration, const std::string& cameras, const std::string& observation) {
   scenarios::Scenario& s = l.scenario;
