@@ -486,6 +486,31 @@ std::vector<figure_io::JointsCsvWriter> JointsWriters(const std::string& out, co
   return joints;
 }
 
+// What a session handled: frame sets, ids never handed on, and its wall time.
+struct SessionCounts {
+  int64_t frames = 0, ids_skipped = 0;
+  double seconds = 0;
+};
+
+// live_metrics.json: the session's counts and stage times, the source's, each subject's, and
+// those of the stream, the command port and the viewer where they ran (null: not running).
+nlohmann::json SessionMetrics(const SessionCounts& counts, const StageTimes& times, const BlobSetSource& source,
+                              const live::LivePipeline& pipeline, const std::vector<io::SubjectMark>& subjects,
+                              const stream::OscStream* osc, const stream::OscControl* control, const view::LiveFeed* web) {
+  nlohmann::json m;
+  m["frames"] = counts.frames;
+  m["frame_ids_skipped"] = counts.ids_skipped;
+  m["seconds"] = counts.seconds;
+  m["fps"] = counts.seconds > 0 ? counts.frames / counts.seconds : 0;
+  m["stages"] = times.Json();
+  m["source"] = source.Metrics();
+  PutSubjects(pipeline, subjects, &m);
+  if (osc) m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
+  if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
+  if (web) m["web"] = {{"updates_sent", web->updates_sent()}, {"messages_refused", web->messages_refused()}};
+  return m;
+}
+
 // Rank 0 or the single process: reconstruct, solve, stream, record, show.
 int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop, int controller_rank) {
   live::LivePipeline pipeline(setup.calibration, setup.markers, setup.start_pose, setup.options);
@@ -573,18 +598,9 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   if (blobs) blobs->Close();
   markers_c3d.Close();
   if (bodies_csv) bodies_csv->Close();
-  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-  nlohmann::json m;
-  m["frames"] = frames;
-  m["frame_ids_skipped"] = ids_skipped;
-  m["seconds"] = elapsed;
-  m["fps"] = elapsed > 0 ? frames / elapsed : 0;
-  m["stages"] = times.Json();
-  m["source"] = source->Metrics();
-  PutSubjects(pipeline, subjects, &m);
-  if (osc) m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
-  if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
-  if (web) m["web"] = {{"updates_sent", web->updates_sent()}, {"messages_refused", web->messages_refused()}};
+  const SessionCounts counts{frames, ids_skipped, std::chrono::duration<double>(Clock::now() - t0).count()};
+  const nlohmann::json m = SessionMetrics(counts, times, *source, pipeline, subjects, osc ? &*osc : nullptr,
+                                          control ? &*control : nullptr, web ? &*web : nullptr);
   std::ofstream(a.out + "/live_metrics.json") << m.dump(2) << "\n";
   PrintSummary(m, *source, a.out);
   return 0;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's second command (and CI's): install what is missing, build, run every test:
-# on the release build every test but the unit tests, then the unit tests under ASan + UBSan.
+# the release build's whole suite, then the unit tests again under ASan + UBSan.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -30,10 +30,7 @@ nice -n 19 bash -c '
 asan_build=$!
 set +m
 trap 'kill -- -"$asan_build" 2> /dev/null || true' EXIT
-# The unit tests run once, on the sanitized build below (the same tests with memory and undefined
-# behaviour checked); here the rest: end to end, rendered, live, browser (51 s of test time saved
-# of the 20-minute budget).
-(cd build && ctest -j"$jobs" -LE unit --output-on-failure --timeout 900)
+(cd build && ctest -j"$jobs" --output-on-failure --timeout 900)
 stage "release tests"
 if ! wait "$asan_build"; then
   cat build/sanitizer-build.log
