@@ -324,8 +324,10 @@ const std::vector<CameraWatchState>& MarkerTracker::camera_states() const {
 }
 
 ObservationFrame MarkerTracker::TrustedPoints(const ObservationFrame& frame) const {
-  return watch_ && !watch_->all_trusted() ? watch_->TrustedPoints(frame) : frame;
+  return trusts_every_camera() ? frame : watch_->TrustedPoints(frame);
 }
+
+bool MarkerTracker::trusts_every_camera() const { return !watch_ || watch_->all_trusted(); }
 
 void MarkerTracker::UseCalibration(const Rig& rig) {
   MOCAP_CHECK(rig.cameras.size() == rig_.cameras.size());
@@ -354,7 +356,7 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vect
   }
   last_frame_id_ = frame.frame_id;
   // A camera out of calibration would put its points where no marker is: none of them is used.
-  const bool drop = watch_ && !watch_->all_trusted();
+  const bool drop = !trusts_every_camera();
   ObservationFrame trusted;
   if (drop) trusted = watch_->TrustedPoints(frame);
   PreparedFrame prepared = shared && !drop && SamePoses(shared->rig(), rig_) ? *shared

@@ -184,6 +184,8 @@ class MarkerTracker {
   // `frame` without the points of the cameras the watch holds out of calibration (what the
   // tracker itself uses); `frame` as it is with the watch off.
   ObservationFrame TrustedPoints(const ObservationFrame& frame) const;
+  // Whether the watch trusts every camera (always, with the watch off): TrustedPoints is `frame`.
+  bool trusts_every_camera() const;
   // Label swaps across segments undone so far (UndoSteadySwaps).
   int64_t steady_swaps_undone() const { return steady_swaps_; }
 

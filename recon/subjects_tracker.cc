@@ -98,8 +98,13 @@ void SubjectsTracker::WatchCameras(const ObservationFrame& frame, const Subjects
 std::vector<BodyPose> TrackBodiesBeside(RigidBodyTracker* bodies, const SubjectsTracker& subjects,
                                         const ObservationFrame& frame, const SubjectsFrame& tracked) {
   const PreparedFrame* left = subjects.left_images();
-  // One subject: its tracker's own images, without those of a camera out of calibration.
-  if (!left) return TrackBesideSubject(bodies, subjects.rig(), subjects.subject(0).TrustedPoints(frame), tracked.all);
+  // One subject: its tracker's own images, without those of a camera out of calibration (the
+  // frame copied only then).
+  if (!left) {
+    const MarkerTracker& one = subjects.subject(0);
+    if (one.trusts_every_camera()) return TrackBesideSubject(bodies, subjects.rig(), frame, tracked.all);
+    return TrackBesideSubject(bodies, subjects.rig(), one.TrustedPoints(frame), tracked.all);
+  }
   return TrackBesideSubject(bodies, *left, tracked.all);
 }
 

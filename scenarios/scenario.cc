@@ -373,11 +373,9 @@ void ParseDetection(const YamlNode& root, Scenario* s) {
     const YamlNode ob = root["observation"];
     ob.RequireKeys({"path", "centroid_noise_px", "min_visible_share"});
     const std::string path_name = ob.Get("path", "rendered");
-    if (path_name == "analytic") {
-      s->observation.path = ObservationPath::kAnalytic;
-    } else if (path_name != "rendered") {
-      ob["path"].Fail("expected rendered or analytic, got '" + path_name + "'");
-    }
+    const std::optional<ObservationPath> path = ObservationPathFromName(path_name);
+    if (!path) ob["path"].Fail("expected rendered or analytic, got '" + path_name + "'");
+    s->observation.path = *path;
     ao.centroid_noise_px = ob.Get("centroid_noise_px", ao.centroid_noise_px);
     ao.min_visible_share = ob.Get("min_visible_share", ao.min_visible_share);
     if (const std::string why = ao.Validate(); !why.empty()) ob.Fail(why);
@@ -754,15 +752,17 @@ void OverrideGlBackend(const std::string& name, Scenario* scenario) {
   scenario->source.gl = *b;
 }
 
+std::optional<ObservationPath> ObservationPathFromName(const std::string& name) {
+  if (name == "rendered") return ObservationPath::kRendered;
+  if (name == "analytic") return ObservationPath::kAnalytic;
+  return std::nullopt;
+}
+
 void OverrideObservationPath(const std::string& name, Scenario* scenario) {
   if (name.empty()) return;
-  if (name == "rendered") {
-    scenario->observation.path = ObservationPath::kRendered;
-  } else if (name == "analytic") {
-    scenario->observation.path = ObservationPath::kAnalytic;
-  } else {
-    throw InputError("--observation: expected rendered or analytic, got '" + name + "'");
-  }
+  const std::optional<ObservationPath> path = ObservationPathFromName(name);
+  if (!path) throw InputError("--observation: expected rendered or analytic, got '" + name + "'");
+  scenario->observation.path = *path;
 }
 
 }  // namespace mocap::scenarios

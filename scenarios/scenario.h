@@ -89,6 +89,8 @@ struct Stressors {
 // How frames become image points: rendered and detected, or computed from the twin's state
 // (capture/analytic_observer.h: no rendering, for long or many-camera scenarios).
 enum class ObservationPath { kRendered, kAnalytic };
+// "rendered" or "analytic"; nullopt for any other name.
+std::optional<ObservationPath> ObservationPathFromName(const std::string& name);
 struct ObservationSettings {
   ObservationPath path = ObservationPath::kRendered;
   capture::AnalyticObserverOptions analytic;  // exposure, PSF, levels and seed follow render/noise/seed
