@@ -75,24 +75,28 @@ Eigen::Vector2d CamFromImg(const Camera& camera, const Eigen::Vector2d& pixel) {
   return xy;
 }
 
+Eigen::Matrix2d PixelJacobian(const Camera& camera, const Eigen::Vector2d& xn) {
+  MOCAP_CHECK(static_cast<int>(camera.params.size()) == CameraModelNumParams(camera.model_id));
+  Eigen::Matrix<double, 2, 2, Eigen::RowMajor> j;
+#define MOCAP_CAMERA_MODEL_CASE(M)                               \
+  if (camera.model_id == M::kId) {                               \
+    M::Jacobian(camera.params.data(), xn.x(), xn.y(), j.data()); \
+    return j;                                                    \
+  }
+  MOCAP_CAMERA_MODELS
+#undef MOCAP_CAMERA_MODEL_CASE
+  MOCAP_CHECK(false);
+  return j;
+}
+
 float WholeMarkerRoundness(const Camera& camera, const Eigen::Vector2d& xn) {
   // Second moments in normalized coordinates, per unit of the marker's angular radius: radial
-  // variance 1 / cos^4, tangential 1 / cos^2 (cos^2 theta = 1 / (1 + |xn|^2)).
-  const double r2 = xn.squaredNorm();
-  const double cos2 = 1.0 / (1.0 + r2);
-  const Eigen::Vector2d radial = r2 > 1e-12 ? Eigen::Vector2d(xn / std::sqrt(r2)) : Eigen::Vector2d::UnitX();
-  const Eigen::Vector2d tangential(-radial.y(), radial.x());
-  const Eigen::Matrix2d normalized =
-      radial * radial.transpose() / (cos2 * cos2) + tangential * tangential.transpose() / cos2;
-  // The model's Jacobian (pixels per normalized unit) at xn, by central differences.
-  constexpr double kStep = 1e-5;
-  Eigen::Matrix2d jacobian;
-  for (int k = 0; k < 2; ++k) {
-    Eigen::Vector2d d = Eigen::Vector2d::Zero();
-    d(k) = kStep;
-    jacobian.col(k) = (ImgFromCam(camera, (xn + d).homogeneous()) - ImgFromCam(camera, (xn - d).homogeneous())) / (2 * kStep);
-  }
-  const Eigen::Matrix2d pixel = jacobian * normalized * jacobian.transpose();
+  // variance 1 / cos^4, tangential 1 / cos^2 (cos^2 theta = 1 / (1 + |xn|^2)); that is
+  // (1 + |xn|^2) (I + xn xn^T), whose scale the roundness does not see.
+  // Carried into pixels by the model's Jacobian J at xn: J J^T + (J xn) (J xn)^T.
+  const Eigen::Matrix2d jacobian = PixelJacobian(camera, xn);
+  const Eigen::Vector2d along = jacobian * xn;
+  const Eigen::Matrix2d pixel = jacobian * jacobian.transpose() + along * along.transpose();
   // Eigenvalues of a symmetric 2 x 2: mean -+ the half difference.
   const double mean = 0.5 * pixel.trace();
   const double half = std::sqrt(0.25 * (pixel(0, 0) - pixel(1, 1)) * (pixel(0, 0) - pixel(1, 1)) + pixel(0, 1) * pixel(0, 1));

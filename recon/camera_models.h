@@ -8,12 +8,14 @@
 //  - ImgFromCam maps a point in the camera frame to a (distorted) pixel; CamFromImg maps a pixel
 //    to normalized image coordinates (x/z, y/z) of the ray, undoing distortion.
 //
-// Adding a model: (1) write its struct below, (2) add it to MOCAP_CAMERA_MODELS, (3) add a
-// round-trip case in camera_models_test.cc.
+// Adding a model: (1) write its struct below (ImgFromCam, CamFromImg and the Jacobian of the
+// pixel in the normalized ray), (2) add it to MOCAP_CAMERA_MODELS, (3) add it to the cases of
+// camera_models_test.cc.
 
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace mocap::recon {
@@ -33,15 +35,41 @@ struct PixelRadialModel {
     const T ay = params[1] * y / z;
     // Solve s * (1 + k q s^2) = 1 for the shrink factor s of the ideal offset (q = |a|^2);
     // Newton without a square root keeps the Jacobian defined at the centre.
-    const T kq = params[4] * (ax * ax + ay * ay);
+    const T s = Shrink(params[4] * (ax * ax + ay * ay));
+    *u = ax * s + params[2];
+    *v = ay * s + params[3];
+  }
+
+  // The shrink factor s of an ideal offset a: s * (1 + kq s^2) = 1 for kq = k1 |a|^2. A double
+  // stops where a step leaves s as it was (every later step would too); a Ceres Jet takes all
+  // six, its derivatives converging behind its value.
+  template <typename T>
+  static T Shrink(const T& kq) {
     T s(1.0);
     for (int i = 0; i < 6; ++i) {
       const T g = s + kq * s * s * s - T(1.0);
       const T dg = T(1.0) + T(3.0) * kq * s * s;
-      s = s - g / dg;
+      const T next = s - g / dg;
+      if constexpr (std::is_same_v<T, double>) {
+        if (next == s) break;
+      }
+      s = next;
     }
-    *u = ax * s + params[2];
-    *v = ay * s + params[3];
+    return s;
+  }
+
+  // Pixels per unit of the normalized ray at (xn, yn), row-major: the pixel is a s(q) + c for
+  // the ideal offset a = (fx xn, fy yn) and q = |a|^2, and ds/dq follows from differentiating
+  // s + k1 q s^3 = 1.
+  static void Jacobian(const double* params, double xn, double yn, double* j) {
+    const double ax = params[0] * xn, ay = params[1] * yn, k = params[4];
+    const double q = ax * ax + ay * ay;
+    const double s = Shrink(k * q);
+    const double ds_dq = -k * s * s * s / (1.0 + 3.0 * k * q * s * s);
+    j[0] = params[0] * (s + 2.0 * ax * ax * ds_dq);
+    j[1] = params[1] * (2.0 * ax * ay * ds_dq);
+    j[2] = params[0] * (2.0 * ay * ax * ds_dq);
+    j[3] = params[1] * (s + 2.0 * ay * ay * ds_dq);
   }
 
   template <typename T>
@@ -70,6 +98,20 @@ struct BrownConradyModel {
     const T p2 = params[7];
     *xd = xn * radial + T(2.0) * p1 * xn * yn + p2 * (r2 + T(2.0) * xn * xn);
     *yd = yn * radial + p1 * (r2 + T(2.0) * yn * yn) + T(2.0) * p2 * xn * yn;
+  }
+
+  // Pixels per unit of the normalized ray at (xn, yn), row-major: Distort's derivatives, scaled
+  // by the focal lengths.
+  static void Jacobian(const double* params, double xn, double yn, double* j) {
+    const double r2 = xn * xn + yn * yn;
+    const double radial = 1.0 + r2 * (params[4] + r2 * (params[5] + r2 * params[8]));
+    const double dradial_dr2 = params[4] + r2 * (2.0 * params[5] + 3.0 * r2 * params[8]);
+    const double p1 = params[6], p2 = params[7];
+    const double cross = 2.0 * xn * yn * dradial_dr2;
+    j[0] = params[0] * (radial + 2.0 * xn * xn * dradial_dr2 + 2.0 * p1 * yn + 6.0 * p2 * xn);
+    j[1] = params[0] * (cross + 2.0 * p1 * xn + 2.0 * p2 * yn);
+    j[2] = params[1] * (cross + 2.0 * p1 * xn + 2.0 * p2 * yn);
+    j[3] = params[1] * (radial + 2.0 * yn * yn * dradial_dr2 + 6.0 * p1 * yn + 2.0 * p2 * xn);
   }
 
   template <typename T>
@@ -155,5 +197,7 @@ float RoundnessAgainstWhole(const Camera& camera, float roundness, const Eigen::
 Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p_in_cam);
 // Normalized ray (x/z, y/z) of a pixel, distortion removed.
 Eigen::Vector2d CamFromImg(const Camera& camera, const Eigen::Vector2d& pixel);
+// Pixels per unit of the normalized ray at `xn`: d ImgFromCam / d (x/z, y/z).
+Eigen::Matrix2d PixelJacobian(const Camera& camera, const Eigen::Vector2d& xn);
 
 }  // namespace mocap::recon

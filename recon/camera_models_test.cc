@@ -118,6 +118,25 @@ TEST_P(WholeRoundness, AWholeSphereReadsRoundAnywhereInTheImage) {
 INSTANTIATE_TEST_SUITE_P(Lenses, WholeRoundness,
                          ::testing::Values(PaperCamera(), OpenCvCamera(), WidePinholeCamera(), WideBarrelCamera()));
 
+// Each model's Jacobian is the derivative of its projection: central differences of ImgFromCam
+// anywhere in the image of every lens agree to a millionth.
+TEST_P(WholeRoundness, ThePixelJacobianIsTheProjectionsDerivative) {
+  const Camera cam = GetParam();
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> u(0, cam.width - 1.0), v(0, cam.height - 1.0);
+  constexpr double kStep = 1e-6;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector2d xn = CamFromImg(cam, Eigen::Vector2d(u(rng), v(rng)));
+    Eigen::Matrix2d numeric;
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d d = kStep * Eigen::Vector2d::Unit(k);
+      numeric.col(k) = (ImgFromCam(cam, (xn + d).homogeneous()) - ImgFromCam(cam, (xn - d).homogeneous())) / (2 * kStep);
+    }
+    const Eigen::Matrix2d analytic = PixelJacobian(cam, xn);
+    EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-6 * cam.fx()) << "at " << xn.transpose() << "\n" << analytic << "\n" << numeric;
+  }
+}
+
 TEST(Registry, NamesRoundTrip) {
   EXPECT_EQ(CameraModelIdFromName("PIXEL_RADIAL"), PixelRadialModel::kId);
   EXPECT_EQ(CameraModelIdFromName("BROWN_CONRADY"), BrownConradyModel::kId);

@@ -12,23 +12,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 double ImageMagnification(const RigCamera& camera, const Eigen::Vector3d& world) {
-  const Eigen::Vector3d centre = camera.CenterInWorld();
-  const Eigen::Vector3d sight = world - centre;
-  const double distance = sight.norm();
-  if (!(distance > 0)) return kNaN;
-  // Two directions across the line of sight, a thousandth of the distance long: small enough
-  // that the lens is linear over them, large enough to stay clear of rounding.
-  const Eigen::Vector3d along = sight / distance;
-  const Eigen::Vector3d helper = std::abs(along.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d u = along.cross(helper).normalized();
-  const Eigen::Vector3d v = along.cross(u);
-  const double h = 1e-3 * distance;
-  const auto p0 = camera.Project(world);
-  const auto pu = camera.Project(world + h * u);
-  const auto pv = camera.Project(world + h * v);
-  if (!p0 || !pu || !pv) return kNaN;
-  const Eigen::Vector2d du = *pu - *p0, dv = *pv - *p0;
-  return std::abs(du.x() * dv.y() - du.y() * dv.x()) / (h * h);
+  const Eigen::Vector3d p = camera.cam_from_world * world;
+  if (!(p.z() > RigCamera::kLeastDepthM)) return kNaN;
+  // A small patch across the line of sight at distance d covers d / z^3 of the image plane
+  // z = 1 per unit of its area (its solid angle A / d^2 over the plane's cos^3 of the angle off
+  // the axis, cos = z / d); the lens then scales that area by its Jacobian's determinant.
+  const double distance = p.norm();
+  const Eigen::Matrix2d j = PixelJacobian(camera.intrinsics, p.head<2>() / p.z());
+  return std::abs(j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0)) * distance / (p.z() * p.z() * p.z());
 }
 
 ImageLight::ImageLight(int num_cameras) : cameras_(num_cameras, CameraLight{{}, 0, 0, kNaN}) {}

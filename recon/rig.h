@@ -18,8 +18,10 @@ struct RigCamera {
 
   // Camera centre in world coordinates.
   Eigen::Vector3d CenterInWorld() const { return cam_from_world.Inverse().translation; }
-  // Distorted pixel of a world point; nullopt when behind the camera.
+  // Distorted pixel of a world point; nullopt when behind the camera (closer in depth than
+  // kLeastDepthM).
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& p_in_world) const;
+  static constexpr double kLeastDepthM = 1e-6;
 };
 
 // All cameras of a rig plus its frame rate.
