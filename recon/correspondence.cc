@@ -23,17 +23,17 @@ std::string CorrespondenceOptions::Validate() const {
 
 PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : rig_(rig) {
   const int n = static_cast<int>(rig.cameras.size());
-  cameras_.resize(n);
-  cam_from_world_.resize(n);
-  grid_w_.resize(n);
-  grid_h_.resize(n);
+  auto images = std::make_shared<Images>();
+  images->cameras.resize(n);
+  int marks = 0;
   for (int c = 0; c < n; ++c) {
     const Camera& cam = rig.cameras[c].intrinsics;
-    CameraPoints& cp = cameras_[c];
-    cam_from_world_[c] = rig.cameras[c].cam_from_world.ToMatrix();
-    grid_w_[c] = (cam.width + 2 * kMargin) / kCell + 1;
-    grid_h_[c] = (cam.height + 2 * kMargin) / kCell + 1;
-    cp.head.assign(grid_w_[c] * grid_h_[c], -1);
+    CameraPoints& cp = images->cameras[c];
+    cp.cam_from_world = rig.cameras[c].cam_from_world.ToMatrix();
+    cp.grid_w = (cam.width + 2 * kMargin) / kCell + 1;
+    cp.grid_h = (cam.height + 2 * kMargin) / kCell + 1;
+    cp.head.assign(cp.grid_w * cp.grid_h, -1);
+    cp.first_mark = marks;
     if (c >= static_cast<int>(frame.cameras.size())) continue;
     const std::vector<ImagePoint>& pts = frame.cameras[c];
     auto add = [&](const Eigen::Vector2d& pixel, bool merged, float roundness, float intensity) {
@@ -43,10 +43,7 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
       cp.merged.push_back(merged);
       cp.roundness.push_back(RoundnessAgainstWhole(cam, roundness, xn));
       cp.intensity.push_back(intensity);
-      cp.used.push_back(0);
-      cp.partly_hidden.push_back(0);
-      int gx, gy;
-      const int cell = CellOf(cp.ideal[i], c, &gx, &gy);
+      const int cell = CellIn(cp, cp.ideal[i]);
       cp.next.push_back(cp.head[cell]);
       cp.head[cell] = i;
     };
@@ -61,27 +58,35 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
       add(p.pixel + split, false, p.roundness, 0);
       add(p.pixel - split, false, p.roundness, 0);
     }
+    marks += static_cast<int>(cp.ideal.size());
   }
+  images_ = std::move(images);
+  marks_.assign(marks, 0);
 }
 
-int PreparedFrame::CellOf(const Eigen::Vector2d& p, int camera, int* cx, int* cy) const {
-  *cx = std::clamp(static_cast<int>(std::floor((p.x() + kMargin) / kCell)), 0, grid_w_[camera] - 1);
-  *cy = std::clamp(static_cast<int>(std::floor((p.y() + kMargin) / kCell)), 0, grid_h_[camera] - 1);
-  return *cy * grid_w_[camera] + *cx;
+void PreparedFrame::CellOf(const CameraPoints& cp, const Eigen::Vector2d& p, int* cx, int* cy) {
+  // Truncation is floor wherever the clamp keeps it (it differs only below 0), and cheaper.
+  *cx = std::clamp(static_cast<int>((p.x() + kMargin) * (1.0 / kCell)), 0, cp.grid_w - 1);
+  *cy = std::clamp(static_cast<int>((p.y() + kMargin) * (1.0 / kCell)), 0, cp.grid_h - 1);
 }
 
+int PreparedFrame::CellIn(const CameraPoints& cp, const Eigen::Vector2d& p) {
+  int gx, gy;
+  CellOf(cp, p, &gx, &gy);
+  return gy * cp.grid_w + gx;
+}
 
 template <typename Fn>
 void PreparedFrame::ForWithin(int camera, const Eigen::Vector2d& q, double radius_px, Fn fn) const {
-  const CameraPoints& cp = cameras_[camera];
+  const CameraPoints& cp = points(camera);
   if (cp.ideal.empty()) return;
   int x0, y0, x1, y1;
-  CellOf(q - Eigen::Vector2d(radius_px, radius_px), camera, &x0, &y0);
-  CellOf(q + Eigen::Vector2d(radius_px, radius_px), camera, &x1, &y1);
+  CellOf(cp, q - Eigen::Vector2d(radius_px, radius_px), &x0, &y0);
+  CellOf(cp, q + Eigen::Vector2d(radius_px, radius_px), &x1, &y1);
   const double r2 = radius_px * radius_px;
   for (int gy = y0; gy <= y1; ++gy) {
     for (int gx = x0; gx <= x1; ++gx) {
-      for (int i = cp.head[gy * grid_w_[camera] + gx]; i >= 0; i = cp.next[i]) {
+      for (int i = cp.head[gy * cp.grid_w + gx]; i >= 0; i = cp.next[i]) {
         const double d2 = (cp.ideal[i] - q).squaredNorm();
         if (d2 <= r2) fn(i, d2);
       }
@@ -90,18 +95,17 @@ void PreparedFrame::ForWithin(int camera, const Eigen::Vector2d& q, double radiu
 }
 
 void PreparedFrame::Near(int camera, const Eigen::Vector2d& q, double radius_px, std::vector<int>* out) const {
-  const CameraPoints& cp = cameras_[camera];
+  const CameraPoints& cp = points(camera);
   ForWithin(camera, q, radius_px, [&](int i, double) {
-    if (!cp.used[i] && !cp.merged[i]) out->push_back(i);
+    if (!used(camera, i) && !cp.merged[i]) out->push_back(i);
   });
 }
 
 int PreparedFrame::Nearest(int camera, const Eigen::Vector2d& q, double radius_px, bool include_used) const {
-  const CameraPoints& cp = cameras_[camera];
   int best = -1;
   double best_d2 = radius_px * radius_px;
   ForWithin(camera, q, radius_px, [&](int i, double d2) {
-    if ((cp.used[i] && !include_used) || d2 > best_d2) return;
+    if ((used(camera, i) && !include_used) || d2 > best_d2) return;
     best_d2 = d2;
     best = i;
   });
@@ -110,12 +114,12 @@ int PreparedFrame::Nearest(int camera, const Eigen::Vector2d& q, double radius_p
 
 template <typename Fn>
 void PreparedFrame::ForNearLine(int camera, const Eigen::Vector3d& l, double tol, Fn fn) const {
-  const CameraPoints& cp = cameras_[camera];
+  const CameraPoints& cp = points(camera);
   if (cp.ideal.empty()) return;
-  const int w = grid_w_[camera], h = grid_h_[camera];
+  const int w = cp.grid_w, h = cp.grid_h;
   auto visit = [&](int gx, int gy) {
     for (int i = cp.head[gy * w + gx]; i >= 0; i = cp.next[i]) {
-      if (cp.used[i]) continue;
+      if (used(camera, i)) continue;
       if (std::abs(l.x() * cp.ideal[i].x() + l.y() * cp.ideal[i].y() + l.z()) <= tol) fn(i);
     }
   };
@@ -137,7 +141,7 @@ void PreparedFrame::ForNearLine(int camera, const Eigen::Vector3d& l, double tol
 }
 
 std::optional<Eigen::Vector2d> PreparedFrame::ProjectIdeal(int camera, const Eigen::Vector3d& world) const {
-  const Eigen::Matrix<double, 3, 4>& rt = cam_from_world_[camera];
+  const Eigen::Matrix<double, 3, 4>& rt = points(camera).cam_from_world;
   const Eigen::Vector3d p = rt.leftCols<3>() * world + rt.col(3);
   if (p.z() <= 1e-6) return std::nullopt;
   const Camera& c = rig_.cameras[camera].intrinsics;
@@ -188,6 +192,14 @@ bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vecto
   return true;
 }
 
+// Whether two lists hold the same views, in any order (a camera gives a list one view at most).
+bool SameViews(const std::vector<RayView>& a, const std::vector<RayView>& b) {
+  if (a.size() != b.size()) return false;
+  return std::all_of(a.begin(), a.end(), [&](const RayView& v) {
+    return std::any_of(b.begin(), b.end(), [&](const RayView& w) { return w.camera == v.camera && w.point == v.point; });
+  });
+}
+
 }  // namespace
 
 std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views,
@@ -235,6 +247,28 @@ std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::v
   return out;
 }
 
+namespace {
+
+// The views of `frame` at `x`: the seed pair, and in every other camera the unused image
+// nearest x's projection within the reprojection tolerance (appended to `views`, cleared).
+void GatherViews(const PreparedFrame& frame, const RayView& a, const RayView& b, const Eigen::Vector3d& x,
+                 double tolerance_px, std::vector<RayView>* views) {
+  views->assign({a, b});
+  for (int c = 0; c < frame.num_cameras(); ++c) {
+    if (c == a.camera || c == b.camera) continue;
+    const auto q = frame.ProjectIdeal(c, x);
+    if (!q) continue;
+    const int k = frame.Nearest(c, *q, tolerance_px);
+    if (k >= 0 && !frame.merged(c, k)) views->push_back({c, k});
+  }
+}
+
+bool HoldsView(const std::vector<RayView>& views, int camera, int point) {
+  return std::any_of(views.begin(), views.end(), [&](const RayView& v) { return v.camera == camera && v.point == point; });
+}
+
+}  // namespace
+
 std::vector<Point3D> FindPoints(PreparedFrame* frame, const CorrespondenceOptions& o) {
   std::vector<Point3D> found;
   const int n = frame->num_cameras();
@@ -245,39 +279,37 @@ std::vector<Point3D> FindPoints(PreparedFrame* frame, const CorrespondenceOption
       if (frame->used(a, i) || frame->merged(a, i)) continue;
       const Eigen::Vector2d& pa = frame->ideal(a, i);
       best_views.clear();
-      double best_residual = 1e9;
+      std::optional<Point3D> best;
+      // Weighs a set of views; the best set is the largest, then the closest.
+      auto weigh = [&](const std::vector<RayView>& v) {
+        if (static_cast<int>(v.size()) < o.min_cameras || v.size() < best_views.size()) return;
+        if (SameViews(v, best_views)) return;  // weighed already
+        std::optional<Point3D> p = TriangulateViews(*frame, v);
+        if (!p || p->residual_px > o.reprojection_tolerance_px) return;
+        if (v.size() > best_views.size() || p->residual_px < best->residual_px) {
+          best_views = v;
+          best = std::move(p);
+        }
+      };
       for (int b = a + 1; b < n; ++b) {
         const Eigen::Vector3d line = EpipolarLine(rig, a, b, pa);
         frame->ForNearLine(b, line, o.epipolar_tolerance_px, [&](int j) {
-          if (frame->merged(b, j)) return;
+          // A view of the best set as the partner would gather that set again (its pair's
+          // point lies as near the marker as the first's).
+          if (frame->merged(b, j) || HoldsView(best_views, b, j)) return;
           const auto pair = TriangulateViews(*frame, {{a, i}, {b, j}});
           if (!pair) return;
           // Each camera's ray must reach the point in front of it, not too near.
           for (int c : {a, b}) {
             if ((rig.cameras[c].cam_from_world * pair->position).z() < o.min_depth_m) return;
           }
-          views.assign({{a, i}, {b, j}});
-          for (int c = 0; c < n; ++c) {
-            if (c == a || c == b) continue;
-            const auto q = frame->ProjectIdeal(c, pair->position);
-            if (!q) continue;
-            const int k = frame->Nearest(c, *q, o.reprojection_tolerance_px);
-            if (k >= 0 && !frame->merged(c, k)) views.push_back({c, k});
-          }
-          if (static_cast<int>(views.size()) < o.min_cameras || views.size() < best_views.size()) return;
-          const auto p = TriangulateViews(*frame, views);
-          if (!p || p->residual_px > o.reprojection_tolerance_px) return;
-          if (views.size() > best_views.size() || p->residual_px < best_residual) {
-            best_views = views;
-            best_residual = p->residual_px;
-          }
+          GatherViews(*frame, {a, i}, {b, j}, pair->position, o.reprojection_tolerance_px, &views);
+          weigh(views);
         });
       }
-      if (best_views.empty()) continue;
-      const auto p = TriangulateViews(*frame, best_views);
-      if (!p) continue;
-      for (const RayView& v : p->views) frame->set_used(v.camera, v.point);
-      found.push_back(*p);
+      if (!best) continue;
+      for (const RayView& v : best->views) frame->set_used(v.camera, v.point);
+      found.push_back(std::move(*best));
     }
   }
   return found;

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -49,34 +50,39 @@ struct CorrespondenceOptions {
   std::string Validate() const;           // empty when valid
 };
 
-// A frame's image points, undistorted and bucketed; tracks which are taken.
+// A frame's image points, undistorted and bucketed; tracks which are taken. Copies share the
+// points (never changed after construction) and each keep their own marks (used, partly
+// hidden): one copy per subject costs a few bytes per point.
 class PreparedFrame {
  public:
   // Keeps a reference to `rig`, which must outlive it.
   PreparedFrame(const Rig& rig, const ObservationFrame& frame);
 
-  int num_cameras() const { return static_cast<int>(cameras_.size()); }
-  int num_points(int camera) const { return static_cast<int>(cameras_[camera].ideal.size()); }
-  const Eigen::Vector2d& ideal(int camera, int point) const { return cameras_[camera].ideal[point]; }
-  bool merged(int camera, int point) const { return cameras_[camera].merged[point] != 0; }
+  int num_cameras() const { return static_cast<int>(images_->cameras.size()); }
+  int num_points(int camera) const { return static_cast<int>(points(camera).ideal.size()); }
+  const Eigen::Vector2d& ideal(int camera, int point) const { return points(camera).ideal[point]; }
+  bool merged(int camera, int point) const { return points(camera).merged[point] != 0; }
   // The blob's roundness against a whole marker's image there (RoundnessAgainstWhole): 1 for
   // a whole marker anywhere in the image, less for one partly hidden or touching another.
-  float roundness(int camera, int point) const { return cameras_[camera].roundness[point]; }
+  float roundness(int camera, int point) const { return points(camera).roundness[point]; }
   // The blob's light (ImagePoint::intensity; 0 unknown, and for a merged blob's halves).
-  float intensity(int camera, int point) const { return cameras_[camera].intensity[point]; }
+  float intensity(int camera, int point) const { return points(camera).intensity[point]; }
   // Set by whoever knows whose image it is (the tracker, from its light): too dim for a whole
   // marker's, its centre off towards the part in sight however round it looks.
-  bool partly_hidden(int camera, int point) const { return cameras_[camera].partly_hidden[point] != 0; }
-  void set_partly_hidden(int camera, int point) { cameras_[camera].partly_hidden[point] = 1; }
+  bool partly_hidden(int camera, int point) const { return (mark(camera, point) & kPartlyHidden) != 0; }
+  void set_partly_hidden(int camera, int point) { mark(camera, point) |= kPartlyHidden; }
   // A half of a merged blob (ImagePoint::split_px), not a blob of its own: its centre is off
   // by what the equal-disk split misses (a pixel where one marker is partly hidden).
-  bool split_half(int camera, int point) const { return point >= cameras_[camera].blobs; }
-  bool used(int camera, int point) const { return cameras_[camera].used[point] != 0; }
-  void set_used(int camera, int point, bool used = true) { cameras_[camera].used[point] = used; }
+  bool split_half(int camera, int point) const { return point >= points(camera).blobs; }
+  bool used(int camera, int point) const { return (mark(camera, point) & kUsed) != 0; }
+  void set_used(int camera, int point, bool used = true) {
+    uint8_t& m = mark(camera, point);
+    m = used ? (m | kUsed) : (m & ~kUsed);
+  }
   const Rig& rig() const { return rig_; }
   // Camera `camera`'s [R | t] (camera from world), converted from its quaternion once per frame:
   // every projection and Jacobian of the frame uses it.
-  const Eigen::Matrix<double, 3, 4>& cam_from_world(int camera) const { return cam_from_world_[camera]; }
+  const Eigen::Matrix<double, 3, 4>& cam_from_world(int camera) const { return points(camera).cam_from_world; }
 
   // Every unused, unmerged point of `camera` within `radius_px` of `ideal_px` (appended).
   void Near(int camera, const Eigen::Vector2d& ideal_px, double radius_px, std::vector<int>* out) const;
@@ -91,22 +97,33 @@ class PreparedFrame {
   std::optional<Eigen::Vector2d> ProjectIdeal(int camera, const Eigen::Vector3d& world) const;
 
  private:
+  static constexpr uint8_t kUsed = 1, kPartlyHidden = 2;
   struct CameraPoints {
+    Eigen::Matrix<double, 3, 4> cam_from_world;
     std::vector<Eigen::Vector2d> ideal;
-    std::vector<uint8_t> merged, used, partly_hidden;
+    std::vector<uint8_t> merged;
     std::vector<float> roundness, intensity;
-    int blobs = 0;  // the frame's own points; merged blobs' halves follow them
+    int blobs = 0;       // the frame's own points; merged blobs' halves follow them
+    int first_mark = 0;  // where the camera's points' marks begin in marks_
     // Grid of kCell px cells over the image and a margin; cell -> first point, point -> next.
+    int grid_w = 0, grid_h = 0;
     std::vector<int> head, next;
   };
-  int CellOf(const Eigen::Vector2d& p, int camera, int* cx, int* cy) const;
+  struct Images {
+    std::vector<CameraPoints> cameras;
+  };
+  const CameraPoints& points(int camera) const { return images_->cameras[camera]; }
+  uint8_t mark(int camera, int point) const { return marks_[points(camera).first_mark + point]; }
+  uint8_t& mark(int camera, int point) { return marks_[points(camera).first_mark + point]; }
+  // The grid cell (column, row; and its index) of an ideal pixel, clamped into the grid.
+  static void CellOf(const CameraPoints& cp, const Eigen::Vector2d& p, int* cx, int* cy);
+  static int CellIn(const CameraPoints& cp, const Eigen::Vector2d& p);
   // Calls fn(point, squared distance) for every point of `camera` within `radius_px` of `q`.
   template <typename Fn>
   void ForWithin(int camera, const Eigen::Vector2d& q, double radius_px, Fn fn) const;
   const Rig& rig_;
-  std::vector<Eigen::Matrix<double, 3, 4>> cam_from_world_;
-  std::vector<CameraPoints> cameras_;
-  std::vector<int> grid_w_, grid_h_;
+  std::shared_ptr<const Images> images_;
+  std::vector<uint8_t> marks_;  // per point of every camera, kUsed | kPartlyHidden
 };
 
 // Triangulates a point from its views (2 or more): DLT, then Gauss-Newton on the ideal-pixel
