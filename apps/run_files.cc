@@ -75,19 +75,26 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
   WriteQposHeader(model.model()->nq, &qpos_);
   if (bodies_model_.empty()) return;
   std::vector<std::string> names;
-  for (const sim::RigidBodyModel& b : bodies_model_) names.push_back(b.name);
+  for (const sim::RigidBodyModel& b : bodies_model_) {
+    names.push_back(b.name);
+    body_tracks_.push_back({b.name, b.markers, {}});
+  }
   bodies_.emplace(out + "/rigid_bodies.csv", names);
 }
 
 void RunFiles::AddBodies(const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) {
   bodies_->Append(t.frame_id, t.time_s, poses);
+  for (size_t b = 0; b < poses.size() && b < body_tracks_.size(); ++b) {
+    const recon::BodyPose& p = poses[b];
+    body_tracks_[b].frames.push_back({p.world_from_body.translation, p.world_from_body.rotation, recon::PlacesBody(p.state)});
+  }
   if (!pending_ || pending_->first != t.frame_id) return;
   // Each body's markers as the subject's are recorded: measured where seen, filled where the
   // body was placed without them, missing where it was not placed.
   io::MarkerRecordingFrame& frame = pending_->second;
   for (size_t b = 0; b < poses.size(); ++b) {
     const recon::BodyPose& p = poses[b];
-    const bool placed = p.state == recon::BodyState::kTracked || p.state == recon::BodyState::kPredicted;
+    const bool placed = recon::PlacesBody(p.state);
     for (size_t m = 0; m < bodies_model_[b].markers.size(); ++m) {
       io::MarkerSample s;
       if (placed && m < p.marker_points.size() && p.marker_points[m]) {
@@ -158,7 +165,8 @@ void RunFiles::Finish(const std::vector<std::optional<ik::SubjectCalibration>>& 
     figure_io::WriteBvh(files.dir + "/figure.bvh", subjects[k]->figure, files.poses, fps_);
     figures.push_back({files.name, subjects[k]->figure, std::move(files.poses)});
   }
-  if (!figures.empty()) figure_io::WriteGlb(out_ + "/figure.glb", figures, fps_, marker_tracks_);
+  for (figure_io::BodyTrack& b : body_tracks_) b.frames.resize(marker_tracks_.frames.size());
+  if (!figures.empty()) figure_io::WriteGlb(out_ + "/figure.glb", figures, fps_, marker_tracks_, body_tracks_);
 }
 
 }  // namespace mocap::apps

@@ -49,7 +49,7 @@ class RunFiles {
   // markers join the frame's in the marker files (as BODY:M1...), after the subject's.
   void AddBodies(const sim::GroundTruthFrame& truth, const std::vector<recon::BodyPose>& poses);
   // Closes the per-frame files; writes each measured subject's figure.bvh and subject.yaml (in
-  // its folder) and figure.glb with every measured figure.
+  // its folder) and figure.glb with every measured figure and every rigid body.
   void Finish(const std::vector<std::optional<ik::SubjectCalibration>>& subjects);
   // Where subject k's files go: the output folder for one subject, subjects/NAME/ of it for several.
   const std::string& subject_dir(int k) const { return subjects_[k].dir; }
@@ -81,6 +81,7 @@ class RunFiles {
   int64_t first_frame_id_ = -1;  // of the marker files
   std::vector<sim::RigidBodyModel> bodies_model_;
   std::optional<io::RigidBodiesCsvWriter> bodies_;  // rigid_bodies.csv, with bodies
+  std::vector<figure_io::BodyTrack> body_tracks_;   // poses per frame, for figure.glb
   // With rigid bodies: the frame's subject markers, waiting for the bodies' (AddBodies).
   std::optional<std::pair<int64_t, io::MarkerRecordingFrame>> pending_;
 };

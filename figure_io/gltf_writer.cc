@@ -208,6 +208,61 @@ void CheckMarkers(const MarkerTracks& markers, size_t frames, const std::string&
   }
 }
 
+void CheckBodies(const std::vector<BodyTrack>& bodies, size_t frames, const std::string& path) {
+  for (const BodyTrack& b : bodies) {
+    if (b.frames.size() != frames) {
+      throw InputError(path + ": body '" + b.name + "' has " + std::to_string(b.frames.size()) + " frames, the poses " +
+                       std::to_string(frames));
+    }
+    for (size_t f = 0; f < frames; ++f) {
+      const BodySample& s = b.frames[f];
+      if (s.placed && (!s.position.allFinite() || !s.rotation.coeffs().allFinite() || !(s.rotation.norm() > 0))) {
+        throw InputError(path + ": frame " + std::to_string(f) + ": body '" + b.name + "': pose is not finite");
+      }
+    }
+    for (const Eigen::Vector3d& m : b.markers) {
+      if (!m.allFinite()) throw InputError(path + ": body '" + b.name + "': a marker is not finite");
+    }
+  }
+}
+
+// A body's pose in every frame, in the file's axes, and whether it is ever not placed: frames
+// not placed hold the last placed pose (before the first: the first placed one), neighbouring
+// rotations in one hemisphere.
+struct BodyPath {
+  std::vector<Vec3f> positions;
+  std::vector<Eigen::Quaterniond> rotations;
+  bool ever_unplaced = false;
+};
+BodyPath PathOf(const BodyTrack& body) {
+  const size_t n = body.frames.size();
+  BodyPath path;
+  path.positions.assign(n, Vec3f::Zero());
+  path.rotations.assign(n, Eigen::Quaterniond::Identity());
+  int first = -1;
+  for (size_t f = 0; f < n; ++f) {
+    const BodySample& s = body.frames[f];
+    if (!s.placed) {
+      path.ever_unplaced = true;
+      if (f > 0) {
+        path.positions[f] = path.positions[f - 1];
+        path.rotations[f] = path.rotations[f - 1];
+      }
+      continue;
+    }
+    path.positions[f] = ToFile(s.position).cast<float>();
+    Eigen::Quaterniond q = ToFile(s.rotation.normalized());
+    if (f > 0 && q.dot(path.rotations[f - 1]) < 0) q.coeffs() = -q.coeffs();
+    path.rotations[f] = q;
+    if (first < 0) first = static_cast<int>(f);
+  }
+  for (int f = 0; f < first; ++f) {
+    path.positions[f] = path.positions[first];
+    path.rotations[f] = path.rotations[first];
+  }
+  return path;
+}
+
 // Every frame's position of marker m in the file's axes, and whether it is ever hidden:
 // hidden frames hold the last seen position (before the first: the first seen one).
 std::vector<Vec3f> MarkerPath(const MarkerTracks& markers, size_t m, bool* ever_hidden) {
@@ -230,9 +285,11 @@ std::vector<Vec3f> MarkerPath(const MarkerTracks& markers, size_t m, bool* ever_
 }
 
 // Meshes: each figure's segments' bones in their own frames (file axes), figure after figure,
-// then the marker octahedron (with markers). Returns each one's mesh index.
+// then the marker octahedron (with markers), then each body's bones from its origin to its
+// markers. Returns each one's mesh index.
 std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, const std::vector<const ik::Figure*>& figures,
-                                 const std::vector<std::string>& prefixes, bool with_markers, double marker_radius_m) {
+                                 const std::vector<std::string>& prefixes, bool with_markers, double marker_radius_m,
+                                 const std::vector<BodyTrack>& bodies) {
   const int figure_material = AddMaterial(model, "figure", {0.75, 0.75, 0.78, 1.0});
   const int marker_material = with_markers ? AddMaterial(model, "marker", {1.0, 0.55, 0.1, 1.0}) : -1;
   std::vector<Shape> shapes;
@@ -257,6 +314,13 @@ std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, 
     shape_names.push_back("marker");
     shape_materials.push_back(marker_material);
   }
+  const int body_material = bodies.empty() ? -1 : AddMaterial(model, "body", {0.2, 0.55, 1.0, 1.0});
+  for (const BodyTrack& b : bodies) {
+    Shape& shape = shapes.emplace_back();
+    for (const Eigen::Vector3d& m : b.markers) AddBone(shape, ToFile(m));
+    shape_names.push_back(b.name);
+    shape_materials.push_back(body_material);
+  }
   return AddMeshes(model, buffer, shapes, shape_names, shape_materials);
 }
 
@@ -264,17 +328,19 @@ std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, 
 struct AnimationSamples {
   std::vector<float> times;
   std::vector<Eigen::Quaterniond> first_rotation;  // each segment's, as written
-  std::vector<float> rotations;                    // segment after segment, x y z w
-  std::vector<Vec3f> translations;                 // the root's, then each marker's
-  std::vector<Vec3f> scales;                       // markers ever hidden: 1 shown, 0 hidden
+  std::vector<float> rotations;                    // segment after segment, then each body's, x y z w
+  std::vector<Vec3f> translations;                 // the roots', then each marker's, then each body's
+  std::vector<Vec3f> scales;                       // markers ever hidden, then bodies ever not placed: 1 shown, 0 not
   std::vector<bool> ever_hidden;                   // per marker
+  size_t hidden_markers = 0;                       // scale blocks of the markers
+  std::vector<BodyPath> bodies;
 };
 
 // Each figure's rotations (segment after segment, figure after figure) and roots' translations
-// (figure after figure), then each marker's path.
+// (figure after figure), then each marker's path, then each body's rotations and path.
 AnimationSamples SampleAnimation(const std::vector<const ik::Figure*>& figures,
                                  const std::vector<std::vector<const ik::Pose*>>& shown, double rate_hz,
-                                 const MarkerTracks& markers) {
+                                 const MarkerTracks& markers, const std::vector<BodyTrack>& bodies) {
   const size_t frames = shown[0].size(), num_markers = markers.names.size();
   AnimationSamples a;
   a.times.resize(frames);
@@ -305,6 +371,19 @@ AnimationSamples SampleAnimation(const std::vector<const ik::Figure*>& figures,
     a.ever_hidden[m] = hidden;
     if (!hidden) continue;
     for (size_t f = 0; f < frames; ++f) a.scales.push_back(Vec3f::Constant(markers.frames[f][m].present ? 1.0f : 0.0f));
+  }
+  a.hidden_markers = a.scales.size() / std::max<size_t>(frames, 1);
+  for (const BodyTrack& b : bodies) {
+    BodyPath path = PathOf(b);
+    for (const Eigen::Quaterniond& q : path.rotations) {
+      const Eigen::Vector4f c = q.coeffs().cast<float>().normalized();
+      a.rotations.insert(a.rotations.end(), c.data(), c.data() + 4);
+    }
+    a.translations.insert(a.translations.end(), path.positions.begin(), path.positions.end());
+    if (path.ever_unplaced) {
+      for (size_t f = 0; f < frames; ++f) a.scales.push_back(Vec3f::Constant(b.frames[f].placed ? 1.0f : 0.0f));
+    }
+    a.bodies.push_back(std::move(path));
   }
   return a;
 }
@@ -408,6 +487,42 @@ void AddMarkerNodes(const MarkerTracks& markers, int mesh, size_t figures, const
   }
 }
 
+// Where the bodies' samples start: rotation, translation and scale blocks.
+struct BodySlot {
+  size_t first_rotation = 0, first_translation = 0, first_scale = 0;
+  int first_mesh = 0;
+};
+
+// A "bodies" node in the scene, with a child per body posed as it (scaled to nothing while not placed).
+void AddBodyNodes(const std::vector<BodyTrack>& bodies, const BodySlot& slot, const std::vector<int>& mesh_of,
+                  const AnimationSamples& a, const SampleViews& views, tinygltf::Model* model, ChannelBuilder* channels,
+                  tinygltf::Scene* scene) {
+  const size_t frames = a.times.size();
+  const int group = static_cast<int>(model->nodes.size());
+  model->nodes.emplace_back();
+  model->nodes[group].name = "bodies";
+  scene->nodes.push_back(group);
+  size_t scale_block = slot.first_scale;
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    const int n = static_cast<int>(model->nodes.size());
+    model->nodes[group].children.push_back(n);
+    const BodyPath& path = a.bodies[b];
+    tinygltf::Node node;
+    node.name = bodies[b].name;
+    node.mesh = mesh_of[slot.first_mesh + b];
+    node.translation = {path.positions[0][0], path.positions[0][1], path.positions[0][2]};
+    node.rotation = Values(path.rotations[0]);
+    if (path.ever_unplaced) {
+      const float s0 = bodies[b].frames[0].placed ? 1.0f : 0.0f;
+      node.scale = {s0, s0, s0};
+    }
+    model->nodes.push_back(std::move(node));
+    channels->Add(n, "rotation", views.rotation, (slot.first_rotation + b) * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
+    channels->Add(n, "translation", views.translation, (slot.first_translation + b) * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    if (path.ever_unplaced) channels->Add(n, "scale", views.scale, scale_block++ * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+  }
+}
+
 void WriteModel(const std::string& path, tinygltf::Model& model) {
   std::ofstream file(path, std::ios::binary);
   if (!file) throw RuntimeFailure(path + ": cannot write glTF file");
@@ -428,11 +543,11 @@ std::string GlbOptions::Validate() const {
 
 void WriteGlb(const std::string& path, const ik::Figure& figure, const std::vector<ik::Pose>& poses,
               double rate_hz, const MarkerTracks& markers, const GlbOptions& options) {
-  WriteGlb(path, {FigureMotion{"", figure, poses}}, rate_hz, markers, options);
+  WriteGlb(path, {FigureMotion{"", figure, poses}}, rate_hz, markers, {}, options);
 }
 
 void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions, double rate_hz,
-              const MarkerTracks& markers, const GlbOptions& options) {
+              const MarkerTracks& markers, const std::vector<BodyTrack>& bodies, const GlbOptions& options) {
   if (const std::string e = options.Validate(); !e.empty()) throw InputError(path + ": " + e);
   if (motions.empty()) throw InputError(path + ": no figure to write");
   std::vector<const ik::Figure*> figures;
@@ -448,6 +563,7 @@ void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions,
     }
   }
   CheckMarkers(markers, shown[0].size(), path);
+  CheckBodies(bodies, shown[0].size(), path);
   const size_t frames = shown[0].size();
   const bool with_markers = !markers.names.empty();
 
@@ -455,8 +571,9 @@ void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions,
   model.asset.version = "2.0";
   model.asset.generator = "mocap figure_io";
   BufferBuilder buffer(model);
-  const std::vector<int> mesh_of = AddFigureMeshes(model, buffer, figures, prefixes, with_markers, options.marker_radius_m);
-  const AnimationSamples a = SampleAnimation(figures, shown, rate_hz, markers);
+  const std::vector<int> mesh_of =
+      AddFigureMeshes(model, buffer, figures, prefixes, with_markers, options.marker_radius_m, bodies);
+  const AnimationSamples a = SampleAnimation(figures, shown, rate_hz, markers, bodies);
   const int time_view = buffer.View(a.times.data(), a.times.size() * sizeof(float));
   const int time_accessor = buffer.Accessor(time_view, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, frames, TINYGLTF_TYPE_SCALAR,
                                             {a.times.front()}, {a.times.back()});
@@ -477,7 +594,15 @@ void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions,
     slot.first_node += static_cast<int>(figures[k]->segments.size());
     slot.first_segment += figures[k]->segments.size();
   }
-  if (with_markers) AddMarkerNodes(markers, mesh_of.back(), figures.size(), a, views, &model, &channels, &scene);
+  if (with_markers) AddMarkerNodes(markers, mesh_of[slot.first_segment], figures.size(), a, views, &model, &channels, &scene);
+  if (!bodies.empty()) {
+    BodySlot body_slot;
+    body_slot.first_rotation = slot.first_segment;
+    body_slot.first_translation = figures.size() + markers.names.size();
+    body_slot.first_scale = a.hidden_markers;
+    body_slot.first_mesh = static_cast<int>(slot.first_segment) + (with_markers ? 1 : 0);
+    AddBodyNodes(bodies, body_slot, mesh_of, a, views, &model, &channels, &scene);
+  }
   model.scenes.push_back(std::move(scene));
   model.defaultScene = 0;
   model.animations.push_back(channels.Take());

@@ -14,6 +14,11 @@
 //    animated translation (world position) and an octahedron of `marker_radius_m`. A marker not
 //    present keeps its last seen position (before it is first seen: its first) and is scaled
 //    to 0 while hidden (a scale channel only for markers ever hidden; never seen: scale 0).
+//  - Rigid bodies (optional): a node "bodies" holding one node per body, named by it, posed as
+//    the body's own frame (animated translation and rotation: world from body) with a mesh of
+//    bones from its origin to each of its markers. A body not placed holds its last placed pose
+//    (before it is first placed: its first) and is scaled to 0 while not placed (a scale
+//    channel only for bodies ever not placed; never placed: scale 0).
 //  - One animation "motion", LINEAR samplers, keyframe i at i / rate_hz s, all sharing one
 //    time accessor. Frames not solved repeat the previous solved pose (as in BVH files).
 //  - One binary buffer; per-frame data stored once (one block of rotations, one of
@@ -21,6 +26,7 @@
 //    animation input. Checked by the Khronos validator (tools/gltf-validator/).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -37,6 +43,20 @@ struct MarkerSample {
 struct MarkerTracks {
   std::vector<std::string> names;                 // (markers)
   std::vector<std::vector<MarkerSample>> frames;  // (frames x markers); frames as the poses
+};
+
+// A rigid body's pose in one frame: world from body.
+struct BodySample {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();            // its frame's origin, m (our Z-up axes)
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // world from body
+  bool placed = false;
+};
+
+// A rigid body to show beside the figures.
+struct BodyTrack {
+  std::string name;
+  std::vector<Eigen::Vector3d> markers;  // in the body's frame, m: its mesh's bones end there
+  std::vector<BodySample> frames;        // frames as the poses
 };
 
 struct GlbOptions {
@@ -58,8 +78,11 @@ struct FigureMotion {
   std::vector<ik::Pose> poses;  // one per frame, as WriteGlb's
 };
 // Several subjects' figures in one file (every one as many frames), each figure's nodes named
-// NAME:segment, its roots in the scene; one figure is WriteGlb's file.
+// NAME:segment, its roots in the scene; one figure is WriteGlb's file. `bodies`, each as many
+// frames as the figures, under the node "bodies"; InputError where a body's frames do not
+// match the poses or a placed pose is not finite.
 void WriteGlb(const std::string& path, const std::vector<FigureMotion>& figures, double rate_hz,
-              const MarkerTracks& markers = {}, const GlbOptions& options = {});
+              const MarkerTracks& markers = {}, const std::vector<BodyTrack>& bodies = {},
+              const GlbOptions& options = {});
 
 }  // namespace mocap::figure_io

@@ -16,6 +16,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <random>
 #include <sstream>
 
 #include "core/error.h"
@@ -182,6 +183,16 @@ TEST_F(FigureFiles, GlbReadsBackThroughTinygltf) {
             1e-5);
 }
 
+// The Khronos validator passes the file without a warning; tinygltf reads it into `model`.
+void ValidateAndLoad(const std::string& path, tinygltf::Model* model) {
+  std::string output;
+  ASSERT_EQ(RunCommand("node " + Root() + "/tools/gltf-validator/validate.mjs " + path, &output), 0) << output;
+  EXPECT_NE(output.find(": 0 errors, 0 warnings"), std::string::npos) << output;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(model, &err, &warn, path)) << err;
+}
+
 // Two subjects in one file: each figure's nodes named NAME:segment and placed as its own poses
 // place it; the Khronos validator passes it.
 TEST_F(FigureFiles, GlbHoldsSeveralFigures) {
@@ -189,14 +200,8 @@ TEST_F(FigureFiles, GlbHoldsSeveralFigures) {
   for (ik::Pose& p : beside) p.root_position += Eigen::Vector3d(1.2, -0.4, 0);
   const std::string path = File("figures.glb");
   WriteGlb(path, {{"A", figure_, poses_}, {"B", figure_, beside}}, kRate);
-  std::string output;
-  ASSERT_EQ(RunCommand("node " + Root() + "/tools/gltf-validator/validate.mjs " + path, &output), 0) << output;
-  EXPECT_NE(output.find(": 0 errors, 0 warnings"), std::string::npos) << output;
-
   tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
+  ASSERT_NO_FATAL_FAILURE(ValidateAndLoad(path, &model));
   ASSERT_EQ(model.nodes.size(), 2 * figure_.segments.size());
   std::map<std::string, int> node_of;
   for (size_t i = 0; i < model.nodes.size(); ++i) node_of[model.nodes[i].name] = static_cast<int>(i);
@@ -219,6 +224,97 @@ TEST_F(FigureFiles, GlbHoldsSeveralFigures) {
     ADD_FAILURE() << "figures of other lengths were written";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("figure 'B' has"), std::string::npos) << e.what();
+  }
+}
+
+// Random rigid bodies: `count` of 3-6 markers each, turning and moving on random smooth paths,
+// each not placed over a random stretch (the first from frame 0, so that it holds its first
+// placed pose before it).
+std::vector<BodyTrack> RandomBodies(int count, std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> markers(3, 6), start(0, kFrames - 40), length(5, 40);
+  std::vector<BodyTrack> bodies;
+  for (int b = 0; b < count; ++b) {
+    BodyTrack& body = bodies.emplace_back();
+    body.name = "body" + std::to_string(b);
+    for (int m = markers(*rng); m > 0; --m) body.markers.push_back(0.1 * Eigen::Vector3d(u(*rng), u(*rng), u(*rng)));
+    const Eigen::Vector3d centre(2 * u(*rng), 2 * u(*rng), 1 + 0.5 * u(*rng)), axis = Eigen::Vector3d(u(*rng), u(*rng), u(*rng)).normalized();
+    const double turn_rate = 3 * u(*rng);
+    const int hidden_from = b == 0 ? 0 : start(*rng), hidden_to = hidden_from + length(*rng);
+    for (int f = 0; f < kFrames; ++f) {
+      const double t = f / kRate;
+      BodySample s;
+      s.position = centre + Eigen::Vector3d(0.5 * std::sin(1.3 * t), 0.4 * std::cos(0.7 * t), 0.2 * std::sin(2.1 * t));
+      s.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(turn_rate * t, axis));
+      s.placed = f < hidden_from || f >= hidden_to;
+      body.frames.push_back(s);
+    }
+  }
+  return bodies;
+}
+
+// Rigid bodies beside the figure: the validator passes the file; each body's node places its
+// markers where its pose does (YUp) at every placed frame, holds the last placed pose scaled to
+// nothing where it is not placed; bad bodies are refused, naming the body.
+TEST_F(FigureFiles, GlbPosesEveryRigidBody) {
+  std::mt19937 rng(20261224);
+  const std::vector<BodyTrack> bodies = RandomBodies(3, &rng);
+  const std::string path = File("bodies.glb");
+  WriteGlb(path, {{"", figure_, poses_}}, kRate, SampleMarkers(figure_, poses_), bodies);
+  tinygltf::Model model;
+  ASSERT_NO_FATAL_FAILURE(ValidateAndLoad(path, &model));
+  std::map<std::string, int> node_of;
+  for (size_t i = 0; i < model.nodes.size(); ++i) node_of[model.nodes[i].name] = static_cast<int>(i);
+  ASSERT_TRUE(node_of.count("bodies"));
+  EXPECT_EQ(model.nodes[node_of["bodies"]].children.size(), bodies.size());
+  for (int f = 0; f < kFrames; f += 7) {
+    const std::vector<Eigen::Affine3d> world = NodesAt(model, f);
+    for (const BodyTrack& b : bodies) {
+      ASSERT_TRUE(node_of.count(b.name)) << b.name;
+      const Eigen::Affine3d& w = world[node_of[b.name]];
+      // The pose it shows: its own where placed, else the last placed one (before any: the first).
+      int shown = f;
+      while (shown > 0 && !b.frames[shown].placed) --shown;
+      while (!b.frames[shown].placed) ++shown;
+      const BodySample& s = b.frames[shown];
+      if (!b.frames[f].placed) {
+        EXPECT_LT(w.linear().norm(), 1e-9) << b.name << " frame " << f << " is not placed but shown";
+        continue;
+      }
+      for (const Eigen::Vector3d& m : b.markers) {
+        EXPECT_LT((w * YUp(m) - YUp(Eigen::Vector3d(s.rotation * m + s.position))).norm(), 1e-5) << b.name << " frame " << f;
+      }
+    }
+  }
+  // Its mesh: a bone from the body's origin to each marker (a vertex at each).
+  const tinygltf::Mesh& mesh = model.meshes[model.nodes[node_of[bodies[1].name]].mesh];
+  EXPECT_EQ(mesh.name, bodies[1].name);
+  const int positions = mesh.primitives.at(0).attributes.at("POSITION");
+  for (const Eigen::Vector3d& m : bodies[1].markers) {
+    double nearest = INFINITY;
+    for (size_t v = 0; v < model.accessors[positions].count; ++v) {
+      const std::vector<float> p = Element(model, positions, v);
+      nearest = std::min(nearest, (Eigen::Vector3d(p[0], p[1], p[2]) - YUp(m)).norm());
+    }
+    EXPECT_LT(nearest, 1e-6);
+  }
+
+  std::vector<BodyTrack> short_body = bodies;
+  short_body[2].frames.pop_back();
+  try {
+    WriteGlb(path, {{"", figure_, poses_}}, kRate, {}, short_body);
+    ADD_FAILURE() << "a body of other length was written";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("body 'body2' has"), std::string::npos) << e.what();
+  }
+  std::vector<BodyTrack> not_finite = bodies;
+  not_finite[1].frames[33].placed = true;
+  not_finite[1].frames[33].position.x() = NAN;
+  try {
+    WriteGlb(path, {{"", figure_, poses_}}, kRate, {}, not_finite);
+    ADD_FAILURE() << "a body's pose that is not finite was written";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 33: body 'body1'"), std::string::npos) << e.what();
   }
 }
 

@@ -19,7 +19,7 @@ void RigidBodiesCsvWriter::Append(int64_t frame_id, double time_s, const std::ve
   for (size_t b = 0; b < poses.size(); ++b) {
     const recon::BodyPose& p = poses[b];
     rows << frame_id << "," << time_s << "," << bodies_[b] << "," << recon::BodyStateName(p.state);
-    if (p.state == recon::BodyState::kTracked || p.state == recon::BodyState::kPredicted) {
+    if (recon::PlacesBody(p.state)) {
       const Eigen::Quaterniond& q = p.world_from_body.rotation;
       rows << "," << p.pivot.x() << "," << p.pivot.y() << "," << p.pivot.z() << "," << q.w() << "," << q.x() << ","
            << q.y() << "," << q.z() << "," << p.residual_mm;

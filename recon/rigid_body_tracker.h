@@ -43,6 +43,8 @@ enum class BodyState {
 };
 
 const char* BodyStateName(BodyState state);
+// Whether a pose in this state places the body (world_from_body holds): tracked or predicted.
+inline bool PlacesBody(BodyState state) { return state == BodyState::kTracked || state == BodyState::kPredicted; }
 
 struct BodyPose {
   BodyState state = BodyState::kLost;

@@ -41,7 +41,7 @@ void RigidBodyScorer::Add(const sim::GroundTruthFrame& truth, const std::vector<
       ++m.frames_ambiguous;
       if (m.first_refusal.empty()) m.first_refusal = pose.reason;
     }
-    const bool placed = pose.state == recon::BodyState::kTracked || pose.state == recon::BodyState::kPredicted;
+    const bool placed = recon::PlacesBody(pose.state);
     if (!placed) {
       s.last_taken = -1;
       continue;

@@ -1,4 +1,4 @@
-mocap_add_test(cli_test SRCS cli_test.cc rigid_bodies_cli_test.cc DEPS mocap_sim_capture mocap_io LABELS e2e TIMEOUT 900)
+mocap_add_test(cli_test SRCS cli_test.cc rigid_bodies_cli_test.cc DEPS mocap_sim_capture mocap_io TinyGLTF::TinyGLTF LABELS e2e TIMEOUT 900)
 add_dependencies(cli_test mocap)
 # `mocap calibrate`: one process, its tests share one filmed calibration session.
 mocap_add_test(calibrate_cli_test SRCS calibrate_cli_test.cc DEPS mocap_sim LABELS e2e TIMEOUT 900 ONE_PROCESS)

@@ -2,12 +2,17 @@
 // drone flying a figure eight, tracked among the subject's markers, scored against the twin.
 
 #include <gtest/gtest.h>
+#include <tiny_gltf.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <unistd.h>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "io/c3d.h"
@@ -45,6 +50,35 @@ void ExpectBodyMeetsTargets(const nlohmann::json& body) {
   EXPECT_GE(body["tracked_share"].get<double>(), 0.995) << body.dump(1);
   EXPECT_EQ(body["swaps"].get<int>(), 0);
   EXPECT_EQ(body["wrong_frames"].get<int>(), 0);
+}
+
+// figure.glb: the Khronos validator passes it; "bodies" holds a node per body, shown at first in
+// its first placed orientation, rigid_bodies.csv's in the file's Y-up axes (file (x, y, z) =
+// world (y, z, x): a quaternion's vector part permuted alike), with a bone to each marker.
+void ExpectGlbPosesTheBodies(const std::string& path, const std::map<std::string, Eigen::Quaterniond>& first_placed) {
+  const test::CommandResult v = test::RunCommand("node " + sim::RepoRoot() + "/tools/gltf-validator/validate.mjs " + path);
+  EXPECT_EQ(v.status, 0) << v.output;
+  EXPECT_NE(v.output.find(": 0 errors, 0 warnings"), std::string::npos) << v.output;
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
+  const auto group = std::find_if(model.nodes.begin(), model.nodes.end(), [](const tinygltf::Node& n) { return n.name == "bodies"; });
+  ASSERT_NE(group, model.nodes.end());
+  std::map<std::string, const tinygltf::Node*> bodies;
+  for (const int c : group->children) bodies[model.nodes[c].name] = &model.nodes[c];
+  ASSERT_EQ(bodies.size(), first_placed.size());
+  for (const auto& [name, q] : first_placed) {
+    ASSERT_TRUE(bodies.count(name)) << name;
+    const tinygltf::Node& node = *bodies[name];
+    ASSERT_EQ(node.rotation.size(), 4u) << name;
+    const Eigen::Quaterniond in_file(q.w(), q.y(), q.z(), q.x());
+    const Eigen::Quaterniond written(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+    EXPECT_GT(std::abs(written.normalized().dot(in_file.normalized())), 1 - 1e-6) << name;
+    ASSERT_GE(node.mesh, 0) << name;
+    const int bones = static_cast<int>(model.accessors[model.meshes[node.mesh].primitives.at(0).attributes.at("POSITION")].count) / 6;
+    EXPECT_EQ(bones, name == "box" ? 5 : 4) << name;
+  }
 }
 
 // One test for both bodies: the run takes 8 s.
@@ -90,16 +124,20 @@ TEST(CliRigidBodies, TheCarriedBoxAndTheDroneAreTrackedAndTheBoxNeverTakenForThe
   std::getline(csv, line);
   EXPECT_EQ(line, "frame,time_s,body,state,x_m,y_m,z_m,qw,qx,qy,qz,residual_mm,markers_seen");
   std::map<std::string, int> rows;
+  std::map<std::string, Eigen::Quaterniond> first_placed;  // each body's first placed orientation
   while (std::getline(csv, line)) {
-    std::stringstream cells(line);
-    std::string frame, time, body;
-    std::getline(cells, frame, ',');
-    std::getline(cells, time, ',');
-    std::getline(cells, body, ',');
-    ++rows[body];
+    std::stringstream row(line);
+    std::vector<std::string> cells;
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    ASSERT_GE(cells.size(), 4u) << line;
+    ++rows[cells[2]];
+    if (cells.size() >= 11 && !cells[7].empty() && !first_placed.count(cells[2])) {
+      first_placed[cells[2]] = Eigen::Quaterniond(std::stod(cells[7]), std::stod(cells[8]), std::stod(cells[9]), std::stod(cells[10]));
+    }
   }
   EXPECT_EQ(rows["box"], run.metrics["frames"].get<int>());
   EXPECT_EQ(rows["drone"], run.metrics["frames"].get<int>());
+  ExpectGlbPosesTheBodies(run.dir + "/figure.glb", first_placed);
 }
 
 // Out of reach so far: flown at the top of the cameras' views, the drone is seen by two cameras
