@@ -109,4 +109,8 @@ float RoundnessAgainstWhole(const Camera& camera, float roundness, const Eigen::
   return whole > 0 ? std::min(1.0f, roundness / whole) : roundness;
 }
 
+bool RoundAsWhole(const Camera& camera, float roundness, const Eigen::Vector2d& xn, double least) {
+  return roundness >= least || RoundnessAgainstWhole(camera, roundness, xn) >= least;
+}
+
 }  // namespace mocap::recon

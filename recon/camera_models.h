@@ -107,10 +107,10 @@ struct BrownConradyModel {
     const double radial = 1.0 + r2 * (params[4] + r2 * (params[5] + r2 * params[8]));
     const double dradial_dr2 = params[4] + r2 * (2.0 * params[5] + 3.0 * r2 * params[8]);
     const double p1 = params[6], p2 = params[7];
-    const double cross = 2.0 * xn * yn * dradial_dr2;
+    const double cross = 2.0 * xn * yn * dradial_dr2 + 2.0 * p1 * xn + 2.0 * p2 * yn;  // d xd / d yn = d yd / d xn
     j[0] = params[0] * (radial + 2.0 * xn * xn * dradial_dr2 + 2.0 * p1 * yn + 6.0 * p2 * xn);
-    j[1] = params[0] * (cross + 2.0 * p1 * xn + 2.0 * p2 * yn);
-    j[2] = params[1] * (cross + 2.0 * p1 * xn + 2.0 * p2 * yn);
+    j[1] = params[0] * cross;
+    j[2] = params[1] * cross;
     j[3] = params[1] * (radial + 2.0 * yn * yn * dradial_dr2 + 6.0 * p1 * yn + 2.0 * p2 * xn);
   }
 
@@ -192,6 +192,9 @@ float WholeMarkerRoundness(const Camera& camera, const Eigen::Vector2d& xn);
 // A blob's roundness against a whole marker's image where it lies (at most 1): a whole marker
 // reads about 1 anywhere in the image of any lens, a partly hidden one less.
 float RoundnessAgainstWhole(const Camera& camera, float roundness, const Eigen::Vector2d& xn);
+// Whether RoundnessAgainstWhole reads at least `least` (at most 1); the lens is asked only for
+// a blob less round than that (against a whole image a blob reads at least as round as it is).
+bool RoundAsWhole(const Camera& camera, float roundness, const Eigen::Vector2d& xn, double least);
 
 // Pixel of a point in the camera frame (z must be > 0).
 Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p_in_cam);

@@ -118,15 +118,21 @@ TEST_P(WholeRoundness, AWholeSphereReadsRoundAnywhereInTheImage) {
 INSTANTIATE_TEST_SUITE_P(Lenses, WholeRoundness,
                          ::testing::Values(PaperCamera(), OpenCvCamera(), WidePinholeCamera(), WideBarrelCamera()));
 
+// The normalized ray of a pixel drawn anywhere in the camera's image.
+Eigen::Vector2d RandomRayInImage(const Camera& cam, std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(0, cam.width - 1.0), v(0, cam.height - 1.0);
+  const double x = u(*rng);
+  return CamFromImg(cam, Eigen::Vector2d(x, v(*rng)));
+}
+
 // Each model's Jacobian is the derivative of its projection: central differences of ImgFromCam
 // anywhere in the image of every lens agree to a millionth.
 TEST_P(WholeRoundness, ThePixelJacobianIsTheProjectionsDerivative) {
   const Camera cam = GetParam();
   std::mt19937 rng(29);
-  std::uniform_real_distribution<double> u(0, cam.width - 1.0), v(0, cam.height - 1.0);
   constexpr double kStep = 1e-6;
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector2d xn = CamFromImg(cam, Eigen::Vector2d(u(rng), v(rng)));
+    const Eigen::Vector2d xn = RandomRayInImage(cam, &rng);
     Eigen::Matrix2d numeric;
     for (int k = 0; k < 2; ++k) {
       const Eigen::Vector2d d = kStep * Eigen::Vector2d::Unit(k);
@@ -135,6 +141,23 @@ TEST_P(WholeRoundness, ThePixelJacobianIsTheProjectionsDerivative) {
     const Eigen::Matrix2d analytic = PixelJacobian(cam, xn);
     EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-6 * cam.fx()) << "at " << xn.transpose() << "\n" << analytic << "\n" << numeric;
   }
+}
+
+// The shortcut never changes the answer: for random blobs anywhere in each lens's image and any
+// threshold in [0, 1], RoundAsWhole is RoundnessAgainstWhole's reading against it.
+TEST_P(WholeRoundness, RoundAsWholeReadsAsTheRoundnessAgainstAWholeImage) {
+  const Camera cam = GetParam();
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int differ_from_raw = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector2d xn = RandomRayInImage(cam, &rng);
+    const float roundness = static_cast<float>(unit(rng));
+    const double least = unit(rng);
+    EXPECT_EQ(RoundAsWhole(cam, roundness, xn, least), RoundnessAgainstWhole(cam, roundness, xn) >= least);
+    differ_from_raw += (roundness >= least) != (RoundnessAgainstWhole(cam, roundness, xn) >= least);
+  }
+  EXPECT_GT(differ_from_raw, 0);  // the lens's word mattered in some draws
 }
 
 TEST(Registry, NamesRoundTrip) {

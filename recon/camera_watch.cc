@@ -243,10 +243,7 @@ CameraWatch::Sample CameraWatch::MakeSample(int c, int64_t frame_id,
     if (p.merged) continue;
     const Eigen::Vector2d xn = CamFromImg(k, p.pixel);
     s.points.push_back(IdealPixel(k, xn.homogeneous()));
-    // Against a whole marker's image a blob reads at least as round as it is (a whole one reads
-    // at most 1): only one less round than the least needs the lens's word.
-    s.whole.push_back(p.roundness >= options_.min_roundness ||
-                      RoundnessAgainstWhole(k, p.roundness, xn) >= options_.min_roundness);
+    s.whole.push_back(RoundAsWhole(k, p.roundness, xn, options_.min_roundness));
   }
   for (const WatchedMarker& m : markers) {
     if (m.residual_px > options_.max_residual_px) continue;

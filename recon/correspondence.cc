@@ -23,12 +23,11 @@ std::string CorrespondenceOptions::Validate() const {
 
 PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : rig_(rig) {
   const int n = static_cast<int>(rig.cameras.size());
-  auto images = std::make_shared<Images>();
-  images->cameras.resize(n);
+  auto images = std::make_shared<std::vector<CameraPoints>>(n);
   int marks = 0;
   for (int c = 0; c < n; ++c) {
     const Camera& cam = rig.cameras[c].intrinsics;
-    CameraPoints& cp = images->cameras[c];
+    CameraPoints& cp = (*images)[c];
     cp.cam_from_world = rig.cameras[c].cam_from_world.ToMatrix();
     cp.grid_w = (cam.width + 2 * kMargin) / kCell + 1;
     cp.grid_h = (cam.height + 2 * kMargin) / kCell + 1;
@@ -43,7 +42,8 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
       cp.merged.push_back(merged);
       cp.roundness.push_back(RoundnessAgainstWhole(cam, roundness, xn));
       cp.intensity.push_back(intensity);
-      const int cell = CellIn(cp, cp.ideal[i]);
+      int gx, gy;
+      const int cell = CellOf(cp, cp.ideal[i], &gx, &gy);
       cp.next.push_back(cp.head[cell]);
       cp.head[cell] = i;
     };
@@ -64,16 +64,11 @@ PreparedFrame::PreparedFrame(const Rig& rig, const ObservationFrame& frame) : ri
   marks_.assign(marks, 0);
 }
 
-void PreparedFrame::CellOf(const CameraPoints& cp, const Eigen::Vector2d& p, int* cx, int* cy) {
+int PreparedFrame::CellOf(const CameraPoints& cp, const Eigen::Vector2d& p, int* cx, int* cy) {
   // Truncation is floor wherever the clamp keeps it (it differs only below 0), and cheaper.
   *cx = std::clamp(static_cast<int>((p.x() + kMargin) * (1.0 / kCell)), 0, cp.grid_w - 1);
   *cy = std::clamp(static_cast<int>((p.y() + kMargin) * (1.0 / kCell)), 0, cp.grid_h - 1);
-}
-
-int PreparedFrame::CellIn(const CameraPoints& cp, const Eigen::Vector2d& p) {
-  int gx, gy;
-  CellOf(cp, p, &gx, &gy);
-  return gy * cp.grid_w + gx;
+  return *cy * cp.grid_w + *cx;
 }
 
 template <typename Fn>
@@ -143,7 +138,7 @@ void PreparedFrame::ForNearLine(int camera, const Eigen::Vector3d& l, double tol
 std::optional<Eigen::Vector2d> PreparedFrame::ProjectIdeal(int camera, const Eigen::Vector3d& world) const {
   const Eigen::Matrix<double, 3, 4>& rt = points(camera).cam_from_world;
   const Eigen::Vector3d p = rt.leftCols<3>() * world + rt.col(3);
-  if (p.z() <= 1e-6) return std::nullopt;
+  if (p.z() <= RigCamera::kLeastDepthM) return std::nullopt;
   const Camera& c = rig_.cameras[camera].intrinsics;
   return Eigen::Vector2d(c.fx() * p.x() / p.z() + c.cx(), c.fy() * p.y() / p.z() + c.cy());
 }
@@ -178,7 +173,7 @@ bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vecto
     const Eigen::Matrix<double, 3, 4>& rt = frame.cam_from_world(v.camera);
     const auto r = rt.leftCols<3>();
     const Eigen::Vector3d p = r * x + rt.col(3);
-    if (p.z() <= 1e-6) return false;
+    if (p.z() <= RigCamera::kLeastDepthM) return false;
     const double iz = 1.0 / p.z();
     const Eigen::Vector2d& obs = frame.ideal(v.camera, v.point);
     const double fx = rc.intrinsics.fx(), fy = rc.intrinsics.fy();
@@ -192,13 +187,6 @@ bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vecto
   return true;
 }
 
-// Whether two lists hold the same views, in any order (a camera gives a list one view at most).
-bool SameViews(const std::vector<RayView>& a, const std::vector<RayView>& b) {
-  if (a.size() != b.size()) return false;
-  return std::all_of(a.begin(), a.end(), [&](const RayView& v) {
-    return std::any_of(b.begin(), b.end(), [&](const RayView& w) { return w.camera == v.camera && w.point == v.point; });
-  });
-}
 
 }  // namespace
 
@@ -233,7 +221,7 @@ std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::v
   for (const RayView& v : views) {
     const Eigen::Matrix<double, 3, 4>& rt = frame.cam_from_world(v.camera);
     const Eigen::Vector3d p = rt.leftCols<3>() * x + rt.col(3);
-    if (p.z() <= 1e-6) return std::nullopt;
+    if (p.z() <= RigCamera::kLeastDepthM) return std::nullopt;
     const Camera& k = rig.cameras[v.camera].intrinsics;
     const Eigen::Vector2d& seen = frame.ideal(v.camera, v.point);
     sum_px += (Eigen::Vector2d(k.fx() * p.x() / p.z() + k.cx(), k.fy() * p.y() / p.z() + k.cy()) - seen).squaredNorm();
@@ -265,6 +253,12 @@ void GatherViews(const PreparedFrame& frame, const RayView& a, const RayView& b,
 
 bool HoldsView(const std::vector<RayView>& views, int camera, int point) {
   return std::any_of(views.begin(), views.end(), [&](const RayView& v) { return v.camera == camera && v.point == point; });
+}
+
+// Whether two lists hold the same views, in any order (a camera gives a list one view at most).
+bool SameViews(const std::vector<RayView>& a, const std::vector<RayView>& b) {
+  return a.size() == b.size() &&
+         std::all_of(a.begin(), a.end(), [&](const RayView& v) { return HoldsView(b, v.camera, v.point); });
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ class PreparedFrame {
   // Keeps a reference to `rig`, which must outlive it.
   PreparedFrame(const Rig& rig, const ObservationFrame& frame);
 
-  int num_cameras() const { return static_cast<int>(images_->cameras.size()); }
+  int num_cameras() const { return static_cast<int>(images_->size()); }
   int num_points(int camera) const { return static_cast<int>(points(camera).ideal.size()); }
   const Eigen::Vector2d& ideal(int camera, int point) const { return points(camera).ideal[point]; }
   bool merged(int camera, int point) const { return points(camera).merged[point] != 0; }
@@ -109,20 +109,16 @@ class PreparedFrame {
     int grid_w = 0, grid_h = 0;
     std::vector<int> head, next;
   };
-  struct Images {
-    std::vector<CameraPoints> cameras;
-  };
-  const CameraPoints& points(int camera) const { return images_->cameras[camera]; }
+  const CameraPoints& points(int camera) const { return (*images_)[camera]; }
   uint8_t mark(int camera, int point) const { return marks_[points(camera).first_mark + point]; }
   uint8_t& mark(int camera, int point) { return marks_[points(camera).first_mark + point]; }
-  // The grid cell (column, row; and its index) of an ideal pixel, clamped into the grid.
-  static void CellOf(const CameraPoints& cp, const Eigen::Vector2d& p, int* cx, int* cy);
-  static int CellIn(const CameraPoints& cp, const Eigen::Vector2d& p);
+  // The grid cell of an ideal pixel, clamped into the grid: its index (column and row in cx, cy).
+  static int CellOf(const CameraPoints& cp, const Eigen::Vector2d& p, int* cx, int* cy);
   // Calls fn(point, squared distance) for every point of `camera` within `radius_px` of `q`.
   template <typename Fn>
   void ForWithin(int camera, const Eigen::Vector2d& q, double radius_px, Fn fn) const;
   const Rig& rig_;
-  std::shared_ptr<const Images> images_;
+  std::shared_ptr<const std::vector<CameraPoints>> images_;  // per camera
   std::vector<uint8_t> marks_;  // per point of every camera, kUsed | kPartlyHidden
 };
 
