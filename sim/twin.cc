@@ -39,6 +39,36 @@ std::vector<Eigen::Vector3d> RimPattern(int lines) {
   return out;
 }
 
+// Least distance between the segments [a0, a1] and [b0, b1]: the closest points' parameters
+// solved in closed form and clamped to the segments, each clamp followed by the other
+// parameter's best answer to it.
+double SegmentDistance(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& b0,
+                       const Eigen::Vector3d& b1) {
+  const Eigen::Vector3d da = a1 - a0, db = b1 - b0, gap = a0 - b0;
+  const double aa = da.squaredNorm(), bb = db.squaredNorm(), ab = da.dot(db);
+  const double a_gap = da.dot(gap), b_gap = db.dot(gap);
+  constexpr double kPoint = 1e-18;  // a segment this short (squared) is a point
+  double s = 0, t = 0;
+  if (aa <= kPoint && bb <= kPoint) return gap.norm();
+  if (aa <= kPoint) {
+    t = std::clamp(b_gap / bb, 0.0, 1.0);
+  } else if (bb <= kPoint) {
+    s = std::clamp(-a_gap / aa, 0.0, 1.0);
+  } else {
+    const double denom = aa * bb - ab * ab;  // 0 for parallel segments: any s will do
+    s = denom > 0 ? std::clamp((ab * b_gap - a_gap * bb) / denom, 0.0, 1.0) : 0.0;
+    t = (ab * s + b_gap) / bb;
+    if (t < 0) {
+      t = 0;
+      s = std::clamp(-a_gap / aa, 0.0, 1.0);
+    } else if (t > 1) {
+      t = 1;
+      s = std::clamp((ab - a_gap) / aa, 0.0, 1.0);
+    }
+  }
+  return (gap + s * da - t * db).norm();
+}
+
 }  // namespace
 
 std::optional<SimMode> SimModeFromName(const std::string& name) {
@@ -291,7 +321,18 @@ SightCone::SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& e
       if (!(eye_side * centre_side > 0 && std::abs(centre_side) > radius)) geoms_.push_back(g);
       continue;
     }
+    // Every sight line, up to where it enters the sphere, lies within `radius` of the segment
+    // from the eye to the centre: a surface farther than that from the segment cannot hide it.
     const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    if (type == mjGEOM_CAPSULE) {  // its axis segment, exactly (the limbs: a third of the bound)
+      const Eigen::Vector3d half =
+          m->geom_size[3 * g + 1] * Eigen::Vector3d(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5], d->geom_xmat[9 * g + 8]);
+      constexpr double kRounding = 1e-9;  // keeps the cull on the safe side of rounding
+      if (SegmentDistance(eye, centre, p - half, p + half) <= m->geom_size[3 * g] + radius + kRounding) {
+        geoms_.push_back(g);
+      }
+      continue;
+    }
     const double t = std::clamp((p - eye).dot(axis) / length2, 0.0, 1.0);
     if ((eye + t * axis - p).norm() <= m->geom_rbound[g] + radius) geoms_.push_back(g);
   }

@@ -133,7 +133,7 @@ double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Ve
                        const Eigen::Vector3d& unit_dir, int* geom = nullptr);
 
 // The geoms that can block a sight line from `eye` to a sphere (centre, radius): those whose
-// bounding sphere comes within reach of the segment. Casting against these alone answers what
+// shape (a capsule's own, any other's bounding sphere) comes within reach of the segment. Casting against these alone answers what
 // FirstSurfaceHit answers against all geoms, several times faster (it falls back to
 // FirstSurfaceHit for meshes and height fields, which mju_rayGeom does not handle). Valid for
 // rays that end at the sphere, for the state `d` held when it was made.
