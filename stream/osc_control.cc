@@ -63,8 +63,11 @@ uint32_t BigEndian32(const unsigned char* p) {
   return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
 }
 
+}  // namespace
+
 // An address without its port, IPv4-mapped IPv6 taken as IPv4 (a dual-stack socket reports
-// IPv4 senders so).
+// IPv4 senders so). Outside the anonymous namespace: OscControl::Impl, a named type, holds one.
+namespace osc_internal {
 struct HostAddress {
   int family = AF_UNSPEC;
   unsigned char bytes[16] = {};
@@ -77,6 +80,10 @@ struct HostAddress {
     return text;
   }
 };
+}  // namespace osc_internal
+
+namespace {
+using osc_internal::HostAddress;
 
 bool ParseHost(const std::string& host, HostAddress* out) {
   const std::string numeric = host == "localhost" ? "127.0.0.1" : host;
@@ -154,7 +161,7 @@ std::string OscControlOptions::Validate() const {
 
 struct OscControl::Impl {
   struct Subscriber {
-    HostAddress host;
+    osc_internal::HostAddress host;
     int port = 0;
   };
 
