@@ -3,6 +3,7 @@
 // p_in_target = target_from_source * p_in_source.
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace mocap {
@@ -41,6 +42,12 @@ inline Eigen::Matrix4d RigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matri
 // The angle of the rotation between two orientations, degrees (0 .. 180).
 inline double AngleBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return a.angularDistance(b) * 180 / M_PI;
+}
+
+// The angle of a rotation matrix, radians (0 .. pi); one a little off a rotation (a product of
+// fitted ones) is clamped rather than NaN.
+inline double RotationAngleRad(const Eigen::Matrix3d& r) {
+  return std::acos(std::clamp((r.trace() - 1) / 2, -1.0, 1.0));
 }
 
 }  // namespace mocap

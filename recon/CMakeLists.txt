@@ -1,5 +1,5 @@
 mocap_add_library(camera SRCS camera_models.cc rig.cc triangulation.cc DEPS mocap_core)
-mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc any_pose_labeler.cc place_fit.cc
+mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc any_pose_labeler.cc any_pose_search.cc place_fit.cc
                   camera_watch.cc image_light.cc rigid_body.cc rigid_body_tracker.cc subjects_tracker.cc
                   DEPS mocap_camera)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
@@ -15,7 +15,7 @@ mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
 mocap_add_test(reconstruction_test SRCS assignment_test.cc correspondence_test.cc tpose_labeler_test.cc
                marker_tracker_test.cc subjects_tracker_test.cc triangulation_test.cc test_scene.cc
                DEPS mocap_reconstruction mocap_sim)
-mocap_add_test(any_pose_labeler_test SRCS any_pose_labeler_test.cc DEPS mocap_reconstruction mocap_sim)
+mocap_add_test(any_pose_labeler_test SRCS any_pose_labeler_test.cc any_pose_search_test.cc DEPS mocap_reconstruction mocap_sim)
 # The geometry the tracker places markers and bodies with, on random draws.
 mocap_add_test(reconstruction_geometry_test SRCS place_fit_test.cc rigid_body_test.cc rigid_body_tracker_test.cc
                DEPS mocap_reconstruction)

@@ -48,6 +48,10 @@
 
 namespace mocap::recon {
 
+// Two markers steady to a third and this similarly far from it are twins: the third cannot tell
+// them apart (the learner keeps a handedness for them; the search places no hidden marker by them).
+constexpr double kTwinDistanceM = 0.02;
+
 // The learned geometry of one subject (value type, marker-set order throughout).
 struct SubjectShape {
   // A segment's markers (three or more) and their mean positions in the cluster's frame.

@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
+#include "recon/any_pose_test_support.h"
 #include "sim/humanoid_model.h"
 #include "sim/motion.h"
 #include "sim/test_support.h"
@@ -22,19 +23,7 @@
 namespace mocap::recon {
 namespace {
 
-constexpr double kFps = 262;
-
-
-// The subject learned from ~3 s of walking and arm circles, every 4th frame.
-SubjectShape Learn(const sim::HumanoidModel& model, uint64_t seed) {
-  const auto motion = sim::MakeMotionSequence(model.model(), {{"walk", 1.5, 1.0, seed}, {"arm_circles", 1.5, 1.0, seed}},
-                                              {});
-  sim::MarkerKinematics fk(model);
-  SubjectShapeLearner learner(model.markers());
-  const std::vector<uint8_t> all(model.markers().size(), 1);
-  for (double t = sim::kStartPoseHoldS; t <= motion->duration_s(); t += 4 / kFps) learner.Add(fk.Markers(*motion, t), all);
-  return learner.Result();
-}
+constexpr double kFps = kAnyPoseTestFps;
 
 struct Trial {
   std::vector<Eigen::Vector3d> points;
@@ -98,7 +87,7 @@ struct Score {
 void LabelMotions(double height_m, const std::vector<std::string>& clips, int frames_per_clip, uint64_t seed,
                   Score* score) {
   const auto model = sim::StandardModel(height_m);
-  const SubjectShape shape = Learn(*model, seed);
+  const SubjectShape shape = LearnFromWalkAndArmCircles(*model, seed);
   sim::MarkerKinematics fk(*model);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
@@ -172,7 +161,7 @@ void ExpectGood(const Score& s, const char* what) {
 
 TEST(SubjectShapeLearner, FindsClustersPivotsAndSteadyPairs) {
   const auto model = sim::StandardModel();
-  const SubjectShape shape = Learn(*model, 1);
+  const SubjectShape shape = LearnFromWalkAndArmCircles(*model, 1);
   const MarkerSet& set = model->markers();
   ASSERT_EQ(shape.clusters.size(), 3u);  // pelvis, chest, head
   // The knee marker's pivot is the hip centre: 0.427 m from it for the reference figure.
@@ -232,7 +221,7 @@ TEST(LabelAnyPose, ShortAndTallSubjects) {
 // The learned standard subject and a pose of it, for the tests of what must not be labeled.
 struct Fixture {
   std::unique_ptr<sim::HumanoidModel> model = sim::StandardModel();
-  SubjectShape shape = Learn(*model, 1);
+  SubjectShape shape = LearnFromWalkAndArmCircles(*model, 1);
   std::vector<Eigen::Vector3d> pose;
   Fixture() {
     const auto motion = sim::MakeMotionSequence(model->model(), {{"reach_across", 2.0, 1.0, 2}}, {});
@@ -341,7 +330,7 @@ TEST(LabelBySteadyDistances, AHandWhoseElbowIsHiddenIsLabeledAsItself) {
 TEST(LabelBySteadyDistances, HeelAndToeAreNotTakenEndForEnd) {
   const auto model = sim::StandardModel();
   const MarkerSet& set = model->markers();
-  const SubjectShape shape = Learn(*model, 1);
+  const SubjectShape shape = LearnFromWalkAndArmCircles(*model, 1);
   const int heel = set.Find("RHEE"), toe = set.Find("RTOE");
   bool learned = false;
   for (const SubjectShape::PairDirection& pd : shape.pair_directions) {
@@ -375,7 +364,7 @@ TEST(SubjectShapeLearner, KneesHangFromTheHipsForEverySubject) {
   for (const auto& [height, seed] : std::vector<std::pair<double, uint64_t>>{{1.5, 11}, {1.7, 1}, {1.7, 3}, {2.0, 11}}) {
     const auto model = sim::StandardModel(height);
     const MarkerSet& set = model->markers();
-    const SubjectShape shape = Learn(*model, seed);
+    const SubjectShape shape = LearnFromWalkAndArmCircles(*model, seed);
     int pelvis = -1;
     for (size_t c = 0; c < shape.clusters.size(); ++c) {
       if (std::count(shape.clusters[c].markers.begin(), shape.clusters[c].markers.end(), set.Find("LASI"))) {
