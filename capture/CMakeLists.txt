@@ -2,7 +2,7 @@
 mocap_add_library(capture SRCS background.cc blob_detector.cc frame_set_detector.cc frame_file.cc DEPS mocap_camera mocap_core)
 # The twin's frame sources: rendered (SimSource) and observed analytically.
 mocap_add_library(sim_capture SRCS analytic_observer.cc sim_source.cc DEPS mocap_capture mocap_sim)
-mocap_add_test(blob_detector_test SRCS blob_detector_test.cc background_test.cc DEPS mocap_capture)
+mocap_add_test(blob_detector_test SRCS blob_detector_test.cc background_test.cc frame_set_detector_test.cc DEPS mocap_capture)
 mocap_add_test(capture_test SRCS frame_file_test.cc sim_source_test.cc DEPS mocap_sim_capture
                LABELS render TIMEOUT 900)
 # Acceptance tests on rendered frames: the render against the truth (foundation issue) and the
