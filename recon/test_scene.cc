@@ -1,8 +1,10 @@
 #include "recon/test_scene.h"
 
+#include <algorithm>
 #include <random>
 
 #include "core/random_draws.h"
+#include "recon/image_light.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
 
@@ -36,6 +38,25 @@ ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& poi
     for (int k = 0; k < ghosts; ++k) f.cameras[c].push_back({Draw2(u, rng), false, 1.0f});
   }
   return f;
+}
+
+void GiveLight(const Rig& rig, const std::vector<Eigen::Vector3d>& markers, ObservationFrame* obs,
+               const std::vector<std::pair<int, int>>& dim, double share) {
+  for (size_t c = 0; c < obs->cameras.size(); ++c) {
+    for (ImagePoint& p : obs->cameras[c]) {
+      int nearest = -1;
+      double best = 1e9;
+      for (size_t m = 0; m < markers.size(); ++m) {
+        const auto px = rig.cameras[c].Project(markers[m]);
+        if (px && (*px - p.pixel).norm() < best) {
+          best = (*px - p.pixel).norm();
+          nearest = static_cast<int>(m);
+        }
+      }
+      const bool is_dim = std::count(dim.begin(), dim.end(), std::make_pair(static_cast<int>(c), nearest)) > 0;
+      p.intensity = static_cast<float>(1e-3 * ImageMagnification(rig.cameras[c], markers[nearest]) * (is_dim ? share : 1));
+    }
+  }
 }
 
 }  // namespace mocap::recon

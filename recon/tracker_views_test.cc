@@ -1,0 +1,155 @@
+// The tracker's view measurement (recon/tracker_views.cc) on synthetic frames of the ring rig:
+// a view off by many sigmas dropped, a partly hidden view left out, two-view points weighed
+// against their prediction.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+#include "core/random_draws.h"
+#include "recon/marker_tracker.h"
+#include "recon/test_scene.h"
+
+namespace mocap::recon {
+namespace {
+
+// A disk a little hidden stays round and bright, yet its centre is off by a tenth of a pixel or
+// more. Once the tracker has learned the images' noise (0.02 px here), such a view among four
+// or more is dropped, though it is within the fixed 0.3 px outlier gate.
+TEST(MarkerTracker, AViewOffByManyTimesTheLearnedNoiseIsDroppedAmongFour) {
+  const Scene& s = TheScene();
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+  std::mt19937_64 rng(17);
+  const int marker = static_cast<int>(rng() % s.set.size());
+  for (int f = 0; f < 260; ++f) {
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.002 * f, 0.001 * f, 0));
+    ObservationFrame obs = Observe(s.rig, pos, 0, 900 + f);
+    obs.frame_id = f;
+    GiveLight(s.rig, pos, &obs);
+    // From frame 200 on, the marker's image in the first camera seeing it is 0.25 px off.
+    int shifted = -1;
+    if (f >= 200) {
+      for (size_t c = 0; c < obs.cameras.size() && shifted < 0; ++c) {
+        const auto px = s.rig.cameras[c].Project(pos[marker]);
+        for (ImagePoint& p : obs.cameras[c]) {
+          if (px && (p.pixel - *px).norm() < 0.1) {
+            p.pixel += Eigen::Vector2d(0.25, 0);
+            shifted = static_cast<int>(c);
+            break;
+          }
+        }
+      }
+      ASSERT_GE(shifted, 0);
+    }
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled) << f;
+    const TrackedMarker& tm = out.markers[marker];
+    ASSERT_EQ(tm.state, MarkerState::kMeasured) << f;
+    if (shifted < 0) continue;
+    ASSERT_GE(tm.cameras.size(), 3u) << f;
+    if (tm.cameras.size() + 1 < 4) continue;  // seen by three: two could not tell which is off
+    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), shifted), 0) << f << ": the off view was used (" << tm.cameras.size() << " views, residual " << tm.residual_px << " px)";
+    EXPECT_LT((tm.position - pos[marker]).norm(), 0.0005) << f;
+  }
+}
+
+// A marker partly hidden in one camera when the labels are taken (its image there less round,
+// its centre 0.6 px off) is measured from its whole views from the first frame, as it is when
+// followed, not from every view that found its point.
+TEST(MarkerTracker, AMarkerPartlyHiddenInOneCameraAtTheStartIsMeasuredFromItsWholeViews) {
+  const Scene& s = TheScene();
+  std::mt19937_64 rng(23);
+  for (int draw = 0; draw < 6; ++draw) {
+    MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+    const int marker = static_cast<int>(rng() % s.set.size());
+    ObservationFrame obs = Observe(s.rig, s.tmpl, 0, 300 + draw);
+    int hidden_in = -1, views = 0;
+    for (size_t c = 0; c < obs.cameras.size(); ++c) {
+      const auto px = s.rig.cameras[c].Project(s.tmpl[marker]);
+      for (ImagePoint& p : obs.cameras[c]) {
+        if (!px || (p.pixel - *px).norm() > 0.2) continue;
+        ++views;
+        if (hidden_in >= 0) break;
+        p.pixel += Eigen::Vector2d(0.6, 0);
+        p.roundness = 0.6f;
+        hidden_in = static_cast<int>(c);
+        break;
+      }
+    }
+    ASSERT_GE(views, 3) << s.set.markers[marker].name;
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled);
+    const TrackedMarker& tm = out.markers[marker];
+    ASSERT_EQ(tm.state, MarkerState::kMeasured);
+    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), hidden_in), 0) << s.set.markers[marker].name;
+    // The image noise alone leaves it 0.1-0.2 mm off here; the off view among all six 0.8-1.2 mm.
+    EXPECT_LT((tm.position - s.tmpl[marker]).norm(), 0.0004) << s.set.markers[marker].name;
+  }
+}
+
+// A marker only two cameras see is loose along their rays' bisector: at 0.5 px noise its
+// triangulation is off by millimetres there. Weighed against its prediction (by the noise the
+// tracker learned from the markers more cameras see) it holds to its path.
+TEST(MarkerTracker, TwoViewPointsAreHeldToTheirPrediction) {
+  const Scene& s = TheScene();
+  TrackerOptions o;  // the gates of the 0.5 px scenario (scenarios/noise_05px.yaml)
+  o.view_outlier_px = 1.5;
+  o.max_residual_px = 3.0;
+  o.gate_px = 6;
+  o.two_view_gate_m = 0.02;
+  MarkerTracker tracker(s.rig, s.set, s.tmpl, o);
+  const int lone = s.set.Find("LFHD");
+  constexpr double kNoisePx = 0.5;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, kNoisePx);
+  double tracked_sq = 0, triangulated_sq = 0;  // along the bisector
+  int measured = 0, frames = 0;
+  for (int f = 0; f < 600; ++f) {
+    // 1 m/s along +X after the start pose; from frame 300 the head marker is seen by cameras
+    // 0 and 1 alone.
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.0038 * std::max(0, f - 100), 0, 0));
+    std::vector<Eigen::Vector3d> shown = pos;
+    if (f >= 300) shown.erase(shown.begin() + lone);
+    ObservationFrame obs = Observe(s.rig, shown, 0, 900 + f, kNoisePx);
+    obs.frame_id = f;
+    std::vector<RayView> views;
+    if (f >= 300) {
+      for (int c : {0, 1}) {
+        const auto px = s.rig.cameras[c].Project(pos[lone]);
+        ASSERT_TRUE(px.has_value());
+        views.push_back({c, static_cast<int>(obs.cameras[c].size())});
+        obs.cameras[c].push_back({*px + Draw2(noise, rng), false, 1.0f});
+      }
+    }
+    const TrackedFrame out = tracker.Track(obs);
+    ASSERT_TRUE(out.labeled) << f;
+    if (f < 300) continue;
+    ++frames;
+    const auto plain = TriangulateViews(PreparedFrame(s.rig, obs), views);
+    ASSERT_TRUE(plain.has_value());
+    const TrackedMarker& tm = out.markers[lone];
+    if (tm.state != MarkerState::kMeasured) continue;
+    ++measured;
+    EXPECT_EQ(tm.cameras.size(), 2u);
+    const Eigen::Vector3d bisector = ((pos[lone] - s.rig.cameras[0].CenterInWorld()).normalized() +
+                                      (pos[lone] - s.rig.cameras[1].CenterInWorld()).normalized())
+                                         .normalized();
+    tracked_sq += std::pow((tm.position - pos[lone]).dot(bisector), 2);
+    triangulated_sq += std::pow((plain->position - pos[lone]).dot(bisector), 2);
+  }
+  const double tracked = 1000 * std::sqrt(tracked_sq / measured), triangulated = 1000 * std::sqrt(triangulated_sq / measured);
+  std::printf("two views: measured %d of %d frames; RMS error along the bisector %.2f mm (triangulated alone %.2f mm)\n",
+              measured, frames, tracked, triangulated);
+  EXPECT_GE(measured * 100, frames * 95);
+  // Measured: 2.27 mm against 3.43 (the marker's velocity comes from its own loose points).
+  EXPECT_LT(tracked, 0.75 * triangulated);
+}
+
+}  // namespace
+}  // namespace mocap::recon
