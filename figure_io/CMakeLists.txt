@@ -7,7 +7,7 @@ target_link_libraries(mocap_figure_io PRIVATE TinyGLTF::TinyGLTF)
 
 # Reads the files back (own BVH parser, sim's reader, tinygltf) and runs the Khronos validator
 # (node; `npm ci --prefix tools/gltf-validator` installs it).
-mocap_add_test(figure_io_test SRCS bvh_writer_test.cc gltf_writer_test.cc test_figures.cc DEPS mocap_figure_io mocap_sim TinyGLTF::TinyGLTF)
+mocap_add_test(figure_io_test SRCS bvh_writer_test.cc figure_frames_test.cc gltf_writer_test.cc joints_csv_test.cc test_figures.cc DEPS mocap_figure_io mocap_sim TinyGLTF::TinyGLTF)
 
 # The Blender check's sample files (figure.bvh, figure.glb, expected.json).
 add_executable(figure_sample_files write_sample_files.cc)

@@ -68,6 +68,7 @@ JointCentresTrack ReadJointCentresCsv(const std::string& path) {
   JointCentresTrack track;
   const auto where = [&path](int n) { return path + ":" + std::to_string(n) + ": "; };
   if (!std::getline(lines, line)) throw InputError(path + ": empty (expected a header frame,<segment>_x,...)");
+  if (!line.empty() && line.back() == '\r') line.pop_back();  // Windows line ends, as every row
   const std::vector<std::string> header = SplitCommas(line);
   if (header.empty() || header[0] != "frame" || (header.size() - 1) % 3 != 0) {
     throw InputError(where(1) + "expected a header frame,<segment>_x,<segment>_y,<segment>_z,...");

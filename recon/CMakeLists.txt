@@ -3,12 +3,12 @@ mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labe
                   tracker_reacquisition.cc tracker_gap_filling.cc tracker_swaps.cc any_pose_labeler.cc any_pose_search.cc place_fit.cc
                   camera_watch.cc image_light.cc rigid_body.cc rigid_body_tracker.cc subjects_tracker.cc
                   DEPS mocap_camera)
-mocap_add_test(camera_models_test SRCS camera_models_test.cc DEPS mocap_camera)
+mocap_add_test(camera_models_test SRCS camera_models_test.cc rig_test.cc DEPS mocap_camera)
 
 mocap_add_library(calibration SRCS calibration_tools.cc calibration_residuals.cc lframe_fit.cc calibration.cc
                   DEPS mocap_camera Ceres::ceres opencv_core opencv_calib3d)
 target_include_directories(mocap_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-mocap_add_test(calibration_test SRCS calibration_test.cc lframe_fit_test.cc DEPS mocap_calibration mocap_sim)
+mocap_add_test(calibration_test SRCS calibration_test.cc calibration_residuals_test.cc calibration_tools_test.cc lframe_fit_test.cc DEPS mocap_calibration mocap_sim)
 # Acceptance: a wand session filmed by the twin, detected and calibrated.
 mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
                DEPS mocap_calibration mocap_scenarios mocap_sim_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
