@@ -11,7 +11,8 @@ namespace mocap::apps {
 
 int DefineBody(const BodyArgs& args) {
   std::vector<std::string> warnings;
-  const io::MarkerRecording recording = io::ReadMarkerFile(args.input, {args.rate_hz, false}, &warnings);
+  const io::MarkerRecording recording =
+      io::ReadMarkerFile(args.input, {args.rate_hz, false}, &warnings);
   for (const std::string& w : warnings) std::fprintf(stderr, "mocap: warning: %s\n", w.c_str());
   solve::DefineBodyOptions options;
   options.name = args.name;
@@ -24,14 +25,16 @@ int DefineBody(const BodyArgs& args) {
   }
   const recon::MeasuredBody measured = solve::DefineBody(recording, args.input, options);
   io::WriteRigidBodies({measured.body}, args.out);
-  std::printf("body '%s': %zu markers from %d frames that show them all, %.2f mm RMS about their layout -> %s\n",
-              measured.body.name.c_str(), measured.body.markers.size(), measured.frames, measured.spread_mm,
-              args.out.c_str());
+  std::printf(
+      "body '%s': %zu markers from %d frames that show them all, %.2f mm RMS about their layout -> "
+      "%s\n",
+      measured.body.name.c_str(), measured.body.markers.size(), measured.frames, measured.spread_mm,
+      args.out.c_str());
   for (size_t i = 0; i < measured.body.markers.size(); ++i) {
     const Eigen::Vector3d& m = measured.body.markers[i];
     std::printf("  M%zu (%s): %8.2f %8.2f %8.2f mm\n", i + 1,
-                args.markers.empty() ? recording.labels[i].c_str() : args.markers[i].c_str(), 1000 * m.x(),
-                1000 * m.y(), 1000 * m.z());
+                args.markers.empty() ? recording.labels[i].c_str() : args.markers[i].c_str(),
+                1000 * m.x(), 1000 * m.y(), 1000 * m.z());
   }
   return 0;
 }

@@ -27,8 +27,10 @@ int main(int argc, char** argv) {
   CLI::App app{"mocap-camera: one camera rank of a mocap live --mpi session"};
   mocap::live::CameraNodeOptions o;
   app.add_option("--rig", o.rig, "the live rig file (this rank's camera through Aravis)");
-  app.add_option("--replay", o.replay, "a frame or blob recording (this rank's camera's part of it)");
-  app.add_option("--frames", o.max_frames, "stop after this many frames")->check(CLI::NonNegativeNumber);
+  app.add_option("--replay", o.replay,
+                 "a frame or blob recording (this rank's camera's part of it)");
+  app.add_option("--frames", o.max_frames, "stop after this many frames")
+      ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -41,8 +43,10 @@ int main(int argc, char** argv) {
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   int status = 0;
   try {
-    if (o.rig.empty() == o.replay.empty()) throw mocap::InputError("give one of --rig (cameras) and --replay (a recording)");
-    if (rank == 0) throw mocap::InputError("rank 0 is the server (mocap live --mpi); camera ranks are 1 .. N");
+    if (o.rig.empty() == o.replay.empty())
+      throw mocap::InputError("give one of --rig (cameras) and --replay (a recording)");
+    if (rank == 0)
+      throw mocap::InputError("rank 0 is the server (mocap live --mpi); camera ranks are 1 .. N");
     o.camera = rank - 1;
     o.num_cameras = mocap::live::CameraCount(o);
     mocap::live::RunCameraNode(o, &g_stop);

@@ -1,12 +1,11 @@
 #include "apps/export_command.h"
 
-#include <nlohmann/json.hpp>
-
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/error.h"
@@ -28,7 +27,8 @@ namespace fs = std::filesystem;
 double RunRate(const std::string& folder) {
   const std::string path = folder + "/metrics.json";
   std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot be read (is '" + folder + "' a folder `mocap run` wrote?)");
+  if (!in)
+    throw InputError(path + ": cannot be read (is '" + folder + "' a folder `mocap run` wrote?)");
   nlohmann::json j;
   try {
     in >> j;
@@ -43,10 +43,13 @@ double RunRate(const std::string& folder) {
 
 io::MarkerRecording ReadMarkers(const ExportArgs& a) {
   if (fs::is_directory(a.input)) {
-    return io::ReadMarkersCsv(a.input + "/markers.csv", a.rate_hz > 0 ? a.rate_hz : RunRate(a.input));
+    return io::ReadMarkersCsv(a.input + "/markers.csv",
+                              a.rate_hz > 0 ? a.rate_hz : RunRate(a.input));
   }
   if (!io::IsMarkerFile(a.input)) {
-    throw InputError(a.input + ": expected a run folder, a .c3d, a .trc or a markers .csv (extensions in any case)");
+    throw InputError(
+        a.input +
+        ": expected a run folder, a .c3d, a .trc or a markers .csv (extensions in any case)");
   }
   std::vector<std::string> warnings;
   io::MarkerRecording recording = io::ReadMarkerFile(a.input, {a.rate_hz, a.strict}, &warnings);
@@ -68,7 +71,8 @@ JointRows ReadJoints(const std::string& path, const ik::Figure& figure) {
   std::string expected = "frame";
   for (const std::string& name : figure.DofNames()) expected += "," + name;
   expected += ",residual_rms_mm";
-  if (line != expected) throw InputError(path + ":1: header is not the figure's: expected '" + expected + "'");
+  if (line != expected)
+    throw InputError(path + ":1: header is not the figure's: expected '" + expected + "'");
   JointRows rows;
   const size_t columns = figure.DofNames().size() + 2;
   for (int number = 2; std::getline(in, line); ++number) {
@@ -85,13 +89,13 @@ JointRows ReadJoints(const std::string& path, const ik::Figure& figure) {
       values.push_back(v);
     }
     if (values.size() != columns) {
-      throw InputError(path + ":" + std::to_string(number) + ": " + std::to_string(values.size()) + " columns, expected " +
-                       std::to_string(columns));
+      throw InputError(path + ":" + std::to_string(number) + ": " + std::to_string(values.size()) +
+                       " columns, expected " + std::to_string(columns));
     }
     const auto frame = static_cast<int64_t>(values[0]);
     if (!rows.frame.empty() && frame <= rows.frame.back()) {
-      throw InputError(path + ":" + std::to_string(number) + ": frame " + std::to_string(frame) + " after " +
-                       std::to_string(rows.frame.back()));
+      throw InputError(path + ":" + std::to_string(number) + ": frame " + std::to_string(frame) +
+                       " after " + std::to_string(rows.frame.back()));
     }
     rows.frame.push_back(frame);
     rows.dofs.emplace_back(values.begin() + 1, values.end() - 1);
@@ -107,7 +111,8 @@ figure_io::MarkerTracks MarkerTracksOf(const io::MarkerRecording& recording) {
   tracks.names = recording.labels;
   for (const io::MarkerRecordingFrame& frame : recording.frames) {
     std::vector<figure_io::MarkerSample> row;
-    for (const io::MarkerSample& m : frame.markers) row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
+    for (const io::MarkerSample& m : frame.markers)
+      row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
     tracks.frames.push_back(std::move(row));
   }
   return tracks;
@@ -120,13 +125,16 @@ int Export(const ExportArgs& a) {
     if (f == "c3d") io::WriteC3d(recording, a.out);
     if (f == "trc") io::WriteTrc(recording, a.out);
     if (f == "csv") io::WriteMarkersCsv(recording, a.out);
-    std::printf("%s: %zu frames of %zu markers at %.6g Hz\n", a.out.c_str(), recording.frames.size(),
-                recording.labels.size(), recording.rate_hz);
+    std::printf("%s: %zu frames of %zu markers at %.6g Hz\n", a.out.c_str(),
+                recording.frames.size(), recording.labels.size(), recording.rate_hz);
     return 0;
   }
-  if (f != "bvh" && f != "glb") throw InputError("--format: expected c3d, trc, csv, bvh or glb, got '" + f + "'");
-  if (!fs::is_directory(a.input)) throw InputError(a.input + ": the figure (--format " + f + ") needs a run folder");
-  const ik::SubjectCalibration subject = ik::LoadSubject(a.input + "/subject.yaml", MarkerSet::Load(a.marker_set));
+  if (f != "bvh" && f != "glb")
+    throw InputError("--format: expected c3d, trc, csv, bvh or glb, got '" + f + "'");
+  if (!fs::is_directory(a.input))
+    throw InputError(a.input + ": the figure (--format " + f + ") needs a run folder");
+  const ik::SubjectCalibration subject =
+      ik::LoadSubject(a.input + "/subject.yaml", MarkerSet::Load(a.marker_set));
   const JointRows joints = ReadJoints(a.input + "/joints.csv", subject.figure);
   const io::MarkerRecording markers = ReadMarkers(a);
   // One pose per marker frame; frames the figure was not solved for stay empty (the writers
@@ -135,7 +143,8 @@ int Export(const ExportArgs& a) {
   for (size_t i = 0; i < joints.frame.size(); ++i) {
     const int64_t index = joints.frame[i] - markers.first_frame;
     if (index < 0 || index >= static_cast<int64_t>(poses.size())) {
-      throw InputError(a.input + "/joints.csv: frame " + std::to_string(joints.frame[i]) + " is not in markers.csv");
+      throw InputError(a.input + "/joints.csv: frame " + std::to_string(joints.frame[i]) +
+                       " is not in markers.csv");
     }
     poses[static_cast<size_t>(index)] = ik::Pose::FromDofs(subject.figure, joints.dofs[i]);
   }
@@ -144,8 +153,8 @@ int Export(const ExportArgs& a) {
   } else {
     figure_io::WriteGlb(a.out, subject.figure, poses, markers.rate_hz, MarkerTracksOf(markers));
   }
-  std::printf("%s: %zu frames (%zu solved) of the figure at %.6g Hz\n", a.out.c_str(), poses.size(), joints.frame.size(),
-              markers.rate_hz);
+  std::printf("%s: %zu frames (%zu solved) of the figure at %.6g Hz\n", a.out.c_str(), poses.size(),
+              joints.frame.size(), markers.rate_hz);
   return 0;
 }
 

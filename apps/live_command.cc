@@ -4,7 +4,6 @@
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -16,10 +15,12 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
 
 #include "apps/live_commands.h"
+#include "apps/view_command.h"
 #include "capture/aravis_source.h"
 #include "capture/frame_file.h"
 #include "capture/frame_set_detector.h"
@@ -30,17 +31,16 @@
 #include "io/blob_file.h"
 #include "io/c3d.h"
 #include "io/calibration_file.h"
+#include "io/markers_csv.h"
 #include "io/rigid_bodies_csv.h"
 #include "io/rigid_body_file.h"
-#include "io/markers_csv.h"
+#include "io/subjects_file.h"
 #include "live/camera_node.h"
 #include "live/live_pipeline.h"
 #include "scenarios/run_metrics.h"
 #include "sim/humanoid_model.h"
 #include "stream/osc_control.h"
-#include "io/subjects_file.h"
 #include "stream/osc_stream.h"
-#include "apps/view_command.h"
 #include "view/live_feed.h"
 
 namespace mocap::apps {
@@ -48,7 +48,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double Now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
-double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
 
 using live::IsFrameRecording;
 using live::kTagBlobs;
@@ -101,7 +103,8 @@ class DetectingSource : public BlobSetSource {
     int connected = 0;
     for (const auto& c : s.cameras) connected += c.connected;
     char text[96];
-    std::snprintf(text, sizeof text, "cameras %d/%zu, sets lost %lld", connected, s.cameras.size(), static_cast<long long>(s.incomplete_sets));
+    std::snprintf(text, sizeof text, "cameras %d/%zu, sets lost %lld", connected, s.cameras.size(),
+                  static_cast<long long>(s.incomplete_sets));
     return text;
   }
   std::vector<bool> Connected() const override {
@@ -134,7 +137,8 @@ class BlobReplaySource : public BlobSetSource {
     BlobSet b;
     std::optional<recon::ObservationFrame> f = reader_.Next(&b.timestamp_s);
     if (!f) {
-      if (!reader_.error().empty()) std::fprintf(stderr, "mocap live: %s\n", reader_.error().c_str());
+      if (!reader_.error().empty())
+        std::fprintf(stderr, "mocap live: %s\n", reader_.error().c_str());
       return std::nullopt;
     }
     b.blobs = std::move(*f);
@@ -153,7 +157,10 @@ class BlobReplaySource : public BlobSetSource {
 class MpiBlobSource : public BlobSetSource {
  public:
   MpiBlobSource(int num_cameras, double give_up_s, const std::atomic<bool>* stop)
-      : num_cameras_(num_cameras), give_up_s_(give_up_s), stop_(stop), last_id_(num_cameras + 1, INT64_MIN),
+      : num_cameras_(num_cameras),
+        give_up_s_(give_up_s),
+        stop_(stop),
+        last_id_(num_cameras + 1, INT64_MIN),
         ended_(num_cameras + 1, false) {}
 
   std::optional<BlobSet> Next() override {
@@ -184,18 +191,22 @@ class MpiBlobSource : public BlobSetSource {
       int size = 0;
       MPI_Get_count(&status, MPI_BYTE, &size);
       buffer.resize(static_cast<size_t>(std::max(size, 1)));
-      MPI_Recv(buffer.data(), size, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Recv(buffer.data(), size, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
       const int rank = status.MPI_SOURCE;
       const std::string where = "rank " + std::to_string(rank);
-      if (rank < 1 || rank > num_cameras_) throw InputError(where + ": sent blobs but owns no camera");
+      if (rank < 1 || rank > num_cameras_)
+        throw InputError(where + ": sent blobs but owns no camera");
       if (status.MPI_TAG == kTagEnd) {
         ended_[rank] = true;
         continue;
       }
-      if (status.MPI_TAG != kTagBlobs) throw InputError(where + ": unknown message tag " + std::to_string(status.MPI_TAG));
+      if (status.MPI_TAG != kTagBlobs)
+        throw InputError(where + ": unknown message tag " + std::to_string(status.MPI_TAG));
       io::BlobPacket p = io::DecodeBlobPacket(buffer.data(), static_cast<size_t>(size), where);
       if (p.camera != rank - 1) {
-        throw InputError(where + ": sent camera " + std::to_string(p.camera) + "'s blobs; it owns camera " + std::to_string(rank - 1));
+        throw InputError(where + ": sent camera " + std::to_string(p.camera) +
+                         "'s blobs; it owns camera " + std::to_string(rank - 1));
       }
       last_id_[rank] = std::max(last_id_[rank], p.frame_id);
       if (p.frame_id < next_) {
@@ -218,7 +229,10 @@ class MpiBlobSource : public BlobSetSource {
     std::snprintf(text, sizeof text, "sets given up on %lld", static_cast<long long>(given_up_));
     return text;
   }
-  nlohmann::json Metrics() const override { return {{"mpi_camera_ranks", num_cameras_}, {"sets_given_up", given_up_}, {"late_packets", late_}}; }
+  nlohmann::json Metrics() const override {
+    return {
+        {"mpi_camera_ranks", num_cameras_}, {"sets_given_up", given_up_}, {"late_packets", late_}};
+  }
 
  private:
   int num_cameras_;
@@ -234,7 +248,8 @@ class MpiBlobSource : public BlobSetSource {
 stream::OscStreamOptions ParseOsc(const std::string& text) {
   stream::OscStreamOptions o;
   const size_t colon = text.rfind(':');
-  if (colon == std::string::npos) throw InputError("--osc: '" + text + "' is not HOST:PORT (or off)");
+  if (colon == std::string::npos)
+    throw InputError("--osc: '" + text + "' is not HOST:PORT (or off)");
   o.host = text.substr(0, colon);
   try {
     size_t used = 0;
@@ -254,7 +269,8 @@ stream::OscStreamOptions ParseOsc(const std::string& text) {
 nlohmann::json Spread(const QuantileSketch& times) {
   if (times.count() == 0) return {{"median_ms", nullptr}, {"p99_ms", nullptr}};
   const auto at = [&times](double q) {
-    return times.ValueAtRank(static_cast<int64_t>(q * static_cast<double>(times.count() - 1) + 0.5));
+    return times.ValueAtRank(
+        static_cast<int64_t>(q * static_cast<double>(times.count() - 1) + 0.5));
   };
   return {{"median_ms", at(0.5)}, {"p99_ms", at(0.99)}};
 }
@@ -277,16 +293,19 @@ Setup Prepare(const LiveArgs& a) {
   if (!a.bodies.empty()) s.options.rigid_bodies = io::ReadRigidBodies(a.bodies);
   if (!a.subjects.empty()) {
     s.options.subjects = io::ReadSubjects(a.subjects);
-    if (s.options.subjects.size() == 1) throw InputError(a.subjects + ": one subject needs no subjects file");
+    if (s.options.subjects.size() == 1)
+      throw InputError(a.subjects + ": one subject needs no subjects file");
   }
   if (!a.vmc_subject.empty()) {
     const auto& subjects = s.options.subjects;
-    const auto it = std::find_if(subjects.begin(), subjects.end(), [&](const io::SubjectMark& m) { return m.name == a.vmc_subject; });
+    const auto it = std::find_if(subjects.begin(), subjects.end(),
+                                 [&](const io::SubjectMark& m) { return m.name == a.vmc_subject; });
     if (it == subjects.end()) {
       std::string known;
       for (const io::SubjectMark& m : subjects) known += (known.empty() ? "" : ", ") + m.name;
       throw InputError("--vmc-subject: no subject '" + a.vmc_subject + "'" +
-                       (subjects.empty() ? std::string(" (give the subjects with --subjects)") : " (the subjects: " + known + ")"));
+                       (subjects.empty() ? std::string(" (give the subjects with --subjects)")
+                                         : " (the subjects: " + known + ")"));
     }
     s.vmc_subject = static_cast<int>(it - subjects.begin());
   }
@@ -298,17 +317,22 @@ view::LiveFeedOptions WebFeedOptions(const LiveArgs& a) {
   o.server.host = a.web_host;
   o.server.port = a.web_port;
   o.server.page_dir = view::InstalledPageDir();
-  if (const std::string w = NonLoopbackWarning(a.web_host); !w.empty()) std::fprintf(stderr, "mocap live: warning: %s\n", w.c_str());
+  if (const std::string w = NonLoopbackWarning(a.web_host); !w.empty())
+    std::fprintf(stderr, "mocap live: warning: %s\n", w.c_str());
   return o;
 }
 
 // A replay shown from its first frame: it starts once a page is connected (or the wait is over).
 void WaitForViewer(const view::LiveFeed& web, const LiveArgs& a, const std::atomic<bool>* stop) {
   if (a.replay.empty() || a.web_wait_s <= 0) return;
-  std::fprintf(stderr, "mocap live: waiting up to %.0f s for the viewer to connect\n", a.web_wait_s);
-  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.web_wait_s));
-  while (web.clients() == 0 && Clock::now() < until && !(stop && stop->load())) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  if (web.clients() == 0) std::fprintf(stderr, "mocap live: no viewer connected; replaying anyway\n");
+  std::fprintf(stderr, "mocap live: waiting up to %.0f s for the viewer to connect\n",
+               a.web_wait_s);
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(a.web_wait_s));
+  while (web.clients() == 0 && Clock::now() < until && !(stop && stop->load()))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (web.clients() == 0)
+    std::fprintf(stderr, "mocap live: no viewer connected; replaying anyway\n");
 }
 
 // The latest frame's stage times (ms), as the status line shows them.
@@ -318,9 +342,10 @@ struct LatestTimes {
 
 // A frame for the viewer's page: the markers as recorded, the figure's joint centres, each
 // camera's blobs, and the rig's standing.
-view::LiveUpdate WebUpdate(const BlobSet& set, const io::MarkerRecordingFrame& markers, const live::LiveResult& r,
-                           const live::LivePipeline& pipeline, const BlobSetSource& source, const LatestTimes& t,
-                           int64_t frames, int64_t ids_skipped, bool recording) {
+view::LiveUpdate WebUpdate(const BlobSet& set, const io::MarkerRecordingFrame& markers,
+                           const live::LiveResult& r, const live::LivePipeline& pipeline,
+                           const BlobSetSource& source, const LatestTimes& t, int64_t frames,
+                           int64_t ids_skipped, bool recording) {
   view::LiveUpdate u;
   u.frame_id = set.blobs.frame_id;
   u.timestamp_s = set.timestamp_s;
@@ -334,8 +359,10 @@ view::LiveUpdate WebUpdate(const BlobSet& set, const io::MarkerRecordingFrame& m
   const auto& states = pipeline.camera_states();
   nlohmann::json cameras = nlohmann::json::array();
   for (size_t c = 0; c < set.blobs.cameras.size(); ++c) {
-    cameras.push_back({{"lost", c < connected.size() && !connected[c]},
-                       {"calibration", c < states.size() ? recon::CameraCalibrationName(states[c].state) : "in_calibration"}});
+    cameras.push_back(
+        {{"lost", c < connected.size() && !connected[c]},
+         {"calibration",
+          c < states.size() ? recon::CameraCalibrationName(states[c].state) : "in_calibration"}});
   }
   u.status = {{"frames", frames},
               {"framesLost", ids_skipped},
@@ -343,13 +370,19 @@ view::LiveUpdate WebUpdate(const BlobSet& set, const io::MarkerRecordingFrame& m
               {"subjectMeasured", pipeline.subject().has_value()},
               {"health", source.Health()},
               {"cameras", cameras},
-              {"stagesMs", {{"detect", t.detect}, {"recon", t.recon}, {"ik", t.ik}, {"stream", t.stream}, {"latency", t.latency}}}};
+              {"stagesMs",
+               {{"detect", t.detect},
+                {"recon", t.recon},
+                {"ik", t.ik},
+                {"stream", t.stream},
+                {"latency", t.latency}}}};
   return u;
 }
 
 // The viewer's feed, its address printed (a replay then waits for a page, when asked).
-void OpenWebFeed(const LiveArgs& a, const recon::Rig& calibration, const std::vector<std::string>& labels,
-                 const std::atomic<bool>* stop, std::optional<view::LiveFeed>* web) {
+void OpenWebFeed(const LiveArgs& a, const recon::Rig& calibration,
+                 const std::vector<std::string>& labels, const std::atomic<bool>* stop,
+                 std::optional<view::LiveFeed>* web) {
   web->emplace(WebFeedOptions(a), calibration, labels);
   std::printf("mocap live: the viewer at %s\n", (*web)->url().c_str());
   std::fflush(stdout);
@@ -359,7 +392,8 @@ void OpenWebFeed(const LiveArgs& a, const recon::Rig& calibration, const std::ve
 // A replay paced by the recording's clock, as the cameras gave it: the set waits for its time
 // after the first set's (which sets `zero`).
 void PaceReplay(bool first, Clock::time_point* zero, BlobSet* set) {
-  const auto at = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s));
+  const auto at =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s));
   if (first) *zero = Clock::now() - at;
   std::this_thread::sleep_until(*zero + at);
   set->first_arrival_s = set->complete_s = Now();
@@ -377,22 +411,26 @@ struct StageTimes {
     pipeline.Add(pipeline_ms);
   }
   nlohmann::json Json() const {
-    return {{"detect", Spread(detect)}, {"recon", Spread(recon)},     {"ik", Spread(ik)},
-            {"stream", Spread(stream)}, {"latency", Spread(latency)}, {"pipeline", Spread(pipeline)}};
+    return {{"detect", Spread(detect)},   {"recon", Spread(recon)},
+            {"ik", Spread(ik)},           {"stream", Spread(stream)},
+            {"latency", Spread(latency)}, {"pipeline", Spread(pipeline)}};
   }
 };
 
 // The frame as the OSC stream sends it.
 // `vmc_subject`: the subject whose figure VMC and /mocap/v1/joints carry.
-stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r, const std::vector<std::string>& labels,
-                                  const std::vector<std::string>& body_names, const std::vector<io::SubjectMark>& subjects,
-                                  int vmc_subject) {
+stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r,
+                                  const std::vector<std::string>& labels,
+                                  const std::vector<std::string>& body_names,
+                                  const std::vector<io::SubjectMark>& subjects, int vmc_subject) {
   stream::StreamFrame sf;
   sf.frame_id = set.blobs.frame_id;
   sf.timestamp_s = set.timestamp_s;
   if (const auto& figure = r.figures.at(static_cast<size_t>(vmc_subject))) sf.pose = figure->pose;
   for (size_t k = 0; k < subjects.size() && k < r.figures.size(); ++k) {
-    sf.subjects.push_back({subjects[k].name, r.figures[k] ? std::optional<ik::Pose>(r.figures[k]->pose) : std::nullopt});
+    sf.subjects.push_back({subjects[k].name, r.figures[k]
+                                                 ? std::optional<ik::Pose>(r.figures[k]->pose)
+                                                 : std::nullopt});
   }
   for (size_t k = 0; k < r.tracked.markers.size(); ++k) {
     const recon::TrackedMarker& m = r.tracked.markers[k];
@@ -401,7 +439,7 @@ stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r,
     sm.position = m.position;
     sm.state = m.state == recon::MarkerState::kMeasured ? stream::StreamMarkerState::kMeasured
                : m.state == recon::MarkerState::kFilled ? stream::StreamMarkerState::kFilled
-                                                         : stream::StreamMarkerState::kMissing;
+                                                        : stream::StreamMarkerState::kMissing;
     sf.markers.push_back(sm);
   }
   for (size_t b = 0; b < r.bodies.size(); ++b) {
@@ -421,40 +459,47 @@ stream::StreamFrame ToStreamFrame(const BlobSet& set, const live::LiveResult& r,
 }
 
 // The controller rank's message: frame id, the 34 DOF, the IK residual (mm).
-void SendToController(int64_t frame_id, const ik::IkResult& figure, const ik::Figure& reference, int controller_rank) {
+void SendToController(int64_t frame_id, const ik::IkResult& figure, const ik::Figure& reference,
+                      int controller_rank) {
   std::vector<double> msg{static_cast<double>(frame_id)};
   for (double v : figure.pose.Dofs(reference)) msg.push_back(v);
   msg.push_back(figure.marker_rms_m * 1000);
-  MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, controller_rank, kTagJoints, MPI_COMM_WORLD);
+  MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, controller_rank, kTagJoints,
+           MPI_COMM_WORLD);
 }
 
 // The command port's commands: record on or off, stream destinations added or removed.
-void ApplyCommands(const std::vector<stream::ControlCommand>& commands, stream::OscStream* osc, bool* recording_blobs) {
+void ApplyCommands(const std::vector<stream::ControlCommand>& commands, stream::OscStream* osc,
+                   bool* recording_blobs) {
   for (const stream::ControlCommand& c : commands) {
     if (c.kind == stream::ControlCommand::Kind::kRecord) *recording_blobs = c.record;
-    if (osc && c.kind == stream::ControlCommand::Kind::kSubscribe) osc->AddDestination(c.host, c.port);
-    if (osc && c.kind == stream::ControlCommand::Kind::kUnsubscribe) osc->RemoveDestination(c.host, c.port);
+    if (osc && c.kind == stream::ControlCommand::Kind::kSubscribe)
+      osc->AddDestination(c.host, c.port);
+    if (osc && c.kind == stream::ControlCommand::Kind::kUnsubscribe)
+      osc->RemoveDestination(c.host, c.port);
   }
 }
 
 // The session's summary on stdout: frames, each stage's median and p99, the cameras, the
 // thresholds each camera's detector chose (they follow its background).
 void PrintSummary(const nlohmann::json& m, const BlobSetSource& source, const std::string& out) {
-  std::printf("%-22s %lld (%.1f per second), %lld frame ids skipped\n", "frames", static_cast<long long>(m["frames"].get<int64_t>()),
-              m["fps"].get<double>(), static_cast<long long>(m["frame_ids_skipped"].get<int64_t>()));
+  std::printf("%-22s %lld (%.1f per second), %lld frame ids skipped\n", "frames",
+              static_cast<long long>(m["frames"].get<int64_t>()), m["fps"].get<double>(),
+              static_cast<long long>(m["frame_ids_skipped"].get<int64_t>()));
   std::printf("%-22s %10s %10s\n", "stage (ms)", "median", "p99");
   for (const char* stage : {"detect", "recon", "ik", "stream", "pipeline", "latency"}) {
     const nlohmann::json& st = m["stages"][stage];
     if (st["median_ms"].is_null()) continue;
-    std::printf("%-22s %10.3f %10.3f\n", stage, st["median_ms"].get<double>(), st["p99_ms"].get<double>());
+    std::printf("%-22s %10.3f %10.3f\n", stage, st["median_ms"].get<double>(),
+                st["p99_ms"].get<double>());
   }
   if (!source.Health().empty()) std::printf("%-22s %s\n", "cameras", source.Health().c_str());
   if (const nlohmann::json sm = source.Metrics(); sm.contains("detection")) {
     std::string chosen;
     for (const nlohmann::json& c : sm["detection"]["cameras"]) {
       if (c.contains("seed_threshold")) {
-        chosen += (chosen.empty() ? "" : ", ") + std::to_string(c["seed_threshold"].get<int>()) + "/" +
-                  std::to_string(c["grow_threshold"].get<int>());
+        chosen += (chosen.empty() ? "" : ", ") + std::to_string(c["seed_threshold"].get<int>()) +
+                  "/" + std::to_string(c["grow_threshold"].get<int>());
       }
     }
     if (!chosen.empty()) std::printf("%-22s %s\n", "seed/grow per camera", chosen.c_str());
@@ -463,18 +508,21 @@ void PrintSummary(const nlohmann::json& m, const BlobSetSource& source, const st
 }
 
 // Whether each subject was measured, and why not (live_metrics.json).
-void PutSubjects(const live::LivePipeline& pipeline, const std::vector<io::SubjectMark>& subjects, nlohmann::json* m) {
+void PutSubjects(const live::LivePipeline& pipeline, const std::vector<io::SubjectMark>& subjects,
+                 nlohmann::json* m) {
   (*m)["subject_measured"] = pipeline.subject().has_value();
   if (!pipeline.subject_error().empty()) (*m)["subject_error"] = pipeline.subject_error();
   for (size_t k = 0; k < subjects.size(); ++k) {
     nlohmann::json& sj = (*m)["subjects"][subjects[k].name];
     sj["measured"] = pipeline.subject(static_cast<int>(k)).has_value();
-    if (!pipeline.subject_error(static_cast<int>(k)).empty()) sj["error"] = pipeline.subject_error(static_cast<int>(k));
+    if (!pipeline.subject_error(static_cast<int>(k)).empty())
+      sj["error"] = pipeline.subject_error(static_cast<int>(k));
   }
 }
 
 // Each subject's joints: joints.csv in `out`, or subjects/NAME/joints.csv for several.
-std::vector<figure_io::JointsCsvWriter> JointsWriters(const std::string& out, const std::vector<io::SubjectMark>& subjects,
+std::vector<figure_io::JointsCsvWriter> JointsWriters(const std::string& out,
+                                                      const std::vector<io::SubjectMark>& subjects,
                                                       const live::LivePipeline& pipeline) {
   std::vector<figure_io::JointsCsvWriter> joints;
   joints.reserve(static_cast<size_t>(pipeline.num_subjects()));
@@ -494,9 +542,11 @@ struct SessionCounts {
 
 // live_metrics.json: the session's counts and stage times, the source's, each subject's, and
 // those of the stream, the command port and the viewer where they ran (null: not running).
-nlohmann::json SessionMetrics(const SessionCounts& counts, const StageTimes& times, const BlobSetSource& source,
-                              const live::LivePipeline& pipeline, const std::vector<io::SubjectMark>& subjects,
-                              const stream::OscStream* osc, const stream::OscControl* control, const view::LiveFeed* web) {
+nlohmann::json SessionMetrics(const SessionCounts& counts, const StageTimes& times,
+                              const BlobSetSource& source, const live::LivePipeline& pipeline,
+                              const std::vector<io::SubjectMark>& subjects,
+                              const stream::OscStream* osc, const stream::OscControl* control,
+                              const view::LiveFeed* web) {
   nlohmann::json m;
   m["frames"] = counts.frames;
   m["frame_ids_skipped"] = counts.ids_skipped;
@@ -505,14 +555,20 @@ nlohmann::json SessionMetrics(const SessionCounts& counts, const StageTimes& tim
   m["stages"] = times.Json();
   m["source"] = source.Metrics();
   PutSubjects(pipeline, subjects, &m);
-  if (osc) m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
-  if (control) m["control"] = {{"accepted", control->stats().accepted}, {"rejected", control->stats().rejected}};
-  if (web) m["web"] = {{"updates_sent", web->updates_sent()}, {"messages_refused", web->messages_refused()}};
+  if (osc)
+    m["stream"] = {{"bundles_sent", osc->bundles_sent()}, {"send_failures", osc->send_failures()}};
+  if (control)
+    m["control"] = {{"accepted", control->stats().accepted},
+                    {"rejected", control->stats().rejected}};
+  if (web)
+    m["web"] = {{"updates_sent", web->updates_sent()},
+                {"messages_refused", web->messages_refused()}};
   return m;
 }
 
 // Rank 0 or the single process: reconstruct, solve, stream, record, show.
-int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const std::atomic<bool>* stop, int controller_rank) {
+int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
+          const std::atomic<bool>* stop, int controller_rank) {
   live::LivePipeline pipeline(setup.calibration, setup.markers, setup.start_pose, setup.options);
   std::optional<stream::OscStream> osc;
   if (a.osc != "off") osc.emplace(pipeline.reference(), ParseOsc(a.osc));
@@ -528,7 +584,8 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
   std::vector<std::string> names;
   for (const io::SubjectMark& m : subjects) names.push_back(m.name);
   const std::vector<std::string> labels = io::SubjectMarkerLabels(setup.markers, names);
-  for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies) body_names.push_back(b.name);
+  for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies)
+    body_names.push_back(b.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
   std::optional<io::RigidBodiesCsvWriter> bodies_csv;
   if (!body_names.empty()) bodies_csv.emplace(a.out + "/rigid_bodies.csv", body_names);
@@ -554,7 +611,8 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     if (a.realtime && !a.replay.empty()) PaceReplay(frames == 0, &replay_zero, &*set);
     if (static_cast<int>(set->blobs.cameras.size()) != cameras) set->blobs.cameras.resize(cameras);
     // Frame ids never handed on (sets dropped as incomplete, or lost whole on the way).
-    if (frames > 0 && set->blobs.frame_id > last_id + 1) ids_skipped += set->blobs.frame_id - last_id - 1;
+    if (frames > 0 && set->blobs.frame_id > last_id + 1)
+      ids_skipped += set->blobs.frame_id - last_id - 1;
     last_id = set->blobs.frame_id;
     if (recording_blobs) {
       if (!blobs) blobs = std::make_unique<io::BlobFileWriter>(a.out + "/blobs.bin", cameras);
@@ -564,8 +622,8 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     const auto s0 = Clock::now();
     if (osc) osc->Send(ToStreamFrame(*set, r, labels, body_names, subjects, setup.vmc_subject));
     const double sent = Now();
-    const LatestTimes latest{set->detect_ms, r.recon_ms + r.bodies_ms, r.figure ? r.ik_ms : 0.0, MsSince(s0),
-                             (sent - set->first_arrival_s) * 1000};
+    const LatestTimes latest{set->detect_ms, r.recon_ms + r.bodies_ms, r.figure ? r.ik_ms : 0.0,
+                             MsSince(s0), (sent - set->first_arrival_s) * 1000};
     times.Add(latest, r.figure.has_value(), (sent - set->complete_s) * 1000);
     // Recordings after the stream: they are not on the latency path.
     io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
@@ -575,10 +633,12 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     for (size_t k = 0; k < r.figures.size(); ++k) {
       if (r.figures[k]) joints[k].Append(set->blobs.frame_id, *r.figures[k]);
     }
-    if (r.figure && controller_rank > 0) SendToController(set->blobs.frame_id, *r.figure, pipeline.reference(), controller_rank);
+    if (r.figure && controller_rank > 0)
+      SendToController(set->blobs.frame_id, *r.figure, pipeline.reference(), controller_rank);
     if (web) {
       if (web->Due()) {
-        web->Publish(WebUpdate(*set, rec, r, pipeline, *source, latest, frames, ids_skipped, recording_blobs));
+        web->Publish(WebUpdate(*set, rec, r, pipeline, *source, latest, frames, ids_skipped,
+                               recording_blobs));
       }
       if (const std::optional<bool> record = web->TakeRecordRequest()) recording_blobs = *record;
     }
@@ -587,20 +647,26 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a, const st
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     if (tty && elapsed - last_shown > 0.5) {
       last_shown = elapsed;
-      std::fprintf(stderr, "\rframe %lld  %.1f fps  detect %.2f  recon %.2f  ik %.3f  stream %.3f  latency %.2f ms  %s   ",
-                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, latest.detect, latest.recon, latest.ik,
-                   latest.stream, latest.latency, source->Health().c_str());
+      std::fprintf(stderr,
+                   "\rframe %lld  %.1f fps  detect %.2f  recon %.2f  ik %.3f  stream %.3f  latency "
+                   "%.2f ms  %s   ",
+                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, latest.detect,
+                   latest.recon, latest.ik, latest.stream, latest.latency,
+                   source->Health().c_str());
     }
   }
   if (tty) std::fprintf(stderr, "\n");
-  if (controller_rank > 0) MPI_Send(nullptr, 0, MPI_DOUBLE, controller_rank, kTagEnd, MPI_COMM_WORLD);
+  if (controller_rank > 0)
+    MPI_Send(nullptr, 0, MPI_DOUBLE, controller_rank, kTagEnd, MPI_COMM_WORLD);
   markers_csv.Close();
   if (blobs) blobs->Close();
   markers_c3d.Close();
   if (bodies_csv) bodies_csv->Close();
-  const SessionCounts counts{frames, ids_skipped, std::chrono::duration<double>(Clock::now() - t0).count()};
-  const nlohmann::json m = SessionMetrics(counts, times, *source, pipeline, subjects, osc ? &*osc : nullptr,
-                                          control ? &*control : nullptr, web ? &*web : nullptr);
+  const SessionCounts counts{frames, ids_skipped,
+                             std::chrono::duration<double>(Clock::now() - t0).count()};
+  const nlohmann::json m =
+      SessionMetrics(counts, times, *source, pipeline, subjects, osc ? &*osc : nullptr,
+                     control ? &*control : nullptr, web ? &*web : nullptr);
   std::ofstream(a.out + "/live_metrics.json") << m.dump(2) << "\n";
   PrintSummary(m, *source, a.out);
   return 0;
@@ -618,7 +684,8 @@ void ControllerNode(const Setup& setup, const LiveArgs& a) {
   std::vector<double> msg(static_cast<size_t>(figure.num_dofs()) + 2);
   while (true) {
     MPI_Status status;
-    MPI_Recv(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+    MPI_Recv(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, 0, MPI_ANY_TAG, MPI_COMM_WORLD,
+             &status);
     if (status.MPI_TAG == kTagEnd) break;
     std::ostringstream row;
     row.precision(10);
@@ -641,8 +708,9 @@ int LiveMpi(const LiveArgs& a, const std::atomic<bool>* stop) {
     setup = Prepare(a);
     cameras = static_cast<int>(setup->calibration.cameras.size());
     if (size != cameras + 1 && size != cameras + 2) {
-      throw InputError("--mpi: " + std::to_string(size) + " ranks; the rig's " + std::to_string(cameras) + " cameras need " +
-                       std::to_string(cameras + 1) + " (a server and a rank per camera), or " + std::to_string(cameras + 2) +
+      throw InputError("--mpi: " + std::to_string(size) + " ranks; the rig's " +
+                       std::to_string(cameras) + " cameras need " + std::to_string(cameras + 1) +
+                       " (a server and a rank per camera), or " + std::to_string(cameras + 2) +
                        " with a figure controller");
     }
     if (a.rig.empty() == a.replay.empty()) throw InputError("give one of --rig and --replay");
@@ -679,13 +747,15 @@ int LiveMpi(const LiveArgs& a, const std::atomic<bool>* stop) {
 int Live(const LiveArgs& a, const std::atomic<bool>* stop) {
   if (a.out.empty()) throw InputError("--out: a folder for the recordings is needed");
   if (a.mpi) return LiveMpi(a, stop);
-  if (a.rig.empty() == a.replay.empty()) throw InputError("give one of --rig (cameras) and --replay (a recording)");
+  if (a.rig.empty() == a.replay.empty())
+    throw InputError("give one of --rig (cameras) and --replay (a recording)");
   const Setup setup = Prepare(a);
   const int cameras = static_cast<int>(setup.calibration.cameras.size());
   if (!a.replay.empty() && !IsFrameRecording(a.replay)) {
     BlobReplaySource source(a.replay);
     if (source.num_cameras() != cameras) {
-      throw InputError(a.replay + ": " + std::to_string(source.num_cameras()) + " cameras, " + a.calib + " has " + std::to_string(cameras));
+      throw InputError(a.replay + ": " + std::to_string(source.num_cameras()) + " cameras, " +
+                       a.calib + " has " + std::to_string(cameras));
     }
     return Serve(&source, setup, a, stop, -1);
   }
@@ -694,7 +764,8 @@ int Live(const LiveArgs& a, const std::atomic<bool>* stop) {
   if (!a.replay.empty()) {
     frames = std::make_unique<capture::FileSource>(a.replay);
     if (frames->num_cameras() != cameras) {
-      throw InputError(a.replay + ": " + std::to_string(frames->num_cameras()) + " cameras, " + a.calib + " has " + std::to_string(cameras));
+      throw InputError(a.replay + ": " + std::to_string(frames->num_cameras()) + " cameras, " +
+                       a.calib + " has " + std::to_string(cameras));
     }
   } else {
     auto cams = OpenCameras(a.rig, setup.calibration, a.max_frames, stop);

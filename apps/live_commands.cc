@@ -19,7 +19,8 @@ namespace {
 // "a.b.c.d" + k, as text; InputError naming the option on a bad address.
 std::string AddressPlus(const std::string& first, int k) {
   in_addr a{};
-  if (inet_pton(AF_INET, first.c_str(), &a) != 1) throw InputError("--first-address: '" + first + "' is not an IPv4 address");
+  if (inet_pton(AF_INET, first.c_str(), &a) != 1)
+    throw InputError("--first-address: '" + first + "' is not an IPv4 address");
   a.s_addr = htonl(ntohl(a.s_addr) + static_cast<uint32_t>(k));
   char text[INET_ADDRSTRLEN];
   inet_ntop(AF_INET, &a, text, sizeof text);
@@ -33,9 +34,11 @@ capture::FakeCameraOutage ParseOutage(const std::string& text, int cameras) {
     throw InputError("--outage: '" + text + "' is not CAMERA:START_S:DURATION_S");
   }
   if (o.camera < 0 || o.camera >= cameras) {
-    throw InputError("--outage: camera " + std::to_string(o.camera) + " is not one of the rig's 0.." + std::to_string(cameras - 1));
+    throw InputError("--outage: camera " + std::to_string(o.camera) +
+                     " is not one of the rig's 0.." + std::to_string(cameras - 1));
   }
-  if (o.start_s < 0 || o.duration_s <= 0) throw InputError("--outage: '" + text + "': start must be >= 0 and duration > 0");
+  if (o.start_s < 0 || o.duration_s <= 0)
+    throw InputError("--outage: '" + text + "': start must be >= 0 and duration > 0");
   return o;
 }
 
@@ -43,7 +46,8 @@ capture::FakeCameraOutage ParseOutage(const std::string& text, int cameras) {
 // last's: long sessions (the live latency benchmark) from a short recording.
 class LoopingFileSource : public capture::FrameSource {
  public:
-  LoopingFileSource(const std::string& path, double fps) : path_(path), fps_(fps), file_(std::make_unique<capture::FileSource>(path)) {}
+  LoopingFileSource(const std::string& path, double fps)
+      : path_(path), fps_(fps), file_(std::make_unique<capture::FileSource>(path)) {}
   std::optional<capture::FrameSet> Next() override {
     std::optional<capture::FrameSet> set = file_->Next();
     if (!set) {
@@ -79,7 +83,8 @@ class LoopingFileSource : public capture::FrameSource {
 int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
   scenarios::Scenario s = scenarios::LoadScenario(a.scenario);
   scenarios::OverrideGlBackend(a.gl, &s);
-  if (!(a.serve_fps > 0 && a.serve_fps <= 10000)) throw InputError("--serve-fps: must be in (0, 10000]");
+  if (!(a.serve_fps > 0 && a.serve_fps <= 10000))
+    throw InputError("--serve-fps: must be in (0, 10000]");
   const auto model = scenarios::BuildModel(s);
   const recon::Rig rig = scenarios::MakeTrueRig(s);
   const int n = static_cast<int>(rig.cameras.size());
@@ -109,7 +114,8 @@ int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
       file = std::make_unique<capture::FileSource>(a.recording);
     }
     if (file->num_cameras() != n) {
-      throw InputError(a.recording + ": " + std::to_string(file->num_cameras()) + " cameras, the scenario's rig has " + std::to_string(n));
+      throw InputError(a.recording + ": " + std::to_string(file->num_cameras()) +
+                       " cameras, the scenario's rig has " + std::to_string(n));
     }
     source = file.get();
   }
@@ -121,36 +127,40 @@ int FakeCameras(const FakeCamerasArgs& a, const std::atomic<bool>* stop) {
   live.lost_after_s = 1.0;
   live.end_after_s = 3.0;  // the fake cameras vanish when they are done: that ends the session
   for (int k = 0; k < n; ++k) {
-    live.cameras.push_back({rig.cameras[k].name, options.addresses[k], "", rig.cameras[k].intrinsics.width,
-                            rig.cameras[k].intrinsics.height});
+    live.cameras.push_back({rig.cameras[k].name, options.addresses[k], "",
+                            rig.cameras[k].intrinsics.width, rig.cameras[k].intrinsics.height});
   }
   // Written once every camera listens, so a client that waits for the file finds them.
   const std::string tmp = a.rig_out + ".tmp";
   capture::SaveLiveRig(live, tmp);
   std::filesystem::rename(tmp, a.rig_out);
-  std::fprintf(stderr, "mocap fake-cameras: %d cameras at %s..%s, %.0f fps each (rig file %s)\n", n, options.addresses.front().c_str(),
-               options.addresses.back().c_str(), a.serve_fps, a.rig_out.c_str());
+  std::fprintf(stderr, "mocap fake-cameras: %d cameras at %s..%s, %.0f fps each (rig file %s)\n", n,
+               options.addresses.front().c_str(), options.addresses.back().c_str(), a.serve_fps,
+               a.rig_out.c_str());
   server.Serve(stop);
   const capture::FakeGvCamerasStats st = server.stats();
-  std::fprintf(stderr, "mocap fake-cameras: served %lld frame sets\n", static_cast<long long>(st.sets));
+  std::fprintf(stderr, "mocap fake-cameras: served %lld frame sets\n",
+               static_cast<long long>(st.sets));
   for (int k = 0; k < n; ++k) {
-    std::fprintf(stderr, "  %-8s %lld frames, %lld repeated, %lld dropped in outages\n", rig.cameras[k].name.c_str(),
-                 static_cast<long long>(st.served[k]), static_cast<long long>(st.repeats[k]), static_cast<long long>(st.skipped[k]));
+    std::fprintf(stderr, "  %-8s %lld frames, %lld repeated, %lld dropped in outages\n",
+                 rig.cameras[k].name.c_str(), static_cast<long long>(st.served[k]),
+                 static_cast<long long>(st.repeats[k]), static_cast<long long>(st.skipped[k]));
   }
   return 0;
 }
 
-std::unique_ptr<capture::AravisSource> OpenCameras(const std::string& rig_file, const recon::Rig& rig, int64_t max_sets,
+std::unique_ptr<capture::AravisSource> OpenCameras(const std::string& rig_file,
+                                                   const recon::Rig& rig, int64_t max_sets,
                                                    const std::atomic<bool>* stop) {
   capture::LiveRig live = capture::LoadLiveRig(rig_file);
   if (live.cameras.size() != rig.cameras.size()) {
-    throw InputError(rig_file + ": " + std::to_string(live.cameras.size()) + " cameras, the scenario's rig has " +
-                     std::to_string(rig.cameras.size()));
+    throw InputError(rig_file + ": " + std::to_string(live.cameras.size()) +
+                     " cameras, the scenario's rig has " + std::to_string(rig.cameras.size()));
   }
   for (size_t k = 0; k < rig.cameras.size(); ++k) {
     if (live.cameras[k].name != rig.cameras[k].name) {
-      throw InputError(rig_file + ": camera " + std::to_string(k) + " is '" + live.cameras[k].name + "', the rig's is '" +
-                       rig.cameras[k].name + "'");
+      throw InputError(rig_file + ": camera " + std::to_string(k) + " is '" + live.cameras[k].name +
+                       "', the rig's is '" + rig.cameras[k].name + "'");
     }
   }
   if (live.end_after_s <= 0) live.end_after_s = 5.0;  // a run ends when every camera has gone

@@ -2,10 +2,9 @@
 // The live-rig side of the command line: `mocap fake-cameras` (the twin's frames served through
 // Aravis's fake GigE Vision cameras) and opening a rig file's cameras for `mocap run --cameras`.
 
-#include <nlohmann/json.hpp>
-
 #include <atomic>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -29,7 +28,8 @@ int FakeCameras(const FakeCamerasArgs& args, const std::atomic<bool>* stop);
 
 // Opens the cameras of a rig file that films `rig` (same cameras, by name, in its order) and
 // waits for all of them: InputError naming the rig file and every camera that does not answer.
-std::unique_ptr<capture::AravisSource> OpenCameras(const std::string& rig_file, const recon::Rig& rig, int64_t max_sets,
+std::unique_ptr<capture::AravisSource> OpenCameras(const std::string& rig_file,
+                                                   const recon::Rig& rig, int64_t max_sets,
                                                    const std::atomic<bool>* stop);
 
 // metrics.json's "capture" block: sets, incomplete sets, and per camera frames, bad buffers,

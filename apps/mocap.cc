@@ -15,9 +15,9 @@
 // computed (its figures null, with the reason), or (calibrate) a camera could not be calibrated
 // (the others are written); 2 bad input or usage; 1 runtime failure.
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -26,30 +26,30 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
-#include <unistd.h>
 
-#include "capture/frame_set_detector.h"
-#include "capture/frame_file.h"
-#include "capture/sim_source.h"
-#include "core/error.h"
 #include "apps/body_command.h"
 #include "apps/export_command.h"
-#include "apps/solve_command.h"
-#include "apps/view_command.h"
-#include "apps/sweep_command.h"
-#include "apps/plan_command.h"
 #include "apps/live_command.h"
 #include "apps/live_commands.h"
+#include "apps/plan_command.h"
 #include "apps/run_files.h"
 #include "apps/run_pictures.h"
+#include "apps/solve_command.h"
+#include "apps/sweep_command.h"
+#include "apps/view_command.h"
+#include "capture/frame_file.h"
+#include "capture/frame_set_detector.h"
+#include "capture/sim_source.h"
+#include "core/error.h"
 #include "figure_io/bvh_writer.h"
 #include "figure_io/gltf_writer.h"
 #include "figure_io/joints_csv.h"
+#include "io/blob_file.h"
 #include "io/c3d.h"
 #include "io/calibration_file.h"
 #include "io/detections_file.h"
-#include "io/blob_file.h"
 #include "io/markers_csv.h"
 #include "io/trc.h"
 #include "live/live_pipeline.h"
@@ -91,13 +91,15 @@ int Info(const std::string& scenario_path) {
     for (int j = 0; j < m->njnt; ++j) {
       if (m->jnt_bodyid[j] != b) continue;
       static const char* kType[] = {"free", "ball", "slide", "hinge"};
-      joints += std::string(joints.empty() ? "" : ", ") + mj_id2name(m, mjOBJ_JOINT, j) + " (" + kType[m->jnt_type[j]] + ")";
+      joints += std::string(joints.empty() ? "" : ", ") + mj_id2name(m, mjOBJ_JOINT, j) + " (" +
+                kType[m->jnt_type[j]] + ")";
     }
     std::printf("  %-12s %s\n", mj_id2name(m, mjOBJ_BODY, b), joints.c_str());
   }
   std::printf("\nmarkers (name: body, offset m)\n");
   for (const MarkerSpec& s : l.model->markers().markers) {
-    std::printf("  %-5s %-11s %+.3f %+.3f %+.3f\n", s.name.c_str(), s.body.c_str(), s.offset.x(), s.offset.y(), s.offset.z());
+    std::printf("  %-5s %-11s %+.3f %+.3f %+.3f\n", s.name.c_str(), s.body.c_str(), s.offset.x(),
+                s.offset.y(), s.offset.z());
   }
   std::printf("\ncameras (%.0f fps)\n", l.rig.fps);
   for (const recon::RigCamera& c : l.rig.cameras) {
@@ -122,13 +124,16 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
   std::unique_ptr<capture::FrameFileWriter> frames;
   if (write_frames) frames = std::make_unique<capture::FrameFileWriter>(out + "/frames.bin", sizes);
   std::ofstream qpos(out + "/truth_qpos.csv"), views(out + "/truth_views.csv");
-  io::MarkersCsvWriter markers(out + "/truth_markers.csv", apps::TwinMarkerLabels(*l.model, scenarios::SubjectNames(l.scenario)), false);
+  io::MarkersCsvWriter markers(
+      out + "/truth_markers.csv",
+      apps::TwinMarkerLabels(*l.model, scenarios::SubjectNames(l.scenario)), false);
   const mjModel* m = l.model->model();
   for (std::ofstream* f : {&qpos, &views}) f->precision(10);
   apps::WriteQposHeader(m->nq, &qpos);
   views << "frame,camera,marker,in_view,visible,visible_fraction,merged,u_px,v_px\n";
 
-  const int64_t total = max_frames > 0 ? std::min(max_frames, source.num_frames()) : source.num_frames();
+  const int64_t total =
+      max_frames > 0 ? std::min(max_frames, source.num_frames()) : source.num_frames();
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
   int64_t done = 0;
@@ -145,14 +150,16 @@ nlohmann::json Simulate(Loaded& l, const std::string& out, const std::string& gl
     for (size_t c = 0; c < t.views.size(); ++c) {
       for (int k = 0; k < l.model->markers().size(); ++k) {
         const sim::MarkerView& v = t.views[c][k];
-        views << t.frame_id << "," << l.rig.cameras[c].name << "," << l.model->markers().markers[k].name << ","
-              << v.in_view << "," << v.visible << "," << v.visible_fraction << "," << v.merged << ","
-              << v.pixel.x() << "," << v.pixel.y() << "\n";
+        views << t.frame_id << "," << l.rig.cameras[c].name << ","
+              << l.model->markers().markers[k].name << "," << v.in_view << "," << v.visible << ","
+              << v.visible_fraction << "," << v.merged << "," << v.pixel.x() << "," << v.pixel.y()
+              << "\n";
       }
     }
     ++done;
     if (tty && (done % 26 == 0 || done == total)) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double eta = el / done * (total - done);
       std::fprintf(stderr, "\r[%-30s] %lld/%lld frames, ETA %.0f s ",
                    std::string(static_cast<size_t>(30.0 * done / total), '#').c_str(),
@@ -193,7 +200,8 @@ void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario*
     s->calibration.source = Source::kTruth;
   } else {
     if (!std::filesystem::exists(calibration)) {
-      throw InputError("--calibration: expected wand, truth or a calibration file, got '" + calibration + "' (no such file)");
+      throw InputError("--calibration: expected wand, truth or a calibration file, got '" +
+                       calibration + "' (no such file)");
     }
     s->calibration.source = Source::kFile;
     s->calibration.file = calibration;
@@ -203,7 +211,8 @@ void ApplyCalibrationOption(const std::string& calibration, scenarios::Scenario*
 // The main job: film, detect, reconstruct, label, score; metrics.json per DESIGN.md, plus
 // the tracker's markers (markers.csv, markers.c3d, markers.trc) and truth_qpos.csv.
 nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int64_t max_frames,
-                   const std::string& calibration, const std::string& cameras, const std::string& observation) {
+                   const std::string& calibration, const std::string& cameras,
+                   const std::string& observation) {
   scenarios::Scenario& s = l.scenario;
   scenarios::OverrideGlBackend(gl, &s);
   scenarios::OverrideObservationPath(observation, &s);
@@ -214,13 +223,15 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   for (const scenarios::ScenarioSubject& subject : s.subjects) marks.push_back(subject.mark);
   apps::RunFiles files(out, *l.model, scenarios::SubjectNames(s), marks, l.rig);
   // The camera frame drawn: the middle of the capture (or of the frames asked for).
-  const int64_t whole = static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());
+  const int64_t whole =
+      static_cast<int64_t>(l.rig.fps * scenarios::MakeMotion(s, *l.model)->duration_s());
   const int64_t planned = max_frames > 0 ? std::min(max_frames, whole) : whole;
   apps::RunPictures pictures(*l.model, l.rig, l.rig.fps, planned / 2);
   scenarios::PipelineOptions po;
   po.max_frames = max_frames;
   po.stop = &g_stop;
-  // Real cameras filming the scenario (the twin's fake cameras): images from them, truth from the twin.
+  // Real cameras filming the scenario (the twin's fake cameras): images from them, truth from the
+  // twin.
   std::unique_ptr<capture::AravisSource> live;
   if (!cameras.empty()) {
     live = apps::OpenCameras(cameras, l.rig, max_frames, &g_stop);
@@ -230,23 +241,32 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   const auto t0 = std::chrono::steady_clock::now();
   po.calibration_progress = [&](int64_t done, int64_t total) {
     if (tty && (done % 26 == 0 || done == total)) {
-      std::fprintf(stderr, "\rcalibrating from the wand session: %lld/%lld frames%s", static_cast<long long>(done),
-                   static_cast<long long>(total), done == total ? "\n" : " ");
+      std::fprintf(stderr, "\rcalibrating from the wand session: %lld/%lld frames%s",
+                   static_cast<long long>(done), static_cast<long long>(total),
+                   done == total ? "\n" : " ");
     }
   };
   po.progress = [&](int64_t done, int64_t total) {
     if (!tty || (done % 26 != 0 && done != total)) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "\r[%-30s] %lld/%lld frames, ETA %.0f s ", std::string(static_cast<size_t>(30.0 * done / total), '#').c_str(),
-                 static_cast<long long>(done), static_cast<long long>(total), el / done * (total - done));
+    std::fprintf(stderr, "\r[%-30s] %lld/%lld frames, ETA %.0f s ",
+                 std::string(static_cast<size_t>(30.0 * done / total), '#').c_str(),
+                 static_cast<long long>(done), static_cast<long long>(total),
+                 el / done * (total - done));
   };
   po.on_frame = [&](const sim::GroundTruthFrame& t, const recon::TrackedFrame& tracked) {
     pictures.AddFrame(t, tracked);
     files.AddFrame(t, tracked);
   };
-  po.on_blobs = [&](const recon::ObservationFrame& obs, double timestamp_s) { files.AddBlobs(obs, timestamp_s); };
-  po.on_bodies = [&](const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) { files.AddBodies(t, poses); };
-  po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) { pictures.AddImages(frames, obs); };
+  po.on_blobs = [&](const recon::ObservationFrame& obs, double timestamp_s) {
+    files.AddBlobs(obs, timestamp_s);
+  };
+  po.on_bodies = [&](const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) {
+    files.AddBodies(t, poses);
+  };
+  po.on_images = [&](const capture::FrameSet& frames, const recon::ObservationFrame& obs) {
+    pictures.AddImages(frames, obs);
+  };
   po.on_pose = [&](int subject, int64_t frame_id, const ik::IkResult& result) {
     if (subject == 0) pictures.AddPose(frame_id, result, files.figure());
     files.AddPose(subject, frame_id, result);
@@ -260,8 +280,10 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
   pictures.Write(out);
   // The calibration the tracker used, whatever its source (wand, truth or a file): what the
   // markers were reconstructed with, and what `mocap view` draws the cameras from.
-  if (!r.tracker_rig.cameras.empty()) io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");
-  if (!r.subject_error.empty()) std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
+  if (!r.tracker_rig.cameras.empty())
+    io::WriteCalibration(r.tracker_rig, out + "/calibration.yaml");
+  if (!r.subject_error.empty())
+    std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
   nlohmann::json metrics = scenarios::RunMetrics(s, r);
   if (live) {
     metrics["capture"] = apps::CaptureMetrics(live->stats());
@@ -277,7 +299,6 @@ struct CalibrateArgs {
   int min_wand_frames = recon::CalibrationOptions{}.min_wand_frames;
 };
 
-
 // What a calibration is made from: a calibration scenario filmed and detected, a frame
 // recording detected, or a detections CSV; the nominal rig (`input->initial`), the truth when
 // known, each camera's detection thresholds.
@@ -289,7 +310,8 @@ struct CalibrationSource {
   std::string tools_path;
 };
 
-CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a, recon::CalibrationInput* input_out) {
+CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a,
+                                          recon::CalibrationInput* input_out) {
   recon::CalibrationInput& input = *input_out;
   CalibrationSource src;
   std::vector<recon::ObservationFrame>& frames = src.frames;
@@ -303,7 +325,9 @@ CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a, recon::Calibra
   if (a.input.ends_with(".yaml") || a.input.ends_with(".yml")) {
     Loaded l = Load(a.input);
     if (l.scenario.subject != sim::Subject::kCalibrationTools) {
-      throw InputError(a.input + ": this scenario films the humanoid; calibration needs subject.kind: calibration_tools");
+      throw InputError(
+          a.input +
+          ": this scenario films the humanoid; calibration needs subject.kind: calibration_tools");
     }
     tools_path = l.scenario.marker_set;
     if (a.initial.empty()) input.initial = scenarios::MakeNominalRig(l.scenario);
@@ -312,11 +336,11 @@ CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a, recon::Calibra
     io::WriteCalibration(l.rig, a.out + "/calibration_true.yaml");
     scenarios::OverrideGlBackend(a.gl, &l.scenario);
     const bool tty = isatty(STDERR_FILENO);
-    scenarios::FilmedSession filmed =
-        scenarios::FilmAndDetect(l.scenario, *l.model, l.rig, a.max_frames, &g_stop, [&](int64_t done, int64_t total) {
+    scenarios::FilmedSession filmed = scenarios::FilmAndDetect(
+        l.scenario, *l.model, l.rig, a.max_frames, &g_stop, [&](int64_t done, int64_t total) {
           if (tty && (done % 26 == 0 || done == total)) {
-            std::fprintf(stderr, "\rfilming the calibration session: %lld/%lld frames ", static_cast<long long>(done),
-                         static_cast<long long>(total));
+            std::fprintf(stderr, "\rfilming the calibration session: %lld/%lld frames ",
+                         static_cast<long long>(done), static_cast<long long>(total));
           }
         });
     if (tty) std::fprintf(stderr, "\n");
@@ -325,16 +349,18 @@ CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a, recon::Calibra
     detection = scenarios::DetectionJson(filmed.detection, l.rig);
   } else {
     if (a.initial.empty()) {
-      throw InputError("--initial FILE is needed to calibrate a recording: a calibration file naming the cameras "
-                       "with their model, image size and nominal intrinsics");
+      throw InputError(
+          "--initial FILE is needed to calibrate a recording: a calibration file naming the "
+          "cameras "
+          "with their model, image size and nominal intrinsics");
     }
     if (a.input.ends_with(".csv")) {
       frames = io::ReadDetections(a.input, input.initial);
     } else {
       capture::FileSource source(a.input);
       if (source.num_cameras() != static_cast<int>(input.initial.cameras.size())) {
-        throw InputError(a.input + ": " + std::to_string(source.num_cameras()) + " cameras, but " + a.initial + " has " +
-                         std::to_string(input.initial.cameras.size()));
+        throw InputError(a.input + ": " + std::to_string(source.num_cameras()) + " cameras, but " +
+                         a.initial + " has " + std::to_string(input.initial.cameras.size()));
       }
       capture::FrameSetDetector detector(source.num_cameras());
       while (!g_stop) {
@@ -343,7 +369,9 @@ CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a, recon::Calibra
         frames.push_back(detector.Detect(*set));
       }
       detection = scenarios::DetectionJson(detector.cameras(), input.initial);
-      if (!source.error().empty()) std::fprintf(stderr, "mocap: %s (calibrating from the frames before it)\n", source.error().c_str());
+      if (!source.error().empty())
+        std::fprintf(stderr, "mocap: %s (calibrating from the frames before it)\n",
+                     source.error().c_str());
     }
     std::filesystem::create_directories(a.out);
   }
@@ -353,7 +381,8 @@ CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a, recon::Calibra
 // calibration_report.json: the wand, the L-frame, the solver, each camera (and against the
 // truth when known).
 nlohmann::json CalibrationReportJson(const CalibrateArgs& a, const recon::CalibrationInput& input,
-                                     const CalibrationSource& src, const recon::CalibrationResult& r,
+                                     const CalibrationSource& src,
+                                     const recon::CalibrationResult& r,
                                      const std::vector<recon::CameraError>& errors) {
   const double detector_rms_px = src.detector_rms_px;
   const nlohmann::json& detection = src.detection;
@@ -366,34 +395,50 @@ nlohmann::json CalibrationReportJson(const CalibrateArgs& a, const recon::Calibr
   j["wand_frames_used"] = r.wand_frames_used;
   j["reprojection_rms_px"] = r.reprojection_rms_px;
   if (detector_rms_px >= 0) j["detector_rms_px"] = detector_rms_px;
-  j["wand_length_mm"] = {{"nominal", 1000 * input.tools.wand_length_m()}, {"mean", r.wand_length_mean_mm},
-                         {"std", r.wand_length_std_mm}, {"frames", r.wand_length_frames}};
+  j["wand_length_mm"] = {{"nominal", 1000 * input.tools.wand_length_m()},
+                         {"mean", r.wand_length_mean_mm},
+                         {"std", r.wand_length_std_mm},
+                         {"frames", r.wand_length_frames}};
   j["world_frame"] = r.world_frame;
   // No L-frame fitted (the world is a camera's frame): no residual, not a zero one.
   const bool fitted = r.world_frame == "lframe";
-  j["lframe"] = {{"frames", r.lframe_frames}, {"residual_mm", fitted ? nlohmann::json(r.lframe_residual_mm) : nlohmann::json()},
-                 {"angle_error_deg", r.lframe_angle_error_deg}, {"relabeled", r.lframe_relabeled},
+  j["lframe"] = {{"frames", r.lframe_frames},
+                 {"residual_mm", fitted ? nlohmann::json(r.lframe_residual_mm) : nlohmann::json()},
+                 {"angle_error_deg", r.lframe_angle_error_deg},
+                 {"relabeled", r.lframe_relabeled},
                  {"left_out", r.lframe_left_out}};
   if (!r.world_problem.empty()) j["lframe"]["problem"] = r.world_problem;
   if (!detection.empty()) j["detection"] = detection;
   j["solver"] = {{"iterations", r.iterations}, {"seconds", r.solve_s}};
-  nlohmann::json worst = {{"center_error_mm_max", 0.0}, {"rotation_error_deg_max", 0.0}, {"focal_error_pct_max", 0.0},
+  nlohmann::json worst = {{"center_error_mm_max", 0.0},
+                          {"rotation_error_deg_max", 0.0},
+                          {"focal_error_pct_max", 0.0},
                           {"distortion_error_pct_max", 0.0}};
   for (const recon::CameraCalibrationReport& c : r.cameras) {
-    nlohmann::json cj = {{"name", c.name}, {"calibrated", c.calibrated}, {"wand_frames", c.wand_frames},
-                         {"observations_used", c.observations_used}, {"reprojection_rms_px", c.reprojection_rms_px},
-                         {"world_residual_mm", c.world_residual_mm}, {"saw_lframe", c.saw_lframe}};
+    nlohmann::json cj = {{"name", c.name},
+                         {"calibrated", c.calibrated},
+                         {"wand_frames", c.wand_frames},
+                         {"observations_used", c.observations_used},
+                         {"reprojection_rms_px", c.reprojection_rms_px},
+                         {"world_residual_mm", c.world_residual_mm},
+                         {"saw_lframe", c.saw_lframe}};
     if (c.lframe_reprojection_px >= 0) cj["lframe_reprojection_px"] = c.lframe_reprojection_px;
     if (!c.calibrated) cj["problem"] = c.problem;
     for (const recon::CameraError& e : errors) {
       if (e.name != c.name) continue;
-      cj["truth"] = {{"center_error_mm", e.center_error_mm}, {"rotation_error_deg", e.rotation_error_deg},
-                     {"focal_error_pct", e.focal_error_pct}, {"principal_error_px", e.principal_error_px},
+      cj["truth"] = {{"center_error_mm", e.center_error_mm},
+                     {"rotation_error_deg", e.rotation_error_deg},
+                     {"focal_error_pct", e.focal_error_pct},
+                     {"principal_error_px", e.principal_error_px},
                      {"distortion_error_pct", e.distortion_error_pct}};
-      worst["center_error_mm_max"] = std::max(worst["center_error_mm_max"].get<double>(), e.center_error_mm);
-      worst["rotation_error_deg_max"] = std::max(worst["rotation_error_deg_max"].get<double>(), e.rotation_error_deg);
-      worst["focal_error_pct_max"] = std::max(worst["focal_error_pct_max"].get<double>(), e.focal_error_pct);
-      worst["distortion_error_pct_max"] = std::max(worst["distortion_error_pct_max"].get<double>(), e.distortion_error_pct);
+      worst["center_error_mm_max"] =
+          std::max(worst["center_error_mm_max"].get<double>(), e.center_error_mm);
+      worst["rotation_error_deg_max"] =
+          std::max(worst["rotation_error_deg_max"].get<double>(), e.rotation_error_deg);
+      worst["focal_error_pct_max"] =
+          std::max(worst["focal_error_pct_max"].get<double>(), e.focal_error_pct);
+      worst["distortion_error_pct_max"] =
+          std::max(worst["distortion_error_pct_max"].get<double>(), e.distortion_error_pct);
     }
     j["cameras"].push_back(cj);
   }
@@ -402,17 +447,20 @@ nlohmann::json CalibrationReportJson(const CalibrateArgs& a, const recon::Calibr
 }
 
 // The terminal table: the wand, the L-frame, a row per camera.
-void PrintCalibrationTable(const CalibrateArgs& a, const recon::CalibrationInput& input, const CalibrationSource& src,
-                           const recon::CalibrationResult& r, const std::vector<recon::CameraError>& errors) {
+void PrintCalibrationTable(const CalibrateArgs& a, const recon::CalibrationInput& input,
+                           const CalibrationSource& src, const recon::CalibrationResult& r,
+                           const std::vector<recon::CameraError>& errors) {
   const double detector_rms_px = src.detector_rms_px;
   const bool fitted = r.world_frame == "lframe";
   const std::optional<recon::Rig>& truth = src.truth;
-  std::printf("calibration of %s (%s; world: %s)\n", a.input.c_str(), r.initialization.c_str(), r.world_frame.c_str());
-  std::printf("  wand frames %d found, %d used; reprojection RMS %.4f px", r.wand_frames_found, r.wand_frames_used,
-              r.reprojection_rms_px);
+  std::printf("calibration of %s (%s; world: %s)\n", a.input.c_str(), r.initialization.c_str(),
+              r.world_frame.c_str());
+  std::printf("  wand frames %d found, %d used; reprojection RMS %.4f px", r.wand_frames_found,
+              r.wand_frames_used, r.reprojection_rms_px);
   if (detector_rms_px >= 0) std::printf(" (detector alone %.4f px)", detector_rms_px);
-  std::printf("\n  wand length %.3f mm +- %.3f mm (nominal %.1f mm, %d frames); ", r.wand_length_mean_mm, r.wand_length_std_mm,
-              1000 * input.tools.wand_length_m(), r.wand_length_frames);
+  std::printf("\n  wand length %.3f mm +- %.3f mm (nominal %.1f mm, %d frames); ",
+              r.wand_length_mean_mm, r.wand_length_std_mm, 1000 * input.tools.wand_length_m(),
+              r.wand_length_frames);
   if (fitted) {
     std::printf("L-frame residual %.3f mm\n", r.lframe_residual_mm);
   } else {
@@ -423,14 +471,16 @@ void PrintCalibrationTable(const CalibrateArgs& a, const recon::CalibrationInput
   std::printf("\n");
   for (const recon::CameraCalibrationReport& c : r.cameras) {
     if (!c.calibrated) {
-      std::printf("  %-6s %6d  not calibrated: %s\n", c.name.c_str(), c.wand_frames, c.problem.c_str());
+      std::printf("  %-6s %6d  not calibrated: %s\n", c.name.c_str(), c.wand_frames,
+                  c.problem.c_str());
       continue;
     }
-    std::printf("  %-6s %6d %9.4f %9.4f", c.name.c_str(), c.wand_frames, c.reprojection_rms_px, c.world_residual_mm);
+    std::printf("  %-6s %6d %9.4f %9.4f", c.name.c_str(), c.wand_frames, c.reprojection_rms_px,
+                c.world_residual_mm);
     for (const recon::CameraError& e : errors) {
       if (e.name == c.name) {
-        std::printf(" %9.3f %9.4f %9.4f %9.3f", e.center_error_mm, e.rotation_error_deg, e.focal_error_pct,
-                    e.distortion_error_pct);
+        std::printf(" %9.3f %9.4f %9.4f %9.3f", e.center_error_mm, e.rotation_error_deg,
+                    e.focal_error_pct, e.distortion_error_pct);
       }
     }
     std::printf("\n");
@@ -457,7 +507,8 @@ int Calibrate(const CalibrateArgs& a) {
     return 1;
   }
   io::WriteDetections(src.frames, input.initial, a.out + "/detections.csv");
-  input.tools = recon::CalibrationTools::FromMarkerSet(MarkerSet::Load(src.tools_path), src.tools_path);
+  input.tools =
+      recon::CalibrationTools::FromMarkerSet(MarkerSet::Load(src.tools_path), src.tools_path);
   input.use_initial_poses = a.use_initial_poses;
   input.frames = std::move(src.frames);
   recon::CalibrationOptions options;
@@ -474,20 +525,28 @@ int Calibrate(const CalibrateArgs& a) {
   }
   PrintCalibrationTable(a, input, src, r, errors);
   if (!r.world_problem.empty()) {
-    std::fprintf(stderr, "mocap: the calibration's world cannot be trusted: %s (calibration.yaml is written in it)\n",
+    std::fprintf(stderr,
+                 "mocap: the calibration's world cannot be trusted: %s (calibration.yaml is "
+                 "written in it)\n",
                  r.world_problem.c_str());
     return 3;
   }
   // Without the L-frame (and without the initial poses' world) the world is a camera's frame.
   if (r.world_frame != "lframe" && !a.use_initial_poses) {
-    std::fprintf(stderr, "mocap: no L-frame was fitted (seen by fewer than two cameras): calibration.yaml is in %s's frame, "
-                 "not the floor's\n", r.world_frame.c_str());
+    std::fprintf(stderr,
+                 "mocap: no L-frame was fitted (seen by fewer than two cameras): calibration.yaml "
+                 "is in %s's frame, "
+                 "not the floor's\n",
+                 r.world_frame.c_str());
     return 3;
   }
-  const int failed = static_cast<int>(std::count_if(r.cameras.begin(), r.cameras.end(),
-                                                    [](const recon::CameraCalibrationReport& c) { return !c.calibrated; }));
+  const int failed = static_cast<int>(
+      std::count_if(r.cameras.begin(), r.cameras.end(),
+                    [](const recon::CameraCalibrationReport& c) { return !c.calibrated; }));
   if (failed > 0) {
-    std::fprintf(stderr, "mocap: %d camera(s) could not be calibrated (see above); calibration.yaml holds the other %zu\n",
+    std::fprintf(stderr,
+                 "mocap: %d camera(s) could not be calibrated (see above); calibration.yaml holds "
+                 "the other %zu\n",
                  failed, r.rig.cameras.size());
     return 3;
   }
@@ -502,9 +561,11 @@ namespace {
 
 // The summary table of `mocap run` (or `simulate`) and its exit status: 1 interrupted, 3 a
 // threshold failed or a block could not be computed.
-int PrintTwinJob(const nlohmann::json& metrics, const std::string& out, bool is_run, const Loaded& loaded) {
+int PrintTwinJob(const nlohmann::json& metrics, const std::string& out, bool is_run,
+                 const Loaded& loaded) {
   std::printf("%-28s %s\n", "scenario", metrics["scenario"].get<std::string>().c_str());
-  std::printf("%-28s %lld x %zu cameras\n", "frames", static_cast<long long>(metrics["frames"].get<int64_t>()),
+  std::printf("%-28s %lld x %zu cameras\n", "frames",
+              static_cast<long long>(metrics["frames"].get<int64_t>()),
               metrics["cameras"].get<size_t>());
   if (is_run) {
     for (const char* block : {"centroid", "marker3d", "labeling", "gaps", "joints"}) {
@@ -514,14 +575,20 @@ int PrintTwinJob(const nlohmann::json& metrics, const std::string& out, bool is_
       }
     }
     const nlohmann::json& t = metrics["timing"];
-    auto ms = [](const nlohmann::json& v) { return v.is_null() ? std::string("null") : std::to_string(v.get<double>()) + " ms"; };
-    std::printf("%-28s %s per frame set\n", "timing.detect_ms_median", ms(t["detect_ms_median"]).c_str());
-    std::printf("%-28s %s per frame set\n", "timing.recon_ms_median", ms(t["recon_ms_median"]).c_str());
-    std::printf("%-28s %s per frame (the figure)\n", "timing.ik_ms_median", ms(t["ik_ms_median"]).c_str());
-    std::printf("%-28s %s per frame set (p99 %s)\n", "timing.pipeline_ms_median", ms(t["pipeline_ms_median"]).c_str(),
-                ms(t["pipeline_ms_p99"]).c_str());
+    auto ms = [](const nlohmann::json& v) {
+      return v.is_null() ? std::string("null") : std::to_string(v.get<double>()) + " ms";
+    };
+    std::printf("%-28s %s per frame set\n", "timing.detect_ms_median",
+                ms(t["detect_ms_median"]).c_str());
+    std::printf("%-28s %s per frame set\n", "timing.recon_ms_median",
+                ms(t["recon_ms_median"]).c_str());
+    std::printf("%-28s %s per frame (the figure)\n", "timing.ik_ms_median",
+                ms(t["ik_ms_median"]).c_str());
+    std::printf("%-28s %s per frame set (p99 %s)\n", "timing.pipeline_ms_median",
+                ms(t["pipeline_ms_median"]).c_str(), ms(t["pipeline_ms_p99"]).c_str());
   }
-  std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps", metrics["timing"]["render_fps"].get<double>(),
+  std::printf("%-28s %.1f camera frames/s (%s)\n", "timing.render_fps",
+              metrics["timing"]["render_fps"].get<double>(),
               metrics["render"]["gl"].get<std::string>().c_str());
   std::printf("%-28s %s\n", "output", out.c_str());
   if (g_stop) {
@@ -530,9 +597,11 @@ int PrintTwinJob(const nlohmann::json& metrics, const std::string& out, bool is_
   }
   if (is_run) {
     const std::vector<std::string> uncomputed = scenarios::UncomputedBlocks(metrics);
-    for (const std::string& u : uncomputed) std::fprintf(stderr, "mocap: not computed: %s\n", u.c_str());
+    for (const std::string& u : uncomputed)
+      std::fprintf(stderr, "mocap: not computed: %s\n", u.c_str());
     const std::vector<std::string> failed = scenarios::FailedThresholds(loaded.scenario, metrics);
-    for (const std::string& f : failed) std::fprintf(stderr, "mocap: threshold failed: %s\n", f.c_str());
+    for (const std::string& f : failed)
+      std::fprintf(stderr, "mocap: threshold failed: %s\n", f.c_str());
     if (!failed.empty() || !uncomputed.empty()) return 3;
   }
   return 0;
@@ -540,132 +609,200 @@ int PrintTwinJob(const nlohmann::json& metrics, const std::string& out, bool is_
 
 // `mocap sweep`: random studios, sensors and subjects.
 CLI::App* AddSweepCommand(CLI::App* app, apps::SweepArgs* args) {
-  CLI::App* sweep_cmd = app->add_subcommand("sweep", "random studios, sensors and subjects, each run end to end; writes sweep.json");
+  CLI::App* sweep_cmd = app->add_subcommand(
+      "sweep", "random studios, sensors and subjects, each run end to end; writes sweep.json");
   sweep_cmd->add_option("--cases", args->cases, "cases to draw")->capture_default_str();
   sweep_cmd->add_option("--seed", args->seed, "seed of the draws")->capture_default_str();
-  sweep_cmd->add_option("--rendered", args->rendered, "render (and detect) the first K cases; the rest are observed analytically")
+  sweep_cmd
+      ->add_option("--rendered", args->rendered,
+                   "render (and detect) the first K cases; the rest are observed analytically")
       ->capture_default_str();
-  sweep_cmd->add_option("--threads", args->threads, "analytic cases run side by side")->capture_default_str();
-  sweep_cmd->add_option("--base", args->base, "scenario whose models, marker set and defaults every case takes")
+  sweep_cmd->add_option("--threads", args->threads, "analytic cases run side by side")
       ->capture_default_str();
-  sweep_cmd->add_option("--case", args->only, "run only this case (as drawn in the sweep) and write its metrics.json");
+  sweep_cmd
+      ->add_option("--base", args->base,
+                   "scenario whose models, marker set and defaults every case takes")
+      ->capture_default_str();
+  sweep_cmd->add_option("--case", args->only,
+                        "run only this case (as drawn in the sweep) and write its metrics.json");
   sweep_cmd->add_option("--out", args->out, "output folder")->required();
   return sweep_cmd;
 }
 
 // `mocap plan`: where to put a studio's cameras.
 CLI::App* AddPlanCommand(CLI::App* app, apps::PlanArgs* args) {
-  CLI::App* plan = app->add_subcommand("plan", "place N cameras in a room for coverage and predicted 3D accuracy, beside "
-                                               "the ring; writes rig.yaml, plan.json, scenarios and maps");
+  CLI::App* plan = app->add_subcommand(
+      "plan",
+      "place N cameras in a room for coverage and predicted 3D accuracy, beside "
+      "the ring; writes rig.yaml, plan.json, scenarios and maps");
   plan->add_option("room", args->room, "room file (plan/README.md)")->required();
   plan->add_option("--cameras", args->cameras, "cameras to place")->capture_default_str();
   plan->add_option("--out", args->out, "output folder")->required();
-  plan->add_option("--lenses", args->lenses, "lens file: the camera bodies and lenses on offer (else the room's)");
+  plan->add_option("--lenses", args->lenses,
+                   "lens file: the camera bodies and lenses on offer (else the room's)");
   plan->add_option("--seed", args->seed, "seed of the search")->capture_default_str();
   plan->add_option("--starts", args->starts, "starts of the search")->capture_default_str();
-  plan->add_option("--models", args->models, "models folder the written scenarios film with")->capture_default_str();
+  plan->add_option("--models", args->models, "models folder the written scenarios film with")
+      ->capture_default_str();
   return plan;
 }
 
 // `mocap fake-cameras`: the twin as GigE Vision cameras.
 CLI::App* AddFakeCamerasCommand(CLI::App* app, apps::FakeCamerasArgs* args) {
-  CLI::App* fake_cmd = app->add_subcommand("fake-cameras", "serve a scenario's frames through fake GigE Vision cameras");
+  CLI::App* fake_cmd = app->add_subcommand(
+      "fake-cameras", "serve a scenario's frames through fake GigE Vision cameras");
   fake_cmd->add_option("scenario", args->scenario, "scenario file")->required();
-  fake_cmd->add_option("--rig-out", args->rig_out, "write the rig file of the fake cameras here")->required();
-  fake_cmd->add_option("--first-address", args->first_address, "camera k listens at this IPv4 address + k")->capture_default_str();
-  fake_cmd->add_option("--serve-fps", args->serve_fps, "frames per second each camera streams (the rig file's acquisition_fps)")
+  fake_cmd->add_option("--rig-out", args->rig_out, "write the rig file of the fake cameras here")
+      ->required();
+  fake_cmd
+      ->add_option("--first-address", args->first_address,
+                   "camera k listens at this IPv4 address + k")
+      ->capture_default_str();
+  fake_cmd
+      ->add_option("--serve-fps", args->serve_fps,
+                   "frames per second each camera streams (the rig file's acquisition_fps)")
       ->capture_default_str();
   fake_cmd->add_option("--frames", args->max_frames, "serve this many frame sets, then stop");
-  fake_cmd->add_option("--recording", args->recording, "serve a frame recording (mocap simulate's frames.bin) instead of rendering");
-  fake_cmd->add_option("--queue-frames", args->queue_frames, "frames each camera holds ready: how far ahead of the slowest it may run")
+  fake_cmd->add_option(
+      "--recording", args->recording,
+      "serve a frame recording (mocap simulate's frames.bin) instead of rendering");
+  fake_cmd
+      ->add_option("--queue-frames", args->queue_frames,
+                   "frames each camera holds ready: how far ahead of the slowest it may run")
       ->capture_default_str();
   fake_cmd->add_flag("--loop", args->loop, "play the recording again and again (frame ids go on)");
-  fake_cmd->add_option("--outage", args->outages, "CAMERA:START_S:DURATION_S: camera vanishes from the network (capture time)");
+  fake_cmd->add_option(
+      "--outage", args->outages,
+      "CAMERA:START_S:DURATION_S: camera vanishes from the network (capture time)");
   fake_cmd->add_option("--gl", args->gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
   return fake_cmd;
 }
 
 // `mocap live`: the real-time pipeline.
 CLI::App* AddLiveCommand(CLI::App* app, apps::LiveArgs* args) {
-  CLI::App* live_cmd = app->add_subcommand("live", "the real-time pipeline: cameras (or a replay) to the OSC stream");
+  CLI::App* live_cmd = app->add_subcommand(
+      "live", "the real-time pipeline: cameras (or a replay) to the OSC stream");
   live_cmd->add_option("--rig", args->rig, "rig file of the cameras (capture/live_rig.h)");
-  live_cmd->add_option("--replay", args->replay, "a recording instead: frames.bin (images) or a blob file (--record-blobs)");
+  live_cmd->add_option("--replay", args->replay,
+                       "a recording instead: frames.bin (images) or a blob file (--record-blobs)");
   live_cmd->add_option("--calib", args->calib, "the rig's calibration file")->required();
-  live_cmd->add_option("--out", args->out, "folder for markers.csv, joints.csv, markers.c3d, blobs.bin, live_metrics.json")->required();
+  live_cmd
+      ->add_option("--out", args->out,
+                   "folder for markers.csv, joints.csv, markers.c3d, blobs.bin, live_metrics.json")
+      ->required();
   live_cmd->add_option("--subject", args->subject, "subject file (skip measuring the start pose)");
-  live_cmd->add_option("--bodies", args->bodies, "rigid body file (`mocap body define`): bodies tracked and streamed");
-  live_cmd->add_option("--subjects", args->subjects,
-                       "subjects file: several subjects, each labeled at its start mark (`mocap run` writes one)");
-  live_cmd->add_option("--vmc-subject", args->vmc_subject,
-                       "with --subjects: the subject VMC and /mocap/v1/joints carry (default: the first)");
-  live_cmd->add_option("--osc", args->osc, "stream destination HOST:PORT, or off")->capture_default_str();
-  live_cmd->add_option("--control-port", args->control_port, "OSC command port on 127.0.0.1 (0: none)")->capture_default_str();
+  live_cmd->add_option("--bodies", args->bodies,
+                       "rigid body file (`mocap body define`): bodies tracked and streamed");
+  live_cmd->add_option(
+      "--subjects", args->subjects,
+      "subjects file: several subjects, each labeled at its start mark (`mocap run` writes one)");
+  live_cmd->add_option(
+      "--vmc-subject", args->vmc_subject,
+      "with --subjects: the subject VMC and /mocap/v1/joints carry (default: the first)");
+  live_cmd->add_option("--osc", args->osc, "stream destination HOST:PORT, or off")
+      ->capture_default_str();
+  live_cmd
+      ->add_option("--control-port", args->control_port, "OSC command port on 127.0.0.1 (0: none)")
+      ->capture_default_str();
   live_cmd->add_option("--marker-set", args->marker_set, "marker set")->capture_default_str();
-  live_cmd->add_option("--models", args->models_dir, "models folder (the start pose)")->capture_default_str();
+  live_cmd->add_option("--models", args->models_dir, "models folder (the start pose)")
+      ->capture_default_str();
   live_cmd->add_option("--frames", args->max_frames, "stop after this many frame sets");
-  live_cmd->add_flag("--record-blobs", args->record_blobs, "record the raw blobs (blobs.bin) for a later --replay");
+  live_cmd->add_flag("--record-blobs", args->record_blobs,
+                     "record the raw blobs (blobs.bin) for a later --replay");
   live_cmd->add_flag("--realtime", args->realtime, "replay at the recording's own frame rate");
-  live_cmd->add_flag("--mpi", args->mpi, "distributed: mpirun -np 7 (a server, a rank per camera; -np 8 adds a controller)");
+  live_cmd->add_flag(
+      "--mpi", args->mpi,
+      "distributed: mpirun -np 7 (a server, a rank per camera; -np 8 adds a controller)");
   // --web alone: port 8080; --web PORT: that one (0: any free one, printed).
-  live_cmd->add_option_function<std::string>(
-              "--web",
-              [args](const std::string& port) {
-                try {
-                  size_t used = 0;
-                  args->web_port = port.empty() ? 8080 : std::stoi(port, &used);
-                  if (!port.empty() && used != port.size()) throw std::invalid_argument(port);
-                } catch (const std::exception&) {
-                  throw CLI::ValidationError("--web", "'" + port + "' is not a port number");
-                }
-              },
-              "serve the viewer's page, fed live over a WebSocket, on this port [8080]")
+  live_cmd
+      ->add_option_function<std::string>(
+          "--web",
+          [args](const std::string& port) {
+            try {
+              size_t used = 0;
+              args->web_port = port.empty() ? 8080 : std::stoi(port, &used);
+              if (!port.empty() && used != port.size()) throw std::invalid_argument(port);
+            } catch (const std::exception&) {
+              throw CLI::ValidationError("--web", "'" + port + "' is not a port number");
+            }
+          },
+          "serve the viewer's page, fed live over a WebSocket, on this port [8080]")
       ->expected(0, 1);
-  live_cmd->add_option("--web-wait", args->web_wait_s, "a replay waits up to this many seconds for the viewer's page")
+  live_cmd
+      ->add_option("--web-wait", args->web_wait_s,
+                   "a replay waits up to this many seconds for the viewer's page")
       ->check(CLI::NonNegativeNumber);
-  live_cmd->add_option("--web-host", args->web_host, "address the viewer listens on (another than loopback: a warning)")
+  live_cmd
+      ->add_option("--web-host", args->web_host,
+                   "address the viewer listens on (another than loopback: a warning)")
       ->capture_default_str();
   return live_cmd;
 }
 
 // `mocap view`: the browser viewer of a folder.
 CLI::App* AddViewCommand(CLI::App* app, apps::ViewArgs* args) {
-  CLI::App* view_cmd = app->add_subcommand("view", "a 3D viewer in the browser for a run's output, a live recording or a solve");
-  view_cmd->add_option("dir", args->dir, "the folder `mocap run`, `mocap live` or `mocap solve` wrote")->required();
-  view_cmd->add_option("--port", args->port, "HTTP port (0: any free one, printed)")->capture_default_str();
-  view_cmd->add_option("--host", args->host, "address to listen on (another than loopback only when asked: a warning)")
+  CLI::App* view_cmd = app->add_subcommand(
+      "view", "a 3D viewer in the browser for a run's output, a live recording or a solve");
+  view_cmd
+      ->add_option("dir", args->dir, "the folder `mocap run`, `mocap live` or `mocap solve` wrote")
+      ->required();
+  view_cmd->add_option("--port", args->port, "HTTP port (0: any free one, printed)")
       ->capture_default_str();
-  view_cmd->add_option("--seconds", args->seconds, "stop after this many seconds (0: until interrupted)");
+  view_cmd
+      ->add_option("--host", args->host,
+                   "address to listen on (another than loopback only when asked: a warning)")
+      ->capture_default_str();
+  view_cmd->add_option("--seconds", args->seconds,
+                       "stop after this many seconds (0: until interrupted)");
   return view_cmd;
 }
 
 // `mocap export`: markers or the figure in other formats.
 CLI::App* AddExportCommand(CLI::App* app, apps::ExportArgs* args) {
-  CLI::App* export_cmd = app->add_subcommand("export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
-  export_cmd->add_option("input", args->input, "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")->required();
-  export_cmd->add_option("--format", args->format, "c3d, trc, csv (markers); bvh, glb (the figure)")->required();
+  CLI::App* export_cmd = app->add_subcommand(
+      "export", "a run's markers or figure as C3D, TRC, CSV, BVH or glTF binary");
+  export_cmd
+      ->add_option("input", args->input,
+                   "a folder `mocap run` wrote, or a .c3d, .trc or markers .csv")
+      ->required();
+  export_cmd->add_option("--format", args->format, "c3d, trc, csv (markers); bvh, glb (the figure)")
+      ->required();
   export_cmd->add_option("--out", args->out, "output file")->required();
   export_cmd->add_option("--rate", args->rate_hz, "frame rate of a bare markers.csv (Hz)");
-  export_cmd->add_option("--marker-set", args->marker_set, "the marker set of the run's subject file")
+  export_cmd
+      ->add_option("--marker-set", args->marker_set, "the marker set of the run's subject file")
       ->default_val("models/markers.yaml");
-  export_cmd->add_flag("--strict", args->strict, "refuse a C3D that bends the format's guide instead of reading it with warnings");
+  export_cmd->add_flag(
+      "--strict", args->strict,
+      "refuse a C3D that bends the format's guide instead of reading it with warnings");
   return export_cmd;
 }
 
 // `mocap solve`: another system's markers through our back end.
 CLI::App* AddSolveCommand(CLI::App* app, apps::SolveArgs* args) {
-  CLI::App* solve_cmd = app->add_subcommand("solve", "another system's labeled markers through gap filling, the subject and the figure");
-  solve_cmd->add_option("input", args->input, "a .c3d, .trc or markers .csv of labeled markers")->required();
+  CLI::App* solve_cmd = app->add_subcommand(
+      "solve", "another system's labeled markers through gap filling, the subject and the figure");
+  solve_cmd->add_option("input", args->input, "a .c3d, .trc or markers .csv of labeled markers")
+      ->required();
   solve_cmd->add_option("--out", args->out, "output folder")->required();
-  solve_cmd->add_option("--marker-set", args->marker_set, "the marker set: the file's labels on the figure's segments")
+  solve_cmd
+      ->add_option("--marker-set", args->marker_set,
+                   "the marker set: the file's labels on the figure's segments")
       ->capture_default_str();
-  solve_cmd->add_option("--static", args->static_file, "a static trial to measure the subject from (else the input's "
-                                                             "first still stretch)");
-  solve_cmd->add_option("--subject", args->subject_file, "a subject measured before (subject.yaml): no measurement")
+  solve_cmd->add_option("--static", args->static_file,
+                        "a static trial to measure the subject from (else the input's "
+                        "first still stretch)");
+  solve_cmd
+      ->add_option("--subject", args->subject_file,
+                   "a subject measured before (subject.yaml): no measurement")
       ->excludes(solve_cmd->get_option("--static"));
   solve_cmd->add_option("--rate", args->rate_hz, "frame rate of a markers .csv (Hz)");
-  solve_cmd->add_option("--still", args->still_s, "length of the still stretch measured (s)")->capture_default_str();
+  solve_cmd->add_option("--still", args->still_s, "length of the still stretch measured (s)")
+      ->capture_default_str();
   solve_cmd->add_flag("--refine", args->refine, "refine the closed-form figure by least squares");
-  solve_cmd->add_flag("--strict", args->strict, "refuse a C3D that bends the format's guide instead of reading it");
+  solve_cmd->add_flag("--strict", args->strict,
+                      "refuse a C3D that bends the format's guide instead of reading it");
   return solve_cmd;
 }
 
@@ -673,35 +810,59 @@ CLI::App* AddSolveCommand(CLI::App* app, apps::SolveArgs* args) {
 CLI::App* AddBodyCommand(CLI::App* app, apps::BodyArgs* args) {
   CLI::App* body = app->add_subcommand("body", "rigid bodies: define one from a capture of it");
   body->require_subcommand(1);
-  CLI::App* define = body->add_subcommand("define", "a rigid body's marker layout from a capture of the object");
-  define->add_option("input", args->input, "a .c3d, .trc or markers .csv with the body's markers labeled")->required();
+  CLI::App* define =
+      body->add_subcommand("define", "a rigid body's marker layout from a capture of the object");
+  define
+      ->add_option("input", args->input,
+                   "a .c3d, .trc or markers .csv with the body's markers labeled")
+      ->required();
   define->add_option("--name", args->name, "the body's name")->required();
   define->add_option("--out", args->out, "the rigid body file to write")->required();
-  define->add_option("--markers", args->markers, "the body's markers in the file, in order (M1, M2, ...); all by default")
+  define
+      ->add_option("--markers", args->markers,
+                   "the body's markers in the file, in order (M1, M2, ...); all by default")
       ->delimiter(',');
-  define->add_option("--pivot-m", args->pivot_m, "where the pivot was in the first frame showing every marker "
-                                                  "(X,Y,Z, m); the markers' centroid by default")
+  define
+      ->add_option("--pivot-m", args->pivot_m,
+                   "where the pivot was in the first frame showing every marker "
+                   "(X,Y,Z, m); the markers' centroid by default")
       ->delimiter(',');
-  define->add_option("--diameter-mm", args->diameter_mm, "the markers' diameter")->capture_default_str()->check(CLI::PositiveNumber);
-  define->add_option("--max-spread-mm", args->max_spread_mm, "refuse markers that move more than this (RMS) about their layout")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+  define->add_option("--diameter-mm", args->diameter_mm, "the markers' diameter")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  define
+      ->add_option("--max-spread-mm", args->max_spread_mm,
+                   "refuse markers that move more than this (RMS) about their layout")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   define->add_option("--rate", args->rate_hz, "frame rate of a markers .csv (Hz)");
   return body;
 }
 
 // `mocap calibrate`: the rig from a wand wave and an L-frame.
 CLI::App* AddCalibrateCommand(CLI::App* app, CalibrateArgs* args) {
-  CLI::App* calibrate = app->add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
-  calibrate->add_option("input", args->input, "a calibration scenario (.yaml), a frame recording, or detections (.csv)")->required();
+  CLI::App* calibrate =
+      app->add_subcommand("calibrate", "calibrate the rig from a wand wave and an L-frame");
+  calibrate
+      ->add_option("input", args->input,
+                   "a calibration scenario (.yaml), a frame recording, or detections (.csv)")
+      ->required();
   calibrate->add_option("--out", args->out, "output folder")->required();
-  calibrate->add_option("--initial", args->initial, "calibration file with the cameras' models, sizes and first intrinsics "
-                                                  "(a scenario's nominal lens when omitted)");
-  calibrate->add_flag("--use-initial-poses", args->use_initial_poses, "start from --initial's poses instead of the wand pairs");
-  calibrate->add_option("--truth", args->truth, "true calibration to compare with (a scenario's own when omitted)");
-  calibrate->add_option("--tools", args->tools, "calibration tools (marker set) of a recording")->capture_default_str();
+  calibrate->add_option("--initial", args->initial,
+                        "calibration file with the cameras' models, sizes and first intrinsics "
+                        "(a scenario's nominal lens when omitted)");
+  calibrate->add_flag("--use-initial-poses", args->use_initial_poses,
+                      "start from --initial's poses instead of the wand pairs");
+  calibrate->add_option("--truth", args->truth,
+                        "true calibration to compare with (a scenario's own when omitted)");
+  calibrate->add_option("--tools", args->tools, "calibration tools (marker set) of a recording")
+      ->capture_default_str();
   calibrate->add_option("--gl", args->gl, "GL backend for a scenario: auto, egl, osmesa");
-  calibrate->add_option("--frames", args->max_frames, "film at most this many frame sets of a scenario");
-  calibrate->add_option("--min-wand-frames", args->min_wand_frames, "wand frames needed to calibrate")->capture_default_str();
+  calibrate->add_option("--frames", args->max_frames,
+                        "film at most this many frame sets of a scenario");
+  calibrate
+      ->add_option("--min-wand-frames", args->min_wand_frames, "wand frames needed to calibrate")
+      ->capture_default_str();
   return calibrate;
 }
 
@@ -714,9 +875,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string scenario, out, gl;
   int64_t max_frames = 0;
-  auto* info = app.add_subcommand("info", "print the model's links, DOF, markers and the rig's cameras");
+  auto* info =
+      app.add_subcommand("info", "print the model's links, DOF, markers and the rig's cameras");
   info->add_option("--scenario", scenario, "scenario file")->default_val("scenarios/default.yaml");
-  auto* simulate = app.add_subcommand("simulate", "simulate and render; write frames, truth and calibration");
+  auto* simulate =
+      app.add_subcommand("simulate", "simulate and render; write frames, truth and calibration");
   simulate->add_option("scenario", scenario, "scenario file")->required();
   simulate->add_option("--out", out, "output folder")->required();
   simulate->add_option("--gl", gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
@@ -727,17 +890,20 @@ int main(int argc, char** argv) {
   run->add_option("--gl", gl, "GL backend: auto, egl, osmesa (overrides the scenario)");
   run->add_option("--frames", max_frames, "stop after this many frame sets");
   std::string calibration;
-  run->add_option("--calibration", calibration,
-                  "the tracker's calibration: wand (the scenario's own wand session, the default), truth, or a "
-                  "calibration file (overrides the scenario's calibration.source)");
+  run->add_option(
+      "--calibration", calibration,
+      "the tracker's calibration: wand (the scenario's own wand session, the default), truth, or a "
+      "calibration file (overrides the scenario's calibration.source)");
   std::string observation;
   run->add_option("--observation", observation,
-                  "rendered (film every camera, detect the blobs) or analytic (compute the blobs); overrides the "
+                  "rendered (film every camera, detect the blobs) or analytic (compute the blobs); "
+                  "overrides the "
                   "scenario's observation.path");
   std::string cameras;
-  run->add_option("--cameras", cameras,
-                  "film with the cameras of this rig file (e.g. the twin's fake cameras, `mocap fake-cameras`) "
-                  "instead of rendering; the twin gives the truth");
+  run->add_option(
+      "--cameras", cameras,
+      "film with the cameras of this rig file (e.g. the twin's fake cameras, `mocap fake-cameras`) "
+      "instead of rendering; the twin gives the truth");
   apps::SweepArgs sweep;
   CLI::App* sweep_cmd = AddSweepCommand(&app, &sweep);
   apps::PlanArgs plan_args;
@@ -775,13 +941,15 @@ int main(int argc, char** argv) {
     if (live_cmd->parsed()) return apps::Live(live_args, &g_stop);
     if (view_cmd->parsed()) return apps::View(view_args, &g_stop);
     if (calibrate->parsed()) {
-      if (cal.use_initial_poses && cal.initial.empty()) throw InputError("--use-initial-poses needs --initial FILE");
+      if (cal.use_initial_poses && cal.initial.empty())
+        throw InputError("--use-initial-poses needs --initial FILE");
       return Calibrate(cal);
     }
     const bool is_run = run->parsed();
     Loaded loaded = Load(scenario);
     nlohmann::json metrics =
-        is_run ? Run(loaded, out, gl, max_frames, calibration, cameras, observation) : Simulate(loaded, out, gl, max_frames, true);
+        is_run ? Run(loaded, out, gl, max_frames, calibration, cameras, observation)
+               : Simulate(loaded, out, gl, max_frames, true);
     WriteMetrics(metrics, out);
     return PrintTwinJob(metrics, out, is_run, loaded);
   } catch (const InputError& e) {

@@ -29,23 +29,29 @@ void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out) {
   *out << "\n";
 }
 
-std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model, const std::vector<std::string>& subjects) {
+std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model,
+                                          const std::vector<std::string>& subjects) {
   MOCAP_CHECK(static_cast<int>(subjects.size()) >= model.num_subjects());
-  std::vector<std::string> labels =
-      io::SubjectMarkerLabels(model.markers(), std::vector<std::string>(subjects.begin(), subjects.begin() + model.num_subjects()));
+  std::vector<std::string> labels = io::SubjectMarkerLabels(
+      model.markers(),
+      std::vector<std::string>(subjects.begin(), subjects.begin() + model.num_subjects()));
   for (const sim::RigidBodyModel& b : model.rigid_bodies())
-    for (size_t m = 0; m < b.markers.size(); ++m) labels.push_back(b.name + ":M" + std::to_string(m + 1));
+    for (size_t m = 0; m < b.markers.size(); ++m)
+      labels.push_back(b.name + ":M" + std::to_string(m + 1));
   return labels;
 }
 
 io::MarkerRecordingFrame TruthFrame(const sim::GroundTruthFrame& t) {
   io::MarkerRecordingFrame frame;
-  for (const Eigen::Vector3d& p : t.marker_world) frame.markers.push_back({p, io::MarkerSampleState::kMeasured, 0, {}, 0});
+  for (const Eigen::Vector3d& p : t.marker_world)
+    frame.markers.push_back({p, io::MarkerSampleState::kMeasured, 0, {}, 0});
   return frame;
 }
 
-RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
-                   const std::vector<std::optional<Eigen::Vector2d>>& start_marks, const recon::Rig& rig)
+RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model,
+                   const std::vector<std::string>& subjects,
+                   const std::vector<std::optional<Eigen::Vector2d>>& start_marks,
+                   const recon::Rig& rig)
     : out_(out),
       fps_(rig.fps),
       figure_(ik::Figure::Reference(model.markers())),
@@ -61,7 +67,8 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
   if (model.num_subjects() > 1) {
     // Who stood where: what a replay of the blobs (`mocap live --subjects`) labels them by.
     std::vector<io::SubjectMark> marks;
-    for (int k = 0; k < model.num_subjects(); ++k) marks.push_back({subjects.at(k), start_marks.at(k)});
+    for (int k = 0; k < model.num_subjects(); ++k)
+      marks.push_back({subjects.at(k), start_marks.at(k)});
     io::WriteSubjects(marks, out + "/subjects.yaml");
   }
   subjects_.reserve(static_cast<size_t>(model.num_subjects()));
@@ -69,7 +76,11 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
     const std::string name = model.num_subjects() > 1 ? subjects.at(k) : "";
     const std::string dir = io::SubjectDir(out, name);
     std::filesystem::create_directories(dir);
-    subjects_.push_back({name, dir, figure_io::JointsCsvWriter(dir + "/joints.csv", dir + "/joint_centres.csv", figure_), {}});
+    subjects_.push_back(
+        {name,
+         dir,
+         figure_io::JointsCsvWriter(dir + "/joints.csv", dir + "/joint_centres.csv", figure_),
+         {}});
   }
   qpos_.precision(10);
   WriteQposHeader(model.model()->nq, &qpos_);
@@ -82,11 +93,13 @@ RunFiles::RunFiles(const std::string& out, const sim::HumanoidModel& model, cons
   bodies_.emplace(out + "/rigid_bodies.csv", names);
 }
 
-void RunFiles::AddBodies(const sim::GroundTruthFrame& t, const std::vector<recon::BodyPose>& poses) {
+void RunFiles::AddBodies(const sim::GroundTruthFrame& t,
+                         const std::vector<recon::BodyPose>& poses) {
   bodies_->Append(t.frame_id, t.time_s, poses);
   for (size_t b = 0; b < poses.size() && b < body_tracks_.size(); ++b) {
     const recon::BodyPose& p = poses[b];
-    body_tracks_[b].frames.push_back({p.world_from_body.translation, p.world_from_body.rotation, recon::PlacesBody(p.state)});
+    body_tracks_[b].frames.push_back(
+        {p.world_from_body.translation, p.world_from_body.rotation, recon::PlacesBody(p.state)});
   }
   if (!pending_ || pending_->first != t.frame_id) return;
   // Each body's markers as the subject's are recorded: measured where seen, filled where the
@@ -135,10 +148,13 @@ void RunFiles::AppendMarkers(int64_t frame_id, const io::MarkerRecordingFrame& f
   marker_tracks_.frames.resize(static_cast<size_t>(frame_id - first_frame_id_),
                                std::vector<figure_io::MarkerSample>(marker_tracks_.names.size()));
   std::vector<figure_io::MarkerSample>& row = marker_tracks_.frames.emplace_back();
-  for (const io::MarkerSample& m : frame.markers) row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
+  for (const io::MarkerSample& m : frame.markers)
+    row.push_back({m.position_m, m.state != io::MarkerSampleState::kMissing});
 }
 
-void RunFiles::AddBlobs(const recon::ObservationFrame& detections, double timestamp_s) { blobs_.Write(detections, timestamp_s); }
+void RunFiles::AddBlobs(const recon::ObservationFrame& detections, double timestamp_s) {
+  blobs_.Write(detections, timestamp_s);
+}
 
 void RunFiles::AddPose(int subject, int64_t frame_id, const ik::IkResult& result) {
   SubjectFiles& files = subjects_.at(static_cast<size_t>(subject));
@@ -166,7 +182,8 @@ void RunFiles::Finish(const std::vector<std::optional<ik::SubjectCalibration>>& 
     figures.push_back({files.name, subjects[k]->figure, std::move(files.poses)});
   }
   for (figure_io::BodyTrack& b : body_tracks_) b.frames.resize(marker_tracks_.frames.size());
-  if (!figures.empty()) figure_io::WriteGlb(out_ + "/figure.glb", figures, fps_, marker_tracks_, body_tracks_);
+  if (!figures.empty())
+    figure_io::WriteGlb(out_ + "/figure.glb", figures, fps_, marker_tracks_, body_tracks_);
 }
 
 }  // namespace mocap::apps

@@ -25,8 +25,8 @@
 #include "io/trc.h"
 #include "recon/marker_tracker.h"
 #include "recon/observations.h"
-#include "recon/rigid_body_tracker.h"
 #include "recon/rig.h"
+#include "recon/rigid_body_tracker.h"
 #include "sim/humanoid_model.h"
 #include "sim/twin.h"
 
@@ -37,7 +37,8 @@ class RunFiles {
   // Opens every file in `out` (RuntimeFailure naming one that cannot be made). `subjects`: their
   // names (the marker files' labels are NAME:MARKER where there are several) and start marks
   // (several: subjects.yaml, io/subjects_file.h).
-  RunFiles(const std::string& out, const sim::HumanoidModel& model, const std::vector<std::string>& subjects,
+  RunFiles(const std::string& out, const sim::HumanoidModel& model,
+           const std::vector<std::string>& subjects,
            const std::vector<std::optional<Eigen::Vector2d>>& start_marks, const recon::Rig& rig);
 
   void AddFrame(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked);
@@ -51,7 +52,8 @@ class RunFiles {
   // Closes the per-frame files; writes each measured subject's figure.bvh and subject.yaml (in
   // its folder) and figure.glb with every measured figure and every rigid body.
   void Finish(const std::vector<std::optional<ik::SubjectCalibration>>& subjects);
-  // Where subject k's files go: the output folder for one subject, subjects/NAME/ of it for several.
+  // Where subject k's files go: the output folder for one subject, subjects/NAME/ of it for
+  // several.
   const std::string& subject_dir(int k) const { return subjects_[k].dir; }
 
   // The figure's DOF layout (the same tree for every subject).
@@ -78,7 +80,7 @@ class RunFiles {
   };
   std::vector<SubjectFiles> subjects_;
   figure_io::MarkerTracks marker_tracks_;  // positions per frame, for figure.glb
-  int64_t first_frame_id_ = -1;  // of the marker files
+  int64_t first_frame_id_ = -1;            // of the marker files
   std::vector<sim::RigidBodyModel> bodies_model_;
   std::optional<io::RigidBodiesCsvWriter> bodies_;  // rigid_bodies.csv, with bodies
   std::vector<figure_io::BodyTrack> body_tracks_;   // poses per frame, for figure.glb
@@ -90,7 +92,8 @@ class RunFiles {
 std::vector<std::string> MarkerLabels(const MarkerSet& set);
 // Every marker of the twin's model: the marker set's labels (each subject's in turn, as
 // NAME:MARKER where there are several), then each rigid body's BODY:M1...
-std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model, const std::vector<std::string>& subjects);
+std::vector<std::string> TwinMarkerLabels(const sim::HumanoidModel& model,
+                                          const std::vector<std::string>& subjects);
 // truth_qpos.csv: frame, time and every qpos entry of the twin.
 void WriteQposHeader(int nq, std::ostream* out);
 void WriteQposRow(const sim::GroundTruthFrame& t, std::ostream* out);

@@ -26,7 +26,8 @@ std::vector<double> ToDoubles(const std::vector<float>& v) { return {v.begin(), 
 
 }  // namespace
 
-RunPictures::RunPictures(const sim::HumanoidModel& model, const recon::Rig& rig, double fps, int64_t overlay_frame)
+RunPictures::RunPictures(const sim::HumanoidModel& model, const recon::Rig& rig, double fps,
+                         int64_t overlay_frame)
     : model_(model), rig_(rig), fps_(fps), overlay_frame_(overlay_frame) {
   for (const auto& m : model.markers().markers) marker_names_.push_back(m.name);
   marker_error_mm_.resize(marker_names_.size());
@@ -37,9 +38,10 @@ void RunPictures::AddFrame(const sim::GroundTruthFrame& truth, const recon::Trac
   if (first_frame_ < 0) first_frame_ = truth.frame_id;
   for (size_t m = 0; m < marker_names_.size(); ++m) {
     const recon::TrackedMarker& tm = tracked.markers[m];
-    marker_error_mm_[m].push_back(tm.state == recon::MarkerState::kMissing
-                                      ? kNaNf
-                                      : static_cast<float>((tm.position - truth.marker_world[m]).norm() * 1000));
+    marker_error_mm_[m].push_back(
+        tm.state == recon::MarkerState::kMissing
+            ? kNaNf
+            : static_cast<float>((tm.position - truth.marker_world[m]).norm() * 1000));
   }
   for (size_t c = 0; c < rig_.cameras.size() && c < truth.views.size(); ++c) {
     for (size_t m = 0; m < marker_names_.size(); ++m) {
@@ -50,16 +52,19 @@ void RunPictures::AddFrame(const sim::GroundTruthFrame& truth, const recon::Trac
   if (truth.frame_id == overlay_frame_) overlay_tracked_ = tracked;
 }
 
-void RunPictures::AddImages(const capture::FrameSet& set, const recon::ObservationFrame& detections) {
+void RunPictures::AddImages(const capture::FrameSet& set,
+                            const recon::ObservationFrame& detections) {
   if (set.frame_id != overlay_frame_ || set.frames.empty()) return;
   overlay_image_ = set.frames.front();
   overlay_detections_ = detections;
 }
 
 void RunPictures::AddPose(int64_t frame_id, const ik::IkResult& result, const ik::Figure& figure) {
-  while (!pending_qpos_.empty() && pending_qpos_.front().first < frame_id) pending_qpos_.pop_front();
+  while (!pending_qpos_.empty() && pending_qpos_.front().first < frame_id)
+    pending_qpos_.pop_front();
   if (pending_qpos_.empty() || pending_qpos_.front().first != frame_id) return;
-  const ik::Pose truth = scenarios::TruePose(model_.model(), figure, pending_qpos_.front().second.data());
+  const ik::Pose truth =
+      scenarios::TruePose(model_.model(), figure, pending_qpos_.front().second.data());
   pending_qpos_.pop_front();
   if (joint_names_.empty()) {
     for (const ik::Segment& s : figure.segments) joint_names_.push_back(s.joint);
@@ -173,7 +178,8 @@ std::string RunPictures::WriteCameraFrame(const std::string& dir) const {
             std::to_string(overlay_frame_ * (1.0 / fps_)).substr(0, 5) + " s)";
   o.gain = 1.5;
   if (c < static_cast<int>(overlay_detections_.cameras.size())) {
-    for (const recon::ImagePoint& p : overlay_detections_.cameras[c]) o.detections.push_back({p.pixel.x(), p.pixel.y()});
+    for (const recon::ImagePoint& p : overlay_detections_.cameras[c])
+      o.detections.push_back({p.pixel.x(), p.pixel.y()});
   }
   for (size_t m = 0; m < marker_names_.size(); ++m) {
     const recon::TrackedMarker& tm = overlay_tracked_->markers[m];
@@ -183,7 +189,8 @@ std::string RunPictures::WriteCameraFrame(const std::string& dir) const {
     report::ProjectedMarker pm;
     pm.label = marker_names_[m];
     pm.pixel = {pixel->x(), pixel->y()};
-    pm.state = tm.state == recon::MarkerState::kFilled ? report::MarkerState::kFilled : report::MarkerState::kMeasured;
+    pm.state = tm.state == recon::MarkerState::kFilled ? report::MarkerState::kFilled
+                                                       : report::MarkerState::kMeasured;
     o.markers.push_back(pm);
   }
   report::WriteFrameOverlay(dir + "/camera_frame.png", overlay_image_->image, o);

@@ -26,7 +26,8 @@ class RunPictures {
  public:
   // `model` (the twin's, for the true joint angles) and `rig` must outlive this.
   // `overlay_frame`: the frame index whose camera image is drawn.
-  RunPictures(const sim::HumanoidModel& model, const recon::Rig& rig, double fps, int64_t overlay_frame);
+  RunPictures(const sim::HumanoidModel& model, const recon::Rig& rig, double fps,
+              int64_t overlay_frame);
 
   void AddFrame(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked);
   void AddImages(const capture::FrameSet& set, const recon::ObservationFrame& detections);

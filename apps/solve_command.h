@@ -22,12 +22,12 @@ struct SolveArgs {
   std::string input;
   std::string out;
   std::string marker_set = "models/markers.yaml";
-  std::string static_file;  // the static trial; empty: the first still stretch of the input
-  std::string subject_file; // a subject measured before (subject.yaml): no measurement
-  double rate_hz = 0;       // a markers.csv's frame rate (the others hold theirs)
-  double still_s = 0.75;    // the still stretch the subject is measured from (as the twin's)
-  bool refine = false;      // the least-squares refinement after the closed form
-  bool strict = false;      // refuse a C3D that bends the guide instead of reading it
+  std::string static_file;   // the static trial; empty: the first still stretch of the input
+  std::string subject_file;  // a subject measured before (subject.yaml): no measurement
+  double rate_hz = 0;        // a markers.csv's frame rate (the others hold theirs)
+  double still_s = 0.75;     // the still stretch the subject is measured from (as the twin's)
+  bool refine = false;       // the least-squares refinement after the closed form
+  bool strict = false;       // refuse a C3D that bends the guide instead of reading it
 };
 
 // Returns the exit status; InputError on bad input.

@@ -28,8 +28,10 @@ const Frames& GetFrames() {
       for (capture::Frame& frame : set->frames) {
         std::vector<Eigen::Vector2d> truth;
         for (const sim::MarkerView& v : fixture.source->truth().views[frame.camera]) {
-          const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
-          if (v.in_view && v.visible_fraction == 1.0f && !v.merged && inside) truth.push_back(v.pixel);
+          const bool inside =
+              v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
+          if (v.in_view && v.visible_fraction == 1.0f && !v.merged && inside)
+            truth.push_back(v.pixel);
         }
         f.images.push_back(std::move(frame.image));
         f.truths.push_back(std::move(truth));
@@ -98,7 +100,8 @@ void BM_OpenCvFindContoursMoments(benchmark::State& state) {
   const Frames& f = GetFrames();
   cv::Mat binary;
   size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(ContourCentroids(f.images[i++ % f.images.size()], &binary));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(ContourCentroids(f.images[i++ % f.images.size()], &binary));
   std::vector<std::vector<Eigen::Vector2d>> found;
   for (const Image& img : f.images) found.push_back(ContourCentroids(img, &binary));
   Score(state, found);

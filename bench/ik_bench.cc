@@ -19,13 +19,17 @@ std::vector<ik::MarkerFrame> Frames(bool gaps) {
   const auto model = sim::StandardModel();
   const mjModel* m = model->model();
   mjData* d = mj_makeData(m);
-  const auto motion = sim::MakeMotionSequence(
-      m, {{"walk", 2.0, 1.2, 3}, {"reach_across", 2.0, 1.0, 5}, {"squat", 2.0, 1.0, 6}, {"jumping_jacks", 2.0, 1.0, 8}}, {});
+  const auto motion = sim::MakeMotionSequence(m,
+                                              {{"walk", 2.0, 1.2, 3},
+                                               {"reach_across", 2.0, 1.0, 5},
+                                               {"squat", 2.0, 1.0, 6},
+                                               {"jumping_jacks", 2.0, 1.0, 8}},
+                                              {});
   std::mt19937_64 rng(1);
   std::normal_distribution<double> noise(0, 0.0003);
   std::vector<ik::MarkerFrame> frames;
-  const std::vector<int> hidden = {model->markers().Find("LWRA"), model->markers().Find("RKNE"), model->markers().Find("LHEE"),
-                                   model->markers().Find("RFIN")};
+  const std::vector<int> hidden = {model->markers().Find("LWRA"), model->markers().Find("RKNE"),
+                                   model->markers().Find("LHEE"), model->markers().Find("RFIN")};
   for (double t = 0; t < motion->duration_s(); t += 1.0 / 262) {
     motion->Sample(t, d->qpos);
     mj_kinematics(m, d);
@@ -49,7 +53,8 @@ void Run(benchmark::State& state, bool refine, bool gaps) {
   const std::vector<ik::MarkerFrame>& frames = gaps ? with_gaps : full;
   ik::IkOptions options;
   options.refine = refine;
-  ik::FigureSolver solver(ik::Figure::Reference(MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml")), options);
+  ik::FigureSolver solver(
+      ik::Figure::Reference(MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml")), options);
   size_t i = 0;
   int iterations = 0;
   for (auto _ : state) {

@@ -53,7 +53,8 @@ io::MarkerRecording TwinSized(int frames, int markers) {
       s.cameras = {0, 2, 3};
       s.camera_count = 3;
       const double t = f / 262.0;
-      s.position_m = Eigen::Vector3d(std::sin(t + phase[m].x()), std::cos(0.7 * t + phase[m].y()), 1 + 0.5 * std::sin(t + phase[m].z()));
+      s.position_m = Eigen::Vector3d(std::sin(t + phase[m].x()), std::cos(0.7 * t + phase[m].y()),
+                                     1 + 0.5 * std::sin(t + phase[m].z()));
       frame.markers.push_back(s);
     }
     rec.frames.push_back(std::move(frame));
@@ -80,7 +81,9 @@ void Write(benchmark::State& state, const io::MarkerRecording& rec) {
 
 void BM_ReadLargestSample(benchmark::State& state) { Read(state, LargestSample()); }
 BENCHMARK(BM_ReadLargestSample)->Unit(benchmark::kMillisecond);
-void BM_WriteLargestSample(benchmark::State& state) { Write(state, io::ParseC3d(LargestSample(), "sample03")); }
+void BM_WriteLargestSample(benchmark::State& state) {
+  Write(state, io::ParseC3d(LargestSample(), "sample03"));
+}
 BENCHMARK(BM_WriteLargestSample)->Unit(benchmark::kMillisecond);
 void BM_ReadTwinSized(benchmark::State& state) { Read(state, io::EncodeC3d(TwinSized(20000, 27))); }
 BENCHMARK(BM_ReadTwinSized)->Unit(benchmark::kMillisecond);
@@ -96,12 +99,14 @@ void BM_SolveGaitFilePerFrame(benchmark::State& state) {
   for (auto _ : state) {
     io::MarkerRecording rec = in;
     benchmark::DoNotOptimize(solve::FillGaps(mapping, {}, {}, &rec));
-    const solve::SubjectMeasurement subject = solve::MeasureSubject(reference, rec, mapping, 0.75, {});
+    const solve::SubjectMeasurement subject =
+        solve::MeasureSubject(reference, rec, mapping, 0.75, {});
     const solve::FillGuide guide = solve::GuideFromFigure(subject.subject.figure, in, mapping, {});
     rec = in;
     benchmark::DoNotOptimize(solve::FillGaps(mapping, {}, {}, &rec, &guide));
     ik::FigureSolver solver(subject.subject.figure, {});
-    for (size_t k = 0; k < rec.frames.size(); ++k) benchmark::DoNotOptimize(solver.Solve(solve::MarkerFrameAt(rec, mapping, k, {})));
+    for (size_t k = 0; k < rec.frames.size(); ++k)
+      benchmark::DoNotOptimize(solver.Solve(solve::MarkerFrameAt(rec, mapping, k, {})));
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * in.frames.size()));
 }

@@ -45,12 +45,14 @@ void BM_MoveOneCamera(benchmark::State& state) {
   LayoutEvaluator evaluator(room, samples, n);
   for (int i = 0; i < n; ++i) {
     const double u = (i + 0.5) / n;
-    evaluator.Set(i, {"c", 0, MountPoint(room, room.mounts[0], Eigen::Vector3d(u, 0.8, 0)), room.volume.centre});
+    evaluator.Set(i, {"c", 0, MountPoint(room, room.mounts[0], Eigen::Vector3d(u, 0.8, 0)),
+                      room.volume.centre});
   }
   int i = 0;
   for (auto _ : state) {
     const double u = (i % n + 0.55) / n;
-    evaluator.Set(i % n, {"c", 0, MountPoint(room, room.mounts[0], Eigen::Vector3d(u, 0.7, 0)), room.volume.centre});
+    evaluator.Set(i % n, {"c", 0, MountPoint(room, room.mounts[0], Eigen::Vector3d(u, 0.7, 0)),
+                          room.volume.centre});
     benchmark::DoNotOptimize(evaluator.Evaluate().mean_rmse_mm);
     ++i;
   }

@@ -15,11 +15,11 @@
 
 #include <random>
 
+#include "capture/analytic_observer.h"
 #include "capture/frame_set_detector.h"
 #include "capture/sim_source.h"
 #include "core/random_draws.h"
 #include "recon/any_pose_labeler.h"
-#include "capture/analytic_observer.h"
 #include "recon/marker_tracker.h"
 #include "recon/rigid_body_tracker.h"
 #include "recon/subjects_tracker.h"
@@ -38,7 +38,7 @@ constexpr int kPeriod = 262;  // frames
 struct Session {
   recon::Rig rig;
   MarkerSet set;
-  std::vector<Eigen::Vector3d> tmpl;            // the whole set's start pose
+  std::vector<Eigen::Vector3d> tmpl;                // the whole set's start pose
   std::vector<std::vector<Eigen::Vector3d>> truth;  // per frame
   std::vector<recon::ObservationFrame> frames;
 };
@@ -49,7 +49,8 @@ Session Make(int cameras, int copies) {
   ro.cameras = cameras;
   s.rig = sim::MakeRingRig(ro);
   const MarkerSet one = MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml");
-  const std::vector<Eigen::Vector3d> base = sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", one);
+  const std::vector<Eigen::Vector3d> base =
+      sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", one);
   s.set.name = one.name;
   s.set.diameter_m = one.diameter_m;
   for (int k = 0; k < copies; ++k) {
@@ -75,7 +76,8 @@ Session Make(int cameras, int copies) {
     for (size_t m = 0; m < pos.size(); ++m) {
       const double a = 2 * M_PI * f / kPeriod;
       // Frame 0 is the start pose itself (for the labeling benchmark).
-      pos[m] = s.tmpl[m] + std::sin(a) * Eigen::Vector3d(0.15, 0.05 * std::cos(ph[m]), 0.03 * std::sin(ph[m]));
+      pos[m] = s.tmpl[m] +
+               std::sin(a) * Eigen::Vector3d(0.15, 0.05 * std::cos(ph[m]), 0.03 * std::sin(ph[m]));
       for (int c = 0; c < cameras; ++c) {
         const auto px = s.rig.cameras[c].Project(pos[m]);
         if (!px || px->x() < 0 || px->y() < 0 || px->x() > 511 || px->y() > 511) continue;
@@ -123,7 +125,8 @@ BENCHMARK(BM_Track)
 void BM_TrackRendered(benchmark::State& state) {
   static const auto* frames = [] {
     auto* f = new std::vector<recon::ObservationFrame>;
-    const scenarios::Scenario sc = scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml");
+    const scenarios::Scenario sc =
+        scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml");
     const auto model = scenarios::BuildModel(sc);
     const recon::Rig rig = scenarios::MakeTrueRig(sc);
     capture::SimSource source(*model, scenarios::MakeMotion(sc, *model), rig, sc.source);
@@ -131,9 +134,11 @@ void BM_TrackRendered(benchmark::State& state) {
     while (auto set = source.Next()) f->push_back(detector.Detect(*set));
     return f;
   }();
-  static const recon::Rig rig = scenarios::MakeTrueRig(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml"));
+  static const recon::Rig rig =
+      scenarios::MakeTrueRig(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/default.yaml"));
   const MarkerSet set = MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml");
-  const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", set);
+  const std::vector<Eigen::Vector3d> tmpl =
+      sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", set);
   std::unique_ptr<recon::MarkerTracker> tracker;
   size_t f = frames->size();
   for (auto _ : state) {
@@ -148,7 +153,10 @@ void BM_TrackRendered(benchmark::State& state) {
   }
   state.counters["frames"] = static_cast<double>(frames->size());
 }
-BENCHMARK(BM_TrackRendered)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_TrackRendered)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 // Several subjects (recon/subjects_tracker.h): the synthetic copies as that many subjects, one
 // tracker each, started from the true labels.
@@ -162,7 +170,8 @@ void BM_TrackSubjects(benchmark::State& state) {
   std::vector<recon::TrackerOptions> options(static_cast<size_t>(copies));
   recon::SubjectsTracker tracker(s.rig, one, tmpl, options);
   for (int k = 0; k < copies; ++k)
-    tracker.StartFrom(k, std::vector<Eigen::Vector3d>(s.truth[0].begin() + k * n, s.truth[0].begin() + (k + 1) * n));
+    tracker.StartFrom(k, std::vector<Eigen::Vector3d>(s.truth[0].begin() + k * n,
+                                                      s.truth[0].begin() + (k + 1) * n));
   int f = 1;
   for (auto _ : state) {
     benchmark::DoNotOptimize(tracker.Track(s.frames[f]).all.markers.data());
@@ -171,7 +180,12 @@ void BM_TrackSubjects(benchmark::State& state) {
   state.counters["cameras"] = static_cast<double>(state.range(0));
   state.counters["subjects"] = copies;
 }
-BENCHMARK(BM_TrackSubjects)->Args({24, 10})->Unit(benchmark::kMicrosecond)->UseRealTime()->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_TrackSubjects)
+    ->Args({24, 10})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime()
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 // Four subjects and two rigid bodies against twelve cameras: scenarios/four_subjects.yaml (four
 // people walking round a square, S2 carrying a box, a drone flying a figure eight over them),
@@ -179,7 +193,8 @@ BENCHMARK(BM_TrackSubjects)->Args({24, 10})->Unit(benchmark::kMicrosecond)->UseR
 // subjects then bodies (the pipeline's tracking stages, recon::SubjectsTracker and
 // recon::TrackBodiesBeside).
 void BM_TrackFourSubjectsAndTwoBodies(benchmark::State& state) {
-  static const auto* scene = new scenarios::Scenario(scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/four_subjects.yaml"));
+  static const auto* scene = new scenarios::Scenario(
+      scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/four_subjects.yaml"));
   static const auto* frames = [] {
     auto* f = new std::vector<recon::ObservationFrame>;
     const auto model = scenarios::BuildModel(*scene);
@@ -202,7 +217,8 @@ void BM_TrackFourSubjectsAndTwoBodies(benchmark::State& state) {
     options.push_back(o);
   }
   std::vector<recon::RigidBodyDefinition> definitions;
-  for (const scenarios::ScenarioRigidBody& b : scene->rigid_bodies) definitions.push_back(b.definition);
+  for (const scenarios::ScenarioRigidBody& b : scene->rigid_bodies)
+    definitions.push_back(b.definition);
   recon::RigidBodyOptions body_options;
   body_options.fps = rig.fps;
   std::unique_ptr<recon::SubjectsTracker> tracker;
@@ -219,14 +235,19 @@ void BM_TrackFourSubjectsAndTwoBodies(benchmark::State& state) {
     }
     const recon::ObservationFrame& frame = (*frames)[f++];
     const recon::SubjectsFrame tracked = tracker->Track(frame);
-    const std::vector<recon::BodyPose> poses = recon::TrackBodiesBeside(bodies.get(), *tracker, frame, tracked);
+    const std::vector<recon::BodyPose> poses =
+        recon::TrackBodiesBeside(bodies.get(), *tracker, frame, tracked);
     for (const recon::BodyPose& p : poses) placed += p.state == recon::BodyState::kTracked;
     body_frames += static_cast<int64_t>(poses.size());
   }
   state.counters["frames"] = static_cast<double>(frames->size());
-  state.counters["bodies_tracked"] = body_frames > 0 ? static_cast<double>(placed) / body_frames : 0;
+  state.counters["bodies_tracked"] =
+      body_frames > 0 ? static_cast<double>(placed) / body_frames : 0;
 }
-BENCHMARK(BM_TrackFourSubjectsAndTwoBodies)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_TrackFourSubjectsAndTwoBodies)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 void BM_StartPoseLabeling(benchmark::State& state) {
   const Session s = Make(6, 1);
@@ -239,14 +260,18 @@ void BM_StartPoseLabeling(benchmark::State& state) {
   }
   state.counters["labeled"] = static_cast<double>(labeled) / runs;
 }
-BENCHMARK(BM_StartPoseLabeling)->Unit(benchmark::kMicrosecond)->Repetitions(3)->ReportAggregatesOnly(true);
+BENCHMARK(BM_StartPoseLabeling)
+    ->Unit(benchmark::kMicrosecond)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
 
 // Args: markers hidden per frame (at random), ghosts added (within 0.3 m of the body).
 void BM_AnyPoseLabeling(benchmark::State& state) {
   const int hidden = static_cast<int>(state.range(0)), ghosts = static_cast<int>(state.range(1));
   const auto model = sim::StandardModel();
   sim::MarkerKinematics fk(*model);
-  const auto learned = sim::MakeMotionSequence(model->model(), {{"walk", 1.5, 1.0, 3}, {"arm_circles", 1.5, 1.0, 3}}, {});
+  const auto learned = sim::MakeMotionSequence(
+      model->model(), {{"walk", 1.5, 1.0, 3}, {"arm_circles", 1.5, 1.0, 3}}, {});
   recon::SubjectShapeLearner learner(model->markers());
   const std::vector<uint8_t> all(model->markers().size(), 1);
   for (double t = sim::kStartPoseHoldS; t <= learned->duration_s(); t += 4.0 / 262) {
@@ -260,7 +285,8 @@ void BM_AnyPoseLabeling(benchmark::State& state) {
     const auto motion = sim::MakeMotionSequence(model->model(), {{clip, 3.0, 1.0, 3}}, {});
     for (int k = 0; k < 25; ++k) {
       std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, sim::kStartPoseHoldS + 3.0 * u(rng));
-      const Eigen::Matrix3d turn = Eigen::AngleAxisd(2 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(2 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
       const Eigen::Vector2d draw = Draw2(u, rng);
       const Eigen::Vector3d place(draw.x() - 0.5, draw.y() - 0.5, 0);
       for (Eigen::Vector3d& p : pose) p = turn * p + place;

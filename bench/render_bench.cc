@@ -34,13 +34,19 @@ void BM_SimSourceFrameSets(benchmark::State& state) {
   capture::SimSourceOptions o;
   o.ground_truth_views = state.range(0) != 0;
   o.start_time_s = 1.2;
-  capture::SimSource source(*s.model, sim::MakeMotionSequence(s.model->model(), {{"walk", 600.0, 1.0, 1}}, {}), s.rig, o);
+  capture::SimSource source(
+      *s.model, sim::MakeMotionSequence(s.model->model(), {{"walk", 600.0, 1.0, 1}}, {}), s.rig, o);
   for (auto _ : state) benchmark::DoNotOptimize(source.Next());
-  state.counters["camera_frames_per_s"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * s.rig.cameras.size()), benchmark::Counter::kIsRate);
+  state.counters["camera_frames_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * s.rig.cameras.size()), benchmark::Counter::kIsRate);
   state.SetLabel(source.gl_description());
 }
-BENCHMARK(BM_SimSourceFrameSets)->Arg(0)->Arg(1)->ArgName("truth_views")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SimSourceFrameSets)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("truth_views")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_GlPassOnly(benchmark::State& state) {
   Scene& s = GetScene();
@@ -52,7 +58,12 @@ void BM_GlPassOnly(benchmark::State& state) {
   state.counters["camera_frames_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations() * s.rig.cameras.size()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_GlPassOnly)->Arg(40)->Arg(100)->ArgName("gl_scale_pct")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GlPassOnly)
+    ->Arg(40)
+    ->Arg(100)
+    ->ArgName("gl_scale_pct")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_ImageFormationOnly(benchmark::State& state) {
   Scene& s = GetScene();
@@ -68,20 +79,27 @@ void BM_ImageFormationOnly(benchmark::State& state) {
   const sim::GroundTruthFrame t = twin.Truth(false);
   std::vector<sim::MarkerExposure> ex;
   for (size_t k = 0; k < t.marker_world.size(); ++k) {
-    ex.push_back({t.marker_world[k] - t.marker_velocity[k] * 5e-4, t.marker_world[k] + t.marker_velocity[k] * 5e-4, 0.0125});
+    ex.push_back({t.marker_world[k] - t.marker_velocity[k] * 5e-4,
+                  t.marker_world[k] + t.marker_velocity[k] * 5e-4, 0.0125});
   }
   Image img;
   uint64_t seed = 0;
   for (auto _ : state) former.Form(view, ex, ++seed, &img);
 }
-BENCHMARK(BM_ImageFormationOnly)->Arg(4)->Arg(6)->Arg(8)->ArgName("supersampling")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ImageFormationOnly)
+    ->Arg(4)
+    ->Arg(6)
+    ->Arg(8)
+    ->ArgName("supersampling")
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_GroundTruthRays(benchmark::State& state) {
   Scene& s = GetScene();
   const std::unique_ptr<sim::Twin> twin_ptr = WalkingTwin(s);
   sim::Twin& twin = *twin_ptr;
   const sim::GroundTruthFrame t = twin.Truth(false);
-  for (auto _ : state) benchmark::DoNotOptimize(sim::ObserveMarkers(*s.model, twin.data(), s.rig, t.marker_world));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sim::ObserveMarkers(*s.model, twin.data(), s.rig, t.marker_world));
 }
 BENCHMARK(BM_GroundTruthRays)->Unit(benchmark::kMicrosecond);
 

@@ -45,7 +45,10 @@ LiveUpdate TwinSizedUpdate() {
     std::vector<Eigen::Vector2d>& blobs = up.blobs.emplace_back();
     for (int k = 0; k < 25; ++k) blobs.emplace_back(256 + 400 * u(rng), 256 + 400 * u(rng));
   }
-  up.status = {{"frames", 1234}, {"framesLost", 0}, {"recording", false}, {"stagesMs", {{"recon", 0.07}, {"ik", 0.02}}}};
+  up.status = {{"frames", 1234},
+               {"framesLost", 0},
+               {"recording", false},
+               {"stagesMs", {{"recon", 0.07}, {"ik", 0.02}}}};
   return up;
 }
 
@@ -76,8 +79,9 @@ void BM_BroadcastToOneClient(benchmark::State& state) {
   WebServer server(o, [](const HttpRequest&) { return std::nullopt; });
   std::atomic<int64_t> received{0};
   char error[256] = {};
-  mg_connection* client = mg_connect_websocket_client("127.0.0.1", server.port(), 0, error, sizeof error, "/ws", nullptr,
-                                                      CountMessage, nullptr, &received);
+  mg_connection* client =
+      mg_connect_websocket_client("127.0.0.1", server.port(), 0, error, sizeof error, "/ws",
+                                  nullptr, CountMessage, nullptr, &received);
   if (!client) {
     state.SkipWithError(error);
     return;
@@ -86,7 +90,8 @@ void BM_BroadcastToOneClient(benchmark::State& state) {
   const std::string text = LiveUpdateJson(TwinSizedUpdate(), Rig());
   int64_t sent = 0;
   for (auto _ : state) sent += server.Broadcast(text);
-  while (received < sent) std::this_thread::sleep_for(std::chrono::microseconds(100));  // all delivered
+  while (received < sent)
+    std::this_thread::sleep_for(std::chrono::microseconds(100));  // all delivered
   state.SetItemsProcessed(sent);
   state.SetBytesProcessed(sent * static_cast<int64_t>(text.size()));
   mg_close_connection(client);

@@ -81,12 +81,12 @@ struct Splat {
 // One marker's image in one camera, before merging.
 struct AnalyticObserver::Image {
   int marker = -1;
-  double radius_px = 0;            // projected radius
-  double share = 0;                // visible share of the disk
-  ImageMoments moments;            // of the visible part
-  Eigen::Vector2d sweep = Eigen::Vector2d::Zero();  // of its centre over the exposure, px
+  double radius_px = 0;                               // projected radius
+  double share = 0;                                   // visible share of the disk
+  ImageMoments moments;                               // of the visible part
+  Eigen::Vector2d sweep = Eigen::Vector2d::Zero();    // of its centre over the exposure, px
   Eigen::Matrix2d jac = Eigen::Matrix2d::Identity();  // disk coordinates (radii) to pixels
-  bool whole = false;              // the whole disk, on the sensor: `points` is empty
+  bool whole = false;                   // the whole disk, on the sensor: `points` is empty
   std::vector<Eigen::Vector2d> points;  // image points of the clear sight lines (partial only)
 };
 
@@ -104,12 +104,14 @@ bool AnalyticObserver::Joined(const Image& a, const Image& b) const {
       // The disk swept over the exposure: each point at its own time.
       for (int s = 0; s < kSplatPoints; ++s) {
         const double t = std::fmod(s * 0.6180339887, 1.0) - 0.5;
-        splats.push_back({im.moments.mean + im.jac * splat_[s] + t * im.sweep, area / kSplatPoints});
+        splats.push_back(
+            {im.moments.mean + im.jac * splat_[s] + t * im.sweep, area / kSplatPoints});
       }
     } else {
       const size_t stride = std::max<size_t>(1, im.points.size() / kSplatPoints);
       const size_t used = (im.points.size() + stride - 1) / stride;
-      for (size_t s = 0; s < im.points.size(); s += stride) splats.push_back({im.points[s], area / used});
+      for (size_t s = 0; s < im.points.size(); s += stride)
+        splats.push_back({im.points[s], area / used});
     }
   };
   add(a);
@@ -121,11 +123,14 @@ bool AnalyticObserver::Joined(const Image& a, const Image& b) const {
   }
   const double sigma2 = options_.psf_sigma_px * options_.psf_sigma_px + 1.0 / 12.0;
   const double reach = 3 * std::sqrt(sigma2) + 1;
-  const int u0 = static_cast<int>(std::floor(lo.x() - reach)), v0 = static_cast<int>(std::floor(lo.y() - reach));
-  const int w = static_cast<int>(std::ceil(hi.x() + reach)) - u0 + 1, h = static_cast<int>(std::ceil(hi.y() + reach)) - v0 + 1;
+  const int u0 = static_cast<int>(std::floor(lo.x() - reach)),
+            v0 = static_cast<int>(std::floor(lo.y() - reach));
+  const int w = static_cast<int>(std::ceil(hi.x() + reach)) - u0 + 1,
+            h = static_cast<int>(std::ceil(hi.y() + reach)) - v0 + 1;
   if (w * h > 4096) return false;  // images this far apart do not join
   // Separable Gaussian per point: signal(u, v) = level sum_s area_s gx_s(u) gy_s(v).
-  std::vector<double> gx(splats.size() * w), gy(splats.size() * h), signal(static_cast<size_t>(w) * h, 0.0);
+  std::vector<double> gx(splats.size() * w), gy(splats.size() * h),
+      signal(static_cast<size_t>(w) * h, 0.0);
   const double norm = options_.marker_level_dn / (2 * M_PI * sigma2);
   for (size_t s = 0; s < splats.size(); ++s) {
     for (int i = 0; i < w; ++i) {
@@ -146,7 +151,8 @@ bool AnalyticObserver::Joined(const Image& a, const Image& b) const {
   }
   // The sensor rounds black + signal + noise to DN: a pixel reaches the grow threshold from half
   // a DN below it, and the noise lets a path through a little lower still.
-  const double threshold = options_.detector.grow_threshold - options_.black_level_dn - 0.5 - options_.join_noise_dn;
+  const double threshold =
+      options_.detector.grow_threshold - options_.black_level_dn - 0.5 - options_.join_noise_dn;
   auto index = [&](const Eigen::Vector2d& p) {
     const int i = std::clamp(static_cast<int>(std::lround(p.x())) - u0, 0, w - 1);
     const int j = std::clamp(static_cast<int>(std::lround(p.y())) - v0, 0, h - 1);
@@ -178,11 +184,14 @@ bool AnalyticObserver::Joined(const Image& a, const Image& b) const {
 
 std::string AnalyticObserverOptions::Validate() const {
   if (!(exposure_s >= 0 && exposure_s <= 0.1)) return "exposure_s must be 0 .. 0.1";
-  if (!(centroid_noise_px >= 0 && centroid_noise_px <= 5)) return "centroid_noise_px must be 0 .. 5";
-  if (!(min_visible_share >= 0 && min_visible_share <= 1)) return "min_visible_share must be 0 .. 1";
+  if (!(centroid_noise_px >= 0 && centroid_noise_px <= 5))
+    return "centroid_noise_px must be 0 .. 5";
+  if (!(min_visible_share >= 0 && min_visible_share <= 1))
+    return "min_visible_share must be 0 .. 1";
   if (!(merge_gap_px >= 0 && merge_gap_px <= 20)) return "merge_gap_px must be 0 .. 20";
   if (!(join_noise_dn >= 0 && join_noise_dn <= 10)) return "join_noise_dn must be 0 .. 10";
-  if (!(marker_level_dn > 0 && marker_level_dn <= 1000)) return "marker_level_dn must be in (0, 1000]";
+  if (!(marker_level_dn > 0 && marker_level_dn <= 1000))
+    return "marker_level_dn must be in (0, 1000]";
   if (!(black_level_dn >= 0 && black_level_dn < detector.grow_threshold)) {
     return "black_level_dn must be 0 .. below the detector's grow_threshold";
   }
@@ -216,25 +225,27 @@ struct AnalyticObserver::Sweep {
   Eigen::Vector3d eye;                 // the camera's centre (world)
   Eigen::Vector3d centre, start, end;  // world: mid-exposure, and the sweep's ends
   double half_sweep_m = 0;
-  Eigen::Vector2d c_mid, c_start;      // pixels: the centre's image at mid-exposure and start
-  Eigen::Vector2d sweep;               // of the centre's image over the exposure, px
+  Eigen::Vector2d c_mid, c_start;  // pixels: the centre's image at mid-exposure and start
+  Eigen::Vector2d sweep;           // of the centre's image over the exposure, px
   double radius_m = 0, radius_px = 0;
-  bool inside = false;                 // the swept disk lies wholly on the sensor
-  int steps = 1;                       // time samples
-  Eigen::Vector3d e1, e2;              // the disk facing the eye: its axes (world)
-  Eigen::Matrix2d jac;                 // disk coordinates (radii) to pixels
+  bool inside = false;     // the swept disk lies wholly on the sensor
+  int steps = 1;           // time samples
+  Eigen::Vector3d e1, e2;  // the disk facing the eye: its axes (world)
+  Eigen::Matrix2d jac;     // disk coordinates (radii) to pixels
   Eigen::Vector3d CentreAt(int t) const {
-    return steps == 1 ? centre : Eigen::Vector3d(start + (end - start) * (static_cast<double>(t) / (steps - 1)));
+    return steps == 1
+               ? centre
+               : Eigen::Vector3d(start + (end - start) * (static_cast<double>(t) / (steps - 1)));
   }
   Eigen::Vector2d PixelAt(int t) const {
-    return steps == 1 ? c_mid : Eigen::Vector2d(c_start + sweep * (static_cast<double>(t) / (steps - 1)));
+    return steps == 1 ? c_mid
+                      : Eigen::Vector2d(c_start + sweep * (static_cast<double>(t) / (steps - 1)));
   }
 };
 
-std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& eye,
-                                                                const Eigen::Matrix3d& world_from_cam,
-                                                                const Eigen::Vector3d& marker, double r,
-                                                                const Eigen::Vector3d& half_sweep) const {
+std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(
+    const recon::RigCamera& cam, const Eigen::Vector3d& eye, const Eigen::Matrix3d& world_from_cam,
+    const Eigen::Vector3d& marker, double r, const Eigen::Vector3d& half_sweep) const {
   const recon::Camera& intr = cam.intrinsics;
   Sweep v;
   v.radius_m = r;
@@ -256,9 +267,10 @@ std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::Ri
       v.c_mid.y() > v_max + reach) {
     return std::nullopt;  // wholly off the sensor
   }
-  v.inside = v.c_mid.x() - reach >= -0.5 && v.c_mid.y() - reach >= -0.5 && v.c_mid.x() + reach <= u_max &&
-             v.c_mid.y() + reach <= v_max;
-  v.steps = std::clamp(static_cast<int>(std::lround(v.sweep.norm() / kTimeStepPx)) + 1, 1, options_.max_time_samples);
+  v.inside = v.c_mid.x() - reach >= -0.5 && v.c_mid.y() - reach >= -0.5 &&
+             v.c_mid.x() + reach <= u_max && v.c_mid.y() + reach <= v_max;
+  v.steps = std::clamp(static_cast<int>(std::lround(v.sweep.norm() / kTimeStepPx)) + 1, 1,
+                       options_.max_time_samples);
   // The disk facing the eye (perpendicular to the line of sight, basis as in the twin's truth).
   const Eigen::Vector3d axis = (marker - eye).normalized();
   v.e1 = axis.cross(world_from_cam.col(1)).normalized();
@@ -266,9 +278,11 @@ std::optional<AnalyticObserver::Sweep> AnalyticObserver::SweepIn(const recon::Ri
   // The lens maps the disk's (e1, e2) coordinates (in marker radii) to pixels affinely: across a
   // marker's few pixels the distortion's curvature moves a point by under 1e-3 px.
   v.jac.col(0) = (recon::ImgFromCam(intr, cam.cam_from_world * (marker + r * v.e1)) -
-                  recon::ImgFromCam(intr, cam.cam_from_world * (marker - r * v.e1))) / 2;
+                  recon::ImgFromCam(intr, cam.cam_from_world * (marker - r * v.e1))) /
+                 2;
   v.jac.col(1) = (recon::ImgFromCam(intr, cam.cam_from_world * (marker + r * v.e2)) -
-                  recon::ImgFromCam(intr, cam.cam_from_world * (marker - r * v.e2))) / 2;
+                  recon::ImgFromCam(intr, cam.cam_from_world * (marker - r * v.e2))) /
+                 2;
   return v;
 }
 
@@ -278,10 +292,15 @@ namespace {
 // whether one reaches the sphere before anything of the body.
 class SightLines {
  public:
-  SightLines(const mjModel* m, const mjData* data, const Eigen::Vector3d& eye, const Eigen::Vector3d& centre,
-             double radius_m, double half_sweep_m, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2)
+  SightLines(const mjModel* m, const mjData* data, const Eigen::Vector3d& eye,
+             const Eigen::Vector3d& centre, double radius_m, double half_sweep_m,
+             const Eigen::Vector3d& e1, const Eigen::Vector3d& e2)
       // Every ray of this marker ends inside the sweep's bounding sphere.
-      : cone_(m, data, eye, centre, radius_m + half_sweep_m), eye_(eye), r_(radius_m), e1_(e1), e2_(e2) {}
+      : cone_(m, data, eye, centre, radius_m + half_sweep_m),
+        eye_(eye),
+        r_(radius_m),
+        e1_(e1),
+        e2_(e2) {}
   bool Clear(const Eigen::Vector3d& centre, const Eigen::Vector2d& q) const {
     if (cone_.clear()) return true;  // nothing near any of them
     const Eigen::Vector3d to_centre = centre - eye_;
@@ -301,7 +320,8 @@ class SightLines {
 
 }  // namespace
 
-void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::vector<Eigen::Vector3d>& markers,
+void AnalyticObserver::ObserveCamera(const mjData* data, int camera,
+                                     const std::vector<Eigen::Vector3d>& markers,
                                      const std::vector<Eigen::Vector3d>& velocities,
                                      std::vector<Image>* images) const {
   const recon::RigCamera& cam = rig_.cameras[camera];
@@ -309,9 +329,10 @@ void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::
   const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
   for (size_t k = 0; k < markers.size(); ++k) {
     const Eigen::Vector3d half_sweep =
-        velocities.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(velocities[k] * (0.5 * options_.exposure_s));
-    const std::optional<Sweep> v =
-        SweepIn(cam, eye, world_from_cam, markers[k], model_.marker_radius(static_cast<int>(k)), half_sweep);
+        velocities.empty() ? Eigen::Vector3d::Zero()
+                           : Eigen::Vector3d(velocities[k] * (0.5 * options_.exposure_s));
+    const std::optional<Sweep> v = SweepIn(cam, eye, world_from_cam, markers[k],
+                                           model_.marker_radius(static_cast<int>(k)), half_sweep);
     if (!v) continue;
     std::optional<Image> image = ImageOf(data, cam, *v);
     if (!image) continue;
@@ -320,8 +341,9 @@ void AnalyticObserver::ObserveCamera(const mjData* data, int camera, const std::
   }
 }
 
-std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* data, const recon::RigCamera& cam,
-                                                                const Sweep& v) const {
+std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* data,
+                                                                 const recon::RigCamera& cam,
+                                                                 const Sweep& v) const {
   const double r = v.radius_m;
   const SightLines sight(model_.model(), data, v.eye, v.centre, r, v.half_sweep_m, v.e1, v.e2);
   // Whole or hidden: the rim ring and a few inner lines at the middle of the sweep (and at its
@@ -368,7 +390,8 @@ std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* d
       ++total;
       const Eigen::Vector2d q(ca * f.x() - sa * f.y(), sa * f.x() + ca * f.y());
       const Eigen::Vector2d pixel = pixel_centre + v.jac * q;
-      if (!(pixel.x() >= -0.5 && pixel.y() >= -0.5 && pixel.x() <= u_max && pixel.y() <= v_max)) continue;
+      if (!(pixel.x() >= -0.5 && pixel.y() >= -0.5 && pixel.x() <= u_max && pixel.y() <= v_max))
+        continue;
       if (rays_needed && !sight.Clear(centre, q)) continue;
       image.points.push_back(pixel);
     }
@@ -384,10 +407,10 @@ std::optional<AnalyticObserver::Image> AnalyticObserver::ImageOf(const mjData* d
   return image;
 }
 
-recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t frame_id,
-                                                  const std::vector<Eigen::Vector3d>& markers,
-                                                  const std::vector<Eigen::Vector3d>& velocities,
-                                                  std::vector<std::vector<AnalyticView>>* views) const {
+recon::ObservationFrame AnalyticObserver::Observe(
+    const mjData* data, int64_t frame_id, const std::vector<Eigen::Vector3d>& markers,
+    const std::vector<Eigen::Vector3d>& velocities,
+    std::vector<std::vector<AnalyticView>>* views) const {
   MOCAP_CHECK(static_cast<int>(markers.size()) == model_.num_markers());
   MOCAP_CHECK(velocities.empty() || velocities.size() == markers.size());
   const int num_cameras = static_cast<int>(rig_.cameras.size());
@@ -421,9 +444,10 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
     for (int a = 0; a < n; ++a) {
       for (int b = a + 1; b < n; ++b) {
         const Image &ia = images[a], &ib = images[b];
-        const double gap = (ia.moments.mean - ib.moments.mean).norm() - ia.radius_px - ib.radius_px -
-                           0.5 * (ia.sweep.norm() + ib.sweep.norm());
-        if (gap < options_.merge_gap_px && root(a) != root(b) && Joined(ia, ib)) parent[root(a)] = root(b);
+        const double gap = (ia.moments.mean - ib.moments.mean).norm() - ia.radius_px -
+                           ib.radius_px - 0.5 * (ia.sweep.norm() + ib.sweep.norm());
+        if (gap < options_.merge_gap_px && root(a) != root(b) && Joined(ia, ib))
+          parent[root(a)] = root(b);
       }
     }
     std::mt19937_64 rng(sim::FrameNoiseSeed(options_.seed, frame_id, c));
@@ -444,7 +468,8 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
         visible_px += images[j].moments.weight;
         // The blob's pixels: the visible part's equivalent disk grown by the PSF's reach.
         const double equivalent_radius = std::sqrt(images[j].moments.weight / M_PI);
-        area_px += M_PI * (equivalent_radius + options_.grow_px) * (equivalent_radius + options_.grow_px);
+        area_px +=
+            M_PI * (equivalent_radius + options_.grow_px) * (equivalent_radius + options_.grow_px);
       }
       if (!seen) continue;
       const ImageMoments blob = Combine(parts);
@@ -463,9 +488,11 @@ recon::ObservationFrame AnalyticObserver::Observe(const mjData* data, int64_t fr
       point.merged = merged;
       if (merged) point.split_px = shape.Split().cast<float>();
       point.roundness = static_cast<float>(roundness);
-      point.intensity = static_cast<float>(visible_px * (options_.marker_level_dn - options_.black_level_dn));
+      point.intensity =
+          static_cast<float>(visible_px * (options_.marker_level_dn - options_.black_level_dn));
       if (views != nullptr) {
-        for (int marker : members) (*views)[c][marker].point = static_cast<int>(out.cameras[c].size());
+        for (int marker : members)
+          (*views)[c][marker].point = static_cast<int>(out.cameras[c].size());
       }
       out.cameras[c].push_back(point);
     }

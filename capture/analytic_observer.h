@@ -39,8 +39,9 @@
 namespace mocap::capture {
 
 struct AnalyticObserverOptions {
-  double exposure_s = 0.001;        // shutter time centred on the frame (motion blur)
-  double centroid_noise_px = 0.0072; // Gaussian sigma per axis of the detector's centroid at the
+  double exposure_s = 0.001;  // shutter time centred on the frame (motion blur)
+  double centroid_noise_px =
+      0.0072;                       // Gaussian sigma per axis of the detector's centroid at the
                                     // default sensor noise (measured: rendered noisy vs noise-free)
   double min_visible_share = 0.03;  // share of the disk in clear sight and on the sensor below
                                     // which the detector finds nothing (measured: it finds 18% at
@@ -52,13 +53,13 @@ struct AnalyticObserverOptions {
   double join_noise_dn = 1.5;       // sensor noise lets tails join this much below the threshold
                                     // (measured: the share of pairs joined by their gap)
   double psf_sigma_px = 0.6;        // the lens PSF of the rendered path: widens the moments
-  double grow_px = 1.0;             // how far past the disk's edge the blob's pixels reach (area gate)
-  int sight_lines = 400;            // equal-area lines over a partly hidden marker's disk, shared
-                                    // out over its time samples
-  int max_time_samples = 6;         // over the exposure, one per half pixel of sweep
-  uint64_t seed = 1;                // centroid noise
-  DetectorOptions detector;         // its gates: min_area_px, min_roundness, merged_min_area_px,
-                                    // streak_roundness
+  double grow_px = 1.0;      // how far past the disk's edge the blob's pixels reach (area gate)
+  int sight_lines = 400;     // equal-area lines over a partly hidden marker's disk, shared
+                             // out over its time samples
+  int max_time_samples = 6;  // over the exposure, one per half pixel of sweep
+  uint64_t seed = 1;         // centroid noise
+  DetectorOptions detector;  // its gates: min_area_px, min_roundness, merged_min_area_px,
+                             // streak_roundness
 
   // Empty when valid, else a message naming the bad field.
   std::string Validate() const;
@@ -66,10 +67,10 @@ struct AnalyticObserverOptions {
 
 // What the observer found of one marker in one camera (diagnostics and tests).
 struct AnalyticView {
-  float visible_share = 0;   // share of its disk in clear sight and on the sensor, over the exposure
-  int point = -1;            // index of its image point in the frame's camera list; -1: not found
+  float visible_share = 0;  // share of its disk in clear sight and on the sensor, over the exposure
+  int point = -1;           // index of its image point in the frame's camera list; -1: not found
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  // of its visible image alone, noise-free
-  double roundness = 1;      // of its visible image alone
+  double roundness = 1;                                // of its visible image alone
 };
 
 class AnalyticObserver {
@@ -99,15 +100,17 @@ class AnalyticObserver {
   bool Joined(const Image& a, const Image& b) const;
   struct Sweep;
   void ObserveCamera(const mjData* data, int camera, const std::vector<Eigen::Vector3d>& markers,
-                     const std::vector<Eigen::Vector3d>& velocities, std::vector<Image>* images) const;
+                     const std::vector<Eigen::Vector3d>& velocities,
+                     std::vector<Image>* images) const;
   // A marker's sweep over the exposure in camera `cam` (its centre `eye` and rotation, computed
-  // once per camera; radius_m: the marker's; half_sweep: half the marker's travel, world), or nullopt where it is behind
-  // the lens or wholly off the sensor.
+  // once per camera; radius_m: the marker's; half_sweep: half the marker's travel, world), or
+  // nullopt where it is behind the lens or wholly off the sensor.
   std::optional<Sweep> SweepIn(const recon::RigCamera& cam, const Eigen::Vector3d& eye,
                                const Eigen::Matrix3d& world_from_cam, const Eigen::Vector3d& marker,
                                double radius_m, const Eigen::Vector3d& half_sweep) const;
   // Its image: whole, partly hidden (the points of its clear sight lines), or nullopt: hidden.
-  std::optional<Image> ImageOf(const mjData* data, const recon::RigCamera& cam, const Sweep& sweep) const;
+  std::optional<Image> ImageOf(const mjData* data, const recon::RigCamera& cam,
+                               const Sweep& sweep) const;
   const sim::HumanoidModel& model_;
   const recon::Rig& rig_;
   AnalyticObserverOptions options_;

@@ -23,19 +23,30 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double SecondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 const char* StatusName(ArvBufferStatus s) {
   switch (s) {
-    case ARV_BUFFER_STATUS_SUCCESS: return "success";
-    case ARV_BUFFER_STATUS_CLEARED: return "cleared";
-    case ARV_BUFFER_STATUS_TIMEOUT: return "timeout (packets missing at the frame's deadline)";
-    case ARV_BUFFER_STATUS_MISSING_PACKETS: return "missing packets";
-    case ARV_BUFFER_STATUS_WRONG_PACKET_ID: return "wrong packet id";
-    case ARV_BUFFER_STATUS_SIZE_MISMATCH: return "size mismatch (the image is larger than the buffer)";
-    case ARV_BUFFER_STATUS_FILLING: return "still filling";
-    case ARV_BUFFER_STATUS_ABORTED: return "aborted";
-    default: return "unknown status";
+    case ARV_BUFFER_STATUS_SUCCESS:
+      return "success";
+    case ARV_BUFFER_STATUS_CLEARED:
+      return "cleared";
+    case ARV_BUFFER_STATUS_TIMEOUT:
+      return "timeout (packets missing at the frame's deadline)";
+    case ARV_BUFFER_STATUS_MISSING_PACKETS:
+      return "missing packets";
+    case ARV_BUFFER_STATUS_WRONG_PACKET_ID:
+      return "wrong packet id";
+    case ARV_BUFFER_STATUS_SIZE_MISMATCH:
+      return "size mismatch (the image is larger than the buffer)";
+    case ARV_BUFFER_STATUS_FILLING:
+      return "still filling";
+    case ARV_BUFFER_STATUS_ABORTED:
+      return "aborted";
+    default:
+      return "unknown status";
   }
 }
 
@@ -57,7 +68,8 @@ std::string WhoAnswersGvcp(const std::string& address, int timeout_ms) {
   // GVCP header: key 0x42, flags (ack wanted, broadcast ack allowed), DISCOVERY_CMD, length 0, id.
   const uint8_t discovery[8] = {0x42, 0x11, 0x00, 0x02, 0x00, 0x00, 0x00, 0x01};
   std::string who;
-  if (sendto(fd, discovery, sizeof discovery, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) == sizeof discovery) {
+  if (sendto(fd, discovery, sizeof discovery, 0, reinterpret_cast<const sockaddr*>(&to),
+             sizeof to) == sizeof discovery) {
     pollfd p{fd, POLLIN, 0};
     uint8_t reply[1024];
     // The ack: 8 header bytes (status, DISCOVERY_ACK 0x0003, length, id), then the device's
@@ -153,7 +165,8 @@ class AravisSource::Impl {
       for (auto& link : links_) {
         std::lock_guard l(link->mutex);
         if (!link->stats.connected) {
-          const std::string at = link->config.address.empty() ? "serial " + link->config.serial : link->config.address;
+          const std::string at =
+              link->config.address.empty() ? "serial " + link->config.serial : link->config.address;
           who += (who.empty() ? "" : ", ") + link->config.name + " at " + at +
                  (link->stats.last_problem.empty() ? "" : " (" + link->stats.last_problem + ")");
         }
@@ -176,8 +189,10 @@ class AravisSource::Impl {
         stop_ = true;  // done: the capture threads end (a camera going quiet now is no loss)
         return std::nullopt;
       }
-      if (rig_.end_after_s > 0 && SecondsSince(last_any_frame_) > rig_.end_after_s) return std::nullopt;
-      while (!pending_.empty() && pending_.begin()->first < next_id_) pending_.erase(pending_.begin());
+      if (rig_.end_after_s > 0 && SecondsSince(last_any_frame_) > rig_.end_after_s)
+        return std::nullopt;
+      while (!pending_.empty() && pending_.begin()->first < next_id_)
+        pending_.erase(pending_.begin());
       if (!pending_.empty()) {
         auto it = pending_.begin();
         const int64_t id = it->first;
@@ -224,7 +239,8 @@ class AravisSource::Impl {
         newest_first = std::max(newest_first, link->first_id);
       }
       if (delivered > 0 && !first_seen) first_seen = Clock::now();
-      if (delivered == num_cameras() || (first_seen && SecondsSince(*first_seen) > rig_.lost_after_s)) {
+      if (delivered == num_cameras() ||
+          (first_seen && SecondsSince(*first_seen) > rig_.lost_after_s)) {
         started_ = true;
         start_id_ = next_id_ = newest_first;
         return true;
@@ -267,12 +283,14 @@ class AravisSource::Impl {
 
   bool Connect(CameraLink* link) {
     GError* error = nullptr;
-    const std::string id = link->config.address.empty() ? link->config.serial : link->config.address;
+    const std::string id =
+        link->config.address.empty() ? link->config.serial : link->config.address;
     if (!link->config.address.empty()) {
       const std::string who = WhoAnswersGvcp(link->config.address, 200);
       if (who != link->config.address) {
         std::lock_guard l(link->mutex);
-        link->stats.last_problem = who.empty() ? "no answer at " + id : id + " is answered by the device at " + who;
+        link->stats.last_problem =
+            who.empty() ? "no answer at " + id : id + " is answered by the device at " + who;
         return false;
       }
     }
@@ -318,22 +336,27 @@ class AravisSource::Impl {
       arv_camera_set_frame_rate(camera, rig_.AcquisitionFps(), &error);
       check("AcquisitionFrameRate");
     } else {
-      arv_camera_set_trigger(camera, rig_.trigger == TriggerMode::kSoftware ? "Software" : "Line1", &error);
+      arv_camera_set_trigger(camera, rig_.trigger == TriggerMode::kSoftware ? "Software" : "Line1",
+                             &error);
       check("trigger");
     }
     int width = 0, height = 0, x = 0, y = 0;
     arv_camera_get_region(camera, &x, &y, &width, &height, &error);
     check("region");
-    if (problem.empty() && link->config.width > 0 && (width != link->config.width || height != link->config.height)) {
-      problem = "region is " + std::to_string(width) + "x" + std::to_string(height) + ", the rig file asks " +
-                std::to_string(link->config.width) + "x" + std::to_string(link->config.height);
+    if (problem.empty() && link->config.width > 0 &&
+        (width != link->config.width || height != link->config.height)) {
+      problem = "region is " + std::to_string(width) + "x" + std::to_string(height) +
+                ", the rig file asks " + std::to_string(link->config.width) + "x" +
+                std::to_string(link->config.height);
     }
-    ArvStream* stream = problem.empty() ? arv_camera_create_stream(camera, nullptr, nullptr, &error) : nullptr;
+    ArvStream* stream =
+        problem.empty() ? arv_camera_create_stream(camera, nullptr, nullptr, &error) : nullptr;
     check("stream");
     if (stream != nullptr && ARV_IS_GV_STREAM(stream)) {
       // The kernel's default UDP buffer holds less than one frame: without this, frames fail.
       g_object_set(stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
-                   rig_.socket_buffer_bytes, "packet-resend", ARV_GV_STREAM_PACKET_RESEND_NEVER, nullptr);
+                   rig_.socket_buffer_bytes, "packet-resend", ARV_GV_STREAM_PACKET_RESEND_NEVER,
+                   nullptr);
     }
     if (stream != nullptr) {
       const guint payload = arv_camera_get_payload(camera, &error);
@@ -355,7 +378,9 @@ class AravisSource::Impl {
     }
     link->control_lost = false;
     g_signal_connect(arv_camera_get_device(camera), "control-lost",
-                     G_CALLBACK(+[](ArvDevice*, gpointer data) { static_cast<CameraLink*>(data)->control_lost = true; }),
+                     G_CALLBACK(+[](ArvDevice*, gpointer data) {
+                       static_cast<CameraLink*>(data)->control_lost = true;
+                     }),
                      link);
     std::lock_guard l(link->mutex);
     link->camera = camera;
@@ -405,7 +430,8 @@ class AravisSource::Impl {
         }
         // Sleep in short steps so that Stop() is quick.
         const auto t0 = Clock::now();
-        while (!Stopping() && SecondsSince(t0) < rig_.reconnect_every_s) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        while (!Stopping() && SecondsSince(t0) < rig_.reconnect_every_s)
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
         continue;
       }
       ArvBuffer* buffer = arv_stream_timeout_pop_buffer(link->stream, 50000);
@@ -414,8 +440,9 @@ class AravisSource::Impl {
           {
             std::lock_guard l(link->mutex);
             ++link->stats.losses;
-            link->stats.last_problem = link->control_lost ? "control lost (no heartbeat answer)"
-                                                          : "no frame for " + std::to_string(rig_.lost_after_s) + " s";
+            link->stats.last_problem =
+                link->control_lost ? "control lost (no heartbeat answer)"
+                                   : "no frame for " + std::to_string(rig_.lost_after_s) + " s";
           }
           Disconnect(link);
           ready_.notify_all();  // sets waiting on this camera alone can go on
@@ -424,9 +451,12 @@ class AravisSource::Impl {
       }
       const ArvBufferStatus status = arv_buffer_get_status(buffer);
       size_t size = 0;
-      const void* data = status == ARV_BUFFER_STATUS_SUCCESS ? arv_buffer_get_data(buffer, &size) : nullptr;
-      const bool image = data != nullptr && arv_buffer_get_payload_type(buffer) == ARV_BUFFER_PAYLOAD_TYPE_IMAGE;
-      const int width = image ? arv_buffer_get_image_width(buffer) : 0, height = image ? arv_buffer_get_image_height(buffer) : 0;
+      const void* data =
+          status == ARV_BUFFER_STATUS_SUCCESS ? arv_buffer_get_data(buffer, &size) : nullptr;
+      const bool image =
+          data != nullptr && arv_buffer_get_payload_type(buffer) == ARV_BUFFER_PAYLOAD_TYPE_IMAGE;
+      const int width = image ? arv_buffer_get_image_width(buffer) : 0,
+                height = image ? arv_buffer_get_image_height(buffer) : 0;
       if (image && width > 0 && height > 0 && size >= static_cast<size_t>(width) * height) {
         Frame frame;
         frame.camera = link->index;
@@ -442,7 +472,9 @@ class AravisSource::Impl {
         {
           std::lock_guard l(link->mutex);
           // Aravis hands back a few unfilled buffers as a stream starts: counted apart.
-          ++(link->first_id == std::numeric_limits<int64_t>::max() ? link->stats.bad_buffers_at_start : link->stats.bad_buffers);
+          ++(link->first_id == std::numeric_limits<int64_t>::max()
+                 ? link->stats.bad_buffers_at_start
+                 : link->stats.bad_buffers);
           link->stats.last_problem = std::string("buffer ") + StatusName(status);
         }
         arv_stream_push_buffer(link->stream, buffer);
@@ -452,7 +484,8 @@ class AravisSource::Impl {
 
   // Software trigger: one trigger to every connected camera per frame period.
   void TriggerLoop() {
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rig_.AcquisitionFps()));
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / rig_.AcquisitionFps()));
     auto next = Clock::now();
     while (!Stopping()) {
       for (auto& link : links_) {
@@ -490,6 +523,8 @@ std::optional<FrameSet> AravisSource::Next() { return impl_->Next(); }
 int AravisSource::num_cameras() const { return impl_->num_cameras(); }
 void AravisSource::Stop() { impl_->Stop(); }
 AravisStats AravisSource::stats() const { return impl_->stats(); }
-bool AravisSource::WaitForCameras(double timeout_s, std::string* missing) { return impl_->WaitForCameras(timeout_s, missing); }
+bool AravisSource::WaitForCameras(double timeout_s, std::string* missing) {
+  return impl_->WaitForCameras(timeout_s, missing);
+}
 
 }  // namespace mocap::capture

@@ -26,19 +26,19 @@ namespace mocap::capture {
 struct CameraLinkStats {
   std::string name;
   bool connected = false;
-  int64_t frames = 0;          // good buffers received
-  int64_t bad_buffers = 0;     // buffers with any status but success (incomplete, timeout, ...)
+  int64_t frames = 0;       // good buffers received
+  int64_t bad_buffers = 0;  // buffers with any status but success (incomplete, timeout, ...)
   int64_t bad_buffers_at_start = 0;  // ... before a connection's first good one (Aravis gives
                                      // back a few unfilled buffers as a stream starts)
-  int64_t losses = 0;          // times it was flagged lost
-  int64_t reconnects = 0;      // times it was taken back
-  std::string last_problem;    // the last status or error seen, for the operator
+  int64_t losses = 0;                // times it was flagged lost
+  int64_t reconnects = 0;            // times it was taken back
+  std::string last_problem;          // the last status or error seen, for the operator
 };
 
 struct AravisStats {
-  int64_t sets = 0;              // frame sets handed on
-  int64_t incomplete_sets = 0;   // dropped: a connected camera did not deliver them
-  int64_t late_frames = 0;       // frames for sets already handed on or dropped
+  int64_t sets = 0;             // frame sets handed on
+  int64_t incomplete_sets = 0;  // dropped: a connected camera did not deliver them
+  int64_t late_frames = 0;      // frames for sets already handed on or dropped
   std::vector<CameraLinkStats> cameras;
 };
 
@@ -48,7 +48,8 @@ class AravisSource : public FrameSource {
   // reported and looked for again (it does not stop the rig). `max_sets` > 0 ends the stream
   // after that many frame ids (the first set's id counts as the start); `stop`, when given, is
   // watched as Stop() is (a Ctrl-C flag).
-  explicit AravisSource(const LiveRig& rig, int64_t max_sets = 0, const std::atomic<bool>* stop = nullptr);
+  explicit AravisSource(const LiveRig& rig, int64_t max_sets = 0,
+                        const std::atomic<bool>* stop = nullptr);
   ~AravisSource() override;
 
   // The next complete frame set, waiting for it; nullopt when Stop() was called, `max_sets`

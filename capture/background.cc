@@ -100,16 +100,20 @@ BackgroundEstimate SensorBackground(double black_dn, double read_noise_dn, doubl
 DetectorOptions ThresholdsFor(const BackgroundEstimate& b, const DetectorOptions& base) {
   DetectorOptions o = base;
   const double marker_height = std::max(0.0, b.marker_peak_dn - b.black_dn);
-  const double seed_over_black = std::min(kDefaultSeedOverBlack, kSeedShareOfMarker * marker_height);
-  const double seed = std::max(b.background_dn + kSeedSigmas * b.noise_dn, b.black_dn + seed_over_black);
-  const double grow = std::max(b.background_dn + kGrowSigmas * b.noise_dn, b.black_dn + kDefaultGrowOverBlack);
+  const double seed_over_black =
+      std::min(kDefaultSeedOverBlack, kSeedShareOfMarker * marker_height);
+  const double seed =
+      std::max(b.background_dn + kSeedSigmas * b.noise_dn, b.black_dn + seed_over_black);
+  const double grow =
+      std::max(b.background_dn + kGrowSigmas * b.noise_dn, b.black_dn + kDefaultGrowOverBlack);
   o.grow_threshold = std::clamp(static_cast<int>(std::ceil(grow)), 1, 254);
   o.seed_threshold = std::clamp(static_cast<int>(std::ceil(seed)), o.grow_threshold, 255);
   o.min_peak = o.seed_threshold;
   // A pixel at the grow threshold joins or leaves a blob with the noise; weighed by its height over
   // black it would shake the centroid by that much, so the weights start at most the default's
   // 8 DN below the grow threshold (at the default sensor that is black itself).
-  o.black_level = std::clamp(o.grow_threshold - kDefaultGrowOverBlack, b.black_dn, o.grow_threshold - 1.0);
+  o.black_level =
+      std::clamp(o.grow_threshold - kDefaultGrowOverBlack, b.black_dn, o.grow_threshold - 1.0);
   return o;
 }
 

@@ -22,10 +22,10 @@
 namespace mocap::capture {
 
 struct BackgroundEstimate {
-  double black_dn = 0;       // the sensor's offset
-  double noise_dn = 0;       // sigma of a pixel about its mean, quantization included
-  double background_dn = 0;  // the brightest glow that fills an area (>= black)
-  double marker_peak_dn = 0; // how bright the brightest things in view are
+  double black_dn = 0;        // the sensor's offset
+  double noise_dn = 0;        // sigma of a pixel about its mean, quantization included
+  double background_dn = 0;   // the brightest glow that fills an area (>= black)
+  double marker_peak_dn = 0;  // how bright the brightest things in view are
 };
 
 BackgroundEstimate EstimateBackground(const Image& image);
@@ -37,6 +37,7 @@ BackgroundEstimate SensorBackground(double black_dn, double read_noise_dn, doubl
 // background (at least the default's 8 DN over black), seed and minimum peak 6 sigmas over it
 // (at least min(the default's 34 DN, 40% of the marker peak) over black), weights from black or
 // 8 DN under the grow threshold, whichever is higher.
-DetectorOptions ThresholdsFor(const BackgroundEstimate& background, const DetectorOptions& base = {});
+DetectorOptions ThresholdsFor(const BackgroundEstimate& background,
+                              const DetectorOptions& base = {});
 
 }  // namespace mocap::capture

@@ -34,17 +34,20 @@ SyntheticSensor DrawSensor(std::mt19937_64* rng) {
     for (int x = gx; x < gx + 96; ++x) level[static_cast<size_t>(y) * w + x] += s.glow;
   }
   for (int m = 0; m < 30; ++m) {
-    const int cx = 5 + static_cast<int>(u(*rng) * (w - 10)), cy = 5 + static_cast<int>(u(*rng) * (h - 10));
+    const int cx = 5 + static_cast<int>(u(*rng) * (w - 10)),
+              cy = 5 + static_cast<int>(u(*rng) * (h - 10));
     for (int y = cy - 3; y <= cy + 3; ++y) {
       for (int x = cx - 3; x <= cx + 3; ++x) {
-        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= 9) level[static_cast<size_t>(y) * w + x] = s.marker;
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= 9)
+          level[static_cast<size_t>(y) * w + x] = s.marker;
       }
     }
   }
   std::normal_distribution<double> read(0, s.noise);
   s.image = Image(w, h);
   for (size_t i = 0; i < level.size(); ++i) {
-    s.image.pixels[i] = static_cast<uint8_t>(std::clamp(std::round(level[i] + read(*rng)), 0.0, 255.0));
+    s.image.pixels[i] =
+        static_cast<uint8_t>(std::clamp(std::round(level[i] + read(*rng)), 0.0, 255.0));
   }
   return s;
 }
@@ -55,8 +58,8 @@ TEST(Background, EstimateMeasuresBlackNoiseGlowAndMarkersOfRandomSensors) {
     const SyntheticSensor s = DrawSensor(&rng);
     const BackgroundEstimate b = EstimateBackground(s.image);
     const double noise = std::sqrt(s.noise * s.noise + 1.0 / 12.0);  // rounding adds its own
-    SCOPED_TRACE("trial " + std::to_string(trial) + ": black " + std::to_string(s.black) + ", noise " +
-                 std::to_string(s.noise) + ", glow " + std::to_string(s.glow));
+    SCOPED_TRACE("trial " + std::to_string(trial) + ": black " + std::to_string(s.black) +
+                 ", noise " + std::to_string(s.noise) + ", glow " + std::to_string(s.glow));
     EXPECT_NEAR(b.black_dn, s.black, 1.0);
     EXPECT_NEAR(b.noise_dn, noise, 0.15 * noise);
     // The patch covers at least four whole 32 px tiles: one of them has the glow as its median.
@@ -110,7 +113,8 @@ TEST(Background, ThresholdsSitSigmasOverTheBackgroundOnRandomEstimates) {
     EXPECT_GE(o.grow_threshold, grow);
     EXPECT_LT(o.grow_threshold - 1, grow);
     const double height = b.marker_peak_dn - b.black_dn;
-    const double seed = std::max(b.background_dn + 6 * b.noise_dn, b.black_dn + std::min(34.0, 0.4 * height));
+    const double seed =
+        std::max(b.background_dn + 6 * b.noise_dn, b.black_dn + std::min(34.0, 0.4 * height));
     EXPECT_GE(o.seed_threshold, std::max<double>(seed, o.grow_threshold));
     EXPECT_LT(o.seed_threshold - 1, std::max<double>(seed, o.grow_threshold));
     EXPECT_EQ(o.min_peak, o.seed_threshold);

@@ -14,11 +14,14 @@ namespace mocap::capture {
 
 std::string DetectorOptions::Validate() const {
   if (seed_threshold < 1 || seed_threshold > 255) return "seed_threshold must be 1 .. 255";
-  if (grow_threshold < 1 || grow_threshold > seed_threshold) return "grow_threshold must be 1 .. seed_threshold";
-  if (!(black_level >= 0 && black_level < grow_threshold)) return "black_level must be 0 .. below grow_threshold";
+  if (grow_threshold < 1 || grow_threshold > seed_threshold)
+    return "grow_threshold must be 1 .. seed_threshold";
+  if (!(black_level >= 0 && black_level < grow_threshold))
+    return "black_level must be 0 .. below grow_threshold";
   if (min_area_px < 1 || max_area_px < min_area_px) return "need 1 <= min_area_px <= max_area_px";
   if (!(min_roundness >= 0 && min_roundness <= 1)) return "min_roundness must be 0 .. 1";
-  if (!(streak_roundness >= 0 && streak_roundness <= min_roundness)) return "streak_roundness must be 0 .. min_roundness";
+  if (!(streak_roundness >= 0 && streak_roundness <= min_roundness))
+    return "streak_roundness must be 0 .. min_roundness";
   if (min_peak < 0 || min_peak > 255) return "min_peak must be 0 .. 255";
   return "";
 }
@@ -27,7 +30,8 @@ namespace {
 // The moments' eigenvalues, major first.
 std::pair<double, double> Eigenvalues(const BlobMoments& m) {
   const double mean = 0.5 * (m.cxx + m.cyy);
-  const double diff = std::sqrt(std::max(0.0, 0.25 * (m.cxx - m.cyy) * (m.cxx - m.cyy) + m.cxy * m.cxy));
+  const double diff =
+      std::sqrt(std::max(0.0, 0.25 * (m.cxx - m.cyy) * (m.cxx - m.cyy) + m.cxy * m.cxy));
   return {mean + diff, std::max(0.0, mean - diff)};
 }
 }  // namespace
@@ -85,7 +89,8 @@ void BlobDetector::Grow(const Image& image, int seed) {
       }
     }
   }
-  if (area < options_.min_area_px || area > options_.max_area_px || peak < options_.min_peak || sw <= 0) {
+  if (area < options_.min_area_px || area > options_.max_area_px || peak < options_.min_peak ||
+      sw <= 0) {
     return;
   }
   Blob b;
@@ -108,7 +113,8 @@ void BlobDetector::Grow(const Image& image, int seed) {
   blobs_.push_back(b);
 }
 
-const std::vector<Blob>& BlobDetector::Detect(const Image& image, const std::vector<RegionOfInterest>& rois) {
+const std::vector<Blob>& BlobDetector::Detect(const Image& image,
+                                              const std::vector<RegionOfInterest>& rois) {
   const int w = image.width, h = image.height;
   const size_t n = static_cast<size_t>(w) * h;
   if (visited_.size() != n) visited_.assign(n, 0);
@@ -120,7 +126,8 @@ const std::vector<Blob>& BlobDetector::Detect(const Image& image, const std::vec
     if (!rois.empty()) {
       const Eigen::Vector2d p(idx % w, idx / w);
       bool inside = false;
-      for (const RegionOfInterest& r : rois) inside = inside || (p - r.centre).squaredNorm() <= r.radius_px * r.radius_px;
+      for (const RegionOfInterest& r : rois)
+        inside = inside || (p - r.centre).squaredNorm() <= r.radius_px * r.radius_px;
       if (!inside) return;
     }
     Grow(image, idx);
@@ -132,7 +139,8 @@ const std::vector<Blob>& BlobDetector::Detect(const Image& image, const std::vec
     const __m128i threshold = _mm_set1_epi8(static_cast<char>(seed));
     for (; x + 16 <= x_end; x += 16) {
       const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(line + x));
-      unsigned mask = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, threshold), v)));
+      unsigned mask =
+          static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, threshold), v)));
       while (mask != 0) {
         const int bit = __builtin_ctz(mask);
         consider(row * w + x + bit);

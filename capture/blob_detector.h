@@ -29,25 +29,25 @@ namespace mocap::capture {
 // One detected blob.
 struct Blob {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  // pixels
-  int area_px = 0;           // pixels in the component
-  double intensity = 0;      // sum of (value - black level) over the component
-  int peak = 0;              // brightest value
-  double roundness = 1;      // sqrt(minor / major) of the weighted second moments, 0 .. 1
-  bool merged = false;       // likely two or more markers
+  int area_px = 0;                                     // pixels in the component
+  double intensity = 0;  // sum of (value - black level) over the component
+  int peak = 0;          // brightest value
+  double roundness = 1;  // sqrt(minor / major) of the weighted second moments, 0 .. 1
+  bool merged = false;   // likely two or more markers
   Eigen::Vector2d split = Eigen::Vector2d::Zero();  // merged: the two markers at centroid +- split
-  bool saturated = false;    // some pixel at 255: the centroid is less reliable
+  bool saturated = false;  // some pixel at 255: the centroid is less reliable
 };
 
 struct DetectorOptions {
-  int seed_threshold = 40;    // a component starts at a pixel at least this bright
-  int grow_threshold = 14;    // and takes in 8-connected neighbours at least this bright
-  double black_level = 6;     // subtracted before weighting
-  int min_area_px = 3;        // smaller components are noise or glints
-  int max_area_px = 4000;     // larger ones are not markers
-  double min_roundness = 0.55;  // below: merged when large, rejected when small
-  int merged_min_area_px = 12;  // elongated components at least this large are kept as merged
+  int seed_threshold = 40;         // a component starts at a pixel at least this bright
+  int grow_threshold = 14;         // and takes in 8-connected neighbours at least this bright
+  double black_level = 6;          // subtracted before weighting
+  int min_area_px = 3;             // smaller components are noise or glints
+  int max_area_px = 4000;          // larger ones are not markers
+  double min_roundness = 0.55;     // below: merged when large, rejected when small
+  int merged_min_area_px = 12;     // elongated components at least this large are kept as merged
   double streak_roundness = 0.25;  // ... unless thinner than this: a streak, rejected
-  int min_peak = 40;          // brightest pixel at least this (== seed_threshold by default)
+  int min_peak = 40;               // brightest pixel at least this (== seed_threshold by default)
 
   std::string Validate() const;  // empty when valid
 };
@@ -77,7 +77,8 @@ class BlobDetector {
   explicit BlobDetector(const DetectorOptions& options = {});
   // Blobs of `image` in raster order of their first pixel; with `rois`, only blobs seeded
   // inside one of them, region by region. The reference stays valid until the next call.
-  const std::vector<Blob>& Detect(const Image& image, const std::vector<RegionOfInterest>& rois = {});
+  const std::vector<Blob>& Detect(const Image& image,
+                                  const std::vector<RegionOfInterest>& rois = {});
   const DetectorOptions& options() const { return options_; }
 
  private:

@@ -57,10 +57,10 @@ TEST(BlobDetector, SubPixelCentroidsOfDiscs) {
 TEST(BlobDetector, FlagsMergedAndRejectsGlintsAndStreaks) {
   Image img = Blank();
   DrawDisc(&img, 30.3, 30.1, 2.2, 200);
-  DrawDisc(&img, 34.6, 30.4, 2.2, 200);  // touching the first: one merged blob
-  img.at(80, 20) = 250;                  // a one-pixel glint
+  DrawDisc(&img, 34.6, 30.4, 2.2, 200);               // touching the first: one merged blob
+  img.at(80, 20) = 250;                               // a one-pixel glint
   for (int u = 60; u < 75; ++u) img.at(u, 70) = 120;  // a thin streak
-  DrawDisc(&img, 100.5, 60.5, 2.5, 200);  // a clean marker
+  DrawDisc(&img, 100.5, 60.5, 2.5, 200);              // a clean marker
   const std::vector<Blob> blobs = DetectBlobs(img);
   ASSERT_EQ(blobs.size(), 2u);
   EXPECT_TRUE(blobs[0].merged);
@@ -89,7 +89,8 @@ TEST(BlobDetector, AMergedBlobSplitsIntoItsTwoDiscs) {
     ASSERT_EQ(blobs.size(), 1u);
     if (!blobs[0].merged) continue;
     ++merged;
-    const Eigen::Vector2d plus = blobs[0].centroid + blobs[0].split, minus = blobs[0].centroid - blobs[0].split;
+    const Eigen::Vector2d plus = blobs[0].centroid + blobs[0].split,
+                          minus = blobs[0].centroid - blobs[0].split;
     worst = std::max(worst, std::min(std::max((plus - a).norm(), (minus - b).norm()),
                                      std::max((plus - b).norm(), (minus - a).norm())));
   }
@@ -113,7 +114,7 @@ TEST(BlobDetector, RegionsOfInterestLimitTheSearch) {
 
 TEST(BlobDetector, SaturationIsFlaggedAndEdgesAreSafe) {
   Image img = Blank(64, 48);
-  DrawDisc(&img, 0.2, 0.3, 2.5, 400);   // clipped by the image corner, saturated
+  DrawDisc(&img, 0.2, 0.3, 2.5, 400);    // clipped by the image corner, saturated
   DrawDisc(&img, 63.0, 47.0, 2.5, 200);  // the opposite corner
   const std::vector<Blob> blobs = DetectBlobs(img);
   ASSERT_EQ(blobs.size(), 2u);

@@ -21,12 +21,14 @@ TEST(Detection, RenderedFramesAtDefaultNoise) {
     for (const Frame& frame : set->frames) {
       const std::vector<Blob>& blobs = detector.Detect(frame.image);
       for (const sim::MarkerView& v : f.source->truth().views[frame.camera]) {
-        const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
+        const bool inside =
+            v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
         if (!v.in_view || v.visible_fraction < 1.0f || v.merged || !inside) continue;
         ++truths;
         const Blob* best = nullptr;
         for (const Blob& b : blobs) {
-          if ((b.centroid - v.pixel).norm() < 1.0 && (!best || (b.centroid - v.pixel).norm() < (best->centroid - v.pixel).norm())) {
+          if ((b.centroid - v.pixel).norm() < 1.0 &&
+              (!best || (b.centroid - v.pixel).norm() < (best->centroid - v.pixel).norm())) {
             best = &b;
           }
         }
@@ -41,8 +43,8 @@ TEST(Detection, RenderedFramesAtDefaultNoise) {
   const double rmse = std::sqrt(sum_sq / found);
   bias /= found;
   const double recall = static_cast<double>(found) / truths;
-  std::printf("markers %d, recall %.5f, centroid RMSE %.4f px, bias (%.4f, %.4f) px\n", truths, recall,
-              rmse, bias.x(), bias.y());
+  std::printf("markers %d, recall %.5f, centroid RMSE %.4f px, bias (%.4f, %.4f) px\n", truths,
+              recall, rmse, bias.x(), bias.y());
   EXPECT_GT(truths, 15000);
   EXPECT_LE(rmse, 0.05);
   EXPECT_LE(bias.norm(), 0.02);

@@ -51,7 +51,8 @@ void Fill(ArvBuffer* buffer, void* data, guint32, guint32, ArvPixelFormat) {
   if (now - slot->last_fill > std::chrono::milliseconds(300)) slot->warmup_left = kWarmupCopies;
   slot->last_fill = now;
   const auto wait = std::chrono::duration<double>(std::min(0.05, 2.0 / slot->fps));
-  if (slot->queue.empty()) slot->changed.wait_for(lock, wait, [slot] { return !slot->queue.empty(); });
+  if (slot->queue.empty())
+    slot->changed.wait_for(lock, wait, [slot] { return !slot->queue.empty(); });
   if (slot->warmup_left > 0 && !slot->queue.empty()) {
     --slot->warmup_left;
     slot->last = slot->queue.front();
@@ -97,16 +98,18 @@ void Fill(ArvBuffer* buffer, void* data, guint32, guint32, ArvPixelFormat) {
 
 class FakeGvCameras::Impl {
  public:
-  Impl(FrameSource* source, const FakeGvCamerasOptions& options) : source_(source), options_(options) {
+  Impl(FrameSource* source, const FakeGvCamerasOptions& options)
+      : source_(source), options_(options) {
     if (static_cast<int>(options.addresses.size()) != source->num_cameras()) {
-      throw InputError("fake cameras: " + std::to_string(options.addresses.size()) + " addresses for " +
-                       std::to_string(source->num_cameras()) + " cameras");
+      throw InputError("fake cameras: " + std::to_string(options.addresses.size()) +
+                       " addresses for " + std::to_string(source->num_cameras()) + " cameras");
     }
     for (int k = 0; k < source->num_cameras(); ++k) {
       auto slot = std::make_unique<FakeSlot>();
       slot->index = k;
       slot->address = options.addresses[k];
-      slot->serial = k < static_cast<int>(options.serials.size()) ? options.serials[k] : "MOCAP" + std::to_string(k);
+      slot->serial = k < static_cast<int>(options.serials.size()) ? options.serials[k]
+                                                                  : "MOCAP" + std::to_string(k);
       slot->fps = options.fps;
       slots_.push_back(std::move(slot));
     }
@@ -116,7 +119,9 @@ class FakeGvCameras::Impl {
     first_ = source_->Next();
     if (first_) {
       for (Frame& f : first_->frames) {
-        if (f.camera < 0 || f.camera >= static_cast<int>(slots_.size()) || InOutage(f.camera, f.timestamp_s)) continue;
+        if (f.camera < 0 || f.camera >= static_cast<int>(slots_.size()) ||
+            InOutage(f.camera, f.timestamp_s))
+          continue;
         slots_[f.camera]->queue.push_back(std::move(f));
       }
       sets_ = 1;
@@ -158,7 +163,8 @@ class FakeGvCameras::Impl {
     // Let every camera serve what it holds, then keep answering for a while.
     for (auto& slot : slots_) Drain(slot.get(), stopping);
     const auto t0 = Clock::now();
-    while (!stopping() && std::chrono::duration<double>(Clock::now() - t0).count() < options_.linger_s) {
+    while (!stopping() &&
+           std::chrono::duration<double>(Clock::now() - t0).count() < options_.linger_s) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
@@ -193,10 +199,12 @@ class FakeGvCameras::Impl {
   }
 
   void Open(FakeSlot* slot) {
-    ArvGvFakeCamera* camera = arv_gv_fake_camera_new_full(slot->address.c_str(), slot->serial.c_str(), nullptr);
+    ArvGvFakeCamera* camera =
+        arv_gv_fake_camera_new_full(slot->address.c_str(), slot->serial.c_str(), nullptr);
     if (camera == nullptr || !arv_gv_fake_camera_is_running(camera)) {
       if (camera) g_object_unref(camera);
-      throw RuntimeFailure("fake camera " + std::to_string(slot->index) + ": cannot listen at " + slot->address +
+      throw RuntimeFailure("fake camera " + std::to_string(slot->index) + ": cannot listen at " +
+                           slot->address +
                            " (not an address of this machine, or another camera is there)");
     }
     {

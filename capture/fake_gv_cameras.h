@@ -31,15 +31,15 @@ struct FakeGvCamerasOptions {
   double fps = 262;                    // the rig's clock (timestamps)
   int queue_frames = 8;                // frames rendered ahead per camera
   std::vector<FakeCameraOutage> outages;
-  double linger_s = 1.0;               // after the last frame, keep answering this long
-  int64_t max_sets = 0;                // > 0: serve this many of the source's frame sets
+  double linger_s = 1.0;  // after the last frame, keep answering this long
+  int64_t max_sets = 0;   // > 0: serve this many of the source's frame sets
 };
 
 struct FakeGvCamerasStats {
-  int64_t sets = 0;                 // frame sets taken from the source
-  std::vector<int64_t> served;      // per camera: frames served (first copies)
-  std::vector<int64_t> repeats;     // per camera: a frame served again (next one not ready)
-  std::vector<int64_t> skipped;     // per camera: frames dropped during its outages
+  int64_t sets = 0;              // frame sets taken from the source
+  std::vector<int64_t> served;   // per camera: frames served (first copies)
+  std::vector<int64_t> repeats;  // per camera: a frame served again (next one not ready)
+  std::vector<int64_t> skipped;  // per camera: frames dropped during its outages
 };
 
 class FakeGvCameras {

@@ -34,7 +34,8 @@ FrameFileWriter::FrameFileWriter(const std::string& path,
     Put<uint32_t>(&header, static_cast<uint32_t>(w));
     Put<uint32_t>(&header, static_cast<uint32_t>(h));
   }
-  if (std::fwrite(header.data(), 1, header.size(), file_) != header.size() || std::fflush(file_) != 0) {
+  if (std::fwrite(header.data(), 1, header.size(), file_) != header.size() ||
+      std::fflush(file_) != 0) {
     throw RuntimeFailure(path + ": write failed");
   }
 }
@@ -50,7 +51,8 @@ void FrameFileWriter::Write(const FrameSet& set) {
   Put<uint32_t>(&rec, static_cast<uint32_t>(set.frames.size()));
   for (const Frame& f : set.frames) {
     MOCAP_CHECK(f.camera >= 0 && f.camera < static_cast<int>(sizes_.size()));
-    MOCAP_CHECK(f.image.width == sizes_[f.camera].first && f.image.height == sizes_[f.camera].second);
+    MOCAP_CHECK(f.image.width == sizes_[f.camera].first &&
+                f.image.height == sizes_[f.camera].second);
     Put<uint32_t>(&rec, static_cast<uint32_t>(f.camera));
     Put<int64_t>(&rec, f.frame_id);
     Put<double>(&rec, f.timestamp_s);
@@ -97,19 +99,22 @@ std::optional<FrameSet> FileSource::Next() {
     return std::nullopt;
   }
   if (count > sizes_.size()) {
-    error_ = where + ": " + std::to_string(count) + " frames for " + std::to_string(sizes_.size()) + " cameras";
+    error_ = where + ": " + std::to_string(count) + " frames for " + std::to_string(sizes_.size()) +
+             " cameras";
     return std::nullopt;
   }
   for (uint32_t i = 0; i < count; ++i) {
     Frame f;
     uint32_t cam = 0;
-    if (!Get(file_, &cam) || cam >= sizes_.size() || !Get(file_, &f.frame_id) || !Get(file_, &f.timestamp_s)) {
+    if (!Get(file_, &cam) || cam >= sizes_.size() || !Get(file_, &f.frame_id) ||
+        !Get(file_, &f.timestamp_s)) {
       error_ = where + ": truncated or corrupt frame " + std::to_string(i);
       return std::nullopt;
     }
     f.camera = static_cast<int>(cam);
     f.image = Image(sizes_[cam].first, sizes_[cam].second);
-    if (std::fread(f.image.pixels.data(), 1, f.image.pixels.size(), file_) != f.image.pixels.size()) {
+    if (std::fread(f.image.pixels.data(), 1, f.image.pixels.size(), file_) !=
+        f.image.pixels.size()) {
       error_ = where + ": truncated image of camera " + std::to_string(cam);
       return std::nullopt;
     }

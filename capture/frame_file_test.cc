@@ -14,7 +14,8 @@ FrameSet MakeSet(int64_t id) {
   FrameSet s{id, id / 262.0, {}};
   for (int c = 0; c < 2; ++c) {
     Frame f{c, id, id / 262.0, Image(8, 4)};
-    for (size_t i = 0; i < f.image.pixels.size(); ++i) f.image.pixels[i] = static_cast<uint8_t>(i * 7 + id + c);
+    for (size_t i = 0; i < f.image.pixels.size(); ++i)
+      f.image.pixels[i] = static_cast<uint8_t>(i * 7 + id + c);
     s.frames.push_back(std::move(f));
   }
   return s;

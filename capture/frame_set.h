@@ -12,12 +12,12 @@ namespace mocap::capture {
 
 // One camera's image of one instant.
 struct Frame {
-  int camera = 0;            // index into the rig
-  int64_t frame_id = 0;      // the rig's clock
-  double timestamp_s = 0;    // mid-exposure, seconds on the rig's clock
-  Image image;               // Mono8
-  double arrival_s = 0;      // when it reached this machine (steady clock, s; 0: not known):
-                             // where the live latency is measured from
+  int camera = 0;          // index into the rig
+  int64_t frame_id = 0;    // the rig's clock
+  double timestamp_s = 0;  // mid-exposure, seconds on the rig's clock
+  Image image;             // Mono8
+  double arrival_s = 0;    // when it reached this machine (steady clock, s; 0: not known):
+                           // where the live latency is measured from
 };
 
 // All cameras' frames of one instant (a camera may be missing from a set).

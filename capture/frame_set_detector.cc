@@ -5,9 +5,14 @@
 namespace mocap::capture {
 
 FrameSetDetector::FrameSetDetector(int num_cameras, const DetectionSettings& settings)
-    : settings_(settings), detectors_(num_cameras), chosen_(num_cameras), frames_since_estimate_(num_cameras, 0) {
-  if (const std::string problem = settings.options.Validate(); !problem.empty()) throw InputError("detector: " + problem);
-  if (settings.reestimate_frames < 1) throw InputError("detector: reestimate_frames must be at least 1");
+    : settings_(settings),
+      detectors_(num_cameras),
+      chosen_(num_cameras),
+      frames_since_estimate_(num_cameras, 0) {
+  if (const std::string problem = settings.options.Validate(); !problem.empty())
+    throw InputError("detector: " + problem);
+  if (settings.reestimate_frames < 1)
+    throw InputError("detector: reestimate_frames must be at least 1");
 }
 
 recon::ObservationFrame FrameSetDetector::Detect(const FrameSet& set) {
@@ -17,8 +22,9 @@ recon::ObservationFrame FrameSetDetector::Detect(const FrameSet& set) {
   out.cameras.resize(n);
   for (const Frame& f : set.frames) {
     if (f.camera < 0 || f.camera >= n) {
-      throw InputError("frame set " + std::to_string(set.frame_id) + ": camera index " + std::to_string(f.camera) +
-                       " is outside the rig's " + std::to_string(n) + " cameras");
+      throw InputError("frame set " + std::to_string(set.frame_id) + ": camera index " +
+                       std::to_string(f.camera) + " is outside the rig's " + std::to_string(n) +
+                       " cameras");
     }
     const int c = f.camera;
     if (!settings_.adaptive) {
@@ -34,8 +40,8 @@ recon::ObservationFrame FrameSetDetector::Detect(const FrameSet& set) {
       frames_since_estimate_[c] = 0;
     }
     for (const Blob& b : detectors_[c]->Detect(f.image)) {
-      out.cameras[c].push_back(
-          {b.centroid, b.merged, static_cast<float>(b.roundness), b.split.cast<float>(), static_cast<float>(b.intensity)});
+      out.cameras[c].push_back({b.centroid, b.merged, static_cast<float>(b.roundness),
+                                b.split.cast<float>(), static_cast<float>(b.intensity)});
     }
   }
   return out;

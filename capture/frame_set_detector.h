@@ -15,9 +15,9 @@
 namespace mocap::capture {
 
 struct DetectionSettings {
-  bool adaptive = true;        // thresholds from each camera's background; false: `options` as given
-  DetectorOptions options;     // the gates (area, shape) always; the thresholds when not adaptive
-  int reestimate_frames = 262; // frames of a camera between estimates (the studio's light changes)
+  bool adaptive = true;     // thresholds from each camera's background; false: `options` as given
+  DetectorOptions options;  // the gates (area, shape) always; the thresholds when not adaptive
+  int reestimate_frames = 262;  // frames of a camera between estimates (the studio's light changes)
 };
 
 // What one camera's detector chose, and from what.

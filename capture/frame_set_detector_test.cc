@@ -17,7 +17,8 @@ namespace {
 
 // A 320 x 240 Mono8 frame: `black` DN with Gaussian read noise, and flat disks of radius 3 px at
 // `black` + 150 DN centred on `centres` (whole pixels, so the centroid is the centre).
-Image SensorFrame(double black, double noise, const std::vector<Eigen::Vector2i>& centres, std::mt19937_64* rng) {
+Image SensorFrame(double black, double noise, const std::vector<Eigen::Vector2i>& centres,
+                  std::mt19937_64* rng) {
   std::normal_distribution<double> read(0, noise);
   Image image(320, 240);
   for (int y = 0; y < image.height; ++y) {
@@ -35,8 +36,10 @@ Image SensorFrame(double black, double noise, const std::vector<Eigen::Vector2i>
 std::vector<Eigen::Vector2i> DrawCentres(int n, std::mt19937_64* rng) {
   std::vector<Eigen::Vector2i> out;
   while (static_cast<int>(out.size()) < n) {
-    const Eigen::Vector2i c(10 + static_cast<int>((*rng)() % 300), 10 + static_cast<int>((*rng)() % 220));
-    if (std::all_of(out.begin(), out.end(), [&](const Eigen::Vector2i& o) { return (o - c).norm() > 12; })) {
+    const Eigen::Vector2i c(10 + static_cast<int>((*rng)() % 300),
+                            10 + static_cast<int>((*rng)() % 220));
+    if (std::all_of(out.begin(), out.end(),
+                    [&](const Eigen::Vector2i& o) { return (o - c).norm() > 12; })) {
       out.push_back(c);
     }
   }
@@ -62,7 +65,8 @@ TEST(FrameSetDetector, EachCameraGetsThresholdsFromItsOwnSensorAndFindsItsMarker
     for (int c = 0; c < cameras; ++c) {
       const double noise = 0.5 + 3 * u(rng);
       centres[c] = DrawCentres(5, &rng);
-      set.frames.push_back(CameraFrame(c, SensorFrame(3 * noise + 20 * u(rng), noise, centres[c], &rng)));
+      set.frames.push_back(
+          CameraFrame(c, SensorFrame(3 * noise + 20 * u(rng), noise, centres[c], &rng)));
     }
     const recon::ObservationFrame points = detector.Detect(set);
     EXPECT_EQ(points.frame_id, set.frame_id);
@@ -76,9 +80,10 @@ TEST(FrameSetDetector, EachCameraGetsThresholdsFromItsOwnSensorAndFindsItsMarker
       EXPECT_EQ(chosen.options.grow_threshold, expected.grow_threshold) << "camera " << c;
       ASSERT_EQ(points.cameras[c].size(), centres[c].size()) << "camera " << c;
       for (const Eigen::Vector2i& centre : centres[c]) {
-        const bool found = std::any_of(points.cameras[c].begin(), points.cameras[c].end(), [&](const recon::ImagePoint& p) {
-          return (p.pixel - centre.cast<double>()).norm() < 0.3;
-        });
+        const bool found = std::any_of(points.cameras[c].begin(), points.cameras[c].end(),
+                                       [&](const recon::ImagePoint& p) {
+                                         return (p.pixel - centre.cast<double>()).norm() < 0.3;
+                                       });
         EXPECT_TRUE(found) << "camera " << c << " marker at " << centre.transpose();
       }
     }
@@ -99,7 +104,8 @@ TEST(FrameSetDetector, ThresholdsAreRenewedEveryReestimateFramesOfACamera) {
     FrameSet set;
     set.frame_id = k;
     set.frames.push_back(CameraFrame(0, SensorFrame(black, 1.0, centres, &rng)));
-    if (k % 2 == 0) set.frames.push_back(CameraFrame(1, SensorFrame(30 + 3 * k, 1.0, centres, &rng)));
+    if (k % 2 == 0)
+      set.frames.push_back(CameraFrame(1, SensorFrame(30 + 3 * k, 1.0, centres, &rng)));
     detector.Detect(set);
     if (k % 3 == 0) estimated_from = black;  // frames 0, 3, 6, 9
     ASSERT_TRUE(detector.cameras()[0].has_value());

@@ -14,8 +14,9 @@ LiveRig LoadLiveRig(const std::string& path) {
   LiveRig rig;
   if (root.Has("live_rig")) {
     const YamlNode r = root["live_rig"];
-    r.RequireKeys({"fps", "acquisition_fps", "trigger", "pixel_format", "packet_size", "socket_buffer_bytes", "exposure_us", "gain_db",
-                   "lost_after_s", "reconnect_every_s", "end_after_s"});
+    r.RequireKeys({"fps", "acquisition_fps", "trigger", "pixel_format", "packet_size",
+                   "socket_buffer_bytes", "exposure_us", "gain_db", "lost_after_s",
+                   "reconnect_every_s", "end_after_s"});
     rig.fps = r.Get("fps", rig.fps);
     if (!(rig.fps > 0 && rig.fps <= 10000)) r["fps"].Fail("must be in (0, 10000] Hz");
     rig.acquisition_fps = r.Get("acquisition_fps", rig.acquisition_fps);
@@ -33,11 +34,14 @@ LiveRig LoadLiveRig(const std::string& path) {
       r["trigger"].Fail("'" + trigger + "' is not one of free_run, software, line1");
     }
     rig.pixel_format = r.Get("pixel_format", rig.pixel_format.c_str());
-    if (rig.pixel_format != "Mono8") r["pixel_format"].Fail("only Mono8 is supported (the detector reads 8-bit images)");
+    if (rig.pixel_format != "Mono8")
+      r["pixel_format"].Fail("only Mono8 is supported (the detector reads 8-bit images)");
     rig.packet_size = r.Get("packet_size", rig.packet_size);
-    if (rig.packet_size < 576 || rig.packet_size > 65000) r["packet_size"].Fail("must be 576 to 65000 bytes");
+    if (rig.packet_size < 576 || rig.packet_size > 65000)
+      r["packet_size"].Fail("must be 576 to 65000 bytes");
     rig.socket_buffer_bytes = r.Get("socket_buffer_bytes", rig.socket_buffer_bytes);
-    if (rig.socket_buffer_bytes < 65536) r["socket_buffer_bytes"].Fail("must be at least 65536 bytes");
+    if (rig.socket_buffer_bytes < 65536)
+      r["socket_buffer_bytes"].Fail("must be at least 65536 bytes");
     rig.exposure_us = r.Get("exposure_us", rig.exposure_us);
     rig.gain_db = r.Get("gain_db", rig.gain_db);
     rig.lost_after_s = r.Get("lost_after_s", rig.lost_after_s);
@@ -58,7 +62,8 @@ LiveRig LoadLiveRig(const std::string& path) {
     cam.width = c.Get("width", 0);
     cam.height = c.Get("height", 0);
     if (cam.address.empty() == cam.serial.empty()) c.Fail("give exactly one of address and serial");
-    if (cam.width < 0 || cam.height < 0 || cam.width > 16384 || cam.height > 16384) c.Fail("width and height must be 0 to 16384");
+    if (cam.width < 0 || cam.height < 0 || cam.width > 16384 || cam.height > 16384)
+      c.Fail("width and height must be 0 to 16384");
     if (!names.insert(cam.name).second) c["name"].Fail("camera '" + cam.name + "' is listed twice");
     const std::string where = cam.address.empty() ? "serial " + cam.serial : cam.address;
     if (!addresses.insert(where).second) c.Fail(where + " is listed twice");
@@ -76,8 +81,7 @@ void SaveLiveRig(const LiveRig& rig, const std::string& path) {
       << "live_rig:\n"
       << "  fps: " << rig.fps << "\n";
   if (rig.acquisition_fps > 0) out << "  acquisition_fps: " << rig.acquisition_fps << "\n";
-  out
-      << "  trigger: " << kTrigger[static_cast<int>(rig.trigger)] << "\n"
+  out << "  trigger: " << kTrigger[static_cast<int>(rig.trigger)] << "\n"
       << "  pixel_format: " << rig.pixel_format << "\n"
       << "  packet_size: " << rig.packet_size << "\n"
       << "  socket_buffer_bytes: " << rig.socket_buffer_bytes << "\n";

@@ -30,9 +30,9 @@ namespace mocap::capture {
 enum class TriggerMode { kFreeRun, kSoftware, kLine1 };
 
 struct LiveCamera {
-  std::string name;     // as in the calibration file
-  std::string address;  // IPv4 address (preferred: no discovery broadcast), or
-  std::string serial;   // the serial number (found by discovery)
+  std::string name;           // as in the calibration file
+  std::string address;        // IPv4 address (preferred: no discovery broadcast), or
+  std::string serial;         // the serial number (found by discovery)
   int width = 0, height = 0;  // region asked of the camera (0: the camera's own)
 };
 

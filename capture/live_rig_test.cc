@@ -21,7 +21,8 @@ namespace mocap::capture {
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("live_rig_test_" + std::to_string(::getpid()) + "_" + name);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("live_rig_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(path) << text;
   return path.string();
 }
@@ -57,13 +58,21 @@ TEST(LiveRig, RoundTrips) {
 }
 
 TEST(LiveRig, BadFilesNameLineAndKey) {
-
-  EXPECT_NE(LoadError("live_rig: {fps: 262, shutter: 3}\ncameras: [{name: a, address: 127.0.0.2}]\n").find("shutter"), std::string::npos);
-  EXPECT_NE(LoadError("live_rig: {trigger: sometimes}\ncameras: [{name: a, address: 127.0.0.2}]\n").find("sometimes"), std::string::npos);
-  EXPECT_NE(LoadError("cameras: [{name: a, address: 127.0.0.2}, {name: a, address: 127.0.0.3}]\n").find("listed twice"), std::string::npos);
-  EXPECT_NE(LoadError("cameras: [{name: a}]\n").find("exactly one of address and serial"), std::string::npos);
+  EXPECT_NE(
+      LoadError("live_rig: {fps: 262, shutter: 3}\ncameras: [{name: a, address: 127.0.0.2}]\n")
+          .find("shutter"),
+      std::string::npos);
+  EXPECT_NE(LoadError("live_rig: {trigger: sometimes}\ncameras: [{name: a, address: 127.0.0.2}]\n")
+                .find("sometimes"),
+            std::string::npos);
+  EXPECT_NE(LoadError("cameras: [{name: a, address: 127.0.0.2}, {name: a, address: 127.0.0.3}]\n")
+                .find("listed twice"),
+            std::string::npos);
+  EXPECT_NE(LoadError("cameras: [{name: a}]\n").find("exactly one of address and serial"),
+            std::string::npos);
   EXPECT_NE(LoadError("cameras: []\n").find("no cameras"), std::string::npos);
-  const std::string e = LoadError("live_rig:\n  fps: -3\ncameras: [{name: a, address: 127.0.0.2}]\n");
+  const std::string e =
+      LoadError("live_rig:\n  fps: -3\ncameras: [{name: a, address: 127.0.0.2}]\n");
   EXPECT_NE(e.find(":2"), std::string::npos) << e;
   EXPECT_NE(e.find("fps"), std::string::npos) << e;
 }
@@ -89,7 +98,8 @@ class PatternSource : public FrameSource {
     f.frame_id = id;
     f.timestamp_s = id / 262.0;
     f.image = Image(64, 48);
-    for (size_t i = 0; i < f.image.pixels.size(); ++i) f.image.pixels[i] = static_cast<uint8_t>(i * 7 + camera * 31 + id * 3);
+    for (size_t i = 0; i < f.image.pixels.size(); ++i)
+      f.image.pixels[i] = static_cast<uint8_t>(i * 7 + camera * 31 + id * 3);
     // Which camera and frame an image is, readable from any copy of it.
     f.image.pixels[0] = static_cast<uint8_t>(camera);
     f.image.pixels[1] = static_cast<uint8_t>(id & 0xff);
@@ -115,7 +125,9 @@ class FakeCameraNetwork : public ::testing::Test {
     rig.acquisition_fps = 100;
     rig.lost_after_s = 1.0;
     rig.reconnect_every_s = 0.2;
-    for (int k = 0; k < cameras; ++k) rig.cameras.push_back({"cam" + std::to_string(k), "127.0.0." + std::to_string(k + 2), "", 64, 48});
+    for (int k = 0; k < cameras; ++k)
+      rig.cameras.push_back(
+          {"cam" + std::to_string(k), "127.0.0." + std::to_string(k + 2), "", 64, 48});
     return rig;
   }
   static FakeGvCamerasOptions Serving(int cameras) {
@@ -138,8 +150,9 @@ TEST_F(FakeCameraNetwork, EveryFrameSetArrivesWholeAndInOrder) {
     EXPECT_NEAR(set->timestamp_s, expected / 262.0, 1e-12);
     ASSERT_EQ(set->frames.size(), static_cast<size_t>(kCameras)) << "set " << set->frame_id;
     for (const Frame& f : set->frames) {
-      EXPECT_TRUE(f.image == PatternSource::Make(f.camera, expected).image) << "camera " << f.camera << " set " << expected
-          << " holds camera " << int(f.image.pixels[0]) << "'s frame " << (f.image.pixels[1] | f.image.pixels[2] << 8);
+      EXPECT_TRUE(f.image == PatternSource::Make(f.camera, expected).image)
+          << "camera " << f.camera << " set " << expected << " holds camera "
+          << int(f.image.pixels[0]) << "'s frame " << (f.image.pixels[1] | f.image.pixels[2] << 8);
     }
     ++expected;
   }
@@ -187,8 +200,10 @@ TEST_F(FakeCameraNetwork, ACameraThatVanishesIsFlaggedAndTakenBackWithoutLosingT
     for (const Frame& f : set->frames) {
       // The pattern's first pixel tells which frame it is: (camera * 31 + id * 3) mod 256.
       EXPECT_TRUE(f.image == PatternSource::Make(f.camera, set->frame_id).image)
-          << "camera " << f.camera << " set " << set->frame_id << " holds camera " << int(f.image.pixels[0]) << "'s frame "
-          << (f.image.pixels[1] | f.image.pixels[2] << 8) << ", pixel 3 " << int(f.image.pixels[3]) << " expected " << int(PatternSource::Make(f.camera, set->frame_id).image.pixels[3]);
+          << "camera " << f.camera << " set " << set->frame_id << " holds camera "
+          << int(f.image.pixels[0]) << "'s frame " << (f.image.pixels[1] | f.image.pixels[2] << 8)
+          << ", pixel 3 " << int(f.image.pixels[3]) << " expected "
+          << int(PatternSource::Make(f.camera, set->frame_id).image.pixels[3]);
       has1 |= f.camera == 1;
     }
     EXPECT_GE(set->frames.size(), static_cast<size_t>(kCameras - 1)) << "set " << set->frame_id;

@@ -6,13 +6,12 @@
 #include <map>
 
 #include "capture/blob_detector.h"
+#include "capture/sim_source_test_support.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
-#include "capture/sim_source_test_support.h"
 
 namespace mocap::capture {
 namespace {
-
 
 // Image area in pixels of a whole sphere of radius r at `p_world`: its cone of half-angle
 // asin(r/D) meets the image plane in an ellipse of area pi (r/z)^2 / cos(theta) (normalized
@@ -37,7 +36,8 @@ double SphereImageArea(const recon::RigCamera& cam, const Eigen::Vector3d& p_wor
 double LitShare(const Image& img, const sim::MarkerView& v, const sim::ImageFormationOptions& o,
                 double full_area_px) {
   const int half = static_cast<int>(std::ceil(v.diameter_px / 2)) + 2;
-  const int u0 = static_cast<int>(std::round(v.pixel.x())), v0 = static_cast<int>(std::round(v.pixel.y()));
+  const int u0 = static_cast<int>(std::round(v.pixel.x())),
+            v0 = static_cast<int>(std::round(v.pixel.y()));
   double flux = 0;
   for (int y = std::max(0, v0 - half); y <= std::min(img.height - 1, v0 + half); ++y) {
     for (int x = std::max(0, u0 - half); x <= std::min(img.width - 1, u0 + half); ++x) {
@@ -53,7 +53,8 @@ double LitShare(const Image& img, const sim::MarkerView& v, const sim::ImageForm
 // at least 99.9% of (frame, camera, marker) cases whose image does not touch another marker's.
 TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
   // The faint body is switched off so that a marker's light can be measured by summing a window.
-  SimFixture f({{"walk", 1.0, 1.0, 3}, {"reach_across", 2.0, 1.2, 3}}, /*noise=*/false, 1.2, /*body_gain=*/0);
+  SimFixture f({{"walk", 1.0, 1.0, 3}, {"reach_across", 2.0, 1.2, 3}}, /*noise=*/false, 1.2,
+               /*body_gain=*/0);
   const sim::ImageFormationOptions image_options;
   int frames = 0, accurate_cases = 0, hidden_cases = 0, agree = 0, cases = 0;
   double worst_error = 0, sum_sq = 0;
@@ -74,18 +75,21 @@ TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
                                             f.model->marker_radius());
         const bool lit = LitShare(frame.image, v, image_options, area) > 0.5;
         agree += lit == v.visible ? 1 : 0;
-        if (lit != v.visible) ++disagree_by_fraction[static_cast<int>(std::round(v.visible_fraction * 9))];
+        if (lit != v.visible)
+          ++disagree_by_fraction[static_cast<int>(std::round(v.visible_fraction * 9))];
         if (lit != v.visible && cases - agree < 5) {
           std::printf("disagree frame %lld cam %d marker %d: visible %d fraction %.2f lit %.2f\n",
                       static_cast<long long>(truth.frame_id), frame.camera,
                       static_cast<int>(&v - views.data()), v.visible, v.visible_fraction,
                       LitShare(frame.image, v, image_options, area));
         }
-        const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
+        const bool inside =
+            v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
         if (v.visible_fraction == 1.0f && !v.merged && inside) {
           const Blob* nearest = nullptr;
           for (const Blob& b : blobs) {
-            if (!nearest || (b.centroid - v.pixel).norm() < (nearest->centroid - v.pixel).norm()) nearest = &b;
+            if (!nearest || (b.centroid - v.pixel).norm() < (nearest->centroid - v.pixel).norm())
+              nearest = &b;
           }
           ASSERT_NE(nearest, nullptr);
           const double err = (nearest->centroid - v.pixel).norm();
@@ -104,7 +108,8 @@ TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
           // No light of this marker: no blob near its true pixel unless another marker is there.
           bool other_near = false;
           for (const sim::MarkerView& o : views) {
-            if (&o != &v && o.visible_fraction > 0 && (o.pixel - v.pixel).norm() < 0.5 * (o.diameter_px + v.diameter_px) + 3) {
+            if (&o != &v && o.visible_fraction > 0 &&
+                (o.pixel - v.pixel).norm() < 0.5 * (o.diameter_px + v.diameter_px) + 3) {
               other_near = true;
             }
           }
@@ -112,10 +117,12 @@ TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
           for (const Blob& b : blobs) {
             if ((b.centroid - v.pixel).norm() < v.diameter_px / 2 + 1) {
               ++hidden_with_light;
-              std::printf("light at hidden marker: frame %lld cam %d marker %d truth %.2f %.2f blob %.2f %.2f area %d peak %d\n",
-                          static_cast<long long>(truth.frame_id), frame.camera,
-                          static_cast<int>(&v - views.data()), v.pixel.x(), v.pixel.y(), b.centroid.x(),
-                          b.centroid.y(), b.area_px, b.peak);
+              std::printf(
+                  "light at hidden marker: frame %lld cam %d marker %d truth %.2f %.2f blob %.2f "
+                  "%.2f area %d peak %d\n",
+                  static_cast<long long>(truth.frame_id), frame.camera,
+                  static_cast<int>(&v - views.data()), v.pixel.x(), v.pixel.y(), b.centroid.x(),
+                  b.centroid.y(), b.area_px, b.peak);
             }
           }
         }
@@ -124,8 +131,8 @@ TEST(SimSource, RenderedMarkersMatchTheGroundTruth) {
     ++frames;
   }
   RecordProperty("centroid_rmse_px", std::to_string(std::sqrt(sum_sq / accurate_cases)));
-  std::printf("cases %d, unoccluded %d (worst %.4f px, rmse %.4f px), hidden %d, agreement %.5f\n", cases,
-              accurate_cases, worst_error, std::sqrt(sum_sq / accurate_cases), hidden_cases,
+  std::printf("cases %d, unoccluded %d (worst %.4f px, rmse %.4f px), hidden %d, agreement %.5f\n",
+              cases, accurate_cases, worst_error, std::sqrt(sum_sq / accurate_cases), hidden_cases,
               static_cast<double>(agree) / cases);
   for (auto [k, n] : disagree_by_fraction) std::printf("disagree at fraction %d/9: %d\n", k, n);
   EXPECT_GT(accurate_cases, 20000);

@@ -103,7 +103,8 @@ SimSource::SimSource(const sim::HumanoidModel& model, std::unique_ptr<sim::Motio
                      const recon::Rig& rig, const SimSourceOptions& options)
     : rig_(rig), options_(options), twin_(model, std::move(motion), rig, options.twin) {
   for (const recon::RigCamera& cam : rig.cameras) formers_.emplace_back(cam, options.image);
-  renderer_ = std::make_unique<sim::SceneRenderer>(model.model(), options.gl, rig, options.image.gl_scale);
+  renderer_ =
+      std::make_unique<sim::SceneRenderer>(model.model(), options.gl, rig, options.image.gl_scale);
   for (auto& slot : slots_) slot = std::make_unique<Slot>(model.model());
   worker_ = std::make_unique<Worker>();
 }
@@ -145,7 +146,8 @@ bool SimSource::Prepare(Slot* slot) {
 void SimSource::Launch(Slot* slot) {
   if (options_.ground_truth_views) {
     worker_->Submit([this, slot] {
-      slot->truth.views = sim::ObserveMarkers(twin_.model(), slot->data, rig_, slot->truth.marker_world);
+      slot->truth.views =
+          sim::ObserveMarkers(twin_.model(), slot->data, rig_, slot->truth.marker_world);
     });
   }
   for (size_t c = 0; c < rig_.cameras.size(); ++c) {

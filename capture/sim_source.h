@@ -19,10 +19,10 @@ struct SimSourceOptions {
   sim::TwinOptions twin;
   sim::ImageFormationOptions image;
   sim::GlBackend gl = sim::GlBackend::kAuto;
-  double exposure_s = 0.001;   // shutter (strobe) time, centred on the frame's timestamp
-  uint64_t seed = 1;           // sensor noise
+  double exposure_s = 0.001;       // shutter (strobe) time, centred on the frame's timestamp
+  uint64_t seed = 1;               // sensor noise
   bool ground_truth_views = true;  // compute per-camera visibility truth (ray casting)
-  double start_time_s = 0;     // frames before this are simulated but not rendered
+  double start_time_s = 0;         // frames before this are simulated but not rendered
 };
 
 class SimSource : public FrameSource {

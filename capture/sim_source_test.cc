@@ -5,13 +5,12 @@
 #include <map>
 
 #include "capture/blob_detector.h"
+#include "capture/sim_source_test_support.h"
 #include "sim/studio.h"
 #include "sim/test_support.h"
-#include "capture/sim_source_test_support.h"
 
 namespace mocap::capture {
 namespace {
-
 
 // Same scenario and seed: byte-identical frames (threading does not leak into the images);
 // another seed: other noise.
@@ -62,7 +61,8 @@ TEST(SimSource, APropHidesMarkersInTruthAndRender) {
     if (!v.in_view || v.visible_fraction > 0) continue;
     ++hidden_by_pillar;
     const Image& img = set->frames[0].image;
-    const int u = static_cast<int>(std::round(v.pixel.x())), w = static_cast<int>(std::round(v.pixel.y()));
+    const int u = static_cast<int>(std::round(v.pixel.x())),
+              w = static_cast<int>(std::round(v.pixel.y()));
     EXPECT_LT(img.at(u, w), 40) << "light at a marker the pillar hides";
   }
   EXPECT_GE(hidden_by_pillar, 20);  // the pillar covers nearly the whole subject from camera 0

@@ -16,13 +16,14 @@ struct SimFixture {
   recon::Rig rig = sim::MakeRingRig({});
   std::unique_ptr<SimSource> source;
 
-  SimFixture(std::vector<sim::ClipSpec> clips, bool noise, double start_s, double body_gain = 0.06) {
+  SimFixture(std::vector<sim::ClipSpec> clips, bool noise, double start_s,
+             double body_gain = 0.06) {
     SimSourceOptions o;
     o.image.noise = noise;
     o.image.body_gain = body_gain;
     o.start_time_s = start_s;
-    source = std::make_unique<SimSource>(
-        *model, sim::MakeMotionSequence(model->model(), clips, {}), rig, o);
+    source = std::make_unique<SimSource>(*model, sim::MakeMotionSequence(model->model(), clips, {}),
+                                         rig, o);
   }
 };
 

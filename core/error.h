@@ -24,10 +24,10 @@ class RuntimeFailure : public std::runtime_error {
 }  // namespace mocap
 
 // Internal invariant, always on: a failure is a bug in mocap, so it aborts with the location.
-#define MOCAP_CHECK(cond)                                                               \
-  do {                                                                                  \
-    if (!(cond)) {                                                                      \
+#define MOCAP_CHECK(cond)                                                                    \
+  do {                                                                                       \
+    if (!(cond)) {                                                                           \
       std::fprintf(stderr, "%s:%d: internal check failed: %s\n", __FILE__, __LINE__, #cond); \
-      std::abort();                                                                     \
-    }                                                                                   \
+      std::abort();                                                                          \
+    }                                                                                        \
   } while (false)

@@ -56,16 +56,23 @@ TEST(MarkerSet, BrokenFilesNameFileLineAndWhat) {
   const struct {
     std::string name, text, words;
   } cases[] = {
-      {"version.yaml", "version: 2\nset: s\ndiameter_m: 0.02\nmarkers: [{name: A, body: b, offset: [0, 0, 0]}]\n",
+      {"version.yaml",
+       "version: 2\nset: s\ndiameter_m: 0.02\nmarkers: [{name: A, body: b, offset: [0, 0, 0]}]\n",
        "marker_set_version.yaml:1: version: unsupported version (expected 1)"},
-      {"diameter.yaml", "version: 1\nset: s\ndiameter_m: 0.2\nmarkers: [{name: A, body: b, offset: [0, 0, 0]}]\n",
+      {"diameter.yaml",
+       "version: 1\nset: s\ndiameter_m: 0.2\nmarkers: [{name: A, body: b, offset: [0, 0, 0]}]\n",
        "marker_set_diameter.yaml:3: diameter_m: marker diameter must be within 3 mm .. 50 mm"},
-      {"twice.yaml", head + "markers:\n  - {name: A, body: b, offset: [0, 0, 0]}\n  - {name: A, body: c, offset: [0, 0, 0]}\n",
+      {"twice.yaml",
+       head + "markers:\n  - {name: A, body: b, offset: [0, 0, 0]}\n  - {name: A, body: c, offset: "
+              "[0, 0, 0]}\n",
        "duplicate marker name 'A'"},
-      {"far.yaml", head + "markers:\n  - {name: A, body: b, offset: [2, 0, 0]}\n", "offset further than 1 m from its body"},
-      {"empty_name.yaml", head + "markers:\n  - {name: '', body: b, offset: [0, 0, 0]}\n", "empty marker name"},
+      {"far.yaml", head + "markers:\n  - {name: A, body: b, offset: [2, 0, 0]}\n",
+       "offset further than 1 m from its body"},
+      {"empty_name.yaml", head + "markers:\n  - {name: '', body: b, offset: [0, 0, 0]}\n",
+       "empty marker name"},
       {"none.yaml", head + "markers: []\n", "no markers"},
-      {"unknown_key.yaml", head + "markers:\n  - {name: A, body: b, offset: [0, 0, 0], colour: red}\n", "colour"},
+      {"unknown_key.yaml",
+       head + "markers:\n  - {name: A, body: b, offset: [0, 0, 0], colour: red}\n", "colour"},
   };
   for (const auto& c : cases) {
     const std::string message = ErrorOf(Write(c.name, c.text));

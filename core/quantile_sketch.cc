@@ -28,7 +28,9 @@ int QuantileSketch::IndexOf(double magnitude) const {
   return static_cast<int>(std::ceil(std::log(magnitude) / log_gamma_));
 }
 
-double QuantileSketch::ValueOf(int index) const { return 2 * std::exp(index * log_gamma_) / (gamma_ + 1); }
+double QuantileSketch::ValueOf(int index) const {
+  return 2 * std::exp(index * log_gamma_) / (gamma_ + 1);
+}
 
 void QuantileSketch::Store::Add(int index, uint64_t n, int min_index, int max_index) {
   total += n;
@@ -68,9 +70,11 @@ void QuantileSketch::Add(double value) {
 void QuantileSketch::Merge(const QuantileSketch& other) {
   MOCAP_CHECK(other.relative_accuracy_ == relative_accuracy_);
   if (other.count_ == 0) return;
-  for (const auto& [mine, theirs] : {std::pair{&positive_, &other.positive_}, std::pair{&negative_, &other.negative_}}) {
+  for (const auto& [mine, theirs] :
+       {std::pair{&positive_, &other.positive_}, std::pair{&negative_, &other.negative_}}) {
     for (size_t k = 0; k < theirs->counts.size(); ++k) {
-      if (theirs->counts[k] > 0) mine->Add(theirs->offset + static_cast<int>(k), theirs->counts[k], min_index_, max_index_);
+      if (theirs->counts[k] > 0)
+        mine->Add(theirs->offset + static_cast<int>(k), theirs->counts[k], min_index_, max_index_);
     }
   }
   zeros_ += other.zeros_;

@@ -27,8 +27,8 @@ namespace mocap {
 class QuantileSketch {
  public:
   static constexpr double kDefaultRelativeAccuracy = 0.002;  // 0.2%
-  static constexpr double kMinMagnitude = 1e-9;  // below: counted as zero
-  static constexpr double kMaxMagnitude = 1e9;   // above: the top bucket
+  static constexpr double kMinMagnitude = 1e-9;              // below: counted as zero
+  static constexpr double kMaxMagnitude = 1e9;               // above: the top bucket
 
   // relative_accuracy in (0, 0.5]; anything else is a programmer error (aborts).
   explicit QuantileSketch(double relative_accuracy = kDefaultRelativeAccuracy);
@@ -41,8 +41,8 @@ class QuantileSketch {
   int64_t count() const { return count_; }
   double sum() const { return sum_; }
   double sum_of_squares() const { return sum_of_squares_; }
-  double min() const;  // NaN when empty
-  double max() const;  // NaN when empty
+  double min() const;   // NaN when empty
+  double max() const;   // NaN when empty
   double Mean() const;  // 0 when empty
   double Rms() const;   // sqrt(sum of squares / count); 0 when empty
 

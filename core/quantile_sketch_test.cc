@@ -18,7 +18,8 @@ double ExactAtRank(std::vector<double> values, int64_t rank) {
 }
 
 // Every percentile, and the ranks the project reports (median, p99), within the guarantee.
-void ExpectWithinGuarantee(const std::vector<double>& values, const QuantileSketch& sketch, const std::string& what) {
+void ExpectWithinGuarantee(const std::vector<double>& values, const QuantileSketch& sketch,
+                           const std::string& what) {
   const int64_t n = static_cast<int64_t>(values.size());
   ASSERT_EQ(sketch.count(), n) << what;
   // The log of a bucket boundary may round either way: a relative 1e-12 on top of the bound.
@@ -27,9 +28,11 @@ void ExpectWithinGuarantee(const std::vector<double>& values, const QuantileSket
     const double q = percent / 100.0;
     const double exact = ExactAtRank(values, std::min(n - 1, static_cast<int64_t>(q * n)));
     const double estimate = sketch.Quantile(q);
-    const double allowed = std::abs(exact) >= QuantileSketch::kMinMagnitude ? bound * std::abs(exact)
-                                                                            : QuantileSketch::kMinMagnitude;
-    EXPECT_LE(std::abs(estimate - exact), allowed) << what << ": q " << q << " exact " << exact << " estimate " << estimate;
+    const double allowed = std::abs(exact) >= QuantileSketch::kMinMagnitude
+                               ? bound * std::abs(exact)
+                               : QuantileSketch::kMinMagnitude;
+    EXPECT_LE(std::abs(estimate - exact), allowed)
+        << what << ": q " << q << " exact " << exact << " estimate " << estimate;
   }
 }
 
@@ -40,7 +43,8 @@ double LoopRms(const std::vector<double>& values) {
   return std::sqrt(s / values.size());
 }
 
-QuantileSketch SketchOf(const std::vector<double>& values, double accuracy = QuantileSketch::kDefaultRelativeAccuracy) {
+QuantileSketch SketchOf(const std::vector<double>& values,
+                        double accuracy = QuantileSketch::kDefaultRelativeAccuracy) {
   QuantileSketch sketch(accuracy);
   for (double v : values) sketch.Add(v);
   return sketch;
@@ -189,7 +193,8 @@ TEST(QuantileSketch, MergedSketchesAreTheSketchOfAllValues) {
   EXPECT_EQ(merged.min(), whole.min());
   EXPECT_EQ(merged.max(), whole.max());
   EXPECT_NEAR(merged.sum(), whole.sum(), 1e-9 * std::abs(whole.sum()) + 1e-9);
-  for (int percent = 0; percent <= 100; ++percent) EXPECT_EQ(merged.Quantile(percent / 100.0), whole.Quantile(percent / 100.0));
+  for (int percent = 0; percent <= 100; ++percent)
+    EXPECT_EQ(merged.Quantile(percent / 100.0), whole.Quantile(percent / 100.0));
   ExpectWithinGuarantee(all, merged, "merged");
   QuantileSketch into_empty;
   into_empty.Merge(merged);

@@ -5,8 +5,8 @@
 
 namespace mocap {
 
-std::optional<FittedSphere> FitSphere(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& prior,
-                                double ridge_per_point) {
+std::optional<FittedSphere> FitSphere(const std::vector<Eigen::Vector3d>& points,
+                                      const Eigen::Vector3d& prior, double ridge_per_point) {
   Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
   Eigen::Vector4d atb = Eigen::Vector4d::Zero();
   for (const Eigen::Vector3d& p : points) {

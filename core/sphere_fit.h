@@ -18,7 +18,7 @@ struct FittedSphere {
 };
 
 // nullopt when no real sphere fits (r^2 <= 0, or a centre that is not finite).
-std::optional<FittedSphere> FitSphere(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& prior,
-                                double ridge_per_point);
+std::optional<FittedSphere> FitSphere(const std::vector<Eigen::Vector3d>& points,
+                                      const Eigen::Vector3d& prior, double ridge_per_point);
 
 }  // namespace mocap

@@ -22,8 +22,8 @@ YamlNode YamlNode::LoadString(const std::string& text, const std::string& file) 
     if (!root.IsDefined() || root.IsNull()) throw InputError(file + ": empty document");
     return YamlNode(root, file, "");
   } catch (const YAML::Exception& e) {
-    throw InputError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " +
-                     e.msg);
+    throw InputError(file + ":" + std::to_string(e.mark.line + 1) +
+                     ": YAML syntax error: " + e.msg);
   }
 }
 
@@ -53,8 +53,8 @@ void YamlNode::RequireKeys(std::initializer_list<std::string_view> allowed) cons
       for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
       const YAML::Mark mark = kv.first.Mark();
       throw InputError(file_ + ":" + std::to_string(mark.line + 1) + ": " +
-                       (path_.empty() ? key : path_ + "." + key) + ": unknown key (known: " +
-                       list + ")");
+                       (path_.empty() ? key : path_ + "." + key) + ": unknown key (known: " + list +
+                       ")");
     }
   }
 }
@@ -151,7 +151,8 @@ std::string YamlNode::Get(std::string_view key, const char* fallback) const {
 std::optional<Eigen::Vector2d> FloorPointOrNone(const YamlNode& node) {
   if (node.IsScalar() && node.AsString() == "none") return std::nullopt;
   const std::vector<double> xy = node.AsDoubles();
-  if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) node.Fail("expected [x, y] in metres, or none");
+  if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1]))
+    node.Fail("expected [x, y] in metres, or none");
   return Eigen::Vector2d(xy[0], xy[1]);
 }
 

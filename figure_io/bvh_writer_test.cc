@@ -1,6 +1,8 @@
 // figure.bvh read back by a reader of its own (hierarchy and motion reproduce every place) and
 // by the twin's BVH reader; bad arguments named.
 
+#include "figure_io/bvh_writer.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <tiny_gltf.h>
@@ -19,11 +21,10 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "figure_io/bvh_writer.h"
 #include "figure_io/gltf_writer.h"
 #include "figure_io/sample_motion.h"
-#include "sim/bvh.h"
 #include "figure_io/test_figures.h"
+#include "sim/bvh.h"
 
 namespace mocap::figure_io {
 namespace {

@@ -39,7 +39,8 @@ ik::Figure FramesRandomTree(int count, std::mt19937_64* rng) {
 }
 
 // The message of the InputError FramePoses throws ("" when none).
-std::string FramesError(const ik::Figure& figure, const std::vector<ik::Pose>& poses, double rate_hz) {
+std::string FramesError(const ik::Figure& figure, const std::vector<ik::Pose>& poses,
+                        double rate_hz) {
   try {
     FramePoses(figure, poses, rate_hz, "out/figure.bvh");
   } catch (const InputError& e) {
@@ -85,7 +86,8 @@ TEST(FigureFrames, RotationsInFileAxesTurnFileVectorsAsTheWorldsTurnWorldVectors
 TEST(FigureFrames, DepthFirstOrderOfRandomTreesPutsEachSubtreeTogetherAfterItsParent) {
   std::mt19937_64 rng(63);
   for (int t = 0; t < 200; ++t) {
-    const ik::Figure figure = FramesRandomTree(std::uniform_int_distribution<int>(1, 30)(rng), &rng);
+    const ik::Figure figure =
+        FramesRandomTree(std::uniform_int_distribution<int>(1, 30)(rng), &rng);
     const size_t n = figure.segments.size();
     const auto children = Children(figure);
     ASSERT_EQ(children.size(), n);
@@ -109,10 +111,12 @@ TEST(FigureFrames, DepthFirstOrderOfRandomTreesPutsEachSubtreeTogetherAfterItsPa
       for (int k = position[s] + 1; k < position[s] + size[s]; ++k) {
         int a = order[k];
         while (a != static_cast<int>(s) && a != -1) a = figure.segments[a].parent;
-        EXPECT_EQ(a, static_cast<int>(s)) << "segment " << order[k] << " inside the subtree of " << s;
+        EXPECT_EQ(a, static_cast<int>(s))
+            << "segment " << order[k] << " inside the subtree of " << s;
       }
       // Children in figure order.
-      for (size_t c = 1; c < children[s].size(); ++c) EXPECT_LT(position[children[s][c - 1]], position[children[s][c]]);
+      for (size_t c = 1; c < children[s].size(); ++c)
+        EXPECT_LT(position[children[s][c - 1]], position[children[s][c]]);
     }
   }
 }
@@ -126,9 +130,11 @@ TEST(FigureFrames, LeafEndIsTheMeanOfItsFarthestMarkersOrHalfItsLength) {
     const int leaf = 3, bare = 2;
     for (int m = 0; m < 6; ++m) {
       // Some near the farthest (within 10 %), some well inside.
-      figure.markers.push_back({"m" + std::to_string(m), leaf, Draw3(u, rng).normalized() * (0.05 + 0.2 * share(rng))});
+      figure.markers.push_back(
+          {"m" + std::to_string(m), leaf, Draw3(u, rng).normalized() * (0.05 + 0.2 * share(rng))});
     }
-    figure.markers.push_back({"other", 1, Eigen::Vector3d(5, 5, 5)});  // on another segment: not this one's
+    figure.markers.push_back(
+        {"other", 1, Eigen::Vector3d(5, 5, 5)});  // on another segment: not this one's
     double farthest = 0;
     for (const ik::FigureMarker& m : figure.markers) {
       if (m.segment == leaf) farthest = std::max(farthest, m.offset.norm());
@@ -147,7 +153,8 @@ TEST(FigureFrames, LeafEndIsTheMeanOfItsFarthestMarkersOrHalfItsLength) {
   }
   // Two head markers equally far across the front: the end between them, not on one side.
   ik::Figure head = FramesRandomTree(2, &rng);
-  head.markers = {{"LFHD", 1, {0.08, 0.06, 0.1}}, {"RFHD", 1, {0.08, -0.06, 0.1}}, {"C7", 1, {-0.05, 0, 0.02}}};
+  head.markers = {
+      {"LFHD", 1, {0.08, 0.06, 0.1}}, {"RFHD", 1, {0.08, -0.06, 0.1}}, {"C7", 1, {-0.05, 0, 0.02}}};
   EXPECT_LT((EndPoint(head, 1) - Eigen::Vector3d(0.08, 0, 0.1)).norm(), 1e-15);
 }
 
@@ -180,26 +187,32 @@ TEST(FigureFrames, BadPosesAndRatesNameTheFileTheFrameAndWhatIsWrong) {
   const ik::Pose good = figure.ZeroPose(Eigen::Vector3d(0, 0, 1));
   const std::vector<ik::Pose> three = {good, good, good};
   for (const double rate : {0.0, -60.0, std::nan(""), HUGE_VAL}) {
-    EXPECT_NE(FramesError(figure, three, rate).find("out/figure.bvh: frame rate must be positive"), std::string::npos) << rate;
+    EXPECT_NE(FramesError(figure, three, rate).find("out/figure.bvh: frame rate must be positive"),
+              std::string::npos)
+        << rate;
   }
-  EXPECT_EQ(FramesError(figure, std::vector<ik::Pose>(7), kRate), "out/figure.bvh: no solved pose among 7 frames");
+  EXPECT_EQ(FramesError(figure, std::vector<ik::Pose>(7), kRate),
+            "out/figure.bvh: no solved pose among 7 frames");
   EXPECT_EQ(FramesError(figure, {}, kRate), "out/figure.bvh: no solved pose among 0 frames");
 
   std::vector<ik::Pose> short_pose = three;
   short_pose[2].rotation.pop_back();
   EXPECT_EQ(FramesError(figure, short_pose, kRate),
-            "out/figure.bvh: frame 2: pose has " + std::to_string(figure.segments.size() - 1) + " rotations, the figure " +
-                std::to_string(figure.segments.size()) + " segments");
+            "out/figure.bvh: frame 2: pose has " + std::to_string(figure.segments.size() - 1) +
+                " rotations, the figure " + std::to_string(figure.segments.size()) + " segments");
   std::vector<ik::Pose> lost = three;
   lost[1].root_position.y() = std::nan("");
-  EXPECT_EQ(FramesError(figure, lost, kRate), "out/figure.bvh: frame 1: root position is not finite");
+  EXPECT_EQ(FramesError(figure, lost, kRate),
+            "out/figure.bvh: frame 1: root position is not finite");
   std::mt19937_64 rng(66);
   for (int t = 0; t < 20; ++t) {
-    const int s = std::uniform_int_distribution<int>(0, static_cast<int>(figure.segments.size()) - 1)(rng);
+    const int s =
+        std::uniform_int_distribution<int>(0, static_cast<int>(figure.segments.size()) - 1)(rng);
     std::vector<ik::Pose> bad = three;
-    bad[0].rotation[s] = t % 2 == 0 ? Eigen::Quaterniond(0, 0, 0, 0) : Eigen::Quaterniond(std::nan(""), 0, 0, 1);
-    EXPECT_EQ(FramesError(figure, bad, kRate),
-              "out/figure.bvh: frame 0: rotation of " + figure.segments[s].name + " is not a rotation");
+    bad[0].rotation[s] =
+        t % 2 == 0 ? Eigen::Quaterniond(0, 0, 0, 0) : Eigen::Quaterniond(std::nan(""), 0, 0, 1);
+    EXPECT_EQ(FramesError(figure, bad, kRate), "out/figure.bvh: frame 0: rotation of " +
+                                                   figure.segments[s].name + " is not a rotation");
   }
   EXPECT_EQ(FramesError(figure, three, kRate), "");
 }

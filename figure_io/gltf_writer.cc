@@ -211,17 +211,20 @@ void CheckMarkers(const MarkerTracks& markers, size_t frames, const std::string&
 void CheckBodies(const std::vector<BodyTrack>& bodies, size_t frames, const std::string& path) {
   for (const BodyTrack& b : bodies) {
     if (b.frames.size() != frames) {
-      throw InputError(path + ": body '" + b.name + "' has " + std::to_string(b.frames.size()) + " frames, the poses " +
-                       std::to_string(frames));
+      throw InputError(path + ": body '" + b.name + "' has " + std::to_string(b.frames.size()) +
+                       " frames, the poses " + std::to_string(frames));
     }
     for (size_t f = 0; f < frames; ++f) {
       const BodySample& s = b.frames[f];
-      if (s.placed && (!s.position.allFinite() || !s.rotation.coeffs().allFinite() || !(s.rotation.norm() > 0))) {
-        throw InputError(path + ": frame " + std::to_string(f) + ": body '" + b.name + "': pose is not finite");
+      if (s.placed && (!s.position.allFinite() || !s.rotation.coeffs().allFinite() ||
+                       !(s.rotation.norm() > 0))) {
+        throw InputError(path + ": frame " + std::to_string(f) + ": body '" + b.name +
+                         "': pose is not finite");
       }
     }
     for (const Eigen::Vector3d& m : b.markers) {
-      if (!m.allFinite()) throw InputError(path + ": body '" + b.name + "': a marker is not finite");
+      if (!m.allFinite())
+        throw InputError(path + ": body '" + b.name + "': a marker is not finite");
     }
   }
 }
@@ -287,11 +290,13 @@ std::vector<Vec3f> MarkerPath(const MarkerTracks& markers, size_t m, bool* ever_
 // Meshes: each figure's segments' bones in their own frames (file axes), figure after figure,
 // then the marker octahedron (with markers), then each body's bones from its origin to its
 // markers. Returns each one's mesh index.
-std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, const std::vector<const ik::Figure*>& figures,
-                                 const std::vector<std::string>& prefixes, bool with_markers, double marker_radius_m,
-                                 const std::vector<BodyTrack>& bodies) {
+std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer,
+                                 const std::vector<const ik::Figure*>& figures,
+                                 const std::vector<std::string>& prefixes, bool with_markers,
+                                 double marker_radius_m, const std::vector<BodyTrack>& bodies) {
   const int figure_material = AddMaterial(model, "figure", {0.75, 0.75, 0.78, 1.0});
-  const int marker_material = with_markers ? AddMaterial(model, "marker", {1.0, 0.55, 0.1, 1.0}) : -1;
+  const int marker_material =
+      with_markers ? AddMaterial(model, "marker", {1.0, 0.55, 0.1, 1.0}) : -1;
   std::vector<Shape> shapes;
   std::vector<std::string> shape_names;
   std::vector<int> shape_materials;
@@ -328,23 +333,25 @@ std::vector<int> AddFigureMeshes(tinygltf::Model& model, BufferBuilder& buffer, 
 struct AnimationSamples {
   std::vector<float> times;
   std::vector<Eigen::Quaterniond> first_rotation;  // each segment's, as written
-  std::vector<float> rotations;                    // segment after segment, then each body's, x y z w
-  std::vector<Vec3f> translations;                 // the roots', then each marker's, then each body's
-  std::vector<Vec3f> scales;                       // markers ever hidden, then bodies ever not placed: 1 shown, 0 not
-  std::vector<bool> ever_hidden;                   // per marker
-  size_t hidden_markers = 0;                       // scale blocks of the markers
+  std::vector<float> rotations;     // segment after segment, then each body's, x y z w
+  std::vector<Vec3f> translations;  // the roots', then each marker's, then each body's
+  std::vector<Vec3f> scales;  // markers ever hidden, then bodies ever not placed: 1 shown, 0 not
+  std::vector<bool> ever_hidden;  // per marker
+  size_t hidden_markers = 0;      // scale blocks of the markers
   std::vector<BodyPath> bodies;
 };
 
 // Each figure's rotations (segment after segment, figure after figure) and roots' translations
 // (figure after figure), then each marker's path, then each body's rotations and path.
 AnimationSamples SampleAnimation(const std::vector<const ik::Figure*>& figures,
-                                 const std::vector<std::vector<const ik::Pose*>>& shown, double rate_hz,
-                                 const MarkerTracks& markers, const std::vector<BodyTrack>& bodies) {
+                                 const std::vector<std::vector<const ik::Pose*>>& shown,
+                                 double rate_hz, const MarkerTracks& markers,
+                                 const std::vector<BodyTrack>& bodies) {
   const size_t frames = shown[0].size(), num_markers = markers.names.size();
   AnimationSamples a;
   a.times.resize(frames);
-  for (size_t f = 0; f < frames; ++f) a.times[f] = static_cast<float>(static_cast<double>(f) / rate_hz);
+  for (size_t f = 0; f < frames; ++f)
+    a.times[f] = static_cast<float>(static_cast<double>(f) / rate_hz);
   for (size_t k = 0; k < figures.size(); ++k) {
     for (size_t s = 0; s < figures[k]->segments.size(); ++s) {
       Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
@@ -362,7 +369,8 @@ AnimationSamples SampleAnimation(const std::vector<const ik::Figure*>& figures,
   }
   a.translations.reserve((figures.size() + num_markers) * frames);
   for (size_t k = 0; k < figures.size(); ++k)
-    for (size_t f = 0; f < frames; ++f) a.translations.push_back(ToFile(shown[k][f]->root_position).cast<float>());
+    for (size_t f = 0; f < frames; ++f)
+      a.translations.push_back(ToFile(shown[k][f]->root_position).cast<float>());
   a.ever_hidden.assign(num_markers, false);
   for (size_t m = 0; m < num_markers; ++m) {
     bool hidden = false;
@@ -370,7 +378,8 @@ AnimationSamples SampleAnimation(const std::vector<const ik::Figure*>& figures,
     a.translations.insert(a.translations.end(), marker_path.begin(), marker_path.end());
     a.ever_hidden[m] = hidden;
     if (!hidden) continue;
-    for (size_t f = 0; f < frames; ++f) a.scales.push_back(Vec3f::Constant(markers.frames[f][m].present ? 1.0f : 0.0f));
+    for (size_t f = 0; f < frames; ++f)
+      a.scales.push_back(Vec3f::Constant(markers.frames[f][m].present ? 1.0f : 0.0f));
   }
   a.hidden_markers = a.scales.size() / std::max<size_t>(frames, 1);
   for (const BodyTrack& b : bodies) {
@@ -381,7 +390,8 @@ AnimationSamples SampleAnimation(const std::vector<const ik::Figure*>& figures,
     }
     a.translations.insert(a.translations.end(), path.positions.begin(), path.positions.end());
     if (path.ever_unplaced) {
-      for (size_t f = 0; f < frames; ++f) a.scales.push_back(Vec3f::Constant(b.frames[f].placed ? 1.0f : 0.0f));
+      for (size_t f = 0; f < frames; ++f)
+        a.scales.push_back(Vec3f::Constant(b.frames[f].placed ? 1.0f : 0.0f));
     }
     a.bodies.push_back(std::move(path));
   }
@@ -398,7 +408,8 @@ class ChannelBuilder {
   void Add(int node, const std::string& target, int view, size_t byte_offset, int type) {
     tinygltf::AnimationSampler sampler;
     sampler.input = time_accessor_;
-    sampler.output = buffer_.Accessor(view, byte_offset, TINYGLTF_COMPONENT_TYPE_FLOAT, frames_, type);
+    sampler.output =
+        buffer_.Accessor(view, byte_offset, TINYGLTF_COMPONENT_TYPE_FLOAT, frames_, type);
     sampler.interpolation = "LINEAR";
     animation_.samplers.push_back(sampler);
     tinygltf::AnimationChannel c;
@@ -432,8 +443,9 @@ struct FigureSlot {
 
 // Nodes: the figure's segment s is node first_node + s, rotating (the root also moving); the
 // roots in the scene.
-void AddSegmentNodes(const ik::Figure& figure, const FigureSlot& slot, const std::vector<int>& mesh_of,
-                     const AnimationSamples& a, const Eigen::Vector3d& root_at_0, const SampleViews& views,
+void AddSegmentNodes(const ik::Figure& figure, const FigureSlot& slot,
+                     const std::vector<int>& mesh_of, const AnimationSamples& a,
+                     const Eigen::Vector3d& root_at_0, const SampleViews& views,
                      tinygltf::Model* model, ChannelBuilder* channels, tinygltf::Scene* scene) {
   const size_t segments = figure.segments.size(), frames = a.times.size();
   const auto children = Children(figure);
@@ -448,19 +460,23 @@ void AddSegmentNodes(const ik::Figure& figure, const FigureSlot& slot, const std
     if (t.norm() > 0) node.translation = Values(t);
     model->nodes.push_back(std::move(node));
     const int n = slot.first_node + static_cast<int>(s);
-    channels->Add(n, "rotation", views.rotation, (slot.first_segment + s) * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
+    channels->Add(n, "rotation", views.rotation,
+                  (slot.first_segment + s) * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
     if (seg.parent < 0) {
-      channels->Add(n, "translation", views.translation, slot.root_block * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+      channels->Add(n, "translation", views.translation, slot.root_block * frames * sizeof(Vec3f),
+                    TINYGLTF_TYPE_VEC3);
     }
   }
   for (size_t s = 0; s < segments; ++s) {
-    if (figure.segments[s].parent < 0) scene->nodes.push_back(slot.first_node + static_cast<int>(s));
+    if (figure.segments[s].parent < 0)
+      scene->nodes.push_back(slot.first_node + static_cast<int>(s));
   }
 }
 
 // A "markers" node in the scene, with a moving child per marker (scaled to nothing while hidden).
-void AddMarkerNodes(const MarkerTracks& markers, int mesh, size_t figures, const AnimationSamples& a,
-                    const SampleViews& views, tinygltf::Model* model, ChannelBuilder* channels, tinygltf::Scene* scene) {
+void AddMarkerNodes(const MarkerTracks& markers, int mesh, size_t figures,
+                    const AnimationSamples& a, const SampleViews& views, tinygltf::Model* model,
+                    ChannelBuilder* channels, tinygltf::Scene* scene) {
   const size_t frames = a.times.size();
   const int group = static_cast<int>(model->nodes.size());
   model->nodes.emplace_back();
@@ -480,9 +496,11 @@ void AddMarkerNodes(const MarkerTracks& markers, int mesh, size_t figures, const
       node.scale = {s0, s0, s0};
     }
     model->nodes.push_back(std::move(node));
-    channels->Add(n, "translation", views.translation, (figures + m) * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    channels->Add(n, "translation", views.translation, (figures + m) * frames * sizeof(Vec3f),
+                  TINYGLTF_TYPE_VEC3);
     if (a.ever_hidden[m]) {
-      channels->Add(n, "scale", views.scale, hidden_index++ * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+      channels->Add(n, "scale", views.scale, hidden_index++ * frames * sizeof(Vec3f),
+                    TINYGLTF_TYPE_VEC3);
     }
   }
 }
@@ -493,9 +511,11 @@ struct BodySlot {
   int first_mesh = 0;
 };
 
-// A "bodies" node in the scene, with a child per body posed as it (scaled to nothing while not placed).
-void AddBodyNodes(const std::vector<BodyTrack>& bodies, const BodySlot& slot, const std::vector<int>& mesh_of,
-                  const AnimationSamples& a, const SampleViews& views, tinygltf::Model* model, ChannelBuilder* channels,
+// A "bodies" node in the scene, with a child per body posed as it (scaled to nothing while not
+// placed).
+void AddBodyNodes(const std::vector<BodyTrack>& bodies, const BodySlot& slot,
+                  const std::vector<int>& mesh_of, const AnimationSamples& a,
+                  const SampleViews& views, tinygltf::Model* model, ChannelBuilder* channels,
                   tinygltf::Scene* scene) {
   const size_t frames = a.times.size();
   const int group = static_cast<int>(model->nodes.size());
@@ -517,9 +537,13 @@ void AddBodyNodes(const std::vector<BodyTrack>& bodies, const BodySlot& slot, co
       node.scale = {s0, s0, s0};
     }
     model->nodes.push_back(std::move(node));
-    channels->Add(n, "rotation", views.rotation, (slot.first_rotation + b) * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
-    channels->Add(n, "translation", views.translation, (slot.first_translation + b) * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
-    if (path.ever_unplaced) channels->Add(n, "scale", views.scale, scale_block++ * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    channels->Add(n, "rotation", views.rotation,
+                  (slot.first_rotation + b) * frames * 4 * sizeof(float), TINYGLTF_TYPE_VEC4);
+    channels->Add(n, "translation", views.translation,
+                  (slot.first_translation + b) * frames * sizeof(Vec3f), TINYGLTF_TYPE_VEC3);
+    if (path.ever_unplaced)
+      channels->Add(n, "scale", views.scale, scale_block++ * frames * sizeof(Vec3f),
+                    TINYGLTF_TYPE_VEC3);
   }
 }
 
@@ -547,7 +571,8 @@ void WriteGlb(const std::string& path, const ik::Figure& figure, const std::vect
 }
 
 void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions, double rate_hz,
-              const MarkerTracks& markers, const std::vector<BodyTrack>& bodies, const GlbOptions& options) {
+              const MarkerTracks& markers, const std::vector<BodyTrack>& bodies,
+              const GlbOptions& options) {
   if (const std::string e = options.Validate(); !e.empty()) throw InputError(path + ": " + e);
   if (motions.empty()) throw InputError(path + ": no figure to write");
   std::vector<const ik::Figure*> figures;
@@ -558,8 +583,9 @@ void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions,
     shown.push_back(FramePoses(m.figure, m.poses, rate_hz, path));
     prefixes.push_back(motions.size() > 1 ? m.name + ":" : "");
     if (shown.back().size() != shown[0].size()) {
-      throw InputError(path + ": figure '" + m.name + "' has " + std::to_string(shown.back().size()) + " frames, '" +
-                       motions[0].name + "' " + std::to_string(shown[0].size()));
+      throw InputError(path + ": figure '" + m.name + "' has " +
+                       std::to_string(shown.back().size()) + " frames, '" + motions[0].name + "' " +
+                       std::to_string(shown[0].size()));
     }
   }
   CheckMarkers(markers, shown[0].size(), path);
@@ -571,16 +597,18 @@ void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions,
   model.asset.version = "2.0";
   model.asset.generator = "mocap figure_io";
   BufferBuilder buffer(model);
-  const std::vector<int> mesh_of =
-      AddFigureMeshes(model, buffer, figures, prefixes, with_markers, options.marker_radius_m, bodies);
+  const std::vector<int> mesh_of = AddFigureMeshes(model, buffer, figures, prefixes, with_markers,
+                                                   options.marker_radius_m, bodies);
   const AnimationSamples a = SampleAnimation(figures, shown, rate_hz, markers, bodies);
   const int time_view = buffer.View(a.times.data(), a.times.size() * sizeof(float));
-  const int time_accessor = buffer.Accessor(time_view, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, frames, TINYGLTF_TYPE_SCALAR,
-                                            {a.times.front()}, {a.times.back()});
+  const int time_accessor =
+      buffer.Accessor(time_view, 0, TINYGLTF_COMPONENT_TYPE_FLOAT, frames, TINYGLTF_TYPE_SCALAR,
+                      {a.times.front()}, {a.times.back()});
   SampleViews views;
   views.rotation = buffer.View(a.rotations.data(), a.rotations.size() * sizeof(float));
   views.translation = buffer.View(a.translations.data(), a.translations.size() * sizeof(Vec3f));
-  views.scale = a.scales.empty() ? -1 : buffer.View(a.scales.data(), a.scales.size() * sizeof(Vec3f));
+  views.scale =
+      a.scales.empty() ? -1 : buffer.View(a.scales.data(), a.scales.size() * sizeof(Vec3f));
   buffer.Finish();
 
   ChannelBuilder channels(buffer, time_accessor, frames);
@@ -590,11 +618,14 @@ void WriteGlb(const std::string& path, const std::vector<FigureMotion>& motions,
   for (size_t k = 0; k < figures.size(); ++k) {
     slot.prefix = prefixes[k];
     slot.root_block = k;
-    AddSegmentNodes(*figures[k], slot, mesh_of, a, shown[k][0]->root_position, views, &model, &channels, &scene);
+    AddSegmentNodes(*figures[k], slot, mesh_of, a, shown[k][0]->root_position, views, &model,
+                    &channels, &scene);
     slot.first_node += static_cast<int>(figures[k]->segments.size());
     slot.first_segment += figures[k]->segments.size();
   }
-  if (with_markers) AddMarkerNodes(markers, mesh_of[slot.first_segment], figures.size(), a, views, &model, &channels, &scene);
+  if (with_markers)
+    AddMarkerNodes(markers, mesh_of[slot.first_segment], figures.size(), a, views, &model,
+                   &channels, &scene);
   if (!bodies.empty()) {
     BodySlot body_slot;
     body_slot.first_rotation = slot.first_segment;

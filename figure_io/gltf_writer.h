@@ -5,7 +5,8 @@
 //  - Axes and units: glTF's, Y up, metres. The data are converted, no extra root node: file
 //    (x, y, z) = our world's (y, z, x) (X left, Y up, Z forward; the figure faces +Z as glTF
 //    assets do), rotations conjugated alike, the same conversion as the BVH files.
-//  - Nodes: one per segment, named by it (several figures: NAME:segment), children as in the figure; translation = the
+//  - Nodes: one per segment, named by it (several figures: NAME:segment), children as in the
+//  figure; translation = the
 //    segment's offset (the root's: the pelvis origin, animated), rotation = parent_from_segment
 //    (animated). The nodes' static values are frame 0's. Each segment's mesh is an octahedral
 //    "bone" from its joint centre to each child's (a leaf's: to its farthest markers), so a
@@ -47,7 +48,7 @@ struct MarkerTracks {
 
 // A rigid body's pose in one frame: world from body.
 struct BodySample {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();            // its frame's origin, m (our Z-up axes)
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // its frame's origin, m (our Z-up axes)
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // world from body
   bool placed = false;
 };

@@ -1,6 +1,8 @@
 // figure.glb through the Khronos glTF validator, then read back through tinygltf: every node
 // where the figure puts it.
 
+#include "figure_io/gltf_writer.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <tiny_gltf.h>
@@ -21,10 +23,9 @@
 
 #include "core/error.h"
 #include "figure_io/bvh_writer.h"
-#include "figure_io/gltf_writer.h"
 #include "figure_io/sample_motion.h"
-#include "sim/bvh.h"
 #include "figure_io/test_figures.h"
+#include "sim/bvh.h"
 
 namespace mocap::figure_io {
 namespace {
@@ -186,7 +187,8 @@ TEST_F(FigureFiles, GlbReadsBackThroughTinygltf) {
 // The Khronos validator passes the file without a warning; tinygltf reads it into `model`.
 void ValidateAndLoad(const std::string& path, tinygltf::Model* model) {
   std::string output;
-  ASSERT_EQ(RunCommand("node " + Root() + "/tools/gltf-validator/validate.mjs " + path, &output), 0) << output;
+  ASSERT_EQ(RunCommand("node " + Root() + "/tools/gltf-validator/validate.mjs " + path, &output), 0)
+      << output;
   EXPECT_NE(output.find(": 0 errors, 0 warnings"), std::string::npos) << output;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
@@ -204,7 +206,8 @@ TEST_F(FigureFiles, GlbHoldsSeveralFigures) {
   ASSERT_NO_FATAL_FAILURE(ValidateAndLoad(path, &model));
   ASSERT_EQ(model.nodes.size(), 2 * figure_.segments.size());
   std::map<std::string, int> node_of;
-  for (size_t i = 0; i < model.nodes.size(); ++i) node_of[model.nodes[i].name] = static_cast<int>(i);
+  for (size_t i = 0; i < model.nodes.size(); ++i)
+    node_of[model.nodes[i].name] = static_cast<int>(i);
   for (const int f : kChecked) {
     const std::vector<Eigen::Affine3d> world = NodesAt(model, f);
     const std::vector<ik::Pose>& shifted = beside;
@@ -213,7 +216,8 @@ TEST_F(FigureFiles, GlbHoldsSeveralFigures) {
       for (size_t s = 0; s < figure_.segments.size(); ++s) {
         const std::string node = std::string(name) + ":" + figure_.segments[s].name;
         ASSERT_TRUE(node_of.count(node)) << node;
-        EXPECT_LT((world[node_of[node]].translation() - YUp(placed.joint_centre[s])).norm(), 1e-5) << "frame " << f << " " << node;
+        EXPECT_LT((world[node_of[node]].translation() - YUp(placed.joint_centre[s])).norm(), 1e-5)
+            << "frame " << f << " " << node;
       }
     }
   }
@@ -237,14 +241,17 @@ std::vector<BodyTrack> RandomBodies(int count, std::mt19937* rng) {
   for (int b = 0; b < count; ++b) {
     BodyTrack& body = bodies.emplace_back();
     body.name = "body" + std::to_string(b);
-    for (int m = markers(*rng); m > 0; --m) body.markers.push_back(0.1 * Eigen::Vector3d(u(*rng), u(*rng), u(*rng)));
-    const Eigen::Vector3d centre(2 * u(*rng), 2 * u(*rng), 1 + 0.5 * u(*rng)), axis = Eigen::Vector3d(u(*rng), u(*rng), u(*rng)).normalized();
+    for (int m = markers(*rng); m > 0; --m)
+      body.markers.push_back(0.1 * Eigen::Vector3d(u(*rng), u(*rng), u(*rng)));
+    const Eigen::Vector3d centre(2 * u(*rng), 2 * u(*rng), 1 + 0.5 * u(*rng)),
+        axis = Eigen::Vector3d(u(*rng), u(*rng), u(*rng)).normalized();
     const double turn_rate = 3 * u(*rng);
     const int hidden_from = b == 0 ? 0 : start(*rng), hidden_to = hidden_from + length(*rng);
     for (int f = 0; f < kFrames; ++f) {
       const double t = f / kRate;
       BodySample s;
-      s.position = centre + Eigen::Vector3d(0.5 * std::sin(1.3 * t), 0.4 * std::cos(0.7 * t), 0.2 * std::sin(2.1 * t));
+      s.position = centre + Eigen::Vector3d(0.5 * std::sin(1.3 * t), 0.4 * std::cos(0.7 * t),
+                                            0.2 * std::sin(2.1 * t));
       s.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(turn_rate * t, axis));
       s.placed = f < hidden_from || f >= hidden_to;
       body.frames.push_back(s);
@@ -264,7 +271,8 @@ TEST_F(FigureFiles, GlbPosesEveryRigidBody) {
   tinygltf::Model model;
   ASSERT_NO_FATAL_FAILURE(ValidateAndLoad(path, &model));
   std::map<std::string, int> node_of;
-  for (size_t i = 0; i < model.nodes.size(); ++i) node_of[model.nodes[i].name] = static_cast<int>(i);
+  for (size_t i = 0; i < model.nodes.size(); ++i)
+    node_of[model.nodes[i].name] = static_cast<int>(i);
   ASSERT_TRUE(node_of.count("bodies"));
   EXPECT_EQ(model.nodes[node_of["bodies"]].children.size(), bodies.size());
   for (int f = 0; f < kFrames; f += 7) {
@@ -278,11 +286,13 @@ TEST_F(FigureFiles, GlbPosesEveryRigidBody) {
       while (!b.frames[shown].placed) ++shown;
       const BodySample& s = b.frames[shown];
       if (!b.frames[f].placed) {
-        EXPECT_LT(w.linear().norm(), 1e-9) << b.name << " frame " << f << " is not placed but shown";
+        EXPECT_LT(w.linear().norm(), 1e-9)
+            << b.name << " frame " << f << " is not placed but shown";
         continue;
       }
       for (const Eigen::Vector3d& m : b.markers) {
-        EXPECT_LT((w * YUp(m) - YUp(Eigen::Vector3d(s.rotation * m + s.position))).norm(), 1e-5) << b.name << " frame " << f;
+        EXPECT_LT((w * YUp(m) - YUp(Eigen::Vector3d(s.rotation * m + s.position))).norm(), 1e-5)
+            << b.name << " frame " << f;
       }
     }
   }

@@ -8,7 +8,8 @@
 
 namespace mocap::figure_io {
 
-JointsCsvWriter::JointsCsvWriter(const std::string& joints_path, const std::string& centres_path, const ik::Figure& figure)
+JointsCsvWriter::JointsCsvWriter(const std::string& joints_path, const std::string& centres_path,
+                                 const ik::Figure& figure)
     : figure_(figure), joints_(joints_path) {
   if (!joints_) throw RuntimeFailure(joints_path + ": cannot write");
   joints_ << "frame";
@@ -18,7 +19,8 @@ JointsCsvWriter::JointsCsvWriter(const std::string& joints_path, const std::stri
   centres_.open(centres_path);
   if (!centres_) throw RuntimeFailure(centres_path + ": cannot write");
   centres_ << "frame";
-  for (const ik::Segment& seg : figure.segments) centres_ << "," << seg.name << "_x," << seg.name << "_y," << seg.name << "_z";
+  for (const ik::Segment& seg : figure.segments)
+    centres_ << "," << seg.name << "_x," << seg.name << "_y," << seg.name << "_z";
   centres_ << "\n";
 }
 
@@ -34,7 +36,8 @@ void JointsCsvWriter::Append(int64_t frame_id, const ik::IkResult& result) {
   std::ostringstream c;
   c.precision(10);
   c << frame_id;
-  for (const Eigen::Vector3d& p : result.placed.joint_centre) c << "," << p.x() << "," << p.y() << "," << p.z();
+  for (const Eigen::Vector3d& p : result.placed.joint_centre)
+    c << "," << p.x() << "," << p.y() << "," << p.z();
   c << "\n";
   centres_ << c.str() << std::flush;
 }
@@ -67,7 +70,8 @@ JointCentresTrack ReadJointCentresCsv(const std::string& path) {
   std::string line;
   JointCentresTrack track;
   const auto where = [&path](int n) { return path + ":" + std::to_string(n) + ": "; };
-  if (!std::getline(lines, line)) throw InputError(path + ": empty (expected a header frame,<segment>_x,...)");
+  if (!std::getline(lines, line))
+    throw InputError(path + ": empty (expected a header frame,<segment>_x,...)");
   if (!line.empty() && line.back() == '\r') line.pop_back();  // Windows line ends, as every row
   const std::vector<std::string> header = SplitCommas(line);
   if (header.empty() || header[0] != "frame" || (header.size() - 1) % 3 != 0) {
@@ -75,8 +79,10 @@ JointCentresTrack ReadJointCentresCsv(const std::string& path) {
   }
   for (size_t i = 1; i < header.size(); i += 3) {
     const std::string name = header[i].size() > 2 ? header[i].substr(0, header[i].size() - 2) : "";
-    if (name.empty() || header[i] != name + "_x" || header[i + 1] != name + "_y" || header[i + 2] != name + "_z") {
-      throw InputError(where(1) + "column " + std::to_string(i + 1) + " ('" + header[i] + "') does not start a segment's _x,_y,_z");
+    if (name.empty() || header[i] != name + "_x" || header[i + 1] != name + "_y" ||
+        header[i + 2] != name + "_z") {
+      throw InputError(where(1) + "column " + std::to_string(i + 1) + " ('" + header[i] +
+                       "') does not start a segment's _x,_y,_z");
     }
     track.segments.push_back(name);
   }
@@ -89,12 +95,15 @@ JointCentresTrack ReadJointCentresCsv(const std::string& path) {
     const bool last = lines.peek() == std::char_traits<char>::eof();
     if (fields.size() != header.size()) {
       if (last && cut_short) break;
-      throw InputError(where(number) + std::to_string(fields.size()) + " columns, the header has " + std::to_string(header.size()));
+      throw InputError(where(number) + std::to_string(fields.size()) + " columns, the header has " +
+                       std::to_string(header.size()));
     }
     double frame = 0;
-    if (!ParseNumber(fields[0], &frame) || frame != std::floor(frame)) throw InputError(where(number) + "frame '" + fields[0] + "' is not an integer");
+    if (!ParseNumber(fields[0], &frame) || frame != std::floor(frame))
+      throw InputError(where(number) + "frame '" + fields[0] + "' is not an integer");
     if (!track.frames.empty() && static_cast<int64_t>(frame) <= track.frames.back()) {
-      throw InputError(where(number) + "frame " + fields[0] + " does not come after frame " + std::to_string(track.frames.back()));
+      throw InputError(where(number) + "frame " + fields[0] + " does not come after frame " +
+                       std::to_string(track.frames.back()));
     }
     std::vector<Eigen::Vector3d> centres(track.segments.size());
     for (size_t s = 0; s < centres.size(); ++s) {
@@ -102,7 +111,8 @@ JointCentresTrack ReadJointCentresCsv(const std::string& path) {
         const std::string& f = fields[1 + 3 * s + axis];
         if (!ParseNumber(f, &centres[s][axis])) {
           if (last && cut_short) return track;
-          throw InputError(where(number) + header[1 + 3 * s + axis] + " '" + f + "' is not a finite number");
+          throw InputError(where(number) + header[1 + 3 * s + axis] + " '" + f +
+                           "' is not a finite number");
         }
       }
     }

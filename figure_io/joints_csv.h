@@ -20,7 +20,8 @@ class JointsCsvWriter {
  public:
   // `figure` gives the column layout (the same tree for every subject). RuntimeFailure naming
   // the path when a file cannot be made. An empty `centres_path`: no joint_centres.csv.
-  JointsCsvWriter(const std::string& joints_path, const std::string& centres_path, const ik::Figure& figure);
+  JointsCsvWriter(const std::string& joints_path, const std::string& centres_path,
+                  const ik::Figure& figure);
   void Append(int64_t frame_id, const ik::IkResult& result);
 
  private:
@@ -32,7 +33,7 @@ class JointsCsvWriter {
 // names, and each row's frame id and centres.
 struct JointCentresTrack {
   std::vector<std::string> segments;
-  std::vector<int64_t> frames;                         // ascending
+  std::vector<int64_t> frames;                        // ascending
   std::vector<std::vector<Eigen::Vector3d>> centres;  // (frames) x (segments), world metres
 };
 // InputError naming the file and line: a header that is not frame,<s>_x,<s>_y,<s>_z...; a row

@@ -28,7 +28,9 @@ class JointsCsv : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string File(const std::string& name) const { return (dir_ / name).string(); }
-  void Write(const std::string& path, const std::string& text) const { std::ofstream(path, std::ios::binary) << text; }
+  void Write(const std::string& path, const std::string& text) const {
+    std::ofstream(path, std::ios::binary) << text;
+  }
   // The InputError's message ReadJointCentresCsv gives for a file of this text ("" when none).
   std::string ReadError(const std::string& text) const {
     const std::string path = File("bad.csv");
@@ -89,12 +91,14 @@ TEST_F(JointsCsv, WrittenFilesReadBackToTheSamePosesAndCentres) {
   }
   const JointCentresTrack track = ReadJointCentresCsv(File("joint_centres.csv"));
   ASSERT_EQ(track.segments.size(), figure_.segments.size());
-  for (size_t s = 0; s < figure_.segments.size(); ++s) EXPECT_EQ(track.segments[s], figure_.segments[s].name);
+  for (size_t s = 0; s < figure_.segments.size(); ++s)
+    EXPECT_EQ(track.segments[s], figure_.segments[s].name);
   ASSERT_EQ(track.frames, ids);
   for (size_t f = 0; f < ids.size(); ++f) {
     ASSERT_EQ(track.centres[f].size(), figure_.segments.size());
     for (size_t s = 0; s < figure_.segments.size(); ++s) {
-      EXPECT_LT((track.centres[f][s] - results[f].placed.joint_centre[s]).norm(), 1e-8) << f << " " << s;
+      EXPECT_LT((track.centres[f][s] - results[f].placed.joint_centre[s]).norm(), 1e-8)
+          << f << " " << s;
     }
   }
   // joints.csv: the documented header, and each row's DOF give the pose back.
@@ -112,7 +116,8 @@ TEST_F(JointsCsv, WrittenFilesReadBackToTheSamePosesAndCentres) {
     for (size_t k = 1; k + 1 < fields.size(); ++k) dofs.push_back(std::stod(fields[k]));
     const ik::PoseInWorld back = figure_.Place(ik::Pose::FromDofs(figure_, dofs));
     for (size_t m = 0; m < back.marker.size(); ++m) {
-      EXPECT_LT((back.marker[m] - results[f].placed.marker[m]).norm(), 1e-7) << "frame " << f << " marker " << m;
+      EXPECT_LT((back.marker[m] - results[f].placed.marker[m]).norm(), 1e-7)
+          << "frame " << f << " marker " << m;
     }
     EXPECT_NEAR(std::stod(fields.back()), 1000 * results[f].marker_rms_m, 1e-7);
   }
@@ -128,7 +133,9 @@ TEST_F(JointsCsv, NoCentresPathWritesNoCentresFile) {
     writer.Append(7, r);
   }
   EXPECT_EQ(JointsCsvLines(File("joints.csv")).size(), 2u);
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_), std::filesystem::directory_iterator()), 1);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_),
+                          std::filesystem::directory_iterator()),
+            1);
 }
 
 TEST_F(JointsCsv, EveryRowIsOnDiskAsSoonAsItIsAppended) {
@@ -140,14 +147,16 @@ TEST_F(JointsCsv, EveryRowIsOnDiskAsSoonAsItIsAppended) {
     r.placed = figure_.Place(r.pose);
     writer.Append(f, r);
     // Read while the writer is open: a session killed now keeps these rows.
-    EXPECT_EQ(ReadJointCentresCsv(File("joint_centres.csv")).frames.size(), static_cast<size_t>(f + 1));
+    EXPECT_EQ(ReadJointCentresCsv(File("joint_centres.csv")).frames.size(),
+              static_cast<size_t>(f + 1));
     EXPECT_EQ(JointsCsvLines(File("joints.csv")).size(), static_cast<size_t>(f + 2));
   }
 }
 
 TEST_F(JointsCsv, FileThatCannotBeMadeIsNamed) {
   const std::string nowhere = File("no_such_folder/joints.csv");
-  for (const auto& [joints, centres] : std::vector<std::pair<std::string, std::string>>{{nowhere, ""}, {File("j.csv"), nowhere}}) {
+  for (const auto& [joints, centres] :
+       std::vector<std::pair<std::string, std::string>>{{nowhere, ""}, {File("j.csv"), nowhere}}) {
     try {
       JointsCsvWriter writer(joints, centres, figure_);
       FAIL() << "made " << nowhere;
@@ -158,13 +167,15 @@ TEST_F(JointsCsv, FileThatCannotBeMadeIsNamed) {
 }
 
 TEST_F(JointsCsv, RowCutShortAtAnyPlaceIsDropped) {
-  const std::string whole = "frame,a_x,a_y,a_z,b_x,b_y,b_z\n1,0.1,0.2,0.3,0.4,0.5,0.6\n2,1.5,-2.25,3e-3,4,5,6\n";
+  const std::string whole =
+      "frame,a_x,a_y,a_z,b_x,b_y,b_z\n1,0.1,0.2,0.3,0.4,0.5,0.6\n2,1.5,-2.25,3e-3,4,5,6\n";
   const size_t last_row = whole.find("\n2,") + 1;
   const size_t last_field = whole.rfind(',') + 1;
   for (size_t n = last_row; n < last_field; ++n) {
     Write(File("cut.csv"), whole.substr(0, n));
     const JointCentresTrack track = ReadJointCentresCsv(File("cut.csv"));
-    ASSERT_EQ(track.frames, std::vector<int64_t>{1}) << "cut at " << n << ": " << whole.substr(last_row, n - last_row);
+    ASSERT_EQ(track.frames, std::vector<int64_t>{1})
+        << "cut at " << n << ": " << whole.substr(last_row, n - last_row);
     EXPECT_EQ(track.centres[0][1], Eigen::Vector3d(0.4, 0.5, 0.6));
   }
   Write(File("whole.csv"), whole);
@@ -181,11 +192,16 @@ TEST_F(JointsCsv, MalformedFilesNameTheFileLineAndField) {
   const std::string path = File("bad.csv");
   const std::string header = "frame,a_x,a_y,a_z\n";
   EXPECT_EQ(ReadError(""), path + ": empty (expected a header frame,<segment>_x,...)");
-  EXPECT_EQ(ReadError("time,a_x,a_y,a_z\n1,0,0,0\n"), path + ":1: expected a header frame,<segment>_x,<segment>_y,<segment>_z,...");
-  EXPECT_EQ(ReadError("frame,a_x,a_y\n1,0,0\n"), path + ":1: expected a header frame,<segment>_x,<segment>_y,<segment>_z,...");
-  EXPECT_EQ(ReadError("frame,a_x,a_y,a_z,b_x,c_y,b_z\n"), path + ":1: column 5 ('b_x') does not start a segment's _x,_y,_z");
-  EXPECT_EQ(ReadError("frame,a_y,a_x,a_z\n"), path + ":1: column 2 ('a_y') does not start a segment's _x,_y,_z");
-  EXPECT_EQ(ReadError(header + "1,0,0,0\n2,0,0\n3,0,0,0\n"), path + ":3: 3 columns, the header has 4");
+  EXPECT_EQ(ReadError("time,a_x,a_y,a_z\n1,0,0,0\n"),
+            path + ":1: expected a header frame,<segment>_x,<segment>_y,<segment>_z,...");
+  EXPECT_EQ(ReadError("frame,a_x,a_y\n1,0,0\n"),
+            path + ":1: expected a header frame,<segment>_x,<segment>_y,<segment>_z,...");
+  EXPECT_EQ(ReadError("frame,a_x,a_y,a_z,b_x,c_y,b_z\n"),
+            path + ":1: column 5 ('b_x') does not start a segment's _x,_y,_z");
+  EXPECT_EQ(ReadError("frame,a_y,a_x,a_z\n"),
+            path + ":1: column 2 ('a_y') does not start a segment's _x,_y,_z");
+  EXPECT_EQ(ReadError(header + "1,0,0,0\n2,0,0\n3,0,0,0\n"),
+            path + ":3: 3 columns, the header has 4");
   EXPECT_EQ(ReadError(header + "1,0,0,0,9\n2,0,0,0\n"), path + ":2: 5 columns, the header has 4");
   EXPECT_EQ(ReadError(header + "1,0,abc,0\n"), path + ":2: a_y 'abc' is not a finite number");
   EXPECT_EQ(ReadError(header + "1,0,0,nan\n"), path + ":2: a_z 'nan' is not a finite number");
@@ -193,8 +209,10 @@ TEST_F(JointsCsv, MalformedFilesNameTheFileLineAndField) {
   EXPECT_EQ(ReadError(header + "1,0,,0\n"), path + ":2: a_y '' is not a finite number");
   EXPECT_EQ(ReadError(header + "1.5,0,0,0\n"), path + ":2: frame '1.5' is not an integer");
   EXPECT_EQ(ReadError(header + "x,0,0,0\n"), path + ":2: frame 'x' is not an integer");
-  EXPECT_EQ(ReadError(header + "7,0,0,0\n7,0,0,0\n"), path + ":3: frame 7 does not come after frame 7");
-  EXPECT_EQ(ReadError(header + "7,0,0,0\n\n5,0,0,0\n"), path + ":4: frame 5 does not come after frame 7");
+  EXPECT_EQ(ReadError(header + "7,0,0,0\n7,0,0,0\n"),
+            path + ":3: frame 7 does not come after frame 7");
+  EXPECT_EQ(ReadError(header + "7,0,0,0\n\n5,0,0,0\n"),
+            path + ":4: frame 5 does not come after frame 7");
   const std::string absent = File("absent.csv");
   try {
     ReadJointCentresCsv(absent);
@@ -206,7 +224,8 @@ TEST_F(JointsCsv, MalformedFilesNameTheFileLineAndField) {
 
 // Windows line ends (CRLF) in the header as in every row.
 TEST_F(JointsCsv, FileWithWindowsLineEndsReadsAsTheSameFileWithUnixOnes) {
-  const std::string unix_text = "frame,a_x,a_y,a_z,b_x,b_y,b_z\n1,0.1,0.2,0.3,0.4,0.5,0.6\n2,1,2,3,4,5,6\n";
+  const std::string unix_text =
+      "frame,a_x,a_y,a_z,b_x,b_y,b_z\n1,0.1,0.2,0.3,0.4,0.5,0.6\n2,1,2,3,4,5,6\n";
   std::string crlf_text;
   for (const char c : unix_text) crlf_text += c == '\n' ? std::string("\r\n") : std::string(1, c);
   std::ofstream(File("unix.csv"), std::ios::binary) << unix_text;

@@ -1,8 +1,8 @@
 #pragma once
 // A made-up motion of the figure for the figure_io tests and the Blender check's sample files:
 // every joint swings sinusoidally (each at its own frequency and phase; hinges within their
-// range), the root walks forward while turning about the vertical, and the markers follow, each hidden for
-// a stretch. Not a human motion; it only has to exercise every degree of freedom.
+// range), the root walks forward while turning about the vertical, and the markers follow, each
+// hidden for a stretch. Not a human motion; it only has to exercise every degree of freedom.
 
 #include <cmath>
 #include <vector>

@@ -10,8 +10,9 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-Segment Make(const std::string& name, const std::string& joint, int parent, JointKind kind, Eigen::Vector3d offset,
-             Eigen::Vector3d axis = Eigen::Vector3d::UnitY(), double lower_deg = 0, double upper_deg = 0) {
+Segment Make(const std::string& name, const std::string& joint, int parent, JointKind kind,
+             Eigen::Vector3d offset, Eigen::Vector3d axis = Eigen::Vector3d::UnitY(),
+             double lower_deg = 0, double upper_deg = 0) {
   Segment s;
   s.name = name;
   s.joint = joint;
@@ -28,10 +29,14 @@ Segment Make(const std::string& name, const std::string& joint, int parent, Join
 
 int Segment::dofs() const {
   switch (kind) {
-    case JointKind::kFree: return 6;
-    case JointKind::kBall: return 3;
-    case JointKind::kHinge: return 1;
-    case JointKind::kTwoHinges: return 2;
+    case JointKind::kFree:
+      return 6;
+    case JointKind::kBall:
+      return 3;
+    case JointKind::kHinge:
+      return 1;
+    case JointKind::kTwoHinges:
+      return 2;
   }
   return 0;
 }
@@ -51,16 +56,22 @@ Figure Figure::Reference(const MarkerSet& markers) {
     const std::string l = side > 0 ? "_l" : "_r";
     const int chest = 1;
     const int upper = static_cast<int>(s.size());
-    s.push_back(Make("upperarm" + l, "shoulder" + l, chest, K::kBall, V(0, 0.19 * side, 0.36), V::UnitY(), 0, 170));
-    s.push_back(Make("forearm" + l, "elbow" + l, upper, K::kHinge, V(0, 0.29 * side, 0), V(0, 0, -side), 0, 150));
-    s.push_back(Make("hand" + l, "wrist" + l, upper + 1, K::kHinge, V(0, 0.25 * side, 0), V(-side, 0, 0), -70, 80));
+    s.push_back(Make("upperarm" + l, "shoulder" + l, chest, K::kBall, V(0, 0.19 * side, 0.36),
+                     V::UnitY(), 0, 170));
+    s.push_back(Make("forearm" + l, "elbow" + l, upper, K::kHinge, V(0, 0.29 * side, 0),
+                     V(0, 0, -side), 0, 150));
+    s.push_back(Make("hand" + l, "wrist" + l, upper + 1, K::kHinge, V(0, 0.25 * side, 0),
+                     V(-side, 0, 0), -70, 80));
   }
   for (const double side : {1.0, -1.0}) {
     const std::string l = side > 0 ? "_l" : "_r";
     const int thigh = static_cast<int>(s.size());
-    s.push_back(Make("thigh" + l, "hip" + l, 0, K::kBall, V(0, 0.085 * side, 0), V::UnitY(), 0, 125));
-    s.push_back(Make("shank" + l, "knee" + l, thigh, K::kHinge, V(0, 0, -0.42), V::UnitY(), 0, 150));
-    Segment foot = Make("foot" + l, "ankle_flex" + l, thigh + 1, K::kTwoHinges, V(0, 0, -0.40), V::UnitY(), -30, 50);
+    s.push_back(
+        Make("thigh" + l, "hip" + l, 0, K::kBall, V(0, 0.085 * side, 0), V::UnitY(), 0, 125));
+    s.push_back(
+        Make("shank" + l, "knee" + l, thigh, K::kHinge, V(0, 0, -0.42), V::UnitY(), 0, 150));
+    Segment foot = Make("foot" + l, "ankle_flex" + l, thigh + 1, K::kTwoHinges, V(0, 0, -0.40),
+                        V::UnitY(), -30, 50);
     foot.joint2 = "ankle_inv" + l;
     foot.axis2 = V(-side, 0, 0);
     foot.lower2 = -25 * kDeg;
@@ -69,7 +80,9 @@ Figure Figure::Reference(const MarkerSet& markers) {
   }
   for (const MarkerSpec& m : markers.markers) {
     const int seg = f.Find(m.body);
-    if (seg < 0) throw InputError("marker set '" + markers.name + "': marker " + m.name + " sits on '" + m.body + "', which the figure does not have");
+    if (seg < 0)
+      throw InputError("marker set '" + markers.name + "': marker " + m.name + " sits on '" +
+                       m.body + "', which the figure does not have");
     f.markers.push_back({m.name, seg, m.offset});
   }
   return f;
@@ -98,7 +111,9 @@ std::vector<std::string> Figure::DofNames() const {
       case JointKind::kBall:
         for (const char* c : {"_x", "_y", "_z"}) names.push_back(s.joint + c);
         break;
-      case JointKind::kHinge: names.push_back(s.joint); break;
+      case JointKind::kHinge:
+        names.push_back(s.joint);
+        break;
       case JointKind::kTwoHinges:
         names.push_back(s.joint);
         names.push_back(s.joint2);
@@ -156,10 +171,13 @@ std::vector<double> Pose::Dofs(const Figure& figure) const {
         for (int k = 0; k < 3; ++k) dofs.push_back(a[k]);
         break;
       }
-      case JointKind::kHinge: dofs.push_back(TwistAngle(rotation[i], s.axis)); break;
+      case JointKind::kHinge:
+        dofs.push_back(TwistAngle(rotation[i], s.axis));
+        break;
       case JointKind::kTwoHinges: {
         const double first = TwistAngle(rotation[i], s.axis);
-        const Eigen::Quaterniond rest = Eigen::Quaterniond(Eigen::AngleAxisd(-first, s.axis)) * rotation[i];
+        const Eigen::Quaterniond rest =
+            Eigen::Quaterniond(Eigen::AngleAxisd(-first, s.axis)) * rotation[i];
         dofs.push_back(first);
         dofs.push_back(TwistAngle(rest, s.axis2));
         break;
@@ -171,8 +189,9 @@ std::vector<double> Pose::Dofs(const Figure& figure) const {
 
 Pose Pose::FromDofs(const Figure& figure, const std::vector<double>& dofs) {
   if (static_cast<int>(dofs.size()) != figure.num_dofs()) {
-    throw InputError("a pose of figure '" + figure.marker_set + "' needs " + std::to_string(figure.num_dofs()) +
-                     " DOF, got " + std::to_string(dofs.size()));
+    throw InputError("a pose of figure '" + figure.marker_set + "' needs " +
+                     std::to_string(figure.num_dofs()) + " DOF, got " +
+                     std::to_string(dofs.size()));
   }
   Pose pose;
   size_t k = 0;
@@ -188,8 +207,12 @@ Pose Pose::FromDofs(const Figure& figure, const std::vector<double>& dofs) {
         k = 3;
         pose.rotation.push_back(angles());
         break;
-      case JointKind::kBall: pose.rotation.push_back(angles()); break;
-      case JointKind::kHinge: pose.rotation.emplace_back(Eigen::AngleAxisd(dofs[k++], s.axis)); break;
+      case JointKind::kBall:
+        pose.rotation.push_back(angles());
+        break;
+      case JointKind::kHinge:
+        pose.rotation.emplace_back(Eigen::AngleAxisd(dofs[k++], s.axis));
+        break;
       case JointKind::kTwoHinges: {
         const Eigen::AngleAxisd first(dofs[k], s.axis), second(dofs[k + 1], s.axis2);
         k += 2;
@@ -211,7 +234,8 @@ Eigen::Vector3d XyzAngles(const Eigen::Matrix3d& r) {
 }
 
 Eigen::Matrix3d FromXyzAngles(const Eigen::Vector3d& angles) {
-  return (Eigen::AngleAxisd(angles[0], Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(angles[1], Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(angles[0], Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(angles[1], Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(angles[2], Eigen::Vector3d::UnitZ()))
       .toRotationMatrix();
 }

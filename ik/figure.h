@@ -30,17 +30,17 @@ enum class JointKind { kFree, kBall, kHinge, kTwoHinges };
 
 // One link of the figure and the joint that attaches it to its parent.
 struct Segment {
-  std::string name;                    // the marker set's body name (pelvis, thigh_l, ...)
-  std::string joint;                   // the joint's name (root, hip_l, ...); for two hinges,
-  std::string joint2;                  // ... and the second's (ankle_flex_l, ankle_inv_l)
-  int parent = -1;                     // index; parents come before children
+  std::string name;    // the marker set's body name (pelvis, thigh_l, ...)
+  std::string joint;   // the joint's name (root, hip_l, ...); for two hinges,
+  std::string joint2;  // ... and the second's (ankle_flex_l, ankle_inv_l)
+  int parent = -1;     // index; parents come before children
   JointKind kind = JointKind::kBall;
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();   // joint centre in the parent's frame, m
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();    // first hinge axis, segment frame
-  Eigen::Vector3d axis2 = Eigen::Vector3d::UnitX();   // second hinge axis (two hinges)
-  double lower = 0, upper = 0;         // first hinge's range, rad; a ball's cone half-angle in
-                                       // `upper`
-  double lower2 = 0, upper2 = 0;       // second hinge's range, rad
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // joint centre in the parent's frame, m
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();   // first hinge axis, segment frame
+  Eigen::Vector3d axis2 = Eigen::Vector3d::UnitX();  // second hinge axis (two hinges)
+  double lower = 0, upper = 0;    // first hinge's range, rad; a ball's cone half-angle in
+                                  // `upper`
+  double lower2 = 0, upper2 = 0;  // second hinge's range, rad
   int dofs() const;
 };
 
@@ -54,8 +54,8 @@ struct FigureMarker {
 // The figure's configuration: the root's position and every segment's rotation against its
 // parent. For a hinge the rotation is about its axis only.
 struct Pose {
-  Eigen::Vector3d root_position = Eigen::Vector3d::Zero();     // pelvis origin, world, m
-  std::vector<Eigen::Quaterniond> rotation;                    // (segments) parent_from_segment
+  Eigen::Vector3d root_position = Eigen::Vector3d::Zero();  // pelvis origin, world, m
+  std::vector<Eigen::Quaterniond> rotation;                 // (segments) parent_from_segment
   // The 34 DOF in the documented order (see the header comment).
   std::vector<double> Dofs(const struct Figure& figure) const;
   // The inverse: a pose from its DOF. InputError when there are not figure.num_dofs() of them.
@@ -70,16 +70,16 @@ struct PoseInWorld {
 };
 
 struct Figure {
-  std::string marker_set;               // the marker set it is dressed with
-  std::vector<Segment> segments;        // parents first
-  std::vector<FigureMarker> markers;    // marker-set order
+  std::string marker_set;             // the marker set it is dressed with
+  std::vector<Segment> segments;      // parents first
+  std::vector<FigureMarker> markers;  // marker-set order
 
   // The 15-link figure at the reference proportions (1.70 m), dressed with `markers` (their
   // offsets as the marker set gives them). InputError when a marker sits on a body the figure
   // does not have.
   static Figure Reference(const MarkerSet& markers);
   int Find(const std::string& segment_name) const;  // index or -1
-  int num_dofs() const;                              // 34
+  int num_dofs() const;                             // 34
   // Names of the 34 DOF, in Pose::Dofs order (root_x, ..., hip_l_x, knee_l, ...).
   std::vector<std::string> DofNames() const;
   // Segment lengths: |offset| of every segment but the root (m).

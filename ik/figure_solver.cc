@@ -41,7 +41,8 @@ class RotationFit {
       world_mean /= total;
     }
     Matrix3d h = Matrix3d::Zero();
-    for (int i = 0; i < size(); ++i) h += weight_[i] * (world_[i] - world_mean) * (local_[i] - local_mean).transpose();
+    for (int i = 0; i < size(); ++i)
+      h += weight_[i] * (world_[i] - world_mean) * (local_[i] - local_mean).transpose();
     const Eigen::JacobiSVD<Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Matrix3d d = Matrix3d::Identity();
     d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
@@ -55,7 +56,9 @@ class RotationFit {
   std::vector<double> weight_;
 };
 
-Quaterniond AxisRotation(const Vector3d& axis, double angle) { return Quaterniond(Eigen::AngleAxisd(angle, axis)); }
+Quaterniond AxisRotation(const Vector3d& axis, double angle) {
+  return Quaterniond(Eigen::AngleAxisd(angle, axis));
+}
 
 // A two-hinge rotation Rot(a1, first) Rot(a2, second) taken apart (a1 perpendicular to a2).
 Eigen::Vector2d TwoHingeAngles(const Segment& s, const Quaterniond& rotation) {
@@ -79,14 +82,18 @@ std::string IkOptions::Validate() const {
   return "";
 }
 
-FigureSolver::FigureSolver(Figure figure, const IkOptions& options) : figure_(std::move(figure)), options_(options) {
-  if (const std::string why = options_.Validate(); !why.empty()) throw InputError("ik options: " + why);
+FigureSolver::FigureSolver(Figure figure, const IkOptions& options)
+    : figure_(std::move(figure)), options_(options) {
+  if (const std::string why = options_.Validate(); !why.empty())
+    throw InputError("ik options: " + why);
   const int n = static_cast<int>(figure_.segments.size());
   markers_on_.assign(n, {});
-  for (size_t m = 0; m < figure_.markers.size(); ++m) markers_on_[figure_.markers[m].segment].push_back(static_cast<int>(m));
+  for (size_t m = 0; m < figure_.markers.size(); ++m)
+    markers_on_[figure_.markers[m].segment].push_back(static_cast<int>(m));
   auto cannot = [&](int segment, const std::string& why) {
     const Segment& s = figure_.segments[segment];
-    throw InputError("marker set '" + figure_.marker_set + "' cannot determine joint " + s.joint + ": " + why);
+    throw InputError("marker set '" + figure_.marker_set + "' cannot determine joint " + s.joint +
+                     ": " + why);
   };
   std::vector<int> children_count(n, 0);
   for (const Segment& s : figure_.segments) {
@@ -103,26 +110,33 @@ FigureSolver::FigureSolver(Figure figure, const IkOptions& options) : figure_(st
     const Segment& s = figure_.segments[i];
     if (!worn_[i] && s.kind != JointKind::kFree) continue;
     if (s.kind == JointKind::kFree) {
-      if (markers_on_[i].size() < 3) cannot(i, "'" + s.name + "' has " + std::to_string(markers_on_[i].size()) + " markers, needs 3");
+      if (markers_on_[i].size() < 3)
+        cannot(i, "'" + s.name + "' has " + std::to_string(markers_on_[i].size()) +
+                      " markers, needs 3");
       trunk_.push_back(i);
     } else if (s.kind == JointKind::kBall) {
       // A ball joint either starts a limb (its only child a hinge) or is a trunk joint whose
       // segment carries two or more markers of its own (with the joint centre, three points).
       int child = -1;
       for (int c = 0; c < n; ++c) {
-        if (figure_.segments[c].parent == i && figure_.segments[c].kind == JointKind::kHinge) child = c;
+        if (figure_.segments[c].parent == i && figure_.segments[c].kind == JointKind::kHinge)
+          child = c;
       }
       if (child >= 0 && children_count[i] == 1) {
         int end = -1;
         for (int c = 0; c < n; ++c) {
           if (figure_.segments[c].parent == child) end = c;
         }
-        if (end < 0) cannot(child, "'" + figure_.segments[child].name + "' ends the limb; a limb needs an end segment");
+        if (end < 0)
+          cannot(child, "'" + figure_.segments[child].name +
+                            "' ends the limb; a limb needs an end segment");
         if (markers_on_[i].empty()) cannot(i, "no marker on '" + s.name + "'");
-        if (markers_on_[child].empty()) cannot(child, "no marker on '" + figure_.segments[child].name + "'");
+        if (markers_on_[child].empty())
+          cannot(child, "no marker on '" + figure_.segments[child].name + "'");
         const size_t need = figure_.segments[end].kind == JointKind::kTwoHinges ? 2 : 1;
         if (markers_on_[end].size() < need) {
-          cannot(end, "'" + figure_.segments[end].name + "' has " + std::to_string(markers_on_[end].size()) + " markers, needs " +
+          cannot(end, "'" + figure_.segments[end].name + "' has " +
+                          std::to_string(markers_on_[end].size()) + " markers, needs " +
                           std::to_string(need));
         }
         // The middle segment's attitude: its own markers, the upper segment's (on the hinge
@@ -133,7 +147,8 @@ FigureSolver::FigureSolver(Figure figure, const IkOptions& options) : figure_(st
         limbs_.push_back({i, child, end});
       } else {
         if (markers_on_[i].size() < 2) {
-          cannot(i, "'" + s.name + "' has " + std::to_string(markers_on_[i].size()) + " markers, needs 2");
+          cannot(i, "'" + s.name + "' has " + std::to_string(markers_on_[i].size()) +
+                        " markers, needs 2");
         }
         trunk_.push_back(i);
       }
@@ -144,7 +159,8 @@ FigureSolver::FigureSolver(Figure figure, const IkOptions& options) : figure_(st
   for (int t : trunk_) covered[t] = 1;
   for (const Limb& l : limbs_) covered[l.upper] = covered[l.middle] = covered[l.end] = 1;
   for (int i = 0; i < n; ++i) {
-    if (!covered[i] && worn_[i]) cannot(i, "'" + figure_.segments[i].name + "' is neither a trunk segment nor part of a limb");
+    if (!covered[i] && worn_[i])
+      cannot(i, "'" + figure_.segments[i].name + "' is neither a trunk segment nor part of a limb");
   }
   Reset();
 }
@@ -159,11 +175,11 @@ std::vector<std::string> FigureSolver::UnwornSegments() const {
   return out;
 }
 
-
 void FigureSolver::ClampToLimits(int segment, Quaterniond* rotation) const {
   const Segment& s = figure_.segments[segment];
   switch (s.kind) {
-    case JointKind::kFree: break;
+    case JointKind::kFree:
+      break;
     case JointKind::kBall: {
       Eigen::AngleAxisd aa(*rotation);
       if (aa.angle() > s.upper) *rotation = Quaterniond(Eigen::AngleAxisd(s.upper, aa.axis()));
@@ -181,10 +197,12 @@ void FigureSolver::ClampToLimits(int segment, Quaterniond* rotation) const {
   }
 }
 
-void FigureSolver::SolveTrunkSegment(int segment, const MarkerFrame& frame, PoseInWorld* world, Pose* pose, int* held) const {
+void FigureSolver::SolveTrunkSegment(int segment, const MarkerFrame& frame, PoseInWorld* world,
+                                     Pose* pose, int* held) const {
   const Segment& s = figure_.segments[segment];
   RotationFit fit;
-  for (int m : markers_on_[segment]) fit.Add(figure_.markers[m].offset, frame.position[m], frame.weight[m]);
+  for (int m : markers_on_[segment])
+    fit.Add(figure_.markers[m].offset, frame.position[m], frame.weight[m]);
   const bool root = s.parent < 0;
   Vector3d origin;
   if (!root) {
@@ -200,10 +218,13 @@ void FigureSolver::SolveTrunkSegment(int segment, const MarkerFrame& frame, Pose
       double total = 0;
       for (int m : markers_on_[segment]) {
         if (frame.weight[m] <= 0) continue;
-        shift += frame.weight[m] * (frame.position[m] - (prior_.root_position + prior_.rotation[segment] * figure_.markers[m].offset));
+        shift += frame.weight[m] *
+                 (frame.position[m] -
+                  (prior_.root_position + prior_.rotation[segment] * figure_.markers[m].offset));
         total += frame.weight[m];
       }
-      pose->root_position = prior_.root_position + (total > 0 ? Vector3d(shift / total) : Vector3d::Zero());
+      pose->root_position =
+          prior_.root_position + (total > 0 ? Vector3d(shift / total) : Vector3d::Zero());
     }
   } else {
     Vector3d translation;
@@ -226,7 +247,8 @@ void FigureSolver::SolveTrunkSegment(int segment, const MarkerFrame& frame, Pose
   }
 }
 
-void FigureSolver::SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInWorld* world, Pose* pose, int* held) const {
+void FigureSolver::SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInWorld* world,
+                             Pose* pose, int* held) const {
   const Segment& up = figure_.segments[limb.upper];
   const Segment& mid = figure_.segments[limb.middle];
   const Segment& end = figure_.segments[limb.end];
@@ -236,14 +258,16 @@ void FigureSolver::SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInW
   // 1. The middle segment's attitude and origin.
   const Quaterniond hinge_prior = prior_.rotation[limb.middle];
   RotationFit middle_fit;
-  for (int m : markers_on_[limb.middle]) middle_fit.Add(figure_.markers[m].offset, frame.position[m], frame.weight[m]);
+  for (int m : markers_on_[limb.middle])
+    middle_fit.Add(figure_.markers[m].offset, frame.position[m], frame.weight[m]);
   for (int m : markers_on_[limb.upper]) {
-    middle_fit.Add(hinge_prior.conjugate() * (figure_.markers[m].offset - mid.offset), frame.position[m], frame.weight[m]);
+    middle_fit.Add(hinge_prior.conjugate() * (figure_.markers[m].offset - mid.offset),
+                   frame.position[m], frame.weight[m]);
   }
   middle_fit.Add(hinge_prior.conjugate() * (-mid.offset), proximal, options_.prior_weight);
   for (int m : markers_on_[limb.end]) {
-    middle_fit.Add(end.offset + prior_.rotation[limb.end] * figure_.markers[m].offset, frame.position[m],
-                   options_.prior_weight * frame.weight[m]);
+    middle_fit.Add(end.offset + prior_.rotation[limb.end] * figure_.markers[m].offset,
+                   frame.position[m], options_.prior_weight * frame.weight[m]);
   }
   // Enough only with two measured points besides the low-weight prior ones.
   int strong = 0;
@@ -262,8 +286,10 @@ void FigureSolver::SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInW
     const double length = mid.offset.norm();
     upper_fit.Add(mid.offset, middle_origin - proximal, 1.0);
     upper_fit.Add(mid.axis * length, middle_world * mid.axis * length, 1.0);
-    for (int m : markers_on_[limb.upper]) upper_fit.Add(figure_.markers[m].offset, frame.position[m] - proximal, frame.weight[m]);
-    Quaterniond upper_local = parent_rotation.conjugate() * Normalized(upper_fit.Solve(/*centred=*/false));
+    for (int m : markers_on_[limb.upper])
+      upper_fit.Add(figure_.markers[m].offset, frame.position[m] - proximal, frame.weight[m]);
+    Quaterniond upper_local =
+        parent_rotation.conjugate() * Normalized(upper_fit.Solve(/*centred=*/false));
     ClampToLimits(limb.upper, &upper_local);
     pose->rotation[limb.upper] = upper_local;
     const Quaterniond upper_world = parent_rotation * upper_local;
@@ -280,7 +306,8 @@ void FigureSolver::SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInW
       int used = 0;
       for (int m : markers_on_[limb.end]) {
         if (frame.weight[m] <= 0) continue;
-        Vector3d l = figure_.markers[m].offset, r = middle_rotation.conjugate() * (frame.position[m] - end_origin);
+        Vector3d l = figure_.markers[m].offset,
+                 r = middle_rotation.conjugate() * (frame.position[m] - end_origin);
         l -= l.dot(end.axis) * end.axis;
         r -= r.dot(end.axis) * end.axis;
         across += frame.weight[m] * end.axis.dot(l.cross(r));
@@ -295,7 +322,9 @@ void FigureSolver::SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInW
     } else {
       RotationFit end_fit;
       for (int m : markers_on_[limb.end]) {
-        end_fit.Add(figure_.markers[m].offset, middle_rotation.conjugate() * (frame.position[m] - end_origin), frame.weight[m]);
+        end_fit.Add(figure_.markers[m].offset,
+                    middle_rotation.conjugate() * (frame.position[m] - end_origin),
+                    frame.weight[m]);
       }
       if (end_fit.size() >= 2) {
         end_rotation = Normalized(end_fit.Solve(/*centred=*/false));
@@ -309,12 +338,14 @@ void FigureSolver::SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInW
   for (int s : {limb.upper, limb.middle, limb.end}) {
     const Segment& seg = figure_.segments[s];
     world->rotation[s] = world->rotation[seg.parent] * pose->rotation[s];
-    world->joint_centre[s] = world->joint_centre[seg.parent] + world->rotation[seg.parent] * seg.offset;
+    world->joint_centre[s] =
+        world->joint_centre[seg.parent] + world->rotation[seg.parent] * seg.offset;
   }
 }
 
 Pose FigureSolver::SolveClosedForm(const MarkerFrame& frame, int* held_joints) const {
-  MOCAP_CHECK(frame.position.size() == figure_.markers.size() && frame.weight.size() == figure_.markers.size());
+  MOCAP_CHECK(frame.position.size() == figure_.markers.size() &&
+              frame.weight.size() == figure_.markers.size());
   Pose pose = prior_;
   PoseInWorld world;
   const size_t n = figure_.segments.size();
@@ -360,12 +391,16 @@ Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iter
         switch (seg.kind) {
           case JointKind::kFree:
             jac.block<3, 3>(3 * u, k) = sw * Matrix3d::Identity();
-            for (int a = 0; a < 3; ++a) jac.block<3, 1>(3 * u, k + 3 + a) = sw * Vector3d::Unit(a).cross(arm);
+            for (int a = 0; a < 3; ++a)
+              jac.block<3, 1>(3 * u, k + 3 + a) = sw * Vector3d::Unit(a).cross(arm);
             break;
           case JointKind::kBall:
-            for (int a = 0; a < 3; ++a) jac.block<3, 1>(3 * u, k + a) = sw * (w.rotation[s] * Vector3d::Unit(a)).cross(arm);
+            for (int a = 0; a < 3; ++a)
+              jac.block<3, 1>(3 * u, k + a) = sw * (w.rotation[s] * Vector3d::Unit(a)).cross(arm);
             break;
-          case JointKind::kHinge: jac.block<3, 1>(3 * u, k) = sw * (w.rotation[s] * seg.axis).cross(arm); break;
+          case JointKind::kHinge:
+            jac.block<3, 1>(3 * u, k) = sw * (w.rotation[s] * seg.axis).cross(arm);
+            break;
           case JointKind::kTwoHinges:
             jac.block<3, 1>(3 * u, k) = sw * (w.rotation[seg.parent] * seg.axis).cross(arm);
             jac.block<3, 1>(3 * u, k + 1) = sw * (w.rotation[s] * seg.axis2).cross(arm);
@@ -374,7 +409,8 @@ Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iter
       }
     }
     Eigen::MatrixXd normal = jac.transpose() * jac;
-    for (int i = 0; i < n; ++i) normal(i, i) += 1e-6 * normal(i, i) + 1e-9;  // DOF no marker moves stays
+    for (int i = 0; i < n; ++i)
+      normal(i, i) += 1e-6 * normal(i, i) + 1e-9;  // DOF no marker moves stays
     const Eigen::VectorXd step = -normal.ldlt().solve(jac.transpose() * res);
     for (int s = 0; s < n_seg; ++s) {
       const Segment& seg = figure_.segments[s];
@@ -384,15 +420,19 @@ Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iter
         case JointKind::kFree: {
           pose.root_position += step.segment<3>(k);
           const Vector3d turn = step.segment<3>(k + 3);
-          if (turn.norm() > 0) q = Quaterniond(Eigen::AngleAxisd(turn.norm(), turn.normalized())) * q;
+          if (turn.norm() > 0)
+            q = Quaterniond(Eigen::AngleAxisd(turn.norm(), turn.normalized())) * q;
           break;
         }
         case JointKind::kBall: {
           const Vector3d turn = step.segment<3>(k);
-          if (turn.norm() > 0) q = q * Quaterniond(Eigen::AngleAxisd(turn.norm(), turn.normalized()));
+          if (turn.norm() > 0)
+            q = q * Quaterniond(Eigen::AngleAxisd(turn.norm(), turn.normalized()));
           break;
         }
-        case JointKind::kHinge: q = AxisRotation(seg.axis, TwistAngle(q, seg.axis) + step[k]); break;
+        case JointKind::kHinge:
+          q = AxisRotation(seg.axis, TwistAngle(q, seg.axis) + step[k]);
+          break;
         case JointKind::kTwoHinges: {
           const Eigen::Vector2d a = TwoHingeAngles(seg, q);
           q = AxisRotation(seg.axis, a[0] + step[k]) * AxisRotation(seg.axis2, a[1] + step[k + 1]);
@@ -420,7 +460,8 @@ IkResult FigureSolver::Solve(const MarkerFrame& frame) {
     // Every marker measured and every one where the figure puts it: nothing to refine.
     refine = false;
     for (size_t m = 0; m < figure_.markers.size() && !refine; ++m) {
-      refine = frame.weight[m] < 1 || (result.placed.marker[m] - frame.position[m]).norm() > options_.refine_residual_m;
+      refine = frame.weight[m] < 1 ||
+               (result.placed.marker[m] - frame.position[m]).norm() > options_.refine_residual_m;
     }
   }
   if (refine) {

@@ -34,24 +34,24 @@ struct MarkerFrame {
 };
 
 struct IkOptions {
-  double filled_weight = 0.3;   // what callers give a filled marker (see MarkerWeight)
-  double prior_weight = 0.2;    // of points placed with the previous frame's angles
-  bool refine = false;          // run the least-squares refinement after the closed form
+  double filled_weight = 0.3;            // what callers give a filled marker (see MarkerWeight)
+  double prior_weight = 0.2;             // of points placed with the previous frame's angles
+  bool refine = false;                   // run the least-squares refinement after the closed form
   bool refine_only_when_needed = false;  // ... only on frames with a marker missing or filled,
                                          // or where the closed form misses a marker by more
   double refine_residual_m = 0.005;      // ... than this
-  int max_iterations = 6;       // of the refinement
-  double step_tolerance = 1e-7; // refinement stops when the largest step is smaller (rad or m)
-  std::string Validate() const; // empty when valid, else what is wrong
+  int max_iterations = 6;                // of the refinement
+  double step_tolerance = 1e-7;  // refinement stops when the largest step is smaller (rad or m)
+  std::string Validate() const;  // empty when valid, else what is wrong
 };
 
 struct IkResult {
   Pose pose;
-  PoseInWorld placed;          // joint centres and the figure's markers for `pose`
-  double marker_rms_m = 0;     // over markers with weight > 0: where the figure puts them vs
-  double marker_max_m = 0;     // where they were measured
-  int held_joints = 0;         // joints that kept the previous angle (no markers)
-  int iterations = 0;          // of the refinement (0: closed form only)
+  PoseInWorld placed;       // joint centres and the figure's markers for `pose`
+  double marker_rms_m = 0;  // over markers with weight > 0: where the figure puts them vs
+  double marker_max_m = 0;  // where they were measured
+  int held_joints = 0;      // joints that kept the previous angle (no markers)
+  int iterations = 0;       // of the refinement (0: closed form only)
 };
 
 class FigureSolver {
@@ -77,8 +77,10 @@ class FigureSolver {
   struct Limb {  // upper (ball) -> middle (hinge) -> end (hinge or two hinges)
     int upper = -1, middle = -1, end = -1;
   };
-  void SolveTrunkSegment(int segment, const MarkerFrame& frame, PoseInWorld* world, Pose* pose, int* held) const;
-  void SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInWorld* world, Pose* pose, int* held) const;
+  void SolveTrunkSegment(int segment, const MarkerFrame& frame, PoseInWorld* world, Pose* pose,
+                         int* held) const;
+  void SolveLimb(const Limb& limb, const MarkerFrame& frame, PoseInWorld* world, Pose* pose,
+                 int* held) const;
   void ClampToLimits(int segment, Eigen::Quaterniond* rotation) const;
 
   Figure figure_;

@@ -1,6 +1,8 @@
 // The closed-form IK and its refinement against the twin's own kinematics of library motions;
 // marker sets it cannot solve.
 
+#include "ik/figure_solver.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 
 #include "core/error.h"
 #include "ik/figure.h"
-#include "ik/figure_solver.h"
 #include "ik/subject.h"
 #include "ik/test_motion_samples.h"
 #include "sim/test_support.h"
@@ -26,12 +27,15 @@ TEST(FigureSolver, ClosedFormFollowsTheTwinsJointsFromExactMarkers) {
   IkOptions refine;
   refine.refine = true;
   const scenarios::JointMetrics refined = Score(*model, figure, samples, refine);
-  std::cout << "exact markers, " << samples.size() << " frames: closed form mean " << closed.rmse_deg_mean << " deg, max "
-            << closed.rmse_deg_max << " (" << closed.worst_joint << "), root " << closed.root_position_rmse_mm
-            << " mm, residual rms " << closed.marker_rms_mm << " max " << closed.marker_max_mm << " mm; refined mean "
-            << refined.rmse_deg_mean << " max " << refined.rmse_deg_max << " (" << refined.worst_joint << "), residual rms "
-            << refined.marker_rms_mm << " max " << refined.marker_max_mm << " mm\n";
-  for (const auto& [name, deg] : closed.per_joint_deg) std::cout << "  " << name << " " << deg << "\n";
+  std::cout << "exact markers, " << samples.size() << " frames: closed form mean "
+            << closed.rmse_deg_mean << " deg, max " << closed.rmse_deg_max << " ("
+            << closed.worst_joint << "), root " << closed.root_position_rmse_mm
+            << " mm, residual rms " << closed.marker_rms_mm << " max " << closed.marker_max_mm
+            << " mm; refined mean " << refined.rmse_deg_mean << " max " << refined.rmse_deg_max
+            << " (" << refined.worst_joint << "), residual rms " << refined.marker_rms_mm << " max "
+            << refined.marker_max_mm << " mm\n";
+  for (const auto& [name, deg] : closed.per_joint_deg)
+    std::cout << "  " << name << " " << deg << "\n";
   EXPECT_LT(closed.rmse_deg_mean, 1.0);
   EXPECT_LT(closed.rmse_deg_max, 3.0);
   EXPECT_LT(closed.root_position_rmse_mm, 5.0);
@@ -54,8 +58,8 @@ TEST(FigureSolver, NoisyAndMissingMarkers) {
   FigureSolver solver(figure, {});
   int held = 0;
   for (size_t i = 0; i < 200; ++i) held += solver.Solve(samples[i].frame).held_joints;
-  std::cout << "0.3 mm noise: mean " << noisy.rmse_deg_mean << " deg, max " << noisy.rmse_deg_max << " (" << noisy.worst_joint
-            << "), residual rms " << noisy.marker_rms_mm << " mm\n";
+  std::cout << "0.3 mm noise: mean " << noisy.rmse_deg_mean << " deg, max " << noisy.rmse_deg_max
+            << " (" << noisy.worst_joint << "), residual rms " << noisy.marker_rms_mm << " mm\n";
   EXPECT_LT(noisy.rmse_deg_mean, 1.0);
   EXPECT_LT(noisy.rmse_deg_max, 3.0);
   EXPECT_EQ(held, 60);
@@ -81,15 +85,18 @@ TEST(FigureSolver, RefinesOnlyFramesThatNeedIt) {
     if (gap) {
       const Pose truth = scenarios::TruePose(model->model(), figure, samples[i].qpos.data());
       const int foot = figure.Find("foot_r");
-      worst_gap_deg = std::max(worst_gap_deg, Eigen::AngleAxisd(truth.rotation[foot].conjugate() * r.pose.rotation[foot]).angle() / kRad);
+      worst_gap_deg = std::max(
+          worst_gap_deg,
+          Eigen::AngleAxisd(truth.rotation[foot].conjugate() * r.pose.rotation[foot]).angle() /
+              kRad);
     }
   }
   EXPECT_EQ(refined_gap, 60);
   EXPECT_LT(refined_full, 40);  // exact markers: the closed form is within 5 mm almost always
   // With the toe hidden, heel and ankle (and the knee's axis) still give the foot.
   EXPECT_LT(worst_gap_deg, 5.0);
-  std::cout << "refined " << refined_full << " of 340 full frames, " << refined_gap << " of 60 with the toe hidden; foot within "
-            << worst_gap_deg << " deg\n";
+  std::cout << "refined " << refined_full << " of 340 full frames, " << refined_gap
+            << " of 60 with the toe hidden; foot within " << worst_gap_deg << " deg\n";
 }
 
 TEST(FigureSolver, NamesTheJointAMarkerSetCannotDetermine) {
@@ -103,7 +110,8 @@ TEST(FigureSolver, NamesTheJointAMarkerSetCannotDetermine) {
     EXPECT_NE(std::string(e.what()).find("'hand_l' has 0 markers"), std::string::npos) << e.what();
   }
   markers = StandardMarkers();
-  std::erase_if(markers.markers, [](const MarkerSpec& m) { return m.body == "pelvis" && m.name != "LASI"; });
+  std::erase_if(markers.markers,
+                [](const MarkerSpec& m) { return m.body == "pelvis" && m.name != "LASI"; });
   EXPECT_THROW(FigureSolver(Figure::Reference(markers), {}), InputError);
   markers = StandardMarkers();
   markers.markers[0].body = "tail";

@@ -1,5 +1,7 @@
 // The figure against the twin's tree: markers where MuJoCo places them, the DOF conventions.
 
+#include "ik/figure.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <random>
 
 #include "core/error.h"
-#include "ik/figure.h"
 #include "ik/figure_solver.h"
 #include "ik/subject.h"
 #include "ik/test_motion_samples.h"
@@ -29,12 +30,16 @@ TEST(Figure, IsTheTwinsTreeAndPlacesMarkersWhereMuJoCoDoes) {
     const Segment& seg = figure.segments[s];
     const int body = mj_name2id(m, mjOBJ_BODY, seg.name.c_str());
     ASSERT_GE(body, 0) << seg.name;
-    EXPECT_EQ(m->body_parentid[body], mj_name2id(m, mjOBJ_BODY, figure.segments[seg.parent].name.c_str())) << seg.name;
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(m->body_pos[3 * body + k], seg.offset[k], 1e-12) << seg.name;
+    EXPECT_EQ(m->body_parentid[body],
+              mj_name2id(m, mjOBJ_BODY, figure.segments[seg.parent].name.c_str()))
+        << seg.name;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(m->body_pos[3 * body + k], seg.offset[k], 1e-12) << seg.name;
     const int joint = mj_name2id(m, mjOBJ_JOINT, seg.joint.c_str());
     ASSERT_GE(joint, 0) << seg.joint;
     if (seg.kind == JointKind::kHinge || seg.kind == JointKind::kTwoHinges) {
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(m->jnt_axis[3 * joint + k], seg.axis[k], 1e-12) << seg.joint;
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(m->jnt_axis[3 * joint + k], seg.axis[k], 1e-12) << seg.joint;
       EXPECT_NEAR(m->jnt_range[2 * joint], seg.lower, 1e-9) << seg.joint;
     }
     EXPECT_NEAR(m->jnt_range[2 * joint + 1], seg.upper, 1e-9) << seg.joint;
@@ -43,7 +48,8 @@ TEST(Figure, IsTheTwinsTreeAndPlacesMarkersWhereMuJoCoDoes) {
   double worst = 0;
   for (const Sample& s : samples) {
     const PoseInWorld placed = figure.Place(scenarios::TruePose(m, figure, s.qpos.data()));
-    for (size_t i = 0; i < placed.marker.size(); ++i) worst = std::max(worst, (placed.marker[i] - s.frame.position[i]).norm());
+    for (size_t i = 0; i < placed.marker.size(); ++i)
+      worst = std::max(worst, (placed.marker[i] - s.frame.position[i]).norm());
   }
   EXPECT_LT(worst, 1e-9);
 }
@@ -51,8 +57,9 @@ TEST(Figure, IsTheTwinsTreeAndPlacesMarkersWhereMuJoCoDoes) {
 TEST(Figure, DofsUseIntrinsicXyzAnglesAndHingeTwists) {
   const Eigen::Vector3d angles(0.3, -0.5, 1.1);
   EXPECT_LT((XyzAngles(FromXyzAngles(angles)) - angles).norm(), 1e-12);
-  EXPECT_NEAR(TwistAngle(Eigen::Quaterniond(Eigen::AngleAxisd(-2.5, Eigen::Vector3d::UnitY())), Eigen::Vector3d::UnitY()), -2.5,
-              1e-12);
+  EXPECT_NEAR(TwistAngle(Eigen::Quaterniond(Eigen::AngleAxisd(-2.5, Eigen::Vector3d::UnitY())),
+                         Eigen::Vector3d::UnitY()),
+              -2.5, 1e-12);
 }
 
 // joints.csv holds Dofs; exporters turn them back into poses.
@@ -66,7 +73,8 @@ TEST(Figure, PoseFromDofsInvertsDofs) {
     const Pose truth = scenarios::TruePose(model->model(), figure, s.qpos.data());
     const Pose back = Pose::FromDofs(figure, truth.Dofs(figure));
     const PoseInWorld a = figure.Place(truth), b = figure.Place(back);
-    for (size_t i = 0; i < a.marker.size(); ++i) worst = std::max(worst, (a.marker[i] - b.marker[i]).norm());
+    for (size_t i = 0; i < a.marker.size(); ++i)
+      worst = std::max(worst, (a.marker[i] - b.marker[i]).norm());
   }
   EXPECT_LT(worst, 1e-9);
   EXPECT_THROW(Pose::FromDofs(figure, std::vector<double>(33, 0.0)), InputError);

@@ -1,7 +1,7 @@
 #include "ik/subject.h"
 
-#include <Eigen/Geometry>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <cmath>
 #include <fstream>
@@ -21,7 +21,8 @@ using Eigen::Vector3d;
 constexpr int kSubjectFileVersion = 1;
 
 // Rigid fit (no scale) of `from` onto `to` over the points with weight, world_from_local.
-std::optional<std::pair<Matrix3d, Vector3d>> RigidFit(const std::vector<Vector3d>& from, const MarkerFrame& frame,
+std::optional<std::pair<Matrix3d, Vector3d>> RigidFit(const std::vector<Vector3d>& from,
+                                                      const MarkerFrame& frame,
                                                       const std::vector<int>& markers) {
   Eigen::Matrix3Xd a(3, markers.size()), b(3, markers.size());
   int n = 0;
@@ -39,7 +40,7 @@ std::optional<std::pair<Matrix3d, Vector3d>> RigidFit(const std::vector<Vector3d
 struct Sphere {
   Vector3d centre;
   double rms = 0;
-  double centre_sigma = 0;  // standard error of the centre, m (its worst direction)
+  double centre_sigma = 0;     // standard error of the centre, m (its worst direction)
   double narrow_turn_rad = 0;  // spread (1 sigma) of the directions from the centre, narrower way
 };
 
@@ -81,7 +82,8 @@ std::optional<Sphere> FitSphere(const std::vector<Vector3d>& points) {
     const Vector3d u = (p - s.centre).normalized() - direction_mean;
     directions += u * u.transpose();
   }
-  const Eigen::SelfAdjointEigenSolver<Matrix3d> turn(directions / static_cast<double>(points.size()));
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> turn(directions /
+                                                     static_cast<double>(points.size()));
   s.narrow_turn_rad = std::sqrt(std::max(0.0, turn.eigenvalues()[1]));
   return s;
 }
@@ -99,7 +101,8 @@ std::string SubjectOptions::Validate() const {
   if (!(max_tpose_fit_rms_m > 0)) return "max_tpose_fit_rms_m must be positive";
   if (!(max_tpose_motion_rms_m > 0)) return "max_tpose_motion_rms_m must be positive";
   if (!(anchor_radius_m > 0)) return "anchor_radius_m must be positive";
-  if (!(max_sphere_rms_m > 0) || !(max_centre_sigma_m > 0) || !(min_turn_rad > 0)) return "sphere limits must be positive";
+  if (!(max_sphere_rms_m > 0) || !(max_centre_sigma_m > 0) || !(min_turn_rad > 0))
+    return "sphere limits must be positive";
   return "";
 }
 
@@ -135,9 +138,11 @@ StartPose AverageStartPose(const Figure& reference, const std::vector<MarkerFram
     if (seen[m] * 2 < static_cast<int>(tpose.size())) {
       p.unseen[m] = true;
       ++p.unseen_count;
-      if (p.unseen_count > options.max_unseen_markers || ++unseen_on_segment[reference.markers[m].segment] > 1) {
-        throw InputError("subject calibration: marker " + reference.markers[m].name + " measured in only " +
-                         std::to_string(seen[m]) + " of " + std::to_string(tpose.size()) + " start-pose frames");
+      if (p.unseen_count > options.max_unseen_markers ||
+          ++unseen_on_segment[reference.markers[m].segment] > 1) {
+        throw InputError("subject calibration: marker " + reference.markers[m].name +
+                         " measured in only " + std::to_string(seen[m]) + " of " +
+                         std::to_string(tpose.size()) + " start-pose frames");
       }
       continue;
     }
@@ -148,7 +153,8 @@ StartPose AverageStartPose(const Figure& reference, const std::vector<MarkerFram
 
 // The start pose is held still: a window that the subject moved through is not a start pose,
 // however well its average resembles one.
-void CheckHeldStill(const std::vector<MarkerFrame>& tpose, const StartPose& p, const SubjectOptions& options) {
+void CheckHeldStill(const std::vector<MarkerFrame>& tpose, const StartPose& p,
+                    const SubjectOptions& options) {
   double motion_sq = 0;
   int motion_samples = 0;
   for (const MarkerFrame& f : tpose) {
@@ -162,17 +168,18 @@ void CheckHeldStill(const std::vector<MarkerFrame>& tpose, const StartPose& p, c
   if (motion_rms > options.max_tpose_motion_rms_m) {
     std::ostringstream msg;
     msg << "subject calibration: the subject does not hold the start pose still (the markers move "
-        << motion_rms * 1000 << " mm RMS about their mean, limit " << options.max_tpose_motion_rms_m * 1000 << " mm)";
+        << motion_rms * 1000 << " mm RMS about their mean, limit "
+        << options.max_tpose_motion_rms_m * 1000 << " mm)";
     throw InputError(msg.str());
   }
 }
 
 // The reference figure in its start pose fitted to the measured one by a similarity.
 struct ReferenceFit {
-  Matrix3d scaled_rotation;   // world_from_figure times the scale
+  Matrix3d scaled_rotation;  // world_from_figure times the scale
   Vector3d translation;
   double scale = 1;
-  Matrix3d attitude;          // world_from_figure in the start pose
+  Matrix3d attitude;  // world_from_figure in the start pose
   double rms_m = 0;
 };
 
@@ -195,7 +202,8 @@ ReferenceFit FitReference(const PoseInWorld& ref, const SubjectOptions& options,
   fit.attitude = fit.scaled_rotation / fit.scale;
   double sum = 0;
   for (int m = 0; m < nm; ++m) {
-    if (!p->unseen[m]) sum += (fit.scaled_rotation * ref.marker[m] + fit.translation - p->mean[m]).squaredNorm();
+    if (!p->unseen[m])
+      sum += (fit.scaled_rotation * ref.marker[m] + fit.translation - p->mean[m]).squaredNorm();
   }
   fit.rms_m = std::sqrt(sum / measured);
   for (int m = 0; m < nm; ++m) {
@@ -203,7 +211,8 @@ ReferenceFit FitReference(const PoseInWorld& ref, const SubjectOptions& options,
   }
   if (fit.rms_m > options.max_tpose_fit_rms_m) {
     std::ostringstream msg;
-    msg << "subject calibration: the markers do not stand in the start pose (the reference figure fits them within "
+    msg << "subject calibration: the markers do not stand in the start pose (the reference figure "
+           "fits them within "
         << fit.rms_m * 1000 << " mm RMS, limit " << options.max_tpose_fit_rms_m * 1000 << " mm)";
     throw InputError(msg.str());
   }
@@ -213,14 +222,17 @@ ReferenceFit FitReference(const PoseInWorld& ref, const SubjectOptions& options,
 // Joint centres from the markers around each (within the anchor radius in the reference, or
 // else the segment's own), carried over from the reference by the fit.
 std::vector<Vector3d> JointCentresFromMarkers(const Figure& reference, const PoseInWorld& ref,
-                                              const std::vector<Vector3d>& mean, const Matrix3d& scaled_rotation,
+                                              const std::vector<Vector3d>& mean,
+                                              const Matrix3d& scaled_rotation,
                                               const SubjectOptions& options) {
-  const int nm = static_cast<int>(reference.markers.size()), ns = static_cast<int>(reference.segments.size());
+  const int nm = static_cast<int>(reference.markers.size()),
+            ns = static_cast<int>(reference.segments.size());
   std::vector<Vector3d> centre(ns);
   for (int s = 0; s < ns; ++s) {
     std::vector<int> anchors;
     for (int m = 0; m < nm; ++m) {
-      if ((ref.marker[m] - ref.joint_centre[s]).norm() <= options.anchor_radius_m) anchors.push_back(m);
+      if ((ref.marker[m] - ref.joint_centre[s]).norm() <= options.anchor_radius_m)
+        anchors.push_back(m);
     }
     if (anchors.empty()) {
       for (int m = 0; m < nm; ++m) {
@@ -243,10 +255,13 @@ std::vector<Vector3d> JointCentresFromMarkers(const Figure& reference, const Pos
 // Functional hip and shoulder centres from the range of motion: the marker on the limb's upper
 // segment, followed in its parent's frame (as the start pose saw it), stays on a sphere. Sure
 // fits replace `centre`'s; returns the joints they were found for.
-std::vector<std::string> FunctionalCentres(const Figure& reference, const std::vector<Vector3d>& mean,
+std::vector<std::string> FunctionalCentres(const Figure& reference,
+                                           const std::vector<Vector3d>& mean,
                                            const std::vector<MarkerFrame>& range_of_motion,
-                                           const SubjectOptions& options, std::vector<Vector3d>* centre) {
-  const int nm = static_cast<int>(reference.markers.size()), ns = static_cast<int>(reference.segments.size());
+                                           const SubjectOptions& options,
+                                           std::vector<Vector3d>* centre) {
+  const int nm = static_cast<int>(reference.markers.size()),
+            ns = static_cast<int>(reference.segments.size());
   std::vector<std::string> functional;
   for (int s = 0; s < ns; ++s) {
     const Segment& seg = reference.segments[s];
@@ -265,7 +280,8 @@ std::vector<std::string> FunctionalCentres(const Figure& reference, const std::v
       path.push_back(fit->first.transpose() * (f.position[own[0]] - fit->second));
     }
     const auto sphere = FitSphere(path);
-    if (sphere && sphere->rms <= options.max_sphere_rms_m && sphere->centre_sigma <= options.max_centre_sigma_m &&
+    if (sphere && sphere->rms <= options.max_sphere_rms_m &&
+        sphere->centre_sigma <= options.max_centre_sigma_m &&
         sphere->narrow_turn_rad >= options.min_turn_rad) {
       (*centre)[s] = sphere->centre;
       functional.push_back(seg.joint);
@@ -280,24 +296,28 @@ std::vector<std::string> FunctionalCentres(const Figure& reference, const std::v
 }  // namespace
 
 SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<MarkerFrame>& tpose,
-                                    const std::vector<MarkerFrame>& range_of_motion, const SubjectOptions& options) {
-  if (const std::string why = options.Validate(); !why.empty()) throw InputError("subject options: " + why);
+                                    const std::vector<MarkerFrame>& range_of_motion,
+                                    const SubjectOptions& options) {
+  if (const std::string why = options.Validate(); !why.empty())
+    throw InputError("subject options: " + why);
   const int nm = static_cast<int>(reference.markers.size());
   const int ns = static_cast<int>(reference.segments.size());
   if (static_cast<int>(tpose.size()) < options.min_tpose_frames) {
-    throw InputError("subject calibration: " + std::to_string(tpose.size()) + " start-pose frames, needs " +
-                     std::to_string(options.min_tpose_frames));
+    throw InputError("subject calibration: " + std::to_string(tpose.size()) +
+                     " start-pose frames, needs " + std::to_string(options.min_tpose_frames));
   }
   StartPose start = AverageStartPose(reference, tpose, options);
   CheckHeldStill(tpose, start, options);
   const PoseInWorld ref = reference.Place(reference.ZeroPose(reference.segments[0].offset));
   const ReferenceFit fit = FitReference(ref, options, &start);
-  std::vector<Vector3d> centre = JointCentresFromMarkers(reference, ref, start.mean, fit.scaled_rotation, options);
+  std::vector<Vector3d> centre =
+      JointCentresFromMarkers(reference, ref, start.mean, fit.scaled_rotation, options);
   SubjectCalibration out;
   for (int m = 0; m < nm; ++m) {
     if (start.unseen[m]) out.placed_from_reference.push_back(reference.markers[m].name);
   }
-  if (!range_of_motion.empty()) out.functional = FunctionalCentres(reference, start.mean, range_of_motion, options, &centre);
+  if (!range_of_motion.empty())
+    out.functional = FunctionalCentres(reference, start.mean, range_of_motion, options, &centre);
   // The subject's figure: offsets in the (start-pose) segment frames.
   out.figure = reference;
   out.scale = fit.scale;
@@ -305,8 +325,9 @@ SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<M
   out.tpose_fit_rms_m = fit.rms_m;
   for (int s = 0; s < ns; ++s) {
     Segment& seg = out.figure.segments[s];
-    seg.offset = seg.parent < 0 ? Vector3d(0, 0, fit.scale * reference.segments[s].offset.z())
-                                : Vector3d(fit.attitude.transpose() * (centre[s] - centre[seg.parent]));
+    seg.offset = seg.parent < 0
+                     ? Vector3d(0, 0, fit.scale * reference.segments[s].offset.z())
+                     : Vector3d(fit.attitude.transpose() * (centre[s] - centre[seg.parent]));
   }
   for (int m = 0; m < nm; ++m) {
     FigureMarker& fm = out.figure.markers[m];
@@ -325,26 +346,33 @@ void SaveSubject(const SubjectCalibration& subject, const std::string& path) {
   out << "tpose_frames: " << subject.tpose_frames << "\n";
   out << "tpose_fit_rms_m: " << subject.tpose_fit_rms_m << "\n";
   out << "functional: [";
-  for (size_t i = 0; i < subject.functional.size(); ++i) out << (i ? ", " : "") << subject.functional[i];
+  for (size_t i = 0; i < subject.functional.size(); ++i)
+    out << (i ? ", " : "") << subject.functional[i];
   out << "]\n";
-  out << "# offset: the segment's joint centre in its parent's frame, metres (the root's: its height)\n";
+  out << "# offset: the segment's joint centre in its parent's frame, metres (the root's: its "
+         "height)\n";
   out << "segments:\n";
-  for (const Segment& s : subject.figure.segments) out << "  - {name: " << s.name << ", offset: " << Fmt(s.offset) << "}\n";
+  for (const Segment& s : subject.figure.segments)
+    out << "  - {name: " << s.name << ", offset: " << Fmt(s.offset) << "}\n";
   out << "# offset: the marker's centre in its segment's frame, metres\n";
   out << "markers:\n";
   for (const FigureMarker& m : subject.figure.markers) {
-    out << "  - {name: " << m.name << ", segment: " << subject.figure.segments[m.segment].name << ", offset: " << Fmt(m.offset)
-        << "}\n";
+    out << "  - {name: " << m.name << ", segment: " << subject.figure.segments[m.segment].name
+        << ", offset: " << Fmt(m.offset) << "}\n";
   }
   if (!out) throw RuntimeFailure("cannot write subject file " + path);
 }
 
 SubjectCalibration LoadSubject(const std::string& path, const MarkerSet& markers) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"version", "marker_set", "scale", "tpose_frames", "tpose_fit_rms_m", "functional", "segments", "markers"});
-  if (root["version"].AsInt() != kSubjectFileVersion) root["version"].Fail("unsupported version (this build reads 1)");
+  root.RequireKeys({"version", "marker_set", "scale", "tpose_frames", "tpose_fit_rms_m",
+                    "functional", "segments", "markers"});
+  if (root["version"].AsInt() != kSubjectFileVersion)
+    root["version"].Fail("unsupported version (this build reads 1)");
   const std::string set = root["marker_set"].AsString();
-  if (set != markers.name) root["marker_set"].Fail("the subject was measured with marker set '" + set + "', not '" + markers.name + "'");
+  if (set != markers.name)
+    root["marker_set"].Fail("the subject was measured with marker set '" + set + "', not '" +
+                            markers.name + "'");
   SubjectCalibration out;
   out.figure = Figure::Reference(markers);
   out.scale = root["scale"].AsDouble();
@@ -353,13 +381,15 @@ SubjectCalibration LoadSubject(const std::string& path, const MarkerSet& markers
   for (const YamlNode& j : root["functional"].Elements()) out.functional.push_back(j.AsString());
   const std::vector<YamlNode> segments = root["segments"].Elements();
   if (segments.size() != out.figure.segments.size()) {
-    root["segments"].Fail(std::to_string(segments.size()) + " segments; the figure has " + std::to_string(out.figure.segments.size()));
+    root["segments"].Fail(std::to_string(segments.size()) + " segments; the figure has " +
+                          std::to_string(out.figure.segments.size()));
   }
   for (size_t i = 0; i < segments.size(); ++i) {
     segments[i].RequireKeys({"name", "offset"});
     const std::string name = segments[i]["name"].AsString();
     if (name != out.figure.segments[i].name) {
-      segments[i]["name"].Fail("segment '" + name + "' where the figure has '" + out.figure.segments[i].name + "'");
+      segments[i]["name"].Fail("segment '" + name + "' where the figure has '" +
+                               out.figure.segments[i].name + "'");
     }
     out.figure.segments[i].offset = segments[i]["offset"].AsVector3();
   }
@@ -368,16 +398,20 @@ SubjectCalibration LoadSubject(const std::string& path, const MarkerSet& markers
     m.RequireKeys({"name", "segment", "offset"});
     const std::string name = m["name"].AsString();
     const int index = markers.Find(name);
-    if (index < 0) m["name"].Fail("marker '" + name + "' is not in marker set '" + markers.name + "'");
+    if (index < 0)
+      m["name"].Fail("marker '" + name + "' is not in marker set '" + markers.name + "'");
     const std::string segment = m["segment"].AsString();
     if (segment != markers.markers[index].body) {
-      m["segment"].Fail("marker '" + name + "' is on '" + segment + "' here but on '" + markers.markers[index].body + "' in the marker set");
+      m["segment"].Fail("marker '" + name + "' is on '" + segment + "' here but on '" +
+                        markers.markers[index].body + "' in the marker set");
     }
     out.figure.markers[index].offset = m["offset"].AsVector3();
     given[index] = 1;
   }
   for (int i = 0; i < markers.size(); ++i) {
-    if (!given[i]) root["markers"].Fail("no offset for marker '" + markers.markers[i].name + "' of marker set '" + markers.name + "'");
+    if (!given[i])
+      root["markers"].Fail("no offset for marker '" + markers.markers[i].name +
+                           "' of marker set '" + markers.name + "'");
   }
   return out;
 }

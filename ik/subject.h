@@ -46,17 +46,18 @@ struct SubjectOptions {
 
 struct SubjectCalibration {
   Figure figure;
-  double scale = 1;                      // subject size / reference (1.70 m)
+  double scale = 1;  // subject size / reference (1.70 m)
   int tpose_frames = 0;
   double tpose_fit_rms_m = 0;
-  std::vector<std::string> functional;   // joints placed from the range of motion
+  std::vector<std::string> functional;             // joints placed from the range of motion
   std::vector<std::string> placed_from_reference;  // markers the start pose did not measure
 };
 
 // InputError when the start pose is not there (too few frames, a marker never seen, a poor
 // fit), naming what is wrong. `range_of_motion` may be empty.
 SubjectCalibration CalibrateSubject(const Figure& reference, const std::vector<MarkerFrame>& tpose,
-                                    const std::vector<MarkerFrame>& range_of_motion, const SubjectOptions& options = {});
+                                    const std::vector<MarkerFrame>& range_of_motion,
+                                    const SubjectOptions& options = {});
 
 // The subject file (YAML, versioned): the figure's segment offsets and marker offsets.
 void SaveSubject(const SubjectCalibration& subject, const std::string& path);

@@ -8,8 +8,8 @@
 
 namespace mocap::ik {
 
-SubjectMeasurer::SubjectMeasurer(Figure reference, size_t tpose_frames, size_t range_of_motion_frames,
-                                 const SubjectOptions& options)
+SubjectMeasurer::SubjectMeasurer(Figure reference, size_t tpose_frames,
+                                 size_t range_of_motion_frames, const SubjectOptions& options)
     : reference_(std::move(reference)),
       tpose_frames_(std::max<size_t>(1, tpose_frames)),
       range_of_motion_frames_(range_of_motion_frames),
@@ -20,7 +20,8 @@ SubjectMeasurer::Outcome SubjectMeasurer::Add(const MarkerFrame& frame) {
   frames_.push_back(frame);
   if (frames_.size() < window()) return Outcome::kWaiting;
   std::vector<MarkerFrame> tpose, range_of_motion;
-  for (size_t i = 0; i < frames_.size(); ++i) (i < tpose_frames_ ? tpose : range_of_motion).push_back(frames_[i]);
+  for (size_t i = 0; i < frames_.size(); ++i)
+    (i < tpose_frames_ ? tpose : range_of_motion).push_back(frames_[i]);
   ++attempts_;
   try {
     subject_ = CalibrateSubject(reference_, tpose, range_of_motion, options_);

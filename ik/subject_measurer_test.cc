@@ -16,7 +16,8 @@ namespace {
 
 Figure Reference() {
   const char* root = std::getenv("MOCAP_ROOT");
-  return Figure::Reference(MarkerSet::Load(std::string(root ? root : ".") + "/models/markers.yaml"));
+  return Figure::Reference(
+      MarkerSet::Load(std::string(root ? root : ".") + "/models/markers.yaml"));
 }
 
 // The reference figure's markers in its start pose at `at`, with 0.5 mm of noise.
@@ -35,14 +36,18 @@ TEST(SubjectMeasurer, MeasuresOverExactlyItsWindow) {
   const Figure reference = Reference();
   std::mt19937 rng(1);
   SubjectMeasurer measurer(reference, 196);
-  for (int k = 0; k < 195; ++k) ASSERT_EQ(measurer.Add(StartPose(reference, {0, 0, 0.9}, &rng)), SubjectMeasurer::Outcome::kWaiting);
-  EXPECT_EQ(measurer.Add(StartPose(reference, {0, 0, 0.9}, &rng)), SubjectMeasurer::Outcome::kMeasured);
+  for (int k = 0; k < 195; ++k)
+    ASSERT_EQ(measurer.Add(StartPose(reference, {0, 0, 0.9}, &rng)),
+              SubjectMeasurer::Outcome::kWaiting);
+  EXPECT_EQ(measurer.Add(StartPose(reference, {0, 0, 0.9}, &rng)),
+            SubjectMeasurer::Outcome::kMeasured);
   ASSERT_TRUE(measurer.subject());
   EXPECT_EQ(measurer.subject()->tpose_frames, 196);
   EXPECT_EQ(measurer.attempts(), 1);
   EXPECT_EQ(measurer.frames().size(), 196u);
   EXPECT_NEAR(measurer.subject()->scale, 1.0, 0.01);
-  EXPECT_EQ(measurer.Add(StartPose(reference, {0, 0, 0.9}, &rng)), SubjectMeasurer::Outcome::kMeasured);
+  EXPECT_EQ(measurer.Add(StartPose(reference, {0, 0, 0.9}, &rng)),
+            SubjectMeasurer::Outcome::kMeasured);
   EXPECT_EQ(measurer.frames().size(), 196u);  // no more held
 }
 

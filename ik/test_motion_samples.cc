@@ -7,9 +7,10 @@
 
 namespace mocap::ik {
 
-std::vector<Sample> SampleMotion(const sim::HumanoidModel& model, const std::vector<sim::ClipSpec>& clips,
-                                 const sim::StartPlacement& start, double step_s, double noise_m, uint64_t seed,
-                                 double from_s) {
+std::vector<Sample> SampleMotion(const sim::HumanoidModel& model,
+                                 const std::vector<sim::ClipSpec>& clips,
+                                 const sim::StartPlacement& start, double step_s, double noise_m,
+                                 uint64_t seed, double from_s) {
   const mjModel* m = model.model();
   mjData* d = mj_makeData(m);
   const auto motion = sim::MakeMotionSequence(m, clips, start);
@@ -38,8 +39,8 @@ std::vector<sim::ClipSpec> Library() {
           {"crouch", 2.0, 1.0, 9}};
 }
 
-scenarios::JointMetrics Score(const sim::HumanoidModel& model, const Figure& figure, const std::vector<Sample>& samples,
-                              const IkOptions& options) {
+scenarios::JointMetrics Score(const sim::HumanoidModel& model, const Figure& figure,
+                              const std::vector<Sample>& samples, const IkOptions& options) {
   FigureSolver solver(figure, options);
   scenarios::JointScorer scorer(model.model(), figure);
   for (const Sample& s : samples) scorer.Add(s.qpos.data(), solver.Solve(s.frame), s.frame);

@@ -23,16 +23,17 @@ struct Sample {
 };
 
 // Frames of a motion sequence every `step_s`, markers from MuJoCo's kinematics plus noise.
-std::vector<Sample> SampleMotion(const sim::HumanoidModel& model, const std::vector<sim::ClipSpec>& clips,
-                                 const sim::StartPlacement& start, double step_s, double noise_m, uint64_t seed,
-                                 double from_s = 0);
+std::vector<Sample> SampleMotion(const sim::HumanoidModel& model,
+                                 const std::vector<sim::ClipSpec>& clips,
+                                 const sim::StartPlacement& start, double step_s, double noise_m,
+                                 uint64_t seed, double from_s = 0);
 
 // Every library motion, 2 s each.
 std::vector<sim::ClipSpec> Library();
 
 // The solver's joints on `samples` against their qpos.
-scenarios::JointMetrics Score(const sim::HumanoidModel& model, const Figure& figure, const std::vector<Sample>& samples,
-                              const IkOptions& options);
+scenarios::JointMetrics Score(const sim::HumanoidModel& model, const Figure& figure,
+                              const std::vector<Sample>& samples, const IkOptions& options);
 
 // The repository's marker set (models/markers.yaml).
 MarkerSet StandardMarkers();

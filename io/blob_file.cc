@@ -66,11 +66,15 @@ std::vector<uint8_t> EncodeBlobPacket(const BlobPacket& packet) {
 }
 
 BlobPacket DecodeBlobPacket(const uint8_t* data, size_t size, const std::string& where) {
-  if (size < kHeaderSize) throw InputError(where + ": blob packet of " + std::to_string(size) + " bytes, shorter than its header");
-  if (std::memcmp(data, kPacketMagic, 4) != 0) throw InputError(where + ": not a blob packet (no MBLB)");
+  if (size < kHeaderSize)
+    throw InputError(where + ": blob packet of " + std::to_string(size) +
+                     " bytes, shorter than its header");
+  if (std::memcmp(data, kPacketMagic, 4) != 0)
+    throw InputError(where + ": not a blob packet (no MBLB)");
   const uint16_t version = Get<uint16_t>(data + 4);
   if (version < 1 || version > kPacketVersion) {
-    throw InputError(where + ": blob packet version " + std::to_string(version) + ", this reads 1 to 3");
+    throw InputError(where + ": blob packet version " + std::to_string(version) +
+                     ", this reads 1 to 3");
   }
   const size_t point_size = version == 1 ? kPointSizeV1 : version == 2 ? kPointSizeV2 : kPointSize;
   BlobPacket p;
@@ -78,9 +82,11 @@ BlobPacket DecodeBlobPacket(const uint8_t* data, size_t size, const std::string&
   p.frame_id = Get<int64_t>(data + 8);
   p.timestamp_s = Get<double>(data + 16);
   const uint32_t n = Get<uint32_t>(data + 24);
-  if (!std::isfinite(p.timestamp_s)) throw InputError(where + ": blob packet timestamp is not finite");
+  if (!std::isfinite(p.timestamp_s))
+    throw InputError(where + ": blob packet timestamp is not finite");
   if (n > kMaxPoints || size != kHeaderSize + static_cast<size_t>(n) * point_size) {
-    throw InputError(where + ": blob packet says " + std::to_string(n) + " points but holds " + std::to_string(size) + " bytes");
+    throw InputError(where + ": blob packet says " + std::to_string(n) + " points but holds " +
+                     std::to_string(size) + " bytes");
   }
   p.points.resize(n);
   const uint8_t* q = data + kHeaderSize;
@@ -88,24 +94,29 @@ BlobPacket DecodeBlobPacket(const uint8_t* data, size_t size, const std::string&
     recon::ImagePoint& pt = p.points[i];
     pt.pixel = {Get<double>(q), Get<double>(q + 8)};
     pt.roundness = Get<float>(q + 16);
-    if (q[20] > 1) throw InputError(where + ": blob " + std::to_string(i) + ": merged flag " + std::to_string(q[20]) + " is not 0 or 1");
+    if (q[20] > 1)
+      throw InputError(where + ": blob " + std::to_string(i) + ": merged flag " +
+                       std::to_string(q[20]) + " is not 0 or 1");
     pt.merged = q[20] == 1;
     if (version >= 2) pt.split_px = {Get<float>(q + 21), Get<float>(q + 25)};
     if (version >= 3) pt.intensity = Get<float>(q + 29);
-    if (!pt.pixel.allFinite() || !std::isfinite(pt.roundness) || !pt.split_px.allFinite() || !std::isfinite(pt.intensity)) {
+    if (!pt.pixel.allFinite() || !std::isfinite(pt.roundness) || !pt.split_px.allFinite() ||
+        !std::isfinite(pt.intensity)) {
       throw InputError(where + ": blob " + std::to_string(i) + " is not finite");
     }
   }
   return p;
 }
 
-BlobFileWriter::BlobFileWriter(const std::string& path, int num_cameras) : path_(path), num_cameras_(num_cameras) {
+BlobFileWriter::BlobFileWriter(const std::string& path, int num_cameras)
+    : path_(path), num_cameras_(num_cameras) {
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw RuntimeFailure(path + ": cannot write the blob file");
   std::vector<uint8_t> header(kFileMagic, kFileMagic + 8);
   Put<uint32_t>(&header, kFileVersion);
   Put<uint32_t>(&header, static_cast<uint32_t>(num_cameras));
-  if (std::fwrite(header.data(), 1, header.size(), file_) != header.size()) throw RuntimeFailure(path + ": write failed");
+  if (std::fwrite(header.data(), 1, header.size(), file_) != header.size())
+    throw RuntimeFailure(path + ": write failed");
 }
 
 BlobFileWriter::~BlobFileWriter() {
@@ -127,7 +138,8 @@ void BlobFileWriter::Write(const recon::ObservationFrame& frame, double timestam
     Put<uint32_t>(&record, static_cast<uint32_t>(bytes.size()));
     record.insert(record.end(), bytes.begin(), bytes.end());
   }
-  if (std::fwrite(record.data(), 1, record.size(), file_) != record.size() || std::fflush(file_) != 0) {
+  if (std::fwrite(record.data(), 1, record.size(), file_) != record.size() ||
+      std::fflush(file_) != 0) {
     throw RuntimeFailure(path_ + ": write failed");
   }
 }
@@ -148,9 +160,11 @@ BlobFileReader::BlobFileReader(const std::string& path) : path_(path) {
     throw InputError(path + ": not a blob file (no MOCAPBLB header)");
   }
   const uint32_t version = Get<uint32_t>(header + 8);
-  if (version != kFileVersion) throw InputError(path + ": blob file version " + std::to_string(version) + ", this reads 1");
+  if (version != kFileVersion)
+    throw InputError(path + ": blob file version " + std::to_string(version) + ", this reads 1");
   const uint32_t cameras = Get<uint32_t>(header + 12);
-  if (cameras == 0 || cameras > 4096) throw InputError(path + ": blob file says " + std::to_string(cameras) + " cameras");
+  if (cameras == 0 || cameras > 4096)
+    throw InputError(path + ": blob file says " + std::to_string(cameras) + " cameras");
   num_cameras_ = static_cast<int>(cameras);
 }
 
@@ -168,7 +182,8 @@ std::optional<recon::ObservationFrame> BlobFileReader::Next(double* timestamp_s)
     if (got != 4) throw InputError(where + ": truncated");
     const uint32_t count = Get<uint32_t>(word);
     if (count != static_cast<uint32_t>(num_cameras_)) {
-      throw InputError(where + ": " + std::to_string(count) + " packets, the file has " + std::to_string(num_cameras_) + " cameras");
+      throw InputError(where + ": " + std::to_string(count) + " packets, the file has " +
+                       std::to_string(num_cameras_) + " cameras");
     }
     recon::ObservationFrame frame;
     frame.cameras.resize(num_cameras_);
@@ -176,12 +191,15 @@ std::optional<recon::ObservationFrame> BlobFileReader::Next(double* timestamp_s)
     for (uint32_t k = 0; k < count; ++k) {
       if (std::fread(word, 1, 4, file_) != 4) throw InputError(where + ": truncated");
       const uint32_t size = Get<uint32_t>(word);
-      if (size > kMaxPacketBytes) throw InputError(where + ": packet of " + std::to_string(size) + " bytes");
+      if (size > kMaxPacketBytes)
+        throw InputError(where + ": packet of " + std::to_string(size) + " bytes");
       bytes.resize(size);
       if (std::fread(bytes.data(), 1, size, file_) != size) throw InputError(where + ": truncated");
       BlobPacket p = DecodeBlobPacket(bytes.data(), size, where);
-      if (p.camera >= num_cameras_) throw InputError(where + ": camera " + std::to_string(p.camera) + " out of range");
-      if (k > 0 && p.frame_id != frame.frame_id) throw InputError(where + ": packets of different frames");
+      if (p.camera >= num_cameras_)
+        throw InputError(where + ": camera " + std::to_string(p.camera) + " out of range");
+      if (k > 0 && p.frame_id != frame.frame_id)
+        throw InputError(where + ": packets of different frames");
       frame.frame_id = p.frame_id;
       if (timestamp_s) *timestamp_s = p.timestamp_s;
       frame.cameras[p.camera] = std::move(p.points);

@@ -21,7 +21,9 @@ recon::ObservationFrame RandomFrame(int64_t id, int cameras, std::mt19937_64* rn
       p.pixel = {px(*rng), px(*rng)};
       p.merged = (*rng)() % 7 == 0;
       p.roundness = static_cast<float>(px(*rng) / 512);
-      if (p.merged) p.split_px = {static_cast<float>(px(*rng) / 100 - 2.5), static_cast<float>(px(*rng) / 100 - 2.5)};
+      if (p.merged)
+        p.split_px = {static_cast<float>(px(*rng) / 100 - 2.5),
+                      static_cast<float>(px(*rng) / 100 - 2.5)};
       p.intensity = static_cast<float>(px(*rng) * 10);
       f.cameras[c].push_back(p);
     }
@@ -87,10 +89,10 @@ TEST(BlobFile, ATruncatedFileKeepsItsWholeSetsAndSaysWhere) {
 
 // Recordings made before merged blobs carried their split (packet version 1) still replay.
 TEST(BlobPacket, AVersionOnePacketIsReadWithItsSplitsZero) {
-  std::vector<uint8_t> v1 = {'M', 'B', 'L', 'B', 1, 0, 3, 0};          // version 1, camera 3
-  for (int k = 0; k < 8; ++k) v1.push_back(k == 0 ? 9 : 0);             // frame 9
-  for (int k = 0; k < 8; ++k) v1.push_back(0);                          // timestamp 0
-  v1.insert(v1.end(), {1, 0, 0, 0});                                    // one point
+  std::vector<uint8_t> v1 = {'M', 'B', 'L', 'B', 1, 0, 3, 0};  // version 1, camera 3
+  for (int k = 0; k < 8; ++k) v1.push_back(k == 0 ? 9 : 0);    // frame 9
+  for (int k = 0; k < 8; ++k) v1.push_back(0);                 // timestamp 0
+  v1.insert(v1.end(), {1, 0, 0, 0});                           // one point
   auto put = [&](const void* bytes, size_t n) {  // the test runs on little-endian hosts
     v1.insert(v1.end(), static_cast<const uint8_t*>(bytes), static_cast<const uint8_t*>(bytes) + n);
   };
@@ -154,7 +156,8 @@ TEST(BlobPacket, HostileBytesAreRefusedWithAReasonNeverReadPastTheEnd) {
   EXPECT_EQ(back.points.size(), p.points.size());
   // Every truncation, and random bytes flipped: an InputError or a packet, never a crash.
   for (size_t n = 0; n < good.size(); ++n) {
-    std::vector<uint8_t> cut(good.begin(), good.begin() + n);  // its own buffer: ASan sees overreads
+    std::vector<uint8_t> cut(good.begin(),
+                             good.begin() + n);  // its own buffer: ASan sees overreads
     EXPECT_THROW(DecodeBlobPacket(cut.data(), cut.size(), "cut"), InputError) << n;
   }
   int refused = 0;
@@ -169,7 +172,8 @@ TEST(BlobPacket, HostileBytesAreRefusedWithAReasonNeverReadPastTheEnd) {
     }
   }
   EXPECT_GT(refused, 0);
-  const uint8_t huge[] = {'M', 'B', 'L', 'B', 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xff, 0xff, 0xff, 0x7f};
+  const uint8_t huge[] = {'M', 'B', 'L', 'B', 1, 0, 0, 0, 0, 0, 0,    0,    0,    0,
+                          0,   0,   0,   0,   0, 0, 0, 0, 0, 0, 0xff, 0xff, 0xff, 0x7f};
   EXPECT_THROW(DecodeBlobPacket(huge, sizeof huge, "huge"), InputError);
 }
 

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <bit>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -22,10 +22,10 @@ namespace {
 
 using c3d_layout::kBlock;
 using c3d_layout::kPointFormat;
-constexpr int kEventLabelKey = 0x3039;  // header word 150: four-character event labels
-constexpr int kMaxLabelChars = 127;     // keeps 255 labels within one record's 16-bit offset
+constexpr int kEventLabelKey = 0x3039;       // header word 150: four-character event labels
+constexpr int kMaxLabelChars = 127;          // keeps 255 labels within one record's 16-bit offset
 constexpr size_t kLabelsPerParameter = 255;  // a dimension is one byte: LABELS2, LABELS3... beyond
-constexpr int kMaskCameras = 7;         // bit 7 of the high byte is the word's sign
+constexpr int kMaskCameras = 7;              // bit 7 of the high byte is the word's sign
 
 // --- Writing ---------------------------------------------------------------------------------
 
@@ -89,9 +89,12 @@ class ParameterWriter {
     e_.I16(3 + static_cast<int>(description.size()));
     Description(description);
   }
-  void Ints(int group, std::string_view name, const std::vector<int>& values, std::string_view description = "") {
-    Header(group, name, 2, values.size() == 1 ? std::vector<int>{} : std::vector<int>{static_cast<int>(values.size())},
-           2 * values.size(), description);
+  void Ints(int group, std::string_view name, const std::vector<int>& values,
+            std::string_view description = "") {
+    Header(
+        group, name, 2,
+        values.size() == 1 ? std::vector<int>{} : std::vector<int>{static_cast<int>(values.size())},
+        2 * values.size(), description);
     for (int v : values) e_.I16(v);
     Description(description);
   }
@@ -100,7 +103,8 @@ class ParameterWriter {
     e_.F32(value);
     Description(description);
   }
-  void Text(int group, std::string_view name, std::string_view value, std::string_view description = "") {
+  void Text(int group, std::string_view name, std::string_view value,
+            std::string_view description = "") {
     Header(group, name, -1, {static_cast<int>(value.size())}, value.size(), description);
     e_.Text(value);
     Description(description);
@@ -108,7 +112,8 @@ class ParameterWriter {
   // A 2-D character array: `values` padded with spaces to `width`.
   void Texts(int group, std::string_view name, const std::vector<std::string>& values, size_t width,
              std::string_view description = "") {
-    Header(group, name, -1, {static_cast<int>(width), static_cast<int>(values.size())}, width * values.size(), description);
+    Header(group, name, -1, {static_cast<int>(width), static_cast<int>(values.size())},
+           width * values.size(), description);
     for (const std::string& v : values) {
       e_.Text(v);
       for (size_t k = v.size(); k < width; ++k) e_.U8(' ');
@@ -131,8 +136,8 @@ class ParameterWriter {
     e_.Text(name);
     last_offset_ = e_.size();
   }
-  void Header(int group, std::string_view name, int type, const std::vector<int>& dims, size_t data_bytes,
-              std::string_view description) {
+  void Header(int group, std::string_view name, int type, const std::vector<int>& dims,
+              size_t data_bytes, std::string_view description) {
     Start(name, group);
     const size_t offset = 2 + 1 + 1 + dims.size() + data_bytes + 1 + description.size();
     MOCAP_CHECK(offset <= 32767);
@@ -158,31 +163,40 @@ void CheckStorable(const MarkerRecording& rec) {
     throw InputError("C3D: cannot write an inconsistent recording: " + problem);
   }
   if (rec.labels.size() > 65535) {
-    throw InputError("C3D: " + std::to_string(rec.labels.size()) + " markers, the format holds at most 65535");
+    throw InputError("C3D: " + std::to_string(rec.labels.size()) +
+                     " markers, the format holds at most 65535");
   }
   for (const std::string& label : rec.labels) {
-    const bool printable = std::all_of(label.begin(), label.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
-    if (!printable || label.size() > kMaxLabelChars || label.back() == ' ' || label.front() == ' ') {
+    const bool printable =
+        std::all_of(label.begin(), label.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
+    if (!printable || label.size() > kMaxLabelChars || label.back() == ' ' ||
+        label.front() == ' ') {
       throw InputError("C3D: marker label " + internal::Quote(label) +
-                       " cannot be stored (printable ASCII, no leading or trailing space, at most 127 characters)");
+                       " cannot be stored (printable ASCII, no leading or trailing space, at most "
+                       "127 characters)");
     }
   }
-  if (rec.first_frame < 0 || rec.first_frame + static_cast<int64_t>(rec.frames.size()) > 0xffffffffLL) {
+  if (rec.first_frame < 0 ||
+      rec.first_frame + static_cast<int64_t>(rec.frames.size()) > 0xffffffffLL) {
     throw InputError("C3D: frame ids " + std::to_string(rec.first_frame) + ".." +
-                     std::to_string(rec.FrameId(rec.frames.size()) - 1) + " do not fit C3D's frame numbers (1..2^32-1)");
+                     std::to_string(rec.FrameId(rec.frames.size()) - 1) +
+                     " do not fit C3D's frame numbers (1..2^32-1)");
   }
 }
 
 // The scale EncodeC3d chooses for data whose largest |coordinate| is max_mm.
 double ScaleForLargest(double max_mm, const C3dWriteOptions& options) {
-  const double scale = options.integer_storage ? std::max(max_mm / 32000, 0.01) : std::clamp(max_mm / 32000, 0.01, 0.1);
+  const double scale = options.integer_storage ? std::max(max_mm / 32000, 0.01)
+                                               : std::clamp(max_mm / 32000, 0.01, 0.1);
   return static_cast<float>(scale);  // the value the file holds
 }
 
 // A sample's largest |coordinate| in mm as the file holds it, a float (0 when missing): what
 // the scale is chosen from, so that a file read and written again chooses the same scale.
 double LargestMm(const MarkerSample& s) {
-  return s.state != MarkerSampleState::kMissing ? static_cast<float>(1000 * s.position_m.cwiseAbs().maxCoeff()) : 0.0;
+  return s.state != MarkerSampleState::kMissing
+             ? static_cast<float>(1000 * s.position_m.cwiseAbs().maxCoeff())
+             : 0.0;
 }
 
 double ExplicitScale(const C3dWriteOptions& options) {
@@ -219,8 +233,8 @@ int FourthWord(MarkerSampleState state, int mask, double residual_mm, double sca
 
 // Header (block 1) and parameter blocks of a file of `frames` frames whose first has the rig's
 // frame id `first_frame`: the bytes before the data, (DATA_START - 1) blocks.
-std::string EncodeHead(const std::vector<std::string>& labels, double rate_hz, int64_t first_frame, int64_t frames,
-                       double scale, const C3dWriteOptions& options) {
+std::string EncodeHead(const std::vector<std::string>& labels, double rate_hz, int64_t first_frame,
+                       int64_t frames, double scale, const C3dWriteOptions& options) {
   const size_t n = labels.size();
   const int64_t first = first_frame + 1;  // C3D frames count from 1
   const int64_t last = first + frames - 1;
@@ -248,14 +262,16 @@ std::string EncodeHead(const std::vector<std::string>& labels, double rate_hz, i
       const std::vector<std::string> some(labels.begin() + start, labels.begin() + stop);
       const std::string suffix = part == 1 ? "" : std::to_string(part);
       w.Texts(1, "LABELS" + suffix, some, width, "Marker labels");
-      w.Texts(1, "DESCRIPTIONS" + suffix, std::vector<std::string>(some.size()), 1, "Marker descriptions");
+      w.Texts(1, "DESCRIPTIONS" + suffix, std::vector<std::string>(some.size()), 1,
+              "Marker descriptions");
     }
     w.Text(1, "UNITS", "mm", "Units of the coordinates");
     w.Group(2, "ANALOG", "Analog data parameters");
     w.Ints(2, "USED", {0}, "Number of analog channels");
     w.Float(2, "RATE", 0, "Analog samples per second");
     w.Group(3, "TRIAL", "Frame range (32-bit)");
-    w.Ints(3, "ACTUAL_START_FIELD", {static_cast<int>(first & 0xffff), static_cast<int>(first >> 16)});
+    w.Ints(3, "ACTUAL_START_FIELD",
+           {static_cast<int>(first & 0xffff), static_cast<int>(first >> 16)});
     w.Ints(3, "ACTUAL_END_FIELD", {static_cast<int>(last & 0xffff), static_cast<int>(last >> 16)});
     w.Group(4, "MANUFACTURER", "The software that wrote the file");
     w.Text(4, "COMPANY", "mocap");
@@ -303,7 +319,8 @@ std::string EncodeHead(const std::vector<std::string>& labels, double rate_hz, i
 size_t PointBytes(const C3dWriteOptions& options) { return options.integer_storage ? 8 : 16; }
 
 // Appends one frame's points.
-void EncodeFrame(const MarkerRecordingFrame& frame, double scale, const C3dWriteOptions& options, Encoder* e) {
+void EncodeFrame(const MarkerRecordingFrame& frame, double scale, const C3dWriteOptions& options,
+                 Encoder* e) {
   for (const MarkerSample& s : frame.markers) {
     const bool missing = s.state == MarkerSampleState::kMissing;
     const int word = FourthWord(s.state, CameraMask(s), s.residual_mm, scale);
@@ -312,8 +329,9 @@ void EncodeFrame(const MarkerRecordingFrame& frame, double scale, const C3dWrite
       if (options.integer_storage) {
         const double steps = std::round(mm / scale);
         if (std::abs(steps) > 32767) {
-          throw InputError("C3D: a coordinate of " + std::to_string(mm) + " mm does not fit integer storage with scale " +
-                           std::to_string(scale) + " mm");
+          throw InputError("C3D: a coordinate of " + std::to_string(mm) +
+                           " mm does not fit integer storage with scale " + std::to_string(scale) +
+                           " mm");
         }
         e->I16(static_cast<int>(steps));
       } else {
@@ -334,13 +352,15 @@ std::string EncodeC3d(const MarkerRecording& rec, const C3dWriteOptions& options
   CheckStorable(rec);
   const double scale = ChooseScale(rec, options);  // mm, as stored (a float)
   Encoder e(options.processor);
-  e.Text(EncodeHead(rec.labels, rec.rate_hz, rec.first_frame, static_cast<int64_t>(rec.frames.size()), scale, options));
+  e.Text(EncodeHead(rec.labels, rec.rate_hz, rec.first_frame,
+                    static_cast<int64_t>(rec.frames.size()), scale, options));
   for (const MarkerRecordingFrame& frame : rec.frames) EncodeFrame(frame, scale, options, &e);
   e.PadTo((e.size() + kBlock - 1) / kBlock * kBlock);
   return std::move(e.bytes());
 }
 
-void WriteC3d(const MarkerRecording& recording, const std::string& path, const C3dWriteOptions& options) {
+void WriteC3d(const MarkerRecording& recording, const std::string& path,
+              const C3dWriteOptions& options) {
   std::string bytes;
   try {
     bytes = EncodeC3d(recording, options);
@@ -370,28 +390,34 @@ constexpr double kProvisionalScale = 0.1;
 struct C3dWriter::State {
   std::string path;
   C3dWriteOptions options;
-  MarkerRecording check;   // rate and labels; frames: the one being appended (validated as a recording)
-  bool deferred = false;   // scale from the data: fourth words rewritten by Close
-  double scale = 0;        // the explicit scale (deferred: chosen at Close)
-  double max_mm = 0;       // largest |coordinate| so far
+  MarkerRecording
+      check;  // rate and labels; frames: the one being appended (validated as a recording)
+  bool deferred = false;  // scale from the data: fourth words rewritten by Close
+  double scale = 0;       // the explicit scale (deferred: chosen at Close)
+  double max_mm = 0;      // largest |coordinate| so far
   std::FILE* file = nullptr;
-  std::FILE* words = nullptr;  // deferred: a DeferredWord per point, in file order (an unnamed temporary)
+  std::FILE* words =
+      nullptr;  // deferred: a DeferredWord per point, in file order (an unnamed temporary)
   int64_t first_frame = 0, frames = 0;
-  size_t head_bytes = 0;   // header and parameter blocks as first written
+  size_t head_bytes = 0;  // header and parameter blocks as first written
   bool closed = false;
 
   ~State() {
     if (file) std::fclose(file);
     if (words) std::fclose(words);
   }
-  [[noreturn]] void Fail(const std::string& what) const { throw RuntimeFailure(path + ": " + what); }
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw RuntimeFailure(path + ": " + what);
+  }
   // Not inlined: GCC 12, inlining the message's concatenation into every caller, warns of a
   // string bound it misreads (-Warray-bounds).
-  [[noreturn, gnu::noinline]] void FailIo(const char* doing, const char* what, const char* hint) const {
+  [[noreturn, gnu::noinline]] void FailIo(const char* doing, const char* what,
+                                          const char* hint) const {
     Fail(std::string(doing) + " " + what + hint);
   }
   void Write(std::FILE* f, const void* data, size_t bytes, const char* what) const {
-    if (bytes > 0 && std::fwrite(data, 1, bytes, f) != bytes) FailIo("cannot write", what, " (disk full?)");
+    if (bytes > 0 && std::fwrite(data, 1, bytes, f) != bytes)
+      FailIo("cannot write", what, " (disk full?)");
   }
   void Read(std::FILE* f, void* data, size_t bytes, const char* what) const {
     if (bytes > 0 && std::fread(data, 1, bytes, f) != bytes) FailIo("cannot read back", what, "");
@@ -416,10 +442,13 @@ C3dWriter::C3dWriter(const std::string& path, double rate_hz, std::vector<std::s
     CheckStorable(st.check);
     st.deferred = !(options.scale_mm > 0);
     if (st.deferred && options.integer_storage) {
-      throw InputError("C3D: integer storage written frame by frame needs scale_mm (its coordinates are in scale steps)");
+      throw InputError(
+          "C3D: integer storage written frame by frame needs scale_mm (its coordinates are in "
+          "scale steps)");
     }
     st.scale = st.deferred ? kProvisionalScale : ExplicitScale(options);
-    EncodeHead(st.check.labels, rate_hz, 0, 0, st.scale, options);  // the labels fit the parameter blocks
+    EncodeHead(st.check.labels, rate_hz, 0, 0, st.scale,
+               options);  // the labels fit the parameter blocks
   } catch (const InputError& e) {
     throw InputError(path + ": " + e.what());
   }
@@ -440,7 +469,8 @@ void C3dWriter::State::Open(int64_t first) {
   if (!file) Fail(std::string("cannot open for writing: ") + std::strerror(errno));
   if (deferred) {
     words = std::tmpfile();
-    if (!words) Fail(std::string("cannot make a temporary file for the residuals: ") + std::strerror(errno));
+    if (!words)
+      Fail(std::string("cannot make a temporary file for the residuals: ") + std::strerror(errno));
   }
   const std::string head = EncodeHead(check.labels, check.rate_hz, first_frame, 0, scale, options);
   head_bytes = head.size();
@@ -469,13 +499,15 @@ void C3dWriter::Append(int64_t frame_id, const MarkerRecordingFrame& frame) {
   try {
     if (st.file && frame_id < st.first_frame + st.frames) {
       throw InputError("C3D: frame " + std::to_string(frame_id) + " after frame " +
-                       std::to_string(st.first_frame + st.frames - 1) + " (frames are consecutive)");
+                       std::to_string(st.first_frame + st.frames - 1) +
+                       " (frames are consecutive)");
     }
     st.check.first_frame = frame_id;
     st.check.frames.assign(1, frame);
     CheckStorable(st.check);  // the frame, and its id within C3D's 32-bit frame numbers
     if (!st.file) st.Open(frame_id);
-    // Ids skipped (sets the cameras lost) are frames of missing markers, as MarkerRecording keeps them.
+    // Ids skipped (sets the cameras lost) are frames of missing markers, as MarkerRecording keeps
+    // them.
     if (st.first_frame + st.frames < frame_id) {
       MarkerRecordingFrame gap;
       gap.markers.resize(st.check.labels.size());
@@ -498,7 +530,8 @@ void C3dWriter::Close() {
 
 void C3dWriter::State::Finish() {
   const double final_scale = deferred ? ScaleForLargest(max_mm, options) : scale;
-  const std::string head = EncodeHead(check.labels, check.rate_hz, first_frame, frames, final_scale, options);
+  const std::string head =
+      EncodeHead(check.labels, check.rate_hz, first_frame, frames, final_scale, options);
   const size_t frame_bytes = check.labels.size() * PointBytes(options);
   if (deferred || head.size() != head_bytes) {
     Rewrite(head, frame_bytes);
@@ -553,7 +586,8 @@ void C3dWriter::State::Rewrite(const std::string& head, size_t frame_bytes) {
   if (std::fclose(out) != 0) Fail("cannot close " + part + " (disk full?)");
   std::fclose(std::exchange(file, nullptr));
   if (words) std::fclose(std::exchange(words, nullptr));
-  if (std::rename(part.c_str(), path.c_str()) != 0) Fail("cannot rename " + part + " over it: " + std::strerror(errno));
+  if (std::rename(part.c_str(), path.c_str()) != 0)
+    Fail("cannot rename " + part + " over it: " + std::strerror(errno));
 }
 
 }  // namespace mocap::io

@@ -77,7 +77,8 @@ struct C3dWriteOptions {
 // beyond the integer range...).
 std::string EncodeC3d(const MarkerRecording& recording, const C3dWriteOptions& options = {});
 // Writes them to path (RuntimeFailure naming the path if it cannot).
-void WriteC3d(const MarkerRecording& recording, const std::string& path, const C3dWriteOptions& options = {});
+void WriteC3d(const MarkerRecording& recording, const std::string& path,
+              const C3dWriteOptions& options = {});
 
 // Writes a C3D file frame by frame, holding no frames in memory: the same bytes WriteC3d gives
 // for the recording of the frames appended. The header and parameters are written at the first
@@ -88,7 +89,8 @@ void WriteC3d(const MarkerRecording& recording, const std::string& path, const C
 class C3dWriter {
  public:
   // InputError (naming path) for what the format cannot store (see EncodeC3d).
-  C3dWriter(const std::string& path, double rate_hz, std::vector<std::string> labels, const C3dWriteOptions& options = {});
+  C3dWriter(const std::string& path, double rate_hz, std::vector<std::string> labels,
+            const C3dWriteOptions& options = {});
   // Closes if Close() was not called (an error message on stderr if that fails), so that a
   // session cut short by an error still leaves a whole file of its frames.
   ~C3dWriter();
@@ -119,7 +121,8 @@ struct C3dReadOptions {
 MarkerRecording ReadC3d(const std::string& path, const C3dReadOptions& options = {},
                         std::vector<std::string>* warnings = nullptr);
 // The same from the file's bytes; `name` stands for the file in messages.
-MarkerRecording ParseC3d(std::string_view bytes, const std::string& name, const C3dReadOptions& options = {},
+MarkerRecording ParseC3d(std::string_view bytes, const std::string& name,
+                         const C3dReadOptions& options = {},
                          std::vector<std::string>* warnings = nullptr);
 
 }  // namespace mocap::io

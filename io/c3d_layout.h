@@ -6,7 +6,8 @@
 
 namespace mocap::io::c3d_layout {
 
-inline constexpr size_t kBlock = 512;          // a record; the header, parameters and data each start on one
+inline constexpr size_t kBlock =
+    512;  // a record; the header, parameters and data each start on one
 inline constexpr uint8_t kPointFormat = 0x50;  // 'P': frames of 3D points (and analog samples)
 
 }  // namespace mocap::io::c3d_layout

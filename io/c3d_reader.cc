@@ -33,11 +33,14 @@ class Bytes {
   // InputError unless [offset, offset + n) is inside the file.
   void Need(size_t offset, uint64_t n, const std::string& what) const {
     if (!Has(offset, n)) {
-      throw InputError(At(offset) + what + " (" + std::to_string(n) + " bytes) runs past the end of the file (" +
-                       std::to_string(data_.size()) + " bytes): truncated?");
+      throw InputError(At(offset) + what + " (" + std::to_string(n) +
+                       " bytes) runs past the end of the file (" + std::to_string(data_.size()) +
+                       " bytes): truncated?");
     }
   }
-  bool Has(size_t offset, uint64_t n) const { return offset <= data_.size() && n <= data_.size() - offset; }
+  bool Has(size_t offset, uint64_t n) const {
+    return offset <= data_.size() && n <= data_.size() - offset;
+  }
   uint8_t U8(size_t offset) const {
     Need(offset, 1, "a byte");
     return static_cast<uint8_t>(data_[offset]);
@@ -46,16 +49,21 @@ class Bytes {
   uint16_t U16(size_t offset) const {
     Need(offset, 2, "a 16-bit word");
     const uint16_t a = Raw(offset), b = Raw(offset + 1);
-    return processor_ == C3dProcessor::kMips ? static_cast<uint16_t>(a << 8 | b) : static_cast<uint16_t>(b << 8 | a);
+    return processor_ == C3dProcessor::kMips ? static_cast<uint16_t>(a << 8 | b)
+                                             : static_cast<uint16_t>(b << 8 | a);
   }
   int16_t I16(size_t offset) const { return static_cast<int16_t>(U16(offset)); }
   float F32(size_t offset) const {
     Need(offset, 4, "a float");
-    const uint32_t b0 = Raw(offset), b1 = Raw(offset + 1), b2 = Raw(offset + 2), b3 = Raw(offset + 3);
+    const uint32_t b0 = Raw(offset), b1 = Raw(offset + 1), b2 = Raw(offset + 2),
+                   b3 = Raw(offset + 3);
     switch (processor_) {
-      case C3dProcessor::kMips: return std::bit_cast<float>(b0 << 24 | b1 << 16 | b2 << 8 | b3);
-      case C3dProcessor::kDec: return std::bit_cast<float>(b2 | b3 << 8 | b0 << 16 | b1 << 24) / 4.0f;
-      case C3dProcessor::kIntel: break;
+      case C3dProcessor::kMips:
+        return std::bit_cast<float>(b0 << 24 | b1 << 16 | b2 << 8 | b3);
+      case C3dProcessor::kDec:
+        return std::bit_cast<float>(b2 | b3 << 8 | b0 << 16 | b1 << 24) / 4.0f;
+      case C3dProcessor::kIntel:
+        break;
     }
     return std::bit_cast<float>(b0 | b1 << 8 | b2 << 16 | b3 << 24);
   }
@@ -76,7 +84,8 @@ class Bytes {
 // or, reading strictly, an InputError at the first.
 class Bends {
  public:
-  Bends(const C3dReadOptions& options, std::vector<std::string>* out) : strict_(options.strict), out_(out) {}
+  Bends(const C3dReadOptions& options, std::vector<std::string>* out)
+      : strict_(options.strict), out_(out) {}
 
   void Note(const std::string& kind, const std::string& message) {
     if (strict_) throw InputError(message + " (refused: reading strictly)");
@@ -92,7 +101,9 @@ class Bends {
     if (!out_) return;
     for (const std::string& kind : order_) {
       const Kind& k = kinds_.at(kind);
-      out_->push_back(k.count > 1 ? k.first + " (and " + std::to_string(k.count - 1) + " more like it)" : k.first);
+      out_->push_back(k.count > 1
+                          ? k.first + " (and " + std::to_string(k.count - 1) + " more like it)"
+                          : k.first);
     }
   }
 
@@ -111,7 +122,7 @@ struct Parameter {
   int group_id = 0;
   std::string group;  // resolved after the walk (groups may follow their parameters)
   std::string name;
-  int type = 0;       // -1 char, 1 byte, 2 int16, 4 float
+  int type = 0;  // -1 char, 1 byte, 2 int16, 4 float
   std::vector<int> dims;
   size_t count = 0;   // elements: the product of dims (1 when scalar)
   size_t data = 0;    // byte offset of the values
@@ -136,7 +147,8 @@ std::string TrimPadding(std::string_view s) {
 // `hard_end` (the data, or the file's end) as a bend.
 class Parameters {
  public:
-  Parameters(const Bytes& bytes, size_t start, size_t end, size_t hard_end, Bends* bends) : b_(bytes), bends_(bends) {
+  Parameters(const Bytes& bytes, size_t start, size_t end, size_t hard_end, Bends* bends)
+      : b_(bytes), bends_(bends) {
     Walk(start, end, hard_end);
   }
 
@@ -150,12 +162,18 @@ class Parameters {
   // Element i as a number; a 16-bit integer read as unsigned where the guide says so.
   double Number(const Parameter& p, size_t i, bool unsigned16 = false) const {
     const std::string what = p.group + ":" + p.name;
-    if (i >= p.count) throw InputError(b_.At(p.record) + what + " has " + std::to_string(p.count) + " values, expected more");
+    if (i >= p.count)
+      throw InputError(b_.At(p.record) + what + " has " + std::to_string(p.count) +
+                       " values, expected more");
     switch (p.type) {
-      case 1: return b_.U8(p.data + i);
-      case 2: return unsigned16 ? b_.U16(p.data + 2 * i) : b_.I16(p.data + 2 * i);
-      case 4: return b_.F32(p.data + 4 * i);
-      default: throw InputError(b_.At(p.record) + what + " is text, expected a number");
+      case 1:
+        return b_.U8(p.data + i);
+      case 2:
+        return unsigned16 ? b_.U16(p.data + 2 * i) : b_.I16(p.data + 2 * i);
+      case 4:
+        return b_.F32(p.data + 4 * i);
+      default:
+        throw InputError(b_.At(p.record) + what + " is text, expected a number");
     }
   }
   // A character parameter's strings: dims [length, count...] (one string when 1-D).
@@ -164,7 +182,8 @@ class Parameters {
     std::vector<std::string> out;
     const size_t width = p.dims.empty() ? 1 : static_cast<size_t>(p.dims[0]);
     if (width == 0) return out;
-    for (size_t k = 0; k * width < p.count; ++k) out.push_back(TrimPadding(b_.Text(p.data + k * width, width)));
+    for (size_t k = 0; k * width < p.count; ++k)
+      out.push_back(TrimPadding(b_.Text(p.data + k * width, width)));
     return out;
   }
 
@@ -196,19 +215,22 @@ class Parameters {
   // Reads the record at `pos` (a group into `groups`, a parameter into params_); returns where
   // the next one starts, 0 after the last. `end` grows up to hard_end for a record pointing
   // past the section's block count.
-  size_t ReadRecord(size_t pos, size_t* end, size_t hard_end, std::vector<std::pair<int, std::string>>* groups) {
+  size_t ReadRecord(size_t pos, size_t* end, size_t hard_end,
+                    std::vector<std::pair<int, std::string>>* groups) {
     const int name_chars = std::abs(static_cast<int>(b_.I8(pos)));  // negative: locked
     const int id = b_.I8(pos + 1);
     if (name_chars == 0 || id == 0) return 0;  // past the last record
     const std::string at = b_.At(pos) + "parameter record: ";
     const size_t offset_at = pos + 2 + name_chars;
     if (offset_at + 2 > hard_end) {
-      throw InputError(at + "runs past the end of the parameter section (byte " + std::to_string(hard_end) + ")");
+      throw InputError(at + "runs past the end of the parameter section (byte " +
+                       std::to_string(hard_end) + ")");
     }
     const std::string name = Upper(b_.Text(pos + 2, name_chars));
     for (char c : name) {
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) {
-        throw InputError(at + "the name " + internal::Quote(name) + " is not a parameter's (letters, digits, _)");
+        throw InputError(at + "the name " + internal::Quote(name) +
+                         " is not a parameter's (letters, digits, _)");
       }
     }
     const int offset = b_.I16(offset_at);
@@ -216,24 +238,27 @@ class Parameters {
     const size_t claimed = offset > 0 ? offset_at + static_cast<size_t>(offset) : 0;
     // Past the block count, but within the data's start: the count is wrong, not the pointer.
     if (claimed > *end && claimed <= hard_end) {
-      bends_->Note("section", at + "'" + name + "': the next record (byte " + std::to_string(claimed) +
-                                  ") lies past the parameter section's block count (byte " + std::to_string(*end) +
-                                  "): read on up to byte " + std::to_string(hard_end));
+      bends_->Note("section",
+                   at + "'" + name + "': the next record (byte " + std::to_string(claimed) +
+                       ") lies past the parameter section's block count (byte " +
+                       std::to_string(*end) + "): read on up to byte " + std::to_string(hard_end));
       *end = hard_end;
     }
     const bool trusted = claimed > body && claimed <= *end;
     const size_t limit = trusted ? claimed : *end;
     auto need = [&](size_t upto, const char* what) {
       if (upto > limit) {
-        throw InputError(at + "'" + name + "': its " + what + " runs past " +
-                         (trusted ? "the start of the next record" : "the end of the parameter section") + " (byte " +
-                         std::to_string(limit) + ")");
+        throw InputError(
+            at + "'" + name + "': its " + what + " runs past " +
+            (trusted ? "the start of the next record" : "the end of the parameter section") +
+            " (byte " + std::to_string(limit) + ")");
       }
     };
     // A description is only read past: one running on past the record is cut there.
     auto description_end = [&](size_t length_at) {
       if (length_at + 1 > limit || length_at + 1 + b_.U8(length_at) > limit) {
-        bends_->Note("description", at + "'" + name + "': its description runs past byte " + std::to_string(limit) +
+        bends_->Note("description", at + "'" + name + "': its description runs past byte " +
+                                        std::to_string(limit) +
                                         " (the next record, or the section's end): cut there");
         return limit;
       }
@@ -252,9 +277,12 @@ class Parameters {
       p.type = b_.I8(body);
       const int ndims = b_.U8(body + 1);
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
-        throw InputError(at + "'" + name + "': unknown data type " + std::to_string(p.type) + " (expected -1, 1, 2 or 4)");
+        throw InputError(at + "'" + name + "': unknown data type " + std::to_string(p.type) +
+                         " (expected -1, 1, 2 or 4)");
       }
-      if (ndims > 7) throw InputError(at + "'" + name + "': " + std::to_string(ndims) + " dimensions (at most 7)");
+      if (ndims > 7)
+        throw InputError(at + "'" + name + "': " + std::to_string(ndims) +
+                         " dimensions (at most 7)");
       need(body + 2 + ndims, "dimensions");
       uint64_t count = 1;  // at most 255^7: no overflow
       for (int d = 0; d < ndims; ++d) {
@@ -270,8 +298,10 @@ class Parameters {
     }
     if (offset == 0) return 0;
     if (trusted && claimed >= own_end) return claimed;
-    bends_->Note("pointer", at + "'" + name + "': the offset to the next record (" + std::to_string(offset) + ", byte " +
-                                std::to_string(offset_at + offset) + ") is not past its own content: the next record taken at byte " +
+    bends_->Note("pointer", at + "'" + name + "': the offset to the next record (" +
+                                std::to_string(offset) + ", byte " +
+                                std::to_string(offset_at + offset) +
+                                ") is not past its own content: the next record taken at byte " +
                                 std::to_string(own_end));
     return own_end;
   }
@@ -283,9 +313,12 @@ class Parameters {
 
 const char* ProcessorName(C3dProcessor p) {
   switch (p) {
-    case C3dProcessor::kIntel: return "Intel";
-    case C3dProcessor::kDec: return "DEC";
-    case C3dProcessor::kMips: return "MIPS";
+    case C3dProcessor::kIntel:
+      return "Intel";
+    case C3dProcessor::kDec:
+      return "DEC";
+    case C3dProcessor::kMips:
+      return "MIPS";
   }
   return "?";
 }
@@ -302,7 +335,8 @@ bool HeaderMakesSense(Bytes b, C3dProcessor p, int parameter_block) {
 
 // The processor the parameter section names (its fourth byte, 83 + C3dProcessor), or where it
 // names none (0 in some writers' files), the one whose byte order the header makes sense in.
-C3dProcessor ChooseProcessor(const Bytes& b, size_t param_start, int parameter_block, Bends* bends) {
+C3dProcessor ChooseProcessor(const Bytes& b, size_t param_start, int parameter_block,
+                             Bends* bends) {
   const int byte = b.U8(param_start + 3);
   if (byte >= 84 && byte <= 86) return static_cast<C3dProcessor>(byte - 83);
   C3dProcessor chosen = C3dProcessor::kIntel;
@@ -310,7 +344,8 @@ C3dProcessor ChooseProcessor(const Bytes& b, size_t param_start, int parameter_b
   for (C3dProcessor p : {C3dProcessor::kIntel, C3dProcessor::kDec, C3dProcessor::kMips}) {
     if (HeaderMakesSense(b, p, parameter_block)) {
       chosen = p;
-      why = std::string("read as ") + ProcessorName(p) + ", the byte order the header's frame rate and data block make sense in";
+      why = std::string("read as ") + ProcessorName(p) +
+            ", the byte order the header's frame rate and data block make sense in";
       break;
     }
   }
@@ -321,15 +356,15 @@ C3dProcessor ChooseProcessor(const Bytes& b, size_t param_start, int parameter_b
 
 // Where the points are and how they are stored.
 struct PointLayout {
-  size_t used = 0;         // points per frame
-  double scale = 0;        // POINT:SCALE (negative: floats)
+  size_t used = 0;   // points per frame
+  double scale = 0;  // POINT:SCALE (negative: floats)
   bool floats = false;
-  double rate = 0;         // frames per second
-  size_t data_start = 0;   // byte offset of frame 1
-  size_t frames = 0;       // whole frames the file holds
-  int64_t first = 1;       // C3D frame number of the first
+  double rate = 0;        // frames per second
+  size_t data_start = 0;  // byte offset of frame 1
+  size_t frames = 0;      // whole frames the file holds
+  int64_t first = 1;      // C3D frame number of the first
   uint64_t word_bytes = 4;
-  uint64_t stride = 0;     // bytes per frame: points, then analog samples
+  uint64_t stride = 0;  // bytes per frame: points, then analog samples
 };
 
 // A count or block number the file gives: a whole number in [0, max].
@@ -345,7 +380,8 @@ class LayoutReader {
  public:
   LayoutReader(const Bytes& b, const Parameters& params) : b_(b), params_(params) {}
 
-  double Number(const char* group, const char* pname, double fallback, bool unsigned16 = false) const {
+  double Number(const char* group, const char* pname, double fallback,
+                bool unsigned16 = false) const {
     const Parameter* p = params_.Find(group, pname);
     return p ? params_.Number(*p, 0, unsigned16) : fallback;
   }
@@ -360,8 +396,8 @@ class LayoutReader {
   // 65535, an evident slip for 65536; they agree below 65536 frames).
   void FrameRange(PointLayout* l) const {
     int64_t trial_start = 0, trial_end = 0;
-    const bool have_trial = Trial("ACTUAL_START_FIELD", &trial_start) && Trial("ACTUAL_END_FIELD", &trial_end) &&
-                            trial_end >= trial_start;
+    const bool have_trial = Trial("ACTUAL_START_FIELD", &trial_start) &&
+                            Trial("ACTUAL_END_FIELD", &trial_end) && trial_end >= trial_start;
     const int64_t header_first = b_.U16(6), header_last = b_.U16(8);
     double frames = static_cast<double>(std::max<int64_t>(0, header_last - header_first + 1));
     if (const Parameter* p = params_.Find("POINT", "FRAMES")) {
@@ -382,7 +418,8 @@ class LayoutReader {
   uint64_t AnalogWordsPerFrame(double rate) const {
     uint64_t words = b_.U16(4);
     if (const Parameter* p = params_.Find("ANALOG", "USED")) {
-      const double channels = static_cast<double>(Whole(params_.Number(*p, 0, true), 65535, At("ANALOG", "USED", 0)));
+      const double channels =
+          static_cast<double>(Whole(params_.Number(*p, 0, true), 65535, At("ANALOG", "USED", 0)));
       const double per_point_frame = Number("ANALOG", "RATE", 0) / rate;
       if (channels == 0) return 0;
       if (std::isfinite(per_point_frame) && per_point_frame >= 1 && per_point_frame < 65536 &&
@@ -397,7 +434,8 @@ class LayoutReader {
   bool Trial(const char* pname, int64_t* frame) const {
     const Parameter* p = params_.Find("TRIAL", pname);
     if (!p || p->type != 2 || p->count < 2) return false;
-    *frame = static_cast<int64_t>(params_.Number(*p, 0, true)) + 65536 * static_cast<int64_t>(params_.Number(*p, 1, true));
+    *frame = static_cast<int64_t>(params_.Number(*p, 0, true)) +
+             65536 * static_cast<int64_t>(params_.Number(*p, 1, true));
     return true;
   }
 
@@ -405,30 +443,40 @@ class LayoutReader {
   const Parameters& params_;
 };
 
-PointLayout ReadLayout(const Bytes& b, const Parameters& params, int parameter_block, Bends* bends) {
+PointLayout ReadLayout(const Bytes& b, const Parameters& params, int parameter_block,
+                       Bends* bends) {
   const LayoutReader r(b, params);
   PointLayout l;
   l.used = Whole(r.Number("POINT", "USED", b.U16(2), true), 65535, r.At("POINT", "USED", 2));
   if (l.used == 0) {
-    throw InputError(params.Find("POINT", "USED") ? r.At("POINT", "USED", 2) + "is 0: the file holds no 3D points (no marker data)"
-                                                 : b.At(2) + "the header's point count is 0 and no POINT:USED: the file holds no 3D points (no marker data)");
+    throw InputError(params.Find("POINT", "USED")
+                         ? r.At("POINT", "USED", 2) +
+                               "is 0: the file holds no 3D points (no marker data)"
+                         : b.At(2) +
+                               "the header's point count is 0 and no POINT:USED: the file holds no "
+                               "3D points (no marker data)");
   }
   l.scale = r.Number("POINT", "SCALE", b.F32(12));
-  if (!std::isfinite(l.scale) || l.scale == 0) throw InputError(r.At("POINT", "SCALE", 12) + "is " + std::to_string(l.scale));
+  if (!std::isfinite(l.scale) || l.scale == 0)
+    throw InputError(r.At("POINT", "SCALE", 12) + "is " + std::to_string(l.scale));
   l.floats = l.scale < 0;
   l.word_bytes = l.floats ? 4 : 2;
   l.rate = r.Number("POINT", "RATE", b.F32(20));
   if (!std::isfinite(l.rate) || l.rate <= 0) {
-    throw InputError(r.At("POINT", "RATE", 20) + "is " + std::to_string(l.rate) + ", not a frame rate");
+    throw InputError(r.At("POINT", "RATE", 20) + "is " + std::to_string(l.rate) +
+                     ", not a frame rate");
   }
-  size_t data_block = Whole(r.Number("POINT", "DATA_START", b.U16(16), true), 65535, r.At("POINT", "DATA_START", 16));
+  size_t data_block = Whole(r.Number("POINT", "DATA_START", b.U16(16), true), 65535,
+                            r.At("POINT", "DATA_START", 16));
   if (data_block == 0 && b.U16(16) > parameter_block) {
-    bends->Note("data_start", r.At("POINT", "DATA_START", 16) + "is 0: the header's data block " + std::to_string(b.U16(16)) + " used");
+    bends->Note("data_start", r.At("POINT", "DATA_START", 16) + "is 0: the header's data block " +
+                                  std::to_string(b.U16(16)) + " used");
     data_block = b.U16(16);
   }
   if (data_block <= static_cast<size_t>(parameter_block)) {
     throw InputError(r.At("POINT", "DATA_START", 16) + "is block " + std::to_string(data_block) +
-                     ", not after the parameter section's first block " + std::to_string(parameter_block));
+                     ", not after the parameter section's first block " +
+                     std::to_string(parameter_block));
   }
   l.data_start = (data_block - 1) * kBlock;
   r.FrameRange(&l);
@@ -437,11 +485,14 @@ PointLayout ReadLayout(const Bytes& b, const Parameters& params, int parameter_b
   const uint64_t available = b.size() > l.data_start ? b.size() - l.data_start : 0;
   const uint64_t whole_frames = available / l.stride;
   if (l.frames > whole_frames) {
-    const std::string what = b.At(l.data_start) + "the data section (" + std::to_string(l.frames) + " frames of " +
-                             std::to_string(l.used) + " points, " + std::to_string(l.stride) + " bytes each)";
-    if (whole_frames == 0) b.Need(l.data_start, l.frames * l.stride, "the data section: not one whole frame");
-    bends->Note("short", what + " runs past the end of the file (" + std::to_string(b.size()) + " bytes): read the " +
-                             std::to_string(whole_frames) + " whole frames there");
+    const std::string what = b.At(l.data_start) + "the data section (" + std::to_string(l.frames) +
+                             " frames of " + std::to_string(l.used) + " points, " +
+                             std::to_string(l.stride) + " bytes each)";
+    if (whole_frames == 0)
+      b.Need(l.data_start, l.frames * l.stride, "the data section: not one whole frame");
+    bends->Note("short", what + " runs past the end of the file (" + std::to_string(b.size()) +
+                             " bytes): read the " + std::to_string(whole_frames) +
+                             " whole frames there");
     l.frames = static_cast<size_t>(whole_frames);
   }
   return l;
@@ -449,11 +500,13 @@ PointLayout ReadLayout(const Bytes& b, const Parameters& params, int parameter_b
 
 // POINT:LABELS, then LABELS2, LABELS3... (255 a parameter); padding trimmed; unnamed points by
 // position; a label given twice made unique (LABEL_2, LABEL_3...).
-std::vector<std::string> ReadLabels(const Bytes& b, const Parameters& params, size_t used, Bends* bends) {
+std::vector<std::string> ReadLabels(const Bytes& b, const Parameters& params, size_t used,
+                                    Bends* bends) {
   std::vector<std::string> labels;
   const Parameter* first = params.Find("POINT", "LABELS");
   for (int part = 1; labels.size() < used; ++part) {
-    const Parameter* p = params.Find("POINT", part == 1 ? "LABELS" : "LABELS" + std::to_string(part));
+    const Parameter* p =
+        params.Find("POINT", part == 1 ? "LABELS" : "LABELS" + std::to_string(part));
     if (!p) break;
     for (std::string& label : params.Strings(*p)) {
       if (labels.size() < used) labels.push_back(std::move(label));
@@ -465,9 +518,11 @@ std::vector<std::string> ReadLabels(const Bytes& b, const Parameters& params, si
     if (labels[m].empty()) labels[m] = "POINT" + std::to_string(m + 1);
     if (seen.insert(labels[m]).second) continue;
     std::string unique;
-    for (int k = 2; unique.empty() || seen.count(unique); ++k) unique = labels[m] + "_" + std::to_string(k);
-    bends->Note("label", b.At(first ? first->record : 0) + "POINT:LABELS names '" + labels[m] + "' again for point " +
-                             std::to_string(m + 1) + ": read as '" + unique + "'");
+    for (int k = 2; unique.empty() || seen.count(unique); ++k)
+      unique = labels[m] + "_" + std::to_string(k);
+    bends->Note("label", b.At(first ? first->record : 0) + "POINT:LABELS names '" + labels[m] +
+                             "' again for point " + std::to_string(m + 1) + ": read as '" + unique +
+                             "'");
     labels[m] = unique;
     seen.insert(unique);
   }
@@ -483,7 +538,8 @@ double UnitMm(const Bytes& b, const Parameters& params, Bends* bends) {
   if (u == "MM" || u.empty()) return 1;
   if (u == "CM") return 10;
   if (u == "M") return 1000;
-  bends->Note("units", b.At(p->record) + "POINT:UNITS '" + units[0] + "' is none of mm, cm, m: mm assumed");
+  bends->Note("units",
+              b.At(p->record) + "POINT:UNITS '" + units[0] + "' is none of mm, cm, m: mm assumed");
   return 1;
 }
 
@@ -491,8 +547,13 @@ double UnitMm(const Bytes& b, const Parameters& params, Bends* bends) {
 class PointDecoder {
  public:
   PointDecoder(const Bytes& b, const PointLayout& l, double unit_mm, Bends* bends)
-      : b_(b), l_(l), unit_m_(unit_mm / 1000), step_mm_(std::abs(l.scale) * unit_mm), bends_(bends) {
-    if (!std::isfinite(255 * step_mm_)) throw InputError(b.At(12) + "POINT:SCALE is too large: " + std::to_string(l.scale));
+      : b_(b),
+        l_(l),
+        unit_m_(unit_mm / 1000),
+        step_mm_(std::abs(l.scale) * unit_mm),
+        bends_(bends) {
+    if (!std::isfinite(255 * step_mm_))
+      throw InputError(b.At(12) + "POINT:SCALE is too large: " + std::to_string(l.scale));
   }
 
   MarkerSample Decode(size_t at, int64_t frame, const std::string& label) const {
@@ -507,7 +568,8 @@ class PointDecoder {
     }
     MarkerSample s;
     // Negative (or NaN) is a gap, as the guide says.
-    if (!(word >= 0) || !std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) return s;
+    if (!(word >= 0) || !std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2]))
+      return s;
     s.position_m = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     int word16 = 0;
     const bool whole_word = word == std::floor(word) && word <= 65535;
@@ -517,15 +579,18 @@ class PointDecoder {
       // Some writers copy an integer file's 16-bit word (and a copy, or padding) into the
       // float's four bytes: its first half, in the file's byte order, is the word.
       word16 = b_.U16(at + 12);
-      bends_->Note("word", b_.At(at + 12) + "frame " + std::to_string(frame) + ", marker '" + label + "': fourth word " +
-                               std::to_string(word) + " is not a 16-bit word as a float: its first two bytes read as the word (" +
-                               std::to_string(word16) + ")");
+      bends_->Note("word",
+                   b_.At(at + 12) + "frame " + std::to_string(frame) + ", marker '" + label +
+                       "': fourth word " + std::to_string(word) +
+                       " is not a 16-bit word as a float: its first two bytes read as the word (" +
+                       std::to_string(word16) + ")");
     }
     // The word is a signed 16-bit value: one stored unsigned (65535 for -1) is negative, a gap.
     if (word16 > 32767) {
       if (l_.floats && whole_word) {
-        bends_->Note("unsigned", b_.At(at + 12) + "frame " + std::to_string(frame) + ", marker '" + label + "': fourth word " +
-                                     std::to_string(word16) + " is a negative 16-bit word stored unsigned: a gap");
+        bends_->Note("unsigned", b_.At(at + 12) + "frame " + std::to_string(frame) + ", marker '" +
+                                     label + "': fourth word " + std::to_string(word16) +
+                                     " is a negative 16-bit word stored unsigned: a gap");
       }
       return MarkerSample{};
     }
@@ -550,21 +615,24 @@ class PointDecoder {
 
 }  // namespace
 
-MarkerRecording ReadC3d(const std::string& path, const C3dReadOptions& options, std::vector<std::string>* warnings) {
+MarkerRecording ReadC3d(const std::string& path, const C3dReadOptions& options,
+                        std::vector<std::string>* warnings) {
   return ParseC3d(internal::ReadWholeFile(path), path, options, warnings);
 }
 
-MarkerRecording ParseC3d(std::string_view data, const std::string& name, const C3dReadOptions& options,
-                         std::vector<std::string>* warnings) {
+MarkerRecording ParseC3d(std::string_view data, const std::string& name,
+                         const C3dReadOptions& options, std::vector<std::string>* warnings) {
   Bends bends(options, warnings);
   Bytes b(data, name);
   b.Need(0, kBlock, "the header block");
   const int parameter_block = b.U8(0);
   if (b.U8(1) != kPointFormat) {
-    throw InputError(b.At(1) + "not a C3D file of 3D points (second byte " + std::to_string(b.U8(1)) + ", expected 0x50)");
+    throw InputError(b.At(1) + "not a C3D file of 3D points (second byte " +
+                     std::to_string(b.U8(1)) + ", expected 0x50)");
   }
   if (parameter_block < 2) {
-    throw InputError(b.At(0) + "the parameter section's block is " + std::to_string(parameter_block) + " (block 1 is the header)");
+    throw InputError(b.At(0) + "the parameter section's block is " +
+                     std::to_string(parameter_block) + " (block 1 is the header)");
   }
   const size_t param_start = (parameter_block - 1) * kBlock;
   b.Need(param_start, 4, "the parameter section header");
@@ -572,18 +640,22 @@ MarkerRecording ParseC3d(std::string_view data, const std::string& name, const C
   // Records may run past the block count, but not into the data (the header's data block) or
   // past the file.
   const size_t header_data = (static_cast<size_t>(std::max<int>(b.U16(16), 1)) - 1) * kBlock;
-  const size_t hard_end = header_data > param_start + 4 ? std::min(header_data, b.size()) : b.size();
+  const size_t hard_end =
+      header_data > param_start + 4 ? std::min(header_data, b.size()) : b.size();
   const int parameter_blocks = b.U8(param_start + 2);
   size_t end = param_start + static_cast<size_t>(parameter_blocks) * kBlock;
   if (parameter_blocks == 0) {
-    bends.Note("section", b.At(param_start + 2) + "the parameter section has 0 blocks: its records walked up to byte " +
+    bends.Note("section", b.At(param_start + 2) +
+                              "the parameter section has 0 blocks: its records walked up to byte " +
                               std::to_string(hard_end));
     end = hard_end;
   } else {
     b.Need(param_start, static_cast<uint64_t>(parameter_blocks) * kBlock, "the parameter section");
   }
   const Parameters params(b, param_start + 4, end, std::max(end, hard_end), &bends);
-  if (params.empty()) bends.Note("no parameters", b.At(param_start + 4) + "no parameter records: the header's numbers used");
+  if (params.empty())
+    bends.Note("no parameters",
+               b.At(param_start + 4) + "no parameter records: the header's numbers used");
 
   const PointLayout layout = ReadLayout(b, params, parameter_block, &bends);
   MarkerRecording rec;

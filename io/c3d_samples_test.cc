@@ -65,18 +65,21 @@ std::map<int, Eigen::Vector3d> ParsePoints(const std::string& text) {
     if (item.empty()) continue;
     const size_t colon = item.find(':');
     const std::vector<std::string> xyz = SplitOn(item.substr(colon + 1), ',');
-    out[std::stoi(item.substr(0, colon))] = Eigen::Vector3d(std::stod(xyz[0]), std::stod(xyz[1]), std::stod(xyz[2]));
+    out[std::stoi(item.substr(0, colon))] =
+        Eigen::Vector3d(std::stod(xyz[0]), std::stod(xyz[1]), std::stod(xyz[2]));
   }
   return out;
 }
 
 // The first `count` points of frame 0 that are not gaps: index -> position in `unit_mm`.
-std::map<int, Eigen::Vector3d> FirstValid(const MarkerRecording& rec, size_t count, double unit_mm) {
+std::map<int, Eigen::Vector3d> FirstValid(const MarkerRecording& rec, size_t count,
+                                          double unit_mm) {
   std::map<int, Eigen::Vector3d> out;
   if (rec.frames.empty()) return out;
   const std::vector<MarkerSample>& frame0 = rec.frames[0].markers;
   for (size_t m = 0; m < frame0.size() && out.size() < count; ++m) {
-    if (frame0[m].state != MarkerSampleState::kMissing) out[static_cast<int>(m)] = frame0[m].position_m * 1000 / unit_mm;
+    if (frame0[m].state != MarkerSampleState::kMissing)
+      out[static_cast<int>(m)] = frame0[m].position_m * 1000 / unit_mm;
   }
   return out;
 }
@@ -126,14 +129,16 @@ TEST(C3dSamples, EveryByteOrderOfOneTrialGivesTheSameValues) {
     for (size_t f = 0; f < a.frames.size(); ++f) {
       for (size_t m = 0; m < a.labels.size(); ++m) {
         const MarkerSample &sa = a.frames[f].markers[m], &sb = b.frames[f].markers[m];
-        ASSERT_EQ(sa.state == MarkerSampleState::kMissing, sb.state == MarkerSampleState::kMissing) << f << " " << m;
+        ASSERT_EQ(sa.state == MarkerSampleState::kMissing, sb.state == MarkerSampleState::kMissing)
+            << f << " " << m;
         if (sa.state == MarkerSampleState::kMissing) continue;
         const double d = (sa.position_m - sb.position_m).cwiseAbs().maxCoeff();
         worst_m = std::max(worst_m, d);
         ++values;
         same += d < 1e-5;
         if (f > 0 && a.frames[f - 1].markers[m].state != MarkerSampleState::kMissing) {
-          const double moved = std::abs(sa.position_m.x() - a.frames[f - 1].markers[m].position_m.x());
+          const double moved =
+              std::abs(sa.position_m.x() - a.frames[f - 1].markers[m].position_m.x());
           if (moved > 1e-7) step_m = std::min(step_m, moved);
         }
       }
@@ -160,7 +165,8 @@ TEST(C3dSamples, FilesTheIndependentReaderRefusesAreReadOrRefusedClearly) {
   }
   // No parameters at all (the independent reader: 0 frames): the header's numbers, which the
   // file's length bears out to the byte (two header blocks, then every frame's points).
-  const MarkerRecording phasespace = ReadMarkerFile(dir + "sample20_phasespace_sample.c3d", {}, &warnings);
+  const MarkerRecording phasespace =
+      ReadMarkerFile(dir + "sample20_phasespace_sample.c3d", {}, &warnings);
   EXPECT_EQ(std::filesystem::file_size(dir + "sample20_phasespace_sample.c3d"),
             1024 + phasespace.frames.size() * phasespace.labels.size() * 16);
   EXPECT_GT(phasespace.frames.size(), 0u);
@@ -172,12 +178,14 @@ TEST(C3dSamples, FilesTheIndependentReaderRefusesAreReadOrRefusedClearly) {
   EXPECT_EQ(warnings.size(), 3u);
   // A parameter section that runs into the data (the independent reader hangs).
   warnings.clear();
-  const MarkerRecording bad_section = ReadMarkerFile(dir + "sample18_bad_parameter_section.c3d", {}, &warnings);
+  const MarkerRecording bad_section =
+      ReadMarkerFile(dir + "sample18_bad_parameter_section.c3d", {}, &warnings);
   EXPECT_GT(bad_section.frames.size(), 0u);
   EXPECT_FALSE(warnings.empty());
   // Each of them refused, reading strictly.
-  for (const char* f : {"sample20_phasespace_sample.c3d", "sample13_Dance.c3d", "sample18_bad_parameter_section.c3d",
-                        "sample02_sgi_int.c3d", "sample06_MACsample.c3d", "sample30_admarche2.c3d"}) {
+  for (const char* f : {"sample20_phasespace_sample.c3d", "sample13_Dance.c3d",
+                        "sample18_bad_parameter_section.c3d", "sample02_sgi_int.c3d",
+                        "sample06_MACsample.c3d", "sample30_admarche2.c3d"}) {
     EXPECT_THROW(ReadMarkerFile(dir + f, {.strict = true}), InputError) << f;
   }
   // The MIPS file with labels given twice.
@@ -207,9 +215,12 @@ TEST(C3dSamples, EverySampleWrittenAgainReadsBackTheSame) {
     for (size_t f = 0; f < in.frames.size(); ++f) {
       for (size_t m = 0; m < in.labels.size(); ++m) {
         const MarkerSample &a = in.frames[f].markers[m], &b = back.frames[f].markers[m];
-        ASSERT_EQ(a.state == MarkerSampleState::kMissing, b.state == MarkerSampleState::kMissing) << f << " " << m;
+        ASSERT_EQ(a.state == MarkerSampleState::kMissing, b.state == MarkerSampleState::kMissing)
+            << f << " " << m;
         if (a.state != MarkerSampleState::kMissing) {
-          ASSERT_LT((a.position_m - b.position_m).cwiseAbs().maxCoeff(), 1e-6 + 1e-7 * a.position_m.norm()) << f << " " << m;
+          ASSERT_LT((a.position_m - b.position_m).cwiseAbs().maxCoeff(),
+                    1e-6 + 1e-7 * a.position_m.norm())
+              << f << " " << m;
         }
       }
     }

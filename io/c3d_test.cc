@@ -1,6 +1,8 @@
 // C3D written and read back, broken files refused or read with warnings, streamed files, and
 // the files checked by an independent reader of the specification (io/c3d_spec_check.py).
 
+#include "io/c3d.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -14,7 +16,6 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "io/c3d.h"
 #include "io/marker_recording.h"
 #include "io/test_recordings.h"
 
@@ -105,7 +106,8 @@ TEST(C3d, IntegerStorageAndOtherProcessorsRoundTrip) {
         const MarkerSample& b = out.frames[f].markers[m];
         ASSERT_EQ(b.state, a.state);
         if (a.state != MarkerSampleState::kMissing) {
-          EXPECT_LE((b.position_m - a.position_m).cwiseAbs().maxCoeff(), 0.05e-3 + 1e-9);  // half a 0.1 mm step
+          EXPECT_LE((b.position_m - a.position_m).cwiseAbs().maxCoeff(),
+                    0.05e-3 + 1e-9);  // half a 0.1 mm step
         }
       }
     }
@@ -137,7 +139,8 @@ TEST(C3d, MoreThan65535Frames) {
   EXPECT_EQ(out.first_frame, 1000);
   ASSERT_EQ(out.frames.size(), 70000u);
   EXPECT_EQ(out.frames[69999].markers[0].state, in.frames[69999].markers[0].state);
-  EXPECT_EQ(StoredMm(out.frames[69999].markers[0].position_m.x()), StoredMm(in.frames[69999].markers[0].position_m.x()));
+  EXPECT_EQ(StoredMm(out.frames[69999].markers[0].position_m.x()),
+            StoredMm(in.frames[69999].markers[0].position_m.x()));
 }
 
 TEST(C3d, LabelsItCannotHoldAreInputErrors) {
@@ -156,7 +159,8 @@ TEST(C3d, LabelsItCannotHoldAreInputErrors) {
 TEST(C3d, TruncatedAtAnyOffsetIsAnInputErrorOrItsWholeFrames) {
   const MarkerRecording in = MakeRecording(30, 4, 6);
   const std::string bytes = EncodeC3d(in);
-  const size_t data_start = (static_cast<uint8_t>(bytes[16]) | static_cast<uint8_t>(bytes[17]) << 8) - 1;
+  const size_t data_start =
+      (static_cast<uint8_t>(bytes[16]) | static_cast<uint8_t>(bytes[17]) << 8) - 1;
   const size_t frame_bytes = 4 * 16;
   const size_t data_end = data_start * 512 + 30 * frame_bytes;
   ASSERT_LE(data_end, bytes.size());
@@ -175,7 +179,9 @@ TEST(C3d, TruncatedAtAnyOffsetIsAnInputErrorOrItsWholeFrames) {
       ASSERT_GT(whole, 0u) << "truncated at " << n << ": read without one whole frame";
       ASSERT_EQ(out.frames.size(), whole);
       ASSERT_EQ(warnings.size(), 1u);
-      EXPECT_NE(warnings[0].find("read the " + std::to_string(whole) + " whole frames"), std::string::npos) << warnings[0];
+      EXPECT_NE(warnings[0].find("read the " + std::to_string(whole) + " whole frames"),
+                std::string::npos)
+          << warnings[0];
       for (size_t f = 0; f < whole; ++f) ASSERT_EQ(out.frames[f].markers.size(), in.labels.size());
     } catch (const InputError& e) {
       ASSERT_EQ(whole, 0u) << "truncated at " << n << ": " << e.what();
@@ -183,7 +189,8 @@ TEST(C3d, TruncatedAtAnyOffsetIsAnInputErrorOrItsWholeFrames) {
     }
   }
   std::vector<std::string> warnings;
-  EXPECT_NO_THROW(ParseC3d(std::string_view(bytes).substr(0, data_end), "exact.c3d", {.strict = true}, &warnings));
+  EXPECT_NO_THROW(ParseC3d(std::string_view(bytes).substr(0, data_end), "exact.c3d",
+                           {.strict = true}, &warnings));
   EXPECT_TRUE(warnings.empty());
 }
 
@@ -266,8 +273,10 @@ TEST(C3d, NamedCorruptionsAreRefusedAndBendsAreWarnings) {
   std::vector<std::string> warnings;
   EXPECT_EQ(ParseC3d(bad, "x.c3d", {}, &warnings).labels[3], four.labels[0] + "_2");
   ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_NE(warnings[0].find("names '" + four.labels[0] + "' again for point 4: read as '" + four.labels[0] + "_2'"),
-            std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("names '" + four.labels[0] + "' again for point 4: read as '" +
+                             four.labels[0] + "_2'"),
+            std::string::npos)
+      << warnings[0];
   expect_error(bad, "again for point 4", true);
   // The parameter section's block count 0.
   bad = good;
@@ -290,10 +299,10 @@ TEST(C3d, AnyFloatFourthWordIsRead) {
   auto set_word = [&](int m, uint32_t bits) {
     for (int k = 0; k < 4; ++k) bytes[data + 16 * m + 12 + k] = static_cast<char>(bits >> (8 * k));
   };
-  set_word(0, std::bit_cast<uint32_t>(32767.0f));   // cameras 0-6 and 255 steps
-  set_word(1, std::bit_cast<uint32_t>(65535.0f));   // the 16-bit -1 stored unsigned: a gap
-  set_word(2, 0x7f007f00u);                         // two 16-bit words 0x7f00: cameras 0-6
-  set_word(3, std::bit_cast<uint32_t>(0.25f));      // a fraction: its first half is 0
+  set_word(0, std::bit_cast<uint32_t>(32767.0f));  // cameras 0-6 and 255 steps
+  set_word(1, std::bit_cast<uint32_t>(65535.0f));  // the 16-bit -1 stored unsigned: a gap
+  set_word(2, 0x7f007f00u);                        // two 16-bit words 0x7f00: cameras 0-6
+  set_word(3, std::bit_cast<uint32_t>(0.25f));     // a fraction: its first half is 0
   std::vector<std::string> warnings;
   const MarkerRecording out = ParseC3d(bytes, "w.c3d", {}, &warnings);
   const std::vector<MarkerSample>& s = out.frames[0].markers;
@@ -304,9 +313,12 @@ TEST(C3d, AnyFloatFourthWordIsRead) {
   EXPECT_EQ(s[2].state, MarkerSampleState::kMeasured);  // cameras, residual not stored
   EXPECT_EQ(s[2].cameras, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
   EXPECT_EQ(s[3].state, MarkerSampleState::kFilled);
-  for (int m : {0, 2, 3}) EXPECT_LT((s[m].position_m - in.frames[0].markers[m].position_m).norm(), 1e-6);
+  for (int m : {0, 2, 3})
+    EXPECT_LT((s[m].position_m - in.frames[0].markers[m].position_m).norm(), 1e-6);
   ASSERT_EQ(warnings.size(), 2u);
-  EXPECT_NE(warnings[0].find("65535 is a negative 16-bit word stored unsigned: a gap"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("65535 is a negative 16-bit word stored unsigned: a gap"),
+            std::string::npos)
+      << warnings[0];
   EXPECT_NE(warnings[1].find("is not a 16-bit word as a float"), std::string::npos) << warnings[1];
   EXPECT_NE(warnings[1].find("(and 1 more like it)"), std::string::npos) << warnings[1];
   EXPECT_THROW(ParseC3d(bytes, "w.c3d", {.strict = true}), InputError);
@@ -327,11 +339,13 @@ TEST(C3d, OurFilesRoundTripByteForByte) {
     EXPECT_TRUE(warnings.empty());
     const std::string again = EncodeC3d(back, options);
     size_t first_difference = 0;
-    while (first_difference < std::min(again.size(), bytes.size()) && again[first_difference] == bytes[first_difference]) {
+    while (first_difference < std::min(again.size(), bytes.size()) &&
+           again[first_difference] == bytes[first_difference]) {
       ++first_difference;
     }
-    EXPECT_EQ(first_difference, bytes.size()) << "seed " << seed << ": the bytes differ from byte " << first_difference
-                                              << " (sizes " << again.size() << ", " << bytes.size() << ")";
+    EXPECT_EQ(first_difference, bytes.size())
+        << "seed " << seed << ": the bytes differ from byte " << first_difference << " (sizes "
+        << again.size() << ", " << bytes.size() << ")";
   }
 }
 
@@ -340,7 +354,8 @@ TEST(C3d, OurFilesRoundTripByteForByte) {
 int RunSpecCheck(const std::string& c3d, const std::string& json) {
   const char* root = std::getenv("MOCAP_ROOT");
   const std::string script = std::string(root ? root : ".") + "/io/c3d_spec_check.py";
-  const std::string command = "python3 " + script + " " + c3d + " " + json + " > " + c3d + ".log 2>&1";
+  const std::string command =
+      "python3 " + script + " " + c3d + " " + json + " > " + c3d + ".log 2>&1";
   const int status = std::system(command.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -354,9 +369,11 @@ std::string G9(double v) {
 // The expected content as JSON, from the recording (not from the file).
 std::string ExpectedJson(const MarkerRecording& rec, double scale_mm) {
   std::ostringstream j;
-  j << "{\"points\": " << rec.labels.size() << ", \"frames\": " << rec.frames.size() << ", \"first_frame\": "
-    << rec.first_frame + 1 << ", \"rate\": " << G9(rec.rate_hz) << ", \"scale\": " << G9(-scale_mm) << ", \"units\": \"mm\", \"labels\": [";
-  for (size_t m = 0; m < rec.labels.size(); ++m) j << (m ? ", " : "") << "\"" << rec.labels[m] << "\"";
+  j << "{\"points\": " << rec.labels.size() << ", \"frames\": " << rec.frames.size()
+    << ", \"first_frame\": " << rec.first_frame + 1 << ", \"rate\": " << G9(rec.rate_hz)
+    << ", \"scale\": " << G9(-scale_mm) << ", \"units\": \"mm\", \"labels\": [";
+  for (size_t m = 0; m < rec.labels.size(); ++m)
+    j << (m ? ", " : "") << "\"" << rec.labels[m] << "\"";
   j << "], \"samples\": [";
   bool first = true;
   for (size_t f = 0; f < rec.frames.size(); f += 7) {
@@ -370,9 +387,13 @@ std::string ExpectedJson(const MarkerRecording& rec, double scale_mm) {
       }
       int mask = 0;
       for (int c : s.cameras) mask |= c < 7 ? 1 << c : 0;
-      const int residual = s.state == MarkerSampleState::kFilled ? 0 : std::clamp(static_cast<int>(std::round(s.residual_mm / scale_mm)), 1, 255);
-      j << ", \"gap\": false, \"xyz_mm\": [" << G9(StoredMm(s.position_m.x())) << ", " << G9(StoredMm(s.position_m.y())) << ", "
-        << G9(StoredMm(s.position_m.z())) << "], \"cameras\": " << mask << ", \"residual\": " << residual << "}";
+      const int residual =
+          s.state == MarkerSampleState::kFilled
+              ? 0
+              : std::clamp(static_cast<int>(std::round(s.residual_mm / scale_mm)), 1, 255);
+      j << ", \"gap\": false, \"xyz_mm\": [" << G9(StoredMm(s.position_m.x())) << ", "
+        << G9(StoredMm(s.position_m.y())) << ", " << G9(StoredMm(s.position_m.z()))
+        << "], \"cameras\": " << mask << ", \"residual\": " << residual << "}";
     }
   }
   j << "]}";
@@ -418,15 +439,16 @@ double ScaleFromTheData(const MarkerRecording& rec) {
   double max_mm = 0;
   for (const MarkerRecordingFrame& f : rec.frames) {
     for (const MarkerSample& s : f.markers) {
-      if (s.state != MarkerSampleState::kMissing) max_mm = std::max(max_mm, 1000 * s.position_m.cwiseAbs().maxCoeff());
+      if (s.state != MarkerSampleState::kMissing)
+        max_mm = std::max(max_mm, 1000 * s.position_m.cwiseAbs().maxCoeff());
     }
   }
   return static_cast<float>(std::clamp(max_mm / 32000, 0.01, 0.1));
 }
 
 // `rec` through a C3dWriter, its frames appended one at a time (frames_to_write of them; -1: all).
-void Stream(const MarkerRecording& rec, const std::string& path, const C3dWriteOptions& options = {},
-            int64_t frames_to_write = -1) {
+void Stream(const MarkerRecording& rec, const std::string& path,
+            const C3dWriteOptions& options = {}, int64_t frames_to_write = -1) {
   C3dWriter writer(path, rec.rate_hz, rec.labels, options);
   const size_t n = frames_to_write < 0 ? rec.frames.size() : static_cast<size_t>(frames_to_write);
   for (size_t k = 0; k < n; ++k) writer.Append(rec.FrameId(k), rec.frames[k]);
@@ -481,7 +503,9 @@ TEST(C3dWriter, SkippedFrameIdsAreMissingFramesAsInTheRecording) {
 // Past 65535 frames the parameters grow (FRAMES a float, LONG_FRAMES beside it); with labels that
 // leave the parameter section just short of a block's end, they take one more and the data moves.
 TEST(C3dWriter, MoreThan65535FramesAlsoWhenTheParametersGrowABlock) {
-  auto data_start = [](const MarkerRecording& r) { return static_cast<uint8_t>(EncodeC3d(r).substr(0, 512)[16]); };
+  auto data_start = [](const MarkerRecording& r) {
+    return static_cast<uint8_t>(EncodeC3d(r).substr(0, 512)[16]);
+  };
   MarkerRecording rec{500, 1000, {}, {}};
   MarkerRecording long_rec;
   bool grows = false;
@@ -508,7 +532,9 @@ TEST(C3dWriter, MoreThan65535FramesAlsoWhenTheParametersGrowABlock) {
   const std::string path = C3dTemp("long_stream.c3d");
   Stream(rec, path);
   const std::string bytes = ReadBytes(path);
-  EXPECT_GT(static_cast<uint8_t>(bytes[16]), static_cast<uint8_t>(EncodeC3d(MarkerRecording{500, 1000, rec.labels, {}}).substr(0, 512)[16]));
+  EXPECT_GT(static_cast<uint8_t>(bytes[16]),
+            static_cast<uint8_t>(
+                EncodeC3d(MarkerRecording{500, 1000, rec.labels, {}}).substr(0, 512)[16]));
   EXPECT_TRUE(bytes == EncodeC3d(rec));
   const MarkerRecording out = ReadC3d(path);
   ASSERT_EQ(out.frames.size(), 66000u);
@@ -541,7 +567,8 @@ TEST(C3dWriter, NoFramesNoFileAndWhatItCannotStoreIsAnInputError) {
   integer.integer_storage = true;  // no scale: its coordinates would need the data first
   EXPECT_THROW(C3dWriter(path, 262, {"A"}, integer), InputError);
   C3dWriter writer(path, 262, {"A"});
-  EXPECT_THROW(writer.Append(0, MarkerRecordingFrame{std::vector<MarkerSample>(2)}), InputError);  // two samples
+  EXPECT_THROW(writer.Append(0, MarkerRecordingFrame{std::vector<MarkerSample>(2)}),
+               InputError);  // two samples
 }
 
 TEST(C3dSpecCheck, TheIndependentReaderReadsAStreamedFile) {

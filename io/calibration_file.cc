@@ -42,8 +42,10 @@ void WriteCalibration(const recon::Rig& rig, const std::string& path) {
 recon::Rig ReadCalibration(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"format", "version", "fps", "cameras"});
-  if (root["format"].AsString() != "mocap-calibration") root["format"].Fail("expected 'mocap-calibration'");
-  if (root["version"].AsInt() != 1) root["version"].Fail("unsupported version (this build reads 1)");
+  if (root["format"].AsString() != "mocap-calibration")
+    root["format"].Fail("expected 'mocap-calibration'");
+  if (root["version"].AsInt() != 1)
+    root["version"].Fail("unsupported version (this build reads 1)");
   recon::Rig rig;
   rig.fps = root["fps"].AsDouble();
   if (!(rig.fps > 0)) root["fps"].Fail("must be positive");
@@ -55,11 +57,14 @@ recon::Rig ReadCalibration(const std::string& path) {
     if (!names.insert(cam.name).second) c["name"].Fail("duplicate camera name '" + cam.name + "'");
     const std::string model = c["model"].AsString();
     const std::optional<int> id = recon::CameraModelIdFromName(model);
-    if (!id) c["model"].Fail("unknown camera model '" + model + "' (known: " + recon::CameraModelNames() + ")");
+    if (!id)
+      c["model"].Fail("unknown camera model '" + model + "' (known: " + recon::CameraModelNames() +
+                      ")");
     cam.intrinsics.model_id = *id;
     cam.intrinsics.width = static_cast<int>(c["width"].AsInt());
     cam.intrinsics.height = static_cast<int>(c["height"].AsInt());
-    if (cam.intrinsics.width < 1 || cam.intrinsics.height < 1) c["width"].Fail("image size must be positive");
+    if (cam.intrinsics.width < 1 || cam.intrinsics.height < 1)
+      c["width"].Fail("image size must be positive");
     cam.intrinsics.params = c["params"].AsDoubles();
     const int expected = recon::CameraModelNumParams(*id);
     if (static_cast<int>(cam.intrinsics.params.size()) != expected) {
@@ -67,7 +72,8 @@ recon::Rig ReadCalibration(const std::string& path) {
                        recon::CameraModelParamNames(*id) + "), got " +
                        std::to_string(cam.intrinsics.params.size()));
     }
-    if (!(cam.intrinsics.fx() > 0 && cam.intrinsics.fy() > 0)) c["params"].Fail("focal lengths must be positive");
+    if (!(cam.intrinsics.fx() > 0 && cam.intrinsics.fy() > 0))
+      c["params"].Fail("focal lengths must be positive");
     const YamlNode pose = c["cam_from_world"];
     pose.RequireKeys({"rotation_wxyz", "translation_m"});
     const std::vector<double> q = pose["rotation_wxyz"].AsDoubles();

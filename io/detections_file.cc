@@ -24,23 +24,27 @@ void WriteDetections(const std::vector<recon::ObservationFrame>& frames, const r
   for (const recon::ObservationFrame& f : frames) {
     for (size_t c = 0; c < f.cameras.size() && c < rig.cameras.size(); ++c) {
       for (const recon::ImagePoint& p : f.cameras[c]) {
-        out << f.frame_id << "," << rig.cameras[c].name << "," << p.pixel.x() << "," << p.pixel.y() << ","
-            << (p.merged ? 1 : 0) << "\n";
+        out << f.frame_id << "," << rig.cameras[c].name << "," << p.pixel.x() << "," << p.pixel.y()
+            << "," << (p.merged ? 1 : 0) << "\n";
       }
     }
   }
   if (!out) throw RuntimeFailure(path + ": write failed");
 }
 
-std::vector<recon::ObservationFrame> ReadDetections(const std::string& path, const recon::Rig& rig) {
+std::vector<recon::ObservationFrame> ReadDetections(const std::string& path,
+                                                    const recon::Rig& rig) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open detections file");
   std::map<std::string, int> index;
   for (size_t c = 0; c < rig.cameras.size(); ++c) index[rig.cameras[c].name] = static_cast<int>(c);
   std::string line;
   const std::string header = kDetectionsHeader;
-  if (!std::getline(in, line) || (line != header && !(line.size() == header.size() + 1 && line.starts_with(header) && line.back() == '\r'))) {
-    throw InputError(path + ":1: not a detections file (expected the header '" + kDetectionsHeader + "')");
+  if (!std::getline(in, line) ||
+      (line != header &&
+       !(line.size() == header.size() + 1 && line.starts_with(header) && line.back() == '\r'))) {
+    throw InputError(path + ":1: not a detections file (expected the header '" + kDetectionsHeader +
+                     "')");
   }
   std::vector<recon::ObservationFrame> frames;
   int line_no = 1;
@@ -53,10 +57,13 @@ std::vector<recon::ObservationFrame> ReadDetections(const std::string& path, con
     std::stringstream ss(line);
     std::string cell;
     while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (cells.size() != 5) throw InputError(where + "expected 5 columns (" + kDetectionsHeader + "), got " + std::to_string(cells.size()));
+    if (cells.size() != 5)
+      throw InputError(where + "expected 5 columns (" + kDetectionsHeader + "), got " +
+                       std::to_string(cells.size()));
     int64_t frame = 0;
     const auto fr = std::from_chars(cells[0].data(), cells[0].data() + cells[0].size(), frame);
-    if (fr.ec != std::errc() || fr.ptr != cells[0].data() + cells[0].size()) throw InputError(where + "frame: not an integer: '" + cells[0] + "'");
+    if (fr.ec != std::errc() || fr.ptr != cells[0].data() + cells[0].size())
+      throw InputError(where + "frame: not an integer: '" + cells[0] + "'");
     const auto cam = index.find(cells[1]);
     if (cam == index.end()) throw InputError(where + "camera '" + cells[1] + "' is not in the rig");
     double uv[2];
@@ -68,13 +75,16 @@ std::vector<recon::ObservationFrame> ReadDetections(const std::string& path, con
         used = 0;
       }
       if (used != cells[2 + k].size() || !std::isfinite(uv[k])) {
-        throw InputError(where + (k == 0 ? "u_px" : "v_px") + ": not a number: '" + cells[2 + k] + "'");
+        throw InputError(where + (k == 0 ? "u_px" : "v_px") + ": not a number: '" + cells[2 + k] +
+                         "'");
       }
     }
-    if (cells[4] != "0" && cells[4] != "1") throw InputError(where + "merged: expected 0 or 1, got '" + cells[4] + "'");
+    if (cells[4] != "0" && cells[4] != "1")
+      throw InputError(where + "merged: expected 0 or 1, got '" + cells[4] + "'");
     if (frames.empty() || frames.back().frame_id != frame) {
       if (!frames.empty() && frame < frames.back().frame_id) {
-        throw InputError(where + "frame " + std::to_string(frame) + " comes after frame " + std::to_string(frames.back().frame_id));
+        throw InputError(where + "frame " + std::to_string(frame) + " comes after frame " +
+                         std::to_string(frames.back().frame_id));
       }
       frames.push_back({frame, std::vector<std::vector<recon::ImagePoint>>(rig.cameras.size())});
     }

@@ -51,13 +51,22 @@ std::string DetectionsErrorOf(const std::string& text) {
 
 TEST(DetectionsFile, BadRowsNameFileAndLine) {
   const std::string head = "frame,camera,u_px,v_px,merged\n";
-  EXPECT_NE(DetectionsErrorOf("x,y\n").find("bad_detections.csv:1: not a detections file"), std::string::npos);
-  EXPECT_NE(DetectionsErrorOf(head + "1,left,2,3,0\n1,middle,2,3,0\n").find(":3: camera 'middle' is not in the rig"), std::string::npos);
-  EXPECT_NE(DetectionsErrorOf(head + "1,left,2.5x,3,0\n").find(":2: u_px: not a number: '2.5x'"), std::string::npos);
-  EXPECT_NE(DetectionsErrorOf(head + "1,left,2,3\n").find(":2: expected 5 columns"), std::string::npos);
-  EXPECT_NE(DetectionsErrorOf(head + "5,left,2,3,0\n4,left,2,3,0\n").find(":3: frame 4 comes after frame 5"), std::string::npos);
-  EXPECT_NE(DetectionsErrorOf(head + "1,left,2,3,2\n").find("merged: expected 0 or 1"), std::string::npos);
-  EXPECT_NE(DetectionsErrorOf(head + "1,left,nan,3,0\n").find("u_px: not a number"), std::string::npos);
+  EXPECT_NE(DetectionsErrorOf("x,y\n").find("bad_detections.csv:1: not a detections file"),
+            std::string::npos);
+  EXPECT_NE(DetectionsErrorOf(head + "1,left,2,3,0\n1,middle,2,3,0\n")
+                .find(":3: camera 'middle' is not in the rig"),
+            std::string::npos);
+  EXPECT_NE(DetectionsErrorOf(head + "1,left,2.5x,3,0\n").find(":2: u_px: not a number: '2.5x'"),
+            std::string::npos);
+  EXPECT_NE(DetectionsErrorOf(head + "1,left,2,3\n").find(":2: expected 5 columns"),
+            std::string::npos);
+  EXPECT_NE(DetectionsErrorOf(head + "5,left,2,3,0\n4,left,2,3,0\n")
+                .find(":3: frame 4 comes after frame 5"),
+            std::string::npos);
+  EXPECT_NE(DetectionsErrorOf(head + "1,left,2,3,2\n").find("merged: expected 0 or 1"),
+            std::string::npos);
+  EXPECT_NE(DetectionsErrorOf(head + "1,left,nan,3,0\n").find("u_px: not a number"),
+            std::string::npos);
   try {
     ReadDetections(testing::TempDir() + "/no_such.csv", TwoSmallCameras());
     FAIL();

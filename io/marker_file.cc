@@ -17,7 +17,8 @@ std::string Extension(const std::string& path) {
   const size_t dot = path.find_last_of('.');
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
   std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -34,10 +35,12 @@ MarkerRecording ReadMarkerFile(const std::string& path, const MarkerFileOptions&
   if (ext == ".c3d") return ReadC3d(path, {options.strict}, warnings);
   if (ext == ".trc") return ReadTrc(path);
   if (ext == ".csv") {
-    if (!(options.rate_hz > 0)) throw InputError(path + ": a markers.csv holds no frame rate: give --rate HZ");
+    if (!(options.rate_hz > 0))
+      throw InputError(path + ": a markers.csv holds no frame rate: give --rate HZ");
     return ReadMarkersCsv(path, options.rate_hz);
   }
-  throw InputError(path + ": expected a .c3d, a .trc or a markers .csv (by its extension, in any case)");
+  throw InputError(path +
+                   ": expected a .c3d, a .trc or a markers .csv (by its extension, in any case)");
 }
 
 }  // namespace mocap::io

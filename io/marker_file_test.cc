@@ -5,7 +5,6 @@
 #include "io/marker_file.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cctype>
@@ -28,7 +27,8 @@ namespace {
 std::string MarkerFileAnyCase(const std::string& ext, std::mt19937_64* rng) {
   std::string out = ext;
   for (char& c : out) {
-    if (std::bernoulli_distribution(0.5)(*rng)) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (std::bernoulli_distribution(0.5)(*rng))
+      c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   }
   return out;
 }
@@ -57,7 +57,8 @@ TEST(MarkerFile, EveryCaseOfTheThreeExtensionsIsAMarkerFileAndNothingElse) {
       EXPECT_FALSE(IsMarkerFile("/data/take" + MarkerFileAnyCase(ext, &rng) + "/markers")) << name;
     }
   }
-  for (const std::string other : {"", "c3d", "take", "take.", "take.txt", "take.json", "take.c3", "take.tr", ".cs"}) {
+  for (const std::string other :
+       {"", "c3d", "take", "take.", "take.txt", "take.json", "take.c3", "take.tr", ".cs"}) {
     EXPECT_FALSE(IsMarkerFile(other)) << other;
   }
 }
@@ -65,7 +66,8 @@ TEST(MarkerFile, EveryCaseOfTheThreeExtensionsIsAMarkerFileAndNothingElse) {
 class MarkerFileRead : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::path(testing::TempDir()) / ("marker_file_test_" + std::to_string(::getpid()));
+    dir_ = std::filesystem::path(testing::TempDir()) /
+           ("marker_file_test_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
@@ -93,7 +95,8 @@ TEST_F(MarkerFileRead, EachKindIsReadAsItsOwnReaderReadsIt) {
       for (size_t m = 0; m < rec.labels.size(); ++m) {
         const MarkerSample& s = rec.frames[f].markers[m];
         const MarkerSample& b = back.frames[f].markers[m];
-        ASSERT_EQ(b.state == MarkerSampleState::kMissing, s.state == MarkerSampleState::kMissing) << f << " " << m;
+        ASSERT_EQ(b.state == MarkerSampleState::kMissing, s.state == MarkerSampleState::kMissing)
+            << f << " " << m;
         if (s.state != MarkerSampleState::kMissing) {
           ASSERT_LT((b.position_m - s.position_m).norm(), 1e-5) << f << " " << m;
         }
@@ -106,7 +109,8 @@ TEST_F(MarkerFileRead, StrictAndWarningsReachTheC3dReader) {
   const MarkerRecording rec = MakeRecording(20, 3, 53);
   const std::string bytes = EncodeC3d(rec);
   // Cut in the middle of the last frame (float storage: 16 bytes a marker).
-  const size_t data_start = (static_cast<uint8_t>(bytes[16]) | static_cast<uint8_t>(bytes[17]) << 8) - 1;
+  const size_t data_start =
+      (static_cast<uint8_t>(bytes[16]) | static_cast<uint8_t>(bytes[17]) << 8) - 1;
   const size_t data_end = data_start * 512 + rec.frames.size() * rec.labels.size() * 16;
   ASSERT_LE(data_end, bytes.size());
   const std::string cut = Path("cut.c3d");
@@ -134,7 +138,8 @@ TEST_F(MarkerFileRead, AnotherExtensionNamesTheFileAndWhatIsTaken) {
   for (const std::string name : {"take.txt", "take", "take.c3d.gz", "markers.csv.bak"}) {
     const std::string path = Path(name);
     WriteBytes(path, "frame,marker\n");
-    EXPECT_EQ(MarkerFileError(path), path + ": expected a .c3d, a .trc or a markers .csv (by its extension, in any case)")
+    EXPECT_EQ(MarkerFileError(path),
+              path + ": expected a .c3d, a .trc or a markers .csv (by its extension, in any case)")
         << name;
   }
 }

@@ -29,7 +29,7 @@ bool ParseMarkerSampleState(const std::string& name, MarkerSampleState* state);
 struct MarkerSample {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // world, Z up; not when missing
   MarkerSampleState state = MarkerSampleState::kMissing;
-  double residual_mm = 0;     // measured only: RMS distance of the point from its rays
+  double residual_mm = 0;  // measured only: RMS distance of the point from its rays
   // Indices (in the rig) of the cameras that saw it, ascending; empty when none did or when the
   // source says only how many (markers.csv without camera_ids).
   std::vector<int> cameras;
@@ -48,8 +48,8 @@ struct MarkerRecordingFrame {
 };
 
 struct MarkerRecording {
-  double rate_hz = 0;       // frames per second
-  int64_t first_frame = 0;  // the rig's frame id of frames[0]
+  double rate_hz = 0;                        // frames per second
+  int64_t first_frame = 0;                   // the rig's frame id of frames[0]
   std::vector<std::string> labels;           // unique, non-empty marker names
   std::vector<MarkerRecordingFrame> frames;  // consecutive frames
 

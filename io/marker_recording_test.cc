@@ -1,9 +1,10 @@
 // MarkerRecording: validation, and frame ids skipped while appending.
 
+#include "io/marker_recording.h"
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "io/marker_recording.h"
 #include "io/test_recordings.h"
 
 namespace mocap::io {
@@ -15,7 +16,9 @@ TEST(MarkerRecording, ValidateNamesWhatIsWrong) {
   rec.frames[1].markers[0].state = MarkerSampleState::kMeasured;
   rec.frames[1].markers[0].cameras = {3, 1};
   rec.frames[1].markers[0].camera_count = 2;
-  EXPECT_NE(rec.Validate().find("frame 18: " + rec.labels[0] + ": camera indices"), std::string::npos) << rec.Validate();
+  EXPECT_NE(rec.Validate().find("frame 18: " + rec.labels[0] + ": camera indices"),
+            std::string::npos)
+      << rec.Validate();
   rec = MakeRecording(3, 2, 16);
   rec.frames[2].markers.pop_back();
   EXPECT_NE(rec.Validate().find("frame 19: 1 samples for 2 labels"), std::string::npos);

@@ -76,7 +76,9 @@ std::string_view Trim(std::string_view field) {
   return field.substr(first, last - first + 1);
 }
 
-std::string Where(const std::string& name, int line) { return name + ":" + std::to_string(line) + ": "; }
+std::string Where(const std::string& name, int line) {
+  return name + ":" + std::to_string(line) + ": ";
+}
 
 std::string Quote(std::string_view field) {
   std::string out = "'";

@@ -28,11 +28,13 @@ void AppendNumber(double v, std::string* out) {
 
 void CheckLabel(const std::string& path, const std::string& label) {
   if (label.empty() || label.find_first_of(",\"\r\n") != std::string::npos) {
-    throw InputError(path + ": marker label " + Quote(label) + " cannot be a markers.csv cell (empty, or has a comma, quote or newline)");
+    throw InputError(path + ": marker label " + Quote(label) +
+                     " cannot be a markers.csv cell (empty, or has a comma, quote or newline)");
   }
 }
 
-void AppendRow(int64_t frame_id, const std::string& label, const MarkerSample& s, bool camera_ids, std::string* out) {
+void AppendRow(int64_t frame_id, const std::string& label, const MarkerSample& s, bool camera_ids,
+               std::string* out) {
   *out += std::to_string(frame_id);
   *out += ',';
   *out += label;
@@ -61,7 +63,8 @@ void AppendRow(int64_t frame_id, const std::string& label, const MarkerSample& s
 }
 
 // One row's sample; `where` is "file:line: ".
-MarkerSample ParseSample(const std::vector<std::string_view>& f, bool camera_ids, const std::string& where) {
+MarkerSample ParseSample(const std::vector<std::string_view>& f, bool camera_ids,
+                         const std::string& where) {
   MarkerSample s;
   if (!ParseMarkerSampleState(std::string(f[5]), &s.state)) {
     throw InputError(where + "state: expected missing, measured or filled, got " + Quote(f[5]));
@@ -88,14 +91,17 @@ MarkerSample ParseSample(const std::vector<std::string_view>& f, bool camera_ids
   if (camera_ids && !f[8].empty()) {
     for (std::string_view id : internal::Split(f[8], ';')) {
       int64_t c = 0;
-      if (!ParseInt64(id, &c) || c < 0 || c > INT_MAX || (!s.cameras.empty() && c <= s.cameras.back())) {
-        throw InputError(where + "camera_ids: expected ascending camera indices separated by ';', got " + Quote(f[8]));
+      if (!ParseInt64(id, &c) || c < 0 || c > INT_MAX ||
+          (!s.cameras.empty() && c <= s.cameras.back())) {
+        throw InputError(where +
+                         "camera_ids: expected ascending camera indices separated by ';', got " +
+                         Quote(f[8]));
       }
       s.cameras.push_back(static_cast<int>(c));
     }
     if (static_cast<int64_t>(s.cameras.size()) != count) {
-      throw InputError(where + "camera_ids lists " + std::to_string(s.cameras.size()) + " cameras, cameras says " +
-                       std::to_string(count));
+      throw InputError(where + "camera_ids lists " + std::to_string(s.cameras.size()) +
+                       " cameras, cameras says " + std::to_string(count));
     }
   }
   return s;
@@ -103,7 +109,8 @@ MarkerSample ParseSample(const std::vector<std::string_view>& f, bool camera_ids
 
 }  // namespace
 
-MarkersCsvWriter::MarkersCsvWriter(const std::string& path, std::vector<std::string> labels, bool camera_ids)
+MarkersCsvWriter::MarkersCsvWriter(const std::string& path, std::vector<std::string> labels,
+                                   bool camera_ids)
     : path_(path), labels_(std::move(labels)), camera_ids_(camera_ids) {
   for (const std::string& label : labels_) CheckLabel(path_, label);
   out_.open(path_, std::ios::binary);
@@ -116,7 +123,8 @@ MarkersCsvWriter::MarkersCsvWriter(const std::string& path, std::vector<std::str
 void MarkersCsvWriter::Append(int64_t frame_id, const MarkerRecordingFrame& frame) {
   MOCAP_CHECK(frame.markers.size() == labels_.size());
   std::string rows;
-  for (size_t m = 0; m < labels_.size(); ++m) AppendRow(frame_id, labels_[m], frame.markers[m], camera_ids_, &rows);
+  for (size_t m = 0; m < labels_.size(); ++m)
+    AppendRow(frame_id, labels_[m], frame.markers[m], camera_ids_, &rows);
   // Whole rows in one write: an interrupted run leaves no partial frame in the buffer's wake.
   out_.write(rows.data(), static_cast<std::streamsize>(rows.size()));
   if (!out_) throw RuntimeFailure(path_ + ": write failed");
@@ -132,7 +140,8 @@ void WriteMarkersCsv(const MarkerRecording& recording, const std::string& path, 
     throw InputError(path + ": cannot write an inconsistent recording: " + problem);
   }
   MarkersCsvWriter writer(path, recording.labels, camera_ids);
-  for (size_t k = 0; k < recording.frames.size(); ++k) writer.Append(recording.FrameId(k), recording.frames[k]);
+  for (size_t k = 0; k < recording.frames.size(); ++k)
+    writer.Append(recording.FrameId(k), recording.frames[k]);
   writer.Close();
 }
 
@@ -141,13 +150,15 @@ MarkerRecording ReadMarkersCsv(const std::string& path, double rate_hz) {
 }
 
 MarkerRecording ParseMarkersCsv(std::string_view text, const std::string& name, double rate_hz) {
-  if (!(rate_hz > 0) || rate_hz > 1e9) throw InputError(name + ": the frame rate must be positive, not " + std::to_string(rate_hz));
+  if (!(rate_hz > 0) || rate_hz > 1e9)
+    throw InputError(name + ": the frame rate must be positive, not " + std::to_string(rate_hz));
   internal::LineReader lines(text);
   std::string_view line;
-  const std::string header(kMarkersHeader), header_ids = std::string(kMarkersHeader) + std::string(kIdsColumn);
+  const std::string header(kMarkersHeader),
+      header_ids = std::string(kMarkersHeader) + std::string(kIdsColumn);
   if (!lines.Next(&line) || (line != header && line != header_ids)) {
-    throw InputError(Where(name, 1) + "not a markers.csv file (expected the header '" + header + "', optionally with '" +
-                     std::string(kIdsColumn) + "')");
+    throw InputError(Where(name, 1) + "not a markers.csv file (expected the header '" + header +
+                     "', optionally with '" + std::string(kIdsColumn) + "')");
   }
   const bool camera_ids = line == header_ids;
   const size_t columns = camera_ids ? 9 : 8;
@@ -163,21 +174,24 @@ MarkerRecording ParseMarkersCsv(std::string_view text, const std::string& name, 
     const std::string where = Where(name, lines.line_number());
     const std::vector<std::string_view> f = internal::Split(line, ',');
     if (f.size() != columns) {
-      throw InputError(where + "expected " + std::to_string(columns) + " columns, got " + std::to_string(f.size()));
+      throw InputError(where + "expected " + std::to_string(columns) + " columns, got " +
+                       std::to_string(f.size()));
     }
     int64_t frame = 0;
-    if (!ParseInt64(f[0], &frame)) throw InputError(where + "frame: not an integer: " + Quote(f[0]));
+    if (!ParseInt64(f[0], &frame))
+      throw InputError(where + "frame: not an integer: " + Quote(f[0]));
     if (rec.frames.empty() || frame != rec.FrameId(rec.frames.size() - 1)) {
       if (!rec.frames.empty()) {
         const int64_t previous = rec.FrameId(rec.frames.size() - 1);
         if (previous == INT64_MAX || frame != previous + 1) {
-          throw InputError(where + "frame " + std::to_string(frame) + " follows frame " + std::to_string(previous) +
-                           " (frames are consecutive)");
+          throw InputError(where + "frame " + std::to_string(frame) + " follows frame " +
+                           std::to_string(previous) + " (frames are consecutive)");
         }
         if (listed_count != rec.labels.size()) {
           size_t m = 0;
           while (listed[m]) ++m;
-          throw InputError(where + "frame " + std::to_string(previous) + " has no row for marker '" + rec.labels[m] +
+          throw InputError(where + "frame " + std::to_string(previous) +
+                           " has no row for marker '" + rec.labels[m] +
                            "' (every frame lists every marker)");
         }
         labels_fixed = true;
@@ -192,14 +206,16 @@ MarkerRecording ParseMarkersCsv(std::string_view text, const std::string& name, 
     if (label.empty()) throw InputError(where + "marker: empty");
     auto it = index.find(label);
     if (it == index.end()) {
-      if (labels_fixed) throw InputError(where + "marker '" + label + "' is not in the first frame");
+      if (labels_fixed)
+        throw InputError(where + "marker '" + label + "' is not in the first frame");
       it = index.emplace(label, rec.labels.size()).first;
       rec.labels.push_back(label);
       rec.frames.back().markers.emplace_back();
       listed.push_back(false);
     }
     if (listed[it->second]) {
-      throw InputError(where + "marker '" + label + "' has two rows in frame " + std::to_string(frame));
+      throw InputError(where + "marker '" + label + "' has two rows in frame " +
+                       std::to_string(frame));
     }
     listed[it->second] = true;
     ++listed_count;

@@ -29,7 +29,8 @@ namespace mocap::io {
 class MarkersCsvWriter {
  public:
   // camera_ids: add the camera_ids column (the tracker knows the indices).
-  MarkersCsvWriter(const std::string& path, std::vector<std::string> labels, bool camera_ids = true);
+  MarkersCsvWriter(const std::string& path, std::vector<std::string> labels,
+                   bool camera_ids = true);
   MarkersCsvWriter(const MarkersCsvWriter&) = delete;
   MarkersCsvWriter& operator=(const MarkersCsvWriter&) = delete;
 
@@ -46,7 +47,8 @@ class MarkersCsvWriter {
 };
 
 // The whole recording (rate_hz is not stored: markers.csv has no time column).
-void WriteMarkersCsv(const MarkerRecording& recording, const std::string& path, bool camera_ids = true);
+void WriteMarkersCsv(const MarkerRecording& recording, const std::string& path,
+                     bool camera_ids = true);
 
 // Reads markers.csv; rate_hz is the recording's frame rate (the scenario's fps), which the file
 // does not hold. InputError naming the file and line on a bad row (wrong column count, bad

@@ -1,12 +1,13 @@
 // markers.csv written and read back, with and without camera ids; bad and cut files.
 
+#include "io/markers_csv.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "core/error.h"
 #include "io/marker_recording.h"
-#include "io/markers_csv.h"
 #include "io/test_recordings.h"
 
 namespace mocap::io {
@@ -84,16 +85,20 @@ TEST(MarkersCsv, BadRowsNameFileAndLine) {
   expect_error(head + row0 + "1,A,0.1,0.2,0.3,seen,0.1,2\n", "m.csv:4: state");
   expect_error(head + row0 + "1,A,0.1,x,0.3,measured,0.1,2\n", "m.csv:4: y_m: not a number");
   expect_error(head + row0 + "1,A,0.1,0.3,measured,0.1,2\n", "m.csv:4: expected 8 columns");
-  expect_error(head + row0 + "3,A,0.1,0.2,0.3,measured,0.1,2\n", "m.csv:4: frame 3 follows frame 0");
+  expect_error(head + row0 + "3,A,0.1,0.2,0.3,measured,0.1,2\n",
+               "m.csv:4: frame 3 follows frame 0");
   expect_error(head + row0 + "1,A,0.1,0.2,0.3,measured,0.1,2\n2,A,0.1,0.2,0.3,measured,0.1,2\n",
                "m.csv:5: frame 1 has no row for marker 'B'");
-  expect_error(head + row0 + "1,C,0.1,0.2,0.3,measured,0.1,2\n", "m.csv:4: marker 'C' is not in the first frame");
-  expect_error(head + "0,A,0.1,0.2,0.3,measured,0.1,2\n0,A,,,,missing,0,0\n", "m.csv:3: marker 'A' has two rows");
+  expect_error(head + row0 + "1,C,0.1,0.2,0.3,measured,0.1,2\n",
+               "m.csv:4: marker 'C' is not in the first frame");
+  expect_error(head + "0,A,0.1,0.2,0.3,measured,0.1,2\n0,A,,,,missing,0,0\n",
+               "m.csv:3: marker 'A' has two rows");
   expect_error(head + "0,A,,,,measured,0.1,2\n", "m.csv:2: x_m");
   expect_error(head + "0,A,1,2,3,measured,-1,2\n", "m.csv:2: residual_mm");
-  expect_error("frame,marker,x_m,y_m,z_m,state,residual_mm,cameras,camera_ids\n"
-               "0,A,1,2,3,measured,1,2,0;0\n",
-               "m.csv:2: camera_ids");
+  expect_error(
+      "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras,camera_ids\n"
+      "0,A,1,2,3,measured,1,2,0;0\n",
+      "m.csv:2: camera_ids");
 }
 
 // Cut anywhere: an InputError, or the frames before the cut, the last one possibly short.
@@ -113,7 +118,8 @@ TEST(MarkersCsv, TruncatedIsAnErrorOrAPrefix) {
     ASSERT_LE(out.frames.size(), in.frames.size());
     for (size_t f = 0; f + 1 < out.frames.size(); ++f) {
       EXPECT_EQ(out.frames[f].markers.size(), in.labels.size());
-      for (size_t m = 0; m < in.labels.size(); ++m) EXPECT_EQ(out.frames[f].markers[m].state, in.frames[f].markers[m].state);
+      for (size_t m = 0; m < in.labels.size(); ++m)
+        EXPECT_EQ(out.frames[f].markers[m].state, in.frames[f].markers[m].state);
     }
   }
 }

@@ -12,7 +12,8 @@ RigidBodiesCsvWriter::RigidBodiesCsvWriter(const std::string& path, std::vector<
   out_ << "frame,time_s,body,state,x_m,y_m,z_m,qw,qx,qy,qz,residual_mm,markers_seen\n";
 }
 
-void RigidBodiesCsvWriter::Append(int64_t frame_id, double time_s, const std::vector<recon::BodyPose>& poses) {
+void RigidBodiesCsvWriter::Append(int64_t frame_id, double time_s,
+                                  const std::vector<recon::BodyPose>& poses) {
   MOCAP_CHECK(poses.size() == bodies_.size());
   std::ostringstream rows;
   rows.precision(9);
@@ -21,8 +22,8 @@ void RigidBodiesCsvWriter::Append(int64_t frame_id, double time_s, const std::ve
     rows << frame_id << "," << time_s << "," << bodies_[b] << "," << recon::BodyStateName(p.state);
     if (recon::PlacesBody(p.state)) {
       const Eigen::Quaterniond& q = p.world_from_body.rotation;
-      rows << "," << p.pivot.x() << "," << p.pivot.y() << "," << p.pivot.z() << "," << q.w() << "," << q.x() << ","
-           << q.y() << "," << q.z() << "," << p.residual_mm;
+      rows << "," << p.pivot.x() << "," << p.pivot.y() << "," << p.pivot.z() << "," << q.w() << ","
+           << q.x() << "," << q.y() << "," << q.z() << "," << p.residual_mm;
     } else {
       rows << ",,,,,,,,";
     }

@@ -12,7 +12,8 @@ namespace mocap::io {
 namespace {
 
 TEST(RigidBodiesCsv, ARowPerFrameAndBodyThePoseOnlyWherePlaced) {
-  const std::string path = (std::filesystem::temp_directory_path() / "mocap_rigid_bodies_csv_test.csv").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "mocap_rigid_bodies_csv_test.csv").string();
   {
     RigidBodiesCsvWriter writer(path, {"box", "drone"});
     recon::BodyPose box;
@@ -38,7 +39,8 @@ TEST(RigidBodiesCsv, ARowPerFrameAndBodyThePoseOnlyWherePlaced) {
             "7,0.25,drone,ambiguous,,,,,,,,,0\n"
             "8,0.5,box,lost,,,,,,,,,5\n"
             "8,0.5,drone,ambiguous,,,,,,,,,0\n");
-  EXPECT_THROW(RigidBodiesCsvWriter("/nonexistent-folder/rigid_bodies.csv", {"box"}), RuntimeFailure);
+  EXPECT_THROW(RigidBodiesCsvWriter("/nonexistent-folder/rigid_bodies.csv", {"box"}),
+               RuntimeFailure);
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ std::vector<double> Numbers(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.
 
 }  // namespace
 
-void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies, const std::string& path) {
+void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies,
+                      const std::string& path) {
   YAML::Emitter out;
   out.SetDoublePrecision(9);  // nanometres
   out << YAML::BeginMap << YAML::Key << "format" << YAML::Value << "mocap-rigid-bodies";
@@ -29,7 +30,8 @@ void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies, con
     for (const Eigen::Vector3d& m : body.markers) out << YAML::Flow << Numbers(m);
     out << YAML::EndSeq;
     if (body.start_position)
-      out << YAML::Key << "start_position_m" << YAML::Value << YAML::Flow << Numbers(*body.start_position);
+      out << YAML::Key << "start_position_m" << YAML::Value << YAML::Flow
+          << Numbers(*body.start_position);
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
@@ -38,12 +40,15 @@ void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies, con
   if (!file) throw RuntimeFailure(path + ": cannot write the rigid body file");
 }
 
-recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry, const std::vector<std::string>& more_keys) {
+recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry,
+                                          const std::vector<std::string>& more_keys) {
   if (!entry.IsMap()) entry.Fail("expected a body: {name, markers, ...}");
   for (const auto& [key, value] : entry.Entries()) {
-    static const std::set<std::string> kKeys = {"name", "diameter_m", "pivot_m", "markers", "start_position_m"};
+    static const std::set<std::string> kKeys = {"name", "diameter_m", "pivot_m", "markers",
+                                                "start_position_m"};
     if (!kKeys.count(key) && std::find(more_keys.begin(), more_keys.end(), key) == more_keys.end())
-      value.Fail("unknown key '" + key + "' of a rigid body (name, diameter_m, pivot_m, markers, start_position_m)");
+      value.Fail("unknown key '" + key +
+                 "' of a rigid body (name, diameter_m, pivot_m, markers, start_position_m)");
   }
   recon::RigidBodyDefinition body;
   body.name = entry["name"].AsString();
@@ -62,13 +67,16 @@ recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry, const std::vect
 std::vector<recon::RigidBodyDefinition> ReadRigidBodies(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"format", "version", "bodies"});
-  if (root["format"].AsString() != "mocap-rigid-bodies") root["format"].Fail("expected 'mocap-rigid-bodies'");
-  if (root["version"].AsInt() != 1) root["version"].Fail("unsupported version (this build reads 1)");
+  if (root["format"].AsString() != "mocap-rigid-bodies")
+    root["format"].Fail("expected 'mocap-rigid-bodies'");
+  if (root["version"].AsInt() != 1)
+    root["version"].Fail("unsupported version (this build reads 1)");
   std::vector<recon::RigidBodyDefinition> bodies;
   std::set<std::string> names;
   for (const YamlNode& entry : root["bodies"].Elements()) {
     bodies.push_back(ParseRigidBody(entry));
-    if (!names.insert(bodies.back().name).second) entry["name"].Fail("a second body named '" + bodies.back().name + "'");
+    if (!names.insert(bodies.back().name).second)
+      entry["name"].Fail("a second body named '" + bodies.back().name + "'");
   }
   if (bodies.empty()) root["bodies"].Fail("no bodies");
   return bodies;

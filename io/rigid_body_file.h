@@ -21,12 +21,14 @@
 namespace mocap::io {
 
 // Writes the bodies; RuntimeFailure naming the path when it cannot.
-void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies, const std::string& path);
+void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies,
+                      const std::string& path);
 // Reads and validates (recon::ValidateRigidBody) every body; InputError naming the file, line
 // and body on bad content.
 std::vector<recon::RigidBodyDefinition> ReadRigidBodies(const std::string& path);
 // One entry of a `bodies:` list (or of a scenario's `rigid_bodies:`, whose entries add the
 // keys in `more_keys`), validated; InputError naming the file, line and body.
-recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry, const std::vector<std::string>& more_keys = {});
+recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry,
+                                          const std::vector<std::string>& more_keys = {});
 
 }  // namespace mocap::io

@@ -38,7 +38,8 @@ TEST(RigidBodyFile, RandomBodiesReadBackAsWritten) {
   while (bodies.size() < 3) {
     recon::RigidBodyDefinition body;
     body.name = "body" + std::to_string(bodies.size());
-    for (int m = 0; m < 4 + static_cast<int>(bodies.size()); ++m) body.markers.push_back(Draw3(coordinate, rng));
+    for (int m = 0; m < 4 + static_cast<int>(bodies.size()); ++m)
+      body.markers.push_back(Draw3(coordinate, rng));
     body.pivot = Draw3(coordinate, rng);
     body.diameter_m = 0.0095;
     if (bodies.size() == 1) body.start_position = Eigen::Vector3d(1, -0.5, 0.8);
@@ -66,19 +67,30 @@ TEST(RigidBodyFile, RandomBodiesReadBackAsWritten) {
 
 TEST(RigidBodyFile, BadBodiesAreNamedWithTheFileAndLine) {
   const std::string head = "format: mocap-rigid-bodies\nversion: 1\nbodies:\n";
-  const std::string two = Write("two.yaml", head + "  - name: wand\n    markers: [[0, 0, 0], [0.1, 0, 0]]\n");
+  const std::string two =
+      Write("two.yaml", head + "  - name: wand\n    markers: [[0, 0, 0], [0.1, 0, 0]]\n");
   EXPECT_NE(BodiesFileErrorOf(two).find(two + ":4"), std::string::npos) << BodiesFileErrorOf(two);
-  EXPECT_NE(BodiesFileErrorOf(two).find("rigid body 'wand': 2 marker(s); a body needs three or more"), std::string::npos);
+  EXPECT_NE(
+      BodiesFileErrorOf(two).find("rigid body 'wand': 2 marker(s); a body needs three or more"),
+      std::string::npos);
   const std::string mirror =
-      Write("mirror.yaml", head + "  - name: kite\n    markers: [[-0.05, 0, 0], [0.05, 0, 0], [0, 0.12, 0], [0, -0.04, 0]]\n");
-  EXPECT_NE(BodiesFileErrorOf(mirror).find("rigid body 'kite': its layout fits itself with M1 on M2, M2 on M1"), std::string::npos)
+      Write("mirror.yaml", head +
+                               "  - name: kite\n    markers: [[-0.05, 0, 0], [0.05, 0, 0], [0, "
+                               "0.12, 0], [0, -0.04, 0]]\n");
+  EXPECT_NE(BodiesFileErrorOf(mirror).find(
+                "rigid body 'kite': its layout fits itself with M1 on M2, M2 on M1"),
+            std::string::npos)
       << BodiesFileErrorOf(mirror);
   const std::string typo =
-      Write("typo.yaml", head + "  - name: box\n    marker_m: [[0, 0, 0], [0.1, 0, 0], [0, 0.13, 0.02]]\n");
-  EXPECT_NE(BodiesFileErrorOf(typo).find("unknown key 'marker_m'"), std::string::npos) << BodiesFileErrorOf(typo);
+      Write("typo.yaml",
+            head + "  - name: box\n    marker_m: [[0, 0, 0], [0.1, 0, 0], [0, 0.13, 0.02]]\n");
+  EXPECT_NE(BodiesFileErrorOf(typo).find("unknown key 'marker_m'"), std::string::npos)
+      << BodiesFileErrorOf(typo);
   const std::string body = "    markers: [[0, 0, 0], [0.1, 0, 0], [0.03, 0.13, 0.02]]\n";
-  const std::string twice = Write("twice.yaml", head + "  - name: box\n" + body + "  - name: box\n" + body);
-  EXPECT_NE(BodiesFileErrorOf(twice).find("a second body named 'box'"), std::string::npos) << BodiesFileErrorOf(twice);
+  const std::string twice =
+      Write("twice.yaml", head + "  - name: box\n" + body + "  - name: box\n" + body);
+  EXPECT_NE(BodiesFileErrorOf(twice).find("a second body named 'box'"), std::string::npos)
+      << BodiesFileErrorOf(twice);
   EXPECT_NE(BodiesFileErrorOf(TempPath("absent.yaml")).find("absent.yaml"), std::string::npos);
 }
 

@@ -11,14 +11,17 @@
 namespace mocap::io {
 
 bool IsPlainName(const std::string& name) {
-  return !name.empty() &&
-         name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") == std::string::npos;
+  return !name.empty() && name.find_first_not_of(
+                              "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") ==
+                              std::string::npos;
 }
 
-std::vector<std::string> SubjectMarkerLabels(const MarkerSet& markers, const std::vector<std::string>& subjects) {
+std::vector<std::string> SubjectMarkerLabels(const MarkerSet& markers,
+                                             const std::vector<std::string>& subjects) {
   std::vector<std::string> labels;
   for (size_t k = 0; k < std::max<size_t>(1, subjects.size()); ++k)
-    for (const MarkerSpec& m : markers.markers) labels.push_back(subjects.size() > 1 ? subjects[k] + ":" + m.name : m.name);
+    for (const MarkerSpec& m : markers.markers)
+      labels.push_back(subjects.size() > 1 ? subjects[k] + ":" + m.name : m.name);
   return labels;
 }
 
@@ -45,15 +48,18 @@ void WriteSubjects(const std::vector<SubjectMark>& subjects, const std::string& 
 std::vector<SubjectMark> ReadSubjects(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"format", "version", "subjects"});
-  if (root["format"].AsString() != "mocap-subjects") root["format"].Fail("expected 'mocap-subjects'");
-  if (root["version"].AsInt() != 1) root["version"].Fail("unsupported version (this build reads 1)");
+  if (root["format"].AsString() != "mocap-subjects")
+    root["format"].Fail("expected 'mocap-subjects'");
+  if (root["version"].AsInt() != 1)
+    root["version"].Fail("unsupported version (this build reads 1)");
   std::vector<SubjectMark> subjects;
   std::set<std::string> names;
   for (const YamlNode& entry : root["subjects"].Elements()) {
     entry.RequireKeys({"name", "start_xy_m"});
     SubjectMark s;
     s.name = entry["name"].AsString();
-    if (!IsPlainName(s.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
+    if (!IsPlainName(s.name))
+      entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
     if (!names.insert(s.name).second) entry["name"].Fail("a second subject named '" + s.name + "'");
     s.start_xy_m = FloorPointOrNone(entry["start_xy_m"]);
     subjects.push_back(s);

@@ -21,7 +21,7 @@
 namespace mocap::io {
 
 struct SubjectMark {
-  std::string name;                                      // letters, digits, '_', '-'
+  std::string name;                           // letters, digits, '_', '-'
   std::optional<Eigen::Vector2d> start_xy_m;  // world x, y (m); none: wherever it stands
 };
 
@@ -29,7 +29,8 @@ struct SubjectMark {
 bool IsPlainName(const std::string& name);
 // Every subject's labels in turn: the marker set's for one subject (`subjects` of one, or
 // none), NAME:MARKER for several.
-std::vector<std::string> SubjectMarkerLabels(const MarkerSet& markers, const std::vector<std::string>& subjects);
+std::vector<std::string> SubjectMarkerLabels(const MarkerSet& markers,
+                                             const std::vector<std::string>& subjects);
 // Where a subject's figure files go in an output folder: the folder itself for one subject
 // (an empty name), subjects/NAME/ of it for several.
 std::string SubjectDir(const std::string& out, const std::string& name);

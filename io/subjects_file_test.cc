@@ -61,7 +61,8 @@ TEST(SubjectsFile, NamesOfOneSubjectAndOfSeveral) {
   set.markers[1].name = "RASI";
   EXPECT_EQ(SubjectMarkerLabels(set, {}), (std::vector<std::string>{"LASI", "RASI"}));
   EXPECT_EQ(SubjectMarkerLabels(set, {"S1"}), (std::vector<std::string>{"LASI", "RASI"}));
-  EXPECT_EQ(SubjectMarkerLabels(set, {"a", "b"}), (std::vector<std::string>{"a:LASI", "a:RASI", "b:LASI", "b:RASI"}));
+  EXPECT_EQ(SubjectMarkerLabels(set, {"a", "b"}),
+            (std::vector<std::string>{"a:LASI", "a:RASI", "b:LASI", "b:RASI"}));
   EXPECT_EQ(SubjectDir("out", ""), "out");
   EXPECT_EQ(SubjectDir("out", "S2"), "out/subjects/S2");
   EXPECT_TRUE(IsPlainName("dancer_2-b"));
@@ -70,8 +71,10 @@ TEST(SubjectsFile, NamesOfOneSubjectAndOfSeveral) {
 
 TEST(SubjectsFile, BadFilesAreNamed) {
   const std::string head = "format: mocap-subjects\nversion: 1\n";
-  EXPECT_NE(SubjectsFileErrorOf(head + "subjects: []\n").find("subjects: no subjects"), std::string::npos);
-  std::string msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start_xy_m: [0, 0]}\n  - {name: a, start_xy_m: [1, 0]}\n");
+  EXPECT_NE(SubjectsFileErrorOf(head + "subjects: []\n").find("subjects: no subjects"),
+            std::string::npos);
+  std::string msg = SubjectsFileErrorOf(
+      head + "subjects:\n  - {name: a, start_xy_m: [0, 0]}\n  - {name: a, start_xy_m: [1, 0]}\n");
   EXPECT_NE(msg.find("bad.yaml:5"), std::string::npos) << msg;
   EXPECT_NE(msg.find("a second subject named 'a'"), std::string::npos) << msg;
   msg = SubjectsFileErrorOf(head + "subjects:\n  - {name: a, start_xy_m: [0, 0, 1]}\n");

@@ -10,7 +10,9 @@
 
 namespace mocap::io {
 
-std::string TestPath(const std::string& prefix, const std::string& name) { return testing::TempDir() + "/" + prefix + name; }
+std::string TestPath(const std::string& prefix, const std::string& name) {
+  return testing::TempDir() + "/" + prefix + name;
+}
 
 std::string ReadBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -32,7 +34,8 @@ MarkerRecording MakeRecording(int frames, int markers, uint32_t seed, int max_ca
   rec.first_frame = 17;
   for (int m = 0; m < markers; ++m) {
     // Long labels too: C3D's are often 4 characters, ours are not.
-    rec.labels.push_back(m % 3 == 0 ? "M" + std::to_string(m) : "LeftSuperiorIliacSpine_marker_" + std::to_string(m));
+    rec.labels.push_back(m % 3 == 0 ? "M" + std::to_string(m)
+                                    : "LeftSuperiorIliacSpine_marker_" + std::to_string(m));
   }
   std::vector<int> gap(markers, 0);
   for (int f = 0; f < frames; ++f) {

@@ -21,8 +21,9 @@ using internal::Quote;
 using internal::Trim;
 using internal::Where;
 
-constexpr const char* kHeaderNames[] = {"DataRate", "CameraRate", "NumFrames", "NumMarkers",
-                                        "Units", "OrigDataRate", "OrigDataStartFrame", "OrigNumFrames"};
+constexpr const char* kHeaderNames[] = {"DataRate",           "CameraRate",   "NumFrames",
+                                        "NumMarkers",         "Units",        "OrigDataRate",
+                                        "OrigDataStartFrame", "OrigNumFrames"};
 
 // World (Z up) to the file's axes and back.
 Eigen::Vector3d ToFile(const Eigen::Vector3d& p, TrcAxes axes) {
@@ -44,11 +45,15 @@ std::string Fixed(double v, int decimals) {
   return buf;
 }
 
-bool IsNan(std::string_view field) { return field == "NaN" || field == "nan" || field == "NAN" || field == "-nan"; }
+bool IsNan(std::string_view field) {
+  return field == "NaN" || field == "nan" || field == "NAN" || field == "-nan";
+}
 
 // The header's values by name (line 2 names, line 3 values).
-std::map<std::string, std::string> HeaderValues(std::string_view names_line, std::string_view values_line) {
-  const std::vector<std::string_view> names = internal::Split(names_line, '\t'), values = internal::Split(values_line, '\t');
+std::map<std::string, std::string> HeaderValues(std::string_view names_line,
+                                                std::string_view values_line) {
+  const std::vector<std::string_view> names = internal::Split(names_line, '\t'),
+                                      values = internal::Split(values_line, '\t');
   std::map<std::string, std::string> out;
   for (size_t k = 0; k < names.size() && k < values.size(); ++k) {
     if (!Trim(names[k]).empty()) out[std::string(Trim(names[k]))] = std::string(Trim(values[k]));
@@ -66,20 +71,23 @@ void CheckWritable(const MarkerRecording& rec, const TrcOptions& options) {
   }
   for (const std::string& label : rec.labels) {
     if (label.find_first_of("\t\r\n") != std::string::npos || Trim(label) != label) {
-      throw InputError("TRC: marker label " + Quote(label) + " cannot be a TRC field (tab, newline, or edge spaces)");
+      throw InputError("TRC: marker label " + Quote(label) +
+                       " cannot be a TRC field (tab, newline, or edge spaces)");
     }
   }
-  if (options.decimals < 0 || options.decimals > 12) throw InputError("TRC: decimals must be 0..12");
+  if (options.decimals < 0 || options.decimals > 12)
+    throw InputError("TRC: decimals must be 0..12");
 }
 
 // The lines before the rows: they name the frame count.
-std::string FormatHead(const std::vector<std::string>& labels, double rate_hz, int64_t first_frame, size_t frame_count,
-                       const std::string& file_name) {
+std::string FormatHead(const std::vector<std::string>& labels, double rate_hz, int64_t first_frame,
+                       size_t frame_count, const std::string& file_name) {
   const std::string rate = Number("%.10g", rate_hz), frames = std::to_string(frame_count);
   std::string out = "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
-  for (size_t k = 0; k < std::size(kHeaderNames); ++k) out += std::string(k ? "\t" : "") + kHeaderNames[k];
-  out += "\n" + rate + "\t" + rate + "\t" + frames + "\t" + std::to_string(labels.size()) + "\tmm\t" + rate + "\t" +
-         std::to_string(first_frame + 1) + "\t" + frames + "\n";
+  for (size_t k = 0; k < std::size(kHeaderNames); ++k)
+    out += std::string(k ? "\t" : "") + kHeaderNames[k];
+  out += "\n" + rate + "\t" + rate + "\t" + frames + "\t" + std::to_string(labels.size()) +
+         "\tmm\t" + rate + "\t" + std::to_string(first_frame + 1) + "\t" + frames + "\n";
   out += "Frame#\tTime";
   for (const std::string& label : labels) out += "\t" + label + "\t\t";
   out += "\n\t";
@@ -91,7 +99,8 @@ std::string FormatHead(const std::vector<std::string>& labels, double rate_hz, i
   return out;
 }
 
-void AppendRow(int64_t id, const MarkerRecordingFrame& frame, double rate_hz, const TrcOptions& options, std::string* out) {
+void AppendRow(int64_t id, const MarkerRecordingFrame& frame, double rate_hz,
+               const TrcOptions& options, std::string* out) {
   *out += std::to_string(id + 1) + "\t" + Number("%.6f", static_cast<double>(id) / rate_hz);
   for (const MarkerSample& s : frame.markers) {
     if (s.state == MarkerSampleState::kMissing) {
@@ -106,14 +115,18 @@ void AppendRow(int64_t id, const MarkerRecordingFrame& frame, double rate_hz, co
 
 }  // namespace
 
-std::string FormatTrc(const MarkerRecording& rec, const std::string& file_name, const TrcOptions& options) {
+std::string FormatTrc(const MarkerRecording& rec, const std::string& file_name,
+                      const TrcOptions& options) {
   CheckWritable(rec, options);
-  std::string out = FormatHead(rec.labels, rec.rate_hz, rec.first_frame, rec.frames.size(), file_name);
-  for (size_t f = 0; f < rec.frames.size(); ++f) AppendRow(rec.FrameId(f), rec.frames[f], rec.rate_hz, options, &out);
+  std::string out =
+      FormatHead(rec.labels, rec.rate_hz, rec.first_frame, rec.frames.size(), file_name);
+  for (size_t f = 0; f < rec.frames.size(); ++f)
+    AppendRow(rec.FrameId(f), rec.frames[f], rec.rate_hz, options, &out);
   return out;
 }
 
-void WriteTrc(const MarkerRecording& recording, const std::string& path, const TrcOptions& options) {
+void WriteTrc(const MarkerRecording& recording, const std::string& path,
+              const TrcOptions& options) {
   std::string text;
   try {
     text = FormatTrc(recording, std::filesystem::path(path).filename().string(), options);
@@ -128,7 +141,7 @@ void WriteTrc(const MarkerRecording& recording, const std::string& path, const T
 struct TrcWriter::State {
   std::string path;
   TrcOptions options;
-  MarkerRecording check;   // rate and labels; frames: the one being appended
+  MarkerRecording check;      // rate and labels; frames: the one being appended
   std::FILE* rows = nullptr;  // an unnamed temporary: the header needs the count first
   int64_t first_frame = 0, frames = 0;
   bool closed = false;
@@ -136,11 +149,14 @@ struct TrcWriter::State {
   ~State() {
     if (rows) std::fclose(rows);
   }
-  [[noreturn]] void Fail(const std::string& what) const { throw RuntimeFailure(path + ": " + what); }
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw RuntimeFailure(path + ": " + what);
+  }
   void Finish();
 };
 
-TrcWriter::TrcWriter(const std::string& path, double rate_hz, std::vector<std::string> labels, const TrcOptions& options)
+TrcWriter::TrcWriter(const std::string& path, double rate_hz, std::vector<std::string> labels,
+                     const TrcOptions& options)
     : state_(std::make_unique<State>()) {
   state_->path = path;
   state_->options = options;
@@ -166,7 +182,8 @@ void TrcWriter::Append(int64_t frame_id, const MarkerRecordingFrame& frame) {
   try {
     if (st.rows && frame_id < st.first_frame + st.frames) {
       throw InputError("TRC: frame " + std::to_string(frame_id) + " after frame " +
-                       std::to_string(st.first_frame + st.frames - 1) + " (frames are consecutive)");
+                       std::to_string(st.first_frame + st.frames - 1) +
+                       " (frames are consecutive)");
     }
     st.check.first_frame = frame_id;
     st.check.frames.assign(1, frame);
@@ -176,7 +193,8 @@ void TrcWriter::Append(int64_t frame_id, const MarkerRecordingFrame& frame) {
   }
   if (!st.rows) {
     st.rows = std::tmpfile();
-    if (!st.rows) st.Fail(std::string("cannot make a temporary file for the rows: ") + std::strerror(errno));
+    if (!st.rows)
+      st.Fail(std::string("cannot make a temporary file for the rows: ") + std::strerror(errno));
     st.first_frame = frame_id;
   }
   // Ids skipped (sets the cameras lost) are rows of missing markers, as MarkerRecording keeps them.
@@ -185,7 +203,8 @@ void TrcWriter::Append(int64_t frame_id, const MarkerRecordingFrame& frame) {
   for (int64_t id = st.first_frame + st.frames; id <= frame_id; ++id) {
     AppendRow(id, id == frame_id ? frame : gap, st.check.rate_hz, st.options, &text);
   }
-  if (std::fwrite(text.data(), 1, text.size(), st.rows) != text.size()) st.Fail("cannot write the rows (disk full?)");
+  if (std::fwrite(text.data(), 1, text.size(), st.rows) != text.size())
+    st.Fail("cannot write the rows (disk full?)");
   st.frames = frame_id + 1 - st.first_frame;
 }
 
@@ -201,11 +220,14 @@ void TrcWriter::Close() {
 void TrcWriter::State::Finish() {
   std::FILE* out = std::fopen(path.c_str(), "wb");
   if (!out) Fail(std::string("cannot open for writing: ") + std::strerror(errno));
-  const std::string head = FormatHead(check.labels, check.rate_hz, first_frame, static_cast<size_t>(frames),
-                                      std::filesystem::path(path).filename().string());
-  bool ok = std::fwrite(head.data(), 1, head.size(), out) == head.size() && std::fseek(rows, 0, SEEK_SET) == 0;
+  const std::string head =
+      FormatHead(check.labels, check.rate_hz, first_frame, static_cast<size_t>(frames),
+                 std::filesystem::path(path).filename().string());
+  bool ok = std::fwrite(head.data(), 1, head.size(), out) == head.size() &&
+            std::fseek(rows, 0, SEEK_SET) == 0;
   char buffer[1 << 16];
-  for (size_t got; ok && (got = std::fread(buffer, 1, sizeof buffer, rows)) > 0;) ok = std::fwrite(buffer, 1, got, out) == got;
+  for (size_t got; ok && (got = std::fread(buffer, 1, sizeof buffer, rows)) > 0;)
+    ok = std::fwrite(buffer, 1, got, out) == got;
   ok = !std::ferror(rows) && std::fclose(out) == 0 && ok;
   std::fclose(std::exchange(rows, nullptr));
   if (!ok) Fail("cannot write (disk full?)");
@@ -222,7 +244,8 @@ class TrcLines {
  public:
   TrcLines(std::string_view text, const std::string& name) : lines_(text), name_(name) {}
   std::string_view Next(const char* what) {
-    if (!lines_.Next(&line_)) throw InputError(Where(name_, lines_.line_number() + 1) + "the file ends before " + what);
+    if (!lines_.Next(&line_))
+      throw InputError(Where(name_, lines_.line_number() + 1) + "the file ends before " + what);
     return line_;
   }
   bool NextRow(std::string_view* line) { return lines_.Next(line); }
@@ -251,18 +274,22 @@ TrcHeader ReadTrcHeader(TrcLines* lines, const std::string& name) {
   const std::map<std::string, std::string> header = HeaderValues(names_line, values);
   auto value = [&](const char* key) -> const std::string& {
     const auto it = header.find(key);
-    if (it == header.end() || it->second.empty()) throw InputError(Where(name, values_line) + "no " + key + " in the header");
+    if (it == header.end() || it->second.empty())
+      throw InputError(Where(name, values_line) + "no " + key + " in the header");
     return it->second;
   };
   TrcHeader h;
   if (!ParseDouble(value("DataRate"), &h.rate_hz) || h.rate_hz <= 0) {
-    throw InputError(Where(name, values_line) + "DataRate: expected a positive number, got " + Quote(value("DataRate")));
+    throw InputError(Where(name, values_line) + "DataRate: expected a positive number, got " +
+                     Quote(value("DataRate")));
   }
   if (!ParseInt64(value("NumFrames"), &h.num_frames) || h.num_frames < 0) {
-    throw InputError(Where(name, values_line) + "NumFrames: expected a count, got " + Quote(value("NumFrames")));
+    throw InputError(Where(name, values_line) + "NumFrames: expected a count, got " +
+                     Quote(value("NumFrames")));
   }
   if (!ParseInt64(value("NumMarkers"), &h.num_markers) || h.num_markers < 0) {
-    throw InputError(Where(name, values_line) + "NumMarkers: expected a count, got " + Quote(value("NumMarkers")));
+    throw InputError(Where(name, values_line) + "NumMarkers: expected a count, got " +
+                     Quote(value("NumMarkers")));
   }
   const std::string& units = value("Units");
   if (units == "m") {
@@ -276,29 +303,34 @@ TrcHeader ReadTrcHeader(TrcLines* lines, const std::string& name) {
 }
 
 // The marker labels' line (each label once, as many as NumMarkers says) and the X1 Y1 Z1 line.
-std::vector<std::string> ReadTrcLabels(TrcLines* lines, const std::string& name, int64_t num_markers) {
-  const std::vector<std::string_view> label_fields = internal::Split(lines->Next("the marker labels"), '\t');
+std::vector<std::string> ReadTrcLabels(TrcLines* lines, const std::string& name,
+                                       int64_t num_markers) {
+  const std::vector<std::string_view> label_fields =
+      internal::Split(lines->Next("the marker labels"), '\t');
   const int labels_line = lines->line_number();
-  if (Trim(label_fields[0]) != "Frame#") throw InputError(Where(name, labels_line) + "expected 'Frame#' first");
+  if (Trim(label_fields[0]) != "Frame#")
+    throw InputError(Where(name, labels_line) + "expected 'Frame#' first");
   std::vector<std::string> labels;
   std::unordered_set<std::string> seen;
   for (size_t k = 2; k < label_fields.size(); ++k) {
     const std::string label(Trim(label_fields[k]));
     if (label.empty()) continue;
-    if (!seen.insert(label).second) throw InputError(Where(name, labels_line) + "marker '" + label + "' appears twice");
+    if (!seen.insert(label).second)
+      throw InputError(Where(name, labels_line) + "marker '" + label + "' appears twice");
     labels.push_back(label);
   }
   if (static_cast<int64_t>(labels.size()) != num_markers) {
-    throw InputError(Where(name, labels_line) + std::to_string(labels.size()) + " marker labels, NumMarkers says " +
-                     std::to_string(num_markers));
+    throw InputError(Where(name, labels_line) + std::to_string(labels.size()) +
+                     " marker labels, NumMarkers says " + std::to_string(num_markers));
   }
   lines->Next("the X1 Y1 Z1 line");
   return labels;
 }
 
 // One row's markers (fields f: Frame#, Time, X Y Z per marker); `where` names the row.
-MarkerRecordingFrame ParseTrcMarkers(const std::vector<std::string_view>& f, const std::vector<std::string>& labels,
-                                     double unit_m, const TrcOptions& options, const std::string& where) {
+MarkerRecordingFrame ParseTrcMarkers(const std::vector<std::string_view>& f,
+                                     const std::vector<std::string>& labels, double unit_m,
+                                     const TrcOptions& options, const std::string& where) {
   MarkerRecordingFrame frame;
   frame.markers.resize(labels.size());
   for (size_t m = 0; m < labels.size(); ++m) {
@@ -313,7 +345,8 @@ MarkerRecordingFrame ParseTrcMarkers(const std::vector<std::string_view>& f, con
       }
     }
     if (gaps == 3) continue;  // missing
-    if (gaps > 0) throw InputError(where + "marker '" + labels[m] + "': some coordinates empty, others not");
+    if (gaps > 0)
+      throw InputError(where + "marker '" + labels[m] + "': some coordinates empty, others not");
     MarkerSample& s = frame.markers[m];
     s.state = MarkerSampleState::kMeasured;
     s.position_m = FromFile(p * unit_m, options.axes);
@@ -331,30 +364,35 @@ void ReadTrcRow(std::string_view line, const std::string& where, int64_t num_fra
   const size_t columns = 2 + 3 * rec->labels.size();
   const std::vector<std::string_view> f = internal::Split(line, '\t');
   if (f.size() < columns) {
-    throw InputError(where + "expected " + std::to_string(columns) + " columns (Frame#, Time, X Y Z per marker), got " +
-                     std::to_string(f.size()));
+    throw InputError(where + "expected " + std::to_string(columns) +
+                     " columns (Frame#, Time, X Y Z per marker), got " + std::to_string(f.size()));
   }
   for (size_t k = columns; k < f.size(); ++k) {
-    if (!Trim(f[k]).empty()) throw InputError(where + "more than " + std::to_string(columns) + " columns");
+    if (!Trim(f[k]).empty())
+      throw InputError(where + "more than " + std::to_string(columns) + " columns");
   }
   int64_t frame_number = 0;
-  if (!ParseInt64(Trim(f[0]), &frame_number) || frame_number <= INT64_MIN + 1 || frame_number == INT64_MAX) {
+  if (!ParseInt64(Trim(f[0]), &frame_number) || frame_number <= INT64_MIN + 1 ||
+      frame_number == INT64_MAX) {
     throw InputError(where + "Frame#: not an integer: " + Quote(f[0]));
   }
   if (rec->frames.empty()) {
     rec->first_frame = frame_number - 1;
   } else if (frame_number - 1 != rec->FrameId(rec->frames.size())) {
     throw InputError(where + "Frame# " + std::to_string(frame_number) + " follows " +
-                     std::to_string(rec->FrameId(rec->frames.size() - 1) + 1) + " (frames are consecutive)");
+                     std::to_string(rec->FrameId(rec->frames.size() - 1) + 1) +
+                     " (frames are consecutive)");
   }
   double time = 0;
-  if (!ParseDouble(Trim(f[1]), &time)) throw InputError(where + "Time: not a number: " + Quote(f[1]));
+  if (!ParseDouble(Trim(f[1]), &time))
+    throw InputError(where + "Time: not a number: " + Quote(f[1]));
   rec->frames.push_back(ParseTrcMarkers(f, rec->labels, unit_m, options, where));
 }
 
 }  // namespace
 
-MarkerRecording ParseTrc(std::string_view text, const std::string& name, const TrcOptions& options) {
+MarkerRecording ParseTrc(std::string_view text, const std::string& name,
+                         const TrcOptions& options) {
   TrcLines lines(text, name);
   const TrcHeader header = ReadTrcHeader(&lines, name);
   MarkerRecording rec;
@@ -363,11 +401,13 @@ MarkerRecording ParseTrc(std::string_view text, const std::string& name, const T
   std::string_view line;
   while (lines.NextRow(&line)) {
     if (Trim(line).empty()) continue;
-    ReadTrcRow(line, Where(name, lines.line_number()), header.num_frames, header.unit_m, options, &rec);
+    ReadTrcRow(line, Where(name, lines.line_number()), header.num_frames, header.unit_m, options,
+               &rec);
   }
   if (static_cast<int64_t>(rec.frames.size()) != header.num_frames) {
-    throw InputError(Where(name, lines.line_number()) + "the file ends after " + std::to_string(rec.frames.size()) +
-                     " rows, NumFrames says " + std::to_string(header.num_frames) + ": truncated?");
+    throw InputError(Where(name, lines.line_number()) + "the file ends after " +
+                     std::to_string(rec.frames.size()) + " rows, NumFrames says " +
+                     std::to_string(header.num_frames) + ": truncated?");
   }
   return rec;
 }

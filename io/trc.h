@@ -2,9 +2,9 @@
 // TRC marker files, the text format OpenSim's IK tool reads (tab-separated):
 //
 //   PathFileType  4  (X/Y/Z)  walk.trc
-//   DataRate  CameraRate  NumFrames  NumMarkers  Units  OrigDataRate  OrigDataStartFrame  OrigNumFrames
-//   262       262         1000       27          mm     262           1                   1000
-//   Frame#  Time  LASI        RASI ...
+//   DataRate  CameraRate  NumFrames  NumMarkers  Units  OrigDataRate  OrigDataStartFrame
+//   OrigNumFrames 262       262         1000       27          mm     262           1 1000 Frame#
+//   Time  LASI        RASI ...
 //                 X1  Y1  Z1  X2  Y2  Z2 ...
 //   (an empty line)
 //   1  0.000000  123.45678  ...
@@ -41,9 +41,11 @@ struct TrcOptions {
 
 // InputError naming the label when a label cannot be a TRC field (tab, newline, empty), or the
 // recording is inconsistent; RuntimeFailure naming the path when it cannot be written.
-void WriteTrc(const MarkerRecording& recording, const std::string& path, const TrcOptions& options = {});
+void WriteTrc(const MarkerRecording& recording, const std::string& path,
+              const TrcOptions& options = {});
 // The file's text; `file_name` goes on the first line.
-std::string FormatTrc(const MarkerRecording& recording, const std::string& file_name, const TrcOptions& options = {});
+std::string FormatTrc(const MarkerRecording& recording, const std::string& file_name,
+                      const TrcOptions& options = {});
 
 // Writes a TRC file frame by frame, holding no frames in memory: the same bytes WriteTrc gives
 // for the recording of the frames appended. The rows wait in a temporary file until Close()
@@ -51,7 +53,8 @@ std::string FormatTrc(const MarkerRecording& recording, const std::string& file_
 class TrcWriter {
  public:
   // InputError (naming path) for labels or options WriteTrc refuses.
-  TrcWriter(const std::string& path, double rate_hz, std::vector<std::string> labels, const TrcOptions& options = {});
+  TrcWriter(const std::string& path, double rate_hz, std::vector<std::string> labels,
+            const TrcOptions& options = {});
   // Closes if Close() was not called (an error message on stderr if that fails).
   ~TrcWriter();
   TrcWriter(const TrcWriter&) = delete;
@@ -73,6 +76,7 @@ class TrcWriter {
 // or number, frame numbers not consecutive, fewer or more rows than NumFrames).
 MarkerRecording ReadTrc(const std::string& path, const TrcOptions& options = {});
 // The same from the file's text in memory; `name` stands for the file in messages.
-MarkerRecording ParseTrc(std::string_view text, const std::string& name, const TrcOptions& options = {});
+MarkerRecording ParseTrc(std::string_view text, const std::string& name,
+                         const TrcOptions& options = {});
 
 }  // namespace mocap::io

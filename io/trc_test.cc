@@ -1,5 +1,7 @@
 // TRC written and read back in both axis conventions, streamed, truncated and broken files.
 
+#include "io/trc.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -7,7 +9,6 @@
 
 #include "core/error.h"
 #include "io/marker_recording.h"
-#include "io/trc.h"
 #include "io/test_recordings.h"
 
 namespace mocap::io {
@@ -47,10 +48,13 @@ TEST(Trc, RoundTripKeepsThePrintedDigitsInBothAxisConventions) {
         const Eigen::Vector3d p = a.position_m;
         Eigen::Vector3d expected;
         if (axes == TrcAxes::kYUp) {  // file (x, z, -y), read back
-          expected = Eigen::Vector3d(Printed(1000 * p.x(), 5) * 0.001, -(Printed(-1000 * p.y(), 5) * 0.001),
+          expected = Eigen::Vector3d(Printed(1000 * p.x(), 5) * 0.001,
+                                     -(Printed(-1000 * p.y(), 5) * 0.001),
                                      Printed(1000 * p.z(), 5) * 0.001);
         } else {
-          expected = Eigen::Vector3d(Printed(1000 * p.x(), 5), Printed(1000 * p.y(), 5), Printed(1000 * p.z(), 5)) * 0.001;
+          expected = Eigen::Vector3d(Printed(1000 * p.x(), 5), Printed(1000 * p.y(), 5),
+                                     Printed(1000 * p.z(), 5)) *
+                     0.001;
         }
         ASSERT_EQ(b.position_m, expected) << "frame " << f << " marker " << m;
       }
@@ -66,12 +70,14 @@ TEST(TrcWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
   z_up.decimals = 3;
   int k = 0;
   for (const TrcOptions& options : {TrcOptions{}, z_up}) {
-    const std::string streamed = TrcTemp("stream" + std::to_string(k) + ".trc"), whole = TrcTemp("whole" + std::to_string(k++) + ".trc");
+    const std::string streamed = TrcTemp("stream" + std::to_string(k) + ".trc"),
+                      whole = TrcTemp("whole" + std::to_string(k++) + ".trc");
     rec.frames.clear();
     {
       TrcWriter writer(streamed, source.rate_hz, source.labels, options);
       for (size_t f = 0; f < source.frames.size(); ++f) {
-        const int64_t id = 5 + static_cast<int64_t>(f) + (f >= 100 ? 4 : 0);  // four ids skipped at frame 100
+        const int64_t id =
+            5 + static_cast<int64_t>(f) + (f >= 100 ? 4 : 0);  // four ids skipped at frame 100
         writer.Append(id, source.frames[f]);
         rec.Append(id, source.frames[f]);
         if (f == 150) break;  // cut short: the destructor writes the file of the frames so far
@@ -79,7 +85,9 @@ TEST(TrcWriter, StreamedFileIsByteIdenticalToTheWholeRecordingsFile) {
       EXPECT_EQ(writer.frames(), 155);
     }
     WriteTrc(rec, whole, options);
-    const auto after_first_line = [](const std::string& text) { return text.substr(text.find('\n')); };  // it names the file
+    const auto after_first_line = [](const std::string& text) {
+      return text.substr(text.find('\n'));
+    };  // it names the file
     EXPECT_EQ(after_first_line(ReadBytes(streamed)), after_first_line(ReadBytes(whole)));
     EXPECT_EQ(ReadTrc(streamed, options).frames.size(), 155u);
   }
@@ -98,7 +106,8 @@ TEST(Trc, YUpPutsTheWorldsZOnTheFilesY) {
   s.position_m = Eigen::Vector3d(1, 2, 3);
   rec.frames.push_back({{s}});
   const std::string text = FormatTrc(rec, "a.trc");
-  EXPECT_NE(text.find("1\t0.000000\t1000.00000\t3000.00000\t-2000.00000\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("1\t0.000000\t1000.00000\t3000.00000\t-2000.00000\n"), std::string::npos)
+      << text;
   EXPECT_NE(text.find("PathFileType\t4\t(X/Y/Z)\ta.trc\n"), std::string::npos);
   EXPECT_NE(text.find("\n100\t100\t1\t1\tmm\t100\t1\t1\n"), std::string::npos) << text;
 }

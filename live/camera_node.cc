@@ -44,10 +44,13 @@ void Send(const io::BlobPacket& p) {
 void SendRecordedBlobs(const CameraNodeOptions& o, const std::atomic<bool>* stop) {
   io::BlobFileReader reader(o.replay);
   double t = 0;
-  for (int64_t sent = 0; !(stop && stop->load()) && (o.max_frames <= 0 || sent < o.max_frames); ++sent) {
+  for (int64_t sent = 0; !(stop && stop->load()) && (o.max_frames <= 0 || sent < o.max_frames);
+       ++sent) {
     std::optional<recon::ObservationFrame> f = reader.Next(&t);
     if (!f) break;
-    Send({o.camera, f->frame_id, t, o.camera < static_cast<int>(f->cameras.size()) ? f->cameras[o.camera] : std::vector<recon::ImagePoint>{}});
+    Send({o.camera, f->frame_id, t,
+          o.camera < static_cast<int>(f->cameras.size()) ? f->cameras[o.camera]
+                                                         : std::vector<recon::ImagePoint>{}});
   }
 }
 
@@ -62,7 +65,8 @@ void SendDetectedBlobs(const CameraNodeOptions& o, const std::atomic<bool>* stop
     frames = std::make_unique<capture::AravisSource>(rig, o.max_frames, stop);
   }
   capture::FrameSetDetector detector(o.num_cameras);
-  for (int64_t sent = 0; !(stop && stop->load()) && (o.max_frames <= 0 || sent < o.max_frames); ++sent) {
+  for (int64_t sent = 0; !(stop && stop->load()) && (o.max_frames <= 0 || sent < o.max_frames);
+       ++sent) {
     std::optional<capture::FrameSet> set = frames->Next();
     if (!set) break;
     capture::FrameSet mine;
@@ -81,7 +85,8 @@ void SendDetectedBlobs(const CameraNodeOptions& o, const std::atomic<bool>* stop
 
 void RunCameraNode(const CameraNodeOptions& o, const std::atomic<bool>* stop) {
   if (o.camera < 0 || o.camera >= o.num_cameras) {
-    throw InputError("camera " + std::to_string(o.camera) + ": the rig has " + std::to_string(o.num_cameras) + " cameras");
+    throw InputError("camera " + std::to_string(o.camera) + ": the rig has " +
+                     std::to_string(o.num_cameras) + " cameras");
   }
   if (!o.replay.empty() && !IsFrameRecording(o.replay)) {
     SendRecordedBlobs(o, stop);

@@ -32,7 +32,8 @@ ik::MarkerFrame ToMarkerFrame(const recon::TrackedFrame& tracked, const ik::IkOp
   ik::MarkerFrame f;
   for (const recon::TrackedMarker& m : tracked.markers) {
     f.position.push_back(m.position);
-    f.weight.push_back(ik::MarkerWeight(m.state == recon::MarkerState::kMeasured, m.state == recon::MarkerState::kFilled, options));
+    f.weight.push_back(ik::MarkerWeight(m.state == recon::MarkerState::kMeasured,
+                                        m.state == recon::MarkerState::kFilled, options));
   }
   return f;
 }
@@ -55,15 +56,17 @@ io::MarkerRecordingFrame ToRecordingFrame(const recon::TrackedFrame& tracked) {
   return frame;
 }
 
-LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& markers, std::vector<Eigen::Vector3d> start_pose,
+LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& markers,
+                           std::vector<Eigen::Vector3d> start_pose,
                            const LivePipelineOptions& options)
     : options_(options),
       reference_(ik::Figure::Reference(markers)),
       tracker_(calibrated, markers, start_pose, SubjectTrackers(options, calibrated.fps)) {
   for (int k = 0; k < tracker_.num_subjects(); ++k) {
-    figures_.push_back({ik::SubjectMeasurer(reference_, static_cast<size_t>(options.tpose_s * calibrated.fps),
-                                            static_cast<size_t>(options.range_of_motion_s * calibrated.fps)),
-                        std::nullopt, std::nullopt, ""});
+    figures_.push_back(
+        {ik::SubjectMeasurer(reference_, static_cast<size_t>(options.tpose_s * calibrated.fps),
+                             static_cast<size_t>(options.range_of_motion_s * calibrated.fps)),
+         std::nullopt, std::nullopt, ""});
   }
   if (options.subject) {
     figures_[0].subject = options.subject;
@@ -104,7 +107,8 @@ LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
   t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < num_subjects(); ++k) r.figures.push_back(Solve(k, tracked.subjects[k]));
   r.figure = r.figures[0];
-  if (std::any_of(r.figures.begin(), r.figures.end(), [](const auto& f) { return f.has_value(); })) r.ik_ms = MsSince(t0);
+  if (std::any_of(r.figures.begin(), r.figures.end(), [](const auto& f) { return f.has_value(); }))
+    r.ik_ms = MsSince(t0);
   return r;
 }
 

@@ -15,57 +15,62 @@
 #include <vector>
 
 #include "core/marker_set.h"
-#include "io/marker_recording.h"
-#include "io/subjects_file.h"
 #include "ik/figure_solver.h"
 #include "ik/subject.h"
 #include "ik/subject_measurer.h"
+#include "io/marker_recording.h"
+#include "io/subjects_file.h"
 #include "recon/marker_tracker.h"
+#include "recon/rig.h"
 #include "recon/rigid_body_tracker.h"
 #include "recon/subjects_tracker.h"
-#include "recon/rig.h"
 
 namespace mocap::live {
 
 struct LivePipelineOptions {
   recon::TrackerOptions tracker;
   ik::IkOptions ik;
-  double tpose_s = 0.75;                        // start pose measured over this much
-  double range_of_motion_s = 0;                 // ... then a range-of-motion trial this long
-  std::optional<ik::SubjectCalibration> subject;  // known (first) subject: solved from the first frame
+  double tpose_s = 0.75;         // start pose measured over this much
+  double range_of_motion_s = 0;  // ... then a range-of-motion trial this long
+  std::optional<ik::SubjectCalibration>
+      subject;  // known (first) subject: solved from the first frame
   // Several subjects: each one's name and start mark (io/subjects_file.h; labeled from the start
   // pose there, TrackerOptions::start_mark_m); empty: one subject, anywhere.
   std::vector<io::SubjectMark> subjects;
   std::vector<recon::RigidBodyDefinition> rigid_bodies;  // tracked beside the subject (none)
-  recon::RigidBodyOptions rigid_body;                 // their tracking (fps: the rig's)
+  recon::RigidBodyOptions rigid_body;                    // their tracking (fps: the rig's)
 };
 
 struct LiveResult {
   recon::TrackedFrame tracked;         // every subject's markers in turn (SubjectsFrame::all)
   std::optional<ik::IkResult> figure;  // the first subject's, once measured, on labeled frames
   std::vector<std::optional<ik::IkResult>> figures;  // each subject's (the first's is `figure`)
-  double recon_ms = 0;                 // correspondence, triangulation, labeling
-  double ik_ms = 0;                    // subject measurement (once) and the joints
-  std::vector<recon::BodyPose> bodies; // one per rigid body, in the options' order
-  double bodies_ms = 0;                // the rigid bodies
+  double recon_ms = 0;                               // correspondence, triangulation, labeling
+  double ik_ms = 0;                                  // subject measurement (once) and the joints
+  std::vector<recon::BodyPose> bodies;               // one per rigid body, in the options' order
+  double bodies_ms = 0;                              // the rigid bodies
 };
 
 class LivePipeline {
  public:
   // `calibrated`: the rig's calibration (its fps is the frame rate); `start_pose`: the marker
   // set's positions in the start pose (sim::StartPoseMarkerTemplate).
-  LivePipeline(const recon::Rig& calibrated, const MarkerSet& markers, std::vector<Eigen::Vector3d> start_pose,
-               const LivePipelineOptions& options);
+  LivePipeline(const recon::Rig& calibrated, const MarkerSet& markers,
+               std::vector<Eigen::Vector3d> start_pose, const LivePipelineOptions& options);
   LiveResult Process(const recon::ObservationFrame& blobs);
   int num_subjects() const { return static_cast<int>(figures_.size()); }
-  const std::optional<ik::SubjectCalibration>& subject(int k = 0) const { return figures_[k].subject; }
+  const std::optional<ik::SubjectCalibration>& subject(int k = 0) const {
+    return figures_[k].subject;
+  }
   // Why subject k could not be measured so far (no figure is solved until it is: it is tried
   // again a quarter of the start-pose window later); empty once measured.
   const std::string& subject_error(int k = 0) const { return figures_[k].error; }
   // The figure's DOF layout (the same tree for every subject).
   const ik::Figure& reference() const { return reference_; }
   // Each camera's standing with the tracker's camera watch (in calibration, out, re-aimed).
-  const std::vector<recon::CameraWatchState>& camera_states() const { return tracker_.camera_states(); }
+  const std::vector<recon::CameraWatchState>& camera_states() const {
+    return tracker_.camera_states();
+  }
 
  private:
   // One subject's figure: measured as the twin's pipeline measures it, then solved.

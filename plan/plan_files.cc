@@ -19,7 +19,9 @@ std::string Vec(const Eigen::Vector3d& v) {
   return s.str();
 }
 
-nlohmann::json Figure(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json Figure(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 nlohmann::json PredictionJson(const Room& room, const Prediction& p) {
   nlohmann::json j = {{"coverage_share", Figure(p.coverage_share)},
@@ -35,7 +37,8 @@ nlohmann::json PredictionJson(const Room& room, const Prediction& p) {
   if (std::isnan(p.mean_rmse_mm)) {
     j["rmse_reason"] = "no marker on the subjects is seen whole by two cameras";
   } else if (!std::isfinite(p.worst_rmse_mm)) {
-    j["worst_reason"] = "more than 1 % of the markers on the subjects are seen whole by fewer than two cameras";
+    j["worst_reason"] =
+        "more than 1 % of the markers on the subjects are seen whole by fewer than two cameras";
   }
   return j;
 }
@@ -68,8 +71,9 @@ report::StudioMap BaseMap(const Room& room, const std::vector<PlannedCamera>& ca
   m.volume_min = room.volume.centre - room.volume.half_size;
   m.volume_max = room.volume.centre + room.volume.half_size;
   for (const sim::Prop& o : room.obstacles) {
-    m.obstacles.push_back({o.shape == "cylinder", o.position,
-                           o.shape == "cylinder" ? Eigen::Vector3d(o.size.x(), o.size.x(), o.size.y()) : o.size});
+    m.obstacles.push_back(
+        {o.shape == "cylinder", o.position,
+         o.shape == "cylinder" ? Eigen::Vector3d(o.size.x(), o.size.x(), o.size.y()) : o.size});
   }
   for (const PlannedCamera& c : cameras) m.cameras.push_back({c.name, c.position, c.look_at});
   m.cell_m = room.grid_step_m;
@@ -102,28 +106,36 @@ void WriteMaps(const Room& room, const StudioPlan& plan, const std::string& dir)
   coverage.lo = 0;
   coverage.hi = std::max(room.min_views + 1.0, static_cast<double>(plan.cameras.size()));
   coverage.notes = {"plan: " + Percent(plan.predicted.coverage_share) + " of the volume seen by " +
-                        std::to_string(room.min_views) + "+ cameras; ring: " + Percent(plan.ring_predicted.coverage_share),
-                    "a cell shows the fewest cameras of the points above it (floor plan) or behind it (side view)"};
+                        std::to_string(room.min_views) +
+                        "+ cameras; ring: " + Percent(plan.ring_predicted.coverage_share),
+                    "a cell shows the fewest cameras of the points above it (floor plan) or behind "
+                    "it (side view)"};
   for (size_t i = 0; i < samples.volume.size(); ++i) {
-    coverage.values.push_back({samples.volume[i], static_cast<double>(plan.predicted.volume_views[i])});
+    coverage.values.push_back(
+        {samples.volume[i], static_cast<double>(plan.predicted.volume_views[i])});
   }
   report::WriteStudioMap(dir + "/coverage.png", coverage);
 
   report::StudioMap accuracy = BaseMap(room, plan.cameras);
-  accuracy.title = "Predicted 3D error of markers on subjects standing and crouching (" + room.name + ")";
+  accuracy.title =
+      "Predicted 3D error of markers on subjects standing and crouching (" + room.name + ")";
   accuracy.scale_label = "bound (mm)";
   accuracy.lo = 0;
-  accuracy.hi = std::isfinite(plan.predicted.max_rmse_mm) ? std::max(1e-3, plan.predicted.max_rmse_mm) : 1.0;
-  accuracy.notes = {"plan: 99th percentile " + Mm(plan.predicted.worst_rmse_mm) + ", RMS " +
-                        Mm(plan.predicted.mean_rmse_mm) + "; ring: 99th percentile " +
-                        Mm(plan.ring_predicted.worst_rmse_mm) + ", RMS " + Mm(plan.ring_predicted.mean_rmse_mm),
-                    std::to_string(plan.predicted.unseen_markers) + " of " + std::to_string(plan.predicted.markers) +
-                        " markers seen whole by fewer than two cameras (grey: every marker of the cell)"};
+  accuracy.hi =
+      std::isfinite(plan.predicted.max_rmse_mm) ? std::max(1e-3, plan.predicted.max_rmse_mm) : 1.0;
+  accuracy.notes = {
+      "plan: 99th percentile " + Mm(plan.predicted.worst_rmse_mm) + ", RMS " +
+          Mm(plan.predicted.mean_rmse_mm) + "; ring: 99th percentile " +
+          Mm(plan.ring_predicted.worst_rmse_mm) + ", RMS " + Mm(plan.ring_predicted.mean_rmse_mm),
+      std::to_string(plan.predicted.unseen_markers) + " of " +
+          std::to_string(plan.predicted.markers) +
+          " markers seen whole by fewer than two cameras (grey: every marker of the cell)"};
   // Each subject's markers in the cell it stands in.
   accuracy.cell_m = samples.body_step_m;
   for (size_t i = 0; i < samples.markers.size(); ++i) {
     const MarkerSample& m = samples.markers[i];
-    accuracy.values.push_back({Eigen::Vector3d(m.body_xy.x(), m.body_xy.y(), m.position.z()), plan.predicted.marker_rmse_mm[i]});
+    accuracy.values.push_back({Eigen::Vector3d(m.body_xy.x(), m.body_xy.y(), m.position.z()),
+                               plan.predicted.marker_rmse_mm[i]});
   }
   report::WriteStudioMap(dir + "/accuracy.png", accuracy);
 }
@@ -135,28 +147,32 @@ std::string RigYaml(const Room& room, const std::vector<PlannedCamera>& cameras)
   s << "rig:\n  fps: " << room.fps << "\n  camera_list:\n";
   for (const PlannedCamera& c : cameras) {
     const Lens& lens = room.lenses[c.lens];
-    s << "    - {name: " << c.name << ", position_m: " << Vec(c.position) << ", look_at_m: " << Vec(c.look_at)
-      << ",\n       width: " << lens.width << ", height: " << lens.height << ", focal_px: " << lens.focal_px
-      << "}  # " << lens.name << "\n";
+    s << "    - {name: " << c.name << ", position_m: " << Vec(c.position)
+      << ", look_at_m: " << Vec(c.look_at) << ",\n       width: " << lens.width
+      << ", height: " << lens.height << ", focal_px: " << lens.focal_px << "}  # " << lens.name
+      << "\n";
   }
   return s.str();
 }
 
-std::string ScenarioYaml(const Room& room, const std::vector<PlannedCamera>& cameras, const std::string& name,
-                         const std::string& models_dir) {
+std::string ScenarioYaml(const Room& room, const std::vector<PlannedCamera>& cameras,
+                         const std::string& name, const std::string& models_dir) {
   const std::string models = std::filesystem::absolute(models_dir).lexically_normal().string();
   const Eigen::Vector3d& c = room.volume.centre;
   std::ostringstream s;
-  s << "# The twin filming a layout of `mocap plan " << room.file << "`: the default walk from the\n"
-    << "# volume's centre, the room's obstacles as props, observed analytically. Keys: scenarios/README.md.\n"
+  s << "# The twin filming a layout of `mocap plan " << room.file
+    << "`: the default walk from the\n"
+    << "# volume's centre, the room's obstacles as props, observed analytically. Keys: "
+       "scenarios/README.md.\n"
     << "name: " << name << "\nseed: 1\n"
-    << RigYaml(room, cameras)
-    << "subject: {height_m: 1.70, models_dir: " << models << ", marker_set: " << models << "/markers.yaml,\n"
+    << RigYaml(room, cameras) << "subject: {height_m: 1.70, models_dir: " << models
+    << ", marker_set: " << models << "/markers.yaml,\n"
     << "          start_xy_m: [" << c.x() << ", " << c.y() << "], heading_deg: 0}\n";
   if (!room.obstacles.empty()) {
     s << "props:\n";
     for (const sim::Prop& o : room.obstacles) {
-      s << "  - {name: " << o.name << ", shape: " << o.shape << ", position_m: " << Vec(o.position) << ", size_m: ";
+      s << "  - {name: " << o.name << ", shape: " << o.shape << ", position_m: " << Vec(o.position)
+        << ", size_m: ";
       if (o.shape == "cylinder") {
         s << "[" << o.size.x() << ", " << o.size.y() << "]}\n";
       } else {
@@ -166,8 +182,10 @@ std::string ScenarioYaml(const Room& room, const std::vector<PlannedCamera>& cam
   }
   s << "motion:\n  - {type: walk, duration_s: 2.0, speed: 1.0}\n"
     << "sim: {mode: physics, substeps: 4}\n"
-    << "render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: 0.001}\n"
-    << "noise: {enabled: true, read_noise_dn: 1.0, shot_noise_dn2_per_dn: 0.02, black_level_dn: 6}\n"
+    << "render: {backend: auto, supersampling: 4, gl_scale: 0.4, psf_sigma_px: 0.6, exposure_s: "
+       "0.001}\n"
+    << "noise: {enabled: true, read_noise_dn: 1.0, shot_noise_dn2_per_dn: 0.02, black_level_dn: "
+       "6}\n"
     << "observation: {path: analytic}\n"
     << "thresholds: {}\n";
   return s.str();
@@ -186,17 +204,22 @@ nlohmann::json PlanJson(const Room& room, const StudioPlan& plan, const PlanOpti
             {"lens", room.lenses[plan.ring_layout.lens].name},
             {"cameras", CamerasJson(room, plan.ring)}}},
           {"camera_list", CamerasJson(room, plan.cameras)},
-          {"search", {{"starts", options.starts}, {"layouts_tried", plan.layouts_tried}, {"wall_s", plan.wall_s}}}};
+          {"search",
+           {{"starts", options.starts},
+            {"layouts_tried", plan.layouts_tried},
+            {"wall_s", plan.wall_s}}}};
 }
 
-void WritePlanFiles(const Room& room, const StudioPlan& plan, const PlanOptions& options, const std::string& dir,
-                    const std::string& models_dir) {
+void WritePlanFiles(const Room& room, const StudioPlan& plan, const PlanOptions& options,
+                    const std::string& dir, const std::string& models_dir) {
   std::filesystem::create_directories(dir);
-  WriteText(dir + "/rig.yaml", "# The planned cameras (`mocap plan " + room.file + "`): a scenario's rig block.\n" +
-                                   RigYaml(room, plan.cameras));
+  WriteText(dir + "/rig.yaml", "# The planned cameras (`mocap plan " + room.file +
+                                   "`): a scenario's rig block.\n" + RigYaml(room, plan.cameras));
   WriteText(dir + "/plan.json", PlanJson(room, plan, options).dump(2) + "\n");
-  WriteText(dir + "/plan_scenario.yaml", ScenarioYaml(room, plan.cameras, "plan_" + room.name, models_dir));
-  WriteText(dir + "/ring_scenario.yaml", ScenarioYaml(room, plan.ring, "ring_" + room.name, models_dir));
+  WriteText(dir + "/plan_scenario.yaml",
+            ScenarioYaml(room, plan.cameras, "plan_" + room.name, models_dir));
+  WriteText(dir + "/ring_scenario.yaml",
+            ScenarioYaml(room, plan.ring, "ring_" + room.name, models_dir));
   WriteMaps(room, plan, dir);
 }
 

@@ -18,11 +18,11 @@ namespace mocap::plan {
 std::string RigYaml(const Room& room, const std::vector<PlannedCamera>& cameras);
 // A scenario filming the layout: the default walk from the volume's centre. `models_dir`: the
 // models folder (written as an absolute path, so that the file may be moved).
-std::string ScenarioYaml(const Room& room, const std::vector<PlannedCamera>& cameras, const std::string& name,
-                         const std::string& models_dir);
+std::string ScenarioYaml(const Room& room, const std::vector<PlannedCamera>& cameras,
+                         const std::string& name, const std::string& models_dir);
 nlohmann::json PlanJson(const Room& room, const StudioPlan& plan, const PlanOptions& options);
 // Writes every file into `out_dir` (created); RuntimeFailure naming a file that cannot be written.
-void WritePlanFiles(const Room& room, const StudioPlan& plan, const PlanOptions& options, const std::string& out_dir,
-                    const std::string& models_dir);
+void WritePlanFiles(const Room& room, const StudioPlan& plan, const PlanOptions& options,
+                    const std::string& out_dir, const std::string& models_dir);
 
 }  // namespace mocap::plan

@@ -41,8 +41,9 @@ Room PlanFilesRoom() {
   room.volume.centre = Eigen::Vector3d(0.25, -0.5, 1);
   room.volume.half_size = Eigen::Vector3d(1.5, 1.2, 1);
   room.lenses = {Lens{"wide", 1280, 1024, 900, 4.8, 0.01}, Lens{"narrow", 640, 480, 500, 6, 0.03}};
-  room.obstacles = {sim::Prop{"pillar", "cylinder", Eigen::Vector3d(2.2, 1.8, 1.5), Eigen::Vector3d(0.2, 1.5, 0)},
-                    sim::Prop{"desk", "box", Eigen::Vector3d(-2.4, 2.0, 0.4), Eigen::Vector3d(0.5, 0.3, 0.4)}};
+  room.obstacles = {
+      sim::Prop{"pillar", "cylinder", Eigen::Vector3d(2.2, 1.8, 1.5), Eigen::Vector3d(0.2, 1.5, 0)},
+      sim::Prop{"desk", "box", Eigen::Vector3d(-2.4, 2.0, 0.4), Eigen::Vector3d(0.5, 0.3, 0.4)}};
   return room;
 }
 
@@ -62,7 +63,8 @@ std::vector<PlannedCamera> PlanFilesCameras(const Room& room, int n, std::mt1993
 
 // A plan as the planner hands it on: a few samples, a finite prediction for the plan and one
 // with figures missing for the ring (`ring_worst`: its 99th percentile).
-StudioPlan PlanFilesPlan(const Room& room, std::mt19937_64* rng, double ring_mean, double ring_worst) {
+StudioPlan PlanFilesPlan(const Room& room, std::mt19937_64* rng, double ring_mean,
+                         double ring_worst) {
   StudioPlan plan;
   plan.cameras = PlanFilesCameras(room, 6, rng);
   plan.ring = PlanFilesCameras(room, 6, rng);
@@ -71,7 +73,8 @@ StudioPlan PlanFilesPlan(const Room& room, std::mt19937_64* rng, double ring_mea
   plan.wall_s = 2.5;
   std::uniform_real_distribution<double> u(0, 1);
   for (int i = 0; i < 12; ++i) {
-    plan.samples.volume.push_back(room.volume.centre + Eigen::Vector3d{u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5});
+    plan.samples.volume.push_back(room.volume.centre +
+                                  Eigen::Vector3d{u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5});
     MarkerSample m;
     m.position = plan.samples.volume.back();
     m.body_xy = m.position.head<2>();
@@ -126,8 +129,10 @@ TEST_F(PlanFiles, RigBlockReadsBackToTheCamerasWithinAMillimetre) {
     for (size_t i = 0; i < cameras.size(); ++i) {
       const Lens& lens = room_.lenses[cameras[i].lens];
       EXPECT_EQ(list[i]["name"].AsString(), cameras[i].name);
-      EXPECT_LE((list[i]["position_m"].AsVector3() - cameras[i].position).cwiseAbs().maxCoeff(), 0.0005 + 1e-12);
-      EXPECT_LE((list[i]["look_at_m"].AsVector3() - cameras[i].look_at).cwiseAbs().maxCoeff(), 0.0005 + 1e-12);
+      EXPECT_LE((list[i]["position_m"].AsVector3() - cameras[i].position).cwiseAbs().maxCoeff(),
+                0.0005 + 1e-12);
+      EXPECT_LE((list[i]["look_at_m"].AsVector3() - cameras[i].look_at).cwiseAbs().maxCoeff(),
+                0.0005 + 1e-12);
       EXPECT_EQ(list[i]["width"].AsInt(), lens.width);
       EXPECT_EQ(list[i]["height"].AsInt(), lens.height);
       EXPECT_EQ(list[i]["focal_px"].AsDouble(), lens.focal_px);
@@ -148,8 +153,10 @@ TEST_F(PlanFiles, ScenarioLoadsWithTheCamerasTheObstaclesAndTheWalkFromTheCentre
   for (size_t i = 0; i < cameras.size(); ++i) {
     const Lens& lens = room_.lenses[cameras[i].lens];
     EXPECT_EQ(s.camera_list[i].name, cameras[i].name);
-    EXPECT_LE((s.camera_list[i].position_m - cameras[i].position).cwiseAbs().maxCoeff(), 0.0005 + 1e-12);
-    EXPECT_LE((s.camera_list[i].look_at_m - cameras[i].look_at).cwiseAbs().maxCoeff(), 0.0005 + 1e-12);
+    EXPECT_LE((s.camera_list[i].position_m - cameras[i].position).cwiseAbs().maxCoeff(),
+              0.0005 + 1e-12);
+    EXPECT_LE((s.camera_list[i].look_at_m - cameras[i].look_at).cwiseAbs().maxCoeff(),
+              0.0005 + 1e-12);
     EXPECT_EQ(s.camera_list[i].width, lens.width);
     EXPECT_EQ(s.camera_list[i].height, lens.height);
     EXPECT_EQ(s.camera_list[i].focal_px, lens.focal_px);
@@ -187,7 +194,8 @@ TEST_F(PlanFiles, PlanJsonHoldsBothLayoutsAndNullWithAReasonWhereThereIsNoFigure
   options.cameras = 6;
   options.seed = 42;
   options.starts = 3;
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity(),
+               nan = std::numeric_limits<double>::quiet_NaN();
   const StudioPlan plan = PlanFilesPlan(room_, &rng, 0.3, inf);
   const nlohmann::json j = PlanJson(room_, plan, options);
   EXPECT_EQ(j["room"], room_.file);
@@ -222,7 +230,8 @@ TEST_F(PlanFiles, PlanJsonHoldsBothLayoutsAndNullWithAReasonWhereThereIsNoFigure
   // No marker seen by two cameras: no RMS either, and the reason says so.
   const nlohmann::json none = PlanJson(room_, PlanFilesPlan(room_, &rng, nan, inf), options);
   EXPECT_TRUE(none["ring"]["predicted"]["mean_rmse_mm"].is_null());
-  EXPECT_EQ(none["ring"]["predicted"]["rmse_reason"], "no marker on the subjects is seen whole by two cameras");
+  EXPECT_EQ(none["ring"]["predicted"]["rmse_reason"],
+            "no marker on the subjects is seen whole by two cameras");
   EXPECT_FALSE(none["ring"]["predicted"].contains("worst_reason"));
   // What is written is JSON a reader takes back unchanged.
   EXPECT_EQ(nlohmann::json::parse(j.dump(2)), j);
@@ -239,7 +248,8 @@ TEST_F(PlanFiles, EveryFileIsWrittenIntoANewFolder) {
   EXPECT_EQ(rig.substr(rig.find("rig:")), RigYaml(room_, plan.cameras));
   EXPECT_EQ(Read(out + "/plan_scenario.yaml"),
             ScenarioYaml(room_, plan.cameras, "plan_" + room_.name, PlanFilesRoot() + "/models"));
-  EXPECT_EQ(Read(out + "/ring_scenario.yaml"), ScenarioYaml(room_, plan.ring, "ring_" + room_.name, PlanFilesRoot() + "/models"));
+  EXPECT_EQ(Read(out + "/ring_scenario.yaml"),
+            ScenarioYaml(room_, plan.ring, "ring_" + room_.name, PlanFilesRoot() + "/models"));
   for (const std::string png : {"coverage.png", "accuracy.png"}) {
     EXPECT_EQ(Read(out + "/" + png).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
   }

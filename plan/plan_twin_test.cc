@@ -31,7 +31,8 @@ struct Measured {
 // Films a layout (its scenario as `mocap plan` writes it) with the given motion clips.
 Measured Film(const Room& room, const std::vector<PlannedCamera>& cameras, const std::string& name,
               const std::vector<sim::ClipSpec>& motion) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("plan_twin_" + name + ".yaml")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("plan_twin_" + name + ".yaml")).string();
   std::ofstream(path) << ScenarioYaml(room, cameras, name, Root() + "/models");
   scenarios::Scenario s = scenarios::LoadScenario(path);
   s.subjects[0].motion = motion;
@@ -39,8 +40,8 @@ Measured Film(const Room& room, const std::vector<PlannedCamera>& cameras, const
   Measured out;
   out.rmse_mm = m["marker3d"]["rmse_mm"].get<double>();
   out.p99_mm = m["marker3d"]["p99_mm"].get<double>();
-  std::printf("%-28s measured RMSE %.3f mm, p99 %.3f mm (bound on the walk %.3f mm)\n", name.c_str(), out.rmse_mm,
-              out.p99_mm, m["marker3d"]["crlb_rmse_mm"].get<double>());
+  std::printf("%-28s measured RMSE %.3f mm, p99 %.3f mm (bound on the walk %.3f mm)\n",
+              name.c_str(), out.rmse_mm, out.p99_mm, m["marker3d"]["crlb_rmse_mm"].get<double>());
   return out;
 }
 
@@ -52,8 +53,8 @@ class PlanOnTheTwin : public ::testing::Test {
     o.cameras = 8;
     plan_ = new StudioPlan(PlanStudio(*room_, o));
     std::printf("predicted: plan RMS %.3f mm worst %.3f mm; ring RMS %.3f mm worst %.3f mm\n",
-                plan_->predicted.mean_rmse_mm, plan_->predicted.worst_rmse_mm, plan_->ring_predicted.mean_rmse_mm,
-                plan_->ring_predicted.worst_rmse_mm);
+                plan_->predicted.mean_rmse_mm, plan_->predicted.worst_rmse_mm,
+                plan_->ring_predicted.mean_rmse_mm, plan_->ring_predicted.worst_rmse_mm);
   }
   static void TearDownTestSuite() {
     delete plan_;
@@ -75,8 +76,10 @@ StudioPlan* PlanOnTheTwin::plan_ = nullptr;
 // as the plan) its p99 is 0.19-0.22 mm against the plan's 0.26-0.27 (docs/planning.md).
 TEST_F(PlanOnTheTwin, DISABLED_ThePlansMeasuredWorstCaseBeatsTheRings) {
   for (const char* motion : {"default.yaml", "occlusion.yaml"}) {
-    const Measured plan = Film(*room_, plan_->cameras, std::string("plan_") + motion, MotionOf(motion));
-    const Measured ring = Film(*room_, plan_->ring, std::string("ring_") + motion, MotionOf(motion));
+    const Measured plan =
+        Film(*room_, plan_->cameras, std::string("plan_") + motion, MotionOf(motion));
+    const Measured ring =
+        Film(*room_, plan_->ring, std::string("ring_") + motion, MotionOf(motion));
     EXPECT_LT(plan.p99_mm, ring.p99_mm) << motion;
   }
 }
@@ -86,8 +89,10 @@ TEST_F(PlanOnTheTwin, DISABLED_ThePlansMeasuredWorstCaseBeatsTheRings) {
 // as whole ones (docs/planning.md).
 TEST_F(PlanOnTheTwin, DISABLED_TheTwinMeasuresThePredictedErrorWithinAQuarter) {
   for (const char* motion : {"default.yaml", "occlusion.yaml"}) {
-    const Measured plan = Film(*room_, plan_->cameras, std::string("plan_") + motion, MotionOf(motion));
-    EXPECT_NEAR(plan.rmse_mm, plan_->predicted.mean_rmse_mm, 0.25 * plan_->predicted.mean_rmse_mm) << motion;
+    const Measured plan =
+        Film(*room_, plan_->cameras, std::string("plan_") + motion, MotionOf(motion));
+    EXPECT_NEAR(plan.rmse_mm, plan_->predicted.mean_rmse_mm, 0.25 * plan_->predicted.mean_rmse_mm)
+        << motion;
   }
 }
 

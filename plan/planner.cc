@@ -36,7 +36,8 @@ PlannedCamera CameraOf(const Room& room, const Gene& g, int index) {
 }
 
 // Walls and trusses wrap round; other coordinates stop at their ends.
-Eigen::Vector3d Move(const Mount& mount, const Eigen::Vector3d& where, const Eigen::Vector3d& step) {
+Eigen::Vector3d Move(const Mount& mount, const Eigen::Vector3d& where,
+                     const Eigen::Vector3d& step) {
   Eigen::Vector3d w = where + step;
   const bool loop = mount.kind == Mount::Kind::kWalls || mount.kind == Mount::Kind::kTruss;
   if (loop && mount.walls.empty()) {
@@ -70,9 +71,12 @@ class Search {
       const double slot = (i + phase) / n * mounts;  // mounts share the cameras evenly
       g.mount = std::min(mounts - 1, static_cast<int>(slot));
       g.where = Eigen::Vector3d(slot - g.mount, 0.5 + 0.5 * unit(rng_), unit(rng_));
-      g.aim = Eigen::Vector3d(0.5, 0.5, 0.4) + 0.1 * Eigen::Vector3d(unit(rng_) - 0.5, unit(rng_) - 0.5, unit(rng_) - 0.5);
-      g.lens = static_cast<int>(unit(rng_) * room_.lenses.size()) % static_cast<int>(room_.lenses.size());
-      for (int tries = 0; tries < 50 && !Allowed(g); ++tries) g.where = Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_));
+      g.aim = Eigen::Vector3d(0.5, 0.5, 0.4) +
+              0.1 * Eigen::Vector3d(unit(rng_) - 0.5, unit(rng_) - 0.5, unit(rng_) - 0.5);
+      g.lens = static_cast<int>(unit(rng_) * room_.lenses.size()) %
+               static_cast<int>(room_.lenses.size());
+      for (int tries = 0; tries < 50 && !Allowed(g); ++tries)
+        g.where = Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_));
       evaluator_.Set(i, CameraOf(room_, g, i));
     }
     best_ = evaluator_.Evaluate();
@@ -90,14 +94,19 @@ class Search {
         for (int t = 0; t < kTriesPerCamera; ++t) {
           Gene g = genes_[i];
           if (room_.mounts.size() > 1 && unit(rng_) < kMountSwitch) {
-            g.mount = static_cast<int>(unit(rng_) * room_.mounts.size()) % static_cast<int>(room_.mounts.size());
+            g.mount = static_cast<int>(unit(rng_) * room_.mounts.size()) %
+                      static_cast<int>(room_.mounts.size());
             g.where = Eigen::Vector3d(unit(rng_), unit(rng_), unit(rng_));
           } else {
-            g.where = Move(room_.mounts[g.mount], g.where, step * Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)));
+            g.where = Move(room_.mounts[g.mount], g.where,
+                           step * Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)));
           }
-          g.aim = (g.aim + step * Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_))).cwiseMax(0).cwiseMin(1);
+          g.aim = (g.aim + step * Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)))
+                      .cwiseMax(0)
+                      .cwiseMin(1);
           if (room_.lenses.size() > 1 && unit(rng_) < kLensSwitch) {
-            g.lens = static_cast<int>(unit(rng_) * room_.lenses.size()) % static_cast<int>(room_.lenses.size());
+            g.lens = static_cast<int>(unit(rng_) * room_.lenses.size()) %
+                     static_cast<int>(room_.lenses.size());
           }
           if (!Allowed(g)) continue;
           evaluator_.Set(i, CameraOf(room_, g, i));
@@ -116,11 +125,14 @@ class Search {
     }
   }
 
-  bool Allowed(const Gene& g) const { return CameraPlaceAllowed(room_, MountPoint(room_, room_.mounts[g.mount], g.where)); }
+  bool Allowed(const Gene& g) const {
+    return CameraPlaceAllowed(room_, MountPoint(room_, room_.mounts[g.mount], g.where));
+  }
   const Prediction& best() const { return best_; }
   std::vector<PlannedCamera> Cameras() const {
     std::vector<PlannedCamera> c;
-    for (size_t i = 0; i < genes_.size(); ++i) c.push_back(CameraOf(room_, genes_[i], static_cast<int>(i)));
+    for (size_t i = 0; i < genes_.size(); ++i)
+      c.push_back(CameraOf(room_, genes_[i], static_cast<int>(i)));
     return c;
   }
   int64_t tried() const { return tried_; }
@@ -136,7 +148,8 @@ class Search {
 
 }  // namespace
 
-std::vector<PlannedCamera> RingBaseline(const Room& room, const Samples& samples, int cameras, RingLayout* layout) {
+std::vector<PlannedCamera> RingBaseline(const Room& room, const Samples& samples, int cameras,
+                                        RingLayout* layout) {
   const Eigen::Vector3d centre = room.volume.centre;
   RingLayout ring;
   ring.radius_m = DistanceToWalls(room, centre.head<2>()) - 0.05;
@@ -157,7 +170,8 @@ std::vector<PlannedCamera> RingBaseline(const Room& room, const Samples& samples
           PlannedCamera c;
           c.name = "ring" + std::to_string(i);
           c.lens = lens;
-          c.position = Eigen::Vector3d(centre.x() + ring.radius_m * std::cos(a), centre.y() + ring.radius_m * std::sin(a), h);
+          c.position = Eigen::Vector3d(centre.x() + ring.radius_m * std::cos(a),
+                                       centre.y() + ring.radius_m * std::sin(a), h);
           c.look_at = centre;
           ringed.push_back(c);
         }
@@ -176,18 +190,21 @@ std::vector<PlannedCamera> RingBaseline(const Room& room, const Samples& samples
 }
 
 StudioPlan PlanStudio(const Room& room, const PlanOptions& options) {
-  if (options.cameras < 2 || options.cameras > 64) throw InputError("--cameras: expected 2 to 64 cameras");
+  if (options.cameras < 2 || options.cameras > 64)
+    throw InputError("--cameras: expected 2 to 64 cameras");
   if (options.starts < 1 || options.starts > 100) throw InputError("starts: expected 1 to 100");
   const auto t0 = std::chrono::steady_clock::now();
   StudioPlan plan;
   plan.samples = SampleRoom(room);
   const Samples& samples = plan.samples;
-  if (samples.volume.empty()) throw InputError(room.file + ": volume: no grid point of it lies clear of the obstacles");
+  if (samples.volume.empty())
+    throw InputError(room.file + ": volume: no grid point of it lies clear of the obstacles");
   auto say = [&](const std::string& line) {
     if (options.progress) options.progress(line);
   };
-  say("sampled " + std::to_string(samples.volume.size()) + " volume points and " + std::to_string(samples.markers.size()) +
-      " markers on subjects; " + std::to_string(options.starts) + " starts of " + std::to_string(options.cameras) +
+  say("sampled " + std::to_string(samples.volume.size()) + " volume points and " +
+      std::to_string(samples.markers.size()) + " markers on subjects; " +
+      std::to_string(options.starts) + " starts of " + std::to_string(options.cameras) +
       " cameras");
   Search search(room, samples, options.cameras, options.seed);
   std::vector<PlannedCamera> best;
@@ -195,7 +212,8 @@ StudioPlan PlanStudio(const Room& room, const PlanOptions& options) {
   for (int s = 0; s < options.starts; ++s) {
     search.Start();
     search.Refine(kFirstStep);
-    say("start " + std::to_string(s + 1) + "/" + std::to_string(options.starts) + ": " + Summary(search.best()));
+    say("start " + std::to_string(s + 1) + "/" + std::to_string(options.starts) + ": " +
+        Summary(search.best()));
     if (best.empty() || search.best().Better(best_p)) {
       best = search.Cameras();
       best_p = search.best();

@@ -46,6 +46,7 @@ struct StudioPlan {
 StudioPlan PlanStudio(const Room& room, const PlanOptions& options);
 
 // The ring baseline alone.
-std::vector<PlannedCamera> RingBaseline(const Room& room, const Samples& samples, int cameras, RingLayout* layout);
+std::vector<PlannedCamera> RingBaseline(const Room& room, const Samples& samples, int cameras,
+                                        RingLayout* layout);
 
 }  // namespace mocap::plan

@@ -3,14 +3,14 @@
 // cameras cover its volume from 3, past a pillar the plan keeps 3 views where the ring cannot,
 // and rooms drawn at random are planned on their mounts.
 
-#include "plan/planner.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+
+#include "plan/planner.h"
 
 namespace mocap::plan {
 namespace {
@@ -66,7 +66,9 @@ TEST(Planner, ThePlanSeesPastAPillarWhereTheRingDoesNot) {
   const Prediction ring_open = Predict(open, samples, plan.ring, true);
   int shadowed = 0;
   for (size_t i = 0; i < samples.volume.size(); ++i) {
-    if (plan.ring_predicted.volume_views[i] < room.min_views && ring_open.volume_views[i] >= room.min_views) ++shadowed;
+    if (plan.ring_predicted.volume_views[i] < room.min_views &&
+        ring_open.volume_views[i] >= room.min_views)
+      ++shadowed;
   }
   EXPECT_GT(shadowed, 0);
   EXPECT_EQ(ring_open.uncovered, 0) << "the ring falls short only in the pillar's shadow";
@@ -90,7 +92,8 @@ TEST(Planner, RandomRoomsArePlannedOnTheirMountsAndNoWorseThanTheRing) {
     room.mounts = {Mount{Mount::Kind::kWalls, 1.0, height - 0.1, {}, Eigen::Vector4d::Zero()}};
     const double vh = std::min(2.0, height - 0.4) / 2;
     room.volume.centre = Eigen::Vector3d(0, 0, vh);
-    room.volume.half_size = Eigen::Vector3d((hx - 0.9) * (0.5 + 0.5 * u(rng)), (hy - 0.9) * (0.5 + 0.5 * u(rng)), vh);
+    room.volume.half_size =
+        Eigen::Vector3d((hx - 0.9) * (0.5 + 0.5 * u(rng)), (hy - 0.9) * (0.5 + 0.5 * u(rng)), vh);
     room.lenses = {Lens{"wide", 1280, 1024, 600 + 300 * u(rng), 4.8, 0.0072},
                    Lens{"normal", 1280, 1024, 900 + 400 * u(rng), 4.8, 0.0072}};
     room.grid_step_m = 0.3;
@@ -103,12 +106,14 @@ TEST(Planner, RandomRoomsArePlannedOnTheirMountsAndNoWorseThanTheRing) {
     ASSERT_EQ(static_cast<int>(plan.cameras.size()), o.cameras);
     for (const PlannedCamera& c : plan.cameras) {
       EXPECT_TRUE(CameraPlaceAllowed(room, c.position)) << room.file << " " << c.name;
-      EXPECT_NEAR(DistanceToWalls(room, c.position.head<2>()), 0.05, 0.025 + 1e-9) << room.file << " " << c.name;
+      EXPECT_NEAR(DistanceToWalls(room, c.position.head<2>()), 0.05, 0.025 + 1e-9)
+          << room.file << " " << c.name;
       EXPECT_TRUE(room.volume.Contains(c.look_at, 1e-6)) << room.file << " " << c.name;
     }
     EXPECT_FALSE(plan.ring_predicted.Better(plan.predicted)) << room.file;
-    std::printf("%s: %d cameras, coverage %.3f (ring %.3f), bound RMS %.3f mm (ring %.3f)\n", room.file.c_str(),
-                o.cameras, plan.predicted.coverage_share, plan.ring_predicted.coverage_share, plan.predicted.mean_rmse_mm,
+    std::printf("%s: %d cameras, coverage %.3f (ring %.3f), bound RMS %.3f mm (ring %.3f)\n",
+                room.file.c_str(), o.cameras, plan.predicted.coverage_share,
+                plan.ring_predicted.coverage_share, plan.predicted.mean_rmse_mm,
                 plan.ring_predicted.mean_rmse_mm);
   }
 }

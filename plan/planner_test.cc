@@ -32,7 +32,8 @@ TEST(Planner, TheSameSeedPlansTheSameStudio) {
   o.seed = 6;
   const StudioPlan c = PlanStudio(room, o);
   bool differs = false;
-  for (size_t i = 0; i < a.cameras.size(); ++i) differs |= a.cameras[i].position != c.cameras[i].position;
+  for (size_t i = 0; i < a.cameras.size(); ++i)
+    differs |= a.cameras[i].position != c.cameras[i].position;
   EXPECT_TRUE(differs);
 }
 

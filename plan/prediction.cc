@@ -36,15 +36,15 @@ std::vector<double> Axis(double centre, double half, double step) {
 bool BodyFits(const Room& room, const Eigen::Vector2d& xy, double radius) {
   for (const sim::Prop& o : room.obstacles) {
     const Eigen::Vector2d d = (xy - o.position.head<2>()).cwiseAbs();
-    const double gap = o.shape == "cylinder" ? d.norm() - o.size.x()
-                                             : (d - o.size.head<2>()).cwiseMax(0).norm();
+    const double gap =
+        o.shape == "cylinder" ? d.norm() - o.size.x() : (d - o.size.head<2>()).cwiseMax(0).norm();
     if (gap < radius + 0.05) return false;
   }
   return true;
 }
 
-void AddBody(const Eigen::Vector2d& xy, double floor_z, double radius, double height, std::vector<MarkerSample>* out,
-             double marker_radius) {
+void AddBody(const Eigen::Vector2d& xy, double floor_z, double radius, double height,
+             std::vector<MarkerSample>* out, double marker_radius) {
   for (size_t ring = 0; ring < std::size(kRingHeights); ++ring) {
     const double z = floor_z + kRingHeights[ring] * height;
     for (int k = 0; k < kPerRing; ++k) {
@@ -94,7 +94,8 @@ Samples SampleRoom(const Room& room) {
       const Eigen::Vector2d xy(x, y);
       if (!v.Contains(Eigen::Vector3d(x, y, v.centre.z()), 1e-6)) continue;
       for (double h : room.subject_heights_m) {
-        if (BodyFits(room, xy, kStandingRadius * h)) AddBody(xy, floor_z, kStandingRadius * h, h, &s.markers, marker_radius);
+        if (BodyFits(room, xy, kStandingRadius * h))
+          AddBody(xy, floor_z, kStandingRadius * h, h, &s.markers, marker_radius);
         if (BodyFits(room, xy, kCrouchRadius * h)) {
           AddBody(xy, floor_z, kCrouchRadius * h, kCrouchHeight * h, &s.markers, marker_radius);
         }
@@ -106,7 +107,8 @@ Samples SampleRoom(const Room& room) {
 
 bool Prediction::Better(const Prediction& o) const {
   if (uncovered != o.uncovered) return uncovered < o.uncovered;
-  if (std::isinf(worst_rmse_mm) && std::isinf(o.worst_rmse_mm) && unseen_markers != o.unseen_markers) {
+  if (std::isinf(worst_rmse_mm) && std::isinf(o.worst_rmse_mm) &&
+      unseen_markers != o.unseen_markers) {
     return unseen_markers < o.unseen_markers;
   }
   const auto less = [](double a, double b) {
@@ -146,7 +148,8 @@ LayoutEvaluator::Sight LayoutEvaluator::SightOf(const PlannedCamera& camera) con
   for (size_t i = 0; i < samples_.markers.size(); ++i) {
     const MarkerSample& m = samples_.markers[i];
     const Eigen::Vector3d to_camera = (camera.position - m.position).normalized();
-    if ((!m.normal.isZero() && to_camera.dot(m.normal) < kWholeCos) || !images(m.position)) continue;
+    if ((!m.normal.isZero() && to_camera.dot(m.normal) < kWholeCos) || !images(m.position))
+      continue;
     const Eigen::Matrix<double, 2, 3> j = cam.Jacobian(m.position);
     const Eigen::Matrix3d f = w * j.transpose() * j;
     sight.marker[i] = 1;
@@ -158,7 +161,8 @@ LayoutEvaluator::Sight LayoutEvaluator::SightOf(const PlannedCamera& camera) con
 LayoutEvaluator::Sight LayoutEvaluator::Swap(int index, Sight next) {
   Sight& old = sights_.at(index);
   const bool had = !old.volume.empty();
-  for (size_t i = 0; i < samples_.volume.size(); ++i) volume_views_[i] += next.volume[i] - (had ? old.volume[i] : 0);
+  for (size_t i = 0; i < samples_.volume.size(); ++i)
+    volume_views_[i] += next.volume[i] - (had ? old.volume[i] : 0);
   for (size_t i = 0; i < samples_.markers.size(); ++i) {
     marker_views_[i] += next.marker[i] - (had ? old.marker[i] : 0);
     for (int k = 0; k < 6; ++k) fisher_[i][k] += next.fisher[i][k] - (had ? old.fisher[i][k] : 0);
@@ -182,7 +186,8 @@ Prediction LayoutEvaluator::Evaluate(bool detail) const {
   Prediction p;
   p.volume_points = static_cast<int>(samples_.volume.size());
   for (int views : volume_views_) p.uncovered += views < room_.min_views;
-  p.coverage_share = p.volume_points > 0 ? 1.0 - static_cast<double>(p.uncovered) / p.volume_points : kNaN;
+  p.coverage_share =
+      p.volume_points > 0 ? 1.0 - static_cast<double>(p.uncovered) / p.volume_points : kNaN;
   p.markers = static_cast<int>(samples_.markers.size());
   double largest = 0, sum = 0;
   int seen = 0;
@@ -207,7 +212,8 @@ Prediction LayoutEvaluator::Evaluate(bool detail) const {
   p.mean_rmse_mm = seen > 0 ? 1000 * std::sqrt(sum / seen) : kNaN;
   p.worst_rmse_mm = kNaN;
   if (seen > 0) {
-    const size_t k = std::min(traces.size() - 1, static_cast<size_t>(std::ceil(kWorstQuantile * traces.size())) - 1);
+    const size_t k = std::min(traces.size() - 1,
+                              static_cast<size_t>(std::ceil(kWorstQuantile * traces.size())) - 1);
     std::nth_element(traces.begin(), traces.begin() + k, traces.end());
     p.worst_rmse_mm = 1000 * std::sqrt(traces[k]);
   }
@@ -215,7 +221,8 @@ Prediction LayoutEvaluator::Evaluate(bool detail) const {
   return p;
 }
 
-Prediction Predict(const Room& room, const Samples& samples, const std::vector<PlannedCamera>& cameras, bool detail) {
+Prediction Predict(const Room& room, const Samples& samples,
+                   const std::vector<PlannedCamera>& cameras, bool detail) {
   LayoutEvaluator evaluator(room, samples, static_cast<int>(cameras.size()));
   for (size_t i = 0; i < cameras.size(); ++i) evaluator.Set(static_cast<int>(i), cameras[i]);
   return evaluator.Evaluate(detail);

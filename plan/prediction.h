@@ -53,11 +53,12 @@ struct Prediction {
   double coverage_share = 0;             // share of points seen by min_views+ cameras
   int markers = 0, unseen_markers = 0;   // marker samples, and those seen whole by fewer than 2
   double marker_share = 0;               // share seen whole by 2+ cameras
-  double worst_rmse_mm = 0;  // the bound's 99th percentile over the markers (infinite past 1 % unseen)
-  double max_rmse_mm = 0;    // ... its largest over the markers seen
-  double mean_rmse_mm = 0;   // ... its RMS over the markers seen (NaN when none is seen)
-  std::vector<int> volume_views;          // per volume point (filled when asked for detail)
-  std::vector<double> marker_rmse_mm;     // per marker sample, NaN when seen by fewer than 2
+  double worst_rmse_mm =
+      0;  // the bound's 99th percentile over the markers (infinite past 1 % unseen)
+  double max_rmse_mm = 0;              // ... its largest over the markers seen
+  double mean_rmse_mm = 0;             // ... its RMS over the markers seen (NaN when none is seen)
+  std::vector<int> volume_views;       // per volume point (filled when asked for detail)
+  std::vector<double> marker_rmse_mm;  // per marker sample, NaN when seen by fewer than 2
 
   // Ranks as the plan does (see above).
   bool Better(const Prediction& other) const;
@@ -77,9 +78,10 @@ class LayoutEvaluator {
 
  private:
   struct Sight {
-    std::vector<uint8_t> volume;                // sees volume point i
-    std::vector<std::array<double, 6>> fisher;  // per marker: J^T J / sigma^2 (xx xy xz yy yz zz), 0: unseen
-    std::vector<uint8_t> marker;                // sees marker i whole
+    std::vector<uint8_t> volume;  // sees volume point i
+    std::vector<std::array<double, 6>>
+        fisher;                   // per marker: J^T J / sigma^2 (xx xy xz yy yz zz), 0: unseen
+    std::vector<uint8_t> marker;  // sees marker i whole
   };
   Sight SightOf(const PlannedCamera& camera) const;
   // Puts `sight` in camera `index`'s place and returns what was there.
@@ -94,7 +96,7 @@ class LayoutEvaluator {
   Sight last_sight_;
 };
 
-Prediction Predict(const Room& room, const Samples& samples, const std::vector<PlannedCamera>& cameras,
-                   bool detail = false);
+Prediction Predict(const Room& room, const Samples& samples,
+                   const std::vector<PlannedCamera>& cameras, bool detail = false);
 
 }  // namespace mocap::plan

@@ -32,8 +32,9 @@ std::vector<PlannedCamera> DrawCameras(const Room& room, int n, std::mt19937_64*
     c.name = "c" + std::to_string(i);
     c.lens = i % 2;
     c.position = MountPoint(room, room.mounts[0], Eigen::Vector3d(u(*rng), u(*rng), 0));
-    c.look_at = room.volume.centre + room.volume.half_size.cwiseProduct(Eigen::Vector3d(u(*rng), u(*rng), u(*rng)) * 1.2 -
-                                                                        Eigen::Vector3d::Constant(0.6));
+    c.look_at = room.volume.centre + room.volume.half_size.cwiseProduct(
+                                         Eigen::Vector3d(u(*rng), u(*rng), u(*rng)) * 1.2 -
+                                         Eigen::Vector3d::Constant(0.6));
     cameras.push_back(c);
   }
   return cameras;
@@ -64,7 +65,9 @@ TEST(Prediction, TheBoundIsTheTriangulationsCramerRaoBound) {
     }
     const recon::Rig rig = sim::MakePlacedRig(placed, sim::RingRigOptions{});
     std::uniform_real_distribution<double> u(-1, 1);
-    const Eigen::Vector3d point = room.volume.centre + 0.8 * room.volume.half_size.cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    const Eigen::Vector3d point =
+        room.volume.centre +
+        0.8 * room.volume.half_size.cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
     // Facing every camera: a marker on nothing.
     samples.markers[0] = {point, Eigen::Vector3d::Zero(), point.head<2>()};
     Room facing = room;
@@ -81,7 +84,8 @@ TEST(Prediction, TheBoundIsTheTriangulationsCramerRaoBound) {
     bool all_in = true;
     for (const recon::RigCamera& c : rig.cameras) {
       const auto px = c.Project(point);
-      all_in &= px && px->x() > 10 && px->y() > 10 && px->x() < c.intrinsics.width - 11 && px->y() < c.intrinsics.height - 11;
+      all_in &= px && px->x() > 10 && px->y() > 10 && px->x() < c.intrinsics.width - 11 &&
+                px->y() < c.intrinsics.height - 11;
     }
     if (!all_in || !trace) continue;
     ASSERT_EQ(p.unseen_markers, 0) << "a marker in every camera's image, facing them all";

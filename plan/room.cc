@@ -34,7 +34,8 @@ double SignedArea(const std::vector<Eigen::Vector2d>& poly) {
 }
 
 // Distance from p to the segment a-b.
-double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
   const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
   return (a + t * ab - p).norm();
@@ -42,7 +43,8 @@ double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const
 
 void LoadFloor(const YamlNode& r, Room* room) {
   r.RequireKeys({"size_m", "floor_m", "height_m"});
-  if (r.Has("size_m") == r.Has("floor_m")) r.Fail("give size_m: [x, y, z] (a box) or floor_m and height_m");
+  if (r.Has("size_m") == r.Has("floor_m"))
+    r.Fail("give size_m: [x, y, z] (a box) or floor_m and height_m");
   if (r.Has("size_m")) {
     const std::vector<double> s = r["size_m"].AsDoubles();
     if (s.size() != 3) r["size_m"].Fail("expected [x, y, z] in metres");
@@ -61,20 +63,23 @@ void LoadFloor(const YamlNode& r, Room* room) {
     room->floor.emplace_back(xy[0], xy[1]);
   }
   if (room->floor.size() < 3) r["floor_m"].Fail("a floor needs at least 3 points");
-  if (std::abs(SignedArea(room->floor)) < 0.25) r["floor_m"].Fail("the floor encloses less than 0.25 m^2");
+  if (std::abs(SignedArea(room->floor)) < 0.25)
+    r["floor_m"].Fail("the floor encloses less than 0.25 m^2");
   if (SignedArea(room->floor) < 0) std::reverse(room->floor.begin(), room->floor.end());
   if (!r.Has("height_m")) r.Fail("floor_m needs height_m");
   room->height_m = r["height_m"].AsDouble();
-  if (!(room->height_m > 0.5 && room->height_m < 100)) r["height_m"].Fail("must be in (0.5, 100) m");
+  if (!(room->height_m > 0.5 && room->height_m < 100))
+    r["height_m"].Fail("must be in (0.5, 100) m");
 }
 
 std::pair<double, double> HeightRange(const YamlNode& m, const Room& room) {
   const std::vector<double> h = m["height_m"].AsDoubles();
-  if (h.size() != 1 && h.size() != 2) m["height_m"].Fail("expected a height or [low, high] in metres");
+  if (h.size() != 1 && h.size() != 2)
+    m["height_m"].Fail("expected a height or [low, high] in metres");
   const double low = h[0], high = h.size() == 2 ? h[1] : h[0];
   if (!(low > 0 && low <= high && high < room.height_m)) {
-    m["height_m"].Fail("heights must lie between the floor and the ceiling (" + std::to_string(room.height_m) +
-                       " m), low before high");
+    m["height_m"].Fail("heights must lie between the floor and the ceiling (" +
+                       std::to_string(room.height_m) + " m), low before high");
   }
   return {low, high};
 }
@@ -90,12 +95,13 @@ Mount LoadMount(const YamlNode& m, const Room& room) {
       for (const YamlNode& w : m["walls"].Elements()) {
         const int64_t i = w.AsInt();
         if (i < 0 || i >= static_cast<int64_t>(room.floor.size())) {
-          w.Fail("no such wall (wall i runs from floor point i to the next; " + std::to_string(room.floor.size()) +
-                 " walls)");
+          w.Fail("no such wall (wall i runs from floor point i to the next; " +
+                 std::to_string(room.floor.size()) + " walls)");
         }
         mount.walls.push_back(static_cast<int>(i));
       }
-      if (mount.walls.empty()) m["walls"].Fail("an empty list mounts nothing (leave the key out for every wall)");
+      if (mount.walls.empty())
+        m["walls"].Fail("an empty list mounts nothing (leave the key out for every wall)");
     }
   } else if (type == "ceiling") {
     mount.kind = Mount::Kind::kCeiling;
@@ -107,10 +113,12 @@ Mount LoadMount(const YamlNode& m, const Room& room) {
     if (mount.low_m != mount.high_m) m["height_m"].Fail("a truss hangs at one height");
     if (!m.Has("rectangle_m")) m.Fail("a truss needs rectangle_m: [x0, y0, x1, y1]");
     const std::vector<double> r = m["rectangle_m"].AsDoubles();
-    if (r.size() != 4 || !(r[0] < r[2] && r[1] < r[3])) m["rectangle_m"].Fail("expected [x0, y0, x1, y1] with x0 < x1, y0 < y1");
+    if (r.size() != 4 || !(r[0] < r[2] && r[1] < r[3]))
+      m["rectangle_m"].Fail("expected [x0, y0, x1, y1] with x0 < x1, y0 < y1");
     mount.rectangle = Eigen::Vector4d(r[0], r[1], r[2], r[3]);
-    for (const Eigen::Vector2d& corner : {Eigen::Vector2d(r[0], r[1]), Eigen::Vector2d(r[2], r[3]),
-                                          Eigen::Vector2d(r[0], r[3]), Eigen::Vector2d(r[2], r[1])}) {
+    for (const Eigen::Vector2d& corner :
+         {Eigen::Vector2d(r[0], r[1]), Eigen::Vector2d(r[2], r[3]), Eigen::Vector2d(r[0], r[3]),
+          Eigen::Vector2d(r[2], r[1])}) {
       if (!InsideFloor(room, corner)) m["rectangle_m"].Fail("the truss reaches outside the room");
     }
   } else if (type == "tripods") {
@@ -119,9 +127,12 @@ Mount LoadMount(const YamlNode& m, const Room& room) {
   } else {
     m["type"].Fail("expected walls, ceiling, truss or tripods");
   }
-  if (mount.kind != Mount::Kind::kTruss && m.Has("rectangle_m")) m["rectangle_m"].Fail("only a truss has a rectangle");
-  if (mount.kind != Mount::Kind::kWalls && m.Has("walls")) m["walls"].Fail("only a walls mount names walls");
-  if ((mount.kind == Mount::Kind::kWalls || mount.kind == Mount::Kind::kTripods) && !m.Has("height_m")) {
+  if (mount.kind != Mount::Kind::kTruss && m.Has("rectangle_m"))
+    m["rectangle_m"].Fail("only a truss has a rectangle");
+  if (mount.kind != Mount::Kind::kWalls && m.Has("walls"))
+    m["walls"].Fail("only a walls mount names walls");
+  if ((mount.kind == Mount::Kind::kWalls || mount.kind == Mount::Kind::kTripods) &&
+      !m.Has("height_m")) {
     m.Fail(type + " need height_m: [low, high]");
   }
   return mount;
@@ -133,7 +144,8 @@ CaptureVolume LoadVolume(const YamlNode& v) {
   const std::string shape = v.Get("shape", "box");
   if (shape == "box") {
     if (!v.Has("size_m")) v.Fail("a box volume needs size_m: [x, y, z]");
-    if (v.Has("radius_m") || v.Has("height_m")) v.Fail("a box volume takes size_m, not radius_m or height_m");
+    if (v.Has("radius_m") || v.Has("height_m"))
+      v.Fail("a box volume takes size_m, not radius_m or height_m");
     const std::vector<double> s = v["size_m"].AsDoubles();
     if (s.size() != 3) v["size_m"].Fail("expected [x, y, z] in metres");
     for (double x : s) {
@@ -141,7 +153,8 @@ CaptureVolume LoadVolume(const YamlNode& v) {
     }
     volume.half_size = Eigen::Vector3d(s[0], s[1], s[2]) / 2;
   } else if (shape == "cylinder") {
-    if (!v.Has("radius_m") || !v.Has("height_m")) v.Fail("a cylinder volume needs radius_m and height_m");
+    if (!v.Has("radius_m") || !v.Has("height_m"))
+      v.Fail("a cylinder volume needs radius_m and height_m");
     if (v.Has("size_m")) v["size_m"].Fail("a cylinder volume takes radius_m and height_m");
     const double r = v["radius_m"].AsDouble(), h = v["height_m"].AsDouble();
     if (!(r > 0.05 && r < 100)) v["radius_m"].Fail("must be in (0.05, 100) m");
@@ -151,12 +164,14 @@ CaptureVolume LoadVolume(const YamlNode& v) {
   } else {
     v["shape"].Fail("expected box or cylinder");
   }
-  volume.centre = v.Has("centre_m") ? v["centre_m"].AsVector3() : Eigen::Vector3d(0, 0, volume.half_size.z());
+  volume.centre =
+      v.Has("centre_m") ? v["centre_m"].AsVector3() : Eigen::Vector3d(0, 0, volume.half_size.z());
   return volume;
 }
 
 Lens LoadLens(const YamlNode& l, int index) {
-  l.RequireKeys({"name", "width", "height", "focal_px", "focal_mm", "pixel_um", "fov_deg", "centroid_sigma_px"});
+  l.RequireKeys({"name", "width", "height", "focal_px", "focal_mm", "pixel_um", "fov_deg",
+                 "centroid_sigma_px"});
   Lens lens;
   lens.name = l.Get("name", ("lens" + std::to_string(index)).c_str());
   lens.width = l.Get("width", lens.width);
@@ -164,9 +179,11 @@ Lens LoadLens(const YamlNode& l, int index) {
   if (!(lens.width >= 16 && lens.width <= 20000)) l["width"].Fail("must be 16 to 20000 px");
   if (!(lens.height >= 16 && lens.height <= 20000)) l["height"].Fail("must be 16 to 20000 px");
   lens.pixel_um = l.Get("pixel_um", 0.0);
-  if (l.Has("pixel_um") && !(lens.pixel_um > 0.3 && lens.pixel_um < 100)) l["pixel_um"].Fail("must be in (0.3, 100) um");
+  if (l.Has("pixel_um") && !(lens.pixel_um > 0.3 && lens.pixel_um < 100))
+    l["pixel_um"].Fail("must be in (0.3, 100) um");
   const int given = l.Has("focal_px") + l.Has("focal_mm") + l.Has("fov_deg");
-  if (given != 1) l.Fail("give one of focal_px, focal_mm (with pixel_um) or fov_deg (across the width)");
+  if (given != 1)
+    l.Fail("give one of focal_px, focal_mm (with pixel_um) or fov_deg (across the width)");
   if (l.Has("focal_px")) {
     lens.focal_px = l["focal_px"].AsDouble();
   } else if (l.Has("focal_mm")) {
@@ -177,9 +194,11 @@ Lens LoadLens(const YamlNode& l, int index) {
     if (!(fov > 1 && fov < 170)) l["fov_deg"].Fail("must be in (1, 170) degrees");
     lens.focal_px = lens.width / 2.0 / std::tan(fov * M_PI / 360);
   }
-  if (!(lens.focal_px > 10 && lens.focal_px < 100000)) l.Fail("the focal length must come to 10 to 100000 px");
+  if (!(lens.focal_px > 10 && lens.focal_px < 100000))
+    l.Fail("the focal length must come to 10 to 100000 px");
   lens.centroid_sigma_px = l.Get("centroid_sigma_px", lens.centroid_sigma_px);
-  if (!(lens.centroid_sigma_px > 0 && lens.centroid_sigma_px < 5)) l["centroid_sigma_px"].Fail("must be in (0, 5) px");
+  if (!(lens.centroid_sigma_px > 0 && lens.centroid_sigma_px < 5))
+    l["centroid_sigma_px"].Fail("must be in (0, 5) px");
   return lens;
 }
 
@@ -202,12 +221,14 @@ std::vector<Eigen::Vector3d> VolumeOutline(const CaptureVolume& v) {
   for (double z : {-1.0, 1.0}) {
     if (v.shape == CaptureVolume::Shape::kBox) {
       for (double x : {-1.0, 1.0}) {
-        for (double y : {-1.0, 1.0}) points.push_back(v.centre + v.half_size.cwiseProduct(Eigen::Vector3d(x, y, z)));
+        for (double y : {-1.0, 1.0})
+          points.push_back(v.centre + v.half_size.cwiseProduct(Eigen::Vector3d(x, y, z)));
       }
     } else {
       for (int k = 0; k < 32; ++k) {
         const double a = 2 * M_PI * k / 32;
-        points.push_back(v.centre + Eigen::Vector3d(v.half_size.x() * std::cos(a), v.half_size.y() * std::sin(a),
+        points.push_back(v.centre + Eigen::Vector3d(v.half_size.x() * std::cos(a),
+                                                    v.half_size.y() * std::sin(a),
                                                     z * v.half_size.z()));
       }
     }
@@ -221,7 +242,8 @@ std::vector<Eigen::Vector3d> CoarseVolume(const CaptureVolume& v) {
   for (int i = 0; i < 5; ++i) {
     for (int j = 0; j < 5; ++j) {
       for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d p = v.centre + v.half_size.cwiseProduct(Eigen::Vector3d(i / 2.0 - 1, j / 2.0 - 1, k - 1.0));
+        const Eigen::Vector3d p =
+            v.centre + v.half_size.cwiseProduct(Eigen::Vector3d(i / 2.0 - 1, j / 2.0 - 1, k - 1.0));
         if (v.Contains(p, 1e-6)) points.push_back(p);
       }
     }
@@ -239,7 +261,8 @@ void CheckLensSeesVolume(const Room& room, const Lens& lens) {
     for (int iu = 0; iu < 24; ++iu) {
       for (int iv = 0; iv < 5; ++iv) {
         for (int iw = 0; iw < 3; ++iw) {
-          const Eigen::Vector3d eye = MountPoint(room, mount, Eigen::Vector3d((iu + 0.5) / 24, iv / 4.0, iw / 2.0));
+          const Eigen::Vector3d eye =
+              MountPoint(room, mount, Eigen::Vector3d((iu + 0.5) / 24, iv / 4.0, iw / 2.0));
           if (!CameraPlaceAllowed(room, eye)) continue;
           const Pinhole cam(lens, eye, room.volume.centre);
           for (const Eigen::Vector3d& p : targets) {
@@ -256,13 +279,14 @@ void CheckLensSeesVolume(const Room& room, const Lens& lens) {
   }
   std::ostringstream why;
   why.precision(3);
-  why << room.file << ": lens '" << lens.name << "' (" << lens.width << " x " << lens.height << ", f = " << lens.focal_px
-      << " px) cannot see the volume from any mount: ";
+  why << room.file << ": lens '" << lens.name << "' (" << lens.width << " x " << lens.height
+      << ", f = " << lens.focal_px << " px) cannot see the volume from any mount: ";
   if (in_image == 0) {
-    why << "from every mount, aimed at the volume's centre, no part of the volume falls in its image";
+    why << "from every mount, aimed at the volume's centre, no part of the volume falls in its "
+           "image";
   } else {
-    why << "a " << 1000 * room.marker_diameter_m << " mm marker spans at most " << best_px << " px of the "
-        << room.min_marker_px << " px needed (a longer lens or more pixels)";
+    why << "a " << 1000 * room.marker_diameter_m << " mm marker spans at most " << best_px
+        << " px of the " << room.min_marker_px << " px needed (a longer lens or more pixels)";
   }
   throw InputError(why.str());
 }
@@ -272,16 +296,21 @@ void CheckLensSeesVolume(const Room& room, const Lens& lens) {
 bool CaptureVolume::Contains(const Eigen::Vector3d& p, double margin_m) const {
   const Eigen::Vector3d d = (p - centre).cwiseAbs();
   if (d.z() > half_size.z() + margin_m) return false;
-  if (shape == Shape::kBox) return d.x() <= half_size.x() + margin_m && d.y() <= half_size.y() + margin_m;
+  if (shape == Shape::kBox)
+    return d.x() <= half_size.x() + margin_m && d.y() <= half_size.y() + margin_m;
   return d.head<2>().norm() <= half_size.x() + margin_m;
 }
 
 const char* MountKindName(Mount::Kind kind) {
   switch (kind) {
-    case Mount::Kind::kWalls: return "walls";
-    case Mount::Kind::kCeiling: return "ceiling";
-    case Mount::Kind::kTruss: return "truss";
-    case Mount::Kind::kTripods: return "tripods";
+    case Mount::Kind::kWalls:
+      return "walls";
+    case Mount::Kind::kCeiling:
+      return "ceiling";
+    case Mount::Kind::kTruss:
+      return "truss";
+    case Mount::Kind::kTripods:
+      return "tripods";
   }
   return "?";
 }
@@ -306,12 +335,13 @@ double DistanceToWalls(const Room& room, const Eigen::Vector2d& p) {
   return d;
 }
 
-bool InsideObstacle(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& p, double margin_m) {
+bool InsideObstacle(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& p,
+                    double margin_m) {
   for (const sim::Prop& o : obstacles) {
     const Eigen::Vector3d d = (p - o.position).cwiseAbs();
-    const bool inside = o.shape == "cylinder"
-                            ? d.head<2>().norm() <= o.size.x() + margin_m && d.z() <= o.size.y() + margin_m
-                            : (d.array() <= o.size.array() + margin_m).all();
+    const bool inside = o.shape == "cylinder" ? d.head<2>().norm() <= o.size.x() + margin_m &&
+                                                    d.z() <= o.size.y() + margin_m
+                                              : (d.array() <= o.size.array() + margin_m).all();
     if (inside) return true;
   }
   return false;
@@ -353,7 +383,9 @@ Eigen::Vector3d MountPoint(const Room& room, const Mount& mount, const Eigen::Ve
       const Eigen::Vector4d& r = mount.rectangle;
       // Counter-clockwise, so that "inward" of along() points into the rectangle: the camera
       // hangs just inside the truss.
-      edges = {{{r[0], r[1]}, {r[2], r[1]}}, {{r[2], r[1]}, {r[2], r[3]}}, {{r[2], r[3]}, {r[0], r[3]}},
+      edges = {{{r[0], r[1]}, {r[2], r[1]}},
+               {{r[2], r[1]}, {r[2], r[3]}},
+               {{r[2], r[3]}, {r[0], r[3]}},
                {{r[0], r[3]}, {r[0], r[1]}}};
       return along(edges);
     }
@@ -367,8 +399,9 @@ Eigen::Vector3d MountPoint(const Room& room, const Mount& mount, const Eigen::Ve
       lo.array() += kWallInsetM;
       hi.array() -= kWallInsetM;
       const Eigen::Vector2d p = lo + Eigen::Vector2d(t.x(), t.y()).cwiseProduct(hi - lo);
-      const double height = mount.kind == Mount::Kind::kCeiling ? mount.low_m
-                                                                 : mount.low_m + t.z() * (mount.high_m - mount.low_m);
+      const double height = mount.kind == Mount::Kind::kCeiling
+                                ? mount.low_m
+                                : mount.low_m + t.z() * (mount.high_m - mount.low_m);
       return Eigen::Vector3d(p.x(), p.y(), height);
     }
   }
@@ -376,19 +409,22 @@ Eigen::Vector3d MountPoint(const Room& room, const Mount& mount, const Eigen::Ve
 }
 
 bool CameraPlaceAllowed(const Room& room, const Eigen::Vector3d& p) {
-  if (!InsideFloor(room, p.head<2>(), kWallInsetM / 2) || p.z() <= 0 || p.z() >= room.height_m) return false;
+  if (!InsideFloor(room, p.head<2>(), kWallInsetM / 2) || p.z() <= 0 || p.z() >= room.height_m)
+    return false;
   // Out of the volume, with room for a subject's arm.
   return !room.volume.Contains(p, 0.3) && !InsideObstacle(room.obstacles, p, 0.05);
 }
 
-bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a,
+             const Eigen::Vector3d& b) {
   const Eigen::Vector3d d = b - a;
   for (const sim::Prop& o : obstacles) {
     double t0 = 0, t1 = 1;
     if (o.shape == "cylinder") {
       // The upright cylinder's circle in plan, then its height over the chord.
       const Eigen::Vector2d f = a.head<2>() - o.position.head<2>(), dd = d.head<2>();
-      const double A = dd.squaredNorm(), B = 2 * f.dot(dd), C = f.squaredNorm() - o.size.x() * o.size.x();
+      const double A = dd.squaredNorm(), B = 2 * f.dot(dd),
+                   C = f.squaredNorm() - o.size.x() * o.size.x();
       if (A < 1e-12) {
         if (C > 0) continue;
       } else {
@@ -401,7 +437,8 @@ bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a, 
       if (std::abs(d.z()) < 1e-12) {
         if (std::abs(a.z() - o.position.z()) > o.size.y()) continue;
       } else {
-        double z0 = (o.position.z() - o.size.y() - a.z()) / d.z(), z1 = (o.position.z() + o.size.y() - a.z()) / d.z();
+        double z0 = (o.position.z() - o.size.y() - a.z()) / d.z(),
+               z1 = (o.position.z() + o.size.y() - a.z()) / d.z();
         if (z0 > z1) std::swap(z0, z1);
         t0 = std::max(t0, z0);
         t1 = std::min(t1, z1);
@@ -427,52 +464,66 @@ bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a, 
 void CheckRoom(const Room& room) {
   const std::string& f = room.file;
   if (room.mounts.empty()) {
-    throw InputError(f + ": mounts: no mounting surface: a camera needs at least one of walls, ceiling, truss or "
-                         "tripods");
+    throw InputError(
+        f +
+        ": mounts: no mounting surface: a camera needs at least one of walls, ceiling, truss or "
+        "tripods");
   }
   for (const Eigen::Vector3d& p : VolumeOutline(room.volume)) {
     if (!InsideFloor(room, p.head<2>())) {
-      throw InputError(f + ": volume: point " + Point(p) + " of the capture volume lies outside the room's floor");
+      throw InputError(f + ": volume: point " + Point(p) +
+                       " of the capture volume lies outside the room's floor");
     }
     if (p.z() < -1e-9 || p.z() > room.height_m + 1e-9) {
       throw InputError(f + ": volume: point " + Point(p) + " of the capture volume lies " +
-                       (p.z() < 0 ? "below the floor" : "above the ceiling (" + std::to_string(room.height_m) + " m)"));
+                       (p.z() < 0 ? "below the floor"
+                                  : "above the ceiling (" + std::to_string(room.height_m) + " m)"));
     }
   }
   bool any_place = false;
   for (const Mount& mount : room.mounts) {
     for (int iu = 0; iu < 48 && !any_place; ++iu) {
       for (int iv = 0; iv < 5 && !any_place; ++iv) {
-        any_place = CameraPlaceAllowed(room, MountPoint(room, mount, Eigen::Vector3d((iu + 0.5) / 48, iv / 4.0, 0.5)));
+        any_place = CameraPlaceAllowed(
+            room, MountPoint(room, mount, Eigen::Vector3d((iu + 0.5) / 48, iv / 4.0, 0.5)));
       }
     }
   }
   if (!any_place) {
-    throw InputError(f + ": mounts: every mount point lies in the capture volume (with 0.3 m to spare) or in an "
-                         "obstacle: no camera can be placed");
+    throw InputError(
+        f +
+        ": mounts: every mount point lies in the capture volume (with 0.3 m to spare) or in an "
+        "obstacle: no camera can be placed");
   }
-  if (room.lenses.empty()) throw InputError(f + ": lenses: no lens on offer (give lenses in the room or --lenses)");
+  if (room.lenses.empty())
+    throw InputError(f + ": lenses: no lens on offer (give lenses in the room or --lenses)");
   for (const Lens& lens : room.lenses) CheckLensSeesVolume(room, lens);
 }
 
 Room LoadRoom(const std::string& path, const std::vector<Lens>& lenses) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "room", "mounts", "obstacles", "volume", "marker_diameter_m", "subject_heights_m", "fps",
-                    "grid_step_m", "min_views", "min_marker_px", "lenses"});
+  root.RequireKeys({"name", "room", "mounts", "obstacles", "volume", "marker_diameter_m",
+                    "subject_heights_m", "fps", "grid_step_m", "min_views", "min_marker_px",
+                    "lenses"});
   Room room;
   room.file = path;
   room.name = root.Get("name", std::filesystem::path(path).stem().string().c_str());
-  if (!root.Has("room")) root.Fail("needs room: {size_m: [x, y, z]} or {floor_m: [[x, y], ...], height_m}");
+  if (!root.Has("room"))
+    root.Fail("needs room: {size_m: [x, y, z]} or {floor_m: [[x, y], ...], height_m}");
   LoadFloor(root["room"], &room);
   if (!root.Has("mounts")) {
-    throw InputError(path + ": no mounts: no mounting surface: a camera needs at least one of walls, ceiling, truss "
-                            "or tripods");
+    throw InputError(
+        path +
+        ": no mounts: no mounting surface: a camera needs at least one of walls, ceiling, truss "
+        "or tripods");
   }
   for (const YamlNode& m : root["mounts"].Elements()) room.mounts.push_back(LoadMount(m, room));
   if (root.Has("obstacles")) {
-    for (const YamlNode& o : root["obstacles"].Elements()) room.obstacles.push_back(scenarios::LoadProp(o));
+    for (const YamlNode& o : root["obstacles"].Elements())
+      room.obstacles.push_back(scenarios::LoadProp(o));
   }
-  if (!root.Has("volume")) root.Fail("needs volume: {shape: box, centre_m, size_m} or {shape: cylinder, ...}");
+  if (!root.Has("volume"))
+    root.Fail("needs volume: {shape: box, centre_m, size_m} or {shape: cylinder, ...}");
   room.volume = LoadVolume(root["volume"]);
   room.marker_diameter_m = root.Get("marker_diameter_m", room.marker_diameter_m);
   if (!(room.marker_diameter_m > 0.002 && room.marker_diameter_m < 0.2)) {
@@ -488,11 +539,13 @@ Room LoadRoom(const std::string& path, const std::vector<Lens>& lenses) {
   room.fps = root.Get("fps", room.fps);
   if (!(room.fps > 0 && room.fps <= 10000)) root["fps"].Fail("must be in (0, 10000]");
   room.grid_step_m = root.Get("grid_step_m", room.grid_step_m);
-  if (!(room.grid_step_m >= 0.05 && room.grid_step_m <= 2)) root["grid_step_m"].Fail("must be in [0.05, 2] m");
+  if (!(room.grid_step_m >= 0.05 && room.grid_step_m <= 2))
+    root["grid_step_m"].Fail("must be in [0.05, 2] m");
   room.min_views = root.Get("min_views", room.min_views);
   if (room.min_views < 2 || room.min_views > 16) root["min_views"].Fail("must be 2 to 16");
   room.min_marker_px = root.Get("min_marker_px", room.min_marker_px);
-  if (!(room.min_marker_px >= 1 && room.min_marker_px <= 50)) root["min_marker_px"].Fail("must be in [1, 50] px");
+  if (!(room.min_marker_px >= 1 && room.min_marker_px <= 50))
+    root["min_marker_px"].Fail("must be in [1, 50] px");
   if (!lenses.empty()) {
     room.lenses = lenses;
   } else if (root.Has("lenses")) {
@@ -506,7 +559,8 @@ Room LoadRoom(const std::string& path, const std::vector<Lens>& lenses) {
 std::vector<Lens> LoadLenses(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
   root.RequireKeys({"lenses"});
-  if (!root.Has("lenses")) root.Fail("needs lenses: [{name, width, height, focal_px | focal_mm | fov_deg}, ...]");
+  if (!root.Has("lenses"))
+    root.Fail("needs lenses: [{name, width, height, focal_px | focal_mm | fov_deg}, ...]");
   return LoadLensList(root["lenses"]);
 }
 

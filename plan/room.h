@@ -27,7 +27,7 @@ struct Mount {
   enum class Kind { kWalls, kCeiling, kTruss, kTripods };
   Kind kind = Kind::kWalls;
   double low_m = 0, high_m = 0;  // height range (ceiling: at the room's height; truss: one height)
-  std::vector<int> walls;        // kWalls: which walls (index i: floor point i to i + 1); empty: all
+  std::vector<int> walls;  // kWalls: which walls (index i: floor point i to i + 1); empty: all
   Eigen::Vector4d rectangle = Eigen::Vector4d::Zero();  // kTruss: x0, y0, x1, y1 (m)
 };
 
@@ -42,20 +42,20 @@ struct CaptureVolume {
 };
 
 struct Room {
-  std::string file;                     // where it was read from
+  std::string file;  // where it was read from
   std::string name = "room";
-  std::vector<Eigen::Vector2d> floor;   // the floor polygon, counter-clockwise (m)
-  double height_m = 3;                  // the ceiling
+  std::vector<Eigen::Vector2d> floor;  // the floor polygon, counter-clockwise (m)
+  double height_m = 3;                 // the ceiling
   std::vector<Mount> mounts;
-  std::vector<sim::Prop> obstacles;     // pillars and furniture (hide what is behind them)
+  std::vector<sim::Prop> obstacles;  // pillars and furniture (hide what is behind them)
   CaptureVolume volume;
   double marker_diameter_m = 0.025;
   std::vector<double> subject_heights_m = {1.5, 1.9};
   double fps = 200;
-  double grid_step_m = 0.25;            // between the volume's sample points
-  double min_marker_px = 3;             // a marker's image must span this much to count
-  int min_views = 3;                    // cameras every volume point needs
-  std::vector<Lens> lenses;             // the room file's own (replaced by a lens file)
+  double grid_step_m = 0.25;  // between the volume's sample points
+  double min_marker_px = 3;   // a marker's image must span this much to count
+  int min_views = 3;          // cameras every volume point needs
+  std::vector<Lens> lenses;   // the room file's own (replaced by a lens file)
 };
 
 // Reads a room file; every bad key or value is an InputError naming file, line and key, and a
@@ -78,9 +78,11 @@ bool CameraPlaceAllowed(const Room& room, const Eigen::Vector3d& p);
 // Distance (m) from a floor point to the nearest wall.
 double DistanceToWalls(const Room& room, const Eigen::Vector2d& p);
 // Whether a point lies in an obstacle grown by `margin_m`.
-bool InsideObstacle(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& p, double margin_m = 0);
+bool InsideObstacle(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& p,
+                    double margin_m = 0);
 // Whether the straight segment from a to b passes through an obstacle.
-bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+bool Blocked(const std::vector<sim::Prop>& obstacles, const Eigen::Vector3d& a,
+             const Eigen::Vector3d& b);
 // "walls", "ceiling", "truss" or "tripods".
 const char* MountKindName(Mount::Kind kind);
 

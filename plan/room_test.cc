@@ -19,7 +19,8 @@ std::string RoomsDir() {
 
 // Writes a room file into the test's temporary folder.
 std::string WriteRoom(const std::string& name, const std::string& text) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("plan_room_test_" + name + ".yaml")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("plan_room_test_" + name + ".yaml")).string();
   std::ofstream(path) << text;
   return path;
 }
@@ -68,12 +69,14 @@ TEST(Room, WithoutLensesTheRoomTakesThePapersCamera) {
 }
 
 TEST(Room, AFieldOfViewGivesTheFocalLengthAcrossTheWidth) {
-  const Room room = LoadRoom(WriteRoom("fov", GoodRoomWith("lenses: [{name: w, width: 1000, height: 800, fov_deg: 90}]\n")));
+  const Room room = LoadRoom(WriteRoom(
+      "fov", GoodRoomWith("lenses: [{name: w, width: 1000, height: 800, fov_deg: 90}]\n")));
   EXPECT_NEAR(room.lenses[0].focal_px, 500, 1e-9);
 }
 
 TEST(Room, AClockwiseFloorIsTurnedRound) {
-  const Room room = LoadRoom(WriteRoom("cw", R"(room: {floor_m: [[-3, -2.5], [-3, 2.5], [3, 2.5], [3, -2.5]], height_m: 3}
+  const Room room = LoadRoom(
+      WriteRoom("cw", R"(room: {floor_m: [[-3, -2.5], [-3, 2.5], [3, 2.5], [3, -2.5]], height_m: 3}
 mounts: [{type: walls, height_m: [1.0, 2.9]}]
 volume: {shape: cylinder, centre_m: [0, 0, 1.0], radius_m: 1.5, height_m: 2}
 )"));
@@ -113,7 +116,8 @@ volume: {shape: box, centre_m: [0, 0, 2.5], size_m: [3, 3, 2]}
 
 TEST(Room, ALensThatCannotSeeTheVolumeFromAnyMountIsNamed) {
   // 64 x 48 px at 60 deg: a 25 mm marker spans under a pixel from every wall.
-  const std::string small = LoadError("tiny_lens", GoodRoomWith("lenses: [{name: webcam, width: 64, height: 48, fov_deg: 60}]\n"));
+  const std::string small = LoadError(
+      "tiny_lens", GoodRoomWith("lenses: [{name: webcam, width: 64, height: 48, fov_deg: 60}]\n"));
   EXPECT_NE(small.find("lens 'webcam'"), std::string::npos) << small;
   EXPECT_NE(small.find("cannot see the volume from any mount"), std::string::npos) << small;
   EXPECT_NE(small.find("px of the 3 px needed"), std::string::npos) << small;
@@ -124,16 +128,21 @@ TEST(Room, BadKeysAndValuesAreNamed) {
   EXPECT_NE(LoadError("mount_type", R"(room: {size_m: [6, 5, 3]}
 mounts: [{type: balloon}]
 volume: {shape: box, centre_m: [0, 0, 1.0], size_m: [3, 3, 2]}
-)").find("expected walls, ceiling, truss or tripods"),
+)")
+                .find("expected walls, ceiling, truss or tripods"),
             std::string::npos);
   EXPECT_NE(LoadError("high", R"(room: {size_m: [6, 5, 3]}
 mounts: [{type: walls, height_m: [1.0, 3.5]}]
 volume: {shape: box, centre_m: [0, 0, 1.0], size_m: [3, 3, 2]}
-)").find("between the floor and the ceiling"),
+)")
+                .find("between the floor and the ceiling"),
             std::string::npos);
-  EXPECT_NE(LoadError("two_focals", GoodRoomWith("lenses: [{name: a, width: 640, height: 480, focal_px: 600, fov_deg: 50}]\n"))
-                .find("give one of focal_px"),
-            std::string::npos);
+  EXPECT_NE(
+      LoadError("two_focals",
+                GoodRoomWith(
+                    "lenses: [{name: a, width: 640, height: 480, focal_px: 600, fov_deg: 50}]\n"))
+          .find("give one of focal_px"),
+      std::string::npos);
 }
 
 // A segment is blocked exactly when a point along it lies in the obstacle (random draws).
@@ -148,8 +157,10 @@ TEST(Room, SegmentsAreBlockedWhereTheyPassThroughAnObstacle) {
   props[1].position = Eigen::Vector3d(-0.8, 0.9, 0.5);
   props[1].size = Eigen::Vector3d(0.3, 0.5, 0.4);
   auto inside = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3d c = (p - props[0].position).cwiseAbs(), b = (p - props[1].position).cwiseAbs();
-    return (c.head<2>().norm() < props[0].size.x() && c.z() < props[0].size.y()) || (b.array() < props[1].size.array()).all();
+    const Eigen::Vector3d c = (p - props[0].position).cwiseAbs(),
+                          b = (p - props[1].position).cwiseAbs();
+    return (c.head<2>().norm() < props[0].size.x() && c.z() < props[0].size.y()) ||
+           (b.array() < props[1].size.array()).all();
   };
   int blocked = 0;
   for (int trial = 0; trial < 2000; ++trial) {

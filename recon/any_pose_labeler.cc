@@ -25,7 +25,7 @@ constexpr double kMaxPivotReach = 1.5;  // a pivot's centre within this many clu
 constexpr double kMaxStillPivotRadiusM = 0.01;  // or its radius this small (a marker kept still)
 constexpr double kMaxPivotRadiusM = 1.2;
 constexpr double kPivotNoiseM = 0.0003;  // least residual assumed on the path (twin data is exact)
-constexpr double kSameRadiusM = 0.002;  // pivots this close in radius are the same joint
+constexpr double kSameRadiusM = 0.002;   // pivots this close in radius are the same joint
 constexpr double kLearnerSteadySpreadM = 0.003;
 // A twin pair's direction in a cluster's frame is learned where it kept within acos of this of
 // its mean in every frame (45 degrees); a labeling turns it against that where it leaves the
@@ -57,8 +57,10 @@ SubjectShapeLearner::SubjectShapeLearner(const MarkerSet& markers, int max_frame
   }
 }
 
-void SubjectShapeLearner::Add(const std::vector<Eigen::Vector3d>& positions, const std::vector<uint8_t>& measured) {
-  MOCAP_CHECK(static_cast<int>(positions.size()) == num_markers_ && measured.size() == positions.size());
+void SubjectShapeLearner::Add(const std::vector<Eigen::Vector3d>& positions,
+                              const std::vector<uint8_t>& measured) {
+  MOCAP_CHECK(static_cast<int>(positions.size()) == num_markers_ &&
+              measured.size() == positions.size());
   if (added_++ % stride_ != 0) return;
   frames_.push_back({positions, measured});
   if (static_cast<int>(frames_.size()) >= max_frames_) {
@@ -73,7 +75,8 @@ void SubjectShapeLearner::Add(const std::vector<Eigen::Vector3d>& positions, con
 PairDistances::PairDistances(int markers)
     : sum_(Eigen::MatrixXd::Zero(markers, markers)), sum2_(sum_), count_(sum_) {}
 
-void PairDistances::Add(const std::vector<Eigen::Vector3d>& positions, const std::vector<uint8_t>& measured) {
+void PairDistances::Add(const std::vector<Eigen::Vector3d>& positions,
+                        const std::vector<uint8_t>& measured) {
   const int n = static_cast<int>(sum_.rows());
   for (int i = 0; i < n; ++i) {
     if (!measured[i]) continue;
@@ -87,7 +90,8 @@ void PairDistances::Add(const std::vector<Eigen::Vector3d>& positions, const std
   }
 }
 
-void PairDistances::MeanAndSpread(double min_count, Eigen::MatrixXd* mean, Eigen::MatrixXd* spread) const {
+void PairDistances::MeanAndSpread(double min_count, Eigen::MatrixXd* mean,
+                                  Eigen::MatrixXd* spread) const {
   const int n = static_cast<int>(sum_.rows());
   *mean = Eigen::MatrixXd::Constant(n, n, -1);
   *spread = Eigen::MatrixXd::Constant(n, n, -1);
@@ -122,8 +126,8 @@ Eigen::Matrix3Xd Gather(const LearnedFrame& f, const std::vector<int>& cluster) 
 
 // Cluster shapes: every complete frame aligned onto the first, averaged, centred (clusters
 // complete in fewer than three frames are left out).
-std::vector<SubjectShape::Cluster> LearnClusterShapes(const std::vector<LearnedFrame>& frames,
-                                                      const std::vector<std::vector<int>>& clusters) {
+std::vector<SubjectShape::Cluster> LearnClusterShapes(
+    const std::vector<LearnedFrame>& frames, const std::vector<std::vector<int>>& clusters) {
   std::vector<SubjectShape::Cluster> shapes;
   for (const std::vector<int>& cl : clusters) {
     Eigen::Matrix3Xd ref, acc;
@@ -190,7 +194,8 @@ void LearnRelativeRotations(const std::vector<std::vector<Pose>>& pose, SubjectS
       double e = 0;
       for (int f = 0; f < nf; ++f) {
         if (!pose[a][f].valid || !pose[b][f].valid) continue;
-        e += std::pow(RotationAngleRad(mean.transpose() * pose[a][f].r.transpose() * pose[b][f].r), 2);
+        e += std::pow(RotationAngleRad(mean.transpose() * pose[a][f].r.transpose() * pose[b][f].r),
+                      2);
       }
       s->relative_rotation[a * nc + b] = mean;
       s->relative_rotation_rms(a, b) = std::sqrt(e / k);
@@ -205,7 +210,8 @@ void LearnRelativeRotations(const std::vector<std::vector<Pose>>& pose, SubjectS
 
 // A path (a marker's places in a cluster's frame) fitted by a sphere, if the fit is sure and
 // its centre lies where a joint could: |p - c|^2 = r^2 is linear in (c, r^2 - |c|^2).
-std::optional<SubjectShape::Pivot> FitPivot(const std::vector<Eigen::Vector3d>& path, double cluster_radius) {
+std::optional<SubjectShape::Pivot> FitPivot(const std::vector<Eigen::Vector3d>& path,
+                                            double cluster_radius) {
   Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
   Eigen::Vector4d atb = Eigen::Vector4d::Zero();
   for (const Eigen::Vector3d& p : path) {
@@ -224,24 +230,30 @@ std::optional<SubjectShape::Pivot> FitPivot(const std::vector<Eigen::Vector3d>& 
   double geo = 0, alg = 0;
   for (const Eigen::Vector3d& p : path) {
     geo += std::pow((p - centre).norm() - r, 2);
-    alg += std::pow(p.squaredNorm() - Eigen::Vector4d(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0).dot(sol), 2);
+    alg += std::pow(
+        p.squaredNorm() - Eigen::Vector4d(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0).dot(sol), 2);
   }
   const double rms = std::sqrt(geo / path.size());
   // Least squares covariance of the centre: sigma^2 (A^T A)^-1. Successive frames are not
   // independent, so the frames are counted as if only every tenth were.
   const double floor_alg = 2 * r * kPivotNoiseM;
-  const double sigma2 = std::max(alg / std::max<double>(1, path.size() - 4), floor_alg * floor_alg) * 10;
+  const double sigma2 =
+      std::max(alg / std::max<double>(1, path.size() - 4), floor_alg * floor_alg) * 10;
   const Eigen::Matrix4d cov = sigma2 * ata.inverse();
-  const double centre_std = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
-                                          cov.topLeftCorner<3, 3>()).eigenvalues().maxCoeff());
-  if (rms > kMaxPivotRmsM || centre_std > kMaxPivotCentreStdM || r > kMaxPivotRadiusM) return std::nullopt;
+  const double centre_std =
+      std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov.topLeftCorner<3, 3>())
+                    .eigenvalues()
+                    .maxCoeff());
+  if (rms > kMaxPivotRmsM || centre_std > kMaxPivotCentreStdM || r > kMaxPivotRadiusM)
+    return std::nullopt;
   // A joint that a marker hangs from lies on the segment it hangs from, near that segment's
   // markers (the hip within the pelvis's, the shoulder at the chest's edge). A centre far
   // outside the cluster is a sphere through a nearly flat path seen from a segment that moved a
   // little against the right one: the knee's arc from the chest, bending a few degrees on the
   // pelvis while walking, fits a sphere 0.5 m from the chest, 3 cm wider. (A marker that kept
   // still against the cluster has a pivot of no radius, its own place, wherever that is.)
-  if (r > kMaxStillPivotRadiusM && centre.norm() > kMaxPivotReach * cluster_radius) return std::nullopt;
+  if (r > kMaxStillPivotRadiusM && centre.norm() > kMaxPivotReach * cluster_radius)
+    return std::nullopt;
   SubjectShape::Pivot pivot;
   pivot.centre = centre;
   pivot.radius = r;
@@ -250,11 +262,13 @@ std::optional<SubjectShape::Pivot> FitPivot(const std::vector<Eigen::Vector3d>& 
 }
 
 // Pivots: each marker outside a cluster whose path in the cluster's frame fits a sphere.
-void LearnPivots(const std::vector<LearnedFrame>& frames, const std::vector<std::vector<Pose>>& pose, SubjectShape* s) {
+void LearnPivots(const std::vector<LearnedFrame>& frames,
+                 const std::vector<std::vector<Pose>>& pose, SubjectShape* s) {
   const int nc = static_cast<int>(s->clusters.size());
   for (int c = 0; c < nc; ++c) {
     double cluster_radius = 0;
-    for (const Eigen::Vector3d& p : s->clusters[c].shape) cluster_radius = std::max(cluster_radius, p.norm());
+    for (const Eigen::Vector3d& p : s->clusters[c].shape)
+      cluster_radius = std::max(cluster_radius, p.norm());
     const std::vector<int>& members = s->clusters[c].markers;
     for (int m = 0; m < s->num_markers; ++m) {
       if (std::find(members.begin(), members.end(), m) != members.end()) continue;
@@ -282,20 +296,25 @@ void LearnPivots(const std::vector<LearnedFrame>& frames, const std::vector<std:
 void KeepNearestPivots(SubjectShape* s) {
   const int n = s->num_markers;
   auto steady = [&](int a, int b) {
-    return a != b && s->distance_mean(a, b) > 0 && s->distance_spread(a, b) <= kLearnerSteadySpreadM;
+    return a != b && s->distance_mean(a, b) > 0 &&
+           s->distance_spread(a, b) <= kLearnerSteadySpreadM;
   };
   std::vector<double> nearest(n, 1e9);
-  for (const SubjectShape::Pivot& p : s->pivots) nearest[p.marker] = std::min(nearest[p.marker], p.radius);
+  for (const SubjectShape::Pivot& p : s->pivots)
+    nearest[p.marker] = std::min(nearest[p.marker], p.radius);
   // Pivots as near as the nearest (clusters that moved as one): the one whose centre is nearest
   // its cluster, where a joint centre lies.
   std::vector<double> closest(n, 1e9);
   for (const SubjectShape::Pivot& p : s->pivots) {
-    if (p.radius <= nearest[p.marker] + kSameRadiusM) closest[p.marker] = std::min(closest[p.marker], p.centre.norm());
+    if (p.radius <= nearest[p.marker] + kSameRadiusM)
+      closest[p.marker] = std::min(closest[p.marker], p.centre.norm());
   }
   std::vector<SubjectShape::Pivot> kept;
   std::vector<uint8_t> has(n, 0);
   for (const SubjectShape::Pivot& p : s->pivots) {
-    if (p.radius > nearest[p.marker] + kSameRadiusM || p.centre.norm() > closest[p.marker] || has[p.marker]) continue;
+    if (p.radius > nearest[p.marker] + kSameRadiusM || p.centre.norm() > closest[p.marker] ||
+        has[p.marker])
+      continue;
     bool through = false;
     for (int b = 0; b < n; ++b) through = through || (steady(p.marker, b) && nearest[b] < p.radius);
     if (through) continue;
@@ -312,11 +331,12 @@ bool SteadyPair(const SubjectShape& s, int x, int y) {
 // Handedness of confusable pairs seen from a pivoted marker p: of two markers steady to p, one
 // with a twin (as far from p), the sign of the volume they span with p and its pivot, where it
 // held in every frame.
-void LearnHandedness(const std::vector<LearnedFrame>& frames, const std::vector<std::vector<Pose>>& pose,
-                     SubjectShape* s) {
+void LearnHandedness(const std::vector<LearnedFrame>& frames,
+                     const std::vector<std::vector<Pose>>& pose, SubjectShape* s) {
   const int n = s->num_markers;
   auto twins_from = [&](int c, int a, int b) {
-    return SteadyPair(*s, c, a) && SteadyPair(*s, c, b) && std::abs(s->distance_mean(c, a) - s->distance_mean(c, b)) <= kTwinDistanceM;
+    return SteadyPair(*s, c, a) && SteadyPair(*s, c, b) &&
+           std::abs(s->distance_mean(c, a) - s->distance_mean(c, b)) <= kTwinDistanceM;
   };
   for (int pi = 0; pi < static_cast<int>(s->pivots.size()); ++pi) {
     const SubjectShape::Pivot& pv = s->pivots[pi];
@@ -338,10 +358,12 @@ void LearnHandedness(const std::vector<LearnedFrame>& frames, const std::vector<
         double total = 0, least = 1e9;
         for (size_t f = 0; f < frames.size(); ++f) {
           const LearnedFrame& fr = frames[f];
-          if (!pose[pv.cluster][f].valid || !fr.measured[p] || !fr.measured[a] || !fr.measured[b]) continue;
+          if (!pose[pv.cluster][f].valid || !fr.measured[p] || !fr.measured[a] || !fr.measured[b])
+            continue;
           const Eigen::Vector3d centre = pose[pv.cluster][f].r * pv.centre + pose[pv.cluster][f].t;
           Eigen::Matrix3d m3;
-          m3 << fr.position[a] - fr.position[p], fr.position[b] - fr.position[p], centre - fr.position[p];
+          m3 << fr.position[a] - fr.position[p], fr.position[b] - fr.position[p],
+              centre - fr.position[p];
           const double det = m3.determinant();
           (det > 0 ? pos : neg) += 1;
           total += std::abs(det);
@@ -360,8 +382,8 @@ void LearnHandedness(const std::vector<LearnedFrame>& frames, const std::vector<
 // turned end for end keeps its distance, not its direction (the two wrist markers, the heel
 // and the toe). Not between two clusters' markers: the trunk barely bends while learning, so
 // those look steady but are not.
-void LearnPairDirections(const std::vector<LearnedFrame>& frames, const std::vector<std::vector<Pose>>& pose,
-                         SubjectShape* s) {
+void LearnPairDirections(const std::vector<LearnedFrame>& frames,
+                         const std::vector<std::vector<Pose>>& pose, SubjectShape* s) {
   const int n = s->num_markers, nc = static_cast<int>(s->clusters.size());
   std::vector<int> cluster_of(n, -1);
   for (int c = 0; c < nc; ++c) {
@@ -369,7 +391,9 @@ void LearnPairDirections(const std::vector<LearnedFrame>& frames, const std::vec
   }
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
-      if (!SteadyPair(*s, a, b) || (cluster_of[a] >= 0 && cluster_of[b] >= 0 && cluster_of[a] != cluster_of[b])) continue;
+      if (!SteadyPair(*s, a, b) ||
+          (cluster_of[a] >= 0 && cluster_of[b] >= 0 && cluster_of[a] != cluster_of[b]))
+        continue;
       for (int c = 0; c < nc; ++c) {
         const std::vector<int>& members = s->clusters[c].markers;
         if (std::find(members.begin(), members.end(), a) != members.end() ||
@@ -380,7 +404,9 @@ void LearnPairDirections(const std::vector<LearnedFrame>& frames, const std::vec
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         for (size_t f = 0; f < frames.size(); ++f) {
           if (!pose[c][f].valid || !frames[f].measured[a] || !frames[f].measured[b]) continue;
-          seen.push_back((pose[c][f].r.transpose() * (frames[f].position[a] - frames[f].position[b])).normalized());
+          seen.push_back(
+              (pose[c][f].r.transpose() * (frames[f].position[a] - frames[f].position[b]))
+                  .normalized());
           sum += seen.back();
         }
         if (static_cast<int>(seen.size()) < kMinPivotFrames || sum.norm() < 1e-9) continue;
@@ -431,12 +457,12 @@ std::string AnyPoseOptions::Validate() const {
   return "";
 }
 
-
-std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
-                                         const AnyPoseOptions& options) {
+std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& points,
+                                         const SubjectShape& shape, const AnyPoseOptions& options) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("any-pose labeler: " + problem);
-  if (shape.num_markers == 0 || static_cast<int>(points.size()) < options.min_matched) return std::nullopt;
+  if (shape.num_markers == 0 || static_cast<int>(points.size()) < options.min_matched)
+    return std::nullopt;
   return AnyPoseSearch(points, shape, options).Run();
 }
 
@@ -446,8 +472,9 @@ namespace {
 // every steady distance to what is labeled so far allows.
 class SteadySearch {
  public:
-  SteadySearch(const std::vector<std::optional<Eigen::Vector3d>>& known, const std::vector<Eigen::Vector3d>& points,
-               const SubjectShape& shape, const AnyPoseOptions& options)
+  SteadySearch(const std::vector<std::optional<Eigen::Vector3d>>& known,
+               const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
+               const AnyPoseOptions& options)
       : known_(known), points_(points), shape_(shape), options_(options) {
     const int n = static_cast<int>(known.size());
     for (int m = 0; m < n; ++m) {
@@ -512,10 +539,12 @@ class SteadySearch {
   }
 
  private:
-  static constexpr int kMaxNodes = 20000;  // a search this large is a crowd of ghosts: give up (~5 ms)
+  static constexpr int kMaxNodes =
+      20000;  // a search this large is a crowd of ghosts: give up (~5 ms)
 
   bool Steady(int a, int b) const {
-    return shape_.distance_mean(a, b) >= 0 && shape_.distance_spread(a, b) <= options_.max_steady_spread_m;
+    return shape_.distance_mean(a, b) >= 0 &&
+           shape_.distance_spread(a, b) <= options_.max_steady_spread_m;
   }
   bool Holds(int a, int b, double d) const {
     const double spread = std::hypot(shape_.distance_spread(a, b), options_.noise_floor_m);
@@ -530,8 +559,10 @@ class SteadySearch {
     for (size_t i = 0; i < lost_.size(); ++i) {
       if (choice_[i] < 0) continue;
       bool held = false;
-      for (size_t k = 0; k < known_.size() && !held; ++k) held = known_[k] && Steady(lost_[i], static_cast<int>(k));
-      for (size_t j = 0; j < lost_.size() && !held; ++j) held = j != i && choice_[j] >= 0 && Steady(lost_[i], lost_[j]);
+      for (size_t k = 0; k < known_.size() && !held; ++k)
+        held = known_[k] && Steady(lost_[i], static_cast<int>(k));
+      for (size_t j = 0; j < lost_.size() && !held; ++j)
+        held = j != i && choice_[j] >= 0 && Steady(lost_[i], lost_[j]);
       if (!held) continue;
       labels[lost_[i]] = choice_[i];
       ++*count;
@@ -552,10 +583,13 @@ class SteadySearch {
     for (const SubjectShape::PairDirection& pd : shape_.pair_directions) {
       if (!rotation_[pd.cluster] || (labels[pd.a] < 0 && labels[pd.b] < 0)) continue;
       if (counted == std::make_pair(pd.a, pd.b)) continue;
-      const std::optional<Eigen::Vector3d> a = labels[pd.a] >= 0 ? points_[labels[pd.a]] : known_[pd.a];
-      const std::optional<Eigen::Vector3d> b = labels[pd.b] >= 0 ? points_[labels[pd.b]] : known_[pd.b];
+      const std::optional<Eigen::Vector3d> a =
+          labels[pd.a] >= 0 ? points_[labels[pd.a]] : known_[pd.a];
+      const std::optional<Eigen::Vector3d> b =
+          labels[pd.b] >= 0 ? points_[labels[pd.b]] : known_[pd.b];
       if (!a || !b || (*a - *b).norm() < 1e-9) continue;
-      const double cosine = (rotation_[pd.cluster]->transpose() * (*a - *b)).normalized().dot(pd.direction);
+      const double cosine =
+          (rotation_[pd.cluster]->transpose() * (*a - *b)).normalized().dot(pd.direction);
       if (cosine < pd.least - kPairDirectionSlackCos) {
         ++against;
         counted = {pd.a, pd.b};
@@ -574,9 +608,12 @@ class SteadySearch {
     for (size_t m = 0; m < labels.size(); ++m) {
       if (labels[m] < 0) continue;
       for (size_t k = 0; k < known_.size(); ++k) {
-        if (!known_[k] || shape_.distance_mean(m, k) < 0 || Steady(static_cast<int>(m), static_cast<int>(k))) continue;
+        if (!known_[k] || shape_.distance_mean(m, k) < 0 ||
+            Steady(static_cast<int>(m), static_cast<int>(k)))
+          continue;
         const double spread = std::hypot(shape_.distance_spread(m, k), options_.noise_floor_m);
-        cost += std::pow(((points_[labels[m]] - *known_[k]).norm() - shape_.distance_mean(m, k)) / spread, 2);
+        cost += std::pow(
+            ((points_[labels[m]] - *known_[k]).norm() - shape_.distance_mean(m, k)) / spread, 2);
         ++count;
       }
     }
@@ -611,7 +648,8 @@ class SteadySearch {
       if (point_taken_[p]) continue;
       bool ok = true;
       for (size_t j = 0; j < i && ok; ++j) {
-        if (choice_[j] >= 0 && Steady(m, lost_[j])) ok = Holds(m, lost_[j], (points_[p] - points_[choice_[j]]).norm());
+        if (choice_[j] >= 0 && Steady(m, lost_[j]))
+          ok = Holds(m, lost_[j], (points_[p] - points_[choice_[j]]).norm());
       }
       if (!ok) continue;
       choice_[i] = p;
@@ -627,9 +665,9 @@ class SteadySearch {
   const std::vector<Eigen::Vector3d>& points_;
   const SubjectShape& shape_;
   const AnyPoseOptions& options_;
-  std::vector<int> lost_;                      // markers sought
-  std::vector<std::vector<int>> candidates_;   // (lost_) points each may take
-  std::vector<int> choice_;                    // (lost_) point or -1
+  std::vector<int> lost_;                     // markers sought
+  std::vector<std::vector<int>> candidates_;  // (lost_) points each may take
+  std::vector<int> choice_;                   // (lost_) point or -1
   std::vector<bool> point_taken_;
   struct Leaf {
     std::vector<int> labels;  // (markers) point or -1
@@ -642,10 +680,11 @@ class SteadySearch {
   // sum, not the mean, mislabeled 68 of 9637 in other motions (the any-pose tests).
   static constexpr double kMaxLooseFit = 4.0;
   static constexpr double kLooseMargin = 2.0;
-  std::vector<Leaf> leaves_;                   // the largest, best turned labelings found
-  std::vector<std::optional<Eigen::Matrix3d>> rotation_;  // (clusters) world_from_cluster, where fitted
+  std::vector<Leaf> leaves_;  // the largest, best turned labelings found
+  std::vector<std::optional<Eigen::Matrix3d>>
+      rotation_;  // (clusters) world_from_cluster, where fitted
   int best_count_ = 0;
-  int best_against_ = 0;                       // twin pairs they turn against their direction
+  int best_against_ = 0;  // twin pairs they turn against their direction
   int nodes_ = 0;
   bool aborted_ = false;
 };
@@ -653,11 +692,11 @@ class SteadySearch {
 }  // namespace
 
 std::vector<int> LabelBySteadyDistances(const std::vector<std::optional<Eigen::Vector3d>>& known,
-                                        const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
-                                        const AnyPoseOptions& options) {
+                                        const std::vector<Eigen::Vector3d>& points,
+                                        const SubjectShape& shape, const AnyPoseOptions& options) {
   if (static_cast<int>(known.size()) != shape.num_markers) {
-    throw InputError("LabelBySteadyDistances: " + std::to_string(known.size()) + " markers for a shape of " +
-                     std::to_string(shape.num_markers));
+    throw InputError("LabelBySteadyDistances: " + std::to_string(known.size()) +
+                     " markers for a shape of " + std::to_string(shape.num_markers));
   }
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("any-pose labeling: " + problem);

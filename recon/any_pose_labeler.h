@@ -64,8 +64,8 @@ struct SubjectShape {
     int marker = 0;
     int cluster = 0;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // in the cluster's frame
-    double radius = 0;                                  // metres
-    double rms = 0;                                     // fit residual, metres
+    double radius = 0;                                 // metres
+    double rms = 0;                                    // fit residual, metres
   };
   // Sign of det[a - p, b - p, pivot - p] (p: the pivoted marker) for two markers steady to p,
   // one of which has a twin as far from p, so that the twins can be told apart.
@@ -86,17 +86,17 @@ struct SubjectShape {
     double least = 1;  // least cosine to it over the frames learned from
   };
   int num_markers = 0;
-  int frames = 0;                           // frames learned from
+  int frames = 0;  // frames learned from
   std::vector<Cluster> clusters;
-  Eigen::MatrixXd distance_mean;            // (markers x markers) metres; < 0 where never seen
-  Eigen::MatrixXd distance_spread;          // (markers x markers) standard deviation, metres
+  Eigen::MatrixXd distance_mean;    // (markers x markers) metres; < 0 where never seen
+  Eigen::MatrixXd distance_spread;  // (markers x markers) standard deviation, metres
   std::vector<Pivot> pivots;
-  Eigen::MatrixXd relative_rotation_rms;    // (clusters x clusters) radians; < 0 unknown
+  Eigen::MatrixXd relative_rotation_rms;           // (clusters x clusters) radians; < 0 unknown
   std::vector<Eigen::Matrix3d> relative_rotation;  // (clusters x clusters), row major:
                                                    // mean rotation a_from_b at [a * n + b]
   std::vector<Handedness> handedness;
   std::vector<PairDirection> pair_directions;  // a pair's (one per cluster) side by side
-  Eigen::MatrixXd centroid_distance;        // (clusters x clusters) mean metres; < 0 unknown
+  Eigen::MatrixXd centroid_distance;           // (clusters x clusters) mean metres; < 0 unknown
 };
 
 // Every marker pair's distance over frames, kept as sums; their mean and spread on demand.
@@ -135,36 +135,36 @@ class SubjectShapeLearner {
   std::vector<std::vector<int>> clusters_;
   int num_markers_ = 0;
   int max_frames_ = 0;
-  int stride_ = 1;       // frames kept: every stride_-th added
+  int stride_ = 1;  // frames kept: every stride_-th added
   int64_t added_ = 0;
   std::vector<Frame> frames_;
 };
 
 struct AnyPoseOptions {
-  double noise_floor_m = 0.002;       // least spread assumed for a distance (point noise)
-  double gate_sigmas = 4.0;           // a distance within this many spreads of its mean holds
-  double max_steady_spread_m = 0.003; // pairs that vary less are used to find markers (pairs
-                                      // across a joint vary by centimetres, those on one
-                                      // segment or on a hinge's axis by the noise)
-  double cluster_gate_m = 0.008;      // a cluster marker within this of its fitted place
-  double max_cluster_rms_m = 0.005;   // a cluster fit's residual
-  double rotation_floor_rad = 0.5;    // least spread assumed for a relative rotation (the
-                                      // joints bend further than while learning)
+  double noise_floor_m = 0.002;             // least spread assumed for a distance (point noise)
+  double gate_sigmas = 4.0;                 // a distance within this many spreads of its mean holds
+  double max_steady_spread_m = 0.003;       // pairs that vary less are used to find markers (pairs
+                                            // across a joint vary by centimetres, those on one
+                                            // segment or on a hinge's axis by the noise)
+  double cluster_gate_m = 0.008;            // a cluster marker within this of its fitted place
+  double max_cluster_rms_m = 0.005;         // a cluster fit's residual
+  double rotation_floor_rad = 0.5;          // least spread assumed for a relative rotation (the
+                                            // joints bend further than while learning)
   double max_relative_rotation_rad = 1.75;  // two clusters turned further than this from their
                                             // learned relative rotation are not both right
                                             // (a left/right-swapped twin is turned ~180 deg)
   double max_cluster_distance_change_m = 0.12;  // nor two whose centroids are this much nearer
                                                 // or further apart than learned (the trunk's
                                                 // joints move them a few cm)
-  int cluster_candidates = 6;         // fits kept per cluster
-  int combinations = 8;               // cluster combinations labeled in full
-  double ambiguity_margin = 4.0;      // a labeling this close in cost (squared spreads) to the
-                                      // best, with as many markers, makes the markers they give
-                                      // different points unlabeled
-  double handedness_share = 0.25;     // a handedness volume below this share of its typical
-                                      // value says nothing
-  int min_matched = 8;                // fewer labeled markers: nullopt
-  std::string Validate() const;       // empty when valid, else what is wrong
+  int cluster_candidates = 6;                   // fits kept per cluster
+  int combinations = 8;                         // cluster combinations labeled in full
+  double ambiguity_margin = 4.0;   // a labeling this close in cost (squared spreads) to the
+                                   // best, with as many markers, makes the markers they give
+                                   // different points unlabeled
+  double handedness_share = 0.25;  // a handedness volume below this share of its typical
+                                   // value says nothing
+  int min_matched = 8;             // fewer labeled markers: nullopt
+  std::string Validate() const;    // empty when valid, else what is wrong
 };
 
 struct AnyPoseMatch {
@@ -175,7 +175,8 @@ struct AnyPoseMatch {
 
 // Labels `points` (one frame, any order, ghosts allowed) with `shape`; nullopt when no
 // labeling meets the options or it is ambiguous. Throws InputError on invalid options.
-std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
+std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& points,
+                                         const SubjectShape& shape,
                                          const AnyPoseOptions& options = {});
 
 // Labels markers not yet labeled (`known[m]` empty) among `points` by their steady distances
@@ -190,7 +191,8 @@ std::optional<AnyPoseMatch> LabelAnyPose(const std::vector<Eigen::Vector3d>& poi
 // across joints fit within 2 spreads on average), the one that fits them clearly best.
 // Returns (markers) an index into `points`, or -1.
 std::vector<int> LabelBySteadyDistances(const std::vector<std::optional<Eigen::Vector3d>>& known,
-                                        const std::vector<Eigen::Vector3d>& points, const SubjectShape& shape,
+                                        const std::vector<Eigen::Vector3d>& points,
+                                        const SubjectShape& shape,
                                         const AnyPoseOptions& options = {});
 
 }  // namespace mocap::recon

@@ -33,7 +33,8 @@ struct Trial {
 
 // The markers moved to a random place (inside the 1.5 m radius of the volume) and heading,
 // with noise, `missing` markers removed, `ghosts` points added near the body, shuffled.
-Trial Disturb(const std::vector<Eigen::Vector3d>& markers, int missing, int ghosts, std::mt19937_64* rng) {
+Trial Disturb(const std::vector<Eigen::Vector3d>& markers, int missing, int ghosts,
+              std::mt19937_64* rng) {
   std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> noise(0, 0.001);
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -42,7 +43,8 @@ Trial Disturb(const std::vector<Eigen::Vector3d>& markers, int missing, int ghos
   centre.z() = 0;
   const double radius = 1.5 * std::sqrt(u(*rng)), angle = 2 * M_PI * u(*rng);
   const Eigen::Vector3d place(radius * std::cos(angle), radius * std::sin(angle), 0);
-  const Eigen::Matrix3d turn = Eigen::AngleAxisd(2 * M_PI * u(*rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(2 * M_PI * u(*rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   std::vector<int> order(markers.size());
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), *rng);
@@ -84,8 +86,8 @@ struct Score {
 
 // Labels `frames` frames of `clips` (after the start pose) of a subject of `height_m` learned
 // from its own walk; counts wrong labels, labeled share and time per call.
-void LabelMotions(double height_m, const std::vector<std::string>& clips, int frames_per_clip, uint64_t seed,
-                  Score* score) {
+void LabelMotions(double height_m, const std::vector<std::string>& clips, int frames_per_clip,
+                  uint64_t seed, Score* score) {
   const auto model = sim::StandardModel(height_m);
   const SubjectShape shape = LearnFromWalkAndArmCircles(*model, seed);
   sim::MarkerKinematics fk(*model);
@@ -122,7 +124,8 @@ void LabelMotions(double height_m, const std::vector<std::string>& clips, int fr
           if (more[m] >= 0) match->point_of_marker[m] = index[more[m]];
         }
       }
-      score->seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      score->seconds.push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       ++score->frames;
       score->present += trial.present;
       if (!match) continue;
@@ -134,10 +137,11 @@ void LabelMotions(double height_m, const std::vector<std::string>& clips, int fr
         if (trial.marker_of_point[p] != static_cast<int>(m)) {
           ++score->wrong;
           if (score->first_wrong.empty()) {
-            score->first_wrong = clip + " t=" + std::to_string(t) + ": " + model->markers().markers[m].name +
-                                 " took " +
-                                 (trial.marker_of_point[p] < 0 ? std::string("a ghost")
-                                                               : model->markers().markers[trial.marker_of_point[p]].name);
+            score->first_wrong = clip + " t=" + std::to_string(t) + ": " +
+                                 model->markers().markers[m].name + " took " +
+                                 (trial.marker_of_point[p] < 0
+                                      ? std::string("a ghost")
+                                      : model->markers().markers[trial.marker_of_point[p]].name);
           }
         }
       }
@@ -149,10 +153,12 @@ void ExpectGood(const Score& s, const char* what) {
   std::vector<double> t = s.seconds;
   std::sort(t.begin(), t.end());
   const double labeled_share = static_cast<double>(s.labeled) / std::max(1, s.present);
-  std::printf("%s: %d frames, %d labeled, %d labels of %d present markers (%.1f%%), %d wrong; per call median %.0f us, "
-              "max %.0f us\n",
-              what, s.frames, s.labeled_frames, s.labeled, s.present, 100 * labeled_share, s.wrong,
-              1e6 * t[t.size() / 2], 1e6 * t.back());
+  std::printf(
+      "%s: %d frames, %d labeled, %d labels of %d present markers (%.1f%%), %d wrong; per call "
+      "median %.0f us, "
+      "max %.0f us\n",
+      what, s.frames, s.labeled_frames, s.labeled, s.present, 100 * labeled_share, s.wrong,
+      1e6 * t[t.size() / 2], 1e6 * t.back());
   EXPECT_EQ(s.wrong, 0) << s.first_wrong;
   EXPECT_GE(s.labeled_frames, 0.98 * s.frames);
   // Share of the present markers over all frames (ghosts are not markers).
@@ -168,8 +174,8 @@ TEST(SubjectShapeLearner, FindsClustersPivotsAndSteadyPairs) {
   const int lkne = set.Find("LKNE"), lelb = set.Find("LELB");
   bool knee = false, elbow = false;
   for (const SubjectShape::Pivot& p : shape.pivots) {
-    std::printf("pivot %s in cluster %d: r=%.4f rms=%.4f\n", set.markers[p.marker].name.c_str(), p.cluster, p.radius,
-                p.rms);
+    std::printf("pivot %s in cluster %d: r=%.4f rms=%.4f\n", set.markers[p.marker].name.c_str(),
+                p.cluster, p.radius, p.rms);
     if (p.marker == lkne) knee = knee || std::abs(p.radius - 0.427) < 0.01;
     if (p.marker == lelb) elbow = elbow || std::abs(p.radius - 0.291) < 0.01;
   }
@@ -177,8 +183,8 @@ TEST(SubjectShapeLearner, FindsClustersPivotsAndSteadyPairs) {
   EXPECT_TRUE(elbow);
   for (const SubjectShape::Handedness& h : shape.handedness) {
     std::printf("handedness %s %s from %s: %+.0f typical %.2e\n", set.markers[h.a].name.c_str(),
-                set.markers[h.b].name.c_str(), set.markers[shape.pivots[h.pivot].marker].name.c_str(), h.sign,
-                h.typical);
+                set.markers[h.b].name.c_str(),
+                set.markers[shape.pivots[h.pivot].marker].name.c_str(), h.sign, h.typical);
   }
   EXPECT_LT(shape.distance_spread(set.Find("LWRA"), set.Find("LWRB")), 0.002);
   EXPECT_GT(shape.distance_spread(set.Find("LWRA"), set.Find("RWRA")), 0.05);
@@ -201,8 +207,10 @@ TEST(LabelAnyPose, OtherMotionsAnywhereWithGapsGhostsAndNoise) {
 TEST(LabelAnyPose, OtherMotionsAndSubjectsAreNeverMislabeled) {
   Score score;
   LabelMotions(1.70, {"reach_across", "crouch", "turn", "squat", "jumping_jacks"}, 80, 3, &score);
-  for (double height : {1.5, 2.0}) LabelMotions(height, {"squat", "reach_across", "jumping_jacks"}, 40, 11, &score);
-  std::printf("%d labels of %d present markers, %d wrong\n", score.labeled, score.present, score.wrong);
+  for (double height : {1.5, 2.0})
+    LabelMotions(height, {"squat", "reach_across", "jumping_jacks"}, 40, 11, &score);
+  std::printf("%d labels of %d present markers, %d wrong\n", score.labeled, score.present,
+              score.wrong);
   EXPECT_EQ(score.wrong, 0) << score.first_wrong;
   EXPECT_GT(score.labeled, 0);
 }
@@ -224,7 +232,8 @@ struct Fixture {
   SubjectShape shape = LearnFromWalkAndArmCircles(*model, 1);
   std::vector<Eigen::Vector3d> pose;
   Fixture() {
-    const auto motion = sim::MakeMotionSequence(model->model(), {{"reach_across", 2.0, 1.0, 2}}, {});
+    const auto motion =
+        sim::MakeMotionSequence(model->model(), {{"reach_across", 2.0, 1.0, 2}}, {});
     pose = sim::MarkerKinematics(*model).Markers(*motion, sim::kStartPoseHoldS + 1.3);
   }
 };
@@ -238,14 +247,16 @@ TEST(LabelAnyPose, AHandfulOfPointsIsNotLabeled) {
   const Fixture& f = TheFixture();
   const MarkerSet& set = f.model->markers();
   std::vector<Eigen::Vector3d> few;
-  for (const char* name : {"LASI", "RASI", "LPSI", "RPSI", "LKNE"}) few.push_back(f.pose[set.Find(name)]);
+  for (const char* name : {"LASI", "RASI", "LPSI", "RPSI", "LKNE"})
+    few.push_back(f.pose[set.Find(name)]);
   EXPECT_FALSE(LabelAnyPose(few, f.shape).has_value());
   // The pelvis and the arms: the arms hang from the chest, which is gone, and the pelvis alone
   // (four coplanar markers) fits both ways round.
   std::vector<Eigen::Vector3d> pelvis_and_arms;
   for (int m = 0; m < set.size(); ++m) {
     const std::string& body = set.markers[m].body;
-    if (body == "pelvis" || body.find("arm") != std::string::npos || body.find("hand") != std::string::npos) {
+    if (body == "pelvis" || body.find("arm") != std::string::npos ||
+        body.find("hand") != std::string::npos) {
       pelvis_and_arms.push_back(f.pose[m]);
     }
   }
@@ -293,10 +304,11 @@ TEST(LabelBySteadyDistances, AHandWhoseElbowIsHiddenIsLabeledAsItself) {
   sim::MarkerKinematics fk(*model);
   SubjectShapeLearner learner(set);
   const std::vector<uint8_t> all(set.size(), 1);
-  for (double t = sim::kStartPoseHoldS; t <= 2.0; t += 4 / kFps) learner.Add(fk.Markers(*motion, t), all);
+  for (double t = sim::kStartPoseHoldS; t <= 2.0; t += 4 / kFps)
+    learner.Add(fk.Markers(*motion, t), all);
   const SubjectShape shape = learner.Result();
-  const std::vector<std::vector<std::string>> seen_sets = {{"LWRA", "LFIN"}, {"LWRB", "LFIN"}, {"LWRA", "LWRB"},
-                                                           {"LWRA", "LWRB", "LFIN"}};
+  const std::vector<std::vector<std::string>> seen_sets = {
+      {"LWRA", "LFIN"}, {"LWRB", "LFIN"}, {"LWRA", "LWRB"}, {"LWRA", "LWRB", "LFIN"}};
   int labeled = 0, tried = 0;
   for (double t = 2.05; t <= motion->duration_s(); t += 0.1) {
     const std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, t);
@@ -334,7 +346,8 @@ TEST(LabelBySteadyDistances, HeelAndToeAreNotTakenEndForEnd) {
   const int heel = set.Find("RHEE"), toe = set.Find("RTOE");
   bool learned = false;
   for (const SubjectShape::PairDirection& pd : shape.pair_directions) {
-    learned = learned || (std::min(pd.a, pd.b) == std::min(heel, toe) && std::max(pd.a, pd.b) == std::max(heel, toe));
+    learned = learned || (std::min(pd.a, pd.b) == std::min(heel, toe) &&
+                          std::max(pd.a, pd.b) == std::max(heel, toe));
   }
   EXPECT_TRUE(learned);
   sim::MarkerKinematics fk(*model);
@@ -361,13 +374,15 @@ TEST(LabelBySteadyDistances, HeelAndToeAreNotTakenEndForEnd) {
 // walking also fit a sphere seen from the chest, 0.4-0.6 m from it and 3 cm too wide, which
 // held the 1.5 and 2.0 m subjects' left knee (seed 11) to the wrong radius.
 TEST(SubjectShapeLearner, KneesHangFromTheHipsForEverySubject) {
-  for (const auto& [height, seed] : std::vector<std::pair<double, uint64_t>>{{1.5, 11}, {1.7, 1}, {1.7, 3}, {2.0, 11}}) {
+  for (const auto& [height, seed] :
+       std::vector<std::pair<double, uint64_t>>{{1.5, 11}, {1.7, 1}, {1.7, 3}, {2.0, 11}}) {
     const auto model = sim::StandardModel(height);
     const MarkerSet& set = model->markers();
     const SubjectShape shape = LearnFromWalkAndArmCircles(*model, seed);
     int pelvis = -1;
     for (size_t c = 0; c < shape.clusters.size(); ++c) {
-      if (std::count(shape.clusters[c].markers.begin(), shape.clusters[c].markers.end(), set.Find("LASI"))) {
+      if (std::count(shape.clusters[c].markers.begin(), shape.clusters[c].markers.end(),
+                     set.Find("LASI"))) {
         pelvis = static_cast<int>(c);
       }
     }
@@ -401,7 +416,8 @@ TEST(LabelAnyPose, ALegWhoseAnkleMarkerIsHiddenKeepsItsKnee) {
     for (double t = sim::kStartPoseHoldS + 0.05; t <= motion->duration_s(); t += 0.15) {
       const std::vector<Eigen::Vector3d> pose = fk.Markers(*motion, t);
       for (const char* side : {"L", "R"}) {
-        const int ankle = set.Find(std::string(side) + "ANK"), knee = set.Find(std::string(side) + "KNE");
+        const int ankle = set.Find(std::string(side) + "ANK"),
+                  knee = set.Find(std::string(side) + "KNE");
         std::vector<Eigen::Vector3d> points;
         std::vector<int> marker_of_point;
         for (int m = 0; m < set.size(); ++m) {
@@ -415,7 +431,8 @@ TEST(LabelAnyPose, ALegWhoseAnkleMarkerIsHiddenKeepsItsKnee) {
         for (int m = 0; m < set.size(); ++m) {
           const int p = match->point_of_marker[m];
           if (p >= 0) {
-            EXPECT_EQ(marker_of_point[p], m) << set.markers[m].name << " in " << clip << " at " << t << " s";
+            EXPECT_EQ(marker_of_point[p], m)
+                << set.markers[m].name << " in " << clip << " at " << t << " s";
           }
         }
         const int p = match->point_of_marker[knee];
@@ -439,7 +456,8 @@ TEST(LabelAnyPose, AClusterWithTwoMarkersLeftIsLabeledWhereOnlyOneWayRoundFits) 
   const Fixture& f = TheFixture();
   const MarkerSet& set = f.model->markers();
   sim::MarkerKinematics fk(*f.model);
-  const std::vector<std::vector<std::string>> hidden_sets = {{"BHD"}, {"RFHD"}, {"LASI", "RASI"}, {"LPSI", "RPSI"}};
+  const std::vector<std::vector<std::string>> hidden_sets = {
+      {"BHD"}, {"RFHD"}, {"LASI", "RASI"}, {"LPSI", "RPSI"}};
   std::vector<int> pair_labeled(hidden_sets.size(), 0);
   int tried = 0;
   for (const char* clip : {"turn", "crouch", "reach_across"}) {
@@ -465,17 +483,19 @@ TEST(LabelAnyPose, AClusterWithTwoMarkersLeftIsLabeledWhereOnlyOneWayRoundFits) 
         for (int m = 0; m < set.size(); ++m) {
           const int p = match->point_of_marker[m];
           if (p >= 0) {
-            EXPECT_EQ(marker_of_point[p], m) << set.markers[m].name << " in " << clip << " at " << t << " s";
+            EXPECT_EQ(marker_of_point[p], m)
+                << set.markers[m].name << " in " << clip << " at " << t << " s";
           }
-          if (set.markers[m].body == set.markers[set.Find(hidden[0])].body && !is_hidden(m)) both = both && p >= 0;
+          if (set.markers[m].body == set.markers[set.Find(hidden[0])].body && !is_hidden(m))
+            both = both && p >= 0;
         }
         pair_labeled[h] += both;
       }
     }
   }
   for (size_t h = 0; h < hidden_sets.size(); ++h) {
-    std::printf("with %s hidden: the two left labeled in %d of %d poses\n", hidden_sets[h][0].c_str(),
-                pair_labeled[h], tried);
+    std::printf("with %s hidden: the two left labeled in %d of %d poses\n",
+                hidden_sets[h][0].c_str(), pair_labeled[h], tried);
   }
   // Measured: 57 of 60 (0 before); the back head marker and a front one 0, the pelvis's back
   // pair 47 and its front pair 0 (the legs' points give other pairs as far apart).

@@ -40,10 +40,12 @@ const SubjectShape& SearchShape() {
 // centre, `hidden` markers left out, `ghosts` points added near the body but at least 5 cm from
 // every marker, shuffled.
 SearchFrame DrawFrame(int hidden, int ghosts, std::mt19937_64* rng) {
-  static const auto motion = sim::MakeMotionSequence(SearchModel().model(), {{"walk", 3.0, 1.0, 9}}, {});
+  static const auto motion =
+      sim::MakeMotionSequence(SearchModel().model(), {{"walk", 3.0, 1.0, 9}}, {});
   sim::MarkerKinematics fk(SearchModel());
   std::uniform_real_distribution<double> u(0, 1);
-  const std::vector<Eigen::Vector3d> markers = fk.Markers(*motion, sim::kStartPoseHoldS + 3.0 * u(*rng));
+  const std::vector<Eigen::Vector3d> markers =
+      fk.Markers(*motion, sim::kStartPoseHoldS + 3.0 * u(*rng));
   SearchFrame frame;
   frame.turn = Eigen::AngleAxisd(2 * M_PI * u(*rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d shift(3 * u(*rng) - 1.5, 3 * u(*rng) - 1.5, 0);
@@ -57,10 +59,13 @@ SearchFrame DrawFrame(int hidden, int ghosts, std::mt19937_64* rng) {
   for (size_t m = 0; m < moved.size(); ++m) {
     if (gone.count(static_cast<int>(m)) == 0) tagged.emplace_back(moved[m], static_cast<int>(m));
   }
-  const Eigen::Vector3d centre = std::accumulate(moved.begin(), moved.end(), Eigen::Vector3d(0, 0, 0)) / moved.size();
+  const Eigen::Vector3d centre =
+      std::accumulate(moved.begin(), moved.end(), Eigen::Vector3d(0, 0, 0)) / moved.size();
   while (ghosts > 0) {
-    const Eigen::Vector3d g = centre + Eigen::Vector3d(u(*rng) - 0.5, u(*rng) - 0.5, 2 * u(*rng) - 1);
-    if (std::all_of(moved.begin(), moved.end(), [&](const Eigen::Vector3d& p) { return (p - g).norm() >= 0.05; })) {
+    const Eigen::Vector3d g =
+        centre + Eigen::Vector3d(u(*rng) - 0.5, u(*rng) - 0.5, 2 * u(*rng) - 1);
+    if (std::all_of(moved.begin(), moved.end(),
+                    [&](const Eigen::Vector3d& p) { return (p - g).norm() >= 0.05; })) {
       tagged.emplace_back(g, -1);
       --ghosts;
     }
@@ -84,7 +89,8 @@ bool FitsTruth(const AnyPoseSearch::ClusterFit& fit, const SearchFrame& frame) {
 }
 
 // The fit that gives each of the cluster's markers its true point, or nullptr.
-const AnyPoseSearch::ClusterFit* TrueFit(const std::vector<AnyPoseSearch::ClusterFit>& fits, const SearchFrame& frame) {
+const AnyPoseSearch::ClusterFit* TrueFit(const std::vector<AnyPoseSearch::ClusterFit>& fits,
+                                         const SearchFrame& frame) {
   for (const AnyPoseSearch::ClusterFit& fit : fits) {
     if (FitsTruth(fit, frame)) return &fit;
   }
@@ -93,19 +99,21 @@ const AnyPoseSearch::ClusterFit* TrueFit(const std::vector<AnyPoseSearch::Cluste
 
 // Fits come best first (the most markers, then the least chi2), at most cluster_candidates,
 // each within the gate and the RMS limit.
-void ExpectFitsInOrderAndWithinLimits(const std::vector<AnyPoseSearch::ClusterFit>& fits, const SearchFrame& frame,
-                                      const AnyPoseOptions& options) {
+void ExpectFitsInOrderAndWithinLimits(const std::vector<AnyPoseSearch::ClusterFit>& fits,
+                                      const SearchFrame& frame, const AnyPoseOptions& options) {
   EXPECT_LE(static_cast<int>(fits.size()), options.cluster_candidates);
   for (size_t k = 0; k < fits.size(); ++k) {
     const AnyPoseSearch::ClusterFit& fit = fits[k];
     if (k > 0) {
-      EXPECT_TRUE(fit.count < fits[k - 1].count || (fit.count == fits[k - 1].count && fit.chi2 >= fits[k - 1].chi2));
+      EXPECT_TRUE(fit.count < fits[k - 1].count ||
+                  (fit.count == fits[k - 1].count && fit.chi2 >= fits[k - 1].chi2));
     }
     EXPECT_LE(std::sqrt(fit.sq_sum / fit.count), options.max_cluster_rms_m);
     const SubjectShape::Cluster& cluster = SearchShape().clusters[fit.cluster];
     for (size_t q = 0; q < fit.point.size(); ++q) {
       if (fit.point[q] < 0) continue;
-      EXPECT_LE((fit.r * cluster.shape[q] + fit.t - frame.points[fit.point[q]]).norm(), options.cluster_gate_m);
+      EXPECT_LE((fit.r * cluster.shape[q] + fit.t - frame.points[fit.point[q]]).norm(),
+                options.cluster_gate_m);
     }
   }
 }
@@ -140,9 +148,11 @@ TEST(AnyPoseSearch, AClusterWithAMarkerHiddenFitsTheRestAndLeavesItOut) {
     const AnyPoseSearch search(frame.points, SearchShape(), options);
     for (int c = 0; c < static_cast<int>(SearchShape().clusters.size()); ++c) {
       const SubjectShape::Cluster& cluster = SearchShape().clusters[c];
-      const int seen = static_cast<int>(std::count_if(cluster.markers.begin(), cluster.markers.end(),
-                                                      [&](int m) { return frame.point_of_marker[m] >= 0; }));
-      if (seen == static_cast<int>(cluster.markers.size()) || seen < 3) continue;  // whole, or no triangle
+      const int seen =
+          static_cast<int>(std::count_if(cluster.markers.begin(), cluster.markers.end(),
+                                         [&](int m) { return frame.point_of_marker[m] >= 0; }));
+      if (seen == static_cast<int>(cluster.markers.size()) || seen < 3)
+        continue;  // whole, or no triangle
       const std::vector<AnyPoseSearch::ClusterFit> fits = search.FitCluster(c);
       ExpectFitsInOrderAndWithinLimits(fits, frame, options);
       const AnyPoseSearch::ClusterFit* truth = TrueFit(fits, frame);
@@ -169,8 +179,9 @@ TEST(AnyPoseSearch, TheBestCombinationFitsEveryClusterAndTheRestIsLabeledRight) 
     EXPECT_LE(static_cast<int>(combos.size()), options.combinations);
     for (size_t k = 0; k < combos.size(); ++k) {
       if (k > 0) {  // the most clusters first, then the least penalty
-        EXPECT_TRUE(combos[k].count < combos[k - 1].count ||
-                    (combos[k].count == combos[k - 1].count && combos[k].penalty >= combos[k - 1].penalty));
+        EXPECT_TRUE(
+            combos[k].count < combos[k - 1].count ||
+            (combos[k].count == combos[k - 1].count && combos[k].penalty >= combos[k - 1].penalty));
       }
       std::set<int> used;
       int points = 0;
@@ -182,7 +193,8 @@ TEST(AnyPoseSearch, TheBestCombinationFitsEveryClusterAndTheRestIsLabeledRight) 
           ++points;
         }
       }
-      EXPECT_EQ(static_cast<int>(used.size()), points) << "combination " << k << " uses a point twice";
+      EXPECT_EQ(static_cast<int>(used.size()), points)
+          << "combination " << k << " uses a point twice";
     }
     for (int c = 0; c < nc; ++c) {
       ASSERT_NE(combos[0].fits[c], nullptr) << "trial " << trial << " cluster " << c;
@@ -206,7 +218,8 @@ TEST(AnyPoseSearch, TheBestCombinationFitsEveryClusterAndTheRestIsLabeledRight) 
 }
 
 // Random labelings of the subject's markers: `count` markers given distinct random points.
-AnyPoseSearch::Labeling RandomLabeling(int markers, int points, int count, double cost, std::mt19937_64* rng) {
+AnyPoseSearch::Labeling RandomLabeling(int markers, int points, int count, double cost,
+                                       std::mt19937_64* rng) {
   AnyPoseSearch::Labeling out;
   out.point_of_marker.assign(markers, -1);
   std::vector<int> marker(markers), point(points);
@@ -240,7 +253,8 @@ TEST(AnyPoseSearch, ResolveTakesTheFullestAndLeavesOutWhatANearlyAsGoodOneDisput
     // marker is left out, beyond it the best stands whole.
     AnyPoseSearch::Labeling rival = best;
     int disputed = -1;
-    while (disputed < 0 || best.point_of_marker[disputed] < 0) disputed = static_cast<int>(rng() % nm);
+    while (disputed < 0 || best.point_of_marker[disputed] < 0)
+      disputed = static_cast<int>(rng() % nm);
     rival.point_of_marker[disputed] = np - 1 == best.point_of_marker[disputed] ? np - 2 : np - 1;
     for (const double extra : {0.5 * options.ambiguity_margin, 2 * options.ambiguity_margin}) {
       rival.cost = best.cost + extra;

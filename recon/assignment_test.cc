@@ -1,13 +1,13 @@
 // SolveAssignment against brute force on random cost matrices with forbidden entries.
 
+#include "recon/assignment.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <numeric>
 #include <random>
-
-#include "recon/assignment.h"
 
 namespace mocap::recon {
 namespace {

@@ -39,14 +39,15 @@ struct WandFrame {
   int64_t frame_id = 0;
   std::vector<std::optional<WandPixels>> cameras;
   int num_views() const {
-    return static_cast<int>(std::count_if(cameras.begin(), cameras.end(), [](const auto& c) { return c.has_value(); }));
+    return static_cast<int>(
+        std::count_if(cameras.begin(), cameras.end(), [](const auto& c) { return c.has_value(); }));
   }
 };
 
 // The solver's state of one camera.
 struct CameraState {
-  bool active = false;       // still a candidate
-  bool posed = false;        // has a pose estimate
+  bool active = false;  // still a candidate
+  bool posed = false;   // has a pose estimate
   std::vector<double> intrinsics;
   double rotation[4] = {1, 0, 0, 0};  // w, x, y, z
   double translation[3] = {0, 0, 0};
@@ -61,7 +62,8 @@ struct CameraState {
   }
   Rigid3d Pose() const {
     Rigid3d t;
-    t.rotation = Eigen::Quaterniond(rotation[0], rotation[1], rotation[2], rotation[3]).normalized();
+    t.rotation =
+        Eigen::Quaterniond(rotation[0], rotation[1], rotation[2], rotation[3]).normalized();
     t.translation = Eigen::Vector3d(translation[0], translation[1], translation[2]);
     return t;
   }
@@ -122,8 +124,9 @@ void Calibrator::LabelFrames() {
   lframe_views_.assign(n_, {});
   for (const ObservationFrame& f : in_.frames) {
     if (static_cast<int>(f.cameras.size()) > n_) {
-      throw InputError("frame " + std::to_string(f.frame_id) + ": points for " + std::to_string(f.cameras.size()) +
-                       " cameras, but the rig has " + std::to_string(n_));
+      throw InputError("frame " + std::to_string(f.frame_id) + ": points for " +
+                       std::to_string(f.cameras.size()) + " cameras, but the rig has " +
+                       std::to_string(n_));
     }
     WandFrame w;
     w.frame_id = f.frame_id;
@@ -148,8 +151,9 @@ void Calibrator::LabelFrames() {
   report_.wand_frames_found = static_cast<int>(wand_frames_.size());
   if (report_.wand_frames_found < opt_.min_wand_frames) {
     throw InputError("too few wand frames: the wand was seen by two or more cameras in " +
-                     std::to_string(report_.wand_frames_found) + " of " + std::to_string(in_.frames.size()) +
-                     " frames; calibration needs at least " + std::to_string(opt_.min_wand_frames) +
+                     std::to_string(report_.wand_frames_found) + " of " +
+                     std::to_string(in_.frames.size()) + " frames; calibration needs at least " +
+                     std::to_string(opt_.min_wand_frames) +
                      " (wave the wand longer, through the whole volume)");
   }
   for (int c = 0; c < n_; ++c) {
@@ -186,7 +190,8 @@ std::optional<Rigid3d> Calibrator::RelativePose(int a, int b, int* inliers) cons
   // Normalized coordinates: identity camera matrix, threshold of about 2 px.
   const double threshold = 2.0 / in_.initial.cameras[a].intrinsics.fx();
   cv::Mat mask;
-  const cv::Mat e = cv::findEssentialMat(pa, pb, 1.0, cv::Point2d(0, 0), cv::RANSAC, 0.9999, threshold, mask);
+  const cv::Mat e =
+      cv::findEssentialMat(pa, pb, 1.0, cv::Point2d(0, 0), cv::RANSAC, 0.9999, threshold, mask);
   if (e.rows != 3 || e.cols != 3) return std::nullopt;
   cv::Mat r, t;
   *inliers = cv::recoverPose(e, pa, pb, r, t, 1.0, cv::Point2d(0, 0), mask);
@@ -240,7 +245,8 @@ void Calibrator::InitializeFromPairs() {
   // Spanning tree of the strongest pairs, grown from the camera that sees the wand most.
   reference_ = -1;
   for (int c = 0; c < n_; ++c) {
-    if (state_[c].active && (reference_ < 0 || report_.cameras[c].wand_frames > report_.cameras[reference_].wand_frames)) {
+    if (state_[c].active && (reference_ < 0 || report_.cameras[c].wand_frames >
+                                                   report_.cameras[reference_].wand_frames)) {
       reference_ = c;
     }
   }
@@ -264,7 +270,8 @@ void Calibrator::InitializeFromPairs() {
   for (int c = 0; c < n_; ++c) {
     if (state_[c].active && !state_[c].posed) {
       Fail(c, "shares too few wand frames with the other cameras for a first pose (at most " +
-                  std::to_string(best_shared[c]) + " consistent frames with any one camera; needs " +
+                  std::to_string(best_shared[c]) +
+                  " consistent frames with any one camera; needs " +
                   std::to_string(opt_.min_shared_frames) + ")");
     }
   }
@@ -281,7 +288,8 @@ void Calibrator::InitializeWandPoses() {
     for (int k = 0; k < 3 && ok; ++k) {
       std::vector<PointView> views;
       for (int c = 0; c < n_; ++c) {
-        if (state_[c].active && wand_frames_[f].cameras[c]) views.push_back({&cams[c], (*wand_frames_[f].cameras[c])[k]});
+        if (state_[c].active && wand_frames_[f].cameras[c])
+          views.push_back({&cams[c], (*wand_frames_[f].cameras[c])[k]});
       }
       const auto p = TriangulateDlt(views);
       if (p) x[k] = *p;
@@ -315,8 +323,9 @@ void Calibrator::Adjust(double huber_px) {
       if (!state_[c].active || !wand_frames_[f].cameras[c]) continue;
       for (int k = 0; k < 3; ++k) {
         if (rejected_[f][c][k]) continue;
-        ceres::CostFunction* cost = MakeWandReprojectionCost(
-            in_.initial.cameras[c].intrinsics.model_id, (*wand_frames_[f].cameras[c])[k], in_.tools.wand_offsets_m[k]);
+        ceres::CostFunction* cost =
+            MakeWandReprojectionCost(in_.initial.cameras[c].intrinsics.model_id,
+                                     (*wand_frames_[f].cameras[c])[k], in_.tools.wand_offsets_m[k]);
         problem.AddResidualBlock(cost, loss, state_[c].intrinsics.data(), state_[c].rotation,
                                  state_[c].translation, wand_pose_[f].data());
         ++residuals;
@@ -366,8 +375,8 @@ Eigen::Vector3d WandMarker(const std::array<double, 6>& w, double offset) {
   return Eigen::Vector3d(w[0], w[1], w[2]) + offset * Eigen::Vector3d(w[3], w[4], w[5]);
 }
 
-double ObservationError(const CameraState& cam, int model_id, const std::array<double, 6>& wand, double offset,
-                        const Eigen::Vector2d& pixel) {
+double ObservationError(const CameraState& cam, int model_id, const std::array<double, 6>& wand,
+                        double offset, const Eigen::Vector2d& pixel) {
   // The residual's own projection (camera_models.h), evaluated directly: no cost function to
   // build per call on the adjustment's hot loops.
   const Eigen::Vector3d p = cam.Pose() * WandMarker(wand, offset);
@@ -382,8 +391,9 @@ void Calibrator::ForEachWandImage(Fn fn) const {
     for (int c = 0; c < n_; ++c) {
       if (!state_[c].active || !wand_frames_[f].cameras[c]) continue;
       for (int k = 0; k < 3; ++k) {
-        fn(f, c, k, ObservationError(state_[c], in_.initial.cameras[c].intrinsics.model_id, wand_pose_[f],
-                                     in_.tools.wand_offsets_m[k], (*wand_frames_[f].cameras[c])[k]));
+        fn(f, c, k,
+           ObservationError(state_[c], in_.initial.cameras[c].intrinsics.model_id, wand_pose_[f],
+                            in_.tools.wand_offsets_m[k], (*wand_frames_[f].cameras[c])[k]));
       }
     }
   }
@@ -408,7 +418,8 @@ void Calibrator::RefineRounds() {
     // The median length of a 2D Gaussian error is 1.177 sigma.
     const double sigma = std::max(Median(errors) / 1.177, 1e-3);
     const double threshold = std::max(6 * sigma, 0.05);
-    for (const Image& im : images) rejected_[im.frame][im.camera][im.marker] = im.error < 0 || im.error > threshold;
+    for (const Image& im : images)
+      rejected_[im.frame][im.camera][im.marker] = im.error < 0 || im.error > threshold;
     Adjust(/*huber_px=*/3 * sigma);
   }
 }
@@ -423,7 +434,8 @@ void Calibrator::ScoreCameras() {
     if (rejected_[f][c][k]) return;
     const Eigen::Vector2d& px = (*wand_frames_[f].cameras[c])[k];
     sum[c] += e * e;
-    sum_world[c] += std::pow(RayDistance(cams[c], px, WandMarker(wand_pose_[f], in_.tools.wand_offsets_m[k])), 2);
+    sum_world[c] += std::pow(
+        RayDistance(cams[c], px, WandMarker(wand_pose_[f], in_.tools.wand_offsets_m[k])), 2);
     ++count[c];
     frame_used[f] = true;
   });
@@ -439,7 +451,8 @@ void Calibrator::ScoreCameras() {
     n_all += count[c];
   }
   report_.reprojection_rms_px = n_all > 0 ? std::sqrt(sum_all / n_all) : 0;
-  report_.wand_frames_used = static_cast<int>(std::count(frame_used.begin(), frame_used.end(), true));
+  report_.wand_frames_used =
+      static_cast<int>(std::count(frame_used.begin(), frame_used.end(), true));
 }
 
 void Calibrator::AlignToLFrame() {
@@ -515,9 +528,11 @@ CalibrationResult Calibrator::Run() {
   for (int c = 0; c < n_; ++c) {
     const RigCamera& cam = in_.initial.cameras[c];
     report_.cameras[c].name = cam.name;
-    if (CameraModelNumParams(cam.intrinsics.model_id) != static_cast<int>(cam.intrinsics.params.size())) {
-      throw InputError("camera " + cam.name + ": model " + CameraModelName(cam.intrinsics.model_id) +
-                       " needs " + std::to_string(CameraModelNumParams(cam.intrinsics.model_id)) + " parameters");
+    if (CameraModelNumParams(cam.intrinsics.model_id) !=
+        static_cast<int>(cam.intrinsics.params.size())) {
+      throw InputError(
+          "camera " + cam.name + ": model " + CameraModelName(cam.intrinsics.model_id) + " needs " +
+          std::to_string(CameraModelNumParams(cam.intrinsics.model_id)) + " parameters");
     }
     state_[c].active = true;
     state_[c].intrinsics = cam.intrinsics.params;
@@ -528,7 +543,8 @@ CalibrationResult Calibrator::Run() {
     for (int c = 0; c < n_; ++c) {
       state_[c].SetPose(in_.initial.cameras[c].cam_from_world);
       state_[c].posed = true;
-      if (state_[c].active && (reference_ < 0 || report_.cameras[c].wand_frames > report_.cameras[reference_].wand_frames)) {
+      if (state_[c].active && (reference_ < 0 || report_.cameras[c].wand_frames >
+                                                     report_.cameras[reference_].wand_frames)) {
         reference_ = c;
       }
     }
@@ -537,7 +553,8 @@ CalibrationResult Calibrator::Run() {
     InitializeFromPairs();
   }
   if (reference_ < 0) throw InputError("no camera sees the wand often enough to be calibrated");
-  rejected_.assign(wand_frames_.size(), std::vector<std::array<bool, 3>>(n_, {false, false, false}));
+  rejected_.assign(wand_frames_.size(),
+                   std::vector<std::array<bool, 3>>(n_, {false, false, false}));
 
   InitializeWandPoses();
   // Round 1 from the first guess: a wide loss so that a poor guess is pulled in, not cut off.
@@ -552,18 +569,19 @@ CalibrationResult Calibrator::Run() {
     const CameraCalibrationReport& r = report_.cameras[c];
     const int images = 3 * r.wand_frames;
     if (r.reprojection_rms_px > opt_.max_reprojection_rms_px) {
-      Fail(c, "diverged: reprojection RMS " + Significant(r.reprojection_rms_px) + " px after adjustment (limit " +
-                  Significant(opt_.max_reprojection_rms_px) + ")");
+      Fail(c, "diverged: reprojection RMS " + Significant(r.reprojection_rms_px) +
+                  " px after adjustment (limit " + Significant(opt_.max_reprojection_rms_px) + ")");
       dropped = true;
     } else if (r.observations_used < images / 2) {
-      Fail(c, "diverged: only " + std::to_string(r.observations_used) + " of its " + std::to_string(images) +
-                  " wand images fit the solution");
+      Fail(c, "diverged: only " + std::to_string(r.observations_used) + " of its " +
+                  std::to_string(images) + " wand images fit the solution");
       dropped = true;
     }
   }
   if (!state_[reference_].active) {
-    throw RuntimeFailure("calibration diverged: the reference camera " + in_.initial.cameras[reference_].name +
-                         " does not fit the others (" + report_.cameras[reference_].problem + ")");
+    throw RuntimeFailure("calibration diverged: the reference camera " +
+                         in_.initial.cameras[reference_].name + " does not fit the others (" +
+                         report_.cameras[reference_].problem + ")");
   }
   if (dropped) {
     for (auto& frame : rejected_) {
@@ -607,19 +625,24 @@ CalibrationResult CalibrateRig(const CalibrationInput& input, const CalibrationO
 std::vector<CameraError> CompareWithTruth(const Rig& estimated, const Rig& truth) {
   std::vector<CameraError> out;
   for (const RigCamera& e : estimated.cameras) {
-    const auto t = std::find_if(truth.cameras.begin(), truth.cameras.end(), [&](const RigCamera& c) { return c.name == e.name; });
+    const auto t = std::find_if(truth.cameras.begin(), truth.cameras.end(),
+                                [&](const RigCamera& c) { return c.name == e.name; });
     if (t == truth.cameras.end()) continue;
     CameraError err;
     err.name = e.name;
     err.center_error_mm = 1000 * (e.CenterInWorld() - t->CenterInWorld()).norm();
-    err.rotation_error_deg = t->cam_from_world.rotation.angularDistance(e.cam_from_world.rotation) * 180 / M_PI;
+    err.rotation_error_deg =
+        t->cam_from_world.rotation.angularDistance(e.cam_from_world.rotation) * 180 / M_PI;
     const auto& pe = e.intrinsics.params;
     const auto& pt = t->intrinsics.params;
     if (e.intrinsics.model_id == t->intrinsics.model_id && pe.size() == pt.size()) {
-      err.focal_error_pct = 100 * std::max(std::abs(pe[0] / pt[0] - 1), std::abs(pe[1] / pt[1] - 1));
+      err.focal_error_pct =
+          100 * std::max(std::abs(pe[0] / pt[0] - 1), std::abs(pe[1] / pt[1] - 1));
       err.principal_error_px = std::hypot(pe[2] - pt[2], pe[3] - pt[3]);
       for (size_t k = 4; k < pt.size(); ++k) {
-        if (pt[k] != 0) err.distortion_error_pct = std::max(err.distortion_error_pct, 100 * std::abs(pe[k] / pt[k] - 1));
+        if (pt[k] != 0)
+          err.distortion_error_pct =
+              std::max(err.distortion_error_pct, 100 * std::abs(pe[k] / pt[k] - 1));
       }
     }
     out.push_back(err);

@@ -27,11 +27,11 @@
 namespace mocap::recon {
 
 struct CalibrationOptions {
-  int min_wand_frames = 200;          // frames with the wand labeled in 2+ cameras, all told
-  int min_camera_wand_frames = 50;    // frames a camera must see the wand in
-  int min_shared_frames = 30;         // frames a camera pair must share to give a first pose
+  int min_wand_frames = 200;             // frames with the wand labeled in 2+ cameras, all told
+  int min_camera_wand_frames = 50;       // frames a camera must see the wand in
+  int min_shared_frames = 30;            // frames a camera pair must share to give a first pose
   double max_reprojection_rms_px = 1.0;  // a camera above this after adjustment has diverged
-  int max_iterations = 200;           // per bundle adjustment
+  int max_iterations = 200;              // per bundle adjustment
   int threads = 2;
   WandLabelOptions wand_labels;
 
@@ -69,9 +69,9 @@ struct CalibrationResult {
   double wand_length_mean_mm = 0;  // W0-W2, each marker triangulated on its own by the result
   double wand_length_std_mm = 0;
   int wand_length_frames = 0;
-  std::string world_frame;         // "lframe", or "camera NAME" when no L-frame was seen
-  int lframe_frames = 0;           // frames in which the L-frame was seen by 2+ cameras
-  double lframe_residual_mm = 0;   // RMS of the L-frame markers from their known positions
+  std::string world_frame;            // "lframe", or "camera NAME" when no L-frame was seen
+  int lframe_frames = 0;              // frames in which the L-frame was seen by 2+ cameras
+  double lframe_residual_mm = 0;      // RMS of the L-frame markers from their known positions
   double lframe_angle_error_deg = 0;  // the corner's measured angle against the known one
   std::vector<std::string> lframe_relabeled;  // cameras whose L-frame image had its arm's ends
                                               // the wrong way round (mended: recon/lframe_fit.h)
@@ -80,22 +80,23 @@ struct CalibrationResult {
   // The rig is still moved into the fitted frame, and its cameras are consistent among
   // themselves; only their place in the world is in doubt.
   std::string world_problem;
-  int iterations = 0;              // bundle adjustment iterations, all rounds
-  double solve_s = 0;              // bundle adjustment wall time
+  int iterations = 0;  // bundle adjustment iterations, all rounds
+  double solve_s = 0;  // bundle adjustment wall time
 };
 
 // InputError when no camera can be calibrated from the input (too few wand frames, bad
 // options, cameras of unknown models...); otherwise the result names every camera's fate.
-CalibrationResult CalibrateRig(const CalibrationInput& input, const CalibrationOptions& options = {});
+CalibrationResult CalibrateRig(const CalibrationInput& input,
+                               const CalibrationOptions& options = {});
 
 // How far a calibrated camera is from the truth (cameras matched by name).
 struct CameraError {
   std::string name;
   double center_error_mm = 0;
-  double rotation_error_deg = 0;      // angle of R_true^T R_estimated
-  double focal_error_pct = 0;         // worst of fx, fy
-  double principal_error_px = 0;      // |(cx, cy) - truth|
-  double distortion_error_pct = 0;    // worst relative error of the nonzero true coefficients
+  double rotation_error_deg = 0;    // angle of R_true^T R_estimated
+  double focal_error_pct = 0;       // worst of fx, fy
+  double principal_error_px = 0;    // |(cx, cy) - truth|
+  double distortion_error_pct = 0;  // worst relative error of the nonzero true coefficients
 };
 std::vector<CameraError> CompareWithTruth(const Rig& estimated, const Rig& truth);
 

@@ -33,7 +33,8 @@ struct Session {
 const Session& Filmed() {
   static const Session* session = [] {
     auto* s = new Session;
-    const scenarios::Scenario sc = scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/calibration.yaml");
+    const scenarios::Scenario sc =
+        scenarios::LoadScenario(sim::RepoRoot() + "/scenarios/calibration.yaml");
     const auto model = scenarios::BuildModel(sc);
     s->truth = scenarios::MakeTrueRig(sc);
     s->nominal = scenarios::MakeNominalRig(sc);
@@ -54,7 +55,8 @@ const Session& Filmed() {
           const double e2 = ((*w)[k] - v.pixel).squaredNorm();
           sum_all += e2;
           ++all;
-          const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
+          const bool inside =
+              v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < 507 && v.pixel.y() < 507;
           if (v.visible_fraction < 1.0f || v.merged || !inside) continue;
           sum += e2;
           ++s->detector_samples;
@@ -77,7 +79,8 @@ CalibrationInput InputFrom(const Session& s) {
 }
 
 // The targets, camera by camera.
-void ExpectWithinTargets(const CalibrationResult& r, const Session& s, const std::vector<std::string>& expected_missing = {}) {
+void ExpectWithinTargets(const CalibrationResult& r, const Session& s,
+                         const std::vector<std::string>& expected_missing = {}) {
   EXPECT_EQ(r.world_frame, "lframe");
   EXPECT_EQ(r.rig.cameras.size() + expected_missing.size(), s.truth.cameras.size());
   const std::vector<CameraError> errors = CompareWithTruth(r.rig, s.truth);
@@ -93,12 +96,18 @@ void ExpectWithinTargets(const CalibrationResult& r, const Session& s, const std
   EXPECT_LE(r.wand_length_std_mm, 0.3);
   EXPECT_NEAR(r.wand_length_mean_mm, 1000 * s.tools.wand_length_m(), 0.3);
   for (const CameraError& e : errors) {
-    std::printf("  %-5s centre %.3f mm  rotation %.4f deg  focal %.4f %%  principal %.3f px  k1 %.3f %%\n", e.name.c_str(),
-                e.center_error_mm, e.rotation_error_deg, e.focal_error_pct, e.principal_error_px, e.distortion_error_pct);
+    std::printf(
+        "  %-5s centre %.3f mm  rotation %.4f deg  focal %.4f %%  principal %.3f px  k1 %.3f %%\n",
+        e.name.c_str(), e.center_error_mm, e.rotation_error_deg, e.focal_error_pct,
+        e.principal_error_px, e.distortion_error_pct);
   }
-  std::printf("  reprojection %.4f px (detector alone %.4f px over %d clean images, %.4f px over all), wand %.3f +- %.3f mm, %d/%d frames, "
-              "%d iterations, %.2f s\n", r.reprojection_rms_px, s.detector_rms_px, s.detector_samples, s.detector_rms_all_px,
-              r.wand_length_mean_mm, r.wand_length_std_mm, r.wand_frames_used, r.wand_frames_found, r.iterations, r.solve_s);
+  std::printf(
+      "  reprojection %.4f px (detector alone %.4f px over %d clean images, %.4f px over all), "
+      "wand %.3f +- %.3f mm, %d/%d frames, "
+      "%d iterations, %.2f s\n",
+      r.reprojection_rms_px, s.detector_rms_px, s.detector_samples, s.detector_rms_all_px,
+      r.wand_length_mean_mm, r.wand_length_std_mm, r.wand_frames_used, r.wand_frames_found,
+      r.iterations, r.solve_s);
 }
 
 TEST(WandCalibration, SessionFilmedByTheTwinMeetsTheTargets) {
@@ -166,7 +175,8 @@ TEST(WandCalibration, CameraThatRarelySeesTheWand) {
   }
   r = CalibrateRig(in);
   EXPECT_FALSE(r.cameras[4].calibrated);
-  EXPECT_NE(r.cameras[4].problem.find("sees the wand in only"), std::string::npos) << r.cameras[4].problem;
+  EXPECT_NE(r.cameras[4].problem.find("sees the wand in only"), std::string::npos)
+      << r.cameras[4].problem;
   ExpectWithinTargets(r, s, {"cam4"});
 }
 

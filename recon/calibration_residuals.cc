@@ -2,7 +2,8 @@
 
 namespace mocap::recon {
 
-ceres::CostFunction* MakeWandReprojectionCost(int model_id, const Eigen::Vector2d& observed, double offset_m) {
+ceres::CostFunction* MakeWandReprojectionCost(int model_id, const Eigen::Vector2d& observed,
+                                              double offset_m) {
 #define MOCAP_CAMERA_MODEL_CASE(Model) \
   if (model_id == Model::kId) return WandReprojectionCost<Model>::Create(observed, offset_m);
   MOCAP_CAMERA_MODELS

@@ -53,8 +53,8 @@ struct WandReprojectionCost {
   }
 
   static ceres::CostFunction* Create(const Eigen::Vector2d& observed, double offset_m) {
-    return new ceres::AutoDiffCostFunction<WandReprojectionCost, 2, CameraModel::kNumParams, 4, 3, 6>(
-        new WandReprojectionCost(observed, offset_m));
+    return new ceres::AutoDiffCostFunction<WandReprojectionCost, 2, CameraModel::kNumParams, 4, 3,
+                                           6>(new WandReprojectionCost(observed, offset_m));
   }
 
  private:
@@ -75,9 +75,10 @@ struct KnownPointReprojectionCost {
                                                       observed_, residual);
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector2d& observed, const Eigen::Vector3d& world) {
-    return new ceres::AutoDiffCostFunction<KnownPointReprojectionCost, 2, CameraModel::kNumParams, 4, 3>(
-        new KnownPointReprojectionCost(observed, world));
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed,
+                                     const Eigen::Vector3d& world) {
+    return new ceres::AutoDiffCostFunction<KnownPointReprojectionCost, 2, CameraModel::kNumParams,
+                                           4, 3>(new KnownPointReprojectionCost(observed, world));
   }
 
  private:
@@ -86,7 +87,8 @@ struct KnownPointReprojectionCost {
 };
 
 // The cost functions for a camera model id (nullptr for an unknown id).
-ceres::CostFunction* MakeWandReprojectionCost(int model_id, const Eigen::Vector2d& observed, double offset_m);
+ceres::CostFunction* MakeWandReprojectionCost(int model_id, const Eigen::Vector2d& observed,
+                                              double offset_m);
 ceres::CostFunction* MakeKnownPointReprojectionCost(int model_id, const Eigen::Vector2d& observed,
                                                     const Eigen::Vector3d& world);
 

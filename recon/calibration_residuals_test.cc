@@ -20,8 +20,8 @@ namespace {
 // A camera at a random place looking at a random point near the volume's centre, with a random
 // lens of either model.
 RigCamera ResidualsCamera(std::mt19937_64* rng) {
-  std::uniform_real_distribution<double> azimuth(-M_PI, M_PI), radius(2.5, 5), height(1.5, 3.5), near(-0.5, 0.5),
-      focal(500, 1000), centre(230, 280), small(-0.05, 0.05);
+  std::uniform_real_distribution<double> azimuth(-M_PI, M_PI), radius(2.5, 5), height(1.5, 3.5),
+      near(-0.5, 0.5), focal(500, 1000), centre(230, 280), small(-0.05, 0.05);
   const double a = azimuth(*rng), d = radius(*rng);
   const Eigen::Vector3d eye(d * std::cos(a), d * std::sin(a), height(*rng));
   const Eigen::Vector3d target{near(*rng), near(*rng), 1 + near(*rng)};
@@ -38,11 +38,16 @@ RigCamera ResidualsCamera(std::mt19937_64* rng) {
   cam.cam_from_world.translation = -(r * eye);
   const double f = focal(*rng);
   if (std::bernoulli_distribution(0.5)(*rng)) {
-    cam.intrinsics = {PixelRadialModel::kId, 512, 512, {f, 1.002 * f, centre(*rng), centre(*rng), 4e-8 + 1e-8 * small(*rng)}};
+    cam.intrinsics = {PixelRadialModel::kId,
+                      512,
+                      512,
+                      {f, 1.002 * f, centre(*rng), centre(*rng), 4e-8 + 1e-8 * small(*rng)}};
   } else {
-    cam.intrinsics = {BrownConradyModel::kId, 512, 512,
-                      {f, 0.998 * f, centre(*rng), centre(*rng), small(*rng), small(*rng), 0.01 * small(*rng),
-                       0.01 * small(*rng), small(*rng)}};
+    cam.intrinsics = {BrownConradyModel::kId,
+                      512,
+                      512,
+                      {f, 0.998 * f, centre(*rng), centre(*rng), small(*rng), small(*rng),
+                       0.01 * small(*rng), 0.01 * small(*rng), small(*rng)}};
   }
   return cam;
 }
@@ -50,7 +55,8 @@ RigCamera ResidualsCamera(std::mt19937_64* rng) {
 struct ResidualsWand {
   std::vector<double> params;  // W0 (3), unit direction (3)
   Eigen::Vector3d Marker(double offset) const {
-    return Eigen::Vector3d(params[0], params[1], params[2]) + offset * Eigen::Vector3d(params[3], params[4], params[5]);
+    return Eigen::Vector3d(params[0], params[1], params[2]) +
+           offset * Eigen::Vector3d(params[3], params[4], params[5]);
   }
 };
 
@@ -76,8 +82,8 @@ std::vector<double> Translation(const RigCamera& cam) {
 }
 
 // Evaluates a cost at the blocks; false when the cost refuses them.
-bool ResidualAt(const ceres::CostFunction& cost, const std::vector<std::vector<double>>& blocks, Eigen::Vector2d* residual,
-                std::vector<std::vector<double>>* jacobians = nullptr) {
+bool ResidualAt(const ceres::CostFunction& cost, const std::vector<std::vector<double>>& blocks,
+                Eigen::Vector2d* residual, std::vector<std::vector<double>>* jacobians = nullptr) {
   std::vector<const double*> params;
   for (const auto& b : blocks) params.push_back(b.data());
   std::vector<double*> jac;
@@ -88,7 +94,8 @@ bool ResidualAt(const ceres::CostFunction& cost, const std::vector<std::vector<d
       jac.push_back((*jacobians)[b].data());
     }
   }
-  return cost.Evaluate(params.data(), residual->data(), jacobians != nullptr ? jac.data() : nullptr);
+  return cost.Evaluate(params.data(), residual->data(),
+                       jacobians != nullptr ? jac.data() : nullptr);
 }
 
 TEST(WandReprojectionCost, IsTheRigCamerasProjectionOfTheMarkerLessTheObservedPixel) {
@@ -100,16 +107,19 @@ TEST(WandReprojectionCost, IsTheRigCamerasProjectionOfTheMarkerLessTheObservedPi
     const ResidualsWand wand = RandomWand(&rng);
     const double o = offset(rng);
     const Eigen::Vector2d observed{pixel(rng), pixel(rng)};
-    std::unique_ptr<ceres::CostFunction> cost(MakeWandReprojectionCost(cam.intrinsics.model_id, observed, o));
+    std::unique_ptr<ceres::CostFunction> cost(
+        MakeWandReprojectionCost(cam.intrinsics.model_id, observed, o));
     ASSERT_NE(cost, nullptr);
     ASSERT_EQ(cost->num_residuals(), 2);
-    const std::vector<int32_t> sizes = {static_cast<int32_t>(cam.intrinsics.params.size()), 4, 3, 6};
+    const std::vector<int32_t> sizes = {static_cast<int32_t>(cam.intrinsics.params.size()), 4, 3,
+                                        6};
     ASSERT_EQ(cost->parameter_block_sizes(), sizes);
     const auto projected = cam.Project(wand.Marker(o));
     if (!projected) continue;
     ++seen;
     Eigen::Vector2d r;
-    ASSERT_TRUE(ResidualAt(*cost, {cam.intrinsics.params, Quaternion(cam), Translation(cam), wand.params}, &r));
+    ASSERT_TRUE(ResidualAt(
+        *cost, {cam.intrinsics.params, Quaternion(cam), Translation(cam), wand.params}, &r));
     EXPECT_LT((r - (*projected - observed)).norm(), 1e-8);
   }
   EXPECT_GT(seen, 400);  // the wands are in front of the cameras that look at them
@@ -123,7 +133,8 @@ TEST(KnownPointReprojectionCost, IsTheRigCamerasProjectionOfThePointLessTheObser
     const RigCamera cam = ResidualsCamera(&rng);
     const Eigen::Vector3d world{floor(rng), floor(rng), 0.03};
     const Eigen::Vector2d observed{pixel(rng), pixel(rng)};
-    std::unique_ptr<ceres::CostFunction> cost(MakeKnownPointReprojectionCost(cam.intrinsics.model_id, observed, world));
+    std::unique_ptr<ceres::CostFunction> cost(
+        MakeKnownPointReprojectionCost(cam.intrinsics.model_id, observed, world));
     ASSERT_NE(cost, nullptr);
     const std::vector<int32_t> sizes = {static_cast<int32_t>(cam.intrinsics.params.size()), 4, 3};
     ASSERT_EQ(cost->parameter_block_sizes(), sizes);
@@ -143,14 +154,19 @@ TEST(WandReprojectionCost, RefusesAMarkerBehindTheCamera) {
   for (int i = 0; i < 200; ++i) {
     const RigCamera cam = ResidualsCamera(&rng);
     // W0 behind the camera's centre, the wand pointing further back.
-    const Eigen::Vector3d back = cam.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, 0, -1);
+    const Eigen::Vector3d back =
+        cam.cam_from_world.rotation.conjugate() * Eigen::Vector3d(0, 0, -1);
     const Eigen::Vector3d w0 = cam.CenterInWorld() + depth(rng) * back;
     const ResidualsWand wand{{w0.x(), w0.y(), w0.z(), back.x(), back.y(), back.z()}};
-    std::unique_ptr<ceres::CostFunction> cost(MakeWandReprojectionCost(cam.intrinsics.model_id, {256, 256}, offset(rng)));
+    std::unique_ptr<ceres::CostFunction> cost(
+        MakeWandReprojectionCost(cam.intrinsics.model_id, {256, 256}, offset(rng)));
     Eigen::Vector2d r;
-    EXPECT_FALSE(ResidualAt(*cost, {cam.intrinsics.params, Quaternion(cam), Translation(cam), wand.params}, &r));
-    std::unique_ptr<ceres::CostFunction> known(MakeKnownPointReprojectionCost(cam.intrinsics.model_id, {256, 256}, w0));
-    EXPECT_FALSE(ResidualAt(*known, {cam.intrinsics.params, Quaternion(cam), Translation(cam)}, &r));
+    EXPECT_FALSE(ResidualAt(
+        *cost, {cam.intrinsics.params, Quaternion(cam), Translation(cam), wand.params}, &r));
+    std::unique_ptr<ceres::CostFunction> known(
+        MakeKnownPointReprojectionCost(cam.intrinsics.model_id, {256, 256}, w0));
+    EXPECT_FALSE(
+        ResidualAt(*known, {cam.intrinsics.params, Quaternion(cam), Translation(cam)}, &r));
   }
 }
 
@@ -161,8 +177,10 @@ TEST(WandReprojectionCost, TranslationAndWandPositionJacobiansMatchCentralDiffer
   for (int i = 0; i < 100; ++i) {
     const RigCamera cam = ResidualsCamera(&rng);
     const ResidualsWand wand = RandomWand(&rng);
-    std::unique_ptr<ceres::CostFunction> cost(MakeWandReprojectionCost(cam.intrinsics.model_id, {256, 256}, offset(rng)));
-    std::vector<std::vector<double>> blocks = {cam.intrinsics.params, Quaternion(cam), Translation(cam), wand.params};
+    std::unique_ptr<ceres::CostFunction> cost(
+        MakeWandReprojectionCost(cam.intrinsics.model_id, {256, 256}, offset(rng)));
+    std::vector<std::vector<double>> blocks = {cam.intrinsics.params, Quaternion(cam),
+                                               Translation(cam), wand.params};
     Eigen::Vector2d r;
     std::vector<std::vector<double>> jac;
     if (!ResidualAt(*cost, blocks, &r, &jac)) continue;
@@ -178,7 +196,8 @@ TEST(WandReprojectionCost, TranslationAndWandPositionJacobiansMatchCentralDiffer
         const Eigen::Vector2d numeric = (rp - rm) / (2 * h);
         const int n = static_cast<int>(blocks[block].size());
         const Eigen::Vector2d analytic(jac[block][j], jac[block][n + j]);  // row-major (2 x n)
-        EXPECT_LT((numeric - analytic).norm(), 1e-5 * std::max(1.0, analytic.norm())) << "block " << block << " " << j;
+        EXPECT_LT((numeric - analytic).norm(), 1e-5 * std::max(1.0, analytic.norm()))
+            << "block " << block << " " << j;
       }
     }
   }

@@ -2,6 +2,8 @@
 // labeling, triangulation, and whole calibrations of exactly known rigs from projected wand
 // poses with Gaussian pixel noise, including the ways a camera can fail.
 
+#include "recon/calibration.h"
+
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
 #include <ceres/sphere_manifold.h>
@@ -12,7 +14,6 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
-#include "recon/calibration.h"
 #include "recon/calibration_residuals.h"
 #include "recon/triangulation.h"
 #include "sim/studio.h"
@@ -32,7 +33,8 @@ Camera BrownConrady(int w, int h) {
 
 // Parameters of every camera model worth probing.
 std::vector<Camera> ProbeCameras() {
-  return {{PixelRadialModel::kId, 512, 512, {751, 749, 256.5, 254.0, 3.9e-8}}, BrownConrady(512, 512)};
+  return {{PixelRadialModel::kId, 512, 512, {751, 749, 256.5, 254.0, 3.9e-8}},
+          BrownConrady(512, 512)};
 }
 
 // Worst relative error between a cost function's Jacobians (each block in its tangent space)
@@ -67,7 +69,9 @@ double WorstJacobianError(const ceres::CostFunction& cost, std::vector<std::vect
       plus_jac = pj;
     }
     const Eigen::MatrixXd ja =
-        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jac[b].data(), nr, n) * plus_jac;
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            jac[b].data(), nr, n) *
+        plus_jac;
     const std::vector<double> x0 = x[b];
     for (int j = 0; j < t; ++j) {
       const double column_scale = ja.col(j).cwiseAbs().maxCoeff();
@@ -86,7 +90,8 @@ double WorstJacobianError(const ceres::CostFunction& cost, std::vector<std::vect
       x[b] = x0;
       for (int i = 0; i < nr; ++i) {
         const double numeric = (rp[i] - rm[i]) / (2 * h);
-        const double err = std::abs(numeric - ja(i, j)) / (std::abs(ja(i, j)) + 1e-4 * column_scale + 1e-12);
+        const double err =
+            std::abs(numeric - ja(i, j)) / (std::abs(ja(i, j)) + 1e-4 * column_scale + 1e-12);
         worst = std::max(worst, err);
       }
     }
@@ -99,20 +104,26 @@ TEST(CalibrationResiduals, GradientsMatchNumericDifferentiation) {
   ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::SphereManifold<3>> wand{
       ceres::EuclideanManifold<3>(), ceres::SphereManifold<3>()};
   const Rigid3d pose = sim::LookAt({3.5, 2.0, 3.0}, {0.1, -0.2, 1.0});
-  const std::vector<double> q = {pose.rotation.w(), pose.rotation.x(), pose.rotation.y(), pose.rotation.z()};
+  const std::vector<double> q = {pose.rotation.w(), pose.rotation.x(), pose.rotation.y(),
+                                 pose.rotation.z()};
   const std::vector<double> t = {pose.translation.x(), pose.translation.y(), pose.translation.z()};
   const Eigen::Vector3d dir = Eigen::Vector3d(0.3, -0.8, 0.4).normalized();
   const std::vector<double> w = {0.2, -0.3, 1.1, dir.x(), dir.y(), dir.z()};
   for (const Camera& cam : ProbeCameras()) {
     SCOPED_TRACE(CameraModelName(cam.model_id));
     for (double offset : {0.0, 0.18, 0.5}) {
-      std::unique_ptr<ceres::CostFunction> cost(MakeWandReprojectionCost(cam.model_id, {300, 200}, offset));
+      std::unique_ptr<ceres::CostFunction> cost(
+          MakeWandReprojectionCost(cam.model_id, {300, 200}, offset));
       ASSERT_NE(cost, nullptr);
-      EXPECT_LT(WorstJacobianError(*cost, {cam.params, q, t, w}, {nullptr, &quaternion, nullptr, &wand}), 1e-5)
+      EXPECT_LT(
+          WorstJacobianError(*cost, {cam.params, q, t, w}, {nullptr, &quaternion, nullptr, &wand}),
+          1e-5)
           << "offset " << offset;
     }
-    std::unique_ptr<ceres::CostFunction> known(MakeKnownPointReprojectionCost(cam.model_id, {250, 260}, {0.35, 0, 0.03}));
-    EXPECT_LT(WorstJacobianError(*known, {cam.params, q, t}, {nullptr, &quaternion, nullptr}), 1e-5);
+    std::unique_ptr<ceres::CostFunction> known(
+        MakeKnownPointReprojectionCost(cam.model_id, {250, 260}, {0.35, 0, 0.03}));
+    EXPECT_LT(WorstJacobianError(*known, {cam.params, q, t}, {nullptr, &quaternion, nullptr}),
+              1e-5);
   }
 }
 
@@ -133,7 +144,9 @@ TEST(CalibrationTools, ReadFromTheMarkerSetFile) {
     CalibrationTools::FromMarkerSet(bad, "tools.yaml");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("tools.yaml: calibration tools need marker W1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tools.yaml: calibration tools need marker W1"),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -147,18 +160,20 @@ TEST(CalibrationTools, LabelsTheWandWhateverTheOrderAndRejectsWhatIsNotIt) {
   const CalibrationTools tools = Tools();
   const Eigen::Vector2d a(100, 100), dir = Eigen::Vector2d(3, 1).normalized();
   const Eigen::Vector2d w0 = a, w1 = a + 0.18 / 0.5 * 80 * dir, w2 = a + 80 * dir;
-  for (const auto& order : std::vector<std::vector<Eigen::Vector2d>>{{w0, w1, w2}, {w2, w1, w0}, {w1, w2, w0}}) {
+  for (const auto& order :
+       std::vector<std::vector<Eigen::Vector2d>>{{w0, w1, w2}, {w2, w1, w0}, {w1, w2, w0}}) {
     const auto labels = LabelWand(Points(order), tools);
     ASSERT_TRUE(labels);
     EXPECT_LT(((*labels)[0] - w0).norm(), 1e-12);
     EXPECT_LT(((*labels)[1] - w1).norm(), 1e-12);
     EXPECT_LT(((*labels)[2] - w2).norm(), 1e-12);
   }
-  EXPECT_FALSE(LabelWand(Points({w0, w2}), tools));                        // two points
-  EXPECT_FALSE(LabelWand(Points({w0, w1, w2, {400, 400}}), tools));        // a fourth
+  EXPECT_FALSE(LabelWand(Points({w0, w2}), tools));                               // two points
+  EXPECT_FALSE(LabelWand(Points({w0, w1, w2, {400, 400}}), tools));               // a fourth
   EXPECT_FALSE(LabelWand(Points({w0, w1 + Eigen::Vector2d(-3, 9), w2}), tools));  // bent
-  EXPECT_FALSE(LabelWand(Points({w0, a + 40 * dir, w2}), tools));          // symmetric: which end?
-  EXPECT_FALSE(LabelWand(Points({w0, a + 0.36 * 15 * dir, a + 15 * dir}), tools));  // too short to trust
+  EXPECT_FALSE(LabelWand(Points({w0, a + 40 * dir, w2}), tools));  // symmetric: which end?
+  EXPECT_FALSE(
+      LabelWand(Points({w0, a + 0.36 * 15 * dir, a + 15 * dir}), tools));  // too short to trust
   std::vector<ImagePoint> merged = Points({w0, w1, w2});
   merged[1].merged = true;
   EXPECT_FALSE(LabelWand(merged, tools));
@@ -169,7 +184,9 @@ TEST(CalibrationTools, LabelsTheLFrame) {
   // The L-frame seen from above, turned and scaled (pixels = 200 px per metre).
   const double c = std::cos(0.7), s = std::sin(0.7);
   std::vector<Eigen::Vector2d> px;
-  for (const Eigen::Vector3d& p : tools.lframe_m) px.push_back(Eigen::Vector2d(250, 250) + 200 * Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y()));
+  for (const Eigen::Vector3d& p : tools.lframe_m)
+    px.push_back(Eigen::Vector2d(250, 250) +
+                 200 * Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y()));
   const auto labels = LabelLFrame(Points({px[2], px[3], px[0], px[1]}), tools);
   ASSERT_TRUE(labels);
   for (int k = 0; k < 4; ++k) EXPECT_LT(((*labels)[k] - px[k]).norm(), 1e-12) << k;
@@ -189,13 +206,14 @@ TEST(Triangulation, ExactForNoiselessViewsAndRefusesOneViewOrOneLine) {
   // Two rays along one line (the same camera twice) leave the point anywhere on it.
   EXPECT_FALSE(TriangulateDlt({views[0], views[0]}));
   EXPECT_NEAR(RayDistance(rig.cameras[0], views[0].pixel, x), 0, 1e-9);
-  EXPECT_NEAR(RayDistance(rig.cameras[0], views[0].pixel, x + Eigen::Vector3d(0, 0, 0.01)), 0.01, 0.003);
+  EXPECT_NEAR(RayDistance(rig.cameras[0], views[0].pixel, x + Eigen::Vector3d(0, 0, 0.01)), 0.01,
+              0.003);
 }
 
 // A synthetic session: the L-frame for 20 frames, then `wand_frames` random wand poses in the
 // volume, projected by `truth` with Gaussian pixel noise.
-std::vector<ObservationFrame> Synthesize(const Rig& truth, const CalibrationTools& tools, int wand_frames,
-                                         double noise_px, uint64_t seed) {
+std::vector<ObservationFrame> Synthesize(const Rig& truth, const CalibrationTools& tools,
+                                         int wand_frames, double noise_px, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0, 1);
   std::uniform_real_distribution<double> u(0, 1);
@@ -209,7 +227,9 @@ std::vector<ObservationFrame> Synthesize(const Rig& truth, const CalibrationTool
       std::vector<ImagePoint> seen;
       for (const Eigen::Vector3d& p : points) {
         const auto px = truth.cameras[c].Project(p);
-        if (!px || px->x() < 2 || px->y() < 2 || px->x() > cam.width - 3 || px->y() > cam.height - 3) continue;
+        if (!px || px->x() < 2 || px->y() < 2 || px->x() > cam.width - 3 ||
+            px->y() > cam.height - 3)
+          continue;
         seen.push_back({*px + noise_px * Draw2(g, rng), false});
       }
       if (seen.size() == points.size()) f.cameras[c] = seen;
@@ -240,7 +260,8 @@ sim::RingRigOptions SpreadRig() {
 }
 
 // A synthetic session of `truth`, to be calibrated from `initial`.
-CalibrationInput SyntheticInput(const Rig& initial, const Rig& truth, int wand_frames, uint64_t seed) {
+CalibrationInput SyntheticInput(const Rig& initial, const Rig& truth, int wand_frames,
+                                uint64_t seed) {
   CalibrationInput in;
   in.initial = initial;
   in.tools = Tools();
@@ -276,7 +297,8 @@ TEST(WandCalibrationSynthetic, CalibratesBrownConradyCameras) {
   for (size_t c = 0; c < truth.cameras.size(); ++c) {
     truth.cameras[c].intrinsics = BrownConrady(512, 512);
     truth.cameras[c].intrinsics.params[4] *= 1 + 0.05 * static_cast<double>(c);
-    initial.cameras[c].intrinsics = {BrownConradyModel::kId, 512, 512, {750, 750, 255.5, 255.5, 0, 0, 0, 0, 0}};
+    initial.cameras[c].intrinsics = {
+        BrownConradyModel::kId, 512, 512, {750, 750, 255.5, 255.5, 0, 0, 0, 0, 0}};
   }
   CalibrationInput in = SyntheticInput(initial, truth, 800, 2);
   const CalibrationResult r = CalibrateRig(in);
@@ -289,7 +311,8 @@ TEST(WandCalibrationSynthetic, CalibratesBrownConradyCameras) {
   }
   // k1 is what a user checks; k2, k3 and the tangential terms trade off against each other.
   for (size_t c = 0; c < truth.cameras.size(); ++c) {
-    EXPECT_NEAR(r.rig.cameras[c].intrinsics.params[4] / truth.cameras[c].intrinsics.params[4], 1.0, 0.05);
+    EXPECT_NEAR(r.rig.cameras[c].intrinsics.params[4] / truth.cameras[c].intrinsics.params[4], 1.0,
+                0.05);
   }
 }
 
@@ -333,14 +356,16 @@ TEST(WandCalibrationSynthetic, CameraThatSharesTooFewFramesWithAnyOtherIsNamed) 
   ASSERT_EQ(kept, 100);
   const CalibrationResult r = CalibrateRig(in);
   EXPECT_FALSE(r.cameras[5].calibrated);
-  EXPECT_NE(r.cameras[5].problem.find("shares too few wand frames"), std::string::npos) << r.cameras[5].problem;
+  EXPECT_NE(r.cameras[5].problem.find("shares too few wand frames"), std::string::npos)
+      << r.cameras[5].problem;
   ExpectAccurate(r, truth, 5);
 }
 
 TEST(WandCalibrationSynthetic, BadInputIsAClearError) {
   const Rig truth = sim::MakeRingRig({});
   CalibrationInput in = SyntheticInput(truth, truth, 50, 6);
-  auto error_of = [](const CalibrationInput& input, const CalibrationOptions& options = {}) -> std::string {
+  auto error_of = [](const CalibrationInput& input,
+                     const CalibrationOptions& options = {}) -> std::string {
     try {
       CalibrateRig(input, options);
     } catch (const InputError& e) {
@@ -348,13 +373,17 @@ TEST(WandCalibrationSynthetic, BadInputIsAClearError) {
     }
     return "";
   };
-  EXPECT_NE(error_of(in).find("too few wand frames: the wand was seen by two or more cameras in 50 of 70 frames"),
-            std::string::npos) << error_of(in);
+  EXPECT_NE(error_of(in).find(
+                "too few wand frames: the wand was seen by two or more cameras in 50 of 70 frames"),
+            std::string::npos)
+      << error_of(in);
   CalibrationOptions bad;
   bad.threads = 0;
   EXPECT_NE(error_of(in, bad).find("threads"), std::string::npos);
   in.initial.cameras[1].intrinsics.params.pop_back();
-  EXPECT_NE(error_of(in).find("camera cam1: model PIXEL_RADIAL needs 5 parameters"), std::string::npos) << error_of(in);
+  EXPECT_NE(error_of(in).find("camera cam1: model PIXEL_RADIAL needs 5 parameters"),
+            std::string::npos)
+      << error_of(in);
   in.initial.cameras.clear();
   EXPECT_NE(error_of(in).find("no cameras"), std::string::npos);
 }

@@ -20,7 +20,8 @@ std::array<Eigen::Vector2d, 3> AlongLine(const Eigen::Vector2d& p, const Eigen::
                                          const Eigen::Vector2d& r) {
   std::array<Eigen::Vector2d, 3> pts{p, q, r};
   // The pair farthest apart are the ends.
-  const double d01 = (p - q).squaredNorm(), d02 = (p - r).squaredNorm(), d12 = (q - r).squaredNorm();
+  const double d01 = (p - q).squaredNorm(), d02 = (p - r).squaredNorm(),
+               d12 = (q - r).squaredNorm();
   if (d01 >= d02 && d01 >= d12) return {pts[0], pts[2], pts[1]};
   if (d02 >= d01 && d02 >= d12) return {pts[0], pts[1], pts[2]};
   return {pts[1], pts[0], pts[2]};
@@ -33,22 +34,27 @@ CalibrationTools CalibrationTools::FromMarkerSet(const MarkerSet& set, const std
   tools.marker_diameter_m = set.diameter_m;
   auto find = [&](const std::string& name, const std::string& body) {
     const int i = set.Find(name);
-    if (i < 0) throw InputError(file + ": calibration tools need marker " + name + " (on body " + body + ")");
+    if (i < 0)
+      throw InputError(file + ": calibration tools need marker " + name + " (on body " + body +
+                       ")");
     if (set.markers[i].body != body) {
-      throw InputError(file + ": marker " + name + " must be on body " + body + ", not " + set.markers[i].body);
+      throw InputError(file + ": marker " + name + " must be on body " + body + ", not " +
+                       set.markers[i].body);
     }
     return set.markers[i].offset;
   };
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector3d o = find("W" + std::to_string(k), "wand");
     if (std::abs(o.y()) > 1e-9 || std::abs(o.z()) > 1e-9) {
-      throw InputError(file + ": wand marker W" + std::to_string(k) + " must lie on the wand's +X axis");
+      throw InputError(file + ": wand marker W" + std::to_string(k) +
+                       " must lie on the wand's +X axis");
     }
     tools.wand_offsets_m[k] = o.x();
   }
   const auto& w = tools.wand_offsets_m;
   if (!(w[0] == 0 && w[1] > 0 && w[2] > w[1] && w[1] < 0.45 * w[2] && w[1] > 0.1 * w[2])) {
-    throw InputError(file + ": wand offsets must be 0 < W1 < W2 with W1 between 0.1 and 0.45 of W2 "
+    throw InputError(file +
+                     ": wand offsets must be 0 < W1 < W2 with W1 between 0.1 and 0.45 of W2 "
                      "(so that its ends can be told apart)");
   }
   for (int k = 0; k < 4; ++k) tools.lframe_m[k] = find("L" + std::to_string(k), "lframe");

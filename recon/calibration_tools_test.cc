@@ -16,19 +16,22 @@
 namespace mocap::recon {
 namespace {
 
-// A marker set describing tools of the given wand offsets and L-frame arms (x of L1 and L2, y of L3).
+// A marker set describing tools of the given wand offsets and L-frame arms (x of L1 and L2, y of
+// L3).
 MarkerSet ToolsSet(double w1, double w2, double l1, double l2, double l3) {
   MarkerSet set;
   set.name = "tools";
   set.diameter_m = 0.019;
-  set.markers = {{"W0", "wand", {0, 0, 0}},      {"W1", "wand", {w1, 0, 0}},
-                 {"W2", "wand", {w2, 0, 0}},     {"L0", "lframe", {0, 0, 0.03}},
+  set.markers = {{"W0", "wand", {0, 0, 0}},       {"W1", "wand", {w1, 0, 0}},
+                 {"W2", "wand", {w2, 0, 0}},      {"L0", "lframe", {0, 0, 0.03}},
                  {"L1", "lframe", {l1, 0, 0.03}}, {"L2", "lframe", {l2, 0, 0.03}},
                  {"L3", "lframe", {0, l3, 0.03}}};
   return set;
 }
 
-CalibrationTools StandardTools() { return CalibrationTools::FromMarkerSet(ToolsSet(0.18, 0.5, 0.35, 0.8, 0.5), "tools.yaml"); }
+CalibrationTools StandardTools() {
+  return CalibrationTools::FromMarkerSet(ToolsSet(0.18, 0.5, 0.35, 0.8, 0.5), "tools.yaml");
+}
 
 std::vector<ImagePoint> ToolPoints(const std::vector<Eigen::Vector2d>& pixels) {
   std::vector<ImagePoint> points;
@@ -51,7 +54,8 @@ TEST(CalibrationToolsFromMarkerSet, TakesTheWandAndLFrameGeometryOfAnyValidSet) 
   std::mt19937_64 rng(31);
   std::uniform_real_distribution<double> length(0.2, 1.2), share(0.12, 0.43), arm(0.2, 1.0);
   for (int i = 0; i < 100; ++i) {
-    const double w2 = length(rng), w1 = share(rng) * w2, l2 = arm(rng), l1 = share(rng) * l2, l3 = arm(rng);
+    const double w2 = length(rng), w1 = share(rng) * w2, l2 = arm(rng), l1 = share(rng) * l2,
+                 l3 = arm(rng);
     const MarkerSet set = ToolsSet(w1, w2, l1, l2, l3);
     const CalibrationTools tools = CalibrationTools::FromMarkerSet(set, "t.yaml");
     EXPECT_EQ(tools.wand_offsets_m[0], 0);
@@ -77,19 +81,24 @@ TEST(CalibrationToolsFromMarkerSet, BadSetsNameTheFileAndTheMarkerOrRule) {
             "tools.yaml: marker L2 must be on body lframe, not wand");
   MarkerSet bent = ToolsSet(0.18, 0.5, 0.35, 0.8, 0.5);
   bent.markers[bent.Find("W1")].offset.z() = 0.01;
-  EXPECT_NE(ToolsError([&] { CalibrationTools::FromMarkerSet(bent, "tools.yaml"); })
-                .find("tools.yaml: wand marker W1 must lie on the wand's +X axis"),
+  EXPECT_NE(ToolsError([&] {
+              CalibrationTools::FromMarkerSet(bent, "tools.yaml");
+            }).find("tools.yaml: wand marker W1 must lie on the wand's +X axis"),
             std::string::npos);
   // Ends that cannot be told apart: the middle marker halfway, or at an end.
-  for (const auto& [w1, w2] : std::vector<std::pair<double, double>>{{0.25, 0.5}, {0.02, 0.5}, {0.6, 0.5}, {0.2, 0.2}}) {
-    EXPECT_NE(ToolsError([&] { CalibrationTools::FromMarkerSet(ToolsSet(w1, w2, 0.35, 0.8, 0.5), "tools.yaml"); })
-                  .find("tools.yaml: wand offsets must be 0 < W1 < W2"),
+  for (const auto& [w1, w2] :
+       std::vector<std::pair<double, double>>{{0.25, 0.5}, {0.02, 0.5}, {0.6, 0.5}, {0.2, 0.2}}) {
+    EXPECT_NE(ToolsError([&] {
+                CalibrationTools::FromMarkerSet(ToolsSet(w1, w2, 0.35, 0.8, 0.5), "tools.yaml");
+              }).find("tools.yaml: wand offsets must be 0 < W1 < W2"),
               std::string::npos)
         << w1 << " " << w2;
   }
   MarkerSet shifted = ToolsSet(0.18, 0.5, 0.35, 0.8, 0.5);
   for (int k = 0; k < 3; ++k) shifted.markers[k].offset.x() += 0.05;  // W0 not at the origin
-  EXPECT_NE(ToolsError([&] { CalibrationTools::FromMarkerSet(shifted, "tools.yaml"); }).find("wand offsets"),
+  EXPECT_NE(ToolsError([&] {
+              CalibrationTools::FromMarkerSet(shifted, "tools.yaml");
+            }).find("wand offsets"),
             std::string::npos);
 }
 
@@ -97,7 +106,8 @@ TEST(CalibrationToolsLabelWand, LabelsRandomWandImagesInAnyOrder) {
   const CalibrationTools tools = StandardTools();
   const double ratio = tools.wand_offsets_m[1] / tools.wand_offsets_m[2];
   std::mt19937_64 rng(32);
-  std::uniform_real_distribution<double> place(0, 1000), angle(-M_PI, M_PI), length(30, 500), noise(-0.25, 0.25);
+  std::uniform_real_distribution<double> place(0, 1000), angle(-M_PI, M_PI), length(30, 500),
+      noise(-0.25, 0.25);
   for (int i = 0; i < 1000; ++i) {
     const Eigen::Vector2d a{place(rng), place(rng)};
     const double turn = angle(rng), l = length(rng);
@@ -127,7 +137,8 @@ TEST(CalibrationToolsLabelWand, RefusesWhatIsNotTheWand) {
     const double off = 1.5 * (options.line_tolerance_px + 0.01 * l);
     EXPECT_FALSE(LabelWand(ToolPoints({w0, w1 + off * across, w2}), tools));
     // Divided otherwise than the wand is.
-    EXPECT_FALSE(LabelWand(ToolPoints({w0, a + (ratio + 1.5 * options.ratio_tolerance) * l * dir, w2}), tools));
+    EXPECT_FALSE(LabelWand(
+        ToolPoints({w0, a + (ratio + 1.5 * options.ratio_tolerance) * l * dir, w2}), tools));
     // Too short to trust, though shaped as the wand.
     const double short_l = 0.9 * options.min_length_px;
     EXPECT_FALSE(LabelWand(ToolPoints({a, a + ratio * short_l * dir, a + short_l * dir}), tools));
@@ -145,15 +156,18 @@ TEST(CalibrationToolsLabelWand, RefusesWhatIsNotTheWand) {
 TEST(CalibrationToolsLabelLFrame, LabelsRandomLFrameImagesInAnyOrderTurnAndSize) {
   const CalibrationTools tools = StandardTools();
   std::mt19937_64 rng(34);
-  std::uniform_real_distribution<double> place(200, 800), angle(-M_PI, M_PI), scale(60, 600), noise(-0.2, 0.2);
+  std::uniform_real_distribution<double> place(200, 800), angle(-M_PI, M_PI), scale(60, 600),
+      noise(-0.2, 0.2);
   for (int i = 0; i < 1000; ++i) {
     const double turn = angle(rng), s = scale(rng);
     // Seen from above or from below the floor's plane (mirrored).
     const double mirror = std::bernoulli_distribution(0.5)(rng) ? -1 : 1;
     const Eigen::Vector2d origin{place(rng), place(rng)};
-    const Eigen::Matrix2d r = Eigen::Rotation2Dd(turn).toRotationMatrix() * Eigen::Vector2d(1, mirror).asDiagonal();
+    const Eigen::Matrix2d r =
+        Eigen::Rotation2Dd(turn).toRotationMatrix() * Eigen::Vector2d(1, mirror).asDiagonal();
     std::vector<Eigen::Vector2d> truth;
-    for (const Eigen::Vector3d& p : tools.lframe_m) truth.push_back(origin + s * r * p.head<2>() + Eigen::Vector2d{noise(rng), noise(rng)});
+    for (const Eigen::Vector3d& p : tools.lframe_m)
+      truth.push_back(origin + s * r * p.head<2>() + Eigen::Vector2d{noise(rng), noise(rng)});
     std::vector<Eigen::Vector2d> shuffled = truth;
     std::shuffle(shuffled.begin(), shuffled.end(), rng);
     const auto labels = LabelLFrame(ToolPoints(shuffled), tools);
@@ -170,7 +184,8 @@ TEST(CalibrationToolsLabelLFrame, RefusesWhatIsNotTheLFrame) {
     const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle(rng)).toRotationMatrix();
     const double s = scale(rng);
     std::vector<Eigen::Vector2d> px;
-    for (const Eigen::Vector3d& p : tools.lframe_m) px.push_back(Eigen::Vector2d(500, 500) + s * r * p.head<2>());
+    for (const Eigen::Vector3d& p : tools.lframe_m)
+      px.push_back(Eigen::Vector2d(500, 500) + s * r * p.head<2>());
     const Eigen::Vector2d along = r.col(0), across = r.col(1);
     const double long_arm = s * tools.lframe_m[2].x();
     EXPECT_TRUE(LabelLFrame(ToolPoints(px), tools));
@@ -191,7 +206,8 @@ TEST(CalibrationToolsLabelLFrame, RefusesWhatIsNotTheLFrame) {
   }
   // Too small an image to trust: the long arm under 20 px.
   std::vector<Eigen::Vector2d> tiny;
-  for (const Eigen::Vector3d& p : tools.lframe_m) tiny.push_back(Eigen::Vector2d(50, 50) + 20 * p.head<2>());
+  for (const Eigen::Vector3d& p : tools.lframe_m)
+    tiny.push_back(Eigen::Vector2d(50, 50) + 20 * p.head<2>());
   EXPECT_FALSE(LabelLFrame(ToolPoints(tiny), tools));
 }
 

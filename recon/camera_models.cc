@@ -50,10 +50,10 @@ std::string CameraModelNames() {
 Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p) {
   MOCAP_CHECK(static_cast<int>(camera.params.size()) == CameraModelNumParams(camera.model_id));
   Eigen::Vector2d uv;
-#define MOCAP_CAMERA_MODEL_CASE(M)                                                    \
-  if (camera.model_id == M::kId) {                                                    \
-    M::ImgFromCam(camera.params.data(), p.x(), p.y(), p.z(), &uv.x(), &uv.y());       \
-    return uv;                                                                        \
+#define MOCAP_CAMERA_MODEL_CASE(M)                                              \
+  if (camera.model_id == M::kId) {                                              \
+    M::ImgFromCam(camera.params.data(), p.x(), p.y(), p.z(), &uv.x(), &uv.y()); \
+    return uv;                                                                  \
   }
   MOCAP_CAMERA_MODELS
 #undef MOCAP_CAMERA_MODEL_CASE
@@ -64,10 +64,10 @@ Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p) {
 Eigen::Vector2d CamFromImg(const Camera& camera, const Eigen::Vector2d& pixel) {
   MOCAP_CHECK(static_cast<int>(camera.params.size()) == CameraModelNumParams(camera.model_id));
   Eigen::Vector2d xy;
-#define MOCAP_CAMERA_MODEL_CASE(M)                                                      \
-  if (camera.model_id == M::kId) {                                                      \
-    M::CamFromImg(camera.params.data(), pixel.x(), pixel.y(), &xy.x(), &xy.y());        \
-    return xy;                                                                          \
+#define MOCAP_CAMERA_MODEL_CASE(M)                                               \
+  if (camera.model_id == M::kId) {                                               \
+    M::CamFromImg(camera.params.data(), pixel.x(), pixel.y(), &xy.x(), &xy.y()); \
+    return xy;                                                                   \
   }
   MOCAP_CAMERA_MODELS
 #undef MOCAP_CAMERA_MODEL_CASE
@@ -99,7 +99,8 @@ float WholeMarkerRoundness(const Camera& camera, const Eigen::Vector2d& xn) {
   const Eigen::Matrix2d pixel = jacobian * jacobian.transpose() + along * along.transpose();
   // Eigenvalues of a symmetric 2 x 2: mean -+ the half difference.
   const double mean = 0.5 * pixel.trace();
-  const double half = std::sqrt(0.25 * (pixel(0, 0) - pixel(1, 1)) * (pixel(0, 0) - pixel(1, 1)) + pixel(0, 1) * pixel(0, 1));
+  const double half = std::sqrt(0.25 * (pixel(0, 0) - pixel(1, 1)) * (pixel(0, 0) - pixel(1, 1)) +
+                                pixel(0, 1) * pixel(0, 1));
   if (!(mean + half > 0)) return 1.0f;
   return static_cast<float>(std::sqrt(std::max(0.0, mean - half) / (mean + half)));
 }

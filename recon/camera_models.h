@@ -107,7 +107,8 @@ struct BrownConradyModel {
     const double radial = 1.0 + r2 * (params[4] + r2 * (params[5] + r2 * params[8]));
     const double dradial_dr2 = params[4] + r2 * (2.0 * params[5] + 3.0 * r2 * params[8]);
     const double p1 = params[6], p2 = params[7];
-    const double cross = 2.0 * xn * yn * dradial_dr2 + 2.0 * p1 * xn + 2.0 * p2 * yn;  // d xd / d yn = d yd / d xn
+    const double cross =
+        2.0 * xn * yn * dradial_dr2 + 2.0 * p1 * xn + 2.0 * p2 * yn;  // d xd / d yn = d yd / d xn
     j[0] = params[0] * (radial + 2.0 * xn * xn * dradial_dr2 + 2.0 * p1 * yn + 6.0 * p2 * xn);
     j[1] = params[0] * cross;
     j[2] = params[1] * cross;

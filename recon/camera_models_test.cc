@@ -12,9 +12,12 @@
 namespace mocap::recon {
 namespace {
 
-Camera PaperCamera() { return {PixelRadialModel::kId, 512, 512, {750, 752, 255.5, 254.0, 0.39e-7}}; }
+Camera PaperCamera() {
+  return {PixelRadialModel::kId, 512, 512, {750, 752, 255.5, 254.0, 0.39e-7}};
+}
 Camera OpenCvCamera() {
-  return {BrownConradyModel::kId, 512, 512, {740, 745, 250, 260, -0.12, 0.05, 0.001, -0.0007, 0.01}};
+  return {
+      BrownConradyModel::kId, 512, 512, {740, 745, 250, 260, -0.12, 0.05, 0.001, -0.0007, 0.01}};
 }
 
 // Every model: unproject(project(p)) gives back p's ray, over the whole image.
@@ -65,12 +68,14 @@ TEST(PixelRadial, MatchesThePapersFormula) {
 Camera WidePinholeCamera() { return {PixelRadialModel::kId, 640, 480, {300, 300, 320, 240, 0}}; }
 // A wide lens with strong barrel distortion (a 608 x 342 sensor at 432 px).
 Camera WideBarrelCamera() {
-  return {BrownConradyModel::kId, 608, 342, {432, 432, 304, 171, -0.23, 0.043, -0.001, 0.0007, -0.006}};
+  return {
+      BrownConradyModel::kId, 608, 342, {432, 432, 304, 171, -0.23, 0.043, -0.001, 0.0007, -0.006}};
 }
 
 // The image of a whole sphere (the pixels whose rays lie within its angular radius of its
 // centre's direction, on a fine grid of sub-pixels): its second moments' roundness.
-float SphereImageRoundness(const Camera& cam, const Eigen::Vector3d& centre, double alpha, Eigen::Vector2d* xn) {
+float SphereImageRoundness(const Camera& cam, const Eigen::Vector3d& centre, double alpha,
+                           Eigen::Vector2d* xn) {
   const Eigen::Vector2d c = ImgFromCam(cam, centre);
   // Up to 2.8 times longer than near the axis in the corners of the widest lens.
   const double across_px = 2 * alpha * cam.fx(), half = 1.6 * across_px, step = across_px / 60;
@@ -100,10 +105,12 @@ class WholeRoundness : public ::testing::TestWithParam<Camera> {};
 TEST_P(WholeRoundness, AWholeSphereReadsRoundAnywhereInTheImage) {
   const Camera cam = GetParam();
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(20, cam.width - 20.0), v(20, cam.height - 20.0), size_px(3, 8);
+  std::uniform_real_distribution<double> u(20, cam.width - 20.0), v(20, cam.height - 20.0),
+      size_px(3, 8);
   float least_raw = 1;
   for (int i = 0; i < 20; ++i) {
-    const Eigen::Vector3d centre = CamFromImg(cam, Eigen::Vector2d(u(rng), v(rng))).homogeneous().normalized();
+    const Eigen::Vector3d centre =
+        CamFromImg(cam, Eigen::Vector2d(u(rng), v(rng))).homogeneous().normalized();
     const double alpha = 0.5 * size_px(rng) / cam.fx();  // the image 3-8 px across near the axis
     Eigen::Vector2d xn;
     const float raw = SphereImageRoundness(cam, centre, alpha, &xn);
@@ -116,7 +123,8 @@ TEST_P(WholeRoundness, AWholeSphereReadsRoundAnywhereInTheImage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Lenses, WholeRoundness,
-                         ::testing::Values(PaperCamera(), OpenCvCamera(), WidePinholeCamera(), WideBarrelCamera()));
+                         ::testing::Values(PaperCamera(), OpenCvCamera(), WidePinholeCamera(),
+                                           WideBarrelCamera()));
 
 // The normalized ray of a pixel drawn anywhere in the camera's image.
 Eigen::Vector2d RandomRayInImage(const Camera& cam, std::mt19937* rng) {
@@ -136,10 +144,15 @@ TEST_P(WholeRoundness, ThePixelJacobianIsTheProjectionsDerivative) {
     Eigen::Matrix2d numeric;
     for (int k = 0; k < 2; ++k) {
       const Eigen::Vector2d d = kStep * Eigen::Vector2d::Unit(k);
-      numeric.col(k) = (ImgFromCam(cam, (xn + d).homogeneous()) - ImgFromCam(cam, (xn - d).homogeneous())) / (2 * kStep);
+      numeric.col(k) =
+          (ImgFromCam(cam, (xn + d).homogeneous()) - ImgFromCam(cam, (xn - d).homogeneous())) /
+          (2 * kStep);
     }
     const Eigen::Matrix2d analytic = PixelJacobian(cam, xn);
-    EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-6 * cam.fx()) << "at " << xn.transpose() << "\n" << analytic << "\n" << numeric;
+    EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-6 * cam.fx())
+        << "at " << xn.transpose() << "\n"
+        << analytic << "\n"
+        << numeric;
   }
 }
 
@@ -154,7 +167,8 @@ TEST_P(WholeRoundness, RoundAsWholeReadsAsTheRoundnessAgainstAWholeImage) {
     const Eigen::Vector2d xn = RandomRayInImage(cam, &rng);
     const float roundness = static_cast<float>(unit(rng));
     const double least = unit(rng);
-    EXPECT_EQ(RoundAsWhole(cam, roundness, xn, least), RoundnessAgainstWhole(cam, roundness, xn) >= least);
+    EXPECT_EQ(RoundAsWhole(cam, roundness, xn, least),
+              RoundnessAgainstWhole(cam, roundness, xn) >= least);
     differ_from_raw += (roundness >= least) != (RoundnessAgainstWhole(cam, roundness, xn) >= least);
   }
   EXPECT_GT(differ_from_raw, 0);  // the lens's word mattered in some draws

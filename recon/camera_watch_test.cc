@@ -75,7 +75,8 @@ ObservationFrame Observe(const Rig& truth, const std::vector<Eigen::Vector3d>& m
     if (c == how.dropped_camera) continue;
     const int ghosts = c == how.ghost_camera ? 25 : how.ghosts;
     for (int g = 0; g < ghosts; ++g)
-      f.cameras[c].push_back({Draw2(u, *rng).cwiseProduct(Eigen::Vector2d(k.width - 1, k.height - 1))});
+      f.cameras[c].push_back(
+          {Draw2(u, *rng).cwiseProduct(Eigen::Vector2d(k.width - 1, k.height - 1))});
     if (c == how.ghost_camera) continue;
     for (const Eigen::Vector3d& x : markers) {
       const auto px = truth.cameras[c].Project(x);

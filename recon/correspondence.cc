@@ -9,14 +9,16 @@
 namespace mocap::recon {
 namespace {
 
-constexpr int kCell = 16;      // grid cell, ideal pixels
-constexpr int kMargin = 64;    // undistortion can move points outside the image
+constexpr int kCell = 16;    // grid cell, ideal pixels
+constexpr int kMargin = 64;  // undistortion can move points outside the image
 
 }  // namespace
 
 std::string CorrespondenceOptions::Validate() const {
-  if (!(epipolar_tolerance_px > 0 && epipolar_tolerance_px < 50)) return "epipolar_tolerance_px must be in (0, 50)";
-  if (!(reprojection_tolerance_px > 0 && reprojection_tolerance_px < 50)) return "reprojection_tolerance_px must be in (0, 50)";
+  if (!(epipolar_tolerance_px > 0 && epipolar_tolerance_px < 50))
+    return "epipolar_tolerance_px must be in (0, 50)";
+  if (!(reprojection_tolerance_px > 0 && reprojection_tolerance_px < 50))
+    return "reprojection_tolerance_px must be in (0, 50)";
   if (min_cameras < 2) return "min_cameras must be at least 2";
   return "";
 }
@@ -89,14 +91,16 @@ void PreparedFrame::ForWithin(int camera, const Eigen::Vector2d& q, double radiu
   }
 }
 
-void PreparedFrame::Near(int camera, const Eigen::Vector2d& q, double radius_px, std::vector<int>* out) const {
+void PreparedFrame::Near(int camera, const Eigen::Vector2d& q, double radius_px,
+                         std::vector<int>* out) const {
   const CameraPoints& cp = points(camera);
   ForWithin(camera, q, radius_px, [&](int i, double) {
     if (!used(camera, i) && !cp.merged[i]) out->push_back(i);
   });
 }
 
-int PreparedFrame::Nearest(int camera, const Eigen::Vector2d& q, double radius_px, bool include_used) const {
+int PreparedFrame::Nearest(int camera, const Eigen::Vector2d& q, double radius_px,
+                           bool include_used) const {
   int best = -1;
   double best_d2 = radius_px * radius_px;
   ForWithin(camera, q, radius_px, [&](int i, double d2) {
@@ -135,7 +139,8 @@ void PreparedFrame::ForNearLine(int camera, const Eigen::Vector3d& l, double tol
   }
 }
 
-std::optional<Eigen::Vector2d> PreparedFrame::ProjectIdeal(int camera, const Eigen::Vector3d& world) const {
+std::optional<Eigen::Vector2d> PreparedFrame::ProjectIdeal(int camera,
+                                                           const Eigen::Vector3d& world) const {
   const Eigen::Matrix<double, 3, 4>& rt = points(camera).cam_from_world;
   const Eigen::Vector3d p = rt.leftCols<3>() * world + rt.col(3);
   if (p.z() <= RigCamera::kLeastDepthM) return std::nullopt;
@@ -154,7 +159,8 @@ Eigen::Vector3d EpipolarLine(const Rig& rig, int a, int b, const Eigen::Vector2d
   const Eigen::Vector3d ln = b_from_a.translation.cross(ray);
   const Camera& k = cb.intrinsics;
   // Into ideal pixels: x = (u - cx) / fx.
-  Eigen::Vector3d l(ln.x() / k.fx(), ln.y() / k.fy(), ln.z() - ln.x() * k.cx() / k.fx() - ln.y() * k.cy() / k.fy());
+  Eigen::Vector3d l(ln.x() / k.fx(), ln.y() / k.fy(),
+                    ln.z() - ln.x() * k.cx() / k.fx() - ln.y() * k.cy() / k.fy());
   return l / l.head<2>().norm();
 }
 
@@ -164,8 +170,8 @@ namespace {
 // (J^T J to `jtj`, J^T r to `jtr`; pinhole, as ideal pixels are undistorted). False, adding
 // nothing more, where `x` is behind a view's camera.
 bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vector<RayView>& views,
-                                    const std::vector<double>* weights, const Eigen::Vector3d& x, Eigen::Matrix3d* jtj,
-                                    Eigen::Vector3d* jtr) {
+                                    const std::vector<double>* weights, const Eigen::Vector3d& x,
+                                    Eigen::Matrix3d* jtj, Eigen::Vector3d* jtr) {
   for (size_t i = 0; i < views.size(); ++i) {
     const RayView& v = views[i];
     const double w = weights ? (*weights)[i] : 1.0;
@@ -177,7 +183,8 @@ bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vecto
     const double iz = 1.0 / p.z();
     const Eigen::Vector2d& obs = frame.ideal(v.camera, v.point);
     const double fx = rc.intrinsics.fx(), fy = rc.intrinsics.fy();
-    const Eigen::Vector2d res(fx * p.x() * iz + rc.intrinsics.cx() - obs.x(), fy * p.y() * iz + rc.intrinsics.cy() - obs.y());
+    const Eigen::Vector2d res(fx * p.x() * iz + rc.intrinsics.cx() - obs.x(),
+                              fy * p.y() * iz + rc.intrinsics.cy() - obs.y());
     Eigen::Matrix<double, 2, 3> dp;
     dp << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
     const Eigen::Matrix<double, 2, 3> j = dp * r;
@@ -187,10 +194,10 @@ bool AddReprojectionNormalEquations(const PreparedFrame& frame, const std::vecto
   return true;
 }
 
-
 }  // namespace
 
-std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views,
+std::optional<Point3D> TriangulateViews(const PreparedFrame& frame,
+                                        const std::vector<RayView>& views,
                                         const std::vector<double>* weights) {
   if (views.size() < 2 || (weights && weights->size() != views.size())) return std::nullopt;
   const Rig& rig = frame.rig();
@@ -198,8 +205,8 @@ std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::v
   for (size_t i = 0; i < views.size(); ++i) {
     const RayView& v = views[i];
     const Camera& k = rig.cameras[v.camera].intrinsics;
-    dlt.Add(frame.cam_from_world(v.camera), k, NormalizedFromIdeal(k, frame.ideal(v.camera, v.point)),
-            weights ? (*weights)[i] : 1.0);
+    dlt.Add(frame.cam_from_world(v.camera), k,
+            NormalizedFromIdeal(k, frame.ideal(v.camera, v.point)), weights ? (*weights)[i] : 1.0);
   }
   const auto linear = dlt.Solve();
   if (!linear) return std::nullopt;
@@ -224,7 +231,9 @@ std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::v
     if (p.z() <= RigCamera::kLeastDepthM) return std::nullopt;
     const Camera& k = rig.cameras[v.camera].intrinsics;
     const Eigen::Vector2d& seen = frame.ideal(v.camera, v.point);
-    sum_px += (Eigen::Vector2d(k.fx() * p.x() / p.z() + k.cx(), k.fy() * p.y() / p.z() + k.cy()) - seen).squaredNorm();
+    sum_px +=
+        (Eigen::Vector2d(k.fx() * p.x() / p.z() + k.cx(), k.fy() * p.y() / p.z() + k.cy()) - seen)
+            .squaredNorm();
     // Distance from the ray through the seen pixel, in the camera's frame.
     const Eigen::Vector2d xn = NormalizedFromIdeal(k, seen);
     const Eigen::Vector3d dir = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
@@ -239,8 +248,8 @@ namespace {
 
 // The views of `frame` at `x`: the seed pair, and in every other camera the unused image
 // nearest x's projection within the reprojection tolerance (appended to `views`, cleared).
-void GatherViews(const PreparedFrame& frame, const RayView& a, const RayView& b, const Eigen::Vector3d& x,
-                 double tolerance_px, std::vector<RayView>* views) {
+void GatherViews(const PreparedFrame& frame, const RayView& a, const RayView& b,
+                 const Eigen::Vector3d& x, double tolerance_px, std::vector<RayView>* views) {
   views->assign({a, b});
   for (int c = 0; c < frame.num_cameras(); ++c) {
     if (c == a.camera || c == b.camera) continue;
@@ -252,13 +261,15 @@ void GatherViews(const PreparedFrame& frame, const RayView& a, const RayView& b,
 }
 
 bool HoldsView(const std::vector<RayView>& views, int camera, int point) {
-  return std::any_of(views.begin(), views.end(), [&](const RayView& v) { return v.camera == camera && v.point == point; });
+  return std::any_of(views.begin(), views.end(),
+                     [&](const RayView& v) { return v.camera == camera && v.point == point; });
 }
 
 // Whether two lists hold the same views, in any order (a camera gives a list one view at most).
 bool SameViews(const std::vector<RayView>& a, const std::vector<RayView>& b) {
-  return a.size() == b.size() &&
-         std::all_of(a.begin(), a.end(), [&](const RayView& v) { return HoldsView(b, v.camera, v.point); });
+  return a.size() == b.size() && std::all_of(a.begin(), a.end(), [&](const RayView& v) {
+           return HoldsView(b, v.camera, v.point);
+         });
 }
 
 }  // namespace

@@ -43,11 +43,11 @@ struct Point3D {
 };
 
 struct CorrespondenceOptions {
-  double epipolar_tolerance_px = 2.0;     // a partner lies this close to the epipolar line
-  double reprojection_tolerance_px = 1.5; // a further view lies this close to the projection
-  int min_cameras = 3;                    // rays that must meet for a new point
-  double min_depth_m = 0.3;               // points nearer a camera than this are not markers
-  std::string Validate() const;           // empty when valid
+  double epipolar_tolerance_px = 2.0;      // a partner lies this close to the epipolar line
+  double reprojection_tolerance_px = 1.5;  // a further view lies this close to the projection
+  int min_cameras = 3;                     // rays that must meet for a new point
+  double min_depth_m = 0.3;                // points nearer a camera than this are not markers
+  std::string Validate() const;            // empty when valid
 };
 
 // A frame's image points, undistorted and bucketed; tracks which are taken. Copies share the
@@ -69,7 +69,9 @@ class PreparedFrame {
   float intensity(int camera, int point) const { return points(camera).intensity[point]; }
   // Set by whoever knows whose image it is (the tracker, from its light): too dim for a whole
   // marker's, its centre off towards the part in sight however round it looks.
-  bool partly_hidden(int camera, int point) const { return (mark(camera, point) & kPartlyHidden) != 0; }
+  bool partly_hidden(int camera, int point) const {
+    return (mark(camera, point) & kPartlyHidden) != 0;
+  }
   void set_partly_hidden(int camera, int point) { mark(camera, point) |= kPartlyHidden; }
   // A half of a merged blob (ImagePoint::split_px), not a blob of its own: its centre is off
   // by what the equal-disk split misses (a pixel where one marker is partly hidden).
@@ -82,12 +84,16 @@ class PreparedFrame {
   const Rig& rig() const { return rig_; }
   // Camera `camera`'s [R | t] (camera from world), converted from its quaternion once per frame:
   // every projection and Jacobian of the frame uses it.
-  const Eigen::Matrix<double, 3, 4>& cam_from_world(int camera) const { return points(camera).cam_from_world; }
+  const Eigen::Matrix<double, 3, 4>& cam_from_world(int camera) const {
+    return points(camera).cam_from_world;
+  }
 
   // Every unused, unmerged point of `camera` within `radius_px` of `ideal_px` (appended).
-  void Near(int camera, const Eigen::Vector2d& ideal_px, double radius_px, std::vector<int>* out) const;
+  void Near(int camera, const Eigen::Vector2d& ideal_px, double radius_px,
+            std::vector<int>* out) const;
   // The unused point of `camera` nearest `ideal_px` within `radius_px`, or -1.
-  int Nearest(int camera, const Eigen::Vector2d& ideal_px, double radius_px, bool include_used = false) const;
+  int Nearest(int camera, const Eigen::Vector2d& ideal_px, double radius_px,
+              bool include_used = false) const;
   // Calls fn(point) for every unused point of `camera` within `tolerance_px` of the line
   // a u + b v + c = 0 (ideal pixels, a^2 + b^2 = 1). Defined in correspondence.cc.
   template <typename Fn>
@@ -126,7 +132,8 @@ class PreparedFrame {
 // reprojection error. nullopt when the rays do not pin it down or it lands behind a camera.
 // `weights` (one per view, or null: all 1) scale each view's squared residual: a view known to
 // be off (a partly hidden image) pulls less. residual_px stays the views' plain RMS.
-std::optional<Point3D> TriangulateViews(const PreparedFrame& frame, const std::vector<RayView>& views,
+std::optional<Point3D> TriangulateViews(const PreparedFrame& frame,
+                                        const std::vector<RayView>& views,
                                         const std::vector<double>* weights = nullptr);
 
 // New points from the frame's unused image points: each needs rays from `min_cameras` cameras

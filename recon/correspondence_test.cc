@@ -1,6 +1,8 @@
 // Correspondence on the ring rig: every marker found and no ghost, exact triangulation without
 // noise, a merged blob's halves, and the triangulation normal as the cost's curvature.
 
+#include "recon/correspondence.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -8,7 +10,6 @@
 #include <random>
 
 #include "core/random_draws.h"
-#include "recon/correspondence.h"
 #include "recon/test_scene.h"
 #include "recon/triangulation.h"
 
@@ -68,7 +69,8 @@ TEST(Correspondence, AViewWeighedLessPullsThePointLess) {
   for (size_t c = 0; c < s.rig.cameras.size(); ++c) {
     const auto px = s.rig.cameras[c].Project(x);
     ASSERT_TRUE(px);
-    f.cameras[c].push_back({*px + (c == 0 ? Eigen::Vector2d(1.0, 0) : Eigen::Vector2d::Zero()), false, 1.0f});
+    f.cameras[c].push_back(
+        {*px + (c == 0 ? Eigen::Vector2d(1.0, 0) : Eigen::Vector2d::Zero()), false, 1.0f});
     views.push_back({static_cast<int>(c), 0});
   }
   PreparedFrame prepared(s.rig, f);
@@ -80,7 +82,8 @@ TEST(Correspondence, AViewWeighedLessPullsThePointLess) {
   weights[0] = 0.01;
   const auto weighted = TriangulateViews(prepared, views, &weights);
   ASSERT_TRUE(weighted);
-  const double off_plain = (plain->position - x).norm(), off_weighted = (weighted->position - x).norm();
+  const double off_plain = (plain->position - x).norm(),
+               off_weighted = (weighted->position - x).norm();
   EXPECT_GT(off_plain, 1e-4);
   EXPECT_LT(off_weighted, off_plain / 20);
   // The residual is the plain RMS of the reprojection errors there: camera 0's near its 1 px.
@@ -129,7 +132,8 @@ TEST(Correspondence, AMergedBlobsHalvesAreItsTwoMarkersImages) {
   // Both markers are found from the halves and the other cameras' images.
   const std::vector<Point3D> points = FindPoints(&prepared, {});
   int found = 0;
-  for (const Point3D& p : points) found += (p.position - a).norm() < 1e-3 || (p.position - b).norm() < 1e-3;
+  for (const Point3D& p : points)
+    found += (p.position - a).norm() < 1e-3 || (p.position - b).norm() < 1e-3;
   EXPECT_EQ(found, 2);
 }
 
@@ -150,11 +154,14 @@ TEST(Correspondence, TriangulationNormalIsTheReprojectionCostsCurvature) {
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::Vector3d d = 0.001 * Draw3(n, rng).normalized();
     double cost = 0;
-    for (const RayView& v : views) cost += (*prepared.ProjectIdeal(v.camera, x + d) - prepared.ideal(v.camera, v.point)).squaredNorm();
+    for (const RayView& v : views)
+      cost += (*prepared.ProjectIdeal(v.camera, x + d) - prepared.ideal(v.camera, v.point))
+                  .squaredNorm();
     EXPECT_NEAR(cost, d.dot(p->normal * d), 0.02 * cost) << trial;
   }
   const Eigen::Vector3d bisector = ((x - s.rig.cameras[0].CenterInWorld()).normalized() +
-                                    (x - s.rig.cameras[1].CenterInWorld()).normalized()).normalized();
+                                    (x - s.rig.cameras[1].CenterInWorld()).normalized())
+                                       .normalized();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(p->normal);
   EXPECT_GT(std::abs(eig.eigenvectors().col(0).dot(bisector)), 0.95);
 }

@@ -24,13 +24,15 @@ double ImageMagnification(const RigCamera& camera, const Eigen::Vector3d& world)
 
 ImageLight::ImageLight(int num_cameras) : cameras_(num_cameras, CameraLight{{}, 0, 0, kNaN}) {}
 
-double ImageLight::Share(const RigCamera& camera, int index, const Eigen::Vector3d& world, float intensity) const {
+double ImageLight::Share(const RigCamera& camera, int index, const Eigen::Vector3d& world,
+                         float intensity) const {
   const double light = cameras_[index].median;
   if (!(intensity > 0) || !std::isfinite(light)) return kNaN;
   return intensity / ImageMagnification(camera, world) / light;
 }
 
-void ImageLight::Learn(const RigCamera& camera, int index, const Eigen::Vector3d& world, float intensity) {
+void ImageLight::Learn(const RigCamera& camera, int index, const Eigen::Vector3d& world,
+                       float intensity) {
   if (!(intensity > 0)) return;
   const double per_magnification = intensity / ImageMagnification(camera, world);
   if (!std::isfinite(per_magnification)) return;

@@ -21,8 +21,8 @@ namespace mocap::recon {
 
 class ImageLight {
  public:
-  static constexpr int kWindow = 256;     // images per camera the median is over
-  static constexpr int kMinImages = 64;   // images learned before a camera's light is known
+  static constexpr int kWindow = 256;       // images per camera the median is over
+  static constexpr int kMinImages = 64;     // images learned before a camera's light is known
   static constexpr int kRefreshEvery = 32;  // images learned between recomputed medians
 
   explicit ImageLight(int num_cameras = 0);
@@ -30,7 +30,8 @@ class ImageLight {
   // The share of a whole marker's light that an image of `intensity` (ImagePoint::intensity)
   // gives of a marker at `world` in `camera` (camera `index` of the rig): about 1 whole, 0.5 half
   // hidden; NaN while the camera's light is not known, or the intensity is not (0).
-  double Share(const RigCamera& camera, int index, const Eigen::Vector3d& world, float intensity) const;
+  double Share(const RigCamera& camera, int index, const Eigen::Vector3d& world,
+               float intensity) const;
   // Learns from the image of a marker measured well (whole as far as its shape tells).
   void Learn(const RigCamera& camera, int index, const Eigen::Vector3d& world, float intensity);
 

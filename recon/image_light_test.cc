@@ -16,18 +16,27 @@ RigCamera RandomCamera(std::mt19937_64* rng) {
   cam.intrinsics.width = 640 + static_cast<int>(u(*rng) * 640);
   cam.intrinsics.height = cam.intrinsics.width * 3 / 4;
   const double f = cam.intrinsics.width * (0.6 + 0.8 * u(*rng));
-  const double cx = cam.intrinsics.width / 2.0 + 5 * (u(*rng) - 0.5), cy = cam.intrinsics.height / 2.0;
+  const double cx = cam.intrinsics.width / 2.0 + 5 * (u(*rng) - 0.5),
+               cy = cam.intrinsics.height / 2.0;
   if (u(*rng) < 0.5) {
     cam.intrinsics.model_id = PixelRadialModel::kId;
     cam.intrinsics.params = {f, f, cx, cy, -0.2 / (f * f) * u(*rng)};
   } else {
     cam.intrinsics.model_id = BrownConradyModel::kId;
-    cam.intrinsics.params = {f, f, cx, cy, -0.2 * u(*rng), 0.05 * u(*rng), 0.001 * (u(*rng) - 0.5), 0.001 * (u(*rng) - 0.5),
+    cam.intrinsics.params = {f,
+                             f,
+                             cx,
+                             cy,
+                             -0.2 * u(*rng),
+                             0.05 * u(*rng),
+                             0.001 * (u(*rng) - 0.5),
+                             0.001 * (u(*rng) - 0.5),
                              0};
   }
   const Eigen::Vector4d q(u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5, u(*rng) - 0.5);
   cam.cam_from_world.rotation = Eigen::Quaterniond(q.normalized());
-  cam.cam_from_world.translation = Eigen::Vector3d(u(*rng), u(*rng), u(*rng)) * 4 - Eigen::Vector3d(2, 2, 2);
+  cam.cam_from_world.translation =
+      Eigen::Vector3d(u(*rng), u(*rng), u(*rng)) * 4 - Eigen::Vector3d(2, 2, 2);
   return cam;
 }
 
@@ -98,7 +107,8 @@ TEST(ImageLight, LearnsAWholeMarkersLightAndTellsEachImagesShare) {
     light.Learn(cams[0], 0, p, image_of(0, p, 1));
   }
   const Eigen::Vector3d first = PointInView(cams[0], &rng);
-  EXPECT_TRUE(std::isnan(light.Share(cams[0], 0, first, image_of(0, first, 1)))) << "known before kMinImages";
+  EXPECT_TRUE(std::isnan(light.Share(cams[0], 0, first, image_of(0, first, 1))))
+      << "known before kMinImages";
   for (int k = 0; k < 2000; ++k) {
     const int c = k % kCameras;
     const Eigen::Vector3d p = PointInView(cams[c], &rng);

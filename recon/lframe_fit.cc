@@ -15,7 +15,8 @@ namespace {
 constexpr double kUnseenPx = 1e6;  // a point behind a camera
 
 // The reprojection error (px, summed over both) of one point seen by two cameras.
-double PairCost(const RigCamera& a, const Eigen::Vector2d& pa, const RigCamera& b, const Eigen::Vector2d& pb) {
+double PairCost(const RigCamera& a, const Eigen::Vector2d& pa, const RigCamera& b,
+                const Eigen::Vector2d& pb) {
   const auto x = TriangulateDlt({{&a, pa}, {&b, pb}});
   if (!x) return kUnseenPx;
   const auto qa = a.Project(*x), qb = b.Project(*x);
@@ -29,7 +30,8 @@ struct Parity {
   bool swapped = false;
   double margin = 0;
 };
-Parity RelativeParity(const RigCamera& c, const LFrameImage& ic, const RigCamera& d, const LFrameImage& id) {
+Parity RelativeParity(const RigCamera& c, const LFrameImage& ic, const RigCamera& d,
+                      const LFrameImage& id) {
   const double same = PairCost(c, ic[0], d, id[0]) + PairCost(c, ic[2], d, id[2]);
   const double crossed = PairCost(c, ic[0], d, id[2]) + PairCost(c, ic[2], d, id[0]);
   return {crossed < same, std::abs(crossed - same)};
@@ -37,14 +39,15 @@ Parity RelativeParity(const RigCamera& c, const LFrameImage& ic, const RigCamera
 
 // Per camera of `seeing`: whether to swap its ends so that all agree with the first camera of
 // the tree: Prim's maximum spanning tree over the pairs' margins.
-std::vector<bool> AgreeingSwaps(const std::vector<RigCamera>& cameras, const std::vector<std::optional<LFrameImage>>& images,
+std::vector<bool> AgreeingSwaps(const std::vector<RigCamera>& cameras,
+                                const std::vector<std::optional<LFrameImage>>& images,
                                 const std::vector<int>& seeing) {
   const size_t n = seeing.size();
   std::vector<std::vector<Parity>> parity(n, std::vector<Parity>(n));
   for (size_t i = 0; i < n; ++i) {
     for (size_t j = i + 1; j < n; ++j) {
-      parity[i][j] = parity[j][i] =
-          RelativeParity(cameras[seeing[i]], *images[seeing[i]], cameras[seeing[j]], *images[seeing[j]]);
+      parity[i][j] = parity[j][i] = RelativeParity(cameras[seeing[i]], *images[seeing[i]],
+                                                   cameras[seeing[j]], *images[seeing[j]]);
     }
   }
   std::vector<bool> swap(cameras.size(), false), in_tree(n, false);
@@ -82,8 +85,10 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 // Fits the frame with `using_cameras` (their images already agreeing): fitted, residual, angle,
 // every camera's reprojection.
-LFrameFit FitWith(const std::vector<RigCamera>& cameras, const std::vector<std::optional<LFrameImage>>& images,
-                  const std::array<Eigen::Vector3d, 4>& known, const std::vector<int>& using_cameras) {
+LFrameFit FitWith(const std::vector<RigCamera>& cameras,
+                  const std::vector<std::optional<LFrameImage>>& images,
+                  const std::array<Eigen::Vector3d, 4>& known,
+                  const std::vector<int>& using_cameras) {
   LFrameFit fit;
   fit.reprojection_px.assign(cameras.size(), -1);
   std::array<std::optional<Eigen::Vector3d>, 4> measured;
@@ -104,7 +109,8 @@ LFrameFit FitWith(const std::vector<RigCamera>& cameras, const std::vector<std::
   fit.world_from_solve.rotation = Eigen::Quaterniond(Eigen::Matrix3d(m.topLeftCorner<3, 3>()));
   fit.world_from_solve.translation = m.topRightCorner<3, 1>();
   double sum = 0;
-  for (int k = 0; k < found; ++k) sum += (fit.world_from_solve * Eigen::Vector3d(from.col(k)) - to.col(k)).squaredNorm();
+  for (int k = 0; k < found; ++k)
+    sum += (fit.world_from_solve * Eigen::Vector3d(from.col(k)) - to.col(k)).squaredNorm();
   fit.residual_mm = 1000 * std::sqrt(sum / found);
   if (measured[0] && measured[1] && measured[3]) {
     const double angle = AngleDeg(*measured[1] - *measured[0], *measured[3] - *measured[0]);
@@ -125,7 +131,8 @@ LFrameFit FitWith(const std::vector<RigCamera>& cameras, const std::vector<std::
 
 }  // namespace
 
-LFrameFit FitLFrame(const std::vector<RigCamera>& cameras, const std::vector<std::optional<LFrameImage>>& given,
+LFrameFit FitLFrame(const std::vector<RigCamera>& cameras,
+                    const std::vector<std::optional<LFrameImage>>& given,
                     const std::array<Eigen::Vector3d, 4>& known, const LFrameLimits& limits) {
   std::vector<int> seeing;
   for (size_t c = 0; c < given.size(); ++c) {
@@ -139,7 +146,8 @@ LFrameFit FitLFrame(const std::vector<RigCamera>& cameras, const std::vector<std
     if (swap[c]) std::swap((*images[c])[0], (*images[c])[2]);
   }
   // 2. The corner is the end nearer the short arm's marker, in metres.
-  const auto end0 = Triangulate(cameras, images, seeing, 0), end2 = Triangulate(cameras, images, seeing, 2);
+  const auto end0 = Triangulate(cameras, images, seeing, 0),
+             end2 = Triangulate(cameras, images, seeing, 2);
   const auto arm = Triangulate(cameras, images, seeing, 3);
   if (end0 && end2 && arm) {
     const double as_labeled = std::abs((*end0 - *arm).norm() - (known[0] - known[3]).norm()) +
@@ -158,8 +166,9 @@ LFrameFit FitLFrame(const std::vector<RigCamera>& cameras, const std::vector<std
   std::vector<int> using_cameras = seeing, left_out;
   LFrameFit fit = FitWith(cameras, images, known, using_cameras);
   while (fit.fitted && using_cameras.size() > 2) {
-    const auto worst = std::max_element(using_cameras.begin(), using_cameras.end(),
-                                        [&](int a, int b) { return fit.reprojection_px[a] < fit.reprojection_px[b]; });
+    const auto worst = std::max_element(
+        using_cameras.begin(), using_cameras.end(),
+        [&](int a, int b) { return fit.reprojection_px[a] < fit.reprojection_px[b]; });
     if (fit.reprojection_px[*worst] <= limits.max_reprojection_px) break;
     left_out.push_back(*worst);
     using_cameras.erase(worst);
@@ -170,10 +179,11 @@ LFrameFit FitLFrame(const std::vector<RigCamera>& cameras, const std::vector<std
   auto shape_problem = [&](const LFrameFit& f) {
     std::ostringstream p;
     if (f.residual_mm > limits.max_residual_mm) {
-      p << "L-frame residual " << Significant(f.residual_mm) << " mm (limit " << Significant(limits.max_residual_mm) << " mm)";
+      p << "L-frame residual " << Significant(f.residual_mm) << " mm (limit "
+        << Significant(limits.max_residual_mm) << " mm)";
     } else if (f.angle_error_deg > limits.max_angle_error_deg) {
-      p << "the L-frame's corner measures " << Significant(f.angle_error_deg) << " deg off its known angle (limit "
-        << Significant(limits.max_angle_error_deg) << " deg)";
+      p << "the L-frame's corner measures " << Significant(f.angle_error_deg)
+        << " deg off its known angle (limit " << Significant(limits.max_angle_error_deg) << " deg)";
     }
     return p.str();
   };

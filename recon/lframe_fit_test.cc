@@ -14,14 +14,15 @@
 namespace mocap::recon {
 namespace {
 
-const std::array<Eigen::Vector3d, 4> kKnown = {Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d(0.35, 0, 0.03),
-                                               Eigen::Vector3d(0.8, 0, 0.03), Eigen::Vector3d(0, 0.5, 0.03)};
+const std::array<Eigen::Vector3d, 4> kKnown = {
+    Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d(0.35, 0, 0.03), Eigen::Vector3d(0.8, 0, 0.03),
+    Eigen::Vector3d(0, 0.5, 0.03)};
 
 // A random ring (3-12 cameras, 2-6 m out, 1.5-4 m up) and the frame laid at a random place and
 // heading on the floor; the cameras' world is the solve's (the rig's own frame).
 struct Draw {
   Rig rig;
-  Rigid3d world_from_rig;      // the true alignment
+  Rigid3d world_from_rig;                 // the true alignment
   std::array<Eigen::Vector3d, 4> in_rig;  // the frame's markers in the rig's frame
 };
 
@@ -42,12 +43,14 @@ Draw RandomDraw(std::mt19937_64* rng) {
   // random rigid motion (as a wand solve leaves it).
   const double heading = 2 * M_PI * u(*rng);
   Rigid3d world_from_frame;
-  world_from_frame.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
+  world_from_frame.rotation =
+      Eigen::Quaterniond(Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()));
   const Eigen::Vector2d at = Draw2(u, *rng);
   world_from_frame.translation = Eigen::Vector3d(at.x() - 0.5, at.y() - 0.5, 0);
   const Eigen::Vector2d axis = Draw2(u, *rng);
   const double angle = u(*rng) * M_PI;
-  d.world_from_rig.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d(axis.x(), axis.y(), 1).normalized()));
+  d.world_from_rig.rotation = Eigen::Quaterniond(
+      Eigen::AngleAxisd(angle, Eigen::Vector3d(axis.x(), axis.y(), 1).normalized()));
   d.world_from_rig.translation = Draw3(u, *rng);
   const Rigid3d rig_from_world = d.world_from_rig.Inverse();
   for (RigCamera& c : d.rig.cameras) c.cam_from_world = c.cam_from_world * d.world_from_rig;
@@ -57,7 +60,8 @@ Draw RandomDraw(std::mt19937_64* rng) {
   return d;
 }
 
-std::vector<std::optional<LFrameImage>> Images(const Draw& d, double noise_px, std::mt19937_64* rng) {
+std::vector<std::optional<LFrameImage>> Images(const Draw& d, double noise_px,
+                                               std::mt19937_64* rng) {
   std::normal_distribution<double> g(0, noise_px);
   std::vector<std::optional<LFrameImage>> images(d.rig.cameras.size());
   for (size_t c = 0; c < d.rig.cameras.size(); ++c) {
@@ -89,7 +93,8 @@ TEST(LFrameFit, MendsCamerasThatSeeTheArmTheOtherWayRound) {
       }
     }
     const LFrameFit fit = FitLFrame(d.rig.cameras, images, kKnown);
-    SCOPED_TRACE("trial " + std::to_string(trial) + ", " + std::to_string(d.rig.cameras.size()) + " cameras");
+    SCOPED_TRACE("trial " + std::to_string(trial) + ", " + std::to_string(d.rig.cameras.size()) +
+                 " cameras");
     ASSERT_TRUE(fit.fitted);
     EXPECT_EQ(fit.problem, "");
     EXPECT_EQ(fit.relabeled, swapped);

@@ -23,7 +23,8 @@ bool SamePoses(const Rig& a, const Rig& b) {
   for (size_t c = 0; c < a.cameras.size(); ++c) {
     const Rigid3d& pa = a.cameras[c].cam_from_world;
     const Rigid3d& pb = b.cameras[c].cam_from_world;
-    if (pa.translation != pb.translation || pa.rotation.coeffs() != pb.rotation.coeffs()) return false;
+    if (pa.translation != pb.translation || pa.rotation.coeffs() != pb.rotation.coeffs())
+      return false;
   }
   return true;
 }
@@ -41,10 +42,14 @@ std::string TrackerOptions::Validate() const {
   if (!(max_acceleration > 0)) return "max_acceleration must be positive";
   if (!(filled_gate_px > 0 && filled_gate_px < 100)) return "filled_gate_px must be in (0, 100)";
   if (!(min_roundness >= 0 && min_roundness <= 1)) return "min_roundness must be in [0, 1]";
-  if (!(min_light_share >= 0 && min_light_share <= whole_light_share)) return "min_light_share must be in [0, whole_light_share]";
-  if (!(whole_light_share >= 0 && whole_light_share <= 1)) return "whole_light_share must be in [0, 1]";
-  if (!(two_view_gate_m > 0) || !(two_view_weak_gate_m > 0)) return "two_view_gate_m must be positive";
-  if (!(two_view_min_angle_deg >= 0 && two_view_min_angle_deg < 90)) return "two_view_min_angle_deg must be in [0, 90)";
+  if (!(min_light_share >= 0 && min_light_share <= whole_light_share))
+    return "min_light_share must be in [0, whole_light_share]";
+  if (!(whole_light_share >= 0 && whole_light_share <= 1))
+    return "whole_light_share must be in [0, 1]";
+  if (!(two_view_gate_m > 0) || !(two_view_weak_gate_m > 0))
+    return "two_view_gate_m must be positive";
+  if (!(two_view_min_angle_deg >= 0 && two_view_min_angle_deg < 90))
+    return "two_view_min_angle_deg must be in [0, 90)";
   if (!(reacquire_gate_m > 0)) return "reacquire_gate_m must be positive";
   if (!(fill_window_s > 0 && fill_window_s <= 10)) return "fill_window_s must be in (0, 10]";
   if (!(max_fill_s >= 0 && max_fill_s <= 10)) return "max_fill_s must be in [0, 10]";
@@ -56,10 +61,16 @@ std::string TrackerOptions::Validate() const {
   return "";
 }
 
-MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
+MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers,
+                             std::vector<Eigen::Vector3d> tpose_template,
                              const TrackerOptions& options)
-    : rig_(rig), light_(static_cast<int>(rig.cameras.size())), markers_(markers), template_(std::move(tpose_template)),
-      options_(options), learner_(markers), pair_distances_(markers.size()) {
+    : rig_(rig),
+      light_(static_cast<int>(rig.cameras.size())),
+      markers_(markers),
+      template_(std::move(tpose_template)),
+      options_(options),
+      learner_(markers),
+      pair_distances_(markers.size()) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("tracker: " + problem);
   if (static_cast<int>(template_.size()) != markers_.size()) {
@@ -102,7 +113,8 @@ void MarkerTracker::UseCalibration(const Rig& rig) {
 void MarkerTracker::WatchCameras(const ObservationFrame& frame, const TrackedFrame& out) {
   std::vector<WatchedMarker> well;
   for (const TrackedMarker& tm : out.markers) {
-    if (tm.state == MarkerState::kMeasured) well.push_back({tm.position, tm.cameras, tm.residual_px});
+    if (tm.state == MarkerState::kMeasured)
+      well.push_back({tm.position, tm.cameras, tm.residual_px});
   }
   if (watch_->Observe(frame, well)) rig_ = watch_->rig();
 }
@@ -124,10 +136,12 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vect
   const bool drop = !trusts_every_camera();
   ObservationFrame trusted;
   if (drop) trusted = watch_->TrustedPoints(frame);
-  PreparedFrame prepared = shared && !drop && SamePoses(shared->rig(), rig_) ? *shared
-                                                                            : PreparedFrame(rig_, drop ? trusted : frame);
+  PreparedFrame prepared = shared && !drop && SamePoses(shared->rig(), rig_)
+                               ? *shared
+                               : PreparedFrame(rig_, drop ? trusted : frame);
   for (const RayView& v : taken) {
-    if (v.camera < prepared.num_cameras() && v.point < prepared.num_points(v.camera)) prepared.set_used(v.camera, v.point);
+    if (v.camera < prepared.num_cameras() && v.point < prepared.num_points(v.camera))
+      prepared.set_used(v.camera, v.point);
   }
   TrackedFrame out;
   out.frame_id = frame.frame_id;
@@ -138,7 +152,8 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vect
   } else {
     Follow(&prepared, &out);
     UndoClusterSwaps(clusters_, cluster_distance_, &out.markers);
-    steady_swaps_ += UndoSteadySwaps(steady_partners_, options_.any_pose.noise_floor_m, &out.markers);
+    steady_swaps_ +=
+        UndoSteadySwaps(steady_partners_, options_.any_pose.noise_floor_m, &out.markers);
   }
   if (labeled_) Complete(&out);
   out.labeled = labeled_;
@@ -190,7 +205,8 @@ void MarkerTracker::LearnClusterDistances(const std::vector<TrackedMarker>& mark
   for (const std::vector<int>& cl : clusters_) {
     for (int i : cl) {
       for (int k : cl) {
-        if (i != k && markers[i].state == MarkerState::kMeasured && markers[k].state == MarkerState::kMeasured) {
+        if (i != k && markers[i].state == MarkerState::kMeasured &&
+            markers[k].state == MarkerState::kMeasured) {
           cluster_distance_(i, k) = (markers[i].position - markers[k].position).norm();
         }
       }
@@ -235,8 +251,8 @@ void MarkerTracker::Label(PreparedFrame* frame, TrackedFrame* out) {
   xyz.clear();
   auto consider = [&](size_t first) {
     for (size_t i = first; i < points.size(); ++i) {
-      if (options_.start_mark_m &&
-          (points[i].position.head<2>() - *options_.start_mark_m).norm() > options_.start_mark_radius_m)
+      if (options_.start_mark_m && (points[i].position.head<2>() - *options_.start_mark_m).norm() >
+                                       options_.start_mark_radius_m)
         continue;
       candidate.push_back(static_cast<int>(i));
       xyz.push_back(points[i].position);
@@ -326,7 +342,8 @@ void MarkerTracker::Remember(const TrackedFrame& out) {
   for (int m = 0; m < num_markers(); ++m) {
     const TrackedMarker& now = out.markers[m];
     const TrackedMarker& before = last_[m];
-    if (now.state != MarkerState::kMissing && before.state != MarkerState::kMissing && frames_ > 0) {
+    if (now.state != MarkerState::kMissing && before.state != MarkerState::kMissing &&
+        frames_ > 0) {
       // One bad measurement must not throw the next prediction off: the change of velocity is
       // limited to what a body can do in a frame.
       const Eigen::Vector3d v = (now.position - before.position) / dt;
@@ -385,7 +402,8 @@ void MarkerTracker::Complete(TrackedFrame* out) {
   if (out->unlabeled.empty() || (frames_ - last_completion_) * dt < kCompletionIntervalS) return;
   const int n = num_markers();
   bool any_lost = false;
-  for (const TrackedMarker& tm : out->markers) any_lost = any_lost || tm.state != MarkerState::kMeasured;
+  for (const TrackedMarker& tm : out->markers)
+    any_lost = any_lost || tm.state != MarkerState::kMeasured;
   if (!any_lost) return;
   const SubjectShape* shape = Shape();
   if (!shape) return;
@@ -434,7 +452,8 @@ void MarkerTracker::Complete(TrackedFrame* out) {
     free_index.push_back(static_cast<int>(i));
   }
   if (!free_points.empty()) {
-    const std::vector<int> steady = LabelBySteadyDistances(known, free_points, *shape, options_.any_pose);
+    const std::vector<int> steady =
+        LabelBySteadyDistances(known, free_points, *shape, options_.any_pose);
     for (int m = 0; m < n; ++m) {
       if (steady[m] < 0) continue;
       point_of_marker[m] = free_index[steady[m]];

@@ -61,17 +61,17 @@ enum class MarkerState : uint8_t { kMissing = 0, kMeasured = 1, kFilled = 2 };
 struct TrackedMarker {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // meaningless when missing
   MarkerState state = MarkerState::kMissing;
-  double residual_mm = 0;   // measured only
+  double residual_mm = 0;  // measured only
   double residual_px = 0;
-  std::vector<int> cameras; // that saw it (measured only)
+  std::vector<int> cameras;    // that saw it (measured only)
   std::vector<RayView> views;  // the images it was measured from (measured only)
 };
 
 struct TrackedFrame {
   int64_t frame_id = 0;
-  bool labeled = false;                 // the tracker holds labels
-  std::vector<TrackedMarker> markers;   // in marker-set order
-  std::vector<Point3D> unlabeled;       // points no label took (ghosts, strangers)
+  bool labeled = false;                // the tracker holds labels
+  std::vector<TrackedMarker> markers;  // in marker-set order
+  std::vector<Point3D> unlabeled;      // points no label took (ghosts, strangers)
 };
 
 struct TrackerOptions {
@@ -81,18 +81,18 @@ struct TrackerOptions {
   double gate_px = 4.0;          // a camera's point within this of a marker's predicted image
   double filled_gate_px = 10.0;  // ... of a filled marker's (less sure where it is)
   double filled_two_view_gate_m = 0.03;  // a filled marker seen again by two cameras
-  double max_residual_px = 1.5;  // a measured marker's views agree this well
-  double view_outlier_px = 0.3;  // with 3+ views, the worst is dropped while it is off by more
-                                 // (a marker partly hidden in one camera: about 10x the
-                                 // detector's noise at the default noise); with 4+ views,
-                                 // once the image noise is learned, by more than 5 sigma of
-                                 // it where that is less
-  double min_roundness = 0.95;   // images this round against a whole marker's there
-                                 // (PreparedFrame::roundness: a whole one reads about 1 anywhere
-                                 // in any lens, to the pixels' and the noise's grain) are whole;
-                                 // less round ones (partly hidden, touching another marker)
-                                 // are off by 0.05-1 px and used only when fewer than two
-                                 // whole ones are left
+  double max_residual_px = 1.5;          // a measured marker's views agree this well
+  double view_outlier_px = 0.3;    // with 3+ views, the worst is dropped while it is off by more
+                                   // (a marker partly hidden in one camera: about 10x the
+                                   // detector's noise at the default noise); with 4+ views,
+                                   // once the image noise is learned, by more than 5 sigma of
+                                   // it where that is less
+  double min_roundness = 0.95;     // images this round against a whole marker's there
+                                   // (PreparedFrame::roundness: a whole one reads about 1 anywhere
+                                   // in any lens, to the pixels' and the noise's grain) are whole;
+                                   // less round ones (partly hidden, touching another marker)
+                                   // are off by 0.05-1 px and used only when fewer than two
+                                   // whole ones are left
   double whole_light_share = 0.9;  // an image with less of a whole marker's light (its camera's,
                                    // at its distance: ImageLight) is not whole however round (a
                                    // disk 7 % hidden still reads 0.96 round, its centre 0.2 px
@@ -103,17 +103,17 @@ struct TrackerOptions {
                                    // prediction (two rays always nearly meet; three check),
   double two_view_weak_gate_m = 0.005;  // ... this near when one image is not whole
   double two_view_min_angle_deg = 15;   // ... and its two rays cross at least this steeply
-  double reacquire_gate_m = 0.04;  // a new point near a lost marker's fill takes its label
-  double fill_window_s = 1.0;    // history that picks the markers carrying a hidden one
-  int fill_donors = 8;            // at most this many markers carry a hidden one
-  double max_fill_s = 2.0;       // longer gaps are missing, not filled
-  double relabel_after_s = 1.0;  // every marker lost this long: labels dropped
-  double max_acceleration = 100; // m/s^2: a velocity change beyond is a bad measurement's
-  double min_separation_m = 0.03;  // a fill this near another marker's point is not trusted
-  AnyPoseOptions any_pose;         // re-acquisition in any pose
-  double learn_every_s = 0.015;    // a tracked frame is learned from this often (the subject's
-                                   // geometry, for re-acquisition)
-  int min_learned_frames = 60;     // frames learned before re-acquisition in any pose is tried
+  double reacquire_gate_m = 0.04;       // a new point near a lost marker's fill takes its label
+  double fill_window_s = 1.0;           // history that picks the markers carrying a hidden one
+  int fill_donors = 8;                  // at most this many markers carry a hidden one
+  double max_fill_s = 2.0;              // longer gaps are missing, not filled
+  double relabel_after_s = 1.0;         // every marker lost this long: labels dropped
+  double max_acceleration = 100;        // m/s^2: a velocity change beyond is a bad measurement's
+  double min_separation_m = 0.03;       // a fill this near another marker's point is not trusted
+  AnyPoseOptions any_pose;              // re-acquisition in any pose
+  double learn_every_s = 0.015;         // a tracked frame is learned from this often (the subject's
+                                        // geometry, for re-acquisition)
+  int min_learned_frames = 60;          // frames learned before re-acquisition in any pose is tried
   // Where the subject stands to be labeled from the start pose, when several share the volume
   // (an operator's mark on the floor, x y): only points within start_mark_radius_m of it
   // (horizontally) are fitted; none: anywhere.
@@ -124,7 +124,7 @@ struct TrackerOptions {
   // unlabeled are not reported); 0: from every image, always. Beside other subjects
   // (recon/subjects_tracker.h), their images are theirs to take.
   double new_points_within_m = 0;
-  bool watch_cameras = true;       // flag bumped cameras, drop their points, re-aim them
+  bool watch_cameras = true;  // flag bumped cameras, drop their points, re-aim them
   CameraWatchOptions camera_watch;
   std::string Validate() const;
 };
@@ -133,8 +133,8 @@ struct TrackerOptions {
 // measured markers of a cluster fit the cluster's distances (`reference`, n x n, learned when
 // labeled; negative where unknown) clearly better exchanged, their labels are exchanged back.
 // Returns how many pairs were swapped back.
-int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
-                     std::vector<TrackedMarker>* markers);
+int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters,
+                     const Eigen::MatrixXd& reference, std::vector<TrackedMarker>* markers);
 
 // Every marker's steady partners: the pairs whose learned distance (`distance_mean`, n x n,
 // negative where unknown) varied by at most `max_steady_spread_m` (`distance_spread`). Built
@@ -148,7 +148,8 @@ struct SteadyPartners {
   std::vector<int> first;
   int num_markers() const { return first.empty() ? 0 : static_cast<int>(first.size()) - 1; }
 };
-SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
+SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean,
+                                  const Eigen::MatrixXd& distance_spread,
                                   double max_steady_spread_m);
 
 // Label swaps across segments (a wrist marker taking the finger's point as the hand turns, a
@@ -156,15 +157,16 @@ SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean, const Ei
 // markers fit their distances to their measured steady partners (misfits in spreads of at least
 // `noise_floor_m`, each partner's capped at 6) clearly better exchanged, they are exchanged
 // back. Returns how many pairs.
-int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vector<TrackedMarker>* markers);
+int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m,
+                    std::vector<TrackedMarker>* markers);
 
 class MarkerTracker {
  public:
   // Copies `rig` (a re-aimed camera's new pose replaces its own). `tpose_template`: the marker
   // set's positions in the start pose of the reference figure, at the origin facing +X (one per
   // marker, same order).
-  MarkerTracker(const Rig& rig, const MarkerSet& markers, std::vector<Eigen::Vector3d> tpose_template,
-                const TrackerOptions& options);
+  MarkerTracker(const Rig& rig, const MarkerSet& markers,
+                std::vector<Eigen::Vector3d> tpose_template, const TrackerOptions& options);
   // `taken`: images other subjects' markers took (recon/subjects_tracker.h): not this one's.
   // `shared`: `frame` already prepared (for several subjects' trackers), used where it was
   // prepared with the cameras where this tracker has them and none is dropped.
@@ -202,9 +204,9 @@ class MarkerTracker {
   void Follow(PreparedFrame* frame, TrackedFrame* out);
   // What Follow's stages hand on, per marker.
   struct FollowState {
-    std::vector<Eigen::Vector3d> predicted;    // its place now, from its velocity
-    std::vector<std::vector<RayView>> views;   // its images, at most one per camera
-    std::vector<bool> measured;                // measured this frame
+    std::vector<Eigen::Vector3d> predicted;        // its place now, from its velocity
+    std::vector<std::vector<RayView>> views;       // its images, at most one per camera
+    std::vector<bool> measured;                    // measured this frame
     std::vector<std::vector<RayView>> loose_pair;  // measured from two views, not both whole
     // Seen mostly hidden: fewer than two of its images hold half a marker's light (those that do,
     // or whose light is not known, held here); the centres of the slivers in sight agree on a
@@ -227,16 +229,19 @@ class MarkerTracker {
   void AssociateViews(const PreparedFrame& frame, int c, FollowState* s) const;
   void MeasureFromViews(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
   // Marker m from its views, or a pending pair to be judged once the others are measured.
-  std::optional<PendingPair> MeasureMarker(PreparedFrame* frame, int m, FollowState* s, TrackedFrame* out);
-  void AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& views, const Point3D& p,
-                         bool partial, FollowState* s, TrackedFrame* out);
+  std::optional<PendingPair> MeasureMarker(PreparedFrame* frame, int m, FollowState* s,
+                                           TrackedFrame* out);
+  void AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& views,
+                         const Point3D& p, bool partial, FollowState* s, TrackedFrame* out);
   // Each of a marker's images (at about x) against a whole marker's light in its camera: those
   // with less than `whole_light_share` are flagged partly hidden in `frame`. Returns those in
   // sight: `min_light_share` or more, or their light not known.
-  std::vector<RayView> JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views, const Eigen::Vector3d& x);
+  std::vector<RayView> JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views,
+                                  const Eigen::Vector3d& x);
   // Each camera's light of a whole image, from a marker at x measured by three or more whole
   // images: its round, unmerged images among `views`.
-  void LearnLight(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x);
+  void LearnLight(const PreparedFrame& frame, const std::vector<RayView>& views,
+                  const Eigen::Vector3d& x);
   // A marker measured from slivers (FollowState::slivers) is filled instead where its fill
   // agrees with the measurement within a marker's diameter.
   void WeighSliversAgainstFills(const PreparedFrame& frame, FollowState* s, TrackedFrame* out);
@@ -251,14 +256,16 @@ class MarkerTracker {
   void PrepareGap(int marker);
   // Where a hidden marker is, from `markers` (this frame's, as far as known), or nullopt.
   // `rays`: the marker's images in cameras that see it alone (each a line it lies on).
-  std::optional<Eigen::Vector3d> Fill(int marker, const PreparedFrame& frame, const std::vector<RayView>& rays,
+  std::optional<Eigen::Vector3d> Fill(int marker, const PreparedFrame& frame,
+                                      const std::vector<RayView>& rays,
                                       const std::vector<TrackedMarker>& markers) const;
   // A marker measured from two views, one of them not whole, or with a merged blob's half
   // among too few whole views (`loose_pair[m]`: those views; empty for the rest), is loose
   // along their bisector by several millimetres per pixel its image is off (wrist markers
   // measured 12-15 mm off): the steady partners measured otherwise (PinningPartners) pin it
   // there by their learned distances.
-  void PinLoosePairs(const PreparedFrame& frame, const std::vector<std::vector<RayView>>& loose_pair,
+  void PinLoosePairs(const PreparedFrame& frame,
+                     const std::vector<std::vector<RayView>>& loose_pair,
                      const std::vector<bool>& measured, std::vector<TrackedMarker>* markers) const;
   // Whether a learned distance (mean, spread) holds at `distance`: within gate_sigmas spreads,
   // the spread at least the noise floor (any_pose options).
@@ -270,10 +277,11 @@ class MarkerTracker {
   // three markers measured now that stood nearest it (a rough guess, for re-acquisition only);
   // nullopt before a start-pose labeling, without three such, for a marker measured later than
   // a fill window after it, or once the labels were taken again in any pose.
-  std::optional<Eigen::Vector3d> CarriedFromStartPose(int m, const std::vector<bool>& measured,
-                                                      const std::vector<TrackedMarker>& markers) const;
+  std::optional<Eigen::Vector3d> CarriedFromStartPose(
+      int m, const std::vector<bool>& measured, const std::vector<TrackedMarker>& markers) const;
   // Whether each of `views`' rays passes within the weak two-view gate of x.
-  bool RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
+  bool RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views,
+                    const Eigen::Vector3d& x) const;
   // Whether `partner`'s steady distance may pin marker m: not across two clusters (pelvis and
   // chest keep their walking distances only as far as the trunk stays as it walked: within
   // millimetres, which would pull a marker off its rays).
@@ -282,25 +290,29 @@ class MarkerTracker {
   // (learned spread within the fill's steady bound), not across two clusters, and keeping
   // their distance at x (an arm's distance to the chest holds within millimetres in a walk,
   // not in an arm swing).
-  std::vector<SteadyPartners::Partner> PinningPartners(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
-                                                       const std::vector<TrackedMarker>& markers) const;
+  std::vector<SteadyPartners::Partner> PinningPartners(
+      int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
+      const std::vector<TrackedMarker>& markers) const;
   // How many learned steady distances marker m keeps at x to the markers measured now, or -1
   // where one is broken (0 before the subject's geometry is learned).
   int SteadyDistancesKept(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
                           const std::vector<TrackedMarker>& markers) const;
   // Markers not seen since the labels were taken again in any pose, or lost for more than
-  // kTwoViewSearchAfterS, seen now by two cameras only: a point of two unused images that keeps every learned steady distance to the measured
-  // markers and the pivots (two or more), and no other's, takes the label.
+  // kTwoViewSearchAfterS, seen now by two cameras only: a point of two unused images that keeps
+  // every learned steady distance to the measured markers and the pivots (two or more), and no
+  // other's, takes the label.
   void ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out);
   // Whether two views' rays cross at x at least two_view_min_angle_deg steeply.
   bool CrossSteeply(const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,
-                                   const Eigen::Vector3d& point, const Eigen::Vector3d& predicted, bool filled) const;
+                                   const Eigen::Vector3d& point, const Eigen::Vector3d& predicted,
+                                   bool filled) const;
   // A measured marker's place: its views (reprojection error, by the image noise learned) and
   // its prediction (by the prediction error learned) weighed together, a MAP estimate. Two rays
   // leave a point loose along their bisector (10-30 mm at 0.5 px); the prediction pins it
   // there. The triangulated point itself until enough has been learned (LearnNoise).
-  Eigen::Vector3d WeighViewsAgainstPrediction(const Point3D& triangulated, const Eigen::Vector3d& predicted) const;
+  Eigen::Vector3d WeighViewsAgainstPrediction(const Point3D& triangulated,
+                                              const Eigen::Vector3d& predicted) const;
   // A point found among the images (FindPoints, from all its views) as a marker is measured:
   // by its whole views where two or more cross steeply, the worst of 3+ dropped past the gate,
   // as MeasureMarker measures a followed marker; the point itself otherwise.
@@ -312,7 +324,8 @@ class MarkerTracker {
   double DropGatePx(size_t views, bool partial) const;
   // Partly hidden views' weights beside whole ones (into `weights`), where two or more whole
   // views place the marker and the others only its depth along them; else null (all alike).
-  const std::vector<double>* PartialViewWeights(const PreparedFrame& frame, const std::vector<RayView>& views,
+  const std::vector<double>* PartialViewWeights(const PreparedFrame& frame,
+                                                const std::vector<RayView>& views,
                                                 std::vector<double>* weights) const;
   // The image noise and the prediction's error, from a marker measured by three or more whole
   // views after a measured frame (`innovation`: measured minus predicted).
@@ -330,7 +343,7 @@ class MarkerTracker {
   const SubjectShape* Shape();
 
   Rig rig_;
-  ImageLight light_;                    // each camera's light of a whole marker image
+  ImageLight light_;  // each camera's light of a whole marker image
   std::optional<CameraWatch> watch_;
   MarkerSet markers_;
   std::vector<Eigen::Vector3d> template_;
@@ -346,14 +359,14 @@ class MarkerTracker {
   int64_t noise_samples_ = 0;
   std::deque<History> history_;
   struct Gap {
-    int64_t key = -1;                    // the gap's start: last_measured_ when it began
-    int64_t t0 = -1;                     // history index of the reference: the last measurement
-                                         // from whole images (a marker going out of sight is
-                                         // partly hidden first, and its centre off)
-    std::vector<int> donors;             // best first
-    std::vector<double> distance;        // mean distance to each over the window, m
-    std::vector<double> weight;          // 1 / (its spread^2 + floor^2)
-    std::vector<uint8_t> steady;         // moves rigidly with it (carries it)
+    int64_t key = -1;              // the gap's start: last_measured_ when it began
+    int64_t t0 = -1;               // history index of the reference: the last measurement
+                                   // from whole images (a marker going out of sight is
+                                   // partly hidden first, and its centre off)
+    std::vector<int> donors;       // best first
+    std::vector<double> distance;  // mean distance to each over the window, m
+    std::vector<double> weight;    // 1 / (its spread^2 + floor^2)
+    std::vector<uint8_t> steady;   // moves rigidly with it (carries it)
     std::vector<Eigen::Vector3d> donor_at_t0;
     Eigen::Vector3d at_t0 = Eigen::Vector3d::Zero();
     Eigen::Vector3d relative_velocity = Eigen::Vector3d::Zero();  // against the donors, at t0
@@ -379,30 +392,32 @@ class MarkerTracker {
   void LearnRelativeVelocity(int m, Gap* g) const;
   // A fill's parts: where the carriers (donors seen now, best first) carry marker m rigidly,
   // or its last fill at its velocity;
-  Eigen::Vector3d CarriedGuess(int m, const std::vector<int>& carriers, const std::vector<TrackedMarker>& markers) const;
+  Eigen::Vector3d CarriedGuess(int m, const std::vector<int>& carriers,
+                               const std::vector<TrackedMarker>& markers) const;
   // its pivots whose clusters are seen now (three of their markers), carried to where the
   // clusters are;
   std::vector<Sphere> PivotSpheres(const Gap& g, const std::vector<TrackedMarker>& markers) const;
   // and its donors seen now (`seen`: indices into the gap's donors), the loose ones weighed by
   // `loose_share`.
   void AddDonorSpheres(const Gap& g, const std::vector<int>& seen, double loose_share,
-                       const std::vector<TrackedMarker>& markers, std::vector<Sphere>* spheres) const;
+                       const std::vector<TrackedMarker>& markers,
+                       std::vector<Sphere>* spheres) const;
   std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
   std::vector<int> cluster_of_;             // each marker's cluster, -1 for none
   Eigen::MatrixXd cluster_distance_;        // (markers x markers) within clusters, when labeled
   std::vector<Gap> gaps_;
-  int64_t frames_ = 0;                  // frames tracked, skipped ones included (index of the next)
-  int64_t last_frame_id_ = -1;          // the last frame's id (-1: none yet)
+  int64_t frames_ = 0;          // frames tracked, skipped ones included (index of the next)
+  int64_t last_frame_id_ = -1;  // the last frame's id (-1: none yet)
   int64_t blackout_frames_ = 0;
   SubjectShapeLearner learner_;
-  std::optional<SubjectShape> shape_;   // learned from learner_ when it had shape_frames_
+  std::optional<SubjectShape> shape_;  // learned from learner_ when it had shape_frames_
   int shape_frames_ = 0;
-  int64_t last_learned_ = -1000000;     // frame index learned from last
-  int64_t last_completion_ = -1000000;  // frame index Complete last ran
+  int64_t last_learned_ = -1000000;           // frame index learned from last
+  int64_t last_completion_ = -1000000;        // frame index Complete last ran
   std::vector<Eigen::Vector3d> start_place_;  // every marker's place at the start-pose labeling
   int64_t start_labeled_at_ = 0;              // frame index of that labeling
-  int64_t relabeled_at_ = -1000000;     // frame index the labels were last taken in any pose
-  int64_t steady_swaps_ = 0;            // swaps across segments undone
+  int64_t relabeled_at_ = -1000000;           // frame index the labels were last taken in any pose
+  int64_t steady_swaps_ = 0;                  // swaps across segments undone
   // Every marker pair's distance over the frames learned from, for UndoSteadySwaps: kept as
   // they come, as the learner's shape costs milliseconds to compute.
   PairDistances pair_distances_;

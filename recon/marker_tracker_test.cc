@@ -3,6 +3,8 @@
 // (tracker_views_test.cc, tracker_gap_filling_test.cc, tracker_reacquisition_test.cc,
 // tracker_loose_pairs_test.cc, tracker_swaps_test.cc).
 
+#include "recon/marker_tracker.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -12,7 +14,6 @@
 
 #include "core/error.h"
 #include "core/random_draws.h"
-#include "recon/marker_tracker.h"
 #include "recon/test_scene.h"
 
 namespace mocap::recon {
@@ -59,7 +60,8 @@ TEST(MarkerTracker, FollowsAcrossSkippedFrameIds) {
     // lost ones (10 mm a frame: 40 mm between two delivered frames).
     if (f >= 300 && f % 20 < 3) continue;
     std::vector<Eigen::Vector3d> pos;
-    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.01 * std::max(0, f - 262), 0, 0));
+    for (const auto& t : s.tmpl)
+      pos.push_back(t + Eigen::Vector3d(0.01 * std::max(0, f - 262), 0, 0));
     std::vector<Eigen::Vector3d> shown = pos;
     if (f >= 330) shown.erase(shown.begin() + hidden);
     ObservationFrame obs = Observe(s.rig, shown, 0, 500 + f);

@@ -12,8 +12,8 @@ namespace mocap::recon {
 struct ImagePoint {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // distorted, pixel (0, 0) = centre of top-left
   bool merged = false;                              // likely two markers in one blob
-  float roundness = 1;   // sqrt(minor / major) of the blob's second moments: a marker partly
-                         // hidden or touching another is less round, and its centre is off
+  float roundness = 1;  // sqrt(minor / major) of the blob's second moments: a marker partly
+                        // hidden or touching another is less round, and its centre is off
   // A merged blob's two markers, taken as two equal disks side by side, are centred at
   // pixel +- split_px (along the moments' major axis, sqrt(major - minor) long: each disk's
   // own spread is the minor one). Zero where not merged, or not known (an older recording).

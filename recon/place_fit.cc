@@ -4,7 +4,8 @@
 
 namespace mocap::recon {
 
-Eigen::Vector3d FitSpheresAndLines(const Eigen::Vector3d& start, double pull, const std::vector<Sphere>& spheres,
+Eigen::Vector3d FitSpheresAndLines(const Eigen::Vector3d& start, double pull,
+                                   const std::vector<Sphere>& spheres,
                                    const std::vector<Line>& lines) {
   Eigen::Vector3d y = start;
   if (spheres.empty() && lines.empty()) return y;

@@ -24,7 +24,8 @@ struct Line {
 // The point that fits the spheres and lines best, by Gauss-Newton from `start` (at most five
 // steps), with a pull of weight `pull` towards `start`: what picks the point on the circle that
 // two spheres leave. `start` itself when there is nothing to fit.
-Eigen::Vector3d FitSpheresAndLines(const Eigen::Vector3d& start, double pull, const std::vector<Sphere>& spheres,
+Eigen::Vector3d FitSpheresAndLines(const Eigen::Vector3d& start, double pull,
+                                   const std::vector<Sphere>& spheres,
                                    const std::vector<Line>& lines);
 
 // The distance of x from the line.

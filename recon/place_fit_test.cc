@@ -45,7 +45,9 @@ TEST(FitSpheresAndLines, ThreeOrMoreDistancesPlaceThePoint) {
     // Three spheres meet in two points, mirrored in their centres' plane: the start, 2 cm off,
     // is on the true side unless the point lies almost in that plane.
     if (n == 3) {
-      const Eigen::Vector3d normal = (spheres[1].centre - spheres[0].centre).cross(spheres[2].centre - spheres[0].centre).normalized();
+      const Eigen::Vector3d normal = (spheres[1].centre - spheres[0].centre)
+                                         .cross(spheres[2].centre - spheres[0].centre)
+                                         .normalized();
       if (std::abs(normal.dot(truth - spheres[0].centre)) < 0.05) continue;
     }
     EXPECT_LT((x - truth).norm(), 1e-3) << "trial " << trial << ", " << n << " spheres";

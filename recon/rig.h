@@ -12,9 +12,9 @@ namespace mocap::recon {
 
 // One camera of a rig.
 struct RigCamera {
-  std::string name;          // e.g. "cam0"; unique within a rig
-  Camera intrinsics;         // model, image size, parameters
-  Rigid3d cam_from_world;    // world (Z up, metres) to OpenCV camera frame
+  std::string name;        // e.g. "cam0"; unique within a rig
+  Camera intrinsics;       // model, image size, parameters
+  Rigid3d cam_from_world;  // world (Z up, metres) to OpenCV camera frame
 
   // Camera centre in world coordinates.
   Eigen::Vector3d CenterInWorld() const { return cam_from_world.Inverse().translation; }

@@ -16,8 +16,8 @@ namespace {
 
 // A camera somewhere in a studio, turned any way, with either lens model.
 RigCamera RigRandomCamera(std::mt19937_64* rng) {
-  std::uniform_real_distribution<double> place(-5, 5), unit(-1, 1), focal(400, 1200), centre(200, 300),
-      k1(0, 6e-8), small(-0.05, 0.05);
+  std::uniform_real_distribution<double> place(-5, 5), unit(-1, 1), focal(400, 1200),
+      centre(200, 300), k1(0, 6e-8), small(-0.05, 0.05);
   RigCamera cam;
   cam.name = "cam";
   Eigen::Vector4d q;
@@ -28,11 +28,14 @@ RigCamera RigRandomCamera(std::mt19937_64* rng) {
   cam.cam_from_world.translation = Draw3(place, *rng);
   const double fx = focal(*rng);
   if (std::bernoulli_distribution(0.5)(*rng)) {
-    cam.intrinsics = {PixelRadialModel::kId, 512, 512, {fx, fx * 1.001, centre(*rng), centre(*rng), k1(*rng)}};
+    cam.intrinsics = {
+        PixelRadialModel::kId, 512, 512, {fx, fx * 1.001, centre(*rng), centre(*rng), k1(*rng)}};
   } else {
-    cam.intrinsics = {BrownConradyModel::kId, 512, 512,
-                      {fx, fx * 0.999, centre(*rng), centre(*rng), small(*rng), small(*rng), 0.1 * small(*rng),
-                       0.1 * small(*rng), small(*rng)}};
+    cam.intrinsics = {BrownConradyModel::kId,
+                      512,
+                      512,
+                      {fx, fx * 0.999, centre(*rng), centre(*rng), small(*rng), small(*rng),
+                       0.1 * small(*rng), 0.1 * small(*rng), small(*rng)}};
   }
   return cam;
 }

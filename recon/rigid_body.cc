@@ -24,8 +24,13 @@ class BodySearch {
  public:
   BodySearch(const RigidBodyDefinition& body, const std::vector<Eigen::Vector3d>& points,
              const std::vector<bool>& taken, int min_markers, double tolerance)
-      : body_(body), points_(points), taken_(taken), min_markers_(min_markers), tolerance_(tolerance),
-        point_of_marker_(body.markers.size(), -1), used_(points.size(), false) {}
+      : body_(body),
+        points_(points),
+        taken_(taken),
+        min_markers_(min_markers),
+        tolerance_(tolerance),
+        point_of_marker_(body.markers.size(), -1),
+        used_(points.size(), false) {}
 
   std::vector<BodyMatch> Run() {
     Extend(0, 0);
@@ -111,7 +116,8 @@ std::vector<BodyMatch> KeepUnextended(std::vector<BodyMatch> readings) {
   });
   std::vector<BodyMatch> kept;
   for (BodyMatch& r : readings) {
-    const bool extended = std::any_of(kept.begin(), kept.end(), [&](const BodyMatch& k) { return Extends(k, r); });
+    const bool extended =
+        std::any_of(kept.begin(), kept.end(), [&](const BodyMatch& k) { return Extends(k, r); });
     if (!extended) kept.push_back(std::move(r));
   }
   return kept;
@@ -122,8 +128,9 @@ void CheckMarkersApart(const RigidBodyDefinition& body) {
     for (size_t j = i + 1; j < body.markers.size(); ++j) {
       const double d = (body.markers[i] - body.markers[j]).norm();
       if (d < body.diameter_m)
-        Refuse(body, MarkerName(i) + " and " + MarkerName(j) + " lie " + MillimetresText(d) + " apart, closer than their " +
-                         MillimetresText(body.diameter_m) + " diameter: their images merge");
+        Refuse(body, MarkerName(i) + " and " + MarkerName(j) + " lie " + MillimetresText(d) +
+                         " apart, closer than their " + MillimetresText(body.diameter_m) +
+                         " diameter: their images merge");
     }
 }
 
@@ -148,17 +155,22 @@ void CheckNotOnALine(const RigidBodyDefinition& body, const RigidBodyOptions& op
 
 void CheckNotSymmetric(const RigidBodyDefinition& body, const RigidBodyOptions& options) {
   const int n = static_cast<int>(body.markers.size());
-  const std::vector<BodyMatch> readings = BodySearch(body, body.markers, {}, n, options.min_distinct_m).Run();
+  const std::vector<BodyMatch> readings =
+      BodySearch(body, body.markers, {}, n, options.min_distinct_m).Run();
   for (const BodyMatch& r : readings) {
     std::string exchanged;
     for (int m = 0; m < n; ++m)
       if (r.point_of_marker[m] != m)
-        exchanged += (exchanged.empty() ? "" : ", ") + MarkerName(m) + " on " + MarkerName(r.point_of_marker[m]);
+        exchanged += (exchanged.empty() ? "" : ", ") + MarkerName(m) + " on " +
+                     MarkerName(r.point_of_marker[m]);
     if (exchanged.empty()) continue;
-    Refuse(body, "its layout fits itself with " + exchanged + " (every marker within " + MillimetresText(r.max_m) +
-                     " of the other's place; " + MillimetresText(options.min_distinct_m) +
-                     " needed): its mirror or a turn of it reads the same, so its markers and orientation "
-                     "cannot be told; move a marker");
+    Refuse(
+        body,
+        "its layout fits itself with " + exchanged + " (every marker within " +
+            MillimetresText(r.max_m) + " of the other's place; " +
+            MillimetresText(options.min_distinct_m) +
+            " needed): its mirror or a turn of it reads the same, so its markers and orientation "
+            "cannot be told; move a marker");
   }
 }
 
@@ -176,7 +188,8 @@ void ValidateRigidBody(const RigidBodyDefinition& body, const RigidBodyOptions& 
   CheckNotSymmetric(body, options);
 }
 
-bool SameLayout(const RigidBodyDefinition& a, const RigidBodyDefinition& b, const RigidBodyOptions& options) {
+bool SameLayout(const RigidBodyDefinition& a, const RigidBodyDefinition& b,
+                const RigidBodyOptions& options) {
   if (a.markers.size() != b.markers.size()) return false;
   const int n = static_cast<int>(a.markers.size());
   return !BodySearch(a, b.markers, {}, n, options.min_distinct_m).Run().empty();
@@ -197,7 +210,8 @@ Rigid3d FitRigid(const std::vector<Eigen::Vector3d>& from, const std::vector<Eig
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < from.size(); ++i)
     covariance += weights[i] * (to[i] - to_mean) * (from[i] - from_mean).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
   flip(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
   const Eigen::Matrix3d rotation = svd.matrixU() * flip * svd.matrixV().transpose();
@@ -207,24 +221,29 @@ Rigid3d FitRigid(const std::vector<Eigen::Vector3d>& from, const std::vector<Eig
   return fit;
 }
 
-std::vector<BodyMatch> FindBody(const RigidBodyDefinition& body, const std::vector<Eigen::Vector3d>& points,
-                                const std::vector<bool>& taken, int min_markers, const RigidBodyOptions& options) {
+std::vector<BodyMatch> FindBody(const RigidBodyDefinition& body,
+                                const std::vector<Eigen::Vector3d>& points,
+                                const std::vector<bool>& taken, int min_markers,
+                                const RigidBodyOptions& options) {
   const int n = static_cast<int>(body.markers.size());
   min_markers = std::clamp(min_markers, std::min(3, n), n);
-  return KeepUnextended(BodySearch(body, points, taken, min_markers, options.match_tolerance_m).Run());
+  return KeepUnextended(
+      BodySearch(body, points, taken, min_markers, options.match_tolerance_m).Run());
 }
 
-MeasuredBody MeasureRigidBody(const std::string& name,
-                              const std::vector<std::vector<std::optional<Eigen::Vector3d>>>& frames,
-                              const std::optional<Eigen::Vector3d>& pivot_world, double diameter_m) {
+MeasuredBody MeasureRigidBody(
+    const std::string& name, const std::vector<std::vector<std::optional<Eigen::Vector3d>>>& frames,
+    const std::optional<Eigen::Vector3d>& pivot_world, double diameter_m) {
   std::vector<std::vector<Eigen::Vector3d>> whole;
   for (const auto& frame : frames) {
-    if (frame.empty() || !std::all_of(frame.begin(), frame.end(), [](const auto& p) { return p.has_value(); }))
+    if (frame.empty() ||
+        !std::all_of(frame.begin(), frame.end(), [](const auto& p) { return p.has_value(); }))
       continue;
     whole.emplace_back();
     for (const auto& p : frame) whole.back().push_back(*p);
   }
-  if (whole.empty()) throw InputError("rigid body '" + name + "': no frame shows all of its markers");
+  if (whole.empty())
+    throw InputError("rigid body '" + name + "': no frame shows all of its markers");
   const size_t n = whole.front().size();
   std::vector<Eigen::Vector3d> layout = whole.front();
   const std::vector<double> weights(n, 1.0);
@@ -254,7 +273,8 @@ MeasuredBody MeasureRigidBody(const std::string& name,
   return measured;
 }
 
-std::vector<Eigen::Vector3d> PlaceMarkers(const RigidBodyDefinition& body, const Rigid3d& world_from_body) {
+std::vector<Eigen::Vector3d> PlaceMarkers(const RigidBodyDefinition& body,
+                                          const Rigid3d& world_from_body) {
   std::vector<Eigen::Vector3d> placed;
   placed.reserve(body.markers.size());
   for (const Eigen::Vector3d& m : body.markers) placed.push_back(world_from_body * m);

@@ -16,7 +16,7 @@ namespace mocap::recon {
 
 struct RigidBodyDefinition {
   std::string name;
-  std::vector<Eigen::Vector3d> markers;  // in the body's frame (m)
+  std::vector<Eigen::Vector3d> markers;             // in the body's frame (m)
   Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  // the point whose pose is reported, body frame
   double diameter_m = 0.014;                        // the markers' diameter
   // Where the body is when a take starts (its body origin, world): what tells bodies of one
@@ -59,7 +59,8 @@ void ValidateRigidBody(const RigidBodyDefinition& body, const RigidBodyOptions& 
 
 // Two definitions with the same layout (the same distances in some order of their markers):
 // such bodies are told apart only by continuity.
-bool SameLayout(const RigidBodyDefinition& a, const RigidBodyDefinition& b, const RigidBodyOptions& options);
+bool SameLayout(const RigidBodyDefinition& a, const RigidBodyDefinition& b,
+                const RigidBodyOptions& options);
 
 // The proper rigid transform (a rotation, no reflection) taking `from` onto `to` in weighted
 // least squares. Eigen::umeyama has no weights; two seen markers and a prediction need them.
@@ -80,8 +81,10 @@ struct BodyMatch {
 // within the match tolerance after a proper rigid fit; only readings no other extends (a
 // reading that leaves out a marker another reading places on the same points is dropped).
 // Best first: more markers, then a smaller RMS.
-std::vector<BodyMatch> FindBody(const RigidBodyDefinition& body, const std::vector<Eigen::Vector3d>& points,
-                                const std::vector<bool>& taken, int min_markers, const RigidBodyOptions& options);
+std::vector<BodyMatch> FindBody(const RigidBodyDefinition& body,
+                                const std::vector<Eigen::Vector3d>& points,
+                                const std::vector<bool>& taken, int min_markers,
+                                const RigidBodyOptions& options);
 
 // A body's layout measured from frames of its markers (world, a hidden marker nullopt): every
 // frame that shows them all fitted onto the first such frame (a proper rigid fit) and averaged,
@@ -89,16 +92,17 @@ std::vector<BodyMatch> FindBody(const RigidBodyDefinition& body, const std::vect
 // at the first such frame; the pivot there, or at `pivot_world` (where the pivot was then).
 struct MeasuredBody {
   RigidBodyDefinition body;
-  int frames = 0;          // frames that showed every marker
-  double spread_mm = 0;    // RMS of the markers' distance from the layout over those frames:
-                           // how rigidly they held (a marker slipping, or a wrong label)
+  int frames = 0;        // frames that showed every marker
+  double spread_mm = 0;  // RMS of the markers' distance from the layout over those frames:
+                         // how rigidly they held (a marker slipping, or a wrong label)
 };
 // InputError naming the body when no frame shows every marker; the layout is not validated.
-MeasuredBody MeasureRigidBody(const std::string& name,
-                              const std::vector<std::vector<std::optional<Eigen::Vector3d>>>& frames,
-                              const std::optional<Eigen::Vector3d>& pivot_world, double diameter_m);
+MeasuredBody MeasureRigidBody(
+    const std::string& name, const std::vector<std::vector<std::optional<Eigen::Vector3d>>>& frames,
+    const std::optional<Eigen::Vector3d>& pivot_world, double diameter_m);
 
 // The body's markers in the world at `world_from_body`.
-std::vector<Eigen::Vector3d> PlaceMarkers(const RigidBodyDefinition& body, const Rigid3d& world_from_body);
+std::vector<Eigen::Vector3d> PlaceMarkers(const RigidBodyDefinition& body,
+                                          const Rigid3d& world_from_body);
 
 }  // namespace mocap::recon

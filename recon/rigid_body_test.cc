@@ -33,9 +33,11 @@ double OffItsPlane(const RigidBodyDefinition& body) {
   centre /= body.markers.size();
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3d& m : body.markers) scatter += (m - centre) * (m - centre).transpose();
-  const Eigen::Vector3d normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
+  const Eigen::Vector3d normal =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
   double off = 0;
-  for (const Eigen::Vector3d& m : body.markers) off = std::max(off, std::abs(normal.dot(m - centre)));
+  for (const Eigen::Vector3d& m : body.markers)
+    off = std::max(off, std::abs(normal.dot(m - centre)));
   return off;
 }
 
@@ -76,9 +78,11 @@ TEST(FitRigid, NeverReflects) {
 
 TEST(ValidateRigidBody, RefusesTooFewMarkersMarkersTooCloseAndALine) {
   RigidBodyDefinition body{"wand", {{0, 0, 0}, {0.1, 0, 0}}};
-  EXPECT_NE(RefusalOf(body).find("rigid body 'wand': 2 marker(s)"), std::string::npos) << RefusalOf(body);
+  EXPECT_NE(RefusalOf(body).find("rigid body 'wand': 2 marker(s)"), std::string::npos)
+      << RefusalOf(body);
   body.markers = {{0, 0, 0}, {0.1, 0, 0}, {0.105, 0.004, 0}, {0, 0.12, 0.03}};
-  EXPECT_NE(RefusalOf(body).find("M2 and M3 lie 6.4 mm apart"), std::string::npos) << RefusalOf(body);
+  EXPECT_NE(RefusalOf(body).find("M2 and M3 lie 6.4 mm apart"), std::string::npos)
+      << RefusalOf(body);
   body.markers = {{0, 0, 0}, {0.05, 0.0005, 0}, {0.13, -0.001, 0.0005}, {0.21, 0, 0}};
   EXPECT_NE(RefusalOf(body).find("on one line"), std::string::npos) << RefusalOf(body);
 }
@@ -94,19 +98,24 @@ TEST(ValidateRigidBody, RefusesRandomSymmetricLayoutsAndNamesTheExchange) {
     body.name = "prop" + std::to_string(trial);
     while (body.markers.size() < 4) {
       const Eigen::Vector3d p = Draw3(coordinate, rng);
-      const bool apart = std::all_of(body.markers.begin(), body.markers.end(),
-                                     [&](const Eigen::Vector3d& m) { return (m - p).norm() > 0.03; });
-      if (!apart || (half_turn * p - p).norm() < 0.03) continue;  // markers too close are refused first
+      const bool apart =
+          std::all_of(body.markers.begin(), body.markers.end(),
+                      [&](const Eigen::Vector3d& m) { return (m - p).norm() > 0.03; });
+      if (!apart || (half_turn * p - p).norm() < 0.03)
+        continue;  // markers too close are refused first
       body.markers.push_back(p);
       body.markers.push_back(half_turn * p);
     }
     // ... and an isosceles triangle, which is its own mirror.
     const double base = 0.05 + 0.1 * std::uniform_real_distribution<double>(0, 1)(rng);
     const double height = 0.05 + 0.1 * std::uniform_real_distribution<double>(0, 1)(rng);
-    RigidBodyDefinition triangle{"tri" + std::to_string(trial), {{-base / 2, 0, 0}, {base / 2, 0, 0}, {0, height, 0}}};
+    RigidBodyDefinition triangle{"tri" + std::to_string(trial),
+                                 {{-base / 2, 0, 0}, {base / 2, 0, 0}, {0, height, 0}}};
     for (const RigidBodyDefinition& b : {body, triangle}) {
       const std::string why = RefusalOf(b);
-      EXPECT_NE(why.find("rigid body '" + b.name + "': its layout fits itself with M"), std::string::npos) << why;
+      EXPECT_NE(why.find("rigid body '" + b.name + "': its layout fits itself with M"),
+                std::string::npos)
+          << why;
       EXPECT_NE(why.find("cannot be told"), std::string::npos) << why;
     }
     // Moving the apex sideways breaks the symmetry, unless it makes another pair of sides equal.
@@ -114,7 +123,8 @@ TEST(ValidateRigidBody, RefusesRandomSymmetricLayoutsAndNamesTheExchange) {
     const double sides[3] = {(triangle.markers[0] - triangle.markers[1]).norm(),
                              (triangle.markers[1] - triangle.markers[2]).norm(),
                              (triangle.markers[2] - triangle.markers[0]).norm()};
-    const bool scalene = std::abs(sides[0] - sides[1]) > 0.01 && std::abs(sides[1] - sides[2]) > 0.01 &&
+    const bool scalene = std::abs(sides[0] - sides[1]) > 0.01 &&
+                         std::abs(sides[1] - sides[2]) > 0.01 &&
                          std::abs(sides[2] - sides[0]) > 0.01;
     if (scalene) {
       EXPECT_EQ(RefusalOf(triangle), "");
@@ -183,7 +193,9 @@ TEST(MeasureRigidBody, RecoversARandomLayoutFromANoisyMovingCapture) {
       frames.emplace_back();
       for (const Eigen::Vector3d& m : truth.markers) {
         const bool hidden = f == 0 || (f > 1 && u(rng) < 0.1);  // frame 0 shows none, frame 1 all
-        frames.back().push_back(hidden ? std::nullopt : std::optional<Eigen::Vector3d>(poses.back() * m + Draw3(noise, rng)));
+        frames.back().push_back(
+            hidden ? std::nullopt
+                   : std::optional<Eigen::Vector3d>(poses.back() * m + Draw3(noise, rng)));
       }
     }
     const MeasuredBody measured = MeasureRigidBody("tool", frames, std::nullopt, 0.012);
@@ -206,11 +218,14 @@ TEST(MeasureRigidBody, RecoversARandomLayoutFromANoisyMovingCapture) {
     const int later = 300;
     std::vector<Eigen::Vector3d> seen;
     for (const Eigen::Vector3d& m : truth.markers) seen.push_back(poses[later] * m);
-    const Rigid3d placed = FitRigid(tipped.body.markers, seen, std::vector<double>(seen.size(), 1.0));
+    const Rigid3d placed =
+        FitRigid(tipped.body.markers, seen, std::vector<double>(seen.size(), 1.0));
     // (to the first frame's pose error at the tip, 15 cm off the markers: about 0.5 mm)
     EXPECT_LT((placed * tipped.body.pivot - poses[later] * pivot_in_body).norm(), 0.001);
   }
-  EXPECT_THROW(MeasureRigidBody("tool", {{std::nullopt, Eigen::Vector3d::Zero()}}, std::nullopt, 0.012), InputError);
+  EXPECT_THROW(
+      MeasureRigidBody("tool", {{std::nullopt, Eigen::Vector3d::Zero()}}, std::nullopt, 0.012),
+      InputError);
 }
 
 }  // namespace

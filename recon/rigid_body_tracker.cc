@@ -1,13 +1,12 @@
 #include "recon/rigid_body_tracker.h"
 
-#include <utility>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <utility>
 
 #include "core/error.h"
 #include "core/number_text.h"
@@ -38,7 +37,7 @@ std::string Seconds(double s) {
 
 // The point each marker took, by index (-1: none).
 std::vector<std::optional<Eigen::Vector3d>> PointsOf(const std::vector<int>& point_of_marker,
-                                                    const std::vector<Eigen::Vector3d>& points) {
+                                                     const std::vector<Eigen::Vector3d>& points) {
   std::vector<std::optional<Eigen::Vector3d>> at(point_of_marker.size());
   for (size_t m = 0; m < point_of_marker.size(); ++m)
     if (point_of_marker[m] >= 0) at[m] = points[point_of_marker[m]];
@@ -47,7 +46,8 @@ std::vector<std::optional<Eigen::Vector3d>> PointsOf(const std::vector<int>& poi
 
 bool ShareAPoint(const BodyMatch& a, const BodyMatch& b) {
   for (int p : a.point_of_marker)
-    if (p >= 0 && std::find(b.point_of_marker.begin(), b.point_of_marker.end(), p) != b.point_of_marker.end())
+    if (p >= 0 &&
+        std::find(b.point_of_marker.begin(), b.point_of_marker.end(), p) != b.point_of_marker.end())
       return true;
   return false;
 }
@@ -55,8 +55,8 @@ bool ShareAPoint(const BodyMatch& a, const BodyMatch& b) {
 // Every injective pairing of `bodies` with readings (as many pairs as the fewer of them), with
 // its summed cost; calls `visit(pairing, cost)` with pairing[i] the reading of bodies[i] or -1.
 template <class Visit>
-void ForEachPairing(const Eigen::MatrixXd& cost, int row, std::vector<int>* pairing, std::vector<bool>* used,
-                    int pairs_left, double sum, const Visit& visit) {
+void ForEachPairing(const Eigen::MatrixXd& cost, int row, std::vector<int>* pairing,
+                    std::vector<bool>* used, int pairs_left, double sum, const Visit& visit) {
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
   if (row == rows) {
     if (pairs_left == 0) visit(*pairing, sum);
@@ -71,27 +71,34 @@ void ForEachPairing(const Eigen::MatrixXd& cost, int row, std::vector<int>* pair
       (*used)[c] = false;
     }
   (*pairing)[row] = -1;
-  if (rows - row - 1 >= pairs_left) ForEachPairing(cost, row + 1, pairing, used, pairs_left, sum, visit);
+  if (rows - row - 1 >= pairs_left)
+    ForEachPairing(cost, row + 1, pairing, used, pairs_left, sum, visit);
 }
 
 }  // namespace
 
 const char* BodyStateName(BodyState state) {
   switch (state) {
-    case BodyState::kTracked: return "tracked";
-    case BodyState::kPredicted: return "predicted";
-    case BodyState::kLost: return "lost";
-    case BodyState::kAmbiguous: return "ambiguous";
+    case BodyState::kTracked:
+      return "tracked";
+    case BodyState::kPredicted:
+      return "predicted";
+    case BodyState::kLost:
+      return "lost";
+    case BodyState::kAmbiguous:
+      return "ambiguous";
   }
   return "?";
 }
 
-RigidBodyTracker::RigidBodyTracker(std::vector<RigidBodyDefinition> bodies, RigidBodyOptions options)
+RigidBodyTracker::RigidBodyTracker(std::vector<RigidBodyDefinition> bodies,
+                                   RigidBodyOptions options)
     : bodies_(std::move(bodies)), options_(options), history_(bodies_.size()) {
   std::set<std::string> names;
   for (const RigidBodyDefinition& body : bodies_) {
     ValidateRigidBody(body, options_);
-    if (!names.insert(body.name).second) throw InputError("two rigid bodies are named '" + body.name + "'");
+    if (!names.insert(body.name).second)
+      throw InputError("two rigid bodies are named '" + body.name + "'");
   }
   std::vector<bool> grouped(bodies_.size(), false);
   for (size_t a = 0; a < bodies_.size(); ++a) {
@@ -107,7 +114,8 @@ RigidBodyTracker::RigidBodyTracker(std::vector<RigidBodyDefinition> bodies, Rigi
 
 std::optional<Rigid3d> RigidBodyTracker::Predict(int body, int64_t frame_id) const {
   const History& h = history_[body];
-  if (h.empty() || frame_id - h.back().frame > std::max<int64_t>(1, std::lround(kCoastS * options_.fps)))
+  if (h.empty() ||
+      frame_id - h.back().frame > std::max<int64_t>(1, std::lround(kCoastS * options_.fps)))
     return std::nullopt;
   const Placed& last = h.back();
   if (h.size() < 2) return last.pose;
@@ -123,13 +131,17 @@ std::optional<Rigid3d> RigidBodyTracker::Predict(int body, int64_t frame_id) con
   const double span = static_cast<double>(last.frame - from->frame);
   const Eigen::AngleAxisd turn(last.pose.rotation * from->pose.rotation.conjugate());
   Rigid3d predicted;
-  predicted.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(turn.angle() * ahead / span, turn.axis())) * last.pose.rotation;
-  predicted.translation = last.pose.translation + (last.pose.translation - from->pose.translation) * (ahead / span);
+  predicted.rotation =
+      Eigen::Quaterniond(Eigen::AngleAxisd(turn.angle() * ahead / span, turn.axis())) *
+      last.pose.rotation;
+  predicted.translation =
+      last.pose.translation + (last.pose.translation - from->pose.translation) * (ahead / span);
   return predicted;
 }
 
-std::vector<std::vector<int>> RigidBodyTracker::Associate(const std::vector<std::optional<Rigid3d>>& predicted,
-                                                          const std::vector<Eigen::Vector3d>& points) const {
+std::vector<std::vector<int>> RigidBodyTracker::Associate(
+    const std::vector<std::optional<Rigid3d>>& predicted,
+    const std::vector<Eigen::Vector3d>& points) const {
   std::vector<std::pair<int, int>> rows;  // (body, marker)
   std::vector<Eigen::Vector3d> places;
   for (size_t b = 0; b < bodies_.size(); ++b) {
@@ -147,10 +159,12 @@ std::vector<std::vector<int>> RigidBodyTracker::Associate(const std::vector<std:
         break;
       }
   std::vector<std::vector<int>> point_of_marker(bodies_.size());
-  for (size_t b = 0; b < bodies_.size(); ++b) point_of_marker[b].assign(bodies_[b].markers.size(), -1);
+  for (size_t b = 0; b < bodies_.size(); ++b)
+    point_of_marker[b].assign(bodies_[b].markers.size(), -1);
   if (rows.empty() || columns.empty()) return point_of_marker;
   const double forbidden = std::numeric_limits<double>::max();
-  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(rows.size(), std::max(rows.size(), columns.size()), forbidden);
+  Eigen::MatrixXd cost =
+      Eigen::MatrixXd::Constant(rows.size(), std::max(rows.size(), columns.size()), forbidden);
   for (size_t r = 0; r < rows.size(); ++r)
     for (size_t c = 0; c < columns.size(); ++c) {
       const double d = (points[columns[c]] - places[r]).norm();
@@ -163,13 +177,15 @@ std::vector<std::vector<int>> RigidBodyTracker::Associate(const std::vector<std:
   return point_of_marker;
 }
 
-BodyPose RigidBodyTracker::Fit(int body, const Rigid3d& predicted, std::vector<std::optional<Eigen::Vector3d>> seen_at,
+BodyPose RigidBodyTracker::Fit(int body, const Rigid3d& predicted,
+                               std::vector<std::optional<Eigen::Vector3d>> seen_at,
                                std::vector<int> point_of_marker) const {
   const RigidBodyDefinition& def = bodies_[body];
   const int n = static_cast<int>(def.markers.size());
   BodyPose pose;
   while (true) {
-    const int seen = static_cast<int>(std::count_if(seen_at.begin(), seen_at.end(), [](const auto& p) { return p.has_value(); }));
+    const int seen = static_cast<int>(
+        std::count_if(seen_at.begin(), seen_at.end(), [](const auto& p) { return p.has_value(); }));
     if (seen < 2) {
       pose.reason = std::to_string(seen) + " of its markers near where they were going";
       return pose;
@@ -196,7 +212,8 @@ BodyPose RigidBodyTracker::Fit(int body, const Rigid3d& predicted, std::vector<s
         point_of_marker[worst] = -1;
         continue;
       }
-      pose.reason = "its " + std::to_string(seen) + " points do not fit its layout (one " + MillimetresText(worst_error) + " off)";
+      pose.reason = "its " + std::to_string(seen) + " points do not fit its layout (one " +
+                    MillimetresText(worst_error) + " off)";
       return pose;
     }
     pose.state = seen >= 3 ? BodyState::kTracked : BodyState::kPredicted;
@@ -210,7 +227,8 @@ BodyPose RigidBodyTracker::Fit(int body, const Rigid3d& predicted, std::vector<s
   }
 }
 
-std::optional<Point3D> RigidBodyTracker::MeasureFromImages(PreparedFrame* images, const Eigen::Vector3d& predicted) const {
+std::optional<Point3D> RigidBodyTracker::MeasureFromImages(PreparedFrame* images,
+                                                           const Eigen::Vector3d& predicted) const {
   std::vector<RayView> views, whole;
   for (int c = 0; c < images->num_cameras(); ++c) {
     const std::optional<Eigen::Vector2d> at = images->ProjectIdeal(c, predicted);
@@ -218,7 +236,8 @@ std::optional<Point3D> RigidBodyTracker::MeasureFromImages(PreparedFrame* images
     const int p = images->Nearest(c, *at, options_.gate_px);
     if (p < 0) continue;
     views.push_back({c, p});
-    if (images->roundness(c, p) >= options_.min_roundness && !images->split_half(c, p)) whole.push_back({c, p});
+    if (images->roundness(c, p) >= options_.min_roundness && !images->split_half(c, p))
+      whole.push_back({c, p});
   }
   // Whole images where two or more see it: a partly hidden one's centre is off towards the part
   // in sight.
@@ -229,7 +248,8 @@ std::optional<Point3D> RigidBodyTracker::MeasureFromImages(PreparedFrame* images
     size_t worst = 0;
     double worst_px = 0;
     for (size_t v = 0; v < views.size(); ++v) {
-      const std::optional<Eigen::Vector2d> at = images->ProjectIdeal(views[v].camera, point->position);
+      const std::optional<Eigen::Vector2d> at =
+          images->ProjectIdeal(views[v].camera, point->position);
       const double px = at ? (*at - images->ideal(views[v].camera, views[v].point)).norm() : 1e9;
       if (px > worst_px) worst_px = px, worst = v;
     }
@@ -237,7 +257,8 @@ std::optional<Point3D> RigidBodyTracker::MeasureFromImages(PreparedFrame* images
     views.erase(views.begin() + static_cast<std::ptrdiff_t>(worst));
     point = TriangulateViews(*images, views);
   }
-  if (!point || point->residual_px > options_.max_residual_px || (point->position - predicted).norm() > options_.gate_m)
+  if (!point || point->residual_px > options_.max_residual_px ||
+      (point->position - predicted).norm() > options_.gate_m)
     return std::nullopt;
   for (const RayView& v : views) images->set_used(v.camera, v.point);
   point->views = views;
@@ -245,7 +266,8 @@ std::optional<Point3D> RigidBodyTracker::MeasureFromImages(PreparedFrame* images
 }
 
 void RigidBodyTracker::RefineOnImages(int body, const std::vector<std::vector<RayView>>& views,
-                                      const PreparedFrame& images, const std::optional<Rigid3d>& predicted,
+                                      const PreparedFrame& images,
+                                      const std::optional<Rigid3d>& predicted,
                                       BodyPose* pose) const {
   const RigidBodyDefinition& def = bodies_[body];
   std::vector<std::pair<int, RayView>> observations;  // (marker, view) of the markers fitted
@@ -261,7 +283,8 @@ void RigidBodyTracker::RefineOnImages(int body, const std::vector<std::vector<Ra
   auto residuals = [&](const Eigen::Matrix<double, 6, 1>& x, Eigen::VectorXd* r) {
     const Eigen::Vector3d turn = x.head<3>();
     const Eigen::Matrix3d rotation =
-        (turn.norm() > 0 ? Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity()) *
+        (turn.norm() > 0 ? Eigen::AngleAxisd(turn.norm(), turn.normalized()).toRotationMatrix()
+                         : Eigen::Matrix3d::Identity()) *
         start.rotation.toRotationMatrix();
     r->resize(2 * observations.size() + prior_rows);
     for (size_t i = 0; i < observations.size(); ++i) {
@@ -273,7 +296,8 @@ void RigidBodyTracker::RefineOnImages(int body, const std::vector<std::vector<Ra
     }
     for (int m = 0; m < n && predicted; ++m) {
       const Eigen::Vector3d world = rotation * def.markers[m] + start.translation + x.tail<3>();
-      r->segment<3>(2 * observations.size() + 3 * m) = kPriorPxPerM * (world - *predicted * def.markers[m]);
+      r->segment<3>(2 * observations.size() + 3 * m) =
+          kPriorPxPerM * (world - *predicted * def.markers[m]);
     }
     return true;
   };
@@ -307,14 +331,18 @@ void RigidBodyTracker::RefineOnImages(int body, const std::vector<std::vector<Ra
   if (!(cost < start_cost)) return;
   const Eigen::Vector3d turn = x.head<3>();
   Rigid3d refined;
-  refined.rotation = Eigen::Quaterniond(
-      turn.norm() > 0 ? Eigen::AngleAxisd(turn.norm(), turn.normalized()) * start.rotation : start.rotation).normalized();
+  refined.rotation =
+      Eigen::Quaterniond(turn.norm() > 0
+                             ? Eigen::AngleAxisd(turn.norm(), turn.normalized()) * start.rotation
+                             : start.rotation)
+          .normalized();
   refined.translation = start.translation + x.tail<3>();
   pose->world_from_body = refined;
   pose->pivot = refined * def.pivot;
   double sum = 0;
   for (size_t m = 0; m < def.markers.size(); ++m)
-    if (pose->marker_points[m]) sum += (refined * def.markers[m] - *pose->marker_points[m]).squaredNorm();
+    if (pose->marker_points[m])
+      sum += (refined * def.markers[m] - *pose->marker_points[m]).squaredNorm();
   pose->residual_mm = 1000 * std::sqrt(sum / pose->markers_seen);
 }
 
@@ -322,10 +350,12 @@ namespace {
 
 // The readings on points of their own, best first; one that another reading of its points (as
 // many markers) contradicts is not taken, and counted in `contradicted`.
-std::vector<BodyMatch> ReadingsOfTheirOwn(const std::vector<BodyMatch>& readings, int* contradicted) {
+std::vector<BodyMatch> ReadingsOfTheirOwn(const std::vector<BodyMatch>& readings,
+                                          int* contradicted) {
   std::vector<BodyMatch> found;
   for (size_t i = 0; i < readings.size(); ++i) {
-    if (std::any_of(found.begin(), found.end(), [&](const BodyMatch& f) { return ShareAPoint(f, readings[i]); }))
+    if (std::any_of(found.begin(), found.end(),
+                    [&](const BodyMatch& f) { return ShareAPoint(f, readings[i]); }))
       continue;
     const bool rival = std::any_of(readings.begin(), readings.end(), [&](const BodyMatch& r) {
       return &r != &readings[i] && r.seen == readings[i].seen && ShareAPoint(r, readings[i]);
@@ -341,9 +371,10 @@ std::vector<BodyMatch> ReadingsOfTheirOwn(const std::vector<BodyMatch>& readings
 
 }  // namespace
 
-std::string RigidBodyTracker::PairByContinuity(const std::vector<int>& group, const std::vector<int>& lost,
-                                               const std::vector<BodyMatch>& found, int64_t frame_id,
-                                               std::vector<int>* pairing) const {
+std::string RigidBodyTracker::PairByContinuity(const std::vector<int>& group,
+                                               const std::vector<int>& lost,
+                                               const std::vector<BodyMatch>& found,
+                                               int64_t frame_id, std::vector<int>* pairing) const {
   pairing->assign(lost.size(), -1);
   if (lost.size() == 1 && found.size() == 1) {
     (*pairing)[0] = 0;
@@ -354,17 +385,24 @@ std::string RigidBodyTracker::PairByContinuity(const std::vector<int>& group, co
   for (size_t i = 0; i < lost.size(); ++i) {
     const History& h = history_[lost[i]];
     const std::optional<Eigen::Vector3d> last =
-        h.empty() ? bodies_[lost[i]].start_position : std::optional<Eigen::Vector3d>(h.back().pose.translation);
+        h.empty() ? bodies_[lost[i]].start_position
+                  : std::optional<Eigen::Vector3d>(h.back().pose.translation);
     if (!last || (!h.empty() && frame_id - h.back().frame > remember)) {
       std::string names;
       for (int b : group) names += (names.empty() ? "'" : ", '") + bodies_[b].name + "'";
-      return (group.size() > 1 ? "bodies " + names + " share one layout (" + std::to_string(found.size()) + " found)"
-                               : std::string("found in ") + std::to_string(found.size()) + " places") +
-             ", told apart only by where each was last seen (within " + Seconds(options_.remember_s) +
-             ") or its start_position, and '" + bodies_[lost[i]].name + "' has " +
-             (h.empty() ? "neither" : "not been seen for " + Seconds((frame_id - h.back().frame) / options_.fps));
+      return (group.size() > 1
+                  ? "bodies " + names + " share one layout (" + std::to_string(found.size()) +
+                        " found)"
+                  : std::string("found in ") + std::to_string(found.size()) + " places") +
+             ", told apart only by where each was last seen (within " +
+             Seconds(options_.remember_s) + ") or its start_position, and '" +
+             bodies_[lost[i]].name + "' has " +
+             (h.empty()
+                  ? "neither"
+                  : "not been seen for " + Seconds((frame_id - h.back().frame) / options_.fps));
     }
-    for (size_t j = 0; j < found.size(); ++j) cost(i, j) = (found[j].world_from_body.translation - *last).norm();
+    for (size_t j = 0; j < found.size(); ++j)
+      cost(i, j) = (found[j].world_from_body.translation - *last).norm();
   }
   double best = std::numeric_limits<double>::infinity(), second = best;
   std::vector<int> trial(lost.size(), -1);
@@ -386,15 +424,16 @@ std::string RigidBodyTracker::PairByContinuity(const std::vector<int>& group, co
 }
 
 void RigidBodyTracker::Acquire(const std::vector<int>& group, int64_t frame_id,
-                               const std::vector<Eigen::Vector3d>& points, std::vector<BodyPose>* poses,
-                               const Found* found_in) {
+                               const std::vector<Eigen::Vector3d>& points,
+                               std::vector<BodyPose>* poses, const Found* found_in) {
   std::vector<int> lost;
   for (int b : group)
     if ((*poses)[b].state == BodyState::kLost) lost.push_back(b);
   if (lost.empty()) return;
   const RigidBodyDefinition& def = bodies_[lost.front()];
   const int n = static_cast<int>(def.markers.size());
-  std::vector<BodyMatch> readings = FindBody(def, points, taken_, std::min(options_.markers_to_acquire, n), options_);
+  std::vector<BodyMatch> readings =
+      FindBody(def, points, taken_, std::min(options_.markers_to_acquire, n), options_);
   // Three markers leave a body no check on its points: the fit turns to meet a point where two
   // rays of other images merely cross near the layout's place (a drone's marker 10 mm off, the
   // body 7 deg turned). Found from three, each must be seen by three cameras or more.
@@ -418,7 +457,9 @@ void RigidBodyTracker::Acquire(const std::vector<int>& group, int64_t frame_id,
   };
   if (found.empty()) {
     if (contradicted > 0) {
-      refuse("its markers fit the same points in more than one order (a part of its layout in sight is symmetric)");
+      refuse(
+          "its markers fit the same points in more than one order (a part of its layout in sight "
+          "is symmetric)");
     } else {
       for (int b : lost)
         if ((*poses)[b].reason.empty()) (*poses)[b].reason = "not found among the points";
@@ -446,7 +487,8 @@ void RigidBodyTracker::Acquire(const std::vector<int>& group, int64_t frame_id,
   }
 }
 
-void RigidBodyTracker::Take(int body, const BodyPose& pose, const std::vector<Eigen::Vector3d>& points) {
+void RigidBodyTracker::Take(int body, const BodyPose& pose,
+                            const std::vector<Eigen::Vector3d>& points) {
   for (int p : pose.point_of_marker)
     if (p >= 0) taken_[p] = true;
   // A marker measured from its images has its point among `points` too, where three cameras saw it.
@@ -465,7 +507,8 @@ void RigidBodyTracker::Remember(int body, int64_t frame_id, const BodyPose& pose
   while (h.size() > 1 && h.back().frame - h.front().frame > kVelocityFrames) h.pop_front();
 }
 
-std::vector<BodyPose> RigidBodyTracker::Track(int64_t frame_id, const std::vector<Eigen::Vector3d>& points,
+std::vector<BodyPose> RigidBodyTracker::Track(int64_t frame_id,
+                                              const std::vector<Eigen::Vector3d>& points,
                                               PreparedFrame* images) {
   taken_.assign(points.size(), false);
   std::vector<BodyPose> poses(bodies_.size());
@@ -480,24 +523,29 @@ std::vector<BodyPose> RigidBodyTracker::Track(int64_t frame_id, const std::vecto
       std::vector<std::optional<Eigen::Vector3d>> seen_at(n);
       std::vector<std::vector<RayView>> views(n);
       for (int m = 0; m < n; ++m) {
-        if (const std::optional<Point3D> p = MeasureFromImages(images, *predicted[b] * bodies_[b].markers[m])) {
+        if (const std::optional<Point3D> p =
+                MeasureFromImages(images, *predicted[b] * bodies_[b].markers[m])) {
           seen_at[m] = p->position;
           views[m] = p->views;
         }
       }
-      poses[b] = Fit(static_cast<int>(b), *predicted[b], std::move(seen_at), std::vector<int>(n, -1));
+      poses[b] =
+          Fit(static_cast<int>(b), *predicted[b], std::move(seen_at), std::vector<int>(n, -1));
       // The prediction only where the images leave the pose loose: two markers seen. (Weighed in
       // always, as strongly as an image, it lags a body that speeds up and feeds its lag back: a
       // carried box 10 mm off.)
       if (poses[b].state != BodyState::kLost)
         RefineOnImages(static_cast<int>(b), views, *images,
-                       poses[b].state == BodyState::kPredicted ? predicted[b] : std::nullopt, &poses[b]);
+                       poses[b].state == BodyState::kPredicted ? predicted[b] : std::nullopt,
+                       &poses[b]);
     } else {
-      poses[b] = Fit(static_cast<int>(b), *predicted[b], PointsOf(associated[b], points), associated[b]);
+      poses[b] =
+          Fit(static_cast<int>(b), *predicted[b], PointsOf(associated[b], points), associated[b]);
     }
     if (poses[b].state != BodyState::kLost) Take(static_cast<int>(b), poses[b], points);
   }
-  const bool any_lost = std::any_of(poses.begin(), poses.end(), [](const BodyPose& p) { return p.state == BodyState::kLost; });
+  const bool any_lost = std::any_of(poses.begin(), poses.end(),
+                                    [](const BodyPose& p) { return p.state == BodyState::kLost; });
   if (images != nullptr && any_lost) {
     // Lost bodies are looked for among the points of the images no marker took, two cameras
     // enough, as a body is counted in sight.
@@ -511,7 +559,8 @@ std::vector<BodyPose> RigidBodyTracker::Track(int64_t frame_id, const std::vecto
     }
     taken_.assign(candidates.size(), false);
     const Found found{images, &candidate_views};
-    for (const std::vector<int>& group : layout_groups_) Acquire(group, frame_id, candidates, &poses, &found);
+    for (const std::vector<int>& group : layout_groups_)
+      Acquire(group, frame_id, candidates, &poses, &found);
   } else {
     for (const std::vector<int>& group : layout_groups_) Acquire(group, frame_id, points, &poses);
   }
@@ -519,7 +568,8 @@ std::vector<BodyPose> RigidBodyTracker::Track(int64_t frame_id, const std::vecto
   return poses;
 }
 
-std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig, const ObservationFrame& blobs,
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig,
+                                         const ObservationFrame& blobs,
                                          const TrackedFrame& subject) {
   PreparedFrame images(rig, blobs);
   for (const TrackedMarker& m : subject.markers)
@@ -527,7 +577,8 @@ std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& ri
   return TrackBesideSubject(bodies, std::move(images), subject);
 }
 
-std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, PreparedFrame images, const TrackedFrame& subject) {
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, PreparedFrame images,
+                                         const TrackedFrame& subject) {
   std::vector<Eigen::Vector3d> points;
   for (const Point3D& p : subject.unlabeled) points.push_back(p.position);
   return bodies->Track(subject.frame_id, points, &images);

@@ -44,17 +44,19 @@ enum class BodyState {
 
 const char* BodyStateName(BodyState state);
 // Whether a pose in this state places the body (world_from_body holds): tracked or predicted.
-inline bool PlacesBody(BodyState state) { return state == BodyState::kTracked || state == BodyState::kPredicted; }
+inline bool PlacesBody(BodyState state) {
+  return state == BodyState::kTracked || state == BodyState::kPredicted;
+}
 
 struct BodyPose {
   BodyState state = BodyState::kLost;
-  Rigid3d world_from_body;     // valid unless lost or ambiguous
+  Rigid3d world_from_body;                          // valid unless lost or ambiguous
   Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  // the pivot in the world
-  double residual_mm = 0;      // RMS of the fitted markers' distance from their points
+  double residual_mm = 0;  // RMS of the fitted markers' distance from their points
   int markers_seen = 0;
   std::vector<int> point_of_marker;  // the frame's point each marker took, -1 none
   std::vector<std::optional<Eigen::Vector3d>> marker_points;  // where each fitted marker was seen
-  std::string reason;          // why a body is lost or ambiguous
+  std::string reason;                                         // why a body is lost or ambiguous
 };
 
 class RigidBodyTracker {
@@ -87,13 +89,15 @@ class RigidBodyTracker {
   // A marker near `predicted` from its images: the nearest unused one within gate_px in each
   // camera, only the whole ones where two or more are, the worst of three or more dropped
   // while off by more than view_outlier_px; its images are marked used.
-  std::optional<Point3D> MeasureFromImages(PreparedFrame* images, const Eigen::Vector3d& predicted) const;
+  std::optional<Point3D> MeasureFromImages(PreparedFrame* images,
+                                           const Eigen::Vector3d& predicted) const;
   // The pose that fits the fitted markers' images best (Gauss-Newton on the six DOF, from the
   // fit to their points), with the predicted pose, where there is one, weighed in lightly: a
   // marker seen by two cameras is loose along their bisector as a point, not as images of a
   // body whose other markers are seen too.
-  void RefineOnImages(int body, const std::vector<std::vector<RayView>>& views, const PreparedFrame& images,
-                      const std::optional<Rigid3d>& predicted, BodyPose* pose) const;
+  void RefineOnImages(int body, const std::vector<std::vector<RayView>>& views,
+                      const PreparedFrame& images, const std::optional<Rigid3d>& predicted,
+                      BodyPose* pose) const;
   // Where the points lost bodies are looked for among came from: their images and views.
   struct Found {
     const PreparedFrame* images = nullptr;
@@ -101,15 +105,18 @@ class RigidBodyTracker {
   };
   // Step 2: the body placed from where its markers were seen (`point_of_marker`: their points'
   // indices, kept in the pose), or lost.
-  BodyPose Fit(int body, const Rigid3d& predicted, std::vector<std::optional<Eigen::Vector3d>> seen_at,
+  BodyPose Fit(int body, const Rigid3d& predicted,
+               std::vector<std::optional<Eigen::Vector3d>> seen_at,
                std::vector<int> point_of_marker) const;
   // Which reading each lost body of `group` takes (into `pairing`, -1 none): the one there is,
   // or by where each was last seen; the reason when they cannot be told apart.
   std::string PairByContinuity(const std::vector<int>& group, const std::vector<int>& lost,
-                               const std::vector<BodyMatch>& found, int64_t frame_id, std::vector<int>* pairing) const;
+                               const std::vector<BodyMatch>& found, int64_t frame_id,
+                               std::vector<int>* pairing) const;
   // Step 3 for the lost bodies of one layout.
-  void Acquire(const std::vector<int>& group, int64_t frame_id, const std::vector<Eigen::Vector3d>& points,
-               std::vector<BodyPose>* poses, const Found* found = nullptr);
+  void Acquire(const std::vector<int>& group, int64_t frame_id,
+               const std::vector<Eigen::Vector3d>& points, std::vector<BodyPose>* poses,
+               const Found* found = nullptr);
   void Take(int body, const BodyPose& pose, const std::vector<Eigen::Vector3d>& points);
   void Remember(int body, int64_t frame_id, const BodyPose& pose);
 
@@ -123,9 +130,11 @@ class RigidBodyTracker {
 // The bodies among what a subject's tracker left of a frame: its images less those its
 // measured markers took, and its unlabeled points. The twin's pipeline and the live rig's both
 // run this after the subject's tracker, with its rig (re-aimed cameras included).
-std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig, const ObservationFrame& blobs,
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, const Rig& rig,
+                                         const ObservationFrame& blobs,
                                          const TrackedFrame& subject);
 // The same among `images`: the frame already prepared, the subjects' images marked used.
-std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, PreparedFrame images, const TrackedFrame& subject);
+std::vector<BodyPose> TrackBesideSubject(RigidBodyTracker* bodies, PreparedFrame images,
+                                         const TrackedFrame& subject);
 
 }  // namespace mocap::recon

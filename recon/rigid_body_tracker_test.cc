@@ -31,7 +31,8 @@ class RandomPath {
   }
   Rigid3d At(double t) const {
     Rigid3d pose;
-    for (int a = 0; a < 3; ++a) pose.translation[a] = centre_[a] + amplitude_[a] * std::sin(rate_[a] * t + phase_[a]);
+    for (int a = 0; a < 3; ++a)
+      pose.translation[a] = centre_[a] + amplitude_[a] * std::sin(rate_[a] * t + phase_[a]);
     const Eigen::Vector3d axis(std::sin(spin_[0] * t), std::cos(spin_[1] * t), 0.5);
     pose.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(3.0 * t, axis.normalized()));
     return pose;
@@ -65,7 +66,8 @@ TEST(RigidBodyTracker, FollowsARandomBodyThroughPartialAndFullOcclusion) {
     for (int frame = 0; frame < 1500; ++frame) {
       const double t = frame / kFps;
       const Rigid3d truth = path.At(t);
-      const bool blacked_out = frame % 500 >= 400 && frame % 500 < 430;  // hidden whole for 30 frames
+      const bool blacked_out =
+          frame % 500 >= 400 && frame % 500 < 430;  // hidden whole for 30 frames
       std::vector<Eigen::Vector3d> points;
       AddClutter(rng, t, &points);
       int seen = 0;
@@ -90,8 +92,9 @@ TEST(RigidBodyTracker, FollowsARandomBodyThroughPartialAndFullOcclusion) {
       // Never a wrong reading: a placed pose lies near the truth (two markers leave the turn
       // about their line to the prediction: 0.2 mm median, 1.3 mm p99 here).
       const double limit = pose.state == BodyState::kTracked ? 0.002 : 0.005;
-      ASSERT_LT(position_error, limit) << "trial " << trial << " frame " << frame << " " << BodyStateName(pose.state)
-                                       << " with " << pose.markers_seen << " markers";
+      ASSERT_LT(position_error, limit)
+          << "trial " << trial << " frame " << frame << " " << BodyStateName(pose.state) << " with "
+          << pose.markers_seen << " markers";
       if (pose.state == BodyState::kTracked) {
         position_sse += position_error * position_error;
         rotation_sse += rotation_error * rotation_error;
@@ -100,7 +103,8 @@ TEST(RigidBodyTracker, FollowsARandomBodyThroughPartialAndFullOcclusion) {
     }
     ASSERT_GT(placed, 0);
     EXPECT_GT(predicted, 0);  // frames with two markers in sight were carried on
-    EXPECT_GE(static_cast<double>(tracked_in_sight) / in_sight, 0.995) << tracked_in_sight << " of " << in_sight;
+    EXPECT_GE(static_cast<double>(tracked_in_sight) / in_sight, 0.995)
+        << tracked_in_sight << " of " << in_sight;
     EXPECT_LT(1000 * std::sqrt(position_sse / placed), 0.5);
     EXPECT_LT(std::sqrt(rotation_sse / placed), 0.2);
   }
@@ -127,7 +131,8 @@ TEST(RigidBodyTracker, TellsTwoIdenticalBodiesApartByWhereTheyStartedAndWereLast
     const bool blacked_out = frame >= 500 && frame < 520;  // both hidden at once
     if (!blacked_out)
       for (const Rigid3d& pose : truth)
-        for (const Eigen::Vector3d& m : layout.markers) points.push_back(pose * m + Draw3(noise, rng));
+        for (const Eigen::Vector3d& m : layout.markers)
+          points.push_back(pose * m + Draw3(noise, rng));
     std::shuffle(points.begin(), points.end(), rng);
     const std::vector<BodyPose> poses = tracker.Track(frame, points);
     for (int i = 0; i < 2; ++i) {
@@ -153,13 +158,15 @@ TEST(RigidBodyTracker, RefusesIdenticalBodiesNoStartTellsApartAndSaysWhy) {
   for (int frame = 0; frame < 10; ++frame)
     for (const BodyPose& pose : tracker.Track(frame, points)) {
       EXPECT_EQ(pose.state, BodyState::kAmbiguous);
-      EXPECT_NE(pose.reason.find("bodies 'left', 'right' share one layout"), std::string::npos) << pose.reason;
+      EXPECT_NE(pose.reason.find("bodies 'left', 'right' share one layout"), std::string::npos)
+          << pose.reason;
     }
 }
 
 TEST(RigidBodyTracker, RefusesTwoBodiesOfOneName) {
   std::mt19937 rng(2);
-  const RigidBodyDefinition a = RandomRigidBody(rng, 4, "drone"), b = RandomRigidBody(rng, 4, "drone");
+  const RigidBodyDefinition a = RandomRigidBody(rng, 4, "drone"),
+                            b = RandomRigidBody(rng, 4, "drone");
   EXPECT_THROW(RigidBodyTracker({a, b}, {}), InputError);
 }
 

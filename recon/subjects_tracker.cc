@@ -89,20 +89,23 @@ SubjectsFrame SubjectsTracker::Track(const ObservationFrame& frame) {
 void SubjectsTracker::WatchCameras(const ObservationFrame& frame, const SubjectsFrame& tracked) {
   std::vector<WatchedMarker> well;
   for (const TrackedMarker& tm : tracked.all.markers) {
-    if (tm.state == MarkerState::kMeasured) well.push_back({tm.position, tm.cameras, tm.residual_px});
+    if (tm.state == MarkerState::kMeasured)
+      well.push_back({tm.position, tm.cameras, tm.residual_px});
   }
   if (!watch_->Observe(frame, well)) return;
   for (MarkerTracker& t : trackers_) t.UseCalibration(watch_->rig());
 }
 
 std::vector<BodyPose> TrackBodiesBeside(RigidBodyTracker* bodies, const SubjectsTracker& subjects,
-                                        const ObservationFrame& frame, const SubjectsFrame& tracked) {
+                                        const ObservationFrame& frame,
+                                        const SubjectsFrame& tracked) {
   const PreparedFrame* left = subjects.left_images();
   // One subject: its tracker's own images, without those of a camera out of calibration (the
   // frame copied only then).
   if (!left) {
     const MarkerTracker& one = subjects.subject(0);
-    if (one.trusts_every_camera()) return TrackBesideSubject(bodies, subjects.rig(), frame, tracked.all);
+    if (one.trusts_every_camera())
+      return TrackBesideSubject(bodies, subjects.rig(), frame, tracked.all);
     return TrackBesideSubject(bodies, subjects.rig(), one.TrustedPoints(frame), tracked.all);
   }
   return TrackBesideSubject(bodies, *left, tracked.all);
@@ -112,7 +115,8 @@ const std::vector<CameraWatchState>& SubjectsTracker::camera_states() const {
   return watch_ ? watch_->states() : trackers_[0].camera_states();
 }
 
-TrackedFrame AllSubjects(const std::vector<TrackedFrame>& subjects, const std::vector<Point3D>& unlabeled) {
+TrackedFrame AllSubjects(const std::vector<TrackedFrame>& subjects,
+                         const std::vector<Point3D>& unlabeled) {
   TrackedFrame all;
   if (subjects.empty()) return all;
   all.frame_id = subjects[0].frame_id;

@@ -27,7 +27,8 @@ struct SubjectsFrame {
 class SubjectsTracker {
  public:
   // One subject per options (their fps the same); `tpose_template` as MarkerTracker's.
-  SubjectsTracker(const Rig& rig, const MarkerSet& markers, const std::vector<Eigen::Vector3d>& tpose_template,
+  SubjectsTracker(const Rig& rig, const MarkerSet& markers,
+                  const std::vector<Eigen::Vector3d>& tpose_template,
                   const std::vector<TrackerOptions>& subjects);
   SubjectsFrame Track(const ObservationFrame& frame);
   // Subject k followed from known labeled positions (MarkerTracker::StartFrom).
@@ -50,19 +51,21 @@ class SubjectsTracker {
   // Several subjects' markers well measured this frame, for the watch.
   void WatchCameras(const ObservationFrame& frame, const SubjectsFrame& tracked);
   std::vector<MarkerTracker> trackers_;
-  std::optional<CameraWatch> watch_;  // several subjects: the one watch of the rig
+  std::optional<CameraWatch> watch_;   // several subjects: the one watch of the rig
   std::optional<PreparedFrame> left_;  // several subjects: the images they left
-  std::vector<bool> labeled_;  // each subject held its labels after the last frame
-  double gate_px_ = 4;         // a measured marker's images: within this of its projection
+  std::vector<bool> labeled_;          // each subject held its labels after the last frame
+  double gate_px_ = 4;                 // a measured marker's images: within this of its projection
   CorrespondenceOptions correspondence_;  // the points no subject took
 };
 
 // Every subject's markers in turn and the points none took, as SubjectsFrame::all.
-TrackedFrame AllSubjects(const std::vector<TrackedFrame>& subjects, const std::vector<Point3D>& unlabeled);
+TrackedFrame AllSubjects(const std::vector<TrackedFrame>& subjects,
+                         const std::vector<Point3D>& unlabeled);
 
 // The rigid bodies among what the subjects left of `frame` (`tracked`, its SubjectsTracker
 // result): recon::TrackBesideSubject, on the images the subjects' tracker already prepared.
 std::vector<BodyPose> TrackBodiesBeside(RigidBodyTracker* bodies, const SubjectsTracker& subjects,
-                                        const ObservationFrame& frame, const SubjectsFrame& tracked);
+                                        const ObservationFrame& frame,
+                                        const SubjectsFrame& tracked);
 
 }  // namespace mocap::recon

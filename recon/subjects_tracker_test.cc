@@ -19,10 +19,13 @@ struct Placed {
 };
 
 // The template of a subject of `scale` at `at`, facing `heading`, swayed `sway` m along x.
-std::vector<Eigen::Vector3d> StartPose(const std::vector<Eigen::Vector3d>& tmpl, const Placed& p, double sway) {
-  const Eigen::Matrix3d turn = Eigen::AngleAxisd(p.heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+std::vector<Eigen::Vector3d> StartPose(const std::vector<Eigen::Vector3d>& tmpl, const Placed& p,
+                                       double sway) {
+  const Eigen::Matrix3d turn =
+      Eigen::AngleAxisd(p.heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   std::vector<Eigen::Vector3d> out;
-  for (const Eigen::Vector3d& m : tmpl) out.push_back(turn * (p.scale * m) + Eigen::Vector3d(p.at.x() + sway, p.at.y(), 0));
+  for (const Eigen::Vector3d& m : tmpl)
+    out.push_back(turn * (p.scale * m) + Eigen::Vector3d(p.at.x() + sway, p.at.y(), 0));
   return out;
 }
 
@@ -41,7 +44,8 @@ TEST(SubjectsTracker, EachIsLabeledAtItsMarkAndNeverTakesAnothersMarkers) {
     for (int k = 0; k < subjects; ++k) {
       const double angle = turn + 2 * M_PI * k / subjects;
       const double radius = subjects == 2 ? 1.3 : 1.5;
-      Placed p{radius * Eigen::Vector2d(std::cos(angle), std::sin(angle)), 2 * M_PI * unit(rng), (1.4 + 0.7 * unit(rng)) / 1.70};
+      Placed p{radius * Eigen::Vector2d(std::cos(angle), std::sin(angle)), 2 * M_PI * unit(rng),
+               (1.4 + 0.7 * unit(rng)) / 1.70};
       placed.push_back(p);
       const double off = 0.2 * unit(rng), towards = 2 * M_PI * unit(rng);
       options[k].start_mark_m = p.at + off * Eigen::Vector2d(std::cos(towards), std::sin(towards));
@@ -71,8 +75,9 @@ TEST(SubjectsTracker, EachIsLabeledAtItsMarkAndNeverTakesAnothersMarkers) {
           ++labeled_right;
         } else {
           ++wrong;
-          ADD_FAILURE() << "draw " << draw << " frame " << f << ": subject " << i / n << "'s marker " << i % n
-                        << " on subject " << nearest / n << "'s marker " << nearest % n;
+          ADD_FAILURE() << "draw " << draw << " frame " << f << ": subject " << i / n
+                        << "'s marker " << i % n << " on subject " << nearest / n << "'s marker "
+                        << nearest % n;
         }
       }
     }

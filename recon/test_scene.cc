@@ -21,8 +21,8 @@ const Scene& TheScene() {
   return scene;
 }
 
-ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& points, int ghosts, uint64_t seed,
-                         double noise_px) {
+ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& points, int ghosts,
+                         uint64_t seed, double noise_px) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0, noise_px);
   std::uniform_real_distribution<double> u(0, 511);
@@ -53,8 +53,10 @@ void GiveLight(const Rig& rig, const std::vector<Eigen::Vector3d>& markers, Obse
           nearest = static_cast<int>(m);
         }
       }
-      const bool is_dim = std::count(dim.begin(), dim.end(), std::make_pair(static_cast<int>(c), nearest)) > 0;
-      p.intensity = static_cast<float>(1e-3 * ImageMagnification(rig.cameras[c], markers[nearest]) * (is_dim ? share : 1));
+      const bool is_dim =
+          std::count(dim.begin(), dim.end(), std::make_pair(static_cast<int>(c), nearest)) > 0;
+      p.intensity = static_cast<float>(1e-3 * ImageMagnification(rig.cameras[c], markers[nearest]) *
+                                       (is_dim ? share : 1));
     }
   }
 }

@@ -24,8 +24,8 @@ const Scene& TheScene();
 
 // Every point projected into every camera that frames it, with noise; `ghosts` random spots
 // per camera.
-ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& points, int ghosts, uint64_t seed,
-                         double noise_px = 0.02);
+ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& points, int ghosts,
+                         uint64_t seed, double noise_px = 0.02);
 
 // Each image point's light: a whole marker's at its distance (ImageMagnification), times `share`
 // for the images of `dim` (set where a marker's images are dimmer: partly hidden).

@@ -15,8 +15,8 @@ struct Fit {
 };
 
 // ICP from a first similarity (s, R, t: point = s R template + t).
-Fit Refine(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& tmpl, double s,
-           Eigen::Matrix3d r, Eigen::Vector3d t, const TPoseOptions& o) {
+Fit Refine(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& tmpl,
+           double s, Eigen::Matrix3d r, Eigen::Vector3d t, const TPoseOptions& o) {
   const int m = static_cast<int>(tmpl.size()), n = static_cast<int>(points.size());
   Fit fit;
   std::vector<int> assign;
@@ -55,7 +55,8 @@ Fit Refine(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
     t = sim.topRightCorner<3, 1>();
     double sum = 0;
     for (int j = 0; j < m; ++j) {
-      if (marker_point[j] >= 0) sum += (points[marker_point[j]] - (s * (r * tmpl[j]) + t)).squaredNorm();
+      if (marker_point[j] >= 0)
+        sum += (points[marker_point[j]] - (s * (r * tmpl[j]) + t)).squaredNorm();
     }
     fit.match.point_of_marker = marker_point;
     fit.match.matched = matched;
@@ -72,7 +73,8 @@ Fit Refine(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::
 }  // namespace
 
 std::optional<TPoseMatch> LabelFromTPose(const std::vector<Eigen::Vector3d>& points,
-                                         const std::vector<Eigen::Vector3d>& tmpl, const TPoseOptions& o) {
+                                         const std::vector<Eigen::Vector3d>& tmpl,
+                                         const TPoseOptions& o) {
   const int m = static_cast<int>(tmpl.size());
   if (m == 0 || static_cast<int>(points.size()) < o.min_matched_share * m) return std::nullopt;
   // Scale from the height of the points over the template's.
@@ -105,12 +107,14 @@ std::optional<TPoseMatch> LabelFromTPose(const std::vector<Eigen::Vector3d>& poi
     // Both ways round along the arms, and the two headings across them (when the spread of
     // the points is round, e.g. arms hidden).
     const double heading = arms_heading - M_PI / 2 + k * M_PI / 2;
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d r =
+        Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const Eigen::Vector3d t = pc - s0 * (r * tc);
     const Fit fit = Refine(points, tmpl, s0, r, t, o);
     if (fit.score < best.score) best = fit;
   }
-  if (best.match.matched < o.min_matched_share * m || best.match.rms_m > o.max_rms_m) return std::nullopt;
+  if (best.match.matched < o.min_matched_share * m || best.match.rms_m > o.max_rms_m)
+    return std::nullopt;
   if (best.match.scale < o.min_scale || best.match.scale > o.max_scale) return std::nullopt;
   return best.match;
 }

@@ -12,9 +12,9 @@
 namespace mocap::recon {
 
 struct TPoseOptions {
-  double max_rms_m = 0.03;        // matched markers fit the scaled template this well
-  double gate_m = 0.12;           // a point further than this from its marker is not it
-  double min_matched_share = 0.85;  // of the template's markers
+  double max_rms_m = 0.03;                   // matched markers fit the scaled template this well
+  double gate_m = 0.12;                      // a point further than this from its marker is not it
+  double min_matched_share = 0.85;           // of the template's markers
   double min_scale = 0.8, max_scale = 1.26;  // subject height / template height (1.36 .. 2.14 m)
 };
 
@@ -22,7 +22,7 @@ struct TPoseMatch {
   std::vector<int> point_of_marker;  // (markers) index into the points, or -1
   int matched = 0;
   double rms_m = 0;
-  double scale = 1;                   // subject / template
+  double scale = 1;  // subject / template
 };
 
 // nullopt when no fit meets the options (not in the start pose, too few points...).

@@ -1,5 +1,7 @@
 // Labeling from the start pose at any place, heading and height.
 
+#include "recon/tpose_labeler.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -9,7 +11,6 @@
 
 #include "core/random_draws.h"
 #include "recon/test_scene.h"
-#include "recon/tpose_labeler.h"
 
 namespace mocap::recon {
 namespace {
@@ -24,7 +25,8 @@ TEST(TPoseLabeler, LabelsAtAnyPlaceHeadingAndHeight) {
     const double heading = 2 * M_PI * u(rng);
     const Eigen::Vector2d draw = Draw2(u, rng);
     const Eigen::Vector3d at(1.2 * draw.x() - 0.6, 1.2 * draw.y() - 0.6, 0);
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d r =
+        Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     std::vector<Eigen::Vector3d> points;
     for (const auto& t : s.tmpl) points.push_back(scale * (r * t) + at);
     // Shuffled, two markers missing, one stray point.
@@ -38,13 +40,15 @@ TEST(TPoseLabeler, LabelsAtAnyPlaceHeadingAndHeight) {
     ASSERT_TRUE(match) << "trial " << trial;
     EXPECT_NEAR(match->scale, scale, 0.01);
     for (size_t k = 2; k < order.size(); ++k) {
-      EXPECT_EQ(match->point_of_marker[order[k]], static_cast<int>(k - 2)) << "trial " << trial << " marker " << order[k];
+      EXPECT_EQ(match->point_of_marker[order[k]], static_cast<int>(k - 2))
+          << "trial " << trial << " marker " << order[k];
     }
     EXPECT_EQ(match->point_of_marker[order[0]], -1);
   }
   // Not the start pose: arms down is no match.
   std::vector<Eigen::Vector3d> random;
-  for (int k = 0; k < 27; ++k) random.push_back(Draw3(u, rng).cwiseProduct(Eigen::Vector3d(1, 1, 2)));
+  for (int k = 0; k < 27; ++k)
+    random.push_back(Draw3(u, rng).cwiseProduct(Eigen::Vector3d(1, 1, 2)));
   EXPECT_FALSE(LabelFromTPose(random, s.tmpl));
 }
 

@@ -1,8 +1,6 @@
 // The tracker's gap filling: a hidden marker placed from donors (markers that kept their
 // distance to it), pivots (joint centres it turns about) and any ray that passes near.
 
-#include "recon/marker_tracker.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include "core/rigid3.h"
 #include "core/sphere_fit.h"
 #include "recon/assignment.h"
+#include "recon/marker_tracker.h"
 #include "recon/place_fit.h"
 #include "recon/tracker_rules.h"
 
@@ -50,12 +49,14 @@ void MarkerTracker::PrepareGap(int m) {
   g.key = last_measured_[m];
   const int64_t first = frames_ - static_cast<int64_t>(history_.size());
   // The last measurement from whole images, unless it is much older than the last one.
-  const int64_t t0 = last_good_[m] >= std::max(first, last_measured_[m] - kMaxGoodLagFrames) ? last_good_[m]
-                                                                                               : last_measured_[m];
+  const int64_t t0 = last_good_[m] >= std::max(first, last_measured_[m] - kMaxGoodLagFrames)
+                         ? last_good_[m]
+                         : last_measured_[m];
   g.t0 = t0;
   if (t0 < 0 || t0 < first) return;
   g.at_t0 = history_[t0 - first].position[m];
-  const int64_t window_start = std::max(first, t0 - static_cast<int64_t>(options_.fill_window_s * options_.fps));
+  const int64_t window_start =
+      std::max(first, t0 - static_cast<int64_t>(options_.fill_window_s * options_.fps));
   ChooseDonors(m, window_start, &g);
   FindPivots(m, window_start, &g);
   LearnRelativeVelocity(m, &g);
@@ -88,7 +89,8 @@ void MarkerTracker::ChooseDonors(int m, int64_t window_start, Gap* g) const {
   // Steadiest first, nearer ones preferred: when the body has barely moved (the start pose),
   // every marker looks steady, and only the near ones (its own limb) stay so when it moves.
   auto rank = [](const Candidate& k) { return k.spread + kNearnessPerM * k.mean; };
-  std::sort(c.begin(), c.end(), [&](const Candidate& a, const Candidate& b) { return rank(a) < rank(b); });
+  std::sort(c.begin(), c.end(),
+            [&](const Candidate& a, const Candidate& b) { return rank(a) < rank(b); });
   // The steady ones (its segment's, and those across a joint it sits on), up to five; a donor
   // whose distance wandered (another limb) would drag it along. With none, the steadiest.
   for (const Candidate& k : c) {
@@ -125,7 +127,8 @@ void MarkerTracker::FindPivots(int m, int64_t window_start, Gap* g) const {
       path.push_back(t.topLeftCorner<3, 3>() * h.position[m] + t.topRightCorner<3, 1>());
     }
     if (path.size() < 20) continue;
-    const std::optional<FittedSphere> sphere = FitSphere(path, ref_cluster.rowwise().mean(), kPivotRidge);
+    const std::optional<FittedSphere> sphere =
+        FitSphere(path, ref_cluster.rowwise().mean(), kPivotRidge);
     if (!sphere || sphere->rms > kSteadySpreadM || sphere->radius > 1.0) continue;
     g->pivots.push_back({static_cast<int>(ci), sphere->centre, sphere->radius,
                          1.0 / (sphere->rms * sphere->rms + kDonorFloorM * kDonorFloorM)});
@@ -154,12 +157,14 @@ void MarkerTracker::LearnRelativeVelocity(int m, Gap* g) const {
     to.col(k) = g->donor_at_t0[k];
   }
   const Eigen::Matrix4d t = RigidFit(from, to);
-  const Eigen::Vector3d carried = t.topLeftCorner<3, 3>() * earlier.position[m] + t.topRightCorner<3, 1>();
+  const Eigen::Vector3d carried =
+      t.topLeftCorner<3, 3>() * earlier.position[m] + t.topRightCorner<3, 1>();
   g->relative_velocity = (g->at_t0 - carried) * options_.fps / kRelativeVelocityFrames;
 }
 
-std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& frame, const std::vector<RayView>& rays,
-                                                   const std::vector<TrackedMarker>& markers) const {
+std::optional<Eigen::Vector3d> MarkerTracker::Fill(
+    int m, const PreparedFrame& frame, const std::vector<RayView>& rays,
+    const std::vector<TrackedMarker>& markers) const {
   const Gap& g = gaps_[m];
   if (g.t0 < 0 || g.key != last_measured_[m] || g.donors.empty()) return std::nullopt;
   if ((frames_ - g.t0) / options_.fps > options_.max_fill_s) return std::nullopt;
@@ -174,7 +179,8 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   for (int k : seen) {
     if (g.steady[k]) steady_seen.push_back(k);
   }
-  Eigen::Vector3d x = CarriedGuess(m, steady_seen.empty() ? std::vector<int>{seen.front()} : steady_seen, markers);
+  Eigen::Vector3d x =
+      CarriedGuess(m, steady_seen.empty() ? std::vector<int>{seen.front()} : steady_seen, markers);
   // The distances, as they held, pin it down; Gauss-Newton from the rigid guess keeps it on the
   // right side of the donors' plane. With two donors the distances leave a circle: a weak pull
   // towards the first guess picks the point on it. A camera that still sees the marker puts it
@@ -183,7 +189,8 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(int m, const PreparedFrame& f
   // Loose donors (other limbs, a mean distance off by its spread) only rein in the drift of a
   // fill with nothing better: a pivot and a steady donor pin it far more truly.
   const bool pinned = !spheres.empty() && !steady_seen.empty();
-  const double loose_share = pinned ? 0.0 : std::clamp((frames_ - g.t0) / options_.fps / kLooseRampS, 0.0, 1.0);
+  const double loose_share =
+      pinned ? 0.0 : std::clamp((frames_ - g.t0) / options_.fps / kLooseRampS, 0.0, 1.0);
   AddDonorSpheres(g, seen, loose_share, markers, &spheres);
   // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
   // from it is another marker's image or a ghost, and following it would run away).
@@ -211,7 +218,8 @@ Eigen::Vector3d MarkerTracker::CarriedGuess(int m, const std::vector<int>& carri
   // Inside a gap, the last frame's fill carried on at its velocity: the distances can leave two
   // places close together, or a whole arc (a circle about a pivot that a sphere about a donor
   // barely cuts, when the knee is straight), and where the marker was going tells them apart.
-  if (last_[m].state == MarkerState::kFilled && frames_ - 1 > g.t0) return last_[m].position + velocity_[m] / options_.fps;
+  if (last_[m].state == MarkerState::kFilled && frames_ - 1 > g.t0)
+    return last_[m].position + velocity_[m] / options_.fps;
   // Carried rigidly, plus the motion against the donors it had, for a while (joints turn back;
   // a tenth of a second of it at most).
   const int rigid = std::min<int>(3, static_cast<int>(carriers.size()));
@@ -223,14 +231,17 @@ Eigen::Vector3d MarkerTracker::CarriedGuess(int m, const std::vector<int>& carri
       to.col(i) = markers[g.donors[carriers[i]]].position;
     }
     const Eigen::Matrix4d t = RigidFit(from, to);
-    return t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) + t.topRightCorner<3, 1>();
+    return t.topLeftCorner<3, 3>() * (g.at_t0 + g.relative_velocity * elapsed) +
+           t.topRightCorner<3, 1>();
   }
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-  for (int i = 0; i < rigid; ++i) shift += markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
+  for (int i = 0; i < rigid; ++i)
+    shift += markers[g.donors[carriers[i]]].position - g.donor_at_t0[carriers[i]];
   return g.at_t0 + shift / rigid + g.relative_velocity * elapsed;
 }
 
-std::vector<Sphere> MarkerTracker::PivotSpheres(const Gap& g, const std::vector<TrackedMarker>& markers) const {
+std::vector<Sphere> MarkerTracker::PivotSpheres(const Gap& g,
+                                                const std::vector<TrackedMarker>& markers) const {
   std::vector<Sphere> spheres;
   const int64_t first = frames_ - static_cast<int64_t>(history_.size());
   if (g.t0 < first) return spheres;
@@ -256,7 +267,8 @@ std::vector<Sphere> MarkerTracker::PivotSpheres(const Gap& g, const std::vector<
 }
 
 void MarkerTracker::AddDonorSpheres(const Gap& g, const std::vector<int>& seen, double loose_share,
-                                    const std::vector<TrackedMarker>& markers, std::vector<Sphere>* spheres) const {
+                                    const std::vector<TrackedMarker>& markers,
+                                    std::vector<Sphere>* spheres) const {
   for (int k : seen) {
     // Steady donors pin it by distance, even one alone: it then keeps the fill on a sphere
     // about the donor where the carried guess falls, instead of letting it run on at the

@@ -55,7 +55,8 @@ TEST(MarkerTracker, AMarkerMostlyHiddenFromEveryCameraIsFilledNotMeasuredOff) {
     }
     if (dark) {
       const auto& seen = out.markers[one_dim].cameras;
-      EXPECT_EQ(std::count(seen.begin(), seen.end(), f % cams), 0) << f << ": the dim image was used";
+      EXPECT_EQ(std::count(seen.begin(), seen.end(), f % cams), 0)
+          << f << ": the dim image was used";
     }
   }
 }

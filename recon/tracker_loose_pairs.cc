@@ -1,8 +1,6 @@
 // The tracker's loose pairs: a marker seen by two views only, one of them not whole, placed by
 // its rays and pinned by its steady partners' distances.
 
-#include "recon/marker_tracker.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -13,34 +11,40 @@
 #include "core/rigid3.h"
 #include "core/sphere_fit.h"
 #include "recon/assignment.h"
+#include "recon/marker_tracker.h"
 #include "recon/place_fit.h"
 #include "recon/tracker_rules.h"
 
 namespace mocap::recon {
 
 bool MarkerTracker::PinsAcross(int m, int partner) const {
-  return !(cluster_of_[m] >= 0 && cluster_of_[partner] >= 0 && cluster_of_[m] != cluster_of_[partner]);
+  return !(cluster_of_[m] >= 0 && cluster_of_[partner] >= 0 &&
+           cluster_of_[m] != cluster_of_[partner]);
 }
 
 bool MarkerTracker::DistanceHolds(double distance, double mean, double spread) const {
-  return std::abs(distance - mean) <= options_.any_pose.gate_sigmas * std::max(spread, options_.any_pose.noise_floor_m);
+  return std::abs(distance - mean) <=
+         options_.any_pose.gate_sigmas * std::max(spread, options_.any_pose.noise_floor_m);
 }
 
-std::vector<SteadyPartners::Partner> MarkerTracker::PinningPartners(int m, const Eigen::Vector3d& x,
-                                                                  const std::vector<bool>& measured,
-                                                                  const std::vector<TrackedMarker>& markers) const {
+std::vector<SteadyPartners::Partner> MarkerTracker::PinningPartners(
+    int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
+    const std::vector<TrackedMarker>& markers) const {
   std::vector<SteadyPartners::Partner> out;
   if (steady_partners_.num_markers() != num_markers()) return out;
   for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
     const SteadyPartners::Partner& pa = steady_partners_.partner[q];
     if (!measured[pa.marker] || !PinsAcross(m, pa.marker) || pa.spread > kSteadySpreadM) continue;
-    if (DistanceHolds((markers[pa.marker].position - x).norm(), pa.mean, pa.spread)) out.push_back(pa);
+    if (DistanceHolds((markers[pa.marker].position - x).norm(), pa.mean, pa.spread))
+      out.push_back(pa);
   }
   return out;
 }
 
-void MarkerTracker::PinLoosePairs(const PreparedFrame& frame, const std::vector<std::vector<RayView>>& loose_pair,
-                                  const std::vector<bool>& measured, std::vector<TrackedMarker>* markers) const {
+void MarkerTracker::PinLoosePairs(const PreparedFrame& frame,
+                                  const std::vector<std::vector<RayView>>& loose_pair,
+                                  const std::vector<bool>& measured,
+                                  std::vector<TrackedMarker>* markers) const {
   const int n = num_markers();
   if (steady_partners_.num_markers() != n) return;
   const double floor = options_.any_pose.noise_floor_m;
@@ -56,7 +60,8 @@ void MarkerTracker::PinLoosePairs(const PreparedFrame& frame, const std::vector<
   std::vector<std::vector<Line>> lines(n);
   for (int m : loose) {
     partners[m] = PinningPartners(m, (*markers)[m].position, measured, *markers);
-    for (const RayView& rv : loose_pair[m]) lines[m].push_back(RayLine(frame, rv, options_.min_roundness));
+    for (const RayView& rv : loose_pair[m])
+      lines[m].push_back(RayLine(frame, rv, options_.min_roundness));
   }
   for (int sweep = 0; sweep < kPinSweeps; ++sweep) {
     for (int m : loose) {
@@ -73,7 +78,8 @@ void MarkerTracker::PinLoosePairs(const PreparedFrame& frame, const std::vector<
   }
 }
 
-int MarkerTracker::SteadyDistancesKept(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
+int MarkerTracker::SteadyDistancesKept(int m, const Eigen::Vector3d& x,
+                                       const std::vector<bool>& measured,
                                        const std::vector<TrackedMarker>& markers) const {
   if (steady_partners_.num_markers() != num_markers()) return 0;
   int count = 0;

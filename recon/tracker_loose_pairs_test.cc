@@ -35,7 +35,8 @@ TEST(MarkerTracker, ALoosePairIsPinnedByItsSteadyPartners) {
   const double partner_distance = (s.tmpl[loose] - s.tmpl[partner]).norm();
   for (int f = 0; f < 500; ++f) {
     std::vector<Eigen::Vector3d> pos;
-    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0, 0.003 * std::max(0, f - 100), 0));
+    for (const auto& t : s.tmpl)
+      pos.push_back(t + Eigen::Vector3d(0, 0.003 * std::max(0, f - 100), 0));
     std::vector<Eigen::Vector3d> shown = pos;
     if (f >= 300) shown.erase(shown.begin() + loose);
     ObservationFrame obs = Observe(s.rig, shown, 0, 500 + f, 0.02);
@@ -67,13 +68,16 @@ TEST(MarkerTracker, ALoosePairIsPinnedByItsSteadyPartners) {
     pinned_sq += (tm.position - pos[loose]).squaredNorm();
     triangulated_sq += (plain->position - pos[loose]).squaredNorm();
     worst_distance_error =
-        std::max(worst_distance_error, std::abs((tm.position - out.markers[partner].position).norm() - partner_distance));
+        std::max(worst_distance_error,
+                 std::abs((tm.position - out.markers[partner].position).norm() - partner_distance));
   }
   const double pinned = 1000 * std::sqrt(pinned_sq / std::max(1, measured));
   const double triangulated = 1000 * std::sqrt(triangulated_sq / std::max(1, measured));
-  std::printf("loose pair: measured %d of %d frames; RMS error %.2f mm (its two rays alone %.2f mm); worst distance "
-              "to its partner off by %.2f mm\n",
-              measured, frames, pinned, triangulated, 1000 * worst_distance_error);
+  std::printf(
+      "loose pair: measured %d of %d frames; RMS error %.2f mm (its two rays alone %.2f mm); worst "
+      "distance "
+      "to its partner off by %.2f mm\n",
+      measured, frames, pinned, triangulated, 1000 * worst_distance_error);
   EXPECT_GE(measured * 100, frames * 95);
   EXPECT_LT(pinned, 0.5 * triangulated);
   // Its steady partner's distance holds within the gate (4 spreads of the 2 mm floor).

@@ -1,8 +1,6 @@
 // The tracker's re-acquisition: lost markers found again among the frame's unlabeled points and
 // among two-view pairs that keep every learned steady distance.
 
-#include "recon/marker_tracker.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include "core/rigid3.h"
 #include "core/sphere_fit.h"
 #include "recon/assignment.h"
+#include "recon/marker_tracker.h"
 #include "recon/place_fit.h"
 #include "recon/tracker_rules.h"
 
@@ -22,7 +21,8 @@ namespace {
 
 // Every unused image of `frame` whose ray passes further than `radius` from `centre` (or
 // points away from it), marked used and returned.
-std::vector<RayView> HideImagesAwayFrom(PreparedFrame* frame, const Eigen::Vector3d& centre, double radius) {
+std::vector<RayView> HideImagesAwayFrom(PreparedFrame* frame, const Eigen::Vector3d& centre,
+                                        double radius) {
   std::vector<RayView> hidden;
   for (int c = 0; c < frame->num_cameras(); ++c) {
     const Eigen::Matrix<double, 3, 4>& rt = frame->cam_from_world(c);
@@ -32,7 +32,8 @@ std::vector<RayView> HideImagesAwayFrom(PreparedFrame* frame, const Eigen::Vecto
     for (int i = 0; i < frame->num_points(c); ++i) {
       if (frame->used(c, i)) continue;
       const Eigen::Vector2d& u = frame->ideal(c, i);
-      const Eigen::Vector3d d = Eigen::Vector3d((u.x() - k.cx()) / k.fx(), (u.y() - k.cy()) / k.fy(), 1).normalized();
+      const Eigen::Vector3d d =
+          Eigen::Vector3d((u.x() - k.cx()) / k.fx(), (u.y() - k.cy()) / k.fy(), 1).normalized();
       const double along = p.dot(d);
       if (along > 0 && (p - along * d).norm() <= radius) continue;
       frame->set_used(c, i);
@@ -54,7 +55,8 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
     // its markers lost, there is nothing to look for here.
     if (std::all_of(s->measured.begin(), s->measured.end(), [](bool m) { return m; })) return;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& p : s->predicted) centre += p / static_cast<double>(s->predicted.size());
+    for (const Eigen::Vector3d& p : s->predicted)
+      centre += p / static_cast<double>(s->predicted.size());
     double radius = 0;
     for (const Eigen::Vector3d& p : s->predicted) radius = std::max(radius, (p - centre).norm());
     hidden = HideImagesAwayFrom(frame, centre, radius + options_.new_points_within_m);
@@ -76,13 +78,16 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
     Eigen::MatrixXd cost(lost.size(), points.size());
     for (size_t r = 0; r < lost.size(); ++r) {
       // The longer a marker has been out of sight, the less sure its fill: the gate widens.
-      const double age_s = last_measured_[lost[r]] < 0 ? 0 : (frames_ - last_measured_[lost[r]]) / options_.fps;
-      const double gate = std::min(options_.reacquire_gate_m + kReacquireGrowthMps * age_s, kReacquireGateMaxM);
+      const double age_s =
+          last_measured_[lost[r]] < 0 ? 0 : (frames_ - last_measured_[lost[r]]) / options_.fps;
+      const double gate =
+          std::min(options_.reacquire_gate_m + kReacquireGrowthMps * age_s, kReacquireGateMaxM);
       for (size_t i = 0; i < points.size(); ++i) {
         const double d2 = (points[i].position - guess[r]).squaredNorm();
         // Where its fill has drifted, the nearest point can be another marker's: a point that
         // breaks a learned steady distance to a marker measured now is not this one.
-        const bool fits = d2 <= gate * gate && SteadyDistancesKept(lost[r], points[i].position, s->measured, out->markers) >= 0;
+        const bool fits = d2 <= gate * gate && SteadyDistancesKept(lost[r], points[i].position,
+                                                                   s->measured, out->markers) >= 0;
         cost(r, i) = fits ? d2 : kForbidden;
       }
     }
@@ -101,8 +106,8 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
   }
 }
 
-std::optional<Eigen::Vector3d> MarkerTracker::CarriedFromStartPose(int m, const std::vector<bool>& measured,
-                                                                   const std::vector<TrackedMarker>& markers) const {
+std::optional<Eigen::Vector3d> MarkerTracker::CarriedFromStartPose(
+    int m, const std::vector<bool>& measured, const std::vector<TrackedMarker>& markers) const {
   // Only for a marker lost before the fill could learn what carries it: soon after the start
   // pose, the labels not taken again since (the start pose's places are stale by then).
   if (start_place_.empty() || relabeled_at_ > start_labeled_at_ ||
@@ -133,12 +138,14 @@ bool MarkerTracker::FillMayHaveDrifted(int m) const {
   return frames_ - last_measured_[m] > kTwoViewSearchAfterS * options_.fps;
 }
 
-void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out) {
+void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured,
+                                          TrackedFrame* out) {
   const int n = num_markers();
   if (!shape_ || steady_partners_.num_markers() != n) return;
   std::vector<int> sought;
   for (int m = 0; m < n; ++m) {
-    if (!(*measured)[m] && (last_measured_[m] < relabeled_at_ || FillMayHaveDrifted(m))) sought.push_back(m);
+    if (!(*measured)[m] && (last_measured_[m] < relabeled_at_ || FillMayHaveDrifted(m)))
+      sought.push_back(m);
   }
   if (sought.empty()) return;
   CorrespondenceOptions pair_options = options_.correspondence;
@@ -185,7 +192,8 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   std::vector<bool> free(points.size(), true);
   for (size_t i = 0; i < points.size(); ++i) {
     for (int k = 0; k < n && free[i]; ++k) {
-      free[i] = !(*measured)[k] || (out->markers[k].position - points[i].position).norm() >= options_.min_separation_m;
+      free[i] = !(*measured)[k] ||
+                (out->markers[k].position - points[i].position).norm() >= options_.min_separation_m;
     }
   }
   std::vector<int> only(n, -1), fits(n, 0), takers(points.size(), 0);

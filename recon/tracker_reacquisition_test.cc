@@ -31,7 +31,8 @@ TEST(MarkerTracker, AMarkerHiddenFromTheStartIsTakenBackWhereItsStartPoseNeighbo
     const double turn = M_PI / 2 * std::min(f, kTurnFrames) / kTurnFrames;
     const Eigen::Matrix3d r = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     std::vector<Eigen::Vector3d> pos;
-    for (const auto& t : s.tmpl) pos.push_back(centre + r * (t - centre) + Eigen::Vector3d(0.001 * f, 0, 0));
+    for (const auto& t : s.tmpl)
+      pos.push_back(centre + r * (t - centre) + Eigen::Vector3d(0.001 * f, 0, 0));
     std::vector<Eigen::Vector3d> shown = pos;
     if (f < kTurnFrames) shown.erase(shown.begin() + hidden);
     ObservationFrame obs = Observe(s.rig, shown, 0, 900 + f);
@@ -66,7 +67,8 @@ TEST(MarkerTracker, AMarkerTwoCamerasSeeIsTakenBackAfterABlackout) {
     if (body.find("arm") == std::string::npos && body.find("hand") == std::string::npos) continue;
     const bool left = body.back() == 'l';
     const Eigen::Vector3d shoulder = s.tmpl[s.set.Find(left ? "LSHO" : "RSHO")];
-    const Eigen::Matrix3d down = Eigen::AngleAxisd(left ? -1.4 : 1.4, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d down =
+        Eigen::AngleAxisd(left ? -1.4 : 1.4, Eigen::Vector3d::UnitX()).toRotationMatrix();
     figure[m] = shoulder + down * (s.tmpl[m] - shoulder);
   }
   MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
@@ -78,7 +80,9 @@ TEST(MarkerTracker, AMarkerTwoCamerasSeeIsTakenBackAfterABlackout) {
     // The figure glides along +X (and on, 0.5 m further, while dark); after the blackout the
     // head marker is seen by cameras 0 and 1 alone.
     std::vector<Eigen::Vector3d> pos;
-    for (const auto& t : figure) pos.push_back(t + Eigen::Vector3d(0.002 * std::min(f, kDarkFrom) + (f >= kDarkTo ? 0.5 : 0), 0, 0));
+    for (const auto& t : figure)
+      pos.push_back(
+          t + Eigen::Vector3d(0.002 * std::min(f, kDarkFrom) + (f >= kDarkTo ? 0.5 : 0), 0, 0));
     std::vector<Eigen::Vector3d> shown = pos;
     if (f >= kDarkTo) shown.erase(shown.begin() + lone);
     if (f >= kDarkFrom && f < kDarkTo) shown.clear();
@@ -106,7 +110,8 @@ TEST(MarkerTracker, AMarkerTwoCamerasSeeIsTakenBackAfterABlackout) {
     }
   }
   // Back within the first frames after the labels (measured 99 of 100).
-  std::printf("the two-camera marker measured in %d of %d frames after the blackout\n", lone_measured, kEnd - kDarkTo);
+  std::printf("the two-camera marker measured in %d of %d frames after the blackout\n",
+              lone_measured, kEnd - kDarkTo);
   EXPECT_GE(lone_measured, 90);
 }
 

@@ -1,8 +1,6 @@
 // The tracker's swap repair: labels exchanged within a rigid cluster or between two markers
 // across segments, found by their misfit to learned distances and undone.
 
-#include "recon/marker_tracker.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -13,19 +11,21 @@
 #include "core/rigid3.h"
 #include "core/sphere_fit.h"
 #include "recon/assignment.h"
+#include "recon/marker_tracker.h"
 #include "recon/place_fit.h"
 #include "recon/tracker_rules.h"
 
 namespace mocap::recon {
 
-int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen::MatrixXd& reference,
-                     std::vector<TrackedMarker>* markers) {
+int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters,
+                     const Eigen::MatrixXd& reference, std::vector<TrackedMarker>* markers) {
   std::vector<TrackedMarker>& mk = *markers;
   // Squared misfit of marker i's distances (placed at x) to the other measured cluster members.
   auto misfit = [&](const std::vector<int>& cl, int i, const Eigen::Vector3d& x, int skip) {
     double e = 0;
     for (int k : cl) {
-      if (k == i || k == skip || mk[k].state != MarkerState::kMeasured || reference(i, k) < 0) continue;
+      if (k == i || k == skip || mk[k].state != MarkerState::kMeasured || reference(i, k) < 0)
+        continue;
       e += std::pow((x - mk[k].position).norm() - reference(i, k), 2);
     }
     return e;
@@ -35,9 +35,11 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen:
     for (size_t a = 0; a < cl.size(); ++a) {
       for (size_t b = a + 1; b < cl.size(); ++b) {
         const int i = cl[a], j = cl[b];
-        if (mk[i].state != MarkerState::kMeasured || mk[j].state != MarkerState::kMeasured) continue;
+        if (mk[i].state != MarkerState::kMeasured || mk[j].state != MarkerState::kMeasured)
+          continue;
         const double now = misfit(cl, i, mk[i].position, j) + misfit(cl, j, mk[j].position, i);
-        const double exchanged = misfit(cl, i, mk[j].position, j) + misfit(cl, j, mk[i].position, i);
+        const double exchanged =
+            misfit(cl, i, mk[j].position, j) + misfit(cl, j, mk[i].position, i);
         if (now > kSwapMisfitM * kSwapMisfitM && exchanged < 0.25 * now) {
           std::swap(mk[i], mk[j]);
           ++swaps;
@@ -48,14 +50,16 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters, const Eigen:
   return swaps;
 }
 
-SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean, const Eigen::MatrixXd& distance_spread,
+SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean,
+                                  const Eigen::MatrixXd& distance_spread,
                                   double max_steady_spread_m) {
   SteadyPartners s;
   const int n = static_cast<int>(distance_mean.rows());
   if (distance_spread.rows() != n || distance_mean.cols() != n || distance_spread.cols() != n) {
     throw InputError("FindSteadyPartners: distance means " + std::to_string(n) + " x " +
-                     std::to_string(distance_mean.cols()) + ", spreads " + std::to_string(distance_spread.rows()) +
-                     " x " + std::to_string(distance_spread.cols()));
+                     std::to_string(distance_mean.cols()) + ", spreads " +
+                     std::to_string(distance_spread.rows()) + " x " +
+                     std::to_string(distance_spread.cols()));
   }
   s.first.assign(n + 1, 0);
   for (int a = 0; a < n; ++a) {
@@ -69,7 +73,8 @@ SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean, const Ei
   return s;
 }
 
-int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vector<TrackedMarker>* markers) {
+int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m,
+                    std::vector<TrackedMarker>* markers) {
   std::vector<TrackedMarker>& mk = *markers;
   const int n = static_cast<int>(mk.size());
   if (steady.num_markers() != n) return 0;
@@ -107,8 +112,10 @@ int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, std::vec
       // (Suspects are measured, and an exchange keeps both so.)
       const int i = suspects[a], j = suspects[b];
       int pi = 0, pj = 0, unused = 0;
-      const double now = misfit(i, mk[i].position, j, &pi, &unused) + misfit(j, mk[j].position, i, &pj, &unused);
-      const double exchanged = misfit(i, mk[j].position, j, &unused, &unused) + misfit(j, mk[i].position, i, &unused, &unused);
+      const double now =
+          misfit(i, mk[i].position, j, &pi, &unused) + misfit(j, mk[j].position, i, &pj, &unused);
+      const double exchanged = misfit(i, mk[j].position, j, &unused, &unused) +
+                               misfit(j, mk[i].position, i, &unused, &unused);
       if (pi > 0 && pj > 0 && now >= cap && exchanged < 0.25 * now) {
         std::swap(mk[i], mk[j]);
         ++swaps;

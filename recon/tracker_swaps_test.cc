@@ -76,7 +76,8 @@ TEST(MarkerTracker, SwapsAcrossSegmentsAreUndone) {
   markers[14].state = MarkerState::kFilled;
   EXPECT_EQ(UndoSteadySwaps(steady, o.noise_floor_m, &markers), 0);
   // Means and spreads of different sizes are refused, naming both.
-  EXPECT_THROW(FindSteadyPartners(mean, Eigen::MatrixXd::Zero(3, 3), o.max_steady_spread_m), InputError);
+  EXPECT_THROW(FindSteadyPartners(mean, Eigen::MatrixXd::Zero(3, 3), o.max_steady_spread_m),
+               InputError);
 }
 
 }  // namespace

@@ -2,8 +2,6 @@
 // predicted near them, and each marker measured from its views (outliers dropped, partly hidden
 // views weighed, slivers against fills).
 
-#include "recon/marker_tracker.h"
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -14,6 +12,7 @@
 #include "core/rigid3.h"
 #include "core/sphere_fit.h"
 #include "recon/assignment.h"
+#include "recon/marker_tracker.h"
 #include "recon/place_fit.h"
 #include "recon/tracker_rules.h"
 
@@ -22,7 +21,8 @@ namespace mocap::recon {
 namespace {
 
 // The view farthest from x's projections (its error in `error_px`); -1 when every one is on it.
-int WorstView(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x, double* error_px) {
+int WorstView(const PreparedFrame& frame, const std::vector<RayView>& views,
+              const Eigen::Vector3d& x, double* error_px) {
   int worst = -1;
   *error_px = 0;
   for (size_t k = 0; k < views.size(); ++k) {
@@ -38,7 +38,8 @@ int WorstView(const PreparedFrame& frame, const std::vector<RayView>& views, con
 // Markers whose candidate points overlap (transitively), grouped: one assignment per group
 // keeps the cost near linear in the markers. Keyed by the group's root marker, in order.
 std::map<int, std::vector<int>> ConflictGroups(const std::vector<int>& conflicted,
-                                               const std::vector<std::vector<int>>& candidates, int num_points) {
+                                               const std::vector<std::vector<int>>& candidates,
+                                               int num_points) {
   std::vector<int> owner(num_points, -1);  // point -> a marker claiming it
   std::vector<int> parent(candidates.size());
   std::iota(parent.begin(), parent.end(), 0);
@@ -73,8 +74,10 @@ void MarkerTracker::AssociateViews(const PreparedFrame& frame, int c, FollowStat
     candidates[m].clear();
     const auto q = frame.ProjectIdeal(c, s->predicted[m]);
     if (!q) continue;
-    frame.Near(c, *q, last_[m].state != MarkerState::kMeasured ? options_.filled_gate_px : options_.gate_px,
-               &candidates[m]);
+    frame.Near(
+        c, *q,
+        last_[m].state != MarkerState::kMeasured ? options_.filled_gate_px : options_.gate_px,
+        &candidates[m]);
     for (int i : candidates[m]) ++claims[i];
   }
   std::vector<int> conflicted;
@@ -108,41 +111,49 @@ void MarkerTracker::AssociateViews(const PreparedFrame& frame, int c, FollowStat
   }
 }
 
-std::vector<RayView> MarkerTracker::JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views,
+std::vector<RayView> MarkerTracker::JudgeLight(PreparedFrame* frame,
+                                               const std::vector<RayView>& views,
                                                const Eigen::Vector3d& x) {
   std::vector<RayView> in_sight;
   for (const RayView& rv : views) {
-    const double share = light_.Share(rig_.cameras[rv.camera], rv.camera, x, frame->intensity(rv.camera, rv.point));
+    const double share =
+        light_.Share(rig_.cameras[rv.camera], rv.camera, x, frame->intensity(rv.camera, rv.point));
     if (share < options_.whole_light_share) frame->set_partly_hidden(rv.camera, rv.point);
     if (!(share < options_.min_light_share)) in_sight.push_back(rv);
   }
   return in_sight;
 }
 
-void MarkerTracker::LearnLight(const PreparedFrame& frame, const std::vector<RayView>& views, const Eigen::Vector3d& x) {
+void MarkerTracker::LearnLight(const PreparedFrame& frame, const std::vector<RayView>& views,
+                               const Eigen::Vector3d& x) {
   for (const RayView& rv : views) {
     const int c = rv.camera, p = rv.point;
-    if (frame.merged(c, p) || frame.split_half(c, p) || frame.roundness(c, p) < options_.min_roundness) continue;
+    if (frame.merged(c, p) || frame.split_half(c, p) ||
+        frame.roundness(c, p) < options_.min_roundness)
+      continue;
     light_.Learn(rig_.cameras[c], c, x, frame.intensity(c, p));
   }
 }
 
-void MarkerTracker::AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& v,
-                                      const Point3D& p, bool partial, FollowState* s, TrackedFrame* out) {
+void MarkerTracker::AcceptMeasurement(const PreparedFrame& frame, int m,
+                                      const std::vector<RayView>& v, const Point3D& p, bool partial,
+                                      FollowState* s, TrackedFrame* out) {
   TrackedMarker& tm = out->markers[m];
   tm.position = p.position;
   if (v.size() >= 3 && !partial) LearnLight(frame, s->views[m], p.position);
   if (v.size() >= 3 && !partial && last_[m].state == MarkerState::kMeasured) {
     LearnNoise(p.position - s->predicted[m], p);
   }
-  if (last_[m].state == MarkerState::kMeasured) tm.position = WeighViewsAgainstPrediction(p, s->predicted[m]);
+  if (last_[m].state == MarkerState::kMeasured)
+    tm.position = WeighViewsAgainstPrediction(p, s->predicted[m]);
   tm.state = MarkerState::kMeasured;
   tm.residual_mm = p.residual_mm;
   tm.residual_px = p.residual_px;
   for (const RayView& rv : v) tm.cameras.push_back(rv.camera);
   tm.views = v;
   good_now_[m] = AllWhole(frame, v, options_.min_roundness);
-  const bool any_half = std::any_of(v.begin(), v.end(), [&](const RayView& rv) { return frame.split_half(rv.camera, rv.point); });
+  const bool any_half = std::any_of(
+      v.begin(), v.end(), [&](const RayView& rv) { return frame.split_half(rv.camera, rv.point); });
   if ((v.size() == 2 && !good_now_[m]) || (partial && any_half)) s->loose_pair[m] = v;
   s->measured[m] = true;
 }
@@ -158,14 +169,15 @@ void MarkerTracker::MeasureFromViews(PreparedFrame* frame, FollowState* s, Track
   // place it, not measured otherwise.
   for (int m = 0; m < n; ++m) {
     if (!pending[m]) continue;
-    if (Anchors(PinningPartners(m, pending[m]->point.position, s->measured, out->markers), s->loose_pair) >=
-        pending[m]->anchors_needed) {
+    if (Anchors(PinningPartners(m, pending[m]->point.position, s->measured, out->markers),
+                s->loose_pair) >= pending[m]->anchors_needed) {
       AcceptMeasurement(*frame, m, pending[m]->views, pending[m]->point, true, s, out);
     }
   }
 }
 
-std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedFrame* frame, int m, FollowState* s,
+std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedFrame* frame, int m,
+                                                                       FollowState* s,
                                                                        TrackedFrame* out) {
   const std::vector<RayView>& views = s->views[m];
   std::vector<RayView> in_sight = JudgeLight(frame, views, s->predicted[m]);
@@ -177,19 +189,22 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
   // Fewer than two whole images, or two that hardly cross (two cameras side by side, the others'
   // images merged or partly hidden): the partial ones are needed, each off by up to a pixel, so
   // they are held to the looser tolerance.
-  const bool partial = v.size() < 2 || (v.size() == 2 && views.size() > 2 && !CrossSteeply(v, s->predicted[m]));
+  const bool partial =
+      v.size() < 2 || (v.size() == 2 && views.size() > 2 && !CrossSteeply(v, s->predicted[m]));
   if (partial) v = views;
   // Triangulated (partly hidden views pulling less than whole ones); the worst view dropped
   // while they disagree.
   std::vector<double> weights;
   while (v.size() >= 2) {
-    const auto p = TriangulateViews(*frame, v, partial ? PartialViewWeights(*frame, v, &weights) : nullptr);
+    const auto p =
+        TriangulateViews(*frame, v, partial ? PartialViewWeights(*frame, v, &weights) : nullptr);
     if (!p) return std::nullopt;
     double worst_err = 0;
     const int worst = WorstView(*frame, v, p->position, &worst_err);
     const bool drop = worst_err > DropGatePx(v.size(), partial);
-    if (!drop && v.size() == 2 && !TwoViewsAgreeWithPrediction(*frame, v, p->position, s->predicted[m],
-                                                                   last_[m].state != MarkerState::kMeasured)) {
+    if (!drop && v.size() == 2 &&
+        !TwoViewsAgreeWithPrediction(*frame, v, p->position, s->predicted[m],
+                                     last_[m].state != MarkerState::kMeasured)) {
       for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
       // A fill this old may have drifted off the marker's images (FillMayHaveDrifted): then the
       // pair is judged by its partners alone, and two of them must place it, since one distance
@@ -211,7 +226,8 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
   return std::nullopt;
 }
 
-void MarkerTracker::WeighSliversAgainstFills(const PreparedFrame& frame, FollowState* s, TrackedFrame* out) {
+void MarkerTracker::WeighSliversAgainstFills(const PreparedFrame& frame, FollowState* s,
+                                             TrackedFrame* out) {
   for (int m = 0; m < num_markers(); ++m) {
     if (!s->slivers[m]) continue;
     // The fill's rays: the images in sight, not the slivers (off by up to their radius).
@@ -234,15 +250,18 @@ bool MarkerTracker::CrossSteeply(const std::vector<RayView>& v, const Eigen::Vec
   return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI >= options_.two_view_min_angle_deg;
 }
 
-bool MarkerTracker::TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& v,
-                                                const Eigen::Vector3d& point, const Eigen::Vector3d& predicted,
+bool MarkerTracker::TwoViewsAgreeWithPrediction(const PreparedFrame& frame,
+                                                const std::vector<RayView>& v,
+                                                const Eigen::Vector3d& point,
+                                                const Eigen::Vector3d& predicted,
                                                 bool filled) const {
   if (!CrossSteeply(v, point)) return false;
   const bool weak = !AllWhole(frame, v, options_.min_roundness);
   // A partly hidden image is off by up to a pixel: only near where the marker should be is it
   // trusted, whether that was measured or filled.
   if (weak) return (point - predicted).norm() <= options_.two_view_weak_gate_m;
-  return (point - predicted).norm() <= (filled ? options_.filled_two_view_gate_m : options_.two_view_gate_m);
+  return (point - predicted).norm() <=
+         (filled ? options_.filled_two_view_gate_m : options_.two_view_gate_m);
 }
 
 void MarkerTracker::LearnNoise(const Eigen::Vector3d& innovation, const Point3D& point) {
@@ -250,13 +269,15 @@ void MarkerTracker::LearnNoise(const Eigen::Vector3d& innovation, const Point3D&
   // RMS reprojection error of n views: sigma^2 (2n - 3) / n for a noise of sigma per axis.
   const double pixel_var = point.residual_px * point.residual_px * n / (2 * n - 3);
   const double prediction_var = innovation.squaredNorm() / 3;
-  const double rate = noise_samples_ < kMinNoiseSamples ? 1.0 / (noise_samples_ + 1) : kNoiseLearnRate;
+  const double rate =
+      noise_samples_ < kMinNoiseSamples ? 1.0 / (noise_samples_ + 1) : kNoiseLearnRate;
   pixel_var_ += rate * (pixel_var - pixel_var_);
   prediction_var_ += rate * (prediction_var - prediction_var_);
   ++noise_samples_;
 }
 
-const std::vector<double>* MarkerTracker::PartialViewWeights(const PreparedFrame& frame, const std::vector<RayView>& v,
+const std::vector<double>* MarkerTracker::PartialViewWeights(const PreparedFrame& frame,
+                                                             const std::vector<RayView>& v,
                                                              std::vector<double>* weights) const {
   weights->clear();
   int whole = 0;
@@ -273,7 +294,8 @@ Point3D MarkerTracker::ByWholeViews(const PreparedFrame& frame, const Point3D& p
   for (const RayView& rv : point.views) {
     if (IsWhole(frame, rv, options_.min_roundness)) v.push_back(rv);
   }
-  if (v.size() < 2 || (v.size() == 2 && point.views.size() > 2 && !CrossSteeply(v, point.position))) return point;
+  if (v.size() < 2 || (v.size() == 2 && point.views.size() > 2 && !CrossSteeply(v, point.position)))
+    return point;
   while (v.size() >= 2) {
     const std::optional<Point3D> p = TriangulateViews(frame, v, nullptr);
     if (!p) return point;
@@ -308,7 +330,8 @@ double MarkerTracker::WholeViewGatePx() const {
 Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const Point3D& triangulated,
                                                            const Eigen::Vector3d& predicted) const {
   const Eigen::Vector3d& point = triangulated.position;
-  if (noise_samples_ < kMinNoiseSamples || !(pixel_var_ > 0) || !(prediction_var_ > 0)) return point;
+  if (noise_samples_ < kMinNoiseSamples || !(pixel_var_ > 0) || !(prediction_var_ > 0))
+    return point;
   // The learned prediction error is the innovation's: the measurement's own noise is in it, so
   // the prediction is never trusted beyond what the measurements bear out.
   const double prior = 1 / prediction_var_, pixel = 1 / pixel_var_;
@@ -323,7 +346,8 @@ Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const Point3D& triang
 bool MarkerTracker::RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views,
                                  const Eigen::Vector3d& x) const {
   for (const RayView& rv : views) {
-    if (LineDistance(RayLine(frame, rv, options_.min_roundness), x) > options_.two_view_weak_gate_m) return false;
+    if (LineDistance(RayLine(frame, rv, options_.min_roundness), x) > options_.two_view_weak_gate_m)
+      return false;
   }
   return true;
 }

@@ -53,7 +53,9 @@ TEST(MarkerTracker, AViewOffByManyTimesTheLearnedNoiseIsDroppedAmongFour) {
     if (shifted < 0) continue;
     ASSERT_GE(tm.cameras.size(), 3u) << f;
     if (tm.cameras.size() + 1 < 4) continue;  // seen by three: two could not tell which is off
-    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), shifted), 0) << f << ": the off view was used (" << tm.cameras.size() << " views, residual " << tm.residual_px << " px)";
+    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), shifted), 0)
+        << f << ": the off view was used (" << tm.cameras.size() << " views, residual "
+        << tm.residual_px << " px)";
     EXPECT_LT((tm.position - pos[marker]).norm(), 0.0005) << f;
   }
 }
@@ -86,7 +88,8 @@ TEST(MarkerTracker, AMarkerPartlyHiddenInOneCameraAtTheStartIsMeasuredFromItsWho
     ASSERT_TRUE(out.labeled);
     const TrackedMarker& tm = out.markers[marker];
     ASSERT_EQ(tm.state, MarkerState::kMeasured);
-    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), hidden_in), 0) << s.set.markers[marker].name;
+    EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), hidden_in), 0)
+        << s.set.markers[marker].name;
     // The image noise alone leaves it 0.1-0.2 mm off here; the off view among all six 0.8-1.2 mm.
     EXPECT_LT((tm.position - s.tmpl[marker]).norm(), 0.0004) << s.set.markers[marker].name;
   }
@@ -113,7 +116,8 @@ TEST(MarkerTracker, TwoViewPointsAreHeldToTheirPrediction) {
     // 1 m/s along +X after the start pose; from frame 300 the head marker is seen by cameras
     // 0 and 1 alone.
     std::vector<Eigen::Vector3d> pos;
-    for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.0038 * std::max(0, f - 100), 0, 0));
+    for (const auto& t : s.tmpl)
+      pos.push_back(t + Eigen::Vector3d(0.0038 * std::max(0, f - 100), 0, 0));
     std::vector<Eigen::Vector3d> shown = pos;
     if (f >= 300) shown.erase(shown.begin() + lone);
     ObservationFrame obs = Observe(s.rig, shown, 0, 900 + f, kNoisePx);
@@ -143,9 +147,12 @@ TEST(MarkerTracker, TwoViewPointsAreHeldToTheirPrediction) {
     tracked_sq += std::pow((tm.position - pos[lone]).dot(bisector), 2);
     triangulated_sq += std::pow((plain->position - pos[lone]).dot(bisector), 2);
   }
-  const double tracked = 1000 * std::sqrt(tracked_sq / measured), triangulated = 1000 * std::sqrt(triangulated_sq / measured);
-  std::printf("two views: measured %d of %d frames; RMS error along the bisector %.2f mm (triangulated alone %.2f mm)\n",
-              measured, frames, tracked, triangulated);
+  const double tracked = 1000 * std::sqrt(tracked_sq / measured),
+               triangulated = 1000 * std::sqrt(triangulated_sq / measured);
+  std::printf(
+      "two views: measured %d of %d frames; RMS error along the bisector %.2f mm (triangulated "
+      "alone %.2f mm)\n",
+      measured, frames, tracked, triangulated);
   EXPECT_GE(measured * 100, frames * 95);
   // Measured: 2.27 mm against 3.43 (the marker's velocity comes from its own loose points).
   EXPECT_LT(tracked, 0.75 * triangulated);

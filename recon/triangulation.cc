@@ -8,8 +8,8 @@ void DltAccumulator::Add(const RigCamera& camera, const Eigen::Vector2d& xn) {
   Add(camera.cam_from_world.ToMatrix(), camera.intrinsics, xn);
 }
 
-void DltAccumulator::Add(const Eigen::Matrix<double, 3, 4>& p, const Camera& intrinsics, const Eigen::Vector2d& xn,
-                         double weight) {
+void DltAccumulator::Add(const Eigen::Matrix<double, 3, 4>& p, const Camera& intrinsics,
+                         const Eigen::Vector2d& xn, double weight) {
   Eigen::Matrix<double, 2, 4> rows;
   rows.row(0) = intrinsics.fx() * (xn.x() * p.row(2) - p.row(0));
   rows.row(1) = intrinsics.fy() * (xn.y() * p.row(2) - p.row(1));
@@ -43,17 +43,20 @@ std::optional<Eigen::Vector3d> TriangulateDlt(const std::vector<PointView>& view
   return point;
 }
 
-double RayDistance(const RigCamera& camera, const Eigen::Vector2d& pixel, const Eigen::Vector3d& point) {
+double RayDistance(const RigCamera& camera, const Eigen::Vector2d& pixel,
+                   const Eigen::Vector3d& point) {
   return RayDistanceNormalized(camera, CamFromImg(camera.intrinsics, pixel), point);
 }
 
-double RayDistanceNormalized(const RigCamera& camera, const Eigen::Vector2d& xn, const Eigen::Vector3d& point) {
+double RayDistanceNormalized(const RigCamera& camera, const Eigen::Vector2d& xn,
+                             const Eigen::Vector3d& point) {
   const Eigen::Vector3d dir = Eigen::Vector3d(xn.x(), xn.y(), 1.0).normalized();
   const Eigen::Vector3d p = camera.cam_from_world * point;
   return (p - p.dot(dir) * dir).norm();
 }
 
-std::optional<double> TriangulationCrlbTrace(const std::vector<const RigCamera*>& cameras, const Eigen::Vector3d& p) {
+std::optional<double> TriangulationCrlbTrace(const std::vector<const RigCamera*>& cameras,
+                                             const Eigen::Vector3d& p) {
   // Central differences of the full camera model (distortion included): 0.1 mm moves a pixel
   // by well under one, where the model is linear to many digits.
   constexpr double kStepM = 1e-4;

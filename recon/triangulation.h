@@ -24,8 +24,8 @@ class DltAccumulator {
   void Add(const RigCamera& camera, const Eigen::Vector2d& normalized);
   // ... with the camera's [R | t] already a matrix; `weight` scales the ray's squared rows (a
   // view trusted less pulls less).
-  void Add(const Eigen::Matrix<double, 3, 4>& cam_from_world, const Camera& intrinsics, const Eigen::Vector2d& normalized,
-           double weight = 1.0);
+  void Add(const Eigen::Matrix<double, 3, 4>& cam_from_world, const Camera& intrinsics,
+           const Eigen::Vector2d& normalized, double weight = 1.0);
   // nullopt with fewer than two rays, or when they are (nearly) parallel.
   std::optional<Eigen::Vector3d> Solve() const;
 
@@ -45,11 +45,14 @@ std::optional<Eigen::Vector3d> TriangulateDlt(const std::vector<PointView>& view
 // inverse Fisher information sum_c J_c^T J_c, J_c the 2x3 Jacobian of camera c's distorted
 // projection there. nullopt with fewer than two cameras in front of the point, or when their
 // rays do not pin it down.
-std::optional<double> TriangulationCrlbTrace(const std::vector<const RigCamera*>& cameras, const Eigen::Vector3d& p_in_world);
+std::optional<double> TriangulationCrlbTrace(const std::vector<const RigCamera*>& cameras,
+                                             const Eigen::Vector3d& p_in_world);
 
 // Distance (metres) from a world point to the ray a camera casts through a pixel.
-double RayDistance(const RigCamera& camera, const Eigen::Vector2d& pixel, const Eigen::Vector3d& point);
+double RayDistance(const RigCamera& camera, const Eigen::Vector2d& pixel,
+                   const Eigen::Vector3d& point);
 // ... through normalized image coordinates (distortion already removed).
-double RayDistanceNormalized(const RigCamera& camera, const Eigen::Vector2d& normalized, const Eigen::Vector3d& point);
+double RayDistanceNormalized(const RigCamera& camera, const Eigen::Vector2d& normalized,
+                             const Eigen::Vector3d& point);
 
 }  // namespace mocap::recon

@@ -1,5 +1,7 @@
 // The triangulation's Cramer-Rao bound against the triangulation itself on random rigs.
 
+#include "recon/triangulation.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -7,7 +9,6 @@
 
 #include "core/random_draws.h"
 #include "recon/correspondence.h"
-#include "recon/triangulation.h"
 #include "sim/studio.h"
 
 namespace mocap::recon {
@@ -56,7 +57,8 @@ TEST(TriangulationCrlb, IsWhatTheTriangulationReaches) {
     }
     ASSERT_EQ(solved, kTrials);
     const double ratio = sum_sq / solved / (*bound * kSigmaPx * kSigmaPx);
-    std::printf("rig %d (%d cameras): mean squared error %.3f x the bound\n", rig_draw, o.cameras, ratio);
+    std::printf("rig %d (%d cameras): mean squared error %.3f x the bound\n", rig_draw, o.cameras,
+                ratio);
     // The sampling error of a mean of squares over 1500 trials is about 3%.
     EXPECT_GT(ratio, 0.9) << "rig " << rig_draw << ": " << o.cameras << " cameras";
     EXPECT_LT(ratio, 1.1) << "rig " << rig_draw << ": " << o.cameras << " cameras";

@@ -336,12 +336,14 @@ struct LineChartParts {
 };
 
 // Vertical layout first (the y ticks depend on the plot's height), then the margins.
-LineChartParts LayOutLineChart(const LineChart& c, int width, const Margins& at_least, LineChartLayout* layout) {
+LineChartParts LayOutLineChart(const LineChart& c, int width, const Margins& at_least,
+                               LineChartLayout* layout) {
   layout->width = width;
   layout->height = c.height;
   layout->log_y = c.log_y;
   for (size_t s = 0; s < c.series.size(); ++s) {
-    layout->series_colours.push_back(c.series[s].colour.value_or(PaletteColour(static_cast<int>(s))));
+    layout->series_colours.push_back(
+        c.series[s].colour.value_or(PaletteColour(static_cast<int>(s))));
   }
   const bool clipping = !std::isnan(c.clip_percentile) || !std::isnan(c.y_max);
   const int band = TitleBandHeight(c.title, clipping ? 1 : 0);
@@ -352,14 +354,18 @@ LineChartParts LayOutLineChart(const LineChart& c, int width, const Margins& at_
   layout->y_min = parts.y_axis.lo;
   layout->y_max = parts.y_axis.hi;
 
-  for (double v : parts.y_axis.ticks) parts.tick_labels.push_back(YTickLabel(parts.y_axis, v, c.log_y));
+  for (double v : parts.y_axis.ticks)
+    parts.tick_labels.push_back(YTickLabel(parts.y_axis, v, c.log_y));
   const int y_label_band = c.y_label.empty() ? 12 : 40;
-  layout->plot.x = std::max(at_least.left, y_label_band + internal::MaxTextWidth(parts.tick_labels, internal::kTickFont) +
-                                               8 + kTickLength + 2);
+  layout->plot.x = std::max(
+      at_least.left, y_label_band + internal::MaxTextWidth(parts.tick_labels, internal::kTickFont) +
+                         8 + kTickLength + 2);
   for (const auto& s : c.series) parts.names.push_back(Shortened(s.name));
-  const int right = std::max(
-      at_least.right,
-      !parts.names.empty() ? 24 + 30 + 8 + internal::MaxTextWidth(parts.names, internal::kLabelFont) + 16 : 24);
+  const int right =
+      std::max(at_least.right,
+               !parts.names.empty()
+                   ? 24 + 30 + 8 + internal::MaxTextWidth(parts.names, internal::kLabelFont) + 16
+                   : 24);
   layout->plot.width = width - layout->plot.x - right;
   if (layout->plot.width < 150) {
     throw InputError(Named("line chart", c.title) + ": width " + std::to_string(width) +
@@ -427,14 +433,17 @@ void DrawThresholds(const LineChart& c, const LineChartLayout& layout, cv::Mat* 
   for (const auto& t : c.thresholds) {
     if (!Drawable(t.y, c.log_y) || t.y < layout.y_min || t.y > layout.y_max) continue;
     const double py = layout.PixelY(t.y);
-    internal::DashedLine(*image, {double(plot.x), py}, {double(plot.x + plot.width - 1), py}, internal::kInk, 9, 5, 1);
+    internal::DashedLine(*image, {double(plot.x), py}, {double(plot.x + plot.width - 1), py},
+                         internal::kInk, 9, 5, 1);
     if (t.label.empty()) continue;
     const cv::Size size = internal::TextSize(t.label, internal::kTickFont);
     const int right_x = plot.x + plot.width - 8;
-    const int baseline = py - 8 - size.height < plot.y ? cvRound(py) + 8 + size.height : cvRound(py) - 7;
+    const int baseline =
+        py - 8 - size.height < plot.y ? cvRound(py) + 8 + size.height : cvRound(py) - 7;
     cv::rectangle(*image, cv::Point(right_x - size.width - 4, baseline - size.height - 4),
                   cv::Point(right_x + 3, baseline + 4), Bgr(kWhite), cv::FILLED);
-    internal::PutText(*image, t.label, right_x, baseline, internal::kTickFont, internal::kInk, Align::kRight);
+    internal::PutText(*image, t.label, right_x, baseline, internal::kTickFont, internal::kInk,
+                      Align::kRight);
   }
 }
 
@@ -444,7 +453,8 @@ void DrawSeriesLegend(const LineChartParts& parts, const LineChartLayout& layout
   const int step = std::clamp(plot.height / std::max<int>(1, parts.names.size()), 14, 24);
   for (size_t s = 0; s < parts.names.size(); ++s) {
     const int y = plot.y + 8 + static_cast<int>(s) * step;
-    cv::line(*image, Fixed(x0, y), Fixed(x0 + 30, y), Bgr(layout.series_colours[s]), 2, cv::LINE_AA, kShift);
+    cv::line(*image, Fixed(x0, y), Fixed(x0 + 30, y), Bgr(layout.series_colours[s]), 2, cv::LINE_AA,
+             kShift);
     internal::PutText(*image, parts.names[s], x0 + 38, y + 6, internal::kLabelFont, internal::kInk);
   }
 }
@@ -454,14 +464,16 @@ std::string ClippingNote(const LineChart& c, const LineChartLayout& layout) {
   if (layout.clipped_points == 0) {
     return "no points above the y axis' top (" + internal::FormatValue(layout.y_max) + ")";
   }
-  const std::string why = !std::isnan(c.y_max)
-                              ? "fixed"
-                              : "the " + internal::FormatValue(c.clip_percentile) + "th percentile, rounded up to a tick";
+  const std::string why = !std::isnan(c.y_max) ? "fixed"
+                                               : "the " + internal::FormatValue(c.clip_percentile) +
+                                                     "th percentile, rounded up to a tick";
   return "y axis cut at " + internal::FormatValue(layout.y_max) + " (" + why +
-         "): " + std::to_string(layout.clipped_points) + " points above it, marked by triangles at the top edge";
+         "): " + std::to_string(layout.clipped_points) +
+         " points above it, marked by triangles at the top edge";
 }
 
-std::pair<cv::Mat, LineChartLayout> RenderLineChart(const LineChart& c, int width, const Margins& at_least = {}) {
+std::pair<cv::Mat, LineChartLayout> RenderLineChart(const LineChart& c, int width,
+                                                    const Margins& at_least = {}) {
   CheckLineChart(c, width);
   LineChartLayout layout;
   const LineChartParts parts = LayOutLineChart(c, width, at_least, &layout);
@@ -483,13 +495,15 @@ std::pair<cv::Mat, LineChartLayout> RenderLineChart(const LineChart& c, int widt
   for (size_t k = 0; k < parts.y_axis.ticks.size(); ++k) {
     const int py = cvRound(layout.PixelY(parts.y_axis.ticks[k]));
     cv::line(image, {plot.x - 1 - kTickLength, py}, {plot.x - 1, py}, internal::kFrame, 1);
-    internal::PutText(image, parts.tick_labels[k], plot.x - kTickLength - 6, py + 5, internal::kTickFont,
-                      internal::kInk, Align::kRight);
+    internal::PutText(image, parts.tick_labels[k], plot.x - kTickLength - 6, py + 5,
+                      internal::kTickFont, internal::kInk, Align::kRight);
   }
-  internal::PutVerticalText(image, c.y_label, 22, plot.y + plot.height / 2, internal::kLabelFont, internal::kInk);
+  internal::PutVerticalText(image, c.y_label, 22, plot.y + plot.height / 2, internal::kLabelFont,
+                            internal::kInk);
   DrawSeriesLegend(parts, layout, &image);
   std::vector<std::string> notes;
-  if (!std::isnan(c.clip_percentile) || !std::isnan(c.y_max)) notes.push_back(ClippingNote(c, layout));
+  if (!std::isnan(c.clip_percentile) || !std::isnan(c.y_max))
+    notes.push_back(ClippingNote(c, layout));
   DrawTitleBand(image, plot.x, c.title, notes);
   if (!any_drawn) DrawNoData(image, plot);
   return {image, layout};
@@ -562,7 +576,7 @@ struct HeatmapParts {
   std::vector<std::string> legend_names;  // categorical: one per category, and "no data"
   std::vector<double> bar_ticks;          // continuous: the colour bar's ticks
   std::vector<std::string> bar_labels;
-  std::vector<std::string> notes;         // under the title
+  std::vector<std::string> notes;  // under the title
 };
 
 // The value range of a continuous map: from zero (or below) to the largest value, or the
@@ -593,7 +607,7 @@ int RowHeight(const Heatmap& h, const HeatmapParts& parts, int rows_given) {
       static_cast<int>(h.categories.size()) + (parts.categorical && parts.any_missing ? 1 : 0);
   const int min_plot_height = std::max(parts.categorical ? legend_entries * 22 : 0, 120);
   const int rows = std::max(rows_given, 1);
-  return h.row_height > 0 ? h.row_height
+  return h.row_height > 0   ? h.row_height
          : rows_given <= 40 ? std::clamp((min_plot_height + rows - 1) / rows, 16, 60)
                             : std::max(2, 640 / rows);
 }
@@ -612,7 +626,8 @@ int RightMargin(const Heatmap& h, const HeatmapLayout& layout, HeatmapParts* par
   const int missing_width =
       parts->any_missing ? 22 + internal::TextSize(kNoDataLabel, internal::kTickFont).width : 0;
   return 28 +
-         std::max(20 + 6 + kTickLength + internal::MaxTextWidth(parts->bar_labels, internal::kTickFont) +
+         std::max(20 + 6 + kTickLength +
+                      internal::MaxTextWidth(parts->bar_labels, internal::kTickFont) +
                       (h.unit.empty() ? 0 : 34),
                   missing_width) +
          16;
@@ -620,14 +635,16 @@ int RightMargin(const Heatmap& h, const HeatmapLayout& layout, HeatmapParts* par
 
 // Rows, then margins: row labels on the left, the colour bar or legend on the right, the title
 // band above (with a note where pixel columns show bins of data columns).
-HeatmapParts LayOutHeatmap(const Heatmap& h, int width, const Margins& at_least, HeatmapLayout* layout) {
+HeatmapParts LayOutHeatmap(const Heatmap& h, int width, const Margins& at_least,
+                           HeatmapLayout* layout) {
   HeatmapParts parts;
   parts.categorical = Categorical(h);
   layout->width = width;
   layout->rows = static_cast<int>(h.values.size());
   layout->columns = layout->rows > 0 ? static_cast<int>(h.values[0].size()) : 0;
   for (size_t k = 0; k < h.categories.size(); ++k) {
-    layout->category_colours.push_back(h.categories[k].colour.value_or(PaletteColour(static_cast<int>(k))));
+    layout->category_colours.push_back(
+        h.categories[k].colour.value_or(PaletteColour(static_cast<int>(k))));
   }
   for (const auto& row : h.values) {
     for (double v : row) {
@@ -639,7 +656,8 @@ HeatmapParts LayOutHeatmap(const Heatmap& h, int width, const Margins& at_least,
 
   parts.row_height = RowHeight(h, parts, layout->rows);
   for (const auto& l : h.row_labels) parts.row_labels.push_back(Shortened(l, 24));
-  layout->plot.x = std::max({40, at_least.left, internal::MaxTextWidth(parts.row_labels, internal::kTickFont) + 20});
+  layout->plot.x = std::max(
+      {40, at_least.left, internal::MaxTextWidth(parts.row_labels, internal::kTickFont) + 20});
   const int plot_height = layout->rows > 0 ? layout->rows * parts.row_height : 48;
   parts.bar_height = std::max(plot_height, 120);
   const int right = std::max(RightMargin(h, *layout, &parts), at_least.right);
@@ -662,14 +680,17 @@ HeatmapParts LayOutHeatmap(const Heatmap& h, int width, const Margins& at_least,
   const int band = TitleBandHeight(h.title, parts.notes.size());
   layout->plot.y = band + 6;
   layout->plot.height = plot_height;
-  const int legend_height = parts.categorical ? static_cast<int>(parts.legend_names.size()) * 22
-                                              : parts.bar_height + (parts.any_missing ? 34 : 0) + 12;
-  layout->height = std::max(layout->plot.y + plot_height + kXAxisBand, layout->plot.y + legend_height + 12);
+  const int legend_height = parts.categorical
+                                ? static_cast<int>(parts.legend_names.size()) * 22
+                                : parts.bar_height + (parts.any_missing ? 34 : 0) + 12;
+  layout->height =
+      std::max(layout->plot.y + plot_height + kXAxisBand, layout->plot.y + legend_height + 12);
   return parts;
 }
 
 // Cells: each pixel column reduces its bin of data columns (one column when not binned).
-void DrawHeatmapCells(const Heatmap& h, const HeatmapParts& parts, const HeatmapLayout& layout, cv::Mat* image) {
+void DrawHeatmapCells(const Heatmap& h, const HeatmapParts& parts, const HeatmapLayout& layout,
+                      cv::Mat* image) {
   if (layout.rows == 0 || layout.columns == 0) return;
   const PixelRect& plot = layout.plot;
   const auto& lut = Viridis();
@@ -696,7 +717,8 @@ void DrawHeatmapCells(const Heatmap& h, const HeatmapParts& parts, const Heatmap
         if (parts.categorical) {
           colour = ToVec(layout.category_colours[static_cast<size_t>(reduced)]);
         } else {
-          const double t = std::clamp((reduced - layout.value_min) / (layout.value_max - layout.value_min), 0.0, 1.0);
+          const double t = std::clamp(
+              (reduced - layout.value_min) / (layout.value_max - layout.value_min), 0.0, 1.0);
           colour = lut[static_cast<size_t>(std::lround(t * 255))];
         }
       }
@@ -707,19 +729,23 @@ void DrawHeatmapCells(const Heatmap& h, const HeatmapParts& parts, const Heatmap
   }
 }
 
-void DrawCategoryLegend(const HeatmapParts& parts, const HeatmapLayout& layout, int legend_x, cv::Mat* image) {
+void DrawCategoryLegend(const HeatmapParts& parts, const HeatmapLayout& layout, int legend_x,
+                        cv::Mat* image) {
   for (size_t k = 0; k < parts.legend_names.size(); ++k) {
     const int y = layout.plot.y + static_cast<int>(k) * 22;
-    const Rgb colour = k < layout.category_colours.size() ? layout.category_colours[k] : kMissingColour;
+    const Rgb colour =
+        k < layout.category_colours.size() ? layout.category_colours[k] : kMissingColour;
     cv::rectangle(*image, cv::Rect(legend_x, y, 16, 16), Bgr(colour), cv::FILLED);
     cv::rectangle(*image, cv::Rect(legend_x, y, 16, 16), internal::kFrame, 1);
-    internal::PutText(*image, parts.legend_names[k], legend_x + 24, y + 13, internal::kLabelFont, internal::kInk);
+    internal::PutText(*image, parts.legend_names[k], legend_x + 24, y + 13, internal::kLabelFont,
+                      internal::kInk);
   }
 }
 
 // The colour bar with its ticks and unit; arrow heads where values lie beyond its range, and
 // the "no data" swatch.
-void DrawColourBar(const Heatmap& h, const HeatmapParts& parts, int legend_x, HeatmapLayout* layout, cv::Mat* image) {
+void DrawColourBar(const Heatmap& h, const HeatmapParts& parts, int legend_x, HeatmapLayout* layout,
+                   cv::Mat* image) {
   const PixelRect& plot = layout->plot;
   const int bar_height = parts.bar_height;
   layout->colour_bar = {legend_x, plot.y, 20, bar_height};
@@ -727,40 +753,50 @@ void DrawColourBar(const Heatmap& h, const HeatmapParts& parts, int legend_x, He
   for (int y = 0; y < bar_height; ++y) {
     const double t = 1 - static_cast<double>(y) / (bar_height - 1);
     const cv::Vec3b& c = lut[static_cast<size_t>(std::lround(t * 255))];
-    cv::line(*image, {legend_x, plot.y + y}, {legend_x + 19, plot.y + y}, cv::Scalar(c[0], c[1], c[2]), 1);
+    cv::line(*image, {legend_x, plot.y + y}, {legend_x + 19, plot.y + y},
+             cv::Scalar(c[0], c[1], c[2]), 1);
   }
-  cv::rectangle(*image, cv::Rect(legend_x - 1, plot.y - 1, 22, bar_height + 2), internal::kFrame, 1);
+  cv::rectangle(*image, cv::Rect(legend_x - 1, plot.y - 1, 22, bar_height + 2), internal::kFrame,
+                1);
   const std::vector<double>& finite = parts.finite;
-  const bool above = !finite.empty() && *std::max_element(finite.begin(), finite.end()) > layout->value_max;
-  const bool below = !finite.empty() && *std::min_element(finite.begin(), finite.end()) < layout->value_min;
+  const bool above =
+      !finite.empty() && *std::max_element(finite.begin(), finite.end()) > layout->value_max;
+  const bool below =
+      !finite.empty() && *std::min_element(finite.begin(), finite.end()) < layout->value_min;
   const int label_x = legend_x + 20 + kTickLength + 5;
   for (size_t k = 0; k < parts.bar_ticks.size(); ++k) {
     const int py = cvRound(layout->ColourBarY(parts.bar_ticks[k]));
     cv::line(*image, {legend_x + 20, py}, {legend_x + 20 + kTickLength, py}, internal::kFrame, 1);
-    internal::PutText(*image, parts.bar_labels[k], label_x, py + 5, internal::kTickFont, internal::kInk);
+    internal::PutText(*image, parts.bar_labels[k], label_x, py + 5, internal::kTickFont,
+                      internal::kInk);
   }
   const int bar_labels_width = internal::MaxTextWidth(parts.bar_labels, internal::kTickFont);
-  internal::PutVerticalText(*image, h.unit, label_x + bar_labels_width + 18, plot.y + bar_height / 2,
-                            internal::kLabelFont, internal::kInk);
+  internal::PutVerticalText(*image, h.unit, label_x + bar_labels_width + 18,
+                            plot.y + bar_height / 2, internal::kLabelFont, internal::kInk);
   int note_y = plot.y + bar_height + 8;
   if (above) {
-    const cv::Point tri[3] = {{legend_x + 10, plot.y - 9}, {legend_x + 2, plot.y - 2}, {legend_x + 18, plot.y - 2}};
-    cv::fillConvexPoly(*image, tri, 3, cv::Scalar(lut[255][0], lut[255][1], lut[255][2]), cv::LINE_AA);
+    const cv::Point tri[3] = {
+        {legend_x + 10, plot.y - 9}, {legend_x + 2, plot.y - 2}, {legend_x + 18, plot.y - 2}};
+    cv::fillConvexPoly(*image, tri, 3, cv::Scalar(lut[255][0], lut[255][1], lut[255][2]),
+                       cv::LINE_AA);
   }
   if (below) {
     const int b = plot.y + bar_height;
-    const cv::Point tri[3] = {{legend_x + 10, b + 8}, {legend_x + 2, b + 1}, {legend_x + 18, b + 1}};
+    const cv::Point tri[3] = {
+        {legend_x + 10, b + 8}, {legend_x + 2, b + 1}, {legend_x + 18, b + 1}};
     cv::fillConvexPoly(*image, tri, 3, cv::Scalar(lut[0][0], lut[0][1], lut[0][2]), cv::LINE_AA);
     note_y += 8;
   }
   if (parts.any_missing) {
     cv::rectangle(*image, cv::Rect(legend_x, note_y + 4, 16, 16), Bgr(kMissingColour), cv::FILLED);
     cv::rectangle(*image, cv::Rect(legend_x, note_y + 4, 16, 16), internal::kFrame, 1);
-    internal::PutText(*image, kNoDataLabel, legend_x + 22, note_y + 17, internal::kTickFont, internal::kInk);
+    internal::PutText(*image, kNoDataLabel, legend_x + 22, note_y + 17, internal::kTickFont,
+                      internal::kInk);
   }
 }
 
-std::pair<cv::Mat, HeatmapLayout> RenderHeatmap(const Heatmap& h, int width, const Margins& at_least = {}) {
+std::pair<cv::Mat, HeatmapLayout> RenderHeatmap(const Heatmap& h, int width,
+                                                const Margins& at_least = {}) {
   CheckHeatmap(h, width);
   HeatmapLayout layout;
   const HeatmapParts parts = LayOutHeatmap(h, width, at_least, &layout);
@@ -771,10 +807,11 @@ std::pair<cv::Mat, HeatmapLayout> RenderHeatmap(const Heatmap& h, int width, con
   // Row labels, thinned out when rows are too close for text.
   const int label_every = std::max(1, (13 + parts.row_height - 1) / parts.row_height);
   for (int r = 0; r < layout.rows; r += label_every) {
-    internal::PutText(image, parts.row_labels[r], plot.x - 8, cvRound(layout.CellY(r)) + 5, internal::kTickFont,
-                      internal::kInk, Align::kRight);
+    internal::PutText(image, parts.row_labels[r], plot.x - 8, cvRound(layout.CellY(r)) + 5,
+                      internal::kTickFont, internal::kInk, Align::kRight);
   }
-  const double x0 = h.column_start, x1 = h.column_start + std::max(layout.columns, 1) * h.column_step;
+  const double x0 = h.column_start,
+               x1 = h.column_start + std::max(layout.columns, 1) * h.column_step;
   DrawXAxis(image, plot, x0, x1, h.x_label, /*grid=*/false);
   const int legend_x = plot.x + plot.width + 28;
   if (parts.categorical) {

@@ -30,7 +30,9 @@ cv::Rect DrawInkBox(const cv::Mat& image) {
   return cv::boundingRect(ink);
 }
 
-cv::Mat DrawWhite(int width, int height) { return cv::Mat(height, width, CV_8UC3, cv::Scalar::all(255)); }
+cv::Mat DrawWhite(int width, int height) {
+  return cv::Mat(height, width, CV_8UC3, cv::Scalar::all(255));
+}
 
 TEST(Draw, NiceStepIsOneTwoOrFiveTimesAPowerOfTenAndGivesAboutTheTargetIntervals) {
   std::mt19937_64 rng(11);
@@ -93,9 +95,11 @@ TEST(Draw, TickLabelsHaveTheStepsDecimalsAndReadBackToTheTick) {
     const double value = multiple(rng) * step;
     const std::string label = FormatTick(value, step);
     const size_t point = label.find('.');
-    const int decimals = point == std::string::npos ? 0 : static_cast<int>(label.size() - point - 1);
+    const int decimals =
+        point == std::string::npos ? 0 : static_cast<int>(label.size() - point - 1);
     ASSERT_EQ(decimals, std::max(0, -e)) << label << " step " << step;
-    ASSERT_NEAR(std::strtod(label.c_str(), nullptr), value, 1e-9 * std::max(1.0, std::abs(value))) << label;
+    ASSERT_NEAR(std::strtod(label.c_str(), nullptr), value, 1e-9 * std::max(1.0, std::abs(value)))
+        << label;
   }
   // A zero that rounding left a hair below zero is not written "-0".
   EXPECT_EQ(FormatTick(-1e-17, 0.1), "0.0");
@@ -133,13 +137,16 @@ TEST(Draw, PercentileInterpolatesTheSortedFiniteValues) {
     const double rank = q / 100 * (sorted.size() - 1);
     const size_t below = static_cast<size_t>(rank);
     const double expected =
-        below + 1 < sorted.size() ? sorted[below] + (rank - below) * (sorted[below + 1] - sorted[below]) : sorted[below];
+        below + 1 < sorted.size()
+            ? sorted[below] + (rank - below) * (sorted[below + 1] - sorted[below])
+            : sorted[below];
     EXPECT_NEAR(Percentile(values, q), expected, 1e-9);
     // What is not a number is not a value.
     EXPECT_NEAR(Percentile(with_junk, q), expected, 1e-9);
     // The rank of a value is at least the share of values below it.
     const double at = Percentile(values, q);
-    const auto under = std::count_if(sorted.begin(), sorted.end(), [&](double v) { return v < at - 1e-12; });
+    const auto under =
+        std::count_if(sorted.begin(), sorted.end(), [&](double v) { return v < at - 1e-12; });
     EXPECT_LE(static_cast<double>(under), rank + 1);
   }
   EXPECT_TRUE(std::isnan(Percentile({}, 50)));
@@ -159,7 +166,9 @@ TEST(Draw, TextLandsWhereItsAlignmentSays) {
     const cv::Rect box = DrawInkBox(image);
     ASSERT_GT(box.area(), 0);
     // Glyphs sit a pixel or two inside their advance box.
-    const double start = align == Align::kLeft ? x : align == Align::kCentre ? x - size.width / 2.0 : x - size.width;
+    const double start = align == Align::kLeft     ? x
+                         : align == Align::kCentre ? x - size.width / 2.0
+                                                   : x - size.width;
     EXPECT_NEAR(box.x, start, 4) << static_cast<int>(align);
     EXPECT_NEAR(box.x + box.width, start + size.width, 4) << static_cast<int>(align);
     EXPECT_LE(box.y + box.height, y + 2);  // capitals and digits rest on the baseline
@@ -223,7 +232,9 @@ TEST(Draw, FixedPointCoordinatesKeepSixteenthsOfAPixel) {
 TEST(Draw, ViridisRunsFromDarkPurpleToYellowGettingLighter) {
   const std::vector<cv::Vec3b>& lut = Viridis();
   ASSERT_EQ(lut.size(), 256u);
-  auto lightness = [](const cv::Vec3b& bgr) { return 0.114 * bgr[0] + 0.587 * bgr[1] + 0.299 * bgr[2]; };
+  auto lightness = [](const cv::Vec3b& bgr) {
+    return 0.114 * bgr[0] + 0.587 * bgr[1] + 0.299 * bgr[2];
+  };
   // Its published ends: #440154 and #fde725 (BGR here), to within OpenCV's table.
   const cv::Vec3b first = lut.front(), last = lut.back();
   EXPECT_NEAR(first[2], 0x44, 6);
@@ -233,7 +244,8 @@ TEST(Draw, ViridisRunsFromDarkPurpleToYellowGettingLighter) {
   EXPECT_NEAR(last[1], 0xe7, 6);
   EXPECT_NEAR(last[0], 0x25, 6);
   // Perceptually even: lighter step by step (over a few entries: 8-bit rounding).
-  for (size_t i = 4; i < lut.size(); i += 4) EXPECT_GT(lightness(lut[i]), lightness(lut[i - 4])) << i;
+  for (size_t i = 4; i < lut.size(); i += 4)
+    EXPECT_GT(lightness(lut[i]), lightness(lut[i - 4])) << i;
   EXPECT_EQ(&Viridis(), &lut);  // built once
 }
 

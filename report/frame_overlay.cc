@@ -94,14 +94,17 @@ void LegendSwatch(cv::Mat& image, int x, int y, int kind, int scale) {
   }
 }
 
-const char* const kLegendNames[4] = {"detection", "measured marker (reprojected)", "filled marker (reprojected)",
-                                     "detection to reprojection"};
+const char* const kLegendNames[4] = {"detection", "measured marker (reprojected)",
+                                     "filled marker (reprojected)", "detection to reprojection"};
 
 void CheckOverlay(const Image& mono8, const FrameOverlay& overlay) {
-  const std::string what = "frame overlay" + (overlay.title.empty() ? "" : " '" + overlay.title + "'");
-  if (mono8.width < 0 || mono8.height < 0 || mono8.pixels.size() != static_cast<size_t>(mono8.width) * mono8.height) {
-    throw InputError(what + ": image is " + std::to_string(mono8.width) + " x " + std::to_string(mono8.height) +
-                     " but holds " + std::to_string(mono8.pixels.size()) + " pixels");
+  const std::string what =
+      "frame overlay" + (overlay.title.empty() ? "" : " '" + overlay.title + "'");
+  if (mono8.width < 0 || mono8.height < 0 ||
+      mono8.pixels.size() != static_cast<size_t>(mono8.width) * mono8.height) {
+    throw InputError(what + ": image is " + std::to_string(mono8.width) + " x " +
+                     std::to_string(mono8.height) + " but holds " +
+                     std::to_string(mono8.pixels.size()) + " pixels");
   }
   if (overlay.scale < 1 || overlay.scale > 8) {
     throw InputError(what + ": scale " + std::to_string(overlay.scale) + " is outside 1..8");
@@ -129,12 +132,13 @@ std::string OverlayNote(const Image& mono8, const FrameOverlay& overlay, int* sk
     }
     (m.state == MarkerState::kMeasured ? measured : filled)++;
   }
-  std::string note = std::to_string(detections) + " detections, " + std::to_string(measured + filled) + " markers (" +
-                     std::to_string(measured) + " measured, " + std::to_string(filled) + " filled)";
+  std::string note = std::to_string(detections) + " detections, " +
+                     std::to_string(measured + filled) + " markers (" + std::to_string(measured) +
+                     " measured, " + std::to_string(filled) + " filled)";
   if (*skipped > 0) note += "; " + std::to_string(*skipped) + " points outside the frame not drawn";
   if (mono8.width > 0 && mono8.height > 0) {
-    note += "; " + std::to_string(mono8.width) + " x " + std::to_string(mono8.height) + " px shown " +
-            std::to_string(overlay.scale) + "x";
+    note += "; " + std::to_string(mono8.width) + " x " + std::to_string(mono8.height) +
+            " px shown " + std::to_string(overlay.scale) + "x";
     if (overlay.gain != 1) note += ", brightness x" + internal::FormatValue(overlay.gain);
   }
   return note;
@@ -142,19 +146,21 @@ std::string OverlayNote(const Image& mono8, const FrameOverlay& overlay, int* sk
 
 int LegendWidth() {
   int width = 0;
-  for (const char* n : kLegendNames) width += 26 + 8 + internal::TextSize(n, internal::kLabelFont).width + 28;
+  for (const char* n : kLegendNames)
+    width += 26 + 8 + internal::TextSize(n, internal::kLabelFont).width + 28;
   return width;
 }
 
 // The camera's image, brightened and upscaled, in the frame's rectangle (`inside`), or a grey
 // "no image" where there is none.
-void DrawCameraImage(const Image& mono8, const FrameOverlay& overlay, const FrameOverlayLayout& layout,
-                     cv::Mat* image, cv::Mat* inside) {
+void DrawCameraImage(const Image& mono8, const FrameOverlay& overlay,
+                     const FrameOverlayLayout& layout, cv::Mat* image, cv::Mat* inside) {
   const int frame_w = layout.frame.width, frame_h = layout.frame.height;
   if (mono8.width == 0 || mono8.height == 0) {
     inside->setTo(cv::Scalar(40, 40, 40));
-    internal::PutText(*image, "no image", layout.frame.x + frame_w / 2, layout.frame.y + frame_h / 2,
-                      internal::kLabelFont, cv::Scalar(220, 220, 220), Align::kCentre);
+    internal::PutText(*image, "no image", layout.frame.x + frame_w / 2,
+                      layout.frame.y + frame_h / 2, internal::kLabelFont, cv::Scalar(220, 220, 220),
+                      Align::kCentre);
     return;
   }
   cv::Mat grey(mono8.height, mono8.width, CV_8UC1, const_cast<uint8_t*>(mono8.pixels.data()));
@@ -167,7 +173,8 @@ void DrawCameraImage(const Image& mono8, const FrameOverlay& overlay, const Fram
 // Inside the frame: each marker's link to its detection, its reprojection's circle, the
 // detections' crosses, then the labels, clear of every circle but their own and of the labels
 // placed before.
-void DrawMarkers(const Image& mono8, const FrameOverlay& overlay, const FrameOverlayLayout& layout, cv::Mat* inside) {
+void DrawMarkers(const Image& mono8, const FrameOverlay& overlay, const FrameOverlayLayout& layout,
+                 cv::Mat* inside) {
   // Coordinates inside the frame's rectangle (drawing there clips to it).
   auto local = [&](const ImagePoint2& p) {
     return cv::Point2d(layout.PixelX(p.u) - layout.frame.x, layout.PixelY(p.v) - layout.frame.y);
@@ -182,7 +189,8 @@ void DrawMarkers(const Image& mono8, const FrameOverlay& overlay, const FrameOve
     if (!InFrame(m.pixel, mono8)) continue;
     const cv::Point2d c = local(m.pixel);
     const Rgb colour = m.state == MarkerState::kMeasured ? kMeasuredColour : kFilledColour;
-    cv::circle(*inside, Fixed(c.x, c.y), cvRound(radius * (1 << kShift)), Bgr(colour), 2, cv::LINE_AA, kShift);
+    cv::circle(*inside, Fixed(c.x, c.y), cvRound(radius * (1 << kShift)), Bgr(colour), 2,
+               cv::LINE_AA, kShift);
   }
   const int arm = 2 + overlay.scale;
   for (const auto& d : overlay.detections) {
@@ -215,25 +223,28 @@ void DrawMarkers(const Image& mono8, const FrameOverlay& overlay, const FrameOve
 }
 
 // Title and note above the frame, the legend under it, from `text_x`.
-void DrawTitleAndLegend(const FrameOverlay& overlay, const std::string& note, int text_x, int legend_y,
-                        cv::Mat* image) {
+void DrawTitleAndLegend(const FrameOverlay& overlay, const std::string& note, int text_x,
+                        int legend_y, cv::Mat* image) {
   int y = 12;
   if (!overlay.title.empty()) {
-    internal::PutText(*image, overlay.title, text_x, y + 18, internal::kTitleFont, internal::kInk, Align::kLeft, 2);
+    internal::PutText(*image, overlay.title, text_x, y + 18, internal::kTitleFont, internal::kInk,
+                      Align::kLeft, 2);
     y += 30;
   }
   internal::PutText(*image, note, text_x, y + 13, internal::kNoteFont, internal::kSoftInk);
   int x = text_x;
   for (int k = 0; k < 4; ++k) {
     LegendSwatch(*image, x, legend_y, k, overlay.scale);
-    internal::PutText(*image, kLegendNames[k], x + 34, legend_y + 18, internal::kLabelFont, internal::kInk);
+    internal::PutText(*image, kLegendNames[k], x + 34, legend_y + 18, internal::kLabelFont,
+                      internal::kInk);
     x += 26 + 8 + internal::TextSize(kLegendNames[k], internal::kLabelFont).width + 28;
   }
 }
 
 }  // namespace
 
-FrameOverlayLayout WriteFrameOverlay(const std::string& path, const Image& mono8, const FrameOverlay& overlay) {
+FrameOverlayLayout WriteFrameOverlay(const std::string& path, const Image& mono8,
+                                     const FrameOverlay& overlay) {
   CheckOverlay(mono8, overlay);
   FrameOverlayLayout layout;
   layout.scale = overlay.scale;
@@ -244,7 +255,8 @@ FrameOverlayLayout WriteFrameOverlay(const std::string& path, const Image& mono8
   const int legend_width = LegendWidth();
   const int title_width = std::max(internal::TextSize(overlay.title, internal::kTitleFont, 2).width,
                                    internal::TextSize(note, internal::kNoteFont).width);
-  const int width = std::max({frame_w + 2 * kMargin, legend_width + 2 * kMargin, title_width + 2 * kMargin});
+  const int width =
+      std::max({frame_w + 2 * kMargin, legend_width + 2 * kMargin, title_width + 2 * kMargin});
   const int band = 12 + (overlay.title.empty() ? 0 : 30) + 20 + 8;
   layout.frame = {(width - frame_w) / 2, band, frame_w, frame_h};
   const int legend_y = band + frame_h + 14;
@@ -256,7 +268,8 @@ FrameOverlayLayout WriteFrameOverlay(const std::string& path, const Image& mono8
   DrawCameraImage(mono8, overlay, layout, &image, &inside);
   if (!empty) DrawMarkers(mono8, overlay, layout, &inside);
   // Title, note and legend on the white margin, from the frame's left edge unless too wide.
-  const int text_x = std::min(layout.frame.x, std::max(kMargin, (width - std::max(legend_width, title_width)) / 2));
+  const int text_x = std::min(layout.frame.x,
+                              std::max(kMargin, (width - std::max(legend_width, title_width)) / 2));
   DrawTitleAndLegend(overlay, note, text_x, legend_y, &image);
   internal::WritePng(path, image);
   return layout;

@@ -33,17 +33,17 @@ struct StudioMapValue {
 
 struct StudioMap {
   std::string title;
-  std::string scale_label;  // what the colours mean, with the unit
+  std::string scale_label;             // what the colours mean, with the unit
   std::vector<Eigen::Vector2d> floor;  // the room's floor polygon (m)
   double room_height_m = 3;
   Eigen::Vector3d volume_min = Eigen::Vector3d::Zero(), volume_max = Eigen::Vector3d::Zero();
   std::vector<StudioMapObstacle> obstacles;
   std::vector<StudioMapCamera> cameras;
   std::vector<StudioMapValue> values;
-  double cell_m = 0.25;             // the cells' size
-  bool higher_is_better = false;    // a cell shows its samples' least (true) or most (false)
-  double lo = 0, hi = 1;            // the colour scale's ends (values beyond are clamped)
-  std::vector<std::string> notes;   // under the title
+  double cell_m = 0.25;            // the cells' size
+  bool higher_is_better = false;   // a cell shows its samples' least (true) or most (false)
+  double lo = 0, hi = 1;           // the colour scale's ends (values beyond are clamped)
+  std::vector<std::string> notes;  // under the title
 };
 
 void WriteStudioMap(const std::string& path, const StudioMap& map);

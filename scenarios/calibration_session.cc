@@ -14,14 +14,15 @@ namespace {
 
 // Squared error of each blob against the true pixel of a whole, unmerged marker image well
 // inside the frame that it lies near.
-void AddDetectorError(const recon::Rig& rig, const sim::GroundTruthFrame& truth, const recon::ObservationFrame& frame,
-                      double* sum, int64_t* count) {
+void AddDetectorError(const recon::Rig& rig, const sim::GroundTruthFrame& truth,
+                      const recon::ObservationFrame& frame, double* sum, int64_t* count) {
   for (size_t c = 0; c < frame.cameras.size() && c < truth.views.size(); ++c) {
     const recon::Camera& cam = rig.cameras[c].intrinsics;
     for (const recon::ImagePoint& p : frame.cameras[c]) {
       if (p.merged) continue;
       for (const sim::MarkerView& v : truth.views[c]) {
-        const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < cam.width - 5 && v.pixel.y() < cam.height - 5;
+        const bool inside = v.pixel.x() > 4 && v.pixel.y() > 4 && v.pixel.x() < cam.width - 5 &&
+                            v.pixel.y() < cam.height - 5;
         if (v.visible_fraction >= 1.0f && !v.merged && inside && (v.pixel - p.pixel).norm() < 2.0) {
           *sum += (v.pixel - p.pixel).squaredNorm();
           ++*count;
@@ -33,8 +34,9 @@ void AddDetectorError(const recon::Rig& rig, const sim::GroundTruthFrame& truth,
 
 }  // namespace
 
-FilmedSession FilmAndDetect(const Scenario& s, const sim::HumanoidModel& model, const recon::Rig& rig,
-                            int64_t max_frames, const std::atomic<bool>* stop,
+FilmedSession FilmAndDetect(const Scenario& s, const sim::HumanoidModel& model,
+                            const recon::Rig& rig, int64_t max_frames,
+                            const std::atomic<bool>* stop,
                             const std::function<void(int64_t, int64_t)>& progress) {
   FilmedSession out;
   const bool analytic = s.observation.path == ObservationPath::kAnalytic;
@@ -110,7 +112,8 @@ RigCalibration CalibrateFromWandSession(const Scenario& s, const std::atomic<boo
   r.detection = filmed.detection;
   for (const recon::CameraCalibrationReport& c : r.result.cameras) {
     if (!c.calibrated) {
-      throw RuntimeFailure(s.file + ": the wand session could not calibrate " + c.name + ": " + c.problem +
+      throw RuntimeFailure(s.file + ": the wand session could not calibrate " + c.name + ": " +
+                           c.problem +
                            " (give calibration: {source: truth} or a calibration file)");
     }
   }

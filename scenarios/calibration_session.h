@@ -23,8 +23,9 @@ struct FilmedSession {
 
 // Films `scenario` (its model and true rig) and detects every frame, up to max_frames (0: all),
 // stopping early when *stop is set; `progress(done, total)` after each frame.
-FilmedSession FilmAndDetect(const Scenario& scenario, const sim::HumanoidModel& model, const recon::Rig& rig,
-                            int64_t max_frames = 0, const std::atomic<bool>* stop = nullptr,
+FilmedSession FilmAndDetect(const Scenario& scenario, const sim::HumanoidModel& model,
+                            const recon::Rig& rig, int64_t max_frames = 0,
+                            const std::atomic<bool>* stop = nullptr,
                             const std::function<void(int64_t, int64_t)>& progress = {});
 
 // The scenario's wand session: its rig, props, sensor, observation path and seed, with the
@@ -33,7 +34,7 @@ FilmedSession FilmAndDetect(const Scenario& scenario, const sim::HumanoidModel& 
 Scenario WandSession(const Scenario& scenario);
 
 struct RigCalibration {
-  recon::Rig rig;                          // every camera, calibrated
+  recon::Rig rig;  // every camera, calibrated
   recon::CalibrationResult result;
   std::vector<recon::CameraError> errors;  // against the true rig
   int64_t frames = 0;
@@ -45,9 +46,10 @@ struct RigCalibration {
 // Films the wand session and calibrates the rig from it, starting from the nominal lens. A
 // camera that cannot be calibrated is a RuntimeFailure naming it and why (the run needs every
 // camera: a scenario can give `calibration: {source: truth}` or a file instead). A world that
-// fails its check (result.world_problem) is returned as it is: the run goes on and says so. When *stop is
-// set while filming, returns at once with `interrupted`.
-RigCalibration CalibrateFromWandSession(const Scenario& scenario, const std::atomic<bool>* stop = nullptr,
+// fails its check (result.world_problem) is returned as it is: the run goes on and says so. When
+// *stop is set while filming, returns at once with `interrupted`.
+RigCalibration CalibrateFromWandSession(const Scenario& scenario,
+                                        const std::atomic<bool>* stop = nullptr,
                                         const std::function<void(int64_t, int64_t)>& progress = {});
 
 }  // namespace mocap::scenarios

@@ -12,9 +12,11 @@ constexpr double kNoScore = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
-void CentroidScorer::Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& points) {
+void CentroidScorer::Add(const sim::GroundTruthFrame& truth,
+                         const recon::ObservationFrame& points) {
   const size_t cameras = std::min(truth.views.size(), points.cameras.size());
-  for (const auto& camera_points : points.cameras) points_ += static_cast<int64_t>(camera_points.size());
+  for (const auto& camera_points : points.cameras)
+    points_ += static_cast<int64_t>(camera_points.size());
   for (size_t c = 0; c < truth.views.size(); ++c) {
     for (const sim::MarkerView& v : truth.views[c]) {
       if (!v.visible || v.merged) continue;

@@ -22,15 +22,17 @@ struct CentroidExpected {
 
 // A frame of `cameras` x `markers` views on a grid 20 px apart (so that only the point placed for
 // a view can be within 2 px of it); the points handed over cover `point_cameras` of the cameras.
-void CentroidRandomFrame(int cameras, int point_cameras, int markers, std::mt19937_64* rng, sim::GroundTruthFrame* truth,
-                         recon::ObservationFrame* points, CentroidExpected* expected) {
+void CentroidRandomFrame(int cameras, int point_cameras, int markers, std::mt19937_64* rng,
+                         sim::GroundTruthFrame* truth, recon::ObservationFrame* points,
+                         CentroidExpected* expected) {
   std::uniform_real_distribution<double> u(0, 1), error(-1.3, 1.3), jitter(-3, 3);
   truth->views.assign(cameras, std::vector<sim::MarkerView>(markers));
   points->cameras.assign(point_cameras, {});
   for (int c = 0; c < cameras; ++c) {
     for (int m = 0; m < markers; ++m) {
       sim::MarkerView& v = truth->views[c][m];
-      v.pixel = Eigen::Vector2d{20.0 * (m % 10) + 30 + jitter(*rng), 20.0 * (m / 10) + 30 + jitter(*rng)};
+      v.pixel =
+          Eigen::Vector2d{20.0 * (m % 10) + 30 + jitter(*rng), 20.0 * (m / 10) + 30 + jitter(*rng)};
       v.visible = u(*rng) < 0.85;
       v.merged = u(*rng) < 0.1;
       v.visible_fraction = u(*rng) < 0.7 ? 1.0f : 0.5f + 0.4f * static_cast<float>(u(*rng));
@@ -66,7 +68,8 @@ void CentroidRandomFrame(int cameras, int point_cameras, int markers, std::mt199
       points->cameras[c].push_back({Eigen::Vector2d(900, 900), false});
     }
   }
-  for (const auto& camera : points->cameras) expected->points += static_cast<int64_t>(camera.size());
+  for (const auto& camera : points->cameras)
+    expected->points += static_cast<int64_t>(camera.size());
 }
 
 TEST(CentroidScore, MatchesEachViewToItsPointAndScoresThemAsDefined) {
@@ -114,7 +117,8 @@ TEST(CentroidScore, RecoversTheBiasAndNoiseOfDrawnErrors) {
         v.visible = true;
         v.visible_fraction = 1;
         v.pixel = Eigen::Vector2d(25.0 * (m % 5) + 40, 25.0 * (m / 5) + 40);
-        points.cameras[c].push_back({v.pixel + bias + Eigen::Vector2d{noise(rng), noise(rng)}, false});
+        points.cameras[c].push_back(
+            {v.pixel + bias + Eigen::Vector2d{noise(rng), noise(rng)}, false});
       }
     }
     scorer.Add(truth, points);

@@ -20,7 +20,8 @@ namespace mocap::scenarios {
 // The twin's configuration `qpos` (MuJoCo's layout) as a pose of `figure` (whose segments are
 // the model's bodies, whose joints its joints; `prefix`: the subject's in a model of several,
 // sim::SubjectParts). InputError naming a body or joint the model lacks.
-ik::Pose TruePose(const mjModel* model, const ik::Figure& figure, const double* qpos, const std::string& prefix = "");
+ik::Pose TruePose(const mjModel* model, const ik::Figure& figure, const double* qpos,
+                  const std::string& prefix = "");
 
 // With no frame solved the figures are NaN (nothing was measured), never 0.
 struct JointMetrics {
@@ -30,11 +31,12 @@ struct JointMetrics {
   std::string worst_joint;
   std::vector<std::pair<std::string, double>> per_joint_deg;  // root orientation, then joints
   std::vector<std::pair<std::string, double>> per_dof;        // deg (root position: mm)
-  double marker_rms_mm = kNone, marker_max_mm = kNone;  // IK residual over frames (measured markers)
-  int64_t marker_samples = 0;                    // (frame, marker) pairs of that residual
-  int worst_marker = -1;                         // where the largest was (marker-set index)
-  int64_t worst_marker_frame = -1;               // ... and when (frame index)
-  int64_t held_joints = 0;                      // joint-frames held at the previous angle
+  double marker_rms_mm = kNone,
+         marker_max_mm = kNone;     // IK residual over frames (measured markers)
+  int64_t marker_samples = 0;       // (frame, marker) pairs of that residual
+  int worst_marker = -1;            // where the largest was (marker-set index)
+  int64_t worst_marker_frame = -1;  // ... and when (frame index)
+  int64_t held_joints = 0;          // joint-frames held at the previous angle
 };
 
 class JointScorer {
@@ -52,8 +54,8 @@ class JointScorer {
   ik::Figure figure_;
   std::string prefix_;
   int64_t frames_ = 0;
-  std::vector<double> joint_sq_;   // (segments) squared angle errors summed
-  std::vector<double> dof_sq_;     // (34)
+  std::vector<double> joint_sq_;  // (segments) squared angle errors summed
+  std::vector<double> dof_sq_;    // (34)
   double root_sq_ = 0, marker_sq_ = 0, marker_max_ = 0;
   int worst_marker_ = -1;
   int64_t worst_frame_ = -1;

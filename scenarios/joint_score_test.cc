@@ -53,16 +53,18 @@ Eigen::Vector3d JointRandomDirection(std::mt19937_64* rng) {
 
 // The truth with known errors: segment s turned by turn[s] (about a hinge's own axis), the root
 // moved by `shift`.
-ik::IkResult JointWithErrors(const ik::Figure& figure, const ik::Pose& truth, const std::vector<double>& turn,
-                             const Eigen::Vector3d& shift, std::mt19937_64* rng) {
+ik::IkResult JointWithErrors(const ik::Figure& figure, const ik::Pose& truth,
+                             const std::vector<double>& turn, const Eigen::Vector3d& shift,
+                             std::mt19937_64* rng) {
   std::normal_distribution<double> n(0, 1);
   ik::IkResult r;
   r.pose = truth;
   r.pose.root_position += shift;
   for (size_t s = 0; s < figure.segments.size(); ++s) {
     const ik::Segment& seg = figure.segments[s];
-    const Eigen::Vector3d axis =
-        seg.kind == ik::JointKind::kHinge ? seg.axis.normalized() : Eigen::Vector3d{n(*rng), n(*rng), n(*rng)}.normalized();
+    const Eigen::Vector3d axis = seg.kind == ik::JointKind::kHinge
+                                     ? seg.axis.normalized()
+                                     : Eigen::Vector3d{n(*rng), n(*rng), n(*rng)}.normalized();
     r.pose.rotation[s] = truth.rotation[s] * Eigen::Quaterniond(Eigen::AngleAxisd(turn[s], axis));
   }
   r.placed = figure.Place(r.pose);
@@ -109,7 +111,8 @@ TEST_F(JointScore, ModelWithoutTheFiguresBodiesIsNamed) {
     TruePose(m_, figure_, q.data(), "S7_");
     FAIL() << "found S7_ bodies";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "twin model has no body 'S7_" + figure_.segments[0].name + "' of the figure");
+    EXPECT_EQ(std::string(e.what()),
+              "twin model has no body 'S7_" + figure_.segments[0].name + "' of the figure");
   }
   ik::Figure renamed = figure_;
   renamed.segments[3].joint = "no_such_joint";
@@ -143,7 +146,8 @@ TEST_F(JointScore, KnownTurnsComeOutAsEachJointsRmse) {
     held += r.held_joints;
     ik::MarkerFrame frame;
     for (size_t i = 0; i < markers; ++i) {
-      const double w = std::array<double, 3>{0.0, 0.3, 1.0}[std::uniform_int_distribution<int>(0, 2)(rng)];
+      const double w =
+          std::array<double, 3>{0.0, 0.3, 1.0}[std::uniform_int_distribution<int>(0, 2)(rng)];
       const Eigen::Vector3d off = JointRandomDirection(&rng) * miss(rng);
       frame.position.push_back(r.placed.marker[i] + off);
       frame.weight.push_back(w);
@@ -190,7 +194,9 @@ TEST_F(JointScore, KnownTurnsComeOutAsEachJointsRmse) {
     if (figure_.segments[s].kind != ik::JointKind::kHinge) continue;
     const auto it = std::find(names.begin(), names.end(), figure_.segments[s].joint);
     ASSERT_NE(it, names.end()) << figure_.segments[s].joint;
-    EXPECT_NEAR(m.per_dof[it - names.begin()].second, std::sqrt(turn_sq[s] / frames) * kJointDeg, 1e-6) << *it;
+    EXPECT_NEAR(m.per_dof[it - names.begin()].second, std::sqrt(turn_sq[s] / frames) * kJointDeg,
+                1e-6)
+        << *it;
   }
   EXPECT_EQ(m.marker_samples, samples);
   EXPECT_NEAR(m.marker_rms_mm, 1000 * std::sqrt(marker_sq / samples), 1e-9);
@@ -222,7 +228,8 @@ TEST_F(JointScore, SubjectsCombinedScoreAsOneSubjectOfAllTheirFrames) {
     std::vector<double> turn(figure_.segments.size());
     // The second subject is tracked worse, so that pooling by frames matters.
     for (double& t : turn) t = angle(rng) * (f < 8 ? 1 : 2);
-    ik::IkResult r = JointWithErrors(figure_, truth, turn, Eigen::Vector3d{shift(rng), shift(rng), shift(rng)}, &rng);
+    ik::IkResult r = JointWithErrors(figure_, truth, turn,
+                                     Eigen::Vector3d{shift(rng), shift(rng), shift(rng)}, &rng);
     r.held_joints = f % 2;
     ik::MarkerFrame frame;
     for (const Eigen::Vector3d& p : r.placed.marker) {
@@ -240,10 +247,12 @@ TEST_F(JointScore, SubjectsCombinedScoreAsOneSubjectOfAllTheirFrames) {
   ASSERT_EQ(c.per_joint_deg.size(), one.per_joint_deg.size());
   for (size_t s = 0; s < one.per_joint_deg.size(); ++s) {
     EXPECT_EQ(c.per_joint_deg[s].first, one.per_joint_deg[s].first);
-    EXPECT_NEAR(c.per_joint_deg[s].second, one.per_joint_deg[s].second, 1e-9) << one.per_joint_deg[s].first;
+    EXPECT_NEAR(c.per_joint_deg[s].second, one.per_joint_deg[s].second, 1e-9)
+        << one.per_joint_deg[s].first;
   }
   ASSERT_EQ(c.per_dof.size(), one.per_dof.size());
-  for (size_t k = 0; k < one.per_dof.size(); ++k) EXPECT_NEAR(c.per_dof[k].second, one.per_dof[k].second, 1e-9) << one.per_dof[k].first;
+  for (size_t k = 0; k < one.per_dof.size(); ++k)
+    EXPECT_NEAR(c.per_dof[k].second, one.per_dof[k].second, 1e-9) << one.per_dof[k].first;
   EXPECT_NEAR(c.rmse_deg_mean, one.rmse_deg_mean, 1e-9);
   EXPECT_NEAR(c.rmse_deg_max, one.rmse_deg_max, 1e-9);
   EXPECT_EQ(c.worst_joint, one.worst_joint);

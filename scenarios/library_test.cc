@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
-#include <cmath>
 #include "scenarios/pipeline.h"
 #include "scenarios/run_metrics.h"
 #include "sim/motion.h"
@@ -28,16 +28,21 @@ void ExpectThresholdsMet(const std::string& file, int bumped = 0) {
   auto figure = [&](const char* block, const char* field) {
     return m[block][field].is_null() ? std::nan("") : m[block][field].get<double>();
   };
-  std::printf("%s: %lld frames, rmse %.3f mm (oracle %.3f, bound %.3f), recall %.4f, accuracy %.5f, swaps %d, filled rmse "
-              "%.2f mm, joints mean %.3f deg\n",
-              file.c_str(), static_cast<long long>(m["frames"].get<int64_t>()), figure("marker3d", "rmse_mm"),
-              figure("marker3d", "oracle_rmse_mm"), figure("marker3d", "crlb_rmse_mm"), figure("marker3d", "recall"),
-              figure("labeling", "accuracy"), m["labeling"]["swaps"].get<int>(), figure("gaps", "filled_rmse_mm"),
-              figure("joints", "rmse_deg_mean"));
+  std::printf(
+      "%s: %lld frames, rmse %.3f mm (oracle %.3f, bound %.3f), recall %.4f, accuracy %.5f, swaps "
+      "%d, filled rmse "
+      "%.2f mm, joints mean %.3f deg\n",
+      file.c_str(), static_cast<long long>(m["frames"].get<int64_t>()),
+      figure("marker3d", "rmse_mm"), figure("marker3d", "oracle_rmse_mm"),
+      figure("marker3d", "crlb_rmse_mm"), figure("marker3d", "recall"),
+      figure("labeling", "accuracy"), m["labeling"]["swaps"].get<int>(),
+      figure("gaps", "filled_rmse_mm"), figure("joints", "rmse_deg_mean"));
   EXPECT_TRUE(UncomputedBlocks(m).empty()) << file << ": " << m.dump();
   for (const std::string& failed : FailedThresholds(s, m)) ADD_FAILURE() << file << ": " << failed;
-  EXPECT_EQ(m["camera_watch"]["flagged"].get<int>(), bumped) << file << ": " << m["camera_watch"].dump();
-  EXPECT_EQ(m["camera_watch"]["reaimed"].get<int>(), bumped) << file << ": " << m["camera_watch"].dump();
+  EXPECT_EQ(m["camera_watch"]["flagged"].get<int>(), bumped)
+      << file << ": " << m["camera_watch"].dump();
+  EXPECT_EQ(m["camera_watch"]["reaimed"].get<int>(), bumped)
+      << file << ": " << m["camera_watch"].dump();
 }
 
 class Library : public testing::TestWithParam<std::string> {};
@@ -45,10 +50,11 @@ class Library : public testing::TestWithParam<std::string> {};
 TEST_P(Library, MeetsItsThresholds) { ExpectThresholdsMet(GetParam()); }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, Library,
-                         testing::Values("arms_crossing.yaml", "crouch_turn.yaml", "camera_failure.yaml",
-                                         "reflections.yaml", "fast_blur.yaml", "dropped_frames.yaml",
-                                         "timing_jitter.yaml", "calibration_error.yaml", "soft_tissue.yaml",
-                                         "raised_black_level.yaml"),
+                         testing::Values("arms_crossing.yaml", "crouch_turn.yaml",
+                                         "camera_failure.yaml", "reflections.yaml",
+                                         "fast_blur.yaml", "dropped_frames.yaml",
+                                         "timing_jitter.yaml", "calibration_error.yaml",
+                                         "soft_tissue.yaml", "raised_black_level.yaml"),
                          [](const testing::TestParamInfo<std::string>& param) {
                            return param.param.substr(0, param.param.find('.'));
                          });
@@ -68,7 +74,9 @@ TEST(Library, Pillar) { ExpectThresholdsMet("pillar.yaml"); }
 // 100% right, no swap, no ghost, centroids 0.036 px; out of reach so far: joints 1.16 deg mean
 // (target 1.0), the right leg's (ankle 6.0 deg), from a fill of up to 0.5 s that drifts (fills
 // 34 mm RMS). The same walk on the default sensor: 0.76 deg, ghosts 0.014 per frame.
-TEST(Library, DISABLED_RaisedBlackLevelTurned) { ExpectThresholdsMet("raised_black_level_turned.yaml"); }
+TEST(Library, DISABLED_RaisedBlackLevelTurned) {
+  ExpectThresholdsMet("raised_black_level_turned.yaml");
+}
 
 // 0.5 px centroid noise (gates widened in the file): accuracy 0.99938, recall 0.9968, joints
 // 1.73 deg, since every measured marker is weighed against its prediction by the noise the
@@ -96,7 +104,8 @@ TEST(Library, ASubjectWhoWalksInLaterIsLabeledWhereItStandsInTheStartPose) {
   ASSERT_EQ(s.subjects.size(), 2u);
   ASSERT_FALSE(s.subjects[1].mark.has_value());
   const double stops_s = sim::kStartPoseHoldS + s.subjects[1].motion[0].duration_s;
-  const int64_t stops = std::llround(stops_s * s.rig.fps), posed = std::llround((stops_s + sim::kClipBlendS) * s.rig.fps);
+  const int64_t stops = std::llround(stops_s * s.rig.fps),
+                posed = std::llround((stops_s + sim::kClipBlendS) * s.rig.fps);
   const int n = BuildModel(s)->num_subject_markers() / 2;
   int64_t frame = -1, s2_first_labeled = -1;
   int64_t wrong[2] = {0, 0}, seen_after[2] = {0, 0}, placed_after[2] = {0, 0};
@@ -118,10 +127,13 @@ TEST(Library, ASubjectWhoWalksInLaterIsLabeledWhereItStandsInTheStartPose) {
     }
   };
   const PipelineResult r = RunPipeline(s, options);
-  std::printf("late_entry: S2 stops at frame %lld, first labeled at %lld; wrong %lld / %lld; after: %.5f / %.5f\n",
-              static_cast<long long>(stops), static_cast<long long>(s2_first_labeled), static_cast<long long>(wrong[0]),
-              static_cast<long long>(wrong[1]), static_cast<double>(placed_after[0]) / seen_after[0],
-              static_cast<double>(placed_after[1]) / seen_after[1]);
+  std::printf(
+      "late_entry: S2 stops at frame %lld, first labeled at %lld; wrong %lld / %lld; after: %.5f / "
+      "%.5f\n",
+      static_cast<long long>(stops), static_cast<long long>(s2_first_labeled),
+      static_cast<long long>(wrong[0]), static_cast<long long>(wrong[1]),
+      static_cast<double>(placed_after[0]) / seen_after[0],
+      static_cast<double>(placed_after[1]) / seen_after[1]);
   EXPECT_GE(s2_first_labeled, stops);
   EXPECT_LE(s2_first_labeled, posed + std::llround(0.25 * s.rig.fps));
   EXPECT_EQ(wrong[0], 0);
@@ -131,7 +143,8 @@ TEST(Library, ASubjectWhoWalksInLaterIsLabeledWhereItStandsInTheStartPose) {
     EXPECT_GE(static_cast<double>(placed_after[subject]) / seen_after[subject], 0.999) << subject;
   }
   const nlohmann::json m = RunMetrics(s, r);
-  for (const std::string& failed : FailedThresholds(s, m)) ADD_FAILURE() << "late_entry.yaml: " << failed;
+  for (const std::string& failed : FailedThresholds(s, m))
+    ADD_FAILURE() << "late_entry.yaml: " << failed;
   EXPECT_TRUE(m["subjects"]["S2"]["subject"]["measured"].get<bool>()) << m["subjects"]["S2"].dump();
 }
 

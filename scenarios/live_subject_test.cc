@@ -22,7 +22,8 @@ TEST(LiveSubject, MeasuredLaterWhenTheStartIsNotStill) {
   capture::AnalyticObserver observer(*model, rig, s.observation.analytic);
   live::LivePipelineOptions o;
   o.tpose_s = 2.0;  // the 1 s hold and half the squat: not a still start pose
-  live::LivePipeline pipeline(rig, model->markers(), sim::StartPoseMarkerTemplate(s.models_dir, model->markers()), o);
+  live::LivePipeline pipeline(rig, model->markers(),
+                              sim::StartPoseMarkerTemplate(s.models_dir, model->markers()), o);
   std::string first_failure;
   int64_t frame = 0, measured_at = -1, solved = 0;
   do {
@@ -33,7 +34,8 @@ TEST(LiveSubject, MeasuredLaterWhenTheStartIsNotStill) {
     solved += r.figure.has_value();
     ++frame;
   } while (twin.Advance());
-  EXPECT_NE(first_failure.find("does not hold the start pose still"), std::string::npos) << first_failure;
+  EXPECT_NE(first_failure.find("does not hold the start pose still"), std::string::npos)
+      << first_failure;
   ASSERT_TRUE(pipeline.subject().has_value()) << pipeline.subject_error();
   EXPECT_EQ(pipeline.subject_error(), "");
   // The still stretch starts after the hold and the squat (2.5 s); its 2 s end no earlier.

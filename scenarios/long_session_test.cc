@@ -45,16 +45,20 @@ TEST(LongSession, MeetsItsThresholdsWithResidentMemoryFlatAfterFrame2000) {
     at_end = ResidentBytes();
   };
   const nlohmann::json metrics = RunMetrics(scenario, RunPipeline(scenario, options));
-  std::printf("long_session: %lld frames, accuracy %.5f, recall %.4f, swaps %d, joints mean %.3f deg; resident "
-              "%.1f MB at frame 2000, %.1f MB at 11000, %.1f MB at the end (+%.2f MB, +%.2f MB in the second half)\n",
-              static_cast<long long>(frames), metrics["labeling"]["accuracy"].get<double>(),
-              metrics["marker3d"]["recall"].get<double>(), metrics["labeling"]["swaps"].get<int>(),
-              metrics["joints"]["rmse_deg_mean"].get<double>(), at_2000 / 1e6, at_11000 / 1e6, at_end / 1e6,
-              (at_end - at_2000) / 1e6, (at_end - at_11000) / 1e6);
+  std::printf(
+      "long_session: %lld frames, accuracy %.5f, recall %.4f, swaps %d, joints mean %.3f deg; "
+      "resident "
+      "%.1f MB at frame 2000, %.1f MB at 11000, %.1f MB at the end (+%.2f MB, +%.2f MB in the "
+      "second half)\n",
+      static_cast<long long>(frames), metrics["labeling"]["accuracy"].get<double>(),
+      metrics["marker3d"]["recall"].get<double>(), metrics["labeling"]["swaps"].get<int>(),
+      metrics["joints"]["rmse_deg_mean"].get<double>(), at_2000 / 1e6, at_11000 / 1e6, at_end / 1e6,
+      (at_end - at_2000) / 1e6, (at_end - at_11000) / 1e6);
   EXPECT_EQ(scenario.calibration.source, CalibrationSettings::Source::kTruth);
   EXPECT_GE(frames, 20000);
   EXPECT_LT(at_end - at_2000, 1e6);  // bytes
-  for (const std::string& failed : FailedThresholds(scenario, metrics)) ADD_FAILURE() << "long_session.yaml: " << failed;
+  for (const std::string& failed : FailedThresholds(scenario, metrics))
+    ADD_FAILURE() << "long_session.yaml: " << failed;
 }
 
 }  // namespace

@@ -50,15 +50,22 @@ class FigureStage {
   // Subject k's (`on_pose`: called with its solved frames; may be empty).
   FigureStage(const Scenario& s, int k, const sim::HumanoidModel& model, double fps,
               std::function<void(int64_t, const ik::IkResult&)> on_pose, SubjectOutcome* r)
-      : s_(s), model_(model), prefix_(model.subject_parts(k).prefix), on_pose_(std::move(on_pose)), r_(r),
+      : s_(s),
+        model_(model),
+        prefix_(model.subject_parts(k).prefix),
+        on_pose_(std::move(on_pose)),
+        r_(r),
         reference_(ik::Figure::Reference(model.markers())),
-        measurer_(reference_, static_cast<size_t>(s.ik.tpose_s * fps), static_cast<size_t>(s.ik.range_of_motion_s * fps)) {
+        measurer_(reference_, static_cast<size_t>(s.ik.tpose_s * fps),
+                  static_cast<size_t>(s.ik.range_of_motion_s * fps)) {
     // A subject file is the first subject's.
-    if (!s.ik.subject_file.empty() && k == 0) Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
+    if (!s.ik.subject_file.empty() && k == 0)
+      Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
   }
 
   // `front_ms`: the frame set's detection and tracking time.
-  void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked, double front_ms) {
+  void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked,
+           double front_ms) {
     ++frames_;
     if (tracked.labeled && r_->first_labeled_frame < 0) r_->first_labeled_frame = frames_ - 1;
     if (!tracked.labeled) {
@@ -89,7 +96,8 @@ class FigureStage {
   double ik_ms_median() const { return Median(ik_ms_); }
   double pipeline_ms_median() const { return Median(pipeline_ms_); }
   double pipeline_ms_p99() const {
-    return pipeline_ms_.count() > 0 ? pipeline_ms_.Quantile(0.99) : std::numeric_limits<double>::quiet_NaN();
+    return pipeline_ms_.count() > 0 ? pipeline_ms_.Quantile(0.99)
+                                    : std::numeric_limits<double>::quiet_NaN();
   }
 
   void Finish() {
@@ -104,8 +112,8 @@ class FigureStage {
       } else {
         r_->subject_error = r_->subject_first_failure;
         if (r_->subject_attempts > 1) {
-          r_->subject_error += " (and in the " + std::to_string(r_->subject_attempts - 1) + " later " + window +
-                               " windows tried)";
+          r_->subject_error += " (and in the " + std::to_string(r_->subject_attempts - 1) +
+                               " later " + window + " windows tried)";
         }
       }
     }
@@ -156,7 +164,8 @@ class FigureStage {
 // The rig the tracker is given: the truth, a calibration file (checked against the rig's
 // cameras) or the scenario's own wand session; then the calibration_error stressor. False when
 // the wand session was interrupted.
-bool ChooseTrackerRig(const Scenario& s, const recon::Rig& rig, const PipelineOptions& options, PipelineResult* r) {
+bool ChooseTrackerRig(const Scenario& s, const recon::Rig& rig, const PipelineOptions& options,
+                      PipelineResult* r) {
   switch (s.calibration.source) {
     case CalibrationSettings::Source::kTruth:
       r->calibration_source = "truth";
@@ -172,7 +181,8 @@ bool ChooseTrackerRig(const Scenario& s, const recon::Rig& rig, const PipelineOp
       for (size_t c = 0; c < rig.cameras.size(); ++c) {
         if (r->tracker_rig.cameras[c].name != rig.cameras[c].name) {
           throw InputError(s.calibration.file + ": camera " + std::to_string(c) + " is '" +
-                           r->tracker_rig.cameras[c].name + "', the rig's is '" + rig.cameras[c].name + "'");
+                           r->tracker_rig.cameras[c].name + "', the rig's is '" +
+                           rig.cameras[c].name + "'");
         }
       }
       r->tracker_rig.fps = rig.fps;
@@ -207,14 +217,18 @@ struct FilmedFrame {
 // and detected, the twin stepped beside them to the frame each set names.
 class ScenarioFrames {
  public:
-  ScenarioFrames(const Scenario& s, const sim::HumanoidModel& model, const recon::Rig& rig, const PipelineOptions& options)
-      : s_(s), external_(options.frames), analytic_(!external_ && s.observation.path == ObservationPath::kAnalytic),
+  ScenarioFrames(const Scenario& s, const sim::HumanoidModel& model, const recon::Rig& rig,
+                 const PipelineOptions& options)
+      : s_(s),
+        external_(options.frames),
+        analytic_(!external_ && s.observation.path == ObservationPath::kAnalytic),
         detector_(static_cast<int>(rig.cameras.size()), s.detection) {
     if (analytic_ || external_) {
       twin_.emplace(model, MakeMotion(s, model), rig, s.source.twin);
       if (analytic_) observer_.emplace(model, rig, s.observation.analytic);
       if (external_ && external_->num_cameras() != static_cast<int>(rig.cameras.size())) {
-        throw InputError(s.file + ": the cameras film with " + std::to_string(external_->num_cameras()) +
+        throw InputError(s.file + ": the cameras film with " +
+                         std::to_string(external_->num_cameras()) +
                          " cameras, the scenario's rig has " + std::to_string(rig.cameras.size()));
       }
     } else {
@@ -225,12 +239,16 @@ class ScenarioFrames {
   int64_t num_frames() const { return source_ ? source_->num_frames() : twin_->num_frames(); }
   // The next frame set; false at the end of the motion or of the cameras' frames.
   bool Next(FilmedFrame* out) {
-    const bool ok = external_ ? NextExternal(out) : analytic_ ? NextAnalytic(out) : NextRendered(out);
+    const bool ok = external_   ? NextExternal(out)
+                    : analytic_ ? NextAnalytic(out)
+                                : NextRendered(out);
     out->truth = source_ ? &source_->truth() : &analytic_truth_;
     return ok;
   }
   std::string gl() const {
-    return external_ ? "none (external cameras)" : analytic_ ? "none (analytic observation)" : source_->gl_description();
+    return external_   ? "none (external cameras)"
+           : analytic_ ? "none (analytic observation)"
+                       : source_->gl_description();
   }
   double render_s() const { return render_s_; }        // filming (rendering or waiting on cameras)
   int64_t skipped_frames() const { return skipped_; }  // frame ids the external cameras skipped
@@ -308,9 +326,11 @@ class ScenarioFrames {
 struct SubjectsScorer {
   SubjectsScorer(const recon::Rig& rig, int subjects, int per_subject)
       : all(rig, subjects * per_subject, rig.fps, 0, per_subject) {
-    for (int k = 0; subjects > 1 && k < subjects; ++k) each.emplace_back(rig, per_subject, rig.fps, k * per_subject);
+    for (int k = 0; subjects > 1 && k < subjects; ++k)
+      each.emplace_back(rig, per_subject, rig.fps, k * per_subject);
   }
-  void Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections, const recon::SubjectsFrame& tracked) {
+  void Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
+           const recon::SubjectsFrame& tracked) {
     all.Add(truth, detections, tracked.all);
     for (size_t k = 0; k < each.size(); ++k) {
       recon::TrackedFrame own = tracked.subjects[k];
@@ -354,7 +374,8 @@ void SummarizeSubjects(PipelineResult* r) {
   r->subject_error.clear();
   for (const SubjectOutcome& o : r->subjects) {
     joints.push_back(o.joints);
-    if (!o.subject) r->subject_error += (r->subject_error.empty() ? "" : "; ") + o.name + ": " + o.subject_error;
+    if (!o.subject)
+      r->subject_error += (r->subject_error.empty() ? "" : "; ") + o.name + ": " + o.subject_error;
   }
   r->joints = r->subject_error.empty() ? JointScorer::Combine(joints) : JointMetrics{};
 }
@@ -363,7 +384,8 @@ void SummarizeSubjects(PipelineResult* r) {
 
 PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   if (s.subject != sim::Subject::kHumanoid) {
-    throw InputError(s.file + ": the pipeline films a humanoid; this scenario has the calibration tools "
+    throw InputError(s.file +
+                     ": the pipeline films a humanoid; this scenario has the calibration tools "
                      "(use mocap calibrate)");
   }
   PipelineResult r;
@@ -371,10 +393,12 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   const recon::Rig rig = MakeTrueRig(s);
   if (!ChooseTrackerRig(s, rig, options, &r)) return r;
   ScenarioFrames source(s, *model, rig, options);
-  const std::vector<Eigen::Vector3d> tmpl = sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
+  const std::vector<Eigen::Vector3d> tmpl =
+      sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
   const int subjects = model->num_subjects();
   const int per_subject = model->markers().size();
-  recon::SubjectsTracker tracker(r.tracker_rig, model->markers(), tmpl, SubjectTrackerOptions(s, rig.fps));
+  recon::SubjectsTracker tracker(r.tracker_rig, model->markers(), tmpl,
+                                 SubjectTrackerOptions(s, rig.fps));
   SubjectsScorer scorer(rig, subjects, per_subject);
   CentroidScorer centroids;
   std::mt19937_64 rng(s.seed * 7919 + 17);
@@ -392,13 +416,18 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   for (int k = 0; k < subjects; ++k) {
     r.subjects[k].name = s.subjects.at(k).name;
     std::function<void(int64_t, const ik::IkResult&)> on_pose;
-    if (options.on_pose) on_pose = [&options, k](int64_t frame, const ik::IkResult& result) { options.on_pose(k, frame, result); };
-    figures.push_back(std::make_unique<FigureStage>(s, k, *model, rig.fps, on_pose, &r.subjects[k]));
+    if (options.on_pose)
+      on_pose = [&options, k](int64_t frame, const ik::IkResult& result) {
+        options.on_pose(k, frame, result);
+      };
+    figures.push_back(
+        std::make_unique<FigureStage>(s, k, *model, rig.fps, on_pose, &r.subjects[k]));
   }
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = subjects * per_subject;
   r.gl = source.gl();
-  const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, source.num_frames()) : source.num_frames();
+  const int64_t total = options.max_frames > 0 ? std::min(options.max_frames, source.num_frames())
+                                               : source.num_frames();
   QuantileSketch detect_ms, recon_ms;  // bounded memory, however long the session
   FrameDropper dropper(s.stressors, s.seed);
   int64_t filmed = 0;
@@ -430,12 +459,14 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     if (options.on_frame) options.on_frame(truth, tracked.all);
     if (!body_definitions.empty()) {
       const auto b0 = std::chrono::steady_clock::now();
-      const std::vector<recon::BodyPose> poses = recon::TrackBodiesBeside(&bodies, tracker, f.detections, tracked);
+      const std::vector<recon::BodyPose> poses =
+          recon::TrackBodiesBeside(&bodies, tracker, f.detections, tracked);
       bodies_ms.Add(MsSince(b0));
       body_scorer.Add(truth, poses);
       if (options.on_bodies) options.on_bodies(truth, poses);
     }
-    for (int k = 0; k < subjects; ++k) figures[k]->Add(truth, tracked.subjects[k], f.detect_ms + track_ms);
+    for (int k = 0; k < subjects; ++k)
+      figures[k]->Add(truth, tracked.subjects[k], f.detect_ms + track_ms);
     ++r.frames;
     if (options.progress) options.progress(filmed, total);
   }

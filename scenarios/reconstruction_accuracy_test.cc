@@ -25,26 +25,34 @@ PipelineResult RunScenario(const std::string& name) {
   const PipelineResult r = RunPipeline(s);
   cache[name] = r;
   const ReconstructionMetrics& m = r.recon;
-  std::printf("%s: %lld frames; rmse %.3f mm (oracle %.3f), p99 %.3f, recall %.5f, ghosts/frame %.4f, "
-              "accuracy %.5f, macro-F1 %.5f, swaps %d, filled %lld (rmse %.2f mm; <=50 ms %.2f mm over %lld, "
-              "<=0.5 s %.2f mm over %lld), missing %lld; detect %.3f ms, recon %.3f ms\n",
-              name.c_str(), static_cast<long long>(r.frames), m.rmse_mm, m.oracle_rmse_mm, m.p99_mm, m.recall,
-              m.ghosts_per_frame, m.accuracy, m.macro_f1, m.swaps, static_cast<long long>(m.frames_filled),
-              m.filled_rmse_mm, m.filled_rmse_short_mm, static_cast<long long>(m.filled_short), m.filled_rmse_medium_mm,
-              static_cast<long long>(m.filled_medium), static_cast<long long>(m.missing), r.detect_ms_median,
-              r.recon_ms_median);
+  std::printf(
+      "%s: %lld frames; rmse %.3f mm (oracle %.3f), p99 %.3f, recall %.5f, ghosts/frame %.4f, "
+      "accuracy %.5f, macro-F1 %.5f, swaps %d, filled %lld (rmse %.2f mm; <=50 ms %.2f mm over "
+      "%lld, "
+      "<=0.5 s %.2f mm over %lld), missing %lld; detect %.3f ms, recon %.3f ms\n",
+      name.c_str(), static_cast<long long>(r.frames), m.rmse_mm, m.oracle_rmse_mm, m.p99_mm,
+      m.recall, m.ghosts_per_frame, m.accuracy, m.macro_f1, m.swaps,
+      static_cast<long long>(m.frames_filled), m.filled_rmse_mm, m.filled_rmse_short_mm,
+      static_cast<long long>(m.filled_short), m.filled_rmse_medium_mm,
+      static_cast<long long>(m.filled_medium), static_cast<long long>(m.missing),
+      r.detect_ms_median, r.recon_ms_median);
   const JointMetrics& j = r.joints;
-  std::printf("%s: joints over %lld frames: rmse mean %.3f deg, max %.3f (%s), root %.3f mm, IK residual rms %.3f mm, "
-              "max %.3f mm (marker %d, frame %lld), held %lld; ik %.4f ms\n",
-              name.c_str(), static_cast<long long>(j.frames), j.rmse_deg_mean, j.rmse_deg_max, j.worst_joint.c_str(),
-              j.root_position_rmse_mm, j.marker_rms_mm, j.marker_max_mm, j.worst_marker,
-              static_cast<long long>(j.worst_marker_frame), static_cast<long long>(j.held_joints), r.ik_ms_median);
-  for (const auto& [joint, deg] : j.per_joint_deg) std::printf("  %s %.3f deg\n", joint.c_str(), deg);
+  std::printf(
+      "%s: joints over %lld frames: rmse mean %.3f deg, max %.3f (%s), root %.3f mm, IK residual "
+      "rms %.3f mm, "
+      "max %.3f mm (marker %d, frame %lld), held %lld; ik %.4f ms\n",
+      name.c_str(), static_cast<long long>(j.frames), j.rmse_deg_mean, j.rmse_deg_max,
+      j.worst_joint.c_str(), j.root_position_rmse_mm, j.marker_rms_mm, j.marker_max_mm,
+      j.worst_marker, static_cast<long long>(j.worst_marker_frame),
+      static_cast<long long>(j.held_joints), r.ik_ms_median);
+  for (const auto& [joint, deg] : j.per_joint_deg)
+    std::printf("  %s %.3f deg\n", joint.c_str(), deg);
   return r;
 }
 
 // Worst difference between the subject's measured segment lengths and the twin's.
-double WorstSegmentLengthError(const std::string& name, const PipelineResult& r, std::string* which) {
+double WorstSegmentLengthError(const std::string& name, const PipelineResult& r,
+                               std::string* which) {
   const Scenario s = LoadScenario(sim::RepoRoot() + "/scenarios/" + name);
   const auto model = BuildModel(s);
   const ik::Figure& figure = r.subject->figure;
@@ -52,7 +60,8 @@ double WorstSegmentLengthError(const std::string& name, const PipelineResult& r,
   for (size_t i = 1; i < figure.segments.size(); ++i) {
     const int body = mj_name2id(model->model(), mjOBJ_BODY, figure.segments[i].name.c_str());
     const mjtNum* p = model->model()->body_pos + 3 * body;
-    const double error = std::abs(figure.Length(static_cast<int>(i)) - Eigen::Vector3d(p[0], p[1], p[2]).norm());
+    const double error =
+        std::abs(figure.Length(static_cast<int>(i)) - Eigen::Vector3d(p[0], p[1], p[2]).norm());
     if (error > worst) {
       worst = error;
       *which = figure.segments[i].name;
@@ -74,7 +83,8 @@ void ExpectNominalJoints(const std::string& name) {
   EXPECT_LE(j.marker_max_mm, 10.0);
   std::string which;
   const double worst = WorstSegmentLengthError(name, r, &which);
-  std::printf("%s: segment lengths within %.3f mm of the twin's (worst: %s)\n", name.c_str(), worst * 1000, which.c_str());
+  std::printf("%s: segment lengths within %.3f mm of the twin's (worst: %s)\n", name.c_str(),
+              worst * 1000, which.c_str());
   EXPECT_LE(worst, 0.005);
 }
 
@@ -107,7 +117,9 @@ void ExpectMediumFills(const std::string& name, int64_t at_least) {
 }
 
 // Its walk hides ankles, knees, wrists and hands from every camera.
-TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) { ExpectMediumFills("occlusion.yaml", 100); }
+TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) {
+  ExpectMediumFills("occlusion.yaml", 100);
+}
 
 // The hard case: a wrist marker held to its one whole ray and pinned along it by the elbow
 // marker, itself measured from a partly hidden image (Fill takes such donors as 1 mm off).
@@ -118,7 +130,9 @@ TEST(Reconstruction, SelfOcclusionFillsUpToHalfASecondWithin5mm) { ExpectMediumF
 // measured from its one whole view and another marker's merged-blob half (5 mm off; the same
 // frames before), and a one-frame 0.15 mm fill of the earlier run is measured now. Keeping a
 // filled marker off such pairs took the fill back but left 6 frames of short gaps.
-TEST(Reconstruction, DISABLED_SelfOcclusionFillsUpTo50msWithin1mm) { ExpectShortFills("occlusion.yaml", 15); }
+TEST(Reconstruction, DISABLED_SelfOcclusionFillsUpTo50msWithin1mm) {
+  ExpectShortFills("occlusion.yaml", 15);
+}
 
 // Walking hides markers from every camera (an ankle behind the other leg, a wrist behind the
 // body): those gaps are filled.
@@ -143,10 +157,10 @@ struct ScoredRun {
   struct FrameScore {
     double time_s = 0;
     int eligible = 0, correct = 0, wrong = 0;
-    int swapped = 0;        // of the wrong: on another marker (the rest are 10 mm or more off)
-    int seen = 0;           // markers any camera sees
-    bool labeled = false;   // the tracker holds labels
-    bool in_volume = false; // the subject's root is inside the capture volume's cylinder
+    int swapped = 0;         // of the wrong: on another marker (the rest are 10 mm or more off)
+    int seen = 0;            // markers any camera sees
+    bool labeled = false;    // the tracker holds labels
+    bool in_volume = false;  // the subject's root is inside the capture volume's cylinder
   };
   std::vector<FrameScore> frames;
 };
@@ -181,8 +195,9 @@ ScoredRun RunScored(const std::string& name) {
     run.frames.push_back(f);
   };
   run.result = RunPipeline(run.scenario, options);
-  std::printf("%s: accuracy %.5f, swaps %d, recall %.4f over %lld frames\n", name.c_str(), run.result.recon.accuracy,
-              run.result.recon.swaps, run.result.recon.recall, static_cast<long long>(run.result.frames));
+  std::printf("%s: accuracy %.5f, swaps %d, recall %.4f over %lld frames\n", name.c_str(),
+              run.result.recon.accuracy, run.result.recon.swaps, run.result.recon.recall,
+              static_cast<long long>(run.result.frames));
   return run;
 }
 
@@ -205,8 +220,10 @@ void ExpectLabelsBackAfter(const ScoredRun& run, double start_s, const char* wha
       wrong += f.wrong;
     }
   }
-  std::printf("%s: 90%% labeled after %.3f s; from 0.25 s on, %d of %d visible markers labeled right, %d wrong\n",
-              what, back_s, correct, eligible, wrong);
+  std::printf(
+      "%s: 90%% labeled after %.3f s; from 0.25 s on, %d of %d visible markers labeled right, %d "
+      "wrong\n",
+      what, back_s, correct, eligible, wrong);
   EXPECT_GE(back_s, 0);
   EXPECT_LE(back_s, 0.25);
   EXPECT_GE(correct, 0.99 * eligible);
@@ -224,7 +241,9 @@ void ExpectLabelsBackAfterBlackout(size_t index) {
 }
 
 // 0.8 s: too short to drop the labels, too long for the markers to be near where they were.
-TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) { ExpectLabelsBackAfterBlackout(1); }
+TEST(Reconstruction, LabelsComeBackAfterABlackoutShorterThanASecond) {
+  ExpectLabelsBackAfterBlackout(1);
+}
 
 // After 1.2 s (labels dropped): 90% are back after 0.02 s, then 99.4% of the visible markers
 // are labeled right (3462 of 3484), none wrongly. The hand's three markers are the hard part:
@@ -256,19 +275,23 @@ TEST(Reconstruction, LabelsComeBackAfterTheSubjectLeavesAndReturns) {
       break;
     }
   }
-  std::printf("out of sight for %.2f s at most; back in the volume at %.3f s\n", longest_hidden_s, back_in_s);
+  std::printf("out of sight for %.2f s at most; back in the volume at %.3f s\n", longest_hidden_s,
+              back_in_s);
   ASSERT_TRUE(dropped);
   ASSERT_GE(longest_hidden_s, 1.0);
   ASSERT_GT(back_in_s, 0);
   ExpectLabelsBackAfter(run, back_in_s, "back in the volume");
-  int inside = 0, wrong_inside = 0, swapped_inside = 0, outside = 0, wrong_outside = 0, swapped_outside = 0;
+  int inside = 0, wrong_inside = 0, swapped_inside = 0, outside = 0, wrong_outside = 0,
+      swapped_outside = 0;
   for (const ScoredRun::FrameScore& f : run.frames) {
     (f.in_volume ? inside : outside) += f.correct + f.wrong;
     (f.in_volume ? wrong_inside : wrong_outside) += f.wrong;
     (f.in_volume ? swapped_inside : swapped_outside) += f.swapped;
   }
-  std::printf("inside the volume: %d labels, %d wrong (%d on another marker); outside: %d labels, %d wrong (%d)\n",
-              inside, wrong_inside, swapped_inside, outside, wrong_outside, swapped_outside);
+  std::printf(
+      "inside the volume: %d labels, %d wrong (%d on another marker); outside: %d labels, %d wrong "
+      "(%d)\n",
+      inside, wrong_inside, swapped_inside, outside, wrong_outside, swapped_outside);
   ASSERT_GT(inside, 0);
   EXPECT_GE(1.0 - static_cast<double>(wrong_inside) / inside, 0.9995);
   EXPECT_EQ(swapped_inside, 0);
@@ -291,11 +314,14 @@ TEST(Reconstruction, WandCalibratedRunMatchesTheTruthCalibratedOne) {
     centre = std::max(centre, e.center_error_mm);
     rotation = std::max(rotation, e.rotation_error_deg);
   }
-  std::printf("wand calibration: %lld frames, reprojection %.4f px, centres within %.3f mm, rotations %.4f deg; "
-              "rmse %.3f mm (truth-calibrated %.3f), accuracy %.5f (%.5f), joints %.3f deg (%.3f)\n",
-              static_cast<long long>(wand.calibration->frames), wand.calibration->result.reprojection_rms_px, centre,
-              rotation, wand.recon.rmse_mm, truth.recon.rmse_mm, wand.recon.accuracy, truth.recon.accuracy,
-              wand.joints.rmse_deg_mean, truth.joints.rmse_deg_mean);
+  std::printf(
+      "wand calibration: %lld frames, reprojection %.4f px, centres within %.3f mm, rotations %.4f "
+      "deg; "
+      "rmse %.3f mm (truth-calibrated %.3f), accuracy %.5f (%.5f), joints %.3f deg (%.3f)\n",
+      static_cast<long long>(wand.calibration->frames),
+      wand.calibration->result.reprojection_rms_px, centre, rotation, wand.recon.rmse_mm,
+      truth.recon.rmse_mm, wand.recon.accuracy, truth.recon.accuracy, wand.joints.rmse_deg_mean,
+      truth.joints.rmse_deg_mean);
   EXPECT_LT(centre, 2.0);
   EXPECT_LT(rotation, 0.05);
   EXPECT_LE(wand.recon.rmse_mm, truth.recon.rmse_mm + 0.1);
@@ -313,7 +339,9 @@ TEST(Joints, RangeOfMotionPlacesHipsAndShouldersFunctionally) {
   const PipelineResult r = RunScenario("range_of_motion.yaml");
   ASSERT_TRUE(r.subject.has_value()) << r.subject_error;
   for (const char* joint : {"hip_l", "hip_r", "shoulder_l", "shoulder_r"}) {
-    EXPECT_NE(std::find(r.subject->functional.begin(), r.subject->functional.end(), joint), r.subject->functional.end()) << joint;
+    EXPECT_NE(std::find(r.subject->functional.begin(), r.subject->functional.end(), joint),
+              r.subject->functional.end())
+        << joint;
   }
   std::string which;
   EXPECT_LE(WorstSegmentLengthError("range_of_motion.yaml", r, &which), 0.005) << which;
@@ -330,7 +358,8 @@ TEST_P(JointsUnderOcclusion, WithinTwoDegreesOnAverage) {
   EXPECT_GT(r.joints.frames, r.frames * 9 / 10);
   EXPECT_LE(r.joints.rmse_deg_mean, 2.0);
 }
-INSTANTIATE_TEST_SUITE_P(Scenarios, JointsUnderOcclusion, ::testing::Values("occlusion.yaml", "dropout_ghosts.yaml"));
+INSTANTIATE_TEST_SUITE_P(Scenarios, JointsUnderOcclusion,
+                         ::testing::Values("occlusion.yaml", "dropout_ghosts.yaml"));
 
 // Labels right from the first second: taken within the start pose's hold, and none wrong after.
 class SubjectsAnywhere : public ::testing::TestWithParam<std::string> {};
@@ -343,7 +372,8 @@ TEST_P(SubjectsAnywhere, LabeledFromTheFirstSecond) {
   EXPECT_EQ(r.recon.swaps, 0);
 }
 TEST_P(SubjectsAnywhere, JointsAsNominal) { ExpectNominalJoints(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(Heights, SubjectsAnywhere, ::testing::Values("subject_150.yaml", "subject_200.yaml"));
+INSTANTIATE_TEST_SUITE_P(Heights, SubjectsAnywhere,
+                         ::testing::Values("subject_150.yaml", "subject_200.yaml"));
 
 }  // namespace
 }  // namespace mocap::scenarios

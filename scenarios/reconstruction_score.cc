@@ -12,17 +12,27 @@ namespace {
 constexpr double kMatchM = 0.010;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double Share(int64_t part, int64_t whole) { return whole > 0 ? static_cast<double>(part) / whole : kNaN; }
+double Share(int64_t part, int64_t whole) {
+  return whole > 0 ? static_cast<double>(part) / whole : kNaN;
+}
 
 }  // namespace
 
-ReconstructionScorer::ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps, int first_marker,
-                                           int subject_markers)
-    : rig_(true_rig), n_(num_markers), first_(first_marker), subject_markers_(subject_markers > 0 ? subject_markers : num_markers),
-      fps_(fps), tp_(num_markers + 1), fp_(num_markers + 1), fn_(num_markers + 1),
-      last_identity_(num_markers, -1), gap_errors_(num_markers) {}
+ReconstructionScorer::ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps,
+                                           int first_marker, int subject_markers)
+    : rig_(true_rig),
+      n_(num_markers),
+      first_(first_marker),
+      subject_markers_(subject_markers > 0 ? subject_markers : num_markers),
+      fps_(fps),
+      tp_(num_markers + 1),
+      fp_(num_markers + 1),
+      fn_(num_markers + 1),
+      last_identity_(num_markers, -1),
+      gap_errors_(num_markers) {}
 
-void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
+void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth,
+                               const recon::ObservationFrame& detections,
                                const recon::TrackedFrame& tracked) {
   ++m_.frames;
   const int ghost = n_;
@@ -116,7 +126,8 @@ void ReconstructionScorer::Add(const sim::GroundTruthFrame& truth, const recon::
   }
 }
 
-bool ReconstructionScorer::OnMarkerNotScored(const sim::GroundTruthFrame& truth, const Eigen::Vector3d& p) const {
+bool ReconstructionScorer::OnMarkerNotScored(const sim::GroundTruthFrame& truth,
+                                             const Eigen::Vector3d& p) const {
   for (size_t i = 0; i < truth.marker_world.size(); ++i) {
     const bool scored = static_cast<int>(i) >= first_ && static_cast<int>(i) < first_ + n_;
     if (!scored && (truth.marker_world[i] - p).norm() <= kMatchM) return true;
@@ -166,7 +177,8 @@ ReconstructionMetrics ReconstructionScorer::Metrics() const {
   m.frames_filled = copy.filled_errors_.count();
   m.filled_rmse_mm = m.frames_filled > 0 ? copy.filled_errors_.Rms() : kNaN;
   m.filled_rmse_short_mm = m.filled_short > 0 ? std::sqrt(copy.short_sum_ / m.filled_short) : kNaN;
-  m.filled_rmse_medium_mm = m.filled_medium > 0 ? std::sqrt(copy.medium_sum_ / m.filled_medium) : kNaN;
+  m.filled_rmse_medium_mm =
+      m.filled_medium > 0 ? std::sqrt(copy.medium_sum_ / m.filled_medium) : kNaN;
   return m;
 }
 

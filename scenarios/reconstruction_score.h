@@ -46,7 +46,7 @@ struct ReconstructionMetrics {
   int64_t frames_filled = 0;
   double filled_rmse_mm = 0, filled_rmse_short_mm = 0, filled_rmse_medium_mm = 0;
   int64_t filled_short = 0, filled_medium = 0;  // filled pairs in gaps up to 50 ms / 0.5 s
-  int64_t missing = 0;                          // (frame, marker) pairs seen by 2+ cameras left missing
+  int64_t missing = 0;  // (frame, marker) pairs seen by 2+ cameras left missing
 };
 
 class ReconstructionScorer {
@@ -54,8 +54,8 @@ class ReconstructionScorer {
   // Keeps a reference to `true_rig`. Scores the truth's markers [first_marker, first_marker +
   // num_markers) against the tracked frame's; `subject_markers`: markers per subject among them
   // (several subjects, for cross_subject_swaps; 0: one subject).
-  ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps, int first_marker = 0,
-                       int subject_markers = 0);
+  ReconstructionScorer(const recon::Rig& true_rig, int num_markers, double fps,
+                       int first_marker = 0, int subject_markers = 0);
   void Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
            const recon::TrackedFrame& tracked);
   ReconstructionMetrics Metrics() const;
@@ -74,7 +74,7 @@ class ReconstructionScorer {
   int64_t crlb_count_ = 0;
   std::vector<int64_t> tp_, fp_, fn_;  // per class (markers, then ghost)
   int64_t correct_ = 0;
-  std::vector<int> last_identity_;     // per label: the true marker its point was last frame
+  std::vector<int> last_identity_;  // per label: the true marker its point was last frame
   // Per marker: errors of the open gap, kept until its length (which decides where they count)
   // is known: as long as the longest gap (only a marker filled for good grows with the session).
   std::vector<std::vector<double>> gap_errors_;

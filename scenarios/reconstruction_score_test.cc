@@ -31,11 +31,13 @@ Eigen::Vector3d ReconDirection(std::mt19937_64* rng) {
   return Eigen::Vector3d{n(*rng), n(*rng), n(*rng)}.normalized();
 }
 
-ReconFrame ReconRandomFrame(const recon::Rig& rig, int markers, double noise_px, std::mt19937_64* rng) {
+ReconFrame ReconRandomFrame(const recon::Rig& rig, int markers, double noise_px,
+                            std::mt19937_64* rng) {
   std::uniform_real_distribution<double> place(-0.5, 0.5);
   std::normal_distribution<double> noise(0, noise_px);
   ReconFrame f;
-  for (int i = 0; i < markers; ++i) f.truth.marker_world.push_back(Eigen::Vector3d{place(*rng), place(*rng), 1 + place(*rng)});
+  for (int i = 0; i < markers; ++i)
+    f.truth.marker_world.push_back(Eigen::Vector3d{place(*rng), place(*rng), 1 + place(*rng)});
   f.truth.views.assign(rig.cameras.size(), std::vector<sim::MarkerView>(markers));
   f.detections.cameras.assign(rig.cameras.size(), {});
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
@@ -199,8 +201,9 @@ TEST_F(ReconstructionScore, FilledGapsAreScoredByTheirLength) {
 TEST_F(ReconstructionScore, FiguresOverNothingAreNaN) {
   const ReconstructionMetrics m = ReconstructionScorer(rig_, 4, kReconFps).Metrics();
   EXPECT_EQ(m.frames, 0);
-  for (const double v : {m.rmse_mm, m.p99_mm, m.oracle_rmse_mm, m.recall, m.ghosts_per_frame, m.accuracy, m.macro_f1,
-                         m.crlb_trace_m2_per_px2, m.filled_rmse_mm, m.filled_rmse_short_mm, m.filled_rmse_medium_mm}) {
+  for (const double v : {m.rmse_mm, m.p99_mm, m.oracle_rmse_mm, m.recall, m.ghosts_per_frame,
+                         m.accuracy, m.macro_f1, m.crlb_trace_m2_per_px2, m.filled_rmse_mm,
+                         m.filled_rmse_short_mm, m.filled_rmse_medium_mm}) {
     EXPECT_TRUE(std::isnan(v)) << v;
   }
   // Markers seen by fewer than two cameras are not eligible: recall over nothing.

@@ -21,12 +21,15 @@ constexpr double kBodyDeg = 180.0 / M_PI;
 class RigidBodyScore : public ::testing::Test {
  protected:
   void SetUp() override {
-    bodies_ = {{"box", {{0.05, 0.03, 0.02}, {-0.06, 0.04, 0.0}, {0.02, -0.07, 0.05}, {0.0, 0.0, -0.04}}, {0.01, 0.02, 0.03}},
+    bodies_ = {{"box",
+                {{0.05, 0.03, 0.02}, {-0.06, 0.04, 0.0}, {0.02, -0.07, 0.05}, {0.0, 0.0, -0.04}},
+                {0.01, 0.02, 0.03}},
                {"drone", {{0.1, 0, 0}, {-0.08, 0.09, 0}, {-0.07, -0.1, 0.02}}, {0, 0, 0.05}}};
     sim::ModelOptions options;
     options.models_dir = sim::RepoRoot() + "/models";
     options.markers = MarkerSet::Load(options.models_dir + "/markers.yaml");
-    for (const recon::RigidBodyDefinition& b : bodies_) options.rigid_bodies.push_back({b.name, b.markers, b.diameter_m});
+    for (const recon::RigidBodyDefinition& b : bodies_)
+      options.rigid_bodies.push_back({b.name, b.markers, b.diameter_m});
     model_ = sim::HumanoidModel::Build(options);
   }
 
@@ -78,11 +81,14 @@ TEST_F(RigidBodyScore, KnownPivotErrorsAndTurnsComeOutAsTheirRmseAndWorst) {
     std::vector<recon::BodyPose> poses(2);
     const double draw = u(rng);
     recon::BodyPose& p = poses[0];
-    p.state = draw < 0.6 ? recon::BodyState::kTracked : draw < 0.75 ? recon::BodyState::kPredicted
-            : draw < 0.9 ? recon::BodyState::kLost : recon::BodyState::kAmbiguous;
+    p.state = draw < 0.6    ? recon::BodyState::kTracked
+              : draw < 0.75 ? recon::BodyState::kPredicted
+              : draw < 0.9  ? recon::BodyState::kLost
+                            : recon::BodyState::kAmbiguous;
     if (p.state == recon::BodyState::kAmbiguous) p.reason = "frame " + std::to_string(k);
     const double e = error(rng), a = turn(rng);
-    p.world_from_body.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(a, BodyDirection(&rng))) * truth.rigid_bodies[0].rotation;
+    p.world_from_body.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(a, BodyDirection(&rng))) *
+                                 truth.rigid_bodies[0].rotation;
     p.world_from_body.translation = truth.rigid_bodies[0].translation;
     p.pivot = truth.rigid_bodies[0] * bodies_[0].pivot + e * BodyDirection(&rng);
     p.residual_mm = residual(rng);

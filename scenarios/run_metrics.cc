@@ -24,29 +24,37 @@ void PutWorstErrors(const std::vector<recon::CameraError>& errors, nlohmann::jso
 }
 
 // A figure, or null where it is over nothing (NaN).
-nlohmann::json Figure(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+nlohmann::json Figure(double v) {
+  return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+}
 
 // Why nothing was reconstructed, when the images gave nothing to reconstruct.
 std::string NothingFoundCause(const Scenario& s, const PipelineResult& r) {
   if (r.frames == 0) return ": no frame set was tracked";
   if (r.centroid.points > 0) return "";
-  return ": the detector found no blob in " + std::to_string(r.frames) + " frame sets of " + std::to_string(r.cameras) +
-         " cameras" +
+  return ": the detector found no blob in " + std::to_string(r.frames) + " frame sets of " +
+         std::to_string(r.cameras) + " cameras" +
          (s.stressors.blackouts.empty() ? " (markers too dim for its thresholds, or none in view)"
                                         : " (the scenario's blackouts)");
 }
 
 void PutCentroid(const Scenario& s, const PipelineResult& r, nlohmann::json* block) {
   const CentroidMetrics& c = r.centroid;
-  *block = {{"rmse_px", Figure(c.rmse_px)}, {"bias_px", Figure(c.bias_px)}, {"sigma_px", Figure(c.sigma_px)},
-            {"recall", Figure(c.recall)}, {"rmse_px_partly_hidden", Figure(c.rmse_px_partly_hidden)},
-            {"views", c.views}, {"matched", c.matched}, {"whole", c.whole}, {"points", c.points},
+  *block = {{"rmse_px", Figure(c.rmse_px)},
+            {"bias_px", Figure(c.bias_px)},
+            {"sigma_px", Figure(c.sigma_px)},
+            {"recall", Figure(c.recall)},
+            {"rmse_px_partly_hidden", Figure(c.rmse_px_partly_hidden)},
+            {"views", c.views},
+            {"matched", c.matched},
+            {"whole", c.whole},
+            {"points", c.points},
             {"path", s.observation.path == ObservationPath::kAnalytic ? "analytic" : "rendered"}};
   if (c.views == 0) {
     (*block)["reason"] = "no marker was in sight of any camera";
   } else if (c.matched == 0) {
-    (*block)["reason"] = "no image point within 2 px of a marker's true image in " + std::to_string(c.views) +
-                         " views in sight" + NothingFoundCause(s, r);
+    (*block)["reason"] = "no image point within 2 px of a marker's true image in " +
+                         std::to_string(c.views) + " views in sight" + NothingFoundCause(s, r);
   } else if (c.whole == 0) {
     (*block)["reason"] = "no marker was wholly in sight of a camera and found";
   }
@@ -56,30 +64,42 @@ void PutMarker3d(const Scenario& s, const PipelineResult& r, nlohmann::json* blo
   const ReconstructionMetrics& rm = r.recon;
   // The bound's noise: what the centroids were measured to carry, per axis.
   const double crlb_mm = 1000 * std::sqrt(rm.crlb_trace_m2_per_px2) * r.centroid.sigma_px;
-  *block = {{"rmse_mm", Figure(rm.rmse_mm)}, {"p99_mm", Figure(rm.p99_mm)}, {"recall", Figure(rm.recall)},
-            {"ghosts_per_frame", Figure(rm.ghosts_per_frame)}, {"oracle_rmse_mm", Figure(rm.oracle_rmse_mm)},
-            {"crlb_rmse_mm", Figure(crlb_mm)}, {"scored", rm.scored}, {"eligible", rm.eligible}};
+  *block = {{"rmse_mm", Figure(rm.rmse_mm)},
+            {"p99_mm", Figure(rm.p99_mm)},
+            {"recall", Figure(rm.recall)},
+            {"ghosts_per_frame", Figure(rm.ghosts_per_frame)},
+            {"oracle_rmse_mm", Figure(rm.oracle_rmse_mm)},
+            {"crlb_rmse_mm", Figure(crlb_mm)},
+            {"scored", rm.scored},
+            {"eligible", rm.eligible}};
   if (rm.eligible == 0) {
     (*block)["reason"] = "no marker was seen by 2 or more cameras";
   } else if (rm.scored == 0) {
-    (*block)["reason"] = "no marker was reconstructed and labeled right in " + std::to_string(rm.eligible) +
-                         " (frame, marker) pairs seen by 2 or more cameras" + NothingFoundCause(s, r);
+    (*block)["reason"] =
+        "no marker was reconstructed and labeled right in " + std::to_string(rm.eligible) +
+        " (frame, marker) pairs seen by 2 or more cameras" + NothingFoundCause(s, r);
   }
 }
 
 }  // namespace
 
-nlohmann::json DetectionJson(const std::vector<std::optional<capture::CameraThresholds>>& cameras, const recon::Rig& rig) {
+nlohmann::json DetectionJson(const std::vector<std::optional<capture::CameraThresholds>>& cameras,
+                             const recon::Rig& rig) {
   nlohmann::json block;
   block["cameras"] = nlohmann::json::array();
   for (size_t c = 0; c < cameras.size(); ++c) {
-    nlohmann::json cj = {{"camera", c < rig.cameras.size() ? rig.cameras[c].name : std::to_string(c)}};
+    nlohmann::json cj = {
+        {"camera", c < rig.cameras.size() ? rig.cameras[c].name : std::to_string(c)}};
     if (const auto& t = cameras[c]) {
-      cj.update({{"seed_threshold", t->options.seed_threshold}, {"grow_threshold", t->options.grow_threshold},
-                 {"black_level", t->options.black_level}, {"estimated", t->estimated}});
+      cj.update({{"seed_threshold", t->options.seed_threshold},
+                 {"grow_threshold", t->options.grow_threshold},
+                 {"black_level", t->options.black_level},
+                 {"estimated", t->estimated}});
       if (t->estimated) {
-        cj["background"] = {{"black_dn", t->background.black_dn}, {"noise_dn", t->background.noise_dn},
-                            {"background_dn", t->background.background_dn}, {"marker_peak_dn", t->background.marker_peak_dn}};
+        cj["background"] = {{"black_dn", t->background.black_dn},
+                            {"noise_dn", t->background.noise_dn},
+                            {"background_dn", t->background.background_dn},
+                            {"marker_peak_dn", t->background.marker_peak_dn}};
       }
     } else {
       cj["reason"] = "the camera delivered no frame";
@@ -100,11 +120,13 @@ std::vector<std::string> UncomputedBlocks(const nlohmann::json& metrics) {
     for (const auto& [name, subject] : metrics["subjects"].items())
       for (const char* block : {"labeling", "joints"})
         if (subject[block].contains("reason"))
-          out.push_back("subjects." + name + "." + block + ": " + subject[block]["reason"].get<std::string>());
+          out.push_back("subjects." + name + "." + block + ": " +
+                        subject[block]["reason"].get<std::string>());
   }
   if (metrics.contains("rigid_bodies")) {
     for (const auto& [name, body] : metrics["rigid_bodies"].items())
-      if (body.contains("reason")) out.push_back("rigid_bodies." + name + ": " + body["reason"].get<std::string>());
+      if (body.contains("reason"))
+        out.push_back("rigid_bodies." + name + ": " + body["reason"].get<std::string>());
   }
   return out;
 }
@@ -113,14 +135,21 @@ std::vector<std::string> UncomputedBlocks(const nlohmann::json& metrics) {
 // never in sight, names why.
 void PutRigidBodies(const PipelineResult& r, nlohmann::json* j) {
   for (const RigidBodyMetrics& m : r.rigid_bodies) {
-    nlohmann::json b = {{"position_rmse_mm", Figure(m.position_rmse_mm)}, {"position_max_mm", Figure(m.position_max_mm)},
-                        {"rotation_rmse_deg", Figure(m.rotation_rmse_deg)}, {"tracked_share", Figure(m.tracked_share)},
-                        {"swaps", m.swaps}, {"wrong_frames", m.wrong_frames}, {"frames_in_sight", m.frames_in_sight},
-                        {"frames_placed", m.frames_placed}, {"frames_predicted", m.frames_predicted},
-                        {"frames_ambiguous", m.frames_ambiguous}, {"residual_rms_mm", Figure(m.residual_rms_mm)}};
+    nlohmann::json b = {{"position_rmse_mm", Figure(m.position_rmse_mm)},
+                        {"position_max_mm", Figure(m.position_max_mm)},
+                        {"rotation_rmse_deg", Figure(m.rotation_rmse_deg)},
+                        {"tracked_share", Figure(m.tracked_share)},
+                        {"swaps", m.swaps},
+                        {"wrong_frames", m.wrong_frames},
+                        {"frames_in_sight", m.frames_in_sight},
+                        {"frames_placed", m.frames_placed},
+                        {"frames_predicted", m.frames_predicted},
+                        {"frames_ambiguous", m.frames_ambiguous},
+                        {"residual_rms_mm", Figure(m.residual_rms_mm)}};
     if (!m.first_refusal.empty()) b["first_refusal"] = m.first_refusal;
     if (m.frames_placed == 0) {
-      b["reason"] = "never placed" + (m.first_refusal.empty() ? std::string() : ": " + m.first_refusal);
+      b["reason"] =
+          "never placed" + (m.first_refusal.empty() ? std::string() : ": " + m.first_refusal);
     } else if (m.frames_in_sight == 0) {
       b["reason"] = "never in sight: no frame showed three of its markers to two cameras";
     }
@@ -129,31 +158,42 @@ void PutRigidBodies(const PipelineResult& r, nlohmann::json* j) {
 }
 
 // labeling: accuracy, F1 and swaps of one subject's markers or all of them.
-nlohmann::json LabelingJson(const Scenario& s, const PipelineResult& r, const ReconstructionMetrics& rm,
-                            int64_t first_labeled_frame) {
-  nlohmann::json j = {{"accuracy", Figure(rm.accuracy)}, {"macro_f1", Figure(rm.macro_f1)}, {"swaps", rm.swaps},
-                      {"first_labeled_frame", first_labeled_frame}, {"points", rm.points}};
+nlohmann::json LabelingJson(const Scenario& s, const PipelineResult& r,
+                            const ReconstructionMetrics& rm, int64_t first_labeled_frame) {
+  nlohmann::json j = {{"accuracy", Figure(rm.accuracy)},
+                      {"macro_f1", Figure(rm.macro_f1)},
+                      {"swaps", rm.swaps},
+                      {"first_labeled_frame", first_labeled_frame},
+                      {"points", rm.points}};
   if (rm.points == 0) j["reason"] = "no reconstructed point to label" + NothingFoundCause(s, r);
   return j;
 }
 
 nlohmann::json GapsJson(const ReconstructionMetrics& rm) {
-  nlohmann::json j = {{"frames_filled", rm.frames_filled}, {"filled_rmse_mm", Figure(rm.filled_rmse_mm)},
+  nlohmann::json j = {{"frames_filled", rm.frames_filled},
+                      {"filled_rmse_mm", Figure(rm.filled_rmse_mm)},
                       {"filled_rmse_upto_50ms_mm", Figure(rm.filled_rmse_short_mm)},
-                      {"filled_rmse_upto_500ms_mm", Figure(rm.filled_rmse_medium_mm)}, {"missing", rm.missing}};
+                      {"filled_rmse_upto_500ms_mm", Figure(rm.filled_rmse_medium_mm)},
+                      {"missing", rm.missing}};
   if (rm.frames_filled == 0) j["note"] = "no frame was filled: the fill errors are over nothing";
   return j;
 }
 
 // joints: the figure's errors, null with the cause where the subject was never measured.
-nlohmann::json JointsJson(const Scenario& s, const JointMetrics& jm, bool measured, const std::string& subject_error) {
-  nlohmann::json j = {{"rmse_deg_mean", Figure(jm.rmse_deg_mean)}, {"rmse_deg_max", Figure(jm.rmse_deg_max)},
-                      {"root_position_rmse_mm", Figure(jm.root_position_rmse_mm)}, {"worst_joint", jm.worst_joint},
-                      {"frames", jm.frames}, {"marker_residual_rms_mm", Figure(jm.marker_rms_mm)},
-                      {"marker_residual_max_mm", Figure(jm.marker_max_mm)}, {"held_joint_frames", jm.held_joints},
-                      {"solver", !s.ik.options.refine                  ? "closed_form"
-                                 : s.ik.options.refine_only_when_needed ? "closed_form+refinement_when_needed"
-                                                                         : "closed_form+refinement"}};
+nlohmann::json JointsJson(const Scenario& s, const JointMetrics& jm, bool measured,
+                          const std::string& subject_error) {
+  nlohmann::json j = {
+      {"rmse_deg_mean", Figure(jm.rmse_deg_mean)},
+      {"rmse_deg_max", Figure(jm.rmse_deg_max)},
+      {"root_position_rmse_mm", Figure(jm.root_position_rmse_mm)},
+      {"worst_joint", jm.worst_joint},
+      {"frames", jm.frames},
+      {"marker_residual_rms_mm", Figure(jm.marker_rms_mm)},
+      {"marker_residual_max_mm", Figure(jm.marker_max_mm)},
+      {"held_joint_frames", jm.held_joints},
+      {"solver", !s.ik.options.refine                   ? "closed_form"
+                 : s.ik.options.refine_only_when_needed ? "closed_form+refinement_when_needed"
+                                                        : "closed_form+refinement"}};
   for (const auto& [name, deg] : jm.per_joint_deg) j["per_joint_deg"][name] = deg;
   for (const auto& [name, v] : jm.per_dof) j["per_dof"][name] = v;
   if (!measured) {
@@ -164,12 +204,14 @@ nlohmann::json JointsJson(const Scenario& s, const JointMetrics& jm, bool measur
   return j;
 }
 
-nlohmann::json SubjectJson(const std::optional<ik::SubjectCalibration>& subject, int attempts, int64_t measured_at,
-                           const std::string& first_failure) {
+nlohmann::json SubjectJson(const std::optional<ik::SubjectCalibration>& subject, int attempts,
+                           int64_t measured_at, const std::string& first_failure) {
   nlohmann::json j = {{"measured", subject.has_value()}, {"attempts", attempts}};
   if (subject) {
-    j.update({{"scale", subject->scale}, {"tpose_frames", subject->tpose_frames},
-              {"tpose_fit_rms_mm", subject->tpose_fit_rms_m * 1000}, {"measured_at_frame", measured_at},
+    j.update({{"scale", subject->scale},
+              {"tpose_frames", subject->tpose_frames},
+              {"tpose_fit_rms_mm", subject->tpose_fit_rms_m * 1000},
+              {"measured_at_frame", measured_at},
               {"placed_from_reference", subject->placed_from_reference}});
   }
   if (!first_failure.empty()) j["first_failure"] = first_failure;
@@ -195,16 +237,22 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["calibration"]["wand_length_mm"] = c.result.wand_length_mean_mm;
     j["calibration"]["wand_length_std_mm"] = c.result.wand_length_std_mm;
     PutWorstErrors(c.errors, &j["calibration"]);
-    j["calibration"]["lframe_residual_mm"] =
-        c.result.world_frame == "lframe" ? nlohmann::json(c.result.lframe_residual_mm) : nlohmann::json();
-    if (!c.result.lframe_relabeled.empty()) j["calibration"]["lframe_relabeled"] = c.result.lframe_relabeled;
-    if (!c.result.lframe_left_out.empty()) j["calibration"]["lframe_left_out"] = c.result.lframe_left_out;
+    j["calibration"]["lframe_residual_mm"] = c.result.world_frame == "lframe"
+                                                 ? nlohmann::json(c.result.lframe_residual_mm)
+                                                 : nlohmann::json();
+    if (!c.result.lframe_relabeled.empty())
+      j["calibration"]["lframe_relabeled"] = c.result.lframe_relabeled;
+    if (!c.result.lframe_left_out.empty())
+      j["calibration"]["lframe_left_out"] = c.result.lframe_left_out;
     if (!c.result.world_problem.empty()) {
-      j["calibration"]["reason"] = "the wand session's world cannot be trusted: " + c.result.world_problem;
+      j["calibration"]["reason"] =
+          "the wand session's world cannot be trusted: " + c.result.world_problem;
     } else if (c.result.world_frame != "lframe") {
       // Without the L-frame the world is a camera's frame: nothing says where the floor is.
-      j["calibration"]["reason"] = "no L-frame was fitted in the wand session (seen by fewer than two cameras): the world is " +
-                                   c.result.world_frame + "'s frame, not the floor's";
+      j["calibration"]["reason"] =
+          "no L-frame was fitted in the wand session (seen by fewer than two cameras): the world "
+          "is " +
+          c.result.world_frame + "'s frame, not the floor's";
     }
   }
   if (s.stressors.calibration_error.any()) {
@@ -220,10 +268,13 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     flagged += w.times_flagged > 0;
     reaimed += w.times_reaimed > 0;
     if (w.times_flagged == 0) continue;
-    j["camera_watch"]["cameras"].push_back(
-        {{"camera", r.tracker_rig.cameras[c].name}, {"state", recon::CameraCalibrationName(w.state)},
-         {"flagged_frame", w.flagged_frame}, {"reaimed_frame", w.reaimed_frame}, {"times_flagged", w.times_flagged},
-         {"reaim_rms_px", w.reaim_rms_px}, {"reaim_pairs", w.reaim_pairs}});
+    j["camera_watch"]["cameras"].push_back({{"camera", r.tracker_rig.cameras[c].name},
+                                            {"state", recon::CameraCalibrationName(w.state)},
+                                            {"flagged_frame", w.flagged_frame},
+                                            {"reaimed_frame", w.reaimed_frame},
+                                            {"times_flagged", w.times_flagged},
+                                            {"reaim_rms_px", w.reaim_rms_px},
+                                            {"reaim_pairs", w.reaim_pairs}});
   }
   if (!r.camera_states.empty()) {
     j["camera_watch"]["flagged"] = flagged;
@@ -231,8 +282,8 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   }
   j["detection"] = DetectionJson(r.detection, r.tracker_rig);
   j["detection"]["thresholds"] = s.observation.path == ObservationPath::kAnalytic ? "sensor model"
-                                 : s.detection.adaptive                          ? "estimated per camera"
-                                                                                 : "fixed";
+                                 : s.detection.adaptive ? "estimated per camera"
+                                                        : "fixed";
   PutCentroid(s, r, &j["centroid"]);
   PutMarker3d(s, r, &j["marker3d"]);
   j["labeling"] = LabelingJson(s, r, rm, r.first_labeled_frame);
@@ -243,7 +294,8 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
     j["joints"]["reason"] = "not every subject could be measured: " + r.subject_error;
   }
   PutRigidBodies(r, &j);
-  j["subject"] = SubjectJson(r.subject, r.subject_attempts, r.subject_measured_frame, r.subject_first_failure);
+  j["subject"] =
+      SubjectJson(r.subject, r.subject_attempts, r.subject_measured_frame, r.subject_first_failure);
   if (r.subjects.size() > 1) {
     for (const SubjectOutcome& o : r.subjects) {
       nlohmann::json& b = j["subjects"][o.name];
@@ -251,14 +303,19 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
       b["labeling"]["recall"] = Figure(o.recon.recall);
       b["gaps"] = GapsJson(o.recon);
       b["joints"] = JointsJson(s, o.joints, o.subject.has_value(), o.subject_error);
-      b["subject"] = SubjectJson(o.subject, o.subject_attempts, o.subject_measured_frame, o.subject_first_failure);
+      b["subject"] = SubjectJson(o.subject, o.subject_attempts, o.subject_measured_frame,
+                                 o.subject_first_failure);
     }
   }
   // A stage that never ran (no frame solved, say) has no time: null.
-  j["timing"] = {{"detect_ms_median", Figure(r.detect_ms_median)}, {"recon_ms_median", Figure(r.recon_ms_median)},
-                 {"ik_ms_median", Figure(r.ik_ms_median)}, {"pipeline_ms_median", Figure(r.pipeline_ms_median)},
-                 {"pipeline_ms_p99", Figure(r.pipeline_ms_p99)}, {"render_fps", r.render_fps}};
-  if (!r.rigid_bodies.empty()) j["timing"]["rigid_bodies_ms_median"] = Figure(r.rigid_bodies_ms_median);
+  j["timing"] = {{"detect_ms_median", Figure(r.detect_ms_median)},
+                 {"recon_ms_median", Figure(r.recon_ms_median)},
+                 {"ik_ms_median", Figure(r.ik_ms_median)},
+                 {"pipeline_ms_median", Figure(r.pipeline_ms_median)},
+                 {"pipeline_ms_p99", Figure(r.pipeline_ms_p99)},
+                 {"render_fps", r.render_fps}};
+  if (!r.rigid_bodies.empty())
+    j["timing"]["rigid_bodies_ms_median"] = Figure(r.rigid_bodies_ms_median);
   j["render"] = {{"gl", r.gl}, {"camera_frames", r.frames * r.cameras}};
   return j;
 }
@@ -272,7 +329,8 @@ std::vector<std::string> FailedThresholds(const Scenario& s, const nlohmann::jso
     const std::string path = "/" + key.substr(0, key.size() - (is_min || is_max ? 4 : 0));
     const size_t dot = path.find('.');
     if (!(is_min || is_max) || dot == std::string::npos) {
-      throw InputError(s.file + ": thresholds." + key + ": expected block.field_min or block.field_max");
+      throw InputError(s.file + ": thresholds." + key +
+                       ": expected block.field_min or block.field_max");
     }
     std::string pointer = path;  // block.field, or block.name.field (rigid_bodies.drone.swaps)
     std::replace(pointer.begin(), pointer.end(), '.', '/');
@@ -282,12 +340,15 @@ std::vector<std::string> FailedThresholds(const Scenario& s, const nlohmann::jso
     }
     if (metrics[ptr].is_null()) {
       const nlohmann::json& block = metrics[ptr.parent_pointer()];
-      failed.push_back(key + ": null (" + block.value("reason", block.value("note", std::string("not computed"))) + ")");
+      failed.push_back(key + ": null (" +
+                       block.value("reason", block.value("note", std::string("not computed"))) +
+                       ")");
       continue;
     }
     const double v = metrics[ptr].get<double>();
     if ((is_min && v < limit) || (is_max && v > limit)) {
-      failed.push_back(key + ": " + std::to_string(v) + (is_min ? " < " : " > ") + std::to_string(limit));
+      failed.push_back(key + ": " + std::to_string(v) + (is_min ? " < " : " > ") +
+                       std::to_string(limit));
     }
   }
   return failed;

@@ -4,7 +4,6 @@
 // regression test asserts.
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -17,7 +16,8 @@ nlohmann::json RunMetrics(const Scenario& scenario, const PipelineResult& result
 
 // Each camera's detection thresholds and the background they were set from (metrics.json's and
 // the calibration report's `detection` block).
-nlohmann::json DetectionJson(const std::vector<std::optional<capture::CameraThresholds>>& cameras, const recon::Rig& rig);
+nlohmann::json DetectionJson(const std::vector<std::optional<capture::CameraThresholds>>& cameras,
+                             const recon::Rig& rig);
 
 // The blocks that could not be computed, one line each ("joints: the subject could not be
 // measured: ..."): a run with any of them exits 3. (A block names its cause under "reason"; the

@@ -33,7 +33,8 @@ std::string CalibrationReason(const PipelineResult& r) {
 
 TEST(RunMetrics, AWandSessionWithoutAFittedLFrameIsNamedAsHavingNoFloor) {
   EXPECT_EQ(CalibrationReason(WandRun("lframe", "")), "");
-  EXPECT_NE(CalibrationReason(WandRun("lframe", "L-frame residual 61.2 mm")).find("cannot be trusted: L-frame residual"),
+  EXPECT_NE(CalibrationReason(WandRun("lframe", "L-frame residual 61.2 mm"))
+                .find("cannot be trusted: L-frame residual"),
             std::string::npos);
   const std::string none = CalibrationReason(WandRun("camera cam0", ""));
   EXPECT_NE(none.find("no L-frame was fitted"), std::string::npos) << none;

@@ -1,9 +1,8 @@
 #include "scenarios/scenario.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
-
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <set>
@@ -19,15 +18,17 @@ namespace mocap::scenarios {
 namespace {
 
 // The keys of the ring shorthand: a studio given camera by camera has none of them.
-constexpr std::string_view kRingKeys[] = {"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim",
-                                          "width",   "height",   "focal_px", "k1_per_px2"};
+constexpr std::string_view kRingKeys[] = {"cameras",   "radius_m", "height_m", "first_azimuth_deg",
+                                          "aim",       "width",    "height",   "focal_px",
+                                          "k1_per_px2"};
 
 sim::PlacedCamera LoadPlacedCamera(const YamlNode& c, int index) {
-  c.RequireKeys({"name", "position_m", "look_at_m", "up", "width", "height", "focal_px", "principal_px", "model",
-                 "distortion"});
+  c.RequireKeys({"name", "position_m", "look_at_m", "up", "width", "height", "focal_px",
+                 "principal_px", "model", "distortion"});
   sim::PlacedCamera p;
   p.name = c.Get("name", ("cam" + std::to_string(index)).c_str());
-  if (!c.Has("position_m") || !c.Has("look_at_m")) c.Fail("a camera needs position_m and look_at_m");
+  if (!c.Has("position_m") || !c.Has("look_at_m"))
+    c.Fail("a camera needs position_m and look_at_m");
   p.position_m = c["position_m"].AsVector3();
   p.look_at_m = c["look_at_m"].AsVector3();
   if (c.Has("up")) p.up = c["up"].AsVector3();
@@ -53,12 +54,15 @@ void LoadListedCameras(const YamlNode& r, const Resolve& resolve, Scenario* s) {
   if (!listed && !from_file) return;
   if (listed && from_file) r.Fail("give camera_list or calibration_file, not both");
   for (std::string_view key : kRingKeys) {
-    if (r.Has(key)) r[key].Fail("a ring key: not with " + std::string(listed ? "camera_list" : "calibration_file"));
+    if (r.Has(key))
+      r[key].Fail("a ring key: not with " +
+                  std::string(listed ? "camera_list" : "calibration_file"));
   }
   if (listed) {
     const std::vector<YamlNode> cameras = r["camera_list"].Elements();
     if (cameras.empty()) r["camera_list"].Fail("needs at least one camera");
-    for (size_t i = 0; i < cameras.size(); ++i) s->camera_list.push_back(LoadPlacedCamera(cameras[i], static_cast<int>(i)));
+    for (size_t i = 0; i < cameras.size(); ++i)
+      s->camera_list.push_back(LoadPlacedCamera(cameras[i], static_cast<int>(i)));
     for (size_t a = 0; a < s->camera_list.size(); ++a) {
       for (size_t b = a + 1; b < s->camera_list.size(); ++b) {
         if (s->camera_list[a].name == s->camera_list[b].name) {
@@ -74,7 +78,8 @@ void LoadListedCameras(const YamlNode& r, const Resolve& resolve, Scenario* s) {
     } catch (const InputError& e) {
       r["calibration_file"].Fail(e.what());
     }
-    if (s->rig_from_file->cameras.empty()) r["calibration_file"].Fail("the calibration file has no camera");
+    if (s->rig_from_file->cameras.empty())
+      r["calibration_file"].Fail("the calibration file has no camera");
     s->rig.cameras = static_cast<int>(s->rig_from_file->cameras.size());
     if (!r.Has("fps")) s->rig.fps = s->rig_from_file->fps;
   }
@@ -92,8 +97,8 @@ void ParseRig(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (root.Has("rig")) {
     const YamlNode r = root["rig"];
     r.RequireKeys({"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim", "width", "height",
-                   "focal_px", "k1_per_px2", "fps", "focal_spread", "principal_spread_px", "k1_spread",
-                   "aim_spread_m", "camera_list", "calibration_file"});
+                   "focal_px", "k1_per_px2", "fps", "focal_spread", "principal_spread_px",
+                   "k1_spread", "aim_spread_m", "camera_list", "calibration_file"});
     LoadListedCameras(r, resolve, s);
     s->rig.cameras = r.Get("cameras", s->rig.cameras);
     s->rig.radius_m = r.Get("radius_m", s->rig.radius_m);
@@ -112,25 +117,27 @@ void ParseRig(const YamlNode& root, const Resolver& resolve, Scenario* s) {
     const std::string problem = s->rig.Validate();
     if (!problem.empty()) r.Fail(problem);
   }
-
 }
 
 // A subject's height and start placement (`subject`'s, or an entry of `subjects`).
 void ParsePlacement(const YamlNode& node, bool ring, ScenarioSubject* subject) {
   subject->height_m = node.Get("height_m", 1.70);
-  if (!(subject->height_m >= 1.0 && subject->height_m <= 2.5)) node["height_m"].Fail("must be 1.0 .. 2.5 m");
+  if (!(subject->height_m >= 1.0 && subject->height_m <= 2.5))
+    node["height_m"].Fail("must be 1.0 .. 2.5 m");
   if (node.Has("start_xy_m")) {
     const std::vector<double> xy = node["start_xy_m"].AsDoubles();
     if (xy.size() != 2) node["start_xy_m"].Fail("expected [x, y]");
     subject->start.position = {xy[0], xy[1]};
     // A ring's volume is its own; a studio of placed cameras sees what its cameras see.
-    if (ring && subject->start.position.norm() > sim::kVolumeRadiusM) node["start_xy_m"].Fail("outside the capture volume");
+    if (ring && subject->start.position.norm() > sim::kVolumeRadiusM)
+      node["start_xy_m"].Fail("outside the capture volume");
   }
   subject->start.heading_rad = node.Get("heading_deg", 0.0) * M_PI / 180;
 }
 
 // A motion list: the humanoid's clips.
-std::vector<sim::ClipSpec> ParseClips(const YamlNode& motion, const Resolver& resolve, uint64_t seed) {
+std::vector<sim::ClipSpec> ParseClips(const YamlNode& motion, const Resolver& resolve,
+                                      uint64_t seed) {
   std::vector<sim::ClipSpec> clips;
   for (const YamlNode& clip : motion.Elements()) {
     clip.RequireKeys({"type", "duration_s", "speed", "seed", "file", "bvh_scale"});
@@ -147,7 +154,8 @@ std::vector<sim::ClipSpec> ParseClips(const YamlNode& motion, const Resolver& re
       for (const std::string& t : types) known += t + ", ";
       clip["type"].Fail("unknown motion type '" + c.type + "' (known: " + known + "bvh)");
     }
-    if (c.type != "bvh" && !(c.duration_s > 0 && c.duration_s <= 3600)) clip["duration_s"].Fail("must be in (0, 3600]");
+    if (c.type != "bvh" && !(c.duration_s > 0 && c.duration_s <= 3600))
+      clip["duration_s"].Fail("must be in (0, 3600]");
     if (!(c.speed > 0.05 && c.speed <= 5)) clip["speed"].Fail("must be in (0.05, 5]");
     if (c.type == "bvh" && c.file.empty()) clip.Fail("a bvh clip needs 'file'");
     clips.push_back(c);
@@ -164,11 +172,15 @@ void ParseSubjectList(const YamlNode& root, const Resolver& resolve, Scenario* s
   for (const YamlNode& entry : root["subjects"].Elements()) {
     entry.RequireKeys({"name", "height_m", "start_xy_m", "heading_deg", "mark_xy_m", "motion"});
     ScenarioSubject subject;
-    subject.name = entry.Has("name") ? entry["name"].AsString() : "S" + std::to_string(s->subjects.size() + 1);
-    if (!io::IsPlainName(subject.name)) entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
-    if (!names.insert(subject.name).second) entry["name"].Fail("a second subject named '" + subject.name + "'");
+    subject.name =
+        entry.Has("name") ? entry["name"].AsString() : "S" + std::to_string(s->subjects.size() + 1);
+    if (!io::IsPlainName(subject.name))
+      entry["name"].Fail("a subject's name is letters, digits, '_' and '-'");
+    if (!names.insert(subject.name).second)
+      entry["name"].Fail("a second subject named '" + subject.name + "'");
     ParsePlacement(entry, ring, &subject);
-    subject.mark = entry.Has("mark_xy_m") ? FloorPointOrNone(entry["mark_xy_m"]) : subject.start.position;
+    subject.mark =
+        entry.Has("mark_xy_m") ? FloorPointOrNone(entry["mark_xy_m"]) : subject.start.position;
     subject.motion = ParseClips(entry["motion"], resolve, s->seed + s->subjects.size());
     s->subjects.push_back(std::move(subject));
   }
@@ -184,7 +196,8 @@ void ParseSubject(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (listed) {
     subject.RequireKeys({"kind", "models_dir", "marker_set"});
   } else {
-    subject.RequireKeys({"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
+    subject.RequireKeys(
+        {"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
   }
   const std::string kind = subject.Get("kind", "humanoid");
   if (kind == "calibration_tools") {
@@ -194,9 +207,11 @@ void ParseSubject(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   }
   s->models_dir = resolve(subject.Get("models_dir", "../models"));
   const bool tools = s->subject == sim::Subject::kCalibrationTools;
-  s->marker_set = resolve(subject.Get("marker_set", tools ? "../models/calibration_tools.yaml" : "../models/markers.yaml"));
+  s->marker_set = resolve(subject.Get(
+      "marker_set", tools ? "../models/calibration_tools.yaml" : "../models/markers.yaml"));
   if (listed && tools) root["subjects"].Fail("the calibration tools are filmed without subjects");
-  if (!listed) ParsePlacement(subject, s->camera_list.empty() && !s->rig_from_file, &s->subjects[0]);
+  if (!listed)
+    ParsePlacement(subject, s->camera_list.empty() && !s->rig_from_file, &s->subjects[0]);
 }
 
 // motion (the humanoid's clips: one subject's, when the scenario has no `subjects` list) or
@@ -204,7 +219,8 @@ void ParseSubject(const YamlNode& root, const Resolver& resolve, Scenario* s) {
 void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   const bool tools = s->subject == sim::Subject::kCalibrationTools;
   if (tools) {
-    if (root.Has("motion")) root["motion"].Fail("the calibration tools follow calibration_session, not motion clips");
+    if (root.Has("motion"))
+      root["motion"].Fail("the calibration tools follow calibration_session, not motion clips");
     if (root.Has("calibration_session")) {
       const YamlNode c = root["calibration_session"];
       c.RequireKeys({"lframe_s", "wand_s", "speed", "seed"});
@@ -220,9 +236,11 @@ void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
     }
     return;
   }
-  if (root.Has("calibration_session")) root["calibration_session"].Fail("only for subject.kind: calibration_tools");
+  if (root.Has("calibration_session"))
+    root["calibration_session"].Fail("only for subject.kind: calibration_tools");
   if (root.Has("subjects")) {
-    if (root.Has("motion")) root["motion"].Fail("with a subjects list, each subject has its own motion");
+    if (root.Has("motion"))
+      root["motion"].Fail("with a subjects list, each subject has its own motion");
     ParseSubjectList(root, resolve, s);
     return;
   }
@@ -237,7 +255,8 @@ void ParseProps(const YamlNode& root, Scenario* s) {
 }
 
 // A rigid body's path in the twin: still, a figure eight (a drone), or carried by the subject.
-sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node, const std::vector<ScenarioSubject>& subjects) {
+sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node,
+                                      const std::vector<ScenarioSubject>& subjects) {
   sim::RigidBodyPath path;
   const std::string type = node["type"].AsString();
   if (type == "still") {
@@ -248,13 +267,16 @@ sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node, const std::vector<Sc
     node.RequireKeys({"type", "centre_m", "size_m", "height_m", "speed_mps"});
     path.type = sim::RigidBodyPathType::kFigureEight;
     const std::vector<double> centre = node["centre_m"].AsDoubles();
-    if (centre.size() != 2) node["centre_m"].Fail("expected [x, y] (the flight height is height_m)");
+    if (centre.size() != 2)
+      node["centre_m"].Fail("expected [x, y] (the flight height is height_m)");
     path.position_m = Eigen::Vector3d(centre[0], centre[1], node["height_m"].AsDouble());
     const std::vector<double> size = node["size_m"].AsDoubles();
-    if (size.size() != 2 || !(size[0] > 0 && size[1] > 0)) node["size_m"].Fail("expected [length along x, width along y] above 0");
+    if (size.size() != 2 || !(size[0] > 0 && size[1] > 0))
+      node["size_m"].Fail("expected [length along x, width along y] above 0");
     path.size_m = Eigen::Vector2d(size[0], size[1]);
     path.speed_mps = node["speed_mps"].AsDouble();
-    if (!(path.speed_mps > 0 && path.speed_mps < 30)) node["speed_mps"].Fail("expected a speed in (0, 30) m/s");
+    if (!(path.speed_mps > 0 && path.speed_mps < 30))
+      node["speed_mps"].Fail("expected a speed in (0, 30) m/s");
   } else if (type == "carried") {
     node.RequireKeys({"type", "subject", "segment", "offset_m", "rotation_deg"});
     path.type = sim::RigidBodyPathType::kCarried;
@@ -264,12 +286,14 @@ sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node, const std::vector<Sc
       while (carrier < subjects.size() && subjects[carrier].name != name) ++carrier;
       if (carrier == subjects.size()) {
         std::string known;
-        for (const ScenarioSubject& subject : subjects) known += (known.empty() ? "" : ", ") + subject.name;
+        for (const ScenarioSubject& subject : subjects)
+          known += (known.empty() ? "" : ", ") + subject.name;
         node["subject"].Fail("no subject '" + name + "' (the scenario's: " + known + ")");
       }
     }
     // The segment's name in the model (sim::SubjectParts' prefix).
-    path.segment = (carrier == 0 ? "" : "S" + std::to_string(carrier + 1) + "_") + node["segment"].AsString();
+    path.segment =
+        (carrier == 0 ? "" : "S" + std::to_string(carrier + 1) + "_") + node["segment"].AsString();
     if (node.Has("offset_m")) path.offset_m = node["offset_m"].AsVector3();
     if (node.Has("rotation_deg")) path.rotation_deg = node["rotation_deg"].AsVector3();
   } else {
@@ -288,16 +312,18 @@ void ParseRigidBodies(const YamlNode& root, const Resolver& resolve, Scenario* s
     if (entry.Has("file")) {
       entry.RequireKeys({"file", "name", "path"});
       const std::string name = entry["name"].AsString();
-      const std::vector<recon::RigidBodyDefinition> in_file = io::ReadRigidBodies(resolve(entry["file"].AsString()));
-      const auto it = std::find_if(in_file.begin(), in_file.end(), [&](const auto& b) { return b.name == name; });
-      if (it == in_file.end()) entry["name"].Fail("no body '" + name + "' in " + entry["file"].AsString());
+      const std::vector<recon::RigidBodyDefinition> in_file =
+          io::ReadRigidBodies(resolve(entry["file"].AsString()));
+      const auto it = std::find_if(in_file.begin(), in_file.end(),
+                                   [&](const auto& b) { return b.name == name; });
+      if (it == in_file.end())
+        entry["name"].Fail("no body '" + name + "' in " + entry["file"].AsString());
       body.definition = *it;
     } else {
       body.definition = io::ParseRigidBody(entry, {"path"});
     }
     const std::string& name = body.definition.name;
-    if (!io::IsPlainName(name))
-      entry["name"].Fail("a body's name is letters, digits, '_' and '-'");
+    if (!io::IsPlainName(name)) entry["name"].Fail("a body's name is letters, digits, '_' and '-'");
     if (!names.insert(name).second) entry["name"].Fail("a second body named '" + name + "'");
     body.path = ParseRigidBodyPath(entry["path"], s->subjects);
     s->source.twin.rigid_body_paths.push_back(body.path);
@@ -327,7 +353,8 @@ void ParseImaging(const YamlNode& root, Scenario* s) {
   }
   if (root.Has("render")) {
     const YamlNode r = root["render"];
-    r.RequireKeys({"backend", "supersampling", "gl_scale", "psf_sigma_px", "exposure_s", "marker_level_dn", "body_gain"});
+    r.RequireKeys({"backend", "supersampling", "gl_scale", "psf_sigma_px", "exposure_s",
+                   "marker_level_dn", "body_gain"});
     const std::string backend = r.Get("backend", "auto");
     const auto b = sim::GlBackendFromName(backend);
     if (!b) r["backend"].Fail("expected auto, egl or osmesa, got '" + backend + "'");
@@ -338,7 +365,8 @@ void ParseImaging(const YamlNode& root, Scenario* s) {
     o.image.marker_level_dn = r.Get("marker_level_dn", o.image.marker_level_dn);
     o.image.body_gain = r.Get("body_gain", o.image.body_gain);
     o.exposure_s = r.Get("exposure_s", o.exposure_s);
-    if (!(o.exposure_s >= 0 && o.exposure_s <= 1.0 / s->rig.fps)) r["exposure_s"].Fail("must be 0 .. one frame period");
+    if (!(o.exposure_s >= 0 && o.exposure_s <= 1.0 / s->rig.fps))
+      r["exposure_s"].Fail("must be 0 .. one frame period");
   }
   if (root.Has("noise")) {
     const YamlNode n = root["noise"];
@@ -359,7 +387,8 @@ void ParseDetection(const YamlNode& root, Scenario* s) {
     const YamlNode d = root["detection"];
     d.RequireKeys({"seed_threshold", "grow_threshold", "black_level"});
     capture::DetectorOptions& fixed = s->detection.options;
-    s->detection.adaptive = !(d.Has("seed_threshold") || d.Has("grow_threshold") || d.Has("black_level"));
+    s->detection.adaptive =
+        !(d.Has("seed_threshold") || d.Has("grow_threshold") || d.Has("black_level"));
     fixed.seed_threshold = d.Get("seed_threshold", fixed.seed_threshold);
     fixed.grow_threshold = d.Get("grow_threshold", fixed.grow_threshold);
     fixed.min_peak = fixed.seed_threshold;
@@ -387,7 +416,8 @@ void ParseCalibration(const YamlNode& root, const Resolver& resolve, Scenario* s
   const bool tools = s->subject == sim::Subject::kCalibrationTools;
   if (root.Has("calibration")) {
     const YamlNode c = root["calibration"];
-    if (tools) c.Fail("only for a humanoid scenario (a calibration scenario is the session itself)");
+    if (tools)
+      c.Fail("only for a humanoid scenario (a calibration scenario is the session itself)");
     c.RequireKeys({"source", "file", "lframe_s", "wand_s"});
     CalibrationSettings& cs = s->calibration;
     const std::string source = c.Get("source", c.Has("file") ? "file" : "wand");
@@ -416,7 +446,8 @@ void ParseCameraStressors(const YamlNode& st, Scenario* s) {
     if (!node.Has("camera")) node.Fail("needs camera (an index into the rig)");
     const int64_t c = node["camera"].AsInt();
     if (c < 0 || c >= s->rig.cameras) {
-      node["camera"].Fail("camera " + std::to_string(c) + " is not in the rig (0 .. " + std::to_string(s->rig.cameras - 1) + ")");
+      node["camera"].Fail("camera " + std::to_string(c) + " is not in the rig (0 .. " +
+                          std::to_string(s->rig.cameras - 1) + ")");
     }
     return static_cast<int>(c);
   };
@@ -459,13 +490,15 @@ void ParseFrameStressors(const YamlNode& st, Scenario* s) {
   s->stressors.timing_jitter_us = st.Get("timing_jitter_us", 0.0);
   const double period_us = 1e6 / s->rig.fps;
   if (!(s->stressors.timing_jitter_us >= 0 && s->stressors.timing_jitter_us <= period_us)) {
-    st["timing_jitter_us"].Fail("must be 0 .. one frame period (" + std::to_string(period_us) + " us)");
+    st["timing_jitter_us"].Fail("must be 0 .. one frame period (" + std::to_string(period_us) +
+                                " us)");
   }
   if (st.Has("camera_time_offsets_us")) {
     const YamlNode offsets = st["camera_time_offsets_us"];
     for (const YamlNode& offset : offsets.Elements()) {
       const double us = offset.AsDouble();
-      if (!(std::abs(us) <= period_us)) offset.Fail("must be within one frame period (" + std::to_string(period_us) + " us)");
+      if (!(std::abs(us) <= period_us))
+        offset.Fail("must be within one frame period (" + std::to_string(period_us) + " us)");
       s->stressors.camera_time_offsets_us.push_back(us);
     }
     if (static_cast<int>(s->stressors.camera_time_offsets_us.size()) != s->rig.cameras) {
@@ -486,7 +519,8 @@ void ParseBodyAndRigStressors(const YamlNode& st, Scenario* s) {
     e.focal_percent = c.Get("focal_percent", 0.0);
     if (!(e.position_mm >= 0 && e.position_mm <= 100)) c["position_mm"].Fail("must be 0 .. 100 mm");
     if (!(e.rotation_deg >= 0 && e.rotation_deg <= 5)) c["rotation_deg"].Fail("must be 0 .. 5 deg");
-    if (!(e.focal_percent >= 0 && e.focal_percent <= 10)) c["focal_percent"].Fail("must be 0 .. 10 %");
+    if (!(e.focal_percent >= 0 && e.focal_percent <= 10))
+      c["focal_percent"].Fail("must be 0 .. 10 %");
   }
   if (st.Has("soft_tissue")) {
     const YamlNode t = st["soft_tissue"];
@@ -495,7 +529,8 @@ void ParseBodyAndRigStressors(const YamlNode& st, Scenario* s) {
     skin.seed = s->seed;
     skin.mm_per_rad = t.Get("mm_per_rad", 0.0);
     skin.max_mm = t.Get("max_mm", skin.max_mm);
-    if (!(skin.mm_per_rad >= 0 && skin.mm_per_rad <= 100)) t["mm_per_rad"].Fail("must be 0 .. 100 mm per radian");
+    if (!(skin.mm_per_rad >= 0 && skin.mm_per_rad <= 100))
+      t["mm_per_rad"].Fail("must be 0 .. 100 mm per radian");
     if (!(skin.max_mm > 0 && skin.max_mm <= 100)) t["max_mm"].Fail("must be in (0, 100] mm");
   }
 }
@@ -505,7 +540,8 @@ void ParseBlackouts(const YamlNode& st, Scenario* s) {
   if (st.Has("blackouts")) {
     for (const YamlNode& b : st["blackouts"].Elements()) {
       b.RequireKeys({"start_s", "duration_s"});
-      if (!b.Has("start_s") || !b.Has("duration_s")) b.Fail("a blackout needs start_s and duration_s");
+      if (!b.Has("start_s") || !b.Has("duration_s"))
+        b.Fail("a blackout needs start_s and duration_s");
       const TimeSpan span{b["start_s"].AsDouble(), b["duration_s"].AsDouble()};
       if (!(span.start_s >= 0)) b["start_s"].Fail("must be 0 or more");
       if (!(span.duration_s > 0)) b["duration_s"].Fail("must be positive");
@@ -518,8 +554,9 @@ void ParseBlackouts(const YamlNode& st, Scenario* s) {
 void ParseStressors(const YamlNode& root, Scenario* s) {
   if (!root.Has("stressors")) return;
   const YamlNode st = root["stressors"];
-  st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts", "camera_failures", "camera_bumps",
-                  "reflections", "dropped_frames", "dropped_frame_burst", "timing_jitter_us", "camera_time_offsets_us",
+  st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts",
+                  "camera_failures", "camera_bumps", "reflections", "dropped_frames",
+                  "dropped_frame_burst", "timing_jitter_us", "camera_time_offsets_us",
                   "calibration_error", "soft_tissue"});
   s->stressors.centroid_noise_px = st.Get("centroid_noise_px", 0.0);
   if (!(s->stressors.centroid_noise_px >= 0 && s->stressors.centroid_noise_px <= 5)) {
@@ -527,12 +564,15 @@ void ParseStressors(const YamlNode& root, Scenario* s) {
   }
   ParseCameraStressors(st, s);
   if (st.Has("reflections")) {
-    for (const YamlNode& r : st["reflections"].Elements()) s->stressors.reflections.push_back(r.AsVector3());
+    for (const YamlNode& r : st["reflections"].Elements())
+      s->stressors.reflections.push_back(r.AsVector3());
   }
   s->stressors.blob_dropout = st.Get("blob_dropout", 0.0);
   s->stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
-  if (!(s->stressors.blob_dropout >= 0 && s->stressors.blob_dropout < 1)) st["blob_dropout"].Fail("must be in [0, 1)");
-  if (!(s->stressors.ghost_blobs >= 0 && s->stressors.ghost_blobs <= 1)) st["ghost_blobs"].Fail("must be in [0, 1]");
+  if (!(s->stressors.blob_dropout >= 0 && s->stressors.blob_dropout < 1))
+    st["blob_dropout"].Fail("must be in [0, 1)");
+  if (!(s->stressors.ghost_blobs >= 0 && s->stressors.ghost_blobs <= 1))
+    st["ghost_blobs"].Fail("must be in [0, 1]");
   ParseFrameStressors(st, s);
   ParseBodyAndRigStressors(st, s);
   ParseBlackouts(st, s);
@@ -542,8 +582,10 @@ void ParseStressors(const YamlNode& root, Scenario* s) {
 void ParseTracker(const YamlNode& root, Scenario* s) {
   if (root.Has("tracker")) {
     const YamlNode t = root["tracker"];
-    t.RequireKeys({"gate_px", "filled_gate_px", "max_residual_px", "view_outlier_px", "min_roundness", "whole_light_share",
-                   "min_light_share", "two_view_gate_m", "two_view_min_angle_deg", "reacquire_gate_m", "fill_window_s", "max_fill_s", "relabel_after_s"});
+    t.RequireKeys({"gate_px", "filled_gate_px", "max_residual_px", "view_outlier_px",
+                   "min_roundness", "whole_light_share", "min_light_share", "two_view_gate_m",
+                   "two_view_min_angle_deg", "reacquire_gate_m", "fill_window_s", "max_fill_s",
+                   "relabel_after_s"});
     recon::TrackerOptions& to = s->tracker;
     to.gate_px = t.Get("gate_px", to.gate_px);
     to.filled_gate_px = t.Get("filled_gate_px", to.filled_gate_px);
@@ -566,15 +608,18 @@ void ParseTracker(const YamlNode& root, Scenario* s) {
 void ParseIk(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (root.Has("ik")) {
     const YamlNode k = root["ik"];
-    k.RequireKeys({"refine", "refine_only_when_needed", "filled_weight", "tpose_s", "range_of_motion_s", "subject_file"});
+    k.RequireKeys({"refine", "refine_only_when_needed", "filled_weight", "tpose_s",
+                   "range_of_motion_s", "subject_file"});
     s->ik.options.refine = k.Get("refine", false);
     s->ik.options.refine_only_when_needed = k.Get("refine_only_when_needed", false);
     s->ik.options.filled_weight = k.Get("filled_weight", s->ik.options.filled_weight);
     s->ik.tpose_s = k.Get("tpose_s", s->ik.tpose_s);
     s->ik.range_of_motion_s = k.Get("range_of_motion_s", 0.0);
-    if (!(s->ik.range_of_motion_s >= 0 && s->ik.range_of_motion_s <= 60)) k["range_of_motion_s"].Fail("must be in [0, 60] seconds");
+    if (!(s->ik.range_of_motion_s >= 0 && s->ik.range_of_motion_s <= 60))
+      k["range_of_motion_s"].Fail("must be in [0, 60] seconds");
     if (k.Has("subject_file")) s->ik.subject_file = resolve(k["subject_file"].AsString());
-    if (!(s->ik.options.filled_weight >= 0 && s->ik.options.filled_weight <= 1)) k["filled_weight"].Fail("must be in [0, 1]");
+    if (!(s->ik.options.filled_weight >= 0 && s->ik.options.filled_weight <= 1))
+      k["filled_weight"].Fail("must be in [0, 1]");
     if (!(s->ik.tpose_s > 0 && s->ik.tpose_s <= 5)) k["tpose_s"].Fail("must be in (0, 5] seconds");
   }
 }
@@ -584,16 +629,19 @@ void ParseThresholds(const YamlNode& root, Scenario* s) {
   if (root.Has("thresholds")) {
     // block.field_min / block.field_max of metrics.json; the block is checked here so that a
     // typo fails before the run, the field when the metrics exist.
-    static const std::vector<std::string> kBlocks = {"centroid", "marker3d", "labeling", "gaps", "joints", "subject",
-                                                     "timing", "calibration", "rigid_bodies", "subjects"};
+    static const std::vector<std::string> kBlocks = {
+        "centroid", "marker3d", "labeling",    "gaps",         "joints",
+        "subject",  "timing",   "calibration", "rigid_bodies", "subjects"};
     for (const auto& [key, value] : root["thresholds"].Entries()) {
       const bool bound = key.size() > 4 && (key.ends_with("_min") || key.ends_with("_max"));
       const std::string block = key.substr(0, key.find('.'));
       if (!bound || key.find('.') == std::string::npos ||
           std::find(kBlocks.begin(), kBlocks.end(), block) == kBlocks.end()) {
-        root["thresholds"][key].Fail("expected <block>.<field>_min or _max with block one of centroid, marker3d, labeling, "
-                                     "gaps, joints, subject, timing, calibration, rigid_bodies (rigid_bodies.NAME.field), subjects "
-                                     "(subjects.NAME.block.field)");
+        root["thresholds"][key].Fail(
+            "expected <block>.<field>_min or _max with block one of centroid, marker3d, labeling, "
+            "gaps, joints, subject, timing, calibration, rigid_bodies (rigid_bodies.NAME.field), "
+            "subjects "
+            "(subjects.NAME.block.field)");
       }
       s->thresholds[key] = value.AsDouble();
     }
@@ -612,7 +660,8 @@ sim::Prop LoadProp(const YamlNode& p) {
   const std::vector<double> size = p["size_m"].AsDoubles();
   const size_t expected = prop.shape == "cylinder" ? 2 : 3;
   if (size.size() != expected) {
-    p["size_m"].Fail(prop.shape == "cylinder" ? "expected [radius, half height]" : "expected [half x, half y, half z]");
+    p["size_m"].Fail(prop.shape == "cylinder" ? "expected [radius, half height]"
+                                              : "expected [half x, half y, half z]");
   }
   for (double v : size) {
     if (!(v > 0 && v < 20)) p["size_m"].Fail("sizes must be in (0, 20) m");
@@ -623,8 +672,9 @@ sim::Prop LoadProp(const YamlNode& p) {
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "seed", "rig", "subject", "subjects", "motion", "calibration_session", "props", "rigid_bodies", "sim",
-                    "render", "noise", "detection", "observation", "calibration", "stressors", "tracker", "ik", "thresholds"});
+  root.RequireKeys({"name", "seed", "rig", "subject", "subjects", "motion", "calibration_session",
+                    "props", "rigid_bodies", "sim", "render", "noise", "detection", "observation",
+                    "calibration", "stressors", "tracker", "ik", "thresholds"});
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -662,7 +712,8 @@ std::unique_ptr<sim::HumanoidModel> BuildModel(const Scenario& scenario) {
   mo.subject = scenario.subject;
   if (scenario.subject == sim::Subject::kHumanoid) {
     mo.height_m = scenario.subjects[0].height_m;
-    for (size_t k = 1; k < scenario.subjects.size(); ++k) mo.more_subjects_height_m.push_back(scenario.subjects[k].height_m);
+    for (size_t k = 1; k < scenario.subjects.size(); ++k)
+      mo.more_subjects_height_m.push_back(scenario.subjects[k].height_m);
   }
   mo.markers = MarkerSet::Load(scenario.marker_set);
   mo.props = scenario.props;
@@ -686,12 +737,14 @@ recon::Rig MakeNominalRig(const Scenario& scenario) {
   if (scenario.rig_from_file) return MakeTrueRig(scenario);
   sim::RingRigOptions o = scenario.rig;
   o.focal_spread = o.principal_spread_px = o.k1_spread = o.aim_spread_m = 0;
-  return scenario.camera_list.empty() ? sim::MakeRingRig(o) : sim::MakePlacedRig(scenario.camera_list, o);
+  return scenario.camera_list.empty() ? sim::MakeRingRig(o)
+                                      : sim::MakePlacedRig(scenario.camera_list, o);
 }
 
 // The twin's figures do not collide: subjects whose motions bring their pelvises closer than
 // their trunks allow would pass through each other. InputError naming them and when.
-void CheckSubjectsKeepApart(const Scenario& scenario, const sim::HumanoidModel& model, const sim::Motion& motion) {
+void CheckSubjectsKeepApart(const Scenario& scenario, const sim::HumanoidModel& model,
+                            const sim::Motion& motion) {
   constexpr double kTrunkRadiusM = 0.25;  // the reference figure's, arms aside, at 1.70 m
   constexpr double kStepS = 1.0 / 30;
   std::vector<double> qpos(static_cast<size_t>(model.model()->nq));
@@ -701,14 +754,18 @@ void CheckSubjectsKeepApart(const Scenario& scenario, const sim::HumanoidModel& 
       for (int b = a + 1; b < model.num_subjects(); ++b) {
         const sim::SubjectParts& pa = model.subject_parts(a);
         const sim::SubjectParts& pb = model.subject_parts(b);
-        const Eigen::Vector2d da(qpos[pa.qpos_adr], qpos[pa.qpos_adr + 1]), db(qpos[pb.qpos_adr], qpos[pb.qpos_adr + 1]);
+        const Eigen::Vector2d da(qpos[pa.qpos_adr], qpos[pa.qpos_adr + 1]),
+            db(qpos[pb.qpos_adr], qpos[pb.qpos_adr + 1]);
         const double apart = (da - db).norm(), needed = kTrunkRadiusM * (pa.scale + pb.scale);
         if (apart >= needed) continue;
         char when[160];
-        std::snprintf(when, sizeof when, " come within %.2f m of each other at %.2f s (their trunks need %.2f m)", apart, t,
-                      needed);
-        throw InputError(scenario.file + ": subjects " + scenario.subjects[a].name + " and " + scenario.subjects[b].name + when +
-                         ": the twin's figures do not collide, they would pass through each other; keep their motions apart");
+        std::snprintf(when, sizeof when,
+                      " come within %.2f m of each other at %.2f s (their trunks need %.2f m)",
+                      apart, t, needed);
+        throw InputError(scenario.file + ": subjects " + scenario.subjects[a].name + " and " +
+                         scenario.subjects[b].name + when +
+                         ": the twin's figures do not collide, they would pass through each other; "
+                         "keep their motions apart");
       }
     }
   }
@@ -723,7 +780,8 @@ std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::Hum
   for (int k = 0; k < model.num_subjects(); ++k) {
     const sim::SubjectParts& part = model.subject_parts(k);
     const ScenarioSubject& subject = scenario.subjects.at(k);
-    motions.push_back(sim::MakeMotionSequence(model.model(), subject.motion, subject.start, part.prefix));
+    motions.push_back(
+        sim::MakeMotionSequence(model.model(), subject.motion, subject.start, part.prefix));
     spans.push_back({part.qpos_adr, part.nq});
   }
   auto together = sim::PlayTogether(model.model()->nq, std::move(motions), std::move(spans));
@@ -740,9 +798,10 @@ void DeriveAnalyticObservation(Scenario* s) {
   ao.marker_level_dn = o.image.marker_level_dn;
   ao.black_level_dn = o.image.black_level_dn;
   // Computed detections follow the thresholds the images would have been given.
-  ao.detector = s->detection.adaptive ? capture::ThresholdsFor(capture::SensorBackground(
-                                            o.image.black_level_dn, o.image.read_noise_dn, o.image.marker_level_dn))
-                                      : s->detection.options;
+  ao.detector = s->detection.adaptive
+                    ? capture::ThresholdsFor(capture::SensorBackground(
+                          o.image.black_level_dn, o.image.read_noise_dn, o.image.marker_level_dn))
+                    : s->detection.options;
 }
 
 void OverrideGlBackend(const std::string& name, Scenario* scenario) {

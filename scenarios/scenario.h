@@ -24,13 +24,13 @@ namespace mocap::scenarios {
 
 // Joint angles: how the subject is measured and the figure solved.
 struct IkSettings {
-  ik::IkOptions options;      // refine: the least-squares refinement after the closed form
-  double tpose_s = 0.75;      // start-pose time (from the first labeled frame) measured for the
-                              // subject's figure
+  ik::IkOptions options;         // refine: the least-squares refinement after the closed form
+  double tpose_s = 0.75;         // start-pose time (from the first labeled frame) measured for the
+                                 // subject's figure
   double range_of_motion_s = 0;  // after the start pose, this much of the capture is the
                                  // range-of-motion trial (functional hips and shoulders); 0: none
-  std::string subject_file;   // a subject file to use instead (absolute, or relative to the
-                              // scenario's folder); empty: measure from the start pose
+  std::string subject_file;      // a subject file to use instead (absolute, or relative to the
+                                 // scenario's folder); empty: measure from the start pose
 };
 
 // A span of capture time, seconds from the start.
@@ -56,9 +56,9 @@ struct CameraBump {
 
 // Stressors applied to the detections (the image stays clean; see scenarios/README.md).
 struct Stressors {
-  double blob_dropout = 0;  // share of detected blobs lost, at random, every camera
-  double ghost_blobs = 0;   // bright spots added per detected blob, at random places
-  double centroid_noise_px = 0;  // Gaussian noise added to every blob's centre, px per axis
+  double blob_dropout = 0;          // share of detected blobs lost, at random, every camera
+  double ghost_blobs = 0;           // bright spots added per detected blob, at random places
+  double centroid_noise_px = 0;     // Gaussian noise added to every blob's centre, px per axis
   std::vector<TimeSpan> blackouts;  // every camera sees nothing (lights out, the subject away)
   std::vector<CameraFailure> camera_failures;
   std::vector<CameraBump> camera_bumps;
@@ -85,7 +85,6 @@ struct Stressors {
   // Soft tissue (the markers slide on the skin) is the twin's: source.twin.soft_tissue.
 };
 
-
 // How frames become image points: rendered and detected, or computed from the twin's state
 // (capture/analytic_observer.h: no rendering, for long or many-camera scenarios).
 enum class ObservationPath { kRendered, kAnalytic };
@@ -93,7 +92,8 @@ enum class ObservationPath { kRendered, kAnalytic };
 std::optional<ObservationPath> ObservationPathFromName(const std::string& name);
 struct ObservationSettings {
   ObservationPath path = ObservationPath::kRendered;
-  capture::AnalyticObserverOptions analytic;  // exposure, PSF, levels and seed follow render/noise/seed
+  capture::AnalyticObserverOptions
+      analytic;  // exposure, PSF, levels and seed follow render/noise/seed
 };
 
 // Which calibration the tracker uses (the scorer always uses the truth).
@@ -116,9 +116,9 @@ struct ScenarioRigidBody {
 // One person in the volume, wearing the marker set and following its own motion: the scenario's
 // `subject` and `motion`, or an entry of `subjects`.
 struct ScenarioSubject {
-  std::string name = "S1";         // in labels (S1:LKNE where several share the volume) and metrics
+  std::string name = "S1";  // in labels (S1:LKNE where several share the volume) and metrics
   double height_m = 1.70;
-  sim::StartPlacement start;       // where it stands in the start pose, facing which way
+  sim::StartPlacement start;  // where it stands in the start pose, facing which way
   // Where the operator tells the tracker it will stand in the start pose (with several subjects):
   // its start by default; none: wherever it does, among the markers no other subject holds (a
   // subject that walks in later).
@@ -127,31 +127,32 @@ struct ScenarioSubject {
 };
 
 struct Scenario {
-  std::string file;               // where it was read from
+  std::string file;  // where it was read from
   std::string name;
   uint64_t seed = 1;
-  sim::RingRigOptions rig;        // the ring, or (camera_list, rig_from_file) its fps, spreads and
-                                  // camera count
-  std::vector<sim::PlacedCamera> camera_list;   // rig.camera_list: cameras placed one by one
-  std::optional<recon::Rig> rig_from_file;      // rig.calibration_file: a real rig's cameras
-  std::string calibration_file_rig;             // ... that file
+  sim::RingRigOptions rig;  // the ring, or (camera_list, rig_from_file) its fps, spreads and
+                            // camera count
+  std::vector<sim::PlacedCamera> camera_list;      // rig.camera_list: cameras placed one by one
+  std::optional<recon::Rig> rig_from_file;         // rig.calibration_file: a real rig's cameras
+  std::string calibration_file_rig;                // ... that file
   sim::Subject subject = sim::Subject::kHumanoid;  // subject.kind: humanoid | calibration_tools
-  std::string models_dir;         // absolute or relative to the working directory
-  std::string marker_set;         // path of the marker-set file
+  std::string models_dir;                          // absolute or relative to the working directory
+  std::string marker_set;                          // path of the marker-set file
   // The people in the volume (humanoid scenarios: one or more; the first is `subject`'s when the
   // scenario has no `subjects` list). Their humanoids follow one another in the model.
   std::vector<ScenarioSubject> subjects = {ScenarioSubject{}};
-  std::vector<sim::Prop> props;   // occluders in the volume
-  std::vector<ScenarioRigidBody> rigid_bodies;  // also in source.twin.rigid_body_paths
-  sim::CalibrationMotionSpec calibration_session; // the tools' session (calibration_tools only)
-  capture::SimSourceOptions source;  // twin mode, image formation, GL backend, exposure, seed
+  std::vector<sim::Prop> props;                    // occluders in the volume
+  std::vector<ScenarioRigidBody> rigid_bodies;     // also in source.twin.rigid_body_paths
+  sim::CalibrationMotionSpec calibration_session;  // the tools' session (calibration_tools only)
+  capture::SimSourceOptions source;      // twin mode, image formation, GL backend, exposure, seed
   capture::DetectionSettings detection;  // thresholds per camera from its background, or fixed
   ObservationSettings observation;
   CalibrationSettings calibration;  // humanoid scenarios: the tracker's calibration
   Stressors stressors;
   IkSettings ik;
   recon::TrackerOptions tracker;  // fps is the rig's
-  std::map<std::string, double> thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
+  std::map<std::string, double>
+      thresholds;  // metric path ("timing.render_fps") -> minimum or maximum
 };
 
 // The subjects' names, in order.
@@ -184,6 +185,7 @@ recon::Rig MakeNominalRig(const Scenario& scenario);
 // Several subjects: InputError (naming them and when) where their motions bring them closer
 // than their trunks allow (CheckSubjectsKeepApart).
 std::unique_ptr<sim::Motion> MakeMotion(const Scenario& scenario, const sim::HumanoidModel& model);
-void CheckSubjectsKeepApart(const Scenario& scenario, const sim::HumanoidModel& model, const sim::Motion& motion);
+void CheckSubjectsKeepApart(const Scenario& scenario, const sim::HumanoidModel& model,
+                            const sim::Motion& motion);
 
 }  // namespace mocap::scenarios

@@ -33,20 +33,26 @@ void ExpectTargetsOn(const Sensor& sensor) {
   const PipelineResult r = RunPipeline(s, o);
   const nlohmann::json m = RunMetrics(s, r);
   const nlohmann::json& cam0 = m["detection"]["cameras"][0];
-  std::printf("| %.1f | %.0f | %.0f | %.4f | %.4f | %.5f | %.3f | %d / %d |\n", sensor.read_noise_dn, sensor.black_level_dn,
-              sensor.marker_level_dn, r.centroid.rmse_px, r.centroid.bias_px, r.centroid.recall, r.recon.ghosts_per_frame,
+  std::printf("| %.1f | %.0f | %.0f | %.4f | %.4f | %.5f | %.3f | %d / %d |\n",
+              sensor.read_noise_dn, sensor.black_level_dn, sensor.marker_level_dn,
+              r.centroid.rmse_px, r.centroid.bias_px, r.centroid.recall, r.recon.ghosts_per_frame,
               cam0["seed_threshold"].get<int>(), cam0["grow_threshold"].get<int>());
   // The noise where the marker lands: read noise, the shot noise of its own light, quantization.
-  const double sigma = std::sqrt(sensor.read_noise_dn * sensor.read_noise_dn +
-                                 s.source.image.shot_noise_dn2_per_dn * sensor.marker_level_dn + 1.0 / 12);
+  const double sigma =
+      std::sqrt(sensor.read_noise_dn * sensor.read_noise_dn +
+                s.source.image.shot_noise_dn2_per_dn * sensor.marker_level_dn + 1.0 / 12);
   if (sensor.marker_level_dn < 10 * sigma) return;
-  EXPECT_LE(r.centroid.rmse_px, 0.05) << "read " << sensor.read_noise_dn << ", black " << sensor.black_level_dn;
-  EXPECT_EQ(r.recon.ghosts, 0) << "read " << sensor.read_noise_dn << ", black " << sensor.black_level_dn;
+  EXPECT_LE(r.centroid.rmse_px, 0.05)
+      << "read " << sensor.read_noise_dn << ", black " << sensor.black_level_dn;
+  EXPECT_EQ(r.recon.ghosts, 0) << "read " << sensor.read_noise_dn << ", black "
+                               << sensor.black_level_dn;
 }
 
 void PrintHeader() {
-  std::printf("| read noise DN | black level DN | marker DN | centroid RMSE px | bias px | recall | ghosts per frame | "
-              "seed / grow (cam0) |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| read noise DN | black level DN | marker DN | centroid RMSE px | bias px | recall | ghosts "
+      "per frame | "
+      "seed / grow (cam0) |\n|---|---|---|---|---|---|---|---|\n");
 }
 
 TEST(SensorNoise, DefaultMarkersOnEverySensor) {

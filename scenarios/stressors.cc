@@ -14,15 +14,17 @@ namespace {
 // each image point of a marker moves to where that marker projected at the camera's own
 // instant. A point is a marker's when the marker's true image is the nearest, within 3 px;
 // other points (ghosts, reflections) stay.
-void ShiftToCameraTimes(const Stressors& s, const recon::Rig& rig, const sim::GroundTruthFrame& truth,
-                        std::mt19937_64* rng, recon::ObservationFrame* frame) {
+void ShiftToCameraTimes(const Stressors& s, const recon::Rig& rig,
+                        const sim::GroundTruthFrame& truth, std::mt19937_64* rng,
+                        recon::ObservationFrame* frame) {
   constexpr double kOwnImagePx = 3.0;
   std::normal_distribution<double> jitter(0, s.timing_jitter_us * 1e-6);
   const size_t markers = truth.marker_world.size();
   std::vector<std::optional<Eigen::Vector2d>> now(markers);
   for (size_t c = 0; c < frame->cameras.size() && c < rig.cameras.size(); ++c) {
-    const double dt = (s.camera_time_offsets_us.empty() ? 0.0 : s.camera_time_offsets_us[c] * 1e-6) +
-                      (s.timing_jitter_us > 0 ? jitter(*rng) : 0.0);
+    const double dt =
+        (s.camera_time_offsets_us.empty() ? 0.0 : s.camera_time_offsets_us[c] * 1e-6) +
+        (s.timing_jitter_us > 0 ? jitter(*rng) : 0.0);
     for (size_t m = 0; m < markers; ++m) now[m] = rig.cameras[c].Project(truth.marker_world[m]);
     for (recon::ImagePoint& p : frame->cameras[c]) {
       int nearest = -1;
@@ -33,7 +35,8 @@ void ShiftToCameraTimes(const Stressors& s, const recon::Rig& rig, const sim::Gr
         if (d < best) best = d, nearest = static_cast<int>(m);
       }
       if (nearest < 0) continue;
-      const auto then = rig.cameras[c].Project(truth.marker_world[nearest] + dt * truth.marker_velocity[nearest]);
+      const auto then =
+          rig.cameras[c].Project(truth.marker_world[nearest] + dt * truth.marker_velocity[nearest]);
       if (then) p.pixel += *then - *now[nearest];
     }
   }
@@ -41,15 +44,17 @@ void ShiftToCameraTimes(const Stressors& s, const recon::Rig& rig, const sim::Gr
 
 }  // namespace
 
-void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig, const sim::GroundTruthFrame& truth,
-                             std::mt19937_64* rng, recon::ObservationFrame* frame) {
+void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig,
+                             const sim::GroundTruthFrame& truth, std::mt19937_64* rng,
+                             recon::ObservationFrame* frame) {
   const double time_s = truth.time_s;
   for (const TimeSpan& b : s.blackouts) {
     if (!b.Contains(time_s)) continue;
     for (auto& points : frame->cameras) points.clear();
     return;
   }
-  if (s.timing_jitter_us > 0 || !s.camera_time_offsets_us.empty()) ShiftToCameraTimes(s, rig, truth, rng, frame);
+  if (s.timing_jitter_us > 0 || !s.camera_time_offsets_us.empty())
+    ShiftToCameraTimes(s, rig, truth, rng, frame);
   const int cams = static_cast<int>(std::min(frame->cameras.size(), rig.cameras.size()));
   for (const CameraFailure& f : s.camera_failures) {
     if (f.camera < cams && f.span.Contains(time_s)) frame->cameras[f.camera].clear();
@@ -58,14 +63,17 @@ void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig, const si
     if (b.camera >= cams || time_s < b.start_s) continue;
     // The camera turned, its calibration not: every point moves as the turned camera sees it.
     const recon::Camera& cam = rig.cameras[b.camera].intrinsics;
-    const Eigen::Matrix3d turn = Eigen::AngleAxisd(b.angle_deg * M_PI / 180, b.axis).toRotationMatrix().transpose();
+    const Eigen::Matrix3d turn =
+        Eigen::AngleAxisd(b.angle_deg * M_PI / 180, b.axis).toRotationMatrix().transpose();
     std::vector<recon::ImagePoint> moved;
     for (recon::ImagePoint p : frame->cameras[b.camera]) {
       const Eigen::Vector2d xy = recon::CamFromImg(cam, p.pixel);
       const Eigen::Vector3d ray = turn * Eigen::Vector3d(xy.x(), xy.y(), 1);
       if (ray.z() <= 0) continue;
       p.pixel = recon::ImgFromCam(cam, ray);
-      if (p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > cam.width - 1 || p.pixel.y() > cam.height - 1) continue;
+      if (p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > cam.width - 1 ||
+          p.pixel.y() > cam.height - 1)
+        continue;
       moved.push_back(p);
     }
     frame->cameras[b.camera] = std::move(moved);
@@ -74,9 +82,12 @@ void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig, const si
     for (int c = 0; c < cams; ++c) {
       const auto pixel = rig.cameras[c].Project(spot);
       const recon::Camera& cam = rig.cameras[c].intrinsics;
-      if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > cam.width - 1 || pixel->y() > cam.height - 1) continue;
+      if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > cam.width - 1 ||
+          pixel->y() > cam.height - 1)
+        continue;
       bool failed = false;
-      for (const CameraFailure& f : s.camera_failures) failed = failed || (f.camera == c && f.span.Contains(time_s));
+      for (const CameraFailure& f : s.camera_failures)
+        failed = failed || (f.camera == c && f.span.Contains(time_s));
       if (!failed) frame->cameras[c].push_back({*pixel, false});
     }
   }
@@ -86,7 +97,8 @@ void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig, const si
     std::vector<recon::ImagePoint>& pts = frame->cameras[c];
     const size_t original = pts.size();
     if (s.blob_dropout > 0) {
-      pts.erase(std::remove_if(pts.begin(), pts.end(), [&](const recon::ImagePoint&) { return u(*rng) < s.blob_dropout; }),
+      pts.erase(std::remove_if(pts.begin(), pts.end(),
+                               [&](const recon::ImagePoint&) { return u(*rng) < s.blob_dropout; }),
                 pts.end());
     }
     if (s.centroid_noise_px > 0) {
@@ -109,13 +121,15 @@ FrameDropper::FrameDropper(const Stressors& s, uint64_t seed)
     : rate_(s.dropped_frames), burst_(s.dropped_frame_burst), rng_(seed * 6151 + 5) {}
 
 bool FrameDropper::Drop() {
-  if (rate_ > 0 && left_ == 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < rate_) left_ = burst_;
+  if (rate_ > 0 && left_ == 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < rate_)
+    left_ = burst_;
   if (left_ == 0) return false;
   --left_;
   return true;
 }
 
-recon::Rig WithCalibrationError(const recon::Rig& rig, const Stressors::CalibrationError& error, uint64_t seed) {
+recon::Rig WithCalibrationError(const recon::Rig& rig, const Stressors::CalibrationError& error,
+                                uint64_t seed) {
   recon::Rig off = rig;
   if (!error.any()) return off;
   std::mt19937_64 rng(seed * 104729 + 3);
@@ -127,9 +141,11 @@ recon::Rig WithCalibrationError(const recon::Rig& rig, const Stressors::Calibrat
   };
   for (recon::RigCamera& cam : off.cameras) {
     const Eigen::Vector3d centre = cam.CenterInWorld() + gaussian3(error.position_mm / 1000);
-    const Eigen::Vector3d turn = gaussian3(error.rotation_deg * M_PI / 180);  // in the camera's frame
+    const Eigen::Vector3d turn =
+        gaussian3(error.rotation_deg * M_PI / 180);  // in the camera's frame
     const Eigen::Quaterniond rotation =
-        (Eigen::Quaterniond(Eigen::AngleAxisd(turn.norm(), turn.norm() > 0 ? turn.normalized() : Eigen::Vector3d::UnitX())) *
+        (Eigen::Quaterniond(Eigen::AngleAxisd(
+             turn.norm(), turn.norm() > 0 ? turn.normalized() : Eigen::Vector3d::UnitX())) *
          cam.cam_from_world.rotation)
             .normalized();
     cam.cam_from_world = {rotation, -(rotation * centre)};

@@ -16,8 +16,9 @@ namespace mocap::scenarios {
 // Changes one frame set's detections as the stressors say, in the order they would happen: a
 // blackout; cameras exposing off the rig's instant; failed and bumped cameras; reflections;
 // blobs lost at random; centroid noise; bright spots added at random. `rig` is the true one.
-void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig, const sim::GroundTruthFrame& truth,
-                             std::mt19937_64* rng, recon::ObservationFrame* frame);
+void ApplyDetectionStressors(const Stressors& s, const recon::Rig& rig,
+                             const sim::GroundTruthFrame& truth, std::mt19937_64* rng,
+                             recon::ObservationFrame* frame);
 
 // Which frame sets are lost on the way (Stressors::dropped_frames, in bursts), frame by frame,
 // from its own seeded stream (dropping frames changes no other stressor's draws).
@@ -35,6 +36,7 @@ class FrameDropper {
 
 // The tracker's rig with the scenario's calibration error applied (seeded by `seed`); the rig
 // itself when there is none.
-recon::Rig WithCalibrationError(const recon::Rig& rig, const Stressors::CalibrationError& error, uint64_t seed);
+recon::Rig WithCalibrationError(const recon::Rig& rig, const Stressors::CalibrationError& error,
+                                uint64_t seed);
 
 }  // namespace mocap::scenarios

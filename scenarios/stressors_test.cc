@@ -36,7 +36,8 @@ TEST(Stressors, AreReadWithTheirDefaults) {
   const Scenario s = Load(
       "  dropped_frames: 0.02\n  dropped_frame_burst: 4\n  timing_jitter_us: 30\n"
       "  camera_time_offsets_us: [0, 10, 0, 0, -20, 0]\n"
-      "  calibration_error: {position_mm: 0.5, rotation_deg: 0.01}\n  soft_tissue: {mm_per_rad: 8}\n");
+      "  calibration_error: {position_mm: 0.5, rotation_deg: 0.01}\n  soft_tissue: {mm_per_rad: "
+      "8}\n");
   EXPECT_DOUBLE_EQ(s.stressors.dropped_frames, 0.02);
   EXPECT_EQ(s.stressors.dropped_frame_burst, 4);
   EXPECT_DOUBLE_EQ(s.stressors.timing_jitter_us, 30);
@@ -52,17 +53,26 @@ TEST(Stressors, AreReadWithTheirDefaults) {
 
 TEST(Stressors, BadValuesNameFileLineAndKey) {
   std::string msg = StressorsErrorOf("  dropped_frames: 0.7\n");
-  EXPECT_NE(msg.find("stressors_scenario.yaml:5: stressors.dropped_frames: must be in [0, 0.5)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stressors_scenario.yaml:5: stressors.dropped_frames: must be in [0, 0.5)"),
+            std::string::npos)
+      << msg;
   msg = StressorsErrorOf("  dropped_frame_burst: 0\n");
   EXPECT_NE(msg.find(":5: stressors.dropped_frame_burst"), std::string::npos) << msg;
   msg = StressorsErrorOf("  timing_jitter_us: 5000\n");
-  EXPECT_NE(msg.find("stressors.timing_jitter_us: must be 0 .. one frame period"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stressors.timing_jitter_us: must be 0 .. one frame period"),
+            std::string::npos)
+      << msg;
   msg = StressorsErrorOf("  camera_time_offsets_us: [0, 10]\n");
-  EXPECT_NE(msg.find("stressors.camera_time_offsets_us: needs one offset per camera (6), got 2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stressors.camera_time_offsets_us: needs one offset per camera (6), got 2"),
+            std::string::npos)
+      << msg;
   msg = StressorsErrorOf("  calibration_error: {rotation_deg: 9}\n");
-  EXPECT_NE(msg.find("stressors.calibration_error.rotation_deg: must be 0 .. 5 deg"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stressors.calibration_error.rotation_deg: must be 0 .. 5 deg"),
+            std::string::npos)
+      << msg;
   msg = StressorsErrorOf("  calibration_error: {position: 1}\n");
-  EXPECT_NE(msg.find("stressors.calibration_error.position: unknown key"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stressors.calibration_error.position: unknown key"), std::string::npos)
+      << msg;
   msg = StressorsErrorOf("  soft_tissue: {mm_per_rad: -1}\n");
   EXPECT_NE(msg.find("stressors.soft_tissue.mm_per_rad"), std::string::npos) << msg;
   msg = StressorsErrorOf("  soft_tissue: {amplitude_mm: 5}\n");
@@ -89,7 +99,8 @@ TEST(Stressors, ACameraOffTheRigsInstantSeesTheMarkersThen) {
   ApplyDetectionStressors(s, rig, truth, &rng, &shifted);
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const double dt = s.camera_time_offsets_us[c] * 1e-6;
-    const Eigen::Vector2d moving = *rig.cameras[c].Project(truth.marker_world[0] + dt * truth.marker_velocity[0]);
+    const Eigen::Vector2d moving =
+        *rig.cameras[c].Project(truth.marker_world[0] + dt * truth.marker_velocity[0]);
     EXPECT_LT((shifted.cameras[c][0].pixel - moving).norm(), 1e-9) << c;
     EXPECT_EQ(shifted.cameras[c][1].pixel, frame.cameras[c][1].pixel) << c;  // not moving
     EXPECT_EQ(shifted.cameras[c][2].pixel, frame.cameras[c][2].pixel) << c;  // the ghost
@@ -107,7 +118,9 @@ TEST(Stressors, ACameraOffTheRigsInstantSeesTheMarkersThen) {
     ApplyDetectionStressors(s, rig, truth, &rng, &jittered);
     for (size_t c = 0; c < rig.cameras.size(); ++c) {
       const Eigen::Vector2d image_velocity =
-          (*rig.cameras[c].Project(truth.marker_world[0] + 1e-6 * truth.marker_velocity[0]) - frame.cameras[c][0].pixel) / 1e-6;
+          (*rig.cameras[c].Project(truth.marker_world[0] + 1e-6 * truth.marker_velocity[0]) -
+           frame.cameras[c][0].pixel) /
+          1e-6;
       const Eigen::Vector2d moved = jittered.cameras[c][0].pixel - frame.cameras[c][0].pixel;
       const double dt = moved.dot(image_velocity) / image_velocity.squaredNorm();
       sum2 += dt * dt;
@@ -158,7 +171,8 @@ TEST(Stressors, CalibrationErrorMovesTurnsAndScalesEveryCameraBySeed) {
   EXPECT_NEAR(std::sqrt(centre2 / 24), std::sqrt(3.0) * 1.0, 0.5);
   EXPECT_NEAR(std::sqrt(turn2 / 24), std::sqrt(3.0) * 0.05, 0.025);
   EXPECT_NEAR(std::sqrt(focal2 / 24), 0.1, 0.05);
-  const recon::Rig again = WithCalibrationError(rig, error, 1), other = WithCalibrationError(rig, error, 2);
+  const recon::Rig again = WithCalibrationError(rig, error, 1),
+                   other = WithCalibrationError(rig, error, 2);
   EXPECT_EQ(again.cameras[3].CenterInWorld(), off.cameras[3].CenterInWorld());
   EXPECT_NE(other.cameras[3].CenterInWorld(), off.cameras[3].CenterInWorld());
 }

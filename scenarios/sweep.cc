@@ -22,8 +22,12 @@ constexpr double kAccuracyTarget = 0.999, kJointsTargetDeg = 1.5;
 
 using Rng = std::mt19937_64;
 
-double Uniform(Rng* rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(*rng); }
-int UniformInt(Rng* rng, int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(*rng); }
+double Uniform(Rng* rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(*rng);
+}
+int UniformInt(Rng* rng, int lo, int hi) {
+  return std::uniform_int_distribution<int>(lo, hi)(*rng);
+}
 
 // Points of the capture volume (a cylinder 3 m across, 2 m high): its axis, rings at 0.5, 1.0
 // and 1.5 m, from the floor to the top.
@@ -44,7 +48,8 @@ std::vector<Eigen::Vector3d> VolumeSamples() {
 bool InImage(const recon::RigCamera& c, const Eigen::Vector3d& p) {
   if ((c.cam_from_world * p).z() < 0.3) return false;
   const auto px = c.Project(p);
-  return px && px->x() >= 0 && px->y() >= 0 && px->x() <= c.intrinsics.width - 1 && px->y() <= c.intrinsics.height - 1;
+  return px && px->x() >= 0 && px->y() >= 0 && px->x() <= c.intrinsics.width - 1 &&
+         px->y() <= c.intrinsics.height - 1;
 }
 
 }  // namespace
@@ -73,15 +78,17 @@ void DrawLens(Rng* rng, sim::PlacedCamera* cam) {
     widest = std::max(widest, std::acos(std::clamp(axis.dot(ray), -1.0, 1.0)));
   }
   const double half_angle = std::min(widest, 60 * M_PI / 180) * Uniform(rng, 0.95, 1.15);
-  cam->focal_px = 0.5 * std::min(cam->width, cam->height) / std::tan(std::min(half_angle, 75 * M_PI / 180));
+  cam->focal_px =
+      0.5 * std::min(cam->width, cam->height) / std::tan(std::min(half_angle, 75 * M_PI / 180));
   const double half_diagonal = 0.5 * std::hypot(cam->width, cam->height);
   if (UniformInt(rng, 0, 1) == 0) {
     cam->model = "pixel_radial";
     cam->distortion = {Uniform(rng, 0.0, 0.03) / (half_diagonal * half_diagonal)};
   } else {
     cam->model = "brown_conrady";
-    cam->distortion = {Uniform(rng, -0.25, 0.05), Uniform(rng, -0.02, 0.1), Uniform(rng, -1e-3, 1e-3),
-                       Uniform(rng, -1e-3, 1e-3), Uniform(rng, -0.02, 0.02)};
+    cam->distortion = {Uniform(rng, -0.25, 0.05), Uniform(rng, -0.02, 0.1),
+                       Uniform(rng, -1e-3, 1e-3), Uniform(rng, -1e-3, 1e-3),
+                       Uniform(rng, -0.02, 0.02)};
   }
 }
 
@@ -90,7 +97,8 @@ sim::PlacedCamera Camera(Rng* rng, const Eigen::Vector3d& position) {
   c.position_m = position;
   // Drawn z first, then y and x, in statements of their own: the arguments of one call are
   // evaluated in an order the compiler picks (core/random_draws.h).
-  const double aim_z = Uniform(rng, 0.6, 1.2), aim_y = Uniform(rng, -0.3, 0.3), aim_x = Uniform(rng, -0.3, 0.3);
+  const double aim_z = Uniform(rng, 0.6, 1.2), aim_y = Uniform(rng, -0.3, 0.3),
+               aim_x = Uniform(rng, -0.3, 0.3);
   c.look_at_m = Eigen::Vector3d(aim_x, aim_y, aim_z);
   DrawLens(rng, &c);
   return c;
@@ -105,21 +113,24 @@ std::vector<sim::PlacedCamera> DrawCameras(Rng* rng, const std::string& layout, 
     const double radius = Uniform(rng, 2.6, 6.0), h = height(), first = Uniform(rng, 0, 2 * M_PI);
     for (int i = 0; i < count; ++i) {
       const double a = first + 2 * M_PI * i / count + Uniform(rng, -0.1, 0.1);
-      cams.push_back(Camera(rng, {radius * std::cos(a), radius * std::sin(a), h + Uniform(rng, -0.1, 0.1)}));
+      cams.push_back(
+          Camera(rng, {radius * std::cos(a), radius * std::sin(a), h + Uniform(rng, -0.1, 0.1)}));
     }
   };
   auto in_corners = [&](int count) {
     for (int i = 0; i < count; ++i) {
       const int corner = i % 4;
-      cams.push_back(Camera(rng, {(corner & 1 ? 1 : -1) * half_x, (corner & 2 ? 1 : -1) * half_y, height()}));
+      cams.push_back(
+          Camera(rng, {(corner & 1 ? 1 : -1) * half_x, (corner & 2 ? 1 : -1) * half_y, height()}));
     }
   };
   auto along_walls = [&](int count) {
     for (int i = 0; i < count; ++i) {
       const int wall = UniformInt(rng, 0, 3);
       const double along = Uniform(rng, -0.9, 0.9);
-      const Eigen::Vector3d p = wall < 2 ? Eigen::Vector3d((wall == 0 ? 1 : -1) * half_x, along * half_y, height())
-                                         : Eigen::Vector3d(along * half_x, (wall == 2 ? 1 : -1) * half_y, height());
+      const Eigen::Vector3d p =
+          wall < 2 ? Eigen::Vector3d((wall == 0 ? 1 : -1) * half_x, along * half_y, height())
+                   : Eigen::Vector3d(along * half_x, (wall == 2 ? 1 : -1) * half_y, height());
       cams.push_back(Camera(rng, p));
     }
   };
@@ -139,16 +150,21 @@ std::vector<sim::PlacedCamera> DrawCameras(Rng* rng, const std::string& layout, 
 }
 
 nlohmann::json CameraJson(const sim::PlacedCamera& c) {
-  return {{"name", c.name},         {"position_m", {c.position_m.x(), c.position_m.y(), c.position_m.z()}},
-          {"look_at_m", {c.look_at_m.x(), c.look_at_m.y(), c.look_at_m.z()}}, {"width", c.width},
-          {"height", c.height},     {"focal_px", c.focal_px},
-          {"model", c.model},       {"distortion", c.distortion}};
+  return {{"name", c.name},
+          {"position_m", {c.position_m.x(), c.position_m.y(), c.position_m.z()}},
+          {"look_at_m", {c.look_at_m.x(), c.look_at_m.y(), c.look_at_m.z()}},
+          {"width", c.width},
+          {"height", c.height},
+          {"focal_px", c.focal_px},
+          {"model", c.model},
+          {"distortion", c.distortion}};
 }
 
 // The subject: anywhere in the volume with its motion's path inside it, any heading, one of the
 // library's motions after the start pose.
 void DrawSubject(Rng* rng, Scenario* s, nlohmann::json* drawn) {
-  static const char* kMotions[] = {"walk", "turn", "squat", "reach_across", "crouch", "arm_circles", "jumping_jacks"};
+  static const char* kMotions[] = {"walk",   "turn",        "squat",        "reach_across",
+                                   "crouch", "arm_circles", "jumping_jacks"};
   sim::ClipSpec clip;
   clip.type = kMotions[UniformInt(rng, 0, 6)];
   clip.duration_s = 1.5;
@@ -157,17 +173,19 @@ void DrawSubject(Rng* rng, Scenario* s, nlohmann::json* drawn) {
   s->subjects[0].height_m = Uniform(rng, 1.4, 2.1);
   s->subjects[0].start.heading_rad = Uniform(rng, -M_PI, M_PI);
   const double travel = clip.type == "walk" ? clip.speed * clip.duration_s : 0.0;
-  const Eigen::Vector2d heading(std::cos(s->subjects[0].start.heading_rad), std::sin(s->subjects[0].start.heading_rad));
+  const Eigen::Vector2d heading(std::cos(s->subjects[0].start.heading_rad),
+                                std::sin(s->subjects[0].start.heading_rad));
   do {
     const double r = 1.0 * std::sqrt(Uniform(rng, 0, 1)), a = Uniform(rng, -M_PI, M_PI);
     s->subjects[0].start.position = Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
   } while ((s->subjects[0].start.position + travel * heading).norm() > 1.2);
   s->subjects[0].motion = {clip};
-  (*drawn)["subject"] = {{"height_m", s->subjects[0].height_m},
-                         {"start_xy_m", {s->subjects[0].start.position.x(), s->subjects[0].start.position.y()}},
-                         {"heading_deg", s->subjects[0].start.heading_rad * 180 / M_PI},
-                         {"motion", clip.type},
-                         {"speed", clip.speed}};
+  (*drawn)["subject"] = {
+      {"height_m", s->subjects[0].height_m},
+      {"start_xy_m", {s->subjects[0].start.position.x(), s->subjects[0].start.position.y()}},
+      {"heading_deg", s->subjects[0].start.heading_rad * 180 / M_PI},
+      {"motion", clip.type},
+      {"speed", clip.speed}};
 }
 
 void DrawSensor(Rng* rng, Scenario* s, nlohmann::json* drawn) {
@@ -175,7 +193,8 @@ void DrawSensor(Rng* rng, Scenario* s, nlohmann::json* drawn) {
   im.read_noise_dn = Uniform(rng, 0.5, 4.0);
   im.black_level_dn = std::round(Uniform(rng, 0, 16));
   im.marker_level_dn = Uniform(rng, 80, 250);
-  (*drawn)["sensor"] = {{"read_noise_dn", im.read_noise_dn}, {"black_level_dn", im.black_level_dn},
+  (*drawn)["sensor"] = {{"read_noise_dn", im.read_noise_dn},
+                        {"black_level_dn", im.black_level_dn},
                         {"marker_level_dn", im.marker_level_dn}};
 }
 
@@ -184,35 +203,43 @@ void Judge(const nlohmann::json& m, SweepCase* c) {
   auto number = [&](const char* block, const char* field) {
     return m[block][field].is_number() ? m[block][field].get<double>() : std::nan("");
   };
-  c->figures = {{"centre_error_mm_max", m["calibration"].value("center_error_mm_max", std::nan(""))},
-                {"rotation_error_deg_max", m["calibration"].value("rotation_error_deg_max", std::nan(""))},
-                {"labeling_accuracy", m["labeling"]["accuracy"]},
-                {"swaps", m["labeling"]["swaps"]},
-                {"recall", m["marker3d"]["recall"]},
-                {"ghosts_per_frame", m["marker3d"]["ghosts_per_frame"]},
-                {"joints_deg_mean", m["joints"]["rmse_deg_mean"]},
-                {"centroid_rmse_px", m["centroid"]["rmse_px"]}};
+  c->figures = {
+      {"centre_error_mm_max", m["calibration"].value("center_error_mm_max", std::nan(""))},
+      {"rotation_error_deg_max", m["calibration"].value("rotation_error_deg_max", std::nan(""))},
+      {"labeling_accuracy", m["labeling"]["accuracy"]},
+      {"swaps", m["labeling"]["swaps"]},
+      {"recall", m["marker3d"]["recall"]},
+      {"ghosts_per_frame", m["marker3d"]["ghosts_per_frame"]},
+      {"joints_deg_mean", m["joints"]["rmse_deg_mean"]},
+      {"centroid_rmse_px", m["centroid"]["rmse_px"]}};
   auto fail = [&](const std::string& stage, const std::string& reason) {
     c->pass = false;
     c->stage = stage;
     c->reason = reason;
   };
   c->pass = true;
-  const double centre = number("calibration", "center_error_mm_max"), turn = number("calibration", "rotation_error_deg_max");
+  const double centre = number("calibration", "center_error_mm_max"),
+               turn = number("calibration", "rotation_error_deg_max");
   char text[160];
-  if (m["calibration"].contains("reason")) return fail("calibration", m["calibration"]["reason"].get<std::string>());
+  if (m["calibration"].contains("reason"))
+    return fail("calibration", m["calibration"]["reason"].get<std::string>());
   if (!(centre <= kCentreTargetMm) || !(turn <= kRotationTargetDeg)) {
-    std::snprintf(text, sizeof text, "camera centres %.3f mm, rotation %.4f deg off the truth (targets 2 mm, 0.05 deg)", centre, turn);
+    std::snprintf(
+        text, sizeof text,
+        "camera centres %.3f mm, rotation %.4f deg off the truth (targets 2 mm, 0.05 deg)", centre,
+        turn);
     return fail("calibration", text);
   }
-  if (m["labeling"].contains("reason")) return fail("labeling", m["labeling"]["reason"].get<std::string>());
+  if (m["labeling"].contains("reason"))
+    return fail("labeling", m["labeling"]["reason"].get<std::string>());
   const double accuracy = number("labeling", "accuracy");
   const int swaps = m["labeling"]["swaps"].get<int>();
   if (!(accuracy >= kAccuracyTarget) || swaps > 0) {
     std::snprintf(text, sizeof text, "labeling %.5f, %d swaps (targets 0.999, 0)", accuracy, swaps);
     return fail("labeling", text);
   }
-  if (m["joints"].contains("reason")) return fail("joints", m["joints"]["reason"].get<std::string>());
+  if (m["joints"].contains("reason"))
+    return fail("joints", m["joints"]["reason"].get<std::string>());
   const double joints = number("joints", "rmse_deg_mean");
   if (!(joints <= kJointsTargetDeg)) {
     std::snprintf(text, sizeof text, "joints %.3f deg mean (target 1.5 deg)", joints);
@@ -221,8 +248,8 @@ void Judge(const nlohmann::json& m, SweepCase* c) {
 }
 
 nlohmann::json CaseJson(const SweepCase& c) {
-  nlohmann::json j = {{"index", c.index}, {"rendered", c.rendered}, {"redrawn", c.redrawn},
-                      {"drawn", c.drawn}, {"pass", c.pass},         {"figures", c.figures},
+  nlohmann::json j = {{"index", c.index},  {"rendered", c.rendered}, {"redrawn", c.redrawn},
+                      {"drawn", c.drawn},  {"pass", c.pass},         {"figures", c.figures},
                       {"wall_s", c.wall_s}};
   if (!c.pass) {
     j["stage"] = c.stage;
@@ -246,7 +273,8 @@ SweepCase JudgeCase(const nlohmann::json& metrics) {
   return c;
 }
 
-Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered, int* redrawn, nlohmann::json* drawn) {
+Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered, int* redrawn,
+                  nlohmann::json* drawn) {
   Rng rng(seed * 1000003 + static_cast<uint64_t>(index) * 7919 + 11);
   static const char* kLayouts[] = {"ring", "corners", "walls", "mixed"};
   Scenario s = base;
@@ -260,7 +288,9 @@ Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered,
   s.observation.path = rendered ? ObservationPath::kRendered : ObservationPath::kAnalytic;
   *redrawn = 0;
   for (;; ++*redrawn) {
-    if (*redrawn > kMaxRedraws) throw RuntimeFailure("sweep: no capturable studio in " + std::to_string(kMaxRedraws) + " draws");
+    if (*redrawn > kMaxRedraws)
+      throw RuntimeFailure("sweep: no capturable studio in " + std::to_string(kMaxRedraws) +
+                           " draws");
     const std::string layout = kLayouts[UniformInt(&rng, 0, 3)];
     const int n = UniformInt(&rng, 4, 16);
     s.camera_list = DrawCameras(&rng, layout, n);
@@ -284,8 +314,8 @@ Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered,
   return s;
 }
 
-SweepCase RunCase(const Scenario& s, int index, uint64_t seed, bool rendered, int redrawn, const nlohmann::json& drawn,
-                  const std::atomic<bool>* stop) {
+SweepCase RunCase(const Scenario& s, int index, uint64_t seed, bool rendered, int redrawn,
+                  const nlohmann::json& drawn, const std::atomic<bool>* stop) {
   SweepCase c;
   c.index = index;
   c.seed = seed;
@@ -313,7 +343,8 @@ SweepCase RunCase(const Scenario& s, int index, uint64_t seed, bool rendered, in
   return c;
 }
 
-nlohmann::json RunSweep(const Scenario& base, const SweepOptions& o, const std::function<void(const SweepCase&, int)>& on_case) {
+nlohmann::json RunSweep(const Scenario& base, const SweepOptions& o,
+                        const std::function<void(const SweepCase&, int)>& on_case) {
   if (const std::string problem = o.Validate(); !problem.empty()) throw InputError(problem);
   std::vector<SweepCase> done(o.cases);
   std::vector<bool> ran(o.cases, false);
@@ -363,8 +394,11 @@ nlohmann::json RunSweep(const Scenario& base, const SweepOptions& o, const std::
     redrawn += c.redrawn;
     wall.push_back(c.wall_s);
   }
-  out["summary"] = {{"cases", cases}, {"passed", passed}, {"redrawn", redrawn},
-                    {"rendered", std::min(o.rendered, cases)}, {"interrupted", cases < o.cases}};
+  out["summary"] = {{"cases", cases},
+                    {"passed", passed},
+                    {"redrawn", redrawn},
+                    {"rendered", std::min(o.rendered, cases)},
+                    {"interrupted", cases < o.cases}};
   if (!wall.empty()) {
     std::nth_element(wall.begin(), wall.begin() + wall.size() / 2, wall.end());
     out["summary"]["wall_s_median"] = wall[wall.size() / 2];

@@ -16,11 +16,10 @@
 // Targets: calibration centres within 2 mm and rotations within 0.05 deg of the truth, the world
 // trusted; labeling 99.9% or better, no swap; joints 1.5 deg mean at most.
 
-#include <nlohmann/json.hpp>
-
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "scenarios/scenario.h"
@@ -30,21 +29,21 @@ namespace mocap::scenarios {
 struct SweepOptions {
   int cases = 20;
   uint64_t seed = 1;
-  int rendered = 0;   // the first `rendered` cases are rendered and detected; the rest analytic
-  int threads = 1;    // analytic cases run side by side
+  int rendered = 0;  // the first `rendered` cases are rendered and detected; the rest analytic
+  int threads = 1;   // analytic cases run side by side
   const std::atomic<bool>* stop = nullptr;  // set from outside (Ctrl-C): no case starts after it,
                                             // a case running stops; the rest are not run
-  std::string Validate() const;  // empty when valid, else the flag and what is wrong
+  std::string Validate() const;             // empty when valid, else the flag and what is wrong
 };
 
 struct SweepCase {
   int index = 0;
   uint64_t seed = 0;
   bool rendered = false;
-  int redrawn = 0;         // draws thrown away before this one (uncapturable)
-  nlohmann::json drawn;    // what was drawn
+  int redrawn = 0;       // draws thrown away before this one (uncapturable)
+  nlohmann::json drawn;  // what was drawn
   bool pass = false;
-  std::string stage;       // where it failed: calibration, labeling, joints, error
+  std::string stage;  // where it failed: calibration, labeling, joints, error
   std::string reason;
   nlohmann::json figures;  // the judged figures
   double wall_s = 0;
@@ -56,14 +55,15 @@ bool SeenByThreeCameras(const recon::Rig& rig);
 
 // Draws case `index` of a sweep seeded `seed` on `base` (its models, marker set and defaults):
 // the scenario and what was drawn; `redrawn` counts the uncapturable draws thrown away.
-Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered, int* redrawn, nlohmann::json* drawn);
+Scenario DrawCase(const Scenario& base, uint64_t seed, int index, bool rendered, int* redrawn,
+                  nlohmann::json* drawn);
 
 // Judges a run's metrics.json against the targets (pass, or the stage and reason).
 SweepCase JudgeCase(const nlohmann::json& metrics);
 
 // Runs one drawn case end to end and judges it (`stop`: see SweepOptions).
-SweepCase RunCase(const Scenario& scenario, int index, uint64_t seed, bool rendered, int redrawn, const nlohmann::json& drawn,
-                  const std::atomic<bool>* stop = nullptr);
+SweepCase RunCase(const Scenario& scenario, int index, uint64_t seed, bool rendered, int redrawn,
+                  const nlohmann::json& drawn, const std::atomic<bool>* stop = nullptr);
 
 // The whole sweep; `on_case` after each case (in the order they finish). Stopped, it holds the
 // cases finished (summary.interrupted true, summary.cases the cases run).

@@ -65,10 +65,12 @@ TEST(Sweep, SmallSweepJudgesEveryCase) {
                 c.value("reason", std::string()).c_str());
     passed += c["pass"].get<bool>();
     if (!c["pass"].get<bool>()) {
-      EXPECT_TRUE(c["stage"] == "calibration" || c["stage"] == "labeling" || c["stage"] == "joints" || c["stage"] == "error");
+      EXPECT_TRUE(c["stage"] == "calibration" || c["stage"] == "labeling" ||
+                  c["stage"] == "joints" || c["stage"] == "error");
       EXPECT_FALSE(c["reason"].get<std::string>().empty());
     }
-    EXPECT_TRUE(c["figures"]["labeling_accuracy"].is_number() || c["figures"]["labeling_accuracy"].is_null());
+    EXPECT_TRUE(c["figures"]["labeling_accuracy"].is_number() ||
+                c["figures"]["labeling_accuracy"].is_null());
     EXPECT_GT(c["wall_s"].get<double>(), 0);
   }
   EXPECT_EQ(sweep["summary"]["cases"], 3);
@@ -78,7 +80,8 @@ TEST(Sweep, SmallSweepJudgesEveryCase) {
 // The target on a small fixed sweep: 98% of the cases calibrate and track. Out of reach
 // so far: of these 8 (seed 1), case 0 (five cameras in the corners, a squat: a wrist marker merged
 // in three cameras, 93.8% labeling) and case 2 (five cameras: a wrist marker never measured in
-// the start pose, so the subject never is) fail; docs/studios_and_sensors.md has the 200-case sweep.
+// the start pose, so the subject never is) fail; docs/studios_and_sensors.md has the 200-case
+// sweep.
 TEST(Sweep, DISABLED_SmallSweepMeetsTheTargets) {
   SweepOptions o;
   o.cases = 8;

@@ -34,14 +34,17 @@ class CalibrationMotion : public Motion {
     }
   }
 
-  double duration_s() const override { return spec_.lframe_s + kCalibrationPhaseGapS + spec_.wand_s; }
+  double duration_s() const override {
+    return spec_.lframe_s + kCalibrationPhaseGapS + spec_.wand_s;
+  }
 
   void Sample(double t, double* qpos) const override {
     t = std::clamp(t, 0.0, duration_s());
     std::fill(qpos, qpos + nq_, 0.0);
     const bool lframe_phase = t < spec_.lframe_s;
     const double tau = t - spec_.lframe_s - kCalibrationPhaseGapS;
-    Place(lframe_adr_, lframe_phase ? Eigen::Vector3d::Zero() : kParked, Eigen::Quaterniond::Identity(), qpos);
+    Place(lframe_adr_, lframe_phase ? Eigen::Vector3d::Zero() : kParked,
+          Eigen::Quaterniond::Identity(), qpos);
     if (tau < 0) {
       Place(wand_adr_, kParked, Eigen::Quaterniond::Identity(), qpos);
       return;
@@ -49,8 +52,8 @@ class CalibrationMotion : public Motion {
     Eigen::Vector2d xy(kPathRadiusM * std::sin(freq_[0] * tau + phase_[0]),
                        kPathRadiusM * std::sin(freq_[1] * tau + phase_[1]));
     if (xy.norm() > kPathRadiusM) xy *= kPathRadiusM / xy.norm();  // the volume is round
-    const Eigen::Vector3d centre(xy.x(), xy.y(),
-                                 kPathMidHeightM + kPathHalfHeightM * std::sin(freq_[2] * tau + phase_[2]));
+    const Eigen::Vector3d centre(
+        xy.x(), xy.y(), kPathMidHeightM + kPathHalfHeightM * std::sin(freq_[2] * tau + phase_[2]));
     const double azimuth = freq_[3] * tau + phase_[3];
     const double elevation = 1.0 * std::sin(freq_[4] * tau + phase_[4]);  // up to 57 deg
     const Eigen::Quaterniond q = Eigen::AngleAxisd(azimuth, Eigen::Vector3d::UnitZ()) *
@@ -89,7 +92,8 @@ std::string CalibrationMotionSpec::Validate() const {
   return "";
 }
 
-std::unique_ptr<Motion> MakeCalibrationMotion(const mjModel* model, const CalibrationMotionSpec& spec) {
+std::unique_ptr<Motion> MakeCalibrationMotion(const mjModel* model,
+                                              const CalibrationMotionSpec& spec) {
   const std::string problem = spec.Validate();
   if (!problem.empty()) throw InputError("calibration motion: " + problem);
   return std::make_unique<CalibrationMotion>(FreeJointAdr(model, "wand_free"),

@@ -14,10 +14,10 @@
 namespace mocap::sim {
 
 struct CalibrationMotionSpec {
-  double lframe_s = 0.5;   // L-frame phase
-  double wand_s = 10.0;    // wand phase
-  double speed = 1.0;      // tempo of the wave (1: the wand's centre peaks near 2.5 m/s)
-  uint64_t seed = 1;       // phases and tempo of the path and of the turning
+  double lframe_s = 0.5;  // L-frame phase
+  double wand_s = 10.0;   // wand phase
+  double speed = 1.0;     // tempo of the wave (1: the wand's centre peaks near 2.5 m/s)
+  uint64_t seed = 1;      // phases and tempo of the path and of the turning
 
   std::string Validate() const;  // empty when valid
 };
@@ -26,6 +26,7 @@ struct CalibrationMotionSpec {
 inline constexpr double kCalibrationPhaseGapS = 0.05;
 
 // The motion; InputError when the model has no wand_free / lframe_free joints or the spec is bad.
-std::unique_ptr<Motion> MakeCalibrationMotion(const mjModel* model, const CalibrationMotionSpec& spec);
+std::unique_ptr<Motion> MakeCalibrationMotion(const mjModel* model,
+                                              const CalibrationMotionSpec& spec);
 
 }  // namespace mocap::sim

@@ -37,7 +37,8 @@ TEST(CalibrationMotion, LFrameThenAWandWaveThroughTheVolume) {
     const auto& m = t.marker_world;  // W0 W1 W2 L0 L1 L2 L3
     if (t.time_s < spec.lframe_s) {
       ++lframe_frames;
-      for (int k = 0; k < 4; ++k) EXPECT_LT((m[3 + k] - model->markers().markers[3 + k].offset).norm(), 1e-9);
+      for (int k = 0; k < 4; ++k)
+        EXPECT_LT((m[3 + k] - model->markers().markers[3 + k].offset).norm(), 1e-9);
       for (int k = 0; k < 3; ++k) EXPECT_LT(m[k].z(), -1.0);
     } else if (t.time_s > spec.lframe_s + kCalibrationPhaseGapS) {
       ++wand_frames;
@@ -50,7 +51,9 @@ TEST(CalibrationMotion, LFrameThenAWandWaveThroughTheVolume) {
       }
       for (int k = 3; k < 7; ++k) EXPECT_LT(m[k].z(), -1.0);
       const Eigen::Vector3d c = (m[0] + m[2]) / 2;
-      if (c.head<2>().norm() > 0.6) sectors.insert(static_cast<int>(std::floor((std::atan2(c.y(), c.x()) + M_PI) / (M_PI / 4))));
+      if (c.head<2>().norm() > 0.6)
+        sectors.insert(
+            static_cast<int>(std::floor((std::atan2(c.y(), c.x()) + M_PI) / (M_PI / 4))));
       low = std::min(low, c.z());
       high = std::max(high, c.z());
     }
@@ -65,7 +68,8 @@ TEST(CalibrationMotion, LFrameThenAWandWaveThroughTheVolume) {
 TEST(CalibrationMotion, NeedsTheToolsAndKinematicPlay) {
   const auto tools = ToolsModel();
   const recon::Rig rig = MakeRingRig({});
-  EXPECT_THROW(Twin(*tools, MakeCalibrationMotion(tools->model(), {}), rig, {SimMode::kPhysics}), InputError);
+  EXPECT_THROW(Twin(*tools, MakeCalibrationMotion(tools->model(), {}), rig, {SimMode::kPhysics}),
+               InputError);
   const auto humanoid = StandardModel();
   EXPECT_THROW(MakeCalibrationMotion(humanoid->model(), {}), InputError);
   CalibrationMotionSpec bad;

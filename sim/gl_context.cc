@@ -59,12 +59,13 @@ class EglContext : public GlContext {
     auto make_current = Sym<PFNEGLMAKECURRENTPROC>(lib_, "eglMakeCurrent", "EGL");
     terminate_ = Sym<PFNEGLTERMINATEPROC>(lib_, "eglTerminate", "EGL");
     destroy_ = Sym<PFNEGLDESTROYCONTEXTPROC>(lib_, "eglDestroyContext", "EGL");
-    auto platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-        get_proc("eglGetPlatformDisplayEXT"));
+    auto platform_display =
+        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(get_proc("eglGetPlatformDisplayEXT"));
     if (platform_display == nullptr) throw RuntimeFailure("EGL: no eglGetPlatformDisplayEXT");
 
     // Prefer a hardware device (a GPU through the EGL device platform), else Mesa surfaceless.
-    auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(get_proc("eglQueryDevicesEXT"));
+    auto query_devices =
+        reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(get_proc("eglQueryDevicesEXT"));
     auto query_device_string =
         reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(get_proc("eglQueryDeviceStringEXT"));
     if (query_devices != nullptr && query_device_string != nullptr) {
@@ -89,9 +90,21 @@ class EglContext : public GlContext {
       }
       kind_ = "EGL surfaceless";
     }
-    const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                              EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                              EGL_DEPTH_SIZE, 24, EGL_NONE};
+    const EGLint attribs[] = {EGL_SURFACE_TYPE,
+                              EGL_PBUFFER_BIT,
+                              EGL_RENDERABLE_TYPE,
+                              EGL_OPENGL_BIT,
+                              EGL_RED_SIZE,
+                              8,
+                              EGL_GREEN_SIZE,
+                              8,
+                              EGL_BLUE_SIZE,
+                              8,
+                              EGL_ALPHA_SIZE,
+                              8,
+                              EGL_DEPTH_SIZE,
+                              24,
+                              EGL_NONE};
     EGLConfig config;
     EGLint num = 0;
     if (choose_config(display_, attribs, &config, 1, &num) != EGL_TRUE || num < 1) {
@@ -168,9 +181,12 @@ std::optional<GlBackend> GlBackendFromName(const std::string& name) {
 
 std::string GlBackendName(GlBackend backend) {
   switch (backend) {
-    case GlBackend::kAuto: return "auto";
-    case GlBackend::kEgl: return "egl";
-    case GlBackend::kOsmesa: return "osmesa";
+    case GlBackend::kAuto:
+      return "auto";
+    case GlBackend::kEgl:
+      return "egl";
+    case GlBackend::kOsmesa:
+      return "osmesa";
   }
   return "unknown";
 }

@@ -64,9 +64,9 @@ std::string PropXml(const Prop& p) {
     throw InputError("prop '" + p.name + "': unknown shape '" + p.shape + "' (cylinder, box)");
   }
   std::ostringstream s;
-  s << "<geom name=\"prop_" << p.name << "\" type=\"" << p.shape << "\" pos=\"" << Fmt(p.position.x())
-    << " " << Fmt(p.position.y()) << " " << Fmt(p.position.z()) << "\" size=\"" << Fmt(p.size.x())
-    << " " << Fmt(p.size.y()) << " " << Fmt(p.size.z())
+  s << "<geom name=\"prop_" << p.name << "\" type=\"" << p.shape << "\" pos=\""
+    << Fmt(p.position.x()) << " " << Fmt(p.position.y()) << " " << Fmt(p.position.z())
+    << "\" size=\"" << Fmt(p.size.x()) << " " << Fmt(p.size.y()) << " " << Fmt(p.size.z())
     << "\" rgba=\"0.12 0.12 0.12 1\" contype=\"0\" conaffinity=\"0\" group=\"2\"/>\n";
   return s.str();
 }
@@ -79,8 +79,9 @@ std::string RigidBodyXml(const RigidBodyModel& body) {
   for (size_t m = 0; m < body.markers.size(); ++m) {
     const Eigen::Vector3d& p = body.markers[m];
     s << "<geom name=\"marker_rigid_" << body.name << "_M" << m + 1 << "\" type=\"sphere\" size=\""
-      << Fmt(body.diameter_m / 2) << "\" pos=\"" << Fmt(p.x()) << " " << Fmt(p.y()) << " " << Fmt(p.z())
-      << "\" material=\"marker_ir\" contype=\"0\" conaffinity=\"0\" group=\"" << kMarkerGeomGroup << "\"/>";
+      << Fmt(body.diameter_m / 2) << "\" pos=\"" << Fmt(p.x()) << " " << Fmt(p.y()) << " "
+      << Fmt(p.z()) << "\" material=\"marker_ir\" contype=\"0\" conaffinity=\"0\" group=\""
+      << kMarkerGeomGroup << "\"/>";
   }
   s << "</body>\n";
   return s.str();
@@ -94,9 +95,11 @@ std::string CalibrationToolsXml() {
          "<geom type=\"sphere\" size=\"0.005\" mass=\"0.1\" contype=\"0\" conaffinity=\"0\" "
          "group=\"3\"/></body>\n"
          "<body name=\"lframe\"><freejoint name=\"lframe_free\"/>"
-         "<geom name=\"lframe_long_arm\" type=\"box\" pos=\"0.4 0 0.008\" size=\"0.43 0.015 0.008\" "
+         "<geom name=\"lframe_long_arm\" type=\"box\" pos=\"0.4 0 0.008\" size=\"0.43 0.015 "
+         "0.008\" "
          "rgba=\"0.12 0.12 0.12 1\" contype=\"0\" conaffinity=\"0\" group=\"2\"/>"
-         "<geom name=\"lframe_short_arm\" type=\"box\" pos=\"0 0.25 0.008\" size=\"0.015 0.265 0.008\" "
+         "<geom name=\"lframe_short_arm\" type=\"box\" pos=\"0 0.25 0.008\" size=\"0.015 0.265 "
+         "0.008\" "
          "rgba=\"0.12 0.12 0.12 1\" contype=\"0\" conaffinity=\"0\" group=\"2\"/></body>\n";
 }
 
@@ -125,7 +128,8 @@ std::string SubjectHumanoidXml(std::string humanoid, double scale, const MarkerS
                              Fmt(markers.diameter_m / 2) + "\" pos=\"" + Fmt(p.x()) + " " +
                              Fmt(p.y()) + " " + Fmt(p.z()) +
                              "\" material=\"marker_ir\" contype=\"0\" conaffinity=\"0\" "
-                             "density=\"0\" group=\"" + std::to_string(kMarkerGeomGroup) + "\"/>";
+                             "density=\"0\" group=\"" +
+                             std::to_string(kMarkerGeomGroup) + "\"/>";
     humanoid.insert(match.position(0) + match.length(0), geom);
   }
   return humanoid;
@@ -165,18 +169,20 @@ std::string ReadTextFile(const std::string& path) {
 std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options) {
   InstallMujocoHandlers();
   std::vector<double> heights = {options.height_m};
-  heights.insert(heights.end(), options.more_subjects_height_m.begin(), options.more_subjects_height_m.end());
+  heights.insert(heights.end(), options.more_subjects_height_m.begin(),
+                 options.more_subjects_height_m.end());
   for (size_t k = 0; k < heights.size(); ++k) {
     if (!(heights[k] >= 1.0 && heights[k] <= 2.5)) {
-      throw InputError((k == 0 ? std::string("subject") : "subject S" + std::to_string(k + 1)) + " height " +
-                       Fmt(heights[k]) + " m is outside 1.0 .. 2.5 m");
+      throw InputError((k == 0 ? std::string("subject") : "subject S" + std::to_string(k + 1)) +
+                       " height " + Fmt(heights[k]) + " m is outside 1.0 .. 2.5 m");
     }
   }
   const std::string studio_path = options.models_dir + "/studio.xml";
   const std::string humanoid_path = options.models_dir + "/humanoid.xml";
   std::string studio = ReadTextFile(studio_path);
   const bool tools = options.subject == Subject::kCalibrationTools;
-  if (tools && heights.size() > 1) throw InputError("the calibration tools are filmed without subjects");
+  if (tools && heights.size() > 1)
+    throw InputError("the calibration tools are filmed without subjects");
   // The tools are not scaled with a subject; they keep the humanoid file's defaults only.
   const std::string humanoid_file = ReadTextFile(humanoid_path);
   const size_t worldbody = studio.find("<worldbody>");
@@ -191,19 +197,23 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
     if (tools) {
       const size_t wb = humanoid.find("<worldbody>");
       const size_t we = humanoid.rfind("</worldbody>");
-      if (wb == std::string::npos || we == std::string::npos) throw InputError(humanoid_path + ": no <worldbody>");
-      humanoid = humanoid.substr(0, wb) + "<worldbody>\n" + CalibrationToolsXml() + humanoid.substr(we);
+      if (wb == std::string::npos || we == std::string::npos)
+        throw InputError(humanoid_path + ": no <worldbody>");
+      humanoid =
+          humanoid.substr(0, wb) + "<worldbody>\n" + CalibrationToolsXml() + humanoid.substr(we);
     }
     humanoid = SubjectHumanoidXml(humanoid, part.scale, options.markers, humanoid_path);
-    if (k == 0) studio.insert(worldbody, "<default>" + InnerOf(humanoid, "default", humanoid_path) + "</default>\n");
+    if (k == 0)
+      studio.insert(worldbody,
+                    "<default>" + InnerOf(humanoid, "default", humanoid_path) + "</default>\n");
     figures += PrefixNames(InnerOf(humanoid, "worldbody", humanoid_path), part.prefix);
     if (tools) continue;
     // The root follows a mocap body through a soft weld in physics mode (it keeps the figure up
     // without scripting balance); in kinematic mode nothing is stepped and the weld is inert.
-    figures += "<body name=\"" + part.prefix + "root_target\" mocap=\"true\" pos=\"0 0 " + Fmt(0.90 * part.scale) +
-               "\"/>\n";
-    welds += "<weld name=\"" + part.prefix + "root_hold\" body1=\"" + part.prefix + "pelvis\" body2=\"" +
-             part.prefix + "root_target\" solref=\"0.004 1\"/>";
+    figures += "<body name=\"" + part.prefix + "root_target\" mocap=\"true\" pos=\"0 0 " +
+               Fmt(0.90 * part.scale) + "\"/>\n";
+    welds += "<weld name=\"" + part.prefix + "root_hold\" body1=\"" + part.prefix +
+             "pelvis\" body2=\"" + part.prefix + "root_target\" solref=\"0.004 1\"/>";
   }
 
   std::string props;
@@ -224,7 +234,8 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   for (SubjectParts& part : subjects) {
     part.first_marker = static_cast<int>(out->marker_geoms_.size());
     for (const MarkerSpec& spec : options.markers.markers) {
-      out->marker_geoms_.push_back(mj_name2id(m, mjOBJ_GEOM, (part.prefix + "marker_" + spec.name).c_str()));
+      out->marker_geoms_.push_back(
+          mj_name2id(m, mjOBJ_GEOM, (part.prefix + "marker_" + spec.name).c_str()));
     }
   }
   out->AddRigidBodies(options.rigid_bodies);
@@ -240,7 +251,8 @@ std::unique_ptr<HumanoidModel> HumanoidModel::Build(const ModelOptions& options)
   return out;
 }
 
-void HumanoidModel::FindSubjects(std::vector<SubjectParts>* subjects, const std::string& humanoid_path) const {
+void HumanoidModel::FindSubjects(std::vector<SubjectParts>* subjects,
+                                 const std::string& humanoid_path) const {
   const mjModel* m = model_;
   for (SubjectParts& part : *subjects) {
     const int pelvis = mj_name2id(m, mjOBJ_BODY, (part.prefix + "pelvis").c_str());
@@ -270,11 +282,13 @@ void HumanoidModel::AddRigidBodies(const std::vector<RigidBodyModel>& bodies) {
     rigid_body_mocaps_.push_back(model_->body_mocapid[body]);
     rigid_body_first_markers_.push_back(static_cast<int>(marker_geoms_.size()));
     for (size_t k = 0; k < b.markers.size(); ++k)
-      marker_geoms_.push_back(mj_name2id(model_, mjOBJ_GEOM, ("marker_rigid_" + b.name + "_M" + std::to_string(k + 1)).c_str()));
+      marker_geoms_.push_back(mj_name2id(
+          model_, mjOBJ_GEOM, ("marker_rigid_" + b.name + "_M" + std::to_string(k + 1)).c_str()));
   }
 }
 
-std::vector<Eigen::Vector3d> StartPoseMarkerTemplate(const std::string& models_dir, const MarkerSet& markers) {
+std::vector<Eigen::Vector3d> StartPoseMarkerTemplate(const std::string& models_dir,
+                                                     const MarkerSet& markers) {
   ModelOptions o;
   o.models_dir = models_dir;
   o.height_m = kReferenceHeightM;

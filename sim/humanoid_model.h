@@ -16,7 +16,7 @@ namespace mocap::sim {
 // An occluding object in the volume (IR-dark, hides markers, does not collide).
 struct Prop {
   std::string name;
-  std::string shape = "cylinder";  // "cylinder" (a pillar) or "box" (a table)
+  std::string shape = "cylinder";                      // "cylinder" (a pillar) or "box" (a table)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // centre, world, metres
   Eigen::Vector3d size = Eigen::Vector3d(0.15, 1.0, 0.0);  // cylinder: radius, half height;
                                                            // box: half sizes
@@ -38,11 +38,11 @@ enum class Subject { kHumanoid, kCalibrationTools };
 struct ModelOptions {
   std::string models_dir = "models";  // holds studio.xml and humanoid.xml
   Subject subject = Subject::kHumanoid;
-  double height_m = 1.70;             // subject height; the reference figure is 1.70 m
+  double height_m = 1.70;  // subject height; the reference figure is 1.70 m
   // Further subjects in the same volume (S2, S3, ...): one humanoid each, of these heights,
   // wearing the same marker set; every MJCF name of subject k (k >= 2) is prefixed "Sk_".
   std::vector<double> more_subjects_height_m;
-  MarkerSet markers;                  // usually MarkerSet::Load(models_dir + "/markers.yaml")
+  MarkerSet markers;  // usually MarkerSet::Load(models_dir + "/markers.yaml")
   std::vector<Prop> props;
   std::vector<RigidBodyModel> rigid_bodies;
 };
@@ -55,12 +55,12 @@ inline constexpr double kReferenceHeightM = 1.70;
 // Where one subject's humanoid sits in the compiled model. Every subject has humanoid.xml's
 // bodies and joints in its order: its qpos and qvel entries are one contiguous span each.
 struct SubjectParts {
-  std::string prefix;          // "" for the first subject, "S2_", "S3_", ... for the others
-  double scale = 1.0;          // its height / the reference height
-  int first_marker = 0;        // its marker set's first marker (of all)
-  int qpos_adr = 0, nq = 0;    // its span of qpos (the root's free joint first)
-  int dof_adr = 0, nv = 0;     // ... and of qvel
-  int root_target_body = -1;   // the mocap body its root is welded to (physics mode)
+  std::string prefix;         // "" for the first subject, "S2_", "S3_", ... for the others
+  double scale = 1.0;         // its height / the reference height
+  int first_marker = 0;       // its marker set's first marker (of all)
+  int qpos_adr = 0, nq = 0;   // its span of qpos (the root's free joint first)
+  int dof_adr = 0, nv = 0;    // ... and of qvel
+  int root_target_body = -1;  // the mocap body its root is welded to (physics mode)
 };
 
 // The compiled model and where the markers are in it. Immutable after Build.
@@ -121,7 +121,8 @@ class HumanoidModel {
 
 // The marker set's positions in the start pose (the zero pose) of the reference figure
 // (kReferenceHeightM), standing at the origin facing +X: the template labeling starts from.
-std::vector<Eigen::Vector3d> StartPoseMarkerTemplate(const std::string& models_dir, const MarkerSet& markers);
+std::vector<Eigen::Vector3d> StartPoseMarkerTemplate(const std::string& models_dir,
+                                                     const MarkerSet& markers);
 
 // Reads a whole text file; InputError naming the path when it cannot.
 std::string ReadTextFile(const std::string& path);

@@ -87,8 +87,9 @@ TEST(HumanoidModel, BadInputNamesTheFile) {
   std::filesystem::create_directories(dir);
   std::filesystem::copy_file(o.models_dir + "/studio.xml", dir + "/studio.xml",
                              std::filesystem::copy_options::overwrite_existing);
-  std::ofstream(dir + "/humanoid.xml") << "<mujoco><default></default><worldbody><body name=\"pelvis\">"
-                                          "<geom size=\"x\"/></body></worldbody></mujoco>";
+  std::ofstream(dir + "/humanoid.xml")
+      << "<mujoco><default></default><worldbody><body name=\"pelvis\">"
+         "<geom size=\"x\"/></body></worldbody></mujoco>";
   ModelOptions bad = o;
   bad.models_dir = dir;
   const std::string msg = ErrorOf(bad);

@@ -39,8 +39,8 @@ inline uint32_t Hash32(uint32_t x) {
 // sigma(s)^2 = read^2 + shot * s, and N(0, 1) is the Irwin-Hall sum of four 16-bit uniforms from
 // two hashes (exact mean and variance; tails cut at 3.46 sigma, beyond what matters for 8 bits).
 // Compiled for AVX2 too, chosen at run time: this loop touches every pixel of every frame.
-MOCAP_HOT_LOOP void NoiseAndQuantize(
-    const float* signal, uint8_t* out, size_t n, uint32_t seed, float black, float read2, float shot) {
+MOCAP_HOT_LOOP void NoiseAndQuantize(const float* signal, uint8_t* out, size_t n, uint32_t seed,
+                                     float black, float read2, float shot) {
   constexpr float kScale = 1.7320508f / 65536.0f;  // sqrt(3) / 2^16
   for (size_t i = 0; i < n; ++i) {
     const uint32_t key = seed + 2u * static_cast<uint32_t>(i);
@@ -55,8 +55,8 @@ MOCAP_HOT_LOOP void NoiseAndQuantize(
 }
 
 // The faint body and studio: each sensor pixel takes the GL shade behind it (index -1: none).
-MOCAP_HOT_LOOP void GatherBackground(
-    const int32_t* index, const uint8_t* shade, float gain, float* signal, size_t n) {
+MOCAP_HOT_LOOP void GatherBackground(const int32_t* index, const uint8_t* shade, float gain,
+                                     float* signal, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     const int32_t g = index[i];
     signal[i] = g >= 0 ? gain * static_cast<float>(shade[g]) : 0.0f;
@@ -69,7 +69,8 @@ std::string ImageFormationOptions::Validate() const {
   if (supersampling < 1 || supersampling > 16) return "supersampling must be 1 .. 16";
   if (!(psf_sigma_px >= 0 && psf_sigma_px <= 5)) return "psf_sigma_px must be 0 .. 5";
   if (!(gl_scale >= 0.25 && gl_scale <= 1)) return "gl_scale must be 0.25 .. 1";
-  if (!(marker_level_dn > 0 && marker_level_dn <= 1000)) return "marker_level_dn must be in (0, 1000]";
+  if (!(marker_level_dn > 0 && marker_level_dn <= 1000))
+    return "marker_level_dn must be in (0, 1000]";
   if (!(body_gain >= 0 && body_gain <= 1)) return "body_gain must be 0 .. 1";
   if (!(black_level_dn >= 0 && black_level_dn < 128)) return "black_level_dn must be 0 .. 127";
   if (!(read_noise_dn >= 0 && read_noise_dn <= 50)) return "read_noise_dn must be 0 .. 50";
@@ -80,7 +81,8 @@ std::string ImageFormationOptions::Validate() const {
 }
 
 uint64_t FrameNoiseSeed(uint64_t scenario_seed, int64_t frame_id, int camera_index) {
-  uint64_t s = scenario_seed * 0x100000001B3ull ^ static_cast<uint64_t>(frame_id) * 0x9E3779B97F4A7C15ull;
+  uint64_t s =
+      scenario_seed * 0x100000001B3ull ^ static_cast<uint64_t>(frame_id) * 0x9E3779B97F4A7C15ull;
   s ^= static_cast<uint64_t>(camera_index + 1) * 0xD1B54A32D192ED03ull;
   return SplitMix64(&s);
 }
@@ -104,7 +106,8 @@ ImageFormer::ImageFormer(const recon::RigCamera& camera, const ImageFormationOpt
     const int radius = static_cast<int>(std::ceil(3 * options.psf_sigma_px));
     double total = 0;
     for (int k = -radius; k <= radius; ++k) {
-      psf_.push_back(static_cast<float>(std::exp(-0.5 * k * k / (options.psf_sigma_px * options.psf_sigma_px))));
+      psf_.push_back(static_cast<float>(
+          std::exp(-0.5 * k * k / (options.psf_sigma_px * options.psf_sigma_px))));
       total += psf_.back();
     }
     for (float& t : psf_) t = static_cast<float>(t / total);
@@ -124,10 +127,10 @@ struct Sweep {
   double px_per_m[kMaxTimeSamples];  // pixels per metre at each time sample's depth
   double radius_m = 0;
   int supersampling = 1;
-  float weight = 0;             // of one sub-sample at one time sample
+  float weight = 0;               // of one sub-sample at one time sample
   double z_front = 0, z_mid = 0;  // a GL surface in front of the sphere, or cutting into its
                                   // front half, may hide part of it
-  double edge_reach = 0;        // how far round a pixel to look for an occluding edge
+  double edge_reach = 0;          // how far round a pixel to look for an occluding edge
 };
 
 // Exact rays for the pixels near an occluding edge: the oracle, told about the marker at its
@@ -152,8 +155,8 @@ struct ExactRays {
 
 // An occluding edge near the pixel whose centre's ray is n0 (du, dv: its axes): GL depth in
 // front of the marker at some of its neighbours, not at all, or a surface cutting into it.
-bool NearOccludingEdge(const GlView& gl, const Sweep& sweep, const Eigen::Vector2d& n0, const Eigen::Vector2d& du,
-                       const Eigen::Vector2d& dv) {
+bool NearOccludingEdge(const GlView& gl, const Sweep& sweep, const Eigen::Vector2d& n0,
+                       const Eigen::Vector2d& du, const Eigen::Vector2d& dv) {
   int in_front = 0;
   bool cutting = false;
   for (int dy = -1; dy <= 1; ++dy) {
@@ -169,8 +172,8 @@ bool NearOccludingEdge(const GlView& gl, const Sweep& sweep, const Eigen::Vector
 
 // The share of pixel q that the marker's sweep lights: over its sub-samples and the time
 // samples, what the sphere covers and nothing hides. `exact`: null without an oracle.
-float CoverPixel(const recon::Camera& cam, const GlView& gl, const Sweep& sweep, const Eigen::Vector2d& q,
-                 ExactRays* exact) {
+float CoverPixel(const recon::Camera& cam, const GlView& gl, const Sweep& sweep,
+                 const Eigen::Vector2d& q, ExactRays* exact) {
   // Undistortion is smooth: across one pixel it is affine to 1e-7 px, so sub-sample rays come
   // from the pixel centre's ray and two differences.
   const Eigen::Vector2d n0 = recon::CamFromImg(cam, q);
@@ -208,7 +211,8 @@ float CoverPixel(const recon::Camera& cam, const GlView& gl, const Sweep& sweep,
       if (n_hits == 0) continue;
       // What hides it: the GL depth, or the exact first surface near an edge.
       const double occluder = use_exact ? exact->Depth(d) : gl.DepthAt(ray.x(), ray.y());
-      for (int i = 0; i < n_hits; ++i) acc += occluder < z_hits[i] - 0.002 ? 0.0f : sweep.weight * coverages[i];
+      for (int i = 0; i < n_hits; ++i)
+        acc += occluder < z_hits[i] - 0.002 ? 0.0f : sweep.weight * coverages[i];
     }
   }
   return acc;
@@ -216,8 +220,9 @@ float CoverPixel(const recon::Camera& cam, const GlView& gl, const Sweep& sweep,
 
 // The lens PSF (separable, `psf` centred) over a patch of coverage (pw x ph), its light added
 // to the signal (w wide) at (u_lo, v_lo).
-void AddBlurred(const std::vector<float>& psf, const std::vector<float>& cover, int pw, int ph, float level, int u_lo,
-                int v_lo, int w, std::vector<float>* tmp, std::vector<float>* signal) {
+void AddBlurred(const std::vector<float>& psf, const std::vector<float>& cover, int pw, int ph,
+                float level, int u_lo, int v_lo, int w, std::vector<float>* tmp,
+                std::vector<float>* signal) {
   const int psf_r = static_cast<int>(psf.size() / 2);
   tmp->assign(cover.size(), 0.0f);
   for (int y = 0; y < ph; ++y) {
@@ -305,7 +310,8 @@ void ImageFormer::AddMarker(const GlView& gl, const MarkerExposure& m, Occlusion
           CoverPixel(cam, gl, sweep, q, oracle != nullptr ? &exact : nullptr);
     }
   }
-  AddBlurred(psf_, cover, pw, ph, static_cast<float>(options_.marker_level_dn), u_lo, v_lo, w, &scratch_tmp_, signal);
+  AddBlurred(psf_, cover, pw, ph, static_cast<float>(options_.marker_level_dn), u_lo, v_lo, w,
+             &scratch_tmp_, signal);
 }
 
 void ImageFormer::Form(const GlView& gl, const std::vector<MarkerExposure>& markers,
@@ -315,8 +321,8 @@ void ImageFormer::Form(const GlView& gl, const std::vector<MarkerExposure>& mark
   const size_t n = static_cast<size_t>(w) * h;
   std::vector<float>& signal = signal_;
   signal.resize(n);
-  GatherBackground(background_index_.data(), gl.shade.data(), static_cast<float>(options_.body_gain),
-                   signal.data(), n);
+  GatherBackground(background_index_.data(), gl.shade.data(),
+                   static_cast<float>(options_.body_gain), signal.data(), n);
   for (const MarkerExposure& m : markers) AddMarker(gl, m, oracle, &signal);
 
   out->width = w;

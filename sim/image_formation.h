@@ -25,16 +25,16 @@ namespace mocap::sim {
 
 // Sensor and optics settings. Defaults are the "default noise" of the scenarios.
 struct ImageFormationOptions {
-  int supersampling = 4;          // sub-samples per pixel side for marker coverage (1 .. 16)
-  double gl_scale = 0.4;          // GL pass resolution per sensor pixel (0.25 .. 1); occluding
-                                  // edges inside markers are re-cast exactly at any scale
-  double psf_sigma_px = 0.6;      // lens PSF, Gaussian sigma in pixels (0: none)
-  double marker_level_dn = 220;   // DN of a pixel fully covered by a marker, before the PSF
-  double body_gain = 0.06;        // DN per GL shade level (skin and floor faintly lit by the IR ring)
-  double black_level_dn = 6;      // sensor offset, keeps noise from clipping at 0
-  double read_noise_dn = 1.0;     // Gaussian read noise sigma
+  int supersampling = 4;         // sub-samples per pixel side for marker coverage (1 .. 16)
+  double gl_scale = 0.4;         // GL pass resolution per sensor pixel (0.25 .. 1); occluding
+                                 // edges inside markers are re-cast exactly at any scale
+  double psf_sigma_px = 0.6;     // lens PSF, Gaussian sigma in pixels (0: none)
+  double marker_level_dn = 220;  // DN of a pixel fully covered by a marker, before the PSF
+  double body_gain = 0.06;     // DN per GL shade level (skin and floor faintly lit by the IR ring)
+  double black_level_dn = 6;   // sensor offset, keeps noise from clipping at 0
+  double read_noise_dn = 1.0;  // Gaussian read noise sigma
   double shot_noise_dn2_per_dn = 0.02;  // shot-noise variance per DN of signal
-  bool noise = true;              // false: a noise-free, deterministic image
+  bool noise = true;                    // false: a noise-free, deterministic image
 
   // Empty when valid, else a message naming the bad field.
   std::string Validate() const;
@@ -77,8 +77,8 @@ class ImageFormer {
   std::vector<int32_t> background_index_;  // (H x W) GL pixel behind each sensor pixel, -1 none
   std::vector<float> psf_;                 // 1-D Gaussian taps, centred
   mutable std::vector<float> signal_;      // (H x W) work space: one former per thread
-  mutable std::vector<float> scratch_cover_, scratch_tmp_;    // one marker's patch
-  mutable std::vector<Eigen::Vector3d> scratch_centres_;       // its time samples
+  mutable std::vector<float> scratch_cover_, scratch_tmp_;  // one marker's patch
+  mutable std::vector<Eigen::Vector3d> scratch_centres_;    // its time samples
 };
 
 // A 64-bit seed for one frame of one camera.

@@ -43,7 +43,8 @@ struct Light {
   double spread_along = 0, spread_across = 0;  // second moments along and across `axis`, px^2
 };
 
-Light LightOf(const Image& image, double black, const Eigen::Vector2d& axis = Eigen::Vector2d::UnitX()) {
+Light LightOf(const Image& image, double black,
+              const Eigen::Vector2d& axis = Eigen::Vector2d::UnitX()) {
   Light l;
   for (int v = 0; v < image.height; ++v) {
     for (int u = 0; u < image.width; ++u) {
@@ -102,11 +103,14 @@ TEST(ImageFormation, AStillMarkersLightAndCentroidAreWhereTheLensPutsIt) {
     // The lens's magnification at that pixel, from the projections of two small offsets.
     const Eigen::Vector3d p = camera.cam_from_world * centre;
     const double h = 1e-4;
-    const Eigen::Vector2d dx = *camera.Project(camera.cam_from_world.Inverse() * (p + Eigen::Vector3d(h, 0, 0))) - *pixel;
-    const Eigen::Vector2d dy = *camera.Project(camera.cam_from_world.Inverse() * (p + Eigen::Vector3d(0, h, 0))) - *pixel;
+    const Eigen::Vector2d dx =
+        *camera.Project(camera.cam_from_world.Inverse() * (p + Eigen::Vector3d(h, 0, 0))) - *pixel;
+    const Eigen::Vector2d dy =
+        *camera.Project(camera.cam_from_world.Inverse() * (p + Eigen::Vector3d(0, h, 0))) - *pixel;
     // A sphere subtends pi (r / d)^2; a steradian at angle theta off the axis covers the
     // normalized plane's 1 / cos^3 theta, which brings in d / z beside the offsets' Jacobian.
-    const double area = M_PI * r * r * std::abs(dx.x() * dy.y() - dx.y() * dy.x()) / (h * h) * p.norm() / p.z();
+    const double area =
+        M_PI * r * r * std::abs(dx.x() * dy.y() - dx.y() * dy.x()) / (h * h) * p.norm() / p.z();
     SCOPED_TRACE("trial " + std::to_string(trial) + " at depth " + std::to_string(depth));
     EXPECT_NEAR(light.sum, options.marker_level_dn * area, 0.03 * options.marker_level_dn * area);
     EXPECT_LT((light.centroid - *pixel).norm(), 0.05);
@@ -129,7 +133,8 @@ TEST(ImageFormation, AMovingMarkerIsSweptAlongItsPathAboutItsMiddle) {
     const Eigen::Vector3d half(0, 0.02 * u(rng), 0.02 * u(rng));  // across the view: up to 8 px
     Image image;
     former.Form(view, {{middle - half, middle + half, 0.0125}}, 1, &image);
-    const Eigen::Vector2d from = *camera.Project(middle - half), to = *camera.Project(middle + half);
+    const Eigen::Vector2d from = *camera.Project(middle - half),
+                          to = *camera.Project(middle + half);
     const Eigen::Vector2d axis = (to - from).normalized();
     const Light light = LightOf(image, options.black_level_dn, axis);
     const Light still = [&] {
@@ -141,7 +146,8 @@ TEST(ImageFormation, AMovingMarkerIsSweptAlongItsPathAboutItsMiddle) {
     EXPECT_LT((light.centroid - *camera.Project(middle)).norm(), 0.1);
     // A uniform sweep of length L adds L^2 / 12 along it and nothing across.
     const double length = (to - from).norm();
-    EXPECT_NEAR(light.spread_along - still.spread_along, length * length / 12, 0.1 * length * length / 12 + 0.05);
+    EXPECT_NEAR(light.spread_along - still.spread_along, length * length / 12,
+                0.1 * length * length / 12 + 0.05);
     EXPECT_NEAR(light.spread_across, still.spread_across, 0.05 * still.spread_across + 0.02);
   }
 }
@@ -191,7 +197,8 @@ TEST(ImageFormation, BadOptionsAreNamed) {
   for (const auto& [field, spoil] : cases) {
     ImageFormationOptions options;
     spoil(&options);
-    EXPECT_NE(options.Validate().find(field), std::string::npos) << field << ": " << options.Validate();
+    EXPECT_NE(options.Validate().find(field), std::string::npos)
+        << field << ": " << options.Validate();
     try {
       ImageFormer former(camera, options);
       ADD_FAILURE() << field << " accepted";

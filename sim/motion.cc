@@ -13,9 +13,15 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-Eigen::Quaterniond Rx(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX())); }
-Eigen::Quaterniond Ry(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY())); }
-Eigen::Quaterniond Rz(double a) { return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ())); }
+Eigen::Quaterniond Rx(double a) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()));
+}
+Eigen::Quaterniond Ry(double a) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()));
+}
+Eigen::Quaterniond Rz(double a) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+}
 double Smooth(double x) {
   x = std::clamp(x, 0.0, 1.0);
   return x * x * (3 - 2 * x);
@@ -29,9 +35,9 @@ double Yaw(const Eigen::Quaterniond& q) {
 struct Pose {
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();  // root (planted clips: feet centre) on the floor
   Eigen::Quaterniond root = Eigen::Quaterniond::Identity();
-  double hop = 0.0;           // metres above standing on the floor
-  bool plant_feet = true;     // keep the feet's midpoint under xy (false: xy is the pelvis)
-  bool clamp = false;         // clamp into joint ranges (user clips; library clips stay inside)
+  double hop = 0.0;        // metres above standing on the floor
+  bool plant_feet = true;  // keep the feet's midpoint under xy (false: xy is the pelvis)
+  bool clamp = false;      // clamp into joint ranges (user clips; library clips stay inside)
   Eigen::Quaterniond lumbar = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond neck = Eigen::Quaterniond::Identity();
   Eigen::Quaterniond shoulder[2] = {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()};
@@ -74,9 +80,7 @@ Eigen::Quaterniond ArmForward(int s, double forward, double up) {
   return Rz(-SideSign(s) * forward) * Rx(SideSign(s) * up);
 }
 // Thigh flexed forward by `flex`, abducted by `abd`.
-Eigen::Quaterniond Leg(int s, double flex, double abd) {
-  return Ry(-flex) * Rx(SideSign(s) * abd);
-}
+Eigen::Quaterniond Leg(int s, double flex, double abd) { return Ry(-flex) * Rx(SideSign(s) * abd); }
 
 // qpos addresses of the humanoid's joints, resolved once by name.
 struct JointLayout {
@@ -92,7 +96,8 @@ struct JointLayout {
     auto joint = [m, &prefix](const std::string& name, int type) {
       const int id = mj_name2id(m, mjOBJ_JOINT, (prefix + name).c_str());
       if (id < 0) throw InputError("humanoid model: missing joint '" + name + "'");
-      if (m->jnt_type[id] != type) throw InputError("humanoid model: joint '" + name + "' has the wrong type");
+      if (m->jnt_type[id] != type)
+        throw InputError("humanoid model: joint '" + name + "' has the wrong type");
       return m->jnt_qposadr[id];
     };
     root = joint("root", mjJNT_FREE);
@@ -113,7 +118,8 @@ struct JointLayout {
       for (int k = 0; k < 2; ++k) {
         const std::string site = std::string(k == 0 ? "heel" : "toe") + side[s] + "_sole";
         sole_sites[2 * s + k] = mj_name2id(m, mjOBJ_SITE, (prefix + site).c_str());
-        if (sole_sites[2 * s + k] < 0) throw InputError("humanoid model: missing site '" + site + "'");
+        if (sole_sites[2 * s + k] < 0)
+          throw InputError("humanoid model: missing site '" + site + "'");
       }
     }
     standing_height = m->qpos0[root + 2];
@@ -131,7 +137,8 @@ void PutQuat(double* qpos, int adr, const Eigen::Quaterniond& q) {
 // Base class of every clip: turns a Pose into qpos with the feet on the floor.
 class PoseMotion : public Motion {
  public:
-  PoseMotion(const mjModel* m, const std::string& prefix) : model_(m), layout_(m, prefix), scratch_(mj_makeData(m)) {}
+  PoseMotion(const mjModel* m, const std::string& prefix)
+      : model_(m), layout_(m, prefix), scratch_(mj_makeData(m)) {}
   ~PoseMotion() override { mj_deleteData(scratch_); }
 
  protected:
@@ -201,7 +208,8 @@ using PoseFn = std::function<Pose(double t, const Pose& start)>;
 // A clip defined by a function of time; `start` carries the placement (xy, heading).
 class FnClip : public Clip {
  public:
-  FnClip(double duration, Pose start, PoseFn fn) : duration_(duration), start_(std::move(start)), fn_(std::move(fn)) {}
+  FnClip(double duration, Pose start, PoseFn fn)
+      : duration_(duration), start_(std::move(start)), fn_(std::move(fn)) {}
   double duration() const override { return duration_; }
   Pose At(double t) const override { return fn_(std::clamp(t, 0.0, duration_), start_); }
 
@@ -376,7 +384,8 @@ PoseFn RangeOfMotionFn(double speed, double duration, const Variation& var) {
     // The circle fades in and out over each half so that the legs change over at rest.
     const double env = std::sin(M_PI * std::clamp(local / half, 0.0, 1.0));
     const double w = 2 * M_PI * 0.8 * speed * local + var.phase;
-    p.hip[leg] = Leg(leg, env * (30 + 28 * std::sin(w)) * kDeg, env * (18 + 18 * std::cos(w)) * var.amp * kDeg);
+    p.hip[leg] = Leg(leg, env * (30 + 28 * std::sin(w)) * kDeg,
+                     env * (18 + 18 * std::cos(w)) * var.amp * kDeg);
     p.knee[leg] = env * 25 * kDeg;
     const double wa = 2 * M_PI * 0.6 * speed * t * var.sign;
     for (int s = 0; s < 2; ++s) {
@@ -404,7 +413,8 @@ class BvhRetarget : public Clip {
   Pose start_;
   Eigen::Vector2d origin_xy_ = Eigen::Vector2d::Zero();
   int pelvis_ = -1, chest_ = -1, head_ = -1;
-  int upper_arm_[2] = {}, forearm_[2] = {}, hand_[2] = {}, thigh_[2] = {}, shank_[2] = {}, foot_[2] = {};
+  int upper_arm_[2] = {}, forearm_[2] = {}, hand_[2] = {}, thigh_[2] = {}, shank_[2] = {},
+      foot_[2] = {};
 };
 
 // BVH files are Y up with the figure facing +Z (X to its left); ours are Z up facing +X.
@@ -434,11 +444,14 @@ BvhRetarget::BvhRetarget(const ClipSpec& spec, const Pose& start, double hip_hei
   const char* lower[2] = {"l", "r"};
   for (int s = 0; s < 2; ++s) {
     const std::string S = sides[s], l = lower[s];
-    upper_arm_[s] = Segment({S + "Arm", S + "UpArm", l + "humerus", S + "UpperArm"}, S + " upper arm");
-    forearm_[s] = Segment({S + "ForeArm", S + "LowArm", l + "radius", S + "Forearm"}, S + " forearm");
+    upper_arm_[s] =
+        Segment({S + "Arm", S + "UpArm", l + "humerus", S + "UpperArm"}, S + " upper arm");
+    forearm_[s] =
+        Segment({S + "ForeArm", S + "LowArm", l + "radius", S + "Forearm"}, S + " forearm");
     hand_[s] = Segment({S + "Hand", l + "hand", l + "wrist"}, S + " hand");
     thigh_[s] = Segment({S + "UpLeg", l + "femur", S + "Thigh", S + "UpperLeg"}, S + " thigh");
-    shank_[s] = Segment({S + "Leg", l + "tibia", S + "Shin", S + "LowLeg", S + "LowerLeg"}, S + " shank");
+    shank_[s] =
+        Segment({S + "Leg", l + "tibia", S + "Shin", S + "LowLeg", S + "LowerLeg"}, S + " shank");
     foot_[s] = Segment({S + "Foot", l + "foot", S + "Ankle"}, S + " foot");
   }
   if (!(bvh_.frame_time_s > 0)) throw InputError(file_ + ": Frame Time must be positive");
@@ -473,7 +486,9 @@ Pose BvhRetarget::FramePose(int f) const {
   Pose p;
   p.plant_feet = false;
   p.clamp = true;
-  auto rel = [&](int parent, int child) { return Global(f, parent).conjugate() * Global(f, child); };
+  auto rel = [&](int parent, int child) {
+    return Global(f, parent).conjugate() * Global(f, child);
+  };
   const Eigen::Vector3d root = OursFromBvh() * bvh_.LocalTranslation(f, 0) * scale_;
   p.xy = start_.xy + (root.head<2>() - origin_xy_);
   p.root = Global(f, pelvis_);
@@ -503,7 +518,8 @@ Pose BvhRetarget::At(double t) const {
 // The whole capture: clips laid end to end, each starting where the last one ended.
 class Sequence : public PoseMotion {
  public:
-  Sequence(const mjModel* m, const std::vector<ClipSpec>& specs, const StartPlacement& start, const std::string& prefix)
+  Sequence(const mjModel* m, const std::vector<ClipSpec>& specs, const StartPlacement& start,
+           const std::string& prefix)
       : PoseMotion(m, prefix) {
     Pose placement;
     placement.xy = start.position;
@@ -539,7 +555,8 @@ class Sequence : public PoseMotion {
       const Clip& prev = *clips_[k - 1];
       const Pose from = prev.At(prev.duration());
       const double w = Smooth(local / kClipBlendS);
-      const Eigen::Vector2d xy = (RootXy(from) + offset_[k - 1]) * (1 - w) + (RootXy(p) + offset_[k]) * w;
+      const Eigen::Vector2d xy =
+          (RootXy(from) + offset_[k - 1]) * (1 - w) + (RootXy(p) + offset_[k]) * w;
       ToQpos(Blend(from, p, w), qpos);
       qpos[root] = xy.x();
       qpos[root + 1] = xy.y();
@@ -552,11 +569,13 @@ class Sequence : public PoseMotion {
 
  private:
   void Add(const ClipSpec& spec, const Pose& start) {
-    const std::string where = "motion clip " + std::to_string(clips_.size()) + " (" + spec.type + ")";
+    const std::string where =
+        "motion clip " + std::to_string(clips_.size()) + " (" + spec.type + ")";
     if (spec.type != "bvh" && !(spec.duration_s > 0 && spec.duration_s <= 3600)) {
       throw InputError(where + ": duration_s must be in (0, 3600]");
     }
-    if (!(spec.speed > 0.05 && spec.speed <= 5)) throw InputError(where + ": speed must be in (0.05, 5]");
+    if (!(spec.speed > 0.05 && spec.speed <= 5))
+      throw InputError(where + ": speed must be in (0.05, 5]");
     const Variation var(spec.seed);
     std::unique_ptr<Clip> clip;
     const double d = spec.duration_s;
@@ -586,7 +605,8 @@ class Sequence : public PoseMotion {
     } else {
       std::string known;
       for (const std::string& n : ProceduralClipTypes()) known += n + ", ";
-      throw InputError(where + ": unknown motion type '" + spec.type + "' (known: " + known + "bvh)");
+      throw InputError(where + ": unknown motion type '" + spec.type + "' (known: " + known +
+                       "bvh)");
     }
     starts_.push_back(clips_.empty() ? 0.0 : starts_.back() + clips_.back()->duration());
     clips_.push_back(std::move(clip));
@@ -613,11 +633,13 @@ double BallAngle(const double* q) {
 }  // namespace
 
 std::vector<std::string> ProceduralClipTypes() {
-  return {"tpose", "walk", "walk_line", "arm_circles", "squat", "turn", "reach_across", "crouch", "jumping_jacks", "range_of_motion"};
+  return {"tpose", "walk",         "walk_line", "arm_circles",   "squat",
+          "turn",  "reach_across", "crouch",    "jumping_jacks", "range_of_motion"};
 }
 
 std::unique_ptr<Motion> MakeMotionSequence(const mjModel* model, const std::vector<ClipSpec>& clips,
-                                           const StartPlacement& start, const std::string& name_prefix) {
+                                           const StartPlacement& start,
+                                           const std::string& name_prefix) {
   return std::make_unique<Sequence>(model, clips, start, name_prefix);
 }
 
@@ -636,7 +658,8 @@ class Together : public Motion {
   void Sample(double t, double* qpos) const override {
     for (size_t k = 0; k < motions_.size(); ++k) {
       motions_[k]->Sample(t, k == 0 ? qpos : scratch_.data());
-      if (k > 0) std::copy_n(scratch_.begin() + spans_[k].first, spans_[k].count, qpos + spans_[k].first);
+      if (k > 0)
+        std::copy_n(scratch_.begin() + spans_[k].first, spans_[k].count, qpos + spans_[k].first);
     }
   }
 
@@ -649,7 +672,8 @@ class Together : public Motion {
 
 }  // namespace
 
-std::unique_ptr<Motion> PlayTogether(int nq, std::vector<std::unique_ptr<Motion>> motions, std::vector<QposSpan> spans) {
+std::unique_ptr<Motion> PlayTogether(int nq, std::vector<std::unique_ptr<Motion>> motions,
+                                     std::vector<QposSpan> spans) {
   if (motions.size() == 1) return std::move(motions[0]);
   return std::make_unique<Together>(nq, std::move(motions), std::move(spans));
 }

@@ -16,13 +16,13 @@ namespace mocap::sim {
 
 // One clip of a motion sequence.
 struct ClipSpec {
-  std::string type;        // tpose, walk, arm_circles, squat, turn, reach_across, crouch,
-                           // jumping_jacks, range_of_motion (hip and arm circles), bvh
-  double duration_s = 2.0; // clip length; a bvh clip's 0 means "the whole file"
-  double speed = 1.0;      // tempo multiplier (walk: metres per second)
-  uint64_t seed = 1;       // varies amplitudes and phases
-  std::string file;        // bvh only: path of the BVH file
-  double bvh_scale = 0.0;  // bvh only: metres per file unit; 0 = infer from the hip height
+  std::string type;         // tpose, walk, arm_circles, squat, turn, reach_across, crouch,
+                            // jumping_jacks, range_of_motion (hip and arm circles), bvh
+  double duration_s = 2.0;  // clip length; a bvh clip's 0 means "the whole file"
+  double speed = 1.0;       // tempo multiplier (walk: metres per second)
+  uint64_t seed = 1;        // varies amplitudes and phases
+  std::string file;         // bvh only: path of the BVH file
+  double bvh_scale = 0.0;   // bvh only: metres per file unit; 0 = infer from the hip height
 };
 
 // The names of the procedural clip types, for messages and docs.
@@ -55,7 +55,8 @@ inline constexpr double kClipBlendS = 0.6;
 // `name_prefix`: the subject's, in a model of several (sim/humanoid_model.h's SubjectParts);
 // the rest of qpos is the model's qpos0.
 std::unique_ptr<Motion> MakeMotionSequence(const mjModel* model, const std::vector<ClipSpec>& clips,
-                                           const StartPlacement& start, const std::string& name_prefix = "");
+                                           const StartPlacement& start,
+                                           const std::string& name_prefix = "");
 
 // A span of qpos: one subject's configuration.
 struct QposSpan {
@@ -64,7 +65,8 @@ struct QposSpan {
 // Several subjects' motions played together (on one model of `nq` entries): subject k's span
 // of qpos from motions[k], the rest from the first. The capture lasts as long as the longest;
 // a subject whose motion has ended holds its last pose.
-std::unique_ptr<Motion> PlayTogether(int nq, std::vector<std::unique_ptr<Motion>> motions, std::vector<QposSpan> spans);
+std::unique_ptr<Motion> PlayTogether(int nq, std::vector<std::unique_ptr<Motion>> motions,
+                                     std::vector<QposSpan> spans);
 
 // Clamps every joint of qpos into its range (ball joints: their cone); returns the largest
 // violation found in radians before clamping.

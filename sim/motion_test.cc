@@ -6,9 +6,9 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "sim/studio.h"
 #include "sim/test_support.h"
 #include "sim/twin.h"
-#include "sim/studio.h"
 
 namespace mocap::sim {
 namespace {
@@ -65,7 +65,8 @@ TEST(Motion, SameSeedSameMotionOtherSeedOtherMotion) {
 TEST(Motion, PhysicsFollowsTheMotionAndStaysInLimits) {
   const auto model = StandardModel();
   recon::Rig rig = MakeRingRig({});
-  auto motion = MakeMotionSequence(model->model(), {{"squat", 2.0, 1.0, 1}, {"walk", 2.0, 1.0, 1}}, {});
+  auto motion =
+      MakeMotionSequence(model->model(), {{"squat", 2.0, 1.0, 1}, {"walk", 2.0, 1.0, 1}}, {});
   const Motion* target = motion.get();
   Twin twin(*model, std::move(motion), rig, {SimMode::kPhysics, 262.0});
   const mjModel* m = model->model();
@@ -88,9 +89,14 @@ TEST(Motion, TheRootDoesNotJumpWhereClipsJoin) {
   const auto model = StandardModel();
   const mjModel* m = model->model();
   const auto motion = MakeMotionSequence(m,
-                                         {{"walk", 1.5, 1.0, 100}, {"turn", 2.0, 1.0, 200}, {"walk", 1.5, 1.0, 101},
-                                          {"reach_across", 2.0, 1.0, 1}, {"crouch", 3.0, 1.0, 2}, {"walk", 1.0, 1.0, 3},
-                                          {"jumping_jacks", 2.0, 1.0, 4}, {"turn", 1.0, 1.0, 5}},
+                                         {{"walk", 1.5, 1.0, 100},
+                                          {"turn", 2.0, 1.0, 200},
+                                          {"walk", 1.5, 1.0, 101},
+                                          {"reach_across", 2.0, 1.0, 1},
+                                          {"crouch", 3.0, 1.0, 2},
+                                          {"walk", 1.0, 1.0, 3},
+                                          {"jumping_jacks", 2.0, 1.0, 4},
+                                          {"turn", 1.0, 1.0, 5}},
                                          {});
   std::vector<double> q(m->nq), before(m->nq);
   const double dt = 1.0 / 262;

@@ -43,7 +43,8 @@ SceneRenderer::SceneRenderer(const mjModel* model, GlBackend backend, const reco
   const int cols = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)))));
   const int rows = (n + cols - 1) / cols;
   for (int k = 0; k < n; ++k) {
-    tiles_.push_back({(k % cols) * tile_w, (k / cols) * tile_h, geometry_[k].width, geometry_[k].height});
+    tiles_.push_back(
+        {(k % cols) * tile_w, (k / cols) * tile_h, geometry_[k].width, geometry_[k].height});
   }
   buffer_width_ = cols * tile_w;
   buffer_height_ = rows * tile_h;
@@ -62,7 +63,8 @@ SceneRenderer::SceneRenderer(const mjModel* model, GlBackend backend, const reco
   if (context_.currentBuffer != mjFB_OFFSCREEN || context_.offWidth < buffer_width_ ||
       context_.offHeight < buffer_height_) {
     throw RuntimeFailure("GL: offscreen framebuffer of " + std::to_string(buffer_width_) + " x " +
-                         std::to_string(buffer_height_) + " not available (" + gl_->description() + ")");
+                         std::to_string(buffer_height_) + " not available (" + gl_->description() +
+                         ")");
   }
   // Markers are formed analytically; sites, tendons and decor are not what a camera sees.
   option_.geomgroup[kMarkerGeomGroup] = 0;
@@ -89,7 +91,8 @@ void SceneRenderer::RenderAll(mjData* data, std::vector<GlView>* views) {
     const GlView& g = geometry_[k];
     // The one place where OpenCV's camera frame (x right, y down, z forward) becomes MuJoCo's
     // GL camera (looks along -z with +y up): forward = +z_cv, up = -y_cv, in world coordinates.
-    const Eigen::Matrix3d world_from_cam = camera.cam_from_world.rotation.conjugate().toRotationMatrix();
+    const Eigen::Matrix3d world_from_cam =
+        camera.cam_from_world.rotation.conjugate().toRotationMatrix();
     const Eigen::Vector3d centre = camera.CenterInWorld();
     const Eigen::Vector3d forward = world_from_cam.col(2);
     const Eigen::Vector3d up = -world_from_cam.col(1);
@@ -133,7 +136,8 @@ void SceneRenderer::RenderAll(mjData* data, std::vector<GlView>* views) {
     const mjrRect& tile = tiles_[k];
     // GL rows are bottom-up; depth is non-linear: z = n f / (f - d (f - n)).
     for (int j = 0; j < g.height; ++j) {
-      const size_t src = static_cast<size_t>(tile.bottom + g.height - 1 - j) * buffer_width_ + tile.left;
+      const size_t src =
+          static_cast<size_t>(tile.bottom + g.height - 1 - j) * buffer_width_ + tile.left;
       const size_t dst = static_cast<size_t>(j) * g.width;
       for (int i = 0; i < g.width; ++i) {
         const float d = depth_[src + i];

@@ -24,13 +24,13 @@ namespace mocap::sim {
 // One GL view: an ideal pinhole (square pixels) covering the camera's image plus a margin,
 // so that distortion and markers at the border stay inside it.
 struct GlView {
-  int width = 0;          // pixels
-  int height = 0;         // pixels
-  double focal = 0;       // pixels, same in x and y
-  double cx = 0, cy = 0;  // principal point, pixels (pixel centres at integers)
-  double scale = 1;       // GL pixels per sensor pixel (vertically)
-  std::vector<float> depth_m;   // (height x width) z along the optical axis; kFarM where empty
-  std::vector<uint8_t> shade;   // (height x width) GL luminance, top row first
+  int width = 0;               // pixels
+  int height = 0;              // pixels
+  double focal = 0;            // pixels, same in x and y
+  double cx = 0, cy = 0;       // principal point, pixels (pixel centres at integers)
+  double scale = 1;            // GL pixels per sensor pixel (vertically)
+  std::vector<float> depth_m;  // (height x width) z along the optical axis; kFarM where empty
+  std::vector<uint8_t> shade;  // (height x width) GL luminance, top row first
 
   static constexpr float kFarM = 60.0f;
   static constexpr int kMarginPx = 6;
@@ -71,8 +71,8 @@ class SceneRenderer {
 
  private:
   const recon::Rig& rig_;
-  std::vector<GlView> geometry_;   // per camera
-  std::vector<mjrRect> tiles_;     // per camera, in the offscreen buffer
+  std::vector<GlView> geometry_;  // per camera
+  std::vector<mjrRect> tiles_;    // per camera, in the offscreen buffer
   int buffer_width_ = 0, buffer_height_ = 0;
   mjModel* model_;  // own copy: the offscreen size is set on it before the context is made
   std::unique_ptr<GlContext> gl_;

@@ -21,7 +21,9 @@ double LoopLength(const Eigen::Vector2d& size) {
   constexpr int kSteps = 256;
   double length = 0;
   for (int i = 0; i < kSteps; ++i)
-    length += (Lemniscate(size, 2 * M_PI * (i + 1) / kSteps) - Lemniscate(size, 2 * M_PI * i / kSteps)).norm();
+    length +=
+        (Lemniscate(size, 2 * M_PI * (i + 1) / kSteps) - Lemniscate(size, 2 * M_PI * i / kSteps))
+            .norm();
   return length;
 }
 
@@ -45,10 +47,13 @@ Rigid3d PathPose(const RigidBodyPath& path, double t) {
   const double rate = 2 * M_PI * path.speed_mps / LoopLength(path.size_m);  // phase per second
   const double s = rate * t, h = 1e-3;
   const Eigen::Vector2d p = Lemniscate(path.size_m, s);
-  const Eigen::Vector2d velocity = (Lemniscate(path.size_m, s + rate * h) - Lemniscate(path.size_m, s - rate * h)) / (2 * h);
+  const Eigen::Vector2d velocity =
+      (Lemniscate(path.size_m, s + rate * h) - Lemniscate(path.size_m, s - rate * h)) / (2 * h);
   const Eigen::Vector2d acceleration =
-      (Lemniscate(path.size_m, s + rate * h) - 2 * p + Lemniscate(path.size_m, s - rate * h)) / (h * h);
-  const Eigen::Vector3d up = Eigen::Vector3d(acceleration.x(), acceleration.y(), kGravity).normalized();
+      (Lemniscate(path.size_m, s + rate * h) - 2 * p + Lemniscate(path.size_m, s - rate * h)) /
+      (h * h);
+  const Eigen::Vector3d up =
+      Eigen::Vector3d(acceleration.x(), acceleration.y(), kGravity).normalized();
   const Eigen::Vector3d ahead_flat(velocity.x(), velocity.y(), 0);
   const Eigen::Vector3d forward = (ahead_flat - ahead_flat.dot(up) * up).normalized();
   Eigen::Matrix3d axes;

@@ -36,7 +36,9 @@ TEST(RigidBodyPath, AFigureEightIsFlownAtItsSpeedTiltedIntoItsAcceleration) {
     // Its z axis along the thrust: the acceleration against gravity.
     const double t = 3 * u(rng), h = 1e-3;
     const Eigen::Vector3d acceleration =
-        (PathPose(path, t + h).translation - 2 * PathPose(path, t).translation + PathPose(path, t - h).translation) / (h * h);
+        (PathPose(path, t + h).translation - 2 * PathPose(path, t).translation +
+         PathPose(path, t - h).translation) /
+        (h * h);
     const Eigen::Vector3d thrust = (acceleration + Eigen::Vector3d(0, 0, 9.81)).normalized();
     EXPECT_GT((PathPose(path, t).rotation * Eigen::Vector3d::UnitZ()).dot(thrust), 1 - 1e-5);
   }
@@ -54,7 +56,8 @@ TEST(RigidBodyPath, StillAndCarriedBodiesStandWhereTheirPathsPutThem) {
   carried.offset_m = Eigen::Vector3d(0, -0.1, -0.1);
   Rigid3d segment;
   segment.translation = Eigen::Vector3d(0.3, -0.5, 1.2);
-  segment.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  segment.rotation =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
   EXPECT_LT((CarriedPose(carried, segment).translation - segment * carried.offset_m).norm(), 1e-12);
 }
 
@@ -62,8 +65,9 @@ TEST(Twin, FilmsRigidBodiesOnTheirPathsWithTheirMarkersVelocities) {
   ModelOptions options;
   options.models_dir = RepoRoot() + "/models";
   options.markers = MarkerSet::Load(options.models_dir + "/markers.yaml");
-  options.rigid_bodies = {{"box", {{0.05, 0.03, 0.02}, {-0.06, 0.04, 0.0}, {0.02, -0.07, 0.05}}, 0.02},
-                          {"drone", {{0.1, 0, 0}, {-0.08, 0.09, 0}, {-0.07, -0.1, 0.02}, {0, 0, 0.06}}, 0.015}};
+  options.rigid_bodies = {
+      {"box", {{0.05, 0.03, 0.02}, {-0.06, 0.04, 0.0}, {0.02, -0.07, 0.05}}, 0.02},
+      {"drone", {{0.1, 0, 0}, {-0.08, 0.09, 0}, {-0.07, -0.1, 0.02}, {0, 0, 0.06}}, 0.015}};
   const auto model = HumanoidModel::Build(options);
   ASSERT_EQ(model->num_markers(), 27 + 3 + 4);
   EXPECT_NEAR(model->marker_radius(27), 0.01, 1e-12);
@@ -78,7 +82,8 @@ TEST(Twin, FilmsRigidBodiesOnTheirPathsWithTheirMarkersVelocities) {
   flown.position_m = Eigen::Vector3d(0, 0, 2.2);
   twin_options.rigid_body_paths = {carried, flown};
   const recon::Rig rig = MakeRingRig({});
-  Twin twin(*model, MakeMotionSequence(model->model(), {{"walk", 1.0, 1.0, 1}}, {}), rig, twin_options);
+  Twin twin(*model, MakeMotionSequence(model->model(), {{"walk", 1.0, 1.0, 1}}, {}), rig,
+            twin_options);
   std::vector<Eigen::Vector3d> before;
   for (int frame = 0; frame < 60; ++frame) {
     ASSERT_TRUE(twin.Advance());
@@ -89,22 +94,29 @@ TEST(Twin, FilmsRigidBodiesOnTheirPathsWithTheirMarkersVelocities) {
     for (int b = 0; b < 2; ++b)
       for (size_t m = 0; m < options.rigid_bodies[b].markers.size(); ++m)
         EXPECT_LT((truth.marker_world[model->rigid_body_first_marker(b) + m] -
-                   truth.rigid_bodies[b] * options.rigid_bodies[b].markers[m]).norm(), 1e-9);
+                   truth.rigid_bodies[b] * options.rigid_bodies[b].markers[m])
+                      .norm(),
+                  1e-9);
     // The drone where its path puts it; the box in the right hand.
-    EXPECT_LT((truth.rigid_bodies[1].translation - PathPose(flown, truth.time_s).translation).norm(), 1e-9);
+    EXPECT_LT(
+        (truth.rigid_bodies[1].translation - PathPose(flown, truth.time_s).translation).norm(),
+        1e-9);
     const int hand = mj_name2id(model->model(), mjOBJ_BODY, "hand_r");
     const Eigen::Vector3d hand_at = Eigen::Map<const Eigen::Vector3d>(twin.data()->xpos + 3 * hand);
-    EXPECT_NEAR((truth.rigid_bodies[0].translation - hand_at).norm(), carried.offset_m.norm(), 1e-9);
+    EXPECT_NEAR((truth.rigid_bodies[0].translation - hand_at).norm(), carried.offset_m.norm(),
+                1e-9);
     if (!before.empty()) {
       for (size_t k = 27; k < 34; ++k)
-        EXPECT_LT((truth.marker_velocity[k] - (truth.marker_world[k] - before[k]) * rig.fps).norm(), 1e-9);
+        EXPECT_LT((truth.marker_velocity[k] - (truth.marker_world[k] - before[k]) * rig.fps).norm(),
+                  1e-9);
     }
     before = truth.marker_world;
   }
   // A segment the figure has not.
   carried.segment = "hand_x";
   twin_options.rigid_body_paths = {carried, flown};
-  EXPECT_THROW(Twin(*model, MakeMotionSequence(model->model(), {{"walk", 1.0, 1.0, 1}}, {}), rig, twin_options),
+  EXPECT_THROW(Twin(*model, MakeMotionSequence(model->model(), {{"walk", 1.0, 1.0, 1}}, {}), rig,
+                    twin_options),
                InputError);
 }
 

@@ -7,9 +7,9 @@
 #include <random>
 
 #include "sim/humanoid_model.h"
+#include "sim/studio.h"
 #include "sim/test_support.h"
 #include "sim/twin.h"
-#include "sim/studio.h"
 
 namespace mocap::sim {
 namespace {
@@ -56,7 +56,9 @@ TEST(SeveralSubjects, EachIsAHumanoidOfItsHeightInASpanOfItsOwn) {
     for (int i = 0; i < 27; ++i) {
       const int g = model->marker_geom(part.first_marker + i);
       ASSERT_GE(g, 0);
-      EXPECT_EQ(mj_name2id(m, mjOBJ_GEOM, (part.prefix + "marker_" + model->markers().markers[i].name).c_str()), g);
+      EXPECT_EQ(mj_name2id(m, mjOBJ_GEOM,
+                           (part.prefix + "marker_" + model->markers().markers[i].name).c_str()),
+                g);
     }
     // A marker set on a figure of its height: the head's markers near the top of it.
     const double top = TopMarker(*model, d, k);
@@ -76,7 +78,8 @@ TEST(SeveralSubjects, TheTwinPlaysEachItsOwnMotion) {
     std::vector<std::unique_ptr<Motion>> motions;
     std::vector<QposSpan> spans;
     for (int k = 0; k < 2; ++k) {
-      motions.push_back(MakeMotionSequence(m, {{"walk_line", 1.0, 0.8, 1}}, starts[k], model->subject_parts(k).prefix));
+      motions.push_back(MakeMotionSequence(m, {{"walk_line", 1.0, 0.8, 1}}, starts[k],
+                                           model->subject_parts(k).prefix));
       spans.push_back({model->subject_parts(k).qpos_adr, model->subject_parts(k).nq});
     }
     TwinOptions options;
@@ -89,15 +92,20 @@ TEST(SeveralSubjects, TheTwinPlaysEachItsOwnMotion) {
     ASSERT_EQ(truth.marker_world.size(), 54u);
     for (int k = 0; k < 2; ++k) {
       // 1 s in the start pose, then 0.8 m along the start heading.
-      const Eigen::Vector2d heading(std::cos(starts[k].heading_rad), std::sin(starts[k].heading_rad));
+      const Eigen::Vector2d heading(std::cos(starts[k].heading_rad),
+                                    std::sin(starts[k].heading_rad));
       const Eigen::Vector2d expected = starts[k].position + 0.8 * heading;
-      const int pelvis = mj_name2id(m, mjOBJ_BODY, (model->subject_parts(k).prefix + "pelvis").c_str());
+      const int pelvis =
+          mj_name2id(m, mjOBJ_BODY, (model->subject_parts(k).prefix + "pelvis").c_str());
       const Eigen::Vector2d at(twin.data()->xpos[3 * pelvis], twin.data()->xpos[3 * pelvis + 1]);
-      EXPECT_LT((at - expected).norm(), 0.15) << "subject " << k << " mode " << static_cast<int>(mode);
-      EXPECT_GT(twin.data()->xpos[3 * pelvis + 2], 0.45 * (k == 0 ? 1.6 : 1.9)) << "subject " << k << " fell";
+      EXPECT_LT((at - expected).norm(), 0.15)
+          << "subject " << k << " mode " << static_cast<int>(mode);
+      EXPECT_GT(twin.data()->xpos[3 * pelvis + 2], 0.45 * (k == 0 ? 1.6 : 1.9))
+          << "subject " << k << " fell";
       Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
       for (int i = 0; i < 27; ++i) centroid += truth.marker_world[27 * k + i] / 27;
-      EXPECT_LT((centroid.head<2>() - at).norm(), 0.25) << "subject " << k << "'s markers are on it";
+      EXPECT_LT((centroid.head<2>() - at).norm(), 0.25)
+          << "subject " << k << "'s markers are on it";
     }
   }
 }

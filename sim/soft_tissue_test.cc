@@ -35,9 +35,11 @@ TEST(SoftTissue, MarkersSlideAsTheirSegmentsTurnWhileTheBonesStay) {
       ASSERT_LE(slide.norm(), 0.020 + 1e-12) << model->markers().markers[k].name;
       largest[k] = std::max(largest[k], slide.norm());
       // The truth's velocity holds the slide's: against the slide's change over the frame.
-      const Eigen::Vector3d slide_rate = (slide - (skin_before.marker_world[k] - bone_before.marker_world[k])) * 262.0;
-      const Eigen::Vector3d told = 0.5 * (skin.marker_velocity[k] - bone.marker_velocity[k] +
-                                          skin_before.marker_velocity[k] - bone_before.marker_velocity[k]);
+      const Eigen::Vector3d slide_rate =
+          (slide - (skin_before.marker_world[k] - bone_before.marker_world[k])) * 262.0;
+      const Eigen::Vector3d told =
+          0.5 * (skin.marker_velocity[k] - bone.marker_velocity[k] +
+                 skin_before.marker_velocity[k] - bone_before.marker_velocity[k]);
       worst_velocity_error = std::max(worst_velocity_error, (told - slide_rate).norm());
       fastest_slide = std::max(fastest_slide, slide_rate.norm());
     }
@@ -54,9 +56,10 @@ TEST(SoftTissue, MarkersSlideAsTheirSegmentsTurnWhileTheBonesStay) {
     }
   }
   EXPECT_GE(sliding, markers / 3);  // walking turns hips, knees and elbows far enough
-  EXPECT_GT(fastest_slide, 0.02);     // m/s
+  EXPECT_GT(fastest_slide, 0.02);   // m/s
   EXPECT_LT(worst_velocity_error, 0.1 * fastest_slide) << fastest_slide;
-  std::printf("slide rate up to %.3f m/s, velocity error up to %.4f m/s\n", fastest_slide, worst_velocity_error);
+  std::printf("slide rate up to %.3f m/s, velocity error up to %.4f m/s\n", fastest_slide,
+              worst_velocity_error);
 }
 
 }  // namespace

@@ -11,18 +11,21 @@ std::string RingRigOptions::Validate() const {
   if (cameras < 1 || cameras > 64) return "cameras must be 1 .. 64";
   if (!(radius_m > 0.5 && radius_m < 50)) return "radius_m must be in (0.5, 50)";
   if (!(height_m > 0.2 && height_m < 20)) return "height_m must be in (0.2, 20)";
-  if (width < 16 || height < 16 || width > 8192 || height > 8192) return "width/height must be 16 .. 8192";
+  if (width < 16 || height < 16 || width > 8192 || height > 8192)
+    return "width/height must be 16 .. 8192";
   if (!(focal_px > 10 && focal_px < 1e5)) return "focal_px must be in (10, 1e5)";
   if (!(std::abs(k1_per_px2) < 1e-5)) return "k1_per_px2 must be below 1e-5 in magnitude";
   if (!(fps > 0 && fps <= 10000)) return "fps must be in (0, 10000]";
   if (!(focal_spread >= 0 && focal_spread <= 0.1)) return "focal_spread must be 0 .. 0.1";
-  if (!(principal_spread_px >= 0 && principal_spread_px <= 50)) return "principal_spread_px must be 0 .. 50";
+  if (!(principal_spread_px >= 0 && principal_spread_px <= 50))
+    return "principal_spread_px must be 0 .. 50";
   if (!(k1_spread >= 0 && k1_spread <= 1)) return "k1_spread must be 0 .. 1";
   if (!(aim_spread_m >= 0 && aim_spread_m <= 1)) return "aim_spread_m must be 0 .. 1";
   return "";
 }
 
-Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
+Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+               const Eigen::Vector3d& up) {
   const Eigen::Vector3d z = (target - eye).normalized();
   Eigen::Vector3d x = z.cross(up);
   if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();  // looking along `up` (straight down)
@@ -55,10 +58,15 @@ recon::Rig MakeRingRig(const RingRigOptions& o) {
     double d[7];
     for (double& v : d) v = unit(rng);
     const double f = o.focal_px * (1 + o.focal_spread * d[0]);
-    cam.intrinsics = {recon::PixelRadialModel::kId, o.width, o.height,
-                      {f * (1 + 0.1 * o.focal_spread * d[1]), f, (o.width - 1) / 2.0 + o.principal_spread_px * d[2],
-                       (o.height - 1) / 2.0 + o.principal_spread_px * d[3], o.k1_per_px2 * (1 + o.k1_spread * d[4])}};
-    const Eigen::Vector3d aim_offset = o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
+    cam.intrinsics = {recon::PixelRadialModel::kId,
+                      o.width,
+                      o.height,
+                      {f * (1 + 0.1 * o.focal_spread * d[1]), f,
+                       (o.width - 1) / 2.0 + o.principal_spread_px * d[2],
+                       (o.height - 1) / 2.0 + o.principal_spread_px * d[3],
+                       o.k1_per_px2 * (1 + o.k1_spread * d[4])}};
+    const Eigen::Vector3d aim_offset =
+        o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
     cam.cam_from_world = LookAt(eye, o.aim + aim_offset);
     rig.cameras.push_back(cam);
   }
@@ -67,16 +75,19 @@ recon::Rig MakeRingRig(const RingRigOptions& o) {
 
 std::string PlacedCamera::Validate() const {
   if (name.empty()) return "needs a name";
-  if (width < 16 || height < 16 || width > 8192 || height > 8192) return "width/height must be 16 .. 8192";
+  if (width < 16 || height < 16 || width > 8192 || height > 8192)
+    return "width/height must be 16 .. 8192";
   if (!(focal_px > 10 && focal_px < 1e5)) return "focal_px must be in (10, 1e5)";
-  if (!((look_at_m - position_m).norm() > 0.1)) return "look_at_m must be at least 0.1 m from position_m";
+  if (!((look_at_m - position_m).norm() > 0.1))
+    return "look_at_m must be at least 0.1 m from position_m";
   if (!(up.norm() > 0)) return "up must not be zero";
   if ((look_at_m - position_m).normalized().cross(up.normalized()).norm() < 1e-3) {
     return "up must not lie along the optical axis";
   }
   if (model == "pixel_radial") {
     if (distortion.size() > 1) return "pixel_radial takes distortion [k1] (per px^2)";
-    if (!distortion.empty() && !(std::abs(distortion[0]) < 1e-5)) return "pixel_radial k1 must be below 1e-5 per px^2";
+    if (!distortion.empty() && !(std::abs(distortion[0]) < 1e-5))
+      return "pixel_radial k1 must be below 1e-5 per px^2";
   } else if (model == "brown_conrady") {
     if (distortion.size() != 0 && distortion.size() != 1 && distortion.size() != 5) {
       return "brown_conrady takes distortion [k1] or [k1, k2, p1, p2, k3]";
@@ -96,12 +107,14 @@ recon::Rig MakePlacedRig(const std::vector<PlacedCamera>& cameras, const RingRig
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> unit(0, 1);
   for (const PlacedCamera& p : cameras) {
-    if (const std::string problem = p.Validate(); !problem.empty()) throw InputError("rig: camera " + p.name + ": " + problem);
+    if (const std::string problem = p.Validate(); !problem.empty())
+      throw InputError("rig: camera " + p.name + ": " + problem);
     double d[7];  // drawn whatever the spreads, as the ring draws them
     for (double& v : d) v = unit(rng);
     const double f = p.focal_px * (1 + o.focal_spread * d[0]);
-    const Eigen::Vector2d centre = p.principal_px.value_or(Eigen::Vector2d((p.width - 1) / 2.0, (p.height - 1) / 2.0)) +
-                                   o.principal_spread_px * Eigen::Vector2d(d[2], d[3]);
+    const Eigen::Vector2d centre =
+        p.principal_px.value_or(Eigen::Vector2d((p.width - 1) / 2.0, (p.height - 1) / 2.0)) +
+        o.principal_spread_px * Eigen::Vector2d(d[2], d[3]);
     const double radial_scale = 1 + o.k1_spread * d[4];
     std::vector<double> params = {f * (1 + 0.1 * o.focal_spread * d[1]), f, centre.x(), centre.y()};
     recon::RigCamera cam;
@@ -116,13 +129,15 @@ recon::Rig MakePlacedRig(const std::vector<PlacedCamera>& cameras, const RingRig
       params.insert(params.end(), k.begin(), k.end());
       cam.intrinsics = {recon::BrownConradyModel::kId, p.width, p.height, params};
     }
-    const Eigen::Vector3d aim_offset = o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
+    const Eigen::Vector3d aim_offset =
+        o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
     cam.cam_from_world = LookAt(p.position_m, p.look_at_m + aim_offset, p.up);
     rig.cameras.push_back(cam);
   }
   for (size_t a = 0; a < rig.cameras.size(); ++a) {
     for (size_t b = a + 1; b < rig.cameras.size(); ++b) {
-      if (rig.cameras[a].name == rig.cameras[b].name) throw InputError("rig: two cameras are named " + rig.cameras[a].name);
+      if (rig.cameras[a].name == rig.cameras[b].name)
+        throw InputError("rig: two cameras are named " + rig.cameras[a].name);
     }
   }
   return rig;

@@ -18,14 +18,14 @@ namespace mocap::sim {
 // camera that sees it (see studio_test.cc).
 struct RingRigOptions {
   int cameras = 6;
-  double radius_m = 4.0;          // horizontal distance from the volume's axis
-  double height_m = 3.0;          // above the floor
-  double first_azimuth_deg = 30;  // of camera 0, from +X towards +Y
+  double radius_m = 4.0;                             // horizontal distance from the volume's axis
+  double height_m = 3.0;                             // above the floor
+  double first_azimuth_deg = 30;                     // of camera 0, from +X towards +Y
   Eigen::Vector3d aim = Eigen::Vector3d(0, 0, 1.0);  // every camera looks at this point
   int width = 512;
   int height = 512;
   double focal_px = 750;
-  double k1_per_px2 = 0.39e-7;    // the paper's radial coefficient
+  double k1_per_px2 = 0.39e-7;  // the paper's radial coefficient
   double fps = 262;
   // Real cameras differ from their nominal lens and from where they were meant to point; these
   // draw each camera's deviations (1 sigma, seeded), so that calibration has something to find.
@@ -49,8 +49,8 @@ struct PlacedCamera {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();         // the image's up is towards this
   int width = 512, height = 512;
   double focal_px = 750;
-  std::optional<Eigen::Vector2d> principal_px;           // default: the image centre
-  std::string model = "pixel_radial";                    // pixel_radial or brown_conrady
+  std::optional<Eigen::Vector2d> principal_px;  // default: the image centre
+  std::string model = "pixel_radial";           // pixel_radial or brown_conrady
   // pixel_radial: [k1 per px^2] (default 0); brown_conrady: [k1, k2, p1, p2, k3] or [k1]
   // (default zeros; OpenCV's coefficients on normalized coordinates).
   std::vector<double> distortion;

@@ -33,7 +33,8 @@ inline std::unique_ptr<HumanoidModel> StandardModel(double height_m = 1.70) {
 // Marker positions (marker-set order) of a motion at time t, by forward kinematics.
 class MarkerKinematics {
  public:
-  explicit MarkerKinematics(const HumanoidModel& model) : model_(model), data_(mj_makeData(model.model())) {}
+  explicit MarkerKinematics(const HumanoidModel& model)
+      : model_(model), data_(mj_makeData(model.model())) {}
   ~MarkerKinematics() { mj_deleteData(data_); }
   MarkerKinematics(const MarkerKinematics&) = delete;
   MarkerKinematics& operator=(const MarkerKinematics&) = delete;
@@ -42,7 +43,8 @@ class MarkerKinematics {
     mj_kinematics(model_.model(), data_);
     std::vector<Eigen::Vector3d> out;
     for (int i = 0; i < model_.markers().size(); ++i) {
-      out.push_back(Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * model_.marker_geom(i)));
+      out.push_back(
+          Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * model_.marker_geom(i)));
     }
     return out;
   }

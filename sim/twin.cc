@@ -42,8 +42,8 @@ std::vector<Eigen::Vector3d> RimPattern(int lines) {
 // Least distance between the segments [a0, a1] and [b0, b1]: the closest points' parameters
 // solved in closed form and clamped to the segments, each clamp followed by the other
 // parameter's best answer to it.
-double SegmentDistance(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& b0,
-                       const Eigen::Vector3d& b1) {
+double SegmentDistance(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                       const Eigen::Vector3d& b0, const Eigen::Vector3d& b1) {
   const Eigen::Vector3d da = a1 - a0, db = b1 - b0, gap = a0 - b0;
   const double aa = da.squaredNorm(), bb = db.squaredNorm(), ab = da.dot(db);
   const double a_gap = da.dot(gap), b_gap = db.dot(gap);
@@ -81,8 +81,10 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
            const TwinOptions& options)
     : model_(model), motion_(std::move(motion)), rig_(rig), options_(options) {
   InstallMujocoHandlers();
-  if (!(options.fps > 0 && options.fps <= 10000)) throw InputError("twin: fps must be in (0, 10000]");
-  if (options.substeps < 1 || options.substeps > 100) throw InputError("twin: substeps must be 1 .. 100");
+  if (!(options.fps > 0 && options.fps <= 10000))
+    throw InputError("twin: fps must be in (0, 10000]");
+  if (options.substeps < 1 || options.substeps > 100)
+    throw InputError("twin: substeps must be 1 .. 100");
   if (options.mode == SimMode::kPhysics && model_.root_target_body() < 0) {
     throw InputError("twin: this model has no servoed figure; play it kinematically");
   }
@@ -94,8 +96,10 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
     if (path.type != RigidBodyPathType::kCarried) continue;
     carrier_bodies_.back() = mj_name2id(m, mjOBJ_BODY, path.segment.c_str());
     if (carrier_bodies_.back() < 0 || model_.root_target_body() < 0)
-      throw InputError("rigid body '" + model_.rigid_bodies()[b].name + "': carried by segment '" + path.segment +
-                       "', which the figure has not (hand_r, hand_l, torso, head, ...: models/humanoid.xml)");
+      throw InputError(
+          "rigid body '" + model_.rigid_bodies()[b].name + "': carried by segment '" +
+          path.segment +
+          "', which the figure has not (hand_r, hand_l, torso, head, ...: models/humanoid.xml)");
   }
   data_ = mj_makeData(m);
   num_frames_ = static_cast<int64_t>(std::floor(motion_->duration_s() * options.fps + 1e-9)) + 1;
@@ -126,7 +130,8 @@ Twin::Twin(const HumanoidModel& model, std::unique_ptr<Motion> motion, const rec
       sm.geom = model_.marker_geom(i);
       sm.body = m->geom_bodyid[sm.geom];
       const int parent = m->body_parentid[sm.body];
-      if (parent > 0 && m->body_jntnum[sm.body] > 0) {  // a segment turning on a joint against another
+      if (parent > 0 &&
+          m->body_jntnum[sm.body] > 0) {  // a segment turning on a joint against another
         sm.parent = parent;
         sm.start_relative = BodyRotation(parent).transpose() * BodyRotation(sm.body);
       }
@@ -152,7 +157,8 @@ void Twin::SlideMarkersOnSkin() {
     if (sm.parent < 0) continue;
     const Eigen::Matrix3d body = BodyRotation(sm.body);
     // The joint's turn since the start pose, in the segment's frame.
-    const Eigen::AngleAxisd turn(sm.start_relative.transpose() * BodyRotation(sm.parent).transpose() * body);
+    const Eigen::AngleAxisd turn(sm.start_relative.transpose() *
+                                 BodyRotation(sm.parent).transpose() * body);
     Eigen::Vector3d local = sm.coupling * (turn.angle() * turn.axis());
     if (local.norm() > max_m) local *= max_m / local.norm();
     sm.slide = body * local;
@@ -181,7 +187,8 @@ void Twin::PlaceRigidBodies(double t) {
   const int first = model_.rigid_body_first_marker(0);
   std::vector<Eigen::Vector3d> before;
   for (int i = first; i < model_.num_markers(); ++i)
-    before.emplace_back(Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * model_.marker_geom(i)));
+    before.emplace_back(
+        Eigen::Map<const Eigen::Vector3d>(data_->geom_xpos + 3 * model_.marker_geom(i)));
   const bool placed_before = !rigid_poses_.empty();
   rigid_poses_.resize(n);
   for (int b = 0; b < n; ++b) {
@@ -190,8 +197,9 @@ void Twin::PlaceRigidBodies(double t) {
       const int segment = carrier_bodies_[b];
       Rigid3d world_from_segment;
       world_from_segment.translation = Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * segment);
-      world_from_segment.rotation = Eigen::Quaterniond(data_->xquat[4 * segment], data_->xquat[4 * segment + 1],
-                                                       data_->xquat[4 * segment + 2], data_->xquat[4 * segment + 3]);
+      world_from_segment.rotation =
+          Eigen::Quaterniond(data_->xquat[4 * segment], data_->xquat[4 * segment + 1],
+                             data_->xquat[4 * segment + 2], data_->xquat[4 * segment + 3]);
       rigid_poses_[b] = CarriedPose(path, world_from_segment);
     } else {
       rigid_poses_[b] = PathPose(path, t);
@@ -206,7 +214,8 @@ void Twin::PlaceRigidBodies(double t) {
   rigid_marker_velocity_.assign(before.size(), Eigen::Vector3d::Zero());
   if (!placed_before) return;  // at rest at the start, as the figure
   for (size_t i = 0; i < before.size(); ++i) {
-    const Eigen::Map<const Eigen::Vector3d> now(data_->geom_xpos + 3 * model_.marker_geom(first + static_cast<int>(i)));
+    const Eigen::Map<const Eigen::Vector3d> now(
+        data_->geom_xpos + 3 * model_.marker_geom(first + static_cast<int>(i)));
     rigid_marker_velocity_[i] = (now - before[i]) * options_.fps;
   }
 }
@@ -239,7 +248,8 @@ void Twin::PhysicsStep(double t) {
     if (root_dof_[i]) qacc[i] = 0;  // the free roots are the welds' job
   }
   mj_mulM(m, data_, tau.data(), qacc.data());
-  for (int i = 0; i < m->nv; ++i) data_->qfrc_applied[i] = root_dof_[i] ? 0.0 : tau[i] + data_->qfrc_bias[i];
+  for (int i = 0; i < m->nv; ++i)
+    data_->qfrc_applied[i] = root_dof_[i] ? 0.0 : tau[i] + data_->qfrc_bias[i];
   mj_step2(m, data_);
 }
 
@@ -315,8 +325,10 @@ SightCone::SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& e
     if (type == mjGEOM_PLANE) {
       // A plane the sight line cannot cross (the eye and the whole sphere on one side of it)
       // is hit, if at all, beyond the marker.
-      const Eigen::Vector3d at(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
-      const Eigen::Vector3d normal(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5], d->geom_xmat[9 * g + 8]);
+      const Eigen::Vector3d at(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1],
+                               d->geom_xpos[3 * g + 2]);
+      const Eigen::Vector3d normal(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5],
+                                   d->geom_xmat[9 * g + 8]);
       const double eye_side = normal.dot(eye - at), centre_side = normal.dot(centre - at);
       if (!(eye_side * centre_side > 0 && std::abs(centre_side) > radius)) geoms_.push_back(g);
       continue;
@@ -325,10 +337,12 @@ SightCone::SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& e
     // from the eye to the centre: a surface farther than that from the segment cannot hide it.
     const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
     if (type == mjGEOM_CAPSULE) {  // its axis segment, exactly (the limbs: a third of the bound)
-      const Eigen::Vector3d half =
-          m->geom_size[3 * g + 1] * Eigen::Vector3d(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5], d->geom_xmat[9 * g + 8]);
+      const Eigen::Vector3d half = m->geom_size[3 * g + 1] *
+                                   Eigen::Vector3d(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5],
+                                                   d->geom_xmat[9 * g + 8]);
       constexpr double kRounding = 1e-9;  // keeps the cull on the safe side of rounding
-      if (SegmentDistance(eye, centre, p - half, p + half) <= m->geom_size[3 * g] + radius + kRounding) {
+      if (SegmentDistance(eye, centre, p - half, p + half) <=
+          m->geom_size[3 * g] + radius + kRounding) {
         geoms_.push_back(g);
       }
       continue;
@@ -338,13 +352,14 @@ SightCone::SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& e
   }
 }
 
-double SightCone::FirstHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& unit, int* geom) const {
+double SightCone::FirstHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& unit,
+                           int* geom) const {
   if (fallback_) return FirstSurfaceHit(m_, d_, eye, unit, geom);
   double best = -1;
   int best_geom = -1;
   for (int g : geoms_) {
-    const double t = mju_rayGeom(d_->geom_xpos + 3 * g, d_->geom_xmat + 9 * g, m_->geom_size + 3 * g,
-                                 eye.data(), unit.data(), m_->geom_type[g]);
+    const double t = mju_rayGeom(d_->geom_xpos + 3 * g, d_->geom_xmat + 9 * g,
+                                 m_->geom_size + 3 * g, eye.data(), unit.data(), m_->geom_type[g]);
     if (t >= 0 && (best < 0 || t < best)) {
       best = t;
       best_geom = g;
@@ -358,13 +373,15 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
                                                     const recon::Rig& rig,
                                                     const std::vector<Eigen::Vector3d>& markers) {
   const mjModel* m = model.model();
-  static const std::vector<Eigen::Vector3d> coarse = SunflowerPattern(kSightLines), fine = SunflowerPattern(kFineSightLines),
+  static const std::vector<Eigen::Vector3d> coarse = SunflowerPattern(kSightLines),
+                                            fine = SunflowerPattern(kFineSightLines),
                                             rim = RimPattern(kRimSightLines);
   std::vector<std::vector<MarkerView>> out(rig.cameras.size());
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const recon::RigCamera& cam = rig.cameras[c];
     const Eigen::Vector3d eye = cam.CenterInWorld();
-    const Eigen::Matrix3d world_from_cam = cam.cam_from_world.rotation.conjugate().toRotationMatrix();
+    const Eigen::Matrix3d world_from_cam =
+        cam.cam_from_world.rotation.conjugate().toRotationMatrix();
     out[c].resize(markers.size());
     for (size_t k = 0; k < markers.size(); ++k) {
       MarkerView& view = out[c][k];
@@ -397,7 +414,8 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
       auto clear = [&](const Eigen::Vector3d& offset) {
         const Eigen::Vector3d unit = (to_centre + offset).normalized();
         const double b = unit.dot(to_centre);
-        const double entry = b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
+        const double entry =
+            b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
         int geom = -1;
         const double hit = candidates.FirstHit(eye, unit, &geom);
         const bool is_clear = hit < 0 || hit > entry - 0.002;
@@ -410,7 +428,8 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
       // Share of `lines` sight lines, evenly spread over the disk (sunflower pattern).
       auto disk_share = [&](const std::vector<Eigen::Vector3d>& pattern) {
         int n = 0;
-        for (const Eigen::Vector3d& q : pattern) n += clear(r * q.z() * (q.x() * e1 + q.y() * e2)) ? 1 : 0;
+        for (const Eigen::Vector3d& q : pattern)
+          n += clear(r * q.z() * (q.x() * e1 + q.y() * e2)) ? 1 : 0;
         return static_cast<float>(n) / static_cast<float>(pattern.size());
       };
       // Share of sight lines on a ring just inside the rim, where slivers show first.
@@ -430,7 +449,8 @@ std::vector<std::vector<MarkerView>> ObserveMarkers(const HumanoidModel& model, 
       for (size_t b = a + 1; b < markers.size(); ++b) {
         MarkerView& va = out[c][a];
         MarkerView& vb = out[c][b];
-        if (!va.in_view || !vb.in_view || (va.visible_fraction == 0 && vb.visible_fraction == 0)) continue;
+        if (!va.in_view || !vb.in_view || (va.visible_fraction == 0 && vb.visible_fraction == 0))
+          continue;
         if ((va.pixel - vb.pixel).norm() < 0.5 * (va.diameter_px + vb.diameter_px) + 5.0) {
           va.merged = vb.merged = true;
         }

@@ -1,6 +1,6 @@
 #pragma once
-// The digital twin: MuJoCo steps the humanoids (one per subject) through a motion, frame by frame at the rig's
-// rate, and records the ground truth of every frame.
+// The digital twin: MuJoCo steps the humanoids (one per subject) through a motion, frame by frame
+// at the rig's rate, and records the ground truth of every frame.
 //
 // Physics mode: PD servos (computed-torque, on every joint, including the ball joints that
 // MuJoCo's <position> actuators cannot servo) follow the motion while a soft weld to a mocap
@@ -39,9 +39,9 @@ struct SoftTissueOptions {
 
 struct TwinOptions {
   SimMode mode = SimMode::kPhysics;
-  double fps = 262.0;       // frames per second (the rig's)
-  int substeps = 4;         // physics steps per frame
-  double servo_hz = 20.0;   // PD servo bandwidth: stiffness (2 pi f)^2, critical damping
+  double fps = 262.0;      // frames per second (the rig's)
+  int substeps = 4;        // physics steps per frame
+  double servo_hz = 20.0;  // PD servo bandwidth: stiffness (2 pi f)^2, critical damping
   SoftTissueOptions soft_tissue;
   // Where each of the model's rigid bodies goes, in the model's order.
   std::vector<RigidBodyPath> rigid_body_paths;
@@ -49,26 +49,26 @@ struct TwinOptions {
 
 // What one camera sees of one marker, by geometry (not by image processing).
 struct MarkerView {
-  bool in_view = false;         // centre projects inside the image, in front of the camera
-  bool visible = false;         // in view and at least half of its disk is in clear sight
-  float visible_fraction = 0;   // share of its disk in clear sight (37 equal-area sight lines,
-                                // 400 when partly hidden)
-  bool merged = false;          // its image comes within 5 px of another (partly) visible one
+  bool in_view = false;        // centre projects inside the image, in front of the camera
+  bool visible = false;        // in view and at least half of its disk is in clear sight
+  float visible_fraction = 0;  // share of its disk in clear sight (37 equal-area sight lines,
+                               // 400 when partly hidden)
+  bool merged = false;         // its image comes within 5 px of another (partly) visible one
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // true (distorted) pixel of the centre
-  double depth_m = 0;           // along the optical axis
-  double diameter_px = 0;       // projected diameter
+  double depth_m = 0;                               // along the optical axis
+  double diameter_px = 0;                           // projected diameter
 };
 
 // The truth of one frame.
 struct GroundTruthFrame {
   int64_t frame_id = 0;
-  double time_s = 0;                                // mid-exposure
-  std::vector<double> qpos;                         // (nq)
+  double time_s = 0;         // mid-exposure
+  std::vector<double> qpos;  // (nq)
   // Every marker sphere (HumanoidModel::num_markers: the marker set's, then the rigid bodies').
-  std::vector<Eigen::Vector3d> marker_world;        // (markers) centres, metres
-  std::vector<Eigen::Vector3d> marker_velocity;     // (markers) metres per second
-  std::vector<Rigid3d> rigid_bodies;                // (rigid bodies) world_from_body
-  std::vector<std::vector<MarkerView>> views;       // (cameras x markers)
+  std::vector<Eigen::Vector3d> marker_world;     // (markers) centres, metres
+  std::vector<Eigen::Vector3d> marker_velocity;  // (markers) metres per second
+  std::vector<Rigid3d> rigid_bodies;             // (rigid bodies) world_from_body
+  std::vector<std::vector<MarkerView>> views;    // (cameras x markers)
 };
 
 class Twin {
@@ -114,15 +114,16 @@ class Twin {
   std::vector<double> target_, target_prev_, target_next_;
   std::vector<double> scratch_, vel_target_, qacc_, tau_;  // (nv) servo work space
   std::vector<uint8_t> root_dof_;  // (nv) a subject's free root (held by its weld, not servoed)
-  struct SkinMarker {                       // soft tissue, per marker
+  struct SkinMarker {              // soft tissue, per marker
     int geom = -1, body = -1, parent = -1;  // parent -1: the marker stays
     Eigen::Matrix3d start_relative;         // parent_from_body at the start pose
     Eigen::Matrix3d coupling;               // body-frame slide (m) per body-frame turn (rad)
-    Eigen::Vector3d slide = Eigen::Vector3d::Zero(), slide_before = Eigen::Vector3d::Zero();  // world, m
+    Eigen::Vector3d slide = Eigen::Vector3d::Zero(),
+                    slide_before = Eigen::Vector3d::Zero();  // world, m
   };
   std::vector<SkinMarker> skin_;
-  std::vector<int> carrier_bodies_;                 // per rigid body: its segment, -1 none
-  std::vector<Rigid3d> rigid_poses_;                // per rigid body, now
+  std::vector<int> carrier_bodies_;                     // per rigid body: its segment, -1 none
+  std::vector<Rigid3d> rigid_poses_;                    // per rigid body, now
   std::vector<Eigen::Vector3d> rigid_marker_velocity_;  // the rigid bodies' markers
 };
 
@@ -133,16 +134,17 @@ double FirstSurfaceHit(const mjModel* model, const mjData* data, const Eigen::Ve
                        const Eigen::Vector3d& unit_dir, int* geom = nullptr);
 
 // The geoms that can block a sight line from `eye` to a sphere (centre, radius): those whose
-// shape (a capsule's own, any other's bounding sphere) comes within reach of the segment. Casting against these alone answers what
-// FirstSurfaceHit answers against all geoms, several times faster (it falls back to
-// FirstSurfaceHit for meshes and height fields, which mju_rayGeom does not handle). Valid for
-// rays that end at the sphere, for the state `d` held when it was made.
+// shape (a capsule's own, any other's bounding sphere) comes within reach of the segment. Casting
+// against these alone answers what FirstSurfaceHit answers against all geoms, several times faster
+// (it falls back to FirstSurfaceHit for meshes and height fields, which mju_rayGeom does not
+// handle). Valid for rays that end at the sphere, for the state `d` held when it was made.
 class SightCone {
  public:
   SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& eye,
             const Eigen::Vector3d& centre, double radius);
   // Distance along the unit ray to the first surface, or -1; `geom` (optional) gets its id.
-  double FirstHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& unit, int* geom = nullptr) const;
+  double FirstHit(const Eigen::Vector3d& eye, const Eigen::Vector3d& unit,
+                  int* geom = nullptr) const;
   // Nothing can block the sight lines: every FirstHit is -1 (or beyond the sphere).
   bool clear() const { return geoms_.empty() && !fallback_; }
 

@@ -34,8 +34,10 @@ TEST(SightCone, AnswersAsTheFullCastOnRandomPosesAndEyes) {
     for (int view = 0; view < 20; ++view) {
       const int k = static_cast<int>(rng() % model->num_markers());
       const double r = model->marker_radius(k);
-      const Eigen::Vector3d centre = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * model->marker_geom(k));
-      const Eigen::Vector3d eye = centre + range(rng) * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+      const Eigen::Vector3d centre =
+          Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * model->marker_geom(k));
+      const Eigen::Vector3d eye =
+          centre + range(rng) * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
       const SightCone cone(m, d, eye, centre, r);
       const Eigen::Vector3d to_centre = centre - eye;
       for (int line = 0; line < 30; ++line) {
@@ -44,17 +46,20 @@ TEST(SightCone, AnswersAsTheFullCastOnRandomPosesAndEyes) {
         offset *= r * std::abs(unit(rng)) / std::max(offset.norm(), 1e-12);
         const Eigen::Vector3d dir = (to_centre + offset).normalized();
         const double b = dir.dot(to_centre);
-        const double entry = b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
+        const double entry =
+            b - std::sqrt(std::max(0.0, b * b - (to_centre.squaredNorm() - r * r)));
         int full_geom = -1, cone_geom = -1;
         const double full = FirstSurfaceHit(m, d, eye, dir, &full_geom);
         const double culled = cone.FirstHit(eye, dir, &cone_geom);
         ++lines;
         if (full >= 0 && full < entry) {
           ++hidden;
-          EXPECT_EQ(cone_geom, full_geom) << "pose " << pose << " view " << view << " line " << line;
+          EXPECT_EQ(cone_geom, full_geom)
+              << "pose " << pose << " view " << view << " line " << line;
           EXPECT_NEAR(culled, full, 1e-9);
         } else {
-          EXPECT_TRUE(culled < 0 || culled >= entry) << "pose " << pose << " view " << view << " line " << line;
+          EXPECT_TRUE(culled < 0 || culled >= entry)
+              << "pose " << pose << " view " << view << " line " << line;
         }
       }
     }

@@ -28,19 +28,25 @@ Take RandomTake(std::mt19937& rng, double slip_m_per_s = 0) {
   take.recording.labels = {"B1", "B2", "LASI", "B3", "B4"};
   for (int f = 0; f < 300; ++f) {
     const double t = f / take.recording.rate_hz;
-    const Eigen::Quaterniond turn(Eigen::AngleAxisd(1.5 * t, Eigen::Vector3d(std::sin(t), 1, 0.3).normalized()));
+    const Eigen::Quaterniond turn(
+        Eigen::AngleAxisd(1.5 * t, Eigen::Vector3d(std::sin(t), 1, 0.3).normalized()));
     const Eigen::Vector3d at(std::sin(0.7 * t), 0.3 * t, 1.0);
     io::MarkerRecordingFrame frame;
     for (const std::string& label : take.recording.labels) {
       io::MarkerSample s;
       const Eigen::Vector3d slip(slip_m_per_s * t, 0, 0);
-      s.position_m = label == "LASI" ? Eigen::Vector3d(0.2 * t, 0.5, 1.0)
-                                     : at + turn * (take.body.markers[label[1] - '1'] + (label == "B4" ? slip : Eigen::Vector3d::Zero())) +
-                                           Draw3(noise, rng);
+      s.position_m = label == "LASI"
+                         ? Eigen::Vector3d(0.2 * t, 0.5, 1.0)
+                         : at +
+                               turn * (take.body.markers[label[1] - '1'] +
+                                       (label == "B4" ? slip : Eigen::Vector3d::Zero())) +
+                               Draw3(noise, rng);
       const double draw = u(rng);
-      s.state = draw < 0.1 ? io::MarkerSampleState::kMissing
-                           : draw < 0.2 ? io::MarkerSampleState::kFilled : io::MarkerSampleState::kMeasured;
-      if (s.state == io::MarkerSampleState::kFilled) s.position_m += Eigen::Vector3d(0.01, 0, 0);  // a poor fill
+      s.state = draw < 0.1   ? io::MarkerSampleState::kMissing
+                : draw < 0.2 ? io::MarkerSampleState::kFilled
+                             : io::MarkerSampleState::kMeasured;
+      if (s.state == io::MarkerSampleState::kFilled)
+        s.position_m += Eigen::Vector3d(0.01, 0, 0);  // a poor fill
       frame.markers.push_back(s);
     }
     take.recording.Append(f, frame);
@@ -79,13 +85,17 @@ TEST(DefineBody, RefusesMissingLabelsTooFewMarkersAndMarkersThatDidNotHoldRigid)
   DefineBodyOptions options;
   options.name = "prop";
   options.labels = {"B1", "B2", "B5"};
-  EXPECT_NE(ErrorOf(take.recording, options).find("take.c3d: body 'prop': no marker 'B5' (the file's markers: B1, B2, LASI, B3, B4)"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(take.recording, options)
+          .find("take.c3d: body 'prop': no marker 'B5' (the file's markers: B1, B2, LASI, B3, B4)"),
+      std::string::npos);
   options.labels = {"B1", "B2"};
-  EXPECT_NE(ErrorOf(take.recording, options).find("body 'prop' would have 2 marker(s)"), std::string::npos);
+  EXPECT_NE(ErrorOf(take.recording, options).find("body 'prop' would have 2 marker(s)"),
+            std::string::npos);
   // All five: the subject's marker does not move with the body.
   options.labels.clear();
-  EXPECT_NE(ErrorOf(take.recording, options).find("its markers did not hold rigid"), std::string::npos)
+  EXPECT_NE(ErrorOf(take.recording, options).find("its markers did not hold rigid"),
+            std::string::npos)
       << ErrorOf(take.recording, options);
   // A marker slipping 2 cm over the take.
   const Take slipping = RandomTake(rng, 0.02 / 3.0);

@@ -15,19 +15,21 @@ using Eigen::Vector3d;
 using io::MarkerRecording;
 using io::MarkerSampleState;
 
-constexpr double kNearnessPerM = 0.005;  // ranks donors: 5 mm of spread per metre of distance
-constexpr double kMinSpanM = 0.02;       // three donors spanning less than this across: a line
-constexpr double kFloorM = 0.001;        // a donor's spread counts at least this (noise)
-constexpr double kMaxPivotRadiusM = 1.0; // a pivot farther than this from the marker: none
-constexpr double kPivotRidge = 1e-4;     // the pull of a pivot's centre towards its cluster
+constexpr double kNearnessPerM = 0.005;   // ranks donors: 5 mm of spread per metre of distance
+constexpr double kMinSpanM = 0.02;        // three donors spanning less than this across: a line
+constexpr double kFloorM = 0.001;         // a donor's spread counts at least this (noise)
+constexpr double kMaxPivotRadiusM = 1.0;  // a pivot farther than this from the marker: none
+constexpr double kPivotRidge = 1e-4;      // the pull of a pivot's centre towards its cluster
 constexpr double kMinAccelerationSigmaM = 1e-5;  // per frame^2 (a marker standing still)
 constexpr int kGapIterations = 10;
-constexpr double kCauchySigmas = 3;      // a distance this many spreads off starts losing its pull
+constexpr double kCauchySigmas = 3;  // a distance this many spreads off starts losing its pull
 
 bool Seen(const MarkerRecording& rec, size_t f, int m) {
   return rec.frames[f].markers[m].state != MarkerSampleState::kMissing;
 }
-const Vector3d& At(const MarkerRecording& rec, size_t f, int m) { return rec.frames[f].markers[m].position_m; }
+const Vector3d& At(const MarkerRecording& rec, size_t f, int m) {
+  return rec.frames[f].markers[m].position_m;
+}
 
 struct Donor {
   int marker = 0;
@@ -55,7 +57,8 @@ std::vector<Donor> RankDonors(const MarkerRecording& rec, int m, const std::vect
     out.push_back({d, std::sqrt(std::max(0.0, sum2 / count - mean * mean)), mean});
   }
   auto rank = [](const Donor& k) { return k.spread + kNearnessPerM * k.mean; };
-  std::sort(out.begin(), out.end(), [&](const Donor& a, const Donor& b) { return rank(a) < rank(b); });
+  std::sort(out.begin(), out.end(),
+            [&](const Donor& a, const Donor& b) { return rank(a) < rank(b); });
   return out;
 }
 
@@ -63,13 +66,14 @@ double DonorWeight(const Donor& d) { return 1.0 / (d.spread * d.spread + kFloorM
 
 // The rigid motion that best takes `from` to `to` (columns), each pair weighed by `w` (Kabsch);
 // false when the points are too near a line to fix a rotation.
-bool WeightedRigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to, const Eigen::VectorXd& w,
-                      Eigen::Matrix3d* rotation, Vector3d* translation) {
+bool WeightedRigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to,
+                      const Eigen::VectorXd& w, Eigen::Matrix3d* rotation, Vector3d* translation) {
   const double total = w.sum();
   const Vector3d cf = from * w / total, ct = to * w / total;
   const Eigen::Matrix3Xd pf = from.colwise() - cf, pt = to.colwise() - ct;
   const Eigen::JacobiSVD<Eigen::Matrix3Xd> span(pf);
-  if (span.singularValues()(1) / std::sqrt(static_cast<double>(from.cols())) < kMinSpanM / 2) return false;
+  if (span.singularValues()(1) / std::sqrt(static_cast<double>(from.cols())) < kMinSpanM / 2)
+    return false;
   const Eigen::Matrix3d cov = pt * w.asDiagonal() * pf.transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
@@ -83,8 +87,8 @@ bool WeightedRigidFit(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to, 
 // donors seen at both (at most max_donors): rigidly, each weighed by its steadiness, so that a
 // looser third donor only turns the two steady ones' axis. One or two donors, or donors in a
 // line: their weighed mean shift. The first guess of the gap's solve.
-std::optional<Vector3d> Carry(const MarkerRecording& rec, int m, size_t anchor, size_t f, const std::vector<Donor>& donors,
-                              const GapFillOptions& options) {
+std::optional<Vector3d> Carry(const MarkerRecording& rec, int m, size_t anchor, size_t f,
+                              const std::vector<Donor>& donors, const GapFillOptions& options) {
   std::vector<const Donor*> use;
   for (const Donor& d : donors) {
     if (static_cast<int>(use.size()) >= options.max_donors) break;
@@ -130,8 +134,8 @@ struct Pivot {
 
 // The rigid motion of `cluster` from frame `from` to frame `to`, by its markers seen in both;
 // false with fewer than three.
-bool ClusterMotion(const MarkerRecording& rec, const std::vector<int>& cluster, size_t from, size_t to,
-                   Eigen::Matrix4d* motion) {
+bool ClusterMotion(const MarkerRecording& rec, const std::vector<int>& cluster, size_t from,
+                   size_t to, Eigen::Matrix4d* motion) {
   std::vector<int> seen;
   for (int c : cluster) {
     if (Seen(rec, from, c) && Seen(rec, to, c)) seen.push_back(c);
@@ -149,7 +153,8 @@ bool ClusterMotion(const MarkerRecording& rec, const std::vector<int>& cluster, 
 // Marker m's pivots: for each cluster without m, its path in the cluster's frame over `window`
 // fitted by a sphere (|p - c|^2 = r^2 is linear in c and r^2 - |c|^2), kept when it fits within
 // the steady spread.
-std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m, const std::vector<std::vector<int>>& clusters,
+std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m,
+                              const std::vector<std::vector<int>>& clusters,
                               const std::vector<size_t>& window, const GapFillOptions& options) {
   std::vector<Pivot> out;
   for (const std::vector<int>& cl : clusters) {
@@ -174,17 +179,24 @@ std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m, const std::vect
     for (int c : cl) prior += At(rec, *reference, c);
     prior /= static_cast<double>(cl.size());
     const std::optional<FittedSphere> sphere = FitSphere(path, prior, kPivotRidge);
-    if (!sphere || sphere->rms > options.steady_spread_m || sphere->radius > kMaxPivotRadiusM) continue;
-    out.push_back({&cl, *reference, sphere->centre, sphere->radius, 1.0 / (sphere->rms * sphere->rms + kFloorM * kFloorM)});
+    if (!sphere || sphere->rms > options.steady_spread_m || sphere->radius > kMaxPivotRadiusM)
+      continue;
+    out.push_back({&cl, *reference, sphere->centre, sphere->radius,
+                   1.0 / (sphere->rms * sphere->rms + kFloorM * kFloorM)});
   }
   return out;
 }
 
 // The marker's own frame-to-frame acceleration over `window` (RMS of the second difference, m
 // per frame^2), against marker `reference` (-1: in the room): how much its path may bend.
-double AccelerationSigma(const MarkerRecording& rec, int m, int reference, const std::vector<size_t>& window) {
-  auto relative = [&](size_t f) { return Vector3d(At(rec, f, m) - (reference >= 0 ? At(rec, f, reference) : Vector3d::Zero())); };
-  auto seen = [&](size_t f) { return Seen(rec, f, m) && (reference < 0 || Seen(rec, f, reference)); };
+double AccelerationSigma(const MarkerRecording& rec, int m, int reference,
+                         const std::vector<size_t>& window) {
+  auto relative = [&](size_t f) {
+    return Vector3d(At(rec, f, m) - (reference >= 0 ? At(rec, f, reference) : Vector3d::Zero()));
+  };
+  auto seen = [&](size_t f) {
+    return Seen(rec, f, m) && (reference < 0 || Seen(rec, f, reference));
+  };
   double sum = 0;
   int count = 0;
   for (size_t f : window) {
@@ -196,12 +208,13 @@ double AccelerationSigma(const MarkerRecording& rec, int m, int reference, const
 }
 
 // The best-ranked steady donor seen in every frame from `first` to `last`, or -1.
-int ReferenceDonor(const MarkerRecording& rec, const std::vector<Donor>& donors, int64_t first, int64_t last,
-                   const GapFillOptions& options) {
+int ReferenceDonor(const MarkerRecording& rec, const std::vector<Donor>& donors, int64_t first,
+                   int64_t last, const GapFillOptions& options) {
   for (const Donor& d : donors) {
     if (d.spread > options.steady_spread_m) break;
     bool all = true;
-    for (int64_t f = first; f <= last && all; ++f) all = Seen(rec, static_cast<size_t>(f), d.marker);
+    for (int64_t f = first; f <= last && all; ++f)
+      all = Seen(rec, static_cast<size_t>(f), d.marker);
     if (all) return d.marker;
   }
   return -1;
@@ -218,14 +231,20 @@ class GapPath {
   // `frame_of_reference`: per position of the whole run (fixed frames included), the point the
   // path's bending is measured against (a donor seen throughout: the toe bends little against
   // the ankle, a lot in the room); zeros for none.
-  GapPath(std::vector<Vector3d> before, std::vector<Vector3d> after, const std::vector<DistanceTerm>& terms,
-          std::vector<Vector3d> frame_of_reference, double acceleration_sigma)
-      : before_(std::move(before)), after_(std::move(after)), terms_(terms), reference_(std::move(frame_of_reference)),
+  GapPath(std::vector<Vector3d> before, std::vector<Vector3d> after,
+          const std::vector<DistanceTerm>& terms, std::vector<Vector3d> frame_of_reference,
+          double acceleration_sigma)
+      : before_(std::move(before)),
+        after_(std::move(after)),
+        terms_(terms),
+        reference_(std::move(frame_of_reference)),
         ws_(1.0 / (acceleration_sigma * acceleration_sigma)) {}
 
   // Plain least squares first (from a rough guess every distance is off by centimetres, and
   // robust weights would let the spline win), then robust from there.
-  std::vector<Vector3d> Solve(std::vector<Vector3d> x) const { return Minimize(Minimize(std::move(x), false), true); }
+  std::vector<Vector3d> Solve(std::vector<Vector3d> x) const {
+    return Minimize(Minimize(std::move(x), false), true);
+  }
 
  private:
   std::vector<Vector3d> Minimize(std::vector<Vector3d> x, bool robust) const {
@@ -255,14 +274,18 @@ class GapPath {
   // Position i of the whole run (fixed frames included), and the unknown's index or -1.
   Vector3d At(const std::vector<Vector3d>& x, int i) const {
     const int n = static_cast<int>(x.size());
-    const Vector3d& p = i < Lead() ? before_[i] : i < Lead() + n ? x[i - Lead()] : after_[i - Lead() - n];
+    const Vector3d& p = i < Lead()       ? before_[i]
+                        : i < Lead() + n ? x[i - Lead()]
+                                         : after_[i - Lead() - n];
     return p - reference_[i];
   }
   int Unknown(int i, int n) const { return i >= Lead() && i < Lead() + n ? i - Lead() : -1; }
   int Total(int n) const { return Lead() + n + static_cast<int>(after_.size()); }
 
   // A distance term's robust weight at squared misfit r2 (m^2).
-  static double Robust(double weight, double r2) { return weight / (1 + weight * r2 / (kCauchySigmas * kCauchySigmas)); }
+  static double Robust(double weight, double r2) {
+    return weight / (1 + weight * r2 / (kCauchySigmas * kCauchySigmas));
+  }
 
   double Cost(const std::vector<Vector3d>& x, bool robust) const {
     const int n = static_cast<int>(x.size());
@@ -272,8 +295,10 @@ class GapPath {
       c += ws_ * (At(x, i - 1) - 2 * At(x, i) + At(x, i + 1)).squaredNorm();
     }
     for (const DistanceTerm& t : terms_) {
-      const double r = t.pull ? (x[t.k] - t.centre).norm() : (x[t.k] - t.centre).norm() - t.distance;
-      c += robust ? kCauchySigmas * kCauchySigmas * std::log1p(t.weight * r * r / (kCauchySigmas * kCauchySigmas))
+      const double r =
+          t.pull ? (x[t.k] - t.centre).norm() : (x[t.k] - t.centre).norm() - t.distance;
+      c += robust ? kCauchySigmas * kCauchySigmas *
+                        std::log1p(t.weight * r * r / (kCauchySigmas * kCauchySigmas))
                   : t.weight * r * r;
     }
     return c;
@@ -300,7 +325,8 @@ class GapPath {
         if (idx[a] < 0) continue;
         g.segment<3>(3 * idx[a]) += ws_ * coef[a] * r;
         for (int b = 0; b < 3; ++b) {
-          if (idx[b] >= 0) add_block(idx[a], idx[b], ws_ * coef[a] * coef[b] * Eigen::Matrix3d::Identity());
+          if (idx[b] >= 0)
+            add_block(idx[a], idx[b], ws_ * coef[a] * coef[b] * Eigen::Matrix3d::Identity());
         }
       }
     }
@@ -338,7 +364,8 @@ class GapPath {
 
 // Frames [first, last] of the take, clamped.
 void AddRange(int64_t first, int64_t last, size_t frames, std::vector<size_t>* out) {
-  for (int64_t f = std::max<int64_t>(0, first); f <= last && f < static_cast<int64_t>(frames); ++f) {
+  for (int64_t f = std::max<int64_t>(0, first); f <= last && f < static_cast<int64_t>(frames);
+       ++f) {
     out->push_back(static_cast<size_t>(f));
   }
 }
@@ -357,11 +384,14 @@ namespace {
 
 // Frame g's first guess: the rigid carries from both anchors blended linearly in time (one
 // where the other is not), else the straight line between the anchors (or the one anchor).
-Vector3d FirstGuess(const MarkerRecording& rec, int m, size_t a, size_t b, size_t g, bool has_a, bool has_b,
-                    const std::vector<Donor>& donors, const GapFillOptions& options) {
-  const std::optional<Vector3d> forward = has_a ? Carry(rec, m, a - 1, g, donors, options) : std::nullopt;
-  const std::optional<Vector3d> backward = has_b ? Carry(rec, m, b + 1, g, donors, options) : std::nullopt;
-  const double w = has_a && has_b ? static_cast<double>(g - (a - 1)) / static_cast<double>(b + 2 - a) : has_b;
+Vector3d FirstGuess(const MarkerRecording& rec, int m, size_t a, size_t b, size_t g, bool has_a,
+                    bool has_b, const std::vector<Donor>& donors, const GapFillOptions& options) {
+  const std::optional<Vector3d> forward =
+      has_a ? Carry(rec, m, a - 1, g, donors, options) : std::nullopt;
+  const std::optional<Vector3d> backward =
+      has_b ? Carry(rec, m, b + 1, g, donors, options) : std::nullopt;
+  const double w =
+      has_a && has_b ? static_cast<double>(g - (a - 1)) / static_cast<double>(b + 2 - a) : has_b;
   const Vector3d line = has_a && has_b ? (1 - w) * At(rec, a - 1, m) + w * At(rec, b + 1, m)
                                        : At(rec, has_a ? a - 1 : b + 1, m);
   const Vector3d f = forward.value_or(backward.value_or(line)), bw = backward.value_or(f);
@@ -371,7 +401,8 @@ Vector3d FirstGuess(const MarkerRecording& rec, int m, size_t a, size_t b, size_
 // Up to two frames where m is seen, just before (`step` -1) or after (+1) the gap, in time order.
 std::vector<Vector3d> FixedFrames(const MarkerRecording& rec, int m, int64_t first, int step) {
   std::vector<Vector3d> out;
-  for (int64_t f = first; out.size() < 2 && f >= 0 && f < static_cast<int64_t>(rec.frames.size()); f += step) {
+  for (int64_t f = first; out.size() < 2 && f >= 0 && f < static_cast<int64_t>(rec.frames.size());
+       f += step) {
     if (!Seen(rec, static_cast<size_t>(f), m)) break;
     out.push_back(At(rec, static_cast<size_t>(f), m));
   }
@@ -381,8 +412,9 @@ std::vector<Vector3d> FixedFrames(const MarkerRecording& rec, int m, int64_t fir
 
 }  // namespace
 
-GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::vector<int>>& clusters,
-                       const GapFillOptions& options, MarkerRecording* rec, const FillGuide* guide) {
+GapFillReport FillGaps(const std::vector<int>& markers,
+                       const std::vector<std::vector<int>>& clusters, const GapFillOptions& options,
+                       MarkerRecording* rec, const FillGuide* guide) {
   GapFillReport report;
   const size_t n = rec->frames.size();
   const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * rec->rate_hz));
@@ -418,7 +450,8 @@ GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::v
         continue;
       }
       std::vector<size_t> around;
-      if (has_a) AddRange(static_cast<int64_t>(a) - 1 - window, static_cast<int64_t>(a) - 1, n, &around);
+      if (has_a)
+        AddRange(static_cast<int64_t>(a) - 1 - window, static_cast<int64_t>(a) - 1, n, &around);
       if (has_b) AddRange(static_cast<int64_t>(f), static_cast<int64_t>(f) + window, n, &around);
       const std::vector<Donor> donors = RankDonors(*rec, m, markers, around);
       const std::vector<Pivot> pivots = FindPivots(*rec, m, clusters, around, options);
@@ -438,7 +471,8 @@ GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::v
         for (const Pivot& p : pivots) {
           Eigen::Matrix4d t;
           if (!ClusterMotion(*rec, *p.cluster, p.reference, g, &t)) continue;
-          terms.push_back({g - a, t.topLeftCorner<3, 3>() * p.centre + t.topRightCorner<3, 1>(), p.radius, p.weight});
+          terms.push_back({g - a, t.topLeftCorner<3, 3>() * p.centre + t.topRightCorner<3, 1>(),
+                           p.radius, p.weight});
         }
       }
       std::vector<Vector3d> before = FixedFrames(*rec, m, static_cast<int64_t>(a) - 1, -1);
@@ -448,9 +482,11 @@ GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::v
       const int reference = ReferenceDonor(*rec, donors, run_first, run_last, options);
       std::vector<Vector3d> frame_of_reference;
       for (int64_t k = run_first; k <= run_last; ++k) {
-        frame_of_reference.push_back(reference >= 0 ? At(*rec, static_cast<size_t>(k), reference) : Vector3d::Zero());
+        frame_of_reference.push_back(reference >= 0 ? At(*rec, static_cast<size_t>(k), reference)
+                                                    : Vector3d::Zero());
       }
-      const GapPath solver(std::move(before), std::move(after), terms, std::move(frame_of_reference),
+      const GapPath solver(std::move(before), std::move(after), terms,
+                           std::move(frame_of_reference),
                            AccelerationSigma(*rec, m, reference, around));
       const std::vector<Vector3d> path = solver.Solve(std::move(guess));
       for (size_t k = 0; k < path.size(); ++k) {

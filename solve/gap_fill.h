@@ -32,18 +32,18 @@
 namespace mocap::solve {
 
 struct GapFillOptions {
-  double max_gap_s = 2.0;         // longer gaps stay missing
-  double window_s = 1.0;          // each side of a gap: where the donors' distances are measured
-  double steady_spread_m = 0.004; // donors whose distance kept within this (standard deviation)
-  int max_donors = 4;             // carry a marker at most
-  std::string Validate() const;   // empty when valid
+  double max_gap_s = 2.0;          // longer gaps stay missing
+  double window_s = 1.0;           // each side of a gap: where the donors' distances are measured
+  double steady_spread_m = 0.004;  // donors whose distance kept within this (standard deviation)
+  int max_donors = 4;              // carry a marker at most
+  std::string Validate() const;    // empty when valid
 };
 
 struct GapFillReport {
-  int64_t gaps = 0;             // runs of missing frames of the markers asked for
-  int64_t filled_gaps = 0;      // filled whole
+  int64_t gaps = 0;         // runs of missing frames of the markers asked for
+  int64_t filled_gaps = 0;  // filled whole
   int64_t filled_samples = 0;
-  int64_t left_samples = 0;     // missing still (gaps too long, no donor, never seen)
+  int64_t left_samples = 0;             // missing still (gaps too long, no donor, never seen)
   std::vector<std::string> never_seen;  // markers missing in every frame
 };
 
@@ -60,7 +60,8 @@ struct FillGuide {
 // carry another. `clusters`: the markers of each rigid segment with three or more (their
 // pivots pin the others). `guide` (may be null) pulls each filled frame to where a model puts
 // it. Samples already there are not changed.
-GapFillReport FillGaps(const std::vector<int>& markers, const std::vector<std::vector<int>>& clusters,
-                       const GapFillOptions& options, io::MarkerRecording* rec, const FillGuide* guide = nullptr);
+GapFillReport FillGaps(const std::vector<int>& markers,
+                       const std::vector<std::vector<int>>& clusters, const GapFillOptions& options,
+                       io::MarkerRecording* rec, const FillGuide* guide = nullptr);
 
 }  // namespace mocap::solve

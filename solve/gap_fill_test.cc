@@ -35,11 +35,14 @@ void Cut(io::MarkerRecording* rec, int m, int first, int length) {
   for (int f = first; f < first + length; ++f) rec->frames[f].markers[m] = io::MarkerSample{};
 }
 
-double WorstError(const io::MarkerRecording& truth, const io::MarkerRecording& filled, int m, int first, int length) {
+double WorstError(const io::MarkerRecording& truth, const io::MarkerRecording& filled, int m,
+                  int first, int length) {
   double worst = 0;
   for (int f = first; f < first + length; ++f) {
     EXPECT_EQ(filled.frames[f].markers[m].state, io::MarkerSampleState::kFilled) << f;
-    worst = std::max(worst, (filled.frames[f].markers[m].position_m - truth.frames[f].markers[m].position_m).norm());
+    worst = std::max(
+        worst,
+        (filled.frames[f].markers[m].position_m - truth.frames[f].markers[m].position_m).norm());
   }
   return worst;
 }
@@ -48,12 +51,14 @@ double WorstError(const io::MarkerRecording& truth, const io::MarkerRecording& f
 // other three, whatever the gap's length, at random places in the take.
 TEST(FillGaps, RigidBodyCarriesAHiddenMarkerExactly) {
   std::mt19937 rng(1);
-  const std::vector<Vector3d> body = {{0.1, 0, 0}, {0, 0.12, 0}, {0, 0, 0.09}, {-0.08, -0.05, 0.03}};
+  const std::vector<Vector3d> body = {
+      {0.1, 0, 0}, {0, 0.12, 0}, {0, 0, 0.09}, {-0.08, -0.05, 0.03}};
   io::MarkerRecording truth = Empty(800, 4);
   for (int f = 0; f < 800; ++f) {
     const double t = f / 200.0;
     const Eigen::Matrix3d r = (Eigen::AngleAxisd(1.3 * t, Vector3d(0.3, 0.5, 1).normalized()) *
-                               Eigen::AngleAxisd(0.4 * std::sin(2 * t), Vector3d::UnitX())).toRotationMatrix();
+                               Eigen::AngleAxisd(0.4 * std::sin(2 * t), Vector3d::UnitX()))
+                                  .toRotationMatrix();
     const Vector3d at(std::sin(t), 0.5 * std::cos(0.7 * t), 1 + 0.2 * std::sin(3 * t));
     for (int m = 0; m < 4; ++m) Put(&truth, f, m, at + r * body[m]);
   }
@@ -66,7 +71,8 @@ TEST(FillGaps, RigidBodyCarriesAHiddenMarkerExactly) {
     const GapFillReport report = FillGaps({0, 1, 2, 3}, {}, {}, &rec);
     EXPECT_EQ(report.gaps, 1);
     EXPECT_EQ(report.filled_samples, length);
-    EXPECT_LT(WorstError(truth, rec, m, first, length), 1e-4) << "marker " << m << ", " << length << " frames";
+    EXPECT_LT(WorstError(truth, rec, m, first, length), 1e-4)
+        << "marker " << m << ", " << length << " frames";
   }
 }
 
@@ -96,7 +102,8 @@ TEST(FillGaps, PivotKeepsASwingingMarkerOnItsSphere) {
     const double t = f / 200.0;
     const Eigen::Matrix3d r = Eigen::AngleAxisd(0.3 * t, Vector3d::UnitZ()).toRotationMatrix();
     const Vector3d centre = Vector3d(0.5 * t, 0, 0.9) + r * hip;
-    worst_radius_error = std::max(worst_radius_error, std::abs((rec.frames[f].markers[3].position_m - centre).norm() - 0.4));
+    worst_radius_error = std::max(
+        worst_radius_error, std::abs((rec.frames[f].markers[3].position_m - centre).norm() - 0.4));
   }
   EXPECT_LT(worst_radius_error, 0.002);
   EXPECT_LT(WorstError(truth, rec, 3, 500, 80), 0.03);

@@ -11,7 +11,8 @@ namespace {
 constexpr double kMinGuideSigmaM = 0.0005;  // the figure puts a marker no nearer than this
 }  // namespace
 
-std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& recording, const std::string& source) {
+std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& recording,
+                              const std::string& source) {
   std::vector<int> mapping;
   std::vector<std::string> lacking;
   for (const MarkerSpec& spec : set.markers) {
@@ -22,14 +23,14 @@ std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& r
   if (!lacking.empty()) {
     std::string names;
     for (const std::string& l : lacking) names += (names.empty() ? "" : ", ") + l;
-    throw InputError(source + ": marker set '" + set.name + "' names " + std::to_string(lacking.size()) +
-                     " label(s) the file does not have: " + names);
+    throw InputError(source + ": marker set '" + set.name + "' names " +
+                     std::to_string(lacking.size()) + " label(s) the file does not have: " + names);
   }
   return mapping;
 }
 
-ik::MarkerFrame MarkerFrameAt(const io::MarkerRecording& recording, const std::vector<int>& mapping, size_t k,
-                              const ik::IkOptions& options) {
+ik::MarkerFrame MarkerFrameAt(const io::MarkerRecording& recording, const std::vector<int>& mapping,
+                              size_t k, const ik::IkOptions& options) {
   ik::MarkerFrame frame;
   for (int index : mapping) {
     const io::MarkerSample& s = recording.frames[k].markers[index];
@@ -42,18 +43,21 @@ ik::MarkerFrame MarkerFrameAt(const io::MarkerRecording& recording, const std::v
 
 bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame) {
   int seen = 0;
-  for (size_t m = 0; m < figure.markers.size(); ++m) seen += figure.markers[m].segment == 0 && frame.weight[m] > 0;
+  for (size_t m = 0; m < figure.markers.size(); ++m)
+    seen += figure.markers[m].segment == 0 && frame.weight[m] > 0;
   return seen >= 3;
 }
 
-FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording, const std::vector<int>& mapping,
-                          const ik::IkOptions& ik_options) {
+FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording,
+                          const std::vector<int>& mapping, const ik::IkOptions& ik_options) {
   ik::IkOptions options = ik_options;
   options.refine = true;
   ik::FigureSolver solver(figure, options);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   FillGuide guide;
-  guide.position.assign(recording.frames.size(), std::vector<Eigen::Vector3d>(recording.labels.size(), Eigen::Vector3d::Constant(nan)));
+  guide.position.assign(
+      recording.frames.size(),
+      std::vector<Eigen::Vector3d>(recording.labels.size(), Eigen::Vector3d::Constant(nan)));
   guide.sigma_m.assign(recording.labels.size(), nan);
   std::vector<double> sum2(mapping.size(), 0);
   std::vector<int> count(mapping.size(), 0);
@@ -69,7 +73,8 @@ FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& r
     }
   }
   for (size_t m = 0; m < mapping.size(); ++m) {
-    if (count[m] > 0) guide.sigma_m[mapping[m]] = std::max(kMinGuideSigmaM, std::sqrt(sum2[m] / count[m]));
+    if (count[m] > 0)
+      guide.sigma_m[mapping[m]] = std::max(kMinGuideSigmaM, std::sqrt(sum2[m] / count[m]));
   }
   return guide;
 }
@@ -88,7 +93,8 @@ constexpr size_t kOffsetFrames = 400;  // frames of the take solved per round, a
 
 // The median over marker pairs of one segment, seen together, of their mean distance over the
 // take against the reference's; 0 when there is no such pair.
-double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording& recording, const std::vector<int>& mapping) {
+double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording& recording,
+                         const std::vector<int>& mapping) {
   std::vector<double> ratios;
   const size_t n = reference.markers.size();
   for (size_t i = 0; i < n; ++i) {
@@ -100,7 +106,9 @@ double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording&
       int count = 0;
       for (const io::MarkerRecordingFrame& f : recording.frames) {
         const io::MarkerSample &a = f.markers[mapping[i]], &b = f.markers[mapping[j]];
-        if (a.state == io::MarkerSampleState::kMissing || b.state == io::MarkerSampleState::kMissing) continue;
+        if (a.state == io::MarkerSampleState::kMissing ||
+            b.state == io::MarkerSampleState::kMissing)
+          continue;
         sum += (a.position_m - b.position_m).norm();
         ++count;
       }
@@ -108,7 +116,8 @@ double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording&
     }
   }
   if (ratios.empty()) return 0;
-  std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
+  std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2),
+                   ratios.end());
   return ratios[ratios.size() / 2];
 }
 
@@ -116,8 +125,8 @@ double ScaleFromSegments(const ik::Figure& reference, const io::MarkerRecording&
 // (refined), each marker's mean place in its segment's frame taken as its offset, and again
 // (kOffsetRounds times). Without a still stretch the reference's offsets are only where a
 // marker set's author guessed the markers would sit; the motion shows where they do.
-ik::Figure FitMarkerOffsets(ik::Figure figure, const io::MarkerRecording& recording, const std::vector<int>& mapping,
-                            const ik::IkOptions& ik_options) {
+ik::Figure FitMarkerOffsets(ik::Figure figure, const io::MarkerRecording& recording,
+                            const std::vector<int>& mapping, const ik::IkOptions& ik_options) {
   ik::IkOptions options = ik_options;
   options.refine = true;
   const size_t stride = std::max<size_t>(1, recording.frames.size() / kOffsetFrames);
@@ -145,15 +154,18 @@ ik::Figure FitMarkerOffsets(ik::Figure figure, const io::MarkerRecording& record
 }  // namespace
 
 SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerRecording& recording,
-                                  const std::vector<int>& mapping, double still_s, const ik::IkOptions& ik_options,
+                                  const std::vector<int>& mapping, double still_s,
+                                  const ik::IkOptions& ik_options,
                                   const ik::SubjectOptions& options) {
   SubjectMeasurement out;
-  const size_t window = std::max<size_t>(static_cast<size_t>(options.min_tpose_frames),
-                                         static_cast<size_t>(std::llround(still_s * recording.rate_hz)));
+  const size_t window =
+      std::max<size_t>(static_cast<size_t>(options.min_tpose_frames),
+                       static_cast<size_t>(std::llround(still_s * recording.rate_hz)));
   const size_t step = std::max<size_t>(1, window / 4);
   for (size_t start = 0; start + window <= recording.frames.size(); start += step) {
     std::vector<ik::MarkerFrame> frames;
-    for (size_t k = start; k < start + window; ++k) frames.push_back(MarkerFrameAt(recording, mapping, k, ik_options));
+    for (size_t k = start; k < start + window; ++k)
+      frames.push_back(MarkerFrameAt(recording, mapping, k, ik_options));
     ++out.attempts;
     try {
       out.subject = ik::CalibrateSubject(reference, frames, {}, options);
@@ -167,15 +179,18 @@ SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerR
     return out;
   }
   if (out.first_failure.empty()) {
-    out.first_failure = "the take (" + std::to_string(recording.frames.size()) + " frames) is shorter than the " +
-                        std::to_string(window) + " frames a still stretch takes";
+    out.first_failure = "the take (" + std::to_string(recording.frames.size()) +
+                        " frames) is shorter than the " + std::to_string(window) +
+                        " frames a still stretch takes";
   }
   const double scale = ScaleFromSegments(reference, recording, mapping);
   if (!(scale > 0)) {
-    throw InputError("the subject cannot be measured: no still stretch (" + out.first_failure +
-                     "), and no two markers of one segment are seen together to scale the reference figure by");
+    throw InputError(
+        "the subject cannot be measured: no still stretch (" + out.first_failure +
+        "), and no two markers of one segment are seen together to scale the reference figure by");
   }
-  out.subject.figure = FitMarkerOffsets(ScaledFigure(reference, scale), recording, mapping, ik_options);
+  out.subject.figure =
+      FitMarkerOffsets(ScaledFigure(reference, scale), recording, mapping, ik_options);
   out.subject.scale = scale;
   return out;
 }

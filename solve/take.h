@@ -18,20 +18,21 @@ namespace mocap::solve {
 
 // Each marker of `set`'s index in the recording's labels. InputError naming `source` and every
 // label of the set the recording lacks.
-std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& recording, const std::string& source);
+std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& recording,
+                              const std::string& source);
 
 // Frame k of the recording as the figure solver takes it (set order): measured weight 1, filled
 // options.filled_weight, missing 0.
-ik::MarkerFrame MarkerFrameAt(const io::MarkerRecording& recording, const std::vector<int>& mapping, size_t k,
-                              const ik::IkOptions& options);
+ik::MarkerFrame MarkerFrameAt(const io::MarkerRecording& recording, const std::vector<int>& mapping,
+                              size_t k, const ik::IkOptions& options);
 
 struct SubjectMeasurement {
   ik::SubjectCalibration subject;
-  bool measured = false;       // from a still stretch; false: the reference scaled (no stretch)
-  int64_t first_frame = -1;    // the stretch's first frame id (measured)
-  int64_t frames = 0;          // ... and its length
-  int attempts = 0;            // windows tried
-  std::string first_failure;   // why the first window tried was not a still stretch
+  bool measured = false;      // from a still stretch; false: the reference scaled (no stretch)
+  int64_t first_frame = -1;   // the stretch's first frame id (measured)
+  int64_t frames = 0;         // ... and its length
+  int attempts = 0;           // windows tried
+  std::string first_failure;  // why the first window tried was not a still stretch
 };
 
 // The subject from the first still stretch of `still_s` (tried every quarter of it from the
@@ -42,7 +43,8 @@ struct SubjectMeasurement {
 // says why no stretch served. InputError when not even that can be done (no two markers of one
 // segment seen together).
 SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerRecording& recording,
-                                  const std::vector<int>& mapping, double still_s, const ik::IkOptions& ik_options,
+                                  const std::vector<int>& mapping, double still_s,
+                                  const ik::IkOptions& ik_options,
                                   const ik::SubjectOptions& options = {});
 
 // Whether the frame places the figure's root: three markers of its segment seen.
@@ -51,8 +53,8 @@ bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame);
 // Where `figure`, solved (refined) on the markers seen in each frame of `recording`, puts every
 // marker of the set, and how far (RMS) from each marker where it is measured (at least half a
 // millimetre): the gap fill's guide (solve/gap_fill.h).
-FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording, const std::vector<int>& mapping,
-                          const ik::IkOptions& ik_options);
+FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording,
+                          const std::vector<int>& mapping, const ik::IkOptions& ik_options);
 
 // The reference figure with every length (segment offsets, marker offsets) times `scale`.
 ik::Figure ScaledFigure(const ik::Figure& reference, double scale);

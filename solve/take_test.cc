@@ -27,7 +27,8 @@ MarkerSet SolveMarkerSet() {
 // The figure's DOF at time t of a smooth motion: every joint swinging about the middle of its
 // range (within it), the root walking slowly and turning.
 std::vector<double> SolveMotionDofs(const ik::Figure& figure, double t, double amplitude) {
-  std::vector<double> dofs = {0.3 * t, 0.1 * std::sin(t), 1.0, 0.05 * std::sin(2 * t), 0.05 * std::cos(3 * t), 0.4 * t};
+  std::vector<double> dofs = {
+      0.3 * t, 0.1 * std::sin(t), 1.0, 0.05 * std::sin(2 * t), 0.05 * std::cos(3 * t), 0.4 * t};
   int k = 0;
   auto swing = [&](double lower, double upper) {
     const double mid = 0.5 * (lower + upper), half = std::min(amplitude, 0.4 * (upper - lower));
@@ -39,12 +40,15 @@ std::vector<double> SolveMotionDofs(const ik::Figure& figure, double t, double a
       case ik::JointKind::kBall:
         for (int a = 0; a < 3; ++a) dofs.push_back(amplitude * 0.5 * std::sin(1.1 * t + 0.9 * ++k));
         break;
-      case ik::JointKind::kHinge: dofs.push_back(swing(seg.lower, seg.upper)); break;
+      case ik::JointKind::kHinge:
+        dofs.push_back(swing(seg.lower, seg.upper));
+        break;
       case ik::JointKind::kTwoHinges:
         dofs.push_back(swing(seg.lower, seg.upper));
         dofs.push_back(swing(seg.lower2, seg.upper2));
         break;
-      case ik::JointKind::kFree: break;
+      case ik::JointKind::kFree:
+        break;
     }
   }
   return dofs;
@@ -52,7 +56,8 @@ std::vector<double> SolveMotionDofs(const ik::Figure& figure, double t, double a
 
 // A take of `figure` moving (amplitude 0: standing still in the start pose), every marker
 // measured, labeled in a shuffled order with a label of another set among them.
-io::MarkerRecording SolveTake(const ik::Figure& figure, int frames, double amplitude, std::mt19937_64* rng) {
+io::MarkerRecording SolveTake(const ik::Figure& figure, int frames, double amplitude,
+                              std::mt19937_64* rng) {
   io::MarkerRecording rec;
   rec.rate_hz = 100;
   for (const ik::FigureMarker& m : figure.markers) rec.labels.push_back(m.name);
@@ -60,14 +65,17 @@ io::MarkerRecording SolveTake(const ik::Figure& figure, int frames, double ampli
   std::shuffle(rec.labels.begin(), rec.labels.end(), *rng);
   for (int f = 0; f < frames; ++f) {
     const double t = f / rec.rate_hz;
-    const ik::PoseInWorld placed =
-        figure.Place(amplitude > 0 ? ik::Pose::FromDofs(figure, SolveMotionDofs(figure, t, amplitude)) : figure.ZeroPose({0, 0, 1}));
+    const ik::PoseInWorld placed = figure.Place(
+        amplitude > 0 ? ik::Pose::FromDofs(figure, SolveMotionDofs(figure, t, amplitude))
+                      : figure.ZeroPose({0, 0, 1}));
     io::MarkerRecordingFrame frame;
     for (const std::string& label : rec.labels) {
       io::MarkerSample s;
       s.state = io::MarkerSampleState::kMeasured;
-      const auto it = std::find_if(figure.markers.begin(), figure.markers.end(), [&](const ik::FigureMarker& m) { return m.name == label; });
-      s.position_m = it != figure.markers.end() ? placed.marker[it - figure.markers.begin()] : Eigen::Vector3d(3, 3, 0);
+      const auto it = std::find_if(figure.markers.begin(), figure.markers.end(),
+                                   [&](const ik::FigureMarker& m) { return m.name == label; });
+      s.position_m = it != figure.markers.end() ? placed.marker[it - figure.markers.begin()]
+                                                : Eigen::Vector3d(3, 3, 0);
       frame.markers.push_back(s);
     }
     rec.Append(500 + f, frame);
@@ -94,7 +102,8 @@ TEST(SolveTake, MarkerSetIsFoundAmongShuffledLabels) {
     std::shuffle(rec.labels.begin(), rec.labels.end(), rng);
     const std::vector<int> mapping = MapMarkerSet(set, rec, "take.c3d");
     ASSERT_EQ(mapping.size(), set.markers.size());
-    for (size_t i = 0; i < mapping.size(); ++i) EXPECT_EQ(rec.labels.at(mapping[i]), set.markers[i].name);
+    for (size_t i = 0; i < mapping.size(); ++i)
+      EXPECT_EQ(rec.labels.at(mapping[i]), set.markers[i].name);
   }
 }
 
@@ -107,7 +116,8 @@ TEST(SolveTake, LabelsTheTakeLacksAreAllNamed) {
     std::vector<bool> dropped(names.size(), false);
     io::MarkerRecording rec;
     for (size_t i = 0; i < names.size(); ++i) {
-      dropped[i] = std::bernoulli_distribution(0.2)(rng) || (i == static_cast<size_t>(t) % names.size());
+      dropped[i] =
+          std::bernoulli_distribution(0.2)(rng) || (i == static_cast<size_t>(t) % names.size());
       if (!dropped[i]) rec.labels.push_back(names[i]);
     }
     std::shuffle(rec.labels.begin(), rec.labels.end(), rng);
@@ -118,7 +128,8 @@ TEST(SolveTake, LabelsTheTakeLacksAreAllNamed) {
       lacking += (lacking.empty() ? "" : ", ") + names[i];  // in the set's order
       ++count;
     }
-    EXPECT_EQ(SolveError(set, rec), "take.c3d: marker set '" + set.name + "' names " + std::to_string(count) +
+    EXPECT_EQ(SolveError(set, rec), "take.c3d: marker set '" + set.name + "' names " +
+                                        std::to_string(count) +
                                         " label(s) the file does not have: " + lacking);
   }
 }
@@ -149,7 +160,9 @@ TEST(SolveTake, FramesTakeTheSamplesPlacesAndWeightsByState) {
     for (size_t i = 0; i < mapping.size(); ++i) {
       const io::MarkerSample& s = rec.frames[k].markers[mapping[i]];
       EXPECT_EQ(frame.position[i], s.position_m);
-      const double expected = s.state == io::MarkerSampleState::kMeasured ? 1 : s.state == io::MarkerSampleState::kFilled ? 0.37 : 0;
+      const double expected = s.state == io::MarkerSampleState::kMeasured ? 1
+                              : s.state == io::MarkerSampleState::kFilled ? 0.37
+                                                                          : 0;
       EXPECT_EQ(frame.weight[i], expected);
     }
   }
@@ -194,9 +207,12 @@ TEST(SolveTake, ScaledFigurePlacesEveryMarkerScaledAboutTheRoot) {
     ik::Pose pose = ik::Pose::FromDofs(reference, SolveMotionDofs(reference, time(rng), 0.5));
     pose.root_position.setZero();
     const ik::PoseInWorld a = reference.Place(pose), b = scaled.Place(pose);
-    for (size_t m = 0; m < a.marker.size(); ++m) EXPECT_LT((b.marker[m] - s * a.marker[m]).norm(), 1e-12);
-    for (size_t j = 0; j < a.joint_centre.size(); ++j) EXPECT_LT((b.joint_centre[j] - s * a.joint_centre[j]).norm(), 1e-12);
-    for (size_t g = 1; g < reference.segments.size(); ++g) EXPECT_NEAR(scaled.Length(g), s * reference.Length(g), 1e-12);
+    for (size_t m = 0; m < a.marker.size(); ++m)
+      EXPECT_LT((b.marker[m] - s * a.marker[m]).norm(), 1e-12);
+    for (size_t j = 0; j < a.joint_centre.size(); ++j)
+      EXPECT_LT((b.joint_centre[j] - s * a.joint_centre[j]).norm(), 1e-12);
+    for (size_t g = 1; g < reference.segments.size(); ++g)
+      EXPECT_NEAR(scaled.Length(g), s * reference.Length(g), 1e-12);
   }
 }
 
@@ -208,17 +224,20 @@ TEST(SolveTake, GuideIsWhereTheFigurePutsEachMarkerAndHowFarItMisses) {
   const std::vector<int> mapping = MapMarkerSet(set, rec, "take");
   // One marker never measured; the pelvis hidden in frames 10-12 (the root cannot be placed).
   const int never = 5;
-  for (auto& frame : rec.frames) frame.markers[mapping[never]].state = io::MarkerSampleState::kMissing;
+  for (auto& frame : rec.frames)
+    frame.markers[mapping[never]].state = io::MarkerSampleState::kMissing;
   for (int f = 10; f <= 12; ++f) {
     for (size_t m = 0; m < figure.markers.size(); ++m) {
-      if (figure.markers[m].segment == 0) rec.frames[f].markers[mapping[m]].state = io::MarkerSampleState::kMissing;
+      if (figure.markers[m].segment == 0)
+        rec.frames[f].markers[mapping[m]].state = io::MarkerSampleState::kMissing;
     }
   }
   const FillGuide guide = GuideFromFigure(figure, rec, mapping, {});
   ASSERT_EQ(guide.position.size(), rec.frames.size());
   ASSERT_EQ(guide.sigma_m.size(), rec.labels.size());
-  const int stranger = static_cast<int>(std::find(rec.labels.begin(), rec.labels.end(), "STRANGER") - rec.labels.begin());
-  EXPECT_TRUE(std::isnan(guide.sigma_m[stranger]));   // not the set's: no guide
+  const int stranger = static_cast<int>(
+      std::find(rec.labels.begin(), rec.labels.end(), "STRANGER") - rec.labels.begin());
+  EXPECT_TRUE(std::isnan(guide.sigma_m[stranger]));        // not the set's: no guide
   EXPECT_TRUE(std::isnan(guide.sigma_m[mapping[never]]));  // never measured: no miss to tell
   for (size_t m = 0; m < mapping.size(); ++m) {
     if (static_cast<int>(m) == never) continue;
@@ -263,14 +282,17 @@ TEST(SolveTake, TakeWithoutAStillStretchScalesTheReferenceByItsMarkers) {
   const SubjectMeasurement m = MeasureSubject(reference, rec, mapping, 1.0, {});
   EXPECT_FALSE(m.measured);
   EXPECT_EQ(m.attempts, 0);
-  EXPECT_EQ(m.first_failure, "the take (60 frames) is shorter than the 100 frames a still stretch takes");
+  EXPECT_EQ(m.first_failure,
+            "the take (60 frames) is shorter than the 100 frames a still stretch takes");
   // Markers of one segment keep their distances: the ratio is the subject's size.
   EXPECT_NEAR(m.subject.scale, scale, 1e-9);
   ASSERT_EQ(m.subject.figure.markers.size(), subject.markers.size());
-  for (size_t g = 1; g < subject.segments.size(); ++g) EXPECT_NEAR(m.subject.figure.Length(g), subject.Length(g), 1e-9);
+  for (size_t g = 1; g < subject.segments.size(); ++g)
+    EXPECT_NEAR(m.subject.figure.Length(g), subject.Length(g), 1e-9);
   // The offsets fitted to the motion stay where the subject wears its markers.
   for (size_t i = 0; i < subject.markers.size(); ++i) {
-    EXPECT_LT((m.subject.figure.markers[i].offset - subject.markers[i].offset).norm(), 0.003) << subject.markers[i].name;
+    EXPECT_LT((m.subject.figure.markers[i].offset - subject.markers[i].offset).norm(), 0.003)
+        << subject.markers[i].name;
   }
 }
 
@@ -300,8 +322,10 @@ TEST(SolveTake, TakeWithNoTwoMarkersOfASegmentSeenTogetherIsRefused) {
     FAIL() << "measured a subject from nothing";
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "the subject cannot be measured: no still stretch (the take (10 frames) is shorter than the 100 frames a "
-              "still stretch takes), and no two markers of one segment are seen together to scale the reference figure by");
+              "the subject cannot be measured: no still stretch (the take (10 frames) is shorter "
+              "than the 100 frames a "
+              "still stretch takes), and no two markers of one segment are seen together to scale "
+              "the reference figure by");
   }
 }
 

@@ -244,7 +244,8 @@ struct OscStream::Impl {
       lo_message joints = bundle->Add("/mocap/v1/subject");
       lo_message_add_string(joints, subject.name.c_str());
       lo_message_add_int32(joints, WireFrameId(frame.frame_id));
-      for (const double dof : subject.pose->Dofs(figure)) lo_message_add_float(joints, static_cast<float>(dof));
+      for (const double dof : subject.pose->Dofs(figure))
+        lo_message_add_float(joints, static_cast<float>(dof));
     }
     constexpr float kNoPosition = std::numeric_limits<float>::quiet_NaN();
     for (const StreamMarker& marker : frame.markers) {
@@ -262,13 +263,16 @@ struct OscStream::Impl {
     for (const StreamBody& body : frame.bodies) {
       lo_message m = bundle->Add("/mocap/v1/body");
       lo_message_add_string(m, body.name.c_str());
-      const bool placed = body.state == StreamBodyState::kTracked || body.state == StreamBodyState::kPredicted;
+      const bool placed =
+          body.state == StreamBodyState::kTracked || body.state == StreamBodyState::kPredicted;
       if (placed) {
         AddFloats(m, body.position);
         const Eigen::Quaterniond& q = body.rotation;
-        for (const double v : {q.w(), q.x(), q.y(), q.z()}) lo_message_add_float(m, static_cast<float>(v));
+        for (const double v : {q.w(), q.x(), q.y(), q.z()})
+          lo_message_add_float(m, static_cast<float>(v));
       } else {
-        for (int k = 0; k < 7; ++k) lo_message_add_float(m, kNoPosition);  // never a body at the origin
+        for (int k = 0; k < 7; ++k)
+          lo_message_add_float(m, kNoPosition);  // never a body at the origin
       }
       lo_message_add_int32(m, static_cast<int32_t>(body.state));
       lo_message_add_float(m, placed ? static_cast<float>(body.residual_mm) : kNoPosition);
@@ -354,8 +358,9 @@ void OscStream::Send(const StreamFrame& frame) {
   }
   for (const StreamSubject& subject : frame.subjects) {
     if (subject.pose && subject.pose->rotation.size() != m.figure.segments.size()) {
-      throw InputError("StreamFrame.subjects: '" + subject.name + "' has " + std::to_string(subject.pose->rotation.size()) +
-                       " rotations in frame " + std::to_string(frame.frame_id) + ", the figure " +
+      throw InputError("StreamFrame.subjects: '" + subject.name + "' has " +
+                       std::to_string(subject.pose->rotation.size()) + " rotations in frame " +
+                       std::to_string(frame.frame_id) + ", the figure " +
                        std::to_string(m.figure.segments.size()) + " segments");
     }
   }

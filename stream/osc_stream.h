@@ -64,12 +64,12 @@ struct StreamSubject {
 // What one frame streams.
 struct StreamFrame {
   int64_t frame_id = 0;
-  double timestamp_s = 0;             // capture time on the session's clock, s
-  std::optional<ik::Pose> pose;       // the figure (/mocap/v1/joints and VMC: with several
-                                      // subjects, the first's); none when not solved this frame
+  double timestamp_s = 0;               // capture time on the session's clock, s
+  std::optional<ik::Pose> pose;         // the figure (/mocap/v1/joints and VMC: with several
+                                        // subjects, the first's); none when not solved this frame
   std::vector<StreamSubject> subjects;  // several subjects: each one's (/mocap/v1/subject)
-  std::vector<StreamMarker> markers;  // labeled markers, one /mocap/v1/marker message each
-  std::vector<StreamBody> bodies;     // rigid bodies, one /mocap/v1/body message each
+  std::vector<StreamMarker> markers;    // labeled markers, one /mocap/v1/marker message each
+  std::vector<StreamBody> bodies;       // rigid bodies, one /mocap/v1/body message each
 };
 
 struct OscStreamOptions {

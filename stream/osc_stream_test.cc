@@ -3,8 +3,6 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
-
-#include <random>
 #include <lo/lo.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -22,6 +20,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -557,7 +556,8 @@ TEST(OscStream, RigidBodiesGoOutWithTheirPoseStateAndResidual) {
     EXPECT_NEAR(d[9].number, drone.residual_mm, 1e-6);
     const auto& l = bodies[1]->args;
     EXPECT_EQ(l[0].text, "box");
-    for (int k = 1; k <= 7; ++k) EXPECT_TRUE(std::isnan(l[k].number));  // never a body at the origin
+    for (int k = 1; k <= 7; ++k)
+      EXPECT_TRUE(std::isnan(l[k].number));  // never a body at the origin
     EXPECT_EQ(l[8].number, f == 3 ? 3 : 2);
     EXPECT_TRUE(std::isnan(l[9].number));
   }

@@ -33,8 +33,9 @@ class LoopbackUdp {
   int port() const { return port_; }
   void Send(int port, const std::vector<unsigned char>& data) const {
     const sockaddr_in a = Loopback(port);
-    ASSERT_EQ(sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<const sockaddr*>(&a), sizeof a),
-              static_cast<ssize_t>(data.size()))
+    ASSERT_EQ(
+        sendto(fd_, data.data(), data.size(), 0, reinterpret_cast<const sockaddr*>(&a), sizeof a),
+        static_cast<ssize_t>(data.size()))
         << std::strerror(errno);
   }
   // The next datagram within timeout_ms, or nullopt.

@@ -3,15 +3,15 @@
 // One process: the tests share one filmed session (12 s to make).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
-#include "tests/command.h"
 #include "sim/test_support.h"
+#include "tests/command.h"
 
 namespace mocap {
 namespace {
@@ -34,7 +34,8 @@ const std::string& CalibrationDir() {
   static const std::string dir = [] {
     const std::string d = testing::TempDir() + "/calibrate_scenario_" + std::to_string(getpid());
     std::filesystem::remove_all(d);
-    const Result r = Mocap("calibrate " + sim::RepoRoot() + "/scenarios/calibration.yaml --out " + d + " --frames 900");
+    const Result r = Mocap("calibrate " + sim::RepoRoot() + "/scenarios/calibration.yaml --out " +
+                           d + " --frames 900");
     EXPECT_EQ(r.status, 0) << r.output;
     return d;
   }();
@@ -46,7 +47,8 @@ TEST(CliCalibrate, ScenarioGivesCalibrationAndReport) {
   const nlohmann::json report = nlohmann::json::parse(ReadAll(dir + "/calibration_report.json"));
   EXPECT_EQ(report["world_frame"], "lframe");
   EXPECT_GT(report["wand_frames_used"].get<int>(), 700);
-  EXPECT_LT(report["reprojection_rms_px"].get<double>(), 1.2 * report["detector_rms_px"].get<double>());
+  EXPECT_LT(report["reprojection_rms_px"].get<double>(),
+            1.2 * report["detector_rms_px"].get<double>());
   EXPECT_NEAR(report["wand_length_mm"]["mean"].get<double>(), 500.0, 0.3);
   EXPECT_LT(report["wand_length_mm"]["std"].get<double>(), 0.3);
   // What each camera's detector chose: the default sensor's thresholds, from its background.
@@ -71,7 +73,9 @@ TEST(CliCalibrate, ScenarioGivesCalibrationAndReport) {
   const std::string yaml = ReadAll(dir + "/calibration.yaml");
   EXPECT_NE(yaml.find("format: mocap-calibration"), std::string::npos);
   size_t cameras = 0;
-  for (size_t at = yaml.find("model: PIXEL_RADIAL"); at != std::string::npos; at = yaml.find("model: PIXEL_RADIAL", at + 1)) ++cameras;
+  for (size_t at = yaml.find("model: PIXEL_RADIAL"); at != std::string::npos;
+       at = yaml.find("model: PIXEL_RADIAL", at + 1))
+    ++cameras;
   EXPECT_EQ(cameras, 6u);
 }
 
@@ -80,8 +84,8 @@ TEST(CliCalibrate, DetectionsCsvCalibratesAgainAndNamesACameraThatNeverSeesTheWa
   const std::string again = testing::TempDir() + "/calibrate_csv_" + std::to_string(getpid());
   // The whole file: same result from the detections alone, starting from the nominal lens.
   Result r = Mocap("calibrate " + dir + "/detections.csv --out " + again + " --initial " + dir +
-                   "/calibration_true.yaml --truth " + dir + "/calibration_true.yaml --tools " + sim::RepoRoot() +
-                   "/models/calibration_tools.yaml");
+                   "/calibration_true.yaml --truth " + dir + "/calibration_true.yaml --tools " +
+                   sim::RepoRoot() + "/models/calibration_tools.yaml");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("centre_mm"), std::string::npos) << r.output;
   // Without cam2's rows: cam2 is named, the other five are written; exit 3.
@@ -95,7 +99,8 @@ TEST(CliCalibrate, DetectionsCsvCalibratesAgainAndNamesACameraThatNeverSeesTheWa
   r = Mocap("calibrate " + again + "/no_cam2.csv --out " + again + "/no_cam2 --initial " + dir +
             "/calibration_true.yaml --tools " + sim::RepoRoot() + "/models/calibration_tools.yaml");
   EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("cam2        0  not calibrated: never sees the wand"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cam2        0  not calibrated: never sees the wand"), std::string::npos)
+      << r.output;
   const std::string yaml = ReadAll(again + "/no_cam2/calibration.yaml");
   EXPECT_EQ(yaml.find("name: cam2"), std::string::npos);
   EXPECT_NE(yaml.find("name: cam5"), std::string::npos);
@@ -115,10 +120,14 @@ TEST(CliCalibrate, LFrameThatCannotBeFittedIsNamedAndExitsThree) {
   const Result r = Mocap("calibrate " + dir + "/detections.csv --out " + out + " --initial " + dir +
                          "/calibration_true.yaml --tools " + out + "/tools.yaml");
   EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("mocap: the calibration's world cannot be trusted: L-frame residual"), std::string::npos) << r.output;
-  const nlohmann::json report = nlohmann::json::parse(std::ifstream(out + "/calibration_report.json"));
+  EXPECT_NE(r.output.find("mocap: the calibration's world cannot be trusted: L-frame residual"),
+            std::string::npos)
+      << r.output;
+  const nlohmann::json report =
+      nlohmann::json::parse(std::ifstream(out + "/calibration_report.json"));
   EXPECT_GT(report["lframe"]["residual_mm"].get<double>(), 2.0);
-  EXPECT_NE(report["lframe"]["problem"].get<std::string>().find("L-frame residual"), std::string::npos);
+  EXPECT_NE(report["lframe"]["problem"].get<std::string>().find("L-frame residual"),
+            std::string::npos);
   EXPECT_TRUE(report["lframe"]["left_out"].empty());  // no set of cameras fits it: none is blamed
   EXPECT_GT(std::filesystem::file_size(out + "/calibration.yaml"), 100u);
 }
@@ -127,7 +136,8 @@ TEST(CliCalibrate, LFrameThatCannotBeFittedIsNamedAndExitsThree) {
 // that camera's frame, not the floor's: named, exit 3, the calibration still written.
 TEST(CliCalibrate, AnLFrameSeenByOneCameraLeavesNoFloorAndExitsThree) {
   const std::string& dir = CalibrationDir();
-  const std::string out = testing::TempDir() + "/calibrate_one_lframe_view_" + std::to_string(getpid());
+  const std::string out =
+      testing::TempDir() + "/calibrate_one_lframe_view_" + std::to_string(getpid());
   std::filesystem::create_directories(out);
   std::ifstream in(dir + "/detections.csv");
   std::ofstream filtered(out + "/detections.csv");
@@ -139,11 +149,14 @@ TEST(CliCalibrate, AnLFrameSeenByOneCameraLeavesNoFloorAndExitsThree) {
     if (frame >= 131 || line.find(",cam0,") != std::string::npos) filtered << line << "\n";
   }
   filtered.close();
-  const Result r = Mocap("calibrate " + out + "/detections.csv --out " + out + "/cal --initial " + dir +
-                         "/calibration_true.yaml --tools " + sim::RepoRoot() + "/models/calibration_tools.yaml");
+  const Result r =
+      Mocap("calibrate " + out + "/detections.csv --out " + out + "/cal --initial " + dir +
+            "/calibration_true.yaml --tools " + sim::RepoRoot() + "/models/calibration_tools.yaml");
   EXPECT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("mocap: no L-frame was fitted (seen by fewer than two cameras): calibration.yaml is in camera "),
-            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mocap: no L-frame was fitted (seen by fewer than two cameras): "
+                          "calibration.yaml is in camera "),
+            std::string::npos)
+      << r.output;
   EXPECT_GT(std::filesystem::file_size(out + "/cal/calibration.yaml"), 100u);
 }
 
@@ -155,31 +168,40 @@ TEST(CliCalibrate, BadInputIsOneClearLineAndExitTwo) {
   // Too few wand frames: the L-frame and 100 frames of wand.
   Result r = Mocap("calibrate " + scenario + " --out " + dir + "/short --frames 250");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("too few wand frames: the wand was seen by two or more cameras in"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("too few wand frames: the wand was seen by two or more cameras in"),
+            std::string::npos)
+      << r.output;
   // A corrupt calibration file as the first guess.
-  std::ofstream(dir + "/corrupt.yaml") << "format: mocap-calibration\nversion: 1\nfps: 262\ncameras: [\n";
-  r = Mocap("calibrate " + CalibrationDir() + "/detections.csv --out " + dir + "/x --initial " + dir + "/corrupt.yaml" + tools);
+  std::ofstream(dir + "/corrupt.yaml")
+      << "format: mocap-calibration\nversion: 1\nfps: 262\ncameras: [\n";
+  r = Mocap("calibrate " + CalibrationDir() + "/detections.csv --out " + dir + "/x --initial " +
+            dir + "/corrupt.yaml" + tools);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("corrupt.yaml"), std::string::npos) << r.output;
   // An unknown camera model in it.
   std::string good = ReadAll(CalibrationDir() + "/calibration_true.yaml");
   good.replace(good.find("PIXEL_RADIAL"), 12, "FISHEYE_XYZ");
   std::ofstream(dir + "/unknown_model.yaml") << good;
-  r = Mocap("calibrate " + CalibrationDir() + "/detections.csv --out " + dir + "/x --initial " + dir + "/unknown_model.yaml" + tools);
+  r = Mocap("calibrate " + CalibrationDir() + "/detections.csv --out " + dir + "/x --initial " +
+            dir + "/unknown_model.yaml" + tools);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("unknown camera model 'FISHEYE_XYZ'"), std::string::npos) << r.output;
   // A bad row in the detections.
-  std::ofstream(dir + "/bad.csv") << "frame,camera,u_px,v_px,merged\n1,cam0,10.5,20.25,0\n1,cam9,1,2,0\n";
-  r = Mocap("calibrate " + dir + "/bad.csv --out " + dir + "/x --initial " + CalibrationDir() + "/calibration_true.yaml" + tools);
+  std::ofstream(dir + "/bad.csv")
+      << "frame,camera,u_px,v_px,merged\n1,cam0,10.5,20.25,0\n1,cam9,1,2,0\n";
+  r = Mocap("calibrate " + dir + "/bad.csv --out " + dir + "/x --initial " + CalibrationDir() +
+            "/calibration_true.yaml" + tools);
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("bad.csv:3: camera 'cam9' is not in the rig"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.csv:3: camera 'cam9' is not in the rig"), std::string::npos)
+      << r.output;
   // A recording without --initial; a humanoid scenario.
   r = Mocap("calibrate " + dir + "/bad.csv --out " + dir + "/x");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--initial FILE is needed"), std::string::npos) << r.output;
   r = Mocap("calibrate " + kDefault + " --out " + dir + "/x");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("calibration needs subject.kind: calibration_tools"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("calibration needs subject.kind: calibration_tools"), std::string::npos)
+      << r.output;
 }
 
 }  // namespace

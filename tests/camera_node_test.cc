@@ -18,8 +18,8 @@ std::string Bin(const std::string& name) {
 }
 
 // The libraries of the twin's rendering and physics.
-const std::vector<std::string> kTwinLibraries = {"libmujoco", "libGL.", "libEGL", "libOSMesa", "libGLX", "libOpenGL",
-                                                 "libgbm"};
+const std::vector<std::string> kTwinLibraries = {"libmujoco", "libGL.",    "libEGL", "libOSMesa",
+                                                 "libGLX",    "libOpenGL", "libgbm"};
 
 std::vector<std::string> TwinLibrariesOf(const std::string& ldd_output) {
   std::vector<std::string> found;
@@ -38,13 +38,15 @@ TEST(CameraNode, LinksNeitherMujocoNorGl) {
   EXPECT_EQ(TwinLibrariesOf(camera.output), std::vector<std::string>{}) << camera.output;
   const CommandResult mocap = RunCommand("ldd " + Bin("mocap"));
   ASSERT_EQ(mocap.status, 0) << mocap.output;
-  EXPECT_NE(TwinLibrariesOf(mocap.output), std::vector<std::string>{}) << "the check finds nothing in mocap itself";
+  EXPECT_NE(TwinLibrariesOf(mocap.output), std::vector<std::string>{})
+      << "the check finds nothing in mocap itself";
 }
 
 TEST(CameraNode, NeedsARigOrARecordingAndIsNotTheServer) {
   const CommandResult neither = RunCommand(Bin("mocap-camera"));
   EXPECT_NE(neither.status, 0) << neither.output;
-  EXPECT_NE(neither.output.find("give one of --rig (cameras) and --replay (a recording)"), std::string::npos)
+  EXPECT_NE(neither.output.find("give one of --rig (cameras) and --replay (a recording)"),
+            std::string::npos)
       << neither.output;
 }
 

@@ -1,22 +1,22 @@
 // End-to-end tests of the `mocap` command line, run as a user would run it.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "capture/frame_file.h"
-#include "tests/command.h"
 #include "io/c3d.h"
 #include "io/markers_csv.h"
 #include "io/trc.h"
 #include "sim/test_support.h"
+#include "tests/command.h"
 
 namespace mocap {
 namespace {
@@ -63,7 +63,8 @@ TEST(Cli, EglAndOsmesaFramesAgree) {
   const std::string dir = testing::TempDir() + "/gl_compare";
   const Result egl = Mocap("simulate " + kDefault + " --out " + dir + "/egl --gl egl --frames 8");
   ASSERT_EQ(egl.status, 0) << egl.output;
-  const Result osm = Mocap("simulate " + kDefault + " --out " + dir + "/osmesa --gl osmesa --frames 8");
+  const Result osm =
+      Mocap("simulate " + kDefault + " --out " + dir + "/osmesa --gl osmesa --frames 8");
   ASSERT_EQ(osm.status, 0) << osm.output;
   EXPECT_NE(osm.output.find("OSMesa"), std::string::npos) << osm.output;
   EXPECT_NE(egl.output.find("EGL"), std::string::npos) << egl.output;
@@ -94,7 +95,9 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   // 30 frames are too few to measure the subject (its start pose is taken over 0.75 s): the
   // joints are named as not computed and the run exits 3, every other figure written.
   ASSERT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("mocap: not computed: joints: the subject could not be measured"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mocap: not computed: joints: the subject could not be measured"),
+            std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("timing.render_fps"), std::string::npos);
   std::ifstream f(dir + "/metrics.json");
   const nlohmann::json m = nlohmann::json::parse(f);
@@ -122,7 +125,8 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   EXPECT_LT(m["centroid"]["bias_px"].get<double>(), 0.02);
   EXPECT_GT(m["centroid"]["recall"].get<double>(), 0.99);
   EXPECT_GT(m["timing"]["pipeline_ms_median"].get<double>(), 0);
-  EXPECT_GE(m["timing"]["pipeline_ms_p99"].get<double>(), m["timing"]["pipeline_ms_median"].get<double>());
+  EXPECT_GE(m["timing"]["pipeline_ms_p99"].get<double>(),
+            m["timing"]["pipeline_ms_median"].get<double>());
   EXPECT_GT(m["marker3d"]["crlb_rmse_mm"].get<double>(), 0);
   EXPECT_TRUE(m["joints"]["rmse_deg_mean"].is_null());
   EXPECT_FALSE(m["subject"]["measured"].get<bool>());
@@ -175,32 +179,38 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   for (size_t f = 0; f < 240; ++f) {
     for (size_t k = 0; k < csv_markers.labels.size(); ++k) {
       const io::MarkerSample& a = csv_markers.frames[f].markers[k];
-      EXPECT_EQ(a.state == io::MarkerSampleState::kMissing, c3d.frames[f].markers[k].state == io::MarkerSampleState::kMissing);
+      EXPECT_EQ(a.state == io::MarkerSampleState::kMissing,
+                c3d.frames[f].markers[k].state == io::MarkerSampleState::kMissing);
       if (a.state == io::MarkerSampleState::kMissing) continue;
       worst = std::max(worst, (a.position_m - c3d.frames[f].markers[k].position_m).norm());
       worst = std::max(worst, (a.position_m - trc.frames[f].markers[k].position_m).norm());
     }
   }
   EXPECT_LT(worst, 1e-5);  // float mm in C3D, printed mm in TRC
-  for (const char* file : {"figure.bvh", "figure.glb", "marker_error.png", "joint_error.png", "visibility.png",
-                           "camera_frame.png"}) {
+  for (const char* file : {"figure.bvh", "figure.glb", "marker_error.png", "joint_error.png",
+                           "visibility.png", "camera_frame.png"}) {
     EXPECT_GT(std::filesystem::file_size(dir + "/" + file), 1000u) << file;
   }
-  const std::string validate = "node " + sim::RepoRoot() + "/tools/gltf-validator/validate.mjs " + dir + "/figure.glb";
+  const std::string validate =
+      "node " + sim::RepoRoot() + "/tools/gltf-validator/validate.mjs " + dir + "/figure.glb";
   EXPECT_EQ(std::system(validate.c_str()), 0) << validate;
 
   // `mocap export`: the figure and the markers again, from the run's files.
-  r = Mocap("export " + dir + " --format glb --out " + dir + "/exported.glb --marker-set " + sim::RepoRoot() +
-            "/models/markers.yaml");
+  r = Mocap("export " + dir + " --format glb --out " + dir + "/exported.glb --marker-set " +
+            sim::RepoRoot() + "/models/markers.yaml");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(std::system(("node " + sim::RepoRoot() + "/tools/gltf-validator/validate.mjs " + dir + "/exported.glb").c_str()),
+  EXPECT_EQ(std::system(("node " + sim::RepoRoot() + "/tools/gltf-validator/validate.mjs " + dir +
+                         "/exported.glb")
+                            .c_str()),
             0);
   r = Mocap("export " + dir + "/markers.c3d --format trc --out " + dir + "/exported.trc");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(io::ReadTrc(dir + "/exported.trc").frames.size(), 240u);
   r = Mocap("export " + dir + " --format fbx --out " + dir + "/x.fbx");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("--format: expected c3d, trc, csv, bvh or glb, got 'fbx'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--format: expected c3d, trc, csv, bvh or glb, got 'fbx'"),
+            std::string::npos)
+      << r.output;
   r = Mocap("export " + dir + "/joints.csv --format bvh --out " + dir + "/x.bvh");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("needs a run folder"), std::string::npos) << r.output;
@@ -225,7 +235,8 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
   DefaultWith(dir, "other", "ik: {subject_file: " + dir + "/other_subject.yaml}\n");
   r = Mocap("run " + dir + "/other.yaml --out " + dir + "/other --frames 5 --calibration truth");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("other_subject.yaml:3: marker_set: the subject was measured with marker set 'plugin_gait', not 'mocap27'"),
+  EXPECT_NE(r.output.find("other_subject.yaml:3: marker_set: the subject was measured with marker "
+                          "set 'plugin_gait', not 'mocap27'"),
             std::string::npos)
       << r.output;
 }
@@ -234,20 +245,27 @@ TEST(Cli, RunSolvesJointsAndReusesTheSubjectFile) {
 // with its cause), the run exits 3, and the marker files are still written (every marker missing).
 TEST(Cli, NothingFoundIsNamedNotScoredPerfect) {
   const std::string dir = testing::TempDir() + "/run_dark";
-  const std::string scenario =
-      DefaultWith(dir, "dark", "stressors: {blackouts: [{start_s: 0, duration_s: 10}]}\nobservation: {path: analytic}\n");
-  const Result r = Mocap("run " + scenario + " --out " + dir + "/out --frames 60 --calibration truth");
+  const std::string scenario = DefaultWith(
+      dir, "dark",
+      "stressors: {blackouts: [{start_s: 0, duration_s: 10}]}\nobservation: {path: analytic}\n");
+  const Result r =
+      Mocap("run " + scenario + " --out " + dir + "/out --frames 60 --calibration truth");
   ASSERT_EQ(r.status, 3) << r.output;
   const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/out/metrics.json"));
   for (const char* block : {"centroid", "marker3d", "labeling", "joints"}) {
     EXPECT_TRUE(m[block].contains("reason")) << block << ": " << m[block].dump();
-    EXPECT_NE(r.output.find(std::string("mocap: not computed: ") + block + ": "), std::string::npos) << block << r.output;
+    EXPECT_NE(r.output.find(std::string("mocap: not computed: ") + block + ": "), std::string::npos)
+        << block << r.output;
   }
-  EXPECT_NE(m["labeling"]["reason"].get<std::string>().find("the detector found no blob in 60 frame sets"), std::string::npos)
+  EXPECT_NE(m["labeling"]["reason"].get<std::string>().find(
+                "the detector found no blob in 60 frame sets"),
+            std::string::npos)
       << m["labeling"].dump();
-  for (const char* figure : {"/centroid/rmse_px", "/marker3d/rmse_mm", "/labeling/accuracy", "/labeling/macro_f1",
-                             "/joints/rmse_deg_mean", "/joints/rmse_deg_max"}) {
-    EXPECT_TRUE(m[nlohmann::json::json_pointer(figure)].is_null()) << figure << " = " << m[nlohmann::json::json_pointer(figure)];
+  for (const char* figure :
+       {"/centroid/rmse_px", "/marker3d/rmse_mm", "/labeling/accuracy", "/labeling/macro_f1",
+        "/joints/rmse_deg_mean", "/joints/rmse_deg_max"}) {
+    EXPECT_TRUE(m[nlohmann::json::json_pointer(figure)].is_null())
+        << figure << " = " << m[nlohmann::json::json_pointer(figure)];
   }
   // The markers were in sight and none was found: the recalls are measured, and nothing.
   EXPECT_EQ(m["centroid"]["recall"].get<double>(), 0.0);
@@ -264,10 +282,12 @@ TEST(Cli, NothingFoundIsNamedNotScoredPerfect) {
 // run exits 3, and the markers are kept.
 TEST(Cli, SubjectThatCannotBeMeasuredIsNamed) {
   const std::string dir = testing::TempDir() + "/run_no_subject";
-  const std::string scenario = DefaultWith(dir, "walk", "ik: {tpose_s: 2.0}\nobservation: {path: analytic}\n");
+  const std::string scenario =
+      DefaultWith(dir, "walk", "ik: {tpose_s: 2.0}\nobservation: {path: analytic}\n");
   const Result r = Mocap("run " + scenario + " --out " + dir + "/out --calibration truth");
   ASSERT_EQ(r.status, 3) << r.output;
-  EXPECT_NE(r.output.find("mocap: not computed: joints: the subject could not be measured: subject calibration: the subject "
+  EXPECT_NE(r.output.find("mocap: not computed: joints: the subject could not be measured: subject "
+                          "calibration: the subject "
                           "does not hold the start pose still"),
             std::string::npos)
       << r.output;
@@ -295,12 +315,14 @@ TEST(Cli, ASubjectNoCameraSeesIsNamedAndNothingOfItIsScored) {
     text.replace(at, from.size(), to);
   };
   replace("models_dir: ../models, marker_set: ../models/markers.yaml",
-          "models_dir: " + sim::RepoRoot() + "/models, marker_set: " + sim::RepoRoot() + "/models/markers.yaml");
+          "models_dir: " + sim::RepoRoot() + "/models, marker_set: " + sim::RepoRoot() +
+              "/models/markers.yaml");
   replace("{type: walk, duration_s: 5.0, speed: 0.8}", "{type: walk, duration_s: 1.0, speed: 0.8}");
   replace("heading_deg: 270, mark_xy_m: none", "heading_deg: 90");
-  replace("motion: [{type: walk_line, duration_s: 2.5, speed: 1.5}, {type: tpose, duration_s: 1.5},\n"
-          "              {type: turn, duration_s: 1.0}]}",
-          "motion: [{type: walk_line, duration_s: 1.0, speed: 1.0}]}");
+  replace(
+      "motion: [{type: walk_line, duration_s: 2.5, speed: 1.5}, {type: tpose, duration_s: 1.5},\n"
+      "              {type: turn, duration_s: 1.0}]}",
+      "motion: [{type: walk_line, duration_s: 1.0, speed: 1.0}]}");
   std::ofstream(dir + "/unseen.yaml") << text;
   const Result r = Mocap("run " + dir + "/unseen.yaml --calibration truth --out " + dir + "/out");
   ASSERT_EQ(r.status, 3) << r.output;
@@ -332,7 +354,9 @@ TEST(Cli, SubjectIsMeasuredLaterWhenTheStartIsNotStill) {
   const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir + "/out/metrics.json"));
   EXPECT_TRUE(m["subject"]["measured"].get<bool>());
   EXPECT_GE(m["subject"]["attempts"].get<int>(), 2);
-  EXPECT_NE(m["subject"]["first_failure"].get<std::string>().find("does not hold the start pose still"), std::string::npos);
+  EXPECT_NE(
+      m["subject"]["first_failure"].get<std::string>().find("does not hold the start pose still"),
+      std::string::npos);
   // The still stretch starts after the 1 s hold and the 1.5 s squat; its 2 s end no earlier.
   EXPECT_GE(m["subject"]["measured_at_frame"].get<int>(), static_cast<int>(4.5 * 262) - 1);
   EXPECT_LT(m["joints"]["rmse_deg_mean"].get<double>(), 1.0);
@@ -363,7 +387,8 @@ TEST(Cli, BadInputIsOneLineAndNonZeroBeforeAnyWork) {
   Result r = Mocap("run " + dir + "/typo.yaml --out " + dir + "/typo_out");
   EXPECT_FALSE(std::filesystem::exists(dir + "/typo_out"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("typo.yaml:4: motion[0].sped: unknown key"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("typo.yaml:4: motion[0].sped: unknown key"), std::string::npos)
+      << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
 
   r = Mocap("run /nonexistent/s.yaml --out " + dir + "/x");
@@ -374,18 +399,22 @@ TEST(Cli, BadInputIsOneLineAndNonZeroBeforeAnyWork) {
   std::filesystem::create_directories(dir + "/badmodels");
   std::filesystem::copy_file(sim::RepoRoot() + "/models/studio.xml", dir + "/badmodels/studio.xml",
                              std::filesystem::copy_options::overwrite_existing);
-  std::ofstream(dir + "/badmodels/humanoid.xml") << "<mujoco><default/><worldbody><body name=\"pelvis\"><geom size=\"1\" type=\"nope\"/></body></worldbody></mujoco>";
-  std::ofstream(dir + "/badmodel.yaml") << "name: t\nsubject: {models_dir: badmodels, marker_set: "
-                                        << sim::RepoRoot() << "/models/markers.yaml}\nmotion: [{type: walk}]\n";
+  std::ofstream(dir + "/badmodels/humanoid.xml")
+      << "<mujoco><default/><worldbody><body name=\"pelvis\"><geom size=\"1\" "
+         "type=\"nope\"/></body></worldbody></mujoco>";
+  std::ofstream(dir + "/badmodel.yaml")
+      << "name: t\nsubject: {models_dir: badmodels, marker_set: " << sim::RepoRoot()
+      << "/models/markers.yaml}\nmotion: [{type: walk}]\n";
   r = Mocap("run " + dir + "/badmodel.yaml --out " + dir + "/y");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("humanoid.xml"), std::string::npos) << r.output;
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
 
   std::ofstream(dir + "/broken.bvh") << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n";
-  std::ofstream(dir + "/badbvh.yaml") << "name: t\nsubject: {models_dir: " << sim::RepoRoot()
-                                      << "/models, marker_set: " << sim::RepoRoot()
-                                      << "/models/markers.yaml}\nmotion: [{type: bvh, file: broken.bvh}]\n";
+  std::ofstream(dir + "/badbvh.yaml")
+      << "name: t\nsubject: {models_dir: " << sim::RepoRoot()
+      << "/models, marker_set: " << sim::RepoRoot()
+      << "/models/markers.yaml}\nmotion: [{type: bvh, file: broken.bvh}]\n";
   r = Mocap("run " + dir + "/badbvh.yaml --out " + dir + "/z");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("broken.bvh:"), std::string::npos) << r.output;
@@ -394,9 +423,12 @@ TEST(Cli, BadInputIsOneLineAndNonZeroBeforeAnyWork) {
   EXPECT_EQ(r.status, 2);
 
   std::filesystem::remove_all(dir + "/observation_out");
-  r = Mocap("run " + sim::RepoRoot() + "/scenarios/default.yaml --observation drawn --out " + dir + "/observation_out");
+  r = Mocap("run " + sim::RepoRoot() + "/scenarios/default.yaml --observation drawn --out " + dir +
+            "/observation_out");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("--observation: expected rendered or analytic, got 'drawn'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--observation: expected rendered or analytic, got 'drawn'"),
+            std::string::npos)
+      << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir + "/observation_out"));
 }
 
@@ -412,8 +444,9 @@ TEST(Cli, InterruptedRunKeepsValidOutput) {
   const std::string dir = testing::TempDir() + "/interrupted";
   std::filesystem::remove_all(dir);
   const char* bin = std::getenv("MOCAP_BIN");
-  const std::string cmd = "timeout --preserve-status -s INT 3 " + std::string(bin ? bin : "build/bin") +
-                          "/mocap run " + sim::RepoRoot() + "/scenarios/default.yaml --calibration truth --out " + dir +
+  const std::string cmd = "timeout --preserve-status -s INT 3 " +
+                          std::string(bin ? bin : "build/bin") + "/mocap run " + sim::RepoRoot() +
+                          "/scenarios/default.yaml --calibration truth --out " + dir +
                           " > /dev/null 2>&1 < /dev/null";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
@@ -438,13 +471,15 @@ TEST(Cli, InterruptedRunKeepsValidOutput) {
   }
   EXPECT_EQ(rows, frames);
   // The markers, read back by their readers: every frame done, in the CSV and the C3D.
-  EXPECT_EQ(static_cast<int64_t>(io::ReadMarkersCsv(dir + "/markers.csv", 262).frames.size()), frames);
+  EXPECT_EQ(static_cast<int64_t>(io::ReadMarkersCsv(dir + "/markers.csv", 262).frames.size()),
+            frames);
   EXPECT_EQ(static_cast<int64_t>(io::ReadC3d(dir + "/markers.c3d").frames.size()), frames);
 
   // Interrupted while calibrating from the wand session (the default): metrics for no frames.
   const std::string early = dir + "_calibrating";
-  const std::string cmd2 = "timeout --preserve-status -s INT 2 " + std::string(bin ? bin : "build/bin") + "/mocap run " +
-                           sim::RepoRoot() + "/scenarios/default.yaml --out " + early + " > /dev/null 2>&1 < /dev/null";
+  const std::string cmd2 =
+      "timeout --preserve-status -s INT 2 " + std::string(bin ? bin : "build/bin") + "/mocap run " +
+      sim::RepoRoot() + "/scenarios/default.yaml --out " + early + " > /dev/null 2>&1 < /dev/null";
   const int status2 = std::system(cmd2.c_str());
   ASSERT_TRUE(WIFEXITED(status2));
   EXPECT_EQ(WEXITSTATUS(status2), 1);

@@ -36,6 +36,8 @@ inline std::string MocapBinary() {
   return std::string(bin ? bin : "build/bin") + "/mocap";
 }
 
-inline CommandResult Mocap(const std::string& args) { return RunCommand(MocapBinary() + " " + args); }
+inline CommandResult Mocap(const std::string& args) {
+  return RunCommand(MocapBinary() + " " + args);
+}
 
 }  // namespace mocap::test

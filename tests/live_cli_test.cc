@@ -6,28 +6,27 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
-#include <nlohmann/json.hpp>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cmath>
-#include <random>
-
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <algorithm>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 #include <thread>
 
 #include "capture/private_network_test_support.h"
-#include "tests/command.h"
 #include "sim/test_support.h"
+#include "tests/command.h"
 
 namespace mocap {
 namespace {
@@ -64,7 +63,7 @@ class Background {
       Wait();
     }
   }
-    // Waits for a file it writes (the rig file, once the cameras listen); false when it exits first.
+  // Waits for a file it writes (the rig file, once the cameras listen); false when it exits first.
   bool WaitForFile(const std::string& path, double timeout_s) {
     const auto t0 = std::chrono::steady_clock::now();
     while (!std::filesystem::exists(path)) {
@@ -73,7 +72,8 @@ class Background {
         pid_ = -1;
         return false;
       }
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) return false;
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s)
+        return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     return true;
@@ -89,7 +89,9 @@ class Background {
   pid_t pid_ = -1;
 };
 
-Background FakeCameras(const std::string& args, const std::string& log) { return Background(Bin() + " fake-cameras " + args, log); }
+Background FakeCameras(const std::string& args, const std::string& log) {
+  return Background(Bin() + " fake-cameras " + args, log);
+}
 
 const std::string kDefault = sim::RepoRoot() + "/scenarios/default.yaml";
 constexpr int kFrames = 300;  // the start pose and the first steps: the subject is measured
@@ -100,7 +102,8 @@ constexpr int kFrames = 300;  // the start pose and the first steps: the subject
 const std::string& Recording() {
   static const std::string dir = [] {
     const std::string d = testing::TempDir() + "/live_recording";
-    const Result r = Mocap("simulate " + kDefault + " --frames " + std::to_string(kFrames) + " --out " + d);
+    const Result r =
+        Mocap("simulate " + kDefault + " --frames " + std::to_string(kFrames) + " --out " + d);
     EXPECT_EQ(r.status, 0) << r.output;
     return d;
   }();
@@ -110,7 +113,8 @@ std::string Calib() { return Recording() + "/calibration_true.yaml"; }
 std::string Frames() { return Recording() + "/frames.bin"; }
 // The fake cameras serving the recording at 60 fps each.
 std::string Serving(const std::string& rig) {
-  return kDefault + " --recording " + Frames() + " --serve-fps 60 --rig-out " + rig + " --frames " + std::to_string(kFrames);
+  return kDefault + " --recording " + Frames() + " --serve-fps 60 --rig-out " + rig + " --frames " +
+         std::to_string(kFrames);
 }
 
 class LiveRigCli : public ::testing::Test {
@@ -118,7 +122,8 @@ class LiveRigCli : public ::testing::Test {
   void SetUp() override {
     std::string why;
     if (!capture::EnterPrivateNetwork(6, &why)) GTEST_SKIP() << why;
-    dir_ = testing::TempDir() + "/live_cli_" + testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = testing::TempDir() + "/live_cli_" +
+           testing::UnitTest::GetInstance()->current_test_info()->name();
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -126,7 +131,8 @@ class LiveRigCli : public ::testing::Test {
   static const std::string& ReferenceRun() {
     static const std::string dir = [] {
       const std::string d = testing::TempDir() + "/live_cli_reference";
-      const Result r = Mocap("run " + kDefault + " --frames " + std::to_string(kFrames) + " --calibration truth --out " + d);
+      const Result r = Mocap("run " + kDefault + " --frames " + std::to_string(kFrames) +
+                             " --calibration truth --out " + d);
       EXPECT_EQ(r.status, 0) << r.output;
       return d;
     }();
@@ -149,27 +155,32 @@ TEST_F(LiveRigCli, FakeCamerasThroughAravisGiveTheSameResultsAsTheTwinInProcess)
   const std::string rig = dir_ + "/rig.yaml";
   Background fake = FakeCameras(Serving(rig), dir_ + "/fake.log");
   ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
-  const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " + std::to_string(kFrames) +
-                         " --calibration truth --out " + dir_ + "/live");
+  const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " +
+                         std::to_string(kFrames) + " --calibration truth --out " + dir_ + "/live");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(fake.Wait(), 0) << ReadAll(dir_ + "/fake.log");
   const nlohmann::json live = ReadJson(dir_ + "/live/metrics.json");
   const nlohmann::json ref = ReadJson(ReferenceRun() + "/metrics.json");
   const nlohmann::json& capture = live["capture"];
   // Every frame set is accounted for: handed on, or skipped (a buffer lost on the way).
-  EXPECT_EQ(capture["sets"].get<int64_t>() + capture["skipped_frames"].get<int64_t>(), kFrames) << capture.dump();
+  EXPECT_EQ(capture["sets"].get<int64_t>() + capture["skipped_frames"].get<int64_t>(), kFrames)
+      << capture.dump();
   int64_t bad_buffers = 0;
   for (const auto& c : capture["cameras"]) bad_buffers += c["bad_buffers"].get<int64_t>();
-  EXPECT_LE(capture["skipped_frames"].get<int64_t>(), bad_buffers) << "sets lost without a lost buffer: " << capture.dump();
-  const auto live_rows = RowsByFrame(dir_ + "/live/markers.csv"), ref_rows = RowsByFrame(ReferenceRun() + "/markers.csv");
+  EXPECT_LE(capture["skipped_frames"].get<int64_t>(), bad_buffers)
+      << "sets lost without a lost buffer: " << capture.dump();
+  const auto live_rows = RowsByFrame(dir_ + "/live/markers.csv"),
+             ref_rows = RowsByFrame(ReferenceRun() + "/markers.csv");
   if (capture["skipped_frames"].get<int64_t>() == 0) {
     // The same images, so the same detections, labels and joints, to the last digit.
-    for (const char* block : {"marker3d", "labeling", "gaps", "joints"}) EXPECT_EQ(live[block], ref[block]) << block;
+    for (const char* block : {"marker3d", "labeling", "gaps", "joints"})
+      EXPECT_EQ(live[block], ref[block]) << block;
     EXPECT_EQ(ReadAll(dir_ + "/live/markers.csv"), ReadAll(ReferenceRun() + "/markers.csv"));
     EXPECT_EQ(ReadAll(dir_ + "/live/joints.csv"), ReadAll(ReferenceRun() + "/joints.csv"));
   } else {
     // What packet timing explains: identical up to the first lost set, the same labels after.
-    std::printf("note: %lld frame sets lost on loopback\n", static_cast<long long>(capture["skipped_frames"].get<int64_t>()));
+    std::printf("note: %lld frame sets lost on loopback\n",
+                static_cast<long long>(capture["skipped_frames"].get<int64_t>()));
     for (const auto& [frame, row] : live_rows) {
       if (!ref_rows.count(frame) || row.find(",missing,") != std::string::npos) break;
       EXPECT_EQ(row, ref_rows.at(frame)) << "frame " << frame;
@@ -183,8 +194,8 @@ TEST_F(LiveRigCli, ACameraPulledMidRunIsFlaggedTheOthersGoOnAndItIsTakenBack) {
   // cam2 vanishes from the network 0.3 s into the capture for 0.6 s (157 frames: 2.6 s at 60 fps).
   Background fake = FakeCameras(Serving(rig) + " --outage 2:0.3:0.6", dir_ + "/fake.log");
   ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
-  const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " + std::to_string(kFrames) +
-                         " --calibration truth --out " + dir_ + "/live");
+  const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames " +
+                         std::to_string(kFrames) + " --calibration truth --out " + dir_ + "/live");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(fake.Wait(), 0);
   const nlohmann::json live = ReadJson(dir_ + "/live/metrics.json");
@@ -209,16 +220,17 @@ TEST_F(LiveRigCli, ARigFileNamingACameraThatIsNotThereFailsNamingIt) {
   {
     std::ofstream out(rig);
     out << "cameras:\n";
-    for (int k = 0; k < 6; ++k) out << "  - {name: cam" << k << ", address: 127.0.0." << (k == 3 ? 99 : k + 2) << "}\n";
+    for (int k = 0; k < 6; ++k)
+      out << "  - {name: cam" << k << ", address: 127.0.0." << (k == 3 ? 99 : k + 2) << "}\n";
   }
   // Nothing serves in this namespace; the error lists every camera that did not answer.
-  const Result r = Mocap("run " + kDefault + " --cameras " + rig + " --frames 10 --calibration truth --out " + dir_ + "/live");
+  const Result r = Mocap("run " + kDefault + " --cameras " + rig +
+                         " --frames 10 --calibration truth --out " + dir_ + "/live");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find(rig), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("cam3 at 127.0.0.99"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("internal check"), std::string::npos) << r.output;
 }
-
 
 // `mocap live` on a recording of the default scenario: the start pose and the first steps,
 // rendered once (frames.bin and the true calibration, as `mocap simulate` writes them).
@@ -227,7 +239,8 @@ class LiveCli : public ::testing::Test {
   void SetUp() override {
     std::string why;
     if (!capture::EnterPrivateNetwork(0, &why)) GTEST_SKIP() << why;
-    dir_ = testing::TempDir() + "/live_" + testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = testing::TempDir() + "/live_" +
+           testing::UnitTest::GetInstance()->current_test_info()->name();
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -235,17 +248,20 @@ class LiveCli : public ::testing::Test {
   // `mocap live LIVE_ARGS` at its own rate streaming to oscdump (dir_/live); returns what oscdump
   // printed, or "" after a failure (recorded).
   std::string RunThenReplay(const std::string& scenario, int frames, const std::string& live_args) {
-    const Result run = Mocap("run " + sim::RepoRoot() + "/scenarios/" + scenario + " --calibration truth --frames " +
-                             std::to_string(frames) + " --out " + dir_ + "/run");
+    const Result run = Mocap("run " + sim::RepoRoot() + "/scenarios/" + scenario +
+                             " --calibration truth --frames " + std::to_string(frames) + " --out " +
+                             dir_ + "/run");
     EXPECT_EQ(run.status, 0) << run.output;
     if (run.status != 0) return "";
     const std::string dump = dir_ + "/oscdump.txt";
     Background oscdump("oscdump -L 39539", dump);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
-    const Result live = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml " + live_args +
-                              " --realtime --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
+    const Result live = Mocap(
+        "live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml " +
+        live_args + " --realtime --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
     EXPECT_EQ(live.status, 0) << live.output;
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+    std::this_thread::sleep_for(
+        std::chrono::milliseconds(500));  // it holds bundles until their timetag
     return live.status == 0 ? dump : "";
   }
   std::string dir_;
@@ -259,16 +275,19 @@ std::string Body(const std::string& path) {
 
 Result MpiRun(int ranks, const std::string& args) {
   // As root, OpenMPI wants to be told; as anyone else these are ignored.
-  return test::RunCommand("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np " +
-                          std::to_string(ranks) + " " + Bin() + " " + args);
+  return test::RunCommand(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np " +
+      std::to_string(ranks) + " " + Bin() + " " + args);
 }
 
 TEST_F(LiveCli, MpiRanksAsThePapersSevenComputersMatchTheSingleProcessExactly) {
-  const std::string common = " --replay " + Frames() + " --calib " + Calib() + " --osc off --control-port 0";
+  const std::string common =
+      " --replay " + Frames() + " --calib " + Calib() + " --osc off --control-port 0";
   const Result single = Mocap("live" + common + " --record-blobs --out " + dir_ + "/single");
   ASSERT_EQ(single.status, 0) << single.output;
   const std::string joints = Body(dir_ + "/single/joints.csv");
-  ASSERT_GT(std::count(joints.begin(), joints.end(), '\n'), 50) << "the subject was not measured: no joints";
+  ASSERT_GT(std::count(joints.begin(), joints.end(), '\n'), 50)
+      << "the subject was not measured: no joints";
   // Seven ranks: the server and one per camera (detection on the camera ranks).
   const Result mpi = MpiRun(7, "live --mpi" + common + " --out " + dir_ + "/mpi");
   ASSERT_EQ(mpi.status, 0) << mpi.output;
@@ -279,7 +298,8 @@ TEST_F(LiveCli, MpiRanksAsThePapersSevenComputersMatchTheSingleProcessExactly) {
   ASSERT_EQ(controlled.status, 0) << controlled.output;
   EXPECT_EQ(Body(dir_ + "/controlled/controller_joints.csv"), joints);
   // The recorded blobs replay to the same result (in one process and over MPI).
-  const std::string blobs = " --replay " + dir_ + "/single/blobs.bin --calib " + Calib() + " --osc off --control-port 0";
+  const std::string blobs =
+      " --replay " + dir_ + "/single/blobs.bin --calib " + Calib() + " --osc off --control-port 0";
   const Result replay = Mocap("live" + blobs + " --out " + dir_ + "/replay");
   ASSERT_EQ(replay.status, 0) << replay.output;
   EXPECT_EQ(Body(dir_ + "/replay/joints.csv"), joints);
@@ -289,27 +309,32 @@ TEST_F(LiveCli, MpiRanksAsThePapersSevenComputersMatchTheSingleProcessExactly) {
   // The camera ranks as mocap-camera (what a camera computer runs: no twin, no tracker) beside
   // the server: the same markers.
   const std::string camera_bin = Bin().substr(0, Bin().rfind('/') + 1) + "mocap-camera";
-  const Result mpmd = test::RunCommand("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 1 " +
-                                       Bin() + " live --mpi" + common + " --out " + dir_ + "/mpmd : -np 6 " + camera_bin +
-                                       " --replay " + Frames());
+  const Result mpmd = test::RunCommand(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np 1 " +
+      Bin() + " live --mpi" + common + " --out " + dir_ + "/mpmd : -np 6 " + camera_bin +
+      " --replay " + Frames());
   ASSERT_EQ(mpmd.status, 0) << mpmd.output;
   EXPECT_EQ(ReadAll(dir_ + "/mpmd/markers.csv"), ReadAll(dir_ + "/single/markers.csv"));
   // The wrong number of ranks: one clear message, exit 2.
   const Result wrong = MpiRun(5, "live --mpi" + common + " --out " + dir_ + "/wrong");
   EXPECT_EQ(wrong.status, 2) << wrong.output;
-  EXPECT_NE(wrong.output.find("5 ranks; the rig's 6 cameras need 7"), std::string::npos) << wrong.output;
+  EXPECT_NE(wrong.output.find("5 ranks; the rig's 6 cameras need 7"), std::string::npos)
+      << wrong.output;
 }
 
 // oscdump (liblo-tools), an independent OSC decoder, receives the stream; the angles it
 // decodes are the pipeline's (joints.csv), to float32 and its six printed decimals.
 TEST_F(LiveCli, OscdumpDecodesTheJointAnglesThePipelineComputed) {
-  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  if (std::system("command -v oscdump > /dev/null") != 0)
+    GTEST_SKIP() << "oscdump not installed (liblo-tools)";
   const std::string dump = dir_ + "/oscdump.txt";
   Background oscdump("oscdump -L 39539", dump);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
-  const Result r = Mocap("live --replay " + Frames() + " --calib " + Calib() + " --realtime --osc 127.0.0.1:39539 --out " + dir_ + "/live");
+  const Result r = Mocap("live --replay " + Frames() + " --calib " + Calib() +
+                         " --realtime --osc 127.0.0.1:39539 --out " + dir_ + "/live");
   ASSERT_EQ(r.status, 0) << r.output;
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(500));  // it holds bundles until their timetag
   std::map<int64_t, std::vector<double>> sent;
   {
     std::istringstream in(Body(dir_ + "/live/joints.csv"));
@@ -343,7 +368,8 @@ TEST_F(LiveCli, OscdumpDecodesTheJointAnglesThePipelineComputed) {
     ASSERT_EQ(received[frame].size(), dofs.size());
     for (size_t k = 0; k < dofs.size(); ++k) {
       // float32 (6e-8 relative) then six decimals (5e-7 absolute).
-      EXPECT_NEAR(received[frame][k], dofs[k], 5e-7 + 1e-7 * std::abs(dofs[k])) << "frame " << frame << " dof " << k;
+      EXPECT_NEAR(received[frame][k], dofs[k], 5e-7 + 1e-7 * std::abs(dofs[k]))
+          << "frame " << frame << " dof " << k;
     }
   }
 }
@@ -352,10 +378,12 @@ TEST_F(LiveCli, OscdumpDecodesTheJointAnglesThePipelineComputed) {
 // (recon::TrackBesideSubject): prop_and_drone's blobs replayed through `mocap live --bodies`
 // stream the poses the run wrote to rigid_bodies.csv, as oscdump decodes them.
 TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
-  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  if (std::system("command -v oscdump > /dev/null") != 0)
+    GTEST_SKIP() << "oscdump not installed (liblo-tools)";
   const std::string scenarios = sim::RepoRoot() + "/scenarios";
   // The first 400 frame sets: the start pose, the first steps, the drone's first turn.
-  const std::string dump = RunThenReplay("prop_and_drone.yaml", 400, "--bodies " + scenarios + "/bodies/prop_and_drone.yaml");
+  const std::string dump = RunThenReplay("prop_and_drone.yaml", 400,
+                                         "--bodies " + scenarios + "/bodies/prop_and_drone.yaml");
   if (dump.empty()) return;
   // The run's poses: (frame, body) -> state, x, y, z, qw, qx, qy, qz.
   std::map<std::pair<int64_t, std::string>, std::vector<std::string>> ran;
@@ -366,11 +394,13 @@ TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
       std::vector<std::string> cells;
       std::istringstream row(line);
       for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-      ran[{std::stoll(cells[0]), cells[2]}] = std::vector<std::string>(cells.begin() + 3, cells.begin() + 11);
+      ran[{std::stoll(cells[0]), cells[2]}] =
+          std::vector<std::string>(cells.begin() + 3, cells.begin() + 11);
     }
   }
   ASSERT_EQ(ran.size(), 800u);
-  static const std::map<std::string, std::string> kStates = {{"tracked", "0"}, {"predicted", "1"}, {"lost", "2"}, {"ambiguous", "3"}};
+  static const std::map<std::string, std::string> kStates = {
+      {"tracked", "0"}, {"predicted", "1"}, {"lost", "2"}, {"ambiguous", "3"}};
   std::istringstream in(ReadAll(dump));
   std::string line;
   int64_t frame = -1;
@@ -384,7 +414,8 @@ TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
     std::string name, state;
     std::vector<double> v(7);
     words >> name;
-    if (name.size() >= 2 && name.front() == '"') name = name.substr(1, name.size() - 2);  // oscdump quotes strings
+    if (name.size() >= 2 && name.front() == '"')
+      name = name.substr(1, name.size() - 2);  // oscdump quotes strings
     for (double& x : v) words >> x;
     words >> state;
     const auto it = ran.find({frame, name});
@@ -395,7 +426,8 @@ TEST_F(LiveCli, RigidBodiesAreStreamedAsTheTwinsPipelineTrackedThem) {
     if (row[1].empty()) continue;
     ++placed;
     // float32 (6e-8 relative) then six decimals (5e-7 absolute).
-    for (int k = 0; k < 7; ++k) EXPECT_NEAR(v[k], std::stod(row[1 + k]), 5e-7 + 1e-7 * std::abs(v[k])) << "frame " << frame;
+    for (int k = 0; k < 7; ++k)
+      EXPECT_NEAR(v[k], std::stod(row[1 + k]), 5e-7 + 1e-7 * std::abs(v[k])) << "frame " << frame;
   }
   EXPECT_EQ(compared, ran.size()) << "bundles lost on loopback, or not decoded";
   EXPECT_GT(placed, 790u);
@@ -420,7 +452,8 @@ SubjectJoints ReadSubjectJoints(const std::string& folder, const std::vector<std
       std::vector<double> cells;
       std::istringstream row(line);
       for (std::string cell; std::getline(row, cell, ',');) cells.push_back(std::stod(cell));
-      out[{name, static_cast<int64_t>(cells[0])}] = std::vector<double>(cells.begin() + 1, cells.begin() + 35);
+      out[{name, static_cast<int64_t>(cells[0])}] =
+          std::vector<double>(cells.begin() + 1, cells.begin() + 35);
     }
   }
   return out;
@@ -448,7 +481,8 @@ SeveralStreamed ReadSeveralStreamed(const std::string& dump) {
     }
     if (address != "/mocap/v1/subject" && address != "/mocap/v1/body") continue;
     words >> name;
-    if (name.size() >= 2 && name.front() == '"') name = name.substr(1, name.size() - 2);  // oscdump quotes strings
+    if (name.size() >= 2 && name.front() == '"')
+      name = name.substr(1, name.size() - 2);  // oscdump quotes strings
     if (address == "/mocap/v1/body") {
       ++out.bodies[name];
       continue;
@@ -467,9 +501,11 @@ SeveralStreamed ReadSeveralStreamed(const std::string& dump) {
 void ExpectStreamedAsSolved(const SubjectJoints& streamed, const SubjectJoints& solved) {
   for (const auto& [key, dofs] : streamed) {
     const auto it = solved.find(key);
-    ASSERT_NE(it, solved.end()) << key.first << " frame " << key.second << " streamed, never solved";
+    ASSERT_NE(it, solved.end()) << key.first << " frame " << key.second
+                                << " streamed, never solved";
     for (size_t k = 0; k < dofs.size(); ++k) {
-      EXPECT_NEAR(dofs[k], it->second[k], 5e-7 + 1e-7 * std::abs(dofs[k])) << key.first << " " << key.second;
+      EXPECT_NEAR(dofs[k], it->second[k], 5e-7 + 1e-7 * std::abs(dofs[k]))
+          << key.first << " " << key.second;
     }
   }
   EXPECT_EQ(streamed.size(), solved.size()) << "bundles lost, or not decoded";
@@ -481,50 +517,64 @@ void ExpectStreamedAsSolved(const SubjectJoints& streamed, const SubjectJoints& 
 // one's angles in (ik::IkOptions::prior_weight), so the start's difference decays over a few
 // frames (below 1e-4 after three to four, measured on rendered frames). Returns the frames solved
 // per subject.
-std::map<std::string, int> ExpectSolvedAsRan(const SubjectJoints& solved, const SubjectJoints& ran, int64_t last_frame) {
+std::map<std::string, int> ExpectSolvedAsRan(const SubjectJoints& solved, const SubjectJoints& ran,
+                                             int64_t last_frame) {
   constexpr int kSettlingFrames = 5;
   std::map<std::string, int> solved_frames;
   for (const auto& [key, dofs] : solved) {
     if (solved_frames[key.first]++ < kSettlingFrames || key.second > last_frame) continue;
     const auto it = ran.find(key);
-    EXPECT_NE(it, ran.end()) << key.first << " frame " << key.second << " solved live, not by the run";
+    EXPECT_NE(it, ran.end()) << key.first << " frame " << key.second
+                             << " solved live, not by the run";
     if (it == ran.end()) continue;
-    for (size_t k = 0; k < dofs.size(); ++k) EXPECT_NEAR(dofs[k], it->second[k], 1e-4) << key.first << " " << key.second;
+    for (size_t k = 0; k < dofs.size(); ++k)
+      EXPECT_NEAR(dofs[k], it->second[k], 1e-4) << key.first << " " << key.second;
   }
   return solved_frames;
 }
 
 TEST_F(LiveCli, SeveralSubjectsAndBodiesAreStreamedAsTheTwinsPipelineSolvedThem) {
-  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  if (std::system("command -v oscdump > /dev/null") != 0)
+    GTEST_SKIP() << "oscdump not installed (liblo-tools)";
   const std::string scenarios = sim::RepoRoot() + "/scenarios";
   // The start pose (each subject measured after 0.75 s of it) and the first steps.
-  const std::string dump = RunThenReplay("four_subjects.yaml", 450, "--subjects " + dir_ + "/run/subjects.yaml --bodies " +
-                                                                         scenarios + "/bodies/prop_and_drone.yaml --vmc-subject S3");
+  const std::string dump =
+      RunThenReplay("four_subjects.yaml", 450,
+                    "--subjects " + dir_ + "/run/subjects.yaml --bodies " + scenarios +
+                        "/bodies/prop_and_drone.yaml --vmc-subject S3");
   if (dump.empty()) return;
   const std::vector<std::string> names = {"S1", "S2", "S3", "S4"};
-  const SubjectJoints ran = ReadSubjectJoints(dir_ + "/run", names), solved = ReadSubjectJoints(dir_ + "/live", names);
-  std::map<std::string, int> solved_frames = ExpectSolvedAsRan(solved, ran, std::numeric_limits<int64_t>::max());
+  const SubjectJoints ran = ReadSubjectJoints(dir_ + "/run", names),
+                      solved = ReadSubjectJoints(dir_ + "/live", names);
+  std::map<std::string, int> solved_frames =
+      ExpectSolvedAsRan(solved, ran, std::numeric_limits<int64_t>::max());
   for (const std::string& name : names) EXPECT_GT(solved_frames[name], 200) << name;
   const SeveralStreamed streamed = ReadSeveralStreamed(dump);
   ExpectStreamedAsSolved(streamed.subjects, solved);
   // /mocap/v1/joints carries the subject VMC carries: --vmc-subject S3.
   for (const auto& [frame, root_x] : streamed.vmc_root_x) {
     const auto it = solved.find({"S3", frame});
-    ASSERT_NE(it, solved.end()) << "/mocap/v1/joints of frame " << frame << ", where S3 was not solved";
+    ASSERT_NE(it, solved.end()) << "/mocap/v1/joints of frame " << frame
+                                << ", where S3 was not solved";
     EXPECT_NEAR(root_x, it->second[0], 5e-7 + 1e-7 * std::abs(root_x)) << frame;
   }
   EXPECT_EQ(static_cast<int>(streamed.vmc_root_x.size()), solved_frames["S3"]);
   // A subject that is not in the file is named.
-  const Result unknown = Mocap("live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ + "/run/calibration.yaml --subjects " +
-                               dir_ + "/run/subjects.yaml --vmc-subject S9 --osc off --control-port 0 --out " + dir_ + "/bad");
+  const Result unknown = Mocap(
+      "live --replay " + dir_ + "/run/blobs.bin --calib " + dir_ +
+      "/run/calibration.yaml --subjects " + dir_ +
+      "/run/subjects.yaml --vmc-subject S9 --osc off --control-port 0 --out " + dir_ + "/bad");
   EXPECT_EQ(unknown.status, 2) << unknown.output;
-  EXPECT_NE(unknown.output.find("--vmc-subject: no subject 'S9' (the subjects: S1, S2, S3, S4)"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("--vmc-subject: no subject 'S9' (the subjects: S1, S2, S3, S4)"),
+            std::string::npos)
+      << unknown.output;
   EXPECT_EQ(streamed.bodies.at("box"), 450);
   EXPECT_EQ(streamed.bodies.at("drone"), 450);
   // The bodies' poses: the live rig's rigid_bodies.csv is the run's.
   EXPECT_EQ(ReadAll(dir_ + "/live/rigid_bodies.csv"), ReadAll(dir_ + "/run/rigid_bodies.csv"));
   const nlohmann::json m = ReadJson(dir_ + "/live/live_metrics.json");
-  for (const std::string& name : names) EXPECT_TRUE(m["subjects"][name]["measured"].get<bool>()) << m.dump();
+  for (const std::string& name : names)
+    EXPECT_TRUE(m["subjects"][name]["measured"].get<bool>()) << m.dump();
 }
 
 // Four subjects and two bodies filmed by the twin's twelve cameras, served through Aravis's fake
@@ -533,13 +583,16 @@ TEST_F(LiveCli, SeveralSubjectsAndBodiesAreStreamedAsTheTwinsPipelineSolvedThem)
 // oscdump reads back what it solved. The run on the same rendered frames, in process, is the
 // reference: the same joints up to the first frame set lost on loopback (mostly none).
 TEST_F(LiveCli, FourSubjectsAndTwoBodiesThroughTwelveFakeCamerasAreSolvedAndStreamed) {
-  if (std::system("command -v oscdump > /dev/null") != 0) GTEST_SKIP() << "oscdump not installed (liblo-tools)";
+  if (std::system("command -v oscdump > /dev/null") != 0)
+    GTEST_SKIP() << "oscdump not installed (liblo-tools)";
   std::string why;
   ASSERT_TRUE(capture::AddLoopbackAddresses(12, &why)) << why;
   const std::string scenario = sim::RepoRoot() + "/scenarios/four_subjects.yaml";
-  const std::string frames = "330";  // each subject measured after 0.75 s of the start pose, then the first steps
-  const Result run = Mocap("run " + scenario + " --observation rendered --calibration truth --frames " + frames + " --out " +
-                           dir_ + "/run");
+  const std::string frames =
+      "330";  // each subject measured after 0.75 s of the start pose, then the first steps
+  const Result run =
+      Mocap("run " + scenario + " --observation rendered --calibration truth --frames " + frames +
+            " --out " + dir_ + "/run");
   // Exit 3: a threshold of the whole capture missed over this part of it (the files are written).
   ASSERT_TRUE(run.status == 0 || run.status == 3) << run.output;
   // On rendered frames the run meets the issue's targets: every subject labeled, no swap.
@@ -549,33 +602,42 @@ TEST_F(LiveCli, FourSubjectsAndTwoBodiesThroughTwelveFakeCamerasAreSolvedAndStre
     EXPECT_EQ(subject["labeling"]["swaps"], 0) << name;
   }
   EXPECT_EQ(ran_metrics["labeling"]["cross_subject_swaps"], 0);
-  for (const auto& [name, body] : ran_metrics["rigid_bodies"].items()) EXPECT_GE(body["tracked_share"].get<double>(), 0.995) << name;
+  for (const auto& [name, body] : ran_metrics["rigid_bodies"].items())
+    EXPECT_GE(body["tracked_share"].get<double>(), 0.995) << name;
   const std::string rig = dir_ + "/rig.yaml";
-  Background fake = FakeCameras(scenario + " --serve-fps 30 --rig-out " + rig + " --frames " + frames, dir_ + "/fake.log");
+  Background fake = FakeCameras(
+      scenario + " --serve-fps 30 --rig-out " + rig + " --frames " + frames, dir_ + "/fake.log");
   ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
   const std::string dump = dir_ + "/oscdump.txt";
   Background oscdump("oscdump -L 39539", dump);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its port
-  const Result live = Mocap("live --rig " + rig + " --calib " + dir_ + "/run/calibration.yaml --subjects " + dir_ +
-                            "/run/subjects.yaml --bodies " + sim::RepoRoot() + "/scenarios/bodies/prop_and_drone.yaml --frames " +
-                            frames + " --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
+  const Result live =
+      Mocap("live --rig " + rig + " --calib " + dir_ + "/run/calibration.yaml --subjects " + dir_ +
+            "/run/subjects.yaml --bodies " + sim::RepoRoot() +
+            "/scenarios/bodies/prop_and_drone.yaml --frames " + frames +
+            " --osc 127.0.0.1:39539 --control-port 0 --out " + dir_ + "/live");
   ASSERT_EQ(live.status, 0) << live.output;
   EXPECT_EQ(fake.Wait(), 0) << ReadAll(dir_ + "/fake.log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // it holds bundles until their timetag
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(500));  // it holds bundles until their timetag
   const nlohmann::json m = ReadJson(dir_ + "/live/live_metrics.json");
   const std::vector<std::string> names = {"S1", "S2", "S3", "S4"};
-  for (const std::string& name : names) EXPECT_TRUE(m["subjects"][name]["measured"].get<bool>()) << m.dump();
+  for (const std::string& name : names)
+    EXPECT_TRUE(m["subjects"][name]["measured"].get<bool>()) << m.dump();
   // The frame sets that came whole; the first one lost ends the frame-for-frame comparison.
   const std::map<int64_t, std::string> sets = RowsByFrame(dir_ + "/live/markers.csv");
   int64_t last_whole = -1;
   while (sets.count(last_whole + 1)) ++last_whole;
   if (m["source"]["incomplete_sets"].get<int64_t>() > 0) {
     std::printf("note: %lld frame sets lost on loopback; compared up to frame %lld\n",
-                static_cast<long long>(m["source"]["incomplete_sets"].get<int64_t>()), static_cast<long long>(last_whole));
+                static_cast<long long>(m["source"]["incomplete_sets"].get<int64_t>()),
+                static_cast<long long>(last_whole));
   }
-  const SubjectJoints ran = ReadSubjectJoints(dir_ + "/run", names), solved = ReadSubjectJoints(dir_ + "/live", names);
+  const SubjectJoints ran = ReadSubjectJoints(dir_ + "/run", names),
+                      solved = ReadSubjectJoints(dir_ + "/live", names);
   const std::map<std::string, int> solved_frames = ExpectSolvedAsRan(solved, ran, last_whole);
-  for (const std::string& name : names) EXPECT_GT(solved_frames.count(name) ? solved_frames.at(name) : 0, 100) << name;
+  for (const std::string& name : names)
+    EXPECT_GT(solved_frames.count(name) ? solved_frames.at(name) : 0, 100) << name;
   const SeveralStreamed streamed = ReadSeveralStreamed(dump);
   ExpectStreamedAsSolved(streamed.subjects, solved);
   // Every frame set brings a pose of each body (tracked, predicted or lost: the state says which).
@@ -596,11 +658,14 @@ TEST_F(LiveCli, HostilePacketsOnTheCommandPortAreRefusedWhileTheRigRuns) {
   ASSERT_TRUE(capture::AddLoopbackAddresses(6, &why)) << why;
   const std::string rig = dir_ + "/rig.yaml";
   const int frames = 150;
-  Background fake = FakeCameras(kDefault + " --recording " + Frames() + " --serve-fps 30 --rig-out " + rig + " --frames " +
-                                    std::to_string(frames), dir_ + "/fake.log");
+  Background fake =
+      FakeCameras(kDefault + " --recording " + Frames() + " --serve-fps 30 --rig-out " + rig +
+                      " --frames " + std::to_string(frames),
+                  dir_ + "/fake.log");
   ASSERT_TRUE(fake.WaitForFile(rig, 120)) << ReadAll(dir_ + "/fake.log");
-  Background live(Bin() + " live --rig " + rig + " --calib " + Calib() + " --frames " + std::to_string(frames) +
-                      " --control-port 39570 --osc off --out " + dir_ + "/live",
+  Background live(Bin() + " live --rig " + rig + " --calib " + Calib() + " --frames " +
+                      std::to_string(frames) + " --control-port 39570 --osc off --out " + dir_ +
+                      "/live",
                   dir_ + "/live.log");
   ASSERT_TRUE(live.WaitForFile(dir_ + "/live/markers.csv", 60)) << ReadAll(dir_ + "/live.log");
   const int sock = socket(AF_INET, SOCK_DGRAM, 0);
@@ -624,9 +689,11 @@ TEST_F(LiveCli, HostilePacketsOnTheCommandPortAreRefusedWhileTheRigRuns) {
     send(junk);
     if (k % 10 == 9) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  send(std::string("/mocap/v1/ping\0\0", 16) + std::string(",i\0\0", 4));  // wrong: no argument for i
+  send(std::string("/mocap/v1/ping\0\0", 16) +
+       std::string(",i\0\0", 4));  // wrong: no argument for i
   ++hostile;
-  send(std::string("/mocap/v1/record\0\0\0\0", 20) + std::string(",s\0\0", 4) + std::string("on\0\0", 4));  // wrong type
+  send(std::string("/mocap/v1/record\0\0\0\0", 20) + std::string(",s\0\0", 4) +
+       std::string("on\0\0", 4));  // wrong type
   ++hostile;
   send(std::string(65000, '/'));
   ++hostile;

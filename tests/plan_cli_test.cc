@@ -45,8 +45,9 @@ std::string Write(const std::string& name, const std::string& text) {
 
 TEST(CliPlan, PlansTheStudioAndWritesFilesTheTwinReads) {
   const std::string out = Fresh("studio");
-  const CommandResult r = Mocap("plan " + Root() + "/scenarios/rooms/studio_6x5.yaml --cameras 8 --seed 3 --out " + out +
-                                " --models " + Root() + "/models");
+  const CommandResult r =
+      Mocap("plan " + Root() + "/scenarios/rooms/studio_6x5.yaml --cameras 8 --seed 3 --out " +
+            out + " --models " + Root() + "/models");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("start 6/6"), std::string::npos) << "progress per start: " << r.output;
   EXPECT_NE(r.output.find("ring"), std::string::npos);
@@ -77,7 +78,8 @@ TEST(CliPlan, PlansTheStudioAndWritesFilesTheTwinReads) {
   for (const std::string key : {"models_dir: ../models", "marker_set: ../models/markers.yaml"}) {
     const size_t at = text.find(key);
     ASSERT_NE(at, std::string::npos);
-    text.replace(at, key.size(), key.substr(0, key.find(':') + 2) + models + key.substr(key.find("../models") + 9));
+    text.replace(at, key.size(),
+                 key.substr(0, key.find(':') + 2) + models + key.substr(key.find("../models") + 9));
   }
   EXPECT_EQ(scenarios::LoadScenario(Write("from_rig.yaml", text)).camera_list.size(), 8u);
   for (const char* png : {"coverage.png", "accuracy.png"}) {
@@ -90,18 +92,22 @@ TEST(CliPlan, PlansTheStudioAndWritesFilesTheTwinReads) {
 TEST(CliPlan, BadRoomsAndLensesAreRefusedByName) {
   const std::string out = Fresh("bad");
   const std::string models = " --models " + Root() + "/models --out " + out;
-  const std::string no_mounts = Write("no_mounts.yaml", "room: {size_m: [6, 5, 3]}\nvolume: {shape: box, size_m: [3, 3, 2]}\n");
+  const std::string no_mounts = Write(
+      "no_mounts.yaml", "room: {size_m: [6, 5, 3]}\nvolume: {shape: box, size_m: [3, 3, 2]}\n");
   CommandResult r = Mocap("plan " + no_mounts + models);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("no mounting surface"), std::string::npos) << r.output;
 
-  const std::string outside = Write("outside.yaml", "room: {size_m: [6, 5, 3]}\nmounts: [{type: ceiling}]\n"
-                                                    "volume: {shape: cylinder, centre_m: [2, 2, 1], radius_m: 1.5, height_m: 2}\n");
+  const std::string outside =
+      Write("outside.yaml",
+            "room: {size_m: [6, 5, 3]}\nmounts: [{type: ceiling}]\n"
+            "volume: {shape: cylinder, centre_m: [2, 2, 1], radius_m: 1.5, height_m: 2}\n");
   r = Mocap("plan " + outside + models);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("outside the room"), std::string::npos) << r.output;
 
-  const std::string lenses = Write("lenses.yaml", "lenses:\n  - {name: webcam, width: 64, height: 48, fov_deg: 60}\n");
+  const std::string lenses =
+      Write("lenses.yaml", "lenses:\n  - {name: webcam, width: 64, height: 48, fov_deg: 60}\n");
   r = Mocap("plan " + Root() + "/scenarios/rooms/studio_6x5.yaml --lenses " + lenses + models);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("lens 'webcam'"), std::string::npos) << r.output;
@@ -117,8 +123,9 @@ TEST(CliPlan, BadRoomsAndLensesAreRefusedByName) {
 // Too few cameras for the volume: the plan is written and the shortfall named, exit 3.
 TEST(CliPlan, APlanShortOfTheViewsNeededIsWrittenAndSaysSo) {
   const std::string out = Fresh("short");
-  const CommandResult r = Mocap("plan " + Root() + "/scenarios/rooms/studio_6x5.yaml --cameras 2 --starts 1 --out " + out +
-                                " --models " + Root() + "/models");
+  const CommandResult r =
+      Mocap("plan " + Root() + "/scenarios/rooms/studio_6x5.yaml --cameras 2 --starts 1 --out " +
+            out + " --models " + Root() + "/models");
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("seen by fewer than 3 cameras"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(out + "/plan.json"));

@@ -8,10 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
 #include <sstream>
-#include <nlohmann/json.hpp>
 
 #include "core/marker_set.h"
 #include "ik/figure.h"
@@ -24,8 +24,8 @@
 namespace mocap {
 namespace {
 
-using test::Mocap;
 using test::CommandResult;
+using test::Mocap;
 namespace fs = std::filesystem;
 
 std::string ReadAll(const std::string& path) {
@@ -56,7 +56,8 @@ std::map<int64_t, std::vector<double>> ReadJoints(const std::string& path) {
 
 // Mean over the frames both solved and over the figure's segments (the root's orientation and
 // every joint) of the angle between the two rotations, in degrees; `frames` gets how many.
-double MeanJointDifferenceDeg(const ik::Figure& figure, const std::map<int64_t, std::vector<double>>& a,
+double MeanJointDifferenceDeg(const ik::Figure& figure,
+                              const std::map<int64_t, std::vector<double>>& a,
                               const std::map<int64_t, std::vector<double>>& b, size_t* frames) {
   double sum = 0;
   size_t count = 0;
@@ -64,7 +65,8 @@ double MeanJointDifferenceDeg(const ik::Figure& figure, const std::map<int64_t, 
   for (const auto& [frame, dofs] : a) {
     const auto it = b.find(frame);
     if (it == b.end()) continue;
-    const ik::Pose pa = ik::Pose::FromDofs(figure, dofs), pb = ik::Pose::FromDofs(figure, it->second);
+    const ik::Pose pa = ik::Pose::FromDofs(figure, dofs),
+                   pb = ik::Pose::FromDofs(figure, it->second);
     for (size_t s = 0; s < pa.rotation.size(); ++s) {
       sum += pa.rotation[s].angularDistance(pb.rotation[s]) * 180 / M_PI;
       ++count;
@@ -83,9 +85,11 @@ const std::string& TwinRun() {
     text = std::regex_replace(text, std::regex("\\.\\./models"), sim::RepoRoot() + "/models");
     // The default walk (on a circle: it stays in the volume), 16 s of it: long enough for twenty
     // stretches of 10-100 frames per marker to be gaps of their own, not one long merged gap.
-    text = std::regex_replace(text, std::regex("\\{type: walk, duration_s: 2.0"), "{type: walk, duration_s: 16.0");
+    text = std::regex_replace(text, std::regex("\\{type: walk, duration_s: 2.0"),
+                              "{type: walk, duration_s: 16.0");
     std::ofstream(d + "/walk.yaml") << text << "observation: {path: analytic}\n";
-    const CommandResult r = Mocap("run " + d + "/walk.yaml --out " + d + "/run --calibration truth");
+    const CommandResult r =
+        Mocap("run " + d + "/walk.yaml --out " + d + "/run --calibration truth");
     EXPECT_EQ(r.status, 0) << r.output;
     return d;
   }();
@@ -138,7 +142,8 @@ FillErrors ScoreFill(const io::MarkerRecording& uncut, const io::MarkerRecording
   for (size_t f = 0; f < uncut.frames.size(); ++f) {
     for (size_t m = 0; m < uncut.labels.size(); ++m) {
       const int length = gap_length[f][m];
-      if (length == 0 || uncut.frames[f].markers[m].state == io::MarkerSampleState::kMissing) continue;
+      if (length == 0 || uncut.frames[f].markers[m].state == io::MarkerSampleState::kMissing)
+        continue;
       const io::MarkerSample& s = filled.frames[f].markers[m];
       if (s.state != io::MarkerSampleState::kFilled) {
         ++e.unfilled;
@@ -173,42 +178,52 @@ void ExpectCutTakeSolvesAsTheRunDid(int stretches, uint32_t seed) {
   const std::string name = "cut" + std::to_string(stretches);
   io::WriteC3d(cut, dir + "/" + name + ".c3d");
   io::WriteTrc(cut, dir + "/" + name + ".trc");
-  const ik::Figure figure = ik::Figure::Reference(MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml"));
+  const ik::Figure figure =
+      ik::Figure::Reference(MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml"));
   const auto run_joints = ReadJoints(dir + "/run/joints.csv");
   for (const char* kind : {"c3d", "trc"}) {
     SCOPED_TRACE(kind);
     const std::string out = dir + "/solved_" + name + "_" + kind;
-    const CommandResult r = Mocap("solve " + dir + "/" + name + "." + kind + " --out " + out + " --marker-set " +
-                                  sim::RepoRoot() + "/models/markers.yaml");
+    const CommandResult r = Mocap("solve " + dir + "/" + name + "." + kind + " --out " + out +
+                                  " --marker-set " + sim::RepoRoot() + "/models/markers.yaml");
     ASSERT_EQ(r.status, 0) << r.output;
     const nlohmann::json j = nlohmann::json::parse(std::ifstream(out + "/solve.json"));
     EXPECT_TRUE(j["subject"]["measured"].get<bool>()) << j["subject"].dump();
     EXPECT_GT(j["fill"]["gaps"].get<int>(), 27 * stretches / 2);
     size_t frames = 0;
-    const double mean_deg = MeanJointDifferenceDeg(figure, ReadJoints(out + "/joints.csv"), run_joints, &frames);
+    const double mean_deg =
+        MeanJointDifferenceDeg(figure, ReadJoints(out + "/joints.csv"), run_joints, &frames);
     EXPECT_EQ(frames, run_joints.size());
     EXPECT_LT(mean_deg, 0.3) << "joints against the run's on the uncut take";
     const FillErrors e = ScoreFill(uncut, io::ReadC3d(out + "/markers.c3d"), gap_length);
-    std::printf("%d stretches a marker, %s: joints %.3f deg mean from the run's; fill RMSE %.2f mm up to 50 ms (%zu "
-                "samples), %.2f mm up to 0.5 s (%zu), %zu cut samples not filled\n",
-                stretches, kind, mean_deg, e.rmse_upto_50ms_mm, e.short_samples, e.rmse_upto_500ms_mm, e.samples, e.unfilled);
+    std::printf(
+        "%d stretches a marker, %s: joints %.3f deg mean from the run's; fill RMSE %.2f mm up to "
+        "50 ms (%zu "
+        "samples), %.2f mm up to 0.5 s (%zu), %zu cut samples not filled\n",
+        stretches, kind, mean_deg, e.rmse_upto_50ms_mm, e.short_samples, e.rmse_upto_500ms_mm,
+        e.samples, e.unfilled);
     EXPECT_GT(e.short_samples, 20u);
     EXPECT_LT(e.rmse_upto_50ms_mm, 1.0);
     EXPECT_LT(e.rmse_upto_500ms_mm, 5.0);
     EXPECT_EQ(e.unfilled, 0u);
-    for (const char* file : {"joints.csv", "joint_centres.csv", "figure.bvh", "figure.glb", "subject.yaml", "ik_residual.png",
-                             "marker_states.png"}) {
+    for (const char* file : {"joints.csv", "joint_centres.csv", "figure.bvh", "figure.glb",
+                             "subject.yaml", "ik_residual.png", "marker_states.png"}) {
       EXPECT_GT(fs::file_size(out + "/" + file), 1000u) << file;
     }
   }
 }
 
-TEST(CliSolve, TwinTakeWithFiveGapsAMarkerSolvesAsTheRunDidInC3dAndTrc) { ExpectCutTakeSolvesAsTheRunDid(5, 7); }
+TEST(CliSolve, TwinTakeWithFiveGapsAMarkerSolvesAsTheRunDidInC3dAndTrc) {
+  ExpectCutTakeSolvesAsTheRunDid(5, 7);
+}
 
 // The draw: twenty stretches a marker (a quarter of every marker's frames gone, often
 // the markers that would carry it with it). Out of reach so far: 5.75 mm up to 0.5 s from C3D
-// (TRC 4.71 mm) and joints 0.56 deg from the run's, the ankles' inversion most (docs/marker_files.md).
-TEST(CliSolve, DISABLED_TwinTakeWithTwentyGapsAMarkerSolvesAsTheRunDid) { ExpectCutTakeSolvesAsTheRunDid(20, 7); }
+// (TRC 4.71 mm) and joints 0.56 deg from the run's, the ankles' inversion most
+// (docs/marker_files.md).
+TEST(CliSolve, DISABLED_TwinTakeWithTwentyGapsAMarkerSolvesAsTheRunDid) {
+  ExpectCutTakeSolvesAsTheRunDid(20, 7);
+}
 
 // Another marker set: every label renamed, three more markers in the file than the set names
 // (carried through untouched), the set's markers in another order.
@@ -223,7 +238,8 @@ TEST(CliSolve, AnotherMarkerSetWithOtherNamesAndMoreMarkersSolves) {
       io::MarkerSample s;
       s.state = io::MarkerSampleState::kMeasured;
       s.residual_mm = 0.5;
-      s.position_m = Eigen::Vector3d(1.0 + 0.001 * f, -1.5, 0.2 * static_cast<double>(rec.labels.size() % 5));
+      s.position_m =
+          Eigen::Vector3d(1.0 + 0.001 * f, -1.5, 0.2 * static_cast<double>(rec.labels.size() % 5));
       rec.frames[f].markers.push_back(s);
     }
   }
@@ -233,7 +249,8 @@ TEST(CliSolve, AnotherMarkerSetWithOtherNamesAndMoreMarkersSolves) {
   set = std::regex_replace(set, std::regex("\\{name: ([A-Z0-9]+),"), "{name: \"Subject1:$1\",");
   set = std::regex_replace(set, std::regex("set: mocap27"), "set: renamed27");
   std::ofstream(dir + "/renamed.yaml") << set;
-  const CommandResult r = Mocap("solve " + dir + "/renamed.c3d --out " + dir + "/renamed --marker-set " + dir + "/renamed.yaml");
+  const CommandResult r = Mocap("solve " + dir + "/renamed.c3d --out " + dir +
+                                "/renamed --marker-set " + dir + "/renamed.yaml");
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir + "/renamed/solve.json"));
   EXPECT_EQ(j["markers"]["carried_through"].get<int>(), 3);
@@ -242,21 +259,27 @@ TEST(CliSolve, AnotherMarkerSetWithOtherNamesAndMoreMarkersSolves) {
   ASSERT_EQ(out.labels, rec.labels);
   for (size_t f = 0; f < rec.frames.size(); f += 50) {
     for (size_t m = ours; m < rec.labels.size(); ++m) {
-      EXPECT_LT((out.frames[f].markers[m].position_m - rec.frames[f].markers[m].position_m).norm(), 1e-6);
+      EXPECT_LT((out.frames[f].markers[m].position_m - rec.frames[f].markers[m].position_m).norm(),
+                1e-6);
     }
   }
-  const ik::Figure figure = ik::Figure::Reference(MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml"));
+  const ik::Figure figure =
+      ik::Figure::Reference(MarkerSet::Load(sim::RepoRoot() + "/models/markers.yaml"));
   size_t frames = 0;
-  EXPECT_LT(MeanJointDifferenceDeg(figure, ReadJoints(dir + "/renamed/joints.csv"), ReadJoints(dir + "/run/joints.csv"), &frames),
+  EXPECT_LT(MeanJointDifferenceDeg(figure, ReadJoints(dir + "/renamed/joints.csv"),
+                                   ReadJoints(dir + "/run/joints.csv"), &frames),
             0.01);
   EXPECT_GT(frames, 4000u);
   // The subject it measured, given back: the same joints, no measurement.
-  const CommandResult again = Mocap("solve " + dir + "/renamed.c3d --out " + dir + "/renamed_again --marker-set " + dir +
-                                    "/renamed.yaml --subject " + dir + "/renamed/subject.yaml");
+  const CommandResult again =
+      Mocap("solve " + dir + "/renamed.c3d --out " + dir + "/renamed_again --marker-set " + dir +
+            "/renamed.yaml --subject " + dir + "/renamed/subject.yaml");
   ASSERT_EQ(again.status, 0) << again.output;
-  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir + "/renamed_again/solve.json"))["subject"]["method"], "subject file");
-  EXPECT_LT(MeanJointDifferenceDeg(figure, ReadJoints(dir + "/renamed_again/joints.csv"), ReadJoints(dir + "/renamed/joints.csv"),
-                                   &frames),
+  EXPECT_EQ(
+      nlohmann::json::parse(std::ifstream(dir + "/renamed_again/solve.json"))["subject"]["method"],
+      "subject file");
+  EXPECT_LT(MeanJointDifferenceDeg(figure, ReadJoints(dir + "/renamed_again/joints.csv"),
+                                   ReadJoints(dir + "/renamed/joints.csv"), &frames),
             1e-6);
 }
 
@@ -265,8 +288,8 @@ TEST(CliSolve, AnotherMarkerSetWithOtherNamesAndMoreMarkersSolves) {
 TEST(CliSolve, RealGaitFileOfAnotherSystemRunsEndToEnd) {
   const std::string dir = testing::TempDir() + "/solve_gait";
   const std::string input = sim::RepoRoot() + "/io/testdata/c3d-samples/sample03_gait-pig-nz.c3d";
-  const CommandResult r = Mocap("solve " + input + " --out " + dir + " --marker-set " + sim::RepoRoot() +
-                                "/models/plug_in_gait_lower.yaml");
+  const CommandResult r = Mocap("solve " + input + " --out " + dir + " --marker-set " +
+                                sim::RepoRoot() + "/models/plug_in_gait_lower.yaml");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("residual median"), std::string::npos) << r.output;
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir + "/solve.json"));
@@ -281,7 +304,8 @@ TEST(CliSolve, RealGaitFileOfAnotherSystemRunsEndToEnd) {
   EXPECT_FALSE(j["subject"]["measured"].get<bool>());
   EXPECT_NE(j["subject"]["reason"].get<std::string>().find("no still stretch"), std::string::npos);
   EXPECT_NE(r.output.find("the subject is not measured"), std::string::npos) << r.output;
-  EXPECT_EQ(j["subject"]["unworn_segments"].size(), 8u);  // chest, head and both arms' three segments
+  EXPECT_EQ(j["subject"]["unworn_segments"].size(),
+            8u);  // chest, head and both arms' three segments
   EXPECT_EQ(ReadJoints(dir + "/joints.csv").size(), 301u);
 }
 
@@ -301,7 +325,8 @@ TEST(CliSolve, BadInputIsOneLineExitTwoAndNothingWritten) {
       {dir + "/cut.c3d" + ours, "runs past the end of the file"},
       {samples + "example_simple.c3d" + ours, "holds no 3D points"},
       {samples + "sample11_evart.c3d" + ours, "label(s) the file does not have: LPSI, RPSI, C7"},
-      {samples + "sample11_evart.c3d --marker-set " + dir + "/no_wrist.yaml", "cannot determine joint wrist_l"},
+      {samples + "sample11_evart.c3d --marker-set " + dir + "/no_wrist.yaml",
+       "cannot determine joint wrist_l"},
       {dir + "/missing.c3d" + ours, "missing.c3d"},
       {dir + "/markers.txt" + ours, "expected a .c3d, a .trc or a markers .csv"},
   };
@@ -324,7 +349,8 @@ io::MarkerRecording BodyTake(const std::vector<Eigen::Vector3d>& layout, std::mt
   take.labels = {"B1", "B2", "B3", "B4", "LASI"};
   for (int f = 0; f < 240; ++f) {
     const double t = f / take.rate_hz;
-    const Eigen::Quaterniond turn(Eigen::AngleAxisd(2.0 * t, Eigen::Vector3d(0.3, std::cos(t), 1).normalized()));
+    const Eigen::Quaterniond turn(
+        Eigen::AngleAxisd(2.0 * t, Eigen::Vector3d(0.3, std::cos(t), 1).normalized()));
     io::MarkerRecordingFrame frame;
     for (size_t m = 0; m < take.labels.size(); ++m) {
       io::MarkerSample s;
@@ -348,21 +374,25 @@ TEST(CliBody, DefinesARandomBodyFromACaptureAndRefusesOneThatCannotBeTold) {
   std::vector<Eigen::Vector3d> layout;
   while (layout.size() < 4) {  // markers 5 cm or more apart
     const Eigen::Vector3d p(coordinate(rng), coordinate(rng), coordinate(rng));
-    if (std::all_of(layout.begin(), layout.end(), [&](const Eigen::Vector3d& q) { return (p - q).norm() > 0.05; }))
+    if (std::all_of(layout.begin(), layout.end(),
+                    [&](const Eigen::Vector3d& q) { return (p - q).norm() > 0.05; }))
       layout.push_back(p);
   }
   io::WriteC3d(BodyTake(layout, rng), dir + "/take.c3d");
   const CommandResult r =
-      Mocap("body define " + dir + "/take.c3d --name wand --markers B1,B2,B3,B4 --out " + dir + "/wand.yaml");
+      Mocap("body define " + dir + "/take.c3d --name wand --markers B1,B2,B3,B4 --out " + dir +
+            "/wand.yaml");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("body 'wand': 4 markers from 240 frames"), std::string::npos) << r.output;
   const std::vector<recon::RigidBodyDefinition> read = io::ReadRigidBodies(dir + "/wand.yaml");
   ASSERT_EQ(read.size(), 1u);
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j)
-      EXPECT_NEAR((read[0].markers[i] - read[0].markers[j]).norm(), (layout[i] - layout[j]).norm(), 0.0002);
+      EXPECT_NEAR((read[0].markers[i] - read[0].markers[j]).norm(), (layout[i] - layout[j]).norm(),
+                  0.0002);
   // A kite (a mirror image of itself), the subject's marker taken in, a label the file lacks.
-  const std::vector<Eigen::Vector3d> kite = {{-0.05, 0, 0}, {0.05, 0, 0}, {0, 0.12, 0}, {0, -0.04, 0}};
+  const std::vector<Eigen::Vector3d> kite = {
+      {-0.05, 0, 0}, {0.05, 0, 0}, {0, 0.12, 0}, {0, -0.04, 0}};
   io::WriteC3d(BodyTake(kite, rng), dir + "/kite.c3d");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {dir + "/kite.c3d --markers B1,B2,B3,B4", "its layout fits itself with M1 on M2, M2 on M1"},
@@ -370,7 +400,8 @@ TEST(CliBody, DefinesARandomBodyFromACaptureAndRefusesOneThatCannotBeTold) {
       {dir + "/take.c3d --markers B1,B2,B9", "no marker 'B9'"},
   };
   for (const auto& [args, words] : cases) {
-    const CommandResult bad = Mocap("body define " + args + " --name prop --out " + dir + "/prop.yaml");
+    const CommandResult bad =
+        Mocap("body define " + args + " --name prop --out " + dir + "/prop.yaml");
     EXPECT_EQ(bad.status, 2) << args << "\n" << bad.output;
     EXPECT_NE(bad.output.find(words), std::string::npos) << args << "\n" << bad.output;
     EXPECT_NE(bad.output.find("prop"), std::string::npos) << bad.output;

@@ -51,7 +51,8 @@ void ReadRig(CaptureFolder* f) {
 // markers.csv holds no rate: the calibration's (the rig's frame rate), else the metrics'.
 double CsvRate(const CaptureFolder& f, const nlohmann::json& metrics) {
   if (f.rig) return f.rig->fps;
-  if (metrics.is_object() && metrics.contains("fps") && metrics["fps"].is_number()) return metrics["fps"].get<double>();
+  if (metrics.is_object() && metrics.contains("fps") && metrics["fps"].is_number())
+    return metrics["fps"].get<double>();
   return 0;
 }
 
@@ -67,14 +68,18 @@ void ReadMarkers(CaptureFolder* f, const nlohmann::json& metrics) {
       return;
     }
   }
-  if (fs::exists(csv)) throw InputError(csv + ": no frame rate for it (no calibration.yaml beside it, and no markers.c3d)");
-  throw InputError(f->dir + ": not a run, a live recording or a solve folder (no markers.csv, markers.c3d or markers.trc in it)");
+  if (fs::exists(csv))
+    throw InputError(csv +
+                     ": no frame rate for it (no calibration.yaml beside it, and no markers.c3d)");
+  throw InputError(f->dir +
+                   ": not a run, a live recording or a solve folder (no markers.csv, markers.c3d "
+                   "or markers.trc in it)");
 }
 
 // Flat x, y, z per frame and label (null where there is no position) and the state per sample
 // (0 missing, 1 measured, 2 filled: io::MarkerSampleState).
-void AddTrack(const io::MarkerRecording& rec, const io::MarkerRecording& layout, nlohmann::json* positions,
-              nlohmann::json* states) {
+void AddTrack(const io::MarkerRecording& rec, const io::MarkerRecording& layout,
+              nlohmann::json* positions, nlohmann::json* states) {
   *positions = nlohmann::json::array();
   if (states) *states = nlohmann::json::array();
   std::vector<int> column(layout.labels.size(), -1);
@@ -86,9 +91,14 @@ void AddTrack(const io::MarkerRecording& rec, const io::MarkerRecording& layout,
     const int64_t index = layout.FrameId(i) - rec.first_frame;
     const bool have = index >= 0 && index < static_cast<int64_t>(rec.frames.size());
     for (size_t k = 0; k < layout.labels.size(); ++k) {
-      const io::MarkerSample* s = have && column[k] >= 0 ? &rec.frames[static_cast<size_t>(index)].markers[static_cast<size_t>(column[k])] : nullptr;
+      const io::MarkerSample* s =
+          have && column[k] >= 0
+              ? &rec.frames[static_cast<size_t>(index)].markers[static_cast<size_t>(column[k])]
+              : nullptr;
       const bool missing = !s || s->state == io::MarkerSampleState::kMissing;
-      for (int axis = 0; axis < 3; ++axis) positions->push_back(missing ? nlohmann::json(nullptr) : nlohmann::json(RoundedToMicrometre(s->position_m[axis])));
+      for (int axis = 0; axis < 3; ++axis)
+        positions->push_back(missing ? nlohmann::json(nullptr)
+                                     : nlohmann::json(RoundedToMicrometre(s->position_m[axis])));
       if (states) states->push_back(s ? static_cast<int>(s->state) : 0);
     }
   }
@@ -109,7 +119,8 @@ nlohmann::json FigureJson(const CaptureFolder& f) {
       if (names[i] != s) continue;
       const int p = tree["parents"][i].get<int>();
       if (p >= 0) {
-        const auto it = std::find(track.segments.begin(), track.segments.end(), names[static_cast<size_t>(p)].get<std::string>());
+        const auto it = std::find(track.segments.begin(), track.segments.end(),
+                                  names[static_cast<size_t>(p)].get<std::string>());
         if (it != track.segments.end()) parent = static_cast<int>(it - track.segments.begin());
       }
     }
@@ -123,7 +134,8 @@ nlohmann::json FigureJson(const CaptureFolder& f) {
     const bool posed = row < track.frames.size() && track.frames[row] == id;
     for (size_t s = 0; s < track.segments.size(); ++s) {
       for (int axis = 0; axis < 3; ++axis) {
-        centres.push_back(posed ? nlohmann::json(RoundedToMicrometre(track.centres[row][s][axis])) : nlohmann::json(nullptr));
+        centres.push_back(posed ? nlohmann::json(RoundedToMicrometre(track.centres[row][s][axis]))
+                                : nlohmann::json(nullptr));
       }
     }
   }
@@ -134,14 +146,16 @@ void ReadBlobs(CaptureFolder* f) {
   const std::string path = f->dir + "/blobs.bin";
   if (!fs::exists(path)) return;
   io::BlobFileReader reader(path);
-  while (std::optional<recon::ObservationFrame> set = reader.Next()) f->blobs.push_back(std::move(*set));
+  while (std::optional<recon::ObservationFrame> set = reader.Next())
+    f->blobs.push_back(std::move(*set));
   if (!reader.error().empty()) throw InputError(path + ": " + reader.error());
 }
 
 std::vector<std::string> Pictures(const std::string& dir) {
   std::vector<std::string> names;
   for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
-    if (e.is_regular_file() && e.path().extension() == ".png") names.push_back(e.path().filename().string());
+    if (e.is_regular_file() && e.path().extension() == ".png")
+      names.push_back(e.path().filename().string());
   }
   std::sort(names.begin(), names.end());
   return names;
@@ -169,8 +183,9 @@ nlohmann::json CamerasJson(const recon::Rig& rig) {
       for (int k = 0; k < 3; ++k) rotation.push_back(world_from_cam(r, k));
     }
     const double w = c.intrinsics.width, h = c.intrinsics.height;
-    for (const Eigen::Vector2d& pixel : {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(w - 0.5, -0.5),
-                                         Eigen::Vector2d(w - 0.5, h - 0.5), Eigen::Vector2d(-0.5, h - 0.5)}) {
+    for (const Eigen::Vector2d& pixel :
+         {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(w - 0.5, -0.5),
+          Eigen::Vector2d(w - 0.5, h - 0.5), Eigen::Vector2d(-0.5, h - 0.5)}) {
       const Eigen::Vector2d ray = recon::CamFromImg(c.intrinsics, pixel);
       const Eigen::Vector3d d = world_from_cam * Eigen::Vector3d(ray.x(), ray.y(), 1);
       corners.push_back({d.x(), d.y(), d.z()});
@@ -188,15 +203,20 @@ nlohmann::json CamerasJson(const recon::Rig& rig) {
 }
 
 CaptureFolder LoadCaptureFolder(const std::string& dir) {
-  if (!fs::is_directory(dir)) throw InputError(dir + ": not a folder (expected a run's, a live recording's or a solve's output)");
+  if (!fs::is_directory(dir))
+    throw InputError(dir +
+                     ": not a folder (expected a run's, a live recording's or a solve's output)");
   CaptureFolder f;
   f.dir = dir;
   f.kind = KindOf(dir);
-  const std::string metrics_file = f.kind == "live" ? "live_metrics.json" : f.kind == "solve" ? "solve.json" : "metrics.json";
+  const std::string metrics_file = f.kind == "live"    ? "live_metrics.json"
+                                   : f.kind == "solve" ? "solve.json"
+                                                       : "metrics.json";
   const nlohmann::json metrics = ReadJsonIfThere(dir + "/" + metrics_file);
   ReadRig(&f);
   ReadMarkers(&f, metrics);
-  if (fs::exists(dir + "/truth_markers.csv")) f.truth = io::ReadMarkersCsv(dir + "/truth_markers.csv", f.markers.rate_hz);
+  if (fs::exists(dir + "/truth_markers.csv"))
+    f.truth = io::ReadMarkersCsv(dir + "/truth_markers.csv", f.markers.rate_hz);
   ReadBlobs(&f);
   f.pictures = Pictures(dir);
 
@@ -228,8 +248,10 @@ nlohmann::json CameraView(const CaptureFolder& f, int camera, int64_t frame_id) 
   }
   const int64_t index = frame_id - f.markers.first_frame;
   if (index < 0 || index >= static_cast<int64_t>(f.markers.frames.size())) {
-    throw InputError("frame " + std::to_string(frame_id) + ": the capture holds frames " + std::to_string(f.markers.first_frame) +
-                     " to " + std::to_string(f.markers.first_frame + static_cast<int64_t>(f.markers.frames.size()) - 1));
+    throw InputError(
+        "frame " + std::to_string(frame_id) + ": the capture holds frames " +
+        std::to_string(f.markers.first_frame) + " to " +
+        std::to_string(f.markers.first_frame + static_cast<int64_t>(f.markers.frames.size()) - 1));
   }
   const recon::RigCamera& c = f.rig->cameras[static_cast<size_t>(camera)];
   nlohmann::json markers = nlohmann::json::array();
@@ -238,18 +260,32 @@ nlohmann::json CameraView(const CaptureFolder& f, int camera, int64_t frame_id) 
     const io::MarkerSample& s = frame.markers[k];
     if (s.state == io::MarkerSampleState::kMissing) continue;
     const std::optional<Eigen::Vector2d> pixel = c.Project(s.position_m);
-    if (!pixel || pixel->x() < -0.5 || pixel->y() < -0.5 || pixel->x() > c.intrinsics.width - 0.5 || pixel->y() > c.intrinsics.height - 0.5) continue;
+    if (!pixel || pixel->x() < -0.5 || pixel->y() < -0.5 || pixel->x() > c.intrinsics.width - 0.5 ||
+        pixel->y() > c.intrinsics.height - 0.5)
+      continue;
     const bool seen = std::find(s.cameras.begin(), s.cameras.end(), camera) != s.cameras.end();
-    markers.push_back({{"label", f.markers.labels[k]}, {"u", pixel->x()}, {"v", pixel->y()}, {"state", static_cast<int>(s.state)}, {"seen", seen}});
+    markers.push_back({{"label", f.markers.labels[k]},
+                       {"u", pixel->x()},
+                       {"v", pixel->y()},
+                       {"state", static_cast<int>(s.state)},
+                       {"seen", seen}});
   }
   nlohmann::json detections = nlohmann::json::array();
-  const auto it = std::lower_bound(f.blobs.begin(), f.blobs.end(), frame_id,
-                                   [](const recon::ObservationFrame& o, int64_t id) { return o.frame_id < id; });
-  if (it != f.blobs.end() && it->frame_id == frame_id && camera < static_cast<int>(it->cameras.size())) {
-    for (const recon::ImagePoint& p : it->cameras[static_cast<size_t>(camera)]) detections.push_back({p.pixel.x(), p.pixel.y()});
+  const auto it = std::lower_bound(
+      f.blobs.begin(), f.blobs.end(), frame_id,
+      [](const recon::ObservationFrame& o, int64_t id) { return o.frame_id < id; });
+  if (it != f.blobs.end() && it->frame_id == frame_id &&
+      camera < static_cast<int>(it->cameras.size())) {
+    for (const recon::ImagePoint& p : it->cameras[static_cast<size_t>(camera)])
+      detections.push_back({p.pixel.x(), p.pixel.y()});
   }
-  return {{"camera", c.name}, {"frame", frame_id}, {"width", c.intrinsics.width}, {"height", c.intrinsics.height},
-          {"markers", markers}, {"detections", detections}, {"hasDetections", !f.blobs.empty()}};
+  return {{"camera", c.name},
+          {"frame", frame_id},
+          {"width", c.intrinsics.width},
+          {"height", c.intrinsics.height},
+          {"markers", markers},
+          {"detections", detections},
+          {"hasDetections", !f.blobs.empty()}};
 }
 
 }  // namespace mocap::view

@@ -4,7 +4,6 @@
 // (/api/capture.json; its fields in docs/viewer.md), and what the camera panel asks of a frame.
 
 #include <nlohmann/json.hpp>
-
 #include <optional>
 #include <string>
 #include <vector>

@@ -40,8 +40,12 @@ io::MarkerRecording RandomRecording(std::mt19937* rng, int frames, int labels) {
     for (int k = 0; k < labels; ++k) {
       io::MarkerSample s;
       const int draw = state(*rng);
-      s.state = draw == 0 ? io::MarkerSampleState::kMissing : draw == 1 ? io::MarkerSampleState::kFilled : io::MarkerSampleState::kMeasured;
-      if (s.state != io::MarkerSampleState::kMissing) s.position_m = Draw3(pos, *rng).cwiseProduct(Eigen::Vector3d(1, 1, 0.8)) + Eigen::Vector3d(0, 0, 1);
+      s.state = draw == 0   ? io::MarkerSampleState::kMissing
+                : draw == 1 ? io::MarkerSampleState::kFilled
+                            : io::MarkerSampleState::kMeasured;
+      if (s.state != io::MarkerSampleState::kMissing)
+        s.position_m =
+            Draw3(pos, *rng).cwiseProduct(Eigen::Vector3d(1, 1, 0.8)) + Eigen::Vector3d(0, 0, 1);
       if (s.state == io::MarkerSampleState::kMeasured) {
         s.cameras = {0, 2, 3};
         s.camera_count = 3;
@@ -77,11 +81,14 @@ TEST(CaptureFolder, ARunFolderReadsAsThePageWillShowIt) {
   {
     std::ofstream c(dir + "/joint_centres.csv");
     c << "frame";
-    for (const auto& s : tree["segments"]) c << "," << s.get<std::string>() << "_x," << s.get<std::string>() << "_y," << s.get<std::string>() << "_z";
+    for (const auto& s : tree["segments"])
+      c << "," << s.get<std::string>() << "_x," << s.get<std::string>() << "_y,"
+        << s.get<std::string>() << "_z";
     c << "\n";
     for (size_t i = 0; i < rec.frames.size(); i += 2) {
       c << rec.FrameId(i);
-      for (size_t s = 0; s < tree["segments"].size(); ++s) c << "," << 0.1 * s << "," << 0.01 * i << ",1.5";
+      for (size_t s = 0; s < tree["segments"].size(); ++s)
+        c << "," << 0.1 * s << "," << 0.01 * i << ",1.5";
       c << "\n";
     }
   }
@@ -114,7 +121,8 @@ TEST(CaptureFolder, ARunFolderReadsAsThePageWillShowIt) {
   ASSERT_EQ(d["cameras"].size(), rig.cameras.size());
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     const Eigen::Vector3d centre = rig.cameras[c].CenterInWorld();
-    for (int axis = 0; axis < 3; ++axis) EXPECT_NEAR(d["cameras"][c]["centre"][axis].get<double>(), centre[axis], 1e-9);
+    for (int axis = 0; axis < 3; ++axis)
+      EXPECT_NEAR(d["cameras"][c]["centre"][axis].get<double>(), centre[axis], 1e-9);
     // The frustum's corner rays leave the centre through the image's corners.
     const auto& corner = d["cameras"][c]["corners"][2];
     const Eigen::Vector3d through = centre + Eigen::Vector3d(corner[0], corner[1], corner[2]);
@@ -128,7 +136,8 @@ TEST(CaptureFolder, ARunFolderReadsAsThePageWillShowIt) {
   // Centres in posed frames, nulls between; every parent a segment before its child.
   const size_t segments = d["figure"]["segments"].size();
   ASSERT_EQ(segments, tree["segments"].size());
-  for (size_t s = 0; s < segments; ++s) EXPECT_LT(d["figure"]["parents"][s].get<int>(), static_cast<int>(s));
+  for (size_t s = 0; s < segments; ++s)
+    EXPECT_LT(d["figure"]["parents"][s].get<int>(), static_cast<int>(s));
   EXPECT_NEAR(d["figure"]["centres"][3 * (2 * segments + 1) + 1].get<double>(), 0.02, 1e-9);
   EXPECT_TRUE(d["figure"]["centres"][3 * segments].is_null());
 
@@ -136,7 +145,9 @@ TEST(CaptureFolder, ARunFolderReadsAsThePageWillShowIt) {
   for (size_t i = 0; i < rec.frames.size(); i += 7) {
     const nlohmann::json view = CameraView(f, 2, rec.FrameId(i));
     for (const auto& m : view["markers"]) {
-      const size_t k = std::find(rec.labels.begin(), rec.labels.end(), m["label"].get<std::string>()) - rec.labels.begin();
+      const size_t k =
+          std::find(rec.labels.begin(), rec.labels.end(), m["label"].get<std::string>()) -
+          rec.labels.begin();
       ASSERT_LT(k, n);
       const Eigen::Vector2d pixel = *rig.cameras[2].Project(rec.frames[i].markers[k].position_m);
       EXPECT_NEAR(m["u"].get<double>(), pixel.x(), 1e-4);  // markers.csv holds 10 digits
@@ -160,14 +171,16 @@ std::string Refusal(const std::string& dir) {
 TEST(CaptureFolder, AFolderThatIsNoCaptureIsRefusedByName) {
   const std::string dir = FreshDir("empty");
   std::ofstream(dir + "/notes.txt") << "hello";
-  EXPECT_NE(Refusal(dir).find("not a run, a live recording or a solve folder"), std::string::npos) << Refusal(dir);
+  EXPECT_NE(Refusal(dir).find("not a run, a live recording or a solve folder"), std::string::npos)
+      << Refusal(dir);
   EXPECT_NE(Refusal(dir + "/nowhere").find("not a folder"), std::string::npos);
   // A markers.csv with nothing that gives its rate; then one that is not a markers.csv.
   std::ofstream(dir + "/markers.csv") << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n";
   EXPECT_NE(Refusal(dir).find("no frame rate"), std::string::npos) << Refusal(dir);
   recon::Rig rig = sim::MakeRingRig({});
   io::WriteCalibration(rig, dir + "/calibration.yaml");
-  std::ofstream(dir + "/markers.csv") << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n0,A,1,2,x,measured,0,2\n";
+  std::ofstream(dir + "/markers.csv")
+      << "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n0,A,1,2,x,measured,0,2\n";
   EXPECT_NE(Refusal(dir).find("markers.csv:2"), std::string::npos) << Refusal(dir);
 }
 

@@ -11,7 +11,9 @@
 namespace mocap::view {
 namespace {
 
-double NowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double NowS() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 nlohmann::json Refusal(const std::string& why) { return {{"type", "error"}, {"message", why}}; }
 
 }  // namespace
@@ -20,7 +22,9 @@ std::string LiveUpdateJson(const LiveUpdate& u, const recon::Rig& rig) {
   nlohmann::json positions = nlohmann::json::array(), states = nlohmann::json::array();
   for (const io::MarkerSample& m : u.markers.markers) {
     const bool missing = m.state == io::MarkerSampleState::kMissing;
-    for (int axis = 0; axis < 3; ++axis) positions.push_back(missing ? nlohmann::json(nullptr) : nlohmann::json(RoundedToMicrometre(m.position_m[axis])));
+    for (int axis = 0; axis < 3; ++axis)
+      positions.push_back(missing ? nlohmann::json(nullptr)
+                                  : nlohmann::json(RoundedToMicrometre(m.position_m[axis])));
     states.push_back(static_cast<int>(m.state));
   }
   nlohmann::json centres = nlohmann::json::array();
@@ -30,7 +34,8 @@ std::string LiveUpdateJson(const LiveUpdate& u, const recon::Rig& rig) {
   nlohmann::json blobs = nlohmann::json::array();
   for (const auto& camera : u.blobs) {
     nlohmann::json points = nlohmann::json::array();
-    for (const Eigen::Vector2d& p : camera) points.push_back({std::round(p.x() * 100) / 100, std::round(p.y() * 100) / 100});
+    for (const Eigen::Vector2d& p : camera)
+      points.push_back({std::round(p.x() * 100) / 100, std::round(p.y() * 100) / 100});
     blobs.push_back(std::move(points));
   }
   nlohmann::json projected = nlohmann::json::array();
@@ -40,31 +45,48 @@ std::string LiveUpdateJson(const LiveUpdate& u, const recon::Rig& rig) {
       const io::MarkerSample& m = u.markers.markers[k];
       if (m.state == io::MarkerSampleState::kMissing) continue;
       const std::optional<Eigen::Vector2d> p = c.Project(m.position_m);
-      if (!p || p->x() < -0.5 || p->y() < -0.5 || p->x() > c.intrinsics.width - 0.5 || p->y() > c.intrinsics.height - 0.5) continue;
+      if (!p || p->x() < -0.5 || p->y() < -0.5 || p->x() > c.intrinsics.width - 0.5 ||
+          p->y() > c.intrinsics.height - 0.5)
+        continue;
       pixels.push_back({k, std::round(p->x() * 100) / 100, std::round(p->y() * 100) / 100});
     }
     projected.push_back(std::move(pixels));
   }
-  return nlohmann::json{{"type", "frame"},      {"frame", u.frame_id},     {"time", u.timestamp_s},
-                        {"positions", positions}, {"states", states},      {"centres", centres},
-                        {"blobs", blobs},          {"projected", projected}, {"status", u.status}}
+  return nlohmann::json{{"type", "frame"},        {"frame", u.frame_id},    {"time", u.timestamp_s},
+                        {"positions", positions}, {"states", states},       {"centres", centres},
+                        {"blobs", blobs},         {"projected", projected}, {"status", u.status}}
       .dump();
 }
 
-LiveFeed::LiveFeed(const LiveFeedOptions& options, const recon::Rig& rig, std::vector<std::string> labels)
+LiveFeed::LiveFeed(const LiveFeedOptions& options, const recon::Rig& rig,
+                   std::vector<std::string> labels)
     : options_(options),
       rig_(rig),
-      document_({{"live", true}, {"kind", "live"}, {"name", "live"}, {"fps", rig.fps}, {"firstFrame", 0}, {"frameCount", 0},
-                 {"labels", labels}, {"markers", nullptr}, {"truth", nullptr}, {"figure", FigureTreeJson()},
-                 {"cameras", CamerasJson(rig)}, {"camerasFrom", "the live rig's calibration"}, {"metrics", nullptr},
-                 {"metricsFile", ""}, {"pictures", nlohmann::json::array()}, {"hasDetections", true}}),
+      document_({{"live", true},
+                 {"kind", "live"},
+                 {"name", "live"},
+                 {"fps", rig.fps},
+                 {"firstFrame", 0},
+                 {"frameCount", 0},
+                 {"labels", labels},
+                 {"markers", nullptr},
+                 {"truth", nullptr},
+                 {"figure", FigureTreeJson()},
+                 {"cameras", CamerasJson(rig)},
+                 {"camerasFrom", "the live rig's calibration"},
+                 {"metrics", nullptr},
+                 {"metricsFile", ""},
+                 {"pictures", nlohmann::json::array()},
+                 {"hasDetections", true}}),
       period_s_(1.0 / std::max(1.0, options.display_hz)),
-      server_(options.server,
-              [this](const HttpRequest& r) -> std::optional<HttpReply> {
-                if (r.path == "/api/capture.json") return HttpReply{200, "application/json", document_.dump()};
-                return std::nullopt;
-              },
-              [this](const std::string& text) { return OnMessage(text); }),
+      server_(
+          options.server,
+          [this](const HttpRequest& r) -> std::optional<HttpReply> {
+            if (r.path == "/api/capture.json")
+              return HttpReply{200, "application/json", document_.dump()};
+            return std::nullopt;
+          },
+          [this](const std::string& text) { return OnMessage(text); }),
       sender_([this] { SendLoop(); }) {}
 
 LiveFeed::~LiveFeed() {
@@ -103,14 +125,19 @@ std::string LiveFeed::OnMessage(const std::string& text) {
   const auto refuse = [this](const std::string& why) {
     const int64_t n = ++refused_;
     if (n <= 5) std::fprintf(stderr, "mocap live --web: refused a page message: %s\n", why.c_str());
-    if (n == 5) std::fprintf(stderr, "mocap live --web: (further refusals only counted, in live_metrics.json)\n");
+    if (n == 5)
+      std::fprintf(stderr,
+                   "mocap live --web: (further refusals only counted, in live_metrics.json)\n");
     return Refusal(why).dump();
   };
   const nlohmann::json m = nlohmann::json::parse(text, nullptr, false);
   if (m.is_discarded()) return refuse("not JSON (" + std::to_string(text.size()) + " bytes)");
-  if (!m.is_object() || !m.contains("type") || !m["type"].is_string()) return refuse("not an object with a \"type\" string");
-  if (m["type"] != "record") return refuse("unknown type '" + m["type"].get<std::string>() + "' (known: record)");
-  if (!m.contains("on") || !m["on"].is_boolean()) return refuse("record: \"on\" must be true or false");
+  if (!m.is_object() || !m.contains("type") || !m["type"].is_string())
+    return refuse("not an object with a \"type\" string");
+  if (m["type"] != "record")
+    return refuse("unknown type '" + m["type"].get<std::string>() + "' (known: record)");
+  if (!m.contains("on") || !m["on"].is_boolean())
+    return refuse("record: \"on\" must be true or false");
   record_request_ = m["on"].get<bool>() ? 1 : 0;
   return nlohmann::json{{"type", "ack"}, {"record", m["on"]}}.dump();
 }

@@ -9,12 +9,11 @@
 // {"type": "error", "message": ...} to that client and counted; the pipeline never sees it.
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
-
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
@@ -30,8 +29,8 @@ namespace mocap::view {
 struct LiveUpdate {
   int64_t frame_id = 0;
   double timestamp_s = 0;
-  io::MarkerRecordingFrame markers;               // in the feed's label order
-  std::vector<Eigen::Vector3d> joint_centres;     // the figure's segments; empty: no figure yet
+  io::MarkerRecordingFrame markers;                 // in the feed's label order
+  std::vector<Eigen::Vector3d> joint_centres;       // the figure's segments; empty: no figure yet
   std::vector<std::vector<Eigen::Vector2d>> blobs;  // per camera, this frame's detections
   nlohmann::json status;  // stages' latency, frame sets lost, cameras lost, recording...
 };

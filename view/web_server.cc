@@ -5,20 +5,19 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
-
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
-#include <deque>
-#include <thread>
 #include <cstdlib>
+#include <cstring>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -62,7 +61,8 @@ void WebServer::Impl::Answer() {
       std::lock_guard<std::mutex> hold(clients_mutex);
       // Only to a client still connected (its connection is gone once it closed).
       const auto it = std::find(clients.begin(), clients.end(), conn);
-      if (it != clients.end()) mg_websocket_write(*it, MG_WEBSOCKET_OPCODE_TEXT, reply.data(), reply.size());
+      if (it != clients.end())
+        mg_websocket_write(*it, MG_WEBSOCKET_OPCODE_TEXT, reply.data(), reply.size());
     }
     lock.lock();
   }
@@ -85,16 +85,21 @@ const char* ContentType(const std::string& path) {
 bool SafePath(const std::string& path) {
   if (path.empty() || path[0] != '/' || path.find("..") != std::string::npos) return false;
   return std::all_of(path.begin(), path.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' || c == '/';
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ||
+           c == '/';
   });
 }
 
 void Send(mg_connection* conn, const HttpReply& reply) {
-  const char* reason = reply.status == 200 ? "OK" : reply.status == 404 ? "Not Found" : reply.status == 400 ? "Bad Request" : "Error";
-  mg_printf(conn,
-            "HTTP/1.1 %d %s\r\nContent-Type: %s\r\nContent-Length: %zu\r\nCache-Control: no-store\r\n"
-            "Connection: close\r\n\r\n",
-            reply.status, reason, reply.content_type.c_str(), reply.body.size());
+  const char* reason = reply.status == 200   ? "OK"
+                       : reply.status == 404 ? "Not Found"
+                       : reply.status == 400 ? "Bad Request"
+                                             : "Error";
+  mg_printf(
+      conn,
+      "HTTP/1.1 %d %s\r\nContent-Type: %s\r\nContent-Length: %zu\r\nCache-Control: no-store\r\n"
+      "Connection: close\r\n\r\n",
+      reply.status, reason, reply.content_type.c_str(), reply.body.size());
   mg_write(conn, reply.body.data(), reply.body.size());
 }
 
@@ -111,10 +116,12 @@ std::optional<HttpReply> PageFile(const std::string& page_dir, std::string path)
 int OnRequest(mg_connection* conn, void* data) {
   auto* impl = static_cast<WebServer::Impl*>(data);
   const mg_request_info* info = mg_get_request_info(conn);
-  HttpRequest request{info->local_uri ? info->local_uri : "/", info->query_string ? info->query_string : ""};
+  HttpRequest request{info->local_uri ? info->local_uri : "/",
+                      info->query_string ? info->query_string : ""};
   std::optional<HttpReply> reply;
   try {
-    reply = request.path.rfind("/api/", 0) == 0 ? impl->api(request) : PageFile(impl->options.page_dir, request.path);
+    reply = request.path.rfind("/api/", 0) == 0 ? impl->api(request)
+                                                : PageFile(impl->options.page_dir, request.path);
   } catch (const InputError& e) {
     reply = HttpReply{400, "text/plain; charset=utf-8", std::string(e.what()) + "\n"};
   } catch (const std::exception& e) {
@@ -137,7 +144,8 @@ int OnWebSocketData(mg_connection* conn, int flags, char* bytes, size_t size, vo
   auto* impl = static_cast<WebServer::Impl*>(data);
   const int opcode = flags & 0xf;
   if (opcode == MG_WEBSOCKET_OPCODE_CONNECTION_CLOSE) return 0;
-  if (opcode != MG_WEBSOCKET_OPCODE_TEXT && opcode != MG_WEBSOCKET_OPCODE_BINARY) return 1;  // ping, pong, continuation
+  if (opcode != MG_WEBSOCKET_OPCODE_TEXT && opcode != MG_WEBSOCKET_OPCODE_BINARY)
+    return 1;  // ping, pong, continuation
   if (!impl->on_message) return 1;
   {
     std::lock_guard<std::mutex> lock(impl->inbox_mutex);
@@ -150,7 +158,8 @@ int OnWebSocketData(mg_connection* conn, int flags, char* bytes, size_t size, vo
 void OnWebSocketClose(const mg_connection* conn, void* data) {
   auto* impl = static_cast<WebServer::Impl*>(data);
   std::lock_guard<std::mutex> lock(impl->clients_mutex);
-  impl->clients.erase(std::remove(impl->clients.begin(), impl->clients.end(), conn), impl->clients.end());
+  impl->clients.erase(std::remove(impl->clients.begin(), impl->clients.end(), conn),
+                      impl->clients.end());
 }
 
 // Why host:port cannot be listened on, as the system says it (civetweb's own message does not
@@ -159,14 +168,16 @@ std::string BindProblem(const std::string& host, int port) {
   addrinfo hints{}, *found = nullptr;
   hints.ai_socktype = SOCK_STREAM;
   hints.ai_flags = AI_PASSIVE;
-  if (const int e = getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found); e != 0) {
+  if (const int e = getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found);
+      e != 0) {
     return std::string("not an address: ") + gai_strerror(e);
   }
   std::string problem;
   const int fd = socket(found->ai_family, found->ai_socktype, found->ai_protocol);
   const int one = 1;
   setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);  // as civetweb binds
-  if (fd < 0 || bind(fd, found->ai_addr, found->ai_addrlen) != 0 || listen(fd, 1) != 0) problem = std::strerror(errno);
+  if (fd < 0 || bind(fd, found->ai_addr, found->ai_addrlen) != 0 || listen(fd, 1) != 0)
+    problem = std::strerror(errno);
   if (fd >= 0) close(fd);
   freeaddrinfo(found);
   return problem;
@@ -179,22 +190,34 @@ WebServer::WebServer(const WebServerOptions& options, ApiHandler api, MessageHan
   impl_->options = options;
   impl_->api = std::move(api);
   impl_->on_message = std::move(on_message);
-  if (!fs::exists(options.page_dir + "/index.html")) throw InputError(options.page_dir + ": the viewer's page (index.html) is not there");
-  if (options.port < 0 || options.port > 65535) throw InputError("--port " + std::to_string(options.port) + ": not a port number (0-65535)");
+  if (!fs::exists(options.page_dir + "/index.html"))
+    throw InputError(options.page_dir + ": the viewer's page (index.html) is not there");
+  if (options.port < 0 || options.port > 65535)
+    throw InputError("--port " + std::to_string(options.port) + ": not a port number (0-65535)");
   static const unsigned features = mg_init_library(MG_FEATURES_WEBSOCKET);
   if (!(features & MG_FEATURES_WEBSOCKET) && !mg_check_feature(MG_FEATURES_WEBSOCKET)) {
     throw RuntimeFailure("civetweb was built without WebSocket support");
   }
   // IPv6 literals go in brackets in civetweb's listening_ports.
-  const std::string host = options.host.find(':') != std::string::npos ? "[" + options.host + "]" : options.host;
+  const std::string host =
+      options.host.find(':') != std::string::npos ? "[" + options.host + "]" : options.host;
   const std::string listen = host + ":" + std::to_string(options.port);
   // Each WebSocket client holds a worker thread while it is connected; a few more serve files.
   // Clients are pinged every 30 s and dropped when they do not answer (a page answers by
   // itself, however idle); a longer timeout (an hour) made mg_stop take 2 s.
-  const char* config[] = {"listening_ports", listen.c_str(), "num_threads", "16", "enable_websocket_ping_pong", "yes",
-                          "websocket_timeout_ms", "30000", nullptr};
+  const char* config[] = {"listening_ports",
+                          listen.c_str(),
+                          "num_threads",
+                          "16",
+                          "enable_websocket_ping_pong",
+                          "yes",
+                          "websocket_timeout_ms",
+                          "30000",
+                          nullptr};
   mg_callbacks callbacks{};
-  callbacks.log_message = [](const mg_connection*, const char*) { return 1; };  // errors come back below
+  callbacks.log_message = [](const mg_connection*, const char*) {
+    return 1;
+  };  // errors come back below
   mg_init_data init{&callbacks, impl_.get(), config};
   char text[256] = {};
   unsigned code = 0;
@@ -202,17 +225,18 @@ WebServer::WebServer(const WebServerOptions& options, ApiHandler api, MessageHan
   impl_->context = mg_start2(&init, &error);
   if (!impl_->context) {
     const std::string why = BindProblem(options.host, options.port);
-    throw InputError("--port " + std::to_string(options.port) + ": cannot listen on " + options.host + ":" +
-                     std::to_string(options.port) + " (" + (why.empty() ? "" : why + "; ") + "civetweb: " +
-                     (text[0] ? std::string(text) : "error " + std::to_string(code)) + ")");
+    throw InputError(
+        "--port " + std::to_string(options.port) + ": cannot listen on " + options.host + ":" +
+        std::to_string(options.port) + " (" + (why.empty() ? "" : why + "; ") +
+        "civetweb: " + (text[0] ? std::string(text) : "error " + std::to_string(code)) + ")");
   }
   mg_server_port ports[4] = {};
   const int n = mg_get_server_ports(impl_->context, 4, ports);
   impl_->port = n > 0 ? ports[0].port : options.port;
   if (impl_->on_message) impl_->answering = std::thread([impl = impl_.get()] { impl->Answer(); });
   mg_set_request_handler(impl_->context, "/", OnRequest, impl_.get());
-  mg_set_websocket_handler(impl_->context, "/ws", OnWebSocketConnect, OnWebSocketReady, OnWebSocketData, OnWebSocketClose,
-                           impl_.get());
+  mg_set_websocket_handler(impl_->context, "/ws", OnWebSocketConnect, OnWebSocketReady,
+                           OnWebSocketData, OnWebSocketClose, impl_.get());
 }
 
 namespace {
@@ -261,7 +285,8 @@ std::string WebServer::url() const {
 int WebServer::Broadcast(const std::string& text) {
   std::lock_guard<std::mutex> lock(impl_->clients_mutex);
   int sent = 0;
-  for (mg_connection* c : impl_->clients) sent += mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, text.data(), text.size()) > 0;
+  for (mg_connection* c : impl_->clients)
+    sent += mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, text.data(), text.size()) > 0;
   return sent;
 }
 
@@ -277,12 +302,16 @@ std::string InstalledPageDir() {
   } else {
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (ec) throw RuntimeFailure("cannot find the running program (/proc/self/exe): " + ec.message());
+    if (ec)
+      throw RuntimeFailure("cannot find the running program (/proc/self/exe): " + ec.message());
     dir = (exe.parent_path() / "web").string();
   }
-  if (!fs::exists(dir + "/index.html")) throw RuntimeFailure(dir + ": the viewer's page is not installed there (build mocap again)");
+  if (!fs::exists(dir + "/index.html"))
+    throw RuntimeFailure(dir + ": the viewer's page is not installed there (build mocap again)");
   if (!fs::exists(dir + "/three/three.module.js")) {
-    throw RuntimeFailure(dir + "/three: three.js is not installed (scripts/install-deps.sh installs it with npm, then build again)");
+    throw RuntimeFailure(dir +
+                         "/three: three.js is not installed (scripts/install-deps.sh installs it "
+                         "with npm, then build again)");
   }
   return dir;
 }

@@ -45,11 +45,13 @@ std::pair<int, std::string> Get(int port, const std::string& path) {
     close(fd);
     return {-1, ""};
   }
-  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  const std::string request =
+      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
   (void)!write(fd, request.data(), request.size());
   std::string response;
   char buffer[4096];
-  for (ssize_t n; (n = read(fd, buffer, sizeof buffer)) > 0;) response.append(buffer, static_cast<size_t>(n));
+  for (ssize_t n; (n = read(fd, buffer, sizeof buffer)) > 0;)
+    response.append(buffer, static_cast<size_t>(n));
   close(fd);
   const size_t body = response.find("\r\n\r\n");
   if (response.size() < 12 || body == std::string::npos) return {-1, response};
@@ -67,7 +69,8 @@ TEST(WebServer, ServesThePageAndTheApiAndNothingOutsideThem) {
   });
   ASSERT_GT(server.port(), 0);
   EXPECT_EQ(server.url(), "http://127.0.0.1:" + std::to_string(server.port()) + "/");
-  EXPECT_EQ(Get(server.port(), "/"), std::make_pair(200, std::string("<!doctype html><title>mocap</title>")));
+  EXPECT_EQ(Get(server.port(), "/"),
+            std::make_pair(200, std::string("<!doctype html><title>mocap</title>")));
   EXPECT_EQ(Get(server.port(), "/viewer.js").second, "export const x = 1;");
   EXPECT_EQ(Get(server.port(), "/api/echo?frame=3").second, "query=frame=3");
   const auto bad = Get(server.port(), "/api/bad");
@@ -92,7 +95,9 @@ TEST(WebServer, APortInUseOrAFolderWithoutThePageIsRefusedByName) {
     WebServer second(o, [](const HttpRequest&) { return std::nullopt; });
     FAIL() << "two servers on port " << o.port;
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--port " + std::to_string(o.port) + ": cannot listen"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--port " + std::to_string(o.port) + ": cannot listen"),
+              std::string::npos)
+        << e.what();
   }
   o.port = 0;
   o.host = "192.0.2.1";  // TEST-NET-1: no address of this machine
@@ -124,7 +129,8 @@ int OnClientData(mg_connection*, int flags, char* data, size_t size, void* inbox
 }
 
 bool WaitFor(const std::function<bool()>& done) {
-  for (int i = 0; i < 500 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 500 && !done(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   return done();
 }
 
@@ -143,16 +149,21 @@ TEST(LiveFeed, FramesReachThePageAndHostileMessagesAreRefusedAndCounted) {
 
   Inbox inbox;
   char error[256] = {};
-  mg_connection* client = mg_connect_websocket_client("127.0.0.1", port, 0, error, sizeof error, "/ws", nullptr, OnClientData,
-                                                      nullptr, &inbox);
+  mg_connection* client = mg_connect_websocket_client(
+      "127.0.0.1", port, 0, error, sizeof error, "/ws", nullptr, OnClientData, nullptr, &inbox);
   ASSERT_NE(client, nullptr) << error;
   ASSERT_TRUE(WaitFor([&] { return feed.clients() == 1; }));
 
   // Hostile or malformed: each refused with a reason, the feed goes on.
-  const std::vector<std::string> hostile = {"{{{", "[1,2]", R"({"type": 7})", R"({"type": "explode"})",
-                                            R"({"type": "record", "on": "yes"})", std::string(100000, 'x'),
+  const std::vector<std::string> hostile = {"{{{",
+                                            "[1,2]",
+                                            R"({"type": 7})",
+                                            R"({"type": "explode"})",
+                                            R"({"type": "record", "on": "yes"})",
+                                            std::string(100000, 'x'),
                                             std::string("\xff\xfe\x00\x01", 4)};
-  for (const std::string& m : hostile) mg_websocket_client_write(client, MG_WEBSOCKET_OPCODE_TEXT, m.data(), m.size());
+  for (const std::string& m : hostile)
+    mg_websocket_client_write(client, MG_WEBSOCKET_OPCODE_TEXT, m.data(), m.size());
   ASSERT_TRUE(WaitFor([&] { return inbox.Count() >= hostile.size(); }));
   EXPECT_EQ(feed.messages_refused(), static_cast<int64_t>(hostile.size()));
   for (size_t i = 0; i < hostile.size(); ++i) {

@@ -21,14 +21,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   // Reading strictly: the same recording when nothing was bent, else an InputError.
   try {
-    const mocap::io::MarkerRecording strict = mocap::io::ParseC3d(bytes_in, "fuzz.c3d", {.strict = true});
+    const mocap::io::MarkerRecording strict =
+        mocap::io::ParseC3d(bytes_in, "fuzz.c3d", {.strict = true});
     MOCAP_CHECK(warnings.empty() && strict == rec);
   } catch (const mocap::InputError&) {
     MOCAP_CHECK(!warnings.empty());
   }
   MOCAP_CHECK(rec.Validate().empty());
   try {
-    const std::string bytes = mocap::io::EncodeC3d(rec);  // InputError: not storable (e.g. odd labels)
+    const std::string bytes =
+        mocap::io::EncodeC3d(rec);  // InputError: not storable (e.g. odd labels)
     const mocap::io::MarkerRecording again = mocap::io::ParseC3d(bytes, "fuzz-again.c3d");
     MOCAP_CHECK(again.labels == rec.labels && again.frames.size() == rec.frames.size());
   } catch (const mocap::InputError&) {

@@ -27,8 +27,11 @@ MarkerRecording Small(int frames, int markers, int label_chars) {
     for (int m = 0; m < markers; ++m) {
       MarkerSample s;
       const int kind = (f + 2 * m) % 5;
-      s.state = kind == 0 ? MarkerSampleState::kMissing : kind == 1 ? MarkerSampleState::kFilled : MarkerSampleState::kMeasured;
-      if (s.state != MarkerSampleState::kMissing) s.position_m = Eigen::Vector3d(0.1 * m - 0.5, 0.01 * f, 1.0 + 0.001 * m);
+      s.state = kind == 0   ? MarkerSampleState::kMissing
+                : kind == 1 ? MarkerSampleState::kFilled
+                            : MarkerSampleState::kMeasured;
+      if (s.state != MarkerSampleState::kMissing)
+        s.position_m = Eigen::Vector3d(0.1 * m - 0.5, 0.01 * f, 1.0 + 0.001 * m);
       if (s.state == MarkerSampleState::kMeasured) {
         s.residual_mm = 0.2 + 0.1 * m;
         s.cameras = {0, 2, 3 + m % 4};
@@ -58,7 +61,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::filesystem::path dir = argv[1];
-  for (const char* sub : {"c3d", "trc", "markers_csv"}) std::filesystem::create_directories(dir / sub);
+  for (const char* sub : {"c3d", "trc", "markers_csv"})
+    std::filesystem::create_directories(dir / sub);
 
   const MarkerRecording small = Small(5, 3, 12);
   const std::string c3d = EncodeC3d(small);
@@ -94,7 +98,8 @@ int main(int argc, char** argv) {
   WriteMarkersCsv(small, (dir / "markers_csv/with_ids.csv").string(), true);
   WriteMarkersCsv(Small(3, 2, 2), (dir / "markers_csv/count_only.csv").string(), false);
   const std::string csv = Read(dir / "markers_csv/with_ids.csv");
-  Write(dir / "markers_csv/last_frame_short.csv", csv.substr(0, csv.rfind('\n', csv.size() - 2) + 1));
+  Write(dir / "markers_csv/last_frame_short.csv",
+        csv.substr(0, csv.rfind('\n', csv.size() - 2) + 1));
   Write(dir / "markers_csv/broken_state.csv",
         "frame,marker,x_m,y_m,z_m,state,residual_mm,cameras\n0,A,1,2,3,seen,0,0\n");
   return 0;

@@ -9,8 +9,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    const mocap::io::MarkerRecording rec =
-        mocap::io::ParseMarkersCsv(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.csv", 262);
+    const mocap::io::MarkerRecording rec = mocap::io::ParseMarkersCsv(
+        std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.csv", 262);
     MOCAP_CHECK(rec.Validate().empty());
   } catch (const mocap::InputError&) {
   }
