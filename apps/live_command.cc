@@ -566,6 +566,23 @@ nlohmann::json SessionMetrics(const SessionCounts& counts, const StageTimes& tim
   return m;
 }
 
+// Every subject's marker labels (past the first subject's, prefixed: io/subjects_file.h).
+std::vector<std::string> SessionMarkerLabels(const Setup& setup) {
+  std::vector<std::string> names;
+  for (const io::SubjectMark& m : setup.options.subjects) names.push_back(m.name);
+  return io::SubjectMarkerLabels(setup.markers, names);
+}
+
+// The terminal's status line, rewritten in place.
+void ShowProgress(int64_t frame_id, double fps, const LatestTimes& latest,
+                  const BlobSetSource& source) {
+  std::fprintf(stderr,
+               "\rframe %lld  %.1f fps  detect %.2f  recon %.2f  ik %.3f  stream %.3f  latency "
+               "%.2f ms  %s   ",
+               static_cast<long long>(frame_id), fps, latest.detect, latest.recon, latest.ik,
+               latest.stream, latest.latency, source.Health().c_str());
+}
+
 // Rank 0 or the single process: reconstruct, solve, stream, record, show.
 int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
           const std::atomic<bool>* stop, int controller_rank) {
@@ -579,11 +596,9 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
     control.emplace(co);
   }
   std::filesystem::create_directories(a.out);
-  std::vector<std::string> body_names;
   const std::vector<io::SubjectMark>& subjects = setup.options.subjects;
-  std::vector<std::string> names;
-  for (const io::SubjectMark& m : subjects) names.push_back(m.name);
-  const std::vector<std::string> labels = io::SubjectMarkerLabels(setup.markers, names);
+  const std::vector<std::string> labels = SessionMarkerLabels(setup);
+  std::vector<std::string> body_names;
   for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies)
     body_names.push_back(b.name);
   io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
@@ -647,12 +662,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
     if (tty && elapsed - last_shown > 0.5) {
       last_shown = elapsed;
-      std::fprintf(stderr,
-                   "\rframe %lld  %.1f fps  detect %.2f  recon %.2f  ik %.3f  stream %.3f  latency "
-                   "%.2f ms  %s   ",
-                   static_cast<long long>(set->blobs.frame_id), frames / elapsed, latest.detect,
-                   latest.recon, latest.ik, latest.stream, latest.latency,
-                   source->Health().c_str());
+      ShowProgress(set->blobs.frame_id, frames / elapsed, latest, *source);
     }
   }
   if (tty) std::fprintf(stderr, "\n");

@@ -355,6 +355,28 @@ std::vector<recon::TrackerOptions> SubjectTrackerOptions(const Scenario& s, doub
   return out;
 }
 
+// One figure stage per subject of the model, each handing its solved frames to
+// `options.on_pose`; `r->subjects` sized and named to match.
+std::vector<std::unique_ptr<FigureStage>> MakeFigureStages(const Scenario& s,
+                                                           const sim::HumanoidModel& model,
+                                                           double fps,
+                                                           const PipelineOptions& options,
+                                                           PipelineResult* r) {
+  const int subjects = model.num_subjects();
+  r->subjects.resize(subjects);
+  std::vector<std::unique_ptr<FigureStage>> figures;
+  for (int k = 0; k < subjects; ++k) {
+    r->subjects[k].name = s.subjects.at(k).name;
+    std::function<void(int64_t, const ik::IkResult&)> on_pose;
+    if (options.on_pose)
+      on_pose = [&options, k](int64_t frame, const ik::IkResult& result) {
+        options.on_pose(k, frame, result);
+      };
+    figures.push_back(std::make_unique<FigureStage>(s, k, model, fps, on_pose, &r->subjects[k]));
+  }
+  return figures;
+}
+
 // The result's first-subject fields: the one subject's; with several, the joints over all of
 // them, and every subject that could not be measured named. Joints "over all" of subjects of
 // whom one has none are not computed (NaN, metrics.json's null with the reason): the others'
@@ -411,18 +433,8 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   RigidBodyScorer body_scorer(*model, body_definitions);
   QuantileSketch bodies_ms;
 
-  r.subjects.resize(subjects);
-  std::vector<std::unique_ptr<FigureStage>> figures;
-  for (int k = 0; k < subjects; ++k) {
-    r.subjects[k].name = s.subjects.at(k).name;
-    std::function<void(int64_t, const ik::IkResult&)> on_pose;
-    if (options.on_pose)
-      on_pose = [&options, k](int64_t frame, const ik::IkResult& result) {
-        options.on_pose(k, frame, result);
-      };
-    figures.push_back(
-        std::make_unique<FigureStage>(s, k, *model, rig.fps, on_pose, &r.subjects[k]));
-  }
+  std::vector<std::unique_ptr<FigureStage>> figures =
+      MakeFigureStages(s, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = subjects * per_subject;
   r.gl = source.gl();

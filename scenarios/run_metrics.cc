@@ -218,6 +218,67 @@ nlohmann::json SubjectJson(const std::optional<ik::SubjectCalibration>& subject,
   return j;
 }
 
+namespace {
+
+// The calibration the tracker used: where it came from, how well it fits, and why its world
+// cannot be trusted where it cannot.
+nlohmann::json CalibrationJson(const Scenario& s, const PipelineResult& r) {
+  nlohmann::json j = {{"source", r.calibration_source}};
+  if (r.calibration_source == "file") j["file"] = s.calibration.file;
+  if (r.calibration) {
+    const RigCalibration& c = *r.calibration;
+    j["frames"] = c.frames;
+    j["wand_frames_used"] = c.result.wand_frames_used;
+    j["reproj_rms_px"] = c.result.reprojection_rms_px;
+    j["wand_length_mm"] = c.result.wand_length_mean_mm;
+    j["wand_length_std_mm"] = c.result.wand_length_std_mm;
+    PutWorstErrors(c.errors, &j);
+    j["lframe_residual_mm"] = c.result.world_frame == "lframe"
+                                  ? nlohmann::json(c.result.lframe_residual_mm)
+                                  : nlohmann::json();
+    if (!c.result.lframe_relabeled.empty()) j["lframe_relabeled"] = c.result.lframe_relabeled;
+    if (!c.result.lframe_left_out.empty()) j["lframe_left_out"] = c.result.lframe_left_out;
+    if (!c.result.world_problem.empty()) {
+      j["reason"] = "the wand session's world cannot be trusted: " + c.result.world_problem;
+    } else if (c.result.world_frame != "lframe") {
+      // Without the L-frame the world is a camera's frame: nothing says where the floor is.
+      j["reason"] =
+          "no L-frame was fitted in the wand session (seen by fewer than two cameras): the world "
+          "is " +
+          c.result.world_frame + "'s frame, not the floor's";
+    }
+  }
+  if (s.stressors.calibration_error.any()) {
+    // The error fields describe the calibration the tracker used: the stressed one.
+    j["stressed"] = true;
+    PutWorstErrors(recon::CompareWithTruth(r.tracker_rig, MakeTrueRig(s)), &j);
+  }
+  return j;
+}
+
+// Cameras the tracker found out of calibration (bumped) and re-aimed from the others.
+void PutCameraWatch(const PipelineResult& r, nlohmann::json* j) {
+  int flagged = 0, reaimed = 0;
+  for (size_t c = 0; c < r.camera_states.size(); ++c) {
+    const recon::CameraWatchState& w = r.camera_states[c];
+    flagged += w.times_flagged > 0;
+    reaimed += w.times_reaimed > 0;
+    if (w.times_flagged == 0) continue;
+    (*j)["camera_watch"]["cameras"].push_back({{"camera", r.tracker_rig.cameras[c].name},
+                                               {"state", recon::CameraCalibrationName(w.state)},
+                                               {"flagged_frame", w.flagged_frame},
+                                               {"reaimed_frame", w.reaimed_frame},
+                                               {"times_flagged", w.times_flagged},
+                                               {"reaim_rms_px", w.reaim_rms_px},
+                                               {"reaim_pairs", w.reaim_pairs}});
+  }
+  if (!r.camera_states.empty()) {
+    (*j)["camera_watch"]["flagged"] = flagged;
+    (*j)["camera_watch"]["reaimed"] = reaimed;
+  }
+}
+}  // namespace
+
 nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   const scenarios::ReconstructionMetrics& rm = r.recon;
   nlohmann::json j;
@@ -227,59 +288,9 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   j["cameras"] = r.cameras;
   j["markers"] = r.markers;
   j["interrupted"] = r.interrupted;
-  j["calibration"] = {{"source", r.calibration_source}};
-  if (r.calibration_source == "file") j["calibration"]["file"] = s.calibration.file;
-  if (r.calibration) {
-    const RigCalibration& c = *r.calibration;
-    j["calibration"]["frames"] = c.frames;
-    j["calibration"]["wand_frames_used"] = c.result.wand_frames_used;
-    j["calibration"]["reproj_rms_px"] = c.result.reprojection_rms_px;
-    j["calibration"]["wand_length_mm"] = c.result.wand_length_mean_mm;
-    j["calibration"]["wand_length_std_mm"] = c.result.wand_length_std_mm;
-    PutWorstErrors(c.errors, &j["calibration"]);
-    j["calibration"]["lframe_residual_mm"] = c.result.world_frame == "lframe"
-                                                 ? nlohmann::json(c.result.lframe_residual_mm)
-                                                 : nlohmann::json();
-    if (!c.result.lframe_relabeled.empty())
-      j["calibration"]["lframe_relabeled"] = c.result.lframe_relabeled;
-    if (!c.result.lframe_left_out.empty())
-      j["calibration"]["lframe_left_out"] = c.result.lframe_left_out;
-    if (!c.result.world_problem.empty()) {
-      j["calibration"]["reason"] =
-          "the wand session's world cannot be trusted: " + c.result.world_problem;
-    } else if (c.result.world_frame != "lframe") {
-      // Without the L-frame the world is a camera's frame: nothing says where the floor is.
-      j["calibration"]["reason"] =
-          "no L-frame was fitted in the wand session (seen by fewer than two cameras): the world "
-          "is " +
-          c.result.world_frame + "'s frame, not the floor's";
-    }
-  }
-  if (s.stressors.calibration_error.any()) {
-    // The error fields describe the calibration the tracker used: the stressed one.
-    j["calibration"]["stressed"] = true;
-    PutWorstErrors(recon::CompareWithTruth(r.tracker_rig, MakeTrueRig(s)), &j["calibration"]);
-  }
+  j["calibration"] = CalibrationJson(s, r);
   if (s.stressors.dropped_frames > 0) j["capture"]["dropped_frames"] = r.dropped_frames;
-  // Cameras the tracker found out of calibration (bumped) and re-aimed from the others.
-  int flagged = 0, reaimed = 0;
-  for (size_t c = 0; c < r.camera_states.size(); ++c) {
-    const recon::CameraWatchState& w = r.camera_states[c];
-    flagged += w.times_flagged > 0;
-    reaimed += w.times_reaimed > 0;
-    if (w.times_flagged == 0) continue;
-    j["camera_watch"]["cameras"].push_back({{"camera", r.tracker_rig.cameras[c].name},
-                                            {"state", recon::CameraCalibrationName(w.state)},
-                                            {"flagged_frame", w.flagged_frame},
-                                            {"reaimed_frame", w.reaimed_frame},
-                                            {"times_flagged", w.times_flagged},
-                                            {"reaim_rms_px", w.reaim_rms_px},
-                                            {"reaim_pairs", w.reaim_pairs}});
-  }
-  if (!r.camera_states.empty()) {
-    j["camera_watch"]["flagged"] = flagged;
-    j["camera_watch"]["reaimed"] = reaimed;
-  }
+  PutCameraWatch(r, &j);
   j["detection"] = DetectionJson(r.detection, r.tracker_rig);
   j["detection"]["thresholds"] = s.observation.path == ObservationPath::kAnalytic ? "sensor model"
                                  : s.detection.adaptive ? "estimated per camera"
