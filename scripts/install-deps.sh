@@ -6,7 +6,7 @@ packages=(build-essential cmake ninja-build pkg-config git
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libpng-dev
   libceres-dev libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libtinygltf-dev python3 clang-14 libclang-rt-14-dev
+  libtinygltf-dev python3 clang-14 libclang-rt-14-dev clang-format-14
   libaravis-dev aravis-tools libusb-1.0-0-dev iproute2 util-linux
   liblo-dev liblo-tools libopenmpi-dev openmpi-bin
   libcivetweb-dev chromium)

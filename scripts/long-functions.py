@@ -2,7 +2,8 @@
 """Lists the functions longer than N lines (default 100) in the sources outside the tests.
 
 A heuristic, not a parser: a definition starts at column 0 with a parenthesis and its body is
-followed by brace counting (methods defined inside classes are not seen). Usage:
+followed by brace counting (methods defined inside classes are not seen). Exits 1 when any is
+found (the test command's style stage runs it). Usage:
   scripts/long-functions.py [N]
 """
 import glob
@@ -35,3 +36,6 @@ for f in glob.glob('**/*.cc',recursive=True):
         i+=1
 for n, f, line, head in sorted(res, reverse=True):
     print(f'{n:5d}  {f}:{line}  {head}')
+if res:
+    print(f'{len(res)} function(s) over {LIMIT} lines: split them into functions of one job each')
+    sys.exit(1)

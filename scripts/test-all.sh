@@ -7,6 +7,14 @@ scripts/install-deps.sh
 jobs="$(nproc)"
 # Each stage's wall time, for the suite's 20-minute budget on 2 cores.
 stage() { echo "mocap: $1 done at ${SECONDS} s"; }
+# Style first, in seconds: every C++ file as clang-format 14 writes it (.clang-format; other
+# versions lay some lines out otherwise), no function over 100 lines.
+if ! git ls-files -z '*.cc' '*.h' | xargs -0 clang-format-14 --dry-run -Werror; then
+  echo "mocap: the files above differ from clang-format's layout (clang-format-14 -i FILE fixes one)"
+  exit 1
+fi
+python3 scripts/long-functions.py
+stage "style"
 # -g1: line tables only (backtraces keep file and line); full -g made every object 8x larger and
 # cost a third more compile time (measured on ik/subject.cc and recon/any_pose_labeler.cc).
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
