@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <random>
 #include <string>
@@ -86,8 +87,10 @@ TEST(CalibrationToolsFromMarkerSet, BadSetsNameTheFileAndTheMarkerOrRule) {
             }).find("tools.yaml: wand marker W1 must lie on the wand's +X axis"),
             std::string::npos);
   // Ends that cannot be told apart: the middle marker halfway, or at an end.
-  for (const auto& [w1, w2] :
+  for (const auto& [first, second] :
        std::vector<std::pair<double, double>>{{0.25, 0.5}, {0.02, 0.5}, {0.6, 0.5}, {0.2, 0.2}}) {
+    const double w1 = first,
+                 w2 = second;  // a lambda may not capture a structured binding (Clang 14)
     EXPECT_NE(ToolsError([&] {
                 CalibrationTools::FromMarkerSet(ToolsSet(w1, w2, 0.35, 0.8, 0.5), "tools.yaml");
               }).find("tools.yaml: wand offsets must be 0 < W1 < W2"),
