@@ -36,8 +36,8 @@ Image SensorFrame(double black, double noise, const std::vector<Eigen::Vector2i>
 std::vector<Eigen::Vector2i> DrawCentres(int n, std::mt19937_64* rng) {
   std::vector<Eigen::Vector2i> out;
   while (static_cast<int>(out.size()) < n) {
-    const Eigen::Vector2i c(10 + static_cast<int>((*rng)() % 300),
-                            10 + static_cast<int>((*rng)() % 220));
+    const int x = 10 + static_cast<int>((*rng)() % 300);  // drawn in order in every build
+    const Eigen::Vector2i c(x, 10 + static_cast<int>((*rng)() % 220));
     if (std::all_of(out.begin(), out.end(),
                     [&](const Eigen::Vector2i& o) { return (o - c).norm() > 12; })) {
       out.push_back(c);

@@ -71,7 +71,8 @@ TEST(MarkerRecordingText, NumbersReadBackExactlyAndAnythingElseIsRefused) {
   std::mt19937_64 rng(83);
   std::uniform_real_distribution<double> mantissa(-1, 1);
   for (int trial = 0; trial < 500; ++trial) {
-    const double x = mantissa(rng) * std::pow(10.0, static_cast<int>(rng() % 20) - 10);
+    const int exponent = static_cast<int>(rng() % 20) - 10;  // drawn first, in every build
+    const double x = mantissa(rng) * std::pow(10.0, exponent);
     char text[64];
     for (const char* format : {"%.17g", "%+.17g", "%.17e"}) {
       std::snprintf(text, sizeof text, format, x);
@@ -79,7 +80,8 @@ TEST(MarkerRecordingText, NumbersReadBackExactlyAndAnythingElseIsRefused) {
       ASSERT_TRUE(ParseDouble(text, &got)) << text;
       EXPECT_EQ(got, x) << text;
     }
-    const int64_t n = static_cast<int64_t>(rng()) >> (rng() % 60);
+    const int shift = static_cast<int>(rng() % 60);
+    const int64_t n = static_cast<int64_t>(rng()) >> shift;
     int64_t back = 0;
     ASSERT_TRUE(ParseInt64(std::to_string(n), &back));
     EXPECT_EQ(back, n);

@@ -13,6 +13,7 @@
 #include <random>
 #include <set>
 
+#include "core/random_draws.h"
 #include "core/rigid3.h"
 #include "recon/any_pose_test_support.h"
 
@@ -48,7 +49,8 @@ SearchFrame DrawFrame(int hidden, int ghosts, std::mt19937_64* rng) {
       fk.Markers(*motion, sim::kStartPoseHoldS + 3.0 * u(*rng));
   SearchFrame frame;
   frame.turn = Eigen::AngleAxisd(2 * M_PI * u(*rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Vector3d shift(3 * u(*rng) - 1.5, 3 * u(*rng) - 1.5, 0);
+  const Eigen::Vector2d place = Draw2(u, *rng);  // one at a time: the same case in every build
+  const Eigen::Vector3d shift(3 * place.x() - 1.5, 3 * place.y() - 1.5, 0);
   std::vector<Eigen::Vector3d> moved;
   for (const Eigen::Vector3d& p : markers) moved.push_back(frame.turn * p + shift);
   std::vector<int> order(markers.size());
@@ -62,8 +64,8 @@ SearchFrame DrawFrame(int hidden, int ghosts, std::mt19937_64* rng) {
   const Eigen::Vector3d centre =
       std::accumulate(moved.begin(), moved.end(), Eigen::Vector3d(0, 0, 0)) / moved.size();
   while (ghosts > 0) {
-    const Eigen::Vector3d g =
-        centre + Eigen::Vector3d(u(*rng) - 0.5, u(*rng) - 0.5, 2 * u(*rng) - 1);
+    const Eigen::Vector3d g = centre + Draw3(u, *rng).cwiseProduct(Eigen::Vector3d(1, 1, 2)) -
+                              Eigen::Vector3d(0.5, 0.5, 1);
     if (std::all_of(moved.begin(), moved.end(),
                     [&](const Eigen::Vector3d& p) { return (p - g).norm() >= 0.05; })) {
       tagged.emplace_back(g, -1);

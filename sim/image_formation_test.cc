@@ -6,10 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
 #include "core/error.h"
+#include "core/random_draws.h"
 #include "sim/renderer.h"
 #include "sim/studio.h"
 
@@ -89,7 +91,8 @@ TEST(ImageFormation, AStillMarkersLightAndCentroidAreWhereTheLensPutsIt) {
   std::uniform_real_distribution<double> u(-1, 1);
   int formed = 0;
   for (int trial = 0; trial < 12; ++trial) {
-    const Eigen::Vector3d centre(1.5 * u(rng), 1.2 * u(rng), 1 + 0.8 * u(rng));
+    const Eigen::Vector3d draw = Draw3(u, rng);  // one at a time: the same case in every build
+    const Eigen::Vector3d centre(1.5 * draw.x(), 1.2 * draw.y(), 1 + 0.8 * draw.z());
     const double r = 0.0125;
     const std::optional<Eigen::Vector2d> pixel = camera.Project(centre);
     ASSERT_TRUE(pixel.has_value());
@@ -129,8 +132,10 @@ TEST(ImageFormation, AMovingMarkerIsSweptAlongItsPathAboutItsMiddle) {
   std::mt19937_64 rng(62);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 8; ++trial) {
-    const Eigen::Vector3d middle(0.8 * u(rng), 0.8 * u(rng), 1 + 0.5 * u(rng));
-    const Eigen::Vector3d half(0, 0.02 * u(rng), 0.02 * u(rng));  // across the view: up to 8 px
+    const Eigen::Vector3d draw = Draw3(u, rng);
+    const Eigen::Vector3d middle(0.8 * draw.x(), 0.8 * draw.y(), 1 + 0.5 * draw.z());
+    const Eigen::Vector2d across = Draw2(u, rng);  // up to 8 px across the view
+    const Eigen::Vector3d half(0, 0.02 * across.x(), 0.02 * across.y());
     Image image;
     former.Form(view, {{middle - half, middle + half, 0.0125}}, 1, &image);
     const Eigen::Vector2d from = *camera.Project(middle - half),
@@ -144,10 +149,13 @@ TEST(ImageFormation, AMovingMarkerIsSweptAlongItsPathAboutItsMiddle) {
     }();
     SCOPED_TRACE("trial " + std::to_string(trial));
     EXPECT_LT((light.centroid - *camera.Project(middle)).norm(), 0.1);
-    // A uniform sweep of length L adds L^2 / 12 along it and nothing across.
+    // The exposure is sampled at N evenly spaced instants, ends included (one per 0.2 px of
+    // sweep, at most 24): a sweep of length L adds their spread, L^2 (N + 1) / (12 (N - 1))
+    // (L^2 / 12 as N grows), along it and nothing across.
     const double length = (to - from).norm();
-    EXPECT_NEAR(light.spread_along - still.spread_along, length * length / 12,
-                0.1 * length * length / 12 + 0.05);
+    const int instants = std::clamp(static_cast<int>(std::ceil(length / 0.2)) + 1, 2, 24);
+    const double spread = length * length * (instants + 1) / (12.0 * (instants - 1));
+    EXPECT_NEAR(light.spread_along - still.spread_along, spread, 0.1 * spread + 0.05);
     EXPECT_NEAR(light.spread_across, still.spread_across, 0.05 * still.spread_across + 0.02);
   }
 }

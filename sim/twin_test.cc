@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "core/random_draws.h"
 #include "sim/test_support.h"
 
 namespace mocap::sim {
@@ -36,12 +37,12 @@ TEST(SightCone, AnswersAsTheFullCastOnRandomPosesAndEyes) {
       const double r = model->marker_radius(k);
       const Eigen::Vector3d centre =
           Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * model->marker_geom(k));
-      const Eigen::Vector3d eye =
-          centre + range(rng) * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+      const double reach = range(rng);  // draws one at a time: the same case in every build
+      const Eigen::Vector3d eye = centre + reach * Draw3(unit, rng).normalized();
       const SightCone cone(m, d, eye, centre, r);
       const Eigen::Vector3d to_centre = centre - eye;
       for (int line = 0; line < 30; ++line) {
-        Eigen::Vector3d offset(unit(rng), unit(rng), unit(rng));
+        Eigen::Vector3d offset = Draw3(unit, rng);
         offset -= offset.dot(to_centre) / to_centre.squaredNorm() * to_centre;
         offset *= r * std::abs(unit(rng)) / std::max(offset.norm(), 1e-12);
         const Eigen::Vector3d dir = (to_centre + offset).normalized();
