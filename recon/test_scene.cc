@@ -1,5 +1,7 @@
 #include "recon/test_scene.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <random>
 
@@ -59,6 +61,39 @@ void GiveLight(const Rig& rig, const std::vector<Eigen::Vector3d>& markers, Obse
                                        (is_dim ? share : 1));
     }
   }
+}
+
+std::vector<TwoViewFrame> TrackTwoViewMarker(
+    MarkerTracker* tracker, int lone, const Eigen::Vector3d& step_m, int frames, int from_frame,
+    double noise_px, uint64_t seed,
+    const std::function<ImagePoint(int camera, const Eigen::Vector2d& pixel)>& image) {
+  const Scene& s = TheScene();
+  std::vector<TwoViewFrame> out;
+  for (int f = 0; f < frames; ++f) {
+    std::vector<Eigen::Vector3d> pos;
+    for (const auto& t : s.tmpl) pos.push_back(t + std::max(0, f - 100) * step_m);
+    std::vector<Eigen::Vector3d> shown = pos;
+    const bool two_views = f >= from_frame;
+    if (two_views) shown.erase(shown.begin() + lone);
+    ObservationFrame obs = Observe(s.rig, shown, 0, seed + f, noise_px);
+    obs.frame_id = f;
+    std::vector<RayView> views;
+    for (int c = 0; two_views && c < 2; ++c) {
+      const auto px = s.rig.cameras[c].Project(pos[lone]);
+      if (!px) {
+        ADD_FAILURE() << "camera " << c << " does not see marker " << lone << " at frame " << f;
+        return out;
+      }
+      views.push_back({c, static_cast<int>(obs.cameras[c].size())});
+      obs.cameras[c].push_back(image(c, *px));
+    }
+    TwoViewFrame frame;
+    frame.tracked = tracker->Track(obs);
+    frame.truth = pos[lone];
+    if (two_views) frame.triangulated = TriangulateViews(PreparedFrame(s.rig, obs), views);
+    out.push_back(std::move(frame));
+  }
+  return out;
 }
 
 }  // namespace mocap::recon

@@ -4,10 +4,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include "core/marker_set.h"
+#include "recon/correspondence.h"
+#include "recon/marker_tracker.h"
 #include "recon/observations.h"
 #include "recon/rig.h"
 
@@ -31,5 +35,19 @@ ObservationFrame Observe(const Rig& rig, const std::vector<Eigen::Vector3d>& poi
 // for the images of `dim` (set where a marker's images are dimmer: partly hidden).
 void GiveLight(const Rig& rig, const std::vector<Eigen::Vector3d>& markers, ObservationFrame* obs,
                const std::vector<std::pair<int, int>>& dim = {}, double share = 1);
+
+// A marker seen by two cameras alone: the scene's start-pose markers moving `step_m` a frame
+// from frame 100 on, tracked for `frames` frames; from `from_frame` on, marker `lone` is seen by
+// cameras 0 and 1 only, through the image point `image` makes of its exact pixel there (called
+// for camera 0, then 1), the rest with `noise_px` (Observe, seeded `seed` + frame).
+struct TwoViewFrame {
+  TrackedFrame tracked;
+  Eigen::Vector3d truth = Eigen::Vector3d::Zero();  // marker `lone`'s place
+  std::optional<Point3D> triangulated;              // its two images alone (from `from_frame`)
+};
+std::vector<TwoViewFrame> TrackTwoViewMarker(
+    MarkerTracker* tracker, int lone, const Eigen::Vector3d& step_m, int frames, int from_frame,
+    double noise_px, uint64_t seed,
+    const std::function<ImagePoint(int camera, const Eigen::Vector2d& pixel)>& image);
 
 }  // namespace mocap::recon

@@ -110,43 +110,32 @@ TEST(MarkerTracker, TwoViewPointsAreHeldToTheirPrediction) {
   constexpr double kNoisePx = 0.5;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0, kNoisePx);
+  // 1 m/s along +X after the start pose; from frame 300 the head marker is seen by cameras 0
+  // and 1 alone.
+  const std::vector<TwoViewFrame> run =
+      TrackTwoViewMarker(&tracker, lone, Eigen::Vector3d(0.0038, 0, 0), 600, 300, kNoisePx, 900,
+                         [&](int, const Eigen::Vector2d& px) {
+                           return ImagePoint{px + Draw2(noise, rng), false, 1.0f};
+                         });
+  ASSERT_EQ(run.size(), 600u);
   double tracked_sq = 0, triangulated_sq = 0;  // along the bisector
   int measured = 0, frames = 0;
-  for (int f = 0; f < 600; ++f) {
-    // 1 m/s along +X after the start pose; from frame 300 the head marker is seen by cameras
-    // 0 and 1 alone.
-    std::vector<Eigen::Vector3d> pos;
-    for (const auto& t : s.tmpl)
-      pos.push_back(t + Eigen::Vector3d(0.0038 * std::max(0, f - 100), 0, 0));
-    std::vector<Eigen::Vector3d> shown = pos;
-    if (f >= 300) shown.erase(shown.begin() + lone);
-    ObservationFrame obs = Observe(s.rig, shown, 0, 900 + f, kNoisePx);
-    obs.frame_id = f;
-    std::vector<RayView> views;
-    if (f >= 300) {
-      for (int c : {0, 1}) {
-        const auto px = s.rig.cameras[c].Project(pos[lone]);
-        ASSERT_TRUE(px.has_value());
-        views.push_back({c, static_cast<int>(obs.cameras[c].size())});
-        obs.cameras[c].push_back({*px + Draw2(noise, rng), false, 1.0f});
-      }
-    }
-    const TrackedFrame out = tracker.Track(obs);
-    ASSERT_TRUE(out.labeled) << f;
-    if (f < 300) continue;
+  for (size_t f = 0; f < run.size(); ++f) {
+    ASSERT_TRUE(run[f].tracked.labeled) << f;
+    if (!run[f].triangulated) continue;
     ++frames;
-    const auto plain = TriangulateViews(PreparedFrame(s.rig, obs), views);
-    ASSERT_TRUE(plain.has_value());
-    const TrackedMarker& tm = out.markers[lone];
+    const TrackedMarker& tm = run[f].tracked.markers[lone];
     if (tm.state != MarkerState::kMeasured) continue;
     ++measured;
     EXPECT_EQ(tm.cameras.size(), 2u);
-    const Eigen::Vector3d bisector = ((pos[lone] - s.rig.cameras[0].CenterInWorld()).normalized() +
-                                      (pos[lone] - s.rig.cameras[1].CenterInWorld()).normalized())
+    const Eigen::Vector3d& truth = run[f].truth;
+    const Eigen::Vector3d bisector = ((truth - s.rig.cameras[0].CenterInWorld()).normalized() +
+                                      (truth - s.rig.cameras[1].CenterInWorld()).normalized())
                                          .normalized();
-    tracked_sq += std::pow((tm.position - pos[lone]).dot(bisector), 2);
-    triangulated_sq += std::pow((plain->position - pos[lone]).dot(bisector), 2);
+    tracked_sq += std::pow((tm.position - truth).dot(bisector), 2);
+    triangulated_sq += std::pow((run[f].triangulated->position - truth).dot(bisector), 2);
   }
+  ASSERT_EQ(frames, 300);
   const double tracked = 1000 * std::sqrt(tracked_sq / measured),
                triangulated = 1000 * std::sqrt(triangulated_sq / measured);
   std::printf(
