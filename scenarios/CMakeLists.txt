@@ -6,8 +6,8 @@ mocap_add_test(scenario_test SRCS scenario_test.cc stressors_test.cc run_metrics
 # Acceptance: reconstruction and labeling on the twin's scenarios, scored against the truth.
 mocap_add_test(reconstruction_accuracy_test SRCS reconstruction_accuracy_test.cc DEPS mocap_scenarios
                LABELS render TIMEOUT 1500 ONE_PROCESS)
-# The scenario library against the thresholds each file states.
-mocap_add_test(library_test SRCS library_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1500)
+# The scenario library against the thresholds each file states; the pipeline on a short run.
+mocap_add_test(library_test SRCS library_test.cc pipeline_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1500)
 # The long session (20000+ frames, flat memory): one process, started first.
 mocap_add_test(long_session_test SRCS long_session_test.cc DEPS mocap_scenarios LABELS render TIMEOUT 1500 ONE_PROCESS)
 # Centroids and ghosts across sensors (read noise and black level), rendered.
