@@ -40,7 +40,7 @@ else()
 endif()
 add_custom_target(viewer_page ALL DEPENDS ${page_outputs})
 
-mocap_add_test(view_test SRCS capture_folder_test.cc web_server_test.cc DEPS mocap_view mocap_sim mocap_civetweb TIMEOUT 120)
+mocap_add_test(view_test SRCS capture_folder_test.cc web_server_test.cc live_feed_test.cc DEPS mocap_view mocap_sim mocap_civetweb TIMEOUT 120)
 
 # The page in a real browser (Debian's chromium, driven by playwright-core from tools/web), on one run
 # of the default scenario and a live replay of its blobs.
