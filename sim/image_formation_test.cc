@@ -79,14 +79,19 @@ ImageFormationOptions NoiseFree() {
   return o;
 }
 
+// The camera, a noise-free sensor and the empty studio's view, for the tests of the light alone.
+class NoiseFreeImageFormation : public testing::Test {
+ protected:
+  const recon::RigCamera camera = FormingCamera();
+  const ImageFormationOptions options = NoiseFree();
+  const ImageFormer former{camera, options};
+  const GlView view = EmptyView(camera, options.gl_scale);
+};
+
 // Random marker places in view: the light is the marker level times the sphere's image area
 // (its solid angle through the lens's magnification there, within 3%), its centroid the
 // projected centre (within 0.05 px), whatever the place and depth.
-TEST(ImageFormation, AStillMarkersLightAndCentroidAreWhereTheLensPutsIt) {
-  const recon::RigCamera camera = FormingCamera();
-  const ImageFormationOptions options = NoiseFree();
-  const ImageFormer former(camera, options);
-  const GlView view = EmptyView(camera, options.gl_scale);
+TEST_F(NoiseFreeImageFormation, AStillMarkersLightAndCentroidAreWhereTheLensPutsIt) {
   std::mt19937_64 rng(61);
   std::uniform_real_distribution<double> u(-1, 1);
   int formed = 0;
@@ -124,11 +129,7 @@ TEST(ImageFormation, AStillMarkersLightAndCentroidAreWhereTheLensPutsIt) {
 
 // A marker moving during the exposure: its image is centred on the middle of its path and
 // drawn out along it.
-TEST(ImageFormation, AMovingMarkerIsSweptAlongItsPathAboutItsMiddle) {
-  const recon::RigCamera camera = FormingCamera();
-  const ImageFormationOptions options = NoiseFree();
-  const ImageFormer former(camera, options);
-  const GlView view = EmptyView(camera, options.gl_scale);
+TEST_F(NoiseFreeImageFormation, AMovingMarkerIsSweptAlongItsPathAboutItsMiddle) {
   std::mt19937_64 rng(62);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 8; ++trial) {
