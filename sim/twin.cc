@@ -336,19 +336,20 @@ SightCone::SightCone(const mjModel* m, const mjData* d, const Eigen::Vector3d& e
     // Every sight line, up to where it enters the sphere, lies within `radius` of the segment
     // from the eye to the centre: a surface farther than that from the segment cannot hide it.
     const Eigen::Vector3d p(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    constexpr double kRounding = 1e-9;  // keeps the cull on the safe side of rounding
+    const double t = std::clamp((p - eye).dot(axis) / length2, 0.0, 1.0);
+    // The bounding sphere first (cheap); a capsule's own axis then, exactly.
+    if ((eye + t * axis - p).norm() > m->geom_rbound[g] + radius + kRounding) continue;
     if (type == mjGEOM_CAPSULE) {  // its axis segment, exactly (the limbs: a third of the bound)
       const Eigen::Vector3d half = m->geom_size[3 * g + 1] *
                                    Eigen::Vector3d(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5],
                                                    d->geom_xmat[9 * g + 8]);
-      constexpr double kRounding = 1e-9;  // keeps the cull on the safe side of rounding
-      if (SegmentDistance(eye, centre, p - half, p + half) <=
+      if (SegmentDistance(eye, centre, p - half, p + half) >
           m->geom_size[3 * g] + radius + kRounding) {
-        geoms_.push_back(g);
+        continue;
       }
-      continue;
     }
-    const double t = std::clamp((p - eye).dot(axis) / length2, 0.0, 1.0);
-    if ((eye + t * axis - p).norm() <= m->geom_rbound[g] + radius) geoms_.push_back(g);
+    geoms_.push_back(g);
   }
 }
 
