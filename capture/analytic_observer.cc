@@ -182,7 +182,17 @@ bool AnalyticObserver::Joined(const Image& a, const Image& b) const {
   return false;
 }
 
+const OptionTable<AnalyticObserverOptions>& AnalyticObservationKeys() {
+  using O = AnalyticObserverOptions;
+  static const OptionTable<O> kKeys = {
+      {"centroid_noise_px", &O::centroid_noise_px, Closed(0, 5), "px"},
+      {"min_visible_share", &O::min_visible_share, Closed(0, 1)},
+  };
+  return kKeys;
+}
+
 std::string AnalyticObserverOptions::Validate() const {
+  if (const std::string r = CheckRanges(AnalyticObservationKeys(), *this); !r.empty()) return r;
   if (!(exposure_s >= 0 && exposure_s <= 0.1)) return "exposure_s must be 0 .. 0.1";
   if (!(centroid_noise_px >= 0 && centroid_noise_px <= 5))
     return "centroid_noise_px must be 0 .. 5";

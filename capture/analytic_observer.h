@@ -65,6 +65,9 @@ struct AnalyticObserverOptions {
   std::string Validate() const;
 };
 
+// The keys of a scenario's `observation` block that set the analytic path's noise and sight.
+const OptionTable<AnalyticObserverOptions>& AnalyticObservationKeys();
+
 // What the observer found of one marker in one camera (diagnostics and tests).
 struct AnalyticView {
   float visible_share = 0;  // share of its disk in clear sight and on the sensor, over the exposure

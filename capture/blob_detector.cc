@@ -12,7 +12,18 @@
 
 namespace mocap::capture {
 
+const OptionTable<DetectorOptions>& DetectorThresholdKeys() {
+  using O = DetectorOptions;
+  static const OptionTable<O> kKeys = {
+      {"seed_threshold", &O::seed_threshold, Closed(1, 255), "DN"},
+      {"grow_threshold", &O::grow_threshold, Closed(1, 255), "DN"},
+      {"black_level", &O::black_level, FromBelow(0, 255), "DN"},
+  };
+  return kKeys;
+}
+
 std::string DetectorOptions::Validate() const {
+  if (const std::string r = CheckRanges(DetectorThresholdKeys(), *this); !r.empty()) return r;
   if (seed_threshold < 1 || seed_threshold > 255) return "seed_threshold must be 1 .. 255";
   if (grow_threshold < 1 || grow_threshold > seed_threshold)
     return "grow_threshold must be 1 .. seed_threshold";

@@ -22,6 +22,7 @@
 
 #include "capture/frame_set.h"
 #include "core/image.h"
+#include "core/option_table.h"
 #include "recon/observations.h"
 
 namespace mocap::capture {
@@ -51,6 +52,9 @@ struct DetectorOptions {
 
   std::string Validate() const;  // empty when valid
 };
+
+// The keys of a scenario's `detection` block (the thresholds it fixes for every camera).
+const OptionTable<DetectorOptions>& DetectorThresholdKeys();
 
 // A disc of the image in which markers are expected.
 struct RegionOfInterest {

@@ -43,6 +43,10 @@ bool YamlNode::Has(std::string_view key) const {
 }
 
 void YamlNode::RequireKeys(std::initializer_list<std::string_view> allowed) const {
+  RequireKeys(std::span<const std::string_view>(allowed.begin(), allowed.size()));
+}
+
+void YamlNode::RequireKeys(std::span<const std::string_view> allowed) const {
   if (!node_.IsMap()) Fail("expected a map");
   for (const auto& kv : node_) {
     const std::string key = kv.first.as<std::string>();

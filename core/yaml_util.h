@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,6 +30,7 @@ class YamlNode {
   bool Has(std::string_view key) const;
   // Throws unless this is a map whose keys are all in `allowed`.
   void RequireKeys(std::initializer_list<std::string_view> allowed) const;
+  void RequireKeys(std::span<const std::string_view> allowed) const;
   // Child by key; throws when missing.
   YamlNode operator[](std::string_view key) const;
   // Sequence elements; throws when this is not a sequence.

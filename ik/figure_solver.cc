@@ -73,8 +73,17 @@ Quaterniond Normalized(const Matrix3d& r) { return Quaterniond(r).normalized(); 
 
 }  // namespace
 
+const OptionTable<IkOptions>& IkOptionKeys() {
+  static const OptionTable<IkOptions> kKeys = {
+      {"refine", &IkOptions::refine},
+      {"refine_only_when_needed", &IkOptions::refine_only_when_needed},
+      {"filled_weight", &IkOptions::filled_weight, Closed(0, 1)},
+  };
+  return kKeys;
+}
+
 std::string IkOptions::Validate() const {
-  if (!(filled_weight >= 0 && filled_weight <= 1)) return "filled_weight must be in [0, 1]";
+  if (const std::string r = CheckRanges(IkOptionKeys(), *this); !r.empty()) return r;
   if (!(prior_weight > 0 && prior_weight <= 1)) return "prior_weight must be in (0, 1]";
   if (max_iterations < 1 || max_iterations > 100) return "max_iterations must be 1 to 100";
   if (!(step_tolerance > 0)) return "step_tolerance must be positive";

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "core/option_table.h"
 #include "ik/figure.h"
 
 namespace mocap::ik {
@@ -44,6 +45,9 @@ struct IkOptions {
   double step_tolerance = 1e-7;  // refinement stops when the largest step is smaller (rad or m)
   std::string Validate() const;  // empty when valid, else what is wrong
 };
+
+// The keys of a scenario's `ik` block that set the solve (scenarios/README.md).
+const OptionTable<IkOptions>& IkOptionKeys();
 
 struct IkResult {
   Pose pose;

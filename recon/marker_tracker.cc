@@ -31,36 +31,6 @@ bool SamePoses(const Rig& a, const Rig& b) {
 
 }  // namespace
 
-std::string TrackerOptions::Validate() const {
-  const std::string c = correspondence.Validate();
-  if (!c.empty()) return c;
-  if (!(fps > 0)) return "fps must be positive";
-  if (!(gate_px > 0 && gate_px < 100)) return "gate_px must be in (0, 100)";
-  if (!(max_residual_px > 0)) return "max_residual_px must be positive";
-  if (!(view_outlier_px > 0)) return "view_outlier_px must be positive";
-  if (fill_donors < 1) return "fill_donors must be at least 1";
-  if (!(max_acceleration > 0)) return "max_acceleration must be positive";
-  if (!(filled_gate_px > 0 && filled_gate_px < 100)) return "filled_gate_px must be in (0, 100)";
-  if (!(min_roundness >= 0 && min_roundness <= 1)) return "min_roundness must be in [0, 1]";
-  if (!(min_light_share >= 0 && min_light_share <= whole_light_share))
-    return "min_light_share must be in [0, whole_light_share]";
-  if (!(whole_light_share >= 0 && whole_light_share <= 1))
-    return "whole_light_share must be in [0, 1]";
-  if (!(two_view_gate_m > 0) || !(two_view_weak_gate_m > 0))
-    return "two_view_gate_m must be positive";
-  if (!(two_view_min_angle_deg >= 0 && two_view_min_angle_deg < 90))
-    return "two_view_min_angle_deg must be in [0, 90)";
-  if (!(reacquire_gate_m > 0)) return "reacquire_gate_m must be positive";
-  if (!(fill_window_s > 0 && fill_window_s <= 10)) return "fill_window_s must be in (0, 10]";
-  if (!(max_fill_s >= 0 && max_fill_s <= 10)) return "max_fill_s must be in [0, 10]";
-  if (!(relabel_after_s > 0)) return "relabel_after_s must be positive";
-  if (!(learn_every_s > 0)) return "learn_every_s must be positive";
-  if (min_learned_frames < 10) return "min_learned_frames must be at least 10";
-  if (const std::string p = any_pose.Validate(); !p.empty()) return "any_pose: " + p;
-  if (const std::string w = camera_watch.Validate(); !w.empty()) return "camera_watch: " + w;
-  return "";
-}
-
 MarkerTracker::MarkerTracker(const Rig& rig, const MarkerSet& markers,
                              std::vector<Eigen::Vector3d> tpose_template,
                              const TrackerOptions& options)

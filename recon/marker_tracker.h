@@ -47,6 +47,7 @@
 #include <vector>
 
 #include "core/marker_set.h"
+#include "core/option_table.h"
 #include "recon/any_pose_labeler.h"
 #include "recon/camera_watch.h"
 #include "recon/correspondence.h"
@@ -126,8 +127,14 @@ struct TrackerOptions {
   double new_points_within_m = 0;
   bool watch_cameras = true;  // flag bumped cameras, drop their points, re-aim them
   CameraWatchOptions camera_watch;
+  // Empty when valid, else a message naming the bad field: TrackerOptionKeys' ranges, then the
+  // rules between fields and of the fields a scenario cannot set.
   std::string Validate() const;
 };
+
+// The keys of a scenario's `tracker` block (scenarios/README.md), the members they set and their
+// ranges.
+const OptionTable<TrackerOptions>& TrackerOptionKeys();
 
 // Label swaps inside rigid clusters (the markers of one segment, three or more): where two
 // measured markers of a cluster fit the cluster's distances (`reference`, n x n, learned when

@@ -1,7 +1,7 @@
-mocap_add_library(scenarios SRCS scenario.cc stressors.cc reconstruction_score.cc centroid_score.cc joint_score.cc pipeline.cc run_metrics.cc calibration_session.cc sweep.cc rigid_body_score.cc
+mocap_add_library(scenarios SRCS scenario.cc scenario_keys.cc stressors.cc reconstruction_score.cc centroid_score.cc joint_score.cc pipeline.cc run_metrics.cc calibration_session.cc sweep.cc rigid_body_score.cc
                   DEPS mocap_sim_capture mocap_reconstruction mocap_calibration mocap_io mocap_ik mocap_live mocap_core
                        nlohmann_json::nlohmann_json)
-mocap_add_test(scenario_test SRCS scenario_test.cc stressors_test.cc run_metrics_test.cc centroid_score_test.cc joint_score_test.cc
+mocap_add_test(scenario_test SRCS scenario_test.cc scenario_keys_test.cc stressors_test.cc run_metrics_test.cc centroid_score_test.cc joint_score_test.cc
                reconstruction_score_test.cc rigid_body_score_test.cc DEPS mocap_scenarios)
 # Acceptance: reconstruction and labeling on the twin's scenarios, scored against the truth.
 mocap_add_test(reconstruction_accuracy_test SRCS reconstruction_accuracy_test.cc DEPS mocap_scenarios

@@ -8,10 +8,12 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/yaml_options.h"
 #include "core/yaml_util.h"
 #include "io/calibration_file.h"
 #include "io/rigid_body_file.h"
 #include "io/subjects_file.h"
+#include "scenarios/scenario_keys.h"
 
 namespace mocap::scenarios {
 
@@ -340,7 +342,7 @@ void ParseImaging(const YamlNode& root, Scenario* s) {
   if (tools) o.twin.mode = sim::SimMode::kKinematic;
   if (root.Has("sim")) {
     const YamlNode sim = root["sim"];
-    sim.RequireKeys({"mode", "substeps"});
+    sim.RequireKeys(ScenarioBlockAt("sim").Keys());
     const std::string mode = sim.Get("mode", "physics");
     const auto m = sim::SimModeFromName(mode);
     if (!m) sim["mode"].Fail("expected physics or kinematic, got '" + mode + "'");
@@ -348,33 +350,24 @@ void ParseImaging(const YamlNode& root, Scenario* s) {
     if (tools && sim.Has("mode") && *m != sim::SimMode::kKinematic) {
       sim["mode"].Fail("the calibration tools are played kinematically (mode: kinematic)");
     }
-    o.twin.substeps = sim.Get("substeps", o.twin.substeps);
-    if (o.twin.substeps < 1 || o.twin.substeps > 100) sim["substeps"].Fail("must be 1 .. 100");
+    ReadOptionKeys(sim, sim::TwinStepKeys(), &o.twin);
   }
   if (root.Has("render")) {
     const YamlNode r = root["render"];
-    r.RequireKeys({"backend", "supersampling", "gl_scale", "psf_sigma_px", "exposure_s",
-                   "marker_level_dn", "body_gain"});
+    r.RequireKeys(ScenarioBlockAt("render").Keys());
     const std::string backend = r.Get("backend", "auto");
     const auto b = sim::GlBackendFromName(backend);
     if (!b) r["backend"].Fail("expected auto, egl or osmesa, got '" + backend + "'");
     o.gl = *b;
-    o.image.supersampling = r.Get("supersampling", o.image.supersampling);
-    o.image.psf_sigma_px = r.Get("psf_sigma_px", o.image.psf_sigma_px);
-    o.image.gl_scale = r.Get("gl_scale", o.image.gl_scale);
-    o.image.marker_level_dn = r.Get("marker_level_dn", o.image.marker_level_dn);
-    o.image.body_gain = r.Get("body_gain", o.image.body_gain);
+    ReadOptionKeys(r, sim::RenderOptionKeys(), &o.image);
     o.exposure_s = r.Get("exposure_s", o.exposure_s);
     if (!(o.exposure_s >= 0 && o.exposure_s <= 1.0 / s->rig.fps))
       r["exposure_s"].Fail("must be 0 .. one frame period");
   }
   if (root.Has("noise")) {
     const YamlNode n = root["noise"];
-    n.RequireKeys({"enabled", "read_noise_dn", "shot_noise_dn2_per_dn", "black_level_dn"});
-    o.image.noise = n.Get("enabled", true);
-    o.image.read_noise_dn = n.Get("read_noise_dn", o.image.read_noise_dn);
-    o.image.shot_noise_dn2_per_dn = n.Get("shot_noise_dn2_per_dn", o.image.shot_noise_dn2_per_dn);
-    o.image.black_level_dn = n.Get("black_level_dn", o.image.black_level_dn);
+    n.RequireKeys(ScenarioBlockAt("noise").Keys());
+    ReadOptionKeys(n, sim::SensorNoiseOptionKeys(), &o.image);
   }
   const std::string problem = o.image.Validate();
   if (!problem.empty()) root.Fail("render/noise: " + problem);
@@ -385,14 +378,13 @@ void ParseDetection(const YamlNode& root, Scenario* s) {
   // Detection: thresholds from each camera's background, unless the file fixes them.
   if (root.Has("detection")) {
     const YamlNode d = root["detection"];
-    d.RequireKeys({"seed_threshold", "grow_threshold", "black_level"});
+    const ScenarioBlock& keys = ScenarioBlockAt("detection");
+    d.RequireKeys(keys.Keys());
     capture::DetectorOptions& fixed = s->detection.options;
-    s->detection.adaptive =
-        !(d.Has("seed_threshold") || d.Has("grow_threshold") || d.Has("black_level"));
-    fixed.seed_threshold = d.Get("seed_threshold", fixed.seed_threshold);
-    fixed.grow_threshold = d.Get("grow_threshold", fixed.grow_threshold);
+    s->detection.adaptive = std::none_of(keys.tabled.begin(), keys.tabled.end(),
+                                         [&](const TableKey& k) { return d.Has(k.key); });
+    ReadOptionKeys(d, capture::DetectorThresholdKeys(), &fixed);
     fixed.min_peak = fixed.seed_threshold;
-    fixed.black_level = d.Get("black_level", fixed.black_level);
     if (const std::string why = fixed.Validate(); !why.empty()) d.Fail(why);
   }
   DeriveAnalyticObservation(s);
@@ -400,13 +392,12 @@ void ParseDetection(const YamlNode& root, Scenario* s) {
   if (!s->source.image.noise) ao.centroid_noise_px = 0;
   if (root.Has("observation")) {
     const YamlNode ob = root["observation"];
-    ob.RequireKeys({"path", "centroid_noise_px", "min_visible_share"});
+    ob.RequireKeys(ScenarioBlockAt("observation").Keys());
     const std::string path_name = ob.Get("path", "rendered");
     const std::optional<ObservationPath> path = ObservationPathFromName(path_name);
     if (!path) ob["path"].Fail("expected rendered or analytic, got '" + path_name + "'");
     s->observation.path = *path;
-    ao.centroid_noise_px = ob.Get("centroid_noise_px", ao.centroid_noise_px);
-    ao.min_visible_share = ob.Get("min_visible_share", ao.min_visible_share);
+    ReadOptionKeys(ob, capture::AnalyticObservationKeys(), &ao);
     if (const std::string why = ao.Validate(); !why.empty()) ob.Fail(why);
   }
 }
@@ -418,7 +409,7 @@ void ParseCalibration(const YamlNode& root, const Resolver& resolve, Scenario* s
     const YamlNode c = root["calibration"];
     if (tools)
       c.Fail("only for a humanoid scenario (a calibration scenario is the session itself)");
-    c.RequireKeys({"source", "file", "lframe_s", "wand_s"});
+    c.RequireKeys(ScenarioBlockAt("calibration").Keys());
     CalibrationSettings& cs = s->calibration;
     const std::string source = c.Get("source", c.Has("file") ? "file" : "wand");
     if (source == "wand") {
@@ -433,10 +424,7 @@ void ParseCalibration(const YamlNode& root, const Resolver& resolve, Scenario* s
     } else {
       c["source"].Fail("expected wand, truth or file, got '" + source + "'");
     }
-    cs.lframe_s = c.Get("lframe_s", cs.lframe_s);
-    cs.wand_s = c.Get("wand_s", cs.wand_s);
-    if (!(cs.lframe_s > 0 && cs.lframe_s <= 10)) c["lframe_s"].Fail("must be in (0, 10] s");
-    if (!(cs.wand_s >= 1 && cs.wand_s <= 120)) c["wand_s"].Fail("must be in [1, 120] s");
+    ReadOptionKeys(c, CalibrationKeys(), &cs);
   }
 }
 
@@ -480,13 +468,6 @@ void ParseCameraStressors(const YamlNode& st, Scenario* s) {
 
 // stressors on frame sets: lost sets, timing jitter, cameras off the rig's instant.
 void ParseFrameStressors(const YamlNode& st, Scenario* s) {
-  s->stressors.dropped_frames = st.Get("dropped_frames", 0.0);
-  if (!(s->stressors.dropped_frames >= 0 && s->stressors.dropped_frames < 0.5)) {
-    st["dropped_frames"].Fail("must be in [0, 0.5)");
-  }
-  const int64_t burst = st.Has("dropped_frame_burst") ? st["dropped_frame_burst"].AsInt() : 1;
-  if (burst < 1 || burst > 1000) st["dropped_frame_burst"].Fail("must be 1 .. 1000 frame sets");
-  s->stressors.dropped_frame_burst = static_cast<int>(burst);
   s->stressors.timing_jitter_us = st.Get("timing_jitter_us", 0.0);
   const double period_us = 1e6 / s->rig.fps;
   if (!(s->stressors.timing_jitter_us >= 0 && s->stressors.timing_jitter_us <= period_us)) {
@@ -512,26 +493,15 @@ void ParseFrameStressors(const YamlNode& st, Scenario* s) {
 void ParseBodyAndRigStressors(const YamlNode& st, Scenario* s) {
   if (st.Has("calibration_error")) {
     const YamlNode c = st["calibration_error"];
-    c.RequireKeys({"position_mm", "rotation_deg", "focal_percent"});
-    Stressors::CalibrationError& e = s->stressors.calibration_error;
-    e.position_mm = c.Get("position_mm", 0.0);
-    e.rotation_deg = c.Get("rotation_deg", 0.0);
-    e.focal_percent = c.Get("focal_percent", 0.0);
-    if (!(e.position_mm >= 0 && e.position_mm <= 100)) c["position_mm"].Fail("must be 0 .. 100 mm");
-    if (!(e.rotation_deg >= 0 && e.rotation_deg <= 5)) c["rotation_deg"].Fail("must be 0 .. 5 deg");
-    if (!(e.focal_percent >= 0 && e.focal_percent <= 10))
-      c["focal_percent"].Fail("must be 0 .. 10 %");
+    c.RequireKeys(ScenarioBlockAt("stressors.calibration_error").Keys());
+    ReadOptionKeys(c, CalibrationErrorKeys(), &s->stressors.calibration_error);
   }
   if (st.Has("soft_tissue")) {
     const YamlNode t = st["soft_tissue"];
-    t.RequireKeys({"mm_per_rad", "max_mm"});
+    t.RequireKeys(ScenarioBlockAt("stressors.soft_tissue").Keys());
     sim::SoftTissueOptions& skin = s->source.twin.soft_tissue;
     skin.seed = s->seed;
-    skin.mm_per_rad = t.Get("mm_per_rad", 0.0);
-    skin.max_mm = t.Get("max_mm", skin.max_mm);
-    if (!(skin.mm_per_rad >= 0 && skin.mm_per_rad <= 100))
-      t["mm_per_rad"].Fail("must be 0 .. 100 mm per radian");
-    if (!(skin.max_mm > 0 && skin.max_mm <= 100)) t["max_mm"].Fail("must be in (0, 100] mm");
+    ReadOptionKeys(t, sim::SoftTissueOptionKeys(), &skin);
   }
 }
 
@@ -554,25 +524,13 @@ void ParseBlackouts(const YamlNode& st, Scenario* s) {
 void ParseStressors(const YamlNode& root, Scenario* s) {
   if (!root.Has("stressors")) return;
   const YamlNode st = root["stressors"];
-  st.RequireKeys({"blob_dropout", "ghost_blobs", "centroid_noise_px", "blackouts",
-                  "camera_failures", "camera_bumps", "reflections", "dropped_frames",
-                  "dropped_frame_burst", "timing_jitter_us", "camera_time_offsets_us",
-                  "calibration_error", "soft_tissue"});
-  s->stressors.centroid_noise_px = st.Get("centroid_noise_px", 0.0);
-  if (!(s->stressors.centroid_noise_px >= 0 && s->stressors.centroid_noise_px <= 5)) {
-    st["centroid_noise_px"].Fail("must be in [0, 5] px");
-  }
+  st.RequireKeys(ScenarioBlockAt("stressors").Keys());
+  ReadOptionKeys(st, StressorKeys(), &s->stressors);
   ParseCameraStressors(st, s);
   if (st.Has("reflections")) {
     for (const YamlNode& r : st["reflections"].Elements())
       s->stressors.reflections.push_back(r.AsVector3());
   }
-  s->stressors.blob_dropout = st.Get("blob_dropout", 0.0);
-  s->stressors.ghost_blobs = st.Get("ghost_blobs", 0.0);
-  if (!(s->stressors.blob_dropout >= 0 && s->stressors.blob_dropout < 1))
-    st["blob_dropout"].Fail("must be in [0, 1)");
-  if (!(s->stressors.ghost_blobs >= 0 && s->stressors.ghost_blobs <= 1))
-    st["ghost_blobs"].Fail("must be in [0, 1]");
   ParseFrameStressors(st, s);
   ParseBodyAndRigStressors(st, s);
   ParseBlackouts(st, s);
@@ -582,25 +540,9 @@ void ParseStressors(const YamlNode& root, Scenario* s) {
 void ParseTracker(const YamlNode& root, Scenario* s) {
   if (root.Has("tracker")) {
     const YamlNode t = root["tracker"];
-    t.RequireKeys({"gate_px", "filled_gate_px", "max_residual_px", "view_outlier_px",
-                   "min_roundness", "whole_light_share", "min_light_share", "two_view_gate_m",
-                   "two_view_min_angle_deg", "reacquire_gate_m", "fill_window_s", "max_fill_s",
-                   "relabel_after_s"});
-    recon::TrackerOptions& to = s->tracker;
-    to.gate_px = t.Get("gate_px", to.gate_px);
-    to.filled_gate_px = t.Get("filled_gate_px", to.filled_gate_px);
-    to.max_residual_px = t.Get("max_residual_px", to.max_residual_px);
-    to.view_outlier_px = t.Get("view_outlier_px", to.view_outlier_px);
-    to.min_roundness = t.Get("min_roundness", to.min_roundness);
-    to.whole_light_share = t.Get("whole_light_share", to.whole_light_share);
-    to.min_light_share = t.Get("min_light_share", to.min_light_share);
-    to.two_view_gate_m = t.Get("two_view_gate_m", to.two_view_gate_m);
-    to.two_view_min_angle_deg = t.Get("two_view_min_angle_deg", to.two_view_min_angle_deg);
-    to.reacquire_gate_m = t.Get("reacquire_gate_m", to.reacquire_gate_m);
-    to.fill_window_s = t.Get("fill_window_s", to.fill_window_s);
-    to.max_fill_s = t.Get("max_fill_s", to.max_fill_s);
-    to.relabel_after_s = t.Get("relabel_after_s", to.relabel_after_s);
-    if (const std::string why = to.Validate(); !why.empty()) t.Fail(why);
+    t.RequireKeys(ScenarioBlockAt("tracker").Keys());
+    ReadOptionKeys(t, recon::TrackerOptionKeys(), &s->tracker);
+    if (const std::string why = s->tracker.Validate(); !why.empty()) t.Fail(why);
   }
 }
 
@@ -608,19 +550,10 @@ void ParseTracker(const YamlNode& root, Scenario* s) {
 void ParseIk(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (root.Has("ik")) {
     const YamlNode k = root["ik"];
-    k.RequireKeys({"refine", "refine_only_when_needed", "filled_weight", "tpose_s",
-                   "range_of_motion_s", "subject_file"});
-    s->ik.options.refine = k.Get("refine", false);
-    s->ik.options.refine_only_when_needed = k.Get("refine_only_when_needed", false);
-    s->ik.options.filled_weight = k.Get("filled_weight", s->ik.options.filled_weight);
-    s->ik.tpose_s = k.Get("tpose_s", s->ik.tpose_s);
-    s->ik.range_of_motion_s = k.Get("range_of_motion_s", 0.0);
-    if (!(s->ik.range_of_motion_s >= 0 && s->ik.range_of_motion_s <= 60))
-      k["range_of_motion_s"].Fail("must be in [0, 60] seconds");
+    k.RequireKeys(ScenarioBlockAt("ik").Keys());
+    ReadOptionKeys(k, ik::IkOptionKeys(), &s->ik.options);
+    ReadOptionKeys(k, IkSettingKeys(), &s->ik);
     if (k.Has("subject_file")) s->ik.subject_file = resolve(k["subject_file"].AsString());
-    if (!(s->ik.options.filled_weight >= 0 && s->ik.options.filled_weight <= 1))
-      k["filled_weight"].Fail("must be in [0, 1]");
-    if (!(s->ik.tpose_s > 0 && s->ik.tpose_s <= 5)) k["tpose_s"].Fail("must be in (0, 5] seconds");
   }
 }
 

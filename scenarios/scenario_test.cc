@@ -301,7 +301,7 @@ TEST(Scenario, TrackerOptions) {
   std::string msg = ScenarioErrorOf(head + "tracker: {gate: 3}\n");
   EXPECT_NE(msg.find("bad_scenario.yaml:4: tracker.gate: unknown key"), std::string::npos) << msg;
   msg = ScenarioErrorOf(head + "tracker: {min_roundness: 1.5}\n");
-  EXPECT_NE(msg.find("bad_scenario.yaml:4: tracker: min_roundness must be in [0, 1]"),
+  EXPECT_NE(msg.find("bad_scenario.yaml:4: tracker.min_roundness: must be in [0, 1]"),
             std::string::npos)
       << msg;
 }
@@ -320,7 +320,7 @@ TEST(Scenario, IkSettings) {
   std::string msg = ScenarioErrorOf(head + "ik: {solver: ceres}\n");
   EXPECT_NE(msg.find("bad_scenario.yaml:4: ik.solver: unknown key"), std::string::npos) << msg;
   msg = ScenarioErrorOf(head + "ik: {tpose_s: 0}\n");
-  EXPECT_NE(msg.find("ik.tpose_s: must be in (0, 5] seconds"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("ik.tpose_s: must be in (0, 5] s"), std::string::npos) << msg;
   msg = ScenarioErrorOf(head + "ik: {filled_weight: 2}\n");
   EXPECT_NE(msg.find("ik.filled_weight: must be in [0, 1]"), std::string::npos) << msg;
 }

@@ -67,7 +67,7 @@ TEST(Stressors, BadValuesNameFileLineAndKey) {
             std::string::npos)
       << msg;
   msg = StressorsErrorOf("  calibration_error: {rotation_deg: 9}\n");
-  EXPECT_NE(msg.find("stressors.calibration_error.rotation_deg: must be 0 .. 5 deg"),
+  EXPECT_NE(msg.find("stressors.calibration_error.rotation_deg: must be in [0, 5] deg"),
             std::string::npos)
       << msg;
   msg = StressorsErrorOf("  calibration_error: {position: 1}\n");

@@ -65,19 +65,32 @@ MOCAP_HOT_LOOP void GatherBackground(const int32_t* index, const uint8_t* shade,
 
 }  // namespace
 
+const OptionTable<ImageFormationOptions>& RenderOptionKeys() {
+  using O = ImageFormationOptions;
+  static const OptionTable<O> kKeys = {
+      {"supersampling", &O::supersampling, Closed(1, 16)},
+      {"gl_scale", &O::gl_scale, Closed(0.25, 1)},
+      {"psf_sigma_px", &O::psf_sigma_px, Closed(0, 5), "px"},
+      {"marker_level_dn", &O::marker_level_dn, AboveUpTo(0, 1000), "DN"},
+      {"body_gain", &O::body_gain, Closed(0, 1)},
+  };
+  return kKeys;
+}
+
+const OptionTable<ImageFormationOptions>& SensorNoiseOptionKeys() {
+  using O = ImageFormationOptions;
+  static const OptionTable<O> kKeys = {
+      {"enabled", &O::noise},
+      {"read_noise_dn", &O::read_noise_dn, Closed(0, 50), "DN"},
+      {"shot_noise_dn2_per_dn", &O::shot_noise_dn2_per_dn, Closed(0, 10), "DN^2 per DN"},
+      {"black_level_dn", &O::black_level_dn, FromBelow(0, 128), "DN"},
+  };
+  return kKeys;
+}
+
 std::string ImageFormationOptions::Validate() const {
-  if (supersampling < 1 || supersampling > 16) return "supersampling must be 1 .. 16";
-  if (!(psf_sigma_px >= 0 && psf_sigma_px <= 5)) return "psf_sigma_px must be 0 .. 5";
-  if (!(gl_scale >= 0.25 && gl_scale <= 1)) return "gl_scale must be 0.25 .. 1";
-  if (!(marker_level_dn > 0 && marker_level_dn <= 1000))
-    return "marker_level_dn must be in (0, 1000]";
-  if (!(body_gain >= 0 && body_gain <= 1)) return "body_gain must be 0 .. 1";
-  if (!(black_level_dn >= 0 && black_level_dn < 128)) return "black_level_dn must be 0 .. 127";
-  if (!(read_noise_dn >= 0 && read_noise_dn <= 50)) return "read_noise_dn must be 0 .. 50";
-  if (!(shot_noise_dn2_per_dn >= 0 && shot_noise_dn2_per_dn <= 10)) {
-    return "shot_noise_dn2_per_dn must be 0 .. 10";
-  }
-  return "";
+  if (const std::string r = CheckRanges(RenderOptionKeys(), *this); !r.empty()) return r;
+  return CheckRanges(SensorNoiseOptionKeys(), *this);
 }
 
 uint64_t FrameNoiseSeed(uint64_t scenario_seed, int64_t frame_id, int camera_index) {

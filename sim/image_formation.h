@@ -15,9 +15,11 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/image.h"
+#include "core/option_table.h"
 #include "recon/rig.h"
 #include "sim/renderer.h"
 
@@ -36,9 +38,14 @@ struct ImageFormationOptions {
   double shot_noise_dn2_per_dn = 0.02;  // shot-noise variance per DN of signal
   bool noise = true;                    // false: a noise-free, deterministic image
 
-  // Empty when valid, else a message naming the bad field.
+  // Empty when valid, else a message naming the bad field (the two tables' ranges).
   std::string Validate() const;
 };
+
+// The keys of a scenario's `render` block that set the image formation (scenarios/README.md),
+// and of its `noise` block (the sensor's; `enabled` sets `noise`).
+const OptionTable<ImageFormationOptions>& RenderOptionKeys();
+const OptionTable<ImageFormationOptions>& SensorNoiseOptionKeys();
 
 // A marker during one exposure, in world coordinates.
 struct MarkerExposure {

@@ -71,6 +71,21 @@ double SegmentDistance(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
 
 }  // namespace
 
+const OptionTable<SoftTissueOptions>& SoftTissueOptionKeys() {
+  static const OptionTable<SoftTissueOptions> kKeys = {
+      {"mm_per_rad", &SoftTissueOptions::mm_per_rad, Closed(0, 100), "mm per radian"},
+      {"max_mm", &SoftTissueOptions::max_mm, AboveUpTo(0, 100), "mm"},
+  };
+  return kKeys;
+}
+
+const OptionTable<TwinOptions>& TwinStepKeys() {
+  static const OptionTable<TwinOptions> kKeys = {
+      {"substeps", &TwinOptions::substeps, Closed(1, 100)},
+  };
+  return kKeys;
+}
+
 std::optional<SimMode> SimModeFromName(const std::string& name) {
   if (name == "physics") return SimMode::kPhysics;
   if (name == "kinematic") return SimMode::kKinematic;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/option_table.h"
 #include "core/rigid3.h"
 #include "recon/rig.h"
 #include "sim/humanoid_model.h"
@@ -37,6 +38,9 @@ struct SoftTissueOptions {
   uint64_t seed = 1;
 };
 
+// The keys of a scenario's `stressors.soft_tissue` block.
+const OptionTable<SoftTissueOptions>& SoftTissueOptionKeys();
+
 struct TwinOptions {
   SimMode mode = SimMode::kPhysics;
   double fps = 262.0;      // frames per second (the rig's)
@@ -46,6 +50,9 @@ struct TwinOptions {
   // Where each of the model's rigid bodies goes, in the model's order.
   std::vector<RigidBodyPath> rigid_body_paths;
 };
+
+// The keys of a scenario's `sim` block read as numbers (`mode` is a name).
+const OptionTable<TwinOptions>& TwinStepKeys();
 
 // What one camera sees of one marker, by geometry (not by image processing).
 struct MarkerView {

@@ -1,0 +1,46 @@
+#pragma once
+// The blocks of a scenario file that are read through options tables (core/option_table.h):
+// for each, the keys its tables set (each with the default a scenario without it gets) and the
+// keys scenario.cc reads by hand (names, paths, lists, ranges that depend on another key).
+// LoadScenario accepts exactly these keys in each block; scenario_keys_test.cc checks that
+// scenarios/README.md documents each of them, with its default, and no key they lack.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/option_table.h"
+#include "scenarios/scenario.h"
+
+namespace mocap::scenarios {
+
+// The tables of the scenario's own settings (those of the stages' options structs sit beside
+// the structs: recon::TrackerOptionKeys, sim::RenderOptionKeys, ...).
+const OptionTable<CalibrationSettings>& CalibrationKeys();
+const OptionTable<IkSettings>& IkSettingKeys();
+const OptionTable<Stressors>& StressorKeys();
+const OptionTable<Stressors::CalibrationError>& CalibrationErrorKeys();
+
+struct TableKey {
+  std::string_view key;
+  std::string default_text;  // ValueText of a default Scenario's
+  ValueRange range;          // numbers
+  bool flag = false;         // true or false
+  bool whole = false;        // a whole number
+};
+
+struct ScenarioBlock {
+  std::string_view path;  // "tracker", "stressors.soft_tissue"
+  std::vector<TableKey> tabled;
+  std::vector<std::string_view> by_hand;
+  // Every key the block accepts: the tables', then those read by hand.
+  std::vector<std::string_view> Keys() const;
+};
+
+// Every table-driven block, in file order.
+const std::vector<ScenarioBlock>& ScenarioBlocks();
+// The block at `path`; std::logic_error when there is none (a parser asking for a block the
+// list lacks is a bug).
+const ScenarioBlock& ScenarioBlockAt(std::string_view path);
+
+}  // namespace mocap::scenarios
