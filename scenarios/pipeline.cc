@@ -48,19 +48,19 @@ bool SkipTo(sim::Twin* twin, double start_s) {
 class FigureStage {
  public:
   // Subject k's (`on_pose`: called with its solved frames; may be empty).
-  FigureStage(const Scenario& s, int k, const sim::HumanoidModel& model, double fps,
+  FigureStage(const IkSettings& ik, int k, const sim::HumanoidModel& model, double fps,
               std::function<void(int64_t, const ik::IkResult&)> on_pose, SubjectOutcome* r)
-      : s_(s),
+      : ik_(ik),
         model_(model),
         prefix_(model.subject_parts(k).prefix),
         on_pose_(std::move(on_pose)),
         r_(r),
         reference_(ik::Figure::Reference(model.markers())),
-        measurer_(reference_, static_cast<size_t>(s.ik.tpose_s * fps),
-                  static_cast<size_t>(s.ik.range_of_motion_s * fps)) {
+        measurer_(reference_, static_cast<size_t>(ik.tpose_s * fps),
+                  static_cast<size_t>(ik.range_of_motion_s * fps)) {
     // A subject file is the first subject's.
-    if (!s.ik.subject_file.empty() && k == 0)
-      Start(ik::LoadSubject(s.ik.subject_file, model.markers()));
+    if (!ik.subject_file.empty() && k == 0)
+      Start(ik::LoadSubject(ik.subject_file, model.markers()));
   }
 
   // `front_ms`: the frame set's detection and tracking time.
@@ -72,7 +72,7 @@ class FigureStage {
       pipeline_ms_.Add(front_ms);
       return;
     }
-    Waiting w{truth.frame_id, truth.qpos, live::ToMarkerFrame(tracked, s_.ik.options), front_ms};
+    Waiting w{truth.frame_id, truth.qpos, live::ToMarkerFrame(tracked, ik_.options), front_ms};
     if (solver_) {
       Solve(w);
       return;
@@ -105,7 +105,7 @@ class FigureStage {
     if (scorer_) r_->joints = scorer_->Metrics();
     if (!r_->subject) {
       char window[96];
-      std::snprintf(window, sizeof window, "%.2f s", s_.ik.tpose_s + s_.ik.range_of_motion_s);
+      std::snprintf(window, sizeof window, "%.2f s", ik_.tpose_s + ik_.range_of_motion_s);
       if (r_->subject_first_failure.empty()) {
         r_->subject_error = std::string("the subject was never followed for the ") + window +
                             " the measurement takes (too few labeled frames)";
@@ -127,7 +127,7 @@ class FigureStage {
     double front_ms;
   };
   void Start(ik::SubjectCalibration subject) {
-    solver_.emplace(subject.figure, s_.ik.options);
+    solver_.emplace(subject.figure, ik_.options);
     scorer_.emplace(model_.model(), subject.figure, prefix_);
     r_->subject = std::move(subject);
   }
@@ -147,7 +147,7 @@ class FigureStage {
     waiting_.erase(waiting_.begin(), waiting_.begin() + static_cast<std::ptrdiff_t>(n));
   }
 
-  const Scenario& s_;
+  const IkSettings& ik_;
   const sim::HumanoidModel& model_;
   std::string prefix_;  // the subject's in the model's names
   std::function<void(int64_t, const ik::IkResult&)> on_pose_;
@@ -217,22 +217,27 @@ struct FilmedFrame {
 // and detected, the twin stepped beside them to the frame each set names.
 class ScenarioFrames {
  public:
-  ScenarioFrames(const Scenario& s, const sim::HumanoidModel& model, const recon::Rig& rig,
-                 const PipelineOptions& options)
-      : s_(s),
-        external_(options.frames),
-        analytic_(!external_ && s.observation.path == ObservationPath::kAnalytic),
-        detector_(static_cast<int>(rig.cameras.size()), s.detection) {
+  // The twin follows `motion` (the scenario's, read from `scenario_file`) and films or observes
+  // it with `source` and `observation`; images are detected with `detection`.
+  ScenarioFrames(const capture::SimSourceOptions& source, const ObservationSettings& observation,
+                 const capture::DetectionSettings& detection, std::unique_ptr<sim::Motion> motion,
+                 const sim::HumanoidModel& model, const recon::Rig& rig,
+                 capture::FrameSource* external, const std::string& scenario_file)
+      : options_(source),
+        analytic_detector_(observation.analytic.detector),
+        external_(external),
+        analytic_(!external_ && observation.path == ObservationPath::kAnalytic),
+        detector_(static_cast<int>(rig.cameras.size()), detection) {
     if (analytic_ || external_) {
-      twin_.emplace(model, MakeMotion(s, model), rig, s.source.twin);
-      if (analytic_) observer_.emplace(model, rig, s.observation.analytic);
+      twin_.emplace(model, std::move(motion), rig, source.twin);
+      if (analytic_) observer_.emplace(model, rig, observation.analytic);
       if (external_ && external_->num_cameras() != static_cast<int>(rig.cameras.size())) {
-        throw InputError(s.file + ": the cameras film with " +
+        throw InputError(scenario_file + ": the cameras film with " +
                          std::to_string(external_->num_cameras()) +
                          " cameras, the scenario's rig has " + std::to_string(rig.cameras.size()));
       }
     } else {
-      source_.emplace(model, MakeMotion(s, model), rig, s.source);
+      source_.emplace(model, std::move(motion), rig, source);
     }
   }
 
@@ -256,7 +261,7 @@ class ScenarioFrames {
   std::vector<std::optional<capture::CameraThresholds>> detection(int cameras) const {
     if (analytic_) {
       return std::vector<std::optional<capture::CameraThresholds>>(
-          cameras, capture::CameraThresholds{false, {}, s_.observation.analytic.detector});
+          cameras, capture::CameraThresholds{false, {}, analytic_detector_});
     }
     return detector_.cameras();
   }
@@ -271,7 +276,7 @@ class ScenarioFrames {
       // The twin steps to the set's frame: the truth of what the cameras filmed.
       const bool first = !twin_at_first_;
       if (first) {
-        if (!SkipTo(&*twin_, s_.source.start_time_s)) return false;
+        if (!SkipTo(&*twin_, options_.start_time_s)) return false;
         twin_at_first_ = true;
       }
       const int64_t ahead = out->images->frame_id - twin_->frame_id();
@@ -280,7 +285,7 @@ class ScenarioFrames {
       for (int64_t i = 0; i < ahead; ++i) {
         if (!twin_->Advance()) return false;
       }
-      analytic_truth_ = twin_->Truth(s_.source.ground_truth_views);
+      analytic_truth_ = twin_->Truth(options_.ground_truth_views);
       t0 = std::chrono::steady_clock::now();
       out->detections = detector_.Detect(*out->images);
       out->detect_ms = MsSince(t0);
@@ -289,9 +294,9 @@ class ScenarioFrames {
   }
   bool NextAnalytic(FilmedFrame* out) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (!started_ ? !SkipTo(&*twin_, s_.source.start_time_s) : !twin_->Advance()) return false;
+    if (!started_ ? !SkipTo(&*twin_, options_.start_time_s) : !twin_->Advance()) return false;
     started_ = true;
-    analytic_truth_ = twin_->Truth(s_.source.ground_truth_views);
+    analytic_truth_ = twin_->Truth(options_.ground_truth_views);
     out->detections = observer_->Observe(twin_->data(), analytic_truth_);
     out->detect_ms = MsSince(t0);  // the analytic observation stands for detection
     return true;
@@ -307,7 +312,8 @@ class ScenarioFrames {
     return true;
   }
 
-  const Scenario& s_;
+  capture::SimSourceOptions options_;
+  capture::DetectorOptions analytic_detector_;  // the analytic observer's, every camera's
   capture::FrameSource* external_;
   bool analytic_;
   std::optional<capture::SimSource> source_;
@@ -344,12 +350,14 @@ struct SubjectsScorer {
 
 // Each subject's tracker options: the scenario's; where several share the volume, each is
 // looked for at its start mark.
-std::vector<recon::TrackerOptions> SubjectTrackerOptions(const Scenario& s, double fps) {
+std::vector<recon::TrackerOptions> SubjectTrackerOptions(
+    const recon::TrackerOptions& tracker, const std::vector<ScenarioSubject>& subjects,
+    double fps) {
   std::vector<recon::TrackerOptions> out;
-  for (const ScenarioSubject& subject : s.subjects) {
-    recon::TrackerOptions o = s.tracker;
+  for (const ScenarioSubject& subject : subjects) {
+    recon::TrackerOptions o = tracker;
     o.fps = fps;
-    if (s.subjects.size() > 1) o.start_mark_m = subject.mark;
+    if (subjects.size() > 1) o.start_mark_m = subject.mark;
     out.push_back(o);
   }
   return out;
@@ -357,22 +365,21 @@ std::vector<recon::TrackerOptions> SubjectTrackerOptions(const Scenario& s, doub
 
 // One figure stage per subject of the model, each handing its solved frames to
 // `options.on_pose`; `r->subjects` sized and named to match.
-std::vector<std::unique_ptr<FigureStage>> MakeFigureStages(const Scenario& s,
-                                                           const sim::HumanoidModel& model,
-                                                           double fps,
-                                                           const PipelineOptions& options,
-                                                           PipelineResult* r) {
+std::vector<std::unique_ptr<FigureStage>> MakeFigureStages(
+    const IkSettings& ik, const std::vector<ScenarioSubject>& names,
+    const sim::HumanoidModel& model, double fps, const PipelineOptions& options,
+    PipelineResult* r) {
   const int subjects = model.num_subjects();
   r->subjects.resize(subjects);
   std::vector<std::unique_ptr<FigureStage>> figures;
   for (int k = 0; k < subjects; ++k) {
-    r->subjects[k].name = s.subjects.at(k).name;
+    r->subjects[k].name = names.at(k).name;
     std::function<void(int64_t, const ik::IkResult&)> on_pose;
     if (options.on_pose)
       on_pose = [&options, k](int64_t frame, const ik::IkResult& result) {
         options.on_pose(k, frame, result);
       };
-    figures.push_back(std::make_unique<FigureStage>(s, k, model, fps, on_pose, &r->subjects[k]));
+    figures.push_back(std::make_unique<FigureStage>(ik, k, model, fps, on_pose, &r->subjects[k]));
   }
   return figures;
 }
@@ -414,13 +421,14 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   const auto model = BuildModel(s);
   const recon::Rig rig = MakeTrueRig(s);
   if (!ChooseTrackerRig(s, rig, options, &r)) return r;
-  ScenarioFrames source(s, *model, rig, options);
+  ScenarioFrames source(s.source, s.observation, s.detection, MakeMotion(s, *model), *model, rig,
+                        options.frames, s.file);
   const std::vector<Eigen::Vector3d> tmpl =
       sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
   const int subjects = model->num_subjects();
   const int per_subject = model->markers().size();
   recon::SubjectsTracker tracker(r.tracker_rig, model->markers(), tmpl,
-                                 SubjectTrackerOptions(s, rig.fps));
+                                 SubjectTrackerOptions(s.tracker, s.subjects, rig.fps));
   SubjectsScorer scorer(rig, subjects, per_subject);
   CentroidScorer centroids;
   std::mt19937_64 rng(s.seed * 7919 + 17);
@@ -434,7 +442,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   QuantileSketch bodies_ms;
 
   std::vector<std::unique_ptr<FigureStage>> figures =
-      MakeFigureStages(s, *model, rig.fps, options, &r);
+      MakeFigureStages(s.ik, s.subjects, *model, rig.fps, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = subjects * per_subject;
   r.gl = source.gl();
