@@ -79,24 +79,46 @@ LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& marker
   }
 }
 
-std::optional<ik::IkResult> LivePipeline::Solve(int k, const recon::TrackedFrame& tracked) {
-  if (!tracked.labeled) return std::nullopt;
+SolvedFrame LivePipeline::SolveOne(SubjectFigure* s, int64_t frame_id,
+                                   const ik::MarkerFrame& frame) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  SolvedFrame solved{frame_id, s->solver->Solve(frame), 0};
+  solved.ik_ms = MsSince(t0);
+  return solved;
+}
+
+void LivePipeline::Solve(int k, const recon::TrackedFrame& tracked,
+                         std::vector<SolvedFrame>* solved, std::vector<int64_t>* given_up) {
+  if (!tracked.labeled) return;
   SubjectFigure& s = figures_[k];
-  const ik::MarkerFrame frame = ToMarkerFrame(tracked, options_.ik);
-  if (!s.solver) {
-    const ik::SubjectMeasurer::Outcome outcome = s.measurer.Add(frame);
-    s.error = s.measurer.last_failure();
-    if (outcome != ik::SubjectMeasurer::Outcome::kMeasured) return std::nullopt;
-    s.subject = s.measurer.subject();
-    s.solver.emplace(s.subject->figure, options_.ik);
+  ik::MarkerFrame frame = ToMarkerFrame(tracked, options_.ik);
+  if (s.solver) {
+    solved->push_back(SolveOne(&s, tracked.frame_id, frame));
+    return;
   }
-  return s.solver->Solve(frame);
+  const ik::SubjectMeasurer::Outcome outcome = s.measurer.Add(frame);
+  s.error = s.measurer.last_failure();
+  if (options_.solve_waiting_frames) s.waiting.emplace_back(tracked.frame_id, std::move(frame));
+  if (outcome == ik::SubjectMeasurer::Outcome::kFailed) {
+    const size_t n = std::min(s.measurer.forgotten(), s.waiting.size());
+    for (size_t i = 0; i < n; ++i) given_up->push_back(s.waiting[i].first);
+    s.waiting.erase(s.waiting.begin(), s.waiting.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  if (outcome != ik::SubjectMeasurer::Outcome::kMeasured) return;
+  s.subject = s.measurer.subject();
+  s.solver.emplace(s.subject->figure, options_.ik);
+  if (!options_.solve_waiting_frames) {
+    solved->push_back(SolveOne(&s, tracked.frame_id, frame));
+    return;
+  }
+  for (const auto& [id, waiting] : s.waiting) solved->push_back(SolveOne(&s, id, waiting));
+  s.waiting.clear();
 }
 
 LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
   LiveResult r;
   auto t0 = std::chrono::steady_clock::now();
-  const recon::SubjectsFrame tracked = tracker_.Track(blobs);
+  recon::SubjectsFrame tracked = tracker_.Track(blobs);
   r.tracked = tracked.all;
   r.recon_ms = MsSince(t0);
   if (bodies_) {
@@ -105,10 +127,19 @@ LiveResult LivePipeline::Process(const recon::ObservationFrame& blobs) {
     r.bodies_ms = MsSince(t0);
   }
   t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < num_subjects(); ++k) r.figures.push_back(Solve(k, tracked.subjects[k]));
+  r.solved.resize(num_subjects());
+  r.given_up.resize(num_subjects());
+  for (int k = 0; k < num_subjects(); ++k) {
+    Solve(k, tracked.subjects[k], &r.solved[k], &r.given_up[k]);
+    // What is solved at a frame set ends with its own frame's joints.
+    r.figures.push_back(r.solved[k].empty()
+                            ? std::nullopt
+                            : std::optional<ik::IkResult>(r.solved[k].back().figure));
+  }
   r.figure = r.figures[0];
   if (std::any_of(r.figures.begin(), r.figures.end(), [](const auto& f) { return f.has_value(); }))
     r.ik_ms = MsSince(t0);
+  r.subjects = std::move(tracked.subjects);
   return r;
 }
 

@@ -2,12 +2,13 @@
 // The real-time pipeline after capture: one frame set's blobs in, the labeled markers (of one
 // subject or several: recon::SubjectsTracker), the rigid bodies' poses (recon::TrackBodiesBeside,
 // as the twin's) and each figure's joints out, at once (nothing waits for later frames). The
-// live rig, its MPI server rank and replays of recordings all run this; the twin's
-// RunPipeline shares its pieces.
+// live rig, its MPI server rank, replays of recordings and the twin's RunPipeline all run this
+// one chain; only their sources differ.
 //
 // The subject is measured from the start pose (and a range-of-motion trial, when asked) by
-// ik::SubjectMeasurer, as the twin's pipeline measures it: the first `tpose_s` of labeled frames
-// (unless a subject file is given); until then frames carry markers but no figure.
+// ik::SubjectMeasurer: the first `tpose_s` of labeled frames (unless a subject file is given);
+// until then frames carry markers but no figure, or (solve_waiting_frames: an offline run) their
+// joints come once it is measured.
 
 #include <deque>
 #include <optional>
@@ -39,6 +40,17 @@ struct LivePipelineOptions {
   std::vector<io::SubjectMark> subjects;
   std::vector<recon::RigidBodyDefinition> rigid_bodies;  // tracked beside the subject (none)
   recon::RigidBodyOptions rigid_body;                    // their tracking (fps: the rig's)
+  // Frames labeled while a subject is being measured are kept and solved once it is (in
+  // LiveResult::solved, oldest first): an offline run (the twin's) wants every labeled frame's
+  // joints. Live they are not: nothing waits for later frames.
+  bool solve_waiting_frames = false;
+};
+
+// One labeled frame's joints for one subject, and the time its solve took.
+struct SolvedFrame {
+  int64_t frame_id = 0;
+  ik::IkResult figure;
+  double ik_ms = 0;
 };
 
 struct LiveResult {
@@ -49,6 +61,13 @@ struct LiveResult {
   double ik_ms = 0;                                  // subject measurement (once) and the joints
   std::vector<recon::BodyPose> bodies;               // one per rigid body, in the options' order
   double bodies_ms = 0;                              // the rigid bodies
+  std::vector<recon::TrackedFrame> subjects;         // each subject's markers (SubjectsFrame)
+  // Each subject's frames solved at this frame set, oldest first: this one's (as in `figures`)
+  // and, with solve_waiting_frames, those that waited for the subject's measurement.
+  std::vector<std::vector<SolvedFrame>> solved;
+  // With solve_waiting_frames: each subject's waiting frames given up on at this frame set (a
+  // failed measurement's window moves on), by frame id; they will not be solved.
+  std::vector<std::vector<int64_t>> given_up;
 };
 
 class LivePipeline {
@@ -65,6 +84,8 @@ class LivePipeline {
   // Why subject k could not be measured so far (no figure is solved until it is: it is tried
   // again a quarter of the start-pose window later); empty once measured.
   const std::string& subject_error(int k = 0) const { return figures_[k].error; }
+  // Subject k's measurement: its attempts and the first failure's reason.
+  const ik::SubjectMeasurer& measurer(int k = 0) const { return figures_[k].measurer; }
   // The figure's DOF layout (the same tree for every subject).
   const ik::Figure& reference() const { return reference_; }
   // Each camera's standing with the tracker's camera watch (in calibration, out, re-aimed).
@@ -79,9 +100,13 @@ class LivePipeline {
     std::optional<ik::SubjectCalibration> subject;
     std::optional<ik::FigureSolver> solver;
     std::string error;
+    std::deque<std::pair<int64_t, ik::MarkerFrame>> waiting;  // solve_waiting_frames: by id
   };
-  // Subject k's joints for its labeled frame, once it is measured.
-  std::optional<ik::IkResult> Solve(int k, const recon::TrackedFrame& tracked);
+  // Subject k's joints for its labeled frame, once it is measured (and, solving waiting frames,
+  // theirs before it), into `solved`; given-up frames' ids into `given_up`.
+  void Solve(int k, const recon::TrackedFrame& tracked, std::vector<SolvedFrame>* solved,
+             std::vector<int64_t>* given_up);
+  SolvedFrame SolveOne(SubjectFigure* s, int64_t frame_id, const ik::MarkerFrame& frame) const;
   LivePipelineOptions options_;
   ik::Figure reference_;
   recon::SubjectsTracker tracker_;

@@ -71,6 +71,52 @@ TEST(LivePipeline, TheSubjectIsMeasuredFromTheStartPoseThenEveryLabeledFrameIsSo
   EXPECT_TRUE(pipeline.subject_error().empty()) << pipeline.subject_error();
 }
 
+// An offline run keeps the frames labeled while the subject is measured and solves them once it
+// is: every labeled frame's joints come exactly once, in order, the waiting ones at the frame
+// that completes the measurement; live (the default) those frames get none.
+TEST(LivePipeline, WaitingFramesAreSolvedOnceMeasuredWhenAsked) {
+  const auto model = sim::StandardModel(1.72);
+  const recon::Rig rig = sim::MakeRingRig(sim::RingRigOptions());
+  const auto motion = sim::MakeMotionSequence(model->model(), {{"walk", 2.0, 1.0, 9}}, {});
+  sim::MarkerKinematics fk(*model);
+  const auto start = sim::StartPoseMarkerTemplate(sim::RepoRoot() + "/models", model->markers());
+  LivePipelineOptions offline;
+  offline.solve_waiting_frames = true;
+  LivePipeline waiting(rig, model->markers(), start, offline);
+  LivePipeline live(rig, model->markers(), start, LivePipelineOptions());
+  const int window = static_cast<int>(offline.tpose_s * rig.fps);
+  std::vector<int64_t> labeled, solved;
+  int measured_at = -1, live_figures = 0;
+  for (int f = 0; f < 2 * window; ++f) {
+    const recon::ObservationFrame blobs = SeenByRig(rig, fk.Markers(*motion, f / rig.fps), f);
+    const LiveResult r = waiting.Process(blobs);
+    const LiveResult l = live.Process(blobs);
+    live_figures += l.figure.has_value();
+    ASSERT_EQ(r.solved.size(), 1u);
+    ASSERT_EQ(r.given_up.size(), 1u);
+    EXPECT_TRUE(r.given_up[0].empty());  // exact images: measured at the first try
+    if (r.subjects[0].labeled) labeled.push_back(f);
+    if (r.solved[0].size() > 1) {
+      EXPECT_EQ(measured_at, -1) << "the waiting frames come once";
+      measured_at = f;
+    }
+    for (const SolvedFrame& s : r.solved[0]) {
+      solved.push_back(s.frame_id);
+      EXPECT_LT(s.figure.marker_rms_m, 0.01) << "frame " << s.frame_id;
+      EXPECT_GE(s.ik_ms, 0);
+    }
+    // The frame's own joints are the last solved, and only a labeled frame has them.
+    EXPECT_EQ(r.figure.has_value(), !r.solved[0].empty());
+    if (r.figure) {
+      EXPECT_EQ(r.solved[0].back().frame_id, f);
+    }
+  }
+  ASSERT_GE(measured_at, window - 2);
+  EXPECT_EQ(solved, labeled);
+  // Live, the frames of the measurement's window have no joints.
+  EXPECT_LT(live_figures, static_cast<int>(labeled.size()) - window / 2);
+}
+
 TEST(LivePipeline, MarkerStatesBecomeWeightsAndRecordingStates) {
   std::mt19937_64 rng(51);
   const ik::IkOptions ik;

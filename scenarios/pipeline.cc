@@ -12,6 +12,7 @@
 #include "capture/sim_source.h"
 #include "core/error.h"
 #include "core/quantile_sketch.h"
+#include "ik/subject.h"
 #include "ik/subject_measurer.h"
 #include "io/calibration_file.h"
 #include "live/live_pipeline.h"
@@ -40,56 +41,56 @@ bool SkipTo(sim::Twin* twin, double start_s) {
   return true;
 }
 
-// The figure's side of the pipeline: waits for the start pose, measures the subject (again a
-// quarter window later while it cannot be: ik::SubjectMeasurer, as the live rig's), then solves
-// and scores every labeled frame. Every
-// frame set's time from detection to joints goes into `pipeline_ms` once: when it is solved, or
-// when it is known that it will not be.
+// Subject k's figure, scored: live::LivePipeline measures the subject and solves its frames
+// (those labeled while it was measured kept and solved once it is: solve_waiting_frames); this
+// holds each waiting frame's truth until its joints come, and scores them. Every frame set's time
+// from detection to joints goes into `pipeline_ms` once: when it is solved, or when it is known
+// that it will not be.
 class FigureStage {
  public:
   // Subject k's (`on_pose`: called with its solved frames; may be empty).
-  FigureStage(const IkSettings& ik, int k, const sim::HumanoidModel& model, double fps,
+  FigureStage(const live::LivePipeline& pipeline, const IkSettings& ik, int k,
+              const sim::HumanoidModel& model,
               std::function<void(int64_t, const ik::IkResult&)> on_pose, SubjectOutcome* r)
-      : ik_(ik),
+      : pipeline_(pipeline),
+        ik_(ik),
+        k_(k),
         model_(model),
         prefix_(model.subject_parts(k).prefix),
         on_pose_(std::move(on_pose)),
-        r_(r),
-        reference_(ik::Figure::Reference(model.markers())),
-        measurer_(reference_, static_cast<size_t>(ik.tpose_s * fps),
-                  static_cast<size_t>(ik.range_of_motion_s * fps)) {
-    // A subject file is the first subject's.
-    if (!ik.subject_file.empty() && k == 0)
-      Start(ik::LoadSubject(ik.subject_file, model.markers()));
+        r_(r) {
+    if (pipeline.subject(k)) Start(*pipeline.subject(k));  // from a subject file
   }
 
-  // `front_ms`: the frame set's detection and tracking time.
-  void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked,
-           double front_ms) {
+  // `front_ms`: the frame set's detection and tracking time; `solved` and `given_up`: the
+  // pipeline's for this subject at this frame set.
+  void Add(const sim::GroundTruthFrame& truth, const recon::TrackedFrame& tracked, double front_ms,
+           const std::vector<live::SolvedFrame>& solved, const std::vector<int64_t>& given_up) {
     ++frames_;
     if (tracked.labeled && r_->first_labeled_frame < 0) r_->first_labeled_frame = frames_ - 1;
     if (!tracked.labeled) {
       pipeline_ms_.Add(front_ms);
       return;
     }
-    Waiting w{truth.frame_id, truth.qpos, live::ToMarkerFrame(tracked, ik_.options), front_ms};
-    if (solver_) {
-      Solve(w);
-      return;
+    waiting_.push_back({tracked.frame_id, truth.frame_id, truth.qpos,
+                        live::ToMarkerFrame(tracked, ik_.options), front_ms});
+    if (!scorer_) {
+      r_->subject_attempts = pipeline_.measurer(k_).attempts();
+      r_->subject_first_failure = pipeline_.measurer(k_).first_failure();
     }
-    const ik::SubjectMeasurer::Outcome outcome = measurer_.Add(w.frame);
-    waiting_.push_back(std::move(w));
-    r_->subject_attempts = measurer_.attempts();
-    r_->subject_first_failure = measurer_.first_failure();
-    if (outcome == ik::SubjectMeasurer::Outcome::kWaiting) return;
-    if (outcome == ik::SubjectMeasurer::Outcome::kFailed) {
-      Forget(measurer_.forgotten());
-      return;
+    for (int64_t id : given_up) {
+      MOCAP_CHECK(!waiting_.empty() && waiting_.front().tracked_id == id);
+      Forget(1);
     }
-    Start(*measurer_.subject());
-    r_->subject_measured_frame = frames_ - 1;
-    for (const Waiting& f : waiting_) Solve(f);
-    waiting_.clear();
+    if (!solved.empty() && !scorer_) {
+      Start(*pipeline_.subject(k_));
+      r_->subject_measured_frame = frames_ - 1;
+    }
+    for (const live::SolvedFrame& f : solved) {
+      MOCAP_CHECK(!waiting_.empty() && waiting_.front().tracked_id == f.frame_id);
+      Score(waiting_.front(), f);
+      waiting_.pop_front();
+    }
   }
 
   // Times of the frames it solved, and of detection to joints.
@@ -121,24 +122,21 @@ class FigureStage {
 
  private:
   struct Waiting {
-    int64_t frame_id;
+    int64_t tracked_id;  // the pipeline's frame id
+    int64_t frame_id;    // the twin's
     std::vector<double> qpos;
     ik::MarkerFrame frame;
     double front_ms;
   };
-  void Start(ik::SubjectCalibration subject) {
-    solver_.emplace(subject.figure, ik_.options);
+  void Start(const ik::SubjectCalibration& subject) {
     scorer_.emplace(model_.model(), subject.figure, prefix_);
-    r_->subject = std::move(subject);
+    r_->subject = subject;
   }
-  void Solve(const Waiting& w) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const ik::IkResult result = solver_->Solve(w.frame);
-    const double ms = MsSince(t0);
-    ik_ms_.Add(ms);
-    pipeline_ms_.Add(w.front_ms + ms);
-    scorer_->Add(w.qpos.data(), result, w.frame);
-    if (on_pose_) on_pose_(w.frame_id, result);
+  void Score(const Waiting& w, const live::SolvedFrame& solved) {
+    ik_ms_.Add(solved.ik_ms);
+    pipeline_ms_.Add(w.front_ms + solved.ik_ms);
+    scorer_->Add(w.qpos.data(), solved.figure, w.frame);
+    if (on_pose_) on_pose_(w.frame_id, solved.figure);
   }
   // The oldest `n` waiting frames will not be solved.
   void Forget(size_t n) {
@@ -147,17 +145,16 @@ class FigureStage {
     waiting_.erase(waiting_.begin(), waiting_.begin() + static_cast<std::ptrdiff_t>(n));
   }
 
+  const live::LivePipeline& pipeline_;
   const IkSettings& ik_;
+  int k_;
   const sim::HumanoidModel& model_;
   std::string prefix_;  // the subject's in the model's names
   std::function<void(int64_t, const ik::IkResult&)> on_pose_;
   SubjectOutcome* r_;
   int64_t frames_ = 0;  // frames added
-  ik::Figure reference_;
-  ik::SubjectMeasurer measurer_;
-  std::optional<ik::FigureSolver> solver_;
   std::optional<JointScorer> scorer_;
-  std::deque<Waiting> waiting_;  // beside the measurer's frames: their truth and times
+  std::deque<Waiting> waiting_;  // labeled frames whose joints have not come yet
   QuantileSketch ik_ms_, pipeline_ms_;
 };
 
@@ -336,11 +333,12 @@ struct SubjectsScorer {
       each.emplace_back(rig, per_subject, rig.fps, k * per_subject);
   }
   void Add(const sim::GroundTruthFrame& truth, const recon::ObservationFrame& detections,
-           const recon::SubjectsFrame& tracked) {
-    all.Add(truth, detections, tracked.all);
+           const recon::TrackedFrame& every_subject,
+           const std::vector<recon::TrackedFrame>& subjects) {
+    all.Add(truth, detections, every_subject);
     for (size_t k = 0; k < each.size(); ++k) {
-      recon::TrackedFrame own = tracked.subjects[k];
-      own.unlabeled = tracked.all.unlabeled;
+      recon::TrackedFrame own = subjects[k];
+      own.unlabeled = every_subject.unlabeled;
       each[k].Add(truth, detections, own);
     }
   }
@@ -348,27 +346,33 @@ struct SubjectsScorer {
   std::vector<ReconstructionScorer> each;
 };
 
-// Each subject's tracker options: the scenario's; where several share the volume, each is
-// looked for at its start mark.
-std::vector<recon::TrackerOptions> SubjectTrackerOptions(
-    const recon::TrackerOptions& tracker, const std::vector<ScenarioSubject>& subjects,
-    double fps) {
-  std::vector<recon::TrackerOptions> out;
-  for (const ScenarioSubject& subject : subjects) {
-    recon::TrackerOptions o = tracker;
-    o.fps = fps;
-    if (subjects.size() > 1) o.start_mark_m = subject.mark;
-    out.push_back(o);
+// The live pipeline's options from the scenario's: its tracker, figure and subject measurement,
+// each subject's start mark where several share the volume, the rigid bodies; every labeled
+// frame solved (the twin's run is scored offline).
+live::LivePipelineOptions LiveOptions(const Scenario& s, const MarkerSet& markers,
+                                      std::vector<recon::RigidBodyDefinition> bodies) {
+  live::LivePipelineOptions o;
+  o.tracker = s.tracker;
+  o.ik = s.ik.options;
+  o.tpose_s = s.ik.tpose_s;
+  o.range_of_motion_s = s.ik.range_of_motion_s;
+  // A subject file is the first subject's.
+  if (!s.ik.subject_file.empty()) o.subject = ik::LoadSubject(s.ik.subject_file, markers);
+  if (s.subjects.size() > 1) {
+    for (const ScenarioSubject& subject : s.subjects)
+      o.subjects.push_back({subject.name, subject.mark});
   }
-  return out;
+  o.rigid_bodies = std::move(bodies);
+  o.solve_waiting_frames = true;
+  return o;
 }
 
 // One figure stage per subject of the model, each handing its solved frames to
 // `options.on_pose`; `r->subjects` sized and named to match.
 std::vector<std::unique_ptr<FigureStage>> MakeFigureStages(
-    const IkSettings& ik, const std::vector<ScenarioSubject>& names,
-    const sim::HumanoidModel& model, double fps, const PipelineOptions& options,
-    PipelineResult* r) {
+    const live::LivePipeline& pipeline, const IkSettings& ik,
+    const std::vector<ScenarioSubject>& names, const sim::HumanoidModel& model,
+    const PipelineOptions& options, PipelineResult* r) {
   const int subjects = model.num_subjects();
   r->subjects.resize(subjects);
   std::vector<std::unique_ptr<FigureStage>> figures;
@@ -379,7 +383,8 @@ std::vector<std::unique_ptr<FigureStage>> MakeFigureStages(
       on_pose = [&options, k](int64_t frame, const ik::IkResult& result) {
         options.on_pose(k, frame, result);
       };
-    figures.push_back(std::make_unique<FigureStage>(ik, k, model, fps, on_pose, &r->subjects[k]));
+    figures.push_back(
+        std::make_unique<FigureStage>(pipeline, ik, k, model, on_pose, &r->subjects[k]));
   }
   return figures;
 }
@@ -427,22 +432,19 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
       sim::StartPoseMarkerTemplate(s.models_dir, model->markers());
   const int subjects = model->num_subjects();
   const int per_subject = model->markers().size();
-  recon::SubjectsTracker tracker(r.tracker_rig, model->markers(), tmpl,
-                                 SubjectTrackerOptions(s.tracker, s.subjects, rig.fps));
+  std::vector<recon::RigidBodyDefinition> body_definitions;
+  for (const ScenarioRigidBody& b : s.rigid_bodies) body_definitions.push_back(b.definition);
+  live::LivePipeline pipeline(r.tracker_rig, model->markers(), tmpl,
+                              LiveOptions(s, model->markers(), body_definitions));
+  MOCAP_CHECK(pipeline.num_subjects() == subjects);
   SubjectsScorer scorer(rig, subjects, per_subject);
   CentroidScorer centroids;
   std::mt19937_64 rng(s.seed * 7919 + 17);
-
-  std::vector<recon::RigidBodyDefinition> body_definitions;
-  for (const ScenarioRigidBody& b : s.rigid_bodies) body_definitions.push_back(b.definition);
-  recon::RigidBodyOptions body_options;
-  body_options.fps = rig.fps;
-  recon::RigidBodyTracker bodies(body_definitions, body_options);
   RigidBodyScorer body_scorer(*model, body_definitions);
   QuantileSketch bodies_ms;
 
   std::vector<std::unique_ptr<FigureStage>> figures =
-      MakeFigureStages(s.ik, s.subjects, *model, rig.fps, options, &r);
+      MakeFigureStages(pipeline, s.ik, s.subjects, *model, options, &r);
   r.cameras = static_cast<int>(rig.cameras.size());
   r.markers = subjects * per_subject;
   r.gl = source.gl();
@@ -469,24 +471,21 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
     ApplyDetectionStressors(s.stressors, rig, truth, &rng, &f.detections);
     if (options.on_images && f.images) options.on_images(*f.images, f.detections);
     if (options.on_blobs) options.on_blobs(f.detections, truth.time_s);
-    const auto t0 = std::chrono::steady_clock::now();
-    const recon::SubjectsFrame tracked = tracker.Track(f.detections);
-    const double track_ms = MsSince(t0);
-    recon_ms.Add(track_ms);
+    const live::LiveResult out = pipeline.Process(f.detections);
+    recon_ms.Add(out.recon_ms);
     centroids.Add(truth, f.detections);
-    scorer.Add(truth, f.detections, tracked);
-    if (tracked.all.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
-    if (options.on_frame) options.on_frame(truth, tracked.all);
+    scorer.Add(truth, f.detections, out.tracked, out.subjects);
+    if (out.tracked.labeled && r.first_labeled_frame < 0) r.first_labeled_frame = r.frames;
+    if (options.on_frame) options.on_frame(truth, out.tracked);
     if (!body_definitions.empty()) {
-      const auto b0 = std::chrono::steady_clock::now();
-      const std::vector<recon::BodyPose> poses =
-          recon::TrackBodiesBeside(&bodies, tracker, f.detections, tracked);
-      bodies_ms.Add(MsSince(b0));
-      body_scorer.Add(truth, poses);
-      if (options.on_bodies) options.on_bodies(truth, poses);
+      bodies_ms.Add(out.bodies_ms);
+      body_scorer.Add(truth, out.bodies);
+      if (options.on_bodies) options.on_bodies(truth, out.bodies);
     }
-    for (int k = 0; k < subjects; ++k)
-      figures[k]->Add(truth, tracked.subjects[k], f.detect_ms + track_ms);
+    for (int k = 0; k < subjects; ++k) {
+      figures[k]->Add(truth, out.subjects[k], f.detect_ms + out.recon_ms, out.solved[k],
+                      out.given_up[k]);
+    }
     ++r.frames;
     if (options.progress) options.progress(filmed, total);
   }
@@ -496,7 +495,7 @@ PipelineResult RunPipeline(const Scenario& s, const PipelineOptions& options) {
   r.recon_ms_median = Median(recon_ms);
   r.rigid_bodies_ms_median = Median(bodies_ms);
   r.rigid_bodies = body_scorer.Metrics();
-  r.camera_states = tracker.camera_states();
+  r.camera_states = pipeline.camera_states();
   r.detection = source.detection(r.cameras);
   r.centroid = centroids.Metrics();
   r.recon = scorer.all.Metrics();
