@@ -18,4 +18,4 @@ mocap_add_test(analytic_observer_test SRCS analytic_observer_test.cc DEPS mocap_
 
 # Real GenICam cameras (Aravis) and Aravis's fake GigE Vision cameras serving the twin's frames.
 mocap_add_library(aravis SRCS aravis_source.cc fake_gv_cameras.cc live_rig.cc DEPS mocap_capture PkgConfig::ARAVIS)
-mocap_add_test(live_rig_test SRCS live_rig_test.cc aravis_source_test.cc DEPS mocap_aravis)
+mocap_add_test(live_rig_test SRCS live_rig_test.cc aravis_source_test.cc fake_gv_cameras_test.cc DEPS mocap_aravis)

@@ -104,6 +104,16 @@ class FakeGvCameras::Impl {
       throw InputError("fake cameras: " + std::to_string(options.addresses.size()) +
                        " addresses for " + std::to_string(source->num_cameras()) + " cameras");
     }
+    // Aravis opens a second fake camera at an address without complaint; two would answer
+    // every discovery and command alike.
+    for (size_t k = 0; k < options.addresses.size(); ++k) {
+      for (size_t j = 0; j < k; ++j) {
+        if (options.addresses[j] == options.addresses[k]) {
+          throw InputError("fake cameras: cameras " + std::to_string(j) + " and " +
+                           std::to_string(k) + " both at " + options.addresses[k]);
+        }
+      }
+    }
     for (int k = 0; k < source->num_cameras(); ++k) {
       auto slot = std::make_unique<FakeSlot>();
       slot->index = k;
@@ -126,7 +136,14 @@ class FakeGvCameras::Impl {
       }
       sets_ = 1;
     }
-    for (auto& slot : slots_) Open(slot.get());
+    try {
+      for (auto& slot : slots_) Open(slot.get());
+    } catch (...) {
+      // The destructor does not run for a constructor that throws: the cameras already
+      // listening (their threads and sockets) are closed here.
+      for (auto& slot : slots_) Close(slot.get());
+      throw;
+    }
   }
 
   ~Impl() {

@@ -44,8 +44,9 @@ struct FakeGvCamerasStats {
 
 class FakeGvCameras {
  public:
-  // Opens one fake camera per address: RuntimeFailure naming the address when one cannot
-  // listen there (not an address of this machine, or another camera already has it).
+  // Opens one fake camera per address: InputError naming both cameras when two are given one
+  // address; RuntimeFailure naming the camera and the address when one cannot listen there (not
+  // an address of this machine), the cameras opened before it closed again.
   FakeGvCameras(FrameSource* source, const FakeGvCamerasOptions& options);
   ~FakeGvCameras();
   // Serves the source to its end (then lingers), or until `stop` is set.

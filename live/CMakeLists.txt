@@ -2,3 +2,6 @@ mocap_add_library(live SRCS live_pipeline.cc DEPS mocap_reconstruction mocap_ik 
 # A camera rank of an MPI session (mocap-camera, and mocap live --mpi's camera ranks).
 mocap_add_library(camera_node SRCS camera_node.cc DEPS mocap_capture mocap_aravis mocap_io MPI::MPI_C)
 mocap_add_test(live_pipeline_test SRCS live_pipeline_test.cc DEPS mocap_live mocap_sim)
+# One camera rank in a real MPI world: a singleton world per run, in a child process of its own
+# (the e2e camera_node_test in tests/ checks the mocap-camera binary).
+mocap_add_test(live_camera_node_test SRCS camera_node_test.cc DEPS mocap_camera_node)

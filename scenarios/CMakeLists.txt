@@ -2,7 +2,7 @@ mocap_add_library(scenarios SRCS scenario.cc scenario_keys.cc stressors.cc recon
                   DEPS mocap_sim_capture mocap_reconstruction mocap_calibration mocap_io mocap_ik mocap_live mocap_core
                        nlohmann_json::nlohmann_json)
 mocap_add_test(scenario_test SRCS scenario_test.cc scenario_keys_test.cc stressors_test.cc run_metrics_test.cc centroid_score_test.cc joint_score_test.cc
-               reconstruction_score_test.cc rigid_body_score_test.cc DEPS mocap_scenarios)
+               reconstruction_score_test.cc rigid_body_score_test.cc calibration_session_test.cc DEPS mocap_scenarios)
 # Acceptance: reconstruction and labeling on the twin's scenarios, scored against the truth.
 mocap_add_test(reconstruction_accuracy_test SRCS reconstruction_accuracy_test.cc DEPS mocap_scenarios
                LABELS render TIMEOUT 1500 ONE_PROCESS)
