@@ -35,7 +35,9 @@
 #include "io/rigid_bodies_csv.h"
 #include "io/rigid_body_file.h"
 #include "io/subjects_file.h"
+#include "live/blob_sets.h"
 #include "live/camera_node.h"
+#include "live/controller_node.h"
 #include "live/live_pipeline.h"
 #include "scenarios/run_metrics.h"
 #include "sim/humanoid_model.h"
@@ -47,203 +49,18 @@ namespace mocap::apps {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+using live::BlobReplaySource;
+using live::BlobSet;
+using live::BlobSetSource;
+using live::DetectingSource;
 using live::IsFrameRecording;
-using live::kTagBlobs;
 using live::kTagEnd;
 using live::kTagJoints;
-
-// One frame set's blobs and when they came.
-struct BlobSet {
-  recon::ObservationFrame blobs;
-  double timestamp_s = 0;
-  double first_arrival_s = 0;  // the first of its frames reached this machine (steady clock)
-  double complete_s = 0;       // the set was whole (or given up on)
-  double detect_ms = 0;        // detection of every camera (0 when detected elsewhere)
-};
-
-class BlobSetSource {
- public:
-  virtual ~BlobSetSource() = default;
-  virtual std::optional<BlobSet> Next() = 0;
-  // The cameras' state for the live display ("6/6 cameras, 0 sets lost").
-  virtual std::string Health() const { return ""; }
-  // Which cameras are connected now (empty: the source cannot lose one, a replay).
-  virtual std::vector<bool> Connected() const { return {}; }
-  virtual nlohmann::json Metrics() const { return nlohmann::json::object(); }
-};
-
-// Images (cameras or a frame recording), detected here.
-class DetectingSource : public BlobSetSource {
- public:
-  DetectingSource(capture::FrameSource* frames, capture::AravisSource* cameras, int num_cameras)
-      : frames_(frames), cameras_(cameras), detector_(num_cameras) {}
-  std::optional<BlobSet> Next() override {
-    std::optional<capture::FrameSet> set = frames_->Next();
-    if (!set) return std::nullopt;
-    BlobSet b;
-    b.complete_s = Now();
-    b.first_arrival_s = b.complete_s;
-    for (const capture::Frame& f : set->frames) {
-      if (f.arrival_s > 0) b.first_arrival_s = std::min(b.first_arrival_s, f.arrival_s);
-    }
-    b.timestamp_s = set->timestamp_s;
-    const auto t0 = Clock::now();
-    b.blobs = detector_.Detect(*set);
-    b.detect_ms = MsSince(t0);
-    return b;
-  }
-  std::string Health() const override {
-    if (!cameras_) return "";
-    const capture::AravisStats s = cameras_->stats();
-    int connected = 0;
-    for (const auto& c : s.cameras) connected += c.connected;
-    char text[96];
-    std::snprintf(text, sizeof text, "cameras %d/%zu, sets lost %lld", connected, s.cameras.size(),
-                  static_cast<long long>(s.incomplete_sets));
-    return text;
-  }
-  std::vector<bool> Connected() const override {
-    std::vector<bool> connected;
-    if (cameras_) {
-      for (const auto& c : cameras_->stats().cameras) connected.push_back(c.connected);
-    }
-    return connected;
-  }
-  // The capture's figures, and each camera's detection thresholds and the background they were
-  // set from.
-  nlohmann::json Metrics() const override {
-    nlohmann::json m = cameras_ ? CaptureMetrics(cameras_->stats()) : nlohmann::json::object();
-    m["detection"] = scenarios::DetectionJson(detector_.cameras(), {});
-    return m;
-  }
-
- private:
-  capture::FrameSource* frames_;
-  capture::AravisSource* cameras_;
-  capture::FrameSetDetector detector_;
-};
-
-// A blob recording, replayed.
-class BlobReplaySource : public BlobSetSource {
- public:
-  explicit BlobReplaySource(const std::string& path) : reader_(path) {}
-  int num_cameras() const { return reader_.num_cameras(); }
-  std::optional<BlobSet> Next() override {
-    BlobSet b;
-    std::optional<recon::ObservationFrame> f = reader_.Next(&b.timestamp_s);
-    if (!f) {
-      if (!reader_.error().empty())
-        std::fprintf(stderr, "mocap live: %s\n", reader_.error().c_str());
-      return std::nullopt;
-    }
-    b.blobs = std::move(*f);
-    b.first_arrival_s = b.complete_s = Now();
-    return b;
-  }
-
- private:
-  io::BlobFileReader reader_;
-};
-
-// Rank 0 of an MPI session: the camera ranks' packets, grouped into frame sets by frame id. A
-// set is handed on once every camera rank has sent it or gone past it (a rank whose camera lost
-// that frame); with live cameras, also once `give_up_s` has passed since its first packet (a
-// rank whose camera is gone). Replays never give up: every rank sends every frame.
-class MpiBlobSource : public BlobSetSource {
- public:
-  MpiBlobSource(int num_cameras, double give_up_s, const std::atomic<bool>* stop)
-      : num_cameras_(num_cameras),
-        give_up_s_(give_up_s),
-        stop_(stop),
-        last_id_(num_cameras + 1, INT64_MIN),
-        ended_(num_cameras + 1, false) {}
-
-  std::optional<BlobSet> Next() override {
-    std::vector<uint8_t> buffer;
-    while (!(stop_ && stop_->load())) {
-      if (!pending_.empty()) {
-        auto it = pending_.begin();
-        bool whole = true;
-        for (int r = 1; r <= num_cameras_; ++r) whole &= ended_[r] || last_id_[r] >= it->first;
-        if (whole || (give_up_s_ > 0 && Now() - it->second.first_arrival_s > give_up_s_)) {
-          if (!whole) ++given_up_;
-          BlobSet b = std::move(it->second);
-          b.complete_s = Now();
-          pending_.erase(it);
-          next_ = b.blobs.frame_id + 1;
-          return b;
-        }
-      } else if (std::all_of(ended_.begin() + 1, ended_.end(), [](bool e) { return e; })) {
-        return std::nullopt;
-      }
-      int flag = 0;
-      MPI_Status status;
-      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
-      if (!flag) {
-        std::this_thread::sleep_for(std::chrono::microseconds(100));
-        continue;
-      }
-      int size = 0;
-      MPI_Get_count(&status, MPI_BYTE, &size);
-      buffer.resize(static_cast<size_t>(std::max(size, 1)));
-      MPI_Recv(buffer.data(), size, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD,
-               MPI_STATUS_IGNORE);
-      const int rank = status.MPI_SOURCE;
-      const std::string where = "rank " + std::to_string(rank);
-      if (rank < 1 || rank > num_cameras_)
-        throw InputError(where + ": sent blobs but owns no camera");
-      if (status.MPI_TAG == kTagEnd) {
-        ended_[rank] = true;
-        continue;
-      }
-      if (status.MPI_TAG != kTagBlobs)
-        throw InputError(where + ": unknown message tag " + std::to_string(status.MPI_TAG));
-      io::BlobPacket p = io::DecodeBlobPacket(buffer.data(), static_cast<size_t>(size), where);
-      if (p.camera != rank - 1) {
-        throw InputError(where + ": sent camera " + std::to_string(p.camera) +
-                         "'s blobs; it owns camera " + std::to_string(rank - 1));
-      }
-      last_id_[rank] = std::max(last_id_[rank], p.frame_id);
-      if (p.frame_id < next_) {
-        ++late_;
-        continue;
-      }
-      BlobSet& b = pending_[p.frame_id];
-      if (b.blobs.cameras.empty()) {
-        b.blobs.frame_id = p.frame_id;
-        b.blobs.cameras.resize(num_cameras_);
-        b.timestamp_s = p.timestamp_s;
-        b.first_arrival_s = Now();
-      }
-      b.blobs.cameras[p.camera] = std::move(p.points);
-    }
-    return std::nullopt;
-  }
-  std::string Health() const override {
-    char text[64];
-    std::snprintf(text, sizeof text, "sets given up on %lld", static_cast<long long>(given_up_));
-    return text;
-  }
-  nlohmann::json Metrics() const override {
-    return {
-        {"mpi_camera_ranks", num_cameras_}, {"sets_given_up", given_up_}, {"late_packets", late_}};
-  }
-
- private:
-  int num_cameras_;
-  double give_up_s_;
-  const std::atomic<bool>* stop_;
-  std::vector<int64_t> last_id_;
-  std::vector<bool> ended_;
-  std::map<int64_t, BlobSet> pending_;
-  int64_t next_ = INT64_MIN;
-  int64_t given_up_ = 0, late_ = 0;
-};
+using live::MpiBlobSource;
 
 stream::OscStreamOptions ParseOsc(const std::string& text) {
   stream::OscStreamOptions o;
@@ -396,7 +213,7 @@ void PaceReplay(bool first, Clock::time_point* zero, BlobSet* set) {
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(set->timestamp_s));
   if (first) *zero = Clock::now() - at;
   std::this_thread::sleep_until(*zero + at);
-  set->first_arrival_s = set->complete_s = Now();
+  set->first_arrival_s = set->complete_s = live::SteadyNowS();
 }
 
 // Every frame's stage times (ms), for live_metrics.json.
@@ -636,7 +453,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
     const live::LiveResult r = pipeline.Process(set->blobs);
     const auto s0 = Clock::now();
     if (osc) osc->Send(ToStreamFrame(*set, r, labels, body_names, subjects, setup.vmc_subject));
-    const double sent = Now();
+    const double sent = live::SteadyNowS();
     const LatestTimes latest{set->detect_ms, r.recon_ms + r.bodies_ms, r.figure ? r.ik_ms : 0.0,
                              MsSince(s0), (sent - set->first_arrival_s) * 1000};
     times.Add(latest, r.figure.has_value(), (sent - set->complete_s) * 1000);
@@ -682,29 +499,6 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
   return 0;
 }
 
-// The figure controller rank: receives every frame's joints (a robot or CG figure would be
-// driven from here) and writes them as joints.csv is written.
-void ControllerNode(const Setup& setup, const LiveArgs& a) {
-  const ik::Figure figure = ik::Figure::Reference(setup.markers);
-  std::filesystem::create_directories(a.out);
-  std::ofstream out(a.out + "/controller_joints.csv");
-  out << "frame";
-  for (const std::string& name : figure.DofNames()) out << "," << name;
-  out << ",residual_rms_mm\n";
-  std::vector<double> msg(static_cast<size_t>(figure.num_dofs()) + 2);
-  while (true) {
-    MPI_Status status;
-    MPI_Recv(msg.data(), static_cast<int>(msg.size()), MPI_DOUBLE, 0, MPI_ANY_TAG, MPI_COMM_WORLD,
-             &status);
-    if (status.MPI_TAG == kTagEnd) break;
-    std::ostringstream row;
-    row.precision(10);
-    row << static_cast<int64_t>(msg[0]);
-    for (size_t k = 1; k < msg.size(); ++k) row << "," << msg[k];
-    out << row.str() << "\n" << std::flush;
-  }
-}
-
 int LiveMpi(const LiveArgs& a, const std::atomic<bool>* stop) {
   MPI_Init(nullptr, nullptr);
   int rank = 0, size = 0;
@@ -742,7 +536,7 @@ int LiveMpi(const LiveArgs& a, const std::atomic<bool>* stop) {
     } else if (rank <= cameras) {
       live::RunCameraNode({rank - 1, cameras, a.rig, a.replay, a.max_frames}, stop);
     } else {
-      ControllerNode(*setup, a);
+      live::RunControllerNode(setup->markers, a.out);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mocap live: rank %d: %s\n", rank, e.what());

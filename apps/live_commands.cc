@@ -172,21 +172,4 @@ std::unique_ptr<capture::AravisSource> OpenCameras(const std::string& rig_file,
   return source;
 }
 
-nlohmann::json CaptureMetrics(const capture::AravisStats& stats) {
-  nlohmann::json j;
-  j["sets"] = stats.sets;
-  j["incomplete_sets"] = stats.incomplete_sets;
-  j["late_frames"] = stats.late_frames;
-  for (const capture::CameraLinkStats& c : stats.cameras) {
-    j["cameras"].push_back({{"name", c.name},
-                            {"frames", c.frames},
-                            {"bad_buffers", c.bad_buffers},
-                            {"bad_buffers_at_start", c.bad_buffers_at_start},
-                            {"losses", c.losses},
-                            {"reconnects", c.reconnects},
-                            {"last_problem", c.last_problem}});
-  }
-  return j;
-}
-
 }  // namespace mocap::apps

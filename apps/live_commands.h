@@ -32,8 +32,4 @@ std::unique_ptr<capture::AravisSource> OpenCameras(const std::string& rig_file,
                                                    const recon::Rig& rig, int64_t max_sets,
                                                    const std::atomic<bool>* stop);
 
-// metrics.json's "capture" block: sets, incomplete sets, and per camera frames, bad buffers,
-// losses and reconnections.
-nlohmann::json CaptureMetrics(const capture::AravisStats& stats);
-
 }  // namespace mocap::apps

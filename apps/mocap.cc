@@ -286,7 +286,7 @@ nlohmann::json Run(Loaded& l, const std::string& out, const std::string& gl, int
     std::fprintf(stderr, "mocap: no joint angles: %s\n", r.subject_error.c_str());
   nlohmann::json metrics = scenarios::RunMetrics(s, r);
   if (live) {
-    metrics["capture"] = apps::CaptureMetrics(live->stats());
+    metrics["capture"] = capture::CaptureMetrics(live->stats());
     metrics["capture"]["skipped_frames"] = r.skipped_frames;
   }
   return metrics;
@@ -346,7 +346,7 @@ CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a,
     if (tty) std::fprintf(stderr, "\n");
     frames = std::move(filmed.frames);
     detector_rms_px = filmed.detector_rms_px;
-    detection = scenarios::DetectionJson(filmed.detection, l.rig);
+    detection = capture::DetectionJson(filmed.detection, l.rig);
   } else {
     if (a.initial.empty()) {
       throw InputError(
@@ -368,7 +368,7 @@ CalibrationSource GatherCalibrationFrames(const CalibrateArgs& a,
         if (!set) break;
         frames.push_back(detector.Detect(*set));
       }
-      detection = scenarios::DetectionJson(detector.cameras(), input.initial);
+      detection = capture::DetectionJson(detector.cameras(), input.initial);
       if (!source.error().empty())
         std::fprintf(stderr, "mocap: %s (calibrating from the frames before it)\n",
                      source.error().c_str());

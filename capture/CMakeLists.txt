@@ -1,5 +1,5 @@
 # What a camera computer runs: detection and frame recordings (no twin: neither MuJoCo nor GL).
-mocap_add_library(capture SRCS background.cc blob_detector.cc frame_set_detector.cc frame_file.cc DEPS mocap_camera mocap_core)
+mocap_add_library(capture SRCS background.cc blob_detector.cc frame_set_detector.cc frame_file.cc DEPS mocap_camera mocap_core nlohmann_json::nlohmann_json)
 # The twin's frame sources: rendered (SimSource) and observed analytically.
 mocap_add_library(sim_capture SRCS analytic_observer.cc sim_source.cc DEPS mocap_capture mocap_sim)
 mocap_add_test(blob_detector_test SRCS blob_detector_test.cc background_test.cc frame_set_detector_test.cc DEPS mocap_capture)
@@ -17,5 +17,5 @@ mocap_add_test(analytic_observer_test SRCS analytic_observer_test.cc DEPS mocap_
                LABELS render TIMEOUT 900 ONE_PROCESS)
 
 # Real GenICam cameras (Aravis) and Aravis's fake GigE Vision cameras serving the twin's frames.
-mocap_add_library(aravis SRCS aravis_source.cc fake_gv_cameras.cc live_rig.cc DEPS mocap_capture PkgConfig::ARAVIS)
+mocap_add_library(aravis SRCS aravis_source.cc fake_gv_cameras.cc live_rig.cc DEPS mocap_capture PkgConfig::ARAVIS nlohmann_json::nlohmann_json)
 mocap_add_test(live_rig_test SRCS live_rig_test.cc aravis_source_test.cc fake_gv_cameras_test.cc DEPS mocap_aravis)

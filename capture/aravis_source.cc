@@ -527,4 +527,21 @@ bool AravisSource::WaitForCameras(double timeout_s, std::string* missing) {
   return impl_->WaitForCameras(timeout_s, missing);
 }
 
+nlohmann::json CaptureMetrics(const AravisStats& stats) {
+  nlohmann::json j;
+  j["sets"] = stats.sets;
+  j["incomplete_sets"] = stats.incomplete_sets;
+  j["late_frames"] = stats.late_frames;
+  for (const CameraLinkStats& c : stats.cameras) {
+    j["cameras"].push_back({{"name", c.name},
+                            {"frames", c.frames},
+                            {"bad_buffers", c.bad_buffers},
+                            {"bad_buffers_at_start", c.bad_buffers_at_start},
+                            {"losses", c.losses},
+                            {"reconnects", c.reconnects},
+                            {"last_problem", c.last_problem}});
+  }
+  return j;
+}
+
 }  // namespace mocap::capture

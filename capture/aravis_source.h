@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -67,5 +68,9 @@ class AravisSource : public FrameSource {
   class Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// metrics.json's "capture" block: sets, incomplete sets, and per camera frames, bad buffers,
+// losses and reconnections.
+nlohmann::json CaptureMetrics(const AravisStats& stats);
 
 }  // namespace mocap::capture

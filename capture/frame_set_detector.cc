@@ -47,4 +47,30 @@ recon::ObservationFrame FrameSetDetector::Detect(const FrameSet& set) {
   return out;
 }
 
+nlohmann::json DetectionJson(const std::vector<std::optional<CameraThresholds>>& cameras,
+                             const recon::Rig& rig) {
+  nlohmann::json block;
+  block["cameras"] = nlohmann::json::array();
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    nlohmann::json cj = {
+        {"camera", c < rig.cameras.size() ? rig.cameras[c].name : std::to_string(c)}};
+    if (const auto& t = cameras[c]) {
+      cj.update({{"seed_threshold", t->options.seed_threshold},
+                 {"grow_threshold", t->options.grow_threshold},
+                 {"black_level", t->options.black_level},
+                 {"estimated", t->estimated}});
+      if (t->estimated) {
+        cj["background"] = {{"black_dn", t->background.black_dn},
+                            {"noise_dn", t->background.noise_dn},
+                            {"background_dn", t->background.background_dn},
+                            {"marker_peak_dn", t->background.marker_peak_dn}};
+      }
+    } else {
+      cj["reason"] = "the camera delivered no frame";
+    }
+    block["cameras"].push_back(cj);
+  }
+  return block;
+}
+
 }  // namespace mocap::capture

@@ -3,6 +3,7 @@
 // estimated from its first frame and again every `reestimate_frames` of its frames
 // (capture/background.h), unless the settings fix them.
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "capture/blob_detector.h"
 #include "capture/frame_set.h"
 #include "recon/observations.h"
+#include "recon/rig.h"
 
 namespace mocap::capture {
 
@@ -44,5 +46,11 @@ class FrameSetDetector {
   std::vector<std::optional<CameraThresholds>> chosen_;
   std::vector<int> frames_since_estimate_;
 };
+
+// Each camera's detection thresholds and the background they were set from (metrics.json's,
+// live_metrics.json's and the calibration report's `detection` block), cameras named from `rig`
+// (by index where it has fewer).
+nlohmann::json DetectionJson(const std::vector<std::optional<CameraThresholds>>& cameras,
+                             const recon::Rig& rig);
 
 }  // namespace mocap::capture

@@ -83,32 +83,6 @@ void PutMarker3d(const Scenario& s, const PipelineResult& r, nlohmann::json* blo
 
 }  // namespace
 
-nlohmann::json DetectionJson(const std::vector<std::optional<capture::CameraThresholds>>& cameras,
-                             const recon::Rig& rig) {
-  nlohmann::json block;
-  block["cameras"] = nlohmann::json::array();
-  for (size_t c = 0; c < cameras.size(); ++c) {
-    nlohmann::json cj = {
-        {"camera", c < rig.cameras.size() ? rig.cameras[c].name : std::to_string(c)}};
-    if (const auto& t = cameras[c]) {
-      cj.update({{"seed_threshold", t->options.seed_threshold},
-                 {"grow_threshold", t->options.grow_threshold},
-                 {"black_level", t->options.black_level},
-                 {"estimated", t->estimated}});
-      if (t->estimated) {
-        cj["background"] = {{"black_dn", t->background.black_dn},
-                            {"noise_dn", t->background.noise_dn},
-                            {"background_dn", t->background.background_dn},
-                            {"marker_peak_dn", t->background.marker_peak_dn}};
-      }
-    } else {
-      cj["reason"] = "the camera delivered no frame";
-    }
-    block["cameras"].push_back(cj);
-  }
-  return block;
-}
-
 std::vector<std::string> UncomputedBlocks(const nlohmann::json& metrics) {
   std::vector<std::string> out;
   for (const char* block : {"calibration", "centroid", "marker3d", "labeling", "joints"}) {
@@ -291,7 +265,7 @@ nlohmann::json RunMetrics(const Scenario& s, const PipelineResult& r) {
   j["calibration"] = CalibrationJson(s, r);
   if (s.stressors.dropped_frames > 0) j["capture"]["dropped_frames"] = r.dropped_frames;
   PutCameraWatch(r, &j);
-  j["detection"] = DetectionJson(r.detection, r.tracker_rig);
+  j["detection"] = capture::DetectionJson(r.detection, r.tracker_rig);
   j["detection"]["thresholds"] = s.observation.path == ObservationPath::kAnalytic ? "sensor model"
                                  : s.detection.adaptive ? "estimated per camera"
                                                         : "fixed";

@@ -14,11 +14,6 @@ namespace mocap::scenarios {
 
 nlohmann::json RunMetrics(const Scenario& scenario, const PipelineResult& result);
 
-// Each camera's detection thresholds and the background they were set from (metrics.json's and
-// the calibration report's `detection` block).
-nlohmann::json DetectionJson(const std::vector<std::optional<capture::CameraThresholds>>& cameras,
-                             const recon::Rig& rig);
-
 // The blocks that could not be computed, one line each ("joints: the subject could not be
 // measured: ..."): a run with any of them exits 3. (A block names its cause under "reason"; the
 // gaps block's null fill errors when nothing was filled are a "note", not a failure.)
