@@ -5,10 +5,10 @@ mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labe
                   DEPS mocap_camera)
 mocap_add_test(camera_models_test SRCS camera_models_test.cc rig_test.cc DEPS mocap_camera)
 
-mocap_add_library(calibration SRCS calibration_tools.cc calibration_residuals.cc lframe_fit.cc calibration.cc
-                  DEPS mocap_camera Ceres::ceres opencv_core opencv_calib3d)
+mocap_add_library(calibration SRCS calibration_tools.cc calibration_residuals.cc lframe_fit.cc calibration.cc calibration_report.cc
+                  DEPS mocap_camera Ceres::ceres opencv_core opencv_calib3d nlohmann_json::nlohmann_json)
 target_include_directories(mocap_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-mocap_add_test(calibration_test SRCS calibration_test.cc calibration_residuals_test.cc calibration_tools_test.cc lframe_fit_test.cc DEPS mocap_calibration mocap_sim)
+mocap_add_test(calibration_test SRCS calibration_test.cc calibration_report_test.cc calibration_residuals_test.cc calibration_tools_test.cc lframe_fit_test.cc DEPS mocap_calibration mocap_sim)
 # Acceptance: a wand session filmed by the twin, detected and calibrated.
 mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
                DEPS mocap_calibration mocap_scenarios mocap_sim_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
