@@ -98,24 +98,10 @@ using Resolver = std::function<std::string(const std::string&)>;
 void ParseRig(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (root.Has("rig")) {
     const YamlNode r = root["rig"];
-    r.RequireKeys({"cameras", "radius_m", "height_m", "first_azimuth_deg", "aim", "width", "height",
-                   "focal_px", "k1_per_px2", "fps", "focal_spread", "principal_spread_px",
-                   "k1_spread", "aim_spread_m", "camera_list", "calibration_file"});
+    r.RequireKeys(ScenarioBlockAt("rig").Keys());
     LoadListedCameras(r, resolve, s);
-    s->rig.cameras = r.Get("cameras", s->rig.cameras);
-    s->rig.radius_m = r.Get("radius_m", s->rig.radius_m);
-    s->rig.height_m = r.Get("height_m", s->rig.height_m);
-    s->rig.first_azimuth_deg = r.Get("first_azimuth_deg", s->rig.first_azimuth_deg);
+    ReadOptionKeys(r, sim::RingRigKeys(), &s->rig);
     if (r.Has("aim")) s->rig.aim = r["aim"].AsVector3();
-    s->rig.width = r.Get("width", s->rig.width);
-    s->rig.height = r.Get("height", s->rig.height);
-    s->rig.focal_px = r.Get("focal_px", s->rig.focal_px);
-    s->rig.k1_per_px2 = r.Get("k1_per_px2", s->rig.k1_per_px2);
-    s->rig.fps = r.Get("fps", s->rig.fps);
-    s->rig.focal_spread = r.Get("focal_spread", s->rig.focal_spread);
-    s->rig.principal_spread_px = r.Get("principal_spread_px", s->rig.principal_spread_px);
-    s->rig.k1_spread = r.Get("k1_spread", s->rig.k1_spread);
-    s->rig.aim_spread_m = r.Get("aim_spread_m", s->rig.aim_spread_m);
     const std::string problem = s->rig.Validate();
     if (!problem.empty()) r.Fail(problem);
   }

@@ -72,6 +72,8 @@ ScenarioBlock Block(std::string_view path, const OptionTable<Options>& table,
 std::vector<ScenarioBlock> MakeScenarioBlocks() {
   const Scenario d;
   std::vector<ScenarioBlock> blocks;
+  blocks.push_back(
+      Block("rig", sim::RingRigKeys(), d.rig, {"aim", "camera_list", "calibration_file"}));
   blocks.push_back(Block("sim", sim::TwinStepKeys(), d.source.twin, {"mode"}));
   // exposure_s by hand: its range is one frame period of the rig's rate.
   blocks.push_back(

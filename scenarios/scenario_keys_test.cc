@@ -159,7 +159,7 @@ TEST(ScenarioKeys, EveryKeyRefusesValuesOutsideItsRangeWhereItStandsOnRandomDraw
   for (int round = 0; round < 3; ++round) {
     for (const ScenarioBlock& block : ScenarioBlocks()) {
       for (const TableKey& k : block.tabled) {
-        if (k.flag) continue;
+        if (k.flag || (!std::isfinite(k.range.lo) && !std::isfinite(k.range.hi))) continue;
         const double value = DrawOutside(k, &rng);
         int line = 0;
         const std::string text =

@@ -64,7 +64,7 @@ TEST(Scenario, ErrorsNameFileLineAndKey) {
   msg = ScenarioErrorOf("name: x\nsubject: {height_m: 3.5}\nmotion: [{type: walk}]\n");
   EXPECT_NE(msg.find("subject.height_m"), std::string::npos) << msg;
   msg = ScenarioErrorOf("name: x\nrig: {cameras: 0}\nsubject: {}\nmotion: [{type: walk}]\n");
-  EXPECT_NE(msg.find(":2: rig: cameras must be"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(":2: rig.cameras: must be in [1, 64]"), std::string::npos) << msg;
   msg =
       ScenarioErrorOf("name: x\nsubject: {}\nmotion: [{type: walk}]\nrender: {backend: vulkan}\n");
   EXPECT_NE(msg.find("render.backend"), std::string::npos) << msg;
@@ -286,7 +286,7 @@ TEST(Scenario, CalibrationSessionErrors) {
   msg = ScenarioErrorOf("name: c\nsubject: {}\nmotion: [{type: walk}]\nstressors: {ghosts: 0.1}\n");
   EXPECT_NE(msg.find("stressors.ghosts: unknown key"), std::string::npos) << msg;
   msg = ScenarioErrorOf("name: c\nrig: {focal_spread: 0.5}\nsubject: {}\nmotion: [{type: walk}]\n");
-  EXPECT_NE(msg.find("focal_spread must be"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rig.focal_spread: must be in [0, 0.1]"), std::string::npos) << msg;
 }
 
 TEST(Scenario, TrackerOptions) {

@@ -7,22 +7,27 @@
 
 namespace mocap::sim {
 
-std::string RingRigOptions::Validate() const {
-  if (cameras < 1 || cameras > 64) return "cameras must be 1 .. 64";
-  if (!(radius_m > 0.5 && radius_m < 50)) return "radius_m must be in (0.5, 50)";
-  if (!(height_m > 0.2 && height_m < 20)) return "height_m must be in (0.2, 20)";
-  if (width < 16 || height < 16 || width > 8192 || height > 8192)
-    return "width/height must be 16 .. 8192";
-  if (!(focal_px > 10 && focal_px < 1e5)) return "focal_px must be in (10, 1e5)";
-  if (!(std::abs(k1_per_px2) < 1e-5)) return "k1_per_px2 must be below 1e-5 in magnitude";
-  if (!(fps > 0 && fps <= 10000)) return "fps must be in (0, 10000]";
-  if (!(focal_spread >= 0 && focal_spread <= 0.1)) return "focal_spread must be 0 .. 0.1";
-  if (!(principal_spread_px >= 0 && principal_spread_px <= 50))
-    return "principal_spread_px must be 0 .. 50";
-  if (!(k1_spread >= 0 && k1_spread <= 1)) return "k1_spread must be 0 .. 1";
-  if (!(aim_spread_m >= 0 && aim_spread_m <= 1)) return "aim_spread_m must be 0 .. 1";
-  return "";
+const OptionTable<RingRigOptions>& RingRigKeys() {
+  using R = RingRigOptions;
+  static const OptionTable<R> kKeys = {
+      {"cameras", &R::cameras, Closed(1, 64)},
+      {"radius_m", &R::radius_m, Between(0.5, 50), "m"},
+      {"height_m", &R::height_m, Between(0.2, 20), "m"},
+      {"first_azimuth_deg", &R::first_azimuth_deg, {}, "deg"},
+      {"width", &R::width, Closed(16, 8192), "px"},
+      {"height", &R::height, Closed(16, 8192), "px"},
+      {"focal_px", &R::focal_px, Between(10, 1e5), "px"},
+      {"k1_per_px2", &R::k1_per_px2, Between(-1e-5, 1e-5), "per px^2"},
+      {"fps", &R::fps, AboveUpTo(0, 10000)},
+      {"focal_spread", &R::focal_spread, Closed(0, 0.1)},
+      {"principal_spread_px", &R::principal_spread_px, Closed(0, 50), "px"},
+      {"k1_spread", &R::k1_spread, Closed(0, 1)},
+      {"aim_spread_m", &R::aim_spread_m, Closed(0, 1), "m"},
+  };
+  return kKeys;
 }
+
+std::string RingRigOptions::Validate() const { return CheckRanges(RingRigKeys(), *this); }
 
 Rigid3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
                const Eigen::Vector3d& up) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/option_table.h"
 #include "recon/rig.h"
 
 namespace mocap::sim {
@@ -35,8 +36,12 @@ struct RingRigOptions {
   double aim_spread_m = 0;         // of the aim point, each axis
   uint64_t seed = 1;
 
-  std::string Validate() const;  // empty when valid
+  std::string Validate() const;  // empty when valid: RingRigKeys' ranges
 };
+
+// The numbers of a scenario's `rig` block (scenarios/README.md), the members they set and their
+// ranges (`aim`, `camera_list` and `calibration_file` are read by hand).
+const OptionTable<RingRigOptions>& RingRigKeys();
 
 // Builds the rig (PIXEL_RADIAL cameras, principal point at the image centre, unless spread).
 recon::Rig MakeRingRig(const RingRigOptions& options);
