@@ -8,12 +8,13 @@ jobs="$(nproc)"
 # Each stage's wall time, for the suite's 20-minute budget on 2 cores.
 stage() { echo "mocap: $1 done at ${SECONDS} s"; }
 # Style first, in seconds: every C++ file as clang-format 14 writes it (.clang-format; other
-# versions lay some lines out otherwise), no function over 100 lines.
+# versions lay some lines out otherwise), no function over 100 lines, a test beside every unit.
 if ! git ls-files -z '*.cc' '*.h' | xargs -0 clang-format-14 --dry-run -Werror; then
   echo "mocap: the files above differ from clang-format's layout (clang-format-14 -i FILE fixes one)"
   exit 1
 fi
 python3 scripts/long-functions.py
+python3 scripts/units-without-tests.py
 stage "style"
 # -g1: line tables only (backtraces keep file and line); full -g made every object 8x larger and
 # cost a third more compile time (measured on ik/subject.cc and recon/any_pose_labeler.cc).
