@@ -296,12 +296,18 @@ void MarkerTracker::Follow(PreparedFrame* frame, TrackedFrame* out) {
   s.measured.assign(n, false);
   s.loose_pair.resize(n);
   s.slivers.assign(n, std::nullopt);
+  s.fill.assign(n, std::nullopt);
+  s.fill_at.assign(n, -1);
   MeasureFromViews(frame, &s, out);
   WeighSliversAgainstFills(*frame, &s, out);
   PinLoosePairs(*frame, s.loose_pair, s.measured, &out->markers);
+  // Pinned loose pairs may have moved: the fills so far (the slivers') are computed again.
+  if (std::any_of(s.loose_pair.begin(), s.loose_pair.end(),
+                  [](const std::vector<RayView>& v) { return !v.empty(); }))
+    ++s.fill_inputs;
   ReacquireFromPoints(frame, &s, out);
-  ReacquireFromTwoViews(frame, &s.measured, out);
-  FillLost(*frame, s, out);
+  ReacquireFromTwoViews(frame, &s, out);
+  FillLost(*frame, &s, out);
 }
 
 void MarkerTracker::Remember(const TrackedFrame& out) {

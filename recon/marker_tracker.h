@@ -219,6 +219,14 @@ class MarkerTracker {
     // or whose light is not known, held here); the centres of the slivers in sight agree on a
     // place beside it (10-19 mm off, at residuals of hundredths of a pixel).
     std::vector<std::optional<std::vector<RayView>>> slivers;
+    // Each marker's fill this frame (KeptFill), computed once for the stages that need it (a
+    // sliver's weighed against it, a lost marker's place to look, the fill itself) and used
+    // again while nothing a fill reads has changed: `fill_inputs` counts those changes (a
+    // marker measured, moved, or no longer measured; one's images found not whole), `fill_at`
+    // is that count when the marker's was computed (-1: not yet).
+    std::vector<std::optional<Eigen::Vector3d>> fill;
+    std::vector<int> fill_at;
+    int fill_inputs = 0;
     // AssociateViews' work space, kept from camera to camera (allocating it per camera cost 5 %
     // of a frame's tracking at 24 cameras and 270 markers).
     std::vector<std::vector<int>> candidates;  // per marker: points within its gate
@@ -256,7 +264,7 @@ class MarkerTracker {
   // fill that keeps its steady distances.
   void ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
   // Markers still not measured: filled, or missing at their last place.
-  void FillLost(const PreparedFrame& frame, const FollowState& s, TrackedFrame* out);
+  void FillLost(const PreparedFrame& frame, FollowState* s, TrackedFrame* out);
   void LearnClusterDistances(const std::vector<TrackedMarker>& markers);
   void LearnPairDistances(const History& frame);
   // Picks the markers that carry a hidden one, when its gap begins.
@@ -266,6 +274,10 @@ class MarkerTracker {
   std::optional<Eigen::Vector3d> Fill(int marker, const PreparedFrame& frame,
                                       const std::vector<RayView>& rays,
                                       const std::vector<TrackedMarker>& markers) const;
+  // Fill(m) from its views (s->views[m]), computed again only where what it reads has changed
+  // since it was last computed this frame (FollowState::fill).
+  std::optional<Eigen::Vector3d> KeptFill(int m, const PreparedFrame& frame, FollowState* s,
+                                          const std::vector<TrackedMarker>& markers) const;
   // A marker measured from two views, one of them not whole, or with a merged blob's half
   // among too few whole views (`loose_pair[m]`: those views; empty for the rest), is loose
   // along their bisector by several millimetres per pixel its image is off (wrist markers
@@ -308,7 +320,7 @@ class MarkerTracker {
   // kTwoViewSearchAfterS, seen now by two cameras only: a point of two unused images that keeps
   // every learned steady distance to the measured markers and the pivots (two or more), and no
   // other's, takes the label.
-  void ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured, TrackedFrame* out);
+  void ReacquireFromTwoViews(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
   // Whether two views' rays cross at x at least two_view_min_angle_deg steeply.
   bool CrossSteeply(const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
   bool TwoViewsAgreeWithPrediction(const PreparedFrame& frame, const std::vector<RayView>& views,

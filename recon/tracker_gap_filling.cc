@@ -24,15 +24,18 @@ constexpr double kDonorFloorM = 0.0005;
 
 }  // namespace
 
-void MarkerTracker::FillLost(const PreparedFrame& frame, const FollowState& s, TrackedFrame* out) {
+void MarkerTracker::FillLost(const PreparedFrame& frame, FollowState* s, TrackedFrame* out) {
   bool any = false;
   for (int m = 0; m < num_markers(); ++m) {
-    any = any || s.measured[m];
-    if (s.measured[m]) continue;
+    any = any || s->measured[m];
+    if (s->measured[m]) continue;
     // Its images in cameras seeing it alone (one view, or views that did not agree: Fill keeps
     // only the rays that pass near where the other markers put it).
     TrackedMarker& tm = out->markers[m];
-    const auto filled = Fill(m, frame, s.views[m], out->markers);
+    const auto filled = KeptFill(m, frame, s, out->markers);
+    // A sliver's measurement set aside for its fill (WeighSliversAgainstFills) stood as
+    // measured for the fills so far; for those after it, it no longer does.
+    if (tm.state == MarkerState::kMeasured) ++s->fill_inputs;
     tm.state = filled ? MarkerState::kFilled : MarkerState::kMissing;
     tm.position = filled.value_or(last_[m].position);
     tm.cameras.clear();
@@ -210,6 +213,21 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
     }
   }
   return x;
+}
+
+std::optional<Eigen::Vector3d> MarkerTracker::KeptFill(
+    int m, const PreparedFrame& frame, FollowState* s,
+    const std::vector<TrackedMarker>& markers) const {
+  if (s->fill_at[m] != s->fill_inputs) {
+    s->fill[m] = Fill(m, frame, s->views[m], markers);
+    s->fill_at[m] = s->fill_inputs;
+  }
+#ifndef NDEBUG
+  // The kept fill is right only while fill_inputs counts every change a fill reads: builds with
+  // checks (the sanitized tests) compute it again and compare.
+  MOCAP_CHECK(Fill(m, frame, s->views[m], markers) == s->fill[m]);
+#endif
+  return s->fill[m];
 }
 
 Eigen::Vector3d MarkerTracker::CarriedGuess(int m, const std::vector<int>& carriers,

@@ -69,7 +69,7 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
     if (s->measured[m]) continue;
     PrepareGap(m);
     lost.push_back(m);
-    auto filled = Fill(m, *frame, s->views[m], out->markers);
+    auto filled = KeptFill(m, *frame, s, out->markers);
     if (!filled) filled = CarriedFromStartPose(m, s->measured, out->markers);
     guess.push_back(filled.value_or(last_[m].position));
   }
@@ -97,6 +97,7 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
       const Point3D p = ByWholeViews(*frame, points[assigned[r]]);
       MeasureAs(p, &out->markers[lost[r]]);
       s->measured[lost[r]] = true;
+      ++s->fill_inputs;  // a marker measured: the fills so far are computed again
       taken[assigned[r]] = true;
       good_now_[lost[r]] = AllWhole(*frame, p.views, options_.min_roundness);
     }
@@ -138,13 +139,12 @@ bool MarkerTracker::FillMayHaveDrifted(int m) const {
   return frames_ - last_measured_[m] > kTwoViewSearchAfterS * options_.fps;
 }
 
-void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool>* measured,
-                                          TrackedFrame* out) {
+void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, FollowState* s, TrackedFrame* out) {
   const int n = num_markers();
   if (!shape_ || steady_partners_.num_markers() != n) return;
   std::vector<int> sought;
   for (int m = 0; m < n; ++m) {
-    if (!(*measured)[m] && (last_measured_[m] < relabeled_at_ || FillMayHaveDrifted(m)))
+    if (!s->measured[m] && (last_measured_[m] < relabeled_at_ || FillMayHaveDrifted(m)))
       sought.push_back(m);
   }
   if (sought.empty()) return;
@@ -158,7 +158,7 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   for (size_t c = 0; c < shape.clusters.size(); ++c) {
     const SubjectShape::Cluster& cl = shape.clusters[c];
     bool all = true;
-    for (int k : cl.markers) all = all && (*measured)[k];
+    for (int k : cl.markers) all = all && s->measured[k];
     if (!all) continue;
     Eigen::Matrix3Xd from(3, cl.markers.size()), to(3, cl.markers.size());
     for (size_t k = 0; k < cl.markers.size(); ++k) {
@@ -175,7 +175,7 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   // How many learned distances point x keeps as marker m (steady partners measured now, pivots
   // of clusters measured whole); -1 where one is broken.
   auto held = [&](int m, const Eigen::Vector3d& x) {
-    int count = SteadyDistancesKept(m, x, *measured, out->markers);
+    int count = SteadyDistancesKept(m, x, s->measured, out->markers);
     if (count < 0) return -1;
     for (const SubjectShape::Pivot& pv : shape.pivots) {
       if (pv.marker != m) continue;
@@ -192,13 +192,13 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   std::vector<bool> free(points.size(), true);
   for (size_t i = 0; i < points.size(); ++i) {
     for (int k = 0; k < n && free[i]; ++k) {
-      free[i] = !(*measured)[k] ||
+      free[i] = !s->measured[k] ||
                 (out->markers[k].position - points[i].position).norm() >= options_.min_separation_m;
     }
   }
   std::vector<int> only(n, -1), fits(n, 0), takers(points.size(), 0);
   for (int m = 0; m < n; ++m) {
-    if ((*measured)[m]) continue;
+    if (s->measured[m]) continue;
     for (size_t i = 0; i < points.size(); ++i) {
       if (!free[i] || held(m, points[i].position) < 2) continue;
       only[m] = static_cast<int>(i);
@@ -209,7 +209,8 @@ void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, std::vector<bool
   for (int m : sought) {
     if (fits[m] != 1 || takers[only[m]] != 1) continue;
     MeasureAs(points[only[m]], &out->markers[m]);
-    (*measured)[m] = true;
+    s->measured[m] = true;
+    ++s->fill_inputs;  // as in ReacquireFromPoints
     velocity_[m].setZero();
   }
 }

@@ -234,13 +234,17 @@ void MarkerTracker::WeighSliversAgainstFills(const PreparedFrame& frame, FollowS
     s->views[m] = std::move(*s->slivers[m]);
     if (!s->measured[m]) continue;
     PrepareGap(m);
-    const auto filled = Fill(m, frame, s->views[m], out->markers);
+    const auto filled = KeptFill(m, frame, s, out->markers);
     // A sliver's centre lies within the marker's radius of the marker's: a right fill is within
     // its diameter of the measurement, and then the better place; one further off is the wrong one.
     if (!filled || (*filled - out->markers[m].position).norm() > markers_.diameter_m) continue;
     s->measured[m] = false;  // filled with the others (FillLost)
     s->loose_pair[m].clear();
+    // Its images no longer taken as whole, it pins the others' fills less (AddDonorSpheres):
+    // those computed so far are computed again. Its own does not read it.
+    if (good_now_[m]) ++s->fill_inputs;
     good_now_[m] = 0;
+    s->fill_at[m] = s->fill_inputs;
   }
 }
 

@@ -258,8 +258,8 @@ TEST(Reconstruction, LabelsComeBackAfterABlackoutOfASecondOrMore) {
 // the labels, dropped while no camera saw it, are taken again as it comes back, a part at a
 // time. Once it is back inside the volume, labels are right as after a blackout; inside the
 // volume, over the whole scenario, labels are as right as the nominal walk's (99.95%) and none
-// is another marker's. (Outside the volume, 1.5-4.6 m from its centre, the far cameras see the
-// feet too small and too few for that: that part is not scored here.)
+// is another marker's. Outside it, 1.5-4.6 m from its centre, where the far cameras see the
+// feet small and partly hidden, none is another marker's either and 99% are right.
 TEST(Reconstruction, LabelsComeBackAfterTheSubjectLeavesAndReturns) {
   const ScoredRun run = RunScored("leave_and_return.yaml");
   // Where it was out of every camera's sight long enough for the labels to go, and where it
@@ -295,6 +295,16 @@ TEST(Reconstruction, LabelsComeBackAfterTheSubjectLeavesAndReturns) {
   ASSERT_GT(inside, 0);
   EXPECT_GE(1.0 - static_cast<double>(wrong_inside) / inside, 0.9995);
   EXPECT_EQ(swapped_inside, 0);
+  // Outside the volume a user still takes the labels given, so they must be the right
+  // markers: a label on another marker is a swap, to be found and exchanged by hand in every
+  // frame it lasts, and it bends the solved skeleton meanwhile. A label 10 mm or more from
+  // any marker is a lesser fault (a foot's point from partly hidden images the far cameras see
+  // a few pixels across, one pixel 7-9 mm there) but still a spike to clean up: no more than 1
+  // in 100 of the labels given, the share the labels taken again after a blackout may miss
+  // (ExpectLabelsBackAfter).
+  ASSERT_GT(outside, 0);
+  EXPECT_EQ(swapped_outside, 0);
+  EXPECT_LE(static_cast<double>(wrong_outside) / outside, 0.01);
 }
 
 // The default run calibrates the rig from its own wand session first: here observed
