@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "capture/fake_gv_cameras.h"
+#include "capture/labelled_frames_test_support.h"
 #include "capture/live_rig.h"
 #include "capture/private_network_test_support.h"
 #include "core/error.h"
@@ -34,20 +35,7 @@ class PatternSource : public FrameSource {
     return set;
   }
   int num_cameras() const override { return cameras_; }
-  static Frame Make(int camera, int64_t id) {
-    Frame f;
-    f.camera = camera;
-    f.frame_id = id;
-    f.timestamp_s = id / 262.0;
-    f.image = Image(64, 48);
-    for (size_t i = 0; i < f.image.pixels.size(); ++i)
-      f.image.pixels[i] = static_cast<uint8_t>(i * 7 + camera * 31 + id * 3);
-    // Which camera and frame an image is, readable from any copy of it.
-    f.image.pixels[0] = static_cast<uint8_t>(camera);
-    f.image.pixels[1] = static_cast<uint8_t>(id & 0xff);
-    f.image.pixels[2] = static_cast<uint8_t>(id >> 8);
-    return f;
-  }
+  static Frame Make(int camera, int64_t id) { return LabelledFrame(camera, id, 262.0, 64, 48); }
 
  private:
   int cameras_, sets_;
@@ -93,8 +81,7 @@ TEST_F(FakeCameraNetwork, EveryFrameSetArrivesWholeAndInOrder) {
     ASSERT_EQ(set->frames.size(), static_cast<size_t>(kCameras)) << "set " << set->frame_id;
     for (const Frame& f : set->frames) {
       EXPECT_TRUE(f.image == PatternSource::Make(f.camera, expected).image)
-          << "camera " << f.camera << " set " << expected << " holds camera "
-          << int(f.image.pixels[0]) << "'s frame " << (f.image.pixels[1] | f.image.pixels[2] << 8);
+          << "camera " << f.camera << " set " << expected << " holds " << LabelOf(f.image);
     }
     ++expected;
   }
@@ -140,10 +127,8 @@ TEST_F(FakeCameraNetwork, ACameraThatVanishesIsFlaggedAndTakenBackWithoutLosingT
     EXPECT_EQ(set->frame_id, expected) << "a frame set was lost";
     bool has1 = false;
     for (const Frame& f : set->frames) {
-      // The pattern's first pixel tells which frame it is: (camera * 31 + id * 3) mod 256.
       EXPECT_TRUE(f.image == PatternSource::Make(f.camera, set->frame_id).image)
-          << "camera " << f.camera << " set " << set->frame_id << " holds camera "
-          << int(f.image.pixels[0]) << "'s frame " << (f.image.pixels[1] | f.image.pixels[2] << 8)
+          << "camera " << f.camera << " set " << set->frame_id << " holds " << LabelOf(f.image)
           << ", pixel 3 " << int(f.image.pixels[3]) << " expected "
           << int(PatternSource::Make(f.camera, set->frame_id).image.pixels[3]);
       has1 |= f.camera == 1;

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "capture/aravis_source.h"
+#include "capture/labelled_frames_test_support.h"
 #include "capture/live_rig.h"
 #include "capture/private_network_test_support.h"
 #include "core/error.h"
@@ -43,17 +44,7 @@ class NumberedSource : public FrameSource {
   int64_t asked() const { return asked_; }
 
   static Frame Make(int camera, int64_t id, double fps) {
-    Frame f;
-    f.camera = camera;
-    f.frame_id = id;
-    f.timestamp_s = id / fps;
-    f.image = Image(48, 32);
-    for (size_t i = 0; i < f.image.pixels.size(); ++i)
-      f.image.pixels[i] = static_cast<uint8_t>(i * 5 + camera * 43 + id * 11);
-    f.image.pixels[0] = static_cast<uint8_t>(camera);
-    f.image.pixels[1] = static_cast<uint8_t>(id & 0xff);
-    f.image.pixels[2] = static_cast<uint8_t>(id >> 8);
-    return f;
+    return LabelledFrame(camera, id, fps, 48, 32);
   }
 
  private:
@@ -121,8 +112,7 @@ TEST_F(FakeGvServing, EveryFrameIsServedOnceInOrderStampedWithItsIdOnTheRigsCloc
       ASSERT_EQ(static_cast<int>(got[k].frames.size()), cameras) << "set " << id;
       for (const Frame& f : got[k].frames) {
         EXPECT_TRUE(f.image == NumberedSource::Make(f.camera, id, fps).image)
-            << "camera " << f.camera << " set " << id << " holds camera " << int(f.image.pixels[0])
-            << "'s frame " << (f.image.pixels[1] | f.image.pixels[2] << 8);
+            << "camera " << f.camera << " set " << id << " holds " << LabelOf(f.image);
       }
     }
     const FakeGvCamerasStats stats = server.stats();

@@ -10,6 +10,7 @@
 #include <regex>
 
 #include "core/error.h"
+#include "scenarios/scenario_test_support.h"
 #include "sim/test_support.h"
 
 namespace mocap::scenarios {
@@ -128,19 +129,6 @@ std::string NestedBlock(std::string_view path, std::string_view key, const std::
   return text + indent + std::string(key) + ": " + value + "\n";
 }
 
-std::string LoadError(const std::string& text) {
-  const std::string dir = testing::TempDir() + "/scenario_keys_test_" + std::to_string(getpid());
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/keys.yaml";
-  std::ofstream(path) << text;
-  try {
-    LoadScenario(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // A value just past either end of a key's range (drawn), a whole number where one is asked.
 double DrawOutside(const TableKey& k, std::mt19937* rng) {
   std::uniform_real_distribution<double> past(1e-6, 10);
@@ -164,7 +152,7 @@ TEST(ScenarioKeys, EveryKeyRefusesValuesOutsideItsRangeWhereItStandsOnRandomDraw
         int line = 0;
         const std::string text =
             head + NestedBlock(block.path, k.key, Significant(value, 17), 3, &line);
-        const std::string msg = LoadError(text);
+        const std::string msg = LoadErrorOf(text, "keys.yaml");
         const std::string expected = "keys.yaml:" + std::to_string(line) + ": " +
                                      std::string(block.path) + "." + std::string(k.key) +
                                      ": must be " + k.range.Describe();

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "scenarios/scenario_test_support.h"
 #include "sim/test_support.h"
 
 namespace mocap::scenarios {
@@ -41,17 +42,7 @@ TEST(Scenario, GlBackendOverride) {
 }
 
 std::string ScenarioErrorOf(const std::string& text) {
-  // A folder of this process's own: ctest runs these tests side by side, each in a process.
-  const std::string dir = testing::TempDir() + "/scenario_test_" + std::to_string(getpid());
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/bad_scenario.yaml";
-  std::ofstream(path) << text;
-  try {
-    LoadScenario(path);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return LoadErrorOf(text, "bad_scenario.yaml");
 }
 
 TEST(Scenario, ErrorsNameFileLineAndKey) {
