@@ -25,8 +25,7 @@ constexpr std::string_view kRingKeys[] = {"cameras",   "radius_m", "height_m", "
                                           "k1_per_px2"};
 
 sim::PlacedCamera LoadPlacedCamera(const YamlNode& c, int index) {
-  c.RequireKeys({"name", "position_m", "look_at_m", "up", "width", "height", "focal_px",
-                 "principal_px", "model", "distortion"});
+  c.RequireKeys(ScenarioBlockAt("rig.camera_list").Keys());
   sim::PlacedCamera p;
   p.name = c.Get("name", ("cam" + std::to_string(index)).c_str());
   if (!c.Has("position_m") || !c.Has("look_at_m"))
@@ -128,7 +127,7 @@ std::vector<sim::ClipSpec> ParseClips(const YamlNode& motion, const Resolver& re
                                       uint64_t seed) {
   std::vector<sim::ClipSpec> clips;
   for (const YamlNode& clip : motion.Elements()) {
-    clip.RequireKeys({"type", "duration_s", "speed", "seed", "file", "bvh_scale"});
+    clip.RequireKeys(ScenarioBlockAt("motion").Keys());
     sim::ClipSpec c;
     c.type = clip["type"].AsString();
     c.duration_s = clip.Get("duration_s", c.type == "bvh" ? 0.0 : 2.0);
@@ -158,7 +157,7 @@ void ParseSubjectList(const YamlNode& root, const Resolver& resolve, Scenario* s
   s->subjects.clear();
   std::set<std::string> names;
   for (const YamlNode& entry : root["subjects"].Elements()) {
-    entry.RequireKeys({"name", "height_m", "start_xy_m", "heading_deg", "mark_xy_m", "motion"});
+    entry.RequireKeys(ScenarioBlockAt("subjects").Keys());
     ScenarioSubject subject;
     subject.name =
         entry.Has("name") ? entry["name"].AsString() : "S" + std::to_string(s->subjects.size() + 1);
@@ -184,8 +183,7 @@ void ParseSubject(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   if (listed) {
     subject.RequireKeys({"kind", "models_dir", "marker_set"});
   } else {
-    subject.RequireKeys(
-        {"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"});
+    subject.RequireKeys(ScenarioBlockAt("subject").Keys());
   }
   const std::string kind = subject.Get("kind", "humanoid");
   if (kind == "calibration_tools") {
@@ -211,7 +209,7 @@ void ParseMotion(const YamlNode& root, const Resolver& resolve, Scenario* s) {
       root["motion"].Fail("the calibration tools follow calibration_session, not motion clips");
     if (root.Has("calibration_session")) {
       const YamlNode c = root["calibration_session"];
-      c.RequireKeys({"lframe_s", "wand_s", "speed", "seed"});
+      c.RequireKeys(ScenarioBlockAt("calibration_session").Keys());
       sim::CalibrationMotionSpec& cs = s->calibration_session;
       cs.lframe_s = c.Get("lframe_s", cs.lframe_s);
       cs.wand_s = c.Get("wand_s", cs.wand_s);
@@ -427,7 +425,7 @@ void ParseCameraStressors(const YamlNode& st, Scenario* s) {
   };
   if (st.Has("camera_failures")) {
     for (const YamlNode& f : st["camera_failures"].Elements()) {
-      f.RequireKeys({"camera", "start_s", "duration_s"});
+      f.RequireKeys(ScenarioBlockAt("stressors.camera_failures").Keys());
       CameraFailure cf{camera_index(f), {f.Get("start_s", 0.0), f.Get("duration_s", 0.0)}};
       if (!(cf.span.start_s >= 0)) f["start_s"].Fail("must be 0 or more");
       if (!(cf.span.duration_s >= 0)) f["duration_s"].Fail("must be 0 (to the end) or more");
@@ -437,7 +435,7 @@ void ParseCameraStressors(const YamlNode& st, Scenario* s) {
   }
   if (st.Has("camera_bumps")) {
     for (const YamlNode& b : st["camera_bumps"].Elements()) {
-      b.RequireKeys({"camera", "start_s", "angle_deg", "axis"});
+      b.RequireKeys(ScenarioBlockAt("stressors.camera_bumps").Keys());
       CameraBump bump;
       bump.camera = camera_index(b);
       bump.start_s = b.Get("start_s", 0.0);
@@ -495,7 +493,7 @@ void ParseBodyAndRigStressors(const YamlNode& st, Scenario* s) {
 void ParseBlackouts(const YamlNode& st, Scenario* s) {
   if (st.Has("blackouts")) {
     for (const YamlNode& b : st["blackouts"].Elements()) {
-      b.RequireKeys({"start_s", "duration_s"});
+      b.RequireKeys(ScenarioBlockAt("stressors.blackouts").Keys());
       if (!b.Has("start_s") || !b.Has("duration_s"))
         b.Fail("a blackout needs start_s and duration_s");
       const TimeSpan span{b["start_s"].AsDouble(), b["duration_s"].AsDouble()};
@@ -570,7 +568,7 @@ void ParseThresholds(const YamlNode& root, Scenario* s) {
 }  // namespace
 
 sim::Prop LoadProp(const YamlNode& p) {
-  p.RequireKeys({"name", "shape", "position_m", "size_m"});
+  p.RequireKeys(ScenarioBlockAt("props").Keys());
   sim::Prop prop;
   prop.name = p["name"].AsString();
   prop.shape = p["shape"].AsString();

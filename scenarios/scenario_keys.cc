@@ -96,6 +96,23 @@ std::vector<ScenarioBlock> MakeScenarioBlocks() {
   ScenarioBlock ik = Block("ik", ik::IkOptionKeys(), d.ik.options, {"subject_file"});
   AddTable(IkSettingKeys(), d.ik, &ik);
   blocks.push_back(std::move(ik));
+  // Blocks read by hand (names, lists, places), their keys listed here once; a list's are each
+  // entry's.
+  blocks.push_back({"rig.camera_list",
+                    {},
+                    {"name", "position_m", "look_at_m", "up", "width", "height", "focal_px",
+                     "principal_px", "model", "distortion"}});
+  blocks.push_back({"subject",
+                    {},
+                    {"kind", "height_m", "models_dir", "marker_set", "start_xy_m", "heading_deg"}});
+  blocks.push_back(
+      {"subjects", {}, {"name", "height_m", "start_xy_m", "heading_deg", "mark_xy_m", "motion"}});
+  blocks.push_back({"motion", {}, {"type", "duration_s", "speed", "seed", "file", "bvh_scale"}});
+  blocks.push_back({"calibration_session", {}, {"lframe_s", "wand_s", "speed", "seed"}});
+  blocks.push_back({"props", {}, {"name", "shape", "position_m", "size_m"}});
+  blocks.push_back({"stressors.camera_failures", {}, {"camera", "start_s", "duration_s"}});
+  blocks.push_back({"stressors.camera_bumps", {}, {"camera", "start_s", "angle_deg", "axis"}});
+  blocks.push_back({"stressors.blackouts", {}, {"start_s", "duration_s"}});
   return blocks;
 }
 

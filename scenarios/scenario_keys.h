@@ -1,9 +1,11 @@
 #pragma once
-// The blocks of a scenario file that are read through options tables (core/option_table.h):
-// for each, the keys its tables set (each with the default a scenario without it gets) and the
-// keys scenario.cc reads by hand (names, paths, lists, ranges that depend on another key).
-// LoadScenario accepts exactly these keys in each block; scenario_keys_test.cc checks that
-// scenarios/README.md documents each of them, with its default, and no key they lack.
+// The blocks of a scenario file and their keys, each listed once: the keys its options tables set
+// (core/option_table.h; each with the default a scenario without it gets) and the keys
+// scenario.cc reads by hand (names, paths, lists, places, ranges that depend on another key); a
+// list's block holds each entry's keys. LoadScenario accepts exactly these keys in each block;
+// scenario_keys_test.cc checks that scenarios/README.md documents each of them (a table's with its
+// default) and no key they lack. (Not here: the top level's keys and the rigid bodies', whose
+// entries take one of three shapes.)
 
 #include <string>
 #include <string_view>
@@ -37,7 +39,7 @@ struct ScenarioBlock {
   std::vector<std::string_view> Keys() const;
 };
 
-// Every table-driven block, in file order.
+// Every block, the table-driven ones first.
 const std::vector<ScenarioBlock>& ScenarioBlocks();
 // The block at `path`; std::logic_error when there is none (a parser asking for a block the
 // list lacks is a bug).
