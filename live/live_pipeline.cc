@@ -80,10 +80,11 @@ LivePipeline::LivePipeline(const recon::Rig& calibrated, const MarkerSet& marker
 }
 
 SolvedFrame LivePipeline::SolveOne(SubjectFigure* s, int64_t frame_id,
-                                   const ik::MarkerFrame& frame) const {
+                                   ik::MarkerFrame frame) const {
   const auto t0 = std::chrono::steady_clock::now();
-  SolvedFrame solved{frame_id, s->solver->Solve(frame), 0};
+  SolvedFrame solved{frame_id, s->solver->Solve(frame), 0, {}};
   solved.ik_ms = MsSince(t0);
+  solved.frame = std::move(frame);
   return solved;
 }
 
@@ -93,7 +94,7 @@ void LivePipeline::Solve(int k, const recon::TrackedFrame& tracked,
   SubjectFigure& s = figures_[k];
   ik::MarkerFrame frame = ToMarkerFrame(tracked, options_.ik);
   if (s.solver) {
-    solved->push_back(SolveOne(&s, tracked.frame_id, frame));
+    solved->push_back(SolveOne(&s, tracked.frame_id, std::move(frame)));
     return;
   }
   const ik::SubjectMeasurer::Outcome outcome = s.measurer.Add(frame);
@@ -108,10 +109,10 @@ void LivePipeline::Solve(int k, const recon::TrackedFrame& tracked,
   s.subject = s.measurer.subject();
   s.solver.emplace(s.subject->figure, options_.ik);
   if (!options_.solve_waiting_frames) {
-    solved->push_back(SolveOne(&s, tracked.frame_id, frame));
+    solved->push_back(SolveOne(&s, tracked.frame_id, std::move(frame)));
     return;
   }
-  for (const auto& [id, waiting] : s.waiting) solved->push_back(SolveOne(&s, id, waiting));
+  for (auto& [id, waiting] : s.waiting) solved->push_back(SolveOne(&s, id, std::move(waiting)));
   s.waiting.clear();
 }
 

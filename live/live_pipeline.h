@@ -51,6 +51,7 @@ struct SolvedFrame {
   int64_t frame_id = 0;
   ik::IkResult figure;
   double ik_ms = 0;
+  ik::MarkerFrame frame;  // what it was solved from: the markers, weighted (ToMarkerFrame)
 };
 
 struct LiveResult {
@@ -106,7 +107,7 @@ class LivePipeline {
   // theirs before it), into `solved`; given-up frames' ids into `given_up`.
   void Solve(int k, const recon::TrackedFrame& tracked, std::vector<SolvedFrame>* solved,
              std::vector<int64_t>* given_up);
-  SolvedFrame SolveOne(SubjectFigure* s, int64_t frame_id, const ik::MarkerFrame& frame) const;
+  SolvedFrame SolveOne(SubjectFigure* s, int64_t frame_id, ik::MarkerFrame frame) const;
   LivePipelineOptions options_;
   ik::Figure reference_;
   recon::SubjectsTracker tracker_;

@@ -72,8 +72,7 @@ class FigureStage {
       pipeline_ms_.Add(front_ms);
       return;
     }
-    waiting_.push_back({tracked.frame_id, truth.frame_id, truth.qpos,
-                        live::ToMarkerFrame(tracked, ik_.options), front_ms});
+    waiting_.push_back({tracked.frame_id, truth.frame_id, truth.qpos, front_ms});
     if (!scorer_) {
       r_->subject_attempts = pipeline_.measurer(k_).attempts();
       r_->subject_first_failure = pipeline_.measurer(k_).first_failure();
@@ -125,7 +124,6 @@ class FigureStage {
     int64_t tracked_id;  // the pipeline's frame id
     int64_t frame_id;    // the twin's
     std::vector<double> qpos;
-    ik::MarkerFrame frame;
     double front_ms;
   };
   void Start(const ik::SubjectCalibration& subject) {
@@ -135,7 +133,7 @@ class FigureStage {
   void Score(const Waiting& w, const live::SolvedFrame& solved) {
     ik_ms_.Add(solved.ik_ms);
     pipeline_ms_.Add(w.front_ms + solved.ik_ms);
-    scorer_->Add(w.qpos.data(), solved.figure, w.frame);
+    scorer_->Add(w.qpos.data(), solved.figure, solved.frame);
     if (on_pose_) on_pose_(w.frame_id, solved.figure);
   }
   // The oldest `n` waiting frames will not be solved.
