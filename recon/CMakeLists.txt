@@ -1,5 +1,5 @@
 mocap_add_library(camera SRCS camera_models.cc rig.cc triangulation.cc DEPS mocap_core)
-mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc tracker_options.cc tracker_views.cc tracker_loose_pairs.cc
+mocap_add_library(reconstruction SRCS correspondence.cc assignment.cc tpose_labeler.cc marker_tracker.cc tracker_options.cc tracker_tuning.cc tracker_views.cc tracker_loose_pairs.cc
                   tracker_reacquisition.cc tracker_gap_filling.cc tracker_swaps.cc any_pose_labeler.cc any_pose_search.cc place_fit.cc
                   camera_watch.cc image_light.cc rigid_body.cc rigid_body_tracker.cc subjects_tracker.cc
                   DEPS mocap_camera)
@@ -14,7 +14,7 @@ mocap_add_test(calibration_accuracy_test SRCS calibration_accuracy_test.cc
                DEPS mocap_calibration mocap_scenarios mocap_sim_capture LABELS render TIMEOUT 1200 ONE_PROCESS)
 # The reconstruction units on synthetic frames of the ring rig (test_scene: their shared scene).
 mocap_add_test(reconstruction_test SRCS assignment_test.cc correspondence_test.cc tpose_labeler_test.cc
-               marker_tracker_test.cc tracker_options_test.cc tracker_views_test.cc tracker_gap_filling_test.cc tracker_reacquisition_test.cc
+               marker_tracker_test.cc tracker_options_test.cc tracker_tuning_test.cc tracker_views_test.cc tracker_gap_filling_test.cc tracker_reacquisition_test.cc
                tracker_loose_pairs_test.cc tracker_swaps_test.cc subjects_tracker_test.cc triangulation_test.cc test_scene.cc
                DEPS mocap_reconstruction mocap_sim)
 mocap_add_test(any_pose_labeler_test SRCS any_pose_labeler_test.cc any_pose_search_test.cc DEPS mocap_reconstruction mocap_sim)

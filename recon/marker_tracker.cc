@@ -121,9 +121,9 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vect
     if (labeled_) LearnClusterDistances(out.markers);
   } else {
     Follow(&prepared, &out);
-    UndoClusterSwaps(clusters_, cluster_distance_, &out.markers);
-    steady_swaps_ +=
-        UndoSteadySwaps(steady_partners_, options_.any_pose.noise_floor_m, &out.markers);
+    UndoClusterSwaps(clusters_, cluster_distance_, options_.tuning.swap_misfit_m, &out.markers);
+    steady_swaps_ += UndoSteadySwaps(steady_partners_, options_.any_pose.noise_floor_m,
+                                     options_.tuning.swap_sigmas, &out.markers);
   }
   if (labeled_) Complete(&out);
   out.labeled = labeled_;
@@ -375,7 +375,9 @@ void MarkerTracker::Complete(TrackedFrame* out) {
   // enough (labeling costs about 0.4 ms). A filled marker counts: after re-acquisition its fill
   // comes from before the blackout.
   const double dt = 1.0 / options_.fps;
-  if (out->unlabeled.empty() || (frames_ - last_completion_) * dt < kCompletionIntervalS) return;
+  if (out->unlabeled.empty() ||
+      (frames_ - last_completion_) * dt < options_.tuning.completion_interval_s)
+    return;
   const int n = num_markers();
   bool any_lost = false;
   for (const TrackedMarker& tm : out->markers)

@@ -54,6 +54,7 @@
 #include "recon/image_light.h"
 #include "recon/place_fit.h"
 #include "recon/tpose_labeler.h"
+#include "recon/tracker_tuning.h"
 
 namespace mocap::recon {
 
@@ -127,6 +128,7 @@ struct TrackerOptions {
   double new_points_within_m = 0;
   bool watch_cameras = true;  // flag bumped cameras, drop their points, re-aim them
   CameraWatchOptions camera_watch;
+  TrackerTuning tuning;  // the stages' numbers no scenario sets (recon/tracker_tuning.h)
   // Empty when valid, else a message naming the bad field: TrackerOptionKeys' ranges, then the
   // rules between fields and of the fields a scenario cannot set.
   std::string Validate() const;
@@ -138,10 +140,12 @@ const OptionTable<TrackerOptions>& TrackerOptionKeys();
 
 // Label swaps inside rigid clusters (the markers of one segment, three or more): where two
 // measured markers of a cluster fit the cluster's distances (`reference`, n x n, learned when
-// labeled; negative where unknown) clearly better exchanged, their labels are exchanged back.
-// Returns how many pairs were swapped back.
+// labeled; negative where unknown) clearly better exchanged (by more than `misfit_m`, root of the
+// summed squares, misfitting now: TrackerTuning::swap_misfit_m), their labels are exchanged
+// back. Returns how many pairs were swapped back.
 int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters,
-                     const Eigen::MatrixXd& reference, std::vector<TrackedMarker>* markers);
+                     const Eigen::MatrixXd& reference, double misfit_m,
+                     std::vector<TrackedMarker>* markers);
 
 // Every marker's steady partners: the pairs whose learned distance (`distance_mean`, n x n,
 // negative where unknown) varied by at most `max_steady_spread_m` (`distance_spread`). Built
@@ -162,9 +166,9 @@ SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean,
 // Label swaps across segments (a wrist marker taking the finger's point as the hand turns, a
 // wrist and a hip marker as the arm swings by), which no cluster sees: where two measured
 // markers fit their distances to their measured steady partners (misfits in spreads of at least
-// `noise_floor_m`, each partner's capped at 6) clearly better exchanged, they are exchanged
-// back. Returns how many pairs.
-int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m,
+// `noise_floor_m`, each partner's capped at `swap_sigmas`: TrackerTuning::swap_sigmas) clearly
+// better exchanged, they are exchanged back. Returns how many pairs.
+int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, double swap_sigmas,
                     std::vector<TrackedMarker>* markers);
 
 class MarkerTracker {
@@ -289,8 +293,8 @@ class MarkerTracker {
   // Whether a learned distance (mean, spread) holds at `distance`: within gate_sigmas spreads,
   // the spread at least the noise floor (any_pose options).
   bool DistanceHolds(double distance, double mean, double spread) const;
-  // Whether marker m has been out of sight long enough (kTwoViewSearchAfterS) for its fill to
-  // have drifted off its images.
+  // Whether marker m has been out of sight long enough (TrackerTuning::two_view_search_after_s) for
+  // its fill to have drifted off its images.
   bool FillMayHaveDrifted(int m) const;
   // Where marker m is by the start pose: its place when labeled there, carried rigidly by the
   // three markers measured now that stood nearest it (a rough guess, for re-acquisition only);
@@ -317,9 +321,9 @@ class MarkerTracker {
   int SteadyDistancesKept(int m, const Eigen::Vector3d& x, const std::vector<bool>& measured,
                           const std::vector<TrackedMarker>& markers) const;
   // Markers not seen since the labels were taken again in any pose, or lost for more than
-  // kTwoViewSearchAfterS, seen now by two cameras only: a point of two unused images that keeps
-  // every learned steady distance to the measured markers and the pivots (two or more), and no
-  // other's, takes the label.
+  // TrackerTuning::two_view_search_after_s, seen now by two cameras only: a point of two unused
+  // images that keeps every learned steady distance to the measured markers and the pivots (two or
+  // more), and no other's, takes the label.
   void ReacquireFromTwoViews(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
   // Whether two views' rays cross at x at least two_view_min_angle_deg steeply.
   bool CrossSteeply(const std::vector<RayView>& views, const Eigen::Vector3d& x) const;
@@ -402,8 +406,8 @@ class MarkerTracker {
   // A gap's parts, from the history before t0 (the window from `window_start`): the donors, the
   // markers whose distance to it held steadiest, nearer ones preferred;
   void ChooseDonors(int m, int64_t window_start, Gap* g) const;
-  // the pivots: its path in each rigid cluster's frame (every kPivotStride-th frame of the
-  // window) fitted by a sphere, |p - c|^2 = r^2 linear in (c, r^2 - |c|^2), a weak pull of c
+  // the pivots: its path in each rigid cluster's frame (every TrackerTuning::pivot_stride-th frame
+  // of the window) fitted by a sphere, |p - c|^2 = r^2 linear in (c, r^2 - |c|^2), a weak pull of c
   // towards the cluster keeping an arc (a hinge-like swing) from leaving c free;
   void FindPivots(int m, int64_t window_start, Gap* g) const;
   // how it was moving against its donors just before the gap (a joint turning): the rigid

@@ -52,9 +52,10 @@ void MarkerTracker::PrepareGap(int m) {
   g.key = last_measured_[m];
   const int64_t first = frames_ - static_cast<int64_t>(history_.size());
   // The last measurement from whole images, unless it is much older than the last one.
-  const int64_t t0 = last_good_[m] >= std::max(first, last_measured_[m] - kMaxGoodLagFrames)
-                         ? last_good_[m]
-                         : last_measured_[m];
+  const int64_t t0 =
+      last_good_[m] >= std::max(first, last_measured_[m] - options_.tuning.max_good_lag_frames)
+          ? last_good_[m]
+          : last_measured_[m];
   g.t0 = t0;
   if (t0 < 0 || t0 < first) return;
   g.at_t0 = history_[t0 - first].position[m];
@@ -91,15 +92,16 @@ void MarkerTracker::ChooseDonors(int m, int64_t window_start, Gap* g) const {
   }
   // Steadiest first, nearer ones preferred: when the body has barely moved (the start pose),
   // every marker looks steady, and only the near ones (its own limb) stay so when it moves.
-  auto rank = [](const Candidate& k) { return k.spread + kNearnessPerM * k.mean; };
+  const double nearness_per_m = options_.tuning.nearness_per_m;
+  auto rank = [nearness_per_m](const Candidate& k) { return k.spread + nearness_per_m * k.mean; };
   std::sort(c.begin(), c.end(),
             [&](const Candidate& a, const Candidate& b) { return rank(a) < rank(b); });
   // The steady ones (its segment's, and those across a joint it sits on), up to five; a donor
   // whose distance wandered (another limb) would drag it along. With none, the steadiest.
   for (const Candidate& k : c) {
     if (static_cast<int>(g->donors.size()) >= options_.fill_donors) break;
-    if (!g->donors.empty() && k.spread > kLooseSpreadM) continue;
-    g->steady.push_back(k.spread <= kSteadySpreadM || g->donors.empty());
+    if (!g->donors.empty() && k.spread > options_.tuning.loose_spread_m) continue;
+    g->steady.push_back(k.spread <= options_.tuning.steady_spread_m || g->donors.empty());
     g->donors.push_back(k.marker);
     g->distance.push_back(k.mean);
     g->weight.push_back(1.0 / (k.spread * k.spread + kDonorFloorM * kDonorFloorM));
@@ -119,7 +121,7 @@ void MarkerTracker::FindPivots(int m, int64_t window_start, Gap* g) const {
     Eigen::Matrix3Xd ref_cluster(3, cl.size());
     for (size_t k = 0; k < cl.size(); ++k) ref_cluster.col(k) = ref.position[cl[k]];
     std::vector<Eigen::Vector3d> path;
-    for (int64_t f = window_start; f <= g->t0; f += kPivotStride) {
+    for (int64_t f = window_start; f <= g->t0; f += options_.tuning.pivot_stride) {
       const History& h = history_[f - first];
       bool all = h.measured[m];
       for (int k : cl) all = all && h.measured[k];
@@ -131,8 +133,8 @@ void MarkerTracker::FindPivots(int m, int64_t window_start, Gap* g) const {
     }
     if (path.size() < 20) continue;
     const std::optional<FittedSphere> sphere =
-        FitSphere(path, ref_cluster.rowwise().mean(), kPivotRidge);
-    if (!sphere || sphere->rms > kSteadySpreadM || sphere->radius > 1.0) continue;
+        FitSphere(path, ref_cluster.rowwise().mean(), options_.tuning.pivot_ridge);
+    if (!sphere || sphere->rms > options_.tuning.steady_spread_m || sphere->radius > 1.0) continue;
     g->pivots.push_back({static_cast<int>(ci), sphere->centre, sphere->radius,
                          1.0 / (sphere->rms * sphere->rms + kDonorFloorM * kDonorFloorM)});
   }
@@ -140,14 +142,15 @@ void MarkerTracker::FindPivots(int m, int64_t window_start, Gap* g) const {
 
 void MarkerTracker::LearnRelativeVelocity(int m, Gap* g) const {
   const int64_t first = frames_ - static_cast<int64_t>(history_.size());
-  const int64_t back = g->t0 - kRelativeVelocityFrames;
+  const int64_t back = g->t0 - options_.tuning.relative_velocity_frames;
   if (back < first || g->donors.empty()) return;
   const History& earlier = history_[back - first];
   if (g->donors.size() < 3) {
     if (earlier.measured[m] && earlier.measured[g->donors[0]]) {
       const Eigen::Vector3d own = g->at_t0 - earlier.position[m];
       const Eigen::Vector3d donor = g->donor_at_t0[0] - earlier.position[g->donors[0]];
-      g->relative_velocity = (own - donor) * options_.fps / kRelativeVelocityFrames;
+      g->relative_velocity =
+          (own - donor) * options_.fps / options_.tuning.relative_velocity_frames;
     }
     return;
   }
@@ -162,7 +165,8 @@ void MarkerTracker::LearnRelativeVelocity(int m, Gap* g) const {
   const Eigen::Matrix4d t = RigidFit(from, to);
   const Eigen::Vector3d carried =
       t.topLeftCorner<3, 3>() * earlier.position[m] + t.topRightCorner<3, 1>();
-  g->relative_velocity = (g->at_t0 - carried) * options_.fps / kRelativeVelocityFrames;
+  g->relative_velocity =
+      (g->at_t0 - carried) * options_.fps / options_.tuning.relative_velocity_frames;
 }
 
 std::optional<Eigen::Vector3d> MarkerTracker::Fill(
@@ -193,7 +197,8 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
   // fill with nothing better: a pivot and a steady donor pin it far more truly.
   const bool pinned = !spheres.empty() && !steady_seen.empty();
   const double loose_share =
-      pinned ? 0.0 : std::clamp((frames_ - g.t0) / options_.fps / kLooseRampS, 0.0, 1.0);
+      pinned ? 0.0
+             : std::clamp((frames_ - g.t0) / options_.fps / options_.tuning.loose_ramp_s, 0.0, 1.0);
   AddDonorSpheres(g, seen, loose_share, markers, &spheres);
   // Two passes: the donors alone, then with the rays that pass near that answer (a ray far
   // from it is another marker's image or a ghost, and following it would run away).
@@ -201,8 +206,8 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
   x = FitSpheresAndLines(x, pull, spheres, {});
   std::vector<Line> near;
   for (const RayView& rv : rays) {
-    const Line l = RayLine(frame, rv, options_.min_roundness);
-    if (LineDistance(l, x) < kRayGateM) near.push_back(l);
+    const Line l = RayLine(frame, rv, options_);
+    if (LineDistance(l, x) < options_.tuning.ray_gate_m) near.push_back(l);
   }
   if (!near.empty()) x = FitSpheresAndLines(x, pull, spheres, near);
   // A fill on top of another marker's measured point has followed the wrong donors.
@@ -241,7 +246,8 @@ Eigen::Vector3d MarkerTracker::CarriedGuess(int m, const std::vector<int>& carri
   // Carried rigidly, plus the motion against the donors it had, for a while (joints turn back;
   // a tenth of a second of it at most).
   const int rigid = std::min<int>(3, static_cast<int>(carriers.size()));
-  const double elapsed = std::min((frames_ - g.t0) / options_.fps, kRelativeMotionHorizonS);
+  const double elapsed =
+      std::min((frames_ - g.t0) / options_.fps, options_.tuning.relative_motion_horizon_s);
   if (rigid == 3) {
     Eigen::Matrix3Xd from(3, 3), to(3, 3);
     for (int i = 0; i < 3; ++i) {
@@ -298,7 +304,9 @@ void MarkerTracker::AddDonorSpheres(const Gap& g, const std::vector<int>& seen, 
     // A donor measured from a partly hidden image is off by about a millimetre itself: its
     // distance pins the fill that much less (an elbow marker measured so dragged a wrist
     // marker's fill 1-2 mm along its one ray).
-    if (!good_now_[g.donors[k]]) w = 1 / (1 / w + kPartialDonorSigmaM * kPartialDonorSigmaM);
+    if (!good_now_[g.donors[k]])
+      w = 1 /
+          (1 / w + options_.tuning.partial_donor_sigma_m * options_.tuning.partial_donor_sigma_m);
     spheres->push_back({markers[g.donors[k]].position, g.distance[k], w});
   }
 }

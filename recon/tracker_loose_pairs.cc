@@ -34,7 +34,9 @@ std::vector<SteadyPartners::Partner> MarkerTracker::PinningPartners(
   if (steady_partners_.num_markers() != num_markers()) return out;
   for (int q = steady_partners_.first[m]; q < steady_partners_.first[m + 1]; ++q) {
     const SteadyPartners::Partner& pa = steady_partners_.partner[q];
-    if (!measured[pa.marker] || !PinsAcross(m, pa.marker) || pa.spread > kSteadySpreadM) continue;
+    if (!measured[pa.marker] || !PinsAcross(m, pa.marker) ||
+        pa.spread > options_.tuning.steady_spread_m)
+      continue;
     if (DistanceHolds((markers[pa.marker].position - x).norm(), pa.mean, pa.spread))
       out.push_back(pa);
   }
@@ -60,10 +62,9 @@ void MarkerTracker::PinLoosePairs(const PreparedFrame& frame,
   std::vector<std::vector<Line>> lines(n);
   for (int m : loose) {
     partners[m] = PinningPartners(m, (*markers)[m].position, measured, *markers);
-    for (const RayView& rv : loose_pair[m])
-      lines[m].push_back(RayLine(frame, rv, options_.min_roundness));
+    for (const RayView& rv : loose_pair[m]) lines[m].push_back(RayLine(frame, rv, options_));
   }
-  for (int sweep = 0; sweep < kPinSweeps; ++sweep) {
+  for (int sweep = 0; sweep < options_.tuning.pin_sweeps; ++sweep) {
     for (int m : loose) {
       // Pinned only by a partner measured otherwise: loose ones alone would drift together.
       if (Anchors(partners[m], loose_pair) == 0) continue;
@@ -73,7 +74,8 @@ void MarkerTracker::PinLoosePairs(const PreparedFrame& frame,
         spheres.push_back({(*markers)[pa.marker].position, pa.mean, 1 / (sigma * sigma)});
       }
       TrackedMarker& tm = (*markers)[m];
-      tm.position = FitSpheresAndLines(tm.position, kLoosePairPull, spheres, lines[m]);
+      tm.position =
+          FitSpheresAndLines(tm.position, options_.tuning.loose_pair_pull, spheres, lines[m]);
     }
   }
 }

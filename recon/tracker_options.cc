@@ -38,6 +38,7 @@ std::string TrackerOptions::Validate() const {
   if (min_learned_frames < 10) return "min_learned_frames must be at least 10";
   if (const std::string p = any_pose.Validate(); !p.empty()) return "any_pose: " + p;
   if (const std::string w = camera_watch.Validate(); !w.empty()) return "camera_watch: " + w;
+  if (const std::string t = tuning.Validate(); !t.empty()) return "tuning: " + t;
   return "";
 }
 

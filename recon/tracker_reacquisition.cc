@@ -81,7 +81,8 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
       const double age_s =
           last_measured_[lost[r]] < 0 ? 0 : (frames_ - last_measured_[lost[r]]) / options_.fps;
       const double gate =
-          std::min(options_.reacquire_gate_m + kReacquireGrowthMps * age_s, kReacquireGateMaxM);
+          std::min(options_.reacquire_gate_m + options_.tuning.reacquire_growth_mps * age_s,
+                   options_.tuning.reacquire_gate_max_m);
       for (size_t i = 0; i < points.size(); ++i) {
         const double d2 = (points[i].position - guess[r]).squaredNorm();
         // Where its fill has drifted, the nearest point can be another marker's: a point that
@@ -119,7 +120,7 @@ std::optional<Eigen::Vector3d> MarkerTracker::CarriedFromStartPose(
   std::vector<std::pair<double, int>> near;
   for (int q = 0; q < num_markers(); ++q) {
     const double d = (start_place_[q] - start_place_[m]).norm();
-    if (q != m && measured[q] && d <= kStartCarryReachM) near.push_back({d, q});
+    if (q != m && measured[q] && d <= options_.tuning.start_carry_reach_m) near.push_back({d, q});
   }
   if (near.size() < 3) return std::nullopt;
   std::partial_sort(near.begin(), near.begin() + 3, near.end());
@@ -130,13 +131,13 @@ std::optional<Eigen::Vector3d> MarkerTracker::CarriedFromStartPose(
   }
   // Three in a line leave it free to turn about them.
   const Eigen::Vector3d a = then.col(1) - then.col(0), b = then.col(2) - then.col(0);
-  if (a.cross(b).norm() < kStartCarryMinArea2M2) return std::nullopt;
+  if (a.cross(b).norm() < options_.tuning.start_carry_min_area2_m2) return std::nullopt;
   const Eigen::Matrix4d moved = RigidFit(then, now);
   return moved.topLeftCorner<3, 3>() * start_place_[m] + moved.topRightCorner<3, 1>();
 }
 
 bool MarkerTracker::FillMayHaveDrifted(int m) const {
-  return frames_ - last_measured_[m] > kTwoViewSearchAfterS * options_.fps;
+  return frames_ - last_measured_[m] > options_.tuning.two_view_search_after_s * options_.fps;
 }
 
 void MarkerTracker::ReacquireFromTwoViews(PreparedFrame* frame, FollowState* s, TrackedFrame* out) {

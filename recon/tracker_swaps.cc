@@ -18,7 +18,8 @@
 namespace mocap::recon {
 
 int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters,
-                     const Eigen::MatrixXd& reference, std::vector<TrackedMarker>* markers) {
+                     const Eigen::MatrixXd& reference, double misfit_m,
+                     std::vector<TrackedMarker>* markers) {
   std::vector<TrackedMarker>& mk = *markers;
   // Squared misfit of marker i's distances (placed at x) to the other measured cluster members.
   auto misfit = [&](const std::vector<int>& cl, int i, const Eigen::Vector3d& x, int skip) {
@@ -40,7 +41,7 @@ int UndoClusterSwaps(const std::vector<std::vector<int>>& clusters,
         const double now = misfit(cl, i, mk[i].position, j) + misfit(cl, j, mk[j].position, i);
         const double exchanged =
             misfit(cl, i, mk[j].position, j) + misfit(cl, j, mk[i].position, i);
-        if (now > kSwapMisfitM * kSwapMisfitM && exchanged < 0.25 * now) {
+        if (now > misfit_m * misfit_m && exchanged < 0.25 * now) {
           std::swap(mk[i], mk[j]);
           ++swaps;
         }
@@ -73,15 +74,15 @@ SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean,
   return s;
 }
 
-int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m,
+int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, double swap_sigmas,
                     std::vector<TrackedMarker>* markers) {
   std::vector<TrackedMarker>& mk = *markers;
   const int n = static_cast<int>(mk.size());
   if (steady.num_markers() != n) return 0;
   // Marker i placed at x: its squared misfit, in spreads, to its steady partners (not `skip`),
-  // how many there are, and how many misfit by kSwapSigmas or more. Each partner's term is
+  // how many there are, and how many misfit by swap_sigmas or more. Each partner's term is
   // capped there, so that a partner that is itself swapped (or badly measured) counts once.
-  const double cap = kSwapSigmas * kSwapSigmas;
+  const double cap = swap_sigmas * swap_sigmas;
   auto misfit = [&](int i, const Eigen::Vector3d& x, int skip, int* partners, int* far) {
     double e = 0;
     *partners = *far = 0;

@@ -273,8 +273,9 @@ void MarkerTracker::LearnNoise(const Eigen::Vector3d& innovation, const Point3D&
   // RMS reprojection error of n views: sigma^2 (2n - 3) / n for a noise of sigma per axis.
   const double pixel_var = point.residual_px * point.residual_px * n / (2 * n - 3);
   const double prediction_var = innovation.squaredNorm() / 3;
-  const double rate =
-      noise_samples_ < kMinNoiseSamples ? 1.0 / (noise_samples_ + 1) : kNoiseLearnRate;
+  const double rate = noise_samples_ < options_.tuning.min_noise_samples
+                          ? 1.0 / (noise_samples_ + 1)
+                          : options_.tuning.noise_learn_rate;
   pixel_var_ += rate * (pixel_var - pixel_var_);
   prediction_var_ += rate * (prediction_var - prediction_var_);
   ++noise_samples_;
@@ -288,7 +289,7 @@ const std::vector<double>* MarkerTracker::PartialViewWeights(const PreparedFrame
   for (const RayView& rv : v) {
     const bool w = IsWhole(frame, rv, options_.min_roundness);
     whole += w;
-    weights->push_back(w ? 1.0 : kPartialViewWeight);
+    weights->push_back(w ? 1.0 : options_.tuning.partial_view_weight());
   }
   return whole >= 2 ? weights : nullptr;
 }
@@ -327,14 +328,17 @@ double MarkerTracker::DropGatePx(size_t views, bool partial) const {
 }
 
 double MarkerTracker::WholeViewGatePx() const {
-  if (noise_samples_ < kMinNoiseSamples || !(pixel_var_ > 0)) return options_.view_outlier_px;
-  return std::min(options_.view_outlier_px, kViewOutlierSigmas * std::sqrt(pixel_var_));
+  if (noise_samples_ < options_.tuning.min_noise_samples || !(pixel_var_ > 0))
+    return options_.view_outlier_px;
+  return std::min(options_.view_outlier_px,
+                  options_.tuning.view_outlier_sigmas * std::sqrt(pixel_var_));
 }
 
 Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const Point3D& triangulated,
                                                            const Eigen::Vector3d& predicted) const {
   const Eigen::Vector3d& point = triangulated.position;
-  if (noise_samples_ < kMinNoiseSamples || !(pixel_var_ > 0) || !(prediction_var_ > 0))
+  if (noise_samples_ < options_.tuning.min_noise_samples || !(pixel_var_ > 0) ||
+      !(prediction_var_ > 0))
     return point;
   // The learned prediction error is the innovation's: the measurement's own noise is in it, so
   // the prediction is never trusted beyond what the measurements bear out.
@@ -350,8 +354,7 @@ Eigen::Vector3d MarkerTracker::WeighViewsAgainstPrediction(const Point3D& triang
 bool MarkerTracker::RaysPassNear(const PreparedFrame& frame, const std::vector<RayView>& views,
                                  const Eigen::Vector3d& x) const {
   for (const RayView& rv : views) {
-    if (LineDistance(RayLine(frame, rv, options_.min_roundness), x) > options_.two_view_weak_gate_m)
-      return false;
+    if (LineDistance(RayLine(frame, rv, options_), x) > options_.two_view_weak_gate_m) return false;
   }
   return true;
 }
