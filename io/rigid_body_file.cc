@@ -40,13 +40,19 @@ void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies,
   if (!file) throw RuntimeFailure(path + ": cannot write the rigid body file");
 }
 
+const std::vector<std::string_view>& RigidBodyKeys() {
+  static const std::vector<std::string_view> kKeys = {"name", "diameter_m", "pivot_m", "markers",
+                                                      "start_position_m"};
+  return kKeys;
+}
+
 recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry,
                                           const std::vector<std::string>& more_keys) {
   if (!entry.IsMap()) entry.Fail("expected a body: {name, markers, ...}");
+  const std::vector<std::string_view>& keys = RigidBodyKeys();
   for (const auto& [key, value] : entry.Entries()) {
-    static const std::set<std::string> kKeys = {"name", "diameter_m", "pivot_m", "markers",
-                                                "start_position_m"};
-    if (!kKeys.count(key) && std::find(more_keys.begin(), more_keys.end(), key) == more_keys.end())
+    if (std::find(keys.begin(), keys.end(), key) == keys.end() &&
+        std::find(more_keys.begin(), more_keys.end(), key) == more_keys.end())
       value.Fail("unknown key '" + key +
                  "' of a rigid body (name, diameter_m, pivot_m, markers, start_position_m)");
   }

@@ -13,6 +13,7 @@
 //                                      # of one layout apart)
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/yaml_util.h"
@@ -26,6 +27,8 @@ void WriteRigidBodies(const std::vector<recon::RigidBodyDefinition>& bodies,
 // Reads and validates (recon::ValidateRigidBody) every body; InputError naming the file, line
 // and body on bad content.
 std::vector<recon::RigidBodyDefinition> ReadRigidBodies(const std::string& path);
+// The keys of one entry of a `bodies:` list.
+const std::vector<std::string_view>& RigidBodyKeys();
 // One entry of a `bodies:` list (or of a scenario's `rigid_bodies:`, whose entries add the
 // keys in `more_keys`), validated; InputError naming the file, line and body.
 recon::RigidBodyDefinition ParseRigidBody(const YamlNode& entry,

@@ -181,7 +181,7 @@ void ParseSubject(const YamlNode& root, const Resolver& resolve, Scenario* s) {
   const YamlNode subject = root["subject"];
   const bool listed = root.Has("subjects");
   if (listed) {
-    subject.RequireKeys({"kind", "models_dir", "marker_set"});
+    subject.RequireKeys(ScenarioBlockAt("subject", "listed").Keys());
   } else {
     subject.RequireKeys(ScenarioBlockAt("subject").Keys());
   }
@@ -246,11 +246,11 @@ sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node,
   sim::RigidBodyPath path;
   const std::string type = node["type"].AsString();
   if (type == "still") {
-    node.RequireKeys({"type", "position_m", "rotation_deg"});
+    node.RequireKeys(ScenarioBlockAt("rigid_bodies.path", "still").Keys());
     path.position_m = node["position_m"].AsVector3();
     if (node.Has("rotation_deg")) path.rotation_deg = node["rotation_deg"].AsVector3();
   } else if (type == "figure_eight") {
-    node.RequireKeys({"type", "centre_m", "size_m", "height_m", "speed_mps"});
+    node.RequireKeys(ScenarioBlockAt("rigid_bodies.path", "figure_eight").Keys());
     path.type = sim::RigidBodyPathType::kFigureEight;
     const std::vector<double> centre = node["centre_m"].AsDoubles();
     if (centre.size() != 2)
@@ -264,7 +264,7 @@ sim::RigidBodyPath ParseRigidBodyPath(const YamlNode& node,
     if (!(path.speed_mps > 0 && path.speed_mps < 30))
       node["speed_mps"].Fail("expected a speed in (0, 30) m/s");
   } else if (type == "carried") {
-    node.RequireKeys({"type", "subject", "segment", "offset_m", "rotation_deg"});
+    node.RequireKeys(ScenarioBlockAt("rigid_bodies.path", "carried").Keys());
     path.type = sim::RigidBodyPathType::kCarried;
     size_t carrier = 0;  // the first subject unless named
     if (node.Has("subject")) {
@@ -296,7 +296,7 @@ void ParseRigidBodies(const YamlNode& root, const Resolver& resolve, Scenario* s
   for (const YamlNode& entry : root["rigid_bodies"].Elements()) {
     ScenarioRigidBody body;
     if (entry.Has("file")) {
-      entry.RequireKeys({"file", "name", "path"});
+      entry.RequireKeys(ScenarioBlockAt("rigid_bodies", "file").Keys());
       const std::string name = entry["name"].AsString();
       const std::vector<recon::RigidBodyDefinition> in_file =
           io::ReadRigidBodies(resolve(entry["file"].AsString()));
@@ -589,9 +589,7 @@ sim::Prop LoadProp(const YamlNode& p) {
 
 Scenario LoadScenario(const std::string& path) {
   const YamlNode root = YamlNode::LoadFile(path);
-  root.RequireKeys({"name", "seed", "rig", "subject", "subjects", "motion", "calibration_session",
-                    "props", "rigid_bodies", "sim", "render", "noise", "detection", "observation",
-                    "calibration", "stressors", "tracker", "ik", "thresholds"});
+  root.RequireKeys(ScenarioBlockAt("").Keys());
   Scenario s;
   s.file = path;
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "io/rigid_body_file.h"
+
 namespace mocap::scenarios {
 
 const OptionTable<CalibrationSettings>& CalibrationKeys() {
@@ -113,6 +115,28 @@ std::vector<ScenarioBlock> MakeScenarioBlocks() {
   blocks.push_back({"stressors.camera_failures", {}, {"camera", "start_s", "duration_s"}});
   blocks.push_back({"stressors.camera_bumps", {}, {"camera", "start_s", "angle_deg", "axis"}});
   blocks.push_back({"stressors.blackouts", {}, {"start_s", "duration_s"}});
+  // With a `subjects` list, the subject block says only what they are made of.
+  blocks.push_back({"subject", {}, {"kind", "models_dir", "marker_set"}, "listed"});
+  // A rigid body inline (as a rigid body file writes it) or a file's by name, and its path.
+  ScenarioBlock inline_body{"rigid_bodies", {}, io::RigidBodyKeys()};
+  inline_body.by_hand.push_back("path");
+  blocks.push_back(std::move(inline_body));
+  blocks.push_back({"rigid_bodies", {}, {"file", "name", "path"}, "file"});
+  blocks.push_back({"rigid_bodies.path", {}, {"type", "position_m", "rotation_deg"}, "still"});
+  blocks.push_back({"rigid_bodies.path",
+                    {},
+                    {"type", "centre_m", "size_m", "height_m", "speed_mps"},
+                    "figure_eight"});
+  blocks.push_back({"rigid_bodies.path",
+                    {},
+                    {"type", "subject", "segment", "offset_m", "rotation_deg"},
+                    "carried"});
+  // The top level: the scenario's name and seed, and its blocks.
+  blocks.push_back({"",
+                    {},
+                    {"name", "seed", "rig", "subject", "subjects", "motion", "calibration_session",
+                     "props", "rigid_bodies", "sim", "render", "noise", "detection", "observation",
+                     "calibration", "stressors", "tracker", "ik", "thresholds"}});
   return blocks;
 }
 
@@ -123,11 +147,13 @@ const std::vector<ScenarioBlock>& ScenarioBlocks() {
   return kBlocks;
 }
 
-const ScenarioBlock& ScenarioBlockAt(std::string_view path) {
+const ScenarioBlock& ScenarioBlockAt(std::string_view path, std::string_view shape) {
   for (const ScenarioBlock& b : ScenarioBlocks()) {
-    if (b.path == path) return b;
+    if (b.path == path && b.shape == shape) return b;
   }
-  throw std::logic_error("no scenario block '" + std::string(path) + "' in ScenarioBlocks");
+  throw std::logic_error("no scenario block '" + std::string(path) +
+                         (shape.empty() ? "" : "' (" + std::string(shape) + ")") +
+                         "' in ScenarioBlocks");
 }
 
 }  // namespace mocap::scenarios

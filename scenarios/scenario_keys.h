@@ -4,8 +4,9 @@
 // scenario.cc reads by hand (names, paths, lists, places, ranges that depend on another key); a
 // list's block holds each entry's keys. LoadScenario accepts exactly these keys in each block;
 // scenario_keys_test.cc checks that scenarios/README.md documents each of them (a table's with its
-// default) and no key they lack. (Not here: the top level's keys and the rigid bodies', whose
-// entries take one of three shapes.)
+// default) and no key they lack. The top level is the block at "" (the empty path); where a
+// block's entries take several shapes (a rigid body given inline or from a file, its path's
+// type), each shape is a block of its own at the same path.
 
 #include <string>
 #include <string_view>
@@ -32,17 +33,18 @@ struct TableKey {
 };
 
 struct ScenarioBlock {
-  std::string_view path;  // "tracker", "stressors.soft_tissue"
+  std::string_view path;  // "tracker", "stressors.soft_tissue"; "": the top level
   std::vector<TableKey> tabled;
   std::vector<std::string_view> by_hand;
+  std::string_view shape = {};  // which of an entry's shapes (a rigid body's path: still, ...)
   // Every key the block accepts: the tables', then those read by hand.
   std::vector<std::string_view> Keys() const;
 };
 
 // Every block, the table-driven ones first.
 const std::vector<ScenarioBlock>& ScenarioBlocks();
-// The block at `path`; std::logic_error when there is none (a parser asking for a block the
-// list lacks is a bug).
-const ScenarioBlock& ScenarioBlockAt(std::string_view path);
+// The block at `path` (of that `shape`); std::logic_error when there is none (a parser asking
+// for a block the list lacks is a bug).
+const ScenarioBlock& ScenarioBlockAt(std::string_view path, std::string_view shape = {});
 
 }  // namespace mocap::scenarios

@@ -42,17 +42,29 @@ bool Names(const ReadmeRow& row, const std::string& key) {
   return std::find(row.keys.begin(), row.keys.end(), key) != row.keys.end();
 }
 
-// The row documenting `block.key`: the one naming it, or the block's own row where that lists
-// the block's keys in its text ("`stressors.soft_tissue` | `{mm_per_rad, max_mm}` ...").
+// The row documenting `block.key`: the one naming it, or the row of the block or of a block
+// holding it where that lists the keys in its text ("`stressors.soft_tissue` |
+// `{mm_per_rad, max_mm}` ...", "`rigid_bodies` | ... `path`: `{type: still, position_m, ...`").
+// A top-level key that is a block is documented by the rows of its keys (`rig.radius_m`).
 const ReadmeRow* RowOf(const std::vector<ReadmeRow>& rows, std::string_view block,
                        std::string_view key) {
-  const std::string path = std::string(block) + "." + std::string(key);
+  const std::string path =
+      block.empty() ? std::string(key) : std::string(block) + "." + std::string(key);
   for (const ReadmeRow& row : rows) {
     if (Names(row, path)) return &row;
+    if (block.empty()) {
+      for (const std::string& k : row.keys) {
+        if (k.starts_with(path + ".")) return &row;
+      }
+    }
   }
   const std::regex word("\\b" + std::string(key) + "\\b");
-  for (const ReadmeRow& row : rows) {
-    if (Names(row, std::string(block)) && std::regex_search(row.text, word)) return &row;
+  for (std::string enclosing(block); !enclosing.empty();) {
+    for (const ReadmeRow& row : rows) {
+      if (Names(row, enclosing) && std::regex_search(row.text, word)) return &row;
+    }
+    const size_t dot = enclosing.rfind('.');
+    enclosing.resize(dot == std::string::npos ? 0 : dot);
   }
   return nullptr;
 }
@@ -76,7 +88,8 @@ TEST(ScenarioKeys, TheReadmeDocumentsEveryKeyOfEveryBlockWithItsDefault) {
   for (const ScenarioBlock& block : ScenarioBlocks()) {
     for (std::string_view key : block.Keys()) {
       EXPECT_NE(RowOf(rows, block.path, key), nullptr)
-          << "scenarios/README.md has no row for " << block.path << "." << key;
+          << "scenarios/README.md has no row for "
+          << (block.path.empty() ? "" : std::string(block.path) + ".") << key;
     }
     for (const TableKey& k : block.tabled) {
       const ReadmeRow* row = RowOf(rows, block.path, k.key);
@@ -100,7 +113,14 @@ TEST(ScenarioKeys, TheReadmeNamesNoKeyABlockRefuses) {
         if (name.starts_with(prefix) && (!owner || block.path.size() > owner->path.size()))
           owner = &block;
       }
-      if (owner == nullptr) continue;
+      if (owner == nullptr) {
+        // A key of no block's: a top-level one.
+        const std::vector<std::string_view> top = ScenarioBlockAt("").Keys();
+        const std::string head = name.substr(0, name.find('.'));
+        EXPECT_NE(std::find(top.begin(), top.end(), head), top.end())
+            << "scenarios/README.md documents " << name << ", which a scenario does not accept";
+        continue;
+      }
       const std::string key = name.substr(owner->path.size() + 1);
       const std::vector<std::string_view> keys = owner->Keys();
       EXPECT_NE(std::find(keys.begin(), keys.end(), key), keys.end())
@@ -167,6 +187,35 @@ TEST(ScenarioKeys, EveryKeyRefusesValuesOutsideItsRangeWhereItStandsOnRandomDraw
 TEST(ScenarioKeys, AskingForABlockTheListLacksIsABug) {
   EXPECT_THROW(ScenarioBlockAt("trackr"), std::logic_error);
   EXPECT_EQ(ScenarioBlockAt("tracker").path, "tracker");
+  // A block of several shapes is asked for by its shape.
+  EXPECT_THROW(ScenarioBlockAt("rigid_bodies.path"), std::logic_error);
+  EXPECT_EQ(ScenarioBlockAt("rigid_bodies.path", "still").shape, "still");
+}
+
+// A rigid body's path of one type refuses the keys only another type takes, at their line,
+// listing its own.
+TEST(ScenarioKeys, ARigidBodysPathRefusesAnotherTypesKeys) {
+  const std::string head =
+      "name: shapes\nrig: {cameras: 6}\nsubject: {height_m: 1.7, models_dir: " + sim::RepoRoot() +
+      "/models, marker_set: " + sim::RepoRoot() +
+      "/models/markers.yaml}\nmotion:\n  - {type: walk, duration_s: 1.0}\nrigid_bodies:\n"
+      "  - name: box\n    markers: [[0, 0, 0], [0.1, 0, 0], [0, 0.07, 0], [0, 0, 0.05]]\n";
+  const std::vector<std::string> shapes = {"still", "figure_eight", "carried"};
+  for (const std::string& shape : shapes) {
+    const ScenarioBlock& own = ScenarioBlockAt("rigid_bodies.path", shape);
+    for (const std::string& other : shapes) {
+      for (std::string_view key : ScenarioBlockAt("rigid_bodies.path", other).Keys()) {
+        const std::vector<std::string_view> keys = own.Keys();
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+        const std::string error = LoadErrorOf(
+            head + "    path: {type: " + shape + ", " + std::string(key) + ": 1}\n", "shapes.yaml");
+        EXPECT_NE(error.find("shapes.yaml:9: rigid_bodies[0].path." + std::string(key) +
+                             ": unknown key (known: type, "),
+                  std::string::npos)
+            << shape << " with " << key << ": " << error;
+      }
+    }
+  }
 }
 
 }  // namespace
