@@ -400,6 +400,53 @@ void ShowProgress(int64_t frame_id, double fps, const LatestTimes& latest,
                latest.stream, latest.latency, source.Health().c_str());
 }
 
+// What a session writes as it goes, in `out`: markers.csv, markers.c3d, rigid_bodies.csv (with
+// bodies), each subject's joints, the calibration beside them (`mocap view` draws the cameras
+// from it), and blobs.bin from the first frame set recorded.
+class SessionRecordings {
+ public:
+  SessionRecordings(const std::string& out, const Setup& setup,
+                    const std::vector<std::string>& labels,
+                    const std::vector<std::string>& body_names, const live::LivePipeline& pipeline)
+      : out_(out),
+        cameras_(static_cast<int>(setup.calibration.cameras.size())),
+        markers_csv_(out + "/markers.csv", labels),
+        markers_c3d_(out + "/markers.c3d", setup.calibration.fps, labels),
+        joints_(JointsWriters(out, setup.options.subjects, pipeline)) {
+    if (!body_names.empty()) bodies_csv_.emplace(out + "/rigid_bodies.csv", body_names);
+    io::WriteCalibration(setup.calibration, out + "/calibration.yaml");
+  }
+  // The set's blobs as they came (before they are processed).
+  void RecordBlobs(const BlobSet& set) {
+    if (!blobs_) blobs_ = std::make_unique<io::BlobFileWriter>(out_ + "/blobs.bin", cameras_);
+    blobs_->Write(set.blobs, set.timestamp_s);
+  }
+  // What the pipeline made of the set: its markers (`rec`), bodies and figures.
+  void Append(const BlobSet& set, const io::MarkerRecordingFrame& rec, const live::LiveResult& r) {
+    markers_csv_.Append(set.blobs.frame_id, rec);
+    markers_c3d_.Append(set.blobs.frame_id, rec);
+    if (bodies_csv_) bodies_csv_->Append(set.blobs.frame_id, set.timestamp_s, r.bodies);
+    for (size_t k = 0; k < r.figures.size(); ++k) {
+      if (r.figures[k]) joints_[k].Append(set.blobs.frame_id, *r.figures[k]);
+    }
+  }
+  void Close() {
+    markers_csv_.Close();
+    if (blobs_) blobs_->Close();
+    markers_c3d_.Close();
+    if (bodies_csv_) bodies_csv_->Close();
+  }
+
+ private:
+  std::string out_;
+  int cameras_;
+  io::MarkersCsvWriter markers_csv_;
+  io::C3dWriter markers_c3d_;
+  std::vector<figure_io::JointsCsvWriter> joints_;
+  std::optional<io::RigidBodiesCsvWriter> bodies_csv_;
+  std::unique_ptr<io::BlobFileWriter> blobs_;
+};
+
 // Rank 0 or the single process: reconstruct, solve, stream, record, show.
 int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
           const std::atomic<bool>* stop, int controller_rank) {
@@ -418,14 +465,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
   std::vector<std::string> body_names;
   for (const recon::RigidBodyDefinition& b : setup.options.rigid_bodies)
     body_names.push_back(b.name);
-  io::MarkersCsvWriter markers_csv(a.out + "/markers.csv", labels);
-  std::optional<io::RigidBodiesCsvWriter> bodies_csv;
-  if (!body_names.empty()) bodies_csv.emplace(a.out + "/rigid_bodies.csv", body_names);
-  io::C3dWriter markers_c3d(a.out + "/markers.c3d", setup.calibration.fps, labels);
-  std::vector<figure_io::JointsCsvWriter> joints = JointsWriters(a.out, subjects, pipeline);
-  // The calibration beside the recordings: `mocap view` draws the cameras from it.
-  io::WriteCalibration(setup.calibration, a.out + "/calibration.yaml");
-  std::unique_ptr<io::BlobFileWriter> blobs;
+  SessionRecordings recordings(a.out, setup, labels, body_names, pipeline);
   bool recording_blobs = a.record_blobs;
   std::optional<view::LiveFeed> web;
   if (a.web_port >= 0) OpenWebFeed(a, setup.calibration, labels, stop, &web);
@@ -446,10 +486,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
     if (frames > 0 && set->blobs.frame_id > last_id + 1)
       ids_skipped += set->blobs.frame_id - last_id - 1;
     last_id = set->blobs.frame_id;
-    if (recording_blobs) {
-      if (!blobs) blobs = std::make_unique<io::BlobFileWriter>(a.out + "/blobs.bin", cameras);
-      blobs->Write(set->blobs, set->timestamp_s);
-    }
+    if (recording_blobs) recordings.RecordBlobs(*set);
     const live::LiveResult r = pipeline.Process(set->blobs);
     const auto s0 = Clock::now();
     if (osc) osc->Send(ToStreamFrame(*set, r, labels, body_names, subjects, setup.vmc_subject));
@@ -458,13 +495,8 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
                              MsSince(s0), (sent - set->first_arrival_s) * 1000};
     times.Add(latest, r.figure.has_value(), (sent - set->complete_s) * 1000);
     // Recordings after the stream: they are not on the latency path.
-    io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
-    markers_csv.Append(set->blobs.frame_id, rec);
-    markers_c3d.Append(set->blobs.frame_id, rec);
-    if (bodies_csv) bodies_csv->Append(set->blobs.frame_id, set->timestamp_s, r.bodies);
-    for (size_t k = 0; k < r.figures.size(); ++k) {
-      if (r.figures[k]) joints[k].Append(set->blobs.frame_id, *r.figures[k]);
-    }
+    const io::MarkerRecordingFrame rec = live::ToRecordingFrame(r.tracked);
+    recordings.Append(*set, rec, r);
     if (r.figure && controller_rank > 0)
       SendToController(set->blobs.frame_id, *r.figure, pipeline.reference(), controller_rank);
     if (web) {
@@ -485,10 +517,7 @@ int Serve(BlobSetSource* source, const Setup& setup, const LiveArgs& a,
   if (tty) std::fprintf(stderr, "\n");
   if (controller_rank > 0)
     MPI_Send(nullptr, 0, MPI_DOUBLE, controller_rank, kTagEnd, MPI_COMM_WORLD);
-  markers_csv.Close();
-  if (blobs) blobs->Close();
-  markers_c3d.Close();
-  if (bodies_csv) bodies_csv->Close();
+  recordings.Close();
   const SessionCounts counts{frames, ids_skipped,
                              std::chrono::duration<double>(Clock::now() - t0).count()};
   const nlohmann::json m =
