@@ -17,13 +17,6 @@
 
 namespace mocap::recon {
 
-namespace {
-
-// A donor's weight floor: its distance is never taken as surer than half a millimetre.
-constexpr double kDonorFloorM = 0.0005;
-
-}  // namespace
-
 void MarkerTracker::FillLost(const PreparedFrame& frame, FollowState* s, TrackedFrame* out) {
   bool any = false;
   for (int m = 0; m < num_markers(); ++m) {
@@ -104,7 +97,8 @@ void MarkerTracker::ChooseDonors(int m, int64_t window_start, Gap* g) const {
     g->steady.push_back(k.spread <= options_.tuning.steady_spread_m || g->donors.empty());
     g->donors.push_back(k.marker);
     g->distance.push_back(k.mean);
-    g->weight.push_back(1.0 / (k.spread * k.spread + kDonorFloorM * kDonorFloorM));
+    g->weight.push_back(1.0 / (k.spread * k.spread +
+                               options_.tuning.donor_floor_m * options_.tuning.donor_floor_m));
     g->donor_at_t0.push_back(ref.position[k.marker]);
   }
 }
@@ -136,7 +130,8 @@ void MarkerTracker::FindPivots(int m, int64_t window_start, Gap* g) const {
         FitSphere(path, ref_cluster.rowwise().mean(), options_.tuning.pivot_ridge);
     if (!sphere || sphere->rms > options_.tuning.steady_spread_m || sphere->radius > 1.0) continue;
     g->pivots.push_back({static_cast<int>(ci), sphere->centre, sphere->radius,
-                         1.0 / (sphere->rms * sphere->rms + kDonorFloorM * kDonorFloorM)});
+                         1.0 / (sphere->rms * sphere->rms +
+                                options_.tuning.donor_floor_m * options_.tuning.donor_floor_m)});
   }
 }
 

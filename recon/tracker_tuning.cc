@@ -23,6 +23,7 @@ const OptionTable<TrackerTuning>& TrackerTuningRanges() {
       {"max_good_lag_frames", &T::max_good_lag_frames, Closed(0, kNoEnd)},
       {"steady_spread_m", &T::steady_spread_m, Positive(), "m"},
       {"loose_spread_m", &T::loose_spread_m, Positive(), "m"},
+      {"donor_floor_m", &T::donor_floor_m, Positive(), "m"},
       {"nearness_per_m", &T::nearness_per_m, Closed(0, kNoEnd)},
       {"loose_ramp_s", &T::loose_ramp_s, Positive(), "s"},
       {"ray_gate_m", &T::ray_gate_m, Positive(), "m"},

@@ -61,6 +61,8 @@ struct TrackerTuning {
   // is.
   double steady_spread_m = 0.0015;
   double loose_spread_m = 0.010;
+  // A donor's weight floor: its distance is never taken as surer than this (m).
+  double donor_floor_m = 0.0005;
   // Ranking donors: a metre of distance counts as this much spread (m).
   double nearness_per_m = 0.005;
   // Loose donors join a fill as its gap begins, fully this much later (s).
