@@ -19,9 +19,10 @@ int RunOne(const scenarios::Scenario& base, const SweepArgs& a) {
   nlohmann::json drawn;
   const scenarios::Scenario s =
       scenarios::DrawCase(base, a.seed, a.only, a.only < a.rendered, &redrawn, &drawn);
-  const nlohmann::json metrics = scenarios::RunMetrics(s, scenarios::RunPipeline(s));
+  // The draw is written first: a case whose run throws is still there to look at.
   std::ofstream(a.out + "/case.json")
       << nlohmann::json{{"index", a.only}, {"drawn", drawn}, {"redrawn", redrawn}}.dump(2) << "\n";
+  const nlohmann::json metrics = scenarios::RunMetrics(s, scenarios::RunPipeline(s));
   std::ofstream(a.out + "/metrics.json") << metrics.dump(2) << "\n";
   const scenarios::SweepCase c = scenarios::JudgeCase(metrics);
   std::printf("case %d: %s%s%s\n", a.only, c.pass ? "pass" : "FAIL ",

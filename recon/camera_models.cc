@@ -1,7 +1,10 @@
 #include "recon/camera_models.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "core/error.h"
 
@@ -112,6 +115,56 @@ float RoundnessAgainstWhole(const Camera& camera, float roundness, const Eigen::
 
 bool RoundAsWhole(const Camera& camera, float roundness, const Eigen::Vector2d& xn, double least) {
   return roundness >= least || RoundnessAgainstWhole(camera, roundness, xn) >= least;
+}
+
+namespace {
+
+// Why the lens does not map the rays out to `pixel` (on the image's border) one to one, with
+// room to spare; empty when it does.
+std::string FoldAt(const Camera& camera, const Eigen::Vector2d& pixel) {
+  constexpr double kRoundTripPx = 0.01;
+  constexpr int kSteps = 32;  // along the ray from the axis out
+  // The lens must keep turning outwards a little beyond its image: a lens that folds just at
+  // its border is one small change (a spread, a refit) from folding inside it, and near the
+  // fold undistortion is ill-conditioned.
+  constexpr double kBeyondBorder = 1.05;
+  const Eigen::Vector2d centre(camera.cx(), camera.cy());
+  const Eigen::Vector2d beyond = centre + kBeyondBorder * (pixel - centre);
+  const Eigen::Vector2d ray = CamFromImg(camera, beyond);
+  const Eigen::Vector2d back = ImgFromCam(camera, Eigen::Vector3d(ray.x(), ray.y(), 1));
+  auto where = [&] {
+    char text[64];
+    std::snprintf(text, sizeof(text), "pixel (%.1f, %.1f)", pixel.x(), pixel.y());
+    return std::string(text);
+  };
+  bool folds = !ray.allFinite() || !((back - beyond).norm() < kRoundTripPx);
+  for (int k = 1; k <= kSteps && !folds; ++k) {
+    folds = !(PixelJacobian(camera, ray * (static_cast<double>(k) / kSteps)).determinant() > 0);
+  }
+  if (!folds) return "";
+  return "the distortion folds the image back on itself near " + where() +
+         " (too strong for this field of view; a lens must turn its image outwards to 5% "
+         "beyond the border)";
+}
+
+}  // namespace
+
+std::string LensProblem(const Camera& camera) {
+  const double right = camera.width - 0.5, bottom = camera.height - 0.5;
+  constexpr double kStepPx = 8;
+  for (double u = -0.5;; u = std::min(u + kStepPx, right)) {
+    for (const double v : {-0.5, bottom}) {
+      if (std::string fold = FoldAt(camera, {u, v}); !fold.empty()) return fold;
+    }
+    if (u == right) break;
+  }
+  for (double v = -0.5;; v = std::min(v + kStepPx, bottom)) {
+    for (const double u : {-0.5, right}) {
+      if (std::string fold = FoldAt(camera, {u, v}); !fold.empty()) return fold;
+    }
+    if (v == bottom) break;
+  }
+  return "";
 }
 
 }  // namespace mocap::recon

@@ -128,7 +128,7 @@ struct BrownConradyModel {
   static void CamFromImg(const T* params, const T& u, const T& v, T* x, T* y) {
     const T xd = (u - params[2]) / params[0];
     const T yd = (v - params[3]) / params[1];
-    T xn = xd, yn = yd;
+    T xn = xd, yn = yd, last_xn(0.0), last_yn(0.0);  // the axis: before the first step
     const T h(1e-7);
     for (int i = 0; i < 20; ++i) {
       T fx, fy, fxa, fya, fxb, fyb;
@@ -139,6 +139,16 @@ struct BrownConradyModel {
       const T j01 = (fxb - fx) / h, j11 = (fyb - fy) / h;
       const T ex = fx - xd, ey = fy - yd;
       const T det = j00 * j11 - j01 * j10;
+      if (!(det > T(0))) {
+        // Past the fold of a strongly distorted lens (the image turns back there): half way
+        // back to the last point (the axis, at the start), so that Newton stays on the branch
+        // that starts at the axis.
+        xn = T(0.5) * (xn + last_xn);
+        yn = T(0.5) * (yn + last_yn);
+        continue;
+      }
+      last_xn = xn;
+      last_yn = yn;
       xn = xn - (j11 * ex - j01 * ey) / det;
       yn = yn - (-j10 * ex + j00 * ey) / det;
     }
@@ -203,5 +213,13 @@ Eigen::Vector2d ImgFromCam(const Camera& camera, const Eigen::Vector3d& p_in_cam
 Eigen::Vector2d CamFromImg(const Camera& camera, const Eigen::Vector2d& pixel);
 // Pixels per unit of the normalized ray at `xn`: d ImgFromCam / d (x/z, y/z).
 Eigen::Matrix2d PixelJacobian(const Camera& camera, const Eigen::Vector2d& xn);
+
+// Empty when the lens maps its whole image one to one, as a real lens does, with room to spare:
+// out to 5% beyond the border, each pixel's ray projects back onto it and the image turns
+// outwards all along the way there from the optical axis (the pixel Jacobian's determinant
+// stays positive). Otherwise names the border pixel where it does not: distortion too strong
+// for the field of view folds the image back on itself, and rays beyond the fold would land
+// inside the image again.
+std::string LensProblem(const Camera& camera);
 
 }  // namespace mocap::recon

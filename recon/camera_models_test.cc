@@ -174,6 +174,80 @@ TEST_P(WholeRoundness, RoundAsWholeReadsAsTheRoundnessAgainstAWholeImage) {
   EXPECT_GT(differ_from_raw, 0);  // the lens's word mattered in some draws
 }
 
+// Whether a radial Brown-Conrady lens (no tangential terms) maps its image one to one, with 5%
+// to spare, by walking the distorted radius out from the axis: it must reach 1.05 times the
+// farthest corner's before it turns back.
+bool RadialLensReachesItsCorner(const Camera& c) {
+  const double k1 = c.params[4], k2 = c.params[5], k3 = c.params[8];
+  const double corner = 1.05 * std::hypot(std::max(c.cx() + 0.5, c.width - 0.5 - c.cx()) / c.fx(),
+                                          std::max(c.cy() + 0.5, c.height - 0.5 - c.cy()) / c.fy());
+  double last = 0;
+  for (double r = 1e-4;; r += 1e-4) {
+    const double r2 = r * r, rd = r * (1 + r2 * (k1 + r2 * (k2 + r2 * k3)));
+    if (rd >= corner) return true;
+    if (rd <= last) return false;
+    last = rd;
+  }
+}
+
+double Uniform(std::mt19937_64* rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(*rng);
+}
+
+// Random radial lenses, some with distortion too strong for their field of view: LensProblem
+// names exactly those that fold within 5% beyond their corner (by a walk along the radius,
+// above), and names a pixel.
+TEST(LensProblem, NamesExactlyTheLensesThatFoldBeforeTheirCorner) {
+  std::mt19937_64 rng(31);
+  int folded = 0, whole = 0, disagree = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Camera c;
+    c.model_id = BrownConradyModel::kId;
+    c.width = 16 * static_cast<int>(Uniform(&rng, 30, 80));
+    c.height = c.width * 3 / 4;
+    const double f = 0.5 * c.height / Uniform(&rng, 0.3, 1.2);
+    c.params = {f,
+                f,
+                0.5 * c.width + Uniform(&rng, -5, 5),
+                0.5 * c.height + Uniform(&rng, -5, 5),
+                Uniform(&rng, -0.3, 0.05),
+                Uniform(&rng, -0.02, 0.1),
+                0,
+                0,
+                Uniform(&rng, -0.02, 0.02)};
+    const std::string problem = LensProblem(c);
+    const bool reaches = RadialLensReachesItsCorner(c);
+    // A lens whose fold lies within a hair of its corner may be judged either way.
+    Camera wider = c, narrower = c;
+    for (Camera* d : {&wider, &narrower}) {
+      for (int k : {4, 5, 8}) d->params[k] *= d == &wider ? 1.02 : 0.98;
+    }
+    if (RadialLensReachesItsCorner(wider) != RadialLensReachesItsCorner(narrower)) continue;
+    (reaches ? whole : folded) += 1;
+    if (reaches != problem.empty()) {
+      ++disagree;
+      ADD_FAILURE() << "trial " << trial << ": '" << problem << "', the walk says "
+                    << (reaches ? "whole" : "folded") << " f " << c.params[0] << " " << c.width
+                    << "x" << c.height << " k " << c.params[4] << " " << c.params[5] << " "
+                    << c.params[8];
+    }
+    if (!reaches) EXPECT_NE(problem.find("pixel ("), std::string::npos) << problem;
+  }
+  EXPECT_EQ(disagree, 0);
+  EXPECT_GT(folded, 40);  // the draws hold both kinds
+  EXPECT_GT(whole, 40);
+}
+
+TEST(LensProblem, ThePapersAndOpenCvsLensesAndAPixelRadialFoldAreJudged) {
+  EXPECT_EQ(LensProblem(PaperCamera()), "");
+  EXPECT_EQ(LensProblem(OpenCvCamera()), "");
+  // Pixel radial with a negative k1 folds where 1 + 3 k1 r^2 turns negative (r = 289 px, the corner
+  // 362 px).
+  Camera fold = PaperCamera();
+  fold.params[4] = -4e-6;
+  EXPECT_NE(LensProblem(fold).find("folds the image back"), std::string::npos);
+}
+
 TEST(Registry, NamesRoundTrip) {
   EXPECT_EQ(CameraModelIdFromName("PIXEL_RADIAL"), PixelRadialModel::kId);
   EXPECT_EQ(CameraModelIdFromName("BROWN_CONRADY"), BrownConradyModel::kId);

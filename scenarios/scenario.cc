@@ -81,6 +81,11 @@ void LoadListedCameras(const YamlNode& r, const Resolve& resolve, Scenario* s) {
     }
     if (s->rig_from_file->cameras.empty())
       r["calibration_file"].Fail("the calibration file has no camera");
+    // The twin films through these lenses: each must map its image one to one.
+    for (const recon::RigCamera& c : s->rig_from_file->cameras) {
+      if (const std::string problem = recon::LensProblem(c.intrinsics); !problem.empty())
+        r["calibration_file"].Fail("camera " + c.name + ": " + problem);
+    }
     s->rig.cameras = static_cast<int>(s->rig_from_file->cameras.size());
     if (!r.Has("fps")) s->rig.fps = s->rig_from_file->fps;
   }

@@ -67,6 +67,14 @@ TEST(Scenario, ErrorsNameFileLineAndKey) {
       "name: x\nsubject: {}\nmotion: [{type: walk}]\nprops:\n  - {name: p, shape: cylinder, "
       "position_m: [0, 0, 1], size_m: [1, 1, 1]}\n");
   EXPECT_NE(msg.find("props[0].size_m: expected [radius, half height]"), std::string::npos) << msg;
+  // A lens whose distortion folds its image back on itself (k1 -0.3 at 45 deg off axis).
+  msg = ScenarioErrorOf(
+      "name: x\nsubject: {}\nmotion: [{type: walk}]\nrig:\n  camera_list:\n"
+      "    - {name: ok, position_m: [4, 0, 2], look_at_m: [0, 0, 1]}\n"
+      "    - {name: wide, position_m: [0, 4, 2], look_at_m: [0, 0, 1], width: 640, height: 480,\n"
+      "       focal_px: 240, model: brown_conrady, distortion: [-0.3, 0, 0, 0, 0]}\n");
+  EXPECT_NE(msg.find("bad_scenario.yaml:7"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("folds the image back on itself near pixel ("), std::string::npos) << msg;
   EXPECT_NE(ScenarioErrorOf("name: [x\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(ScenarioErrorOf("").find("empty document"), std::string::npos);
 }

@@ -90,6 +90,18 @@ void DrawLens(Rng* rng, sim::PlacedCamera* cam) {
                        Uniform(rng, -1e-3, 1e-3), Uniform(rng, -1e-3, 1e-3),
                        Uniform(rng, -0.02, 0.02)};
   }
+  // Drawn distortion too strong for the field of view folds the image back on itself, as no
+  // real lens does (recon::LensProblem): halved until the lens, its radial terms 1.5 times as
+  // strong (room for the rig's k1 spread), does not.
+  constexpr double kSpreadRoom = 1.5;
+  for (;;) {
+    sim::PlacedCamera stronger = *cam;
+    for (size_t i : {0, 1, 4}) {
+      if (i < stronger.distortion.size()) stronger.distortion[i] *= kSpreadRoom;
+    }
+    if (recon::LensProblem(stronger.NominalLens()).empty()) break;
+    for (double& k : cam->distortion) k *= 0.5;
+  }
 }
 
 sim::PlacedCamera Camera(Rng* rng, const Eigen::Vector3d& position) {

@@ -8,6 +8,7 @@
 
 #include <set>
 
+#include "recon/camera_models.h"
 #include "sim/test_support.h"
 
 namespace mocap::scenarios {
@@ -29,6 +30,8 @@ TEST(Sweep, DrawsAreInRangeCapturableAndRepeatable) {
     EXPECT_TRUE(SeenByThreeCameras(rig)) << "case " << i;
     EXPECT_GE(rig.cameras.size(), 4u);
     EXPECT_LE(rig.cameras.size(), 16u);
+    for (const recon::RigCamera& c : rig.cameras)  // no drawn lens folds its image back
+      EXPECT_EQ(recon::LensProblem(c.intrinsics), "") << "case " << i << ", " << c.name;
     layouts.insert(drawn["layout"].get<std::string>());
     for (const auto& c : drawn["cameras"]) {
       EXPECT_GE(c["width"].get<int>(), 480);

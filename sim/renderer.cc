@@ -4,12 +4,44 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "recon/camera_models.h"
 #include "sim/humanoid_model.h"
 #include "sim/mujoco_util.h"
 
 namespace mocap::sim {
 namespace {
 constexpr double kNearM = 0.05;
+
+// The normalized rays (x/z, y/z) a region of the image plane spans.
+struct RayBox {
+  double x0, x1, y0, y1;
+};
+
+// The rays of the sensor's border, through the lens: a lens that bends the image's edge
+// outwards (barrel distortion) sees beyond the pinhole's edge of the same focal length.
+RayBox BorderRays(const recon::Camera& in) {
+  RayBox box{1e300, -1e300, 1e300, -1e300};
+  auto take = [&](double u, double v) {
+    const Eigen::Vector2d ray = recon::CamFromImg(in, Eigen::Vector2d(u, v));
+    box.x0 = std::min(box.x0, ray.x());
+    box.x1 = std::max(box.x1, ray.x());
+    box.y0 = std::min(box.y0, ray.y());
+    box.y1 = std::max(box.y1, ray.y());
+  };
+  const double right = in.width - 0.5, bottom = in.height - 0.5;
+  constexpr double kStepPx = 4;  // the border's bend changes little over a few pixels
+  for (double u = -0.5; u < right; u += kStepPx) {
+    take(u, -0.5);
+    take(u, bottom);
+  }
+  for (double v = -0.5; v < bottom; v += kStepPx) {
+    take(-0.5, v);
+    take(right, v);
+  }
+  take(right, bottom);
+  return box;
+}
+
 }  // namespace
 
 GlView GlViewFor(const recon::RigCamera& camera, double scale) {
@@ -24,6 +56,22 @@ GlView GlViewFor(const recon::RigCamera& camera, double scale) {
   view.height = static_cast<int>(std::ceil(scale * in.height)) + 2 * m;
   view.cx = m - 0.5 + view.focal * (0.5 + in.cx()) / in.fx();
   view.cy = m - 0.5 + scale * (0.5 + in.cy());
+  // Where the lens sees beyond that pinhole's edge by more than the margin takes in, whole GL
+  // pixels more on that side, so that every sensor pixel's ray has a depth (a ray outside the
+  // view reads empty: nothing there would hide a marker, not even the floor).
+  const RayBox lens = BorderRays(in);
+  const RayBox pinhole{(-0.5 - in.cx()) / in.fx(), (in.width - 0.5 - in.cx()) / in.fx(),
+                       (-0.5 - in.cy()) / in.fy(), (in.height - 0.5 - in.cy()) / in.fy()};
+  constexpr double kInsidePx = 1;  // the lens's edge stays this far inside the view
+  auto beyond = [&](double by) {
+    return std::max(0, static_cast<int>(std::ceil(view.focal * by + kInsidePx - m)));
+  };
+  const int left = beyond(pinhole.x0 - lens.x0), right = beyond(lens.x1 - pinhole.x1);
+  const int top = beyond(pinhole.y0 - lens.y0), bottom = beyond(lens.y1 - pinhole.y1);
+  view.width += left + right;
+  view.height += top + bottom;
+  view.cx += left;
+  view.cy += top;
   return view;
 }
 

@@ -22,7 +22,8 @@
 namespace mocap::sim {
 
 // One GL view: an ideal pinhole (square pixels) covering the camera's image plus a margin,
-// so that distortion and markers at the border stay inside it.
+// so that distortion and markers at the border stay inside it, and wider on a side where the
+// lens sees beyond that (barrel distortion): every sensor pixel's ray lies inside the view.
 struct GlView {
   int width = 0;               // pixels
   int height = 0;              // pixels

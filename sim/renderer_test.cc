@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "recon/camera_models.h"
 #include "sim/gl_context.h"
 #include "sim/test_support.h"
 
@@ -49,6 +50,51 @@ TEST(GlView, ThePinholeViewCoversTheSensorEdgeToEdgeWithItsMargin) {
     EXPECT_LE(bottom, view.height - m - 0.5 + 1e-9);
     EXPECT_GT(bottom, view.height - m - 1.5);
   }
+}
+
+// A lens that bends the image's edge outwards sees beyond the pinhole's edge: the view grows on
+// that side so that every sensor pixel's ray has a depth (else nothing there hides a marker).
+TEST(GlView, EverySensorPixelsRayThroughABarrelLensLiesInsideTheView) {
+  std::mt19937_64 rng(104);
+  std::uniform_real_distribution<double> u(0, 1);
+  int lenses = 0, grown = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    recon::RigCamera camera;
+    recon::Camera& k = camera.intrinsics;
+    // The sweep's sensors and lenses (scenarios/sweep.cc): 4:3 or 16:9, half the shorter side
+    // at 0.4-1 of the focal length (22-45 deg), barrel distortion up to k1 = -0.25; those that
+    // fold their image (no real lens does) are left out.
+    k.width = 480 + 16 * static_cast<int>(u(rng) * 50);
+    k.height = u(rng) < 0.5 ? k.width * 3 / 4 : k.width * 9 / 16;
+    const double fy = 0.5 * k.height / (0.4 + 0.6 * u(rng));
+    k.model_id = recon::BrownConradyModel::kId;
+    k.params = {fy,
+                fy,
+                k.width * (0.45 + 0.1 * u(rng)),
+                k.height * (0.45 + 0.1 * u(rng)),
+                -0.25 + 0.3 * u(rng),
+                -0.02 + 0.12 * u(rng),
+                0.002 * (u(rng) - 0.5),
+                0.002 * (u(rng) - 0.5),
+                0.04 * (u(rng) - 0.5)};
+    if (!recon::LensProblem(k).empty()) continue;
+    ++lenses;
+    const double scale = 0.25 + 0.75 * u(rng);
+    const GlView view = GlViewFor(camera, scale);
+    grown += view.height > static_cast<int>(std::ceil(scale * k.height)) + 2 * GlView::kMarginPx;
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    int outside = 0;
+    for (double v = -0.5; v <= k.height - 0.5; v += std::min(7.0, k.height - 0.5 - v + 1e-9)) {
+      for (double w = -0.5; w <= k.width - 0.5; w += std::min(7.0, k.width - 0.5 - w + 1e-9)) {
+        const Eigen::Vector2d ray = recon::CamFromImg(k, Eigen::Vector2d(w, v));
+        int i, j;
+        outside += !view.PixelOf(ray.x(), ray.y(), &i, &j);
+      }
+    }
+    EXPECT_EQ(outside, 0);
+  }
+  EXPECT_GT(lenses, 150);
+  EXPECT_GT(grown, lenses / 3);  // many of these lenses see beyond the pinhole's margin
 }
 
 TEST(GlView, PixelAndDepthLookUpsAnswerInsideAndFarOutside) {

@@ -73,9 +73,38 @@ recon::Rig MakeRingRig(const RingRigOptions& o) {
     const Eigen::Vector3d aim_offset =
         o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
     cam.cam_from_world = LookAt(eye, o.aim + aim_offset);
+    if (const std::string lens = recon::LensProblem(cam.intrinsics); !lens.empty())
+      throw InputError("rig: camera " + cam.name +
+                       (o.k1_spread > 0 ? " (k1 with its spread): " : ": ") + lens);
     rig.cameras.push_back(cam);
   }
   return rig;
+}
+
+namespace {
+
+// A placed camera's lens with these focal lengths and principal point, its radial distortion
+// scaled by `radial_scale`.
+recon::Camera PlacedLens(const PlacedCamera& p, double fx, double fy, const Eigen::Vector2d& centre,
+                         double radial_scale) {
+  std::vector<double> params = {fx, fy, centre.x(), centre.y()};
+  if (p.model == "pixel_radial") {
+    params.push_back((p.distortion.empty() ? 0.0 : p.distortion[0]) * radial_scale);
+    return {recon::PixelRadialModel::kId, p.width, p.height, params};
+  }
+  std::vector<double> k = p.distortion;
+  k.resize(5, 0.0);
+  for (int i : {0, 1, 4}) k[i] *= radial_scale;
+  params.insert(params.end(), k.begin(), k.end());
+  return {recon::BrownConradyModel::kId, p.width, p.height, params};
+}
+
+}  // namespace
+
+recon::Camera PlacedCamera::NominalLens() const {
+  return PlacedLens(*this, focal_px, focal_px,
+                    principal_px.value_or(Eigen::Vector2d((width - 1) / 2.0, (height - 1) / 2.0)),
+                    1.0);
 }
 
 std::string PlacedCamera::Validate() const {
@@ -103,7 +132,7 @@ std::string PlacedCamera::Validate() const {
   } else {
     return "model must be pixel_radial or brown_conrady, not '" + model + "'";
   }
-  return "";
+  return recon::LensProblem(NominalLens());
 }
 
 recon::Rig MakePlacedRig(const std::vector<PlacedCamera>& cameras, const RingRigOptions& o) {
@@ -120,23 +149,17 @@ recon::Rig MakePlacedRig(const std::vector<PlacedCamera>& cameras, const RingRig
     const Eigen::Vector2d centre =
         p.principal_px.value_or(Eigen::Vector2d((p.width - 1) / 2.0, (p.height - 1) / 2.0)) +
         o.principal_spread_px * Eigen::Vector2d(d[2], d[3]);
-    const double radial_scale = 1 + o.k1_spread * d[4];
-    std::vector<double> params = {f * (1 + 0.1 * o.focal_spread * d[1]), f, centre.x(), centre.y()};
     recon::RigCamera cam;
     cam.name = p.name;
-    if (p.model == "pixel_radial") {
-      params.push_back((p.distortion.empty() ? 0.0 : p.distortion[0]) * radial_scale);
-      cam.intrinsics = {recon::PixelRadialModel::kId, p.width, p.height, params};
-    } else {
-      std::vector<double> k = p.distortion;
-      k.resize(5, 0.0);
-      for (int i : {0, 1, 4}) k[i] *= radial_scale;
-      params.insert(params.end(), k.begin(), k.end());
-      cam.intrinsics = {recon::BrownConradyModel::kId, p.width, p.height, params};
-    }
+    cam.intrinsics =
+        PlacedLens(p, f * (1 + 0.1 * o.focal_spread * d[1]), f, centre, 1 + o.k1_spread * d[4]);
     const Eigen::Vector3d aim_offset =
         o.aim_spread_m * Eigen::Vector3d(d[5], d[6], 0.5 * (d[5] - d[6]));
     cam.cam_from_world = LookAt(p.position_m, p.look_at_m + aim_offset, p.up);
+    if (const std::string problem = recon::LensProblem(cam.intrinsics); !problem.empty()) {
+      throw InputError("rig: camera " + p.name +
+                       (o.k1_spread > 0 ? " (distortion with its spread): " : ": ") + problem);
+    }
     rig.cameras.push_back(cam);
   }
   for (size_t a = 0; a < rig.cameras.size(); ++a) {

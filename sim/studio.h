@@ -60,7 +60,10 @@ struct PlacedCamera {
   // (default zeros; OpenCV's coefficients on normalized coordinates).
   std::vector<double> distortion;
 
-  std::string Validate() const;  // empty when valid
+  // Empty when valid: the fields' ranges, and a lens that maps its image one to one
+  // (recon::LensProblem).
+  std::string Validate() const;
+  recon::Camera NominalLens() const;  // as given, no spread
 };
 
 // Builds the placed cameras, each deviating from its nominal lens and aim by `spread`'s
