@@ -650,4 +650,33 @@ std::vector<CameraError> CompareWithTruth(const Rig& estimated, const Rig& truth
   return out;
 }
 
+std::optional<WorldPlacementError> CompareWorldPlacement(const Rig& estimated, const Rig& truth) {
+  std::vector<Eigen::Vector3d> from, to;
+  for (const RigCamera& e : estimated.cameras) {
+    for (const RigCamera& t : truth.cameras) {
+      if (t.name != e.name) continue;
+      from.push_back(e.CenterInWorld());
+      to.push_back(t.CenterInWorld());
+    }
+  }
+  if (from.size() < 3) return std::nullopt;
+  Eigen::Matrix3Xd src(3, from.size()), dst(3, to.size());
+  for (size_t i = 0; i < from.size(); ++i) {
+    src.col(i) = from[i];
+    dst.col(i) = to[i];
+  }
+  const Eigen::Matrix4d similarity = Eigen::umeyama(src, dst, true);
+  const Eigen::Matrix3d scaled = similarity.topLeftCorner<3, 3>();
+  const double scale = std::cbrt(scaled.determinant());
+  WorldPlacementError out;
+  out.rotation_deg = Eigen::AngleAxisd(scaled / scale).angle() * 180 / M_PI;
+  out.translation_mm = 1000 * similarity.topRightCorner<3, 1>().norm();
+  out.scale_error_pct = 100 * std::abs(scale - 1);
+  for (size_t i = 0; i < from.size(); ++i) {
+    const Eigen::Vector3d placed = scaled * src.col(i) + similarity.topRightCorner<3, 1>();
+    out.shape_error_mm_max = std::max(out.shape_error_mm_max, 1000 * (placed - dst.col(i)).norm());
+  }
+  return out;
+}
+
 }  // namespace mocap::recon

@@ -17,6 +17,7 @@
 // A camera that sees the wand too rarely, shares too few frames with the others, or does not
 // converge is left out and named with the reason; the others are calibrated.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,5 +100,18 @@ struct CameraError {
   double distortion_error_pct = 0;  // worst relative error of the nonzero true coefficients
 };
 std::vector<CameraError> CompareWithTruth(const Rig& estimated, const Rig& truth);
+
+// The calibrated rig's place in the world apart from its own shape: the similarity that best
+// maps its camera centres onto the true ones (least squares), how far it turns and moves them,
+// and how far each centre is from the truth after it. Only the L-frame gives the place; the
+// shape is the wand's. A rig right in shape but turned has a small shape error and a large
+// rotation; nullopt with fewer than 3 cameras matched by name (a turn about their line is free).
+struct WorldPlacementError {
+  double rotation_deg = 0;        // of the similarity
+  double translation_mm = 0;      // of the similarity, at the world's origin
+  double scale_error_pct = 0;     // |scale - 1|
+  double shape_error_mm_max = 0;  // worst centre after the similarity
+};
+std::optional<WorldPlacementError> CompareWorldPlacement(const Rig& estimated, const Rig& truth);
 
 }  // namespace mocap::recon

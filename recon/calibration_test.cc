@@ -281,6 +281,43 @@ void ExpectAccurate(const CalibrationResult& r, const Rig& truth, size_t expecte
   }
 }
 
+// A rig moved as a whole: the turn and the shift come back, and the shape is exact; one camera
+// moved on its own shows in the shape, not beyond how far it moved.
+TEST(CompareWorldPlacement, SeparatesTheRigsPlaceInTheWorldFromItsShape) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE(trial);
+    sim::RingRigOptions o = SpreadRig();
+    o.seed = trial;
+    o.cameras = 4 + trial % 9;
+    const Rig truth = sim::MakeRingRig(o);
+    const double angle_deg = 0.01 + 0.99 * std::abs(unit(rng));
+    const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    Rigid3d world_moved;  // true world from the estimated rig's world
+    world_moved.rotation = Eigen::AngleAxisd(angle_deg * M_PI / 180, axis);
+    world_moved.translation = 0.005 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    Rig estimated = truth;
+    for (RigCamera& c : estimated.cameras) c.cam_from_world = c.cam_from_world * world_moved;
+    const std::optional<WorldPlacementError> placed = CompareWorldPlacement(estimated, truth);
+    ASSERT_TRUE(placed.has_value());
+    EXPECT_NEAR(placed->rotation_deg, angle_deg, 1e-6);
+    EXPECT_NEAR(placed->translation_mm, 1000 * world_moved.translation.norm(), 1e-6);
+    EXPECT_NEAR(placed->scale_error_pct, 0, 1e-9);
+    EXPECT_LT(placed->shape_error_mm_max, 1e-6);
+
+    const Eigen::Vector3d moved_mm = 3 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    RigCamera& one = estimated.cameras[trial % estimated.cameras.size()];
+    one.cam_from_world.translation -= one.cam_from_world.rotation * (moved_mm / 1000);
+    const double shape = CompareWorldPlacement(estimated, truth)->shape_error_mm_max;
+    EXPECT_GT(shape, 0.3 * moved_mm.norm());
+    EXPECT_LE(shape, moved_mm.norm() + 1e-6);
+  }
+  Rig two = sim::MakeRingRig(SpreadRig());
+  two.cameras.resize(2);
+  EXPECT_FALSE(CompareWorldPlacement(two, two).has_value());
+}
+
 TEST(WandCalibrationSynthetic, RecoversAnExactlyKnownRig) {
   const Rig truth = sim::MakeRingRig(SpreadRig());
   CalibrationInput in = SyntheticInput(sim::MakeRingRig({}), truth, 500, 1);

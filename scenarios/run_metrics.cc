@@ -23,6 +23,18 @@ void PutWorstErrors(const std::vector<recon::CameraError>& errors, nlohmann::jso
   (*block)["focal_error_pct_max"] = focal;
 }
 
+// The calibrated rig's place in the world apart from its shape (recon::CompareWorldPlacement):
+// where a calibration misses, whether the wand's shape or the L-frame's placing is the cause.
+nlohmann::json WorldPlacementJson(const recon::Rig& calibrated, const recon::Rig& truth) {
+  const std::optional<recon::WorldPlacementError> p =
+      recon::CompareWorldPlacement(calibrated, truth);
+  if (!p) return {{"reason", "fewer than 3 cameras calibrated: the rig's place has no turn"}};
+  return {{"rotation_deg", p->rotation_deg},
+          {"translation_mm", p->translation_mm},
+          {"scale_error_pct", p->scale_error_pct},
+          {"shape_error_mm_max", p->shape_error_mm_max}};
+}
+
 // A figure, or null where it is over nothing (NaN).
 nlohmann::json Figure(double v) {
   return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
@@ -207,6 +219,7 @@ nlohmann::json CalibrationJson(const Scenario& s, const PipelineResult& r) {
     j["wand_length_mm"] = c.result.wand_length_mean_mm;
     j["wand_length_std_mm"] = c.result.wand_length_std_mm;
     PutWorstErrors(c.errors, &j);
+    j["world_placement"] = WorldPlacementJson(c.rig, MakeTrueRig(s));
     j["lframe_residual_mm"] = c.result.world_frame == "lframe"
                                   ? nlohmann::json(c.result.lframe_residual_mm)
                                   : nlohmann::json();

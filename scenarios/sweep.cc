@@ -224,6 +224,11 @@ void Judge(const nlohmann::json& m, SweepCase* c) {
       {"ghosts_per_frame", m["marker3d"]["ghosts_per_frame"]},
       {"joints_deg_mean", m["joints"]["rmse_deg_mean"]},
       {"centroid_rmse_px", m["centroid"]["rmse_px"]}};
+  // Whether a calibration miss is the rig's shape (the wand) or its place (the L-frame).
+  const nlohmann::json placement =
+      m["calibration"].value("world_placement", nlohmann::json::object());
+  c->figures["world_rotation_deg"] = placement.value("rotation_deg", nlohmann::json());
+  c->figures["rig_shape_error_mm_max"] = placement.value("shape_error_mm_max", nlohmann::json());
   auto fail = [&](const std::string& stage, const std::string& reason) {
     c->pass = false;
     c->stage = stage;

@@ -110,6 +110,11 @@ TEST(Cli, RunWritesMetricsAndSummary) {
   EXPECT_LT(m["calibration"]["center_error_mm_max"].get<double>(), 2.0);
   EXPECT_LT(m["calibration"]["rotation_error_deg_max"].get<double>(), 0.05);
   EXPECT_LT(m["calibration"]["reproj_rms_px"].get<double>(), 0.05);
+  // The rig's place in the world (the L-frame's) apart from its shape (the wand's).
+  const nlohmann::json& placement = m["calibration"]["world_placement"];
+  EXPECT_LT(placement["rotation_deg"].get<double>(), 0.05);
+  EXPECT_LT(placement["shape_error_mm_max"].get<double>(), 2.0);
+  EXPECT_LT(placement["scale_error_pct"].get<double>(), 0.1);
   EXPECT_GT(std::filesystem::file_size(dir + "/calibration.yaml"), 100u);
   EXPECT_GE(m["marker3d"]["recall"].get<double>(), 0.99);
   EXPECT_LT(m["marker3d"]["rmse_mm"].get<double>(), 1.0);
