@@ -281,22 +281,28 @@ void ExpectAccurate(const CalibrationResult& r, const Rig& truth, size_t expecte
   }
 }
 
-// A rig moved as a whole: the turn and the shift come back, and the shape is exact; one camera
-// moved on its own shows in the shape, not beyond how far it moved.
+// A rig moved as a whole: the turn and the shift come back, and the shape is exact. One camera
+// of a ring of n moved on its own shows in the shape, never beyond how far it moved, and no
+// less than 1 - 3/n of it: the similarity's shift takes up 1/n of the move, its turn and its
+// scale each at most 1/n more (the worst of 400 draws per n, 4 to 16 cameras, was 1 - 3/n to
+// the third digit).
 TEST(CompareWorldPlacement, SeparatesTheRigsPlaceInTheWorldFromItsShape) {
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> unit(-1, 1);
-  for (int trial = 0; trial < 20; ++trial) {
+  auto random_vector = [&] {  // drawn in order: the same on every compiler
+    const double x = unit(rng), y = unit(rng), z = unit(rng);
+    return Eigen::Vector3d(x, y, z);
+  };
+  for (int trial = 0; trial < 26; ++trial) {
     SCOPED_TRACE(trial);
     sim::RingRigOptions o = SpreadRig();
     o.seed = trial;
-    o.cameras = 4 + trial % 9;
+    o.cameras = 4 + trial % 13;
     const Rig truth = sim::MakeRingRig(o);
     const double angle_deg = 0.01 + 0.99 * std::abs(unit(rng));
-    const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
     Rigid3d world_moved;  // true world from the estimated rig's world
-    world_moved.rotation = Eigen::AngleAxisd(angle_deg * M_PI / 180, axis);
-    world_moved.translation = 0.005 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    world_moved.rotation = Eigen::AngleAxisd(angle_deg * M_PI / 180, random_vector().normalized());
+    world_moved.translation = 0.005 * random_vector();
     Rig estimated = truth;
     for (RigCamera& c : estimated.cameras) c.cam_from_world = c.cam_from_world * world_moved;
     const std::optional<WorldPlacementError> placed = CompareWorldPlacement(estimated, truth);
@@ -306,11 +312,11 @@ TEST(CompareWorldPlacement, SeparatesTheRigsPlaceInTheWorldFromItsShape) {
     EXPECT_NEAR(placed->scale_error_pct, 0, 1e-9);
     EXPECT_LT(placed->shape_error_mm_max, 1e-6);
 
-    const Eigen::Vector3d moved_mm = 3 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    const Eigen::Vector3d moved_mm = 3 * random_vector();
     RigCamera& one = estimated.cameras[trial % estimated.cameras.size()];
     one.cam_from_world.translation -= one.cam_from_world.rotation * (moved_mm / 1000);
     const double shape = CompareWorldPlacement(estimated, truth)->shape_error_mm_max;
-    EXPECT_GT(shape, 0.3 * moved_mm.norm());
+    EXPECT_GE(shape, (1 - 3.0 / o.cameras - 0.01) * moved_mm.norm());
     EXPECT_LE(shape, moved_mm.norm() + 1e-6);
   }
   Rig two = sim::MakeRingRig(SpreadRig());
