@@ -283,9 +283,10 @@ void ExpectAccurate(const CalibrationResult& r, const Rig& truth, size_t expecte
 
 // A rig moved as a whole: the turn and the shift come back, and the shape is exact. One camera
 // of a ring of n moved on its own shows in the shape, never beyond how far it moved, and no
-// less than 1 - 3/n of it: the similarity's shift takes up 1/n of the move, its turn and its
-// scale each at most 1/n more (the worst of 400 draws per n, 4 to 16 cameras, was 1 - 3/n to
-// the third digit).
+// less than 1 - 3/n of it: the similarity's shift takes up 1/n of the move; of an up-down move
+// the tilts about the ring's two level axes take 2/n more (the worst), of one along or across
+// the ring the turn about the vertical or the scale 1/n more (the worst of 200 draws per n, 4
+// to 16 cameras, was 1 - 3/n to the third digit).
 TEST(CompareWorldPlacement, SeparatesTheRigsPlaceInTheWorldFromItsShape) {
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> unit(-1, 1);
