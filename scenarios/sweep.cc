@@ -94,12 +94,7 @@ void DrawLens(Rng* rng, sim::PlacedCamera* cam) {
   // real lens does (recon::LensProblem): halved until the lens, its radial terms 1.5 times as
   // strong (room for the rig's k1 spread), does not.
   constexpr double kSpreadRoom = 1.5;
-  for (;;) {
-    sim::PlacedCamera stronger = *cam;
-    for (size_t i : {0, 1, 4}) {
-      if (i < stronger.distortion.size()) stronger.distortion[i] *= kSpreadRoom;
-    }
-    if (recon::LensProblem(stronger.NominalLens()).empty()) break;
+  while (!recon::LensProblem(cam->NominalLens(kSpreadRoom)).empty()) {
     for (double& k : cam->distortion) k *= 0.5;
   }
 }

@@ -101,10 +101,10 @@ recon::Camera PlacedLens(const PlacedCamera& p, double fx, double fy, const Eige
 
 }  // namespace
 
-recon::Camera PlacedCamera::NominalLens() const {
+recon::Camera PlacedCamera::NominalLens(double radial_scale) const {
   return PlacedLens(*this, focal_px, focal_px,
                     principal_px.value_or(Eigen::Vector2d((width - 1) / 2.0, (height - 1) / 2.0)),
-                    1.0);
+                    radial_scale);
 }
 
 std::string PlacedCamera::Validate() const {

@@ -63,7 +63,8 @@ struct PlacedCamera {
   // Empty when valid: the fields' ranges, and a lens that maps its image one to one
   // (recon::LensProblem).
   std::string Validate() const;
-  recon::Camera NominalLens() const;  // as given, no spread
+  // As given, no spread; its radial terms (k1, k2, k3) scaled by `radial_scale`.
+  recon::Camera NominalLens(double radial_scale = 1) const;
 };
 
 // Builds the placed cameras, each deviating from its nominal lens and aim by `spread`'s
