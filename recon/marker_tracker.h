@@ -425,6 +425,11 @@ class MarkerTracker {
   void AddDonorSpheres(const Gap& g, const std::vector<int>& seen, double loose_share,
                        const std::vector<TrackedMarker>& markers,
                        std::vector<Sphere>* spheres) const;
+  // How far x sits off the spheres its own segment puts it on: the pivots' and the steady
+  // donors' seen now (`steady_seen`: indices into the gap's donors).
+  double RigidMisfit(const Gap& g, const std::vector<int>& steady_seen,
+                     const std::vector<Sphere>& pivots, const std::vector<TrackedMarker>& markers,
+                     const Eigen::Vector3d& x) const;
   std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
   std::vector<int> cluster_of_;             // each marker's cluster, -1 for none
   Eigen::MatrixXd cluster_distance_;        // (markers x markers) within clusters, when labeled

@@ -188,6 +188,7 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
   // towards the first guess picks the point on it. A camera that still sees the marker puts it
   // on that camera's ray.
   std::vector<Sphere> spheres = PivotSpheres(g, markers);
+  const size_t pivots_seen = spheres.size();
   // Loose donors (other limbs, a mean distance off by its spread) only rein in the drift of a
   // fill with nothing better: a pivot and a steady donor pin it far more truly.
   const bool pinned = !spheres.empty() && !steady_seen.empty();
@@ -205,6 +206,12 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
     if (LineDistance(l, x) < options_.tuning.ray_gate_m) near.push_back(l);
   }
   if (!near.empty()) x = FitSpheresAndLines(x, pull, spheres, near);
+  // Off its own segment's spheres, the fit is a compromise between donors that disagree (one of
+  // them mislabeled, or moved with another limb): it belongs to no body, and carried on at its
+  // velocity it ran metres away (a sweep's wrist marker, 4 m off in 0.5 s, under the floor).
+  const std::vector<Sphere> own(spheres.begin(), spheres.begin() + pivots_seen);
+  if (RigidMisfit(g, steady_seen, own, markers, x) > options_.tuning.max_fill_misfit_m)
+    return std::nullopt;
   // A fill on top of another marker's measured point has followed the wrong donors.
   for (int d = 0; d < num_markers(); ++d) {
     if (d != m && markers[d].state == MarkerState::kMeasured &&
@@ -213,6 +220,20 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
     }
   }
   return x;
+}
+
+double MarkerTracker::RigidMisfit(const Gap& g, const std::vector<int>& steady_seen,
+                                  const std::vector<Sphere>& pivots,
+                                  const std::vector<TrackedMarker>& markers,
+                                  const Eigen::Vector3d& x) const {
+  double worst = 0;
+  for (const Sphere& p : pivots)
+    worst = std::max(worst, std::abs((x - p.centre).norm() - p.radius));
+  for (int k : steady_seen) {
+    const double off = (x - markers[g.donors[k]].position).norm() - g.distance[k];
+    worst = std::max(worst, std::abs(off));
+  }
+  return worst;
 }
 
 std::optional<Eigen::Vector3d> MarkerTracker::KeptFill(
