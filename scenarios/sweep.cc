@@ -224,6 +224,10 @@ void Judge(const nlohmann::json& m, SweepCase* c) {
       m["calibration"].value("world_placement", nlohmann::json::object());
   c->figures["world_rotation_deg"] = placement.value("rotation_deg", nlohmann::json());
   c->figures["rig_shape_error_mm_max"] = placement.value("shape_error_mm_max", nlohmann::json());
+  // The fills, reported beside the targets (which do not judge them): a fill that ran away shows.
+  const nlohmann::json gaps = m.value("gaps", nlohmann::json::object());
+  c->figures["filled_rmse_mm"] = gaps.value("filled_rmse_mm", nlohmann::json());
+  c->figures["filled_rmse_upto_50ms_mm"] = gaps.value("filled_rmse_upto_50ms_mm", nlohmann::json());
   auto fail = [&](const std::string& stage, const std::string& reason) {
     c->pass = false;
     c->stage = stage;
