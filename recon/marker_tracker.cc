@@ -113,6 +113,7 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vect
     if (v.camera < prepared.num_cameras() && v.point < prepared.num_points(v.camera))
       prepared.set_used(v.camera, v.point);
   }
+  off_segment_.clear();
   TrackedFrame out;
   out.frame_id = frame.frame_id;
   out.markers.resize(template_.size());
@@ -129,7 +130,17 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vect
   out.labeled = labeled_;
   Remember(out);
   if (watch_) WatchCameras(frame, out);
+  ReportOnlyFillsOnTheirSegment(&out);
   return out;
+}
+
+void MarkerTracker::ReportOnlyFillsOnTheirSegment(TrackedFrame* out) const {
+  // Followed, they are where the tracker looks for their markers next; reported, no body would
+  // stand behind them (carried on at its velocity, one ran metres off its donors).
+  for (int m : off_segment_) {
+    if (out->markers[m].state == MarkerState::kFilled)
+      out->markers[m].state = MarkerState::kMissing;
+  }
 }
 
 void MarkerTracker::PassSkippedFrames(int64_t count) {

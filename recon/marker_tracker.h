@@ -171,6 +171,19 @@ SteadyPartners FindSteadyPartners(const Eigen::MatrixXd& distance_mean,
 int UndoSteadySwaps(const SteadyPartners& steady, double noise_floor_m, double swap_sigmas,
                     std::vector<TrackedMarker>* markers);
 
+// A hidden marker's place from the markers that kept their distance to it (MarkerTracker's
+// fill), and whether it sits on the spheres its own segment puts it on (its steady donors' and
+// pivots', within TrackerTuning::max_fill_misfit_m). Only a fill on its segment is reported;
+// one off it (its donors disagree: one mislabeled, or moved with another limb) is followed as
+// any fill, since it is still the best place to look for the marker's images.
+struct FillPlace {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  bool on_segment = true;
+  bool operator==(const FillPlace& o) const {
+    return position == o.position && on_segment == o.on_segment;
+  }
+};
+
 class MarkerTracker {
  public:
   // Copies `rig` (a re-aimed camera's new pose replaces its own). `tpose_template`: the marker
@@ -228,7 +241,7 @@ class MarkerTracker {
     // again while nothing a fill reads has changed: `fill_inputs` counts those changes (a
     // marker measured, moved, or no longer measured; one's images found not whole), `fill_at`
     // is that count when the marker's was computed (-1: not yet).
-    std::vector<std::optional<Eigen::Vector3d>> fill;
+    std::vector<std::optional<FillPlace>> fill;
     std::vector<int> fill_at;
     int fill_inputs = 0;
     // AssociateViews' work space, kept from camera to camera (allocating it per camera cost 5 %
@@ -269,19 +282,21 @@ class MarkerTracker {
   void ReacquireFromPoints(PreparedFrame* frame, FollowState* s, TrackedFrame* out);
   // Markers still not measured: filled, or missing at their last place.
   void FillLost(const PreparedFrame& frame, FollowState* s, TrackedFrame* out);
+  // The fills off their own segment this frame (off_segment_) reported missing.
+  void ReportOnlyFillsOnTheirSegment(TrackedFrame* out) const;
   void LearnClusterDistances(const std::vector<TrackedMarker>& markers);
   void LearnPairDistances(const History& frame);
   // Picks the markers that carry a hidden one, when its gap begins.
   void PrepareGap(int marker);
   // Where a hidden marker is, from `markers` (this frame's, as far as known), or nullopt.
   // `rays`: the marker's images in cameras that see it alone (each a line it lies on).
-  std::optional<Eigen::Vector3d> Fill(int marker, const PreparedFrame& frame,
-                                      const std::vector<RayView>& rays,
-                                      const std::vector<TrackedMarker>& markers) const;
+  std::optional<FillPlace> Fill(int marker, const PreparedFrame& frame,
+                                const std::vector<RayView>& rays,
+                                const std::vector<TrackedMarker>& markers) const;
   // Fill(m) from its views (s->views[m]), computed again only where what it reads has changed
   // since it was last computed this frame (FollowState::fill).
-  std::optional<Eigen::Vector3d> KeptFill(int m, const PreparedFrame& frame, FollowState* s,
-                                          const std::vector<TrackedMarker>& markers) const;
+  std::optional<FillPlace> KeptFill(int m, const PreparedFrame& frame, FollowState* s,
+                                    const std::vector<TrackedMarker>& markers) const;
   // A marker measured from two views, one of them not whole, or with a merged blob's half
   // among too few whole views (`loose_pair[m]`: those views; empty for the rest), is loose
   // along their bisector by several millimetres per pixel its image is off (wrist markers
@@ -434,8 +449,9 @@ class MarkerTracker {
   std::vector<int> cluster_of_;             // each marker's cluster, -1 for none
   Eigen::MatrixXd cluster_distance_;        // (markers x markers) within clusters, when labeled
   std::vector<Gap> gaps_;
-  int64_t frames_ = 0;          // frames tracked, skipped ones included (index of the next)
-  int64_t last_frame_id_ = -1;  // the last frame's id (-1: none yet)
+  std::vector<int> off_segment_;  // this frame's fills off their segment (FillPlace)
+  int64_t frames_ = 0;            // frames tracked, skipped ones included (index of the next)
+  int64_t last_frame_id_ = -1;    // the last frame's id (-1: none yet)
   int64_t blackout_frames_ = 0;
   SubjectShapeLearner learner_;
   std::optional<SubjectShape> shape_;  // learned from learner_ when it had shape_frames_

@@ -25,12 +25,15 @@ void MarkerTracker::FillLost(const PreparedFrame& frame, FollowState* s, Tracked
     // Its images in cameras seeing it alone (one view, or views that did not agree: Fill keeps
     // only the rays that pass near where the other markers put it).
     TrackedMarker& tm = out->markers[m];
-    const auto filled = KeptFill(m, frame, s, out->markers);
+    const std::optional<FillPlace> filled = KeptFill(m, frame, s, out->markers);
     // A sliver's measurement set aside for its fill (WeighSliversAgainstFills) stood as
     // measured for the fills so far; for those after it, it no longer does.
     if (tm.state == MarkerState::kMeasured) ++s->fill_inputs;
     tm.state = filled ? MarkerState::kFilled : MarkerState::kMissing;
-    tm.position = filled.value_or(last_[m].position);
+    tm.position = filled ? filled->position : last_[m].position;
+    // A fill off its segment is followed as any fill (the marker's images, when they come back,
+    // are looked for near it) but not reported (ReportOnlyFillsOnTheirSegment).
+    if (filled && !filled->on_segment) off_segment_.push_back(m);
     tm.cameras.clear();
     tm.views.clear();
   }
@@ -164,9 +167,9 @@ void MarkerTracker::LearnRelativeVelocity(int m, Gap* g) const {
       (g->at_t0 - carried) * options_.fps / options_.tuning.relative_velocity_frames;
 }
 
-std::optional<Eigen::Vector3d> MarkerTracker::Fill(
-    int m, const PreparedFrame& frame, const std::vector<RayView>& rays,
-    const std::vector<TrackedMarker>& markers) const {
+std::optional<FillPlace> MarkerTracker::Fill(int m, const PreparedFrame& frame,
+                                             const std::vector<RayView>& rays,
+                                             const std::vector<TrackedMarker>& markers) const {
   const Gap& g = gaps_[m];
   if (g.t0 < 0 || g.key != last_measured_[m] || g.donors.empty()) return std::nullopt;
   if ((frames_ - g.t0) / options_.fps > options_.max_fill_s) return std::nullopt;
@@ -210,8 +213,8 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
   // them mislabeled, or moved with another limb): it belongs to no body, and carried on at its
   // velocity it ran metres away (a sweep's wrist marker, 4 m off in 0.5 s, under the floor).
   const std::vector<Sphere> own(spheres.begin(), spheres.begin() + pivots_seen);
-  if (RigidMisfit(g, steady_seen, own, markers, x) > options_.tuning.max_fill_misfit_m)
-    return std::nullopt;
+  const bool on_segment =
+      RigidMisfit(g, steady_seen, own, markers, x) <= options_.tuning.max_fill_misfit_m;
   // A fill on top of another marker's measured point has followed the wrong donors.
   for (int d = 0; d < num_markers(); ++d) {
     if (d != m && markers[d].state == MarkerState::kMeasured &&
@@ -219,7 +222,7 @@ std::optional<Eigen::Vector3d> MarkerTracker::Fill(
       return std::nullopt;
     }
   }
-  return x;
+  return FillPlace{x, on_segment};
 }
 
 double MarkerTracker::RigidMisfit(const Gap& g, const std::vector<int>& steady_seen,
@@ -236,9 +239,8 @@ double MarkerTracker::RigidMisfit(const Gap& g, const std::vector<int>& steady_s
   return worst;
 }
 
-std::optional<Eigen::Vector3d> MarkerTracker::KeptFill(
-    int m, const PreparedFrame& frame, FollowState* s,
-    const std::vector<TrackedMarker>& markers) const {
+std::optional<FillPlace> MarkerTracker::KeptFill(int m, const PreparedFrame& frame, FollowState* s,
+                                                 const std::vector<TrackedMarker>& markers) const {
   if (s->fill_at[m] != s->fill_inputs) {
     s->fill[m] = Fill(m, frame, s->views[m], markers);
     s->fill_at[m] = s->fill_inputs;

@@ -69,9 +69,11 @@ void MarkerTracker::ReacquireFromPoints(PreparedFrame* frame, FollowState* s, Tr
     if (s->measured[m]) continue;
     PrepareGap(m);
     lost.push_back(m);
-    auto filled = KeptFill(m, *frame, s, out->markers);
-    if (!filled) filled = CarriedFromStartPose(m, s->measured, out->markers);
-    guess.push_back(filled.value_or(last_[m].position));
+    std::optional<Eigen::Vector3d> place;
+    if (const std::optional<FillPlace> filled = KeptFill(m, *frame, s, out->markers))
+      place = filled->position;
+    if (!place) place = CarriedFromStartPose(m, s->measured, out->markers);
+    guess.push_back(place.value_or(last_[m].position));
   }
   std::vector<bool> taken(points.size(), false);
   if (!lost.empty() && !points.empty()) {

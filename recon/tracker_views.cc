@@ -234,10 +234,11 @@ void MarkerTracker::WeighSliversAgainstFills(const PreparedFrame& frame, FollowS
     s->views[m] = std::move(*s->slivers[m]);
     if (!s->measured[m]) continue;
     PrepareGap(m);
-    const auto filled = KeptFill(m, frame, s, out->markers);
+    const std::optional<FillPlace> filled = KeptFill(m, frame, s, out->markers);
     // A sliver's centre lies within the marker's radius of the marker's: a right fill is within
     // its diameter of the measurement, and then the better place; one further off is the wrong one.
-    if (!filled || (*filled - out->markers[m].position).norm() > markers_.diameter_m) continue;
+    if (!filled || (filled->position - out->markers[m].position).norm() > markers_.diameter_m)
+      continue;
     s->measured[m] = false;  // filled with the others (FillLost)
     s->loose_pair[m].clear();
     // Its images no longer taken as whole, it pins the others' fills less (AddDonorSpheres):
