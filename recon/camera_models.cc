@@ -149,20 +149,25 @@ std::string FoldAt(const Camera& camera, const Eigen::Vector2d& pixel) {
 
 }  // namespace
 
-std::string LensProblem(const Camera& camera) {
+std::vector<Eigen::Vector2d> BorderPoints(const Camera& camera, double step_px) {
+  MOCAP_CHECK(step_px > 0);
   const double right = camera.width - 0.5, bottom = camera.height - 0.5;
-  constexpr double kStepPx = 8;
-  for (double u = -0.5;; u = std::min(u + kStepPx, right)) {
-    for (const double v : {-0.5, bottom}) {
-      if (std::string fold = FoldAt(camera, {u, v}); !fold.empty()) return fold;
-    }
+  std::vector<Eigen::Vector2d> points;
+  for (double u = -0.5;; u = std::min(u + step_px, right)) {
+    points.push_back({u, -0.5});
+    points.push_back({u, bottom});
     if (u == right) break;
   }
-  for (double v = -0.5;; v = std::min(v + kStepPx, bottom)) {
-    for (const double u : {-0.5, right}) {
-      if (std::string fold = FoldAt(camera, {u, v}); !fold.empty()) return fold;
-    }
-    if (v == bottom) break;
+  for (double v = -0.5 + step_px; v < bottom; v += step_px) {  // the corners are in already
+    points.push_back({-0.5, v});
+    points.push_back({right, v});
+  }
+  return points;
+}
+
+std::string LensProblem(const Camera& camera) {
+  for (const Eigen::Vector2d& pixel : BorderPoints(camera, 8)) {
+    if (std::string fold = FoldAt(camera, pixel); !fold.empty()) return fold;
   }
   return "";
 }

@@ -214,6 +214,10 @@ Eigen::Vector2d CamFromImg(const Camera& camera, const Eigen::Vector2d& pixel);
 // Pixels per unit of the normalized ray at `xn`: d ImgFromCam / d (x/z, y/z).
 Eigen::Matrix2d PixelJacobian(const Camera& camera, const Eigen::Vector2d& xn);
 
+// Points along the image's outer edge (x at -0.5 and width - 0.5, y at -0.5 and height - 0.5,
+// pixel centres at integers), every `step_px`, the four corners included once each.
+std::vector<Eigen::Vector2d> BorderPoints(const Camera& camera, double step_px);
+
 // Empty when the lens maps its whole image one to one, as a real lens does, with room to spare:
 // out to 5% beyond the border, each pixel's ray projects back onto it and the image turns
 // outwards all along the way there from the optical axis (the pixel Jacobian's determinant

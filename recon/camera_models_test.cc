@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -192,6 +193,44 @@ bool RadialLensReachesItsCorner(const Camera& c) {
 
 double Uniform(std::mt19937_64* rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(*rng);
+}
+
+// Random image sizes and steps: every point lies on the border, each corner comes once, no point
+// twice, and walking round the border no two neighbours are further apart than the step.
+TEST(BorderPoints, WalkTheWholeBorderAtTheStep) {
+  std::mt19937_64 rng(37);
+  for (int trial = 0; trial < 200; ++trial) {
+    Camera c;
+    c.width = static_cast<int>(Uniform(&rng, 2, 2000));
+    c.height = static_cast<int>(Uniform(&rng, 2, 1500));
+    const double step = Uniform(&rng, 0.5, 40);
+    const double right = c.width - 0.5, bottom = c.height - 0.5;
+    const std::vector<Eigen::Vector2d> points = BorderPoints(c, step);
+    std::vector<std::vector<double>> sides(4);  // top, bottom (by x), left, right (by y)
+    for (const Eigen::Vector2d& p : points) {
+      const bool on_x_edge = p.x() == -0.5 || p.x() == right;
+      const bool on_y_edge = p.y() == -0.5 || p.y() == bottom;
+      ASSERT_TRUE(on_x_edge || on_y_edge) << p.transpose();
+      ASSERT_TRUE(p.x() >= -0.5 && p.x() <= right && p.y() >= -0.5 && p.y() <= bottom);
+      if (p.y() == -0.5) sides[0].push_back(p.x());
+      if (p.y() == bottom) sides[1].push_back(p.x());
+      if (p.x() == -0.5) sides[2].push_back(p.y());
+      if (p.x() == right) sides[3].push_back(p.y());
+    }
+    for (size_t i = 0; i < points.size(); ++i) {
+      for (size_t j = i + 1; j < points.size(); ++j) ASSERT_NE(points[i], points[j]) << trial;
+    }
+    const double ends[4][2] = {{-0.5, right}, {-0.5, right}, {-0.5, bottom}, {-0.5, bottom}};
+    for (int side = 0; side < 4; ++side) {
+      std::vector<double>& along = sides[side];
+      std::sort(along.begin(), along.end());
+      ASSERT_GE(along.size(), 2u) << trial;
+      EXPECT_EQ(along.front(), ends[side][0]) << trial << " side " << side;
+      EXPECT_EQ(along.back(), ends[side][1]) << trial << " side " << side;
+      for (size_t k = 1; k < along.size(); ++k)
+        EXPECT_LE(along[k] - along[k - 1], step + 1e-9) << trial << " side " << side;
+    }
+  }
 }
 
 // Random radial lenses, some with distortion too strong for their field of view: LensProblem

@@ -21,24 +21,14 @@ struct RayBox {
 // outwards (barrel distortion) sees beyond the pinhole's edge of the same focal length.
 RayBox BorderRays(const recon::Camera& in) {
   RayBox box{1e300, -1e300, 1e300, -1e300};
-  auto take = [&](double u, double v) {
-    const Eigen::Vector2d ray = recon::CamFromImg(in, Eigen::Vector2d(u, v));
+  constexpr double kStepPx = 4;  // the border's bend changes little over a few pixels
+  for (const Eigen::Vector2d& pixel : recon::BorderPoints(in, kStepPx)) {
+    const Eigen::Vector2d ray = recon::CamFromImg(in, pixel);
     box.x0 = std::min(box.x0, ray.x());
     box.x1 = std::max(box.x1, ray.x());
     box.y0 = std::min(box.y0, ray.y());
     box.y1 = std::max(box.y1, ray.y());
-  };
-  const double right = in.width - 0.5, bottom = in.height - 0.5;
-  constexpr double kStepPx = 4;  // the border's bend changes little over a few pixels
-  for (double u = -0.5; u < right; u += kStepPx) {
-    take(u, -0.5);
-    take(u, bottom);
   }
-  for (double v = -0.5; v < bottom; v += kStepPx) {
-    take(-0.5, v);
-    take(right, v);
-  }
-  take(right, bottom);
   return box;
 }
 
