@@ -64,7 +64,7 @@ TEST(MarkerTracker, AMarkerMostlyHiddenFromEveryCameraIsFilledNotMeasuredOff) {
 // A hidden marker whose nearest donors drift away from it (radially, 40 mm) while the rest of
 // the body holds still against it: the donors no longer keep the distances they kept, so no
 // place answers them all, and a compromise between them is no place on the body. The fill is
-// refused while they disagree, and comes back, right, once they agree again.
+// reported missing while they disagree, and comes back, right, once they agree again.
 struct DriftingDonors {
   int hidden = 0;
   std::vector<int> drifting;  // the hidden marker's four nearest markers
@@ -91,7 +91,7 @@ double DriftAt(int f) {
   return 0.040 * (out - back);
 }
 
-TEST(MarkerTracker, AFillIsRefusedWhileItsDonorsDisagreeWithTheDistancesTheyKept) {
+TEST(MarkerTracker, AFillIsNotReportedWhileItsDonorsDisagreeWithTheDistancesTheyKept) {
   const Scene& s = TheScene();
   std::mt19937_64 rng(73);
   for (int draw = 0; draw < 4; ++draw) {

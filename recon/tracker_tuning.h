@@ -73,7 +73,7 @@ struct TrackerTuning {
   // donor (m).
   double partial_donor_sigma_m = 0.001;
   // A fill this far off any sphere its own segment puts it on (a steady donor's, a pivot's) is
-  // refused (m): those donors no longer agree with the distances they kept.
+  // not reported (m): those donors no longer agree with the distances they kept.
   double max_fill_misfit_m = 0.010;
   // Pivot fits: every this many frames of the window; ridge pull towards the cluster, per
   // frame.
