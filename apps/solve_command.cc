@@ -353,8 +353,8 @@ int Solve(const SolveArgs& a) {
   }
   // The gaps again, each frame also pulled to where the subject's figure, solved on the markers
   // the file holds, puts the marker.
-  const solve::FillGuide guide =
-      solve::GuideFromFigure(subject.subject.figure, in.read, in.mapping, ik_options);
+  const solve::FillGuide guide = solve::GuideFromFigure(subject.subject.figure, in.read, in.mapping,
+                                                        ik_options, &in.recording);
   Fill(&in, &guide);
   const Solved solved = SolveFrames(in, subject.subject.figure, ik_options);
   if (solved.residual_mm.empty()) {

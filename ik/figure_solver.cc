@@ -14,6 +14,8 @@ using Eigen::Matrix3d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
+constexpr double kUnseenSpread = 1e4;  // a DOF no seen marker moves, per unit of noise
+
 // Weighted point (or vector) pairs, solved for the rotation that best turns `local` into
 // `world` (Kabsch). Centred: the translation is free and found too; anchored: the pairs are
 // vectors from a known common point.
@@ -70,6 +72,46 @@ Eigen::Vector2d TwoHingeAngles(const Segment& s, const Quaterniond& rotation) {
 }
 
 Quaterniond Normalized(const Matrix3d& r) { return Quaterniond(r).normalized(); }
+
+// Each segment's first DOF in the pose's DOF vector.
+std::vector<int> FirstDofs(const Figure& figure) {
+  std::vector<int> first(figure.segments.size());
+  for (size_t i = 0, k = 0; i < figure.segments.size(); ++i) {
+    first[i] = static_cast<int>(k);
+    k += static_cast<size_t>(figure.segments[i].dofs());
+  }
+  return first;
+}
+
+// How marker m's place (in `w`, the figure placed) moves with each DOF: 3 x num_dofs. Every
+// joint from the marker's segment up to the root moves it.
+Eigen::Matrix3Xd MarkerJacobian(const Figure& figure, const std::vector<int>& first_dof,
+                                const PoseInWorld& w, int m) {
+  Eigen::Matrix3Xd jac = Eigen::Matrix3Xd::Zero(3, figure.num_dofs());
+  const Vector3d x = w.marker[m];
+  for (int s = figure.markers[m].segment; s >= 0; s = figure.segments[s].parent) {
+    const Segment& seg = figure.segments[s];
+    const int k = first_dof[s];
+    const Vector3d arm = x - w.joint_centre[s];
+    switch (seg.kind) {
+      case JointKind::kFree:
+        jac.block<3, 3>(0, k) = Matrix3d::Identity();
+        for (int a = 0; a < 3; ++a) jac.col(k + 3 + a) = Vector3d::Unit(a).cross(arm);
+        break;
+      case JointKind::kBall:
+        for (int a = 0; a < 3; ++a) jac.col(k + a) = (w.rotation[s] * Vector3d::Unit(a)).cross(arm);
+        break;
+      case JointKind::kHinge:
+        jac.col(k) = (w.rotation[s] * seg.axis).cross(arm);
+        break;
+      case JointKind::kTwoHinges:
+        jac.col(k) = (w.rotation[seg.parent] * seg.axis).cross(arm);
+        jac.col(k + 1) = (w.rotation[s] * seg.axis2).cross(arm);
+        break;
+    }
+  }
+  return jac;
+}
 
 }  // namespace
 
@@ -371,11 +413,7 @@ Pose FigureSolver::SolveClosedForm(const MarkerFrame& frame, int* held_joints) c
 Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iterations) const {
   const int n_seg = static_cast<int>(figure_.segments.size());
   const int n = figure_.num_dofs();
-  std::vector<int> first_dof(n_seg);
-  for (int i = 0, k = 0; i < n_seg; ++i) {
-    first_dof[i] = k;
-    k += figure_.segments[i].dofs();
-  }
+  const std::vector<int> first_dof = FirstDofs(figure_);
   std::vector<int> used;
   for (size_t m = 0; m < figure_.markers.size(); ++m) {
     if (frame.weight[m] > 0) used.push_back(static_cast<int>(m));
@@ -390,32 +428,8 @@ Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iter
     for (size_t u = 0; u < used.size(); ++u) {
       const int m = used[u];
       const double sw = std::sqrt(frame.weight[m]);
-      const Vector3d x = w.marker[m];
-      res.segment<3>(3 * u) = sw * (x - frame.position[m]);
-      // Every joint from the marker's segment up to the root moves it.
-      for (int s = figure_.markers[m].segment; s >= 0; s = figure_.segments[s].parent) {
-        const Segment& seg = figure_.segments[s];
-        const int k = first_dof[s];
-        const Vector3d arm = x - w.joint_centre[s];
-        switch (seg.kind) {
-          case JointKind::kFree:
-            jac.block<3, 3>(3 * u, k) = sw * Matrix3d::Identity();
-            for (int a = 0; a < 3; ++a)
-              jac.block<3, 1>(3 * u, k + 3 + a) = sw * Vector3d::Unit(a).cross(arm);
-            break;
-          case JointKind::kBall:
-            for (int a = 0; a < 3; ++a)
-              jac.block<3, 1>(3 * u, k + a) = sw * (w.rotation[s] * Vector3d::Unit(a)).cross(arm);
-            break;
-          case JointKind::kHinge:
-            jac.block<3, 1>(3 * u, k) = sw * (w.rotation[s] * seg.axis).cross(arm);
-            break;
-          case JointKind::kTwoHinges:
-            jac.block<3, 1>(3 * u, k) = sw * (w.rotation[seg.parent] * seg.axis).cross(arm);
-            jac.block<3, 1>(3 * u, k + 1) = sw * (w.rotation[s] * seg.axis2).cross(arm);
-            break;
-        }
-      }
+      res.segment<3>(3 * u) = sw * (w.marker[m] - frame.position[m]);
+      jac.middleRows<3>(3 * u) = sw * MarkerJacobian(figure_, first_dof, w, m);
     }
     Eigen::MatrixXd normal = jac.transpose() * jac;
     for (int i = 0; i < n; ++i)
@@ -489,6 +503,28 @@ IkResult FigureSolver::Solve(const MarkerFrame& frame) {
   result.marker_rms_m = count > 0 ? std::sqrt(sum / count) : 0;
   prior_ = result.pose;
   return result;
+}
+
+std::vector<double> PlacementSpread(const Figure& figure, const Pose& pose,
+                                    const MarkerFrame& frame) {
+  const std::vector<int> first_dof = FirstDofs(figure);
+  const PoseInWorld w = figure.Place(pose);
+  const int n = figure.num_dofs();
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);
+  for (size_t m = 0; m < figure.markers.size(); ++m) {
+    if (frame.weight[m] <= 0) continue;
+    const Eigen::Matrix3Xd j = MarkerJacobian(figure, first_dof, w, static_cast<int>(m));
+    normal += frame.weight[m] * j.transpose() * j;
+  }
+  // A DOF no seen marker moves: a spread of kUnseenSpread radians (or metres) a unit of noise.
+  for (int i = 0; i < n; ++i) normal(i, i) += 1 / (kUnseenSpread * kUnseenSpread);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+  std::vector<double> spread(figure.markers.size());
+  for (size_t m = 0; m < figure.markers.size(); ++m) {
+    const Eigen::Matrix3Xd j = MarkerJacobian(figure, first_dof, w, static_cast<int>(m));
+    spread[m] = std::sqrt((j * ldlt.solve(j.transpose())).trace());
+  }
+  return spread;
 }
 
 }  // namespace mocap::ik

@@ -102,4 +102,11 @@ inline double MarkerWeight(bool measured, bool filled, const IkOptions& options)
   return measured ? 1.0 : (filled ? options.filled_weight : 0.0);
 }
 
+// How far the figure, solved on `frame`'s markers at `pose`, may put each marker, per unit of
+// a seen marker's noise (3D RMS, linearized: the pose's spread from the seen markers, weighed,
+// carried to every marker). About 1 for a marker seen with its segment's others; large for a
+// marker whose joints the markers seen leave loose (a foot with one marker left on the leg).
+std::vector<double> PlacementSpread(const Figure& figure, const Pose& pose,
+                                    const MarkerFrame& frame);
+
 }  // namespace mocap::ik

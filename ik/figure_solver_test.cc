@@ -99,6 +99,70 @@ TEST(FigureSolver, RefinesOnlyFramesThatNeedIt) {
             << " of 60 with the toe hidden; foot within " << worst_gap_deg << " deg\n";
 }
 
+// The placement spread against the spread itself: seen markers shaken by noise, the figure
+// refined on them, every marker's place (seen and hidden) scattering as the spread says, in
+// random frames with random markers hidden. A hand without its markers: no bound at all.
+TEST(FigureSolver, PlacementSpreadIsHowFarNoiseMovesEachMarkersPlace) {
+  const auto model = sim::StandardModel();
+  const Figure figure = Figure::Reference(model->markers());
+  const auto samples = SampleMotion(*model, Library(), {}, 0.1, 0.0, 3);
+  IkOptions options;
+  options.refine = true;
+  options.max_iterations = 50;  // converged, to compare with the linearized spread
+  // The joints' limits opened: at a limit (a straight knee) the refinement is no longer the
+  // plain least squares the spread linearizes.
+  Figure open = figure;
+  for (Segment& s : open.segments) {
+    s.lower = s.lower2 = -M_PI;
+    s.upper = s.upper2 = M_PI;
+  }
+  FigureSolver solver(open, options);
+  std::mt19937 rng(14);
+  constexpr double kNoiseM = 0.0001;
+  constexpr int kTrials = 200;
+  const int markers = static_cast<int>(figure.markers.size());
+  double worst_ratio = 1, best_ratio = 1;
+  for (int draw = 0; draw < 8; ++draw) {
+    const size_t pick = std::uniform_int_distribution<size_t>(0, samples.size() - 1)(rng);
+    MarkerFrame frame = samples[pick].frame;
+    const int hidden = std::uniform_int_distribution<int>(1, 3)(rng);
+    for (int h = 0; h < hidden; ++h)
+      frame.weight[std::uniform_int_distribution<int>(0, markers - 1)(rng)] = 0;
+    solver.Reset();
+    const Pose pose = solver.Solve(frame).pose;
+    const PoseInWorld placed = open.Place(pose);
+    const std::vector<double> spread = PlacementSpread(open, pose, frame);
+    std::vector<double> sum2(markers, 0);
+    std::normal_distribution<double> noise(0, kNoiseM);
+    for (int t = 0; t < kTrials; ++t) {
+      MarkerFrame shaken = frame;
+      for (Eigen::Vector3d& p : shaken.position) {
+        const double dx = noise(rng), dy = noise(rng), dz = noise(rng);
+        p += Eigen::Vector3d(dx, dy, dz);
+      }
+      const PoseInWorld again = open.Place(solver.Refine(pose, shaken));
+      for (int m = 0; m < markers; ++m)
+        sum2[m] += (again.marker[m] - placed.marker[m]).squaredNorm();
+    }
+    for (int m = 0; m < markers; ++m) {
+      if (spread[m] > 100) continue;  // no seen marker moves its joints: the refinement holds it
+      const double ratio = std::sqrt(sum2[m] / kTrials) / (kNoiseM * spread[m]);
+      worst_ratio = std::max(worst_ratio, ratio);
+      best_ratio = std::min(best_ratio, ratio);
+      EXPECT_NEAR(ratio, 1.0, 0.3)
+          << "draw " << draw << ", " << figure.markers[m].name
+          << (frame.weight[m] > 0 ? " seen" : " hidden") << ", spread " << spread[m];
+    }
+  }
+  std::cout << "scatter against noise x spread: " << best_ratio << " to " << worst_ratio << "\n";
+  MarkerFrame handless = samples[0].frame;
+  handless.weight[model->markers().Find("LFIN")] = 0;
+  solver.Reset();
+  const std::vector<double> spread = PlacementSpread(open, solver.Solve(handless).pose, handless);
+  EXPECT_GT(spread[model->markers().Find("LFIN")], 100.0);
+  EXPECT_LT(spread[model->markers().Find("RFIN")], 2.0);
+}
+
 TEST(FigureSolver, NamesTheJointAMarkerSetCannotDetermine) {
   MarkerSet markers = StandardMarkers();
   std::erase_if(markers.markers, [](const MarkerSpec& m) { return m.name == "LFIN"; });

@@ -464,8 +464,8 @@ GapFillReport FillGaps(const std::vector<int>& markers,
             terms.push_back({g - a, At(*rec, g, d.marker), d.mean, DonorWeight(d)});
           }
         }
-        if (guide && std::isfinite(guide->sigma_m[m]) && guide->position[g][m].allFinite()) {
-          const double sigma = guide->sigma_m[m];
+        if (guide && std::isfinite(guide->sigma_m[g][m]) && guide->position[g][m].allFinite()) {
+          const double sigma = guide->sigma_m[g][m];
           terms.push_back({g - a, guide->position[g][m], 0, 1 / (sigma * sigma), true});
         }
         for (const Pivot& p : pivots) {

@@ -53,7 +53,7 @@ struct GapFillReport {
 // frame, weighed by that.
 struct FillGuide {
   std::vector<std::vector<Eigen::Vector3d>> position;  // [frame][label]; NaN where it has none
-  std::vector<double> sigma_m;                         // [label]; NaN where it has none
+  std::vector<std::vector<double>> sigma_m;            // [frame][label]; NaN where it has none
 };
 
 // Fills the gaps of `markers` (indices into rec->labels) in place; any marker of the list may

@@ -130,7 +130,7 @@ TEST(FillGaps, AGuidePullsTheFill) {
   Cut(&rec, 0, 100, 100);
   FillGuide guide;
   guide.position.assign(400, {Vector3d(0, 0.05, 1)});  // the model puts it 5 cm aside
-  guide.sigma_m = {0.0005};
+  guide.sigma_m.assign(400, {0.0005});
   FillGaps({0}, {}, {}, &rec, &guide);
   EXPECT_GT(rec.frames[150].markers[0].position_m.y(), 0.04);  // in the middle, the guide wins
   EXPECT_LT(rec.frames[100].markers[0].position_m.y(), rec.frames[150].markers[0].position_m.y());

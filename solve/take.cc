@@ -9,6 +9,9 @@
 namespace mocap::solve {
 namespace {
 constexpr double kMinGuideSigmaM = 0.0005;  // the figure puts a marker no nearer than this
+constexpr double kMinNoiseM = 0.0001;       // nor is a marker measured surer than this
+// A 3D miss of normal spread: its RMS is 1.13 times its median.
+constexpr double kRmsPerMedianMiss = 1.13;
 }  // namespace
 
 std::vector<int> MapMarkerSet(const MarkerSet& set, const io::MarkerRecording& recording,
@@ -48,33 +51,68 @@ bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame) {
   return seen >= 3;
 }
 
+namespace {
+
+double Median(std::vector<double> v) {  // of a non-empty list
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
 FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording,
-                          const std::vector<int>& mapping, const ik::IkOptions& ik_options) {
+                          const std::vector<int>& mapping, const ik::IkOptions& ik_options,
+                          const io::MarkerRecording* filled) {
   ik::IkOptions options = ik_options;
   options.refine = true;
   ik::FigureSolver solver(figure, options);
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const size_t frames = recording.frames.size(), markers = mapping.size();
   FillGuide guide;
-  guide.position.assign(
-      recording.frames.size(),
-      std::vector<Eigen::Vector3d>(recording.labels.size(), Eigen::Vector3d::Constant(nan)));
-  guide.sigma_m.assign(recording.labels.size(), nan);
-  std::vector<double> sum2(mapping.size(), 0);
-  std::vector<int> count(mapping.size(), 0);
-  for (size_t k = 0; k < recording.frames.size(); ++k) {
+  guide.position.assign(frames, std::vector<Eigen::Vector3d>(recording.labels.size(),
+                                                             Eigen::Vector3d::Constant(nan)));
+  guide.sigma_m.assign(frames, std::vector<double>(recording.labels.size(), nan));
+  // How far the figure puts each marker from where it is measured, and per frame how loosely
+  // the markers seen hold it (ik::PlacementSpread; none where every marker is seen).
+  std::vector<std::vector<double>> spread(frames);
+  std::vector<std::vector<double>> misses(markers);
+  std::vector<double> all_misses;
+  for (size_t k = 0; k < frames; ++k) {
     const ik::MarkerFrame frame = MarkerFrameAt(recording, mapping, k, options);
     if (!RootPlaced(figure, frame)) continue;
-    const ik::IkResult r = solver.Solve(frame);
-    for (size_t m = 0; m < mapping.size(); ++m) {
-      guide.position[k][mapping[m]] = r.placed.marker[m];
-      if (frame.weight[m] < 1) continue;
-      sum2[m] += (r.placed.marker[m] - frame.position[m]).squaredNorm();
-      ++count[m];
+    // From the filled markers first: a leg left with one marker is solved near where it is,
+    // not from the previous frame's angles into another minimum.
+    ik::IkResult r = solver.Solve(filled ? MarkerFrameAt(*filled, mapping, k, options) : frame);
+    if (filled) {
+      r.pose = solver.Refine(r.pose, frame);
+      r.placed = figure.Place(r.pose);
     }
+    bool all_seen = true;
+    for (size_t m = 0; m < markers; ++m) {
+      guide.position[k][mapping[m]] = r.placed.marker[m];
+      all_seen = all_seen && frame.weight[m] >= 1;
+      if (frame.weight[m] < 1) continue;
+      misses[m].push_back((r.placed.marker[m] - frame.position[m]).norm());
+      all_misses.push_back(misses[m].back());
+    }
+    if (!all_seen) spread[k] = ik::PlacementSpread(figure, r.pose, frame);
   }
-  for (size_t m = 0; m < mapping.size(); ++m) {
-    if (count[m] > 0)
-      guide.sigma_m[mapping[m]] = std::max(kMinGuideSigmaM, std::sqrt(sum2[m] / count[m]));
+  if (all_misses.empty()) return guide;
+  // Spreads from median misses: a few frames where the solve went astray (a leg with one
+  // marker left) would otherwise make a steady marker's guide worthless everywhere.
+  const double noise = std::max(kMinNoiseM, kRmsPerMedianMiss * Median(all_misses));
+  std::vector<double> sigma(markers, nan);
+  for (size_t m = 0; m < markers; ++m) {
+    if (!misses[m].empty())
+      sigma[m] = std::max(kMinGuideSigmaM, kRmsPerMedianMiss * Median(std::move(misses[m])));
+  }
+  // Each frame's guide as sure as the markers seen there hold it.
+  for (size_t k = 0; k < frames; ++k) {
+    for (size_t m = 0; m < markers; ++m) {
+      if (!guide.position[k][mapping[m]].allFinite() || !std::isfinite(sigma[m])) continue;
+      const double loose = spread[k].empty() ? 0 : noise * spread[k][m];
+      guide.sigma_m[k][mapping[m]] = std::max(sigma[m], loose);
+    }
   }
   return guide;
 }

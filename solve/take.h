@@ -54,7 +54,8 @@ bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame);
 // marker of the set, and how far (RMS) from each marker where it is measured (at least half a
 // millimetre): the gap fill's guide (solve/gap_fill.h).
 FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording,
-                          const std::vector<int>& mapping, const ik::IkOptions& ik_options);
+                          const std::vector<int>& mapping, const ik::IkOptions& ik_options,
+                          const io::MarkerRecording* filled = nullptr);
 
 // The reference figure with every length (segment offsets, marker offsets) times `scale`.
 ik::Figure ScaledFigure(const ik::Figure& reference, double scale);

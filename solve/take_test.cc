@@ -232,18 +232,43 @@ TEST(SolveTake, GuideIsWhereTheFigurePutsEachMarkerAndHowFarItMisses) {
         rec.frames[f].markers[mapping[m]].state = io::MarkerSampleState::kMissing;
     }
   }
+  // A marker the figure cannot follow in three frames (knocked 0.3 m off): its spread stays
+  // that of the other frames.
+  const int knocked = 7;
+  for (int f : {20, 21, 22}) rec.frames[f].markers[mapping[knocked]].position_m.x() += 0.3;
+  // The left leg's markers all hidden in frame 30: no marker holds its joints there.
+  std::vector<int> leg;
+  for (size_t m = 0; m < set.markers.size(); ++m) {
+    const std::string& body = set.markers[m].body;
+    if (body == "thigh_l" || body == "shank_l" || body == "foot_l")
+      leg.push_back(static_cast<int>(m));
+  }
+  ASSERT_FALSE(leg.empty());
+  for (int m : leg) rec.frames[30].markers[mapping[m]].state = io::MarkerSampleState::kMissing;
   const FillGuide guide = GuideFromFigure(figure, rec, mapping, {});
   ASSERT_EQ(guide.position.size(), rec.frames.size());
-  ASSERT_EQ(guide.sigma_m.size(), rec.labels.size());
+  ASSERT_EQ(guide.sigma_m.size(), rec.frames.size());
   const int stranger = static_cast<int>(
       std::find(rec.labels.begin(), rec.labels.end(), "STRANGER") - rec.labels.begin());
-  EXPECT_TRUE(std::isnan(guide.sigma_m[stranger]));        // not the set's: no guide
-  EXPECT_TRUE(std::isnan(guide.sigma_m[mapping[never]]));  // never measured: no miss to tell
-  for (size_t m = 0; m < mapping.size(); ++m) {
-    if (static_cast<int>(m) == never) continue;
-    // The figure fits its own markers: a miss of at most a few mm, and never under half a mm.
-    EXPECT_GE(guide.sigma_m[mapping[m]], 0.0005) << set.markers[m].name;
-    EXPECT_LT(guide.sigma_m[mapping[m]], 0.005) << set.markers[m].name;
+  for (size_t k = 0; k < rec.frames.size(); ++k) {
+    ASSERT_EQ(guide.sigma_m[k].size(), rec.labels.size());
+    EXPECT_TRUE(std::isnan(guide.sigma_m[k][stranger]));        // not the set's: no guide
+    EXPECT_TRUE(std::isnan(guide.sigma_m[k][mapping[never]]));  // never measured: no miss to tell
+    const bool placed = k < 10 || k > 12;
+    for (size_t m = 0; m < mapping.size(); ++m) {
+      if (static_cast<int>(m) == never) continue;
+      const double sigma = guide.sigma_m[k][mapping[m]];
+      if (!placed) {
+        EXPECT_TRUE(std::isnan(sigma)) << k;
+      } else if (k == 30 && std::find(leg.begin(), leg.end(), static_cast<int>(m)) != leg.end()) {
+        EXPECT_GT(sigma, 0.1) << set.markers[m].name;  // nothing holds the leg's joints
+      } else {
+        // The figure fits its own markers: a miss of at most a few mm, and never under half a
+        // mm, even for the marker knocked off in three frames.
+        EXPECT_GE(sigma, 0.0005) << k << " " << set.markers[m].name;
+        EXPECT_LT(sigma, 0.005) << k << " " << set.markers[m].name;
+      }
+    }
   }
   for (size_t k = 0; k < rec.frames.size(); ++k) {
     const bool placed = k < 10 || k > 12;
@@ -251,7 +276,8 @@ TEST(SolveTake, GuideIsWhereTheFigurePutsEachMarkerAndHowFarItMisses) {
     for (size_t m = 0; m < mapping.size(); ++m) {
       const Eigen::Vector3d& g = guide.position[k][mapping[m]];
       ASSERT_EQ(g.allFinite(), placed) << "frame " << k << " marker " << m;
-      if (placed) {
+      const bool disturbed = (k >= 20 && k <= 22) || k == 30;  // the figure fits what it has
+      if (placed && !disturbed) {
         EXPECT_LT((g - rec.frames[k].markers[mapping[m]].position_m).norm(), 0.02) << k << " " << m;
       }
     }
