@@ -136,7 +136,9 @@ TrackedFrame MarkerTracker::Track(const ObservationFrame& frame, const std::vect
 
 void MarkerTracker::ReportOnlyFillsOnTheirSegment(TrackedFrame* out) const {
   // Followed, they are where the tracker looks for their markers next; reported, no body would
-  // stand behind them (carried on at its velocity, one ran metres off its donors).
+  // stand behind them (carried on at its velocity, one ran metres off its donors). Missing, each
+  // keeps the fill's place (not its last measured one, as other missing markers): that is where
+  // its images are looked for.
   for (int m : off_segment_) {
     if (out->markers[m].state == MarkerState::kFilled)
       out->markers[m].state = MarkerState::kMissing;

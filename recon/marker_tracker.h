@@ -43,6 +43,7 @@
 #include <Eigen/Core>
 #include <deque>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -443,7 +444,7 @@ class MarkerTracker {
   // How far x sits off the spheres its own segment puts it on: the pivots' and the steady
   // donors' seen now (`steady_seen`: indices into the gap's donors).
   double RigidMisfit(const Gap& g, const std::vector<int>& steady_seen,
-                     const std::vector<Sphere>& pivots, const std::vector<TrackedMarker>& markers,
+                     std::span<const Sphere> pivots, const std::vector<TrackedMarker>& markers,
                      const Eigen::Vector3d& x) const;
   std::vector<std::vector<int>> clusters_;  // markers of each segment with three or more
   std::vector<int> cluster_of_;             // each marker's cluster, -1 for none

@@ -209,12 +209,6 @@ std::optional<FillPlace> MarkerTracker::Fill(int m, const PreparedFrame& frame,
     if (LineDistance(l, x) < options_.tuning.ray_gate_m) near.push_back(l);
   }
   if (!near.empty()) x = FitSpheresAndLines(x, pull, spheres, near);
-  // Off its own segment's spheres, the fit is a compromise between donors that disagree (one of
-  // them mislabeled, or moved with another limb): it belongs to no body, and carried on at its
-  // velocity it ran metres away (a sweep's wrist marker, 4 m off in 0.5 s, under the floor).
-  const std::vector<Sphere> own(spheres.begin(), spheres.begin() + pivots_seen);
-  const bool on_segment =
-      RigidMisfit(g, steady_seen, own, markers, x) <= options_.tuning.max_fill_misfit_m;
   // A fill on top of another marker's measured point has followed the wrong donors.
   for (int d = 0; d < num_markers(); ++d) {
     if (d != m && markers[d].state == MarkerState::kMeasured &&
@@ -222,11 +216,18 @@ std::optional<FillPlace> MarkerTracker::Fill(int m, const PreparedFrame& frame,
       return std::nullopt;
     }
   }
+  // Off its own segment's spheres, the fit is a compromise between donors that disagree (one of
+  // them mislabeled, or moved with another limb): it belongs to no body, and carried on at its
+  // velocity it ran metres away (a sweep's wrist marker, 4 m off in 0.5 s, under the floor).
+  // The pivots' spheres come first in `spheres`.
+  const bool on_segment =
+      RigidMisfit(g, steady_seen, std::span<const Sphere>(spheres.data(), pivots_seen), markers,
+                  x) <= options_.tuning.max_fill_misfit_m;
   return FillPlace{x, on_segment};
 }
 
 double MarkerTracker::RigidMisfit(const Gap& g, const std::vector<int>& steady_seen,
-                                  const std::vector<Sphere>& pivots,
+                                  std::span<const Sphere> pivots,
                                   const std::vector<TrackedMarker>& markers,
                                   const Eigen::Vector3d& x) const {
   double worst = 0;
