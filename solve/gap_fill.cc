@@ -22,6 +22,7 @@ constexpr double kMaxPivotRadiusM = 1.0;  // a pivot farther than this from the 
 constexpr double kPivotRidge = 1e-4;      // the pull of a pivot's centre towards its cluster
 constexpr double kMinAccelerationSigmaM = 1e-5;  // per frame^2 (a marker standing still)
 constexpr int kGapIterations = 10;
+constexpr size_t kTakeSample = 500;  // frames of the take a donor's or pivot's hold is judged on
 constexpr double kCauchySigmas = 3;  // a distance this many spreads off starts losing its pull
 
 bool Seen(const MarkerRecording& rec, size_t f, int m) {
@@ -35,6 +36,13 @@ struct Donor {
   int marker = 0;
   double spread = 0, mean = 0;
 };
+
+// Steadiest (then nearest) first.
+void SortDonors(std::vector<Donor>* donors) {
+  auto rank = [](const Donor& k) { return k.spread + kNearnessPerM * k.mean; };
+  std::sort(donors->begin(), donors->end(),
+            [&](const Donor& a, const Donor& b) { return rank(a) < rank(b); });
+}
 
 // The candidates' distance to m over the frames of `window` where both are seen, steadiest
 // (then nearest) first; those seen in fewer than five frames left out.
@@ -56,9 +64,7 @@ std::vector<Donor> RankDonors(const MarkerRecording& rec, int m, const std::vect
     const double mean = sum / count;
     out.push_back({d, std::sqrt(std::max(0.0, sum2 / count - mean * mean)), mean});
   }
-  auto rank = [](const Donor& k) { return k.spread + kNearnessPerM * k.mean; };
-  std::sort(out.begin(), out.end(),
-            [&](const Donor& a, const Donor& b) { return rank(a) < rank(b); });
+  SortDonors(&out);
   return out;
 }
 
@@ -382,6 +388,80 @@ std::string GapFillOptions::Validate() const {
 
 namespace {
 
+// At most kTakeSample frames spread evenly over a take of n.
+std::vector<size_t> SampledFrames(size_t n) {
+  std::vector<size_t> out;
+  const size_t stride = std::max<size_t>(1, n / kTakeSample);
+  for (size_t f = 0; f < n; f += stride) out.push_back(f);
+  return out;
+}
+
+// How a distance behaves over the take: its spread, and how fast it changes (RMS per frame).
+struct Hold {
+  double spread = 0, rate = 0;
+};
+
+// The hold of |m - centre(f)| over the frames f, f + 1 of `take` where `centre` has a value.
+template <typename Centre>
+Hold HoldOverTheTake(const MarkerRecording& rec, int m, const std::vector<size_t>& take,
+                     Centre centre) {
+  double sum = 0, sum2 = 0, change2 = 0;
+  int count = 0, changes = 0;
+  for (size_t f : take) {
+    if (f + 1 >= rec.frames.size() || !Seen(rec, f, m) || !Seen(rec, f + 1, m)) continue;
+    const std::optional<Vector3d> c0 = centre(f), c1 = centre(f + 1);
+    if (!c0 || !c1) continue;
+    const double d0 = (At(rec, f, m) - *c0).norm(), d1 = (At(rec, f + 1, m) - *c1).norm();
+    sum += d0;
+    sum2 += d0 * d0;
+    ++count;
+    change2 += (d1 - d0) * (d1 - d0);
+    ++changes;
+  }
+  if (count < 5) return {};
+  const double mean = sum / count;
+  return {std::sqrt(std::max(0.0, sum2 / count - mean * mean)), std::sqrt(change2 / changes)};
+}
+
+// A distance that held around a gap may not hold through it: one across a joint that hardly
+// moved there (a straight knee: the ankle marker and the hip centre) changes elsewhere in the
+// take, and the gap may be where it does. How far it can drift by the gap's middle, at the
+// rate it changes over the take (at most its spread over the take), counts as spread too.
+double SpreadThroughTheGap(double around, const Hold& take, int64_t length) {
+  return std::max(around, std::min(take.spread, take.rate * 0.5 * static_cast<double>(length)));
+}
+
+std::vector<Donor> HeldThroughTheGap(const MarkerRecording& rec, int m, std::vector<Donor> donors,
+                                     const std::vector<size_t>& take, int64_t length,
+                                     const GapFillOptions& options) {
+  for (Donor& d : donors) {
+    if (d.spread > options.steady_spread_m) continue;
+    const Hold hold = HoldOverTheTake(rec, m, take, [&](size_t f) -> std::optional<Vector3d> {
+      if (!Seen(rec, f, d.marker)) return std::nullopt;
+      return At(rec, f, d.marker);
+    });
+    d.spread = SpreadThroughTheGap(d.spread, hold, length);
+  }
+  SortDonors(&donors);
+  return donors;
+}
+
+std::vector<Pivot> HeldThroughTheGap(const MarkerRecording& rec, int m, std::vector<Pivot> pivots,
+                                     const std::vector<size_t>& take, int64_t length,
+                                     const GapFillOptions& options) {
+  std::erase_if(pivots, [&](Pivot& p) {
+    const Hold hold = HoldOverTheTake(rec, m, take, [&](size_t f) -> std::optional<Vector3d> {
+      Eigen::Matrix4d t;
+      if (!ClusterMotion(rec, *p.cluster, p.reference, f, &t)) return std::nullopt;
+      return Vector3d(t.topLeftCorner<3, 3>() * p.centre + t.topRightCorner<3, 1>());
+    });
+    const double spread = SpreadThroughTheGap(0, hold, length);
+    p.weight = 1.0 / (1.0 / p.weight + spread * spread);
+    return spread > options.steady_spread_m;
+  });
+  return pivots;
+}
+
 // Frame g's first guess: the rigid carries from both anchors blended linearly in time (one
 // where the other is not), else the straight line between the anchors (or the one anchor).
 Vector3d FirstGuess(const MarkerRecording& rec, int m, size_t a, size_t b, size_t g, bool has_a,
@@ -419,6 +499,7 @@ GapFillReport FillGaps(const std::vector<int>& markers,
   const size_t n = rec->frames.size();
   const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * rec->rate_hz));
   const int64_t max_gap = static_cast<int64_t>(std::floor(options.max_gap_s * rec->rate_hz));
+  const std::vector<size_t> take = SampledFrames(n);
   // Fills are computed from the take as given, then written: a fill never carries another.
   struct Fill {
     size_t frame;
@@ -453,8 +534,10 @@ GapFillReport FillGaps(const std::vector<int>& markers,
       if (has_a)
         AddRange(static_cast<int64_t>(a) - 1 - window, static_cast<int64_t>(a) - 1, n, &around);
       if (has_b) AddRange(static_cast<int64_t>(f), static_cast<int64_t>(f) + window, n, &around);
-      const std::vector<Donor> donors = RankDonors(*rec, m, markers, around);
-      const std::vector<Pivot> pivots = FindPivots(*rec, m, clusters, around, options);
+      const std::vector<Donor> donors =
+          HeldThroughTheGap(*rec, m, RankDonors(*rec, m, markers, around), take, length, options);
+      const std::vector<Pivot> pivots = HeldThroughTheGap(
+          *rec, m, FindPivots(*rec, m, clusters, around, options), take, length, options);
       std::vector<Vector3d> guess;
       std::vector<DistanceTerm> terms;
       for (size_t g = a; g <= b; ++g) {

@@ -136,6 +136,67 @@ TEST(FillGaps, AGuidePullsTheFill) {
   EXPECT_LT(rec.frames[100].markers[0].position_m.y(), rec.frames[150].markers[0].position_m.y());
 }
 
+// A distance that held around a gap only because the joint between the two markers was still
+// there (it changes elsewhere in the take) does not pin the gap, where the joint moves: the
+// guide, which knows, is followed. A distance that holds all through the take still pins the
+// fill against a guide that is off. Random swings, gaps and places.
+TEST(FillGaps, ADistanceThatHeldOnlyAroundTheGapYieldsToTheGuide) {
+  std::mt19937 rng(7);
+  for (int draw = 0; draw < 4; ++draw) {
+    const double swing = std::uniform_real_distribution<double>(0.03, 0.06)(rng);
+    const int length = std::uniform_int_distribution<int>(100, 200)(rng);
+    const int first = std::uniform_int_distribution<int>(700, 1000)(rng);
+    const int still_from = first - 300, still_to = first + length + 300;
+    const Vector3d along = Vector3d(1, 0.5, 0.2).normalized();
+    // The two walk about the room together.
+    auto donor_at = [](int f) { return Vector3d(0.2 + 0.3 * std::sin(f / 60.0), -0.1, 1.0); };
+    io::MarkerRecording truth = Empty(2200, 2);
+    for (int f = 0; f < 2200; ++f) {
+      const Vector3d donor = donor_at(f);
+      // The joint swings before and after the still stretch around the gap, and in the gap.
+      double reach = 0;
+      if (f >= first && f < first + length) {
+        reach = swing * std::pow(std::sin(M_PI * (f - first) / length), 2);
+      } else if (f < still_from || f >= still_to) {
+        reach = swing * std::pow(std::sin(M_PI * f / 150.0), 2);
+      }
+      Put(&truth, f, 1, donor);
+      Put(&truth, f, 0, donor + (0.3 + reach) * along);
+    }
+    io::MarkerRecording rec = truth;
+    Cut(&rec, 0, first, length);
+    FillGuide guide;
+    guide.position.assign(2200, std::vector<Vector3d>(2, Vector3d::Constant(NAN)));
+    guide.sigma_m.assign(2200, std::vector<double>(2, 0.005));
+    for (int f = 0; f < 2200; ++f) guide.position[f][0] = truth.frames[f].markers[0].position_m;
+    FillGaps({0, 1}, {}, {}, &rec, &guide);
+    EXPECT_LT(WorstError(truth, rec, 0, first, length), 0.3 * swing) << "draw " << draw;
+
+    // Held through the take: the guide 30 mm out along the distance does not pull the fill off
+    // its sphere.
+    io::MarkerRecording rigid = Empty(2200, 2);
+    for (int f = 0; f < 2200; ++f) {
+      const Vector3d donor = donor_at(f);
+      Put(&rigid, f, 1, donor);
+      const double turn = 0.4 * std::sin(f / 200.0);
+      Put(&rigid, f, 0, donor + 0.3 * (Eigen::AngleAxisd(turn, Vector3d::UnitZ()) * along));
+    }
+    FillGuide off;
+    off.position.assign(2200, std::vector<Vector3d>(2, Vector3d::Constant(NAN)));
+    off.sigma_m.assign(2200, std::vector<double>(2, 0.005));
+    for (int f = 0; f < 2200; ++f) {
+      const Vector3d x = rigid.frames[f].markers[0].position_m;
+      off.position[f][0] = x + 0.03 * (x - donor_at(f)).normalized();
+    }
+    Cut(&rigid, 0, first, length);
+    FillGaps({0, 1}, {}, {}, &rigid, &off);
+    for (int f = first; f < first + length; ++f) {
+      EXPECT_NEAR((rigid.frames[f].markers[0].position_m - donor_at(f)).norm(), 0.3, 0.003)
+          << "draw " << draw << " frame " << f;
+    }
+  }
+}
+
 // Gaps longer than max_gap_s stay missing and are counted; a marker never seen is named.
 TEST(FillGaps, TooLongAndNeverSeenStayMissingAndAreCounted) {
   io::MarkerRecording rec = Empty(1000, 3);

@@ -218,8 +218,8 @@ TEST(CliSolve, TwinTakeWithFiveGapsAMarkerSolvesAsTheRunDidInC3dAndTrc) {
 }
 
 // The draw: twenty stretches a marker (a quarter of every marker's frames gone, often
-// the markers that would carry it with it). Out of reach so far: joints 0.43 deg from the run's
-// (TRC 0.45), the ankles' inversion most; the fills are within their targets
+// the markers that would carry it with it). Out of reach so far: joints 0.36 deg from the run's
+// (TRC 0.38), the ankles' inversion most; the fills are within their targets
 // (docs/marker_files.md).
 TEST(CliSolve, DISABLED_TwinTakeWithTwentyGapsAMarkerSolvesAsTheRunDid) {
   ExpectCutTakeSolvesAsTheRunDid(20, 7);
