@@ -510,20 +510,19 @@ std::vector<double> PlacementSpread(const Figure& figure, const Pose& pose,
   const std::vector<int> first_dof = FirstDofs(figure);
   const PoseInWorld w = figure.Place(pose);
   const int n = figure.num_dofs();
+  std::vector<Eigen::Matrix3Xd> jac;
+  for (size_t m = 0; m < figure.markers.size(); ++m)
+    jac.push_back(MarkerJacobian(figure, first_dof, w, static_cast<int>(m)));
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(n, n);
   for (size_t m = 0; m < figure.markers.size(); ++m) {
-    if (frame.weight[m] <= 0) continue;
-    const Eigen::Matrix3Xd j = MarkerJacobian(figure, first_dof, w, static_cast<int>(m));
-    normal += frame.weight[m] * j.transpose() * j;
+    if (frame.weight[m] > 0) normal += frame.weight[m] * jac[m].transpose() * jac[m];
   }
   // A DOF no seen marker moves: a spread of kUnseenSpread radians (or metres) a unit of noise.
   for (int i = 0; i < n; ++i) normal(i, i) += 1 / (kUnseenSpread * kUnseenSpread);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
   std::vector<double> spread(figure.markers.size());
-  for (size_t m = 0; m < figure.markers.size(); ++m) {
-    const Eigen::Matrix3Xd j = MarkerJacobian(figure, first_dof, w, static_cast<int>(m));
-    spread[m] = std::sqrt((j * ldlt.solve(j.transpose())).trace());
-  }
+  for (size_t m = 0; m < figure.markers.size(); ++m)
+    spread[m] = std::sqrt((jac[m] * ldlt.solve(jac[m].transpose())).trace());
   return spread;
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 
 #include "core/sphere_fit.h"
@@ -431,16 +432,21 @@ double SpreadThroughTheGap(double around, const Hold& take, int64_t length) {
   return std::max(around, std::min(take.spread, take.rate * 0.5 * static_cast<double>(length)));
 }
 
+// `holds`: each pair's hold over the take, as far as known (it does not depend on the gap).
 std::vector<Donor> HeldThroughTheGap(const MarkerRecording& rec, int m, std::vector<Donor> donors,
                                      const std::vector<size_t>& take, int64_t length,
-                                     const GapFillOptions& options) {
+                                     const GapFillOptions& options,
+                                     std::map<std::pair<int, int>, Hold>* holds) {
   for (Donor& d : donors) {
     if (d.spread > options.steady_spread_m) continue;
-    const Hold hold = HoldOverTheTake(rec, m, take, [&](size_t f) -> std::optional<Vector3d> {
-      if (!Seen(rec, f, d.marker)) return std::nullopt;
-      return At(rec, f, d.marker);
-    });
-    d.spread = SpreadThroughTheGap(d.spread, hold, length);
+    const auto [it, added] = holds->try_emplace({m, d.marker});
+    if (added) {
+      it->second = HoldOverTheTake(rec, m, take, [&](size_t f) -> std::optional<Vector3d> {
+        if (!Seen(rec, f, d.marker)) return std::nullopt;
+        return At(rec, f, d.marker);
+      });
+    }
+    d.spread = SpreadThroughTheGap(d.spread, it->second, length);
   }
   SortDonors(&donors);
   return donors;
@@ -500,6 +506,7 @@ GapFillReport FillGaps(const std::vector<int>& markers,
   const int64_t window = std::max<int64_t>(1, std::llround(options.window_s * rec->rate_hz));
   const int64_t max_gap = static_cast<int64_t>(std::floor(options.max_gap_s * rec->rate_hz));
   const std::vector<size_t> take = SampledFrames(n);
+  std::map<std::pair<int, int>, Hold> donor_holds;
   // Fills are computed from the take as given, then written: a fill never carries another.
   struct Fill {
     size_t frame;
@@ -534,8 +541,8 @@ GapFillReport FillGaps(const std::vector<int>& markers,
       if (has_a)
         AddRange(static_cast<int64_t>(a) - 1 - window, static_cast<int64_t>(a) - 1, n, &around);
       if (has_b) AddRange(static_cast<int64_t>(f), static_cast<int64_t>(f) + window, n, &around);
-      const std::vector<Donor> donors =
-          HeldThroughTheGap(*rec, m, RankDonors(*rec, m, markers, around), take, length, options);
+      const std::vector<Donor> donors = HeldThroughTheGap(
+          *rec, m, RankDonors(*rec, m, markers, around), take, length, options, &donor_holds);
       const std::vector<Pivot> pivots = HeldThroughTheGap(
           *rec, m, FindPivots(*rec, m, clusters, around, options), take, length, options);
       std::vector<Vector3d> guess;
