@@ -113,6 +113,42 @@ Eigen::Matrix3Xd MarkerJacobian(const Figure& figure, const std::vector<int>& fi
   return jac;
 }
 
+// How far `rotation` is turned from `target` in the segment's DOF (radians; the tangent the
+// refinement steps in): a ball's rotation vector in its frame, a hinge's angle or angles.
+Eigen::VectorXd RotationOffset(const Segment& seg, const Quaterniond& rotation,
+                               const Quaterniond& target) {
+  const auto wrapped = [](double a) { return std::remainder(a, 2 * M_PI); };
+  switch (seg.kind) {
+    case JointKind::kHinge:
+      return Eigen::VectorXd::Constant(
+          1, wrapped(TwistAngle(rotation, seg.axis) - TwistAngle(target, seg.axis)));
+    case JointKind::kTwoHinges: {
+      const Eigen::Vector2d a = TwoHingeAngles(seg, rotation) - TwoHingeAngles(seg, target);
+      return Eigen::Vector2d(wrapped(a[0]), wrapped(a[1]));
+    }
+    default: {
+      const Eigen::AngleAxisd turn(target.conjugate() * rotation);
+      return turn.angle() * turn.axis();
+    }
+  }
+}
+
+// The prior's pulls added to a normal matrix and its gradient (the root never).
+void AddRotationPrior(const Figure& figure, const std::vector<int>& first_dof, const Pose& pose,
+                      const RotationPrior& prior, Eigen::MatrixXd* normal,
+                      Eigen::VectorXd* gradient) {
+  for (size_t s = 1; s < figure.segments.size(); ++s) {
+    const double w = prior.weight[s];
+    if (!(w > 0)) continue;
+    const Segment& seg = figure.segments[s];
+    const int k = first_dof[s], d = seg.dofs();
+    normal->block(k, k, d, d) += w * Eigen::MatrixXd::Identity(d, d);
+    if (gradient != nullptr)
+      gradient->segment(k, d) +=
+          w * RotationOffset(seg, pose.rotation[s], prior.target.rotation[s]);
+  }
+}
+
 }  // namespace
 
 const OptionTable<IkOptions>& IkOptionKeys() {
@@ -410,7 +446,8 @@ Pose FigureSolver::SolveClosedForm(const MarkerFrame& frame, int* held_joints) c
   return pose;
 }
 
-Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iterations) const {
+Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iterations,
+                          const RotationPrior* prior) const {
   const int n_seg = static_cast<int>(figure_.segments.size());
   const int n = figure_.num_dofs();
   const std::vector<int> first_dof = FirstDofs(figure_);
@@ -432,9 +469,11 @@ Pose FigureSolver::Refine(const Pose& start, const MarkerFrame& frame, int* iter
       jac.middleRows<3>(3 * u) = sw * MarkerJacobian(figure_, first_dof, w, m);
     }
     Eigen::MatrixXd normal = jac.transpose() * jac;
+    Eigen::VectorXd gradient = jac.transpose() * res;
+    if (prior != nullptr) AddRotationPrior(figure_, first_dof, pose, *prior, &normal, &gradient);
     for (int i = 0; i < n; ++i)
       normal(i, i) += 1e-6 * normal(i, i) + 1e-9;  // DOF no marker moves stays
-    const Eigen::VectorXd step = -normal.ldlt().solve(jac.transpose() * res);
+    const Eigen::VectorXd step = -normal.ldlt().solve(gradient);
     for (int s = 0; s < n_seg; ++s) {
       const Segment& seg = figure_.segments[s];
       const int k = first_dof[s];
@@ -505,8 +544,8 @@ IkResult FigureSolver::Solve(const MarkerFrame& frame) {
   return result;
 }
 
-std::vector<double> PlacementSpread(const Figure& figure, const Pose& pose,
-                                    const MarkerFrame& frame) {
+PoseSpread SpreadOfPose(const Figure& figure, const Pose& pose, const MarkerFrame& frame,
+                        const RotationPrior* prior) {
   const std::vector<int> first_dof = FirstDofs(figure);
   const PoseInWorld w = figure.Place(pose);
   const int n = figure.num_dofs();
@@ -517,13 +556,25 @@ std::vector<double> PlacementSpread(const Figure& figure, const Pose& pose,
   for (size_t m = 0; m < figure.markers.size(); ++m) {
     if (frame.weight[m] > 0) normal += frame.weight[m] * jac[m].transpose() * jac[m];
   }
+  if (prior != nullptr) AddRotationPrior(figure, first_dof, pose, *prior, &normal, nullptr);
   // A DOF no seen marker moves: a spread of kUnseenSpread radians (or metres) a unit of noise.
   for (int i = 0; i < n; ++i) normal(i, i) += 1 / (kUnseenSpread * kUnseenSpread);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
-  std::vector<double> spread(figure.markers.size());
+  PoseSpread spread;
   for (size_t m = 0; m < figure.markers.size(); ++m)
-    spread[m] = std::sqrt((jac[m] * ldlt.solve(jac[m].transpose())).trace());
+    spread.marker.push_back(std::sqrt((jac[m] * ldlt.solve(jac[m].transpose())).trace()));
+  const Eigen::MatrixXd covariance = ldlt.solve(Eigen::MatrixXd::Identity(n, n));
+  for (size_t s = 0; s < figure.segments.size(); ++s) {
+    const int d = figure.segments[s].dofs(), k = first_dof[s] + (s == 0 ? 3 : 0);
+    const int turns = s == 0 ? 3 : d;  // the root's position is not a rotation
+    spread.rotation.push_back(std::sqrt(covariance.diagonal().segment(k, turns).sum()));
+  }
   return spread;
+}
+
+std::vector<double> PlacementSpread(const Figure& figure, const Pose& pose,
+                                    const MarkerFrame& frame) {
+  return SpreadOfPose(figure, pose, frame).marker;
 }
 
 }  // namespace mocap::ik

@@ -49,6 +49,15 @@ struct IkOptions {
 // The keys of a scenario's `ik` block that set the solve (scenarios/README.md).
 const OptionTable<IkOptions>& IkOptionKeys();
 
+// A pull of each segment's rotation (parent_from_segment) toward a target's: a prior from
+// outside the frame (where the markers seen leave a joint loose, its rotation bridged from the
+// frames around). weight[s] per square radian of the segment's DOF, in the markers' weights per
+// square metre (noise^2 / sigma^2 for a prior of sigma radians); 0: none. The root is not pulled.
+struct RotationPrior {
+  Pose target;
+  std::vector<double> weight;  // (segments)
+};
+
 struct IkResult {
   Pose pose;
   PoseInWorld placed;       // joint centres and the figure's markers for `pose`
@@ -70,8 +79,10 @@ class FigureSolver {
   IkResult Solve(const MarkerFrame& frame);
   // The closed form alone, with the current prior.
   Pose SolveClosedForm(const MarkerFrame& frame, int* held_joints = nullptr) const;
-  // The refinement from `start`; returns the iterations run in `iterations`.
-  Pose Refine(const Pose& start, const MarkerFrame& frame, int* iterations = nullptr) const;
+  // The refinement from `start`; returns the iterations run in `iterations`. With `prior`, its
+  // pulls are weighed in beside the markers.
+  Pose Refine(const Pose& start, const MarkerFrame& frame, int* iterations = nullptr,
+              const RotationPrior* prior = nullptr) const;
   void Reset();
   const Figure& figure() const { return figure_; }
   // The segments no marker is on, nor on any segment below them (empty for a whole set).
@@ -108,5 +119,15 @@ inline double MarkerWeight(bool measured, bool filled, const IkOptions& options)
 // marker whose joints the markers seen leave loose (a foot with one marker left on the leg).
 std::vector<double> PlacementSpread(const Figure& figure, const Pose& pose,
                                     const MarkerFrame& frame);
+
+// The same spread of every marker, and of every segment's rotation (radians RMS over its DOF,
+// per unit of noise: how loosely the markers seen hold the joint), with `prior` (may be null)
+// weighed in as the refinement weighs it.
+struct PoseSpread {
+  std::vector<double> marker;    // (markers)
+  std::vector<double> rotation;  // (segments); the root's: its attitude
+};
+PoseSpread SpreadOfPose(const Figure& figure, const Pose& pose, const MarkerFrame& frame,
+                        const RotationPrior* prior = nullptr);
 
 }  // namespace mocap::ik

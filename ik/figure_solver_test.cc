@@ -163,6 +163,47 @@ TEST(FigureSolver, PlacementSpreadIsHowFarNoiseMovesEachMarkersPlace) {
   EXPECT_LT(spread[model->markers().Find("RFIN")], 2.0);
 }
 
+// A rotation prior on a joint: where no seen marker holds it (the hand without its marker), the
+// refinement takes the prior's angle and the spread is the prior's; where its marker is seen
+// and the prior is loose, the markers win. Random frames, random prior angles.
+TEST(FigureSolver, RotationPriorHoldsAJointOnlyWhereNoMarkerDoes) {
+  const auto model = sim::StandardModel();
+  const Figure figure = Figure::Reference(model->markers());
+  const auto samples = SampleMotion(*model, Library(), {}, 0.1, 0.0, 5);
+  IkOptions options;
+  options.refine = true;
+  options.max_iterations = 30;
+  FigureSolver solver(figure, options);
+  const int hand = figure.Find("hand_l");
+  const int fin = model->markers().Find("LFIN");
+  ASSERT_GE(hand, 0);
+  ASSERT_EQ(figure.segments[hand].kind, JointKind::kHinge);
+  const Eigen::Vector3d axis = figure.segments[hand].axis;
+  std::mt19937 rng(15);
+  constexpr double kNoiseM = 0.0002, kSigmaRad = 0.01;
+  for (int draw = 0; draw < 6; ++draw) {
+    const MarkerFrame seen =
+        samples[std::uniform_int_distribution<size_t>(0, samples.size() - 1)(rng)].frame;
+    solver.Reset();
+    const Pose solved = solver.Solve(seen).pose;
+    const double angle = TwistAngle(solved.rotation[hand], axis);
+    RotationPrior prior{solved, std::vector<double>(figure.segments.size(), 0)};
+    const double target = angle + std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+    prior.target.rotation[hand] = Eigen::Quaterniond(Eigen::AngleAxisd(target, axis));
+    prior.weight[hand] = kNoiseM * kNoiseM / (kSigmaRad * kSigmaRad);
+    MarkerFrame handless = seen;
+    handless.weight[fin] = 0;
+    const Pose held = solver.Refine(solved, handless, nullptr, &prior);
+    EXPECT_NEAR(TwistAngle(held.rotation[hand], axis), target, 1e-4) << "draw " << draw;
+    const PoseSpread spread = SpreadOfPose(figure, held, handless, &prior);
+    EXPECT_NEAR(kNoiseM * spread.rotation[hand], kSigmaRad, 0.1 * kSigmaRad) << "draw " << draw;
+    EXPECT_GT(SpreadOfPose(figure, held, handless).rotation[hand], 100.0);  // no prior: unheld
+    prior.weight[hand] = kNoiseM * kNoiseM;                                 // a prior of one radian
+    const Pose marked = solver.Refine(solved, seen, nullptr, &prior);
+    EXPECT_NEAR(TwistAngle(marked.rotation[hand], axis), angle, 0.01) << "draw " << draw;
+  }
+}
+
 TEST(FigureSolver, NamesTheJointAMarkerSetCannotDetermine) {
   MarkerSet markers = StandardMarkers();
   std::erase_if(markers.markers, [](const MarkerSpec& m) { return m.name == "LFIN"; });

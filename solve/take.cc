@@ -60,6 +60,122 @@ double Median(std::vector<double> v) {  // of a non-empty list
 
 }  // namespace
 
+namespace {
+
+constexpr double kLooseJoint = 2;  // a joint held looser than this times its median is bridged
+constexpr double kMinBridgeSigmaRad = 0.001;
+constexpr size_t kBridgeSample = 400;  // frames sampled for each bridge length
+constexpr int kBridgeLengths = 12;     // half-gaps of 1, 2, 4, ... 2^11 frames
+
+// Each frame's figure solved on the markers seen there.
+struct SeenSolve {
+  bool solved = false;  // the root placed
+  ik::Pose pose;
+  ik::PoseSpread spread;  // per unit of noise
+};
+
+std::vector<SeenSolve> SolveOnSeen(ik::FigureSolver& solver, const io::MarkerRecording& recording,
+                                   const io::MarkerRecording* filled,
+                                   const std::vector<int>& mapping, const ik::IkOptions& options) {
+  std::vector<SeenSolve> out(recording.frames.size());
+  for (size_t k = 0; k < recording.frames.size(); ++k) {
+    const ik::MarkerFrame frame = MarkerFrameAt(recording, mapping, k, options);
+    if (!RootPlaced(solver.figure(), frame)) continue;
+    // From the filled markers first: a leg left with one marker is solved near where it is,
+    // not from the previous frame's angles into another minimum.
+    ik::Pose pose = solver.Solve(filled ? MarkerFrameAt(*filled, mapping, k, options) : frame).pose;
+    if (filled) pose = solver.Refine(pose, frame);
+    out[k] = {true, pose, ik::SpreadOfPose(solver.figure(), pose, frame)};
+  }
+  return out;
+}
+
+// How far a joint's rotation strays from the slerp between its rotations h frames either side,
+// RMS over frames where all three hold it, for h = 2^i: how wrong a bridge across 2h frames is at
+// its middle, as the take's own motion says. NaN where no frame tells.
+std::vector<double> BridgeErrors(const std::vector<SeenSolve>& seen,
+                                 const std::vector<uint8_t>& held, int segment) {
+  std::vector<double> error(kBridgeLengths, std::numeric_limits<double>::quiet_NaN());
+  const size_t n = seen.size();
+  for (int i = 0; i < kBridgeLengths; ++i) {
+    const size_t h = size_t{1} << i;
+    if (2 * h >= n) break;
+    const size_t stride = std::max<size_t>(1, (n - 2 * h) / kBridgeSample);
+    double sum = 0;
+    size_t count = 0;
+    for (size_t k = h; k + h < n; k += stride) {
+      if (!held[k - h] || !held[k] || !held[k + h]) continue;
+      const Eigen::Quaterniond mid =
+          seen[k - h].pose.rotation[segment].slerp(0.5, seen[k + h].pose.rotation[segment]);
+      const double e = mid.angularDistance(seen[k].pose.rotation[segment]);
+      sum += e * e;
+      ++count;
+    }
+    if (count > 0) error[i] = std::sqrt(sum / static_cast<double>(count));
+  }
+  return error;
+}
+
+// BridgeErrors at a half-gap of h frames: log-linear between the lengths measured, growing as
+// h^2 beyond the longest (a steady acceleration). NaN when none was measured.
+double BridgeErrorAt(const std::vector<double>& error, double h) {
+  int last = -1;
+  for (int i = 0; i < kBridgeLengths; ++i) {
+    if (std::isfinite(error[i])) last = i;
+  }
+  if (last < 0) return std::numeric_limits<double>::quiet_NaN();
+  const double x = std::log2(std::max(1.0, h));
+  if (x >= last) return error[last] * std::pow(h / std::exp2(last), 2);
+  const int i = static_cast<int>(x);
+  const double lo = std::isfinite(error[i]) ? error[i] : error[last];
+  const double hi = std::isfinite(error[i + 1]) ? error[i + 1] : lo;
+  return lo + (hi - lo) * (x - i);
+}
+
+// Where the markers seen hold a joint loosely (a foot with both its markers gone), its
+// rotation bridged from the frames either side that hold it: the slerp between them, as sure
+// as the take's own bridges of that length were (BridgeErrors), least sure in the middle, plus
+// the ends' own spreads. Written into each frame's prior; runs at the take's ends stay free.
+void BridgeLooseJoint(int segment, const std::vector<SeenSolve>& seen, double noise,
+                      std::vector<ik::RotationPrior>* priors) {
+  const size_t n = seen.size();
+  std::vector<double> spreads;
+  for (const SeenSolve& f : seen) {
+    if (f.solved) spreads.push_back(f.spread.rotation[segment]);
+  }
+  if (spreads.empty()) return;
+  const double limit = kLooseJoint * Median(spreads);
+  std::vector<uint8_t> held(n);
+  for (size_t k = 0; k < n; ++k)
+    held[k] = seen[k].solved && seen[k].spread.rotation[segment] <= limit;
+  const std::vector<double> errors = BridgeErrors(seen, held, segment);
+  for (size_t a = 0; a < n; ++a) {
+    if (held[a] || a == 0 || !held[a - 1]) continue;
+    size_t b = a;
+    while (b < n && !held[b]) ++b;
+    if (b == n) break;
+    const size_t first = a - 1, gap = b - first;  // the frames either side that hold it
+    const double middle = BridgeErrorAt(errors, 0.5 * static_cast<double>(gap));
+    if (!std::isfinite(middle)) continue;
+    const double ends_first = noise * seen[first].spread.rotation[segment],
+                 ends_last = noise * seen[b].spread.rotation[segment];
+    for (size_t k = a; k < b; ++k) {
+      if (!seen[k].solved) continue;
+      const double t = static_cast<double>(k - first) / static_cast<double>(gap);
+      const double bridge = middle * 4 * t * (1 - t);
+      const double sigma =
+          std::max(kMinBridgeSigmaRad, std::hypot(bridge, (1 - t) * ends_first, t * ends_last));
+      ik::RotationPrior& p = (*priors)[k];
+      p.target.rotation[segment] =
+          seen[first].pose.rotation[segment].slerp(t, seen[b].pose.rotation[segment]);
+      p.weight[segment] = noise * noise / (sigma * sigma);
+    }
+    a = b;
+  }
+}
+
+}  // namespace
+
 FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording,
                           const std::vector<int>& mapping, const ik::IkOptions& ik_options,
                           const io::MarkerRecording* filled) {
@@ -72,30 +188,19 @@ FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& r
   guide.position.assign(frames, std::vector<Eigen::Vector3d>(recording.labels.size(),
                                                              Eigen::Vector3d::Constant(nan)));
   guide.sigma_m.assign(frames, std::vector<double>(recording.labels.size(), nan));
-  // How far the figure puts each marker from where it is measured, and per frame how loosely
-  // the markers seen hold it (ik::PlacementSpread; none where every marker is seen).
-  std::vector<std::vector<double>> spread(frames);
+  std::vector<SeenSolve> seen = SolveOnSeen(solver, recording, filled, mapping, options);
+  // How far the figure puts each marker from where it is measured.
   std::vector<std::vector<double>> misses(markers);
   std::vector<double> all_misses;
   for (size_t k = 0; k < frames; ++k) {
-    const ik::MarkerFrame frame = MarkerFrameAt(recording, mapping, k, options);
-    if (!RootPlaced(figure, frame)) continue;
-    // From the filled markers first: a leg left with one marker is solved near where it is,
-    // not from the previous frame's angles into another minimum.
-    ik::IkResult r = solver.Solve(filled ? MarkerFrameAt(*filled, mapping, k, options) : frame);
-    if (filled) {
-      r.pose = solver.Refine(r.pose, frame);
-      r.placed = figure.Place(r.pose);
-    }
-    bool all_seen = true;
+    if (!seen[k].solved) continue;
+    const ik::PoseInWorld placed = figure.Place(seen[k].pose);
     for (size_t m = 0; m < markers; ++m) {
-      guide.position[k][mapping[m]] = r.placed.marker[m];
-      all_seen = all_seen && frame.weight[m] >= 1;
-      if (frame.weight[m] < 1) continue;
-      misses[m].push_back((r.placed.marker[m] - frame.position[m]).norm());
+      const io::MarkerSample& s = recording.frames[k].markers[mapping[m]];
+      if (s.state != io::MarkerSampleState::kMeasured) continue;
+      misses[m].push_back((placed.marker[m] - s.position_m).norm());
       all_misses.push_back(misses[m].back());
     }
-    if (!all_seen) spread[k] = ik::PlacementSpread(figure, r.pose, frame);
   }
   if (all_misses.empty()) return guide;
   // Spreads from median misses: a few frames where the solve went astray (a leg with one
@@ -106,12 +211,29 @@ FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& r
     if (!misses[m].empty())
       sigma[m] = std::max(kMinGuideSigmaM, kRmsPerMedianMiss * Median(std::move(misses[m])));
   }
-  // Each frame's guide as sure as the markers seen there hold it.
+  // The joints the markers seen leave loose, bridged in time, and those frames solved again.
+  std::vector<ik::RotationPrior> priors(frames);
   for (size_t k = 0; k < frames; ++k) {
+    if (!seen[k].solved) continue;
+    priors[k].target = seen[k].pose;
+    priors[k].weight.assign(figure.segments.size(), 0);
+  }
+  for (int s = 1; s < static_cast<int>(figure.segments.size()); ++s)
+    BridgeLooseJoint(s, seen, noise, &priors);
+  for (size_t k = 0; k < frames; ++k) {
+    if (!seen[k].solved) continue;
+    if (std::any_of(priors[k].weight.begin(), priors[k].weight.end(),
+                    [](double w) { return w > 0; })) {
+      const ik::MarkerFrame frame = MarkerFrameAt(recording, mapping, k, options);
+      seen[k].pose = solver.Refine(seen[k].pose, frame, nullptr, &priors[k]);
+      seen[k].spread = ik::SpreadOfPose(figure, seen[k].pose, frame, &priors[k]);
+    }
+    // Each frame's guide as sure as the markers seen there (and the bridges) hold it.
+    const ik::PoseInWorld placed = figure.Place(seen[k].pose);
     for (size_t m = 0; m < markers; ++m) {
-      if (!guide.position[k][mapping[m]].allFinite() || !std::isfinite(sigma[m])) continue;
-      const double loose = spread[k].empty() ? 0 : noise * spread[k][m];
-      guide.sigma_m[k][mapping[m]] = std::max(sigma[m], loose);
+      guide.position[k][mapping[m]] = placed.marker[m];
+      if (std::isfinite(sigma[m]))
+        guide.sigma_m[k][mapping[m]] = std::max(sigma[m], noise * seen[k].spread.marker[m]);
     }
   }
   return guide;

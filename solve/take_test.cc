@@ -236,7 +236,8 @@ TEST(SolveTake, GuideIsWhereTheFigurePutsEachMarkerAndHowFarItMisses) {
   // that of the other frames.
   const int knocked = 7;
   for (int f : {20, 21, 22}) rec.frames[f].markers[mapping[knocked]].position_m.x() += 0.3;
-  // The left leg's markers all hidden in frame 30: no marker holds its joints there.
+  // The left leg's markers all hidden from frame 30 to the end: no marker holds its joints there,
+  // and no later frame bridges them.
   std::vector<int> leg;
   for (size_t m = 0; m < set.markers.size(); ++m) {
     const std::string& body = set.markers[m].body;
@@ -244,7 +245,9 @@ TEST(SolveTake, GuideIsWhereTheFigurePutsEachMarkerAndHowFarItMisses) {
       leg.push_back(static_cast<int>(m));
   }
   ASSERT_FALSE(leg.empty());
-  for (int m : leg) rec.frames[30].markers[mapping[m]].state = io::MarkerSampleState::kMissing;
+  for (size_t k = 30; k < rec.frames.size(); ++k) {
+    for (int m : leg) rec.frames[k].markers[mapping[m]].state = io::MarkerSampleState::kMissing;
+  }
   const FillGuide guide = GuideFromFigure(figure, rec, mapping, {});
   ASSERT_EQ(guide.position.size(), rec.frames.size());
   ASSERT_EQ(guide.sigma_m.size(), rec.frames.size());
@@ -260,7 +263,7 @@ TEST(SolveTake, GuideIsWhereTheFigurePutsEachMarkerAndHowFarItMisses) {
       const double sigma = guide.sigma_m[k][mapping[m]];
       if (!placed) {
         EXPECT_TRUE(std::isnan(sigma)) << k;
-      } else if (k == 30 && std::find(leg.begin(), leg.end(), static_cast<int>(m)) != leg.end()) {
+      } else if (k >= 30 && std::find(leg.begin(), leg.end(), static_cast<int>(m)) != leg.end()) {
         EXPECT_GT(sigma, 0.1) << set.markers[m].name;  // nothing holds the leg's joints
       } else {
         // The figure fits its own markers: a miss of at most a few mm, and never under half a
@@ -276,12 +279,79 @@ TEST(SolveTake, GuideIsWhereTheFigurePutsEachMarkerAndHowFarItMisses) {
     for (size_t m = 0; m < mapping.size(); ++m) {
       const Eigen::Vector3d& g = guide.position[k][mapping[m]];
       ASSERT_EQ(g.allFinite(), placed) << "frame " << k << " marker " << m;
-      const bool disturbed = (k >= 20 && k <= 22) || k == 30;  // the figure fits what it has
+      const bool disturbed = (k >= 20 && k <= 22) || k >= 30;  // the figure fits what it has
       if (placed && !disturbed) {
         EXPECT_LT((g - rec.frames[k].markers[mapping[m]].position_m).norm(), 0.02) << k << " " << m;
       }
     }
   }
+}
+
+// A foot with all its markers hidden over random stretches: the guide bridges the ankle from
+// the frames either side (the slerp of its rotations there), surer than nothing and nearer the
+// truth than the ankle held at the stretch's start would be, and no surer than it is.
+TEST(SolveTake, LooseJointIsBridgedFromTheFramesAround) {
+  const ik::Figure figure = ik::Figure::Reference(SolveMarkerSet());
+  const MarkerSet set = SolveMarkerSet();
+  std::mt19937_64 rng(88);
+  const double amplitude = 0.4;
+  io::MarkerRecording rec = SolveTake(figure, 400, amplitude, &rng);
+  const std::vector<int> mapping = MapMarkerSet(set, rec, "take");
+  const io::MarkerRecording truth = rec;
+  std::normal_distribution<double> noise(0, 0.0003);
+  for (auto& frame : rec.frames) {
+    for (auto& s : frame.markers)
+      s.position_m += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+  }
+  const std::string foot = std::bernoulli_distribution(0.5)(rng) ? "foot_l" : "foot_r";
+  const int foot_segment = figure.Find(foot);
+  ASSERT_GE(foot_segment, 0);
+  std::vector<int> on_foot;
+  for (size_t m = 0; m < set.markers.size(); ++m) {
+    if (set.markers[m].body == foot) on_foot.push_back(static_cast<int>(m));
+  }
+  ASSERT_GE(on_foot.size(), 2u);
+  std::vector<uint8_t> hidden(rec.frames.size(), 0);
+  std::vector<int> stretch_start(rec.frames.size(), -1);
+  for (int first = 20; first < 360;) {
+    const int length = std::uniform_int_distribution<int>(10, 40)(rng);
+    for (int k = first; k < first + length; ++k) {
+      hidden[k] = 1;
+      stretch_start[k] = first;
+      for (int m : on_foot)
+        rec.frames[k].markers[mapping[m]].state = io::MarkerSampleState::kMissing;
+    }
+    first += length + std::uniform_int_distribution<int>(20, 60)(rng);
+  }
+  const FillGuide guide = GuideFromFigure(figure, rec, mapping, {});
+  double sum_bridge = 0, sum_hold = 0, sum_sigma = 0;
+  int samples = 0;
+  for (size_t k = 0; k < rec.frames.size(); ++k) {
+    if (!hidden[k]) continue;
+    // The truth with the ankle held where it was just before the stretch.
+    const double dt = 1 / rec.rate_hz;
+    ik::Pose held = ik::Pose::FromDofs(figure, SolveMotionDofs(figure, k * dt, amplitude));
+    held.rotation[foot_segment] =
+        ik::Pose::FromDofs(figure, SolveMotionDofs(figure, (stretch_start[k] - 1) * dt, amplitude))
+            .rotation[foot_segment];
+    const ik::PoseInWorld held_placed = figure.Place(held);
+    for (int m : on_foot) {
+      const Eigen::Vector3d& t = truth.frames[k].markers[mapping[m]].position_m;
+      const double sigma = guide.sigma_m[k][mapping[m]];
+      ASSERT_TRUE(std::isfinite(sigma)) << k;
+      EXPECT_LT(sigma, 0.05) << "frame " << k << ": the bridge holds the foot";
+      sum_bridge += (guide.position[k][mapping[m]] - t).squaredNorm();
+      sum_hold += (held_placed.marker[m] - t).squaredNorm();
+      sum_sigma += sigma * sigma;
+      ++samples;
+    }
+  }
+  ASSERT_GT(samples, 100);
+  const double bridge = std::sqrt(sum_bridge / samples), hold = std::sqrt(sum_hold / samples),
+               sigma = std::sqrt(sum_sigma / samples);
+  EXPECT_LT(bridge, 0.5 * hold) << "bridge " << bridge << " m, the ankle held " << hold << " m";
+  EXPECT_LT(bridge, 3 * sigma) << "the bridge is surer than it is right";
+  EXPECT_GT(bridge, 0.1 * sigma) << "the bridge is less sure than it is right";
 }
 
 TEST(SolveTake, StillStartMeasuresTheSubjectThere) {
