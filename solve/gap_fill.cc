@@ -25,6 +25,7 @@ constexpr double kMinAccelerationSigmaM = 1e-5;  // per frame^2 (a marker standi
 constexpr int kGapIterations = 10;
 constexpr size_t kTakeSample = 500;  // frames of the take a donor's or pivot's hold is judged on
 constexpr double kCauchySigmas = 3;  // a distance this many spreads off starts losing its pull
+constexpr double kGuideCheckSpreads = 2;  // a distance broken by more makes the guide less sure
 
 bool Seen(const MarkerRecording& rec, size_t f, int m) {
   return rec.frames[f].markers[m].state != MarkerSampleState::kMissing;
@@ -496,6 +497,20 @@ std::vector<Vector3d> FixedFrames(const MarkerRecording& rec, int m, int64_t fir
   return out;
 }
 
+// The guide's sigma in frame k of the gap: at least as far as its place breaks a distance the
+// take holds there (beyond kGuideCheckSpreads of the distance's spread). A figure that fits the
+// markers seen by turning a loose joint (its misfit to the subject) can put a marker millimetres
+// from where it is while claiming half a millimetre; the donors and pivots know better there.
+double GuideSigma(const Vector3d& place, double sigma, size_t k,
+                  const std::vector<DistanceTerm>& terms) {
+  for (const DistanceTerm& t : terms) {
+    if (t.k != k || t.pull) continue;
+    const double broken = std::abs((place - t.centre).norm() - t.distance);
+    sigma = std::max(sigma, broken - kGuideCheckSpreads / std::sqrt(t.weight));
+  }
+  return sigma;
+}
+
 }  // namespace
 
 GapFillReport FillGaps(const std::vector<int>& markers,
@@ -554,15 +569,16 @@ GapFillReport FillGaps(const std::vector<int>& markers,
             terms.push_back({g - a, At(*rec, g, d.marker), d.mean, DonorWeight(d)});
           }
         }
-        if (guide && std::isfinite(guide->sigma_m[g][m]) && guide->position[g][m].allFinite()) {
-          const double sigma = guide->sigma_m[g][m];
-          terms.push_back({g - a, guide->position[g][m], 0, 1 / (sigma * sigma), true});
-        }
         for (const Pivot& p : pivots) {
           Eigen::Matrix4d t;
           if (!ClusterMotion(*rec, *p.cluster, p.reference, g, &t)) continue;
           terms.push_back({g - a, t.topLeftCorner<3, 3>() * p.centre + t.topRightCorner<3, 1>(),
                            p.radius, p.weight});
+        }
+        if (guide && std::isfinite(guide->sigma_m[g][m]) && guide->position[g][m].allFinite()) {
+          const double sigma =
+              GuideSigma(guide->position[g][m], guide->sigma_m[g][m], g - a, terms);
+          terms.push_back({g - a, guide->position[g][m], 0, 1 / (sigma * sigma), true});
         }
       }
       std::vector<Vector3d> before = FixedFrames(*rec, m, static_cast<int64_t>(a) - 1, -1);

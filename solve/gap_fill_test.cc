@@ -197,6 +197,41 @@ TEST(FillGaps, ADistanceThatHeldOnlyAroundTheGapYieldsToTheGuide) {
   }
 }
 
+// A guide that breaks the distances the take holds (a figure that fitted the markers seen by
+// turning a loose joint, millimetres off while it claims half a millimetre) counts for no more
+// than it breaks them by: the rigid body's donors keep the fill. Random gaps, offsets, places.
+TEST(FillGaps, AGuideThatBreaksTheDistancesTheTakeHoldsYieldsToThem) {
+  std::mt19937 rng(3);
+  const std::vector<Vector3d> body = {
+      {0.1, 0, 0}, {0, 0.12, 0}, {0, 0, 0.09}, {-0.08, -0.05, 0.03}};
+  io::MarkerRecording truth = Empty(800, 4);
+  for (int f = 0; f < 800; ++f) {
+    const double t = f / 200.0;
+    const Eigen::Matrix3d r =
+        Eigen::AngleAxisd(0.9 * t, Vector3d(0.2, 0.6, 1).normalized()).toRotationMatrix();
+    const Vector3d at(0.6 * std::sin(t), 0.4 * std::cos(0.8 * t), 1 + 0.1 * std::sin(2 * t));
+    for (int m = 0; m < 4; ++m) Put(&truth, f, m, at + r * body[m]);
+  }
+  std::normal_distribution<double> unit(0, 1);
+  for (int draw = 0; draw < 5; ++draw) {
+    io::MarkerRecording rec = truth;
+    const int m = std::uniform_int_distribution<int>(0, 3)(rng);
+    const int length = std::uniform_int_distribution<int>(20, 200)(rng);
+    const int first = std::uniform_int_distribution<int>(250, 800 - length - 250)(rng);
+    const double offset = std::uniform_real_distribution<double>(0.005, 0.015)(rng);
+    const Vector3d direction = Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    Cut(&rec, m, first, length);
+    FillGuide guide;
+    guide.position.assign(800, std::vector<Vector3d>(4, Vector3d::Constant(NAN)));
+    guide.sigma_m.assign(800, std::vector<double>(4, 0.0005));
+    for (int f = 0; f < 800; ++f)
+      guide.position[f][m] = truth.frames[f].markers[m].position_m + offset * direction;
+    FillGaps({0, 1, 2, 3}, {}, {}, &rec, &guide);
+    EXPECT_LT(WorstError(truth, rec, m, first, length), 0.25 * offset)
+        << "draw " << draw << ": the guide " << offset * 1000 << " mm off";
+  }
+}
+
 // Gaps longer than max_gap_s stay missing and are counted; a marker never seen is named.
 TEST(FillGaps, TooLongAndNeverSeenStayMissingAndAreCounted) {
   io::MarkerRecording rec = Empty(1000, 3);
