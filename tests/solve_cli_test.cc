@@ -218,10 +218,9 @@ TEST(CliSolve, TwinTakeWithFiveGapsAMarkerSolvesAsTheRunDidInC3dAndTrc) {
 }
 
 // The draw: twenty stretches a marker (a quarter of every marker's frames gone, often
-// the markers that would carry it with it). Out of reach so far: joints 0.36 deg from the run's
-// (TRC 0.38), the ankles' inversion most; the fills are within their targets
-// (docs/marker_files.md).
-TEST(CliSolve, DISABLED_TwinTakeWithTwentyGapsAMarkerSolvesAsTheRunDid) {
+// the markers that would carry it with it). Other draws are in docs/marker_files.md: two of
+// six miss the joints' target (0.32, 0.38 deg), the ankles' inversion most.
+TEST(CliSolve, TwinTakeWithTwentyGapsAMarkerSolvesAsTheRunDid) {
   ExpectCutTakeSolvesAsTheRunDid(20, 7);
 }
 
