@@ -134,62 +134,120 @@ struct DistanceTerm {
 // A point fixed to a rigid cluster (a segment's three or more markers) that the marker keeps a
 // constant distance from: a joint centre (the knee marker's hip centre, on the pelvis).
 struct Pivot {
-  const std::vector<int>* cluster = nullptr;
-  size_t reference = 0;                // the frame the centre is given in the cluster's pose of
-  Vector3d centre = Vector3d::Zero();  // world, at that frame
+  int cluster = -1;                    // index into the clusters
+  Vector3d centre = Vector3d::Zero();  // in the cluster's own frame (ClusterPoses)
   double radius = 0, weight = 0;
 };
 
-// The rigid motion of `cluster` from frame `from` to frame `to`, by its markers seen in both;
-// false with fewer than three.
-bool ClusterMotion(const MarkerRecording& rec, const std::vector<int>& cluster, size_t from,
-                   size_t to, Eigen::Matrix4d* motion) {
-  std::vector<int> seen;
-  for (int c : cluster) {
-    if (Seen(rec, from, c) && Seen(rec, to, c)) seen.push_back(c);
+// Each rigid cluster's pose in each frame, against its markers' places in the first frame that
+// sees them all (or most), fitted once when first asked for: a pivot is carried into a frame by
+// it, for every gap and for every frame of the take the pivot's hold is judged on, instead of a
+// fit between two frames each time.
+class ClusterPoses {
+ public:
+  ClusterPoses(const MarkerRecording& rec, const std::vector<std::vector<int>>& clusters)
+      : rec_(rec), clusters_(clusters), templates_(clusters.size()), poses_(clusters.size()) {
+    for (size_t c = 0; c < clusters.size(); ++c) {
+      poses_[c].resize(rec.frames.size());
+      size_t best = 0;
+      for (size_t f = 0; f < rec.frames.size() && best < clusters[c].size(); ++f) {
+        const std::vector<int> seen = SeenOf(c, f);
+        if (seen.size() <= best) continue;
+        best = seen.size();
+        templates_[c].clear();
+        for (int m : clusters[c]) {
+          templates_[c].push_back(Seen(rec, f, m) ? At(rec, f, m)
+                                                  : Vector3d::Constant(std::nan("")));
+        }
+      }
+    }
   }
-  if (seen.size() < 3) return false;
-  Eigen::Matrix3Xd a(3, seen.size()), b(3, seen.size());
-  for (size_t k = 0; k < seen.size(); ++k) {
-    a.col(k) = At(rec, from, seen[k]);
-    b.col(k) = At(rec, to, seen[k]);
+
+  // World from the cluster's frame at frame f; nullopt where fewer than three of its markers
+  // (of those its template has) are seen.
+  const std::optional<Eigen::Matrix4d>& Pose(int c, size_t f) {
+    Cached& cached = poses_[c][f];
+    if (cached.done) return cached.pose;
+    cached.done = true;
+    std::vector<int> use;
+    for (size_t k = 0; k < clusters_[c].size(); ++k) {
+      if (Seen(rec_, f, clusters_[c][k]) && templates_[c][k].allFinite())
+        use.push_back(static_cast<int>(k));
+    }
+    if (use.size() < 3) return cached.pose;
+    Eigen::Matrix3Xd from(3, use.size()), to(3, use.size());
+    for (size_t i = 0; i < use.size(); ++i) {
+      from.col(i) = templates_[c][use[i]];
+      to.col(i) = At(rec_, f, clusters_[c][use[i]]);
+    }
+    cached.pose = Eigen::umeyama(from, to, /*with_scaling=*/false);
+    return cached.pose;
   }
-  *motion = Eigen::umeyama(a, b, /*with_scaling=*/false);
-  return true;
-}
+
+  // The middle of cluster c's markers, in its frame.
+  Vector3d Middle(int c) const {
+    Vector3d sum = Vector3d::Zero();
+    int count = 0;
+    for (const Vector3d& p : templates_[c]) {
+      if (!p.allFinite()) continue;
+      sum += p;
+      ++count;
+    }
+    return count > 0 ? Vector3d(sum / count) : sum;
+  }
+
+  // A point given in cluster c's frame, in the world at frame f.
+  std::optional<Vector3d> Carry(int c, const Vector3d& local, size_t f) {
+    const std::optional<Eigen::Matrix4d>& t = Pose(c, f);
+    if (!t) return std::nullopt;
+    return Vector3d(t->topLeftCorner<3, 3>() * local + t->topRightCorner<3, 1>());
+  }
+
+ private:
+  struct Cached {
+    bool done = false;
+    std::optional<Eigen::Matrix4d> pose;
+  };
+  std::vector<int> SeenOf(size_t c, size_t f) const {
+    std::vector<int> seen;
+    for (int m : clusters_[c]) {
+      if (Seen(rec_, f, m)) seen.push_back(m);
+    }
+    return seen;
+  }
+
+  const MarkerRecording& rec_;
+  const std::vector<std::vector<int>>& clusters_;
+  std::vector<std::vector<Vector3d>> templates_;  // per cluster, its markers' places (NaN: none)
+  std::vector<std::vector<Cached>> poses_;        // [cluster][frame]
+};
 
 // Marker m's pivots: for each cluster without m, its path in the cluster's frame over `window`
 // fitted by a sphere (|p - c|^2 = r^2 is linear in c and r^2 - |c|^2), kept when it fits within
 // the steady spread.
 std::vector<Pivot> FindPivots(const MarkerRecording& rec, int m,
                               const std::vector<std::vector<int>>& clusters,
-                              const std::vector<size_t>& window, const GapFillOptions& options) {
+                              const std::vector<size_t>& window, const GapFillOptions& options,
+                              ClusterPoses* poses) {
   std::vector<Pivot> out;
-  for (const std::vector<int>& cl : clusters) {
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    const std::vector<int>& cl = clusters[c];
     if (std::find(cl.begin(), cl.end(), m) != cl.end()) continue;
-    std::optional<size_t> reference;
     std::vector<Vector3d> path;
     for (size_t f : window) {
       if (!Seen(rec, f, m)) continue;
-      if (!reference) {
-        bool all = true;
-        for (int c : cl) all = all && Seen(rec, f, c);
-        if (!all) continue;
-        reference = f;
-      }
-      Eigen::Matrix4d t;
-      if (!ClusterMotion(rec, cl, f, *reference, &t)) continue;
-      path.push_back(t.topLeftCorner<3, 3>() * At(rec, f, m) + t.topRightCorner<3, 1>());
+      const std::optional<Eigen::Matrix4d>& t = poses->Pose(static_cast<int>(c), f);
+      if (!t) continue;
+      path.push_back(t->topLeftCorner<3, 3>().transpose() *
+                     (At(rec, f, m) - t->topRightCorner<3, 1>()));
     }
     if (path.size() < 20) continue;
     // A swing in one plane (a hip's in a walk) leaves the centre free: pulled towards the cluster.
-    Vector3d prior = Vector3d::Zero();
-    for (int c : cl) prior += At(rec, *reference, c);
-    prior /= static_cast<double>(cl.size());
-    const std::optional<FittedSphere> sphere = FitSphere(path, prior, kPivotRidge);
+    const std::optional<FittedSphere> sphere =
+        FitSphere(path, poses->Middle(static_cast<int>(c)), kPivotRidge);
     if (!sphere || sphere->rms > options.steady_spread_m || sphere->radius > kMaxPivotRadiusM)
       continue;
-    out.push_back({&cl, *reference, sphere->centre, sphere->radius,
+    out.push_back({static_cast<int>(c), sphere->centre, sphere->radius,
                    1.0 / (sphere->rms * sphere->rms + kFloorM * kFloorM)});
   }
   return out;
@@ -455,12 +513,10 @@ std::vector<Donor> HeldThroughTheGap(const MarkerRecording& rec, int m, std::vec
 
 std::vector<Pivot> HeldThroughTheGap(const MarkerRecording& rec, int m, std::vector<Pivot> pivots,
                                      const std::vector<size_t>& take, int64_t length,
-                                     const GapFillOptions& options) {
+                                     const GapFillOptions& options, ClusterPoses* poses) {
   std::erase_if(pivots, [&](Pivot& p) {
     const Hold hold = HoldOverTheTake(rec, m, take, [&](size_t f) -> std::optional<Vector3d> {
-      Eigen::Matrix4d t;
-      if (!ClusterMotion(rec, *p.cluster, p.reference, f, &t)) return std::nullopt;
-      return Vector3d(t.topLeftCorner<3, 3>() * p.centre + t.topRightCorner<3, 1>());
+      return poses->Carry(p.cluster, p.centre, f);
     });
     const double spread = SpreadThroughTheGap(0, hold, length);
     p.weight = 1.0 / (1.0 / p.weight + spread * spread);
@@ -522,6 +578,7 @@ GapFillReport FillGaps(const std::vector<int>& markers,
   const int64_t max_gap = static_cast<int64_t>(std::floor(options.max_gap_s * rec->rate_hz));
   const std::vector<size_t> take = SampledFrames(n);
   std::map<std::pair<int, int>, Hold> donor_holds;
+  ClusterPoses poses(*rec, clusters);
   // Fills are computed from the take as given, then written: a fill never carries another.
   struct Fill {
     size_t frame;
@@ -558,8 +615,9 @@ GapFillReport FillGaps(const std::vector<int>& markers,
       if (has_b) AddRange(static_cast<int64_t>(f), static_cast<int64_t>(f) + window, n, &around);
       const std::vector<Donor> donors = HeldThroughTheGap(
           *rec, m, RankDonors(*rec, m, markers, around), take, length, options, &donor_holds);
-      const std::vector<Pivot> pivots = HeldThroughTheGap(
-          *rec, m, FindPivots(*rec, m, clusters, around, options), take, length, options);
+      const std::vector<Pivot> pivots =
+          HeldThroughTheGap(*rec, m, FindPivots(*rec, m, clusters, around, options, &poses), take,
+                            length, options, &poses);
       std::vector<Vector3d> guess;
       std::vector<DistanceTerm> terms;
       for (size_t g = a; g <= b; ++g) {
@@ -570,10 +628,8 @@ GapFillReport FillGaps(const std::vector<int>& markers,
           }
         }
         for (const Pivot& p : pivots) {
-          Eigen::Matrix4d t;
-          if (!ClusterMotion(*rec, *p.cluster, p.reference, g, &t)) continue;
-          terms.push_back({g - a, t.topLeftCorner<3, 3>() * p.centre + t.topRightCorner<3, 1>(),
-                           p.radius, p.weight});
+          const std::optional<Vector3d> centre = poses.Carry(p.cluster, p.centre, g);
+          if (centre) terms.push_back({g - a, *centre, p.radius, p.weight});
         }
         if (guide && std::isfinite(guide->sigma_m[g][m]) && guide->position[g][m].allFinite()) {
           const double sigma =
