@@ -47,10 +47,8 @@ double WorstError(const io::MarkerRecording& truth, const io::MarkerRecording& f
   return worst;
 }
 
-// Four markers of one rigid body turning and moving: a hidden one is carried exactly by the
-// other three, whatever the gap's length, at random places in the take.
-TEST(FillGaps, RigidBodyCarriesAHiddenMarkerExactly) {
-  std::mt19937 rng(1);
+// Four markers of one rigid body turning and moving about the room, 800 frames at 200 Hz.
+io::MarkerRecording RigidBodyTake() {
   const std::vector<Vector3d> body = {
       {0.1, 0, 0}, {0, 0.12, 0}, {0, 0, 0.09}, {-0.08, -0.05, 0.03}};
   io::MarkerRecording truth = Empty(800, 4);
@@ -62,6 +60,14 @@ TEST(FillGaps, RigidBodyCarriesAHiddenMarkerExactly) {
     const Vector3d at(std::sin(t), 0.5 * std::cos(0.7 * t), 1 + 0.2 * std::sin(3 * t));
     for (int m = 0; m < 4; ++m) Put(&truth, f, m, at + r * body[m]);
   }
+  return truth;
+}
+
+// Four markers of one rigid body turning and moving: a hidden one is carried exactly by the
+// other three, whatever the gap's length, at random places in the take.
+TEST(FillGaps, RigidBodyCarriesAHiddenMarkerExactly) {
+  std::mt19937 rng(1);
+  const io::MarkerRecording truth = RigidBodyTake();
   for (int trial = 0; trial < 5; ++trial) {
     io::MarkerRecording rec = truth;
     const int m = std::uniform_int_distribution<int>(0, 3)(rng);
@@ -202,16 +208,7 @@ TEST(FillGaps, ADistanceThatHeldOnlyAroundTheGapYieldsToTheGuide) {
 // than it breaks them by: the rigid body's donors keep the fill. Random gaps, offsets, places.
 TEST(FillGaps, AGuideThatBreaksTheDistancesTheTakeHoldsYieldsToThem) {
   std::mt19937 rng(3);
-  const std::vector<Vector3d> body = {
-      {0.1, 0, 0}, {0, 0.12, 0}, {0, 0, 0.09}, {-0.08, -0.05, 0.03}};
-  io::MarkerRecording truth = Empty(800, 4);
-  for (int f = 0; f < 800; ++f) {
-    const double t = f / 200.0;
-    const Eigen::Matrix3d r =
-        Eigen::AngleAxisd(0.9 * t, Vector3d(0.2, 0.6, 1).normalized()).toRotationMatrix();
-    const Vector3d at(0.6 * std::sin(t), 0.4 * std::cos(0.8 * t), 1 + 0.1 * std::sin(2 * t));
-    for (int m = 0; m < 4; ++m) Put(&truth, f, m, at + r * body[m]);
-  }
+  const io::MarkerRecording truth = RigidBodyTake();
   std::normal_distribution<double> unit(0, 1);
   for (int draw = 0; draw < 5; ++draw) {
     io::MarkerRecording rec = truth;
