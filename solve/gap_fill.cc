@@ -149,6 +149,7 @@ class ClusterPoses {
       : rec_(rec), clusters_(clusters), templates_(clusters.size()), poses_(clusters.size()) {
     for (size_t c = 0; c < clusters.size(); ++c) {
       poses_[c].resize(rec.frames.size());
+      templates_[c].assign(clusters[c].size(), Vector3d::Constant(std::nan("")));  // never seen
       size_t best = 0;
       for (size_t f = 0; f < rec.frames.size() && best < clusters[c].size(); ++f) {
         const std::vector<int> seen = SeenOf(c, f);

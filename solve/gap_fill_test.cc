@@ -231,16 +231,17 @@ TEST(FillGaps, AGuideThatBreaksTheDistancesTheTakeHoldsYieldsToThem) {
 
 // Gaps longer than max_gap_s stay missing and are counted; a marker never seen is named.
 TEST(FillGaps, TooLongAndNeverSeenStayMissingAndAreCounted) {
-  io::MarkerRecording rec = Empty(1000, 3);
+  io::MarkerRecording rec = Empty(1000, 6);  // M3-M5: a cluster never seen, so no pivot
   for (int f = 0; f < 1000; ++f) {
-    Put(&rec, f, 0, Vector3d(0, 0, 1));
+    if (f < 400 || f >= 420) Put(&rec, f, 0, Vector3d(0, 0, 1));  // a short gap: filled
     if (f < 100 || f >= 700) Put(&rec, f, 1, Vector3d(0.1, 0, 1));
   }
   GapFillOptions options;
   options.max_gap_s = 2.0;  // 400 frames at 200 Hz; the gap is 600
-  const GapFillReport report = FillGaps({0, 1, 2}, {}, options, &rec);
-  EXPECT_EQ(report.gaps, 1);
-  EXPECT_EQ(report.filled_gaps, 0);
+  const GapFillReport report = FillGaps({0, 1, 2}, {{3, 4, 5}}, options, &rec);
+  EXPECT_EQ(report.gaps, 2);
+  EXPECT_EQ(report.filled_gaps, 1);
+  EXPECT_EQ(rec.frames[410].markers[0].state, io::MarkerSampleState::kFilled);
   EXPECT_EQ(report.left_samples, 600 + 1000);
   EXPECT_EQ(report.never_seen, std::vector<std::string>{"M2"});
   EXPECT_EQ(rec.frames[300].markers[1].state, io::MarkerSampleState::kMissing);
