@@ -50,9 +50,13 @@ SubjectMeasurement MeasureSubject(const ik::Figure& reference, const io::MarkerR
 // Whether the frame places the figure's root: three markers of its segment seen.
 bool RootPlaced(const ik::Figure& figure, const ik::MarkerFrame& frame);
 
-// Where `figure`, solved (refined) on the markers seen in each frame of `recording`, puts every
-// marker of the set, and how far (RMS) from each marker where it is measured (at least half a
-// millimetre): the gap fill's guide (solve/gap_fill.h).
+// Where `figure`, solved (refined) on the markers seen in each frame of `recording` (from
+// `filled`'s markers when given), puts every marker of the set, and how sure that is per frame:
+// the larger of how near it puts the marker where it is measured (median, at least half a
+// millimetre) and how loosely the markers seen there hold it (ik::SpreadOfPose). A joint the
+// markers seen hold more than twice as loosely as usual is bridged from the frames either side
+// that hold it (slerp, as sure as the take's own bridges of that length). The gap fill's guide
+// (solve/gap_fill.h).
 FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& recording,
                           const std::vector<int>& mapping, const ik::IkOptions& ik_options,
                           const io::MarkerRecording* filled = nullptr);
