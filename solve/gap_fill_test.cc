@@ -205,24 +205,31 @@ TEST(FillGaps, ADistanceThatHeldOnlyAroundTheGapYieldsToTheGuide) {
 
 // A guide that breaks the distances the take holds (a figure that fitted the markers seen by
 // turning a loose joint, millimetres off while it claims half a millimetre) counts for no more
-// than it breaks them by: the rigid body's donors keep the fill. Random gaps, offsets, places.
+// than it breaks them by: the rigid body's donors keep the fill. Random gaps, offsets, places;
+// the guide off towards or away from the other markers' middle, where it breaks their distances
+// (across that line, three donors on one side barely see it, and the guide is not checked).
 TEST(FillGaps, AGuideThatBreaksTheDistancesTheTakeHoldsYieldsToThem) {
   std::mt19937 rng(3);
   const io::MarkerRecording truth = RigidBodyTake();
-  std::normal_distribution<double> unit(0, 1);
   for (int draw = 0; draw < 5; ++draw) {
     io::MarkerRecording rec = truth;
     const int m = std::uniform_int_distribution<int>(0, 3)(rng);
     const int length = std::uniform_int_distribution<int>(20, 200)(rng);
     const int first = std::uniform_int_distribution<int>(250, 800 - length - 250)(rng);
     const double offset = std::uniform_real_distribution<double>(0.005, 0.015)(rng);
-    const Vector3d direction = Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    const double side = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
     Cut(&rec, m, first, length);
     FillGuide guide;
     guide.position.assign(800, std::vector<Vector3d>(4, Vector3d::Constant(NAN)));
     guide.sigma_m.assign(800, std::vector<double>(4, 0.0005));
-    for (int f = 0; f < 800; ++f)
-      guide.position[f][m] = truth.frames[f].markers[m].position_m + offset * direction;
+    for (int f = 0; f < 800; ++f) {
+      const Vector3d x = truth.frames[f].markers[m].position_m;
+      Vector3d middle = Vector3d::Zero();
+      for (int o = 0; o < 4; ++o) {
+        if (o != m) middle += truth.frames[f].markers[o].position_m / 3;
+      }
+      guide.position[f][m] = x + side * offset * (x - middle).normalized();
+    }
     FillGaps({0, 1, 2, 3}, {}, {}, &rec, &guide);
     EXPECT_LT(WorstError(truth, rec, m, first, length), 0.25 * offset)
         << "draw " << draw << ": the guide " << offset * 1000 << " mm off";
