@@ -559,11 +559,10 @@ PoseSpread SpreadOfPose(const Figure& figure, const Pose& pose, const MarkerFram
   if (prior != nullptr) AddRotationPrior(figure, first_dof, pose, *prior, &normal, nullptr);
   // A DOF no seen marker moves: a spread of kUnseenSpread radians (or metres) a unit of noise.
   for (int i = 0; i < n; ++i) normal(i, i) += 1 / (kUnseenSpread * kUnseenSpread);
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+  const Eigen::MatrixXd covariance = normal.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
   PoseSpread spread;
   for (size_t m = 0; m < figure.markers.size(); ++m)
-    spread.marker.push_back(std::sqrt((jac[m] * ldlt.solve(jac[m].transpose())).trace()));
-  const Eigen::MatrixXd covariance = ldlt.solve(Eigen::MatrixXd::Identity(n, n));
+    spread.marker.push_back(std::sqrt((jac[m] * covariance * jac[m].transpose()).trace()));
   for (size_t s = 0; s < figure.segments.size(); ++s) {
     const int d = figure.segments[s].dofs(), k = first_dof[s] + (s == 0 ? 3 : 0);
     const int turns = s == 0 ? 3 : d;  // the root's position is not a rotation

@@ -58,10 +58,6 @@ double Median(std::vector<double> v) {  // of a non-empty list
   return v[v.size() / 2];
 }
 
-}  // namespace
-
-namespace {
-
 constexpr double kLooseJoint = 2;  // a joint held looser than this times its median is bridged
 constexpr double kMinBridgeSigmaRad = 0.001;
 constexpr size_t kBridgeSample = 400;  // frames sampled for each bridge length
@@ -71,7 +67,8 @@ constexpr int kBridgeLengths = 12;     // half-gaps of 1, 2, 4, ... 2^11 frames
 struct SeenSolve {
   bool solved = false;  // the root placed
   ik::Pose pose;
-  ik::PoseSpread spread;  // per unit of noise
+  ik::PoseInWorld placed;  // of `pose`
+  ik::PoseSpread spread;   // per unit of noise
 };
 
 std::vector<SeenSolve> SolveOnSeen(ik::FigureSolver& solver, const io::MarkerRecording& recording,
@@ -85,7 +82,8 @@ std::vector<SeenSolve> SolveOnSeen(ik::FigureSolver& solver, const io::MarkerRec
     // not from the previous frame's angles into another minimum.
     ik::Pose pose = solver.Solve(filled ? MarkerFrameAt(*filled, mapping, k, options) : frame).pose;
     if (filled) pose = solver.Refine(pose, frame);
-    out[k] = {true, pose, ik::SpreadOfPose(solver.figure(), pose, frame)};
+    out[k] = {true, pose, solver.figure().Place(pose),
+              ik::SpreadOfPose(solver.figure(), pose, frame)};
   }
   return out;
 }
@@ -194,11 +192,10 @@ FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& r
   std::vector<double> all_misses;
   for (size_t k = 0; k < frames; ++k) {
     if (!seen[k].solved) continue;
-    const ik::PoseInWorld placed = figure.Place(seen[k].pose);
     for (size_t m = 0; m < markers; ++m) {
       const io::MarkerSample& s = recording.frames[k].markers[mapping[m]];
       if (s.state != io::MarkerSampleState::kMeasured) continue;
-      misses[m].push_back((placed.marker[m] - s.position_m).norm());
+      misses[m].push_back((seen[k].placed.marker[m] - s.position_m).norm());
       all_misses.push_back(misses[m].back());
     }
   }
@@ -227,11 +224,11 @@ FillGuide GuideFromFigure(const ik::Figure& figure, const io::MarkerRecording& r
       const ik::MarkerFrame frame = MarkerFrameAt(recording, mapping, k, options);
       seen[k].pose = solver.Refine(seen[k].pose, frame, nullptr, &priors[k]);
       seen[k].spread = ik::SpreadOfPose(figure, seen[k].pose, frame, &priors[k]);
+      seen[k].placed = figure.Place(seen[k].pose);
     }
     // Each frame's guide as sure as the markers seen there (and the bridges) hold it.
-    const ik::PoseInWorld placed = figure.Place(seen[k].pose);
     for (size_t m = 0; m < markers; ++m) {
-      guide.position[k][mapping[m]] = placed.marker[m];
+      guide.position[k][mapping[m]] = seen[k].placed.marker[m];
       if (std::isfinite(sigma[m]))
         guide.sigma_m[k][mapping[m]] = std::max(sigma[m], noise * seen[k].spread.marker[m]);
     }
