@@ -68,11 +68,12 @@ class PreparedFrame {
   // The blob's light (ImagePoint::intensity; 0 unknown, and for a merged blob's halves).
   float intensity(int camera, int point) const { return points(camera).intensity[point]; }
   // Set by whoever knows whose image it is (the tracker, from its light): too dim for a whole
-  // marker's, its centre off towards the part in sight however round it looks.
-  bool partly_hidden(int camera, int point) const {
-    return (mark(camera, point) & kPartlyHidden) != 0;
+  // marker's (partly hidden, its centre off towards the part in sight however round it looks)
+  // or too bright for one (touching another marker's image, its centre between them).
+  bool not_whole_by_light(int camera, int point) const {
+    return (mark(camera, point) & kNotWholeByLight) != 0;
   }
-  void set_partly_hidden(int camera, int point) { mark(camera, point) |= kPartlyHidden; }
+  void set_not_whole_by_light(int camera, int point) { mark(camera, point) |= kNotWholeByLight; }
   // A half of a merged blob (ImagePoint::split_px), not a blob of its own: its centre is off
   // by what the equal-disk split misses (a pixel where one marker is partly hidden).
   bool split_half(int camera, int point) const { return point >= points(camera).blobs; }
@@ -103,7 +104,7 @@ class PreparedFrame {
   std::optional<Eigen::Vector2d> ProjectIdeal(int camera, const Eigen::Vector3d& world) const;
 
  private:
-  static constexpr uint8_t kUsed = 1, kPartlyHidden = 2;
+  static constexpr uint8_t kUsed = 1, kNotWholeByLight = 2;
   struct CameraPoints {
     Eigen::Matrix<double, 3, 4> cam_from_world;
     std::vector<Eigen::Vector2d> ideal;
@@ -125,7 +126,7 @@ class PreparedFrame {
   void ForWithin(int camera, const Eigen::Vector2d& q, double radius_px, Fn fn) const;
   const Rig& rig_;
   std::shared_ptr<const std::vector<CameraPoints>> images_;  // per camera
-  std::vector<uint8_t> marks_;  // per point of every camera, kUsed | kPartlyHidden
+  std::vector<uint8_t> marks_;  // per point of every camera, kUsed | kNotWholeByLight
 };
 
 // Triangulates a point from its views (2 or more): DLT, then Gauss-Newton on the ideal-pixel

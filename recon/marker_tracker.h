@@ -99,7 +99,8 @@ struct TrackerOptions {
   double whole_light_share = 0.9;  // an image with less of a whole marker's light (its camera's,
                                    // at its distance: ImageLight) is not whole however round (a
                                    // disk 7 % hidden still reads 0.96 round, its centre 0.2 px
-                                   // off; the light learned is good to a few per cent)
+                                   // off; the light learned is good to a few per cent), nor
+                                   // one with more than its inverse (touching another's)
   double min_light_share = 0.5;    // ... with less than this, most of it is hidden and its
                                    // centre off by up to the image's radius: not measured from
   double two_view_gate_m = 0.015;  // a marker seen by two cameras only lands this near its
@@ -267,8 +268,9 @@ class MarkerTracker {
   void AcceptMeasurement(const PreparedFrame& frame, int m, const std::vector<RayView>& views,
                          const Point3D& p, bool partial, FollowState* s, TrackedFrame* out);
   // Each of a marker's images (at about x) against a whole marker's light in its camera: those
-  // with less than `whole_light_share` are flagged partly hidden in `frame`. Returns those in
-  // sight: `min_light_share` or more, or their light not known.
+  // with less than `whole_light_share` of it (partly hidden), or more than its inverse (touching
+  // another marker's image), are flagged not whole in `frame`. Returns those in sight:
+  // `min_light_share` or more, or their light not known.
   std::vector<RayView> JudgeLight(PreparedFrame* frame, const std::vector<RayView>& views,
                                   const Eigen::Vector3d& x);
   // Each camera's light of a whole image, from a marker at x measured by three or more whole
@@ -358,6 +360,22 @@ class MarkerTracker {
   Point3D ByWholeViews(const PreparedFrame& frame, const Point3D& point) const;
   // How far off (ideal px) the worst of 3+ whole views may be before it is dropped.
   double WholeViewGatePx() const;
+  // Which of 3+ whole views that disagree to drop: the one farthest from the point the others
+  // make without it. A view off by a fraction of a pixel pulls the point towards itself, the
+  // more the more it pins the point (a long lens, a near camera), so that at the point all of
+  // them make another can look worst. `worst`: that one (two views: the one returned).
+  int OddView(const PreparedFrame& frame, const std::vector<RayView>& views, int worst) const;
+  // The radius (ideal px) of a whole marker's image at x in the view's camera.
+  double ImageRadiusPx(const PreparedFrame& frame, const RayView& view,
+                       const Eigen::Vector3d& x) const;
+  // Three whole views of `point` that disagree beyond the image noise learned (`worst_err`, the
+  // worst one's error) where exactly one pair of them agrees: the third is off (an image a few
+  // per cent hidden, as round and nearly as bright as a whole one, is off by 0.1-0.3 px), and
+  // the pair's point is the measurement where its rays cross steeply. Where two pairs agree,
+  // which view is off cannot be told: nullopt, as when the noise is not learned yet.
+  std::optional<Point3D> PairWithoutTheOddView(const PreparedFrame& frame,
+                                               const std::vector<RayView>& views,
+                                               const Point3D& point, double worst_err) const;
   // How far off (ideal px) a marker's worst view may be before it is dropped, with `views` left
   // (whole ones, or with partly hidden ones among them when `partial`).
   double DropGatePx(size_t views, bool partial) const;

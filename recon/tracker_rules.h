@@ -35,10 +35,10 @@ inline void MeasureAs(const Point3D& point, TrackedMarker* tm) {
   tm->views = point.views;
 }
 // An image is whole (not partly hidden, not touching another marker's) when it is this round
-// and not known too dim for a whole marker's (MarkerTracker::JudgeLight).
+// and not known too dim or too bright for a whole marker's (MarkerTracker::JudgeLight).
 inline bool IsWhole(const PreparedFrame& frame, const RayView& view, double min_roundness) {
   return frame.roundness(view.camera, view.point) >= min_roundness &&
-         !frame.partly_hidden(view.camera, view.point);
+         !frame.not_whole_by_light(view.camera, view.point);
 }
 // How far (ideal px) a view's image lies from x's projection.
 inline double ViewErrorPx(const PreparedFrame& frame, const RayView& view,

@@ -118,7 +118,8 @@ std::vector<RayView> MarkerTracker::JudgeLight(PreparedFrame* frame,
   for (const RayView& rv : views) {
     const double share =
         light_.Share(rig_.cameras[rv.camera], rv.camera, x, frame->intensity(rv.camera, rv.point));
-    if (share < options_.whole_light_share) frame->set_partly_hidden(rv.camera, rv.point);
+    if (share < options_.whole_light_share || share > 1 / options_.whole_light_share)
+      frame->set_not_whole_by_light(rv.camera, rv.point);
     if (!(share < options_.min_light_share)) in_sight.push_back(rv);
   }
   return in_sight;
@@ -192,16 +193,22 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
   const bool partial =
       v.size() < 2 || (v.size() == 2 && views.size() > 2 && !CrossSteeply(v, s->predicted[m]));
   if (partial) v = views;
-  // Triangulated (partly hidden views pulling less than whole ones); the worst view dropped
-  // while they disagree.
+  // Triangulated (partly hidden views pulling less than whole ones); while they disagree, the
+  // odd one of whole views dropped (OddView), the worst of partial ones.
   std::vector<double> weights;
   while (v.size() >= 2) {
-    const auto p =
+    auto p =
         TriangulateViews(*frame, v, partial ? PartialViewWeights(*frame, v, &weights) : nullptr);
     if (!p) return std::nullopt;
     double worst_err = 0;
     const int worst = WorstView(*frame, v, p->position, &worst_err);
     const bool drop = worst_err > DropGatePx(v.size(), partial);
+    if (!drop && !partial && v.size() == 3) {
+      if (std::optional<Point3D> pair = PairWithoutTheOddView(*frame, v, *p, worst_err)) {
+        p = std::move(pair);
+        v = p->views;
+      }
+    }
     if (!drop && v.size() == 2 &&
         !TwoViewsAgreeWithPrediction(*frame, v, p->position, s->predicted[m],
                                      last_[m].state != MarkerState::kMeasured)) {
@@ -221,7 +228,7 @@ std::optional<MarkerTracker::PendingPair> MarkerTracker::MeasureMarker(PreparedF
       for (const RayView& rv : views) frame->set_used(rv.camera, rv.point);
       return std::nullopt;
     }
-    v.erase(v.begin() + worst);
+    v.erase(v.begin() + (partial ? worst : OddView(*frame, v, worst)));
   }
   return std::nullopt;
 }
@@ -312,19 +319,74 @@ Point3D MarkerTracker::ByWholeViews(const PreparedFrame& frame, const Point3D& p
       // (max_residual_px): a point whose views disagree more may be a crossing of other
       // markers' rays (images of 2-3 px in a crowd), which its whole views alone would make
       // look sound.
+      // A partly hidden view left out may be off by up to its image's radius besides.
       for (const RayView& rv : point.views) {
-        if (ViewErrorPx(frame, rv, p->position) > options_.max_residual_px) return point;
+        const double tolerance_px =
+            options_.max_residual_px + (IsWhole(frame, rv, options_.min_roundness)
+                                            ? 0
+                                            : ImageRadiusPx(frame, rv, p->position));
+        if (ViewErrorPx(frame, rv, p->position) > tolerance_px) return point;
       }
       return *p;
     }
-    v.erase(v.begin() + worst);
+    v.erase(v.begin() + OddView(frame, v, worst));
   }
   return point;
 }
 
+std::optional<Point3D> MarkerTracker::PairWithoutTheOddView(const PreparedFrame& frame,
+                                                            const std::vector<RayView>& v,
+                                                            const Point3D& point,
+                                                            double worst_err) const {
+  if (noise_samples_ < options_.tuning.min_noise_samples || !(worst_err > WholeViewGatePx()))
+    return std::nullopt;
+  std::optional<Point3D> agreeing;
+  int pairs_agreeing = 0;
+  for (size_t odd = 0; odd < v.size(); ++odd) {
+    std::vector<RayView> pair = v;
+    pair.erase(pair.begin() + odd);
+    std::optional<Point3D> p = TriangulateViews(frame, pair, nullptr);
+    if (!p) return std::nullopt;
+    double pair_err = 0;
+    WorstView(frame, pair, p->position, &pair_err);
+    if (pair_err > WholeViewGatePx()) continue;
+    ++pairs_agreeing;
+    if (CrossSteeply(pair, point.position)) agreeing = std::move(p);
+  }
+  if (pairs_agreeing != 1) return std::nullopt;
+  return agreeing;
+}
+
+int MarkerTracker::OddView(const PreparedFrame& frame, const std::vector<RayView>& v,
+                           int worst) const {
+  if (v.size() < 3) return worst;
+  int odd = worst;
+  double most_off = -1;
+  std::vector<RayView> others;
+  for (size_t i = 0; i < v.size(); ++i) {
+    others = v;
+    others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
+    const std::optional<Point3D> p = TriangulateViews(frame, others, nullptr);
+    if (!p) continue;
+    const double off = ViewErrorPx(frame, v[i], p->position);
+    if (off > most_off) {
+      most_off = off;
+      odd = static_cast<int>(i);
+    }
+  }
+  return odd;
+}
+
+double MarkerTracker::ImageRadiusPx(const PreparedFrame& frame, const RayView& view,
+                                    const Eigen::Vector3d& x) const {
+  const double depth = (frame.cam_from_world(view.camera) * x.homogeneous()).z();
+  return rig_.cameras[view.camera].intrinsics.fx() * markers_.diameter_m / 2 / depth;
+}
+
 double MarkerTracker::DropGatePx(size_t views, bool partial) const {
   if (partial || views <= 2) return options_.max_residual_px;
-  // Down to three whole views by the noise learned: two could not tell which is off.
+  // Down to three whole views by the noise learned; from three, the two left could not tell
+  // which is off (unless only one pair of the three agrees: PairWithoutTheOddView).
   return views > 3 ? WholeViewGatePx() : options_.view_outlier_px;
 }
 

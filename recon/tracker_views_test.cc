@@ -1,11 +1,14 @@
 // The tracker's view measurement (recon/tracker_views.cc) on synthetic frames of the ring rig:
-// a view off by many sigmas dropped, a partly hidden view left out, two-view points weighed
-// against their prediction.
+// a view off by many sigmas dropped (the one that pulls the point, not the one it pushes off),
+// an image too bright for one marker left out, a partly hidden view left out at the start and
+// even when far off, two-view points weighed against their prediction.
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <random>
 
@@ -16,6 +19,24 @@
 
 namespace mocap::recon {
 namespace {
+
+// The start pose moving 2 mm and 1 mm a frame: the scene's markers at frame f.
+std::vector<Eigen::Vector3d> MovingStartPose(const Scene& s, int f) {
+  std::vector<Eigen::Vector3d> pos;
+  for (const auto& t : s.tmpl) pos.push_back(t + Eigen::Vector3d(0.002 * f, 0.001 * f, 0));
+  return pos;
+}
+
+// The image point of a marker at x in camera c (nearest its exact pixel, within 0.2 px), or
+// null.
+ImagePoint* ImageOf(const Rig& rig, ObservationFrame* obs, size_t c, const Eigen::Vector3d& x) {
+  const auto px = rig.cameras[c].Project(x);
+  if (!px) return nullptr;
+  for (ImagePoint& p : obs->cameras[c]) {
+    if ((p.pixel - *px).norm() < 0.2) return &p;
+  }
+  return nullptr;
+}
 
 // A disk a little hidden stays round and bright, yet its centre is off by a tenth of a pixel or
 // more. Once the tracker has learned the images' noise (0.02 px here), such a view among four
@@ -60,15 +81,120 @@ TEST(MarkerTracker, AViewOffByManyTimesTheLearnedNoiseIsDroppedAmongFour) {
   }
 }
 
+// A view off by a fraction of a pixel pulls the point its way, the more the more it pins the
+// point (a camera with a long lens), so that among four or five views another one can be the
+// worst at the point they make: the one dropped is the one farthest from the point the others
+// make without it. The ring with its first camera's focal length tripled; random markers in its
+// view, offsets of 0.45-0.9 of its pixels in any direction (frames where the point's move takes the
+// offset in, and nothing is dropped, are not judged).
+TEST(MarkerTracker, TheViewThatPullsThePointIsTheOneDropped) {
+  const Scene& s = TheScene();
+  Rig rig = s.rig;
+  rig.cameras[0].intrinsics.params[0] *= 3;
+  rig.cameras[0].intrinsics.params[1] *= 3;
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> u(0, 1);
+  int checked = 0, used = 0;
+  for (int draw = 0; draw < 4; ++draw) {
+    MarkerTracker tracker(rig, s.set, s.tmpl, TrackerOptions{});
+    int marker = -1;
+    while (marker < 0) {
+      const int m = static_cast<int>(rng() % s.set.size());
+      ObservationFrame probe = Observe(rig, {s.tmpl[m]}, 0, 1, 0);
+      if (!probe.cameras[0].empty()) marker = m;
+    }
+    // In camera 0's pixels, a third of the others' (0.15-0.3 px of theirs).
+    const double angle = 2 * M_PI * u(rng), offset = 3 * (0.15 + 0.15 * u(rng));
+    const size_t keep = 4 + rng() % 2;  // the marker's views: four or five, camera 0's first
+    for (int f = 0; f < 260; ++f) {
+      const std::vector<Eigen::Vector3d> pos = MovingStartPose(s, f);
+      ObservationFrame obs = Observe(rig, pos, 0, 4000 + 1000 * draw + f);
+      obs.frame_id = f;
+      GiveLight(rig, pos, &obs);
+      bool off = false;
+      if (f >= 200) {
+        size_t views = 0;
+        for (size_t c = 0; c < obs.cameras.size(); ++c) {
+          ImagePoint* p = ImageOf(rig, &obs, c, pos[marker]);
+          if (!p) continue;
+          if (++views > keep) {
+            obs.cameras[c].erase(obs.cameras[c].begin() + (p - obs.cameras[c].data()));
+          } else if (c == 0) {
+            p->pixel += offset * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+            off = true;
+          }
+        }
+        ASSERT_TRUE(off) << "the marker left camera 0's view at frame " << f;
+        ASSERT_GE(views, keep);
+      }
+      const TrackedFrame out = tracker.Track(obs);
+      ASSERT_TRUE(out.labeled) << f;
+      const TrackedMarker& tm = out.markers[marker];
+      ASSERT_EQ(tm.state, MarkerState::kMeasured) << f;
+      if (!off || tm.cameras.size() == keep) continue;
+      ++checked;
+      used += std::count(tm.cameras.begin(), tm.cameras.end(), 0) > 0;
+    }
+  }
+  EXPECT_GE(checked, 100);
+  EXPECT_EQ(used, 0) << "the off view used in " << used << " of " << checked << " frames";
+}
+
+// An image with half as much light again as a whole marker's is two markers' touching, its
+// centre between them, however round: of a marker's three views it is the one left out.
+TEST(MarkerTracker, AnImageTooBrightForOneMarkerIsNotWhole) {
+  const Scene& s = TheScene();
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> u(0, 1);
+  int checked = 0, used = 0;
+  for (int draw = 0; draw < 3; ++draw) {
+    MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
+    const int marker = static_cast<int>(rng() % s.set.size());
+    const double angle = 2 * M_PI * u(rng), offset = 0.1 + 0.15 * u(rng);
+    for (int f = 0; f < 240; ++f) {
+      const std::vector<Eigen::Vector3d> pos = MovingStartPose(s, f);
+      ObservationFrame obs = Observe(s.rig, pos, 0, 9000 + 1000 * draw + f);
+      obs.frame_id = f;
+      GiveLight(s.rig, pos, &obs);
+      int bright_camera = -1;
+      if (f >= 200) {
+        size_t views = 0;
+        for (size_t c = 0; c < obs.cameras.size(); ++c) {
+          ImagePoint* p = ImageOf(s.rig, &obs, c, pos[marker]);
+          if (!p) continue;
+          if (++views > 3) {
+            obs.cameras[c].erase(obs.cameras[c].begin() + (p - obs.cameras[c].data()));
+          } else if (bright_camera < 0) {
+            p->pixel += offset * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+            p->intensity *= 1.5f;
+            bright_camera = static_cast<int>(c);
+          }
+        }
+      }
+      const TrackedFrame out = tracker.Track(obs);
+      ASSERT_TRUE(out.labeled) << f;
+      const TrackedMarker& tm = out.markers[marker];
+      if (bright_camera < 0 || tm.state != MarkerState::kMeasured) continue;
+      ++checked;
+      used += std::count(tm.cameras.begin(), tm.cameras.end(), bright_camera) > 0;
+    }
+  }
+  EXPECT_GE(checked, 100);
+  EXPECT_EQ(used, 0) << "the bright view used in " << used << " of " << checked << " frames";
+}
+
 // A marker partly hidden in one camera when the labels are taken (its image there less round,
-// its centre 0.6 px off) is measured from its whole views from the first frame, as it is when
-// followed, not from every view that found its point.
+// its centre 0.6-2.5 px off in any direction: past the 1.5 px a whole view may be off, within
+// what a partly hidden one may be) is measured from its whole views from the first frame, as
+// it is when followed, not from every view that found its point.
 TEST(MarkerTracker, AMarkerPartlyHiddenInOneCameraAtTheStartIsMeasuredFromItsWholeViews) {
   const Scene& s = TheScene();
   std::mt19937_64 rng(23);
-  for (int draw = 0; draw < 6; ++draw) {
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int draw = 0; draw < 8; ++draw) {
     MarkerTracker tracker(s.rig, s.set, s.tmpl, TrackerOptions{});
     const int marker = static_cast<int>(rng() % s.set.size());
+    const double angle = 2 * M_PI * u(rng), offset = 0.6 + 1.9 * u(rng);
     ObservationFrame obs = Observe(s.rig, s.tmpl, 0, 300 + draw);
     int hidden_in = -1, views = 0;
     for (size_t c = 0; c < obs.cameras.size(); ++c) {
@@ -77,7 +203,7 @@ TEST(MarkerTracker, AMarkerPartlyHiddenInOneCameraAtTheStartIsMeasuredFromItsWho
         if (!px || (p.pixel - *px).norm() > 0.2) continue;
         ++views;
         if (hidden_in >= 0) break;
-        p.pixel += Eigen::Vector2d(0.6, 0);
+        p.pixel += offset * Eigen::Vector2d(std::cos(angle), std::sin(angle));
         p.roundness = 0.6f;
         hidden_in = static_cast<int>(c);
         break;
@@ -89,9 +215,10 @@ TEST(MarkerTracker, AMarkerPartlyHiddenInOneCameraAtTheStartIsMeasuredFromItsWho
     const TrackedMarker& tm = out.markers[marker];
     ASSERT_EQ(tm.state, MarkerState::kMeasured);
     EXPECT_EQ(std::count(tm.cameras.begin(), tm.cameras.end(), hidden_in), 0)
-        << s.set.markers[marker].name;
-    // The image noise alone leaves it 0.1-0.2 mm off here; the off view among all six 0.8-1.2 mm.
-    EXPECT_LT((tm.position - s.tmpl[marker]).norm(), 0.0004) << s.set.markers[marker].name;
+        << s.set.markers[marker].name << ", off by " << offset << " px";
+    // The image noise alone leaves it 0.1-0.2 mm off here; the off view among all of them 0.8-3 mm.
+    EXPECT_LT((tm.position - s.tmpl[marker]).norm(), 0.0004)
+        << s.set.markers[marker].name << ", off by " << offset << " px";
   }
 }
 
