@@ -73,7 +73,7 @@ StudioPlan* PlanOnTheTwin::plan_ = nullptr;
 // same room, on both motions. Out of reach since the tracker judges images against a whole
 // marker's at their place in the image: the ring's 3.5 mm lenses no longer lose whole images
 // off their axes, and on these motions (near the volume's centre, where the ring sees as well
-// as the plan) its p99 is 0.15-0.19 mm against the plan's 0.21-0.26 (docs/planning.md).
+// as the plan) its p99 is 0.13-0.17 mm against the plan's 0.20-0.22 (docs/planning.md).
 TEST_F(PlanOnTheTwin, DISABLED_ThePlansMeasuredWorstCaseBeatsTheRings) {
   for (const char* motion : {"default.yaml", "occlusion.yaml"}) {
     const Measured plan =
@@ -85,7 +85,7 @@ TEST_F(PlanOnTheTwin, DISABLED_ThePlansMeasuredWorstCaseBeatsTheRings) {
 }
 
 // The twin measures the 3D RMSE the plan predicts, within 25 %. Out of reach so far: the twin's
-// error is 1.3-1.6x the prediction, most of the excess from images a few per cent hidden among
+// error is 1.27-1.48x the prediction, most of the excess from images a few per cent hidden among
 // three or four views, as round and as bright as whole ones (docs/planning.md).
 TEST_F(PlanOnTheTwin, DISABLED_TheTwinMeasuresThePredictedErrorWithinAQuarter) {
   for (const char* motion : {"default.yaml", "occlusion.yaml"}) {

@@ -360,10 +360,13 @@ class MarkerTracker {
   Point3D ByWholeViews(const PreparedFrame& frame, const Point3D& point) const;
   // How far off (ideal px) the worst of 3+ whole views may be before it is dropped.
   double WholeViewGatePx() const;
-  // Which of 3+ whole views that disagree to drop: the one farthest from the point the others
+  // Which of 4+ whole views that disagree to drop: the one farthest from the point the others
   // make without it. A view off by a fraction of a pixel pulls the point towards itself, the
   // more the more it pins the point (a long lens, a near camera), so that at the point all of
-  // them make another can look worst. `worst`: that one (two views: the one returned).
+  // them make another can look worst. Of that one and `worst` (the worst at the point all of
+  // them make), the one whose leaving out lets the others agree better. `worst` for three views
+  // or two (two left out of three may hardly cross, their point far off along their rays, and
+  // any view left out far from it).
   int OddView(const PreparedFrame& frame, const std::vector<RayView>& views, int worst) const;
   // The radius (ideal px) of a whole marker's image at x in the view's camera.
   double ImageRadiusPx(const PreparedFrame& frame, const RayView& view,

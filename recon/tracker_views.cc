@@ -359,22 +359,34 @@ std::optional<Point3D> MarkerTracker::PairWithoutTheOddView(const PreparedFrame&
 
 int MarkerTracker::OddView(const PreparedFrame& frame, const std::vector<RayView>& v,
                            int worst) const {
-  if (v.size() < 3) return worst;
-  int odd = worst;
+  if (v.size() < 4) return worst;
+  // The point of the views but one, and how far the worst of them is from it.
+  auto without = [&](size_t left_out, double* worst_err) {
+    std::vector<RayView> others = v;
+    others.erase(others.begin() + static_cast<std::ptrdiff_t>(left_out));
+    std::optional<Point3D> p = TriangulateViews(frame, others, nullptr);
+    if (p) WorstView(frame, others, p->position, worst_err);
+    return p;
+  };
+  int farthest = worst;
   double most_off = -1;
-  std::vector<RayView> others;
   for (size_t i = 0; i < v.size(); ++i) {
-    others = v;
-    others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
-    const std::optional<Point3D> p = TriangulateViews(frame, others, nullptr);
+    double unused = 0;
+    const std::optional<Point3D> p = without(i, &unused);
     if (!p) continue;
     const double off = ViewErrorPx(frame, v[i], p->position);
     if (off > most_off) {
       most_off = off;
-      odd = static_cast<int>(i);
+      farthest = static_cast<int>(i);
     }
   }
-  return odd;
+  if (farthest == worst) return worst;
+  // Two views off (another marker's images in a crowd) can make a right one the farthest: the
+  // one dropped is the one that leaves the others agreeing better.
+  double err_farthest = 0, err_worst = 0;
+  if (!without(farthest, &err_farthest)) return worst;
+  if (!without(worst, &err_worst)) return farthest;
+  return err_farthest < err_worst ? farthest : worst;
 }
 
 double MarkerTracker::ImageRadiusPx(const PreparedFrame& frame, const RayView& view,
