@@ -35,6 +35,24 @@ int WorstView(const PreparedFrame& frame, const std::vector<RayView>& views,
   return worst;
 }
 
+// The point the views make without each one in turn (null where the others make none), and
+// the error of the worst of the others at it (px).
+struct LeftOut {
+  std::optional<Point3D> point;
+  double worst_err = 0;
+};
+std::vector<LeftOut> LeaveEachOut(const PreparedFrame& frame, const std::vector<RayView>& views) {
+  std::vector<LeftOut> out(views.size());
+  std::vector<RayView> others;
+  for (size_t i = 0; i < views.size(); ++i) {
+    others = views;
+    others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
+    out[i].point = TriangulateViews(frame, others, nullptr);
+    if (out[i].point) WorstView(frame, others, out[i].point->position, &out[i].worst_err);
+  }
+  return out;
+}
+
 // Markers whose candidate points overlap (transitively), grouped: one assignment per group
 // keeps the cost near linear in the markers. Keyed by the group's root marker, in order.
 std::map<int, std::vector<int>> ConflictGroups(const std::vector<int>& conflicted,
@@ -342,16 +360,11 @@ std::optional<Point3D> MarkerTracker::PairWithoutTheOddView(const PreparedFrame&
     return std::nullopt;
   std::optional<Point3D> agreeing;
   int pairs_agreeing = 0;
-  for (size_t odd = 0; odd < v.size(); ++odd) {
-    std::vector<RayView> pair = v;
-    pair.erase(pair.begin() + odd);
-    std::optional<Point3D> p = TriangulateViews(frame, pair, nullptr);
-    if (!p) return std::nullopt;
-    double pair_err = 0;
-    WorstView(frame, pair, p->position, &pair_err);
-    if (pair_err > WholeViewGatePx()) continue;
+  for (LeftOut& pair : LeaveEachOut(frame, v)) {
+    if (!pair.point) return std::nullopt;
+    if (pair.worst_err > WholeViewGatePx()) continue;
     ++pairs_agreeing;
-    if (CrossSteeply(pair, point.position)) agreeing = std::move(p);
+    if (CrossSteeply(pair.point->views, point.position)) agreeing = std::move(pair.point);
   }
   if (pairs_agreeing != 1) return std::nullopt;
   return agreeing;
@@ -360,21 +373,12 @@ std::optional<Point3D> MarkerTracker::PairWithoutTheOddView(const PreparedFrame&
 int MarkerTracker::OddView(const PreparedFrame& frame, const std::vector<RayView>& v,
                            int worst) const {
   if (v.size() < 4) return worst;
-  // The point of the views but one, and how far the worst of them is from it.
-  auto without = [&](size_t left_out, double* worst_err) {
-    std::vector<RayView> others = v;
-    others.erase(others.begin() + static_cast<std::ptrdiff_t>(left_out));
-    std::optional<Point3D> p = TriangulateViews(frame, others, nullptr);
-    if (p) WorstView(frame, others, p->position, worst_err);
-    return p;
-  };
+  const std::vector<LeftOut> left = LeaveEachOut(frame, v);
   int farthest = worst;
   double most_off = -1;
   for (size_t i = 0; i < v.size(); ++i) {
-    double unused = 0;
-    const std::optional<Point3D> p = without(i, &unused);
-    if (!p) continue;
-    const double off = ViewErrorPx(frame, v[i], p->position);
+    if (!left[i].point) continue;
+    const double off = ViewErrorPx(frame, v[i], left[i].point->position);
     if (off > most_off) {
       most_off = off;
       farthest = static_cast<int>(i);
@@ -383,10 +387,9 @@ int MarkerTracker::OddView(const PreparedFrame& frame, const std::vector<RayView
   if (farthest == worst) return worst;
   // Two views off (another marker's images in a crowd) can make a right one the farthest: the
   // one dropped is the one that leaves the others agreeing better.
-  double err_farthest = 0, err_worst = 0;
-  if (!without(farthest, &err_farthest)) return worst;
-  if (!without(worst, &err_worst)) return farthest;
-  return err_farthest < err_worst ? farthest : worst;
+  if (!left[farthest].point) return worst;
+  if (!left[worst].point) return farthest;
+  return left[farthest].worst_err < left[worst].worst_err ? farthest : worst;
 }
 
 double MarkerTracker::ImageRadiusPx(const PreparedFrame& frame, const RayView& view,
